@@ -1,0 +1,1 @@
+//! Static equilibrium on nonlinear bearings (Newton with the bearing Jacobians). STUB.

@@ -1,0 +1,3 @@
+//! Analyses built on the model: static equilibrium and linearisation, responses post-processing.
+
+pub mod equilibrium;

@@ -1,0 +1,1 @@
+//! Lumped rigid disk (and coupling) mass, inertia and gyroscopic matrices. STUB.

@@ -1,0 +1,7 @@
+//! Finite-element rotor: Timoshenko beam element, lumped disks and couplings, global assembly.
+
+pub mod assemble;
+pub mod beam;
+pub mod disk;
+
+pub use assemble::{assemble, Assembled, CouplingLoad, NonlinearBearing, Unbalance};

@@ -1,0 +1,5 @@
+//! Time integration: Newmark average acceleration with Newton iterations condensed onto the
+//! nonlinear bearing DOFs.
+
+pub mod newmark;
+pub mod profile;

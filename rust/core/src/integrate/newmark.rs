@@ -1,0 +1,1 @@
+//! Newmark-Newton integrator. STUB.

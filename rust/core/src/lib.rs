@@ -1,0 +1,24 @@
+//! mrrotor-core: the physics of nonlinear rotordynamics, in pure Rust.
+//!
+//! * [`model`]: the serialisable model description (what a user writes in a model file).
+//! * [`fe`]: Timoshenko beam elements, disks, couplings and global assembly.
+//! * [`bearing`]: bearing force laws (linear, short journal bearing, MR squeeze film) and their
+//!   analytic Jacobians, behind one trait.
+//! * [`misalignment`]: the prescribed relative motion at a rigid coupling and its loads.
+//! * [`integrate`]: Newmark time integration with Newton iterations on the bearing DOFs.
+//! * [`analysis`]: static equilibrium, linearisation and post-processing of responses.
+//!
+//! Units are SI throughout. DOF convention (Friswell et al. 2010, ch. 5): every node has the four
+//! DOFs `[x, y, rx, ry]` in this order, where `rx` is the rotation about the x axis and `ry` the
+//! rotation about the y axis (right-hand rule), so that for small slopes `ry = du/dz` and
+//! `rx = -dv/dz`.
+
+pub mod analysis;
+pub mod bearing;
+pub mod error;
+pub mod fe;
+pub mod integrate;
+pub mod misalignment;
+pub mod model;
+
+pub use error::{Error, Result};
