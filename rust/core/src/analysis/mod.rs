@@ -1,3 +1,4 @@
 //! Analyses built on the model: static equilibrium and linearisation, responses post-processing.
 
 pub mod equilibrium;
+pub mod section;
