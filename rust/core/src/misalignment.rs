@@ -1,2 +1,127 @@
 //! Rigid-coupling misalignment (SPEC 4): the prescribed offset d(phi) of flange node b relative
-//! to flange node a, and its time derivatives. STUB.
+//! to flange node a, its time derivatives, and the resulting load on the global DOFs.
+//!
+//! With the shaft angle phi (rad), radial offset dr (m) at phase phi_r and angular misalignment
+//! da (rad) at phase phi_a (paper eq. 13, as fixed by SPEC 4):
+//!
+//! ```text
+//! du  =  dr cos(phi + phi_r)      du' = -da sin(phi + phi_a)
+//! dv  = -dr sin(phi + phi_r)      dv' =  da cos(phi + phi_a)
+//! ```
+//!
+//! In the crate DOFs `[x, y, rx, ry]` (`rx = -dv/dz`, `ry = du/dz`) this is
+//! `d = [du, dv, -dv', du']`.
+//!
+//! The constraint `q_b = q_a + d(phi)` is eliminated: the elements attached to node b see
+//! `q_a + d`, which moves `K_b d + (C_b + speed G_b) d' + M_b d''` to the right-hand side
+//! ([`MisalignmentModel::Constraint`]); the paper's form keeps only `-K_b d`
+//! ([`MisalignmentModel::StiffnessOnly`]).
+
+use crate::fe::{Assembled, CouplingLoad};
+use crate::model::{MisalignmentModel, RigidCoupling};
+
+/// Offset of flange b relative to flange a in DOFs `[x, y, rx, ry]` (m, m, rad, rad), and its
+/// first and second time derivatives, for the shaft angle `phi` (rad), speed `phidot` (rad/s) and
+/// angular acceleration `phiddot` (rad/s^2). Chain rule: `d' = d_phi phidot`,
+/// `d'' = d_phiphi phidot^2 + d_phi phiddot`.
+pub fn offset(c: &RigidCoupling, phi: f64, phidot: f64, phiddot: f64) -> ([f64; 4], [f64; 4], [f64; 4]) {
+    let (sr, cr) = (phi + c.radial_phase).sin_cos();
+    let (sa, ca) = (phi + c.angular_phase).sin_cos();
+    let (dr, da) = (c.radial_offset, c.angular_offset);
+    // d(phi) and its derivatives with respect to phi.
+    let d = [dr * cr, -dr * sr, -da * ca, -da * sa];
+    let d1 = [-dr * sr, -dr * cr, da * sa, -da * ca];
+    let d2 = [-dr * cr, dr * sr, da * ca, da * sa];
+    let mut v = [0.0; 4];
+    let mut a = [0.0; 4];
+    for i in 0..4 {
+        v[i] = d1[i] * phidot;
+        a[i] = d2[i] * phidot * phidot + d1[i] * phiddot;
+    }
+    (d, v, a)
+}
+
+/// Add the load (N, N m) of one misaligned coupling to `out` (length n_dof):
+/// `-(K_b d + (C_b + phidot G_b) d' + M_b d'')` for the constraint model, `-K_b d` for the
+/// stiffness-only model. No allocation; touches only `load.rows`.
+pub fn add_coupling_load(
+    load: &CouplingLoad,
+    model: MisalignmentModel,
+    phi: f64,
+    phidot: f64,
+    phiddot: f64,
+    out: &mut [f64],
+) {
+    let (d, v, a) = offset(&load.coupling, phi, phidot, phiddot);
+    for &r in &load.rows {
+        let mut f = 0.0;
+        for j in 0..4 {
+            f += load.k_b[(r, j)] * d[j];
+            if model == MisalignmentModel::Constraint {
+                f += (load.c_b[(r, j)] + phidot * load.g_b[(r, j)]) * v[j] + load.m_b[(r, j)] * a[j];
+            }
+        }
+        out[r] -= f;
+    }
+}
+
+/// Overwrite `out` (length n_dof) with the total coupling-misalignment load of the model, using
+/// the model's [`MisalignmentModel`]. No allocation; meant to be called every time step.
+pub fn coupling_loads(asm: &Assembled, phi: f64, phidot: f64, phiddot: f64, out: &mut [f64]) {
+    assert_eq!(out.len(), asm.n_dof, "coupling load buffer has the wrong length");
+    out.fill(0.0);
+    for load in &asm.couplings {
+        add_coupling_load(load, asm.spec.misalignment_model, phi, phidot, phiddot, out);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn coupling() -> RigidCoupling {
+        RigidCoupling {
+            radial_offset: 3.0e-6,
+            radial_phase: 0.7,
+            angular_offset: 2.0e-4,
+            angular_phase: -1.1,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn offset_matches_spec_formula() {
+        let c = coupling();
+        let phi = 0.4;
+        let (d, _, _) = offset(&c, phi, 0.0, 0.0);
+        let du = c.radial_offset * (phi + c.radial_phase).cos();
+        let dv = -c.radial_offset * (phi + c.radial_phase).sin();
+        let dup = -c.angular_offset * (phi + c.angular_phase).sin();
+        let dvp = c.angular_offset * (phi + c.angular_phase).cos();
+        let want = [du, dv, -dvp, dup];
+        for i in 0..4 {
+            assert!((d[i] - want[i]).abs() < 1e-18, "{i}");
+        }
+    }
+
+    #[test]
+    fn derivatives_match_finite_differences_along_a_trajectory() {
+        // phi(t) = p0 + w t + alpha t^2 / 2: a speed ramp.
+        let c = coupling();
+        let (p0, w, alpha) = (0.3, 120.0, 40.0);
+        let phi = |t: f64| p0 + w * t + 0.5 * alpha * t * t;
+        let t = 0.017;
+        let h = 1e-5;
+        let (_, v, a) = offset(&c, phi(t), w + alpha * t, alpha);
+        let dp = offset(&c, phi(t + h), 0.0, 0.0).0;
+        let dm = offset(&c, phi(t - h), 0.0, 0.0).0;
+        let d0 = offset(&c, phi(t), 0.0, 0.0).0;
+        for i in 0..4 {
+            let scale = if i < 2 { c.radial_offset } else { c.angular_offset };
+            let fv = (dp[i] - dm[i]) / (2.0 * h);
+            let fa = (dp[i] - 2.0 * d0[i] + dm[i]) / (h * h);
+            assert!((v[i] - fv).abs() < 1e-6 * scale * w, "v[{i}]: {} vs {fv}", v[i]);
+            assert!((a[i] - fa).abs() < 1e-4 * scale * w * w, "a[{i}]: {} vs {fa}", a[i]);
+        }
+    }
+}
