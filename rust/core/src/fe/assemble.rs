@@ -156,7 +156,15 @@ fn element_dofs(node_dof: &[usize], left: usize) -> [usize; 8] {
     [a, a + 1, a + 2, a + 3, b, b + 1, b + 2, b + 3]
 }
 
-/// Assemble a validated model (the model is validated again here).
+/// Assemble a model (validated here first).
+///
+/// * Elements, disks (at their node) and coupling inertias (at the shared joint DOFs) give M, G
+///   and the structural stiffness; C = damping_beta * K_structural.
+/// * Linear bearings add their coefficients to K and C on the node's x, y DOFs; nonlinear bearings
+///   are built with [`crate::bearing::build`] and kept in [`Assembled::bearings`].
+/// * W = M g_vec with -gravity on every y DOF.
+/// * For coupling i the loads use the first element of shaft i + 1 only: disks and bearings put
+///   on a flange node sit on the shared joint DOFs and follow flange a (no offset).
 pub fn assemble(spec: &RotorSpec) -> Result<Assembled> {
     spec.validate()?;
     let (node_dof, n) = node_dofs(spec);
@@ -540,6 +548,10 @@ mod tests {
     fn mesh_convergence_mode_1() {
         let errs: Vec<f64> = [10, 20, 40].iter().map(|&n| pinned_pinned_errors(n, 1.0, 0.05, 1)[0].abs()).collect();
         eprintln!("mode 1 errors for 10, 20, 40 elements: {:?}", errs.iter().map(|e| format!("{e:.3e}")).collect::<Vec<_>>());
+        assert!(errs[0] > errs[1] && errs[1] > errs[2], "{errs:?}");
+        // Stubby beam (L / d = 5), mode 4: the shear-dominated case converges too.
+        let errs: Vec<f64> = [20, 40, 80].iter().map(|&n| pinned_pinned_errors(n, 0.25, 0.05, 4)[3].abs()).collect();
+        eprintln!("stubby mode 4 errors for 20, 40, 80 elements: {:?}", errs.iter().map(|e| format!("{e:.3e}")).collect::<Vec<_>>());
         assert!(errs[0] > errs[1] && errs[1] > errs[2], "{errs:?}");
     }
 

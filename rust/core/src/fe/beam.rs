@@ -278,4 +278,72 @@ mod tests {
         assert!((k[(0, 0)] - 12.0 * ei / 1000.0).abs() < 1e-4 * k[(0, 0)]);
         assert!((k[(1, 2)] + 6.0 * ei / 100.0).abs() < 1e-4 * k[(0, 0)] * 10.0);
     }
+
+    /// Interdependent interpolation of the planar Timoshenko element (Przemieniecki; Friswell
+    /// eq. 5.xx): displacement w(xi) and section rotation b(xi) for the DOFs [w1, b1, w2, b2].
+    fn shapes(xi: f64, l: f64, p: f64) -> ([f64; 4], [f64; 4], [f64; 4], [f64; 4]) {
+        let c = 1.0 / (1.0 + p);
+        let (x2, x3) = (xi * xi, xi * xi * xi);
+        let w = [
+            c * (1.0 - 3.0 * x2 + 2.0 * x3 + p * (1.0 - xi)),
+            c * l * (xi - 2.0 * x2 + x3 + 0.5 * p * (xi - x2)),
+            c * (3.0 * x2 - 2.0 * x3 + p * xi),
+            c * l * (-x2 + x3 + 0.5 * p * (x2 - xi)),
+        ];
+        // dw/dz
+        let dw = [
+            c * (-6.0 * xi + 6.0 * x2 - p) / l,
+            c * (1.0 - 4.0 * xi + 3.0 * x2 + 0.5 * p * (1.0 - 2.0 * xi)),
+            c * (6.0 * xi - 6.0 * x2 + p) / l,
+            c * (-2.0 * xi + 3.0 * x2 + 0.5 * p * (2.0 * xi - 1.0)),
+        ];
+        let b = [
+            c * 6.0 * (x2 - xi) / l,
+            c * (1.0 - 4.0 * xi + 3.0 * x2 + p * (1.0 - xi)),
+            c * 6.0 * (xi - x2) / l,
+            c * (-2.0 * xi + 3.0 * x2 + p * xi),
+        ];
+        // db/dz
+        let db = [
+            c * 6.0 * (2.0 * xi - 1.0) / (l * l),
+            c * (-4.0 + 6.0 * xi - p) / l,
+            c * 6.0 * (1.0 - 2.0 * xi) / (l * l),
+            c * (-2.0 + 6.0 * xi + p) / l,
+        ];
+        (w, dw, b, db)
+    }
+
+    /// The closed-form planar matrices equal the energy integrals of the interpolation:
+    /// M_t = int rho A w w, M_r = int rho I b b, K = int E I b' b' + kappa G A (w' - b)^2.
+    #[test]
+    fn planar_matrices_match_shape_function_integrals() {
+        // 5-point Gauss-Legendre on [0, 1]: exact for the degree-6 integrands.
+        let gx = [0.0, -0.538_469_310_105_683, 0.538_469_310_105_683, -0.906_179_845_938_664, 0.906_179_845_938_664];
+        let gw = [0.568_888_888_888_889, 0.478_628_670_499_366, 0.478_628_670_499_366, 0.236_926_885_056_189, 0.236_926_885_056_189];
+        for e in [elem(0.1, 0.05, 0.0), elem(0.01, 0.08, 0.02)] {
+            let s = section(&e);
+            let (l, p, rho) = (e.length, s.phi, e.material.density);
+            let kga = s.kappa * e.material.shear_modulus() * s.area;
+            let ei = e.material.youngs_modulus * s.second_moment;
+            let (mut mt, mut mr, mut k) = (Matrix4::zeros(), Matrix4::zeros(), Matrix4::zeros());
+            for (x, wq) in gx.iter().zip(gw) {
+                let xi = 0.5 * (x + 1.0);
+                let jw = 0.5 * wq * l;
+                let (w, dw, b, db) = shapes(xi, l, p);
+                for i in 0..4 {
+                    for j in 0..4 {
+                        mt[(i, j)] += jw * rho * s.area * w[i] * w[j];
+                        mr[(i, j)] += jw * rho * s.second_moment * b[i] * b[j];
+                        k[(i, j)] += jw * (ei * db[i] * db[j] + kga * (dw[i] - b[i]) * (dw[j] - b[j]));
+                    }
+                }
+            }
+            let close = |a: &Matrix4, b: &Matrix4, what: &str| {
+                assert!((a - b).abs().max() < 1e-11 * b.abs().max(), "{what} (Phi = {p}):\n{a}\nvs\n{b}");
+            };
+            close(&planar_translational_mass(&e), &mt, "translational mass");
+            close(&planar_rotary(&e, rho * s.second_moment), &mr, "rotary mass");
+            close(&planar_stiffness(&e), &k, "stiffness");
+        }
+    }
 }
