@@ -12,6 +12,11 @@
 //! In the crate DOFs `[x, y, rx, ry]` (`rx = -dv/dz`, `ry = du/dz`) this is
 //! `d = [du, dv, -dv', du']`.
 //!
+//! Note on directions: as printed (paper eq. 13, SPEC 4) the radial offset vector (du, dv) turns
+//! against the spin (from +x towards -y as phi grows), while the slope vector (du', dv') turns
+//! with it. A flange imperfection fixed in the rotor would turn with the spin in both; the
+//! formula is kept as specified. The static reactions are 1x either way.
+//!
 //! The constraint `q_b = q_a + d(phi)` is eliminated: the elements attached to node b see
 //! `q_a + d`, which moves `K_b d + (C_b + speed G_b) d' + M_b d''` to the right-hand side
 //! ([`MisalignmentModel::Constraint`]); the paper's form keeps only `-K_b d`
