@@ -130,7 +130,7 @@ mod tests {
         let x: Vec<f64> = t.iter().map(|t| (w * t + 0.3).cos()).collect();
         let vx: Vec<f64> = t.iter().map(|t| -w * (w * t + 0.3).sin()).collect();
         let pts = poincare(&t, &phi, 0.0, &[&x], &[&vx]);
-        assert_eq!(pts.len(), 32); // phi reaches 200 rad: crossings at 0, 2 pi, ..., 31 * 2 pi
+        assert_eq!(pts.len(), 31); // phi runs over [0, 200) rad: crossings after the start, at 2 pi .. 31 * 2 pi
         for p in &pts {
             assert!((p.values[0] - 0.3f64.cos()).abs() < 1e-8, "{}", p.values[0]);
         }
