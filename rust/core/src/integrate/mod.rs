@@ -3,3 +3,6 @@
 
 pub mod newmark;
 pub mod profile;
+
+#[cfg(test)]
+pub(crate) mod testutil;

@@ -1,0 +1,161 @@
+//! Hand-built models and test bearing laws shared by the integrator and equilibrium tests.
+
+use faer::Mat;
+
+use crate::bearing::{Bearing, ForceJacobian, JournalState};
+use crate::error::{Error, Result};
+use crate::fe::assemble::{Assembled, NonlinearBearing, Unbalance};
+use crate::model::RotorSpec;
+
+pub fn empty_spec() -> RotorSpec {
+    RotorSpec {
+        shafts: vec![],
+        couplings: vec![],
+        disks: vec![],
+        bearings: vec![],
+        damping_beta: 0.0,
+        gravity: 0.0,
+        misalignment_model: Default::default(),
+    }
+}
+
+/// An Assembled value from its parts (node_dof: one node every 4 DOFs).
+pub fn assembled(m: Mat<f64>, g: Mat<f64>, k: Mat<f64>, c: Mat<f64>) -> Assembled {
+    let n = m.nrows();
+    Assembled {
+        spec: empty_spec(),
+        n_dof: n,
+        node_dof: (0..n / 4).map(|i| 4 * i).collect(),
+        m,
+        g,
+        k,
+        c,
+        gravity: vec![0.0; n],
+        unbalances: vec![],
+        bearings: vec![],
+        couplings: vec![],
+    }
+}
+
+/// Isotropic spring-damper with cubic hardening, a cross-coupled stiffness and a wall:
+/// F = -(k1 + k3 r^2) (x, y) - kc (y, -x) - cd (vx, vy). Contact error for r >= contact_ratio c.
+#[derive(Debug, Clone)]
+pub struct CubicBearing {
+    pub k1: f64,
+    pub k3: f64,
+    pub kc: f64,
+    pub cd: f64,
+    pub clearance: f64,
+    pub contact_ratio: f64,
+    /// Report a zero Jacobian (turns Newton into the paper's fixed point).
+    pub zero_jacobian: bool,
+    pub label: String,
+}
+
+impl CubicBearing {
+    pub fn new(k1: f64, k3: f64, kc: f64, cd: f64, clearance: f64) -> Self {
+        CubicBearing { k1, k3, kc, cd, clearance, contact_ratio: 1.0, zero_jacobian: false, label: "cubic".into() }
+    }
+}
+
+impl Bearing for CubicBearing {
+    fn clearance(&self) -> f64 {
+        self.clearance
+    }
+    fn force(&self, s: &JournalState, speed: f64) -> Result<[f64; 2]> {
+        Ok(self.force_jacobian(s, speed)?.force)
+    }
+    fn force_jacobian(&self, s: &JournalState, _speed: f64) -> Result<ForceJacobian> {
+        let r2 = s.x * s.x + s.y * s.y;
+        let e = r2.sqrt() / self.clearance;
+        if e.is_nan() || e >= self.contact_ratio {
+            return Err(Error::Contact { bearing: self.name(), eccentricity_ratio: e });
+        }
+        let ks = self.k1 + self.k3 * r2;
+        let force = [-ks * s.x - self.kc * s.y - self.cd * s.vx, -ks * s.y + self.kc * s.x - self.cd * s.vy];
+        let jac = if self.zero_jacobian {
+            [[0.0; 4]; 2]
+        } else {
+            [
+                [-ks - 2.0 * self.k3 * s.x * s.x, -2.0 * self.k3 * s.x * s.y - self.kc, -self.cd, 0.0],
+                [-2.0 * self.k3 * s.x * s.y + self.kc, -ks - 2.0 * self.k3 * s.y * s.y, 0.0, -self.cd],
+            ]
+        };
+        Ok(ForceJacobian { force, jac })
+    }
+    fn name(&self) -> String {
+        format!("{} test bearing", self.label)
+    }
+}
+
+pub fn nonlinear(node: usize, law: impl Bearing + 'static) -> NonlinearBearing {
+    NonlinearBearing { node, dof_x: 4 * node, dof_y: 4 * node + 1, law: Box::new(law) }
+}
+
+pub fn unbalance(node: usize, me: f64, phase: f64) -> Unbalance {
+    Unbalance { dof_x: 4 * node, dof_y: 4 * node + 1, me, phase }
+}
+
+/// A steel shaft of `n_el` Euler-Bernoulli elements (length l each, diameter d), with a disk
+/// (mass, Id, Ip) at `disk_node` and optional linear support springs (k, c) at the end nodes.
+/// DOFs [x, y, rx, ry] per node, ry = du/dz, rx = -dv/dz.
+pub fn shaft(n_el: usize, l: f64, d: f64, disk_node: usize, disk: (f64, f64, f64), support: (f64, f64)) -> Assembled {
+    let nn = n_el + 1;
+    let n = 4 * nn;
+    let (rho, e) = (7800.0, 2.1e11);
+    let area = std::f64::consts::PI * d * d / 4.0;
+    let inertia = std::f64::consts::PI * d.powi(4) / 64.0;
+    let mut m = Mat::<f64>::zeros(n, n);
+    let mut k = Mat::<f64>::zeros(n, n);
+    let mut g = Mat::<f64>::zeros(n, n);
+    let mut c = Mat::<f64>::zeros(n, n);
+    let ke = {
+        let f = e * inertia / l.powi(3);
+        [
+            [12.0, 6.0 * l, -12.0, 6.0 * l],
+            [6.0 * l, 4.0 * l * l, -6.0 * l, 2.0 * l * l],
+            [-12.0, -6.0 * l, 12.0, -6.0 * l],
+            [6.0 * l, 2.0 * l * l, -6.0 * l, 4.0 * l * l],
+        ]
+        .map(|r| r.map(|v| v * f))
+    };
+    let me = {
+        let f = rho * area * l / 420.0;
+        [
+            [156.0, 22.0 * l, 54.0, -13.0 * l],
+            [22.0 * l, 4.0 * l * l, 13.0 * l, -3.0 * l * l],
+            [54.0, 13.0 * l, 156.0, -22.0 * l],
+            [-13.0 * l, -3.0 * l * l, -22.0 * l, 4.0 * l * l],
+        ]
+        .map(|r| r.map(|v| v * f))
+    };
+    for el in 0..n_el {
+        let (a, b) = (4 * el, 4 * (el + 1));
+        // x-z plane: (x, ry) ; y-z plane: (y, -rx)
+        let xz = [(a, 1.0), (a + 3, 1.0), (b, 1.0), (b + 3, 1.0)];
+        let yz = [(a + 1, 1.0), (a + 2, -1.0), (b + 1, 1.0), (b + 2, -1.0)];
+        for plane in [xz, yz] {
+            for (i, &(di, si)) in plane.iter().enumerate() {
+                for (j, &(dj, sj)) in plane.iter().enumerate() {
+                    k[(di, dj)] += si * sj * ke[i][j];
+                    m[(di, dj)] += si * sj * me[i][j];
+                }
+            }
+        }
+    }
+    let (md, id, ip) = disk;
+    let dn = 4 * disk_node;
+    m[(dn, dn)] += md;
+    m[(dn + 1, dn + 1)] += md;
+    m[(dn + 2, dn + 2)] += id;
+    m[(dn + 3, dn + 3)] += id;
+    g[(dn + 2, dn + 3)] += ip;
+    g[(dn + 3, dn + 2)] -= ip;
+    for node in [0, n_el] {
+        for dof in [4 * node, 4 * node + 1] {
+            k[(dof, dof)] += support.0;
+            c[(dof, dof)] += support.1;
+        }
+    }
+    assembled(m, g, k, c)
+}
