@@ -1459,4 +1459,168 @@ mod tests {
         let diff = runs[0].response.q.iter().zip(&stale.response.q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
         assert!(diff > 1e3 * err.max(1e-16));
     }
+
+    fn oscillator_on(bearing: CubicBearing) -> Assembled {
+        let mut asm = oscillator(2.0, 800.0, 0.0);
+        asm.bearings.push(nonlinear(0, bearing));
+        asm
+    }
+
+    #[test]
+    fn step_halving_recovers_and_matches_a_finer_step() {
+        // A law reporting a zero Jacobian turns Newton into the paper's fixed point, which
+        // diverges when k_b dt^2 / (4 m) > 1: here ~4 at dt, ~1 at dt/2, ~0.25 at dt/4.
+        let mut fp = CubicBearing::new(3.2e5, 0.0, 0.0, 0.0, 1e-3);
+        fp.zero_jacobian = true;
+        let asm = oscillator_on(fp);
+        let init = InitialState::Given { time: 0.0, q: vec![1e-4, 0.0, 0.0, 0.0], v: vec![0.0; 4] };
+        let dt = 1e-2;
+        let opts = NewmarkOptions { max_iter: 60, ..Default::default() };
+        let mut sim = Simulator::new(&asm, opts.clone()).unwrap();
+        let out = sim.run(&SpeedProfile::Constant(0.0), 0.5, dt, &init);
+        assert!(out.error.is_none(), "{:?}", out.error);
+        assert_eq!(out.stats.substeps, 4 * 50, "{:?}", out.stats);
+        assert_eq!(out.response.n_samples(), 51);
+        // same as integrating with dt/4 and an exact Jacobian, sampled every 4 steps
+        let asm_ref = oscillator_on(CubicBearing::new(3.2e5, 0.0, 0.0, 0.0, 1e-3));
+        let mut o2 = opts.clone();
+        o2.record.decimation = 4;
+        let mut sim = Simulator::new(&asm_ref, o2).unwrap();
+        let reference = sim.run(&SpeedProfile::Constant(0.0), 0.5, dt / 4.0, &init);
+        assert_eq!(reference.stats.substeps, 0);
+        let err = out.response.q.iter().zip(&reference.response.q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        // the fixed point stops at the 1e-10 c tolerance: agreement ~1e-6 of the amplitude
+        assert!(err < 1e-10, "{err:e}");
+        assert!((out.response.time[50] - 0.5).abs() < 1e-12);
+
+        // with one halving allowed the run fails at the first step, naming bearing and state
+        let mut sim = Simulator::new(&asm, NewmarkOptions { max_iter: 60, max_halvings: 1, ..Default::default() }).unwrap();
+        let out = sim.run(&SpeedProfile::Constant(0.0), 0.5, dt, &init);
+        match &out.error {
+            Some(Error::Simulation { time, reason }) => {
+                assert!((time - dt / 2.0).abs() < 1e-15, "{time}");
+                assert!(reason.contains("cubic test bearing") && reason.contains("x = "), "{reason}");
+            }
+            e => panic!("{e:?}"),
+        }
+        assert_eq!(out.response.n_samples(), 1);
+    }
+
+    #[test]
+    fn contact_stops_the_run_and_keeps_the_partial_response() {
+        for (ratio, expect) in [(0.5, "journal contact in cubic test bearing"), (1.0, "bearing wall (contact)")] {
+            let mut b = CubicBearing::new(1e4, 0.0, 0.0, 10.0, 1e-3);
+            b.contact_ratio = ratio;
+            let asm = oscillator_on(b);
+            // 20 N pushes the journal towards a static deflection of 1.9 mm > clearance
+            let load = |_t: f64, _phi: f64, _w: f64, _dw: f64, f: &mut [f64]| f[0] += 20.0;
+            let mut sim = Simulator::new(&asm, NewmarkOptions::default()).unwrap().with_external_load(load);
+            let out = sim.run(&SpeedProfile::Constant(0.0), 1.0, 1e-3, &InitialState::Rest);
+            let Some(Error::Simulation { time, reason }) = &out.error else { panic!("{:?}", out.error) };
+            assert!(reason.contains(expect), "{reason}");
+            assert!(reason.contains("eccentricity ratio"), "{reason}");
+            let r = &out.response;
+            assert!(*time > 0.0 && r.n_samples() > 10);
+            let xs = r.series(0).unwrap();
+            assert!(xs.iter().all(|x| x.abs() < ratio * 1e-3));
+            assert!(xs.last().unwrap().abs() > 0.3 * ratio * 1e-3);
+            assert!(out.response.final_state.time >= *r.time.last().unwrap());
+        }
+    }
+
+    /// RK4 reference for x'' = (me (w^2 cos phi + w' sin phi) - c x' - k x) / m.
+    #[allow(clippy::too_many_arguments)]
+    fn rk4_unbalance(p: &SpeedProfile, m: f64, k: f64, c: f64, me: f64, accel_term: bool, t_end: f64, h: f64) -> Vec<(f64, f64)> {
+        let f = |t: f64, x: f64, v: f64| {
+            let (phi, w, dw) = p.eval(t);
+            let dw = if accel_term { dw } else { 0.0 };
+            (v, (me * (w * w * phi.cos() + dw * phi.sin()) - c * v - k * x) / m)
+        };
+        let (mut x, mut v) = (0.0, 0.0);
+        let steps = (t_end / h).round() as usize;
+        let mut out = vec![(0.0, 0.0)];
+        for i in 0..steps {
+            let t = i as f64 * h;
+            let (k1x, k1v) = f(t, x, v);
+            let (k2x, k2v) = f(t + h / 2.0, x + h / 2.0 * k1x, v + h / 2.0 * k1v);
+            let (k3x, k3v) = f(t + h / 2.0, x + h / 2.0 * k2x, v + h / 2.0 * k2v);
+            let (k4x, k4v) = f(t + h, x + h * k3x, v + h * k3v);
+            x += h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+            v += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+            out.push((t + h, x));
+        }
+        out
+    }
+
+    #[test]
+    fn run_up_unbalance_includes_the_acceleration_term() {
+        let (m, k, c, me) = (2.0, 800.0, 4.0, 1e-3);
+        let mut asm = oscillator(m, k, c);
+        asm.unbalances.push(unbalance(0, me, 0.0));
+        // fast run-up through the 20 rad/s resonance: large angular acceleration
+        let p = SpeedProfile::Ramp { start_speed: 0.0, end_speed: 60.0, start_time: 0.0, end_time: 0.5 };
+        let (t_end, dt) = (0.8, 1e-4);
+        let mut sim = Simulator::new(&asm, NewmarkOptions::default()).unwrap();
+        let out = sim.run(&p, t_end, dt, &InitialState::Rest);
+        assert!(out.error.is_none());
+        let r = &out.response;
+        for (s, &t) in r.time.iter().enumerate() {
+            assert_eq!(r.phi[s], p.phi(t));
+            assert_eq!(r.speed[s], p.speed(t));
+        }
+        let exact = rk4_unbalance(&p, m, k, c, me, true, t_end, dt / 10.0);
+        let without = rk4_unbalance(&p, m, k, c, me, false, t_end, dt / 10.0);
+        let x = r.series(0).unwrap();
+        let (mut err, mut diff, mut amp) = (0.0f64, 0.0f64, 0.0f64);
+        for (s, xs) in x.iter().enumerate() {
+            let (te, xe) = exact[10 * s];
+            assert!((te - r.time[s]).abs() < 1e-9);
+            err = err.max((xs - xe).abs());
+            diff = diff.max((without[10 * s].1 - xe).abs());
+            amp = amp.max(xe.abs());
+        }
+        eprintln!("run-up: Newmark error {:e}, effect of the acceleration term {:e} (relative)", err / amp, diff / amp);
+        assert!(err < 1e-4 * amp, "{err:e} vs amplitude {amp:e}");
+        assert!(diff > 100.0 * err);
+    }
+
+    #[test]
+    fn recording_decimation_and_interrupt() {
+        let asm = nonlinear_rotor();
+        let opts = NewmarkOptions {
+            record: RecordOptions { dofs: Some(vec![1, 17]), decimation: 7, velocities: true, bearing_forces: true },
+            callback_every: 10,
+            ..Default::default()
+        };
+        let mut sim = Simulator::new(&asm, opts).unwrap();
+        let mut calls = 0;
+        let mut cb = |t: f64| {
+            calls += 1;
+            t < 0.05 - 1e-12
+        };
+        let out = sim.run_with_callback(&SpeedProfile::Constant(200.0), 1.0, 1e-4, &InitialState::Rest, &mut cb);
+        match out.error {
+            Some(Error::Interrupted { time }) => assert!((time - 0.05).abs() < 1e-12),
+            ref e => panic!("{e:?}"),
+        }
+        assert_eq!(calls, 50);
+        let r = &out.response;
+        assert_eq!(r.n_samples(), 500 / 7 + 1);
+        assert_eq!(r.q.len(), 2 * r.n_samples());
+        assert_eq!(r.v.len(), 2 * r.n_samples());
+        assert_eq!(r.bearing_forces.len(), 4 * r.n_samples());
+        assert!((r.time[1] - 7e-4).abs() < 1e-15);
+        assert!((r.final_state.time - 0.05).abs() < 1e-12);
+        assert_eq!(out.stats.steps, 500);
+        // the journals carry the weight (still oscillating after 50 ms)
+        let fy: f64 = r.bearing_forces[r.bearing_forces.len() - 3] + r.bearing_forces[r.bearing_forces.len() - 1];
+        let w: f64 = -asm.gravity.iter().sum::<f64>();
+        assert!(fy > 0.2 * w && fy < 3.0 * w, "{fy} vs {w}");
+        // invalid options are rejected up front
+        let bad = NewmarkOptions { record: RecordOptions { dofs: Some(vec![99]), ..Default::default() }, ..Default::default() };
+        assert!(matches!(Simulator::new(&asm, bad), Err(Error::InvalidModel { .. })));
+        let mut sim = Simulator::new(&asm, NewmarkOptions::default()).unwrap();
+        let out = sim.run(&SpeedProfile::Constant(200.0), 1.0, -1.0, &InitialState::Rest);
+        assert!(matches!(out.error, Some(Error::InvalidModel { ref field, .. }) if field == "dt"));
+    }
 }
