@@ -1,1 +1,167 @@
-fn main() {}
+//! Newmark-Newton throughput: steps per second on a hand-built 28-DOF rotor (7 nodes) with 4
+//! nonlinear test bearings. `bench_rotor` takes any `Assembled`, so the paper's rotor can replace
+//! the hand-built one once assembly is available.
+
+use std::time::Duration;
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use faer::Mat;
+use mrrotor_core::bearing::{Bearing, ForceJacobian, JournalState};
+use mrrotor_core::error::{Error, Result};
+use mrrotor_core::fe::assemble::{Assembled, NonlinearBearing, Unbalance};
+use mrrotor_core::integrate::newmark::{InitialState, NewmarkOptions, RecordOptions, Simulator};
+use mrrotor_core::integrate::profile::SpeedProfile;
+use mrrotor_core::model::RotorSpec;
+
+/// Cubic-hardening spring-damper with cross-coupling (cheap: a few ns per evaluation).
+#[derive(Debug)]
+struct CubicLaw {
+    k1: f64,
+    k3: f64,
+    kc: f64,
+    cd: f64,
+    clearance: f64,
+}
+
+impl Bearing for CubicLaw {
+    fn clearance(&self) -> f64 {
+        self.clearance
+    }
+    fn force(&self, s: &JournalState, speed: f64) -> Result<[f64; 2]> {
+        Ok(self.force_jacobian(s, speed)?.force)
+    }
+    fn force_jacobian(&self, s: &JournalState, _speed: f64) -> Result<ForceJacobian> {
+        let r2 = s.x * s.x + s.y * s.y;
+        if r2 >= self.clearance * self.clearance {
+            return Err(Error::Contact { bearing: self.name(), eccentricity_ratio: r2.sqrt() / self.clearance });
+        }
+        let ks = self.k1 + self.k3 * r2;
+        Ok(ForceJacobian {
+            force: [-ks * s.x - self.kc * s.y - self.cd * s.vx, -ks * s.y + self.kc * s.x - self.cd * s.vy],
+            jac: [
+                [-ks - 2.0 * self.k3 * s.x * s.x, -2.0 * self.k3 * s.x * s.y - self.kc, -self.cd, 0.0],
+                [-2.0 * self.k3 * s.x * s.y + self.kc, -ks - 2.0 * self.k3 * s.y * s.y, 0.0, -self.cd],
+            ],
+        })
+    }
+    fn name(&self) -> String {
+        "cubic bench bearing".into()
+    }
+}
+
+/// Steel shaft of 6 Euler-Bernoulli elements (7 nodes, 28 DOFs), two disks, 4 nonlinear bearings
+/// (two per shaft end region), gravity and an unbalance.
+fn hand_built_rotor(n_bearings: usize) -> Assembled {
+    let (n_el, l, d) = (6usize, 0.1f64, 0.03f64);
+    let nn = n_el + 1;
+    let n = 4 * nn;
+    let (rho, e) = (7800.0, 2.1e11);
+    let area = std::f64::consts::PI * d * d / 4.0;
+    let inertia = std::f64::consts::PI * d.powi(4) / 64.0;
+    let mut m = Mat::<f64>::zeros(n, n);
+    let mut k = Mat::<f64>::zeros(n, n);
+    let mut g = Mat::<f64>::zeros(n, n);
+    let fk = e * inertia / l.powi(3);
+    let fm = rho * area * l / 420.0;
+    let ke = [[12.0, 6.0 * l, -12.0, 6.0 * l], [6.0 * l, 4.0 * l * l, -6.0 * l, 2.0 * l * l], [-12.0, -6.0 * l, 12.0, -6.0 * l], [6.0 * l, 2.0 * l * l, -6.0 * l, 4.0 * l * l]];
+    let me = [[156.0, 22.0 * l, 54.0, -13.0 * l], [22.0 * l, 4.0 * l * l, 13.0 * l, -3.0 * l * l], [54.0, 13.0 * l, 156.0, -22.0 * l], [-13.0 * l, -3.0 * l * l, -22.0 * l, 4.0 * l * l]];
+    for el in 0..n_el {
+        let (a, b) = (4 * el, 4 * (el + 1));
+        let xz = [(a, 1.0), (a + 3, 1.0), (b, 1.0), (b + 3, 1.0)];
+        let yz = [(a + 1, 1.0), (a + 2, -1.0), (b + 1, 1.0), (b + 2, -1.0)];
+        for plane in [xz, yz] {
+            for (i, &(di, si)) in plane.iter().enumerate() {
+                for (j, &(dj, sj)) in plane.iter().enumerate() {
+                    k[(di, dj)] += si * sj * fk * ke[i][j];
+                    m[(di, dj)] += si * sj * fm * me[i][j];
+                }
+            }
+        }
+    }
+    for (node, md, id, ip) in [(2usize, 4.0, 0.01, 0.02), (4, 6.0, 0.015, 0.03)] {
+        let dn = 4 * node;
+        m[(dn, dn)] += md;
+        m[(dn + 1, dn + 1)] += md;
+        m[(dn + 2, dn + 2)] += id;
+        m[(dn + 3, dn + 3)] += id;
+        g[(dn + 2, dn + 3)] += ip;
+        g[(dn + 3, dn + 2)] -= ip;
+    }
+    let c = Mat::from_fn(n, n, |i, j| 1e-5 * k[(i, j)]);
+    let gravity = (0..n).map(|i| if i % 4 == 1 { -9.81 * m[(i, i)] } else { 0.0 }).collect();
+    let nodes = [0usize, 1, 5, 6];
+    let bearings = nodes[..n_bearings]
+        .iter()
+        .map(|&node| NonlinearBearing {
+            node,
+            dof_x: 4 * node,
+            dof_y: 4 * node + 1,
+            law: Box::new(CubicLaw { k1: 5e6, k3: 5e14, kc: 1e6, cd: 2e3, clearance: 1e-4 }),
+        })
+        .collect();
+    Assembled {
+        spec: RotorSpec::from_json(r#"{"shafts": [{"elements": [{"length": 0.1, "outer_diameter": 0.03, "material": {"density": 7800, "youngs_modulus": 2.1e11, "poisson_ratio": 0.3}}]}]}"#)
+            .expect("spec"),
+        n_dof: n,
+        node_dof: (0..nn).map(|i| 4 * i).collect(),
+        m,
+        g,
+        k,
+        c,
+        gravity,
+        unbalances: vec![Unbalance { dof_x: 8, dof_y: 9, me: 1e-4, phase: 0.0 }],
+        bearings,
+        couplings: vec![],
+    }
+}
+
+/// Benchmark `steps` Newmark steps of `asm` at a constant speed, recording 2 DOFs every 10 steps.
+/// The simulator is built once (factorization excluded); every iteration restarts from rest.
+pub fn bench_rotor(c: &mut Criterion, label: &str, asm: &Assembled, speed: f64, dt: f64, steps: usize) {
+    let opts = NewmarkOptions {
+        record: RecordOptions { dofs: Some(vec![0, 1]), decimation: 10, ..Default::default() },
+        callback_every: 0,
+        ..Default::default()
+    };
+    let mut sim = Simulator::new(asm, opts).expect("simulator");
+    let profile = SpeedProfile::Constant(speed);
+    let t_end = steps as f64 * dt;
+    // warm-up run: factorization and a report of the Newton effort
+    let out = sim.run(&profile, t_end, dt, &InitialState::Rest);
+    assert!(out.error.is_none(), "{:?}", out.error);
+    eprintln!(
+        "{label}: {} DOFs, {} nonlinear bearings, {:.2} bearing evaluations per step (max {})",
+        asm.n_dof,
+        asm.bearings.len(),
+        out.stats.newton_evaluations as f64 / out.stats.steps as f64,
+        out.stats.max_evaluations
+    );
+    let mut group = c.benchmark_group("newmark");
+    group.throughput(Throughput::Elements(steps as u64));
+    group.sample_size(20);
+    group.measurement_time(Duration::from_secs(5));
+    group.bench_with_input(BenchmarkId::new(label, steps), &steps, |b, _| {
+        b.iter(|| {
+            let out = sim.run(&profile, t_end, dt, &InitialState::Rest);
+            std::hint::black_box(out.response.q.len())
+        })
+    });
+    group.finish();
+}
+
+fn newmark(c: &mut Criterion) {
+    let steps = 20_000;
+    let dt = 1e-5;
+    let rotor = hand_built_rotor(4);
+    bench_rotor(c, "28dof_4_bearings", &rotor, 500.0, dt, steps);
+    let linear = hand_built_rotor(0);
+    // without nonlinear bearings the shaft is free: add linear supports to the ends
+    let mut linear = linear;
+    for dof in [0, 1, 24, 25] {
+        linear.k[(dof, dof)] += 5e6;
+    }
+    bench_rotor(c, "28dof_linear", &linear, 500.0, dt, steps);
+}
+
+criterion_group!(benches, newmark);
+criterion_main!(benches);

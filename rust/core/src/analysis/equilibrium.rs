@@ -1,1 +1,324 @@
-//! Static equilibrium on nonlinear bearings (Newton with the bearing Jacobians). STUB.
+//! Static equilibrium on nonlinear bearings and the linearised bearing coefficients there.
+//!
+//! Solves `K q = W + F_b(q, 0, speed) + F_s(phi)` (F_s: a static load hook, e.g. coupling loads at
+//! a shaft angle) by Newton on all DOFs with the analytic bearing Jacobians (the structural K
+//! alone may be singular: a rotor held only by its nonlinear bearings). Globalised by a
+//! backtracking line search on the max-norm of the residual; a step that would take a journal
+//! beyond `max_eccentricity_ratio` is shortened so that it covers at most half of the remaining
+//! gap to the wall, so the iterates approach a high-eccentricity solution without touching the
+//! wall.
+
+use faer::linalg::solvers::Solve;
+use faer::Mat;
+
+use crate::bearing::JournalState;
+use crate::error::{Error, Result};
+use crate::fe::assemble::Assembled;
+use crate::integrate::newmark::ExternalLoad;
+
+/// Settings of [`static_equilibrium`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EquilibriumOptions {
+    /// Increment tolerance relative to the smallest clearance (default 1e-10).
+    pub rel_tol: f64,
+    /// Residual tolerance relative to the largest of |W + F_s|, |F_b|, |K q| (default 1e-9).
+    pub force_rel_tol: f64,
+    /// Newton iterations (default 100).
+    pub max_iter: usize,
+    /// Above this eccentricity ratio a step covers at most half the gap to the wall (0.99).
+    pub max_eccentricity_ratio: f64,
+    /// Length scale replacing the clearance when no bearing has one (default 1e-3 m).
+    pub reference_length: f64,
+}
+
+impl Default for EquilibriumOptions {
+    fn default() -> Self {
+        EquilibriumOptions { rel_tol: 1e-10, force_rel_tol: 1e-9, max_iter: 100, max_eccentricity_ratio: 0.99, reference_length: 1e-3 }
+    }
+}
+
+/// A nonlinear bearing linearised at the equilibrium: F ~ F0 - k dq - c dq'.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinearizedBearing {
+    pub name: String,
+    pub node: usize,
+    /// journal position, m
+    pub x: f64,
+    pub y: f64,
+    pub eccentricity_ratio: f64,
+    /// force on the journal, N
+    pub force: [f64; 2],
+    /// stiffness k = -dF/dq, N/m: [[kxx, kxy], [kyx, kyy]]
+    pub k: [[f64; 2]; 2],
+    /// damping c = -dF/dv, N s/m
+    pub c: [[f64; 2]; 2],
+}
+
+/// The static equilibrium.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Equilibrium {
+    /// m, rad
+    pub q: Vec<f64>,
+    pub iterations: usize,
+    /// final max-norm of the residual, N
+    pub residual: f64,
+    pub bearings: Vec<LinearizedBearing>,
+}
+
+struct Eval {
+    r: Vec<f64>,
+    fb_norm: f64,
+    jac: Vec<[[f64; 4]; 2]>,
+    forces: Vec<[f64; 2]>,
+}
+
+/// Residual R = W + F_s + F_b(q) - K q and the bearing Jacobians.
+fn evaluate(asm: &Assembled, load: &[f64], q: &[f64], speed: f64) -> Result<Eval> {
+    let n = asm.n_dof;
+    let mut r = load.to_vec();
+    for (j, &qj) in q.iter().enumerate().take(n) {
+        if qj != 0.0 {
+            for (i, ri) in r.iter_mut().enumerate() {
+                *ri -= asm.k[(i, j)] * qj;
+            }
+        }
+    }
+    let mut jac = Vec::with_capacity(asm.bearings.len());
+    let mut forces = Vec::with_capacity(asm.bearings.len());
+    let mut fb_norm = 0.0f64;
+    for b in &asm.bearings {
+        let s = JournalState { x: q[b.dof_x], y: q[b.dof_y], vx: 0.0, vy: 0.0 };
+        let fj = b.law.force_jacobian(&s, speed)?;
+        r[b.dof_x] += fj.force[0];
+        r[b.dof_y] += fj.force[1];
+        fb_norm = fb_norm.max(fj.force[0].abs()).max(fj.force[1].abs());
+        jac.push(fj.jac);
+        forces.push(fj.force);
+    }
+    Ok(Eval { r, fb_norm, jac, forces })
+}
+
+fn max_abs(v: &[f64]) -> f64 {
+    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
+/// Static equilibrium at `speed` (rad/s), with the static load hook evaluated at shaft angle `phi`
+/// (called as `add_load(0, phi, speed, 0, f)`), from the centred start q = 0.
+pub fn static_equilibrium(
+    asm: &Assembled,
+    speed: f64,
+    phi: f64,
+    static_load: Option<&mut dyn ExternalLoad>,
+    opts: &EquilibriumOptions,
+) -> Result<Equilibrium> {
+    let n = asm.n_dof;
+    let mut load = asm.gravity.clone();
+    if let Some(l) = static_load {
+        l.add_load(0.0, phi, speed, 0.0, &mut load);
+    }
+    let load_norm = max_abs(&load);
+    let clearances: Vec<f64> = asm.bearings.iter().map(|b| b.law.clearance()).collect();
+    let length = clearances.iter().copied().filter(|c| c.is_finite() && *c > 0.0).fold(f64::INFINITY, f64::min);
+    let length = if length.is_finite() { length } else { opts.reference_length };
+    let inc_tol = opts.rel_tol * length;
+    let ecc = |q: &[f64], i: usize| {
+        let b = &asm.bearings[i];
+        q[b.dof_x].hypot(q[b.dof_y]) / clearances[i]
+    };
+    let no_conv = |what: String| Error::NoConvergence(format!("static equilibrium at speed {speed} rad/s: {what}"));
+
+    let mut q = vec![0.0; n];
+    let mut ev = evaluate(asm, &load, &q, speed).map_err(|e| no_conv(format!("bearing error at the centred start: {e}")))?;
+    let mut last_inc = f64::INFINITY;
+    for it in 0..=opts.max_iter {
+        let kq_norm = max_abs(&ev.r.iter().zip(&load).map(|(r, l)| l - r).collect::<Vec<_>>());
+        let res = max_abs(&ev.r);
+        let f_tol = opts.force_rel_tol * load_norm.max(ev.fb_norm).max(kq_norm);
+        if res <= f_tol && (last_inc <= inc_tol || res == 0.0) {
+            return Ok(finish(asm, q, it, res, &ev, &clearances));
+        }
+        if it == opts.max_iter {
+            break;
+        }
+        // J = K - P_B dF/dq P_B^T ; J dq = R
+        let mut jm = asm.k.clone();
+        for (b, j) in asm.bearings.iter().zip(&ev.jac) {
+            let d = [b.dof_x, b.dof_y];
+            for r in 0..2 {
+                for c in 0..2 {
+                    jm[(d[r], d[c])] -= j[r][c];
+                }
+            }
+        }
+        let mut dq = Mat::from_fn(n, 1, |i, _| ev.r[i]);
+        jm.partial_piv_lu().solve_in_place(dq.as_mut());
+        let dq: Vec<f64> = (0..n).map(|i| dq[(i, 0)]).collect();
+        if dq.iter().any(|x| !x.is_finite()) {
+            return Err(no_conv(format!("singular Jacobian at iteration {it} (is the rotor held at this speed?)")));
+        }
+        // step back: stay clear of the wall
+        let mut alpha = 1.0f64;
+        for (i, &ci) in clearances.iter().enumerate() {
+            if !ci.is_finite() {
+                continue;
+            }
+            let e0 = ecc(&q, i);
+            let limit = opts.max_eccentricity_ratio.max(e0 + 0.5 * (1.0 - e0));
+            let trial = |a: f64| {
+                let b = &asm.bearings[i];
+                (q[b.dof_x] + a * dq[b.dof_x]).hypot(q[b.dof_y] + a * dq[b.dof_y]) / ci
+            };
+            let mut k = 0;
+            while trial(alpha) > limit && k < 60 {
+                alpha *= 0.5;
+                k += 1;
+            }
+        }
+        // backtracking on the residual (Armijo on the max-norm)
+        let mut accepted = None;
+        let mut a = alpha;
+        for _ in 0..40 {
+            let qt: Vec<f64> = q.iter().zip(&dq).map(|(x, d)| x + a * d).collect();
+            if let Ok(et) = evaluate(asm, &load, &qt, speed) {
+                if max_abs(&et.r) <= (1.0 - 1e-4 * a) * res || max_abs(&et.r) <= f_tol {
+                    accepted = Some((qt, et, a));
+                    break;
+                }
+            }
+            a *= 0.5;
+        }
+        let Some((qt, et, a)) = accepted else {
+            return Err(no_conv(format!("line search failed at iteration {it}, residual {res:e} N")));
+        };
+        last_inc = a * max_abs(&dq);
+        q = qt;
+        ev = et;
+    }
+    let worst = (0..asm.bearings.len())
+        .max_by(|&a, &b| ecc(&q, a).partial_cmp(&ecc(&q, b)).unwrap_or(std::cmp::Ordering::Equal))
+        .map(|i| format!(", {} at eccentricity ratio {:.6}", asm.bearings[i].law.name(), ecc(&q, i)))
+        .unwrap_or_default();
+    Err(no_conv(format!("{} iterations, residual {:e} N{worst}", opts.max_iter, max_abs(&ev.r))))
+}
+
+fn finish(asm: &Assembled, q: Vec<f64>, iterations: usize, residual: f64, ev: &Eval, clearances: &[f64]) -> Equilibrium {
+    let bearings = asm
+        .bearings
+        .iter()
+        .zip(&ev.jac)
+        .zip(&ev.forces)
+        .zip(clearances)
+        .map(|(((b, j), f), c)| {
+            let (x, y) = (q[b.dof_x], q[b.dof_y]);
+            LinearizedBearing {
+                name: b.law.name(),
+                node: b.node,
+                x,
+                y,
+                eccentricity_ratio: x.hypot(y) / c,
+                force: *f,
+                k: [[-j[0][0], -j[0][1]], [-j[1][0], -j[1][1]]],
+                c: [[-j[0][2], -j[0][3]], [-j[1][2], -j[1][3]]],
+            }
+        })
+        .collect();
+    Equilibrium { q, iterations, residual, bearings }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrate::testutil::*;
+
+    fn diag(v: &[f64]) -> Mat<f64> {
+        Mat::from_fn(v.len(), v.len(), |i, j| if i == j { v[i] } else { 0.0 })
+    }
+
+    /// One node held only by its bearing in translation (rotations on springs).
+    fn single(law: impl crate::bearing::Bearing + 'static, weight: f64) -> Assembled {
+        let mut asm = assembled(diag(&[1.0, 1.0, 1e-3, 1e-3]), Mat::zeros(4, 4), diag(&[0.0, 0.0, 10.0, 10.0]), Mat::zeros(4, 4));
+        asm.gravity[1] = -weight;
+        asm.bearings.push(nonlinear(0, law));
+        asm
+    }
+
+    #[test]
+    fn cubic_spring_equilibrium_closed_form() {
+        let (k1, k3, cd, w) = (2e6, 2e14, 300.0, 150.0);
+        let asm = single(CubicBearing::new(k1, k3, 0.0, cd, 1e-4), w);
+        let eq = static_equilibrium(&asm, 100.0, 0.0, None, &EquilibriumOptions::default()).unwrap();
+        // k3 s^3 + k1 s - W = 0 (Cardano, one real root), y = -s
+        let (p, qq) = (k1 / k3, -w / k3);
+        let d = (qq / 2.0).powi(2) + (p / 3.0).powi(3);
+        let s = (-qq / 2.0 + d.sqrt()).cbrt() + (-qq / 2.0 - d.sqrt()).cbrt();
+        assert!((eq.q[1] + s).abs() < 1e-12 * s, "{} vs {}", eq.q[1], -s);
+        assert!(eq.q[0].abs() < 1e-15);
+        let b = &eq.bearings[0];
+        let kyy = k1 + 3.0 * k3 * s * s;
+        assert!((b.k[1][1] - kyy).abs() < 1e-9 * kyy && (b.k[0][0] - (k1 + k3 * s * s)).abs() < 1e-9 * k1);
+        assert_eq!(b.c, [[cd, 0.0], [0.0, cd]]);
+        assert!((b.force[1] - w).abs() < 1e-9 * w);
+        assert!(eq.iterations < 15, "{}", eq.iterations);
+    }
+
+    #[test]
+    fn cross_coupled_spring_attitude_angle() {
+        let (k1, k3, kc, w) = (2e6, 2e14, 1.5e6, 150.0);
+        let asm = single(CubicBearing::new(k1, k3, kc, 0.0, 1e-4), w);
+        let eq = static_equilibrium(&asm, 0.0, 0.0, None, &EquilibriumOptions::default()).unwrap();
+        // |F| = r sqrt(ks^2 + kc^2) = W : bisection on r
+        let (mut lo, mut hi) = (0.0, 1e-4);
+        for _ in 0..200 {
+            let r = 0.5 * (lo + hi);
+            if r * ((k1 + k3 * r * r).powi(2) + kc * kc).sqrt() > w {
+                hi = r
+            } else {
+                lo = r
+            }
+        }
+        let r = 0.5 * (lo + hi);
+        let (x, y) = (eq.q[0], eq.q[1]);
+        assert!((x.hypot(y) - r).abs() < 1e-12 * r);
+        // the displacement turns away from the load by atan(kc / ks)
+        let ks = k1 + k3 * r * r;
+        let angle = (x).atan2(-y);
+        assert!((angle.abs() - (kc / ks).atan()).abs() < 1e-10, "{angle} vs {}", (kc / ks).atan());
+        assert!((eq.bearings[0].k[0][1] - (kc + 2.0 * k3 * x * y)).abs() < 1e-6 * kc);
+    }
+
+    #[test]
+    fn high_eccentricity_from_the_centred_start() {
+        let (k1, c, w) = (1e5, 1e-4, 1e3);
+        let asm = single(WallBearing { k1, cd: 0.0, clearance: c }, w);
+        let eq = static_equilibrium(&asm, 0.0, 0.0, None, &EquilibriumOptions::default()).unwrap();
+        // k1 r / (1 - r^2/c^2) = W  =>  (W/c^2) r^2 + k1 r - W = 0
+        let a = w / (c * c);
+        let r = (-k1 + (k1 * k1 + 4.0 * a * w).sqrt()) / (2.0 * a);
+        assert!(r / c > 0.99);
+        assert!((eq.q[1] + r).abs() < 1e-10 * r, "{} vs {}", eq.q[1], -r);
+        assert!(eq.bearings[0].eccentricity_ratio > 0.99 && eq.bearings[0].eccentricity_ratio < 1.0);
+    }
+
+    #[test]
+    fn shaft_on_two_bearings_balances_weight_and_static_load() {
+        let mut asm = shaft(4, 0.2, 0.03, 1, (5.0, 0.02, 0.04), (0.0, 0.0));
+        for node in [0, 4] {
+            asm.bearings.push(nonlinear(node, CubicBearing::new(2e6, 2e14, 3e5, 0.0, 1e-4)));
+        }
+        for i in (1..asm.n_dof).step_by(4) {
+            asm.gravity[i] = -9.81 * asm.m[(i, i)];
+        }
+        let mut load = |_t: f64, phi: f64, _w: f64, _dw: f64, f: &mut [f64]| f[8] += 40.0 * phi.cos();
+        let eq = static_equilibrium(&asm, 100.0, 0.0, Some(&mut load), &EquilibriumOptions::default()).unwrap();
+        let fx: f64 = eq.bearings.iter().map(|b| b.force[0]).sum();
+        let fy: f64 = eq.bearings.iter().map(|b| b.force[1]).sum();
+        let weight: f64 = -asm.gravity.iter().sum::<f64>();
+        assert!((fy - weight).abs() < 1e-8 * weight, "{fy} vs {weight}");
+        assert!((fx + 40.0).abs() < 1e-8 * 40.0, "{fx}");
+        // no bearing: a free rotor has no equilibrium
+        let mut free = shaft(2, 0.2, 0.03, 1, (5.0, 0.02, 0.04), (0.0, 0.0));
+        free.gravity[1] = -10.0;
+        let e = static_equilibrium(&free, 0.0, 0.0, None, &EquilibriumOptions::default()).unwrap_err();
+        assert!(matches!(e, Error::NoConvergence(_)), "{e}");
+    }
+}

@@ -159,3 +159,39 @@ pub fn shaft(n_el: usize, l: f64, d: f64, disk_node: usize, disk: (f64, f64, f64
     }
     assembled(m, g, k, c)
 }
+
+/// Isotropic spring stiffening towards the wall: F = -k1 (x, y) / (1 - r^2 / c^2) - cd (vx, vy).
+#[derive(Debug, Clone)]
+pub struct WallBearing {
+    pub k1: f64,
+    pub cd: f64,
+    pub clearance: f64,
+}
+
+impl Bearing for WallBearing {
+    fn clearance(&self) -> f64 {
+        self.clearance
+    }
+    fn force(&self, s: &JournalState, speed: f64) -> Result<[f64; 2]> {
+        Ok(self.force_jacobian(s, speed)?.force)
+    }
+    fn force_jacobian(&self, s: &JournalState, _speed: f64) -> Result<ForceJacobian> {
+        let c2 = self.clearance * self.clearance;
+        let rho = (s.x * s.x + s.y * s.y) / c2;
+        if rho.is_nan() || rho >= 1.0 {
+            return Err(Error::Contact { bearing: self.name(), eccentricity_ratio: rho.sqrt() });
+        }
+        let ks = self.k1 / (1.0 - rho);
+        // d ks / d x = k1 (2 x / c^2) / (1 - rho)^2
+        let g = 2.0 * self.k1 / (c2 * (1.0 - rho) * (1.0 - rho));
+        let force = [-ks * s.x - self.cd * s.vx, -ks * s.y - self.cd * s.vy];
+        let jac = [
+            [-ks - g * s.x * s.x, -g * s.x * s.y, -self.cd, 0.0],
+            [-g * s.x * s.y, -ks - g * s.y * s.y, 0.0, -self.cd],
+        ];
+        Ok(ForceJacobian { force, jac })
+    }
+    fn name(&self) -> String {
+        "wall test bearing".into()
+    }
+}
