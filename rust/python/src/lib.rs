@@ -5,14 +5,19 @@
 //! Python model classes.
 
 use numpy::ndarray::{Array2, Array3};
-use numpy::{IntoPyArray, PyArray2, PyArray3, PyReadonlyArray1};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use mrrotor_core::analysis::equilibrium::{static_equilibrium, EquilibriumOptions};
+use mrrotor_core::analysis::steady::{steady_batch, SteadyResult, SteadySettings};
 use mrrotor_core::bearing::{self, JournalState};
 use mrrotor_core::fe::{assemble, Assembled};
+use mrrotor_core::integrate::newmark::{InitialState, NewmarkOptions, RecordOptions, State};
+use mrrotor_core::integrate::profile::SpeedProfile;
+use mrrotor_core::integrate::run;
 use mrrotor_core::model::{BearingSpec, RotorSpec};
 use mrrotor_core::Error;
 
@@ -64,6 +69,93 @@ impl CoreRotor {
         self.inner.node_dof.clone()
     }
 
+    /// Static equilibrium at `speed` (rad/s): (q, coefficients (n_bearings, 8) in the order
+    /// kxx kxy kyx kyy cxx cxy cyx cyy).
+    fn static_equilibrium<'py>(
+        &self,
+        py: Python<'py>,
+        speed: f64,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
+        let a = &self.inner;
+        let eq = py
+            .detach(|| static_equilibrium(a, speed, 0.0, None, &EquilibriumOptions::default()))
+            .map_err(to_py)?;
+        let coeffs = Array2::from_shape_fn((eq.bearings.len(), 8), |(i, j)| {
+            let b = &eq.bearings[i];
+            if j < 4 { b.k[j / 2][j % 2] } else { b.c[(j - 4) / 2][j % 2] }
+        });
+        Ok((eq.q.into_pyarray(py), coeffs.into_pyarray(py)))
+    }
+
+    /// Integrate to `t_end`; returns a dict of arrays and the error (kind, message) or None.
+    #[pyo3(signature = (profile_json, t_end, dt, initial, dofs, decimation, velocities, bearing_forces, tolerance, max_halvings, callback))]
+    #[allow(clippy::too_many_arguments)]
+    fn simulate<'py>(
+        &self,
+        py: Python<'py>,
+        profile_json: &str,
+        t_end: f64,
+        dt: f64,
+        initial: Option<(f64, Vec<f64>, Vec<f64>)>,
+        dofs: Vec<usize>,
+        decimation: usize,
+        velocities: bool,
+        bearing_forces: bool,
+        tolerance: f64,
+        max_halvings: u32,
+        callback: Option<Py<PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let profile = parse_profile(profile_json)?;
+        let init = match initial {
+            None => InitialState::Rest,
+            Some((time, q, v)) => InitialState::Given { time, q, v },
+        };
+        let opts = NewmarkOptions {
+            newton_rel_tol: tolerance,
+            max_halvings,
+            record: RecordOptions { dofs: Some(dofs), decimation, velocities, bearing_forces },
+            callback_every: 2000,
+            ..Default::default()
+        };
+        let a = &self.inner;
+        let outcome = py.detach(|| {
+            let mut cb = |t: f64| -> bool {
+                // Ctrl-C and the progress callback need the interpreter: attach briefly.
+                Python::attach(|py| {
+                    if py.check_signals().is_err() {
+                        return false;
+                    }
+                    match &callback {
+                        Some(f) => f.call1(py, (t,)).and_then(|r| r.extract::<bool>(py)).unwrap_or(false),
+                        None => true,
+                    }
+                })
+            };
+            run::simulate(a, &profile, t_end, dt, &init, opts, &mut cb)
+        });
+        let r = &outcome.response;
+        let d = PyDict::new(py);
+        let ns = r.n_samples();
+        let m = r.dofs.len();
+        d.set_item("time", r.time.clone().into_pyarray(py))?;
+        d.set_item("speed", r.speed.clone().into_pyarray(py))?;
+        d.set_item("phi", r.phi.clone().into_pyarray(py))?;
+        d.set_item("q", table(py, &r.q, ns, m)?)?;
+        d.set_item("v", if velocities { Some(table(py, &r.v, ns, m)?) } else { None })?;
+        let nb = 2 * a.bearings.len();
+        d.set_item("bearing_forces", if bearing_forces { Some(table(py, &r.bearing_forces, ns, nb)?) } else { None })?;
+        put_state(py, &d, &r.final_state)?;
+        let st = PyDict::new(py);
+        st.set_item("steps", outcome.stats.steps)?;
+        st.set_item("substeps", outcome.stats.substeps)?;
+        st.set_item("newton_evaluations", outcome.stats.newton_evaluations)?;
+        st.set_item("max_evaluations", outcome.stats.max_evaluations)?;
+        st.set_item("factorizations", outcome.stats.factorizations)?;
+        d.set_item("stats", st)?;
+        d.set_item("error", outcome.error.map(|e| (error_kind(&e), e.to_string())))?;
+        Ok(d)
+    }
+
     /// The linear part: M, C, G, K (dense, n_dof x n_dof) and the gravity load W.
     fn matrices<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
@@ -75,6 +167,155 @@ impl CoreRotor {
         d.set_item("W", a.gravity.clone().into_pyarray(py))?;
         Ok(d)
     }
+}
+
+fn table<'py>(py: Python<'py>, v: &[f64], rows: usize, cols: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let a = Array2::from_shape_vec((rows, cols), v.to_vec())
+        .map_err(|e| PyRuntimeError::new_err(format!("internal shape error: {e}")))?;
+    Ok(a.into_pyarray(py))
+}
+
+fn put_state(py: Python<'_>, d: &Bound<'_, PyDict>, s: &State) -> PyResult<()> {
+    d.set_item("final_time", s.time)?;
+    d.set_item("final_q", s.q.clone().into_pyarray(py))?;
+    d.set_item("final_v", s.v.clone().into_pyarray(py))?;
+    Ok(())
+}
+
+fn error_kind(e: &Error) -> &'static str {
+    match e {
+        Error::InvalidModel { .. } => "model",
+        Error::InvalidState { .. } => "state",
+        Error::Contact { .. } => "contact",
+        Error::Simulation { .. } => "simulation",
+        Error::NoConvergence(_) => "convergence",
+        Error::Interrupted { .. } => "interrupted",
+    }
+}
+
+fn parse_profile(s: &str) -> PyResult<SpeedProfile> {
+    let v: serde_json::Value = serde_json::from_str(s).map_err(|e| PyValueError::new_err(format!("speed profile: {e}")))?;
+    let num = |o: &serde_json::Value, k: &str| -> PyResult<f64> {
+        o.get(k).and_then(|x| x.as_f64()).ok_or_else(|| PyValueError::new_err(format!("speed profile: missing {k}")))
+    };
+    let vec = |o: &serde_json::Value, k: &str| -> PyResult<Vec<f64>> {
+        o.get(k)
+            .and_then(|x| x.as_array())
+            .map(|a| a.iter().filter_map(|x| x.as_f64()).collect())
+            .ok_or_else(|| PyValueError::new_err(format!("speed profile: missing {k}")))
+    };
+    let p = if let Some(w) = v.get("constant") {
+        SpeedProfile::Constant(w.as_f64().ok_or_else(|| PyValueError::new_err("speed profile: constant"))?)
+    } else if let Some(r) = v.get("ramp") {
+        SpeedProfile::Ramp {
+            start_speed: num(r, "start_speed")?,
+            end_speed: num(r, "end_speed")?,
+            start_time: num(r, "start_time")?,
+            end_time: num(r, "end_time")?,
+        }
+    } else if let Some(t) = v.get("tabulated") {
+        SpeedProfile::Tabulated { times: vec(t, "times")?, speeds: vec(t, "speeds")? }
+    } else {
+        return Err(PyValueError::new_err(format!("speed profile: unknown {s}")));
+    };
+    p.validate().map_err(to_py)?;
+    Ok(p)
+}
+
+fn steady_settings(json: &str) -> PyResult<SteadySettings> {
+    let v: serde_json::Value = serde_json::from_str(json).map_err(|e| PyValueError::new_err(format!("settings: {e}")))?;
+    let get = |k: &str| v.get(k).ok_or_else(|| PyValueError::new_err(format!("settings: missing {k}")));
+    let uint = |k: &str| -> PyResult<usize> {
+        get(k)?.as_u64().map(|x| x as usize).ok_or_else(|| PyValueError::new_err(format!("settings: {k} must be a whole number")))
+    };
+    let float = |k: &str| -> PyResult<f64> {
+        get(k)?.as_f64().ok_or_else(|| PyValueError::new_err(format!("settings: {k} must be a number")))
+    };
+    let nodes = get("nodes")?
+        .as_array()
+        .map(|a| a.iter().filter_map(|x| x.as_u64().map(|n| n as usize)).collect())
+        .unwrap_or_default();
+    Ok(SteadySettings {
+        transient_revs: uint("transient_revs")?,
+        record_revs: uint("record_revs")?,
+        steps_per_rev: uint("steps_per_rev")?,
+        section_angle: float("section_angle")?,
+        nodes,
+        trace_per_rev: uint("trace_per_rev")?,
+        newmark: NewmarkOptions {
+            newton_rel_tol: float("tolerance")?,
+            max_halvings: uint("max_halvings")? as u32,
+            callback_every: 0,
+            ..Default::default()
+        },
+    })
+}
+
+fn steady_to_py<'py>(py: Python<'py>, r: &SteadyResult, n_nodes: usize) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let sec = numpy::ndarray::Array3::from_shape_vec((r.n_section, n_nodes, 2), r.section.clone())
+        .map_err(|e| PyRuntimeError::new_err(format!("internal shape error: {e}")))?;
+    let tr = numpy::ndarray::Array3::from_shape_vec((r.n_trace, n_nodes, 2), r.trace.clone())
+        .map_err(|e| PyRuntimeError::new_err(format!("internal shape error: {e}")))?;
+    d.set_item("section", sec.into_pyarray(py))?;
+    d.set_item("trace", tr.into_pyarray(py))?;
+    d.set_item("peaks", r.peaks.clone().into_pyarray(py))?;
+    d.set_item("dt", r.dt)?;
+    d.set_item("trace_dt", r.trace_dt)?;
+    d.set_item("steps", r.stats.steps)?;
+    d.set_item("newton_evaluations", r.stats.newton_evaluations)?;
+    put_state(py, &d, &r.final_state)?;
+    d.set_item("error", r.error.as_ref().map(|e| (error_kind(e), e.to_string())))?;
+    Ok(d)
+}
+
+/// Steady responses of many points in parallel (GIL released): `models` JSON, `speeds` rad/s,
+/// `initials` None or (time, q, v) per point, `settings_json` the shared settings. `threads`
+/// limits the rayon pool (0: all cores).
+#[pyfunction]
+#[pyo3(signature = (models, speeds, initials, settings_json, threads=0))]
+fn steady_points<'py>(
+    py: Python<'py>,
+    models: Vec<String>,
+    speeds: Vec<f64>,
+    initials: Vec<Option<(f64, Vec<f64>, Vec<f64>)>>,
+    settings_json: &str,
+    threads: usize,
+) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    if models.len() != speeds.len() || models.len() != initials.len() {
+        return Err(PyValueError::new_err("models, speeds and initials must have the same length"));
+    }
+    let settings = steady_settings(settings_json)?;
+    let mut asms = Vec::with_capacity(models.len());
+    for m in &models {
+        let spec = RotorSpec::from_json(m).map_err(to_py)?;
+        asms.push(assemble(&spec).map_err(to_py)?);
+    }
+    let points: Vec<(&Assembled, f64, InitialState)> = asms
+        .iter()
+        .zip(speeds.iter())
+        .zip(initials)
+        .map(|((a, &w), init)| {
+            let s = match init {
+                None => InitialState::Rest,
+                Some((time, q, v)) => InitialState::Given { time, q, v },
+            };
+            (a, w, s)
+        })
+        .collect();
+    let results = py.detach(|| -> PyResult<Vec<SteadyResult>> {
+        if threads == 0 {
+            Ok(steady_batch(&points, &settings))
+        } else {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .map_err(|e| PyRuntimeError::new_err(format!("thread pool: {e}")))?;
+            Ok(pool.install(|| steady_batch(&points, &settings)))
+        }
+    })?;
+    let nn = settings.nodes.len();
+    results.iter().map(|r| steady_to_py(py, r, nn)).collect()
 }
 
 /// Evaluate a bearing over 1-D arrays of equal length (the caller broadcasts).
@@ -146,6 +387,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add_class::<CoreRotor>()?;
     m.add_function(wrap_pyfunction!(bearing_eval, m)?)?;
+    m.add_function(wrap_pyfunction!(steady_points, m)?)?;
     m.add("ModelError", py.get_type::<ModelError>())?;
     m.add("StateError", py.get_type::<StateError>())?;
     m.add("ContactError", py.get_type::<ContactError>())?;

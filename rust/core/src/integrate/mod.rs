@@ -3,6 +3,7 @@
 
 pub mod newmark;
 pub mod profile;
+pub mod run;
 
 #[cfg(test)]
 pub(crate) mod testutil;

@@ -1,0 +1,143 @@
+"""Time integration through the Python API: linear references, profiles, continuation, errors."""
+
+import numpy as np
+import pytest
+
+import mrrotor as mr
+from mrrotor.simulate import Ramp, Tabulated
+
+STEEL = mr.Material(density=7800.0, youngs_modulus=2.0e11, poisson_ratio=0.3)
+
+
+def linear_rotor(unbalance=1e-4, damping=200.0, **kw):
+    shaft = mr.Shaft(element_lengths=[0.1] * 8, outer_diameters=0.04, material=STEEL)
+    return mr.Rotor(
+        shafts=[shaft],
+        disks=[
+            mr.Disk(
+                node=4,
+                mass=8.0,
+                polar_inertia=0.05,
+                diametral_inertia=0.03,
+                unbalance=unbalance,
+                unbalance_phase=0.4,
+            )
+        ],
+        bearings=[
+            mr.LinearBearing(node=0, kxx=2e6, kyy=3e6, kxy=1e5, cxx=damping, cyy=damping),
+            mr.LinearBearing(node=8, kxx=2e6, kyy=3e6, kyx=-1e5, cxx=damping, cyy=damping),
+        ],
+        damping_beta=1e-4,
+        **kw,
+    )
+
+
+def harmonic_response(rotor, w):
+    """Steady unbalance response from (-w^2 M + i w (w G + C) + K) Q = F (complex amplitudes)."""
+    m = rotor.matrices()
+    A = -(w**2) * m["M"] + 1j * w * (w * m["G"] + m["C"]) + m["K"]
+    F = np.zeros(rotor.n_dof, complex)
+    for d in rotor.disks:
+        me, ph = d.unbalance, d.unbalance_phase
+        # F = me w^2 (cos(wt + ph), sin(wt + ph)) = Re(me w^2 e^{i ph} (1, -i) e^{i w t})
+        F[rotor.dof(d.node, "x")] += me * w**2 * np.exp(1j * ph)
+        F[rotor.dof(d.node, "y")] += -1j * me * w**2 * np.exp(1j * ph)
+    return np.linalg.solve(A, F)
+
+
+def test_unbalance_response_matches_frequency_domain():
+    r = linear_rotor()
+    w = 250.0
+    Q = harmonic_response(r, w)
+    rev = 2 * np.pi / w
+    dt = rev / 400
+    ds = r.simulate(w, 60 * rev, dt, nodes=[4])
+    last = ds.time.values > ds.time.values[-1] - 4 * rev
+    t = ds.time.values[last]
+    for d in ("x", "y"):
+        ref = np.real(Q[r.dof(4, d)] * np.exp(1j * w * t))
+        got = ds[d].sel(node=4).values[last]
+        amp = np.abs(Q[r.dof(4, d)])
+        # Newmark's period error at 400 steps per revolution: (w dt)^2 / 12 ~ 2e-5 in phase
+        assert np.max(np.abs(got - ref)) < 2e-3 * amp
+
+
+def test_second_order_convergence_in_dt():
+    r = linear_rotor()
+    w, T = 250.0, 0.05
+    ref = r.simulate(w, T, T / 6400, nodes=[4]).x.sel(node=4).values[-1]
+    errs = []
+    for n in (200, 400, 800):
+        x = r.simulate(w, T, T / n, nodes=[4]).x.sel(node=4).values[-1]
+        errs.append(abs(x - ref))
+    assert errs[0] / errs[1] == pytest.approx(4.0, rel=0.15)
+    assert errs[1] / errs[2] == pytest.approx(4.0, rel=0.15)
+
+
+def test_continuation_equals_one_run():
+    r = linear_rotor()
+    one = r.simulate(200.0, 0.02, 1e-4, nodes=[4])
+    a = r.simulate(200.0, 0.01, 1e-4, nodes=[4])
+    b = r.simulate(200.0, 0.01, 1e-4, initial=a, nodes=[4])
+    assert b.time.values[0] == pytest.approx(0.01)
+    assert b.x.values[-1, 0] == pytest.approx(one.x.values[-1, 0], rel=1e-9, abs=1e-15)
+
+
+def test_equilibrium_start_is_static():
+    r = linear_rotor(unbalance=0.0, gravity=9.81)
+    ds = r.simulate(100.0, 0.01, 1e-4, initial="equilibrium", nodes=[4])
+    eq = r.static_equilibrium(100.0)
+    assert eq.y.sel(node=4) < 0
+    np.testing.assert_allclose(ds.y.values[:, 0], eq.y.sel(node=4).values, rtol=1e-9)
+
+
+def test_ramp_and_tabulated_profiles():
+    r = linear_rotor()
+    ramp = Ramp(start_speed=0.0, end_speed=400.0, start_time=0.0, end_time=0.2)
+    ds = r.simulate(ramp, 0.25, 1e-4, nodes=[4], decimation=10)
+    assert ds.speed.values[-1] == pytest.approx(400.0)
+    t = ds.time.values
+    phi_exact = np.where(t < 0.2, 1000.0 * t**2, 400 * 0.2 / 2 + 400.0 * (t - 0.2))
+    np.testing.assert_allclose(ds.phi.values, phi_exact, rtol=1e-12, atol=1e-12)
+    tab = Tabulated(times=(0.0, 0.2), speeds=(0.0, 400.0))
+    ds2 = r.simulate(tab, 0.25, 1e-4, nodes=[4], decimation=10)
+    np.testing.assert_allclose(ds2.x.values, ds.x.values, rtol=1e-10, atol=1e-16)
+
+
+@pytest.mark.parametrize(
+    "kw,match",
+    [
+        (dict(duration=-1.0), "duration"),
+        (dict(dt=0.0), "dt"),
+        (dict(dt=float("nan")), "dt"),
+        (dict(speed="fast"), "speed"),
+        (dict(speed=float("inf")), "speed"),
+        (dict(nodes=[99]), "node 99"),
+        (dict(decimation=0), "decimation"),
+        (dict(initial="somewhere"), "initial"),
+    ],
+)
+def test_bad_arguments(kw, match):
+    args = dict(speed=100.0, duration=0.01, dt=1e-4)
+    args.update(kw)
+    with pytest.raises(ValueError, match=match):
+        linear_rotor().simulate(**args)
+
+
+@pytest.mark.parametrize(
+    "profile,match",
+    [
+        (lambda: Ramp(0.0, 100.0, start_time=1.0, end_time=1.0), "end_time"),
+        (lambda: Tabulated(times=(0.0, 0.0), speeds=(1.0, 2.0)), "increasing"),
+        (lambda: Tabulated(times=(0.0,), speeds=(1.0, 2.0)), "same length"),
+    ],
+)
+def test_bad_profiles(profile, match):
+    with pytest.raises(ValueError, match=match):
+        linear_rotor().simulate(profile(), 0.01, 1e-4)
+
+
+def test_decimation_and_nodes():
+    ds = linear_rotor().simulate(100.0, 0.01, 1e-4, nodes=[0, 4], decimation=5)
+    assert ds.x.shape == (21, 2)
+    assert list(ds.node.values) == [0, 4]
