@@ -21,6 +21,11 @@ use mrrotor_core::integrate::run;
 use mrrotor_core::model::{BearingSpec, RotorSpec};
 use mrrotor_core::Error;
 
+/// A state handed over from Python: (time s, q, v).
+type PyState = (f64, Vec<f64>, Vec<f64>);
+/// Equilibrium displacements and the bearing coefficient table.
+type PyEquilibrium<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
+
 create_exception!(_core, ModelError, PyValueError, "An invalid model parameter.");
 create_exception!(_core, StateError, PyValueError, "An inadmissible journal state.");
 create_exception!(_core, ContactError, StateError, "The journal reached the bearing wall (e >= c).");
@@ -75,7 +80,7 @@ impl CoreRotor {
         &self,
         py: Python<'py>,
         speed: f64,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
+    ) -> PyResult<PyEquilibrium<'py>> {
         let a = &self.inner;
         let eq = py
             .detach(|| static_equilibrium(a, speed, 0.0, None, &EquilibriumOptions::default()))
@@ -96,7 +101,7 @@ impl CoreRotor {
         profile_json: &str,
         t_end: f64,
         dt: f64,
-        initial: Option<(f64, Vec<f64>, Vec<f64>)>,
+        initial: Option<PyState>,
         dofs: Vec<usize>,
         decimation: usize,
         velocities: bool,
@@ -278,7 +283,7 @@ fn steady_points<'py>(
     py: Python<'py>,
     models: Vec<String>,
     speeds: Vec<f64>,
-    initials: Vec<Option<(f64, Vec<f64>, Vec<f64>)>>,
+    initials: Vec<Option<PyState>>,
     settings_json: &str,
     threads: usize,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {

@@ -38,7 +38,7 @@ impl SteadySettings {
         if self.steps_per_rev < 8 {
             return Err(Error::invalid("steps_per_rev", self.steps_per_rev, "must be >= 8"));
         }
-        if self.trace_per_rev == 0 || self.steps_per_rev % self.trace_per_rev != 0 {
+        if self.trace_per_rev == 0 || !self.steps_per_rev.is_multiple_of(self.trace_per_rev) {
             return Err(Error::invalid(
                 "trace_per_rev",
                 self.trace_per_rev,
