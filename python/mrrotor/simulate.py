@@ -9,7 +9,6 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
-from . import _core
 from ._core import SimulationError
 
 
@@ -33,8 +32,12 @@ class Ramp:
                 f"Ramp.end_time = {self.end_time!r} must be later than start_time = "
                 f"{self.start_time!r}"
             )
-        return {"ramp": {k: float(getattr(self, k)) for k in
-                         ("start_speed", "end_speed", "start_time", "end_time")}}
+        return {
+            "ramp": {
+                k: float(getattr(self, k))
+                for k in ("start_speed", "end_speed", "start_time", "end_time")
+            }
+        }
 
     def speed_at(self, t):
         s = np.clip((np.asarray(t) - self.start_time) / (self.end_time - self.start_time), 0, 1)
@@ -100,7 +103,9 @@ def _initial_state(rotor, initial, speed0: float):
                 f"initial: final state has {q.shape[0]} DOFs, this rotor has {rotor.n_dof}"
             )
         return float(initial.attrs["final_time"]), q, v
-    raise ValueError(f"initial = {type(initial).__name__}: expected None, 'equilibrium' or a result")
+    raise ValueError(
+        f"initial = {type(initial).__name__}: expected None, 'equilibrium' or a result"
+    )
 
 
 def _progress_bar(progress, t0: float, t_end: float):
@@ -157,8 +162,8 @@ def simulate(
     if not (np.isfinite(tolerance) and 0 < tolerance < 1):
         raise ValueError(f"tolerance = {tolerance!r} must lie in (0, 1)")
     prof = _profile_json(speed)
-    speed0 = float(speed) if not isinstance(speed, (Ramp, Tabulated)) else float(
-        speed.speed_at(0.0)
+    speed0 = (
+        float(speed) if not isinstance(speed, (Ramp, Tabulated)) else float(speed.speed_at(0.0))
     )
     if nodes is None:
         nodes = list(range(rotor.n_nodes))
@@ -173,8 +178,17 @@ def simulate(
     bar, cb = _progress_bar(progress, t0, t0 + duration)
     try:
         out = core.simulate(
-            prof, float(t0 + duration), float(dt), init, dofs, int(decimation), bool(velocities),
-            bool(bearing_forces), float(tolerance), int(max_halvings), cb,
+            prof,
+            float(t0 + duration),
+            float(dt),
+            init,
+            dofs,
+            int(decimation),
+            bool(velocities),
+            bool(bearing_forces),
+            float(tolerance),
+            int(max_halvings),
+            cb,
         )
     finally:
         if bar is not None:

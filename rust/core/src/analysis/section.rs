@@ -28,20 +28,20 @@ pub struct SectionPoint {
 /// Returns `(i, s)` pairs: the crossing lies between samples i and i + 1 at fraction s.
 pub fn angle_crossings(phi: &[f64], phi0: f64) -> Vec<(usize, f64)> {
     let two_pi = std::f64::consts::TAU;
+    // The revolution count of every sample is computed once, so a crossing that falls (to
+    // rounding) on a sample is reported exactly once.
+    let rev = |p: f64| ((p - phi0) / two_pi).floor();
     let mut out = Vec::new();
     for i in 0..phi.len().saturating_sub(1) {
         let (a, b) = (phi[i], phi[i + 1]);
         if b <= a {
             continue;
         }
-        // smallest k with phi0 + 2 pi k > a
-        let mut k = ((a - phi0) / two_pi).floor() + 1.0;
-        loop {
+        let (ka, kb) = (rev(a), rev(b));
+        let mut k = ka + 1.0;
+        while k <= kb {
             let target = phi0 + two_pi * k;
-            if target > b {
-                break;
-            }
-            out.push((i, (target - a) / (b - a)));
+            out.push((i, ((target - a) / (b - a)).clamp(0.0, 1.0)));
             k += 1.0;
         }
     }
@@ -118,6 +118,20 @@ mod tests {
         for (k, (i, s)) in c.iter().enumerate() {
             let p = phi[*i] + s * (phi[i + 1] - phi[*i]);
             assert!((p - (0.5 + TAU * k as f64)).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn crossings_on_samples_are_reported_once() {
+        // 64 steps per revolution: every 64th sample lies on a crossing up to rounding
+        let dphi = TAU / 64.0;
+        let phi: Vec<f64> = (0..64 * 40 + 1).map(|i| 40.0 * TAU + i as f64 * dphi).collect();
+        let c = angle_crossings(&phi, 0.0);
+        assert!(c.len() == 40 || c.len() == 41, "{}", c.len());
+        for w in c.windows(2) {
+            let t0 = w[0].0 as f64 + w[0].1;
+            let t1 = w[1].0 as f64 + w[1].1;
+            assert!((t1 - t0 - 64.0).abs() < 1e-6, "{t0} {t1}");
         }
     }
 
