@@ -7,7 +7,7 @@ pub mod linear;
 pub mod mr;
 pub mod short;
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::model::BearingSpec;
 
 /// Journal centre relative to the bearing centre (m) and its velocity (m/s).
@@ -46,4 +46,50 @@ pub fn build(spec: &BearingSpec) -> Result<Option<Box<dyn Bearing>>> {
         BearingSpec::Short(s) => Some(Box::new(short::ShortBearing::new(s)?)),
         BearingSpec::Mr(m) => Some(Box::new(mr::MrBearing::new(m)?)),
     })
+}
+
+/// Check a journal state before a force evaluation: every component and the speed finite, and the
+/// journal inside the clearance circle. Returns the eccentricity e = |(x, y)| (m).
+pub(crate) fn check_state(name: impl FnOnce() -> String, s: &JournalState, speed: f64, clearance: f64) -> Result<f64> {
+    if !(s.x.is_finite() && s.y.is_finite() && s.vx.is_finite() && s.vy.is_finite() && speed.is_finite()) {
+        return Err(Error::InvalidState {
+            bearing: name(),
+            reason: format!("non-finite journal state or speed (speed = {speed:e} rad/s)"),
+            x: s.x,
+            y: s.y,
+            vx: s.vx,
+            vy: s.vy,
+        });
+    }
+    let e = (s.x * s.x + s.y * s.y).sqrt();
+    if e >= clearance {
+        return Err(Error::Contact { bearing: name(), eccentricity_ratio: e / clearance });
+    }
+    Ok(e)
+}
+
+/// Guard against overflow very close to the wall: a force law never returns non-finite numbers.
+pub(crate) fn check_finite(name: impl FnOnce() -> String, s: &JournalState, fj: ForceJacobian) -> Result<ForceJacobian> {
+    let ok = fj.force.iter().chain(fj.jac.iter().flatten()).all(|v| v.is_finite());
+    if ok {
+        Ok(fj)
+    } else {
+        Err(Error::InvalidState {
+            bearing: name(),
+            reason: "the film force overflows this close to the wall".into(),
+            x: s.x,
+            y: s.y,
+            vx: s.vx,
+            vy: s.vy,
+        })
+    }
+}
+
+/// Validation helper for the constructors: finite and > 0.
+pub(crate) fn require_positive(field: &str, v: f64, who: &str) -> Result<()> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid(field, v, format!("{who}: must be finite and > 0")))
+    }
 }
