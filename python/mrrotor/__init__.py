@@ -6,7 +6,7 @@ analyses that turn responses into insight (orbits, bifurcation, waterfall, run-u
 modal analysis. SI units throughout.
 """
 
-from . import examples
+from . import analysis, examples
 from ._core import (
     ContactError,
     ConvergenceError,
@@ -15,6 +15,7 @@ from ._core import (
     StateError,
 )
 from ._core import __version__ as __version__
+from .analysis.sweep import SteadyOptions, bifurcation, open_sweep
 from .linear import ModalResult, Mode
 from .model import (
     Disk,
@@ -27,6 +28,7 @@ from .model import (
     ShortBearing,
 )
 from .rotor import Rotor
+from .simulate import Ramp, Tabulated
 
 __all__ = [
     "ContactError",
@@ -36,6 +38,12 @@ __all__ = [
     "MRBearing",
     "Material",
     "ModalResult",
+    "Ramp",
+    "SteadyOptions",
+    "Tabulated",
+    "analysis",
+    "bifurcation",
+    "open_sweep",
     "Mode",
     "ModelError",
     "ModelWarning",

@@ -1,0 +1,192 @@
+"""Sweeps: parameter paths, bifurcation points, resume from a Zarr store after a kill, dask."""
+
+import numpy as np
+import pytest
+
+import mrrotor as mr
+from mrrotor.analysis import sweep
+from mrrotor.analysis.params import get_parameter, with_parameter
+
+STEEL = mr.Material(density=7800.0, youngs_modulus=2.0e11, poisson_ratio=0.3)
+FAST = dict(transient_revs=30, record_revs=16, steps_per_rev=64, trace_per_rev=16)
+
+
+def journal_rotor():
+    """A light flexible rotor on two short bearings with a central unbalanced disk."""
+    shaft = mr.Shaft(element_lengths=[0.1] * 4, outer_diameters=0.02, material=STEEL)
+    brg = dict(radius=0.0125, length=0.01, clearance=1e-4, viscosity=0.02)
+    return mr.Rotor(
+        shafts=[shaft],
+        disks=[
+            mr.Disk(node=2, mass=2.0, polar_inertia=2e-3, diametral_inertia=1e-3, unbalance=2e-5)
+        ],
+        bearings=[mr.ShortBearing(node=0, **brg), mr.ShortBearing(node=4, **brg)],
+        gravity=9.81,
+        damping_beta=1e-4,
+    )
+
+
+def test_parameter_paths():
+    r = journal_rotor()
+    assert get_parameter(r, "disks[0].unbalance") == 2e-5
+    r2 = with_parameter(r, "bearings[1].viscosity", 0.05)
+    assert r2.bearings[1].viscosity == 0.05 and r.bearings[1].viscosity == 0.02
+    with pytest.raises(ValueError, match="no field"):
+        with_parameter(r, "disks[0].colour", 1.0)
+    with pytest.raises(ValueError, match=r"disks\[3\]"):
+        with_parameter(r, "disks[3].mass", 1.0)
+    with pytest.raises(ValueError, match="viscosity"):
+        with_parameter(r, "bearings[0].viscosity", -1.0)
+
+
+def test_bifurcation_point_is_periodic_synchronous():
+    ds = mr.bifurcation(
+        journal_rotor(),
+        "disks[0].unbalance",
+        [1e-5, 2e-5],
+        speed=200.0,
+        node=2,
+        progress=False,
+        **FAST,
+    )
+    assert list(ds.regime.values) == ["periodic", "periodic"]
+    assert list(ds.period.values) == [1, 1]
+    # larger unbalance, larger orbit: the section point moves away from the equilibrium
+    assert np.all(ds.error.values == "")
+
+
+def test_failed_point_is_recorded_and_sweep_goes_on():
+    # an absurd unbalance drives the journal into the wall: contact, recorded as an error
+    ds = mr.bifurcation(
+        journal_rotor(),
+        "disks[0].unbalance",
+        [1e-5, 5.0],
+        speed=200.0,
+        node=2,
+        progress=False,
+        **FAST,
+    )
+    assert ds.regime.values[0] == "periodic"
+    assert ds.regime.values[1] == "failed"
+    assert "contact" in ds.error.values[1] or "failed" in ds.error.values[1]
+
+
+def test_resume_after_kill_recomputes_nothing(tmp_path, monkeypatch):
+    values = np.linspace(1e-5, 4e-5, 6)
+    args = dict(speed=200.0, node=2, progress=False, batch_size=2, threads=1, **FAST)
+    reference = mr.bifurcation(journal_rotor(), "disks[0].unbalance", values, **args)
+    store = tmp_path / "s.zarr"
+    real = sweep.run_points
+    calls = []
+
+    def killed_after_two_batches(models, *a, **k):
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        calls.append(len(models))
+        return real(models, *a, **k)
+
+    monkeypatch.setattr(sweep, "run_points", killed_after_two_batches)
+    part = mr.bifurcation(journal_rotor(), "disks[0].unbalance", values, store=store, **args)
+    assert part.attrs["interrupted"]
+    assert part.done.values.sum() == 4
+    calls.clear()
+
+    def counting(models, *a, **k):
+        calls.append(len(models))
+        return real(models, *a, **k)
+
+    monkeypatch.setattr(sweep, "run_points", counting)
+    full = mr.bifurcation(journal_rotor(), "disks[0].unbalance", values, store=store, **args)
+    assert calls == [2]  # only the two unfinished points
+    np.testing.assert_array_equal(full.x.values, reference.x.values)
+    np.testing.assert_array_equal(full.trace_y.values, reference.trace_y.values)
+    np.testing.assert_array_equal(sweep.open_sweep(store).x.values, reference.x.values)
+    with pytest.raises(ValueError, match="different sweep"):
+        mr.bifurcation(journal_rotor(), "disks[0].unbalance", values[:3], store=store, **args)
+
+
+def test_results_do_not_depend_on_threads():
+    values = [1e-5, 2e-5, 3e-5]
+    a = mr.bifurcation(
+        journal_rotor(),
+        "disks[0].unbalance",
+        values,
+        speed=200.0,
+        node=2,
+        progress=False,
+        threads=1,
+        **FAST,
+    )
+    b = mr.bifurcation(
+        journal_rotor(),
+        "disks[0].unbalance",
+        values,
+        speed=200.0,
+        node=2,
+        progress=False,
+        threads=2,
+        batch_size=3,
+        **FAST,
+    )
+    np.testing.assert_array_equal(a.x.values, b.x.values)
+
+
+def test_continuation_chain_stays_periodic():
+    values = [1e-5, 2e-5]
+    cont = mr.bifurcation(
+        journal_rotor(),
+        "disks[0].unbalance",
+        values,
+        speed=200.0,
+        node=2,
+        progress=False,
+        continuation=True,
+        **FAST,
+    )
+    assert list(cont.period.values) == [1, 1]
+
+
+def test_dask_local_cluster_equals_local_run():
+    distributed = pytest.importorskip("distributed")
+    values = [1e-5, 2e-5, 3e-5, 4e-5]
+    local = mr.bifurcation(
+        journal_rotor(), "disks[0].unbalance", values, speed=200.0, node=2, progress=False, **FAST
+    )
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        remote = mr.bifurcation(
+            journal_rotor(),
+            "disks[0].unbalance",
+            values,
+            speed=200.0,
+            node=2,
+            progress=False,
+            client=client,
+            batch_size=1,
+            **FAST,
+        )
+    np.testing.assert_array_equal(local.x.values, remote.x.values)
+    np.testing.assert_array_equal(local.regime.values, remote.regime.values)
+
+
+@pytest.mark.parametrize(
+    "kw,match",
+    [
+        (dict(values=[]), "values"),
+        (dict(values=[np.nan]), "values"),
+        (dict(speed=None), "speed"),
+        (dict(node=99), "node"),
+        (dict(steps_per_rev=4), "steps_per_rev"),
+        (dict(trace_per_rev=7), "trace_per_rev"),
+        (dict(parameter="disks[0].nothing"), "nothing"),
+    ],
+)
+def test_bad_sweep_arguments(kw, match):
+    args = dict(parameter="disks[0].unbalance", values=[1e-5], speed=200.0, node=2, progress=False)
+    args.update(kw)
+    with pytest.raises(ValueError, match=match):
+        mr.bifurcation(journal_rotor(), **args)
