@@ -15,6 +15,7 @@ from ._core import (
     StateError,
 )
 from ._core import __version__ as __version__
+from .analysis.diagrams import run_up, waterfall
 from .analysis.sweep import SteadyOptions, bifurcation, open_sweep
 from .linear import ModalResult, Mode
 from .model import (
@@ -44,6 +45,8 @@ __all__ = [
     "analysis",
     "bifurcation",
     "open_sweep",
+    "run_up",
+    "waterfall",
     "Mode",
     "ModelError",
     "ModelWarning",

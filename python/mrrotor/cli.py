@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .io import save_netcdf
+
 
 def _load_model(spec: str):
     from . import examples
@@ -41,13 +43,146 @@ def _cmd_campbell(args) -> int:
     lines += [f"{w:20.3f}  {w * 60 / (2 * np.pi):9.1f}  {w / (2 * np.pi):8.3f}" for w in crit]
     table = "\n".join(lines)
     (out / "critical_speeds.txt").write_text(table + "\n")
-    ds.to_netcdf(out / "campbell.nc", engine="h5netcdf")
+    save_netcdf(ds, out / "campbell.nc")
     print(
         f"Campbell diagram of {args.model}: {len(crit)} critical speeds (1x) up to "
         f"{args.max_rpm:g} rpm"
     )
     print(table)
     print(f"wrote {png}, {out / 'critical_speeds.txt'}, {out / 'campbell.nc'}")
+    return 0
+
+
+def _values(text: str) -> np.ndarray:
+    """'a:b:n' (n values from a to b) or 'v1,v2,...'."""
+    try:
+        if ":" in text:
+            a, b, n = text.split(":")
+            if int(n) < 1:
+                raise ValueError
+            return np.linspace(float(a), float(b), int(n))
+        return np.array([float(v) for v in text.split(",")])
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"--values {text!r}: expected START:STOP:COUNT or a comma-separated list"
+        ) from None
+
+
+def _positive(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (np.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0")
+    return v
+
+
+def _speed(args) -> float:
+    return args.speed * 2 * np.pi / 60.0 if args.rpm else args.speed
+
+
+def _cmd_simulate(args) -> int:
+    from . import plots
+
+    rotor = _load_model(args.model)
+    nodes = args.nodes or list(range(rotor.n_nodes))
+    ds = rotor.simulate(
+        _speed(args),
+        args.duration,
+        args.dt,
+        initial=args.initial,
+        nodes=nodes,
+        decimation=args.decimation,
+        progress=not args.quiet,
+    )
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    save_netcdf(ds, out)
+    node = nodes[0] if args.plot_node is None else args.plot_node
+    fig = plots.orbit(ds, node, last_revs=10)
+    png = out.with_suffix(".png")
+    fig.savefig(png, bbox_inches="tight")
+    amp = 0.5 * float(np.ptp(ds.y.sel(node=node).values[len(ds.time) // 2 :]))
+    print(
+        f"simulated {args.duration:g} s at {_speed(args):g} rad/s: {ds.attrs['stats_steps']} "
+        f"steps; node {node}: vertical amplitude {amp * 1e6:.4g} um over the second half"
+    )
+    print(f"wrote {out} and {png}")
+    return 0
+
+
+def _cmd_sweep(args) -> int:
+    from . import plots
+    from .analysis.sweep import bifurcation
+
+    rotor = _load_model(args.model)
+    client = None
+    if args.scheduler:
+        from distributed import Client
+
+        client = Client(args.scheduler)
+    try:
+        ds = bifurcation(
+            rotor,
+            args.parameter,
+            args.values,
+            speed=None if args.speed is None else _speed(args),
+            node=args.node,
+            continuation=args.continuation,
+            store=args.store,
+            client=client,
+            progress=not args.quiet,
+            transient_revs=args.transient_revs,
+            record_revs=args.record_revs,
+            steps_per_rev=args.steps_per_rev,
+        )
+    finally:
+        if client is not None:
+            client.close()
+    if args.out:
+        out = Path(args.out)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        save_netcdf(ds, out)
+        fig = plots.bifurcation(ds)
+        fig.savefig(out.with_suffix(".png"), bbox_inches="tight")
+        print(f"wrote {out} and {out.with_suffix('.png')}")
+    counts = {r: int((ds.regime.values == r).sum()) for r in np.unique(ds.regime.values)}
+    print(f"{ds.value.size} points: " + ", ".join(f"{v} {k}" for k, v in counts.items()))
+    if ds.attrs.get("interrupted"):
+        print(
+            "interrupted: run the same command again to resume"
+            if args.store
+            else "interrupted (no --store: finished points are in the output only)"
+        )
+        return 130
+    return 0
+
+
+def _cmd_plot(args) -> int:
+    import xarray as xr
+
+    from . import plots
+    from .analysis.sweep import open_sweep
+
+    src = Path(args.result)
+    if not src.exists():
+        raise SystemExit(f"mrrotor: {src} does not exist")
+    ds = open_sweep(src) if src.is_dir() else xr.open_dataset(src, engine="h5netcdf")
+    out = Path(args.out) if args.out else src.with_suffix(".png")
+    if "time" in ds.dims:
+        node = int(ds.node.values[0]) if args.node is None else args.node
+        fig = plots.orbit(ds, node)
+    elif "value" in ds.dims:
+        fig = plots.bifurcation(ds)
+    elif "order" in ds.dims:
+        fig = plots.waterfall(ds)
+    elif "mode" in ds.dims and "speed" in ds.dims:
+        fig = plots.campbell(ds)
+    else:
+        raise SystemExit(f"mrrotor: {src} is not a result mrrotor knows how to plot")
+    fig.savefig(out, bbox_inches="tight")
+    print(f"wrote {out}")
     return 0
 
 
@@ -64,6 +199,60 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--modes", type=int, default=8, help="number of modes")
     c.add_argument("--out", default="out", help="output folder")
     c.set_defaults(func=_cmd_campbell)
+
+    s = sub.add_parser("simulate", help="nonlinear time response of a model")
+    s.add_argument("model", help="a model file (TOML) or a built-in example name")
+    s.add_argument(
+        "--speed", type=_positive, required=True, help="speed [rad/s, or rpm with --rpm]"
+    )
+    s.add_argument("--rpm", action="store_true", help="--speed is in rpm")
+    s.add_argument("--duration", type=_positive, required=True, help="simulated time [s]")
+    s.add_argument("--dt", type=_positive, required=True, help="time step [s]")
+    s.add_argument("--nodes", type=int, nargs="*", help="nodes to record (default all)")
+    s.add_argument("--decimation", type=int, default=1, help="keep every k-th step")
+    s.add_argument(
+        "--initial",
+        choices=["equilibrium"],
+        default=None,
+        help="start from the static equilibrium (default: at rest, centred)",
+    )
+    s.add_argument("--plot-node", type=int, default=None, help="node of the orbit plot")
+    s.add_argument("--out", default="out/simulation.nc", help="result file (netCDF)")
+    s.add_argument("--quiet", action="store_true", help="no progress bar")
+    s.set_defaults(func=_cmd_simulate)
+
+    w = sub.add_parser("sweep", help="bifurcation sweep over a model parameter")
+    w.add_argument("model", help="a model file (TOML) or a built-in example name")
+    w.add_argument(
+        "--parameter",
+        required=True,
+        help="path of the swept parameter, e.g. couplings[0].radial_offset, or speed",
+    )
+    w.add_argument(
+        "--values", type=_values, required=True, help="START:STOP:COUNT or v1,v2,... (SI units)"
+    )
+    w.add_argument("--speed", type=_positive, help="running speed [rad/s, or rpm with --rpm]")
+    w.add_argument("--rpm", action="store_true", help="--speed is in rpm")
+    w.add_argument("--node", type=int, default=0, help="node sampled")
+    w.add_argument("--store", help="Zarr store: written point by point, resumed when it exists")
+    w.add_argument("--scheduler", help="address of a dask.distributed scheduler")
+    w.add_argument(
+        "--continuation",
+        action="store_true",
+        help="start each point from the previous one's final state",
+    )
+    w.add_argument("--transient-revs", type=int, default=200)
+    w.add_argument("--record-revs", type=int, default=64)
+    w.add_argument("--steps-per-rev", type=int, default=256)
+    w.add_argument("--out", help="also write the result (netCDF) and its plot")
+    w.add_argument("--quiet", action="store_true", help="no progress bar")
+    w.set_defaults(func=_cmd_sweep)
+
+    pl = sub.add_parser("plot", help="plot a result (netCDF file or sweep store)")
+    pl.add_argument("result")
+    pl.add_argument("--node", type=int, default=None)
+    pl.add_argument("--out", default=None, help="PNG file (default: beside the result)")
+    pl.set_defaults(func=_cmd_plot)
     return p
 
 
@@ -74,6 +263,9 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as e:
         print(f"mrrotor: error: {e}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("mrrotor: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -37,3 +37,16 @@ def read_toml(path: str | Path):
     except tomllib.TOMLDecodeError as e:
         raise ValueError(f"{p}: not a valid TOML file: {e}") from e
     return rotor_from_dict(data)
+
+
+def save_netcdf(ds, path: str | Path) -> None:
+    """Write a result as netCDF-4 (booleans, which netCDF lacks, are stored as 0/1 bytes)."""
+    import numpy as np
+
+    out = ds.copy()
+    for name, var in out.variables.items():
+        if var.dtype == bool:
+            out[name] = var.astype(np.int8)
+    out.attrs = {k: (int(v) if isinstance(v, bool | np.bool_) else v) for k, v in out.attrs.items()}
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    out.to_netcdf(path, engine="h5netcdf")

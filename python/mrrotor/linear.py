@@ -13,6 +13,7 @@ import xarray as xr
 from ._core import ConvergenceError
 
 COEFFS = ("kxx", "kxy", "kyx", "kyy", "cxx", "cxy", "cyx", "cyy")
+OVERDAMPED = 0.999  # damping ratio from which a complex pair counts as an overdamped motion
 
 
 def _equilibrium_state(rotor, speed: float):
@@ -171,7 +172,8 @@ def modal(rotor, speed: float = 0.0, *, linearize: bool = True) -> ModalResult:
 
     Nonlinear bearings enter with their linearized coefficients about
     ``static_equilibrium(speed)``. Returns one :class:`Mode` per complex-conjugate pair, sorted
-    by damped frequency (overdamped real eigenvalues are left out).
+    by damped frequency (overdamped motions, real eigenvalues or pairs with a damping ratio of
+    0.999 or more, are left out).
     """
     mats = linearized_matrices(rotor, speed) if linearize else rotor.matrices()
     M, K = mats["M"], mats["K"]
@@ -184,7 +186,9 @@ def modal(rotor, speed: float = 0.0, *, linearize: bool = True) -> ModalResult:
     A[n:, n:] = -Minv @ D
     lam, vec = scipy.linalg.eig(A)
     scale = np.max(np.abs(lam)) if lam.size else 1.0
-    keep = lam.imag > 1e-9 * scale
+    # one of each conjugate pair; overdamped motions (real eigenvalues, which the gyroscopic
+    # coupling of two of them turns into a pair with zeta ~ 1) are not modes of vibration
+    keep = (lam.imag > 1e-9 * scale) & (-lam.real < OVERDAMPED * np.abs(lam))
     lam, vec = lam[keep], vec[:n, keep]
     order = np.argsort(lam.imag)
     nd = np.array(rotor._node_dof())
@@ -205,9 +209,14 @@ def modal(rotor, speed: float = 0.0, *, linearize: bool = True) -> ModalResult:
     return ModalResult(modes, float(speed))
 
 
-def campbell(rotor, speeds, n_modes: int = 8, harmonics=(1.0,)) -> xr.Dataset:
+def campbell(
+    rotor, speeds, n_modes: int = 8, harmonics=(1.0,), max_damping_ratio: float = 0.2
+) -> xr.Dataset:
     """Campbell diagram: damped frequencies (Hz) of the first ``n_modes`` modes over ``speeds``
     (rad/s) and the critical speeds where a forward mode crosses each harmonic line.
+
+    Crossings of modes damped above ``max_damping_ratio`` are not critical speeds (an
+    amplification factor 1 / (2 zeta) below 2.5 shows no resonance peak; API 684).
 
     Returns an ``xarray.Dataset`` over (speed, mode) with ``frequency_hz``, ``damping_ratio``,
     ``log_dec``, ``whirl``, and per harmonic a variable ``critical_speeds_<h>x`` (rad/s).
@@ -242,6 +251,8 @@ def campbell(rotor, speeds, n_modes: int = 8, harmonics=(1.0,)) -> xr.Dataset:
             for i in range(speeds.size - 1):
                 if np.isfinite(d[i]) and np.isfinite(d[i + 1]) and d[i] * d[i + 1] < 0:
                     if wh[i, j] == "backward" and wh[i + 1, j] == "backward":
+                        continue
+                    if min(z[i, j], z[i + 1, j]) > max_damping_ratio:
                         continue
                     t = d[i] / (d[i] - d[i + 1])
                     crit.append(speeds[i] + t * (speeds[i + 1] - speeds[i]))

@@ -42,3 +42,97 @@ def campbell(ds, ax=None, harmonics=(1.0,)):
     ax.set_title("Campbell diagram (solid: forward, dashed: backward whirl)")
     _style(ax)
     return ax.figure
+
+
+UM = 1e6
+
+
+def orbit(ds, node, ax=None, label=None, last_revs: float | None = None):
+    """Orbit y(x) at ``node`` of a :func:`mrrotor.Rotor.simulate` result, in um."""
+    if ax is None:
+        _, ax = plt.subplots(figsize=(5, 5), dpi=120)
+    d = ds.sel(node=node)
+    if last_revs is not None:
+        d = d.where(d.phi >= float(d.phi[-1]) - 2 * np.pi * last_revs, drop=True)
+    ax.plot(d.x * UM, d.y * UM, lw=1.0, label=label)
+    ax.set_xlabel("x [um]")
+    ax.set_ylabel("y [um]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_title(f"orbit at node {node}")
+    return _style(ax).figure
+
+
+def time_trace(ds, node, var="y", ax=None):
+    """Displacement against time at ``node``, in um."""
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 3.5), dpi=120)
+    ax.plot(ds.time, ds[var].sel(node=node) * UM, lw=0.8)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel(f"{var} [um]")
+    ax.set_title(f"{var} at node {node}")
+    return _style(ax).figure
+
+
+def spectrum_plot(freqs, amp, ax=None, speed_hz=None, title="spectrum"):
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 3.5), dpi=120)
+    ax.plot(freqs, amp * UM, lw=1.0)
+    if speed_hz:
+        for k in (0.5, 1, 2):
+            ax.axvline(k * speed_hz, color="k", ls=":", lw=0.8)
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("amplitude [um]")
+    ax.set_title(title)
+    return _style(ax).figure
+
+
+def bifurcation(ds, ax=None, scale=UM, var="x", what="section"):
+    """Bifurcation diagram from :func:`mrrotor.bifurcation`: the section points (or the peaks of
+    x with ``what="peaks"``) against the parameter."""
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 4.5), dpi=120)
+    vals = ds.value.values
+    data = ds[var].values if what == "section" else ds.peak_x.values
+    xs = np.repeat(vals, data.shape[1])
+    ys = data.ravel()
+    ok = np.isfinite(ys)
+    par = ds.attrs["parameter"]
+    xscale = 1e6 if par.endswith("offset") and np.nanmax(np.abs(vals)) < 1e-3 else 1.0
+    ax.plot(xs[ok] * xscale, ys[ok] * scale, "k.", ms=1.5)
+    ax.set_xlabel(f"{par}" + (" [um]" if xscale == 1e6 else ""))
+    ax.set_ylabel(f"{'section ' + var if what == 'section' else 'peaks of x'} [um]")
+    ax.set_title(f"bifurcation diagram at node {ds.attrs['node']}")
+    return _style(ax).figure
+
+
+def waterfall(wf, ax=None, max_order=3.0):
+    """Cascade of steady spectra over speed (offset lines) with the 0.5x, 1x and 2x lines."""
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 5), dpi=120)
+    amp = wf.amplitude.values * UM
+    top = np.nanmax(amp) if np.isfinite(amp).any() else 1.0
+    speeds = wf.speed.values
+    step = (speeds[-1] - speeds[0]) / max(len(speeds) - 1, 1) if len(speeds) > 1 else 1.0
+    orders = wf.order.values
+    sel = orders <= max_order
+    for i, w in enumerate(speeds):
+        f = w * orders[sel] / (2 * np.pi)
+        ax.plot(f, w * RPM + amp[i, sel] / top * 3 * step * RPM, "k-", lw=0.7)
+    for k in (0.5, 1.0, 2.0):
+        ax.plot(k * speeds / (2 * np.pi), speeds * RPM, "--", lw=0.8, label=f"{k:g}x")
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("speed [rpm] (lines: amplitude)")
+    ax.set_title(f"waterfall at node {wf.attrs['node']} ({wf.attrs['direction']})")
+    ax.legend()
+    return _style(ax).figure
+
+
+def run_up(ru, ax=None, var="amplitude_y", label=None):
+    """Amplitude against speed (Hz) of :func:`mrrotor.run_up`."""
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 4), dpi=120)
+    ax.plot(ru.speed / (2 * np.pi), ru[var] * UM, lw=1.0, label=label)
+    ax.set_xlabel("speed [Hz]")
+    ax.set_ylabel(f"{var.replace('_', ' ')} [um]")
+    ax.set_title(f"run-up at node {ru.attrs['node']}")
+    return _style(ax).figure

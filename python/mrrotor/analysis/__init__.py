@@ -10,8 +10,11 @@ from .classify import (
     spectrum,
     zero_one_test,
 )
+from .diagrams import run_up, waterfall
 
 __all__ = [
+    "run_up",
+    "waterfall",
     "Classification",
     "classify",
     "dominant_lines",

@@ -1,0 +1,84 @@
+"""Waterfall, run-up and the command line."""
+
+import numpy as np
+import pytest
+import xarray as xr
+from test_sweep import FAST, journal_rotor
+
+import mrrotor as mr
+from mrrotor.cli import main
+
+
+def test_waterfall_shows_half_speed_whirl_above_threshold():
+    r = journal_rotor()
+    threshold = r.stability_threshold((10.0, 3000.0))
+    speeds = [0.6 * threshold, 1.4 * threshold]
+    wf = mr.waterfall(r, speeds, node=2, progress=False, **{**FAST, "transient_revs": 150})
+    below, above = wf.subsynchronous_amplitude.values
+    assert above > 10 * below
+    # oil whirl: the dominant subsynchronous line sits a little below half the speed
+    assert 0.35 <= wf.subsynchronous_order.values[1] <= 0.5
+    assert wf["amplitude_1x"].values[0] > 0
+
+
+def test_run_up_peaks_near_the_critical_speed():
+    r = journal_rotor()
+    r.bearings = [
+        mr.LinearBearing(node=0, kxx=2e5, kyy=2e5, cxx=20, cyy=20),
+        mr.LinearBearing(node=4, kxx=2e5, kyy=2e5, cxx=20, cyy=20),
+    ]
+    crit = r.campbell(np.linspace(0, 600, 61), n_modes=2)["critical_speeds_1x"].values[0]
+    ru = mr.run_up(r, 0.5 * crit, 1.5 * crit, 12.0, node=2, progress=False, initial=None)
+    # a slow ramp passes the resonance a little late (the lag grows with the acceleration)
+    assert ru.attrs["peak_speed_y"] == pytest.approx(crit, rel=0.03)
+    assert ru.attrs["peak_speed_y"] > crit
+
+
+def test_cli_help_and_errors(capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["--help"])
+    assert e.value.code == 0
+    assert "campbell" in capsys.readouterr().out
+    for cmd in ("campbell", "simulate", "sweep", "plot"):
+        with pytest.raises(SystemExit) as e:
+            main([cmd, "--help"])
+        assert e.value.code == 0
+    with pytest.raises(SystemExit) as e:
+        main(["sweep", "misaligned_rotor", "--parameter", "speed", "--values", "1:2"])
+    assert e.value.code == 2
+    assert "--values" in capsys.readouterr().err
+    with pytest.raises(SystemExit, match="neither a file nor a built-in"):
+        main(["campbell", "no_such_model"])
+
+
+def test_cli_campbell_and_simulate(tmp_path, capsys):
+    assert main(["campbell", "overhung_rotor", "--out", str(tmp_path), "--points", "11"]) == 0
+    assert (tmp_path / "campbell.png").stat().st_size > 1000
+    camp = xr.open_dataset(tmp_path / "campbell.nc", engine="h5netcdf")
+    assert camp.frequency_hz.shape == (11, 8)
+    out = tmp_path / "sim.nc"
+    assert (
+        main(
+            [
+                "simulate",
+                "overhung_rotor",
+                "--speed",
+                "3000",
+                "--rpm",
+                "--duration",
+                "0.02",
+                "--dt",
+                "1e-4",
+                "--nodes",
+                "16",
+                "--out",
+                str(out),
+                "--quiet",
+            ]
+        )
+        == 0
+    )
+    ds = xr.open_dataset(out, engine="h5netcdf")
+    assert ds.speed.values[0] == pytest.approx(3000 * 2 * np.pi / 60)
+    assert main(["plot", str(out)]) == 0
+    assert out.with_suffix(".png").exists()
