@@ -161,6 +161,14 @@ impl CoreRotor {
         Ok(d)
     }
 
+    /// Load of the coupling misalignment on all DOFs (N, N m) at shaft angle `phi` (rad),
+    /// speed (rad/s) and angular acceleration (rad/s^2).
+    fn coupling_load<'py>(&self, py: Python<'py>, phi: f64, speed: f64, accel: f64) -> Bound<'py, PyArray1<f64>> {
+        let mut f = vec![0.0; self.inner.n_dof];
+        mrrotor_core::misalignment::coupling_loads(&self.inner, phi, speed, accel, &mut f);
+        f.into_pyarray(py)
+    }
+
     /// The linear part: M, C, G, K (dense, n_dof x n_dof) and the gravity load W.
     fn matrices<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
