@@ -269,11 +269,59 @@ struct Level {
     kinv: Vec<f64>,
 }
 
-/// y += A x for a column-major A with y.len() rows.
+/// y += A x for a column-major A with y.len() rows. Runtime-dispatched to AVX2+FMA where
+/// available (the default x86-64 target only has SSE2), since this product is the linear part of
+/// every step.
 #[inline]
 fn gemv_add(y: &mut [f64], a: &[f64], x: &[f64]) {
+    debug_assert_eq!(a.len(), y.len() * x.len());
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU supports the enabled features (checked above).
+            unsafe { gemv_add_fma(y, a, x) };
+            return;
+        }
+    }
+    gemv_add_portable(y, a, x);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn gemv_add_fma(y: &mut [f64], a: &[f64], x: &[f64]) {
     let n = y.len();
-    for (col, &xj) in a.chunks_exact(n).zip(x) {
+    let blocks = a.chunks_exact(4 * n).zip(x.chunks_exact(4));
+    let rest_cols = x.len() / 4 * 4;
+    for (cols, xs) in blocks {
+        let (c0, r) = cols.split_at(n);
+        let (c1, r) = r.split_at(n);
+        let (c2, c3) = r.split_at(n);
+        let (x0, x1, x2, x3) = (xs[0], xs[1], xs[2], xs[3]);
+        for i in 0..n {
+            y[i] = c3[i].mul_add(x3, c2[i].mul_add(x2, c1[i].mul_add(x1, c0[i].mul_add(x0, y[i]))));
+        }
+    }
+    for (col, &xj) in a[rest_cols * n..].chunks_exact(n).zip(&x[rest_cols..]) {
+        for (yi, ai) in y.iter_mut().zip(col) {
+            *yi = ai.mul_add(xj, *yi);
+        }
+    }
+}
+
+#[inline]
+fn gemv_add_portable(y: &mut [f64], a: &[f64], x: &[f64]) {
+    let n = y.len();
+    let rest_cols = x.len() / 4 * 4;
+    for (cols, xs) in a.chunks_exact(4 * n).zip(x.chunks_exact(4)) {
+        let (c0, r) = cols.split_at(n);
+        let (c1, r) = r.split_at(n);
+        let (c2, c3) = r.split_at(n);
+        let (x0, x1, x2, x3) = (xs[0], xs[1], xs[2], xs[3]);
+        for i in 0..n {
+            y[i] += c0[i] * x0 + c1[i] * x1 + c2[i] * x2 + c3[i] * x3;
+        }
+    }
+    for (col, &xj) in a[rest_cols * n..].chunks_exact(n).zip(&x[rest_cols..]) {
         for (yi, ai) in y.iter_mut().zip(col) {
             *yi += ai * xj;
         }
@@ -333,6 +381,79 @@ fn small_solve(a: &mut [f64], m: usize, b: &mut [f64]) -> bool {
         }
         b[k] = s / a[k * m + k];
     }
+    true
+}
+
+/// The dense part of one Newton iteration for NB bearing DOFs (fixed size: unrolled, no bounds
+/// checks, on the stack): on entry r = q_B - q_lin_B, on exit r is the residual and dq the
+/// Newton increment. Returns false if the Jacobian is singular.
+#[inline]
+#[allow(clippy::needless_range_loop)]
+fn newton_kernel<const NB: usize>(s: &[f64], jq: &[[[f64; 2]; 2]], fb: &[f64], r: &mut [f64], dq: &mut [f64]) -> bool {
+    let s: &[f64] = &s[..NB * NB];
+    let fb: &[f64] = &fb[..NB];
+    let mut rr = [0.0; NB];
+    rr.copy_from_slice(&r[..NB]);
+    // a[col][row], column-major like S
+    let mut a = [[0.0; NB]; NB];
+    for j in 0..NB {
+        let col = &s[j * NB..(j + 1) * NB];
+        for k in 0..NB {
+            rr[k] -= col[k] * fb[j];
+        }
+    }
+    for i in 0..NB / 2 {
+        let (s0, s1) = (&s[2 * i * NB..(2 * i + 1) * NB], &s[(2 * i + 1) * NB..(2 * i + 2) * NB]);
+        let jqi = jq[i];
+        for c in 0..2 {
+            for k in 0..NB {
+                a[2 * i + c][k] = -(s0[k] * jqi[0][c] + s1[k] * jqi[1][c]);
+            }
+            a[2 * i + c][2 * i + c] += 1.0;
+        }
+    }
+    let mut b = [0.0; NB];
+    for k in 0..NB {
+        b[k] = -rr[k];
+    }
+    // Gaussian elimination with partial pivoting
+    for k in 0..NB {
+        let mut p = k;
+        let mut best = a[k][k].abs();
+        for i in k + 1..NB {
+            let v = a[k][i].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if best == 0.0 || !best.is_finite() {
+            return false;
+        }
+        if p != k {
+            for j in 0..NB {
+                a[j].swap(k, p);
+            }
+            b.swap(k, p);
+        }
+        let inv = 1.0 / a[k][k];
+        for i in k + 1..NB {
+            let l = a[k][i] * inv;
+            for j in k + 1..NB {
+                a[j][i] -= l * a[j][k];
+            }
+            b[i] -= l * b[k];
+        }
+    }
+    for k in (0..NB).rev() {
+        let mut acc = b[k];
+        for j in k + 1..NB {
+            acc -= a[j][k] * b[j];
+        }
+        b[k] = acc / a[k][k];
+    }
+    r[..NB].copy_from_slice(&rr);
+    dq[..NB].copy_from_slice(&b);
     true
 }
 
@@ -726,6 +847,7 @@ impl<'a> Simulator<'a> {
     fn ensure_level(&mut self, lvl: usize, dt: f64, w: f64) -> Result<(), Fail> {
         let ok = match &self.levels[lvl] {
             None => false,
+            Some(_) if self.g_is_zero => true,
             Some(l) => match self.opts.refactorization {
                 Refactorization::EveryChange => l.speed == w,
                 Refactorization::RelativeSpeedChange(tol) => {
@@ -802,7 +924,8 @@ impl<'a> Simulator<'a> {
             self.vc[k] = -c.a1 * self.x[d] - c.a4 * self.x[n + d] - c.a5 * self.x[2 * n + d];
         }
 
-        let delta = w - lv.speed;
+        // the speed enters only through G
+        let delta = if self.g_is_zero { 0.0 } else { w - lv.speed };
         let mut evals = 0;
         if delta == 0.0 {
             evals += newton(self, lvl, w, false, false)?;
@@ -986,25 +1109,37 @@ fn newton(sim: &mut Simulator<'_>, lvl: usize, w: f64, use_qlin: bool, warm: boo
                 [j[1][0] + a1 * j[1][2], j[1][1] + a1 * j[1][3]],
             ];
         }
-        // r = q_B - q_lin_B - S F_b ; J = I - S blockdiag(jq)
+        // r = q_B - q_lin_B - S F_b ; J = I - S blockdiag(jq) ; J dq = -r
         for k in 0..nb {
-            let mut rk = sim.qb[k] - qlin[sim.bd[k]];
-            for j in 0..nb {
-                rk -= s[j * nb + k] * sim.fb_new[j];
-            }
-            sim.r[k] = rk;
-            sim.dq[k] = -rk;
+            sim.r[k] = sim.qb[k] - qlin[sim.bd[k]];
         }
-        for (i, jq) in sim.jq.iter().enumerate() {
-            for col in 0..2 {
-                let jc = 2 * i + col;
+        let ok = match nb {
+            2 => newton_kernel::<2>(s, &sim.jq, &sim.fb_new, &mut sim.r, &mut sim.dq),
+            4 => newton_kernel::<4>(s, &sim.jq, &sim.fb_new, &mut sim.r, &mut sim.dq),
+            6 => newton_kernel::<6>(s, &sim.jq, &sim.fb_new, &mut sim.r, &mut sim.dq),
+            8 => newton_kernel::<8>(s, &sim.jq, &sim.fb_new, &mut sim.r, &mut sim.dq),
+            _ => {
                 for k in 0..nb {
-                    let v = s[2 * i * nb + k] * jq[0][col] + s[(2 * i + 1) * nb + k] * jq[1][col];
-                    sim.jmat[jc * nb + k] = if k == jc { 1.0 - v } else { -v };
+                    let mut rk = sim.r[k];
+                    for j in 0..nb {
+                        rk -= s[j * nb + k] * sim.fb_new[j];
+                    }
+                    sim.r[k] = rk;
+                    sim.dq[k] = -rk;
                 }
+                for (i, jq) in sim.jq.iter().enumerate() {
+                    for col in 0..2 {
+                        let jc = 2 * i + col;
+                        for k in 0..nb {
+                            let v = s[2 * i * nb + k] * jq[0][col] + s[(2 * i + 1) * nb + k] * jq[1][col];
+                            sim.jmat[jc * nb + k] = if k == jc { 1.0 - v } else { -v };
+                        }
+                    }
+                }
+                small_solve(&mut sim.jmat, nb, &mut sim.dq)
             }
-        }
-        if !small_solve(&mut sim.jmat, nb, &mut sim.dq) {
+        };
+        if !ok {
             return Err(Fail::NonFinite);
         }
         // convergence per bearing, tracking the worst one (relative to its tolerance)
