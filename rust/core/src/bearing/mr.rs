@@ -1,19 +1,480 @@
-//! MR squeeze-film bearing: bi-viscous Bingham film (quadrature on the positive arc) + magnetic pull.
-//! STUB: to be implemented.
+//! Magnetorheological squeeze-film bearing: bi-viscous Bingham film on the moving positive arc
+//! (Gauss-Legendre quadrature after a Sommerfeld substitution) plus the magnetic pull.
+//!
+//! # Film (SPEC 3.2)
+//! The short-bearing pressure is local in T, so the Newtonian force of [`super::short`] holds with
+//! the local apparent viscosity inside the T-integral:
+//!
+//! ```text
+//! F = -(R L^3 / 2) int_{g > 0} mu(h(T)) g(T) (cos T, sin T) / h^3 dT,  g = A cos T + B sin T,
+//! ```
+//!
+//! A = 2 vx + Omega y, B = 2 vy - Omega x; mu > 0, so the pressurised arc is the same half circle
+//! [T* - pi/2, T* + pi/2] as for the Newtonian film. Bi-viscous Bingham law with the Couette shear
+//! rate gd = R |Omega| / h and the local field H = I N / (2 h):
+//! mu = mu_p if gd < gd_c = tau0(H) / (mu_p - mu_f), else mu = mu_f + tau0 / gd
+//! (continuous at gd = gd_c). Equivalently pre-yield <=> R |Omega| (mu_p - mu_f) < h tau0(h), so the
+//! switch points are film thicknesses h_c that depend on Omega and I only: closed form for the
+//! quadratic and power laws, a safeguarded Newton solve (two roots at most) for the saturating law.
+//!
+//! # Quadrature
+//! With h = c (1 - eps cos phi), phi = T - theta, the Sommerfeld substitution
+//! 1 - eps cos phi = (1 - eps^2) / (1 + eps cos psi) gives dT / h^3 = (1 + eps cos psi)^2 /
+//! (c^3 (1 - eps^2)^(5/2)) dpsi: the sharp 1/h^3 peak at high eccentricity disappears and, for the
+//! Newtonian and quadratic-law films, the integrand becomes a low-degree trigonometric polynomial
+//! in psi. The arc is split at the yield switch points (where h(psi) = h_c, solved in closed form)
+//! so that each sub-arc has one smooth branch, and each sub-arc gets an n-point Gauss-Legendre rule.
+//! Default n per sub-arc: 16 (quadratic law), 24 (power law), 40 (saturating law); see the tests
+//! for the convergence study.
+//!
+//! # Jacobian
+//! The integrand vanishes at the arc ends (g = 0) and is continuous at the yield switch points
+//! (mu is continuous there), so no boundary terms arise: the Jacobian is the quadrature of the
+//! derivative of the integrand, with dmu/dx_k = mu'(h) dh/dx_k = -mu'(h) u_k.
+//!
+//! # Magnetic pull
+//! F_m = k_m(e) (x, y), k_m = mu_m U_m^2 pi R L / (c^2 - e^2)^(3/2) (towards the wall, smooth at
+//! e = 0, where it is a negative stiffness pi mu_m U_m^2 R L / c^3), U_m = I N / 2 (default) or I N.
+//!
+//! # Model limits
+//! With the prescribed Couette shear rate the steady MR force does not depend on speed in the
+//! post-yield range, and the pure Bingham viscosity would diverge as Omega -> 0. The bi-viscous cap
+//! keeps it finite: at Omega = 0 with I != 0, gd = 0 < gd_c everywhere and the film is Newtonian with
+//! mu = mu_p (pure squeeze motion and run-ups from rest stay finite). With I = 0 (or a zero yield
+//! coefficient) the film is exactly the Newtonian short bearing with mu = mu_f.
 
-use super::{Bearing, ForceJacobian, JournalState};
-use crate::error::Result;
-use crate::model::MrBearingSpec;
+use super::short::{length_ratio_warning, newtonian_film};
+use super::{check_finite, check_state, require_positive, Bearing, ForceJacobian, JournalState};
+use crate::error::{Error, Result};
+use crate::model::{MmfConvention, MrBearingSpec, YieldLaw};
+use std::f64::consts::PI;
 
+/// Most Gauss points per sub-arc accepted by [`MrBearing::with_quadrature_points`].
+pub const MAX_POINTS: usize = 256;
+
+/// MR squeeze-film bearing (bi-viscous Bingham film + magnetic pull).
 #[derive(Debug, Clone)]
 pub struct MrBearing {
     pub spec: MrBearingSpec,
+    /// R L^3 / 2
+    k: f64,
+    mu_f: f64,
+    mu_p: f64,
+    /// field numerator |I| N / 2 (H = u_h / h)
+    u_h: f64,
+    /// mu_m U_m^2 pi R L (pull: k_m = kpull / (c^2 - e^2)^(3/2))
+    kpull: f64,
+    /// Gauss-Legendre nodes and weights on [-1, 1]
+    nodes: Vec<f64>,
+    weights: Vec<f64>,
+}
+
+/// Where the film is pre-yield (mu = mu_p), as a set of film thicknesses.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Zone {
+    /// Everywhere post-yield.
+    Never,
+    /// Everywhere pre-yield.
+    Always,
+    /// Pre-yield for h < h_c.
+    Below(f64),
+    /// Pre-yield for h > h_c.
+    Above(f64),
+    /// Pre-yield for h1 < h < h2.
+    Between(f64, f64),
+}
+
+impl Zone {
+    #[inline]
+    fn pre_yield(&self, h: f64) -> bool {
+        match *self {
+            Zone::Never => false,
+            Zone::Always => true,
+            Zone::Below(hc) => h < hc,
+            Zone::Above(hc) => h > hc,
+            Zone::Between(a, b) => h > a && h < b,
+        }
+    }
+    fn thresholds(&self) -> ([f64; 2], usize) {
+        match *self {
+            Zone::Never | Zone::Always => ([0.0; 2], 0),
+            Zone::Below(h) | Zone::Above(h) => ([h, 0.0], 1),
+            Zone::Between(a, b) => ([a, b], 2),
+        }
+    }
 }
 
 impl MrBearing {
+    /// Validate the parameters and precompute the constants and the quadrature rule.
     pub fn new(spec: &MrBearingSpec) -> Result<Self> {
-        Ok(Self { spec: *spec })
+        let who = format!("MR bearing at node {}", spec.node);
+        require_positive("radius", spec.radius, &who)?;
+        require_positive("length", spec.length, &who)?;
+        require_positive("clearance", spec.clearance, &who)?;
+        require_positive("viscosity", spec.viscosity, &who)?;
+        if !spec.current.is_finite() {
+            return Err(Error::invalid("current", spec.current, format!("{who}: must be finite")));
+        }
+        if !(spec.turns.is_finite() && spec.turns >= 0.0) {
+            return Err(Error::invalid("turns", spec.turns, format!("{who}: must be finite and >= 0")));
+        }
+        if !(spec.plastic_viscosity_ratio.is_finite() && spec.plastic_viscosity_ratio > 1.0) {
+            return Err(Error::invalid("plastic_viscosity_ratio", spec.plastic_viscosity_ratio, format!("{who}: must be finite and > 1")));
+        }
+        if !(spec.permeability.is_finite() && spec.permeability >= 0.0) {
+            return Err(Error::invalid("permeability", spec.permeability, format!("{who}: must be finite and >= 0")));
+        }
+        let nonneg = |field: &str, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(Error::invalid(field, v, format!("{who}: must be finite and >= 0")))
+            }
+        };
+        let n = match spec.yield_law {
+            YieldLaw::Quadratic { coefficient } => {
+                nonneg("yield_law.coefficient", coefficient)?;
+                16
+            }
+            YieldLaw::Power { coefficient, exponent } => {
+                nonneg("yield_law.coefficient", coefficient)?;
+                require_positive("yield_law.exponent", exponent, &who)?;
+                24
+            }
+            YieldLaw::Saturating { coefficient, saturation } => {
+                nonneg("yield_law.coefficient", coefficient)?;
+                require_positive("yield_law.saturation", saturation, &who)?;
+                40
+            }
+        };
+        let u_h = 0.5 * spec.current.abs() * spec.turns;
+        let u_m = match spec.mmf {
+            MmfConvention::HalfTurns => u_h,
+            MmfConvention::FullTurns => 2.0 * u_h,
+        };
+        let kpull = spec.permeability * u_m * u_m * PI * spec.radius * spec.length;
+        let k = 0.5 * spec.radius * spec.length.powi(3);
+        let mu_p = spec.plastic_viscosity_ratio * spec.viscosity;
+        if !(kpull.is_finite() && k.is_finite() && mu_p.is_finite()) {
+            return Err(Error::invalid("current", spec.current, format!("{who}: the magnetic pull constant is not representable")));
+        }
+        let (nodes, weights) = gauss_legendre(n);
+        Ok(Self { spec: *spec, k, mu_f: spec.viscosity, mu_p, u_h, kpull, nodes, weights })
     }
+
+    /// The same bearing with `n` Gauss points per sub-arc (1..=[`MAX_POINTS`]).
+    pub fn with_quadrature_points(mut self, n: usize) -> Result<Self> {
+        if n == 0 || n > MAX_POINTS {
+            return Err(Error::invalid("quadrature_points", n, format!("must lie in 1..={MAX_POINTS}")));
+        }
+        (self.nodes, self.weights) = gauss_legendre(n);
+        Ok(self)
+    }
+
+    /// Gauss points per sub-arc.
+    pub fn quadrature_points(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// Messages about the validity of the model for these parameters (empty when none).
+    pub fn warnings(&self) -> Vec<String> {
+        length_ratio_warning(&self.name(), self.spec.length, self.spec.radius).into_iter().collect()
+    }
+
+    /// The magnetic pull alone (force and Jacobian), along the eccentricity, towards the wall.
+    pub fn magnetic_pull(&self, x: f64, y: f64) -> ForceJacobian {
+        let c = self.spec.clearance;
+        let e = (x * x + y * y).sqrt();
+        let w = (c - e) * (c + e);
+        pull(self.kpull, w, x, y)
+    }
+
+    /// Local yield stress tau0 (Pa) at film thickness h (m).
+    pub fn yield_stress(&self, h: f64) -> f64 {
+        let hf = self.u_h / h;
+        match self.spec.yield_law {
+            YieldLaw::Quadratic { coefficient } => coefficient * hf * hf,
+            YieldLaw::Power { coefficient, exponent } => coefficient * hf.powf(exponent),
+            YieldLaw::Saturating { coefficient, saturation } => saturation * (coefficient * hf * hf / saturation).tanh(),
+        }
+    }
+
+    /// Apparent viscosity (Pa s) at film thickness h and speed Omega (the bi-viscous law).
+    pub fn apparent_viscosity(&self, h: f64, speed: f64) -> f64 {
+        let zone = self.zone(speed);
+        match zone {
+            None => self.mu_f,
+            Some(z) => self.mu(z.pre_yield(h), h, speed.abs()).0,
+        }
+    }
+
+    /// True when the yield stress vanishes identically (no current, no turns or zero coefficient).
+    fn newtonian(&self) -> bool {
+        let coef = match self.spec.yield_law {
+            YieldLaw::Quadratic { coefficient } | YieldLaw::Power { coefficient, .. } | YieldLaw::Saturating { coefficient, .. } => coefficient,
+        };
+        self.u_h == 0.0 || coef == 0.0
+    }
+
+    /// Pre-yield zone at this speed; `None` for a Newtonian (yield-free) film.
+    fn zone(&self, speed: f64) -> Option<Zone> {
+        if self.newtonian() {
+            return None;
+        }
+        // pre-yield <=> s < h tau0(h) =: phi(h),  s = R |Omega| (mu_p - mu_f)
+        let s = self.spec.radius * speed.abs() * (self.mu_p - self.mu_f);
+        if s == 0.0 {
+            return Some(Zone::Always);
+        }
+        let u = self.u_h;
+        Some(match self.spec.yield_law {
+            // phi = A u^2 / h
+            YieldLaw::Quadratic { coefficient } => Zone::Below(coefficient * u * u / s),
+            // phi = k u^n h^(1 - n)
+            YieldLaw::Power { coefficient, exponent } => {
+                let ku = coefficient * u.powf(exponent);
+                if exponent > 1.0 {
+                    Zone::Below((ku / s).powf(1.0 / (exponent - 1.0)))
+                } else if exponent < 1.0 {
+                    Zone::Above((s / ku).powf(1.0 / (1.0 - exponent)))
+                } else if s < ku {
+                    Zone::Always
+                } else {
+                    Zone::Never
+                }
+            }
+            // phi = tau_s h tanh(kappa / h^2), kappa = A u^2 / tau_s. With r = h / sqrt(kappa):
+            // phi = tau_s sqrt(kappa) f(r), f(r) = r tanh(1 / r^2), f rises from 0, peaks at
+            // r* (sinh(2/r*^2) = 4/r*^2) and decays as 1/r: zero or two roots.
+            YieldLaw::Saturating { coefficient, saturation } => {
+                let kappa = coefficient * u * u / saturation;
+                let sk = kappa.sqrt();
+                let target = s / (saturation * sk);
+                let f = |r: f64| r * (1.0 / (r * r)).tanh();
+                if target.partial_cmp(&f(R_STAR)) != Some(std::cmp::Ordering::Less) {
+                    Zone::Never
+                } else {
+                    let r1 = bisect_newton(&f, target, 0.0, R_STAR);
+                    let r2 = bisect_newton(&f, target, R_STAR, R_STAR.max(2.0 / target));
+                    Zone::Between(r1 * sk, r2 * sk)
+                }
+            }
+        })
+    }
+
+    /// (mu, dmu/dh) on the given branch; `om_abs` = |Omega| > 0 on the post-yield branch.
+    #[inline(always)]
+    fn mu(&self, pre: bool, h: f64, om_abs: f64) -> (f64, f64) {
+        if pre {
+            return (self.mu_p, 0.0);
+        }
+        let irw = 1.0 / (self.spec.radius * om_abs);
+        let u = self.u_h;
+        let (phi, dphi) = match self.spec.yield_law {
+            YieldLaw::Quadratic { coefficient } => {
+                let p = coefficient * u * u / h;
+                (p, -p / h)
+            }
+            YieldLaw::Power { coefficient, exponent } => {
+                let p = coefficient * u.powf(exponent) * h.powf(1.0 - exponent);
+                (p, (1.0 - exponent) * p / h)
+            }
+            YieldLaw::Saturating { coefficient, saturation } => {
+                let q = coefficient * u * u / (saturation * h * h);
+                let t = q.tanh();
+                (saturation * h * t, saturation * (t - 2.0 * q * (1.0 - t * t)))
+            }
+        };
+        (self.mu_f + phi * irw, dphi * irw)
+    }
+
+    /// The film force and Jacobian by quadrature (any zone; `None` = Newtonian mu_f).
+    fn film_quadrature(&self, e: f64, s: &JournalState, om: f64, zone: Option<Zone>) -> ForceJacobian {
+        let c = self.spec.clearance;
+        let (x, y) = (s.x, s.y);
+        let ga = 2.0 * s.vx + om * y;
+        let gb = 2.0 * s.vy - om * x;
+        let g2 = ga * ga + gb * gb;
+        let eps = e / c;
+        let be2 = (1.0 - eps) * (1.0 + eps);
+        let be = be2.sqrt();
+        let (ct, st) = if e > 0.0 { (x / e, y / e) } else { (1.0, 0.0) };
+        // psi range of the pressurised arc, and the weight of the damping moments.
+        let (psi1, psi2, half) = if g2 < f64::MIN_POSITIVE {
+            (-PI, PI, 0.5)
+        } else {
+            let g = g2.sqrt();
+            let (cs, sn) = (ga / g, gb / g);
+            // phi1 = T* - theta - pi/2
+            let cp1 = sn * ct - cs * st;
+            let sp1 = -(cs * ct + sn * st);
+            let p1 = (be * sp1).atan2(cp1 - eps);
+            let p2raw = (-be * sp1).atan2(-cp1 - eps);
+            let p2 = p1 + (p2raw - p1).rem_euclid(2.0 * PI);
+            (p1, p2, 1.0)
+        };
+        let zone = zone.unwrap_or(Zone::Never);
+        // Break points: h(psi) = c be^2 / (1 + eps cos psi) = h_c.
+        let mut brk = [0.0f64; 6];
+        brk[0] = psi1;
+        let mut nb = 1;
+        let (hs, nh) = zone.thresholds();
+        if eps > 0.0 {
+            for &hc in &hs[..nh] {
+                let cc = (c * be2 / hc - 1.0) / eps;
+                if cc.abs() < 1.0 {
+                    let a0 = cc.acos();
+                    for base in [a0, -a0] {
+                        let p = psi1 + (base - psi1).rem_euclid(2.0 * PI);
+                        if p > psi1 && p < psi2 {
+                            brk[nb] = p;
+                            nb += 1;
+                        }
+                    }
+                }
+            }
+        }
+        brk[nb] = psi2;
+        nb += 1;
+        brk[..nb].sort_unstable_by(|a, b| a.total_cmp(b));
+        let om_abs = om.abs();
+        let iw0 = 1.0 / (c * c * c * be2 * be2 * be);
+        let cbe2 = c * be2;
+        let (mut f1, mut f2) = (0.0, 0.0);
+        let (mut q11, mut q12, mut q22) = (0.0, 0.0, 0.0);
+        let (mut m11, mut m12, mut m22) = (0.0, 0.0, 0.0);
+        for w in brk[..nb].windows(2) {
+            let (a, b) = (w[0], w[1]);
+            if b <= a {
+                continue;
+            }
+            let pm = 0.5 * (a + b);
+            let hl = 0.5 * (b - a);
+            let pre = zone.pre_yield(cbe2 / (1.0 + eps * pm.cos()));
+            let (spm, cpm) = pm.sin_cos();
+            for (xj, wj) in self.nodes.iter().zip(self.weights.iter()) {
+                let (sd, cd) = (hl * xj).sin_cos();
+                let cp = cpm * cd - spm * sd;
+                let sp = spm * cd + cpm * sd;
+                let den = 1.0 + eps * cp;
+                let iden = 1.0 / den;
+                let cf = (cp + eps) * iden;
+                let sf = be * sp * iden;
+                let ctt = ct * cf - st * sf;
+                let stt = st * cf + ct * sf;
+                let h = cbe2 * iden;
+                let wt = wj * hl * den * den * iw0;
+                let g = ga * ctt + gb * stt;
+                let (mu, dmu) = self.mu(pre, h, om_abs);
+                let fm = mu * g * wt;
+                f1 += fm * ctt;
+                f2 += fm * stt;
+                let q = (3.0 * mu / h - dmu) * g * wt;
+                let mm = mu * wt;
+                let (c2, cs2, s2) = (ctt * ctt, ctt * stt, stt * stt);
+                q11 += q * c2;
+                q12 += q * cs2;
+                q22 += q * s2;
+                m11 += mm * c2;
+                m12 += mm * cs2;
+                m22 += mm * s2;
+            }
+        }
+        let k = self.k;
+        let (m11, m12, m22) = (half * m11, half * m12, half * m22);
+        ForceJacobian {
+            force: [-k * f1, -k * f2],
+            jac: [
+                [-k * (q11 - om * m12), -k * (q12 + om * m11), -2.0 * k * m11, -2.0 * k * m12],
+                [-k * (q12 - om * m22), -k * (q22 + om * m12), -2.0 * k * m12, -2.0 * k * m22],
+            ],
+        }
+    }
+
+    /// Film force (without the pull) for a checked state.
+    fn film(&self, e: f64, s: &JournalState, om: f64) -> ForceJacobian {
+        let c = self.spec.clearance;
+        match self.zone(om) {
+            None => newtonian_film(self.k * self.mu_f, c, e, s, om),
+            Some(Zone::Always) => newtonian_film(self.k * self.mu_p, c, e, s, om),
+            z => self.film_quadrature(e, s, om, z),
+        }
+    }
+}
+
+/// Root of f(r) = target on [lo, hi] for a function monotone there (bisection-safeguarded Newton
+/// with a numerical slope; converges to rounding).
+fn bisect_newton(f: &dyn Fn(f64) -> f64, target: f64, lo: f64, hi: f64) -> f64 {
+    let (mut a, mut b) = (lo, hi);
+    let fa0 = if a > 0.0 { f(a) - target } else { -target };
+    let rising = fa0 < 0.0;
+    let mut r = 0.5 * (a + b);
+    for _ in 0..200 {
+        let fr = f(r) - target;
+        if (fr < 0.0) == rising {
+            a = r
+        } else {
+            b = r
+        }
+        let d = 1e-7 * r.max(1e-300);
+        let slope = (f(r + d) - f(r - d)) / (2.0 * d);
+        let mut next = r - fr / slope;
+        if !(next > a && next < b) {
+            next = 0.5 * (a + b);
+        }
+        if (next - r).abs() <= 4.0 * f64::EPSILON * r || b - a <= 4.0 * f64::EPSILON * b {
+            return next;
+        }
+        r = next;
+    }
+    r
+}
+
+/// r* = argmax r tanh(1/r^2): sinh(2 s) = 4 s with s = 1/r^2.
+const R_STAR: f64 = 0.958_415_807_627_590_4;
+
+/// Pull force k(e) (x, y) and its Jacobian k (I + 3 x x^T / (c^2 - e^2)); w = c^2 - e^2.
+#[inline]
+fn pull(kpull: f64, w: f64, x: f64, y: f64) -> ForceJacobian {
+    let iw = 1.0 / w;
+    let km = kpull * iw * iw.sqrt();
+    let k3 = 3.0 * km * iw;
+    ForceJacobian {
+        force: [km * x, km * y],
+        jac: [[km + k3 * x * x, k3 * x * y, 0.0, 0.0], [k3 * x * y, km + k3 * y * y, 0.0, 0.0]],
+    }
+}
+
+/// Gauss-Legendre nodes and weights on [-1, 1] (Newton on P_n, accurate to rounding).
+pub(crate) fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
+    let mut x = vec![0.0; n];
+    let mut w = vec![0.0; n];
+    for i in 0..n.div_ceil(2) {
+        let mut z = (PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+        let mut dp = 0.0;
+        for _ in 0..100 {
+            let (mut p0, mut p1) = (1.0, z);
+            for k in 2..=n {
+                let p2 = ((2 * k - 1) as f64 * z * p1 - (k - 1) as f64 * p0) / k as f64;
+                p0 = p1;
+                p1 = p2;
+            }
+            let pn = if n == 0 { 1.0 } else if n == 1 { z } else { p1 };
+            let pnm1 = if n == 1 { 1.0 } else { p0 };
+            dp = n as f64 * (z * pn - pnm1) / (z * z - 1.0);
+            let dz = pn / dp;
+            z -= dz;
+            if dz.abs() < 1e-16 {
+                break;
+            }
+        }
+        x[i] = -z;
+        x[n - 1 - i] = z;
+        let wi = 2.0 / ((1.0 - z * z) * dp * dp);
+        w[i] = wi;
+        w[n - 1 - i] = wi;
+    }
+    (x, w)
 }
 
 impl Bearing for MrBearing {
@@ -23,10 +484,474 @@ impl Bearing for MrBearing {
     fn force(&self, s: &JournalState, speed: f64) -> Result<[f64; 2]> {
         Ok(self.force_jacobian(s, speed)?.force)
     }
-    fn force_jacobian(&self, _s: &JournalState, _speed: f64) -> Result<ForceJacobian> {
-        todo!("MR bearing")
+    fn force_jacobian(&self, s: &JournalState, speed: f64) -> Result<ForceJacobian> {
+        let c = self.spec.clearance;
+        let e = check_state(|| self.name(), s, speed, c)?;
+        let mut fj = self.film(e, s, speed);
+        if self.kpull > 0.0 {
+            let p = pull(self.kpull, (c - e) * (c + e), s.x, s.y);
+            for i in 0..2 {
+                fj.force[i] += p.force[i];
+                for j in 0..2 {
+                    fj.jac[i][j] += p.jac[i][j];
+                }
+            }
+        }
+        check_finite(|| self.name(), s, fj)
     }
     fn name(&self) -> String {
         format!("MR bearing at node {}", self.spec.node)
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::needless_range_loop)]
+mod tests {
+    use super::*;
+    use crate::bearing::short::tests::{adaptive, fd_check, lcg_states};
+    use crate::bearing::short::ShortBearing;
+    use crate::model::ShortBearingSpec;
+    use proptest::prelude::*;
+
+    const MU0: f64 = 4e-7 * PI;
+
+    /// The paper's Table 2 MR bearing with A = 1e-10 and mu_r = 5.
+    fn table2() -> MrBearingSpec {
+        MrBearingSpec {
+            node: 0,
+            radius: 33.35e-3,
+            length: 0.1,
+            clearance: 10e-6,
+            viscosity: 0.09,
+            current: 1.0,
+            turns: 570.0,
+            plastic_viscosity_ratio: 20.0,
+            yield_law: YieldLaw::Quadratic { coefficient: 1e-10 },
+            permeability: 5.0 * MU0,
+            mmf: MmfConvention::HalfTurns,
+        }
+    }
+
+    fn laws() -> Vec<YieldLaw> {
+        vec![
+            YieldLaw::Quadratic { coefficient: 1e-10 },
+            YieldLaw::Power { coefficient: 5e-9, exponent: 1.7 },
+            YieldLaw::Power { coefficient: 2e-6, exponent: 1.3 },
+            YieldLaw::Power { coefficient: 40.0, exponent: 0.6 },
+            YieldLaw::Saturating { coefficient: 1e-10, saturation: 5e4 },
+        ]
+    }
+
+    fn st(x: f64, y: f64, vx: f64, vy: f64) -> JournalState {
+        JournalState { x, y, vx, vy }
+    }
+
+    fn make_state(c: f64, (eps, th, vx, vy, om): (f64, f64, f64, f64, f64)) -> (JournalState, f64, f64) {
+        let vs = c * om.abs().max(100.0);
+        (st(eps * c * th.cos(), eps * c * th.sin(), vx * vs, vy * vs), om, vs)
+    }
+
+    fn film_only(mut s: MrBearingSpec) -> MrBearingSpec {
+        s.permeability = 0.0;
+        s
+    }
+
+    fn vec_err(a: [f64; 2], b: [f64; 2]) -> f64 {
+        (a[0] - b[0]).hypot(a[1] - b[1]) / b[0].hypot(b[1])
+    }
+
+    fn jac_err(a: &[[f64; 4]; 2], b: &[[f64; 4]; 2]) -> f64 {
+        let mut worst: f64 = 0.0;
+        for blk in [0usize, 2] {
+            let scale = (0..2).flat_map(|i| (blk..blk + 2).map(move |j| b[i][j].abs())).fold(0.0, f64::max);
+            for i in 0..2 {
+                for j in blk..blk + 2 {
+                    worst = worst.max((a[i][j] - b[i][j]).abs() / scale);
+                }
+            }
+        }
+        worst
+    }
+
+    /// Independent reference: the raw pressure with the local bi-viscous viscosity, max(p, 0), and
+    /// an adaptive rule in T over [0, 2 pi) with break points at the sign changes of p and at the
+    /// yield switches (both found by sampling and bisection).
+    fn brute(b: &MrBearing, s: &JournalState, om: f64) -> [f64; 2] {
+        let sp = &b.spec;
+        let (c, l, r) = (sp.clearance, sp.length, sp.radius);
+        let mu_f = sp.viscosity;
+        let mu_p = sp.plastic_viscosity_ratio * mu_f;
+        let hh = |t: f64| c - s.x * t.cos() - s.y * t.sin();
+        let mu = |h: f64| {
+            let tau0 = b.yield_stress(h);
+            let gd = r * om.abs() / h;
+            let gdc = tau0 / (mu_p - mu_f);
+            if gd < gdc {
+                mu_p
+            } else if tau0 == 0.0 {
+                mu_f
+            } else {
+                mu_f + tau0 / gd
+            }
+        };
+        let w = |t: f64| {
+            let (ct, sn) = (t.cos(), t.sin());
+            om * (s.x * sn - s.y * ct) + 2.0 * (-s.vx * ct - s.vy * sn)
+        };
+        let pre = |t: f64| {
+            let h = hh(t);
+            r * om.abs() * (mu_p - mu_f) < h * b.yield_stress(h)
+        };
+        let f = |t: f64| {
+            let (ct, sn) = (t.cos(), t.sin());
+            let h = hh(t);
+            // int_{-L/2}^{L/2} max(p, 0) dz with p = 3 mu / h^3 (z^2 - L^2/4) W
+            let pz = (-(l.powi(3)) / 6.0 * 3.0 * mu(h) / (h * h * h) * w(t)).max(0.0);
+            [-r * pz * ct, -r * pz * sn]
+        };
+        let n = 1440;
+        let mut brk = vec![0.0];
+        for k in 0..n {
+            let (a0, b0) = (2.0 * PI * k as f64 / n as f64, 2.0 * PI * (k + 1) as f64 / n as f64);
+            let sign_w = |t: f64| w(t) > 0.0;
+            for test in [&sign_w as &dyn Fn(f64) -> bool, &pre] {
+                let (mut a, mut bb) = (a0, b0);
+                if test(a) != test(bb) {
+                    let ta = test(a);
+                    for _ in 0..200 {
+                        let m = 0.5 * (a + bb);
+                        if m <= a || m >= bb {
+                            break;
+                        }
+                        if test(m) == ta {
+                            a = m
+                        } else {
+                            bb = m
+                        }
+                    }
+                    brk.push(0.5 * (a + bb));
+                }
+            }
+        }
+        brk.push(2.0 * PI);
+        brk.sort_by(|a, b| a.total_cmp(b));
+        let parts: Vec<[f64; 2]> = brk.windows(2).map(|w| adaptive(&f, w[0], w[1], f64::INFINITY)).collect();
+        let scale = parts.iter().map(|p| p[0].abs() + p[1].abs()).fold(0.0, f64::max);
+        let mut out = [0.0; 2];
+        for w in brk.windows(2) {
+            let q = adaptive(&f, w[0], w[1], 1e-13 * scale);
+            out[0] += q[0];
+            out[1] += q[1];
+        }
+        out
+    }
+
+    #[test]
+    fn zero_current_equals_newtonian() {
+        let mut spec = table2();
+        spec.current = 0.0;
+        let mr = MrBearing::new(&spec).unwrap();
+        let sb = ShortBearing::new(&ShortBearingSpec {
+            node: 0,
+            radius: spec.radius,
+            length: spec.length,
+            clearance: spec.clearance,
+            viscosity: spec.viscosity,
+        })
+        .unwrap();
+        let (mut wf, mut wj) = (0.0f64, 0.0f64);
+        for p in lcg_states(200, 11) {
+            let (s, om, _) = make_state(spec.clearance, p);
+            let a = mr.force_jacobian(&s, om).unwrap();
+            let b = sb.force_jacobian(&s, om).unwrap();
+            assert_eq!(a, b);
+            // The quadrature path itself, run on the Newtonian film, against the closed form.
+            let e = s.x.hypot(s.y);
+            let q = mr.film_quadrature(e, &s, om, None);
+            if b.force != [0.0, 0.0] {
+                wf = wf.max(vec_err(q.force, b.force));
+                wj = wj.max(jac_err(&q.jac, &b.jac));
+            }
+        }
+        eprintln!("MR quadrature (16 points) on a Newtonian film vs closed form: force {wf:e}, Jacobian {wj:e}");
+        assert!(wf < 1e-12 && wj < 1e-11);
+    }
+
+    #[test]
+    fn zero_speed_is_newtonian_with_plastic_viscosity() {
+        let spec = film_only(table2());
+        let mr = MrBearing::new(&spec).unwrap();
+        let sb = ShortBearing::new(&ShortBearingSpec {
+            node: 0,
+            radius: spec.radius,
+            length: spec.length,
+            clearance: spec.clearance,
+            viscosity: spec.viscosity * spec.plastic_viscosity_ratio,
+        })
+        .unwrap();
+        let c = spec.clearance;
+        let s = st(0.3 * c, -0.2 * c, 1e-4, -3e-4);
+        let (a, b) = (mr.force_jacobian(&s, 0.0).unwrap(), sb.force_jacobian(&s, 0.0).unwrap());
+        assert!(vec_err(a.force, b.force) < 1e-14 && jac_err(&a.jac, &b.jac) < 1e-14);
+        // At rest: zero film force, finite Jacobian; the pull remains.
+        let fj = mr.force_jacobian(&st(0.3 * c, 0.0, 0.0, 0.0), 0.0).unwrap();
+        assert_eq!(fj.force, [0.0, 0.0]);
+        assert!(fj.jac.iter().flatten().all(|v| v.is_finite()));
+        let full = MrBearing::new(&table2()).unwrap();
+        let fj = full.force_jacobian(&st(0.0, 0.0, 0.0, 0.0), 0.0).unwrap();
+        assert_eq!(fj.force, [0.0, 0.0]);
+        assert!(fj.jac.iter().flatten().all(|v| v.is_finite()));
+        // Rest with rotation but no squeeze in a yield-affected film: A = B = 0 at the centre.
+        let fj = full.force_jacobian(&st(0.0, 0.0, 0.0, 0.0), 300.0).unwrap();
+        assert_eq!(fj.force, [0.0, 0.0]);
+        assert!(fj.jac.iter().flatten().all(|v| v.is_finite()));
+    }
+
+    /// Convergence of the Gauss rule per sub-arc: default points vs 200 points, eps up to 0.95.
+    #[test]
+    fn quadrature_convergence() {
+        let mut states = lcg_states(60, 5);
+        for k in 0..12 {
+            states.push((0.95, -3.0 + 0.5 * k as f64, 0.3 * (k as f64 - 6.0), 0.7, 400.0 - 70.0 * k as f64));
+        }
+        for law in laws() {
+            let mut spec = film_only(table2());
+            spec.yield_law = law;
+            let b = MrBearing::new(&spec).unwrap();
+            let fine = b.clone().with_quadrature_points(200).unwrap();
+            let mut report = Vec::new();
+            for n in [8usize, 12, 16, 24, 32, 40] {
+                let bn = b.clone().with_quadrature_points(n).unwrap();
+                let (mut wf, mut wj) = (0.0f64, 0.0f64);
+                for &(eps, th, vx, vy, om) in &states {
+                    for om in [om, 0.05 * om] {
+                        let (s, om, _) = make_state(spec.clearance, (eps, th, vx, vy, om));
+                        let r = fine.force_jacobian(&s, om).unwrap();
+                        if r.force == [0.0, 0.0] {
+                            continue;
+                        }
+                        let a = bn.force_jacobian(&s, om).unwrap();
+                        wf = wf.max(vec_err(a.force, r.force));
+                        wj = wj.max(jac_err(&a.jac, &r.jac));
+                    }
+                }
+                report.push(format!("n={n}: F {wf:.1e} J {wj:.1e}"));
+                if n == b.quadrature_points() {
+                    assert!(wf < 1e-8 && wj < 1e-7, "{law:?} n={n}: {wf:e} {wj:e}");
+                }
+            }
+            eprintln!("{law:?} (default n = {}): {}", b.quadrature_points(), report.join(", "));
+        }
+    }
+
+    #[test]
+    fn matches_brute_force_pressure_quadrature() {
+        for law in laws() {
+            let mut spec = film_only(table2());
+            spec.yield_law = law;
+            let b = MrBearing::new(&spec).unwrap();
+            let mut worst: f64 = 0.0;
+            for p in lcg_states(25, 3) {
+                for scale in [1.0, 0.02] {
+                    let (s, om, _) = make_state(spec.clearance, (p.0, p.1, p.2, p.3, p.4 * scale));
+                    let f = b.force(&s, om).unwrap();
+                    let r = brute(&b, &s, om);
+                    worst = worst.max(vec_err(f, r));
+                }
+            }
+            eprintln!("{law:?}: brute-force worst rel. error {worst:e}");
+            assert!(worst < 1e-8, "{law:?}: {worst:e}");
+        }
+    }
+
+    #[test]
+    fn jacobian_matches_finite_differences() {
+        let c = table2().clearance;
+        let mut worst: f64 = 0.0;
+        for law in laws() {
+            for mmf in [MmfConvention::HalfTurns, MmfConvention::FullTurns] {
+                for (current, perm) in [(0.3, 0.0), (1.0, 0.0), (2.0, 0.0), (1.0, 5.0 * MU0), (-0.7, 2.0 * MU0)] {
+                    let mut spec = table2();
+                    spec.yield_law = law;
+                    spec.mmf = mmf;
+                    spec.current = current;
+                    spec.permeability = perm;
+                    let b = MrBearing::new(&spec).unwrap();
+                    for (k, p) in lcg_states(12, 17).into_iter().enumerate() {
+                        let om = [500.0, 50.0, 5.0, -300.0][k % 4];
+                        let (s, om, vs) = make_state(c, (p.0, p.1, p.2, p.3, om));
+                        let g = (2.0 * s.vx + om * s.y).hypot(2.0 * s.vy - om * s.x);
+                        if g < 1e-2 * vs {
+                            continue;
+                        }
+                        let err = fd_check(&b, &s, om, vs);
+                        assert!(err < 1e-6, "{law:?} {mmf:?} I={current} state {s:?} om {om}: {err:e}");
+                        worst = worst.max(err);
+                    }
+                }
+            }
+        }
+        eprintln!("MR FD Jacobian worst rel. error {worst:e}");
+    }
+
+    /// The local viscosity never decreases with the current, so the film force grows with it. For
+    /// the saturating law only the first statement is exact: once the film saturates, the extra
+    /// viscosity sits on the thick side of the arc and can turn the force slightly, so there the
+    /// magnitude is only checked against the Newtonian film.
+    #[test]
+    fn force_grows_with_current() {
+        let c = table2().clearance;
+        for law in laws() {
+            let saturating = matches!(law, YieldLaw::Saturating { .. });
+            for p in lcg_states(10, 23) {
+                let (s, om, _) = make_state(c, p);
+                let mut last = 0.0;
+                for current in [0.0, 0.25, 0.5, 1.0, 2.0] {
+                    let mut spec = film_only(table2());
+                    spec.yield_law = law;
+                    spec.current = current;
+                    let b = MrBearing::new(&spec).unwrap();
+                    let f = b.force(&s, om).unwrap();
+                    let m = f[0].hypot(f[1]);
+                    assert!(m >= last * (1.0 - 1e-12), "{law:?} I={current}: {m} < {last}");
+                    if !saturating || current == 0.0 {
+                        last = m;
+                    }
+                    let mut lower = spec;
+                    lower.current = 0.9 * current;
+                    let bl = MrBearing::new(&lower).unwrap();
+                    for h in [1e-6, 3e-6, 1e-5, 1.9e-5] {
+                        assert!(b.apparent_viscosity(h, om) >= bl.apparent_viscosity(h, om));
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn magnetic_pull_formula_and_stiffness() {
+        let spec = table2();
+        let b = MrBearing::new(&spec).unwrap();
+        let (c, r, l) = (spec.clearance, spec.radius, spec.length);
+        let um = spec.current * spec.turns / 2.0;
+        let k0 = PI * spec.permeability * um * um * r * l / c.powi(3);
+        let p0 = b.magnetic_pull(0.0, 0.0);
+        assert_eq!(p0.force, [0.0, 0.0]);
+        assert!((p0.jac[0][0] - k0).abs() < 1e-12 * k0 && (p0.jac[1][1] - k0).abs() < 1e-12 * k0);
+        assert!(p0.jac[0][1] == 0.0 && p0.jac[1][0] == 0.0);
+        for eps in [1e-9, 0.2, 0.7, 0.95] {
+            let e = eps * c;
+            let (ux, uy) = (0.6, -0.8);
+            let p = b.magnetic_pull(e * ux, e * uy);
+            let fm = spec.permeability * um * um * PI * r * l * e / (c * c - e * e).powf(1.5);
+            assert!((p.force[0] - fm * ux).hypot(p.force[1] - fm * uy) < 1e-12 * fm);
+        }
+        // FullTurns uses U_m = I N: four times the pull.
+        let mut s2 = spec;
+        s2.mmf = MmfConvention::FullTurns;
+        let p4 = MrBearing::new(&s2).unwrap().magnetic_pull(0.3 * c, 0.1 * c);
+        let p1 = b.magnetic_pull(0.3 * c, 0.1 * c);
+        assert!((p4.force[0] - 4.0 * p1.force[0]).abs() < 1e-12 * p4.force[0].abs());
+        // The bearing force is film + pull.
+        let s = st(0.4 * c, 0.1 * c, 1e-3, -2e-3);
+        let tot = b.force(&s, 200.0).unwrap();
+        let film = MrBearing::new(&film_only(spec)).unwrap().force(&s, 200.0).unwrap();
+        let p = b.magnetic_pull(s.x, s.y);
+        assert!((tot[0] - film[0] - p.force[0]).abs() < 1e-9 * tot[0].abs().max(p.force[0].abs()));
+    }
+
+    #[test]
+    fn saturating_switch_points_solve_the_yield_condition() {
+        let mut spec = table2();
+        spec.yield_law = YieldLaw::Saturating { coefficient: 1e-10, saturation: 5e4 };
+        let b = MrBearing::new(&spec).unwrap();
+        let om = 5.0;
+        let s = spec.radius * om * (b.mu_p - b.mu_f);
+        match b.zone(om) {
+            Some(Zone::Between(h1, h2)) => {
+                for h in [h1, h2] {
+                    assert!((h * b.yield_stress(h) - s).abs() < 1e-12 * s, "{h}");
+                }
+                assert!(h1 < h2);
+            }
+            z => panic!("{z:?}"),
+        }
+        assert_eq!(b.zone(5000.0), Some(Zone::Never));
+    }
+
+    #[test]
+    fn viscosity_law() {
+        let b = MrBearing::new(&table2()).unwrap();
+        let (mu_f, mu_p) = (0.09, 1.8);
+        // Pre-yield cap at small h (low speed), mu_f + tau0/gd at large h, continuity at h_c.
+        assert!((b.apparent_viscosity(1e-6, 1.0) - mu_p).abs() < 1e-15);
+        let h = 10e-6;
+        let om = 500.0;
+        let tau0 = b.yield_stress(h);
+        let gd = 33.35e-3 * om / h;
+        assert!((b.apparent_viscosity(h, om) - (mu_f + tau0 / gd)).abs() < 1e-14);
+        let Some(Zone::Below(hc)) = b.zone(om) else { panic!() };
+        assert!((b.apparent_viscosity(hc * (1.0 + 1e-12), om) - mu_p).abs() < 1e-9);
+        // Omega = 0: mu = mu_p everywhere.
+        assert!((b.apparent_viscosity(h, 0.0) - mu_p).abs() < 1e-15);
+    }
+
+    #[test]
+    fn bad_input_errors() {
+        let b = MrBearing::new(&table2()).unwrap();
+        let c = table2().clearance;
+        assert!(matches!(b.force(&st(f64::NAN, 0.0, 0.0, 0.0), 1.0), Err(Error::InvalidState { .. })));
+        assert!(matches!(b.force(&st(0.0, 0.0, 0.0, 0.0), f64::INFINITY), Err(Error::InvalidState { .. })));
+        assert!(matches!(b.force(&st(0.0, c, 0.0, 0.0), 1.0), Err(Error::Contact { .. })));
+        type Edit = Box<dyn Fn(&mut MrBearingSpec)>;
+        let cases: Vec<(&str, Edit)> = vec![
+            ("radius", Box::new(|s| s.radius = -1.0)),
+            ("length", Box::new(|s| s.length = 0.0)),
+            ("clearance", Box::new(|s| s.clearance = f64::NAN)),
+            ("viscosity", Box::new(|s| s.viscosity = 0.0)),
+            ("current", Box::new(|s| s.current = f64::INFINITY)),
+            ("turns", Box::new(|s| s.turns = -3.0)),
+            ("plastic_viscosity_ratio", Box::new(|s| s.plastic_viscosity_ratio = 1.0)),
+            ("permeability", Box::new(|s| s.permeability = -1.0)),
+            ("yield_law.coefficient", Box::new(|s| s.yield_law = YieldLaw::Quadratic { coefficient: -1.0 })),
+            ("yield_law.exponent", Box::new(|s| s.yield_law = YieldLaw::Power { coefficient: 1.0, exponent: 0.0 })),
+            ("yield_law.saturation", Box::new(|s| s.yield_law = YieldLaw::Saturating { coefficient: 1.0, saturation: 0.0 })),
+        ];
+        for (field, f) in cases {
+            let mut s = table2();
+            f(&mut s);
+            match MrBearing::new(&s) {
+                Err(Error::InvalidModel { field: got, .. }) => assert_eq!(got, field),
+                other => panic!("{field}: {other:?}"),
+            }
+        }
+        assert!(b.clone().with_quadrature_points(0).is_err());
+        // Table 2: L/D = 1.5, the short-bearing warning is raised.
+        assert_eq!(b.warnings().len(), 1);
+        // Near the wall: finite.
+        let fj = b.force_jacobian(&st((1.0 - 1e-10) * c, 0.0, 1e-4, 0.0), 100.0).unwrap();
+        assert!(fj.force.iter().chain(fj.jac.iter().flatten()).all(|v| v.is_finite()));
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        #[test]
+        fn rotational_invariance(eps in 0.0..0.95f64, th in -PI..PI, vx in -2.0..2.0f64, vy in -2.0..2.0f64,
+                                 om in -800.0..800.0f64, rot in -PI..PI, law in 0usize..5) {
+            let mut spec = table2();
+            spec.yield_law = laws()[law];
+            let b = MrBearing::new(&spec).unwrap();
+            let (s, om, _) = make_state(spec.clearance, (eps, th, vx, vy, om));
+            let (c, sn) = (rot.cos(), rot.sin());
+            let r = |x: f64, y: f64| (c * x - sn * y, sn * x + c * y);
+            let (x, y) = r(s.x, s.y);
+            let (vx, vy) = r(s.vx, s.vy);
+            let f = b.force(&s, om).unwrap();
+            let g = b.force(&st(x, y, vx, vy), om).unwrap();
+            let (fx, fy) = r(f[0], f[1]);
+            let scale = f[0].hypot(f[1]).max(1e-300);
+            prop_assert!((fx - g[0]).hypot(fy - g[1]) <= 1e-10 * scale);
+        }
     }
 }
