@@ -352,10 +352,7 @@ impl MrBearing {
             let hl = 0.5 * (b - a);
             let pre = zone.pre_yield(cbe2 / (1.0 + eps * pm.cos()));
             let (spm, cpm) = pm.sin_cos();
-            for (xj, wj) in self.nodes.iter().zip(self.weights.iter()) {
-                let (sd, cd) = (hl * xj).sin_cos();
-                let cp = cpm * cd - spm * sd;
-                let sp = spm * cd + cpm * sd;
+            let mut node = |cp: f64, sp: f64, wj: f64| {
                 let den = 1.0 + eps * cp;
                 let iden = 1.0 / den;
                 let cf = (cp + eps) * iden;
@@ -378,6 +375,19 @@ impl MrBearing {
                 m11 += mm * c2;
                 m12 += mm * cs2;
                 m22 += mm * s2;
+            };
+            // The rule is symmetric: one sin_cos serves the nodes pm + hl x_j and pm - hl x_j.
+            let n = self.nodes.len();
+            for jn in n.div_ceil(2)..n {
+                let (xj, wj) = (self.nodes[jn], self.weights[jn]);
+                let (sd, cd) = (hl * xj).sin_cos();
+                let (a1, a2) = (cpm * cd, spm * sd);
+                let (b1, b2) = (spm * cd, cpm * sd);
+                node(a1 - a2, b1 + b2, wj);
+                node(a1 + a2, b1 - b2, wj);
+            }
+            if n % 2 == 1 {
+                node(cpm, spm, self.weights[n / 2]);
             }
         }
         let k = self.k;
@@ -720,7 +730,7 @@ mod tests {
             let b = MrBearing::new(&spec).unwrap();
             let fine = b.clone().with_quadrature_points(200).unwrap();
             let mut report = Vec::new();
-            for n in [8usize, 12, 16, 24, 32, 40] {
+            for n in [8usize, 12, 15, 16, 24, 32, 40] {
                 let bn = b.clone().with_quadrature_points(n).unwrap();
                 let (mut wf, mut wj) = (0.0f64, 0.0f64);
                 for &(eps, th, vx, vy, om) in &states {
