@@ -29,6 +29,13 @@
 //! that lags the minimum film by 90 degrees..0, and the tangential force points in the direction of
 //! rotation (it drives forward whirl); the radial force points to the bearing centre.
 //!
+//! # Accuracy
+//! Against an adaptive quadrature of the raw pressure: ~1e-14 relative. When the arc faces the
+//! thick side of the film (a < 0) at high eccentricity, the closed form cancels terms of size
+//! D^-5..D^-7: the relative error of the (small) force there is ~1e-13 at eps = 0.95, ~1e-11 at
+//! 0.99 and ~1e-9 (force) / 1e-6 (Jacobian entries) at 0.999, always small against the force scale
+//! of the opposite side.
+//!
 //! # Degenerate state
 //! A = B = 0 (no squeeze and no wedge action, e.g. a journal at rest with Omega = 0): the force is
 //! zero. The force is not differentiable there (the arc direction is undefined); the Jacobian
