@@ -106,15 +106,28 @@ class ModalResult(Sequence):
     """The modes sorted by frequency: a sequence of :class:`Mode` whose fields are also
     available as arrays (``result.frequency_hz``, ``result["damping_ratio"]``)."""
 
-    def __init__(self, modes: list[Mode], speed: float):
+    def __init__(self, modes: list[Mode], speed: float, eigenvalues=None):
         self.modes = modes
         self.speed = speed
+        self.eigenvalues = np.asarray([] if eigenvalues is None else eigenvalues)
+        """every eigenvalue of the state-space system, 1/s (real ones included)"""
+
+    @property
+    def max_growth_rate(self) -> float:
+        """Largest real part of all eigenvalues, 1/s: > 0 means unstable, including a
+        divergence (a real positive eigenvalue, e.g. from a magnetic pull stronger than the
+        film and the shaft), which has no mode of vibration."""
+        return float(np.max(self.eigenvalues.real)) if self.eigenvalues.size else -np.inf
+
+    @property
+    def stable(self) -> bool:
+        return self.max_growth_rate < 0
 
     def __getitem__(self, i):
         if isinstance(i, str):
             return self._array(i)
         if isinstance(i, slice):
-            return ModalResult(self.modes[i], self.speed)
+            return ModalResult(self.modes[i], self.speed, self.eigenvalues)
         return self.modes[i]
 
     def __len__(self) -> int:
@@ -185,6 +198,7 @@ def modal(rotor, speed: float = 0.0, *, linearize: bool = True) -> ModalResult:
     A[n:, :n] = -Minv @ K
     A[n:, n:] = -Minv @ D
     lam, vec = scipy.linalg.eig(A)
+    all_lam = lam.copy()
     scale = np.max(np.abs(lam)) if lam.size else 1.0
     # one of each conjugate pair; overdamped motions (real eigenvalues, which the gyroscopic
     # coupling of two of them turns into a pair with zeta ~ 1) are not modes of vibration
@@ -206,7 +220,7 @@ def modal(rotor, speed: float = 0.0, *, linearize: bool = True) -> ModalResult:
                 shape=shape,
             )
         )
-    return ModalResult(modes, float(speed))
+    return ModalResult(modes, float(speed), all_lam)
 
 
 def campbell(
@@ -272,6 +286,8 @@ def stability_threshold(rotor, speed_range, *, n_scan: int = 40, xtol: float = 1
 
     def zmin(w: float) -> float:
         m = modal(rotor, w)
+        if m.max_growth_rate >= 0 and (not len(m) or np.min(m.damping_ratio) > 0):
+            return -1.0  # a divergence: a real eigenvalue >= 0
         return float(np.min(m.damping_ratio)) if len(m) else np.inf
 
     grid = np.linspace(lo, hi, n_scan)
