@@ -186,6 +186,23 @@ def _cmd_plot(args) -> int:
     return 0
 
 
+def _cmd_reproduce(args) -> int:
+    import json
+
+    from .reproduce import reproduce
+
+    out = Path(args.out)
+    results = reproduce(args.target, out, quick=args.quick)
+    for target, merit in results.items():
+        print(f"== {target} ({merit['seconds']:.1f} s)")
+        for k, v in merit.items():
+            if k != "seconds":
+                print(f"  {k}: {json.dumps(v, default=float)}")
+    (out / "figures_of_merit.json").write_text(json.dumps(results, indent=1, default=float))
+    print(f"wrote the figures and their data to {out}/ (figures_of_merit.json)")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="mrrotor",
@@ -247,6 +264,14 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--out", help="also write the result (netCDF) and its plot")
     w.add_argument("--quiet", action="store_true", help="no progress bar")
     w.set_defaults(func=_cmd_sweep)
+
+    rp = sub.add_parser("reproduce", help="reproduce a figure of the reference paper")
+    rp.add_argument(
+        "target", choices=["fig6", "fig7", "fig9", "fig10", "fig11", "fig13", "fig14", "all"]
+    )
+    rp.add_argument("--out", default="out", help="output folder")
+    rp.add_argument("--quick", action="store_true", help="reduced run (fewer points, shorter)")
+    rp.set_defaults(func=_cmd_reproduce)
 
     pl = sub.add_parser("plot", help="plot a result (netCDF file or sweep store)")
     pl.add_argument("result")

@@ -77,14 +77,18 @@ def run_up(
     steps_per_rev: int = 128,
     initial="equilibrium",
     progress: bool = True,
+    partial_ok: bool = False,
     **simulate_kw,
 ) -> xr.Dataset:
     """Response under a linear speed ramp from ``start_speed`` to ``end_speed`` (rad/s) over
     ``duration`` (s): the amplitude (half peak-to-peak over each revolution) of x and y at
     ``node`` against the speed, and the speed of the largest amplitude.
 
-    The step is ``2 pi / (end_speed * steps_per_rev)``, fixed over the run.
+    The step is ``2 pi / (end_speed * steps_per_rev)``, fixed over the run. With ``partial_ok``
+    a run that fails (e.g. journal contact) returns the diagram up to the failure, with the
+    reason in ``attrs["error"]``; otherwise :class:`mrrotor.SimulationError` is raised.
     """
+    from .._core import SimulationError
     from ..simulate import Ramp
 
     for name, v in (("start_speed", start_speed), ("end_speed", end_speed)):
@@ -95,9 +99,15 @@ def run_up(
     top = max(start_speed, end_speed)
     dt = 2 * np.pi / (top * steps_per_rev)
     ramp = Ramp(start_speed=start_speed, end_speed=end_speed, start_time=0.0, end_time=duration)
-    ds = rotor.simulate(
-        ramp, duration, dt, initial=initial, nodes=[node], progress=progress, **simulate_kw
-    )
+    error = ""
+    try:
+        ds = rotor.simulate(
+            ramp, duration, dt, initial=initial, nodes=[node], progress=progress, **simulate_kw
+        )
+    except SimulationError as e:
+        if not partial_ok:
+            raise
+        ds, error = e.result, str(e)
     phi = ds.phi.values
     rev = np.floor(phi / (2 * np.pi)).astype(int)
     x, y = ds.x.values[:, 0], ds.y.values[:, 0]
@@ -120,7 +130,12 @@ def run_up(
             "mean_y": ("speed", np.array(ym), {"units": "m"}),
         },
         coords={"speed": ("speed", w, {"units": "rad/s"})},
-        attrs={"node": int(node), "duration": float(duration), "model": ds.attrs["model"]},
+        attrs={
+            "node": int(node),
+            "duration": float(duration),
+            "model": ds.attrs["model"],
+            "error": error,
+        },
     )
     if w.size:
         out.attrs["peak_speed_y"] = float(w[np.argmax(out.amplitude_y.values)])

@@ -18,7 +18,8 @@
 //! On the bearing DOFs the Newton iteration solves `r(q_B) = q_B - q_lin_B - S F_b(q_B, v_B) = 0`
 //! with `v_B = a1 (q_B - q_n,B) - a4 v_n,B - a5 a_n,B` and Jacobian `I - S (dF/dq + a1 dF/dv)`.
 //! The guess is `q_lin_B + S F_b,n` (exact if the bearing forces do not change). Converged when,
-//! for every bearing, `|dq| <= newton_rel_tol c` and `|r| <= residual_rel_tol c` (max norm, c the
+//! for every bearing, `|dq| <= newton_rel_tol c` and `|r| <= residual_rel_tol c` (or the increment
+//! has reached the rounding level of the position, where the residual cannot fall further) (max norm, c the
 //! clearance); the accepted state is `q_B + dq` with the force linearised to it, which keeps
 //! `q = q_lin + Z F_b` consistent to O(dq^2). Newton iterates are kept inside
 //! `max_eccentricity_ratio` of the clearance by shortening the step.
@@ -1150,7 +1151,12 @@ fn newton(sim: &mut Simulator<'_>, lvl: usize, w: f64, use_qlin: bool, warm: boo
             let (tinc, tres) = sim.tol[i];
             let inc = sim.dq[2 * i].abs().max(sim.dq[2 * i + 1].abs());
             let res = sim.r[2 * i].abs().max(sim.r[2 * i + 1].abs());
-            if !(inc <= tinc && res <= tres) {
+            // An increment at the rounding level of the position means Newton has stagnated:
+            // the residual floor is then set by the accuracy of S F_b itself (stiff, strongly
+            // damped films make S F_b much larger than the clearance), not by the iteration.
+            let qmag = sim.qb[2 * i].abs().max(sim.qb[2 * i + 1].abs());
+            let stagnated = inc <= 64.0 * f64::EPSILON * qmag;
+            if !(inc <= tinc && (res <= tres || stagnated)) {
                 converged = false;
             }
             let ratio = (inc / tinc).max(res / tres);
