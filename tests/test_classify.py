@@ -73,3 +73,16 @@ def test_full_spectrum_separates_forward_and_backward():
     i_b = np.argmin(np.abs(f + 40.0))
     assert a[i_f] == pytest.approx(1.0, rel=0.03)
     assert a[i_b] == pytest.approx(0.3, rel=0.03)
+
+
+def test_spectral_lines_separate_quasi_periodic_from_chaotic_traces():
+    from mrrotor.analysis.classify import line_fraction
+
+    t = np.arange(4096) / 32.0  # 32 samples per revolution, 128 revolutions
+    qp = np.cos(2 * np.pi * t) + 0.7 * np.cos(2 * np.pi * (np.sqrt(5) - 1) / 2 * t + 0.3)
+    pts = np.stack([qp[::32], qp[8::32]], axis=1)
+    assert line_fraction(qp) > 0.99
+    assert classify(pts, trace=qp).regime == "quasi-periodic"
+    chaos = logistic(3.9, n=4096)
+    assert line_fraction(chaos) < 0.5
+    assert classify(chaos[::32, None], trace=chaos).regime == "chaotic"

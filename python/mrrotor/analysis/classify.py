@@ -91,8 +91,39 @@ def zero_one_test(series: np.ndarray, n_c: int = 100, seed: int = 0) -> float:
     return float(np.median(ks))
 
 
-def classify(points: np.ndarray, tol: float = 1e-3, chaos_threshold: float = 0.5) -> Classification:
-    """Classify a steady response from its Poincare section points (N, d)."""
+def line_fraction(trace: np.ndarray, n_lines: int = 16, width: int = 2) -> float:
+    """Fraction of the power of a signal held by its ``n_lines`` strongest spectral lines (each
+    with ``width`` bins either side for the window's leakage): near 1 for periodic and
+    quasi-periodic signals (discrete, possibly incommensurate lines), clearly lower for chaos
+    (a broadband spectrum)."""
+    x = np.asarray(trace, dtype=float)
+    x = x - x.mean()
+    if x.size < 16 or not np.any(x):
+        return 1.0
+    p = np.abs(np.fft.rfft(x * np.hanning(x.size))) ** 2
+    total = p.sum()
+    taken = np.zeros(p.size, bool)
+    peaks = np.where((p[1:-1] >= p[:-2]) & (p[1:-1] >= p[2:]))[0] + 1
+    for i in peaks[np.argsort(p[peaks])[::-1][:n_lines]]:
+        taken[max(i - width, 0) : i + width + 1] = True
+    taken[: width + 1] = True  # the mean's leakage
+    return float(p[taken].sum() / total)
+
+
+def classify(
+    points: np.ndarray,
+    tol: float = 1e-3,
+    chaos_threshold: float = 0.5,
+    trace: np.ndarray | None = None,
+    line_threshold: float = 0.9,
+) -> Classification:
+    """Classify a steady response from its Poincare section points (N, d).
+
+    Not periodic: with a ``trace`` (the response sampled several times per revolution) the
+    spectrum decides (quasi-periodic when its strongest lines hold ``line_threshold`` of the
+    power, else chaotic: short records make the 0-1 test unreliable); without one the 0-1 test
+    on the section decides. Both statistics are kept as evidence (``k01``).
+    """
     p = np.asarray(points, dtype=float)
     if p.ndim == 1:
         p = p[:, None]
@@ -102,10 +133,13 @@ def classify(points: np.ndarray, tol: float = 1e-3, chaos_threshold: float = 0.5
     if n:
         return Classification("periodic", n, n, float("nan"))
     distinct = distinct_count(p, tol)
-    if len(p) < 32:
+    if len(p) < 32 and trace is None:
         return Classification("undetermined", 0, distinct, float("nan"))
     k = zero_one_test(p[:, 0])
-    regime = "chaotic" if k > chaos_threshold else "quasi-periodic"
+    if trace is not None and np.all(np.isfinite(trace)):
+        regime = "quasi-periodic" if line_fraction(trace) >= line_threshold else "chaotic"
+    else:
+        regime = "chaotic" if k > chaos_threshold else "quasi-periodic"
     return Classification(regime, 0, distinct, k)
 
 

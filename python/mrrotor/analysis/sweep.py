@@ -316,6 +316,7 @@ def bifurcation(
 
 def _dataset(table: _Results, values, parameter, meta) -> xr.Dataset:
     sx, sy = table.read("section_x"), table.read("section_y")
+    tx = table.read("trace_x")
     done = table.done()
     errors = table.errors_map
     period = np.zeros(values.size, dtype=np.int64)
@@ -331,7 +332,7 @@ def _dataset(table: _Results, values, parameter, meta) -> xr.Dataset:
             continue
         pts = np.stack([sx[i], sy[i]], axis=1)
         pts = pts[np.all(np.isfinite(pts), axis=1)]
-        c = classify(pts)
+        c = classify(pts, trace=tx[i])
         period[i], regime[i], k01[i] = c.period, c.regime, c.k01
     revs = sx.shape[1]
     ntr = table.read("trace_x").shape[1]
@@ -341,7 +342,7 @@ def _dataset(table: _Results, values, parameter, meta) -> xr.Dataset:
             "x": (("value", "sample"), sx, {"units": "m", "long_name": "section x"}),
             "y": (("value", "sample"), sy, {"units": "m", "long_name": "section y"}),
             "peak_x": (("value", "peak"), table.read("peak_x"), {"units": "m"}),
-            "trace_x": (("value", "trace_time"), table.read("trace_x"), {"units": "m"}),
+            "trace_x": (("value", "trace_time"), tx, {"units": "m"}),
             "trace_y": (("value", "trace_time"), table.read("trace_y"), {"units": "m"}),
             "period": ("value", period),
             "regime": ("value", regime.astype(str)),
