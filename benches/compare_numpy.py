@@ -122,7 +122,7 @@ class NumpyNewmark:
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--duration", type=float, default=0.02)
+    ap.add_argument("--duration", type=float, default=0.2, help="simulated time, s")
     args = ap.parse_args()
     rotor = mr.examples.misaligned_rotor()
     rotor.couplings[0].radial_offset = 2e-6
@@ -131,12 +131,13 @@ def main():
     steps = int(round(args.duration / dt))
     eq_q = rotor._core().static_equilibrium(w)[0]
 
+    rotor.simulate(w, 10 * dt, dt, initial="equilibrium", nodes=[0])  # warm-up (imports, caches)
     t = time.perf_counter()
     ds = rotor.simulate(w, steps * dt, dt, initial="equilibrium", nodes=[0])
     t_rust = time.perf_counter() - t
 
     nm = NumpyNewmark(rotor, w, dt)
-    n_np = max(steps // 20, 10)
+    n_np = max(steps // 100, 10)
     t = time.perf_counter()
     nm.run(eq_q, np.zeros(rotor.n_dof), n_np)
     t_np = (time.perf_counter() - t) * steps / n_np
