@@ -251,3 +251,47 @@ def test_rigid_rotor_threshold_matches_lund():
     least = modes[int(np.argmin(modes.damping_ratio))]
     assert least.frequency / (w_lund * 1.0001) == pytest.approx(ratio, rel=5e-3)
     assert 0.4 < ratio < 0.55  # oil whirl near half speed
+
+
+def test_pressure_is_the_integrand_of_the_force():
+    st_ = (1.5e-4, -2e-4, 0.01, -0.02)
+    w = 300.0
+    th = np.linspace(0, 2 * np.pi, 20001)[:-1]
+    p = SHORT.pressure(*st_, w, th)
+    assert p.min() == 0.0 and p.max() > 0  # Gumbel: half film
+    dth = th[1] - th[0]
+    # parabolic in z: the axial integral is (2/3) L p(z = 0)
+    f = -R * (2 / 3) * L * np.array([np.sum(p * np.cos(th)), np.sum(p * np.sin(th))]) * dth
+    np.testing.assert_allclose(f, SHORT.force(*st_, w), rtol=1e-6)
+    assert SHORT.pressure(*st_, w, np.array([1.0]), z=L / 2)[0] == 0.0
+    with pytest.raises(ValueError, match="z"):
+        SHORT.pressure(*st_, w, np.array([1.0]), z=L)
+
+
+def test_locus_follows_ocvirk():
+    from mrrotor.analysis.bearing_maps import coefficient_map, locus
+
+    load = 10.0
+    speeds = np.array([100.0, 300.0, 1000.0])
+    ds = locus(SHORT, load, speeds)
+    e = ds.eccentricity_ratio.values
+    assert np.all(np.diff(e) < 0)  # faster: the journal rises towards the centre
+    # Ocvirk: load = mu w R L^3 / c^2 * eps / (1 - eps^2)^2 * sqrt(16 eps^2 + pi^2 (1 - eps^2)) / 4
+    cap = (
+        MU
+        * speeds
+        * R
+        * L**3
+        / C**2
+        * e
+        / (1 - e**2) ** 2
+        * np.sqrt(16 * e**2 + np.pi**2 * (1 - e**2))
+        / 4
+    )
+    np.testing.assert_allclose(cap, load, rtol=1e-8)
+    np.testing.assert_allclose(
+        np.tan(ds.attitude_angle.values), np.pi * np.sqrt(1 - e**2) / (4 * e), rtol=1e-8
+    )
+    cm = coefficient_map(SHORT, 300.0, [2.0, 10.0, 40.0])
+    assert np.all(np.diff(cm.eccentricity_ratio.values) > 0)
+    assert np.all(cm.kyy.values > 0)

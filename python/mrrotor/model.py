@@ -175,6 +175,41 @@ class _BearingBase(_Model):
         """d(Fx, Fy)/d(x, y, vx, vy), shape ``(..., 2, 4)`` (N/m and N s/m)."""
         return self._eval(x, y, vx, vy, speed, True)[1]
 
+    def pressure(self, x, y, vx=0.0, vy=0.0, speed=0.0, theta=None, z=0.0) -> np.ndarray:
+        """Film pressure (Pa, Gumbel: negative pressures are zero) at the angles ``theta`` (rad,
+        from +x towards +y; default 361 points around) and axial position ``z`` (m from the
+        mid-plane)."""
+        if isinstance(self, LinearBearing):
+            raise ValueError("a linear bearing has no film pressure")
+        th = np.linspace(0, 2 * np.pi, 361) if theta is None else np.atleast_1d(theta)
+        th = np.ascontiguousarray(th, dtype=float)
+        args = (float(x), float(y), float(vx), float(vy), float(speed))
+        return _core.bearing_pressure(json.dumps(self._core_dict()), *args, th, float(z))
+
+    def equilibrium(self, load: float, speed: float, angle: float = -np.pi / 2) -> np.ndarray:
+        """Journal position (x, y) in m where the film carries a static ``load`` (N) acting on
+        the journal along ``angle`` (rad; default -pi/2: a weight along -y) at ``speed``
+        (rad/s). Damped Newton with the analytic Jacobian, from the centre."""
+        from ._core import ConvergenceError
+
+        c = getattr(self, "clearance", None)
+        if c is None:
+            raise ValueError("a linear bearing has no clearance")
+        if not (np.isfinite(load) and load > 0):
+            raise ValueError(f"load = {load!r} must be finite and > 0 (N)")
+        w_ext = load * np.array([np.cos(angle), np.sin(angle)])
+        q = 0.3 * c * np.array([np.cos(angle), np.sin(angle)])
+        for _ in range(200):
+            f = self.force(*q, 0.0, 0.0, speed) + w_ext
+            J = self.jacobian(*q, 0.0, 0.0, speed)[:, :2]
+            dq = -np.linalg.solve(J, f)
+            while np.hypot(*(q + dq)) > 0.99 * c:
+                dq *= 0.5
+            q = q + dq
+            if np.abs(dq).max() < 1e-13 * c:
+                return q
+        raise ConvergenceError(f"no film equilibrium for load {load} N at speed {speed} rad/s")
+
     def coefficients(self, x, y, speed) -> dict[str, float]:
         """Linearized stiffness (N/m) and damping (N s/m) coefficients at a journal position.
 

@@ -331,6 +331,31 @@ fn steady_points<'py>(
     results.iter().map(|r| steady_to_py(py, r, nn)).collect()
 }
 
+/// Film pressure (Pa) of a bearing at angles `theta` (rad) and axial position `z` (m).
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn bearing_pressure<'py>(
+    py: Python<'py>,
+    spec_json: &str,
+    x: f64,
+    y: f64,
+    vx: f64,
+    vy: f64,
+    speed: f64,
+    theta: PyReadonlyArray1<'py, f64>,
+    z: f64,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let spec: BearingSpec =
+        serde_json::from_str(spec_json).map_err(|e| ModelError::new_err(format!("bearing: {e}")))?;
+    let s = JournalState { x, y, vx, vy };
+    let out: Result<Vec<f64>, Error> = theta
+        .as_slice()?
+        .iter()
+        .map(|&t| mrrotor_core::bearing::pressure::pressure(&spec, &s, speed, t, z))
+        .collect();
+    Ok(out.map_err(to_py)?.into_pyarray(py))
+}
+
 /// Evaluate a bearing over 1-D arrays of equal length (the caller broadcasts).
 /// Returns forces (n, 2) and, if `jacobian`, the Jacobians (n, 2, 4).
 #[pyfunction]
@@ -401,6 +426,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<CoreRotor>()?;
     m.add_function(wrap_pyfunction!(bearing_eval, m)?)?;
     m.add_function(wrap_pyfunction!(steady_points, m)?)?;
+    m.add_function(wrap_pyfunction!(bearing_pressure, m)?)?;
     m.add("ModelError", py.get_type::<ModelError>())?;
     m.add("StateError", py.get_type::<StateError>())?;
     m.add("ContactError", py.get_type::<ContactError>())?;

@@ -5,6 +5,7 @@
 
 pub mod linear;
 pub mod mr;
+pub mod pressure;
 pub mod short;
 
 use crate::error::{Error, Result};
