@@ -141,3 +141,84 @@ def test_decimation_and_nodes():
     ds = linear_rotor().simulate(100.0, 0.01, 1e-4, nodes=[0, 4], decimation=5)
     assert ds.x.shape == (21, 2)
     assert list(ds.node.values) == [0, 4]
+
+
+def rigid_rotor_on_short_bearings():
+    """A nearly rigid, light rotor on two short bearings: the Lund case of test_bearings."""
+    stiff = mr.Material(density=7800.0, youngs_modulus=1e16, poisson_ratio=0.3)
+    d = 0.005
+    shaft = mr.Shaft(element_lengths=[0.1, 0.1], outer_diameters=d, material=stiff)
+    ms = 7800 * np.pi * d**2 / 4 * 0.2
+    brg = dict(radius=0.0115, length=0.014, clearance=0.42e-3, viscosity=0.2)
+    return mr.Rotor(
+        shafts=[shaft],
+        disks=[mr.Disk(node=1, mass=2.4 - ms, polar_inertia=1e-6, diametral_inertia=1e-6)],
+        bearings=[mr.ShortBearing(node=0, **brg), mr.ShortBearing(node=2, **brg)],
+        gravity=9.81,
+    )
+
+
+@pytest.mark.parametrize("factor", [0.8, 1.3])
+def test_oil_whirl_below_and_above_the_threshold(factor):
+    r = rigid_rotor_on_short_bearings()
+    w_th = r.stability_threshold((150.0, 2000.0))
+    w = factor * w_th
+    eq = r.static_equilibrium(w)
+    start = r.simulate(w, 1e-3, 1e-5, initial="equilibrium", nodes=[0])
+    # kick the journal by 5 % of the clearance off its equilibrium
+    kick = start.copy()
+    q = kick.final_q.values.copy()
+    for n in range(r.n_nodes):
+        q[r.dof(n, "x")] += 0.05 * 0.42e-3
+    kick["final_q"] = ("dof", q)
+    rev = 2 * np.pi / w
+    ds = r.simulate(w, 150 * rev, rev / 128, initial=kick, nodes=[0])
+    x = ds.x.sel(node=0).values - eq.x.sel(node=0).values
+    y = ds.y.sel(node=0).values - eq.y.sel(node=0).values
+    amp_start = np.hypot(x[:128], y[:128]).max()
+    amp_end = np.hypot(x[-256:], y[-256:]).max()
+    if factor < 1:
+        assert amp_end < 1e-3 * amp_start  # settles back to the equilibrium
+    else:
+        assert amp_end > 3 * amp_start  # grows into a whirl orbit
+        f, a = mr.analysis.spectrum(x[len(x) // 2 :], rev / 128)
+        ratio = f[np.argmax(a)] / (w / (2 * np.pi))
+        assert 0.35 < ratio < 0.55  # oil whirl: near half the speed
+
+
+def test_failure_raises_with_partial_result():
+    # a magnetic pull far stronger than the film (permeability mu_0 at 1 A with a 10 um gap)
+    # pulls the journal towards the wall: the run fails, keeping what it computed
+    r = mr.examples.mr_rotor()
+    for b in r.bearings:
+        b.current, b.permeability = 1.0, 4e-7 * np.pi
+    assert not r.modal(84.0).stable
+    w = 800 * 2 * np.pi / 60
+    with pytest.raises(mr.SimulationError, match="contact|converge") as e:
+        r.simulate(w, 2.0, 2 * np.pi / w / 256, nodes=[4])
+    part = e.value.result
+    assert 0 < part.time.values[-1] < 2.0
+    assert np.all(np.isfinite(part.x.values))
+
+
+def test_too_large_dt_is_refused():
+    with pytest.raises(ValueError, match="steps per revolution"):
+        linear_rotor().simulate(500.0, 0.1, 0.01)
+
+
+def test_interrupt_returns_what_was_computed(monkeypatch):
+    from mrrotor import simulate as sim
+
+    def stopping_bar(progress, t0, t_end):
+        calls = []
+
+        def cb(t):
+            calls.append(t)
+            return len(calls) < 2  # stop at the second report, as Ctrl-C would
+
+        return None, cb
+
+    monkeypatch.setattr(sim, "_progress_bar", stopping_bar)
+    ds = linear_rotor().simulate(200.0, 1.0, 1e-4, nodes=[4], progress=True)
+    assert ds.attrs["interrupted"]
+    assert 0 < ds.time.values[-1] < 1.0

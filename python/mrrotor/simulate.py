@@ -82,6 +82,14 @@ def _profile_json(speed) -> str:
     return json.dumps({"constant": w})
 
 
+def _max_speed(speed) -> float:
+    if isinstance(speed, Ramp):
+        return max(abs(speed.start_speed), abs(speed.end_speed))
+    if isinstance(speed, Tabulated):
+        return float(np.max(np.abs(speed.speeds)))
+    return abs(float(speed))
+
+
 def _initial_state(rotor, initial, speed0: float):
     """(time, q, v) or None for rest."""
     if initial is None:
@@ -162,6 +170,12 @@ def simulate(
     if not (np.isfinite(tolerance) and 0 < tolerance < 1):
         raise ValueError(f"tolerance = {tolerance!r} must lie in (0, 1)")
     prof = _profile_json(speed)
+    w_max = _max_speed(speed)
+    if w_max > 0 and dt * w_max > 2 * np.pi / 8:
+        raise ValueError(
+            f"dt = {dt!r} s gives {2 * np.pi / (dt * w_max):.2g} steps per revolution at "
+            f"{w_max:g} rad/s: at least 8 are needed (dt <= {2 * np.pi / (8 * w_max):.3g} s)"
+        )
     speed0 = (
         float(speed) if not isinstance(speed, (Ramp, Tabulated)) else float(speed.speed_at(0.0))
     )
