@@ -82,3 +82,18 @@ def test_cli_campbell_and_simulate(tmp_path, capsys):
     assert ds.speed.values[0] == pytest.approx(3000 * 2 * np.pi / 60)
     assert main(["plot", str(out)]) == 0
     assert out.with_suffix(".png").exists()
+
+
+def test_plots_render(tmp_path):
+    from mrrotor import plots
+
+    r = journal_rotor()
+    ds = r.simulate(300.0, 0.2, 2e-4, nodes=[2], initial="equilibrium")
+    for name, fig in (
+        ("orbit", plots.orbit(ds, 2)),
+        ("trace", plots.time_trace(ds, 2)),
+        ("full", plots.full_spectrum(ds, 2)),
+        ("spec", plots.spectrum_plot(*mr.analysis.spectrum(ds.y.values[:, 0], 2e-4))),
+    ):
+        fig.savefig(tmp_path / f"{name}.png")
+        assert (tmp_path / f"{name}.png").stat().st_size > 5000

@@ -46,6 +46,7 @@ __all__ = [
     "bifurcation",
     "open_sweep",
     "run_up",
+    "save_netcdf",
     "waterfall",
     "Mode",
     "ModelError",

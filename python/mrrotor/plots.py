@@ -185,3 +185,25 @@ def coefficients(ds, ax=None):
         a.legend()
         _style(a)
     return ax[0].figure
+
+
+def full_spectrum(ds, node, ax=None, last_fraction: float = 0.5):
+    """Full spectrum of the orbit at ``node`` of a simulation: forward whirl at positive,
+    backward at negative frequencies (um), over the last ``last_fraction`` of the record."""
+    from .analysis.classify import full_spectrum as _fs
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 3.5), dpi=120)
+    d = ds.sel(node=node)
+    n = len(d.time)
+    k = int(n * (1 - last_fraction))
+    dt = float(d.time[1] - d.time[0])
+    f, a = _fs(d.x.values[k:], d.y.values[k:], dt)
+    ax.plot(f, a * UM, lw=1.0)
+    w = float(np.mean(d.speed.values[k:])) / (2 * np.pi)
+    for h in (-1, -0.5, 0.5, 1, 2):
+        ax.axvline(h * w, color="k", ls=":", lw=0.7)
+    ax.set_xlabel("frequency [Hz] (negative: backward whirl)")
+    ax.set_ylabel("amplitude [um]")
+    ax.set_title(f"full spectrum at node {node}")
+    return _style(ax).figure
