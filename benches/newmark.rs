@@ -1,6 +1,10 @@
-//! Newmark-Newton throughput: steps per second on a hand-built 28-DOF rotor (7 nodes) with 4
-//! nonlinear test bearings. `bench_rotor` takes any `Assembled`, so the paper's rotor can replace
-//! the hand-built one once assembly is available.
+//! Newmark-Newton throughput, steps per second:
+//!
+//! * the paper's Table 1 rotor (`python/mrrotor/examples/misaligned_rotor.toml` with a 2 um radial
+//!   offset: 28 DOFs, four short bearings, coupling misalignment load) at 500 rad/s, started from
+//!   the static equilibrium, through `integrate::run::simulator`; also through
+//!   `integrate::run::simulate` recording node 0 every step (the path the Python binding takes);
+//! * a hand-built 28-DOF rotor (7 nodes) with 4 cheap nonlinear test bearings, and without them.
 
 use std::time::Duration;
 
@@ -8,10 +12,12 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Through
 use faer::Mat;
 use mrrotor_core::bearing::{Bearing, ForceJacobian, JournalState};
 use mrrotor_core::error::{Error, Result};
-use mrrotor_core::fe::assemble::{Assembled, NonlinearBearing, Unbalance};
+use mrrotor_core::analysis::equilibrium::{static_equilibrium, EquilibriumOptions};
+use mrrotor_core::fe::assemble::{assemble, Assembled, NonlinearBearing, Unbalance};
 use mrrotor_core::integrate::newmark::{InitialState, NewmarkOptions, RecordOptions, Simulator};
 use mrrotor_core::integrate::profile::SpeedProfile;
-use mrrotor_core::model::RotorSpec;
+use mrrotor_core::integrate::run;
+use mrrotor_core::model::{BearingSpec, Element, Material, RigidCoupling, RotorSpec, Shaft, ShortBearingSpec};
 
 /// Cubic-hardening spring-damper with cross-coupling (cheap: a few ns per evaluation).
 #[derive(Debug)]
@@ -115,41 +121,121 @@ fn hand_built_rotor(n_bearings: usize) -> Assembled {
     }
 }
 
-/// Benchmark `steps` Newmark steps of `asm` at a constant speed, recording 2 DOFs every 10 steps.
-/// The simulator is built once (factorization excluded); every iteration restarts from rest.
-pub fn bench_rotor(c: &mut Criterion, label: &str, asm: &Assembled, speed: f64, dt: f64, steps: usize) {
-    let opts = NewmarkOptions {
-        record: RecordOptions { dofs: Some(vec![0, 1]), decimation: 10, ..Default::default() },
-        callback_every: 0,
-        ..Default::default()
+/// The paper's Table 1 rotor: two steel shafts of 3 elements joined by a rigid coupling with a
+/// radial offset, on four short bearings (as `python/mrrotor/examples/misaligned_rotor.toml`).
+fn table1_rotor(radial_offset: f64) -> Assembled {
+    let steel = Material { density: 7800.0, youngs_modulus: 206.7e9, poisson_ratio: 0.3 };
+    let shaft = |lengths: [f64; 3]| Shaft {
+        elements: lengths.iter().map(|&length| Element { length, outer_diameter: 0.02, inner_diameter: 0.0, material: steel }).collect(),
     };
-    let mut sim = Simulator::new(asm, opts).expect("simulator");
+    let bearing = |node| {
+        BearingSpec::Short(ShortBearingSpec { node, radius: 0.0115, length: 0.014, clearance: 0.00042, viscosity: 0.2 })
+    };
+    let spec = RotorSpec {
+        shafts: vec![shaft([0.25, 0.25, 0.08]), shaft([0.08, 0.25, 0.25])],
+        couplings: vec![RigidCoupling {
+            mass: 0.3,
+            polar_inertia: 9.4e-5,
+            diametral_inertia: 5.7e-5,
+            radial_offset,
+            ..Default::default()
+        }],
+        disks: vec![],
+        bearings: [0, 2, 5, 7].into_iter().map(bearing).collect(),
+        damping_beta: 2.5e-4,
+        gravity: 9.81,
+        misalignment_model: Default::default(),
+    };
+    assemble(&spec).expect("Table 1 rotor")
+}
+
+/// Static equilibrium of `asm` at `speed` as an initial state (at rest there).
+fn equilibrium_start(asm: &Assembled, speed: f64) -> InitialState {
+    let eq = static_equilibrium(asm, speed, 0.0, None, &EquilibriumOptions::default()).expect("static equilibrium");
+    InitialState::Given { time: 0.0, v: vec![0.0; asm.n_dof], q: eq.q }
+}
+
+fn report(label: &str, asm: &Assembled, stats: &mrrotor_core::integrate::newmark::Stats) {
+    eprintln!(
+        "{label}: {} DOFs, {} nonlinear bearings, {:.3} bearing evaluations per step (max {}), {} speed passes",
+        asm.n_dof,
+        asm.bearings.len(),
+        stats.newton_evaluations as f64 / stats.steps as f64,
+        stats.max_evaluations,
+        stats.speed_passes
+    );
+}
+
+/// Benchmark `steps` Newmark steps of `sim` at a constant speed from `initial`. The simulator is
+/// built once (factorization excluded); every iteration restarts from `initial`.
+#[allow(clippy::too_many_arguments)]
+fn bench_simulator(c: &mut Criterion, label: &str, asm: &Assembled, mut sim: Simulator<'_>, speed: f64, dt: f64, steps: usize, initial: &InitialState) {
     let profile = SpeedProfile::Constant(speed);
     let t_end = steps as f64 * dt;
     // warm-up run: factorization and a report of the Newton effort
-    let out = sim.run(&profile, t_end, dt, &InitialState::Rest);
+    let out = sim.run(&profile, t_end, dt, initial);
     assert!(out.error.is_none(), "{:?}", out.error);
-    eprintln!(
-        "{label}: {} DOFs, {} nonlinear bearings, {:.2} bearing evaluations per step (max {})",
-        asm.n_dof,
-        asm.bearings.len(),
-        out.stats.newton_evaluations as f64 / out.stats.steps as f64,
-        out.stats.max_evaluations
-    );
+    report(label, asm, &out.stats);
     let mut group = c.benchmark_group("newmark");
     group.throughput(Throughput::Elements(steps as u64));
     group.sample_size(20);
     group.measurement_time(Duration::from_secs(5));
     group.bench_with_input(BenchmarkId::new(label, steps), &steps, |b, _| {
         b.iter(|| {
-            let out = sim.run(&profile, t_end, dt, &InitialState::Rest);
+            let out = sim.run(&profile, t_end, dt, initial);
             std::hint::black_box(out.response.q.len())
         })
     });
     group.finish();
 }
 
-fn newmark(c: &mut Criterion) {
+/// Recording 2 DOFs every 10 steps.
+fn sparse_recording() -> NewmarkOptions {
+    NewmarkOptions {
+        record: RecordOptions { dofs: Some(vec![0, 1]), decimation: 10, ..Default::default() },
+        callback_every: 0,
+        ..Default::default()
+    }
+}
+
+/// Benchmark `steps` Newmark steps of `asm` at a constant speed from rest.
+pub fn bench_rotor(c: &mut Criterion, label: &str, asm: &Assembled, speed: f64, dt: f64, steps: usize) {
+    let sim = Simulator::new(asm, sparse_recording()).expect("simulator");
+    bench_simulator(c, label, asm, sim, speed, dt, steps, &InitialState::Rest);
+}
+
+fn table1(c: &mut Criterion) {
+    let steps = 20_000;
+    let speed = 500.0;
+    let dt = 2.0 * std::f64::consts::PI / speed / 256.0;
+    let asm = table1_rotor(2e-6);
+    let initial = equilibrium_start(&asm, speed);
+    let sim = run::simulator(&asm, sparse_recording()).expect("simulator");
+    bench_simulator(c, "table1_500rad_s", &asm, sim, speed, dt, steps, &initial);
+
+    // The full one-call path: simulator built per call, node 0 (x, y) recorded every step, the
+    // default progress callback interval.
+    let profile = SpeedProfile::Constant(speed);
+    let t_end = steps as f64 * dt;
+    let opts = NewmarkOptions {
+        record: RecordOptions { dofs: Some(vec![asm.dof(0, 0), asm.dof(0, 1)]), decimation: 1, ..Default::default() },
+        ..Default::default()
+    };
+    let mut group = c.benchmark_group("newmark");
+    group.throughput(Throughput::Elements(steps as u64));
+    group.sample_size(20);
+    group.measurement_time(Duration::from_secs(5));
+    group.bench_with_input(BenchmarkId::new("table1_simulate_record_node0", steps), &steps, |b, _| {
+        b.iter(|| {
+            let out = run::simulate(&asm, &profile, t_end, dt, &initial, opts.clone(), &mut |_| true);
+            assert!(out.error.is_none());
+            std::hint::black_box(out.response.q.len())
+        })
+    });
+    group.finish();
+}
+
+fn hand_built(c: &mut Criterion) {
     let steps = 20_000;
     let dt = 1e-5;
     let rotor = hand_built_rotor(4);
@@ -163,5 +249,5 @@ fn newmark(c: &mut Criterion) {
     bench_rotor(c, "28dof_linear", &linear, 500.0, dt, steps);
 }
 
-criterion_group!(benches, newmark);
+criterion_group!(benches, table1, hand_built);
 criterion_main!(benches);
