@@ -155,14 +155,19 @@ fn equilibrium_start(asm: &Assembled, speed: f64) -> InitialState {
     InitialState::Given { time: 0.0, v: vec![0.0; asm.n_dof], q: eq.q }
 }
 
-fn report(label: &str, asm: &Assembled, stats: &mrrotor_core::integrate::newmark::Stats) {
+fn report(label: &str, asm: &Assembled, out: &mrrotor_core::integrate::newmark::Outcome) {
+    let stats = &out.stats;
+    let q = &out.response.final_state.q;
     eprintln!(
-        "{label}: {} DOFs, {} nonlinear bearings, {:.3} bearing evaluations per step (max {}), {} speed passes",
+        "{label}: {} DOFs, {} nonlinear bearings, {:.3} bearing evaluations per step (max {}), {} speed passes; \
+         final q[0] = {:.15e}, q[1] = {:.15e}",
         asm.n_dof,
         asm.bearings.len(),
         stats.newton_evaluations as f64 / stats.steps as f64,
         stats.max_evaluations,
-        stats.speed_passes
+        stats.speed_passes,
+        q[0],
+        q[1]
     );
 }
 
@@ -175,7 +180,7 @@ fn bench_simulator(c: &mut Criterion, label: &str, asm: &Assembled, mut sim: Sim
     // warm-up run: factorization and a report of the Newton effort
     let out = sim.run(&profile, t_end, dt, initial);
     assert!(out.error.is_none(), "{:?}", out.error);
-    report(label, asm, &out.stats);
+    report(label, asm, &out);
     let mut group = c.benchmark_group("newmark");
     group.throughput(Throughput::Elements(steps as u64));
     group.sample_size(20);

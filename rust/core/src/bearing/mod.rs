@@ -70,7 +70,8 @@ pub(crate) fn check_state(name: impl FnOnce() -> String, s: &JournalState, speed
 
 /// Guard against overflow very close to the wall: a force law never returns non-finite numbers.
 pub(crate) fn check_finite(name: impl FnOnce() -> String, s: &JournalState, fj: ForceJacobian) -> Result<ForceJacobian> {
-    let ok = fj.force.iter().chain(fj.jac.iter().flatten()).all(|v| v.is_finite());
+    // v * 0 is (+-)0 for a finite v and NaN otherwise: one branch for the 10 values
+    let ok = fj.force.iter().chain(fj.jac.iter().flatten()).fold(0.0, |acc, v| acc + v * 0.0) == 0.0;
     if ok {
         Ok(fj)
     } else {

@@ -11,8 +11,11 @@
 //! unsymmetric) and the solution operators are stored as dense matrices, so that a step costs
 //! matrix-vector products only and never allocates:
 //!
-//! * `q_lin = [P Q R] [q_n; v_n; a_n] + K_hat^-1 W + sum_u K_hat^-1 (e_x f_x + e_y f_y) + K_hat^-1 F_ext`
-//!   (the load terms use precomputed columns; F_ext columns are skipped where the load is zero);
+//! * `q_lin = K_hat^-1 M s_n + K_hat^-1 D t_n + K_hat^-1 W + sum_u K_hat^-1 (e_x f_x + e_y f_y) + K_hat^-1 F_ext`
+//!   with `s_n = a0 q_n + a2 v_n + a3 a_n` and `t_n = a1 q_n + a4 v_n + a5 a_n` (the Newmark
+//!   right-hand side `M s_n + D t_n`: two n x n products per step). The load terms use
+//!   precomputed columns: only those of the DOFs an external load declares
+//!   ([`ExternalLoad::rows`]), otherwise F_ext columns are skipped where the load is zero;
 //! * `Z = K_hat^-1 P_B` (n x nb) and `S = Z_BB` (nb x nb): the response to the bearing forces.
 //!
 //! On the bearing DOFs the Newton iteration solves `r(q_B) = q_B - q_lin_B - S F_b(q_B, v_B) = 0`
@@ -57,6 +60,13 @@ pub trait ExternalLoad {
     /// acceleration (rad/s^2) to `f` (length n_dof; zeroed by the caller). Leaving entries zero
     /// lets the integrator skip them.
     fn add_load(&mut self, t: f64, phi: f64, speed: f64, accel: f64, f: &mut [f64]);
+
+    /// The DOFs on which the load can be nonzero (`None`: any, the default). Declaring them lets
+    /// the integrator keep the K_hat^-1 columns of these DOFs only; `add_load` must then leave
+    /// every other entry zero.
+    fn rows(&self) -> Option<Vec<usize>> {
+        None
+    }
 }
 
 impl<F: FnMut(f64, f64, f64, f64, &mut [f64])> ExternalLoad for F {
@@ -253,8 +263,8 @@ struct Level {
     dt: f64,
     speed: f64,
     c: Coefs,
-    /// K_hat^-1 [a0 M + a1 D, a2 M + a4 D, a3 M + a5 D]: n x 3n
-    pqr: Vec<f64>,
+    /// K_hat^-1 [M, D]: n x 2n
+    md: Vec<f64>,
     /// K_hat^-1 G: n x n (empty when G = 0)
     y: Vec<f64>,
     /// K_hat^-1 W
@@ -265,7 +275,7 @@ struct Level {
     z: Vec<f64>,
     /// Z_BB: nb x nb
     s: Vec<f64>,
-    /// K_hat^-1 (only with an external load): n x n
+    /// K_hat^-1 [:, ext_rows] (only with an external load): n x ext_rows.len()
     kinv: Vec<f64>,
 }
 
@@ -290,20 +300,59 @@ fn gemv_add(y: &mut [f64], a: &[f64], x: &[f64]) {
 #[target_feature(enable = "avx2,fma")]
 unsafe fn gemv_add_fma(y: &mut [f64], a: &[f64], x: &[f64]) {
     let n = y.len();
-    let blocks = a.chunks_exact(4 * n).zip(x.chunks_exact(4));
-    let rest_cols = x.len() / 4 * 4;
-    for (cols, xs) in blocks {
-        let (c0, r) = cols.split_at(n);
-        let (c1, r) = r.split_at(n);
-        let (c2, c3) = r.split_at(n);
-        let (x0, x1, x2, x3) = (xs[0], xs[1], xs[2], xs[3]);
-        for i in 0..n {
-            y[i] = c3[i].mul_add(x3, c2[i].mul_add(x2, c1[i].mul_add(x1, c0[i].mul_add(x0, y[i]))));
-        }
+    assert_eq!(a.len(), n * x.len());
+    // rows in blocks of up to 32 kept in registers over all columns; each y_i is the same
+    // sequence of fused multiply-adds over the columns whatever the blocking
+    let mut r = 0;
+    while n - r >= 32 {
+        gemv_rows_fma::<8>(y, a, x, r);
+        r += 32;
     }
-    for (col, &xj) in a[rest_cols * n..].chunks_exact(n).zip(&x[rest_cols..]) {
-        for (yi, ai) in y.iter_mut().zip(col) {
-            *yi = ai.mul_add(xj, *yi);
+    match (n - r) / 4 {
+        0 => {}
+        1 => gemv_rows_fma::<1>(y, a, x, r),
+        2 => gemv_rows_fma::<2>(y, a, x, r),
+        3 => gemv_rows_fma::<3>(y, a, x, r),
+        4 => gemv_rows_fma::<4>(y, a, x, r),
+        5 => gemv_rows_fma::<5>(y, a, x, r),
+        6 => gemv_rows_fma::<6>(y, a, x, r),
+        _ => gemv_rows_fma::<7>(y, a, x, r),
+    }
+    r += (n - r) / 4 * 4;
+    for (i, yi) in y.iter_mut().enumerate().skip(r) {
+        let mut acc = *yi;
+        for (col, &xj) in a.chunks_exact(n).zip(x) {
+            acc = col[i].mul_add(xj, acc);
+        }
+        *yi = acc;
+    }
+}
+
+/// y[r..r + 4V] += A[r..r + 4V, :] x with the 4V rows in V AVX registers.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+unsafe fn gemv_rows_fma<const V: usize>(y: &mut [f64], a: &[f64], x: &[f64], r: usize) {
+    use std::arch::x86_64::*;
+    let n = y.len();
+    assert!(r + 4 * V <= n && a.len() == n * x.len());
+    // SAFETY: rows r..r + 4V of y and of every column of A are in bounds (checked above).
+    unsafe {
+        let yp = y.as_mut_ptr().add(r);
+        let mut acc = [_mm256_setzero_pd(); V];
+        for (v, accv) in acc.iter_mut().enumerate() {
+            *accv = _mm256_loadu_pd(yp.add(4 * v));
+        }
+        let ap = a.as_ptr().add(r);
+        for (j, &xj) in x.iter().enumerate() {
+            let xv = _mm256_set1_pd(xj);
+            let col = ap.add(j * n);
+            for (v, accv) in acc.iter_mut().enumerate() {
+                *accv = _mm256_fmadd_pd(_mm256_loadu_pd(col.add(4 * v)), xv, *accv);
+            }
+        }
+        for (v, accv) in acc.iter().enumerate() {
+            _mm256_storeu_pd(yp.add(4 * v), *accv);
         }
     }
 }
@@ -436,13 +485,22 @@ fn newton_kernel<const NB: usize>(s: &[f64], jq: &[[[f64; 2]; 2]], fb: &[f64], r
             }
             b.swap(k, p);
         }
+        // multipliers, zero on rows <= k so that the updates run over whole columns (a - 0 x = a
+        // exactly: the result is that of the usual triangular update)
         let inv = 1.0 / a[k][k];
+        let mut l = [0.0; NB];
         for i in k + 1..NB {
-            let l = a[k][i] * inv;
-            for j in k + 1..NB {
-                a[j][i] -= l * a[j][k];
+            l[i] = a[k][i] * inv;
+        }
+        for col in a.iter_mut().skip(k + 1) {
+            let akj = col[k];
+            for i in 0..NB {
+                col[i] -= l[i] * akj;
             }
-            b[i] -= l * b[k];
+        }
+        let bk = b[k];
+        for i in 0..NB {
+            b[i] -= l[i] * bk;
         }
     }
     for k in (0..NB).rev() {
@@ -479,6 +537,8 @@ pub struct Simulator<'a> {
     asm: &'a Assembled,
     opts: NewmarkOptions,
     external: Option<Box<dyn ExternalLoad + 'a>>,
+    /// the DOFs the external load declares (`None`: any)
+    ext_rows: Option<Vec<usize>>,
     n: usize,
     /// bearing DOFs: [x0, y0, x1, y1, ...]
     bd: Vec<usize>,
@@ -500,7 +560,11 @@ pub struct Simulator<'a> {
     qlin: Vec<f64>,
     corr: Vec<f64>,
     vtmp: Vec<f64>,
+    /// [s_n | t_n], the Newmark right-hand side M s_n + D t_n
+    st: Vec<f64>,
     fext: Vec<f64>,
+    /// fext on ext_rows
+    fext_rows: Vec<f64>,
     qb: Vec<f64>,
     vc: Vec<f64>,
     r: Vec<f64>,
@@ -558,6 +622,7 @@ impl<'a> Simulator<'a> {
         Ok(Simulator {
             asm,
             external: None,
+            ext_rows: None,
             n,
             tol,
             clearance,
@@ -573,7 +638,9 @@ impl<'a> Simulator<'a> {
             qlin: vec![0.0; n],
             corr: vec![0.0; n],
             vtmp: vec![0.0; n],
+            st: vec![0.0; 2 * n],
             fext: vec![0.0; n],
+            fext_rows: Vec::new(),
             qb: vec![0.0; nb],
             vc: vec![0.0; nb],
             r: vec![0.0; nb],
@@ -587,7 +654,17 @@ impl<'a> Simulator<'a> {
     }
 
     /// Add a time-dependent load (called once per step and sub-step at the new time).
+    ///
+    /// Panics if the load declares a DOF out of range.
     pub fn with_external_load(mut self, load: impl ExternalLoad + 'a) -> Self {
+        let n = self.n;
+        self.ext_rows = load.rows().map(|mut rows| {
+            rows.sort_unstable();
+            rows.dedup();
+            assert!(rows.iter().all(|&r| r < n), "external load rows out of range 0..{n}");
+            rows
+        });
+        self.fext_rows = vec![0.0; self.ext_rows.as_ref().map_or(0, |r| r.len())];
         self.external = Some(Box::new(load));
         // the K_hat^-1 columns for the load are part of the factorization
         self.levels.iter_mut().for_each(|l| *l = None);
@@ -780,21 +857,24 @@ impl<'a> Simulator<'a> {
         let nu = asm.unbalances.len();
         let nb = self.bd.len();
         let ny = if self.g_is_zero { 0 } else { n };
-        let nk = if self.external.is_some() { n } else { 0 };
-        let ncols = 3 * n + ny + 1 + 2 * nu + nb + nk;
+        let ext_rows: Vec<usize> = match (&self.external, &self.ext_rows) {
+            (None, _) => vec![],
+            (Some(_), Some(rows)) => rows.clone(),
+            (Some(_), None) => (0..n).collect(),
+        };
+        let nk = ext_rows.len();
+        let ncols = 2 * n + ny + 1 + 2 * nu + nb + nk;
         let mut rhs = Mat::<f64>::zeros(n, ncols);
         for j in 0..n {
             for i in 0..n {
-                let (mij, dij) = (asm.m[(i, j)], d[(i, j)]);
-                rhs[(i, j)] = c.a0 * mij + c.a1 * dij;
-                rhs[(i, n + j)] = c.a2 * mij + c.a4 * dij;
-                rhs[(i, 2 * n + j)] = c.a3 * mij + c.a5 * dij;
+                rhs[(i, j)] = asm.m[(i, j)];
+                rhs[(i, n + j)] = d[(i, j)];
                 if ny > 0 {
-                    rhs[(i, 3 * n + j)] = asm.g[(i, j)];
+                    rhs[(i, 2 * n + j)] = asm.g[(i, j)];
                 }
             }
         }
-        let cw = 3 * n + ny;
+        let cw = 2 * n + ny;
         for i in 0..n {
             rhs[(i, cw)] = asm.gravity[i];
         }
@@ -807,8 +887,8 @@ impl<'a> Simulator<'a> {
             rhs[(dof, cz + k)] = 1.0;
         }
         let ck = cz + nb;
-        for i in 0..nk {
-            rhs[(i, ck + i)] = 1.0;
+        for (k, &dof) in ext_rows.iter().enumerate() {
+            rhs[(dof, ck + k)] = 1.0;
         }
         lu.solve_in_place(rhs.as_mut());
         let cols = |from: usize, count: usize| -> Vec<f64> {
@@ -818,8 +898,8 @@ impl<'a> Simulator<'a> {
             }
             v
         };
-        let pqr = cols(0, 3 * n);
-        if pqr.iter().any(|x| !x.is_finite()) {
+        let md = cols(0, 2 * n);
+        if md.iter().any(|x| !x.is_finite()) {
             return Err(Fail::Singular { dt, speed });
         }
         let z = cols(cz, nb);
@@ -833,8 +913,8 @@ impl<'a> Simulator<'a> {
             dt,
             speed,
             c,
-            pqr,
-            y: cols(3 * n, ny),
+            md,
+            y: cols(2 * n, ny),
             hw: cols(cw, 1),
             hu: cols(cw + 1, 2 * nu),
             z,
@@ -907,7 +987,15 @@ impl<'a> Simulator<'a> {
 
         // linear predictor without the bearing forces
         self.qlin_base.copy_from_slice(&lv.hw);
-        gemv_add(&mut self.qlin_base, &lv.pqr, &self.x);
+        {
+            let (q, v, a) = (&self.x[..n], &self.x[n..2 * n], &self.x[2 * n..]);
+            let (s, t) = self.st.split_at_mut(n);
+            for i in 0..n {
+                s[i] = c.a0 * q[i] + c.a2 * v[i] + c.a3 * a[i];
+                t[i] = c.a1 * q[i] + c.a4 * v[i] + c.a5 * a[i];
+            }
+        }
+        gemv_add(&mut self.qlin_base, &lv.md, &self.st);
         for (k, u) in asm.unbalances.iter().enumerate() {
             let (s, co) = (phi + u.phase).sin_cos();
             let fx = u.me * (w * w * co + dw * s);
@@ -917,7 +1005,15 @@ impl<'a> Simulator<'a> {
         if let Some(ext) = self.external.as_mut() {
             self.fext.fill(0.0);
             ext.add_load(t_to, phi, w, dw, &mut self.fext);
-            gemv_add_sparse(&mut self.qlin_base, &lv.kinv, &self.fext);
+            match &self.ext_rows {
+                Some(rows) => {
+                    for (fk, &r) in self.fext_rows.iter_mut().zip(rows) {
+                        *fk = self.fext[r];
+                    }
+                    gemv_add(&mut self.qlin_base, &lv.kinv, &self.fext_rows);
+                }
+                None => gemv_add_sparse(&mut self.qlin_base, &lv.kinv, &self.fext),
+            }
         }
         // v_{n+1} = a1 q_{n+1} + vc on the bearing DOFs
         for (k, &d) in self.bd.iter().enumerate() {
@@ -1091,10 +1187,10 @@ fn newton(sim: &mut Simulator<'_>, lvl: usize, w: f64, use_qlin: bool, warm: boo
         sim.qb[2 * i + 1] = gy;
     }
 
-    let mut worst = (0usize, 0.0f64, 0.0f64, JournalState::default(), false);
     // bit i: the step of bearing i was limited in the last iteration
     let mut limited: u64 = 0;
-    for it in 0..sim.opts.max_iter {
+    let max_iter = sim.opts.max_iter;
+    for it in 0..max_iter {
         for (i, b) in bearings.iter().enumerate() {
             let (x, y) = (sim.qb[2 * i], sim.qb[2 * i + 1]);
             let st = JournalState { x, y, vx: a1 * x + sim.vc[2 * i], vy: a1 * y + sim.vc[2 * i + 1] };
@@ -1143,23 +1239,35 @@ fn newton(sim: &mut Simulator<'_>, lvl: usize, w: f64, use_qlin: bool, warm: boo
         if !ok {
             return Err(Fail::NonFinite);
         }
-        // convergence per bearing, tracking the worst one (relative to its tolerance)
+        // convergence per bearing
         let mut converged = true;
-        let mut worst_ratio = -1.0;
         for i in 0..nb / 2 {
             let (tinc, tres) = sim.tol[i];
             let inc = sim.dq[2 * i].abs().max(sim.dq[2 * i + 1].abs());
             let res = sim.r[2 * i].abs().max(sim.r[2 * i + 1].abs());
-            if !(inc <= tinc && res <= tres) {
-                converged = false;
+            converged &= inc <= tinc && res <= tres;
+        }
+        if !converged && it + 1 == max_iter {
+            if !sim.dq.iter().all(|d| d.is_finite()) {
+                return Err(Fail::NonFinite);
             }
-            let ratio = (inc / tinc).max(res / tres);
-            if ratio > worst_ratio || ratio.is_nan() {
-                worst_ratio = ratio;
-                let (x, y) = (sim.qb[2 * i], sim.qb[2 * i + 1]);
-                let st = JournalState { x, y, vx: a1 * x + sim.vc[2 * i], vy: a1 * y + sim.vc[2 * i + 1] };
-                worst = (i, inc, res, st, limited & (1 << i.min(63)) != 0);
+            // report the worst bearing of the last iteration (relative to its tolerance)
+            let mut worst = (0usize, 0.0f64, 0.0f64, JournalState::default(), false);
+            let mut worst_ratio = -1.0;
+            for i in 0..nb / 2 {
+                let (tinc, tres) = sim.tol[i];
+                let inc = sim.dq[2 * i].abs().max(sim.dq[2 * i + 1].abs());
+                let res = sim.r[2 * i].abs().max(sim.r[2 * i + 1].abs());
+                let ratio = (inc / tinc).max(res / tres);
+                if ratio > worst_ratio || ratio.is_nan() {
+                    worst_ratio = ratio;
+                    let (x, y) = (sim.qb[2 * i], sim.qb[2 * i + 1]);
+                    let st = JournalState { x, y, vx: a1 * x + sim.vc[2 * i], vy: a1 * y + sim.vc[2 * i + 1] };
+                    worst = (i, inc, res, st, limited & (1 << i.min(63)) != 0);
+                }
             }
+            let (bearing, increment, residual, state, limited) = worst;
+            return Err(Fail::NotConverged { bearing, increment, residual, state, limited });
         }
         if converged {
             for (i, jq) in sim.jq.iter().enumerate() {
@@ -1199,8 +1307,8 @@ fn newton(sim: &mut Simulator<'_>, lvl: usize, w: f64, use_qlin: bool, warm: boo
             sim.qb[k] += alpha * sim.dq[k];
         }
     }
-    let (bearing, increment, residual, state, limited) = worst;
-    Err(Fail::NotConverged { bearing, increment, residual, state, limited })
+    // max_iter == 0
+    Err(Fail::NotConverged { bearing: 0, increment: 0.0, residual: 0.0, state: JournalState::default(), limited: false })
 }
 
 #[cfg(test)]
