@@ -20,7 +20,8 @@
 //!
 //! On the bearing DOFs the Newton iteration solves `r(q_B) = q_B - q_lin_B - S F_b(q_B, v_B) = 0`
 //! with `v_B = a1 (q_B - q_n,B) - a4 v_n,B - a5 a_n,B` and Jacobian `I - S (dF/dq + a1 dF/dv)`.
-//! The guess is `q_lin_B + S F_b,n` (exact if the bearing forces do not change). Converged when,
+//! The guess is `q_lin_B + S (2 F_b,n - F_b,n-1)` (exact if the bearing forces change linearly;
+//! `q_lin_B + S F_b,n` after a change of the step size). Converged when,
 //! for every bearing, `|dq| <= newton_rel_tol c` and `|r| <= residual_rel_tol c` (max norm, c the
 //! clearance); the accepted state is `q_B + dq` with the force linearised to it, which keeps
 //! `q = q_lin + Z F_b` consistent to O(dq^2). Newton iterates are kept inside
@@ -436,7 +437,7 @@ fn small_solve(a: &mut [f64], m: usize, b: &mut [f64]) -> bool {
 /// The dense part of one Newton iteration for NB bearing DOFs (fixed size: unrolled, no bounds
 /// checks, on the stack): on entry r = q_B - q_lin_B, on exit r is the residual and dq the
 /// Newton increment. Returns false if the Jacobian is singular.
-#[inline]
+#[inline(always)]
 #[allow(clippy::needless_range_loop)]
 fn newton_kernel<const NB: usize>(s: &[f64], jq: &[[[f64; 2]; 2]], fb: &[f64], r: &mut [f64], dq: &mut [f64]) -> bool {
     let s: &[f64] = &s[..NB * NB];
@@ -554,6 +555,9 @@ pub struct Simulator<'a> {
     x_new: Vec<f64>,
     fb: Vec<f64>,
     fb_new: Vec<f64>,
+    /// bearing forces of the state before x and the size of the step between them (NaN: none)
+    fb_prev: Vec<f64>,
+    prev_dt: f64,
     t: f64,
     // step buffers
     qlin_base: Vec<f64>,
@@ -633,6 +637,8 @@ impl<'a> Simulator<'a> {
             x_new: vec![0.0; 3 * n],
             fb: vec![0.0; nb],
             fb_new: vec![0.0; nb],
+            fb_prev: vec![0.0; nb],
+            prev_dt: f64::NAN,
             t: 0.0,
             qlin_base: vec![0.0; n],
             qlin: vec![0.0; n],
@@ -724,6 +730,7 @@ impl<'a> Simulator<'a> {
             self.x[n..2 * n].copy_from_slice(v);
         }
         self.t = t0;
+        self.prev_dt = f64::NAN;
         if let Err(e) = self.initial_acceleration(&prof) {
             return self.outcome(resp, Some(e));
         }
@@ -949,7 +956,9 @@ impl<'a> Simulator<'a> {
         match self.step(prof, lvl, t_from, t_to) {
             Ok(evals) => {
                 std::mem::swap(&mut self.x, &mut self.x_new);
+                std::mem::swap(&mut self.fb_prev, &mut self.fb);
                 std::mem::swap(&mut self.fb, &mut self.fb_new);
+                self.prev_dt = t_to - t_from;
                 self.t = t_to;
                 self.stats.steps += 1;
                 if lvl > 0 {
@@ -969,8 +978,29 @@ impl<'a> Simulator<'a> {
     }
 
     /// One step attempt from the committed state (x, fb) to t_to; writes x_new, fb_new.
-    /// Returns the number of bearing evaluations.
+    /// Returns the number of bearing evaluations. The step (Newton iteration included) is
+    /// compiled twice: for the baseline target and, dispatched at run time, for AVX2 + FMA, so that
+    /// its small dense loops use 4-wide vectors (no floating-point contraction is enabled by
+    /// this: both give the same results).
     fn step(&mut self, prof: &ProfileEvaluator, lvl: usize, t_from: f64, t_to: f64) -> Result<usize, Fail> {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+                // SAFETY: the CPU supports the enabled features (checked above).
+                return unsafe { self.step_avx2(prof, lvl, t_from, t_to) };
+            }
+        }
+        self.step_impl(prof, lvl, t_from, t_to)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn step_avx2(&mut self, prof: &ProfileEvaluator, lvl: usize, t_from: f64, t_to: f64) -> Result<usize, Fail> {
+        self.step_impl(prof, lvl, t_from, t_to)
+    }
+
+    #[inline(always)]
+    fn step_impl(&mut self, prof: &ProfileEvaluator, lvl: usize, t_from: f64, t_to: f64) -> Result<usize, Fail> {
         let n = self.n;
         let (phi, w, dw) = prof.eval(t_to);
         let dt = t_to - t_from;
@@ -1148,6 +1178,7 @@ fn fmt_state(s: &JournalState, clearance: f64) -> String {
 /// `sim.qlin_base`; leaves the converged bearing forces in `fb_new`. A free function so that the
 /// borrows of the level and the buffers stay disjoint.
 #[allow(clippy::needless_range_loop)]
+#[inline(always)]
 fn newton(sim: &mut Simulator<'_>, lvl: usize, w: f64, use_qlin: bool, warm: bool) -> Result<usize, Fail> {
     let nb = sim.bd.len();
     if nb == 0 {
@@ -1159,14 +1190,23 @@ fn newton(sim: &mut Simulator<'_>, lvl: usize, w: f64, use_qlin: bool, warm: boo
     let bearings = &sim.asm.bearings;
     let emax = sim.opts.max_eccentricity_ratio;
 
-    // guess: predictor plus the response to the previous bearing forces (for a later speed pass
-    // the caller has left the previous solution shifted by the change of the predictor)
-    for k in (0..nb).filter(|_| !warm) {
-        let mut g = qlin[sim.bd[k]];
+    // guess: predictor plus the response to the bearing forces extrapolated linearly from the
+    // last two states when the last step had the same size, else to the last forces (for a later
+    // speed pass the caller has left the previous solution shifted by the change of the
+    // predictor)
+    if !warm {
+        let extrapolate = (sim.prev_dt - lv.dt).abs() <= 1e-9 * lv.dt;
         for j in 0..nb {
-            g += s[j * nb + k] * sim.fb[j];
+            let f = sim.fb[j];
+            sim.r[j] = if extrapolate { f + (f - sim.fb_prev[j]) } else { f };
         }
-        sim.qb[k] = g;
+        for k in 0..nb {
+            let mut g = qlin[sim.bd[k]];
+            for j in 0..nb {
+                g += s[j * nb + k] * sim.r[j];
+            }
+            sim.qb[k] = g;
+        }
     }
     // keep the guess inside the admissible region: pull it towards the committed position
     for i in 0..nb / 2 {
