@@ -80,6 +80,63 @@ pub fn coupling_loads(asm: &Assembled, phi: f64, phidot: f64, phiddot: f64, out:
     }
 }
 
+/// The coupling loads of a model in compact form for the per-step evaluation: for every coupling
+/// its rows and, per row, the 16 coefficients of `K_b`, `C_b`, `G_b`, `M_b` (row r, columns 0..4).
+/// [`CouplingLoadTable::add`] gives the same numbers as [`coupling_loads`] (same operations in the
+/// same order) without the matrix indexing.
+#[derive(Debug, Clone)]
+pub struct CouplingLoadTable {
+    model: MisalignmentModel,
+    couplings: Vec<(RigidCoupling, Vec<TableRow>)>,
+}
+
+/// A global row and its coefficients `[K_b, C_b, G_b, M_b][r, 0..4]`.
+type TableRow = (usize, [[f64; 4]; 4]);
+
+impl CouplingLoadTable {
+    pub fn new(asm: &Assembled) -> Self {
+        let couplings = asm
+            .couplings
+            .iter()
+            .map(|load| {
+                let rows = load
+                    .rows
+                    .iter()
+                    .map(|&r| {
+                        let row = |m: &faer::Mat<f64>| [m[(r, 0)], m[(r, 1)], m[(r, 2)], m[(r, 3)]];
+                        (r, [row(&load.k_b), row(&load.c_b), row(&load.g_b), row(&load.m_b)])
+                    })
+                    .collect();
+                (load.coupling, rows)
+            })
+            .collect();
+        CouplingLoadTable { model: asm.spec.misalignment_model, couplings }
+    }
+
+    /// The rows the loads can be nonzero on (with repetitions when couplings share rows).
+    pub fn rows(&self) -> Vec<usize> {
+        self.couplings.iter().flat_map(|(_, rows)| rows.iter().map(|r| r.0)).collect()
+    }
+
+    /// Subtract `K_b d + (C_b + phidot G_b) d' + M_b d''` (constraint model) or `K_b d` of every
+    /// coupling from `out` (length n_dof): on a zeroed `out` this is [`coupling_loads`].
+    pub fn add(&self, phi: f64, phidot: f64, phiddot: f64, out: &mut [f64]) {
+        for (coupling, rows) in &self.couplings {
+            let (d, v, a) = offset(coupling, phi, phidot, phiddot);
+            for (r, [k, c, g, m]) in rows {
+                let mut f = 0.0;
+                for j in 0..4 {
+                    f += k[j] * d[j];
+                    if self.model == MisalignmentModel::Constraint {
+                        f += (c[j] + phidot * g[j]) * v[j] + m[j] * a[j];
+                    }
+                }
+                out[*r] -= f;
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
