@@ -1018,8 +1018,9 @@ impl<'a> Simulator<'a> {
         // linear predictor without the bearing forces
         self.qlin_base.copy_from_slice(&lv.hw);
         {
-            let (q, v, a) = (&self.x[..n], &self.x[n..2 * n], &self.x[2 * n..]);
+            let (q, v, a) = (&self.x[..n], &self.x[n..2 * n], &self.x[2 * n..3 * n]);
             let (s, t) = self.st.split_at_mut(n);
+            let (s, t) = (&mut s[..n], &mut t[..n]);
             for i in 0..n {
                 s[i] = c.a0 * q[i] + c.a2 * v[i] + c.a3 * a[i];
                 t[i] = c.a1 * q[i] + c.a4 * v[i] + c.a5 * a[i];
@@ -1107,15 +1108,24 @@ impl<'a> Simulator<'a> {
 
         // Newmark velocity and acceleration, checks
         let mut qmax = 0.0f64;
-        for i in 0..n {
-            let (q0, v0, a0) = (self.x[i], self.x[n + i], self.x[2 * n + i]);
-            let q1 = self.x_new[i];
-            let dqi = q1 - q0;
-            self.x_new[n + i] = c.a1 * dqi - c.a4 * v0 - c.a5 * a0;
-            self.x_new[2 * n + i] = c.a0 * dqi - c.a2 * v0 - c.a3 * a0;
-            qmax = qmax.max(q1.abs());
+        let mut bad = false;
+        {
+            let (q0s, v0s, a0s) = (&self.x[..n], &self.x[n..2 * n], &self.x[2 * n..3 * n]);
+            let (q1s, rest) = self.x_new.split_at_mut(n);
+            let (v1s, a1s) = rest.split_at_mut(n);
+            let (v1s, a1s) = (&mut v1s[..n], &mut a1s[..n]);
+            for i in 0..n {
+                let (q0, v0, a0) = (q0s[i], v0s[i], a0s[i]);
+                let q1 = q1s[i];
+                let dqi = q1 - q0;
+                let (v1, acc1) = (c.a1 * dqi - c.a4 * v0 - c.a5 * a0, c.a0 * dqi - c.a2 * v0 - c.a3 * a0);
+                v1s[i] = v1;
+                a1s[i] = acc1;
+                qmax = qmax.max(q1.abs());
+                bad |= !q1.is_finite() | !v1.is_finite() | !acc1.is_finite();
+            }
         }
-        if !qmax.is_finite() || self.x_new.iter().any(|x| !x.is_finite()) {
+        if bad || !qmax.is_finite() {
             return Err(Fail::NonFinite);
         }
         if qmax > self.opts.divergence_limit {
