@@ -11,13 +11,17 @@
 //! unsymmetric) and the solution operators are stored as dense matrices, so that a step costs
 //! matrix-vector products only and never allocates:
 //!
-//! * `q_lin = [P Q R] [q_n; v_n; a_n] + K_hat^-1 W + sum_u K_hat^-1 (e_x f_x + e_y f_y) + K_hat^-1 F_ext`
-//!   (the load terms use precomputed columns; F_ext columns are skipped where the load is zero);
+//! * `q_lin = K_hat^-1 M s_n + K_hat^-1 D t_n + K_hat^-1 W + sum_u K_hat^-1 (e_x f_x + e_y f_y) + K_hat^-1 F_ext`
+//!   with `s_n = a0 q_n + a2 v_n + a3 a_n` and `t_n = a1 q_n + a4 v_n + a5 a_n` (the Newmark
+//!   right-hand side `M s_n + D t_n`: two n x n products per step). The load terms use
+//!   precomputed columns: only those of the DOFs an external load declares
+//!   ([`ExternalLoad::rows`]), otherwise F_ext columns are skipped where the load is zero;
 //! * `Z = K_hat^-1 P_B` (n x nb) and `S = Z_BB` (nb x nb): the response to the bearing forces.
 //!
 //! On the bearing DOFs the Newton iteration solves `r(q_B) = q_B - q_lin_B - S F_b(q_B, v_B) = 0`
 //! with `v_B = a1 (q_B - q_n,B) - a4 v_n,B - a5 a_n,B` and Jacobian `I - S (dF/dq + a1 dF/dv)`.
-//! The guess is `q_lin_B + S F_b,n` (exact if the bearing forces do not change). Converged when,
+//! The guess is `q_lin_B + S (2 F_b,n - F_b,n-1)` (exact if the bearing forces change linearly;
+//! `q_lin_B + S F_b,n` after a change of the step size). Converged when,
 //! for every bearing, `|dq| <= newton_rel_tol c` and `|r| <= residual_rel_tol c` (or the increment
 //! has reached the rounding level of the position, where the residual cannot fall further) (max norm, c the
 //! clearance); the accepted state is `q_B + dq` with the force linearised to it, which keeps
@@ -58,6 +62,13 @@ pub trait ExternalLoad {
     /// acceleration (rad/s^2) to `f` (length n_dof; zeroed by the caller). Leaving entries zero
     /// lets the integrator skip them.
     fn add_load(&mut self, t: f64, phi: f64, speed: f64, accel: f64, f: &mut [f64]);
+
+    /// The DOFs on which the load can be nonzero (`None`: any, the default). Declaring them lets
+    /// the integrator keep the K_hat^-1 columns of these DOFs only; `add_load` must then leave
+    /// every other entry zero.
+    fn rows(&self) -> Option<Vec<usize>> {
+        None
+    }
 }
 
 impl<F: FnMut(f64, f64, f64, f64, &mut [f64])> ExternalLoad for F {
@@ -254,8 +265,8 @@ struct Level {
     dt: f64,
     speed: f64,
     c: Coefs,
-    /// K_hat^-1 [a0 M + a1 D, a2 M + a4 D, a3 M + a5 D]: n x 3n
-    pqr: Vec<f64>,
+    /// K_hat^-1 [M, D]: n x 2n
+    md: Vec<f64>,
     /// K_hat^-1 G: n x n (empty when G = 0)
     y: Vec<f64>,
     /// K_hat^-1 W
@@ -266,7 +277,7 @@ struct Level {
     z: Vec<f64>,
     /// Z_BB: nb x nb
     s: Vec<f64>,
-    /// K_hat^-1 (only with an external load): n x n
+    /// K_hat^-1 [:, ext_rows] (only with an external load): n x ext_rows.len()
     kinv: Vec<f64>,
 }
 
@@ -291,20 +302,59 @@ fn gemv_add(y: &mut [f64], a: &[f64], x: &[f64]) {
 #[target_feature(enable = "avx2,fma")]
 unsafe fn gemv_add_fma(y: &mut [f64], a: &[f64], x: &[f64]) {
     let n = y.len();
-    let blocks = a.chunks_exact(4 * n).zip(x.chunks_exact(4));
-    let rest_cols = x.len() / 4 * 4;
-    for (cols, xs) in blocks {
-        let (c0, r) = cols.split_at(n);
-        let (c1, r) = r.split_at(n);
-        let (c2, c3) = r.split_at(n);
-        let (x0, x1, x2, x3) = (xs[0], xs[1], xs[2], xs[3]);
-        for i in 0..n {
-            y[i] = c3[i].mul_add(x3, c2[i].mul_add(x2, c1[i].mul_add(x1, c0[i].mul_add(x0, y[i]))));
-        }
+    assert_eq!(a.len(), n * x.len());
+    // rows in blocks of up to 32 kept in registers over all columns; each y_i is the same
+    // sequence of fused multiply-adds over the columns whatever the blocking
+    let mut r = 0;
+    while n - r >= 32 {
+        gemv_rows_fma::<8>(y, a, x, r);
+        r += 32;
     }
-    for (col, &xj) in a[rest_cols * n..].chunks_exact(n).zip(&x[rest_cols..]) {
-        for (yi, ai) in y.iter_mut().zip(col) {
-            *yi = ai.mul_add(xj, *yi);
+    match (n - r) / 4 {
+        0 => {}
+        1 => gemv_rows_fma::<1>(y, a, x, r),
+        2 => gemv_rows_fma::<2>(y, a, x, r),
+        3 => gemv_rows_fma::<3>(y, a, x, r),
+        4 => gemv_rows_fma::<4>(y, a, x, r),
+        5 => gemv_rows_fma::<5>(y, a, x, r),
+        6 => gemv_rows_fma::<6>(y, a, x, r),
+        _ => gemv_rows_fma::<7>(y, a, x, r),
+    }
+    r += (n - r) / 4 * 4;
+    for (i, yi) in y.iter_mut().enumerate().skip(r) {
+        let mut acc = *yi;
+        for (col, &xj) in a.chunks_exact(n).zip(x) {
+            acc = col[i].mul_add(xj, acc);
+        }
+        *yi = acc;
+    }
+}
+
+/// y[r..r + 4V] += A[r..r + 4V, :] x with the 4V rows in V AVX registers.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+unsafe fn gemv_rows_fma<const V: usize>(y: &mut [f64], a: &[f64], x: &[f64], r: usize) {
+    use std::arch::x86_64::*;
+    let n = y.len();
+    assert!(r + 4 * V <= n && a.len() == n * x.len());
+    // SAFETY: rows r..r + 4V of y and of every column of A are in bounds (checked above).
+    unsafe {
+        let yp = y.as_mut_ptr().add(r);
+        let mut acc = [_mm256_setzero_pd(); V];
+        for (v, accv) in acc.iter_mut().enumerate() {
+            *accv = _mm256_loadu_pd(yp.add(4 * v));
+        }
+        let ap = a.as_ptr().add(r);
+        for (j, &xj) in x.iter().enumerate() {
+            let xv = _mm256_set1_pd(xj);
+            let col = ap.add(j * n);
+            for (v, accv) in acc.iter_mut().enumerate() {
+                *accv = _mm256_fmadd_pd(_mm256_loadu_pd(col.add(4 * v)), xv, *accv);
+            }
+        }
+        for (v, accv) in acc.iter().enumerate() {
+            _mm256_storeu_pd(yp.add(4 * v), *accv);
         }
     }
 }
@@ -388,7 +438,7 @@ fn small_solve(a: &mut [f64], m: usize, b: &mut [f64]) -> bool {
 /// The dense part of one Newton iteration for NB bearing DOFs (fixed size: unrolled, no bounds
 /// checks, on the stack): on entry r = q_B - q_lin_B, on exit r is the residual and dq the
 /// Newton increment. Returns false if the Jacobian is singular.
-#[inline]
+#[inline(always)]
 #[allow(clippy::needless_range_loop)]
 fn newton_kernel<const NB: usize>(s: &[f64], jq: &[[[f64; 2]; 2]], fb: &[f64], r: &mut [f64], dq: &mut [f64]) -> bool {
     let s: &[f64] = &s[..NB * NB];
@@ -437,13 +487,22 @@ fn newton_kernel<const NB: usize>(s: &[f64], jq: &[[[f64; 2]; 2]], fb: &[f64], r
             }
             b.swap(k, p);
         }
+        // multipliers, zero on rows <= k so that the updates run over whole columns (a - 0 x = a
+        // exactly: the result is that of the usual triangular update)
         let inv = 1.0 / a[k][k];
+        let mut l = [0.0; NB];
         for i in k + 1..NB {
-            let l = a[k][i] * inv;
-            for j in k + 1..NB {
-                a[j][i] -= l * a[j][k];
+            l[i] = a[k][i] * inv;
+        }
+        for col in a.iter_mut().skip(k + 1) {
+            let akj = col[k];
+            for i in 0..NB {
+                col[i] -= l[i] * akj;
             }
-            b[i] -= l * b[k];
+        }
+        let bk = b[k];
+        for i in 0..NB {
+            b[i] -= l[i] * bk;
         }
     }
     for k in (0..NB).rev() {
@@ -480,6 +539,8 @@ pub struct Simulator<'a> {
     asm: &'a Assembled,
     opts: NewmarkOptions,
     external: Option<Box<dyn ExternalLoad + 'a>>,
+    /// the DOFs the external load declares (`None`: any)
+    ext_rows: Option<Vec<usize>>,
     n: usize,
     /// bearing DOFs: [x0, y0, x1, y1, ...]
     bd: Vec<usize>,
@@ -495,13 +556,20 @@ pub struct Simulator<'a> {
     x_new: Vec<f64>,
     fb: Vec<f64>,
     fb_new: Vec<f64>,
+    /// bearing forces of the state before x and the size of the step between them (NaN: none)
+    fb_prev: Vec<f64>,
+    prev_dt: f64,
     t: f64,
     // step buffers
     qlin_base: Vec<f64>,
     qlin: Vec<f64>,
     corr: Vec<f64>,
     vtmp: Vec<f64>,
+    /// [s_n | t_n], the Newmark right-hand side M s_n + D t_n
+    st: Vec<f64>,
     fext: Vec<f64>,
+    /// fext on ext_rows
+    fext_rows: Vec<f64>,
     qb: Vec<f64>,
     vc: Vec<f64>,
     r: Vec<f64>,
@@ -559,6 +627,7 @@ impl<'a> Simulator<'a> {
         Ok(Simulator {
             asm,
             external: None,
+            ext_rows: None,
             n,
             tol,
             clearance,
@@ -569,12 +638,16 @@ impl<'a> Simulator<'a> {
             x_new: vec![0.0; 3 * n],
             fb: vec![0.0; nb],
             fb_new: vec![0.0; nb],
+            fb_prev: vec![0.0; nb],
+            prev_dt: f64::NAN,
             t: 0.0,
             qlin_base: vec![0.0; n],
             qlin: vec![0.0; n],
             corr: vec![0.0; n],
             vtmp: vec![0.0; n],
+            st: vec![0.0; 2 * n],
             fext: vec![0.0; n],
+            fext_rows: Vec::new(),
             qb: vec![0.0; nb],
             vc: vec![0.0; nb],
             r: vec![0.0; nb],
@@ -588,7 +661,17 @@ impl<'a> Simulator<'a> {
     }
 
     /// Add a time-dependent load (called once per step and sub-step at the new time).
+    ///
+    /// Panics if the load declares a DOF out of range.
     pub fn with_external_load(mut self, load: impl ExternalLoad + 'a) -> Self {
+        let n = self.n;
+        self.ext_rows = load.rows().map(|mut rows| {
+            rows.sort_unstable();
+            rows.dedup();
+            assert!(rows.iter().all(|&r| r < n), "external load rows out of range 0..{n}");
+            rows
+        });
+        self.fext_rows = vec![0.0; self.ext_rows.as_ref().map_or(0, |r| r.len())];
         self.external = Some(Box::new(load));
         // the K_hat^-1 columns for the load are part of the factorization
         self.levels.iter_mut().for_each(|l| *l = None);
@@ -648,6 +731,7 @@ impl<'a> Simulator<'a> {
             self.x[n..2 * n].copy_from_slice(v);
         }
         self.t = t0;
+        self.prev_dt = f64::NAN;
         if let Err(e) = self.initial_acceleration(&prof) {
             return self.outcome(resp, Some(e));
         }
@@ -781,21 +865,24 @@ impl<'a> Simulator<'a> {
         let nu = asm.unbalances.len();
         let nb = self.bd.len();
         let ny = if self.g_is_zero { 0 } else { n };
-        let nk = if self.external.is_some() { n } else { 0 };
-        let ncols = 3 * n + ny + 1 + 2 * nu + nb + nk;
+        let ext_rows: Vec<usize> = match (&self.external, &self.ext_rows) {
+            (None, _) => vec![],
+            (Some(_), Some(rows)) => rows.clone(),
+            (Some(_), None) => (0..n).collect(),
+        };
+        let nk = ext_rows.len();
+        let ncols = 2 * n + ny + 1 + 2 * nu + nb + nk;
         let mut rhs = Mat::<f64>::zeros(n, ncols);
         for j in 0..n {
             for i in 0..n {
-                let (mij, dij) = (asm.m[(i, j)], d[(i, j)]);
-                rhs[(i, j)] = c.a0 * mij + c.a1 * dij;
-                rhs[(i, n + j)] = c.a2 * mij + c.a4 * dij;
-                rhs[(i, 2 * n + j)] = c.a3 * mij + c.a5 * dij;
+                rhs[(i, j)] = asm.m[(i, j)];
+                rhs[(i, n + j)] = d[(i, j)];
                 if ny > 0 {
-                    rhs[(i, 3 * n + j)] = asm.g[(i, j)];
+                    rhs[(i, 2 * n + j)] = asm.g[(i, j)];
                 }
             }
         }
-        let cw = 3 * n + ny;
+        let cw = 2 * n + ny;
         for i in 0..n {
             rhs[(i, cw)] = asm.gravity[i];
         }
@@ -808,8 +895,8 @@ impl<'a> Simulator<'a> {
             rhs[(dof, cz + k)] = 1.0;
         }
         let ck = cz + nb;
-        for i in 0..nk {
-            rhs[(i, ck + i)] = 1.0;
+        for (k, &dof) in ext_rows.iter().enumerate() {
+            rhs[(dof, ck + k)] = 1.0;
         }
         lu.solve_in_place(rhs.as_mut());
         let cols = |from: usize, count: usize| -> Vec<f64> {
@@ -819,8 +906,8 @@ impl<'a> Simulator<'a> {
             }
             v
         };
-        let pqr = cols(0, 3 * n);
-        if pqr.iter().any(|x| !x.is_finite()) {
+        let md = cols(0, 2 * n);
+        if md.iter().any(|x| !x.is_finite()) {
             return Err(Fail::Singular { dt, speed });
         }
         let z = cols(cz, nb);
@@ -834,8 +921,8 @@ impl<'a> Simulator<'a> {
             dt,
             speed,
             c,
-            pqr,
-            y: cols(3 * n, ny),
+            md,
+            y: cols(2 * n, ny),
             hw: cols(cw, 1),
             hu: cols(cw + 1, 2 * nu),
             z,
@@ -870,7 +957,9 @@ impl<'a> Simulator<'a> {
         match self.step(prof, lvl, t_from, t_to) {
             Ok(evals) => {
                 std::mem::swap(&mut self.x, &mut self.x_new);
+                std::mem::swap(&mut self.fb_prev, &mut self.fb);
                 std::mem::swap(&mut self.fb, &mut self.fb_new);
+                self.prev_dt = t_to - t_from;
                 self.t = t_to;
                 self.stats.steps += 1;
                 if lvl > 0 {
@@ -890,8 +979,29 @@ impl<'a> Simulator<'a> {
     }
 
     /// One step attempt from the committed state (x, fb) to t_to; writes x_new, fb_new.
-    /// Returns the number of bearing evaluations.
+    /// Returns the number of bearing evaluations. The step (Newton iteration included) is
+    /// compiled twice: for the baseline target and, dispatched at run time, for AVX2 + FMA, so that
+    /// its small dense loops use 4-wide vectors (no floating-point contraction is enabled by
+    /// this: both give the same results).
     fn step(&mut self, prof: &ProfileEvaluator, lvl: usize, t_from: f64, t_to: f64) -> Result<usize, Fail> {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+                // SAFETY: the CPU supports the enabled features (checked above).
+                return unsafe { self.step_avx2(prof, lvl, t_from, t_to) };
+            }
+        }
+        self.step_impl(prof, lvl, t_from, t_to)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn step_avx2(&mut self, prof: &ProfileEvaluator, lvl: usize, t_from: f64, t_to: f64) -> Result<usize, Fail> {
+        self.step_impl(prof, lvl, t_from, t_to)
+    }
+
+    #[inline(always)]
+    fn step_impl(&mut self, prof: &ProfileEvaluator, lvl: usize, t_from: f64, t_to: f64) -> Result<usize, Fail> {
         let n = self.n;
         let (phi, w, dw) = prof.eval(t_to);
         let dt = t_to - t_from;
@@ -908,7 +1018,16 @@ impl<'a> Simulator<'a> {
 
         // linear predictor without the bearing forces
         self.qlin_base.copy_from_slice(&lv.hw);
-        gemv_add(&mut self.qlin_base, &lv.pqr, &self.x);
+        {
+            let (q, v, a) = (&self.x[..n], &self.x[n..2 * n], &self.x[2 * n..3 * n]);
+            let (s, t) = self.st.split_at_mut(n);
+            let (s, t) = (&mut s[..n], &mut t[..n]);
+            for i in 0..n {
+                s[i] = c.a0 * q[i] + c.a2 * v[i] + c.a3 * a[i];
+                t[i] = c.a1 * q[i] + c.a4 * v[i] + c.a5 * a[i];
+            }
+        }
+        gemv_add(&mut self.qlin_base, &lv.md, &self.st);
         for (k, u) in asm.unbalances.iter().enumerate() {
             let (s, co) = (phi + u.phase).sin_cos();
             let fx = u.me * (w * w * co + dw * s);
@@ -918,7 +1037,15 @@ impl<'a> Simulator<'a> {
         if let Some(ext) = self.external.as_mut() {
             self.fext.fill(0.0);
             ext.add_load(t_to, phi, w, dw, &mut self.fext);
-            gemv_add_sparse(&mut self.qlin_base, &lv.kinv, &self.fext);
+            match &self.ext_rows {
+                Some(rows) => {
+                    for (fk, &r) in self.fext_rows.iter_mut().zip(rows) {
+                        *fk = self.fext[r];
+                    }
+                    gemv_add(&mut self.qlin_base, &lv.kinv, &self.fext_rows);
+                }
+                None => gemv_add_sparse(&mut self.qlin_base, &lv.kinv, &self.fext),
+            }
         }
         // v_{n+1} = a1 q_{n+1} + vc on the bearing DOFs
         for (k, &d) in self.bd.iter().enumerate() {
@@ -982,15 +1109,24 @@ impl<'a> Simulator<'a> {
 
         // Newmark velocity and acceleration, checks
         let mut qmax = 0.0f64;
-        for i in 0..n {
-            let (q0, v0, a0) = (self.x[i], self.x[n + i], self.x[2 * n + i]);
-            let q1 = self.x_new[i];
-            let dqi = q1 - q0;
-            self.x_new[n + i] = c.a1 * dqi - c.a4 * v0 - c.a5 * a0;
-            self.x_new[2 * n + i] = c.a0 * dqi - c.a2 * v0 - c.a3 * a0;
-            qmax = qmax.max(q1.abs());
+        let mut bad = false;
+        {
+            let (q0s, v0s, a0s) = (&self.x[..n], &self.x[n..2 * n], &self.x[2 * n..3 * n]);
+            let (q1s, rest) = self.x_new.split_at_mut(n);
+            let (v1s, a1s) = rest.split_at_mut(n);
+            let (v1s, a1s) = (&mut v1s[..n], &mut a1s[..n]);
+            for i in 0..n {
+                let (q0, v0, a0) = (q0s[i], v0s[i], a0s[i]);
+                let q1 = q1s[i];
+                let dqi = q1 - q0;
+                let (v1, acc1) = (c.a1 * dqi - c.a4 * v0 - c.a5 * a0, c.a0 * dqi - c.a2 * v0 - c.a3 * a0);
+                v1s[i] = v1;
+                a1s[i] = acc1;
+                qmax = qmax.max(q1.abs());
+                bad |= !q1.is_finite() | !v1.is_finite() | !acc1.is_finite();
+            }
         }
-        if !qmax.is_finite() || self.x_new.iter().any(|x| !x.is_finite()) {
+        if bad || !qmax.is_finite() {
             return Err(Fail::NonFinite);
         }
         if qmax > self.opts.divergence_limit {
@@ -1050,37 +1186,110 @@ fn fmt_state(s: &JournalState, clearance: f64) -> String {
 }
 
 /// Newton iteration on the bearing DOFs for the predictor in `sim.qlin` (`use_qlin`) or
-/// `sim.qlin_base`; leaves the converged bearing forces in `fb_new`. A free function so that the
-/// borrows of the level and the buffers stay disjoint.
-#[allow(clippy::needless_range_loop)]
+/// `sim.qlin_base`; leaves the converged bearing forces in `fb_new` and positions in `qb`. A free
+/// function so that the borrows of the level and the buffers stay disjoint. Up to 4 bearings the
+/// iteration runs on fixed-size arrays on the stack (unrolled, no bounds checks).
+#[inline(always)]
 fn newton(sim: &mut Simulator<'_>, lvl: usize, w: f64, use_qlin: bool, warm: bool) -> Result<usize, Fail> {
-    let nb = sim.bd.len();
-    if nb == 0 {
-        return Ok(0);
+    match sim.bd.len() {
+        0 => Ok(0),
+        2 => newton_nb::<2>(sim, lvl, w, use_qlin, warm),
+        4 => newton_nb::<4>(sim, lvl, w, use_qlin, warm),
+        6 => newton_nb::<6>(sim, lvl, w, use_qlin, warm),
+        8 => newton_nb::<8>(sim, lvl, w, use_qlin, warm),
+        _ => newton_nb::<0>(sim, lvl, w, use_qlin, warm),
     }
-    let lv = sim.levels[lvl].as_ref().expect("level built");
-    let (s, a1) = (&lv.s, lv.c.a1);
-    let qlin = if use_qlin { &sim.qlin } else { &sim.qlin_base };
-    let bearings = &sim.asm.bearings;
-    let emax = sim.opts.max_eccentricity_ratio;
+}
 
-    // guess: predictor plus the response to the previous bearing forces (for a later speed pass
-    // the caller has left the previous solution shifted by the change of the predictor)
-    for k in (0..nb).filter(|_| !warm) {
-        let mut g = qlin[sim.bd[k]];
-        for j in 0..nb {
-            g += s[j * nb + k] * sim.fb[j];
+/// Mutable views of the Newton working vectors: q_B, r, dq, F_b, then v_B - a1 q_B and the
+/// bearing Jacobians.
+type Work<'s> = (&'s mut [f64], &'s mut [f64], &'s mut [f64], &'s mut [f64], &'s [f64], &'s mut [[[f64; 2]; 2]]);
+
+/// [`newton`] for NB bearing DOFs on stack arrays, or any number (NB = 0) on the simulator's
+/// buffers.
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+fn newton_nb<const NB: usize>(sim: &mut Simulator<'_>, lvl: usize, w: f64, use_qlin: bool, warm: bool) -> Result<usize, Fail> {
+    let Simulator {
+        asm,
+        opts,
+        bd,
+        tol,
+        clearance,
+        levels,
+        x,
+        fb,
+        fb_prev,
+        prev_dt,
+        qlin,
+        qlin_base,
+        qb: sim_qb,
+        vc: sim_vc,
+        fb_new: sim_fb_new,
+        r: sim_r,
+        dq: sim_dq,
+        jq: sim_jq,
+        jmat,
+        ..
+    } = sim;
+    let nb = if NB == 0 { bd.len() } else { NB };
+    let lv = levels[lvl].as_ref().expect("level built");
+    let (s, a1) = (&lv.s[..nb * nb], lv.c.a1);
+    let qlin: &[f64] = if use_qlin { qlin } else { qlin_base };
+    let bearings = &asm.bearings[..nb / 2];
+    let bd = &bd[..nb];
+    let tol = &tol[..nb / 2];
+    let clearance = &clearance[..nb / 2];
+    let emax = opts.max_eccentricity_ratio;
+    let max_iter = opts.max_iter;
+
+    // working vectors: on the stack for a fixed NB
+    let (mut qb_a, mut r_a, mut dq_a, mut f_a, mut vc_a, mut ql_a) = ([0.0; NB], [0.0; NB], [0.0; NB], [0.0; NB], [0.0; NB], [0.0; NB]);
+    let mut jq_a = [[[0.0; 2]; 2]; NB];
+    let (qb, r, dq, fnew, vc, jq): Work<'_> = if NB == 0 {
+        (&mut sim_qb[..], &mut sim_r[..], &mut sim_dq[..], &mut sim_fb_new[..], &sim_vc[..], &mut sim_jq[..])
+    } else {
+        qb_a.copy_from_slice(&sim_qb[..NB]);
+        vc_a.copy_from_slice(&sim_vc[..NB]);
+        (&mut qb_a[..], &mut r_a[..], &mut dq_a[..], &mut f_a[..], &vc_a[..], &mut jq_a[..NB / 2])
+    };
+    // the predictor on the bearing DOFs
+    let ql: &[f64] = if NB == 0 {
+        qlin
+    } else {
+        for k in 0..NB {
+            ql_a[k] = qlin[bd[k]];
         }
-        sim.qb[k] = g;
+        &ql_a
+    };
+    let qlb = |k: usize| if NB == 0 { ql[bd[k]] } else { ql[k] };
+
+    // guess: predictor plus the response to the bearing forces extrapolated linearly from the
+    // last two states when the last step had the same size, else to the last forces (for a later
+    // speed pass the caller has left the previous solution shifted by the change of the
+    // predictor)
+    if !warm {
+        let extrapolate = (*prev_dt - lv.dt).abs() <= 1e-9 * lv.dt;
+        for j in 0..nb {
+            let f = fb[j];
+            r[j] = if extrapolate { f + (f - fb_prev[j]) } else { f };
+        }
+        for k in 0..nb {
+            let mut g = qlb(k);
+            for j in 0..nb {
+                g += s[j * nb + k] * r[j];
+            }
+            qb[k] = g;
+        }
     }
     // keep the guess inside the admissible region: pull it towards the committed position
     for i in 0..nb / 2 {
-        let c = sim.clearance[i];
+        let c = clearance[i];
         if !c.is_finite() {
             continue;
         }
-        let (x0, y0) = (sim.x[sim.bd[2 * i]], sim.x[sim.bd[2 * i + 1]]);
-        let (mut gx, mut gy) = (sim.qb[2 * i], sim.qb[2 * i + 1]);
+        let (x0, y0) = (x[bd[2 * i]], x[bd[2 * i + 1]]);
+        let (mut gx, mut gy) = (qb[2 * i], qb[2 * i + 1]);
         let mut it = 0;
         let lim2 = (emax * c) * (emax * c);
         while gx * gx + gy * gy >= lim2 && it < 60 {
@@ -1088,105 +1297,114 @@ fn newton(sim: &mut Simulator<'_>, lvl: usize, w: f64, use_qlin: bool, warm: boo
             gy = 0.5 * (gy + y0);
             it += 1;
         }
-        sim.qb[2 * i] = gx;
-        sim.qb[2 * i + 1] = gy;
+        qb[2 * i] = gx;
+        qb[2 * i + 1] = gy;
     }
 
-    let mut worst = (0usize, 0.0f64, 0.0f64, JournalState::default(), false);
     // bit i: the step of bearing i was limited in the last iteration
     let mut limited: u64 = 0;
-    for it in 0..sim.opts.max_iter {
+    let mut evals = 0;
+    while evals < max_iter {
+        evals += 1;
         for (i, b) in bearings.iter().enumerate() {
-            let (x, y) = (sim.qb[2 * i], sim.qb[2 * i + 1]);
-            let st = JournalState { x, y, vx: a1 * x + sim.vc[2 * i], vy: a1 * y + sim.vc[2 * i + 1] };
+            let (x, y) = (qb[2 * i], qb[2 * i + 1]);
+            let st = JournalState { x, y, vx: a1 * x + vc[2 * i], vy: a1 * y + vc[2 * i + 1] };
             let fj = match b.law.force_jacobian(&st, w) {
                 Ok(fj) => fj,
                 Err(error) => return Err(Fail::Bearing { bearing: i, error, state: st }),
             };
-            sim.fb_new[2 * i] = fj.force[0];
-            sim.fb_new[2 * i + 1] = fj.force[1];
+            fnew[2 * i] = fj.force[0];
+            fnew[2 * i + 1] = fj.force[1];
             let j = &fj.jac;
-            sim.jq[i] = [
+            jq[i] = [
                 [j[0][0] + a1 * j[0][2], j[0][1] + a1 * j[0][3]],
                 [j[1][0] + a1 * j[1][2], j[1][1] + a1 * j[1][3]],
             ];
         }
         // r = q_B - q_lin_B - S F_b ; J = I - S blockdiag(jq) ; J dq = -r
         for k in 0..nb {
-            sim.r[k] = sim.qb[k] - qlin[sim.bd[k]];
+            r[k] = qb[k] - qlb(k);
         }
-        let ok = match nb {
-            2 => newton_kernel::<2>(s, &sim.jq, &sim.fb_new, &mut sim.r, &mut sim.dq),
-            4 => newton_kernel::<4>(s, &sim.jq, &sim.fb_new, &mut sim.r, &mut sim.dq),
-            6 => newton_kernel::<6>(s, &sim.jq, &sim.fb_new, &mut sim.r, &mut sim.dq),
-            8 => newton_kernel::<8>(s, &sim.jq, &sim.fb_new, &mut sim.r, &mut sim.dq),
-            _ => {
-                for k in 0..nb {
-                    let mut rk = sim.r[k];
-                    for j in 0..nb {
-                        rk -= s[j * nb + k] * sim.fb_new[j];
-                    }
-                    sim.r[k] = rk;
-                    sim.dq[k] = -rk;
+        let ok = if NB > 0 {
+            newton_kernel::<NB>(s, jq, fnew, r, dq)
+        } else {
+            for k in 0..nb {
+                let mut rk = r[k];
+                for j in 0..nb {
+                    rk -= s[j * nb + k] * fnew[j];
                 }
-                for (i, jq) in sim.jq.iter().enumerate() {
-                    for col in 0..2 {
-                        let jc = 2 * i + col;
-                        for k in 0..nb {
-                            let v = s[2 * i * nb + k] * jq[0][col] + s[(2 * i + 1) * nb + k] * jq[1][col];
-                            sim.jmat[jc * nb + k] = if k == jc { 1.0 - v } else { -v };
-                        }
-                    }
-                }
-                small_solve(&mut sim.jmat, nb, &mut sim.dq)
+                r[k] = rk;
+                dq[k] = -rk;
             }
+            for (i, jq) in jq.iter().enumerate() {
+                for col in 0..2 {
+                    let jc = 2 * i + col;
+                    for k in 0..nb {
+                        let v = s[2 * i * nb + k] * jq[0][col] + s[(2 * i + 1) * nb + k] * jq[1][col];
+                        jmat[jc * nb + k] = if k == jc { 1.0 - v } else { -v };
+                    }
+                }
+            }
+            small_solve(jmat, nb, dq)
         };
         if !ok {
             return Err(Fail::NonFinite);
         }
-        // convergence per bearing, tracking the worst one (relative to its tolerance)
+        // convergence per bearing
         let mut converged = true;
-        let mut worst_ratio = -1.0;
         for i in 0..nb / 2 {
-            let (tinc, tres) = sim.tol[i];
-            let inc = sim.dq[2 * i].abs().max(sim.dq[2 * i + 1].abs());
-            let res = sim.r[2 * i].abs().max(sim.r[2 * i + 1].abs());
+            let (tinc, tres) = tol[i];
+            let inc = dq[2 * i].abs().max(dq[2 * i + 1].abs());
+            let res = r[2 * i].abs().max(r[2 * i + 1].abs());
             // An increment at the rounding level of the position means Newton has stagnated:
             // the residual floor is then set by the accuracy of S F_b itself (stiff, strongly
             // damped films make S F_b much larger than the clearance), not by the iteration.
-            let qmag = sim.qb[2 * i].abs().max(sim.qb[2 * i + 1].abs());
+            let qmag = qb[2 * i].abs().max(qb[2 * i + 1].abs());
             let stagnated = inc <= 64.0 * f64::EPSILON * qmag;
-            if !(inc <= tinc && (res <= tres || stagnated)) {
-                converged = false;
-            }
-            let ratio = (inc / tinc).max(res / tres);
-            if ratio > worst_ratio || ratio.is_nan() {
-                worst_ratio = ratio;
-                let (x, y) = (sim.qb[2 * i], sim.qb[2 * i + 1]);
-                let st = JournalState { x, y, vx: a1 * x + sim.vc[2 * i], vy: a1 * y + sim.vc[2 * i + 1] };
-                worst = (i, inc, res, st, limited & (1 << i.min(63)) != 0);
-            }
+            converged &= inc <= tinc && (res <= tres || stagnated);
         }
         if converged {
-            for (i, jq) in sim.jq.iter().enumerate() {
-                let (dx, dy) = (sim.dq[2 * i], sim.dq[2 * i + 1]);
-                sim.qb[2 * i] += dx;
-                sim.qb[2 * i + 1] += dy;
-                sim.fb_new[2 * i] += jq[0][0] * dx + jq[0][1] * dy;
-                sim.fb_new[2 * i + 1] += jq[1][0] * dx + jq[1][1] * dy;
+            for (i, jq) in jq.iter().enumerate() {
+                let (dx, dy) = (dq[2 * i], dq[2 * i + 1]);
+                qb[2 * i] += dx;
+                qb[2 * i + 1] += dy;
+                fnew[2 * i] += jq[0][0] * dx + jq[0][1] * dy;
+                fnew[2 * i + 1] += jq[1][0] * dx + jq[1][1] * dy;
             }
-            return Ok(it + 1);
+            break;
+        }
+        if !dq.iter().all(|d| d.is_finite()) {
+            return Err(Fail::NonFinite);
+        }
+        if evals == max_iter {
+            // report the worst bearing of the last iteration (relative to its tolerance)
+            let mut worst = (0usize, 0.0f64, 0.0f64, JournalState::default(), false);
+            let mut worst_ratio = -1.0;
+            for i in 0..nb / 2 {
+                let (tinc, tres) = tol[i];
+                let inc = dq[2 * i].abs().max(dq[2 * i + 1].abs());
+                let res = r[2 * i].abs().max(r[2 * i + 1].abs());
+                let ratio = (inc / tinc).max(res / tres);
+                if ratio > worst_ratio || ratio.is_nan() {
+                    worst_ratio = ratio;
+                    let (x, y) = (qb[2 * i], qb[2 * i + 1]);
+                    let st = JournalState { x, y, vx: a1 * x + vc[2 * i], vy: a1 * y + vc[2 * i + 1] };
+                    worst = (i, inc, res, st, limited & (1 << i.min(63)) != 0);
+                }
+            }
+            let (bearing, increment, residual, state, limited) = worst;
+            return Err(Fail::NotConverged { bearing, increment, residual, state, limited });
         }
         // step limiter: keep every journal inside emax c (at most halfway to that limit)
         let mut alpha = 1.0f64;
         limited = 0;
         for i in 0..nb / 2 {
-            let c = sim.clearance[i];
+            let c = clearance[i];
             if !c.is_finite() {
                 continue;
             }
-            let (x, y) = (sim.qb[2 * i], sim.qb[2 * i + 1]);
-            let (dx, dy) = (sim.dq[2 * i], sim.dq[2 * i + 1]);
+            let (x, y) = (qb[2 * i], qb[2 * i + 1]);
+            let (dx, dy) = (dq[2 * i], dq[2 * i + 1]);
             let (px, py) = (x + alpha * dx, y + alpha * dy);
             if px * px + py * py >= (emax * c) * (emax * c) {
                 limited |= 1 << i.min(63);
@@ -1198,15 +1416,19 @@ fn newton(sim: &mut Simulator<'_>, lvl: usize, w: f64, use_qlin: bool, warm: boo
                 }
             }
         }
-        if !sim.dq.iter().all(|d| d.is_finite()) {
-            return Err(Fail::NonFinite);
-        }
         for k in 0..nb {
-            sim.qb[k] += alpha * sim.dq[k];
+            qb[k] += alpha * dq[k];
         }
     }
-    let (bearing, increment, residual, state, limited) = worst;
-    Err(Fail::NotConverged { bearing, increment, residual, state, limited })
+    if evals == 0 {
+        // max_iter == 0
+        return Err(Fail::NotConverged { bearing: 0, increment: 0.0, residual: 0.0, state: JournalState::default(), limited: false });
+    }
+    if NB > 0 {
+        sim_qb[..NB].copy_from_slice(&qb_a);
+        sim_fb_new[..NB].copy_from_slice(&f_a);
+    }
+    Ok(evals)
 }
 
 #[cfg(test)]
