@@ -17,7 +17,9 @@ use mrrotor_core::fe::assemble::{assemble, Assembled, NonlinearBearing, Unbalanc
 use mrrotor_core::integrate::newmark::{InitialState, NewmarkOptions, RecordOptions, Simulator};
 use mrrotor_core::integrate::profile::SpeedProfile;
 use mrrotor_core::integrate::run;
-use mrrotor_core::model::{BearingSpec, Element, Material, RigidCoupling, RotorSpec, Shaft, ShortBearingSpec};
+use mrrotor_core::model::{
+    BearingSpec, Disk, Element, Material, MrBearingSpec, RigidCoupling, RotorSpec, Shaft, ShortBearingSpec, YieldLaw,
+};
 
 /// Cubic-hardening spring-damper with cross-coupling (cheap: a few ns per evaluation).
 #[derive(Debug)]
@@ -149,6 +151,45 @@ fn table1_rotor(radial_offset: f64) -> Assembled {
     assemble(&spec).expect("Table 1 rotor")
 }
 
+/// The paper's Table 2 rotor on two MR bearings at `current` (as
+/// `python/mrrotor/examples/mr_rotor.toml`).
+fn table2_rotor(current: f64) -> Assembled {
+    let steel = Material { density: 7800.0, youngs_modulus: 206.7e9, poisson_ratio: 0.3 };
+    let element = Element { length: 0.04, outer_diameter: 0.0635, inner_diameter: 0.0, material: steel };
+    let bearing = |node| {
+        BearingSpec::Mr(MrBearingSpec {
+            node,
+            radius: 0.03335,
+            length: 0.1,
+            clearance: 1e-5,
+            viscosity: 0.09,
+            current,
+            turns: 570.0,
+            plastic_viscosity_ratio: 20.0,
+            yield_law: YieldLaw::Quadratic { coefficient: 1e-10 },
+            permeability: 0.0,
+            mmf: Default::default(),
+        })
+    };
+    let spec = RotorSpec {
+        shafts: vec![Shaft { elements: vec![element; 5] }],
+        couplings: vec![],
+        disks: vec![Disk {
+            node: 5,
+            mass: 98.0,
+            polar_inertia: 1.96,
+            diametral_inertia: 1.0617,
+            unbalance: 0.005,
+            unbalance_phase: 0.0,
+        }],
+        bearings: [0, 4].into_iter().map(bearing).collect(),
+        damping_beta: 2.5e-4,
+        gravity: 9.81,
+        misalignment_model: Default::default(),
+    };
+    assemble(&spec).expect("Table 2 rotor")
+}
+
 /// Static equilibrium of `asm` at `speed` as an initial state (at rest there).
 fn equilibrium_start(asm: &Assembled, speed: f64) -> InitialState {
     let eq = static_equilibrium(asm, speed, 0.0, None, &EquilibriumOptions::default()).expect("static equilibrium");
@@ -240,6 +281,16 @@ fn table1(c: &mut Criterion) {
     group.finish();
 }
 
+fn table2(c: &mut Criterion) {
+    let steps = 20_000;
+    let speed = 800.0 * std::f64::consts::PI / 30.0;
+    let dt = 2.0 * std::f64::consts::PI / speed / 256.0;
+    let asm = table2_rotor(1.0);
+    let initial = equilibrium_start(&asm, speed);
+    let sim = run::simulator(&asm, sparse_recording()).expect("simulator");
+    bench_simulator(c, "table2_mr_1A_800rpm", &asm, sim, speed, dt, steps, &initial);
+}
+
 fn hand_built(c: &mut Criterion) {
     let steps = 20_000;
     let dt = 1e-5;
@@ -254,5 +305,5 @@ fn hand_built(c: &mut Criterion) {
     bench_rotor(c, "28dof_linear", &linear, 500.0, dt, steps);
 }
 
-criterion_group!(benches, table1, hand_built);
+criterion_group!(benches, table1, table2, hand_built);
 criterion_main!(benches);
