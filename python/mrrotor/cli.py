@@ -281,8 +281,29 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _quiet_warnings() -> None:
+    """Model warnings once each, as one readable line."""
+    import warnings
+
+    from .model import ModelWarning
+
+    show = warnings.showwarning
+    seen: set[str] = set()
+
+    def brief(message, category, filename, lineno, file=None, line=None):
+        if issubclass(category, ModelWarning):
+            if str(message) not in seen:
+                seen.add(str(message))
+                print(f"mrrotor: warning: {message}", file=sys.stderr)
+        else:
+            show(message, category, filename, lineno, file, line)
+
+    warnings.showwarning = brief
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    _quiet_warnings()
     try:
         return args.func(args)
     except ValueError as e:
