@@ -39,7 +39,7 @@ def test_cli_help_and_errors(capsys):
         main(["--help"])
     assert e.value.code == 0
     assert "campbell" in capsys.readouterr().out
-    for cmd in ("campbell", "simulate", "sweep", "plot"):
+    for cmd in ("campbell", "simulate", "sweep", "plot", "waterfall", "runup", "reproduce"):
         with pytest.raises(SystemExit) as e:
             main([cmd, "--help"])
         assert e.value.code == 0
@@ -97,3 +97,50 @@ def test_plots_render(tmp_path):
     ):
         fig.savefig(tmp_path / f"{name}.png")
         assert (tmp_path / f"{name}.png").stat().st_size > 5000
+
+
+def test_cli_waterfall_and_runup(tmp_path):
+    wf = tmp_path / "wf.nc"
+    assert (
+        main(
+            [
+                "waterfall",
+                "overhung_rotor",
+                "--speeds",
+                "100:300:3",
+                "--node",
+                "16",
+                "--transient-revs",
+                "20",
+                "--record-revs",
+                "8",
+                "--out",
+                str(wf),
+                "--quiet",
+            ]
+        )
+        == 0
+    )
+    assert xr.open_dataset(wf, engine="h5netcdf").amplitude.shape[0] == 3
+    ru = tmp_path / "ru.nc"
+    assert (
+        main(
+            [
+                "runup",
+                "overhung_rotor",
+                "--start",
+                "10",
+                "--end",
+                "300",
+                "--duration",
+                "0.5",
+                "--node",
+                "16",
+                "--out",
+                str(ru),
+                "--quiet",
+            ]
+        )
+        == 0
+    )
+    assert ru.with_suffix(".png").exists()

@@ -159,6 +159,63 @@ def _cmd_sweep(args) -> int:
     return 0
 
 
+def _speeds(args) -> np.ndarray:
+    scale = 2 * np.pi / 60.0 if args.rpm else 1.0
+    return args.speeds * scale
+
+
+def _cmd_waterfall(args) -> int:
+    from . import plots
+    from .analysis.diagrams import waterfall
+
+    rotor = _load_model(args.model)
+    wf = waterfall(
+        rotor,
+        _speeds(args),
+        node=args.node,
+        direction=args.direction,
+        progress=not args.quiet,
+        transient_revs=args.transient_revs,
+        record_revs=args.record_revs,
+    )
+    out = Path(args.out)
+    save_netcdf(wf, out)
+    plots.waterfall(wf).savefig(out.with_suffix(".png"), bbox_inches="tight")
+    i = int(np.nanargmax(wf["amplitude_1x"].values))
+    print(
+        f"largest 1x amplitude {wf['amplitude_1x'].values[i] * 1e6:.4g} um at "
+        f"{wf.speed.values[i]:.4g} rad/s; largest subsynchronous "
+        f"{np.nanmax(wf.subsynchronous_amplitude.values) * 1e6:.4g} um"
+    )
+    print(f"wrote {out} and {out.with_suffix('.png')}")
+    return 0
+
+
+def _cmd_runup(args) -> int:
+    from . import plots
+    from .analysis.diagrams import run_up
+
+    rotor = _load_model(args.model)
+    scale = 2 * np.pi / 60.0 if args.rpm else 1.0
+    ru = run_up(
+        rotor,
+        args.start * scale,
+        args.end * scale,
+        args.duration,
+        node=args.node,
+        progress=not args.quiet,
+        partial_ok=True,
+    )
+    out = Path(args.out)
+    save_netcdf(ru, out)
+    plots.run_up(ru).savefig(out.with_suffix(".png"), bbox_inches="tight")
+    print(f"largest vertical amplitude at {ru.attrs.get('peak_speed_y', float('nan')):.4g} rad/s")
+    if ru.attrs["error"]:
+        print(f"the run stopped early: {ru.attrs['error']}")
+    print(f"wrote {out} and {out.with_suffix('.png')}")
+    return 0
+
+
 def _cmd_plot(args) -> int:
     import xarray as xr
 
@@ -264,6 +321,34 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--out", help="also write the result (netCDF) and its plot")
     w.add_argument("--quiet", action="store_true", help="no progress bar")
     w.set_defaults(func=_cmd_sweep)
+
+    wf = sub.add_parser("waterfall", help="steady spectra over a speed range")
+    wf.add_argument("model", help="a model file (TOML) or a built-in example name")
+    wf.add_argument(
+        "--speeds",
+        type=_values,
+        required=True,
+        help="START:STOP:COUNT or v1,v2,... [rad/s, or rpm with --rpm]",
+    )
+    wf.add_argument("--rpm", action="store_true")
+    wf.add_argument("--node", type=int, default=0)
+    wf.add_argument("--direction", choices=["x", "y"], default="y")
+    wf.add_argument("--transient-revs", type=int, default=200)
+    wf.add_argument("--record-revs", type=int, default=64)
+    wf.add_argument("--out", default="out/waterfall.nc")
+    wf.add_argument("--quiet", action="store_true")
+    wf.set_defaults(func=_cmd_waterfall)
+
+    ru = sub.add_parser("runup", help="response under a linear speed ramp")
+    ru.add_argument("model", help="a model file (TOML) or a built-in example name")
+    ru.add_argument("--start", type=float, default=0.0, help="start speed [rad/s, or rpm]")
+    ru.add_argument("--end", type=_positive, required=True, help="end speed [rad/s, or rpm]")
+    ru.add_argument("--rpm", action="store_true")
+    ru.add_argument("--duration", type=_positive, required=True, help="ramp duration [s]")
+    ru.add_argument("--node", type=int, default=0)
+    ru.add_argument("--out", default="out/runup.nc")
+    ru.add_argument("--quiet", action="store_true")
+    ru.set_defaults(func=_cmd_runup)
 
     rp = sub.add_parser("reproduce", help="reproduce a figure of the reference paper")
     rp.add_argument(
