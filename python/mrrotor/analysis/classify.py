@@ -55,10 +55,10 @@ def distinct_count(points: np.ndarray, tol: float = 1e-3) -> int:
     if p.ndim == 1:
         p = p[:, None]
     scale = np.max(np.abs(p)) + np.max(np.ptp(p, axis=0)) + 1e-300
-    reps: list[np.ndarray] = []
+    reps = np.empty((0, p.shape[1]))
     for q in p:
-        if not any(np.max(np.abs(q - r)) < tol * scale for r in reps):
-            reps.append(q)
+        if not len(reps) or np.min(np.max(np.abs(reps - q), axis=1)) >= tol * scale:
+            reps = np.vstack([reps, q])
     return len(reps)
 
 
@@ -76,18 +76,20 @@ def zero_one_test(series: np.ndarray, n_c: int = 100, seed: int = 0) -> float:
     rng = np.random.default_rng(seed)
     ncut = n // 10
     j = np.arange(1, n + 1)
-    ks = []
-    for c in rng.uniform(np.pi / 5, 4 * np.pi / 5, n_c):
-        p = np.cumsum(phi * np.cos(j * c))
-        q = np.cumsum(phi * np.sin(j * c))
-        ns = np.arange(1, ncut + 1)
-        m = np.array([np.mean((p[k:] - p[:-k]) ** 2 + (q[k:] - q[:-k]) ** 2) for k in ns])
-        # remove the oscillatory term that is bounded for regular dynamics
-        m -= phi.var() * (1 - np.cos(ns * c)) / (1 - np.cos(c))
-        if np.std(m) == 0:
-            ks.append(0.0)
-            continue
-        ks.append(np.corrcoef(ns, m)[0, 1])
+    c = rng.uniform(np.pi / 5, 4 * np.pi / 5, n_c)[:, None]  # all c at once: (n_c, n)
+    p = np.cumsum(phi * np.cos(j * c), axis=1)
+    q = np.cumsum(phi * np.sin(j * c), axis=1)
+    ns = np.arange(1, ncut + 1)
+    m = np.stack(
+        [np.mean((p[:, k:] - p[:, :-k]) ** 2 + (q[:, k:] - q[:, :-k]) ** 2, axis=1) for k in ns],
+        axis=1,
+    )
+    # remove the oscillatory term that is bounded for regular dynamics
+    m -= phi.var() * (1 - np.cos(ns[None, :] * c)) / (1 - np.cos(c))
+    ms = m - m.mean(axis=1, keepdims=True)
+    nc = ns - ns.mean()
+    den = np.sqrt((ms**2).sum(axis=1) * (nc**2).sum())
+    ks = np.where(den > 0, (ms @ nc) / np.where(den > 0, den, 1.0), 0.0)
     return float(np.median(ks))
 
 

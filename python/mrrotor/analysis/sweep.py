@@ -277,7 +277,8 @@ def bifurcation(
                 if bar is not None:
                     bar.update(1)
         else:
-            size = batch_size or max(2, 2 * (threads or os.cpu_count() or 1))
+            # several points per thread and batch: rayon balances uneven points within a batch
+            size = batch_size or max(2, 6 * (threads or os.cpu_count() or 1))
             batches = [todo[k : k + size] for k in range(0, len(todo), size)]
 
             def args(b):
