@@ -194,3 +194,51 @@ def test_rigid_disk_on_springs_closed_form():
     by_whirl = {m_.whirl: m_.frequency for m_ in modes if abs(m_.frequency - wt) > 1e-2 * wt}
     assert by_whirl["forward"] == pytest.approx(wf, rel=2e-3)
     assert by_whirl["backward"] == pytest.approx(wb, rel=2e-3)
+
+
+# ROSS 3.1 (Timoshenko shaft elements with shear, rotary inertia and gyroscopics), run once on
+# the rotor below: damped frequencies (Hz), log decrements and whirl of the first seven modes
+# (ROSS's axial mode at 391.727 Hz, a DOF mrrotor does not model, left out).
+ROSS = {
+    0.0: (
+        [94.59476, 104.4715, 205.2069, 238.32, 533.0884, 553.6578, 921.7764],
+        [0.051025, 0.039944, 0.12481, 0.12114, 0.058519, 0.070238, 0.091912],
+        ["forward", "backward", "forward", "backward", "forward", "backward", "forward"],
+    ),
+    500.0: (
+        [94.5776, 104.4518, 195.8326, 249.1476, 495.9187, 592.2746, 920.2334],
+        [0.055145, 0.035886, 0.2063, 0.054803, 0.076264, 0.049798, 0.12502],
+        ["mixed", "mixed", "mixed", "forward", "backward", "forward", "mixed"],
+    ),
+    1500.0: (
+        [94.42183, 104.2704, 164.6199, 291.5283, 413.7883, 681.6458, 910.6417],
+        [0.064298, 0.02756, 0.23062, 0.050723, 0.063715, 0.070875, 0.17483],
+        ["mixed", "mixed", "mixed", "forward", "backward", "forward", "mixed"],
+    ),
+}
+
+
+@pytest.mark.parametrize("speed", sorted(ROSS))
+def test_stepped_rotor_matches_ross(speed):
+    mat = mr.Material(density=7810.0, youngs_modulus=211e9, poisson_ratio=0.3)
+    shaft = mr.Shaft(
+        element_lengths=[0.05] * 12,
+        outer_diameters=[0.05] * 4 + [0.08] * 4 + [0.05] * 4,
+        material=mat,
+    )
+    r = mr.Rotor(
+        shafts=[shaft],
+        disks=[
+            mr.Disk(node=6, mass=32.6, diametral_inertia=0.178, polar_inertia=0.329),
+            mr.Disk(node=10, mass=10.0, diametral_inertia=0.05, polar_inertia=0.09),
+        ],
+        bearings=[
+            mr.LinearBearing(node=1, kxx=1e7, kyy=2e7, kxy=1e6, kyx=-1e6, cxx=500, cyy=800),
+            mr.LinearBearing(node=11, kxx=1.5e7, kyy=1.5e7, cxx=300, cyy=300),
+        ],
+    )
+    f, ld, wh = ROSS[speed]
+    m = r.modal(speed)[:7]
+    np.testing.assert_allclose(m.frequency_hz, f, rtol=2e-6)
+    np.testing.assert_allclose(m.log_dec, ld, rtol=2e-4)
+    assert list(m.whirl) == wh
