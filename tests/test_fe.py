@@ -242,3 +242,15 @@ def test_stepped_rotor_matches_ross(speed):
     np.testing.assert_allclose(m.frequency_hz, f, rtol=2e-6)
     np.testing.assert_allclose(m.log_dec, ld, rtol=2e-4)
     assert list(m.whirl) == wh
+
+
+def test_modal_result_access_styles():
+    m = mr.examples.overhung_rotor().modal(100.0)
+    f = m.frequency_hz
+    np.testing.assert_array_equal(f, m["frequency_hz"])
+    np.testing.assert_array_equal(f, m.frequency_hz.values)
+    np.testing.assert_array_equal(f, [mode.frequency_hz for mode in m])
+    assert m[0]["whirl"] == m[0].whirl == m.whirl[0]
+    assert np.all(np.diff(f) >= 0)
+    ds = m.to_dataset()
+    np.testing.assert_array_equal(ds.frequency_hz.values, f)

@@ -79,6 +79,14 @@ def linearized_matrices(rotor, speed: float = 0.0) -> dict[str, np.ndarray]:
     return mats
 
 
+class _Column(np.ndarray):
+    """A numpy array that also answers ``.values`` (as an xarray variable would)."""
+
+    @property
+    def values(self) -> np.ndarray:
+        return self.view(np.ndarray)
+
+
 @dataclass(frozen=True)
 class Mode:
     """One damped mode (a complex-conjugate eigenvalue pair)."""
@@ -100,6 +108,12 @@ class Mode:
     def frequency(self) -> float:
         """Damped natural frequency, rad/s."""
         return self.eigenvalue.imag
+
+    def __getitem__(self, name: str):
+        """Fields by name too: ``mode["frequency_hz"]``."""
+        if name in ("frequency",) or name in self.__dataclass_fields__:
+            return getattr(self, name)
+        raise KeyError(name)
 
 
 class ModalResult(Sequence):
@@ -134,7 +148,7 @@ class ModalResult(Sequence):
         return len(self.modes)
 
     def _array(self, name: str) -> np.ndarray:
-        return np.array([getattr(m, name) for m in self.modes])
+        return np.array([getattr(m, name) for m in self.modes]).view(_Column)
 
     def __getattr__(self, name: str):
         if name in Mode.__dataclass_fields__ or name == "frequency":

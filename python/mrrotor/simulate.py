@@ -215,7 +215,7 @@ def simulate(
             ds.attrs["interrupted"] = True
             return ds
         e = SimulationError(msg)
-        e.result = ds
+        e.result = e.partial = ds  # the response computed up to the failure
         raise e
     ds.attrs["interrupted"] = False
     return ds
