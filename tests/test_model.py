@@ -103,6 +103,8 @@ def test_dof_numbering_with_coupling(steel):
     assert r.n_dof == 4 * 6
     assert r.dof(3, "x") == r.dof(4, "x") == 12
     assert r.dof(6, "ry") == 23
+    # the Python numbering (no assembly needed) is the core's
+    assert r._node_dof() == list(r._core().node_dof)
     np.testing.assert_allclose(r.node_positions, [0, 0.1, 0.2, 0.3, 0.3, 0.4, 0.5])
     with pytest.raises(ValueError, match="direction"):
         r.dof(0, "z")

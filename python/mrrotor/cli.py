@@ -30,7 +30,7 @@ def _cmd_campbell(args) -> int:
     from . import plots
 
     rotor = _load_model(args.model)
-    hi = args.max_rpm * 2 * np.pi / 60.0
+    hi = _rad_s(args.max_rpm, True)
     speeds = np.linspace(0.0, hi, args.points)
     ds = rotor.campbell(speeds, n_modes=args.modes)
     out = Path(args.out)
@@ -78,8 +78,13 @@ def _positive(text: str) -> float:
     return v
 
 
+def _rad_s(value, rpm: bool):
+    """A speed given on the command line, in rad/s (from rpm with --rpm)."""
+    return value * 2 * np.pi / 60.0 if rpm else value
+
+
 def _speed(args) -> float:
-    return args.speed * 2 * np.pi / 60.0 if args.rpm else args.speed
+    return _rad_s(args.speed, args.rpm)
 
 
 def _cmd_simulate(args) -> int:
@@ -160,8 +165,7 @@ def _cmd_sweep(args) -> int:
 
 
 def _speeds(args) -> np.ndarray:
-    scale = 2 * np.pi / 60.0 if args.rpm else 1.0
-    return args.speeds * scale
+    return _rad_s(args.speeds, args.rpm)
 
 
 def _cmd_waterfall(args) -> int:
@@ -196,11 +200,10 @@ def _cmd_runup(args) -> int:
     from .analysis.diagrams import run_up
 
     rotor = _load_model(args.model)
-    scale = 2 * np.pi / 60.0 if args.rpm else 1.0
     ru = run_up(
         rotor,
-        args.start * scale,
-        args.end * scale,
+        _rad_s(args.start, args.rpm),
+        _rad_s(args.end, args.rpm),
         args.duration,
         node=args.node,
         progress=not args.quiet,

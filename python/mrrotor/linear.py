@@ -16,9 +16,10 @@ COEFFS = ("kxx", "kxy", "kyx", "kyy", "cxx", "cxy", "cyx", "cyy")
 OVERDAMPED = 0.999  # damping ratio from which a complex pair counts as an overdamped motion
 
 
-def _equilibrium_state(rotor, speed: float):
-    """Equilibrium DOF vector and the 8 linearized coefficients of each nonlinear bearing."""
-    core = rotor._core()
+def _equilibrium_state(rotor, speed: float, core=None):
+    """Equilibrium DOF vector and the 8 linearized coefficients of each nonlinear bearing
+    (``core``: the rotor's assembled core, if the caller has it already)."""
+    core = core or rotor._core()
     if rotor.nonlinear_bearings:
         q, coeffs = core.static_equilibrium(float(speed))
         return np.asarray(q), np.asarray(coeffs).reshape(-1, 8)
@@ -66,9 +67,10 @@ def static_equilibrium(rotor, speed: float = 0.0) -> xr.Dataset:
 def linearized_matrices(rotor, speed: float = 0.0) -> dict[str, np.ndarray]:
     """M, G and the speed-dependent K, C with every nonlinear bearing replaced by its
     linearized coefficients about the static equilibrium at ``speed``."""
-    mats = dict(rotor._core().matrices())
+    core = rotor._core()
+    mats = dict(core.matrices())
     if rotor.nonlinear_bearings:
-        _, coeffs = _equilibrium_state(rotor, speed)
+        _, coeffs = _equilibrium_state(rotor, speed, core)
         K, C = mats["K"].copy(), mats["C"].copy()
         for b, c in zip(rotor.nonlinear_bearings, coeffs, strict=True):
             ix, iy = rotor.dof(b.node, "x"), rotor.dof(b.node, "y")
