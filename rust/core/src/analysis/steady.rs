@@ -8,41 +8,61 @@ use rayon::prelude::*;
 use super::section::{local_maxima, poincare};
 use crate::error::{Error, Result};
 use crate::fe::Assembled;
-use crate::integrate::newmark::{InitialState, NewmarkOptions, RecordOptions, State, Stats};
+use crate::integrate::newmark::{InitialState, NewmarkOptions, State, Stats};
 use crate::integrate::profile::SpeedProfile;
-use crate::integrate::run::simulate;
+use crate::integrate::run::stepper_for;
+use crate::integrate::Stepper;
+
+/// Upper bound of `steps_per_rev`, `record_revs` and `trace_per_rev`.
+pub const MAX_PER_REV: usize = 1_000_000;
+/// Upper bound of `transient_revs`.
+pub const MAX_TRANSIENT_REVS: usize = 10_000_000;
 
 /// What to compute for one steady point.
 #[derive(Debug, Clone)]
 pub struct SteadySettings {
-    /// Revolutions integrated and discarded before recording.
+    /// Revolutions integrated and discarded before recording (at most [`MAX_TRANSIENT_REVS`]).
     pub transient_revs: usize,
-    /// Revolutions recorded (the section has one point per revolution).
+    /// Revolutions recorded (the section has one point per revolution; 1..=[`MAX_PER_REV`]).
     pub record_revs: usize,
-    /// Time steps per revolution (dt = 2 pi / (speed * steps_per_rev)).
+    /// Time steps per revolution (dt = 2 pi / (speed * steps_per_rev); 8..=[`MAX_PER_REV`]).
     pub steps_per_rev: usize,
-    /// Shaft angle of the Poincare section, rad.
+    /// Shaft angle of the Poincare section, rad (finite; taken modulo 2 pi).
     pub section_angle: f64,
     /// Nodes whose x, y are sampled.
     pub nodes: Vec<usize>,
     /// Samples per revolution kept in the trace (a divisor of steps_per_rev).
     pub trace_per_rev: usize,
+    /// Integrator options (`record` is not used: the steady analysis records what it needs, and
+    /// `max_steps` and `max_record_values` bound the whole analysis).
     pub newmark: NewmarkOptions,
 }
 
 impl SteadySettings {
     pub fn validate(&self, asm: &Assembled) -> Result<()> {
-        if self.record_revs < 1 {
-            return Err(Error::invalid("record_revs", self.record_revs, "must be >= 1"));
+        self.newmark.validate()?;
+        if !(1..=MAX_PER_REV).contains(&self.record_revs) {
+            return Err(Error::invalid("record_revs", self.record_revs, format!("must be in 1..={MAX_PER_REV}")));
         }
-        if self.steps_per_rev < 8 {
-            return Err(Error::invalid("steps_per_rev", self.steps_per_rev, "must be >= 8"));
+        if self.transient_revs > MAX_TRANSIENT_REVS {
+            return Err(Error::invalid("transient_revs", self.transient_revs, format!("must be <= {MAX_TRANSIENT_REVS}")));
+        }
+        if !(8..=MAX_PER_REV).contains(&self.steps_per_rev) {
+            return Err(Error::invalid("steps_per_rev", self.steps_per_rev, format!("must be in 8..={MAX_PER_REV}")));
         }
         if self.trace_per_rev == 0 || !self.steps_per_rev.is_multiple_of(self.trace_per_rev) {
             return Err(Error::invalid(
                 "trace_per_rev",
                 self.trace_per_rev,
                 format!("must divide steps_per_rev = {}", self.steps_per_rev),
+            ));
+        }
+        let steps = (self.transient_revs as f64 + self.record_revs as f64) * self.steps_per_rev as f64;
+        if steps > self.newmark.max_steps as f64 {
+            return Err(Error::invalid(
+                "transient_revs",
+                self.transient_revs,
+                format!("(transient_revs + record_revs) x steps_per_rev = {steps:e} steps exceeds max_steps = {}", self.newmark.max_steps),
             ));
         }
         if !self.section_angle.is_finite() {
@@ -54,6 +74,15 @@ impl SteadySettings {
         }
         if self.nodes.is_empty() {
             return Err(Error::invalid("nodes", "[]", "at least one node"));
+        }
+        // the record: time, phi and x, y, vx, vy per node at every step
+        let values = (self.record_revs as f64 * self.steps_per_rev as f64 + 1.0) * (2.0 + 4.0 * self.nodes.len() as f64);
+        if values > self.newmark.max_record_values as f64 {
+            return Err(Error::invalid(
+                "record_revs",
+                self.record_revs,
+                format!("the record needs {values:e} values > max_record_values = {}", self.newmark.max_record_values),
+            ));
         }
         Ok(())
     }
@@ -80,7 +109,8 @@ pub struct SteadyResult {
     pub error: Option<Error>,
 }
 
-/// Steady response of `asm` at constant `speed` (rad/s, nonzero) from `initial`.
+/// Steady response of `asm` at constant `speed` (rad/s, nonzero) from `initial`: one stepper
+/// for the transient and the record.
 pub fn steady(asm: &Assembled, speed: f64, initial: &InitialState, s: &SteadySettings) -> SteadyResult {
     let mut out = SteadyResult::default();
     if let Err(e) = s.validate(asm) {
@@ -95,76 +125,145 @@ pub fn steady(asm: &Assembled, speed: f64, initial: &InitialState, s: &SteadySet
     let dt = rev / s.steps_per_rev as f64;
     out.dt = dt;
     out.trace_dt = rev / s.trace_per_rev as f64;
-    let profile = SpeedProfile::Constant(speed);
-    let (t0, _) = initial.start();
-    // transient: record nothing but the final state
-    let mut state = initial.clone();
-    let mut stats = Stats::default();
-    if s.transient_revs > 0 {
-        let mut o = s.newmark.clone();
-        o.record = RecordOptions { dofs: Some(vec![]), decimation: usize::MAX, velocities: false, bearing_forces: false };
-        let t_end = t0 + s.transient_revs as f64 * rev;
-        let res = simulate(asm, &profile, t_end, dt, &state, o, &mut |_| true);
-        stats = res.stats;
-        out.final_state = res.response.final_state.clone();
-        if let Some(e) = res.error {
+    let started = stepper_for(asm, s.newmark.clone()).and_then(|mut st| {
+        st.start(&SpeedProfile::Constant(speed), initial, dt)?;
+        Ok(st)
+    });
+    let mut st = match started {
+        Ok(st) => st,
+        Err(e) => {
             out.error = Some(e);
-            out.stats = stats;
             return out;
         }
-        state = InitialState::from_state(&res.response.final_state);
+    };
+    let finish = |out: &mut SteadyResult, st: &Stepper<'_>, e: Option<Error>| {
+        out.final_state = st.state();
+        out.stats = st.stats();
+        out.error = e;
+    };
+    // transient: the steps end at t0 + k dt
+    let t0 = st.time();
+    for k in 1..=s.transient_revs * s.steps_per_rev {
+        if let Err(e) = st.step_to(t0 + k as f64 * dt) {
+            finish(&mut out, &st, Some(e.into()));
+            return out;
+        }
     }
-    let (t1, _) = state.start();
     // record: x, y of the nodes with velocities at every step
     let mut dofs = Vec::with_capacity(2 * s.nodes.len());
     for &n in &s.nodes {
         dofs.push(asm.dof(n, 0));
         dofs.push(asm.dof(n, 1));
     }
-    let mut o = s.newmark.clone();
-    o.record = RecordOptions { dofs: Some(dofs.clone()), decimation: 1, velocities: true, bearing_forces: false };
-    let t_end = t1 + s.record_revs as f64 * rev;
-    let res = simulate(asm, &profile, t_end, dt, &state, o, &mut |_| true);
-    out.stats = add_stats(stats, res.stats);
-    out.final_state = res.response.final_state.clone();
-    if let Some(e) = res.error {
-        out.error = Some(e);
-        return out;
-    }
-    let r = &res.response;
     let m = dofs.len();
-    let ns = r.n_samples();
+    let steps = s.record_revs * s.steps_per_rev;
+    let (mut time, mut phi) = (Vec::with_capacity(steps + 1), Vec::with_capacity(steps + 1));
+    let (mut qs, mut vs) = (Vec::with_capacity((steps + 1) * m), Vec::with_capacity((steps + 1) * m));
+    let sample = |st: &Stepper<'_>, time: &mut Vec<f64>, phi: &mut Vec<f64>, qs: &mut Vec<f64>, vs: &mut Vec<f64>| {
+        time.push(st.time());
+        // section angle measured in the shaft's own turning direction
+        phi.push(st.phi() * speed.signum());
+        qs.extend(dofs.iter().map(|&d| st.q()[d]));
+        vs.extend(dofs.iter().map(|&d| st.v()[d]));
+    };
+    sample(&st, &mut time, &mut phi, &mut qs, &mut vs);
+    let t1 = st.time();
+    for k in 1..=steps {
+        if let Err(e) = st.step_to(t1 + k as f64 * dt) {
+            finish(&mut out, &st, Some(e.into()));
+            return out;
+        }
+        sample(&st, &mut time, &mut phi, &mut qs, &mut vs);
+    }
+    finish(&mut out, &st, None);
+    let ns = time.len();
     let col = |j: usize, src: &[f64]| -> Vec<f64> { (0..ns).map(|k| src[k * m + j]).collect() };
-    let ys: Vec<Vec<f64>> = (0..m).map(|j| col(j, &r.q)).collect();
-    let vs: Vec<Vec<f64>> = (0..m).map(|j| col(j, &r.v)).collect();
+    let ys: Vec<Vec<f64>> = (0..m).map(|j| col(j, &qs)).collect();
+    let vsj: Vec<Vec<f64>> = (0..m).map(|j| col(j, &vs)).collect();
     let yr: Vec<&[f64]> = ys.iter().map(|v| v.as_slice()).collect();
-    let vr: Vec<&[f64]> = vs.iter().map(|v| v.as_slice()).collect();
-    // section angle measured in the shaft's own turning direction
-    let phi: Vec<f64> = r.phi.iter().map(|p| p * speed.signum()).collect();
-    let pts = poincare(&r.time, &phi, s.section_angle, &yr, &vr);
+    let vr: Vec<&[f64]> = vsj.iter().map(|v| v.as_slice()).collect();
+    let pts = poincare(&time, &phi, s.section_angle.rem_euclid(std::f64::consts::TAU), &yr, &vr);
     out.n_section = pts.len();
     out.section = pts.into_iter().flat_map(|p| p.values).collect();
-    out.peaks = local_maxima(&r.time, &ys[0]).into_iter().map(|(_, v)| v).collect();
+    out.peaks = local_maxima(&time, &ys[0]).into_iter().map(|(_, v)| v).collect();
     let stride = s.steps_per_rev / s.trace_per_rev;
     // samples 1.. cover exactly record_revs revolutions (sample 0 repeats the start)
     let idx: Vec<usize> = (1..ns).step_by(stride).collect();
     out.n_trace = idx.len();
-    out.trace = idx.iter().flat_map(|&k| (0..m).map(move |j| r.q[k * m + j])).collect();
+    let qs = &qs;
+    out.trace = idx.iter().flat_map(|&k| (0..m).map(move |j| qs[k * m + j])).collect();
     out
-}
-
-fn add_stats(a: Stats, b: Stats) -> Stats {
-    Stats {
-        steps: a.steps + b.steps,
-        substeps: a.substeps + b.substeps,
-        newton_evaluations: a.newton_evaluations + b.newton_evaluations,
-        max_evaluations: a.max_evaluations.max(b.max_evaluations),
-        factorizations: a.factorizations + b.factorizations,
-        speed_passes: a.speed_passes + b.speed_passes,
-    }
 }
 
 /// Many independent steady points, in parallel: `points[i] = (model, speed, initial)`.
 pub fn steady_batch(points: &[(&Assembled, f64, InitialState)], s: &SteadySettings) -> Vec<SteadyResult> {
     points.par_iter().map(|(asm, w, init)| steady(asm, *w, init, s)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrate::testutil::*;
+
+    fn settings() -> SteadySettings {
+        SteadySettings {
+            transient_revs: 20,
+            record_revs: 4,
+            steps_per_rev: 64,
+            section_angle: 0.7,
+            nodes: vec![0],
+            trace_per_rev: 16,
+            newmark: NewmarkOptions::default(),
+        }
+    }
+
+    fn rotor() -> Assembled {
+        let mut asm = oscillator(2.0, 800.0, 40.0);
+        asm.unbalances.push(unbalance(0, 1e-3, 0.0));
+        asm
+    }
+
+    #[test]
+    fn section_angle_is_taken_modulo_two_pi() {
+        let asm = rotor();
+        let big = 1e20;
+        let a = steady(&asm, 30.0, &InitialState::Rest, &SteadySettings { section_angle: big, ..settings() });
+        let b = steady(&asm, 30.0, &InitialState::Rest, &SteadySettings { section_angle: big.rem_euclid(std::f64::consts::TAU), ..settings() });
+        assert!(a.error.is_none() && b.error.is_none());
+        assert_eq!(a.n_section, 4);
+        assert_eq!(a.section, b.section);
+        // one factorization for the transient and the record
+        assert_eq!(a.stats.factorizations, 1);
+        assert_eq!(a.stats.steps, 24 * 64);
+        // the synchronous orbit: every section point is the same
+        let r = (a.section[0].hypot(a.section[1]), a.section[6].hypot(a.section[7]));
+        assert!((r.0 - r.1).abs() < 1e-6 * r.0, "{r:?}");
+    }
+
+    #[test]
+    fn settings_are_bounded() {
+        let asm = rotor();
+        let small = NewmarkOptions { max_record_values: 1000, ..Default::default() };
+        let few = NewmarkOptions { max_steps: 1000, ..Default::default() };
+        let bad = NewmarkOptions { max_halvings: 99, ..Default::default() };
+        let cases = [
+            (SteadySettings { steps_per_rev: 10_000_000, ..settings() }, "steps_per_rev"),
+            (SteadySettings { steps_per_rev: 4, ..settings() }, "steps_per_rev"),
+            (SteadySettings { record_revs: 0, ..settings() }, "record_revs"),
+            (SteadySettings { record_revs: 2_000_000, ..settings() }, "record_revs"),
+            (SteadySettings { transient_revs: usize::MAX, ..settings() }, "transient_revs"),
+            (SteadySettings { trace_per_rev: 5, ..settings() }, "trace_per_rev"),
+            (SteadySettings { section_angle: f64::NAN, ..settings() }, "section_angle"),
+            (SteadySettings { nodes: vec![3], ..settings() }, "nodes"),
+            (SteadySettings { newmark: small, ..settings() }, "record_revs"),
+            (SteadySettings { newmark: few, ..settings() }, "transient_revs"),
+            (SteadySettings { newmark: bad, ..settings() }, "max_halvings"),
+        ];
+        for (s, want) in cases {
+            match s.validate(&asm) {
+                Err(Error::InvalidModel { field, .. }) => assert_eq!(field, want),
+                r => panic!("{want}: {r:?}"),
+            }
+        }
+    }
 }

@@ -236,3 +236,255 @@ pub(super) fn newton_kernel<const NB: usize>(s: &[f64], jq: &[[[f64; 2]; 2]], fb
     dq[..NB].copy_from_slice(&b);
     true
 }
+
+/// C += A B for column-major C (m x k, leading dimension m), A (m x p, leading dimension m) and
+/// B (p x k, leading dimension ldb): the batched products of the tangent propagation. Dispatched
+/// at run time to an AVX-512 register-blocked kernel (tiles of 32 rows x 6 columns, masked row
+/// remainder), else to faer's matmul.
+pub(crate) fn gemm_add(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize) {
+    assert!(c.len() >= m * k && a.len() >= m * p && ldb >= p && (k == 0 || b.len() >= (k - 1) * ldb + p));
+    if m == 0 || k == 0 || p == 0 {
+        return;
+    }
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU supports AVX-512F (checked above); the sizes are checked above.
+            unsafe { gemm_add_avx512(c, m, k, a, p, b, ldb) };
+            return;
+        }
+    }
+    gemm_add_faer(c, m, k, a, p, b, ldb);
+}
+
+pub(crate) fn gemm_add_faer(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize) {
+    use faer::{Accum, MatMut, MatRef, Par};
+    let cm = MatMut::from_column_major_slice_mut(&mut c[..m * k], m, k);
+    let am = MatRef::from_column_major_slice(&a[..m * p], m, p);
+    let bm = MatRef::from_column_major_slice_with_stride(&b[..(k - 1) * ldb + p], p, k, ldb);
+    faer::linalg::matmul::matmul(cm, Accum::Add, am, bm, 1.0, Par::Seq);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn gemm_add_avx512(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize) {
+    let mut r0 = 0;
+    while r0 < m {
+        let rows = (m - r0).min(32);
+        // SAFETY (all arms): rows r0..r0 + rows of C and A exist; masked lanes are not accessed.
+        unsafe {
+            match rows.div_ceil(8) {
+                1 => gemm_tile_avx512::<1>(c, m, k, a, p, b, ldb, r0, rows),
+                2 => gemm_tile_avx512::<2>(c, m, k, a, p, b, ldb, r0, rows),
+                3 => gemm_tile_avx512::<3>(c, m, k, a, p, b, ldb, r0, rows),
+                _ => gemm_tile_avx512::<4>(c, m, k, a, p, b, ldb, r0, rows),
+            }
+        }
+        r0 += rows;
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn gemm_tile_avx512<const R: usize>(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize, r0: usize, rows: usize) {
+    let mut masks = [0xFFu8; R];
+    for (i, mk) in masks.iter_mut().enumerate() {
+        let left = rows - 8 * i;
+        if left < 8 {
+            *mk = ((1u16 << left) - 1) as u8;
+        }
+    }
+    let mut j0 = 0;
+    // SAFETY (all calls): columns j0..j0 + C of B and C exist.
+    unsafe {
+        while j0 + 6 <= k {
+            gemm_cols_avx512::<R, 6>(c, m, a, p, b, ldb, r0, &masks, j0);
+            j0 += 6;
+        }
+        match k - j0 {
+            0 => {}
+            1 => gemm_cols_avx512::<R, 1>(c, m, a, p, b, ldb, r0, &masks, j0),
+            2 => gemm_cols_avx512::<R, 2>(c, m, a, p, b, ldb, r0, &masks, j0),
+            3 => gemm_cols_avx512::<R, 3>(c, m, a, p, b, ldb, r0, &masks, j0),
+            4 => gemm_cols_avx512::<R, 4>(c, m, a, p, b, ldb, r0, &masks, j0),
+            _ => gemm_cols_avx512::<R, 5>(c, m, a, p, b, ldb, r0, &masks, j0),
+        }
+    }
+}
+
+/// C[r0.., j0..j0 + C] += A[r0.., :] B[:, j0..j0 + C] with the 8R x C block in registers.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+#[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
+unsafe fn gemm_cols_avx512<const R: usize, const C: usize>(
+    c: &mut [f64],
+    m: usize,
+    a: &[f64],
+    p: usize,
+    b: &[f64],
+    ldb: usize,
+    r0: usize,
+    masks: &[u8; R],
+    j0: usize,
+) {
+    use std::arch::x86_64::*;
+    debug_assert!((j0 + C - 1) * ldb + p <= b.len() && (j0 + C) * m <= c.len());
+    // SAFETY: the caller guarantees the rows and columns exist; masked-off lanes of the masked
+    // loads and stores are not accessed.
+    unsafe {
+        let mut acc = [[_mm512_setzero_pd(); C]; R];
+        let ap = a.as_ptr().add(r0);
+        let bp = b.as_ptr().add(j0 * ldb);
+        for q in 0..p {
+            let col = ap.add(q * m);
+            let mut av = [_mm512_setzero_pd(); R];
+            for (i, v) in av.iter_mut().enumerate() {
+                *v = _mm512_maskz_loadu_pd(masks[i], col.add(8 * i));
+            }
+            for j in 0..C {
+                let bv = _mm512_set1_pd(*bp.add(j * ldb + q));
+                for i in 0..R {
+                    acc[i][j] = _mm512_fmadd_pd(av[i], bv, acc[i][j]);
+                }
+            }
+        }
+        let cp = c.as_mut_ptr().add(j0 * m + r0);
+        for j in 0..C {
+            for i in 0..R {
+                let dst = cp.add(j * m + 8 * i);
+                let old = _mm512_maskz_loadu_pd(masks[i], dst);
+                _mm512_mask_storeu_pd(dst, masks[i], _mm512_add_pd(old, acc[i][j]));
+            }
+        }
+    }
+}
+
+/// LU factorization with partial pivoting of a column-major m x m matrix in place; `piv[k]` is
+/// the row swapped with row k. Returns false if the matrix is singular.
+pub(crate) fn lu_factor(a: &mut [f64], m: usize, piv: &mut [usize]) -> bool {
+    for k in 0..m {
+        let mut p = k;
+        let mut best = a[k * m + k].abs();
+        for i in k + 1..m {
+            let v = a[k * m + i].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if best == 0.0 || !best.is_finite() {
+            return false;
+        }
+        piv[k] = p;
+        if p != k {
+            for j in 0..m {
+                a.swap(j * m + k, j * m + p);
+            }
+        }
+        let inv = 1.0 / a[k * m + k];
+        for i in k + 1..m {
+            a[k * m + i] *= inv;
+        }
+        for j in k + 1..m {
+            let akj = a[j * m + k];
+            if akj != 0.0 {
+                for i in k + 1..m {
+                    a[j * m + i] -= a[k * m + i] * akj;
+                }
+            }
+        }
+    }
+    true
+}
+
+/// Solve with the factors of [`lu_factor`] in place for one right-hand side `b` (length m).
+#[allow(clippy::needless_range_loop)]
+pub(crate) fn lu_solve(a: &[f64], m: usize, piv: &[usize], b: &mut [f64]) {
+    // the factorization swapped whole rows (L included): P b first, then L and U
+    for k in 0..m {
+        b.swap(k, piv[k]);
+    }
+    for k in 0..m {
+        let bk = b[k];
+        for i in k + 1..m {
+            b[i] -= a[k * m + i] * bk;
+        }
+    }
+    for k in (0..m).rev() {
+        let mut s = b[k];
+        for j in k + 1..m {
+            s -= a[j * m + k] * b[j];
+        }
+        b[k] = s / a[k * m + k];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn naive(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize) {
+        for j in 0..k {
+            for i in 0..m {
+                let mut s = 0.0;
+                for q in 0..p {
+                    s += a[q * m + i] * b[j * ldb + q];
+                }
+                c[j * m + i] += s;
+            }
+        }
+    }
+
+    fn rnd(seed: &mut u64) -> f64 {
+        *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((*seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+    }
+
+    #[test]
+    fn gemm_matches_the_triple_loop_for_every_tile_shape() {
+        let mut seed = 7;
+        for &m in &[1usize, 3, 7, 8, 9, 16, 28, 31, 32, 33, 60, 71] {
+            for &k in &[1usize, 2, 5, 6, 7, 13, 56] {
+                for &p in &[1usize, 4, 8, 56] {
+                    let ldb = p + 3;
+                    let a: Vec<f64> = (0..m * p).map(|_| rnd(&mut seed)).collect();
+                    let b: Vec<f64> = (0..k * ldb).map(|_| rnd(&mut seed)).collect();
+                    let c0: Vec<f64> = (0..m * k).map(|_| rnd(&mut seed)).collect();
+                    let mut want = c0.clone();
+                    naive(&mut want, m, k, &a, p, &b, ldb);
+                    for f in [gemm_add, gemm_add_faer] {
+                        let mut got = c0.clone();
+                        f(&mut got, m, k, &a, p, &b, ldb);
+                        let err = got.iter().zip(&want).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+                        assert!(err < 1e-13 * p as f64, "m {m} k {k} p {p}: {err:e}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn small_lu_solves_against_the_product() {
+        let mut seed = 3;
+        for m in [1usize, 2, 4, 8, 12] {
+            let a: Vec<f64> = (0..m * m).map(|i| rnd(&mut seed) + if i % (m + 1) == 0 { 0.1 } else { 0.0 }).collect();
+            let x: Vec<f64> = (0..m).map(|_| rnd(&mut seed)).collect();
+            let mut b = vec![0.0; m];
+            for j in 0..m {
+                for i in 0..m {
+                    b[i] += a[j * m + i] * x[j];
+                }
+            }
+            let mut f = a.clone();
+            let mut piv = vec![0; m];
+            assert!(lu_factor(&mut f, m, &mut piv));
+            lu_solve(&f, m, &piv, &mut b);
+            let err = b.iter().zip(&x).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
+            assert!(err < 1e-10, "m {m}: {err:e}");
+        }
+        let mut z = vec![0.0; 4];
+        assert!(!lu_factor(&mut z, 2, &mut [0, 0]));
+    }
+}

@@ -1,5 +1,6 @@
-//! Newmark average-acceleration integrator (beta = 1/4, gamma = 1/2) with a true Newton iteration
-//! condensed onto the nonlinear bearing DOFs (SPEC 5), for
+//! Time integration: Newmark's average acceleration (beta = 1/4, gamma = 1/2), or the
+//! generalized-alpha method, with a true Newton iteration condensed onto the nonlinear bearing
+//! DOFs, for
 //!
 //! ```text
 //! M q'' + (speed G + C) q' + K q = F_b(q, q') + W + F_unb(t) + F_ext(t)
@@ -15,7 +16,7 @@
 //!   with `s_n = a0 q_n + a2 v_n + a3 a_n` and `t_n = a1 q_n + a4 v_n + a5 a_n` (the Newmark
 //!   right-hand side `M s_n + D t_n`: two n x n products per step). The load terms use
 //!   precomputed columns: only those of the DOFs an external load declares
-//!   ([`ExternalLoad::rows`]), otherwise F_ext columns are skipped where the load is zero;
+//!   ([`load::ExternalLoad::rows`]), otherwise F_ext columns are skipped where the load is zero;
 //! * `Z = K_hat^-1 P_B` (n x nb) and `S = Z_BB` (nb x nb): the response to the bearing forces.
 //!
 //! On the bearing DOFs the Newton iteration solves `r(q_B) = q_B - q_lin_B - S F_b(q_B, v_B) = 0`
@@ -34,15 +35,36 @@
 //! the right-hand side and iterated to the tolerance (a fixed point whose contraction is about
 //! `|w - speed_f| dt/2 |M^-1 G|`, i.e. ~1e-5: one or two passes). The result is therefore the exact
 //! Newmark solution at the true speed whatever the refactorization policy: the policy
-//! ([`Refactorization`]) only trades factorizations against extra passes.
+//! ([`options::Refactorization`]) only trades factorizations against extra passes.
 //!
 //! # Failures
 //! A step whose Newton iteration fails (no convergence in `max_iter`, a bearing error at an
 //! iterate, non-finite values) is retried as two half steps, recursively up to `max_halvings`
-//! times (factorizations at dt/2^k are cached). If that fails the run stops with
-//! [`Error::Simulation`] naming the time, the bearing and its state; the response computed so far
-//! is always returned in [`Outcome`].
+//! times (factorizations at dt/2^k are cached). If that fails the step returns a
+//! [`error::StepError`] naming the time, the kind of failure, the bearing and its state (a run
+//! stops with [`crate::Error::Simulation`]); the response computed so far is always returned in
+//! [`response::Outcome`].
+//!
+//! # Generalized alpha
+//! With `rho_inf < 1` ([`options::NewmarkOptions::rho_inf`]) the scheme is the generalized-alpha
+//! method of Chung & Hulbert (1993) in the form of Arnold & Bruls (2007, Multibody Syst. Dyn. 18):
+//! the equation of motion holds at t_{n+1} with the physical acceleration qdd, and the Newmark
+//! updates use an algorithmic acceleration a with `(1 - am) a_{n+1} + am a_n = (1 - af)
+//! qdd_{n+1} + af qdd_n` (a_0 = qdd_0). The step is the same condensed Newton solve with
+//! `K_hat = cm a0 M + a1 D + K` (cm = (1 - am)/(1 - af)) and `s_n` extended by the acceleration
+//! average. It is second-order accurate and its amplification matrix has the spectral radius
+//! `rho_inf` as w dt -> infinity: use it (e.g. 0.8-0.9) when light nodes next to stiff films give
+//! modes far above the frequencies of interest that average acceleration keeps undamped (their
+//! high-frequency ringing then shows in bearing forces and Poincare sections). For rho_inf = 1 it
+//! is exactly average acceleration.
+//!
+//! # Layout
+//! [`stepper::Stepper`] takes one step at a time (state, step size and the tangent of the step:
+//! [`tangent`]); [`run::Simulator`] records runs of fixed steps with it. The step's parts:
+//! [`level`] (coefficients and factorized operators), `newton` (the condensed Newton iteration),
+//! `kernels` (dense kernels), [`options`], [`response`], [`load`], [`profile`].
 
+pub mod error;
 mod kernels;
 pub mod level;
 pub mod load;
@@ -52,7 +74,15 @@ pub mod options;
 pub mod profile;
 pub mod response;
 pub mod run;
-pub mod simulator;
+pub mod stepper;
+pub mod tangent;
+
+pub use error::{StepError, StepErrorKind};
+pub use options::{NewmarkOptions, RecordOptions, Refactorization};
+pub use response::{InitialState, Outcome, Response, State, Stats};
+pub use run::{simulate, Simulator};
+pub use stepper::{StepInfo, Stepper};
+pub use tangent::{Parameter, TangentBatch};
 
 #[cfg(test)]
 mod tests;

@@ -1,7 +1,7 @@
 //! The condensed Newton iteration on the bearing DOFs.
 
 use super::kernels::{newton_kernel, small_solve};
-use super::simulator::Simulator;
+use super::stepper::Stepper;
 use crate::bearing::JournalState;
 use crate::error::Error;
 
@@ -22,33 +22,34 @@ impl Fail {
     }
 }
 
-
 /// Newton iteration on the bearing DOFs for the predictor in `sim.qlin` (`use_qlin`) or
-/// `sim.qlin_base`; leaves the converged bearing forces in `fb_new` and positions in `qb`. A free
+/// `sim.qlin_base` with the operators of level (`set`, `lvl`); leaves the converged bearing
+/// forces in `fb_new`, positions in `qb` and the bearing Jacobians of the last iterate in `jq`
+/// (dF/dq + a1 dF/dv) and `jv` (dF/dv). A free
 /// function so that the borrows of the level and the buffers stay disjoint. Up to 4 bearings the
 /// iteration runs on fixed-size arrays on the stack (unrolled, no bounds checks).
 #[inline(always)]
-pub(super) fn newton(sim: &mut Simulator<'_>, lvl: usize, w: f64, use_qlin: bool, warm: bool) -> Result<usize, Fail> {
+pub(super) fn newton(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: f64, use_qlin: bool, warm: bool) -> Result<usize, Fail> {
     match sim.bd.len() {
         0 => Ok(0),
-        2 => newton_nb::<2>(sim, lvl, w, use_qlin, warm),
-        4 => newton_nb::<4>(sim, lvl, w, use_qlin, warm),
-        6 => newton_nb::<6>(sim, lvl, w, use_qlin, warm),
-        8 => newton_nb::<8>(sim, lvl, w, use_qlin, warm),
-        _ => newton_nb::<0>(sim, lvl, w, use_qlin, warm),
+        2 => newton_nb::<2>(sim, set, lvl, w, use_qlin, warm),
+        4 => newton_nb::<4>(sim, set, lvl, w, use_qlin, warm),
+        6 => newton_nb::<6>(sim, set, lvl, w, use_qlin, warm),
+        8 => newton_nb::<8>(sim, set, lvl, w, use_qlin, warm),
+        _ => newton_nb::<0>(sim, set, lvl, w, use_qlin, warm),
     }
 }
 
 /// Mutable views of the Newton working vectors: q_B, r, dq, F_b, then v_B - a1 q_B and the
-/// bearing Jacobians.
-type Work<'s> = (&'s mut [f64], &'s mut [f64], &'s mut [f64], &'s mut [f64], &'s [f64], &'s mut [[[f64; 2]; 2]]);
+/// bearing Jacobians (dF/dq + a1 dF/dv and dF/dv).
+type Work<'s> = (&'s mut [f64], &'s mut [f64], &'s mut [f64], &'s mut [f64], &'s [f64], &'s mut [[[f64; 2]; 2]], &'s mut [[[f64; 2]; 2]]);
 
 /// [`newton`] for NB bearing DOFs on stack arrays, or any number (NB = 0) on the simulator's
 /// buffers.
 #[allow(clippy::needless_range_loop)]
 #[inline(always)]
-fn newton_nb<const NB: usize>(sim: &mut Simulator<'_>, lvl: usize, w: f64, use_qlin: bool, warm: bool) -> Result<usize, Fail> {
-    let Simulator {
+fn newton_nb<const NB: usize>(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: f64, use_qlin: bool, warm: bool) -> Result<usize, Fail> {
+    let Stepper {
         asm,
         opts,
         bd,
@@ -67,11 +68,12 @@ fn newton_nb<const NB: usize>(sim: &mut Simulator<'_>, lvl: usize, w: f64, use_q
         r: sim_r,
         dq: sim_dq,
         jq: sim_jq,
+        jv: sim_jv,
         jmat,
         ..
     } = sim;
     let nb = if NB == 0 { bd.len() } else { NB };
-    let lv = levels[lvl].as_ref().expect("level built");
+    let lv = levels.get(set, lvl).expect("level built");
     let (s, a1) = (&lv.s[..nb * nb], lv.c.a1);
     let qlin: &[f64] = if use_qlin { qlin } else { qlin_base };
     let bearings = &asm.bearings[..nb / 2];
@@ -83,13 +85,13 @@ fn newton_nb<const NB: usize>(sim: &mut Simulator<'_>, lvl: usize, w: f64, use_q
 
     // working vectors: on the stack for a fixed NB
     let (mut qb_a, mut r_a, mut dq_a, mut f_a, mut vc_a, mut ql_a) = ([0.0; NB], [0.0; NB], [0.0; NB], [0.0; NB], [0.0; NB], [0.0; NB]);
-    let mut jq_a = [[[0.0; 2]; 2]; NB];
-    let (qb, r, dq, fnew, vc, jq): Work<'_> = if NB == 0 {
-        (&mut sim_qb[..], &mut sim_r[..], &mut sim_dq[..], &mut sim_fb_new[..], &sim_vc[..], &mut sim_jq[..])
+    let (mut jq_a, mut jv_a) = ([[[0.0; 2]; 2]; NB], [[[0.0; 2]; 2]; NB]);
+    let (qb, r, dq, fnew, vc, jq, jv): Work<'_> = if NB == 0 {
+        (&mut sim_qb[..], &mut sim_r[..], &mut sim_dq[..], &mut sim_fb_new[..], &sim_vc[..], &mut sim_jq[..], &mut sim_jv[..])
     } else {
         qb_a.copy_from_slice(&sim_qb[..NB]);
         vc_a.copy_from_slice(&sim_vc[..NB]);
-        (&mut qb_a[..], &mut r_a[..], &mut dq_a[..], &mut f_a[..], &vc_a[..], &mut jq_a[..NB / 2])
+        (&mut qb_a[..], &mut r_a[..], &mut dq_a[..], &mut f_a[..], &vc_a[..], &mut jq_a[..NB / 2], &mut jv_a[..NB / 2])
     };
     // the predictor on the bearing DOFs
     let ql: &[f64] = if NB == 0 {
@@ -158,6 +160,7 @@ fn newton_nb<const NB: usize>(sim: &mut Simulator<'_>, lvl: usize, w: f64, use_q
                 [j[0][0] + a1 * j[0][2], j[0][1] + a1 * j[0][3]],
                 [j[1][0] + a1 * j[1][2], j[1][1] + a1 * j[1][3]],
             ];
+            jv[i] = [[j[0][2], j[0][3]], [j[1][2], j[1][3]]];
         }
         // r = q_B - q_lin_B - S F_b ; J = I - S blockdiag(jq) ; J dq = -r
         for k in 0..nb {
@@ -259,12 +262,14 @@ fn newton_nb<const NB: usize>(sim: &mut Simulator<'_>, lvl: usize, w: f64, use_q
         }
     }
     if evals == 0 {
-        // max_iter == 0
+        // max_iter == 0 (refused by the options' validation)
         return Err(Fail::NotConverged { bearing: 0, increment: 0.0, residual: 0.0, state: JournalState::default(), limited: false });
     }
     if NB > 0 {
         sim_qb[..NB].copy_from_slice(&qb_a);
         sim_fb_new[..NB].copy_from_slice(&f_a);
+        sim_jq[..NB / 2].copy_from_slice(&jq_a[..NB / 2]);
+        sim_jv[..NB / 2].copy_from_slice(&jv_a[..NB / 2]);
     }
     Ok(evals)
 }

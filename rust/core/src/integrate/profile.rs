@@ -192,6 +192,17 @@ impl RunClock {
     pub fn start(&self) -> (f64, f64) {
         (self.t0, self.phi0)
     }
+
+    /// The same profile (same time origin) with the shaft at angle `phi` (rad) at time `t` (s).
+    pub fn with_angle(self, t: f64, phi: f64) -> RunClock {
+        let p = self.ev.eval(t - self.t0).0;
+        RunClock { phi0: phi - p, ..self }
+    }
+
+    /// True when the speed never changes.
+    pub fn is_constant(&self) -> bool {
+        self.ev.is_constant()
+    }
 }
 
 #[cfg(test)]

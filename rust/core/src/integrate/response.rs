@@ -9,7 +9,7 @@ pub enum InitialState {
     Rest,
     /// Given displacements (m, rad) and velocities (m/s, rad/s) at `time` (s) with the shaft at
     /// angle `phi` (rad). The speed profile's time is then the time since `time`, and the shaft
-    /// angle continues from `phi` (see [`RunClock`]).
+    /// angle continues from `phi` (see [`super::profile::RunClock`]).
     Given { time: f64, phi: f64, q: Vec<f64>, v: Vec<f64> },
 }
 

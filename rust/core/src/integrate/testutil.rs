@@ -19,6 +19,35 @@ pub fn empty_spec() -> RotorSpec {
     }
 }
 
+pub fn diag(v: &[f64]) -> Mat<f64> {
+    Mat::from_fn(v.len(), v.len(), |i, j| if i == j { v[i] } else { 0.0 })
+}
+
+/// 1 node, 4 uncoupled DOFs: x, y with mass m and stiffness k, rotations stiff and light.
+pub fn oscillator(m: f64, k: f64, c: f64) -> Assembled {
+    assembled(diag(&[m, m, 1e-3, 1e-3]), Mat::zeros(4, 4), diag(&[k, k, 10.0, 10.0]), diag(&[c, c, 0.0, 0.0]))
+}
+
+/// A shaft of 4 elements (0.8 m, 30 mm) with a 5 kg disk at node 2, on two short journal
+/// bearings at the ends (R 15 mm, L 10 mm, c 0.1 mm, 0.02 Pa s), gravity, stiffness-proportional
+/// damping and an unbalance of 2e-5 kg m at the disk: a strongly nonlinear rotor (eccentricity
+/// ratio ~0.7 at 300 rad/s).
+pub fn short_bearing_rotor() -> Assembled {
+    use crate::bearing::short::ShortBearing;
+    use crate::model::ShortBearingSpec;
+    let mut asm = shaft(4, 0.2, 0.03, 2, (5.0, 0.02, 0.04), (0.0, 0.0));
+    asm.c = Mat::from_fn(asm.n_dof, asm.n_dof, |i, j| 1e-5 * asm.k[(i, j)]);
+    for node in [0, 4] {
+        let spec = ShortBearingSpec { node, radius: 0.015, length: 0.01, clearance: 1e-4, viscosity: 0.02 };
+        asm.bearings.push(nonlinear(node, ShortBearing::new(&spec).unwrap()));
+    }
+    for i in (1..asm.n_dof).step_by(4) {
+        asm.gravity[i] = -9.81 * asm.m[(i, i)];
+    }
+    asm.unbalances.push(unbalance(2, 2e-5, 0.3));
+    asm
+}
+
 /// An Assembled value from its parts (node_dof: one node every 4 DOFs).
 pub fn assembled(m: Mat<f64>, g: Mat<f64>, k: Mat<f64>, c: Mat<f64>) -> Assembled {
     let n = m.nrows();

@@ -1,1 +1,3 @@
 mod newmark;
+mod stepper;
+mod tangent;

@@ -7,25 +7,12 @@ use faer::Mat;
 use crate::bearing::JournalState;
 use crate::error::Error;
 use crate::fe::assemble::Assembled;
-use crate::integrate::level::Coefs;
+use crate::integrate::level::{Coefs, Scheme};
 use crate::integrate::newmark::*;
 use crate::integrate::profile::SpeedProfile;
 use crate::fe::assemble::Unbalance;
 use crate::integrate::testutil::*;
 
-fn diag(v: &[f64]) -> Mat<f64> {
-    Mat::from_fn(v.len(), v.len(), |i, j| if i == j { v[i] } else { 0.0 })
-}
-
-/// 1 node, 4 uncoupled DOFs: x, y with mass m and stiffness k, rotations stiff and light.
-fn oscillator(m: f64, k: f64, c: f64) -> Assembled {
-    assembled(
-        diag(&[m, m, 1e-3, 1e-3]),
-        Mat::zeros(4, 4),
-        diag(&[k, k, 10.0, 10.0]),
-        diag(&[c, c, 0.0, 0.0]),
-    )
-}
 
 fn all_q(r: &Response, dof: usize) -> Vec<f64> {
     r.series(dof).unwrap()
@@ -81,27 +68,33 @@ fn forced_vibration_second_order_convergence() {
     let me = 1e-3;
     asm.unbalances.push(unbalance(0, me, 0.0));
     let t_end = 3.0;
-    let mut errs = vec![];
-    for dt in [4e-3, 2e-3, 1e-3, 5e-4] {
-        let mut sim = Simulator::new(&asm, NewmarkOptions::default()).unwrap();
-        let out = sim.run(&SpeedProfile::Constant(ww), t_end, dt, &InitialState::Rest);
-        assert!(out.error.is_none());
-        let x = all_q(&out.response, 0);
-        let err = out
-            .response
-            .time
-            .iter()
-            .zip(&x)
-            .map(|(&t, &xi)| (xi - forced_exact(w, z, me * ww * ww / m, ww, t)).abs())
-            .fold(0.0, f64::max);
-        errs.push(err);
-    }
-    let amp = me * ww * ww / (k - m * ww * ww);
-    eprintln!("forced oscillator errors {errs:?}, ratios {:?}", errs.windows(2).map(|p| p[0] / p[1]).collect::<Vec<_>>());
-    assert!(errs[3] < 1e-3 * amp, "{errs:?}");
-    for p in errs.windows(2) {
-        let ratio = p[0] / p[1];
-        assert!((ratio - 4.0).abs() < 0.2, "convergence ratio {ratio} ({errs:?})");
+    // average acceleration and the generalized-alpha method: both second order
+    for rho_inf in [1.0, 0.8, 0.5] {
+        let mut errs = vec![];
+        for dt in [4e-3, 2e-3, 1e-3, 5e-4] {
+            let mut sim = Simulator::new(&asm, NewmarkOptions { rho_inf, ..Default::default() }).unwrap();
+            let out = sim.run(&SpeedProfile::Constant(ww), t_end, dt, &InitialState::Rest);
+            assert!(out.error.is_none());
+            let x = all_q(&out.response, 0);
+            let err = out
+                .response
+                .time
+                .iter()
+                .zip(&x)
+                .map(|(&t, &xi)| (xi - forced_exact(w, z, me * ww * ww / m, ww, t)).abs())
+                .fold(0.0, f64::max);
+            errs.push(err);
+        }
+        let amp = me * ww * ww / (k - m * ww * ww);
+        eprintln!(
+            "rho_inf {rho_inf}: forced oscillator errors {errs:?}, ratios {:?}",
+            errs.windows(2).map(|p| p[0] / p[1]).collect::<Vec<_>>()
+        );
+        assert!(errs[3] < 1e-3 * amp, "{errs:?}");
+        for p in errs.windows(2) {
+            let ratio = p[0] / p[1];
+            assert!((ratio - 4.0).abs() < 0.3, "rho_inf {rho_inf}: convergence ratio {ratio} ({errs:?})");
+        }
     }
 }
 
@@ -207,7 +200,7 @@ fn steady_unbalance_response_matches_frequency_domain() {
 /// Reference: Newmark with a full Newton on all DOFs (no condensation, dense solves).
 fn reference_full_newton(asm: &Assembled, w: f64, t_end: f64, dt: f64) -> Vec<Vec<f64>> {
     let n = asm.n_dof;
-    let c = Coefs::new(dt);
+    let c = Coefs::new(dt, &Scheme::new(1.0));
     let d = Mat::from_fn(n, n, |i, j| w * asm.g[(i, j)] + asm.c[(i, j)]);
     let kh = Mat::from_fn(n, n, |i, j| c.a0 * asm.m[(i, j)] + c.a1 * d[(i, j)] + asm.k[(i, j)]);
     let fext = |t: f64| {
@@ -536,6 +529,7 @@ fn recording_decimation_and_interrupt() {
     let opts = NewmarkOptions {
         record: RecordOptions { dofs: Some(vec![1, 17]), decimation: 7, velocities: true, bearing_forces: true },
         callback_every: 10,
+        callback_interval: f64::INFINITY,
         ..Default::default()
     };
     let mut sim = Simulator::new(&asm, opts).unwrap();

@@ -1,23 +1,52 @@
-//! The Newmark-Newton simulator.
+//! The public stepper: one Newmark (or generalized-alpha) step at a time, with the state
+//! readable and settable between steps and the step size chosen by the caller, in the manner of
+//! diffsol's `OdeSolverMethod`. [`super::run::Simulator`] (the recorded run), steady-state
+//! analyses and shooting are users of it.
+//!
+//! ```text
+//! let mut st = Stepper::new(&asm, NewmarkOptions::default())?;
+//! st.start(&SpeedProfile::Constant(300.0), &InitialState::Rest, 1e-4)?;
+//! for _ in 0..1000 { st.step()?; }
+//! let s = st.state();           // t, phi, q, v, a
+//! ```
+//!
+//! The exact tangent of the last step (its derivative with respect to the state before it) is in
+//! [`super::tangent`].
 
-use faer::linalg::solvers::Solve;
+use faer::linalg::solvers::{PartialPivLu, Solve};
 use faer::Mat;
 
+use super::error::{BearingFailure, StepError, StepErrorKind};
 use super::kernels::{gemv_add, gemv_add_sparse};
-use super::level::{Coefs, Level};
+use super::level::{same_dt, Level, LevelCache, Scheme};
 use super::load::ExternalLoad;
 use super::newton::{newton, Fail};
 use super::options::{NewmarkOptions, Refactorization};
 use super::profile::{RunClock, SpeedProfile};
-use super::response::{InitialState, Outcome, Response, State, Stats};
+use super::response::{InitialState, State, Stats};
+use super::tangent::SubstepRecord;
 use crate::bearing::JournalState;
-use crate::error::Error;
+use crate::error::{Error, Result};
 use crate::fe::assemble::Assembled;
 
-/// Newmark-Newton integrator for one assembled rotor.
-pub struct Simulator<'a> {
+/// What one call of [`Stepper::step`] did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepInfo {
+    /// Time reached, s.
+    pub time: f64,
+    /// Size of the step, s.
+    pub dt: f64,
+    /// Number of accepted substeps (1 unless the step was halved).
+    pub substeps: usize,
+    /// Bearing-law evaluations (Newton iterations) over all attempts.
+    pub evaluations: usize,
+}
+
+/// Newmark-Newton stepper for one assembled rotor (see the module docs of [`super`]).
+pub struct Stepper<'a> {
     pub(super) asm: &'a Assembled,
     pub(super) opts: NewmarkOptions,
+    pub(super) scheme: Scheme,
     pub(super) external: Option<Box<dyn ExternalLoad + 'a>>,
     /// the DOFs the external load declares (`None`: any)
     pub(super) ext_rows: Option<Vec<usize>>,
@@ -30,8 +59,14 @@ pub struct Simulator<'a> {
     pub(super) clearance: Vec<f64>,
     pub(super) speed_tol: f64,
     pub(super) g_is_zero: bool,
-    pub(super) levels: Vec<Option<Level>>,
-    // state: x = [q | v | a], fb = bearing forces at x
+    pub(super) levels: LevelCache,
+    /// LU of M: initial accelerations and the acceleration rows of tangents
+    pub(super) m_lu: PartialPivLu<f64>,
+    pub(super) clock: RunClock,
+    /// the step size of [`Stepper::step`], s (NaN until set)
+    pub(super) dt: f64,
+    // state: x = [q | v | a] (generalized alpha: [q | v | a | qdd], a the algorithmic
+    // acceleration, qdd the physical one); fb = bearing forces at x
     pub(super) x: Vec<f64>,
     pub(super) x_new: Vec<f64>,
     pub(super) fb: Vec<f64>,
@@ -47,7 +82,7 @@ pub struct Simulator<'a> {
     pub(super) qlin: Vec<f64>,
     pub(super) corr: Vec<f64>,
     pub(super) vtmp: Vec<f64>,
-    /// [s_n | t_n], the Newmark right-hand side M s_n + D t_n
+    /// [s_n | t_n], the right-hand side M s_n + D t_n
     pub(super) st: Vec<f64>,
     pub(super) fext: Vec<f64>,
     /// fext on ext_rows
@@ -57,14 +92,24 @@ pub struct Simulator<'a> {
     pub(super) r: Vec<f64>,
     pub(super) dq: Vec<f64>,
     pub(super) jq: Vec<[[f64; 2]; 2]>,
+    pub(super) jv: Vec<[[f64; 2]; 2]>,
     pub(super) jmat: Vec<f64>,
     pub(super) stats: Stats,
+    /// keep what the tangent of the last step needs (see [`super::tangent`])
+    pub(super) tracking: bool,
+    pub(super) records: Vec<SubstepRecord>,
+    pub(super) n_records: usize,
 }
 
-impl<'a> Simulator<'a> {
-    /// Prepare an integrator for `asm` (dimensions are checked here).
-    pub fn new(asm: &'a Assembled, opts: NewmarkOptions) -> crate::Result<Self> {
+impl<'a> Stepper<'a> {
+    /// Prepare a stepper for `asm` (options and dimensions are checked here). The state is at
+    /// rest at t = 0 at zero speed until [`Stepper::start`].
+    pub fn new(asm: &'a Assembled, opts: NewmarkOptions) -> Result<Self> {
+        opts.validate()?;
         let n = asm.n_dof;
+        if n == 0 {
+            return Err(Error::invalid("n_dof", 0, "the model has no DOFs"));
+        }
         for (name, m) in [("m", &asm.m), ("g", &asm.g), ("k", &asm.k), ("c", &asm.c)] {
             if m.nrows() != n || m.ncols() != n {
                 return Err(Error::invalid(name, format!("{}x{}", m.nrows(), m.ncols()), format!("must be {n}x{n}")));
@@ -100,13 +145,12 @@ impl<'a> Simulator<'a> {
                 return Err(Error::invalid("record.dofs", bad, format!("the model has DOFs 0..{}", n - 1)));
             }
         }
-        if opts.record.decimation == 0 {
-            return Err(Error::invalid("record.decimation", 0, "must be >= 1"));
-        }
         let speed_tol = tol.iter().map(|t| t.0).fold(opts.newton_rel_tol * opts.reference_length, f64::min);
         let g_is_zero = (0..n).all(|j| (0..n).all(|i| asm.g[(i, j)] == 0.0));
         let nb = bd.len();
-        Ok(Simulator {
+        let scheme = Scheme::new(opts.rho_inf);
+        let nx = if scheme.is_average_acceleration() { 3 * n } else { 4 * n };
+        Ok(Stepper {
             asm,
             external: None,
             ext_rows: None,
@@ -115,9 +159,12 @@ impl<'a> Simulator<'a> {
             clearance,
             speed_tol,
             g_is_zero,
-            levels: (0..=opts.max_halvings).map(|_| None).collect(),
-            x: vec![0.0; 3 * n],
-            x_new: vec![0.0; 3 * n],
+            levels: LevelCache::new(opts.max_halvings as usize + 1),
+            m_lu: asm.m.partial_piv_lu(),
+            clock: SpeedProfile::Constant(0.0).evaluator().started(0.0, 0.0),
+            dt: f64::NAN,
+            x: vec![0.0; nx],
+            x_new: vec![0.0; nx],
             fb: vec![0.0; nb],
             fb_new: vec![0.0; nb],
             fb_prev: vec![0.0; nb],
@@ -136,14 +183,19 @@ impl<'a> Simulator<'a> {
             r: vec![0.0; nb],
             dq: vec![0.0; nb],
             jq: vec![[[0.0; 2]; 2]; nb / 2],
+            jv: vec![[[0.0; 2]; 2]; nb / 2],
             jmat: vec![0.0; nb * nb],
             bd,
+            scheme,
             opts,
             stats: Stats::default(),
+            tracking: false,
+            records: Vec::new(),
+            n_records: 0,
         })
     }
 
-    /// Add a time-dependent load (called once per step and sub-step at the new time).
+    /// Add a time-dependent load (called once per step and substep at the new time).
     ///
     /// Panics if the load declares a DOF out of range.
     pub fn with_external_load(mut self, load: impl ExternalLoad + 'a) -> Self {
@@ -157,7 +209,7 @@ impl<'a> Simulator<'a> {
         self.fext_rows = vec![0.0; self.ext_rows.as_ref().map_or(0, |r| r.len())];
         self.external = Some(Box::new(load));
         // the K_hat^-1 columns for the load are part of the factorization
-        self.levels.iter_mut().for_each(|l| *l = None);
+        self.levels.clear();
         self
     }
 
@@ -165,131 +217,173 @@ impl<'a> Simulator<'a> {
         &self.opts
     }
 
-    /// Integrate from the initial state to `t_end` (s) with step `dt` (s).
-    pub fn run(&mut self, profile: &SpeedProfile, t_end: f64, dt: f64, initial: &InitialState) -> Outcome {
-        self.run_with_callback(profile, t_end, dt, initial, &mut |_| true)
+    /// The model.
+    pub fn model(&self) -> &'a Assembled {
+        self.asm
     }
 
-    /// As [`Simulator::run`], calling `callback(t)` every `callback_every` steps; returning false
-    /// stops the run with [`Error::Interrupted`] (the response so far is kept).
-    pub fn run_with_callback(
-        &mut self,
-        profile: &SpeedProfile,
-        t_end: f64,
-        dt: f64,
-        initial: &InitialState,
-        callback: &mut dyn FnMut(f64) -> bool,
-    ) -> Outcome {
-        self.stats = Stats::default();
-        let n = self.n;
-        let rec_dofs: Vec<usize> = self.opts.record.dofs.clone().unwrap_or_else(|| (0..n).collect());
-        let mut resp = Response { dofs: rec_dofs, ..Default::default() };
+    /// The scheme's parameters (Newmark average acceleration or generalized alpha).
+    pub fn scheme(&self) -> Scheme {
+        self.scheme
+    }
+
+    /// Start a new integration: the speed `profile` (its time counts from the initial state's
+    /// time), the initial state (the acceleration follows from the equation of motion) and the
+    /// step size `dt` (s) of [`Stepper::step`]. Factorizations are kept from earlier runs.
+    pub fn start(&mut self, profile: &SpeedProfile, initial: &InitialState, dt: f64) -> Result<()> {
         let (t0, phi0) = initial.start();
         if !(t0.is_finite() && phi0.is_finite()) {
-            return self.outcome(resp, Some(Error::invalid("initial state", format!("time {t0}, phi {phi0}"), "must be finite")));
+            return Err(Error::invalid("initial state", format!("time {t0}, phi {phi0}"), "must be finite"));
         }
-        let prof = match profile.validate() {
-            Ok(()) => profile.evaluator().started(t0, phi0),
-            Err(e) => return self.outcome(resp, Some(e)),
+        profile.validate()?;
+        self.set_dt(dt)?;
+        let n = self.n;
+        let (q, v) = match initial {
+            InitialState::Rest => (vec![0.0; n], vec![0.0; n]),
+            InitialState::Given { q, v, .. } => (q.clone(), v.clone()),
         };
-        self.phi = phi0;
+        self.clock = profile.evaluator().started(t0, phi0);
+        self.set_state(t0, phi0, &q, &v)
+    }
+
+    /// Set the step size (s) of [`Stepper::step`].
+    pub fn set_dt(&mut self, dt: f64) -> Result<()> {
         if !(dt.is_finite() && dt > 0.0) {
-            return self.outcome(resp, Some(Error::invalid("dt", dt, "must be finite and > 0")));
+            return Err(Error::invalid("dt", dt, "must be finite and > 0"));
         }
-        if !(t0.is_finite() && t_end.is_finite() && t_end > t0) {
-            return self.outcome(resp, Some(Error::invalid("t_end", t_end, format!("must be finite and > the initial time {t0}"))));
+        self.dt = dt;
+        Ok(())
+    }
+
+    /// The step size (s) of [`Stepper::step`].
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Set the state: time (s), shaft angle (rad), displacements (m, rad) and velocities (m/s,
+    /// rad/s). The acceleration follows from the equation of motion (for the generalized-alpha
+    /// scheme the algorithmic acceleration starts equal to it). The speed profile keeps its time
+    /// origin; the shaft angle continues from `phi`.
+    pub fn set_state(&mut self, t: f64, phi: f64, q: &[f64], v: &[f64]) -> Result<()> {
+        let n = self.n;
+        if q.len() != n || v.len() != n {
+            return Err(Error::invalid("initial state", format!("{}/{}", q.len(), v.len()), format!("q and v need {n} values")));
         }
-        // initial state
-        self.x.fill(0.0);
-        if let InitialState::Given { q, v, .. } = initial {
-            if q.len() != n || v.len() != n {
-                return self.outcome(
-                    resp,
-                    Some(Error::invalid("initial state", format!("{}/{}", q.len(), v.len()), format!("q and v need {n} values"))),
-                );
-            }
-            if let Some(i) = q.iter().chain(v).position(|x| !x.is_finite()) {
-                return self.outcome(resp, Some(Error::invalid("initial state", i, "non-finite value")));
-            }
-            self.x[..n].copy_from_slice(q);
-            self.x[n..2 * n].copy_from_slice(v);
+        if let Some(i) = q.iter().chain(v).position(|x| !x.is_finite()) {
+            return Err(Error::invalid("initial state", i, "non-finite value"));
         }
-        self.t = t0;
+        if !(t.is_finite() && phi.is_finite()) {
+            return Err(Error::invalid("initial state", format!("time {t}, phi {phi}"), "must be finite"));
+        }
+        self.clock = self.clock.clone().with_angle(t, phi);
+        self.x[..n].copy_from_slice(q);
+        self.x[n..2 * n].copy_from_slice(v);
+        self.t = t;
+        self.phi = phi;
         self.prev_dt = f64::NAN;
-        if let Err(e) = self.initial_acceleration(&prof) {
-            return self.outcome(resp, Some(e));
+        self.n_records = 0;
+        self.initial_acceleration()?;
+        let nx = self.x.len();
+        if nx == 4 * n {
+            self.x.copy_within(2 * n..3 * n, 3 * n);
         }
-        let ratio = (t_end - t0) / dt;
-        let n_steps = if (ratio - ratio.round()).abs() <= 1e-9 * ratio.max(1.0) { ratio.round() } else { ratio.ceil() } as usize;
-        let n_steps = n_steps.max(1);
-        let dec = self.opts.record.decimation;
-        let n_samples = n_steps / dec + 1;
-        let m = resp.dofs.len();
-        resp.time.reserve_exact(n_samples);
-        resp.speed.reserve_exact(n_samples);
-        resp.phi.reserve_exact(n_samples);
-        resp.q.reserve_exact(n_samples * m);
-        if self.opts.record.velocities {
-            resp.v.reserve_exact(n_samples * m);
-        }
-        if self.opts.record.bearing_forces {
-            resp.bearing_forces.reserve_exact(n_samples * self.fb.len());
-        }
-        self.record(&prof, &mut resp);
+        Ok(())
+    }
 
-        let mut error = None;
-        for step in 1..=n_steps {
-            let t_from = t0 + (step - 1) as f64 * dt;
-            let t_to = t0 + step as f64 * dt;
-            if let Err(failure) = self.advance(&prof, 0, t_from, t_to) {
+    /// The full state: time, shaft angle, q, v and the (physical) acceleration.
+    pub fn state(&self) -> State {
+        let n = self.n;
+        let a = if self.x.len() == 4 * n { &self.x[3 * n..] } else { &self.x[2 * n..3 * n] };
+        State { time: self.t, phi: self.phi, q: self.x[..n].to_vec(), v: self.x[n..2 * n].to_vec(), a: a.to_vec() }
+    }
+
+    /// Time, s.
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// Shaft angle, rad.
+    pub fn phi(&self) -> f64 {
+        self.phi
+    }
+
+    /// Speed at the current time, rad/s.
+    pub fn speed(&self) -> f64 {
+        self.clock.eval(self.t).1
+    }
+
+    /// Displacements (m, rad).
+    pub fn q(&self) -> &[f64] {
+        &self.x[..self.n]
+    }
+
+    /// Velocities (m/s, rad/s).
+    pub fn v(&self) -> &[f64] {
+        &self.x[self.n..2 * self.n]
+    }
+
+    /// The nonlinear bearing forces on the journals at the current state (Fx, Fy per bearing,
+    /// N).
+    pub fn bearing_forces(&self) -> &[f64] {
+        &self.fb
+    }
+
+    /// Counters since the stepper was made or [`Stepper::reset_stats`].
+    pub fn stats(&self) -> Stats {
+        self.stats
+    }
+
+    pub fn reset_stats(&mut self) {
+        self.stats = Stats::default();
+    }
+
+    /// The speed profile of the current run.
+    pub fn clock(&self) -> &RunClock {
+        &self.clock
+    }
+
+    /// One step of the current size [`Stepper::dt`], halved locally (recursively, up to
+    /// `max_halvings` times) when its Newton iteration fails. On error the state is that of the
+    /// last accepted substep.
+    pub fn step(&mut self) -> std::result::Result<StepInfo, StepError> {
+        self.step_to(self.t + self.dt)
+    }
+
+    /// One step from the current time to `t_to` (s, > the current time), with local halving as
+    /// [`Stepper::step`].
+    pub fn step_to(&mut self, t_to: f64) -> std::result::Result<StepInfo, StepError> {
+        let t_from = self.t;
+        if !(t_to.is_finite() && t_to > t_from) {
+            return Err(StepError {
+                time: t_to,
+                kind: StepErrorKind::NonFinite,
+                bearing: None,
+                reason: format!("the step must end after the current time {t_from:e} s (t_to = {t_to:e} s)"),
+            });
+        }
+        let before = self.stats;
+        self.n_records = 0;
+        let set = self.levels.select(t_to - t_from);
+        match self.advance(set, 0, t_from, t_to) {
+            Ok(()) => Ok(StepInfo {
+                time: self.t,
+                dt: t_to - t_from,
+                substeps: self.stats.steps - before.steps,
+                evaluations: self.stats.newton_evaluations - before.newton_evaluations,
+            }),
+            Err(failure) => {
                 let (fail, time) = *failure;
-                error = Some(self.describe(fail, time));
-                break;
+                Err(self.step_error(fail, time))
             }
-            if step % dec == 0 {
-                self.record(&prof, &mut resp);
-            }
-            let every = self.opts.callback_every;
-            if every > 0 && step % every == 0 && !callback(t_to) {
-                error = Some(Error::Interrupted { time: t_to });
-                break;
-            }
-        }
-        self.outcome(resp, error)
-    }
-
-    fn outcome(&self, mut response: Response, error: Option<Error>) -> Outcome {
-        let n = self.n;
-        response.final_state = State {
-            time: self.t,
-            phi: self.phi,
-            q: self.x[..n].to_vec(),
-            v: self.x[n..2 * n].to_vec(),
-            a: self.x[2 * n..].to_vec(),
-        };
-        Outcome { response, stats: self.stats, error }
-    }
-
-    fn record(&self, prof: &RunClock, resp: &mut Response) {
-        let n = self.n;
-        let (phi, w, _) = prof.eval(self.t);
-        resp.time.push(self.t);
-        resp.speed.push(w);
-        resp.phi.push(phi);
-        resp.q.extend(resp.dofs.iter().map(|&d| self.x[d]));
-        if self.opts.record.velocities {
-            resp.v.extend(resp.dofs.iter().map(|&d| self.x[n + d]));
-        }
-        if self.opts.record.bearing_forces {
-            resp.bearing_forces.extend_from_slice(&self.fb);
         }
     }
 
-    /// Bearing forces at the current state and a0 from M a0 = F - D v0 - K q0 + P_B F_b.
-    fn initial_acceleration(&mut self, prof: &RunClock) -> crate::Result<()> {
+    /// Bearing forces at the current state and the acceleration from the equation of motion,
+    /// M a = W + F_u + F_ext - D v - K q + P_B F_b.
+    fn initial_acceleration(&mut self) -> Result<()> {
         let n = self.n;
         let asm = self.asm;
-        let (phi, w, dw) = prof.eval(self.t);
+        let (phi, w, dw) = self.clock.eval(self.t);
         let mut rhs = Mat::<f64>::zeros(n, 1);
         for i in 0..n {
             rhs[(i, 0)] = asm.gravity[i];
@@ -323,8 +417,7 @@ impl<'a> Simulator<'a> {
                 rhs[(i, 0)] -= (w * asm.g[(i, j)] + asm.c[(i, j)]) * vj + asm.k[(i, j)] * qj;
             }
         }
-        let lu = asm.m.partial_piv_lu();
-        lu.solve_in_place(rhs.as_mut());
+        self.m_lu.solve_in_place(rhs.as_mut());
         for i in 0..n {
             let a = rhs[(i, 0)];
             if !a.is_finite() {
@@ -335,118 +428,52 @@ impl<'a> Simulator<'a> {
         Ok(())
     }
 
-    /// Build the solution operators for (speed, dt).
-    fn build_level(&self, dt: f64, speed: f64) -> Result<Level, Fail> {
-        let asm = self.asm;
-        let n = self.n;
-        let c = Coefs::new(dt);
-        let d = Mat::from_fn(n, n, |i, j| speed * asm.g[(i, j)] + asm.c[(i, j)]);
-        let kh = Mat::from_fn(n, n, |i, j| c.a0 * asm.m[(i, j)] + c.a1 * d[(i, j)] + asm.k[(i, j)]);
-        let lu = kh.partial_piv_lu();
-        let u = lu.U();
-        if (0..n).any(|i| u[(i, i)] == 0.0 || !u[(i, i)].is_finite()) {
-            return Err(Fail::Singular { dt, speed });
-        }
-        let nu = asm.unbalances.len();
-        let nb = self.bd.len();
-        let ny = if self.g_is_zero { 0 } else { n };
-        let ext_rows: Vec<usize> = match (&self.external, &self.ext_rows) {
+    /// The K_hat^-1 columns kept for the external load.
+    fn ext_cols(&self) -> Vec<usize> {
+        match (&self.external, &self.ext_rows) {
             (None, _) => vec![],
             (Some(_), Some(rows)) => rows.clone(),
-            (Some(_), None) => (0..n).collect(),
-        };
-        let nk = ext_rows.len();
-        let ncols = 2 * n + ny + 1 + 2 * nu + nb + nk;
-        let mut rhs = Mat::<f64>::zeros(n, ncols);
-        for j in 0..n {
-            for i in 0..n {
-                rhs[(i, j)] = asm.m[(i, j)];
-                rhs[(i, n + j)] = d[(i, j)];
-                if ny > 0 {
-                    rhs[(i, 2 * n + j)] = asm.g[(i, j)];
-                }
-            }
+            (Some(_), None) => (0..self.n).collect(),
         }
-        let cw = 2 * n + ny;
-        for i in 0..n {
-            rhs[(i, cw)] = asm.gravity[i];
-        }
-        for (k, u) in asm.unbalances.iter().enumerate() {
-            rhs[(u.dof_x, cw + 1 + 2 * k)] = 1.0;
-            rhs[(u.dof_y, cw + 2 + 2 * k)] = 1.0;
-        }
-        let cz = cw + 1 + 2 * nu;
-        for (k, &dof) in self.bd.iter().enumerate() {
-            rhs[(dof, cz + k)] = 1.0;
-        }
-        let ck = cz + nb;
-        for (k, &dof) in ext_rows.iter().enumerate() {
-            rhs[(dof, ck + k)] = 1.0;
-        }
-        lu.solve_in_place(rhs.as_mut());
-        let cols = |from: usize, count: usize| -> Vec<f64> {
-            let mut v = Vec::with_capacity(n * count);
-            for j in from..from + count {
-                v.extend((0..n).map(|i| rhs[(i, j)]));
-            }
-            v
-        };
-        let md = cols(0, 2 * n);
-        if md.iter().any(|x| !x.is_finite()) {
-            return Err(Fail::Singular { dt, speed });
-        }
-        let z = cols(cz, nb);
-        let mut s = vec![0.0; nb * nb];
-        for j in 0..nb {
-            for (i, &dof) in self.bd.iter().enumerate() {
-                s[j * nb + i] = z[j * n + dof];
-            }
-        }
-        Ok(Level {
-            dt,
-            speed,
-            c,
-            md,
-            y: cols(2 * n, ny),
-            hw: cols(cw, 1),
-            hu: cols(cw + 1, 2 * nu),
-            z,
-            s,
-            kinv: cols(ck, nk),
-        })
     }
 
-    /// Make sure level `lvl` is factorized at a speed acceptable for `w`.
-    fn ensure_level(&mut self, lvl: usize, dt: f64, w: f64) -> Result<(), Fail> {
-        let ok = match &self.levels[lvl] {
+    /// Make sure level (`set`, `lvl`) is factorized for a step of size `dt` at a speed
+    /// acceptable for `w` (exactly `w` while tangents are tracked).
+    fn ensure_level(&mut self, set: usize, lvl: usize, dt: f64, w: f64) -> std::result::Result<(), Fail> {
+        let ok = match self.levels.get(set, lvl) {
             None => false,
+            // the level's dt is fixed by the first use; later uses have the same size up to rounding
+            Some(l) if !same_dt(l.dt, dt) => false,
             Some(_) if self.g_is_zero => true,
+            Some(l) if self.tracking => l.speed == w,
             Some(l) => match self.opts.refactorization {
                 Refactorization::EveryChange => l.speed == w,
-                Refactorization::RelativeSpeedChange(tol) => {
-                    (w - l.speed).abs() <= tol * w.abs().max(l.speed.abs()).max(1.0)
-                }
+                Refactorization::RelativeSpeedChange(tol) => (w - l.speed).abs() <= tol * w.abs().max(l.speed.abs()).max(1.0),
             },
         };
         if !ok {
-            let level = self.build_level(dt, w)?;
+            let ext = self.ext_cols();
+            let level = Level::build(self.asm, &self.bd, &ext, !self.g_is_zero, &self.scheme, dt, w)?;
             self.stats.factorizations += 1;
-            self.levels[lvl] = Some(level);
+            *self.levels.slot(set, lvl) = Some(level);
         }
         Ok(())
     }
 
-    /// Advance the committed state from t_from to t_to at halving level `lvl`, splitting on
-    /// failure. On error returns the failure and the time of the failed (sub)step.
-    fn advance(&mut self, prof: &RunClock, lvl: usize, t_from: f64, t_to: f64) -> Result<(), Box<(Fail, f64)>> {
-        match self.step(prof, lvl, t_from, t_to) {
+    /// Advance the committed state from t_from to t_to at halving level `lvl` of `set`,
+    /// splitting on failure. On error returns the failure and the time of the failed (sub)step.
+    fn advance(&mut self, set: usize, lvl: usize, t_from: f64, t_to: f64) -> std::result::Result<(), Box<(Fail, f64)>> {
+        match self.step_attempt(set, lvl, t_from, t_to) {
             Ok(evals) => {
+                if self.tracking {
+                    self.record_substep(set, lvl, t_from, t_to);
+                }
                 std::mem::swap(&mut self.x, &mut self.x_new);
                 std::mem::swap(&mut self.fb_prev, &mut self.fb);
                 std::mem::swap(&mut self.fb, &mut self.fb_new);
                 self.prev_dt = t_to - t_from;
                 self.t = t_to;
-                self.phi = prof.eval(t_to).0;
+                self.phi = self.clock.eval(t_to).0;
                 self.stats.steps += 1;
                 if lvl > 0 {
                     self.stats.substeps += 1;
@@ -457,8 +484,8 @@ impl<'a> Simulator<'a> {
             }
             Err(f) if f.retryable() && lvl < self.opts.max_halvings as usize => {
                 let t_mid = 0.5 * (t_from + t_to);
-                self.advance(prof, lvl + 1, t_from, t_mid)?;
-                self.advance(prof, lvl + 1, t_mid, t_to)
+                self.advance(set, lvl + 1, t_from, t_mid)?;
+                self.advance(set, lvl + 1, t_mid, t_to)
             }
             Err(f) => Err(Box::new((f, t_to))),
         }
@@ -469,36 +496,30 @@ impl<'a> Simulator<'a> {
     /// compiled twice: for the baseline target and, dispatched at run time, for AVX2 + FMA, so that
     /// its small dense loops use 4-wide vectors (no floating-point contraction is enabled by
     /// this: both give the same results).
-    fn step(&mut self, prof: &RunClock, lvl: usize, t_from: f64, t_to: f64) -> Result<usize, Fail> {
+    fn step_attempt(&mut self, set: usize, lvl: usize, t_from: f64, t_to: f64) -> std::result::Result<usize, Fail> {
         #[cfg(target_arch = "x86_64")]
         {
             if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
                 // SAFETY: the CPU supports the enabled features (checked above).
-                return unsafe { self.step_avx2(prof, lvl, t_from, t_to) };
+                return unsafe { self.step_avx2(set, lvl, t_from, t_to) };
             }
         }
-        self.step_impl(prof, lvl, t_from, t_to)
+        self.step_impl(set, lvl, t_from, t_to)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn step_avx2(&mut self, prof: &RunClock, lvl: usize, t_from: f64, t_to: f64) -> Result<usize, Fail> {
-        self.step_impl(prof, lvl, t_from, t_to)
+    unsafe fn step_avx2(&mut self, set: usize, lvl: usize, t_from: f64, t_to: f64) -> std::result::Result<usize, Fail> {
+        self.step_impl(set, lvl, t_from, t_to)
     }
 
     #[inline(always)]
-    fn step_impl(&mut self, prof: &RunClock, lvl: usize, t_from: f64, t_to: f64) -> Result<usize, Fail> {
+    fn step_impl(&mut self, set: usize, lvl: usize, t_from: f64, t_to: f64) -> std::result::Result<usize, Fail> {
         let n = self.n;
-        let (phi, w, dw) = prof.eval(t_to);
+        let (phi, w, dw) = self.clock.eval(t_to);
         let dt = t_to - t_from;
-        // the level's dt is fixed by the first use; later uses have the same size up to rounding
-        if let Some(l) = &self.levels[lvl] {
-            if (l.dt - dt).abs() > 1e-9 * dt {
-                self.levels[lvl] = None;
-            }
-        }
-        self.ensure_level(lvl, dt, w)?;
-        let lv = self.levels[lvl].as_ref().expect("level built");
+        self.ensure_level(set, lvl, dt, w)?;
+        let lv = self.levels.get(set, lvl).expect("level built");
         let c = lv.c;
         let asm = self.asm;
 
@@ -508,9 +529,21 @@ impl<'a> Simulator<'a> {
             let (q, v, a) = (&self.x[..n], &self.x[n..2 * n], &self.x[2 * n..3 * n]);
             let (s, t) = self.st.split_at_mut(n);
             let (s, t) = (&mut s[..n], &mut t[..n]);
-            for i in 0..n {
-                s[i] = c.a0 * q[i] + c.a2 * v[i] + c.a3 * a[i];
-                t[i] = c.a1 * q[i] + c.a4 * v[i] + c.a5 * a[i];
+            match c.alpha {
+                None => {
+                    for i in 0..n {
+                        s[i] = c.a0 * q[i] + c.a2 * v[i] + c.a3 * a[i];
+                        t[i] = c.a1 * q[i] + c.a4 * v[i] + c.a5 * a[i];
+                    }
+                }
+                Some(al) => {
+                    // M qdd_{n+1} = cm M a_{n+1} + M (ba a_n - bq qdd_n)
+                    let qdd = &self.x[3 * n..4 * n];
+                    for i in 0..n {
+                        s[i] = al.cm * (c.a0 * q[i] + c.a2 * v[i] + c.a3 * a[i]) - al.ba * a[i] + al.bq * qdd[i];
+                        t[i] = c.a1 * q[i] + c.a4 * v[i] + c.a5 * a[i];
+                    }
+                }
             }
         }
         gemv_add(&mut self.qlin_base, &lv.md, &self.st);
@@ -542,8 +575,8 @@ impl<'a> Simulator<'a> {
         let delta = if self.g_is_zero { 0.0 } else { w - lv.speed };
         let mut evals = 0;
         if delta == 0.0 {
-            evals += newton(self, lvl, w, false, false)?;
-            let lv = self.levels[lvl].as_ref().expect("level built");
+            evals += newton(self, set, lvl, w, false, false)?;
+            let lv = self.levels.get(set, lvl).expect("level built");
             self.x_new[..n].copy_from_slice(&self.qlin_base);
             gemv_add(&mut self.x_new[..n], &lv.z, &self.fb_new);
         } else {
@@ -561,8 +594,8 @@ impl<'a> Simulator<'a> {
                 for i in 0..n {
                     self.qlin[i] = self.qlin_base[i] + self.corr[i];
                 }
-                evals += newton(self, lvl, w, true, pass > 0)?;
-                let lv = self.levels[lvl].as_ref().expect("level built");
+                evals += newton(self, set, lvl, w, true, pass > 0)?;
+                let lv = self.levels.get(set, lvl).expect("level built");
                 self.x_new[..n].copy_from_slice(&self.qlin);
                 gemv_add(&mut self.x_new[..n], &lv.z, &self.fb_new);
                 for i in 0..n {
@@ -593,13 +626,14 @@ impl<'a> Simulator<'a> {
             }
         }
 
-        // Newmark velocity and acceleration, checks
+        // velocity and acceleration updates, checks
         let mut qmax = 0.0f64;
         let mut bad = false;
         {
             let (q0s, v0s, a0s) = (&self.x[..n], &self.x[n..2 * n], &self.x[2 * n..3 * n]);
             let (q1s, rest) = self.x_new.split_at_mut(n);
-            let (v1s, a1s) = rest.split_at_mut(n);
+            let (v1s, rest) = rest.split_at_mut(n);
+            let (a1s, qdd1s) = rest.split_at_mut(n);
             let (v1s, a1s) = (&mut v1s[..n], &mut a1s[..n]);
             for i in 0..n {
                 let (q0, v0, a0) = (q0s[i], v0s[i], a0s[i]);
@@ -611,6 +645,14 @@ impl<'a> Simulator<'a> {
                 qmax = qmax.max(q1.abs());
                 bad |= !q1.is_finite() | !v1.is_finite() | !acc1.is_finite();
             }
+            if let Some(al) = c.alpha {
+                let qdd0s = &self.x[3 * n..4 * n];
+                for i in 0..n {
+                    let qdd1 = al.cm * a1s[i] + al.ba * a0s[i] - al.bq * qdd0s[i];
+                    qdd1s[i] = qdd1;
+                    bad |= !qdd1.is_finite();
+                }
+            }
         }
         if bad || !qmax.is_finite() {
             return Err(Fail::NonFinite);
@@ -621,41 +663,59 @@ impl<'a> Simulator<'a> {
         Ok(evals)
     }
 
-    /// Turn a failure into the user-facing error.
-    fn describe(&self, fail: Fail, time: f64) -> Error {
+    /// Turn a failure into the structured error.
+    fn step_error(&self, fail: Fail, time: f64) -> StepError {
         let name = |i: usize| self.asm.bearings[i].law.name();
-        let reason = match fail {
+        let at = |i: usize, state: JournalState| BearingFailure {
+            index: i,
+            name: name(i),
+            state,
+            eccentricity_ratio: state.x.hypot(state.y) / self.clearance[i],
+        };
+        let (kind, bearing, reason) = match fail {
             Fail::NotConverged { bearing, increment, residual, state, limited } => {
                 let what = if limited {
                     format!("the journal reaches the bearing wall (contact) in {}", name(bearing))
                 } else {
                     format!("worst bearing {}", name(bearing))
                 };
-                format!(
+                let reason = format!(
                     "Newton iteration did not converge in {} iterations after {} step halvings: {what}, |increment| = {increment:e} m, |residual| = {residual:e} m, {}",
                     self.opts.max_iter,
                     self.opts.max_halvings,
                     fmt_state(&state, self.clearance[bearing])
-                )
+                );
+                let kind = if limited { StepErrorKind::Contact } else { StepErrorKind::NonConvergence };
+                (kind, Some(at(bearing, state)), reason)
             }
-            Fail::Bearing { bearing, error, state } => format!(
-                "{} failed after {} step halvings: {error}; {}",
-                name(bearing),
-                self.opts.max_halvings,
-                fmt_state(&state, self.clearance[bearing])
+            Fail::Bearing { bearing, error, state } => {
+                let kind = if matches!(error, Error::Contact { .. }) { StepErrorKind::Contact } else { StepErrorKind::InvalidState };
+                let reason = format!(
+                    "{} failed after {} step halvings: {error}; {}",
+                    name(bearing),
+                    self.opts.max_halvings,
+                    fmt_state(&state, self.clearance[bearing])
+                );
+                (kind, Some(at(bearing, state)), reason)
+            }
+            Fail::SpeedPasses { change } => (
+                StepErrorKind::SpeedCorrection,
+                None,
+                format!("the speed-change correction did not converge (last change {change:e} m); use Refactorization::EveryChange"),
             ),
-            Fail::SpeedPasses { change } => {
-                format!("the speed-change correction did not converge (last change {change:e} m); use Refactorization::EveryChange")
-            }
-            Fail::NonFinite => "the state became non-finite (NaN or infinite)".into(),
-            Fail::Diverged { max } => {
-                format!("the response diverged: max |q| = {max:e} > divergence_limit = {:e}", self.opts.divergence_limit)
-            }
-            Fail::Singular { dt, speed } => {
-                format!("the effective matrix is singular at dt = {dt:e} s, speed = {speed} rad/s")
-            }
+            Fail::NonFinite => (StepErrorKind::NonFinite, None, "the state became non-finite (NaN or infinite)".into()),
+            Fail::Diverged { max } => (
+                StepErrorKind::Divergence,
+                None,
+                format!("the response diverged: max |q| = {max:e} > divergence_limit = {:e}", self.opts.divergence_limit),
+            ),
+            Fail::Singular { dt, speed } => (
+                StepErrorKind::Singular,
+                None,
+                format!("the effective matrix is singular at dt = {dt:e} s, speed = {speed} rad/s"),
+            ),
         };
-        Error::Simulation { time, reason }
+        StepError { time, kind, bearing, reason }
     }
 }
 

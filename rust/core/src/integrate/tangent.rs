@@ -1,0 +1,556 @@
+//! The exact tangent of the stepper's discrete map, applied to batches of tangent vectors.
+//!
+//! # The map
+//! For Newmark's average acceleration (`rho_inf = 1`) the state of the map is `x = (q, v)`
+//! (dimension 2n): the acceleration is not a state of its own but follows from the equation of
+//! motion at (t, q, v), as the integrator's initial acceleration does (each step enforces the
+//! equation at its end, so the acceleration stays on that manifold). Treating the acceleration as
+//! an independent state would add n spurious multipliers at -1 (an acceleration error alternates
+//! in sign from step to step). For the generalized-alpha scheme the algorithmic acceleration `a`
+//! carries the scheme's memory and the state is `x = (q, v, a)` (dimension 3n); its n extra
+//! multipliers are the spurious root `(1 - 2 rho) / (2 - rho)` of the scheme, damped for
+//! `rho_inf < 1`.
+//!
+//! # The tangent of one step
+//! A step solves `R(q') = M qdd' + D v' + K q' - F - P_B F_b(q'_B, v'_B) = 0` with
+//! `v' = a1 (q' - q) - a4 v - a5 a` and `a' = a0 (q' - q) - a2 v - a3 a`. Its derivative with
+//! respect to the state before it uses the operators already factorized for the step and the
+//! bearing Jacobians at the converged Newton iterate, in push-through (Woodbury) form:
+//!
+//! ```text
+//! u      = K_hat^-1 (M ds + D dt)          = md [ds; dt]        (one batched product)
+//! dvc_B  = -a1 dq_B - a4 dv_B - a5 da_B                          (the velocity's explicit part)
+//! dq'_B  = (I - S J)^-1 (u_B + S dF/dv dvc_B),    J = dF/dq + a1 dF/dv
+//! dF     = J dq'_B + dF/dv dvc_B
+//! dq'    = u + Z dF,      dv' = a1 (dq' - dq) - a4 dv - a5 da,    da' = a0 (dq' - dq) - ...
+//! ```
+//!
+//! i.e. `L^-1 r = K_hat^-1 r + Z J (I - S J)^-1 P_B^T K_hat^-1 r` with `L` the Jacobian of R,
+//! applied to all columns of a batch at once; a step split by halvings contributes the product of
+//! its substeps' tangents. A monodromy matrix is the batch seeded with the identity and carried
+//! over a period.
+//!
+//! # Parameters
+//! A batch can also carry the derivative of the map with respect to a [`Parameter`], as extra
+//! columns `g` propagated by `g <- (step tangent) g + d(step)/dp`:
+//! * [`Parameter::Speed`]: the speed at a fixed time grid, with the shaft angle fixed at the
+//!   batch's start (phi = phi_0 + w (t - t_0)): the gyroscopic term `-G v'`, the unbalance
+//!   `m e (2 w (cos, sin) + w^2 (t - t_0) (-sin, cos))`, the external load (its
+//!   [`ExternalLoad::add_derivative`]) and the bearings' explicit speed dependence (a central
+//!   difference of the law in the speed, relative step 1e-5);
+//! * [`Parameter::TimeScale`]: a uniform stretch of the time grid about the batch's start (every
+//!   step size and every `t - t_0` multiplied by `1 + s`, derivative at s = 0); the derivative of
+//!   the N-step map with respect to its period T is this column divided by T.
+//!
+//! Any other model parameter enters the assembled matrices and needs the map's central difference
+//! (see `analysis::periodic`).
+//!
+//! Tangents need a constant speed profile (the levels are then exact: no speed-difference
+//! passes).
+//!
+//! [`ExternalLoad::add_derivative`]: super::load::ExternalLoad::add_derivative
+
+use faer::linalg::solvers::Solve;
+use faer::{Mat, MatRef};
+
+use super::kernels::{gemm_add, gemv_add, gemv_add_sparse, lu_factor, lu_solve};
+use super::stepper::Stepper;
+use crate::bearing::JournalState;
+use crate::error::{Error, Result};
+
+/// A parameter whose derivative a [`TangentBatch`] carries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Parameter {
+    /// The shaft speed (rad/s), at a fixed time grid and a fixed shaft angle at the batch's
+    /// start.
+    Speed,
+    /// A uniform stretch of the time grid about the batch's start (dimensionless).
+    TimeScale,
+}
+
+/// What the tangent of one accepted substep needs.
+#[derive(Debug, Clone, Default)]
+pub(super) struct SubstepRecord {
+    pub set: usize,
+    pub depth: usize,
+    pub t_from: f64,
+    pub t_to: f64,
+    /// state before and after ([q | v | a] or [q | v | a | qdd])
+    pub x0: Vec<f64>,
+    pub x1: Vec<f64>,
+    /// bearing Jacobians at the converged iterate: dF/dq + a1 dF/dv and dF/dv
+    pub jq: Vec<[[f64; 2]; 2]>,
+    pub jv: Vec<[[f64; 2]; 2]>,
+}
+
+/// Tangent vectors of the stepper's map (and parameter derivatives), propagated step by step by
+/// [`Stepper::apply_tangent`]. Column-major; every column holds `[dq; dv; da]` (and `dqdd` for
+/// the generalized-alpha scheme) internally, of which [`TangentBatch::columns`] shows the map's
+/// state rows (see the module docs).
+#[derive(Debug, Clone)]
+pub struct TangentBatch {
+    n: usize,
+    rows: usize,
+    dim: usize,
+    cols: usize,
+    n_state: usize,
+    params: Vec<Parameter>,
+    data: Vec<f64>,
+    t_start: f64,
+    // work space
+    st: Vec<f64>,
+    ql: Vec<f64>,
+    df: Vec<f64>,
+}
+
+impl TangentBatch {
+    /// Dimension of the map's state (2n, or 3n for the generalized-alpha scheme).
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// Number of state columns (the seed's columns).
+    pub fn n_state(&self) -> usize {
+        self.n_state
+    }
+
+    /// The parameters of the trailing columns.
+    pub fn params(&self) -> &[Parameter] {
+        &self.params
+    }
+
+    /// Time (s) at which the batch was seeded (the origin of the parameter derivatives).
+    pub fn t_start(&self) -> f64 {
+        self.t_start
+    }
+
+    /// All columns (state columns, then one per parameter) on the map's state rows:
+    /// `dim x (n_state + params)`.
+    pub fn columns(&self) -> MatRef<'_, f64> {
+        MatRef::from_column_major_slice_with_stride(&self.data[..], self.dim, self.cols, self.rows)
+    }
+
+    /// The state columns: the derivative of the current state with respect to the seeded
+    /// directions (after a period from the identity seed: the monodromy matrix).
+    pub fn state_columns(&self) -> MatRef<'_, f64> {
+        self.columns().subcols(0, self.n_state)
+    }
+
+    /// The derivative of the current state with respect to parameter `i` of [`Self::params`].
+    pub fn parameter_column(&self, i: usize) -> &[f64] {
+        let j = self.n_state + i;
+        &self.data[j * self.rows..j * self.rows + self.dim]
+    }
+
+    /// The physical acceleration rows (dqdd, n x cols) of every column.
+    pub fn acceleration_rows(&self) -> MatRef<'_, f64> {
+        let off = self.rows - self.n;
+        MatRef::from_column_major_slice_with_stride(&self.data[off..], self.n, self.cols, self.rows)
+    }
+}
+
+impl<'a> Stepper<'a> {
+    /// Dimension of the map's state: 2n (q, v) for Newmark's average acceleration, 3n (q, v, a)
+    /// for the generalized-alpha scheme.
+    pub fn map_dim(&self) -> usize {
+        if self.scheme.is_average_acceleration() {
+            2 * self.n
+        } else {
+            3 * self.n
+        }
+    }
+
+    /// The map's state vector: (q, v), or (q, v, a) for the generalized-alpha scheme.
+    pub fn map_state(&self) -> Vec<f64> {
+        self.x[..self.map_dim()].to_vec()
+    }
+
+    /// Set the map's state vector ([`Stepper::map_state`]) at time `t` (s) and shaft angle `phi`
+    /// (rad); the physical acceleration follows from the equation of motion.
+    pub fn set_map_state(&mut self, t: f64, phi: f64, x: &[f64]) -> Result<()> {
+        let (n, dim) = (self.n, self.map_dim());
+        if x.len() != dim {
+            return Err(Error::invalid("state", x.len(), format!("the map's state has {dim} values")));
+        }
+        self.set_state(t, phi, &x[..n], &x[n..2 * n])?;
+        if dim == 3 * n {
+            if let Some(i) = x[2 * n..].iter().position(|v| !v.is_finite()) {
+                return Err(Error::invalid("state", 2 * n + i, "non-finite value"));
+            }
+            self.x[2 * n..3 * n].copy_from_slice(&x[2 * n..]);
+        }
+        Ok(())
+    }
+
+    /// Keep (or stop keeping) what [`Stepper::apply_tangent`] needs after every step (a copy of
+    /// the state and the bearing Jacobians per substep). While on, factorizations are exact at
+    /// every speed. [`Stepper::tangent_batch`] turns it on.
+    pub fn track_tangents(&mut self, on: bool) {
+        self.tracking = on;
+        self.n_records = 0;
+    }
+
+    /// A batch of tangent vectors at the current state: the columns of `seed` (dim x k, in the
+    /// map's state rows) and, after them, one column per parameter (zero at the start). Turns
+    /// tangent tracking on. Needs a constant speed profile.
+    #[allow(clippy::needless_range_loop)]
+    pub fn tangent_batch(&mut self, seed: MatRef<'_, f64>, params: &[Parameter]) -> Result<TangentBatch> {
+        if !self.clock.is_constant() {
+            return Err(Error::invalid("profile", "varying speed", "tangents need a constant speed profile"));
+        }
+        let (n, dim) = (self.n, self.map_dim());
+        if seed.nrows() != dim {
+            return Err(Error::invalid("seed", seed.nrows(), format!("the map's state has {dim} rows")));
+        }
+        self.track_tangents(true);
+        let rows = self.x.len();
+        let n_state = seed.ncols();
+        let cols = n_state + params.len();
+        let mut data = vec![0.0; rows * cols];
+        for j in 0..n_state {
+            for i in 0..dim {
+                data[j * rows + i] = seed[(i, j)];
+            }
+        }
+        // the physical acceleration from the linearized equation of motion (M^-1 solve)
+        let asm = self.asm;
+        let (phi, w, _) = self.clock.eval(self.t);
+        let mut rhs = Mat::<f64>::zeros(n, cols);
+        let mut jac = Vec::with_capacity(asm.bearings.len());
+        for b in &asm.bearings {
+            let s = self.journal(b.dof_x, b.dof_y, &self.x);
+            jac.push(b.law.force_jacobian(&s, w).map_err(|e| Error::Simulation { time: self.t, reason: format!("tangent at {}: {e}", b.law.name()) })?.jac);
+        }
+        for j in 0..n_state {
+            let col = &data[j * rows..j * rows + 2 * n];
+            let (dq, dv) = col.split_at(n);
+            for l in 0..n {
+                let (ql, vl) = (dq[l], dv[l]);
+                if ql != 0.0 || vl != 0.0 {
+                    for i in 0..n {
+                        rhs[(i, j)] -= asm.k[(i, l)] * ql + (w * asm.g[(i, l)] + asm.c[(i, l)]) * vl;
+                    }
+                }
+            }
+            for (b, jb) in asm.bearings.iter().zip(&jac) {
+                let d = [dq[b.dof_x], dq[b.dof_y], dv[b.dof_x], dv[b.dof_y]];
+                for r in 0..2 {
+                    let dof = if r == 0 { b.dof_x } else { b.dof_y };
+                    rhs[(dof, j)] += jb[r][0] * d[0] + jb[r][1] * d[1] + jb[r][2] * d[2] + jb[r][3] * d[3];
+                }
+            }
+        }
+        for (pi, p) in params.iter().enumerate() {
+            if *p == Parameter::Speed {
+                let j = n_state + pi;
+                let f = self.forcing_derivative(Parameter::Speed, self.t, phi, w, 0.0);
+                for (un, fu) in asm.unbalances.iter().zip(&f.unbalance) {
+                    rhs[(un.dof_x, j)] += fu[0];
+                    rhs[(un.dof_y, j)] += fu[1];
+                }
+                for (i, fi) in f.external.iter().enumerate() {
+                    rhs[(i, j)] += fi;
+                }
+                for (k, b) in asm.bearings.iter().enumerate() {
+                    let s = self.journal(b.dof_x, b.dof_y, &self.x);
+                    let d = bearing_speed_derivative(self, k, &s, w, self.t)?;
+                    rhs[(b.dof_x, j)] += d[0];
+                    rhs[(b.dof_y, j)] += d[1];
+                }
+                let v = &self.x[n..2 * n];
+                for l in 0..n {
+                    for i in 0..n {
+                        rhs[(i, j)] -= asm.g[(i, l)] * v[l];
+                    }
+                }
+            }
+        }
+        self.m_lu.solve_in_place(rhs.as_mut());
+        let off = rows - n;
+        for j in 0..cols {
+            for i in 0..n {
+                data[j * rows + off + i] = rhs[(i, j)];
+            }
+        }
+        Ok(TangentBatch {
+            n,
+            rows,
+            dim,
+            cols,
+            n_state,
+            params: params.to_vec(),
+            data,
+            t_start: self.t,
+            st: vec![0.0; 2 * n * cols],
+            ql: vec![0.0; n * cols],
+            df: vec![0.0; self.bd.len() * cols],
+        })
+    }
+
+    /// A batch seeded with the identity (after a period: the monodromy matrix).
+    pub fn identity_batch(&mut self, params: &[Parameter]) -> Result<TangentBatch> {
+        let dim = self.map_dim();
+        self.tangent_batch(Mat::<f64>::identity(dim, dim).as_ref(), params)
+    }
+
+    /// Apply the tangent of the last step ([`Stepper::step`]: the product of its substeps'
+    /// tangents) to every column of `batch`. Call it after each step, before the next one.
+    pub fn apply_tangent(&mut self, batch: &mut TangentBatch) -> Result<()> {
+        if !self.tracking {
+            return Err(Error::invalid("tangent", "off", "tangent tracking is off (make the batch with Stepper::tangent_batch)"));
+        }
+        if batch.n != self.n || batch.rows != self.x.len() {
+            return Err(Error::invalid("batch", batch.rows, "the batch belongs to another model or scheme"));
+        }
+        for k in 0..self.n_records {
+            self.apply_record(k, batch)?;
+        }
+        Ok(())
+    }
+
+    /// The (start, end) times (s) of the substeps of the last step (while tangents are tracked).
+    pub fn last_step_substeps(&self) -> Vec<(f64, f64)> {
+        self.records[..self.n_records].iter().map(|r| (r.t_from, r.t_to)).collect()
+    }
+
+    pub(super) fn record_substep(&mut self, set: usize, depth: usize, t_from: f64, t_to: f64) {
+        if self.n_records == self.records.len() {
+            self.records.push(SubstepRecord::default());
+        }
+        let r = &mut self.records[self.n_records];
+        r.set = set;
+        r.depth = depth;
+        r.t_from = t_from;
+        r.t_to = t_to;
+        r.x0.clear();
+        r.x0.extend_from_slice(&self.x);
+        r.x1.clear();
+        r.x1.extend_from_slice(&self.x_new);
+        r.jq.clear();
+        r.jq.extend_from_slice(&self.jq);
+        r.jv.clear();
+        r.jv.extend_from_slice(&self.jv);
+        self.n_records += 1;
+    }
+
+    fn journal(&self, dx: usize, dy: usize, x: &[f64]) -> JournalState {
+        let n = self.n;
+        JournalState { x: x[dx], y: x[dy], vx: x[n + dx], vy: x[n + dy] }
+    }
+
+    /// The derivative of the unbalance and external forcing with respect to `p` at time t, angle
+    /// phi and speed w (constant), with phi = phi_0 + w tau (tau: time since the batch's start).
+    fn forcing_derivative(&mut self, p: Parameter, t: f64, phi: f64, w: f64, tau: f64) -> ForcingDerivative {
+        // d(phi)/dp and the direction (t, phi, w) of the external load's derivative
+        let (dphi, dir) = match p {
+            Parameter::Speed => (tau, [0.0, tau, 1.0]),
+            Parameter::TimeScale => (tau * w, [tau, tau * w, 0.0]),
+        };
+        let dw = if p == Parameter::Speed { 1.0 } else { 0.0 };
+        let unbalance = self
+            .asm
+            .unbalances
+            .iter()
+            .map(|u| {
+                // F = me w^2 (cos, sin)(phi + phase)
+                let (s, c) = (phi + u.phase).sin_cos();
+                let (fw, fp) = (2.0 * u.me * w * dw, u.me * w * w * dphi);
+                [fw * c - fp * s, fw * s + fp * c]
+            })
+            .collect();
+        let mut external = Vec::new();
+        if let Some(ext) = self.external.as_mut() {
+            external = vec![0.0; self.n];
+            ext.add_derivative(t, phi, w, 0.0, dir, &mut external);
+        }
+        ForcingDerivative { unbalance, external }
+    }
+
+    /// The tangent of substep record `k` applied to `batch`.
+    fn apply_record(&mut self, k: usize, batch: &mut TangentBatch) -> Result<()> {
+        let rec = std::mem::take(&mut self.records[k]);
+        let out = self.apply_record_impl(&rec, batch);
+        self.records[k] = rec;
+        out
+    }
+
+    #[allow(clippy::needless_range_loop)]
+    fn apply_record_impl(&mut self, rec: &SubstepRecord, batch: &mut TangentBatch) -> Result<()> {
+        let (n, nb) = (self.n, self.bd.len());
+        let (rows, cols, n_state) = (batch.rows, batch.cols, batch.n_state);
+        let (phi, w, _) = self.clock.eval(rec.t_to);
+        let tau = rec.t_to - batch.t_start;
+        let lv = self.levels.get(rec.set, rec.depth).ok_or_else(|| Error::invalid("tangent", "stale", "the step's factorization is gone"))?;
+        let c = lv.c;
+        let (cm, ba, bq) = c.alpha.map_or((1.0, 0.0, 0.0), |al| (al.cm, al.ba, al.bq));
+        let (x0, x1) = (&rec.x0, &rec.x1);
+        // explicit derivatives of the step at a fixed end state (parameter columns): forcing and,
+        // for the speed, the bearings
+        let mut forcing: Vec<(usize, ForcingDerivative)> = Vec::new();
+        let mut f_b: Vec<(usize, Vec<f64>)> = Vec::new();
+        for (pi, &p) in batch.params.iter().enumerate() {
+            let j = n_state + pi;
+            forcing.push((j, self.forcing_derivative(p, rec.t_to, phi, w, tau)));
+            if p == Parameter::Speed {
+                let mut fb = vec![0.0; nb];
+                for (kb, b) in self.asm.bearings.iter().enumerate() {
+                    let s = self.journal(b.dof_x, b.dof_y, x1);
+                    let d = bearing_speed_derivative(self, kb, &s, w, rec.t_to)?;
+                    fb[2 * kb] = d[0];
+                    fb[2 * kb + 1] = d[1];
+                }
+                f_b.push((j, fb));
+            }
+        }
+        let lv = self.levels.get(rec.set, rec.depth).expect("checked above");
+        let TangentBatch { data, st, ql, df, params, .. } = batch;
+
+        // 1. [ds; dt] per column
+        for j in 0..cols {
+            let col = &data[j * rows..(j + 1) * rows];
+            let (dq, dv, da) = (&col[..n], &col[n..2 * n], &col[2 * n..3 * n]);
+            let (s, t) = st[2 * n * j..2 * n * (j + 1)].split_at_mut(n);
+            for i in 0..n {
+                s[i] = cm * (c.a0 * dq[i] + c.a2 * dv[i] + c.a3 * da[i]);
+                t[i] = c.a1 * dq[i] + c.a4 * dv[i] + c.a5 * da[i];
+            }
+            if c.alpha.is_some() {
+                let dqdd = &col[3 * n..4 * n];
+                for i in 0..n {
+                    s[i] += -ba * da[i] + bq * dqdd[i];
+                }
+            }
+            if j >= n_state && params[j - n_state] == Parameter::TimeScale {
+                for i in 0..n {
+                    let dqi = x1[i] - x0[i];
+                    s[i] += cm * (2.0 * c.a0 * dqi - c.a2 * x0[n + i]);
+                    t[i] += c.a1 * dqi + c.a5 * x0[2 * n + i];
+                }
+            }
+        }
+        // 2. u = md [ds; dt]
+        ql.iter_mut().for_each(|v| *v = 0.0);
+        gemm_add(ql, n, cols, &lv.md, 2 * n, st, 2 * n);
+        // 3. forcing derivatives of the parameter columns, and -G v' for the speed
+        for (j, f) in &forcing {
+            let u = &mut ql[j * n..(j + 1) * n];
+            for (kb, fu) in f.unbalance.iter().enumerate() {
+                gemv_add(u, &lv.hu[2 * kb * n..(2 * kb + 2) * n], fu);
+            }
+            if !f.external.is_empty() {
+                match &self.ext_rows {
+                    Some(rws) => {
+                        let gr: Vec<f64> = rws.iter().map(|&r| f.external[r]).collect();
+                        gemv_add(u, &lv.kinv, &gr);
+                    }
+                    None => gemv_add_sparse(u, &lv.kinv, &f.external),
+                }
+            }
+            if params[j - n_state] == Parameter::Speed && !self.g_is_zero {
+                let mut gv = vec![0.0; n];
+                gemv_add(&mut gv, &lv.y, &x1[n..2 * n]);
+                for (ui, gi) in u.iter_mut().zip(&gv) {
+                    *ui -= gi;
+                }
+            }
+        }
+        // 4. the bearing correction on the bearing DOFs
+        if nb > 0 {
+            let s = &lv.s;
+            let mut a = vec![0.0; nb * nb];
+            for (i, jq) in rec.jq.iter().enumerate() {
+                for col in 0..2 {
+                    let jc = 2 * i + col;
+                    for kk in 0..nb {
+                        let v = s[2 * i * nb + kk] * jq[0][col] + s[(2 * i + 1) * nb + kk] * jq[1][col];
+                        a[jc * nb + kk] = if kk == jc { 1.0 - v } else { -v };
+                    }
+                }
+            }
+            let mut piv = vec![0usize; nb];
+            if !lu_factor(&mut a, nb, &mut piv) {
+                return Err(Error::Simulation { time: rec.t_to, reason: "tangent: the Newton matrix I - S J is singular".into() });
+            }
+            let (mut dvc, mut g, mut rhs) = (vec![0.0; nb], vec![0.0; nb], vec![0.0; nb]);
+            for j in 0..cols {
+                let col = &data[j * rows..(j + 1) * rows];
+                for (kk, &d) in self.bd.iter().enumerate() {
+                    dvc[kk] = -c.a1 * col[d] - c.a4 * col[n + d] - c.a5 * col[2 * n + d];
+                }
+                if j >= n_state && params[j - n_state] == Parameter::TimeScale {
+                    for (kk, &d) in self.bd.iter().enumerate() {
+                        dvc[kk] += -c.a1 * (x1[d] - x0[d]) - c.a5 * x0[2 * n + d];
+                    }
+                }
+                for (i, jv) in rec.jv.iter().enumerate() {
+                    g[2 * i] = jv[0][0] * dvc[2 * i] + jv[0][1] * dvc[2 * i + 1];
+                    g[2 * i + 1] = jv[1][0] * dvc[2 * i] + jv[1][1] * dvc[2 * i + 1];
+                }
+                if let Some((_, fb)) = f_b.iter().find(|(jj, _)| *jj == j) {
+                    for kk in 0..nb {
+                        g[kk] += fb[kk];
+                    }
+                }
+                for (kk, &d) in self.bd.iter().enumerate() {
+                    let mut v = ql[j * n + d];
+                    for jj in 0..nb {
+                        v += s[jj * nb + kk] * g[jj];
+                    }
+                    rhs[kk] = v;
+                }
+                lu_solve(&a, nb, &piv, &mut rhs);
+                let dfj = &mut df[j * nb..(j + 1) * nb];
+                for (i, jq) in rec.jq.iter().enumerate() {
+                    let (y0, y1) = (rhs[2 * i], rhs[2 * i + 1]);
+                    dfj[2 * i] = jq[0][0] * y0 + jq[0][1] * y1 + g[2 * i];
+                    dfj[2 * i + 1] = jq[1][0] * y0 + jq[1][1] * y1 + g[2 * i + 1];
+                }
+            }
+            // 5. dq' = u + Z dF
+            gemm_add(ql, n, cols, &lv.z, nb, df, nb);
+        }
+        // 6. the velocity and acceleration updates
+        for j in 0..cols {
+            let col = &mut data[j * rows..(j + 1) * rows];
+            let u = &ql[j * n..(j + 1) * n];
+            let timescale = j >= n_state && params[j - n_state] == Parameter::TimeScale;
+            for i in 0..n {
+                let (dq, dv, da) = (col[i], col[n + i], col[2 * n + i]);
+                let d = u[i] - dq;
+                let mut dv1 = c.a1 * d - c.a4 * dv - c.a5 * da;
+                let mut da1 = c.a0 * d - c.a2 * dv - c.a3 * da;
+                if timescale {
+                    let dqi = x1[i] - x0[i];
+                    dv1 += -c.a1 * dqi - c.a5 * x0[2 * n + i];
+                    da1 += -2.0 * c.a0 * dqi + c.a2 * x0[n + i];
+                }
+                if c.alpha.is_some() {
+                    let dqdd = col[3 * n + i];
+                    col[3 * n + i] = cm * da1 + ba * da - bq * dqdd;
+                }
+                col[i] = u[i];
+                col[n + i] = dv1;
+                col[2 * n + i] = da1;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A forcing derivative: per unbalance (x, y), and the external load (all DOFs; empty without
+/// one).
+struct ForcingDerivative {
+    unbalance: Vec<[f64; 2]>,
+    external: Vec<f64>,
+}
+
+/// dF/dw of bearing `k` at journal state `s`, by a central difference of the law in the speed
+/// (relative step 1e-5; the laws are smooth in the speed).
+fn bearing_speed_derivative(st: &Stepper<'_>, k: usize, s: &JournalState, w: f64, time: f64) -> Result<[f64; 2]> {
+    let b = &st.asm.bearings[k];
+    let h = 1e-5 * w.abs().max(1.0);
+    let err = |e: Error| Error::Simulation { time, reason: format!("speed derivative of {}: {e}", b.law.name()) };
+    let fp = b.law.force(s, w + h).map_err(err)?;
+    let fm = b.law.force(s, w - h).map_err(err)?;
+    Ok([(fp[0] - fm[0]) / (2.0 * h), (fp[1] - fm[1]) / (2.0 * h)])
+}
