@@ -218,13 +218,14 @@ impl LevelCache {
         }
     }
 
-    /// The set for base step `dt`, reusing the least recently used one if none matches.
+    /// The set for the nominal base step `dt` (exact match), reusing the least recently used one
+    /// if none matches.
     #[inline]
     pub fn select(&mut self, dt: f64) -> usize {
         self.uses += 1;
-        let i = if same_dt(self.sets[0].dt, dt) {
+        let i = if self.sets[0].dt == dt {
             0
-        } else if same_dt(self.sets[1].dt, dt) {
+        } else if self.sets[1].dt == dt {
             1
         } else {
             let i = if self.sets[0].last_use <= self.sets[1].last_use { 0 } else { 1 };

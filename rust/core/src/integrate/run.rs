@@ -131,8 +131,8 @@ impl<'a> Simulator<'a> {
         let mut timer = CallbackTimer::new(st.opts.callback_interval, st.opts.callback_every);
         let mut error = None;
         for step in 1..=n_steps {
-            let t_to = if step == n_steps && !whole { t_end } else { t0 + step as f64 * dt };
-            if let Err(e) = st.step_to(t_to) {
+            let (t_to, h) = if step == n_steps && !whole { (t_end, t_end - st.t) } else { (t0 + step as f64 * dt, dt) };
+            if let Err(e) = st.step_sized(t_to, h) {
                 error = Some(e.into());
                 break;
             }

@@ -346,13 +346,31 @@ impl<'a> Stepper<'a> {
     /// `max_halvings` times) when its Newton iteration fails. On error the state is that of the
     /// last accepted substep.
     pub fn step(&mut self) -> std::result::Result<StepInfo, StepError> {
-        self.step_to(self.t + self.dt)
+        self.step_sized(self.t + self.dt, self.dt)
     }
 
     /// One step from the current time to `t_to` (s, > the current time), with local halving as
-    /// [`Stepper::step`].
+    /// [`Stepper::step`]. A size within 1e-9 of [`Stepper::dt`] (the rounding of a time grid
+    /// `t0 + k dt`) uses the factorization of `dt`.
     pub fn step_to(&mut self, t_to: f64) -> std::result::Result<StepInfo, StepError> {
+        let h = t_to - self.t;
+        let h = if same_dt(h, self.dt) { self.dt } else { h };
+        self.step_sized(t_to, h)
+    }
+
+    /// One step to `t_to` (s) with the factorization for the nominal size `h` (s), which
+    /// `t_to - t` must equal up to rounding: a time grid with exact step sizes (e.g. T / N for a
+    /// period T that changes by 1e-12 between calls).
+    pub fn step_sized(&mut self, t_to: f64, h: f64) -> std::result::Result<StepInfo, StepError> {
         let t_from = self.t;
+        if !(h.is_finite() && h > 0.0 && (t_to - t_from - h).abs() <= 1e-6 * h) {
+            return Err(StepError {
+                time: t_to,
+                kind: StepErrorKind::NonFinite,
+                bearing: None,
+                reason: format!("step size {h:e} s does not match the step from {t_from:e} s to {t_to:e} s"),
+            });
+        }
         if !(t_to.is_finite() && t_to > t_from) {
             return Err(StepError {
                 time: t_to,
@@ -363,8 +381,8 @@ impl<'a> Stepper<'a> {
         }
         let before = self.stats;
         self.n_records = 0;
-        let set = self.levels.select(t_to - t_from);
-        match self.advance(set, 0, t_from, t_to) {
+        let set = self.levels.select(h);
+        match self.advance(set, 0, t_from, t_to, h) {
             Ok(()) => Ok(StepInfo {
                 time: self.t,
                 dt: t_to - t_from,
@@ -442,8 +460,8 @@ impl<'a> Stepper<'a> {
     fn ensure_level(&mut self, set: usize, lvl: usize, dt: f64, w: f64) -> std::result::Result<(), Fail> {
         let ok = match self.levels.get(set, lvl) {
             None => false,
-            // the level's dt is fixed by the first use; later uses have the same size up to rounding
-            Some(l) if !same_dt(l.dt, dt) => false,
+            // levels are keyed by the nominal step size, exactly
+            Some(l) if l.dt != dt => false,
             Some(_) if self.g_is_zero => true,
             Some(l) if self.tracking => l.speed == w,
             Some(l) => match self.opts.refactorization {
@@ -460,10 +478,11 @@ impl<'a> Stepper<'a> {
         Ok(())
     }
 
-    /// Advance the committed state from t_from to t_to at halving level `lvl` of `set`,
-    /// splitting on failure. On error returns the failure and the time of the failed (sub)step.
-    fn advance(&mut self, set: usize, lvl: usize, t_from: f64, t_to: f64) -> std::result::Result<(), Box<(Fail, f64)>> {
-        match self.step_attempt(set, lvl, t_from, t_to) {
+    /// Advance the committed state from t_from to t_to (nominal size h) at halving level `lvl`
+    /// of `set`, splitting on failure. On error returns the failure and the time of the failed
+    /// (sub)step.
+    fn advance(&mut self, set: usize, lvl: usize, t_from: f64, t_to: f64, h: f64) -> std::result::Result<(), Box<(Fail, f64)>> {
+        match self.step_attempt(set, lvl, t_from, t_to, h) {
             Ok(evals) => {
                 if self.tracking {
                     self.record_substep(set, lvl, t_from, t_to);
@@ -471,7 +490,7 @@ impl<'a> Stepper<'a> {
                 std::mem::swap(&mut self.x, &mut self.x_new);
                 std::mem::swap(&mut self.fb_prev, &mut self.fb);
                 std::mem::swap(&mut self.fb, &mut self.fb_new);
-                self.prev_dt = t_to - t_from;
+                self.prev_dt = h;
                 self.t = t_to;
                 self.phi = self.clock.eval(t_to).0;
                 self.stats.steps += 1;
@@ -484,8 +503,8 @@ impl<'a> Stepper<'a> {
             }
             Err(f) if f.retryable() && lvl < self.opts.max_halvings as usize => {
                 let t_mid = 0.5 * (t_from + t_to);
-                self.advance(set, lvl + 1, t_from, t_mid)?;
-                self.advance(set, lvl + 1, t_mid, t_to)
+                self.advance(set, lvl + 1, t_from, t_mid, 0.5 * h)?;
+                self.advance(set, lvl + 1, t_mid, t_to, 0.5 * h)
             }
             Err(f) => Err(Box::new((f, t_to))),
         }
@@ -496,29 +515,29 @@ impl<'a> Stepper<'a> {
     /// compiled twice: for the baseline target and, dispatched at run time, for AVX2 + FMA, so that
     /// its small dense loops use 4-wide vectors (no floating-point contraction is enabled by
     /// this: both give the same results).
-    fn step_attempt(&mut self, set: usize, lvl: usize, t_from: f64, t_to: f64) -> std::result::Result<usize, Fail> {
+    fn step_attempt(&mut self, set: usize, lvl: usize, t_from: f64, t_to: f64, h: f64) -> std::result::Result<usize, Fail> {
         #[cfg(target_arch = "x86_64")]
         {
             if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
                 // SAFETY: the CPU supports the enabled features (checked above).
-                return unsafe { self.step_avx2(set, lvl, t_from, t_to) };
+                return unsafe { self.step_avx2(set, lvl, t_from, t_to, h) };
             }
         }
-        self.step_impl(set, lvl, t_from, t_to)
+        self.step_impl(set, lvl, t_from, t_to, h)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn step_avx2(&mut self, set: usize, lvl: usize, t_from: f64, t_to: f64) -> std::result::Result<usize, Fail> {
-        self.step_impl(set, lvl, t_from, t_to)
+    unsafe fn step_avx2(&mut self, set: usize, lvl: usize, t_from: f64, t_to: f64, h: f64) -> std::result::Result<usize, Fail> {
+        self.step_impl(set, lvl, t_from, t_to, h)
     }
 
     #[inline(always)]
-    fn step_impl(&mut self, set: usize, lvl: usize, t_from: f64, t_to: f64) -> std::result::Result<usize, Fail> {
+    fn step_impl(&mut self, set: usize, lvl: usize, t_from: f64, t_to: f64, h: f64) -> std::result::Result<usize, Fail> {
         let n = self.n;
         let (phi, w, dw) = self.clock.eval(t_to);
         let dt = t_to - t_from;
-        self.ensure_level(set, lvl, dt, w)?;
+        self.ensure_level(set, lvl, h, w)?;
         let lv = self.levels.get(set, lvl).expect("level built");
         let c = lv.c;
         let asm = self.asm;

@@ -1,0 +1,4 @@
+mod duffing;
+mod forced_linear;
+mod linearized;
+mod whirl;
