@@ -12,14 +12,14 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Through
 use faer::Mat;
 use mrrotor_core::bearing::{Bearing, ForceJacobian, JournalState};
 use mrrotor_core::error::{Error, Result};
-use mrrotor_core::analysis::equilibrium::{static_equilibrium, EquilibriumOptions};
-use mrrotor_core::fe::assemble::{assemble, Assembled, NonlinearBearing, Unbalance};
+use mrrotor_core::fe::assemble::{Assembled, NonlinearBearing, Unbalance};
 use mrrotor_core::integrate::newmark::{InitialState, NewmarkOptions, RecordOptions, Simulator};
 use mrrotor_core::integrate::profile::SpeedProfile;
 use mrrotor_core::integrate::run;
-use mrrotor_core::model::{
-    BearingSpec, Disk, Element, Material, MrBearingSpec, RigidCoupling, RotorSpec, Shaft, ShortBearingSpec, YieldLaw,
-};
+use mrrotor_core::model::RotorSpec;
+
+mod rotors;
+use rotors::{equilibrium_start, table1_rotor, table2_rotor};
 
 /// Cubic-hardening spring-damper with cross-coupling (cheap: a few ns per evaluation).
 #[derive(Debug)]
@@ -121,79 +121,6 @@ fn hand_built_rotor(n_bearings: usize) -> Assembled {
         bearings,
         couplings: vec![],
     }
-}
-
-/// The paper's Table 1 rotor: two steel shafts of 3 elements joined by a rigid coupling with a
-/// radial offset, on four short bearings (as `python/mrrotor/examples/misaligned_rotor.toml`).
-fn table1_rotor(radial_offset: f64) -> Assembled {
-    let steel = Material { density: 7800.0, youngs_modulus: 206.7e9, poisson_ratio: 0.3 };
-    let shaft = |lengths: [f64; 3]| Shaft {
-        elements: lengths.iter().map(|&length| Element { length, outer_diameter: 0.02, inner_diameter: 0.0, material: steel }).collect(),
-    };
-    let bearing = |node| {
-        BearingSpec::Short(ShortBearingSpec { node, radius: 0.0115, length: 0.014, clearance: 0.00042, viscosity: 0.2 })
-    };
-    let spec = RotorSpec {
-        shafts: vec![shaft([0.25, 0.25, 0.08]), shaft([0.08, 0.25, 0.25])],
-        couplings: vec![RigidCoupling {
-            mass: 0.3,
-            polar_inertia: 9.4e-5,
-            diametral_inertia: 5.7e-5,
-            radial_offset,
-            ..Default::default()
-        }],
-        disks: vec![],
-        bearings: [0, 2, 5, 7].into_iter().map(bearing).collect(),
-        damping_beta: 2.5e-4,
-        gravity: 9.81,
-        misalignment_model: Default::default(),
-    };
-    assemble(&spec).expect("Table 1 rotor")
-}
-
-/// The paper's Table 2 rotor on two MR bearings at `current` (as
-/// `python/mrrotor/examples/mr_rotor.toml`).
-fn table2_rotor(current: f64) -> Assembled {
-    let steel = Material { density: 7800.0, youngs_modulus: 206.7e9, poisson_ratio: 0.3 };
-    let element = Element { length: 0.04, outer_diameter: 0.0635, inner_diameter: 0.0, material: steel };
-    let bearing = |node| {
-        BearingSpec::Mr(MrBearingSpec {
-            node,
-            radius: 0.03335,
-            length: 0.1,
-            clearance: 1e-5,
-            viscosity: 0.09,
-            current,
-            turns: 570.0,
-            plastic_viscosity_ratio: 20.0,
-            yield_law: YieldLaw::Quadratic { coefficient: 1e-10 },
-            permeability: 0.0,
-            mmf: Default::default(),
-        })
-    };
-    let spec = RotorSpec {
-        shafts: vec![Shaft { elements: vec![element; 5] }],
-        couplings: vec![],
-        disks: vec![Disk {
-            node: 5,
-            mass: 98.0,
-            polar_inertia: 1.96,
-            diametral_inertia: 1.0617,
-            unbalance: 0.005,
-            unbalance_phase: 0.0,
-        }],
-        bearings: [0, 4].into_iter().map(bearing).collect(),
-        damping_beta: 2.5e-4,
-        gravity: 9.81,
-        misalignment_model: Default::default(),
-    };
-    assemble(&spec).expect("Table 2 rotor")
-}
-
-/// Static equilibrium of `asm` at `speed` as an initial state (at rest there).
-fn equilibrium_start(asm: &Assembled, speed: f64) -> InitialState {
-    let eq = static_equilibrium(asm, speed, 0.0, None, &EquilibriumOptions::default()).expect("static equilibrium");
-    InitialState::Given { time: 0.0, phi: 0.0, v: vec![0.0; asm.n_dof], q: eq.q }
 }
 
 fn report(label: &str, asm: &Assembled, out: &mrrotor_core::integrate::newmark::Outcome) {

@@ -242,17 +242,36 @@ pub(super) fn newton_kernel<const NB: usize>(s: &[f64], jq: &[[[f64; 2]; 2]], fb
 /// at run time to an AVX-512 register-blocked kernel (tiles of 32 rows x 6 columns, masked row
 /// remainder), else to faer's matmul.
 pub(crate) fn gemm_add(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize) {
+    gemm::<true>(c, m, k, a, p, b, ldb)
+}
+
+/// C = A B (as [`gemm_add`], C overwritten).
+pub(crate) fn gemm_set(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize) {
+    gemm::<false>(c, m, k, a, p, b, ldb)
+}
+
+#[inline]
+fn gemm<const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize) {
     assert!(c.len() >= m * k && a.len() >= m * p && ldb >= p && (k == 0 || b.len() >= (k - 1) * ldb + p));
-    if m == 0 || k == 0 || p == 0 {
+    if m == 0 || k == 0 {
+        return;
+    }
+    if p == 0 {
+        if !ACC {
+            c[..m * k].iter_mut().for_each(|v| *v = 0.0);
+        }
         return;
     }
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx512f") {
             // SAFETY: the CPU supports AVX-512F (checked above); the sizes are checked above.
-            unsafe { gemm_add_avx512(c, m, k, a, p, b, ldb) };
+            unsafe { gemm_avx512::<ACC>(c, m, k, a, p, b, ldb) };
             return;
         }
+    }
+    if !ACC {
+        c[..m * k].iter_mut().for_each(|v| *v = 0.0);
     }
     gemm_add_faer(c, m, k, a, p, b, ldb);
 }
@@ -267,17 +286,17 @@ pub(crate) fn gemm_add_faer(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usi
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-unsafe fn gemm_add_avx512(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize) {
+unsafe fn gemm_avx512<const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize) {
     let mut r0 = 0;
     while r0 < m {
         let rows = (m - r0).min(32);
         // SAFETY (all arms): rows r0..r0 + rows of C and A exist; masked lanes are not accessed.
         unsafe {
             match rows.div_ceil(8) {
-                1 => gemm_tile_avx512::<1>(c, m, k, a, p, b, ldb, r0, rows),
-                2 => gemm_tile_avx512::<2>(c, m, k, a, p, b, ldb, r0, rows),
-                3 => gemm_tile_avx512::<3>(c, m, k, a, p, b, ldb, r0, rows),
-                _ => gemm_tile_avx512::<4>(c, m, k, a, p, b, ldb, r0, rows),
+                1 => gemm_tile_avx512::<1, ACC>(c, m, k, a, p, b, ldb, r0, rows),
+                2 => gemm_tile_avx512::<2, ACC>(c, m, k, a, p, b, ldb, r0, rows),
+                3 => gemm_tile_avx512::<3, ACC>(c, m, k, a, p, b, ldb, r0, rows),
+                _ => gemm_tile_avx512::<4, ACC>(c, m, k, a, p, b, ldb, r0, rows),
             }
         }
         r0 += rows;
@@ -287,7 +306,7 @@ unsafe fn gemm_add_avx512(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 #[allow(clippy::too_many_arguments)]
-unsafe fn gemm_tile_avx512<const R: usize>(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize, r0: usize, rows: usize) {
+unsafe fn gemm_tile_avx512<const R: usize, const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize, r0: usize, rows: usize) {
     let mut masks = [0xFFu8; R];
     for (i, mk) in masks.iter_mut().enumerate() {
         let left = rows - 8 * i;
@@ -299,16 +318,16 @@ unsafe fn gemm_tile_avx512<const R: usize>(c: &mut [f64], m: usize, k: usize, a:
     // SAFETY (all calls): columns j0..j0 + C of B and C exist.
     unsafe {
         while j0 + 6 <= k {
-            gemm_cols_avx512::<R, 6>(c, m, a, p, b, ldb, r0, &masks, j0);
+            gemm_cols_avx512::<R, 6, ACC>(c, m, a, p, b, ldb, r0, &masks, j0);
             j0 += 6;
         }
         match k - j0 {
             0 => {}
-            1 => gemm_cols_avx512::<R, 1>(c, m, a, p, b, ldb, r0, &masks, j0),
-            2 => gemm_cols_avx512::<R, 2>(c, m, a, p, b, ldb, r0, &masks, j0),
-            3 => gemm_cols_avx512::<R, 3>(c, m, a, p, b, ldb, r0, &masks, j0),
-            4 => gemm_cols_avx512::<R, 4>(c, m, a, p, b, ldb, r0, &masks, j0),
-            _ => gemm_cols_avx512::<R, 5>(c, m, a, p, b, ldb, r0, &masks, j0),
+            1 => gemm_cols_avx512::<R, 1, ACC>(c, m, a, p, b, ldb, r0, &masks, j0),
+            2 => gemm_cols_avx512::<R, 2, ACC>(c, m, a, p, b, ldb, r0, &masks, j0),
+            3 => gemm_cols_avx512::<R, 3, ACC>(c, m, a, p, b, ldb, r0, &masks, j0),
+            4 => gemm_cols_avx512::<R, 4, ACC>(c, m, a, p, b, ldb, r0, &masks, j0),
+            _ => gemm_cols_avx512::<R, 5, ACC>(c, m, a, p, b, ldb, r0, &masks, j0),
         }
     }
 }
@@ -318,7 +337,7 @@ unsafe fn gemm_tile_avx512<const R: usize>(c: &mut [f64], m: usize, k: usize, a:
 #[target_feature(enable = "avx512f")]
 #[inline]
 #[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
-unsafe fn gemm_cols_avx512<const R: usize, const C: usize>(
+unsafe fn gemm_cols_avx512<const R: usize, const C: usize, const ACC: bool>(
     c: &mut [f64],
     m: usize,
     a: &[f64],
@@ -354,8 +373,8 @@ unsafe fn gemm_cols_avx512<const R: usize, const C: usize>(
         for j in 0..C {
             for i in 0..R {
                 let dst = cp.add(j * m + 8 * i);
-                let old = _mm512_maskz_loadu_pd(masks[i], dst);
-                _mm512_mask_storeu_pd(dst, masks[i], _mm512_add_pd(old, acc[i][j]));
+                let v = if ACC { _mm512_add_pd(_mm512_maskz_loadu_pd(masks[i], dst), acc[i][j]) } else { acc[i][j] };
+                _mm512_mask_storeu_pd(dst, masks[i], v);
             }
         }
     }
@@ -460,6 +479,13 @@ mod tests {
                         let err = got.iter().zip(&want).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
                         assert!(err < 1e-13 * p as f64, "m {m} k {k} p {p}: {err:e}");
                     }
+                    // overwriting: C = A B whatever C held
+                    let mut got = c0.clone();
+                    gemm_set(&mut got, m, k, &a, p, &b, ldb);
+                    let mut prod = vec![0.0; m * k];
+                    naive(&mut prod, m, k, &a, p, &b, ldb);
+                    let err = got.iter().zip(&prod).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+                    assert!(err < 1e-13 * p as f64, "set: m {m} k {k} p {p}: {err:e}");
                 }
             }
         }

@@ -110,6 +110,9 @@ pub(super) struct Level {
     pub s: Vec<f64>,
     /// K_hat^-1 [:, ext_rows] (only with an external load): n x ext_rows.len()
     pub kinv: Vec<f64>,
+    /// [E | a2 K_hat^-1 M], E = 2 (a0 K_hat^-1 M + a1 K_hat^-1 D) - I: n x 2n, made by the
+    /// tangent of average acceleration on first use (empty until then)
+    pub eqv: Vec<f64>,
 }
 
 impl Level {
@@ -176,7 +179,7 @@ impl Level {
                 s[j * nb + i] = z[j * n + dof];
             }
         }
-        Ok(Level { dt, speed, c, md, y: cols(2 * n, ny), hw: cols(cw, 1), hu: cols(cw + 1, 2 * nu), z, s, kinv: cols(ck, nk) })
+        Ok(Level { dt, speed, c, md, y: cols(2 * n, ny), hw: cols(cw, 1), hu: cols(cw + 1, 2 * nu), z, s, kinv: cols(ck, nk), eqv: vec![] })
     }
 }
 

@@ -65,12 +65,19 @@ fn max_rel(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> f64 {
 
 #[test]
 fn linear_rotor_tangent_is_the_trapezoidal_amplification_matrix() {
+    // two bearings (the fixed-size kernels) and five (the general ones)
+    for nodes in [vec![1, 3], vec![0, 1, 2, 3, 4]] {
+        linear_rotor_case(&nodes);
+    }
+}
+
+fn linear_rotor_case(nodes: &[usize]) {
     // gyroscopic shaft on linear supports plus two bearings given as (linear) nonlinear laws, so
     // that the bearing correction of the tangent is exercised exactly
     let mut asm = shaft(4, 0.2, 0.03, 1, (5.0, 0.02, 0.04), (2e6, 300.0));
     asm.c = Mat::from_fn(asm.n_dof, asm.n_dof, |i, j| asm.c[(i, j)] + 2e-5 * asm.k[(i, j)]);
     let (k1, kc, cd) = (3e6, 8e5, 400.0);
-    for node in [1, 3] {
+    for &node in nodes {
         asm.bearings.push(nonlinear(node, CubicBearing::new(k1, 0.0, kc, cd, 1e-3)));
     }
     asm.unbalances.push(unbalance(2, 1e-4, 0.0));
@@ -87,7 +94,7 @@ fn linear_rotor_tangent_is_the_trapezoidal_amplification_matrix() {
     st.step().unwrap();
     st.apply_tangent(&mut batch).unwrap();
     let err = max_rel(batch.state_columns(), amp.as_ref());
-    eprintln!("one-step tangent vs trapezoidal amplification: {err:e}");
+    eprintln!("{} bearings: one-step tangent vs trapezoidal amplification: {err:e}", nodes.len());
     assert!(err < 1e-11, "{err:e}");
     // the monodromy over a forcing period is the product: amp^64
     for _ in 1..64 {
@@ -99,7 +106,7 @@ fn linear_rotor_tangent_is_the_trapezoidal_amplification_matrix() {
         pow = &pow * &amp;
     }
     let err = max_rel(batch.state_columns(), pow.as_ref());
-    eprintln!("64-step monodromy vs amplification^64: {err:e}");
+    eprintln!("{} bearings: 64-step monodromy vs amplification^64: {err:e}", nodes.len());
     assert!(err < 1e-10, "{err:e}");
 }
 
@@ -222,8 +229,10 @@ fn tangent_of_a_halved_step_is_the_product_of_its_substeps() {
                 st.last_step_substeps()
             }
             Some(ends) => {
-                for &(_, t1) in ends {
-                    assert_eq!(st.step_to(t1).unwrap().substeps, 1);
+                for &(t0, t1) in ends {
+                    // the nominal size of a substep: h / 2^depth
+                    let hk = h * 0.5f64.powi((h / (t1 - t0)).log2().round() as i32);
+                    assert_eq!(st.step_sized(t1, hk).unwrap().substeps, 1);
                     st.apply_tangent(&mut b).unwrap();
                 }
                 ends.to_vec()

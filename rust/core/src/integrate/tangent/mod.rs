@@ -30,6 +30,13 @@
 //! its substeps' tangents. A monodromy matrix is the batch seeded with the identity and carried
 //! over a period.
 //!
+//! For average acceleration the batch holds (dq, dv) only ([`average`]): with the equation of
+//! motion at the step's start, `M ds + D dt = (a0 M + a1 D - K) dq + a2 M dv + P_B dF_n + f_n`,
+//! so `u = [E | a2 K_hat^-1 M] [dq; dv] + Z dF_n + K_hat^-1 f_n` with `E = 2 (a0 K_hat^-1 M +
+//! a1 K_hat^-1 D) - I`, the bearing force perturbation dF_n of the previous step and the
+//! parameters' explicit forcing f_n there: one product of n x 2n, no acceleration rows. The
+//! generalized-alpha scheme carries (dq, dv, da, dqdd) ([`general`]).
+//!
 //! # Parameters
 //! A batch can also carry the derivative of the map with respect to a [`Parameter`], as extra
 //! columns `g` propagated by `g <- (step tangent) g + d(step)/dp`:
@@ -50,10 +57,13 @@
 //!
 //! [`ExternalLoad::add_derivative`]: super::load::ExternalLoad::add_derivative
 
+mod average;
+mod general;
+mod operators;
+
 use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef};
 
-use super::kernels::{gemm_add, gemv_add, gemv_add_sparse, lu_factor, lu_solve};
 use super::stepper::Stepper;
 use crate::bearing::JournalState;
 use crate::error::{Error, Result};
@@ -84,9 +94,9 @@ pub(super) struct SubstepRecord {
 }
 
 /// Tangent vectors of the stepper's map (and parameter derivatives), propagated step by step by
-/// [`Stepper::apply_tangent`]. Column-major; every column holds `[dq; dv; da]` (and `dqdd` for
-/// the generalized-alpha scheme) internally, of which [`TangentBatch::columns`] shows the map's
-/// state rows (see the module docs).
+/// [`Stepper::apply_tangent`]. Column-major; every column holds `[dq; dv]` (average
+/// acceleration) or `[dq; dv; da; dqdd]` (generalized alpha) internally, of which
+/// [`TangentBatch::columns`] shows the map's state rows (see the module docs).
 #[derive(Debug, Clone)]
 pub struct TangentBatch {
     n: usize,
@@ -97,10 +107,26 @@ pub struct TangentBatch {
     params: Vec<Parameter>,
     data: Vec<f64>,
     t_start: f64,
+    /// average acceleration: the parameters' explicit forcing at the current time
+    pstart: Vec<ParamForce>,
     // work space
     st: Vec<f64>,
     ql: Vec<f64>,
     df: Vec<f64>,
+    /// per column: [u_B; dvc] (2 nb)
+    x2: Vec<f64>,
+    /// [P1 | P2 | P3 | W | LU] (nb x nb each)
+    pm: Vec<f64>,
+}
+
+/// The explicit derivative of the forcing with respect to a parameter at one time: per
+/// unbalance (x, y), the external load (all DOFs; empty without one) and, for the speed, the
+/// velocity whose gyroscopic force -G v it differentiates (empty otherwise).
+#[derive(Debug, Clone, Default)]
+struct ParamForce {
+    unbalance: Vec<[f64; 2]>,
+    external: Vec<f64>,
+    v: Vec<f64>,
 }
 
 impl TangentBatch {
@@ -142,11 +168,6 @@ impl TangentBatch {
         &self.data[j * self.rows..j * self.rows + self.dim]
     }
 
-    /// The physical acceleration rows (dqdd, n x cols) of every column.
-    pub fn acceleration_rows(&self) -> MatRef<'_, f64> {
-        let off = self.rows - self.n;
-        MatRef::from_column_major_slice_with_stride(&self.data[off..], self.n, self.cols, self.rows)
-    }
 }
 
 impl<'a> Stepper<'a> {
@@ -203,7 +224,11 @@ impl<'a> Stepper<'a> {
             return Err(Error::invalid("seed", seed.nrows(), format!("the map's state has {dim} rows")));
         }
         self.track_tangents(true);
-        let rows = self.x.len();
+        let average = self.scheme.is_average_acceleration();
+        let nb = self.bd.len();
+        // average acceleration: [dq; dv; dF] with dF the bearing force perturbation at the
+        // current state; generalized alpha: [dq; dv; da; dqdd]
+        let rows = if average { 2 * n + nb } else { 4 * n };
         let n_state = seed.ncols();
         let cols = n_state + params.len();
         let mut data = vec![0.0; rows * cols];
@@ -221,7 +246,7 @@ impl<'a> Stepper<'a> {
             let s = self.journal(b.dof_x, b.dof_y, &self.x);
             jac.push(b.law.force_jacobian(&s, w).map_err(|e| Error::Simulation { time: self.t, reason: format!("tangent at {}: {e}", b.law.name()) })?.jac);
         }
-        for j in 0..n_state {
+        for j in (0..n_state).filter(|_| !average) {
             let col = &data[j * rows..j * rows + 2 * n];
             let (dq, dv) = col.split_at(n);
             for l in 0..n {
@@ -240,10 +265,27 @@ impl<'a> Stepper<'a> {
                 }
             }
         }
+        // the bearing force perturbation at the start (average acceleration)
+        let mut fprev = vec![0.0; nb * cols];
+        for j in 0..n_state {
+            let col = &data[j * rows..j * rows + 2 * n];
+            for (k, (b, jb)) in asm.bearings.iter().zip(&jac).enumerate() {
+                let d = [col[b.dof_x], col[b.dof_y], col[n + b.dof_x], col[n + b.dof_y]];
+                for r in 0..2 {
+                    fprev[j * nb + 2 * k + r] = jb[r][0] * d[0] + jb[r][1] * d[1] + jb[r][2] * d[2] + jb[r][3] * d[3];
+                }
+            }
+        }
+        let mut pstart = Vec::with_capacity(params.len());
         for (pi, p) in params.iter().enumerate() {
+            let f = self.forcing_derivative(*p, self.t, phi, w, 0.0);
+            pstart.push(ParamForce {
+                unbalance: f.unbalance.clone(),
+                external: f.external.clone(),
+                v: if *p == Parameter::Speed { self.x[n..2 * n].to_vec() } else { vec![] },
+            });
             if *p == Parameter::Speed {
                 let j = n_state + pi;
-                let f = self.forcing_derivative(Parameter::Speed, self.t, phi, w, 0.0);
                 for (un, fu) in asm.unbalances.iter().zip(&f.unbalance) {
                     rhs[(un.dof_x, j)] += fu[0];
                     rhs[(un.dof_y, j)] += fu[1];
@@ -256,6 +298,8 @@ impl<'a> Stepper<'a> {
                     let d = bearing_speed_derivative(self, k, &s, w, self.t)?;
                     rhs[(b.dof_x, j)] += d[0];
                     rhs[(b.dof_y, j)] += d[1];
+                    fprev[j * nb + 2 * k] = d[0];
+                    fprev[j * nb + 2 * k + 1] = d[1];
                 }
                 let v = &self.x[n..2 * n];
                 for l in 0..n {
@@ -265,11 +309,17 @@ impl<'a> Stepper<'a> {
                 }
             }
         }
-        self.m_lu.solve_in_place(rhs.as_mut());
-        let off = rows - n;
-        for j in 0..cols {
-            for i in 0..n {
-                data[j * rows + off + i] = rhs[(i, j)];
+        if average {
+            for j in 0..cols {
+                data[j * rows + 2 * n..(j + 1) * rows].copy_from_slice(&fprev[j * nb..(j + 1) * nb]);
+            }
+        } else {
+            // the physical acceleration rows; the algorithmic acceleration is the seed's
+            self.m_lu.solve_in_place(rhs.as_mut());
+            for j in 0..cols {
+                for i in 0..n {
+                    data[j * rows + 3 * n + i] = rhs[(i, j)];
+                }
             }
         }
         Ok(TangentBatch {
@@ -281,9 +331,12 @@ impl<'a> Stepper<'a> {
             params: params.to_vec(),
             data,
             t_start: self.t,
+            pstart,
             st: vec![0.0; 2 * n * cols],
             ql: vec![0.0; n * cols],
             df: vec![0.0; self.bd.len() * cols],
+            x2: vec![0.0; 2 * self.bd.len() * cols],
+            pm: vec![0.0; 5 * self.bd.len() * self.bd.len()],
         })
     }
 
@@ -299,7 +352,8 @@ impl<'a> Stepper<'a> {
         if !self.tracking {
             return Err(Error::invalid("tangent", "off", "tangent tracking is off (make the batch with Stepper::tangent_batch)"));
         }
-        if batch.n != self.n || batch.rows != self.x.len() {
+        let rows = if self.scheme.is_average_acceleration() { 2 * self.n + self.bd.len() } else { 4 * self.n };
+        if batch.n != self.n || batch.rows != rows {
             return Err(Error::invalid("batch", batch.rows, "the batch belongs to another model or scheme"));
         }
         for k in 0..self.n_records {
@@ -313,7 +367,7 @@ impl<'a> Stepper<'a> {
         self.records[..self.n_records].iter().map(|r| (r.t_from, r.t_to)).collect()
     }
 
-    pub(super) fn record_substep(&mut self, set: usize, depth: usize, t_from: f64, t_to: f64) {
+    pub(in crate::integrate) fn record_substep(&mut self, set: usize, depth: usize, t_from: f64, t_to: f64) {
         if self.n_records == self.records.len() {
             self.records.push(SubstepRecord::default());
         }
@@ -369,172 +423,71 @@ impl<'a> Stepper<'a> {
     /// The tangent of substep record `k` applied to `batch`.
     fn apply_record(&mut self, k: usize, batch: &mut TangentBatch) -> Result<()> {
         let rec = std::mem::take(&mut self.records[k]);
-        let out = self.apply_record_impl(&rec, batch);
+        let out = self.apply_record_dispatch(&rec, batch);
         self.records[k] = rec;
         out
     }
 
-    #[allow(clippy::needless_range_loop)]
-    fn apply_record_impl(&mut self, rec: &SubstepRecord, batch: &mut TangentBatch) -> Result<()> {
-        let (n, nb) = (self.n, self.bd.len());
-        let (rows, cols, n_state) = (batch.rows, batch.cols, batch.n_state);
+    /// The tangent loops compiled for AVX2 + FMA where available (run-time dispatch, as the step).
+    fn apply_record_dispatch(&mut self, rec: &SubstepRecord, batch: &mut TangentBatch) -> Result<()> {
+        let forcing = self.explicit_terms(rec, batch)?;
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+                // SAFETY: the CPU supports the enabled features (checked above).
+                return unsafe { self.apply_record_avx2(rec, batch, &forcing) };
+            }
+        }
+        self.apply_record_impl(rec, batch, &forcing)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn apply_record_avx2(&mut self, rec: &SubstepRecord, batch: &mut TangentBatch, forcing: &Explicit) -> Result<()> {
+        self.apply_record_impl(rec, batch, forcing)
+    }
+
+    #[inline(always)]
+    fn apply_record_impl(&mut self, rec: &SubstepRecord, batch: &mut TangentBatch, forcing: &Explicit) -> Result<()> {
+        if self.scheme.is_average_acceleration() {
+            self.apply_average(rec, batch, forcing)
+        } else {
+            self.apply_general(rec, batch, forcing)
+        }
+    }
+
+    /// The explicit derivatives of the step at a fixed end state for the parameter columns: the
+    /// forcing and, for the speed, the bearings (a central difference of the laws).
+    fn explicit_terms(&mut self, rec: &SubstepRecord, batch: &TangentBatch) -> Result<Explicit> {
+        let nb = self.bd.len();
         let (phi, w, _) = self.clock.eval(rec.t_to);
         let tau = rec.t_to - batch.t_start;
-        let lv = self.levels.get(rec.set, rec.depth).ok_or_else(|| Error::invalid("tangent", "stale", "the step's factorization is gone"))?;
-        let c = lv.c;
-        let (cm, ba, bq) = c.alpha.map_or((1.0, 0.0, 0.0), |al| (al.cm, al.ba, al.bq));
-        let (x0, x1) = (&rec.x0, &rec.x1);
-        // explicit derivatives of the step at a fixed end state (parameter columns): forcing and,
-        // for the speed, the bearings
-        let mut forcing: Vec<(usize, ForcingDerivative)> = Vec::new();
-        let mut f_b: Vec<(usize, Vec<f64>)> = Vec::new();
+        let mut out = Explicit { forcing: Vec::with_capacity(batch.params.len()), bearings: Vec::new() };
         for (pi, &p) in batch.params.iter().enumerate() {
-            let j = n_state + pi;
-            forcing.push((j, self.forcing_derivative(p, rec.t_to, phi, w, tau)));
+            let j = batch.n_state + pi;
+            let f = self.forcing_derivative(p, rec.t_to, phi, w, tau);
+            let v = if p == Parameter::Speed { rec.x1[self.n..2 * self.n].to_vec() } else { vec![] };
+            out.forcing.push((j, ParamForce { unbalance: f.unbalance, external: f.external, v }));
             if p == Parameter::Speed {
                 let mut fb = vec![0.0; nb];
                 for (kb, b) in self.asm.bearings.iter().enumerate() {
-                    let s = self.journal(b.dof_x, b.dof_y, x1);
+                    let s = self.journal(b.dof_x, b.dof_y, &rec.x1);
                     let d = bearing_speed_derivative(self, kb, &s, w, rec.t_to)?;
                     fb[2 * kb] = d[0];
                     fb[2 * kb + 1] = d[1];
                 }
-                f_b.push((j, fb));
+                out.bearings.push((j, fb));
             }
         }
-        let lv = self.levels.get(rec.set, rec.depth).expect("checked above");
-        let TangentBatch { data, st, ql, df, params, .. } = batch;
-
-        // 1. [ds; dt] per column
-        for j in 0..cols {
-            let col = &data[j * rows..(j + 1) * rows];
-            let (dq, dv, da) = (&col[..n], &col[n..2 * n], &col[2 * n..3 * n]);
-            let (s, t) = st[2 * n * j..2 * n * (j + 1)].split_at_mut(n);
-            for i in 0..n {
-                s[i] = cm * (c.a0 * dq[i] + c.a2 * dv[i] + c.a3 * da[i]);
-                t[i] = c.a1 * dq[i] + c.a4 * dv[i] + c.a5 * da[i];
-            }
-            if c.alpha.is_some() {
-                let dqdd = &col[3 * n..4 * n];
-                for i in 0..n {
-                    s[i] += -ba * da[i] + bq * dqdd[i];
-                }
-            }
-            if j >= n_state && params[j - n_state] == Parameter::TimeScale {
-                for i in 0..n {
-                    let dqi = x1[i] - x0[i];
-                    s[i] += cm * (2.0 * c.a0 * dqi - c.a2 * x0[n + i]);
-                    t[i] += c.a1 * dqi + c.a5 * x0[2 * n + i];
-                }
-            }
-        }
-        // 2. u = md [ds; dt]
-        ql.iter_mut().for_each(|v| *v = 0.0);
-        gemm_add(ql, n, cols, &lv.md, 2 * n, st, 2 * n);
-        // 3. forcing derivatives of the parameter columns, and -G v' for the speed
-        for (j, f) in &forcing {
-            let u = &mut ql[j * n..(j + 1) * n];
-            for (kb, fu) in f.unbalance.iter().enumerate() {
-                gemv_add(u, &lv.hu[2 * kb * n..(2 * kb + 2) * n], fu);
-            }
-            if !f.external.is_empty() {
-                match &self.ext_rows {
-                    Some(rws) => {
-                        let gr: Vec<f64> = rws.iter().map(|&r| f.external[r]).collect();
-                        gemv_add(u, &lv.kinv, &gr);
-                    }
-                    None => gemv_add_sparse(u, &lv.kinv, &f.external),
-                }
-            }
-            if params[j - n_state] == Parameter::Speed && !self.g_is_zero {
-                let mut gv = vec![0.0; n];
-                gemv_add(&mut gv, &lv.y, &x1[n..2 * n]);
-                for (ui, gi) in u.iter_mut().zip(&gv) {
-                    *ui -= gi;
-                }
-            }
-        }
-        // 4. the bearing correction on the bearing DOFs
-        if nb > 0 {
-            let s = &lv.s;
-            let mut a = vec![0.0; nb * nb];
-            for (i, jq) in rec.jq.iter().enumerate() {
-                for col in 0..2 {
-                    let jc = 2 * i + col;
-                    for kk in 0..nb {
-                        let v = s[2 * i * nb + kk] * jq[0][col] + s[(2 * i + 1) * nb + kk] * jq[1][col];
-                        a[jc * nb + kk] = if kk == jc { 1.0 - v } else { -v };
-                    }
-                }
-            }
-            let mut piv = vec![0usize; nb];
-            if !lu_factor(&mut a, nb, &mut piv) {
-                return Err(Error::Simulation { time: rec.t_to, reason: "tangent: the Newton matrix I - S J is singular".into() });
-            }
-            let (mut dvc, mut g, mut rhs) = (vec![0.0; nb], vec![0.0; nb], vec![0.0; nb]);
-            for j in 0..cols {
-                let col = &data[j * rows..(j + 1) * rows];
-                for (kk, &d) in self.bd.iter().enumerate() {
-                    dvc[kk] = -c.a1 * col[d] - c.a4 * col[n + d] - c.a5 * col[2 * n + d];
-                }
-                if j >= n_state && params[j - n_state] == Parameter::TimeScale {
-                    for (kk, &d) in self.bd.iter().enumerate() {
-                        dvc[kk] += -c.a1 * (x1[d] - x0[d]) - c.a5 * x0[2 * n + d];
-                    }
-                }
-                for (i, jv) in rec.jv.iter().enumerate() {
-                    g[2 * i] = jv[0][0] * dvc[2 * i] + jv[0][1] * dvc[2 * i + 1];
-                    g[2 * i + 1] = jv[1][0] * dvc[2 * i] + jv[1][1] * dvc[2 * i + 1];
-                }
-                if let Some((_, fb)) = f_b.iter().find(|(jj, _)| *jj == j) {
-                    for kk in 0..nb {
-                        g[kk] += fb[kk];
-                    }
-                }
-                for (kk, &d) in self.bd.iter().enumerate() {
-                    let mut v = ql[j * n + d];
-                    for jj in 0..nb {
-                        v += s[jj * nb + kk] * g[jj];
-                    }
-                    rhs[kk] = v;
-                }
-                lu_solve(&a, nb, &piv, &mut rhs);
-                let dfj = &mut df[j * nb..(j + 1) * nb];
-                for (i, jq) in rec.jq.iter().enumerate() {
-                    let (y0, y1) = (rhs[2 * i], rhs[2 * i + 1]);
-                    dfj[2 * i] = jq[0][0] * y0 + jq[0][1] * y1 + g[2 * i];
-                    dfj[2 * i + 1] = jq[1][0] * y0 + jq[1][1] * y1 + g[2 * i + 1];
-                }
-            }
-            // 5. dq' = u + Z dF
-            gemm_add(ql, n, cols, &lv.z, nb, df, nb);
-        }
-        // 6. the velocity and acceleration updates
-        for j in 0..cols {
-            let col = &mut data[j * rows..(j + 1) * rows];
-            let u = &ql[j * n..(j + 1) * n];
-            let timescale = j >= n_state && params[j - n_state] == Parameter::TimeScale;
-            for i in 0..n {
-                let (dq, dv, da) = (col[i], col[n + i], col[2 * n + i]);
-                let d = u[i] - dq;
-                let mut dv1 = c.a1 * d - c.a4 * dv - c.a5 * da;
-                let mut da1 = c.a0 * d - c.a2 * dv - c.a3 * da;
-                if timescale {
-                    let dqi = x1[i] - x0[i];
-                    dv1 += -c.a1 * dqi - c.a5 * x0[2 * n + i];
-                    da1 += -2.0 * c.a0 * dqi + c.a2 * x0[n + i];
-                }
-                if c.alpha.is_some() {
-                    let dqdd = col[3 * n + i];
-                    col[3 * n + i] = cm * da1 + ba * da - bq * dqdd;
-                }
-                col[i] = u[i];
-                col[n + i] = dv1;
-                col[2 * n + i] = da1;
-            }
-        }
-        Ok(())
+        Ok(out)
     }
+
+}
+
+/// The explicit end-of-step terms of the parameter columns (column index, value).
+struct Explicit {
+    forcing: Vec<(usize, ParamForce)>,
+    bearings: Vec<(usize, Vec<f64>)>,
 }
 
 /// A forcing derivative: per unbalance (x, y), and the external load (all DOFs; empty without

@@ -1,0 +1,149 @@
+//! The tangent propagation of average acceleration on (dq, dv): the acceleration rows are
+//! replaced by the equation of motion at the step's start (see the module docs of
+//! [`super`]).
+
+use super::operators::bearing_operators;
+use super::{Explicit, Parameter, ParamForce, SubstepRecord, TangentBatch};
+use crate::error::{Error, Result};
+use crate::integrate::kernels::{gemm_add, gemm_set, gemv_add, gemv_add_sparse};
+use crate::integrate::level::Level;
+use crate::integrate::stepper::Stepper;
+
+/// `K_hat^-1 f` for an explicit forcing derivative, added to `u`.
+fn add_forcing(u: &mut [f64], f: &ParamForce, lv: &Level, ext_rows: Option<&[usize]>, with_g: bool) {
+    let n = u.len();
+    for (kb, fu) in f.unbalance.iter().enumerate() {
+        gemv_add(u, &lv.hu[2 * kb * n..(2 * kb + 2) * n], fu);
+    }
+    if !f.external.is_empty() {
+        match ext_rows {
+            Some(rws) => {
+                let gr: Vec<f64> = rws.iter().map(|&r| f.external[r]).collect();
+                gemv_add(u, &lv.kinv, &gr);
+            }
+            None => gemv_add_sparse(u, &lv.kinv, &f.external),
+        }
+    }
+    if !f.v.is_empty() && with_g {
+        // the gyroscopic force -G v of d/dw (w G + C) v
+        let mut gv = vec![0.0; n];
+        gemv_add(&mut gv, &lv.y, &f.v);
+        for (ui, gi) in u.iter_mut().zip(&gv) {
+            *ui -= gi;
+        }
+    }
+}
+
+impl Stepper<'_> {
+    /// The tangent of one substep on (dq, dv).
+    #[allow(clippy::needless_range_loop)]
+    #[inline(always)]
+    pub(super) fn apply_average(&mut self, rec: &SubstepRecord, batch: &mut TangentBatch, ex: &Explicit) -> Result<()> {
+        let (n, nb) = (self.n, self.bd.len());
+        let (rows, cols, n_state) = (batch.rows, batch.cols, batch.n_state);
+        // [E | a2 K_hat^-1 M | Z] with E = 2 (a0 K_hat^-1 M + a1 K_hat^-1 D) - I, made once per
+        // level
+        match self.levels.slot(rec.set, rec.depth) {
+            None => return Err(Error::invalid("tangent", "stale", "the step's factorization is gone")),
+            Some(lv) if lv.eqv.is_empty() => {
+                let c = lv.c;
+                let mut e = vec![0.0; (2 * n + nb) * n];
+                let (md_m, md_d) = lv.md.split_at(n * n);
+                for j in 0..n {
+                    for i in 0..n {
+                        let k = j * n + i;
+                        e[k] = 2.0 * (c.m0 * md_m[k] + c.a1 * md_d[k]) - f64::from(i == j);
+                        e[n * n + k] = c.a2 * md_m[k];
+                    }
+                }
+                e[2 * n * n..].copy_from_slice(&lv.z);
+                lv.eqv = e;
+            }
+            Some(_) => {}
+        }
+        let lv = self.levels.get(rec.set, rec.depth).expect("checked above");
+        let c = lv.c;
+        let (x0, x1) = (&rec.x0[..], &rec.x1[..]);
+        let ext_rows = self.ext_rows.as_deref();
+        let with_g = !self.g_is_zero;
+        let TangentBatch { data, ql, df, x2, pm, params, pstart, .. } = batch;
+        let timescale = |j: usize| j >= n_state && params[j - n_state] == Parameter::TimeScale;
+
+        // 1. u = [E | a2 K_hat^-1 M | Z] [dq; dv; dF_n]
+        gemm_set(ql, n, cols, &lv.eqv, 2 * n + nb, data, rows);
+        // 2. the parameters: the explicit forcing at the start and the end of the step, and the
+        //    coefficients' dependence on the step size
+        for (pi, p) in params.iter().enumerate() {
+            let j = n_state + pi;
+            let u = &mut ql[j * n..(j + 1) * n];
+            add_forcing(u, &pstart[pi], lv, ext_rows, with_g);
+            let (_, end) = &ex.forcing[pi];
+            add_forcing(u, end, lv, ext_rows, with_g);
+            if *p == Parameter::TimeScale {
+                // K_hat^-1 (M s + D t) of d(a', v')/ds at a fixed end state
+                let mut st = vec![0.0; 2 * n];
+                for i in 0..n {
+                    let dqi = x1[i] - x0[i];
+                    st[i] = 2.0 * c.a0 * dqi - c.a2 * x0[n + i];
+                    st[n + i] = c.a1 * dqi + c.a5 * x0[2 * n + i];
+                }
+                gemv_add(u, &lv.md, &st);
+            }
+        }
+        // 3. the bearing correction: u_B, dvc the velocity's explicit part,
+        //    dF = P1 u_B + P2 dvc (+ P3 f_B); then dq' = u + Z dF
+        if nb > 0 {
+            let s = &lv.s;
+            {
+                let (p1, rest) = pm.split_at_mut(nb * nb);
+                let (p2, rest) = rest.split_at_mut(nb * nb);
+                let (p3, rest) = rest.split_at_mut(nb * nb);
+                let (wm, a) = rest.split_at_mut(nb * nb);
+                if !bearing_operators(s, &rec.jq, &rec.jv, nb, p1, p2, p3, wm, &mut a[..nb * nb]) {
+                    return Err(Error::Simulation { time: rec.t_to, reason: "tangent: the Newton matrix I - S J is singular".into() });
+                }
+            }
+            for j in 0..cols {
+                let col = &data[j * rows..(j + 1) * rows];
+                let xj = &mut x2[2 * nb * j..2 * nb * (j + 1)];
+                for (k, &d) in self.bd.iter().enumerate() {
+                    xj[k] = ql[j * n + d];
+                    xj[nb + k] = -c.a1 * col[d] - c.a4 * col[n + d];
+                }
+                if timescale(j) {
+                    for (k, &d) in self.bd.iter().enumerate() {
+                        xj[nb + k] += -c.a1 * (x1[d] - x0[d]) - c.a5 * x0[2 * n + d];
+                    }
+                }
+            }
+            gemm_set(df, nb, cols, &pm[..2 * nb * nb], 2 * nb, x2, 2 * nb);
+            for (j, fb) in &ex.bearings {
+                gemv_add(&mut df[j * nb..(j + 1) * nb], &pm[2 * nb * nb..3 * nb * nb], fb);
+            }
+            gemm_add(ql, n, cols, &lv.z, nb, df, nb);
+        }
+        // 4. the velocity update: dv' = a1 (dq' - dq) - a4 dv (a5 = 0 here), dq' = u
+        let (a1, a4) = (c.a1, c.a4);
+        for j in 0..cols {
+            let col = &mut data[j * rows..(j + 1) * rows];
+            let u = &ql[j * n..(j + 1) * n];
+            let (cq, rest) = col.split_at_mut(n);
+            let (cv, cf) = rest.split_at_mut(n);
+            for i in 0..n {
+                cv[i] = a1 * (u[i] - cq[i]) - a4 * cv[i];
+                cq[i] = u[i];
+            }
+            cf.copy_from_slice(&df[j * nb..(j + 1) * nb]);
+            if timescale(j) {
+                for i in 0..n {
+                    cv[i] += -c.a1 * (x1[i] - x0[i]) - c.a5 * x0[2 * n + i];
+                }
+            }
+        }
+        // 5. the explicit forcing at this step's end starts the next one
+        for (pi, (_, end)) in ex.forcing.iter().enumerate() {
+            pstart[pi] = end.clone();
+        }
+        Ok(())
+    }
+}

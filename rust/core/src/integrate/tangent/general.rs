@@ -1,0 +1,151 @@
+//! The tangent propagation on the (dq, dv, da, dqdd) layout of the generalized-alpha scheme.
+
+use super::operators::{bearing_operators, update_columns};
+use super::{Explicit, Parameter, SubstepRecord, TangentBatch};
+use crate::error::{Error, Result};
+use crate::integrate::kernels::{gemm_add, gemv_add, gemv_add_sparse};
+use crate::integrate::stepper::Stepper;
+
+impl Stepper<'_> {
+    /// The tangent of one substep for the generalized-alpha layout (dq, dv, da, dqdd).
+    #[allow(clippy::needless_range_loop)]
+    #[inline(always)]
+    pub(super) fn apply_general(&mut self, rec: &SubstepRecord, batch: &mut TangentBatch, ex: &Explicit) -> Result<()> {
+        let (n, nb) = (self.n, self.bd.len());
+        let (rows, cols, n_state) = (batch.rows, batch.cols, batch.n_state);
+        if self.levels.get(rec.set, rec.depth).is_none() {
+            return Err(Error::invalid("tangent", "stale", "the step's factorization is gone"));
+        }
+        let lv = self.levels.get(rec.set, rec.depth).expect("checked above");
+        let c = lv.c;
+        let (cm, ba, bq) = c.alpha.map_or((1.0, 0.0, 0.0), |al| (al.cm, al.ba, al.bq));
+        let (x0, x1) = (&rec.x0[..], &rec.x1[..]);
+        let TangentBatch { data, st, ql, df, x2, pm, params, .. } = batch;
+        let _ = nb;
+        let timescale = |j: usize| j >= n_state && params[j - n_state] == Parameter::TimeScale;
+
+        // 1. [ds; dt] per column (the right-hand side M ds + D dt of the linear part)
+        for j in 0..cols {
+            let col = &data[j * rows..(j + 1) * rows];
+            let (dq, rest) = col.split_at(n);
+            let (dv, rest) = rest.split_at(n);
+            let da = &rest[..n];
+            let (s, t) = st[2 * n * j..2 * n * (j + 1)].split_at_mut(n);
+            for ((((si, ti), &q), &v), &a) in s.iter_mut().zip(t.iter_mut()).zip(dq).zip(dv).zip(da) {
+                *si = cm * (c.a0 * q + c.a2 * v + c.a3 * a);
+                *ti = c.a1 * q + c.a4 * v + c.a5 * a;
+            }
+            if c.alpha.is_some() {
+                let dqdd = &rest[n..2 * n];
+                for ((si, &a), &qdd) in s.iter_mut().zip(da).zip(dqdd) {
+                    *si += -ba * a + bq * qdd;
+                }
+            }
+            if timescale(j) {
+                for i in 0..n {
+                    let dqi = x1[i] - x0[i];
+                    s[i] += cm * (2.0 * c.a0 * dqi - c.a2 * x0[n + i]);
+                    t[i] += c.a1 * dqi + c.a5 * x0[2 * n + i];
+                }
+            }
+        }
+        // 2. u = md [ds; dt]
+        ql.iter_mut().for_each(|v| *v = 0.0);
+        gemm_add(ql, n, cols, &lv.md, 2 * n, st, 2 * n);
+        // 3. forcing derivatives of the parameter columns, and -G v' for the speed
+        for (j, f) in &ex.forcing {
+            let u = &mut ql[j * n..(j + 1) * n];
+            for (kb, fu) in f.unbalance.iter().enumerate() {
+                gemv_add(u, &lv.hu[2 * kb * n..(2 * kb + 2) * n], fu);
+            }
+            if !f.external.is_empty() {
+                match &self.ext_rows {
+                    Some(rws) => {
+                        let gr: Vec<f64> = rws.iter().map(|&r| f.external[r]).collect();
+                        gemv_add(u, &lv.kinv, &gr);
+                    }
+                    None => gemv_add_sparse(u, &lv.kinv, &f.external),
+                }
+            }
+            if !f.v.is_empty() && !self.g_is_zero {
+                let mut gv = vec![0.0; n];
+                gemv_add(&mut gv, &lv.y, &f.v);
+                for (ui, gi) in u.iter_mut().zip(&gv) {
+                    *ui -= gi;
+                }
+            }
+        }
+        // 4. the bearing correction: with W = (I - S J)^-1 and the velocity's explicit part dvc,
+        //    dF = J W u_B + (J W S + I) (dF/dv dvc + f_B) = P1 u_B + P2 dvc + P3 f_B,
+        //    one small product for all columns
+        if nb > 0 {
+            let (p1, rest) = pm.split_at_mut(nb * nb);
+            let (p2, rest) = rest.split_at_mut(nb * nb);
+            let (p3, rest) = rest.split_at_mut(nb * nb);
+            let (wm, a) = rest.split_at_mut(nb * nb);
+            if !bearing_operators(&lv.s, &rec.jq, &rec.jv, nb, p1, p2, p3, wm, &mut a[..nb * nb]) {
+                return Err(Error::Simulation { time: rec.t_to, reason: "tangent: the Newton matrix I - S J is singular".into() });
+            }
+            // p = [P1 | P2] (nb x 2nb, column-major) is p1 and p2 side by side
+            for j in 0..cols {
+                let col = &data[j * rows..(j + 1) * rows];
+                let xj = &mut x2[2 * nb * j..2 * nb * (j + 1)];
+                for (k, &d) in self.bd.iter().enumerate() {
+                    xj[k] = ql[j * n + d];
+                    xj[nb + k] = -c.a1 * col[d] - c.a4 * col[n + d] - c.a5 * col[2 * n + d];
+                }
+                if timescale(j) {
+                    for (k, &d) in self.bd.iter().enumerate() {
+                        xj[nb + k] += -c.a1 * (x1[d] - x0[d]) - c.a5 * x0[2 * n + d];
+                    }
+                }
+            }
+            df.iter_mut().for_each(|v| *v = 0.0);
+            gemm_add(df, nb, cols, &pm[..2 * nb * nb], 2 * nb, x2, 2 * nb);
+            for (j, fb) in &ex.bearings {
+                let dfj = &mut df[j * nb..(j + 1) * nb];
+                gemv_add(dfj, &pm[2 * nb * nb..3 * nb * nb], fb);
+            }
+            // 5. dq' = u + Z dF
+            gemm_add(ql, n, cols, &lv.z, nb, df, nb);
+        }
+        // 6. the velocity and acceleration updates
+        for j in 0..cols {
+            let col = &mut data[j * rows..(j + 1) * rows];
+            let u = &ql[j * n..(j + 1) * n];
+            let (cq, rest) = col.split_at_mut(n);
+            let (cv, rest) = rest.split_at_mut(n);
+            let (ca, rest) = rest.split_at_mut(n);
+            if let Some(al) = c.alpha {
+                let cqdd = &mut rest[..n];
+                for i in 0..n {
+                    let (dq, dv, da) = (cq[i], cv[i], ca[i]);
+                    let d = u[i] - dq;
+                    let mut da1 = c.a0 * d - c.a2 * dv - c.a3 * da;
+                    let mut dv1 = c.a1 * d - c.a4 * dv - c.a5 * da;
+                    if timescale(j) {
+                        let dqi = x1[i] - x0[i];
+                        dv1 += -c.a1 * dqi - c.a5 * x0[2 * n + i];
+                        da1 += -2.0 * c.a0 * dqi + c.a2 * x0[n + i];
+                    }
+                    cqdd[i] = al.cm * da1 + al.ba * da - al.bq * cqdd[i];
+                    cq[i] = u[i];
+                    cv[i] = dv1;
+                    ca[i] = da1;
+                }
+            } else if timescale(j) {
+                for i in 0..n {
+                    let (dq, dv, da) = (cq[i], cv[i], ca[i]);
+                    let d = u[i] - dq;
+                    let dqi = x1[i] - x0[i];
+                    cv[i] = c.a1 * d - c.a4 * dv - c.a5 * da - c.a1 * dqi - c.a5 * x0[2 * n + i];
+                    ca[i] = c.a0 * d - c.a2 * dv - c.a3 * da - 2.0 * c.a0 * dqi + c.a2 * x0[n + i];
+                    cq[i] = u[i];
+                }
+            } else {
+                update_columns(&c, &u[..n], cq, cv, &mut ca[..n]);
+            }
+        }
+        Ok(())
+    }
+}
