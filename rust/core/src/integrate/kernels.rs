@@ -380,6 +380,134 @@ unsafe fn gemm_cols_avx512<const R: usize, const C: usize, const ACC: bool>(
     }
 }
 
+/// C (+)= A X for a row-major C (m x k, leading dimension k), a column-major A (m x p, leading
+/// dimension m) and a row-major X (p x k, leading dimension ldx): the products of the tangent
+/// propagation on its row-major batch (each row one state component over all tangent columns).
+/// Dispatched at run time to an AVX-512 kernel (3 rows x 56 columns in registers, X rows
+/// loaded once per 3 rows of C), else to faer's matmul.
+pub(crate) fn gemm_rm<const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, x: &[f64], ldx: usize) {
+    assert!(c.len() >= m * k && a.len() >= m * p && ldx >= k && (p == 0 || x.len() >= (p - 1) * ldx + k));
+    if m == 0 || k == 0 {
+        return;
+    }
+    if !ACC {
+        if p == 0 {
+            c[..m * k].iter_mut().for_each(|v| *v = 0.0);
+            return;
+        }
+    } else if p == 0 {
+        return;
+    }
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU supports AVX-512F (checked above); the sizes are checked above.
+            unsafe { gemm_rm_avx512::<ACC>(c, m, k, a, p, x, ldx) };
+            return;
+        }
+    }
+    use faer::{Accum, MatMut, MatRef, Par};
+    let cm = MatMut::from_row_major_slice_mut(&mut c[..m * k], m, k);
+    let am = MatRef::from_column_major_slice(&a[..m * p], m, p);
+    let xm = MatRef::from_row_major_slice_with_stride(&x[..(p - 1) * ldx + k], p, k, ldx);
+    faer::linalg::matmul::matmul(cm, if ACC { Accum::Add } else { Accum::Replace }, am, xm, 1.0, Par::Seq);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn gemm_rm_avx512<const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, x: &[f64], ldx: usize) {
+    macro_rules! block {
+        ($r:expr, $v:expr, $i0:expr, $j0:expr, $mask:expr) => {
+            // SAFETY: rows i0..i0 + r of C and A and columns j0..j0 + 8 v (the last masked) exist.
+            unsafe { gemm_rm_block::<$r, $v, ACC>(c, m, k, a, p, x, ldx, $i0, $j0, $mask) }
+        };
+    }
+    let mut j0 = 0;
+    while j0 < k {
+        let kc = (k - j0).min(56);
+        let nv = kc.div_ceil(8);
+        let last = kc - 8 * (nv - 1);
+        let mask: u8 = if last == 8 { 0xFF } else { ((1u16 << last) - 1) as u8 };
+        let mut i0 = 0;
+        while i0 < m {
+            let r = (m - i0).min(3);
+            match (r, nv) {
+                (3, 7) => block!(3, 7, i0, j0, mask),
+                (3, 6) => block!(3, 6, i0, j0, mask),
+                (3, 5) => block!(3, 5, i0, j0, mask),
+                (3, 4) => block!(3, 4, i0, j0, mask),
+                (3, 3) => block!(3, 3, i0, j0, mask),
+                (3, 2) => block!(3, 2, i0, j0, mask),
+                (3, _) => block!(3, 1, i0, j0, mask),
+                (2, 7) => block!(2, 7, i0, j0, mask),
+                (2, 6) => block!(2, 6, i0, j0, mask),
+                (2, 5) => block!(2, 5, i0, j0, mask),
+                (2, 4) => block!(2, 4, i0, j0, mask),
+                (2, 3) => block!(2, 3, i0, j0, mask),
+                (2, 2) => block!(2, 2, i0, j0, mask),
+                (2, _) => block!(2, 1, i0, j0, mask),
+                (_, 7) => block!(1, 7, i0, j0, mask),
+                (_, 6) => block!(1, 6, i0, j0, mask),
+                (_, 5) => block!(1, 5, i0, j0, mask),
+                (_, 4) => block!(1, 4, i0, j0, mask),
+                (_, 3) => block!(1, 3, i0, j0, mask),
+                (_, 2) => block!(1, 2, i0, j0, mask),
+                (_, _) => block!(1, 1, i0, j0, mask),
+            }
+            i0 += r;
+        }
+        j0 += kc;
+    }
+}
+
+/// C[i0..i0 + R, j0..j0 + 8V] (+)= A[i0..i0 + R, :] X[:, j0..j0 + 8V], the last vector of each
+/// row masked by `mask`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+#[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
+unsafe fn gemm_rm_block<const R: usize, const V: usize, const ACC: bool>(
+    c: &mut [f64],
+    m: usize,
+    k: usize,
+    a: &[f64],
+    p: usize,
+    x: &[f64],
+    ldx: usize,
+    i0: usize,
+    j0: usize,
+    mask: u8,
+) {
+    use std::arch::x86_64::*;
+    debug_assert!(i0 + R <= m && j0 + 8 * (V - 1) < k);
+    // SAFETY: the caller guarantees the rows and columns exist; masked-off lanes are not accessed.
+    unsafe {
+        let mut acc = [[_mm512_setzero_pd(); V]; R];
+        for q in 0..p {
+            let xr = x.as_ptr().add(q * ldx + j0);
+            let mut xv = [_mm512_setzero_pd(); V];
+            for v in 0..V {
+                xv[v] = _mm512_maskz_loadu_pd(if v + 1 == V { mask } else { 0xFF }, xr.add(8 * v));
+            }
+            let ac = a.as_ptr().add(q * m + i0);
+            for i in 0..R {
+                let av = _mm512_set1_pd(*ac.add(i));
+                for v in 0..V {
+                    acc[i][v] = _mm512_fmadd_pd(av, xv[v], acc[i][v]);
+                }
+            }
+        }
+        for i in 0..R {
+            let cr = c.as_mut_ptr().add((i0 + i) * k + j0);
+            for v in 0..V {
+                let mk = if v + 1 == V { mask } else { 0xFF };
+                let val = if ACC { _mm512_add_pd(_mm512_maskz_loadu_pd(mk, cr.add(8 * v)), acc[i][v]) } else { acc[i][v] };
+                _mm512_mask_storeu_pd(cr.add(8 * v), mk, val);
+            }
+        }
+    }
+}
+
 /// LU factorization with partial pivoting of a column-major m x m matrix in place; `piv[k]` is
 /// the row swapped with row k. Returns false if the matrix is singular.
 pub(crate) fn lu_factor(a: &mut [f64], m: usize, piv: &mut [usize]) -> bool {
@@ -485,6 +613,35 @@ mod tests {
                     let mut prod = vec![0.0; m * k];
                     naive(&mut prod, m, k, &a, p, &b, ldb);
                     let err = got.iter().zip(&prod).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+                    assert!(err < 1e-13 * p as f64, "set: m {m} k {k} p {p}: {err:e}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn row_major_gemm_matches_the_triple_loop() {
+        let mut seed = 11;
+        for &m in &[1usize, 2, 3, 4, 7, 28, 29] {
+            for &k in &[1usize, 5, 8, 9, 56, 57, 63, 120] {
+                for &p in &[1usize, 8, 64] {
+                    let ldx = k + 2;
+                    let a: Vec<f64> = (0..m * p).map(|_| rnd(&mut seed)).collect();
+                    let x: Vec<f64> = (0..p * ldx).map(|_| rnd(&mut seed)).collect();
+                    let c0: Vec<f64> = (0..m * k).map(|_| rnd(&mut seed)).collect();
+                    let prod: Vec<f64> = (0..m * k)
+                        .map(|ij| {
+                            let (i, j) = (ij / k, ij % k);
+                            (0..p).map(|q| a[q * m + i] * x[q * ldx + j]).sum()
+                        })
+                        .collect();
+                    let mut got = c0.clone();
+                    gemm_rm::<true>(&mut got, m, k, &a, p, &x, ldx);
+                    let err = got.iter().zip(&c0).zip(&prod).map(|((g, c), p)| (g - c - p).abs()).fold(0.0, f64::max);
+                    assert!(err < 1e-13 * p as f64, "add: m {m} k {k} p {p}: {err:e}");
+                    let mut got = c0.clone();
+                    gemm_rm::<false>(&mut got, m, k, &a, p, &x, ldx);
+                    let err = got.iter().zip(&prod).map(|(g, p)| (g - p).abs()).fold(0.0, f64::max);
                     assert!(err < 1e-13 * p as f64, "set: m {m} k {k} p {p}: {err:e}");
                 }
             }

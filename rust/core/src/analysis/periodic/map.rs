@@ -215,6 +215,7 @@ impl<'a> PeriodMap<'a> {
         let monodromy = Mat::from_fn(dim, dim, |i, j| cols[(i, j)]);
         let col = |p: Parameter| batch.params().iter().position(|q| *q == p).map(|i| batch.parameter_column(i));
         let (dw, ds) = (col(Parameter::Speed), col(Parameter::TimeScale));
+        let (dw, ds) = (dw.as_deref(), ds.as_deref());
         let derivatives = params
             .iter()
             .map(|p| match p {

@@ -5,7 +5,7 @@
 use super::operators::bearing_operators;
 use super::{Explicit, Parameter, ParamForce, SubstepRecord, TangentBatch};
 use crate::error::{Error, Result};
-use crate::integrate::kernels::{gemm_add, gemm_set, gemv_add, gemv_add_sparse};
+use crate::integrate::kernels::{gemm_rm, gemv_add, gemv_add_sparse};
 use crate::integrate::level::Level;
 use crate::integrate::stepper::Stepper;
 
@@ -67,18 +67,21 @@ impl Stepper<'_> {
         let ext_rows = self.ext_rows.as_deref();
         let with_g = !self.g_is_zero;
         let TangentBatch { data, ql, df, x2, pm, params, pstart, .. } = batch;
-        let timescale = |j: usize| j >= n_state && params[j - n_state] == Parameter::TimeScale;
+        debug_assert_eq!(rows, 2 * n + nb);
+        // the batch is row-major here: row r (a state component) over all columns
+        let ts_col = params.iter().position(|p| *p == Parameter::TimeScale).map(|i| n_state + i);
 
         // 1. u = [E | a2 K_hat^-1 M | Z] [dq; dv; dF_n]
-        gemm_set(ql, n, cols, &lv.eqv, 2 * n + nb, data, rows);
+        gemm_rm::<false>(ql, n, cols, &lv.eqv, 2 * n + nb, data, cols);
         // 2. the parameters: the explicit forcing at the start and the end of the step, and the
         //    coefficients' dependence on the step size
+        let mut u = vec![0.0; n];
         for (pi, p) in params.iter().enumerate() {
             let j = n_state + pi;
-            let u = &mut ql[j * n..(j + 1) * n];
-            add_forcing(u, &pstart[pi], lv, ext_rows, with_g);
+            u.iter_mut().for_each(|v| *v = 0.0);
+            add_forcing(&mut u, &pstart[pi], lv, ext_rows, with_g);
             let (_, end) = &ex.forcing[pi];
-            add_forcing(u, end, lv, ext_rows, with_g);
+            add_forcing(&mut u, end, lv, ext_rows, with_g);
             if *p == Parameter::TimeScale {
                 // K_hat^-1 (M s + D t) of d(a', v')/ds at a fixed end state
                 let mut st = vec![0.0; 2 * n];
@@ -87,7 +90,10 @@ impl Stepper<'_> {
                     st[i] = 2.0 * c.a0 * dqi - c.a2 * x0[n + i];
                     st[n + i] = c.a1 * dqi + c.a5 * x0[2 * n + i];
                 }
-                gemv_add(u, &lv.md, &st);
+                gemv_add(&mut u, &lv.md, &st);
+            }
+            for (i, ui) in u.iter().enumerate() {
+                ql[i * cols + j] += ui;
             }
         }
         // 3. the bearing correction: u_B, dvc the velocity's explicit part,
@@ -103,41 +109,44 @@ impl Stepper<'_> {
                     return Err(Error::Simulation { time: rec.t_to, reason: "tangent: the Newton matrix I - S J is singular".into() });
                 }
             }
-            for j in 0..cols {
-                let col = &data[j * rows..(j + 1) * rows];
-                let xj = &mut x2[2 * nb * j..2 * nb * (j + 1)];
-                for (k, &d) in self.bd.iter().enumerate() {
-                    xj[k] = ql[j * n + d];
-                    xj[nb + k] = -c.a1 * col[d] - c.a4 * col[n + d];
+            let (a1, a4) = (c.a1, c.a4);
+            for (k, &d) in self.bd.iter().enumerate() {
+                x2[k * cols..(k + 1) * cols].copy_from_slice(&ql[d * cols..(d + 1) * cols]);
+                let (qd, vd) = (&data[d * cols..(d + 1) * cols], &data[(n + d) * cols..(n + d + 1) * cols]);
+                let xr = &mut x2[(nb + k) * cols..(nb + k + 1) * cols];
+                for j in 0..cols {
+                    xr[j] = -a1 * qd[j] - a4 * vd[j];
                 }
-                if timescale(j) {
-                    for (k, &d) in self.bd.iter().enumerate() {
-                        xj[nb + k] += -c.a1 * (x1[d] - x0[d]) - c.a5 * x0[2 * n + d];
-                    }
+                if let Some(j) = ts_col {
+                    xr[j] += -c.a1 * (x1[d] - x0[d]) - c.a5 * x0[2 * n + d];
                 }
             }
-            gemm_set(df, nb, cols, &pm[..2 * nb * nb], 2 * nb, x2, 2 * nb);
+            gemm_rm::<false>(df, nb, cols, &pm[..2 * nb * nb], 2 * nb, x2, cols);
+            let mut g = vec![0.0; nb];
             for (j, fb) in &ex.bearings {
-                gemv_add(&mut df[j * nb..(j + 1) * nb], &pm[2 * nb * nb..3 * nb * nb], fb);
-            }
-            gemm_add(ql, n, cols, &lv.z, nb, df, nb);
-        }
-        // 4. the velocity update: dv' = a1 (dq' - dq) - a4 dv (a5 = 0 here), dq' = u
-        let (a1, a4) = (c.a1, c.a4);
-        for j in 0..cols {
-            let col = &mut data[j * rows..(j + 1) * rows];
-            let u = &ql[j * n..(j + 1) * n];
-            let (cq, rest) = col.split_at_mut(n);
-            let (cv, cf) = rest.split_at_mut(n);
-            for i in 0..n {
-                cv[i] = a1 * (u[i] - cq[i]) - a4 * cv[i];
-                cq[i] = u[i];
-            }
-            cf.copy_from_slice(&df[j * nb..(j + 1) * nb]);
-            if timescale(j) {
-                for i in 0..n {
-                    cv[i] += -c.a1 * (x1[i] - x0[i]) - c.a5 * x0[2 * n + i];
+                g.iter_mut().for_each(|v| *v = 0.0);
+                gemv_add(&mut g, &pm[2 * nb * nb..3 * nb * nb], fb);
+                for (k, gk) in g.iter().enumerate() {
+                    df[k * cols + j] += gk;
                 }
+            }
+            gemm_rm::<true>(ql, n, cols, &lv.z, nb, df, cols);
+        }
+        // 4. the velocity update: dv' = a1 (dq' - dq) - a4 dv (a5 = 0 here), dq' = u, and the
+        //    bearing force perturbation of the new state
+        let (a1, a4) = (c.a1, c.a4);
+        {
+            let (dq, rest) = data.split_at_mut(n * cols);
+            let (dv, df_rows) = rest.split_at_mut(n * cols);
+            for ((q, v), u) in dq.iter_mut().zip(dv.iter_mut()).zip(&ql[..n * cols]) {
+                *v = a1 * (u - *q) - a4 * *v;
+                *q = *u;
+            }
+            df_rows[..nb * cols].copy_from_slice(&df[..nb * cols]);
+        }
+        if let Some(j) = ts_col {
+            for i in 0..n {
+                data[(n + i) * cols + j] += -c.a1 * (x1[i] - x0[i]) - c.a5 * x0[2 * n + i];
             }
         }
         // 5. the explicit forcing at this step's end starts the next one

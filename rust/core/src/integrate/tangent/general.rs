@@ -3,7 +3,7 @@
 use super::operators::{bearing_operators, update_columns};
 use super::{Explicit, Parameter, SubstepRecord, TangentBatch};
 use crate::error::{Error, Result};
-use crate::integrate::kernels::{gemm_add, gemv_add, gemv_add_sparse};
+use crate::integrate::kernels::{gemm_add, gemm_set, gemv_add, gemv_add_sparse};
 use crate::integrate::stepper::Stepper;
 
 impl Stepper<'_> {
@@ -50,8 +50,7 @@ impl Stepper<'_> {
             }
         }
         // 2. u = md [ds; dt]
-        ql.iter_mut().for_each(|v| *v = 0.0);
-        gemm_add(ql, n, cols, &lv.md, 2 * n, st, 2 * n);
+        gemm_set(ql, n, cols, &lv.md, 2 * n, st, 2 * n);
         // 3. forcing derivatives of the parameter columns, and -G v' for the speed
         for (j, f) in &ex.forcing {
             let u = &mut ql[j * n..(j + 1) * n];
@@ -100,8 +99,7 @@ impl Stepper<'_> {
                     }
                 }
             }
-            df.iter_mut().for_each(|v| *v = 0.0);
-            gemm_add(df, nb, cols, &pm[..2 * nb * nb], 2 * nb, x2, 2 * nb);
+            gemm_set(df, nb, cols, &pm[..2 * nb * nb], 2 * nb, x2, 2 * nb);
             for (j, fb) in &ex.bearings {
                 let dfj = &mut df[j * nb..(j + 1) * nb];
                 gemv_add(dfj, &pm[2 * nb * nb..3 * nb * nb], fb);

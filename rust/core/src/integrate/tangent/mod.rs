@@ -105,7 +105,10 @@ pub struct TangentBatch {
     cols: usize,
     n_state: usize,
     params: Vec<Parameter>,
+    /// rows x cols: row-major for average acceleration (each row one state component over all
+    /// columns, so that the products and updates run along rows), column-major otherwise
     data: Vec<f64>,
+    row_major: bool,
     t_start: f64,
     /// average acceleration: the parameters' explicit forcing at the current time
     pstart: Vec<ParamForce>,
@@ -153,7 +156,11 @@ impl TangentBatch {
     /// All columns (state columns, then one per parameter) on the map's state rows:
     /// `dim x (n_state + params)`.
     pub fn columns(&self) -> MatRef<'_, f64> {
-        MatRef::from_column_major_slice_with_stride(&self.data[..], self.dim, self.cols, self.rows)
+        if self.row_major {
+            MatRef::from_row_major_slice_with_stride(&self.data[..self.dim * self.cols], self.dim, self.cols, self.cols)
+        } else {
+            MatRef::from_column_major_slice_with_stride(&self.data[..], self.dim, self.cols, self.rows)
+        }
     }
 
     /// The state columns: the derivative of the current state with respect to the seeded
@@ -163,9 +170,10 @@ impl TangentBatch {
     }
 
     /// The derivative of the current state with respect to parameter `i` of [`Self::params`].
-    pub fn parameter_column(&self, i: usize) -> &[f64] {
+    pub fn parameter_column(&self, i: usize) -> Vec<f64> {
         let j = self.n_state + i;
-        &self.data[j * self.rows..j * self.rows + self.dim]
+        let c = self.columns();
+        (0..self.dim).map(|r| c[(r, j)]).collect()
     }
 
 }
@@ -232,6 +240,7 @@ impl<'a> Stepper<'a> {
         let n_state = seed.ncols();
         let cols = n_state + params.len();
         let mut data = vec![0.0; rows * cols];
+        // column-major while lifting; made row-major at the end for average acceleration
         for j in 0..n_state {
             for i in 0..dim {
                 data[j * rows + i] = seed[(i, j)];
@@ -313,6 +322,13 @@ impl<'a> Stepper<'a> {
             for j in 0..cols {
                 data[j * rows + 2 * n..(j + 1) * rows].copy_from_slice(&fprev[j * nb..(j + 1) * nb]);
             }
+            let mut rm = vec![0.0; rows * cols];
+            for j in 0..cols {
+                for r in 0..rows {
+                    rm[r * cols + j] = data[j * rows + r];
+                }
+            }
+            data = rm;
         } else {
             // the physical acceleration rows; the algorithmic acceleration is the seed's
             self.m_lu.solve_in_place(rhs.as_mut());
@@ -330,6 +346,7 @@ impl<'a> Stepper<'a> {
             n_state,
             params: params.to_vec(),
             data,
+            row_major: average,
             t_start: self.t,
             pstart,
             st: vec![0.0; 2 * n * cols],
