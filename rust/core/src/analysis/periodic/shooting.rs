@@ -233,6 +233,9 @@ pub fn shoot(map: &mut PeriodMap<'_>, period: &Period, guess: &[f64], opts: &Sho
     if guess.len() != dim {
         return Err(Error::invalid("guess", guess.len(), format!("the state has {dim} values")).into());
     }
+    if let Some(i) = guess.iter().position(|v| !v.is_finite()) {
+        return Err(Error::invalid(format!("guess[{i}]"), guess[i], "must be finite").into());
+    }
     if let Some(PhaseCondition::Plane { index, value }) = phase {
         if index >= dim || !value.is_finite() {
             return Err(Error::invalid("phase.index", index, format!("must be < {dim} with a finite value")).into());

@@ -139,6 +139,9 @@ fn invalid_shooting_input_is_refused() {
     let bad = |p: Period, g: &[f64], o: &ShootingOptions| periodic_orbit(&asm, 13.0, &p, g, o).unwrap_err();
     assert!(matches!(bad(Period::Forced { revolutions: 0 }, &[0.0; 8], &o), ShootingError::Invalid(_)));
     assert!(matches!(bad(Period::Forced { revolutions: 1 }, &[0.0; 7], &o), ShootingError::Invalid(_)));
+    let mut nan = [0.0; 8];
+    nan[3] = f64::NAN;
+    assert!(matches!(bad(Period::Forced { revolutions: 1 }, &nan, &o), ShootingError::Invalid(crate::Error::InvalidModel { ref field, .. }) if field == "guess[3]"));
     // an autonomous orbit of a forced model
     let p = Period::Autonomous { guess: 0.1, phase: PhaseCondition::Orthogonal };
     assert!(matches!(bad(p, &[0.0; 8], &o), ShootingError::Invalid(_)));
@@ -154,4 +157,81 @@ fn invalid_shooting_input_is_refused() {
     }
     let e: crate::Error = bad(Period::Forced { revolutions: 1 }, &[1e-3; 8], &o4).into();
     assert!(matches!(e, crate::Error::NoConvergence(_)));
+}
+
+/// Solve the complex linear system `a x = b` (dense, small) by Gaussian elimination.
+fn solve_complex(mut a: Vec<Vec<c64>>, mut b: Vec<c64>) -> Vec<c64> {
+    let m = b.len();
+    for k in 0..m {
+        let p = (k..m).max_by(|&i, &j| a[i][k].norm().total_cmp(&a[j][k].norm())).unwrap();
+        a.swap(k, p);
+        b.swap(k, p);
+        for i in k + 1..m {
+            let f = a[i][k] / a[k][k];
+            for j in k..m {
+                let v = a[k][j];
+                a[i][j] -= f * v;
+            }
+            let v = b[k];
+            b[i] -= f * v;
+        }
+    }
+    let mut x = vec![c64::new(0.0, 0.0); m];
+    for k in (0..m).rev() {
+        let mut s = b[k];
+        for j in k + 1..m {
+            s -= a[k][j] * x[j];
+        }
+        x[k] = s / a[k][k];
+    }
+    x
+}
+
+#[test]
+fn generalized_alpha_forced_orbit_is_its_discrete_periodic_solution() {
+    // the map's state is (q, v, a) here: the algorithmic acceleration is part of the orbit
+    let k = 800.0;
+    let asm = oscillator_with(k);
+    let w = 13.0;
+    let n_steps = 32;
+    let rho = 0.7;
+    let opts = ShootingOptions { steps_per_period: n_steps, newmark: NewmarkOptions { rho_inf: rho, ..Default::default() }, ..Default::default() };
+    let orbit = periodic_orbit(&asm, w, &Period::Forced { revolutions: 1 }, &[0.0; 12], &opts).unwrap();
+    assert_eq!(orbit.x0.len(), 12);
+    // the scheme's equations for x_n = X z^n etc. with z = e^{i W h} and the forcing F z^n at
+    // every step (Arnold & Bruls form):
+    //   (z - 1) X = h V + h^2 ((1/2 - beta) + beta z) A,   (z - 1) V = h ((1 - gamma) + gamma z) A,
+    //   ((1 - am) z + am) A = ((1 - af) z + af) Q,         M Q + C V + k X = F
+    let (am, af) = ((2.0 * rho - 1.0) / (rho + 1.0), rho / (rho + 1.0));
+    let (gamma, beta) = (0.5 - am + af, 0.25 * (1.0 - am + af).powi(2));
+    let h = orbit.period / n_steps as f64;
+    let z = c64::new((w * h).cos(), (w * h).sin());
+    let one = c64::new(1.0, 0.0);
+    let zero = c64::new(0.0, 0.0);
+    let re = |v: f64| c64::new(v, 0.0);
+    let a = vec![
+        vec![z - one, re(-h), -(re(0.5 - beta) + z * beta) * (h * h), zero],
+        vec![zero, z - one, -(re(1.0 - gamma) + z * gamma) * h, zero],
+        vec![zero, zero, z * (1.0 - am) + re(am), -(z * (1.0 - af) + re(af))],
+        vec![re(k), re(C), zero, re(M)],
+    ];
+    let f = c64::new(PHASE.cos(), PHASE.sin()) * (ME * w * w);
+    let sol = solve_complex(a, vec![zero, zero, zero, f]);
+    let (xa, va, aa) = (sol[0], sol[1], sol[2]);
+    let tr = orbit.trajectory(&asm, &opts.newmark).unwrap();
+    let mut err = 0.0f64;
+    for step in 0..=n_steps {
+        let e = c64::new((w * tr.time[step]).cos(), (w * tr.time[step]).sin());
+        let s = tr.state(step);
+        for (got, amp) in [(s[0], xa), (s[4], va), (s[8], aa)] {
+            err = err.max((got - (amp * e).re).abs() / amp.norm());
+        }
+        // y: F_y = Re(-i F e^{i phi})
+        err = err.max((s[1] - (xa * e * c64::new(0.0, -1.0)).re).abs() / xa.norm());
+    }
+    eprintln!("generalized-alpha forced orbit vs its discrete closed form: {err:e} (relative)");
+    assert!(err < 1e-10, "{err:e}");
+    // 12 multipliers: 8 of the modes and 4 spurious (the algorithmic accelerations), all inside
+    assert_eq!(orbit.floquet.multipliers.len(), 12);
+    assert!(orbit.floquet.stable);
 }
