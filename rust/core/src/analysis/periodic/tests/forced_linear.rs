@@ -160,6 +160,7 @@ fn invalid_shooting_input_is_refused() {
 }
 
 /// Solve the complex linear system `a x = b` (dense, small) by Gaussian elimination.
+#[allow(clippy::needless_range_loop)]
 fn solve_complex(mut a: Vec<Vec<c64>>, mut b: Vec<c64>) -> Vec<c64> {
     let m = b.len();
     for k in 0..m {
