@@ -144,7 +144,7 @@ pub fn steady(asm: &Assembled, speed: f64, initial: &InitialState, s: &SteadySet
     // transient: the steps end at t0 + k dt
     let t0 = st.time();
     for k in 1..=s.transient_revs * s.steps_per_rev {
-        if let Err(e) = st.step_sized(t0 + k as f64 * dt, dt) {
+        if let Err(e) = st.advance_to(t0 + k as f64 * dt, dt) {
             finish(&mut out, &st, Some(e.into()));
             return out;
         }
@@ -169,7 +169,7 @@ pub fn steady(asm: &Assembled, speed: f64, initial: &InitialState, s: &SteadySet
     sample(&st, &mut time, &mut phi, &mut qs, &mut vs);
     let t1 = st.time();
     for k in 1..=steps {
-        if let Err(e) = st.step_sized(t1 + k as f64 * dt, dt) {
+        if let Err(e) = st.advance_to(t1 + k as f64 * dt, dt) {
             finish(&mut out, &st, Some(e.into()));
             return out;
         }

@@ -70,6 +70,7 @@ fn newton_nb<const NB: usize>(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: 
         jq: sim_jq,
         jv: sim_jv,
         jmat,
+        tracking,
         ..
     } = sim;
     let nb = if NB == 0 { bd.len() } else { NB };
@@ -268,8 +269,11 @@ fn newton_nb<const NB: usize>(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: 
     if NB > 0 {
         sim_qb[..NB].copy_from_slice(&qb_a);
         sim_fb_new[..NB].copy_from_slice(&f_a);
-        sim_jq[..NB / 2].copy_from_slice(&jq_a[..NB / 2]);
-        sim_jv[..NB / 2].copy_from_slice(&jv_a[..NB / 2]);
+        if *tracking {
+            // the Jacobians of the converged iterate, for the step's tangent
+            sim_jq[..NB / 2].copy_from_slice(&jq_a[..NB / 2]);
+            sim_jv[..NB / 2].copy_from_slice(&jv_a[..NB / 2]);
+        }
     }
     Ok(evals)
 }

@@ -132,7 +132,7 @@ impl<'a> Simulator<'a> {
         let mut error = None;
         for step in 1..=n_steps {
             let (t_to, h) = if step == n_steps && !whole { (t_end, t_end - st.t) } else { (t0 + step as f64 * dt, dt) };
-            if let Err(e) = st.step_sized(t_to, h) {
+            if let Err(e) = st.advance_to(t_to, h) {
                 error = Some(e.into());
                 break;
             }

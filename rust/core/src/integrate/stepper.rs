@@ -362,6 +362,19 @@ impl<'a> Stepper<'a> {
     /// `t_to - t` must equal up to rounding: a time grid with exact step sizes (e.g. T / N for a
     /// period T that changes by 1e-12 between calls).
     pub fn step_sized(&mut self, t_to: f64, h: f64) -> std::result::Result<StepInfo, StepError> {
+        let (t_from, before) = (self.t, self.stats);
+        self.advance_to(t_to, h)?;
+        Ok(StepInfo {
+            time: self.t,
+            dt: t_to - t_from,
+            substeps: self.stats.steps - before.steps,
+            evaluations: self.stats.newton_evaluations - before.newton_evaluations,
+        })
+    }
+
+    /// [`Stepper::step_sized`] without the step's summary (the run loops' path).
+    #[inline]
+    pub(crate) fn advance_to(&mut self, t_to: f64, h: f64) -> std::result::Result<(), StepError> {
         let t_from = self.t;
         if !(h.is_finite() && h > 0.0 && (t_to - t_from - h).abs() <= 1e-6 * h) {
             return Err(StepError {
@@ -371,24 +384,10 @@ impl<'a> Stepper<'a> {
                 reason: format!("step size {h:e} s does not match the step from {t_from:e} s to {t_to:e} s"),
             });
         }
-        if !(t_to.is_finite() && t_to > t_from) {
-            return Err(StepError {
-                time: t_to,
-                kind: StepErrorKind::NonFinite,
-                bearing: None,
-                reason: format!("the step must end after the current time {t_from:e} s (t_to = {t_to:e} s)"),
-            });
-        }
-        let before = self.stats;
         self.n_records = 0;
         let set = self.levels.select(h);
         match self.advance(set, 0, t_from, t_to, h) {
-            Ok(()) => Ok(StepInfo {
-                time: self.t,
-                dt: t_to - t_from,
-                substeps: self.stats.steps - before.steps,
-                evaluations: self.stats.newton_evaluations - before.newton_evaluations,
-            }),
+            Ok(()) => Ok(()),
             Err(failure) => {
                 let (fail, time) = *failure;
                 Err(self.step_error(fail, time))

@@ -180,7 +180,7 @@ impl<'a> PeriodMap<'a> {
         let dt = period / self.steps as f64;
         for k in 1..=self.steps {
             let t = if k == self.steps { self.t0 + period } else { self.t0 + k as f64 * dt };
-            self.st.step_sized(t, dt)?;
+            self.st.advance_to(t, dt)?;
             each(&mut self.st)?;
         }
         Ok(())
