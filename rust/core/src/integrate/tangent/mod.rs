@@ -30,12 +30,12 @@
 //! its substeps' tangents. A monodromy matrix is the batch seeded with the identity and carried
 //! over a period.
 //!
-//! For average acceleration the batch holds (dq, dv) only ([`average`]): with the equation of
+//! For average acceleration the batch holds (dq, dv) only (`average.rs`): with the equation of
 //! motion at the step's start, `M ds + D dt = (a0 M + a1 D - K) dq + a2 M dv + P_B dF_n + f_n`,
 //! so `u = [E | a2 K_hat^-1 M] [dq; dv] + Z dF_n + K_hat^-1 f_n` with `E = 2 (a0 K_hat^-1 M +
 //! a1 K_hat^-1 D) - I`, the bearing force perturbation dF_n of the previous step and the
 //! parameters' explicit forcing f_n there: one product of n x 2n, no acceleration rows. The
-//! generalized-alpha scheme carries (dq, dv, da, dqdd) ([`general`]).
+//! generalized-alpha scheme carries (dq, dv, da, dqdd) (`general.rs`).
 //!
 //! # Parameters
 //! A batch can also carry the derivative of the map with respect to a [`Parameter`], as extra
