@@ -16,6 +16,7 @@ use mrrotor_core::fe::assemble::{Assembled, NonlinearBearing, Unbalance};
 use mrrotor_core::integrate::newmark::{InitialState, NewmarkOptions, RecordOptions, Simulator};
 use mrrotor_core::integrate::profile::SpeedProfile;
 use mrrotor_core::integrate::run;
+use mrrotor_core::linalg::SparseMatrix;
 use mrrotor_core::model::RotorSpec;
 
 mod rotors;
@@ -112,10 +113,10 @@ fn hand_built_rotor(n_bearings: usize) -> Assembled {
             .expect("spec"),
         n_dof: n,
         node_dof: (0..nn).map(|i| 4 * i).collect(),
-        m,
-        g,
-        k,
-        c,
+        m: SparseMatrix::from_dense(&m),
+        g: SparseMatrix::from_dense(&g),
+        k: SparseMatrix::from_dense(&k),
+        c: SparseMatrix::from_dense(&c),
         gravity,
         unbalances: vec![Unbalance { dof_x: 8, dof_y: 9, me: 1e-4, phase: 0.0 }],
         bearings,

@@ -9,6 +9,7 @@
 //! * [`misalignment`]: the prescribed relative motion at a rigid coupling and its loads.
 //! * [`integrate`]: Newmark time integration with Newton iterations on the bearing DOFs.
 //! * [`analysis`]: static equilibrium, linearisation and post-processing of responses.
+//! * [`linalg`]: sparse storage, band orderings and band factorizations of the linear part.
 //!
 //! Units are SI throughout. DOF convention (Friswell et al. 2010, ch. 5): every node has the four
 //! DOFs `[x, y, rx, ry]` in this order, where `rx` is the rotation about the x axis and `ry` the
@@ -20,6 +21,7 @@ pub mod bearing;
 pub mod error;
 pub mod fe;
 pub mod integrate;
+pub mod linalg;
 pub mod misalignment;
 pub mod model;
 pub mod options;

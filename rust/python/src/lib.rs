@@ -425,11 +425,30 @@ impl CoreRotor {
     fn matrices<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         let a = &self.inner;
-        d.set_item("M", mat_to_py(py, &a.m))?;
-        d.set_item("C", mat_to_py(py, &a.c))?;
-        d.set_item("G", mat_to_py(py, &a.g))?;
-        d.set_item("K", mat_to_py(py, &a.k))?;
+        d.set_item("M", mat_to_py(py, &a.m.to_dense()))?;
+        d.set_item("C", mat_to_py(py, &a.c.to_dense()))?;
+        d.set_item("G", mat_to_py(py, &a.g.to_dense()))?;
+        d.set_item("K", mat_to_py(py, &a.k.to_dense()))?;
         d.set_item("W", a.gravity.clone().into_pyarray(py))?;
+        Ok(d)
+    }
+
+    /// The linear part as coordinate triplets: M, C, G, K each (values, rows, columns), the
+    /// gravity load W and n_dof.
+    fn matrices_coo<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let a = &self.inner;
+        for (name, m) in [("M", &a.m), ("C", &a.c), ("G", &a.g), ("K", &a.k)] {
+            let (mut v, mut r, mut c) = (Vec::with_capacity(m.nnz()), Vec::with_capacity(m.nnz()), Vec::with_capacity(m.nnz()));
+            for (i, j, x) in m.iter() {
+                v.push(x);
+                r.push(i as i64);
+                c.push(j as i64);
+            }
+            d.set_item(name, (v.into_pyarray(py), r.into_pyarray(py), c.into_pyarray(py)))?;
+        }
+        d.set_item("W", a.gravity.clone().into_pyarray(py))?;
+        d.set_item("n_dof", a.n_dof)?;
         Ok(d)
     }
 }

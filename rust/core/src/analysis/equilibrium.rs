@@ -8,12 +8,11 @@
 //! gap to the wall, so the iterates approach a high-eccentricity solution without touching the
 //! wall.
 
-use faer::linalg::solvers::Solve;
-use faer::Mat;
-
 use crate::bearing::JournalState;
 use crate::error::{Error, Result};
 use crate::fe::assemble::Assembled;
+use crate::linalg::order::{band_ordering, Ordering};
+use crate::linalg::{symmetric_pattern, BandLu, SparseMatrix};
 use crate::integrate::newmark::ExternalLoad;
 
 /// Settings of [`static_equilibrium`].
@@ -78,17 +77,17 @@ struct Eval {
 fn evaluate(asm: &Assembled, load: &[f64], q: &[f64], speed: f64) -> Result<Eval> {
     let n = asm.n_dof;
     let mut r = load.to_vec();
-    let mut terms = vec![0.0f64; n];
-    for (j, &qj) in q.iter().enumerate().take(n) {
-        if qj != 0.0 {
-            for (i, (ri, ti)) in r.iter_mut().zip(terms.iter_mut()).enumerate() {
-                let t = asm.k[(i, j)] * qj;
-                *ri -= t;
-                *ti += t.abs();
-            }
+    let mut kq_terms = 0.0f64;
+    for (i, ri) in r.iter_mut().enumerate().take(n) {
+        let (mut s, mut a) = (0.0, 0.0);
+        for &(j, k) in asm.k.row(i) {
+            let t = k * q[j];
+            s += t;
+            a += t.abs();
         }
+        *ri -= s;
+        kq_terms = kq_terms.max(a);
     }
-    let kq_terms = max_abs(&terms);
     let mut jac = Vec::with_capacity(asm.bearings.len());
     let mut forces = Vec::with_capacity(asm.bearings.len());
     let mut fb_norm = 0.0f64;
@@ -150,6 +149,14 @@ pub fn static_equilibrium(
             Error::NoConvergence(format!("static equilibrium at speed {speed} rad/s: {what}"))
         }
     };
+    // the band order of J = K - P_B dF/dq P_B^T (the pattern of K plus the bearing blocks)
+    let mut pattern = asm.k.clone();
+    for b in &asm.bearings {
+        for (r, c) in [(b.dof_x, b.dof_y), (b.dof_y, b.dof_x), (b.dof_x, b.dof_x), (b.dof_y, b.dof_y)] {
+            pattern.add(r, c, 0.0);
+        }
+    }
+    let (order, band) = band_ordering(&symmetric_pattern(n, &[&pattern]));
     let mut last_inc = f64::INFINITY;
     for it in 0..=opts.max_iter {
         let res = max_abs(&ev.r);
@@ -168,7 +175,7 @@ pub fn static_equilibrium(
             break;
         }
         // J = K - P_B dF/dq P_B^T ; J dq = R
-        let mut jm = asm.k.clone();
+        let mut jm = pattern.map(|i, j, _| asm.k.get(i, j));
         for (b, j) in asm.bearings.iter().zip(&ev.jac) {
             let d = [b.dof_x, b.dof_y];
             for r in 0..2 {
@@ -177,7 +184,9 @@ pub fn static_equilibrium(
                 }
             }
         }
-        let solver = ScaledLu::new(&jm);
+        let Some(solver) = ScaledLu::new(&jm, &order, band) else {
+            return Err(no_conv(format!("singular Jacobian at iteration {it} (is the rotor held at this speed?)")));
+        };
         let dq = solver.solve(&ev.r);
         if dq.iter().any(|x| !x.is_finite()) {
             return Err(no_conv(format!("singular Jacobian at iteration {it} (is the rotor held at this speed?)")));
@@ -234,31 +243,41 @@ pub fn static_equilibrium(
 
 /// Solves J dq = r for a finite-element Jacobian: symmetric diagonal scaling (translations in m
 /// and rotations in rad of short elements differ by orders of magnitude, and the condition
-/// number of the unscaled J with them) and two steps of iterative refinement.
+/// number of the unscaled J with them), the band LU with partial pivoting in a band order, and
+/// two steps of iterative refinement.
 struct ScaledLu<'a> {
-    jm: &'a Mat<f64>,
+    jm: &'a SparseMatrix,
+    order: &'a Ordering,
     d: Vec<f64>,
-    lu: faer::linalg::solvers::PartialPivLu<f64>,
+    lu: BandLu,
 }
 
 impl<'a> ScaledLu<'a> {
-    fn new(jm: &'a Mat<f64>) -> Self {
+    fn new(jm: &'a SparseMatrix, order: &'a Ordering, band: usize) -> Option<Self> {
         let n = jm.nrows();
         let d: Vec<f64> = (0..n)
             .map(|i| {
-                let v = jm[(i, i)].abs();
+                let v = jm.get(i, i).abs();
                 if v.is_normal() { 1.0 / v.sqrt() } else { 1.0 }
             })
             .collect();
-        let lu = Mat::from_fn(n, n, |i, j| d[i] * jm[(i, j)] * d[j]).partial_piv_lu();
-        ScaledLu { jm, d, lu }
+        let lu = BandLu::factor(n, band, band, |set| {
+            for (i, j, v) in jm.iter() {
+                set(order.new_of(i), order.new_of(j), d[i] * v * d[j]);
+            }
+        })
+        .ok()?;
+        Some(ScaledLu { jm, order, d, lu })
     }
 
     fn solve_once(&self, rhs: &[f64]) -> Vec<f64> {
-        let n = rhs.len();
-        let mut y = Mat::from_fn(n, 1, |i, _| self.d[i] * rhs[i]);
-        self.lu.solve_in_place(y.as_mut());
-        (0..n).map(|i| self.d[i] * y[(i, 0)]).collect()
+        let mut y: Vec<f64> = self.order.old().iter().map(|&i| self.d[i] * rhs[i]).collect();
+        self.lu.solve(&mut y);
+        let mut out = vec![0.0; rhs.len()];
+        for (k, &i) in self.order.old().iter().enumerate() {
+            out[i] = self.d[i] * y[k];
+        }
+        out
     }
 
     fn solve(&self, r: &[f64]) -> Vec<f64> {
@@ -268,13 +287,7 @@ impl<'a> ScaledLu<'a> {
                 break;
             }
             let mut res = r.to_vec();
-            for (j, &x) in dq.iter().enumerate() {
-                if x != 0.0 {
-                    for (i, ri) in res.iter_mut().enumerate() {
-                        *ri -= self.jm[(i, j)] * x;
-                    }
-                }
-            }
+            self.jm.mul_add(&mut res, -1.0, &dq);
             for (x, c) in dq.iter_mut().zip(self.solve_once(&res)) {
                 *x += c;
             }
@@ -311,6 +324,7 @@ fn finish(asm: &Assembled, q: Vec<f64>, iterations: usize, residual: f64, ev: &E
 mod tests {
     use super::*;
     use crate::integrate::testutil::*;
+    use faer::Mat;
 
     fn diag(v: &[f64]) -> Mat<f64> {
         Mat::from_fn(v.len(), v.len(), |i, j| if i == j { v[i] } else { 0.0 })

@@ -5,6 +5,7 @@ use faer::Mat;
 use super::{beam, disk};
 use crate::bearing::{self, Bearing};
 use crate::error::{Error, Result};
+use crate::linalg::SparseMatrix;
 use crate::model::{BearingSpec, RigidCoupling, RotorSpec};
 
 /// An unbalance at a node: F = me (speed^2 cos(phi + phase) + accel sin(phi + phase), ...).
@@ -47,7 +48,8 @@ pub struct CouplingLoad {
     pub node_b: usize,
 }
 
-/// The assembled rotor. Matrices are dense (rotor models are small: tens to a few hundred DOFs).
+/// The assembled rotor. The global matrices are sparse (a shaft line is banded; a few thousand
+/// DOFs take a few MB); `to_dense()` gives dense copies for small models.
 #[derive(Debug)]
 pub struct Assembled {
     pub spec: RotorSpec,
@@ -55,12 +57,12 @@ pub struct Assembled {
     /// Base global DOF index of every node (x, y, rx, ry follow). The two flange nodes of a
     /// coupling share their DOFs.
     pub node_dof: Vec<usize>,
-    pub m: Mat<f64>,
-    pub g: Mat<f64>,
+    pub m: SparseMatrix,
+    pub g: SparseMatrix,
     /// Structural stiffness plus linear-bearing stiffness.
-    pub k: Mat<f64>,
+    pub k: SparseMatrix,
     /// damping_beta * structural stiffness plus linear-bearing damping.
-    pub c: Mat<f64>,
+    pub c: SparseMatrix,
     /// Gravity load W (N), along -y on translational DOFs.
     pub gravity: Vec<f64>,
     pub unbalances: Vec<Unbalance>,
@@ -124,7 +126,7 @@ pub fn node_dofs(spec: &RotorSpec) -> (Vec<usize>, usize) {
     (t.node_dof, t.n_dof)
 }
 
-fn add_element<const N: usize>(dst: &mut Mat<f64>, src: &nalgebra::SMatrix<f64, N, N>, dofs: &[usize; N], scale: f64) {
+fn add_element<const N: usize>(dst: &mut SparseMatrix, src: &nalgebra::SMatrix<f64, N, N>, dofs: &[usize; N], scale: f64) {
     for i in 0..N {
         for j in 0..N {
             dst[(dofs[i], dofs[j])] += scale * src[(i, j)];
@@ -151,9 +153,9 @@ pub fn assemble(spec: &RotorSpec) -> Result<Assembled> {
     let top = spec.topology();
     let (node_dof, n, first) = (top.node_dof, top.n_dof, top.shaft_first_nodes);
 
-    let mut m = Mat::<f64>::zeros(n, n);
-    let mut g = Mat::<f64>::zeros(n, n);
-    let mut k = Mat::<f64>::zeros(n, n);
+    let mut m = SparseMatrix::zeros(n, n);
+    let mut g = SparseMatrix::zeros(n, n);
+    let mut k = SparseMatrix::zeros(n, n);
     for (si, s) in spec.shafts.iter().enumerate() {
         for (ei, e) in s.elements().iter().enumerate() {
             let dofs = element_dofs(&node_dof, first[si] + ei);
@@ -178,12 +180,7 @@ pub fn assemble(spec: &RotorSpec) -> Result<Assembled> {
         add_element(&mut g, &disk::gyroscopic(c.polar_inertia), &dofs, 1.0);
     }
 
-    let mut c = Mat::<f64>::zeros(n, n);
-    for i in 0..n {
-        for j in 0..n {
-            c[(i, j)] = spec.damping_beta * k[(i, j)];
-        }
-    }
+    let mut c = k.map(|_, _, v| spec.damping_beta * v);
 
     // Coupling loads use the structural matrices only (bearings are not part of the elements).
     let mut couplings = Vec::with_capacity(spec.couplings.len());
@@ -239,8 +236,10 @@ pub fn assemble(spec: &RotorSpec) -> Result<Assembled> {
     if spec.gravity != 0.0 {
         for (i, w) in gravity.iter_mut().enumerate() {
             let mut s = 0.0;
-            for j in (1..n).step_by(4) {
-                s += m[(i, j)];
+            for &(j, v) in m.row(i) {
+                if j % 4 == 1 {
+                    s += v;
+                }
             }
             *w = -spec.gravity * s;
         }
@@ -288,7 +287,11 @@ mod tests {
         BearingSpec::Linear(LinearBearing { node, kxx: k, kyy: k, ..Default::default() })
     }
 
-    fn na(a: &Mat<f64>) -> DMatrix<f64> {
+    fn na(a: &SparseMatrix) -> DMatrix<f64> {
+        DMatrix::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)])
+    }
+
+    fn nad(a: &Mat<f64>) -> DMatrix<f64> {
         DMatrix::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)])
     }
 
@@ -661,7 +664,7 @@ mod tests {
         let cl = &a.couplings[0];
         let (d, v, acc) = crate::misalignment::offset(&cl.coupling, phi, w, al);
         let (d, v, acc) = (DVector::from_row_slice(&d), DVector::from_row_slice(&v), DVector::from_row_slice(&acc));
-        let want = -(na(&cl.k_b) * &d + (na(&cl.c_b) + na(&cl.g_b) * w) * &v + na(&cl.m_b) * &acc);
+        let want = -(nad(&cl.k_b) * &d + (nad(&cl.c_b) + nad(&cl.g_b) * w) * &v + nad(&cl.m_b) * &acc);
         let fmax = want.amax();
         for i in 0..a.n_dof {
             assert!((f[i] - want[i]).abs() <= 1e-12 * fmax, "row {i}");
@@ -672,7 +675,7 @@ mod tests {
         let b = assemble(&s2).unwrap();
         let mut g = vec![0.0; b.n_dof];
         crate::misalignment::coupling_loads(&b, phi, w, al, &mut g);
-        let kd = -(na(&cl.k_b) * &d);
+        let kd = -(nad(&cl.k_b) * &d);
         assert!(g.iter().zip(kd.iter()).all(|(x, y)| (x - y).abs() <= 1e-12 * fmax));
         assert!(f.iter().zip(&g).any(|(x, y)| (x - y).abs() > 1e-3 * fmax));
         // Rows outside the elements of shaft 1 next to the joint stay zero.

@@ -4,6 +4,7 @@
 use faer::linalg::solvers::Solve;
 use faer::Mat;
 
+use super::banded::{BandLevel, BandModel};
 use super::newton::Fail;
 use crate::fe::assemble::Assembled;
 
@@ -90,7 +91,9 @@ impl Coefs {
     }
 }
 
-/// Solution operators for one (speed, dt). Dense, column-major.
+/// Solution operators for one (speed, dt): dense, column-major, or (`band`) the band LU of
+/// K_hat, with which `md`, `y`, `hw`, `hu`, `kinv` and `eqv` stay empty (the step applies M, D
+/// and G in the band and solves instead).
 #[derive(Debug)]
 pub(super) struct Level {
     pub dt: f64,
@@ -113,17 +116,61 @@ pub(super) struct Level {
     /// [E | a2 K_hat^-1 M], E = 2 (a0 K_hat^-1 M + a1 K_hat^-1 D) - I: n x 2n, made by the
     /// tangent of average acceleration on first use (empty until then)
     pub eqv: Vec<f64>,
+    /// the band path's factors
+    pub band: Option<BandLevel>,
 }
 
 impl Level {
     /// Factorize K_hat for (dt, speed) and build the operators. `bd`: the bearing DOFs,
     /// `ext_rows`: the DOFs of the external load's columns (empty without one), `with_g`: keep
     /// K_hat^-1 G.
-    pub fn build(asm: &Assembled, bd: &[usize], ext_rows: &[usize], with_g: bool, sc: &Scheme, dt: f64, speed: f64) -> Result<Level, Fail> {
+    #[allow(clippy::too_many_arguments)]
+    pub fn build(
+        asm: &Assembled,
+        band: Option<&BandModel>,
+        bd: &[usize],
+        ext_rows: &[usize],
+        with_g: bool,
+        sc: &Scheme,
+        dt: f64,
+        speed: f64,
+    ) -> Result<Level, Fail> {
+        match band {
+            Some(model) => Self::build_band(asm, model, bd, sc, dt, speed),
+            None => Self::build_dense(asm, bd, ext_rows, with_g, sc, dt, speed),
+        }
+    }
+
+    /// The band path: the LU of K_hat and Z = K_hat^-1 P_B by nb band solves.
+    fn build_band(asm: &Assembled, model: &BandModel, bd: &[usize], sc: &Scheme, dt: f64, speed: f64) -> Result<Level, Fail> {
         let n = asm.n_dof;
         let c = Coefs::new(dt, sc);
-        let d = Mat::from_fn(n, n, |i, j| speed * asm.g[(i, j)] + asm.c[(i, j)]);
-        let kh = Mat::from_fn(n, n, |i, j| c.m0 * asm.m[(i, j)] + c.a1 * d[(i, j)] + asm.k[(i, j)]);
+        let bl = BandLevel::new(asm, model, &c, speed).map_err(|_| Fail::Singular { dt, speed })?;
+        let nb = bd.len();
+        let mut z = vec![0.0; n * nb];
+        for (k, &dof) in bd.iter().enumerate() {
+            let col = &mut z[k * n..(k + 1) * n];
+            col[dof] = 1.0;
+            model.solve_original(&bl.lu, col);
+        }
+        if z.iter().any(|x| !x.is_finite()) {
+            return Err(Fail::Singular { dt, speed });
+        }
+        let mut s = vec![0.0; nb * nb];
+        for j in 0..nb {
+            for (i, &dof) in bd.iter().enumerate() {
+                s[j * nb + i] = z[j * n + dof];
+            }
+        }
+        Ok(Level { dt, speed, c, md: vec![], y: vec![], hw: vec![], hu: vec![], z, s, kinv: vec![], eqv: vec![], band: Some(bl) })
+    }
+
+    fn build_dense(asm: &Assembled, bd: &[usize], ext_rows: &[usize], with_g: bool, sc: &Scheme, dt: f64, speed: f64) -> Result<Level, Fail> {
+        let n = asm.n_dof;
+        let c = Coefs::new(dt, sc);
+        let (m, g, k, cm) = (asm.m.to_dense(), asm.g.to_dense(), asm.k.to_dense(), asm.c.to_dense());
+        let d = Mat::from_fn(n, n, |i, j| speed * g[(i, j)] + cm[(i, j)]);
+        let kh = Mat::from_fn(n, n, |i, j| c.m0 * m[(i, j)] + c.a1 * d[(i, j)] + k[(i, j)]);
         let lu = kh.partial_piv_lu();
         let u = lu.U();
         if (0..n).any(|i| u[(i, i)] == 0.0 || !u[(i, i)].is_finite()) {
@@ -137,10 +184,10 @@ impl Level {
         let mut rhs = Mat::<f64>::zeros(n, ncols);
         for j in 0..n {
             for i in 0..n {
-                rhs[(i, j)] = asm.m[(i, j)];
+                rhs[(i, j)] = m[(i, j)];
                 rhs[(i, n + j)] = d[(i, j)];
                 if ny > 0 {
-                    rhs[(i, 2 * n + j)] = asm.g[(i, j)];
+                    rhs[(i, 2 * n + j)] = g[(i, j)];
                 }
             }
         }
@@ -179,7 +226,7 @@ impl Level {
                 s[j * nb + i] = z[j * n + dof];
             }
         }
-        Ok(Level { dt, speed, c, md, y: cols(2 * n, ny), hw: cols(cw, 1), hu: cols(cw + 1, 2 * nu), z, s, kinv: cols(ck, nk), eqv: vec![] })
+        Ok(Level { dt, speed, c, md, y: cols(2 * n, ny), hw: cols(cw, 1), hu: cols(cw + 1, 2 * nu), z, s, kinv: cols(ck, nk), eqv: vec![], band: None })
     }
 }
 

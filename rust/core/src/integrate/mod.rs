@@ -64,6 +64,7 @@
 //! [`level`] (coefficients and factorized operators), `newton` (the condensed Newton iteration),
 //! `kernels` (dense kernels), [`options`], [`response`], [`load`], [`profile`].
 
+mod banded;
 pub mod error;
 mod kernels;
 pub mod level;
@@ -78,7 +79,7 @@ pub mod stepper;
 pub mod tangent;
 
 pub use error::{StepError, StepErrorKind};
-pub use options::{NewmarkOptions, RecordOptions, Refactorization};
+pub use options::{LinearAlgebra, NewmarkOptions, RecordOptions, Refactorization};
 pub use response::{InitialState, Outcome, Response, State, Stats};
 pub use run::{simulate, Simulator};
 pub use stepper::{StepInfo, Stepper};

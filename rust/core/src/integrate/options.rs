@@ -14,6 +14,38 @@ pub enum Refactorization {
     RelativeSpeedChange(f64),
 }
 
+/// How the linear part of a step is stored and solved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LinearAlgebra {
+    /// Dense solution operators below [`BAND_CROSSOVER_DOF`] DOFs, band factors from there on
+    /// (the crossover measured on the size sweep of `benches/newmark.rs`, see
+    /// docs/performance.md).
+    #[default]
+    Auto,
+    /// Dense solution operators K_hat^-1 [M, D] (n x 2n): a step costs O(n^2); at most
+    /// [`DENSE_MAX_DOF`] DOFs.
+    Dense,
+    /// The band LU of K_hat in a bandwidth-reducing order, products and solves in the band: a
+    /// step costs O(n b).
+    Band,
+}
+
+/// Below this many DOFs [`LinearAlgebra::Auto`] uses dense operators.
+pub const BAND_CROSSOVER_DOF: usize = 100;
+/// Largest model for [`LinearAlgebra::Dense`] (its operators take 16 n^2 bytes: 400 MB here).
+pub const DENSE_MAX_DOF: usize = 5000;
+
+impl LinearAlgebra {
+    /// True when a model of `n` DOFs uses the band path.
+    pub fn banded(self, n: usize) -> bool {
+        match self {
+            LinearAlgebra::Auto => n >= BAND_CROSSOVER_DOF,
+            LinearAlgebra::Dense => false,
+            LinearAlgebra::Band => true,
+        }
+    }
+}
+
 /// What to record.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RecordOptions {
@@ -72,6 +104,8 @@ pub struct NewmarkOptions {
     pub callback_every: usize,
     /// Largest number of steps of one run (default 2^32): a longer run is refused up front.
     pub max_steps: usize,
+    /// Dense or band linear algebra (default: by model size).
+    pub linear_algebra: LinearAlgebra,
 }
 
 /// Upper bound of `max_iter` and `max_speed_passes`.
@@ -97,6 +131,7 @@ impl Default for NewmarkOptions {
             callback_interval: 0.1,
             callback_every: 0,
             max_steps: 1 << 32,
+            linear_algebra: LinearAlgebra::Auto,
         }
     }
 }

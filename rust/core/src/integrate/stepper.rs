@@ -16,18 +16,20 @@
 use faer::linalg::solvers::{PartialPivLu, Solve};
 use faer::Mat;
 
+use super::banded::BandModel;
 use super::error::{BearingFailure, StepError, StepErrorKind};
 use super::kernels::{gemv_add, gemv_add_sparse};
 use super::level::{same_dt, Level, LevelCache, Scheme};
 use super::load::ExternalLoad;
 use super::newton::{newton, Fail};
-use super::options::{NewmarkOptions, Refactorization};
+use super::options::{NewmarkOptions, Refactorization, DENSE_MAX_DOF};
 use super::profile::{RunClock, SpeedProfile};
 use super::response::{InitialState, State, Stats};
 use super::tangent::SubstepRecord;
 use crate::bearing::JournalState;
 use crate::error::{Error, Result};
 use crate::fe::assemble::Assembled;
+use crate::linalg::BandMatrix;
 
 /// What one call of [`Stepper::step`] did.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -60,8 +62,13 @@ pub struct Stepper<'a> {
     pub(super) speed_tol: f64,
     pub(super) g_is_zero: bool,
     pub(super) levels: LevelCache,
-    /// LU of M: initial accelerations and the acceleration rows of tangents
-    pub(super) m_lu: PartialPivLu<f64>,
+    /// the band form of the linear part (None: dense operators)
+    pub(super) band: Option<BandModel>,
+    /// dense LU of M (without `band`): initial accelerations and the acceleration rows of
+    /// tangents
+    pub(super) m_lu: Option<PartialPivLu<f64>>,
+    /// the speed profile varies: levels keep K_hat^-1 G for the speed-difference passes
+    pub(super) varying: bool,
     pub(super) clock: RunClock,
     /// the step size of [`Stepper::step`], s (NaN until set)
     pub(super) dt: f64,
@@ -87,6 +94,11 @@ pub struct Stepper<'a> {
     pub(super) fext: Vec<f64>,
     /// fext on ext_rows
     pub(super) fext_rows: Vec<f64>,
+    /// band path: s_n and t_n in the band order, padded by b zeros at both ends, and the
+    /// padded work vector of the band solve (length n + 2b)
+    pub(super) sp: Vec<f64>,
+    pub(super) tp: Vec<f64>,
+    pub(super) wp: Vec<f64>,
     pub(super) qb: Vec<f64>,
     pub(super) vc: Vec<f64>,
     pub(super) r: Vec<f64>,
@@ -146,8 +158,17 @@ impl<'a> Stepper<'a> {
             }
         }
         let speed_tol = tol.iter().map(|t| t.0).fold(opts.newton_rel_tol * opts.reference_length, f64::min);
-        let g_is_zero = (0..n).all(|j| (0..n).all(|i| asm.g[(i, j)] == 0.0));
+        let g_is_zero = asm.g.is_zero();
         let nb = bd.len();
+        let band = if opts.linear_algebra.banded(n) {
+            Some(BandModel::new(asm, g_is_zero).map_err(|e| Error::invalid("m", format!("pivot {} of the band LU", e.column), "the mass matrix is singular"))?)
+        } else if n > DENSE_MAX_DOF {
+            return Err(Error::invalid("linear_algebra", "Dense", format!("dense operators are limited to {DENSE_MAX_DOF} DOFs (the model has {n}): use Band or Auto")));
+        } else {
+            None
+        };
+        let m_lu = band.is_none().then(|| asm.m.to_dense().partial_piv_lu());
+        let pad = band.as_ref().map_or(0, |b| n + 2 * b.b);
         let scheme = Scheme::new(opts.rho_inf);
         let nx = if scheme.is_average_acceleration() { 3 * n } else { 4 * n };
         Ok(Stepper {
@@ -160,7 +181,9 @@ impl<'a> Stepper<'a> {
             speed_tol,
             g_is_zero,
             levels: LevelCache::new(opts.max_halvings as usize + 1),
-            m_lu: asm.m.partial_piv_lu(),
+            band,
+            m_lu,
+            varying: false,
             clock: SpeedProfile::Constant(0.0).evaluator().started(0.0, 0.0),
             dt: f64::NAN,
             x: vec![0.0; nx],
@@ -178,6 +201,9 @@ impl<'a> Stepper<'a> {
             st: vec![0.0; 2 * n],
             fext: vec![0.0; n],
             fext_rows: Vec::new(),
+            sp: vec![0.0; pad],
+            tp: vec![0.0; pad],
+            wp: vec![0.0; pad],
             qb: vec![0.0; nb],
             vc: vec![0.0; nb],
             r: vec![0.0; nb],
@@ -243,6 +269,7 @@ impl<'a> Stepper<'a> {
             InitialState::Given { q, v, .. } => (q.clone(), v.clone()),
         };
         self.clock = profile.evaluator().started(t0, phi0);
+        self.varying = !self.clock.is_constant();
         self.set_state(t0, phi0, &q, &v)
     }
 
@@ -401,20 +428,17 @@ impl<'a> Stepper<'a> {
         let n = self.n;
         let asm = self.asm;
         let (phi, w, dw) = self.clock.eval(self.t);
-        let mut rhs = Mat::<f64>::zeros(n, 1);
-        for i in 0..n {
-            rhs[(i, 0)] = asm.gravity[i];
-        }
+        let mut rhs = asm.gravity.clone();
         for u in &asm.unbalances {
             let (s, c) = (phi + u.phase).sin_cos();
-            rhs[(u.dof_x, 0)] += u.me * (w * w * c + dw * s);
-            rhs[(u.dof_y, 0)] += u.me * (w * w * s - dw * c);
+            rhs[u.dof_x] += u.me * (w * w * c + dw * s);
+            rhs[u.dof_y] += u.me * (w * w * s - dw * c);
         }
         if let Some(ext) = self.external.as_mut() {
             self.fext.fill(0.0);
             ext.add_load(self.t, phi, w, dw, &mut self.fext);
             for i in 0..n {
-                rhs[(i, 0)] += self.fext[i];
+                rhs[i] += self.fext[i];
             }
         }
         for (i, b) in asm.bearings.iter().enumerate() {
@@ -425,24 +449,39 @@ impl<'a> Stepper<'a> {
             })?;
             self.fb[2 * i] = f[0];
             self.fb[2 * i + 1] = f[1];
-            rhs[(b.dof_x, 0)] += f[0];
-            rhs[(b.dof_y, 0)] += f[1];
+            rhs[b.dof_x] += f[0];
+            rhs[b.dof_y] += f[1];
         }
-        for j in 0..n {
-            let (qj, vj) = (self.x[j], self.x[n + j]);
-            for i in 0..n {
-                rhs[(i, 0)] -= (w * asm.g[(i, j)] + asm.c[(i, j)]) * vj + asm.k[(i, j)] * qj;
-            }
+        let (q, v) = self.x[..2 * n].split_at(n);
+        asm.k.mul_add(&mut rhs, -1.0, q);
+        asm.c.mul_add(&mut rhs, -1.0, v);
+        if w != 0.0 {
+            asm.g.mul_add(&mut rhs, -w, v);
         }
-        self.m_lu.solve_in_place(rhs.as_mut());
+        self.solve_mass(&mut rhs);
         for i in 0..n {
-            let a = rhs[(i, 0)];
+            let a = rhs[i];
             if !a.is_finite() {
                 return Err(Error::Simulation { time: self.t, reason: "initial acceleration is not finite: is M singular?".into() });
             }
             self.x[2 * n + i] = a;
         }
         Ok(())
+    }
+
+    /// Solve M x = r in place (original numbering).
+    pub(super) fn solve_mass(&self, r: &mut [f64]) {
+        match (&self.band, &self.m_lu) {
+            (Some(b), _) => b.solve_original(&b.m_lu, r),
+            (None, Some(lu)) => {
+                let mut m = Mat::from_fn(r.len(), 1, |i, _| r[i]);
+                lu.solve_in_place(m.as_mut());
+                for (i, ri) in r.iter_mut().enumerate() {
+                    *ri = m[(i, 0)];
+                }
+            }
+            (None, None) => unreachable!("a stepper has a dense or a band mass solver"),
+        }
     }
 
     /// The K_hat^-1 columns kept for the external load.
@@ -457,11 +496,15 @@ impl<'a> Stepper<'a> {
     /// Make sure level (`set`, `lvl`) is factorized for a step of size `dt` at a speed
     /// acceptable for `w` (exactly `w` while tangents are tracked).
     fn ensure_level(&mut self, set: usize, lvl: usize, dt: f64, w: f64) -> std::result::Result<(), Fail> {
+        let need_y = (self.varying || self.tracking) && !self.g_is_zero && self.band.is_none();
         let ok = match self.levels.get(set, lvl) {
             None => false,
             // levels are keyed by the nominal step size, exactly
             Some(l) if l.dt != dt => false,
             Some(_) if self.g_is_zero => true,
+            // dense K_hat^-1 G is built only for runs whose speed varies and for tangents (the
+            // speed parameter): without it the level serves its own speed only
+            Some(l) if l.band.is_none() && l.y.is_empty() && (need_y || l.speed != w) => false,
             Some(l) if self.tracking => l.speed == w,
             Some(l) => match self.opts.refactorization {
                 Refactorization::EveryChange => l.speed == w,
@@ -470,7 +513,7 @@ impl<'a> Stepper<'a> {
         };
         if !ok {
             let ext = self.ext_cols();
-            let level = Level::build(self.asm, &self.bd, &ext, !self.g_is_zero, &self.scheme, dt, w)?;
+            let level = Level::build(self.asm, self.band.as_ref(), &self.bd, &ext, need_y, &self.scheme, dt, w)?;
             self.stats.factorizations += 1;
             *self.levels.slot(set, lvl) = Some(level);
         }
@@ -542,46 +585,97 @@ impl<'a> Stepper<'a> {
         let asm = self.asm;
 
         // linear predictor without the bearing forces
-        self.qlin_base.copy_from_slice(&lv.hw);
-        {
-            let (q, v, a) = (&self.x[..n], &self.x[n..2 * n], &self.x[2 * n..3 * n]);
-            let (s, t) = self.st.split_at_mut(n);
-            let (s, t) = (&mut s[..n], &mut t[..n]);
-            match c.alpha {
-                None => {
-                    for i in 0..n {
-                        s[i] = c.a0 * q[i] + c.a2 * v[i] + c.a3 * a[i];
-                        t[i] = c.a1 * q[i] + c.a4 * v[i] + c.a5 * a[i];
+        if let (Some(bl), Some(bm)) = (&lv.band, &self.band) {
+            let b = bm.b;
+            let ord = bm.ord.old();
+            {
+                let (q, v, a) = (&self.x[..n], &self.x[n..2 * n], &self.x[2 * n..3 * n]);
+                let (s, t) = (&mut self.sp[b..b + n], &mut self.tp[b..b + n]);
+                match c.alpha {
+                    None => {
+                        for k in 0..n {
+                            let i = ord[k];
+                            s[k] = c.a0 * q[i] + c.a2 * v[i] + c.a3 * a[i];
+                            t[k] = c.a1 * q[i] + c.a4 * v[i] + c.a5 * a[i];
+                        }
                     }
-                }
-                Some(al) => {
-                    // M qdd_{n+1} = cm M a_{n+1} + M (ba a_n - bq qdd_n)
-                    let qdd = &self.x[3 * n..4 * n];
-                    for i in 0..n {
-                        s[i] = al.cm * (c.a0 * q[i] + c.a2 * v[i] + c.a3 * a[i]) - al.ba * a[i] + al.bq * qdd[i];
-                        t[i] = c.a1 * q[i] + c.a4 * v[i] + c.a5 * a[i];
+                    Some(al) => {
+                        let qdd = &self.x[3 * n..4 * n];
+                        for k in 0..n {
+                            let i = ord[k];
+                            s[k] = al.cm * (c.a0 * q[i] + c.a2 * v[i] + c.a3 * a[i]) - al.ba * a[i] + al.bq * qdd[i];
+                            t[k] = c.a1 * q[i] + c.a4 * v[i] + c.a5 * a[i];
+                        }
                     }
                 }
             }
-        }
-        gemv_add(&mut self.qlin_base, &lv.md, &self.st);
-        for (k, u) in asm.unbalances.iter().enumerate() {
-            let (s, co) = (phi + u.phase).sin_cos();
-            let fx = u.me * (w * w * co + dw * s);
-            let fy = u.me * (w * w * s - dw * co);
-            gemv_add(&mut self.qlin_base, &lv.hu[2 * k * n..(2 * k + 2) * n], &[fx, fy]);
-        }
-        if let Some(ext) = self.external.as_mut() {
-            self.fext.fill(0.0);
-            ext.add_load(t_to, phi, w, dw, &mut self.fext);
-            match &self.ext_rows {
-                Some(rows) => {
-                    for (fk, &r) in self.fext_rows.iter_mut().zip(rows) {
-                        *fk = self.fext[r];
-                    }
-                    gemv_add(&mut self.qlin_base, &lv.kinv, &self.fext_rows);
+            // r = M s_n + D t_n + W + F_u + F_ext, then K_hat^-1 r in the band
+            BandMatrix::mul2_padded(&mut self.wp[b..b + n], &bm.m, &self.sp, &bl.d, &self.tp);
+            {
+                let r = &mut self.wp[b..b + n];
+                for (ri, wi) in r.iter_mut().zip(&bm.w) {
+                    *ri += wi;
                 }
-                None => gemv_add_sparse(&mut self.qlin_base, &lv.kinv, &self.fext),
+                for u in &asm.unbalances {
+                    let (s, co) = (phi + u.phase).sin_cos();
+                    r[bm.ord.new_of(u.dof_x)] += u.me * (w * w * co + dw * s);
+                    r[bm.ord.new_of(u.dof_y)] += u.me * (w * w * s - dw * co);
+                }
+                if let Some(ext) = self.external.as_mut() {
+                    self.fext.fill(0.0);
+                    ext.add_load(t_to, phi, w, dw, &mut self.fext);
+                    match &self.ext_rows {
+                        Some(rows) => rows.iter().for_each(|&i| r[bm.ord.new_of(i)] += self.fext[i]),
+                        None => (0..n).for_each(|i| r[bm.ord.new_of(i)] += self.fext[i]),
+                    }
+                }
+            }
+            bl.lu.solve_padded(&mut self.wp);
+            for k in 0..n {
+                self.qlin_base[ord[k]] = self.wp[b + k];
+            }
+        } else {
+            self.qlin_base.copy_from_slice(&lv.hw);
+            {
+                let (q, v, a) = (&self.x[..n], &self.x[n..2 * n], &self.x[2 * n..3 * n]);
+                let (s, t) = self.st.split_at_mut(n);
+                let (s, t) = (&mut s[..n], &mut t[..n]);
+                match c.alpha {
+                    None => {
+                        for i in 0..n {
+                            s[i] = c.a0 * q[i] + c.a2 * v[i] + c.a3 * a[i];
+                            t[i] = c.a1 * q[i] + c.a4 * v[i] + c.a5 * a[i];
+                        }
+                    }
+                    Some(al) => {
+                        // M qdd_{n+1} = cm M a_{n+1} + M (ba a_n - bq qdd_n)
+                        let qdd = &self.x[3 * n..4 * n];
+                        for i in 0..n {
+                            s[i] = al.cm * (c.a0 * q[i] + c.a2 * v[i] + c.a3 * a[i]) - al.ba * a[i] + al.bq * qdd[i];
+                            t[i] = c.a1 * q[i] + c.a4 * v[i] + c.a5 * a[i];
+                        }
+                    }
+                }
+            }
+            gemv_add(&mut self.qlin_base, &lv.md, &self.st);
+            for (k, u) in asm.unbalances.iter().enumerate() {
+                let (s, co) = (phi + u.phase).sin_cos();
+                let fx = u.me * (w * w * co + dw * s);
+                let fy = u.me * (w * w * s - dw * co);
+                gemv_add(&mut self.qlin_base, &lv.hu[2 * k * n..(2 * k + 2) * n], &[fx, fy]);
+            }
+            if let Some(ext) = self.external.as_mut() {
+                self.fext.fill(0.0);
+                ext.add_load(t_to, phi, w, dw, &mut self.fext);
+                match &self.ext_rows {
+                    Some(rows) => {
+                        for (fk, &r) in self.fext_rows.iter_mut().zip(rows) {
+                            *fk = self.fext[r];
+                        }
+                        gemv_add(&mut self.qlin_base, &lv.kinv, &self.fext_rows);
+                    }
+                    None => gemv_add_sparse(&mut self.qlin_base, &lv.kinv, &self.fext),
+                }
             }
         }
         // v_{n+1} = a1 q_{n+1} + vc on the bearing DOFs
@@ -603,8 +697,7 @@ impl<'a> Stepper<'a> {
             for i in 0..n {
                 self.vtmp[i] = self.x[n + i] + dt * self.x[2 * n + i];
             }
-            self.corr.fill(0.0);
-            gemv_add(&mut self.corr, &lv.y, &self.vtmp);
+            apply_y(lv, self.band.as_ref(), &self.vtmp, &mut self.sp, &mut self.wp, &mut self.corr);
             self.corr.iter_mut().for_each(|x| *x *= -delta);
             let mut converged = false;
             let mut change = f64::INFINITY;
@@ -621,8 +714,7 @@ impl<'a> Stepper<'a> {
                 }
                 // corr_new - corr = -delta Y v_new - corr, computed in qlin (free now)
                 self.qlin.copy_from_slice(&self.corr);
-                self.corr.fill(0.0);
-                gemv_add(&mut self.corr, &lv.y, &self.vtmp);
+                apply_y(lv, self.band.as_ref(), &self.vtmp, &mut self.sp, &mut self.wp, &mut self.corr);
                 change = 0.0;
                 for i in 0..n {
                     self.corr[i] *= -delta;
@@ -734,6 +826,30 @@ impl<'a> Stepper<'a> {
             ),
         };
         StepError { time, kind, bearing, reason }
+    }
+}
+
+/// out = K_hat^-1 G v (dense: the operator Y; band: a product with G and a band solve, `sp` and
+/// `wp` the stepper's padded work vectors).
+fn apply_y(lv: &Level, band: Option<&BandModel>, v: &[f64], sp: &mut [f64], wp: &mut [f64], out: &mut [f64]) {
+    match (&lv.band, band) {
+        (Some(bl), Some(bm)) => {
+            let (n, b) = (v.len(), bm.b);
+            let ord = bm.ord.old();
+            for k in 0..n {
+                sp[b + k] = v[ord[k]];
+            }
+            let g = bm.g.as_ref().expect("G is nonzero when the speed passes run");
+            g.mul_padded::<false>(&mut wp[b..b + n], sp);
+            bl.lu.solve_padded(wp);
+            for k in 0..n {
+                out[ord[k]] = wp[b + k];
+            }
+        }
+        _ => {
+            out.fill(0.0);
+            gemv_add(out, &lv.y, v);
+        }
     }
 }
 

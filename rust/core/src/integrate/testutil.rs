@@ -2,6 +2,8 @@
 
 use faer::Mat;
 
+use crate::linalg::SparseMatrix;
+
 use crate::bearing::{Bearing, ForceJacobian, JournalState};
 use crate::error::{Error, Result};
 use crate::fe::assemble::{Assembled, NonlinearBearing, Unbalance};
@@ -36,7 +38,7 @@ pub fn short_bearing_rotor() -> Assembled {
     use crate::bearing::short::ShortBearing;
     use crate::model::ShortBearingSpec;
     let mut asm = shaft(4, 0.2, 0.03, 2, (5.0, 0.02, 0.04), (0.0, 0.0));
-    asm.c = Mat::from_fn(asm.n_dof, asm.n_dof, |i, j| 1e-5 * asm.k[(i, j)]);
+    asm.c = asm.k.map(|_, _, v| 1e-5 * v);
     for node in [0, 4] {
         let spec = ShortBearingSpec { node, radius: 0.015, length: 0.01, clearance: 1e-4, viscosity: 0.02 };
         asm.bearings.push(nonlinear(node, ShortBearing::new(&spec).unwrap()));
@@ -48,8 +50,13 @@ pub fn short_bearing_rotor() -> Assembled {
     asm
 }
 
-/// An Assembled value from its parts (node_dof: one node every 4 DOFs).
+/// An Assembled value from its (dense) parts (node_dof: one node every 4 DOFs).
 pub fn assembled(m: Mat<f64>, g: Mat<f64>, k: Mat<f64>, c: Mat<f64>) -> Assembled {
+    from_parts(SparseMatrix::from_dense(&m), SparseMatrix::from_dense(&g), SparseMatrix::from_dense(&k), SparseMatrix::from_dense(&c))
+}
+
+/// An Assembled value from its sparse parts (node_dof: one node every 4 DOFs).
+pub fn from_parts(m: SparseMatrix, g: SparseMatrix, k: SparseMatrix, c: SparseMatrix) -> Assembled {
     let n = m.nrows();
     Assembled {
         spec: empty_spec(),
@@ -134,10 +141,10 @@ pub fn shaft(n_el: usize, l: f64, d: f64, disk_node: usize, disk: (f64, f64, f64
     let (rho, e) = (7800.0, 2.1e11);
     let area = std::f64::consts::PI * d * d / 4.0;
     let inertia = std::f64::consts::PI * d.powi(4) / 64.0;
-    let mut m = Mat::<f64>::zeros(n, n);
-    let mut k = Mat::<f64>::zeros(n, n);
-    let mut g = Mat::<f64>::zeros(n, n);
-    let mut c = Mat::<f64>::zeros(n, n);
+    let mut m = SparseMatrix::zeros(n, n);
+    let mut k = SparseMatrix::zeros(n, n);
+    let mut g = SparseMatrix::zeros(n, n);
+    let mut c = SparseMatrix::zeros(n, n);
     let ke = {
         let f = e * inertia / l.powi(3);
         [
@@ -186,7 +193,7 @@ pub fn shaft(n_el: usize, l: f64, d: f64, disk_node: usize, disk: (f64, f64, f64
             c[(dof, dof)] += support.1;
         }
     }
-    assembled(m, g, k, c)
+    from_parts(m, g, k, c)
 }
 
 /// Isotropic spring stiffening towards the wall: F = -k1 (x, y) / (1 - r^2 / c^2) - cd (vx, vy).

@@ -93,8 +93,9 @@ pub fn linear_stability(
 ) -> Result<LinearStability> {
     let equilibrium = static_equilibrium(asm, speed, 0.0, static_load, opts)?;
     let n = asm.n_dof;
-    let mut k = asm.k.clone();
-    let mut d = Mat::from_fn(n, n, |i, j| speed * asm.g[(i, j)] + asm.c[(i, j)]);
+    let mut k = asm.k.to_dense();
+    let (g, c) = (asm.g.to_dense(), asm.c.to_dense());
+    let mut d = Mat::from_fn(n, n, |i, j| speed * g[(i, j)] + c[(i, j)]);
     for (b, lb) in asm.bearings.iter().zip(&equilibrium.bearings) {
         let dofs = [b.dof_x, b.dof_y];
         for r in 0..2 {
@@ -105,7 +106,7 @@ pub fn linear_stability(
             }
         }
     }
-    let lu = asm.m.partial_piv_lu();
+    let lu = asm.m.to_dense().partial_piv_lu();
     let mk = lu.solve(&k);
     let md = lu.solve(&d);
     let a = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {

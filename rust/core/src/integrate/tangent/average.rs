@@ -6,12 +6,49 @@ use super::operators::bearing_operators;
 use super::{Explicit, Parameter, ParamForce, SubstepRecord, TangentBatch};
 use crate::error::{Error, Result};
 use crate::integrate::kernels::{gemm_rm, gemv_add, gemv_add_sparse};
+use crate::fe::assemble::Assembled;
+use crate::integrate::banded::BandModel;
 use crate::integrate::level::Level;
 use crate::integrate::stepper::Stepper;
 
+/// `K_hat^-1 (M s + D t)` of a level, added to `u` (`st` = [s; t]).
+pub(super) fn add_md(u: &mut [f64], lv: &Level, st: &[f64], asm: &Assembled, band: Option<&BandModel>) {
+    match (&lv.band, band) {
+        (Some(bl), Some(bm)) => {
+            let n = u.len();
+            let (s, t) = st.split_at(n);
+            let mut r = vec![0.0; n];
+            asm.m.mul_add(&mut r, 1.0, s);
+            asm.c.mul_add(&mut r, 1.0, t);
+            if lv.speed != 0.0 {
+                asm.g.mul_add(&mut r, lv.speed, t);
+            }
+            bm.solve_original(&bl.lu, &mut r);
+            u.iter_mut().zip(&r).for_each(|(a, b)| *a += b);
+        }
+        _ => gemv_add(u, &lv.md, st),
+    }
+}
+
 /// `K_hat^-1 f` for an explicit forcing derivative, added to `u`.
-fn add_forcing(u: &mut [f64], f: &ParamForce, lv: &Level, ext_rows: Option<&[usize]>, with_g: bool) {
+pub(super) fn add_forcing(u: &mut [f64], f: &ParamForce, lv: &Level, ext_rows: Option<&[usize]>, with_g: bool, asm: &Assembled, band: Option<&BandModel>) {
     let n = u.len();
+    if let (Some(bl), Some(bm)) = (&lv.band, band) {
+        let mut r = vec![0.0; n];
+        for (un, fu) in asm.unbalances.iter().zip(&f.unbalance) {
+            r[un.dof_x] += fu[0];
+            r[un.dof_y] += fu[1];
+        }
+        for (ri, e) in r.iter_mut().zip(&f.external) {
+            *ri += e;
+        }
+        if !f.v.is_empty() && with_g {
+            asm.g.mul_add(&mut r, -1.0, &f.v);
+        }
+        bm.solve_original(&bl.lu, &mut r);
+        u.iter_mut().zip(&r).for_each(|(a, b)| *a += b);
+        return;
+    }
     for (kb, fu) in f.unbalance.iter().enumerate() {
         gemv_add(u, &lv.hu[2 * kb * n..(2 * kb + 2) * n], fu);
     }
@@ -45,7 +82,7 @@ impl Stepper<'_> {
         // level
         match self.levels.slot(rec.set, rec.depth) {
             None => return Err(Error::invalid("tangent", "stale", "the step's factorization is gone")),
-            Some(lv) if lv.eqv.is_empty() => {
+            Some(lv) if lv.eqv.is_empty() && lv.band.is_none() => {
                 let c = lv.c;
                 let mut e = vec![0.0; (2 * n + nb) * n];
                 let (md_m, md_d) = lv.md.split_at(n * n);
@@ -71,17 +108,37 @@ impl Stepper<'_> {
         // the batch is row-major here: row r (a state component) over all columns
         let ts_col = params.iter().position(|p| *p == Parameter::TimeScale).map(|i| n_state + i);
 
+        let (asm, band) = (self.asm, self.band.as_ref());
         // 1. u = [E | a2 K_hat^-1 M | Z] [dq; dv; dF_n]
-        gemm_rm::<false>(ql, n, cols, &lv.eqv, 2 * n + nb, data, cols);
+        match (&lv.band, band) {
+            (Some(bl), Some(bm)) => {
+                // K_hat^-1 (M (2 m0 dq + a2 dv) + D (2 a1 dq)) - dq + Z dF_n, in the band
+                let (dq, dv) = (&data[..n * cols], &data[n * cols..2 * n * cols]);
+                let x1: Vec<f64> = dq.iter().zip(dv).map(|(q, v)| 2.0 * c.m0 * q + c.a2 * v).collect();
+                let ql = &mut ql[..n * cols];
+                ql.fill(0.0);
+                asm.m.mul_rows_add(ql, 1.0, &x1, cols);
+                asm.c.mul_rows_add(ql, 2.0 * c.a1, dq, cols);
+                if lv.speed != 0.0 {
+                    asm.g.mul_rows_add(ql, 2.0 * c.a1 * lv.speed, dq, cols);
+                }
+                bm.solve_rows_original(&bl.lu, ql, cols);
+                ql.iter_mut().zip(dq).for_each(|(u, q)| *u -= q);
+                if nb > 0 {
+                    gemm_rm::<true>(ql, n, cols, &lv.z, nb, &data[2 * n * cols..], cols);
+                }
+            }
+            _ => gemm_rm::<false>(ql, n, cols, &lv.eqv, 2 * n + nb, data, cols),
+        }
         // 2. the parameters: the explicit forcing at the start and the end of the step, and the
         //    coefficients' dependence on the step size
         let mut u = vec![0.0; n];
         for (pi, p) in params.iter().enumerate() {
             let j = n_state + pi;
             u.iter_mut().for_each(|v| *v = 0.0);
-            add_forcing(&mut u, &pstart[pi], lv, ext_rows, with_g);
+            add_forcing(&mut u, &pstart[pi], lv, ext_rows, with_g, asm, band);
             let (_, end) = &ex.forcing[pi];
-            add_forcing(&mut u, end, lv, ext_rows, with_g);
+            add_forcing(&mut u, end, lv, ext_rows, with_g, asm, band);
             if *p == Parameter::TimeScale {
                 // K_hat^-1 (M s + D t) of d(a', v')/ds at a fixed end state
                 let mut st = vec![0.0; 2 * n];
@@ -90,7 +147,7 @@ impl Stepper<'_> {
                     st[i] = 2.0 * c.a0 * dqi - c.a2 * x0[n + i];
                     st[n + i] = c.a1 * dqi + c.a5 * x0[2 * n + i];
                 }
-                gemv_add(&mut u, &lv.md, &st);
+                add_md(&mut u, lv, &st, asm, band);
             }
             for (i, ui) in u.iter().enumerate() {
                 ql[i * cols + j] += ui;

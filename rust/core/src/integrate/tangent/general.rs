@@ -1,9 +1,10 @@
 //! The tangent propagation on the (dq, dv, da, dqdd) layout of the generalized-alpha scheme.
 
+use super::average::{add_forcing, add_md};
 use super::operators::{bearing_operators, update_columns};
 use super::{Explicit, Parameter, SubstepRecord, TangentBatch};
 use crate::error::{Error, Result};
-use crate::integrate::kernels::{gemm_add, gemm_set, gemv_add, gemv_add_sparse};
+use crate::integrate::kernels::{gemm_add, gemm_set, gemv_add};
 use crate::integrate::stepper::Stepper;
 
 impl Stepper<'_> {
@@ -50,29 +51,19 @@ impl Stepper<'_> {
             }
         }
         // 2. u = md [ds; dt]
-        gemm_set(ql, n, cols, &lv.md, 2 * n, st, 2 * n);
+        let (asm, band) = (self.asm, self.band.as_ref());
+        if lv.band.is_some() {
+            for j in 0..cols {
+                let u = &mut ql[j * n..(j + 1) * n];
+                u.fill(0.0);
+                add_md(u, lv, &st[2 * n * j..2 * n * (j + 1)], asm, band);
+            }
+        } else {
+            gemm_set(ql, n, cols, &lv.md, 2 * n, st, 2 * n);
+        }
         // 3. forcing derivatives of the parameter columns, and -G v' for the speed
         for (j, f) in &ex.forcing {
-            let u = &mut ql[j * n..(j + 1) * n];
-            for (kb, fu) in f.unbalance.iter().enumerate() {
-                gemv_add(u, &lv.hu[2 * kb * n..(2 * kb + 2) * n], fu);
-            }
-            if !f.external.is_empty() {
-                match &self.ext_rows {
-                    Some(rws) => {
-                        let gr: Vec<f64> = rws.iter().map(|&r| f.external[r]).collect();
-                        gemv_add(u, &lv.kinv, &gr);
-                    }
-                    None => gemv_add_sparse(u, &lv.kinv, &f.external),
-                }
-            }
-            if !f.v.is_empty() && !self.g_is_zero {
-                let mut gv = vec![0.0; n];
-                gemv_add(&mut gv, &lv.y, &f.v);
-                for (ui, gi) in u.iter_mut().zip(&gv) {
-                    *ui -= gi;
-                }
-            }
+            add_forcing(&mut ql[j * n..(j + 1) * n], f, lv, self.ext_rows.as_deref(), !self.g_is_zero, asm, band);
         }
         // 4. the bearing correction: with W = (I - S J)^-1 and the velocity's explicit part dvc,
         //    dF = J W u_B + (J W S + I) (dF/dv dvc + f_B) = P1 u_B + P2 dvc + P3 f_B,

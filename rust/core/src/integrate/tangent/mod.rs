@@ -61,7 +61,6 @@ mod average;
 mod general;
 mod operators;
 
-use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef};
 
 use super::stepper::Stepper;
@@ -258,20 +257,21 @@ impl<'a> Stepper<'a> {
         for j in (0..n_state).filter(|_| !average) {
             let col = &data[j * rows..j * rows + 2 * n];
             let (dq, dv) = col.split_at(n);
-            for l in 0..n {
-                let (ql, vl) = (dq[l], dv[l]);
-                if ql != 0.0 || vl != 0.0 {
-                    for i in 0..n {
-                        rhs[(i, j)] -= asm.k[(i, l)] * ql + (w * asm.g[(i, l)] + asm.c[(i, l)]) * vl;
-                    }
-                }
+            let mut r = vec![0.0; n];
+            asm.k.mul_add(&mut r, -1.0, dq);
+            asm.c.mul_add(&mut r, -1.0, dv);
+            if w != 0.0 {
+                asm.g.mul_add(&mut r, -w, dv);
             }
             for (b, jb) in asm.bearings.iter().zip(&jac) {
                 let d = [dq[b.dof_x], dq[b.dof_y], dv[b.dof_x], dv[b.dof_y]];
-                for r in 0..2 {
-                    let dof = if r == 0 { b.dof_x } else { b.dof_y };
-                    rhs[(dof, j)] += jb[r][0] * d[0] + jb[r][1] * d[1] + jb[r][2] * d[2] + jb[r][3] * d[3];
+                for k in 0..2 {
+                    let dof = if k == 0 { b.dof_x } else { b.dof_y };
+                    r[dof] += jb[k][0] * d[0] + jb[k][1] * d[1] + jb[k][2] * d[2] + jb[k][3] * d[3];
                 }
+            }
+            for (i, ri) in r.into_iter().enumerate() {
+                rhs[(i, j)] = ri;
             }
         }
         // the bearing force perturbation at the start (average acceleration)
@@ -310,11 +310,10 @@ impl<'a> Stepper<'a> {
                     fprev[j * nb + 2 * k] = d[0];
                     fprev[j * nb + 2 * k + 1] = d[1];
                 }
-                let v = &self.x[n..2 * n];
-                for l in 0..n {
-                    for i in 0..n {
-                        rhs[(i, j)] -= asm.g[(i, l)] * v[l];
-                    }
+                let mut gv = vec![0.0; n];
+                asm.g.mul_add(&mut gv, 1.0, &self.x[n..2 * n]);
+                for (i, g) in gv.into_iter().enumerate() {
+                    rhs[(i, j)] -= g;
                 }
             }
         }
@@ -331,11 +330,13 @@ impl<'a> Stepper<'a> {
             data = rm;
         } else {
             // the physical acceleration rows; the algorithmic acceleration is the seed's
-            self.m_lu.solve_in_place(rhs.as_mut());
+            let mut col = vec![0.0; n];
             for j in 0..cols {
-                for i in 0..n {
-                    data[j * rows + 3 * n + i] = rhs[(i, j)];
+                for (i, ci) in col.iter_mut().enumerate() {
+                    *ci = rhs[(i, j)];
                 }
+                self.solve_mass(&mut col);
+                data[j * rows + 3 * n..j * rows + 4 * n].copy_from_slice(&col);
             }
         }
         Ok(TangentBatch {

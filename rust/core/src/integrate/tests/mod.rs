@@ -1,3 +1,4 @@
 mod newmark;
 mod stepper;
 mod tangent;
+mod banded;

@@ -192,7 +192,7 @@ fn steady_unbalance_response_matches_frequency_domain() {
     assert!(err < 3e-4, "relative steady-state error {err:e}");
     // the gyroscopic term matters here: the response without it differs by far more
     let mut asm0 = build();
-    asm0.g = Mat::zeros(asm0.n_dof, asm0.n_dof);
+    asm0.g = crate::linalg::SparseMatrix::zeros(asm0.n_dof, asm0.n_dof);
     let (qr0, qi0) = frequency_response(&asm0, ww, &u);
     assert!((qr0[6] - qr[6]).hypot(qi0[6] - qi[6]) > 1e-2 * amp_r);
 }
@@ -233,7 +233,7 @@ fn reference_full_newton(asm: &Assembled, w: f64, t_end: f64, dt: f64) -> Vec<Ve
     let mut a = {
         let (fb, _) = bforce(&q, &v);
         let mut rhs = Mat::from_fn(n, 1, |i, _| fext(0.0)[i] + fb[i]);
-        asm.m.partial_piv_lu().solve_in_place(rhs.as_mut());
+        asm.m.to_dense().partial_piv_lu().solve_in_place(rhs.as_mut());
         (0..n).map(|i| rhs[(i, 0)]).collect::<Vec<_>>()
     };
     let mut out = vec![q.clone()];

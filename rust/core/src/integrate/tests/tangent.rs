@@ -20,7 +20,7 @@ type LinearLaw = (usize, usize, [[f64; 2]; 2], [[f64; 2]; 2]);
 
 fn first_order(asm: &Assembled, w: f64, extra: &[LinearLaw]) -> Mat<f64> {
     let n = asm.n_dof;
-    let mut k = asm.k.clone();
+    let mut k = asm.k.to_dense();
     let mut d = Mat::from_fn(n, n, |i, j| w * asm.g[(i, j)] + asm.c[(i, j)]);
     for (dx, dy, kb, cb) in extra {
         let dofs = [*dx, *dy];
@@ -31,7 +31,7 @@ fn first_order(asm: &Assembled, w: f64, extra: &[LinearLaw]) -> Mat<f64> {
             }
         }
     }
-    let lu = asm.m.partial_piv_lu();
+    let lu = asm.m.to_dense().partial_piv_lu();
     let mk = lu.solve(&k);
     let md = lu.solve(&d);
     Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
@@ -75,7 +75,7 @@ fn linear_rotor_case(nodes: &[usize]) {
     // gyroscopic shaft on linear supports plus two bearings given as (linear) nonlinear laws, so
     // that the bearing correction of the tangent is exercised exactly
     let mut asm = shaft(4, 0.2, 0.03, 1, (5.0, 0.02, 0.04), (2e6, 300.0));
-    asm.c = Mat::from_fn(asm.n_dof, asm.n_dof, |i, j| asm.c[(i, j)] + 2e-5 * asm.k[(i, j)]);
+    asm.c = crate::linalg::SparseMatrix::lin_comb(1.0, &asm.c, 2e-5, &asm.k);
     let (k1, kc, cd) = (3e6, 8e5, 400.0);
     for &node in nodes {
         asm.bearings.push(nonlinear(node, CubicBearing::new(k1, 0.0, kc, cd, 1e-3)));
