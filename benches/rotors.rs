@@ -85,3 +85,23 @@ pub fn equilibrium_start(asm: &Assembled, speed: f64) -> InitialState {
     InitialState::Given { time: 0.0, phi: 0.0, v: vec![0.0; asm.n_dof], q: eq.q }
 }
 
+
+/// A uniform steel shaft (1.2 m, 40 mm) of `n_el` elements on four short bearings (at the ends
+/// and at the thirds), gravity and stiffness-proportional damping: the size sweep's model
+/// (4 (n_el + 1) DOFs).
+#[allow(dead_code)]
+pub fn uniform_shaft(n_el: usize) -> Assembled {
+    let steel = Material { density: 7800.0, youngs_modulus: 206.7e9, poisson_ratio: 0.3 };
+    let element = Element { length: 1.2 / n_el as f64, outer_diameter: 0.04, inner_diameter: 0.0, material: steel };
+    let bearing = |node| BearingSpec::Short(ShortBearingSpec { node, radius: 0.02, length: 0.02, clearance: 1e-4, viscosity: 0.02 });
+    let spec = RotorSpec {
+        shafts: vec![Shaft::from_elements(&vec![element; n_el])],
+        couplings: vec![],
+        disks: vec![],
+        bearings: [0, n_el / 3, 2 * n_el / 3, n_el].into_iter().map(bearing).collect(),
+        damping_beta: 2.5e-4,
+        gravity: 9.81,
+        misalignment_model: Default::default(),
+    };
+    assemble(&spec).expect("uniform shaft")
+}

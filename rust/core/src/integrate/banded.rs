@@ -5,7 +5,7 @@
 
 use super::level::Coefs;
 use crate::fe::assemble::Assembled;
-use crate::linalg::band::{BandLu, BandMatrix, SingularPivot};
+use crate::linalg::band::{row_width, BandLu, BandMatrix, SingularPivot};
 use crate::linalg::order::{band_ordering, Ordering};
 use crate::linalg::symmetric_pattern;
 
@@ -15,6 +15,8 @@ pub(super) struct BandModel {
     pub ord: Ordering,
     /// half bandwidth in `ord`
     pub b: usize,
+    /// offset of the values in the padded work vector of the band solves
+    pub pad: usize,
     pub m: BandMatrix,
     /// G (None when G = 0)
     pub g: Option<BandMatrix>,
@@ -33,7 +35,7 @@ impl BandModel {
         let g = (!g_is_zero).then(|| BandMatrix::from_sparse(&[(1.0, &asm.g)], &ord, b));
         let m_lu = factor(asm, &ord, b, [1.0, 0.0, 0.0, 0.0])?;
         let w = ord.old().iter().map(|&o| asm.gravity[o]).collect();
-        Ok(BandModel { ord, b, m, g, m_lu, w })
+        Ok(BandModel { ord, b, pad: row_width(b, b), m, g, m_lu, w })
     }
 
     /// Solve A x = r for a right-hand side in the original numbering (`lu` in the band order).
@@ -63,8 +65,10 @@ impl BandModel {
 }
 
 /// The band LU of `cm M + cg G + cc C + ck K` in the order `ord`.
+/// Without row swaps (see [`BandLu::factor_with`]) unless the factors grow, then with partial
+/// pivoting.
 pub(super) fn factor(asm: &Assembled, ord: &Ordering, b: usize, [cm, cg, cc, ck]: [f64; 4]) -> Result<BandLu, SingularPivot> {
-    BandLu::factor(asm.n_dof, b, b, |set| {
+    let fill = |set: &mut dyn FnMut(usize, usize, f64)| {
         for (coef, a) in [(cm, &asm.m), (cg, &asm.g), (cc, &asm.c), (ck, &asm.k)] {
             if coef != 0.0 {
                 for (i, j, v) in a.iter() {
@@ -72,7 +76,8 @@ pub(super) fn factor(asm: &Assembled, ord: &Ordering, b: usize, [cm, cg, cc, ck]
                 }
             }
         }
-    })
+    };
+    BandLu::factor_with(asm.n_dof, b, b, false, fill).or_else(|_| BandLu::factor_with(asm.n_dof, b, b, true, fill))
 }
 
 /// The band operators of one factorization level.

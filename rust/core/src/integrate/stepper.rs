@@ -169,6 +169,7 @@ impl<'a> Stepper<'a> {
         };
         let m_lu = band.is_none().then(|| asm.m.to_dense().partial_piv_lu());
         let pad = band.as_ref().map_or(0, |b| n + 2 * b.b);
+        let wpad = band.as_ref().map_or(0, |b| n + 2 * b.pad);
         let scheme = Scheme::new(opts.rho_inf);
         let nx = if scheme.is_average_acceleration() { 3 * n } else { 4 * n };
         Ok(Stepper {
@@ -203,7 +204,7 @@ impl<'a> Stepper<'a> {
             fext_rows: Vec::new(),
             sp: vec![0.0; pad],
             tp: vec![0.0; pad],
-            wp: vec![0.0; pad],
+            wp: vec![0.0; wpad],
             qb: vec![0.0; nb],
             vc: vec![0.0; nb],
             r: vec![0.0; nb],
@@ -610,9 +611,10 @@ impl<'a> Stepper<'a> {
                 }
             }
             // r = M s_n + D t_n + W + F_u + F_ext, then K_hat^-1 r in the band
-            BandMatrix::mul2_padded(&mut self.wp[b..b + n], &bm.m, &self.sp, &bl.d, &self.tp);
+            let p = bm.pad;
+            BandMatrix::mul2_padded(&mut self.wp[p..p + n], &bm.m, &self.sp, &bl.d, &self.tp);
             {
-                let r = &mut self.wp[b..b + n];
+                let r = &mut self.wp[p..p + n];
                 for (ri, wi) in r.iter_mut().zip(&bm.w) {
                     *ri += wi;
                 }
@@ -632,7 +634,7 @@ impl<'a> Stepper<'a> {
             }
             bl.lu.solve_padded(&mut self.wp);
             for k in 0..n {
-                self.qlin_base[ord[k]] = self.wp[b + k];
+                self.qlin_base[ord[k]] = self.wp[p + k];
             }
         } else {
             self.qlin_base.copy_from_slice(&lv.hw);
@@ -840,10 +842,11 @@ fn apply_y(lv: &Level, band: Option<&BandModel>, v: &[f64], sp: &mut [f64], wp: 
                 sp[b + k] = v[ord[k]];
             }
             let g = bm.g.as_ref().expect("G is nonzero when the speed passes run");
-            g.mul_padded::<false>(&mut wp[b..b + n], sp);
+            let p = bm.pad;
+            g.mul_padded::<false>(&mut wp[p..p + n], sp);
             bl.lu.solve_padded(wp);
             for k in 0..n {
-                out[ord[k]] = wp[b + k];
+                out[ord[k]] = wp[p + k];
             }
         }
         _ => {

@@ -95,6 +95,12 @@ impl BandMatrix {
     }
 }
 
+/// Row width of the fast solve's factors for half bandwidths (kl, ku): 8 up to 8 (one fixed-size
+/// kernel, the usual case: 4 DOFs per node give 7), else the larger of the two.
+pub fn row_width(kl: usize, ku: usize) -> usize {
+    kl.max(ku).max(8)
+}
+
 /// The factorization failed: a zero (or non-finite) pivot in column `column`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SingularPivot {
@@ -115,9 +121,11 @@ pub struct BandLu {
     ipiv: Vec<usize>,
     /// no row was swapped: the row-form factors below are used
     fast: bool,
-    /// fast path: row i holds L[i, i - kl + k] (k = 0..kl; 0 before the first column)
+    /// row width of the fast path's factors ([`row_width`])
+    w: usize,
+    /// fast path: row i holds L[i, i - w + k] (k = 0..w; 0 outside the band and the matrix)
     lrow: Vec<f64>,
-    /// fast path: row i holds U[i, i + 1 + k] / U[i, i] (k = 0..ku; 0 past the last column)
+    /// fast path: row i holds U[i, i + 1 + k] / U[i, i] (k = 0..w; 0 outside)
     urow: Vec<f64>,
     dinv: Vec<f64>,
 }
@@ -126,6 +134,16 @@ impl BandLu {
     /// Factorize the n x n band matrix whose entries are given by `fill(set)`: `set(i, j, v)`
     /// adds v at (i, j), |i - j| within (kl, ku).
     pub fn factor(n: usize, kl: usize, ku: usize, fill: impl FnOnce(&mut dyn FnMut(usize, usize, f64))) -> Result<BandLu, SingularPivot> {
+        Self::factor_with(n, kl, ku, true, fill)
+    }
+
+    /// [`Self::factor`] without row swaps when `pivoting` is false: stable for a matrix whose
+    /// symmetric part is positive definite and dominates its skew part (Golub & Van Loan 2013,
+    /// sec. 4.4.4), as the effective matrix of an implicit step (a0 M + a1 (C + w G) + K) and M.
+    /// Partial pivoting would swap rows there only because translations and rotations have
+    /// different units. Refused (`SingularPivot`) when the factors grow by more than 1e8 over the
+    /// matrix, so that the caller can factorize again with pivoting.
+    pub fn factor_with(n: usize, kl: usize, ku: usize, pivoting: bool, fill: impl FnOnce(&mut dyn FnMut(usize, usize, f64))) -> Result<BandLu, SingularPivot> {
         let ldab = 2 * kl + ku + 1;
         let kv = kl + ku;
         let mut ab = vec![0.0; ldab * n];
@@ -134,6 +152,7 @@ impl BandLu {
             ab[j * ldab + kv + i - j] += v;
         });
         let at = |i: usize, j: usize| j * ldab + kv + i - j;
+        let amax = ab.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let mut ipiv = vec![0usize; n];
         let mut ju = 0usize;
         let mut fast = true;
@@ -141,12 +160,16 @@ impl BandLu {
             let km = kl.min(n - 1 - j);
             let mut p = 0;
             let mut best = ab[at(j, j)].abs();
-            for i in 1..=km {
-                let v = ab[at(j + i, j)].abs();
-                if v > best {
-                    best = v;
-                    p = i;
+            if pivoting {
+                for i in 1..=km {
+                    let v = ab[at(j + i, j)].abs();
+                    if v > best {
+                        best = v;
+                        p = i;
+                    }
                 }
+            } else if best <= 1e-14 * amax {
+                return Err(SingularPivot { column: j });
             }
             if best == 0.0 || !best.is_finite() {
                 return Err(SingularPivot { column: j });
@@ -172,7 +195,10 @@ impl BandLu {
                 }
             }
         }
-        let mut lu = BandLu { n, kl, ku, ab, ldab, ipiv, fast, lrow: vec![], urow: vec![], dinv: vec![] };
+        if !pivoting && ab.iter().any(|v| v.abs() > 1e8 * amax) {
+            return Err(SingularPivot { column: n });
+        }
+        let mut lu = BandLu { n, kl, ku, ab, ldab, ipiv, fast, w: row_width(kl, ku), lrow: vec![], urow: vec![], dinv: vec![] };
         if fast {
             lu.make_rows();
         }
@@ -180,24 +206,27 @@ impl BandLu {
     }
 
     fn make_rows(&mut self) {
-        let (n, kl, ku) = (self.n, self.kl, self.ku);
+        let (n, kl, ku, w) = (self.n, self.kl, self.ku, self.w);
         let kv = kl + ku;
         let at = |i: usize, j: usize| j * self.ldab + kv + i - j;
-        let mut lrow = vec![0.0; n * kl];
-        let mut urow = vec![0.0; n * ku];
+        let mut lrow = vec![0.0; n * w];
+        let mut urow = vec![0.0; n * w];
         let mut dinv = vec![0.0; n];
         for i in 0..n {
-            for k in 0..kl {
-                if let Some(j) = (i + k).checked_sub(kl) {
-                    lrow[i * kl + k] = self.ab[at(i, j)];
+            for k in 0..w {
+                // L[i, j], j = i - w + k, inside the band and the matrix
+                if let Some(j) = (i + k).checked_sub(w) {
+                    if i - j <= kl {
+                        lrow[i * w + k] = self.ab[at(i, j)];
+                    }
                 }
             }
             let d = 1.0 / self.ab[at(i, i)];
             dinv[i] = d;
-            for k in 0..ku {
+            for k in 0..w.min(ku) {
                 let j = i + 1 + k;
                 if j < n {
-                    urow[i * ku + k] = self.ab[at(i, j)] * d;
+                    urow[i * w + k] = self.ab[at(i, j)] * d;
                 }
             }
         }
@@ -213,55 +242,80 @@ impl BandLu {
         self.fast
     }
 
-    /// Length of the work vector of [`Self::solve_padded`]: n + kl + ku.
+    /// Length of the work vector of [`Self::solve_padded`]: n + 2 [`Self::pad`].
     pub fn padded_len(&self) -> usize {
-        self.n + self.kl + self.ku
+        self.n + 2 * self.w
     }
 
-    /// Offset of the solution inside the padded work vector: kl.
+    /// Offset of the solution inside the padded work vector ([`row_width`]).
     pub fn pad(&self) -> usize {
-        self.kl
+        self.w
     }
 
-    /// Solve in place on `w` (length [`Self::padded_len`]) holding the right-hand side at
-    /// `w[kl..kl + n]`; the first kl and the last ku values must be zero (they stay zero).
+    /// Solve in place on `v` (length [`Self::padded_len`]) holding the right-hand side at
+    /// `v[pad..pad + n]`; the first and the last `pad` values must be zero (they stay zero).
     #[inline(always)]
-    pub fn solve_padded(&self, w: &mut [f64]) {
-        let (n, kl, ku) = (self.n, self.kl, self.ku);
+    pub fn solve_padded(&self, v: &mut [f64]) {
+        let (n, w) = (self.n, self.w);
         if !self.fast {
-            self.solve_pivoted(&mut w[kl..kl + n]);
-            return;
+            self.solve_pivoted(&mut v[w..w + n]);
+        } else if w == 8 {
+            self.solve_rows8(&mut v[..n + 16]);
+        } else {
+            self.solve_rows_any(&mut v[..n + 2 * w]);
         }
-        let w = &mut w[..n + kl + ku];
-        // forward: y_i = r_i - sum_k L[i, i - kl + k] y_{i - kl + k}; the newest y_{i-1} last
+    }
+
+    /// The row-form solve for rows of 8: the terms of the older unknowns are summed as a tree
+    /// off the critical path; the newest unknown enters last, so that one row waits on the one
+    /// before it for a multiply and a subtraction only.
+    #[inline(always)]
+    fn solve_rows8(&self, v: &mut [f64]) {
+        let n = self.n;
+        let (lrow, urow, dinv) = (&self.lrow[..n * 8], &self.urow[..n * 8], &self.dinv[..n]);
         for i in 0..n {
-            let l = &self.lrow[i * kl..(i + 1) * kl];
-            let y = &w[i..i + kl];
-            let mut acc = w[kl + i];
-            for k in 0..kl {
-                acc -= l[k] * y[k];
-            }
-            w[kl + i] = acc;
+            let l: &[f64; 8] = lrow[i * 8..i * 8 + 8].try_into().expect("8");
+            let y: &[f64; 8] = v[i..i + 8].try_into().expect("8");
+            let old = ((l[0] * y[0] + l[1] * y[1]) + (l[2] * y[2] + l[3] * y[3])) + ((l[4] * y[4] + l[5] * y[5]) + l[6] * y[6]);
+            v[8 + i] = (v[8 + i] - old) - l[7] * y[7];
         }
-        // backward on the rows of U scaled by their diagonal; the newest x_{i+1} last
         for i in (0..n).rev() {
-            let u = &self.urow[i * ku..(i + 1) * ku];
-            let x = &w[kl + i + 1..kl + i + 1 + ku];
-            let mut acc = w[kl + i] * self.dinv[i];
-            for k in (0..ku).rev() {
-                acc -= u[k] * x[k];
+            let u: &[f64; 8] = urow[i * 8..i * 8 + 8].try_into().expect("8");
+            let x: &[f64; 8] = v[9 + i..17 + i].try_into().expect("8");
+            let old = ((u[7] * x[7] + u[6] * x[6]) + (u[5] * x[5] + u[4] * x[4])) + ((u[3] * x[3] + u[2] * x[2]) + u[1] * x[1]);
+            v[8 + i] = (v[8 + i] * dinv[i] - old) - u[0] * x[0];
+        }
+    }
+
+    /// The row-form solve for any row width.
+    fn solve_rows_any(&self, v: &mut [f64]) {
+        let (n, w) = (self.n, self.w);
+        for i in 0..n {
+            let l = &self.lrow[i * w..(i + 1) * w];
+            let mut acc = v[w + i];
+            for k in 0..w {
+                acc -= l[k] * v[i + k];
             }
-            w[kl + i] = acc;
+            v[w + i] = acc;
+        }
+        for i in (0..n).rev() {
+            let u = &self.urow[i * w..(i + 1) * w];
+            let mut acc = v[w + i] * self.dinv[i];
+            for k in (0..w).rev() {
+                acc -= u[k] * v[w + i + 1 + k];
+            }
+            v[w + i] = acc;
         }
     }
 
     /// Solve in place (any pivoting).
     pub fn solve(&self, x: &mut [f64]) {
         if self.fast {
+            let (p, n) = (self.pad(), self.n);
             let mut w = vec![0.0; self.padded_len()];
-            w[self.kl..self.kl + self.n].copy_from_slice(x);
+            w[p..p + n].copy_from_slice(x);
             self.solve_padded(&mut w);
-            x.copy_from_slice(&w[self.kl..self.kl + self.n]);
+            x.copy_from_slice(&w[p..p + n]);
         } else {
             self.solve_pivoted(x);
         }
@@ -400,7 +454,7 @@ mod tests {
     #[test]
     fn band_lu_solves_like_the_dense_lu() {
         let mut seed = 1u64;
-        for &(n, kl, ku) in &[(1, 0, 0), (5, 1, 1), (30, 7, 7), (40, 3, 5), (25, 6, 2), (9, 8, 8)] {
+        for &(n, kl, ku) in &[(1, 0, 0), (5, 1, 1), (30, 7, 7), (40, 3, 5), (25, 6, 2), (9, 8, 8), (40, 11, 9), (12, 2, 10)] {
             check(&band(n, kl, ku, true, &mut seed), kl, ku, true);
             // without dominance partial pivoting swaps rows
             let a = band(n, kl, ku, false, &mut seed);
@@ -408,6 +462,35 @@ mod tests {
                 check(&a, kl, ku, false);
             }
         }
+    }
+
+    #[test]
+    fn unpivoted_factors_solve_dominant_systems_and_refuse_growth() {
+        let mut seed = 5u64;
+        let (n, b) = (30, 5);
+        let a = band(n, b, b, true, &mut seed);
+        let fill = |set: &mut dyn FnMut(usize, usize, f64)| {
+            for i in 0..n {
+                for j in 0..n {
+                    if a[(i, j)] != 0.0 {
+                        set(i, j, a[(i, j)]);
+                    }
+                }
+            }
+        };
+        let lu = BandLu::factor_with(n, b, b, false, fill).unwrap();
+        let x: Vec<f64> = (0..n).map(|i| (i as f64).sin()).collect();
+        let mut y: Vec<f64> = (0..n).map(|i| (0..n).map(|j| a[(i, j)] * x[j]).sum()).collect();
+        lu.solve(&mut y);
+        assert!(y.iter().zip(&x).all(|(u, v)| (u - v).abs() < 1e-12));
+        // a tiny leading pivot: growth ~1e12 without swaps
+        let r = BandLu::factor_with(2, 1, 1, false, |set| {
+            set(0, 0, 1e-12);
+            set(0, 1, 1.0);
+            set(1, 0, 1.0);
+            set(1, 1, 1.0);
+        });
+        assert!(r.is_err());
     }
 
     #[test]
