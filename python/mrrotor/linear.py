@@ -15,6 +15,22 @@ import xarray as xr
 from .errors import ConvergenceError, ModelError
 
 COEFFS = ("kxx", "kxy", "kyx", "kyy", "cxx", "cxy", "cyx", "cyy")
+SPARSE_MATRICES_DOF = 2000
+"""Above this many DOFs ``Rotor.matrices()`` returns scipy.sparse matrices by default."""
+DENSE_MODAL_MAX_DOF = 400
+"""Above this many DOFs :func:`modal` uses sparse shift-invert eigenvalues by default (the dense
+state-space eigenproblem of 2n unknowns costs O(n^3): about a second at 400 DOFs)."""
+
+
+def _sparse_matrices(core) -> dict:
+    """M, C, G, K as scipy.sparse CSR matrices, and W."""
+    import scipy.sparse as sp
+
+    d = core.matrices_coo()
+    n = int(d["n_dof"])
+    out = {k: sp.csr_matrix((d[k][0], (d[k][1], d[k][2])), shape=(n, n)) for k in "MCGK"}
+    out["W"] = np.asarray(d["W"])
+    return out
 OVERDAMPED = 0.999  # damping ratio from which a complex pair counts as an overdamped motion
 
 
@@ -25,10 +41,14 @@ def _equilibrium_state(rotor, speed: float, core=None):
     if rotor.nonlinear_bearings:
         q, coeffs = core.static_equilibrium(float(speed))
         return np.asarray(q), np.asarray(coeffs).reshape(-1, 8)
-    mats = core.matrices()
+    mats = _sparse_matrices(core)
     try:
-        q = np.linalg.solve(mats["K"], mats["W"])
-    except np.linalg.LinAlgError as e:
+        import scipy.sparse.linalg as spla
+
+        q = spla.splu(mats["K"].tocsc()).solve(mats["W"])
+        if not np.all(np.isfinite(q)):
+            raise np.linalg.LinAlgError("singular")
+    except (np.linalg.LinAlgError, RuntimeError) as e:
         reason = "the stiffness matrix is singular: the rotor is not supported (add bearings)"
         raise ConvergenceError(reason, reason=reason) from e
     return q, np.zeros((0, 8))
@@ -65,13 +85,30 @@ def static_equilibrium(rotor, speed: float = 0.0) -> xr.Dataset:
     return ds
 
 
-def linearized_matrices(rotor, speed: float = 0.0) -> dict[str, np.ndarray]:
+def linearized_matrices(rotor, speed: float = 0.0, sparse: bool = False) -> dict:
     """M, G and the speed-dependent K, C with every nonlinear bearing replaced by its
-    linearized coefficients about the static equilibrium at ``speed``."""
+    linearized coefficients about the static equilibrium at ``speed`` (``sparse``: as
+    scipy.sparse CSR matrices)."""
     core = rotor._core()
-    mats = dict(core.matrices())
+    mats = _sparse_matrices(core) if sparse else dict(core.matrices())
     if rotor.nonlinear_bearings:
         _, coeffs = _equilibrium_state(rotor, speed, core)
+        if sparse:
+            import scipy.sparse as sp
+
+            rows, cols, kv, cv = [], [], [], []
+            for b, c in zip(rotor.nonlinear_bearings, coeffs, strict=True):
+                d = (rotor.dof(b.node, "x"), rotor.dof(b.node, "y"))
+                for r in range(2):
+                    for q in range(2):
+                        rows.append(d[r])
+                        cols.append(d[q])
+                        kv.append(c[2 * r + q])
+                        cv.append(c[4 + 2 * r + q])
+            shape = mats["K"].shape
+            mats["K"] = (mats["K"] + sp.csr_matrix((kv, (rows, cols)), shape=shape)).tocsr()
+            mats["C"] = (mats["C"] + sp.csr_matrix((cv, (rows, cols)), shape=shape)).tocsr()
+            return mats
         K, C = mats["K"].copy(), mats["C"].copy()
         for b, c in zip(rotor.nonlinear_bearings, coeffs, strict=True):
             ix, iy = rotor.dof(b.node, "x"), rotor.dof(b.node, "y")
@@ -200,15 +237,9 @@ def _whirl(shape: np.ndarray, rel: float = 1e-2, planar_tol: float = 1e-6) -> st
     return "mixed"
 
 
-def modal(rotor, speed: float = 0.0, *, linearize: bool = True) -> ModalResult:
-    """Damped eigenvalues of the state-space system with the gyroscopic term at ``speed`` (rad/s).
-
-    Nonlinear bearings enter with their linearized coefficients about
-    ``static_equilibrium(speed)``. Returns one :class:`Mode` per complex-conjugate pair, sorted
-    by damped frequency (overdamped motions, real eigenvalues or pairs with a damping ratio of
-    0.999 or more, are left out).
-    """
-    mats = linearized_matrices(rotor, speed) if linearize else rotor.matrices()
+def _dense_eigen(mats: dict, speed: float):
+    """All eigenvalues and the displacement rows of the eigenvectors of the state-space
+    system (dense)."""
     M, K = mats["M"], mats["K"]
     D = mats["C"] + speed * mats["G"]
     n = M.shape[0]
@@ -218,12 +249,93 @@ def modal(rotor, speed: float = 0.0, *, linearize: bool = True) -> ModalResult:
     A[n:, :n] = -Minv @ K
     A[n:, n:] = -Minv @ D
     lam, vec = scipy.linalg.eig(A)
+    return lam, vec[:n]
+
+
+def _sparse_eigen(mats: dict, speed: float, n_modes: int):
+    """The lowest modes of the state-space pencil A x = lambda B x, A = [[0, I], [-K, -D]],
+    B = diag(I, M), by ARPACK in shift-invert mode on the sparse LU of A - sigma B.
+
+    The shift is sigma = i w_c, w_c the middle of the band of the lowest ``n_modes`` undamped
+    frequencies (from the symmetric problem K_s v = w^2 M v, shift-inverted at 0), so that the
+    iteration looks for the eigenvalues nearest that band: one of each conjugate pair, and away
+    from the real eigenvalues of overdamped motions (stiffness-proportional damping beta puts
+    many of them near -1/beta, a cluster that stalls an iteration shifted at 0)."""
+    import scipy.sparse as sp
+    import scipy.sparse.linalg as spla
+
+    M, K = mats["M"].tocsc(), mats["K"].tocsc()
+    D = (mats["C"] + speed * mats["G"]).tocsc()
+    n = M.shape[0]
+    ks = ((K + K.T) * 0.5).tocsc()
+    m_u = min(n_modes + 4, n - 2)
+    try:
+        w2 = spla.eigsh(ks, k=m_u, M=M, sigma=0.0, which="LM", return_eigenvectors=False)
+    except RuntimeError:  # K singular (a free rotor): shift slightly below zero
+        w2 = spla.eigsh(ks, k=m_u, M=M, sigma=-1.0, which="LM", return_eigenvectors=False)
+    w = np.sqrt(np.clip(np.sort(w2.real), 0.0, None))
+    wc = 0.5 * (w[0] + w[-1]) if w[-1] > 0 else 1.0
+    eye = sp.identity(n, format="csc")
+    A = sp.bmat([[None, eye], [-K, -D]], format="csc")
+    B = sp.bmat([[eye, None], [None, M]], format="csc")
+    sigma = 1j * wc
+    lu = spla.splu((A - sigma * B).astype(complex).tocsc())
+    op = spla.LinearOperator((2 * n, 2 * n), matvec=lambda x: lu.solve((B @ x).astype(complex)), dtype=complex)
+    k = min(n_modes + 6, 2 * n - 2)
+    for ncv in (max(2 * k + 1, 40), 120):
+        try:
+            nu, vec = spla.eigs(op, k=k, which="LM", ncv=min(2 * n - 1, ncv))
+            break
+        except spla.ArpackNoConvergence as e:
+            err = e
+    else:
+        reason = (
+            f"sparse eigenvalues: {err}; heavily damped modes next to the overdamped motions "
+            "of stiffness-proportional damping (real eigenvalues near -1/damping_beta) slow the "
+            "iteration: ask for fewer modes or use method='dense'"
+        )
+        raise ConvergenceError(reason, reason=reason)
+    lam = sigma + 1.0 / nu
+    return lam, vec[:n]
+
+
+def modal(
+    rotor,
+    speed: float = 0.0,
+    *,
+    linearize: bool = True,
+    n_modes: int | None = None,
+    method: str = "auto",
+) -> ModalResult:
+    """Damped eigenvalues of the state-space system with the gyroscopic term at ``speed`` (rad/s).
+
+    Nonlinear bearings enter with their linearized coefficients about
+    ``static_equilibrium(speed)``. Returns one :class:`Mode` per complex-conjugate pair, sorted
+    by damped frequency (overdamped motions, real eigenvalues or pairs with a damping ratio of
+    0.999 or more, are left out).
+
+    ``method``: "dense" (all eigenvalues), "sparse" (the ``n_modes`` eigenvalues nearest zero,
+    i.e. the lowest modes, by sparse shift-invert iterations: for large models) or "auto"
+    (sparse above :data:`DENSE_MODAL_MAX_DOF` DOFs). ``n_modes`` (default 10 for the sparse
+    method, all for the dense one) keeps the lowest modes.
+    """
+    if method not in ("auto", "dense", "sparse"):
+        raise ValueError(f"method = {method!r}: expected 'auto', 'dense' or 'sparse'")
+    if n_modes is not None and (not isinstance(n_modes, int | np.integer) or n_modes < 1):
+        raise ValueError(f"n_modes = {n_modes!r}: expected a positive integer")
+    sparse = method == "sparse" or (method == "auto" and rotor.n_dof > DENSE_MODAL_MAX_DOF)
+    if sparse:
+        mats = linearized_matrices(rotor, speed, sparse=True) if linearize else rotor.matrices(True)
+        lam, vec = _sparse_eigen(mats, speed, n_modes or 10)
+    else:
+        mats = linearized_matrices(rotor, speed) if linearize else rotor.matrices(False)
+        lam, vec = _dense_eigen(mats, speed)
     all_lam = lam.copy()
     scale = np.max(np.abs(lam)) if lam.size else 1.0
     # one of each conjugate pair; overdamped motions (real eigenvalues, which the gyroscopic
     # coupling of two of them turns into a pair with zeta ~ 1) are not modes of vibration
     keep = (lam.imag > 1e-9 * scale) & (-lam.real < OVERDAMPED * np.abs(lam))
-    lam, vec = lam[keep], vec[:n, keep]
+    lam, vec = lam[keep], vec[:, keep]
     order = np.argsort(lam.imag)
     nd = np.array(rotor._node_dof())
     modes = []
@@ -245,6 +357,8 @@ def modal(rotor, speed: float = 0.0, *, linearize: bool = True) -> ModalResult:
                 rotation=rot,
             )
         )
+    if n_modes is not None:
+        modes = modes[:n_modes]
     return ModalResult(modes, float(speed), all_lam)
 
 
@@ -650,7 +764,7 @@ class _FrequencyResponse:
         if solver == "auto":  # the QZ reduction pays off from a dozen or so speeds
             solver = "direct" if speed_dependent or n > 1500 or n_speeds < 12 else "qz"
         self.solver = solver
-        self._mats = None if speed_dependent else rotor.matrices()
+        self._mats = None if speed_dependent else rotor.matrices(sparse=False)
         if self.solver == "qz":
             self._factor()
 

@@ -123,12 +123,21 @@ class Rotor(_Model):
     def _core(self) -> _core.CoreRotor:
         return _core.CoreRotor(self._data())
 
-    def matrices(self) -> dict[str, np.ndarray]:
+    def matrices(self, sparse: bool | None = None) -> dict:
         """The linear part ``M q'' + (speed G + C) q' + K q`` over all DOFs, and gravity ``W``.
 
         Linear bearings are included in K and C; nonlinear bearings are not (see
-        :meth:`linearized_matrices`).
+        :meth:`linearized_matrices`). ``sparse``: M, C, G, K as ``scipy.sparse`` CSR matrices
+        (True) or dense arrays (False); by default sparse above
+        :data:`mrrotor.linear.SPARSE_MATRICES_DOF` DOFs (2,000), where dense copies take
+        32 n^2 bytes.
         """
+        from .linear import SPARSE_MATRICES_DOF, _sparse_matrices
+
+        if sparse is None:
+            sparse = self.n_dof > SPARSE_MATRICES_DOF
+        if sparse:
+            return _sparse_matrices(self._core())
         return dict(self._core().matrices())
 
     @property
