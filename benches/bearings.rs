@@ -78,6 +78,7 @@ fn bearings(cr: &mut Criterion) {
         yield_saturation: None,
         permeability: 5.0 * 4e-7 * std::f64::consts::PI,
         mmf: MmfConvention::HalfTurns,
+        circuit: None,
     };
     let mr = MrBearing::new(&mr_spec).unwrap();
     let c = mr_spec.clearance;
@@ -87,7 +88,7 @@ fn bearings(cr: &mut Criterion) {
     let s_low = JournalState { x: 0.4 * c, y: -0.3 * c, vx: 0.2 * c * 20.0, vy: -0.1 * c * 20.0 };
     cr.bench_function("mr_force_jacobian_split_arc", |b| b.iter(|| black_box(&mr).force_jacobian(black_box(&s_low), black_box(20.0)).unwrap()));
     // The same bearing with its field from a saturating circuit (numerical switch points).
-    let mut no_pull = mr_spec;
+    let mut no_pull = mr_spec.clone();
     no_pull.permeability = 0.0;
     no_pull.clearance = 1e-4;
     let mut ci = circuit();

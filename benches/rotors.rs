@@ -57,6 +57,7 @@ pub fn table2_rotor(current: f64) -> Assembled {
             yield_saturation: None,
             permeability: 0.0,
             mmf: Default::default(),
+            circuit: None,
         })
     };
     let spec = RotorSpec {

@@ -537,7 +537,7 @@ fn default_exponent() -> f64 {
 }
 
 /// Magnetorheological squeeze-film bearing (bi-viscous Bingham film + magnetic pull).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MrBearingSpec {
     pub node: usize,
@@ -574,6 +574,10 @@ pub struct MrBearingSpec {
     pub yield_saturation: Option<f64>,
     #[serde(default)]
     pub mmf: MmfConvention,
+    /// Magnetic circuit of the coil (iron path, saturation); `None`: the reference paper's local
+    /// field H = I N / (2 h) and its pull formula with `permeability` and `mmf`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub circuit: Option<bearing::field::MagneticCircuitSpec>,
 }
 
 impl MrBearingSpec {
@@ -619,12 +623,15 @@ impl MrBearingSpec {
 }
 
 /// Any bearing of the model, tagged by `kind`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum BearingSpec {
     Linear(LinearBearing),
     Short(ShortBearingSpec),
     Mr(MrBearingSpec),
+    /// A squeeze-film damper with its centring spring (Newtonian or MR), acting on the node (an
+    /// outer-ring or support mass) relative to ground.
+    SqueezeFilmDamper(bearing::sfd::SqueezeFilmDamperSpec),
 }
 
 impl BearingSpec {
@@ -633,6 +640,7 @@ impl BearingSpec {
             BearingSpec::Linear(b) => b.node,
             BearingSpec::Short(b) => b.node,
             BearingSpec::Mr(b) => b.node,
+            BearingSpec::SqueezeFilmDamper(b) => b.node,
         }
     }
 
@@ -642,6 +650,7 @@ impl BearingSpec {
             BearingSpec::Linear(_) => "linear",
             BearingSpec::Short(_) => "short",
             BearingSpec::Mr(_) => "mr",
+            BearingSpec::SqueezeFilmDamper(_) => "squeeze_film_damper",
         }
     }
 
@@ -656,6 +665,7 @@ impl BearingSpec {
             BearingSpec::Linear(_) => None,
             BearingSpec::Short(b) => Some(b.clearance),
             BearingSpec::Mr(b) => Some(b.clearance),
+            BearingSpec::SqueezeFilmDamper(b) => Some(b.clearance),
         }
     }
 
@@ -665,6 +675,7 @@ impl BearingSpec {
             BearingSpec::Linear(_) => None,
             BearingSpec::Short(b) => Some((b.radius, b.length, b.clearance)),
             BearingSpec::Mr(b) => Some((b.radius, b.length, b.clearance)),
+            BearingSpec::SqueezeFilmDamper(_) => None,
         }
     }
 
@@ -689,7 +700,11 @@ impl BearingSpec {
                 }
                 non_negative(&f("permeability"), m.permeability)?;
                 m.yield_law().map_err(|e| e.within(path))?;
+                if let Some(c) = &m.circuit {
+                    c.validate("circuit").map_err(|e| e.within(path))?;
+                }
             }
+            BearingSpec::SqueezeFilmDamper(d) => d.validate().map_err(|e| e.within(path))?,
         }
         // the force law's own checks (derived constants representable)
         bearing::build(self).map_err(|e| e.within(path))?;
@@ -700,6 +715,15 @@ impl BearingSpec {
     pub fn warnings(&self, path: &str) -> Vec<Warning> {
         let name = path.trim_end_matches('.');
         let name = if name.is_empty() { "bearing" } else { name };
+        if let BearingSpec::SqueezeFilmDamper(d) = self {
+            // the damper's own messages start with its name: keep the reason only
+            return bearing::sfd::SqueezeFilmDamper::new(d)
+                .map(|b| b.warnings())
+                .unwrap_or_default()
+                .into_iter()
+                .map(|m| Warning { field: name.to_string(), message: m.split_once(": ").map_or(m.clone(), |(_, r)| r.to_string()) })
+                .collect();
+        }
         match self.journal() {
             Some((radius, length, _)) => bearing::short::length_ratio_warning(name, length, radius)
                 .map(|m| Warning { field: name.to_string(), message: m.trim_start_matches(&format!("{name}: ")).to_string() })
@@ -1119,5 +1143,61 @@ mod tests {
         assert!(w[0].message.contains("L/D = 1.5"), "{}", w[0]);
         assert_eq!(w[1].field, "couplings[0].radial_offset");
         assert_eq!(spec.component_warnings().len(), 1);
+    }
+
+    const DAMPER: &str = r#"{"kind": "squeeze_film_damper", "node": 1, "radius": 0.035, "length": 0.02, "clearance": 5e-4, "viscosity": 0.1,
+        "cavitation": "pi_film", "end_seal": {"seal": "open"}, "centring_spring": {"stiffness": 2.5e5, "preload_y": 54.5},
+        "mr": {"turns": 15, "current": 1.0, "yield_law": "saturating", "yield_coefficient": 3.8e-6, "yield_saturation": 5e4,
+               "circuit": {"gaps": 2, "pole_length": 0.008, "iron_length": 0.12, "iron_area_ratio": 0.6,
+                           "iron": {"curve": "froehlich_kennelly", "relative_permeability": 1500, "saturation_polarization": 1.7},
+                           "fluid": {"curve": "froehlich_kennelly", "relative_permeability": 5.5, "saturation_polarization": 0.9}}}}"#;
+
+    #[test]
+    fn damper_and_circuit_in_the_schema() {
+        let s = json(&shaft(2), &format!(r#", "bearings": [{}, {DAMPER}]"#, short(0)));
+        let spec = RotorSpec::from_json(&s).unwrap();
+        let BearingSpec::SqueezeFilmDamper(d) = &spec.bearings[1] else { panic!() };
+        assert_eq!((d.node, d.mr.as_ref().unwrap().turns), (1, 15.0));
+        assert_eq!(spec.bearings[1].kind(), "squeeze_film_damper");
+        assert_eq!(spec.bearings[1].clearance(), Some(5e-4));
+        let law = bearing::build(&spec.bearings[1]).unwrap().unwrap();
+        assert!(law.is_current_driven() && law.nominal_current() == 1.0);
+        // round trip through serde
+        let back: RotorSpec = serde_json::from_str(&serde_json::to_string(&spec).unwrap()).unwrap();
+        assert_eq!(back, spec);
+        // errors carry the bearing's path
+        let bad = DAMPER.replace(r#""pole_length": 0.008"#, r#""pole_length": 0.015"#);
+        let (field, reason) = err(&json(&shaft(2), &format!(r#", "bearings": [{bad}]"#)));
+        assert_eq!(field, "bearings[0].mr.circuit.pole_length", "{reason}");
+        let bad = DAMPER.replace(r#""stiffness": 2.5e5"#, r#""stiffness": -1"#);
+        assert_eq!(err(&json(&shaft(2), &format!(r#", "bearings": [{bad}]"#))).0, "bearings[0].centring_spring.stiffness");
+        let bad = DAMPER.replace(r#""seal": "open""#, r#""seal": "glued""#);
+        let (field, reason) = err(&json(&shaft(2), &format!(r#", "bearings": [{bad}]"#)));
+        assert!(field.starts_with("bearings[0]") && reason.contains("glued"), "{field}: {reason}");
+        // a damper and a journal bearing may not share a node's DOFs
+        let s = json(&shaft(2), &format!(r#", "bearings": [{}, {DAMPER}]"#, short(1)));
+        assert_eq!(err(&s).0, "bearings[1].node");
+    }
+
+    #[test]
+    fn mr_bearing_with_a_circuit() {
+        use crate::bearing::Bearing;
+        let mr = r#"{"kind": "mr", "node": 0, "radius": 0.03, "length": 0.02, "clearance": 1e-4, "viscosity": 0.1, "current": 1.0,
+            "yield_coefficient": 3.8e-6, "yield_law": "saturating", "yield_saturation": 5e4, "permeability": 0,
+            "circuit": {"pole_length": 0.01, "fluid": {"curve": "linear", "relative_permeability": 5}}}"#;
+        let spec = RotorSpec::from_json(&json(&shaft(2), &format!(r#", "bearings": [{mr}]"#))).unwrap();
+        let BearingSpec::Mr(m) = &spec.bearings[0] else { panic!() };
+        let circuit = m.circuit.clone().unwrap();
+        let with = bearing::build(&spec.bearings[0]).unwrap().unwrap();
+        let direct = bearing::mr::MrBearing::new(m).unwrap().with_circuit(&circuit).unwrap();
+        let paper = bearing::mr::MrBearing::new(&MrBearingSpec { circuit: None, ..m.clone() }).unwrap();
+        let s = bearing::JournalState { x: 3e-5, y: -2e-5, vx: 1e-3, vy: 0.0 };
+        assert_eq!(with.force(&s, 200.0).unwrap(), direct.force(&s, 200.0).unwrap());
+        assert_ne!(with.force(&s, 200.0).unwrap(), paper.force(&s, 200.0).unwrap());
+        let bad = mr.replace(r#""pole_length": 0.01"#, r#""pole_length": -0.01"#);
+        assert_eq!(err(&json(&shaft(2), &format!(r#", "bearings": [{bad}]"#))).0, "bearings[0].circuit.pole_length");
+        // without a circuit the model file does not mention one
+        let plain: serde_json::Value = serde_json::to_value(&paper.spec).unwrap();
+        assert!(plain.get("circuit").is_none());
     }
 }

@@ -32,16 +32,47 @@ pub struct ForceJacobian {
     pub jac: [[f64; 4]; 2],
 }
 
+/// The operating point of a force law: shaft speed and coil current.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Operating {
+    /// Shaft speed, rad/s.
+    pub speed: f64,
+    /// Coil current, A (ignored by laws without a coil).
+    pub current: f64,
+}
+
 /// A bearing force law.
+///
+/// The integrator evaluates every law at the step's operating point
+/// ([`Bearing::force_jacobian_at`]): the speed from the speed profile and the current from the
+/// current schedule. Laws without a coil ignore the current (the default methods); MR laws
+/// override them and report [`Bearing::is_current_driven`].
 pub trait Bearing: Send + Sync + std::fmt::Debug {
     /// Radial clearance, m (the scale of the Newton tolerance and of contact checks).
     fn clearance(&self) -> f64;
-    /// Force on the journal, N. Errors on contact (e >= c) or non-finite input; never NaN.
+    /// Force on the journal at the nominal current, N. Errors on contact (e >= c) or non-finite
+    /// input; never NaN.
     fn force(&self, s: &JournalState, speed: f64) -> Result<[f64; 2]>;
-    /// Force and its analytic Jacobian.
+    /// Force and its analytic Jacobian at the nominal current.
     fn force_jacobian(&self, s: &JournalState, speed: f64) -> Result<ForceJacobian>;
     /// Short human-readable name used in error messages, e.g. "short bearing at node 3".
     fn name(&self) -> String;
+    /// True for a law whose coil current is an input (MR films); false laws ignore it.
+    fn is_current_driven(&self) -> bool {
+        false
+    }
+    /// The current the nominal methods use, A (0 without a coil).
+    fn nominal_current(&self) -> f64 {
+        0.0
+    }
+    /// Force on the journal and its Jacobian at the operating point (speed rad/s, current A).
+    fn force_jacobian_at(&self, s: &JournalState, op: Operating) -> Result<ForceJacobian> {
+        self.force_jacobian(s, op.speed)
+    }
+    /// Force on the journal at the operating point, N.
+    fn force_at(&self, s: &JournalState, op: Operating) -> Result<[f64; 2]> {
+        Ok(self.force_jacobian_at(s, op)?.force)
+    }
 }
 
 /// Build the force law of a nonlinear bearing; `None` for a linear bearing (assembled into the
@@ -50,7 +81,14 @@ pub fn build(spec: &BearingSpec) -> Result<Option<Box<dyn Bearing>>> {
     Ok(match spec {
         BearingSpec::Linear(_) => None,
         BearingSpec::Short(s) => Some(Box::new(short::ShortBearing::new(s)?)),
-        BearingSpec::Mr(m) => Some(Box::new(mr::MrBearing::new(m)?)),
+        BearingSpec::Mr(m) => {
+            let b = mr::MrBearing::new(m)?;
+            Some(Box::new(match &m.circuit {
+                Some(c) => b.with_circuit(c)?,
+                None => b,
+            }))
+        }
+        BearingSpec::SqueezeFilmDamper(d) => Some(Box::new(sfd::SqueezeFilmDamper::new(d)?)),
     })
 }
 

@@ -24,7 +24,7 @@
 //! found numerically over the film's range of h.
 //!
 //! # Current
-//! The coil current is an input of every evaluation ([`CurrentDriven::force_jacobian_at`] with an
+//! The coil current is an input of every evaluation ([`Bearing::force_jacobian_at`] with an
 //! [`Operating`] point); the [`Bearing`] methods use the spec's current.
 //!
 //! # Quadrature
@@ -69,27 +69,7 @@ use std::f64::consts::PI;
 /// Most Gauss points per sub-arc accepted by [`MrBearing::with_quadrature_points`].
 pub const MAX_POINTS: usize = 256;
 
-/// The operating point of a controlled film: shaft speed and coil current.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Operating {
-    /// Shaft speed, rad/s.
-    pub speed: f64,
-    /// Coil current, A.
-    pub current: f64,
-}
-
-/// A force law whose coil current is an input of each evaluation, so that a current schedule can
-/// drive it without rebuilding the law. The [`Bearing`] methods use the nominal current.
-pub trait CurrentDriven: Bearing {
-    /// The current the [`Bearing`] methods use, A.
-    fn nominal_current(&self) -> f64;
-    /// Force on the journal and its Jacobian at the operating point.
-    fn force_jacobian_at(&self, s: &JournalState, op: Operating) -> Result<ForceJacobian>;
-    /// Force on the journal at the operating point.
-    fn force_at(&self, s: &JournalState, op: Operating) -> Result<[f64; 2]> {
-        Ok(self.force_jacobian_at(s, op)?.force)
-    }
-}
+pub use super::Operating;
 
 /// An evaluation-time current must be finite.
 pub(crate) fn check_current(name: impl FnOnce() -> String, current: f64) -> Result<()> {
@@ -224,7 +204,7 @@ impl MrBearing {
             return Err(Error::invalid_number("length", spec.length, format!("{who}: R L^3 or mu_p is not representable")));
         }
         let b = Self {
-            spec: *spec,
+            spec: spec.clone(),
             k,
             fluid: MrFluid { mu_f: spec.viscosity, mu_p, yield_law: law },
             pull_per_a2,
@@ -671,9 +651,9 @@ impl Bearing for MrBearing {
     fn name(&self) -> String {
         format!("MR bearing at node {}", self.spec.node)
     }
-}
-
-impl CurrentDriven for MrBearing {
+    fn is_current_driven(&self) -> bool {
+        true
+    }
     fn nominal_current(&self) -> f64 {
         self.spec.current
     }
@@ -723,6 +703,7 @@ mod tests {
             yield_saturation: None,
             permeability: 5.0 * MU0,
             mmf: MmfConvention::HalfTurns,
+            circuit: None,
         }
     }
 
@@ -1011,7 +992,7 @@ mod tests {
                     if !saturating || current == 0.0 {
                         last = m;
                     }
-                    let mut lower = spec;
+                    let mut lower = spec.clone();
                     lower.current = 0.9 * current;
                     let bl = MrBearing::new(&lower).unwrap();
                     for h in [1e-6, 3e-6, 1e-5, 1.9e-5] {
@@ -1041,7 +1022,7 @@ mod tests {
             assert!((p.force[0] - fm * ux).hypot(p.force[1] - fm * uy) < 1e-12 * fm);
         }
         // FullTurns uses U_m = I N: four times the pull.
-        let mut s2 = spec;
+        let mut s2 = spec.clone();
         s2.mmf = MmfConvention::FullTurns;
         let p4 = MrBearing::new(&s2).unwrap().magnetic_pull(0.3 * c, 0.1 * c);
         let p1 = b.magnetic_pull(0.3 * c, 0.1 * c);
@@ -1220,7 +1201,7 @@ mod tests {
             iron: BhCurve::Linear { relative_permeability: 1000.0 },
             fluid: BhCurve::Linear { relative_permeability: 5.0 },
         };
-        let mut s0 = spec;
+        let mut s0 = spec.clone();
         s0.permeability = 0.0;
         let with = MrBearing::new(&s0).unwrap().with_circuit(&circuit).unwrap();
         let (mut wf, mut wj) = (0.0f64, 0.0f64);

@@ -2,14 +2,27 @@
 //! same short-bearing solution the forces integrate, with the local apparent viscosity.
 
 use super::mr::MrBearing;
+use super::sfd::SqueezeFilmDamper;
 use super::short::ShortBearing;
-use super::{Bearing, JournalState};
+use super::{Bearing, JournalState, Operating};
 use crate::error::{Error, Result};
 use crate::model::BearingSpec;
 
 /// Gauge pressure (Pa) at angle `theta` (rad, from +x towards +y) and axial position `z` (m, from
 /// the bearing mid-plane), with the Gumbel condition (negative pressures set to zero).
 pub fn pressure(spec: &BearingSpec, s: &JournalState, speed: f64, theta: f64, z: f64) -> Result<f64> {
+    let current = match spec {
+        BearingSpec::Mr(b) => b.current,
+        BearingSpec::SqueezeFilmDamper(d) => d.mr.as_ref().map_or(0.0, |m| m.current),
+        _ => 0.0,
+    };
+    pressure_at(spec, s, Operating { speed, current }, theta, z)
+}
+
+/// [`pressure`] at an operating point (speed rad/s, coil current A; the current is ignored by
+/// films without a coil). A squeeze-film damper's film does not spin: the speed is not used.
+pub fn pressure_at(spec: &BearingSpec, s: &JournalState, op: Operating, theta: f64, z: f64) -> Result<f64> {
+    let speed = op.speed;
     let (c, length, mu): (f64, f64, Box<dyn Fn(f64) -> f64>) = match spec {
         BearingSpec::Short(b) => {
             let law = ShortBearing::new(b)?;
@@ -19,9 +32,14 @@ pub fn pressure(spec: &BearingSpec, s: &JournalState, speed: f64, theta: f64, z:
         }
         BearingSpec::Mr(b) => {
             let law = MrBearing::new(b)?;
-            law.force(s, speed)?;
-            (b.clearance, b.length, Box::new(move |h| law.apparent_viscosity(h, speed)))
+            let law = match &b.circuit {
+                Some(circuit) => law.with_circuit(circuit)?,
+                None => law,
+            };
+            law.force_at(s, op)?;
+            (b.clearance, b.length, Box::new(move |h| law.apparent_viscosity_at(h, op)))
         }
+        BearingSpec::SqueezeFilmDamper(d) => return SqueezeFilmDamper::new(d)?.pressure(s, op.current, theta, z),
         BearingSpec::Linear(_) => {
             return Err(Error::invalid("bearing", "linear", "a linear bearing has no film pressure"));
         }

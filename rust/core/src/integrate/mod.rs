@@ -64,6 +64,7 @@
 //! [`level`] (coefficients and factorized operators), `newton` (the condensed Newton iteration),
 //! `kernels` (dense kernels), [`options`], [`response`], [`load`], [`profile`].
 
+pub mod current;
 pub mod error;
 mod kernels;
 pub mod level;
@@ -77,6 +78,7 @@ pub mod run;
 pub mod stepper;
 pub mod tangent;
 
+pub use current::CurrentSchedule;
 pub use error::{StepError, StepErrorKind};
 pub use options::{NewmarkOptions, RecordOptions, Refactorization};
 pub use response::{InitialState, Outcome, Response, State, Stats};

@@ -2,7 +2,7 @@
 
 use super::kernels::{newton_kernel, small_solve};
 use super::stepper::Stepper;
-use crate::bearing::JournalState;
+use crate::bearing::{JournalState, Operating};
 use crate::error::Error;
 
 /// Why a step attempt failed.
@@ -71,6 +71,7 @@ fn newton_nb<const NB: usize>(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: 
         jv: sim_jv,
         jmat,
         tracking,
+        cur,
         ..
     } = sim;
     let nb = if NB == 0 { bd.len() } else { NB };
@@ -150,7 +151,7 @@ fn newton_nb<const NB: usize>(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: 
         for (i, b) in bearings.iter().enumerate() {
             let (x, y) = (qb[2 * i], qb[2 * i + 1]);
             let st = JournalState { x, y, vx: a1 * x + vc[2 * i], vy: a1 * y + vc[2 * i + 1] };
-            let fj = match b.law.force_jacobian(&st, w) {
+            let fj = match b.law.force_jacobian_at(&st, Operating { speed: w, current: cur[i] }) {
                 Ok(fj) => fj,
                 Err(error) => return Err(Fail::Bearing { bearing: i, error, state: st }),
             };

@@ -2,6 +2,7 @@
 //! here, so that a bad value is an [`Error::InvalidModel`] naming it, never a hang or an
 //! allocation failure.
 
+use super::current::CurrentSchedule;
 use crate::error::{Error, Result};
 
 /// When to refactorize K_hat during a speed change. Accuracy does not depend on it (the speed
@@ -72,6 +73,10 @@ pub struct NewmarkOptions {
     pub callback_every: usize,
     /// Largest number of steps of one run (default 2^32): a longer run is refused up front.
     pub max_steps: usize,
+    /// Coil-current schedule per nonlinear bearing, in the order of the model's nonlinear
+    /// bearings (`None` or missing entries: the bearing's nominal current). Only current-driven
+    /// laws (MR films) may have one.
+    pub currents: Vec<Option<CurrentSchedule>>,
 }
 
 /// Upper bound of `max_iter` and `max_speed_passes`.
@@ -97,6 +102,7 @@ impl Default for NewmarkOptions {
             callback_interval: 0.1,
             callback_every: 0,
             max_steps: 1 << 32,
+            currents: Vec::new(),
         }
     }
 }
@@ -152,6 +158,11 @@ impl NewmarkOptions {
         }
         if self.max_steps == 0 {
             return Err(Error::invalid("max_steps", 0, "must be >= 1"));
+        }
+        for (i, c) in self.currents.iter().enumerate() {
+            if let Some(c) = c {
+                c.validate().map_err(|e| e.within(&format!("currents[{i}].")))?;
+            }
         }
         Ok(())
     }

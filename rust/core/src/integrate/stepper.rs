@@ -16,6 +16,7 @@
 use faer::linalg::solvers::{PartialPivLu, Solve};
 use faer::Mat;
 
+use super::current::CurrentSchedule;
 use super::error::{BearingFailure, StepError, StepErrorKind};
 use super::kernels::{gemv_add, gemv_add_sparse};
 use super::level::{same_dt, Level, LevelCache, Scheme};
@@ -25,7 +26,7 @@ use super::options::{NewmarkOptions, Refactorization};
 use super::profile::{RunClock, SpeedProfile};
 use super::response::{InitialState, State, Stats};
 use super::tangent::SubstepRecord;
-use crate::bearing::JournalState;
+use crate::bearing::{JournalState, Operating};
 use crate::error::{Error, Result};
 use crate::fe::assemble::Assembled;
 
@@ -99,6 +100,11 @@ pub struct Stepper<'a> {
     pub(super) tracking: bool,
     pub(super) records: Vec<SubstepRecord>,
     pub(super) n_records: usize,
+    /// per bearing: the coil current of the step being taken, A (the nominal one without a
+    /// schedule)
+    pub(super) cur: Vec<f64>,
+    /// (bearing, schedule) of the bearings with a current schedule
+    pub(super) schedules: Vec<(usize, CurrentSchedule)>,
 }
 
 impl<'a> Stepper<'a> {
@@ -145,6 +151,27 @@ impl<'a> Stepper<'a> {
                 return Err(Error::invalid("record.dofs", bad, format!("the model has DOFs 0..{}", n - 1)));
             }
         }
+        if opts.currents.len() > asm.bearings.len() {
+            return Err(Error::invalid(
+                "currents",
+                format!("{} schedules", opts.currents.len()),
+                format!("the model has {} nonlinear bearings", asm.bearings.len()),
+            ));
+        }
+        let mut schedules = Vec::new();
+        for (i, c) in opts.currents.iter().enumerate() {
+            if let Some(c) = c {
+                if !asm.bearings[i].law.is_current_driven() {
+                    return Err(Error::invalid(
+                        format!("currents[{i}]"),
+                        asm.bearings[i].law.name(),
+                        "has no coil: a current schedule applies to MR bearings and MR dampers only",
+                    ));
+                }
+                schedules.push((i, c.clone()));
+            }
+        }
+        let cur = asm.bearings.iter().map(|b| b.law.nominal_current()).collect();
         let speed_tol = tol.iter().map(|t| t.0).fold(opts.newton_rel_tol * opts.reference_length, f64::min);
         let g_is_zero = (0..n).all(|j| (0..n).all(|i| asm.g[(i, j)] == 0.0));
         let nb = bd.len();
@@ -192,7 +219,22 @@ impl<'a> Stepper<'a> {
             tracking: false,
             records: Vec::new(),
             n_records: 0,
+            cur,
+            schedules,
         })
+    }
+
+    /// Set the coil currents of the bearings with a schedule for time `t` (s) at speed `w`.
+    #[inline]
+    pub(super) fn set_currents(&mut self, t: f64, w: f64) {
+        for (i, s) in &self.schedules {
+            self.cur[*i] = s.current(t, w);
+        }
+    }
+
+    /// The coil current of every nonlinear bearing at the current state, A.
+    pub fn currents(&self) -> &[f64] {
+        &self.cur
     }
 
     /// Add a time-dependent load (called once per step and substep at the new time).
@@ -401,6 +443,7 @@ impl<'a> Stepper<'a> {
         let n = self.n;
         let asm = self.asm;
         let (phi, w, dw) = self.clock.eval(self.t);
+        self.set_currents(self.t, w);
         let mut rhs = Mat::<f64>::zeros(n, 1);
         for i in 0..n {
             rhs[(i, 0)] = asm.gravity[i];
@@ -419,7 +462,7 @@ impl<'a> Stepper<'a> {
         }
         for (i, b) in asm.bearings.iter().enumerate() {
             let s = JournalState { x: self.x[b.dof_x], y: self.x[b.dof_y], vx: self.x[n + b.dof_x], vy: self.x[n + b.dof_y] };
-            let f = b.law.force(&s, w).map_err(|e| Error::Simulation {
+            let f = b.law.force_at(&s, Operating { speed: w, current: self.cur[i] }).map_err(|e| Error::Simulation {
                 time: self.t,
                 reason: format!("initial state rejected by {}: {e}; {}", b.law.name(), fmt_state(&s, self.clearance[i])),
             })?;
@@ -536,6 +579,7 @@ impl<'a> Stepper<'a> {
         let n = self.n;
         let (phi, w, dw) = self.clock.eval(t_to);
         let dt = t_to - t_from;
+        self.set_currents(t_to, w);
         self.ensure_level(set, lvl, h, w)?;
         let lv = self.levels.get(set, lvl).expect("level built");
         let c = lv.c;

@@ -25,7 +25,7 @@ mod tests;
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use super::mr::{CurrentDriven, MrBearing, Operating};
+use super::mr::{MrBearing, Operating};
 use super::{check_finite, check_state, Bearing, ForceJacobian, JournalState};
 use crate::error::Result;
 use grid::Grid;

@@ -299,6 +299,7 @@ impl FiniteBearingSpec {
             yield_saturation: m.yield_saturation,
             permeability: m.permeability,
             mmf: m.mmf,
+            circuit: None,
         }
     }
 }

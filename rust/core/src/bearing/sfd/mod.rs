@@ -74,7 +74,7 @@ mod mr_film;
 mod tests;
 
 use super::field::{MagneticCircuit, MagneticCircuitSpec, DEFAULT_PULL_POINTS, MAX_PULL_POINTS};
-use super::mr::{check_current, gauss_legendre, CurrentDriven, Operating, MAX_POINTS};
+use super::mr::{check_current, gauss_legendre, Operating, MAX_POINTS};
 use super::rheology::MrFluid;
 use super::short::newtonian_film;
 use super::{check_finite, check_state, Bearing, ForceJacobian, JournalState};
@@ -526,9 +526,9 @@ impl Bearing for SqueezeFilmDamper {
     fn name(&self) -> String {
         format!("squeeze-film damper at node {}", self.spec.node)
     }
-}
-
-impl CurrentDriven for SqueezeFilmDamper {
+    fn is_current_driven(&self) -> bool {
+        self.mr.is_some()
+    }
     fn nominal_current(&self) -> f64 {
         self.spec.mr.as_ref().map_or(0.0, |m| m.current)
     }

@@ -251,9 +251,10 @@ impl<'a> Stepper<'a> {
         let (phi, w, _) = self.clock.eval(self.t);
         let mut rhs = Mat::<f64>::zeros(n, cols);
         let mut jac = Vec::with_capacity(asm.bearings.len());
-        for b in &asm.bearings {
+        for (i, b) in asm.bearings.iter().enumerate() {
             let s = self.journal(b.dof_x, b.dof_y, &self.x);
-            jac.push(b.law.force_jacobian(&s, w).map_err(|e| Error::Simulation { time: self.t, reason: format!("tangent at {}: {e}", b.law.name()) })?.jac);
+            let op = crate::bearing::Operating { speed: w, current: self.cur[i] };
+            jac.push(b.law.force_jacobian_at(&s, op).map_err(|e| Error::Simulation { time: self.t, reason: format!("tangent at {}: {e}", b.law.name()) })?.jac);
         }
         for j in (0..n_state).filter(|_| !average) {
             let col = &data[j * rows..j * rows + 2 * n];

@@ -1,3 +1,4 @@
+mod current;
 mod newmark;
 mod stepper;
 mod tangent;
