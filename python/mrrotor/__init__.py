@@ -26,25 +26,48 @@ from .errors import (
 from .io import save_netcdf
 from .linear import ModalResult, Mode
 from .model import (
+    BHCurve,
+    CentringSpring,
     Disk,
+    EndSeal,
     LinearBearing,
+    MagneticCircuit,
     Material,
     MRBearing,
+    MRFluid,
     RigidCoupling,
     Shaft,
     ShortBearing,
+    SqueezeFilmDamper,
 )
 from .rotor import Rotor
-from .simulate import Ramp, Tabulated
+from .simulate import (
+    CurrentBySpeed,
+    CurrentRamp,
+    CurrentStep,
+    CurrentTable,
+    Ramp,
+    Tabulated,
+    with_current,
+)
 
 __all__ = [
+    "BHCurve",
+    "CentringSpring",
     "ContactError",
     "ConvergenceError",
+    "CurrentBySpeed",
+    "CurrentRamp",
+    "CurrentStep",
+    "CurrentTable",
     "Disk",
     "DivergenceError",
+    "EndSeal",
     "InvalidStateError",
     "LinearBearing",
     "MRBearing",
+    "MRFluid",
+    "MagneticCircuit",
     "Material",
     "ModalResult",
     "Mode",
@@ -59,6 +82,7 @@ __all__ = [
     "ShortBearing",
     "SimulationContactError",
     "SimulationError",
+    "SqueezeFilmDamper",
     "StateError",
     "SteadyOptions",
     "Tabulated",
@@ -70,4 +94,5 @@ __all__ = [
     "run_up",
     "save_netcdf",
     "waterfall",
+    "with_current",
 ]

@@ -54,6 +54,7 @@ class CoreRotor:
         options: dict[str, Any],
         initial: _State | None = None,
         callback: Callable[[float], bool | None] | None = None,
+        currents: list[dict[str, Any] | None] | None = None,
     ) -> dict[str, Any]: ...
 
 def bearing_eval(
@@ -64,6 +65,7 @@ def bearing_eval(
     vy: NDArray[np.float64],
     speed: NDArray[np.float64],
     jacobian: bool,
+    current: NDArray[np.float64] | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]: ...
 def bearing_pressure(
     bearing: dict[str, Any],
@@ -74,6 +76,7 @@ def bearing_pressure(
     speed: float,
     theta: NDArray[np.float64],
     z: float,
+    current: float | None = None,
 ) -> NDArray[np.float64]: ...
 def steady_points(
     models: list[Any],

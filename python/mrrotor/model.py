@@ -27,14 +27,21 @@ DIRECTIONS = ("x", "y", "rx", "ry")
 
 __all__ = [
     "DIRECTIONS",
+    "BHCurve",
+    "CentringSpring",
     "Disk",
+    "EndSeal",
     "LinearBearing",
     "MRBearing",
+    "MRDamperFluid",
+    "MRFluid",
+    "MagneticCircuit",
     "Material",
     "ModelWarning",
     "RigidCoupling",
     "Shaft",
     "ShortBearing",
+    "SqueezeFilmDamper",
 ]
 
 
@@ -63,7 +70,21 @@ def _path(loc: tuple) -> str:
     return out
 
 
-_UNION_TAGS = {"linear", "short", "mr", "float", "list[float]", "Material", "list[Material]"}
+_UNION_TAGS = {
+    "linear",
+    "short",
+    "mr",
+    "squeeze_film_damper",
+    "froehlich_kennelly",
+    "table",
+    "open",
+    "sealed",
+    "clearance",
+    "float",
+    "list[float]",
+    "Material",
+    "list[Material]",
+}
 
 
 def _model_error(e: ValidationError) -> ModelError:
@@ -218,35 +239,42 @@ class _BearingBase(_Model):
     _kind = "bearing"
     node: NodeIndex
 
-    def _eval(self, x, y, vx, vy, speed, jacobian: bool):
-        arrs = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (x, y, vx, vy, speed)))
+    def _eval(self, x, y, vx, vy, speed, jacobian: bool, current=None):
+        values = (x, y, vx, vy, speed) + (() if current is None else (current,))
+        arrs = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in values))
         shape = arrs[0].shape
         flat = [np.ascontiguousarray(a.ravel()) for a in arrs]
-        f, j = _core.bearing_eval(self._data(), *flat, jacobian)
+        cur = flat[5] if current is not None else None
+        f, j = _core.bearing_eval(self._data(), *flat[:5], jacobian, cur)
         return f.reshape(*shape, 2), (None if j is None else j.reshape(*shape, 2, 4))
 
-    def force(self, x, y, vx=0.0, vy=0.0, speed=0.0) -> np.ndarray:
+    def force(self, x, y, vx=0.0, vy=0.0, speed=0.0, current=None) -> np.ndarray:
         """Force of the film on the journal (N), shape ``(..., 2)`` = (Fx, Fy).
 
         Journal position x, y (m) relative to the bearing centre, velocity vx, vy (m/s), shaft
-        speed (rad/s). Arrays broadcast.
+        speed (rad/s), coil current (A; None: the bearing's own ``current``; ignored by bearings
+        without a coil). Arrays broadcast.
         """
-        return self._eval(x, y, vx, vy, speed, False)[0]
+        return self._eval(x, y, vx, vy, speed, False, current)[0]
 
-    def jacobian(self, x, y, vx=0.0, vy=0.0, speed=0.0) -> np.ndarray:
-        """d(Fx, Fy)/d(x, y, vx, vy), shape ``(..., 2, 4)`` (N/m and N s/m)."""
-        j = self._eval(x, y, vx, vy, speed, True)[1]
+    def jacobian(self, x, y, vx=0.0, vy=0.0, speed=0.0, current=None) -> np.ndarray:
+        """d(Fx, Fy)/d(x, y, vx, vy), shape ``(..., 2, 4)`` (N/m and N s/m), at the coil
+        current ``current`` (A; None: the bearing's own)."""
+        j = self._eval(x, y, vx, vy, speed, True, current)[1]
         assert j is not None
         return j
 
-    def pressure(self, x, y, vx=0.0, vy=0.0, speed=0.0, theta=None, z=0.0) -> np.ndarray:
+    def pressure(
+        self, x, y, vx=0.0, vy=0.0, speed=0.0, theta=None, z=0.0, current=None
+    ) -> np.ndarray:
         """Film pressure (Pa, Gumbel: negative pressures are zero) at the angles ``theta`` (rad,
         from +x towards +y; default 361 points around) and axial position ``z`` (m from the
-        mid-plane)."""
+        mid-plane), at the coil current ``current`` (A; None: the bearing's own)."""
         th = np.linspace(0, 2 * np.pi, 361) if theta is None else np.atleast_1d(theta)
         th = np.ascontiguousarray(th, dtype=float)
         args = (float(x), float(y), float(vx), float(vy), float(speed))
-        return _core.bearing_pressure(self._data(), *args, th, float(z))
+        cur = None if current is None else float(current)
+        return _core.bearing_pressure(self._data(), *args, th, float(z), cur)
 
     def equilibrium(self, load: float, speed: float, angle: float = -np.pi / 2) -> np.ndarray:
         """Journal position (x, y) in m where the film carries a static ``load`` (N) acting on
@@ -299,12 +327,13 @@ class _BearingBase(_Model):
         reason = f"no film equilibrium for load {load} N at speed {speed} rad/s"
         raise ConvergenceError(reason, reason=reason)
 
-    def coefficients(self, x, y, speed) -> dict[str, float]:
+    def coefficients(self, x, y, speed, current=None) -> dict[str, float]:
         """Linearized stiffness (N/m) and damping (N s/m) coefficients at a journal position.
 
-        k_ij = -dF_i/dq_j, c_ij = -dF_i/dv_j (the force is that ON the journal).
+        k_ij = -dF_i/dq_j, c_ij = -dF_i/dv_j (the force is that ON the journal), at the coil
+        current ``current`` (A; None: the bearing's own).
         """
-        j = self.jacobian(x, y, 0.0, 0.0, speed)
+        j = self.jacobian(x, y, 0.0, 0.0, speed, current)
         names = {}
         for a, ia in (("x", 0), ("y", 1)):
             for b, ib in (("x", 0), ("y", 1)):
@@ -384,6 +413,24 @@ class MRBearing(_BearingBase):
     yield_saturation: float | None = None
     """tau_s of the saturating law, Pa (needed by it)"""
     mmf: Literal["half_turns", "full_turns"] = "half_turns"
+    circuit: MagneticCircuit | None = None
+    """magnetic circuit of the coil (iron path, saturation); None: the paper's local field
+    H = I N / (2 h) and pull formula (``permeability``, ``mmf``), kept as the default for
+    comparison with the reference paper. With a circuit, ``permeability`` and ``mmf`` are unused."""
 
 
-Bearing = Annotated[LinearBearing | ShortBearing | MRBearing, Field(discriminator="kind")]
+from .mr_devices import (  # noqa: E402  (the device classes build on the bases above)
+    BHCurve,
+    CentringSpring,
+    EndSeal,
+    MagneticCircuit,
+    MRDamperFluid,
+    MRFluid,
+    SqueezeFilmDamper,
+)
+
+MRBearing.model_rebuild()
+
+Bearing = Annotated[
+    LinearBearing | ShortBearing | MRBearing | SqueezeFilmDamper, Field(discriminator="kind")
+]

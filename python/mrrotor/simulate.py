@@ -59,6 +59,196 @@ class Tabulated:
         return np.interp(t, self.times, self.speeds)
 
 
+# -- coil-current schedules ----------------------------------------------------------------------
+class _Current:
+    """Base of the current schedules: checked by the core when built."""
+
+    def __post_init__(self):
+        _core.validate("current", self._core_dict())
+
+
+@dataclass(frozen=True)
+class CurrentStep(_Current):
+    """Coil current ``before`` until ``time``, ``after`` from ``time`` on (A, A, s): a coil
+    switched on or off during a run."""
+
+    before: float
+    after: float
+    time: float
+
+    def _core_dict(self) -> dict:
+        return {"kind": "step", "before": self.before, "after": self.after, "time": self.time}
+
+    def current_at(self, t, speed=0.0):
+        """Current (A) at time ``t`` (s)."""
+        return np.where(np.asarray(t) < self.time, self.before, self.after) + 0.0 * np.asarray(
+            speed
+        )
+
+
+@dataclass(frozen=True)
+class CurrentRamp(_Current):
+    """Current ``start_current`` until ``start_time``, linear to ``end_current`` at
+    ``end_time``, constant after (A, s)."""
+
+    start_current: float
+    end_current: float
+    start_time: float = 0.0
+    end_time: float = 1.0
+
+    def _core_dict(self) -> dict:
+        return {
+            "kind": "ramp",
+            "start_current": self.start_current,
+            "end_current": self.end_current,
+            "start_time": self.start_time,
+            "end_time": self.end_time,
+        }
+
+    def current_at(self, t, speed=0.0):
+        s = np.clip((np.asarray(t) - self.start_time) / (self.end_time - self.start_time), 0, 1)
+        return (
+            self.start_current
+            + s * (self.end_current - self.start_current)
+            + 0.0 * np.asarray(speed)
+        )
+
+
+def _as_list(v) -> list:
+    return [float(x) for x in np.asarray(v, dtype=float).ravel()]
+
+
+@dataclass(frozen=True)
+class CurrentTable(_Current):
+    """Piecewise-linear current through (``times`` s, ``currents`` A), constant outside."""
+
+    times: tuple
+    currents: tuple
+
+    def _core_dict(self) -> dict:
+        return {"kind": "table", "times": _as_list(self.times), "currents": _as_list(self.currents)}
+
+    def current_at(self, t, speed=0.0):
+        return np.interp(t, self.times, self.currents) + 0.0 * np.asarray(speed)
+
+
+@dataclass(frozen=True)
+class CurrentBySpeed(_Current):
+    """Current as a piecewise-linear function of the shaft speed through (``speeds`` rad/s,
+    ``currents`` A), constant outside: a speed-controlled coil (e.g. on only while a critical
+    speed is passed)."""
+
+    speeds: tuple
+    currents: tuple
+
+    def _core_dict(self) -> dict:
+        return {
+            "kind": "speed_table",
+            "speeds": _as_list(self.speeds),
+            "currents": _as_list(self.currents),
+        }
+
+    def current_at(self, t, speed=0.0):
+        return np.interp(speed, self.speeds, self.currents) + 0.0 * np.asarray(t)
+
+
+CurrentSchedule = CurrentStep | CurrentRamp | CurrentTable | CurrentBySpeed
+
+#: points of the speed table a callable of speed is tabulated on
+CALLABLE_POINTS = 513
+
+
+def _is_mr(bearing) -> bool:
+    """A bearing whose coil current is an input (MR bearing, MR damper)."""
+    from .model import MRBearing, SqueezeFilmDamper
+
+    return isinstance(bearing, MRBearing) or (
+        isinstance(bearing, SqueezeFilmDamper) and bearing.mr is not None
+    )
+
+
+def _speed_range(speed) -> tuple[float, float]:
+    if isinstance(speed, Ramp):
+        return min(speed.start_speed, speed.end_speed), max(speed.start_speed, speed.end_speed)
+    if isinstance(speed, Tabulated):
+        return float(np.min(speed.speeds)), float(np.max(speed.speeds))
+    return float(speed), float(speed)
+
+
+def _schedule(value, speed, field: str):
+    """One current: a number, a schedule or a callable of speed (tabulated over the run's
+    speed range), as a schedule object."""
+    if isinstance(value, _Current):
+        return value
+    if callable(value):
+        lo, hi = _speed_range(speed)
+        ws = np.linspace(lo, hi, CALLABLE_POINTS) if hi > lo else np.array([lo])
+        try:
+            cs = np.array([float(value(w)) for w in ws])
+        except Exception as e:
+            reason = f"the current callable failed at a speed of the run: {e}"
+            raise ModelError(f"{field}: {reason}", field=field, reason=reason) from e
+        if not np.all(np.isfinite(cs)):
+            w = ws[~np.isfinite(cs)][0]
+            reason = f"the current callable is not finite at {w:.6g} rad/s"
+            raise ModelError(f"{field}: {reason}", field=field, reason=reason)
+        return CurrentBySpeed(speeds=tuple(ws), currents=tuple(cs))
+    try:
+        c = float(value)
+    except (TypeError, ValueError):
+        c = float("nan")
+    if not np.isfinite(c):
+        reason = "expected a number (A), a current schedule or a callable of speed"
+        raise ModelError(
+            f"{field} = {value!r}: {reason}", field=field, value=repr(value), reason=reason
+        )
+    return CurrentTable(times=(0.0,), currents=(c,))
+
+
+def current_schedules(rotor, currents, speed=0.0) -> dict:
+    """``{model bearing index: schedule}`` of the ``currents`` argument of :func:`simulate`:
+    one value for every MR device, or a dict ``{bearing index: value}``; a value is a number
+    (A), a schedule (:class:`CurrentStep`, :class:`CurrentRamp`, :class:`CurrentTable`,
+    :class:`CurrentBySpeed`) or a callable of the speed (rad/s) returning A, tabulated over the
+    run's speed range."""
+    mr_devices = [i for i, b in enumerate(rotor.bearings) if _is_mr(b)]
+    if isinstance(currents, dict):
+        out = {}
+        for k, v in currents.items():
+            field = f"currents[{k!r}]"
+            if not (isinstance(k, int) and 0 <= k < len(rotor.bearings)):
+                reason = f"not a bearing index of this rotor (0..{len(rotor.bearings) - 1})"
+                raise ModelError(f"{field}: {reason}", field=field, value=repr(k), reason=reason)
+            if k not in mr_devices:
+                reason = f"bearings[{k}] has no coil (MR bearings and MR dampers have one)"
+                raise ModelError(f"{field}: {reason}", field=field, value=repr(k), reason=reason)
+            out[k] = _schedule(v, speed, field)
+        return out
+    if not mr_devices:
+        reason = "the rotor has no MR bearing or MR damper"
+        raise ModelError(f"currents: {reason}", field="currents", reason=reason)
+    sched = _schedule(currents, speed, "currents")
+    return dict.fromkeys(mr_devices, sched)
+
+
+def with_current(rotor, current, bearings=None):
+    """A copy of ``rotor`` whose MR devices (or those of the model indices ``bearings``) have
+    the nominal coil current ``current`` (A): for the static equilibrium, modes and Campbell
+    diagrams at a current, or for sweeps at a fixed current per point."""
+    new = rotor.model_copy(deep=True)
+    idx = [i for i, b in enumerate(new.bearings) if _is_mr(b)] if bearings is None else bearings
+    for i in idx:
+        b = new.bearings[i]
+        if not _is_mr(b):
+            reason = f"bearings[{i}] has no coil"
+            raise ModelError(f"bearings: {reason}", field="bearings", value=repr(i), reason=reason)
+        if hasattr(b, "mr") and b.mr is not None:
+            b.mr.current = float(current)
+        else:
+            b.current = float(current)
+    return type(new).model_validate(new.model_dump())
+
+
 def _profile(speed) -> dict:
     """The speed profile as the core reads it."""
     if isinstance(speed, Ramp | Tabulated):
@@ -157,6 +347,7 @@ def simulate(
     max_halvings: int = 6,
     progress: bool = False,
     callback=None,
+    currents=None,
 ) -> xr.Dataset:
     """Integrate the nonlinear equations of motion over ``duration`` (s) with step ``dt`` (s).
 
@@ -170,6 +361,11 @@ def simulate(
     ``max_halvings`` (<= 20): local step halvings before a step fails. At least 8 steps per
     revolution, at most 1e9 steps and a record of at most 4 GB per run. ``callback(t)`` is
     called every 2000 steps (returning False stops the run; an exception it raises propagates).
+    ``currents``: coil currents of the MR devices over the run (see :func:`current_schedules`:
+    a number, a schedule or a callable of speed for every MR device, or a dict by bearing index;
+    default: each device's own ``current``); with ``initial="equilibrium"`` the equilibrium is
+    found at the currents of time 0. The scheduled currents are in ``coil_current`` (A) over
+    (time, bearing).
 
     Returns an ``xarray.Dataset`` with ``x``, ``y`` (m) over (time, node), the speed (rad/s) and
     shaft angle (rad) as coordinates, and the final state for continuation. A failed run raises
@@ -192,10 +388,21 @@ def simulate(
         "tolerance": tolerance,
         "max_halvings": max_halvings,
     }
+    schedules = None if currents is None else current_schedules(rotor, currents, speed)
+    core_currents = None
+    if schedules:
+        nonlinear = [i for i, b in enumerate(rotor.bearings) if b.kind != "linear"]
+        core_currents = [schedules[i]._core_dict() if i in schedules else None for i in nonlinear]
     init = None
     if initial is not None:
         _core.validate("profile", profile)
-        init = _initial_state(rotor, initial, _speed0(speed), n_dof)
+        eq_rotor = rotor
+        if schedules and isinstance(initial, str):
+            w0 = _speed0(speed)
+            eq_rotor = rotor
+            for i, s in schedules.items():
+                eq_rotor = with_current(eq_rotor, float(s.current_at(0.0, w0)), [i])
+        init = _initial_state(eq_rotor, initial, _speed0(speed), n_dof)
     t0 = 0.0 if init is None else init[0]
     bar, cb = _progress_bar(progress, t0, t0 + float(duration) if np.isfinite(duration) else t0)
     if callback is not None:
@@ -208,11 +415,18 @@ def simulate(
             return go is None or bool(go)
 
     try:
-        out = core.simulate(profile, options, init, cb)
+        out = core.simulate(profile, options, init, cb, core_currents)
     finally:
         if bar is not None:
             bar.close()
     ds = _to_dataset(rotor, core, out, speed)
+    if schedules:
+        t, w = ds.time.values, ds.speed.values
+        idx = sorted(schedules)
+        cur = np.stack([np.asarray(schedules[i].current_at(t, w), dtype=float) for i in idx], 1)
+        ds["coil_current"] = (("time", "mr_device"), cur, {"units": "A"})
+        ds = ds.assign_coords(mr_device=idx)
+        ds.attrs["currents"] = repr({i: schedules[i] for i in idx})
     err = out["error"]
     if err is not None:
         err.result = ds  # the response computed up to the failure

@@ -4,6 +4,8 @@
   three elements joined by a rigid coupling, on four identical short journal bearings.
 * :func:`mr_rotor`: the paper's Table 2 rotor (section 6.2): one shaft of five elements with a
   98 kg disk at the right end, on two MR squeeze-film bearings.
+* :func:`mr_damper_rotor`: a flexible rotor with a central disk on two MR squeeze-film dampers
+  with centring springs: the coil current shifts the first critical speed and cuts its peak.
 * :func:`overhung_rotor`: a small rotor on linear bearings with an overhung disk, for Campbell
   diagrams and tests.
 
@@ -16,7 +18,7 @@ from importlib import resources
 
 from ..io import read_toml
 
-NAMES = ("misaligned_rotor", "mr_rotor", "overhung_rotor")
+NAMES = ("misaligned_rotor", "mr_rotor", "mr_damper_rotor", "overhung_rotor")
 
 
 def path(name: str):
@@ -40,6 +42,12 @@ def misaligned_rotor():
 def mr_rotor():
     """The paper's Table 2 rotor on MR bearings (section 6.2); see ``mr_rotor.toml``."""
     return load("mr_rotor")
+
+
+def mr_damper_rotor():
+    """A flexible rotor on two MR squeeze-film dampers (0..1 A); see ``mr_damper_rotor.toml``
+    and docs/mr-devices.md for the parameters and their sources."""
+    return load("mr_damper_rotor")
 
 
 def overhung_rotor():

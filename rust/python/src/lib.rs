@@ -16,11 +16,13 @@ use serde::de::DeserializeOwned;
 
 use mrrotor_core::analysis::equilibrium::{static_equilibrium, EquilibriumOptions};
 use mrrotor_core::analysis::steady::{steady_batch, SteadyResult};
+use mrrotor_core::bearing::field::{BhCurve, MagneticCircuitSpec};
 use mrrotor_core::bearing::{self, JournalState};
 use mrrotor_core::error::{FailureKind, SimulationFailure};
 use mrrotor_core::fe::{assemble, Assembled};
 use mrrotor_core::integrate::newmark::{InitialState, State};
 use mrrotor_core::integrate::run;
+use mrrotor_core::integrate::CurrentSchedule;
 use mrrotor_core::model::{BearingSpec, Disk, Material, RigidCoupling, RotorSpec, Shaft, Warning};
 use mrrotor_core::options::{ProfileSpec, SimulateSpec, SteadySpec};
 use mrrotor_core::Error;
@@ -206,7 +208,7 @@ fn initial_state(init: Option<PyState>) -> InitialState {
 // validation and topology
 
 /// Validate one component of a model (`kind`: "material", "shaft", "disk", "coupling",
-/// "bearing", "rotor", "profile", "steady") given as plain data; returns the plausibility
+/// "bearing", "rotor", "profile", "steady", "current", "circuit", "bh_curve") given as plain data; returns the plausibility
 /// warnings as (field, message). For "rotor" these are the warnings that need the whole rotor
 /// (the components' own are returned by their kinds).
 #[pyfunction]
@@ -246,8 +248,32 @@ fn validate(py: Python<'_>, kind: &str, value: &Bound<'_, PyAny>) -> PyResult<Ve
             s.to_settings().map_err(|e| to_py(py, e))?;
             vec![]
         }
+        "current" => {
+            check(from_py::<CurrentSchedule>(py, value, kind)?.validate())?;
+            vec![]
+        }
+        // the field names of a circuit or curve on its own, without a prefix
+        "circuit" => {
+            let c: MagneticCircuitSpec = from_py(py, value, kind)?;
+            check(c.validate("_").map_err(unprefix))?;
+            c.warnings("_").into_iter().map(|m| (String::new(), m.replacen("_.", "", 1))).collect()
+        }
+        "bh_curve" => {
+            check(from_py::<BhCurve>(py, value, kind)?.validate("_").map_err(unprefix))?;
+            vec![]
+        }
         _ => return Err(PyValueError::new_err(format!("kind = {kind:?}: not a model component"))),
     })
+}
+
+/// A model error of a component validated with the placeholder prefix `_`, without it.
+fn unprefix(e: Error) -> Error {
+    match e {
+        Error::InvalidModel { field, value, reason } => {
+            Error::InvalidModel { field: field.strip_prefix("_.").map(str::to_string).unwrap_or(field), value, reason }
+        }
+        e => e,
+    }
 }
 
 /// Every plausibility warning of a model, as (field, message).
@@ -327,7 +353,9 @@ impl CoreRotor {
     /// exception of a failed run (the response so far is in the dict) and `interrupted` True
     /// after Ctrl-C. An error before the first step is raised; so is an exception raised by
     /// `callback(t) -> bool` (called every 2000 steps; returning False stops the run).
-    #[pyo3(signature = (profile, options, initial=None, callback=None))]
+    /// `currents`: a coil-current schedule (dict tagged by `kind`) or None per nonlinear bearing.
+    #[pyo3(signature = (profile, options, initial=None, callback=None, currents=None))]
+    #[allow(clippy::too_many_arguments)]
     fn simulate<'py>(
         &self,
         py: Python<'py>,
@@ -335,13 +363,18 @@ impl CoreRotor {
         options: &Bound<'py, PyAny>,
         initial: Option<PyState>,
         callback: Option<Py<PyAny>>,
+        currents: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let a = &self.inner;
         let prof_spec: ProfileSpec = from_py(py, profile, "speed")?;
         let prof = prof_spec.to_profile().map_err(|e| to_py(py, e.within("speed.")))?;
         let spec: SimulateSpec = from_py(py, options, "options")?;
         let t = a.spec.topology();
-        let plan = spec.plan(&t, a.bearings.len(), &prof_spec).map_err(|e| to_py(py, e))?;
+        let mut plan = spec.plan(&t, a.bearings.len(), &prof_spec).map_err(|e| to_py(py, e))?;
+        if let Some(c) = currents {
+            plan.options.currents = from_py(py, c, "currents")?;
+            plan.options.validate().map_err(|e| to_py(py, e))?;
+        }
         let init = initial_state(initial);
         let t0 = init.start().0;
         if !t0.is_finite() {
@@ -528,8 +561,9 @@ fn bearing_spec(py: Python<'_>, b: &Bound<'_, PyAny>) -> PyResult<BearingSpec> {
 }
 
 /// Film pressure (Pa) of a bearing (a bearing dict) at angles `theta` (rad) and axial position
-/// `z` (m).
+/// `z` (m), at the coil current `current` (A; None: the bearing's own).
 #[pyfunction]
+#[pyo3(signature = (bearing, x, y, vx, vy, speed, theta, z, current=None))]
 #[allow(clippy::too_many_arguments)]
 fn bearing_pressure<'py>(
     py: Python<'py>,
@@ -541,18 +575,28 @@ fn bearing_pressure<'py>(
     speed: f64,
     theta: PyReadonlyArray1<'py, f64>,
     z: f64,
+    current: Option<f64>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    use mrrotor_core::bearing::pressure::{pressure, pressure_at};
     let spec = bearing_spec(py, bearing)?;
     let s = JournalState { x, y, vx, vy };
-    let out: Result<Vec<f64>, Error> =
-        theta.as_slice()?.iter().map(|&t| mrrotor_core::bearing::pressure::pressure(&spec, &s, speed, t, z)).collect();
+    let out: Result<Vec<f64>, Error> = theta
+        .as_slice()?
+        .iter()
+        .map(|&t| match current {
+            Some(current) => pressure_at(&spec, &s, bearing::Operating { speed, current }, t, z),
+            None => pressure(&spec, &s, speed, t, z),
+        })
+        .collect();
     Ok(out.map_err(|e| to_py(py, e))?.into_pyarray(py))
 }
 
 /// Evaluate a bearing (a bearing dict) over 1-D arrays of equal length (the caller broadcasts).
 /// Returns forces (n, 2) and, if `jacobian`, the Jacobians (n, 2, 4).
+/// `current` (A, same length) evaluates a current-driven law at those coil currents (other laws
+/// ignore it); None: the bearing's own current.
 #[pyfunction]
-#[pyo3(signature = (bearing, x, y, vx, vy, speed, jacobian))]
+#[pyo3(signature = (bearing, x, y, vx, vy, speed, jacobian, current=None))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn bearing_eval<'py>(
     py: Python<'py>,
@@ -563,9 +607,10 @@ fn bearing_eval<'py>(
     vy: PyReadonlyArray1<'py, f64>,
     speed: PyReadonlyArray1<'py, f64>,
     jacobian: bool,
+    current: Option<PyReadonlyArray1<'py, f64>>,
 ) -> PyResult<(Bound<'py, PyArray2<f64>>, Option<Bound<'py, PyArray3<f64>>>)> {
     let spec = bearing_spec(py, bearing)?;
-    let law: Box<dyn bearing::Bearing> = match (bearing::build(&spec).map_err(|e| to_py(py, e))?, spec) {
+    let law: Box<dyn bearing::Bearing> = match (bearing::build(&spec).map_err(|e| to_py(py, e))?, spec.clone()) {
         (Some(b), _) => b,
         (None, BearingSpec::Linear(l)) => Box::new(l),
         (None, other) => {
@@ -577,13 +622,19 @@ fn bearing_eval<'py>(
     if [y.len(), vx.len(), vy.len(), w.len()].iter().any(|&l| l != n) {
         return Err(PyValueError::new_err("x, y, vx, vy and speed must have the same length"));
     }
+    let current = current.as_ref().map(|c| c.as_slice()).transpose()?;
+    if current.is_some_and(|c| c.len() != n) {
+        return Err(PyValueError::new_err("current must have the length of x"));
+    }
+    let nominal = law.nominal_current();
     let result = py.detach(|| -> Result<(Array2<f64>, Option<Array3<f64>>), (usize, Error)> {
         let mut f = Array2::<f64>::zeros((n, 2));
         let mut jac = if jacobian { Some(Array3::<f64>::zeros((n, 2, 4))) } else { None };
         for i in 0..n {
             let s = JournalState { x: x[i], y: y[i], vx: vx[i], vy: vy[i] };
+            let op = bearing::Operating { speed: w[i], current: current.map_or(nominal, |c| c[i]) };
             if let Some(j) = jac.as_mut() {
-                let fj = law.force_jacobian(&s, w[i]).map_err(|e| (i, e))?;
+                let fj = law.force_jacobian_at(&s, op).map_err(|e| (i, e))?;
                 for r in 0..2 {
                     f[(i, r)] = fj.force[r];
                     for c in 0..4 {
@@ -591,7 +642,7 @@ fn bearing_eval<'py>(
                     }
                 }
             } else {
-                let fi = law.force(&s, w[i]).map_err(|e| (i, e))?;
+                let fi = law.force_at(&s, op).map_err(|e| (i, e))?;
                 f[(i, 0)] = fi[0];
                 f[(i, 1)] = fi[1];
             }
