@@ -147,7 +147,7 @@ def test_rotor_on_dampers_rings_down_as_its_linear_model():
     tz = t[up] - u[up] * (t[up + 1] - t[up]) / (u[up + 1] - u[up])
     period = np.mean(np.diff(tz[:6]))
     # damping ratio from the decay of the successive minima
-    mins = [u[a:b].min() for a, b in zip(up[:-1], up[1:])][:5]
+    mins = [u[a:b].min() for a, b in zip(up[:-1], up[1:], strict=True)][:5]
     delta = np.mean(np.log(np.array(mins[:-1]) / np.array(mins[1:])))
     zeta = delta / np.sqrt(4 * np.pi**2 + delta**2)
     print(

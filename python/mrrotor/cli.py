@@ -468,7 +468,7 @@ def _cmd_demo(args) -> int:
     names = ("off", "on", "window", "outside")
     files = _targets(out, *(f"mr_damper_{n}.nc" for n in names), "mr_damper.png", "mr_damper.json")
     runs, merit = damper_demo(quick=args.quick, progress=not args.quiet)
-    for path, ru in zip(files, runs.values()):
+    for path, ru in zip(files[:4], runs.values(), strict=True):
         save_netcdf(ru, path)
     _save(plots.mr_run_ups(runs, merit), files[-2])
     files[-1].write_text(json.dumps(merit, indent=1))
