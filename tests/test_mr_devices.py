@@ -238,3 +238,15 @@ def test_cli_demo_quick(tmp_path, capsys):
     assert "1 A: peak" in text and "%" in text
     assert main(["demo", "--help"]) == 0  # the CLI turns --help into exit code 0
     assert "mr-damper" in capsys.readouterr().out
+
+
+def test_cli_current_option(tmp_path, capsys):
+    args = ["runup", "mr_damper_rotor", "--quick", "--quiet", "--end", "500", "--out"]
+    assert main([*args, str(tmp_path / "a"), "--current", "1.0"]) == 0
+    text = capsys.readouterr().out
+    assert "largest vertical amplitude" in text
+    # a model without a coil refuses a current, in one line
+    code = main(["simulate", "overhung_rotor", "--quick", "--quiet", "--current", "1.0",
+                 "--out", str(tmp_path / "b")])
+    assert code == 2
+    assert "no MR bearing" in capsys.readouterr().err

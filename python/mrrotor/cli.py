@@ -220,6 +220,7 @@ def _cmd_simulate(args) -> int:
             nodes=nodes,
             decimation=args.decimation,
             progress=not args.quiet,
+            **_currents(args),
         )
     except RuntimeError as e:
         result = getattr(e, "result", None)
@@ -377,6 +378,7 @@ def _cmd_runup(args) -> int:
         steps_per_rev=32 if args.quick else args.steps_per_rev,
         progress=not args.quiet,
         partial_ok=True,
+        **_currents(args),
     )
     save_netcdf(ru, nc)
     _save(plots.run_up(ru), png)
@@ -454,6 +456,20 @@ def _cmd_reproduce(args) -> int:
     merit_file.write_text(json.dumps(results, indent=1, default=float))
     print(f"wrote the figures and their data to {out}/ ({merit_file.name})")
     return EXIT_OK
+
+
+def _currents(args) -> dict:
+    """The coil current of every MR device (``--current``), as keyword arguments."""
+    return {} if getattr(args, "current", None) is None else {"currents": args.current}
+
+
+def _current_option(p):
+    p.add_argument(
+        "--current",
+        type=_number(),
+        default=None,
+        help="coil current of every MR bearing and MR damper [A] (default: the model's)",
+    )
 
 
 def _cmd_demo(args) -> int:
@@ -655,6 +671,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = command("simulate", "nonlinear time response of a model")
     _model(s)
+    _current_option(s)
     s.add_argument(
         "--speed", type=_positive, default=100.0, help="running speed [rad/s, or rpm with --rpm]"
     )
@@ -766,6 +783,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     ru = command("runup", "run-up: response under a linear speed ramp")
     _model(ru)
+    _current_option(ru)
     ru.add_argument(
         "--start",
         type=_number(0.0, strict=False),
