@@ -86,6 +86,19 @@ def test_continuation_equals_one_run():
     np.testing.assert_allclose(b.y.values[:, 0], one.y.values[100:, 0], rtol=1e-9, atol=1e-15)
 
 
+def test_a_run_ends_at_the_requested_time():
+    """The last step is shortened: 0.0105 s with dt 1e-3 ends at 0.0105 s (not 0.011 s), at the
+    state a fine-step run reaches at that time."""
+    r = linear_rotor()
+    run = r.simulate(200.0, 0.0105, 1e-3, nodes=[4])
+    assert run.time.values[-1] == pytest.approx(0.0105, rel=1e-14)
+    assert run.time.values[-2] == pytest.approx(0.010, rel=1e-14)
+    fine = r.simulate(200.0, 0.0105, 1e-5, nodes=[4])
+    scale = np.abs(fine.x.values[:, 0]).max()
+    assert abs(run.x.values[-1, 0] - fine.x.values[-1, 0]) < 0.05 * scale
+    assert run.phi.values[-1] == pytest.approx(200.0 * 0.0105, rel=1e-12)
+
+
 def test_shaft_angle_is_continuous_across_a_speed_change():
     """A run continued at a new speed keeps the shaft angle (and with it the unbalance and
     misalignment phases): phi restarts where the previous run ended, not at speed x time."""

@@ -226,9 +226,6 @@ def bifurcation(
     }
     meta["fingerprint"] = fingerprint(meta)
     table = ResultTable(values.size, _shapes(values.size, opts, rotor.n_dof), store, meta)
-    # The core's first array conversion runs numpy's (Python) API initialization, where a
-    # pending Ctrl-C becomes a panic of the binding; make it happen here, before the long call.
-    rotor.matrices()
     try:
         interrupted = _run(
             table, model_json, speeds, core_settings, threads, size, continuation, client, progress

@@ -347,7 +347,8 @@ impl CoreRotor {
         if !t0.is_finite() {
             return Err(to_py(py, Error::invalid_number("initial", t0, "the start time must be finite")));
         }
-        let t_end = t0 + spec.dt * plan.n_steps as f64;
+        // the last step is shortened so that the run ends at the requested time
+        let t_end = t0 + spec.duration;
         let mut callback_error: Option<PyErr> = None;
         let mut interrupted = false;
         let outcome = py.detach(|| {
@@ -627,6 +628,9 @@ fn bearing_eval<'py>(
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // Load numpy's C API now: its first use runs Python code, and a Ctrl-C pending then (at the
+    // start of a long call) would become a panic inside the conversion instead of an interrupt.
+    let _ = PyArray1::<f64>::zeros(m.py(), 0, false);
     m.add_class::<CoreRotor>()?;
     m.add_function(wrap_pyfunction!(validate, m)?)?;
     m.add_function(wrap_pyfunction!(model_warnings, m)?)?;
