@@ -104,6 +104,7 @@ fn hand_built_rotor(n_bearings: usize) -> Assembled {
             node,
             dof_x: 4 * node,
             dof_y: 4 * node + 1,
+            support: None,
             law: Box::new(CubicLaw { k1: 5e6, k3: 5e14, kc: 1e6, cd: 2e3, clearance: 1e-4 }),
         })
         .collect();

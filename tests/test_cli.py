@@ -211,6 +211,7 @@ def test_every_option_has_help_with_its_default():
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
     assert set(sub.choices) == {
         "campbell",
+        "demo",
         "simulate",
         "sweep",
         "waterfall",

@@ -246,7 +246,17 @@ def test_cli_current_option(tmp_path, capsys):
     text = capsys.readouterr().out
     assert "largest vertical amplitude" in text
     # a model without a coil refuses a current, in one line
-    code = main(["simulate", "overhung_rotor", "--quick", "--quiet", "--current", "1.0",
-                 "--out", str(tmp_path / "b")])
+    code = main(
+        [
+            "simulate",
+            "overhung_rotor",
+            "--quick",
+            "--quiet",
+            "--current",
+            "1.0",
+            "--out",
+            str(tmp_path / "b"),
+        ]
+    )
     assert code == 2
     assert "no MR bearing" in capsys.readouterr().err

@@ -18,13 +18,48 @@ pub struct Unbalance {
     pub phase: f64,
 }
 
-/// A nonlinear bearing acting on the translational DOFs of a node.
+/// A bearing with a force law of its own (a film, or coefficients that follow the speed) acting
+/// on the translational DOFs of a node.
+///
+/// With `support = Some((sx, sy))` the bearing housing sits on a support mass: the law sees the
+/// relative state `(q[dof_x] - q[sx], q[dof_y] - q[sy])` (and the relative velocity) and its force
+/// acts `+F` on the journal and `-F` on the support.
 #[derive(Debug)]
 pub struct NonlinearBearing {
     pub node: usize,
     pub dof_x: usize,
     pub dof_y: usize,
+    /// DOFs (x, y) of the support mass the housing sits on; None: ground.
+    pub support: Option<(usize, usize)>,
     pub law: Box<dyn Bearing>,
+}
+
+impl NonlinearBearing {
+    /// The rows/columns of the bearing and their signs: (journal x, +1), (journal y, +1) and,
+    /// on a support, (support x, -1), (support y, -1).
+    pub fn dofs(&self) -> Vec<(usize, f64)> {
+        let mut d = vec![(self.dof_x, 1.0), (self.dof_y, 1.0)];
+        if let Some((sx, sy)) = self.support {
+            d.extend([(sx, -1.0), (sy, -1.0)]);
+        }
+        d
+    }
+
+    /// The relative state of the journal (journal minus support) from the DOF vectors.
+    pub fn relative(&self, q: &[f64], v: &[f64]) -> crate::bearing::JournalState {
+        let (mut s, (x, y)) = (crate::bearing::JournalState::default(), (self.dof_x, self.dof_y));
+        s.x = q[x];
+        s.y = q[y];
+        s.vx = v[x];
+        s.vy = v[y];
+        if let Some((sx, sy)) = self.support {
+            s.x -= q[sx];
+            s.y -= q[sy];
+            s.vx -= v[sx];
+            s.vy -= v[sy];
+        }
+        s
+    }
 }
 
 /// The loads of a misaligned rigid coupling: the columns of the global matrices that belong to the
@@ -230,7 +265,7 @@ pub fn assemble(spec: &RotorSpec) -> Result<Assembled> {
             c[(dy, dy)] += l.cyy;
         }
         if let Some(law) = bearing::build(b)? {
-            bearings.push(NonlinearBearing { node: b.node(), dof_x: dx, dof_y: dy, law });
+            bearings.push(NonlinearBearing { node: b.node(), dof_x: dx, dof_y: dy, support: None, law });
         }
     }
 

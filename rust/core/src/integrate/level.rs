@@ -104,7 +104,7 @@ pub(super) struct Level {
     pub hw: Vec<f64>,
     /// K_hat^-1 [e_x, e_y] per unbalance: n x 2 nu
     pub hu: Vec<f64>,
-    /// K_hat^-1 P_B: n x nb
+    /// K_hat^-1 P_B: n x nb (P_B: the columns e_d, or e_d - e_s for a bearing on a support)
     pub z: Vec<f64>,
     /// Z_BB: nb x nb
     pub s: Vec<f64>,
@@ -116,10 +116,21 @@ pub(super) struct Level {
 }
 
 impl Level {
-    /// Factorize K_hat for (dt, speed) and build the operators. `bd`: the bearing DOFs,
-    /// `ext_rows`: the DOFs of the external load's columns (empty without one), `with_g`: keep
-    /// K_hat^-1 G.
-    pub fn build(asm: &Assembled, bd: &[usize], ext_rows: &[usize], with_g: bool, sc: &Scheme, dt: f64, speed: f64) -> Result<Level, Fail> {
+    /// Factorize K_hat for (dt, speed) and build the operators. `bd`: the bearing DOFs, `bs`:
+    /// the support DOF each of them is relative to (None: ground; the force's column is then
+    /// e_d - e_s), `ext_rows`: the DOFs of the external load's columns (empty without one),
+    /// `with_g`: keep K_hat^-1 G.
+    #[allow(clippy::too_many_arguments)]
+    pub fn build(
+        asm: &Assembled,
+        bd: &[usize],
+        bs: &[Option<usize>],
+        ext_rows: &[usize],
+        with_g: bool,
+        sc: &Scheme,
+        dt: f64,
+        speed: f64,
+    ) -> Result<Level, Fail> {
         let n = asm.n_dof;
         let c = Coefs::new(dt, sc);
         let d = Mat::from_fn(n, n, |i, j| speed * asm.g[(i, j)] + asm.c[(i, j)]);
@@ -155,6 +166,9 @@ impl Level {
         let cz = cw + 1 + 2 * nu;
         for (k, &dof) in bd.iter().enumerate() {
             rhs[(dof, cz + k)] = 1.0;
+            if let Some(sd) = bs[k] {
+                rhs[(sd, cz + k)] -= 1.0;
+            }
         }
         let ck = cz + nb;
         for (k, &dof) in ext_rows.iter().enumerate() {
@@ -176,7 +190,7 @@ impl Level {
         let mut s = vec![0.0; nb * nb];
         for j in 0..nb {
             for (i, &dof) in bd.iter().enumerate() {
-                s[j * nb + i] = z[j * n + dof];
+                s[j * nb + i] = z[j * n + dof] - bs[i].map_or(0.0, |sd| z[j * n + sd]);
             }
         }
         Ok(Level { dt, speed, c, md, y: cols(2 * n, ny), hw: cols(cw, 1), hu: cols(cw + 1, 2 * nu), z, s, kinv: cols(ck, nk), eqv: vec![] })

@@ -53,6 +53,7 @@ fn newton_nb<const NB: usize>(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: 
         asm,
         opts,
         bd,
+        bs,
         tol,
         clearance,
         levels,
@@ -80,6 +81,7 @@ fn newton_nb<const NB: usize>(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: 
     let qlin: &[f64] = if use_qlin { qlin } else { qlin_base };
     let bearings = &asm.bearings[..nb / 2];
     let bd = &bd[..nb];
+    let bs = &bs[..nb];
     let tol = &tol[..nb / 2];
     let clearance = &clearance[..nb / 2];
     let emax = opts.max_eccentricity_ratio;
@@ -95,16 +97,17 @@ fn newton_nb<const NB: usize>(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: 
         vc_a.copy_from_slice(&sim_vc[..NB]);
         (&mut qb_a[..], &mut r_a[..], &mut dq_a[..], &mut f_a[..], &vc_a[..], &mut jq_a[..NB / 2], &mut jv_a[..NB / 2])
     };
-    // the predictor on the bearing DOFs
+    // the predictor on the bearing DOFs (relative to a support)
+    let rel = |v: &[f64], k: usize| v[bd[k]] - bs[k].map_or(0.0, |s| v[s]);
     let ql: &[f64] = if NB == 0 {
         qlin
     } else {
         for k in 0..NB {
-            ql_a[k] = qlin[bd[k]];
+            ql_a[k] = rel(qlin, k);
         }
         &ql_a
     };
-    let qlb = |k: usize| if NB == 0 { ql[bd[k]] } else { ql[k] };
+    let qlb = |k: usize| if NB == 0 { rel(ql, k) } else { ql[k] };
 
     // guess: predictor plus the response to the bearing forces extrapolated linearly from the
     // last two states when the last step had the same size, else to the last forces (for a later
@@ -130,7 +133,7 @@ fn newton_nb<const NB: usize>(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: 
         if !c.is_finite() {
             continue;
         }
-        let (x0, y0) = (x[bd[2 * i]], x[bd[2 * i + 1]]);
+        let (x0, y0) = (rel(x, 2 * i), rel(x, 2 * i + 1));
         let (mut gx, mut gy) = (qb[2 * i], qb[2 * i + 1]);
         let mut it = 0;
         let lim2 = (emax * c) * (emax * c);

@@ -54,6 +54,8 @@ pub struct Stepper<'a> {
     pub(super) n: usize,
     /// bearing DOFs: [x0, y0, x1, y1, ...]
     pub(super) bd: Vec<usize>,
+    /// per bearing DOF: the support DOF the bearing state is relative to (None: ground)
+    pub(super) bs: Vec<Option<usize>>,
     /// per bearing: (increment tolerance, residual tolerance), m
     pub(super) tol: Vec<(f64, f64)>,
     /// per bearing: clearance used for the step limiter (m, may be infinite)
@@ -125,6 +127,7 @@ impl<'a> Stepper<'a> {
             return Err(Error::invalid("gravity", asm.gravity.len(), format!("must have length {n}")));
         }
         let mut bd = Vec::new();
+        let mut bs = Vec::new();
         let mut tol = Vec::new();
         let mut clearance = Vec::new();
         for (i, b) in asm.bearings.iter().enumerate() {
@@ -134,8 +137,15 @@ impl<'a> Stepper<'a> {
             if bd.contains(&b.dof_x) || bd.contains(&b.dof_y) {
                 return Err(Error::invalid(format!("bearings[{i}].dof_x"), b.dof_x, "two nonlinear bearings share a DOF"));
             }
+            if let Some((sx, sy)) = b.support {
+                if sx >= n || sy >= n || sx == sy || [sx, sy].iter().any(|d| *d == b.dof_x || *d == b.dof_y) {
+                    return Err(Error::invalid(format!("bearings[{i}].support"), format!("{sx}/{sy}"), "invalid support DOFs"));
+                }
+            }
             bd.push(b.dof_x);
             bd.push(b.dof_y);
+            bs.push(b.support.map(|s| s.0));
+            bs.push(b.support.map(|s| s.1));
             let c = b.law.clearance();
             let scale = if c.is_finite() && c > 0.0 { c } else { opts.reference_length };
             tol.push((opts.newton_rel_tol * scale, opts.residual_rel_tol * scale));
@@ -213,6 +223,7 @@ impl<'a> Stepper<'a> {
             jv: vec![[[0.0; 2]; 2]; nb / 2],
             jmat: vec![0.0; nb * nb],
             bd,
+            bs,
             scheme,
             opts,
             stats: Stats::default(),
@@ -461,15 +472,16 @@ impl<'a> Stepper<'a> {
             }
         }
         for (i, b) in asm.bearings.iter().enumerate() {
-            let s = JournalState { x: self.x[b.dof_x], y: self.x[b.dof_y], vx: self.x[n + b.dof_x], vy: self.x[n + b.dof_y] };
+            let s = b.relative(&self.x[..n], &self.x[n..2 * n]);
             let f = b.law.force_at(&s, Operating { speed: w, current: self.cur[i] }).map_err(|e| Error::Simulation {
                 time: self.t,
                 reason: format!("initial state rejected by {}: {e}; {}", b.law.name(), fmt_state(&s, self.clearance[i])),
             })?;
             self.fb[2 * i] = f[0];
             self.fb[2 * i + 1] = f[1];
-            rhs[(b.dof_x, 0)] += f[0];
-            rhs[(b.dof_y, 0)] += f[1];
+            for (k, (d, sign)) in b.dofs().into_iter().enumerate() {
+                rhs[(d, 0)] += sign * f[k % 2];
+            }
         }
         for j in 0..n {
             let (qj, vj) = (self.x[j], self.x[n + j]);
@@ -513,7 +525,7 @@ impl<'a> Stepper<'a> {
         };
         if !ok {
             let ext = self.ext_cols();
-            let level = Level::build(self.asm, &self.bd, &ext, !self.g_is_zero, &self.scheme, dt, w)?;
+            let level = Level::build(self.asm, &self.bd, &self.bs, &ext, !self.g_is_zero, &self.scheme, dt, w)?;
             self.stats.factorizations += 1;
             *self.levels.slot(set, lvl) = Some(level);
         }
@@ -628,9 +640,11 @@ impl<'a> Stepper<'a> {
                 None => gemv_add_sparse(&mut self.qlin_base, &lv.kinv, &self.fext),
             }
         }
-        // v_{n+1} = a1 q_{n+1} + vc on the bearing DOFs
+        // v_{n+1} = a1 q_{n+1} + vc on the bearing DOFs (relative to a support)
         for (k, &d) in self.bd.iter().enumerate() {
-            self.vc[k] = -c.a1 * self.x[d] - c.a4 * self.x[n + d] - c.a5 * self.x[2 * n + d];
+            let x = &self.x;
+            let rel = |o: usize| x[o + d] - self.bs[k].map_or(0.0, |s| x[o + s]);
+            self.vc[k] = -c.a1 * rel(0) - c.a4 * rel(n) - c.a5 * rel(2 * n);
         }
 
         // the speed enters only through G
@@ -680,7 +694,7 @@ impl<'a> Stepper<'a> {
                     break;
                 }
                 for (k, &d) in self.bd.iter().enumerate() {
-                    self.qb[k] += self.corr[d] - self.qlin[d];
+                    self.qb[k] += self.corr[d] - self.qlin[d] - self.bs[k].map_or(0.0, |s| self.corr[s] - self.qlin[s]);
                 }
             }
             if !converged {

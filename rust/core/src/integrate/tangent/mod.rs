@@ -227,6 +227,9 @@ impl<'a> Stepper<'a> {
         if !self.clock.is_constant() {
             return Err(Error::invalid("profile", "varying speed", "tangents need a constant speed profile"));
         }
+        if let Some(b) = self.asm.bearings.iter().find(|b| b.support.is_some()) {
+            return Err(Error::invalid("support", b.law.name(), "step tangents of a bearing on a support mass are not implemented"));
+        }
         let (n, dim) = (self.n, self.map_dim());
         if seed.nrows() != dim {
             return Err(Error::invalid("seed", seed.nrows(), format!("the map's state has {dim} rows")));

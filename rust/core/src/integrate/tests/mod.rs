@@ -1,4 +1,5 @@
 mod current;
 mod newmark;
+mod supports;
 mod stepper;
 mod tangent;
