@@ -5,7 +5,7 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use mrrotor_core::analysis::equilibrium::{static_equilibrium, EquilibriumOptions};
-use mrrotor_core::bearing::finite::{Cache, Cavitation, FiniteBearing, FiniteBearingSpec, FiniteMrSpec, TableSpec};
+use mrrotor_core::bearing::finite::{Cache, Cavitation, FiniteBearing, FiniteBearingSpec, FiniteMrSpec, TableChoice, TableSpec};
 use mrrotor_core::bearing::{Bearing, JournalState};
 use mrrotor_core::fe::assemble::{assemble, Assembled};
 use mrrotor_core::integrate::newmark::{InitialState, NewmarkOptions, RecordOptions};
@@ -25,7 +25,7 @@ fn finite(cr: &mut Criterion) {
         let direct = FiniteBearing::direct(&spec).unwrap();
         let name = format!("finite_direct_72x24_{cav:?}").to_lowercase();
         cr.bench_function(&name, |b| b.iter(|| black_box(&direct).force_jacobian(black_box(&s), black_box(speed)).unwrap()));
-        spec.table = Some(TableSpec::default());
+        spec.table = TableChoice::Table(TableSpec::default());
         let tab = FiniteBearing::with_cache(&spec, &Cache::Default).unwrap();
         let name = format!("finite_table_{cav:?}").to_lowercase();
         cr.bench_function(&name, |b| b.iter(|| black_box(&tab).force_jacobian(black_box(&s), black_box(speed)).unwrap()));
@@ -62,7 +62,7 @@ fn table1_rotor(finite: Option<Cavitation>) -> Assembled {
         for b in asm.bearings.iter_mut() {
             let mut f = FiniteBearingSpec::plain(b.node, 0.0115, 0.014, 0.00042, 0.2);
             f.cavitation = cav;
-            f.table = Some(TableSpec::default());
+            f.table = TableChoice::Table(TableSpec::default());
             b.law = Box::new(FiniteBearing::with_cache(&f, &Cache::Default).unwrap());
         }
     }

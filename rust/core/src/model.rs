@@ -2,7 +2,8 @@
 //! classes: `rotor.model_dump()` deserializes into [`RotorSpec`] as is), validated here once.
 //!
 //! * Every struct refuses unknown fields; bearings are tagged by `kind` (`"linear"`, `"short"`,
-//!   `"mr"`): adding a bearing kind means adding a variant to [`BearingSpec`] and its arms.
+//!   `"mr"`, `"finite"`): adding a bearing kind means adding a variant to [`BearingSpec`] and its
+//!   arms.
 //! * [`RotorSpec::validate`] checks ranges and cross-field rules and names the offending field by
 //!   its path (`shafts[0].element_lengths[2]`); [`RotorSpec::warnings`] reports valid but
 //!   implausible models (units slips, approximations outside their range).
@@ -20,6 +21,7 @@ use serde::de::{self, IntoDeserializer};
 use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::bearing;
+use crate::bearing::finite::FiniteBearingSpec;
 use crate::error::{show, Error, Result};
 use crate::fe::beam;
 
@@ -619,12 +621,14 @@ impl MrBearingSpec {
 }
 
 /// Any bearing of the model, tagged by `kind`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum BearingSpec {
     Linear(LinearBearing),
     Short(ShortBearingSpec),
     Mr(MrBearingSpec),
+    /// Finite-length film: the 2-D Reynolds equation (see [`bearing::finite`]).
+    Finite(FiniteBearingSpec),
 }
 
 impl BearingSpec {
@@ -633,6 +637,7 @@ impl BearingSpec {
             BearingSpec::Linear(b) => b.node,
             BearingSpec::Short(b) => b.node,
             BearingSpec::Mr(b) => b.node,
+            BearingSpec::Finite(b) => b.node,
         }
     }
 
@@ -642,6 +647,7 @@ impl BearingSpec {
             BearingSpec::Linear(_) => "linear",
             BearingSpec::Short(_) => "short",
             BearingSpec::Mr(_) => "mr",
+            BearingSpec::Finite(_) => "finite",
         }
     }
 
@@ -656,6 +662,7 @@ impl BearingSpec {
             BearingSpec::Linear(_) => None,
             BearingSpec::Short(b) => Some(b.clearance),
             BearingSpec::Mr(b) => Some(b.clearance),
+            BearingSpec::Finite(b) => Some(b.clearance),
         }
     }
 
@@ -665,6 +672,7 @@ impl BearingSpec {
             BearingSpec::Linear(_) => None,
             BearingSpec::Short(b) => Some((b.radius, b.length, b.clearance)),
             BearingSpec::Mr(b) => Some((b.radius, b.length, b.clearance)),
+            BearingSpec::Finite(b) => Some((b.radius, b.length, b.clearance)),
         }
     }
 
@@ -690,16 +698,26 @@ impl BearingSpec {
                 non_negative(&f("permeability"), m.permeability)?;
                 m.yield_law().map_err(|e| e.within(path))?;
             }
+            BearingSpec::Finite(b) => {
+                // the spec's own checks and derived constants, without building the force
+                // table (that is done once, when the rotor is assembled)
+                bearing::finite::FiniteBearing::direct(b).map_err(|e| e.within(path))?;
+                return Ok(());
+            }
         }
         // the force law's own checks (derived constants representable)
         bearing::build(self).map_err(|e| e.within(path))?;
         Ok(())
     }
 
-    /// L / D > 0.5: the short-bearing (Ocvirk) solution weakens.
+    /// L / D > 0.5: the short-bearing (Ocvirk) solution weakens (the finite film has no such
+    /// limit).
     pub fn warnings(&self, path: &str) -> Vec<Warning> {
         let name = path.trim_end_matches('.');
         let name = if name.is_empty() { "bearing" } else { name };
+        if let BearingSpec::Finite(_) = self {
+            return vec![];
+        }
         match self.journal() {
             Some((radius, length, _)) => bearing::short::length_ratio_warning(name, length, radius)
                 .map(|m| Warning { field: name.to_string(), message: m.trim_start_matches(&format!("{name}: ")).to_string() })
@@ -1058,6 +1076,51 @@ mod tests {
         // linear bearings may share a node with anything
         let s = json(&shaft(2), &format!(r#", "bearings": [{}, {{"kind": "linear", "node": 1, "kxx": 1e6}}]"#, short(1)));
         RotorSpec::from_json(&s).unwrap();
+    }
+
+    fn finite(node: usize, extra: &str) -> String {
+        format!(r#"{{"kind": "finite", "node": {node}, "radius": 0.0115, "length": 0.014, "clearance": 4.2e-4, "viscosity": 0.2{extra}}}"#)
+    }
+
+    #[test]
+    fn finite_bearing_reads_validates_and_round_trips() {
+        let s = json(&shaft(2), &format!(r#", "bearings": [{}]"#, finite(0, r#", "cavitation": "gumbel", "n_theta": 48, "table": "off""#)));
+        let spec = RotorSpec::from_json(&s).unwrap();
+        let BearingSpec::Finite(b) = &spec.bearings[0] else { panic!("{:?}", spec.bearings[0]) };
+        assert_eq!((b.n_theta, b.n_z, b.cavitation, b.table), (48, 24, bearing::finite::Cavitation::Gumbel, bearing::finite::TableChoice::Off));
+        assert_eq!((spec.bearings[0].kind(), spec.bearings[0].clearance()), ("finite", Some(4.2e-4)));
+        assert!(spec.bearings[0].is_nonlinear());
+        let back = RotorSpec::from_json(&serde_json::to_string(&spec).unwrap()).unwrap();
+        assert_eq!(back, spec);
+        // L/D = 1.5 is no reason for a warning with the finite film
+        let long = json(&shaft(2), &format!(r#", "bearings": [{}]"#, finite(0, "").replace("0.014", "0.0345")));
+        assert!(RotorSpec::from_json(&long).unwrap().warnings().is_empty());
+        // the default table is "auto", and a table of sizes reads as one
+        let t = json(&shaft(2), &format!(r#", "bearings": [{}]"#, finite(0, r#", "table": {"angle_points": 32}"#)));
+        let BearingSpec::Finite(b) = &RotorSpec::from_json(&t).unwrap().bearings[0] else { panic!() };
+        assert_eq!(b.table_spec().map(|t| (t.angle_points, t.eccentricity_points)), Some((32, 56)));
+        // (field, a word of the reason); serde reports the errors of a tagged variant's fields at
+        // the bearing (its content is buffered), with the field named in the reason
+        let cases = [
+            (finite(0, r#", "n_theta": 8"#), "bearings[0].n_theta", "16..=2048"),
+            (finite(0, r#", "n_z": 7"#), "bearings[0].n_z", "even"),
+            (finite(0, "").replace("4.2e-4", "0.02"), "bearings[0].clearance", "radius"),
+            (finite(0, r#", "cavitation": "swift""#), "bearings[0]", "`swift`"),
+            (finite(0, r#", "table": "on""#), "bearings[0]", "\"on\""),
+            (finite(0, r#", "table": {"points": 3}"#), "bearings[0]", "`points`"),
+            (finite(0, r#", "table": {"angle_points": 3}"#), "bearings[0].table.angle_points", "8..=1024"),
+            (finite(0, r#", "grooves": [{"angle": 0, "width": 0.3, "depth": 1}]"#), "bearings[0]", "`depth`"),
+            (finite(0, r#", "mr": {"current": 1, "turns": 570, "plastic_viscosity_ratio": 20, "yield_coefficient": 1e-10, "permeability": 0}, "table": {}"#), "bearings[0].table", "Newtonian"),
+            (finite(0, r#", "mr": {"current": 1, "turns": 570, "plastic_viscosity_ratio": 0.5, "permeability": 0}"#), "bearings[0].mr.plastic_viscosity_ratio", "> 1"),
+            (finite(0, r#", "viscositty": 1"#), "bearings[0]", "`viscositty`"),
+        ];
+        for (b, want, why) in cases {
+            let (field, reason) = err(&json(&shaft(2), &format!(r#", "bearings": [{b}]"#)));
+            assert!(field == want && reason.contains(why), "{want}: {field}: {reason}");
+        }
+        // two nonlinear bearings on one node, whatever their kinds
+        let (field, _) = err(&json(&shaft(2), &format!(r#", "bearings": [{}, {}]"#, short(1), finite(1, ""))));
+        assert_eq!(field, "bearings[1].node");
     }
 
     #[test]

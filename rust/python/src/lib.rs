@@ -544,8 +544,8 @@ fn bearing_pressure<'py>(
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let spec = bearing_spec(py, bearing)?;
     let s = JournalState { x, y, vx, vy };
-    let out: Result<Vec<f64>, Error> =
-        theta.as_slice()?.iter().map(|&t| mrrotor_core::bearing::pressure::pressure(&spec, &s, speed, t, z)).collect();
+    let th = theta.as_slice()?;
+    let out = py.detach(|| mrrotor_core::bearing::pressure::pressures(&spec, &s, speed, th, z));
     Ok(out.map_err(|e| to_py(py, e))?.into_pyarray(py))
 }
 

@@ -47,6 +47,7 @@ pub fn build(spec: &BearingSpec) -> Result<Option<Box<dyn Bearing>>> {
         BearingSpec::Linear(_) => None,
         BearingSpec::Short(s) => Some(Box::new(short::ShortBearing::new(s)?)),
         BearingSpec::Mr(m) => Some(Box::new(mr::MrBearing::new(m)?)),
+        BearingSpec::Finite(f) => Some(Box::new(finite::FiniteBearing::new(f)?)),
     })
 }
 

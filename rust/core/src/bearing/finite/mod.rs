@@ -30,7 +30,7 @@ use super::{check_finite, check_state, Bearing, ForceJacobian, JournalState};
 use crate::error::Result;
 use grid::Grid;
 use reynolds::{Film, Problem, Raw};
-pub use spec::{AxialGroove, Cavitation, FiniteBearingSpec, FiniteMrSpec, TableSpec};
+pub use spec::{AxialGroove, Cavitation, FiniteBearingSpec, FiniteMrSpec, TableChoice, TableSpec};
 use table::ForceTable;
 
 /// Where the force table is cached.
@@ -85,8 +85,8 @@ impl FiniteBearing {
     /// As [`FiniteBearing::new`] with an explicit table cache.
     pub fn with_cache(spec: &FiniteBearingSpec, cache: &Cache) -> Result<Self> {
         let mut b = Self::direct(spec)?;
-        if let Some(t) = &spec.table {
-            b.table = Some(Arc::new(ForceTable::load_or_build(&b, t, cache.dir().as_deref())?));
+        if let Some(t) = spec.table_spec() {
+            b.table = Some(Arc::new(ForceTable::load_or_build(&b, &t, cache.dir().as_deref())?));
         }
         Ok(b)
     }

@@ -33,6 +33,7 @@ pub enum Cavitation {
 /// An axial supply groove: a strip of the film, over the full bearing length, held at the
 /// supply pressure.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct AxialGroove {
     /// rad, angular position of the groove centre from +x towards +y (fixed in space)
     pub angle: f64,
@@ -42,6 +43,7 @@ pub struct AxialGroove {
 
 /// Magnetorheological film: the constitutive laws of [`crate::bearing::mr::MrBearing`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct FiniteMrSpec {
     /// A, coil current
     pub current: f64,
@@ -90,6 +92,7 @@ impl FiniteMrSpec {
 
 /// Precomputed force table for the time loop (plain Newtonian bearings only).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TableSpec {
     /// nodes in eccentricity ratio, graded towards the wall (uniform in -ln(1 - eps))
     #[serde(default = "default_table_eps")]
@@ -122,6 +125,53 @@ impl Default for TableSpec {
     }
 }
 
+/// Whether the film force is tabulated (model files: `"auto"`, `"off"` or a table of sizes).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum TableChoice {
+    /// The default table whenever the film allows one: a Newtonian film without grooves (an MR
+    /// film without yield stress and pull, i.e. no current, is Newtonian). Otherwise direct
+    /// solves. Default.
+    #[default]
+    Auto,
+    /// Solve the film at every evaluation.
+    Off,
+    /// A table of these sizes (the film must allow one, else a model error).
+    Table(TableSpec),
+}
+
+impl Serialize for TableChoice {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        match self {
+            TableChoice::Auto => s.serialize_str("auto"),
+            TableChoice::Off => s.serialize_str("off"),
+            TableChoice::Table(t) => t.serialize(s),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for TableChoice {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = TableChoice;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str(r#""auto", "off" or a table {eccentricity_points, angle_points, max_eccentricity}"#)
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> std::result::Result<TableChoice, E> {
+                match v {
+                    "auto" => Ok(TableChoice::Auto),
+                    "off" => Ok(TableChoice::Off),
+                    _ => Err(E::invalid_value(serde::de::Unexpected::Str(v), &self)),
+                }
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, a: A) -> std::result::Result<TableChoice, A::Error> {
+                TableSpec::deserialize(serde::de::value::MapAccessDeserializer::new(a)).map(TableChoice::Table)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
 /// Fewest / most table nodes per axis.
 pub const TABLE_POINTS: (usize, usize) = (8, 1024);
 
@@ -135,6 +185,7 @@ fn default_n_z() -> usize {
 /// Finite-length 360-degree journal bearing: the Reynolds equation on (theta, z) with wedge and
 /// squeeze terms, Newtonian or MR film, Gumbel or Reynolds cavitation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct FiniteBearingSpec {
     pub node: usize,
     /// m (journal radius)
@@ -162,13 +213,15 @@ pub struct FiniteBearingSpec {
     /// MR film parameters; `None` for a Newtonian film
     #[serde(default)]
     pub mr: Option<FiniteMrSpec>,
-    /// force table for the time loop; `None` solves the film at every evaluation
+    /// force table: `"auto"` (default) tabulates a plain Newtonian film, `"off"` solves the
+    /// film at every evaluation, a [`TableSpec`] sets the table's size
     #[serde(default)]
-    pub table: Option<TableSpec>,
+    pub table: TableChoice,
 }
 
 impl FiniteBearingSpec {
-    /// A plain Newtonian bearing on the default 72 x 24 grid with Reynolds cavitation.
+    /// A plain Newtonian bearing on the default 72 x 24 grid with Reynolds cavitation and direct
+    /// solves (no table).
     pub fn plain(node: usize, radius: f64, length: f64, clearance: f64, viscosity: f64) -> Self {
         Self {
             node,
@@ -182,7 +235,7 @@ impl FiniteBearingSpec {
             grooves: Vec::new(),
             supply_pressure: 0.0,
             mr: None,
-            table: None,
+            table: TableChoice::Off,
         }
     }
 
@@ -258,14 +311,14 @@ impl FiniteBearingSpec {
         }
         if let Some(m) = &self.mr {
             // The MR constitutive checks are those of the short MR bearing.
-            crate::bearing::mr::MrBearing::new(&self.mr_spec(m))?;
+            crate::bearing::mr::MrBearing::new(&self.mr_spec(m)).map_err(|e| e.within("mr."))?;
         }
-        if let Some(t) = &self.table {
-            if self.mr.is_some() || !self.grooves.is_empty() {
+        if let TableChoice::Table(t) = &self.table {
+            if !self.tabulable() {
                 return Err(Error::invalid(
                     "table",
-                    "set",
-                    format!("{who}: the force table needs a plain Newtonian bearing (no grooves, no MR film): its reduced variables use rotational invariance and the linear viscosity"),
+                    "a table",
+                    format!("{who}: the force table needs a Newtonian film without grooves (an MR film with current or magnetic pull is not): its reduced variables use rotational invariance and the linear viscosity; use \"auto\" or \"off\""),
                 ));
             }
             let (lo, hi) = TABLE_POINTS;
@@ -280,6 +333,26 @@ impl FiniteBearingSpec {
             }
         }
         Ok(())
+    }
+
+    /// Whether the film is Newtonian without grooves, so that one reduced table describes it: no
+    /// MR film, or one with neither yield stress (no current or a zero yield coefficient) nor
+    /// magnetic pull.
+    pub fn tabulable(&self) -> bool {
+        let inert = |m: &FiniteMrSpec| {
+            let no_field = m.current == 0.0 || m.turns == 0.0;
+            (no_field || m.yield_coefficient == 0.0) && (no_field || m.permeability == 0.0)
+        };
+        self.grooves.is_empty() && self.mr.as_ref().is_none_or(inert)
+    }
+
+    /// The table the bearing uses, if any (`"auto"` resolved).
+    pub fn table_spec(&self) -> Option<TableSpec> {
+        match self.table {
+            TableChoice::Auto => self.tabulable().then(TableSpec::default),
+            TableChoice::Off => None,
+            TableChoice::Table(t) => Some(t),
+        }
     }
 
     /// The short MR bearing with the same geometry and film (its constitutive laws and pull).
@@ -344,13 +417,13 @@ mod tests {
             ("grooves[1].angle", Box::new(|s| s.grooves = vec![AxialGroove { angle: 0.0, width: 0.3 }, AxialGroove { angle: f64::NAN, width: 0.3 }])),
             ("grooves", Box::new(|s| s.grooves = vec![AxialGroove { angle: 0.0, width: 6.2 }])),
             ("table", Box::new(|s| {
-                s.table = Some(TableSpec::default());
+                s.table = TableChoice::Table(TableSpec::default());
                 s.grooves = vec![AxialGroove { angle: 1.0, width: 0.3 }]
             })),
-            ("table.eccentricity_points", Box::new(|s| s.table = Some(TableSpec { eccentricity_points: 2, ..TableSpec::default() }))),
-            ("table.angle_points", Box::new(|s| s.table = Some(TableSpec { angle_points: 5000, ..TableSpec::default() }))),
-            ("table.max_eccentricity", Box::new(|s| s.table = Some(TableSpec { max_eccentricity: 1.0, ..TableSpec::default() }))),
-            ("current", Box::new(|s| {
+            ("table.eccentricity_points", Box::new(|s| s.table = TableChoice::Table(TableSpec { eccentricity_points: 2, ..TableSpec::default() }))),
+            ("table.angle_points", Box::new(|s| s.table = TableChoice::Table(TableSpec { angle_points: 5000, ..TableSpec::default() }))),
+            ("table.max_eccentricity", Box::new(|s| s.table = TableChoice::Table(TableSpec { max_eccentricity: 1.0, ..TableSpec::default() }))),
+            ("mr.current", Box::new(|s| {
                 s.mr = Some(FiniteMrSpec::quadratic(f64::NAN, 570.0, 20.0, 1e-10, 0.0))
             })),
         ];
@@ -369,7 +442,7 @@ mod tests {
         let s: FiniteBearingSpec =
             serde_json::from_str(r#"{"node": 1, "radius": 0.01, "length": 0.01, "clearance": 1e-4, "viscosity": 0.01}"#).unwrap();
         assert_eq!((s.n_theta, s.n_z, s.cavitation), (72, 24, Cavitation::Reynolds));
-        assert!(s.grooves.is_empty() && s.mr.is_none() && s.table.is_none());
+        assert!(s.grooves.is_empty() && s.mr.is_none() && s.table == TableChoice::Auto);
         let t: TableSpec = serde_json::from_str("{}").unwrap();
         assert_eq!(t, TableSpec::default());
         let back: FiniteBearingSpec = serde_json::from_str(&serde_json::to_string(&s).unwrap()).unwrap();

@@ -409,7 +409,7 @@ fn table_spec() -> TableSpec {
 fn table_matches_direct_solve_and_is_consistent() {
     for cav in [Cavitation::Gumbel, Cavitation::Reynolds] {
         let mut spec = table1(48, 12, cav);
-        spec.table = Some(table_spec());
+        spec.table = TableChoice::Table(table_spec());
         let tb = FiniteBearing::with_cache(&spec, &Cache::Off).unwrap();
         let db = FiniteBearing::direct(&spec).unwrap();
         let c = spec.clearance;
@@ -439,7 +439,7 @@ fn table_cache_round_trip_and_damage() {
     let dir = std::env::temp_dir().join(format!("mrrotor-finite-test-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let mut spec = table1(32, 8, Cavitation::Gumbel);
-    spec.table = Some(TableSpec { eccentricity_points: 10, angle_points: 16, max_eccentricity: 0.8 });
+    spec.table = TableChoice::Table(TableSpec { eccentricity_points: 10, angle_points: 16, max_eccentricity: 0.8 });
     let cache = Cache::Dir(dir.clone());
     let a = FiniteBearing::with_cache(&spec, &cache).unwrap();
     let key = a.table().unwrap().key;
@@ -463,12 +463,12 @@ fn table_cache_round_trip_and_damage() {
     // another geometry (L/D) has another key; the same L/D with another radius shares it
     let mut other = spec.clone();
     other.length *= 1.1;
-    assert_ne!(table::table_key(&FiniteBearing::direct(&other).unwrap(), other.table.as_ref().unwrap()), key);
+    assert_ne!(table::table_key(&FiniteBearing::direct(&other).unwrap(), &other.table_spec().unwrap()), key);
     let mut scaled = spec.clone();
     scaled.radius *= 2.0;
     scaled.length *= 2.0;
     scaled.clearance *= 3.0;
-    assert_eq!(table::table_key(&FiniteBearing::direct(&scaled).unwrap(), scaled.table.as_ref().unwrap()), key);
+    assert_eq!(table::table_key(&FiniteBearing::direct(&scaled).unwrap(), &scaled.table_spec().unwrap()), key);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -511,7 +511,7 @@ fn report_figures() {
     let om = 300.0;
     for cav in [Cavitation::Gumbel, Cavitation::Reynolds] {
         let mut spec = table1(72, 24, cav);
-        spec.table = Some(TableSpec::default());
+        spec.table = TableChoice::Table(TableSpec::default());
         let t0 = std::time::Instant::now();
         let tb = FiniteBearing::with_cache(&spec, &Cache::Off).unwrap();
         eprintln!("{cav:?}: default table on the 72 x 24 grid built in {:.2} s", t0.elapsed().as_secs_f64());
