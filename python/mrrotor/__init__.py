@@ -1,9 +1,9 @@
 """mrrotor: nonlinear rotordynamics with a Rust core.
 
-Timoshenko finite-element rotors on linear, short journal and magnetorheological squeeze-film
-bearings, with rigid-coupling misalignment and unbalance; Newmark-Newton time integration and the
-analyses that turn responses into insight (orbits, bifurcation, waterfall, run-up), plus linear
-modal analysis. SI units throughout.
+Timoshenko finite-element rotors on linear, short and finite-length journal and
+magnetorheological squeeze-film bearings, with rigid-coupling misalignment and unbalance;
+Newmark-Newton time integration and the analyses that turn responses into insight (orbits,
+bifurcation, waterfall, run-up), plus linear modal analysis. SI units throughout.
 """
 
 from . import analysis, errors, examples
@@ -26,7 +26,11 @@ from .errors import (
 from .io import save_netcdf
 from .linear import ModalResult, Mode
 from .model import (
+    AxialGroove,
     Disk,
+    FiniteBearing,
+    FiniteMRFilm,
+    ForceTable,
     LinearBearing,
     Material,
     MRBearing,
@@ -38,10 +42,14 @@ from .rotor import Rotor
 from .simulate import Ramp, Tabulated
 
 __all__ = [
+    "AxialGroove",
     "ContactError",
     "ConvergenceError",
     "Disk",
     "DivergenceError",
+    "FiniteBearing",
+    "FiniteMRFilm",
+    "ForceTable",
     "InvalidStateError",
     "LinearBearing",
     "MRBearing",

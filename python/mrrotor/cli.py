@@ -21,8 +21,10 @@ from .examples import NAMES
 EXIT_OK, EXIT_INPUT, EXIT_FAILED, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 2, 3, 4, 130
 RPM = 60.0 / (2.0 * np.pi)
 EXAMPLES = NAMES
-MODEL_HELP = "a model file (TOML, see docs/model-format.md) or a built-in example: " + ", ".join(
-    EXAMPLES
+MODEL_HELP = (
+    "a model file (TOML, see docs/model-format.md) or a built-in example: "
+    + ", ".join(EXAMPLES)
+    + " (NAME:finite for its finite-length film bearings)"
 )
 MAX_POINTS = 100_000  # speeds of a Campbell diagram, values of a list option
 
@@ -38,6 +40,17 @@ def _load_model(spec: str):
 
     if spec in examples.NAMES:
         return examples.load(spec)
+    name, _, film = spec.partition(":")
+    if name in examples.NAMES and not Path(spec).exists():
+        if film not in examples.FILMS:
+            raise InputError(
+                f"model {spec!r}: the film of a built-in example is one of "
+                f"{', '.join(examples.FILMS)} (e.g. {name}:finite)"
+            )
+        try:
+            return examples.load(name, film)
+        except ValueError as e:
+            raise InputError(f"model {spec!r}: {e}") from None
     p = Path(spec)
     if not p.exists():
         raise InputError(
@@ -443,7 +456,7 @@ def _cmd_reproduce(args) -> int:
 
     out = _out_dir(args.out)
     (merit_file,) = _targets(out, "figures_of_merit.json")
-    results = reproduce(args.target, out, quick=args.quick)
+    results = reproduce(args.target, out, quick=args.quick, film=args.film)
     for target, merit in results.items():
         print(f"== {target} ({merit['seconds']:.1f} s)")
         for k, v in merit.items():
@@ -480,7 +493,7 @@ class _Formatter(argparse.RawDescriptionHelpFormatter):
 
 
 EPILOG = f"""\
-built-in examples: {", ".join(EXAMPLES)}
+built-in examples: {", ".join(EXAMPLES)} (NAME:finite: on finite-length film bearings)
 every command writes its files into the folder --out (default: out)
 exit codes: 0 done, 2 bad input, 3 computation failed, 4 unexpected error, 130 interrupted
 """
@@ -745,6 +758,13 @@ def build_parser() -> argparse.ArgumentParser:
         "target",
         choices=["fig6", "fig7", "fig9", "fig10", "fig11", "fig13", "fig14", "all"],
         help="figure to reproduce, or all",
+    )
+    rp.add_argument(
+        "--film",
+        choices=["short", "finite"],
+        default="short",
+        help="film model of the journal bearings: the paper's short bearings, or finite-length "
+        "films of the same geometry (files suffixed _finite)",
     )
     _common(rp, quick="reduced runs (fewer points, shorter records)")
     rp.set_defaults(func=_cmd_reproduce)

@@ -27,7 +27,11 @@ DIRECTIONS = ("x", "y", "rx", "ry")
 
 __all__ = [
     "DIRECTIONS",
+    "AxialGroove",
     "Disk",
+    "FiniteBearing",
+    "FiniteMRFilm",
+    "ForceTable",
     "LinearBearing",
     "MRBearing",
     "Material",
@@ -63,7 +67,18 @@ def _path(loc: tuple) -> str:
     return out
 
 
-_UNION_TAGS = {"linear", "short", "mr", "float", "list[float]", "Material", "list[Material]"}
+_UNION_TAGS = {
+    "linear",
+    "short",
+    "mr",
+    "finite",
+    "float",
+    "list[float]",
+    "Material",
+    "list[Material]",
+    "ForceTable",
+    "literal['auto','off']",
+}
 
 
 def _model_error(e: ValidationError) -> ModelError:
@@ -240,9 +255,10 @@ class _BearingBase(_Model):
         return j
 
     def pressure(self, x, y, vx=0.0, vy=0.0, speed=0.0, theta=None, z=0.0) -> np.ndarray:
-        """Film pressure (Pa, Gumbel: negative pressures are zero) at the angles ``theta`` (rad,
-        from +x towards +y; default 361 points around) and axial position ``z`` (m from the
-        mid-plane)."""
+        """Film pressure (Pa) at the angles ``theta`` (rad, from +x towards +y; default 361
+        points around) and axial position ``z`` (m from the mid-plane). Short and MR bearings:
+        Gumbel (negative pressures are zero); a finite bearing: its own cavitation model, the
+        discrete solution interpolated linearly between the grid nodes."""
         th = np.linspace(0, 2 * np.pi, 361) if theta is None else np.atleast_1d(theta)
         th = np.ascontiguousarray(th, dtype=float)
         args = (float(x), float(y), float(vx), float(vy), float(speed))
@@ -386,4 +402,100 @@ class MRBearing(_BearingBase):
     mmf: Literal["half_turns", "full_turns"] = "half_turns"
 
 
-Bearing = Annotated[LinearBearing | ShortBearing | MRBearing, Field(discriminator="kind")]
+class AxialGroove(_Model):
+    """An axial supply groove of a :class:`FiniteBearing`: a strip over the full length, fixed in
+    space, held at the bearing's ``supply_pressure``."""
+
+    angle: float
+    """rad, centre of the groove from +x towards +y"""
+    width: float
+    """rad, angular width (must cover at least one grid line)"""
+
+
+class FiniteMRFilm(_Model):
+    """The magnetorheological film of a :class:`FiniteBearing`: the constitutive laws of
+    :class:`MRBearing` (bi-viscous Bingham film, yield stress from H = I N / (2 h), magnetic pull)
+    with the bearing's ``viscosity`` as the post-yield viscosity mu_f."""
+
+    current: float = 0.0
+    """coil current I, A"""
+    turns: float = 570.0
+    """coil turns N"""
+    plastic_viscosity_ratio: float = 20.0
+    """mu_p / mu_f, > 1"""
+    yield_law: Literal["quadratic", "power", "saturating"] = "quadratic"
+    yield_coefficient: float = 0.0
+    """A in tau0 = A H^2 (Pa m^2 / A^2), or k of the power law"""
+    yield_exponent: float = 2.0
+    """n of the power law"""
+    yield_saturation: float | None = None
+    """tau_s of the saturating law, Pa (needed by it)"""
+    permeability: float = 4e-7 * np.pi
+    """film magnetic permeability mu_0 mu_r, H/m (0: no magnetic pull)"""
+    mmf: Literal["half_turns", "full_turns"] = "half_turns"
+
+
+class ForceTable(_Model):
+    """Sizes of the force table of a :class:`FiniteBearing` (see its ``table``)."""
+
+    eccentricity_points: int = 56
+    """nodes in the eccentricity ratio, graded towards the wall (8..1024)"""
+    angle_points: int = 96
+    """nodes in the angle between the eccentricity and the squeeze-wedge vector (8..1024)"""
+    max_eccentricity: float = 0.99
+    """largest tabulated eccentricity ratio (<= 0.995); beyond it the film is solved directly"""
+
+
+class FiniteBearing(_BearingBase):
+    """Finite-length 360-degree journal bearing: the 2-D Reynolds equation in (theta, z) with the
+    wedge and squeeze terms of the moving journal, solved by finite volumes on ``n_theta`` x
+    ``n_z`` cells (the symmetric half is solved), with the exact Jacobian of the discrete force.
+
+    ``cavitation``: ``"reynolds"`` (default; Swift-Stieber: p >= 0 with zero pressure gradient
+    where the film ruptures, the standard condition for plain journal bearings and the one of the
+    Raimondi & Boyd and Lund tables) or ``"gumbel"`` (the full film with its negative pressures
+    set to zero, the short bearing's pi-film condition; about 5x cheaper to solve). ``grooves``
+    at ``supply_pressure`` (Pa); ``mr`` a magnetorheological film (:class:`FiniteMRFilm`).
+
+    ``table``: ``"auto"`` (default) evaluates a Newtonian film without grooves (an MR film
+    without current is one) from a force table over the reduced state (bicubic Hermite,
+    built once per L/D, grid and cavitation model and cached on disk in ``$MRROTOR_CACHE_DIR``,
+    else ``$XDG_CACHE_HOME/mrrotor``, else ``~/.cache/mrrotor``) and solves every other film
+    directly; ``"off"`` always solves directly; a :class:`ForceTable` sets the table's sizes (a
+    model error for a film that cannot be tabulated). ``force``, ``jacobian`` and everything
+    built on them use the table when there is one.
+    """
+
+    kind: Literal["finite"] = "finite"
+    radius: float
+    """journal radius R, m"""
+    length: float
+    """axial length L, m"""
+    clearance: float
+    """radial clearance c, m (< radius)"""
+    viscosity: float
+    """dynamic viscosity, Pa s (the post-yield viscosity mu_f of an MR film)"""
+    n_theta: int = 72
+    """cells around the bearing (16..2048)"""
+    n_z: int = 24
+    """axial intervals over the full length (even, 4..512)"""
+    cavitation: Literal["reynolds", "gumbel"] = "reynolds"
+    grooves: list[AxialGroove] = []
+    supply_pressure: float = 0.0
+    """gauge pressure in the grooves, Pa"""
+    mr: FiniteMRFilm | None = None
+    table: Literal["auto", "off"] | ForceTable = "auto"
+
+    def pressure_field(self, x, y, vx=0.0, vy=0.0, speed=0.0, n_theta: int = 361, n_z: int = 41):
+        """Film pressure (Pa, with the bearing's cavitation model) on a regular grid of
+        ``n_theta`` angles over [0, 2 pi] and ``n_z`` axial positions over [-L/2, L/2]: an array
+        of shape (n_z, n_theta), with the angles and positions (rad, m)."""
+        theta = np.linspace(0.0, 2 * np.pi, int(n_theta))
+        z = np.linspace(-0.5 * self.length, 0.5 * self.length, int(n_z))
+        p = np.array([self.pressure(x, y, vx, vy, speed, theta=theta, z=float(zk)) for zk in z])
+        return p, theta, z
+
+
+Bearing = Annotated[
+    LinearBearing | ShortBearing | MRBearing | FiniteBearing, Field(discriminator="kind")
+]

@@ -3,8 +3,10 @@
 Each target computes its figure from the built-in rotors (:mod:`mrrotor.examples`), writes a PNG
 and the data (netCDF) to the output folder and returns its figures of merit, which
 ``mrrotor reproduce`` prints. ``quick=True`` runs a reduced version (fewer points, shorter runs)
-for the test suite; the qualitative results it claims hold in both. No parameter is tuned to a
-figure: the model files document every choice.
+for the test suite; the qualitative results it claims hold in both. ``film="finite"`` runs every
+figure on the finite-length film bearings of the same geometry (:func:`mrrotor.examples.with_film`)
+and suffixes the files with ``_finite``. No parameter is tuned to a figure: the model files
+document every choice.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from .analysis.classify import spectrum
 from .analysis.diagrams import interior_peak, run_up, waterfall
 from .analysis.sweep import bifurcation
 from .io import save_netcdf
+from .model import FiniteBearing
 from .plots import plt
 
 TARGETS = ("fig6", "fig7", "fig9", "fig10", "fig11", "fig13", "fig14")
@@ -35,13 +38,21 @@ STIFF_BEARINGS = (
 def _with_current(rotor, current: float):
     r = rotor.model_copy(deep=True)
     for b in r.bearings:
-        b.current = current
-    return r
+        if isinstance(b, FiniteBearing):
+            b.mr = b.mr.model_copy(update={"current": current})
+        else:
+            b.current = current
+    return type(r).model_validate(r.model_dump())
 
 
-def fig6(out: Path, quick: bool = False) -> dict:
+def _tag(film: str) -> str:
+    """File-name suffix of a film model."""
+    return "" if film == "short" else f"_{film}"
+
+
+def fig6(out: Path, quick: bool = False, film: str = "short") -> dict:
     """Steady orbits at bearing 1 (node 0) at 100 rad/s under radial and angular misalignment."""
-    rotor = examples.misaligned_rotor()
+    rotor = examples.misaligned_rotor(film)
     w = 100.0
     kw = dict(
         speed=w,
@@ -61,7 +72,7 @@ def fig6(out: Path, quick: bool = False) -> dict:
         (axes[1], "couplings[0].angular_offset", angular, "mrad", 1e3),
     ):
         ds = bifurcation(rotor, par, vals, **kw)
-        save_netcdf(ds, out / f"fig6_{par.split('.')[-1]}.nc")
+        save_netcdf(ds, out / f"fig6_{par.split('.')[-1]}{_tag(film)}.nc")
         rows = []
         for i, v in enumerate(vals):
             x, y = ds.trace_x.values[i], ds.trace_y.values[i]
@@ -87,7 +98,7 @@ def fig6(out: Path, quick: bool = False) -> dict:
         ax.set_ylabel("y [um]")
         ax.legend(fontsize=8)
         ax.grid(True, alpha=0.3)
-    fig.savefig(out / "fig6.png", bbox_inches="tight")
+    fig.savefig(out / f"fig6{_tag(film)}.png", bbox_inches="tight")
     plt.close(fig)
     rows = res["radial_offset"] + res["angular_offset"]
     if all(r["period"] == 1 for r in rows):
@@ -98,10 +109,10 @@ def fig6(out: Path, quick: bool = False) -> dict:
     return res
 
 
-def fig7(out: Path, quick: bool = False) -> dict:
+def fig7(out: Path, quick: bool = False, film: str = "short") -> dict:
     """Bifurcation diagram over the radial misalignment 0.1-12 um at 500 rad/s (peaks of x at
     bearing 1)."""
-    rotor = examples.misaligned_rotor()
+    rotor = examples.misaligned_rotor(film)
     n = 8 if quick else 120
     vals = np.linspace(0.1e-6, 12e-6, n)
     ds = bifurcation(
@@ -115,9 +126,9 @@ def fig7(out: Path, quick: bool = False) -> dict:
         record_revs=32 if quick else 64,
         steps_per_rev=128 if quick else 256,
     )
-    save_netcdf(ds, out / "fig7.nc")
+    save_netcdf(ds, out / f"fig7{_tag(film)}.nc")
     fig = plots.bifurcation(ds, what="peaks")
-    fig.savefig(out / "fig7.png", bbox_inches="tight")
+    fig.savefig(out / f"fig7{_tag(film)}.png", bbox_inches="tight")
     plt.close(fig)
     regimes = ds.regime.values
     changes = [
@@ -149,9 +160,9 @@ def fig7(out: Path, quick: bool = False) -> dict:
     }
 
 
-def fig9(out: Path, quick: bool = False) -> dict:
+def fig9(out: Path, quick: bool = False, film: str = "short") -> dict:
     """Waterfall at bearing 2 (node 4) of the MR rotor without current, 0-100 Hz."""
-    rotor = _with_current(examples.mr_rotor(), 0.0)
+    rotor = _with_current(examples.mr_rotor(film), 0.0)
     speeds = np.linspace(5, 100, 6 if quick else 40) * 2 * np.pi
     wf = waterfall(
         rotor,
@@ -164,9 +175,9 @@ def fig9(out: Path, quick: bool = False) -> dict:
         steps_per_rev=128,
         trace_per_rev=32,
     )
-    save_netcdf(wf, out / "fig9.nc")
+    save_netcdf(wf, out / f"fig9{_tag(film)}.nc")
     fig = plots.waterfall(wf)
-    fig.savefig(out / "fig9.png", bbox_inches="tight")
+    fig.savefig(out / f"fig9{_tag(film)}.png", bbox_inches="tight")
     plt.close(fig)
     a1 = wf["amplitude_1x"].values
     sub = wf.subsynchronous_amplitude.values
@@ -244,19 +255,19 @@ def _run_up(rotor, out: Path, name: str, quick: bool) -> dict:
     return res
 
 
-def fig10(out: Path, quick: bool = False) -> dict:
+def fig10(out: Path, quick: bool = False, film: str = "short") -> dict:
     """Run-up 1-100 Hz without current: vertical amplitude at bearing 2."""
-    return _run_up(_with_current(examples.mr_rotor(), 0.0), out, "fig10", quick)
+    return _run_up(_with_current(examples.mr_rotor(film), 0.0), out, f"fig10{_tag(film)}", quick)
 
 
-def fig14(out: Path, quick: bool = False) -> dict:
+def fig14(out: Path, quick: bool = False, film: str = "short") -> dict:
     """Run-up 1-100 Hz with 1 A and ten times the unbalance, against the run without current."""
-    r = _with_current(examples.mr_rotor(), 1.0)
+    r = _with_current(examples.mr_rotor(film), 1.0)
     r.disks[0].unbalance *= 10
-    with_i = _run_up(r, out, "fig14", quick)
-    r0 = _with_current(examples.mr_rotor(), 0.0)
+    with_i = _run_up(r, out, f"fig14{_tag(film)}", quick)
+    r0 = _with_current(examples.mr_rotor(film), 0.0)
     r0.disks[0].unbalance *= 10
-    without = _run_up(r0, out, "fig14_no_current", quick)
+    without = _run_up(r0, out, f"fig14_no_current{_tag(film)}", quick)
     with_i["critical_speed_without_current_hz"] = without["critical_speed_hz"]
     with_i["largest_amplitude_without_current_um"] = without["largest_amplitude_below_60hz_um"]
     if with_i["critical_speed_hz"] and without["critical_speed_hz"]:
@@ -272,20 +283,20 @@ def fig14(out: Path, quick: bool = False) -> dict:
     return with_i
 
 
-def fig11(out: Path, quick: bool = False) -> dict:
+def fig11(out: Path, quick: bool = False, film: str = "short") -> dict:
     """Time response at 800 rpm with 1 A at bearing 2 (node 4), from rest (figs. 11 and 12)."""
-    rotor = _with_current(examples.mr_rotor(), 1.0)
+    rotor = _with_current(examples.mr_rotor(film), 1.0)
     w = 800 * RPM
     dt = 2 * np.pi / w / 256
     ds = rotor.simulate(w, 0.2 if quick else 0.5, dt, nodes=[4])
-    save_netcdf(ds, out / "fig11.nc")
+    save_netcdf(ds, out / f"fig11{_tag(film)}.nc")
     fig = plots.time_trace(ds, 4, "y")
-    fig.savefig(out / "fig11.png", bbox_inches="tight")
+    fig.savefig(out / f"fig11{_tag(film)}.png", bbox_inches="tight")
     plt.close(fig)
     d = ds.where(ds.time <= 0.05, drop=True)
     fig = plots.time_trace(d, 4, "y")
     fig.axes[0].set_title("detail of the transient (fig. 12)")
-    fig.savefig(out / "fig12.png", bbox_inches="tight")
+    fig.savefig(out / f"fig12{_tag(film)}.png", bbox_inches="tight")
     plt.close(fig)
     t = ds.time.values
     y = ds.y.sel(node=4).values
@@ -305,13 +316,13 @@ def fig11(out: Path, quick: bool = False) -> dict:
     return res
 
 
-def fig13(out: Path, quick: bool = False) -> dict:
+def fig13(out: Path, quick: bool = False, film: str = "short") -> dict:
     """Steady orbits at bearing 2 at 800 rpm without and with 1 A."""
     w = 800 * RPM
     res = {}
     fig, ax = plt.subplots(figsize=(5.5, 5.5), dpi=120)
     for current in (0.0, 1.0):
-        rotor = _with_current(examples.mr_rotor(), current)
+        rotor = _with_current(examples.mr_rotor(film), current)
         ds = bifurcation(
             rotor,
             "speed",
@@ -332,14 +343,14 @@ def fig13(out: Path, quick: bool = False) -> dict:
             "ellipticity": float(min(np.ptp(x), np.ptp(y)) / max(np.ptp(x), np.ptp(y))),
             "regime": str(ds.regime.values[0]),
         }
-        save_netcdf(ds, out / f"fig13_{current:g}A.nc")
+        save_netcdf(ds, out / f"fig13_{current:g}A{_tag(film)}.nc")
     ax.set_xlabel("x [um]")
     ax.set_ylabel("y [um]")
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_title("orbits at bearing 2, 800 rpm")
     ax.legend()
     ax.grid(True, alpha=0.3)
-    fig.savefig(out / "fig13.png", bbox_inches="tight")
+    fig.savefig(out / f"fig13{_tag(film)}.png", bbox_inches="tight")
     plt.close(fig)
     if res["I=0A"]["y_pp_um"] < 0.1:
         res["caveats"] = [
@@ -360,18 +371,21 @@ FUNCTIONS = {
 }
 
 
-def reproduce(target: str, out, quick: bool = False) -> dict:
-    """Run one target (or ``"all"``); returns {target: figures of merit}."""
+def reproduce(target: str, out, quick: bool = False, film: str = "short") -> dict:
+    """Run one target (or ``"all"``) with the bearings' ``film`` model ("short": the paper's,
+    "finite": finite-length films of the same geometry); returns {target: figures of merit}."""
     targets = TARGETS if target == "all" else (target,)
     for t in targets:
         if t not in FUNCTIONS:
             raise ValueError(f"target = {t!r}: expected one of {TARGETS} or 'all'")
+    if film not in examples.FILMS:
+        raise ValueError(f"film = {film!r}: expected one of {examples.FILMS}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     results = {}
     for t in targets:
         t0 = time.perf_counter()
-        results[t] = FUNCTIONS[t](out, quick=quick)
+        results[t] = FUNCTIONS[t](out, quick=quick, film=film)
         results[t].setdefault("caveats", [])
         results[t]["seconds"] = round(time.perf_counter() - t0, 2)
     return results

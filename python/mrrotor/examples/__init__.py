@@ -7,7 +7,11 @@
 * :func:`overhung_rotor`: a small rotor on linear bearings with an overhung disk, for Campbell
   diagrams and tests.
 
-The model files document every parameter the paper leaves out and why it was chosen.
+The model files document every parameter the paper leaves out and why it was chosen. They are the
+short-bearing reference, as in the paper; ``film="finite"`` (or :func:`with_film`) replaces each
+film bearing by a :class:`~mrrotor.FiniteBearing` of the same geometry, viscosity and MR film on
+the default 72 x 24 grid with Reynolds cavitation. On the command line the model
+``misaligned_rotor:finite`` names that variant.
 """
 
 from __future__ import annotations
@@ -17,6 +21,8 @@ from importlib import resources
 from ..io import read_toml
 
 NAMES = ("misaligned_rotor", "mr_rotor", "overhung_rotor")
+FILMS = ("short", "finite")
+"""Film models of the built-in rotors' journal bearings."""
 
 
 def path(name: str):
@@ -26,20 +32,54 @@ def path(name: str):
     return resources.files(__name__) / f"{name}.toml"
 
 
-def load(name: str):
-    """Load a built-in rotor by name."""
+def load(name: str, film: str = "short"):
+    """Load a built-in rotor by name, with its film bearings as ``film`` ("short": as in the
+    model file, "finite": see :func:`with_film`)."""
     with resources.as_file(path(name)) as p:
-        return read_toml(p)
+        return with_film(read_toml(p), film)
 
 
-def misaligned_rotor():
-    """The paper's Table 1 rotor (section 6.1); see ``misaligned_rotor.toml`` for the choices."""
-    return load("misaligned_rotor")
+def with_film(rotor, film: str, **finite):
+    """A copy of ``rotor`` whose short and MR bearings use the ``film`` model: "short" returns the
+    rotor as it is; "finite" replaces each by a :class:`~mrrotor.FiniteBearing` with the same
+    node, radius, length, clearance and viscosity (and, for an MR bearing, the same MR film),
+    with the keyword arguments ``finite`` (e.g. ``cavitation="gumbel"``, ``n_theta=96``)
+    applied to every one. Linear and finite bearings are kept."""
+    from ..model import FiniteBearing, FiniteMRFilm, MRBearing, ShortBearing
+
+    if film not in FILMS:
+        raise ValueError(f"film = {film!r}: expected one of {FILMS}")
+    if film == "short":
+        if finite:
+            raise ValueError(f"{', '.join(finite)}: only for film='finite'")
+        return rotor
+    films = [b for b in rotor.bearings if isinstance(b, ShortBearing | MRBearing)]
+    if not films:
+        raise ValueError("film = 'finite': the rotor has no short or MR bearing to replace")
+    out = rotor.model_copy(deep=True)
+    bearings = []
+    for b in out.bearings:
+        if isinstance(b, ShortBearing | MRBearing):
+            geo = {k: getattr(b, k) for k in ("node", "radius", "length", "clearance", "viscosity")}
+            if isinstance(b, MRBearing):
+                keep = set(FiniteMRFilm.model_fields)
+                geo["mr"] = FiniteMRFilm(**{k: v for k, v in b.model_dump().items() if k in keep})
+            b = FiniteBearing(**geo, **finite)
+        bearings.append(b)
+    out.bearings = bearings
+    return out
 
 
-def mr_rotor():
-    """The paper's Table 2 rotor on MR bearings (section 6.2); see ``mr_rotor.toml``."""
-    return load("mr_rotor")
+def misaligned_rotor(film: str = "short"):
+    """The paper's Table 1 rotor (section 6.1); see ``misaligned_rotor.toml`` for the choices.
+    ``film="finite"``: on finite-length bearings (L/D = 0.61) instead of short ones."""
+    return load("misaligned_rotor", film)
+
+
+def mr_rotor(film: str = "short"):
+    """The paper's Table 2 rotor on MR bearings (section 6.2); see ``mr_rotor.toml``.
+    ``film="finite"``: on finite-length MR bearings (L/D = 1.5) instead of short ones."""
+    return load("mr_rotor", film)
 
 
 def overhung_rotor():

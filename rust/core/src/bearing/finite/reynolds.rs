@@ -98,10 +98,13 @@ pub struct Workspace {
     coef: Vec<f64>,
     dcoef: Vec<f64>,
     modal: ModalFactors,
-    /// converged active set of the last Reynolds solve on this thread, and its grid identity
-    warm: Vec<u8>,
-    warm_key: (usize, usize, usize),
+    /// converged active sets of the last Reynolds solves on this thread, one per grid (bearing),
+    /// most recent first: a rotor's bearings are evaluated in turn, each starts from its own
+    warm: Vec<((usize, usize, usize), Vec<u8>)>,
 }
+
+/// Bearings whose last active set a thread keeps.
+const WARM_SLOTS: usize = 16;
 
 impl Workspace {
     fn fit(&mut self, g: &Grid) {
@@ -173,13 +176,15 @@ pub(crate) fn solve(pb: &Problem, xx: f64, yy: f64, a: f64, b: f64, ws: &mut Wor
     let mut banded = false;
     let mut steps = 0;
     let key = (g as *const Grid as usize, g.n, g.bw);
-    if pb.cavitation == Cavitation::Reynolds && ws.warm_key == key && ws.warm.len() == g.n {
-        // Warm start from the last converged active set (consecutive states of a time loop are
-        // close). The converged set, and so the result, does not depend on the start: the final
-        // pressure is the solve with the final set.
+    let slot = ws.warm.iter().position(|(k, m)| *k == key && m.len() == g.n);
+    if pb.cavitation == Cavitation::Reynolds && slot.is_some() {
+        // Warm start from this bearing's last converged active set (consecutive states of a
+        // time loop are close). The converged set, and so the result, does not depend on the
+        // start: the final pressure is the solve with the final set.
+        let warm = &ws.warm[slot.unwrap_or(0)].1;
         let mut any = false;
         for k in 0..g.n {
-            if ws.mask[k] == FREE && ws.warm[k] == ACTIVE && ws.p[k] <= 0.0 {
+            if ws.mask[k] == FREE && warm[k] == ACTIVE && ws.p[k] <= 0.0 {
                 ws.mask[k] = ACTIVE;
                 ws.p[k] = 0.0;
                 any = true;
@@ -240,9 +245,15 @@ pub(crate) fn solve(pb: &Problem, xx: f64, yy: f64, a: f64, b: f64, ws: &mut Wor
             assemble_and_solve(g, a, b, ws)?;
             banded = true;
         }
-        ws.warm.clear();
-        ws.warm.extend_from_slice(&ws.mask);
-        ws.warm_key = key;
+        let mut entry = match slot {
+            Some(i) => ws.warm.remove(i),
+            None if ws.warm.len() >= WARM_SLOTS => ws.warm.pop().unwrap_or_default(),
+            None => Default::default(),
+        };
+        entry.0 = key;
+        entry.1.clear();
+        entry.1.extend_from_slice(&ws.mask);
+        ws.warm.insert(0, entry);
     }
     // Force and its gradient with respect to the nodal pressures.
     let degenerate = a == 0.0 && b == 0.0 && (pb.supply == 0.0 || pb.fixed_lines.is_empty());

@@ -576,3 +576,41 @@ fn report_figures() {
     }
 }
 
+
+/// Timing of direct solves along a slowly moving state, two bearings evaluated in turn as in a
+/// rotor's time loop (run with `cargo test --release -p mrrotor-core --lib
+/// finite::tests::profile_direct -- --ignored --nocapture`; also the callgrind driver).
+#[test]
+#[ignore]
+fn profile_direct() {
+    let n: usize = std::env::var("MRROTOR_PROFILE_N").ok().and_then(|v| v.parse().ok()).unwrap_or(400);
+    let cases: Vec<(&str, FiniteBearingSpec, f64, f64)> = vec![
+        ("table 1, reynolds, eps 0.5", table1(72, 24, Cavitation::Reynolds), 0.5, 500.0),
+        ("table 1, gumbel, eps 0.5", table1(72, 24, Cavitation::Gumbel), 0.5, 500.0),
+        ("table 2 MR 1 A, reynolds, eps 2e-4", {
+            let mut s = table2_mr(1.0);
+            s.cavitation = Cavitation::Reynolds;
+            s.mr.as_mut().unwrap().permeability = 0.0;
+            s
+        }, 2e-4, 84.0),
+    ];
+    for (label, spec, eps, om) in cases {
+        let bearings = [FiniteBearing::direct(&spec).unwrap(), FiniteBearing::direct(&spec).unwrap()];
+        let c = spec.clearance;
+        let t0 = std::time::Instant::now();
+        let mut steps = 0;
+        for k in 0..n {
+            // a whirl orbit of 1 % of the eccentricity, 256 evaluations per turn
+            let ph = k as f64 * 2.0 * PI / 256.0;
+            let (x, y) = (eps * c * (1.0 + 0.01 * ph.cos()), -eps * c * (0.3 + 0.01 * ph.sin()));
+            let s = st(x, y, -0.01 * eps * c * om * ph.sin(), -0.01 * eps * c * om * ph.cos());
+            let b = &bearings[k % 2];
+            let pb = b.problem(om);
+            let (a, bb) = squeeze_wedge(&s, om);
+            let r = reynolds::with_workspace(|ws| reynolds::solve(&pb, s.x / c, s.y / c, a, bb, ws, None)).unwrap();
+            steps += r.steps;
+        }
+        let us = t0.elapsed().as_secs_f64() / n as f64 * 1e6;
+        eprintln!("{label}: {us:.0} us per force + Jacobian, {:.2} active-set steps", steps as f64 / n as f64);
+    }
+}
