@@ -266,3 +266,15 @@ def test_cli_accepts_the_finite_variant_of_an_example(tmp_path, capsys):
     assert "short, finite" in capsys.readouterr().err
     assert main(["modes", "overhung_rotor:finite", "--out", str(out)]) == 2
     assert "no short or MR bearing" in capsys.readouterr().err
+
+
+def test_reproduce_with_the_finite_film(tmp_path, capsys):
+    # the whirl of fig. 7 persists on finite films, and the MR film's transient runs on them
+    assert main(["reproduce", "fig7", "--quick", "--film", "finite", "--out", str(tmp_path)]) == 0
+    assert main(["reproduce", "fig11", "--quick", "--film", "finite", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "whirl_threshold_rad_s" in out and "amplitude_after_transient_um" in out
+    for name in ("fig7_finite", "fig11_finite", "fig12_finite"):
+        assert (tmp_path / f"{name}.png").stat().st_size > 5000
+    assert (tmp_path / "fig7_finite.nc").exists() and not (tmp_path / "fig7.png").exists()
+    assert main(["reproduce", "fig7", "--film", "long", "--out", str(tmp_path)]) == 2
