@@ -25,7 +25,7 @@ mod tests;
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use super::mr::MrBearing;
+use super::mr::{CurrentDriven, MrBearing, Operating};
 use super::{check_finite, check_state, Bearing, ForceJacobian, JournalState};
 use crate::error::Result;
 use grid::Grid;
@@ -122,12 +122,17 @@ impl FiniteBearing {
         Vec::new()
     }
 
-    fn problem(&self, speed: f64) -> Problem<'_> {
+    /// The discrete problem at this speed for a journal at eccentricity `e` (m; the MR yield zone
+    /// is found over the film thicknesses c - e..c + e).
+    fn problem(&self, speed: f64, e: f64) -> Problem<'_> {
         let film = match &self.mr {
-            Some(law) => match law.zone(speed) {
-                Some(zone) => Film::Mr { law, zone, om_abs: speed.abs(), clearance: self.spec.clearance },
-                None => Film::Newtonian,
-            },
+            Some(law) => {
+                let op = Operating { speed, current: law.nominal_current() };
+                match law.zone(op, e.min(self.spec.clearance)) {
+                    Some(zone) => Film::Mr { law, zone, op, clearance: self.spec.clearance },
+                    None => Film::Newtonian,
+                }
+            }
             None => Film::Newtonian,
         };
         Problem { grid: &self.grid, modes: &self.modes, cavitation: self.spec.cavitation, fixed_lines: &self.fixed_lines, supply: self.supply, film }
@@ -135,7 +140,7 @@ impl FiniteBearing {
 
     /// Solve the film in the reduced variables (X = x / c, Y = y / c, A, B in m/s).
     pub(crate) fn solve_reduced(&self, xx: f64, yy: f64, a: f64, b: f64, speed: f64) -> Result<Raw> {
-        let pb = self.problem(speed);
+        let pb = self.problem(speed, self.spec.clearance * xx.hypot(yy));
         reynolds::with_workspace(|ws| reynolds::solve(&pb, xx, yy, a, b, ws, None))
     }
 
@@ -172,7 +177,7 @@ impl FiniteBearing {
         let c = self.spec.clearance;
         check_state(|| self.name(), s, speed, c)?;
         let (a, b) = squeeze_wedge(s, speed);
-        let pb = self.problem(speed);
+        let pb = self.problem(speed, s.x.hypot(s.y));
         let mut p = Vec::new();
         reynolds::with_workspace(|ws| reynolds::solve(&pb, s.x / c, s.y / c, a, b, ws, Some(&mut p)))?;
         let (r, mu) = (self.spec.radius, self.spec.viscosity);

@@ -35,6 +35,7 @@ use super::grid::{Grid, END};
 use super::separable::{AxialModes, ModalFactors};
 use super::spec::Cavitation;
 use crate::bearing::mr::{MrBearing, Zone};
+use crate::bearing::mr::Operating;
 use crate::error::{Error, Result};
 use std::cell::RefCell;
 
@@ -46,7 +47,7 @@ pub const MAX_ACTIVE_SET_STEPS: usize = 200;
 pub(crate) enum Film<'a> {
     Newtonian,
     /// MR film at this speed (the yield zone depends on |Omega|), viscosity relative to mu_f.
-    Mr { law: &'a MrBearing, zone: Zone, om_abs: f64, clearance: f64 },
+    Mr { law: &'a MrBearing, zone: Zone, op: Operating, clearance: f64 },
 }
 
 impl Film<'_> {
@@ -56,9 +57,12 @@ impl Film<'_> {
         let h2 = hh * hh;
         match *self {
             Film::Newtonian => (h2 * hh, 3.0 * h2),
-            Film::Mr { law, zone, om_abs, clearance } => {
+            Film::Mr { law, zone, op, clearance } => {
                 let h = hh * clearance;
-                let (mu, dmu) = law.mu(zone.pre_yield(h), h, om_abs);
+                let pre = zone.pre_yield(h).unwrap_or_else(|| law.pre_yield_at(h, law.yield_shear(op.speed), op.current));
+                // no warm start: the film model here has no iterative field solve to seed
+                let mut guess = 0.0;
+                let (mu, dmu) = law.mu(pre, h, op.speed.abs(), op.current, &mut guess);
                 let mu_f = law.spec.viscosity;
                 let m = mu / mu_f;
                 let dm = dmu * clearance / mu_f;

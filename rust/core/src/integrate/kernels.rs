@@ -1,0 +1,673 @@
+//! Dense linear kernels of the step: matrix-vector products (AVX2+FMA with run-time dispatch,
+//! portable otherwise), small dense solves and the fixed-size Newton elimination.
+
+/// y += A x for a column-major A with y.len() rows. Runtime-dispatched to AVX2+FMA where
+/// available (the default x86-64 target only has SSE2), since this product is the linear part of
+/// every step.
+#[inline]
+pub(super) fn gemv_add(y: &mut [f64], a: &[f64], x: &[f64]) {
+    debug_assert_eq!(a.len(), y.len() * x.len());
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU supports the enabled features (checked above).
+            unsafe { gemv_add_fma(y, a, x) };
+            return;
+        }
+    }
+    gemv_add_portable(y, a, x);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn gemv_add_fma(y: &mut [f64], a: &[f64], x: &[f64]) {
+    let n = y.len();
+    assert_eq!(a.len(), n * x.len());
+    // rows in blocks of up to 32 kept in registers over all columns; each y_i is the same
+    // sequence of fused multiply-adds over the columns whatever the blocking
+    let mut r = 0;
+    while n - r >= 32 {
+        gemv_rows_fma::<8>(y, a, x, r);
+        r += 32;
+    }
+    match (n - r) / 4 {
+        0 => {}
+        1 => gemv_rows_fma::<1>(y, a, x, r),
+        2 => gemv_rows_fma::<2>(y, a, x, r),
+        3 => gemv_rows_fma::<3>(y, a, x, r),
+        4 => gemv_rows_fma::<4>(y, a, x, r),
+        5 => gemv_rows_fma::<5>(y, a, x, r),
+        6 => gemv_rows_fma::<6>(y, a, x, r),
+        _ => gemv_rows_fma::<7>(y, a, x, r),
+    }
+    r += (n - r) / 4 * 4;
+    for (i, yi) in y.iter_mut().enumerate().skip(r) {
+        let mut acc = *yi;
+        for (col, &xj) in a.chunks_exact(n).zip(x) {
+            acc = col[i].mul_add(xj, acc);
+        }
+        *yi = acc;
+    }
+}
+
+/// y[r..r + 4V] += A[r..r + 4V, :] x with the 4V rows in V AVX registers.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+unsafe fn gemv_rows_fma<const V: usize>(y: &mut [f64], a: &[f64], x: &[f64], r: usize) {
+    use std::arch::x86_64::*;
+    let n = y.len();
+    assert!(r + 4 * V <= n && a.len() == n * x.len());
+    // SAFETY: rows r..r + 4V of y and of every column of A are in bounds (checked above).
+    unsafe {
+        let yp = y.as_mut_ptr().add(r);
+        let mut acc = [_mm256_setzero_pd(); V];
+        for (v, accv) in acc.iter_mut().enumerate() {
+            *accv = _mm256_loadu_pd(yp.add(4 * v));
+        }
+        let ap = a.as_ptr().add(r);
+        for (j, &xj) in x.iter().enumerate() {
+            let xv = _mm256_set1_pd(xj);
+            let col = ap.add(j * n);
+            for (v, accv) in acc.iter_mut().enumerate() {
+                *accv = _mm256_fmadd_pd(_mm256_loadu_pd(col.add(4 * v)), xv, *accv);
+            }
+        }
+        for (v, accv) in acc.iter().enumerate() {
+            _mm256_storeu_pd(yp.add(4 * v), *accv);
+        }
+    }
+}
+
+#[inline]
+fn gemv_add_portable(y: &mut [f64], a: &[f64], x: &[f64]) {
+    let n = y.len();
+    let rest_cols = x.len() / 4 * 4;
+    for (cols, xs) in a.chunks_exact(4 * n).zip(x.chunks_exact(4)) {
+        let (c0, r) = cols.split_at(n);
+        let (c1, r) = r.split_at(n);
+        let (c2, c3) = r.split_at(n);
+        let (x0, x1, x2, x3) = (xs[0], xs[1], xs[2], xs[3]);
+        for i in 0..n {
+            y[i] += c0[i] * x0 + c1[i] * x1 + c2[i] * x2 + c3[i] * x3;
+        }
+    }
+    for (col, &xj) in a[rest_cols * n..].chunks_exact(n).zip(&x[rest_cols..]) {
+        for (yi, ai) in y.iter_mut().zip(col) {
+            *yi += ai * xj;
+        }
+    }
+}
+
+/// y += A x skipping zero entries of x.
+#[inline]
+pub(super) fn gemv_add_sparse(y: &mut [f64], a: &[f64], x: &[f64]) {
+    let n = y.len();
+    for (col, &xj) in a.chunks_exact(n).zip(x) {
+        if xj != 0.0 {
+            for (yi, ai) in y.iter_mut().zip(col) {
+                *yi += ai * xj;
+            }
+        }
+    }
+}
+
+/// Solve A x = b in place (A column-major m x m, overwritten by its LU factors) with partial
+/// pivoting. Returns false if A is singular.
+pub(super) fn small_solve(a: &mut [f64], m: usize, b: &mut [f64]) -> bool {
+    for k in 0..m {
+        let mut p = k;
+        let mut best = a[k * m + k].abs();
+        for i in k + 1..m {
+            let v = a[k * m + i].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if best == 0.0 || !best.is_finite() {
+            return false;
+        }
+        if p != k {
+            for j in 0..m {
+                a.swap(j * m + k, j * m + p);
+            }
+            b.swap(k, p);
+        }
+        let inv = 1.0 / a[k * m + k];
+        for i in k + 1..m {
+            let l = a[k * m + i] * inv;
+            if l != 0.0 {
+                for j in k + 1..m {
+                    a[j * m + i] -= l * a[j * m + k];
+                }
+                b[i] -= l * b[k];
+            }
+        }
+    }
+    for k in (0..m).rev() {
+        let mut s = b[k];
+        for j in k + 1..m {
+            s -= a[j * m + k] * b[j];
+        }
+        b[k] = s / a[k * m + k];
+    }
+    true
+}
+
+/// The dense part of one Newton iteration for NB bearing DOFs (fixed size: unrolled, no bounds
+/// checks, on the stack): on entry r = q_B - q_lin_B, on exit r is the residual and dq the
+/// Newton increment. Returns false if the Jacobian is singular.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+pub(super) fn newton_kernel<const NB: usize>(s: &[f64], jq: &[[[f64; 2]; 2]], fb: &[f64], r: &mut [f64], dq: &mut [f64]) -> bool {
+    let s: &[f64] = &s[..NB * NB];
+    let fb: &[f64] = &fb[..NB];
+    let mut rr = [0.0; NB];
+    rr.copy_from_slice(&r[..NB]);
+    // a[col][row], column-major like S
+    let mut a = [[0.0; NB]; NB];
+    for j in 0..NB {
+        let col = &s[j * NB..(j + 1) * NB];
+        for k in 0..NB {
+            rr[k] -= col[k] * fb[j];
+        }
+    }
+    for i in 0..NB / 2 {
+        let (s0, s1) = (&s[2 * i * NB..(2 * i + 1) * NB], &s[(2 * i + 1) * NB..(2 * i + 2) * NB]);
+        let jqi = jq[i];
+        for c in 0..2 {
+            for k in 0..NB {
+                a[2 * i + c][k] = -(s0[k] * jqi[0][c] + s1[k] * jqi[1][c]);
+            }
+            a[2 * i + c][2 * i + c] += 1.0;
+        }
+    }
+    let mut b = [0.0; NB];
+    for k in 0..NB {
+        b[k] = -rr[k];
+    }
+    // Gaussian elimination with partial pivoting
+    for k in 0..NB {
+        let mut p = k;
+        let mut best = a[k][k].abs();
+        for i in k + 1..NB {
+            let v = a[k][i].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if best == 0.0 || !best.is_finite() {
+            return false;
+        }
+        if p != k {
+            for j in 0..NB {
+                a[j].swap(k, p);
+            }
+            b.swap(k, p);
+        }
+        // multipliers, zero on rows <= k so that the updates run over whole columns (a - 0 x = a
+        // exactly: the result is that of the usual triangular update)
+        let inv = 1.0 / a[k][k];
+        let mut l = [0.0; NB];
+        for i in k + 1..NB {
+            l[i] = a[k][i] * inv;
+        }
+        for col in a.iter_mut().skip(k + 1) {
+            let akj = col[k];
+            for i in 0..NB {
+                col[i] -= l[i] * akj;
+            }
+        }
+        let bk = b[k];
+        for i in 0..NB {
+            b[i] -= l[i] * bk;
+        }
+    }
+    for k in (0..NB).rev() {
+        let mut acc = b[k];
+        for j in k + 1..NB {
+            acc -= a[j][k] * b[j];
+        }
+        b[k] = acc / a[k][k];
+    }
+    r[..NB].copy_from_slice(&rr);
+    dq[..NB].copy_from_slice(&b);
+    true
+}
+
+/// C += A B for column-major C (m x k, leading dimension m), A (m x p, leading dimension m) and
+/// B (p x k, leading dimension ldb): the batched products of the tangent propagation. Dispatched
+/// at run time to an AVX-512 register-blocked kernel (tiles of 32 rows x 6 columns, masked row
+/// remainder), else to faer's matmul.
+pub(crate) fn gemm_add(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize) {
+    gemm::<true>(c, m, k, a, p, b, ldb)
+}
+
+/// C = A B (as [`gemm_add`], C overwritten).
+pub(crate) fn gemm_set(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize) {
+    gemm::<false>(c, m, k, a, p, b, ldb)
+}
+
+#[inline]
+fn gemm<const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize) {
+    assert!(c.len() >= m * k && a.len() >= m * p && ldb >= p && (k == 0 || b.len() >= (k - 1) * ldb + p));
+    if m == 0 || k == 0 {
+        return;
+    }
+    if p == 0 {
+        if !ACC {
+            c[..m * k].iter_mut().for_each(|v| *v = 0.0);
+        }
+        return;
+    }
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU supports AVX-512F (checked above); the sizes are checked above.
+            unsafe { gemm_avx512::<ACC>(c, m, k, a, p, b, ldb) };
+            return;
+        }
+    }
+    if !ACC {
+        c[..m * k].iter_mut().for_each(|v| *v = 0.0);
+    }
+    gemm_add_faer(c, m, k, a, p, b, ldb);
+}
+
+pub(crate) fn gemm_add_faer(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize) {
+    use faer::{Accum, MatMut, MatRef, Par};
+    let cm = MatMut::from_column_major_slice_mut(&mut c[..m * k], m, k);
+    let am = MatRef::from_column_major_slice(&a[..m * p], m, p);
+    let bm = MatRef::from_column_major_slice_with_stride(&b[..(k - 1) * ldb + p], p, k, ldb);
+    faer::linalg::matmul::matmul(cm, Accum::Add, am, bm, 1.0, Par::Seq);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn gemm_avx512<const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize) {
+    let mut r0 = 0;
+    while r0 < m {
+        let rows = (m - r0).min(32);
+        // SAFETY (all arms): rows r0..r0 + rows of C and A exist; masked lanes are not accessed.
+        unsafe {
+            match rows.div_ceil(8) {
+                1 => gemm_tile_avx512::<1, ACC>(c, m, k, a, p, b, ldb, r0, rows),
+                2 => gemm_tile_avx512::<2, ACC>(c, m, k, a, p, b, ldb, r0, rows),
+                3 => gemm_tile_avx512::<3, ACC>(c, m, k, a, p, b, ldb, r0, rows),
+                _ => gemm_tile_avx512::<4, ACC>(c, m, k, a, p, b, ldb, r0, rows),
+            }
+        }
+        r0 += rows;
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn gemm_tile_avx512<const R: usize, const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize, r0: usize, rows: usize) {
+    let mut masks = [0xFFu8; R];
+    for (i, mk) in masks.iter_mut().enumerate() {
+        let left = rows - 8 * i;
+        if left < 8 {
+            *mk = ((1u16 << left) - 1) as u8;
+        }
+    }
+    let mut j0 = 0;
+    // SAFETY (all calls): columns j0..j0 + C of B and C exist.
+    unsafe {
+        while j0 + 6 <= k {
+            gemm_cols_avx512::<R, 6, ACC>(c, m, a, p, b, ldb, r0, &masks, j0);
+            j0 += 6;
+        }
+        match k - j0 {
+            0 => {}
+            1 => gemm_cols_avx512::<R, 1, ACC>(c, m, a, p, b, ldb, r0, &masks, j0),
+            2 => gemm_cols_avx512::<R, 2, ACC>(c, m, a, p, b, ldb, r0, &masks, j0),
+            3 => gemm_cols_avx512::<R, 3, ACC>(c, m, a, p, b, ldb, r0, &masks, j0),
+            4 => gemm_cols_avx512::<R, 4, ACC>(c, m, a, p, b, ldb, r0, &masks, j0),
+            _ => gemm_cols_avx512::<R, 5, ACC>(c, m, a, p, b, ldb, r0, &masks, j0),
+        }
+    }
+}
+
+/// C[r0.., j0..j0 + C] += A[r0.., :] B[:, j0..j0 + C] with the 8R x C block in registers.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+#[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
+unsafe fn gemm_cols_avx512<const R: usize, const C: usize, const ACC: bool>(
+    c: &mut [f64],
+    m: usize,
+    a: &[f64],
+    p: usize,
+    b: &[f64],
+    ldb: usize,
+    r0: usize,
+    masks: &[u8; R],
+    j0: usize,
+) {
+    use std::arch::x86_64::*;
+    debug_assert!((j0 + C - 1) * ldb + p <= b.len() && (j0 + C) * m <= c.len());
+    // SAFETY: the caller guarantees the rows and columns exist; masked-off lanes of the masked
+    // loads and stores are not accessed.
+    unsafe {
+        let mut acc = [[_mm512_setzero_pd(); C]; R];
+        let ap = a.as_ptr().add(r0);
+        let bp = b.as_ptr().add(j0 * ldb);
+        for q in 0..p {
+            let col = ap.add(q * m);
+            let mut av = [_mm512_setzero_pd(); R];
+            for (i, v) in av.iter_mut().enumerate() {
+                *v = _mm512_maskz_loadu_pd(masks[i], col.add(8 * i));
+            }
+            for j in 0..C {
+                let bv = _mm512_set1_pd(*bp.add(j * ldb + q));
+                for i in 0..R {
+                    acc[i][j] = _mm512_fmadd_pd(av[i], bv, acc[i][j]);
+                }
+            }
+        }
+        let cp = c.as_mut_ptr().add(j0 * m + r0);
+        for j in 0..C {
+            for i in 0..R {
+                let dst = cp.add(j * m + 8 * i);
+                let v = if ACC { _mm512_add_pd(_mm512_maskz_loadu_pd(masks[i], dst), acc[i][j]) } else { acc[i][j] };
+                _mm512_mask_storeu_pd(dst, masks[i], v);
+            }
+        }
+    }
+}
+
+/// C (+)= A X for a row-major C (m x k, leading dimension k), a column-major A (m x p, leading
+/// dimension m) and a row-major X (p x k, leading dimension ldx): the products of the tangent
+/// propagation on its row-major batch (each row one state component over all tangent columns).
+/// Dispatched at run time to an AVX-512 kernel (3 rows x 56 columns in registers, X rows
+/// loaded once per 3 rows of C), else to faer's matmul.
+pub(crate) fn gemm_rm<const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, x: &[f64], ldx: usize) {
+    assert!(c.len() >= m * k && a.len() >= m * p && ldx >= k && (p == 0 || x.len() >= (p - 1) * ldx + k));
+    if m == 0 || k == 0 {
+        return;
+    }
+    if !ACC {
+        if p == 0 {
+            c[..m * k].iter_mut().for_each(|v| *v = 0.0);
+            return;
+        }
+    } else if p == 0 {
+        return;
+    }
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU supports AVX-512F (checked above); the sizes are checked above.
+            unsafe { gemm_rm_avx512::<ACC>(c, m, k, a, p, x, ldx) };
+            return;
+        }
+    }
+    use faer::{Accum, MatMut, MatRef, Par};
+    let cm = MatMut::from_row_major_slice_mut(&mut c[..m * k], m, k);
+    let am = MatRef::from_column_major_slice(&a[..m * p], m, p);
+    let xm = MatRef::from_row_major_slice_with_stride(&x[..(p - 1) * ldx + k], p, k, ldx);
+    faer::linalg::matmul::matmul(cm, if ACC { Accum::Add } else { Accum::Replace }, am, xm, 1.0, Par::Seq);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn gemm_rm_avx512<const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, x: &[f64], ldx: usize) {
+    macro_rules! block {
+        ($r:expr, $v:expr, $i0:expr, $j0:expr, $mask:expr) => {
+            // SAFETY: rows i0..i0 + r of C and A and columns j0..j0 + 8 v (the last masked) exist.
+            unsafe { gemm_rm_block::<$r, $v, ACC>(c, m, k, a, p, x, ldx, $i0, $j0, $mask) }
+        };
+    }
+    let mut j0 = 0;
+    while j0 < k {
+        let kc = (k - j0).min(56);
+        let nv = kc.div_ceil(8);
+        let last = kc - 8 * (nv - 1);
+        let mask: u8 = if last == 8 { 0xFF } else { ((1u16 << last) - 1) as u8 };
+        let mut i0 = 0;
+        while i0 < m {
+            let r = (m - i0).min(3);
+            match (r, nv) {
+                (3, 7) => block!(3, 7, i0, j0, mask),
+                (3, 6) => block!(3, 6, i0, j0, mask),
+                (3, 5) => block!(3, 5, i0, j0, mask),
+                (3, 4) => block!(3, 4, i0, j0, mask),
+                (3, 3) => block!(3, 3, i0, j0, mask),
+                (3, 2) => block!(3, 2, i0, j0, mask),
+                (3, _) => block!(3, 1, i0, j0, mask),
+                (2, 7) => block!(2, 7, i0, j0, mask),
+                (2, 6) => block!(2, 6, i0, j0, mask),
+                (2, 5) => block!(2, 5, i0, j0, mask),
+                (2, 4) => block!(2, 4, i0, j0, mask),
+                (2, 3) => block!(2, 3, i0, j0, mask),
+                (2, 2) => block!(2, 2, i0, j0, mask),
+                (2, _) => block!(2, 1, i0, j0, mask),
+                (_, 7) => block!(1, 7, i0, j0, mask),
+                (_, 6) => block!(1, 6, i0, j0, mask),
+                (_, 5) => block!(1, 5, i0, j0, mask),
+                (_, 4) => block!(1, 4, i0, j0, mask),
+                (_, 3) => block!(1, 3, i0, j0, mask),
+                (_, 2) => block!(1, 2, i0, j0, mask),
+                (_, _) => block!(1, 1, i0, j0, mask),
+            }
+            i0 += r;
+        }
+        j0 += kc;
+    }
+}
+
+/// C[i0..i0 + R, j0..j0 + 8V] (+)= A[i0..i0 + R, :] X[:, j0..j0 + 8V], the last vector of each
+/// row masked by `mask`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+#[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
+unsafe fn gemm_rm_block<const R: usize, const V: usize, const ACC: bool>(
+    c: &mut [f64],
+    m: usize,
+    k: usize,
+    a: &[f64],
+    p: usize,
+    x: &[f64],
+    ldx: usize,
+    i0: usize,
+    j0: usize,
+    mask: u8,
+) {
+    use std::arch::x86_64::*;
+    debug_assert!(i0 + R <= m && j0 + 8 * (V - 1) < k);
+    // SAFETY: the caller guarantees the rows and columns exist; masked-off lanes are not accessed.
+    unsafe {
+        let mut acc = [[_mm512_setzero_pd(); V]; R];
+        for q in 0..p {
+            let xr = x.as_ptr().add(q * ldx + j0);
+            let mut xv = [_mm512_setzero_pd(); V];
+            for v in 0..V {
+                xv[v] = _mm512_maskz_loadu_pd(if v + 1 == V { mask } else { 0xFF }, xr.add(8 * v));
+            }
+            let ac = a.as_ptr().add(q * m + i0);
+            for i in 0..R {
+                let av = _mm512_set1_pd(*ac.add(i));
+                for v in 0..V {
+                    acc[i][v] = _mm512_fmadd_pd(av, xv[v], acc[i][v]);
+                }
+            }
+        }
+        for i in 0..R {
+            let cr = c.as_mut_ptr().add((i0 + i) * k + j0);
+            for v in 0..V {
+                let mk = if v + 1 == V { mask } else { 0xFF };
+                let val = if ACC { _mm512_add_pd(_mm512_maskz_loadu_pd(mk, cr.add(8 * v)), acc[i][v]) } else { acc[i][v] };
+                _mm512_mask_storeu_pd(cr.add(8 * v), mk, val);
+            }
+        }
+    }
+}
+
+/// LU factorization with partial pivoting of a column-major m x m matrix in place; `piv[k]` is
+/// the row swapped with row k. Returns false if the matrix is singular.
+pub(crate) fn lu_factor(a: &mut [f64], m: usize, piv: &mut [usize]) -> bool {
+    for k in 0..m {
+        let mut p = k;
+        let mut best = a[k * m + k].abs();
+        for i in k + 1..m {
+            let v = a[k * m + i].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if best == 0.0 || !best.is_finite() {
+            return false;
+        }
+        piv[k] = p;
+        if p != k {
+            for j in 0..m {
+                a.swap(j * m + k, j * m + p);
+            }
+        }
+        let inv = 1.0 / a[k * m + k];
+        for i in k + 1..m {
+            a[k * m + i] *= inv;
+        }
+        for j in k + 1..m {
+            let akj = a[j * m + k];
+            if akj != 0.0 {
+                for i in k + 1..m {
+                    a[j * m + i] -= a[k * m + i] * akj;
+                }
+            }
+        }
+    }
+    true
+}
+
+/// Solve with the factors of [`lu_factor`] in place for one right-hand side `b` (length m).
+#[allow(clippy::needless_range_loop)]
+pub(crate) fn lu_solve(a: &[f64], m: usize, piv: &[usize], b: &mut [f64]) {
+    // the factorization swapped whole rows (L included): P b first, then L and U
+    for k in 0..m {
+        b.swap(k, piv[k]);
+    }
+    for k in 0..m {
+        let bk = b[k];
+        for i in k + 1..m {
+            b[i] -= a[k * m + i] * bk;
+        }
+    }
+    for k in (0..m).rev() {
+        let mut s = b[k];
+        for j in k + 1..m {
+            s -= a[j * m + k] * b[j];
+        }
+        b[k] = s / a[k * m + k];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn naive(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize) {
+        for j in 0..k {
+            for i in 0..m {
+                let mut s = 0.0;
+                for q in 0..p {
+                    s += a[q * m + i] * b[j * ldb + q];
+                }
+                c[j * m + i] += s;
+            }
+        }
+    }
+
+    fn rnd(seed: &mut u64) -> f64 {
+        *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((*seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+    }
+
+    #[test]
+    fn gemm_matches_the_triple_loop_for_every_tile_shape() {
+        let mut seed = 7;
+        for &m in &[1usize, 3, 7, 8, 9, 16, 28, 31, 32, 33, 60, 71] {
+            for &k in &[1usize, 2, 5, 6, 7, 13, 56] {
+                for &p in &[1usize, 4, 8, 56] {
+                    let ldb = p + 3;
+                    let a: Vec<f64> = (0..m * p).map(|_| rnd(&mut seed)).collect();
+                    let b: Vec<f64> = (0..k * ldb).map(|_| rnd(&mut seed)).collect();
+                    let c0: Vec<f64> = (0..m * k).map(|_| rnd(&mut seed)).collect();
+                    let mut want = c0.clone();
+                    naive(&mut want, m, k, &a, p, &b, ldb);
+                    for f in [gemm_add, gemm_add_faer] {
+                        let mut got = c0.clone();
+                        f(&mut got, m, k, &a, p, &b, ldb);
+                        let err = got.iter().zip(&want).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+                        assert!(err < 1e-13 * p as f64, "m {m} k {k} p {p}: {err:e}");
+                    }
+                    // overwriting: C = A B whatever C held
+                    let mut got = c0.clone();
+                    gemm_set(&mut got, m, k, &a, p, &b, ldb);
+                    let mut prod = vec![0.0; m * k];
+                    naive(&mut prod, m, k, &a, p, &b, ldb);
+                    let err = got.iter().zip(&prod).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+                    assert!(err < 1e-13 * p as f64, "set: m {m} k {k} p {p}: {err:e}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn row_major_gemm_matches_the_triple_loop() {
+        let mut seed = 11;
+        for &m in &[1usize, 2, 3, 4, 7, 28, 29] {
+            for &k in &[1usize, 5, 8, 9, 56, 57, 63, 120] {
+                for &p in &[1usize, 8, 64] {
+                    let ldx = k + 2;
+                    let a: Vec<f64> = (0..m * p).map(|_| rnd(&mut seed)).collect();
+                    let x: Vec<f64> = (0..p * ldx).map(|_| rnd(&mut seed)).collect();
+                    let c0: Vec<f64> = (0..m * k).map(|_| rnd(&mut seed)).collect();
+                    let prod: Vec<f64> = (0..m * k)
+                        .map(|ij| {
+                            let (i, j) = (ij / k, ij % k);
+                            (0..p).map(|q| a[q * m + i] * x[q * ldx + j]).sum()
+                        })
+                        .collect();
+                    let mut got = c0.clone();
+                    gemm_rm::<true>(&mut got, m, k, &a, p, &x, ldx);
+                    let err = got.iter().zip(&c0).zip(&prod).map(|((g, c), p)| (g - c - p).abs()).fold(0.0, f64::max);
+                    assert!(err < 1e-13 * p as f64, "add: m {m} k {k} p {p}: {err:e}");
+                    let mut got = c0.clone();
+                    gemm_rm::<false>(&mut got, m, k, &a, p, &x, ldx);
+                    let err = got.iter().zip(&prod).map(|(g, p)| (g - p).abs()).fold(0.0, f64::max);
+                    assert!(err < 1e-13 * p as f64, "set: m {m} k {k} p {p}: {err:e}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn small_lu_solves_against_the_product() {
+        let mut seed = 3;
+        for m in [1usize, 2, 4, 8, 12] {
+            let a: Vec<f64> = (0..m * m).map(|i| rnd(&mut seed) + if i % (m + 1) == 0 { 0.1 } else { 0.0 }).collect();
+            let x: Vec<f64> = (0..m).map(|_| rnd(&mut seed)).collect();
+            let mut b = vec![0.0; m];
+            for j in 0..m {
+                for i in 0..m {
+                    b[i] += a[j * m + i] * x[j];
+                }
+            }
+            let mut f = a.clone();
+            let mut piv = vec![0; m];
+            assert!(lu_factor(&mut f, m, &mut piv));
+            lu_solve(&f, m, &piv, &mut b);
+            let err = b.iter().zip(&x).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
+            assert!(err < 1e-10, "m {m}: {err:e}");
+        }
+        let mut z = vec![0.0; 4];
+        assert!(!lu_factor(&mut z, 2, &mut [0, 0]));
+    }
+}
