@@ -180,6 +180,15 @@ def test_examples_on_finite_films_build_reach_equilibrium_and_run(name):
         assert b.mr is not None and b.mr.yield_coefficient == ref.bearings[0].yield_coefficient
 
 
+@pytest.mark.parametrize("name", ["misaligned_rotor", "mr_rotor"])
+def test_finite_variants_do_not_warn_about_the_short_bearings_they_replace(name):
+    with pytest.warns(mr.ModelWarning, match="short-bearing"):
+        getattr(mr.examples, name)()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", mr.ModelWarning)
+        getattr(mr.examples, name)(film="finite")
+
+
 def test_finite_mr_film_stiffens_with_current():
     rotor = mr.examples.mr_rotor(film="finite")
     w = 84.0

@@ -260,14 +260,27 @@ def fig10(out: Path, quick: bool = False, film: str = "short") -> dict:
     return _run_up(_with_current(examples.mr_rotor(film), 0.0), out, f"fig10{_tag(film)}", quick)
 
 
+def _fig14_rotor(film: str):
+    """The MR rotor of fig. 14. On finite films with the Gumbel condition: with current the MR
+    film is solved at every evaluation, and the Reynolds condition's active set then costs about
+    18x the Gumbel solve per time step (25 vs 1.4 ms at 40 Hz), 20 min for the run-up."""
+    r = examples.mr_rotor(film)
+    if film != "short":
+        for b in r.bearings:
+            b.cavitation = "gumbel"
+    return r
+
+
 def fig14(out: Path, quick: bool = False, film: str = "short") -> dict:
     """Run-up 1-100 Hz with 1 A and ten times the unbalance, against the run without current."""
-    r = _with_current(examples.mr_rotor(film), 1.0)
+    r = _with_current(_fig14_rotor(film), 1.0)
     r.disks[0].unbalance *= 10
     with_i = _run_up(r, out, f"fig14{_tag(film)}", quick)
-    r0 = _with_current(examples.mr_rotor(film), 0.0)
+    r0 = _with_current(_fig14_rotor(film), 0.0)
     r0.disks[0].unbalance *= 10
     without = _run_up(r0, out, f"fig14_no_current{_tag(film)}", quick)
+    if film != "short":
+        with_i["caveats"].append("finite films with the Gumbel condition (cost of the MR film)")
     with_i["critical_speed_without_current_hz"] = without["critical_speed_hz"]
     with_i["largest_amplitude_without_current_um"] = without["largest_amplitude_below_60hz_um"]
     if with_i["critical_speed_hz"] and without["critical_speed_hz"]:

@@ -16,8 +16,10 @@ the default 72 x 24 grid with Reynolds cavitation. On the command line the model
 
 from __future__ import annotations
 
+import warnings
 from importlib import resources
 
+from ..errors import ModelWarning
 from ..io import read_toml
 
 NAMES = ("misaligned_rotor", "mr_rotor", "overhung_rotor")
@@ -35,8 +37,12 @@ def path(name: str):
 def load(name: str, film: str = "short"):
     """Load a built-in rotor by name, with its film bearings as ``film`` ("short": as in the
     model file, "finite": see :func:`with_film`)."""
-    with resources.as_file(path(name)) as p:
-        return with_film(read_toml(p), film)
+    with resources.as_file(path(name)) as p, warnings.catch_warnings():
+        if film != "short":
+            # the short-bearing L/D warning is about films that are replaced here
+            warnings.filterwarnings("ignore", message=r".*short-bearing", category=ModelWarning)
+        rotor = read_toml(p)
+    return with_film(rotor, film)
 
 
 def with_film(rotor, film: str, **finite):

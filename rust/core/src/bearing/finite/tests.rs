@@ -605,7 +605,7 @@ fn profile_direct() {
             let (x, y) = (eps * c * (1.0 + 0.01 * ph.cos()), -eps * c * (0.3 + 0.01 * ph.sin()));
             let s = st(x, y, -0.01 * eps * c * om * ph.sin(), -0.01 * eps * c * om * ph.cos());
             let b = &bearings[k % 2];
-            let pb = b.problem(om);
+            let pb = b.problem(om, c * (s.x / c).hypot(s.y / c));
             let (a, bb) = squeeze_wedge(&s, om);
             let r = reynolds::with_workspace(|ws| reynolds::solve(&pb, s.x / c, s.y / c, a, bb, ws, None)).unwrap();
             steps += r.steps;
