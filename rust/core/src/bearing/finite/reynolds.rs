@@ -187,8 +187,8 @@ pub(crate) fn solve(pb: &Problem, xx: f64, yy: f64, a: f64, b: f64, ws: &mut Wor
         // start: the final pressure is the solve with the final set.
         let warm = &ws.warm[slot.unwrap_or(0)].1;
         let mut any = false;
-        for k in 0..g.n {
-            if ws.mask[k] == FREE && warm[k] == ACTIVE && ws.p[k] <= 0.0 {
+        for (k, &w) in warm.iter().enumerate().take(g.n) {
+            if ws.mask[k] == FREE && w == ACTIVE && ws.p[k] <= 0.0 {
                 ws.mask[k] = ACTIVE;
                 ws.p[k] = 0.0;
                 any = true;

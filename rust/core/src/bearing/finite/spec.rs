@@ -341,7 +341,7 @@ impl FiniteBearingSpec {
     pub fn tabulable(&self) -> bool {
         let inert = |m: &FiniteMrSpec| {
             let no_field = m.current == 0.0 || m.turns == 0.0;
-            (no_field || m.yield_coefficient == 0.0) && (no_field || m.permeability == 0.0)
+            no_field || (m.yield_coefficient == 0.0 && m.permeability == 0.0)
         };
         self.grooves.is_empty() && self.mr.as_ref().is_none_or(inert)
     }
