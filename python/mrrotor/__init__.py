@@ -1,9 +1,9 @@
 """mrrotor: nonlinear rotordynamics with a Rust core.
 
-Timoshenko finite-element rotors on linear, short journal and magnetorheological squeeze-film
-bearings, with rigid-coupling misalignment and unbalance; Newmark-Newton time integration and the
-analyses that turn responses into insight (orbits, bifurcation, waterfall, run-up), plus linear
-modal analysis. SI units throughout.
+Timoshenko finite-element rotors on linear, short and finite-length journal and
+magnetorheological squeeze-film bearings, with rigid-coupling misalignment and unbalance;
+Newmark-Newton time integration and the analyses that turn responses into insight (orbits,
+bifurcation, waterfall, run-up), plus linear modal analysis. SI units throughout.
 """
 
 from . import analysis, errors, examples
@@ -30,6 +30,10 @@ from .model import (
     CentringSpring,
     Disk,
     EndSeal,
+    AxialGroove,
+    FiniteBearing,
+    FiniteMRFilm,
+    ForceTable,
     LinearBearing,
     MagneticCircuit,
     Material,
@@ -54,6 +58,7 @@ from .simulate import (
 __all__ = [
     "BHCurve",
     "CentringSpring",
+    "AxialGroove",
     "ContactError",
     "ConvergenceError",
     "CurrentBySpeed",
@@ -63,6 +68,9 @@ __all__ = [
     "Disk",
     "DivergenceError",
     "EndSeal",
+    "FiniteBearing",
+    "FiniteMRFilm",
+    "ForceTable",
     "InvalidStateError",
     "LinearBearing",
     "MRBearing",

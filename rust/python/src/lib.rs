@@ -578,17 +578,14 @@ fn bearing_pressure<'py>(
     z: f64,
     current: Option<f64>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    use mrrotor_core::bearing::pressure::{pressure, pressure_at};
+    use mrrotor_core::bearing::pressure::{pressures, pressures_at};
     let spec = bearing_spec(py, bearing)?;
     let s = JournalState { x, y, vx, vy };
-    let out: Result<Vec<f64>, Error> = theta
-        .as_slice()?
-        .iter()
-        .map(|&t| match current {
-            Some(current) => pressure_at(&spec, &s, bearing::Operating { speed, current }, t, z),
-            None => pressure(&spec, &s, speed, t, z),
-        })
-        .collect();
+    let th = theta.as_slice()?;
+    let out = py.detach(|| match current {
+        Some(current) => pressures_at(&spec, &s, bearing::Operating { speed, current }, th, z),
+        None => pressures(&spec, &s, speed, th, z),
+    });
     Ok(out.map_err(|e| to_py(py, e))?.into_pyarray(py))
 }
 

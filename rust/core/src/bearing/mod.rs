@@ -89,6 +89,7 @@ pub fn build(spec: &BearingSpec) -> Result<Option<Box<dyn Bearing>>> {
             }))
         }
         BearingSpec::SqueezeFilmDamper(d) => Some(Box::new(sfd::SqueezeFilmDamper::new(d)?)),
+        BearingSpec::Finite(f) => Some(Box::new(finite::FiniteBearing::new(f)?)),
     })
 }
 

@@ -409,7 +409,7 @@ fn table_spec() -> TableSpec {
 fn table_matches_direct_solve_and_is_consistent() {
     for cav in [Cavitation::Gumbel, Cavitation::Reynolds] {
         let mut spec = table1(48, 12, cav);
-        spec.table = Some(table_spec());
+        spec.table = TableChoice::Table(table_spec());
         let tb = FiniteBearing::with_cache(&spec, &Cache::Off).unwrap();
         let db = FiniteBearing::direct(&spec).unwrap();
         let c = spec.clearance;
@@ -439,7 +439,7 @@ fn table_cache_round_trip_and_damage() {
     let dir = std::env::temp_dir().join(format!("mrrotor-finite-test-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let mut spec = table1(32, 8, Cavitation::Gumbel);
-    spec.table = Some(TableSpec { eccentricity_points: 10, angle_points: 16, max_eccentricity: 0.8 });
+    spec.table = TableChoice::Table(TableSpec { eccentricity_points: 10, angle_points: 16, max_eccentricity: 0.8 });
     let cache = Cache::Dir(dir.clone());
     let a = FiniteBearing::with_cache(&spec, &cache).unwrap();
     let key = a.table().unwrap().key;
@@ -463,12 +463,12 @@ fn table_cache_round_trip_and_damage() {
     // another geometry (L/D) has another key; the same L/D with another radius shares it
     let mut other = spec.clone();
     other.length *= 1.1;
-    assert_ne!(table::table_key(&FiniteBearing::direct(&other).unwrap(), other.table.as_ref().unwrap()), key);
+    assert_ne!(table::table_key(&FiniteBearing::direct(&other).unwrap(), &other.table_spec().unwrap()), key);
     let mut scaled = spec.clone();
     scaled.radius *= 2.0;
     scaled.length *= 2.0;
     scaled.clearance *= 3.0;
-    assert_eq!(table::table_key(&FiniteBearing::direct(&scaled).unwrap(), scaled.table.as_ref().unwrap()), key);
+    assert_eq!(table::table_key(&FiniteBearing::direct(&scaled).unwrap(), &scaled.table_spec().unwrap()), key);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -511,7 +511,7 @@ fn report_figures() {
     let om = 300.0;
     for cav in [Cavitation::Gumbel, Cavitation::Reynolds] {
         let mut spec = table1(72, 24, cav);
-        spec.table = Some(TableSpec::default());
+        spec.table = TableChoice::Table(TableSpec::default());
         let t0 = std::time::Instant::now();
         let tb = FiniteBearing::with_cache(&spec, &Cache::Off).unwrap();
         eprintln!("{cav:?}: default table on the 72 x 24 grid built in {:.2} s", t0.elapsed().as_secs_f64());
@@ -576,3 +576,41 @@ fn report_figures() {
     }
 }
 
+
+/// Timing of direct solves along a slowly moving state, two bearings evaluated in turn as in a
+/// rotor's time loop (run with `cargo test --release -p mrrotor-core --lib
+/// finite::tests::profile_direct -- --ignored --nocapture`; also the callgrind driver).
+#[test]
+#[ignore]
+fn profile_direct() {
+    let n: usize = std::env::var("MRROTOR_PROFILE_N").ok().and_then(|v| v.parse().ok()).unwrap_or(400);
+    let cases: Vec<(&str, FiniteBearingSpec, f64, f64)> = vec![
+        ("table 1, reynolds, eps 0.5", table1(72, 24, Cavitation::Reynolds), 0.5, 500.0),
+        ("table 1, gumbel, eps 0.5", table1(72, 24, Cavitation::Gumbel), 0.5, 500.0),
+        ("table 2 MR 1 A, reynolds, eps 2e-4", {
+            let mut s = table2_mr(1.0);
+            s.cavitation = Cavitation::Reynolds;
+            s.mr.as_mut().unwrap().permeability = 0.0;
+            s
+        }, 2e-4, 84.0),
+    ];
+    for (label, spec, eps, om) in cases {
+        let bearings = [FiniteBearing::direct(&spec).unwrap(), FiniteBearing::direct(&spec).unwrap()];
+        let c = spec.clearance;
+        let t0 = std::time::Instant::now();
+        let mut steps = 0;
+        for k in 0..n {
+            // a whirl orbit of 1 % of the eccentricity, 256 evaluations per turn
+            let ph = k as f64 * 2.0 * PI / 256.0;
+            let (x, y) = (eps * c * (1.0 + 0.01 * ph.cos()), -eps * c * (0.3 + 0.01 * ph.sin()));
+            let s = st(x, y, -0.01 * eps * c * om * ph.sin(), -0.01 * eps * c * om * ph.cos());
+            let b = &bearings[k % 2];
+            let pb = b.problem(om, c * (s.x / c).hypot(s.y / c));
+            let (a, bb) = squeeze_wedge(&s, om);
+            let r = reynolds::with_workspace(|ws| reynolds::solve(&pb, s.x / c, s.y / c, a, bb, ws, None)).unwrap();
+            steps += r.steps;
+        }
+        let us = t0.elapsed().as_secs_f64() / n as f64 * 1e6;
+        eprintln!("{label}: {us:.0} us per force + Jacobian, {:.2} active-set steps", steps as f64 / n as f64);
+    }
+}
