@@ -26,11 +26,11 @@ from .errors import (
 from .io import save_netcdf
 from .linear import ModalResult, Mode
 from .model import (
+    AxialGroove,
     BHCurve,
     CentringSpring,
     Disk,
     EndSeal,
-    AxialGroove,
     FiniteBearing,
     FiniteMRFilm,
     ForceTable,
