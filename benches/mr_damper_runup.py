@@ -32,6 +32,7 @@ def main() -> None:
         "1 A": 1.0,
         "schedule": mr.CurrentBySpeed(speeds=(150.0, 160.0, 310.0, 320.0), currents=(0, 1, 1, 0)),
     }
+    rotor.simulate(ramp, 0.05, dt, nodes=[5])  # warm-up (first call, page faults)
     times = {}
     for name, currents in cases.items():
         t = time.perf_counter()
