@@ -5,8 +5,9 @@
 
 use super::finite::FiniteBearing;
 use super::mr::MrBearing;
+use super::sfd::SqueezeFilmDamper;
 use super::short::ShortBearing;
-use super::{Bearing, JournalState};
+use super::{Bearing, JournalState, Operating};
 use crate::error::{Error, Result};
 use crate::model::BearingSpec;
 
@@ -20,13 +21,26 @@ pub fn pressure(spec: &BearingSpec, s: &JournalState, speed: f64, theta: f64, z:
 /// mid-plane): one film solve for all the angles. Short and MR bearings use the Gumbel
 /// condition; a finite bearing its own cavitation model.
 pub fn pressures(spec: &BearingSpec, s: &JournalState, speed: f64, thetas: &[f64], z: f64) -> Result<Vec<f64>> {
+    let current = match spec {
+        BearingSpec::Mr(b) => b.current,
+        BearingSpec::SqueezeFilmDamper(d) => d.mr.as_ref().map_or(0.0, |m| m.current),
+        _ => 0.0,
+    };
+    pressures_at(spec, s, Operating { speed, current }, thetas, z)
+}
+
+/// [`pressures`] at an operating point (speed rad/s, coil current A; the current is ignored by
+/// films without a coil; a finite bearing uses its own current). A squeeze-film damper's film
+/// does not spin: the speed is not used.
+pub fn pressures_at(spec: &BearingSpec, s: &JournalState, op: Operating, thetas: &[f64], z: f64) -> Result<Vec<f64>> {
+    let speed = op.speed;
     if let BearingSpec::Finite(b) = spec {
         let law = FiniteBearing::direct(b)?;
         check_point(thetas, z, b.length)?;
         let field = law.pressure_field(s, speed)?;
         return Ok(thetas.iter().map(|&t| interpolate(&field, t, z.abs() / b.length)).collect());
     }
-    thetas.iter().map(|&t| short_pressure(spec, s, speed, t, z)).collect()
+    thetas.iter().map(|&t| short_pressure(spec, s, op, t, z)).collect()
 }
 
 fn check_point(thetas: &[f64], z: f64, length: f64) -> Result<()> {
@@ -57,7 +71,8 @@ fn interpolate(p: &[Vec<f64>], theta: f64, zl: f64) -> f64 {
     at(i0) * (1.0 - a) + at(i1) * a
 }
 
-fn short_pressure(spec: &BearingSpec, s: &JournalState, speed: f64, theta: f64, z: f64) -> Result<f64> {
+fn short_pressure(spec: &BearingSpec, s: &JournalState, op: Operating, theta: f64, z: f64) -> Result<f64> {
+    let speed = op.speed;
     let (c, length, mu): (f64, f64, Box<dyn Fn(f64) -> f64>) = match spec {
         BearingSpec::Short(b) => {
             let law = ShortBearing::new(b)?;
@@ -67,9 +82,14 @@ fn short_pressure(spec: &BearingSpec, s: &JournalState, speed: f64, theta: f64, 
         }
         BearingSpec::Mr(b) => {
             let law = MrBearing::new(b)?;
-            law.force(s, speed)?;
-            (b.clearance, b.length, Box::new(move |h| law.apparent_viscosity(h, speed)))
+            let law = match &b.circuit {
+                Some(circuit) => law.with_circuit(circuit)?,
+                None => law,
+            };
+            law.force_at(s, op)?;
+            (b.clearance, b.length, Box::new(move |h| law.apparent_viscosity_at(h, op)))
         }
+        BearingSpec::SqueezeFilmDamper(d) => return SqueezeFilmDamper::new(d)?.pressure(s, op.current, theta, z),
         BearingSpec::Linear(_) => {
             return Err(Error::invalid("bearing", "linear", "a linear bearing has no film pressure"));
         }

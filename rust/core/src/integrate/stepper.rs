@@ -16,6 +16,7 @@
 use faer::linalg::solvers::{PartialPivLu, Solve};
 use faer::Mat;
 
+use super::current::CurrentSchedule;
 use super::error::{BearingFailure, StepError, StepErrorKind};
 use super::kernels::{gemv_add, gemv_add_sparse};
 use super::level::{same_dt, Level, LevelCache, Scheme};
@@ -25,7 +26,7 @@ use super::options::{NewmarkOptions, Refactorization};
 use super::profile::{RunClock, SpeedProfile};
 use super::response::{InitialState, State, Stats};
 use super::tangent::SubstepRecord;
-use crate::bearing::JournalState;
+use crate::bearing::{JournalState, Operating};
 use crate::error::{Error, Result};
 use crate::fe::assemble::Assembled;
 
@@ -53,6 +54,8 @@ pub struct Stepper<'a> {
     pub(super) n: usize,
     /// bearing DOFs: [x0, y0, x1, y1, ...]
     pub(super) bd: Vec<usize>,
+    /// per bearing DOF: the support DOF the bearing state is relative to (None: ground)
+    pub(super) bs: Vec<Option<usize>>,
     /// per bearing: (increment tolerance, residual tolerance), m
     pub(super) tol: Vec<(f64, f64)>,
     /// per bearing: clearance used for the step limiter (m, may be infinite)
@@ -99,6 +102,11 @@ pub struct Stepper<'a> {
     pub(super) tracking: bool,
     pub(super) records: Vec<SubstepRecord>,
     pub(super) n_records: usize,
+    /// per bearing: the coil current of the step being taken, A (the nominal one without a
+    /// schedule)
+    pub(super) cur: Vec<f64>,
+    /// (bearing, schedule) of the bearings with a current schedule
+    pub(super) schedules: Vec<(usize, CurrentSchedule)>,
 }
 
 impl<'a> Stepper<'a> {
@@ -119,6 +127,7 @@ impl<'a> Stepper<'a> {
             return Err(Error::invalid("gravity", asm.gravity.len(), format!("must have length {n}")));
         }
         let mut bd = Vec::new();
+        let mut bs = Vec::new();
         let mut tol = Vec::new();
         let mut clearance = Vec::new();
         for (i, b) in asm.bearings.iter().enumerate() {
@@ -128,8 +137,15 @@ impl<'a> Stepper<'a> {
             if bd.contains(&b.dof_x) || bd.contains(&b.dof_y) {
                 return Err(Error::invalid(format!("bearings[{i}].dof_x"), b.dof_x, "two nonlinear bearings share a DOF"));
             }
+            if let Some((sx, sy)) = b.support {
+                if sx >= n || sy >= n || sx == sy || [sx, sy].iter().any(|d| *d == b.dof_x || *d == b.dof_y) {
+                    return Err(Error::invalid(format!("bearings[{i}].support"), format!("{sx}/{sy}"), "invalid support DOFs"));
+                }
+            }
             bd.push(b.dof_x);
             bd.push(b.dof_y);
+            bs.push(b.support.map(|s| s.0));
+            bs.push(b.support.map(|s| s.1));
             let c = b.law.clearance();
             let scale = if c.is_finite() && c > 0.0 { c } else { opts.reference_length };
             tol.push((opts.newton_rel_tol * scale, opts.residual_rel_tol * scale));
@@ -145,6 +161,27 @@ impl<'a> Stepper<'a> {
                 return Err(Error::invalid("record.dofs", bad, format!("the model has DOFs 0..{}", n - 1)));
             }
         }
+        if opts.currents.len() > asm.bearings.len() {
+            return Err(Error::invalid(
+                "currents",
+                format!("{} schedules", opts.currents.len()),
+                format!("the model has {} nonlinear bearings", asm.bearings.len()),
+            ));
+        }
+        let mut schedules = Vec::new();
+        for (i, c) in opts.currents.iter().enumerate() {
+            if let Some(c) = c {
+                if !asm.bearings[i].law.is_current_driven() {
+                    return Err(Error::invalid(
+                        format!("currents[{i}]"),
+                        asm.bearings[i].law.name(),
+                        "has no coil: a current schedule applies to MR bearings and MR dampers only",
+                    ));
+                }
+                schedules.push((i, c.clone()));
+            }
+        }
+        let cur = asm.bearings.iter().map(|b| b.law.nominal_current()).collect();
         let speed_tol = tol.iter().map(|t| t.0).fold(opts.newton_rel_tol * opts.reference_length, f64::min);
         let g_is_zero = (0..n).all(|j| (0..n).all(|i| asm.g[(i, j)] == 0.0));
         let nb = bd.len();
@@ -186,13 +223,29 @@ impl<'a> Stepper<'a> {
             jv: vec![[[0.0; 2]; 2]; nb / 2],
             jmat: vec![0.0; nb * nb],
             bd,
+            bs,
             scheme,
             opts,
             stats: Stats::default(),
             tracking: false,
             records: Vec::new(),
             n_records: 0,
+            cur,
+            schedules,
         })
+    }
+
+    /// Set the coil currents of the bearings with a schedule for time `t` (s) at speed `w`.
+    #[inline]
+    pub(super) fn set_currents(&mut self, t: f64, w: f64) {
+        for (i, s) in &self.schedules {
+            self.cur[*i] = s.current(t, w);
+        }
+    }
+
+    /// The coil current of every nonlinear bearing at the current state, A.
+    pub fn currents(&self) -> &[f64] {
+        &self.cur
     }
 
     /// Add a time-dependent load (called once per step and substep at the new time).
@@ -401,6 +454,7 @@ impl<'a> Stepper<'a> {
         let n = self.n;
         let asm = self.asm;
         let (phi, w, dw) = self.clock.eval(self.t);
+        self.set_currents(self.t, w);
         let mut rhs = Mat::<f64>::zeros(n, 1);
         for i in 0..n {
             rhs[(i, 0)] = asm.gravity[i];
@@ -418,15 +472,16 @@ impl<'a> Stepper<'a> {
             }
         }
         for (i, b) in asm.bearings.iter().enumerate() {
-            let s = JournalState { x: self.x[b.dof_x], y: self.x[b.dof_y], vx: self.x[n + b.dof_x], vy: self.x[n + b.dof_y] };
-            let f = b.law.force(&s, w).map_err(|e| Error::Simulation {
+            let s = b.relative(&self.x[..n], &self.x[n..2 * n]);
+            let f = b.law.force_at(&s, Operating { speed: w, current: self.cur[i] }).map_err(|e| Error::Simulation {
                 time: self.t,
                 reason: format!("initial state rejected by {}: {e}; {}", b.law.name(), fmt_state(&s, self.clearance[i])),
             })?;
             self.fb[2 * i] = f[0];
             self.fb[2 * i + 1] = f[1];
-            rhs[(b.dof_x, 0)] += f[0];
-            rhs[(b.dof_y, 0)] += f[1];
+            for (k, (d, sign)) in b.dofs().into_iter().enumerate() {
+                rhs[(d, 0)] += sign * f[k % 2];
+            }
         }
         for j in 0..n {
             let (qj, vj) = (self.x[j], self.x[n + j]);
@@ -470,7 +525,7 @@ impl<'a> Stepper<'a> {
         };
         if !ok {
             let ext = self.ext_cols();
-            let level = Level::build(self.asm, &self.bd, &ext, !self.g_is_zero, &self.scheme, dt, w)?;
+            let level = Level::build(self.asm, &self.bd, &self.bs, &ext, !self.g_is_zero, &self.scheme, dt, w)?;
             self.stats.factorizations += 1;
             *self.levels.slot(set, lvl) = Some(level);
         }
@@ -536,6 +591,7 @@ impl<'a> Stepper<'a> {
         let n = self.n;
         let (phi, w, dw) = self.clock.eval(t_to);
         let dt = t_to - t_from;
+        self.set_currents(t_to, w);
         self.ensure_level(set, lvl, h, w)?;
         let lv = self.levels.get(set, lvl).expect("level built");
         let c = lv.c;
@@ -584,9 +640,11 @@ impl<'a> Stepper<'a> {
                 None => gemv_add_sparse(&mut self.qlin_base, &lv.kinv, &self.fext),
             }
         }
-        // v_{n+1} = a1 q_{n+1} + vc on the bearing DOFs
+        // v_{n+1} = a1 q_{n+1} + vc on the bearing DOFs (relative to a support)
         for (k, &d) in self.bd.iter().enumerate() {
-            self.vc[k] = -c.a1 * self.x[d] - c.a4 * self.x[n + d] - c.a5 * self.x[2 * n + d];
+            let x = &self.x;
+            let rel = |o: usize| x[o + d] - self.bs[k].map_or(0.0, |s| x[o + s]);
+            self.vc[k] = -c.a1 * rel(0) - c.a4 * rel(n) - c.a5 * rel(2 * n);
         }
 
         // the speed enters only through G
@@ -636,7 +694,7 @@ impl<'a> Stepper<'a> {
                     break;
                 }
                 for (k, &d) in self.bd.iter().enumerate() {
-                    self.qb[k] += self.corr[d] - self.qlin[d];
+                    self.qb[k] += self.corr[d] - self.qlin[d] - self.bs[k].map_or(0.0, |s| self.corr[s] - self.qlin[s]);
                 }
             }
             if !converged {

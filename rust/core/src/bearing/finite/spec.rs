@@ -372,6 +372,7 @@ impl FiniteBearingSpec {
             yield_saturation: m.yield_saturation,
             permeability: m.permeability,
             mmf: m.mmf,
+            circuit: None,
         }
     }
 }

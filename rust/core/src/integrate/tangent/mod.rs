@@ -227,6 +227,9 @@ impl<'a> Stepper<'a> {
         if !self.clock.is_constant() {
             return Err(Error::invalid("profile", "varying speed", "tangents need a constant speed profile"));
         }
+        if let Some(b) = self.asm.bearings.iter().find(|b| b.support.is_some()) {
+            return Err(Error::invalid("support", b.law.name(), "step tangents of a bearing on a support mass are not implemented"));
+        }
         let (n, dim) = (self.n, self.map_dim());
         if seed.nrows() != dim {
             return Err(Error::invalid("seed", seed.nrows(), format!("the map's state has {dim} rows")));
@@ -251,9 +254,10 @@ impl<'a> Stepper<'a> {
         let (phi, w, _) = self.clock.eval(self.t);
         let mut rhs = Mat::<f64>::zeros(n, cols);
         let mut jac = Vec::with_capacity(asm.bearings.len());
-        for b in &asm.bearings {
+        for (i, b) in asm.bearings.iter().enumerate() {
             let s = self.journal(b.dof_x, b.dof_y, &self.x);
-            jac.push(b.law.force_jacobian(&s, w).map_err(|e| Error::Simulation { time: self.t, reason: format!("tangent at {}: {e}", b.law.name()) })?.jac);
+            let op = crate::bearing::Operating { speed: w, current: self.cur[i] };
+            jac.push(b.law.force_jacobian_at(&s, op).map_err(|e| Error::Simulation { time: self.t, reason: format!("tangent at {}: {e}", b.law.name()) })?.jac);
         }
         for j in (0..n_state).filter(|_| !average) {
             let col = &data[j * rows..j * rows + 2 * n];
