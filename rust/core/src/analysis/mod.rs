@@ -1,6 +1,7 @@
 //! Analyses built on the model: static equilibrium and linearisation, steady responses, periodic
 //! orbits and their stability, responses post-processing.
 
+pub mod continuation;
 pub mod equilibrium;
 pub mod periodic;
 pub mod section;

@@ -31,7 +31,7 @@ pub mod map;
 pub mod shooting;
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;
 
 pub use floquet::{Critical, Crossing, Floquet};
 pub use linearized::{linear_stability, LimitCycleGuess, LinearStability};

@@ -1,4 +1,4 @@
 mod duffing;
 mod forced_linear;
 mod linearized;
-mod whirl;
+pub(crate) mod whirl;

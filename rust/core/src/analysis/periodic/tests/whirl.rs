@@ -22,7 +22,7 @@ const LEN: f64 = 0.5;
 const ID: f64 = MASS * LEN * LEN / 8.0;
 const IP: f64 = 0.0075;
 
-fn rigid_rotor() -> Assembled {
+pub(crate) fn rigid_rotor() -> Assembled {
     let n = 8;
     let mut m = Mat::<f64>::zeros(n, n);
     let mut g = Mat::<f64>::zeros(n, n);

@@ -1,0 +1,2 @@
+mod duffing;
+mod whirl;
