@@ -10,6 +10,7 @@ from . import analysis, errors, examples
 from ._core import __version__ as __version__
 from .analysis.diagrams import run_up, waterfall
 from .analysis.sweep import SteadyOptions, bifurcation, open_sweep
+from .continuation import ContinuationResult, continuation, periodic_orbit
 from .errors import (
     ContactError,
     ConvergenceError,
@@ -20,6 +21,7 @@ from .errors import (
     MrrotorError,
     NewtonConvergenceError,
     SimulationContactError,
+    ShootingError,
     SimulationError,
     StateError,
 )
@@ -39,6 +41,7 @@ from .simulate import Ramp, Tabulated
 
 __all__ = [
     "ContactError",
+    "ContinuationResult",
     "ConvergenceError",
     "Disk",
     "DivergenceError",
@@ -56,6 +59,7 @@ __all__ = [
     "RigidCoupling",
     "Rotor",
     "Shaft",
+    "ShootingError",
     "ShortBearing",
     "SimulationContactError",
     "SimulationError",
@@ -64,9 +68,11 @@ __all__ = [
     "Tabulated",
     "analysis",
     "bifurcation",
+    "continuation",
     "errors",
     "examples",
     "open_sweep",
+    "periodic_orbit",
     "run_up",
     "save_netcdf",
     "waterfall",

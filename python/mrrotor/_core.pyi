@@ -14,7 +14,10 @@ __all__ = [
     "CoreRotor",
     "bearing_eval",
     "bearing_pressure",
+    "continuation",
+    "linear_stability",
     "model_warnings",
+    "periodic_orbit",
     "steady_points",
     "topology",
     "validate",
@@ -82,3 +85,35 @@ def steady_points(
     settings: dict[str, Any],
     threads: int = 0,
 ) -> list[dict[str, Any]]: ...
+def periodic_orbit(
+    model: Any,
+    speed: float,
+    revolutions: int | None,
+    steps: int,
+    initial: _Vector | None = None,
+    period_guess: float | None = None,
+    tol: float = 1e-9,
+    max_iter: int = 40,
+) -> dict[str, Any]: ...
+def linear_stability(
+    model: Any, speed: float
+) -> tuple[
+    NDArray[np.float64],
+    NDArray[np.float64],
+    NDArray[np.float64],
+    NDArray[np.float64],
+    NDArray[np.float64],
+]: ...
+def continuation(
+    model: Any,
+    parameter: str,
+    start: float,
+    stop: float,
+    options: dict[str, Any],
+    build: Callable[[float], Any] | None = None,
+    speed: float = 0.0,
+    kind: str = "auto",
+    initial: _Vector | None = None,
+    initial_period: float | None = None,
+    callback: Callable[[int, int, float, bool], bool | None] | None = None,
+) -> dict[str, Any]: ...

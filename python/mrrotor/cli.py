@@ -317,6 +317,58 @@ def _cmd_sweep(args) -> int:
     return EXIT_OK
 
 
+def _cmd_continue(args) -> int:
+    """Branches of equilibria / periodic orbits with their bifurcation points."""
+    from . import plots
+    from .continuation import continuation
+
+    rotor = _load_model(args.model)
+    out = _out_dir(args.out)
+    nc, png = _targets(out, "continuation.nc", "continuation.png")
+    speed = None if args.speed is None else float(_rad_s(args.speed, args.rpm))
+    start, stop = args.start, args.stop
+    if args.parameter == "speed":
+        start, stop = float(_rad_s(start, args.rpm)), float(_rad_s(stop, args.rpm))
+    elif speed is None:
+        raise InputError(f"--speed: a continuation in {args.parameter} needs the running speed")
+    res = continuation(
+        rotor,
+        args.parameter,
+        start,
+        stop,
+        speed=speed,
+        node=args.node,
+        kind=args.kind,
+        period=args.period,
+        steps_per_rev=64 if args.quick else args.steps_per_rev,
+        max_points=min(args.max_points, 15) if args.quick else args.max_points,
+        max_branches=args.max_branches,
+        step=args.step,
+        max_step=max(args.max_step, args.step),
+        switch=not args.no_switch,
+        progress=not args.quiet,
+    )
+    res.save(nc)
+    _save(plots.continuation(res, node=args.node), png)
+    for i, b in enumerate(res.branches):
+        print(f"branch {i} ({b.attrs['kind']}): {b.sizes['point']} points; {b.attrs['end']}")
+    for s in res.special_points:
+        unit = " rad/s" if args.parameter == "speed" else ""
+        extra = ""
+        if s.kind == "hopf":
+            extra = f", whirl frequency {s.frequency:.6g} rad/s"
+            if s.criticality:
+                extra += f", {s.criticality}"
+        elif s.kind == "neimark_sacker":
+            extra = f", angle {s.angle:.6g} rad"
+        print(f"  {s.kind} at {args.parameter} = {s.parameter:.10g}{unit} (branch {s.branch}{extra})")
+    print(f"wrote {nc} and {png}")
+    if res.interrupted:
+        print("interrupted: the branches computed so far are in the output")
+        return EXIT_INTERRUPTED
+    return EXIT_OK
+
+
 def _cmd_waterfall(args) -> int:
     from . import plots
     from .analysis.diagrams import waterfall
@@ -698,6 +750,70 @@ def build_parser() -> argparse.ArgumentParser:
     _progress(w)
     _common(w, quick="at most 3 values and short records (a smoke test)")
     w.set_defaults(func=_cmd_sweep)
+
+    c = command(
+        "continue",
+        "continuation: branches of periodic orbits or equilibria, stable and unstable, with their "
+        "folds, period doublings, Neimark-Sacker and Hopf points",
+    )
+    _model(c)
+    c.add_argument(
+        "--parameter",
+        default="speed",
+        help="continued parameter: speed, or a model path such as couplings[0].radial_offset, "
+        "bearings[1].current, disks[0].unbalance (SI units)",
+    )
+    c.add_argument("--start", type=_number(), required=True, help="first parameter value")
+    c.add_argument("--stop", type=_number(), required=True, help="last parameter value")
+    c.add_argument(
+        "--speed",
+        type=_positive,
+        default=None,
+        help="running speed [rad/s, rpm with --rpm] for a model parameter",
+    )
+    c.add_argument("--rpm", action="store_true", help="speeds (and a speed range) in rpm")
+    c.add_argument(
+        "--node", type=_count(0, 10**6), default=0, help="node whose orbit measures are kept"
+    )
+    c.add_argument(
+        "--kind",
+        choices=["auto", "periodic", "equilibrium"],
+        default="auto",
+        help="periodic orbits (forced rotors), equilibria (unforced), or auto",
+    )
+    c.add_argument(
+        "--period", type=_count(1, 64), default=1, help="revolutions of a forced orbit"
+    )
+    c.add_argument(
+        "--steps-per-rev",
+        type=_count(8, 65_536),
+        default=256,
+        help="time steps per revolution (per period of a limit cycle)",
+    )
+    c.add_argument(
+        "--max-points", type=_count(1, 100_000), default=200, help="points per branch"
+    )
+    c.add_argument("--max-branches", type=_count(1, 100), default=8, help="branches in all")
+    c.add_argument(
+        "--step",
+        type=_positive,
+        default=0.02,
+        help="first arclength step [fraction of the parameter range]",
+    )
+    c.add_argument(
+        "--max-step",
+        type=_positive,
+        default=0.1,
+        help="largest arclength step [fraction of the parameter range]",
+    )
+    c.add_argument(
+        "--no-switch",
+        action="store_true",
+        help="do not start branches at period-doubling and Hopf points",
+    )
+    _progress(c)
+    _common(c, quick="64 steps per revolution and at most 15 points per branch")
+    c.set_defaults(func=_cmd_continue)
 
     wf = command("waterfall", "waterfall (cascade): steady spectra over a speed range")
     _model(wf)

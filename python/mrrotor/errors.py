@@ -8,6 +8,7 @@ computation a ``RuntimeError``, so generic handlers keep working::
     ├── StateError (ValueError)              bearing, x, y, vx, vy, reason, index
     │   └── ContactError                     + eccentricity_ratio
     ├── ConvergenceError (RuntimeError)      reason
+    │   └── ShootingError                    + iterations, state, period, residual
     └── SimulationError (RuntimeError)       time, kind, reason, bearing, bearing_index, state,
         │                                    eccentricity_ratio, result (the response so far)
         ├── SimulationContactError           also a ContactError: the journal reached the wall
@@ -89,6 +90,14 @@ class ConvergenceError(MrrotorError, RuntimeError):
     _field_names = ("reason",)
 
 
+class ShootingError(ConvergenceError):
+    """Shooting for a periodic orbit did not converge: ``residual`` is the last scaled residual
+    (over the smallest clearance), ``state`` and ``period`` (s) the last iterate, ``iterations``
+    the Newton updates made."""
+
+    _field_names = ("iterations", "state", "period", "residual")
+
+
 class SimulationError(MrrotorError, RuntimeError):
     """A time integration failed at ``time`` (s). ``result`` (alias ``partial``) holds the
     response computed up to the failure; ``bearing`` (name), ``bearing_index`` (among the
@@ -141,6 +150,7 @@ class ModelWarning(UserWarning):
 __all__ = [
     "ContactError",
     "ConvergenceError",
+    "ShootingError",
     "DivergenceError",
     "InvalidStateError",
     "ModelError",

@@ -534,3 +534,87 @@ def campbell_modes(ds, ax=None, harmonics=(1.0,), rpm: bool = True):
     ax.set_title(f"Campbell diagram ({ds.attrs.get('tracking', 'frequency')} tracking)")
     ax.legend(fontsize=7, ncol=2)
     return _style(ax).figure
+
+
+_SPECIAL_MARKERS = {
+    "fold": ("o", "k", "fold"),
+    "branch_point": ("D", "C5", "branch point"),
+    "period_doubling": ("s", "C3", "period doubling"),
+    "neimark_sacker": ("^", "C2", "Neimark-Sacker"),
+    "hopf": ("*", "C1", "Hopf"),
+}
+
+
+def _branch_segments(stable: np.ndarray):
+    """(start, stop, stable) runs of equal stability, overlapping by one point."""
+    runs, i = [], 0
+    while i < len(stable):
+        j = i
+        while j + 1 < len(stable) and stable[j + 1] == stable[i]:
+            j += 1
+        runs.append((i, min(j + 2, len(stable)), bool(stable[i])))
+        i = j + 1
+    return runs
+
+
+def continuation(res, node=None, ax=None, var="x_max", scale=UM, bifurcation_ds=None):
+    """Branches of :func:`mrrotor.continuation` against the parameter: ``var`` (``x_max``,
+    ``x_min``, ``y_max``, ``y_min``, ``amplitude`` or ``radius_pp``, in um) of ``node`` (default:
+    the first kept), stable parts solid, unstable dashed, one colour per branch, the special points
+    marked; optionally over a brute-force :func:`mrrotor.bifurcation` diagram (its peaks of x)."""
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7.5, 4.5), dpi=120)
+    par = res.parameter
+    xscale, xunit = (RPM, " [rpm]") if par == "speed" else (1.0, "")
+    if bifurcation_ds is not None:
+        vals = bifurcation_ds.value.values
+        peaks = bifurcation_ds.peak_x.values
+        xs = np.repeat(vals, peaks.shape[1]) * xscale
+        ys = peaks.ravel() * scale
+        ok = np.isfinite(ys)
+        ax.plot(xs[ok], ys[ok], ".", color="0.6", ms=2, label="transients (peaks of x)")
+    for i, b in enumerate(res.branches):
+        if b.sizes.get("point", 0) == 0:
+            continue
+        nd = b.node.values[0] if node is None else node
+        p = b.parameter.values * xscale
+        v = b[var].sel(node=nd).values * scale
+        colour = f"C{i % 10}"
+        for a, z, st in _branch_segments(b.stable.values):
+            label = f"branch {i} ({b.attrs['kind']})" if a == 0 else None
+            ax.plot(p[a:z], v[a:z], "-" if st else "--", color=colour, lw=1.4, label=label)
+    seen = set()
+    for s in res.special_points:
+        b = res.branches[s.branch]
+        if b.sizes.get("point", 0) == 0:
+            continue
+        marker, colour, name = _SPECIAL_MARKERS.get(s.kind, ("x", "k", s.kind))
+        nd = b.node.values[0] if node is None else node
+        k = min(s.point, b.sizes["point"] - 1)
+        k2 = min(k + 1, b.sizes["point"] - 1)
+        p0, p1 = b.parameter.values[[k, k2]]
+        v0, v1 = b[var].sel(node=nd).values[[k, k2]]
+        f = 0.0 if p1 == p0 else (s.parameter - p0) / (p1 - p0)
+        y = (v0 + np.clip(f, 0, 1) * (v1 - v0)) * scale
+        ax.plot(
+            s.parameter * xscale,
+            y,
+            marker,
+            color=colour,
+            ms=8 if marker == "*" else 6,
+            mec="k",
+            mew=0.6,
+            label=None if s.kind in seen else name,
+            zorder=5,
+        )
+        seen.add(s.kind)
+    ax.set_xlabel(par + xunit)
+    labels = {"x_max": "max x", "x_min": "min x", "y_max": "max y", "y_min": "min y"}
+    ax.set_ylabel(f"{labels.get(var, var)} [um]")
+    speed = res.attrs.get("speed")
+    title = "continuation (solid: stable, dashed: unstable)"
+    if speed is not None and par != "speed":
+        title += f", {_speed_text(float(speed))}"
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=8)
+    return _style(ax).figure

@@ -183,6 +183,12 @@ class Rotor(_Model):
 
         return stability_threshold(self, speed_range, **kw)
 
+    def linear_stability(self, speed: float):
+        """Equilibrium and eigenvalues at ``speed`` (see :func:`mrrotor.continuation.linear_stability`)."""
+        from .continuation import linear_stability
+
+        return linear_stability(self, speed)
+
     def simulate(self, speed, duration: float, dt: float, initial=None, **kw):
         """Nonlinear time response (see :func:`mrrotor.simulate.simulate`)."""
         from .simulate import simulate

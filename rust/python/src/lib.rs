@@ -25,6 +25,8 @@ use mrrotor_core::model::{BearingSpec, Disk, Material, RigidCoupling, RotorSpec,
 use mrrotor_core::options::{ProfileSpec, SimulateSpec, SteadySpec};
 use mrrotor_core::Error;
 
+mod continuation;
+
 /// Most threads a steady-point batch may ask for (a pool is built per call).
 const MAX_THREADS: usize = 1024;
 
@@ -634,6 +636,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bearing_eval, m)?)?;
     m.add_function(wrap_pyfunction!(steady_points, m)?)?;
     m.add_function(wrap_pyfunction!(bearing_pressure, m)?)?;
+    m.add_function(wrap_pyfunction!(continuation::periodic_orbit, m)?)?;
+    m.add_function(wrap_pyfunction!(continuation::linear_stability, m)?)?;
+    m.add_function(wrap_pyfunction!(continuation::continuation, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

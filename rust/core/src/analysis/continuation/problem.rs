@@ -20,7 +20,7 @@ pub enum Parameter<'a> {
     /// A model parameter: `build(p)` assembles the model at the value p (a path such as
     /// `couplings[0].radial_offset`, named by `name`); the map's derivative with respect to it
     /// is a central difference.
-    Model { name: String, build: Box<dyn Fn(f64) -> Result<Assembled> + 'a> },
+    Model { name: String, build: Box<dyn Fn(f64) -> Result<Assembled> + Send + Sync + 'a> },
 }
 
 impl Parameter<'_> {
@@ -296,7 +296,7 @@ impl Problem for EquilibriumProblem<'_, '_> {
     }
 
     fn spectrum(&self, lin: &Lin) -> Result<Spectrum> {
-        let mut values = lin.raw.eigenvalues().map_err(|e| Error::NoConvergence(format!("eigenvalues of the linearized system: {e:?}")))?;
+        let mut values = balance(&lin.raw).0.eigenvalues().map_err(|e| Error::NoConvergence(format!("eigenvalues of the linearized system: {e:?}")))?;
         values.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
         let unstable = values.iter().filter(|z| z.re > 0.0).count();
         Ok(Spectrum { values, trivial: None, unstable, discrete: false })
@@ -462,7 +462,7 @@ impl Problem for PeriodicProblem<'_, '_> {
     }
 
     fn spectrum(&self, lin: &Lin) -> Result<Spectrum> {
-        let f = Floquet::new(lin.raw.as_ref(), self.autonomous)?;
+        let f = Floquet::new(balance(&lin.raw).0.as_ref(), self.autonomous)?;
         Ok(Spectrum { values: f.multipliers, trivial: f.trivial, unstable: f.unstable, discrete: true })
     }
 
@@ -502,4 +502,54 @@ impl Problem for PeriodicProblem<'_, '_> {
     fn state<'u>(&self, u: &'u [f64]) -> &'u [f64] {
         &u[..self.dim_x]
     }
+}
+
+/// Balancing of a square matrix (Parlett & Reinsch, Numer. Math. 13, 1969): `B = D^-1 A D` with
+/// D a diagonal of powers of 2 that equalizes the norms of every row and column, and D. The
+/// eigenvalues of B are those of A, computed far more accurately when A mixes very different
+/// scales (stiff structural modes beside the bearing modes of a first-order system).
+pub fn balance(a: &Mat<f64>) -> (Mat<f64>, Vec<f64>) {
+    let m = a.nrows();
+    let mut b = a.clone();
+    let mut d = vec![1.0; m];
+    for _ in 0..100 {
+        let mut done = true;
+        for i in 0..m {
+            let (mut c, mut r) = (0.0, 0.0);
+            for j in 0..m {
+                if j != i {
+                    c += b[(j, i)].abs();
+                    r += b[(i, j)].abs();
+                }
+            }
+            if c == 0.0 || r == 0.0 || !(c.is_finite() && r.is_finite()) {
+                continue;
+            }
+            let s = c + r;
+            let mut f = 1.0;
+            let (mut cc, mut rr) = (c, r);
+            while cc < rr / 2.0 {
+                cc *= 2.0;
+                rr /= 2.0;
+                f *= 2.0;
+            }
+            while cc >= rr * 2.0 {
+                cc /= 2.0;
+                rr *= 2.0;
+                f /= 2.0;
+            }
+            if (cc + rr) < 0.95 * s {
+                done = false;
+                d[i] *= f;
+                for j in 0..m {
+                    b[(i, j)] /= f;
+                    b[(j, i)] *= f;
+                }
+            }
+        }
+        if done {
+            break;
+        }
+    }
+    (b, d)
 }

@@ -1,0 +1,619 @@
+"""Periodic orbits, the stability of the static equilibrium, and continuation of equilibria and
+periodic orbits with their bifurcation points (SI units: m, s, rad/s).
+
+* :func:`periodic_orbit`: one periodic orbit by shooting on the integrator's period map, with its
+  Floquet multipliers (forced orbits of unbalance or misalignment, or free whirl limit cycles).
+* :func:`linear_stability`: the eigenvalues of the rotor linearized at its static equilibrium.
+* :func:`continuation`: branches of equilibria and periodic orbits over the speed or any model
+  parameter (pseudo-arclength), stable and unstable, with folds, period doublings,
+  Neimark-Sacker and Hopf points located and new branches started at period doublings and Hopf
+  points. See docs/continuation.md for the method.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from . import _core
+from .analysis import bounds
+from .analysis.params import get_parameter, with_parameter
+from .errors import ModelError
+
+__all__ = [
+    "ContinuationResult",
+    "LinearStability",
+    "PeriodicOrbit",
+    "SpecialPoint",
+    "continuation",
+    "linear_stability",
+    "periodic_orbit",
+]
+
+MAX_POINTS = 100_000
+MAX_BRANCHES = 100
+MAX_STEPS_PER_REV = 1 << 16
+
+
+def _bad(field_name: str, value, reason: str) -> ModelError:
+    return ModelError(
+        f"{field_name} = {value!r}: {reason}", field=field_name, value=repr(value), reason=reason
+    )
+
+
+def _number(name: str, value, *, positive: bool = False, nonzero: bool = False) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise _bad(name, value, "must be a number") from None
+    if not np.isfinite(v) or (positive and v <= 0) or (nonzero and v == 0):
+        need = "finite and > 0" if positive else "finite and nonzero" if nonzero else "finite"
+        raise _bad(name, value, f"must be {need}")
+    return v
+
+
+def _nodes(rotor, node) -> list[int]:
+    nodes = [node] if np.ndim(node) == 0 else list(node)
+    if not nodes:
+        raise _bad("node", node, "need at least one node")
+    return [bounds.node_index(rotor, n) for n in nodes]
+
+
+def _forced(rotor) -> bool:
+    """Unbalance or coupling misalignment: the steady motions are forced orbits."""
+    if any(d.unbalance != 0 for d in rotor.disks):
+        return True
+    return any(c.radial_offset != 0 or c.angular_offset != 0 for c in rotor.couplings)
+
+
+# -- periodic orbits -----------------------------------------------------------------------
+
+
+@dataclass
+class PeriodicOrbit:
+    """A periodic orbit at ``speed`` (rad/s): its period (s), the map state ``x0`` = (q, v) at
+    t = 0 with the shaft at angle 0, the nontrivial Floquet multipliers by decreasing modulus,
+    stability, the critical multiplier (``critical``: kind "fold" / "period_doubling" /
+    "neimark_sacker", value, modulus, angle in rad), the monodromy matrix and ``orbit``, an
+    ``xarray.Dataset`` of x, y (m) of the chosen nodes over one period (``time`` in s)."""
+
+    speed: float
+    period: float
+    autonomous: bool
+    x0: np.ndarray
+    multipliers: np.ndarray
+    trivial: complex | None
+    stable: bool
+    unstable: int
+    critical: dict | None
+    monodromy: np.ndarray
+    orbit: xr.Dataset
+    residual: float
+    iterations: int
+
+
+def _orbit_dataset(rotor, out: dict, nodes: list[int], speed: float) -> xr.Dataset:
+    states = out["states"]
+    dx = [rotor.dof(n, "x") for n in nodes]
+    dy = [rotor.dof(n, "y") for n in nodes]
+    n = rotor.n_dof
+    return xr.Dataset(
+        {
+            "x": (("time", "node"), states[:, dx], {"units": "m"}),
+            "y": (("time", "node"), states[:, dy], {"units": "m"}),
+            "vx": (("time", "node"), states[:, [n + d for d in dx]], {"units": "m/s"}),
+            "vy": (("time", "node"), states[:, [n + d for d in dy]], {"units": "m/s"}),
+        },
+        coords={"time": ("time", out["time"], {"units": "s"}), "node": nodes},
+        attrs={"speed": speed, "period": out["period"]},
+    )
+
+
+def _autonomous_guess(rotor, speed: float, steps: int, settle_revolutions: int):
+    """A start on the whirl limit cycle: a transient from the equilibrium kicked along its least
+    damped mode, and the period between its last upward crossings of the mean of a journal y."""
+    q, re, im, vr, vi = _core.linear_stability(rotor._data(), speed)
+    n = rotor.n_dof
+    k = int(np.argmax(np.where(im > 0, re, -np.inf)))
+    mode = vr[:, k] / max(float(np.max(np.abs(vr[:n, k]))), 1e-300)
+    nl = rotor.nonlinear_bearings
+    j = rotor.dof(nl[0].node, "y") if nl else 1
+    dt = 2 * np.pi / abs(speed) / steps
+    duration = settle_revolutions * 2 * np.pi / abs(speed)
+    init = (0.0, 0.0, q + 1e-6 * mode[:n], 1e-6 * mode[n:])
+    opts = {"duration": duration, "dt": dt, "nodes": None, "decimation": 1, "velocities": True}
+    out = rotor._core().simulate({"kind": "constant", "speed": speed}, opts, init)
+    if out["error"] is not None:
+        raise out["error"]
+    t, yj = out["time"], out["q"][:, j]
+    tail = t > 0.5 * t[-1]
+    y0 = yj - np.mean(yj[tail])
+    up = np.nonzero((y0[:-1] < 0) & (y0[1:] >= 0) & tail[:-1])[0]
+    if len(up) < 3:
+        raise ModelError(
+            f"speed = {speed!r}: the transient shows no whirl (is the equilibrium unstable here?)",
+            field="speed",
+            value=repr(speed),
+            reason="no limit cycle found by a transient",
+        )
+    frac = -y0[up] / (y0[up + 1] - y0[up])
+    tc = t[up] + frac * (t[up + 1] - t[up])
+    period = float(np.mean(np.diff(tc[-6:]))) if len(tc) > 6 else float(np.mean(np.diff(tc)))
+    x = np.concatenate([out["final_q"], out["final_v"]])
+    return x, period
+
+
+def periodic_orbit(
+    rotor,
+    speed: float,
+    *,
+    period: int | str = 1,
+    steps_per_rev: int = 256,
+    initial=None,
+    node=None,
+    tol: float = 1e-9,
+    max_iter: int = 40,
+    settle_revolutions: int = 300,
+) -> PeriodicOrbit:
+    """The periodic orbit of ``rotor`` at ``speed`` (rad/s) by shooting on the integrator's map.
+
+    ``period``: the number of shaft revolutions of a forced orbit (unbalance, misalignment), or
+    ``"auto"``: one revolution for a forced rotor, else the free whirl limit cycle (period
+    unknown, with ``steps_per_rev`` steps per period). ``initial``: the map state (q, v) at t = 0
+    (m, rad, m/s, rad/s), or ``(state, period_s)`` for a limit cycle; by default the static
+    equilibrium (forced) or the end of a transient of ``settle_revolutions`` revolutions from it
+    (limit cycle). ``node``: the node(s) of the returned orbit (default: every node).
+
+    Raises :class:`mrrotor.errors.ShootingError` (a ``ConvergenceError``) with the last residual
+    when Newton does not converge.
+    """
+    speed = _number("speed", speed, nonzero=True)
+    steps_per_rev = bounds.whole("steps_per_rev", steps_per_rev, 8, MAX_STEPS_PER_REV)
+    settle_revolutions = bounds.whole("settle_revolutions", settle_revolutions, 1, 100_000)
+    nodes = list(range(rotor.n_nodes)) if node is None else _nodes(rotor, node)
+    autonomous = period == "auto" and not _forced(rotor)
+    if not autonomous:
+        revs = 1 if period == "auto" else bounds.whole("period", period, 1, 64)
+    guess_period = None
+    state = None
+    if isinstance(initial, PeriodicOrbit):
+        state, guess_period = initial.x0, initial.period
+    elif isinstance(initial, tuple) and len(initial) == 2 and np.ndim(initial[1]) == 0:
+        state, guess_period = np.asarray(initial[0], float), float(initial[1])
+    elif initial is not None:
+        state = np.asarray(initial, float)
+    if autonomous:
+        if state is None:
+            state, guess_period = _autonomous_guess(rotor, speed, steps_per_rev, settle_revolutions)
+        elif guess_period is None:
+            raise _bad("initial", "state", "a limit cycle needs (state, period_s) to start from")
+        out = _core.periodic_orbit(
+            rotor._data(), speed, None, steps_per_rev, list(state), guess_period, tol, max_iter
+        )
+    else:
+        steps = steps_per_rev * revs
+        st = None if state is None else list(state)
+        out = _core.periodic_orbit(rotor._data(), speed, revs, steps, st, None, tol, max_iter)
+    crit = out["critical"]
+    critical = None
+    if crit is not None:
+        kind, re, im, mod, angle = crit
+        critical = {"kind": kind, "value": complex(re, im), "modulus": mod, "angle": angle}
+    triv = out["trivial"]
+    return PeriodicOrbit(
+        speed=speed,
+        period=float(out["period"]),
+        autonomous=autonomous,
+        x0=out["x0"],
+        multipliers=out["multipliers_re"] + 1j * out["multipliers_im"],
+        trivial=None if triv is None else complex(*triv),
+        stable=bool(out["stable"]),
+        unstable=int(out["unstable"]),
+        critical=critical,
+        monodromy=out["monodromy"],
+        orbit=_orbit_dataset(rotor, out, nodes, speed),
+        residual=float(out["residual"]),
+        iterations=int(out["iterations"]),
+    )
+
+
+# -- linear stability ----------------------------------------------------------------------
+
+
+@dataclass
+class LinearStability:
+    """The static equilibrium ``q`` (m, rad) at ``speed`` (rad/s) and the eigenvalues (1/s, by
+    decreasing real part) and eigenvectors (columns on (q, v)) of the linearized system."""
+
+    speed: float
+    q: np.ndarray
+    eigenvalues: np.ndarray
+    eigenvectors: np.ndarray
+
+    @property
+    def stable(self) -> bool:
+        """Every eigenvalue in the open left half-plane."""
+        return bool(np.all(self.eigenvalues.real < 0))
+
+    @property
+    def critical(self) -> complex | None:
+        """The oscillating eigenvalue of largest real part (the whirl mode)."""
+        osc = self.eigenvalues[self.eigenvalues.imag > 0]
+        return complex(osc[0]) if osc.size else None
+
+
+def linear_stability(rotor, speed: float) -> LinearStability:
+    """The static equilibrium at ``speed`` (rad/s) and the eigenvalues of the rotor linearized
+    there (bearing stiffness and damping from the exact bearing Jacobians)."""
+    speed = _number("speed", speed)
+    q, re, im, vr, vi = _core.linear_stability(rotor._data(), speed)
+    return LinearStability(speed, q, re + 1j * im, vr + 1j * vi)
+
+
+# -- continuation --------------------------------------------------------------------------
+
+
+@dataclass
+class SpecialPoint:
+    """A located bifurcation point: ``kind`` ("fold", "branch_point", "period_doubling",
+    "neimark_sacker", "hopf"), the parameter value, the branch and the index of the branch point
+    before it, the period (s; NaN for equilibria), the state, the multipliers or eigenvalues
+    (``spectrum``), the critical one, the Hopf frequency (rad/s) or the Neimark-Sacker angle
+    (rad), the branch started there (``child``) and, for a Hopf point with a limit-cycle branch,
+    its ``criticality`` ("supercritical" / "subcritical")."""
+
+    kind: str
+    parameter: float
+    branch: int
+    point: int
+    period: float
+    state: np.ndarray
+    spectrum: np.ndarray
+    critical: complex
+    frequency: float
+    angle: float
+    refined: bool
+    child: int | None
+    criticality: str | None
+    branch_coefficient: float
+
+
+@dataclass
+class ContinuationResult:
+    """The branches (``xarray.Dataset`` each, along ``point``) and the special points."""
+
+    parameter: str
+    branches: list[xr.Dataset]
+    special_points: list[SpecialPoint]
+    interrupted: bool = False
+    attrs: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def special_points_dataset(self) -> xr.Dataset:
+        """The special points as a Dataset along ``special``."""
+        sp = self.special_points
+
+        def col(f, dtype=float):
+            return np.array([f(s) for s in sp], dtype=dtype)
+
+        return xr.Dataset(
+            {
+                "kind": ("special", col(lambda s: s.kind, str)),
+                "parameter": ("special", col(lambda s: s.parameter)),
+                "branch": ("special", col(lambda s: s.branch, int)),
+                "point": ("special", col(lambda s: s.point, int)),
+                "period": ("special", col(lambda s: s.period), {"units": "s"}),
+                "critical_re": ("special", col(lambda s: s.critical.real)),
+                "critical_im": ("special", col(lambda s: s.critical.imag)),
+                "frequency": ("special", col(lambda s: s.frequency), {"units": "rad/s"}),
+                "angle": ("special", col(lambda s: s.angle), {"units": "rad"}),
+                "refined": ("special", col(lambda s: s.refined, bool)),
+                "child": ("special", col(lambda s: -1 if s.child is None else s.child, int)),
+                "criticality": ("special", col(lambda s: s.criticality or "", str)),
+                "branch_coefficient": ("special", col(lambda s: s.branch_coefficient)),
+            },
+            attrs={"parameter": self.parameter},
+        )
+
+    def save(self, path: str | Path) -> None:
+        """Write every branch (groups ``branch_0``, ...) and the special points (group
+        ``special_points``) to one netCDF-4 file (needs h5netcdf)."""
+        from ._extras import require
+
+        require("h5netcdf", "io")
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        mode = "w"
+        for i, ds in enumerate(self.branches):
+            _to_netcdf(ds, path, f"branch_{i}", mode)
+            mode = "a"
+        sp = self.special_points_dataset
+        sp.attrs.update({"interrupted": int(self.interrupted), "n_branches": len(self.branches)})
+        sp.attrs.update({k: v for k, v in self.attrs.items() if isinstance(v, str | int | float)})
+        _to_netcdf(sp, path, "special_points", mode)
+
+    @classmethod
+    def load(cls, path: str | Path) -> ContinuationResult:
+        """Read a file written by :meth:`save` (the special points' spectra are not stored)."""
+        sp = xr.load_dataset(path, group="special_points", engine="h5netcdf")
+        n = int(sp.attrs["n_branches"])
+        branches = [xr.load_dataset(path, group=f"branch_{i}", engine="h5netcdf") for i in range(n)]
+        for b in branches:
+            for name in ("stable",):
+                if name in b:
+                    b[name] = b[name].astype(bool)
+        pts = [
+            SpecialPoint(
+                kind=str(sp.kind[i].item()),
+                parameter=float(sp.parameter[i]),
+                branch=int(sp.branch[i]),
+                point=int(sp.point[i]),
+                period=float(sp.period[i]),
+                state=np.array([]),
+                spectrum=np.array([]),
+                critical=complex(float(sp.critical_re[i]), float(sp.critical_im[i])),
+                frequency=float(sp.frequency[i]),
+                angle=float(sp.angle[i]),
+                refined=bool(sp.refined[i]),
+                child=None if int(sp.child[i]) < 0 else int(sp.child[i]),
+                criticality=str(sp.criticality[i].item()) or None,
+                branch_coefficient=float(sp.branch_coefficient[i]),
+            )
+            for i in range(sp.sizes.get("special", 0))
+        ]
+        return cls(
+            str(sp.attrs["parameter"]), branches, pts, bool(sp.attrs.get("interrupted", 0))
+        )
+
+    def __repr__(self) -> str:
+        lines = [f"ContinuationResult in {self.parameter!r}: {len(self.branches)} branch(es)"]
+        for i, b in enumerate(self.branches):
+            p = b.parameter.values
+            span = f"{p.min():.6g}..{p.max():.6g}" if p.size else "empty"
+            lines.append(
+                f"  branch {i} ({b.attrs['kind']}): {p.size} points, {span}; {b.attrs['end']}"
+            )
+        for s in self.special_points:
+            extra = f", {s.criticality}" if s.criticality else ""
+            lines.append(f"  {s.kind} at {s.parameter:.10g} on branch {s.branch}{extra}")
+        return "\n".join(lines)
+
+
+def _to_netcdf(ds: xr.Dataset, path: Path, group: str, mode: str) -> None:
+    out = ds.copy()
+    for name, var in out.variables.items():
+        if var.dtype == bool:
+            out[name] = var.astype(np.int8)
+    attrs = {}
+    for k, v in out.attrs.items():
+        attrs[k] = int(v) if isinstance(v, bool | np.bool_) else ("" if v is None else v)
+    out.attrs = attrs
+    out.to_netcdf(path, group=group, mode=mode, engine="h5netcdf")
+
+
+def _branch_dataset(b: dict, parameter: str, nodes: list[int], speed, spectrum: str) -> xr.Dataset:
+    m = b["measures"]
+    meas = {}
+    names = ("x_max", "x_min", "y_max", "y_min", "amplitude")
+    for j, name in enumerate(names):
+        meas[name] = (("point", "node"), m[:, :, j], {"units": "m"})
+    npts = len(b["parameter"])
+    attrs = {
+        "kind": b["kind"],
+        "multiple": int(b["multiple"]),
+        "parent": -1 if b["parent"] is None else int(b["parent"]),
+        "end": b["end"],
+        "parameter_name": parameter,
+        "spectrum": spectrum,
+    }
+    if speed is not None:
+        attrs["speed"] = float(speed)
+    return xr.Dataset(
+        {
+            "parameter": ("point", b["parameter"]),
+            "period": ("point", b["period"], {"units": "s"}),
+            "stable": ("point", np.asarray(b["stable"], bool)),
+            "unstable": ("point", np.asarray(b["unstable"], int)),
+            "iterations": ("point", np.asarray(b["iterations"], int)),
+            "step": ("point", b["step"]),
+            "tangent_p": ("point", b["tangent_p"]),
+            "trivial": ("point", b["trivial"]),
+            "multiplier_re": (("point", "mode"), b["spectrum_re"]),
+            "multiplier_im": (("point", "mode"), b["spectrum_im"]),
+            "state": (("point", "component"), b["state"]),
+            **meas,
+            "radius_pp": (
+                ("point", "node"),
+                0.5 * np.hypot(m[:, :, 0] - m[:, :, 1], m[:, :, 2] - m[:, :, 3]),
+                {"units": "m", "long_name": "half the diagonal of the orbit's bounding box"},
+            ),
+        },
+        coords={"point": np.arange(npts), "node": nodes},
+        attrs=attrs,
+    )
+
+
+class _Progress:
+    def __init__(self, enabled: bool, parameter: str):
+        self.bar = None
+        if enabled and sys.stderr.isatty():
+            try:
+                from tqdm.auto import tqdm
+
+                self.bar = tqdm(desc=f"continuation in {parameter}", unit="point")
+            except ImportError:  # pragma: no cover
+                self.bar = None
+
+    def __call__(self, branch: int, points: int, value: float, stable: bool) -> bool:
+        if self.bar is not None:
+            self.bar.update(1)
+            self.bar.set_postfix(branch=branch, value=f"{value:.6g}", stable=stable)
+        return True
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()
+
+
+def continuation(
+    rotor,
+    parameter: str,
+    start: float,
+    stop: float,
+    *,
+    speed: float | None = None,
+    node=0,
+    kind: str = "auto",
+    period: int = 1,
+    steps_per_rev: int = 256,
+    initial=None,
+    max_points: int = 200,
+    max_branches: int = 8,
+    step: float = 0.02,
+    min_step: float = 1e-6,
+    max_step: float = 0.1,
+    tol: float = 1e-9,
+    refine_rtol: float = 1e-10,
+    switch: bool = True,
+    switch_amplitude: float = 0.01,
+    settle_revolutions: int = 200,
+    progress: bool = True,
+) -> ContinuationResult:
+    """Branches of equilibria or periodic orbits of ``rotor`` from ``start`` to ``stop`` of
+    ``parameter`` (``"speed"`` in rad/s, or a model path as for :func:`mrrotor.bifurcation`:
+    ``"couplings[0].radial_offset"``, ``"bearings[1].current"``, ``"disks[0].unbalance"``, ...,
+    run at ``speed`` rad/s).
+
+    ``kind``: ``"periodic"`` (forced orbits of ``period`` revolutions, ``steps_per_rev`` steps per
+    revolution), ``"equilibrium"`` (an unforced rotor) or ``"auto"`` (periodic when the rotor has
+    unbalance or misalignment, else equilibria and, with ``switch``, the whirl limit cycles from
+    their Hopf points). With ``switch`` a period-2k branch starts at every period doubling.
+    ``initial``: the start state (q for an equilibrium, (q, v) at t = 0 for an orbit, a
+    :class:`PeriodicOrbit`, or (state, period_s) for a limit cycle); by default the static
+    equilibrium, or shooting from it (then from a transient of ``settle_revolutions``).
+
+    Steps are pseudo-arclength steps in scaled units (the parameter over ``|stop - start|``,
+    displacements over the smallest bearing clearance): ``step`` first, within [``min_step``,
+    ``max_step``]; at most ``max_points`` per branch and ``max_branches`` branches. ``tol`` is
+    the scaled residual tolerance, ``refine_rtol`` the relative accuracy of located points in the
+    parameter. ``node``: the node(s) whose orbit measures are kept.
+
+    Returns a :class:`ContinuationResult`. A failed corrector or a lost branch ends that branch
+    with its reason in ``attrs["end"]``; Ctrl-C stops and returns what was computed
+    (``interrupted`` True).
+    """
+    if not isinstance(parameter, str):
+        raise _bad("parameter", parameter, "expected 'speed' or a model path")
+    start = _number("start", start)
+    stop = _number("stop", stop)
+    if stop == start:
+        raise _bad("stop", stop, "must differ from start")
+    if kind not in ("auto", "equilibrium", "periodic"):
+        raise _bad("kind", kind, "must be 'auto', 'equilibrium' or 'periodic'")
+    nodes = _nodes(rotor, node)
+    options = {
+        "step": _number("step", step, positive=True),
+        "min_step": _number("min_step", min_step, positive=True),
+        "max_step": _number("max_step", max_step, positive=True),
+        "max_points": bounds.whole("max_points", max_points, 1, MAX_POINTS),
+        "max_branches": bounds.whole("max_branches", max_branches, 1, MAX_BRANCHES),
+        "tol": _number("tol", tol, positive=True),
+        "refine_rtol": _number("refine_rtol", refine_rtol, positive=True),
+        "switch": bool(switch),
+        "revolutions": bounds.whole("period", period, 1, 64),
+        "steps_per_rev": bounds.whole("steps_per_rev", steps_per_rev, 8, MAX_STEPS_PER_REV),
+        "switch_amplitude": _number("switch_amplitude", switch_amplitude, positive=True),
+        "settle_revolutions": bounds.whole("settle_revolutions", settle_revolutions, 0, 100_000),
+        "observe": [(rotor.dof(n, "x"), rotor.dof(n, "y")) for n in nodes],
+    }
+    build = None
+    run_speed = 0.0
+    if parameter == "speed":
+        model_at_start = rotor
+    else:
+        value = get_parameter(rotor, parameter)
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise _bad("parameter", parameter, f"is not a number ({type(value).__name__})")
+        if speed is None:
+            raise _bad("speed", None, f"a continuation in {parameter!r} needs the running speed")
+        run_speed = _number("speed", speed)
+        model_at_start = with_parameter(rotor, parameter, start)
+
+        def build(p: float) -> dict:
+            return with_parameter(rotor, parameter, float(p))._data()
+
+    init = None
+    init_period = None
+    if isinstance(initial, PeriodicOrbit):
+        init, init_period = list(initial.x0), (initial.period if initial.autonomous else None)
+    elif isinstance(initial, tuple) and len(initial) == 2 and np.ndim(initial[1]) == 0:
+        init, init_period = list(np.asarray(initial[0], float)), float(initial[1])
+    elif initial is not None:
+        init = list(np.asarray(initial, float))
+    if kind == "periodic" and init is None and not _forced(model_at_start):
+        # a free whirl: its limit cycle at the start from a transient
+        w0 = start if parameter == "speed" else run_speed
+        orbit = periodic_orbit(
+            model_at_start,
+            w0,
+            period="auto",
+            steps_per_rev=steps_per_rev,
+            settle_revolutions=max(settle_revolutions, 50),
+        )
+        init, init_period = list(orbit.x0), orbit.period
+    bar = _Progress(progress, parameter)
+    try:
+        out = _core.continuation(
+            rotor._data(),
+            parameter,
+            start,
+            stop,
+            options,
+            build,
+            run_speed,
+            kind,
+            init,
+            init_period,
+            bar,
+        )
+    finally:
+        bar.close()
+    sp_speed = None if parameter == "speed" else run_speed
+    branches = [
+        _branch_dataset(
+            b,
+            parameter,
+            nodes,
+            sp_speed,
+            "eigenvalues" if b["kind"] == "equilibrium" else "multipliers",
+        )
+        for b in out["branches"]
+    ]
+    special = [
+        SpecialPoint(
+            kind=s["kind"],
+            parameter=float(s["parameter"]),
+            branch=int(s["branch"]),
+            point=int(s["point"]),
+            period=float(s["period"]),
+            state=s["state"],
+            spectrum=s["spectrum_re"] + 1j * s["spectrum_im"],
+            critical=complex(*s["critical"]),
+            frequency=float(s["frequency"]),
+            angle=float(s["angle"]),
+            refined=bool(s["refined"]),
+            child=s["child"],
+            criticality=s["criticality"],
+            branch_coefficient=float(s["branch_coefficient"]),
+        )
+        for s in out["special_points"]
+    ]
+    attrs = {"model": rotor._core_json()}
+    if sp_speed is not None:
+        attrs["speed"] = sp_speed
+    return ContinuationResult(parameter, branches, special, bool(out["interrupted"]), attrs)

@@ -1,0 +1,366 @@
+//! Periodic orbits, linear stability of the equilibrium and continuation: conversions only.
+
+use numpy::ndarray::{Array2, Array3};
+use numpy::{IntoPyArray, PyArray1, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use serde::Deserialize;
+
+use mrrotor_core::analysis::continuation::{self as cont, ContinuationOptions, Family, Initial, Kind, Parameter, Progress};
+use mrrotor_core::analysis::equilibrium::{static_equilibrium, EquilibriumOptions};
+use mrrotor_core::analysis::periodic::{linear_stability as core_linear_stability, periodic_orbit as core_periodic_orbit, Crossing, Period, PhaseCondition, ShootingError, ShootingOptions};
+use mrrotor_core::fe::{assemble, Assembled};
+use mrrotor_core::Error;
+
+use super::{error, from_py, mat_to_py, obj, rotor_spec, to_py};
+
+fn c_parts(v: &[faer::c64]) -> (Vec<f64>, Vec<f64>) {
+    (v.iter().map(|z| z.re).collect(), v.iter().map(|z| z.im).collect())
+}
+
+fn assembled(py: Python<'_>, model: &Bound<'_, PyAny>) -> PyResult<Assembled> {
+    let spec = rotor_spec(py, model)?;
+    assemble(&spec).map_err(|e| to_py(py, e))
+}
+
+fn shooting_to_py(py: Python<'_>, e: ShootingError) -> PyErr {
+    match e {
+        ShootingError::Invalid(e) => to_py(py, e),
+        ShootingError::NoConvergence { ref reason, iterations, ref x, period, residual } => {
+            let msg = e.to_string();
+            error(
+                py,
+                "ShootingError",
+                msg,
+                vec![
+                    ("reason", obj(py, reason.clone())),
+                    ("iterations", obj(py, iterations)),
+                    ("state", obj(py, x.clone())),
+                    ("period", obj(py, period)),
+                    ("residual", obj(py, residual)),
+                ],
+            )
+        }
+    }
+}
+
+/// The periodic orbit at `speed` (rad/s): forced of `revolutions` revolutions, or autonomous
+/// (`revolutions` None) from `period_guess` (s). `initial`: the map state (q, v) at t0 = 0, shaft
+/// angle 0 (None: the static equilibrium, forced orbits only). Returns a dict: x0, period,
+/// multipliers (re, im), trivial, stable, unstable, critical, residual, iterations, monodromy,
+/// time and states along the orbit (steps + 1 rows).
+#[pyfunction]
+#[pyo3(signature = (model, speed, revolutions, steps, initial=None, period_guess=None, tol=1e-9, max_iter=40))]
+#[allow(clippy::too_many_arguments)]
+pub fn periodic_orbit<'py>(
+    py: Python<'py>,
+    model: &Bound<'py, PyAny>,
+    speed: f64,
+    revolutions: Option<usize>,
+    steps: usize,
+    initial: Option<Vec<f64>>,
+    period_guess: Option<f64>,
+    tol: f64,
+    max_iter: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let asm = assembled(py, model)?;
+    if !speed.is_finite() {
+        return Err(to_py(py, Error::invalid_number("speed", speed, "must be finite (rad/s)")));
+    }
+    let period = match revolutions {
+        Some(k) => Period::Forced { revolutions: k },
+        None => match period_guess {
+            Some(t) => Period::Autonomous { guess: t, phase: PhaseCondition::Orthogonal },
+            None => return Err(to_py(py, Error::invalid("period_guess", "None", "an autonomous orbit needs a period guess (s)"))),
+        },
+    };
+    let opts = ShootingOptions { steps_per_period: steps, tol, max_iter, ..Default::default() };
+    let n = asm.n_dof;
+    let guess = match initial {
+        Some(g) => g,
+        None => {
+            let mut q = py
+                .detach(|| static_equilibrium(&asm, speed, 0.0, None, &EquilibriumOptions::default()))
+                .map(|e| e.q)
+                .unwrap_or_else(|_| vec![0.0; n]);
+            q.resize(2 * n, 0.0);
+            q
+        }
+    };
+    let orbit = py.detach(|| core_periodic_orbit(&asm, speed, &period, &guess, &opts)).map_err(|e| shooting_to_py(py, e))?;
+    let mut nm = opts.newmark.clone();
+    nm.newton_rel_tol = nm.newton_rel_tol.min(tol * std::f64::consts::PI / (10.0 * steps as f64));
+    let tr = py.detach(|| orbit.trajectory(&asm, &nm)).map_err(|e| to_py(py, e))?;
+    let d = PyDict::new(py);
+    let (re, im) = c_parts(&orbit.floquet.multipliers);
+    d.set_item("x0", orbit.x0.clone().into_pyarray(py))?;
+    d.set_item("period", orbit.period)?;
+    d.set_item("multipliers_re", re.into_pyarray(py))?;
+    d.set_item("multipliers_im", im.into_pyarray(py))?;
+    d.set_item("trivial", orbit.floquet.trivial.map(|z| (z.re, z.im)))?;
+    d.set_item("stable", orbit.floquet.stable)?;
+    d.set_item("unstable", orbit.floquet.unstable)?;
+    d.set_item(
+        "critical",
+        orbit.floquet.critical.map(|c| {
+            let (kind, angle) = match c.crossing {
+                Crossing::Fold => ("fold", 0.0),
+                Crossing::PeriodDoubling => ("period_doubling", std::f64::consts::PI),
+                Crossing::NeimarkSacker { angle } => ("neimark_sacker", angle),
+            };
+            (kind, c.value.re, c.value.im, c.modulus, angle)
+        }),
+    )?;
+    d.set_item("residual", orbit.residual)?;
+    d.set_item("iterations", orbit.iterations)?;
+    d.set_item("monodromy", mat_to_py(py, &orbit.monodromy))?;
+    d.set_item("time", tr.time.clone().into_pyarray(py))?;
+    d.set_item("phi", tr.phi.clone().into_pyarray(py))?;
+    let rows = tr.time.len();
+    let states = Array2::from_shape_vec((rows, tr.dim), tr.states.clone()).map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
+    d.set_item("states", states.into_pyarray(py))?;
+    Ok(d)
+}
+
+/// The static equilibrium at `speed` (rad/s) and the eigenvalues (1/s, by decreasing real part)
+/// and eigenvectors (columns on (q, v)) of the system linearized there: (q, eig_re, eig_im,
+/// vectors_re, vectors_im).
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+pub fn linear_stability<'py>(
+    py: Python<'py>,
+    model: &Bound<'py, PyAny>,
+    speed: f64,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+    let asm = assembled(py, model)?;
+    if !speed.is_finite() {
+        return Err(to_py(py, Error::invalid_number("speed", speed, "must be finite (rad/s)")));
+    }
+    let ls = py.detach(|| core_linear_stability(&asm, speed, None, &EquilibriumOptions::default())).map_err(|e| to_py(py, e))?;
+    let (re, im) = c_parts(&ls.eigenvalues);
+    let m = ls.eigenvectors.nrows();
+    let vr = Array2::from_shape_fn((m, m), |(i, j)| ls.eigenvectors[(i, j)].re);
+    let vi = Array2::from_shape_fn((m, m), |(i, j)| ls.eigenvectors[(i, j)].im);
+    Ok((ls.equilibrium.q.into_pyarray(py), re.into_pyarray(py), im.into_pyarray(py), vr.into_pyarray(py), vi.into_pyarray(py)))
+}
+
+/// Continuation settings from Python (every field optional).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct Settings {
+    step: f64,
+    min_step: f64,
+    max_step: f64,
+    max_points: usize,
+    max_branches: usize,
+    corrector_max_iter: usize,
+    max_predictor_error: f64,
+    tol: f64,
+    refine_rtol: f64,
+    switch: bool,
+    revolutions: usize,
+    steps_per_rev: usize,
+    switch_amplitude: f64,
+    settle_revolutions: usize,
+    observe: Vec<(usize, usize)>,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        let d = ContinuationOptions::default();
+        Settings {
+            step: d.step,
+            min_step: d.min_step,
+            max_step: d.max_step,
+            max_points: d.max_points,
+            max_branches: d.max_branches,
+            corrector_max_iter: d.corrector_max_iter,
+            max_predictor_error: d.max_predictor_error,
+            tol: d.tol,
+            refine_rtol: d.refine_rtol,
+            switch: d.switch,
+            revolutions: d.revolutions,
+            steps_per_rev: d.steps_per_rev,
+            switch_amplitude: d.switch_amplitude,
+            settle_revolutions: d.settle_revolutions,
+            observe: d.observe,
+        }
+    }
+}
+
+impl Settings {
+    fn options(self) -> ContinuationOptions {
+        ContinuationOptions {
+            step: self.step,
+            min_step: self.min_step,
+            max_step: self.max_step,
+            max_points: self.max_points,
+            max_branches: self.max_branches,
+            corrector_max_iter: self.corrector_max_iter,
+            max_predictor_error: self.max_predictor_error,
+            tol: self.tol,
+            refine_rtol: self.refine_rtol,
+            switch: self.switch,
+            revolutions: self.revolutions,
+            steps_per_rev: self.steps_per_rev,
+            switch_amplitude: self.switch_amplitude,
+            settle_revolutions: self.settle_revolutions,
+            observe: self.observe,
+            ..Default::default()
+        }
+    }
+}
+
+fn branch_to_py<'py>(py: Python<'py>, b: &cont::Branch) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let (kind, multiple) = match b.kind {
+        cont::BranchKind::Equilibrium => ("equilibrium", 0),
+        cont::BranchKind::Forced { revolutions } => ("forced", revolutions),
+        cont::BranchKind::Autonomous { multiple } => ("limit_cycle", multiple),
+    };
+    d.set_item("kind", kind)?;
+    d.set_item("multiple", multiple)?;
+    d.set_item("parent", b.parent)?;
+    d.set_item("end", b.end.clone())?;
+    let np = b.points.len();
+    let col = |f: &dyn Fn(&cont::BranchPoint) -> f64| -> Vec<f64> { b.points.iter().map(f).collect() };
+    d.set_item("parameter", col(&|p| p.parameter).into_pyarray(py))?;
+    d.set_item("period", col(&|p| p.period).into_pyarray(py))?;
+    d.set_item("step", col(&|p| p.step).into_pyarray(py))?;
+    d.set_item("tangent_p", col(&|p| p.tangent_p).into_pyarray(py))?;
+    d.set_item("stable", b.points.iter().map(|p| p.stable).collect::<Vec<_>>())?;
+    d.set_item("unstable", b.points.iter().map(|p| p.unstable).collect::<Vec<_>>())?;
+    d.set_item("iterations", b.points.iter().map(|p| p.iterations).collect::<Vec<_>>())?;
+    d.set_item("trivial", col(&|p| p.trivial.map_or(f64::NAN, |z| z.re)).into_pyarray(py))?;
+    let ns = b.points.first().map_or(0, |p| p.spectrum.len());
+    let nd = b.points.first().map_or(0, |p| p.state.len());
+    let nn = b.points.first().map_or(0, |p| p.measures.len());
+    let get = |p: &cont::BranchPoint, i: usize| p.spectrum.get(i).copied().unwrap_or(faer::c64::new(f64::NAN, f64::NAN));
+    d.set_item("spectrum_re", Array2::from_shape_fn((np, ns), |(k, i)| get(&b.points[k], i).re).into_pyarray(py))?;
+    d.set_item("spectrum_im", Array2::from_shape_fn((np, ns), |(k, i)| get(&b.points[k], i).im).into_pyarray(py))?;
+    d.set_item("state", Array2::from_shape_fn((np, nd), |(k, i)| b.points[k].state.get(i).copied().unwrap_or(f64::NAN)).into_pyarray(py))?;
+    d.set_item("measures", Array3::from_shape_fn((np, nn, 5), |(k, i, j)| b.points[k].measures[i][j]).into_pyarray(py))?;
+    Ok(d)
+}
+
+fn special_to_py<'py>(py: Python<'py>, s: &cont::SpecialPoint) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("kind", s.kind.name())?;
+    d.set_item("branch", s.branch)?;
+    d.set_item("point", s.point)?;
+    d.set_item("parameter", s.parameter)?;
+    d.set_item("period", s.period)?;
+    d.set_item("state", s.state.clone().into_pyarray(py))?;
+    let (re, im) = c_parts(&s.spectrum);
+    d.set_item("spectrum_re", re.into_pyarray(py))?;
+    d.set_item("spectrum_im", im.into_pyarray(py))?;
+    d.set_item("critical", (s.critical.re, s.critical.im))?;
+    d.set_item("frequency", s.frequency)?;
+    d.set_item("angle", s.angle)?;
+    d.set_item("refined", s.refined)?;
+    d.set_item("child", s.child)?;
+    d.set_item(
+        "criticality",
+        s.criticality.map(|c| match c {
+            cont::Criticality::Supercritical => "supercritical",
+            cont::Criticality::Subcritical => "subcritical",
+        }),
+    )?;
+    d.set_item("branch_coefficient", s.branch_coefficient)?;
+    Ok(d)
+}
+
+/// Continue from `start` to `stop` in `parameter` ("speed", or a model path with `build(p)`
+/// returning the model dict at p and `speed` the running speed, rad/s). `kind`: "auto",
+/// "equilibrium" or "periodic"; `initial` a state (q for equilibria, the map state (q, v) for
+/// orbits) with `initial_period` (s) for an autonomous orbit; `options` a dict of settings;
+/// `callback(branch, points, parameter, stable) -> bool` after every point (False stops).
+/// Returns a dict: branches, special_points, interrupted.
+#[pyfunction]
+#[pyo3(signature = (model, parameter, start, stop, options, build=None, speed=0.0, kind="auto", initial=None, initial_period=None, callback=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn continuation<'py>(
+    py: Python<'py>,
+    model: &Bound<'py, PyAny>,
+    parameter: &str,
+    start: f64,
+    stop: f64,
+    options: &Bound<'py, PyAny>,
+    build: Option<Py<PyAny>>,
+    speed: f64,
+    kind: &str,
+    initial: Option<Vec<f64>>,
+    initial_period: Option<f64>,
+    callback: Option<Py<PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let asm = assembled(py, model)?;
+    let settings: Settings = from_py(py, options, "options")?;
+    let opts = settings.options();
+    let kind = match kind {
+        "auto" => Kind::Auto,
+        "equilibrium" => Kind::Equilibrium,
+        "periodic" => Kind::Periodic,
+        other => return Err(to_py(py, Error::invalid("kind", format!("{other:?}"), "must be 'auto', 'equilibrium' or 'periodic'"))),
+    };
+    let param = if parameter == "speed" {
+        Parameter::Speed
+    } else {
+        let Some(build) = build else {
+            return Err(to_py(py, Error::invalid("parameter", parameter, "a model parameter needs its model builder")));
+        };
+        let name = parameter.to_string();
+        let build_fn = move |p: f64| -> mrrotor_core::Result<Assembled> {
+            Python::attach(|py| {
+                let m = build.call1(py, (p,)).map_err(|e| Error::invalid(name.clone(), mrrotor_core::error::show(p), e.value(py).to_string()))?;
+                let spec = rotor_spec(py, m.bind(py)).map_err(|e| Error::invalid(name.clone(), mrrotor_core::error::show(p), e.value(py).to_string()))?;
+                assemble(&spec)
+            })
+        };
+        Parameter::Model { name: parameter.to_string(), build: Box::new(build_fn) }
+    };
+    let family = Family { base: &asm, parameter: param, speed, load: None };
+    let init = initial.map(|state| Initial { state, period: initial_period });
+    let mut interrupted = false;
+    let mut callback_error: Option<PyErr> = None;
+    let result = py.detach(|| {
+        let mut cb = |p: &Progress| -> bool {
+            Python::attach(|py| {
+                if py.check_signals().is_err() {
+                    interrupted = true;
+                    return false;
+                }
+                match &callback {
+                    Some(f) => match f.call1(py, (p.branch, p.points, p.parameter, p.stable)).and_then(|r| Ok(r.is_none(py) || r.is_truthy(py)?)) {
+                        Ok(go) => {
+                            interrupted |= !go;
+                            go
+                        }
+                        Err(e) => {
+                            callback_error = Some(e);
+                            false
+                        }
+                    },
+                    None => true,
+                }
+            })
+        };
+        cont::continuation(&family, kind, start, stop, init.as_ref(), &opts, &mut cb)
+    });
+    if let Some(e) = callback_error {
+        return Err(e);
+    }
+    let out = result.map_err(|e| to_py(py, e))?;
+    let d = PyDict::new(py);
+    let branches = PyList::empty(py);
+    for b in &out.branches {
+        branches.append(branch_to_py(py, b)?)?;
+    }
+    let special = PyList::empty(py);
+    for s in &out.special_points {
+        special.append(special_to_py(py, s)?)?;
+    }
+    d.set_item("branches", branches)?;
+    d.set_item("special_points", special)?;
+    d.set_item("interrupted", interrupted)?;
+    Ok(d)
+}
