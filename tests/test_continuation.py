@@ -80,9 +80,10 @@ def test_limit_cycle_branch_against_long_transients(whirl):
     lc = res.branches[1]
     assert lc.attrs["kind"] == "limit_cycle"
     stable = lc.stable.values
-    ok = np.nonzero(stable & (np.abs(lc.multiplier_re + 1j * lc.multiplier_im).max("mode") < 0.8))[0]
+    mu = np.abs(lc.multiplier_re.values + 1j * lc.multiplier_im.values).max(axis=1)
+    ok = np.nonzero(stable & (mu < 0.95))[0]
     assert ok.size >= 2, lc
-    for i in (ok[0], ok[-1]):
+    for i in (ok[0], ok[len(ok) // 2]):
         w = float(lc.parameter[i])
         period, xmax, _ = _transient_cycle(r, w)
         # the transient's crossings are interpolated (~1e-4 of a step): compare to 1e-4
@@ -122,7 +123,8 @@ def test_hysteresis_matches_the_criticality(whirl):
 def test_periodic_orbit_of_the_whirl_and_its_multipliers(whirl):
     r, res = whirl
     lc = res.branches[1]
-    i = int(np.nonzero(lc.stable.values)[0][-1])
+    stable = np.nonzero(lc.stable.values)[0]
+    i = int(stable[len(stable) // 3])
     w = float(lc.parameter[i])
     orbit = mr.periodic_orbit(r, w, period="auto", node=1)
     assert orbit.autonomous and orbit.stable

@@ -117,10 +117,11 @@ def _orbit_dataset(rotor, out: dict, nodes: list[int], speed: float) -> xr.Datas
 def _autonomous_guess(rotor, speed: float, steps: int, settle_revolutions: int):
     """A start on the whirl limit cycle: a transient from the equilibrium kicked along its least
     damped mode, and the period between its last upward crossings of the mean of a journal y."""
-    q, re, im, vr, vi = _core.linear_stability(rotor._data(), speed)
-    n = rotor.n_dof
-    k = int(np.argmax(np.where(im > 0, re, -np.inf)))
-    mode = vr[:, k] / max(float(np.max(np.abs(vr[:n, k]))), 1e-300)
+    ls = linear_stability(rotor, speed)
+    q, n = ls.q, rotor.n_dof
+    k = int(np.argmax(np.where(ls.eigenvalues.imag > 0, ls.eigenvalues.real, -np.inf)))
+    mode = ls.eigenvectors[:, k].real
+    mode = mode / max(float(np.max(np.abs(mode[:n]))), 1e-300)
     nl = rotor.nonlinear_bearings
     j = rotor.dof(nl[0].node, "y") if nl else 1
     dt = 2 * np.pi / abs(speed) / steps
@@ -249,10 +250,24 @@ class LinearStability:
 
 def linear_stability(rotor, speed: float) -> LinearStability:
     """The static equilibrium at ``speed`` (rad/s) and the eigenvalues of the rotor linearized
-    there (bearing stiffness and damping from the exact bearing Jacobians)."""
+    there (bearing stiffness and damping from the exact bearing Jacobians), by LAPACK with
+    balancing (stiff shafts put structural modes far above the bearing modes)."""
+    import scipy.linalg
+
+    from .linear import linearized_matrices
+
     speed = _number("speed", speed)
-    q, re, im, vr, vi = _core.linear_stability(rotor._data(), speed)
-    return LinearStability(speed, q, re + 1j * im, vr + 1j * vi)
+    q = _core.linear_stability(rotor._data(), speed)[0]
+    mats = linearized_matrices(rotor, speed)
+    M, K, D = mats["M"], mats["K"], mats["C"] + speed * mats["G"]
+    n = M.shape[0]
+    A = np.zeros((2 * n, 2 * n))
+    A[:n, n:] = np.eye(n)
+    A[n:, :n] = -np.linalg.solve(M, K)
+    A[n:, n:] = -np.linalg.solve(M, D)
+    lam, vec = scipy.linalg.eig(A)
+    order = np.lexsort((-lam.imag, -lam.real))
+    return LinearStability(speed, q, lam[order], vec[:, order])
 
 
 # -- continuation --------------------------------------------------------------------------

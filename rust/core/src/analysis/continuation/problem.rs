@@ -462,7 +462,7 @@ impl Problem for PeriodicProblem<'_, '_> {
     }
 
     fn spectrum(&self, lin: &Lin) -> Result<Spectrum> {
-        let f = Floquet::new(balance(&lin.raw).0.as_ref(), self.autonomous)?;
+        let f = Floquet::new(lin.raw.as_ref(), self.autonomous)?;
         Ok(Spectrum { values: f.multipliers, trivial: f.trivial, unstable: f.unstable, discrete: true })
     }
 

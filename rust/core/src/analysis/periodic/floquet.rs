@@ -71,7 +71,9 @@ impl Floquet {
         if (0..m).any(|j| (0..m).any(|i| !monodromy[(i, j)].is_finite())) {
             return Err(Error::invalid("monodromy", "non-finite", "every entry must be finite"));
         }
-        let mut mu = monodromy.eigenvalues().map_err(|e| Error::NoConvergence(format!("Floquet multipliers: eigenvalue iteration failed ({e:?})")))?;
+        // balanced first: the monodromy mixes displacement and velocity scales
+        let (balanced, _) = crate::analysis::continuation::problem::balance(&monodromy.to_owned());
+        let mut mu = balanced.eigenvalues().map_err(|e| Error::NoConvergence(format!("Floquet multipliers: eigenvalue iteration failed ({e:?})")))?;
         let trivial = if autonomous {
             let (i, _) = mu
                 .iter()
