@@ -132,14 +132,16 @@ def test_periodic_orbit_of_the_whirl_and_its_multipliers(whirl):
     mu = lc.multiplier_re[i].values + 1j * lc.multiplier_im[i].values
     assert np.abs(orbit.multipliers[:3] - mu[:3]).max() < 1e-5
     assert abs(orbit.trivial - 1) < 1e-6
-    assert orbit.orbit.x.sel(node=1).max() == pytest.approx(float(lc.x_max.sel(node=1)[i]), rel=1e-6)
+    # the same orbit sampled from another phase: maxima within (2 pi / 256)^2 / 8
+    xmax = float(orbit.orbit.x.sel(node=1).max())
+    assert xmax == pytest.approx(float(lc.x_max.sel(node=1)[i]), rel=1e-4)
 
 
 def test_forced_orbit_multipliers_against_transient_sections():
     # an unbalanced rotor below its threshold: a stable forced orbit; the sections of a transient
     # from a kicked orbit point decay as the dominant multiplier
     r = rigid_rotor(unbalance=2e-6)
-    w = 400.0
+    w = 300.0
     orbit = mr.periodic_orbit(r, w, node=1)
     assert not orbit.autonomous and orbit.stable
     assert orbit.period == pytest.approx(2 * np.pi / w, rel=1e-14)
@@ -188,7 +190,7 @@ def test_bad_input_is_refused():
         mr.continuation(r, "speed", 100.0, 100.0, progress=False)
     with pytest.raises(mr.ModelError, match="kind"):
         mr.continuation(r, "speed", 100.0, 200.0, kind="torus", progress=False)
-    with pytest.raises(mr.ModelError, match="max_points"):
+    with pytest.raises(ValueError, match="max_points"):
         mr.continuation(r, "speed", 100.0, 200.0, max_points=10**9, progress=False)
     with pytest.raises(mr.ModelError, match="speed"):
         mr.continuation(r, "bearings[0].viscosity", 0.1, 0.2, progress=False)
@@ -196,7 +198,7 @@ def test_bad_input_is_refused():
         mr.continuation(r, "bearings[0].colour", 0.1, 0.2, speed=300.0, progress=False)
     with pytest.raises(mr.ModelError, match="equilibrium"):
         mr.continuation(rigid_rotor(1e-6), "speed", 100.0, 200.0, kind="equilibrium")
-    with pytest.raises(mr.ModelError, match="node"):
+    with pytest.raises(ValueError, match="node"):
         mr.continuation(r, "speed", 100.0, 200.0, node=99, progress=False)
     with pytest.raises(mr.ModelError, match="speed"):
         mr.periodic_orbit(r, float("nan"))

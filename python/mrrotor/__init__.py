@@ -20,8 +20,8 @@ from .errors import (
     ModelWarning,
     MrrotorError,
     NewtonConvergenceError,
-    SimulationContactError,
     ShootingError,
+    SimulationContactError,
     SimulationError,
     StateError,
 )

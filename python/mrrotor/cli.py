@@ -361,7 +361,9 @@ def _cmd_continue(args) -> int:
                 extra += f", {s.criticality}"
         elif s.kind == "neimark_sacker":
             extra = f", angle {s.angle:.6g} rad"
-        print(f"  {s.kind} at {args.parameter} = {s.parameter:.10g}{unit} (branch {s.branch}{extra})")
+        print(
+            f"  {s.kind} at {args.parameter} = {s.parameter:.10g}{unit} (branch {s.branch}{extra})"
+        )
     print(f"wrote {nc} and {png}")
     if res.interrupted:
         print("interrupted: the branches computed so far are in the output")
@@ -781,18 +783,14 @@ def build_parser() -> argparse.ArgumentParser:
         default="auto",
         help="periodic orbits (forced rotors), equilibria (unforced), or auto",
     )
-    c.add_argument(
-        "--period", type=_count(1, 64), default=1, help="revolutions of a forced orbit"
-    )
+    c.add_argument("--period", type=_count(1, 64), default=1, help="revolutions of a forced orbit")
     c.add_argument(
         "--steps-per-rev",
         type=_count(8, 65_536),
         default=256,
         help="time steps per revolution (per period of a limit cycle)",
     )
-    c.add_argument(
-        "--max-points", type=_count(1, 100_000), default=200, help="points per branch"
-    )
+    c.add_argument("--max-points", type=_count(1, 100_000), default=200, help="points per branch")
     c.add_argument("--max-branches", type=_count(1, 100), default=8, help="branches in all")
     c.add_argument(
         "--step",

@@ -381,9 +381,7 @@ class ContinuationResult:
             )
             for i in range(sp.sizes.get("special", 0))
         ]
-        return cls(
-            str(sp.attrs["parameter"]), branches, pts, bool(sp.attrs.get("interrupted", 0))
-        )
+        return cls(str(sp.attrs["parameter"]), branches, pts, bool(sp.attrs.get("interrupted", 0)))
 
     def __repr__(self) -> str:
         lines = [f"ContinuationResult in {self.parameter!r}: {len(self.branches)} branch(es)"]

@@ -184,7 +184,8 @@ class Rotor(_Model):
         return stability_threshold(self, speed_range, **kw)
 
     def linear_stability(self, speed: float):
-        """Equilibrium and eigenvalues at ``speed`` (see :func:`mrrotor.continuation.linear_stability`)."""
+        """Equilibrium and eigenvalues at ``speed`` (rad/s): see
+        :func:`mrrotor.continuation.linear_stability`."""
         from .continuation import linear_stability
 
         return linear_stability(self, speed)

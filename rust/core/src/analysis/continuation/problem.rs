@@ -183,7 +183,10 @@ pub struct EquilibriumProblem<'f, 'a> {
 
 /// Residual K q - W - P F_B(q) (N), its Jacobian K - P dF/dq P^T and the velocity Jacobian
 /// D = C + w G - P dF/dv P^T.
-fn static_residual(asm: &Assembled, q: &[f64], speed: f64, want_jac: bool) -> Result<(Vec<f64>, Option<(Mat<f64>, Mat<f64>)>)> {
+/// (stiffness, damping) Jacobians of the static residual.
+type StaticJacobians = (Mat<f64>, Mat<f64>);
+
+fn static_residual(asm: &Assembled, q: &[f64], speed: f64, want_jac: bool) -> Result<(Vec<f64>, Option<StaticJacobians>)> {
     let n = asm.n_dof;
     let mut r: Vec<f64> = (0..n).map(|i| (0..n).map(|j| asm.k[(i, j)] * q[j]).sum::<f64>() - asm.gravity[i]).collect();
     let mut jac = want_jac.then(|| (asm.k.clone(), Mat::from_fn(n, n, |i, j| asm.c[(i, j)] + speed * asm.g[(i, j)])));
