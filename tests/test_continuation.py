@@ -228,3 +228,21 @@ def test_callback_stop_keeps_what_was_computed():
     assert out["interrupted"]
     assert len(out["branches"]) == 1 and len(out["branches"][0]["parameter"]) == 3
     assert out["branches"][0]["end"] == "interrupted"
+
+
+def test_cli_continue_writes_the_branches_and_the_plot(tmp_path, capsys):
+    from mrrotor.cli import main
+
+    model = tmp_path / "rigid.toml"
+    rigid_rotor().to_toml(model)
+    out = tmp_path / "out"
+    args = ["continue", str(model), "--start", "150", "--stop", "1500", "--quick", "--quiet"]
+    assert main([*args, "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "hopf at speed = 390.8" in text
+    back = ContinuationResult.load(out / "continuation.nc")
+    assert back.branches[0].attrs["kind"] == "equilibrium"
+    assert (out / "continuation.png").stat().st_size > 10_000
+    # a model parameter needs the running speed: an input error (exit 2)
+    bad = ["continue", str(model), "--parameter", "bearings[0].viscosity"]
+    assert main([*bad, "--start", "0.1", "--stop", "0.2", "--out", str(out)]) == 2
