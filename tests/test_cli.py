@@ -218,6 +218,7 @@ def test_every_option_has_help_with_its_default():
         "reproduce",
         "plot",
         "modes",
+        "continue",
     }
     for name, p in sub.choices.items():
         text = p.format_help()

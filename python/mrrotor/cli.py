@@ -765,8 +765,18 @@ def build_parser() -> argparse.ArgumentParser:
         help="continued parameter: speed, or a model path such as couplings[0].radial_offset, "
         "bearings[1].current, disks[0].unbalance (SI units)",
     )
-    c.add_argument("--start", type=_number(), required=True, help="first parameter value")
-    c.add_argument("--stop", type=_number(), required=True, help="last parameter value")
+    c.add_argument(
+        "--start",
+        type=_number(),
+        required=True,
+        help="first parameter value (SI; rad/s for speed, rpm with --rpm)",
+    )
+    c.add_argument(
+        "--stop",
+        type=_number(),
+        required=True,
+        help="last parameter value (SI; rad/s for speed, rpm with --rpm)",
+    )
     c.add_argument(
         "--speed",
         type=_positive,
