@@ -25,6 +25,7 @@ def main() -> None:
     ap.add_argument("--threads", type=int, default=0, help="threads of the sweep (0: all)")
     args = ap.parse_args()
     rotor = mr.examples.misaligned_rotor()
+    rotor.couplings[0].radial_offset = 2e-6
     t0 = time.perf_counter()
     res = mr.continuation(rotor, "speed", 100.0, 1000.0, node=4, progress=False)
     t_cont = time.perf_counter() - t0
