@@ -10,6 +10,7 @@ from . import analysis, errors, examples
 from ._core import __version__ as __version__
 from .analysis.diagrams import run_up, waterfall
 from .analysis.sweep import SteadyOptions, bifurcation, open_sweep
+from .continuation import ContinuationResult, continuation, periodic_orbit
 from .errors import (
     ContactError,
     ConvergenceError,
@@ -19,6 +20,7 @@ from .errors import (
     ModelWarning,
     MrrotorError,
     NewtonConvergenceError,
+    ShootingError,
     SimulationContactError,
     SimulationError,
     StateError,
@@ -60,6 +62,7 @@ __all__ = [
     "CentringSpring",
     "AxialGroove",
     "ContactError",
+    "ContinuationResult",
     "ConvergenceError",
     "CurrentBySpeed",
     "CurrentRamp",
@@ -87,6 +90,7 @@ __all__ = [
     "RigidCoupling",
     "Rotor",
     "Shaft",
+    "ShootingError",
     "ShortBearing",
     "SimulationContactError",
     "SimulationError",
@@ -96,9 +100,11 @@ __all__ = [
     "Tabulated",
     "analysis",
     "bifurcation",
+    "continuation",
     "errors",
     "examples",
     "open_sweep",
+    "periodic_orbit",
     "run_up",
     "save_netcdf",
     "waterfall",
