@@ -12,8 +12,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 
-import mrrotor as mr  # noqa: E402
 from test_large import uniform_shaft  # noqa: E402
+
+import mrrotor as mr  # noqa: E402
 
 
 def main() -> None:

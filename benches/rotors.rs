@@ -7,6 +7,7 @@ use mrrotor_core::model::{BearingSpec, Disk, Element, Material, MrBearingSpec, R
 
 /// The paper's Table 1 rotor: two steel shafts of 3 elements joined by a rigid coupling with a
 /// radial offset, on four short bearings (as `python/mrrotor/examples/misaligned_rotor.toml`).
+#[allow(dead_code)]
 pub fn table1_rotor(radial_offset: f64) -> Assembled {
     let steel = Material { density: 7800.0, youngs_modulus: 206.7e9, poisson_ratio: 0.3 };
     let shaft = |lengths: [f64; 3]| {
@@ -57,6 +58,7 @@ pub fn table2_rotor(current: f64) -> Assembled {
             yield_saturation: None,
             permeability: 0.0,
             mmf: Default::default(),
+            circuit: None,
         })
     };
     let spec = RotorSpec {

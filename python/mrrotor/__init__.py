@@ -1,15 +1,16 @@
 """mrrotor: nonlinear rotordynamics with a Rust core.
 
-Timoshenko finite-element rotors on linear, short journal and magnetorheological squeeze-film
-bearings, with rigid-coupling misalignment and unbalance; Newmark-Newton time integration and the
-analyses that turn responses into insight (orbits, bifurcation, waterfall, run-up), plus linear
-modal analysis. SI units throughout.
+Timoshenko finite-element rotors on linear, short and finite-length journal and
+magnetorheological squeeze-film bearings, with rigid-coupling misalignment and unbalance;
+Newmark-Newton time integration and the analyses that turn responses into insight (orbits,
+bifurcation, waterfall, run-up), plus linear modal analysis. SI units throughout.
 """
 
 from . import analysis, errors, examples
 from ._core import __version__ as __version__
 from .analysis.diagrams import run_up, waterfall
 from .analysis.sweep import SteadyOptions, bifurcation, open_sweep
+from .continuation import ContinuationResult, continuation, periodic_orbit
 from .errors import (
     ContactError,
     ConvergenceError,
@@ -19,6 +20,7 @@ from .errors import (
     ModelWarning,
     MrrotorError,
     NewtonConvergenceError,
+    ShootingError,
     SimulationContactError,
     SimulationError,
     StateError,
@@ -26,25 +28,57 @@ from .errors import (
 from .io import save_netcdf
 from .linear import ModalResult, Mode
 from .model import (
+    AxialGroove,
+    BHCurve,
+    CentringSpring,
     Disk,
+    EndSeal,
+    FiniteBearing,
+    FiniteMRFilm,
+    ForceTable,
     LinearBearing,
+    MagneticCircuit,
     Material,
     MRBearing,
+    MRFluid,
     RigidCoupling,
     Shaft,
     ShortBearing,
+    SqueezeFilmDamper,
 )
 from .rotor import Rotor
-from .simulate import Ramp, Tabulated
+from .simulate import (
+    CurrentBySpeed,
+    CurrentRamp,
+    CurrentStep,
+    CurrentTable,
+    Ramp,
+    Tabulated,
+    with_current,
+)
 
 __all__ = [
+    "BHCurve",
+    "CentringSpring",
+    "AxialGroove",
     "ContactError",
+    "ContinuationResult",
     "ConvergenceError",
+    "CurrentBySpeed",
+    "CurrentRamp",
+    "CurrentStep",
+    "CurrentTable",
     "Disk",
     "DivergenceError",
+    "EndSeal",
+    "FiniteBearing",
+    "FiniteMRFilm",
+    "ForceTable",
     "InvalidStateError",
     "LinearBearing",
     "MRBearing",
+    "MRFluid",
+    "MagneticCircuit",
     "Material",
     "ModalResult",
     "Mode",
@@ -56,18 +90,23 @@ __all__ = [
     "RigidCoupling",
     "Rotor",
     "Shaft",
+    "ShootingError",
     "ShortBearing",
     "SimulationContactError",
     "SimulationError",
+    "SqueezeFilmDamper",
     "StateError",
     "SteadyOptions",
     "Tabulated",
     "analysis",
     "bifurcation",
+    "continuation",
     "errors",
     "examples",
     "open_sweep",
+    "periodic_orbit",
     "run_up",
     "save_netcdf",
     "waterfall",
+    "with_current",
 ]

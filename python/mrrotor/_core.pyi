@@ -14,7 +14,10 @@ __all__ = [
     "CoreRotor",
     "bearing_eval",
     "bearing_pressure",
+    "continuation",
+    "linear_stability",
     "model_warnings",
+    "periodic_orbit",
     "steady_points",
     "topology",
     "validate",
@@ -55,6 +58,7 @@ class CoreRotor:
         options: dict[str, Any],
         initial: _State | None = None,
         callback: Callable[[float], bool | None] | None = None,
+        currents: list[dict[str, Any] | None] | None = None,
     ) -> dict[str, Any]: ...
 
 def bearing_eval(
@@ -65,6 +69,7 @@ def bearing_eval(
     vy: NDArray[np.float64],
     speed: NDArray[np.float64],
     jacobian: bool,
+    current: NDArray[np.float64] | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]: ...
 def bearing_pressure(
     bearing: dict[str, Any],
@@ -75,6 +80,7 @@ def bearing_pressure(
     speed: float,
     theta: NDArray[np.float64],
     z: float,
+    current: float | None = None,
 ) -> NDArray[np.float64]: ...
 def steady_points(
     models: list[Any],
@@ -83,3 +89,35 @@ def steady_points(
     settings: dict[str, Any],
     threads: int = 0,
 ) -> list[dict[str, Any]]: ...
+def periodic_orbit(
+    model: Any,
+    speed: float,
+    revolutions: int | None,
+    steps: int,
+    initial: _Vector | None = None,
+    period_guess: float | None = None,
+    tol: float = 1e-9,
+    max_iter: int = 40,
+) -> dict[str, Any]: ...
+def linear_stability(
+    model: Any, speed: float
+) -> tuple[
+    NDArray[np.float64],
+    NDArray[np.float64],
+    NDArray[np.float64],
+    NDArray[np.float64],
+    NDArray[np.float64],
+]: ...
+def continuation(
+    model: Any,
+    parameter: str,
+    start: float,
+    stop: float,
+    options: dict[str, Any],
+    build: Callable[[float], Any] | None = None,
+    speed: float = 0.0,
+    kind: str = "auto",
+    initial: _Vector | None = None,
+    initial_period: float | None = None,
+    callback: Callable[[int, int, float, bool], bool | None] | None = None,
+) -> dict[str, Any]: ...

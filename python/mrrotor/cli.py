@@ -21,8 +21,10 @@ from .examples import NAMES
 EXIT_OK, EXIT_INPUT, EXIT_FAILED, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 2, 3, 4, 130
 RPM = 60.0 / (2.0 * np.pi)
 EXAMPLES = NAMES
-MODEL_HELP = "a model file (TOML, see docs/model-format.md) or a built-in example: " + ", ".join(
-    EXAMPLES
+MODEL_HELP = (
+    "a model file (TOML, see docs/model-format.md) or a built-in example: "
+    + ", ".join(EXAMPLES)
+    + " (NAME:finite for its finite-length film bearings)"
 )
 MAX_POINTS = 100_000  # speeds of a Campbell diagram, values of a list option
 
@@ -38,6 +40,17 @@ def _load_model(spec: str):
 
     if spec in examples.NAMES:
         return examples.load(spec)
+    name, _, film = spec.partition(":")
+    if name in examples.NAMES and not Path(spec).exists():
+        if film not in examples.FILMS:
+            raise InputError(
+                f"model {spec!r}: the film of a built-in example is one of "
+                f"{', '.join(examples.FILMS)} (e.g. {name}:finite)"
+            )
+        try:
+            return examples.load(name, film)
+        except ValueError as e:
+            raise InputError(f"model {spec!r}: {e}") from None
     p = Path(spec)
     if not p.exists():
         raise InputError(
@@ -220,6 +233,7 @@ def _cmd_simulate(args) -> int:
             nodes=nodes,
             decimation=args.decimation,
             progress=not args.quiet,
+            **_currents(args),
         )
     except RuntimeError as e:
         result = getattr(e, "result", None)
@@ -317,6 +331,60 @@ def _cmd_sweep(args) -> int:
     return EXIT_OK
 
 
+def _cmd_continue(args) -> int:
+    """Branches of equilibria / periodic orbits with their bifurcation points."""
+    from . import plots
+    from .continuation import continuation
+
+    rotor = _load_model(args.model)
+    out = _out_dir(args.out)
+    nc, png = _targets(out, "continuation.nc", "continuation.png")
+    speed = None if args.speed is None else float(_rad_s(args.speed, args.rpm))
+    start, stop = args.start, args.stop
+    if args.parameter == "speed":
+        start, stop = float(_rad_s(start, args.rpm)), float(_rad_s(stop, args.rpm))
+    elif speed is None:
+        raise InputError(f"--speed: a continuation in {args.parameter} needs the running speed")
+    res = continuation(
+        rotor,
+        args.parameter,
+        start,
+        stop,
+        speed=speed,
+        node=args.node,
+        kind=args.kind,
+        period=args.period,
+        steps_per_rev=64 if args.quick else args.steps_per_rev,
+        max_points=min(args.max_points, 15) if args.quick else args.max_points,
+        max_branches=args.max_branches,
+        step=args.step,
+        max_step=max(args.max_step, args.step),
+        switch=not args.no_switch,
+        progress=not args.quiet,
+    )
+    res.save(nc)
+    _save(plots.continuation(res, node=args.node), png)
+    for i, b in enumerate(res.branches):
+        print(f"branch {i} ({b.attrs['kind']}): {b.sizes['point']} points; {b.attrs['end']}")
+    for s in res.special_points:
+        unit = " rad/s" if args.parameter == "speed" else ""
+        extra = ""
+        if s.kind == "hopf":
+            extra = f", whirl frequency {s.frequency:.6g} rad/s"
+            if s.criticality:
+                extra += f", {s.criticality}"
+        elif s.kind == "neimark_sacker":
+            extra = f", angle {s.angle:.6g} rad"
+        print(
+            f"  {s.kind} at {args.parameter} = {s.parameter:.10g}{unit} (branch {s.branch}{extra})"
+        )
+    print(f"wrote {nc} and {png}")
+    if res.interrupted:
+        print("interrupted: the branches computed so far are in the output")
+        return EXIT_INTERRUPTED
+    return EXIT_OK
+
+
 def _cmd_waterfall(args) -> int:
     from . import plots
     from .analysis.diagrams import waterfall
@@ -377,6 +445,7 @@ def _cmd_runup(args) -> int:
         steps_per_rev=32 if args.quick else args.steps_per_rev,
         progress=not args.quiet,
         partial_ok=True,
+        **_currents(args),
     )
     save_netcdf(ru, nc)
     _save(plots.run_up(ru), png)
@@ -443,7 +512,7 @@ def _cmd_reproduce(args) -> int:
 
     out = _out_dir(args.out)
     (merit_file,) = _targets(out, "figures_of_merit.json")
-    results = reproduce(args.target, out, quick=args.quick)
+    results = reproduce(args.target, out, quick=args.quick, film=args.film)
     for target, merit in results.items():
         print(f"== {target} ({merit['seconds']:.1f} s)")
         for k, v in merit.items():
@@ -454,6 +523,61 @@ def _cmd_reproduce(args) -> int:
     merit_file.write_text(json.dumps(results, indent=1, default=float))
     print(f"wrote the figures and their data to {out}/ ({merit_file.name})")
     return EXIT_OK
+
+
+def _currents(args) -> dict:
+    """The coil current of every MR device (``--current``), as keyword arguments."""
+    return {} if getattr(args, "current", None) is None else {"currents": args.current}
+
+
+def _current_option(p):
+    p.add_argument(
+        "--current",
+        type=_number(),
+        default=None,
+        help="coil current of every MR bearing and MR damper [A] (default: the model's)",
+    )
+
+
+def _cmd_demo(args) -> int:
+    """Run-ups of the MR-damped rotor without and with current and with two current schedules."""
+    import json
+
+    from . import plots
+    from .io import save_netcdf
+    from .mr_demo import damper_demo
+
+    out = _out_dir(args.out)
+    names = ("off", "on", "window", "outside")
+    files = _targets(out, *(f"mr_damper_{n}.nc" for n in names), "mr_damper.png", "mr_damper.json")
+    runs, merit = damper_demo(quick=args.quick, progress=not args.quiet)
+    for path, ru in zip(files[:4], runs.values(), strict=True):
+        save_netcdf(ru, path)
+    _save(plots.mr_run_ups(runs, merit), files[-2])
+    files[-1].write_text(json.dumps(merit, indent=1))
+    lo, hi = merit["switch_on_hz"], merit["switch_off_hz"]
+    labels = {
+        "off": "0 A",
+        "on": "1 A",
+        "window": f"1 A in {lo:.1f}-{hi:.1f} Hz, else 0 A",
+        "outside": f"0 A in {lo:.1f}-{hi:.1f} Hz, else 1 A",
+    }
+    for n in names:
+        m = merit[n]
+        print(
+            f"{labels[n]:>38}: peak {m['peak_um']:6.1f} um ({m['peak_change_pct']:+.0f} %) "
+            f"at {m['critical_hz']:5.1f} Hz ({m['critical_change_pct']:+.0f} %)"
+        )
+    w, o = merit["window"]["peak_um"], merit["outside"]["peak_um"]
+    print(
+        f"schedules: current on through the critical region ({w:.1f} um) against the reverse "
+        f"({o:.1f} um): on, the stiffer supports move the critical speed above the window; "
+        "off again above the crossover, the soft supports' critical lies behind: neither "
+        "resonance is met; the reverse passes the 0 A critical undamped"
+    )
+    print(f"wrote {', '.join(str(f) for f in files)}")
+    failed = any("error" in merit[n] for n in names)
+    return EXIT_FAILED if failed else EXIT_OK
 
 
 # -- parser ----------------------------------------------------------------------------------
@@ -480,7 +604,7 @@ class _Formatter(argparse.RawDescriptionHelpFormatter):
 
 
 EPILOG = f"""\
-built-in examples: {", ".join(EXAMPLES)}
+built-in examples: {", ".join(EXAMPLES)} (NAME:finite: on finite-length film bearings)
 every command writes its files into the folder --out (default: out)
 exit codes: 0 done, 2 bad input, 3 computation failed, 4 unexpected error, 130 interrupted
 """
@@ -589,6 +713,14 @@ def build_parser() -> argparse.ArgumentParser:
             name, help=help, description=help + ".", epilog=EPILOG, formatter_class=_Formatter
         )
 
+    c = command(
+        "demo", "Demonstrations on built-in rotors (mr-damper: run-ups with and without current)"
+    )
+    c.add_argument("name", choices=["mr-damper"], help="the demonstration")
+    _common(c, quick="shorter run-ups with fewer steps per revolution (a smoke test)")
+    _progress(c)
+    c.set_defaults(func=_cmd_demo)
+
     c = command("campbell", "Campbell diagram and critical speeds of a model")
     _model(c)
     c.add_argument("--max-rpm", type=_positive, default=30000.0, help="highest speed [rpm]")
@@ -606,6 +738,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = command("simulate", "nonlinear time response of a model")
     _model(s)
+    _current_option(s)
     s.add_argument(
         "--speed", type=_positive, default=100.0, help="running speed [rad/s, or rpm with --rpm]"
     )
@@ -699,6 +832,76 @@ def build_parser() -> argparse.ArgumentParser:
     _common(w, quick="at most 3 values and short records (a smoke test)")
     w.set_defaults(func=_cmd_sweep)
 
+    c = command(
+        "continue",
+        "continuation: branches of periodic orbits or equilibria, stable and unstable, with their "
+        "folds, period doublings, Neimark-Sacker and Hopf points",
+    )
+    _model(c)
+    c.add_argument(
+        "--parameter",
+        default="speed",
+        help="continued parameter: speed, or a model path such as couplings[0].radial_offset, "
+        "bearings[1].current, disks[0].unbalance (SI units)",
+    )
+    c.add_argument(
+        "--start",
+        type=_number(),
+        required=True,
+        help="first parameter value (SI; rad/s for speed, rpm with --rpm)",
+    )
+    c.add_argument(
+        "--stop",
+        type=_number(),
+        required=True,
+        help="last parameter value (SI; rad/s for speed, rpm with --rpm)",
+    )
+    c.add_argument(
+        "--speed",
+        type=_positive,
+        default=None,
+        help="running speed [rad/s, rpm with --rpm] for a model parameter",
+    )
+    c.add_argument("--rpm", action="store_true", help="speeds (and a speed range) in rpm")
+    c.add_argument(
+        "--node", type=_count(0, 10**6), default=0, help="node whose orbit measures are kept"
+    )
+    c.add_argument(
+        "--kind",
+        choices=["auto", "periodic", "equilibrium"],
+        default="auto",
+        help="periodic orbits (forced rotors), equilibria (unforced), or auto",
+    )
+    c.add_argument("--period", type=_count(1, 64), default=1, help="revolutions of a forced orbit")
+    c.add_argument(
+        "--steps-per-rev",
+        type=_count(8, 65_536),
+        default=256,
+        help="time steps per revolution (per period of a limit cycle)",
+    )
+    c.add_argument("--max-points", type=_count(1, 100_000), default=200, help="points per branch")
+    c.add_argument("--max-branches", type=_count(1, 100), default=8, help="branches in all")
+    c.add_argument(
+        "--step",
+        type=_positive,
+        default=0.02,
+        help="first arclength step [fraction of the parameter range]",
+    )
+    c.add_argument(
+        "--max-step",
+        type=_positive,
+        default=0.1,
+        help="largest arclength step [fraction of the parameter range]",
+    )
+    c.add_argument(
+        "--no-switch",
+        action="store_true",
+        help="do not start branches at period-doubling and Hopf points",
+    )
+    _progress(c)
+    _common(c, quick="64 steps per revolution and at most 15 points per branch")
+    c.set_defaults(func=_cmd_continue)
+
     wf = command("waterfall", "waterfall (cascade): steady spectra over a speed range")
     _model(wf)
     wf.add_argument(
@@ -717,6 +920,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     ru = command("runup", "run-up: response under a linear speed ramp")
     _model(ru)
+    _current_option(ru)
     ru.add_argument(
         "--start",
         type=_number(0.0, strict=False),
@@ -745,6 +949,13 @@ def build_parser() -> argparse.ArgumentParser:
         "target",
         choices=["fig6", "fig7", "fig9", "fig10", "fig11", "fig13", "fig14", "all"],
         help="figure to reproduce, or all",
+    )
+    rp.add_argument(
+        "--film",
+        choices=["short", "finite"],
+        default="short",
+        help="film model of the journal bearings: the paper's short bearings, or finite-length "
+        "films of the same geometry (files suffixed _finite)",
     )
     _common(rp, quick="reduced runs (fewer points, shorter records)")
     rp.set_defaults(func=_cmd_reproduce)

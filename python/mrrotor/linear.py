@@ -31,6 +31,8 @@ def _sparse_matrices(core) -> dict:
     out = {k: sp.csr_matrix((d[k][0], (d[k][1], d[k][2])), shape=(n, n)) for k in "MCGK"}
     out["W"] = np.asarray(d["W"])
     return out
+
+
 OVERDAMPED = 0.999  # damping ratio from which a complex pair counts as an overdamped motion
 
 
@@ -280,7 +282,9 @@ def _sparse_eigen(mats: dict, speed: float, n_modes: int):
     B = sp.bmat([[eye, None], [None, M]], format="csc")
     sigma = 1j * wc
     lu = spla.splu((A - sigma * B).astype(complex).tocsc())
-    op = spla.LinearOperator((2 * n, 2 * n), matvec=lambda x: lu.solve((B @ x).astype(complex)), dtype=complex)
+    op = spla.LinearOperator(
+        (2 * n, 2 * n), matvec=lambda x: lu.solve((B @ x).astype(complex)), dtype=complex
+    )
     k = min(n_modes + 6, 2 * n - 2)
     for ncv in (max(2 * k + 1, 40), 120):
         try:

@@ -107,7 +107,7 @@ pub(super) struct Level {
     pub hw: Vec<f64>,
     /// K_hat^-1 [e_x, e_y] per unbalance: n x 2 nu
     pub hu: Vec<f64>,
-    /// K_hat^-1 P_B: n x nb
+    /// K_hat^-1 P_B: n x nb (P_B: the columns e_d, or e_d - e_s for a bearing on a support)
     pub z: Vec<f64>,
     /// Z_BB: nb x nb
     pub s: Vec<f64>,
@@ -121,14 +121,16 @@ pub(super) struct Level {
 }
 
 impl Level {
-    /// Factorize K_hat for (dt, speed) and build the operators. `bd`: the bearing DOFs,
-    /// `ext_rows`: the DOFs of the external load's columns (empty without one), `with_g`: keep
-    /// K_hat^-1 G.
+    /// Factorize K_hat for (dt, speed) and build the operators. `band`: the band model (None:
+    /// dense operators), `bd`: the bearing DOFs, `bs`: the support DOF each of them is relative
+    /// to (None: ground; the force's column is then e_d - e_s), `ext_rows`: the DOFs of the
+    /// external load's columns (empty without one), `with_g`: keep K_hat^-1 G.
     #[allow(clippy::too_many_arguments)]
     pub fn build(
         asm: &Assembled,
         band: Option<&BandModel>,
         bd: &[usize],
+        bs: &[Option<usize>],
         ext_rows: &[usize],
         with_g: bool,
         sc: &Scheme,
@@ -136,13 +138,13 @@ impl Level {
         speed: f64,
     ) -> Result<Level, Fail> {
         match band {
-            Some(model) => Self::build_band(asm, model, bd, sc, dt, speed),
-            None => Self::build_dense(asm, bd, ext_rows, with_g, sc, dt, speed),
+            Some(model) => Self::build_band(asm, model, bd, bs, sc, dt, speed),
+            None => Self::build_dense(asm, bd, bs, ext_rows, with_g, sc, dt, speed),
         }
     }
 
     /// The band path: the LU of K_hat and Z = K_hat^-1 P_B by nb band solves.
-    fn build_band(asm: &Assembled, model: &BandModel, bd: &[usize], sc: &Scheme, dt: f64, speed: f64) -> Result<Level, Fail> {
+    fn build_band(asm: &Assembled, model: &BandModel, bd: &[usize], bs: &[Option<usize>], sc: &Scheme, dt: f64, speed: f64) -> Result<Level, Fail> {
         let n = asm.n_dof;
         let c = Coefs::new(dt, sc);
         let bl = BandLevel::new(asm, model, &c, speed).map_err(|_| Fail::Singular { dt, speed })?;
@@ -151,6 +153,9 @@ impl Level {
         for (k, &dof) in bd.iter().enumerate() {
             let col = &mut z[k * n..(k + 1) * n];
             col[dof] = 1.0;
+            if let Some(sd) = bs[k] {
+                col[sd] -= 1.0;
+            }
             model.solve_original(&bl.lu, col);
         }
         if z.iter().any(|x| !x.is_finite()) {
@@ -159,13 +164,14 @@ impl Level {
         let mut s = vec![0.0; nb * nb];
         for j in 0..nb {
             for (i, &dof) in bd.iter().enumerate() {
-                s[j * nb + i] = z[j * n + dof];
+                s[j * nb + i] = z[j * n + dof] - bs[i].map_or(0.0, |sd| z[j * n + sd]);
             }
         }
         Ok(Level { dt, speed, c, md: vec![], y: vec![], hw: vec![], hu: vec![], z, s, kinv: vec![], eqv: vec![], band: Some(bl) })
     }
 
-    fn build_dense(asm: &Assembled, bd: &[usize], ext_rows: &[usize], with_g: bool, sc: &Scheme, dt: f64, speed: f64) -> Result<Level, Fail> {
+    #[allow(clippy::too_many_arguments)]
+    fn build_dense(asm: &Assembled, bd: &[usize], bs: &[Option<usize>], ext_rows: &[usize], with_g: bool, sc: &Scheme, dt: f64, speed: f64) -> Result<Level, Fail> {
         let n = asm.n_dof;
         let c = Coefs::new(dt, sc);
         let (m, g, k, cm) = (asm.m.to_dense(), asm.g.to_dense(), asm.k.to_dense(), asm.c.to_dense());
@@ -202,6 +208,9 @@ impl Level {
         let cz = cw + 1 + 2 * nu;
         for (k, &dof) in bd.iter().enumerate() {
             rhs[(dof, cz + k)] = 1.0;
+            if let Some(sd) = bs[k] {
+                rhs[(sd, cz + k)] -= 1.0;
+            }
         }
         let ck = cz + nb;
         for (k, &dof) in ext_rows.iter().enumerate() {
@@ -223,7 +232,7 @@ impl Level {
         let mut s = vec![0.0; nb * nb];
         for j in 0..nb {
             for (i, &dof) in bd.iter().enumerate() {
-                s[j * nb + i] = z[j * n + dof];
+                s[j * nb + i] = z[j * n + dof] - bs[i].map_or(0.0, |sd| z[j * n + sd]);
             }
         }
         Ok(Level { dt, speed, c, md, y: cols(2 * n, ny), hw: cols(cw, 1), hu: cols(cw + 1, 2 * nu), z, s, kinv: cols(ck, nk), eqv: vec![], band: None })

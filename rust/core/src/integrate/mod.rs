@@ -65,6 +65,7 @@
 //! `kernels` (dense kernels), [`options`], [`response`], [`load`], [`profile`].
 
 mod banded;
+pub mod current;
 pub mod error;
 mod kernels;
 pub mod level;
@@ -78,6 +79,7 @@ pub mod run;
 pub mod stepper;
 pub mod tangent;
 
+pub use current::CurrentSchedule;
 pub use error::{StepError, StepErrorKind};
 pub use options::{LinearAlgebra, NewmarkOptions, RecordOptions, Refactorization};
 pub use response::{InitialState, Outcome, Response, State, Stats};

@@ -2,6 +2,7 @@
 //! here, so that a bad value is an [`Error::InvalidModel`] naming it, never a hang or an
 //! allocation failure.
 
+use super::current::CurrentSchedule;
 use crate::error::{Error, Result};
 
 /// When to refactorize K_hat during a speed change. Accuracy does not depend on it (the speed
@@ -106,6 +107,10 @@ pub struct NewmarkOptions {
     pub max_steps: usize,
     /// Dense or band linear algebra (default: by model size).
     pub linear_algebra: LinearAlgebra,
+    /// Coil-current schedule per nonlinear bearing, in the order of the model's nonlinear
+    /// bearings (`None` or missing entries: the bearing's nominal current). Only current-driven
+    /// laws (MR films) may have one.
+    pub currents: Vec<Option<CurrentSchedule>>,
 }
 
 /// Upper bound of `max_iter` and `max_speed_passes`.
@@ -132,6 +137,7 @@ impl Default for NewmarkOptions {
             callback_every: 0,
             max_steps: 1 << 32,
             linear_algebra: LinearAlgebra::Auto,
+            currents: Vec::new(),
         }
     }
 }
@@ -187,6 +193,11 @@ impl NewmarkOptions {
         }
         if self.max_steps == 0 {
             return Err(Error::invalid("max_steps", 0, "must be >= 1"));
+        }
+        for (i, c) in self.currents.iter().enumerate() {
+            if let Some(c) = c {
+                c.validate().map_err(|e| e.within(&format!("currents[{i}].")))?;
+            }
         }
         Ok(())
     }

@@ -17,6 +17,7 @@ use faer::linalg::solvers::{PartialPivLu, Solve};
 use faer::Mat;
 
 use super::banded::BandModel;
+use super::current::CurrentSchedule;
 use super::error::{BearingFailure, StepError, StepErrorKind};
 use super::kernels::{gemv_add, gemv_add_sparse};
 use super::level::{same_dt, Level, LevelCache, Scheme};
@@ -26,7 +27,7 @@ use super::options::{NewmarkOptions, Refactorization, DENSE_MAX_DOF};
 use super::profile::{RunClock, SpeedProfile};
 use super::response::{InitialState, State, Stats};
 use super::tangent::SubstepRecord;
-use crate::bearing::JournalState;
+use crate::bearing::{JournalState, Operating};
 use crate::error::{Error, Result};
 use crate::fe::assemble::Assembled;
 use crate::linalg::BandMatrix;
@@ -55,6 +56,8 @@ pub struct Stepper<'a> {
     pub(super) n: usize,
     /// bearing DOFs: [x0, y0, x1, y1, ...]
     pub(super) bd: Vec<usize>,
+    /// per bearing DOF: the support DOF the bearing state is relative to (None: ground)
+    pub(super) bs: Vec<Option<usize>>,
     /// per bearing: (increment tolerance, residual tolerance), m
     pub(super) tol: Vec<(f64, f64)>,
     /// per bearing: clearance used for the step limiter (m, may be infinite)
@@ -111,6 +114,11 @@ pub struct Stepper<'a> {
     pub(super) tracking: bool,
     pub(super) records: Vec<SubstepRecord>,
     pub(super) n_records: usize,
+    /// per bearing: the coil current of the step being taken, A (the nominal one without a
+    /// schedule)
+    pub(super) cur: Vec<f64>,
+    /// (bearing, schedule) of the bearings with a current schedule
+    pub(super) schedules: Vec<(usize, CurrentSchedule)>,
 }
 
 impl<'a> Stepper<'a> {
@@ -131,6 +139,7 @@ impl<'a> Stepper<'a> {
             return Err(Error::invalid("gravity", asm.gravity.len(), format!("must have length {n}")));
         }
         let mut bd = Vec::new();
+        let mut bs = Vec::new();
         let mut tol = Vec::new();
         let mut clearance = Vec::new();
         for (i, b) in asm.bearings.iter().enumerate() {
@@ -140,8 +149,15 @@ impl<'a> Stepper<'a> {
             if bd.contains(&b.dof_x) || bd.contains(&b.dof_y) {
                 return Err(Error::invalid(format!("bearings[{i}].dof_x"), b.dof_x, "two nonlinear bearings share a DOF"));
             }
+            if let Some((sx, sy)) = b.support {
+                if sx >= n || sy >= n || sx == sy || [sx, sy].iter().any(|d| *d == b.dof_x || *d == b.dof_y) {
+                    return Err(Error::invalid(format!("bearings[{i}].support"), format!("{sx}/{sy}"), "invalid support DOFs"));
+                }
+            }
             bd.push(b.dof_x);
             bd.push(b.dof_y);
+            bs.push(b.support.map(|s| s.0));
+            bs.push(b.support.map(|s| s.1));
             let c = b.law.clearance();
             let scale = if c.is_finite() && c > 0.0 { c } else { opts.reference_length };
             tol.push((opts.newton_rel_tol * scale, opts.residual_rel_tol * scale));
@@ -157,6 +173,27 @@ impl<'a> Stepper<'a> {
                 return Err(Error::invalid("record.dofs", bad, format!("the model has DOFs 0..{}", n - 1)));
             }
         }
+        if opts.currents.len() > asm.bearings.len() {
+            return Err(Error::invalid(
+                "currents",
+                format!("{} schedules", opts.currents.len()),
+                format!("the model has {} nonlinear bearings", asm.bearings.len()),
+            ));
+        }
+        let mut schedules = Vec::new();
+        for (i, c) in opts.currents.iter().enumerate() {
+            if let Some(c) = c {
+                if !asm.bearings[i].law.is_current_driven() {
+                    return Err(Error::invalid(
+                        format!("currents[{i}]"),
+                        asm.bearings[i].law.name(),
+                        "has no coil: a current schedule applies to MR bearings and MR dampers only",
+                    ));
+                }
+                schedules.push((i, c.clone()));
+            }
+        }
+        let cur = asm.bearings.iter().map(|b| b.law.nominal_current()).collect();
         let speed_tol = tol.iter().map(|t| t.0).fold(opts.newton_rel_tol * opts.reference_length, f64::min);
         let g_is_zero = asm.g.is_zero();
         let nb = bd.len();
@@ -213,13 +250,29 @@ impl<'a> Stepper<'a> {
             jv: vec![[[0.0; 2]; 2]; nb / 2],
             jmat: vec![0.0; nb * nb],
             bd,
+            bs,
             scheme,
             opts,
             stats: Stats::default(),
             tracking: false,
             records: Vec::new(),
             n_records: 0,
+            cur,
+            schedules,
         })
+    }
+
+    /// Set the coil currents of the bearings with a schedule for time `t` (s) at speed `w`.
+    #[inline]
+    pub(super) fn set_currents(&mut self, t: f64, w: f64) {
+        for (i, s) in &self.schedules {
+            self.cur[*i] = s.current(t, w);
+        }
+    }
+
+    /// The coil current of every nonlinear bearing at the current state, A.
+    pub fn currents(&self) -> &[f64] {
+        &self.cur
     }
 
     /// Add a time-dependent load (called once per step and substep at the new time).
@@ -425,10 +478,12 @@ impl<'a> Stepper<'a> {
 
     /// Bearing forces at the current state and the acceleration from the equation of motion,
     /// M a = W + F_u + F_ext - D v - K q + P_B F_b.
+    #[allow(clippy::needless_range_loop)]
     fn initial_acceleration(&mut self) -> Result<()> {
         let n = self.n;
         let asm = self.asm;
         let (phi, w, dw) = self.clock.eval(self.t);
+        self.set_currents(self.t, w);
         let mut rhs = asm.gravity.clone();
         for u in &asm.unbalances {
             let (s, c) = (phi + u.phase).sin_cos();
@@ -443,15 +498,16 @@ impl<'a> Stepper<'a> {
             }
         }
         for (i, b) in asm.bearings.iter().enumerate() {
-            let s = JournalState { x: self.x[b.dof_x], y: self.x[b.dof_y], vx: self.x[n + b.dof_x], vy: self.x[n + b.dof_y] };
-            let f = b.law.force(&s, w).map_err(|e| Error::Simulation {
+            let s = b.relative(&self.x[..n], &self.x[n..2 * n]);
+            let f = b.law.force_at(&s, Operating { speed: w, current: self.cur[i] }).map_err(|e| Error::Simulation {
                 time: self.t,
                 reason: format!("initial state rejected by {}: {e}; {}", b.law.name(), fmt_state(&s, self.clearance[i])),
             })?;
             self.fb[2 * i] = f[0];
             self.fb[2 * i + 1] = f[1];
-            rhs[b.dof_x] += f[0];
-            rhs[b.dof_y] += f[1];
+            for (k, (d, sign)) in b.dofs().into_iter().enumerate() {
+                rhs[d] += sign * f[k % 2];
+            }
         }
         let (q, v) = self.x[..2 * n].split_at(n);
         asm.k.mul_add(&mut rhs, -1.0, q);
@@ -514,7 +570,7 @@ impl<'a> Stepper<'a> {
         };
         if !ok {
             let ext = self.ext_cols();
-            let level = Level::build(self.asm, self.band.as_ref(), &self.bd, &ext, need_y, &self.scheme, dt, w)?;
+            let level = Level::build(self.asm, self.band.as_ref(), &self.bd, &self.bs, &ext, need_y, &self.scheme, dt, w)?;
             self.stats.factorizations += 1;
             *self.levels.slot(set, lvl) = Some(level);
         }
@@ -575,11 +631,13 @@ impl<'a> Stepper<'a> {
         self.step_impl(set, lvl, t_from, t_to, h)
     }
 
+    #[allow(clippy::needless_range_loop)]
     #[inline(always)]
     fn step_impl(&mut self, set: usize, lvl: usize, t_from: f64, t_to: f64, h: f64) -> std::result::Result<usize, Fail> {
         let n = self.n;
         let (phi, w, dw) = self.clock.eval(t_to);
         let dt = t_to - t_from;
+        self.set_currents(t_to, w);
         self.ensure_level(set, lvl, h, w)?;
         let lv = self.levels.get(set, lvl).expect("level built");
         let c = lv.c;
@@ -680,9 +738,11 @@ impl<'a> Stepper<'a> {
                 }
             }
         }
-        // v_{n+1} = a1 q_{n+1} + vc on the bearing DOFs
+        // v_{n+1} = a1 q_{n+1} + vc on the bearing DOFs (relative to a support)
         for (k, &d) in self.bd.iter().enumerate() {
-            self.vc[k] = -c.a1 * self.x[d] - c.a4 * self.x[n + d] - c.a5 * self.x[2 * n + d];
+            let x = &self.x;
+            let rel = |o: usize| x[o + d] - self.bs[k].map_or(0.0, |s| x[o + s]);
+            self.vc[k] = -c.a1 * rel(0) - c.a4 * rel(n) - c.a5 * rel(2 * n);
         }
 
         // the speed enters only through G
@@ -730,7 +790,7 @@ impl<'a> Stepper<'a> {
                     break;
                 }
                 for (k, &d) in self.bd.iter().enumerate() {
-                    self.qb[k] += self.corr[d] - self.qlin[d];
+                    self.qb[k] += self.corr[d] - self.qlin[d] - self.bs[k].map_or(0.0, |s| self.corr[s] - self.qlin[s]);
                 }
             }
             if !converged {

@@ -205,6 +205,7 @@ impl BandLu {
         Ok(lu)
     }
 
+    #[allow(clippy::needless_range_loop)]
     fn make_rows(&mut self) {
         let (n, kl, ku, w) = (self.n, self.kl, self.ku, self.w);
         let kv = kl + ku;
@@ -288,6 +289,7 @@ impl BandLu {
     }
 
     /// The row-form solve for any row width.
+    #[allow(clippy::needless_range_loop)]
     fn solve_rows_any(&self, v: &mut [f64]) {
         let (n, w) = (self.n, self.w);
         for i in 0..n {
@@ -322,6 +324,7 @@ impl BandLu {
     }
 
     /// `gbtrs`: the row swaps and multipliers column by column, then U.
+    #[allow(clippy::needless_range_loop)]
     fn solve_pivoted(&self, x: &mut [f64]) {
         let (n, kl, ku) = (self.n, self.kl, self.ku);
         let kv = kl + ku;

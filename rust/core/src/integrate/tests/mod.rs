@@ -1,4 +1,6 @@
+mod current;
 mod newmark;
+mod supports;
 mod stepper;
 mod tangent;
 mod banded;
