@@ -12,6 +12,7 @@ fn bearings(cr: &mut Criterion) {
     let speed = 500.0;
     let short = ShortBearing::new(&ShortBearingSpec {
         node: 0,
+        support: None,
         radius: 11.5e-3,
         length: 14e-3,
         clearance: 0.42e-3,
@@ -24,6 +25,7 @@ fn bearings(cr: &mut Criterion) {
 
     let mr_spec = MrBearingSpec {
         node: 0,
+        support: None,
         radius: 33.35e-3,
         length: 0.1,
         clearance: 10e-6,

@@ -104,6 +104,7 @@ fn hand_built_rotor(n_bearings: usize) -> Assembled {
             node,
             dof_x: 4 * node,
             dof_y: 4 * node + 1,
+            support: None,
             law: Box::new(CubicLaw { k1: 5e6, k3: 5e14, kc: 1e6, cd: 2e3, clearance: 1e-4 }),
         })
         .collect();
@@ -133,7 +134,7 @@ fn table1_rotor(radial_offset: f64) -> Assembled {
         Shaft::from_elements(&elements)
     };
     let bearing = |node| {
-        BearingSpec::Short(ShortBearingSpec { node, radius: 0.0115, length: 0.014, clearance: 0.00042, viscosity: 0.2 })
+        BearingSpec::Short(ShortBearingSpec { node, support: None, radius: 0.0115, length: 0.014, clearance: 0.00042, viscosity: 0.2 })
     };
     let spec = RotorSpec {
         shafts: vec![shaft([0.25, 0.25, 0.08]), shaft([0.08, 0.25, 0.25])],
@@ -149,6 +150,7 @@ fn table1_rotor(radial_offset: f64) -> Assembled {
         damping_beta: 2.5e-4,
         gravity: 9.81,
         misalignment_model: Default::default(),
+        ..Default::default()
     };
     assemble(&spec).expect("Table 1 rotor")
 }
@@ -161,6 +163,7 @@ fn table2_rotor(current: f64) -> Assembled {
     let bearing = |node| {
         BearingSpec::Mr(MrBearingSpec {
             node,
+            support: None,
             radius: 0.03335,
             length: 0.1,
             clearance: 1e-5,
@@ -191,6 +194,7 @@ fn table2_rotor(current: f64) -> Assembled {
         damping_beta: 2.5e-4,
         gravity: 9.81,
         misalignment_model: Default::default(),
+        ..Default::default()
     };
     assemble(&spec).expect("Table 2 rotor")
 }

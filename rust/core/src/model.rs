@@ -23,6 +23,14 @@ use crate::bearing;
 use crate::error::{show, Error, Result};
 use crate::fe::beam;
 
+mod element;
+mod supports;
+mod tabulated;
+
+pub use element::{ElementOptions, Indices, Layer, LayerSection, ShearCoefficient, Span, MAX_LAYER_ELEMENTS};
+pub use supports::{PointMass, Support};
+pub use tabulated::{Extrapolation, Interpolation, TabulatedBearingSpec, MAX_TABLE_SPEEDS, TABLE_NAMES};
+
 // ---------------------------------------------------------------------------------------------
 // checks
 
@@ -114,13 +122,18 @@ impl<T> PerElement<T> {
         }
     }
 
-    /// Check that a list has `n` values.
+    /// Check that a list has `n` values (one per element).
     fn check_len(&self, n: usize, field: &str) -> Result<()> {
+        self.check_count(n, field, "element")
+    }
+
+    /// Check that a list has `n` values, one per `unit` ("element", "speed").
+    fn check_count(&self, n: usize, field: &str, unit: &str) -> Result<()> {
         match self {
             PerElement::Each(v) if v.len() != n => Err(Error::invalid(
                 field,
                 format!("{} values", v.len()),
-                format!("give one value for every element or a list of {n} (one per element)"),
+                format!("give one value for every {unit} or a list of {n} (one per {unit})"),
             )),
             _ => Ok(()),
         }
@@ -201,6 +214,30 @@ pub struct Element {
 /// of it, while a diameter or density off by hundreds of orders would make M or K singular.
 pub const REPRESENTABLE: (f64, f64) = (1e-60, 1e60);
 
+/// The mass, bending and shear stiffness and rotary inertia of one layer of an element (at its
+/// mid-section) lie in [`REPRESENTABLE`].
+fn representable(who: &str, layer: &LayerSection, length: f64) -> Result<()> {
+    let s = beam::layer_section(layer, length, true);
+    let m = &layer.material;
+    let (lo, hi) = REPRESENTABLE;
+    let quantities = [
+        ("mass", m.density * s.area * length, "kg"),
+        ("bending stiffness E I / l^3", m.youngs_modulus * s.second_moment / length.powi(3), "N/m"),
+        ("shear stiffness kappa G A / l", s.kappa * m.shear_modulus() * s.area / length, "N/m"),
+        ("rotary inertia rho I l", m.density * s.second_moment * length, "kg m^2"),
+    ];
+    for (what, v, unit) in quantities {
+        if !(v.is_finite() && v >= lo && v <= hi) {
+            return Err(Error::invalid(
+                who,
+                format!("{what} {} {unit}", show(v)),
+                format!("outside the representable range {lo:e}..{hi:e}: check the units of the length, diameters, density and modulus"),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Reference steel for the plausibility warnings: 7850 kg/m^3, 210 GPa.
 pub const STEEL: (f64, f64) = (7850.0, 210e9);
 
@@ -216,28 +253,92 @@ pub const STIFFNESS_RATIO: (f64, f64) = (1e-4, 10.0);
 pub const MAX_PLAUSIBLE: (f64, f64) = (5.0, 50.0);
 
 /// A shaft segment of Timoshenko beam elements, left to right (stepped: per-element values).
+///
+/// Per element (one value for all or a list): diameters and material; a conical element has
+/// right-end diameters (`outer_diameters_right`, `inner_diameters_right`, default: uniform);
+/// the effects its matrices include (`shear_deformation`, `rotary_inertia`, `gyroscopic`, all
+/// on by default) and the `shear_coefficient` (None: Cowper's formula for the hollow circle,
+/// "hutchinson", or a number). `layers` stack further sections (sleeves, hubs) on elements.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Shaft {
     /// m, one per element, left to right.
     pub element_lengths: Vec<f64>,
-    /// m
+    /// m (at the left node of a conical element)
     pub outer_diameters: PerElement<f64>,
     /// m (0: solid)
     #[serde(default)]
     pub inner_diameters: PerElement<f64>,
     pub material: PerElement<Material>,
+    /// m, at the right node (conical elements); None: equal to `outer_diameters`
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub outer_diameters_right: Option<PerElement<f64>>,
+    /// m, at the right node; None: equal to `inner_diameters`
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inner_diameters_right: Option<PerElement<f64>>,
+    #[serde(default = "PerElement::on")]
+    pub shear_deformation: PerElement<bool>,
+    #[serde(default = "PerElement::on")]
+    pub rotary_inertia: PerElement<bool>,
+    #[serde(default = "PerElement::on")]
+    pub gyroscopic: PerElement<bool>,
+    #[serde(default)]
+    pub shear_coefficient: PerElement<ShearCoefficient>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub layers: Vec<Layer>,
 }
 
 impl Shaft {
-    /// The shaft made of these elements (per-element lists).
+    /// The shaft made of these uniform elements (per-element lists, default options).
     pub fn from_elements(elements: &[Element]) -> Self {
         Shaft {
             element_lengths: elements.iter().map(|e| e.length).collect(),
             outer_diameters: PerElement::Each(elements.iter().map(|e| e.outer_diameter).collect()),
             inner_diameters: PerElement::Each(elements.iter().map(|e| e.inner_diameter).collect()),
             material: PerElement::Each(elements.iter().map(|e| e.material).collect()),
+            outer_diameters_right: None,
+            inner_diameters_right: None,
+            shear_deformation: PerElement::on(),
+            rotary_inertia: PerElement::on(),
+            gyroscopic: PerElement::on(),
+            shear_coefficient: PerElement::default(),
+            layers: vec![],
         }
+    }
+
+    /// The spans (elements with all their layers and options), left to right (after
+    /// [`Shaft::validate`]: one per length).
+    pub fn spans(&self) -> Vec<Span> {
+        let n = self.n_elements();
+        let mut out: Vec<Span> = (0..n)
+            .filter_map(|i| {
+                let (ol, il) = (*self.outer_diameters.at(i)?, *self.inner_diameters.at(i)?);
+                let right = |r: &Option<PerElement<f64>>, left: f64| r.as_ref().and_then(|r| r.at(i).copied()).unwrap_or(left);
+                let base = LayerSection {
+                    outer: (ol, right(&self.outer_diameters_right, ol)),
+                    inner: (il, right(&self.inner_diameters_right, il)),
+                    material: *self.material.at(i)?,
+                    mass_only: false,
+                    shear_coefficient: *self.shear_coefficient.at(i)?,
+                };
+                let options = ElementOptions {
+                    shear_deformation: *self.shear_deformation.at(i)?,
+                    rotary_inertia: *self.rotary_inertia.at(i)?,
+                    gyroscopic: *self.gyroscopic.at(i)?,
+                };
+                Some(Span { length: self.element_lengths[i], layers: vec![base], options })
+            })
+            .collect();
+        for layer in &self.layers {
+            let (outer, inner) = layer.diameters();
+            for &e in &layer.elements.0 {
+                if let Some(span) = out.get_mut(e) {
+                    let kappa = layer.shear_coefficient.unwrap_or(span.layers[0].shear_coefficient);
+                    span.layers.push(LayerSection { outer, inner, material: layer.material, mass_only: layer.mass_only, shear_coefficient: kappa });
+                }
+            }
+        }
+        out
     }
 
     pub fn n_elements(&self) -> usize {
@@ -295,24 +396,52 @@ impl Shaft {
                     format!("must be smaller than the outer diameter {}", show(e.outer_diameter)),
                 ));
             }
-            let s = beam::section(e);
-            let (lo, hi) = REPRESENTABLE;
-            let quantities = [
-                ("mass", e.material.density * s.area * e.length, "kg"),
-                ("bending stiffness E I / l^3", e.material.youngs_modulus * s.second_moment / e.length.powi(3), "N/m"),
-                ("shear stiffness kappa G A / l", s.kappa * e.material.shear_modulus() * s.area / e.length, "N/m"),
-                ("rotary inertia rho I l", e.material.density * s.second_moment * e.length, "kg m^2"),
-            ];
-            for (what, v, unit) in quantities {
-                if !(v.is_finite() && v >= lo && v <= hi) {
-                    return Err(Error::invalid(
-                        format!("{path}element {i}"),
-                        format!("{what} {} {unit}", show(v)),
-                        format!(
-                            "outside the representable range {lo:e}..{hi:e}: check the units of the length, diameters, density and modulus"
-                        ),
-                    ));
-                }
+        }
+        let (for_, fir) = (f("outer_diameters_right"), f("inner_diameters_right"));
+        if let Some(r) = &self.outer_diameters_right {
+            r.check_len(n, &for_)?;
+            for (p, &d) in r.entries(&for_, n) {
+                positive(&p, d)?;
+            }
+        }
+        if let Some(r) = &self.inner_diameters_right {
+            r.check_len(n, &fir)?;
+            for (p, &d) in r.entries(&fir, n) {
+                non_negative(&p, d)?;
+            }
+        }
+        for name in ["shear_deformation", "rotary_inertia", "gyroscopic"] {
+            let flags = match name {
+                "shear_deformation" => &self.shear_deformation,
+                "rotary_inertia" => &self.rotary_inertia,
+                _ => &self.gyroscopic,
+            };
+            flags.check_len(n, &f(name))?;
+        }
+        let fk = f("shear_coefficient");
+        self.shear_coefficient.check_len(n, &fk)?;
+        for (p, k) in self.shear_coefficient.entries(&fk, n) {
+            k.validate(&p)?;
+        }
+        for (j, layer) in self.layers.iter().enumerate() {
+            layer.validate(&f(&format!("layers[{j}].")), n)?;
+        }
+        for (i, span) in self.spans().iter().enumerate() {
+            let base = &span.layers[0];
+            if base.inner.1 >= base.outer.1 {
+                let p = match &self.inner_diameters_right {
+                    Some(r) => r.entries(&fir, n).nth(i).map(|(p, _)| p).unwrap_or_else(|| fir.clone()),
+                    None => self.inner_diameters.entries(&fi, n).nth(i).map(|(p, _)| p).unwrap_or_else(|| fi.clone()),
+                };
+                return Err(Error::invalid_number(
+                    p,
+                    base.inner.1,
+                    format!("must be smaller than the outer diameter {} at the right node", show(base.outer.1)),
+                ));
+            }
+            for (k, layer) in span.layers.iter().enumerate() {
+                let who = if k == 0 { format!("{path}element {i}") } else { format!("{path}element {i} layer {}", k - 1) };
+                representable(&who, layer, span.length)?;
             }
         }
         Ok(())
@@ -356,6 +485,27 @@ impl Shaft {
                     show(d),
                     show(e.length)
                 ));
+            }
+        }
+        let spans = self.spans();
+        for (j, layer) in self.layers.iter().enumerate() {
+            let ((o, or), (i, ir)) = layer.diameters();
+            if o.max(or) > MAX_PLAUSIBLE.0 {
+                push(format!("layers[{j}]: outer diameter {} m is beyond any real rotor: in mm? (the model is in m)", show(o.max(or))));
+            }
+            if layer.mass_only {
+                continue;
+            }
+            for &e in &layer.elements.0 {
+                let Some(base) = spans.get(e).map(|s| s.layers[0]) else { continue };
+                if i < base.outer.0 || ir < base.outer.1 {
+                    push(format!(
+                        "layers[{j}] overlaps the section of element {e} (inner diameter {} m < outer diameter {} m): the overlapping material is counted twice",
+                        show(if i < base.outer.0 { i } else { ir }),
+                        show(if i < base.outer.0 { base.outer.0 } else { base.outer.1 })
+                    ));
+                    break;
+                }
             }
         }
         out
@@ -433,11 +583,15 @@ impl RigidCoupling {
     }
 }
 
-/// Linear bearing: 8 coefficients, force on the journal F = -K q - C q'.
+/// Linear bearing or seal: 8 coefficients and 4 mass coefficients, force on the journal
+/// F = -K q - C q' - M_b q''. With `support = k` it acts on the motion of the journal relative
+/// to support k, and opposite on the support.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct LinearBearing {
     pub node: usize,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub support: Option<usize>,
     #[serde(default)]
     pub kxx: f64,
     #[serde(default)]
@@ -454,9 +608,23 @@ pub struct LinearBearing {
     pub cyx: f64,
     #[serde(default)]
     pub cyy: f64,
+    /// kg (added mass, e.g. the fluid inertia of a seal)
+    #[serde(default)]
+    pub mxx: f64,
+    #[serde(default)]
+    pub mxy: f64,
+    #[serde(default)]
+    pub myx: f64,
+    #[serde(default)]
+    pub myy: f64,
 }
 
 impl LinearBearing {
+    /// (mxx, mxy, myx, myy), kg.
+    pub fn masses(&self) -> [f64; 4] {
+        [self.mxx, self.mxy, self.myx, self.myy]
+    }
+
     /// (name, value) of the 8 coefficients, N/m then N s/m.
     pub fn coefficients(&self) -> [(&'static str, f64); 8] {
         [
@@ -477,6 +645,9 @@ impl LinearBearing {
 #[serde(deny_unknown_fields)]
 pub struct ShortBearingSpec {
     pub node: usize,
+    /// support mass the bearing housing sits on (None: ground)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub support: Option<usize>,
     /// m (journal radius)
     pub radius: f64,
     /// m (axial length)
@@ -541,6 +712,9 @@ fn default_exponent() -> f64 {
 #[serde(deny_unknown_fields)]
 pub struct MrBearingSpec {
     pub node: usize,
+    /// support mass the bearing housing sits on (None: ground)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub support: Option<usize>,
     /// m
     pub radius: f64,
     /// m
@@ -619,12 +793,13 @@ impl MrBearingSpec {
 }
 
 /// Any bearing of the model, tagged by `kind`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum BearingSpec {
     Linear(LinearBearing),
     Short(ShortBearingSpec),
     Mr(MrBearingSpec),
+    Tabulated(TabulatedBearingSpec),
 }
 
 impl BearingSpec {
@@ -633,6 +808,17 @@ impl BearingSpec {
             BearingSpec::Linear(b) => b.node,
             BearingSpec::Short(b) => b.node,
             BearingSpec::Mr(b) => b.node,
+            BearingSpec::Tabulated(b) => b.node,
+        }
+    }
+
+    /// The support mass the bearing connects the journal to (None: ground).
+    pub fn support(&self) -> Option<usize> {
+        match self {
+            BearingSpec::Linear(b) => b.support,
+            BearingSpec::Short(b) => b.support,
+            BearingSpec::Mr(b) => b.support,
+            BearingSpec::Tabulated(b) => b.support,
         }
     }
 
@@ -642,18 +828,29 @@ impl BearingSpec {
             BearingSpec::Linear(_) => "linear",
             BearingSpec::Short(_) => "short",
             BearingSpec::Mr(_) => "mr",
+            BearingSpec::Tabulated(_) => "tabulated",
         }
     }
 
-    /// True for a bearing with a force law of its own (not assembled into K and C).
+    /// True for a bearing with a force law of its own (not assembled into K and C): the film
+    /// bearings, and the tabulated bearings whose coefficients follow the speed.
     pub fn is_nonlinear(&self) -> bool {
         !matches!(self, BearingSpec::Linear(_))
     }
 
-    /// Radial clearance, m (None for a linear bearing).
+    /// Mass coefficients (mxx, mxy, myx, myy), kg, assembled into M.
+    pub fn masses(&self) -> [f64; 4] {
+        match self {
+            BearingSpec::Linear(b) => b.masses(),
+            BearingSpec::Tabulated(b) => b.masses(),
+            _ => [0.0; 4],
+        }
+    }
+
+    /// Radial clearance, m (None for a linear or tabulated bearing).
     pub fn clearance(&self) -> Option<f64> {
         match self {
-            BearingSpec::Linear(_) => None,
+            BearingSpec::Linear(_) | BearingSpec::Tabulated(_) => None,
             BearingSpec::Short(b) => Some(b.clearance),
             BearingSpec::Mr(b) => Some(b.clearance),
         }
@@ -662,18 +859,22 @@ impl BearingSpec {
     /// Journal geometry (radius, length, clearance) of a film bearing.
     fn journal(&self) -> Option<(f64, f64, f64)> {
         match self {
-            BearingSpec::Linear(_) => None,
+            BearingSpec::Linear(_) | BearingSpec::Tabulated(_) => None,
             BearingSpec::Short(b) => Some((b.radius, b.length, b.clearance)),
             BearingSpec::Mr(b) => Some((b.radius, b.length, b.clearance)),
         }
     }
 
-    /// Ranges and the parameters of the force law (node indices are the rotor's business).
+    /// Ranges and the parameters of the force law (node and support indices are the rotor's
+    /// business).
     pub fn validate(&self, path: &str) -> Result<()> {
         let f = |n: &str| format!("{path}{n}");
         match self {
             BearingSpec::Linear(l) => {
                 for (n, v) in l.coefficients() {
+                    finite(&f(n), v)?;
+                }
+                for (n, v) in ["mxx", "mxy", "myx", "myy"].iter().zip(l.masses()) {
                     finite(&f(n), v)?;
                 }
             }
@@ -690,6 +891,7 @@ impl BearingSpec {
                 non_negative(&f("permeability"), m.permeability)?;
                 m.yield_law().map_err(|e| e.within(path))?;
             }
+            BearingSpec::Tabulated(t) => t.validate(path)?,
         }
         // the force law's own checks (derived constants representable)
         bearing::build(self).map_err(|e| e.within(path))?;
@@ -737,7 +939,7 @@ pub enum MisalignmentModel {
 // the rotor
 
 /// The whole rotor.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct RotorSpec {
     /// Left to right.
@@ -757,6 +959,12 @@ pub struct RotorSpec {
     pub gravity: f64,
     #[serde(default)]
     pub misalignment_model: MisalignmentModel,
+    /// Lumped masses at shaft nodes (no gyroscopic effect).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub point_masses: Vec<PointMass>,
+    /// Support masses with their own DOFs (x, y), numbered after the shaft's.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub supports: Vec<Support>,
 }
 
 /// The numbering of a rotor.
@@ -768,8 +976,10 @@ pub struct Topology {
     pub positions: Vec<f64>,
     /// First global node of each shaft.
     pub shaft_first_nodes: Vec<usize>,
-    /// Number of independent DOFs.
+    /// Number of independent DOFs: the shaft nodes' then two per support.
     pub n_dof: usize,
+    /// First DOF (x; y follows) of every support.
+    pub support_dof: Vec<usize>,
 }
 
 impl Topology {
@@ -781,6 +991,20 @@ impl Topology {
     pub fn dof(&self, node: usize, dir: usize) -> Option<usize> {
         (dir < 4).then_some(())?;
         self.node_dof.get(node).map(|b| b + dir)
+    }
+
+    /// Global DOF of support `k` in direction `dir` (0 = x, 1 = y), if both exist.
+    pub fn support_dof(&self, k: usize, dir: usize) -> Option<usize> {
+        (dir < 2).then_some(())?;
+        self.support_dof.get(k).map(|b| b + dir)
+    }
+
+    /// Every y DOF of a translational mass: the shaft nodes' and the supports'.
+    pub fn y_dofs(&self) -> Vec<usize> {
+        let mut out: Vec<usize> = self.node_dof.iter().map(|b| b + 1).collect();
+        out.dedup(); // flange nodes share their DOFs
+        out.extend(self.support_dof.iter().map(|b| b + 1));
+        out
     }
 }
 
@@ -850,7 +1074,9 @@ impl RotorSpec {
                 positions.push(z);
             }
         }
-        Topology { node_dof, positions, shaft_first_nodes: self.shaft_first_nodes(), n_dof: next }
+        let support_dof = (0..self.supports.len()).map(|k| next + 2 * k).collect();
+        let n_dof = next + 2 * self.supports.len();
+        Topology { node_dof, positions, shaft_first_nodes: self.shaft_first_nodes(), n_dof, support_dof }
     }
 
     /// Every check the core relies on, once: ranges of every field, list lengths, node indices,
@@ -882,11 +1108,29 @@ impl RotorSpec {
             }
             d.validate(&format!("disks[{i}]."))?;
         }
+        for (i, p) in self.point_masses.iter().enumerate() {
+            if p.node >= nn {
+                return Err(Error::invalid(format!("point_masses[{i}].node"), p.node, node_range(nn)));
+            }
+            p.validate(&format!("point_masses[{i}]."))?;
+        }
+        for (k, s) in self.supports.iter().enumerate() {
+            s.validate(&format!("supports[{k}]."))?;
+        }
         let mut owners: Vec<(usize, usize)> = Vec::new(); // (base DOF, bearing index)
         for (i, b) in self.bearings.iter().enumerate() {
             let node = b.node();
             if node >= nn {
                 return Err(Error::invalid(format!("bearings[{i}].node"), node, node_range(nn)));
+            }
+            if let Some(k) = b.support() {
+                if k >= self.supports.len() {
+                    let why = match self.supports.len() {
+                        0 => "the rotor has no supports".to_string(),
+                        n => format!("the rotor has supports 0..{}", n - 1),
+                    };
+                    return Err(Error::invalid(format!("bearings[{i}].support"), k, why));
+                }
             }
             b.validate(&format!("bearings[{i}]."))?;
             if b.is_nonlinear() {
@@ -898,10 +1142,15 @@ impl RotorSpec {
                     } else {
                         format!("bearings[{j}] acts on node {other}, the other flange node of the same rigid coupling (they share their DOFs)")
                     };
+                    let hint = if matches!(b, BearingSpec::Tabulated(_)) || matches!(self.bearings[j], BearingSpec::Tabulated(_)) {
+                        " (a tabulated bearing has a force law that follows the speed: give the coefficients of one node in one table)"
+                    } else {
+                        ""
+                    };
                     return Err(Error::invalid(
                         format!("bearings[{i}].node"),
                         node,
-                        format!("{why}: two nonlinear bearings cannot act on the same DOFs"),
+                        format!("{why}: two nonlinear bearings cannot act on the same DOFs{hint}"),
                     ));
                 }
                 owners.push((base, i));
@@ -951,7 +1200,39 @@ impl RotorSpec {
                 }
             }
         }
+        for (k, sup) in self.supports.iter().enumerate() {
+            let linked = self.bearings.iter().any(|b| b.support() == Some(k));
+            if !linked {
+                out.push(Warning {
+                    field: format!("supports[{k}]"),
+                    message: "no bearing connects a shaft node to this support (give a bearing `support = k`)".into(),
+                });
+            } else if !sup.grounded() {
+                out.push(Warning {
+                    field: format!("supports[{k}]"),
+                    message: "no stiffness to ground (kxx = kxy = kyx = kyy = 0): the support moves freely with the rotor".into(),
+                });
+            }
+        }
         out
+    }
+
+    /// The time integration runs nonlinear and speed-dependent (tabulated) bearings between a
+    /// journal and ground only, for now; the linear analyses take them on supports too.
+    pub fn check_time_integration(&self) -> Result<()> {
+        for (i, b) in self.bearings.iter().enumerate() {
+            if let (true, Some(k)) = (b.is_nonlinear(), b.support()) {
+                return Err(Error::invalid(
+                    format!("bearings[{i}].support"),
+                    k,
+                    format!(
+                        "the time integration does not run a {} bearing on a support mass yet (linear analyses do): put it on ground or use a linear bearing",
+                        b.kind()
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
 }
 

@@ -7,11 +7,13 @@
 //! beyond `max_eccentricity_ratio` is shortened so that it covers at most half of the remaining
 //! gap to the wall, so the iterates approach a high-eccentricity solution without touching the
 //! wall.
+//!
+//! A bearing on a support mass acts on the journal's displacement relative to the support and
+//! pushes the support back with the opposite force; its Jacobian enters J on the four DOFs.
 
 use faer::linalg::solvers::Solve;
 use faer::Mat;
 
-use crate::bearing::JournalState;
 use crate::error::{Error, Result};
 use crate::fe::assemble::Assembled;
 use crate::integrate::newmark::ExternalLoad;
@@ -37,12 +39,15 @@ impl Default for EquilibriumOptions {
     }
 }
 
-/// A nonlinear bearing linearised at the equilibrium: F ~ F0 - k dq - c dq'.
+/// A nonlinear bearing linearised at the equilibrium: F ~ F0 - k dq - c dq' (dq relative to
+/// the support for a bearing on one).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LinearizedBearing {
     pub name: String,
     pub node: usize,
-    /// journal position, m
+    /// DOFs (x, y) of the support the bearing sits on (None: ground)
+    pub support: Option<(usize, usize)>,
+    /// journal position relative to the bearing centre (the support on one), m
     pub x: f64,
     pub y: f64,
     pub eccentricity_ratio: f64,
@@ -92,11 +97,13 @@ fn evaluate(asm: &Assembled, load: &[f64], q: &[f64], speed: f64) -> Result<Eval
     let mut jac = Vec::with_capacity(asm.bearings.len());
     let mut forces = Vec::with_capacity(asm.bearings.len());
     let mut fb_norm = 0.0f64;
+    let zero = vec![0.0; n];
     for b in &asm.bearings {
-        let s = JournalState { x: q[b.dof_x], y: q[b.dof_y], vx: 0.0, vy: 0.0 };
+        let s = b.relative(q, &zero);
         let fj = b.law.force_jacobian(&s, speed)?;
-        r[b.dof_x] += fj.force[0];
-        r[b.dof_y] += fj.force[1];
+        for (k, (d, sign)) in b.dofs().into_iter().enumerate() {
+            r[d] += sign * fj.force[k % 2];
+        }
         fb_norm = fb_norm.max(fj.force[0].abs()).max(fj.force[1].abs());
         jac.push(fj.jac);
         forces.push(fj.force);
@@ -129,9 +136,14 @@ pub fn static_equilibrium(
     // the increment tolerance, or the rounding level of the largest displacement (a very soft
     // shaft sags by far more than the clearance)
     let inc_tol = |q: &[f64]| (opts.rel_tol * length).max(1e3 * f64::EPSILON * max_abs(q));
+    let zero = vec![0.0; n];
+    let rel = |q: &[f64], i: usize| {
+        let s = asm.bearings[i].relative(q, &zero);
+        (s.x, s.y)
+    };
     let ecc = |q: &[f64], i: usize| {
-        let b = &asm.bearings[i];
-        q[b.dof_x].hypot(q[b.dof_y]) / clearances[i]
+        let (x, y) = rel(q, i);
+        x.hypot(y) / clearances[i]
     };
     let mut q = vec![0.0; n];
     let mut ev = evaluate(asm, &load, &q, speed)
@@ -170,10 +182,10 @@ pub fn static_equilibrium(
         // J = K - P_B dF/dq P_B^T ; J dq = R
         let mut jm = asm.k.clone();
         for (b, j) in asm.bearings.iter().zip(&ev.jac) {
-            let d = [b.dof_x, b.dof_y];
-            for r in 0..2 {
-                for c in 0..2 {
-                    jm[(d[r], d[c])] -= j[r][c];
+            let d = b.dofs();
+            for (r, &(dr, sr)) in d.iter().enumerate() {
+                for (c, &(dc, sc)) in d.iter().enumerate() {
+                    jm[(dr, dc)] -= sr * sc * j[r % 2][c % 2];
                 }
             }
         }
@@ -191,8 +203,9 @@ pub fn static_equilibrium(
             let e0 = ecc(&q, i);
             let limit = opts.max_eccentricity_ratio.max(e0 + 0.5 * (1.0 - e0));
             let trial = |a: f64| {
-                let b = &asm.bearings[i];
-                (q[b.dof_x] + a * dq[b.dof_x]).hypot(q[b.dof_y] + a * dq[b.dof_y]) / ci
+                let qa: Vec<f64> = q.iter().zip(&dq).map(|(x, d)| x + a * d).collect();
+                let (x, y) = rel(&qa, i);
+                x.hypot(y) / ci
             };
             let mut k = 0;
             while trial(alpha) > limit && k < 60 {
@@ -291,10 +304,12 @@ fn finish(asm: &Assembled, q: Vec<f64>, iterations: usize, residual: f64, ev: &E
         .zip(&ev.forces)
         .zip(clearances)
         .map(|(((b, j), f), c)| {
-            let (x, y) = (q[b.dof_x], q[b.dof_y]);
+            let s = b.relative(&q, &vec![0.0; q.len()]);
+            let (x, y) = (s.x, s.y);
             LinearizedBearing {
                 name: b.law.name(),
                 node: b.node,
+                support: b.support,
                 x,
                 y,
                 eccentricity_ratio: x.hypot(y) / c,

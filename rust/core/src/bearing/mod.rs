@@ -7,6 +7,7 @@ pub mod linear;
 pub mod mr;
 pub mod pressure;
 pub mod short;
+pub mod tabulated;
 
 use crate::error::{Error, Result};
 use crate::model::BearingSpec;
@@ -37,6 +38,12 @@ pub trait Bearing: Send + Sync + std::fmt::Debug {
     fn force_jacobian(&self, s: &JournalState, speed: f64) -> Result<ForceJacobian>;
     /// Short human-readable name used in error messages, e.g. "short bearing at node 3".
     fn name(&self) -> String;
+    /// For a law linear in the state (coefficients that depend on the speed only): its
+    /// Jacobian at `speed`, so that linear analyses assemble it as K(speed), C(speed) without a
+    /// state. None (the default) for a nonlinear law.
+    fn linear_coefficients(&self, _speed: f64) -> Option<[[f64; 4]; 2]> {
+        None
+    }
 }
 
 /// Build the force law of a nonlinear bearing; `None` for a linear bearing (assembled into the
@@ -46,6 +53,7 @@ pub fn build(spec: &BearingSpec) -> Result<Option<Box<dyn Bearing>>> {
         BearingSpec::Linear(_) => None,
         BearingSpec::Short(s) => Some(Box::new(short::ShortBearing::new(s)?)),
         BearingSpec::Mr(m) => Some(Box::new(mr::MrBearing::new(m)?)),
+        BearingSpec::Tabulated(t) => Some(Box::new(tabulated::TabulatedBearing::new(t)?)),
     })
 }
 

@@ -519,6 +519,7 @@ mod tests {
     fn table2() -> MrBearingSpec {
         MrBearingSpec {
             node: 0,
+            support: None,
             radius: 33.35e-3,
             length: 0.1,
             clearance: 10e-6,
@@ -656,6 +657,7 @@ mod tests {
         let mr = MrBearing::new(&spec).unwrap();
         let sb = ShortBearing::new(&ShortBearingSpec {
             node: 0,
+            support: None,
             radius: spec.radius,
             length: spec.length,
             clearance: spec.clearance,
@@ -686,6 +688,7 @@ mod tests {
         let mr = MrBearing::new(&spec).unwrap();
         let sb = ShortBearing::new(&ShortBearingSpec {
             node: 0,
+            support: None,
             radius: spec.radius,
             length: spec.length,
             clearance: spec.clearance,

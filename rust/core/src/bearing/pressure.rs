@@ -22,8 +22,9 @@ pub fn pressure(spec: &BearingSpec, s: &JournalState, speed: f64, theta: f64, z:
             law.force(s, speed)?;
             (b.clearance, b.length, Box::new(move |h| law.apparent_viscosity(h, speed)))
         }
-        BearingSpec::Linear(_) => {
-            return Err(Error::invalid("bearing", "linear", "a linear bearing has no film pressure"));
+        BearingSpec::Linear(_) | BearingSpec::Tabulated(_) => {
+            let kind = spec.kind();
+            return Err(Error::invalid("bearing", kind, format!("a {kind} bearing has no film pressure")));
         }
     };
     if !(theta.is_finite() && z.is_finite()) {
@@ -47,7 +48,7 @@ mod tests {
 
     #[test]
     fn midplane_pressure_integrates_to_the_force() {
-        let spec = ShortBearingSpec { node: 0, radius: 0.02, length: 0.015, clearance: 1e-4, viscosity: 0.05 };
+        let spec = ShortBearingSpec { node: 0, support: None, radius: 0.02, length: 0.015, clearance: 1e-4, viscosity: 0.05 };
         let b = BearingSpec::Short(spec);
         let s = JournalState { x: 3e-5, y: -4e-5, vx: 1e-3, vy: 2e-3 };
         let w = 300.0;

@@ -18,13 +18,48 @@ pub struct Unbalance {
     pub phase: f64,
 }
 
-/// A nonlinear bearing acting on the translational DOFs of a node.
+/// A bearing with a force law of its own (a film, or coefficients that follow the speed) acting
+/// on the translational DOFs of a node.
+///
+/// With `support = Some((sx, sy))` the bearing housing sits on a support mass: the law sees the
+/// relative state `(q[dof_x] - q[sx], q[dof_y] - q[sy])` (and the relative velocity) and its force
+/// acts `+F` on the journal and `-F` on the support.
 #[derive(Debug)]
 pub struct NonlinearBearing {
     pub node: usize,
     pub dof_x: usize,
     pub dof_y: usize,
+    /// DOFs (x, y) of the support mass the housing sits on; None: ground.
+    pub support: Option<(usize, usize)>,
     pub law: Box<dyn Bearing>,
+}
+
+impl NonlinearBearing {
+    /// The rows/columns of the bearing and their signs: (journal x, +1), (journal y, +1) and,
+    /// on a support, (support x, -1), (support y, -1).
+    pub fn dofs(&self) -> Vec<(usize, f64)> {
+        let mut d = vec![(self.dof_x, 1.0), (self.dof_y, 1.0)];
+        if let Some((sx, sy)) = self.support {
+            d.extend([(sx, -1.0), (sy, -1.0)]);
+        }
+        d
+    }
+
+    /// The relative state of the journal (journal minus support) from the DOF vectors.
+    pub fn relative(&self, q: &[f64], v: &[f64]) -> crate::bearing::JournalState {
+        let (mut s, (x, y)) = (crate::bearing::JournalState::default(), (self.dof_x, self.dof_y));
+        s.x = q[x];
+        s.y = q[y];
+        s.vx = v[x];
+        s.vy = v[y];
+        if let Some((sx, sy)) = self.support {
+            s.x -= q[sx];
+            s.y -= q[sy];
+            s.vx -= v[sx];
+            s.vy -= v[sy];
+        }
+        s
+    }
 }
 
 /// The loads of a misaligned rigid coupling: the columns of the global matrices that belong to the
@@ -103,12 +138,48 @@ impl Assembled {
         node_positions(&self.spec)
     }
 
-    /// Total mass of the model, kg: shaft elements, disks and couplings.
+    /// Total structural mass of the model, kg: shaft elements with their layers, disks,
+    /// couplings, point masses and supports (x masses; bearing mass coefficients, which are
+    /// fluid inertia, not counted).
     pub fn total_mass(&self) -> f64 {
-        let shafts: f64 = self.spec.shafts.iter().flat_map(|s| s.elements()).map(|e| beam::element_mass(&e)).sum();
+        let shafts: f64 = self.spec.shafts.iter().flat_map(|s| s.spans()).map(|e| beam::span_mass(&e)).sum();
         let disks: f64 = self.spec.disks.iter().map(|d| d.mass).sum();
         let couplings: f64 = self.spec.couplings.iter().map(|c| c.mass).sum();
-        shafts + disks + couplings
+        let points: f64 = self.spec.point_masses.iter().map(|p| p.mass).sum();
+        let supports: f64 = self.spec.supports.iter().map(|s| s.mass).sum();
+        shafts + disks + couplings + points + supports
+    }
+
+    /// K and C with the speed-dependent (tabulated) bearings at `speed` (rad/s) added; the
+    /// film bearings are not included (see the linearization of the static equilibrium).
+    pub fn matrices_at(&self, speed: f64) -> (Mat<f64>, Mat<f64>) {
+        let (mut k, mut c) = (self.k.clone(), self.c.clone());
+        for b in &self.bearings {
+            if let Some(j) = b.law.linear_coefficients(speed) {
+                add_link(&mut k, b.dof_x, b.dof_y, b.support, [[-j[0][0], -j[0][1]], [-j[1][0], -j[1][1]]]);
+                add_link(&mut c, b.dof_x, b.dof_y, b.support, [[-j[0][2], -j[0][3]], [-j[1][2], -j[1][3]]]);
+            }
+        }
+        (k, c)
+    }
+
+    /// DOFs (x, y) of every support.
+    pub fn support_dofs(&self) -> Vec<(usize, usize)> {
+        self.spec.topology().support_dof.iter().map(|&b| (b, b + 1)).collect()
+    }
+}
+
+/// Add a 2 x 2 coefficient matrix `a` (force on the journal `-a q`) linking the journal DOFs
+/// to ground, or to a support: then on the relative motion, `[a -a; -a a]`.
+pub fn add_link(dst: &mut Mat<f64>, dx: usize, dy: usize, support: Option<(usize, usize)>, a: [[f64; 2]; 2]) {
+    let mut d = vec![(dx, 1.0), (dy, 1.0)];
+    if let Some((sx, sy)) = support {
+        d.extend([(sx, -1.0), (sy, -1.0)]);
+    }
+    for (r, &(ri, sr)) in d.iter().enumerate() {
+        for (c, &(ci, sc)) in d.iter().enumerate() {
+            dst[(ri, ci)] += sr * sc * a[r % 2][c % 2];
+        }
     }
 }
 
@@ -139,27 +210,34 @@ fn element_dofs(node_dof: &[usize], left: usize) -> [usize; 8] {
 
 /// Assemble a model (validated here first).
 ///
-/// * Elements, disks (at their node) and coupling inertias (at the shared joint DOFs) give M, G
-///   and the structural stiffness; C = damping_beta * K_structural.
-/// * Linear bearings add their coefficients to K and C on the node's x, y DOFs; nonlinear bearings
-///   are built with [`crate::bearing::build`] and kept in [`Assembled::bearings`].
-/// * W = M g_vec with -gravity on every y DOF.
+/// * Spans (every layer of every element), disks (at their node), coupling inertias (at the
+///   shared joint DOFs), point masses and support masses give M, G and the structural
+///   stiffness; C = damping_beta * K_structural.
+/// * Supports add their stiffness and damping to ground on their DOFs.
+/// * W = M g_vec with -gravity on every y DOF, from the structural masses (before the bearing
+///   mass coefficients, which are fluid inertia and weigh nothing).
+/// * Linear bearings add their coefficients to K, C and M on the node's x, y DOFs (on the
+///   relative motion for a bearing on a support); bearings with a force law are built with
+///   [`crate::bearing::build`] and kept in [`Assembled::bearings`], their mass coefficients
+///   (constant) in M.
 /// * For coupling i the loads use the first element of shaft i + 1 only: disks and bearings put
 ///   on a flange node sit on the shared joint DOFs and follow flange a (no offset).
 pub fn assemble(spec: &RotorSpec) -> Result<Assembled> {
     spec.validate()?;
     let top = spec.topology();
-    let (node_dof, n, first) = (top.node_dof, top.n_dof, top.shaft_first_nodes);
+    let (node_dof, n, first) = (top.node_dof.clone(), top.n_dof, top.shaft_first_nodes.clone());
+    let support_dof: Vec<(usize, usize)> = top.support_dof.iter().map(|&b| (b, b + 1)).collect();
 
     let mut m = Mat::<f64>::zeros(n, n);
     let mut g = Mat::<f64>::zeros(n, n);
     let mut k = Mat::<f64>::zeros(n, n);
     for (si, s) in spec.shafts.iter().enumerate() {
-        for (ei, e) in s.elements().iter().enumerate() {
+        for (ei, span) in s.spans().iter().enumerate() {
             let dofs = element_dofs(&node_dof, first[si] + ei);
-            add_element(&mut m, &beam::mass(e), &dofs, 1.0);
-            add_element(&mut g, &beam::gyroscopic(e), &dofs, 1.0);
-            add_element(&mut k, &beam::stiffness(e), &dofs, 1.0);
+            let e = beam::span_matrices(span);
+            add_element(&mut m, &e.m, &dofs, 1.0);
+            add_element(&mut g, &e.g, &dofs, 1.0);
+            add_element(&mut k, &e.k, &dofs, 1.0);
         }
     }
     let node4 = |node: usize| {
@@ -177,6 +255,19 @@ pub fn assemble(spec: &RotorSpec) -> Result<Assembled> {
         add_element(&mut m, &disk::mass(c.mass, c.diametral_inertia), &dofs, 1.0);
         add_element(&mut g, &disk::gyroscopic(c.polar_inertia), &dofs, 1.0);
     }
+    for p in &spec.point_masses {
+        let b = node_dof[p.node];
+        let (mx, my) = p.masses();
+        m[(b, b)] += mx;
+        m[(b + 1, b + 1)] += my;
+        m[(b + 2, b + 2)] += p.diametral_inertia;
+        m[(b + 3, b + 3)] += p.diametral_inertia;
+    }
+    for (sp, &(sx, sy)) in spec.supports.iter().zip(&support_dof) {
+        let (mx, my) = sp.masses();
+        m[(sx, sx)] += mx;
+        m[(sy, sy)] += my;
+    }
 
     let mut c = Mat::<f64>::zeros(n, n);
     for i in 0..n {
@@ -190,8 +281,8 @@ pub fn assemble(spec: &RotorSpec) -> Result<Assembled> {
     for (ci, cp) in spec.couplings.iter().enumerate() {
         let node_b = first[ci + 1];
         // validated: every shaft has at least one element
-        let Some(e) = spec.shafts[ci + 1].elements().first().copied() else { continue };
-        let e = &e;
+        let Some(span) = spec.shafts[ci + 1].spans().into_iter().next() else { continue };
+        let e = beam::span_matrices(&span);
         let dofs = element_dofs(&node_dof, node_b);
         let cols = |src: &beam::Matrix8, scale: f64| {
             let mut out = Mat::<f64>::zeros(n, 4);
@@ -202,49 +293,48 @@ pub fn assemble(spec: &RotorSpec) -> Result<Assembled> {
             }
             out
         };
-        let ke = beam::stiffness(e);
         couplings.push(CouplingLoad {
             coupling: *cp,
-            m_b: cols(&beam::mass(e), 1.0),
-            c_b: cols(&ke, spec.damping_beta),
-            g_b: cols(&beam::gyroscopic(e), 1.0),
-            k_b: cols(&ke, 1.0),
+            m_b: cols(&e.m, 1.0),
+            c_b: cols(&e.k, spec.damping_beta),
+            g_b: cols(&e.g, 1.0),
+            k_b: cols(&e.k, 1.0),
             rows: dofs.to_vec(),
             node_a: node_b - 1,
             node_b,
         });
     }
 
-    let mut bearings = Vec::new();
-    for b in &spec.bearings {
-        let (dx, dy) = (node_dof[b.node()], node_dof[b.node()] + 1);
-        if let BearingSpec::Linear(l) = b {
-            // Force on the journal -K q - C q' moves to the left-hand side.
-            k[(dx, dx)] += l.kxx;
-            k[(dx, dy)] += l.kxy;
-            k[(dy, dx)] += l.kyx;
-            k[(dy, dy)] += l.kyy;
-            c[(dx, dx)] += l.cxx;
-            c[(dx, dy)] += l.cxy;
-            c[(dy, dx)] += l.cyx;
-            c[(dy, dy)] += l.cyy;
-        }
-        if let Some(law) = bearing::build(b)? {
-            bearings.push(NonlinearBearing { node: b.node(), dof_x: dx, dof_y: dy, law });
-        }
-    }
-
     // W = M g_vec, g_vec = -gravity on every y DOF (gravity acts along -y).
     let mut gravity = vec![0.0; n];
     if spec.gravity != 0.0 {
+        let ys = top.y_dofs();
         for (i, w) in gravity.iter_mut().enumerate() {
-            let mut s = 0.0;
-            for j in (1..n).step_by(4) {
-                s += m[(i, j)];
-            }
+            let s: f64 = ys.iter().map(|&j| m[(i, j)]).sum();
             *w = -spec.gravity * s;
         }
     }
+
+    for (sp, &(sx, sy)) in spec.supports.iter().zip(&support_dof) {
+        add_link(&mut k, sx, sy, None, [[sp.kxx, sp.kxy], [sp.kyx, sp.kyy]]);
+        add_link(&mut c, sx, sy, None, [[sp.cxx, sp.cxy], [sp.cyx, sp.cyy]]);
+    }
+    let mut bearings = Vec::new();
+    for b in &spec.bearings {
+        let (dx, dy) = (node_dof[b.node()], node_dof[b.node()] + 1);
+        let support = b.support().map(|s| support_dof[s]);
+        if let BearingSpec::Linear(l) = b {
+            // Force on the journal -K q - C q' moves to the left-hand side.
+            add_link(&mut k, dx, dy, support, [[l.kxx, l.kxy], [l.kyx, l.kyy]]);
+            add_link(&mut c, dx, dy, support, [[l.cxx, l.cxy], [l.cyx, l.cyy]]);
+        }
+        let [mxx, mxy, myx, myy] = b.masses();
+        add_link(&mut m, dx, dy, support, [[mxx, mxy], [myx, myy]]);
+        if let Some(law) = bearing::build(b)? {
+            bearings.push(NonlinearBearing { node: b.node(), dof_x: dx, dof_y: dy, support, law });
+        }
+    }
+    check_mass_matrix(spec, &m)?;
 
     let unbalances = spec
         .disks
@@ -254,6 +344,26 @@ pub fn assemble(spec: &RotorSpec) -> Result<Assembled> {
         .collect();
 
     Ok(Assembled { spec: spec.clone(), n_dof: n, node_dof, m, g, k, c, gravity, unbalances, bearings, couplings })
+}
+
+/// With bearing mass coefficients the mass matrix could lose its definiteness (a large negative
+/// added mass): refused, naming the bearings that carry mass coefficients.
+fn check_mass_matrix(spec: &RotorSpec, m: &Mat<f64>) -> Result<()> {
+    let with_mass: Vec<usize> = spec.bearings.iter().enumerate().filter(|(_, b)| b.masses().iter().any(|v| *v != 0.0)).map(|(i, _)| i).collect();
+    if with_mass.is_empty() {
+        return Ok(());
+    }
+    let n = m.nrows();
+    let sym = Mat::from_fn(n, n, |i, j| 0.5 * (m[(i, j)] + m[(j, i)]));
+    if sym.llt(faer::Side::Lower).is_ok() {
+        return Ok(());
+    }
+    let i = with_mass[0];
+    Err(Error::invalid(
+        format!("bearings[{i}]"),
+        format!("{:?} kg", spec.bearings[i].masses()),
+        "with the bearing mass coefficients the mass matrix is not positive definite (negative added masses larger than the structure's)",
+    ))
 }
 
 #[cfg(test)]
@@ -281,6 +391,7 @@ mod tests {
             damping_beta: 0.0,
             gravity: 0.0,
             misalignment_model: MisalignmentModel::Constraint,
+            ..Default::default()
         }
     }
 
@@ -312,9 +423,9 @@ mod tests {
         spec.bearings = vec![
             lin(0, 1e7),
             BearingSpec::Linear(LinearBearing {
-                node: 5, kxx: 2e7, kxy: 3e6, kyx: -1e6, kyy: 4e7, cxx: 1e3, cxy: 50.0, cyx: 50.0, cyy: 2e3,
+                node: 5, kxx: 2e7, kxy: 3e6, kyx: -1e6, kyy: 4e7, cxx: 1e3, cxy: 50.0, cyx: 50.0, cyy: 2e3, ..Default::default()
             }),
-            BearingSpec::Short(ShortBearingSpec { node: 12, radius: 0.03, length: 0.02, clearance: 1e-4, viscosity: 0.01 }),
+            BearingSpec::Short(ShortBearingSpec { node: 12, support: None, radius: 0.03, length: 0.02, clearance: 1e-4, viscosity: 0.01 }),
         ];
         spec.damping_beta = 2.5e-4;
         spec.gravity = 9.81;

@@ -5,3 +5,6 @@ pub mod beam;
 pub mod disk;
 
 pub use assemble::{assemble, Assembled, CouplingLoad, NonlinearBearing, Unbalance};
+
+#[cfg(test)]
+mod tests;

@@ -16,6 +16,7 @@ pub fn empty_spec() -> RotorSpec {
         damping_beta: 0.0,
         gravity: 0.0,
         misalignment_model: Default::default(),
+        ..Default::default()
     }
 }
 
@@ -89,7 +90,7 @@ impl Bearing for CubicBearing {
 }
 
 pub fn nonlinear(node: usize, law: impl Bearing + 'static) -> NonlinearBearing {
-    NonlinearBearing { node, dof_x: 4 * node, dof_y: 4 * node + 1, law: Box::new(law) }
+    NonlinearBearing { node, dof_x: 4 * node, dof_y: 4 * node + 1, support: None, law: Box::new(law) }
 }
 
 pub fn unbalance(node: usize, me: f64, phase: f64) -> Unbalance {
