@@ -27,12 +27,16 @@ from .io import save_netcdf
 from .linear import ModalResult, Mode
 from .model import (
     Disk,
+    Layer,
     LinearBearing,
     Material,
     MRBearing,
+    PointMass,
     RigidCoupling,
     Shaft,
     ShortBearing,
+    Support,
+    TabulatedBearing,
 )
 from .rotor import Rotor
 from .simulate import Ramp, Tabulated
@@ -43,6 +47,7 @@ __all__ = [
     "Disk",
     "DivergenceError",
     "InvalidStateError",
+    "Layer",
     "LinearBearing",
     "MRBearing",
     "Material",
@@ -52,6 +57,7 @@ __all__ = [
     "ModelWarning",
     "MrrotorError",
     "NewtonConvergenceError",
+    "PointMass",
     "Ramp",
     "RigidCoupling",
     "Rotor",
@@ -61,7 +67,9 @@ __all__ = [
     "SimulationError",
     "StateError",
     "SteadyOptions",
+    "Support",
     "Tabulated",
+    "TabulatedBearing",
     "analysis",
     "bifurcation",
     "errors",

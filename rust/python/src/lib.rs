@@ -230,6 +230,19 @@ fn validate(py: Python<'_>, kind: &str, value: &Bound<'_, PyAny>) -> PyResult<Ve
             check(from_py::<RigidCoupling>(py, value, kind)?.validate(""))?;
             vec![]
         }
+        // element indices are checked against the shaft
+        "layer" => {
+            check(from_py::<mrrotor_core::model::Layer>(py, value, kind)?.validate("", usize::MAX))?;
+            vec![]
+        }
+        "point_mass" => {
+            check(from_py::<mrrotor_core::model::PointMass>(py, value, kind)?.validate(""))?;
+            vec![]
+        }
+        "support" => {
+            check(from_py::<mrrotor_core::model::Support>(py, value, kind)?.validate(""))?;
+            vec![]
+        }
         "bearing" => {
             let b: BearingSpec = from_py(py, value, kind)?;
             check(b.validate(""))?;
@@ -256,11 +269,13 @@ fn model_warnings(py: Python<'_>, model: &Bound<'_, PyAny>) -> PyResult<Vec<(Str
     Ok(warnings_to_py(rotor_spec(py, model)?.warnings()))
 }
 
-/// Numbering of a (validated) model: (first DOF of every node, node positions z in m, n_dof).
+/// Numbering of a (validated) model: (first DOF of every node, node positions z in m, n_dof,
+/// first DOF (x; y follows) of every support).
 #[pyfunction]
-fn topology(py: Python<'_>, model: &Bound<'_, PyAny>) -> PyResult<(Vec<usize>, Vec<f64>, usize)> {
+#[allow(clippy::type_complexity)]
+fn topology(py: Python<'_>, model: &Bound<'_, PyAny>) -> PyResult<(Vec<usize>, Vec<f64>, usize, Vec<usize>)> {
     let t = rotor_spec(py, model)?.topology();
-    Ok((t.node_dof, t.positions, t.n_dof))
+    Ok((t.node_dof, t.positions, t.n_dof, t.support_dof))
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -337,6 +352,7 @@ impl CoreRotor {
         callback: Option<Py<PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let a = &self.inner;
+        a.spec.check_time_integration().map_err(|e| to_py(py, e))?;
         let prof_spec: ProfileSpec = from_py(py, profile, "speed")?;
         let prof = prof_spec.to_profile().map_err(|e| to_py(py, e.within("speed.")))?;
         let spec: SimulateSpec = from_py(py, options, "options")?;
@@ -347,7 +363,8 @@ impl CoreRotor {
         if !t0.is_finite() {
             return Err(to_py(py, Error::invalid_number("initial", t0, "the start time must be finite")));
         }
-        let t_end = t0 + spec.dt * plan.n_steps as f64;
+        // the last step is shortened so that the run ends at the requested time
+        let t_end = t0 + spec.duration;
         let mut callback_error: Option<PyErr> = None;
         let mut interrupted = false;
         let outcome = py.detach(|| {
@@ -432,6 +449,30 @@ impl CoreRotor {
         d.set_item("W", a.gravity.clone().into_pyarray(py))?;
         Ok(d)
     }
+
+    /// K and C at `speed` (rad/s) with the speed-dependent (tabulated) bearings added (on
+    /// their supports as [a -a; -a a]); film bearings are not included.
+    #[allow(clippy::type_complexity)]
+    fn matrices_at<'py>(&self, py: Python<'py>, speed: f64) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+        if !speed.is_finite() {
+            return Err(to_py(py, Error::invalid_number("speed", speed, "must be finite (rad/s)")));
+        }
+        let (k, c) = self.inner.matrices_at(speed);
+        Ok((mat_to_py(py, &k), mat_to_py(py, &c)))
+    }
+
+    /// DOFs (x, y) of the journal and, on a support, of the support ((-1, -1) on ground) of
+    /// every nonlinear bearing, in model order: (n_bearings, 4).
+    fn bearing_dofs(&self) -> Vec<(usize, usize, i64, i64)> {
+        self.inner
+            .bearings
+            .iter()
+            .map(|b| {
+                let (sx, sy) = b.support.map_or((-1, -1), |(x, y)| (x as i64, y as i64));
+                (b.dof_x, b.dof_y, sx, sy)
+            })
+            .collect()
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -499,6 +540,7 @@ fn steady_points<'py>(
             let msg = e.value(py).to_string();
             error(py, "ModelError", format!("models[{i}]: {msg}"), vec![("field", obj(py, format!("models[{i}]"))), ("reason", obj(py, msg))])
         })?;
+        spec.check_time_integration().map_err(|e| to_py(py, e.within(&format!("models[{i}]."))))?;
         let a = assemble(&spec).map_err(|e| to_py(py, e))?;
         settings.validate(&a).map_err(|e| to_py(py, e.within("settings.")))?;
         asms.push(a);
@@ -627,6 +669,9 @@ fn bearing_eval<'py>(
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // Load numpy's C API now: its first use runs Python code, and a Ctrl-C pending then (at the
+    // start of a long call) would become a panic inside the conversion instead of an interrupt.
+    let _ = PyArray1::<f64>::zeros(m.py(), 0, false);
     m.add_class::<CoreRotor>()?;
     m.add_function(wrap_pyfunction!(validate, m)?)?;
     m.add_function(wrap_pyfunction!(model_warnings, m)?)?;

@@ -3,9 +3,14 @@
 //! (x, y, vx, vy). Adding a bearing model means adding a type here; the integrator only sees the
 //! trait.
 
+pub mod field;
+pub mod finite;
 pub mod linear;
 pub mod mr;
 pub mod pressure;
+pub mod rheology;
+pub mod roots;
+pub mod sfd;
 pub mod short;
 pub mod tabulated;
 
@@ -93,7 +98,7 @@ pub(crate) fn check_finite(name: impl FnOnce() -> String, s: &JournalState, fj: 
     } else {
         Err(Error::InvalidState {
             bearing: name(),
-            reason: "the film force overflows this close to the wall".into(),
+            reason: "the force is not representable at this state (floating-point overflow: extreme position, velocity, speed or current)".into(),
             x: s.x,
             y: s.y,
             vx: s.vx,
@@ -107,6 +112,7 @@ pub(crate) fn require_positive(field: &str, v: f64, who: &str) -> Result<()> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err(Error::invalid(field, v, format!("{who}: must be finite and > 0")))
+        Err(Error::invalid_number(field, v, format!("{who}: must be finite and > 0")))
     }
 }
+
