@@ -173,7 +173,7 @@ def test_support_in_the_equilibrium_dataset():
     assert ds.y.values[1] - ds.support_y.values[0] == pytest.approx(-m * g / 2e6, rel=1e-9)
 
 
-def test_support_validation_and_time_integration_refusal():
+def test_support_validation_and_a_film_on_a_support():
     with pytest.raises(
         mr.ModelError, match=r"bearings\[0\].support = 0: the rotor has no supports"
     ):
@@ -193,8 +193,12 @@ def test_support_validation_and_time_integration_refusal():
     rel = np.hypot(ds.x[0] - ds.support_x[0], ds.y[0] - ds.support_y[0]) / 1e-4
     assert ds.eccentricity_ratio.values[0] == pytest.approx(float(rel), rel=1e-12)
     assert r.modal(300.0).frequency_hz.size > 0
-    with pytest.raises(mr.ModelError, match=r"bearings\[0\].support.*time integration"):
-        r.simulate(300.0, duration=0.01, dt=1e-4)
+    # the time integration runs the film on the support too: from the equilibrium at rest
+    # (no unbalance) the journal stays there
+    q0 = r.static_equilibrium(300.0)
+    sim = r.simulate(300.0, duration=0.02, dt=1e-4, nodes=[0])
+    assert np.isfinite(sim.y.values).all()
+    assert abs(sim.y.sel(node=0).values[-1]) < 5 * abs(float(q0.y[0])) + 1e-4
 
 
 def test_point_masses_sleeves_and_element_options():

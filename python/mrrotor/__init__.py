@@ -1,9 +1,9 @@
 """mrrotor: nonlinear rotordynamics with a Rust core.
 
-Timoshenko finite-element rotors on linear, short journal and magnetorheological squeeze-film
-bearings, with rigid-coupling misalignment and unbalance; Newmark-Newton time integration and the
-analyses that turn responses into insight (orbits, bifurcation, waterfall, run-up), plus linear
-modal analysis. SI units throughout.
+Timoshenko finite-element rotors on linear, short and finite-length journal and
+magnetorheological squeeze-film bearings, with rigid-coupling misalignment and unbalance;
+Newmark-Newton time integration and the analyses that turn responses into insight (orbits,
+bifurcation, waterfall, run-up), plus linear modal analysis. SI units throughout.
 """
 
 from . import analysis, errors, examples
@@ -26,30 +26,61 @@ from .errors import (
 from .io import save_netcdf
 from .linear import ModalResult, Mode
 from .model import (
+    AxialGroove,
+    BHCurve,
+    CentringSpring,
     Disk,
+    EndSeal,
+    FiniteBearing,
+    FiniteMRFilm,
+    ForceTable,
     Layer,
     LinearBearing,
+    MagneticCircuit,
     Material,
     MRBearing,
+    MRFluid,
     PointMass,
     RigidCoupling,
     Shaft,
     ShortBearing,
+    SqueezeFilmDamper,
     Support,
     TabulatedBearing,
 )
 from .rotor import Rotor
-from .simulate import Ramp, Tabulated
+from .simulate import (
+    CurrentBySpeed,
+    CurrentRamp,
+    CurrentStep,
+    CurrentTable,
+    Ramp,
+    Tabulated,
+    with_current,
+)
 
 __all__ = [
+    "BHCurve",
+    "CentringSpring",
+    "AxialGroove",
     "ContactError",
     "ConvergenceError",
+    "CurrentBySpeed",
+    "CurrentRamp",
+    "CurrentStep",
+    "CurrentTable",
     "Disk",
     "DivergenceError",
+    "EndSeal",
+    "FiniteBearing",
+    "FiniteMRFilm",
+    "ForceTable",
     "InvalidStateError",
     "Layer",
     "LinearBearing",
     "MRBearing",
+    "MRFluid",
+    "MagneticCircuit",
     "Material",
     "ModalResult",
     "Mode",
@@ -65,6 +96,7 @@ __all__ = [
     "ShortBearing",
     "SimulationContactError",
     "SimulationError",
+    "SqueezeFilmDamper",
     "StateError",
     "SteadyOptions",
     "Support",
@@ -78,4 +110,5 @@ __all__ = [
     "run_up",
     "save_netcdf",
     "waterfall",
+    "with_current",
 ]

@@ -21,8 +21,10 @@ from .examples import NAMES
 EXIT_OK, EXIT_INPUT, EXIT_FAILED, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 2, 3, 4, 130
 RPM = 60.0 / (2.0 * np.pi)
 EXAMPLES = NAMES
-MODEL_HELP = "a model file (TOML, see docs/model-format.md) or a built-in example: " + ", ".join(
-    EXAMPLES
+MODEL_HELP = (
+    "a model file (TOML, see docs/model-format.md) or a built-in example: "
+    + ", ".join(EXAMPLES)
+    + " (NAME:finite for its finite-length film bearings)"
 )
 MAX_POINTS = 100_000  # speeds of a Campbell diagram, values of a list option
 
@@ -38,6 +40,17 @@ def _load_model(spec: str):
 
     if spec in examples.NAMES:
         return examples.load(spec)
+    name, _, film = spec.partition(":")
+    if name in examples.NAMES and not Path(spec).exists():
+        if film not in examples.FILMS:
+            raise InputError(
+                f"model {spec!r}: the film of a built-in example is one of "
+                f"{', '.join(examples.FILMS)} (e.g. {name}:finite)"
+            )
+        try:
+            return examples.load(name, film)
+        except ValueError as e:
+            raise InputError(f"model {spec!r}: {e}") from None
     p = Path(spec)
     if not p.exists():
         raise InputError(
@@ -220,6 +233,7 @@ def _cmd_simulate(args) -> int:
             nodes=nodes,
             decimation=args.decimation,
             progress=not args.quiet,
+            **_currents(args),
         )
     except RuntimeError as e:
         result = getattr(e, "result", None)
@@ -377,6 +391,7 @@ def _cmd_runup(args) -> int:
         steps_per_rev=32 if args.quick else args.steps_per_rev,
         progress=not args.quiet,
         partial_ok=True,
+        **_currents(args),
     )
     save_netcdf(ru, nc)
     _save(plots.run_up(ru), png)
@@ -443,7 +458,7 @@ def _cmd_reproduce(args) -> int:
 
     out = _out_dir(args.out)
     (merit_file,) = _targets(out, "figures_of_merit.json")
-    results = reproduce(args.target, out, quick=args.quick)
+    results = reproduce(args.target, out, quick=args.quick, film=args.film)
     for target, merit in results.items():
         print(f"== {target} ({merit['seconds']:.1f} s)")
         for k, v in merit.items():
@@ -454,6 +469,61 @@ def _cmd_reproduce(args) -> int:
     merit_file.write_text(json.dumps(results, indent=1, default=float))
     print(f"wrote the figures and their data to {out}/ ({merit_file.name})")
     return EXIT_OK
+
+
+def _currents(args) -> dict:
+    """The coil current of every MR device (``--current``), as keyword arguments."""
+    return {} if getattr(args, "current", None) is None else {"currents": args.current}
+
+
+def _current_option(p):
+    p.add_argument(
+        "--current",
+        type=_number(),
+        default=None,
+        help="coil current of every MR bearing and MR damper [A] (default: the model's)",
+    )
+
+
+def _cmd_demo(args) -> int:
+    """Run-ups of the MR-damped rotor without and with current and with two current schedules."""
+    import json
+
+    from . import plots
+    from .io import save_netcdf
+    from .mr_demo import damper_demo
+
+    out = _out_dir(args.out)
+    names = ("off", "on", "window", "outside")
+    files = _targets(out, *(f"mr_damper_{n}.nc" for n in names), "mr_damper.png", "mr_damper.json")
+    runs, merit = damper_demo(quick=args.quick, progress=not args.quiet)
+    for path, ru in zip(files[:4], runs.values(), strict=True):
+        save_netcdf(ru, path)
+    _save(plots.mr_run_ups(runs, merit), files[-2])
+    files[-1].write_text(json.dumps(merit, indent=1))
+    lo, hi = merit["switch_on_hz"], merit["switch_off_hz"]
+    labels = {
+        "off": "0 A",
+        "on": "1 A",
+        "window": f"1 A in {lo:.1f}-{hi:.1f} Hz, else 0 A",
+        "outside": f"0 A in {lo:.1f}-{hi:.1f} Hz, else 1 A",
+    }
+    for n in names:
+        m = merit[n]
+        print(
+            f"{labels[n]:>38}: peak {m['peak_um']:6.1f} um ({m['peak_change_pct']:+.0f} %) "
+            f"at {m['critical_hz']:5.1f} Hz ({m['critical_change_pct']:+.0f} %)"
+        )
+    w, o = merit["window"]["peak_um"], merit["outside"]["peak_um"]
+    print(
+        f"schedules: current on through the critical region ({w:.1f} um) against the reverse "
+        f"({o:.1f} um): on, the stiffer supports move the critical speed above the window; "
+        "off again above the crossover, the soft supports' critical lies behind: neither "
+        "resonance is met; the reverse passes the 0 A critical undamped"
+    )
+    print(f"wrote {', '.join(str(f) for f in files)}")
+    failed = any("error" in merit[n] for n in names)
+    return EXIT_FAILED if failed else EXIT_OK
 
 
 # -- parser ----------------------------------------------------------------------------------
@@ -480,7 +550,7 @@ class _Formatter(argparse.RawDescriptionHelpFormatter):
 
 
 EPILOG = f"""\
-built-in examples: {", ".join(EXAMPLES)}
+built-in examples: {", ".join(EXAMPLES)} (NAME:finite: on finite-length film bearings)
 every command writes its files into the folder --out (default: out)
 exit codes: 0 done, 2 bad input, 3 computation failed, 4 unexpected error, 130 interrupted
 """
@@ -589,6 +659,14 @@ def build_parser() -> argparse.ArgumentParser:
             name, help=help, description=help + ".", epilog=EPILOG, formatter_class=_Formatter
         )
 
+    c = command(
+        "demo", "Demonstrations on built-in rotors (mr-damper: run-ups with and without current)"
+    )
+    c.add_argument("name", choices=["mr-damper"], help="the demonstration")
+    _common(c, quick="shorter run-ups with fewer steps per revolution (a smoke test)")
+    _progress(c)
+    c.set_defaults(func=_cmd_demo)
+
     c = command("campbell", "Campbell diagram and critical speeds of a model")
     _model(c)
     c.add_argument("--max-rpm", type=_positive, default=30000.0, help="highest speed [rpm]")
@@ -606,6 +684,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = command("simulate", "nonlinear time response of a model")
     _model(s)
+    _current_option(s)
     s.add_argument(
         "--speed", type=_positive, default=100.0, help="running speed [rad/s, or rpm with --rpm]"
     )
@@ -717,6 +796,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     ru = command("runup", "run-up: response under a linear speed ramp")
     _model(ru)
+    _current_option(ru)
     ru.add_argument(
         "--start",
         type=_number(0.0, strict=False),
@@ -745,6 +825,13 @@ def build_parser() -> argparse.ArgumentParser:
         "target",
         choices=["fig6", "fig7", "fig9", "fig10", "fig11", "fig13", "fig14", "all"],
         help="figure to reproduce, or all",
+    )
+    rp.add_argument(
+        "--film",
+        choices=["short", "finite"],
+        default="short",
+        help="film model of the journal bearings: the paper's short bearings, or finite-length "
+        "films of the same geometry (files suffixed _finite)",
     )
     _common(rp, quick="reduced runs (fewer points, shorter records)")
     rp.set_defaults(func=_cmd_reproduce)

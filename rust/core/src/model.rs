@@ -2,7 +2,8 @@
 //! classes: `rotor.model_dump()` deserializes into [`RotorSpec`] as is), validated here once.
 //!
 //! * Every struct refuses unknown fields; bearings are tagged by `kind` (`"linear"`, `"short"`,
-//!   `"mr"`): adding a bearing kind means adding a variant to [`BearingSpec`] and its arms.
+//!   `"mr"`, `"finite"`): adding a bearing kind means adding a variant to [`BearingSpec`] and its
+//!   arms.
 //! * [`RotorSpec::validate`] checks ranges and cross-field rules and names the offending field by
 //!   its path (`shafts[0].element_lengths[2]`); [`RotorSpec::warnings`] reports valid but
 //!   implausible models (units slips, approximations outside their range).
@@ -20,6 +21,7 @@ use serde::de::{self, IntoDeserializer};
 use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::bearing;
+use crate::bearing::finite::FiniteBearingSpec;
 use crate::error::{show, Error, Result};
 use crate::fe::beam;
 
@@ -708,7 +710,7 @@ fn default_exponent() -> f64 {
 }
 
 /// Magnetorheological squeeze-film bearing (bi-viscous Bingham film + magnetic pull).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MrBearingSpec {
     pub node: usize,
@@ -748,6 +750,10 @@ pub struct MrBearingSpec {
     pub yield_saturation: Option<f64>,
     #[serde(default)]
     pub mmf: MmfConvention,
+    /// Magnetic circuit of the coil (iron path, saturation); `None`: the reference paper's local
+    /// field H = I N / (2 h) and its pull formula with `permeability` and `mmf`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub circuit: Option<bearing::field::MagneticCircuitSpec>,
 }
 
 impl MrBearingSpec {
@@ -800,6 +806,11 @@ pub enum BearingSpec {
     Short(ShortBearingSpec),
     Mr(MrBearingSpec),
     Tabulated(TabulatedBearingSpec),
+    /// A squeeze-film damper with its centring spring (Newtonian or MR), acting on the node (an
+    /// outer-ring or support mass) relative to ground.
+    SqueezeFilmDamper(bearing::sfd::SqueezeFilmDamperSpec),
+    /// Finite-length film: the 2-D Reynolds equation (see [`bearing::finite`]).
+    Finite(FiniteBearingSpec),
 }
 
 impl BearingSpec {
@@ -809,6 +820,8 @@ impl BearingSpec {
             BearingSpec::Short(b) => b.node,
             BearingSpec::Mr(b) => b.node,
             BearingSpec::Tabulated(b) => b.node,
+            BearingSpec::SqueezeFilmDamper(b) => b.node,
+            BearingSpec::Finite(b) => b.node,
         }
     }
 
@@ -819,6 +832,7 @@ impl BearingSpec {
             BearingSpec::Short(b) => b.support,
             BearingSpec::Mr(b) => b.support,
             BearingSpec::Tabulated(b) => b.support,
+            BearingSpec::SqueezeFilmDamper(_) | BearingSpec::Finite(_) => None,
         }
     }
 
@@ -829,6 +843,8 @@ impl BearingSpec {
             BearingSpec::Short(_) => "short",
             BearingSpec::Mr(_) => "mr",
             BearingSpec::Tabulated(_) => "tabulated",
+            BearingSpec::SqueezeFilmDamper(_) => "squeeze_film_damper",
+            BearingSpec::Finite(_) => "finite",
         }
     }
 
@@ -853,6 +869,8 @@ impl BearingSpec {
             BearingSpec::Linear(_) | BearingSpec::Tabulated(_) => None,
             BearingSpec::Short(b) => Some(b.clearance),
             BearingSpec::Mr(b) => Some(b.clearance),
+            BearingSpec::SqueezeFilmDamper(b) => Some(b.clearance),
+            BearingSpec::Finite(b) => Some(b.clearance),
         }
     }
 
@@ -862,6 +880,8 @@ impl BearingSpec {
             BearingSpec::Linear(_) | BearingSpec::Tabulated(_) => None,
             BearingSpec::Short(b) => Some((b.radius, b.length, b.clearance)),
             BearingSpec::Mr(b) => Some((b.radius, b.length, b.clearance)),
+            BearingSpec::SqueezeFilmDamper(_) => None,
+            BearingSpec::Finite(b) => Some((b.radius, b.length, b.clearance)),
         }
     }
 
@@ -890,6 +910,16 @@ impl BearingSpec {
                 }
                 non_negative(&f("permeability"), m.permeability)?;
                 m.yield_law().map_err(|e| e.within(path))?;
+                if let Some(c) = &m.circuit {
+                    c.validate("circuit").map_err(|e| e.within(path))?;
+                }
+            }
+            BearingSpec::SqueezeFilmDamper(d) => d.validate().map_err(|e| e.within(path))?,
+            BearingSpec::Finite(b) => {
+                // the spec's own checks and derived constants, without building the force
+                // table (that is done once, when the rotor is assembled)
+                bearing::finite::FiniteBearing::direct(b).map_err(|e| e.within(path))?;
+                return Ok(());
             }
             BearingSpec::Tabulated(t) => t.validate(path)?,
         }
@@ -898,10 +928,23 @@ impl BearingSpec {
         Ok(())
     }
 
-    /// L / D > 0.5: the short-bearing (Ocvirk) solution weakens.
+    /// L / D > 0.5: the short-bearing (Ocvirk) solution weakens (the finite film has no such
+    /// limit).
     pub fn warnings(&self, path: &str) -> Vec<Warning> {
         let name = path.trim_end_matches('.');
         let name = if name.is_empty() { "bearing" } else { name };
+        if let BearingSpec::SqueezeFilmDamper(d) = self {
+            // the damper's own messages start with its name: keep the reason only
+            return bearing::sfd::SqueezeFilmDamper::new(d)
+                .map(|b| b.warnings())
+                .unwrap_or_default()
+                .into_iter()
+                .map(|m| Warning { field: name.to_string(), message: m.split_once(": ").map_or(m.clone(), |(_, r)| r.to_string()) })
+                .collect();
+        }
+        if let BearingSpec::Finite(_) = self {
+            return vec![];
+        }
         match self.journal() {
             Some((radius, length, _)) => bearing::short::length_ratio_warning(name, length, radius)
                 .map(|m| Warning { field: name.to_string(), message: m.trim_start_matches(&format!("{name}: ")).to_string() })
@@ -1216,24 +1259,6 @@ impl RotorSpec {
         }
         out
     }
-
-    /// The time integration runs nonlinear and speed-dependent (tabulated) bearings between a
-    /// journal and ground only, for now; the linear analyses take them on supports too.
-    pub fn check_time_integration(&self) -> Result<()> {
-        for (i, b) in self.bearings.iter().enumerate() {
-            if let (true, Some(k)) = (b.is_nonlinear(), b.support()) {
-                return Err(Error::invalid(
-                    format!("bearings[{i}].support"),
-                    k,
-                    format!(
-                        "the time integration does not run a {} bearing on a support mass yet (linear analyses do): put it on ground or use a linear bearing",
-                        b.kind()
-                    ),
-                ));
-            }
-        }
-        Ok(())
-    }
 }
 
 /// `{"elements": [...]}` -> per-element lists (the older JSON form of a shaft).
@@ -1341,6 +1366,51 @@ mod tests {
         RotorSpec::from_json(&s).unwrap();
     }
 
+    fn finite(node: usize, extra: &str) -> String {
+        format!(r#"{{"kind": "finite", "node": {node}, "radius": 0.0115, "length": 0.014, "clearance": 4.2e-4, "viscosity": 0.2{extra}}}"#)
+    }
+
+    #[test]
+    fn finite_bearing_reads_validates_and_round_trips() {
+        let s = json(&shaft(2), &format!(r#", "bearings": [{}]"#, finite(0, r#", "cavitation": "gumbel", "n_theta": 48, "table": "off""#)));
+        let spec = RotorSpec::from_json(&s).unwrap();
+        let BearingSpec::Finite(b) = &spec.bearings[0] else { panic!("{:?}", spec.bearings[0]) };
+        assert_eq!((b.n_theta, b.n_z, b.cavitation, b.table), (48, 24, bearing::finite::Cavitation::Gumbel, bearing::finite::TableChoice::Off));
+        assert_eq!((spec.bearings[0].kind(), spec.bearings[0].clearance()), ("finite", Some(4.2e-4)));
+        assert!(spec.bearings[0].is_nonlinear());
+        let back = RotorSpec::from_json(&serde_json::to_string(&spec).unwrap()).unwrap();
+        assert_eq!(back, spec);
+        // L/D = 1.5 is no reason for a warning with the finite film
+        let long = json(&shaft(2), &format!(r#", "bearings": [{}]"#, finite(0, "").replace("0.014", "0.0345")));
+        assert!(RotorSpec::from_json(&long).unwrap().warnings().is_empty());
+        // the default table is "auto", and a table of sizes reads as one
+        let t = json(&shaft(2), &format!(r#", "bearings": [{}]"#, finite(0, r#", "table": {"angle_points": 32}"#)));
+        let BearingSpec::Finite(b) = &RotorSpec::from_json(&t).unwrap().bearings[0] else { panic!() };
+        assert_eq!(b.table_spec().map(|t| (t.angle_points, t.eccentricity_points)), Some((32, 56)));
+        // (field, a word of the reason); serde reports the errors of a tagged variant's fields at
+        // the bearing (its content is buffered), with the field named in the reason
+        let cases = [
+            (finite(0, r#", "n_theta": 8"#), "bearings[0].n_theta", "16..=2048"),
+            (finite(0, r#", "n_z": 7"#), "bearings[0].n_z", "even"),
+            (finite(0, "").replace("4.2e-4", "0.02"), "bearings[0].clearance", "radius"),
+            (finite(0, r#", "cavitation": "swift""#), "bearings[0]", "`swift`"),
+            (finite(0, r#", "table": "on""#), "bearings[0]", "\"on\""),
+            (finite(0, r#", "table": {"points": 3}"#), "bearings[0]", "`points`"),
+            (finite(0, r#", "table": {"angle_points": 3}"#), "bearings[0].table.angle_points", "8..=1024"),
+            (finite(0, r#", "grooves": [{"angle": 0, "width": 0.3, "depth": 1}]"#), "bearings[0]", "`depth`"),
+            (finite(0, r#", "mr": {"current": 1, "turns": 570, "plastic_viscosity_ratio": 20, "yield_coefficient": 1e-10, "permeability": 0}, "table": {}"#), "bearings[0].table", "Newtonian"),
+            (finite(0, r#", "mr": {"current": 1, "turns": 570, "plastic_viscosity_ratio": 0.5, "permeability": 0}"#), "bearings[0].mr.plastic_viscosity_ratio", "> 1"),
+            (finite(0, r#", "viscositty": 1"#), "bearings[0]", "`viscositty`"),
+        ];
+        for (b, want, why) in cases {
+            let (field, reason) = err(&json(&shaft(2), &format!(r#", "bearings": [{b}]"#)));
+            assert!(field == want && reason.contains(why), "{want}: {field}: {reason}");
+        }
+        // two nonlinear bearings on one node, whatever their kinds
+        let (field, _) = err(&json(&shaft(2), &format!(r#", "bearings": [{}, {}]"#, short(1), finite(1, ""))));
+        assert_eq!(field, "bearings[1].node");
+    }
+
     #[test]
     fn nan_in_a_list_is_reported_with_its_path_and_value() {
         let mut spec = RotorSpec::from_json(&json(&shaft(3), "")).unwrap();
@@ -1400,5 +1470,61 @@ mod tests {
         assert!(w[0].message.contains("L/D = 1.5"), "{}", w[0]);
         assert_eq!(w[1].field, "couplings[0].radial_offset");
         assert_eq!(spec.component_warnings().len(), 1);
+    }
+
+    const DAMPER: &str = r#"{"kind": "squeeze_film_damper", "node": 1, "radius": 0.035, "length": 0.02, "clearance": 5e-4, "viscosity": 0.1,
+        "cavitation": "pi_film", "end_seal": {"seal": "open"}, "centring_spring": {"stiffness": 2.5e5, "preload_y": 54.5},
+        "mr": {"turns": 15, "current": 1.0, "yield_law": "saturating", "yield_coefficient": 3.8e-6, "yield_saturation": 5e4,
+               "circuit": {"gaps": 2, "pole_length": 0.008, "iron_length": 0.12, "iron_area_ratio": 0.6,
+                           "iron": {"curve": "froehlich_kennelly", "relative_permeability": 1500, "saturation_polarization": 1.7},
+                           "fluid": {"curve": "froehlich_kennelly", "relative_permeability": 5.5, "saturation_polarization": 0.9}}}}"#;
+
+    #[test]
+    fn damper_and_circuit_in_the_schema() {
+        let s = json(&shaft(2), &format!(r#", "bearings": [{}, {DAMPER}]"#, short(0)));
+        let spec = RotorSpec::from_json(&s).unwrap();
+        let BearingSpec::SqueezeFilmDamper(d) = &spec.bearings[1] else { panic!() };
+        assert_eq!((d.node, d.mr.as_ref().unwrap().turns), (1, 15.0));
+        assert_eq!(spec.bearings[1].kind(), "squeeze_film_damper");
+        assert_eq!(spec.bearings[1].clearance(), Some(5e-4));
+        let law = bearing::build(&spec.bearings[1]).unwrap().unwrap();
+        assert!(law.is_current_driven() && law.nominal_current() == 1.0);
+        // round trip through serde
+        let back: RotorSpec = serde_json::from_str(&serde_json::to_string(&spec).unwrap()).unwrap();
+        assert_eq!(back, spec);
+        // errors carry the bearing's path
+        let bad = DAMPER.replace(r#""pole_length": 0.008"#, r#""pole_length": 0.015"#);
+        let (field, reason) = err(&json(&shaft(2), &format!(r#", "bearings": [{bad}]"#)));
+        assert_eq!(field, "bearings[0].mr.circuit.pole_length", "{reason}");
+        let bad = DAMPER.replace(r#""stiffness": 2.5e5"#, r#""stiffness": -1"#);
+        assert_eq!(err(&json(&shaft(2), &format!(r#", "bearings": [{bad}]"#))).0, "bearings[0].centring_spring.stiffness");
+        let bad = DAMPER.replace(r#""seal": "open""#, r#""seal": "glued""#);
+        let (field, reason) = err(&json(&shaft(2), &format!(r#", "bearings": [{bad}]"#)));
+        assert!(field.starts_with("bearings[0]") && reason.contains("glued"), "{field}: {reason}");
+        // a damper and a journal bearing may not share a node's DOFs
+        let s = json(&shaft(2), &format!(r#", "bearings": [{}, {DAMPER}]"#, short(1)));
+        assert_eq!(err(&s).0, "bearings[1].node");
+    }
+
+    #[test]
+    fn mr_bearing_with_a_circuit() {
+        use crate::bearing::Bearing;
+        let mr = r#"{"kind": "mr", "node": 0, "radius": 0.03, "length": 0.02, "clearance": 1e-4, "viscosity": 0.1, "current": 1.0,
+            "yield_coefficient": 3.8e-6, "yield_law": "saturating", "yield_saturation": 5e4, "permeability": 0,
+            "circuit": {"pole_length": 0.01, "fluid": {"curve": "linear", "relative_permeability": 5}}}"#;
+        let spec = RotorSpec::from_json(&json(&shaft(2), &format!(r#", "bearings": [{mr}]"#))).unwrap();
+        let BearingSpec::Mr(m) = &spec.bearings[0] else { panic!() };
+        let circuit = m.circuit.clone().unwrap();
+        let with = bearing::build(&spec.bearings[0]).unwrap().unwrap();
+        let direct = bearing::mr::MrBearing::new(m).unwrap().with_circuit(&circuit).unwrap();
+        let paper = bearing::mr::MrBearing::new(&MrBearingSpec { circuit: None, ..m.clone() }).unwrap();
+        let s = bearing::JournalState { x: 3e-5, y: -2e-5, vx: 1e-3, vy: 0.0 };
+        assert_eq!(with.force(&s, 200.0).unwrap(), direct.force(&s, 200.0).unwrap());
+        assert_ne!(with.force(&s, 200.0).unwrap(), paper.force(&s, 200.0).unwrap());
+        let bad = mr.replace(r#""pole_length": 0.01"#, r#""pole_length": -0.01"#);
+        assert_eq!(err(&json(&shaft(2), &format!(r#", "bearings": [{bad}]"#))).0, "bearings[0].circuit.pole_length");
+        // without a circuit the model file does not mention one
+        let plain: serde_json::Value = serde_json::to_value(&paper.spec).unwrap();
+        assert!(plain.get("circuit").is_none());
     }
 }

@@ -395,12 +395,8 @@ fn validation_of_supports_layers_and_tables() {
     let mut s = base();
     s.shafts[0].shear_coefficient = PerElement::Each(vec![crate::model::ShearCoefficient::Value(0.8), crate::model::ShearCoefficient::Value(-1.0), Default::default()]);
     assert_eq!(err(&s), "shafts[0].shear_coefficient[1]");
-    // a nonlinear bearing on a support: valid model, refused by the time integration for now
+    // a tabulated bearing on a support is a valid model
     let mut s = base();
     s.bearings = vec![BearingSpec::Tabulated(tabulated(1, Some(0)))];
     s.validate().unwrap();
-    let e = s.check_time_integration().unwrap_err().to_string();
-    assert!(e.starts_with("bearings[0].support = 0: the time integration does not run a tabulated bearing"), "{e}");
-    s.bearings = vec![BearingSpec::Linear(LinearBearing { node: 1, support: Some(0), kxx: 1.0, ..Default::default() })];
-    s.check_time_integration().unwrap();
 }
