@@ -70,7 +70,7 @@ def static_equilibrium(rotor, speed: float = 0.0) -> xr.Dataset:
         ds["bearing_node"] = ("bearing", np.array([b.node for b in nl]))
         ds["bearing_support"] = (
             "bearing",
-            np.array([-1 if b.support is None else b.support for b in nl]),
+            np.array([-1 if getattr(b, "support", None) is None else b.support for b in nl]),
         )
         for i, name in enumerate(COEFFS):
             ds[name] = ("bearing", coeffs[:, i])
