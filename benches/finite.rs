@@ -47,7 +47,7 @@ fn table1_rotor(finite: Option<Cavitation>) -> Assembled {
             lengths.iter().map(|&length| Element { length, outer_diameter: 0.02, inner_diameter: 0.0, material: steel }).collect();
         Shaft::from_elements(&elements)
     };
-    let bearing = |node| BearingSpec::Short(ShortBearingSpec { node, radius: 0.0115, length: 0.014, clearance: 0.00042, viscosity: 0.2 });
+    let bearing = |node| BearingSpec::Short(ShortBearingSpec { node, support: None, radius: 0.0115, length: 0.014, clearance: 0.00042, viscosity: 0.2 });
     let spec = RotorSpec {
         shafts: vec![shaft([0.25, 0.25, 0.08]), shaft([0.08, 0.25, 0.25])],
         couplings: vec![RigidCoupling { mass: 0.3, polar_inertia: 9.4e-5, diametral_inertia: 5.7e-5, radial_offset: 2e-6, ..Default::default() }],
@@ -56,6 +56,7 @@ fn table1_rotor(finite: Option<Cavitation>) -> Assembled {
         damping_beta: 2.5e-4,
         gravity: 9.81,
         misalignment_model: Default::default(),
+        ..Default::default()
     };
     let mut asm = assemble(&spec).expect("Table 1 rotor");
     if let Some(cav) = finite {

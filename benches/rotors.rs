@@ -15,7 +15,7 @@ pub fn table1_rotor(radial_offset: f64) -> Assembled {
         Shaft::from_elements(&elements)
     };
     let bearing = |node| {
-        BearingSpec::Short(ShortBearingSpec { node, radius: 0.0115, length: 0.014, clearance: 0.00042, viscosity: 0.2 })
+        BearingSpec::Short(ShortBearingSpec { node, support: None, radius: 0.0115, length: 0.014, clearance: 0.00042, viscosity: 0.2 })
     };
     let spec = RotorSpec {
         shafts: vec![shaft([0.25, 0.25, 0.08]), shaft([0.08, 0.25, 0.25])],
@@ -31,6 +31,7 @@ pub fn table1_rotor(radial_offset: f64) -> Assembled {
         damping_beta: 2.5e-4,
         gravity: 9.81,
         misalignment_model: Default::default(),
+        ..Default::default()
     };
     assemble(&spec).expect("Table 1 rotor")
 }
@@ -44,6 +45,7 @@ pub fn table2_rotor(current: f64) -> Assembled {
     let bearing = |node| {
         BearingSpec::Mr(MrBearingSpec {
             node,
+            support: None,
             radius: 0.03335,
             length: 0.1,
             clearance: 1e-5,
@@ -75,6 +77,7 @@ pub fn table2_rotor(current: f64) -> Assembled {
         damping_beta: 2.5e-4,
         gravity: 9.81,
         misalignment_model: Default::default(),
+        ..Default::default()
     };
     assemble(&spec).expect("Table 2 rotor")
 }

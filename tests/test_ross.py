@@ -14,7 +14,13 @@ import mrrotor as mr
 from mrrotor.ross import RossImportError, read_ross
 
 FIX = Path(__file__).parent / "fixtures" / "ross"
-MAPPABLE = ["stepped_rotor.toml", "two_materials_rotor.json"]
+MAPPABLE = [
+    "stepped_rotor.toml",
+    "two_materials_rotor.json",
+    "sleeve_rotor.toml",
+    "compressor_rotor.toml",
+    "pedestal_rotor.json",
+]
 
 
 def reference(name):
@@ -22,13 +28,14 @@ def reference(name):
 
 
 @pytest.mark.parametrize("name", MAPPABLE)
+@pytest.mark.filterwarnings("ignore:.*hutchinson.*:mrrotor.ModelWarning")
 def test_fixture_modes_match_ross(name):
     rotor = mr.Rotor.from_ross(FIX / name)
     ref = reference(name)
     assert ref["ross_version"].startswith("3.")
     for speed in ref["speeds_rad_s"]:
         r = ref[str(speed)]
-        k = min(8, len(r["frequency_hz"]))
+        k = min(12, len(r["frequency_hz"]))
         m = rotor.modal(speed)[:k]
         np.testing.assert_allclose(m.frequency_hz, r["frequency_hz"][:k], rtol=1e-9)
         np.testing.assert_allclose(m.log_dec, r["log_dec"][:k], rtol=1e-8)
@@ -68,55 +75,100 @@ def without(*prefixes):
     return change
 
 
-def _constant_tables(data):
-    b = data["BearingElement_Bearing 0"]
-    for k in ("kxx", "kyy", "cxx", "cyy"):
-        b[k] = [b[k][0]] * len(b[k])
-
-
-def _no_mass(data):
-    b = data["BearingElement_Bearing 0"]
-    b["mxx"] = b["myy"] = [0.0] * len(b["mxx"])
-
-
-def test_sleeve_rotor_refusals_name_the_element_and_option(tmp_path):
-    """The sleeve fixture holds, as ROSS saved them, a sleeve stacked on span 3, a tapered
-    element, a speed-dependent bearing with a mass coefficient, a bearing linked to a support
-    node and a point mass there: each is refused in turn, then the rest maps."""
-    steps = [
-        (without("PointMass"), "PointMass_Point Mass 0: a point mass .node 8"),
-        (
-            without("ShaftElement_Shaft Element 6"),
-            r"Shaft Element 6 and .*Element 3 share span n = 3",
-        ),
-        (
-            lambda d: d["ShaftElement_Shaft Element 7"].update(odr=0.05),
-            r"Element 7: tapered .*odr = 0.04",
-        ),
-        (_constant_tables, "Bearing 0: kxx depends on speed .5 values"),
-        (_no_mass, "Bearing 0: mxx .*mass coefficients"),
-        (lambda d: d["BearingElement_Bearing 1"].pop("n_link"), "Bearing 1: n_link = 8"),
-        (without("BearingElement_Bearing 2"), "Bearing 2: n = 8 is not a shaft node"),
+def test_mapping_of_the_sleeve_rotor():
+    """Sleeve on span 3 as a layer of its own material, the tapered element as a conical
+    element, the speed-dependent bearing (with its mass coefficients) as a tabulated bearing,
+    the bearing linked to node 8 (a point mass grounded by a bearing) on a support mass."""
+    d = read_ross(FIX / "sleeve_rotor.toml")
+    (shaft,) = d["shafts"]
+    assert len(shaft["element_lengths"]) == 7
+    (layer,) = shaft["layers"]
+    assert (layer["elements"], layer["outer_diameter"], layer["inner_diameter"]) == (3, 0.09, 0.05)
+    assert layer["material"]["youngs_modulus"] == 1e5
+    assert shaft["outer_diameters_right"][6] == 0.04 and shaft["outer_diameters"][6] == 0.05
+    b0, b1 = d["bearings"]
+    assert b0["kind"] == "tabulated" and b0["speeds"] == [0.0, 500.0, 1000.0, 1500.0, 2000.0]
+    assert (b0["mxx"], b0["myy"], b0["interpolation"]) == (2.0, 2.0, "pchip")
+    assert b1["kind"] == "linear" and b1["node"] == 7 and b1["support"] == 0
+    assert d["supports"] == [
+        {"mass": 20.0, "kxx": 5e7, "kxy": 0.0, "kyx": 0.0, "kyy": 5e7}
+        | {"cxx": 1000.0, "cxy": 0.0, "cyx": 0.0, "cyy": 1000.0}
     ]
-    done = []
-    for change, match in steps:
-        path = edited(tmp_path, "sleeve_rotor.toml", lambda d: [c(d) for c in done])
-        with pytest.raises(RossImportError, match=match):
-            read_ross(path)
-        done.append(change)
-    rotor = mr.Rotor.model_validate(
-        read_ross(edited(tmp_path, "sleeve_rotor.toml", lambda d: [c(d) for c in done]))
-    )
-    assert rotor.n_nodes == 8 and [b.node for b in rotor.bearings] == [0, 7]
+    rotor = mr.Rotor.model_validate(d)
+    assert rotor.n_dof == 4 * 8 + 2 and rotor.support_dof(0, "y") == 33
+
+
+def test_mapping_of_the_pedestal_and_compressor_rotors():
+    d = read_ross(FIX / "pedestal_rotor.json")
+    (shaft,) = d["shafts"]
+    assert shaft["shear_deformation"] == [True] * 7 + [False]
+    assert shaft["rotary_inertia"] == [True] * 7 + [False]
+    assert shaft["gyroscopic"] == [True] * 6 + [False, True]
+    assert [(b["node"], b.get("support")) for b in d["bearings"]] == [(1, 0), (6, 1)]
+    assert [(s["mass"], s.get("mass_y")) for s in d["supports"]] == [(25.0, None), (18.0, 22.0)]
+    with pytest.warns(mr.ModelWarning, match="ROSS 3.1 has .1 \\+ nu. where Hutchinson"):
+        d = read_ross(FIX / "compressor_rotor.toml")
+    (shaft,) = d["shafts"]
+    kappa = shaft["shear_coefficient"]
+    assert kappa[:3] == [None] * 3 and all(isinstance(k, float) for k in kappa[3:6])
+    nu = 211e9 / (2 * 81.2e9) - 1  # ROSS's formula on a solid section
+    assert kappa[3] == pytest.approx(6 * (1 + nu) / (7 + 12 * nu + 4 * nu**2), rel=1e-14)
+    assert [(la["elements"], la["shear_coefficient"]) for la in shaft["layers"]] == [
+        (3, "cowper"),
+        (4, "cowper"),
+        (5, "cowper"),
+    ]
+    kinds = [(b["node"], b["kind"], b.get("interpolation")) for b in d["bearings"]]
+    assert kinds == [
+        (1, "tabulated", "pchip"),
+        (7, "tabulated", "pchip"),
+        (9, "tabulated", "linear"),
+    ]
+    assert d["bearings"][1]["mxx"] == 0.4
+
+
+def test_refusals_name_the_element_and_option(tmp_path):
+    def link_to_shaft(data):
+        data["BearingElement_Bearing 1"]["n_link"] = 5
+
+    with pytest.raises(RossImportError, match="Bearing 1: n_link = 5 is not a support node"):
+        read_ross(edited(tmp_path, "sleeve_rotor.toml", link_to_shaft))
+
+    def varying_mass(data):
+        data["BearingElement_Bearing 0"]["mxx"] = [1.0, 2.0, 3.0, 4.0, 5.0]
+
+    with pytest.raises(RossImportError, match="Bearing 0: mxx takes 5 values"):
+        read_ross(edited(tmp_path, "sleeve_rotor.toml", varying_mass))
+
+    def no_support_mass(data):
+        del data["PointMass_Point Mass 0"]
+
+    with pytest.raises(RossImportError, match="n_link = 8 is not a support node"):
+        read_ross(edited(tmp_path, "sleeve_rotor.toml", no_support_mass))
+
+    def sleeve_options(data):
+        data["ShaftElement_Shaft Element 6"]["gyroscopic"] = False
+
+    with pytest.raises(RossImportError, match="Element 6: gyroscopic = False differs"):
+        read_ross(edited(tmp_path, "sleeve_rotor.toml", sleeve_options))
+
+    def both_axes(data):
+        data["BearingElement_Bearing 0"]["frequency"] = [0.0, 1.0, 2.0, 3.0, 4.0]
+
+    with pytest.raises(RossImportError, match="over both speed and frequency"):
+        read_ross(edited(tmp_path, "sleeve_rotor.toml", both_axes))
+
+    def table_length(data):
+        data["BearingElement_Bearing 0"]["kxx"] = [1e7, 2e7]
+
+    with pytest.raises(RossImportError, match="kxx has 2 values for 5 speed points"):
+        read_ross(edited(tmp_path, "sleeve_rotor.toml", table_length))
 
 
 @pytest.mark.parametrize(
     "field,value,match",
     [
-        ("shear_effects", False, "shear_effects = False"),
-        ("rotary_inertia", False, "rotary_inertia = False"),
-        ("gyroscopic", False, "gyroscopic = False"),
-        ("shear_method_calc", "hutchinson", "shear_method_calc = 'hutchinson'"),
+        ("shear_method_calc", "timoshenko", "shear_method_calc = 'timoshenko'"),
         ("axial_force", 1e3, "axial_force"),
         ("alpha", 0.1, "alpha = 0.1 .mass-proportional"),
         ("n", 11, "not contiguous"),

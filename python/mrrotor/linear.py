@@ -37,12 +37,16 @@ def _equilibrium_state(rotor, speed: float, core=None):
 def static_equilibrium(rotor, speed: float = 0.0) -> xr.Dataset:
     """Static equilibrium under gravity at ``speed`` (rad/s).
 
-    Returns an ``xarray.Dataset`` with ``x``, ``y`` (m) per node and, for every nonlinear bearing,
-    its eccentricity ratio and linearized coefficients (N/m, N s/m) about the equilibrium.
-    Misalignment is not part of the static problem (its loads turn with the shaft).
+    Returns an ``xarray.Dataset`` with ``x``, ``y`` (m) per node, ``support_x``, ``support_y``
+    (m) per support mass and, for every nonlinear or tabulated bearing, its eccentricity ratio
+    (of the journal relative to its housing; 0 for a tabulated bearing, which has no
+    clearance) and linearized coefficients (N/m, N s/m) about the equilibrium. Misalignment is
+    not part of the static problem (its loads turn with the shaft).
     """
-    q, coeffs = _equilibrium_state(rotor, speed)
-    nd = np.array(rotor._node_dof())
+    core = rotor._core()
+    q, coeffs = _equilibrium_state(rotor, speed, core)
+    top = rotor._topology()
+    nd, sd = top.node_dof, top.support_dof
     ds = xr.Dataset(
         {
             "x": ("node", q[nd]),
@@ -53,32 +57,60 @@ def static_equilibrium(rotor, speed: float = 0.0) -> xr.Dataset:
         coords={"node": np.arange(rotor.n_nodes), "z": ("node", rotor.node_positions)},
         attrs={"speed": float(speed), "units": "m, rad"},
     )
+    if len(sd):
+        ds = ds.assign(support_x=("support", q[sd]), support_y=("support", q[sd + 1]))
+        ds = ds.assign_coords(support=np.arange(len(sd)))
     nl = rotor.nonlinear_bearings
     if nl:
-        ecc = [np.hypot(ds.x.values[b.node], ds.y.values[b.node]) / b.clearance for b in nl]
+        ecc = []
+        for b, (jx, jy, sx, sy) in zip(nl, core.bearing_dofs(), strict=True):
+            x, y = q[jx] - (q[sx] if sx >= 0 else 0.0), q[jy] - (q[sy] if sy >= 0 else 0.0)
+            ecc.append(np.hypot(x, y) / b.clearance)
         ds["eccentricity_ratio"] = ("bearing", np.array(ecc))
         ds["bearing_node"] = ("bearing", np.array([b.node for b in nl]))
+        ds["bearing_support"] = (
+            "bearing",
+            np.array([-1 if getattr(b, "support", None) is None else b.support for b in nl]),
+        )
         for i, name in enumerate(COEFFS):
             ds[name] = ("bearing", coeffs[:, i])
-    for v in ("x", "y"):
-        ds[v].attrs["units"] = "m"
+    for v in ("x", "y", "support_x", "support_y"):
+        if v in ds:
+            ds[v].attrs["units"] = "m"
     return ds
+
+
+def _add_link(A: np.ndarray, dofs, a: np.ndarray) -> None:
+    """Add the 2 x 2 coefficients ``a`` (force on the journal -a q) between the journal DOFs
+    and ground, or a support: on the relative motion, [a -a; -a a]."""
+    jx, jy, sx, sy = dofs
+    j = [jx, jy]
+    A[np.ix_(j, j)] += a
+    if sx >= 0:
+        s = [sx, sy]
+        A[np.ix_(s, s)] += a
+        A[np.ix_(j, s)] -= a
+        A[np.ix_(s, j)] -= a
 
 
 def linearized_matrices(rotor, speed: float = 0.0) -> dict[str, np.ndarray]:
     """M, G and the speed-dependent K, C with every nonlinear bearing replaced by its
-    linearized coefficients about the static equilibrium at ``speed``."""
+    linearized coefficients about the static equilibrium at ``speed`` (a tabulated bearing by
+    its coefficients K(speed), C(speed)); a bearing on a support acts on the relative motion."""
     core = rotor._core()
     mats = dict(core.matrices())
-    if rotor.nonlinear_bearings:
+    nl = rotor.nonlinear_bearings
+    if not nl:
+        return mats
+    K, C = mats["K"].copy(), mats["C"].copy()
+    if all(getattr(b, "kind", None) == "tabulated" for b in nl):
+        K, C = (np.asarray(m) for m in core.matrices_at(float(speed)))
+    else:
         _, coeffs = _equilibrium_state(rotor, speed, core)
-        K, C = mats["K"].copy(), mats["C"].copy()
-        for b, c in zip(rotor.nonlinear_bearings, coeffs, strict=True):
-            ix, iy = rotor.dof(b.node, "x"), rotor.dof(b.node, "y")
-            idx = np.ix_([ix, iy], [ix, iy])
-            K[idx] += c[:4].reshape(2, 2)
-            C[idx] += c[4:].reshape(2, 2)
-        mats["K"], mats["C"] = K, C
+        for dofs, c in zip(core.bearing_dofs(), coeffs, strict=True):
+            _add_link(K, dofs, c[:4].reshape(2, 2))
+            _add_link(C, dofs, c[4:].reshape(2, 2))
+    mats["K"], mats["C"] = K, C
     return mats
 
 
@@ -214,7 +246,10 @@ def modal(rotor, speed: float = 0.0, *, linearize: bool = True) -> ModalResult:
     n = M.shape[0]
     A = np.zeros((2 * n, 2 * n))
     A[:n, n:] = np.eye(n)
-    Minv = scipy.linalg.cho_solve(scipy.linalg.cho_factor(M), np.eye(n))
+    if np.array_equal(M, M.T):
+        Minv = scipy.linalg.cho_solve(scipy.linalg.cho_factor(M), np.eye(n))
+    else:  # bearing mass coefficients with mxy != myx
+        Minv = scipy.linalg.solve(M, np.eye(n))
     A[n:, :n] = -Minv @ K
     A[n:, n:] = -Minv @ D
     lam, vec = scipy.linalg.eig(A)

@@ -2,29 +2,14 @@
 
 ROSS writes one table per element, named ``<ClassName>_<tag>``, with the element's constructor
 arguments (SI units), a ``parameters`` table for the rotor and the ``ross_version``; TOML or
-JSON by the file's suffix. :func:`read_ross` maps what mrrotor models today onto mrrotor model
-data and refuses, naming the element and the option, what it cannot map yet:
-
-===========================================  ==================================================
-ROSS                                         mrrotor
-===========================================  ==================================================
-``ShaftElement`` (uniform: idl = idr,         one shaft of elements with per-element diameters
-odl = odr; shear, rotary inertia and          and material; nu = E / (2 G_s) - 1, so that G is
-gyroscopics on; Cowper shear coefficient)     ROSS's G_s
-``DiskElement`` (n, m, Id, Ip)                ``Disk`` at node n
-``BearingElement``, ``SealElement`` and the   ``LinearBearing`` at node n with the 8 lateral
-bearing/seal classes that save coefficient    coefficients, when they are constant (one value,
-tables, constant coefficients, no mass        or a table whose values are all equal);
-coefficients, no ``n_link``                   kzz, czz (axial) are dropped with a warning
-rotor ``beta`` (or the same ``beta`` on       ``damping_beta`` (C = beta K of the shaft)
-every shaft element), ``alpha`` = 0
-===========================================  ==================================================
-
-Refused today: tapered elements, elements stacked on one span (a sleeve), shear or rotary
-inertia or gyroscopics switched off, the Hutchinson shear coefficient, axial force or torque,
-mass-proportional or modal damping, speed- or frequency-dependent coefficient tables, mass
-coefficients, bearings linked to support nodes (``n_link``), point masses, and any other
-element class (couplings, gears, motors).
+JSON by the file's suffix. :func:`read_ross` maps them onto mrrotor model data: shaft elements
+with their options (shear, rotary inertia, gyroscopics, shear coefficient), tapered elements
+(conical elements), elements stacked on one span (layers), disks, bearings and seals with
+constant or speed-dependent coefficients (linear or tabulated bearings) and mass coefficients,
+point masses, and support nodes (a ``PointMass`` on a node of its own with bearings linking the
+shaft to it, ``n_link``, and grounding it: a ``Support``). What does not map is refused with a
+:class:`RossImportError` naming the element and the option (see docs/ross.md for the table and
+the list).
 """
 
 from __future__ import annotations
@@ -119,119 +104,314 @@ def _material(key: str, data: dict) -> dict:
     return {"density": rho, "youngs_modulus": float(E), "poisson_ratio": float(nu)}
 
 
-def _flag(key: str, data: dict, name: str, want, what: str):
-    v = data.get(name, want)
-    if v != want:
-        raise RossImportError(f"{key}: {name} = {v!r} ({what}) is not supported yet")
+def _ross_hutchinson(key: str, d: dict) -> float:
+    """The shear coefficient ROSS 3.1 computes for ``shear_method_calc = "hutchinson"``:
+    ``6 (1 + m^2)^2 (1 + nu) / ((1 + m^2)^2 (7 + 12 nu + 4 nu^2) + 4 m^2 (5 + 6 nu + 2 nu^2))``
+    with m the ratio of the mean inner and outer diameters. Hutchinson (2001) has
+    (1 + nu)^2 in the numerator (mrrotor's "hutchinson"); the import keeps ROSS's value so that
+    the model is ROSS's, and says so."""
+    odl, idl, odr, idr = _diameters(key, d)
+    nu = _material(key, d)["poisson_ratio"]
+    r2 = ((idl + idr) / (odl + odr)) ** 2
+    r12 = (1.0 + r2) ** 2
+    kappa = (
+        6.0
+        * r12
+        * (1.0 + nu)
+        / (r12 * (7 + 12 * nu + 4 * nu**2) + 4 * r2 * (5 + 6 * nu + 2 * nu**2))
+    )
+    warnings.warn(
+        f"{key}: shear_method_calc = 'hutchinson' imported as ROSS computes it, kappa = "
+        f"{kappa:.6g} (ROSS 3.1 has (1 + nu) where Hutchinson (2001) has (1 + nu)^2: "
+        "shear_coefficient = 'hutchinson' in mrrotor is the published formula)",
+        ModelWarning,
+        stacklevel=4,
+    )
+    return kappa
+
+
+def _element_options(key: str, d: dict) -> tuple:
+    """(shear_deformation, rotary_inertia, gyroscopic, shear_coefficient) of a ROSS element."""
+    flags = []
+    for name in ("shear_effects", "rotary_inertia", "gyroscopic"):
+        v = d.get(name, True)
+        if not isinstance(v, bool):
+            raise RossImportError(f"{key}.{name} = {v!r}: expected true or false")
+        flags.append(v)
+    method = d.get("shear_method_calc", "cowper")
+    if method not in ("cowper", "hutchinson"):
+        raise RossImportError(
+            f"{key}: shear_method_calc = {method!r} is not supported (cowper or hutchinson)"
+        )
+    kappa = _ross_hutchinson(key, d) if method == "hutchinson" and flags[0] else None
+    return (*flags, kappa)
+
+
+def _diameters(key: str, d: dict) -> tuple[float, float, float, float]:
+    """(odl, idl, odr, idr), m."""
+    idl, odl = _num(key, d, "idl"), _num(key, d, "odl")
+    return odl, idl, _num(key, d, "odr", odl), _num(key, d, "idr", idl)
 
 
 def _shaft(items: list[tuple[str, dict]]) -> tuple[dict, list[float]]:
-    """The shaft elements in node order as one mrrotor shaft, and every element's beta."""
-    by_n: dict[int, tuple[str, dict]] = {}
+    """The shaft elements in node order as one mrrotor shaft, and every element's beta.
+
+    ROSS elements sharing a span (``n``) are stacked, their matrices added: the one with the
+    smallest inner diameter is the span's element, the others become layers of their own
+    section, material and shear parameter (as ROSS adds them). Tapered elements are conical
+    elements (linearly varying diameters, as ROSS's)."""
+    by_n: dict[int, list[tuple[str, dict]]] = {}
     betas = []
     for key, d in items:
         n = d.get("n")
         if n is None or int(n) != n or n < 0:
             raise RossImportError(f"{key}: n = {n!r}, expected the element's first node")
-        n = int(n)
-        if n in by_n:
-            raise RossImportError(
-                f"{key} and {by_n[n][0]} share span n = {n}: elements stacked on one span "
-                "(e.g. a sleeve over the shaft) are not supported yet"
-            )
-        by_n[n] = (key, d)
+        by_n.setdefault(int(n), []).append((key, d))
     ns = sorted(by_n)
     if ns != list(range(len(ns))):
         raise RossImportError(
             f"shaft elements: spans n = {ns} are not contiguous from 0 (a gap in the shaft)"
         )
-    lengths, do, di, mats = [], [], [], []
+    lengths, do, di, dor, dir_, mats, opts, layers = [], [], [], [], [], [], [], []
     for n in ns:
-        key, d = by_n[n]
-        idl, idr = _num(key, d, "idl"), _num(key, d, "idr", d.get("idl"))
-        odl, odr = _num(key, d, "odl"), _num(key, d, "odr", d.get("odl"))
-        if idl != idr or odl != odr:
-            raise RossImportError(
-                f"{key}: tapered element (idl = {idl}, idr = {idr}, odl = {odl}, odr = {odr}) "
-                "is not supported yet: mrrotor's shaft elements are uniform"
-            )
-        _flag(key, d, "shear_effects", True, "Euler-Bernoulli element")
-        _flag(key, d, "rotary_inertia", True, "no rotary inertia")
-        _flag(key, d, "gyroscopic", True, "no gyroscopic effect")
-        _flag(key, d, "shear_method_calc", "cowper", "shear coefficient")
-        for name, what in (("axial_force", "axial load"), ("torque", "torque")):
-            if _num(key, d, name, 0.0) != 0.0:
-                raise RossImportError(f"{key}: {name} = {d[name]!r} ({what}) is not supported")
-        if _num(key, d, "alpha", 0.0) != 0.0:
-            raise RossImportError(
-                f"{key}: alpha = {d['alpha']!r} (mass-proportional damping) is not supported"
-            )
-        betas.append(_num(key, d, "beta", 0.0))
-        lengths.append(_num(key, d, "L"))
+        stack = sorted(by_n[n], key=lambda kd: (_diameters(*kd)[1], kd[0]))
+        for key, d in stack:
+            for name, what in (("axial_force", "axial load"), ("torque", "torque")):
+                if _num(key, d, name, 0.0) != 0.0:
+                    raise RossImportError(f"{key}: {name} = {d[name]!r} ({what}) is not supported")
+            if _num(key, d, "alpha", 0.0) != 0.0:
+                raise RossImportError(
+                    f"{key}: alpha = {d['alpha']!r} (mass-proportional damping) is not supported"
+                )
+            betas.append(_num(key, d, "beta", 0.0))
+        key, d = stack[0]
+        length = _num(key, d, "L")
+        odl, idl, odr, idr = _diameters(key, d)
+        lengths.append(length)
         do.append(odl)
         di.append(idl)
+        dor.append(odr)
+        dir_.append(idr)
         mats.append(_material(key, d))
+        opt = _element_options(key, d)
+        opts.append(opt)
+        for lkey, ld in stack[1:]:
+            if _num(lkey, ld, "L") != length:
+                raise RossImportError(
+                    f"{lkey}: L = {ld['L']!r} differs from {key}'s {length!r} on the same span "
+                    f"n = {n}: stacked elements must cover the same span"
+                )
+            lopt = _element_options(lkey, ld)
+            names = ("shear_effects", "rotary_inertia", "gyroscopic")
+            for name, a, b in zip(names, lopt[:3], opt[:3], strict=True):
+                if a != b:
+                    raise RossImportError(
+                        f"{lkey}: {name} = {a!r} differs from {key}'s {b!r} on the same span "
+                        f"n = {n}: the element options of a span are common to its layers"
+                    )
+            lo, li, lor, lir = _diameters(lkey, ld)
+            layer = {
+                "elements": n,
+                "outer_diameter": lo,
+                "inner_diameter": li,
+                "material": _material(lkey, ld),
+                "shear_coefficient": "cowper" if lopt[3] is None else lopt[3],
+            }
+            if (lor, lir) != (lo, li):
+                layer["outer_diameter_right"], layer["inner_diameter_right"] = lor, lir
+            layers.append(layer)
+
+    def per_element(values):
+        return values[0] if all(v == values[0] for v in values) else values
+
     shaft = {
         "element_lengths": lengths,
         "outer_diameters": do,
         "inner_diameters": di,
         "material": mats,
     }
+    if dor != do:
+        shaft["outer_diameters_right"] = dor
+    if dir_ != di:
+        shaft["inner_diameters_right"] = dir_
+    for i, name in enumerate(("shear_deformation", "rotary_inertia", "gyroscopic")):
+        v = per_element([o[i] for o in opts])
+        if v is not True:
+            shaft[name] = v
+    k = per_element([o[3] for o in opts])
+    if k is not None:
+        shaft["shear_coefficient"] = k
+    if layers:
+        shaft["layers"] = layers
     return shaft, betas
 
 
-def _constant(key: str, d: dict, name: str) -> float:
+def _values(key: str, d: dict, name: str) -> np.ndarray:
+    """A coefficient as a 1-D array of finite values (one value, or one per table entry)."""
     v = d.get(name, 0.0)
-    if isinstance(v, (list, tuple)):
-        flat = np.asarray(v, dtype=float).ravel() if v else np.zeros(1)
-        if flat.size == 0:
-            return 0.0
-        if np.ndim(v) > 1 or np.ptp(flat) > 1e-12 * max(np.max(np.abs(flat)), 1e-300):
-            axis = [a for a in ("speed", "frequency") if d.get(a) is not None]
-            over = " and ".join(axis) if axis else "a table"
-            raise RossImportError(
-                f"{key}: {name} depends on {over} ({flat.size} values): speed- and "
-                "frequency-dependent coefficients are not supported yet"
-            )
-        v = flat[0]
     try:
-        v = float(v)
+        arr = np.asarray(v if v is not None else 0.0, dtype=float)
     except (TypeError, ValueError) as e:
-        raise RossImportError(f"{key}.{name} = {v!r}: expected a number") from e
-    if not np.isfinite(v):
+        raise RossImportError(f"{key}.{name} = {v!r}: expected a number or a list") from e
+    if arr.ndim > 1:
+        raise RossImportError(
+            f"{key}: {name} is a {arr.ndim}-D table (over speed and whirl frequency): only "
+            "tables over one axis are supported"
+        )
+    arr = np.atleast_1d(arr)
+    if arr.size == 0:
+        arr = np.zeros(1)
+    if not np.all(np.isfinite(arr)):
         raise RossImportError(f"{key}.{name} = {v!r}: must be finite")
-    return v
+    return arr
 
 
-def _bearing(key: str, d: dict, n_nodes: int) -> dict:
+def _is_constant(arr: np.ndarray) -> bool:
+    return bool(np.ptp(arr) <= 1e-12 * max(np.max(np.abs(arr)), 1e-300))
+
+
+def _constant(key: str, d: dict, name: str, why: str = "") -> float:
+    arr = _values(key, d, name)
+    if not _is_constant(arr):
+        raise RossImportError(f"{key}: {name} takes {arr.size} values{why}: it must be constant")
+    return float(arr[0])
+
+
+def _axis(key: str, d: dict) -> tuple[str, np.ndarray] | None:
+    """The table axis of a bearing's coefficients: ("speed" | "frequency", values in rad/s)."""
+    axes = [a for a in ("speed", "frequency") if d.get(a) is not None]
+    if len(axes) == 2:
+        raise RossImportError(
+            f"{key}: coefficients tabulated over both speed and frequency are not supported"
+        )
+    if not axes:
+        return None
+    try:
+        x = np.atleast_1d(np.asarray(d[axes[0]], dtype=float))
+    except (TypeError, ValueError) as e:
+        raise RossImportError(f"{key}.{axes[0]} = {d[axes[0]]!r}: expected numbers") from e
+    return axes[0], x
+
+
+def _bearing(key: str, d: dict) -> dict:
+    """A ROSS bearing or seal as a linear or tabulated bearing at node ``n`` (support links
+    resolved by the caller)."""
     n = d.get("n")
-    if n is None or int(n) != n:
+    if n is None or int(n) != n or n < 0:
         raise RossImportError(f"{key}: n = {n!r}, expected a node")
-    if d.get("n_link") is not None:
-        raise RossImportError(
-            f"{key}: n_link = {d['n_link']!r} (a bearing on a support node) is not supported yet"
-        )
-    if not 0 <= n < n_nodes:
-        raise RossImportError(
-            f"{key}: n = {n} is not a shaft node (0..{n_nodes - 1}): support nodes are not "
-            "supported yet"
-        )
-    out = {"kind": "linear", "node": int(n)}
-    for name in LATERAL:
-        out[name] = _constant(key, d, name)
+    axis = _axis(key, d)
+    values = {name: _values(key, d, name) for name in LATERAL}
+    out: dict = {"node": int(n)}
     for name in MASS:
-        if _constant(key, d, name) != 0.0:
-            raise RossImportError(
-                f"{key}: {name} = {d[name]!r} (mass coefficients) is not supported yet"
-            )
-    dropped = [name for name in AXIAL if _constant(key, d, name) != 0.0]
+        out[name] = _constant(key, d, name, " (mass coefficients over the table)")
+    dropped = [name for name in AXIAL if np.any(_values(key, d, name) != 0.0)]
     if dropped:
         warnings.warn(
             f"{key}: {', '.join(dropped)} dropped (axial DOFs are not modelled)",
             ModelWarning,
             stacklevel=3,
         )
+    if all(_is_constant(v) for v in values.values()):
+        out["kind"] = "linear"
+        out.update({name: float(v[0]) for name, v in values.items()})
+        return out
+    if axis is None:
+        raise RossImportError(f"{key}: coefficient tables without a speed or frequency axis")
+    name, x = axis
+    for c, v in values.items():
+        if v.size not in (1, x.size):
+            raise RossImportError(f"{key}: {c} has {v.size} values for {x.size} {name} points")
+    if name == "frequency":
+        warnings.warn(
+            f"{key}: coefficients over the whirl frequency are taken at the synchronous "
+            "frequency (the shaft speed), as ROSS evaluates them by default",
+            ModelWarning,
+            stacklevel=3,
+        )
+    interp = d.get("interpolation", "pchip")
+    if interp not in ("pchip", "linear"):
+        raise RossImportError(f"{key}: interpolation = {interp!r} (pchip or linear)")
+    out.update(kind="tabulated", speeds=[float(w) for w in x], interpolation=interp)
+    out.update(
+        {c: (float(v[0]) if v.size == 1 else [float(a) for a in v]) for c, v in values.items()}
+    )
     return out
+
+
+def _point_masses(key: str, d: dict) -> tuple[float, float]:
+    """(m_x, m_y) of a ROSS PointMass, kg: mx, my, or m for both."""
+    m = d.get("m")
+    mx = _num(key, d, "mx", m) if d.get("mx") is not None else _num(key, d, "m")
+    my = _num(key, d, "my", m) if d.get("my") is not None else _num(key, d, "m")
+    return mx, my
+
+
+def _supports_and_bearings(bearing_items, point_items, n_nodes: int):
+    """Bearings on shaft nodes, point masses on shaft nodes, and support masses.
+
+    ROSS models a support (pedestal) as a node of its own, numbered after the shaft's, with a
+    ``PointMass`` and bearings: one linking a shaft node to it (``n_link``) and others from it
+    to ground (``n`` = the support node). Here: a ``Support`` with the point mass and the
+    grounding coefficients summed, and the linking bearing with ``support = k``."""
+    masses: dict[int, tuple[str, dict]] = {}
+    for key, d in point_items:
+        n = d.get("n")
+        if n is None or int(n) != n or n < 0:
+            raise RossImportError(f"{key}: n = {n!r}, expected a node")
+        if int(n) in masses:
+            raise RossImportError(f"{key}: a second point mass on node {n}")
+        masses[int(n)] = (key, d)
+    support_nodes = sorted(n for n in masses if n >= n_nodes)
+    index = {n: k for k, n in enumerate(support_nodes)}
+    supports = []
+    for n in support_nodes:
+        key, d = masses[n]
+        mx, my = _point_masses(key, d)
+        sup = {"mass": mx}
+        if my != mx:
+            sup["mass_y"] = my
+        supports.append(sup)
+    point_masses = []
+    for n, (key, d) in sorted(masses.items()):
+        if n < n_nodes:
+            mx, my = _point_masses(key, d)
+            pm = {"node": n, "mass": mx}
+            if my != mx:
+                pm["mass_y"] = my
+            point_masses.append(pm)
+    bearings = []
+    for key, d in bearing_items:
+        b = _bearing(key, d)
+        n, link = b["node"], d.get("n_link")
+        if link is not None:
+            if int(link) != link or int(link) not in index:
+                raise RossImportError(
+                    f"{key}: n_link = {link!r} is not a support node (a node after the shaft's "
+                    f"0..{n_nodes - 1} with a PointMass): links between shaft nodes are not "
+                    "supported"
+                )
+            if n >= n_nodes:
+                raise RossImportError(f"{key}: n = {n} is not a shaft node (0..{n_nodes - 1})")
+            b["support"] = index[int(link)]
+            bearings.append(b)
+        elif n < n_nodes:
+            bearings.append(b)
+        elif n in index:
+            if b["kind"] != "linear" or any(b[m] != 0.0 for m in MASS):
+                raise RossImportError(
+                    f"{key}: a support's connection to ground (node {n}) must have constant "
+                    "coefficients without mass coefficients"
+                )
+            sup = supports[index[n]]
+            for c in LATERAL:
+                sup[c] = sup.get(c, 0.0) + b[c]
+        else:
+            raise RossImportError(
+                f"{key}: n = {n} is neither a shaft node (0..{n_nodes - 1}) nor a support node "
+                "with a PointMass"
+            )
+    bearings.sort(key=lambda b: b["node"])
+    return bearings, point_masses, supports
 
 
 def read_ross(path: str | Path) -> dict:
@@ -260,11 +440,6 @@ def read_ross(path: str | Path) -> dict:
     if unknown:
         key = groups[unknown[0]][0][0]
         raise RossImportError(f"{key}: element class {unknown[0]} is not supported yet")
-    if "PointMass" in groups:
-        key, d = groups["PointMass"][0]
-        raise RossImportError(
-            f"{key}: a point mass (node {d.get('n')}, a support mass in ROSS) is not supported yet"
-        )
     if "ShaftElement" not in groups:
         raise RossImportError(f"{p}: the model has no shaft elements")
     shaft, betas = _shaft(groups["ShaftElement"])
@@ -282,12 +457,11 @@ def read_ross(path: str | Path) -> dict:
                 "diametral_inertia": _num(key, d, "Id"),
             }
         )
-    bearings = [
-        _bearing(key, d, n_nodes)
-        for cls in sorted(BEARING_CLASSES & set(groups))
-        for key, d in groups[cls]
-    ]
-    bearings.sort(key=lambda b: b["node"])
+    bearings, point_masses, supports = _supports_and_bearings(
+        [(key, d) for cls in sorted(BEARING_CLASSES & set(groups)) for key, d in groups[cls]],
+        groups.get("PointMass", []),
+        n_nodes,
+    )
     if params.get("modal_damping_ratio") is not None:
         raise RossImportError(
             f"parameters: modal_damping_ratio = {params['modal_damping_ratio']!r} (modal "
@@ -306,7 +480,7 @@ def read_ross(path: str | Path) -> dict:
                 "proportional damping) is not supported yet: mrrotor has one damping_beta"
             )
         beta = betas[0]
-    return {
+    out = {
         "shafts": [shaft],
         "couplings": [],
         "disks": disks,
@@ -314,3 +488,8 @@ def read_ross(path: str | Path) -> dict:
         "damping_beta": beta,
         "gravity": 0.0,
     }
+    if point_masses:
+        out["point_masses"] = point_masses
+    if supports:
+        out["supports"] = supports
+    return out

@@ -15,8 +15,10 @@ from .model import (
     Bearing,
     Disk,
     LinearBearing,
+    PointMass,
     RigidCoupling,
     Shaft,
+    Support,
     _Model,
 )
 
@@ -29,6 +31,8 @@ class Topology(NamedTuple):
     positions: np.ndarray
     """axial position of every node, m"""
     n_dof: int
+    support_dof: np.ndarray
+    """first global DOF (x; y follows) of every support mass, after the shaft DOFs"""
 
 
 def node_index(node, field: str = "node") -> int:
@@ -67,11 +71,21 @@ class Rotor(_Model):
     gravity: float = 0.0
     """m/s^2, along -y"""
     misalignment_model: Literal["constraint", "stiffness_only"] = "constraint"
+    point_masses: list[PointMass] = []
+    """lumped masses at shaft nodes (no gyroscopic effect)"""
+    supports: list[Support] = []
+    """support masses (pedestals) with DOFs x, y of their own; bearings reach them by
+    ``support = k``"""
 
     # -- topology (computed by the core) --------------------------------------------------
     def _topology(self) -> Topology:
-        node_dof, positions, n_dof = _core.topology(self._data())
-        return Topology(np.asarray(node_dof, dtype=np.intp), np.asarray(positions), int(n_dof))
+        node_dof, positions, n_dof, support_dof = _core.topology(self._data())
+        return Topology(
+            np.asarray(node_dof, dtype=np.intp),
+            np.asarray(positions),
+            int(n_dof),
+            np.asarray(support_dof, dtype=np.intp),
+        )
 
     @property
     def n_nodes(self) -> int:
@@ -111,6 +125,30 @@ class Rotor(_Model):
             raise ModelError(f"node = {n!r} {reason}", field="node", value=repr(n), reason=reason)
         return int(nd[n]) + DIRECTIONS.index(direction)
 
+    def support_dof(self, support: int, direction: str) -> int:
+        """Global DOF index of support mass ``support`` in ``direction`` ("x" or "y"): the
+        supports' DOFs follow those of the shaft nodes, two per support."""
+        if direction not in ("x", "y"):
+            reason = "a support moves in x and y only"
+            raise ModelError(
+                f"direction = {direction!r}: {reason}",
+                field="direction",
+                value=repr(direction),
+                reason=reason,
+            )
+        k = node_index(support, "support")
+        sd = self._topology().support_dof
+        if not 0 <= k < len(sd):
+            reason = (
+                f"does not exist (supports 0..{len(sd) - 1})"
+                if len(sd)
+                else "the rotor has no supports"
+            )
+            raise ModelError(
+                f"support = {k!r}: {reason}", field="support", value=repr(k), reason=reason
+            )
+        return int(sd[k]) + ("x", "y").index(direction)
+
     def warnings(self) -> list[str]:
         """Every plausibility warning of the model (also issued as ModelWarning when the
         components and the rotor are built)."""
@@ -126,8 +164,9 @@ class Rotor(_Model):
     def matrices(self) -> dict[str, np.ndarray]:
         """The linear part ``M q'' + (speed G + C) q' + K q`` over all DOFs, and gravity ``W``.
 
-        Linear bearings are included in K and C; nonlinear bearings are not (see
-        :meth:`linearized_matrices`).
+        Linear bearings are included in K, C and M (mass coefficients; on their support for a
+        bearing on one); nonlinear and tabulated bearings are not (see
+        :meth:`linearized_matrices`), their mass coefficients are in M.
         """
         return dict(self._core().matrices())
 

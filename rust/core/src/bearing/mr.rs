@@ -690,6 +690,7 @@ mod tests {
     fn table2() -> MrBearingSpec {
         MrBearingSpec {
             node: 0,
+            support: None,
             radius: 33.35e-3,
             length: 0.1,
             clearance: 10e-6,
@@ -828,6 +829,7 @@ mod tests {
         let mr = MrBearing::new(&spec).unwrap();
         let sb = ShortBearing::new(&ShortBearingSpec {
             node: 0,
+            support: None,
             radius: spec.radius,
             length: spec.length,
             clearance: spec.clearance,
@@ -858,6 +860,7 @@ mod tests {
         let mr = MrBearing::new(&spec).unwrap();
         let sb = ShortBearing::new(&ShortBearingSpec {
             node: 0,
+            support: None,
             radius: spec.radius,
             length: spec.length,
             clearance: spec.clearance,
@@ -1115,7 +1118,7 @@ mod tests {
         let spec = table2();
         let b = MrBearing::new(&spec).unwrap();
         let c = spec.clearance;
-        let sb = ShortBearing::new(&ShortBearingSpec { node: 0, radius: spec.radius, length: spec.length, clearance: c, viscosity: spec.viscosity }).unwrap();
+        let sb = ShortBearing::new(&ShortBearingSpec { node: 0, support: None, radius: spec.radius, length: spec.length, clearance: c, viscosity: spec.viscosity }).unwrap();
         let s = st(0.3 * c, -0.2 * c, 0.0, 0.0);
         // Post-yield at this speed: mu = mu_f + tau0 h / (R Omega) = mu_f to 1e-190; the Newtonian
         // force is linear in the speed at rest.

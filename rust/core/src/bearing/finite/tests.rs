@@ -33,7 +33,7 @@ fn with_ld(ld: f64, n_theta: usize, n_z: usize, cav: Cavitation) -> FiniteBearin
 }
 
 fn short_of(s: &FiniteBearingSpec) -> ShortBearing {
-    ShortBearing::new(&ShortBearingSpec { node: 0, radius: s.radius, length: s.length, clearance: s.clearance, viscosity: s.viscosity })
+    ShortBearing::new(&ShortBearingSpec { node: 0, support: None, radius: s.radius, length: s.length, clearance: s.clearance, viscosity: s.viscosity })
         .unwrap()
 }
 
