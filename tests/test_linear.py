@@ -69,6 +69,20 @@ def test_rpm_input_and_given_unbalances():
     assert c.unbalance_magnitude.values.tolist() == [2e-4]
 
 
+def test_rpm_in_modal_and_the_stability_threshold():
+    rpm = 60 / (2 * np.pi)
+    r, _ = jeffcott()
+    np.testing.assert_allclose(
+        r.modal(3000.0, rpm=True).frequency_hz, r.modal(3000.0 / rpm).frequency_hz, rtol=1e-12
+    )
+    j = journal_rotor()
+    w = j.stability_threshold((100.0, 2000.0), xtol=1e-9)
+    n = j.stability_threshold((100.0 * rpm, 2000.0 * rpm), xtol=1e-9, rpm=True)
+    assert n == pytest.approx(w * rpm, rel=1e-8)
+    with pytest.raises(ValueError, match="speed"):
+        r.modal(-5.0, rpm=True)
+
+
 def test_bad_input_is_named():
     r, _ = jeffcott()
     with pytest.raises(ValueError, match="speeds"):

@@ -12,6 +12,7 @@ SHORTER = {
     "np.linspace(0.1e-6, 12e-6, 60)": "np.linspace(0.1e-6, 12e-6, 3)",
     "speeds=np.linspace(50, 600, 30)": "speeds=np.linspace(50, 600, 3)",
     "duration=5.0": "duration=0.5",
+    "end_speed=2 * np.pi * 75, duration=6.0": "end_speed=2 * np.pi * 20, duration=0.3",
 }
 
 

@@ -232,14 +232,17 @@ def _whirl(shape: np.ndarray, rel: float = 1e-2, planar_tol: float = 1e-6) -> st
     return "mixed"
 
 
-def modal(rotor, speed: float = 0.0, *, linearize: bool = True) -> ModalResult:
-    """Damped eigenvalues of the state-space system with the gyroscopic term at ``speed`` (rad/s).
+def modal(rotor, speed: float = 0.0, *, linearize: bool = True, rpm: bool = False) -> ModalResult:
+    """Damped eigenvalues of the state-space system with the gyroscopic term at ``speed`` (rad/s,
+    or rpm with ``rpm=True``).
 
     Nonlinear bearings enter with their linearized coefficients about
     ``static_equilibrium(speed)``. Returns one :class:`Mode` per complex-conjugate pair, sorted
     by damped frequency (overdamped motions, real eigenvalues or pairs with a damping ratio of
     0.999 or more, are left out).
     """
+    if rpm:
+        speed = float(_speed_array(speed, True, "speed")[0]) / RPM
     mats = linearized_matrices(rotor, speed) if linearize else rotor.matrices()
     M, K = mats["M"], mats["K"]
     D = mats["C"] + speed * mats["G"]
@@ -556,12 +559,19 @@ def _refine_crossing(rotor, h, wa, wb, da, db, ref, n_cand, rtol=1e-7, max_iter=
     return w
 
 
-def stability_threshold(rotor, speed_range, *, n_scan: int = 40, xtol: float = 1e-3) -> float:
+def stability_threshold(
+    rotor, speed_range, *, n_scan: int = 40, xtol: float = 1e-3, rpm: bool = False
+) -> float:
     """Onset speed of instability (rad/s): where the least-damped mode's damping ratio crosses
     zero, found by scanning ``speed_range = (low, high)`` and bisecting the first sign change.
+    With ``rpm=True`` the range is given and the threshold returned in rpm.
 
     Raises ``ValueError`` if the rotor is stable (or unstable) over the whole range.
     """
+    if rpm:
+        return RPM * stability_threshold(
+            rotor, [float(v) / RPM for v in speed_range], n_scan=n_scan, xtol=xtol
+        )
     lo, hi = (float(s) for s in speed_range)
     if not 0 <= lo < hi:
         reason = "need 0 <= low < high"

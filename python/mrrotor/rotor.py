@@ -203,7 +203,8 @@ class Rotor(_Model):
         return linearized_matrices(self, speed)
 
     def modal(self, speed: float = 0.0, **kw):
-        """Damped modes at ``speed`` (rad/s), sorted by frequency (see :mod:`mrrotor.linear`)."""
+        """Damped modes at ``speed`` (rad/s; rpm with ``rpm=True``), sorted by frequency (see
+        :mod:`mrrotor.linear`)."""
         from .linear import modal
 
         return modal(self, speed, **kw)
@@ -217,7 +218,8 @@ class Rotor(_Model):
         return campbell(self, speeds, n_modes=n_modes, **kw)
 
     def stability_threshold(self, speed_range, **kw) -> float:
-        """Speed (rad/s) where the least-damped mode's damping ratio crosses zero."""
+        """Speed (rad/s; rpm in and out with ``rpm=True``) where the least-damped mode's damping
+        ratio crosses zero."""
         from .linear import stability_threshold
 
         return stability_threshold(self, speed_range, **kw)

@@ -577,9 +577,10 @@ mod tests {
         let e = elem(0.07, 0.06, 0.02);
         let sp = span(vec![LayerSection::uniform(0.06, 0.02, steel())], 0.07, ElementOptions::default());
         let m = span_matrices(&sp);
-        assert_eq!(m.k, stiffness(&e));
-        assert_eq!(m.m, mass(&e));
-        assert_eq!(m.g, gyroscopic(&e));
+        // equal to rounding (the optimizer may contract the products differently)
+        for (a, b, what) in [(m.k, stiffness(&e), "K"), (m.m, mass(&e), "M"), (m.g, gyroscopic(&e), "G")] {
+            assert!((a - b).abs().max() <= 1e-14 * b.abs().max(), "{what}:\n{a}\nvs\n{b}");
+        }
         assert!((span_mass(&sp) - element_mass(&e)).abs() < 1e-14 * element_mass(&e));
     }
 
