@@ -242,7 +242,7 @@ def modal(rotor, speed: float = 0.0, *, linearize: bool = True, rpm: bool = Fals
     0.999 or more, are left out).
     """
     if rpm:
-        speed = float(_speed_array(speed, True, "speed")[0]) / RPM
+        speed = float(_speed_array(speed, True, "speed")[0])
     mats = linearized_matrices(rotor, speed) if linearize else rotor.matrices()
     M, K = mats["M"], mats["K"]
     D = mats["C"] + speed * mats["G"]
