@@ -146,6 +146,31 @@ impl Zone {
     }
 }
 
+/// Visit the nodes of a symmetric Gauss rule on the interval pm +- hl: `node(cos, sin, weight,
+/// side)` at the angles pm + hl x_j (side 0) and pm - hl x_j (side 1), the middle node once
+/// (side 0); `(spm, cpm)` = sin_cos(pm). One sin_cos serves each pair of mirrored nodes.
+#[inline]
+pub(crate) fn symmetric_nodes(
+    nodes: &[f64],
+    weights: &[f64],
+    hl: f64,
+    (spm, cpm): (f64, f64),
+    mut node: impl FnMut(f64, f64, f64, usize),
+) {
+    let n = nodes.len();
+    for jn in n.div_ceil(2)..n {
+        let (xj, wj) = (nodes[jn], weights[jn]);
+        let (sd, cd) = (hl * xj).sin_cos();
+        let (a1, a2) = (cpm * cd, spm * sd);
+        let (b1, b2) = (spm * cd, cpm * sd);
+        node(a1 - a2, b1 + b2, wj, 0);
+        node(a1 + a2, b1 - b2, wj, 1);
+    }
+    if n % 2 == 1 {
+        node(cpm, spm, weights[n / 2], 0);
+    }
+}
+
 /// Sommerfeld angles (psi1, psi2), psi2 > psi1, of the ends of the half circle of directions
 /// within 90 degrees of (cs, sn), for a journal along (ct, st) at eccentricity ratio eps
 /// (be = sqrt(1 - eps^2)).
@@ -494,7 +519,7 @@ impl MrBearing {
             let hm = cbe2 / (1.0 + eps * pm.cos());
             let pre = zone.pre_yield(hm).unwrap_or_else(|| self.pre_yield_at(hm, s_yield, op.current));
             let (spm, cpm) = pm.sin_cos();
-            let mut node = |cp: f64, sp: f64, wj: f64, side: usize| {
+            let node = |cp: f64, sp: f64, wj: f64, side: usize| {
                 let den = 1.0 + eps * cp;
                 let iden = 1.0 / den;
                 let cf = (cp + eps) * iden;
@@ -518,19 +543,7 @@ impl MrBearing {
                 m12 += mm * cs2;
                 m22 += mm * s2;
             };
-            // The rule is symmetric: one sin_cos serves the nodes pm + hl x_j and pm - hl x_j.
-            let n = self.nodes.len();
-            for jn in n.div_ceil(2)..n {
-                let (xj, wj) = (self.nodes[jn], self.weights[jn]);
-                let (sd, cd) = (hl * xj).sin_cos();
-                let (a1, a2) = (cpm * cd, spm * sd);
-                let (b1, b2) = (spm * cd, cpm * sd);
-                node(a1 - a2, b1 + b2, wj, 0);
-                node(a1 + a2, b1 - b2, wj, 1);
-            }
-            if n % 2 == 1 {
-                node(cpm, spm, self.weights[n / 2], 0);
-            }
+            symmetric_nodes(&self.nodes, &self.weights, hl, (spm, cpm), node);
         }
         let k = self.k;
         let (m11, m12, m22) = (half * m11, half * m12, half * m22);

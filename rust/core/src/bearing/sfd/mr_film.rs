@@ -2,7 +2,7 @@
 //! the Sommerfeld variable, split at the yield switch points.
 
 use super::{Cavitation, MrParts, SqueezeFilmDamper};
-use crate::bearing::mr::sommerfeld_arc;
+use crate::bearing::mr::{sommerfeld_arc, symmetric_nodes};
 use crate::bearing::roots::{roots_by_sampling, MAX_ROOTS};
 use crate::bearing::{ForceJacobian, JournalState};
 use std::f64::consts::PI;
@@ -86,7 +86,7 @@ pub(super) fn film(d: &SqueezeFilmDamper, m: &MrParts, e: f64, s: &JournalState,
         let pm = 0.5 * (a + b);
         let hl = 0.5 * (b - a);
         let (spm, cpm) = pm.sin_cos();
-        let mut node = |cp: f64, sp: f64, wj: f64, side: usize| {
+        let node = |cp: f64, sp: f64, wj: f64, side: usize| {
             let (h, ctt, stt, den) = point(cp, sp);
             let wt = wj * hl * den * den * iw0;
             let g = 2.0 * (vx * ctt + vy * stt);
@@ -113,19 +113,7 @@ pub(super) fn film(d: &SqueezeFilmDamper, m: &MrParts, e: f64, s: &JournalState,
             m12 += mm * cs2;
             m22 += mm * s2;
         };
-        // The rule is symmetric: one sin_cos serves the nodes pm + hl x_j and pm - hl x_j.
-        let n = d.nodes.len();
-        for jn in n.div_ceil(2)..n {
-            let (xj, wj) = (d.nodes[jn], d.weights[jn]);
-            let (sd, cd) = (hl * xj).sin_cos();
-            let (a1, a2) = (cpm * cd, spm * sd);
-            let (b1, b2) = (spm * cd, cpm * sd);
-            node(a1 - a2, b1 + b2, wj, 0);
-            node(a1 + a2, b1 - b2, wj, 1);
-        }
-        if n % 2 == 1 {
-            node(cpm, spm, d.weights[n / 2], 0);
-        }
+        symmetric_nodes(&d.nodes, &d.weights, hl, (spm, cpm), node);
     }
     let k = d.k;
     Some(ForceJacobian {
