@@ -16,7 +16,7 @@ pub fn table1_rotor(radial_offset: f64) -> Assembled {
         Shaft::from_elements(&elements)
     };
     let bearing = |node| {
-        BearingSpec::Short(ShortBearingSpec { node, radius: 0.0115, length: 0.014, clearance: 0.00042, viscosity: 0.2 })
+        BearingSpec::Short(ShortBearingSpec { node, support: None, radius: 0.0115, length: 0.014, clearance: 0.00042, viscosity: 0.2 })
     };
     let spec = RotorSpec {
         shafts: vec![shaft([0.25, 0.25, 0.08]), shaft([0.08, 0.25, 0.25])],
@@ -32,6 +32,7 @@ pub fn table1_rotor(radial_offset: f64) -> Assembled {
         damping_beta: 2.5e-4,
         gravity: 9.81,
         misalignment_model: Default::default(),
+        ..Default::default()
     };
     assemble(&spec).expect("Table 1 rotor")
 }
@@ -45,6 +46,7 @@ pub fn table2_rotor(current: f64) -> Assembled {
     let bearing = |node| {
         BearingSpec::Mr(MrBearingSpec {
             node,
+            support: None,
             radius: 0.03335,
             length: 0.1,
             clearance: 1e-5,
@@ -76,6 +78,7 @@ pub fn table2_rotor(current: f64) -> Assembled {
         damping_beta: 2.5e-4,
         gravity: 9.81,
         misalignment_model: Default::default(),
+        ..Default::default()
     };
     assemble(&spec).expect("Table 2 rotor")
 }
@@ -95,7 +98,7 @@ pub fn equilibrium_start(asm: &Assembled, speed: f64) -> InitialState {
 pub fn uniform_shaft(n_el: usize) -> Assembled {
     let steel = Material { density: 7800.0, youngs_modulus: 206.7e9, poisson_ratio: 0.3 };
     let element = Element { length: 1.2 / n_el as f64, outer_diameter: 0.04, inner_diameter: 0.0, material: steel };
-    let bearing = |node| BearingSpec::Short(ShortBearingSpec { node, radius: 0.02, length: 0.02, clearance: 1e-4, viscosity: 0.02 });
+    let bearing = |node| BearingSpec::Short(ShortBearingSpec { node, radius: 0.02, length: 0.02, clearance: 1e-4, viscosity: 0.02, support: None });
     let spec = RotorSpec {
         shafts: vec![Shaft::from_elements(&vec![element; n_el])],
         couplings: vec![],
@@ -104,6 +107,8 @@ pub fn uniform_shaft(n_el: usize) -> Assembled {
         damping_beta: 2.5e-4,
         gravity: 9.81,
         misalignment_model: Default::default(),
+        point_masses: vec![],
+        supports: vec![],
     };
     assemble(&spec).expect("uniform shaft")
 }

@@ -59,12 +59,16 @@ def _equilibrium_state(rotor, speed: float, core=None):
 def static_equilibrium(rotor, speed: float = 0.0) -> xr.Dataset:
     """Static equilibrium under gravity at ``speed`` (rad/s).
 
-    Returns an ``xarray.Dataset`` with ``x``, ``y`` (m) per node and, for every nonlinear bearing,
-    its eccentricity ratio and linearized coefficients (N/m, N s/m) about the equilibrium.
-    Misalignment is not part of the static problem (its loads turn with the shaft).
+    Returns an ``xarray.Dataset`` with ``x``, ``y`` (m) per node, ``support_x``, ``support_y``
+    (m) per support mass and, for every nonlinear or tabulated bearing, its eccentricity ratio
+    (of the journal relative to its housing; 0 for a tabulated bearing, which has no
+    clearance) and linearized coefficients (N/m, N s/m) about the equilibrium. Misalignment is
+    not part of the static problem (its loads turn with the shaft).
     """
-    q, coeffs = _equilibrium_state(rotor, speed)
-    nd = np.array(rotor._node_dof())
+    core = rotor._core()
+    q, coeffs = _equilibrium_state(rotor, speed, core)
+    top = rotor._topology()
+    nd, sd = top.node_dof, top.support_dof
     ds = xr.Dataset(
         {
             "x": ("node", q[nd]),
@@ -75,49 +79,89 @@ def static_equilibrium(rotor, speed: float = 0.0) -> xr.Dataset:
         coords={"node": np.arange(rotor.n_nodes), "z": ("node", rotor.node_positions)},
         attrs={"speed": float(speed), "units": "m, rad"},
     )
+    if len(sd):
+        ds = ds.assign(support_x=("support", q[sd]), support_y=("support", q[sd + 1]))
+        ds = ds.assign_coords(support=np.arange(len(sd)))
     nl = rotor.nonlinear_bearings
     if nl:
-        ecc = [np.hypot(ds.x.values[b.node], ds.y.values[b.node]) / b.clearance for b in nl]
+        ecc = []
+        for b, (jx, jy, sx, sy) in zip(nl, core.bearing_dofs(), strict=True):
+            x, y = q[jx] - (q[sx] if sx >= 0 else 0.0), q[jy] - (q[sy] if sy >= 0 else 0.0)
+            ecc.append(np.hypot(x, y) / b.clearance)
         ds["eccentricity_ratio"] = ("bearing", np.array(ecc))
         ds["bearing_node"] = ("bearing", np.array([b.node for b in nl]))
+        ds["bearing_support"] = (
+            "bearing",
+            np.array([-1 if getattr(b, "support", None) is None else b.support for b in nl]),
+        )
         for i, name in enumerate(COEFFS):
             ds[name] = ("bearing", coeffs[:, i])
-    for v in ("x", "y"):
-        ds[v].attrs["units"] = "m"
+    for v in ("x", "y", "support_x", "support_y"):
+        if v in ds:
+            ds[v].attrs["units"] = "m"
     return ds
+
+
+def _link_triplets(dofs, a: np.ndarray) -> tuple[list[int], list[int], list[float]]:
+    """Entries of the 2 x 2 coefficients ``a`` (force on the journal -a q) between the journal
+    DOFs and ground, or a support: on the relative motion, [a -a; -a a]."""
+    jx, jy, sx, sy = dofs
+    d = [(jx, 1.0), (jy, 1.0)]
+    if sx >= 0:
+        d += [(sx, -1.0), (sy, -1.0)]
+    rows, cols, vals = [], [], []
+    for r, (i, si) in enumerate(d):
+        for c, (j, sj) in enumerate(d):
+            rows.append(int(i))
+            cols.append(int(j))
+            vals.append(si * sj * float(a[r % 2, c % 2]))
+    return rows, cols, vals
+
+
+def _add_link(A: np.ndarray, dofs, a: np.ndarray) -> None:
+    """Add the 2 x 2 coefficients ``a`` to the dense matrix ``A`` (see :func:`_link_triplets`)."""
+    rows, cols, vals = _link_triplets(dofs, a)
+    np.add.at(A, (rows, cols), vals)
 
 
 def linearized_matrices(rotor, speed: float = 0.0, sparse: bool = False) -> dict:
     """M, G and the speed-dependent K, C with every nonlinear bearing replaced by its
-    linearized coefficients about the static equilibrium at ``speed`` (``sparse``: as
-    scipy.sparse CSR matrices)."""
+    linearized coefficients about the static equilibrium at ``speed`` (a tabulated bearing by
+    its coefficients K(speed), C(speed)); a bearing on a support acts on the relative motion.
+    ``sparse``: M, C, G, K as scipy.sparse CSR matrices."""
     core = rotor._core()
     mats = _sparse_matrices(core) if sparse else dict(core.matrices())
-    if rotor.nonlinear_bearings:
-        _, coeffs = _equilibrium_state(rotor, speed, core)
+    nl = rotor.nonlinear_bearings
+    if not nl:
+        return mats
+    if all(getattr(b, "kind", None) == "tabulated" for b in nl):
+        K, C = (np.asarray(m) for m in core.matrices_at(float(speed)))
         if sparse:
             import scipy.sparse as sp
 
-            rows, cols, kv, cv = [], [], [], []
-            for b, c in zip(rotor.nonlinear_bearings, coeffs, strict=True):
-                d = (rotor.dof(b.node, "x"), rotor.dof(b.node, "y"))
-                for r in range(2):
-                    for q in range(2):
-                        rows.append(d[r])
-                        cols.append(d[q])
-                        kv.append(c[2 * r + q])
-                        cv.append(c[4 + 2 * r + q])
-            shape = mats["K"].shape
-            mats["K"] = (mats["K"] + sp.csr_matrix((kv, (rows, cols)), shape=shape)).tocsr()
-            mats["C"] = (mats["C"] + sp.csr_matrix((cv, (rows, cols)), shape=shape)).tocsr()
-            return mats
-        K, C = mats["K"].copy(), mats["C"].copy()
-        for b, c in zip(rotor.nonlinear_bearings, coeffs, strict=True):
-            ix, iy = rotor.dof(b.node, "x"), rotor.dof(b.node, "y")
-            idx = np.ix_([ix, iy], [ix, iy])
-            K[idx] += c[:4].reshape(2, 2)
-            C[idx] += c[4:].reshape(2, 2)
+            K, C = sp.csr_matrix(K), sp.csr_matrix(C)
         mats["K"], mats["C"] = K, C
+        return mats
+    _, coeffs = _equilibrium_state(rotor, speed, core)
+    if sparse:
+        import scipy.sparse as sp
+
+        rows, cols, kv, cv = [], [], [], []
+        for dofs, c in zip(core.bearing_dofs(), coeffs, strict=True):
+            r, q, v = _link_triplets(dofs, c[:4].reshape(2, 2))
+            rows += r
+            cols += q
+            kv += v
+            cv += _link_triplets(dofs, c[4:].reshape(2, 2))[2]
+        shape = mats["K"].shape
+        mats["K"] = (mats["K"] + sp.csr_matrix((kv, (rows, cols)), shape=shape)).tocsr()
+        mats["C"] = (mats["C"] + sp.csr_matrix((cv, (rows, cols)), shape=shape)).tocsr()
+        return mats
+    K, C = mats["K"].copy(), mats["C"].copy()
+    for dofs, c in zip(core.bearing_dofs(), coeffs, strict=True):
+        _add_link(K, dofs, c[:4].reshape(2, 2))
+        _add_link(C, dofs, c[4:].reshape(2, 2))
+    mats["K"], mats["C"] = K, C
     return mats
 
 
@@ -247,7 +291,10 @@ def _dense_eigen(mats: dict, speed: float):
     n = M.shape[0]
     A = np.zeros((2 * n, 2 * n))
     A[:n, n:] = np.eye(n)
-    Minv = scipy.linalg.cho_solve(scipy.linalg.cho_factor(M), np.eye(n))
+    if np.array_equal(M, M.T):
+        Minv = scipy.linalg.cho_solve(scipy.linalg.cho_factor(M), np.eye(n))
+    else:  # bearing mass coefficients with mxy != myx
+        Minv = scipy.linalg.solve(M, np.eye(n))
     A[n:, :n] = -Minv @ K
     A[n:, n:] = -Minv @ D
     lam, vec = scipy.linalg.eig(A)
@@ -310,8 +357,10 @@ def modal(
     linearize: bool = True,
     n_modes: int | None = None,
     method: str = "auto",
+    rpm: bool = False,
 ) -> ModalResult:
-    """Damped eigenvalues of the state-space system with the gyroscopic term at ``speed`` (rad/s).
+    """Damped eigenvalues of the state-space system with the gyroscopic term at ``speed`` (rad/s,
+    or rpm with ``rpm=True``).
 
     Nonlinear bearings enter with their linearized coefficients about
     ``static_equilibrium(speed)``. Returns one :class:`Mode` per complex-conjugate pair, sorted
@@ -327,6 +376,8 @@ def modal(
         raise ValueError(f"method = {method!r}: expected 'auto', 'dense' or 'sparse'")
     if n_modes is not None and (not isinstance(n_modes, int | np.integer) or n_modes < 1):
         raise ValueError(f"n_modes = {n_modes!r}: expected a positive integer")
+    if rpm:
+        speed = float(_speed_array(speed, True, "speed")[0])
     sparse = method == "sparse" or (method == "auto" and rotor.n_dof > DENSE_MODAL_MAX_DOF)
     if sparse:
         mats = linearized_matrices(rotor, speed, sparse=True) if linearize else rotor.matrices(True)
@@ -639,12 +690,19 @@ def _refine_crossing(rotor, h, wa, wb, da, db, ref, n_cand, rtol=1e-7, max_iter=
     return w
 
 
-def stability_threshold(rotor, speed_range, *, n_scan: int = 40, xtol: float = 1e-3) -> float:
+def stability_threshold(
+    rotor, speed_range, *, n_scan: int = 40, xtol: float = 1e-3, rpm: bool = False
+) -> float:
     """Onset speed of instability (rad/s): where the least-damped mode's damping ratio crosses
     zero, found by scanning ``speed_range = (low, high)`` and bisecting the first sign change.
+    With ``rpm=True`` the range is given and the threshold returned in rpm.
 
     Raises ``ValueError`` if the rotor is stable (or unstable) over the whole range.
     """
+    if rpm:
+        return RPM * stability_threshold(
+            rotor, [float(v) / RPM for v in speed_range], n_scan=n_scan, xtol=xtol
+        )
     lo, hi = (float(s) for s in speed_range)
     if not 0 <= lo < hi:
         reason = "need 0 <= low < high"

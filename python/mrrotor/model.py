@@ -30,6 +30,7 @@ __all__ = [
     "BHCurve",
     "CentringSpring",
     "Disk",
+    "Layer",
     "EndSeal",
     "AxialGroove",
     "FiniteBearing",
@@ -42,9 +43,12 @@ __all__ = [
     "MagneticCircuit",
     "Material",
     "ModelWarning",
+    "PointMass",
     "RigidCoupling",
     "Shaft",
     "ShortBearing",
+    "Support",
+    "TabulatedBearing",
     "SqueezeFilmDamper",
 ]
 
@@ -175,21 +179,65 @@ class Material(_Model):
         return self.youngs_modulus / (2.0 * (1.0 + self.poisson_ratio))
 
 
+ShearCoefficient = Literal["cowper", "hutchinson"] | float | None
+"""None or "cowper": Cowper's formula for the hollow circle; "hutchinson": Hutchinson's (2001);
+or a value in (0, 1.5]."""
+
+
+class Layer(_Model):
+    """A section stacked on elements of a shaft (a sleeve, an impeller hub, a shrink fit).
+
+    Its matrices (its own annulus, material and shear parameter) are added to those of the
+    elements it covers. ``mass_only`` adds mass and inertia but no stiffness (a part that does
+    not carry bending). ``*_right`` give the diameters at the right node (a conical layer).
+    """
+
+    _kind = "layer"
+    elements: int | list[int]
+    """0-based indices of the shaft's elements that carry the layer"""
+    outer_diameter: float
+    """m (at the left node of a conical layer)"""
+    inner_diameter: float = 0.0
+    """m"""
+    outer_diameter_right: float | None = None
+    """m, right node (None: uniform)"""
+    inner_diameter_right: float | None = None
+    """m, right node (None: uniform)"""
+    material: Material
+    mass_only: bool = False
+    shear_coefficient: ShearCoefficient = None
+    """None: the element's method applied to the layer's own section"""
+
+
 class Shaft(_Model):
     """A shaft segment of Timoshenko beam elements, left to right (stepped: per-element values).
 
-    ``outer_diameters``, ``inner_diameters`` and ``material`` take one value for every element or
-    a list with one value per element. Lengths and diameters in m; inner < outer diameter.
+    ``outer_diameters``, ``inner_diameters``, ``material`` and the element options take one
+    value for every element or a list with one value per element. Lengths and diameters in m;
+    inner < outer diameter. A conical element has right-node diameters
+    (``outer_diameters_right``, ``inner_diameters_right``; None: uniform elements). The options
+    ``shear_deformation``, ``rotary_inertia`` and ``gyroscopic`` (all on: the Timoshenko
+    element) switch those effects off per element; ``layers`` stack further sections on
+    elements.
     """
 
     _kind = "shaft"
     element_lengths: list[float]
     """m, one per element"""
     outer_diameters: float | list[float]
-    """m"""
+    """m (at the left node of a conical element)"""
     inner_diameters: float | list[float] = 0.0
     """m (0: solid)"""
     material: Material | list[Material]
+    outer_diameters_right: float | list[float] | None = None
+    """m at the right node of each element (None: equal to ``outer_diameters``)"""
+    inner_diameters_right: float | list[float] | None = None
+    """m at the right node of each element (None: equal to ``inner_diameters``)"""
+    shear_deformation: bool | list[bool] = True
+    rotary_inertia: bool | list[bool] = True
+    gyroscopic: bool | list[bool] = True
+    shear_coefficient: ShearCoefficient | list[ShearCoefficient] = None
+    layers: list[Layer] = []
 
     @property
     def n_elements(self) -> int:
@@ -352,9 +400,101 @@ class _BearingBase(_Model):
 
 
 class LinearBearing(_BearingBase):
-    """Linear bearing: F = -K q - C q' on the node's x, y DOFs (N/m, N s/m)."""
+    """Linear bearing or seal: F = -K q - C q' - M_b q'' on the node's x, y DOFs (N/m, N s/m,
+    kg). With ``support = k`` it acts on the journal's motion relative to support mass k (and
+    opposite on the support)."""
 
     kind: Literal["linear"] = "linear"
+    support: int | None = None
+    """index into ``Rotor.supports`` (None: the bearing is grounded)"""
+    kxx: float = 0.0
+    kxy: float = 0.0
+    kyx: float = 0.0
+    kyy: float = 0.0
+    cxx: float = 0.0
+    cxy: float = 0.0
+    cyx: float = 0.0
+    cyy: float = 0.0
+    mxx: float = 0.0
+    """kg (added mass, e.g. a seal's fluid inertia)"""
+    mxy: float = 0.0
+    myx: float = 0.0
+    myy: float = 0.0
+
+
+class TabulatedBearing(_BearingBase):
+    """Linear bearing or seal whose coefficients depend on the shaft speed W (rad/s).
+
+    F = -K(W) q - C(W) q' - M_b q''. Each of the 8 coefficients is one value (constant) or one
+    value per entry of ``speeds`` (strictly increasing), interpolated by PCHIP (shape
+    preserving, no overshoot: SciPy's ``PchipInterpolator``) or linearly, and continued
+    linearly from the end slopes (``extrapolation="linear"``, as ROSS does) or held
+    (``"clamp"``) outside the table. The mass coefficients (kg) are constant. Linear analyses
+    take K(W), C(W) at each speed; the time integration follows the instantaneous speed.
+    """
+
+    kind: Literal["tabulated"] = "tabulated"
+    support: int | None = None
+    """index into ``Rotor.supports`` (None: grounded)"""
+    speeds: list[float]
+    """rad/s, strictly increasing"""
+    kxx: float | list[float] = 0.0
+    """N/m"""
+    kxy: float | list[float] = 0.0
+    kyx: float | list[float] = 0.0
+    kyy: float | list[float] = 0.0
+    cxx: float | list[float] = 0.0
+    """N s/m"""
+    cxy: float | list[float] = 0.0
+    cyx: float | list[float] = 0.0
+    cyy: float | list[float] = 0.0
+    mxx: float = 0.0
+    """kg"""
+    mxy: float = 0.0
+    myx: float = 0.0
+    myy: float = 0.0
+    interpolation: Literal["pchip", "linear"] = "pchip"
+    extrapolation: Literal["linear", "clamp"] = "linear"
+
+    @property
+    def clearance(self) -> float:
+        """No film: an unbounded clearance (eccentricity ratios are 0)."""
+        return float("inf")
+
+    def coefficients_at(self, speed) -> dict[str, np.ndarray | float]:
+        """The 8 coefficients (N/m, N s/m) at ``speed`` (rad/s, scalar or array)."""
+        j = self.jacobian(0.0, 0.0, 0.0, 0.0, speed)
+        out = {}
+        for a, ia in (("x", 0), ("y", 1)):
+            for b, ib in (("x", 0), ("y", 1)):
+                out[f"k{a}{b}"] = -j[..., ia, ib]
+                out[f"c{a}{b}"] = -j[..., ia, 2 + ib]
+        return {k: (v if np.ndim(speed) else float(v)) for k, v in out.items()}
+
+
+class PointMass(_Model):
+    """A lumped mass at a shaft node without gyroscopic effect (attached parts, fluid,
+    instrumentation); a spinning rigid body is a :class:`Disk`."""
+
+    _kind = "point_mass"
+    node: NodeIndex
+    mass: float
+    """kg, on x (and on y unless ``mass_y`` is given)"""
+    mass_y: float | None = None
+    """kg on y, if different"""
+    diametral_inertia: float = 0.0
+    """kg m^2 on both rotations"""
+
+
+class Support(_Model):
+    """A support mass (pedestal, bearing housing) with two DOFs (x, y) of its own, held to
+    ground by its stiffness and damping (N/m, N s/m). Bearings with ``support = k`` connect a
+    shaft node to it; its DOFs are numbered after the shaft's (``Rotor.support_dof``)."""
+
+    _kind = "support"
+    mass: float
+    """kg (> 0), on x (and on y unless ``mass_y`` is given)"""
+    mass_y: float | None = None
     kxx: float = 0.0
     kxy: float = 0.0
     kyx: float = 0.0
@@ -373,6 +513,8 @@ class ShortBearing(_BearingBase):
     """
 
     kind: Literal["short"] = "short"
+    support: int | None = None
+    """support mass the housing sits on (None: ground): the film acts on the relative motion"""
     radius: float
     """journal radius R, m"""
     length: float
@@ -398,6 +540,8 @@ class MRBearing(_BearingBase):
     """
 
     kind: Literal["mr"] = "mr"
+    support: int | None = None
+    """support mass the housing sits on (None: ground): the film acts on the relative motion"""
     radius: float
     """journal radius R, m"""
     length: float
@@ -536,6 +680,6 @@ class FiniteBearing(_BearingBase):
 
 
 Bearing = Annotated[
-    LinearBearing | ShortBearing | MRBearing | FiniteBearing | SqueezeFilmDamper,
+    LinearBearing | ShortBearing | MRBearing | FiniteBearing | SqueezeFilmDamper | TabulatedBearing,
     Field(discriminator="kind"),
 ]

@@ -234,6 +234,19 @@ fn validate(py: Python<'_>, kind: &str, value: &Bound<'_, PyAny>) -> PyResult<Ve
             check(from_py::<RigidCoupling>(py, value, kind)?.validate(""))?;
             vec![]
         }
+        // element indices are checked against the shaft
+        "layer" => {
+            check(from_py::<mrrotor_core::model::Layer>(py, value, kind)?.validate("", usize::MAX))?;
+            vec![]
+        }
+        "point_mass" => {
+            check(from_py::<mrrotor_core::model::PointMass>(py, value, kind)?.validate(""))?;
+            vec![]
+        }
+        "support" => {
+            check(from_py::<mrrotor_core::model::Support>(py, value, kind)?.validate(""))?;
+            vec![]
+        }
         "bearing" => {
             let b: BearingSpec = from_py(py, value, kind)?;
             check(b.validate(""))?;
@@ -284,11 +297,13 @@ fn model_warnings(py: Python<'_>, model: &Bound<'_, PyAny>) -> PyResult<Vec<(Str
     Ok(warnings_to_py(rotor_spec(py, model)?.warnings()))
 }
 
-/// Numbering of a (validated) model: (first DOF of every node, node positions z in m, n_dof).
+/// Numbering of a (validated) model: (first DOF of every node, node positions z in m, n_dof,
+/// first DOF (x; y follows) of every support).
 #[pyfunction]
-fn topology(py: Python<'_>, model: &Bound<'_, PyAny>) -> PyResult<(Vec<usize>, Vec<f64>, usize)> {
+#[allow(clippy::type_complexity)]
+fn topology(py: Python<'_>, model: &Bound<'_, PyAny>) -> PyResult<(Vec<usize>, Vec<f64>, usize, Vec<usize>)> {
     let t = rotor_spec(py, model)?.topology();
-    Ok((t.node_dof, t.positions, t.n_dof))
+    Ok((t.node_dof, t.positions, t.n_dof, t.support_dof))
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -486,6 +501,30 @@ impl CoreRotor {
         d.set_item("W", a.gravity.clone().into_pyarray(py))?;
         d.set_item("n_dof", a.n_dof)?;
         Ok(d)
+    }
+
+    /// K and C at `speed` (rad/s) with the speed-dependent (tabulated) bearings added (on
+    /// their supports as [a -a; -a a]); film bearings are not included.
+    #[allow(clippy::type_complexity)]
+    fn matrices_at<'py>(&self, py: Python<'py>, speed: f64) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+        if !speed.is_finite() {
+            return Err(to_py(py, Error::invalid_number("speed", speed, "must be finite (rad/s)")));
+        }
+        let (k, c) = self.inner.matrices_at(speed);
+        Ok((mat_to_py(py, &k.to_dense()), mat_to_py(py, &c.to_dense())))
+    }
+
+    /// DOFs (x, y) of the journal and, on a support, of the support ((-1, -1) on ground) of
+    /// every nonlinear bearing, in model order: (n_bearings, 4).
+    fn bearing_dofs(&self) -> Vec<(usize, usize, i64, i64)> {
+        self.inner
+            .bearings
+            .iter()
+            .map(|b| {
+                let (sx, sy) = b.support.map_or((-1, -1), |(x, y)| (x as i64, y as i64));
+                (b.dof_x, b.dof_y, sx, sy)
+            })
+            .collect()
     }
 }
 

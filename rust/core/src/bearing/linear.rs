@@ -54,6 +54,7 @@ pub fn linearized(node: usize, fj: &ForceJacobian) -> LinearBearing {
         cxy: -j[0][3],
         cyx: -j[1][2],
         cyy: -j[1][3],
+        ..Default::default()
     }
 }
 
@@ -113,7 +114,7 @@ mod tests {
     use crate::model::ShortBearingSpec;
 
     fn lb() -> LinearBearing {
-        LinearBearing { node: 2, kxx: 1e7, kxy: -2e6, kyx: 3e6, kyy: 2e7, cxx: 1e3, cxy: 10.0, cyx: -20.0, cyy: 2e3 }
+        LinearBearing { node: 2, kxx: 1e7, kxy: -2e6, kyx: 3e6, kyy: 2e7, cxx: 1e3, cxy: 10.0, cyx: -20.0, cyy: 2e3, ..Default::default() }
     }
 
     #[test]
@@ -155,7 +156,7 @@ mod tests {
         assert!((oc.stiffness - 2e6).abs() < 1e-6 * 2e6);
         assert!((oc.damping - (300.0 - 5e5 / w)).abs() < 1e-9 * 300.0, "{}", oc.damping);
         // Short bearing without spin on a circular orbit: the pi-film SFD forces (Ocvirk at -2 w).
-        let sb = ShortBearing::new(&ShortBearingSpec { node: 0, radius: 0.04, length: 0.02, clearance: 3e-4, viscosity: 0.1 }).unwrap();
+        let sb = ShortBearing::new(&ShortBearingSpec { node: 0, support: None, radius: 0.04, length: 0.02, clearance: 3e-4, viscosity: 0.1 }).unwrap();
         let eps: f64 = 0.4;
         let oc = circular_orbit_coefficients(&mut |s| sb.force(s, 0.0), eps * 3e-4, w, 1).unwrap();
         let ct = std::f64::consts::PI * 0.1 * 0.04 * 0.02f64.powi(3) / (2.0 * 3e-4f64.powi(3) * (1.0 - eps * eps).powf(1.5));

@@ -12,6 +12,7 @@ pub mod rheology;
 pub mod roots;
 pub mod sfd;
 pub mod short;
+pub mod tabulated;
 
 use crate::error::{Error, Result};
 use crate::model::BearingSpec;
@@ -57,6 +58,12 @@ pub trait Bearing: Send + Sync + std::fmt::Debug {
     fn force_jacobian(&self, s: &JournalState, speed: f64) -> Result<ForceJacobian>;
     /// Short human-readable name used in error messages, e.g. "short bearing at node 3".
     fn name(&self) -> String;
+    /// For a law linear in the state (coefficients that depend on the speed only): its
+    /// Jacobian at `speed`, so that linear analyses assemble it as K(speed), C(speed) without a
+    /// state. None (the default) for a nonlinear law.
+    fn linear_coefficients(&self, _speed: f64) -> Option<[[f64; 4]; 2]> {
+        None
+    }
     /// True for a law whose coil current is an input (MR films); false laws ignore it.
     fn is_current_driven(&self) -> bool {
         false
@@ -90,6 +97,7 @@ pub fn build(spec: &BearingSpec) -> Result<Option<Box<dyn Bearing>>> {
         }
         BearingSpec::SqueezeFilmDamper(d) => Some(Box::new(sfd::SqueezeFilmDamper::new(d)?)),
         BearingSpec::Finite(f) => Some(Box::new(finite::FiniteBearing::new(f)?)),
+        BearingSpec::Tabulated(t) => Some(Box::new(tabulated::TabulatedBearing::new(t)?)),
     })
 }
 

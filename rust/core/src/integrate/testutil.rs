@@ -18,6 +18,7 @@ pub fn empty_spec() -> RotorSpec {
         damping_beta: 0.0,
         gravity: 0.0,
         misalignment_model: Default::default(),
+        ..Default::default()
     }
 }
 
@@ -40,7 +41,7 @@ pub fn short_bearing_rotor() -> Assembled {
     let mut asm = shaft(4, 0.2, 0.03, 2, (5.0, 0.02, 0.04), (0.0, 0.0));
     asm.c = asm.k.map(|_, _, v| 1e-5 * v);
     for node in [0, 4] {
-        let spec = ShortBearingSpec { node, radius: 0.015, length: 0.01, clearance: 1e-4, viscosity: 0.02 };
+        let spec = ShortBearingSpec { node, support: None, radius: 0.015, length: 0.01, clearance: 1e-4, viscosity: 0.02 };
         asm.bearings.push(nonlinear(node, ShortBearing::new(&spec).unwrap()));
     }
     for i in (1..asm.n_dof).step_by(4) {

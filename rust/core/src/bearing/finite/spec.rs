@@ -359,6 +359,7 @@ impl FiniteBearingSpec {
     pub(crate) fn mr_spec(&self, m: &FiniteMrSpec) -> MrBearingSpec {
         MrBearingSpec {
             node: self.node,
+            support: None,
             radius: self.radius,
             length: self.length,
             clearance: self.clearance,

@@ -8,17 +8,34 @@ use crate::integrate::run::stepper_for;
 use crate::integrate::testutil::*;
 use crate::integrate::{InitialState, LinearAlgebra, NewmarkOptions, Parameter, Stepper};
 use crate::linalg::SparseMatrix;
-use crate::model::{BearingSpec, Element, Material, RigidCoupling, RotorSpec, Shaft, ShortBearingSpec};
+use crate::model::{BearingSpec, Element, Material, RigidCoupling, RotorSpec, Shaft, ShortBearingSpec, Support};
 
 /// The paper's Table 1 rotor (two shafts, a misaligned rigid coupling, four short bearings).
 fn table1() -> Assembled {
+    assemble(&table1_spec()).unwrap()
+}
+
+/// The Table 1 rotor with its outer bearings on support masses (pedestals on springs): the
+/// bearing forces act on the relative motion and couple journal and support DOFs.
+fn table1_on_supports() -> Assembled {
+    let mut spec = table1_spec();
+    spec.supports = vec![Support { mass: 2.0, kxx: 4e6, kyy: 6e6, cxx: 300.0, cyy: 300.0, ..Default::default() }; 2];
+    for (b, s) in [(0, 0), (3, 1)] {
+        if let BearingSpec::Short(sb) = &mut spec.bearings[b] {
+            sb.support = Some(s);
+        }
+    }
+    assemble(&spec).unwrap()
+}
+
+fn table1_spec() -> RotorSpec {
     let steel = Material { density: 7800.0, youngs_modulus: 206.7e9, poisson_ratio: 0.3 };
     let shaft = |lengths: [f64; 3]| {
         let e: Vec<Element> = lengths.iter().map(|&length| Element { length, outer_diameter: 0.02, inner_diameter: 0.0, material: steel }).collect();
         Shaft::from_elements(&e)
     };
-    let bearing = |node| BearingSpec::Short(ShortBearingSpec { node, radius: 0.0115, length: 0.014, clearance: 0.00042, viscosity: 0.2 });
-    let spec = RotorSpec {
+    let bearing = |node| BearingSpec::Short(ShortBearingSpec { node, radius: 0.0115, length: 0.014, clearance: 0.00042, viscosity: 0.2, support: None });
+    RotorSpec {
         shafts: vec![shaft([0.25, 0.25, 0.08]), shaft([0.08, 0.25, 0.25])],
         couplings: vec![RigidCoupling { mass: 0.3, polar_inertia: 9.4e-5, diametral_inertia: 5.7e-5, radial_offset: 2e-6, ..Default::default() }],
         disks: vec![],
@@ -26,8 +43,9 @@ fn table1() -> Assembled {
         damping_beta: 2.5e-4,
         gravity: 9.81,
         misalignment_model: Default::default(),
-    };
-    assemble(&spec).unwrap()
+        point_masses: vec![],
+        supports: vec![],
+    }
 }
 
 fn opts(la: LinearAlgebra, rho_inf: f64) -> NewmarkOptions {
@@ -50,7 +68,7 @@ fn rel_diff(a: &[f64], b: &[f64]) -> f64 {
 
 #[test]
 fn band_steps_equal_dense_steps() {
-    let models = [("short-bearing rotor", short_bearing_rotor()), ("Table 1 rotor", table1())];
+    let models = [("short-bearing rotor", short_bearing_rotor()), ("Table 1 rotor", table1()), ("Table 1 rotor on supports", table1_on_supports())];
     let ramp = SpeedProfile::Ramp { start_speed: 300.0, end_speed: 600.0, start_time: 0.0, end_time: 0.05 };
     for (name, asm) in &models {
         for rho in [1.0, 0.8] {

@@ -17,6 +17,7 @@ fn mr_rotor() -> Assembled {
     for (k, node) in [0usize, 4].into_iter().enumerate() {
         let spec = MrBearingSpec {
             node,
+            support: None,
             radius: 0.015,
             length: 0.01,
             clearance: 1e-4,

@@ -52,7 +52,7 @@ pub(crate) fn rigid_rotor() -> Assembled {
     }
     let mut asm = assembled(m, g, k, c);
     for node in [0, 1] {
-        let spec = ShortBearingSpec { node, radius: 0.0115, length: 0.014, clearance: 4.2e-4, viscosity: 0.2 };
+        let spec = ShortBearingSpec { node, support: None, radius: 0.0115, length: 0.014, clearance: 4.2e-4, viscosity: 0.2 };
         asm.bearings.push(nonlinear(node, ShortBearing::new(&spec).unwrap()));
     }
     // weight: M times the gravity field on the y translations
