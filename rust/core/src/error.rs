@@ -19,12 +19,14 @@ pub enum Error {
     #[error("journal contact in {bearing}: eccentricity ratio {eccentricity_ratio:.6} >= 1")]
     Contact { bearing: String, eccentricity_ratio: f64 },
 
-    /// A time integration failed, as reported by the integrator (time and a description). The
-    /// binding turns it into a [`SimulationFailure`] with [`SimulationFailure::from_report`].
+    /// A failure of a time-integration by-product without a bearing to name (time and a
+    /// description), e.g. a failed tangent; the binding maps it as a [`SimulationFailure`] of
+    /// kind [`FailureKind::Other`].
     #[error("simulation failed at t = {time:e} s: {reason}")]
     Simulation { time: f64, reason: String },
 
-    /// A time integration failed: when, how, and which bearing in which state.
+    /// A time integration failed: when, how, and which bearing in which state (the integrator's
+    /// error).
     #[error("{0}")]
     SimulationFailed(Box<SimulationFailure>),
 
@@ -140,65 +142,41 @@ impl std::fmt::Display for SimulationFailure {
     }
 }
 
-/// Parse the number that follows `key` in `text` (up to the next space or comma).
-fn number_after(text: &str, key: &str) -> Option<f64> {
-    let start = text.find(key)? + key.len();
-    let rest = &text[start..];
-    let end = rest.find([' ', ',', ';', ')']).unwrap_or(rest.len());
-    rest[..end].parse().ok()
+impl SimulationFailure {
+    /// A failure without a bearing (kind [`FailureKind::Other`] unless given): a singular
+    /// matrix, a failed tangent.
+    pub fn other(time: f64, reason: impl Into<String>) -> Self {
+        SimulationFailure {
+            time,
+            kind: FailureKind::Other,
+            bearing_index: None,
+            bearing: None,
+            state: None,
+            eccentricity_ratio: None,
+            reason: reason.into(),
+        }
+    }
+
+    /// The same failure located at bearing `index` (`name`) in the journal state `state` =
+    /// [x, y, vx, vy] (m, m/s) of a bearing of radial clearance `clearance` (m).
+    pub fn at_bearing(mut self, index: usize, name: impl Into<String>, state: [f64; 4], clearance: f64) -> Self {
+        self.bearing_index = Some(index);
+        self.bearing = Some(name.into());
+        self.state = Some(state);
+        self.eccentricity_ratio = Some(state[0].hypot(state[1]) / clearance);
+        self
+    }
 }
 
-impl SimulationFailure {
-    /// Structure the integrator's report of a failure at `time`: `bearings` are the names and
-    /// clearances (m) of the nonlinear bearings in model order. The kind comes from the
-    /// integrator's wording, the bearing from its name in the report (the longest name found,
-    /// so "node 12" wins over "node 1"), the journal state from the printed `x = .. m, y = ..
-    /// m, vx = .. m/s, vy = .. m/s` (printed in Rust's round-trip format, so parsed exactly).
-    pub fn from_report(time: f64, reason: &str, bearings: &[(String, f64)]) -> Self {
-        let kind = if reason.contains("(contact)") || reason.contains("journal contact") {
-            FailureKind::Contact
-        } else if reason.contains("invalid journal state") {
-            FailureKind::InvalidState
-        } else if reason.contains("did not converge") {
-            FailureKind::Convergence
-        } else if reason.contains("diverged") || reason.contains("non-finite") {
-            FailureKind::Divergence
-        } else {
-            FailureKind::Other
-        };
-        let found = bearings
-            .iter()
-            .enumerate()
-            .filter(|(_, (name, _))| !name.is_empty() && reason.contains(name.as_str()))
-            .max_by_key(|(_, (name, _))| name.len());
-        let (bearing_index, bearing, clearance) = match found {
-            Some((i, (name, c))) => (Some(i), Some(name.clone()), *c),
-            None => (None, None, f64::NAN),
-        };
-        let state = reason.find("journal state").and_then(|at| {
-            let s = &reason[at..];
-            Some([
-                number_after(s, " x = ")?,
-                number_after(s, " y = ")?,
-                number_after(s, " vx = ")?,
-                number_after(s, " vy = ")?,
-            ])
-        });
-        let eccentricity_ratio = match state {
-            Some([x, y, _, _]) if clearance.is_finite() && clearance > 0.0 => Some(x.hypot(y) / clearance),
-            _ => number_after(reason, "eccentricity ratio = ").or_else(|| number_after(reason, "eccentricity ratio ")),
-        };
-        SimulationFailure { time, kind, bearing_index, bearing, state, eccentricity_ratio, reason: reason.to_string() }
+impl From<SimulationFailure> for Error {
+    fn from(f: SimulationFailure) -> Self {
+        Error::SimulationFailed(Box::new(f))
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn names() -> Vec<(String, f64)> {
-        vec![("short bearing at node 1".into(), 1e-4), ("short bearing at node 12".into(), 2e-4)]
-    }
 
     #[test]
     fn model_error_message_quotes_the_value_as_python_does() {
@@ -215,31 +193,26 @@ mod tests {
     }
 
     #[test]
-    fn report_of_a_contact_names_bearing_and_state() {
+    fn failure_at_a_bearing_has_its_fields_and_the_message_of_a_simulation_error() {
         let (x, y) = (1.2345678901234567e-4, -1.5e-4);
-        let reason = format!(
-            "Newton iteration did not converge in 20 iterations after 6 step halvings: the journal reaches the bearing wall (contact) in short bearing at node 12, |increment| = 1e-9 m, |residual| = 1e-9 m, journal state x = {x:e} m, y = {y:e} m, vx = {:e} m/s, vy = {:e} m/s, eccentricity ratio = 0.999000",
-            0.25, -3.0
-        );
-        let f = SimulationFailure::from_report(0.5, &reason, &names());
-        assert_eq!(f.kind, FailureKind::Contact);
+        let f = SimulationFailure { kind: FailureKind::Contact, ..SimulationFailure::other(0.5, "journal contact") }
+            .at_bearing(1, "short bearing at node 12", [x, y, 0.25, -3.0], 2e-4);
+        assert_eq!(f.kind.name(), "contact");
         assert_eq!(f.bearing_index, Some(1));
         assert_eq!(f.bearing.as_deref(), Some("short bearing at node 12"));
         assert_eq!(f.state, Some([x, y, 0.25, -3.0]));
-        assert_eq!(f.eccentricity_ratio, Some(x.hypot(y) / 2e-4));
-        assert_eq!(f.to_string(), format!("simulation failed at t = 5e-1 s: {reason}"));
+        // hypot(1.2345678901234567e-4, 1.5e-4) / 2e-4, computed by hand to 16 digits
+        assert!((f.eccentricity_ratio.unwrap() - 0.971_359_598_105_135_7).abs() < 1e-13);
+        let e = Error::from(f);
+        assert_eq!(e.to_string(), "simulation failed at t = 5e-1 s: journal contact");
+        let plain = Error::Simulation { time: 0.5, reason: "journal contact".into() };
+        assert_eq!(e.to_string(), plain.to_string());
     }
 
     #[test]
-    fn report_kinds() {
-        let k = |r: &str| SimulationFailure::from_report(0.0, r, &names()).kind;
-        assert_eq!(k("Newton iteration did not converge in 20 iterations after 6 step halvings: worst bearing short bearing at node 1"), FailureKind::Convergence);
-        assert_eq!(k("the response diverged: max |q| = 2e0 > divergence_limit = 1e0"), FailureKind::Divergence);
-        assert_eq!(k("the state became non-finite (NaN or infinite)"), FailureKind::Divergence);
-        assert_eq!(k("short bearing at node 1 failed after 6 step halvings: journal contact in short bearing at node 1: eccentricity ratio 1.000001 >= 1"), FailureKind::Contact);
-        assert_eq!(k("initial state rejected by short bearing at node 1: invalid journal state for short bearing at node 1: non-finite"), FailureKind::InvalidState);
-        assert_eq!(k("the effective matrix is singular at dt = 1e-4 s, speed = 0 rad/s"), FailureKind::Other);
-        let f = SimulationFailure::from_report(0.0, "the response diverged", &names());
-        assert_eq!((f.bearing, f.state, f.eccentricity_ratio), (None, None, None));
+    fn failure_kind_names() {
+        let names: Vec<_> =
+            [FailureKind::Contact, FailureKind::Convergence, FailureKind::Divergence, FailureKind::InvalidState, FailureKind::Other].map(|k| k.name()).into();
+        assert_eq!(names, ["contact", "convergence", "divergence", "invalid_state", "other"]);
     }
 }

@@ -60,9 +60,8 @@ fn obj<'py, T: IntoPyObject<'py>>(py: Python<'py>, v: T) -> Py<PyAny> {
     }
 }
 
-/// Map a core error onto the matching `mrrotor.errors` class. `bearings`: names and clearances
-/// of the model's nonlinear bearings, to structure an integrator's report.
-fn to_py_with(py: Python<'_>, e: Error, bearings: &[(String, f64)]) -> PyErr {
+/// Map a core error onto the matching `mrrotor.errors` class.
+fn to_py(py: Python<'_>, e: Error) -> PyErr {
     let msg = e.to_string();
     match e {
         Error::InvalidModel { field, value, reason } => error(
@@ -94,7 +93,7 @@ fn to_py_with(py: Python<'_>, e: Error, bearings: &[(String, f64)]) -> PyErr {
                 ("reason", obj(py, "the journal reached the bearing wall")),
             ],
         ),
-        Error::Simulation { time, reason } => failure_to_py(py, &SimulationFailure::from_report(time, &reason, bearings)),
+        Error::Simulation { time, reason } => failure_to_py(py, &SimulationFailure::other(time, reason)),
         Error::SimulationFailed(f) => failure_to_py(py, &f),
         Error::NoConvergence(reason) => error(py, "ConvergenceError", msg, vec![("reason", obj(py, reason))]),
         Error::Interrupted { time } => error(
@@ -104,10 +103,6 @@ fn to_py_with(py: Python<'_>, e: Error, bearings: &[(String, f64)]) -> PyErr {
             vec![("time", obj(py, time)), ("reason", obj(py, "interrupted"))],
         ),
     }
-}
-
-fn to_py(py: Python<'_>, e: Error) -> PyErr {
-    to_py_with(py, e, &[])
 }
 
 fn failure_to_py(py: Python<'_>, f: &SimulationFailure) -> PyErr {
@@ -132,10 +127,6 @@ fn failure_to_py(py: Python<'_>, f: &SimulationFailure) -> PyErr {
         fields.extend([("x", obj(py, x)), ("y", obj(py, y)), ("vx", obj(py, vx)), ("vy", obj(py, vy))]);
     }
     error(py, class, f.to_string(), fields)
-}
-
-fn bearing_names(a: &Assembled) -> Vec<(String, f64)> {
-    a.bearings.iter().map(|b| (b.law.name(), b.law.clearance())).collect()
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -431,13 +422,12 @@ impl CoreRotor {
             return Err(e);
         }
         let r = &outcome.response;
-        let names = bearing_names(a);
         let error = match outcome.error {
             None => None,
             Some(Error::Interrupted { .. }) => None,
-            Some(e) if r.n_samples() == 0 => return Err(to_py_with(py, e, &names)),
+            Some(e) if r.n_samples() == 0 => return Err(to_py(py, e)),
             Some(e @ Error::InvalidModel { .. }) => return Err(to_py(py, e)),
-            Some(e) => Some(to_py_with(py, e, &names)),
+            Some(e) => Some(to_py(py, e)),
         };
         let d = PyDict::new(py);
         let ns = r.n_samples();
@@ -531,7 +521,7 @@ impl CoreRotor {
 // ---------------------------------------------------------------------------------------------
 // steady points
 
-fn steady_to_py<'py>(py: Python<'py>, r: &SteadyResult, n_nodes: usize, names: &[(String, f64)]) -> PyResult<Bound<'py, PyDict>> {
+fn steady_to_py<'py>(py: Python<'py>, r: &SteadyResult, n_nodes: usize) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let sec = Array3::from_shape_vec((r.n_section, n_nodes, 2), r.section.clone())
         .map_err(|e| PyRuntimeError::new_err(format!("internal shape error: {e}")))?;
@@ -548,7 +538,7 @@ fn steady_to_py<'py>(py: Python<'py>, r: &SteadyResult, n_nodes: usize, names: &
     // (kind, message) of a failed point: the sweep goes on and keeps the message
     let err = r.error.as_ref().map(|e| {
         let kind = match e {
-            Error::Simulation { time, reason } => SimulationFailure::from_report(*time, reason, names).kind.name(),
+            Error::Simulation { .. } => FailureKind::Other.name(),
             Error::SimulationFailed(f) => f.kind.name(),
             Error::InvalidModel { .. } => "model",
             Error::InvalidState { .. } => "invalid_state",
@@ -609,7 +599,7 @@ fn steady_points<'py>(
     });
     let results = results.map_err(PyRuntimeError::new_err)?;
     let nn = settings.nodes.len();
-    results.iter().zip(&asms).map(|(r, a)| steady_to_py(py, r, nn, &bearing_names(a))).collect()
+    results.iter().map(|r| steady_to_py(py, r, nn)).collect()
 }
 
 // ---------------------------------------------------------------------------------------------

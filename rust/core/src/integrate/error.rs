@@ -1,8 +1,9 @@
-//! The structured error of a failed time step, converted into [`crate::Error::Simulation`] for
-//! the callers that only need the message.
+//! The structured error of a failed time step, converted into
+//! [`crate::Error::SimulationFailed`] (the same fields, the kinds of the binding) for the callers
+//! of the core's `Result`.
 
 use crate::bearing::JournalState;
-use crate::error::Error;
+use crate::error::{Error, FailureKind, SimulationFailure};
 
 /// What stopped the integration.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -54,8 +55,35 @@ impl std::fmt::Display for StepError {
 
 impl std::error::Error for StepError {}
 
+impl StepErrorKind {
+    /// The kind of the run's failure: a failed speed correction is a failed convergence, a
+    /// non-finite state a divergence, a singular matrix "other".
+    pub fn failure_kind(self) -> FailureKind {
+        match self {
+            StepErrorKind::Contact => FailureKind::Contact,
+            StepErrorKind::NonConvergence | StepErrorKind::SpeedCorrection => FailureKind::Convergence,
+            StepErrorKind::InvalidState => FailureKind::InvalidState,
+            StepErrorKind::Divergence | StepErrorKind::NonFinite => FailureKind::Divergence,
+            StepErrorKind::Singular => FailureKind::Other,
+        }
+    }
+}
+
+impl From<StepError> for SimulationFailure {
+    fn from(e: StepError) -> Self {
+        let f = SimulationFailure { kind: e.kind.failure_kind(), ..SimulationFailure::other(e.time, e.reason) };
+        match e.bearing {
+            Some(b) => {
+                let s = b.state;
+                SimulationFailure { eccentricity_ratio: Some(b.eccentricity_ratio), ..f.at_bearing(b.index, b.name, [s.x, s.y, s.vx, s.vy], f64::NAN) }
+            }
+            None => f,
+        }
+    }
+}
+
 impl From<StepError> for Error {
     fn from(e: StepError) -> Self {
-        Error::Simulation { time: e.time, reason: e.reason }
+        Error::SimulationFailed(Box::new(e.into()))
     }
 }

@@ -42,7 +42,7 @@
 //! iterate, non-finite values) is retried as two half steps, recursively up to `max_halvings`
 //! times (factorizations at dt/2^k are cached). If that fails the step returns a
 //! [`error::StepError`] naming the time, the kind of failure, the bearing and its state (a run
-//! stops with [`crate::Error::Simulation`]); the response computed so far is always returned in
+//! stops with [`crate::Error::SimulationFailed`]); the response computed so far is always returned in
 //! [`response::Outcome`].
 //!
 //! # Generalized alpha
@@ -81,7 +81,7 @@ pub mod tangent;
 
 pub use current::CurrentSchedule;
 pub use error::{StepError, StepErrorKind};
-pub use options::{LinearAlgebra, NewmarkOptions, RecordOptions, Refactorization};
+pub use options::{LinearAlgebra, NewmarkOptions, RecordOptions, Refactorization, CHORD_INCREMENT};
 pub use response::{InitialState, Outcome, Response, State, Stats};
 pub use run::{simulate, Simulator};
 pub use stepper::{StepInfo, Stepper};

@@ -65,7 +65,11 @@ fn step_errors_are_structured() {
     // the state is the last accepted substep, before the failure
     assert!(st.time() < e.time && st.q()[0] < 0.5e-3);
     let err: Error = e.clone().into();
-    assert!(matches!(err, Error::Simulation { time, ref reason } if time == e.time && reason.contains("journal contact")));
+    let Error::SimulationFailed(f) = err else { panic!("{err:?}") };
+    assert_eq!((f.time, f.kind.name(), f.bearing_index), (e.time, "contact", Some(0)));
+    assert!(f.reason.contains("journal contact") && f.bearing.as_deref() == Some(bf.name.as_str()));
+    let s = bf.state;
+    assert_eq!((f.state, f.eccentricity_ratio), (Some([s.x, s.y, s.vx, s.vy]), Some(bf.eccentricity_ratio)));
 }
 
 #[test]
