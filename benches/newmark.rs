@@ -8,7 +8,7 @@
 
 use std::time::Duration;
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use criterion::{criterion_group, BenchmarkId, Criterion, Throughput};
 use faer::Mat;
 use mrrotor_core::bearing::{Bearing, ForceJacobian, JournalState};
 use mrrotor_core::error::{Error, Result};
@@ -235,4 +235,39 @@ fn hand_built(c: &mut Criterion) {
 }
 
 criterion_group!(benches, table1, table2, hand_built);
-criterion_main!(benches);
+
+/// `MRROTOR_PROFILE_RUN=table1|table2 [MRROTOR_PROFILE_STEPS=n]`: run the rotor's loop once
+/// from its equilibrium (`steps` steps, after a warm-up run of 256 steps that builds the
+/// factorization) and exit, for `valgrind --tool=callgrind --toggle-collect=*run_loop*`-style
+/// instruction counts; otherwise the criterion benches.
+fn main() {
+    if let Ok(which) = std::env::var("MRROTOR_PROFILE_RUN") {
+        let steps: usize = std::env::var("MRROTOR_PROFILE_STEPS").ok().and_then(|s| s.parse().ok()).unwrap_or(20_000);
+        let (asm, speed) = match which.as_str() {
+            "table1" => (table1_rotor(2e-6), 500.0),
+            "table2" => (table2_rotor(1.0), 800.0 * std::f64::consts::PI / 30.0),
+            other => panic!("MRROTOR_PROFILE_RUN={other}: use table1 or table2"),
+        };
+        let dt = 2.0 * std::f64::consts::PI / speed / 256.0;
+        let initial = equilibrium_start(&asm, speed);
+        let mut sim = run::simulator(&asm, sparse_recording()).expect("simulator");
+        let profile = SpeedProfile::Constant(speed);
+        let warm = sim.run(&profile, 256.0 * dt, dt, &initial);
+        assert!(warm.error.is_none(), "{:?}", warm.error);
+        let t0 = std::time::Instant::now();
+        let out = profiled_run(&mut sim, &profile, steps as f64 * dt, dt, &initial);
+        let secs = t0.elapsed().as_secs_f64();
+        assert!(out.error.is_none(), "{:?}", out.error);
+        report(&which, &asm, &out);
+        eprintln!("{which}: {steps} steps in {secs:.3} s, {:.0} steps/s", steps as f64 / secs);
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}
+
+/// The measured run, a separate symbol for callgrind's `--toggle-collect=*profiled_run*`.
+#[inline(never)]
+fn profiled_run(sim: &mut Simulator<'_>, profile: &SpeedProfile, t_end: f64, dt: f64, initial: &InitialState) -> mrrotor_core::integrate::newmark::Outcome {
+    sim.run(profile, t_end, dt, initial)
+}

@@ -1,5 +1,5 @@
 //! Dense linear kernels of the step: matrix-vector products (AVX2+FMA with run-time dispatch,
-//! portable otherwise), small dense solves and the fixed-size Newton elimination.
+//! portable otherwise), small dense LU factorizations and the fixed-size Newton elimination.
 
 /// y += A x for a column-major A with y.len() rows. Runtime-dispatched to AVX2+FMA where
 /// available (the default x86-64 target only has SSE2), since this product is the linear part of
@@ -112,129 +112,114 @@ pub(super) fn gemv_add_sparse(y: &mut [f64], a: &[f64], x: &[f64]) {
     }
 }
 
-/// Solve A x = b in place (A column-major m x m, overwritten by its LU factors) with partial
-/// pivoting. Returns false if A is singular.
-pub(super) fn small_solve(a: &mut [f64], m: usize, b: &mut [f64]) -> bool {
-    for k in 0..m {
-        let mut p = k;
-        let mut best = a[k * m + k].abs();
-        for i in k + 1..m {
-            let v = a[k * m + i].abs();
-            if v > best {
-                best = v;
-                p = i;
-            }
-        }
-        if best == 0.0 || !best.is_finite() {
-            return false;
-        }
-        if p != k {
-            for j in 0..m {
-                a.swap(j * m + k, j * m + p);
-            }
-            b.swap(k, p);
-        }
-        let inv = 1.0 / a[k * m + k];
-        for i in k + 1..m {
-            let l = a[k * m + i] * inv;
-            if l != 0.0 {
-                for j in k + 1..m {
-                    a[j * m + i] -= l * a[j * m + k];
-                }
-                b[i] -= l * b[k];
-            }
-        }
-    }
-    for k in (0..m).rev() {
-        let mut s = b[k];
-        for j in k + 1..m {
-            s -= a[j * m + k] * b[j];
-        }
-        b[k] = s / a[k * m + k];
-    }
-    true
+/// The LU factors of the condensed Newton matrix J = I - S blockdiag(jq) for NB bearing DOFs
+/// (fixed size: unrolled, on the stack): `a[col][row]` holds U on and above the diagonal and the
+/// multipliers of L below it (rows swapped as the later pivots swap them), `piv[k]` the row
+/// exchanged with row k at step k.
+#[derive(Clone, Copy)]
+pub(super) struct NewtonLu<const NB: usize> {
+    a: [[f64; NB]; NB],
+    piv: [usize; NB],
 }
 
-/// The dense part of one Newton iteration for NB bearing DOFs (fixed size: unrolled, no bounds
-/// checks, on the stack): on entry r = q_B - q_lin_B, on exit r is the residual and dq the
-/// Newton increment. Returns false if the Jacobian is singular.
+impl<const NB: usize> NewtonLu<NB> {
+    /// Factor J = I - S blockdiag(jq) (S column-major NB x NB) by Gaussian elimination with
+    /// partial pivoting. None if J is singular (a zero or non-finite pivot).
+    #[inline(always)]
+    #[allow(clippy::needless_range_loop)]
+    pub(super) fn factor(s: &[f64], jq: &[[[f64; 2]; 2]]) -> Option<Self> {
+        let s: &[f64] = &s[..NB * NB];
+        let mut a = [[0.0; NB]; NB];
+        for i in 0..NB / 2 {
+            let (s0, s1) = (&s[2 * i * NB..(2 * i + 1) * NB], &s[(2 * i + 1) * NB..(2 * i + 2) * NB]);
+            let jqi = jq[i];
+            for c in 0..2 {
+                for k in 0..NB {
+                    a[2 * i + c][k] = -(s0[k] * jqi[0][c] + s1[k] * jqi[1][c]);
+                }
+                a[2 * i + c][2 * i + c] += 1.0;
+            }
+        }
+        let mut piv = [0usize; NB];
+        for k in 0..NB {
+            let mut p = k;
+            let mut best = a[k][k].abs();
+            for i in k + 1..NB {
+                let v = a[k][i].abs();
+                if v > best {
+                    best = v;
+                    p = i;
+                }
+            }
+            if best == 0.0 || !best.is_finite() {
+                return None;
+            }
+            piv[k] = p;
+            if p != k {
+                for j in 0..NB {
+                    a[j].swap(k, p);
+                }
+            }
+            // multipliers, zero on rows <= k so that the updates run over whole columns (a - 0 x
+            // = a exactly: the result is that of the usual triangular update)
+            let inv = 1.0 / a[k][k];
+            let mut l = [0.0; NB];
+            for i in k + 1..NB {
+                l[i] = a[k][i] * inv;
+            }
+            for col in a.iter_mut().skip(k + 1) {
+                let akj = col[k];
+                for i in 0..NB {
+                    col[i] -= l[i] * akj;
+                }
+            }
+            a[k][k + 1..].copy_from_slice(&l[k + 1..]);
+        }
+        Some(NewtonLu { a, piv })
+    }
+
+    /// Solve J x = b in place with the factors (the row exchanges first, then the unit lower
+    /// and the upper triangle: the same operations, in the same order for every entry, as an
+    /// elimination carrying b along).
+    #[inline(always)]
+    #[allow(clippy::needless_range_loop)]
+    pub(super) fn solve(&self, b: &mut [f64; NB]) {
+        let a = &self.a;
+        for k in 0..NB {
+            b.swap(k, self.piv[k]);
+        }
+        for k in 0..NB {
+            let bk = b[k];
+            for i in k + 1..NB {
+                b[i] -= a[k][i] * bk;
+            }
+        }
+        for k in (0..NB).rev() {
+            let mut acc = b[k];
+            for j in k + 1..NB {
+                acc -= a[j][k] * b[j];
+            }
+            b[k] = acc / a[k][k];
+        }
+    }
+}
+
+/// The residual of one Newton iteration for NB bearing DOFs: on entry r = q_B - q_lin_B, on
+/// exit r = q_B - q_lin_B - S F_b.
 #[inline(always)]
 #[allow(clippy::needless_range_loop)]
-pub(super) fn newton_kernel<const NB: usize>(s: &[f64], jq: &[[[f64; 2]; 2]], fb: &[f64], r: &mut [f64], dq: &mut [f64]) -> bool {
+pub(super) fn newton_residual<const NB: usize>(s: &[f64], fb: &[f64], r: &mut [f64]) {
     let s: &[f64] = &s[..NB * NB];
     let fb: &[f64] = &fb[..NB];
     let mut rr = [0.0; NB];
     rr.copy_from_slice(&r[..NB]);
-    // a[col][row], column-major like S
-    let mut a = [[0.0; NB]; NB];
     for j in 0..NB {
         let col = &s[j * NB..(j + 1) * NB];
         for k in 0..NB {
             rr[k] -= col[k] * fb[j];
         }
     }
-    for i in 0..NB / 2 {
-        let (s0, s1) = (&s[2 * i * NB..(2 * i + 1) * NB], &s[(2 * i + 1) * NB..(2 * i + 2) * NB]);
-        let jqi = jq[i];
-        for c in 0..2 {
-            for k in 0..NB {
-                a[2 * i + c][k] = -(s0[k] * jqi[0][c] + s1[k] * jqi[1][c]);
-            }
-            a[2 * i + c][2 * i + c] += 1.0;
-        }
-    }
-    let mut b = [0.0; NB];
-    for k in 0..NB {
-        b[k] = -rr[k];
-    }
-    // Gaussian elimination with partial pivoting
-    for k in 0..NB {
-        let mut p = k;
-        let mut best = a[k][k].abs();
-        for i in k + 1..NB {
-            let v = a[k][i].abs();
-            if v > best {
-                best = v;
-                p = i;
-            }
-        }
-        if best == 0.0 || !best.is_finite() {
-            return false;
-        }
-        if p != k {
-            for j in 0..NB {
-                a[j].swap(k, p);
-            }
-            b.swap(k, p);
-        }
-        // multipliers, zero on rows <= k so that the updates run over whole columns (a - 0 x = a
-        // exactly: the result is that of the usual triangular update)
-        let inv = 1.0 / a[k][k];
-        let mut l = [0.0; NB];
-        for i in k + 1..NB {
-            l[i] = a[k][i] * inv;
-        }
-        for col in a.iter_mut().skip(k + 1) {
-            let akj = col[k];
-            for i in 0..NB {
-                col[i] -= l[i] * akj;
-            }
-        }
-        let bk = b[k];
-        for i in 0..NB {
-            b[i] -= l[i] * bk;
-        }
-    }
-    for k in (0..NB).rev() {
-        let mut acc = b[k];
-        for j in k + 1..NB {
-            acc -= a[j][k] * b[j];
-        }
-        b[k] = acc / a[k][k];
-    }
     r[..NB].copy_from_slice(&rr);
-    dq[..NB].copy_from_slice(&b);
-    true
 }
 
 /// C += A B for column-major C (m x k, leading dimension m), A (m x p, leading dimension m) and
@@ -646,6 +631,58 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// J = I - S blockdiag(jq) as a column-major NB x NB matrix.
+    fn newton_matrix<const NB: usize>(s: &[f64], jq: &[[[f64; 2]; 2]]) -> Vec<f64> {
+        let mut a = vec![0.0; NB * NB];
+        for col in 0..NB {
+            let (i, c) = (col / 2, col % 2);
+            for row in 0..NB {
+                let sj: f64 = (0..2).map(|r| s[(2 * i + r) * NB + row] * jq[i][r][c]).sum();
+                a[col * NB + row] = if row == col { 1.0 } else { 0.0 } - sj;
+            }
+        }
+        a
+    }
+
+    fn newton_lu_case<const NB: usize>(seed: &mut u64) {
+        let s: Vec<f64> = (0..NB * NB).map(|_| 1e-7 * rnd(seed)).collect();
+        // film Jacobians of 1e7 N/m: J far from the identity, pivoting needed
+        let jq: Vec<[[f64; 2]; 2]> = (0..NB / 2).map(|_| [[3e7 * rnd(seed), 3e7 * rnd(seed)], [3e7 * rnd(seed), 3e7 * rnd(seed)]]).collect();
+        let b0: [f64; NB] = std::array::from_fn(|_| rnd(seed));
+        let lu = NewtonLu::<NB>::factor(&s, &jq).expect("regular");
+        let mut x = b0;
+        lu.solve(&mut x);
+        // the same factorization as the general LU, bit for bit
+        let mut a = newton_matrix::<NB>(&s, &jq);
+        let a0 = a.clone();
+        let mut piv = vec![0; NB];
+        assert!(lu_factor(&mut a, NB, &mut piv));
+        let mut y = b0.to_vec();
+        lu_solve(&a, NB, &piv, &mut y);
+        assert_eq!(x.to_vec(), y, "NB = {NB}");
+        // and J x = b to rounding (backward error against the matrix norm)
+        let norm = a0.iter().fold(0.0f64, |m, v| m.max(v.abs())) * NB as f64;
+        let xmax = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for row in 0..NB {
+            let jx: f64 = (0..NB).map(|col| a0[col * NB + row] * x[col]).sum();
+            assert!((jx - b0[row]).abs() <= 1e-13 * norm * xmax.max(1.0), "NB = {NB}, row {row}: {jx} vs {}", b0[row]);
+        }
+    }
+
+    #[test]
+    fn newton_lu_equals_the_general_lu_and_solves() {
+        let mut seed = 7u64;
+        for _ in 0..200 {
+            newton_lu_case::<2>(&mut seed);
+            newton_lu_case::<4>(&mut seed);
+            newton_lu_case::<8>(&mut seed);
+        }
+        // a singular matrix: no factors (jq = S^-1 on one bearing makes a zero column pair)
+        let s = [1.0, 0.0, 0.0, 1.0];
+        assert!(NewtonLu::<2>::factor(&s, &[[[1.0, 0.0], [0.0, 1.0]]]).is_none());
+        assert!(NewtonLu::<2>::factor(&s, &[[[f64::NAN, 0.0], [0.0, 1.0]]]).is_none());
     }
 
     #[test]

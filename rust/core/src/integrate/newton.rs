@@ -1,6 +1,7 @@
 //! The condensed Newton iteration on the bearing DOFs.
 
-use super::kernels::{newton_kernel, small_solve};
+use super::kernels::{lu_factor, lu_solve, newton_residual, NewtonLu};
+use super::options::CHORD_INCREMENT;
 use super::stepper::Stepper;
 use crate::bearing::{JournalState, Operating};
 use crate::error::Error;
@@ -71,6 +72,7 @@ fn newton_nb<const NB: usize>(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: 
         jq: sim_jq,
         jv: sim_jv,
         jmat,
+        piv,
         tracking,
         cur,
         ..
@@ -86,6 +88,10 @@ fn newton_nb<const NB: usize>(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: 
     let clearance = &clearance[..nb / 2];
     let emax = opts.max_eccentricity_ratio;
     let max_iter = opts.max_iter;
+    let chord = opts.newton_chord;
+    // the factors of the last Newton matrix, and whether the last increment allows keeping them
+    let mut lu: Option<NewtonLu<NB>> = None;
+    let mut keep = false;
 
     // working vectors: on the stack for a fixed NB
     let (mut qb_a, mut r_a, mut dq_a, mut f_a, mut vc_a, mut ql_a) = ([0.0; NB], [0.0; NB], [0.0; NB], [0.0; NB], [0.0; NB], [0.0; NB]);
@@ -172,7 +178,22 @@ fn newton_nb<const NB: usize>(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: 
             r[k] = qb[k] - qlb(k);
         }
         let ok = if NB > 0 {
-            newton_kernel::<NB>(s, jq, fnew, r, dq)
+            newton_residual::<NB>(s, fnew, r);
+            if !(keep && lu.is_some()) {
+                lu = NewtonLu::<NB>::factor(s, jq);
+            }
+            match &lu {
+                Some(f) => {
+                    let mut b = [0.0; NB];
+                    for k in 0..NB {
+                        b[k] = -r[k];
+                    }
+                    f.solve(&mut b);
+                    dq[..NB].copy_from_slice(&b);
+                    true
+                }
+                None => false,
+            }
         } else {
             for k in 0..nb {
                 let mut rk = r[k];
@@ -191,7 +212,10 @@ fn newton_nb<const NB: usize>(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: 
                     }
                 }
             }
-            small_solve(jmat, nb, dq)
+            lu_factor(jmat, nb, piv) && {
+                lu_solve(jmat, nb, piv, dq);
+                true
+            }
         };
         if !ok {
             return Err(Fail::NonFinite);
@@ -265,6 +289,14 @@ fn newton_nb<const NB: usize>(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: 
         for k in 0..nb {
             qb[k] += alpha * dq[k];
         }
+        // a chord step next if every journal moved by a small fraction of its clearance (the
+        // Jacobian then changed by about that fraction: the step contracts the error by as much)
+        keep = chord
+            && limited == 0
+            && (0..nb / 2).all(|i| {
+                let c = clearance[i];
+                c.is_finite() && dq[2 * i].abs().max(dq[2 * i + 1].abs()) <= CHORD_INCREMENT * c
+            });
     }
     if evals == 0 {
         // max_iter == 0 (refused by the options' validation)

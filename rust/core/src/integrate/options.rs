@@ -111,7 +111,17 @@ pub struct NewmarkOptions {
     /// bearings (`None` or missing entries: the bearing's nominal current). Only current-driven
     /// laws (MR films) may have one.
     pub currents: Vec<Option<CurrentSchedule>>,
+    /// Keep the factors of the condensed Newton matrix I - S dF from an earlier iteration of
+    /// the same attempt when the last increment of every bearing was below
+    /// [`CHORD_INCREMENT`] times its clearance and not limited (a chord step: its contraction
+    /// factor is of the order of that ratio, and the converged result agrees with the full
+    /// Newton iteration to the tolerance). Default true; false refactors every iteration.
+    pub newton_chord: bool,
 }
+
+/// Largest last increment, relative to the clearance, after which a Newton iteration keeps the
+/// earlier factors (see [`NewmarkOptions::newton_chord`]).
+pub const CHORD_INCREMENT: f64 = 1e-6;
 
 /// Upper bound of `max_iter` and `max_speed_passes`.
 pub const MAX_ITER: usize = 1000;
@@ -138,6 +148,7 @@ impl Default for NewmarkOptions {
             max_steps: 1 << 32,
             linear_algebra: LinearAlgebra::Auto,
             currents: Vec::new(),
+            newton_chord: true,
         }
     }
 }

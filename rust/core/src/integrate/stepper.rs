@@ -28,7 +28,7 @@ use super::profile::{RunClock, SpeedProfile};
 use super::response::{InitialState, State, Stats};
 use super::tangent::SubstepRecord;
 use crate::bearing::{JournalState, Operating};
-use crate::error::{Error, Result};
+use crate::error::{Error, FailureKind, Result, SimulationFailure};
 use crate::fe::assemble::Assembled;
 use crate::linalg::BandMatrix;
 
@@ -109,6 +109,8 @@ pub struct Stepper<'a> {
     pub(super) jq: Vec<[[f64; 2]; 2]>,
     pub(super) jv: Vec<[[f64; 2]; 2]>,
     pub(super) jmat: Vec<f64>,
+    /// row exchanges of the LU of `jmat`
+    pub(super) piv: Vec<usize>,
     pub(super) stats: Stats,
     /// keep what the tangent of the last step needs (see [`super::tangent`])
     pub(super) tracking: bool,
@@ -249,6 +251,7 @@ impl<'a> Stepper<'a> {
             jq: vec![[[0.0; 2]; 2]; nb / 2],
             jv: vec![[[0.0; 2]; 2]; nb / 2],
             jmat: vec![0.0; nb * nb],
+            piv: vec![0; nb],
             bd,
             bs,
             scheme,
@@ -499,9 +502,15 @@ impl<'a> Stepper<'a> {
         }
         for (i, b) in asm.bearings.iter().enumerate() {
             let s = b.relative(&self.x[..n], &self.x[n..2 * n]);
-            let f = b.law.force_at(&s, Operating { speed: w, current: self.cur[i] }).map_err(|e| Error::Simulation {
-                time: self.t,
-                reason: format!("initial state rejected by {}: {e}; {}", b.law.name(), fmt_state(&s, self.clearance[i])),
+            let f = b.law.force_at(&s, Operating { speed: w, current: self.cur[i] }).map_err(|e| {
+                let kind = match e {
+                    Error::Contact { .. } => FailureKind::Contact,
+                    Error::InvalidState { .. } => FailureKind::InvalidState,
+                    _ => FailureKind::Other,
+                };
+                let reason = format!("initial state rejected by {}: {e}; {}", b.law.name(), fmt_state(&s, self.clearance[i]));
+                let f = SimulationFailure { kind, ..SimulationFailure::other(self.t, reason) };
+                Error::from(f.at_bearing(i, b.law.name(), [s.x, s.y, s.vx, s.vy], self.clearance[i]))
             })?;
             self.fb[2 * i] = f[0];
             self.fb[2 * i + 1] = f[1];
@@ -519,7 +528,7 @@ impl<'a> Stepper<'a> {
         for i in 0..n {
             let a = rhs[i];
             if !a.is_finite() {
-                return Err(Error::Simulation { time: self.t, reason: "initial acceleration is not finite: is M singular?".into() });
+                return Err(SimulationFailure::other(self.t, "initial acceleration is not finite: is M singular?").into());
             }
             self.x[2 * n + i] = a;
         }

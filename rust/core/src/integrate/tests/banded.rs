@@ -11,7 +11,7 @@ use crate::linalg::SparseMatrix;
 use crate::model::{BearingSpec, Element, Material, RigidCoupling, RotorSpec, Shaft, ShortBearingSpec, Support};
 
 /// The paper's Table 1 rotor (two shafts, a misaligned rigid coupling, four short bearings).
-fn table1() -> Assembled {
+pub(super) fn table1() -> Assembled {
     assemble(&table1_spec()).unwrap()
 }
 

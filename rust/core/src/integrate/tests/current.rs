@@ -12,7 +12,7 @@ use crate::model::{MrBearingSpec, YieldLawKind};
 
 /// The short-bearing test rotor on MR bearings of the same geometry (saturating fluid, paper
 /// field with 300 turns, pull off).
-fn mr_rotor() -> Assembled {
+pub(super) fn mr_rotor() -> Assembled {
     let mut asm = short_bearing_rotor();
     for (k, node) in [0usize, 4].into_iter().enumerate() {
         let spec = MrBearingSpec {

@@ -4,3 +4,4 @@ mod supports;
 mod stepper;
 mod tangent;
 mod banded;
+mod newton;

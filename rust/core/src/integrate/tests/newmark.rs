@@ -348,12 +348,16 @@ fn newton_converges_quadratically() {
     let mut incs = vec![];
     let mut evals_needed = 0;
     for it in 1..=12 {
-        let opts = NewmarkOptions { max_iter: it, max_halvings: 0, ..Default::default() };
+        // the full iteration (chord steps would make the last iterations linear)
+        let opts = NewmarkOptions { max_iter: it, max_halvings: 0, newton_chord: false, ..Default::default() };
         let mut sim = Simulator::new(&asm, opts).unwrap();
         let out = sim.run(&SpeedProfile::Constant(w), dt, dt, &init);
         match out.error {
-            Some(Error::Simulation { reason, .. }) => {
-                let s = reason.split("|increment| = ").nth(1).unwrap();
+            Some(Error::SimulationFailed(f)) => {
+                let i = f.bearing_index.expect("the worst bearing");
+                assert_eq!(f.kind.name(), "convergence", "{f}");
+                assert_eq!(f.bearing.as_deref(), Some(asm.bearings[i].law.name().as_str()));
+                let s = f.reason.split("|increment| = ").nth(1).unwrap();
                 incs.push(s.split(' ').next().unwrap().parse::<f64>().unwrap());
             }
             None => {
@@ -372,6 +376,10 @@ fn newton_converges_quadratically() {
         let (e0, e1) = (p[0] / c, p[1] / c);
         assert!(e1 < 1e-1 * e0 && e1 < 10.0 * e0 * e0, "{incs:?}");
     }
+    // with chord steps (the default) the step converges with at most one more evaluation
+    let opts = NewmarkOptions { max_iter: evals_needed + 1, max_halvings: 0, ..Default::default() };
+    let out = Simulator::new(&asm, opts).unwrap().run(&SpeedProfile::Constant(w), dt, dt, &init);
+    assert!(out.error.is_none(), "{:?}", out.error);
 }
 
 #[test]
@@ -436,9 +444,13 @@ fn step_halving_recovers_and_matches_a_finer_step() {
     let mut sim = Simulator::new(&asm, NewmarkOptions { max_iter: 60, max_halvings: 1, ..Default::default() }).unwrap();
     let out = sim.run(&SpeedProfile::Constant(0.0), 0.5, dt, &init);
     match &out.error {
-        Some(Error::Simulation { time, reason }) => {
-            assert!((time - dt / 2.0).abs() < 1e-15, "{time}");
-            assert!(reason.contains("cubic test bearing") && reason.contains("x = "), "{reason}");
+        Some(Error::SimulationFailed(f)) => {
+            assert!((f.time - dt / 2.0).abs() < 1e-15, "{}", f.time);
+            assert!(f.reason.contains("cubic test bearing") && f.reason.contains("x = "), "{}", f.reason);
+            assert_eq!((f.kind.name(), f.bearing_index), ("convergence", Some(0)));
+            assert!(f.bearing.as_deref().is_some_and(|b| b.contains("cubic test bearing")));
+            let [x, y, _, _] = f.state.expect("journal state");
+            assert!(f.reason.contains(&format!("x = {x:e} m, y = {y:e} m")), "{}", f.reason);
         }
         e => panic!("{e:?}"),
     }
@@ -455,9 +467,13 @@ fn contact_stops_the_run_and_keeps_the_partial_response() {
         let load = |_t: f64, _phi: f64, _w: f64, _dw: f64, f: &mut [f64]| f[0] += 20.0;
         let mut sim = Simulator::new(&asm, NewmarkOptions::default()).unwrap().with_external_load(load);
         let out = sim.run(&SpeedProfile::Constant(0.0), 1.0, 1e-3, &InitialState::Rest);
-        let Some(Error::Simulation { time, reason }) = &out.error else { panic!("{:?}", out.error) };
+        let Some(Error::SimulationFailed(f)) = &out.error else { panic!("{:?}", out.error) };
+        let (time, reason) = (&f.time, &f.reason);
         assert!(reason.contains(expect), "{reason}");
         assert!(reason.contains("eccentricity ratio"), "{reason}");
+        assert_eq!((f.kind.name(), f.bearing_index), ("contact", Some(0)));
+        let [x, y, _, _] = f.state.expect("journal state");
+        assert!((f.eccentricity_ratio.unwrap() - x.hypot(y) / 1e-3).abs() < 1e-12);
         let r = &out.response;
         assert!(*time > 0.0 && r.n_samples() > 10);
         let xs = r.series(0).unwrap();
