@@ -31,6 +31,12 @@ use crate::model::{MisalignmentModel, RigidCoupling};
 pub fn offset(c: &RigidCoupling, phi: f64, phidot: f64, phiddot: f64) -> ([f64; 4], [f64; 4], [f64; 4]) {
     let (sr, cr) = (phi + c.radial_phase).sin_cos();
     let (sa, ca) = (phi + c.angular_phase).sin_cos();
+    offset_from(c, (sr, cr), (sa, ca), phidot, phiddot)
+}
+
+/// [`offset`] from the sines and cosines of phi + phi_r and phi + phi_a.
+#[inline]
+fn offset_from(c: &RigidCoupling, (sr, cr): (f64, f64), (sa, ca): (f64, f64), phidot: f64, phiddot: f64) -> ([f64; 4], [f64; 4], [f64; 4]) {
     let (dr, da) = (c.radial_offset, c.angular_offset);
     // d(phi) and its derivatives with respect to phi.
     let d = [dr * cr, dr * sr, -da * ca, -da * sa];
@@ -43,6 +49,62 @@ pub fn offset(c: &RigidCoupling, phi: f64, phidot: f64, phiddot: f64) -> ([f64; 
         a[i] = d2[i] * phidot * phidot + d1[i] * phiddot;
     }
     (d, v, a)
+}
+
+/// (sin, cos) of theta + p from (sin, cos) of theta and of p.
+#[inline(always)]
+fn rotate((s, c): (f64, f64), (sp, cp): (f64, f64)) -> (f64, f64) {
+    (s * cp + c * sp, c * cp - s * sp)
+}
+
+/// Steps between two direct evaluations of [`SinCosRecurrence`]: the rotations' rounding errors
+/// add up to about this many ulp at most before the next anchor.
+pub const REANCHOR_STEPS: u32 = 32;
+
+/// sin and cos of a shaft angle that advances by equal increments (constant speed, fixed step):
+/// the last value rotated by the increment (four products) instead of libm's sin and cos. The
+/// recurrence follows its own angle (the anchor plus k increments) and is used only while the
+/// angle asked for agrees with it to the rounding of the angle (4 eps max(|phi|, 1)); else (speed
+/// change, another step size, a retried step) and every [`REANCHOR_STEPS`] steps it evaluates
+/// directly and anchors there, so that its error stays at a few ulp over a run of any length.
+#[derive(Debug, Clone, Copy)]
+pub struct SinCosRecurrence {
+    /// the angle of `sc` (rad), the increment (rad) and (sin, cos) of both
+    phi: f64,
+    sc: (f64, f64),
+    d: f64,
+    rot: (f64, f64),
+    /// rotations since the anchor
+    k: u32,
+}
+
+impl Default for SinCosRecurrence {
+    fn default() -> Self {
+        SinCosRecurrence { phi: f64::NAN, sc: (0.0, 1.0), d: f64::NAN, rot: (0.0, 1.0), k: REANCHOR_STEPS }
+    }
+}
+
+impl SinCosRecurrence {
+    /// (sin phi, cos phi) to within a few ulp (of 1) and 4 eps max(|phi|, 1) of angle.
+    #[inline]
+    pub fn sin_cos(&mut self, phi: f64) -> (f64, f64) {
+        let next = self.phi + self.d;
+        let on_track = (phi - next).abs() <= 4.0 * f64::EPSILON * phi.abs().max(1.0);
+        if on_track && self.k < REANCHOR_STEPS {
+            self.sc = rotate(self.sc, self.rot);
+            self.phi = next;
+            self.k += 1;
+        } else {
+            if !on_track {
+                self.d = phi - self.phi;
+                self.rot = if self.d.is_finite() { self.d.sin_cos() } else { (0.0, 1.0) };
+            }
+            self.sc = phi.sin_cos();
+            self.phi = phi;
+            self.k = 0;
+        }
+        self.sc
+    }
 }
 
 /// Add the load (N, N m) of one misaligned coupling to `out` (length n_dof):
@@ -81,12 +143,13 @@ pub fn coupling_loads(asm: &Assembled, phi: f64, phidot: f64, phiddot: f64, out:
 
 /// The coupling loads of a model in compact form for the per-step evaluation: for every coupling
 /// its rows and, per row, the 16 coefficients of `K_b`, `C_b`, `G_b`, `M_b` (row r, columns 0..4).
-/// [`CouplingLoadTable::add`] gives the same numbers as [`coupling_loads`] (same operations in the
-/// same order) without the matrix indexing.
+/// [`CouplingLoadTable::add`] gives the numbers of [`coupling_loads`] to rounding (the phases
+/// enter as rotations of (sin phi, cos phi)) without the matrix indexing.
 #[derive(Debug, Clone)]
 pub struct CouplingLoadTable {
     model: MisalignmentModel,
-    couplings: Vec<(RigidCoupling, Vec<TableRow>)>,
+    /// per coupling: the coupling, (sin, cos) of its radial and angular phases, its rows
+    couplings: Vec<(RigidCoupling, [(f64, f64); 2], Vec<TableRow>)>,
 }
 
 /// A global row and its coefficients `[K_b, C_b, G_b, M_b][r, 0..4]`.
@@ -106,7 +169,8 @@ impl CouplingLoadTable {
                         (r, [row(&load.k_b), row(&load.c_b), row(&load.g_b), row(&load.m_b)])
                     })
                     .collect();
-                (load.coupling, rows)
+                let c = load.coupling;
+                (c, [c.radial_phase.sin_cos(), c.angular_phase.sin_cos()], rows)
             })
             .collect();
         CouplingLoadTable { model: asm.spec.misalignment_model, couplings }
@@ -114,14 +178,20 @@ impl CouplingLoadTable {
 
     /// The rows the loads can be nonzero on (with repetitions when couplings share rows).
     pub fn rows(&self) -> Vec<usize> {
-        self.couplings.iter().flat_map(|(_, rows)| rows.iter().map(|r| r.0)).collect()
+        self.couplings.iter().flat_map(|(_, _, rows)| rows.iter().map(|r| r.0)).collect()
     }
 
     /// Subtract `K_b d + (C_b + phidot G_b) d' + M_b d''` (constraint model) or `K_b d` of every
     /// coupling from `out` (length n_dof): on a zeroed `out` this is [`coupling_loads`].
     pub fn add(&self, phi: f64, phidot: f64, phiddot: f64, out: &mut [f64]) {
-        for (coupling, rows) in &self.couplings {
-            let (d, v, a) = offset(coupling, phi, phidot, phiddot);
+        self.add_sin_cos(phi.sin_cos(), phidot, phiddot, out)
+    }
+
+    /// [`CouplingLoadTable::add`] with (sin phi, cos phi) given.
+    #[inline]
+    pub fn add_sin_cos(&self, sc: (f64, f64), phidot: f64, phiddot: f64, out: &mut [f64]) {
+        for (coupling, [pr, pa], rows) in &self.couplings {
+            let (d, v, a) = offset_from(coupling, rotate(sc, *pr), rotate(sc, *pa), phidot, phiddot);
             for (r, [k, c, g, m]) in rows {
                 let mut f = 0.0;
                 for j in 0..4 {
@@ -147,6 +217,50 @@ mod tests {
             angular_offset: 2.0e-4,
             angular_phase: -1.1,
             ..Default::default()
+        }
+    }
+
+    #[test]
+    fn sin_cos_recurrence_follows_libm_at_constant_speed() {
+        // the shaft angle of a run at 500 rad/s, 256 steps per revolution, 10 s: phi as the clock
+        // computes it (w t, t = k dt)
+        let (w, dt) = (500.0, 2.0 * std::f64::consts::PI / 500.0 / 256.0);
+        let mut rec = SinCosRecurrence::default();
+        let (mut worst, mut direct) = (0.0f64, 0usize);
+        for k in 0..200_000 {
+            let phi = w * (k as f64 * dt);
+            let (s, c) = rec.sin_cos(phi);
+            direct += (rec.k == 0) as usize;
+            let (ws, wc) = phi.sin_cos();
+            // the error allowed: a few ulp of 1 plus the angle tolerance
+            let err = (s - ws).abs().max((c - wc).abs()) / (f64::EPSILON * phi.abs().max(1.0));
+            worst = worst.max(err);
+        }
+        eprintln!("sin/cos recurrence vs libm over 200000 steps: max error {worst:.2} eps max(|phi|, 1), {direct} direct evaluations");
+        assert!(worst <= 8.0, "{worst}");
+        // mostly rotations: at least one direct evaluation per REANCHOR_STEPS + 1 calls, more
+        // where the rounding of phi leaves the track, but not one in ten
+        assert!(direct >= 200_000 / (REANCHOR_STEPS as usize + 1), "{direct}");
+        assert!(direct <= 200_000 / 10, "{direct}");
+    }
+
+    #[test]
+    fn sin_cos_recurrence_is_libm_off_track() {
+        // a speed ramp (the increment grows every step) and steps retried from an earlier angle:
+        // every value is libm's sin_cos, bit for bit
+        let mut rec = SinCosRecurrence::default();
+        let (w0, acc, dt) = (300.0, 6000.0, 5e-5);
+        for k in 0..5000 {
+            let t = k as f64 * dt;
+            let phi = w0 * t + 0.5 * acc * t * t;
+            assert_eq!(rec.sin_cos(phi), phi.sin_cos(), "ramp step {k}");
+        }
+        let (w, dt) = (500.0, 1e-4);
+        for k in 0..100 {
+            rec.sin_cos(w * (k as f64 * dt));
+        }
+        for phi in [w * 50.0 * dt, w * 50.5 * dt, -3.0, 0.0, 1e6] {
+            assert_eq!(rec.sin_cos(phi), phi.sin_cos(), "jump to {phi}");
         }
     }
 

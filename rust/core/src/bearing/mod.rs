@@ -5,6 +5,7 @@
 
 pub mod field;
 pub mod finite;
+pub mod lanes;
 pub mod linear;
 pub mod mr;
 pub mod pressure;
@@ -79,6 +80,11 @@ pub trait Bearing: Send + Sync + std::fmt::Debug {
     /// Force on the journal at the operating point, N.
     fn force_at(&self, s: &JournalState, op: Operating) -> Result<[f64; 2]> {
         Ok(self.force_jacobian_at(s, op)?.force)
+    }
+    /// The law as a short bearing, for the integrator to evaluate short bearings together
+    /// ([`short::ShortBatch`]); None (the default) for every other law.
+    fn as_short(&self) -> Option<&short::ShortBearing> {
+        None
     }
 }
 

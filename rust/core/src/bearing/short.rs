@@ -41,6 +41,8 @@
 //! zero. The force is not differentiable there (the arc direction is undefined); the Jacobian
 //! returned is the average over all arc directions: the full-film (2 pi) coefficients halved.
 
+pub use super::lanes::LANES;
+use super::lanes::{F64x4, Lane};
 use super::{check_finite, check_state, require_positive, Bearing, ForceJacobian, JournalState};
 use crate::error::Result;
 use crate::model::ShortBearingSpec;
@@ -97,6 +99,9 @@ impl Bearing for ShortBearing {
     fn name(&self) -> String {
         format!("short bearing at node {}", self.spec.node)
     }
+    fn as_short(&self) -> Option<&ShortBearing> {
+        Some(self)
+    }
 }
 
 /// Closed-form Newtonian pi-film force and Jacobian: F = -k int_{g>0} g u / h^3 dT with
@@ -114,29 +119,46 @@ pub(crate) fn newtonian_film(k: f64, c: f64, e: f64, s: &JournalState, om: f64) 
     if g == 0.0 {
         return degenerate(k, w, x, y, om);
     }
+    film_arc(k, w, x, y, ga, gb, g, om, f64::atan2)
+}
+
+/// The closed form for a pressurised arc of direction (ga, gb) / g (g > 0), w = c^2 - e^2 > 0;
+/// `atan2(d, -a)` is asked for d > 0 only.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn film_arc(k: f64, w: f64, x: f64, y: f64, ga: f64, gb: f64, g: f64, om: f64, atan2: impl Fn(f64, f64) -> f64) -> ForceJacobian {
+    let (force, jac) = film_arc_lanes(k, w, x, y, ga, gb, g, om, atan2);
+    ForceJacobian { force, jac }
+}
+
+/// [`film_arc`] on values of any [`Lane`] type: force and Jacobian per lane.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn film_arc_lanes<V: Lane>(k: V, w: V, x: V, y: V, ga: V, gb: V, g: V, om: V, atan2: impl Fn(V, V) -> V) -> ([V; 2], [[V; 4]; 2]) {
+    let n = V::splat;
     let (cs, sn) = (ga / g, gb / g);
     // Journal position in the frame of the arc centre T*.
     let a = x * cs + y * sn;
     let b = -x * sn + y * cs;
     let d = w.sqrt();
-    let psi = d.atan2(-a);
+    let psi = atan2(d, -a);
     let (a2, b2) = (a * a, b * b);
     let s2 = w + a2; // = c^2 - b^2 > 0
-    let is2 = 1.0 / s2;
-    let id = 1.0 / d;
+    let is2 = n(1.0) / s2;
+    let id = n(1.0) / d;
     let id2 = id * id;
     let id5 = id2 * id2 * id;
     let id7 = id5 * id2;
-    let dpsi2 = 2.0 * psi;
-    let jaa = (dpsi2 * (w + 3.0 * a2) + 6.0 * d * a) * id5;
-    let jab = b * (3.0 * a * dpsi2 + 2.0 * d * (2.0 * w + 3.0 * a2) * is2) * id5;
-    let jbb = (dpsi2 * (w + 3.0 * b2) + 2.0 * d * a * (w * s2 + b2 * (5.0 * w + 3.0 * a2)) * is2 * is2) * id5;
-    let jaaa = (3.0 * a * dpsi2 * (3.0 * w + 5.0 * a2) + 2.0 * d * (4.0 * w + 15.0 * a2)) * id7;
-    let jaab = b * (3.0 * dpsi2 * (w + 5.0 * a2) + 2.0 * d * a * (13.0 * w + 15.0 * a2) * is2) * id7;
-    let jabb = (3.0 * a * dpsi2 * (w + 5.0 * b2)
-        + 2.0 * d * (w * (2.0 * w + 3.0 * a2) * is2 + b2 * (8.0 * w * w + 25.0 * w * a2 + 15.0 * a2 * a2) * is2 * is2))
+    let dpsi2 = n(2.0) * psi;
+    let jaa = (dpsi2 * (w + n(3.0) * a2) + n(6.0) * d * a) * id5;
+    let jab = b * (n(3.0) * a * dpsi2 + n(2.0) * d * (n(2.0) * w + n(3.0) * a2) * is2) * id5;
+    let jbb = (dpsi2 * (w + n(3.0) * b2) + n(2.0) * d * a * (w * s2 + b2 * (n(5.0) * w + n(3.0) * a2)) * is2 * is2) * id5;
+    let jaaa = (n(3.0) * a * dpsi2 * (n(3.0) * w + n(5.0) * a2) + n(2.0) * d * (n(4.0) * w + n(15.0) * a2)) * id7;
+    let jaab = b * (n(3.0) * dpsi2 * (w + n(5.0) * a2) + n(2.0) * d * a * (n(13.0) * w + n(15.0) * a2) * is2) * id7;
+    let jabb = (n(3.0) * a * dpsi2 * (w + n(5.0) * b2)
+        + n(2.0) * d * (w * (n(2.0) * w + n(3.0) * a2) * is2 + b2 * (n(8.0) * w * w + n(25.0) * w * a2 + n(15.0) * a2 * a2) * is2 * is2))
         * id7;
-    let hk = 0.5 * k;
+    let hk = n(0.5) * k;
     let fa = -hk * g * jaa;
     let fb = -hk * g * jab;
     // Jacobian in the arc frame: (a, b) positions, then velocities.
@@ -149,19 +171,122 @@ pub(crate) fn newtonian_film(k: f64, c: f64, e: f64, s: &JournalState, om: f64) 
     let force = [cs * fa - sn * fb, sn * fa + cs * fb];
     let pp = rotate2(&rot, &p);
     let vv = rotate2(&rot, &v);
-    ForceJacobian { force, jac: [[pp[0][0], pp[0][1], vv[0][0], vv[0][1]], [pp[1][0], pp[1][1], vv[1][0], vv[1][1]]] }
+    (force, [[pp[0][0], pp[0][1], vv[0][0], vv[0][1]], [pp[1][0], pp[1][1], vv[1][0], vv[1][1]]])
+}
+
+/// Up to [`LANES`] short bearings evaluated together: the same closed form as
+/// [`newtonian_film`] lane by lane, as one straight-line body over [`F64x4`] lanes (no call per
+/// bearing; the pressurised arc's angle comes from [`atan2_upper`] instead of the libm atan2).
+/// Lanes whose state needs the checks or the degenerate branch of the scalar law are flagged
+/// for it.
+#[derive(Debug, Clone, Copy)]
+pub struct ShortBatch {
+    k: F64x4,
+    c: F64x4,
+    n: usize,
+}
+
+impl ShortBatch {
+    /// The batch of `bearings` (None for none or more than [`LANES`]).
+    pub fn new(bearings: &[&ShortBearing]) -> Option<Self> {
+        if bearings.is_empty() || bearings.len() > LANES {
+            return None;
+        }
+        // padding lanes: a unit film, results unused
+        let (mut k, mut c) = ([0.0; LANES], [1.0; LANES]);
+        for (i, b) in bearings.iter().enumerate() {
+            k[i] = b.k;
+            c[i] = b.spec.clearance;
+        }
+        Some(ShortBatch { k: F64x4(k), c: F64x4(c), n: bearings.len() })
+    }
+
+    /// Number of bearings.
+    pub fn len(&self) -> usize {
+        self.n
+    }
+
+    /// Always false (a batch has one bearing at least).
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
+    /// Force and Jacobian of bearing i at `s[i]` (i < len) and speed `om` (rad/s) into
+    /// `out[i]`. Returns the bit mask of the bearings to evaluate with the scalar law instead
+    /// (a non-finite input, contact, A = B = 0 or squares out of the normal range, a
+    /// non-finite result), whose `out` entries are unspecified.
+    #[inline(always)]
+    pub fn eval(&self, s: &[JournalState], om: f64, out: &mut [ForceJacobian; LANES]) -> u32 {
+        let n = self.n;
+        // padding lanes: a state inside the film
+        let (mut x, mut y, mut vx, mut vy) = ([0.0; LANES], [0.0; LANES], [1.0; LANES], [0.0; LANES]);
+        for (i, st) in s[..n].iter().enumerate() {
+            (x[i], y[i], vx[i], vy[i]) = (st.x, st.y, st.vx, st.vy);
+        }
+        let (x, y, vx, vy, omv, c) = (F64x4(x), F64x4(y), F64x4(vx), F64x4(vy), F64x4::splat(om), self.c);
+        let two = F64x4::splat(2.0);
+        let e = (x * x + y * y).sqrt();
+        let ga = two * vx + omv * y;
+        let gb = two * vy - omv * x;
+        let g2 = ga * ga + gb * gb;
+        let w = (c - e) * (c + e);
+        let mut regular = [false; LANES];
+        for l in 0..LANES {
+            let finite = x.0[l].is_finite() & y.0[l].is_finite() & vx.0[l].is_finite() & vy.0[l].is_finite() & om.is_finite();
+            regular[l] = finite & (e.0[l] < c.0[l]) & g2.0[l].is_normal();
+        }
+        // irregular lanes compute on a harmless state (their results are discarded)
+        let one = F64x4::splat(1.0);
+        let (w, g2) = (F64x4::select(regular, w, one), F64x4::select(regular, g2, one));
+        let (f, j) = film_arc_lanes(self.k, w, x, y, ga, gb, g2.sqrt(), omv, atan2_upper);
+        // as check_finite: v * 0 is 0 for a finite v
+        let zero = F64x4::splat(0.0);
+        let z = [f[0], f[1], j[0][0], j[0][1], j[0][2], j[0][3], j[1][0], j[1][1], j[1][2], j[1][3]].iter().fold(zero, |z, &v| z + v * zero);
+        let mut mask = 0;
+        for l in 0..n {
+            out[l] = ForceJacobian { force: [f[0].0[l], f[1].0[l]], jac: [[j[0][0].0[l], j[0][1].0[l], j[0][2].0[l], j[0][3].0[l]], [j[1][0].0[l], j[1][1].0[l], j[1][2].0[l], j[1][3].0[l]]] };
+            mask |= (!(regular[l] & (z.0[l] == 0.0)) as u32) << l;
+        }
+        mask
+    }
+}
+
+/// atan2(y, x) for y > 0 (the range (0, pi)) without branches: the argument reduced to
+/// [0, 1] by the octant, then Cephes' atan (S. L. Moshier, Cephes Math Library, atan.c: the
+/// reduction at 0.66 and the rational approximation of degree 4/5, relative error ~1e-16).
+#[inline(always)]
+pub fn atan2_upper<V: Lane>(y: V, x: V) -> V {
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+    const P: [f64; 5] = [-8.750608600031904122785e-1, -1.615753718733365076637e1, -7.500855792314704667340e1, -1.228866684490136173410e2, -6.485021904942025371773e1];
+    const Q: [f64; 5] = [2.485846490142306297962e1, 1.650270098316988542046e2, 4.328810604912902668951e2, 4.853903996359136964868e2, 1.945506571482613964425e2];
+    // pi/4 - fl(pi/4), the bits the reduction's constant misses
+    const MOREBITS: f64 = 0.5 * 6.123233995736765886130e-17;
+    let n = V::splat;
+    let ax = x.abs();
+    let steep = ax.le(y);
+    let r = V::select(steep, ax, y) / V::select(steep, y, ax);
+    // atan(r), r in [0, 1]
+    let big = r.gt(n(0.66));
+    let t = V::select(big, (r - n(1.0)) / (r + n(1.0)), r);
+    let z = t * t;
+    let p = (((n(P[0]) * z + n(P[1])) * z + n(P[2])) * z + n(P[3])) * z + n(P[4]);
+    let q = ((((z + n(Q[0])) * z + n(Q[1])) * z + n(Q[2])) * z + n(Q[3])) * z + n(Q[4]);
+    let at = t * (z * p / q) + t;
+    let at = V::select(big, n(FRAC_PI_4) + (at + n(MOREBITS)), at);
+    let flat = V::select(x.gt(n(0.0)), at, n(PI) - at);
+    V::select(steep, n(FRAC_PI_2) - at.copysign(x), flat)
 }
 
 /// R M R^T for a 2 x 2 rotation R.
 #[inline]
-pub(crate) fn rotate2(r: &[[f64; 2]; 2], m: &[[f64; 2]; 2]) -> [[f64; 2]; 2] {
-    let mut rm = [[0.0; 2]; 2];
+pub(crate) fn rotate2<V: Lane>(r: &[[V; 2]; 2], m: &[[V; 2]; 2]) -> [[V; 2]; 2] {
+    let mut rm = [[V::splat(0.0); 2]; 2];
     for i in 0..2 {
         for j in 0..2 {
             rm[i][j] = r[i][0] * m[0][j] + r[i][1] * m[1][j];
         }
     }
-    let mut out = [[0.0; 2]; 2];
+    let mut out = [[V::splat(0.0); 2]; 2];
     for i in 0..2 {
         for j in 0..2 {
             out[i][j] = rm[i][0] * r[j][0] + rm[i][1] * r[j][1];
@@ -528,6 +653,93 @@ pub(crate) mod tests {
         (0..n)
             .map(|_| (0.95 * u(), PI * (2.0 * u() - 1.0), 4.0 * u() - 2.0, 4.0 * u() - 2.0, 1600.0 * u() - 800.0))
             .collect()
+    }
+
+    #[test]
+    fn atan2_upper_matches_libm() {
+        // y > 0 over many magnitudes and both signs of x, octant boundaries included
+        let mut worst = 0.0f64;
+        let mut z = 11u64;
+        for i in 0..200_000 {
+            z = z.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let u = (z >> 11) as f64 / (1u64 << 53) as f64;
+            let ang = PI * u;
+            let r = 10f64.powi((i % 40) - 20);
+            let (y, x) = if i % 97 == 0 { (r, [r, -r, 0.0, -0.0, 0.66 * r, -0.66 * r][(i % 6) as usize]) } else { (r * ang.sin().max(1e-300), r * ang.cos()) };
+            let (got, want) = (atan2_upper(y, x), y.atan2(x));
+            worst = worst.max((got - want).abs() / want);
+        }
+        eprintln!("atan2_upper vs libm atan2: max relative difference {worst:.2e}");
+        assert!(worst <= 4.0 * f64::EPSILON, "{worst:e}");
+    }
+
+    fn batch_err(a: &ForceJacobian, b: &ForceJacobian) -> f64 {
+        let fs = b.force[0].hypot(b.force[1]);
+        let js = b.jac.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+        let ef = (a.force[0] - b.force[0]).hypot(a.force[1] - b.force[1]) / fs;
+        let ej = a.jac.iter().flatten().zip(b.jac.iter().flatten()).fold(0.0f64, |m, (x, y)| m.max((x - y).abs())) / js;
+        ef.max(ej)
+    }
+
+    #[test]
+    fn batch_equals_the_scalar_law_to_rounding() {
+        // four different bearings, the lanes filled from the same state list
+        let specs: Vec<ShortBearingSpec> = (0..LANES)
+            .map(|i| ShortBearingSpec { node: i, clearance: [0.42e-3, 0.3e-3, 0.1e-3, 1e-3][i], viscosity: [0.2, 0.05, 0.01, 0.5][i], ..table1() })
+            .collect();
+        let bearings: Vec<ShortBearing> = specs.iter().map(|s| ShortBearing::new(s).unwrap()).collect();
+        let refs: Vec<&ShortBearing> = bearings.iter().collect();
+        let mut states = lcg_states(20_000, 5);
+        // high eccentricity, both sides of the arc
+        states.extend(lcg_states(4_000, 6).into_iter().map(|(_, th, vx, vy, om)| (0.99, th, vx, vy, om)));
+        let mut worst = [0.0f64; 2];
+        for n in 1..=LANES {
+            let batch = ShortBatch::new(&refs[..n]).unwrap();
+            assert_eq!(batch.len(), n);
+            for chunk in states.chunks_exact(n) {
+                let om = chunk[0].4;
+                let st: Vec<JournalState> = chunk.iter().zip(&bearings).map(|(p, b)| make_state(b.spec.clearance, (p.0, p.1, p.2, p.3, om)).0).collect();
+                let mut out = [ForceJacobian::default(); LANES];
+                let mask = batch.eval(&st, om, &mut out);
+                assert_eq!(mask, 0, "{st:?}");
+                for (i, b) in bearings[..n].iter().enumerate() {
+                    let want = b.force_jacobian(&st[i], om).unwrap();
+                    let e = batch_err(&out[i], &want);
+                    let hi = (st[i].x.hypot(st[i].y) / b.spec.clearance > 0.96) as usize;
+                    worst[hi] = worst[hi].max(e);
+                }
+            }
+        }
+        eprintln!("batch vs scalar short bearing: max relative difference {:.2e} (eps <= 0.95), {:.2e} (eps = 0.99)", worst[0], worst[1]);
+        // The lanes differ from the scalar law only in psi (atan2_upper within 4 ulp of libm);
+        // on the thick side of the film the closed form amplifies that by its cancellation,
+        // as it does its own rounding: the bounds are those it keeps against the quadrature
+        // (accuracy_report: 1e-11 for eps <= 0.95; the module docs: ~1e-9 near the wall).
+        assert!(worst[0] < 1e-11 && worst[1] < 1e-8, "{worst:?}");
+    }
+
+    #[test]
+    fn batch_flags_the_states_of_the_scalar_checks() {
+        let b = ShortBearing::new(&table1()).unwrap();
+        let batch = ShortBatch::new(&[&b, &b, &b, &b]).unwrap();
+        let c = b.spec.clearance;
+        let good = st(0.3 * c, -0.2 * c, 0.01, 0.02);
+        let cases = [
+            (st(c, 0.0, 0.0, 0.0), 300.0),              // contact
+            (st(f64::NAN, 0.0, 0.0, 0.0), 300.0),       // non-finite
+            (st(0.0, 0.0, 0.0, 0.0), 0.0),              // A = B = 0: degenerate
+            (st(0.5 * c, 0.0, 1e300, 0.0), 300.0),      // squares overflow
+        ];
+        for (k, &(bad, om)) in cases.iter().enumerate() {
+            let s = [good, bad, good, good];
+            let mut out = [ForceJacobian::default(); LANES];
+            assert_eq!(batch.eval(&s, om, &mut out), 0b10, "case {k}");
+            let want = b.force_jacobian(&good, om).unwrap();
+            for i in [0, 2, 3] {
+                assert!(batch_err(&out[i], &want) < 1e-13, "case {k}, lane {i}");
+            }
+        }
+        assert!(ShortBatch::new(&[]).is_none() && ShortBatch::new(&[&b; LANES + 1]).is_none());
     }
 
     #[test]

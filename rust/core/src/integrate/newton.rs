@@ -3,8 +3,13 @@
 use super::kernels::{lu_factor, lu_solve, newton_residual, NewtonLu};
 use super::options::CHORD_INCREMENT;
 use super::stepper::Stepper;
-use crate::bearing::{JournalState, Operating};
+use crate::bearing::short::{ShortBatch, ShortBearing, LANES};
+use crate::bearing::{ForceJacobian, JournalState, Operating};
 use crate::error::Error;
+use crate::fe::assemble::Assembled;
+
+/// Short bearings evaluated together: the batch and the bearing index of each lane.
+pub(super) type ShortGroup = (ShortBatch, [usize; LANES]);
 
 /// Why a step attempt failed.
 #[derive(Debug, Clone)]
@@ -21,6 +26,22 @@ impl Fail {
     pub(super) fn retryable(&self) -> bool {
         !matches!(self, Fail::Diverged { .. } | Fail::Singular { .. })
     }
+}
+
+/// The short bearings of `asm` in groups of up to [`LANES`] (groups of one are left single, a
+/// batch does not pay for them) and the other bearings; all single without `batch`.
+pub(super) fn bearing_groups(asm: &Assembled, batch: bool) -> (Vec<ShortGroup>, Vec<usize>) {
+    let shorts: Vec<usize> = if batch { (0..asm.bearings.len()).filter(|&i| asm.bearings[i].law.as_short().is_some()).collect() } else { Vec::new() };
+    let mut groups = Vec::new();
+    let mut batched = vec![false; asm.bearings.len()];
+    for chunk in shorts.chunks(LANES).filter(|c| c.len() > 1) {
+        let laws: Vec<&ShortBearing> = chunk.iter().map(|&i| asm.bearings[i].law.as_short().expect("short")).collect();
+        let mut idx = [0; LANES];
+        idx[..chunk.len()].copy_from_slice(chunk);
+        chunk.iter().for_each(|&i| batched[i] = true);
+        groups.push((ShortBatch::new(&laws).expect("1..=LANES bearings"), idx));
+    }
+    (groups, (0..asm.bearings.len()).filter(|&i| !batched[i]).collect())
 }
 
 /// Newton iteration on the bearing DOFs for the predictor in `sim.qlin` (`use_qlin`) or
@@ -75,6 +96,8 @@ fn newton_nb<const NB: usize>(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: 
         piv,
         tracking,
         cur,
+        short,
+        single,
         ..
     } = sim;
     let nb = if NB == 0 { bd.len() } else { NB };
@@ -157,13 +180,12 @@ fn newton_nb<const NB: usize>(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: 
     let mut evals = 0;
     while evals < max_iter {
         evals += 1;
-        for (i, b) in bearings.iter().enumerate() {
+        // the journal state of bearing i at the iterate
+        let state = |qb: &[f64], i: usize| {
             let (x, y) = (qb[2 * i], qb[2 * i + 1]);
-            let st = JournalState { x, y, vx: a1 * x + vc[2 * i], vy: a1 * y + vc[2 * i + 1] };
-            let fj = match b.law.force_jacobian_at(&st, Operating { speed: w, current: cur[i] }) {
-                Ok(fj) => fj,
-                Err(error) => return Err(Fail::Bearing { bearing: i, error, state: st }),
-            };
+            JournalState { x, y, vx: a1 * x + vc[2 * i], vy: a1 * y + vc[2 * i + 1] }
+        };
+        let mut store = |i: usize, fj: &ForceJacobian| {
             fnew[2 * i] = fj.force[0];
             fnew[2 * i + 1] = fj.force[1];
             let j = &fj.jac;
@@ -172,6 +194,28 @@ fn newton_nb<const NB: usize>(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: 
                 [j[1][0] + a1 * j[1][2], j[1][1] + a1 * j[1][3]],
             ];
             jv[i] = [[j[0][2], j[0][3]], [j[1][2], j[1][3]]];
+        };
+        let single_law = |qb: &[f64], i: usize| {
+            let st = state(qb, i);
+            bearings[i].law.force_jacobian_at(&st, Operating { speed: w, current: cur[i] }).map_err(|error| Fail::Bearing { bearing: i, error, state: st })
+        };
+        for (batch, idx) in short.iter() {
+            let m = batch.len();
+            let mut st = [JournalState::default(); LANES];
+            for l in 0..m {
+                st[l] = state(qb, idx[l]);
+            }
+            let mut out = [ForceJacobian::default(); LANES];
+            let flagged = batch.eval(&st, w, &mut out);
+            for l in 0..m {
+                // flagged lanes: the scalar law decides (its checks, its degenerate branch)
+                let fj = if flagged & (1 << l) == 0 { out[l] } else { single_law(qb, idx[l])? };
+                store(idx[l], &fj);
+            }
+        }
+        for &i in single.iter() {
+            let fj = single_law(qb, i)?;
+            store(i, &fj);
         }
         // r = q_B - q_lin_B - S F_b ; J = I - S blockdiag(jq) ; J dq = -r
         for k in 0..nb {

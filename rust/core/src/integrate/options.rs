@@ -117,6 +117,11 @@ pub struct NewmarkOptions {
     /// factor is of the order of that ratio, and the converged result agrees with the full
     /// Newton iteration to the tolerance). Default true; false refactors every iteration.
     pub newton_chord: bool,
+    /// Evaluate the short bearings of the model in groups of up to four
+    /// ([`crate::bearing::short::ShortBatch`], one straight-line body over SIMD lanes) instead
+    /// of one by one through the bearing trait. The batch differs from the scalar law only by
+    /// its atan2 (within 4 ulp of libm's), so results agree to rounding. Default true.
+    pub batch_bearings: bool,
 }
 
 /// Largest last increment, relative to the clearance, after which a Newton iteration keeps the
@@ -149,6 +154,7 @@ impl Default for NewmarkOptions {
             linear_algebra: LinearAlgebra::Auto,
             currents: Vec::new(),
             newton_chord: true,
+            batch_bearings: true,
         }
     }
 }

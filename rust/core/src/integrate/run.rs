@@ -11,7 +11,7 @@ use super::response::{InitialState, Outcome, Response};
 use super::stepper::Stepper;
 use crate::error::Error;
 use crate::fe::Assembled;
-use crate::misalignment::CouplingLoadTable;
+use crate::misalignment::{CouplingLoadTable, SinCosRecurrence};
 
 /// Newmark-Newton integrator for one assembled rotor: runs of fixed steps, recorded.
 pub struct Simulator<'a> {
@@ -214,21 +214,24 @@ pub fn has_misalignment(asm: &Assembled) -> bool {
 }
 
 /// The coupling misalignment loads of a model as an [`ExternalLoad`], nonzero only on the rows of
-/// the couplings' flange elements (the same values as [`crate::misalignment::coupling_loads`]).
+/// the couplings' flange elements (the values of [`crate::misalignment::coupling_loads`] to
+/// rounding; sin and cos of the shaft angle by [`SinCosRecurrence`] while it advances steadily).
 #[derive(Debug, Clone)]
 pub struct CouplingLoads {
     table: CouplingLoadTable,
+    angle: SinCosRecurrence,
 }
 
 impl CouplingLoads {
     pub fn new(asm: &Assembled) -> Self {
-        CouplingLoads { table: CouplingLoadTable::new(asm) }
+        CouplingLoads { table: CouplingLoadTable::new(asm), angle: SinCosRecurrence::default() }
     }
 }
 
 impl ExternalLoad for CouplingLoads {
     fn add_load(&mut self, _t: f64, phi: f64, speed: f64, accel: f64, f: &mut [f64]) {
-        self.table.add(phi, speed, accel, f)
+        let sc = self.angle.sin_cos(phi);
+        self.table.add_sin_cos(sc, speed, accel, f)
     }
 
     fn rows(&self) -> Option<Vec<usize>> {
@@ -326,7 +329,8 @@ mod tests {
                 crate::misalignment::coupling_loads(&asm, phi, w, acc, &mut want);
                 let mut got = vec![0.0; asm.n_dof];
                 load.add_load(0.0, phi, w, acc, &mut got);
-                assert_eq!(got, want);
+                let scale = want.iter().fold(0.0f64, |m, f| m.max(f.abs()));
+                assert!(got.iter().zip(&want).all(|(g, f)| (g - f).abs() <= 1e-14 * scale ), "{got:?} vs {want:?}");
                 assert!(want.iter().enumerate().all(|(i, f)| *f == 0.0 || rows.contains(&i)));
                 assert!(want.iter().any(|f| *f != 0.0));
             }

@@ -17,7 +17,7 @@ pub(super) fn table1() -> Assembled {
 
 /// The Table 1 rotor with its outer bearings on support masses (pedestals on springs): the
 /// bearing forces act on the relative motion and couple journal and support DOFs.
-fn table1_on_supports() -> Assembled {
+pub(super) fn table1_on_supports() -> Assembled {
     let mut spec = table1_spec();
     spec.supports = vec![Support { mass: 2.0, kxx: 4e6, kyy: 6e6, cxx: 300.0, cyy: 300.0, ..Default::default() }; 2];
     for (b, s) in [(0, 0), (3, 1)] {

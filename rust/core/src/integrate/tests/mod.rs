@@ -5,3 +5,4 @@ mod stepper;
 mod tangent;
 mod banded;
 mod newton;
+mod batch;

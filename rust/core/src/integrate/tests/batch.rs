@@ -1,0 +1,59 @@
+//! Short bearings evaluated together ([`crate::bearing::short::ShortBatch`]) against the scalar
+//! law through the bearing trait (`batch_bearings: false`, the reference): whole runs of the
+//! Table 1 rotor (four short bearings, misaligned coupling) from rest through the transient, at
+//! constant speed, on a ramp and with the outer bearings on support masses, agree to rounding.
+
+use super::banded::{table1, table1_on_supports};
+use crate::fe::assemble::Assembled;
+use crate::integrate::profile::SpeedProfile;
+use crate::integrate::run::stepper_for;
+use crate::integrate::{InitialState, NewmarkOptions, Stepper};
+
+fn run<'a>(asm: &'a Assembled, batch: bool, profile: &SpeedProfile, h: f64, steps: usize) -> (Stepper<'a>, f64) {
+    let mut st = stepper_for(asm, NewmarkOptions { batch_bearings: batch, ..Default::default() }).unwrap();
+    st.start(profile, &InitialState::Rest, h).unwrap();
+    // the largest displacement over the run, the scale of the comparison
+    let mut scale = 0.0f64;
+    for _ in 0..steps {
+        st.step().unwrap();
+        scale = st.q().iter().fold(scale, |m, q| m.max(q.abs()));
+    }
+    (st, scale)
+}
+
+fn compare(name: &str, asm: &Assembled, profile: &SpeedProfile, h: f64, steps: usize) {
+    let (scalar, scale) = run(asm, false, profile, h, steps);
+    let (batch, _) = run(asm, true, profile, h, steps);
+    assert_eq!(batch.short.len(), 1, "{name}: one group of four");
+    assert!(batch.single.is_empty() && scalar.short.is_empty() && scalar.single.len() == 4);
+    let diff = |a: &[f64], b: &[f64]| a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    let dq = diff(batch.q(), scalar.q());
+    let dv = diff(batch.v(), scalar.v());
+    let vscale = scalar.v().iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let df = diff(batch.bearing_forces(), scalar.bearing_forces());
+    let fscale = scalar.bearing_forces().iter().fold(0.0f64, |m, f| m.max(f.abs()));
+    let (eb, es) = (batch.stats().newton_evaluations, scalar.stats().newton_evaluations);
+    eprintln!(
+        "{name}: {steps} steps, batch vs scalar bearings: q {:.2e}, v {:.2e}, forces {:.2e} (relative to the run's maxima); evaluations {eb} vs {es}",
+        dq / scale,
+        dv / vscale,
+        df / fscale
+    );
+    // the lanes differ from the scalar law by psi's last bits, amplified on the thick side of
+    // the film to ~1e-12 of the force (the law's own rounding level there): the runs stay that
+    // close, the positions a tenth of the Newton tolerance (1e-10 of the clearance) apart
+    let clearance = asm.bearings.iter().map(|b| b.law.clearance()).fold(f64::INFINITY, f64::min);
+    assert!(dq <= 1e-11 * clearance && dq <= 1e-10 * scale, "{name}: q {dq:e}");
+    assert!(dv <= 1e-10 * vscale && df <= 1e-10 * fscale, "{name}: v {dv:e}, forces {df:e}");
+    assert!(eb.abs_diff(es) <= es / 1000, "{name}: {eb} evaluations vs {es}");
+}
+
+#[test]
+fn batched_short_bearings_give_the_scalar_run_to_rounding() {
+    let asm = table1();
+    let h = 2.0 * std::f64::consts::PI / 500.0 / 256.0;
+    compare("Table 1 rotor at 500 rad/s", &asm, &SpeedProfile::Constant(500.0), h, 4000);
+    let ramp = SpeedProfile::Ramp { start_speed: 300.0, end_speed: 600.0, start_time: 0.0, end_time: 0.05 };
+    compare("Table 1 rotor, ramp 300-600 rad/s", &asm, &ramp, h, 3000);
+    compare("Table 1 rotor on support masses at 500 rad/s", &table1_on_supports(), &SpeedProfile::Constant(500.0), h, 3000);
+}
