@@ -187,6 +187,9 @@ fn table1(c: &mut Criterion) {
     let initial = equilibrium_start(&asm, speed);
     let sim = run::simulator(&asm, sparse_recording()).expect("simulator");
     bench_simulator(c, "table1_500rad_s", &asm, sim, speed, dt, steps, &initial);
+    // the same with the bearings evaluated one by one through the trait
+    let sim = run::simulator(&asm, NewmarkOptions { batch_bearings: false, ..sparse_recording() }).expect("simulator");
+    bench_simulator(c, "table1_500rad_s_scalar_bearings", &asm, sim, speed, dt, steps, &initial);
 
     // The full one-call path: simulator built per call, node 0 (x, y) recorded every step, the
     // default progress callback interval.
@@ -236,10 +239,11 @@ fn hand_built(c: &mut Criterion) {
 
 criterion_group!(benches, table1, table2, hand_built);
 
-/// `MRROTOR_PROFILE_RUN=table1|table2 [MRROTOR_PROFILE_STEPS=n]`: run the rotor's loop once
-/// from its equilibrium (`steps` steps, after a warm-up run of 256 steps that builds the
-/// factorization) and exit, for `valgrind --tool=callgrind --toggle-collect=*run_loop*`-style
-/// instruction counts; otherwise the criterion benches.
+/// `MRROTOR_PROFILE_RUN=table1|table2 [MRROTOR_PROFILE_STEPS=n] [MRROTOR_PROFILE_SCALAR=1]`: run
+/// the rotor's loop once from its equilibrium (`steps` steps, after a warm-up run of 256 steps
+/// that builds the factorization; `SCALAR`: bearings one by one, `batch_bearings: false`) and
+/// exit, for `valgrind --tool=callgrind --toggle-collect=*profiled_run*` instruction counts;
+/// otherwise the criterion benches.
 fn main() {
     if let Ok(which) = std::env::var("MRROTOR_PROFILE_RUN") {
         let steps: usize = std::env::var("MRROTOR_PROFILE_STEPS").ok().and_then(|s| s.parse().ok()).unwrap_or(20_000);
@@ -250,7 +254,8 @@ fn main() {
         };
         let dt = 2.0 * std::f64::consts::PI / speed / 256.0;
         let initial = equilibrium_start(&asm, speed);
-        let mut sim = run::simulator(&asm, sparse_recording()).expect("simulator");
+        let scalar = std::env::var("MRROTOR_PROFILE_SCALAR").is_ok_and(|v| v == "1");
+        let mut sim = run::simulator(&asm, NewmarkOptions { batch_bearings: !scalar, ..sparse_recording() }).expect("simulator");
         let profile = SpeedProfile::Constant(speed);
         let warm = sim.run(&profile, 256.0 * dt, dt, &initial);
         assert!(warm.error.is_none(), "{:?}", warm.error);

@@ -149,8 +149,11 @@ pub fn coupling_loads(asm: &Assembled, phi: f64, phidot: f64, phiddot: f64, out:
 pub struct CouplingLoadTable {
     model: MisalignmentModel,
     /// per coupling: the coupling, (sin, cos) of its radial and angular phases, its rows
-    couplings: Vec<(RigidCoupling, [(f64, f64); 2], Vec<TableRow>)>,
+    couplings: Vec<TableCoupling>,
 }
+
+/// A coupling, (sin, cos) of its radial and angular phases, its rows.
+type TableCoupling = (RigidCoupling, [(f64, f64); 2], Vec<TableRow>);
 
 /// A global row and its coefficients `[K_b, C_b, G_b, M_b][r, 0..4]`.
 type TableRow = (usize, [[f64; 4]; 4]);

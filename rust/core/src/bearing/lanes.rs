@@ -140,6 +140,7 @@ mod tests {
     use super::*;
 
     #[test]
+    #[allow(clippy::type_complexity)]
     fn lanes_compute_the_scalar_operations() {
         let a = F64x4([1.5, -2.0, 0.0, 3e-300]);
         let b = F64x4([0.25, 7.0, -1.0, 2.0]);

@@ -231,9 +231,9 @@ impl ShortBatch {
         let g2 = ga * ga + gb * gb;
         let w = (c - e) * (c + e);
         let mut regular = [false; LANES];
-        for l in 0..LANES {
+        for (l, r) in regular.iter_mut().enumerate() {
             let finite = x.0[l].is_finite() & y.0[l].is_finite() & vx.0[l].is_finite() & vy.0[l].is_finite() & om.is_finite();
-            regular[l] = finite & (e.0[l] < c.0[l]) & g2.0[l].is_normal();
+            *r = finite & (e.0[l] < c.0[l]) & g2.0[l].is_normal();
         }
         // irregular lanes compute on a harmless state (their results are discarded)
         let one = F64x4::splat(1.0);
@@ -255,6 +255,7 @@ impl ShortBatch {
 /// [0, 1] by the octant, then Cephes' atan (S. L. Moshier, Cephes Math Library, atan.c: the
 /// reduction at 0.66 and the rational approximation of degree 4/5, relative error ~1e-16).
 #[inline(always)]
+#[allow(clippy::excessive_precision)] // Cephes' published digits
 pub fn atan2_upper<V: Lane>(y: V, x: V) -> V {
     use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
     const P: [f64; 5] = [-8.750608600031904122785e-1, -1.615753718733365076637e1, -7.500855792314704667340e1, -1.228866684490136173410e2, -6.485021904942025371773e1];
