@@ -387,6 +387,36 @@ def test_units_slips_warn(material, d, length, what):
     assert any(what in x for x in msgs), msgs
 
 
+def _warned_at(build) -> list[tuple[str, str]]:
+    import warnings
+
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        build()
+    return [(str(x.message), x.filename) for x in w if issubclass(x.category, mr.ModelWarning)]
+
+
+def test_a_units_slip_warns_once_per_construction_at_the_callers_line():
+    gpa = mr.Material(density=7800.0, youngs_modulus=206.7, poisson_ratio=0.3)
+    shaft = dict(element_lengths=[0.1] * 6, outer_diameters=0.04, material=gpa)
+    msgs = _warned_at(lambda: mr.Shaft(**shaft))
+    assert [m for m, _ in msgs] == [msgs[0][0]] and msgs[0][0].startswith("shaft: elements 0-5")
+    assert msgs[0][1] == __file__  # the user's line, not pydantic's
+    with pytest.warns(mr.ModelWarning):
+        s = mr.Shaft(**shaft)
+    bearings = [mr.LinearBearing(node=0, kxx=1e7), mr.LinearBearing(node=6, kxx=1e7)]
+    # the rotor warns once with its paths; its nested shaft does not warn again
+    msgs = _warned_at(lambda: mr.Rotor(shafts=[s], bearings=bearings))
+    assert [m[:19] for m, _ in msgs] == ["shafts[0]: elements"], msgs
+    msgs = _warned_at(lambda: mr.Rotor.model_validate({"shafts": [shaft], "bearings": bearings}))
+    assert len(msgs) == 1 and msgs[0][1] == __file__, msgs
+    with pytest.warns(mr.ModelWarning):
+        r = mr.Rotor(shafts=[s], bearings=bearings)
+    # an assignment warns of what it changes only
+    assert _warned_at(lambda: setattr(r, "damping_beta", 1e-4)) == []
+    assert len(r.warnings()) == 1
+
+
 def test_plausible_shafts_do_not_warn():
     for density, modulus, di in ((7800.0, 206.7e9, 0.0), (2700.0, 70e9, 0.0), (1200.0, 3e9, 0.04)):
         m = mr.Material(density=density, youngs_modulus=modulus, poisson_ratio=0.3)

@@ -12,13 +12,24 @@ Valid but implausible values (a modulus in GPa, L/D > 0.5 for a short bearing) g
 
 from __future__ import annotations
 
+import contextvars
 import operator
+import os
+import sys
 import warnings
 from contextlib import contextmanager
 from typing import Annotated, Any, ClassVar, Literal
 
 import numpy as np
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    PrivateAttr,
+    ValidationError,
+    model_validator,
+)
 
 from . import _core
 from .errors import ConvergenceError, ModelError, ModelWarning, MrrotorError
@@ -124,12 +135,34 @@ def _model_errors():
         raise _model_error(e) from None
 
 
+_VALIDATING: contextvars.ContextVar[bool] = contextvars.ContextVar("_VALIDATING", default=False)
+_PACKAGE = os.path.dirname(os.path.abspath(__file__))
+
+
+def _user_stacklevel() -> int:
+    """The stack level of the first caller outside mrrotor and pydantic, so that a warning
+    names the user's line (not pydantic's)."""
+    level, f = 1, sys._getframe(1)
+    while f is not None:
+        name = f.f_code.co_filename
+        if not (
+            name.startswith(_PACKAGE)
+            or f"{os.sep}pydantic{os.sep}" in name
+            or name.startswith("<frozen")
+        ):
+            return level
+        f, level = f.f_back, level + 1
+    return 2
+
+
 class _Model(BaseModel):
     """Base of the model classes: pydantic types and defaults, the core's validation."""
 
     model_config = ConfigDict(extra="forbid", validate_assignment=True)
     _kind: ClassVar[str] = ""
     """what the core validates this class as"""
+    _warned: set = PrivateAttr(default_factory=set)
+    """the plausibility warnings already issued for this instance"""
 
     def __init__(self, **data: Any):
         with _model_errors():
@@ -154,11 +187,27 @@ class _Model(BaseModel):
         """The model as plain data, as the core reads it (values changed in place included)."""
         return self.model_dump(warnings=False)
 
-    @model_validator(mode="after")
-    def _core_validate(self):
-        if self._kind:
-            for field, message in _core.validate(self._kind, self._data()):
-                warnings.warn(f"{field}: {message}", ModelWarning, stacklevel=2)
+    @model_validator(mode="wrap")
+    @classmethod
+    def _core_validate(cls, data: Any, handler):
+        # A component validated as part of a larger model (pydantic revalidates the nested
+        # instances of a Rotor) does not warn: the outermost model warns once for everything.
+        outer = not _VALIDATING.get()
+        token = _VALIDATING.set(True)
+        try:
+            self = handler(data)
+        finally:
+            _VALIDATING.reset(token)
+        if cls._kind:
+            found = [tuple(w) for w in _core.validate(cls._kind, self._data())]
+            if outer:
+                # an assignment warns only of what it changed, not again of what was said
+                said = self.__pydantic_private__.get("_warned") or set()
+                self.__pydantic_private__["_warned"] = said | set(found)
+                level = _user_stacklevel()
+                for field, message in found:
+                    if (field, message) not in said:
+                        warnings.warn(f"{field}: {message}", ModelWarning, stacklevel=level)
         return self
 
 

@@ -460,6 +460,9 @@ impl Shaft {
                 out.push(Warning { field: name.to_string(), message: msg });
             }
         };
+        // One warning per kind for the whole shaft: the elements concerned and the figures of
+        // the first of them (a modulus in GPa would otherwise warn once per element).
+        let mut kinds: [(Vec<usize>, Option<String>); 3] = Default::default();
         for (i, e) in self.elements().iter().enumerate() {
             let s = beam::section(e);
             let d = e.outer_diameter;
@@ -467,26 +470,41 @@ impl Shaft {
             let i_steel = std::f64::consts::PI * d.powi(4) / 64.0;
             let rm = e.material.density * s.area / (STEEL.0 * a_steel);
             let rk = e.material.youngs_modulus * s.second_moment / (STEEL.1 * i_steel);
+            let mut note = |k: usize, detail: &dyn Fn() -> String| {
+                kinds[k].0.push(i);
+                kinds[k].1.get_or_insert_with(detail);
+            };
             if !(MASS_RATIO.0..=MASS_RATIO.1).contains(&rm) {
-                push(format!(
-                    "element {i}: the mass per length {} kg/m is {rm:.2e} times that of a steel shaft of that diameter (density {} kg/m^3: in kg/m^3?)",
-                    show(e.material.density * s.area),
-                    show(e.material.density)
-                ));
+                note(0, &|| {
+                    format!(
+                        "the mass per length {} kg/m is {rm:.2e} times that of a steel shaft of that diameter (density {} kg/m^3: in kg/m^3?)",
+                        show(e.material.density * s.area),
+                        show(e.material.density)
+                    )
+                });
             }
             if !(STIFFNESS_RATIO.0..=STIFFNESS_RATIO.1).contains(&rk) {
-                push(format!(
-                    "element {i}: E I = {} N m^2 is {rk:.2e} times that of a steel shaft of that diameter (youngs_modulus {} Pa: in Pa?)",
-                    show(e.material.youngs_modulus * s.second_moment),
-                    show(e.material.youngs_modulus)
-                ));
+                note(1, &|| {
+                    format!(
+                        "E I = {} N m^2 is {rk:.2e} times that of a steel shaft of that diameter (youngs_modulus {} Pa: in Pa?)",
+                        show(e.material.youngs_modulus * s.second_moment),
+                        show(e.material.youngs_modulus)
+                    )
+                });
             }
             if d > MAX_PLAUSIBLE.0 || e.length > MAX_PLAUSIBLE.1 {
-                push(format!(
-                    "element {i}: outer diameter {} m and length {} m are beyond any real rotor: dimensions in mm? (the model is in m)",
-                    show(d),
-                    show(e.length)
-                ));
+                note(2, &|| {
+                    format!(
+                        "outer diameter {} m and length {} m are beyond any real rotor: dimensions in mm? (the model is in m)",
+                        show(d),
+                        show(e.length)
+                    )
+                });
+            }
+        }
+        for (elements, detail) in kinds {
+            if let Some(detail) = detail {
+                push(format!("{}: {detail}", element_list(&elements)));
             }
         }
         let spans = self.spans();
@@ -512,6 +530,23 @@ impl Shaft {
         }
         out
     }
+}
+
+/// "element 3", "elements 0-3" or "elements 0-2, 5" (the first element's figures follow).
+fn element_list(elements: &[usize]) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    let mut k = 0;
+    while k < elements.len() {
+        let mut j = k;
+        while j + 1 < elements.len() && elements[j + 1] == elements[j] + 1 {
+            j += 1;
+        }
+        parts.push(if j > k { format!("{}-{}", elements[k], elements[j]) } else { elements[k].to_string() });
+        k = j + 1;
+    }
+    let word = if elements.len() == 1 { "element" } else { "elements" };
+    let first = if elements.len() > 1 { " (figures of the first)" } else { "" };
+    format!("{word} {}{first}", parts.join(", "))
 }
 
 /// A rigid disk lumped at a node.
@@ -1455,6 +1490,14 @@ mod tests {
         let w = steel_shaft_warnings(7800.0, 206.7e9, 50.0, 100.0);
         assert!(w.len() == 1 && w[0].message.contains("mm?"), "{w:?}");
         assert_eq!(w[0].field, "shafts[0]");
+        // a modulus in GPa on many elements: one warning naming them
+        let gpa = Material { density: 7800.0, youngs_modulus: 206.7, poisson_ratio: 0.3 };
+        let el = |d: f64| Element { length: 0.1, outer_diameter: d, inner_diameter: 0.0, material: gpa };
+        let steel = Element { material: Material { youngs_modulus: 206.7e9, ..gpa }, ..el(0.05) };
+        let w = Shaft::from_elements(&[el(0.05), el(0.05), el(0.04), steel, el(0.05)]).warnings("");
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(w[0].message.starts_with("elements 0-2, 4 (figures of the first): E I = "), "{}", w[0].message);
+        assert_eq!(element_list(&[3]), "element 3");
     }
 
     #[test]

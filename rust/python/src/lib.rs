@@ -211,8 +211,8 @@ fn initial_state(init: Option<PyState>) -> InitialState {
 
 /// Validate one component of a model (`kind`: "material", "shaft", "disk", "coupling",
 /// "bearing", "rotor", "profile", "steady", "current", "circuit", "bh_curve") given as plain data; returns the plausibility
-/// warnings as (field, message). For "rotor" these are the warnings that need the whole rotor
-/// (the components' own are returned by their kinds).
+/// warnings as (field, message). For "rotor" these are all the rotor's warnings, its
+/// components' included (a component built inside a rotor does not warn on its own).
 #[pyfunction]
 fn validate(py: Python<'_>, kind: &str, value: &Bound<'_, PyAny>) -> PyResult<Vec<(String, String)>> {
     let check = |r: mrrotor_core::Result<()>| r.map_err(|e| to_py(py, e));
@@ -252,7 +252,7 @@ fn validate(py: Python<'_>, kind: &str, value: &Bound<'_, PyAny>) -> PyResult<Ve
             check(b.validate(""))?;
             warnings_to_py(b.warnings(""))
         }
-        "rotor" => warnings_to_py(rotor_spec(py, value)?.rotor_warnings()),
+        "rotor" => warnings_to_py(rotor_spec(py, value)?.warnings()),
         "profile" => {
             let p: ProfileSpec = from_py(py, value, kind)?;
             p.to_profile().map_err(|e| to_py(py, e))?;
