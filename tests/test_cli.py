@@ -85,6 +85,8 @@ def test_an_explicit_zero_speed_on_film_bearings_is_a_failed_computation(tmp_pat
         (["sweep", "mr_rotor", "--parameter", "disks[0].colour", "--quick"], "colour"),
         (["sweep", "mr_rotor", "--values", "1:2:0"], "--values"),
         (["sweep", "mr_rotor", "--transient-revs", "-1"], "--transient-revs"),
+        (["simulate", "mr_rotor", "--rho-inf", "1.5"], "--rho-inf"),
+        (["sweep", "mr_rotor", "--rho-inf", "-0.1"], "--rho-inf"),
         (["waterfall", "mr_rotor", "--speeds", "fast"], "--speeds"),
         (["waterfall", "mr_rotor", "--speeds", "0,100", "--quick"], "nonzero speed"),
         (["runup", "mr_rotor", "--node", "9", "--quick"], "node = 9"),
@@ -97,6 +99,19 @@ def test_bad_input_is_one_line_and_exit_code_2(tmp_path, capsys, argv, match):
     argv = [*argv, "--out", str(tmp_path)] if argv[0] not in ("bogus",) else argv
     assert main(argv) == cli.EXIT_INPUT
     assert match in one_error_line(capsys.readouterr().err)
+
+
+def test_rho_inf_reaches_the_integrator(tmp_path, capsys):
+    # numerical dissipation changes the response a little, and only where asked
+    runs = {}
+    for rho in ("1", "0.5"):
+        out = tmp_path / rho
+        argv = ["simulate", "overhung_rotor", "--quick", "--quiet", "--nodes", "1"]
+        assert main([*argv, "--rho-inf", rho, "--out", str(out)]) == 0
+        with xr.open_dataset(out / "simulation.nc", engine="h5netcdf") as ds:
+            runs[rho] = ds.y.values.copy()
+    d = np.max(np.abs(runs["1"] - runs["0.5"]))
+    assert 0 < d < 0.2 * np.max(np.abs(runs["1"]))
 
 
 def test_model_files_with_errors(tmp_path, capsys):

@@ -99,6 +99,25 @@ def test_a_run_ends_at_the_requested_time():
     assert run.phi.values[-1] == pytest.approx(200.0 * 0.0105, rel=1e-12)
 
 
+def test_generalized_alpha_is_second_order_and_refused_outside_its_range():
+    """rho_inf < 1 changes the discrete solution, but both methods converge to the same motion
+    at second order: the difference to a fine run falls by ~4 when dt halves."""
+    r = linear_rotor()
+    fine = r.simulate(200.0, 0.02, 2.5e-6, nodes=[4]).x.values[-1, 0]
+    err = []
+    for dt in (1e-4, 5e-5):
+        a = r.simulate(200.0, 0.02, dt, nodes=[4], rho_inf=0.6).x.values[-1, 0]
+        b = r.simulate(200.0, 0.02, dt, nodes=[4]).x.values[-1, 0]
+        assert a != b  # the option reaches the integrator
+        err.append(abs(a - fine))
+    assert 3.0 < err[0] / err[1] < 5.0, err
+    for bad in (1.5, -0.1, float("nan")):
+        with pytest.raises(mr.ModelError, match="rho_inf"):
+            r.simulate(200.0, 0.01, 1e-4, rho_inf=bad)
+    with pytest.raises(ValueError, match="rho_inf"):
+        mr.analysis.sweep.SteadyOptions(rho_inf=2.0).validate()
+
+
 def test_shaft_angle_is_continuous_across_a_speed_change():
     """A run continued at a new speed keeps the shaft angle (and with it the unbalance and
     misalignment phases): phi restarts where the previous run ended, not at speed x time."""

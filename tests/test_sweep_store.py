@@ -238,3 +238,15 @@ def test_two_processes_on_one_new_store(tmp_path):
     assert outs[0] == "done 8"
     assert outs[1] == "done 8" or outs[1].startswith("refused") and "in use by process" in outs[1]
     np.testing.assert_array_equal(mr.open_sweep(store).done.values, True)
+
+
+def test_the_default_rho_inf_resumes_a_store_and_another_is_refused(finished, monkeypatch):
+    # a store written without the option (average acceleration) holds the same sweep as one
+    # asked with rho_inf = 1; numerical dissipation makes it a different sweep
+    meta = json.loads((finished / "zarr.json").read_text())
+    assert "rho_inf" not in json.dumps(meta)
+    calls = count_calls(monkeypatch)
+    run(finished, rho_inf=1.0)
+    assert calls == []
+    with pytest.raises(StoreError, match="different sweep"):
+        run(finished, rho_inf=0.8)

@@ -126,6 +126,24 @@ def _count(low: int, high: int):
 _positive = _number(0.0)
 
 
+def _spectral_radius(text: str) -> float:
+    """Parser of --rho-inf: a number in [0, 1]."""
+    v = _number(0.0, strict=False)(text)
+    if v > 1.0:
+        raise argparse.ArgumentTypeError(f"{text!r} must lie in [0, 1]")
+    return v
+
+
+def _rho_inf(p):
+    p.add_argument(
+        "--rho-inf",
+        type=_spectral_radius,
+        default=1.0,
+        help="spectral radius at infinite step of the generalized-alpha method, in [0, 1] "
+        "(1: average acceleration; 0.8-0.9 damps the modes far above 1/dt)",
+    )
+
+
 def _rad_s(value, rpm: bool):
     """A speed given on the command line, in rad/s (from rpm with --rpm)."""
     return value / RPM if rpm else value
@@ -232,6 +250,7 @@ def _cmd_simulate(args) -> int:
             initial=args.initial,
             nodes=nodes,
             decimation=args.decimation,
+            rho_inf=args.rho_inf,
             progress=not args.quiet,
             **_currents(args),
         )
@@ -257,13 +276,15 @@ def _cmd_simulate(args) -> int:
 
 def _steady_options(args) -> dict:
     if args.quick:
-        return dict(transient_revs=20, record_revs=16, steps_per_rev=64, trace_per_rev=16)
-    return dict(
-        transient_revs=args.transient_revs,
-        record_revs=args.record_revs,
-        steps_per_rev=args.steps_per_rev,
-        trace_per_rev=args.trace_per_rev,
-    )
+        d = dict(transient_revs=20, record_revs=16, steps_per_rev=64, trace_per_rev=16)
+    else:
+        d = dict(
+            transient_revs=args.transient_revs,
+            record_revs=args.record_revs,
+            steps_per_rev=args.steps_per_rev,
+            trace_per_rev=args.trace_per_rev,
+        )
+    return {**d, "rho_inf": args.rho_inf}
 
 
 def _speeds_arg(args, values) -> np.ndarray:
@@ -656,6 +677,7 @@ def _steady(p):
         default=32,
         help="samples per revolution kept for spectra (divides --steps-per-rev)",
     )
+    _rho_inf(p)
 
 
 def _cmd_modes(args) -> int:
@@ -789,6 +811,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="node of the orbit plot (default: the recorded node with the largest orbit)",
     )
+    _rho_inf(s)
     _progress(s)
     _common(s, quick="10 revolutions instead of --revs")
     s.set_defaults(func=_cmd_simulate)

@@ -345,6 +345,7 @@ def simulate(
     bearing_forces: bool = False,
     tolerance: float = 1e-10,
     max_halvings: int = 6,
+    rho_inf: float = 1.0,
     progress: bool = False,
     callback=None,
     currents=None,
@@ -358,7 +359,11 @@ def simulate(
     profile's times count from the start of this run). ``nodes``: the nodes to record (integers;
     default all); ``decimation``: keep every k-th step (at most the number of steps).
     ``tolerance``: Newton increment tolerance relative to the bearing clearance, in (0, 1);
-    ``max_halvings`` (<= 20): local step halvings before a step fails. At least 8 steps per
+    ``max_halvings`` (<= 20): local step halvings before a step fails. ``rho_inf`` in [0, 1]:
+    the spectral radius at infinite step of the generalized-alpha (Chung-Hulbert) method; 1
+    (the default) is Newmark's average acceleration, without numerical dissipation; 0.8-0.9
+    damps the modes far above 1/dt (a stiff film next to a near-massless node that rings from
+    step to step after a sudden speed change) and keeps second-order accuracy. At least 8 steps per
     revolution, at most 1e9 steps and a record of at most 4 GB per run. ``callback(t)`` is
     called every 2000 steps (returning False stops the run; an exception it raises propagates).
     ``currents``: coil currents of the MR devices over the run (see :func:`current_schedules`:
@@ -387,6 +392,7 @@ def simulate(
         "bearing_forces": bool(bearing_forces),
         "tolerance": tolerance,
         "max_halvings": max_halvings,
+        "rho_inf": rho_inf,
     }
     schedules = None if currents is None else current_schedules(rotor, currents, speed)
     core_currents = None

@@ -62,6 +62,9 @@ class SteadyOptions:
     tolerance: float = 1e-10
     """Newton increment tolerance relative to the clearance"""
     max_halvings: int = 6
+    rho_inf: float = 1.0
+    """spectral radius at infinite step of the generalized-alpha method, in [0, 1] (1: average
+    acceleration, the default)"""
 
     def validate(self) -> SteadyOptions:
         """These options checked (whole numbers in their ranges, finite values) and normalized
@@ -69,7 +72,7 @@ class SteadyOptions:
 
         Ranges: transient_revs 0..1e6, record_revs 1..1e5, steps_per_rev 8..65536,
         trace_per_rev 1..steps_per_rev (a divisor of it), max_halvings 0..30, tolerance in
-        (0, 1), section_angle finite.
+        (0, 1), rho_inf in [0, 1], section_angle finite.
         """
         w = bounds.whole
         spr = w("steps_per_rev", self.steps_per_rev, 8, MAX_STEPS_PER_REV)
@@ -84,6 +87,12 @@ class SteadyOptions:
             tol = float("nan")
         if not (np.isfinite(tol) and 0 < tol < 1):
             raise ValueError(f"tolerance = {self.tolerance!r} must lie in (0, 1)")
+        try:
+            rho = float(self.rho_inf)
+        except (TypeError, ValueError):
+            rho = float("nan")
+        if not 0.0 <= rho <= 1.0:
+            raise ValueError(f"rho_inf = {self.rho_inf!r} must lie in [0, 1]")
         return replace(
             self,
             transient_revs=w("transient_revs", self.transient_revs, 0, MAX_TRANSIENT_REVS),
@@ -93,10 +102,15 @@ class SteadyOptions:
             section_angle=bounds.angle("section_angle", self.section_angle),
             tolerance=tol,
             max_halvings=w("max_halvings", self.max_halvings, 0, MAX_HALVINGS),
+            rho_inf=rho,
         )
 
     def settings_json(self, nodes) -> str:
         d = asdict(self)
+        if d["rho_inf"] == 1.0:
+            # the default is left out, so that a store written before the option existed
+            # (always average acceleration) still resumes
+            del d["rho_inf"]
         d["nodes"] = [int(n) for n in nodes]
         return json.dumps(d)
 

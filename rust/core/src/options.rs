@@ -128,6 +128,9 @@ fn default_halvings() -> u32 {
 fn default_decimation() -> usize {
     1
 }
+fn default_rho_inf() -> f64 {
+    1.0
+}
 
 /// The options of one time integration.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -152,6 +155,10 @@ pub struct SimulateSpec {
     pub tolerance: f64,
     #[serde(default = "default_halvings")]
     pub max_halvings: u32,
+    /// Spectral radius at infinite step of the generalized-alpha method, in [0, 1]; 1 (the
+    /// default) is Newmark's average acceleration.
+    #[serde(default = "default_rho_inf")]
+    pub rho_inf: f64,
 }
 
 /// A checked [`SimulateSpec`]: what the integrator needs.
@@ -169,6 +176,14 @@ fn tolerance_in_unit_interval(field: &str, v: f64) -> Result<()> {
         Ok(())
     } else {
         Err(Error::invalid_number(field, v, "must lie in (0, 1)"))
+    }
+}
+
+fn spectral_radius(v: f64) -> Result<()> {
+    if (0.0..=1.0).contains(&v) {
+        Ok(())
+    } else {
+        Err(Error::invalid_number("rho_inf", v, "must lie in [0, 1] (1: average acceleration, no numerical dissipation)"))
     }
 }
 
@@ -208,6 +223,7 @@ impl SimulateSpec {
             return Err(Error::invalid_number("dt", self.dt, format!("is longer than duration = {}", show(self.duration))));
         }
         tolerance_in_unit_interval("tolerance", self.tolerance)?;
+        spectral_radius(self.rho_inf)?;
         halvings(self.max_halvings)?;
         let w = profile.max_speed();
         if w > 0.0 && self.dt * w > std::f64::consts::TAU / MIN_STEPS_PER_REV {
@@ -260,6 +276,7 @@ impl SimulateSpec {
         let options = NewmarkOptions {
             newton_rel_tol: self.tolerance,
             max_halvings: self.max_halvings,
+            rho_inf: self.rho_inf,
             record: RecordOptions {
                 dofs: Some(unique),
                 decimation: self.decimation,
@@ -305,6 +322,9 @@ pub struct SteadySpec {
     pub tolerance: f64,
     #[serde(default = "default_halvings")]
     pub max_halvings: u32,
+    /// See [`SimulateSpec::rho_inf`].
+    #[serde(default = "default_rho_inf")]
+    pub rho_inf: f64,
     pub nodes: Vec<usize>,
 }
 
@@ -313,6 +333,7 @@ impl SteadySpec {
     /// rotor by [`SteadySettings::validate`]).
     pub fn to_settings(&self) -> Result<SteadySettings> {
         tolerance_in_unit_interval("tolerance", self.tolerance)?;
+        spectral_radius(self.rho_inf)?;
         halvings(self.max_halvings)?;
         let steps = (self.transient_revs as f64 + self.record_revs as f64) * self.steps_per_rev as f64;
         if steps > MAX_STEPS {
@@ -334,6 +355,7 @@ impl SteadySpec {
             newmark: NewmarkOptions {
                 newton_rel_tol: self.tolerance,
                 max_halvings: self.max_halvings,
+                rho_inf: self.rho_inf,
                 callback_every: 0,
                 ..Default::default()
             },
