@@ -17,12 +17,25 @@ pub struct Band {
 
 impl Band {
     pub fn new(n: usize, bw: usize) -> Self {
-        Self { n, bw, a: vec![0.0; n * (bw + 1)] }
+        let mut b = Self::default();
+        b.reset(n, bw);
+        b
     }
 
     /// Zero all entries (keeps the allocation).
     pub fn clear(&mut self) {
         self.a.fill(0.0);
+    }
+
+    /// Resize to an n x n matrix of half-bandwidth at least `bw`, all entries zero (reuses the
+    /// allocation). The stored bandwidth is rounded up to a multiple of 4 (up to 32) so that
+    /// a kernel with a compile-time bandwidth applies; the extra diagonals stay zero through the
+    /// factorization (the fill of a banded Cholesky stays inside the band).
+    pub fn reset(&mut self, n: usize, bw: usize) {
+        self.n = n;
+        self.bw = if bw <= 32 { bw.div_ceil(4).max(1) * 4 } else { bw };
+        self.a.clear();
+        self.a.resize(n * (self.bw + 1), 0.0);
     }
 
     /// A[i][j] += v for i >= j, i - j <= bw.
@@ -42,11 +55,14 @@ impl Band {
                 return unsafe { factor_fma(self) };
             }
         }
-        factor_portable(self)
+        factor_dispatch(self)
     }
 
     /// Solve L L^T x = b in place for `m` right-hand sides stored one after another.
     pub fn solve(&self, b: &mut [f64]) {
+        if self.n == 0 {
+            return;
+        }
         debug_assert_eq!(b.len() % self.n, 0);
         for rhs in b.chunks_exact_mut(self.n) {
             #[cfg(target_arch = "x86_64")]
@@ -57,17 +73,78 @@ impl Band {
                     continue;
                 }
             }
-            solve_portable(self, rhs);
+            solve_dispatch(self, rhs);
         }
     }
 }
 
+/// The kernels for the bandwidths of [`Band::reset`], generic beyond.
+macro_rules! by_width {
+    ($m:expr, $f:ident, $g:ident $(, $arg:expr)*) => {
+        match $m.bw {
+            4 => $f::<4>($m $(, $arg)*),
+            8 => $f::<8>($m $(, $arg)*),
+            12 => $f::<12>($m $(, $arg)*),
+            16 => $f::<16>($m $(, $arg)*),
+            20 => $f::<20>($m $(, $arg)*),
+            24 => $f::<24>($m $(, $arg)*),
+            28 => $f::<28>($m $(, $arg)*),
+            32 => $f::<32>($m $(, $arg)*),
+            _ => $g($m, 0 $(, $arg)*),
+        }
+    };
+}
+
 #[inline(always)]
-fn factor_body(m: &mut Band) -> bool {
+fn factor_dispatch(m: &mut Band) -> bool {
+    by_width!(m, factor_fixed, factor_from)
+}
+
+#[inline(always)]
+fn solve_dispatch(m: &Band, b: &mut [f64]) {
+    by_width!(m, solve_fixed, solve_from, b)
+}
+
+/// Columns k with k + W < n have exactly W subdiagonal entries: fixed-length loops the
+/// compiler unrolls and vectorizes; the last W columns by the generic code.
+#[inline(always)]
+fn factor_fixed<const W: usize>(m: &mut Band) -> bool {
+    let n = m.n;
+    let s = W + 1;
+    let main = n.saturating_sub(W);
+    let a = &mut m.a[..];
+    for k in 0..main {
+        let d = a[k * s];
+        if !(d > 0.0 && d.is_finite()) {
+            return false;
+        }
+        let lkk = d.sqrt();
+        let inv = 1.0 / lkk;
+        a[k * s] = lkk;
+        let mut col = [0.0; W];
+        for (c, v) in col.iter_mut().zip(&mut a[k * s + 1..k * s + 1 + W]) {
+            *v *= inv;
+            *c = *v;
+        }
+        let tail = &mut a[(k + 1) * s..(k + 1 + W) * s];
+        for t in 0..W {
+            let l = col[t];
+            let dst = &mut tail[t * s..t * s + (W - t)];
+            for (x, &c) in dst.iter_mut().zip(&col[t..]) {
+                *x = (-c).mul_add(l, *x);
+            }
+        }
+    }
+    factor_from(m, main)
+}
+
+/// The right-looking banded Cholesky from column `start` on (the columns before it done).
+#[inline(always)]
+fn factor_from(m: &mut Band, start: usize) -> bool {
     let (n, bw) = (m.n, m.bw);
     let s = bw + 1;
     let a = &mut m.a[..];
-    for k in 0..n {
+    for k in start..n {
         let d = a[k * s];
         if !(d > 0.0 && d.is_finite()) {
             return false;
@@ -97,12 +174,47 @@ fn factor_body(m: &mut Band) -> bool {
 }
 
 #[inline(always)]
-fn solve_body(m: &Band, b: &mut [f64]) {
+fn solve_fixed<const W: usize>(m: &Band, b: &mut [f64]) {
+    let n = m.n;
+    let s = W + 1;
+    let main = n.saturating_sub(W);
+    let a = &m.a[..];
+    // L y = b (column-oriented)
+    for k in 0..main {
+        let yk = b[k] / a[k * s];
+        b[k] = yk;
+        for (x, &l) in b[k + 1..k + 1 + W].iter_mut().zip(&a[k * s + 1..k * s + 1 + W]) {
+            *x = (-l).mul_add(yk, *x);
+        }
+    }
+    forward_from(m, b, main);
+    backward_to(m, b, main);
+    // L^T x = y (row-oriented dot products over the stored columns)
+    for k in (0..main).rev() {
+        let mut acc = [0.0; 4];
+        let (xs, ls) = (&b[k + 1..k + 1 + W], &a[k * s + 1..k * s + 1 + W]);
+        for (x4, l4) in xs.chunks_exact(4).zip(ls.chunks_exact(4)) {
+            for q in 0..4 {
+                acc[q] = l4[q].mul_add(x4[q], acc[q]);
+            }
+        }
+        b[k] = (b[k] - ((acc[0] + acc[1]) + (acc[2] + acc[3]))) / a[k * s];
+    }
+}
+
+#[inline(always)]
+fn solve_from(m: &Band, start: usize, b: &mut [f64]) {
+    forward_from(m, b, start);
+    backward_to(m, b, start);
+}
+
+/// Forward substitution over the columns `start..n` (the earlier ones done).
+#[inline(always)]
+fn forward_from(m: &Band, b: &mut [f64], start: usize) {
     let (n, bw) = (m.n, m.bw);
     let s = bw + 1;
     let a = &m.a[..];
-    // L y = b (column-oriented)
-    for k in 0..n {
+    for k in start..n {
         let yk = b[k] / a[k * s];
         b[k] = yk;
         let len = bw.min(n - 1 - k);
@@ -112,8 +224,15 @@ fn solve_body(m: &Band, b: &mut [f64]) {
             }
         }
     }
-    // L^T x = y (row-oriented dot products over the stored columns)
-    for k in (0..n).rev() {
+}
+
+/// Back substitution over the rows `n - 1` down to `stop` (the later ones first).
+#[inline(always)]
+fn backward_to(m: &Band, b: &mut [f64], stop: usize) {
+    let (n, bw) = (m.n, m.bw);
+    let s = bw + 1;
+    let a = &m.a[..];
+    for k in (stop..n).rev() {
         let len = bw.min(n - 1 - k);
         let mut acc = 0.0;
         for (&x, &l) in b[k + 1..k + 1 + len].iter().zip(&a[k * s + 1..k * s + 1 + len]) {
@@ -123,24 +242,16 @@ fn solve_body(m: &Band, b: &mut [f64]) {
     }
 }
 
-fn factor_portable(m: &mut Band) -> bool {
-    factor_body(m)
-}
-
-fn solve_portable(m: &Band, b: &mut [f64]) {
-    solve_body(m, b)
-}
-
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn factor_fma(m: &mut Band) -> bool {
-    factor_body(m)
+    factor_dispatch(m)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn solve_fma(m: &Band, b: &mut [f64]) {
-    solve_body(m, b)
+    solve_dispatch(m, b)
 }
 
 #[cfg(test)]
@@ -156,7 +267,7 @@ mod tests {
             z = z.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             (z >> 11) as f64 / (1u64 << 53) as f64
         };
-        for (n, bw) in [(1usize, 0usize), (5, 2), (40, 7), (97, 13), (30, 40)] {
+        for (n, bw) in [(1usize, 0usize), (5, 2), (40, 7), (97, 13), (30, 40), (200, 12), (120, 24), (90, 33), (60, 3)] {
             let bw_eff = bw.min(n.saturating_sub(1));
             let mut dense = vec![vec![0.0; n]; n];
             for i in 0..n {

@@ -37,6 +37,8 @@ pub struct Grid {
     pub bw: usize,
     /// folded position of theta line i
     pub pos: Vec<usize>,
+    /// theta line at folded position p (the inverse of `pos`)
+    pub line_of: Vec<usize>,
     /// (cos, sin) at the coefficient angles: theta-faces then nodes (2 n_theta)
     pub cs: Vec<(f64, f64)>,
     /// (cos, sin) of the node angles
@@ -107,7 +109,7 @@ impl Grid {
                 rs[k] = w * sinc * node_cs[i].1;
             }
         }
-        Self { n_theta, nzh, dtheta, dz, n, bw: bw.max(1).min(n - 1), pos, cs, node_cs, dzw, qw, faces, rc, rs }
+        Self { n_theta, nzh, dtheta, dz, n, bw: bw.max(1).min(n - 1), pos, line_of: seq, cs, node_cs, dzw, qw, faces, rc, rs }
     }
 
     /// Unknown index of node (theta line i, axial line j).

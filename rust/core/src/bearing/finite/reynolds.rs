@@ -99,6 +99,11 @@ pub struct Workspace {
     rhs: Vec<f64>,
     lam: Vec<f64>,
     mask: Vec<u8>,
+    /// numbering of the free nodes in the banded factor and its inverse (see [`order_free`])
+    perm: Vec<u32>,
+    free: Vec<u32>,
+    /// right-hand sides on the free nodes
+    cr: Vec<f64>,
     coef: Vec<f64>,
     dcoef: Vec<f64>,
     modal: ModalFactors,
@@ -109,12 +114,11 @@ pub struct Workspace {
 
 /// Bearings whose last active set a thread keeps.
 const WARM_SLOTS: usize = 16;
+/// Active-set steps from a warm start before falling back to the full-film start.
+const WARM_STEPS: usize = 12;
 
 impl Workspace {
     fn fit(&mut self, g: &Grid) {
-        if self.band.n != g.n || self.band.bw != g.bw {
-            self.band = Band::new(g.n, g.bw);
-        }
         for v in [&mut self.p, &mut self.rhs] {
             v.resize(g.n, 0.0);
         }
@@ -171,84 +175,59 @@ pub(crate) fn solve(pb: &Problem, xx: f64, yy: f64, a: f64, b: f64, ws: &mut Wor
             ws.p[k] = pb.supply;
         }
     }
-    // Full film by separation of variables (also the start of the Reynolds iteration).
-    ws.modal.factor(g, pb.modes, &ws.coef, pb.fixed_lines);
-    for k in 0..g.n {
-        ws.p[k] = a * g.rc[k] + b * g.rs[k];
-    }
-    ws.modal.solve(g, pb.modes, &ws.coef, &mut ws.p, pb.supply);
     let mut banded = false;
     let mut steps = 0;
+    let reynolds = pb.cavitation == Cavitation::Reynolds;
     let key = (g as *const Grid as usize, g.n, g.bw);
-    let slot = ws.warm.iter().position(|(k, m)| *k == key && m.len() == g.n);
-    if pb.cavitation == Cavitation::Reynolds && slot.is_some() {
+    let slot = if reynolds { ws.warm.iter().position(|(k, m)| *k == key && m.len() == g.n) } else { None };
+    let mut settled = false;
+    if let Some(si) = slot {
         // Warm start from this bearing's last converged active set (consecutive states of a
-        // time loop are close). The converged set, and so the result, does not depend on the
-        // start: the final pressure is the solve with the final set.
-        let warm = &ws.warm[slot.unwrap_or(0)].1;
+        // time loop are close), without the full-film solve. The complementarity problem of an
+        // M-matrix has one solution and the active-set method reaches it from any start, so the
+        // result does not depend on the start; a start that has not settled within
+        // WARM_STEPS steps falls back to the full-film start.
         let mut any = false;
-        for (k, &w) in warm.iter().enumerate().take(g.n) {
-            if ws.mask[k] == FREE && w == ACTIVE && ws.p[k] <= 0.0 {
+        for (k, &w) in ws.warm[si].1.iter().enumerate().take(g.n) {
+            if ws.mask[k] == FREE && w == ACTIVE {
                 ws.mask[k] = ACTIVE;
-                ws.p[k] = 0.0;
                 any = true;
             }
         }
         if any {
             assemble_and_solve(g, a, b, ws)?;
             banded = true;
+            if let Some(s) = active_set(g, a, b, ws, WARM_STEPS)? {
+                steps = s;
+                settled = true;
+            } else {
+                steps = WARM_STEPS;
+                for m in ws.mask.iter_mut() {
+                    if *m == ACTIVE {
+                        *m = FREE;
+                    }
+                }
+                banded = false;
+            }
         }
     }
-    if pb.cavitation == Cavitation::Reynolds {
-        loop {
-            let mut changed = false;
-            // Residual lambda = K P - r on the active nodes decides their release.
-            for k in 0..g.n {
-                if ws.mask[k] == ACTIVE {
-                    ws.rhs[k] = 0.0;
-                }
-            }
-            for f in &g.faces {
-                let c = ws.coef[f.ci as usize] * f.geo;
-                let (ia, pa) = (f.a as usize, ws.p[f.a as usize]);
-                let pb_ = if f.b == END { 0.0 } else { ws.p[f.b as usize] };
-                if ws.mask[ia] == ACTIVE {
-                    ws.rhs[ia] += c * (pa - pb_);
-                }
-                if f.b != END && ws.mask[f.b as usize] == ACTIVE {
-                    ws.rhs[f.b as usize] += c * (pb_ - pa);
-                }
-            }
-            for k in 0..g.n {
-                match ws.mask[k] {
-                    FREE if ws.p[k] < 0.0 => {
-                        ws.mask[k] = ACTIVE;
-                        changed = true;
-                    }
-                    ACTIVE if ws.rhs[k] - (a * g.rc[k] + b * g.rs[k]) < 0.0 => {
-                        ws.mask[k] = FREE;
-                        changed = true;
-                    }
-                    _ => {}
-                }
-            }
-            if !changed {
-                break;
-            }
-            steps += 1;
-            if steps > MAX_ACTIVE_SET_STEPS {
-                return Err(Error::NoConvergence(format!(
-                    "Reynolds cavitation: the active set did not settle in {MAX_ACTIVE_SET_STEPS} steps"
-                )));
-            }
-            for k in 0..g.n {
-                if ws.mask[k] == ACTIVE {
-                    ws.p[k] = 0.0;
-                }
-            }
-            assemble_and_solve(g, a, b, ws)?;
-            banded = true;
+    if !settled {
+        // Full film by separation of variables (the Gumbel solution and the cold start of the
+        // Reynolds iteration).
+        ws.modal.factor(g, pb.modes, &ws.coef, pb.fixed_lines);
+        for k in 0..g.n {
+            ws.p[k] = if ws.mask[k] == FIXED { pb.supply } else { a * g.rc[k] + b * g.rs[k] };
         }
+        ws.modal.solve(g, pb.modes, &ws.coef, &mut ws.p, pb.supply);
+        if reynolds {
+            let s = active_set(g, a, b, ws, MAX_ACTIVE_SET_STEPS)?.ok_or_else(|| {
+                Error::NoConvergence(format!("Reynolds cavitation: the active set did not settle in {MAX_ACTIVE_SET_STEPS} steps"))
+            })?;
+            banded |= s > 0;
+            steps += s;
+        }
+    }
+    if reynolds {
         let mut entry = match slot {
             Some(i) => ws.warm.remove(i),
             None if ws.warm.len() >= WARM_SLOTS => ws.warm.pop().unwrap_or_default(),
@@ -298,7 +277,16 @@ pub(crate) fn solve(pb: &Problem, xx: f64, yy: f64, a: f64, b: f64, ws: &mut Wor
         }
     }
     if banded {
-        ws.band.solve(&mut ws.lam);
+        // the factor of K_FF on the converged set, in its numbering
+        let nf = ws.free.len();
+        ws.cr.clear();
+        ws.cr.extend(ws.free.iter().map(|&k| ws.lam[k as usize]));
+        ws.cr.extend(ws.free.iter().map(|&k| ws.lam[g.n + k as usize]));
+        ws.band.solve(&mut ws.cr);
+        for (q, &k) in ws.free.iter().enumerate() {
+            ws.lam[k as usize] = ws.cr[q];
+            ws.lam[g.n + k as usize] = ws.cr[nf + q];
+        }
     } else {
         let (lx, ly) = ws.lam.split_at_mut(g.n);
         ws.modal.solve(g, pb.modes, &ws.coef, lx, 0.0);
@@ -340,50 +328,150 @@ pub(crate) fn solve(pb: &Problem, xx: f64, yy: f64, a: f64, b: f64, ws: &mut Wor
     Ok(raw)
 }
 
-/// Assemble K with the non-free nodes fixed (identity rows, lifted into the right-hand side),
-/// factor it and solve for P.
-fn assemble_and_solve(g: &Grid, a: f64, b: f64, ws: &mut Workspace) -> Result<()> {
-    let band = &mut ws.band;
-    band.clear();
-    for k in 0..g.n {
-        if ws.mask[k] == FREE {
-            ws.rhs[k] = a * g.rc[k] + b * g.rs[k];
-        } else {
-            ws.rhs[k] = ws.p[k];
-            band.add(k, k, 1.0);
+/// Primal-dual active-set steps from the current mask and pressure (the pressure solved with
+/// that mask): release active nodes whose multiplier K P - r is negative, activate free nodes of
+/// negative pressure, re-solve; until the set is unchanged. The number of steps taken, `None`
+/// when it has not settled within `limit` steps.
+fn active_set(g: &Grid, a: f64, b: f64, ws: &mut Workspace, limit: usize) -> Result<Option<usize>> {
+    let mut steps = 0;
+    loop {
+        let mut changed = false;
+        // Residual lambda = K P - r on the active nodes decides their release.
+        for k in 0..g.n {
+            if ws.mask[k] == ACTIVE {
+                ws.rhs[k] = 0.0;
+            }
         }
+        for f in &g.faces {
+            let c = ws.coef[f.ci as usize] * f.geo;
+            let (ia, pa) = (f.a as usize, ws.p[f.a as usize]);
+            let pb_ = if f.b == END { 0.0 } else { ws.p[f.b as usize] };
+            if ws.mask[ia] == ACTIVE {
+                ws.rhs[ia] += c * (pa - pb_);
+            }
+            if f.b != END && ws.mask[f.b as usize] == ACTIVE {
+                ws.rhs[f.b as usize] += c * (pb_ - pa);
+            }
+        }
+        for k in 0..g.n {
+            match ws.mask[k] {
+                FREE if ws.p[k] < 0.0 => {
+                    ws.mask[k] = ACTIVE;
+                    changed = true;
+                }
+                ACTIVE if ws.rhs[k] - (a * g.rc[k] + b * g.rs[k]) < 0.0 => {
+                    ws.mask[k] = FREE;
+                    changed = true;
+                }
+                _ => {}
+            }
+        }
+        if !changed {
+            return Ok(Some(steps));
+        }
+        if steps == limit {
+            return Ok(None);
+        }
+        steps += 1;
+        for k in 0..g.n {
+            if ws.mask[k] == ACTIVE {
+                ws.p[k] = 0.0;
+            }
+        }
+        assemble_and_solve(g, a, b, ws)?;
     }
+}
+
+/// Assemble K_FF on the free nodes (the couplings to the fixed and active nodes lifted into the
+/// right-hand side), factor it and solve for P_F.
+///
+/// The free nodes are numbered theta line by theta line, axial index within a line. When some
+/// theta line has no free node (a line fully cavitated, or a groove) the periodic system is cut
+/// there: the lines are taken in their natural order from the cut, and K_FF is banded with
+/// half-bandwidth at most n_z / 2; otherwise the folded order of [`Grid`] (at most n_z). Only
+/// the free nodes are factored: about a quarter to an eighth of the work of the folded full
+/// system when half the film is cavitated.
+fn assemble_and_solve(g: &Grid, a: f64, b: f64, ws: &mut Workspace) -> Result<()> {
+    let bw = order_free(g, &ws.mask, &mut ws.perm, &mut ws.free);
+    let nf = ws.free.len();
+    let (band, perm, cr, p) = (&mut ws.band, &ws.perm, &mut ws.cr, &mut ws.p);
+    band.reset(nf, bw);
+    cr.clear();
+    cr.extend(ws.free.iter().map(|&k| a * g.rc[k as usize] + b * g.rs[k as usize]));
     for f in &g.faces {
         let c = ws.coef[f.ci as usize] * f.geo;
-        let ia = f.a as usize;
-        let fa = ws.mask[ia] == FREE;
+        let qa = perm[f.a as usize];
         if f.b == END {
-            if fa {
-                band.add(ia, ia, c);
+            if qa != NOT_FREE {
+                band.add(qa as usize, qa as usize, c);
             }
             continue;
         }
-        let ib = f.b as usize;
-        let fb = ws.mask[ib] == FREE;
-        if fa {
-            band.add(ia, ia, c);
-        }
-        if fb {
-            band.add(ib, ib, c);
-        }
-        match (fa, fb) {
-            (true, true) => band.add(ia.max(ib), ia.min(ib), -c),
-            (true, false) => ws.rhs[ia] += c * ws.p[ib],
-            (false, true) => ws.rhs[ib] += c * ws.p[ia],
+        let qb = perm[f.b as usize];
+        match (qa != NOT_FREE, qb != NOT_FREE) {
+            (true, true) => {
+                let (qa, qb) = (qa as usize, qb as usize);
+                band.add(qa, qa, c);
+                band.add(qb, qb, c);
+                band.add(qa.max(qb), qa.min(qb), -c);
+            }
+            (true, false) => {
+                band.add(qa as usize, qa as usize, c);
+                cr[qa as usize] += c * p[f.b as usize];
+            }
+            (false, true) => {
+                band.add(qb as usize, qb as usize, c);
+                cr[qb as usize] += c * p[f.a as usize];
+            }
             _ => {}
         }
     }
     if !band.factor() {
         return Err(Error::NoConvergence("finite bearing: the film matrix is not positive definite (film thickness <= 0?)".into()));
     }
-    ws.p.copy_from_slice(&ws.rhs);
-    band.solve(&mut ws.p);
+    band.solve(cr);
+    for (&k, &v) in ws.free.iter().zip(cr.iter()) {
+        p[k as usize] = v;
+    }
     Ok(())
+}
+
+/// `perm` entry of a node that is not free.
+const NOT_FREE: u32 = u32::MAX;
+
+/// Number the free nodes for the banded factor (see [`assemble_and_solve`]): `perm[node]` is
+/// the position of a free node (`NOT_FREE` otherwise), `free[position]` the node. Returns the
+/// half-bandwidth of K_FF in that order.
+fn order_free(g: &Grid, mask: &[u8], perm: &mut Vec<u32>, free: &mut Vec<u32>) -> usize {
+    let (nt, nzh) = (g.n_theta, g.nzh);
+    let line_has_free = |i: usize| mask[g.idx(i, 0)..g.idx(i, 0) + nzh].contains(&FREE);
+    perm.clear();
+    perm.resize(g.n, NOT_FREE);
+    free.clear();
+    let mut push_line = |i: usize| {
+        let k0 = g.idx(i, 0);
+        for k in k0..k0 + nzh {
+            if mask[k] == FREE {
+                perm[k] = free.len() as u32;
+                free.push(k as u32);
+            }
+        }
+    };
+    match (0..nt).find(|&i| !line_has_free(i)) {
+        Some(cut) => (1..nt).for_each(|o| push_line((cut + o) % nt)),
+        // folded order: the lines by their position in the grid's unknowns
+        None => (0..g.n).step_by(nzh).for_each(|k0| push_line(g.line_of[k0 / nzh])),
+    }
+    let mut bw = 0;
+    for f in &g.faces {
+        if f.b != END {
+            let (qa, qb) = (perm[f.a as usize], perm[f.b as usize]);
+            if qa != NOT_FREE && qb != NOT_FREE {
+                bw = bw.max(qa.abs_diff(qb) as usize);
+            }
+        }
+    }
+    bw
 }
 
 /// Exact integral over [0, 1] of max(p(s), 0) phi(s) for the linear interpolants p, phi between
