@@ -536,6 +536,102 @@ mod solver_tests {
     use crate::bearing::finite::spec::groove_nodes;
     use crate::bearing::finite::AxialGroove;
 
+    /// The solve on the free nodes (cut or folded order, fixed-width kernels) against dense
+    /// Gaussian elimination of the same reduced system assembled node by node, for random
+    /// active sets with and without fully cavitated theta lines, and the half-bandwidth of the
+    /// cut order.
+    #[test]
+    fn free_system_matches_dense_elimination() {
+        let mut z = 7u64;
+        let mut u = move || {
+            z = z.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (z >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for (nt, nz, cut) in [(24, 8, true), (24, 8, false), (37, 12, true), (36, 24, false), (20, 6, true)] {
+            let g = Grid::new(nt, nz, 0.6);
+            let mut ws = Workspace::default();
+            ws.fit(&g);
+            let (xx, yy, a, b) = (0.3, 0.5, 0.8, -0.4);
+            for (ci, &(c, s)) in g.cs.iter().enumerate() {
+                ws.coef[ci] = Film::Newtonian.coef(1.0 - xx * c - yy * s).0;
+            }
+            for _ in 0..4 {
+                ws.p.fill(0.0);
+                for k in 0..g.n {
+                    ws.mask[k] = if u() < 0.3 { ACTIVE } else { FREE };
+                }
+                for i in 0..nt {
+                    // keep one free node per line, or cavitate a few lines fully
+                    let full = cut && i % 7 == 3;
+                    let keep = g.idx(i, (u() * g.nzh as f64) as usize % g.nzh);
+                    for j in 0..g.nzh {
+                        let k = g.idx(i, j);
+                        if full {
+                            ws.mask[k] = ACTIVE;
+                        } else if k == keep {
+                            ws.mask[k] = FREE;
+                        }
+                    }
+                }
+                // a fixed (groove) node at a nonzero value in one line
+                let kf = g.idx(1, 0);
+                ws.mask[kf] = FIXED;
+                ws.p[kf] = 0.25;
+                // dense reference on the free nodes
+                let free: Vec<usize> = (0..g.n).filter(|&k| ws.mask[k] == FREE).collect();
+                let pos = |k: usize| free.iter().position(|&q| q == k);
+                let m = free.len();
+                let mut dense = vec![vec![0.0; m + 1]; m];
+                for (r, &k) in free.iter().enumerate() {
+                    dense[r][m] = a * g.rc[k] + b * g.rs[k];
+                }
+                for f in &g.faces {
+                    let c = ws.coef[f.ci as usize] * f.geo;
+                    let ends: Vec<usize> = if f.b == END { vec![f.a as usize] } else { vec![f.a as usize, f.b as usize] };
+                    for (t, &k) in ends.iter().enumerate() {
+                        if let Some(r) = pos(k) {
+                            dense[r][r] += c;
+                            if ends.len() == 2 {
+                                let o = ends[1 - t];
+                                match pos(o) {
+                                    Some(q) => dense[r][q] -= c,
+                                    None => dense[r][m] += c * ws.p[o],
+                                }
+                            }
+                        }
+                    }
+                }
+                for col in 0..m {
+                    let piv = (col..m).max_by(|&i, &j| dense[i][col].abs().total_cmp(&dense[j][col].abs())).unwrap();
+                    dense.swap(col, piv);
+                    for r in col + 1..m {
+                        let f = dense[r][col] / dense[col][col];
+                        if f != 0.0 {
+                            for c2 in col..=m {
+                                dense[r][c2] -= f * dense[col][c2];
+                            }
+                        }
+                    }
+                }
+                let mut x = vec![0.0; m];
+                for r in (0..m).rev() {
+                    let s: f64 = (r + 1..m).map(|c2| dense[r][c2] * x[c2]).sum();
+                    x[r] = (dense[r][m] - s) / dense[r][r];
+                }
+                assemble_and_solve(&g, a, b, &mut ws).unwrap();
+                let scale = x.iter().fold(0.0f64, |acc, v| acc.max(v.abs()));
+                for (r, &k) in free.iter().enumerate() {
+                    assert!((ws.p[k] - x[r]).abs() <= 1e-11 * scale, "{nt} x {nz} cut {cut}: {} vs {}", ws.p[k], x[r]);
+                }
+                assert_eq!(ws.p[kf], 0.25);
+                let bw = order_free(&g, &ws.mask, &mut ws.perm, &mut ws.free);
+                if cut {
+                    assert!(bw <= g.nzh, "{nt} x {nz}: cut order bandwidth {bw}");
+                }
+            }
+        }
+    }
+
     /// The separable full-film solver and the banded Cholesky solve of the assembled matrix
     /// (two different algorithms) agree, with and without fixed (groove) lines.
     #[test]

@@ -472,6 +472,80 @@ fn table_cache_round_trip_and_damage() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// K P - r on every node of the grid, by the face fluxes (P of the end lines zero).
+fn film_residual(g: &grid::Grid, coef: &[f64], p: &[f64], a: f64, b: f64) -> Vec<f64> {
+    let mut w: Vec<f64> = (0..g.n).map(|k| -(a * g.rc[k] + b * g.rs[k])).collect();
+    for f in &g.faces {
+        let c = coef[f.ci as usize] * f.geo;
+        let pb = if f.b == grid::END { 0.0 } else { p[f.b as usize] };
+        w[f.a as usize] += c * (p[f.a as usize] - pb);
+        if f.b != grid::END {
+            w[f.b as usize] += c * (pb - p[f.a as usize]);
+        }
+    }
+    w
+}
+
+/// Reduced solve of a plain bearing at (X, Y, A, B) in workspace `ws`, with its pressure.
+fn reduced(b: &FiniteBearing, xx: f64, yy: f64, a: f64, bb: f64, ws: &mut reynolds::Workspace) -> (reynolds::Raw, Vec<f64>) {
+    let pb = b.problem(0.0, b.spec.clearance * xx.hypot(yy));
+    let mut p = Vec::new();
+    let r = reynolds::solve(&pb, xx, yy, a, bb, ws, Some(&mut p)).unwrap();
+    (r, p)
+}
+
+fn raw_close(r: &reynolds::Raw, q: &reynolds::Raw, tol: f64) -> bool {
+    let pairs = [(r.phi, q.phi), (r.d_x, q.d_x), (r.d_y, q.d_y), (r.d_a, q.d_a), (r.d_b, q.d_b)];
+    pairs.iter().all(|(u, v)| (u[0] - v[0]).hypot(u[1] - v[1]) <= tol * v[0].hypot(v[1]).max(1e-300))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(40))]
+
+    /// The Reynolds film is the solution of the complementarity problem, checked on the
+    /// residual of the whole (uncut, unreduced) system: P >= 0, K P - r >= 0, and
+    /// P (K P - r) = 0, whatever the start of the active-set iteration (cold, warm from a near
+    /// state, warm from an unrelated state); the warm results equal the cold one to rounding.
+    #[test]
+    fn reynolds_film_is_the_complementarity_solution(eps in 0.02..0.95f64, th in -PI..PI, ga in -PI..PI,
+                                                     eps0 in 0.0..0.95f64, th0 in -PI..PI, ga0 in -PI..PI,
+                                                     grooved in proptest::bool::ANY) {
+        let mut spec = table1(48, 12, Cavitation::Reynolds);
+        if grooved {
+            spec.grooves = vec![AxialGroove { angle: 0.3, width: 0.3 }];
+            spec.supply_pressure = 3e3;
+        }
+        let b = FiniteBearing::direct(&spec).unwrap();
+        let (xx, yy, a, bb) = (eps * th.cos(), eps * th.sin(), ga.cos(), ga.sin());
+        let mut cold_ws = reynolds::Workspace::default();
+        let (cold, p) = reduced(&b, xx, yy, a, bb, &mut cold_ws);
+        let g = &b.grid;
+        let coef: Vec<f64> = g.cs.iter().map(|&(c, s)| (1.0 - xx * c - yy * s).powi(3)).collect();
+        let w = film_residual(g, &coef, &p, a, bb);
+        let pmax = p.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let wmax = w.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let fixed: Vec<usize> = b.fixed_lines.iter().flat_map(|&i| (0..g.nzh).map(move |j| g.idx(i, j))).collect();
+        for k in 0..g.n {
+            if fixed.contains(&k) {
+                continue;
+            }
+            prop_assert!(p[k] >= 0.0, "P[{k}] = {:e}", p[k]);
+            prop_assert!(w[k] >= -1e-10 * wmax, "w[{k}] = {:e}", w[k]);
+            prop_assert!((p[k] * w[k]).abs() <= 1e-10 * pmax * wmax, "P w [{k}] = {:e}", p[k] * w[k]);
+        }
+        // warm from a nearby state (a time step of a whirl) and from an unrelated one
+        for (x0, y0, a0, b0) in [(xx * 1.01, yy * 0.99, (ga + 0.01).cos(), (ga + 0.01).sin()),
+                                 (eps0 * th0.cos(), eps0 * th0.sin(), ga0.cos(), ga0.sin())] {
+            let mut ws = reynolds::Workspace::default();
+            let _ = reduced(&b, x0, y0, a0, b0, &mut ws);
+            let (warm, pw) = reduced(&b, xx, yy, a, bb, &mut ws);
+            prop_assert!(raw_close(&warm, &cold, 1e-9), "warm {warm:?} cold {cold:?}");
+            let dp = p.iter().zip(&pw).fold(0.0f64, |m, (u, v)| m.max((u - v).abs()));
+            prop_assert!(dp <= 1e-11 * pmax, "pressure difference {dp:e}");
+        }
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(24))]
 
