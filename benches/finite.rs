@@ -92,6 +92,13 @@ fn newmark(cr: &mut Criterion) {
         let t_end = steps as f64 * dt;
         let out = sim.run(&profile, t_end, dt, &initial);
         assert!(out.error.is_none(), "{label}: {:?}", out.error);
+        let st = &out.stats;
+        eprintln!(
+            "{label}: {:.2} bearing-set evaluations and {:.3} factorizations per step, {} substeps",
+            st.newton_evaluations as f64 / st.steps as f64,
+            st.factorizations as f64 / st.steps as f64,
+            st.substeps
+        );
         group.bench_with_input(BenchmarkId::new(label, steps), &steps, |b, _| {
             b.iter(|| black_box(sim.run(&profile, t_end, dt, &initial).response.q.len()))
         });

@@ -65,6 +65,11 @@ pub struct ForceTable {
     dpsi: f64,
     eps: Vec<f64>,
     data: Vec<f64>,
+    /// 1 / (eps_{i+1} - eps_i) per eccentricity interval
+    inv_he: Vec<f64>,
+    /// per cell (i, j), per component: the 16 coefficients c[m][n] of the bicubic
+    /// sum c_mn t^m s^n in the cell's unit coordinates (t in eps, s in psi)
+    cells: Vec<[f64; 32]>,
 }
 
 fn fnv1a(bytes: &[u8]) -> u64 {
@@ -157,7 +162,7 @@ impl ForceTable {
         if data.iter().any(|v| !v.is_finite()) {
             return Err(Error::NoConvergence("finite bearing table: a node gave a non-finite force".into()));
         }
-        Ok(Self { key, n_eps: ne, n_psi: np, eps_max: t.max_eccentricity, du, dpsi, eps, data })
+        Ok(Self::with_cells(key, ne, np, t.max_eccentricity, data))
     }
 
     /// Largest tabulated eccentricity ratio.
@@ -165,9 +170,108 @@ impl ForceTable {
         self.eps_max
     }
 
-    /// f, f_eps, f_psi at (eps, psi) by bicubic Hermite interpolation.
+    /// The table from its node data: the eccentricity nodes and the bicubic coefficients of
+    /// every cell (derived data, not stored in the cache file).
+    fn with_cells(key: u64, ne: usize, np: usize, em: f64, data: Vec<f64>) -> Self {
+        let du = -(1.0 - em).ln() / (ne - 1) as f64;
+        let dpsi = TAU / np as f64;
+        let eps: Vec<f64> = (0..ne).map(|i| if i + 1 == ne { em } else { -(-(i as f64) * du).exp_m1() }).collect();
+        let inv_he: Vec<f64> = eps.windows(2).map(|w| 1.0 / (w[1] - w[0])).collect();
+        // Hermite to power basis on [0, 1]: p(t) = [1 t t^2 t^3] M [p0 p1 p0' p1']^T
+        const M: [[f64; 4]; 4] = [[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [-3.0, 3.0, -2.0, -1.0], [2.0, -2.0, 1.0, 1.0]];
+        let mut cells = vec![[0.0; 32]; (ne - 1) * np];
+        for i in 0..ne - 1 {
+            let he = eps[i + 1] - eps[i];
+            for j in 0..np {
+                let j1 = if j + 1 == np { 0 } else { j + 1 };
+                let node = |ii: usize, jj: usize| &data[(ii * np + jj) * NV..(ii * np + jj + 1) * NV];
+                for k in 0..2 {
+                    // G[a][b]: rows (f at t=0, f at t=1, f_t at 0, f_t at 1), columns likewise in s
+                    let mut gm = [[0.0; 4]; 4];
+                    for (ia, ii) in [i, i + 1].into_iter().enumerate() {
+                        for (ib, jj) in [j, j1].into_iter().enumerate() {
+                            let d = node(ii, jj);
+                            gm[ia][ib] = d[k];
+                            gm[2 + ia][ib] = he * d[2 + k];
+                            gm[ia][2 + ib] = dpsi * d[4 + k];
+                            gm[2 + ia][2 + ib] = he * dpsi * d[6 + k];
+                        }
+                    }
+                    let mut mg = [[0.0; 4]; 4];
+                    for m in 0..4 {
+                        for b in 0..4 {
+                            mg[m][b] = (0..4).map(|a| M[m][a] * gm[a][b]).sum();
+                        }
+                    }
+                    let c = &mut cells[i * np + j][16 * k..16 * (k + 1)];
+                    for m in 0..4 {
+                        for n in 0..4 {
+                            c[4 * m + n] = (0..4).map(|b| mg[m][b] * M[n][b]).sum();
+                        }
+                    }
+                }
+            }
+        }
+        Self { key, n_eps: ne, n_psi: np, eps_max: em, du, dpsi, eps, data, inv_he, cells }
+    }
+
+    /// Eccentricity interval holding `e` (0 < e <= eps_max): the nodes are uniform in
+    /// u = -ln(1 - eps), so a first guess from the binary exponent of 1 - e (log2 to within
+    /// 0.09) is at most a step or two away; the comparisons make it exact.
+    #[inline(always)]
+    fn eps_cell(&self, e: f64) -> usize {
+        let w = 1.0 - e;
+        let bits = w.to_bits();
+        let ex = ((bits >> 52) & 0x7ff) as f64 - 1023.0;
+        let m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
+        let u = -(ex + (m - 1.0)) * std::f64::consts::LN_2;
+        let last = self.n_eps - 2;
+        let mut i = ((u / self.du).max(0.0) as usize).min(last);
+        while i > 0 && e < self.eps[i] {
+            i -= 1;
+        }
+        while i < last && e >= self.eps[i + 1] {
+            i += 1;
+        }
+        i
+    }
+
+    /// f, f_eps, f_psi at (eps, psi) (0 <= psi <= 2 pi) from the cell's bicubic coefficients.
     #[inline]
     fn interp(&self, e: f64, psi: f64) -> ([f64; 2], [f64; 2], [f64; 2]) {
+        let i = self.eps_cell(e);
+        let t = (e - self.eps[i]) * self.inv_he[i];
+        let q = psi * (1.0 / self.dpsi);
+        let mut j = q as usize; // q >= 0: truncation is the floor
+        let s = q - j as f64;
+        if j >= self.n_psi {
+            j -= self.n_psi;
+        }
+        let c = &self.cells[i * self.n_psi + j];
+        let mut f = [0.0; 2];
+        let mut fe = [0.0; 2];
+        let mut fp = [0.0; 2];
+        for k in 0..2 {
+            let c = &c[16 * k..16 * (k + 1)];
+            // per power of t: the cubic in s and its s-derivative (Horner)
+            let mut r = [0.0; 4];
+            let mut rs = [0.0; 4];
+            // (plain products: mul_add is a library call on targets without FMA)
+            for m in 0..4 {
+                let (c0, c1, c2, c3) = (c[4 * m], c[4 * m + 1], c[4 * m + 2], c[4 * m + 3]);
+                r[m] = ((c3 * s + c2) * s + c1) * s + c0;
+                rs[m] = (3.0 * c3 * s + 2.0 * c2) * s + c1;
+            }
+            f[k] = ((r[3] * t + r[2]) * t + r[1]) * t + r[0];
+            fe[k] = ((3.0 * r[3] * t + 2.0 * r[2]) * t + r[1]) * self.inv_he[i];
+            fp[k] = (((rs[3] * t + rs[2]) * t + rs[1]) * t + rs[0]) * (1.0 / self.dpsi);
+        }
+        (f, fe, fp)
+    }
+
+    /// The interpolant in the Hermite basis at the nodes (the reference for [`Self::interp`]).
+    #[cfg(test)]
+    pub(crate) fn interp_hermite(&self, e: f64, psi: f64) -> ([f64; 2], [f64; 2], [f64; 2]) {
         let u = -(-e).ln_1p();
         let i = ((u / self.du) as usize).min(self.n_eps - 2);
         let (e0, e1) = (self.eps[i], self.eps[i + 1]);
@@ -211,10 +315,11 @@ impl ForceTable {
     /// (A, B); `None` outside the table or at A = B = 0 (the caller then solves directly).
     #[inline]
     pub fn eval(&self, xx: f64, yy: f64, eps: f64, (a, b): (f64, f64)) -> Option<Raw> {
-        let g = a.hypot(b);
-        if eps > self.eps_max || g.is_nan() || g <= 0.0 {
+        let g2 = a * a + b * b;
+        if !(eps <= self.eps_max && g2 > 0.0 && g2.is_finite()) {
             return None;
         }
+        let g = g2.sqrt();
         let (cg, sg) = (a / g, b / g);
         let xi = xx * cg + yy * sg;
         let eta = -xx * sg + yy * cg;
@@ -283,9 +388,48 @@ impl ForceTable {
         if data.iter().any(|v| !v.is_finite()) {
             return None;
         }
-        let umax = -(1.0 - em).ln();
-        let du = umax / (ne - 1) as f64;
-        let eps = (0..ne).map(|i| if i + 1 == ne { em } else { -(-(i as f64) * du).exp_m1() }).collect();
-        Some(Self { key, n_eps: ne, n_psi: np, eps_max: em, du, dpsi: TAU / np as f64, eps, data })
+        Some(Self::with_cells(key, ne, np, em, data))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bearing::finite::{tests::table1, Cavitation};
+
+    /// The power-basis cells equal the Hermite form at the nodes (a different evaluation of the
+    /// same interpolant) to rounding, at random points, at the eccentricity nodes and on the
+    /// cell edges, and the cell search agrees with the logarithm.
+    #[test]
+    fn cells_equal_the_hermite_form() {
+        for (cav, ts) in [
+            (Cavitation::Reynolds, TableSpec { eccentricity_points: 12, angle_points: 16, max_eccentricity: 0.9 }),
+            (Cavitation::Gumbel, TableSpec { eccentricity_points: 200, angle_points: 24, max_eccentricity: 0.995 }),
+        ] {
+            let spec = table1(32, 8, cav);
+            let b = FiniteBearing::direct(&spec).unwrap();
+            let tab = ForceTable::build(&b, &ts).unwrap();
+            let mut z = 3u64;
+            let mut u = move || {
+                z = z.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                (z >> 11) as f64 / (1u64 << 53) as f64
+            };
+            let mut pts: Vec<(f64, f64)> = (0..2000).map(|_| (1e-6 + (ts.max_eccentricity - 1e-6) * u(), TAU * u())).collect();
+            pts.extend(tab.eps.iter().map(|&e| (e.max(1e-9), 0.0)));
+            pts.extend(tab.eps.iter().map(|&e| (e.max(1e-9), tab.dpsi * 3.0)));
+            pts.push((ts.max_eccentricity, TAU));
+            let scale = tab.data.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (e, psi) in pts {
+                let i = tab.eps_cell(e);
+                assert!(tab.eps[i] <= e && (e < tab.eps[i + 1] || i == tab.n_eps - 2), "{e}: cell {i}");
+                let (f, fe, fp) = tab.interp(e, psi);
+                let (g, ge, gp) = tab.interp_hermite(e, psi);
+                for k in 0..2 {
+                    assert!((f[k] - g[k]).abs() <= 1e-12 * scale, "{e} {psi}: {} {}", f[k], g[k]);
+                    assert!((fe[k] - ge[k]).abs() <= 1e-10 * scale.max(ge[k].abs()), "{e} {psi}: {} {}", fe[k], ge[k]);
+                    assert!((fp[k] - gp[k]).abs() <= 1e-11 * scale, "{e} {psi}: {} {}", fp[k], gp[k]);
+                }
+            }
+        }
     }
 }
