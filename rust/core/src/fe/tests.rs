@@ -1,6 +1,7 @@
 //! Assembly of element options, layers, conical elements, point masses, supports and
 //! speed-dependent bearings, against closed forms.
 
+use crate::linalg::SparseMatrix;
 use faer::Mat;
 use nalgebra::{DMatrix, SymmetricEigen};
 
@@ -27,8 +28,8 @@ fn lin(node: usize, k: f64) -> BearingSpec {
     BearingSpec::Linear(LinearBearing { node, kxx: k, kyy: k, ..Default::default() })
 }
 
-fn dense(a: &Mat<f64>) -> DMatrix<f64> {
-    DMatrix::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)])
+fn dense(a: &SparseMatrix) -> DMatrix<f64> {
+    DMatrix::from_fn(a.nrows(), a.ncols(), |i, j| a.get(i, j))
 }
 
 /// Sorted natural frequencies (rad/s) of K v = w^2 M v on the DOFs `keep` (M, K symmetric).

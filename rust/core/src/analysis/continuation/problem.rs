@@ -189,7 +189,7 @@ type StaticJacobians = (Mat<f64>, Mat<f64>);
 fn static_residual(asm: &Assembled, q: &[f64], speed: f64, want_jac: bool) -> Result<(Vec<f64>, Option<StaticJacobians>)> {
     let n = asm.n_dof;
     let mut r: Vec<f64> = (0..n).map(|i| (0..n).map(|j| asm.k[(i, j)] * q[j]).sum::<f64>() - asm.gravity[i]).collect();
-    let mut jac = want_jac.then(|| (asm.k.clone(), Mat::from_fn(n, n, |i, j| asm.c[(i, j)] + speed * asm.g[(i, j)])));
+    let mut jac = want_jac.then(|| (asm.k.to_dense(), Mat::from_fn(n, n, |i, j| asm.c[(i, j)] + speed * asm.g[(i, j)])));
     for b in &asm.bearings {
         let s = JournalState { x: q[b.dof_x], y: q[b.dof_y], vx: 0.0, vy: 0.0 };
         let fj = b.law.force_jacobian(&s, speed)?;
@@ -228,7 +228,7 @@ fn q_scale(asm: &Assembled, reference: f64) -> Vec<f64> {
 fn first_order(asm: &Assembled, ke: &Mat<f64>, de: &Mat<f64>) -> Result<Mat<f64>> {
     use faer::linalg::solvers::Solve;
     let n = asm.n_dof;
-    let lu = asm.m.partial_piv_lu();
+    let lu = asm.m.to_dense().partial_piv_lu();
     let mk = lu.solve(ke);
     let md = lu.solve(de);
     let a = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {

@@ -28,7 +28,7 @@ fn two_mass(k3: f64, linear: bool) -> Assembled {
             k[(a, b)] -= K1;
             k[(b, a)] -= K1;
         }
-        asm.k = k;
+        asm.k = crate::linalg::SparseMatrix::from_dense(&k);
     } else {
         let mut b = nonlinear(0, CubicBearing::new(K1, k3, 0.0, 0.0, 1e-3));
         b.support = Some((4, 5));
