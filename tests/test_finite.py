@@ -201,6 +201,38 @@ def test_finite_mr_film_stiffens_with_current():
     assert k[1] > 2 * k[0]
 
 
+def test_scheduled_current_steps_the_finite_mr_film_force_at_its_time():
+    """A coil-current step 0 -> 1 A on the finite MR films of the Table 2 rotor (tabulated at
+    their nominal 0 A): before the step the run is the one at 0 A, bit for bit; from the first
+    step at or after it the recorded film force is the bearing's force at 1 A at the recorded
+    state (solved directly), and it differs from the force at 0 A."""
+    rotor = mr.examples.mr_rotor(film="finite")
+    for b in rotor.bearings:
+        b.n_theta, b.n_z, b.cavitation = 36, 8, "gumbel"
+        b.mr = b.mr.model_copy(update={"current": 0.0})
+    rotor = type(rotor).model_validate(rotor.model_dump())
+    w = 84.0
+    dt = 2 * np.pi / w / 128
+    t_step = 10.5 * dt
+    kw = dict(nodes=[b.node for b in rotor.bearings], velocities=True, bearing_forces=True)
+    stepped = rotor.simulate(w, 20 * dt, dt, currents=mr.CurrentStep(0.0, 1.0, t_step), **kw)
+    off = rotor.simulate(w, 20 * dt, dt, currents=0.0, **kw)
+    t = stepped.time.values
+    before, after = t < t_step, t >= t_step
+    assert before.sum() == 11 and after.sum() == 10
+    np.testing.assert_array_equal(stepped.coil_current.values[:, 0], np.where(after, 1.0, 0.0))
+    for f in ("bearing_fx", "bearing_fy"):
+        np.testing.assert_array_equal(stepped[f].values[before], off[f].values[before])
+    for k, b in enumerate(rotor.bearings):
+        state = [stepped[v].values[after, k] for v in ("x", "y", "vx", "vy")]
+        f1 = b.force(*state, speed=w, current=1.0)
+        f0 = b.force(*state, speed=w, current=0.0)
+        got = np.stack([stepped[f].values[after, k] for f in ("bearing_fx", "bearing_fy")], 1)
+        scale = np.abs(f1).max()
+        np.testing.assert_allclose(got, f1, rtol=0, atol=1e-9 * scale)
+        assert np.abs(f1 - f0).max() > 0.05 * scale
+
+
 def test_film_choice_errors():
     with pytest.raises(ValueError, match="film"):
         mr.examples.misaligned_rotor(film="long")

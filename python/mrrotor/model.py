@@ -601,7 +601,8 @@ class FiniteMRFilm(_Model):
     with the bearing's ``viscosity`` as the post-yield viscosity mu_f."""
 
     current: float = 0.0
-    """coil current I, A"""
+    """nominal coil current I, A (``simulate(currents=...)`` schedules it; at a current other
+    than the nominal one the film is solved directly, without the force table)"""
     turns: float = 570.0
     """coil turns N"""
     plastic_viscosity_ratio: float = 20.0

@@ -159,11 +159,11 @@ CALLABLE_POINTS = 513
 
 
 def _is_mr(bearing) -> bool:
-    """A bearing whose coil current is an input (MR bearing, MR damper)."""
-    from .model import MRBearing, SqueezeFilmDamper
+    """A bearing whose coil current is an input (MR bearing, MR damper, finite MR film)."""
+    from .model import FiniteBearing, MRBearing, SqueezeFilmDamper
 
     return isinstance(bearing, MRBearing) or (
-        isinstance(bearing, SqueezeFilmDamper) and bearing.mr is not None
+        isinstance(bearing, SqueezeFilmDamper | FiniteBearing) and bearing.mr is not None
     )
 
 
@@ -220,7 +220,7 @@ def current_schedules(rotor, currents, speed=0.0) -> dict:
                 reason = f"not a bearing index of this rotor (0..{len(rotor.bearings) - 1})"
                 raise ModelError(f"{field}: {reason}", field=field, value=repr(k), reason=reason)
             if k not in mr_devices:
-                reason = f"bearings[{k}] has no coil (MR bearings and MR dampers have one)"
+                reason = f"bearings[{k}] has no coil (MR bearings, dampers and films have one)"
                 raise ModelError(f"{field}: {reason}", field=field, value=repr(k), reason=reason)
             out[k] = _schedule(v, speed, field)
         return out

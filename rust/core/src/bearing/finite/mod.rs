@@ -25,7 +25,7 @@ mod tests;
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use super::mr::{MrBearing, Operating};
+use super::mr::{check_current, MrBearing, Operating};
 use super::{check_finite, check_state, Bearing, ForceJacobian, JournalState};
 use crate::error::Result;
 use grid::Grid;
@@ -122,12 +122,17 @@ impl FiniteBearing {
         Vec::new()
     }
 
-    /// The discrete problem at this speed for a journal at eccentricity `e` (m; the MR yield zone
-    /// is found over the film thicknesses c - e..c + e).
+    /// The discrete problem at this speed and the nominal current for a journal at eccentricity
+    /// `e` (m).
     fn problem(&self, speed: f64, e: f64) -> Problem<'_> {
+        self.problem_at(Operating { speed, current: self.nominal_current() }, e)
+    }
+
+    /// The discrete problem at an operating point (speed rad/s, coil current A) for a journal at
+    /// eccentricity `e` (m; the MR yield zone is found over the film thicknesses c - e..c + e).
+    fn problem_at(&self, op: Operating, e: f64) -> Problem<'_> {
         let film = match &self.mr {
             Some(law) => {
-                let op = Operating { speed, current: law.nominal_current() };
                 match law.zone(op, e.min(self.spec.clearance)) {
                     Some(zone) => Film::Mr { law, zone, op, clearance: self.spec.clearance },
                     None => Film::Newtonian,
@@ -144,13 +149,22 @@ impl FiniteBearing {
         reynolds::with_workspace(|ws| reynolds::solve(&pb, xx, yy, a, b, ws, None))
     }
 
-    /// Film force and Jacobian by a direct solve (no table, no magnetic pull).
+    /// Film force and Jacobian by a direct solve at the nominal current (no table, no magnetic
+    /// pull).
     pub fn film_direct(&self, s: &JournalState, speed: f64) -> Result<ForceJacobian> {
+        self.film_direct_at(s, Operating { speed, current: self.nominal_current() })
+    }
+
+    /// Film force and Jacobian by a direct solve at the operating point (no table, no magnetic
+    /// pull).
+    pub fn film_direct_at(&self, s: &JournalState, op: Operating) -> Result<ForceJacobian> {
         let c = self.spec.clearance;
-        check_state(|| self.name(), s, speed, c)?;
-        let (a, b) = squeeze_wedge(s, speed);
-        let raw = self.solve_reduced(s.x / c, s.y / c, a, b, speed)?;
-        Ok(self.to_physical(&raw, speed))
+        check_state(|| self.name(), s, op.speed, c)?;
+        let (a, b) = squeeze_wedge(s, op.speed);
+        let (xx, yy) = (s.x / c, s.y / c);
+        let pb = self.problem_at(op, c * xx.hypot(yy));
+        let raw = reynolds::with_workspace(|ws| reynolds::solve(&pb, xx, yy, a, b, ws, None))?;
+        Ok(self.to_physical(&raw, op.speed))
     }
 
     /// Reduced result to the force on the journal and its Jacobian in (x, y, vx, vy).
@@ -188,9 +202,10 @@ impl FiniteBearing {
             .collect())
     }
 
-    fn pull(&self, fj: &mut ForceJacobian, s: &JournalState) {
+    /// Add the magnetic pull at the coil current `current` (A).
+    fn pull(&self, fj: &mut ForceJacobian, s: &JournalState, current: f64) {
         if let Some(law) = &self.mr {
-            let p = law.magnetic_pull(s.x, s.y);
+            let p = law.magnetic_pull_at(s.x, s.y, current);
             for i in 0..2 {
                 fj.force[i] += p.force[i];
                 for j in 0..2 {
@@ -216,19 +231,32 @@ impl Bearing for FiniteBearing {
         Ok(self.force_jacobian(s, speed)?.force)
     }
     fn force_jacobian(&self, s: &JournalState, speed: f64) -> Result<ForceJacobian> {
-        let c = self.spec.clearance;
-        let e = check_state(|| self.name(), s, speed, c)?;
-        let mut fj = match &self.table {
-            Some(t) => match t.eval(s.x / c, s.y / c, e / c, squeeze_wedge(s, speed)) {
-                Some(r) => self.to_physical(&r, speed),
-                None => self.film_direct(s, speed)?,
-            },
-            None => self.film_direct(s, speed)?,
-        };
-        self.pull(&mut fj, s);
-        check_finite(|| self.name(), s, fj)
+        self.force_jacobian_at(s, Operating { speed, current: self.nominal_current() })
     }
     fn name(&self) -> String {
         self.spec.name()
+    }
+    fn is_current_driven(&self) -> bool {
+        self.mr.is_some()
+    }
+    fn nominal_current(&self) -> f64 {
+        self.mr.as_ref().map_or(0.0, |law| law.nominal_current())
+    }
+    /// The table holds the film at the nominal current only (an MR film is tabulable when its
+    /// nominal current gives no yield stress and no pull): at any other current the film is
+    /// solved directly, with the yield zone, viscosity and pull of that current.
+    fn force_jacobian_at(&self, s: &JournalState, op: Operating) -> Result<ForceJacobian> {
+        let c = self.spec.clearance;
+        if self.mr.is_some() {
+            check_current(|| self.name(), op.current)?;
+        }
+        let e = check_state(|| self.name(), s, op.speed, c)?;
+        let table = self.table.as_deref().filter(|_| op.current == self.nominal_current());
+        let mut fj = match table.and_then(|t| t.eval(s.x / c, s.y / c, e / c, squeeze_wedge(s, op.speed))) {
+            Some(r) => self.to_physical(&r, op.speed),
+            None => self.film_direct_at(s, op)?,
+        };
+        self.pull(&mut fj, s, op.current);
+        check_finite(|| self.name(), s, fj)
     }
 }

@@ -531,6 +531,7 @@ mod tests {
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)]
 mod solver_tests {
     use super::*;
     use crate::bearing::finite::spec::groove_nodes;

@@ -324,6 +324,47 @@ fn mr_short_limit_equals_mr_bearing() {
     }
 }
 
+/// A scheduled coil current reaches the film: the force and Jacobian at an operating current
+/// equal, bit for bit, those of the same bearing built with that nominal current (yield zone,
+/// viscosity and pull of that current), for both cavitation models; a film tabulated at its
+/// nominal 0 A leaves its table at any other current; a non-finite current is refused.
+#[test]
+fn operating_current_reaches_the_film() {
+    let om = 300.0;
+    for cav in [Cavitation::Gumbel, Cavitation::Reynolds] {
+        let at = |current: f64, table: TableChoice| {
+            let mut spec = table2_mr(current);
+            spec.cavitation = cav;
+            spec.n_theta = 36;
+            spec.n_z = 8;
+            spec.table = table;
+            FiniteBearing::with_cache(&spec, &Cache::Off).unwrap()
+        };
+        let (nominal, other) = (at(1.0, TableChoice::Off), at(0.4, TableChoice::Off));
+        assert!(nominal.is_current_driven() && nominal.nominal_current() == 1.0);
+        let tabulated = at(0.0, TableChoice::Table(TableSpec { eccentricity_points: 12, angle_points: 16, max_eccentricity: 0.9 }));
+        assert!(tabulated.table().is_some());
+        for s in sample_states(nominal.spec.clearance, om) {
+            let op = |current| Operating { speed: om, current };
+            let want = other.force_jacobian(&s, om).unwrap();
+            assert_eq!(nominal.force_jacobian_at(&s, op(0.4)).unwrap(), want);
+            assert_eq!(nominal.force_jacobian_at(&s, op(1.0)).unwrap(), nominal.force_jacobian(&s, om).unwrap());
+            assert!(rel(want.force, nominal.force(&s, om).unwrap()) > 0.05, "{cav:?}: the current changes the force");
+            // the table holds 0 A only
+            assert_eq!(tabulated.force_jacobian_at(&s, op(0.0)).unwrap(), tabulated.force_jacobian(&s, om).unwrap());
+            assert_eq!(tabulated.force_jacobian_at(&s, op(1.0)).unwrap(), nominal.force_jacobian(&s, om).unwrap());
+        }
+        let s = st(0.3 * nominal.spec.clearance, 0.0, 0.0, 0.0);
+        for bad in [f64::NAN, f64::INFINITY] {
+            let r = nominal.force_jacobian_at(&s, Operating { speed: om, current: bad });
+            assert!(matches!(r, Err(Error::InvalidModel { ref field, .. }) if field == "current"), "{r:?}");
+        }
+    }
+    // a Newtonian film has no coil
+    let plain = FiniteBearing::direct(&table1(36, 8, Cavitation::Gumbel)).unwrap();
+    assert!(!plain.is_current_driven() && plain.nominal_current() == 0.0);
+}
+
 #[test]
 fn groove_pressure_pushes_the_centred_journal_away() {
     let mut spec = table1(72, 24, Cavitation::Reynolds);
