@@ -479,6 +479,11 @@ pub fn continuation(
         out.branches.push(branch);
         for l in located {
             let sp = describe(&l, index, &scale, ps, bkind, family);
+            if out.special_points.iter().any(|o| same_point(o, &sp, opts.refine_rtol)) {
+                // met again (a branch revisiting it, or a crossing seen from both sides of a
+                // retried step): listed and switched from once
+                continue;
+            }
             let id = out.special_points.len();
             let switchable = opts.switch
                 && l.refined
@@ -566,6 +571,17 @@ fn shoot_start(family: &Family<'_>, p: f64, revolutions: usize, steps: usize, nm
     guess.extend(&fs.v);
     guess.resize(map.dim(), 0.0);
     shoot(&mut map, &period, &guess, &sopts).map(|o| o.x0).map_err(|e| Error::NoConvergence(format!("the first orbit: shooting failed from the guess and from a transient of {periods} periods: {e}")))
+}
+
+/// The same bifurcation point: its kind, its parameter to the located accuracy (within 1e3
+/// times `rtol`, relative) and its state to 1e-6 of the state's size.
+fn same_point(a: &SpecialPoint, b: &SpecialPoint, rtol: f64) -> bool {
+    let p_tol = 1e3 * rtol * a.parameter.abs().max(b.parameter.abs()).max(1e-300);
+    if a.kind != b.kind || (a.parameter - b.parameter).abs() > p_tol || a.state.len() != b.state.len() {
+        return false;
+    }
+    let size = a.state.iter().chain(&b.state).fold(0.0f64, |m, v| m.max(v.abs()));
+    a.state.iter().zip(&b.state).all(|(x, y)| (x - y).abs() <= 1e-6 * size)
 }
 
 fn describe(l: &Located, branch: usize, scale: &[f64], p_scale: f64, kind: BranchKind, family: &Family<'_>) -> SpecialPoint {

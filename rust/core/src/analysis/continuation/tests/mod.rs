@@ -1,2 +1,3 @@
+mod dedup;
 mod duffing;
 mod whirl;
