@@ -1,3 +1,4 @@
+mod alpha;
 mod dedup;
 mod duffing;
 mod whirl;
