@@ -383,8 +383,8 @@ unsafe fn gemm_cols_avx512<const R: usize, const C: usize, const ACC: bool>(
 /// C (+)= A X for a row-major C (m x k, leading dimension k), a column-major A (m x p, leading
 /// dimension m) and a row-major X (p x k, leading dimension ldx): the products of the tangent
 /// propagation on its row-major batch (each row one state component over all tangent columns).
-/// Dispatched at run time to an AVX-512 kernel (3 rows x 56 columns in registers, X rows
-/// loaded once per 3 rows of C), else to faer's matmul.
+/// Dispatched at run time to an AVX-512 kernel (3 rows x 64 columns in registers, X rows
+/// loaded once per 3 rows of C: a batch of 2n + 2 <= 64 columns in one pass), else to faer's matmul.
 pub(crate) fn gemm_rm<const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, x: &[f64], ldx: usize) {
     assert!(c.len() >= m * k && a.len() >= m * p && ldx >= k && (p == 0 || x.len() >= (p - 1) * ldx + k));
     if m == 0 || k == 0 {
@@ -424,7 +424,7 @@ unsafe fn gemm_rm_avx512<const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: 
     }
     let mut j0 = 0;
     while j0 < k {
-        let kc = (k - j0).min(56);
+        let kc = (k - j0).min(64);
         let nv = kc.div_ceil(8);
         let last = kc - 8 * (nv - 1);
         let mask: u8 = if last == 8 { 0xFF } else { ((1u16 << last) - 1) as u8 };
@@ -432,6 +432,7 @@ unsafe fn gemm_rm_avx512<const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: 
         while i0 < m {
             let r = (m - i0).min(3);
             match (r, nv) {
+                (3, 8) => block!(3, 8, i0, j0, mask),
                 (3, 7) => block!(3, 7, i0, j0, mask),
                 (3, 6) => block!(3, 6, i0, j0, mask),
                 (3, 5) => block!(3, 5, i0, j0, mask),
@@ -439,6 +440,7 @@ unsafe fn gemm_rm_avx512<const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: 
                 (3, 3) => block!(3, 3, i0, j0, mask),
                 (3, 2) => block!(3, 2, i0, j0, mask),
                 (3, _) => block!(3, 1, i0, j0, mask),
+                (2, 8) => block!(2, 8, i0, j0, mask),
                 (2, 7) => block!(2, 7, i0, j0, mask),
                 (2, 6) => block!(2, 6, i0, j0, mask),
                 (2, 5) => block!(2, 5, i0, j0, mask),
@@ -446,6 +448,7 @@ unsafe fn gemm_rm_avx512<const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: 
                 (2, 3) => block!(2, 3, i0, j0, mask),
                 (2, 2) => block!(2, 2, i0, j0, mask),
                 (2, _) => block!(2, 1, i0, j0, mask),
+                (_, 8) => block!(1, 8, i0, j0, mask),
                 (_, 7) => block!(1, 7, i0, j0, mask),
                 (_, 6) => block!(1, 6, i0, j0, mask),
                 (_, 5) => block!(1, 5, i0, j0, mask),
@@ -484,16 +487,18 @@ unsafe fn gemm_rm_block<const R: usize, const V: usize, const ACC: bool>(
     unsafe {
         let mut acc = [[_mm512_setzero_pd(); V]; R];
         for q in 0..p {
-            let xr = x.as_ptr().add(q * ldx + j0);
-            let mut xv = [_mm512_setzero_pd(); V];
-            for v in 0..V {
-                xv[v] = _mm512_maskz_loadu_pd(if v + 1 == V { mask } else { 0xFF }, xr.add(8 * v));
-            }
+            // R broadcasts, then one X vector at a time: R V accumulators + R + 1 registers
+            // (28 of the 32 for 3 x 8)
             let ac = a.as_ptr().add(q * m + i0);
+            let mut av = [_mm512_setzero_pd(); R];
             for i in 0..R {
-                let av = _mm512_set1_pd(*ac.add(i));
-                for v in 0..V {
-                    acc[i][v] = _mm512_fmadd_pd(av, xv[v], acc[i][v]);
+                av[i] = _mm512_set1_pd(*ac.add(i));
+            }
+            let xr = x.as_ptr().add(q * ldx + j0);
+            for v in 0..V {
+                let xv = _mm512_maskz_loadu_pd(if v + 1 == V { mask } else { 0xFF }, xr.add(8 * v));
+                for i in 0..R {
+                    acc[i][v] = _mm512_fmadd_pd(av[i], xv, acc[i][v]);
                 }
             }
         }
@@ -623,7 +628,7 @@ mod tests {
     fn row_major_gemm_matches_the_triple_loop() {
         let mut seed = 11;
         for &m in &[1usize, 2, 3, 4, 7, 28, 29] {
-            for &k in &[1usize, 5, 8, 9, 56, 57, 63, 120] {
+            for &k in &[1usize, 5, 8, 9, 56, 57, 58, 63, 64, 65, 120] {
                 for &p in &[1usize, 8, 64] {
                     let ldx = k + 2;
                     let a: Vec<f64> = (0..m * p).map(|_| rnd(&mut seed)).collect();
