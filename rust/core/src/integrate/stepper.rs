@@ -299,6 +299,11 @@ impl<'a> Stepper<'a> {
         self.set_state(t0, phi0, &q, &v)
     }
 
+    /// Drop every factorization: the next steps factorize at their own step size and speed.
+    pub fn clear_factorizations(&mut self) {
+        self.levels.clear();
+    }
+
     /// Set the step size (s) of [`Stepper::step`].
     pub fn set_dt(&mut self, dt: f64) -> Result<()> {
         if !(dt.is_finite() && dt > 0.0) {
