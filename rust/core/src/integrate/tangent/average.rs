@@ -9,28 +9,35 @@ use crate::integrate::kernels::{gemm_rm, gemv_add, gemv_add_sparse};
 use crate::integrate::level::Level;
 use crate::integrate::stepper::Stepper;
 
-/// `K_hat^-1 f` for an explicit forcing derivative, added to `u`.
-fn add_forcing(u: &mut [f64], f: &ParamForce, lv: &Level, ext_rows: Option<&[usize]>, with_g: bool) {
+/// `K_hat^-1 (f_start + f_end)` for the explicit forcing derivatives at a step's start and end,
+/// added to `u` (`gv`: work space of at least n values).
+#[allow(clippy::too_many_arguments)]
+fn add_forcing(u: &mut [f64], start: &ParamForce, end: &ParamForce, lv: &Level, ext_rows: Option<&[usize]>, with_g: bool, gv: &mut [f64]) {
     let n = u.len();
-    for (kb, fu) in f.unbalance.iter().enumerate() {
-        gemv_add(u, &lv.hu[2 * kb * n..(2 * kb + 2) * n], fu);
-    }
-    if !f.external.is_empty() {
-        match ext_rows {
-            Some(rws) => {
-                let gr: Vec<f64> = rws.iter().map(|&r| f.external[r]).collect();
-                gemv_add(u, &lv.kinv, &gr);
+    for f in [start, end] {
+        for (kb, fu) in f.unbalance.iter().enumerate() {
+            gemv_add(u, &lv.hu[2 * kb * n..(2 * kb + 2) * n], fu);
+        }
+        if !f.external.is_empty() {
+            match ext_rows {
+                Some(rws) => {
+                    for (k, &r) in rws.iter().enumerate() {
+                        gv[k] = f.external[r];
+                    }
+                    gemv_add(u, &lv.kinv, &gv[..rws.len()]);
+                }
+                None => gemv_add_sparse(u, &lv.kinv, &f.external),
             }
-            None => gemv_add_sparse(u, &lv.kinv, &f.external),
         }
     }
-    if !f.v.is_empty() && with_g {
-        // the gyroscopic force -G v of d/dw (w G + C) v
-        let mut gv = vec![0.0; n];
-        gemv_add(&mut gv, &lv.y, &f.v);
-        for (ui, gi) in u.iter_mut().zip(&gv) {
-            *ui -= gi;
+    if with_g && !start.v.is_empty() && !end.v.is_empty() {
+        // the gyroscopic forces -G v of d/dw (w G + C) v at both ends, in one product
+        let vs = &mut gv[..n];
+        for ((s, a), b) in vs.iter_mut().zip(&start.v).zip(&end.v) {
+            *s = -(a + b);
         }
+        let vs: &[f64] = vs;
+        gemv_add(u, &lv.y, vs);
     }
 }
 
@@ -66,7 +73,9 @@ impl Stepper<'_> {
         let (x0, x1) = (&rec.x0[..], &rec.x1[..]);
         let ext_rows = self.ext_rows.as_deref();
         let with_g = !self.g_is_zero;
-        let TangentBatch { data, ql, df, x2, pm, params, pstart, .. } = batch;
+        let TangentBatch { data, ql, df, x2, pm, params, pstart, wk, .. } = batch;
+        let (u, rest) = wk.split_at_mut(n);
+        let (st, g) = rest.split_at_mut(2 * n);
         debug_assert_eq!(rows, 2 * n + nb);
         // the batch is row-major here: row r (a state component) over all columns
         let ts_col = params.iter().position(|p| *p == Parameter::TimeScale).map(|i| n_state + i);
@@ -75,22 +84,19 @@ impl Stepper<'_> {
         gemm_rm::<false>(ql, n, cols, &lv.eqv, 2 * n + nb, data, cols);
         // 2. the parameters: the explicit forcing at the start and the end of the step, and the
         //    coefficients' dependence on the step size
-        let mut u = vec![0.0; n];
         for (pi, p) in params.iter().enumerate() {
             let j = n_state + pi;
             u.iter_mut().for_each(|v| *v = 0.0);
-            add_forcing(&mut u, &pstart[pi], lv, ext_rows, with_g);
             let (_, end) = &ex.forcing[pi];
-            add_forcing(&mut u, end, lv, ext_rows, with_g);
+            add_forcing(u, &pstart[pi], end, lv, ext_rows, with_g, st);
             if *p == Parameter::TimeScale {
                 // K_hat^-1 (M s + D t) of d(a', v')/ds at a fixed end state
-                let mut st = vec![0.0; 2 * n];
                 for i in 0..n {
                     let dqi = x1[i] - x0[i];
                     st[i] = 2.0 * c.a0 * dqi - c.a2 * x0[n + i];
                     st[n + i] = c.a1 * dqi + c.a5 * x0[2 * n + i];
                 }
-                gemv_add(&mut u, &lv.md, &st);
+                gemv_add(u, &lv.md, st);
             }
             for (i, ui) in u.iter().enumerate() {
                 ql[i * cols + j] += ui;
@@ -122,10 +128,9 @@ impl Stepper<'_> {
                 }
             }
             gemm_rm::<false>(df, nb, cols, &pm[..2 * nb * nb], 2 * nb, x2, cols);
-            let mut g = vec![0.0; nb];
             for (j, fb) in &ex.bearings {
                 g.iter_mut().for_each(|v| *v = 0.0);
-                gemv_add(&mut g, &pm[2 * nb * nb..3 * nb * nb], fb);
+                gemv_add(g, &pm[2 * nb * nb..3 * nb * nb], fb);
                 for (k, gk) in g.iter().enumerate() {
                     df[k * cols + j] += gk;
                 }
@@ -151,7 +156,7 @@ impl Stepper<'_> {
         }
         // 5. the explicit forcing at this step's end starts the next one
         for (pi, (_, end)) in ex.forcing.iter().enumerate() {
-            pstart[pi] = end.clone();
+            pstart[pi].copy_from(end);
         }
         Ok(())
     }

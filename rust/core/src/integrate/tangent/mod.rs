@@ -120,6 +120,10 @@ pub struct TangentBatch {
     x2: Vec<f64>,
     /// [P1 | P2 | P3 | W | LU] (nb x nb each)
     pm: Vec<f64>,
+    /// the explicit terms of the last substep, kept for their allocations
+    explicit: Explicit,
+    /// per step: [u (n) | st (2n) | g (nb)]
+    wk: Vec<f64>,
 }
 
 /// The explicit derivative of the forcing with respect to a parameter at one time: per
@@ -130,6 +134,15 @@ struct ParamForce {
     unbalance: Vec<[f64; 2]>,
     external: Vec<f64>,
     v: Vec<f64>,
+}
+
+impl ParamForce {
+    /// Copy `other` into self, keeping the allocations.
+    fn copy_from(&mut self, other: &ParamForce) {
+        self.unbalance.clone_from(&other.unbalance);
+        self.external.clone_from(&other.external);
+        self.v.clone_from(&other.v);
+    }
 }
 
 impl TangentBatch {
@@ -291,12 +304,12 @@ impl<'a> Stepper<'a> {
         }
         let mut pstart = Vec::with_capacity(params.len());
         for (pi, p) in params.iter().enumerate() {
-            let f = self.forcing_derivative(*p, self.t, phi, w, 0.0);
-            pstart.push(ParamForce {
-                unbalance: f.unbalance.clone(),
-                external: f.external.clone(),
-                v: if *p == Parameter::Speed { self.x[n..2 * n].to_vec() } else { vec![] },
-            });
+            let mut f = ParamForce::default();
+            self.forcing_derivative(*p, self.t, phi, w, 0.0, &mut f);
+            if *p == Parameter::Speed {
+                f.v.extend_from_slice(&self.x[n..2 * n]);
+            }
+            pstart.push(f.clone());
             if *p == Parameter::Speed {
                 let j = n_state + pi;
                 for (un, fu) in asm.unbalances.iter().zip(&f.unbalance) {
@@ -358,6 +371,8 @@ impl<'a> Stepper<'a> {
             df: vec![0.0; self.bd.len() * cols],
             x2: vec![0.0; 2 * self.bd.len() * cols],
             pm: vec![0.0; 5 * self.bd.len() * self.bd.len()],
+            explicit: Explicit::default(),
+            wk: vec![0.0; 3 * n + nb],
         })
     }
 
@@ -414,31 +429,28 @@ impl<'a> Stepper<'a> {
     }
 
     /// The derivative of the unbalance and external forcing with respect to `p` at time t, angle
-    /// phi and speed w (constant), with phi = phi_0 + w tau (tau: time since the batch's start).
-    fn forcing_derivative(&mut self, p: Parameter, t: f64, phi: f64, w: f64, tau: f64) -> ForcingDerivative {
+    /// phi and speed w (constant), with phi = phi_0 + w tau (tau: time since the batch's start),
+    /// into `out` (its `unbalance` and `external`; `v` is emptied).
+    fn forcing_derivative(&mut self, p: Parameter, t: f64, phi: f64, w: f64, tau: f64, out: &mut ParamForce) {
         // d(phi)/dp and the direction (t, phi, w) of the external load's derivative
         let (dphi, dir) = match p {
             Parameter::Speed => (tau, [0.0, tau, 1.0]),
             Parameter::TimeScale => (tau * w, [tau, tau * w, 0.0]),
         };
         let dw = if p == Parameter::Speed { 1.0 } else { 0.0 };
-        let unbalance = self
-            .asm
-            .unbalances
-            .iter()
-            .map(|u| {
-                // F = me w^2 (cos, sin)(phi + phase)
-                let (s, c) = (phi + u.phase).sin_cos();
-                let (fw, fp) = (2.0 * u.me * w * dw, u.me * w * w * dphi);
-                [fw * c - fp * s, fw * s + fp * c]
-            })
-            .collect();
-        let mut external = Vec::new();
+        out.unbalance.clear();
+        out.unbalance.extend(self.asm.unbalances.iter().map(|u| {
+            // F = me w^2 (cos, sin)(phi + phase)
+            let (s, c) = (phi + u.phase).sin_cos();
+            let (fw, fp) = (2.0 * u.me * w * dw, u.me * w * w * dphi);
+            [fw * c - fp * s, fw * s + fp * c]
+        }));
+        out.external.clear();
+        out.v.clear();
         if let Some(ext) = self.external.as_mut() {
-            external = vec![0.0; self.n];
-            ext.add_derivative(t, phi, w, 0.0, dir, &mut external);
+            out.external.resize(self.n, 0.0);
+            ext.add_derivative(t, phi, w, 0.0, dir, &mut out.external);
         }
-        ForcingDerivative { unbalance, external }
     }
 
     /// The tangent of substep record `k` applied to `batch`.
@@ -451,15 +463,21 @@ impl<'a> Stepper<'a> {
 
     /// The tangent loops compiled for AVX2 + FMA where available (run-time dispatch, as the step).
     fn apply_record_dispatch(&mut self, rec: &SubstepRecord, batch: &mut TangentBatch) -> Result<()> {
-        let forcing = self.explicit_terms(rec, batch)?;
+        let mut forcing = std::mem::take(&mut batch.explicit);
+        let out = self.explicit_terms(rec, batch, &mut forcing).and_then(|()| self.apply_record_simd(rec, batch, &forcing));
+        batch.explicit = forcing;
+        out
+    }
+
+    fn apply_record_simd(&mut self, rec: &SubstepRecord, batch: &mut TangentBatch, forcing: &Explicit) -> Result<()> {
         #[cfg(target_arch = "x86_64")]
         {
             if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
                 // SAFETY: the CPU supports the enabled features (checked above).
-                return unsafe { self.apply_record_avx2(rec, batch, &forcing) };
+                return unsafe { self.apply_record_avx2(rec, batch, forcing) };
             }
         }
-        self.apply_record_impl(rec, batch, &forcing)
+        self.apply_record_impl(rec, batch, forcing)
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -478,45 +496,49 @@ impl<'a> Stepper<'a> {
     }
 
     /// The explicit derivatives of the step at a fixed end state for the parameter columns: the
-    /// forcing and, for the speed, the bearings (a central difference of the laws).
-    fn explicit_terms(&mut self, rec: &SubstepRecord, batch: &TangentBatch) -> Result<Explicit> {
+    /// forcing and, for the speed, the bearings (a central difference of the laws), into `out`
+    /// (its vectors reused).
+    fn explicit_terms(&mut self, rec: &SubstepRecord, batch: &TangentBatch, out: &mut Explicit) -> Result<()> {
         let nb = self.bd.len();
         let (phi, w, _) = self.clock.eval(rec.t_to);
         let tau = rec.t_to - batch.t_start;
-        let mut out = Explicit { forcing: Vec::with_capacity(batch.params.len()), bearings: Vec::new() };
+        let np = batch.params.len();
+        out.forcing.resize_with(np, Default::default);
+        let n_speed = batch.params.iter().filter(|p| **p == Parameter::Speed).count();
+        out.bearings.resize_with(n_speed, Default::default);
+        let mut kb_out = 0;
         for (pi, &p) in batch.params.iter().enumerate() {
             let j = batch.n_state + pi;
-            let f = self.forcing_derivative(p, rec.t_to, phi, w, tau);
-            let v = if p == Parameter::Speed { rec.x1[self.n..2 * self.n].to_vec() } else { vec![] };
-            out.forcing.push((j, ParamForce { unbalance: f.unbalance, external: f.external, v }));
+            let (col, f) = &mut out.forcing[pi];
+            *col = j;
+            self.forcing_derivative(p, rec.t_to, phi, w, tau, f);
             if p == Parameter::Speed {
-                let mut fb = vec![0.0; nb];
+                f.v.extend_from_slice(&rec.x1[self.n..2 * self.n]);
+                let (col, fb) = &mut out.bearings[kb_out];
+                kb_out += 1;
+                *col = j;
+                fb.clear();
+                fb.resize(nb, 0.0);
                 for (kb, b) in self.asm.bearings.iter().enumerate() {
                     let s = self.journal(b.dof_x, b.dof_y, &rec.x1);
                     let d = bearing_speed_derivative(self, kb, &s, w, rec.t_to)?;
                     fb[2 * kb] = d[0];
                     fb[2 * kb + 1] = d[1];
                 }
-                out.bearings.push((j, fb));
             }
         }
-        Ok(out)
+        Ok(())
     }
 
 }
 
 /// The explicit end-of-step terms of the parameter columns (column index, value).
+#[derive(Debug, Clone, Default)]
 struct Explicit {
     forcing: Vec<(usize, ParamForce)>,
     bearings: Vec<(usize, Vec<f64>)>,
 }
 
-/// A forcing derivative: per unbalance (x, y), and the external load (all DOFs; empty without
-/// one).
-struct ForcingDerivative {
-    unbalance: Vec<[f64; 2]>,
-    external: Vec<f64>,
-}
 
 /// dF/dw of bearing `k` at journal state `s`, by a central difference of the law in the speed
 /// (relative step 1e-5; the laws are smooth in the speed).
