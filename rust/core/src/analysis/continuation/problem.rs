@@ -336,6 +336,8 @@ pub struct PeriodicProblem<'f, 'a> {
     /// scaled phase row and reference state (autonomous)
     row: Vec<f64>,
     x_ref: Vec<f64>,
+    /// the period map of a speed family, kept from one evaluation to the next
+    cached: Option<PeriodMap<'a>>,
 }
 
 impl<'f, 'a> PeriodicProblem<'f, 'a> {
@@ -360,7 +362,7 @@ impl<'f, 'a> PeriodicProblem<'f, 'a> {
         if autonomous {
             scale.push(period0);
         }
-        Ok(PeriodicProblem { family, revolutions, autonomous, steps, newmark, dim_x, scale, p_scale, row: vec![], x_ref: vec![] })
+        Ok(PeriodicProblem { family, revolutions, autonomous, steps, newmark, dim_x, scale, p_scale, row: vec![], x_ref: vec![], cached: None })
     }
 
     fn forced_period(&self, p: f64) -> f64 {
@@ -389,6 +391,23 @@ impl<'f, 'a> PeriodicProblem<'f, 'a> {
         self.family.map(asm, p, self.steps, &self.newmark)
     }
 
+    /// Run `f` on the period map at p: for a speed family one map kept across evaluations (set
+    /// to the speed), else a map of the model built at p.
+    fn with_map<T>(&mut self, p: f64, f: impl FnOnce(&mut PeriodMap<'_>) -> Result<T>) -> Result<T> {
+        let family = self.family;
+        if let Parameter::Speed = family.parameter {
+            let map = match &mut self.cached {
+                Some(m) => m,
+                empty => empty.insert(family.map(family.base, p, self.steps, &self.newmark)?),
+            };
+            map.set_speed(family.speed_at(p))?;
+            return f(map);
+        }
+        let asm = family.model_at(p)?;
+        let mut map = self.map(&asm, p)?;
+        f(&mut map)
+    }
+
     /// Set the phase reference explicitly (the start of a branch from a Hopf point).
     pub fn set_phase_reference(&mut self, x: &[f64], period: f64, p: f64) -> Result<()> {
         let asm = self.family.model_at(p)?;
@@ -413,15 +432,13 @@ impl Problem for PeriodicProblem<'_, '_> {
         let n = self.dim_x;
         let x = &u[..n];
         let period = self.period(u, p);
-        let asm = self.family.model_at(p)?;
-        let mut map = self.map(&asm, p)?;
         let params: Vec<MapParameter> = match (self.autonomous, self.family.is_speed()) {
             (false, true) => vec![MapParameter::ForcedSpeed],
             (false, false) => vec![],
             (true, true) => vec![MapParameter::Period, MapParameter::Speed],
             (true, false) => vec![MapParameter::Period],
         };
-        let tan = map.eval_tangent(x, period, &params)?;
+        let tan = self.with_map(p, |map| map.eval_tangent(x, period, &params))?;
         let dpdp: Vec<f64> = if self.family.is_speed() {
             tan.derivatives.last().expect("speed column").clone()
         } else {
@@ -479,8 +496,8 @@ impl Problem for PeriodicProblem<'_, '_> {
 
     fn measures(&mut self, u: &[f64], p: f64, observe: &[(usize, usize)]) -> Result<Vec<[f64; 5]>> {
         let period = self.period(u, p);
-        let asm = self.family.model_at(p)?;
-        let tr = self.map(&asm, p)?.trajectory(&u[..self.dim_x], period)?;
+        let x = &u[..self.dim_x];
+        let tr = self.with_map(p, |map| map.trajectory(x, period))?;
         let k = tr.time.len() - 1;
         Ok(observe
             .iter()

@@ -129,6 +129,22 @@ impl<'a> PeriodMap<'a> {
         self.external
     }
 
+    /// Run the map at another constant `speed` (rad/s), keeping the stepper (its work space and
+    /// the factorizations, rebuilt only where they depend on the speed).
+    pub fn set_speed(&mut self, speed: f64) -> Result<()> {
+        if !speed.is_finite() {
+            return Err(Error::invalid("speed", speed, "must be finite"));
+        }
+        if speed != self.speed {
+            self.st.start(&SpeedProfile::Constant(speed), &InitialState::Rest, 1.0)?;
+            // exact at the new speed also for evaluations without tangents (the refactorization
+            // policy would accept a nearby speed)
+            self.st.clear_factorizations();
+            self.speed = speed;
+        }
+        Ok(())
+    }
+
     /// Start the period at time `t0` (s) with the shaft at angle `phi0` (rad).
     pub fn with_start(mut self, t0: f64, phi0: f64) -> Self {
         self.t0 = t0;
