@@ -5,6 +5,9 @@
 //!   monodromy and the speed column, the bordered solve);
 //! * one continuation step: predictor, corrector to convergence, tangent and multipliers;
 //! * the whole branch over 100-1000 rad/s (printed once: points, special points, time).
+//!
+//! With `MRROTOR_CORRECTOR_ITERATIONS=k` it runs k corrector iterations after the branch and
+//! exits (for instruction and cycle counts).
 
 use std::time::{Duration, Instant};
 
@@ -49,6 +52,17 @@ fn bench(c: &mut Criterion) {
     let ds = b.points[k + 1].step;
     let pred: Vec<f64> = w.iter().zip(&t).map(|(a, b)| a + ds * b).collect();
     let cv: f64 = t.iter().zip(&pred).map(|(a, b)| a * b).sum();
+    // a fixed number of corrector iterations and no timing, for counting instructions and
+    // cycles (`perf stat -e instructions:u,cycles:u`, `valgrind --tool=callgrind`) on a busy
+    // machine
+    if let Some(k) = std::env::var("MRROTOR_CORRECTOR_ITERATIONS").ok().and_then(|v| v.parse::<usize>().ok()) {
+        let t0 = Instant::now();
+        for _ in 0..k {
+            std::hint::black_box(eng.linearize(&pred).unwrap().r[0]);
+        }
+        eprintln!("{k} corrector iterations in {:.3} s", t0.elapsed().as_secs_f64());
+        std::process::exit(0);
+    }
     let mut group = c.benchmark_group("continuation");
     group.sample_size(20);
     group.measurement_time(Duration::from_secs(6));
