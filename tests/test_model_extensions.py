@@ -193,6 +193,18 @@ def test_support_validation_and_a_film_on_a_support():
     rel = np.hypot(ds.x[0] - ds.support_x[0], ds.y[0] - ds.support_y[0]) / 1e-4
     assert ds.eccentricity_ratio.values[0] == pytest.approx(float(rel), rel=1e-12)
     assert r.modal(300.0).frequency_hz.size > 0
+    # the sparse path (large models) puts the film on the support as the dense one does
+    dense, sparse = (
+        mr.linear.linearized_matrices(r, 300.0),
+        mr.linear.linearized_matrices(r, 300.0, sparse=True),
+    )
+    for name in "MCGK":
+        np.testing.assert_allclose(
+            sparse[name].toarray(), dense[name], rtol=0, atol=1e-12 * np.abs(dense[name]).max()
+        )
+    f_dense = r.modal(300.0, method="dense").frequency_hz[:3]
+    f_sparse = r.modal(300.0, method="sparse", n_modes=3).frequency_hz[:3]
+    np.testing.assert_allclose(f_sparse, f_dense, rtol=1e-8)
     # the time integration runs the film on the support too: from the equilibrium at rest
     # (no unbalance) the journal stays there
     q0 = r.static_equilibrium(300.0)

@@ -5,6 +5,7 @@ use faer::Mat;
 use super::{beam, disk};
 use crate::bearing::{self, Bearing};
 use crate::error::{Error, Result};
+use crate::linalg::SparseMatrix;
 use crate::model::{BearingSpec, RigidCoupling, RotorSpec};
 
 /// An unbalance at a node: F = me (speed^2 cos(phi + phase) + accel sin(phi + phase), ...).
@@ -82,7 +83,8 @@ pub struct CouplingLoad {
     pub node_b: usize,
 }
 
-/// The assembled rotor. Matrices are dense (rotor models are small: tens to a few hundred DOFs).
+/// The assembled rotor. The global matrices are sparse (a shaft line is banded; a few thousand
+/// DOFs take a few MB); `to_dense()` gives dense copies for small models.
 #[derive(Debug)]
 pub struct Assembled {
     pub spec: RotorSpec,
@@ -90,12 +92,12 @@ pub struct Assembled {
     /// Base global DOF index of every node (x, y, rx, ry follow). The two flange nodes of a
     /// coupling share their DOFs.
     pub node_dof: Vec<usize>,
-    pub m: Mat<f64>,
-    pub g: Mat<f64>,
+    pub m: SparseMatrix,
+    pub g: SparseMatrix,
     /// Structural stiffness plus linear-bearing stiffness.
-    pub k: Mat<f64>,
+    pub k: SparseMatrix,
     /// damping_beta * structural stiffness plus linear-bearing damping.
-    pub c: Mat<f64>,
+    pub c: SparseMatrix,
     /// Gravity load W (N), along -y on translational DOFs.
     pub gravity: Vec<f64>,
     pub unbalances: Vec<Unbalance>,
@@ -152,7 +154,7 @@ impl Assembled {
 
     /// K and C with the speed-dependent (tabulated) bearings at `speed` (rad/s) added; the
     /// film bearings are not included (see the linearization of the static equilibrium).
-    pub fn matrices_at(&self, speed: f64) -> (Mat<f64>, Mat<f64>) {
+    pub fn matrices_at(&self, speed: f64) -> (SparseMatrix, SparseMatrix) {
         let (mut k, mut c) = (self.k.clone(), self.c.clone());
         for b in &self.bearings {
             if let Some(j) = b.law.linear_coefficients(speed) {
@@ -171,7 +173,7 @@ impl Assembled {
 
 /// Add a 2 x 2 coefficient matrix `a` (force on the journal `-a q`) linking the journal DOFs
 /// to ground, or to a support: then on the relative motion, `[a -a; -a a]`.
-pub fn add_link(dst: &mut Mat<f64>, dx: usize, dy: usize, support: Option<(usize, usize)>, a: [[f64; 2]; 2]) {
+pub fn add_link<A: std::ops::IndexMut<(usize, usize), Output = f64>>(dst: &mut A, dx: usize, dy: usize, support: Option<(usize, usize)>, a: [[f64; 2]; 2]) {
     let mut d = vec![(dx, 1.0), (dy, 1.0)];
     if let Some((sx, sy)) = support {
         d.extend([(sx, -1.0), (sy, -1.0)]);
@@ -195,7 +197,7 @@ pub fn node_dofs(spec: &RotorSpec) -> (Vec<usize>, usize) {
     (t.node_dof, t.n_dof)
 }
 
-fn add_element<const N: usize>(dst: &mut Mat<f64>, src: &nalgebra::SMatrix<f64, N, N>, dofs: &[usize; N], scale: f64) {
+fn add_element<const N: usize>(dst: &mut SparseMatrix, src: &nalgebra::SMatrix<f64, N, N>, dofs: &[usize; N], scale: f64) {
     for i in 0..N {
         for j in 0..N {
             dst[(dofs[i], dofs[j])] += scale * src[(i, j)];
@@ -228,9 +230,9 @@ pub fn assemble(spec: &RotorSpec) -> Result<Assembled> {
     let (node_dof, n, first) = (top.node_dof.clone(), top.n_dof, top.shaft_first_nodes.clone());
     let support_dof: Vec<(usize, usize)> = top.support_dof.iter().map(|&b| (b, b + 1)).collect();
 
-    let mut m = Mat::<f64>::zeros(n, n);
-    let mut g = Mat::<f64>::zeros(n, n);
-    let mut k = Mat::<f64>::zeros(n, n);
+    let mut m = SparseMatrix::zeros(n, n);
+    let mut g = SparseMatrix::zeros(n, n);
+    let mut k = SparseMatrix::zeros(n, n);
     for (si, s) in spec.shafts.iter().enumerate() {
         for (ei, span) in s.spans().iter().enumerate() {
             let dofs = element_dofs(&node_dof, first[si] + ei);
@@ -269,12 +271,7 @@ pub fn assemble(spec: &RotorSpec) -> Result<Assembled> {
         m[(sy, sy)] += my;
     }
 
-    let mut c = Mat::<f64>::zeros(n, n);
-    for i in 0..n {
-        for j in 0..n {
-            c[(i, j)] = spec.damping_beta * k[(i, j)];
-        }
-    }
+    let mut c = k.map(|_, _, v| spec.damping_beta * v);
 
     // Coupling loads use the structural matrices only (bearings are not part of the elements).
     let mut couplings = Vec::with_capacity(spec.couplings.len());
@@ -308,9 +305,13 @@ pub fn assemble(spec: &RotorSpec) -> Result<Assembled> {
     // W = M g_vec, g_vec = -gravity on every y DOF (gravity acts along -y).
     let mut gravity = vec![0.0; n];
     if spec.gravity != 0.0 {
-        let ys = top.y_dofs();
+        let mut is_y = vec![false; n];
+        for j in top.y_dofs() {
+            is_y[j] = true;
+        }
         for (i, w) in gravity.iter_mut().enumerate() {
-            let s: f64 = ys.iter().map(|&j| m[(i, j)]).sum();
+            // Sum over the y DOFs (shaft nodes and support masses) of row i.
+            let s: f64 = m.row(i).iter().filter(|&&(j, _)| is_y[j]).map(|&(_, v)| v).sum();
             *w = -spec.gravity * s;
         }
     }
@@ -348,13 +349,13 @@ pub fn assemble(spec: &RotorSpec) -> Result<Assembled> {
 
 /// With bearing mass coefficients the mass matrix could lose its definiteness (a large negative
 /// added mass): refused, naming the bearings that carry mass coefficients.
-fn check_mass_matrix(spec: &RotorSpec, m: &Mat<f64>) -> Result<()> {
+fn check_mass_matrix(spec: &RotorSpec, m: &SparseMatrix) -> Result<()> {
     let with_mass: Vec<usize> = spec.bearings.iter().enumerate().filter(|(_, b)| b.masses().iter().any(|v| *v != 0.0)).map(|(i, _)| i).collect();
     if with_mass.is_empty() {
         return Ok(());
     }
     let n = m.nrows();
-    let sym = Mat::from_fn(n, n, |i, j| 0.5 * (m[(i, j)] + m[(j, i)]));
+    let sym = Mat::from_fn(n, n, |i, j| 0.5 * (m.get(i, j) + m.get(j, i)));
     if sym.llt(faer::Side::Lower).is_ok() {
         return Ok(());
     }
@@ -399,7 +400,11 @@ mod tests {
         BearingSpec::Linear(LinearBearing { node, kxx: k, kyy: k, ..Default::default() })
     }
 
-    fn na(a: &Mat<f64>) -> DMatrix<f64> {
+    fn na(a: &SparseMatrix) -> DMatrix<f64> {
+        DMatrix::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)])
+    }
+
+    fn nad(a: &Mat<f64>) -> DMatrix<f64> {
         DMatrix::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)])
     }
 
@@ -772,7 +777,7 @@ mod tests {
         let cl = &a.couplings[0];
         let (d, v, acc) = crate::misalignment::offset(&cl.coupling, phi, w, al);
         let (d, v, acc) = (DVector::from_row_slice(&d), DVector::from_row_slice(&v), DVector::from_row_slice(&acc));
-        let want = -(na(&cl.k_b) * &d + (na(&cl.c_b) + na(&cl.g_b) * w) * &v + na(&cl.m_b) * &acc);
+        let want = -(nad(&cl.k_b) * &d + (nad(&cl.c_b) + nad(&cl.g_b) * w) * &v + nad(&cl.m_b) * &acc);
         let fmax = want.amax();
         for i in 0..a.n_dof {
             assert!((f[i] - want[i]).abs() <= 1e-12 * fmax, "row {i}");
@@ -783,7 +788,7 @@ mod tests {
         let b = assemble(&s2).unwrap();
         let mut g = vec![0.0; b.n_dof];
         crate::misalignment::coupling_loads(&b, phi, w, al, &mut g);
-        let kd = -(na(&cl.k_b) * &d);
+        let kd = -(nad(&cl.k_b) * &d);
         assert!(g.iter().zip(kd.iter()).all(|(x, y)| (x - y).abs() <= 1e-12 * fmax));
         assert!(f.iter().zip(&g).any(|(x, y)| (x - y).abs() > 1e-3 * fmax));
         // Rows outside the elements of shaft 1 next to the joint stay zero.

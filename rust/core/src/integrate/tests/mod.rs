@@ -3,3 +3,4 @@ mod newmark;
 mod supports;
 mod stepper;
 mod tangent;
+mod banded;
