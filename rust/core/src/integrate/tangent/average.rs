@@ -71,6 +71,12 @@ pub(super) fn add_forcing(u: &mut [f64], f: &ParamForce, lv: &Level, ext_rows: O
     }
 }
 
+/// Row `r` of a row-major matrix with `cols` columns.
+#[inline(always)]
+fn row(m: &[f64], r: usize, cols: usize) -> &[f64] {
+    &m[r * cols..(r + 1) * cols]
+}
+
 impl Stepper<'_> {
     /// The tangent of one substep on (dq, dv).
     #[allow(clippy::needless_range_loop)]
@@ -168,14 +174,24 @@ impl Stepper<'_> {
             }
             let (a1, a4) = (c.a1, c.a4);
             for (k, &d) in self.bd.iter().enumerate() {
-                x2[k * cols..(k + 1) * cols].copy_from_slice(&ql[d * cols..(d + 1) * cols]);
-                let (qd, vd) = (&data[d * cols..(d + 1) * cols], &data[(n + d) * cols..(n + d + 1) * cols]);
-                let xr = &mut x2[(nb + k) * cols..(nb + k + 1) * cols];
+                // rows of the bearing DOFs, relative to a support
+                let (ub, rest) = x2[k * cols..].split_at_mut(cols);
+                let xr = &mut rest[(nb - 1) * cols..nb * cols];
+                let (qd, vd) = (row(data, d, cols), row(data, n + d, cols));
+                ub.copy_from_slice(row(ql, d, cols));
                 for j in 0..cols {
                     xr[j] = -a1 * qd[j] - a4 * vd[j];
                 }
+                let rel = |x: &[f64], o: usize| x[o + d] - self.bs[k].map_or(0.0, |sd| x[o + sd]);
+                if let Some(sd) = self.bs[k] {
+                    let (qs, vs, us) = (row(data, sd, cols), row(data, n + sd, cols), row(ql, sd, cols));
+                    for j in 0..cols {
+                        ub[j] -= us[j];
+                        xr[j] += a1 * qs[j] + a4 * vs[j];
+                    }
+                }
                 if let Some(j) = ts_col {
-                    xr[j] += -c.a1 * (x1[d] - x0[d]) - c.a5 * x0[2 * n + d];
+                    xr[j] += -c.a1 * (rel(x1, 0) - rel(x0, 0)) - c.a5 * rel(x0, 2 * n);
                 }
             }
             gemm_rm::<false>(df, nb, cols, &pm[..2 * nb * nb], 2 * nb, x2, cols);

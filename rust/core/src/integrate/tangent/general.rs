@@ -80,13 +80,14 @@ impl Stepper<'_> {
             for j in 0..cols {
                 let col = &data[j * rows..(j + 1) * rows];
                 let xj = &mut x2[2 * nb * j..2 * nb * (j + 1)];
+                let u = &ql[j * n..(j + 1) * n];
                 for (k, &d) in self.bd.iter().enumerate() {
-                    xj[k] = ql[j * n + d];
-                    xj[nb + k] = -c.a1 * col[d] - c.a4 * col[n + d] - c.a5 * col[2 * n + d];
-                }
-                if timescale(j) {
-                    for (k, &d) in self.bd.iter().enumerate() {
-                        xj[nb + k] += -c.a1 * (x1[d] - x0[d]) - c.a5 * x0[2 * n + d];
+                    // the bearing DOFs relative to a support
+                    let rel = |x: &[f64], o: usize| x[o + d] - self.bs[k].map_or(0.0, |sd| x[o + sd]);
+                    xj[k] = rel(u, 0);
+                    xj[nb + k] = -c.a1 * rel(col, 0) - c.a4 * rel(col, n) - c.a5 * rel(col, 2 * n);
+                    if timescale(j) {
+                        xj[nb + k] += -c.a1 * (rel(x1, 0) - rel(x0, 0)) - c.a5 * rel(x0, 2 * n);
                     }
                 }
             }

@@ -65,6 +65,7 @@ use faer::{Mat, MatRef};
 
 use super::stepper::Stepper;
 use crate::bearing::JournalState;
+use crate::fe::NonlinearBearing;
 use crate::error::{Error, Result};
 
 /// A parameter whose derivative a [`TangentBatch`] carries.
@@ -239,9 +240,6 @@ impl<'a> Stepper<'a> {
         if !self.clock.is_constant() {
             return Err(Error::invalid("profile", "varying speed", "tangents need a constant speed profile"));
         }
-        if let Some(b) = self.asm.bearings.iter().find(|b| b.support.is_some()) {
-            return Err(Error::invalid("support", b.law.name(), "step tangents of a bearing on a support mass are not implemented"));
-        }
         let (n, dim) = (self.n, self.map_dim());
         if seed.nrows() != dim {
             return Err(Error::invalid("seed", seed.nrows(), format!("the map's state has {dim} rows")));
@@ -267,7 +265,7 @@ impl<'a> Stepper<'a> {
         let mut rhs = Mat::<f64>::zeros(n, cols);
         let mut jac = Vec::with_capacity(asm.bearings.len());
         for (i, b) in asm.bearings.iter().enumerate() {
-            let s = self.journal(b.dof_x, b.dof_y, &self.x);
+            let s = self.journal(b, &self.x);
             let op = crate::bearing::Operating { speed: w, current: self.cur[i] };
             jac.push(b.law.force_jacobian_at(&s, op).map_err(|e| Error::Simulation { time: self.t, reason: format!("tangent at {}: {e}", b.law.name()) })?.jac);
         }
@@ -281,11 +279,10 @@ impl<'a> Stepper<'a> {
                 asm.g.mul_add(&mut r, -w, dv);
             }
             for (b, jb) in asm.bearings.iter().zip(&jac) {
-                let d = [dq[b.dof_x], dq[b.dof_y], dv[b.dof_x], dv[b.dof_y]];
-                for k in 0..2 {
-                    let dof = if k == 0 { b.dof_x } else { b.dof_y };
-                    r[dof] += jb[k][0] * d[0] + jb[k][1] * d[1] + jb[k][2] * d[2] + jb[k][3] * d[3];
-                }
+                let ((qx, qy), (vx, vy)) = (relative(dq, b), relative(dv, b));
+                let d = [qx, qy, vx, vy];
+                let f = [0, 1].map(|k| jb[k][0] * d[0] + jb[k][1] * d[1] + jb[k][2] * d[2] + jb[k][3] * d[3]);
+                apply_force(&mut r, b, f);
             }
             for (i, ri) in r.into_iter().enumerate() {
                 rhs[(i, j)] = ri;
@@ -296,7 +293,8 @@ impl<'a> Stepper<'a> {
         for j in 0..n_state {
             let col = &data[j * rows..j * rows + 2 * n];
             for (k, (b, jb)) in asm.bearings.iter().zip(&jac).enumerate() {
-                let d = [col[b.dof_x], col[b.dof_y], col[n + b.dof_x], col[n + b.dof_y]];
+                let ((qx, qy), (vx, vy)) = (relative(&col[..n], b), relative(&col[n..], b));
+                let d = [qx, qy, vx, vy];
                 for r in 0..2 {
                     fprev[j * nb + 2 * k + r] = jb[r][0] * d[0] + jb[r][1] * d[1] + jb[r][2] * d[2] + jb[r][3] * d[3];
                 }
@@ -320,10 +318,14 @@ impl<'a> Stepper<'a> {
                     rhs[(i, j)] += fi;
                 }
                 for (k, b) in asm.bearings.iter().enumerate() {
-                    let s = self.journal(b.dof_x, b.dof_y, &self.x);
+                    let s = self.journal(b, &self.x);
                     let d = bearing_speed_derivative(self, k, &s, w, self.t)?;
                     rhs[(b.dof_x, j)] += d[0];
                     rhs[(b.dof_y, j)] += d[1];
+                    if let Some((sx, sy)) = b.support {
+                        rhs[(sx, j)] -= d[0];
+                        rhs[(sy, j)] -= d[1];
+                    }
                     fprev[j * nb + 2 * k] = d[0];
                     fprev[j * nb + 2 * k + 1] = d[1];
                 }
@@ -424,9 +426,14 @@ impl<'a> Stepper<'a> {
         self.n_records += 1;
     }
 
-    fn journal(&self, dx: usize, dy: usize, x: &[f64]) -> JournalState {
+    /// The state of bearing `b`'s journal relative to its support (or the ground) in the
+    /// stepper's state layout `x` ([q | v | ...]).
+    fn journal(&self, b: &NonlinearBearing, x: &[f64]) -> JournalState {
         let n = self.n;
-        JournalState { x: x[dx], y: x[dy], vx: x[n + dx], vy: x[n + dy] }
+        let d = |q: &[f64]| relative(q, b);
+        let (qx, qy) = d(&x[..n]);
+        let (vx, vy) = d(&x[n..2 * n]);
+        JournalState { x: qx, y: qy, vx, vy }
     }
 
     /// The derivative of the unbalance and external forcing with respect to `p` at time t, angle
@@ -521,7 +528,7 @@ impl<'a> Stepper<'a> {
                 fb.clear();
                 fb.resize(nb, 0.0);
                 for (kb, b) in self.asm.bearings.iter().enumerate() {
-                    let s = self.journal(b.dof_x, b.dof_y, &rec.x1);
+                    let s = self.journal(b, &rec.x1);
                     let d = bearing_speed_derivative(self, kb, &s, w, rec.t_to)?;
                     fb[2 * kb] = d[0];
                     fb[2 * kb + 1] = d[1];
@@ -540,6 +547,27 @@ struct Explicit {
     bearings: Vec<(usize, Vec<f64>)>,
 }
 
+
+/// The (x, y) components of bearing `b`'s journal in the DOF vector `q`, relative to its
+/// support (or the ground).
+#[inline]
+pub(super) fn relative(q: &[f64], b: &NonlinearBearing) -> (f64, f64) {
+    match b.support {
+        Some((sx, sy)) => (q[b.dof_x] - q[sx], q[b.dof_y] - q[sy]),
+        None => (q[b.dof_x], q[b.dof_y]),
+    }
+}
+
+/// Add the film force `f` (N) of bearing `b` to the DOF vector `r`: on the journal, and the
+/// reaction on its support.
+fn apply_force(r: &mut [f64], b: &NonlinearBearing, f: [f64; 2]) {
+    r[b.dof_x] += f[0];
+    r[b.dof_y] += f[1];
+    if let Some((sx, sy)) = b.support {
+        r[sx] -= f[0];
+        r[sy] -= f[1];
+    }
+}
 
 /// dF/dw of bearing `k` at journal state `s`, by a central difference of the law in the speed
 /// (relative step 1e-5; the laws are smooth in the speed).

@@ -280,3 +280,14 @@ fn tangent_needs_a_constant_speed_and_a_matching_batch() {
 }
 
 
+
+#[test]
+fn tangent_with_bearings_on_support_masses_matches_central_differences() {
+    let asm = crate::analysis::periodic::tests::supports::rotor_on_supports();
+    let w = 300.0;
+    let h = 2.0 * std::f64::consts::PI / w / 128.0;
+    for (name, opts) in [("average acceleration", NewmarkOptions::default()), ("generalized alpha", NewmarkOptions { rho_inf: 0.8, ..Default::default() })] {
+        let (worst, _) = check_columns(&asm, &opts, w, h, 4);
+        eprintln!("bearings on support masses, {name}, 4 steps: worst relative column error {worst:e}");
+    }
+}
