@@ -1,4 +1,5 @@
 mod duffing;
 mod forced_linear;
 mod linearized;
+pub(crate) mod supports;
 pub(crate) mod whirl;
