@@ -2,6 +2,7 @@
 acts between journal and housing), against long transients by ``simulate``."""
 
 import numpy as np
+import pytest
 from test_continuation import CLEARANCE, rigid_rotor
 
 import mrrotor as mr
@@ -68,3 +69,21 @@ def test_supports_change_the_orbit():
     x_soft = float(soft.orbit.x.sel(node=1).max() - soft.orbit.x.sel(node=1).min())
     x_rigid = float(rigid.orbit.x.sel(node=1).max() - rigid.orbit.x.sel(node=1).min())
     assert abs(x_soft / x_rigid - 1) > 1e-3
+
+
+def test_equilibria_on_supports_lose_stability_at_the_linear_threshold():
+    # without unbalance: the equilibria, the film acting on the journal relative to its housing
+    r = on_supports(unbalance=0.0)
+    res = mr.continuation(r, "speed", 150.0, 1500.0, node=1, switch=False, progress=False)
+    b = res.branches[0]
+    assert b.attrs["kind"] == "equilibrium"
+    # every point is the static equilibrium (journal and housings, the housings sagging)
+    i = b.sizes["point"] // 2
+    q = r.linear_stability(float(b.parameter[i])).q
+    np.testing.assert_allclose(b.state.values[i], q, rtol=0, atol=1e-9 * CLEARANCE)
+    assert q[r.support_dof(0, "y")] < -1e-7
+    hopf = [s for s in res.special_points if s.kind == "hopf"]
+    assert hopf, res
+    # mrrotor.linear's modal analysis (support-aware linearized matrices, LAPACK)
+    threshold = r.stability_threshold((150.0, 1500.0), xtol=1e-10)
+    assert hopf[0].parameter == pytest.approx(threshold, rel=1e-6)

@@ -2,6 +2,7 @@
 //! orbits and their stability, responses post-processing.
 
 pub mod continuation;
+pub mod eigen;
 pub mod equilibrium;
 pub mod periodic;
 pub mod section;

@@ -26,6 +26,7 @@ use std::collections::VecDeque;
 use faer::linalg::solvers::Solve;
 use faer::{c64, Mat};
 
+use crate::analysis::eigen::balanced_eigen;
 use crate::analysis::equilibrium::{static_equilibrium, EquilibriumOptions};
 use crate::analysis::periodic::{shoot, Period, PeriodMap, PhaseCondition, ShootingOptions};
 use crate::error::{Error, Result};
@@ -364,7 +365,8 @@ pub fn continuation(
         return Err(Error::invalid_number("speed", family.speed, "must be finite (rad/s)"));
     }
     let model0 = family.model_at(start)?;
-    let forced = is_forced(&model0) || family.load.is_some();
+    // forced anywhere in the range: a forcing amplitude continued from 0 is forced beyond it
+    let forced = is_forced(&model0) || family.load.is_some() || (!family.is_speed() && is_forced(&*family.model_at(stop)?));
     let kind = match kind {
         Kind::Auto if forced => Kind::Periodic,
         Kind::Auto => Kind::Equilibrium,
@@ -373,8 +375,10 @@ pub fn continuation(
     if kind == Kind::Equilibrium && forced {
         return Err(Error::invalid("kind", "equilibrium", "the model has unbalance or coupling misalignment: no static equilibrium (continue its periodic orbits)"));
     }
-    if kind == Kind::Periodic && family.is_speed() && start * stop <= 0.0 {
-        return Err(Error::invalid("stop", crate::error::show(stop), "a periodic orbit needs a nonzero speed: the range must not contain 0"));
+    if family.is_speed() && start * stop <= 0.0 {
+        // no periodic orbit at rest, and the films carry no load there: an equilibrium branch
+        // would only creep towards the walls
+        return Err(Error::invalid("stop", crate::error::show(stop), "the speed range must not contain 0 rad/s (no orbit at rest, and the films carry no load there)"));
     }
     if kind == Kind::Periodic && !family.is_speed() && family.speed == 0.0 {
         return Err(Error::invalid_number("speed", 0.0, "a periodic orbit needs a nonzero speed"));
@@ -649,8 +653,7 @@ fn from_hopf(
 ) -> Result<Followed> {
     let asm = family.model_at(sp.parameter)?;
     let n = asm.n_dof;
-    let evd = origin.raw.eigen().map_err(|e| Error::NoConvergence(format!("eigenvectors at the Hopf point: {e:?}")))?;
-    let (s, uvec) = (evd.S(), evd.U());
+    let (s, uvec) = balanced_eigen(&origin.raw).map_err(|e| Error::NoConvergence(format!("eigenvectors at the Hopf point: {e}")))?;
     let j = (0..2 * n).min_by(|&a, &b| (s[a] - sp.critical).norm().total_cmp(&(s[b] - sp.critical).norm())).expect("non-empty");
     let lam = s[j];
     let u: Vec<c64> = (0..2 * n).map(|i| uvec[(i, j)]).collect();

@@ -7,6 +7,7 @@ use std::ops::Deref;
 
 use faer::{c64, Mat};
 
+use crate::analysis::eigen::balanced_eigenvalues;
 use crate::analysis::periodic::{Floquet, MapParameter, PeriodMap};
 use crate::bearing::JournalState;
 use crate::error::{Error, Result};
@@ -181,25 +182,36 @@ pub struct EquilibriumProblem<'f, 'a> {
     p_scale: f64,
 }
 
-/// Residual K q - W - P F_B(q) (N), its Jacobian K - P dF/dq P^T and the velocity Jacobian
-/// D = C + w G - P dF/dv P^T.
 /// (stiffness, damping) Jacobians of the static residual.
 type StaticJacobians = (Mat<f64>, Mat<f64>);
+
+/// Residual K q - W - P F_B(q) (N), its Jacobian K - P dF/dq P^T and the velocity Jacobian
+/// D = C + w G - P dF/dv P^T (P_B with the support's reaction for a bearing on a support).
 
 fn static_residual(asm: &Assembled, q: &[f64], speed: f64, want_jac: bool) -> Result<(Vec<f64>, Option<StaticJacobians>)> {
     let n = asm.n_dof;
     let mut r: Vec<f64> = (0..n).map(|i| (0..n).map(|j| asm.k[(i, j)] * q[j]).sum::<f64>() - asm.gravity[i]).collect();
     let mut jac = want_jac.then(|| (asm.k.to_dense(), Mat::from_fn(n, n, |i, j| asm.c[(i, j)] + speed * asm.g[(i, j)])));
+    let zero = vec![0.0; n];
     for b in &asm.bearings {
-        let s = JournalState { x: q[b.dof_x], y: q[b.dof_y], vx: 0.0, vy: 0.0 };
-        let fj = b.law.force_jacobian(&s, speed)?;
-        let d = [b.dof_x, b.dof_y];
-        for row in 0..2 {
-            r[d[row]] -= fj.force[row];
-            if let Some((k, c)) = jac.as_mut() {
-                for col in 0..2 {
-                    k[(d[row], d[col])] -= fj.jac[row][col];
-                    c[(d[row], d[col])] -= fj.jac[row][col + 2];
+        // the film acts on the journal relative to its support (or the ground) and pushes the
+        // support back
+        let s = b.relative(q, &zero);
+        let fj = b.law.force_jacobian(&JournalState { vx: 0.0, vy: 0.0, ..s }, speed)?;
+        let mut ends = vec![([b.dof_x, b.dof_y], 1.0)];
+        if let Some((sx, sy)) = b.support {
+            ends.push(([sx, sy], -1.0));
+        }
+        for &(rows, sr) in &ends {
+            for row in 0..2 {
+                r[rows[row]] -= sr * fj.force[row];
+                if let Some((k, c)) = jac.as_mut() {
+                    for &(cols, sc) in &ends {
+                        for col in 0..2 {
+                            k[(rows[row], cols[col])] -= sr * sc * fj.jac[row][col];
+                            c[(rows[row], cols[col])] -= sr * sc * fj.jac[row][col + 2];
+                        }
+                    }
                 }
             }
         }
@@ -299,7 +311,7 @@ impl Problem for EquilibriumProblem<'_, '_> {
     }
 
     fn spectrum(&self, lin: &Lin) -> Result<Spectrum> {
-        let mut values = balance(&lin.raw).0.eigenvalues().map_err(|e| Error::NoConvergence(format!("eigenvalues of the linearized system: {e:?}")))?;
+        let mut values = balanced_eigenvalues(&lin.raw)?;
         values.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
         let unstable = values.iter().filter(|z| z.re > 0.0).count();
         Ok(Spectrum { values, trivial: None, unstable, discrete: false })
@@ -522,54 +534,4 @@ impl Problem for PeriodicProblem<'_, '_> {
     fn state<'u>(&self, u: &'u [f64]) -> &'u [f64] {
         &u[..self.dim_x]
     }
-}
-
-/// Balancing of a square matrix (Parlett & Reinsch, Numer. Math. 13, 1969): `B = D^-1 A D` with
-/// D a diagonal of powers of 2 that equalizes the norms of every row and column, and D. The
-/// eigenvalues of B are those of A, computed far more accurately when A mixes very different
-/// scales (stiff structural modes beside the bearing modes of a first-order system).
-pub fn balance(a: &Mat<f64>) -> (Mat<f64>, Vec<f64>) {
-    let m = a.nrows();
-    let mut b = a.clone();
-    let mut d = vec![1.0; m];
-    for _ in 0..100 {
-        let mut done = true;
-        for i in 0..m {
-            let (mut c, mut r) = (0.0, 0.0);
-            for j in 0..m {
-                if j != i {
-                    c += b[(j, i)].abs();
-                    r += b[(i, j)].abs();
-                }
-            }
-            if c == 0.0 || r == 0.0 || !(c.is_finite() && r.is_finite()) {
-                continue;
-            }
-            let s = c + r;
-            let mut f = 1.0;
-            let (mut cc, mut rr) = (c, r);
-            while cc < rr / 2.0 {
-                cc *= 2.0;
-                rr /= 2.0;
-                f *= 2.0;
-            }
-            while cc >= rr * 2.0 {
-                cc /= 2.0;
-                rr *= 2.0;
-                f /= 2.0;
-            }
-            if (cc + rr) < 0.95 * s {
-                done = false;
-                d[i] *= f;
-                for j in 0..m {
-                    b[(i, j)] /= f;
-                    b[(j, i)] *= f;
-                }
-            }
-        }
-        if done {
-            break;
-        }
-    }
-    (b, d)
 }

@@ -72,8 +72,7 @@ impl Floquet {
             return Err(Error::invalid("monodromy", "non-finite", "every entry must be finite"));
         }
         // balanced first: the monodromy mixes displacement and velocity scales
-        let (balanced, _) = crate::analysis::continuation::problem::balance(&monodromy.to_owned());
-        let mut mu = balanced.eigenvalues().map_err(|e| Error::NoConvergence(format!("Floquet multipliers: eigenvalue iteration failed ({e:?})")))?;
+        let mut mu = crate::analysis::eigen::balanced_eigenvalues(&monodromy.to_owned()).map_err(|e| Error::NoConvergence(format!("Floquet multipliers: {e}")))?;
         let trivial = if autonomous {
             let (i, _) = mu
                 .iter()

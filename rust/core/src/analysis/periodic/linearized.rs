@@ -1,4 +1,5 @@
-//! Stability of the static equilibrium: the eigenvalues of the system linearized there,
+//! Stability of the static equilibrium: the eigenvalues of the system linearized there (from the
+//! balanced matrix, see [`crate::analysis::eigen`]),
 //!
 //! ```text
 //! A = [[0, I], [-M^-1 K_e, -M^-1 D_e]],   K_e = K - P_B dF/dq P_B^T,   D_e = C + w G - P_B dF/dv P_B^T
@@ -12,6 +13,7 @@
 use faer::linalg::solvers::Solve;
 use faer::{c64, Mat};
 
+use crate::analysis::eigen::balanced_eigen;
 use crate::analysis::equilibrium::{static_equilibrium, Equilibrium, EquilibriumOptions};
 use crate::error::{Error, Result};
 use crate::fe::Assembled;
@@ -27,7 +29,8 @@ pub struct LinearStability {
     pub a: Mat<f64>,
     /// Eigenvalues (1/s) by decreasing real part.
     pub eigenvalues: Vec<c64>,
-    /// The matching eigenvectors (columns, 2n rows: q then v).
+    /// The matching eigenvectors (columns of unit 2-norm, 2n rows: q then v), from the balanced
+    /// matrix ([`crate::analysis::eigen`]).
     pub eigenvectors: Mat<c64>,
 }
 
@@ -97,12 +100,21 @@ pub fn linear_stability(
     let (g, c) = (asm.g.to_dense(), asm.c.to_dense());
     let mut d = Mat::from_fn(n, n, |i, j| speed * g[(i, j)] + c[(i, j)]);
     for (b, lb) in asm.bearings.iter().zip(&equilibrium.bearings) {
-        let dofs = [b.dof_x, b.dof_y];
-        for r in 0..2 {
-            for c in 0..2 {
-                // LinearizedBearing: k = -dF/dq, c = -dF/dv
-                k[(dofs[r], dofs[c])] += lb.k[r][c];
-                d[(dofs[r], dofs[c])] += lb.c[r][c];
+        // LinearizedBearing: k = -dF/dq, c = -dF/dv of the relative motion; on a support the
+        // film pushes the support back: +-k on the four DOFs
+        let journal = [b.dof_x, b.dof_y];
+        let mut ends = vec![(journal, 1.0)];
+        if let Some((sx, sy)) = b.support {
+            ends.push(([sx, sy], -1.0));
+        }
+        for &(rows, sr) in &ends {
+            for &(cols, sc) in &ends {
+                for r in 0..2 {
+                    for c in 0..2 {
+                        k[(rows[r], cols[c])] += sr * sc * lb.k[r][c];
+                        d[(rows[r], cols[c])] += sr * sc * lb.c[r][c];
+                    }
+                }
             }
         }
     }
@@ -118,12 +130,10 @@ pub fn linear_stability(
     if (0..2 * n).any(|j| (0..2 * n).any(|i| !a[(i, j)].is_finite())) {
         return Err(Error::invalid("m", "singular", "the mass matrix must be invertible"));
     }
-    let evd = a.eigen().map_err(|e| Error::NoConvergence(format!("eigenvalues of the linearized system: {e:?}")))?;
-    let s = evd.S();
+    let (s, u) = balanced_eigen(&a).map_err(|e| Error::NoConvergence(format!("the linearized system: {e}")))?;
     let mut order: Vec<usize> = (0..2 * n).collect();
     order.sort_by(|&i, &j| s[j].re.total_cmp(&s[i].re).then(s[j].im.total_cmp(&s[i].im)));
     let eigenvalues = order.iter().map(|&i| s[i]).collect();
-    let u = evd.U();
     let eigenvectors = Mat::from_fn(2 * n, 2 * n, |i, j| u[(i, order[j])]);
     Ok(LinearStability { speed, equilibrium, a, eigenvalues, eigenvectors })
 }
