@@ -202,6 +202,55 @@ def test_bad_input_is_refused():
         mr.continuation(r, "speed", 100.0, 200.0, node=99, progress=False)
     with pytest.raises(mr.ModelError, match="speed"):
         mr.periodic_orbit(r, float("nan"))
+    # no orbit at rest, no film load there
+    with pytest.raises(mr.ModelError, match="must not contain 0"):
+        mr.continuation(r, "speed", -100.0, 100.0, progress=False)
+    # the end of a model-parameter range is checked before any work
+    with pytest.raises(ValueError, match="viscosity"):
+        mr.continuation(r, "bearings[0].viscosity", 0.1, -0.2, speed=300.0, progress=False)
+
+
+def test_forcing_continued_from_zero_gives_forced_orbits_from_the_equilibrium():
+    r = rigid_rotor()
+    res = mr.continuation(
+        r, "disks[0].unbalance", 0.0, 2e-5, speed=300.0, node=1, switch=False, progress=False
+    )
+    b = res.branches[0]
+    # forced orbits all along (not equilibria of the unforced start)
+    assert b.attrs["kind"] == "forced" and b.attrs["end"].startswith("reached the end")
+    # without unbalance the orbit is the static equilibrium at rest
+    n = r.n_dof
+    q = r.linear_stability(300.0).q
+    np.testing.assert_allclose(b.state.values[0][:n], q, rtol=0, atol=1e-9 * CLEARANCE)
+    assert np.abs(b.state.values[0][n:]).max() < 1e-9 * CLEARANCE * 300.0
+    amp = b.amplitude.sel(node=1).values
+    assert amp[0] < 1e-9 * CLEARANCE and amp[-1] > 1e-3 * CLEARANCE
+
+
+def test_a_branch_without_points_keeps_the_dataset_shapes():
+    from mrrotor.continuation import _branch_dataset
+
+    empty = {
+        "measures": np.zeros((0, 0, 5)),
+        "parameter": np.zeros(0),
+        "period": np.zeros(0),
+        "stable": [],
+        "unstable": [],
+        "iterations": [],
+        "step": np.zeros(0),
+        "tangent_p": np.zeros(0),
+        "trivial": np.zeros(0),
+        "spectrum_re": np.zeros((0, 0)),
+        "spectrum_im": np.zeros((0, 0)),
+        "state": np.zeros((0, 0)),
+        "kind": "limit_cycle",
+        "multiple": 1,
+        "parent": 0,
+        "end": "lost at its start",
+    }
+    ds = _branch_dataset(empty, "speed", [0, 1], None, "multipliers")
+    assert ds.sizes["point"] == 0 and ds.sizes["node"] == 2
+    assert ds.x_max.shape == (0, 2) and ds.attrs["end"] == "lost at its start"
 
 
 def test_shooting_failure_is_a_convergence_error_with_the_residual():

@@ -13,6 +13,7 @@ periodic orbits with their bifurcation points (SI units: m, s, rad/s).
 from __future__ import annotations
 
 import sys
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -23,7 +24,7 @@ import xarray as xr
 from . import _core
 from .analysis import bounds
 from .analysis.params import get_parameter, with_parameter
-from .errors import ModelError
+from .errors import ModelError, ModelWarning
 
 __all__ = [
     "ContinuationResult",
@@ -250,24 +251,12 @@ class LinearStability:
 
 def linear_stability(rotor, speed: float) -> LinearStability:
     """The static equilibrium at ``speed`` (rad/s) and the eigenvalues of the rotor linearized
-    there (bearing stiffness and damping from the exact bearing Jacobians), by LAPACK with
-    balancing (stiff shafts put structural modes far above the bearing modes)."""
-    import scipy.linalg
-
-    from .linear import linearized_matrices
-
+    there (bearing stiffness and damping from the exact bearing Jacobians), from the balanced
+    first-order matrix (stiff shafts put structural modes far above the bearing modes); the
+    eigenvectors have unit 2-norm. The spectrum continuation uses for equilibria."""
     speed = _number("speed", speed)
-    q = _core.linear_stability(rotor._data(), speed)[0]
-    mats = linearized_matrices(rotor, speed)
-    M, K, D = mats["M"], mats["K"], mats["C"] + speed * mats["G"]
-    n = M.shape[0]
-    A = np.zeros((2 * n, 2 * n))
-    A[:n, n:] = np.eye(n)
-    A[n:, :n] = -np.linalg.solve(M, K)
-    A[n:, n:] = -np.linalg.solve(M, D)
-    lam, vec = scipy.linalg.eig(A)
-    order = np.lexsort((-lam.imag, -lam.real))
-    return LinearStability(speed, q, lam[order], vec[:, order])
+    q, re, im, vr, vi = _core.linear_stability(rotor._data(), speed)
+    return LinearStability(speed, q, re + 1j * im, vr + 1j * vi)
 
 
 # -- continuation --------------------------------------------------------------------------
@@ -410,12 +399,13 @@ def _to_netcdf(ds: xr.Dataset, path: Path, group: str, mode: str) -> None:
 
 
 def _branch_dataset(b: dict, parameter: str, nodes: list[int], speed, spectrum: str) -> xr.Dataset:
-    m = b["measures"]
+    npts = len(b["parameter"])
+    # a branch lost at its first point has no columns: keep the shapes of the others
+    m = np.asarray(b["measures"], float).reshape(npts, len(nodes), 5)
     meas = {}
     names = ("x_max", "x_min", "y_max", "y_min", "amplitude")
     for j, name in enumerate(names):
         meas[name] = (("point", "node"), m[:, :, j], {"units": "m"})
-    npts = len(b["parameter"])
     attrs = {
         "kind": b["kind"],
         "multiple": int(b["multiple"]),
@@ -547,7 +537,7 @@ def continuation(
     build = None
     run_speed = 0.0
     if parameter == "speed":
-        model_at_start = rotor
+        model_at_start = model_at_stop = rotor
     else:
         value = get_parameter(rotor, parameter)
         if isinstance(value, bool) or not isinstance(value, int | float):
@@ -556,9 +546,13 @@ def continuation(
             raise _bad("speed", None, f"a continuation in {parameter!r} needs the running speed")
         run_speed = _number("speed", speed)
         model_at_start = with_parameter(rotor, parameter, start)
+        # both ends valid (a bad stop fails here, not after a branch), their warnings shown once
+        model_at_stop = with_parameter(rotor, parameter, stop)
 
         def build(p: float) -> dict:
-            return with_parameter(rotor, parameter, float(p))._data()
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", ModelWarning)
+                return with_parameter(rotor, parameter, float(p))._data()
 
     init = None
     init_period = None
@@ -568,7 +562,8 @@ def continuation(
         init, init_period = list(np.asarray(initial[0], float)), float(initial[1])
     elif initial is not None:
         init = list(np.asarray(initial, float))
-    if kind == "periodic" and init is None and not _forced(model_at_start):
+    forced = _forced(model_at_start) or _forced(model_at_stop)
+    if kind == "periodic" and init is None and not forced:
         # a free whirl: its limit cycle at the start from a transient
         w0 = start if parameter == "speed" else run_speed
         orbit = periodic_orbit(
