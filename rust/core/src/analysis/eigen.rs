@@ -97,7 +97,7 @@ pub fn balanced_eigen(a: &Mat<f64>) -> Result<(Vec<c64>, Mat<c64>)> {
                 return Err(Error::NoConvergence("eigenvectors: inverse iteration failed".into()));
             }
             for i in 0..m {
-                x[(i, 0)] = x[(i, 0)] / nx;
+                x[(i, 0)] /= nx;
             }
         }
         for i in 0..m {
@@ -109,7 +109,7 @@ pub fn balanced_eigen(a: &Mat<f64>) -> Result<(Vec<c64>, Mat<c64>)> {
         let norm = (0..m).map(|i| v[(i, j)].norm_sqr()).sum::<f64>().sqrt();
         if norm > 0.0 {
             for i in 0..m {
-                v[(i, j)] = v[(i, j)] / norm;
+                v[(i, j)] /= norm;
             }
         }
     }

@@ -187,7 +187,6 @@ type StaticJacobians = (Mat<f64>, Mat<f64>);
 
 /// Residual K q - W - P F_B(q) (N), its Jacobian K - P dF/dq P^T and the velocity Jacobian
 /// D = C + w G - P dF/dv P^T (P_B with the support's reaction for a bearing on a support).
-
 fn static_residual(asm: &Assembled, q: &[f64], speed: f64, want_jac: bool) -> Result<(Vec<f64>, Option<StaticJacobians>)> {
     let n = asm.n_dof;
     let mut r: Vec<f64> = (0..n).map(|i| (0..n).map(|j| asm.k[(i, j)] * q[j]).sum::<f64>() - asm.gravity[i]).collect();
