@@ -26,6 +26,7 @@ use std::collections::VecDeque;
 use faer::linalg::solvers::Solve;
 use faer::{c64, Mat};
 
+use crate::analysis::eigen::balanced_eigen;
 use crate::analysis::equilibrium::{static_equilibrium, EquilibriumOptions};
 use crate::analysis::periodic::{shoot, Period, PeriodMap, PhaseCondition, ShootingOptions};
 use crate::error::{Error, Result};
@@ -364,7 +365,8 @@ pub fn continuation(
         return Err(Error::invalid_number("speed", family.speed, "must be finite (rad/s)"));
     }
     let model0 = family.model_at(start)?;
-    let forced = is_forced(&model0) || family.load.is_some();
+    // forced anywhere in the range: a forcing amplitude continued from 0 is forced beyond it
+    let forced = is_forced(&model0) || family.load.is_some() || (!family.is_speed() && is_forced(&*family.model_at(stop)?));
     let kind = match kind {
         Kind::Auto if forced => Kind::Periodic,
         Kind::Auto => Kind::Equilibrium,
@@ -373,8 +375,10 @@ pub fn continuation(
     if kind == Kind::Equilibrium && forced {
         return Err(Error::invalid("kind", "equilibrium", "the model has unbalance or coupling misalignment: no static equilibrium (continue its periodic orbits)"));
     }
-    if kind == Kind::Periodic && family.is_speed() && start * stop <= 0.0 {
-        return Err(Error::invalid("stop", crate::error::show(stop), "a periodic orbit needs a nonzero speed: the range must not contain 0"));
+    if family.is_speed() && start * stop <= 0.0 {
+        // no periodic orbit at rest, and the films carry no load there: an equilibrium branch
+        // would only creep towards the walls
+        return Err(Error::invalid("stop", crate::error::show(stop), "the speed range must not contain 0 rad/s (no orbit at rest, and the films carry no load there)"));
     }
     if kind == Kind::Periodic && !family.is_speed() && family.speed == 0.0 {
         return Err(Error::invalid_number("speed", 0.0, "a periodic orbit needs a nonzero speed"));
@@ -479,6 +483,11 @@ pub fn continuation(
         out.branches.push(branch);
         for l in located {
             let sp = describe(&l, index, &scale, ps, bkind, family);
+            if out.special_points.iter().any(|o| same_point(o, &sp, opts.refine_rtol)) {
+                // met again (a branch revisiting it, or a crossing seen from both sides of a
+                // retried step): listed and switched from once
+                continue;
+            }
             let id = out.special_points.len();
             let switchable = opts.switch
                 && l.refined
@@ -568,6 +577,17 @@ fn shoot_start(family: &Family<'_>, p: f64, revolutions: usize, steps: usize, nm
     shoot(&mut map, &period, &guess, &sopts).map(|o| o.x0).map_err(|e| Error::NoConvergence(format!("the first orbit: shooting failed from the guess and from a transient of {periods} periods: {e}")))
 }
 
+/// The same bifurcation point: its kind, its parameter to the located accuracy (within 1e3
+/// times `rtol`, relative) and its state to 1e-6 of the state's size.
+fn same_point(a: &SpecialPoint, b: &SpecialPoint, rtol: f64) -> bool {
+    let p_tol = 1e3 * rtol * a.parameter.abs().max(b.parameter.abs()).max(1e-300);
+    if a.kind != b.kind || (a.parameter - b.parameter).abs() > p_tol || a.state.len() != b.state.len() {
+        return false;
+    }
+    let size = a.state.iter().chain(&b.state).fold(0.0f64, |m, v| m.max(v.abs()));
+    a.state.iter().zip(&b.state).all(|(x, y)| (x - y).abs() <= 1e-6 * size)
+}
+
 fn describe(l: &Located, branch: usize, scale: &[f64], p_scale: f64, kind: BranchKind, family: &Family<'_>) -> SpecialPoint {
     let m = scale.len();
     let u: Vec<f64> = l.at.w[..m].iter().zip(scale).map(|(z, s)| z * s).collect();
@@ -633,8 +653,7 @@ fn from_hopf(
 ) -> Result<Followed> {
     let asm = family.model_at(sp.parameter)?;
     let n = asm.n_dof;
-    let evd = origin.raw.eigen().map_err(|e| Error::NoConvergence(format!("eigenvectors at the Hopf point: {e:?}")))?;
-    let (s, uvec) = (evd.S(), evd.U());
+    let (s, uvec) = balanced_eigen(&origin.raw).map_err(|e| Error::NoConvergence(format!("eigenvectors at the Hopf point: {e}")))?;
     let j = (0..2 * n).min_by(|&a, &b| (s[a] - sp.critical).norm().total_cmp(&(s[b] - sp.critical).norm())).expect("non-empty");
     let lam = s[j];
     let u: Vec<c64> = (0..2 * n).map(|i| uvec[(i, j)]).collect();

@@ -71,6 +71,12 @@ pub(super) fn add_forcing(u: &mut [f64], f: &ParamForce, lv: &Level, ext_rows: O
     }
 }
 
+/// Row `r` of a row-major matrix with `cols` columns.
+#[inline(always)]
+fn row(m: &[f64], r: usize, cols: usize) -> &[f64] {
+    &m[r * cols..(r + 1) * cols]
+}
+
 impl Stepper<'_> {
     /// The tangent of one substep on (dq, dv).
     #[allow(clippy::needless_range_loop)]
@@ -103,7 +109,9 @@ impl Stepper<'_> {
         let (x0, x1) = (&rec.x0[..], &rec.x1[..]);
         let ext_rows = self.ext_rows.as_deref();
         let with_g = !self.g_is_zero;
-        let TangentBatch { data, ql, df, x2, pm, params, pstart, .. } = batch;
+        let TangentBatch { data, ql, df, x2, pm, params, pstart, wk, .. } = batch;
+        let (u, rest) = wk.split_at_mut(n);
+        let (st, g) = rest.split_at_mut(2 * n);
         debug_assert_eq!(rows, 2 * n + nb);
         // the batch is row-major here: row r (a state component) over all columns
         let ts_col = params.iter().position(|p| *p == Parameter::TimeScale).map(|i| n_state + i);
@@ -132,22 +140,20 @@ impl Stepper<'_> {
         }
         // 2. the parameters: the explicit forcing at the start and the end of the step, and the
         //    coefficients' dependence on the step size
-        let mut u = vec![0.0; n];
         for (pi, p) in params.iter().enumerate() {
             let j = n_state + pi;
             u.iter_mut().for_each(|v| *v = 0.0);
-            add_forcing(&mut u, &pstart[pi], lv, ext_rows, with_g, asm, band);
             let (_, end) = &ex.forcing[pi];
-            add_forcing(&mut u, end, lv, ext_rows, with_g, asm, band);
+            add_forcing(u, &pstart[pi], lv, ext_rows, with_g, asm, band);
+            add_forcing(u, end, lv, ext_rows, with_g, asm, band);
             if *p == Parameter::TimeScale {
                 // K_hat^-1 (M s + D t) of d(a', v')/ds at a fixed end state
-                let mut st = vec![0.0; 2 * n];
                 for i in 0..n {
                     let dqi = x1[i] - x0[i];
                     st[i] = 2.0 * c.a0 * dqi - c.a2 * x0[n + i];
                     st[n + i] = c.a1 * dqi + c.a5 * x0[2 * n + i];
                 }
-                add_md(&mut u, lv, &st, asm, band);
+                add_md(u, lv, st, asm, band);
             }
             for (i, ui) in u.iter().enumerate() {
                 ql[i * cols + j] += ui;
@@ -168,21 +174,30 @@ impl Stepper<'_> {
             }
             let (a1, a4) = (c.a1, c.a4);
             for (k, &d) in self.bd.iter().enumerate() {
-                x2[k * cols..(k + 1) * cols].copy_from_slice(&ql[d * cols..(d + 1) * cols]);
-                let (qd, vd) = (&data[d * cols..(d + 1) * cols], &data[(n + d) * cols..(n + d + 1) * cols]);
-                let xr = &mut x2[(nb + k) * cols..(nb + k + 1) * cols];
+                // rows of the bearing DOFs, relative to a support
+                let (ub, rest) = x2[k * cols..].split_at_mut(cols);
+                let xr = &mut rest[(nb - 1) * cols..nb * cols];
+                let (qd, vd) = (row(data, d, cols), row(data, n + d, cols));
+                ub.copy_from_slice(row(ql, d, cols));
                 for j in 0..cols {
                     xr[j] = -a1 * qd[j] - a4 * vd[j];
                 }
+                let rel = |x: &[f64], o: usize| x[o + d] - self.bs[k].map_or(0.0, |sd| x[o + sd]);
+                if let Some(sd) = self.bs[k] {
+                    let (qs, vs, us) = (row(data, sd, cols), row(data, n + sd, cols), row(ql, sd, cols));
+                    for j in 0..cols {
+                        ub[j] -= us[j];
+                        xr[j] += a1 * qs[j] + a4 * vs[j];
+                    }
+                }
                 if let Some(j) = ts_col {
-                    xr[j] += -c.a1 * (x1[d] - x0[d]) - c.a5 * x0[2 * n + d];
+                    xr[j] += -c.a1 * (rel(x1, 0) - rel(x0, 0)) - c.a5 * rel(x0, 2 * n);
                 }
             }
             gemm_rm::<false>(df, nb, cols, &pm[..2 * nb * nb], 2 * nb, x2, cols);
-            let mut g = vec![0.0; nb];
             for (j, fb) in &ex.bearings {
                 g.iter_mut().for_each(|v| *v = 0.0);
-                gemv_add(&mut g, &pm[2 * nb * nb..3 * nb * nb], fb);
+                gemv_add(g, &pm[2 * nb * nb..3 * nb * nb], fb);
                 for (k, gk) in g.iter().enumerate() {
                     df[k * cols + j] += gk;
                 }
@@ -208,7 +223,7 @@ impl Stepper<'_> {
         }
         // 5. the explicit forcing at this step's end starts the next one
         for (pi, (_, end)) in ex.forcing.iter().enumerate() {
-            pstart[pi] = end.clone();
+            pstart[pi].copy_from(end);
         }
         Ok(())
     }
