@@ -229,7 +229,10 @@ def test_scheduled_current_steps_the_finite_mr_film_force_at_its_time():
         f0 = b.force(*state, speed=w, current=0.0)
         got = np.stack([stepped[f].values[after, k] for f in ("bearing_fx", "bearing_fy")], 1)
         scale = np.abs(f1).max()
-        np.testing.assert_allclose(got, f1, rtol=0, atol=1e-9 * scale)
+        # the recorded force is the last Newton iterate's, whose position is within the Newton
+        # tolerance (1e-10 c) of the recorded one: with the film's stiffness that is a few
+        # 1e-9 of the force; the current's effect is 5e7 times larger
+        np.testing.assert_allclose(got, f1, rtol=0, atol=1e-8 * scale)
         assert np.abs(f1 - f0).max() > 0.05 * scale
 
 

@@ -193,7 +193,7 @@ impl<'a> Stepper<'a> {
                     return Err(Error::invalid(
                         format!("currents[{i}]"),
                         asm.bearings[i].law.name(),
-                        "has no coil: a current schedule applies to MR bearings and MR dampers only",
+                        "has no coil: a current schedule applies to MR bearings, MR dampers and finite bearings with an MR film only",
                     ));
                 }
                 schedules.push((i, c.clone()));
