@@ -235,25 +235,6 @@ fn q_scale(asm: &Assembled, reference: f64) -> Vec<f64> {
     s
 }
 
-/// The first-order matrix A = [[0, I], [-M^-1 K_e, -M^-1 D_e]] on (q, v).
-fn first_order(asm: &Assembled, ke: &Mat<f64>, de: &Mat<f64>) -> Result<Mat<f64>> {
-    use faer::linalg::solvers::Solve;
-    let n = asm.n_dof;
-    let lu = asm.m.to_dense().partial_piv_lu();
-    let mk = lu.solve(ke);
-    let md = lu.solve(de);
-    let a = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
-        (true, true) => 0.0,
-        (true, false) => f64::from(i + n == j),
-        (false, true) => -mk[(i - n, j)],
-        (false, false) => -md[(i - n, j - n)],
-    });
-    if (0..2 * n).any(|j| (0..2 * n).any(|i| !a[(i, j)].is_finite())) {
-        return Err(Error::invalid("m", "singular", "the mass matrix must be invertible"));
-    }
-    Ok(a)
-}
-
 impl<'f, 'a> EquilibriumProblem<'f, 'a> {
     /// The problem around the equilibrium `q0` at `p0`; residual scales from the Jacobian there.
     pub fn new(family: &'f Family<'a>, q0: &[f64], p0: f64, p_scale: f64, reference: f64) -> Result<Self> {
@@ -305,7 +286,7 @@ impl Problem for EquilibriumProblem<'_, '_> {
             r: r.iter().zip(rs).map(|(v, f)| v / f).collect(),
             j: Mat::from_fn(n, n, |i, j| ke[(i, j)] * s[j] / rs[i]),
             jp: (0..n).map(|i| (rp[i] - rm[i]) / (2.0 * h) * ps / rs[i]).collect(),
-            raw: first_order(&asm, &ke, &de)?,
+            raw: crate::analysis::periodic::linearized::first_order(&asm, &ke, &de)?,
         })
     }
 

@@ -118,9 +118,21 @@ pub fn linear_stability(
             }
         }
     }
+    let a = first_order(asm, &k, &d)?;
+    let (s, u) = balanced_eigen(&a).map_err(|e| Error::NoConvergence(format!("the linearized system: {e}")))?;
+    let mut order: Vec<usize> = (0..2 * n).collect();
+    order.sort_by(|&i, &j| s[j].re.total_cmp(&s[i].re).then(s[j].im.total_cmp(&s[i].im)));
+    let eigenvalues = order.iter().map(|&i| s[i]).collect();
+    let eigenvectors = Mat::from_fn(2 * n, 2 * n, |i, j| u[(i, order[j])]);
+    Ok(LinearStability { speed, equilibrium, a, eigenvalues, eigenvectors })
+}
+
+/// The first-order matrix A = [[0, I], [-M^-1 K_e, -M^-1 D_e]] on (q, v).
+pub(crate) fn first_order(asm: &Assembled, ke: &Mat<f64>, de: &Mat<f64>) -> Result<Mat<f64>> {
+    let n = asm.n_dof;
     let lu = asm.m.to_dense().partial_piv_lu();
-    let mk = lu.solve(&k);
-    let md = lu.solve(&d);
+    let mk = lu.solve(ke);
+    let md = lu.solve(de);
     let a = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
         (true, true) => 0.0,
         (true, false) => f64::from(i + n == j),
@@ -130,10 +142,5 @@ pub fn linear_stability(
     if (0..2 * n).any(|j| (0..2 * n).any(|i| !a[(i, j)].is_finite())) {
         return Err(Error::invalid("m", "singular", "the mass matrix must be invertible"));
     }
-    let (s, u) = balanced_eigen(&a).map_err(|e| Error::NoConvergence(format!("the linearized system: {e}")))?;
-    let mut order: Vec<usize> = (0..2 * n).collect();
-    order.sort_by(|&i, &j| s[j].re.total_cmp(&s[i].re).then(s[j].im.total_cmp(&s[i].im)));
-    let eigenvalues = order.iter().map(|&i| s[i]).collect();
-    let eigenvectors = Mat::from_fn(2 * n, 2 * n, |i, j| u[(i, order[j])]);
-    Ok(LinearStability { speed, equilibrium, a, eigenvalues, eigenvectors })
+    Ok(a)
 }
