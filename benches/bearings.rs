@@ -45,6 +45,7 @@ fn damper(cavitation: Cavitation, mr: bool) -> SqueezeFilmDamper {
             circuit: circuit(),
             magnetic_pull: true,
         }),
+        support: None,
     })
     .unwrap()
 }

@@ -280,6 +280,8 @@ def test_model_file_round_trip(tmp_path):
         ({"mr": {"current": float("inf")}}, "mr.current"),
         ({"table": {"max_eccentricity": 1.0}}, "table.max_eccentricity"),
         ({"cavitation": "swift"}, "cavitation"),
+        ({"support": -1}, "support"),
+        ({"node": -1}, "node"),
     ],
 )
 def test_bad_input_names_the_field_and_value(kw, field):

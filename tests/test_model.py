@@ -340,6 +340,22 @@ def test_float_node_indices_are_refused(steel, bad):
         r.simulate(100.0, 0.01, 1e-4, nodes=[bad])
 
 
+@pytest.mark.parametrize("bad", [-1, 1.5, True])
+def test_negative_or_fractional_indices_name_the_field(bad):
+    """A negative node or support index is refused by the model (not counted from the end, not
+    passed on to the core as an unsigned integer)."""
+    film = dict(radius=0.02, length=0.01, clearance=1e-4, viscosity=0.05)
+    with pytest.raises(mr.ModelError, match="node = ") as e:
+        mr.ShortBearing(node=bad, **film)
+    assert e.value.field == "node"
+    for make in (mr.ShortBearing, mr.MRBearing, mr.FiniteBearing, mr.SqueezeFilmDamper):
+        with pytest.raises(mr.ModelError, match="support = ") as e:
+            make(node=0, support=bad, **film)
+        assert e.value.field == "support"
+    with pytest.raises(mr.ModelError, match="support = "):
+        mr.LinearBearing(node=0, kxx=1e6, support=bad)
+
+
 def test_tiny_diameter_or_density_is_a_model_error_not_a_numpy_error(steel):
     with pytest.raises(mr.ModelError, match="representable"):
         simple_rotor(

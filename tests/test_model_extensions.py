@@ -213,6 +213,52 @@ def test_support_validation_and_a_film_on_a_support():
     assert abs(sim.y.sel(node=0).values[-1]) < 5 * abs(float(q0.y[0])) + 1e-4
 
 
+@pytest.mark.parametrize("kind", ["finite", "squeeze_film_damper"])
+def test_finite_film_and_damper_on_a_support_balance_the_pedestal(kind):
+    """A film bearing on a support mass acts on the journal's motion relative to the support and
+    opposite on it: at the static equilibrium the pedestal's spring carries its own weight plus
+    the film force the bearing law gives at the relative state (an independent evaluation of the
+    law); a grounded bearing of the same kind sits elsewhere (the support field reaches the
+    core)."""
+    g, ms, ks = 9.81, 4.0, 3e6
+    shaft = mr.Shaft(element_lengths=[0.2, 0.2], outer_diameters=0.04, material=STEEL)
+    geo = dict(radius=0.02, length=0.012, clearance=1e-4, viscosity=0.05)
+    if kind == "finite":
+        make = lambda **kw: mr.FiniteBearing(  # noqa: E731
+            **geo, n_theta=32, n_z=8, cavitation="gumbel", table="off", **kw
+        )
+    else:
+        make = lambda **kw: mr.SqueezeFilmDamper(**geo, centring_stiffness=2e6, **kw)  # noqa: E731
+
+    def rotor(support):
+        return mr.Rotor(
+            shafts=[shaft],
+            disks=[mr.Disk(node=1, mass=5.0)],
+            bearings=[make(node=0, support=support), make(node=2)],
+            supports=[mr.Support(mass=ms, kxx=ks, kyy=ks)] if support is not None else [],
+            gravity=g,
+        )
+
+    r = rotor(0)
+    speed = 300.0
+    ds = r.static_equilibrium(speed)
+    sx, sy = float(ds.support_x[0]), float(ds.support_y[0])
+    rel = (float(ds.x[0]) - sx, float(ds.y[0]) - sy)
+    f = r.bearings[0].force(*rel, speed=speed)
+    # pedestal: ks s = -F_film_on_journal + weight
+    assert ks * sx == pytest.approx(-f[0], rel=1e-7, abs=1e-9 * ms * g)
+    assert ks * sy == pytest.approx(-f[1] - ms * g, rel=1e-7)
+    assert abs(sy) > 1e-3 * 1e-4  # the pedestal moves: the film's load reaches it
+    assert ds.eccentricity_ratio.values[0] == pytest.approx(np.hypot(*rel) / 1e-4, rel=1e-9)
+    grounded = rotor(None).static_equilibrium(speed)
+    assert abs(float(grounded.y[0]) - float(ds.y[0])) > 0.5 * abs(sy)
+    # the time loop takes it too: started at this equilibrium the journal stays there (with
+    # the film grounded in the loop it would move by ~|sy|)
+    sim = r.simulate(speed, duration=0.01, dt=1e-4, nodes=[0], initial="equilibrium")
+    np.testing.assert_allclose(sim.y.sel(node=0).values, float(ds.y[0]), rtol=0, atol=1e-9 * 1e-4)
+    assert r.modal(speed).frequency_hz.size > 0
+
+
 def test_point_masses_sleeves_and_element_options():
     base = dict(element_lengths=[0.1] * 6, outer_diameters=0.04, material=STEEL)
     bearings = [

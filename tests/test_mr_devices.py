@@ -118,23 +118,37 @@ def linear_twin(rotor, c):
             kyy=b.centring_spring.stiffness,
             cxx=c,
             cyy=c,
+            support=b.support,
         )
         for b in rotor.bearings
     ]
     return twin
 
 
-def test_rotor_on_dampers_rings_down_as_its_linear_model():
+@pytest.mark.parametrize("on_supports", [False, True])
+def test_rotor_on_dampers_rings_down_as_its_linear_model(on_supports):
     """Full-film Newtonian dampers at small orbits are linear: F = -k q - c v with the centring
     spring k and c = pi mu R L^3 / c^3 (closed form). A free decay after a small gravity drop
-    (1 % of the clearance) has the frequency and damping ratio of the linear model's first mode."""
+    (1 % of the clearance) has the frequency and damping ratio of the linear model's first mode.
+    On pedestals (support masses in series with the dampers: the film acts on the relative
+    motion) the first mode is 3.7 % lower and its damping ratio 14 % lower, beyond the test's
+    tolerances."""
     rotor = mr.examples.mr_damper_rotor()
     rotor.disks[0].unbalance = 0.0
     rotor.gravity = 0.5
+    if on_supports:
+        rotor.supports = [mr.Support(mass=1.0, kxx=2e6, kyy=2e6) for _ in rotor.bearings]
     rotor.bearings = [
-        mr.SqueezeFilmDamper(node=b.node, **GEOMETRY, film="full", centring_stiffness=2.5e5)
-        for b in rotor.bearings
+        mr.SqueezeFilmDamper(
+            node=b.node,
+            **GEOMETRY,
+            film="full",
+            centring_stiffness=2.5e5,
+            support=k if on_supports else None,
+        )
+        for k, b in enumerate(rotor.bearings)
     ]
+
     c_film = np.pi * 0.1 * 0.035 * 0.02**3 / 5e-4**3
     mode = mr.Rotor.modal(linear_twin(rotor, c_film), 0.0).modes[0]
     ds = rotor.simulate(0.0, 0.6, 2e-4, nodes=[5])

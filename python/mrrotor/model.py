@@ -64,15 +64,25 @@ __all__ = [
 ]
 
 
-def _node(value: Any) -> int:
-    """Node indices are integers: 2.5 (or 2.0, "2", True) is refused, never truncated."""
-    if isinstance(value, bool | np.bool_) or not hasattr(value, "__index__"):
-        raise ValueError("a node index is an integer")
-    return operator.index(value)
+def _index(what: str):
+    def check(value: Any) -> int:
+        """Indices are integers >= 0: 2.5 (or 2.0, "2", True, -1) is refused, never truncated
+        or counted from the end."""
+        if isinstance(value, bool | np.bool_) or not hasattr(value, "__index__"):
+            raise ValueError(f"a {what} index is an integer")
+        i = operator.index(value)
+        if i < 0:
+            raise ValueError(f"a {what} index is an integer >= 0")
+        return i
+
+    return check
 
 
+_node = _index("node")
 NodeIndex = Annotated[int, BeforeValidator(_node)]
 """A node number (0-based, from the left end)."""
+SupportIndex = Annotated[int, BeforeValidator(_index("support"))]
+"""An index into ``Rotor.supports``."""
 
 
 def _path(loc: tuple) -> str:
@@ -454,7 +464,7 @@ class LinearBearing(_BearingBase):
     opposite on the support)."""
 
     kind: Literal["linear"] = "linear"
-    support: int | None = None
+    support: SupportIndex | None = None
     """index into ``Rotor.supports`` (None: the bearing is grounded)"""
     kxx: float = 0.0
     kxy: float = 0.0
@@ -483,7 +493,7 @@ class TabulatedBearing(_BearingBase):
     """
 
     kind: Literal["tabulated"] = "tabulated"
-    support: int | None = None
+    support: SupportIndex | None = None
     """index into ``Rotor.supports`` (None: grounded)"""
     speeds: list[float]
     """rad/s, strictly increasing"""
@@ -562,7 +572,7 @@ class ShortBearing(_BearingBase):
     """
 
     kind: Literal["short"] = "short"
-    support: int | None = None
+    support: SupportIndex | None = None
     """support mass the housing sits on (None: ground): the film acts on the relative motion"""
     radius: float
     """journal radius R, m"""
@@ -589,7 +599,7 @@ class MRBearing(_BearingBase):
     """
 
     kind: Literal["mr"] = "mr"
-    support: int | None = None
+    support: SupportIndex | None = None
     """support mass the housing sits on (None: ground): the film acts on the relative motion"""
     radius: float
     """journal radius R, m"""
@@ -700,6 +710,8 @@ class FiniteBearing(_BearingBase):
     """
 
     kind: Literal["finite"] = "finite"
+    support: SupportIndex | None = None
+    """support mass the housing sits on (None: ground): the film acts on the relative motion"""
     radius: float
     """journal radius R, m"""
     length: float

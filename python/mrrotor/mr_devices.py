@@ -2,9 +2,10 @@
 centring spring, the magnetic circuit of a coil and its B-H curves (SI units).
 
 A squeeze-film damper is a non-rotating film around the outer ring of a rolling bearing, in
-parallel with a centring spring (squirrel cage). It acts on its node relative to ground: put it
-on a light node (the outer ring) joined to the shaft by a stiff linear bearing (the rolling
-bearing), see docs/mr-devices.md. The film is Newtonian, or an MR fluid whose yield stress
+parallel with a centring spring (squirrel cage). It acts on its node relative to ground, or
+relative to a support mass (``support = k``: a flexible pedestal): put it on a light node (the
+outer ring) joined to the shaft by a stiff linear bearing (the rolling bearing), see
+docs/mr-devices.md. The film is Newtonian, or an MR fluid whose yield stress
 follows the field of the coil's magnetic circuit.
 """
 
@@ -15,7 +16,7 @@ from typing import Annotated, Any, Literal
 from pydantic import Field, model_validator
 
 from .errors import ModelError
-from .model import _BearingBase, _Model
+from .model import SupportIndex, _BearingBase, _Model
 
 
 # -- B-H curves ---------------------------------------------------------------------------------
@@ -196,7 +197,8 @@ _COIL = ("turns", "current", "circuit", "magnetic_pull")
 
 class SqueezeFilmDamper(_BearingBase):
     """Squeeze-film damper with its centring spring, Newtonian or MR, on ``node`` relative to
-    ground (see the module docs for the topology).
+    ground, or to support mass ``support`` (the film and the spring act on the ring's motion
+    relative to it, and opposite on it; see the module docs for the topology).
 
     Short non-rotating film of journal radius R, land length L and clearance c (m), viscosity
     mu_f (Pa s). ``film``: ``"pi"`` (Gumbel, cavitated half film, the default) or ``"full"`` (no
@@ -212,6 +214,8 @@ class SqueezeFilmDamper(_BearingBase):
     """
 
     kind: Literal["squeeze_film_damper"] = "squeeze_film_damper"
+    support: SupportIndex | None = None
+    """support mass the damper housing sits on (None: ground)"""
     radius: float
     """damper journal radius R, m"""
     length: float

@@ -867,7 +867,8 @@ impl BearingSpec {
             BearingSpec::Short(b) => b.support,
             BearingSpec::Mr(b) => b.support,
             BearingSpec::Tabulated(b) => b.support,
-            BearingSpec::SqueezeFilmDamper(_) | BearingSpec::Finite(_) => None,
+            BearingSpec::SqueezeFilmDamper(b) => b.support,
+            BearingSpec::Finite(b) => b.support,
         }
     }
 

@@ -217,6 +217,10 @@ pub struct FiniteBearingSpec {
     /// film at every evaluation, a [`TableSpec`] sets the table's size
     #[serde(default)]
     pub table: TableChoice,
+    /// support mass the housing sits on (None: ground): the film acts on the journal's motion
+    /// relative to it, and opposite on it
+    #[serde(default)]
+    pub support: Option<usize>,
 }
 
 impl FiniteBearingSpec {
@@ -236,6 +240,7 @@ impl FiniteBearingSpec {
             supply_pressure: 0.0,
             mr: None,
             table: TableChoice::Off,
+            support: None,
         }
     }
 

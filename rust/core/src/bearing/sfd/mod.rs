@@ -234,6 +234,10 @@ pub struct SqueezeFilmDamperSpec {
     /// MR fluid and coil; `None` for a Newtonian damper.
     #[serde(default)]
     pub mr: Option<MrDamperFluid>,
+    /// support mass the damper housing sits on (None: ground): the film and the centring spring
+    /// act on the ring's motion relative to it, and opposite on it
+    #[serde(default)]
+    pub support: Option<usize>,
 }
 
 fn positive(field: &str, v: f64, who: &str) -> Result<()> {

@@ -34,6 +34,7 @@ fn newtonian(cav: Cavitation) -> SqueezeFilmDamperSpec {
         end_seal: EndSeal::Open,
         centring_spring: CentringSpring::default(),
         mr: None,
+        support: None,
     }
 }
 
@@ -714,6 +715,7 @@ fn example_damper_equivalent_damping() {
         end_seal: EndSeal::Open,
         centring_spring: CentringSpring::default(),
         mr: Some(fluid(YieldLaw::Saturating { coefficient: 3.8e-6, saturation: 5e4 }, 15.0, 0.0)),
+        support: None,
     };
     let d = SqueezeFilmDamper::new(&spec).unwrap();
     let coeffs = |current: f64, r: f64, w: f64| {
