@@ -433,6 +433,13 @@ def test_a_units_slip_warns_once_per_construction_at_the_callers_line():
     assert len(r.warnings()) == 1
 
 
+def test_equal_short_bearings_beyond_the_short_range_warn_once():
+    msgs = _warned_at(mr.examples.misaligned_rotor)
+    assert [m[:30] for m, _ in msgs] == ["bearings[0-3]: L/D = 0.609 > 0"], msgs
+    msgs = _warned_at(mr.examples.mr_rotor)
+    assert [m[:19] for m, _ in msgs] == ["bearings[0, 1]: L/D"], msgs
+
+
 def test_plausible_shafts_do_not_warn():
     for density, modulus, di in ((7800.0, 206.7e9, 0.0), (2700.0, 70e9, 0.0), (1200.0, 3e9, 0.04)):
         m = mr.Material(density=density, youngs_modulus=modulus, poisson_ratio=0.3)

@@ -310,7 +310,6 @@ def _sparse_eigen(mats: dict, speed: float, n_modes: int):
     iteration looks for the eigenvalues nearest that band: one of each conjugate pair, and away
     from the real eigenvalues of overdamped motions (stiffness-proportional damping beta puts
     many of them near -1/beta, a cluster that stalls an iteration shifted at 0)."""
-    import scipy.sparse as sp
     import scipy.sparse.linalg as spla
 
     M, K = mats["M"].tocsc(), mats["K"].tocsc()
@@ -324,14 +323,20 @@ def _sparse_eigen(mats: dict, speed: float, n_modes: int):
         w2 = spla.eigsh(ks, k=m_u, M=M, sigma=-1.0, which="LM", return_eigenvectors=False)
     w = np.sqrt(np.clip(np.sort(w2.real), 0.0, None))
     wc = 0.5 * (w[0] + w[-1]) if w[-1] > 0 else 1.0
-    eye = sp.identity(n, format="csc")
-    A = sp.bmat([[None, eye], [-K, -D]], format="csc")
-    B = sp.bmat([[eye, None], [None, M]], format="csc")
     sigma = 1j * wc
-    lu = spla.splu((A - sigma * B).astype(complex).tocsc())
-    op = spla.LinearOperator(
-        (2 * n, 2 * n), matvec=lambda x: lu.solve((B @ x).astype(complex)), dtype=complex
-    )
+    # (A - sigma B) [x; v] = B [a; b] reduces to the n x n quadratic pencil
+    # P(sigma) x = -(M b + (D + sigma M) a), v = a + sigma x, P = K + sigma D + sigma^2 M: one
+    # banded complex factorization of size n (the 2n block matrix fills in far more).
+    lu = spla.splu((K + sigma * D + sigma**2 * M).astype(complex).tocsc())
+    Ds = (D + sigma * M).astype(complex).tocsr()
+    Mr = M.tocsr()
+
+    def solve(z):
+        a, b = z[:n], z[n:]
+        x = lu.solve(-(Mr @ b) - Ds @ a)
+        return np.concatenate([x, a + sigma * x])
+
+    op = spla.LinearOperator((2 * n, 2 * n), matvec=solve, dtype=complex)
     k = min(n_modes + 6, 2 * n - 2)
     for ncv in (max(2 * k + 1, 40), 120):
         try:

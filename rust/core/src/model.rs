@@ -534,6 +534,13 @@ impl Shaft {
 
 /// "element 3", "elements 0-3" or "elements 0-2, 5" (the first element's figures follow).
 fn element_list(elements: &[usize]) -> String {
+    let word = if elements.len() == 1 { "element" } else { "elements" };
+    let first = if elements.len() > 1 { " (figures of the first)" } else { "" };
+    format!("{word} {}{first}", index_ranges(elements))
+}
+
+/// Ascending indices, runs of three or more as ranges: [0, 1, 2, 4, 6, 7] -> "0-2, 4, 6, 7".
+fn index_ranges(elements: &[usize]) -> String {
     let mut parts: Vec<String> = Vec::new();
     let mut k = 0;
     while k < elements.len() {
@@ -541,12 +548,14 @@ fn element_list(elements: &[usize]) -> String {
         while j + 1 < elements.len() && elements[j + 1] == elements[j] + 1 {
             j += 1;
         }
-        parts.push(if j > k { format!("{}-{}", elements[k], elements[j]) } else { elements[k].to_string() });
+        match j - k {
+            0 => parts.push(elements[k].to_string()),
+            1 => parts.extend([elements[k].to_string(), elements[j].to_string()]),
+            _ => parts.push(format!("{}-{}", elements[k], elements[j])),
+        }
         k = j + 1;
     }
-    let word = if elements.len() == 1 { "element" } else { "elements" };
-    let first = if elements.len() > 1 { " (figures of the first)" } else { "" };
-    format!("{word} {}{first}", parts.join(", "))
+    parts.join(", ")
 }
 
 /// A rigid disk lumped at a node.
@@ -1249,13 +1258,24 @@ impl RotorSpec {
     }
 
     /// Warnings of single components: shafts (mass, stiffness, dimensions), bearings (L/D).
+    /// Bearings with the same message share one warning (`bearings[0-3]`): the four equal
+    /// bearings of a rotor give one line, not four.
     pub fn component_warnings(&self) -> Vec<Warning> {
         let mut out = Vec::new();
         for (i, s) in self.shafts.iter().enumerate() {
             out.extend(s.warnings(&format!("shafts[{i}].")));
         }
+        let mut bearings: Vec<(String, Vec<usize>)> = Vec::new();
         for (i, b) in self.bearings.iter().enumerate() {
-            out.extend(b.warnings(&format!("bearings[{i}].")));
+            for w in b.warnings(&format!("bearings[{i}].")) {
+                match bearings.iter_mut().find(|(m, _)| *m == w.message) {
+                    Some((_, at)) => at.push(i),
+                    None => bearings.push((w.message, vec![i])),
+                }
+            }
+        }
+        for (message, at) in bearings {
+            out.push(Warning { field: format!("bearings[{}]", index_ranges(&at)), message });
         }
         out
     }
@@ -1514,6 +1534,14 @@ mod tests {
         assert!(w[0].message.contains("L/D = 1.5"), "{}", w[0]);
         assert_eq!(w[1].field, "couplings[0].radial_offset");
         assert_eq!(spec.component_warnings().len(), 1);
+        // equal bearings share one warning, listing them
+        let long = |n: usize| short(n).replace("\"length\": 0.01", "\"length\": 0.03");
+        let rotor = |b: [String; 3]| RotorSpec::from_json(&json(&shaft(4), &format!(r#", "bearings": [{}]"#, b.join(", ")))).unwrap().warnings();
+        let w = rotor([long(0), long(2), long(4)]);
+        assert!(w.len() == 1 && w[0].field == "bearings[0-2]" && w[0].message.contains("L/D = 1.5"), "{w:?}");
+        let w = rotor([long(0), short(2), long(4)]);
+        assert!(w.len() == 1 && w[0].field == "bearings[0, 2]", "{w:?}");
+        assert_eq!(index_ranges(&[0, 1, 2, 4, 6, 7]), "0-2, 4, 6, 7");
     }
 
     const DAMPER: &str = r#"{"kind": "squeeze_film_damper", "node": 1, "radius": 0.035, "length": 0.02, "clearance": 5e-4, "viscosity": 0.1,

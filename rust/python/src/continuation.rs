@@ -320,35 +320,9 @@ pub fn continuation<'py>(
     };
     let family = Family { base: &asm, parameter: param, speed, load: None };
     let init = initial.map(|state| Initial { state, period: initial_period });
-    let mut interrupted = false;
-    let mut callback_error: Option<PyErr> = None;
-    let result = py.detach(|| {
-        let mut cb = |p: &Progress| -> bool {
-            Python::attach(|py| {
-                if py.check_signals().is_err() {
-                    interrupted = true;
-                    return false;
-                }
-                match &callback {
-                    Some(f) => match f.call1(py, (p.branch, p.points, p.parameter, p.stable)).and_then(|r| Ok(r.is_none(py) || r.is_truthy(py)?)) {
-                        Ok(go) => {
-                            interrupted |= !go;
-                            go
-                        }
-                        Err(e) => {
-                            callback_error = Some(e);
-                            false
-                        }
-                    },
-                    None => true,
-                }
-            })
-        };
-        cont::continuation(&family, kind, start, stop, init.as_ref(), &opts, &mut cb)
-    });
-    if let Some(e) = callback_error {
-        return Err(e);
-    }
+    let mut poll = super::progress::Poll::new(callback);
+    let result = py.detach(|| cont::continuation(&family, kind, start, stop, init.as_ref(), &opts, &mut |p: &Progress| poll.go(|| (p.branch, p.points, p.parameter, p.stable))));
+    let interrupted = poll.finish()?;
     let out = result.map_err(|e| to_py(py, e))?;
     let d = PyDict::new(py);
     let branches = PyList::empty(py);

@@ -28,6 +28,7 @@ use mrrotor_core::options::{ProfileSpec, SimulateSpec, SteadySpec};
 use mrrotor_core::Error;
 
 mod continuation;
+mod progress;
 
 /// Most threads a steady-point batch may ask for (a pool is built per call).
 const MAX_THREADS: usize = 1024;
@@ -390,37 +391,9 @@ impl CoreRotor {
         }
         // the last step is shortened so that the run ends at the requested time
         let t_end = t0 + spec.duration;
-        let mut callback_error: Option<PyErr> = None;
-        let mut interrupted = false;
-        let outcome = py.detach(|| {
-            let mut cb = |time: f64| -> bool {
-                // Ctrl-C and the progress callback need the interpreter: attach briefly.
-                Python::attach(|py| {
-                    if py.check_signals().is_err() {
-                        interrupted = true;
-                        return false;
-                    }
-                    match &callback {
-                        // None (a callback that returns nothing) goes on; False stops
-                        Some(f) => match f.call1(py, (time,)).and_then(|r| Ok(r.is_none(py) || r.is_truthy(py)?)) {
-                            Ok(go) => {
-                                interrupted |= !go;
-                                go
-                            }
-                            Err(e) => {
-                                callback_error = Some(e);
-                                false
-                            }
-                        },
-                        None => true,
-                    }
-                })
-            };
-            run::simulate(a, &prof, t_end, spec.dt, &init, plan.options.clone(), &mut cb)
-        });
-        if let Some(e) = callback_error {
-            return Err(e);
-        }
+        let mut poll = progress::Poll::new(callback);
+        let outcome = py.detach(|| run::simulate(a, &prof, t_end, spec.dt, &init, plan.options.clone(), &mut |time: f64| poll.go(|| (time,))));
+        let interrupted = poll.finish()?;
         let r = &outcome.response;
         let error = match outcome.error {
             None => None,
