@@ -214,7 +214,10 @@ print(json.dumps(out))
 
 
 def run_ross(python: str, cfg: dict) -> dict | None:
-    probe = subprocess.run([python, "-c", "import ross"], capture_output=True, text=True)
+    try:
+        probe = subprocess.run([python, "-c", "import ross"], capture_output=True, text=True)
+    except OSError:  # no such interpreter
+        return None
     if probe.returncode != 0:
         return None
     with tempfile.NamedTemporaryFile("w", suffix=".py", delete=False) as f:
