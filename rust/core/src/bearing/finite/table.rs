@@ -50,7 +50,7 @@ use crate::error::{Error, Result};
 pub const FORMAT_VERSION: u32 = 1;
 const MAGIC: &[u8; 8] = b"MRRFTAB\0";
 /// Below this eccentricity ratio the table is evaluated at it (the polar frame is singular at 0).
-const EPS_MIN: f64 = 1e-9;
+pub(super) const EPS_MIN: f64 = 1e-9;
 /// Values per node: f, f_eps, f_psi, f_eps_psi, each (x, y).
 const NV: usize = 8;
 
@@ -63,6 +63,9 @@ pub struct ForceTable {
     eps_max: f64,
     du: f64,
     dpsi: f64,
+    /// 1 / du and 1 / dpsi
+    inv_du: f64,
+    inv_dpsi: f64,
     eps: Vec<f64>,
     data: Vec<f64>,
     /// 1 / (eps_{i+1} - eps_i) per eccentricity interval
@@ -212,7 +215,7 @@ impl ForceTable {
                 }
             }
         }
-        Self { key, n_eps: ne, n_psi: np, eps_max: em, du, dpsi, eps, data, inv_he, cells }
+        Self { key, n_eps: ne, n_psi: np, eps_max: em, du, dpsi, inv_du: 1.0 / du, inv_dpsi: 1.0 / dpsi, eps, data, inv_he, cells }
     }
 
     /// Eccentricity interval holding `e` (0 < e <= eps_max): the nodes are uniform in
@@ -226,7 +229,8 @@ impl ForceTable {
         let m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
         let u = -(ex + (m - 1.0)) * std::f64::consts::LN_2;
         let last = self.n_eps - 2;
-        let mut i = ((u / self.du).max(0.0) as usize).min(last);
+        // (a conversion to i64 is cheaper than to usize; u >= 0 up to rounding, NaN gives 0)
+        let mut i = ((u * self.inv_du) as i64).clamp(0, last as i64) as usize;
         while i > 0 && e < self.eps[i] {
             i -= 1;
         }
@@ -239,15 +243,7 @@ impl ForceTable {
     /// f, f_eps, f_psi at (eps, psi) (0 <= psi <= 2 pi) from the cell's bicubic coefficients.
     #[inline]
     fn interp(&self, e: f64, psi: f64) -> ([f64; 2], [f64; 2], [f64; 2]) {
-        let i = self.eps_cell(e);
-        let t = (e - self.eps[i]) * self.inv_he[i];
-        let q = psi * (1.0 / self.dpsi);
-        let mut j = q as usize; // q >= 0: truncation is the floor
-        let s = q - j as f64;
-        if j >= self.n_psi {
-            j -= self.n_psi;
-        }
-        let c = &self.cells[i * self.n_psi + j];
+        let (c, t, s, ihe, idp) = self.locate(e, psi);
         let mut f = [0.0; 2];
         let mut fe = [0.0; 2];
         let mut fp = [0.0; 2];
@@ -263,10 +259,27 @@ impl ForceTable {
                 rs[m] = (3.0 * c3 * s + 2.0 * c2) * s + c1;
             }
             f[k] = ((r[3] * t + r[2]) * t + r[1]) * t + r[0];
-            fe[k] = ((3.0 * r[3] * t + 2.0 * r[2]) * t + r[1]) * self.inv_he[i];
-            fp[k] = (((rs[3] * t + rs[2]) * t + rs[1]) * t + rs[0]) * (1.0 / self.dpsi);
+            fe[k] = ((3.0 * r[3] * t + 2.0 * r[2]) * t + r[1]) * ihe;
+            fp[k] = (((rs[3] * t + rs[2]) * t + rs[1]) * t + rs[0]) * idp;
         }
         (f, fe, fp)
+    }
+
+    /// The cell holding (eps, psi) (0 < eps <= eps_max, 0 <= psi <= 2 pi), its unit
+    /// coordinates (t in eps, s in psi) and the factors of the derivatives,
+    /// 1 / (eps_{i+1} - eps_i) and 1 / dpsi.
+    #[inline(always)]
+    pub(super) fn locate(&self, e: f64, psi: f64) -> (&[f64; 32], f64, f64, f64, f64) {
+        let i = self.eps_cell(e);
+        let t = (e - self.eps[i]) * self.inv_he[i];
+        let idp = self.inv_dpsi;
+        let q = psi * idp;
+        let mut j = q as i64 as usize; // q >= 0: truncation is the floor
+        let s = q - j as f64;
+        if j >= self.n_psi {
+            j -= self.n_psi;
+        }
+        (&self.cells[i * self.n_psi + j], t, s, self.inv_he[i], idp)
     }
 
     /// The interpolant in the Hermite basis at the nodes (the reference for [`Self::interp`]).
