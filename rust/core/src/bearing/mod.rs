@@ -86,6 +86,11 @@ pub trait Bearing: Send + Sync + std::fmt::Debug {
     fn as_short(&self) -> Option<&short::ShortBearing> {
         None
     }
+    /// The law as a finite bearing on its force table, for the integrator to evaluate such
+    /// bearings together ([`finite::batch::TableBatch`]); None (the default) for every other law.
+    fn as_table_batchable(&self) -> Option<&finite::FiniteBearing> {
+        None
+    }
 }
 
 /// Build the force law of a nonlinear bearing; `None` for a linear bearing (assembled into the

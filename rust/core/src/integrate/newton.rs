@@ -3,6 +3,8 @@
 use super::kernels::{lu_factor, lu_solve, newton_residual, NewtonLu};
 use super::options::CHORD_INCREMENT;
 use super::stepper::Stepper;
+use crate::bearing::finite::batch::TableBatch;
+use crate::bearing::finite::FiniteBearing;
 use crate::bearing::short::{ShortBatch, ShortBearing, LANES};
 use crate::bearing::{ForceJacobian, JournalState, Operating};
 use crate::error::Error;
@@ -10,6 +12,17 @@ use crate::fe::assemble::Assembled;
 
 /// Short bearings evaluated together: the batch and the bearing index of each lane.
 pub(super) type ShortGroup = (ShortBatch, [usize; LANES]);
+/// Finite bearings on their force tables evaluated together: the batch and the bearing index of
+/// each lane.
+pub(super) type TableGroup = (TableBatch, [usize; LANES]);
+
+/// The bearings of a model by how the Newton iteration evaluates them.
+pub(super) struct BearingGroups {
+    pub(super) short: Vec<ShortGroup>,
+    pub(super) table: Vec<TableGroup>,
+    /// the others, one by one through the bearing trait
+    pub(super) single: Vec<usize>,
+}
 
 /// Why a step attempt failed.
 #[derive(Debug, Clone)]
@@ -28,20 +41,38 @@ impl Fail {
     }
 }
 
-/// The short bearings of `asm` in groups of up to [`LANES`] (groups of one are left single, a
-/// batch does not pay for them) and the other bearings; all single without `batch`.
-pub(super) fn bearing_groups(asm: &Assembled, batch: bool) -> (Vec<ShortGroup>, Vec<usize>) {
-    let shorts: Vec<usize> = if batch { (0..asm.bearings.len()).filter(|&i| asm.bearings[i].law.as_short().is_some()).collect() } else { Vec::new() };
-    let mut groups = Vec::new();
-    let mut batched = vec![false; asm.bearings.len()];
-    for chunk in shorts.chunks(LANES).filter(|c| c.len() > 1) {
-        let laws: Vec<&ShortBearing> = chunk.iter().map(|&i| asm.bearings[i].law.as_short().expect("short")).collect();
+/// The short bearings of `asm` in groups of up to [`LANES`], likewise the finite bearings on
+/// their force tables (groups of one are left single, a batch does not pay for them), and the
+/// other bearings; all single without `batch`.
+pub(super) fn bearing_groups(asm: &Assembled, batch: bool) -> BearingGroups {
+    let nb = asm.bearings.len();
+    let mut batched = vec![false; nb];
+    let mut groups = |of: &dyn Fn(usize) -> bool| -> Vec<Vec<usize>> {
+        let members: Vec<usize> = if batch { (0..nb).filter(|&i| of(i)).collect() } else { Vec::new() };
+        let chunks: Vec<Vec<usize>> = members.chunks(LANES).filter(|c| c.len() > 1).map(|c| c.to_vec()).collect();
+        chunks.iter().flatten().for_each(|&i| batched[i] = true);
+        chunks
+    };
+    let lanes = |chunk: &[usize]| {
         let mut idx = [0; LANES];
         idx[..chunk.len()].copy_from_slice(chunk);
-        chunk.iter().for_each(|&i| batched[i] = true);
-        groups.push((ShortBatch::new(&laws).expect("1..=LANES bearings"), idx));
-    }
-    (groups, (0..asm.bearings.len()).filter(|&i| !batched[i]).collect())
+        idx
+    };
+    let short = groups(&|i| asm.bearings[i].law.as_short().is_some())
+        .iter()
+        .map(|chunk| {
+            let laws: Vec<&ShortBearing> = chunk.iter().map(|&i| asm.bearings[i].law.as_short().expect("short")).collect();
+            (ShortBatch::new(&laws).expect("1..=LANES bearings"), lanes(chunk))
+        })
+        .collect();
+    let table = groups(&|i| asm.bearings[i].law.as_table_batchable().is_some())
+        .iter()
+        .map(|chunk| {
+            let laws: Vec<&FiniteBearing> = chunk.iter().map(|&i| asm.bearings[i].law.as_table_batchable().expect("table")).collect();
+            (TableBatch::new(&laws).expect("1..=LANES bearings on tables"), lanes(chunk))
+        })
+        .collect();
+    BearingGroups { short, table, single: (0..nb).filter(|&i| !batched[i]).collect() }
 }
 
 /// Newton iteration on the bearing DOFs for the predictor in `sim.qlin` (`use_qlin`) or
@@ -96,10 +127,10 @@ fn newton_nb<const NB: usize>(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: 
         piv,
         tracking,
         cur,
-        short,
-        single,
+        groups,
         ..
     } = sim;
+    let BearingGroups { short, table, single } = &*groups;
     let nb = if NB == 0 { bd.len() } else { NB };
     let lv = levels.get(set, lvl).expect("level built");
     let (s, a1) = (&lv.s[..nb * nb], lv.c.a1);
@@ -209,6 +240,20 @@ fn newton_nb<const NB: usize>(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: 
             let flagged = batch.eval(&st, w, &mut out);
             for l in 0..m {
                 // flagged lanes: the scalar law decides (its checks, its degenerate branch)
+                let fj = if flagged & (1 << l) == 0 { out[l] } else { single_law(qb, idx[l])? };
+                store(idx[l], &fj);
+            }
+        }
+        for (batch, idx) in table.iter() {
+            let m = batch.len();
+            let mut st = [JournalState::default(); LANES];
+            for l in 0..m {
+                st[l] = state(qb, idx[l]);
+            }
+            let mut out = [ForceJacobian::default(); LANES];
+            let flagged = batch.eval(&st, w, &mut out);
+            for l in 0..m {
+                // flagged lanes: the scalar law decides (its direct solve outside the table)
                 let fj = if flagged & (1 << l) == 0 { out[l] } else { single_law(qb, idx[l])? };
                 store(idx[l], &fj);
             }

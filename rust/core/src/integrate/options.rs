@@ -118,9 +118,11 @@ pub struct NewmarkOptions {
     /// Newton iteration to the tolerance). Default true; false refactors every iteration.
     pub newton_chord: bool,
     /// Evaluate the short bearings of the model in groups of up to four
-    /// ([`crate::bearing::short::ShortBatch`], one straight-line body over SIMD lanes) instead
-    /// of one by one through the bearing trait. The batch differs from the scalar law only by
-    /// its atan2 (within 4 ulp of libm's), so results agree to rounding. Default true.
+    /// ([`crate::bearing::short::ShortBatch`], one straight-line body over SIMD lanes), and
+    /// likewise the finite bearings on force tables
+    /// ([`crate::bearing::finite::batch::TableBatch`]), instead of one by one through the
+    /// bearing trait. A batch differs from the scalar law only by its atan2 (within 4 ulp of
+    /// libm's), so results agree to rounding. Default true.
     pub batch_bearings: bool,
 }
 

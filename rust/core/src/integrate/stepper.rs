@@ -22,7 +22,7 @@ use super::error::{BearingFailure, StepError, StepErrorKind};
 use super::kernels::{gemv_add, gemv_add_sparse};
 use super::level::{same_dt, Level, LevelCache, Scheme};
 use super::load::ExternalLoad;
-use super::newton::{bearing_groups, newton, Fail, ShortGroup};
+use super::newton::{bearing_groups, newton, BearingGroups, Fail};
 use super::options::{NewmarkOptions, Refactorization, DENSE_MAX_DOF};
 use super::profile::{RunClock, SpeedProfile};
 use super::response::{InitialState, State, Stats};
@@ -121,10 +121,9 @@ pub struct Stepper<'a> {
     pub(super) cur: Vec<f64>,
     /// (bearing, schedule) of the bearings with a current schedule
     pub(super) schedules: Vec<(usize, CurrentSchedule)>,
-    /// groups of short bearings evaluated together and their bearing indices
-    pub(super) short: Vec<ShortGroup>,
-    /// the bearings evaluated one by one through the trait
-    pub(super) single: Vec<usize>,
+    /// the bearings by how the Newton iteration evaluates them (groups of short bearings and
+    /// of finite bearings on tables evaluated together, the others one by one)
+    pub(super) groups: BearingGroups,
 }
 
 impl<'a> Stepper<'a> {
@@ -200,7 +199,7 @@ impl<'a> Stepper<'a> {
             }
         }
         let cur = asm.bearings.iter().map(|b| b.law.nominal_current()).collect();
-        let (short, single) = bearing_groups(asm, opts.batch_bearings);
+        let groups = bearing_groups(asm, opts.batch_bearings);
         let speed_tol = tol.iter().map(|t| t.0).fold(opts.newton_rel_tol * opts.reference_length, f64::min);
         let g_is_zero = asm.g.is_zero();
         let nb = bd.len();
@@ -267,8 +266,7 @@ impl<'a> Stepper<'a> {
             n_records: 0,
             cur,
             schedules,
-            short,
-            single,
+            groups,
         })
     }
 

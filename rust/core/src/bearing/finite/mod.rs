@@ -8,11 +8,13 @@
 //!   (folded periodic) ordering; [`band`]: the banded Cholesky factorization.
 //! * [`reynolds`]: the discrete problem, the cavitation solvers and the adjoint sensitivities.
 //! * [`table`]: the force table over the reduced state (eccentricity ratio, angle between the
-//!   eccentricity and the squeeze-wedge vector), bicubic Hermite, cached on disk.
+//!   eccentricity and the squeeze-wedge vector), bicubic Hermite, cached on disk; [`batch`]:
+//!   up to four bearings evaluated together through their tables (for the time loop).
 //!
 //! The equations are in `docs/physics.md` (section "Finite-length bearings").
 
 pub mod band;
+pub mod batch;
 pub mod grid;
 pub mod reynolds;
 pub mod separable;
@@ -115,6 +117,12 @@ impl FiniteBearing {
     /// The force table, when the spec asks for one.
     pub fn table(&self) -> Option<&ForceTable> {
         self.table.as_deref()
+    }
+
+    /// True when every force inside the table comes from the table: a table and no MR film
+    /// (whose current may change), the bearings [`batch::TableBatch`] evaluates together.
+    pub fn batchable(&self) -> bool {
+        self.table.is_some() && self.mr.is_none()
     }
 
     /// Messages about the validity of the model (none so far: the finite film has no L/D limit).
@@ -238,6 +246,9 @@ impl Bearing for FiniteBearing {
     }
     fn is_current_driven(&self) -> bool {
         self.mr.is_some()
+    }
+    fn as_table_batchable(&self) -> Option<&FiniteBearing> {
+        self.batchable().then_some(self)
     }
     fn nominal_current(&self) -> f64 {
         self.mr.as_ref().map_or(0.0, |law| law.nominal_current())

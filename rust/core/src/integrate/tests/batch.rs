@@ -1,9 +1,11 @@
-//! Short bearings evaluated together ([`crate::bearing::short::ShortBatch`]) against the scalar
-//! law through the bearing trait (`batch_bearings: false`, the reference): whole runs of the
-//! Table 1 rotor (four short bearings, misaligned coupling) from rest through the transient, at
+//! Short bearings evaluated together ([`crate::bearing::short::ShortBatch`]) and finite bearings
+//! on force tables evaluated together ([`crate::bearing::finite::batch::TableBatch`]) against
+//! the scalar law through the bearing trait (`batch_bearings: false`, the reference): whole runs
+//! of the Table 1 rotor (four bearings, misaligned coupling) from rest through the transient, at
 //! constant speed, on a ramp and with the outer bearings on support masses, agree to rounding.
 
 use super::banded::{table1, table1_on_supports};
+use crate::bearing::finite::{Cache, Cavitation, FiniteBearing, FiniteBearingSpec, TableChoice, TableSpec};
 use crate::fe::assemble::Assembled;
 use crate::integrate::profile::SpeedProfile;
 use crate::integrate::run::stepper_for;
@@ -24,8 +26,9 @@ fn run<'a>(asm: &'a Assembled, batch: bool, profile: &SpeedProfile, h: f64, step
 fn compare(name: &str, asm: &Assembled, profile: &SpeedProfile, h: f64, steps: usize) {
     let (scalar, scale) = run(asm, false, profile, h, steps);
     let (batch, _) = run(asm, true, profile, h, steps);
-    assert_eq!(batch.short.len(), 1, "{name}: one group of four");
-    assert!(batch.single.is_empty() && scalar.short.is_empty() && scalar.single.len() == 4);
+    let g = (&batch.groups, &scalar.groups);
+    assert_eq!(g.0.short.len() + g.0.table.len(), 1, "{name}: one group of four");
+    assert!(g.0.single.is_empty() && g.1.short.is_empty() && g.1.table.is_empty() && g.1.single.len() == 4);
     let diff = |a: &[f64], b: &[f64]| a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
     let dq = diff(batch.q(), scalar.q());
     let dv = diff(batch.v(), scalar.v());
@@ -56,4 +59,31 @@ fn batched_short_bearings_give_the_scalar_run_to_rounding() {
     let ramp = SpeedProfile::Ramp { start_speed: 300.0, end_speed: 600.0, start_time: 0.0, end_time: 0.05 };
     compare("Table 1 rotor, ramp 300-600 rad/s", &asm, &ramp, h, 3000);
     compare("Table 1 rotor on support masses at 500 rad/s", &table1_on_supports(), &SpeedProfile::Constant(500.0), h, 3000);
+}
+
+/// The Table 1 rotor on four finite bearings through one force table (72 x 24 grid, the default
+/// table): the grouped table bearings against the scalar law through the trait.
+fn table1_on_tables(cav: Cavitation) -> Assembled {
+    let mut asm = table1();
+    let mut spec = FiniteBearingSpec::plain(0, 0.0115, 0.014, 0.00042, 0.2);
+    spec.cavitation = cav;
+    spec.table = TableChoice::Table(TableSpec::default());
+    let law = FiniteBearing::with_cache(&spec, &Cache::Off).unwrap();
+    for b in asm.bearings.iter_mut() {
+        let mut l = law.clone();
+        l.spec.node = b.node;
+        b.law = Box::new(l);
+    }
+    asm
+}
+
+#[test]
+fn batched_table_bearings_give_the_scalar_run_to_rounding() {
+    let h = 2.0 * std::f64::consts::PI / 500.0 / 256.0;
+    for cav in [Cavitation::Gumbel, Cavitation::Reynolds] {
+        let asm = table1_on_tables(cav);
+        compare(&format!("Table 1 rotor on {cav:?} tables at 500 rad/s"), &asm, &SpeedProfile::Constant(500.0), h, 3000);
+    }
+    let ramp = SpeedProfile::Ramp { start_speed: 300.0, end_speed: 600.0, start_time: 0.0, end_time: 0.05 };
+    compare("Table 1 rotor on Gumbel tables, ramp 300-600 rad/s", &table1_on_tables(Cavitation::Gumbel), &ramp, h, 3000);
 }
