@@ -8,6 +8,7 @@ pub mod finite;
 pub mod lanes;
 pub mod linear;
 pub mod mr;
+mod mr_lanes;
 pub mod pressure;
 pub mod rheology;
 pub mod roots;

@@ -56,6 +56,7 @@
 //! coefficient) the film is exactly the Newtonian short bearing with mu = mu_f.
 
 use super::field::{MagneticCircuit, MagneticCircuitSpec, DEFAULT_PULL_POINTS, MAX_PULL_POINTS};
+use super::mr_lanes::{add_arc, ArcViscosity, Film, HalfRule, Moments};
 use super::rheology::MrFluid;
 use super::roots::{roots_by_sampling, MAX_ROOTS};
 use super::short::{length_ratio_warning, newtonian_film};
@@ -65,6 +66,12 @@ use crate::model::{MmfConvention, MrBearingSpec, YieldLaw};
 #[cfg(test)]
 use crate::model::YieldLawKind;
 use std::f64::consts::PI;
+
+#[cfg(test)]
+thread_local! {
+    /// Tests: evaluate the film with the scalar node loop (the reference of the lane kernel).
+    pub(crate) static SCALAR_NODES: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
 
 /// Most Gauss points per sub-arc accepted by [`MrBearing::with_quadrature_points`].
 pub const MAX_POINTS: usize = 256;
@@ -96,6 +103,8 @@ pub struct MrBearing {
     /// Gauss-Legendre nodes and weights on [-1, 1]
     nodes: Vec<f64>,
     weights: Vec<f64>,
+    /// the same rule's nonnegative half in lanes (the lane kernel of [`super::mr_lanes`])
+    half_rule: HalfRule,
 }
 
 /// Where the film is pre-yield (mu = mu_p), as a set of film thicknesses.
@@ -237,6 +246,7 @@ impl MrBearing {
             pull_points: DEFAULT_PULL_POINTS,
             nodes: vec![],
             weights: vec![],
+            half_rule: HalfRule::default(),
         };
         b.check_operating_current(spec.current, &who)?;
         b.with_quadrature_points(n)
@@ -288,6 +298,7 @@ impl MrBearing {
             return Err(Error::invalid("quadrature_points", n, format!("must lie in 1..={MAX_POINTS}")));
         }
         (self.nodes, self.weights) = gauss_legendre(n);
+        self.half_rule = HalfRule::new(&self.nodes, &self.weights);
         Ok(self)
     }
 
@@ -457,8 +468,39 @@ impl MrBearing {
         (self.fluid.mu_f + tau0 * h * irw, (tau0 + h * dtau * dhf) * irw)
     }
 
-    /// The film force and Jacobian by quadrature (any zone; `None` = Newtonian mu_f).
+    /// The film force and Jacobian by quadrature (any zone; `None` = Newtonian mu_f). Compiled
+    /// twice: for the baseline target and, dispatched at run time, for AVX2 + FMA (the lane
+    /// kernel's 4-wide operations become single instructions; both give the same results).
     fn film_quadrature(&self, e: f64, s: &JournalState, op: Operating, zone: Option<Zone>) -> ForceJacobian {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+                // SAFETY: the CPU supports the enabled features (checked above).
+                return unsafe { self.film_quadrature_avx2(e, s, op, zone) };
+            }
+        }
+        self.film_quadrature_body(e, s, op, zone)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn film_quadrature_avx2(&self, e: f64, s: &JournalState, op: Operating, zone: Option<Zone>) -> ForceJacobian {
+        self.film_quadrature_body(e, s, op, zone)
+    }
+
+    /// The lane kernel serves every film but a magnetic circuit's (whose field solve is
+    /// warm-started from node to node along each side of a sub-arc).
+    #[inline(always)]
+    fn lane_kernel(&self) -> bool {
+        #[cfg(test)]
+        if SCALAR_NODES.with(|c| c.get()) {
+            return false;
+        }
+        self.circuit.is_none()
+    }
+
+    #[inline(always)]
+    fn film_quadrature_body(&self, e: f64, s: &JournalState, op: Operating, zone: Option<Zone>) -> ForceJacobian {
         let c = self.spec.clearance;
         let om = op.speed;
         let (x, y) = (s.x, s.y);
@@ -509,6 +551,18 @@ impl MrBearing {
         let (mut q11, mut q12, mut q22) = (0.0, 0.0, 0.0);
         let (mut m11, mut m12, mut m22) = (0.0, 0.0, 0.0);
         let mut guesses = [0.0f64; 2];
+        let lanes = self.lane_kernel();
+        let film = Film { eps, be, cbe2, ct, st, ga, gb, iw0 };
+        let mut acc = Moments::zero();
+        // post-yield viscosity of the lane kernel: the quadratic law in closed form, others per node
+        let quadratic = match self.fluid.yield_law {
+            YieldLaw::Quadratic { coefficient } => {
+                let u = 0.5 * op.current.abs() * self.spec.turns;
+                Some(coefficient * u * u / (self.spec.radius * om_abs))
+            }
+            _ => None,
+        };
+        let per_node = |h: f64| self.mu(false, h, om_abs, op.current, &mut 0.0);
         for w in brk[..nb].windows(2) {
             let (a, b) = (w[0], w[1]);
             if b <= a {
@@ -516,9 +570,18 @@ impl MrBearing {
             }
             let pm = 0.5 * (a + b);
             let hl = 0.5 * (b - a);
-            let hm = cbe2 / (1.0 + eps * pm.cos());
-            let pre = zone.pre_yield(hm).unwrap_or_else(|| self.pre_yield_at(hm, s_yield, op.current));
             let (spm, cpm) = pm.sin_cos();
+            let hm = cbe2 / (1.0 + eps * cpm);
+            let pre = zone.pre_yield(hm).unwrap_or_else(|| self.pre_yield_at(hm, s_yield, op.current));
+            if lanes {
+                let visc = match (pre, quadratic) {
+                    (true, _) => ArcViscosity::Constant(self.fluid.mu_p),
+                    (false, Some(kq)) => ArcViscosity::Quadratic { mu_f: self.fluid.mu_f, kq },
+                    (false, None) => ArcViscosity::PerNode(&per_node),
+                };
+                add_arc(&mut acc, &self.half_rule, &film, hl, (spm, cpm), &visc);
+                continue;
+            }
             let node = |cp: f64, sp: f64, wj: f64, side: usize| {
                 let den = 1.0 + eps * cp;
                 let iden = 1.0 / den;
@@ -544,6 +607,9 @@ impl MrBearing {
                 m22 += mm * s2;
             };
             symmetric_nodes(&self.nodes, &self.weights, hl, (spm, cpm), node);
+        }
+        if lanes {
+            [f1, f2, q11, q12, q22, m11, m12, m22] = acc.total();
         }
         let k = self.k;
         let (m11, m12, m22) = (half * m11, half * m12, half * m22);
@@ -1068,6 +1134,65 @@ mod tests {
             z => panic!("{z:?}"),
         }
         assert_eq!(b.zone(Operating { speed: 5000.0, current: spec.current }, 0.0), Some(Zone::Never));
+    }
+
+    /// Force and Jacobian of `b` through the scalar node loop (the reference of the lane kernel).
+    fn scalar_nodes(b: &MrBearing, s: &JournalState, op: Operating) -> ForceJacobian {
+        SCALAR_NODES.with(|c| c.set(true));
+        let r = b.force_jacobian_at(s, op).unwrap();
+        SCALAR_NODES.with(|c| c.set(false));
+        r
+    }
+
+    /// The lane kernel against the scalar node loop: every yield law (the quadratic law in closed
+    /// form, the others per node), eccentricities up to 0.99, currents 0..2 A, speeds
+    /// -800..800 rad/s and slow ones (pre-yield arcs), the pull off (film only) and on.
+    #[test]
+    fn lane_kernel_matches_scalar_nodes() {
+        let mut z = 0x5eed_u64;
+        let mut u = move || {
+            z = z.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (z >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut wf, mut wj, mut differ, mut total, mut quadrature) = (0.0f64, 0.0f64, 0, 0, 0);
+        for (il, law) in laws().into_iter().enumerate() {
+            for pull in [false, true] {
+                let mut spec = table2();
+                spec.set_law(law);
+                if !pull {
+                    spec = film_only(spec);
+                }
+                let b = MrBearing::new(&spec).unwrap();
+                let c = spec.clearance;
+                for k in 0..1000 {
+                    // a third of the states at eps 0.95..0.99
+                    let eps = if k % 3 == 0 { 0.95 + 0.04 * u() } else { 0.95 * u() };
+                    let om = if k % 4 == 0 { 20.0 * u() - 10.0 } else { 1600.0 * u() - 800.0 };
+                    let (s, om, _) = make_state(c, (eps, PI * (2.0 * u() - 1.0), 4.0 * u() - 2.0, 4.0 * u() - 2.0, om));
+                    let op = Operating { speed: om, current: 2.0 * u() };
+                    let new = b.force_jacobian_at(&s, op).unwrap();
+                    let old = scalar_nodes(&b, &s, op);
+                    total += 1;
+                    if matches!(b.zone(op, eps * c), Some(z) if z != Zone::Always) {
+                        quadrature += 1;
+                    }
+                    if new != old {
+                        differ += 1;
+                    }
+                    if old.force != [0.0, 0.0] {
+                        let ef = vec_err(new.force, old.force);
+                        assert!(ef < 1e-12, "law {il} {s:?} {op:?}: force {ef:e}");
+                        wf = wf.max(ef);
+                    }
+                    let ej = jac_err(&new.jac, &old.jac);
+                    assert!(ej < 1e-12, "law {il} {s:?} {op:?}: Jacobian {ej:e}");
+                    wj = wj.max(ej);
+                }
+            }
+        }
+        eprintln!("MR lane kernel vs scalar nodes, {total} states ({quadrature} by quadrature, {differ} not bit-equal): force {wf:.1e}, Jacobian {wj:.1e}");
+        // the comparison compares two different computations
+        assert!(differ > total / 4 && quadrature > total / 2, "{differ} {quadrature} of {total}");
     }
 
     #[test]

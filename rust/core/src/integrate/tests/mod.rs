@@ -6,3 +6,4 @@ mod tangent;
 mod banded;
 mod newton;
 mod batch;
+mod mr_film;
