@@ -56,7 +56,7 @@
 //! coefficient) the film is exactly the Newtonian short bearing with mu = mu_f.
 
 use super::field::{MagneticCircuit, MagneticCircuitSpec, DEFAULT_PULL_POINTS, MAX_PULL_POINTS};
-use super::mr_lanes::{add_arc, ArcViscosity, Film, HalfRule, Moments};
+use super::mr_lanes::{add_arc, sommerfeld_arc_lanes, ArcViscosity, Film, HalfRule, Moments};
 use super::rheology::MrFluid;
 use super::roots::{roots_by_sampling, MAX_ROOTS};
 use super::short::{length_ratio_warning, newtonian_film};
@@ -512,11 +512,12 @@ impl MrBearing {
         let be2 = (1.0 - eps) * (1.0 + eps);
         let be = be2.sqrt();
         let (ct, st) = if e > 0.0 { (x / e, y / e) } else { (1.0, 0.0) };
+        let lanes = self.lane_kernel();
         // psi range of the pressurised arc, and the weight of the damping moments.
         let (psi1, psi2, half) = if g == 0.0 {
             (-PI, PI, 0.5)
         } else {
-            let (p1, p2) = sommerfeld_arc(ct, st, eps, be, ga / g, gb / g);
+            let (p1, p2) = if lanes { sommerfeld_arc_lanes(ct, st, eps, be, ga / g, gb / g) } else { sommerfeld_arc(ct, st, eps, be, ga / g, gb / g) };
             (p1, p2, 1.0)
         };
         let zone = zone.unwrap_or(Zone::Never);
@@ -551,7 +552,6 @@ impl MrBearing {
         let (mut q11, mut q12, mut q22) = (0.0, 0.0, 0.0);
         let (mut m11, mut m12, mut m22) = (0.0, 0.0, 0.0);
         let mut guesses = [0.0f64; 2];
-        let lanes = self.lane_kernel();
         let film = Film { eps, be, cbe2, ct, st, ga, gb, iw0 };
         let mut acc = Moments::zero();
         // post-yield viscosity of the lane kernel: the quadratic law in closed form, others per node

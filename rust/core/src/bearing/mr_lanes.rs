@@ -8,6 +8,7 @@
 //! reference (and the path of a magnetic circuit, whose field solve is warm-started node by node).
 
 use super::lanes::{F64x4, Lane, LANES};
+use super::short::atan2_upper;
 
 /// The nonnegative half of a symmetric Gauss rule on [-1, 1] in groups of [`LANES`]: nodes
 /// x_j >= 0 and weights; a middle node (odd rule) appears once with half its weight (it is
@@ -85,6 +86,20 @@ pub(crate) fn sin_cos_pi<V: Lane>(d: V) -> (V, V) {
     }
     let (s, c) = (ps * r, pc);
     (n(2.0) * s * c, (c - s) * (c + s))
+}
+
+/// [`super::mr::sommerfeld_arc`] with both angles from one [`atan2_upper`] over the lanes (the
+/// sign of y restored: atan2(y, x) = sign(y) atan2(|y|, x); x != 0 here since eps < 1) and the
+/// wrap by one comparison instead of a remainder: the same angles to ~1e-16 rad.
+#[inline(always)]
+pub(crate) fn sommerfeld_arc_lanes(ct: f64, st: f64, eps: f64, be: f64, cs: f64, sn: f64) -> (f64, f64) {
+    let cp1 = sn * ct - cs * st;
+    let sp1 = -(cs * ct + sn * st);
+    let (y1, x1, y2, x2) = (be * sp1, cp1 - eps, -be * sp1, -cp1 - eps);
+    let a = atan2_upper(F64x4([y1.abs(), y2.abs(), 1.0, 1.0]), F64x4([x1, x2, 1.0, 1.0]));
+    let (p1, p2raw) = (a.0[0].copysign(y1), a.0[1].copysign(y2));
+    let d = p2raw - p1;
+    (p1, p1 + if d < 0.0 { d + 2.0 * std::f64::consts::PI } else { d })
 }
 
 /// Sums of the film integrand over the nodes (force, position and damping moments), per lane.
@@ -169,35 +184,38 @@ fn add_nodes(acc: &mut Moments, rule: &HalfRule, f: &Film, hl: f64, (spm, cpm): 
     let hlw = n(hl * f.iw0);
     let (spm, cpm, hl) = (n(spm), n(cpm), n(hl));
     let mut a = *acc;
+    // one node group; called twice below (a loop over the two sides would go through memory)
+    let mut node = |cp: F64x4, sp: F64x4, wj: F64x4| {
+        let den = one + eps * cp;
+        let iden = one / den;
+        let cf = (cp + eps) * iden;
+        let sf = be * sp * iden;
+        let ctt = ct * cf - st * sf;
+        let stt = st * cf + ct * sf;
+        // h = cbe2 / den, 1 / h = den / cbe2
+        let ih = den * icbe2;
+        let wt = wj * hlw * den * den;
+        let g = ga * ctt + gb * stt;
+        let (mu, dmu) = visc(ih, cbe2 * iden);
+        let fm = mu * g * wt;
+        a.f1 = a.f1 + fm * ctt;
+        a.f2 = a.f2 + fm * stt;
+        let q = (three * mu * ih - dmu) * g * wt;
+        let mm = mu * wt;
+        let (c2, cs2, s2) = (ctt * ctt, ctt * stt, stt * stt);
+        a.q11 = a.q11 + q * c2;
+        a.q12 = a.q12 + q * cs2;
+        a.q22 = a.q22 + q * s2;
+        a.m11 = a.m11 + mm * c2;
+        a.m12 = a.m12 + mm * cs2;
+        a.m22 = a.m22 + mm * s2;
+    };
     for (&xj, &wj) in rule.x.iter().zip(&rule.w) {
         let (sd, cd) = sin_cos_pi(hl * xj);
         let (a1, a2) = (cpm * cd, spm * sd);
         let (b1, b2) = (spm * cd, cpm * sd);
-        for (cp, sp) in [(a1 - a2, b1 + b2), (a1 + a2, b1 - b2)] {
-            let den = one + eps * cp;
-            let iden = one / den;
-            let cf = (cp + eps) * iden;
-            let sf = be * sp * iden;
-            let ctt = ct * cf - st * sf;
-            let stt = st * cf + ct * sf;
-            // h = cbe2 / den, 1 / h = den / cbe2
-            let ih = den * icbe2;
-            let wt = wj * hlw * den * den;
-            let g = ga * ctt + gb * stt;
-            let (mu, dmu) = visc(ih, cbe2 * iden);
-            let fm = mu * g * wt;
-            a.f1 = a.f1 + fm * ctt;
-            a.f2 = a.f2 + fm * stt;
-            let q = (three * mu * ih - dmu) * g * wt;
-            let mm = mu * wt;
-            let (c2, cs2, s2) = (ctt * ctt, ctt * stt, stt * stt);
-            a.q11 = a.q11 + q * c2;
-            a.q12 = a.q12 + q * cs2;
-            a.q22 = a.q22 + q * s2;
-            a.m11 = a.m11 + mm * c2;
-            a.m12 = a.m12 + mm * cs2;
-            a.m22 = a.m22 + mm * s2;
-        }
+        node(a1 - a2, b1 + b2, wj);
+        node(a1 + a2, b1 - b2, wj);
     }
     *acc = a;
 }
@@ -226,6 +244,29 @@ mod tests {
         eprintln!("sin_cos_pi on [-pi, pi]: worst absolute error {worst:.1e}");
         assert!(worst < 1e-15, "{worst:e}");
         assert_eq!(sin_cos_pi(0.0), (0.0, 1.0));
+    }
+
+    #[test]
+    fn sommerfeld_arc_lanes_matches_libm() {
+        use crate::bearing::mr::sommerfeld_arc;
+        let mut z = 7u64;
+        let mut u = move || {
+            z = z.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (z >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut worst: f64 = 0.0;
+        for k in 0..20_000 {
+            let (th, ts) = (PI * (2.0 * u() - 1.0), PI * (2.0 * u() - 1.0));
+            // exact axis directions too (y = 0 in the atan2)
+            let ts = if k % 10 == 0 { th + [0.0, PI / 2.0, -PI / 2.0, PI][k % 4] } else { ts };
+            let eps = if k % 3 == 0 { 1.0 - 10f64.powf(-8.0 * u()) } else { u() };
+            let be = ((1.0 - eps) * (1.0 + eps)).sqrt();
+            let (a, b) = (sommerfeld_arc(th.cos(), th.sin(), eps, be, ts.cos(), ts.sin()), sommerfeld_arc_lanes(th.cos(), th.sin(), eps, be, ts.cos(), ts.sin()));
+            worst = worst.max((a.0 - b.0).abs()).max((a.1 - b.1).abs());
+            assert!(b.1 > b.0 && b.1 - b.0 <= 2.0 * PI, "{b:?}");
+        }
+        eprintln!("Sommerfeld arc ends, lane atan2 vs libm: worst {worst:.1e} rad");
+        assert!(worst < 4e-15, "{worst:e}");
     }
 
     #[test]
