@@ -184,38 +184,35 @@ fn add_nodes(acc: &mut Moments, rule: &HalfRule, f: &Film, hl: f64, (spm, cpm): 
     let hlw = n(hl * f.iw0);
     let (spm, cpm, hl) = (n(spm), n(cpm), n(hl));
     let mut a = *acc;
-    // one node group; called twice below (a loop over the two sides would go through memory)
-    let mut node = |cp: F64x4, sp: F64x4, wj: F64x4| {
-        let den = one + eps * cp;
-        let iden = one / den;
-        let cf = (cp + eps) * iden;
-        let sf = be * sp * iden;
-        let ctt = ct * cf - st * sf;
-        let stt = st * cf + ct * sf;
-        // h = cbe2 / den, 1 / h = den / cbe2
-        let ih = den * icbe2;
-        let wt = wj * hlw * den * den;
-        let g = ga * ctt + gb * stt;
-        let (mu, dmu) = visc(ih, cbe2 * iden);
-        let fm = mu * g * wt;
-        a.f1 = a.f1 + fm * ctt;
-        a.f2 = a.f2 + fm * stt;
-        let q = (three * mu * ih - dmu) * g * wt;
-        let mm = mu * wt;
-        let (c2, cs2, s2) = (ctt * ctt, ctt * stt, stt * stt);
-        a.q11 = a.q11 + q * c2;
-        a.q12 = a.q12 + q * cs2;
-        a.q22 = a.q22 + q * s2;
-        a.m11 = a.m11 + mm * c2;
-        a.m12 = a.m12 + mm * cs2;
-        a.m22 = a.m22 + mm * s2;
-    };
     for (&xj, &wj) in rule.x.iter().zip(&rule.w) {
         let (sd, cd) = sin_cos_pi(hl * xj);
         let (a1, a2) = (cpm * cd, spm * sd);
         let (b1, b2) = (spm * cd, cpm * sd);
-        node(a1 - a2, b1 + b2, wj);
-        node(a1 + a2, b1 - b2, wj);
+        for (cp, sp) in [(a1 - a2, b1 + b2), (a1 + a2, b1 - b2)] {
+            let den = one + eps * cp;
+            let iden = one / den;
+            let cf = (cp + eps) * iden;
+            let sf = be * sp * iden;
+            let ctt = ct * cf - st * sf;
+            let stt = st * cf + ct * sf;
+            // h = cbe2 / den, 1 / h = den / cbe2
+            let ih = den * icbe2;
+            let wt = wj * hlw * den * den;
+            let g = ga * ctt + gb * stt;
+            let (mu, dmu) = visc(ih, cbe2 * iden);
+            let fm = mu * g * wt;
+            a.f1 = a.f1 + fm * ctt;
+            a.f2 = a.f2 + fm * stt;
+            let q = (three * mu * ih - dmu) * g * wt;
+            let mm = mu * wt;
+            let (c2, cs2, s2) = (ctt * ctt, ctt * stt, stt * stt);
+            a.q11 = a.q11 + q * c2;
+            a.q12 = a.q12 + q * cs2;
+            a.q22 = a.q22 + q * s2;
+            a.m11 = a.m11 + mm * c2;
+            a.m12 = a.m12 + mm * cs2;
+            a.m22 = a.m22 + mm * s2;
+        }
     }
     *acc = a;
 }
