@@ -242,11 +242,16 @@ def test_a_branch_without_points_keeps_the_dataset_shapes():
         "trivial": np.zeros(0),
         "spectrum_re": np.zeros((0, 0)),
         "spectrum_im": np.zeros((0, 0)),
+        "resolved": np.zeros((0, 0), bool),
+        "mode_frequency": np.zeros((0, 0)),
+        "unresolved_unstable": [],
         "state": np.zeros((0, 0)),
         "kind": "limit_cycle",
         "multiple": 1,
         "parent": 0,
         "end": "lost at its start",
+        "end_reason": "lost",
+        "note": "",
     }
     ds = _branch_dataset(empty, "speed", [0, 1], None, "multipliers")
     assert ds.sizes["point"] == 0 and ds.sizes["node"] == 2

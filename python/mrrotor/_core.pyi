@@ -17,6 +17,7 @@ __all__ = [
     "continuation",
     "linear_stability",
     "model_warnings",
+    "pencil_eigen",
     "periodic_orbit",
     "steady_points",
     "topology",
@@ -109,6 +110,17 @@ def linear_stability(
     NDArray[np.float64],
     NDArray[np.float64],
     NDArray[np.float64],
+    list[bool],
+    NDArray[np.float64],
+]: ...
+def pencil_eigen(
+    m: NDArray[np.float64], d: NDArray[np.float64], k: NDArray[np.float64]
+) -> tuple[
+    NDArray[np.float64],
+    NDArray[np.float64],
+    NDArray[np.float64],
+    NDArray[np.float64],
+    list[bool],
 ]: ...
 def continuation(
     model: Any,

@@ -12,6 +12,7 @@ periodic orbits with their bifurcation points (SI units: m, s, rad/s).
 
 from __future__ import annotations
 
+import json
 import sys
 import warnings
 from dataclasses import dataclass, field
@@ -31,6 +32,7 @@ __all__ = [
     "LinearStability",
     "PeriodicOrbit",
     "SpecialPoint",
+    "UnresolvedPoint",
     "continuation",
     "linear_stability",
     "periodic_orbit",
@@ -81,7 +83,12 @@ class PeriodicOrbit:
     t = 0 with the shaft at angle 0, the nontrivial Floquet multipliers by decreasing modulus,
     stability, the critical multiplier (``critical``: kind "fold" / "period_doubling" /
     "neimark_sacker", value, modulus, angle in rad), the monodromy matrix and ``orbit``, an
-    ``xarray.Dataset`` of x, y (m) of the chosen nodes over one period (``time`` in s)."""
+    ``xarray.Dataset`` of x, y (m) of the chosen nodes over one period (``time`` in s).
+
+    Modes the time step does not resolve (fewer than ``min_steps_per_cycle`` steps per cycle of
+    their own: a stiff shaft, a light journal on its film) have multipliers near the unit circle
+    that carry no physics: ``resolved`` marks the others, and only they decide ``stable``,
+    ``unstable`` and ``critical`` (see docs/continuation.md)."""
 
     speed: float
     period: float
@@ -96,6 +103,12 @@ class PeriodicOrbit:
     orbit: xr.Dataset
     residual: float
     iterations: int
+    resolved: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))
+    """per multiplier: the time step resolves its mode (the verdict uses only these)"""
+    mode_frequency: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    """per multiplier: the frequency of its mode, rad/s"""
+    unresolved_unstable: int = 0
+    """multipliers of unresolved modes outside the unit circle (not in the verdict)"""
 
 
 def _orbit_dataset(rotor, out: dict, nodes: list[int], speed: float) -> xr.Dataset:
@@ -221,6 +234,9 @@ def periodic_orbit(
         orbit=_orbit_dataset(rotor, out, nodes, speed),
         residual=float(out["residual"]),
         iterations=int(out["iterations"]),
+        resolved=np.asarray(out["resolved"], bool),
+        mode_frequency=np.asarray(out["mode_frequency"], float),
+        unresolved_unstable=int(out["unresolved_unstable"]),
     )
 
 
@@ -236,27 +252,42 @@ class LinearStability:
     q: np.ndarray
     eigenvalues: np.ndarray
     eigenvectors: np.ndarray
+    resolved: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))
+    """per eigenvalue: within the eigen solve's resolution (massless DOFs' infinite eigenvalues
+    and modes a million times stiffer than the softest are not, and stay out of the verdict)"""
+    tol: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    """per eigenvalue: the half-width of its neutral band on the real part (1/s, its rounding)"""
+
+    @property
+    def unstable(self) -> int:
+        """Resolved eigenvalues right of the imaginary axis beyond their rounding."""
+        ok = self.resolved if self.resolved.size else np.ones(self.eigenvalues.size, bool)
+        tol = self.tol if self.tol.size else np.zeros(self.eigenvalues.size)
+        return int(np.count_nonzero(ok & (self.eigenvalues.real > tol)))
 
     @property
     def stable(self) -> bool:
-        """Every eigenvalue in the open left half-plane."""
-        return bool(np.all(self.eigenvalues.real < 0))
+        """No resolved eigenvalue in the open right half-plane beyond its rounding (an
+        undamped mode on the imaginary axis counts as not unstable)."""
+        return self.unstable == 0
 
     @property
     def critical(self) -> complex | None:
-        """The oscillating eigenvalue of largest real part (the whirl mode)."""
-        osc = self.eigenvalues[self.eigenvalues.imag > 0]
+        """The resolved oscillating eigenvalue of largest real part (the whirl mode)."""
+        ok = self.resolved if self.resolved.size else np.ones(self.eigenvalues.size, bool)
+        osc = self.eigenvalues[ok & (self.eigenvalues.imag > 0)]
         return complex(osc[0]) if osc.size else None
 
 
 def linear_stability(rotor, speed: float) -> LinearStability:
     """The static equilibrium at ``speed`` (rad/s) and the eigenvalues of the rotor linearized
-    there (bearing stiffness and damping from the exact bearing Jacobians), from the balanced
-    first-order matrix (stiff shafts put structural modes far above the bearing modes); the
-    eigenvectors have unit 2-norm. The spectrum continuation uses for equilibria."""
+    there (bearing stiffness and damping from the exact bearing Jacobians), from the inverted
+    pencil (a stiff shaft puts structural modes far above the bearing modes and costs no
+    accuracy there); the eigenvectors (q, v) have unit 2-norm. The spectrum continuation and
+    :func:`mrrotor.modal` use."""
     speed = _number("speed", speed)
-    q, re, im, vr, vi = _core.linear_stability(rotor._data(), speed)
-    return LinearStability(speed, q, re + 1j * im, vr + 1j * vi)
+    q, re, im, vr, vi, resolved, tol = _core.linear_stability(rotor._data(), speed)
+    return LinearStability(speed, q, re + 1j * im, vr + 1j * vi, np.asarray(resolved, bool), tol)
 
 
 # -- continuation --------------------------------------------------------------------------
@@ -265,11 +296,17 @@ def linear_stability(rotor, speed: float) -> LinearStability:
 @dataclass
 class SpecialPoint:
     """A located bifurcation point: ``kind`` ("fold", "branch_point", "period_doubling",
-    "neimark_sacker", "hopf"), the parameter value, the branch and the index of the branch point
-    before it, the period (s; NaN for equilibria), the state, the multipliers or eigenvalues
-    (``spectrum``), the critical one, the Hopf frequency (rad/s) or the Neimark-Sacker angle
-    (rad), the branch started there (``child``) and, for a Hopf point with a limit-cycle branch,
-    its ``criticality`` ("supercritical" / "subcritical")."""
+    "neimark_sacker", "hopf"), the parameter value (located to ``refine_rtol``), the branch and
+    the index of the branch point before it, the period (s; NaN for equilibria), the state, the
+    multipliers or eigenvalues (``spectrum``), the critical one (the tracked mode that crosses),
+    the Hopf frequency (rad/s) or the Neimark-Sacker angle (rad), the critical ``mode``
+    (``{"whirl": "forward"/"backward"/"mixed"/"none", "shape": "cylindrical"/"conical"/"mixed",
+    "frequency": rad/s}``), the branch started there (``child``), its ``criticality``
+    ("supercritical" / "subcritical": from the normal form, ``normal_form`` its coefficient
+    (the first Lyapunov coefficient at Hopf and Neimark-Sacker points, negative when
+    supercritical; b at a period doubling, positive when supercritical), else from the born
+    branch), ``branch_criticality`` (what the born branch shows: a check) and
+    ``unstable_side`` (+1: the old solution is unstable above the point, -1 below)."""
 
     kind: str
     parameter: float
@@ -285,6 +322,25 @@ class SpecialPoint:
     child: int | None
     criticality: str | None
     branch_coefficient: float
+    mode: dict | None = None
+    normal_form: float = float("nan")
+    normal_form_note: str = ""
+    branch_criticality: str | None = None
+    unstable_side: float = 0.0
+
+
+@dataclass
+class UnresolvedPoint:
+    """A stability change seen between two branch points (parameters ``lo`` and ``hi``) that
+    could not be located: not reported as a bifurcation; ``reason`` says why, ``kind`` what it
+    looked like."""
+
+    kind: str
+    branch: int
+    point: int
+    lo: float
+    hi: float
+    reason: str
 
 
 @dataclass
@@ -296,6 +352,17 @@ class ContinuationResult:
     special_points: list[SpecialPoint]
     interrupted: bool = False
     attrs: dict[str, Any] = field(default_factory=dict)
+    unresolved: list[UnresolvedPoint] = field(default_factory=list)
+    """stability changes that could not be located (not bifurcation points)"""
+
+    @property
+    def covered(self) -> list[tuple[float, float]]:
+        """Per branch, the (lowest, highest) parameter it reached."""
+        out = []
+        for b in self.branches:
+            p = b.parameter.values
+            out.append((float(p.min()), float(p.max())) if p.size else (np.nan, np.nan))
+        return out
 
     @property
     def special_points_dataset(self) -> xr.Dataset:
@@ -320,6 +387,16 @@ class ContinuationResult:
                 "child": ("special", col(lambda s: -1 if s.child is None else s.child, int)),
                 "criticality": ("special", col(lambda s: s.criticality or "", str)),
                 "branch_coefficient": ("special", col(lambda s: s.branch_coefficient)),
+                "normal_form": ("special", col(lambda s: s.normal_form)),
+                "branch_criticality": ("special", col(lambda s: s.branch_criticality or "", str)),
+                "unstable_side": ("special", col(lambda s: s.unstable_side)),
+                "whirl": ("special", col(lambda s: (s.mode or {}).get("whirl", ""), str)),
+                "shape": ("special", col(lambda s: (s.mode or {}).get("shape", ""), str)),
+                "mode_frequency": (
+                    "special",
+                    col(lambda s: (s.mode or {}).get("frequency", np.nan)),
+                    {"units": "rad/s"},
+                ),
             },
             attrs={"parameter": self.parameter},
         )
@@ -338,6 +415,7 @@ class ContinuationResult:
             mode = "a"
         sp = self.special_points_dataset
         sp.attrs.update({"interrupted": int(self.interrupted), "n_branches": len(self.branches)})
+        sp.attrs["unresolved"] = json.dumps([u.__dict__ for u in self.unresolved])
         sp.attrs.update({k: v for k, v in self.attrs.items() if isinstance(v, str | int | float)})
         _to_netcdf(sp, path, "special_points", mode)
 
@@ -348,7 +426,7 @@ class ContinuationResult:
         n = int(sp.attrs["n_branches"])
         branches = [xr.load_dataset(path, group=f"branch_{i}", engine="h5netcdf") for i in range(n)]
         for b in branches:
-            for name in ("stable",):
+            for name in ("stable", "resolved"):
                 if name in b:
                     b[name] = b[name].astype(bool)
         pts = [
@@ -367,10 +445,25 @@ class ContinuationResult:
                 child=None if int(sp.child[i]) < 0 else int(sp.child[i]),
                 criticality=str(sp.criticality[i].item()) or None,
                 branch_coefficient=float(sp.branch_coefficient[i]),
+                mode=_stored_mode(sp, i),
+                normal_form=float(sp.normal_form[i]) if "normal_form" in sp else np.nan,
+                branch_criticality=(
+                    str(sp.branch_criticality[i].item()) or None
+                    if "branch_criticality" in sp
+                    else None
+                ),
+                unstable_side=float(sp.unstable_side[i]) if "unstable_side" in sp else 0.0,
             )
             for i in range(sp.sizes.get("special", 0))
         ]
-        return cls(str(sp.attrs["parameter"]), branches, pts, bool(sp.attrs.get("interrupted", 0)))
+        unresolved = [UnresolvedPoint(**u) for u in json.loads(sp.attrs.get("unresolved", "[]"))]
+        return cls(
+            str(sp.attrs["parameter"]),
+            branches,
+            pts,
+            bool(sp.attrs.get("interrupted", 0)),
+            unresolved=unresolved,
+        )
 
     def __repr__(self) -> str:
         lines = [f"ContinuationResult in {self.parameter!r}: {len(self.branches)} branch(es)"]
@@ -382,8 +475,25 @@ class ContinuationResult:
             )
         for s in self.special_points:
             extra = f", {s.criticality}" if s.criticality else ""
+            if s.mode and s.mode.get("whirl") not in (None, "", "none"):
+                extra += f", {s.mode['whirl']} {s.mode.get('shape') or ''} mode".replace("  ", " ")
             lines.append(f"  {s.kind} at {s.parameter:.10g} on branch {s.branch}{extra}")
+        for u in self.unresolved:
+            lines.append(
+                f"  unresolved {u.kind} between {u.lo:.6g} and {u.hi:.6g} on branch {u.branch}: "
+                f"{u.reason}"
+            )
         return "\n".join(lines)
+
+
+def _stored_mode(sp: xr.Dataset, i: int) -> dict | None:
+    if "whirl" not in sp or not str(sp.whirl[i].item()):
+        return None
+    return {
+        "whirl": str(sp.whirl[i].item()),
+        "shape": str(sp.shape[i].item()),
+        "frequency": float(sp.mode_frequency[i]),
+    }
 
 
 def _to_netcdf(ds: xr.Dataset, path: Path, group: str, mode: str) -> None:
@@ -411,6 +521,8 @@ def _branch_dataset(b: dict, parameter: str, nodes: list[int], speed, spectrum: 
         "multiple": int(b["multiple"]),
         "parent": -1 if b["parent"] is None else int(b["parent"]),
         "end": b["end"],
+        "end_reason": b["end_reason"],
+        "note": b["note"],
         "parameter_name": parameter,
         "spectrum": spectrum,
     }
@@ -428,6 +540,9 @@ def _branch_dataset(b: dict, parameter: str, nodes: list[int], speed, spectrum: 
             "trivial": ("point", b["trivial"]),
             "multiplier_re": (("point", "mode"), b["spectrum_re"]),
             "multiplier_im": (("point", "mode"), b["spectrum_im"]),
+            "resolved": (("point", "mode"), np.asarray(b["resolved"], bool)),
+            "mode_frequency": (("point", "mode"), b["mode_frequency"], {"units": "rad/s"}),
+            "unresolved_unstable": ("point", np.asarray(b["unresolved_unstable"], int)),
             "state": (("point", "component"), b["state"]),
             **meas,
             "radius_pp": (
@@ -475,13 +590,15 @@ def continuation(
     period: int = 1,
     steps_per_rev: int = 256,
     initial=None,
-    max_points: int = 200,
+    max_points: int = 500,
     max_branches: int = 8,
     step: float = 0.02,
     min_step: float = 1e-6,
     max_step: float = 0.1,
+    max_parameter_step: float | None = None,
     tol: float = 1e-9,
     refine_rtol: float = 1e-10,
+    min_steps_per_cycle: float = 6.0,
     switch: bool = True,
     switch_amplitude: float = 0.01,
     settle_revolutions: int = 200,
@@ -502,13 +619,20 @@ def continuation(
 
     Steps are pseudo-arclength steps in scaled units (the parameter over ``|stop - start|``,
     displacements over the smallest bearing clearance): ``step`` first, within [``min_step``,
-    ``max_step``]; at most ``max_points`` per branch and ``max_branches`` branches. ``tol`` is
-    the scaled residual tolerance, ``refine_rtol`` the relative accuracy of located points in the
-    parameter. ``node``: the node(s) whose orbit measures are kept.
+    ``max_step``] and at most ``max_parameter_step`` in the parameter's own unit; the step also
+    shrinks while a multiplier or eigenvalue near the stability boundary moves fast, so that no
+    pair of close bifurcations is jumped over. At most ``max_points`` per branch and
+    ``max_branches`` branches. ``tol``: Newton's error estimate at a converged point, in
+    displacements over the clearance; ``refine_rtol``: the relative accuracy of located points in
+    the parameter. Modes with fewer than ``min_steps_per_cycle`` integration steps per cycle are
+    not resolved by the step and stay out of the stability verdict. ``node``: the node(s) whose
+    orbit measures are kept.
 
-    Returns a :class:`ContinuationResult`. A failed corrector or a lost branch ends that branch
-    with its reason in ``attrs["end"]``; Ctrl-C stops and returns what was computed
-    (``interrupted`` True).
+    Returns a :class:`ContinuationResult`. Every branch says why it ended in ``attrs["end"]``
+    (``attrs["end_reason"]``: "range_end", "max_points", "lost", "interrupted") and, when it could
+    not start at ``start``, where it started in ``attrs["note"]``; a stability change that could
+    not be located is listed in ``unresolved`` with why, never as a special point. Ctrl-C stops
+    and returns what was computed (``interrupted`` True).
     """
     if not isinstance(parameter, str):
         raise _bad("parameter", parameter, "expected 'speed' or a model path")
@@ -527,6 +651,12 @@ def continuation(
         "max_branches": bounds.whole("max_branches", max_branches, 1, MAX_BRANCHES),
         "tol": _number("tol", tol, positive=True),
         "refine_rtol": _number("refine_rtol", refine_rtol, positive=True),
+        "min_steps_per_cycle": _number("min_steps_per_cycle", min_steps_per_cycle, positive=True),
+        "max_parameter_step": (
+            None
+            if max_parameter_step is None
+            else _number("max_parameter_step", max_parameter_step, positive=True)
+        ),
         "switch": bool(switch),
         "revolutions": bounds.whole("period", period, 1, 64),
         "steps_per_rev": bounds.whole("steps_per_rev", steps_per_rev, 8, MAX_STEPS_PER_REV),
@@ -618,10 +748,22 @@ def continuation(
             child=s["child"],
             criticality=s["criticality"],
             branch_coefficient=float(s["branch_coefficient"]),
+            mode=(
+                None
+                if s["mode"] is None
+                else dict(zip(("whirl", "shape", "frequency"), s["mode"], strict=True))
+            ),
+            normal_form=float(s["normal_form"]),
+            normal_form_note=s["normal_form_note"],
+            branch_criticality=s["branch_criticality"],
+            unstable_side=float(s["unstable_side"]),
         )
         for s in out["special_points"]
     ]
+    unresolved = [UnresolvedPoint(**u) for u in out["unresolved"]]
     attrs = {"model": rotor._core_json()}
     if sp_speed is not None:
         attrs["speed"] = sp_speed
-    return ContinuationResult(parameter, branches, special, bool(out["interrupted"]), attrs)
+    return ContinuationResult(
+        parameter, branches, special, bool(out["interrupted"]), attrs, unresolved
+    )

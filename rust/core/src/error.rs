@@ -9,15 +9,29 @@ pub enum Error {
     /// A model parameter or an option is out of its domain: `field` is its path in the model
     /// (`shafts[0].element_lengths[2]`), `value` shows it, `reason` says what is wrong.
     #[error("{}", invalid_message(field, value, reason))]
-    InvalidModel { field: String, value: String, reason: String },
+    InvalidModel {
+        field: String,
+        value: String,
+        reason: String,
+    },
 
     /// A bearing was asked for a force at an inadmissible journal state.
     #[error("invalid journal state for {bearing}: {reason} (x={x:e} m, y={y:e} m, vx={vx:e} m/s, vy={vy:e} m/s)")]
-    InvalidState { bearing: String, reason: String, x: f64, y: f64, vx: f64, vy: f64 },
+    InvalidState {
+        bearing: String,
+        reason: String,
+        x: f64,
+        y: f64,
+        vx: f64,
+        vy: f64,
+    },
 
     /// The journal reached the bearing wall (e >= c).
     #[error("journal contact in {bearing}: eccentricity ratio {eccentricity_ratio:.6} >= 1")]
-    Contact { bearing: String, eccentricity_ratio: f64 },
+    Contact {
+        bearing: String,
+        eccentricity_ratio: f64,
+    },
 
     /// A failure of a time-integration by-product without a bearing to name (time and a
     /// description), e.g. a failed tangent; the binding maps it as a [`SimulationFailure`] of
@@ -55,7 +69,11 @@ pub fn show(v: f64) -> String {
     if v.is_nan() {
         "nan".into()
     } else if v.is_infinite() {
-        if v > 0.0 { "inf".into() } else { "-inf".into() }
+        if v > 0.0 {
+            "inf".into()
+        } else {
+            "-inf".into()
+        }
     } else {
         // Rust and Python switch to exponents at the same magnitudes; Python signs the
         // exponent and gives it two digits at least (1e-05, 1e+16)
@@ -72,21 +90,39 @@ pub fn show(v: f64) -> String {
 
 impl Error {
     /// Shorthand for [`Error::InvalidModel`] with any displayable value.
-    pub fn invalid(field: impl Into<String>, value: impl std::fmt::Display, reason: impl Into<String>) -> Self {
-        Error::InvalidModel { field: field.into(), value: value.to_string(), reason: reason.into() }
+    pub fn invalid(
+        field: impl Into<String>,
+        value: impl std::fmt::Display,
+        reason: impl Into<String>,
+    ) -> Self {
+        Error::InvalidModel {
+            field: field.into(),
+            value: value.to_string(),
+            reason: reason.into(),
+        }
     }
 
     /// [`Error::InvalidModel`] for a number, shown as Python shows it.
     pub fn invalid_number(field: impl Into<String>, value: f64, reason: impl Into<String>) -> Self {
-        Error::InvalidModel { field: field.into(), value: show(value), reason: reason.into() }
+        Error::InvalidModel {
+            field: field.into(),
+            value: show(value),
+            reason: reason.into(),
+        }
     }
 
     /// The same error with `prefix` put in front of a model error's field (`bearings[2].`).
     pub fn within(self, prefix: &str) -> Self {
         match self {
-            Error::InvalidModel { field, value, reason } => {
-                Error::InvalidModel { field: format!("{prefix}{field}"), value, reason }
-            }
+            Error::InvalidModel {
+                field,
+                value,
+                reason,
+            } => Error::InvalidModel {
+                field: format!("{prefix}{field}"),
+                value,
+                reason,
+            },
             e => e,
         }
     }
@@ -138,7 +174,11 @@ pub struct SimulationFailure {
 
 impl std::fmt::Display for SimulationFailure {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "simulation failed at t = {:e} s: {}", self.time, self.reason)
+        write!(
+            f,
+            "simulation failed at t = {:e} s: {}",
+            self.time, self.reason
+        )
     }
 }
 
@@ -159,7 +199,13 @@ impl SimulationFailure {
 
     /// The same failure located at bearing `index` (`name`) in the journal state `state` =
     /// [x, y, vx, vy] (m, m/s) of a bearing of radial clearance `clearance` (m).
-    pub fn at_bearing(mut self, index: usize, name: impl Into<String>, state: [f64; 4], clearance: f64) -> Self {
+    pub fn at_bearing(
+        mut self,
+        index: usize,
+        name: impl Into<String>,
+        state: [f64; 4],
+        clearance: f64,
+    ) -> Self {
         self.bearing_index = Some(index);
         self.bearing = Some(name.into());
         self.state = Some(state);
@@ -180,8 +226,15 @@ mod tests {
 
     #[test]
     fn model_error_message_quotes_the_value_as_python_does() {
-        let e = Error::invalid_number("shafts[0].element_lengths[0]", f64::NAN, "must be finite and > 0");
-        assert_eq!(e.to_string(), "shafts[0].element_lengths[0] = nan: must be finite and > 0");
+        let e = Error::invalid_number(
+            "shafts[0].element_lengths[0]",
+            f64::NAN,
+            "must be finite and > 0",
+        );
+        assert_eq!(
+            e.to_string(),
+            "shafts[0].element_lengths[0] = nan: must be finite and > 0"
+        );
         assert_eq!(show(1e-5), "1e-05");
         assert_eq!(show(-1e16), "-1e+16");
         assert_eq!(show(1.5e-300), "1.5e-300");
@@ -195,8 +248,11 @@ mod tests {
     #[test]
     fn failure_at_a_bearing_has_its_fields_and_the_message_of_a_simulation_error() {
         let (x, y) = (1.2345678901234567e-4, -1.5e-4);
-        let f = SimulationFailure { kind: FailureKind::Contact, ..SimulationFailure::other(0.5, "journal contact") }
-            .at_bearing(1, "short bearing at node 12", [x, y, 0.25, -3.0], 2e-4);
+        let f = SimulationFailure {
+            kind: FailureKind::Contact,
+            ..SimulationFailure::other(0.5, "journal contact")
+        }
+        .at_bearing(1, "short bearing at node 12", [x, y, 0.25, -3.0], 2e-4);
         assert_eq!(f.kind.name(), "contact");
         assert_eq!(f.bearing_index, Some(1));
         assert_eq!(f.bearing.as_deref(), Some("short bearing at node 12"));
@@ -204,15 +260,37 @@ mod tests {
         // hypot(1.2345678901234567e-4, 1.5e-4) / 2e-4, computed by hand to 16 digits
         assert!((f.eccentricity_ratio.unwrap() - 0.971_359_598_105_135_7).abs() < 1e-13);
         let e = Error::from(f);
-        assert_eq!(e.to_string(), "simulation failed at t = 5e-1 s: journal contact");
-        let plain = Error::Simulation { time: 0.5, reason: "journal contact".into() };
+        assert_eq!(
+            e.to_string(),
+            "simulation failed at t = 5e-1 s: journal contact"
+        );
+        let plain = Error::Simulation {
+            time: 0.5,
+            reason: "journal contact".into(),
+        };
         assert_eq!(e.to_string(), plain.to_string());
     }
 
     #[test]
     fn failure_kind_names() {
-        let names: Vec<_> =
-            [FailureKind::Contact, FailureKind::Convergence, FailureKind::Divergence, FailureKind::InvalidState, FailureKind::Other].map(|k| k.name()).into();
-        assert_eq!(names, ["contact", "convergence", "divergence", "invalid_state", "other"]);
+        let names: Vec<_> = [
+            FailureKind::Contact,
+            FailureKind::Convergence,
+            FailureKind::Divergence,
+            FailureKind::InvalidState,
+            FailureKind::Other,
+        ]
+        .map(|k| k.name())
+        .into();
+        assert_eq!(
+            names,
+            [
+                "contact",
+                "convergence",
+                "divergence",
+                "invalid_state",
+                "other"
+            ]
+        );
     }
 }

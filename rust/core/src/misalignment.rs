@@ -28,7 +28,12 @@ use crate::model::{MisalignmentModel, RigidCoupling};
 /// first and second time derivatives, for the shaft angle `phi` (rad), speed `phidot` (rad/s) and
 /// angular acceleration `phiddot` (rad/s^2). Chain rule: `d' = d_phi phidot`,
 /// `d'' = d_phiphi phidot^2 + d_phi phiddot`.
-pub fn offset(c: &RigidCoupling, phi: f64, phidot: f64, phiddot: f64) -> ([f64; 4], [f64; 4], [f64; 4]) {
+pub fn offset(
+    c: &RigidCoupling,
+    phi: f64,
+    phidot: f64,
+    phiddot: f64,
+) -> ([f64; 4], [f64; 4], [f64; 4]) {
     let (sr, cr) = (phi + c.radial_phase).sin_cos();
     let (sa, ca) = (phi + c.angular_phase).sin_cos();
     offset_from(c, (sr, cr), (sa, ca), phidot, phiddot)
@@ -36,7 +41,13 @@ pub fn offset(c: &RigidCoupling, phi: f64, phidot: f64, phiddot: f64) -> ([f64; 
 
 /// [`offset`] from the sines and cosines of phi + phi_r and phi + phi_a.
 #[inline]
-fn offset_from(c: &RigidCoupling, (sr, cr): (f64, f64), (sa, ca): (f64, f64), phidot: f64, phiddot: f64) -> ([f64; 4], [f64; 4], [f64; 4]) {
+fn offset_from(
+    c: &RigidCoupling,
+    (sr, cr): (f64, f64),
+    (sa, ca): (f64, f64),
+    phidot: f64,
+    phiddot: f64,
+) -> ([f64; 4], [f64; 4], [f64; 4]) {
     let (dr, da) = (c.radial_offset, c.angular_offset);
     // d(phi) and its derivatives with respect to phi.
     let d = [dr * cr, dr * sr, -da * ca, -da * sa];
@@ -80,7 +91,13 @@ pub struct SinCosRecurrence {
 
 impl Default for SinCosRecurrence {
     fn default() -> Self {
-        SinCosRecurrence { phi: f64::NAN, sc: (0.0, 1.0), d: f64::NAN, rot: (0.0, 1.0), k: REANCHOR_STEPS }
+        SinCosRecurrence {
+            phi: f64::NAN,
+            sc: (0.0, 1.0),
+            d: f64::NAN,
+            rot: (0.0, 1.0),
+            k: REANCHOR_STEPS,
+        }
     }
 }
 
@@ -97,7 +114,11 @@ impl SinCosRecurrence {
         } else {
             if !on_track {
                 self.d = phi - self.phi;
-                self.rot = if self.d.is_finite() { self.d.sin_cos() } else { (0.0, 1.0) };
+                self.rot = if self.d.is_finite() {
+                    self.d.sin_cos()
+                } else {
+                    (0.0, 1.0)
+                };
             }
             self.sc = phi.sin_cos();
             self.phi = phi;
@@ -124,7 +145,8 @@ pub fn add_coupling_load(
         for j in 0..4 {
             f += load.k_b[(r, j)] * d[j];
             if model == MisalignmentModel::Constraint {
-                f += (load.c_b[(r, j)] + phidot * load.g_b[(r, j)]) * v[j] + load.m_b[(r, j)] * a[j];
+                f +=
+                    (load.c_b[(r, j)] + phidot * load.g_b[(r, j)]) * v[j] + load.m_b[(r, j)] * a[j];
             }
         }
         out[r] -= f;
@@ -134,7 +156,11 @@ pub fn add_coupling_load(
 /// Overwrite `out` (length n_dof) with the total coupling-misalignment load of the model, using
 /// the model's [`MisalignmentModel`]. No allocation; meant to be called every time step.
 pub fn coupling_loads(asm: &Assembled, phi: f64, phidot: f64, phiddot: f64, out: &mut [f64]) {
-    assert_eq!(out.len(), asm.n_dof, "coupling load buffer has the wrong length");
+    assert_eq!(
+        out.len(),
+        asm.n_dof,
+        "coupling load buffer has the wrong length"
+    );
     out.fill(0.0);
     for load in &asm.couplings {
         add_coupling_load(load, asm.spec.misalignment_model, phi, phidot, phiddot, out);
@@ -169,19 +195,37 @@ impl CouplingLoadTable {
                     .iter()
                     .map(|&r| {
                         let row = |m: &faer::Mat<f64>| [m[(r, 0)], m[(r, 1)], m[(r, 2)], m[(r, 3)]];
-                        (r, [row(&load.k_b), row(&load.c_b), row(&load.g_b), row(&load.m_b)])
+                        (
+                            r,
+                            [
+                                row(&load.k_b),
+                                row(&load.c_b),
+                                row(&load.g_b),
+                                row(&load.m_b),
+                            ],
+                        )
                     })
                     .collect();
                 let c = load.coupling;
-                (c, [c.radial_phase.sin_cos(), c.angular_phase.sin_cos()], rows)
+                (
+                    c,
+                    [c.radial_phase.sin_cos(), c.angular_phase.sin_cos()],
+                    rows,
+                )
             })
             .collect();
-        CouplingLoadTable { model: asm.spec.misalignment_model, couplings }
+        CouplingLoadTable {
+            model: asm.spec.misalignment_model,
+            couplings,
+        }
     }
 
     /// The rows the loads can be nonzero on (with repetitions when couplings share rows).
     pub fn rows(&self) -> Vec<usize> {
-        self.couplings.iter().flat_map(|(_, _, rows)| rows.iter().map(|r| r.0)).collect()
+        self.couplings
+            .iter()
+            .flat_map(|(_, _, rows)| rows.iter().map(|r| r.0))
+            .collect()
     }
 
     /// Subtract `K_b d + (C_b + phidot G_b) d' + M_b d''` (constraint model) or `K_b d` of every
@@ -194,7 +238,8 @@ impl CouplingLoadTable {
     #[inline]
     pub fn add_sin_cos(&self, sc: (f64, f64), phidot: f64, phiddot: f64, out: &mut [f64]) {
         for (coupling, [pr, pa], rows) in &self.couplings {
-            let (d, v, a) = offset_from(coupling, rotate(sc, *pr), rotate(sc, *pa), phidot, phiddot);
+            let (d, v, a) =
+                offset_from(coupling, rotate(sc, *pr), rotate(sc, *pa), phidot, phiddot);
             for (r, [k, c, g, m]) in rows {
                 let mut f = 0.0;
                 for j in 0..4 {
@@ -243,7 +288,10 @@ mod tests {
         assert!(worst <= 8.0, "{worst}");
         // mostly rotations: at least one direct evaluation per REANCHOR_STEPS + 1 calls, more
         // where the rounding of phi leaves the track, but not one in ten
-        assert!(direct >= 200_000 / (REANCHOR_STEPS as usize + 1), "{direct}");
+        assert!(
+            direct >= 200_000 / (REANCHOR_STEPS as usize + 1),
+            "{direct}"
+        );
         assert!(direct <= 200_000 / 10, "{direct}");
     }
 
@@ -286,14 +334,26 @@ mod tests {
     fn offset_and_slope_turn_forward_with_the_shaft() {
         // the offset (du, dv) and the slope (du', dv') = (ry, -rx) are vectors fixed in the rotor:
         // their angles grow with phi (from +x towards +y), the slope 90 degrees ahead at equal phases
-        let c = RigidCoupling { radial_phase: 0.4, angular_phase: 0.4, ..coupling() };
+        let c = RigidCoupling {
+            radial_phase: 0.4,
+            angular_phase: 0.4,
+            ..coupling()
+        };
         for phi in [0.0, 0.3, 1.7, 3.0, -2.2] {
             let (d, v, _) = offset(&c, phi, 1.0, 0.0);
             let ang_r = d[1].atan2(d[0]);
             let ang_a = (-d[2]).atan2(d[3]);
-            let wrap = |a: f64| (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
-            assert!(wrap(ang_r - (phi + 0.4)).abs() < 1e-12, "offset angle at phi = {phi}");
-            assert!(wrap(ang_a - (phi + 0.4 + std::f64::consts::FRAC_PI_2)).abs() < 1e-12, "slope angle at phi = {phi}");
+            let wrap = |a: f64| {
+                (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+            };
+            assert!(
+                wrap(ang_r - (phi + 0.4)).abs() < 1e-12,
+                "offset angle at phi = {phi}"
+            );
+            assert!(
+                wrap(ang_a - (phi + 0.4 + std::f64::consts::FRAC_PI_2)).abs() < 1e-12,
+                "slope angle at phi = {phi}"
+            );
             // d/dphi of the offset is the offset turned by +90 degrees (counter-clockwise)
             assert!((v[0] + d[1]).abs() < 1e-18 && (v[1] - d[0]).abs() < 1e-18);
         }
@@ -312,11 +372,23 @@ mod tests {
         let dm = offset(&c, phi(t - h), 0.0, 0.0).0;
         let d0 = offset(&c, phi(t), 0.0, 0.0).0;
         for i in 0..4 {
-            let scale = if i < 2 { c.radial_offset } else { c.angular_offset };
+            let scale = if i < 2 {
+                c.radial_offset
+            } else {
+                c.angular_offset
+            };
             let fv = (dp[i] - dm[i]) / (2.0 * h);
             let fa = (dp[i] - 2.0 * d0[i] + dm[i]) / (h * h);
-            assert!((v[i] - fv).abs() < 1e-6 * scale * w, "v[{i}]: {} vs {fv}", v[i]);
-            assert!((a[i] - fa).abs() < 1e-4 * scale * w * w, "a[{i}]: {} vs {fa}", a[i]);
+            assert!(
+                (v[i] - fv).abs() < 1e-6 * scale * w,
+                "v[{i}]: {} vs {fv}",
+                v[i]
+            );
+            assert!(
+                (a[i] - fa).abs() < 1e-4 * scale * w * w,
+                "a[{i}]: {} vs {fa}",
+                a[i]
+            );
         }
     }
 }

@@ -29,9 +29,13 @@ mod element;
 mod supports;
 mod tabulated;
 
-pub use element::{ElementOptions, Indices, Layer, LayerSection, ShearCoefficient, Span, MAX_LAYER_ELEMENTS};
+pub use element::{
+    ElementOptions, Indices, Layer, LayerSection, ShearCoefficient, Span, MAX_LAYER_ELEMENTS,
+};
 pub use supports::{PointMass, Support};
-pub use tabulated::{Extrapolation, Interpolation, TabulatedBearingSpec, MAX_TABLE_SPEEDS, TABLE_NAMES};
+pub use tabulated::{
+    Extrapolation, Interpolation, TabulatedBearingSpec, MAX_TABLE_SPEEDS, TABLE_NAMES,
+};
 
 // ---------------------------------------------------------------------------------------------
 // checks
@@ -101,7 +105,11 @@ impl Material {
         positive(&format!("{path}youngs_modulus"), self.youngs_modulus)?;
         let nu = self.poisson_ratio;
         if !(nu.is_finite() && nu > -1.0 && nu < 0.5) {
-            return Err(Error::invalid_number(format!("{path}poisson_ratio"), nu, "must lie in (-1, 0.5)"));
+            return Err(Error::invalid_number(
+                format!("{path}poisson_ratio"),
+                nu,
+                "must lie in (-1, 0.5)",
+            ));
         }
         Ok(())
     }
@@ -142,7 +150,11 @@ impl<T> PerElement<T> {
     }
 
     /// (path of element i's value, value) for i < n.
-    fn entries<'a>(&'a self, field: &'a str, n: usize) -> impl Iterator<Item = (String, &'a T)> + 'a {
+    fn entries<'a>(
+        &'a self,
+        field: &'a str,
+        n: usize,
+    ) -> impl Iterator<Item = (String, &'a T)> + 'a {
         (0..n).filter_map(move |i| {
             let v = self.at(i)?;
             let path = match self {
@@ -170,10 +182,16 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for PerElement<T> {
             fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
                 f.write_str("one value for every element or a list with one value per element")
             }
-            fn visit_seq<A: de::SeqAccess<'de>>(self, a: A) -> std::result::Result<Self::Value, A::Error> {
+            fn visit_seq<A: de::SeqAccess<'de>>(
+                self,
+                a: A,
+            ) -> std::result::Result<Self::Value, A::Error> {
                 Vec::<T>::deserialize(SeqAccessDeserializer::new(a)).map(PerElement::Each)
             }
-            fn visit_map<A: de::MapAccess<'de>>(self, a: A) -> std::result::Result<Self::Value, A::Error> {
+            fn visit_map<A: de::MapAccess<'de>>(
+                self,
+                a: A,
+            ) -> std::result::Result<Self::Value, A::Error> {
                 T::deserialize(MapAccessDeserializer::new(a)).map(PerElement::One)
             }
             fn visit_f64<E: de::Error>(self, v: f64) -> std::result::Result<Self::Value, E> {
@@ -224,9 +242,21 @@ fn representable(who: &str, layer: &LayerSection, length: f64) -> Result<()> {
     let (lo, hi) = REPRESENTABLE;
     let quantities = [
         ("mass", m.density * s.area * length, "kg"),
-        ("bending stiffness E I / l^3", m.youngs_modulus * s.second_moment / length.powi(3), "N/m"),
-        ("shear stiffness kappa G A / l", s.kappa * m.shear_modulus() * s.area / length, "N/m"),
-        ("rotary inertia rho I l", m.density * s.second_moment * length, "kg m^2"),
+        (
+            "bending stiffness E I / l^3",
+            m.youngs_modulus * s.second_moment / length.powi(3),
+            "N/m",
+        ),
+        (
+            "shear stiffness kappa G A / l",
+            s.kappa * m.shear_modulus() * s.area / length,
+            "N/m",
+        ),
+        (
+            "rotary inertia rho I l",
+            m.density * s.second_moment * length,
+            "kg m^2",
+        ),
     ];
     for (what, v, unit) in quantities {
         if !(v.is_finite() && v >= lo && v <= hi) {
@@ -315,7 +345,9 @@ impl Shaft {
         let mut out: Vec<Span> = (0..n)
             .filter_map(|i| {
                 let (ol, il) = (*self.outer_diameters.at(i)?, *self.inner_diameters.at(i)?);
-                let right = |r: &Option<PerElement<f64>>, left: f64| r.as_ref().and_then(|r| r.at(i).copied()).unwrap_or(left);
+                let right = |r: &Option<PerElement<f64>>, left: f64| {
+                    r.as_ref().and_then(|r| r.at(i).copied()).unwrap_or(left)
+                };
                 let base = LayerSection {
                     outer: (ol, right(&self.outer_diameters_right, ol)),
                     inner: (il, right(&self.inner_diameters_right, il)),
@@ -328,15 +360,27 @@ impl Shaft {
                     rotary_inertia: *self.rotary_inertia.at(i)?,
                     gyroscopic: *self.gyroscopic.at(i)?,
                 };
-                Some(Span { length: self.element_lengths[i], layers: vec![base], options })
+                Some(Span {
+                    length: self.element_lengths[i],
+                    layers: vec![base],
+                    options,
+                })
             })
             .collect();
         for layer in &self.layers {
             let (outer, inner) = layer.diameters();
             for &e in &layer.elements.0 {
                 if let Some(span) = out.get_mut(e) {
-                    let kappa = layer.shear_coefficient.unwrap_or(span.layers[0].shear_coefficient);
-                    span.layers.push(LayerSection { outer, inner, material: layer.material, mass_only: layer.mass_only, shear_coefficient: kappa });
+                    let kappa = layer
+                        .shear_coefficient
+                        .unwrap_or(span.layers[0].shear_coefficient);
+                    span.layers.push(LayerSection {
+                        outer,
+                        inner,
+                        material: layer.material,
+                        mass_only: layer.mass_only,
+                        shear_coefficient: kappa,
+                    });
                 }
             }
         }
@@ -371,7 +415,11 @@ impl Shaft {
         let n = self.n_elements();
         let f = |name: &str| format!("{path}{name}");
         if n == 0 {
-            return Err(Error::invalid(f("element_lengths"), "[]", "at least one element is needed"));
+            return Err(Error::invalid(
+                f("element_lengths"),
+                "[]",
+                "at least one element is needed",
+            ));
         }
         for (i, &l) in self.element_lengths.iter().enumerate() {
             positive(&f(&format!("element_lengths[{i}]")), l)?;
@@ -391,11 +439,19 @@ impl Shaft {
         }
         for (i, e) in self.elements().iter().enumerate() {
             if e.inner_diameter >= e.outer_diameter {
-                let p = self.inner_diameters.entries(&fi, n).nth(i).map(|(p, _)| p).unwrap_or_else(|| fi.clone());
+                let p = self
+                    .inner_diameters
+                    .entries(&fi, n)
+                    .nth(i)
+                    .map(|(p, _)| p)
+                    .unwrap_or_else(|| fi.clone());
                 return Err(Error::invalid_number(
                     p,
                     e.inner_diameter,
-                    format!("must be smaller than the outer diameter {}", show(e.outer_diameter)),
+                    format!(
+                        "must be smaller than the outer diameter {}",
+                        show(e.outer_diameter)
+                    ),
                 ));
             }
         }
@@ -432,17 +488,33 @@ impl Shaft {
             let base = &span.layers[0];
             if base.inner.1 >= base.outer.1 {
                 let p = match &self.inner_diameters_right {
-                    Some(r) => r.entries(&fir, n).nth(i).map(|(p, _)| p).unwrap_or_else(|| fir.clone()),
-                    None => self.inner_diameters.entries(&fi, n).nth(i).map(|(p, _)| p).unwrap_or_else(|| fi.clone()),
+                    Some(r) => r
+                        .entries(&fir, n)
+                        .nth(i)
+                        .map(|(p, _)| p)
+                        .unwrap_or_else(|| fir.clone()),
+                    None => self
+                        .inner_diameters
+                        .entries(&fi, n)
+                        .nth(i)
+                        .map(|(p, _)| p)
+                        .unwrap_or_else(|| fi.clone()),
                 };
                 return Err(Error::invalid_number(
                     p,
                     base.inner.1,
-                    format!("must be smaller than the outer diameter {} at the right node", show(base.outer.1)),
+                    format!(
+                        "must be smaller than the outer diameter {} at the right node",
+                        show(base.outer.1)
+                    ),
                 ));
             }
             for (k, layer) in span.layers.iter().enumerate() {
-                let who = if k == 0 { format!("{path}element {i}") } else { format!("{path}element {i} layer {}", k - 1) };
+                let who = if k == 0 {
+                    format!("{path}element {i}")
+                } else {
+                    format!("{path}element {i} layer {}", k - 1)
+                };
                 representable(&who, layer, span.length)?;
             }
         }
@@ -457,7 +529,10 @@ impl Shaft {
         let name = if name.is_empty() { "shaft" } else { name };
         let mut push = |msg: String| {
             if !out.iter().any(|w: &Warning| w.message == msg) {
-                out.push(Warning { field: name.to_string(), message: msg });
+                out.push(Warning {
+                    field: name.to_string(),
+                    message: msg,
+                });
             }
         };
         // One warning per kind for the whole shaft: the elements concerned and the figures of
@@ -517,7 +592,9 @@ impl Shaft {
                 continue;
             }
             for &e in &layer.elements.0 {
-                let Some(base) = spans.get(e).map(|s| s.layers[0]) else { continue };
+                let Some(base) = spans.get(e).map(|s| s.layers[0]) else {
+                    continue;
+                };
                 if i < base.outer.0 || ir < base.outer.1 {
                     push(format!(
                         "layers[{j}] overlaps the section of element {e} (inner diameter {} m < outer diameter {} m): the overlapping material is counted twice",
@@ -534,8 +611,16 @@ impl Shaft {
 
 /// "element 3", "elements 0-3" or "elements 0-2, 5" (the first element's figures follow).
 fn element_list(elements: &[usize]) -> String {
-    let word = if elements.len() == 1 { "element" } else { "elements" };
-    let first = if elements.len() > 1 { " (figures of the first)" } else { "" };
+    let word = if elements.len() == 1 {
+        "element"
+    } else {
+        "elements"
+    };
+    let first = if elements.len() > 1 {
+        " (figures of the first)"
+    } else {
+        ""
+    };
     format!("{word} {}{first}", index_ranges(elements))
 }
 
@@ -809,13 +894,25 @@ impl MrBearingSpec {
             YieldLawKind::Quadratic => YieldLaw::Quadratic { coefficient },
             YieldLawKind::Power => {
                 positive("yield_exponent", self.yield_exponent)?;
-                YieldLaw::Power { coefficient, exponent: self.yield_exponent }
+                YieldLaw::Power {
+                    coefficient,
+                    exponent: self.yield_exponent,
+                }
             }
             YieldLawKind::Saturating => match self.yield_saturation {
-                None => return Err(Error::invalid("yield_saturation", "None", "the saturating yield law needs it (Pa)")),
+                None => {
+                    return Err(Error::invalid(
+                        "yield_saturation",
+                        "None",
+                        "the saturating yield law needs it (Pa)",
+                    ))
+                }
                 Some(s) => {
                     positive("yield_saturation", s)?;
-                    YieldLaw::Saturating { coefficient, saturation: s }
+                    YieldLaw::Saturating {
+                        coefficient,
+                        saturation: s,
+                    }
                 }
             },
         })
@@ -828,12 +925,18 @@ impl MrBearingSpec {
                 self.yield_law = YieldLawKind::Quadratic;
                 self.yield_coefficient = coefficient;
             }
-            YieldLaw::Power { coefficient, exponent } => {
+            YieldLaw::Power {
+                coefficient,
+                exponent,
+            } => {
                 self.yield_law = YieldLawKind::Power;
                 self.yield_coefficient = coefficient;
                 self.yield_exponent = exponent;
             }
-            YieldLaw::Saturating { coefficient, saturation } => {
+            YieldLaw::Saturating {
+                coefficient,
+                saturation,
+            } => {
                 self.yield_law = YieldLawKind::Saturating;
                 self.yield_coefficient = coefficient;
                 self.yield_saturation = Some(saturation);
@@ -951,7 +1054,11 @@ impl BearingSpec {
                 finite(&f("current"), m.current)?;
                 non_negative(&f("turns"), m.turns)?;
                 if !(m.plastic_viscosity_ratio.is_finite() && m.plastic_viscosity_ratio > 1.0) {
-                    return Err(Error::invalid_number(f("plastic_viscosity_ratio"), m.plastic_viscosity_ratio, "must be finite and > 1"));
+                    return Err(Error::invalid_number(
+                        f("plastic_viscosity_ratio"),
+                        m.plastic_viscosity_ratio,
+                        "must be finite and > 1",
+                    ));
                 }
                 non_negative(&f("permeability"), m.permeability)?;
                 m.yield_law().map_err(|e| e.within(path))?;
@@ -984,7 +1091,10 @@ impl BearingSpec {
                 .map(|b| b.warnings())
                 .unwrap_or_default()
                 .into_iter()
-                .map(|m| Warning { field: name.to_string(), message: m.split_once(": ").map_or(m.clone(), |(_, r)| r.to_string()) })
+                .map(|m| Warning {
+                    field: name.to_string(),
+                    message: m.split_once(": ").map_or(m.clone(), |(_, r)| r.to_string()),
+                })
                 .collect();
         }
         if let BearingSpec::Finite(_) = self {
@@ -992,7 +1102,10 @@ impl BearingSpec {
         }
         match self.journal() {
             Some((radius, length, _)) => bearing::short::length_ratio_warning(name, length, radius)
-                .map(|m| Warning { field: name.to_string(), message: m.trim_start_matches(&format!("{name}: ")).to_string() })
+                .map(|m| Warning {
+                    field: name.to_string(),
+                    message: m.trim_start_matches(&format!("{name}: ")).to_string(),
+                })
                 .into_iter()
                 .collect(),
             None => vec![],
@@ -1000,14 +1113,24 @@ impl BearingSpec {
     }
 }
 
-fn journal_ranges(path: &str, radius: f64, length: f64, clearance: f64, viscosity: f64) -> Result<()> {
+fn journal_ranges(
+    path: &str,
+    radius: f64,
+    length: f64,
+    clearance: f64,
+    viscosity: f64,
+) -> Result<()> {
     let f = |n: &str| format!("{path}{n}");
     positive(&f("radius"), radius)?;
     positive(&f("length"), length)?;
     positive(&f("clearance"), clearance)?;
     positive(&f("viscosity"), viscosity)?;
     if clearance >= radius {
-        return Err(Error::invalid_number(f("clearance"), clearance, format!("must be smaller than the radius {}", show(radius))));
+        return Err(Error::invalid_number(
+            f("clearance"),
+            clearance,
+            format!("must be smaller than the radius {}", show(radius)),
+        ));
     }
     Ok(())
 }
@@ -1109,8 +1232,8 @@ impl RotorSpec {
     /// shaft may also be given as `{"elements": [{"length", "outer_diameter", "inner_diameter",
     /// "material"}, ...]}`.
     pub fn from_json(s: &str) -> Result<Self> {
-        let mut v: serde_json::Value =
-            serde_json::from_str(s).map_err(|e| Error::invalid("model", "", format!("not valid JSON: {e}")))?;
+        let mut v: serde_json::Value = serde_json::from_str(s)
+            .map_err(|e| Error::invalid("model", "", format!("not valid JSON: {e}")))?;
         if let Some(shafts) = v.get_mut("shafts").and_then(|s| s.as_array_mut()) {
             for shaft in shafts.iter_mut() {
                 expand_element_list(shaft);
@@ -1118,7 +1241,15 @@ impl RotorSpec {
         }
         let spec: RotorSpec = serde_path_to_error::deserialize(v).map_err(|e| {
             let path = e.path().to_string();
-            Error::invalid(if path == "." { "model".to_string() } else { path }, "", e.inner().to_string())
+            Error::invalid(
+                if path == "." {
+                    "model".to_string()
+                } else {
+                    path
+                },
+                "",
+                e.inner().to_string(),
+            )
         })?;
         spec.validate()?;
         Ok(spec)
@@ -1164,7 +1295,13 @@ impl RotorSpec {
         }
         let support_dof = (0..self.supports.len()).map(|k| next + 2 * k).collect();
         let n_dof = next + 2 * self.supports.len();
-        Topology { node_dof, positions, shaft_first_nodes: self.shaft_first_nodes(), n_dof, support_dof }
+        Topology {
+            node_dof,
+            positions,
+            shaft_first_nodes: self.shaft_first_nodes(),
+            n_dof,
+            support_dof,
+        }
     }
 
     /// Every check the core relies on, once: ranges of every field, list lengths, node indices,
@@ -1172,7 +1309,11 @@ impl RotorSpec {
     /// flange nodes of a rigid coupling).
     pub fn validate(&self) -> Result<()> {
         if self.shafts.is_empty() {
-            return Err(Error::invalid("shafts", "[]", "at least one shaft is needed"));
+            return Err(Error::invalid(
+                "shafts",
+                "[]",
+                "at least one shaft is needed",
+            ));
         }
         for (i, s) in self.shafts.iter().enumerate() {
             s.validate(&format!("shafts[{i}]."))?;
@@ -1182,7 +1323,11 @@ impl RotorSpec {
             return Err(Error::invalid(
                 "couplings",
                 format!("{} given", self.couplings.len()),
-                format!("{} shafts need {need} coupling{}", self.shafts.len(), if need == 1 { "" } else { "s" }),
+                format!(
+                    "{} shafts need {need} coupling{}",
+                    self.shafts.len(),
+                    if need == 1 { "" } else { "s" }
+                ),
             ));
         }
         for (i, c) in self.couplings.iter().enumerate() {
@@ -1192,13 +1337,21 @@ impl RotorSpec {
         let nn = top.n_nodes();
         for (i, d) in self.disks.iter().enumerate() {
             if d.node >= nn {
-                return Err(Error::invalid(format!("disks[{i}].node"), d.node, node_range(nn)));
+                return Err(Error::invalid(
+                    format!("disks[{i}].node"),
+                    d.node,
+                    node_range(nn),
+                ));
             }
             d.validate(&format!("disks[{i}]."))?;
         }
         for (i, p) in self.point_masses.iter().enumerate() {
             if p.node >= nn {
-                return Err(Error::invalid(format!("point_masses[{i}].node"), p.node, node_range(nn)));
+                return Err(Error::invalid(
+                    format!("point_masses[{i}].node"),
+                    p.node,
+                    node_range(nn),
+                ));
             }
             p.validate(&format!("point_masses[{i}]."))?;
         }
@@ -1209,7 +1362,11 @@ impl RotorSpec {
         for (i, b) in self.bearings.iter().enumerate() {
             let node = b.node();
             if node >= nn {
-                return Err(Error::invalid(format!("bearings[{i}].node"), node, node_range(nn)));
+                return Err(Error::invalid(
+                    format!("bearings[{i}].node"),
+                    node,
+                    node_range(nn),
+                ));
             }
             if let Some(k) = b.support() {
                 if k >= self.supports.len() {
@@ -1230,7 +1387,9 @@ impl RotorSpec {
                     } else {
                         format!("bearings[{j}] acts on node {other}, the other flange node of the same rigid coupling (they share their DOFs)")
                     };
-                    let hint = if matches!(b, BearingSpec::Tabulated(_)) || matches!(self.bearings[j], BearingSpec::Tabulated(_)) {
+                    let hint = if matches!(b, BearingSpec::Tabulated(_))
+                        || matches!(self.bearings[j], BearingSpec::Tabulated(_))
+                    {
                         " (a tabulated bearing has a force law that follows the speed: give the coefficients of one node in one table)"
                     } else {
                         ""
@@ -1275,7 +1434,10 @@ impl RotorSpec {
             }
         }
         for (message, at) in bearings {
-            out.push(Warning { field: format!("bearings[{}]", index_ranges(&at)), message });
+            out.push(Warning {
+                field: format!("bearings[{}]", index_ranges(&at)),
+                message,
+            });
         }
         out
     }
@@ -1284,7 +1446,11 @@ impl RotorSpec {
     /// clearance (the offset alone would push a journal into its wall).
     pub fn rotor_warnings(&self) -> Vec<Warning> {
         let mut out = Vec::new();
-        let cmin = self.bearings.iter().filter_map(|b| b.clearance()).fold(f64::INFINITY, f64::min);
+        let cmin = self
+            .bearings
+            .iter()
+            .filter_map(|b| b.clearance())
+            .fold(f64::INFINITY, f64::min);
         if cmin.is_finite() {
             for (i, c) in self.couplings.iter().enumerate() {
                 if c.radial_offset.abs() > cmin {
@@ -1319,13 +1485,28 @@ impl RotorSpec {
 
 /// `{"elements": [...]}` -> per-element lists (the older JSON form of a shaft).
 fn expand_element_list(shaft: &mut serde_json::Value) {
-    let Some(obj) = shaft.as_object_mut() else { return };
-    let Some(serde_json::Value::Array(elements)) = obj.remove("elements") else { return };
-    let pick = |key: &str, default: serde_json::Value| -> serde_json::Value {
-        serde_json::Value::Array(elements.iter().map(|e| e.get(key).cloned().unwrap_or(default.clone())).collect())
+    let Some(obj) = shaft.as_object_mut() else {
+        return;
     };
-    obj.insert("element_lengths".into(), pick("length", serde_json::Value::Null));
-    obj.insert("outer_diameters".into(), pick("outer_diameter", serde_json::Value::Null));
+    let Some(serde_json::Value::Array(elements)) = obj.remove("elements") else {
+        return;
+    };
+    let pick = |key: &str, default: serde_json::Value| -> serde_json::Value {
+        serde_json::Value::Array(
+            elements
+                .iter()
+                .map(|e| e.get(key).cloned().unwrap_or(default.clone()))
+                .collect(),
+        )
+    };
+    obj.insert(
+        "element_lengths".into(),
+        pick("length", serde_json::Value::Null),
+    );
+    obj.insert(
+        "outer_diameters".into(),
+        pick("outer_diameter", serde_json::Value::Null),
+    );
     obj.insert("inner_diameters".into(), pick("inner_diameter", 0.0.into()));
     obj.insert("material".into(), pick("material", serde_json::Value::Null));
 }
@@ -1341,7 +1522,10 @@ mod tests {
     }
 
     fn shaft(n: usize) -> String {
-        format!(r#"{{"element_lengths": [{}], "outer_diameters": 0.05, "material": {STEEL_JSON}}}"#, vec!["0.1"; n].join(", "))
+        format!(
+            r#"{{"element_lengths": [{}], "outer_diameters": 0.05, "material": {STEEL_JSON}}}"#,
+            vec!["0.1"; n].join(", ")
+        )
     }
 
     fn err(s: &str) -> (String, String) {
@@ -1352,7 +1536,9 @@ mod tests {
     }
 
     fn short(node: usize) -> String {
-        format!(r#"{{"kind": "short", "node": {node}, "radius": 0.01, "length": 0.01, "clearance": 1e-4, "viscosity": 0.1}}"#)
+        format!(
+            r#"{{"kind": "short", "node": {node}, "radius": 0.01, "length": 0.01, "clearance": 1e-4, "viscosity": 0.1}}"#
+        )
     }
 
     #[test]
@@ -1366,13 +1552,21 @@ mod tests {
         let spec = RotorSpec::from_json(&s).unwrap();
         let e = spec.shafts[0].elements();
         assert_eq!(e.len(), 2);
-        assert_eq!((e[1].length, e[1].outer_diameter, e[1].inner_diameter), (0.2, 0.06, 0.01));
+        assert_eq!(
+            (e[1].length, e[1].outer_diameter, e[1].inner_diameter),
+            (0.2, 0.06, 0.01)
+        );
         assert_eq!(spec.shafts[0].length(), 0.1 + 0.2);
     }
 
     #[test]
     fn older_element_list_form_still_reads() {
-        let s = json(&format!(r#"{{"elements": [{{"length": 0.2, "outer_diameter": 0.02, "material": {STEEL_JSON}}}]}}"#), "");
+        let s = json(
+            &format!(
+                r#"{{"elements": [{{"length": 0.2, "outer_diameter": 0.02, "material": {STEEL_JSON}}}]}}"#
+            ),
+            "",
+        );
         let spec = RotorSpec::from_json(&s).unwrap();
         assert_eq!(spec.shafts[0].elements()[0].inner_diameter, 0.0);
         assert_eq!(spec.shafts[0].element_lengths, vec![0.2]);
@@ -1380,13 +1574,22 @@ mod tests {
 
     #[test]
     fn unknown_fields_and_types_name_their_path() {
-        let s = json(&shaft(2), r#", "disks": [{"node": 1, "mass": 1.0, "masss": 2.0}]"#);
+        let s = json(
+            &shaft(2),
+            r#", "disks": [{"node": 1, "mass": 1.0, "masss": 2.0}]"#,
+        );
         let (field, reason) = err(&s);
         assert_eq!(field, "disks[0].masss");
         assert!(reason.contains("unknown field `masss`"), "{reason}");
-        let s = json(r#"{"element_lengths": [0.1, "a"], "outer_diameters": 0.05, "material": {"density": 1}}"#, "");
+        let s = json(
+            r#"{"element_lengths": [0.1, "a"], "outer_diameters": 0.05, "material": {"density": 1}}"#,
+            "",
+        );
         assert_eq!(err(&s).0, "shafts[0].element_lengths[1]");
-        let s = json(&shaft(2), r#", "bearings": [{"kind": "tilting", "node": 0}]"#);
+        let s = json(
+            &shaft(2),
+            r#", "bearings": [{"kind": "tilting", "node": 0}]"#,
+        );
         let (field, reason) = err(&s);
         assert_eq!(field, "bearings[0].kind");
         assert!(reason.contains("unknown variant `tilting`"), "{reason}");
@@ -1397,73 +1600,245 @@ mod tests {
     #[test]
     fn ranges_and_cross_field_rules() {
         let cases: Vec<(String, &str)> = vec![
-            (json(&shaft(2).replace("0.05", "-0.05"), ""), "shafts[0].outer_diameters"),
-            (json(&shaft(2).replace("\"outer_diameters\": 0.05", "\"outer_diameters\": [0.05]"), ""), "shafts[0].outer_diameters"),
-            (json(&shaft(2).replace("\"outer_diameters\": 0.05", "\"outer_diameters\": 0.05, \"inner_diameters\": [0.0, 0.05]"), ""), "shafts[0].inner_diameters[1]"),
-            (json(&shaft(2).replace("0.3}", "0.5}"), ""), "shafts[0].material.poisson_ratio"),
-            (json(&format!("{}, {}", shaft(1), shaft(1)), ""), "couplings"),
-            (json(&shaft(2), r#", "disks": [{"node": 3, "mass": 1.0}]"#), "disks[0].node"),
-            (json(&shaft(2), &format!(r#", "bearings": [{}, {}]"#, short(1), short(1))), "bearings[1].node"),
-            (json(&format!("{}, {}", shaft(1), shaft(1)), &format!(r#", "couplings": [{{}}], "bearings": [{}, {}]"#, short(1), short(2))), "bearings[1].node"),
-            (json(&shaft(2), &format!(r#", "bearings": [{}]"#, short(0).replace("1e-4", "0.02"))), "bearings[0].clearance"),
+            (
+                json(&shaft(2).replace("0.05", "-0.05"), ""),
+                "shafts[0].outer_diameters",
+            ),
+            (
+                json(
+                    &shaft(2).replace("\"outer_diameters\": 0.05", "\"outer_diameters\": [0.05]"),
+                    "",
+                ),
+                "shafts[0].outer_diameters",
+            ),
+            (
+                json(
+                    &shaft(2).replace(
+                        "\"outer_diameters\": 0.05",
+                        "\"outer_diameters\": 0.05, \"inner_diameters\": [0.0, 0.05]",
+                    ),
+                    "",
+                ),
+                "shafts[0].inner_diameters[1]",
+            ),
+            (
+                json(&shaft(2).replace("0.3}", "0.5}"), ""),
+                "shafts[0].material.poisson_ratio",
+            ),
+            (
+                json(&format!("{}, {}", shaft(1), shaft(1)), ""),
+                "couplings",
+            ),
+            (
+                json(&shaft(2), r#", "disks": [{"node": 3, "mass": 1.0}]"#),
+                "disks[0].node",
+            ),
+            (
+                json(
+                    &shaft(2),
+                    &format!(r#", "bearings": [{}, {}]"#, short(1), short(1)),
+                ),
+                "bearings[1].node",
+            ),
+            (
+                json(
+                    &format!("{}, {}", shaft(1), shaft(1)),
+                    &format!(
+                        r#", "couplings": [{{}}], "bearings": [{}, {}]"#,
+                        short(1),
+                        short(2)
+                    ),
+                ),
+                "bearings[1].node",
+            ),
+            (
+                json(
+                    &shaft(2),
+                    &format!(r#", "bearings": [{}]"#, short(0).replace("1e-4", "0.02")),
+                ),
+                "bearings[0].clearance",
+            ),
             (json(&shaft(2), r#", "damping_beta": -1"#), "damping_beta"),
-            (json(&shaft(2), r#", "bearings": [{"kind": "mr", "node": 0, "radius": 0.03, "length": 0.02, "clearance": 1e-5, "viscosity": 0.1, "yield_law": "saturating"}]"#), "bearings[0].yield_saturation"),
-            (json(&shaft(2), r#", "bearings": [{"kind": "mr", "node": 0, "radius": 0.03, "length": 0.02, "clearance": 1e-5, "viscosity": 0.1, "yield_law": "power", "yield_exponent": 0}]"#), "bearings[0].yield_exponent"),
-            (json(&shaft(2), r#", "bearings": [{"kind": "mr", "node": 0, "radius": 0.03, "length": 0.02, "clearance": 1e-5, "viscosity": 0.1, "plastic_viscosity_ratio": 1}]"#), "bearings[0].plastic_viscosity_ratio"),
-            (json(&shaft(2).replace("0.05", "1e-100"), ""), "shafts[0].element 0"),
-            (json(&shaft(2).replace("7800", "1e-200"), ""), "shafts[0].element 0"),
+            (
+                json(
+                    &shaft(2),
+                    r#", "bearings": [{"kind": "mr", "node": 0, "radius": 0.03, "length": 0.02, "clearance": 1e-5, "viscosity": 0.1, "yield_law": "saturating"}]"#,
+                ),
+                "bearings[0].yield_saturation",
+            ),
+            (
+                json(
+                    &shaft(2),
+                    r#", "bearings": [{"kind": "mr", "node": 0, "radius": 0.03, "length": 0.02, "clearance": 1e-5, "viscosity": 0.1, "yield_law": "power", "yield_exponent": 0}]"#,
+                ),
+                "bearings[0].yield_exponent",
+            ),
+            (
+                json(
+                    &shaft(2),
+                    r#", "bearings": [{"kind": "mr", "node": 0, "radius": 0.03, "length": 0.02, "clearance": 1e-5, "viscosity": 0.1, "plastic_viscosity_ratio": 1}]"#,
+                ),
+                "bearings[0].plastic_viscosity_ratio",
+            ),
+            (
+                json(&shaft(2).replace("0.05", "1e-100"), ""),
+                "shafts[0].element 0",
+            ),
+            (
+                json(&shaft(2).replace("7800", "1e-200"), ""),
+                "shafts[0].element 0",
+            ),
         ];
         for (s, want) in cases {
             let (field, reason) = err(&s);
             assert_eq!(field, want, "{reason}");
         }
         // linear bearings may share a node with anything
-        let s = json(&shaft(2), &format!(r#", "bearings": [{}, {{"kind": "linear", "node": 1, "kxx": 1e6}}]"#, short(1)));
+        let s = json(
+            &shaft(2),
+            &format!(
+                r#", "bearings": [{}, {{"kind": "linear", "node": 1, "kxx": 1e6}}]"#,
+                short(1)
+            ),
+        );
         RotorSpec::from_json(&s).unwrap();
     }
 
     fn finite(node: usize, extra: &str) -> String {
-        format!(r#"{{"kind": "finite", "node": {node}, "radius": 0.0115, "length": 0.014, "clearance": 4.2e-4, "viscosity": 0.2{extra}}}"#)
+        format!(
+            r#"{{"kind": "finite", "node": {node}, "radius": 0.0115, "length": 0.014, "clearance": 4.2e-4, "viscosity": 0.2{extra}}}"#
+        )
     }
 
     #[test]
     fn finite_bearing_reads_validates_and_round_trips() {
-        let s = json(&shaft(2), &format!(r#", "bearings": [{}]"#, finite(0, r#", "cavitation": "gumbel", "n_theta": 48, "table": "off""#)));
+        let s = json(
+            &shaft(2),
+            &format!(
+                r#", "bearings": [{}]"#,
+                finite(
+                    0,
+                    r#", "cavitation": "gumbel", "n_theta": 48, "table": "off""#
+                )
+            ),
+        );
         let spec = RotorSpec::from_json(&s).unwrap();
-        let BearingSpec::Finite(b) = &spec.bearings[0] else { panic!("{:?}", spec.bearings[0]) };
-        assert_eq!((b.n_theta, b.n_z, b.cavitation, b.table), (48, 24, bearing::finite::Cavitation::Gumbel, bearing::finite::TableChoice::Off));
-        assert_eq!((spec.bearings[0].kind(), spec.bearings[0].clearance()), ("finite", Some(4.2e-4)));
+        let BearingSpec::Finite(b) = &spec.bearings[0] else {
+            panic!("{:?}", spec.bearings[0])
+        };
+        assert_eq!(
+            (b.n_theta, b.n_z, b.cavitation, b.table),
+            (
+                48,
+                24,
+                bearing::finite::Cavitation::Gumbel,
+                bearing::finite::TableChoice::Off
+            )
+        );
+        assert_eq!(
+            (spec.bearings[0].kind(), spec.bearings[0].clearance()),
+            ("finite", Some(4.2e-4))
+        );
         assert!(spec.bearings[0].is_nonlinear());
         let back = RotorSpec::from_json(&serde_json::to_string(&spec).unwrap()).unwrap();
         assert_eq!(back, spec);
         // L/D = 1.5 is no reason for a warning with the finite film
-        let long = json(&shaft(2), &format!(r#", "bearings": [{}]"#, finite(0, "").replace("0.014", "0.0345")));
+        let long = json(
+            &shaft(2),
+            &format!(
+                r#", "bearings": [{}]"#,
+                finite(0, "").replace("0.014", "0.0345")
+            ),
+        );
         assert!(RotorSpec::from_json(&long).unwrap().warnings().is_empty());
         // the default table is "auto", and a table of sizes reads as one
-        let t = json(&shaft(2), &format!(r#", "bearings": [{}]"#, finite(0, r#", "table": {"angle_points": 32}"#)));
-        let BearingSpec::Finite(b) = &RotorSpec::from_json(&t).unwrap().bearings[0] else { panic!() };
-        assert_eq!(b.table_spec().map(|t| (t.angle_points, t.eccentricity_points)), Some((32, 56)));
+        let t = json(
+            &shaft(2),
+            &format!(
+                r#", "bearings": [{}]"#,
+                finite(0, r#", "table": {"angle_points": 32}"#)
+            ),
+        );
+        let BearingSpec::Finite(b) = &RotorSpec::from_json(&t).unwrap().bearings[0] else {
+            panic!()
+        };
+        assert_eq!(
+            b.table_spec()
+                .map(|t| (t.angle_points, t.eccentricity_points)),
+            Some((32, 56))
+        );
         // (field, a word of the reason); serde reports the errors of a tagged variant's fields at
         // the bearing (its content is buffered), with the field named in the reason
         let cases = [
-            (finite(0, r#", "n_theta": 8"#), "bearings[0].n_theta", "16..=2048"),
+            (
+                finite(0, r#", "n_theta": 8"#),
+                "bearings[0].n_theta",
+                "16..=2048",
+            ),
             (finite(0, r#", "n_z": 7"#), "bearings[0].n_z", "even"),
-            (finite(0, "").replace("4.2e-4", "0.02"), "bearings[0].clearance", "radius"),
-            (finite(0, r#", "cavitation": "swift""#), "bearings[0]", "`swift`"),
+            (
+                finite(0, "").replace("4.2e-4", "0.02"),
+                "bearings[0].clearance",
+                "radius",
+            ),
+            (
+                finite(0, r#", "cavitation": "swift""#),
+                "bearings[0]",
+                "`swift`",
+            ),
             (finite(0, r#", "table": "on""#), "bearings[0]", "\"on\""),
-            (finite(0, r#", "table": {"points": 3}"#), "bearings[0]", "`points`"),
-            (finite(0, r#", "table": {"angle_points": 3}"#), "bearings[0].table.angle_points", "8..=1024"),
-            (finite(0, r#", "grooves": [{"angle": 0, "width": 0.3, "depth": 1}]"#), "bearings[0]", "`depth`"),
-            (finite(0, r#", "mr": {"current": 1, "turns": 570, "plastic_viscosity_ratio": 20, "yield_coefficient": 1e-10, "permeability": 0}, "table": {}"#), "bearings[0].table", "Newtonian"),
-            (finite(0, r#", "mr": {"current": 1, "turns": 570, "plastic_viscosity_ratio": 0.5, "permeability": 0}"#), "bearings[0].mr.plastic_viscosity_ratio", "> 1"),
-            (finite(0, r#", "viscositty": 1"#), "bearings[0]", "`viscositty`"),
+            (
+                finite(0, r#", "table": {"points": 3}"#),
+                "bearings[0]",
+                "`points`",
+            ),
+            (
+                finite(0, r#", "table": {"angle_points": 3}"#),
+                "bearings[0].table.angle_points",
+                "8..=1024",
+            ),
+            (
+                finite(
+                    0,
+                    r#", "grooves": [{"angle": 0, "width": 0.3, "depth": 1}]"#,
+                ),
+                "bearings[0]",
+                "`depth`",
+            ),
+            (
+                finite(
+                    0,
+                    r#", "mr": {"current": 1, "turns": 570, "plastic_viscosity_ratio": 20, "yield_coefficient": 1e-10, "permeability": 0}, "table": {}"#,
+                ),
+                "bearings[0].table",
+                "Newtonian",
+            ),
+            (
+                finite(
+                    0,
+                    r#", "mr": {"current": 1, "turns": 570, "plastic_viscosity_ratio": 0.5, "permeability": 0}"#,
+                ),
+                "bearings[0].mr.plastic_viscosity_ratio",
+                "> 1",
+            ),
+            (
+                finite(0, r#", "viscositty": 1"#),
+                "bearings[0]",
+                "`viscositty`",
+            ),
         ];
         for (b, want, why) in cases {
             let (field, reason) = err(&json(&shaft(2), &format!(r#", "bearings": [{b}]"#)));
-            assert!(field == want && reason.contains(why), "{want}: {field}: {reason}");
+            assert!(
+                field == want && reason.contains(why),
+                "{want}: {field}: {reason}"
+            );
         }
         // two nonlinear bearings on one node, whatever their kinds
-        let (field, _) = err(&json(&shaft(2), &format!(r#", "bearings": [{}, {}]"#, short(1), finite(1, ""))));
+        let (field, _) = err(&json(
+            &shaft(2),
+            &format!(r#", "bearings": [{}, {}]"#, short(1), finite(1, "")),
+        ));
         assert_eq!(field, "bearings[1].node");
     }
 
@@ -1471,26 +1846,49 @@ mod tests {
     fn nan_in_a_list_is_reported_with_its_path_and_value() {
         let mut spec = RotorSpec::from_json(&json(&shaft(3), "")).unwrap();
         spec.shafts[0].element_lengths[0] = f64::NAN;
-        assert_eq!(spec.validate().unwrap_err().to_string(), "shafts[0].element_lengths[0] = nan: must be finite and > 0");
+        assert_eq!(
+            spec.validate().unwrap_err().to_string(),
+            "shafts[0].element_lengths[0] = nan: must be finite and > 0"
+        );
     }
 
     #[test]
     fn topology_numbers_nodes_and_shares_flange_dofs() {
-        let s = json(&format!("{}, {}", shaft(3), shaft(2)), r#", "couplings": [{}]"#);
+        let s = json(
+            &format!("{}, {}", shaft(3), shaft(2)),
+            r#", "couplings": [{}]"#,
+        );
         let t = RotorSpec::from_json(&s).unwrap().topology();
         assert_eq!(t.node_dof, vec![0, 4, 8, 12, 12, 16, 20]);
         assert_eq!(t.n_dof, 24);
         assert_eq!(t.shaft_first_nodes, vec![0, 4]);
         let want = [0.0, 0.1, 0.2, 0.3, 0.3, 0.4, 0.5];
-        assert!(t.positions.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-15), "{:?}", t.positions);
+        assert!(
+            t.positions
+                .iter()
+                .zip(want)
+                .all(|(a, b)| (a - b).abs() < 1e-15),
+            "{:?}",
+            t.positions
+        );
         assert_eq!(t.dof(6, 3), Some(23));
         assert_eq!(t.dof(7, 0), None);
         assert_eq!(t.dof(0, 4), None);
     }
 
     fn steel_shaft_warnings(density: f64, modulus: f64, d: f64, l: f64) -> Vec<Warning> {
-        let m = Material { density, youngs_modulus: modulus, poisson_ratio: 0.3 };
-        Shaft::from_elements(&[Element { length: l, outer_diameter: d, inner_diameter: 0.0, material: m }]).warnings("shafts[0].")
+        let m = Material {
+            density,
+            youngs_modulus: modulus,
+            poisson_ratio: 0.3,
+        };
+        Shaft::from_elements(&[Element {
+            length: l,
+            outer_diameter: d,
+            inner_diameter: 0.0,
+            material: m,
+        }])
+        .warnings("shafts[0].")
     }
 
     #[test]
@@ -1499,25 +1897,61 @@ mod tests {
         assert!(steel_shaft_warnings(7800.0, 206.7e9, 0.05, 0.1).is_empty());
         assert!(steel_shaft_warnings(2700.0, 70e9, 0.05, 0.1).is_empty());
         assert!(steel_shaft_warnings(19300.0, 400e9, 0.05, 0.1).is_empty());
-        let tube = Material { density: 1200.0, youngs_modulus: 3e9, poisson_ratio: 0.35 };
-        let e = Element { length: 0.1, outer_diameter: 0.05, inner_diameter: 0.04, material: tube };
+        let tube = Material {
+            density: 1200.0,
+            youngs_modulus: 3e9,
+            poisson_ratio: 0.35,
+        };
+        let e = Element {
+            length: 0.1,
+            outer_diameter: 0.05,
+            inner_diameter: 0.04,
+            material: tube,
+        };
         assert!(Shaft::from_elements(&[e]).warnings("").is_empty());
         // E in GPa, density in g/cm^3, a shaft in mm
         let w = steel_shaft_warnings(7800.0, 206.7, 0.05, 0.1);
         assert_eq!(w.len(), 1);
-        assert!(w[0].message.contains("E I") && w[0].message.contains("in Pa?"), "{}", w[0]);
+        assert!(
+            w[0].message.contains("E I") && w[0].message.contains("in Pa?"),
+            "{}",
+            w[0]
+        );
         let w = steel_shaft_warnings(7.8, 206.7e9, 0.05, 0.1);
-        assert!(w.len() == 1 && w[0].message.contains("mass per length"), "{w:?}");
+        assert!(
+            w.len() == 1 && w[0].message.contains("mass per length"),
+            "{w:?}"
+        );
         let w = steel_shaft_warnings(7800.0, 206.7e9, 50.0, 100.0);
         assert!(w.len() == 1 && w[0].message.contains("mm?"), "{w:?}");
         assert_eq!(w[0].field, "shafts[0]");
         // a modulus in GPa on many elements: one warning naming them
-        let gpa = Material { density: 7800.0, youngs_modulus: 206.7, poisson_ratio: 0.3 };
-        let el = |d: f64| Element { length: 0.1, outer_diameter: d, inner_diameter: 0.0, material: gpa };
-        let steel = Element { material: Material { youngs_modulus: 206.7e9, ..gpa }, ..el(0.05) };
+        let gpa = Material {
+            density: 7800.0,
+            youngs_modulus: 206.7,
+            poisson_ratio: 0.3,
+        };
+        let el = |d: f64| Element {
+            length: 0.1,
+            outer_diameter: d,
+            inner_diameter: 0.0,
+            material: gpa,
+        };
+        let steel = Element {
+            material: Material {
+                youngs_modulus: 206.7e9,
+                ..gpa
+            },
+            ..el(0.05)
+        };
         let w = Shaft::from_elements(&[el(0.05), el(0.05), el(0.04), steel, el(0.05)]).warnings("");
         assert_eq!(w.len(), 1, "{w:?}");
-        assert!(w[0].message.starts_with("elements 0-2, 4 (figures of the first): E I = "), "{}", w[0].message);
+        assert!(
+            w[0].message
+                .starts_with("elements 0-2, 4 (figures of the first): E I = "),
+            "{}",
+            w[0].message
+        );
         assert_eq!(element_list(&[3]), "element 3");
     }
 
@@ -1525,7 +1959,11 @@ mod tests {
     fn rotor_warnings_length_ratio_and_coupling_offset() {
         let s = json(
             &format!("{}, {}", shaft(2), shaft(2)),
-            &format!(r#", "couplings": [{{"radial_offset": 2e-4}}], "bearings": [{}, {}]"#, short(0), short(5).replace("\"length\": 0.01", "\"length\": 0.03")),
+            &format!(
+                r#", "couplings": [{{"radial_offset": 2e-4}}], "bearings": [{}, {}]"#,
+                short(0),
+                short(5).replace("\"length\": 0.01", "\"length\": 0.03")
+            ),
         );
         let spec = RotorSpec::from_json(&s).unwrap();
         let w = spec.warnings();
@@ -1536,9 +1974,19 @@ mod tests {
         assert_eq!(spec.component_warnings().len(), 1);
         // equal bearings share one warning, listing them
         let long = |n: usize| short(n).replace("\"length\": 0.01", "\"length\": 0.03");
-        let rotor = |b: [String; 3]| RotorSpec::from_json(&json(&shaft(4), &format!(r#", "bearings": [{}]"#, b.join(", ")))).unwrap().warnings();
+        let rotor = |b: [String; 3]| {
+            RotorSpec::from_json(&json(
+                &shaft(4),
+                &format!(r#", "bearings": [{}]"#, b.join(", ")),
+            ))
+            .unwrap()
+            .warnings()
+        };
         let w = rotor([long(0), long(2), long(4)]);
-        assert!(w.len() == 1 && w[0].field == "bearings[0-2]" && w[0].message.contains("L/D = 1.5"), "{w:?}");
+        assert!(
+            w.len() == 1 && w[0].field == "bearings[0-2]" && w[0].message.contains("L/D = 1.5"),
+            "{w:?}"
+        );
         let w = rotor([long(0), short(2), long(4)]);
         assert!(w.len() == 1 && w[0].field == "bearings[0, 2]", "{w:?}");
         assert_eq!(index_ranges(&[0, 1, 2, 4, 6, 7]), "0-2, 4, 6, 7");
@@ -1553,9 +2001,14 @@ mod tests {
 
     #[test]
     fn damper_and_circuit_in_the_schema() {
-        let s = json(&shaft(2), &format!(r#", "bearings": [{}, {DAMPER}]"#, short(0)));
+        let s = json(
+            &shaft(2),
+            &format!(r#", "bearings": [{}, {DAMPER}]"#, short(0)),
+        );
         let spec = RotorSpec::from_json(&s).unwrap();
-        let BearingSpec::SqueezeFilmDamper(d) = &spec.bearings[1] else { panic!() };
+        let BearingSpec::SqueezeFilmDamper(d) = &spec.bearings[1] else {
+            panic!()
+        };
         assert_eq!((d.node, d.mr.as_ref().unwrap().turns), (1, 15.0));
         assert_eq!(spec.bearings[1].kind(), "squeeze_film_damper");
         assert_eq!(spec.bearings[1].clearance(), Some(5e-4));
@@ -1569,12 +2022,21 @@ mod tests {
         let (field, reason) = err(&json(&shaft(2), &format!(r#", "bearings": [{bad}]"#)));
         assert_eq!(field, "bearings[0].mr.circuit.pole_length", "{reason}");
         let bad = DAMPER.replace(r#""stiffness": 2.5e5"#, r#""stiffness": -1"#);
-        assert_eq!(err(&json(&shaft(2), &format!(r#", "bearings": [{bad}]"#))).0, "bearings[0].centring_spring.stiffness");
+        assert_eq!(
+            err(&json(&shaft(2), &format!(r#", "bearings": [{bad}]"#))).0,
+            "bearings[0].centring_spring.stiffness"
+        );
         let bad = DAMPER.replace(r#""seal": "open""#, r#""seal": "glued""#);
         let (field, reason) = err(&json(&shaft(2), &format!(r#", "bearings": [{bad}]"#)));
-        assert!(field.starts_with("bearings[0]") && reason.contains("glued"), "{field}: {reason}");
+        assert!(
+            field.starts_with("bearings[0]") && reason.contains("glued"),
+            "{field}: {reason}"
+        );
         // a damper and a journal bearing may not share a node's DOFs
-        let s = json(&shaft(2), &format!(r#", "bearings": [{}, {DAMPER}]"#, short(1)));
+        let s = json(
+            &shaft(2),
+            &format!(r#", "bearings": [{}, {DAMPER}]"#, short(1)),
+        );
         assert_eq!(err(&s).0, "bearings[1].node");
     }
 
@@ -1584,17 +2046,41 @@ mod tests {
         let mr = r#"{"kind": "mr", "node": 0, "radius": 0.03, "length": 0.02, "clearance": 1e-4, "viscosity": 0.1, "current": 1.0,
             "yield_coefficient": 3.8e-6, "yield_law": "saturating", "yield_saturation": 5e4, "permeability": 0,
             "circuit": {"pole_length": 0.01, "fluid": {"curve": "linear", "relative_permeability": 5}}}"#;
-        let spec = RotorSpec::from_json(&json(&shaft(2), &format!(r#", "bearings": [{mr}]"#))).unwrap();
-        let BearingSpec::Mr(m) = &spec.bearings[0] else { panic!() };
+        let spec =
+            RotorSpec::from_json(&json(&shaft(2), &format!(r#", "bearings": [{mr}]"#))).unwrap();
+        let BearingSpec::Mr(m) = &spec.bearings[0] else {
+            panic!()
+        };
         let circuit = m.circuit.clone().unwrap();
         let with = bearing::build(&spec.bearings[0]).unwrap().unwrap();
-        let direct = bearing::mr::MrBearing::new(m).unwrap().with_circuit(&circuit).unwrap();
-        let paper = bearing::mr::MrBearing::new(&MrBearingSpec { circuit: None, ..m.clone() }).unwrap();
-        let s = bearing::JournalState { x: 3e-5, y: -2e-5, vx: 1e-3, vy: 0.0 };
-        assert_eq!(with.force(&s, 200.0).unwrap(), direct.force(&s, 200.0).unwrap());
-        assert_ne!(with.force(&s, 200.0).unwrap(), paper.force(&s, 200.0).unwrap());
+        let direct = bearing::mr::MrBearing::new(m)
+            .unwrap()
+            .with_circuit(&circuit)
+            .unwrap();
+        let paper = bearing::mr::MrBearing::new(&MrBearingSpec {
+            circuit: None,
+            ..m.clone()
+        })
+        .unwrap();
+        let s = bearing::JournalState {
+            x: 3e-5,
+            y: -2e-5,
+            vx: 1e-3,
+            vy: 0.0,
+        };
+        assert_eq!(
+            with.force(&s, 200.0).unwrap(),
+            direct.force(&s, 200.0).unwrap()
+        );
+        assert_ne!(
+            with.force(&s, 200.0).unwrap(),
+            paper.force(&s, 200.0).unwrap()
+        );
         let bad = mr.replace(r#""pole_length": 0.01"#, r#""pole_length": -0.01"#);
-        assert_eq!(err(&json(&shaft(2), &format!(r#", "bearings": [{bad}]"#))).0, "bearings[0].circuit.pole_length");
+        assert_eq!(
+            err(&json(&shaft(2), &format!(r#", "bearings": [{bad}]"#))).0,
+            "bearings[0].circuit.pole_length"
+        );
         // without a circuit the model file does not mention one
         let plain: serde_json::Value = serde_json::to_value(&paper.spec).unwrap();
         assert!(plain.get("circuit").is_none());

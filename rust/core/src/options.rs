@@ -26,7 +26,12 @@ pub enum ProfileSpec {
     Constant { speed: f64 },
     /// `start_speed` until `start_time` (default 0), then linear to `end_speed` at `end_time`
     /// (default 1), constant after.
-    Ramp { start_speed: f64, end_speed: f64, start_time: f64, end_time: f64 },
+    Ramp {
+        start_speed: f64,
+        end_speed: f64,
+        start_time: f64,
+        end_time: f64,
+    },
     /// Piecewise linear through (times, speeds), constant outside.
     Tabulated { times: Vec<f64>, speeds: Vec<f64> },
 }
@@ -60,7 +65,10 @@ impl<'de> Deserialize<'de> for ProfileSpec {
         let f = ProfileFields::deserialize(d)?;
         let (kind, allowed): (&str, &[&str]) = match f.kind {
             ProfileKind::Constant => ("constant", &["speed"]),
-            ProfileKind::Ramp => ("ramp", &["start_speed", "end_speed", "start_time", "end_time"]),
+            ProfileKind::Ramp => (
+                "ramp",
+                &["start_speed", "end_speed", "start_time", "end_time"],
+            ),
             ProfileKind::Tabulated => ("tabulated", &["times", "speeds"]),
         };
         let given = [
@@ -73,11 +81,17 @@ impl<'de> Deserialize<'de> for ProfileSpec {
             ("speeds", f.speeds.is_some()),
         ];
         if let Some((name, _)) = given.iter().find(|(n, g)| *g && !allowed.contains(n)) {
-            return Err(D::Error::custom(format!("`{name}` is not a field of a {kind} profile (fields: {})", allowed.join(", "))));
+            return Err(D::Error::custom(format!(
+                "`{name}` is not a field of a {kind} profile (fields: {})",
+                allowed.join(", ")
+            )));
         }
-        let need = |v: Option<f64>, name: &'static str| v.ok_or_else(|| D::Error::missing_field(name));
+        let need =
+            |v: Option<f64>, name: &'static str| v.ok_or_else(|| D::Error::missing_field(name));
         Ok(match f.kind {
-            ProfileKind::Constant => ProfileSpec::Constant { speed: need(f.speed, "speed")? },
+            ProfileKind::Constant => ProfileSpec::Constant {
+                speed: need(f.speed, "speed")?,
+            },
             ProfileKind::Ramp => ProfileSpec::Ramp {
                 start_speed: need(f.start_speed, "start_speed")?,
                 end_speed: need(f.end_speed, "end_speed")?,
@@ -97,13 +111,21 @@ impl ProfileSpec {
     pub fn to_profile(&self) -> Result<SpeedProfile> {
         let p = match self {
             ProfileSpec::Constant { speed } => SpeedProfile::Constant(*speed),
-            ProfileSpec::Ramp { start_speed, end_speed, start_time, end_time } => SpeedProfile::Ramp {
+            ProfileSpec::Ramp {
+                start_speed,
+                end_speed,
+                start_time,
+                end_time,
+            } => SpeedProfile::Ramp {
                 start_speed: *start_speed,
                 end_speed: *end_speed,
                 start_time: *start_time,
                 end_time: *end_time,
             },
-            ProfileSpec::Tabulated { times, speeds } => SpeedProfile::Tabulated { times: times.clone(), speeds: speeds.clone() },
+            ProfileSpec::Tabulated { times, speeds } => SpeedProfile::Tabulated {
+                times: times.clone(),
+                speeds: speeds.clone(),
+            },
         };
         p.validate()?;
         Ok(p)
@@ -113,8 +135,14 @@ impl ProfileSpec {
     pub fn max_speed(&self) -> f64 {
         match self {
             ProfileSpec::Constant { speed } => speed.abs(),
-            ProfileSpec::Ramp { start_speed, end_speed, .. } => start_speed.abs().max(end_speed.abs()),
-            ProfileSpec::Tabulated { speeds, .. } => speeds.iter().fold(0.0, |m: f64, w| m.max(w.abs())),
+            ProfileSpec::Ramp {
+                start_speed,
+                end_speed,
+                ..
+            } => start_speed.abs().max(end_speed.abs()),
+            ProfileSpec::Tabulated { speeds, .. } => {
+                speeds.iter().fold(0.0, |m: f64, w| m.max(w.abs()))
+            }
         }
     }
 }
@@ -183,13 +211,21 @@ fn spectral_radius(v: f64) -> Result<()> {
     if (0.0..=1.0).contains(&v) {
         Ok(())
     } else {
-        Err(Error::invalid_number("rho_inf", v, "must lie in [0, 1] (1: average acceleration, no numerical dissipation)"))
+        Err(Error::invalid_number(
+            "rho_inf",
+            v,
+            "must lie in [0, 1] (1: average acceleration, no numerical dissipation)",
+        ))
     }
 }
 
 fn halvings(v: u32) -> Result<()> {
     if v > MAX_HALVINGS {
-        return Err(Error::invalid("max_halvings", v, format!("must be <= {MAX_HALVINGS} (dt / 2^{MAX_HALVINGS})")));
+        return Err(Error::invalid(
+            "max_halvings",
+            v,
+            format!("must be <= {MAX_HALVINGS} (dt / 2^{MAX_HALVINGS})"),
+        ));
     }
     Ok(())
 }
@@ -213,14 +249,23 @@ fn record_check(samples: f64, columns: f64) -> Result<()> {
 
 impl SimulateSpec {
     /// Check every option against the rotor (`n_bearings` nonlinear bearings) and the profile.
-    pub fn plan(&self, topology: &Topology, n_bearings: usize, profile: &ProfileSpec) -> Result<SimulatePlan> {
+    pub fn plan(
+        &self,
+        topology: &Topology,
+        n_bearings: usize,
+        profile: &ProfileSpec,
+    ) -> Result<SimulatePlan> {
         for (name, v) in [("duration", self.duration), ("dt", self.dt)] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(Error::invalid_number(name, v, "must be finite and > 0 (s)"));
             }
         }
         if self.dt > self.duration {
-            return Err(Error::invalid_number("dt", self.dt, format!("is longer than duration = {}", show(self.duration))));
+            return Err(Error::invalid_number(
+                "dt",
+                self.dt,
+                format!("is longer than duration = {}", show(self.duration)),
+            ));
         }
         tolerance_in_unit_interval("tolerance", self.tolerance)?;
         spectral_radius(self.rho_inf)?;
@@ -248,7 +293,11 @@ impl SimulateSpec {
         }
         let n_steps = (steps as usize).max(1);
         if self.decimation == 0 || self.decimation > n_steps {
-            return Err(Error::invalid("decimation", self.decimation, format!("must lie in 1..={n_steps} (the number of steps)")));
+            return Err(Error::invalid(
+                "decimation",
+                self.decimation,
+                format!("must lie in 1..={n_steps} (the number of steps)"),
+            ));
         }
         let nn = topology.n_nodes();
         let nodes: Vec<usize> = self.nodes.clone().unwrap_or_else(|| (0..nn).collect());
@@ -260,13 +309,21 @@ impl SimulateSpec {
                     dofs.push(y);
                 }
                 _ => {
-                    return Err(Error::invalid(format!("nodes[{i}]"), n, format!("the rotor has nodes 0..{}", nn.saturating_sub(1))));
+                    return Err(Error::invalid(
+                        format!("nodes[{i}]"),
+                        n,
+                        format!("the rotor has nodes 0..{}", nn.saturating_sub(1)),
+                    ));
                 }
             }
         }
         let samples = (n_steps / self.decimation + 1) as f64;
         let columns = dofs.len() as f64 * if self.velocities { 2.0 } else { 1.0 }
-            + if self.bearing_forces { 2.0 * n_bearings as f64 } else { 0.0 }
+            + if self.bearing_forces {
+                2.0 * n_bearings as f64
+            } else {
+                0.0
+            }
             + 3.0;
         record_check(samples, columns)?;
         // the integrator records each DOF once
@@ -286,7 +343,12 @@ impl SimulateSpec {
             callback_every: 2000,
             ..Default::default()
         };
-        Ok(SimulatePlan { nodes, dofs, n_steps, options })
+        Ok(SimulatePlan {
+            nodes,
+            dofs,
+            n_steps,
+            options,
+        })
     }
 }
 
@@ -335,7 +397,8 @@ impl SteadySpec {
         tolerance_in_unit_interval("tolerance", self.tolerance)?;
         spectral_radius(self.rho_inf)?;
         halvings(self.max_halvings)?;
-        let steps = (self.transient_revs as f64 + self.record_revs as f64) * self.steps_per_rev as f64;
+        let steps =
+            (self.transient_revs as f64 + self.record_revs as f64) * self.steps_per_rev as f64;
         if steps > MAX_STEPS {
             return Err(Error::invalid(
                 "steps_per_rev",
@@ -344,7 +407,10 @@ impl SteadySpec {
             ));
         }
         // recorded: x, y, vx, vy of every node at every step of the record
-        record_check(self.record_revs as f64 * self.steps_per_rev as f64, 4.0 * self.nodes.len() as f64)?;
+        record_check(
+            self.record_revs as f64 * self.steps_per_rev as f64,
+            4.0 * self.nodes.len() as f64,
+        )?;
         Ok(SteadySettings {
             transient_revs: self.transient_revs,
             record_revs: self.record_revs,
@@ -391,44 +457,84 @@ mod tests {
     #[test]
     fn simulate_options_bounded() {
         let w = ProfileSpec::Constant { speed: 100.0 };
-        let plan = spec(r#"{"duration": 0.1, "dt": 1e-4, "nodes": [3, 1]}"#).plan(&topo(), 0, &w).unwrap();
+        let plan = spec(r#"{"duration": 0.1, "dt": 1e-4, "nodes": [3, 1]}"#)
+            .plan(&topo(), 0, &w)
+            .unwrap();
         assert_eq!(plan.dofs, vec![12, 13, 4, 5]);
         assert_eq!(plan.options.record.dofs, Some(vec![4, 5, 12, 13]));
         assert_eq!(plan.n_steps, 1000);
         let cases = [
-            (r#"{"duration": 0.1, "dt": 1e-4, "max_halvings": 21}"#, "max_halvings"),
-            (r#"{"duration": 0.1, "dt": 1e-4, "decimation": 1001}"#, "decimation"),
-            (r#"{"duration": 0.1, "dt": 1e-4, "decimation": 0}"#, "decimation"),
-            (r#"{"duration": 0.1, "dt": 1e-4, "tolerance": 1.0}"#, "tolerance"),
+            (
+                r#"{"duration": 0.1, "dt": 1e-4, "max_halvings": 21}"#,
+                "max_halvings",
+            ),
+            (
+                r#"{"duration": 0.1, "dt": 1e-4, "decimation": 1001}"#,
+                "decimation",
+            ),
+            (
+                r#"{"duration": 0.1, "dt": 1e-4, "decimation": 0}"#,
+                "decimation",
+            ),
+            (
+                r#"{"duration": 0.1, "dt": 1e-4, "tolerance": 1.0}"#,
+                "tolerance",
+            ),
             (r#"{"duration": 0.1, "dt": 1e-4, "nodes": [4]}"#, "nodes[0]"),
             (r#"{"duration": 0.1, "dt": 0.2}"#, "dt"),
             (r#"{"duration": 0.0, "dt": 0.2}"#, "duration"),
             (r#"{"duration": 1e3, "dt": 1e-7}"#, "dt"),
             (r#"{"duration": 0.1, "dt": 0.01}"#, "dt"),
-            (r#"{"duration": 10.0, "dt": 1e-7, "decimation": 1}"#, "record"),
+            (
+                r#"{"duration": 10.0, "dt": 1e-7, "decimation": 1}"#,
+                "record",
+            ),
         ];
         for (s, want) in cases {
             assert_eq!(field_of(spec(s).plan(&topo(), 0, &w)), want, "{s}");
         }
-        let s: std::result::Result<SimulateSpec, _> = serde_json::from_str(r#"{"duration": 1, "dt": 0.1, "dtt": 1}"#);
+        let s: std::result::Result<SimulateSpec, _> =
+            serde_json::from_str(r#"{"duration": 1, "dt": 0.1, "dtt": 1}"#);
         assert!(s.unwrap_err().to_string().contains("unknown field `dtt`"));
     }
 
     #[test]
     fn profiles_tagged_and_validated() {
-        let p: ProfileSpec = serde_json::from_str(r#"{"kind": "ramp", "start_speed": 0, "end_speed": 100, "end_time": 2}"#).unwrap();
+        let p: ProfileSpec = serde_json::from_str(
+            r#"{"kind": "ramp", "start_speed": 0, "end_speed": 100, "end_time": 2}"#,
+        )
+        .unwrap();
         assert_eq!(p.max_speed(), 100.0);
         assert_eq!(p.to_profile().unwrap().speed(1.0), 50.0);
-        let p: ProfileSpec = serde_json::from_str(r#"{"kind": "ramp", "start_speed": 0, "end_speed": 100, "end_time": 0}"#).unwrap();
-        assert!(matches!(p.to_profile(), Err(Error::InvalidModel { field, .. }) if field == "end_time"));
-        let p: ProfileSpec = serde_json::from_str(r#"{"kind": "tabulated", "times": [0, 1], "speeds": [1]}"#).unwrap();
+        let p: ProfileSpec = serde_json::from_str(
+            r#"{"kind": "ramp", "start_speed": 0, "end_speed": 100, "end_time": 0}"#,
+        )
+        .unwrap();
+        assert!(
+            matches!(p.to_profile(), Err(Error::InvalidModel { field, .. }) if field == "end_time")
+        );
+        let p: ProfileSpec =
+            serde_json::from_str(r#"{"kind": "tabulated", "times": [0, 1], "speeds": [1]}"#)
+                .unwrap();
         assert!(p.to_profile().is_err());
-        assert!(serde_json::from_str::<ProfileSpec>(r#"{"kind": "constant", "speed": 1, "x": 2}"#).is_err());
-        let e = serde_json::from_str::<ProfileSpec>(r#"{"kind": "constant", "speed": 1, "times": [2]}"#).unwrap_err();
-        assert!(e.to_string().contains("`times` is not a field of a constant profile"), "{e}");
-        let e = serde_path_to_error::deserialize::<_, ProfileSpec>(&mut serde_json::Deserializer::from_str(
-            r#"{"kind": "tabulated", "times": [0, "a"], "speeds": [1, 2]}"#,
-        ))
+        assert!(
+            serde_json::from_str::<ProfileSpec>(r#"{"kind": "constant", "speed": 1, "x": 2}"#)
+                .is_err()
+        );
+        let e = serde_json::from_str::<ProfileSpec>(
+            r#"{"kind": "constant", "speed": 1, "times": [2]}"#,
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("`times` is not a field of a constant profile"),
+            "{e}"
+        );
+        let e = serde_path_to_error::deserialize::<_, ProfileSpec>(
+            &mut serde_json::Deserializer::from_str(
+                r#"{"kind": "tabulated", "times": [0, "a"], "speeds": [1, 2]}"#,
+            ),
+        )
         .unwrap_err();
         assert_eq!(e.path().to_string(), "times[1]");
     }
@@ -437,8 +543,17 @@ mod tests {
     fn steady_settings_bounded() {
         let s: SteadySpec = serde_json::from_str(r#"{"nodes": [0]}"#).unwrap();
         let st = s.to_settings().unwrap();
-        assert_eq!((st.transient_revs, st.record_revs, st.steps_per_rev, st.trace_per_rev), (200, 64, 256, 32));
-        let s: SteadySpec = serde_json::from_str(r#"{"nodes": [0], "transient_revs": 100000000}"#).unwrap();
+        assert_eq!(
+            (
+                st.transient_revs,
+                st.record_revs,
+                st.steps_per_rev,
+                st.trace_per_rev
+            ),
+            (200, 64, 256, 32)
+        );
+        let s: SteadySpec =
+            serde_json::from_str(r#"{"nodes": [0], "transient_revs": 100000000}"#).unwrap();
         assert!(s.to_settings().is_err());
         let s: SteadySpec = serde_json::from_str(r#"{"nodes": [0], "max_halvings": 40}"#).unwrap();
         assert!(s.to_settings().is_err());

@@ -6,16 +6,24 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use serde::Deserialize;
 
-use mrrotor_core::analysis::continuation::{self as cont, ContinuationOptions, Family, Initial, Kind, Parameter, Progress};
+use mrrotor_core::analysis::continuation::{
+    self as cont, ContinuationOptions, Family, Initial, Kind, Parameter, Progress,
+};
 use mrrotor_core::analysis::equilibrium::{static_equilibrium, EquilibriumOptions};
-use mrrotor_core::analysis::periodic::{linear_stability as core_linear_stability, periodic_orbit as core_periodic_orbit, Crossing, Period, PhaseCondition, ShootingError, ShootingOptions};
+use mrrotor_core::analysis::periodic::{
+    linear_stability as core_linear_stability, periodic_orbit as core_periodic_orbit, Crossing,
+    Period, PhaseCondition, ShootingError, ShootingOptions,
+};
 use mrrotor_core::fe::{assemble, Assembled};
 use mrrotor_core::Error;
 
 use super::{error, from_py, mat_to_py, obj, rotor_spec, to_py};
 
 fn c_parts(v: &[faer::c64]) -> (Vec<f64>, Vec<f64>) {
-    (v.iter().map(|z| z.re).collect(), v.iter().map(|z| z.im).collect())
+    (
+        v.iter().map(|z| z.re).collect(),
+        v.iter().map(|z| z.im).collect(),
+    )
 }
 
 fn assembled(py: Python<'_>, model: &Bound<'_, PyAny>) -> PyResult<Assembled> {
@@ -26,7 +34,13 @@ fn assembled(py: Python<'_>, model: &Bound<'_, PyAny>) -> PyResult<Assembled> {
 fn shooting_to_py(py: Python<'_>, e: ShootingError) -> PyErr {
     match e {
         ShootingError::Invalid(e) => to_py(py, e),
-        ShootingError::NoConvergence { ref reason, iterations, ref x, period, residual } => {
+        ShootingError::NoConvergence {
+            ref reason,
+            iterations,
+            ref x,
+            period,
+            residual,
+        } => {
             let msg = e.to_string();
             error(
                 py,
@@ -65,32 +79,60 @@ pub fn periodic_orbit<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let asm = assembled(py, model)?;
     if !speed.is_finite() {
-        return Err(to_py(py, Error::invalid_number("speed", speed, "must be finite (rad/s)")));
+        return Err(to_py(
+            py,
+            Error::invalid_number("speed", speed, "must be finite (rad/s)"),
+        ));
     }
     let period = match revolutions {
         Some(k) => Period::Forced { revolutions: k },
         None => match period_guess {
-            Some(t) => Period::Autonomous { guess: t, phase: PhaseCondition::Orthogonal },
-            None => return Err(to_py(py, Error::invalid("period_guess", "None", "an autonomous orbit needs a period guess (s)"))),
+            Some(t) => Period::Autonomous {
+                guess: t,
+                phase: PhaseCondition::Orthogonal,
+            },
+            None => {
+                return Err(to_py(
+                    py,
+                    Error::invalid(
+                        "period_guess",
+                        "None",
+                        "an autonomous orbit needs a period guess (s)",
+                    ),
+                ))
+            }
         },
     };
-    let opts = ShootingOptions { steps_per_period: steps, tol, max_iter, ..Default::default() };
+    let opts = ShootingOptions {
+        steps_per_period: steps,
+        tol,
+        max_iter,
+        ..Default::default()
+    };
     let n = asm.n_dof;
     let guess = match initial {
         Some(g) => g,
         None => {
             let mut q = py
-                .detach(|| static_equilibrium(&asm, speed, 0.0, None, &EquilibriumOptions::default()))
+                .detach(|| {
+                    static_equilibrium(&asm, speed, 0.0, None, &EquilibriumOptions::default())
+                })
                 .map(|e| e.q)
                 .unwrap_or_else(|_| vec![0.0; n]);
             q.resize(2 * n, 0.0);
             q
         }
     };
-    let orbit = py.detach(|| core_periodic_orbit(&asm, speed, &period, &guess, &opts)).map_err(|e| shooting_to_py(py, e))?;
+    let orbit = py
+        .detach(|| core_periodic_orbit(&asm, speed, &period, &guess, &opts))
+        .map_err(|e| shooting_to_py(py, e))?;
     let mut nm = opts.newmark.clone();
-    nm.newton_rel_tol = nm.newton_rel_tol.min(tol * std::f64::consts::PI / (10.0 * steps as f64));
-    let tr = py.detach(|| orbit.trajectory(&asm, &nm)).map_err(|e| to_py(py, e))?;
+    nm.newton_rel_tol = nm
+        .newton_rel_tol
+        .min(tol * std::f64::consts::PI / (10.0 * steps as f64));
+    let tr = py
+        .detach(|| orbit.trajectory(&asm, &nm))
+        .map_err(|e| to_py(py, e))?;
     let d = PyDict::new(py);
     let (re, im) = c_parts(&orbit.floquet.multipliers);
     d.set_item("x0", orbit.x0.clone().into_pyarray(py))?;
@@ -100,6 +142,12 @@ pub fn periodic_orbit<'py>(
     d.set_item("trivial", orbit.floquet.trivial.map(|z| (z.re, z.im)))?;
     d.set_item("stable", orbit.floquet.stable)?;
     d.set_item("unstable", orbit.floquet.unstable)?;
+    d.set_item("resolved", orbit.floquet.resolved.clone())?;
+    d.set_item(
+        "mode_frequency",
+        orbit.floquet.frequencies.clone().into_pyarray(py),
+    )?;
+    d.set_item("unresolved_unstable", orbit.floquet.unresolved_unstable)?;
     d.set_item(
         "critical",
         orbit.floquet.critical.map(|c| {
@@ -117,31 +165,96 @@ pub fn periodic_orbit<'py>(
     d.set_item("time", tr.time.clone().into_pyarray(py))?;
     d.set_item("phi", tr.phi.clone().into_pyarray(py))?;
     let rows = tr.time.len();
-    let states = Array2::from_shape_vec((rows, tr.dim), tr.states.clone()).map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
+    let states = Array2::from_shape_vec((rows, tr.dim), tr.states.clone())
+        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
     d.set_item("states", states.into_pyarray(py))?;
     Ok(d)
 }
 
 /// The static equilibrium at `speed` (rad/s) and the eigenvalues (1/s, by decreasing real part)
-/// and eigenvectors (columns on (q, v)) of the system linearized there: (q, eig_re, eig_im,
-/// vectors_re, vectors_im).
+/// and eigenvectors (columns on (q, v)) of the system linearized there, and which of them the
+/// verdict uses and the half-width of each value's neutral band on Re lambda (1/s): (q, eig_re,
+/// eig_im, vectors_re, vectors_im, resolved, tol).
 #[pyfunction]
 #[allow(clippy::type_complexity)]
 pub fn linear_stability<'py>(
     py: Python<'py>,
     model: &Bound<'py, PyAny>,
     speed: f64,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+) -> PyResult<(
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Vec<bool>,
+    Bound<'py, PyArray1<f64>>,
+)> {
     let asm = assembled(py, model)?;
     if !speed.is_finite() {
-        return Err(to_py(py, Error::invalid_number("speed", speed, "must be finite (rad/s)")));
+        return Err(to_py(
+            py,
+            Error::invalid_number("speed", speed, "must be finite (rad/s)"),
+        ));
     }
-    let ls = py.detach(|| core_linear_stability(&asm, speed, None, &EquilibriumOptions::default())).map_err(|e| to_py(py, e))?;
+    let ls = py
+        .detach(|| core_linear_stability(&asm, speed, None, &EquilibriumOptions::default()))
+        .map_err(|e| to_py(py, e))?;
     let (re, im) = c_parts(&ls.eigenvalues);
-    let m = ls.eigenvectors.nrows();
-    let vr = Array2::from_shape_fn((m, m), |(i, j)| ls.eigenvectors[(i, j)].re);
-    let vi = Array2::from_shape_fn((m, m), |(i, j)| ls.eigenvectors[(i, j)].im);
-    Ok((ls.equilibrium.q.into_pyarray(py), re.into_pyarray(py), im.into_pyarray(py), vr.into_pyarray(py), vi.into_pyarray(py)))
+    let (m, r) = (ls.eigenvectors.nrows(), ls.eigenvectors.ncols());
+    let vr = Array2::from_shape_fn((m, r), |(i, j)| ls.eigenvectors[(i, j)].re);
+    let vi = Array2::from_shape_fn((m, r), |(i, j)| ls.eigenvectors[(i, j)].im);
+    let resolved = ls.spectrum.modes.iter().map(|md| md.resolved).collect();
+    let tol: Vec<f64> = ls.spectrum.modes.iter().map(|md| md.tol).collect();
+    Ok((
+        ls.equilibrium.q.into_pyarray(py),
+        re.into_pyarray(py),
+        im.into_pyarray(py),
+        vr.into_pyarray(py),
+        vi.into_pyarray(py),
+        resolved,
+        tol.into_pyarray(py),
+    ))
+}
+
+/// The eigenvalues (1/s) and eigenvectors (columns (q, v), unit 2-norm) of the pencil
+/// `lambda^2 M + lambda D + K` (n x n each), by decreasing real part, and which of them lie within
+/// the solve's resolution: the one eigen path of `modal`, `linear_stability` and continuation.
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+pub fn pencil_eigen<'py>(
+    py: Python<'py>,
+    m: numpy::PyReadonlyArray2<'py, f64>,
+    d: numpy::PyReadonlyArray2<'py, f64>,
+    k: numpy::PyReadonlyArray2<'py, f64>,
+) -> PyResult<(
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Vec<bool>,
+)> {
+    let to_mat = |a: &numpy::PyReadonlyArray2<'py, f64>| {
+        let v = a.as_array();
+        faer::Mat::from_fn(v.nrows(), v.ncols(), |i, j| v[(i, j)])
+    };
+    let (mm, dd, kk) = (to_mat(&m), to_mat(&d), to_mat(&k));
+    let n = kk.nrows();
+    let sp = py
+        .detach(|| mrrotor_core::analysis::spectrum::pencil_spectrum(&mm, &dd, &kk, &vec![1.0; n]))
+        .map_err(|e| to_py(py, e))?;
+    let (re, im) = c_parts(&sp.values());
+    let r = sp.modes.len();
+    let vr = Array2::from_shape_fn((2 * n, r), |(i, j)| sp.modes[j].vector[i].re);
+    let vi = Array2::from_shape_fn((2 * n, r), |(i, j)| sp.modes[j].vector[i].im);
+    let resolved = sp.modes.iter().map(|md| md.resolved).collect();
+    Ok((
+        re.into_pyarray(py),
+        im.into_pyarray(py),
+        vr.into_pyarray(py),
+        vi.into_pyarray(py),
+        resolved,
+    ))
 }
 
 /// Continuation settings from Python (every field optional).
@@ -151,6 +264,9 @@ struct Settings {
     step: f64,
     min_step: f64,
     max_step: f64,
+    max_parameter_step: Option<f64>,
+    min_steps_per_cycle: f64,
+    max_refine_iter: usize,
     max_points: usize,
     max_branches: usize,
     corrector_max_iter: usize,
@@ -172,6 +288,9 @@ impl Default for Settings {
             step: d.step,
             min_step: d.min_step,
             max_step: d.max_step,
+            max_parameter_step: d.max_parameter_step,
+            min_steps_per_cycle: d.min_steps_per_cycle,
+            max_refine_iter: d.max_refine_iter,
             max_points: d.max_points,
             max_branches: d.max_branches,
             corrector_max_iter: d.corrector_max_iter,
@@ -194,6 +313,9 @@ impl Settings {
             step: self.step,
             min_step: self.min_step,
             max_step: self.max_step,
+            max_parameter_step: self.max_parameter_step,
+            min_steps_per_cycle: self.min_steps_per_cycle,
+            max_refine_iter: self.max_refine_iter,
             max_points: self.max_points,
             max_branches: self.max_branches,
             corrector_max_iter: self.corrector_max_iter,
@@ -222,24 +344,80 @@ fn branch_to_py<'py>(py: Python<'py>, b: &cont::Branch) -> PyResult<Bound<'py, P
     d.set_item("multiple", multiple)?;
     d.set_item("parent", b.parent)?;
     d.set_item("end", b.end.clone())?;
+    d.set_item("end_reason", b.end_reason.name())?;
+    d.set_item("note", b.note.clone())?;
     let np = b.points.len();
-    let col = |f: &dyn Fn(&cont::BranchPoint) -> f64| -> Vec<f64> { b.points.iter().map(f).collect() };
+    let col =
+        |f: &dyn Fn(&cont::BranchPoint) -> f64| -> Vec<f64> { b.points.iter().map(f).collect() };
     d.set_item("parameter", col(&|p| p.parameter).into_pyarray(py))?;
     d.set_item("period", col(&|p| p.period).into_pyarray(py))?;
     d.set_item("step", col(&|p| p.step).into_pyarray(py))?;
     d.set_item("tangent_p", col(&|p| p.tangent_p).into_pyarray(py))?;
-    d.set_item("stable", b.points.iter().map(|p| p.stable).collect::<Vec<_>>())?;
-    d.set_item("unstable", b.points.iter().map(|p| p.unstable).collect::<Vec<_>>())?;
-    d.set_item("iterations", b.points.iter().map(|p| p.iterations).collect::<Vec<_>>())?;
-    d.set_item("trivial", col(&|p| p.trivial.map_or(f64::NAN, |z| z.re)).into_pyarray(py))?;
+    d.set_item(
+        "stable",
+        b.points.iter().map(|p| p.stable).collect::<Vec<_>>(),
+    )?;
+    d.set_item(
+        "unstable",
+        b.points.iter().map(|p| p.unstable).collect::<Vec<_>>(),
+    )?;
+    d.set_item(
+        "unresolved_unstable",
+        b.points
+            .iter()
+            .map(|p| p.unresolved_unstable)
+            .collect::<Vec<_>>(),
+    )?;
+    d.set_item(
+        "iterations",
+        b.points.iter().map(|p| p.iterations).collect::<Vec<_>>(),
+    )?;
+    d.set_item(
+        "trivial",
+        col(&|p| p.trivial.map_or(f64::NAN, |z| z.re)).into_pyarray(py),
+    )?;
     let ns = b.points.first().map_or(0, |p| p.spectrum.len());
     let nd = b.points.first().map_or(0, |p| p.state.len());
     let nn = b.points.first().map_or(0, |p| p.measures.len());
-    let get = |p: &cont::BranchPoint, i: usize| p.spectrum.get(i).copied().unwrap_or(faer::c64::new(f64::NAN, f64::NAN));
-    d.set_item("spectrum_re", Array2::from_shape_fn((np, ns), |(k, i)| get(&b.points[k], i).re).into_pyarray(py))?;
-    d.set_item("spectrum_im", Array2::from_shape_fn((np, ns), |(k, i)| get(&b.points[k], i).im).into_pyarray(py))?;
-    d.set_item("state", Array2::from_shape_fn((np, nd), |(k, i)| b.points[k].state.get(i).copied().unwrap_or(f64::NAN)).into_pyarray(py))?;
-    d.set_item("measures", Array3::from_shape_fn((np, nn, 5), |(k, i, j)| b.points[k].measures[i][j]).into_pyarray(py))?;
+    let get = |p: &cont::BranchPoint, i: usize| {
+        p.spectrum
+            .get(i)
+            .copied()
+            .unwrap_or(faer::c64::new(f64::NAN, f64::NAN))
+    };
+    d.set_item(
+        "spectrum_re",
+        Array2::from_shape_fn((np, ns), |(k, i)| get(&b.points[k], i).re).into_pyarray(py),
+    )?;
+    d.set_item(
+        "spectrum_im",
+        Array2::from_shape_fn((np, ns), |(k, i)| get(&b.points[k], i).im).into_pyarray(py),
+    )?;
+    d.set_item(
+        "resolved",
+        Array2::from_shape_fn((np, ns), |(k, i)| {
+            b.points[k].resolved.get(i).copied().unwrap_or(false)
+        })
+        .into_pyarray(py),
+    )?;
+    d.set_item(
+        "mode_frequency",
+        Array2::from_shape_fn((np, ns), |(k, i)| {
+            b.points[k].frequencies.get(i).copied().unwrap_or(f64::NAN)
+        })
+        .into_pyarray(py),
+    )?;
+    d.set_item(
+        "state",
+        Array2::from_shape_fn((np, nd), |(k, i)| {
+            b.points[k].state.get(i).copied().unwrap_or(f64::NAN)
+        })
+        .into_pyarray(py),
+    )?;
+    d.set_item(
+        "measures",
+        Array3::from_shape_fn((np, nn, 5), |(k, i, j)| b.points[k].measures[i][j]).into_pyarray(py),
+    )?;
     Ok(d)
 }
 
@@ -259,14 +437,16 @@ fn special_to_py<'py>(py: Python<'py>, s: &cont::SpecialPoint) -> PyResult<Bound
     d.set_item("angle", s.angle)?;
     d.set_item("refined", s.refined)?;
     d.set_item("child", s.child)?;
-    d.set_item(
-        "criticality",
-        s.criticality.map(|c| match c {
-            cont::Criticality::Supercritical => "supercritical",
-            cont::Criticality::Subcritical => "subcritical",
-        }),
-    )?;
+    d.set_item("criticality", s.criticality.map(|c| c.name()))?;
+    d.set_item("branch_criticality", s.branch_criticality.map(|c| c.name()))?;
+    d.set_item("normal_form", s.normal_form)?;
+    d.set_item("normal_form_note", s.normal_form_note.clone())?;
     d.set_item("branch_coefficient", s.branch_coefficient)?;
+    d.set_item("unstable_side", s.unstable_side)?;
+    d.set_item(
+        "mode",
+        s.mode.as_ref().map(|m| (m.whirl, m.shape, m.frequency)),
+    )?;
     Ok(d)
 }
 
@@ -300,28 +480,77 @@ pub fn continuation<'py>(
         "auto" => Kind::Auto,
         "equilibrium" => Kind::Equilibrium,
         "periodic" => Kind::Periodic,
-        other => return Err(to_py(py, Error::invalid("kind", format!("{other:?}"), "must be 'auto', 'equilibrium' or 'periodic'"))),
+        other => {
+            return Err(to_py(
+                py,
+                Error::invalid(
+                    "kind",
+                    format!("{other:?}"),
+                    "must be 'auto', 'equilibrium' or 'periodic'",
+                ),
+            ))
+        }
     };
     let param = if parameter == "speed" {
         Parameter::Speed
     } else {
         let Some(build) = build else {
-            return Err(to_py(py, Error::invalid("parameter", parameter, "a model parameter needs its model builder")));
+            return Err(to_py(
+                py,
+                Error::invalid(
+                    "parameter",
+                    parameter,
+                    "a model parameter needs its model builder",
+                ),
+            ));
         };
         let name = parameter.to_string();
         let build_fn = move |p: f64| -> mrrotor_core::Result<Assembled> {
             Python::attach(|py| {
-                let m = build.call1(py, (p,)).map_err(|e| Error::invalid(name.clone(), mrrotor_core::error::show(p), e.value(py).to_string()))?;
-                let spec = rotor_spec(py, m.bind(py)).map_err(|e| Error::invalid(name.clone(), mrrotor_core::error::show(p), e.value(py).to_string()))?;
+                let m = build.call1(py, (p,)).map_err(|e| {
+                    Error::invalid(
+                        name.clone(),
+                        mrrotor_core::error::show(p),
+                        e.value(py).to_string(),
+                    )
+                })?;
+                let spec = rotor_spec(py, m.bind(py)).map_err(|e| {
+                    Error::invalid(
+                        name.clone(),
+                        mrrotor_core::error::show(p),
+                        e.value(py).to_string(),
+                    )
+                })?;
                 assemble(&spec)
             })
         };
-        Parameter::Model { name: parameter.to_string(), build: Box::new(build_fn) }
+        Parameter::Model {
+            name: parameter.to_string(),
+            build: Box::new(build_fn),
+        }
     };
-    let family = Family { base: &asm, parameter: param, speed, load: None };
-    let init = initial.map(|state| Initial { state, period: initial_period });
+    let family = Family {
+        base: &asm,
+        parameter: param,
+        speed,
+        load: None,
+    };
+    let init = initial.map(|state| Initial {
+        state,
+        period: initial_period,
+    });
     let mut poll = super::progress::Poll::new(callback);
-    let result = py.detach(|| cont::continuation(&family, kind, start, stop, init.as_ref(), &opts, &mut |p: &Progress| poll.go(|| (p.branch, p.points, p.parameter, p.stable))));
+    let result = py.detach(|| {
+        cont::continuation(
+            &family,
+            kind,
+            start,
+            stop,
+            init.as_ref(),
+            &opts,
+            &mut |p: &Progress| poll.go(|| (p.branch, p.points, p.parameter, p.stable)),
+        )
+    });
     let interrupted = poll.finish()?;
     let out = result.map_err(|e| to_py(py, e))?;
     let d = PyDict::new(py);
@@ -333,8 +562,20 @@ pub fn continuation<'py>(
     for s in &out.special_points {
         special.append(special_to_py(py, s)?)?;
     }
+    let unresolved = PyList::empty(py);
+    for u in &out.unresolved {
+        let e = PyDict::new(py);
+        e.set_item("kind", u.kind.name())?;
+        e.set_item("branch", u.branch)?;
+        e.set_item("point", u.point)?;
+        e.set_item("lo", u.lo)?;
+        e.set_item("hi", u.hi)?;
+        e.set_item("reason", u.reason.clone())?;
+        unresolved.append(e)?;
+    }
     d.set_item("branches", branches)?;
     d.set_item("special_points", special)?;
+    d.set_item("unresolved", unresolved)?;
     d.set_item("interrupted", interrupted)?;
     Ok(d)
 }

@@ -9,8 +9,8 @@ use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::IntoPyObjectExt;
 use pyo3::types::{PyDict, PyList, PyString};
+use pyo3::IntoPyObjectExt;
 use pythonize::Depythonizer;
 use serde::de::DeserializeOwned;
 
@@ -65,13 +65,28 @@ fn obj<'py, T: IntoPyObject<'py>>(py: Python<'py>, v: T) -> Py<PyAny> {
 fn to_py(py: Python<'_>, e: Error) -> PyErr {
     let msg = e.to_string();
     match e {
-        Error::InvalidModel { field, value, reason } => error(
+        Error::InvalidModel {
+            field,
+            value,
+            reason,
+        } => error(
             py,
             "ModelError",
             msg,
-            vec![("field", obj(py, field)), ("value", obj(py, value)), ("reason", obj(py, reason))],
+            vec![
+                ("field", obj(py, field)),
+                ("value", obj(py, value)),
+                ("reason", obj(py, reason)),
+            ],
         ),
-        Error::InvalidState { bearing, reason, x, y, vx, vy } => error(
+        Error::InvalidState {
+            bearing,
+            reason,
+            x,
+            y,
+            vx,
+            vy,
+        } => error(
             py,
             "StateError",
             msg,
@@ -84,7 +99,10 @@ fn to_py(py: Python<'_>, e: Error) -> PyErr {
                 ("vy", obj(py, vy)),
             ],
         ),
-        Error::Contact { bearing, eccentricity_ratio } => error(
+        Error::Contact {
+            bearing,
+            eccentricity_ratio,
+        } => error(
             py,
             "ContactError",
             msg,
@@ -94,9 +112,16 @@ fn to_py(py: Python<'_>, e: Error) -> PyErr {
                 ("reason", obj(py, "the journal reached the bearing wall")),
             ],
         ),
-        Error::Simulation { time, reason } => failure_to_py(py, &SimulationFailure::other(time, reason)),
+        Error::Simulation { time, reason } => {
+            failure_to_py(py, &SimulationFailure::other(time, reason))
+        }
         Error::SimulationFailed(f) => failure_to_py(py, &f),
-        Error::NoConvergence(reason) => error(py, "ConvergenceError", msg, vec![("reason", obj(py, reason))]),
+        Error::NoConvergence(reason) => error(
+            py,
+            "ConvergenceError",
+            msg,
+            vec![("reason", obj(py, reason))],
+        ),
         Error::Interrupted { time } => error(
             py,
             "SimulationError",
@@ -125,7 +150,12 @@ fn failure_to_py(py: Python<'_>, f: &SimulationFailure) -> PyErr {
     ];
     if let Some([x, y, vx, vy]) = f.state {
         // the fields of StateError / ContactError, which two of the classes also are
-        fields.extend([("x", obj(py, x)), ("y", obj(py, y)), ("vx", obj(py, vx)), ("vy", obj(py, vy))]);
+        fields.extend([
+            ("x", obj(py, x)),
+            ("y", obj(py, y)),
+            ("vx", obj(py, vx)),
+            ("vy", obj(py, vy)),
+        ]);
     }
     error(py, class, f.to_string(), fields)
 }
@@ -149,12 +179,18 @@ fn repr_at(root: &Bound<'_, PyAny>, path: &serde_path_to_error::Path) -> Option<
 
 /// Deserialize a Python object (dicts, lists, numbers, strings) into a core type. A type error
 /// names the field's path and shows the value: `shafts[0].element_lengths[1] = 'a': ...`.
-fn from_py<T: DeserializeOwned>(py: Python<'_>, value: &Bound<'_, PyAny>, what: &str) -> PyResult<T> {
+fn from_py<T: DeserializeOwned>(
+    py: Python<'_>,
+    value: &Bound<'_, PyAny>,
+    what: &str,
+) -> PyResult<T> {
     let mut de = Depythonizer::from_object(value);
     serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let path = e.path().to_string();
         let field = if path == "." { what.to_string() } else { path };
-        let shown = repr_at(value, e.path()).filter(|_| e.path().iter().next().is_some()).unwrap_or_default();
+        let shown = repr_at(value, e.path())
+            .filter(|_| e.path().iter().next().is_some())
+            .unwrap_or_default();
         to_py(py, Error::invalid(field, shown, e.inner().to_string()))
     })
 }
@@ -177,7 +213,12 @@ fn mat_to_py<'py>(py: Python<'py>, m: &faer::Mat<f64>) -> Bound<'py, PyArray2<f6
     Array2::from_shape_fn((m.nrows(), m.ncols()), |(i, j)| m[(i, j)]).into_pyarray(py)
 }
 
-fn table<'py>(py: Python<'py>, v: &[f64], rows: usize, cols: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+fn table<'py>(
+    py: Python<'py>,
+    v: &[f64],
+    rows: usize,
+    cols: usize,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let a = Array2::from_shape_vec((rows, cols), v.to_vec())
         .map_err(|e| PyRuntimeError::new_err(format!("internal shape error: {e}")))?;
     Ok(a.into_pyarray(py))
@@ -206,7 +247,11 @@ fn initial_state(init: Option<PyState>) -> InitialState {
 /// warnings as (field, message). For "rotor" these are all the rotor's warnings, its
 /// components' included (a component built inside a rotor does not warn on its own).
 #[pyfunction]
-fn validate(py: Python<'_>, kind: &str, value: &Bound<'_, PyAny>) -> PyResult<Vec<(String, String)>> {
+fn validate(
+    py: Python<'_>,
+    kind: &str,
+    value: &Bound<'_, PyAny>,
+) -> PyResult<Vec<(String, String)>> {
     let check = |r: mrrotor_core::Result<()>| r.map_err(|e| to_py(py, e));
     Ok(match kind {
         "material" => {
@@ -228,7 +273,9 @@ fn validate(py: Python<'_>, kind: &str, value: &Bound<'_, PyAny>) -> PyResult<Ve
         }
         // element indices are checked against the shaft
         "layer" => {
-            check(from_py::<mrrotor_core::model::Layer>(py, value, kind)?.validate("", usize::MAX))?;
+            check(
+                from_py::<mrrotor_core::model::Layer>(py, value, kind)?.validate("", usize::MAX),
+            )?;
             vec![]
         }
         "point_mass" => {
@@ -263,22 +310,42 @@ fn validate(py: Python<'_>, kind: &str, value: &Bound<'_, PyAny>) -> PyResult<Ve
         "circuit" => {
             let c: MagneticCircuitSpec = from_py(py, value, kind)?;
             check(c.validate("_").map_err(unprefix))?;
-            c.warnings("_").into_iter().map(|m| (String::new(), m.replacen("_.", "", 1))).collect()
+            c.warnings("_")
+                .into_iter()
+                .map(|m| (String::new(), m.replacen("_.", "", 1)))
+                .collect()
         }
         "bh_curve" => {
-            check(from_py::<BhCurve>(py, value, kind)?.validate("_").map_err(unprefix))?;
+            check(
+                from_py::<BhCurve>(py, value, kind)?
+                    .validate("_")
+                    .map_err(unprefix),
+            )?;
             vec![]
         }
-        _ => return Err(PyValueError::new_err(format!("kind = {kind:?}: not a model component"))),
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "kind = {kind:?}: not a model component"
+            )))
+        }
     })
 }
 
 /// A model error of a component validated with the placeholder prefix `_`, without it.
 fn unprefix(e: Error) -> Error {
     match e {
-        Error::InvalidModel { field, value, reason } => {
-            Error::InvalidModel { field: field.strip_prefix("_.").map(str::to_string).unwrap_or(field), value, reason }
-        }
+        Error::InvalidModel {
+            field,
+            value,
+            reason,
+        } => Error::InvalidModel {
+            field: field
+                .strip_prefix("_.")
+                .map(str::to_string)
+                .unwrap_or(field),
+            value,
+            reason,
+        },
         e => e,
     }
 }
@@ -293,7 +360,10 @@ fn model_warnings(py: Python<'_>, model: &Bound<'_, PyAny>) -> PyResult<Vec<(Str
 /// first DOF (x; y follows) of every support).
 #[pyfunction]
 #[allow(clippy::type_complexity)]
-fn topology(py: Python<'_>, model: &Bound<'_, PyAny>) -> PyResult<(Vec<usize>, Vec<f64>, usize, Vec<usize>)> {
+fn topology(
+    py: Python<'_>,
+    model: &Bound<'_, PyAny>,
+) -> PyResult<(Vec<usize>, Vec<f64>, usize, Vec<usize>)> {
     let t = rotor_spec(py, model)?.topology();
     Ok((t.node_dof, t.positions, t.n_dof, t.support_dof))
 }
@@ -312,7 +382,9 @@ impl CoreRotor {
     #[new]
     fn new(py: Python<'_>, model: &Bound<'_, PyAny>) -> PyResult<Self> {
         let spec = rotor_spec(py, model)?;
-        Ok(Self { inner: assemble(&spec).map_err(|e| to_py(py, e))? })
+        Ok(Self {
+            inner: assemble(&spec).map_err(|e| to_py(py, e))?,
+        })
     }
 
     /// Number of independent DOFs (coupling flange nodes share theirs).
@@ -343,7 +415,10 @@ impl CoreRotor {
     /// kxx kxy kyx kyy cxx cxy cyx cyy).
     fn static_equilibrium<'py>(&self, py: Python<'py>, speed: f64) -> PyResult<PyEquilibrium<'py>> {
         if !speed.is_finite() {
-            return Err(to_py(py, Error::invalid_number("speed", speed, "must be finite (rad/s)")));
+            return Err(to_py(
+                py,
+                Error::invalid_number("speed", speed, "must be finite (rad/s)"),
+            ));
         }
         let a = &self.inner;
         let eq = py
@@ -351,7 +426,11 @@ impl CoreRotor {
             .map_err(|e| to_py(py, e))?;
         let coeffs = Array2::from_shape_fn((eq.bearings.len(), 8), |(i, j)| {
             let b = &eq.bearings[i];
-            if j < 4 { b.k[j / 2][j % 2] } else { b.c[(j - 4) / 2][j % 2] }
+            if j < 4 {
+                b.k[j / 2][j % 2]
+            } else {
+                b.c[(j - 4) / 2][j % 2]
+            }
         });
         Ok((eq.q.into_pyarray(py), coeffs.into_pyarray(py)))
     }
@@ -376,10 +455,14 @@ impl CoreRotor {
     ) -> PyResult<Bound<'py, PyDict>> {
         let a = &self.inner;
         let prof_spec: ProfileSpec = from_py(py, profile, "speed")?;
-        let prof = prof_spec.to_profile().map_err(|e| to_py(py, e.within("speed.")))?;
+        let prof = prof_spec
+            .to_profile()
+            .map_err(|e| to_py(py, e.within("speed.")))?;
         let spec: SimulateSpec = from_py(py, options, "options")?;
         let t = a.spec.topology();
-        let mut plan = spec.plan(&t, a.bearings.len(), &prof_spec).map_err(|e| to_py(py, e))?;
+        let mut plan = spec
+            .plan(&t, a.bearings.len(), &prof_spec)
+            .map_err(|e| to_py(py, e))?;
         if let Some(c) = currents {
             plan.options.currents = from_py(py, c, "currents")?;
             plan.options.validate().map_err(|e| to_py(py, e))?;
@@ -387,12 +470,25 @@ impl CoreRotor {
         let init = initial_state(initial);
         let t0 = init.start().0;
         if !t0.is_finite() {
-            return Err(to_py(py, Error::invalid_number("initial", t0, "the start time must be finite")));
+            return Err(to_py(
+                py,
+                Error::invalid_number("initial", t0, "the start time must be finite"),
+            ));
         }
         // the last step is shortened so that the run ends at the requested time
         let t_end = t0 + spec.duration;
         let mut poll = progress::Poll::new(callback);
-        let outcome = py.detach(|| run::simulate(a, &prof, t_end, spec.dt, &init, plan.options.clone(), &mut |time: f64| poll.go(|| (time,))));
+        let outcome = py.detach(|| {
+            run::simulate(
+                a,
+                &prof,
+                t_end,
+                spec.dt,
+                &init,
+                plan.options.clone(),
+                &mut |time: f64| poll.go(|| (time,)),
+            )
+        });
         let interrupted = poll.finish()?;
         let r = &outcome.response;
         let error = match outcome.error {
@@ -411,9 +507,23 @@ impl CoreRotor {
         d.set_item("dofs", r.dofs.clone())?;
         d.set_item("nodes", plan.nodes.clone())?;
         d.set_item("q", table(py, &r.q, ns, m)?)?;
-        d.set_item("v", if spec.velocities { Some(table(py, &r.v, ns, m)?) } else { None })?;
+        d.set_item(
+            "v",
+            if spec.velocities {
+                Some(table(py, &r.v, ns, m)?)
+            } else {
+                None
+            },
+        )?;
         let nb = 2 * a.bearings.len();
-        d.set_item("bearing_forces", if spec.bearing_forces { Some(table(py, &r.bearing_forces, ns, nb)?) } else { None })?;
+        d.set_item(
+            "bearing_forces",
+            if spec.bearing_forces {
+                Some(table(py, &r.bearing_forces, ns, nb)?)
+            } else {
+                None
+            },
+        )?;
         put_state(py, &d, &r.final_state)?;
         let st = PyDict::new(py);
         st.set_item("steps", outcome.stats.steps)?;
@@ -429,7 +539,13 @@ impl CoreRotor {
 
     /// Load of the coupling misalignment on all DOFs (N, N m) at shaft angle `phi` (rad),
     /// speed (rad/s) and angular acceleration (rad/s^2).
-    fn coupling_load<'py>(&self, py: Python<'py>, phi: f64, speed: f64, accel: f64) -> Bound<'py, PyArray1<f64>> {
+    fn coupling_load<'py>(
+        &self,
+        py: Python<'py>,
+        phi: f64,
+        speed: f64,
+        accel: f64,
+    ) -> Bound<'py, PyArray1<f64>> {
         let mut f = vec![0.0; self.inner.n_dof];
         mrrotor_core::misalignment::coupling_loads(&self.inner, phi, speed, accel, &mut f);
         f.into_pyarray(py)
@@ -453,13 +569,20 @@ impl CoreRotor {
         let d = PyDict::new(py);
         let a = &self.inner;
         for (name, m) in [("M", &a.m), ("C", &a.c), ("G", &a.g), ("K", &a.k)] {
-            let (mut v, mut r, mut c) = (Vec::with_capacity(m.nnz()), Vec::with_capacity(m.nnz()), Vec::with_capacity(m.nnz()));
+            let (mut v, mut r, mut c) = (
+                Vec::with_capacity(m.nnz()),
+                Vec::with_capacity(m.nnz()),
+                Vec::with_capacity(m.nnz()),
+            );
             for (i, j, x) in m.iter() {
                 v.push(x);
                 r.push(i as i64);
                 c.push(j as i64);
             }
-            d.set_item(name, (v.into_pyarray(py), r.into_pyarray(py), c.into_pyarray(py)))?;
+            d.set_item(
+                name,
+                (v.into_pyarray(py), r.into_pyarray(py), c.into_pyarray(py)),
+            )?;
         }
         d.set_item("W", a.gravity.clone().into_pyarray(py))?;
         d.set_item("n_dof", a.n_dof)?;
@@ -469,9 +592,16 @@ impl CoreRotor {
     /// K and C at `speed` (rad/s) with the speed-dependent (tabulated) bearings added (on
     /// their supports as [a -a; -a a]); film bearings are not included.
     #[allow(clippy::type_complexity)]
-    fn matrices_at<'py>(&self, py: Python<'py>, speed: f64) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+    fn matrices_at<'py>(
+        &self,
+        py: Python<'py>,
+        speed: f64,
+    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
         if !speed.is_finite() {
-            return Err(to_py(py, Error::invalid_number("speed", speed, "must be finite (rad/s)")));
+            return Err(to_py(
+                py,
+                Error::invalid_number("speed", speed, "must be finite (rad/s)"),
+            ));
         }
         let (k, c) = self.inner.matrices_at(speed);
         Ok((mat_to_py(py, &k.to_dense()), mat_to_py(py, &c.to_dense())))
@@ -494,7 +624,11 @@ impl CoreRotor {
 // ---------------------------------------------------------------------------------------------
 // steady points
 
-fn steady_to_py<'py>(py: Python<'py>, r: &SteadyResult, n_nodes: usize) -> PyResult<Bound<'py, PyDict>> {
+fn steady_to_py<'py>(
+    py: Python<'py>,
+    r: &SteadyResult,
+    n_nodes: usize,
+) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let sec = Array3::from_shape_vec((r.n_section, n_nodes, 2), r.section.clone())
         .map_err(|e| PyRuntimeError::new_err(format!("internal shape error: {e}")))?;
@@ -542,11 +676,26 @@ fn steady_points<'py>(
     if models.len() != speeds.len() || models.len() != initials.len() {
         return Err(to_py(
             py,
-            Error::invalid("models", format!("{} models", models.len()), format!("{} speeds and {} initials: the lengths must agree", speeds.len(), initials.len())),
+            Error::invalid(
+                "models",
+                format!("{} models", models.len()),
+                format!(
+                    "{} speeds and {} initials: the lengths must agree",
+                    speeds.len(),
+                    initials.len()
+                ),
+            ),
         ));
     }
     if threads > MAX_THREADS {
-        return Err(to_py(py, Error::invalid("threads", threads, format!("must be <= {MAX_THREADS} (0: all cores)"))));
+        return Err(to_py(
+            py,
+            Error::invalid(
+                "threads",
+                threads,
+                format!("must be <= {MAX_THREADS} (0: all cores)"),
+            ),
+        ));
     }
     let spec: SteadySpec = from_py(py, settings, "settings")?;
     let settings = spec.to_settings().map_err(|e| to_py(py, e))?;
@@ -554,19 +703,36 @@ fn steady_points<'py>(
     for (i, m) in models.iter().enumerate() {
         let spec = rotor_spec(py, &m).map_err(|e| {
             let msg = e.value(py).to_string();
-            error(py, "ModelError", format!("models[{i}]: {msg}"), vec![("field", obj(py, format!("models[{i}]"))), ("reason", obj(py, msg))])
+            error(
+                py,
+                "ModelError",
+                format!("models[{i}]: {msg}"),
+                vec![
+                    ("field", obj(py, format!("models[{i}]"))),
+                    ("reason", obj(py, msg)),
+                ],
+            )
         })?;
         let a = assemble(&spec).map_err(|e| to_py(py, e))?;
-        settings.validate(&a).map_err(|e| to_py(py, e.within("settings.")))?;
+        settings
+            .validate(&a)
+            .map_err(|e| to_py(py, e.within("settings.")))?;
         asms.push(a);
     }
-    let points: Vec<(&Assembled, f64, InitialState)> =
-        asms.iter().zip(speeds.iter()).zip(initials).map(|((a, &w), init)| (a, w, initial_state(init))).collect();
+    let points: Vec<(&Assembled, f64, InitialState)> = asms
+        .iter()
+        .zip(speeds.iter())
+        .zip(initials)
+        .map(|((a, &w), init)| (a, w, initial_state(init)))
+        .collect();
     let results = py.detach(|| -> Result<Vec<SteadyResult>, String> {
         if threads == 0 {
             Ok(steady_batch(&points, &settings))
         } else {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| format!("thread pool: {e}"))?;
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .map_err(|e| format!("thread pool: {e}"))?;
             Ok(pool.install(|| steady_batch(&points, &settings)))
         }
     });
@@ -631,52 +797,93 @@ fn bearing_eval<'py>(
     current: Option<PyReadonlyArray1<'py, f64>>,
 ) -> PyResult<(Bound<'py, PyArray2<f64>>, Option<Bound<'py, PyArray3<f64>>>)> {
     let spec = bearing_spec(py, bearing)?;
-    let law: Box<dyn bearing::Bearing> = match (bearing::build(&spec).map_err(|e| to_py(py, e))?, spec.clone()) {
+    let law: Box<dyn bearing::Bearing> = match (
+        bearing::build(&spec).map_err(|e| to_py(py, e))?,
+        spec.clone(),
+    ) {
         (Some(b), _) => b,
         (None, BearingSpec::Linear(l)) => Box::new(l),
         (None, other) => {
-            return Err(to_py(py, Error::invalid("kind", other.kind(), "this bearing kind has no force law")));
+            return Err(to_py(
+                py,
+                Error::invalid("kind", other.kind(), "this bearing kind has no force law"),
+            ));
         }
     };
-    let (x, y, vx, vy, w) = (x.as_slice()?, y.as_slice()?, vx.as_slice()?, vy.as_slice()?, speed.as_slice()?);
+    let (x, y, vx, vy, w) = (
+        x.as_slice()?,
+        y.as_slice()?,
+        vx.as_slice()?,
+        vy.as_slice()?,
+        speed.as_slice()?,
+    );
     let n = x.len();
-    if [y.len(), vx.len(), vy.len(), w.len()].iter().any(|&l| l != n) {
-        return Err(PyValueError::new_err("x, y, vx, vy and speed must have the same length"));
+    if [y.len(), vx.len(), vy.len(), w.len()]
+        .iter()
+        .any(|&l| l != n)
+    {
+        return Err(PyValueError::new_err(
+            "x, y, vx, vy and speed must have the same length",
+        ));
     }
     let current = current.as_ref().map(|c| c.as_slice()).transpose()?;
     if current.is_some_and(|c| c.len() != n) {
         return Err(PyValueError::new_err("current must have the length of x"));
     }
     let nominal = law.nominal_current();
-    let result = py.detach(|| -> Result<(Array2<f64>, Option<Array3<f64>>), (usize, Error)> {
-        let mut f = Array2::<f64>::zeros((n, 2));
-        let mut jac = if jacobian { Some(Array3::<f64>::zeros((n, 2, 4))) } else { None };
-        for i in 0..n {
-            let s = JournalState { x: x[i], y: y[i], vx: vx[i], vy: vy[i] };
-            let op = bearing::Operating { speed: w[i], current: current.map_or(nominal, |c| c[i]) };
-            if let Some(j) = jac.as_mut() {
-                let fj = law.force_jacobian_at(&s, op).map_err(|e| (i, e))?;
-                for r in 0..2 {
-                    f[(i, r)] = fj.force[r];
-                    for c in 0..4 {
-                        j[(i, r, c)] = fj.jac[r][c];
-                    }
-                }
+    let result = py.detach(
+        || -> Result<(Array2<f64>, Option<Array3<f64>>), (usize, Error)> {
+            let mut f = Array2::<f64>::zeros((n, 2));
+            let mut jac = if jacobian {
+                Some(Array3::<f64>::zeros((n, 2, 4)))
             } else {
-                let fi = law.force_at(&s, op).map_err(|e| (i, e))?;
-                f[(i, 0)] = fi[0];
-                f[(i, 1)] = fi[1];
+                None
+            };
+            for i in 0..n {
+                let s = JournalState {
+                    x: x[i],
+                    y: y[i],
+                    vx: vx[i],
+                    vy: vy[i],
+                };
+                let op = bearing::Operating {
+                    speed: w[i],
+                    current: current.map_or(nominal, |c| c[i]),
+                };
+                if let Some(j) = jac.as_mut() {
+                    let fj = law.force_jacobian_at(&s, op).map_err(|e| (i, e))?;
+                    for r in 0..2 {
+                        f[(i, r)] = fj.force[r];
+                        for c in 0..4 {
+                            j[(i, r, c)] = fj.jac[r][c];
+                        }
+                    }
+                } else {
+                    let fi = law.force_at(&s, op).map_err(|e| (i, e))?;
+                    f[(i, 0)] = fi[0];
+                    f[(i, 1)] = fi[1];
+                }
             }
-        }
-        Ok((f, jac))
-    });
+            Ok((f, jac))
+        },
+    );
     match result {
         Ok((f, j)) => Ok((f.into_pyarray(py), j.map(|j| j.into_pyarray(py)))),
         Err((i, e)) => {
             let msg = format!("at flat index {i}: {e}");
-            let state = |py| vec![("x", obj(py, x[i])), ("y", obj(py, y[i])), ("vx", obj(py, vx[i])), ("vy", obj(py, vy[i]))];
+            let state = |py| {
+                vec![
+                    ("x", obj(py, x[i])),
+                    ("y", obj(py, y[i])),
+                    ("vx", obj(py, vx[i])),
+                    ("vy", obj(py, vy[i])),
+                ]
+            };
             Err(match e {
-                Error::Contact { bearing, eccentricity_ratio } => {
+                Error::Contact {
+                    bearing,
+                    eccentricity_ratio,
+                } => {
                     let mut f = state(py);
                     f.extend([
                         ("bearing", obj(py, bearing)),
@@ -686,9 +893,15 @@ fn bearing_eval<'py>(
                     ]);
                     error(py, "ContactError", msg, f)
                 }
-                Error::InvalidState { bearing, reason, .. } => {
+                Error::InvalidState {
+                    bearing, reason, ..
+                } => {
                     let mut f = state(py);
-                    f.extend([("bearing", obj(py, bearing)), ("reason", obj(py, reason)), ("index", obj(py, i))]);
+                    f.extend([
+                        ("bearing", obj(py, bearing)),
+                        ("reason", obj(py, reason)),
+                        ("index", obj(py, i)),
+                    ]);
                     error(py, "StateError", msg, f)
                 }
                 e => to_py(py, e),
@@ -711,6 +924,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bearing_pressure, m)?)?;
     m.add_function(wrap_pyfunction!(continuation::periodic_orbit, m)?)?;
     m.add_function(wrap_pyfunction!(continuation::linear_stability, m)?)?;
+    m.add_function(wrap_pyfunction!(continuation::pencil_eigen, m)?)?;
     m.add_function(wrap_pyfunction!(continuation::continuation, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

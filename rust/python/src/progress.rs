@@ -15,7 +15,11 @@ pub(crate) struct Poll {
 
 impl Poll {
     pub(crate) fn new(callback: Option<Py<PyAny>>) -> Self {
-        Self { callback, interrupted: false, error: None }
+        Self {
+            callback,
+            interrupted: false,
+            error: None,
+        }
     }
 
     /// True to go on. `args` are the callback's arguments (not built without a callback).
@@ -29,7 +33,10 @@ impl Poll {
                 return false;
             }
             let Some(f) = &self.callback else { return true };
-            match f.call1(py, args()).and_then(|r| Ok(r.is_none(py) || r.is_truthy(py)?)) {
+            match f
+                .call1(py, args())
+                .and_then(|r| Ok(r.is_none(py) || r.is_truthy(py)?))
+            {
                 Ok(go) => {
                     self.interrupted |= !go;
                     go

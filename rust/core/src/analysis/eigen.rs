@@ -62,39 +62,67 @@ pub fn balance(a: &Mat<f64>) -> (Mat<f64>, Vec<f64>) {
 /// The eigenvalues of `a` (square, finite), from its balanced form.
 pub fn balanced_eigenvalues(a: &Mat<f64>) -> Result<Vec<c64>> {
     check(a)?;
-    balance(a).0.eigenvalues().map_err(|e| Error::NoConvergence(format!("eigenvalues: the QR iteration failed ({e:?})")))
+    balance(a)
+        .0
+        .eigenvalues()
+        .map_err(|e| Error::NoConvergence(format!("eigenvalues: the QR iteration failed ({e:?})")))
 }
 
 /// The eigenvalues of `a` (square, finite) and its right eigenvectors (columns, each of unit
 /// 2-norm), from its balanced form: `B = D^-1 A D`, `B w = lambda w`, `v = D w`.
 pub fn balanced_eigen(a: &Mat<f64>) -> Result<(Vec<c64>, Mat<c64>)> {
+    balanced_eigen_norm(a).map(|(s, v, _)| (s, v))
+}
+
+/// [`balanced_eigen`] and the 1-norm of the balanced matrix: a backward-stable QR iteration
+/// computes the eigenvalues of a matrix within about `eps` times this norm of it, the scale of
+/// the absolute error of every eigenvalue (times its condition number).
+pub fn balanced_eigen_norm(a: &Mat<f64>) -> Result<(Vec<c64>, Mat<c64>, f64)> {
     check(a)?;
     let (b, d) = balance(a);
-    let evd = b.eigen().map_err(|e| Error::NoConvergence(format!("eigenvectors: the QR iteration failed ({e:?})")))?;
+    let evd = b.eigen().map_err(|e| {
+        Error::NoConvergence(format!("eigenvectors: the QR iteration failed ({e:?})"))
+    })?;
     let (s, w) = (evd.S(), evd.U());
     let m = a.nrows();
     let mut w = w.to_owned();
     // faer's vectors of a repeated eigenvalue (two identical decoupled modes) can be far off:
     // those are recomputed by inverse iteration at a slightly shifted eigenvalue
-    let norm_b = (0..m).map(|j| (0..m).map(|i| b[(i, j)].abs()).sum::<f64>()).fold(0.0, f64::max);
+    let norm_b = (0..m)
+        .map(|j| (0..m).map(|i| b[(i, j)].abs()).sum::<f64>())
+        .fold(0.0, f64::max);
     let bc = Mat::<c64>::from_fn(m, m, |i, j| c64::new(b[(i, j)], 0.0));
     for j in 0..m {
         let lam = s[j];
         let residual = |w: &Mat<c64>| {
             let nw = (0..m).map(|i| w[(i, j)].norm_sqr()).sum::<f64>().sqrt();
-            (0..m).map(|i| ((0..m).map(|l| bc[(i, l)] * w[(l, j)]).sum::<c64>() - lam * w[(i, j)]).norm_sqr()).sum::<f64>().sqrt() / nw.max(f64::MIN_POSITIVE)
+            (0..m)
+                .map(|i| {
+                    ((0..m).map(|l| bc[(i, l)] * w[(l, j)]).sum::<c64>() - lam * w[(i, j)])
+                        .norm_sqr()
+                })
+                .sum::<f64>()
+                .sqrt()
+                / nw.max(f64::MIN_POSITIVE)
         };
         if residual(&w) <= 1e-12 * norm_b {
             continue;
         }
         let shift = lam + c64::new(1e-13 * norm_b, 1e-13 * norm_b);
-        let lu = Mat::<c64>::from_fn(m, m, |i, l| bc[(i, l)] - if i == l { shift } else { c64::new(0.0, 0.0) }).partial_piv_lu();
-        let mut x = Mat::<c64>::from_fn(m, 1, |i, _| c64::new(1.0 + (i % 7) as f64 / 7.0, (i % 3) as f64 / 3.0));
+        let lu = Mat::<c64>::from_fn(m, m, |i, l| {
+            bc[(i, l)] - if i == l { shift } else { c64::new(0.0, 0.0) }
+        })
+        .partial_piv_lu();
+        let mut x = Mat::<c64>::from_fn(m, 1, |i, _| {
+            c64::new(1.0 + (i % 7) as f64 / 7.0, (i % 3) as f64 / 3.0)
+        });
         for _ in 0..3 {
             x = lu.solve(&x);
             let nx = (0..m).map(|i| x[(i, 0)].norm_sqr()).sum::<f64>().sqrt();
             if !(nx.is_finite() && nx > 0.0) {
-                return Err(Error::NoConvergence("eigenvectors: inverse iteration failed".into()));
+                return Err(Error::NoConvergence(
+                    "eigenvectors: inverse iteration failed".into(),
+                ));
             }
             for i in 0..m {
                 x[(i, 0)] /= nx;
@@ -113,16 +141,24 @@ pub fn balanced_eigen(a: &Mat<f64>) -> Result<(Vec<c64>, Mat<c64>)> {
             }
         }
     }
-    Ok(((0..m).map(|i| s[i]).collect(), v))
+    Ok(((0..m).map(|i| s[i]).collect(), v, norm_b))
 }
 
 fn check(a: &Mat<f64>) -> Result<()> {
     let m = a.nrows();
     if m == 0 || a.ncols() != m {
-        return Err(Error::invalid("matrix", format!("{}x{}", m, a.ncols()), "must be square and non-empty"));
+        return Err(Error::invalid(
+            "matrix",
+            format!("{}x{}", m, a.ncols()),
+            "must be square and non-empty",
+        ));
     }
     if (0..m).any(|j| (0..m).any(|i| !a[(i, j)].is_finite())) {
-        return Err(Error::invalid("matrix", "non-finite", "every entry must be finite"));
+        return Err(Error::invalid(
+            "matrix",
+            "non-finite",
+            "every entry must be finite",
+        ));
     }
     Ok(())
 }
@@ -136,7 +172,14 @@ mod tests {
     /// system on (q, v) in SI units is scaled like this), and the pairs.
     fn scaled_matrix() -> (Mat<f64>, Vec<c64>) {
         let m = 12;
-        let pairs = [(-0.5, 120.0), (3.0, 480.0), (-20.0, 2.5e3), (-1e2, 1.1e4), (-4e2, 9e4), (-1e3, 1e6)];
+        let pairs = [
+            (-0.5, 120.0),
+            (3.0, 480.0),
+            (-20.0, 2.5e3),
+            (-1e2, 1.1e4),
+            (-4e2, 9e4),
+            (-1e3, 1e6),
+        ];
         let mut s = Mat::<f64>::zeros(m, m);
         let mut want = vec![];
         for (k, &(a, b)) in pairs.iter().enumerate() {
@@ -150,7 +193,9 @@ mod tests {
         }
         let mut q = Mat::<f64>::identity(m, m);
         for r in 0..3 {
-            let u: Vec<f64> = (0..m).map(|i| ((i * 7 + r * 3) % 11) as f64 - 4.5).collect();
+            let u: Vec<f64> = (0..m)
+                .map(|i| ((i * 7 + r * 3) % 11) as f64 - 4.5)
+                .collect();
             let uu: f64 = u.iter().map(|v| v * v).sum();
             let h = Mat::<f64>::from_fn(m, m, |i, j| f64::from(i == j) - 2.0 * u[i] * u[j] / uu);
             q = &h * &q;
@@ -161,7 +206,14 @@ mod tests {
     }
 
     fn worst(got: &[c64], want: &[c64]) -> f64 {
-        want.iter().map(|w| got.iter().map(|z| (z - w).norm()).fold(f64::INFINITY, f64::min) / w.norm()).fold(0.0, f64::max)
+        want.iter()
+            .map(|w| {
+                got.iter()
+                    .map(|z| (z - w).norm())
+                    .fold(f64::INFINITY, f64::min)
+                    / w.norm()
+            })
+            .fold(0.0, f64::max)
     }
 
     #[test]
@@ -178,7 +230,10 @@ mod tests {
         let m = a.nrows();
         for (j, lam) in values.iter().enumerate() {
             let v = vectors.col(j);
-            let res = (0..m).map(|i| ((0..m).map(|l| v[l] * a[(i, l)]).sum::<c64>() - lam * v[i]).norm_sqr()).sum::<f64>().sqrt();
+            let res = (0..m)
+                .map(|i| ((0..m).map(|l| v[l] * a[(i, l)]).sum::<c64>() - lam * v[i]).norm_sqr())
+                .sum::<f64>()
+                .sqrt();
             let norm = (0..m).map(|i| v[i].norm_sqr()).sum::<f64>().sqrt();
             assert!((norm - 1.0).abs() < 1e-14, "{norm}");
             assert!(res < 1e-10 * lam.norm(), "lambda {lam:?}: residual {res:e}");

@@ -13,9 +13,9 @@
 
 use crate::error::{Error, Result};
 use crate::fe::assemble::Assembled;
+use crate::integrate::newmark::ExternalLoad;
 use crate::linalg::order::{band_ordering, Ordering};
 use crate::linalg::{symmetric_pattern, BandLu, SparseMatrix};
-use crate::integrate::newmark::ExternalLoad;
 
 /// Settings of [`static_equilibrium`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -34,7 +34,13 @@ pub struct EquilibriumOptions {
 
 impl Default for EquilibriumOptions {
     fn default() -> Self {
-        EquilibriumOptions { rel_tol: 1e-10, force_rel_tol: 1e-9, max_iter: 100, max_eccentricity_ratio: 0.99, reference_length: 1e-3 }
+        EquilibriumOptions {
+            rel_tol: 1e-10,
+            force_rel_tol: 1e-9,
+            max_iter: 100,
+            max_eccentricity_ratio: 0.99,
+            reference_length: 1e-3,
+        }
     }
 }
 
@@ -107,7 +113,13 @@ fn evaluate(asm: &Assembled, load: &[f64], q: &[f64], speed: f64) -> Result<Eval
         jac.push(fj.jac);
         forces.push(fj.force);
     }
-    Ok(Eval { r, fb_norm, kq_terms, jac, forces })
+    Ok(Eval {
+        r,
+        fb_norm,
+        kq_terms,
+        jac,
+        forces,
+    })
 }
 
 fn max_abs(v: &[f64]) -> f64 {
@@ -130,8 +142,16 @@ pub fn static_equilibrium(
     }
     let load_norm = max_abs(&load);
     let clearances: Vec<f64> = asm.bearings.iter().map(|b| b.law.clearance()).collect();
-    let length = clearances.iter().copied().filter(|c| c.is_finite() && *c > 0.0).fold(f64::INFINITY, f64::min);
-    let length = if length.is_finite() { length } else { opts.reference_length };
+    let length = clearances
+        .iter()
+        .copied()
+        .filter(|c| c.is_finite() && *c > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    let length = if length.is_finite() {
+        length
+    } else {
+        opts.reference_length
+    };
     // the increment tolerance, or the rounding level of the largest displacement (a very soft
     // shaft sags by far more than the clearance)
     let inc_tol = |q: &[f64]| (opts.rel_tol * length).max(1e3 * f64::EPSILON * max_abs(q));
@@ -145,8 +165,11 @@ pub fn static_equilibrium(
         x.hypot(y) / clearances[i]
     };
     let mut q = vec![0.0; n];
-    let mut ev = evaluate(asm, &load, &q, speed)
-        .map_err(|e| Error::NoConvergence(format!("static equilibrium at speed {speed} rad/s: bearing error at the centred start: {e}")))?;
+    let mut ev = evaluate(asm, &load, &q, speed).map_err(|e| {
+        Error::NoConvergence(format!(
+            "static equilibrium at speed {speed} rad/s: bearing error at the centred start: {e}"
+        ))
+    })?;
     // At rest a journal-bearing film has no wedge action: its static stiffness at the centre is
     // zero (or negative, with a magnetic pull). Said first when no equilibrium is found.
     let films_at_rest = speed == 0.0
@@ -201,11 +224,15 @@ pub fn static_equilibrium(
             }
         }
         let Some(solver) = ScaledLu::new(&jm, &order, band) else {
-            return Err(no_conv(format!("singular Jacobian at iteration {it} (is the rotor held at this speed?)")));
+            return Err(no_conv(format!(
+                "singular Jacobian at iteration {it} (is the rotor held at this speed?)"
+            )));
         };
         let dq = solver.solve(&ev.r);
         if dq.iter().any(|x| !x.is_finite()) {
-            return Err(no_conv(format!("singular Jacobian at iteration {it} (is the rotor held at this speed?)")));
+            return Err(no_conv(format!(
+                "singular Jacobian at iteration {it} (is the rotor held at this speed?)"
+            )));
         }
         // step back: stay clear of the wall
         let mut alpha = 1.0f64;
@@ -237,7 +264,10 @@ pub fn static_equilibrium(
             let qt: Vec<f64> = q.iter().zip(&dq).map(|(x, d)| x + a * d).collect();
             if let Ok(et) = evaluate(asm, &load, &qt, speed) {
                 let next = max_abs(&solver.solve(&et.r));
-                if next <= (1.0 - 0.5 * a) * dq_norm || next <= inc_tol(&qt) || max_abs(&et.r) <= f_tol {
+                if next <= (1.0 - 0.5 * a) * dq_norm
+                    || next <= inc_tol(&qt)
+                    || max_abs(&et.r) <= f_tol
+                {
                     accepted = Some((qt, et, a));
                     break;
                 }
@@ -245,17 +275,33 @@ pub fn static_equilibrium(
             a *= 0.5;
         }
         let Some((qt, et, a)) = accepted else {
-            return Err(no_conv(format!("line search failed at iteration {it}, residual {res:e} N")));
+            return Err(no_conv(format!(
+                "line search failed at iteration {it}, residual {res:e} N"
+            )));
         };
         last_inc = a * max_abs(&dq);
         q = qt;
         ev = et;
     }
     let worst = (0..asm.bearings.len())
-        .max_by(|&a, &b| ecc(&q, a).partial_cmp(&ecc(&q, b)).unwrap_or(std::cmp::Ordering::Equal))
-        .map(|i| format!(", {} at eccentricity ratio {:.6}", asm.bearings[i].law.name(), ecc(&q, i)))
+        .max_by(|&a, &b| {
+            ecc(&q, a)
+                .partial_cmp(&ecc(&q, b))
+                .unwrap_or(std::cmp::Ordering::Equal)
+        })
+        .map(|i| {
+            format!(
+                ", {} at eccentricity ratio {:.6}",
+                asm.bearings[i].law.name(),
+                ecc(&q, i)
+            )
+        })
         .unwrap_or_default();
-    Err(no_conv(format!("{} iterations, residual {:e} N{worst}", opts.max_iter, max_abs(&ev.r))))
+    Err(no_conv(format!(
+        "{} iterations, residual {:e} N{worst}",
+        opts.max_iter,
+        max_abs(&ev.r)
+    )))
 }
 
 /// Solves J dq = r for a finite-element Jacobian: symmetric diagonal scaling (translations in m
@@ -275,7 +321,11 @@ impl<'a> ScaledLu<'a> {
         let d: Vec<f64> = (0..n)
             .map(|i| {
                 let v = jm.get(i, i).abs();
-                if v.is_normal() { 1.0 / v.sqrt() } else { 1.0 }
+                if v.is_normal() {
+                    1.0 / v.sqrt()
+                } else {
+                    1.0
+                }
             })
             .collect();
         let lu = BandLu::factor(n, band, band, |set| {
@@ -288,7 +338,12 @@ impl<'a> ScaledLu<'a> {
     }
 
     fn solve_once(&self, rhs: &[f64]) -> Vec<f64> {
-        let mut y: Vec<f64> = self.order.old().iter().map(|&i| self.d[i] * rhs[i]).collect();
+        let mut y: Vec<f64> = self
+            .order
+            .old()
+            .iter()
+            .map(|&i| self.d[i] * rhs[i])
+            .collect();
         self.lu.solve(&mut y);
         let mut out = vec![0.0; rhs.len()];
         for (k, &i) in self.order.old().iter().enumerate() {
@@ -313,7 +368,14 @@ impl<'a> ScaledLu<'a> {
     }
 }
 
-fn finish(asm: &Assembled, q: Vec<f64>, iterations: usize, residual: f64, ev: &Eval, clearances: &[f64]) -> Equilibrium {
+fn finish(
+    asm: &Assembled,
+    q: Vec<f64>,
+    iterations: usize,
+    residual: f64,
+    ev: &Eval,
+    clearances: &[f64],
+) -> Equilibrium {
     let bearings = asm
         .bearings
         .iter()
@@ -336,7 +398,12 @@ fn finish(asm: &Assembled, q: Vec<f64>, iterations: usize, residual: f64, ev: &E
             }
         })
         .collect();
-    Equilibrium { q, iterations, residual, bearings }
+    Equilibrium {
+        q,
+        iterations,
+        residual,
+        bearings,
+    }
 }
 
 #[cfg(test)]
@@ -351,7 +418,12 @@ mod tests {
 
     /// One node held only by its bearing in translation (rotations on springs).
     fn single(law: impl crate::bearing::Bearing + 'static, weight: f64) -> Assembled {
-        let mut asm = assembled(diag(&[1.0, 1.0, 1e-3, 1e-3]), Mat::zeros(4, 4), diag(&[0.0, 0.0, 10.0, 10.0]), Mat::zeros(4, 4));
+        let mut asm = assembled(
+            diag(&[1.0, 1.0, 1e-3, 1e-3]),
+            Mat::zeros(4, 4),
+            diag(&[0.0, 0.0, 10.0, 10.0]),
+            Mat::zeros(4, 4),
+        );
         asm.gravity[1] = -weight;
         asm.bearings.push(nonlinear(0, law));
         asm
@@ -361,7 +433,8 @@ mod tests {
     fn cubic_spring_equilibrium_closed_form() {
         let (k1, k3, cd, w) = (2e6, 2e14, 300.0, 150.0);
         let asm = single(CubicBearing::new(k1, k3, 0.0, cd, 1e-4), w);
-        let eq = static_equilibrium(&asm, 100.0, 0.0, None, &EquilibriumOptions::default()).unwrap();
+        let eq =
+            static_equilibrium(&asm, 100.0, 0.0, None, &EquilibriumOptions::default()).unwrap();
         // k3 s^3 + k1 s - W = 0 (Cardano, one real root), y = -s
         let (p, qq) = (k1 / k3, -w / k3);
         let d = (qq / 2.0).powi(2) + (p / 3.0).powi(3);
@@ -370,7 +443,10 @@ mod tests {
         assert!(eq.q[0].abs() < 1e-15);
         let b = &eq.bearings[0];
         let kyy = k1 + 3.0 * k3 * s * s;
-        assert!((b.k[1][1] - kyy).abs() < 1e-9 * kyy && (b.k[0][0] - (k1 + k3 * s * s)).abs() < 1e-9 * k1);
+        assert!(
+            (b.k[1][1] - kyy).abs() < 1e-9 * kyy
+                && (b.k[0][0] - (k1 + k3 * s * s)).abs() < 1e-9 * k1
+        );
         assert_eq!(b.c, [[cd, 0.0], [0.0, cd]]);
         assert!((b.force[1] - w).abs() < 1e-9 * w);
         assert!(eq.iterations < 15, "{}", eq.iterations);
@@ -397,34 +473,58 @@ mod tests {
         // the displacement turns away from the load by atan(kc / ks)
         let ks = k1 + k3 * r * r;
         let angle = (x).atan2(-y);
-        assert!((angle.abs() - (kc / ks).atan()).abs() < 1e-10, "{angle} vs {}", (kc / ks).atan());
+        assert!(
+            (angle.abs() - (kc / ks).atan()).abs() < 1e-10,
+            "{angle} vs {}",
+            (kc / ks).atan()
+        );
         assert!((eq.bearings[0].k[0][1] - (kc + 2.0 * k3 * x * y)).abs() < 1e-6 * kc);
     }
 
     #[test]
     fn high_eccentricity_from_the_centred_start() {
         let (k1, c, w) = (1e5, 1e-4, 1e3);
-        let asm = single(WallBearing { k1, cd: 0.0, clearance: c }, w);
+        let asm = single(
+            WallBearing {
+                k1,
+                cd: 0.0,
+                clearance: c,
+            },
+            w,
+        );
         let eq = static_equilibrium(&asm, 0.0, 0.0, None, &EquilibriumOptions::default()).unwrap();
         // k1 r / (1 - r^2/c^2) = W  =>  (W/c^2) r^2 + k1 r - W = 0
         let a = w / (c * c);
         let r = (-k1 + (k1 * k1 + 4.0 * a * w).sqrt()) / (2.0 * a);
         assert!(r / c > 0.99);
         assert!((eq.q[1] + r).abs() < 1e-10 * r, "{} vs {}", eq.q[1], -r);
-        assert!(eq.bearings[0].eccentricity_ratio > 0.99 && eq.bearings[0].eccentricity_ratio < 1.0);
+        assert!(
+            eq.bearings[0].eccentricity_ratio > 0.99 && eq.bearings[0].eccentricity_ratio < 1.0
+        );
     }
 
     #[test]
     fn shaft_on_two_bearings_balances_weight_and_static_load() {
         let mut asm = shaft(4, 0.2, 0.03, 1, (5.0, 0.02, 0.04), (0.0, 0.0));
         for node in [0, 4] {
-            asm.bearings.push(nonlinear(node, CubicBearing::new(2e6, 2e14, 3e5, 0.0, 1e-4)));
+            asm.bearings.push(nonlinear(
+                node,
+                CubicBearing::new(2e6, 2e14, 3e5, 0.0, 1e-4),
+            ));
         }
         for i in (1..asm.n_dof).step_by(4) {
             asm.gravity[i] = -9.81 * asm.m[(i, i)];
         }
-        let mut load = |_t: f64, phi: f64, _w: f64, _dw: f64, f: &mut [f64]| f[8] += 40.0 * phi.cos();
-        let eq = static_equilibrium(&asm, 100.0, 0.0, Some(&mut load), &EquilibriumOptions::default()).unwrap();
+        let mut load =
+            |_t: f64, phi: f64, _w: f64, _dw: f64, f: &mut [f64]| f[8] += 40.0 * phi.cos();
+        let eq = static_equilibrium(
+            &asm,
+            100.0,
+            0.0,
+            Some(&mut load),
+            &EquilibriumOptions::default(),
+        )
+        .unwrap();
         let fx: f64 = eq.bearings.iter().map(|b| b.force[0]).sum();
         let fy: f64 = eq.bearings.iter().map(|b| b.force[1]).sum();
         let weight: f64 = -asm.gravity.iter().sum::<f64>();
@@ -433,7 +533,8 @@ mod tests {
         // no bearing: a free rotor has no equilibrium
         let mut free = shaft(2, 0.2, 0.03, 1, (5.0, 0.02, 0.04), (0.0, 0.0));
         free.gravity[1] = -10.0;
-        let e = static_equilibrium(&free, 0.0, 0.0, None, &EquilibriumOptions::default()).unwrap_err();
+        let e =
+            static_equilibrium(&free, 0.0, 0.0, None, &EquilibriumOptions::default()).unwrap_err();
         assert!(matches!(e, Error::NoConvergence(_)), "{e}");
     }
 
@@ -460,13 +561,26 @@ mod tests {
     #[test]
     fn films_at_rest_carry_no_load() {
         let asm = single(CubicBearing::new(0.0, 0.0, 0.0, 50.0, 1e-4), 10.0);
-        let e = static_equilibrium(&asm, 0.0, 0.0, None, &EquilibriumOptions::default()).unwrap_err();
-        assert!(e.to_string().contains("a journal-bearing film at rest carries no load"), "{e}");
-        let e = static_equilibrium(&short_rotor(4, 206.7e9), 0.0, 0.0, None, &EquilibriumOptions::default()).unwrap_err();
+        let e =
+            static_equilibrium(&asm, 0.0, 0.0, None, &EquilibriumOptions::default()).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("a journal-bearing film at rest carries no load"),
+            "{e}"
+        );
+        let e = static_equilibrium(
+            &short_rotor(4, 206.7e9),
+            0.0,
+            0.0,
+            None,
+            &EquilibriumOptions::default(),
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("at rest carries no load"), "{e}");
         // at speed the same rotor has an equilibrium
         let asm = short_rotor(4, 206.7e9);
-        let eq = static_equilibrium(&asm, 300.0, 0.0, None, &EquilibriumOptions::default()).unwrap();
+        let eq =
+            static_equilibrium(&asm, 300.0, 0.0, None, &EquilibriumOptions::default()).unwrap();
         assert!(weight_balance(&asm, &eq) < 1e-9);
     }
 
@@ -475,7 +589,17 @@ mod tests {
         // the residual is linear but at the bearings: full Newton steps, whatever the mesh
         let its: Vec<usize> = [4, 30, 60]
             .iter()
-            .map(|&n| static_equilibrium(&short_rotor(n, 206.7e9), 300.0, 0.0, None, &EquilibriumOptions::default()).unwrap().iterations)
+            .map(|&n| {
+                static_equilibrium(
+                    &short_rotor(n, 206.7e9),
+                    300.0,
+                    0.0,
+                    None,
+                    &EquilibriumOptions::default(),
+                )
+                .unwrap()
+                .iterations
+            })
             .collect();
         assert!(its.iter().all(|&i| i <= its[0] + 1), "{its:?}");
     }
@@ -484,12 +608,14 @@ mod tests {
     fn tolerance_scales_with_load_and_stiffness() {
         // a modulus in GPa: the shaft sags by kilometres between two films that hold its ends
         let asm = short_rotor(6, 206.7);
-        let eq = static_equilibrium(&asm, 300.0, 0.0, None, &EquilibriumOptions::default()).unwrap();
+        let eq =
+            static_equilibrium(&asm, 300.0, 0.0, None, &EquilibriumOptions::default()).unwrap();
         assert!(eq.q.iter().fold(0.0f64, |m, x| m.max(x.abs())) > 1e3);
         assert!(weight_balance(&asm, &eq) < 1e-9);
         // a fine mesh: K is ill-conditioned, the increments stay at the noise of J^-1 R
         let asm = short_rotor(100, 206.7e9);
-        let eq = static_equilibrium(&asm, 300.0, 0.0, None, &EquilibriumOptions::default()).unwrap();
+        let eq =
+            static_equilibrium(&asm, 300.0, 0.0, None, &EquilibriumOptions::default()).unwrap();
         assert!(weight_balance(&asm, &eq) < 1e-8);
     }
 }

@@ -6,4 +6,5 @@ pub mod eigen;
 pub mod equilibrium;
 pub mod periodic;
 pub mod section;
+pub mod spectrum;
 pub mod steady;

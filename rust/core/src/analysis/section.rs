@@ -52,7 +52,13 @@ pub fn angle_crossings(phi: &[f64], phi0: f64) -> Vec<(usize, f64)> {
 ///
 /// The fraction along phi is mapped to time assuming the speed is constant over one step (the
 /// step is much shorter than a revolution); `y[j][i]` is signal j at step i.
-pub fn poincare(time: &[f64], phi: &[f64], phi0: f64, y: &[&[f64]], dy: &[&[f64]]) -> Vec<SectionPoint> {
+pub fn poincare(
+    time: &[f64],
+    phi: &[f64],
+    phi0: f64,
+    y: &[&[f64]],
+    dy: &[&[f64]],
+) -> Vec<SectionPoint> {
     angle_crossings(phi, phi0)
         .into_iter()
         .map(|(i, s)| {
@@ -125,7 +131,9 @@ mod tests {
     fn crossings_on_samples_are_reported_once() {
         // 64 steps per revolution: every 64th sample lies on a crossing up to rounding
         let dphi = TAU / 64.0;
-        let phi: Vec<f64> = (0..64 * 40 + 1).map(|i| 40.0 * TAU + i as f64 * dphi).collect();
+        let phi: Vec<f64> = (0..64 * 40 + 1)
+            .map(|i| 40.0 * TAU + i as f64 * dphi)
+            .collect();
         let c = angle_crossings(&phi, 0.0);
         assert!(c.len() == 40 || c.len() == 41, "{}", c.len());
         for w in c.windows(2) {

@@ -42,13 +42,25 @@ impl SteadySettings {
     pub fn validate(&self, asm: &Assembled) -> Result<()> {
         self.newmark.validate()?;
         if !(1..=MAX_PER_REV).contains(&self.record_revs) {
-            return Err(Error::invalid("record_revs", self.record_revs, format!("must be in 1..={MAX_PER_REV}")));
+            return Err(Error::invalid(
+                "record_revs",
+                self.record_revs,
+                format!("must be in 1..={MAX_PER_REV}"),
+            ));
         }
         if self.transient_revs > MAX_TRANSIENT_REVS {
-            return Err(Error::invalid("transient_revs", self.transient_revs, format!("must be <= {MAX_TRANSIENT_REVS}")));
+            return Err(Error::invalid(
+                "transient_revs",
+                self.transient_revs,
+                format!("must be <= {MAX_TRANSIENT_REVS}"),
+            ));
         }
         if !(8..=MAX_PER_REV).contains(&self.steps_per_rev) {
-            return Err(Error::invalid("steps_per_rev", self.steps_per_rev, format!("must be in 8..={MAX_PER_REV}")));
+            return Err(Error::invalid(
+                "steps_per_rev",
+                self.steps_per_rev,
+                format!("must be in 8..={MAX_PER_REV}"),
+            ));
         }
         if self.trace_per_rev == 0 || !self.steps_per_rev.is_multiple_of(self.trace_per_rev) {
             return Err(Error::invalid(
@@ -57,7 +69,8 @@ impl SteadySettings {
                 format!("must divide steps_per_rev = {}", self.steps_per_rev),
             ));
         }
-        let steps = (self.transient_revs as f64 + self.record_revs as f64) * self.steps_per_rev as f64;
+        let steps =
+            (self.transient_revs as f64 + self.record_revs as f64) * self.steps_per_rev as f64;
         if steps > self.newmark.max_steps as f64 {
             return Err(Error::invalid(
                 "transient_revs",
@@ -66,22 +79,34 @@ impl SteadySettings {
             ));
         }
         if !self.section_angle.is_finite() {
-            return Err(Error::invalid("section_angle", self.section_angle, "must be finite"));
+            return Err(Error::invalid(
+                "section_angle",
+                self.section_angle,
+                "must be finite",
+            ));
         }
         let nn = asm.n_nodes();
         if let Some(&bad) = self.nodes.iter().find(|&&n| n >= nn) {
-            return Err(Error::invalid("nodes", bad, format!("the rotor has nodes 0..{}", nn - 1)));
+            return Err(Error::invalid(
+                "nodes",
+                bad,
+                format!("the rotor has nodes 0..{}", nn - 1),
+            ));
         }
         if self.nodes.is_empty() {
             return Err(Error::invalid("nodes", "[]", "at least one node"));
         }
         // the record: time, phi and x, y, vx, vy per node at every step
-        let values = (self.record_revs as f64 * self.steps_per_rev as f64 + 1.0) * (2.0 + 4.0 * self.nodes.len() as f64);
+        let values = (self.record_revs as f64 * self.steps_per_rev as f64 + 1.0)
+            * (2.0 + 4.0 * self.nodes.len() as f64);
         if values > self.newmark.max_record_values as f64 {
             return Err(Error::invalid(
                 "record_revs",
                 self.record_revs,
-                format!("the record needs {values:e} values > max_record_values = {}", self.newmark.max_record_values),
+                format!(
+                    "the record needs {values:e} values > max_record_values = {}",
+                    self.newmark.max_record_values
+                ),
             ));
         }
         Ok(())
@@ -111,14 +136,23 @@ pub struct SteadyResult {
 
 /// Steady response of `asm` at constant `speed` (rad/s, nonzero) from `initial`: one stepper
 /// for the transient and the record.
-pub fn steady(asm: &Assembled, speed: f64, initial: &InitialState, s: &SteadySettings) -> SteadyResult {
+pub fn steady(
+    asm: &Assembled,
+    speed: f64,
+    initial: &InitialState,
+    s: &SteadySettings,
+) -> SteadyResult {
     let mut out = SteadyResult::default();
     if let Err(e) = s.validate(asm) {
         out.error = Some(e);
         return out;
     }
     if !(speed.is_finite() && speed != 0.0) {
-        out.error = Some(Error::invalid("speed", speed, "a steady state needs a finite, nonzero speed"));
+        out.error = Some(Error::invalid(
+            "speed",
+            speed,
+            "a steady state needs a finite, nonzero speed",
+        ));
         return out;
     }
     let rev = std::f64::consts::TAU / speed.abs();
@@ -158,8 +192,15 @@ pub fn steady(asm: &Assembled, speed: f64, initial: &InitialState, s: &SteadySet
     let m = dofs.len();
     let steps = s.record_revs * s.steps_per_rev;
     let (mut time, mut phi) = (Vec::with_capacity(steps + 1), Vec::with_capacity(steps + 1));
-    let (mut qs, mut vs) = (Vec::with_capacity((steps + 1) * m), Vec::with_capacity((steps + 1) * m));
-    let sample = |st: &Stepper<'_>, time: &mut Vec<f64>, phi: &mut Vec<f64>, qs: &mut Vec<f64>, vs: &mut Vec<f64>| {
+    let (mut qs, mut vs) = (
+        Vec::with_capacity((steps + 1) * m),
+        Vec::with_capacity((steps + 1) * m),
+    );
+    let sample = |st: &Stepper<'_>,
+                  time: &mut Vec<f64>,
+                  phi: &mut Vec<f64>,
+                  qs: &mut Vec<f64>,
+                  vs: &mut Vec<f64>| {
         time.push(st.time());
         // section angle measured in the shaft's own turning direction
         phi.push(st.phi() * speed.signum());
@@ -182,22 +223,40 @@ pub fn steady(asm: &Assembled, speed: f64, initial: &InitialState, s: &SteadySet
     let vsj: Vec<Vec<f64>> = (0..m).map(|j| col(j, &vs)).collect();
     let yr: Vec<&[f64]> = ys.iter().map(|v| v.as_slice()).collect();
     let vr: Vec<&[f64]> = vsj.iter().map(|v| v.as_slice()).collect();
-    let pts = poincare(&time, &phi, s.section_angle.rem_euclid(std::f64::consts::TAU), &yr, &vr);
+    let pts = poincare(
+        &time,
+        &phi,
+        s.section_angle.rem_euclid(std::f64::consts::TAU),
+        &yr,
+        &vr,
+    );
     out.n_section = pts.len();
     out.section = pts.into_iter().flat_map(|p| p.values).collect();
-    out.peaks = local_maxima(&time, &ys[0]).into_iter().map(|(_, v)| v).collect();
+    out.peaks = local_maxima(&time, &ys[0])
+        .into_iter()
+        .map(|(_, v)| v)
+        .collect();
     let stride = s.steps_per_rev / s.trace_per_rev;
     // samples 1.. cover exactly record_revs revolutions (sample 0 repeats the start)
     let idx: Vec<usize> = (1..ns).step_by(stride).collect();
     out.n_trace = idx.len();
     let qs = &qs;
-    out.trace = idx.iter().flat_map(|&k| (0..m).map(move |j| qs[k * m + j])).collect();
+    out.trace = idx
+        .iter()
+        .flat_map(|&k| (0..m).map(move |j| qs[k * m + j]))
+        .collect();
     out
 }
 
 /// Many independent steady points, in parallel: `points[i] = (model, speed, initial)`.
-pub fn steady_batch(points: &[(&Assembled, f64, InitialState)], s: &SteadySettings) -> Vec<SteadyResult> {
-    points.par_iter().map(|(asm, w, init)| steady(asm, *w, init, s)).collect()
+pub fn steady_batch(
+    points: &[(&Assembled, f64, InitialState)],
+    s: &SteadySettings,
+) -> Vec<SteadyResult> {
+    points
+        .par_iter()
+        .map(|(asm, w, init)| steady(asm, *w, init, s))
+        .collect()
 }
 
 #[cfg(test)]
@@ -227,8 +286,24 @@ mod tests {
     fn section_angle_is_taken_modulo_two_pi() {
         let asm = rotor();
         let big = 1e20;
-        let a = steady(&asm, 30.0, &InitialState::Rest, &SteadySettings { section_angle: big, ..settings() });
-        let b = steady(&asm, 30.0, &InitialState::Rest, &SteadySettings { section_angle: big.rem_euclid(std::f64::consts::TAU), ..settings() });
+        let a = steady(
+            &asm,
+            30.0,
+            &InitialState::Rest,
+            &SteadySettings {
+                section_angle: big,
+                ..settings()
+            },
+        );
+        let b = steady(
+            &asm,
+            30.0,
+            &InitialState::Rest,
+            &SteadySettings {
+                section_angle: big.rem_euclid(std::f64::consts::TAU),
+                ..settings()
+            },
+        );
         assert!(a.error.is_none() && b.error.is_none());
         assert_eq!(a.n_section, 4);
         assert_eq!(a.section, b.section);
@@ -236,28 +311,106 @@ mod tests {
         assert_eq!(a.stats.factorizations, 1);
         assert_eq!(a.stats.steps, 24 * 64);
         // the synchronous orbit: every section point is the same
-        let r = (a.section[0].hypot(a.section[1]), a.section[6].hypot(a.section[7]));
+        let r = (
+            a.section[0].hypot(a.section[1]),
+            a.section[6].hypot(a.section[7]),
+        );
         assert!((r.0 - r.1).abs() < 1e-6 * r.0, "{r:?}");
     }
 
     #[test]
     fn settings_are_bounded() {
         let asm = rotor();
-        let small = NewmarkOptions { max_record_values: 1000, ..Default::default() };
-        let few = NewmarkOptions { max_steps: 1000, ..Default::default() };
-        let bad = NewmarkOptions { max_halvings: 99, ..Default::default() };
+        let small = NewmarkOptions {
+            max_record_values: 1000,
+            ..Default::default()
+        };
+        let few = NewmarkOptions {
+            max_steps: 1000,
+            ..Default::default()
+        };
+        let bad = NewmarkOptions {
+            max_halvings: 99,
+            ..Default::default()
+        };
         let cases = [
-            (SteadySettings { steps_per_rev: 10_000_000, ..settings() }, "steps_per_rev"),
-            (SteadySettings { steps_per_rev: 4, ..settings() }, "steps_per_rev"),
-            (SteadySettings { record_revs: 0, ..settings() }, "record_revs"),
-            (SteadySettings { record_revs: 2_000_000, ..settings() }, "record_revs"),
-            (SteadySettings { transient_revs: usize::MAX, ..settings() }, "transient_revs"),
-            (SteadySettings { trace_per_rev: 5, ..settings() }, "trace_per_rev"),
-            (SteadySettings { section_angle: f64::NAN, ..settings() }, "section_angle"),
-            (SteadySettings { nodes: vec![3], ..settings() }, "nodes"),
-            (SteadySettings { newmark: small, ..settings() }, "record_revs"),
-            (SteadySettings { newmark: few, ..settings() }, "transient_revs"),
-            (SteadySettings { newmark: bad, ..settings() }, "max_halvings"),
+            (
+                SteadySettings {
+                    steps_per_rev: 10_000_000,
+                    ..settings()
+                },
+                "steps_per_rev",
+            ),
+            (
+                SteadySettings {
+                    steps_per_rev: 4,
+                    ..settings()
+                },
+                "steps_per_rev",
+            ),
+            (
+                SteadySettings {
+                    record_revs: 0,
+                    ..settings()
+                },
+                "record_revs",
+            ),
+            (
+                SteadySettings {
+                    record_revs: 2_000_000,
+                    ..settings()
+                },
+                "record_revs",
+            ),
+            (
+                SteadySettings {
+                    transient_revs: usize::MAX,
+                    ..settings()
+                },
+                "transient_revs",
+            ),
+            (
+                SteadySettings {
+                    trace_per_rev: 5,
+                    ..settings()
+                },
+                "trace_per_rev",
+            ),
+            (
+                SteadySettings {
+                    section_angle: f64::NAN,
+                    ..settings()
+                },
+                "section_angle",
+            ),
+            (
+                SteadySettings {
+                    nodes: vec![3],
+                    ..settings()
+                },
+                "nodes",
+            ),
+            (
+                SteadySettings {
+                    newmark: small,
+                    ..settings()
+                },
+                "record_revs",
+            ),
+            (
+                SteadySettings {
+                    newmark: few,
+                    ..settings()
+                },
+                "transient_revs",
+            ),
+            (
+                SteadySettings {
+                    newmark: bad,
+                    ..settings()
+                },
+                "max_halvings",
+            ),
         ];
         for (s, want) in cases {
             match s.validate(&asm) {

@@ -66,11 +66,17 @@ pub enum BhCurve {
     Linear { relative_permeability: f64 },
     /// Froehlich-Kennelly: B = mu_0 H + J_s H / (|H| + H_k) with H_k = J_s / (mu_0 (mu_r - 1)),
     /// mu_r the initial relative permeability, J_s the saturation polarization (T).
-    FroehlichKennelly { relative_permeability: f64, saturation_polarization: f64 },
+    FroehlichKennelly {
+        relative_permeability: f64,
+        saturation_polarization: f64,
+    },
     /// A measured first-magnetization curve: points (H_i, B_i) from (0, 0), both strictly
     /// increasing; H(B) is interpolated by a monotone piecewise cubic (Fritsch-Carlson), and
     /// beyond the last point B grows as mu_0 H (saturated): the table should reach saturation.
-    Table { field: Vec<f64>, flux_density: Vec<f64> },
+    Table {
+        field: Vec<f64>,
+        flux_density: Vec<f64>,
+    },
 }
 
 /// The magnetic circuit of an MR device's coil (see the module documentation).
@@ -102,7 +108,9 @@ fn default_area_ratio() -> f64 {
     1.0
 }
 fn default_iron() -> BhCurve {
-    BhCurve::Linear { relative_permeability: 1000.0 }
+    BhCurve::Linear {
+        relative_permeability: 1000.0,
+    }
 }
 
 fn bad(field: &str, value: impl std::fmt::Display, reason: impl Into<String>) -> Error {
@@ -113,36 +121,76 @@ impl BhCurve {
     /// Check the parameters; `field` prefixes the names in the error (e.g. "circuit.iron").
     pub fn validate(&self, field: &str) -> Result<()> {
         match self {
-            BhCurve::Linear { relative_permeability: mu } => {
+            BhCurve::Linear {
+                relative_permeability: mu,
+            } => {
                 if !(mu.is_finite() && *mu >= 1.0) {
-                    return Err(Error::invalid_number(format!("{field}.relative_permeability"), *mu, "must be finite and >= 1"));
+                    return Err(Error::invalid_number(
+                        format!("{field}.relative_permeability"),
+                        *mu,
+                        "must be finite and >= 1",
+                    ));
                 }
             }
-            BhCurve::FroehlichKennelly { relative_permeability: mu, saturation_polarization: js } => {
+            BhCurve::FroehlichKennelly {
+                relative_permeability: mu,
+                saturation_polarization: js,
+            } => {
                 if !(mu.is_finite() && *mu > 1.0) {
-                    return Err(Error::invalid_number(format!("{field}.relative_permeability"), *mu, "must be finite and > 1"));
+                    return Err(Error::invalid_number(
+                        format!("{field}.relative_permeability"),
+                        *mu,
+                        "must be finite and > 1",
+                    ));
                 }
                 if !(js.is_finite() && *js > 0.0 && *js <= 10.0) {
-                    return Err(Error::invalid_number(format!("{field}.saturation_polarization"), *js, "must lie in (0, 10] T"));
+                    return Err(Error::invalid_number(
+                        format!("{field}.saturation_polarization"),
+                        *js,
+                        "must lie in (0, 10] T",
+                    ));
                 }
             }
-            BhCurve::Table { field: h, flux_density: b } => {
+            BhCurve::Table {
+                field: h,
+                flux_density: b,
+            } => {
                 let n = h.len();
                 if n != b.len() {
-                    return Err(bad(&format!("{field}.flux_density"), format!("{} values", b.len()), format!("needs one value per field value ({n})")));
+                    return Err(bad(
+                        &format!("{field}.flux_density"),
+                        format!("{} values", b.len()),
+                        format!("needs one value per field value ({n})"),
+                    ));
                 }
                 if !(2..=MAX_TABLE_POINTS).contains(&n) {
-                    return Err(bad(&format!("{field}.field"), format!("{n} values"), format!("a table needs 2..={MAX_TABLE_POINTS} points")));
+                    return Err(bad(
+                        &format!("{field}.field"),
+                        format!("{n} values"),
+                        format!("a table needs 2..={MAX_TABLE_POINTS} points"),
+                    ));
                 }
                 if h[0] != 0.0 || b[0] != 0.0 {
-                    return Err(bad(&format!("{field}.field"), format!("({}, {})", h[0], b[0]), "the table must start at H = 0, B = 0"));
+                    return Err(bad(
+                        &format!("{field}.field"),
+                        format!("({}, {})", h[0], b[0]),
+                        "the table must start at H = 0, B = 0",
+                    ));
                 }
                 for i in 1..n {
                     if !(h[i].is_finite() && h[i] > h[i - 1]) {
-                        return Err(Error::invalid_number(format!("{field}.field[{i}]"), h[i], "must be finite and strictly increasing"));
+                        return Err(Error::invalid_number(
+                            format!("{field}.field[{i}]"),
+                            h[i],
+                            "must be finite and strictly increasing",
+                        ));
                     }
                     if !(b[i].is_finite() && b[i] > b[i - 1] && b[i] <= 100.0) {
-                        return Err(Error::invalid_number(format!("{field}.flux_density[{i}]"), b[i], "must be finite, strictly increasing and <= 100 T"));
+                        return Err(Error::invalid_number(
+                            format!("{field}.flux_density[{i}]"),
+                            b[i],
+                            "must be finite, strictly increasing and <= 100 T",
+                        ));
                     }
                 }
             }
@@ -153,7 +201,10 @@ impl BhCurve {
     /// Messages about questionable data (empty when none): a table that ends before saturation.
     pub fn warnings(&self, field: &str) -> Vec<String> {
         match self {
-            BhCurve::Table { field: h, flux_density: b } if h.len() >= 2 => {
+            BhCurve::Table {
+                field: h,
+                flux_density: b,
+            } if h.len() >= 2 => {
                 let n = h.len();
                 let slope = (b[n - 1] - b[n - 2]) / (h[n - 1] - h[n - 2]);
                 if slope > 2.0 * MU0 {
@@ -174,9 +225,15 @@ impl BhCurve {
 /// A compiled B-H curve, evaluated as H(B) (the form the circuit equation needs).
 #[derive(Debug, Clone)]
 enum Curve {
-    Linear { mu: f64 },
+    Linear {
+        mu: f64,
+    },
     /// J_s, H_k and J_s / H_k = mu_0 (mu_r - 1)
-    Fk { js: f64, hk: f64, jsk: f64 },
+    Fk {
+        js: f64,
+        hk: f64,
+        jsk: f64,
+    },
     Table(Table),
 }
 
@@ -194,13 +251,18 @@ struct Table {
 impl Table {
     fn new(hs: &[f64], bs: &[f64]) -> Self {
         let n = bs.len();
-        let sec: Vec<f64> = (0..n - 1).map(|i| (hs[i + 1] - hs[i]) / (bs[i + 1] - bs[i])).collect();
+        let sec: Vec<f64> = (0..n - 1)
+            .map(|i| (hs[i + 1] - hs[i]) / (bs[i + 1] - bs[i]))
+            .collect();
         let mut d = vec![0.0; n];
         // Fritsch-Carlson: harmonic-mean interior slopes (monotone), one-sided ends.
         d[0] = sec[0];
         for i in 1..n - 1 {
             let (s0, s1) = (sec[i - 1], sec[i]);
-            let (w0, w1) = (2.0 * (bs[i + 1] - bs[i]) + (bs[i] - bs[i - 1]), (bs[i + 1] - bs[i]) + 2.0 * (bs[i] - bs[i - 1]));
+            let (w0, w1) = (
+                2.0 * (bs[i + 1] - bs[i]) + (bs[i] - bs[i - 1]),
+                (bs[i + 1] - bs[i]) + 2.0 * (bs[i] - bs[i - 1]),
+            );
             d[i] = (w0 + w1) / (w0 / s0 + w1 / s1);
         }
         d[n - 1] = sec[n - 2];
@@ -210,7 +272,12 @@ impl Table {
             // int_0^1 of the Hermite basis: 1/2, 1/12, 1/2, -1/12
             w[i + 1] = w[i] + dl * (0.5 * (hs[i] + hs[i + 1]) + dl * (d[i] - d[i + 1]) / 12.0);
         }
-        Table { b: bs.to_vec(), h: hs.to_vec(), d, w }
+        Table {
+            b: bs.to_vec(),
+            h: hs.to_vec(),
+            d,
+            w,
+        }
     }
 
     /// (H, dH/dB, int_0^B H dB) for B >= 0.
@@ -219,18 +286,36 @@ impl Table {
         if bb >= self.b[n - 1] {
             let db = bb - self.b[n - 1];
             let h = self.h[n - 1] + db / MU0;
-            return (h, 1.0 / MU0, self.w[n - 1] + self.h[n - 1] * db + 0.5 * db * db / MU0);
+            return (
+                h,
+                1.0 / MU0,
+                self.w[n - 1] + self.h[n - 1] * db + 0.5 * db * db / MU0,
+            );
         }
-        let i = self.b.partition_point(|&v| v <= bb).saturating_sub(1).min(n - 2);
+        let i = self
+            .b
+            .partition_point(|&v| v <= bb)
+            .saturating_sub(1)
+            .min(n - 2);
         let dl = self.b[i + 1] - self.b[i];
         let t = (bb - self.b[i]) / dl;
         let (t2, t3) = (t * t, t * t * t);
         let (h0, h1, m0, m1) = (self.h[i], self.h[i + 1], self.d[i] * dl, self.d[i + 1] * dl);
-        let h = (2.0 * t3 - 3.0 * t2 + 1.0) * h0 + (t3 - 2.0 * t2 + t) * m0 + (-2.0 * t3 + 3.0 * t2) * h1 + (t3 - t2) * m1;
-        let dh = ((6.0 * t2 - 6.0 * t) * h0 + (3.0 * t2 - 4.0 * t + 1.0) * m0 + (-6.0 * t2 + 6.0 * t) * h1 + (3.0 * t2 - 2.0 * t) * m1) / dl;
+        let h = (2.0 * t3 - 3.0 * t2 + 1.0) * h0
+            + (t3 - 2.0 * t2 + t) * m0
+            + (-2.0 * t3 + 3.0 * t2) * h1
+            + (t3 - t2) * m1;
+        let dh = ((6.0 * t2 - 6.0 * t) * h0
+            + (3.0 * t2 - 4.0 * t + 1.0) * m0
+            + (-6.0 * t2 + 6.0 * t) * h1
+            + (3.0 * t2 - 2.0 * t) * m1)
+            / dl;
         let t4 = t2 * t2;
         let int = dl
-            * ((0.5 * t4 - t3 + t) * h0 + (0.25 * t4 - 2.0 / 3.0 * t3 + 0.5 * t2) * m0 + (-0.5 * t4 + t3) * h1 + (0.25 * t4 - t3 / 3.0) * m1);
+            * ((0.5 * t4 - t3 + t) * h0
+                + (0.25 * t4 - 2.0 / 3.0 * t3 + 0.5 * t2) * m0
+                + (-0.5 * t4 + t3) * h1
+                + (0.25 * t4 - t3 / 3.0) * m1);
         (h, dh, self.w[i] + int)
     }
 }
@@ -255,13 +340,27 @@ fn x_minus_ln1p(x: f64) -> f64 {
 impl Curve {
     fn new(c: &BhCurve) -> Self {
         match c {
-            BhCurve::Linear { relative_permeability } => Curve::Linear { mu: MU0 * relative_permeability },
-            BhCurve::FroehlichKennelly { relative_permeability, saturation_polarization } => {
+            BhCurve::Linear {
+                relative_permeability,
+            } => Curve::Linear {
+                mu: MU0 * relative_permeability,
+            },
+            BhCurve::FroehlichKennelly {
+                relative_permeability,
+                saturation_polarization,
+            } => {
                 let js = *saturation_polarization;
                 let jsk = MU0 * (relative_permeability - 1.0);
-                Curve::Fk { js, hk: js / jsk, jsk }
+                Curve::Fk {
+                    js,
+                    hk: js / jsk,
+                    jsk,
+                }
             }
-            BhCurve::Table { field, flux_density } => Curve::Table(Table::new(field, flux_density)),
+            BhCurve::Table {
+                field,
+                flux_density,
+            } => Curve::Table(Table::new(field, flux_density)),
         }
     }
 
@@ -278,7 +377,13 @@ impl Curve {
     /// tangent and, for Froehlich-Kennelly, the saturation asymptote B = mu_0 H + J_s.
     fn lower_bounds(&self) -> ([(f64, f64); 2], usize) {
         match self {
-            Curve::Fk { js, .. } => ([(1.0 / self.initial_permeability(), 0.0), (1.0 / MU0, -js / MU0)], 2),
+            Curve::Fk { js, .. } => (
+                [
+                    (1.0 / self.initial_permeability(), 0.0),
+                    (1.0 / MU0, -js / MU0),
+                ],
+                2,
+            ),
             _ => ([(1.0 / self.initial_permeability(), 0.0), (0.0, 0.0)], 1),
         }
     }
@@ -293,7 +398,11 @@ impl Curve {
                 // without cancellation for either sign of q.
                 let q = MU0 * hk + js - b;
                 let disc = (q * q + 4.0 * MU0 * b * hk).sqrt();
-                let h = if q > 0.0 { 2.0 * b * hk / (q + disc) } else { (disc - q) / (2.0 * MU0) };
+                let h = if q > 0.0 {
+                    2.0 * b * hk / (q + disc)
+                } else {
+                    (disc - q) / (2.0 * MU0)
+                };
                 let r = hk / (h + hk);
                 // dB/dH = mu_0 + J_s H_k / (H + H_k)^2
                 (h, 1.0 / (MU0 + jsk * r * r))
@@ -348,7 +457,11 @@ impl Curve {
                     }
                     let mut nb = b - step;
                     if !(nb > lo && nb < hi) {
-                        nb = if hi.is_finite() { 0.5 * (lo + hi) } else { 2.0 * b };
+                        nb = if hi.is_finite() {
+                            0.5 * (lo + hi)
+                        } else {
+                            2.0 * b
+                        };
                     }
                     if hi.is_finite() && hi - lo <= 2.0 * f64::EPSILON * hi {
                         return nb;
@@ -401,16 +514,32 @@ impl MagneticCircuitSpec {
     /// Check the parameters; `field` prefixes the names in the error (e.g. "mr.circuit").
     pub fn validate(&self, field: &str) -> Result<()> {
         if !(1..=MAX_GAPS).contains(&self.gaps) {
-            return Err(bad(&format!("{field}.gaps"), self.gaps, format!("must lie in 1..={MAX_GAPS}")));
+            return Err(bad(
+                &format!("{field}.gaps"),
+                self.gaps,
+                format!("must lie in 1..={MAX_GAPS}"),
+            ));
         }
         if !(self.pole_length.is_finite() && self.pole_length > 0.0) {
-            return Err(Error::invalid_number(format!("{field}.pole_length"), self.pole_length, "must be finite and > 0 (m)"));
+            return Err(Error::invalid_number(
+                format!("{field}.pole_length"),
+                self.pole_length,
+                "must be finite and > 0 (m)",
+            ));
         }
         if !(self.iron_length.is_finite() && self.iron_length >= 0.0) {
-            return Err(Error::invalid_number(format!("{field}.iron_length"), self.iron_length, "must be finite and >= 0 (m)"));
+            return Err(Error::invalid_number(
+                format!("{field}.iron_length"),
+                self.iron_length,
+                "must be finite and >= 0 (m)",
+            ));
         }
         if !(self.iron_area_ratio.is_finite() && self.iron_area_ratio > 0.0) {
-            return Err(Error::invalid_number(format!("{field}.iron_area_ratio"), self.iron_area_ratio, "must be finite and > 0"));
+            return Err(Error::invalid_number(
+                format!("{field}.iron_area_ratio"),
+                self.iron_area_ratio,
+                "must be finite and > 0",
+            ));
         }
         self.iron.validate(&format!("{field}.iron"))?;
         self.fluid.validate(&format!("{field}.fluid"))
@@ -435,8 +564,17 @@ impl MagneticCircuit {
         let iron = Curve::new(&spec.iron);
         let l_eff = spec.iron_length / spec.iron_area_ratio;
         let h_iron = fluid.initial_permeability() * l_eff / (gaps * iron.initial_permeability());
-        let linear = matches!(fluid, Curve::Linear { .. }) && (spec.iron_length == 0.0 || matches!(iron, Curve::Linear { .. }));
-        Ok(Self { spec: spec.clone(), gaps, fluid, iron, l_eff, h_iron, linear })
+        let linear = matches!(fluid, Curve::Linear { .. })
+            && (spec.iron_length == 0.0 || matches!(iron, Curve::Linear { .. }));
+        Ok(Self {
+            spec: spec.clone(),
+            gaps,
+            fluid,
+            iron,
+            l_eff,
+            h_iron,
+            linear,
+        })
     }
 
     /// Trapezoidal points of the pull that reach ~1e-12 (1e-5 with tabulated curves): 8 for a
@@ -492,7 +630,11 @@ impl MagneticCircuit {
         };
         if self.linear {
             let (_, df) = self.fluid.h_of_b(1.0);
-            let de = if self.l_eff > 0.0 { self.iron.h_of_b(1.0).1 } else { 0.0 };
+            let de = if self.l_eff > 0.0 {
+                self.iron.h_of_b(1.0).1
+            } else {
+                0.0
+            };
             let rp = g * h * df + self.l_eff * de;
             let b = u / rp;
             return (b, rp, b * df, df);
@@ -501,7 +643,11 @@ impl MagneticCircuit {
             let (_, rp, hf, df) = resid(0.0);
             return (0.0, rp, hf, df);
         }
-        let mut b = if guess > 0.0 && guess.is_finite() { guess } else { self.start(h, u) };
+        let mut b = if guess > 0.0 && guess.is_finite() {
+            guess
+        } else {
+            self.start(h, u)
+        };
         let (mut lo, mut hi) = (0.0f64, f64::INFINITY);
         for _it in 0..200 {
             #[cfg(test)]
@@ -526,7 +672,11 @@ impl MagneticCircuit {
             }
             let mut nb = b - step;
             if !(nb > lo && nb < hi) {
-                nb = if hi.is_finite() { 0.5 * (lo + hi) } else { 2.0 * b };
+                nb = if hi.is_finite() {
+                    0.5 * (lo + hi)
+                } else {
+                    2.0 * b
+                };
             }
             if hi.is_finite() && hi - lo <= 4.0 * f64::EPSILON * hi {
                 let (_, rp, hf, df) = resid(nb);
@@ -544,13 +694,18 @@ impl MagneticCircuit {
     /// the bracket in [`Self::solve`] guards the other cases (e.g. S-shaped tables).
     fn start(&self, h: f64, u: f64) -> f64 {
         let g = self.gaps;
-        let mut b = u / (g * h / self.fluid.initial_permeability() + self.l_eff / self.iron.initial_permeability());
+        let mut b = u
+            / (g * h / self.fluid.initial_permeability()
+                + self.l_eff / self.iron.initial_permeability());
         // A Froehlich-Kennelly iron without its vacuum term, B / a = J_s x / (1 + x), x = H / H_k,
         // with the fluid at its initial permeability, is a quadratic in beta = B / a: its smaller
         // root is close to the solution where the iron's knee dominates.
         if let (Curve::Fk { js, hk, .. }, true) = (&self.iron, self.l_eff > 0.0) {
             let a = self.spec.iron_area_ratio;
-            let (gg, kk) = (g * h * a / self.fluid.initial_permeability(), self.spec.iron_length * hk);
+            let (gg, kk) = (
+                g * h * a / self.fluid.initial_permeability(),
+                self.spec.iron_length * hk,
+            );
             let p = gg * js + kk + u;
             let disc = p * p - 4.0 * gg * u * js;
             if disc >= 0.0 {
@@ -558,11 +713,16 @@ impl MagneticCircuit {
             }
         }
         let (bf, nf) = self.fluid.lower_bounds();
-        let (be, ne) = if self.l_eff > 0.0 { self.iron.lower_bounds() } else { ([(0.0, 0.0); 2], 1) };
+        let (be, ne) = if self.l_eff > 0.0 {
+            self.iron.lower_bounds()
+        } else {
+            ([(0.0, 0.0); 2], 1)
+        };
         for &(af, cf) in &bf[..nf] {
             for &(ae, ce) in &be[..ne] {
                 // gaps h (af B + cf) + l_fe (ae B / a + ce) = U
-                let bb = (u - g * h * cf - self.spec.iron_length * ce) / (g * h * af + self.l_eff * ae);
+                let bb =
+                    (u - g * h * cf - self.spec.iron_length * ce) / (g * h * af + self.l_eff * ae);
                 if bb > 0.0 && bb < b {
                     b = bb;
                 }
@@ -601,13 +761,27 @@ impl MagneticCircuit {
         let w = self.fluid.energy_at(b, hf);
         // dB/dh at constant U from U = gaps h H_f(B) + ...: gaps H_f + (dU/dB) dB/dh = 0
         let db_dh = -self.gaps * hf / rp;
-        FilmField { flux_density: b, field: hf, dfield_dgap: dhf_db * db_dh, energy: w, denergy_dgap: hf * db_dh }
+        FilmField {
+            flux_density: b,
+            field: hf,
+            dfield_dgap: dhf_db * db_dh,
+            energy: w,
+            denergy_dgap: hf * db_dh,
+        }
     }
 
     /// Magnetic pull on the journal (N) and its Jacobian (N/m, position block only) for a film of
     /// radius R and clearance c, journal at (x, y), MMF U (A), with `points` trapezoidal points.
     /// The caller guarantees e = |(x, y)| < c.
-    pub fn pull(&self, radius: f64, clearance: f64, x: f64, y: f64, mmf: f64, points: usize) -> ForceJacobian {
+    pub fn pull(
+        &self,
+        radius: f64,
+        clearance: f64,
+        x: f64,
+        y: f64,
+        mmf: f64,
+        points: usize,
+    ) -> ForceJacobian {
         let mut out = ForceJacobian::default();
         if mmf == 0.0 {
             return out;
@@ -641,8 +815,15 @@ impl MagneticCircuit {
             jyy += wj * sn * sn;
         }
         // exactly zero at the centre (the sum cancels to rounding otherwise)
-        out.force = if e > 0.0 { [scale * fx, scale * fy] } else { [0.0, 0.0] };
-        out.jac = [[scale * jxx, scale * jxy, 0.0, 0.0], [scale * jxy, scale * jyy, 0.0, 0.0]];
+        out.force = if e > 0.0 {
+            [scale * fx, scale * fy]
+        } else {
+            [0.0, 0.0]
+        };
+        out.jac = [
+            [scale * jxx, scale * jxy, 0.0, 0.0],
+            [scale * jxy, scale * jyy, 0.0, 0.0],
+        ];
         out
     }
 
@@ -663,8 +844,12 @@ mod tests {
             pole_length: 0.01,
             iron_length: l_fe,
             iron_area_ratio: 1.0,
-            iron: BhCurve::Linear { relative_permeability: mu_fe },
-            fluid: BhCurve::Linear { relative_permeability: mu_f },
+            iron: BhCurve::Linear {
+                relative_permeability: mu_fe,
+            },
+            fluid: BhCurve::Linear {
+                relative_permeability: mu_f,
+            },
         })
         .unwrap()
     }
@@ -675,8 +860,14 @@ mod tests {
             pole_length: 0.01,
             iron_length: l_fe,
             iron_area_ratio: 0.8,
-            iron: BhCurve::FroehlichKennelly { relative_permeability: 1500.0, saturation_polarization: 1.7 },
-            fluid: BhCurve::FroehlichKennelly { relative_permeability: 5.5, saturation_polarization: 0.9 },
+            iron: BhCurve::FroehlichKennelly {
+                relative_permeability: 1500.0,
+                saturation_polarization: 1.7,
+            },
+            fluid: BhCurve::FroehlichKennelly {
+                relative_permeability: 5.5,
+                saturation_polarization: 0.9,
+            },
         })
         .unwrap()
     }
@@ -685,15 +876,23 @@ mod tests {
     fn table_circuit(l_fe: f64) -> MagneticCircuit {
         let (mu_r, js) = (5.5, 0.9);
         let hk = js / (MU0 * (mu_r - 1.0));
-        let hs: Vec<f64> = (0..60).map(|i| if i == 0 { 0.0 } else { 1e3 * 1.2f64.powi(i) }).collect();
+        let hs: Vec<f64> = (0..60)
+            .map(|i| if i == 0 { 0.0 } else { 1e3 * 1.2f64.powi(i) })
+            .collect();
         let bs: Vec<f64> = hs.iter().map(|&h| MU0 * h + js * h / (h + hk)).collect();
         MagneticCircuit::new(&MagneticCircuitSpec {
             gaps: 2,
             pole_length: 0.01,
             iron_length: l_fe,
             iron_area_ratio: 0.8,
-            iron: BhCurve::FroehlichKennelly { relative_permeability: 1500.0, saturation_polarization: 1.7 },
-            fluid: BhCurve::Table { field: hs, flux_density: bs },
+            iron: BhCurve::FroehlichKennelly {
+                relative_permeability: 1500.0,
+                saturation_polarization: 1.7,
+            },
+            fluid: BhCurve::Table {
+                field: hs,
+                flux_density: bs,
+            },
         })
         .unwrap()
     }
@@ -725,12 +924,19 @@ mod tests {
             pole_length: 0.01,
             iron_length: 0.0,
             iron_area_ratio: 1.0,
-            iron: BhCurve::Linear { relative_permeability: 1000.0 },
-            fluid: BhCurve::Table { field: vec![0.0, 1e7], flux_density: vec![0.0, mu * 1e7] },
+            iron: BhCurve::Linear {
+                relative_permeability: 1000.0,
+            },
+            fluid: BhCurve::Table {
+                field: vec![0.0, 1e7],
+                flux_density: vec![0.0, mu * 1e7],
+            },
         })
         .unwrap();
         let f = t.film(h, u);
-        assert!(rel(f.field, u / (2.0 * h)) < 1e-13 && rel(f.flux_density, mu * u / (2.0 * h)) < 1e-13);
+        assert!(
+            rel(f.field, u / (2.0 * h)) < 1e-13 && rel(f.flux_density, mu * u / (2.0 * h)) < 1e-13
+        );
         assert!(rel(f.energy, 0.5 * mu * (u / (2.0 * h)).powi(2)) < 1e-13);
     }
 
@@ -753,7 +959,10 @@ mod tests {
         let c = fk_circuit(0.1);
         let f1 = c.film(1e-7, 300.0);
         let f2 = c.film(1e-9, 300.0);
-        assert!(f1.flux_density.is_finite() && (f2.flux_density - f1.flux_density).abs() < 1e-2 * f1.flux_density);
+        assert!(
+            f1.flux_density.is_finite()
+                && (f2.flux_density - f1.flux_density).abs() < 1e-2 * f1.flux_density
+        );
         // Iron linear and unsaturated at small MMF: the linear formula with the initial permeabilities.
         let (h, u) = (3e-4, 1e-6);
         let f = c.film(h, u);
@@ -765,18 +974,32 @@ mod tests {
     /// linear range into deep saturation.
     #[test]
     fn circuit_equation_holds_everywhere() {
-        for c in [fk_circuit(0.1), fk_circuit(0.0), table_circuit(0.05), linear_circuit(4.0, 900.0, 0.1)] {
+        for c in [
+            fk_circuit(0.1),
+            fk_circuit(0.0),
+            table_circuit(0.05),
+            linear_circuit(4.0, 900.0, 0.1),
+        ] {
             let a = c.spec.iron_area_ratio;
             for u in [1e-3, 1.0, 50.0, 300.0, 2000.0, 3e4] {
                 let mut guess = 0.0;
                 for i in 0..120 {
                     let h = 1e-7 * 1.1f64.powi(i);
                     let f = c.film(h, u);
-                    let ui = 2.0 * h * f.field + c.spec.iron_length * c.iron.h_of_b(f.flux_density / a).0;
-                    assert!((ui - u).abs() <= 1e-13 * u, "h {h:e} U {u}: {ui} (B {})", f.flux_density);
+                    let ui = 2.0 * h * f.field
+                        + c.spec.iron_length * c.iron.h_of_b(f.flux_density / a).0;
+                    assert!(
+                        (ui - u).abs() <= 1e-13 * u,
+                        "h {h:e} U {u}: {ui} (B {})",
+                        f.flux_density
+                    );
                     // warm-started from the previous gap: the same solution
                     let w = c.film_near(h, u, &mut guess);
-                    assert!((w.flux_density - f.flux_density).abs() <= 1e-14 * f.flux_density.max(1e-300), "h {h:e} U {u}");
+                    assert!(
+                        (w.flux_density - f.flux_density).abs()
+                            <= 1e-14 * f.flux_density.max(1e-300),
+                        "h {h:e} U {u}"
+                    );
                     assert!((w.dfield_dgap - f.dfield_dgap).abs() <= 1e-12 * f.dfield_dgap.abs());
                 }
             }
@@ -803,7 +1026,12 @@ mod tests {
 
     #[test]
     fn derivatives_match_differences() {
-        for c in [fk_circuit(0.1), fk_circuit(0.0), table_circuit(0.05), linear_circuit(4.0, 900.0, 0.1)] {
+        for c in [
+            fk_circuit(0.1),
+            fk_circuit(0.0),
+            table_circuit(0.05),
+            linear_circuit(4.0, 900.0, 0.1),
+        ] {
             for (h, u) in [(2e-4, 50.0), (5e-4, 400.0), (1e-3, 2000.0), (3e-5, 300.0)] {
                 let f = c.film(h, u);
                 let d = 1e-6 * h;
@@ -824,7 +1052,8 @@ mod tests {
                 assert!(rel(f.energy, w) < 1e-6, "{} vs {w}", f.energy);
                 // The circuit equation holds.
                 let a = c.spec.iron_area_ratio;
-                let ui = 2.0 * h * f.field + c.spec.iron_length * c.iron.h_of_b(f.flux_density / a).0;
+                let ui =
+                    2.0 * h * f.field + c.spec.iron_length * c.iron.h_of_b(f.flux_density / a).0;
                 assert!(rel(ui, u) < 1e-12);
             }
         }
@@ -833,21 +1062,34 @@ mod tests {
     #[test]
     fn table_interpolates_its_points_and_inverts() {
         let c = table_circuit(0.0);
-        let BhCurve::Table { field, flux_density } = &c.spec.fluid else { panic!() };
+        let BhCurve::Table {
+            field,
+            flux_density,
+        } = &c.spec.fluid
+        else {
+            panic!()
+        };
         for (h, b) in field.iter().zip(flux_density) {
             assert!((c.fluid.h_of_b(*b).0 - h).abs() <= 1e-9 * h.max(1.0));
             assert!((c.fluid_flux_density(*h) - b).abs() <= 1e-12 * b.max(1e-3));
         }
         // Monotone between the points and within the interpolation error (20 % steps in H) of the
         // sampled curve.
-        let fk = Curve::new(&BhCurve::FroehlichKennelly { relative_permeability: 5.5, saturation_polarization: 0.9 });
+        let fk = Curve::new(&BhCurve::FroehlichKennelly {
+            relative_permeability: 5.5,
+            saturation_polarization: 0.9,
+        });
         let mut last = 0.0;
         for k in 1..2000 {
             let b = 1.4 * k as f64 / 2000.0;
             let (h, d) = c.fluid.h_of_b(b);
             assert!(h > last && d > 0.0);
             last = h;
-            assert!(rel(h, fk.h_of_b(b).0) < 1e-2, "B {b}: {h} vs {}", fk.h_of_b(b).0);
+            assert!(
+                rel(h, fk.h_of_b(b).0) < 1e-2,
+                "B {b}: {h} vs {}",
+                fk.h_of_b(b).0
+            );
         }
         assert!(c.spec.warnings("circuit").is_empty());
     }
@@ -864,15 +1106,27 @@ mod tests {
             let (ux, uy) = (0.6, -0.8);
             let p = c.pull(r, cl, e * ux, e * uy, u, 8);
             let f = PI * MU0 * mu_r * u * u * r * 0.01 * e / (2.0 * (cl * cl - e * e).powf(1.5));
-            assert!((p.force[0] - f * ux).hypot(p.force[1] - f * uy) < 1e-13 * f.max(fscale), "eps {eps}: {:?} vs {f}", p.force);
+            assert!(
+                (p.force[0] - f * ux).hypot(p.force[1] - f * uy) < 1e-13 * f.max(fscale),
+                "eps {eps}: {:?} vs {f}",
+                p.force
+            );
             // Jacobian: k(e) (I + 3 x x^T / (c^2 - e^2)), k = pi mu U^2 R L_p / (gaps (c^2 - e^2)^1.5)
             let w = cl * cl - e * e;
             let k = PI * MU0 * mu_r * u * u * r * 0.01 / (2.0 * w.powf(1.5));
             let (x, y) = (e * ux, e * uy);
-            let ex = [[k + 3.0 * k * x * x / w, 3.0 * k * x * y / w], [3.0 * k * x * y / w, k + 3.0 * k * y * y / w]];
+            let ex = [
+                [k + 3.0 * k * x * x / w, 3.0 * k * x * y / w],
+                [3.0 * k * x * y / w, k + 3.0 * k * y * y / w],
+            ];
             for i in 0..2 {
                 for j in 0..2 {
-                    assert!((p.jac[i][j] - ex[i][j]).abs() < 1e-12 * ex[0][0].abs(), "eps {eps} [{i}][{j}]: {} vs {}", p.jac[i][j], ex[i][j]);
+                    assert!(
+                        (p.jac[i][j] - ex[i][j]).abs() < 1e-12 * ex[0][0].abs(),
+                        "eps {eps} [{i}][{j}]: {} vs {}",
+                        p.jac[i][j],
+                        ex[i][j]
+                    );
                 }
             }
         }
@@ -897,7 +1151,9 @@ mod tests {
         // The trapezoidal rule is exact for this circuit: 8 and 200 points agree.
         let p8 = c.pull(r, cl, 0.7 * cl, -0.5 * cl, u, 8);
         let p200 = c.pull(r, cl, 0.7 * cl, -0.5 * cl, u, 200);
-        assert!(rel(p8.force[0], p200.force[0]) < 1e-12 && rel(p8.jac[1][1], p200.jac[1][1]) < 1e-12);
+        assert!(
+            rel(p8.force[0], p200.force[0]) < 1e-12 && rel(p8.jac[1][1], p200.jac[1][1]) < 1e-12
+        );
     }
 
     /// The pull's Jacobian against central differences of the pull itself, saturating circuits.
@@ -916,7 +1172,10 @@ mod tests {
                     let (py, my) = (c.pull(r, cl, x, y + d, u, n), c.pull(r, cl, x, y - d, u, n));
                     let scale = p.jac[0][0].abs().max(p.jac[1][1].abs());
                     for i in 0..2 {
-                        let num = [(px.force[i] - mx.force[i]) / (2.0 * d), (py.force[i] - my.force[i]) / (2.0 * d)];
+                        let num = [
+                            (px.force[i] - mx.force[i]) / (2.0 * d),
+                            (py.force[i] - my.force[i]) / (2.0 * d),
+                        ];
                         for (nj, aj) in num.iter().zip(&p.jac[i][..2]) {
                             worst = worst.max((nj - aj).abs() / scale);
                         }
@@ -925,8 +1184,15 @@ mod tests {
             }
             // The quadrature nodes move with the journal; the analytic Jacobian is that of the
             // exact integral, so the two differ by the quadrature error: ~3e-5 for a table.
-            let tol = if matches!(c.spec.fluid, BhCurve::Table { .. }) { 2e-4 } else { 1e-6 };
-            eprintln!("pull Jacobian vs central differences (h' = {:.2e} m): worst {worst:.1e}", c.iron_equivalent_gap());
+            let tol = if matches!(c.spec.fluid, BhCurve::Table { .. }) {
+                2e-4
+            } else {
+                1e-6
+            };
+            eprintln!(
+                "pull Jacobian vs central differences (h' = {:.2e} m): worst {worst:.1e}",
+                c.iron_equivalent_gap()
+            );
             assert!(worst < tol, "{worst:e}");
         }
     }
@@ -946,7 +1212,8 @@ mod tests {
                         let a = c.pull(r, cl, x, y, u, n);
                         let b = c.pull(r, cl, x, y, u, 400);
                         let s = b.force[0].hypot(b.force[1]);
-                        worst = worst.max((a.force[0] - b.force[0]).hypot(a.force[1] - b.force[1]) / s);
+                        worst =
+                            worst.max((a.force[0] - b.force[0]).hypot(a.force[1] - b.force[1]) / s);
                         let js = b.jac[0][0].abs().max(b.jac[1][1].abs());
                         for i in 0..2 {
                             for j in 0..2 {
@@ -960,9 +1227,17 @@ mod tests {
                     at_default = worst;
                 }
             }
-            eprintln!("pull quadrature (h' = {:.2e} m): {}", c.iron_equivalent_gap(), report.join(", "));
+            eprintln!(
+                "pull quadrature (h' = {:.2e} m): {}",
+                c.iron_equivalent_gap(),
+                report.join(", ")
+            );
             // A tabulated curve is a C1 piecewise cubic: algebraic convergence, to its own accuracy.
-            let tol = if matches!(c.spec.fluid, BhCurve::Table { .. }) { 1e-4 } else { 1e-9 };
+            let tol = if matches!(c.spec.fluid, BhCurve::Table { .. }) {
+                1e-4
+            } else {
+                1e-9
+            };
             assert!(at_default < tol, "{at_default:e}");
         }
     }
@@ -974,33 +1249,97 @@ mod tests {
             pole_length: 0.01,
             iron_length: 0.1,
             iron_area_ratio: 1.0,
-            iron: BhCurve::Linear { relative_permeability: 1000.0 },
-            fluid: BhCurve::Linear { relative_permeability: 5.0 },
+            iron: BhCurve::Linear {
+                relative_permeability: 1000.0,
+            },
+            fluid: BhCurve::Linear {
+                relative_permeability: 5.0,
+            },
         };
         type Edit = Box<dyn Fn(&mut MagneticCircuitSpec)>;
         let cases: Vec<(&str, Edit)> = vec![
             ("circuit.gaps", Box::new(|s| s.gaps = 0)),
             ("circuit.gaps", Box::new(|s| s.gaps = 1000)),
-            ("circuit.pole_length", Box::new(|s| s.pole_length = f64::NAN)),
+            (
+                "circuit.pole_length",
+                Box::new(|s| s.pole_length = f64::NAN),
+            ),
             ("circuit.iron_length", Box::new(|s| s.iron_length = -1.0)),
-            ("circuit.iron_area_ratio", Box::new(|s| s.iron_area_ratio = 0.0)),
-            ("circuit.iron.relative_permeability", Box::new(|s| s.iron = BhCurve::Linear { relative_permeability: 0.5 })),
+            (
+                "circuit.iron_area_ratio",
+                Box::new(|s| s.iron_area_ratio = 0.0),
+            ),
+            (
+                "circuit.iron.relative_permeability",
+                Box::new(|s| {
+                    s.iron = BhCurve::Linear {
+                        relative_permeability: 0.5,
+                    }
+                }),
+            ),
             (
                 "circuit.fluid.saturation_polarization",
-                Box::new(|s| s.fluid = BhCurve::FroehlichKennelly { relative_permeability: 5.0, saturation_polarization: f64::INFINITY }),
+                Box::new(|s| {
+                    s.fluid = BhCurve::FroehlichKennelly {
+                        relative_permeability: 5.0,
+                        saturation_polarization: f64::INFINITY,
+                    }
+                }),
             ),
             (
                 "circuit.fluid.relative_permeability",
-                Box::new(|s| s.fluid = BhCurve::FroehlichKennelly { relative_permeability: 1.0, saturation_polarization: 1.0 }),
+                Box::new(|s| {
+                    s.fluid = BhCurve::FroehlichKennelly {
+                        relative_permeability: 1.0,
+                        saturation_polarization: 1.0,
+                    }
+                }),
             ),
-            ("circuit.fluid.field", Box::new(|s| s.fluid = BhCurve::Table { field: vec![1.0, 2.0], flux_density: vec![0.0, 1.0] })),
-            ("circuit.fluid.field[2]", Box::new(|s| s.fluid = BhCurve::Table { field: vec![0.0, 2.0, 2.0], flux_density: vec![0.0, 1.0, 1.5] })),
+            (
+                "circuit.fluid.field",
+                Box::new(|s| {
+                    s.fluid = BhCurve::Table {
+                        field: vec![1.0, 2.0],
+                        flux_density: vec![0.0, 1.0],
+                    }
+                }),
+            ),
+            (
+                "circuit.fluid.field[2]",
+                Box::new(|s| {
+                    s.fluid = BhCurve::Table {
+                        field: vec![0.0, 2.0, 2.0],
+                        flux_density: vec![0.0, 1.0, 1.5],
+                    }
+                }),
+            ),
             (
                 "circuit.fluid.flux_density[1]",
-                Box::new(|s| s.fluid = BhCurve::Table { field: vec![0.0, 2.0, 3.0], flux_density: vec![0.0, f64::NAN, 1.5] }),
+                Box::new(|s| {
+                    s.fluid = BhCurve::Table {
+                        field: vec![0.0, 2.0, 3.0],
+                        flux_density: vec![0.0, f64::NAN, 1.5],
+                    }
+                }),
             ),
-            ("circuit.fluid.flux_density", Box::new(|s| s.fluid = BhCurve::Table { field: vec![0.0, 2.0, 3.0], flux_density: vec![0.0, 1.0] })),
-            ("circuit.fluid.field", Box::new(|s| s.fluid = BhCurve::Table { field: vec![0.0; 5000], flux_density: vec![0.0; 5000] })),
+            (
+                "circuit.fluid.flux_density",
+                Box::new(|s| {
+                    s.fluid = BhCurve::Table {
+                        field: vec![0.0, 2.0, 3.0],
+                        flux_density: vec![0.0, 1.0],
+                    }
+                }),
+            ),
+            (
+                "circuit.fluid.field",
+                Box::new(|s| {
+                    s.fluid = BhCurve::Table {
+                        field: vec![0.0; 5000],
+                        flux_density: vec![0.0; 5000],
+                    }
+                }),
+            ),
         ];
         for (field, edit) in cases {
             let mut s = good.clone();
@@ -1012,19 +1351,28 @@ mod tests {
         }
         // A table that stops before saturation is accepted with a warning.
         let mut s = good.clone();
-        s.fluid = BhCurve::Table { field: vec![0.0, 1e4], flux_density: vec![0.0, 0.1] };
+        s.fluid = BhCurve::Table {
+            field: vec![0.0, 1e4],
+            flux_density: vec![0.0, 0.1],
+        };
         assert_eq!(s.warnings("circuit").len(), 1);
     }
 
     #[test]
     fn serde_round_trip() {
         let mut s = table_circuit(0.05).spec;
-        s.fluid = BhCurve::Table { field: vec![0.0, 1e4, 1e5, 1e6], flux_density: vec![0.0, 0.0625, 0.5, 1.75] };
+        s.fluid = BhCurve::Table {
+            field: vec![0.0, 1e4, 1e5, 1e6],
+            flux_density: vec![0.0, 0.0625, 0.5, 1.75],
+        };
         let j = serde_json::to_string(&s).unwrap();
         let back: MagneticCircuitSpec = serde_json::from_str(&j).unwrap();
         assert_eq!(back, s);
         // Defaults: two gaps, ideal iron.
-        let m: MagneticCircuitSpec = serde_json::from_str(r#"{"pole_length": 0.01, "fluid": {"curve": "linear", "relative_permeability": 1.0}}"#).unwrap();
+        let m: MagneticCircuitSpec = serde_json::from_str(
+            r#"{"pole_length": 0.01, "fluid": {"curve": "linear", "relative_permeability": 1.0}}"#,
+        )
+        .unwrap();
         assert_eq!((m.gaps, m.iron_length, m.iron_area_ratio), (2, 0.0, 1.0));
     }
 

@@ -10,7 +10,14 @@ use std::ops::{Add, Div, Mul, Neg, Sub};
 pub const LANES: usize = 4;
 
 /// A value or a vector of values with the operations of the film laws.
-pub trait Lane: Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self> + Neg<Output = Self> {
+pub trait Lane:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
     /// A truth value per lane.
     type Mask: Copy;
     fn splat(v: f64) -> Self;
@@ -66,7 +73,12 @@ pub struct F64x4(pub [f64; LANES]);
 
 #[inline(always)]
 fn map2(a: F64x4, b: F64x4, f: impl Fn(f64, f64) -> f64) -> F64x4 {
-    F64x4([f(a.0[0], b.0[0]), f(a.0[1], b.0[1]), f(a.0[2], b.0[2]), f(a.0[3], b.0[3])])
+    F64x4([
+        f(a.0[0], b.0[0]),
+        f(a.0[1], b.0[1]),
+        f(a.0[2], b.0[2]),
+        f(a.0[3], b.0[3]),
+    ])
 }
 
 #[inline(always)]
@@ -118,11 +130,21 @@ impl Lane for F64x4 {
     }
     #[inline(always)]
     fn le(self, o: Self) -> [bool; LANES] {
-        [self.0[0] <= o.0[0], self.0[1] <= o.0[1], self.0[2] <= o.0[2], self.0[3] <= o.0[3]]
+        [
+            self.0[0] <= o.0[0],
+            self.0[1] <= o.0[1],
+            self.0[2] <= o.0[2],
+            self.0[3] <= o.0[3],
+        ]
     }
     #[inline(always)]
     fn gt(self, o: Self) -> [bool; LANES] {
-        [self.0[0] > o.0[0], self.0[1] > o.0[1], self.0[2] > o.0[2], self.0[3] > o.0[3]]
+        [
+            self.0[0] > o.0[0],
+            self.0[1] > o.0[1],
+            self.0[2] > o.0[2],
+            self.0[3] > o.0[3],
+        ]
     }
     #[inline(always)]
     fn select(m: [bool; LANES], a: Self, b: Self) -> Self {
@@ -150,12 +172,20 @@ mod tests {
             ("mul", |a, b| a * b, |a, b| a * b),
             ("div", |a, b| a / b, |a, b| a / b),
             ("copysign", Lane::copysign, f64::copysign),
-            ("select le", |a, b| F64x4::select(a.le(b), a, b), |a, b| if a <= b { a } else { b }),
+            (
+                "select le",
+                |a, b| F64x4::select(a.le(b), a, b),
+                |a, b| if a <= b { a } else { b },
+            ),
         ];
         for (name, v, s) in ops {
             let got = v(a, b);
             for l in 0..LANES {
-                assert_eq!(got.0[l].to_bits(), s(a.0[l], b.0[l]).to_bits(), "{name} lane {l}");
+                assert_eq!(
+                    got.0[l].to_bits(),
+                    s(a.0[l], b.0[l]).to_bits(),
+                    "{name} lane {l}"
+                );
             }
         }
         let r = (-a).abs().sqrt();

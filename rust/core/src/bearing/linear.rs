@@ -19,7 +19,12 @@ impl Bearing for LinearBearing {
         Ok(self.force_jacobian(s, speed)?.force)
     }
     fn force_jacobian(&self, s: &JournalState, speed: f64) -> Result<ForceJacobian> {
-        if !(s.x.is_finite() && s.y.is_finite() && s.vx.is_finite() && s.vy.is_finite() && speed.is_finite()) {
+        if !(s.x.is_finite()
+            && s.y.is_finite()
+            && s.vx.is_finite()
+            && s.vy.is_finite()
+            && speed.is_finite())
+        {
             return Err(Error::InvalidState {
                 bearing: self.name(),
                 reason: format!("non-finite journal state or speed (speed = {speed:e} rad/s)"),
@@ -29,11 +34,21 @@ impl Bearing for LinearBearing {
                 vy: s.vy,
             });
         }
-        let jac = [[-self.kxx, -self.kxy, -self.cxx, -self.cxy], [-self.kyx, -self.kyy, -self.cyx, -self.cyy]];
+        let jac = [
+            [-self.kxx, -self.kxy, -self.cxx, -self.cxy],
+            [-self.kyx, -self.kyy, -self.cyx, -self.cyy],
+        ];
         let st = [s.x, s.y, s.vx, s.vy];
         let f = |r: &[f64; 4]| r.iter().zip(st.iter()).map(|(a, b)| a * b).sum::<f64>();
         // non-finite coefficients or an overflowing product: a clear error, never NaN
-        check_finite(|| self.name(), s, ForceJacobian { force: [f(&jac[0]), f(&jac[1])], jac })
+        check_finite(
+            || self.name(),
+            s,
+            ForceJacobian {
+                force: [f(&jac[0]), f(&jac[1])],
+                jac,
+            },
+        )
     }
     fn name(&self) -> String {
         format!("linear bearing at node {}", self.node)
@@ -86,25 +101,47 @@ pub fn circular_orbit_coefficients(
     points: usize,
 ) -> Result<OrbitCoefficients> {
     if !(radius.is_finite() && radius > 0.0) {
-        return Err(Error::invalid_number("radius", radius, "the orbit radius must be finite and > 0 (m)"));
+        return Err(Error::invalid_number(
+            "radius",
+            radius,
+            "the orbit radius must be finite and > 0 (m)",
+        ));
     }
     if !(whirl.is_finite() && whirl != 0.0) {
-        return Err(Error::invalid_number("whirl", whirl, "the whirl speed must be finite and nonzero (rad/s)"));
+        return Err(Error::invalid_number(
+            "whirl",
+            whirl,
+            "the whirl speed must be finite and nonzero (rad/s)",
+        ));
     }
     if !(1..=MAX_ORBIT_POINTS).contains(&points) {
-        return Err(Error::invalid("points", points, format!("must lie in 1..={MAX_ORBIT_POINTS}")));
+        return Err(Error::invalid(
+            "points",
+            points,
+            format!("must lie in 1..={MAX_ORBIT_POINTS}"),
+        ));
     }
     let (mut fr, mut ft) = (0.0, 0.0);
     for j in 0..points {
         let th = 2.0 * std::f64::consts::PI * j as f64 / points as f64;
         let (sn, cs) = th.sin_cos();
-        let s = JournalState { x: radius * cs, y: radius * sn, vx: -radius * whirl * sn, vy: radius * whirl * cs };
+        let s = JournalState {
+            x: radius * cs,
+            y: radius * sn,
+            vx: -radius * whirl * sn,
+            vy: radius * whirl * cs,
+        };
         let f = force(&s)?;
         fr += f[0] * cs + f[1] * sn;
         ft += -f[0] * sn + f[1] * cs;
     }
     let (fr, ft) = (fr / points as f64, ft / points as f64);
-    Ok(OrbitCoefficients { stiffness: -fr / radius, damping: -ft / (radius * whirl), radial_force: fr, tangential_force: ft })
+    Ok(OrbitCoefficients {
+        stiffness: -fr / radius,
+        damping: -ft / (radius * whirl),
+        radial_force: fr,
+        tangential_force: ft,
+    })
 }
 
 #[cfg(test)]
@@ -114,16 +151,38 @@ mod tests {
     use crate::model::ShortBearingSpec;
 
     fn lb() -> LinearBearing {
-        LinearBearing { node: 2, kxx: 1e7, kxy: -2e6, kyx: 3e6, kyy: 2e7, cxx: 1e3, cxy: 10.0, cyx: -20.0, cyy: 2e3, ..Default::default() }
+        LinearBearing {
+            node: 2,
+            kxx: 1e7,
+            kxy: -2e6,
+            kyx: 3e6,
+            kyy: 2e7,
+            cxx: 1e3,
+            cxy: 10.0,
+            cyx: -20.0,
+            cyy: 2e3,
+            ..Default::default()
+        }
     }
 
     #[test]
     fn force_and_jacobian() {
         let b = lb();
-        let s = JournalState { x: 1e-5, y: -2e-5, vx: 1e-3, vy: 2e-3 };
+        let s = JournalState {
+            x: 1e-5,
+            y: -2e-5,
+            vx: 1e-3,
+            vy: 2e-3,
+        };
         let fj = b.force_jacobian(&s, 100.0).unwrap();
-        assert_eq!(fj.force[0], -(1e7 * 1e-5 - 2e6 * -2e-5 + 1e3 * 1e-3 + 10.0 * 2e-3));
-        assert_eq!(fj.force[1], -(3e6 * 1e-5 + 2e7 * -2e-5 - 20.0 * 1e-3 + 2e3 * 2e-3));
+        assert_eq!(
+            fj.force[0],
+            -(1e7 * 1e-5 - 2e6 * -2e-5 + 1e3 * 1e-3 + 10.0 * 2e-3)
+        );
+        assert_eq!(
+            fj.force[1],
+            -(3e6 * 1e-5 + 2e7 * -2e-5 - 20.0 * 1e-3 + 2e3 * 2e-3)
+        );
         assert_eq!(linearized(2, &fj), b);
     }
 
@@ -131,41 +190,93 @@ mod tests {
     fn non_finite_input_and_overflow_are_errors() {
         let b = lb();
         for s in [
-            JournalState { x: f64::NAN, ..Default::default() },
-            JournalState { vy: f64::INFINITY, ..Default::default() },
-            JournalState { x: 1e305, ..Default::default() },
+            JournalState {
+                x: f64::NAN,
+                ..Default::default()
+            },
+            JournalState {
+                vy: f64::INFINITY,
+                ..Default::default()
+            },
+            JournalState {
+                x: 1e305,
+                ..Default::default()
+            },
         ] {
-            assert!(matches!(b.force(&s, 0.0), Err(Error::InvalidState { .. })), "{s:?}");
+            assert!(
+                matches!(b.force(&s, 0.0), Err(Error::InvalidState { .. })),
+                "{s:?}"
+            );
         }
-        assert!(matches!(b.force(&JournalState::default(), f64::NAN), Err(Error::InvalidState { .. })));
+        assert!(matches!(
+            b.force(&JournalState::default(), f64::NAN),
+            Err(Error::InvalidState { .. })
+        ));
         let mut bad = lb();
         bad.cyy = f64::NAN;
-        assert!(matches!(bad.force(&JournalState::default(), 0.0), Err(Error::InvalidState { .. })));
+        assert!(matches!(
+            bad.force(&JournalState::default(), 0.0),
+            Err(Error::InvalidState { .. })
+        ));
         // Large but representable: finite.
-        assert!(b.force(&JournalState { x: 1e290, ..Default::default() }, 0.0).unwrap()[0].is_finite());
+        assert!(b
+            .force(
+                &JournalState {
+                    x: 1e290,
+                    ..Default::default()
+                },
+                0.0
+            )
+            .unwrap()[0]
+            .is_finite());
     }
 
     #[test]
     fn orbit_coefficients_of_a_linear_bearing_and_of_ocvirk() {
         // Isotropic linear bearing with cross-coupling: k_eq = k, c_eq = c + kxy / w-like terms.
-        let b = LinearBearing { node: 0, kxx: 2e6, kyy: 2e6, kxy: 5e5, kyx: -5e5, cxx: 300.0, cyy: 300.0, ..Default::default() };
+        let b = LinearBearing {
+            node: 0,
+            kxx: 2e6,
+            kyy: 2e6,
+            kxy: 5e5,
+            kyx: -5e5,
+            cxx: 300.0,
+            cyy: 300.0,
+            ..Default::default()
+        };
         let (r, w) = (1e-5, 200.0);
         let oc = circular_orbit_coefficients(&mut |s| b.force(s, 0.0), r, w, 7).unwrap();
         // F = -K q - C v on q = r e_r, v = r w e_t: F.e_r = -k r - (kxy e_t.e_r ...) = -2e6 r,
         // F.e_t = -(kyx) r - c r w  (e_t . K e_r = kyx cos^2 - kxy sin^2 = -5e5)
         assert!((oc.stiffness - 2e6).abs() < 1e-6 * 2e6);
-        assert!((oc.damping - (300.0 - 5e5 / w)).abs() < 1e-9 * 300.0, "{}", oc.damping);
+        assert!(
+            (oc.damping - (300.0 - 5e5 / w)).abs() < 1e-9 * 300.0,
+            "{}",
+            oc.damping
+        );
         // Short bearing without spin on a circular orbit: the pi-film SFD forces (Ocvirk at -2 w).
-        let sb = ShortBearing::new(&ShortBearingSpec { node: 0, support: None, radius: 0.04, length: 0.02, clearance: 3e-4, viscosity: 0.1 }).unwrap();
+        let sb = ShortBearing::new(&ShortBearingSpec {
+            node: 0,
+            support: None,
+            radius: 0.04,
+            length: 0.02,
+            clearance: 3e-4,
+            viscosity: 0.1,
+        })
+        .unwrap();
         let eps: f64 = 0.4;
         let oc = circular_orbit_coefficients(&mut |s| sb.force(s, 0.0), eps * 3e-4, w, 1).unwrap();
-        let ct = std::f64::consts::PI * 0.1 * 0.04 * 0.02f64.powi(3) / (2.0 * 3e-4f64.powi(3) * (1.0 - eps * eps).powf(1.5));
+        let ct = std::f64::consts::PI * 0.1 * 0.04 * 0.02f64.powi(3)
+            / (2.0 * 3e-4f64.powi(3) * (1.0 - eps * eps).powf(1.5));
         assert!((oc.damping - ct).abs() < 1e-12 * ct);
         assert!(circular_orbit_coefficients(&mut |s| sb.force(s, 0.0), 0.0, w, 1).is_err());
         assert!(circular_orbit_coefficients(&mut |s| sb.force(s, 0.0), 1e-5, f64::NAN, 1).is_err());
         assert!(circular_orbit_coefficients(&mut |s| sb.force(s, 0.0), 1e-5, w, 0).is_err());
         assert!(circular_orbit_coefficients(&mut |s| sb.force(s, 0.0), 1e-5, w, 1 << 20).is_err());
         // Errors of the law pass through (an orbit beyond the clearance).
-        assert!(matches!(circular_orbit_coefficients(&mut |s| sb.force(s, 0.0), 4e-4, w, 4), Err(Error::Contact { .. })));
+        assert!(matches!(
+            circular_orbit_coefficients(&mut |s| sb.force(s, 0.0), 4e-4, w, 4),
+            Err(Error::Contact { .. })
+        ));
     }
 }

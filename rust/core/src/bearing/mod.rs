@@ -116,8 +116,18 @@ pub fn build(spec: &BearingSpec) -> Result<Option<Box<dyn Bearing>>> {
 /// Check a journal state before a force evaluation: every component and the speed finite, and the
 /// journal inside the clearance circle. Returns the eccentricity e = |(x, y)| (m).
 #[inline]
-pub(crate) fn check_state(name: impl FnOnce() -> String, s: &JournalState, speed: f64, clearance: f64) -> Result<f64> {
-    if !(s.x.is_finite() && s.y.is_finite() && s.vx.is_finite() && s.vy.is_finite() && speed.is_finite()) {
+pub(crate) fn check_state(
+    name: impl FnOnce() -> String,
+    s: &JournalState,
+    speed: f64,
+    clearance: f64,
+) -> Result<f64> {
+    if !(s.x.is_finite()
+        && s.y.is_finite()
+        && s.vx.is_finite()
+        && s.vy.is_finite()
+        && speed.is_finite())
+    {
         return Err(Error::InvalidState {
             bearing: name(),
             reason: format!("non-finite journal state or speed (speed = {speed:e} rad/s)"),
@@ -129,18 +139,27 @@ pub(crate) fn check_state(name: impl FnOnce() -> String, s: &JournalState, speed
     }
     let e = (s.x * s.x + s.y * s.y).sqrt();
     if e >= clearance {
-        return Err(Error::Contact { bearing: name(), eccentricity_ratio: e / clearance });
+        return Err(Error::Contact {
+            bearing: name(),
+            eccentricity_ratio: e / clearance,
+        });
     }
     Ok(e)
 }
 
 /// Guard against overflow very close to the wall: a force law never returns non-finite numbers.
 #[inline]
-pub(crate) fn check_finite(name: impl FnOnce() -> String, s: &JournalState, fj: ForceJacobian) -> Result<ForceJacobian> {
+pub(crate) fn check_finite(
+    name: impl FnOnce() -> String,
+    s: &JournalState,
+    fj: ForceJacobian,
+) -> Result<ForceJacobian> {
     // v * 0 is (+-)0 for a finite v and NaN otherwise: one branch for the 10 values
     let ([f0, f1], [j0, j1]) = (fj.force, fj.jac);
     let mut z = 0.0;
-    for v in [f0, f1, j0[0], j0[1], j0[2], j0[3], j1[0], j1[1], j1[2], j1[3]] {
+    for v in [
+        f0, f1, j0[0], j0[1], j0[2], j0[3], j1[0], j1[1], j1[2], j1[3],
+    ] {
         z += v * 0.0;
     }
     let ok = z == 0.0;
@@ -163,7 +182,10 @@ pub(crate) fn require_positive(field: &str, v: f64, who: &str) -> Result<()> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err(Error::invalid_number(field, v, format!("{who}: must be finite and > 0")))
+        Err(Error::invalid_number(
+            field,
+            v,
+            format!("{who}: must be finite and > 0"),
+        ))
     }
 }
-

@@ -62,9 +62,9 @@ use super::roots::{roots_by_sampling, MAX_ROOTS};
 use super::short::{length_ratio_warning, newtonian_film};
 use super::{check_finite, check_state, require_positive, Bearing, ForceJacobian, JournalState};
 use crate::error::{Error, Result};
-use crate::model::{MmfConvention, MrBearingSpec, YieldLaw};
 #[cfg(test)]
 use crate::model::YieldLawKind;
+use crate::model::{MmfConvention, MrBearingSpec, YieldLaw};
 use std::f64::consts::PI;
 
 #[cfg(test)]
@@ -83,7 +83,11 @@ pub(crate) fn check_current(name: impl FnOnce() -> String, current: f64) -> Resu
     if current.is_finite() {
         Ok(())
     } else {
-        Err(Error::invalid_number("current", current, format!("{}: the coil current must be finite (A)", name())))
+        Err(Error::invalid_number(
+            "current",
+            current,
+            format!("{}: the coil current must be finite (A)", name()),
+        ))
     }
 }
 
@@ -202,19 +206,43 @@ impl MrBearing {
         require_positive("clearance", spec.clearance, &who)?;
         require_positive("viscosity", spec.viscosity, &who)?;
         if !spec.current.is_finite() {
-            return Err(Error::invalid_number("current", spec.current, format!("{who}: must be finite")));
+            return Err(Error::invalid_number(
+                "current",
+                spec.current,
+                format!("{who}: must be finite"),
+            ));
         }
         if !(spec.turns.is_finite() && spec.turns >= 0.0) {
-            return Err(Error::invalid_number("turns", spec.turns, format!("{who}: must be finite and >= 0")));
+            return Err(Error::invalid_number(
+                "turns",
+                spec.turns,
+                format!("{who}: must be finite and >= 0"),
+            ));
         }
         if !(spec.plastic_viscosity_ratio.is_finite() && spec.plastic_viscosity_ratio > 1.0) {
-            return Err(Error::invalid_number("plastic_viscosity_ratio", spec.plastic_viscosity_ratio, format!("{who}: must be finite and > 1")));
+            return Err(Error::invalid_number(
+                "plastic_viscosity_ratio",
+                spec.plastic_viscosity_ratio,
+                format!("{who}: must be finite and > 1"),
+            ));
         }
         if !(spec.permeability.is_finite() && spec.permeability >= 0.0) {
-            return Err(Error::invalid_number("permeability", spec.permeability, format!("{who}: must be finite and >= 0")));
+            return Err(Error::invalid_number(
+                "permeability",
+                spec.permeability,
+                format!("{who}: must be finite and >= 0"),
+            ));
         }
         let law = spec.yield_law().map_err(|e| match e {
-            Error::InvalidModel { field, value, reason } => Error::InvalidModel { field, value, reason: format!("{who}: {reason}") },
+            Error::InvalidModel {
+                field,
+                value,
+                reason,
+            } => Error::InvalidModel {
+                field,
+                value,
+                reason: format!("{who}: {reason}"),
+            },
             e => e,
         })?;
         let n = default_points(&law);
@@ -226,21 +254,37 @@ impl MrBearing {
         // then the current (an operating input, checked again at every evaluation).
         let mn2 = (m * spec.turns).powi(2);
         if !mn2.is_finite() {
-            return Err(Error::invalid_number("turns", spec.turns, format!("{who}: N^2 is not representable")));
+            return Err(Error::invalid_number(
+                "turns",
+                spec.turns,
+                format!("{who}: N^2 is not representable"),
+            ));
         }
         let pull_per_a2 = spec.permeability * mn2 * PI * spec.radius * spec.length;
         if !pull_per_a2.is_finite() {
-            return Err(Error::invalid_number("permeability", spec.permeability, format!("{who}: mu_m N^2 pi R L is not representable")));
+            return Err(Error::invalid_number(
+                "permeability",
+                spec.permeability,
+                format!("{who}: mu_m N^2 pi R L is not representable"),
+            ));
         }
         let k = 0.5 * spec.radius * spec.length.powi(3);
         let mu_p = spec.plastic_viscosity_ratio * spec.viscosity;
         if !(k.is_finite() && mu_p.is_finite()) {
-            return Err(Error::invalid_number("length", spec.length, format!("{who}: R L^3 or mu_p is not representable")));
+            return Err(Error::invalid_number(
+                "length",
+                spec.length,
+                format!("{who}: R L^3 or mu_p is not representable"),
+            ));
         }
         let b = Self {
             spec: spec.clone(),
             k,
-            fluid: MrFluid { mu_f: spec.viscosity, mu_p, yield_law: law },
+            fluid: MrFluid {
+                mu_f: spec.viscosity,
+                mu_p,
+                yield_law: law,
+            },
             pull_per_a2,
             circuit: None,
             pull_points: DEFAULT_PULL_POINTS,
@@ -256,7 +300,11 @@ impl MrBearing {
     fn check_operating_current(&self, current: f64, who: &str) -> Result<()> {
         let u = current.abs() * self.spec.turns;
         if !(u.is_finite() && (self.pull_per_a2 * current * current).is_finite()) {
-            return Err(Error::invalid_number("current", current, format!("{who}: the MMF N I or the magnetic pull is not representable")));
+            return Err(Error::invalid_number(
+                "current",
+                current,
+                format!("{who}: the MMF N I or the magnetic pull is not representable"),
+            ));
         }
         Ok(())
     }
@@ -270,8 +318,12 @@ impl MrBearing {
         let ci = MagneticCircuit::new(circuit)?;
         if ci.gaps() * circuit.pole_length > self.spec.length * (1.0 + 1e-12) {
             return Err(Error::invalid_number(
-                "circuit.pole_length", circuit.pole_length,
-                format!("{who}: {} pole faces of this length do not fit in the film length {} m", circuit.gaps, self.spec.length),
+                "circuit.pole_length",
+                circuit.pole_length,
+                format!(
+                    "{who}: {} pole faces of this length do not fit in the film length {} m",
+                    circuit.gaps, self.spec.length
+                ),
             ));
         }
         self.pull_points = ci.default_pull_points();
@@ -286,7 +338,11 @@ impl MrBearing {
     /// [`MagneticCircuit::default_pull_points`]).
     pub fn with_pull_points(mut self, n: usize) -> Result<Self> {
         if !(3..=MAX_PULL_POINTS).contains(&n) {
-            return Err(Error::invalid("pull_points", n, format!("must lie in 3..={MAX_PULL_POINTS}")));
+            return Err(Error::invalid(
+                "pull_points",
+                n,
+                format!("must lie in 3..={MAX_PULL_POINTS}"),
+            ));
         }
         self.pull_points = n;
         Ok(self)
@@ -295,7 +351,11 @@ impl MrBearing {
     /// The same bearing with `n` Gauss points per sub-arc (1..=[`MAX_POINTS`]).
     pub fn with_quadrature_points(mut self, n: usize) -> Result<Self> {
         if n == 0 || n > MAX_POINTS {
-            return Err(Error::invalid("quadrature_points", n, format!("must lie in 1..={MAX_POINTS}")));
+            return Err(Error::invalid(
+                "quadrature_points",
+                n,
+                format!("must lie in 1..={MAX_POINTS}"),
+            ));
         }
         (self.nodes, self.weights) = gauss_legendre(n);
         self.half_rule = HalfRule::new(&self.nodes, &self.weights);
@@ -319,7 +379,10 @@ impl MrBearing {
 
     /// Messages about the validity of the model for these parameters (empty when none).
     pub fn warnings(&self) -> Vec<String> {
-        let mut w: Vec<String> = length_ratio_warning(&self.name(), self.spec.length, self.spec.radius).into_iter().collect();
+        let mut w: Vec<String> =
+            length_ratio_warning(&self.name(), self.spec.length, self.spec.radius)
+                .into_iter()
+                .collect();
         if let Some(c) = &self.circuit {
             w.extend(c.spec.warnings(&format!("{}: circuit", self.name())));
         }
@@ -337,9 +400,21 @@ impl MrBearing {
         match &self.circuit {
             None => {
                 let e = (x * x + y * y).sqrt();
-                pull(self.pull_per_a2 * current * current, (c - e) * (c + e), x, y)
+                pull(
+                    self.pull_per_a2 * current * current,
+                    (c - e) * (c + e),
+                    x,
+                    y,
+                )
             }
-            Some(ci) => ci.pull(self.spec.radius, c, x, y, current.abs() * self.spec.turns, self.pull_points),
+            Some(ci) => ci.pull(
+                self.spec.radius,
+                c,
+                x,
+                y,
+                current.abs() * self.spec.turns,
+                self.pull_points,
+            ),
         }
     }
 
@@ -367,7 +442,13 @@ impl MrBearing {
 
     /// Apparent viscosity (Pa s) at film thickness h and speed Omega, nominal current.
     pub fn apparent_viscosity(&self, h: f64, speed: f64) -> f64 {
-        self.apparent_viscosity_at(h, Operating { speed, current: self.spec.current })
+        self.apparent_viscosity_at(
+            h,
+            Operating {
+                speed,
+                current: self.spec.current,
+            },
+        )
     }
 
     /// Apparent viscosity (Pa s) at film thickness h (m) and the operating point: the shared
@@ -377,7 +458,9 @@ impl MrBearing {
             return self.fluid.mu_f;
         }
         let tau0 = self.yield_stress_at(h, op.current);
-        self.fluid.viscosity(self.spec.radius * op.speed.abs() / h, tau0).mu
+        self.fluid
+            .viscosity(self.spec.radius * op.speed.abs() / h, tau0)
+            .mu
     }
 
     /// Pre-yield at h: R |Omega| (mu_p - mu_f) < h tau0(h).
@@ -409,7 +492,14 @@ impl MrBearing {
             let c = self.spec.clearance;
             let mut roots = [0.0; MAX_ROOTS];
             // The integrand is continuous at a switch point: an error d in its position costs O(d^2).
-            let n = roots_by_sampling(&mut |h| h * self.yield_stress_at(h, op.current) - s, c - e, c + e, 12, 1e-9 * c, &mut roots);
+            let n = roots_by_sampling(
+                &mut |h| h * self.yield_stress_at(h, op.current) - s,
+                c - e,
+                c + e,
+                12,
+                1e-9 * c,
+                &mut roots,
+            );
             return Some(match n {
                 0 if self.pre_yield_at(c, s, op.current) => Zone::Always,
                 0 => Zone::Never,
@@ -420,7 +510,10 @@ impl MrBearing {
             // phi = A u^2 / h
             YieldLaw::Quadratic { coefficient } => Zone::Below(coefficient * u * u / s),
             // phi = k u^n h^(1 - n)
-            YieldLaw::Power { coefficient, exponent } => {
+            YieldLaw::Power {
+                coefficient,
+                exponent,
+            } => {
                 let ku = coefficient * u.powf(exponent);
                 if exponent > 1.0 {
                     Zone::Below((ku / s).powf(1.0 / (exponent - 1.0)))
@@ -435,7 +528,10 @@ impl MrBearing {
             // phi = tau_s h tanh(kappa / h^2), kappa = A u^2 / tau_s. With r = h / sqrt(kappa):
             // phi = tau_s sqrt(kappa) f(r), f(r) = r tanh(1 / r^2), f rises from 0, peaks at
             // r* (sinh(2/r*^2) = 4/r*^2) and decays as 1/r: zero or two roots.
-            YieldLaw::Saturating { coefficient, saturation } => {
+            YieldLaw::Saturating {
+                coefficient,
+                saturation,
+            } => {
                 let kappa = coefficient * u * u / saturation;
                 let sk = kappa.sqrt();
                 let target = s / (saturation * sk);
@@ -454,7 +550,14 @@ impl MrBearing {
     /// (mu, dmu/dh) on the given branch; `om_abs` = |Omega| > 0 on the post-yield branch;
     /// `guess` warm-starts a circuit's solve (a neighbouring node's flux density).
     #[inline(always)]
-    pub(crate) fn mu(&self, pre: bool, h: f64, om_abs: f64, current: f64, guess: &mut f64) -> (f64, f64) {
+    pub(crate) fn mu(
+        &self,
+        pre: bool,
+        h: f64,
+        om_abs: f64,
+        current: f64,
+        guess: &mut f64,
+    ) -> (f64, f64) {
         if pre {
             return (self.fluid.mu_p, 0.0);
         }
@@ -465,16 +568,27 @@ impl MrBearing {
         };
         let (tau0, dtau) = self.fluid.yield_stress(hf);
         let irw = 1.0 / (self.spec.radius * om_abs);
-        (self.fluid.mu_f + tau0 * h * irw, (tau0 + h * dtau * dhf) * irw)
+        (
+            self.fluid.mu_f + tau0 * h * irw,
+            (tau0 + h * dtau * dhf) * irw,
+        )
     }
 
     /// The film force and Jacobian by quadrature (any zone; `None` = Newtonian mu_f). Compiled
     /// twice: for the baseline target and, dispatched at run time, for AVX2 + FMA (the lane
     /// kernel's 4-wide operations become single instructions; both give the same results).
-    fn film_quadrature(&self, e: f64, s: &JournalState, op: Operating, zone: Option<Zone>) -> ForceJacobian {
+    fn film_quadrature(
+        &self,
+        e: f64,
+        s: &JournalState,
+        op: Operating,
+        zone: Option<Zone>,
+    ) -> ForceJacobian {
         #[cfg(target_arch = "x86_64")]
         {
-            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            if std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+            {
                 // SAFETY: the CPU supports the enabled features (checked above).
                 return unsafe { self.film_quadrature_avx2(e, s, op, zone) };
             }
@@ -484,7 +598,13 @@ impl MrBearing {
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn film_quadrature_avx2(&self, e: f64, s: &JournalState, op: Operating, zone: Option<Zone>) -> ForceJacobian {
+    unsafe fn film_quadrature_avx2(
+        &self,
+        e: f64,
+        s: &JournalState,
+        op: Operating,
+        zone: Option<Zone>,
+    ) -> ForceJacobian {
         self.film_quadrature_body(e, s, op, zone)
     }
 
@@ -500,7 +620,13 @@ impl MrBearing {
     }
 
     #[inline(always)]
-    fn film_quadrature_body(&self, e: f64, s: &JournalState, op: Operating, zone: Option<Zone>) -> ForceJacobian {
+    fn film_quadrature_body(
+        &self,
+        e: f64,
+        s: &JournalState,
+        op: Operating,
+        zone: Option<Zone>,
+    ) -> ForceJacobian {
         let c = self.spec.clearance;
         let om = op.speed;
         let (x, y) = (s.x, s.y);
@@ -517,7 +643,11 @@ impl MrBearing {
         let (psi1, psi2, half) = if g == 0.0 {
             (-PI, PI, 0.5)
         } else {
-            let (p1, p2) = if lanes { sommerfeld_arc_lanes(ct, st, eps, be, ga / g, gb / g) } else { sommerfeld_arc(ct, st, eps, be, ga / g, gb / g) };
+            let (p1, p2) = if lanes {
+                sommerfeld_arc_lanes(ct, st, eps, be, ga / g, gb / g)
+            } else {
+                sommerfeld_arc(ct, st, eps, be, ga / g, gb / g)
+            };
             (p1, p2, 1.0)
         };
         let zone = zone.unwrap_or(Zone::Never);
@@ -552,7 +682,16 @@ impl MrBearing {
         let (mut q11, mut q12, mut q22) = (0.0, 0.0, 0.0);
         let (mut m11, mut m12, mut m22) = (0.0, 0.0, 0.0);
         let mut guesses = [0.0f64; 2];
-        let film = Film { eps, be, cbe2, ct, st, ga, gb, iw0 };
+        let film = Film {
+            eps,
+            be,
+            cbe2,
+            ct,
+            st,
+            ga,
+            gb,
+            iw0,
+        };
         let mut acc = Moments::zero();
         // post-yield viscosity of the lane kernel: the quadratic law in closed form, others per node
         let quadratic = match self.fluid.yield_law {
@@ -572,11 +711,16 @@ impl MrBearing {
             let hl = 0.5 * (b - a);
             let (spm, cpm) = pm.sin_cos();
             let hm = cbe2 / (1.0 + eps * cpm);
-            let pre = zone.pre_yield(hm).unwrap_or_else(|| self.pre_yield_at(hm, s_yield, op.current));
+            let pre = zone
+                .pre_yield(hm)
+                .unwrap_or_else(|| self.pre_yield_at(hm, s_yield, op.current));
             if lanes {
                 let visc = match (pre, quadratic) {
                     (true, _) => ArcViscosity::Constant(self.fluid.mu_p),
-                    (false, Some(kq)) => ArcViscosity::Quadratic { mu_f: self.fluid.mu_f, kq },
+                    (false, Some(kq)) => ArcViscosity::Quadratic {
+                        mu_f: self.fluid.mu_f,
+                        kq,
+                    },
                     (false, None) => ArcViscosity::PerNode(&per_node),
                 };
                 add_arc(&mut acc, &self.half_rule, &film, hl, (spm, cpm), &visc);
@@ -616,8 +760,18 @@ impl MrBearing {
         ForceJacobian {
             force: [-k * f1, -k * f2],
             jac: [
-                [-k * (q11 - om * m12), -k * (q12 + om * m11), -2.0 * k * m11, -2.0 * k * m12],
-                [-k * (q12 - om * m22), -k * (q22 + om * m12), -2.0 * k * m12, -2.0 * k * m22],
+                [
+                    -k * (q11 - om * m12),
+                    -k * (q12 + om * m11),
+                    -2.0 * k * m11,
+                    -2.0 * k * m12,
+                ],
+                [
+                    -k * (q12 - om * m22),
+                    -k * (q22 + om * m12),
+                    -2.0 * k * m12,
+                    -2.0 * k * m22,
+                ],
             ],
         }
     }
@@ -681,7 +835,10 @@ fn pull(kpull: f64, w: f64, x: f64, y: f64) -> ForceJacobian {
     let k3 = 3.0 * km * iw;
     ForceJacobian {
         force: [km * x, km * y],
-        jac: [[km + k3 * x * x, k3 * x * y, 0.0, 0.0], [k3 * x * y, km + k3 * y * y, 0.0, 0.0]],
+        jac: [
+            [km + k3 * x * x, k3 * x * y, 0.0, 0.0],
+            [k3 * x * y, km + k3 * y * y, 0.0, 0.0],
+        ],
     }
 }
 
@@ -699,7 +856,13 @@ pub(crate) fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
                 p0 = p1;
                 p1 = p2;
             }
-            let pn = if n == 0 { 1.0 } else if n == 1 { z } else { p1 };
+            let pn = if n == 0 {
+                1.0
+            } else if n == 1 {
+                z
+            } else {
+                p1
+            };
             let pnm1 = if n == 1 { 1.0 } else { p0 };
             dp = n as f64 * (z * pn - pnm1) / (z * z - 1.0);
             let dz = pn / dp;
@@ -725,7 +888,13 @@ impl Bearing for MrBearing {
         Ok(self.force_jacobian(s, speed)?.force)
     }
     fn force_jacobian(&self, s: &JournalState, speed: f64) -> Result<ForceJacobian> {
-        self.force_jacobian_at(s, Operating { speed, current: self.spec.current })
+        self.force_jacobian_at(
+            s,
+            Operating {
+                speed,
+                current: self.spec.current,
+            },
+        )
     }
     fn name(&self) -> String {
         format!("MR bearing at node {}", self.spec.node)
@@ -790,10 +959,22 @@ mod tests {
     fn laws() -> Vec<YieldLaw> {
         vec![
             YieldLaw::Quadratic { coefficient: 1e-10 },
-            YieldLaw::Power { coefficient: 5e-9, exponent: 1.7 },
-            YieldLaw::Power { coefficient: 2e-6, exponent: 1.3 },
-            YieldLaw::Power { coefficient: 40.0, exponent: 0.6 },
-            YieldLaw::Saturating { coefficient: 1e-10, saturation: 5e4 },
+            YieldLaw::Power {
+                coefficient: 5e-9,
+                exponent: 1.7,
+            },
+            YieldLaw::Power {
+                coefficient: 2e-6,
+                exponent: 1.3,
+            },
+            YieldLaw::Power {
+                coefficient: 40.0,
+                exponent: 0.6,
+            },
+            YieldLaw::Saturating {
+                coefficient: 1e-10,
+                saturation: 5e4,
+            },
         ]
     }
 
@@ -801,9 +982,16 @@ mod tests {
         JournalState { x, y, vx, vy }
     }
 
-    fn make_state(c: f64, (eps, th, vx, vy, om): (f64, f64, f64, f64, f64)) -> (JournalState, f64, f64) {
+    fn make_state(
+        c: f64,
+        (eps, th, vx, vy, om): (f64, f64, f64, f64, f64),
+    ) -> (JournalState, f64, f64) {
         let vs = c * om.abs().max(100.0);
-        (st(eps * c * th.cos(), eps * c * th.sin(), vx * vs, vy * vs), om, vs)
+        (
+            st(eps * c * th.cos(), eps * c * th.sin(), vx * vs, vy * vs),
+            om,
+            vs,
+        )
     }
 
     fn film_only(mut s: MrBearingSpec) -> MrBearingSpec {
@@ -818,7 +1006,9 @@ mod tests {
     fn jac_err(a: &[[f64; 4]; 2], b: &[[f64; 4]; 2]) -> f64 {
         let mut worst: f64 = 0.0;
         for blk in [0usize, 2] {
-            let scale = (0..2).flat_map(|i| (blk..blk + 2).map(move |j| b[i][j].abs())).fold(0.0, f64::max);
+            let scale = (0..2)
+                .flat_map(|i| (blk..blk + 2).map(move |j| b[i][j].abs()))
+                .fold(0.0, f64::max);
             for i in 0..2 {
                 for j in blk..blk + 2 {
                     worst = worst.max((a[i][j] - b[i][j]).abs() / scale);
@@ -867,7 +1057,10 @@ mod tests {
         let n = 1440;
         let mut brk = vec![0.0];
         for k in 0..n {
-            let (a0, b0) = (2.0 * PI * k as f64 / n as f64, 2.0 * PI * (k + 1) as f64 / n as f64);
+            let (a0, b0) = (
+                2.0 * PI * k as f64 / n as f64,
+                2.0 * PI * (k + 1) as f64 / n as f64,
+            );
             let sign_w = |t: f64| w(t) > 0.0;
             for test in [&sign_w as &dyn Fn(f64) -> bool, &pre] {
                 let (mut a, mut bb) = (a0, b0);
@@ -890,8 +1083,14 @@ mod tests {
         }
         brk.push(2.0 * PI);
         brk.sort_by(|a, b| a.total_cmp(b));
-        let parts: Vec<[f64; 2]> = brk.windows(2).map(|w| adaptive(&f, w[0], w[1], f64::INFINITY)).collect();
-        let scale = parts.iter().map(|p| p[0].abs() + p[1].abs()).fold(0.0, f64::max);
+        let parts: Vec<[f64; 2]> = brk
+            .windows(2)
+            .map(|w| adaptive(&f, w[0], w[1], f64::INFINITY))
+            .collect();
+        let scale = parts
+            .iter()
+            .map(|p| p[0].abs() + p[1].abs())
+            .fold(0.0, f64::max);
         let mut out = [0.0; 2];
         for w in brk.windows(2) {
             let q = adaptive(&f, w[0], w[1], 1e-13 * scale);
@@ -923,7 +1122,15 @@ mod tests {
             assert_eq!(a, b);
             // The quadrature path itself, run on the Newtonian film, against the closed form.
             let e = s.x.hypot(s.y);
-            let q = mr.film_quadrature(e, &s, Operating { speed: om, current: 0.0 }, None);
+            let q = mr.film_quadrature(
+                e,
+                &s,
+                Operating {
+                    speed: om,
+                    current: 0.0,
+                },
+                None,
+            );
             if b.force != [0.0, 0.0] {
                 wf = wf.max(vec_err(q.force, b.force));
                 wj = wj.max(jac_err(&q.jac, &b.jac));
@@ -948,7 +1155,10 @@ mod tests {
         .unwrap();
         let c = spec.clearance;
         let s = st(0.3 * c, -0.2 * c, 1e-4, -3e-4);
-        let (a, b) = (mr.force_jacobian(&s, 0.0).unwrap(), sb.force_jacobian(&s, 0.0).unwrap());
+        let (a, b) = (
+            mr.force_jacobian(&s, 0.0).unwrap(),
+            sb.force_jacobian(&s, 0.0).unwrap(),
+        );
         assert!(vec_err(a.force, b.force) < 1e-14 && jac_err(&a.jac, &b.jac) < 1e-14);
         // At rest: zero film force, finite Jacobian; the pull remains.
         let fj = mr.force_jacobian(&st(0.3 * c, 0.0, 0.0, 0.0), 0.0).unwrap();
@@ -969,7 +1179,13 @@ mod tests {
     fn quadrature_convergence() {
         let mut states = lcg_states(60, 5);
         for k in 0..12 {
-            states.push((0.95, -3.0 + 0.5 * k as f64, 0.3 * (k as f64 - 6.0), 0.7, 400.0 - 70.0 * k as f64));
+            states.push((
+                0.95,
+                -3.0 + 0.5 * k as f64,
+                0.3 * (k as f64 - 6.0),
+                0.7,
+                400.0 - 70.0 * k as f64,
+            ));
         }
         for law in laws() {
             let mut spec = film_only(table2());
@@ -997,7 +1213,11 @@ mod tests {
                     assert!(wf < 1e-8 && wj < 1e-7, "{law:?} n={n}: {wf:e} {wj:e}");
                 }
             }
-            eprintln!("{law:?} (default n = {}): {}", b.quadrature_points(), report.join(", "));
+            eprintln!(
+                "{law:?} (default n = {}): {}",
+                b.quadrature_points(),
+                report.join(", ")
+            );
         }
     }
 
@@ -1027,7 +1247,13 @@ mod tests {
         let mut worst: f64 = 0.0;
         for law in laws() {
             for mmf in [MmfConvention::HalfTurns, MmfConvention::FullTurns] {
-                for (current, perm) in [(0.3, 0.0), (1.0, 0.0), (2.0, 0.0), (1.0, 5.0 * MU0), (-0.7, 2.0 * MU0)] {
+                for (current, perm) in [
+                    (0.3, 0.0),
+                    (1.0, 0.0),
+                    (2.0, 0.0),
+                    (1.0, 5.0 * MU0),
+                    (-0.7, 2.0 * MU0),
+                ] {
                     let mut spec = table2();
                     spec.set_law(law);
                     spec.mmf = mmf;
@@ -1042,7 +1268,10 @@ mod tests {
                             continue;
                         }
                         let err = fd_check(&b, &s, om, vs);
-                        assert!(err < 1e-6, "{law:?} {mmf:?} I={current} state {s:?} om {om}: {err:e}");
+                        assert!(
+                            err < 1e-6,
+                            "{law:?} {mmf:?} I={current} state {s:?} om {om}: {err:e}"
+                        );
                         worst = worst.max(err);
                     }
                 }
@@ -1070,7 +1299,10 @@ mod tests {
                     let b = MrBearing::new(&spec).unwrap();
                     let f = b.force(&s, om).unwrap();
                     let m = f[0].hypot(f[1]);
-                    assert!(m >= last * (1.0 - 1e-12), "{law:?} I={current}: {m} < {last}");
+                    assert!(
+                        m >= last * (1.0 - 1e-12),
+                        "{law:?} I={current}: {m} < {last}"
+                    );
                     if !saturating || current == 0.0 {
                         last = m;
                     }
@@ -1112,7 +1344,10 @@ mod tests {
         // The bearing force is film + pull.
         let s = st(0.4 * c, 0.1 * c, 1e-3, -2e-3);
         let tot = b.force(&s, 200.0).unwrap();
-        let film = MrBearing::new(&film_only(spec)).unwrap().force(&s, 200.0).unwrap();
+        let film = MrBearing::new(&film_only(spec))
+            .unwrap()
+            .force(&s, 200.0)
+            .unwrap();
         let p = b.magnetic_pull(s.x, s.y);
         assert!((tot[0] - film[0] - p.force[0]).abs() < 1e-9 * tot[0].abs().max(p.force[0].abs()));
     }
@@ -1120,11 +1355,20 @@ mod tests {
     #[test]
     fn saturating_switch_points_solve_the_yield_condition() {
         let mut spec = table2();
-        spec.set_law(YieldLaw::Saturating { coefficient: 1e-10, saturation: 5e4 });
+        spec.set_law(YieldLaw::Saturating {
+            coefficient: 1e-10,
+            saturation: 5e4,
+        });
         let b = MrBearing::new(&spec).unwrap();
         let om = 5.0;
         let s = spec.radius * om * (b.fluid.mu_p - b.fluid.mu_f);
-        match b.zone(Operating { speed: om, current: spec.current }, 0.0) {
+        match b.zone(
+            Operating {
+                speed: om,
+                current: spec.current,
+            },
+            0.0,
+        ) {
             Some(Zone::Between(h1, h2)) => {
                 for h in [h1, h2] {
                     assert!((h * b.yield_stress(h) - s).abs() < 1e-12 * s, "{h}");
@@ -1133,7 +1377,16 @@ mod tests {
             }
             z => panic!("{z:?}"),
         }
-        assert_eq!(b.zone(Operating { speed: 5000.0, current: spec.current }, 0.0), Some(Zone::Never));
+        assert_eq!(
+            b.zone(
+                Operating {
+                    speed: 5000.0,
+                    current: spec.current
+                },
+                0.0
+            ),
+            Some(Zone::Never)
+        );
     }
 
     /// Force and Jacobian of `b` through the scalar node loop (the reference of the lane kernel).
@@ -1151,7 +1404,9 @@ mod tests {
     fn lane_kernel_matches_scalar_nodes() {
         let mut z = 0x5eed_u64;
         let mut u = move || {
-            z = z.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            z = z
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (z >> 11) as f64 / (1u64 << 53) as f64
         };
         let (mut wf, mut wj, mut differ, mut total, mut quadrature) = (0.0f64, 0.0f64, 0, 0, 0);
@@ -1166,10 +1421,30 @@ mod tests {
                 let c = spec.clearance;
                 for k in 0..1000 {
                     // a third of the states at eps 0.95..0.99
-                    let eps = if k % 3 == 0 { 0.95 + 0.04 * u() } else { 0.95 * u() };
-                    let om = if k % 4 == 0 { 20.0 * u() - 10.0 } else { 1600.0 * u() - 800.0 };
-                    let (s, om, _) = make_state(c, (eps, PI * (2.0 * u() - 1.0), 4.0 * u() - 2.0, 4.0 * u() - 2.0, om));
-                    let op = Operating { speed: om, current: 2.0 * u() };
+                    let eps = if k % 3 == 0 {
+                        0.95 + 0.04 * u()
+                    } else {
+                        0.95 * u()
+                    };
+                    let om = if k % 4 == 0 {
+                        20.0 * u() - 10.0
+                    } else {
+                        1600.0 * u() - 800.0
+                    };
+                    let (s, om, _) = make_state(
+                        c,
+                        (
+                            eps,
+                            PI * (2.0 * u() - 1.0),
+                            4.0 * u() - 2.0,
+                            4.0 * u() - 2.0,
+                            om,
+                        ),
+                    );
+                    let op = Operating {
+                        speed: om,
+                        current: 2.0 * u(),
+                    };
                     let new = b.force_jacobian_at(&s, op).unwrap();
                     let old = scalar_nodes(&b, &s, op);
                     total += 1;
@@ -1192,7 +1467,10 @@ mod tests {
         }
         eprintln!("MR lane kernel vs scalar nodes, {total} states ({quadrature} by quadrature, {differ} not bit-equal): force {wf:.1e}, Jacobian {wj:.1e}");
         // the comparison compares two different computations
-        assert!(differ > total / 4 && quadrature > total / 2, "{differ} {quadrature} of {total}");
+        assert!(
+            differ > total / 4 && quadrature > total / 2,
+            "{differ} {quadrature} of {total}"
+        );
     }
 
     #[test]
@@ -1206,7 +1484,15 @@ mod tests {
         let tau0 = b.yield_stress(h);
         let gd = 33.35e-3 * om / h;
         assert!((b.apparent_viscosity(h, om) - (mu_f + tau0 / gd)).abs() < 1e-14);
-        let Some(Zone::Below(hc)) = b.zone(Operating { speed: om, current: 1.0 }, 0.0) else { panic!() };
+        let Some(Zone::Below(hc)) = b.zone(
+            Operating {
+                speed: om,
+                current: 1.0,
+            },
+            0.0,
+        ) else {
+            panic!()
+        };
         assert!((b.apparent_viscosity(hc * (1.0 + 1e-12), om) - mu_p).abs() < 1e-9);
         // Omega = 0: mu = mu_p everywhere.
         assert!((b.apparent_viscosity(h, 0.0) - mu_p).abs() < 1e-15);
@@ -1216,9 +1502,18 @@ mod tests {
     fn bad_input_errors() {
         let b = MrBearing::new(&table2()).unwrap();
         let c = table2().clearance;
-        assert!(matches!(b.force(&st(f64::NAN, 0.0, 0.0, 0.0), 1.0), Err(Error::InvalidState { .. })));
-        assert!(matches!(b.force(&st(0.0, 0.0, 0.0, 0.0), f64::INFINITY), Err(Error::InvalidState { .. })));
-        assert!(matches!(b.force(&st(0.0, c, 0.0, 0.0), 1.0), Err(Error::Contact { .. })));
+        assert!(matches!(
+            b.force(&st(f64::NAN, 0.0, 0.0, 0.0), 1.0),
+            Err(Error::InvalidState { .. })
+        ));
+        assert!(matches!(
+            b.force(&st(0.0, 0.0, 0.0, 0.0), f64::INFINITY),
+            Err(Error::InvalidState { .. })
+        ));
+        assert!(matches!(
+            b.force(&st(0.0, c, 0.0, 0.0), 1.0),
+            Err(Error::Contact { .. })
+        ));
         type Edit = Box<dyn Fn(&mut MrBearingSpec)>;
         let cases: Vec<(&str, Edit)> = vec![
             ("radius", Box::new(|s| s.radius = -1.0)),
@@ -1227,11 +1522,33 @@ mod tests {
             ("viscosity", Box::new(|s| s.viscosity = 0.0)),
             ("current", Box::new(|s| s.current = f64::INFINITY)),
             ("turns", Box::new(|s| s.turns = -3.0)),
-            ("plastic_viscosity_ratio", Box::new(|s| s.plastic_viscosity_ratio = 1.0)),
+            (
+                "plastic_viscosity_ratio",
+                Box::new(|s| s.plastic_viscosity_ratio = 1.0),
+            ),
             ("permeability", Box::new(|s| s.permeability = -1.0)),
-            ("yield_coefficient", Box::new(|s| s.set_law(YieldLaw::Quadratic { coefficient: -1.0 }))),
-            ("yield_exponent", Box::new(|s| s.set_law(YieldLaw::Power { coefficient: 1.0, exponent: 0.0 }))),
-            ("yield_saturation", Box::new(|s| s.set_law(YieldLaw::Saturating { coefficient: 1.0, saturation: 0.0 }))),
+            (
+                "yield_coefficient",
+                Box::new(|s| s.set_law(YieldLaw::Quadratic { coefficient: -1.0 })),
+            ),
+            (
+                "yield_exponent",
+                Box::new(|s| {
+                    s.set_law(YieldLaw::Power {
+                        coefficient: 1.0,
+                        exponent: 0.0,
+                    })
+                }),
+            ),
+            (
+                "yield_saturation",
+                Box::new(|s| {
+                    s.set_law(YieldLaw::Saturating {
+                        coefficient: 1.0,
+                        saturation: 0.0,
+                    })
+                }),
+            ),
         ];
         for (field, f) in cases {
             let mut s = table2();
@@ -1245,8 +1562,14 @@ mod tests {
         // Table 2: L/D = 1.5, the short-bearing warning is raised.
         assert_eq!(b.warnings().len(), 1);
         // Near the wall: finite.
-        let fj = b.force_jacobian(&st((1.0 - 1e-10) * c, 0.0, 1e-4, 0.0), 100.0).unwrap();
-        assert!(fj.force.iter().chain(fj.jac.iter().flatten()).all(|v| v.is_finite()));
+        let fj = b
+            .force_jacobian(&st((1.0 - 1e-10) * c, 0.0, 1e-4, 0.0), 100.0)
+            .unwrap();
+        assert!(fj
+            .force
+            .iter()
+            .chain(fj.jac.iter().flatten())
+            .all(|v| v.is_finite()));
     }
 
     /// Finite in, finite out, or a clear error: an extreme but representable speed gives the
@@ -1256,19 +1579,47 @@ mod tests {
         let spec = table2();
         let b = MrBearing::new(&spec).unwrap();
         let c = spec.clearance;
-        let sb = ShortBearing::new(&ShortBearingSpec { node: 0, support: None, radius: spec.radius, length: spec.length, clearance: c, viscosity: spec.viscosity }).unwrap();
+        let sb = ShortBearing::new(&ShortBearingSpec {
+            node: 0,
+            support: None,
+            radius: spec.radius,
+            length: spec.length,
+            clearance: c,
+            viscosity: spec.viscosity,
+        })
+        .unwrap();
         let s = st(0.3 * c, -0.2 * c, 0.0, 0.0);
         // Post-yield at this speed: mu = mu_f + tau0 h / (R Omega) = mu_f to 1e-190; the Newtonian
         // force is linear in the speed at rest.
         let f = b.force(&s, 1e200).unwrap();
         let r = sb.force(&s, 100.0).unwrap();
         assert!(vec_err(f, [r[0] * 1e198, r[1] * 1e198]) < 1e-12, "{f:?}");
-        assert!(b.force_jacobian(&s, 1e200).unwrap().jac.iter().flatten().all(|v| v.is_finite()));
-        assert!(matches!(b.force(&st(0.3 * c, -0.2 * c, 0.0, 1e300), 100.0), Err(Error::InvalidState { .. })));
-        assert!(matches!(b.force(&st(0.3 * c, -0.2 * c, 1e300, 0.0), 0.0), Err(Error::InvalidState { .. })));
-        for (state, speed) in [(s, 1e300), (st(0.3 * c, 0.0, 1e150, -1e150), 1e150), (st(0.3 * c, 0.0, 1e-300, 0.0), 0.0)] {
+        assert!(b
+            .force_jacobian(&s, 1e200)
+            .unwrap()
+            .jac
+            .iter()
+            .flatten()
+            .all(|v| v.is_finite()));
+        assert!(matches!(
+            b.force(&st(0.3 * c, -0.2 * c, 0.0, 1e300), 100.0),
+            Err(Error::InvalidState { .. })
+        ));
+        assert!(matches!(
+            b.force(&st(0.3 * c, -0.2 * c, 1e300, 0.0), 0.0),
+            Err(Error::InvalidState { .. })
+        ));
+        for (state, speed) in [
+            (s, 1e300),
+            (st(0.3 * c, 0.0, 1e150, -1e150), 1e150),
+            (st(0.3 * c, 0.0, 1e-300, 0.0), 0.0),
+        ] {
             match b.force_jacobian(&state, speed) {
-                Ok(fj) => assert!(fj.force.iter().chain(fj.jac.iter().flatten()).all(|v| v.is_finite())),
+                Ok(fj) => assert!(fj
+                    .force
+                    .iter()
+                    .chain(fj.jac.iter().flatten())
+                    .all(|v| v.is_finite())),
                 Err(Error::InvalidState { .. }) => {}
                 Err(e) => panic!("{e}"),
             }
@@ -1276,23 +1627,44 @@ mod tests {
         // The same rule for the short bearing.
         let f = sb.force(&s, 1e200).unwrap();
         assert!(vec_err(f, [r[0] * 1e198, r[1] * 1e198]) < 1e-12);
-        assert!(matches!(sb.force(&st(0.3 * c, -0.2 * c, 0.0, 1e300), 100.0), Err(Error::InvalidState { .. })));
+        assert!(matches!(
+            sb.force(&st(0.3 * c, -0.2 * c, 0.0, 1e300), 100.0),
+            Err(Error::InvalidState { .. })
+        ));
     }
 
     /// Overflow is reported against the parameter that causes it.
     #[test]
     fn overflow_names_the_right_field() {
         for (field, edit) in [
-            ("turns", Box::new(|s: &mut MrBearingSpec| s.turns = 1e300) as Box<dyn Fn(&mut MrBearingSpec)>),
-            ("current", Box::new(|s: &mut MrBearingSpec| s.current = 1e300)),
-            ("current", Box::new(|s: &mut MrBearingSpec| s.current = 1e160)),
-            ("permeability", Box::new(|s: &mut MrBearingSpec| s.permeability = 1e306)),
+            (
+                "turns",
+                Box::new(|s: &mut MrBearingSpec| s.turns = 1e300)
+                    as Box<dyn Fn(&mut MrBearingSpec)>,
+            ),
+            (
+                "current",
+                Box::new(|s: &mut MrBearingSpec| s.current = 1e300),
+            ),
+            (
+                "current",
+                Box::new(|s: &mut MrBearingSpec| s.current = 1e160),
+            ),
+            (
+                "permeability",
+                Box::new(|s: &mut MrBearingSpec| s.permeability = 1e306),
+            ),
         ] {
             let mut s = table2();
             edit(&mut s);
             match MrBearing::new(&s) {
                 Err(e @ Error::InvalidModel { .. }) => {
-                    let Error::InvalidModel { field: f, value, .. } = &e else { unreachable!() };
+                    let Error::InvalidModel {
+                        field: f, value, ..
+                    } = &e
+                    else {
+                        unreachable!()
+                    };
                     assert_eq!(f, field);
                     // exponent notation, not hundreds of digits
                     assert!(value.contains('e') && value.len() < 12, "{e}");
@@ -1303,8 +1675,26 @@ mod tests {
         // An evaluation-time current that overflows the pull or the field is an error too.
         let b = MrBearing::new(&table2()).unwrap();
         let s = st(1e-6, 2e-6, 1e-4, 0.0);
-        assert!(matches!(b.force_at(&s, Operating { speed: 100.0, current: f64::NAN }), Err(Error::InvalidModel { .. })));
-        assert!(matches!(b.force_at(&s, Operating { speed: 100.0, current: 1e200 }), Err(Error::InvalidState { .. })));
+        assert!(matches!(
+            b.force_at(
+                &s,
+                Operating {
+                    speed: 100.0,
+                    current: f64::NAN
+                }
+            ),
+            Err(Error::InvalidModel { .. })
+        ));
+        assert!(matches!(
+            b.force_at(
+                &s,
+                Operating {
+                    speed: 100.0,
+                    current: 1e200
+                }
+            ),
+            Err(Error::InvalidState { .. })
+        ));
     }
 
     #[test]
@@ -1318,8 +1708,14 @@ mod tests {
                 spec.current = current;
                 let rebuilt = MrBearing::new(&spec).unwrap();
                 let op = Operating { speed: om, current };
-                assert_eq!(b.force_jacobian_at(&s, op).unwrap(), rebuilt.force_jacobian(&s, om).unwrap());
-                assert_eq!(b.apparent_viscosity_at(0.7 * c, op), rebuilt.apparent_viscosity(0.7 * c, om));
+                assert_eq!(
+                    b.force_jacobian_at(&s, op).unwrap(),
+                    rebuilt.force_jacobian(&s, om).unwrap()
+                );
+                assert_eq!(
+                    b.apparent_viscosity_at(0.7 * c, op),
+                    rebuilt.apparent_viscosity(0.7 * c, om)
+                );
             }
         }
         assert_eq!(b.nominal_current(), 1.0);
@@ -1333,14 +1729,21 @@ mod tests {
         use crate::bearing::field::{BhCurve, MU0 as MU0_SI};
         let mut spec = table2();
         spec.permeability = 5.0 * MU0_SI;
-        let paper = MrBearing::new(&spec).unwrap().with_quadrature_points(40).unwrap();
+        let paper = MrBearing::new(&spec)
+            .unwrap()
+            .with_quadrature_points(40)
+            .unwrap();
         let circuit = MagneticCircuitSpec {
             gaps: 2,
             pole_length: spec.length / 2.0,
             iron_length: 0.0,
             iron_area_ratio: 1.0,
-            iron: BhCurve::Linear { relative_permeability: 1000.0 },
-            fluid: BhCurve::Linear { relative_permeability: 5.0 },
+            iron: BhCurve::Linear {
+                relative_permeability: 1000.0,
+            },
+            fluid: BhCurve::Linear {
+                relative_permeability: 5.0,
+            },
         };
         let mut s0 = spec.clone();
         s0.permeability = 0.0;
@@ -1355,21 +1758,31 @@ mod tests {
             for (k, st_) in lcg_states(30, 37).into_iter().enumerate() {
                 let om = [400.0, 40.0, 4.0][k % 3];
                 let (s, om, _) = make_state(spec.clearance, (st_.0, st_.1, st_.2, st_.3, om));
-                let (a, b) = (p.force_jacobian(&s, om).unwrap(), w.force_jacobian(&s, om).unwrap());
+                let (a, b) = (
+                    p.force_jacobian(&s, om).unwrap(),
+                    w.force_jacobian(&s, om).unwrap(),
+                );
                 wf = wf.max(vec_err(b.force, a.force));
                 wj = wj.max(jac_err(&b.jac, &a.jac));
             }
         }
-        eprintln!("MR bearing, paper field vs circuit without iron: force {wf:.1e}, Jacobian {wj:.1e}");
+        eprintln!(
+            "MR bearing, paper field vs circuit without iron: force {wf:.1e}, Jacobian {wj:.1e}"
+        );
         assert!(wf < 1e-9 && wj < 1e-8);
         // The circuit replaces the paper's pull: the spec's permeability is not used.
         let replaced = paper.clone().with_circuit(&circuit).unwrap();
         let s = st(0.5 * spec.clearance, 0.1 * spec.clearance, 0.0, 0.0);
-        assert_eq!(replaced.magnetic_pull_at(s.x, s.y, 1.0), with.magnetic_pull_at(s.x, s.y, 1.0));
+        assert_eq!(
+            replaced.magnetic_pull_at(s.x, s.y, 1.0),
+            with.magnetic_pull_at(s.x, s.y, 1.0)
+        );
         // Bad circuits are refused, naming the field.
         let mut long = circuit.clone();
         long.pole_length = 0.06;
-        assert!(matches!(with.clone().with_circuit(&long), Err(Error::InvalidModel { field, .. }) if field == "circuit.pole_length"));
+        assert!(
+            matches!(with.clone().with_circuit(&long), Err(Error::InvalidModel { field, .. }) if field == "circuit.pole_length")
+        );
         assert!(with.clone().with_pull_points(2).is_err());
     }
 
@@ -1379,16 +1792,28 @@ mod tests {
         let mut spec = table2();
         spec.permeability = 0.0;
         spec.clearance = 1e-4;
-        spec.set_law(YieldLaw::Saturating { coefficient: 3.8e-6, saturation: 5e4 });
+        spec.set_law(YieldLaw::Saturating {
+            coefficient: 3.8e-6,
+            saturation: 5e4,
+        });
         let circuit = MagneticCircuitSpec {
             gaps: 2,
             pole_length: 0.03,
             iron_length: 0.15,
             iron_area_ratio: 0.7,
-            iron: BhCurve::FroehlichKennelly { relative_permeability: 1500.0, saturation_polarization: 1.7 },
-            fluid: BhCurve::FroehlichKennelly { relative_permeability: 5.5, saturation_polarization: 0.9 },
+            iron: BhCurve::FroehlichKennelly {
+                relative_permeability: 1500.0,
+                saturation_polarization: 1.7,
+            },
+            fluid: BhCurve::FroehlichKennelly {
+                relative_permeability: 5.5,
+                saturation_polarization: 0.9,
+            },
         };
-        let b = MrBearing::new(&spec).unwrap().with_circuit(&circuit).unwrap();
+        let b = MrBearing::new(&spec)
+            .unwrap()
+            .with_circuit(&circuit)
+            .unwrap();
         let mut worst: f64 = 0.0;
         for (k, p) in lcg_states(24, 43).into_iter().enumerate() {
             for current in [0.2, 2.0] {

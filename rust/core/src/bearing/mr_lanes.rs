@@ -35,8 +35,15 @@ impl HalfRule {
             x.push(0.0);
             w.push(0.0);
         }
-        let group = |v: &[f64]| v.chunks(LANES).map(|c| F64x4([c[0], c[1], c[2], c[3]])).collect();
-        Self { x: group(&x), w: group(&w) }
+        let group = |v: &[f64]| {
+            v.chunks(LANES)
+                .map(|c| F64x4([c[0], c[1], c[2], c[3]]))
+                .collect()
+        };
+        Self {
+            x: group(&x),
+            w: group(&w),
+        }
     }
 }
 
@@ -92,14 +99,31 @@ pub(crate) fn sin_cos_pi<V: Lane>(d: V) -> (V, V) {
 /// sign of y restored: atan2(y, x) = sign(y) atan2(|y|, x); x != 0 here since eps < 1) and the
 /// wrap by one comparison instead of a remainder: the same angles to ~1e-16 rad.
 #[inline(always)]
-pub(crate) fn sommerfeld_arc_lanes(ct: f64, st: f64, eps: f64, be: f64, cs: f64, sn: f64) -> (f64, f64) {
+pub(crate) fn sommerfeld_arc_lanes(
+    ct: f64,
+    st: f64,
+    eps: f64,
+    be: f64,
+    cs: f64,
+    sn: f64,
+) -> (f64, f64) {
     let cp1 = sn * ct - cs * st;
     let sp1 = -(cs * ct + sn * st);
     let (y1, x1, y2, x2) = (be * sp1, cp1 - eps, -be * sp1, -cp1 - eps);
-    let a = atan2_upper(F64x4([y1.abs(), y2.abs(), 1.0, 1.0]), F64x4([x1, x2, 1.0, 1.0]));
+    let a = atan2_upper(
+        F64x4([y1.abs(), y2.abs(), 1.0, 1.0]),
+        F64x4([x1, x2, 1.0, 1.0]),
+    );
     let (p1, p2raw) = (a.0[0].copysign(y1), a.0[1].copysign(y2));
     let d = p2raw - p1;
-    (p1, p1 + if d < 0.0 { d + 2.0 * std::f64::consts::PI } else { d })
+    (
+        p1,
+        p1 + if d < 0.0 {
+            d + 2.0 * std::f64::consts::PI
+        } else {
+            d
+        },
+    )
 }
 
 /// Sums of the film integrand over the nodes (force, position and damping moments), per lane.
@@ -118,14 +142,32 @@ pub(crate) struct Moments {
 impl Moments {
     pub fn zero() -> Self {
         let z = F64x4::splat(0.0);
-        Self { f1: z, f2: z, q11: z, q12: z, q22: z, m11: z, m12: z, m22: z }
+        Self {
+            f1: z,
+            f2: z,
+            q11: z,
+            q12: z,
+            q22: z,
+            m11: z,
+            m12: z,
+            m22: z,
+        }
     }
 
     /// The lane sums [f1, f2, q11, q12, q22, m11, m12, m22].
     #[inline(always)]
     pub fn total(&self) -> [f64; 8] {
         let s = |v: F64x4| (v.0[0] + v.0[1]) + (v.0[2] + v.0[3]);
-        [s(self.f1), s(self.f2), s(self.q11), s(self.q12), s(self.q22), s(self.m11), s(self.m12), s(self.m22)]
+        [
+            s(self.f1),
+            s(self.f2),
+            s(self.q11),
+            s(self.q12),
+            s(self.q22),
+            s(self.m11),
+            s(self.m12),
+            s(self.m22),
+        ]
     }
 }
 
@@ -157,7 +199,14 @@ pub(crate) enum ArcViscosity<'a> {
 /// Add the nodes of the sub-arc pm +- hl (a symmetric rule `rule`, `(spm, cpm)` = sin_cos(pm)) to
 /// `acc`: the same integrand as the scalar node loop of [`super::mr`].
 #[inline(always)]
-pub(crate) fn add_arc(acc: &mut Moments, rule: &HalfRule, f: &Film, hl: f64, sc: (f64, f64), visc: &ArcViscosity) {
+pub(crate) fn add_arc(
+    acc: &mut Moments,
+    rule: &HalfRule,
+    f: &Film,
+    hl: f64,
+    sc: (f64, f64),
+    visc: &ArcViscosity,
+) {
     let n = F64x4::splat;
     match *visc {
         ArcViscosity::Constant(mu) => add_nodes(acc, rule, f, hl, sc, |_, _| (n(mu), n(0.0))),
@@ -177,9 +226,24 @@ pub(crate) fn add_arc(acc: &mut Moments, rule: &HalfRule, f: &Film, hl: f64, sc:
 
 /// [`add_arc`] for one viscosity law `visc(1 / h, h) = (mu, dmu/dh)` on four nodes.
 #[inline(always)]
-fn add_nodes(acc: &mut Moments, rule: &HalfRule, f: &Film, hl: f64, (spm, cpm): (f64, f64), visc: impl Fn(F64x4, F64x4) -> (F64x4, F64x4)) {
+fn add_nodes(
+    acc: &mut Moments,
+    rule: &HalfRule,
+    f: &Film,
+    hl: f64,
+    (spm, cpm): (f64, f64),
+    visc: impl Fn(F64x4, F64x4) -> (F64x4, F64x4),
+) {
     let n = F64x4::splat;
-    let (eps, be, cbe2, ct, st, ga, gb) = (n(f.eps), n(f.be), n(f.cbe2), n(f.ct), n(f.st), n(f.ga), n(f.gb));
+    let (eps, be, cbe2, ct, st, ga, gb) = (
+        n(f.eps),
+        n(f.be),
+        n(f.cbe2),
+        n(f.ct),
+        n(f.st),
+        n(f.ga),
+        n(f.gb),
+    );
     let (one, three, icbe2) = (n(1.0), n(3.0), n(1.0 / f.cbe2));
     let hlw = n(hl * f.iw0);
     let (spm, cpm, hl) = (n(spm), n(cpm), n(hl));
@@ -235,7 +299,10 @@ mod tests {
             let (sv, cv) = sin_cos_pi(F64x4([d, -d, 0.5 * d, 0.0]));
             for (l, dl) in [d, -d, 0.5 * d, 0.0].into_iter().enumerate() {
                 let (sl, cl) = sin_cos_pi(dl);
-                assert_eq!((sv.0[l].to_bits(), cv.0[l].to_bits()), (sl.to_bits(), cl.to_bits()));
+                assert_eq!(
+                    (sv.0[l].to_bits(), cv.0[l].to_bits()),
+                    (sl.to_bits(), cl.to_bits())
+                );
             }
         }
         eprintln!("sin_cos_pi on [-pi, pi]: worst absolute error {worst:.1e}");
@@ -248,17 +315,30 @@ mod tests {
         use crate::bearing::mr::sommerfeld_arc;
         let mut z = 7u64;
         let mut u = move || {
-            z = z.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            z = z
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (z >> 11) as f64 / (1u64 << 53) as f64
         };
         let mut worst: f64 = 0.0;
         for k in 0..20_000 {
             let (th, ts) = (PI * (2.0 * u() - 1.0), PI * (2.0 * u() - 1.0));
             // exact axis directions too (y = 0 in the atan2)
-            let ts = if k % 10 == 0 { th + [0.0, PI / 2.0, -PI / 2.0, PI][k % 4] } else { ts };
-            let eps = if k % 3 == 0 { 1.0 - 10f64.powf(-8.0 * u()) } else { u() };
+            let ts = if k % 10 == 0 {
+                th + [0.0, PI / 2.0, -PI / 2.0, PI][k % 4]
+            } else {
+                ts
+            };
+            let eps = if k % 3 == 0 {
+                1.0 - 10f64.powf(-8.0 * u())
+            } else {
+                u()
+            };
             let be = ((1.0 - eps) * (1.0 + eps)).sqrt();
-            let (a, b) = (sommerfeld_arc(th.cos(), th.sin(), eps, be, ts.cos(), ts.sin()), sommerfeld_arc_lanes(th.cos(), th.sin(), eps, be, ts.cos(), ts.sin()));
+            let (a, b) = (
+                sommerfeld_arc(th.cos(), th.sin(), eps, be, ts.cos(), ts.sin()),
+                sommerfeld_arc_lanes(th.cos(), th.sin(), eps, be, ts.cos(), ts.sin()),
+            );
             worst = worst.max((a.0 - b.0).abs()).max((a.1 - b.1).abs());
             assert!(b.1 > b.0 && b.1 - b.0 <= 2.0 * PI, "{b:?}");
         }
@@ -280,7 +360,10 @@ mod tests {
                 }
             }
             let full: f64 = x.iter().zip(&w).map(|(x, w)| w * x.exp()).sum();
-            assert!((half - full).abs() < 1e-14 * full, "n {n}: {half} vs {full}");
+            assert!(
+                (half - full).abs() < 1e-14 * full,
+                "n {n}: {half} vs {full}"
+            );
         }
     }
 }

@@ -13,14 +13,26 @@ use crate::model::BearingSpec;
 
 /// Gauge pressure (Pa) at angle `theta` (rad, from +x towards +y) and axial position `z` (m, from
 /// the bearing mid-plane), with the Gumbel condition (negative pressures set to zero).
-pub fn pressure(spec: &BearingSpec, s: &JournalState, speed: f64, theta: f64, z: f64) -> Result<f64> {
+pub fn pressure(
+    spec: &BearingSpec,
+    s: &JournalState,
+    speed: f64,
+    theta: f64,
+    z: f64,
+) -> Result<f64> {
     Ok(pressures(spec, s, speed, &[theta], z)?[0])
 }
 
 /// Gauge pressures (Pa) at the angles `thetas` (rad) and the axial position `z` (m from the
 /// mid-plane): one film solve for all the angles. Short and MR bearings use the Gumbel
 /// condition; a finite bearing its own cavitation model.
-pub fn pressures(spec: &BearingSpec, s: &JournalState, speed: f64, thetas: &[f64], z: f64) -> Result<Vec<f64>> {
+pub fn pressures(
+    spec: &BearingSpec,
+    s: &JournalState,
+    speed: f64,
+    thetas: &[f64],
+    z: f64,
+) -> Result<Vec<f64>> {
     let current = match spec {
         BearingSpec::Mr(b) => b.current,
         BearingSpec::SqueezeFilmDamper(d) => d.mr.as_ref().map_or(0.0, |m| m.current),
@@ -32,15 +44,27 @@ pub fn pressures(spec: &BearingSpec, s: &JournalState, speed: f64, thetas: &[f64
 /// [`pressures`] at an operating point (speed rad/s, coil current A; the current is ignored by
 /// films without a coil; a finite bearing uses its own current). A squeeze-film damper's film
 /// does not spin: the speed is not used.
-pub fn pressures_at(spec: &BearingSpec, s: &JournalState, op: Operating, thetas: &[f64], z: f64) -> Result<Vec<f64>> {
+pub fn pressures_at(
+    spec: &BearingSpec,
+    s: &JournalState,
+    op: Operating,
+    thetas: &[f64],
+    z: f64,
+) -> Result<Vec<f64>> {
     let speed = op.speed;
     if let BearingSpec::Finite(b) = spec {
         let law = FiniteBearing::direct(b)?;
         check_point(thetas, z, b.length)?;
         let field = law.pressure_field(s, speed)?;
-        return Ok(thetas.iter().map(|&t| interpolate(&field, t, z.abs() / b.length)).collect());
+        return Ok(thetas
+            .iter()
+            .map(|&t| interpolate(&field, t, z.abs() / b.length))
+            .collect());
     }
-    thetas.iter().map(|&t| short_pressure(spec, s, op, t, z)).collect()
+    thetas
+        .iter()
+        .map(|&t| short_pressure(spec, s, op, t, z))
+        .collect()
 }
 
 fn check_point(thetas: &[f64], z: f64, length: f64) -> Result<()> {
@@ -51,7 +75,11 @@ fn check_point(thetas: &[f64], z: f64, length: f64) -> Result<()> {
         return Err(Error::invalid("z", z, "must be finite"));
     }
     if z.abs() > 0.5 * length {
-        return Err(Error::invalid("z", z, format!("must lie within +-L/2 = {}", 0.5 * length)));
+        return Err(Error::invalid(
+            "z",
+            z,
+            format!("must lie within +-L/2 = {}", 0.5 * length),
+        ));
     }
     Ok(())
 }
@@ -71,7 +99,13 @@ fn interpolate(p: &[Vec<f64>], theta: f64, zl: f64) -> f64 {
     at(i0) * (1.0 - a) + at(i1) * a
 }
 
-fn short_pressure(spec: &BearingSpec, s: &JournalState, op: Operating, theta: f64, z: f64) -> Result<f64> {
+fn short_pressure(
+    spec: &BearingSpec,
+    s: &JournalState,
+    op: Operating,
+    theta: f64,
+    z: f64,
+) -> Result<f64> {
     let speed = op.speed;
     let (c, length, mu): (f64, f64, Box<dyn Fn(f64) -> f64>) = match spec {
         BearingSpec::Short(b) => {
@@ -87,26 +121,50 @@ fn short_pressure(spec: &BearingSpec, s: &JournalState, op: Operating, theta: f6
                 None => law,
             };
             law.force_at(s, op)?;
-            (b.clearance, b.length, Box::new(move |h| law.apparent_viscosity_at(h, op)))
+            (
+                b.clearance,
+                b.length,
+                Box::new(move |h| law.apparent_viscosity_at(h, op)),
+            )
         }
-        BearingSpec::SqueezeFilmDamper(d) => return SqueezeFilmDamper::new(d)?.pressure(s, op.current, theta, z),
+        BearingSpec::SqueezeFilmDamper(d) => {
+            return SqueezeFilmDamper::new(d)?.pressure(s, op.current, theta, z)
+        }
         BearingSpec::Linear(_) | BearingSpec::Tabulated(_) => {
             let kind = spec.kind();
-            return Err(Error::invalid("bearing", kind, format!("a {kind} bearing has no film pressure")));
+            return Err(Error::invalid(
+                "bearing",
+                kind,
+                format!("a {kind} bearing has no film pressure"),
+            ));
         }
-        BearingSpec::Finite(b) => return pressures(spec, s, speed, &[theta], z).map(|p| p[0]).map_err(|e| e.within(&b.name())),
+        BearingSpec::Finite(b) => {
+            return pressures(spec, s, speed, &[theta], z)
+                .map(|p| p[0])
+                .map_err(|e| e.within(&b.name()))
+        }
     };
     if !(theta.is_finite() && z.is_finite()) {
-        return Err(Error::invalid("theta/z", format!("{theta}/{z}"), "must be finite"));
+        return Err(Error::invalid(
+            "theta/z",
+            format!("{theta}/{z}"),
+            "must be finite",
+        ));
     }
     if z.abs() > 0.5 * length {
-        return Err(Error::invalid("z", z, format!("must lie within +-L/2 = {}", 0.5 * length)));
+        return Err(Error::invalid(
+            "z",
+            z,
+            format!("must lie within +-L/2 = {}", 0.5 * length),
+        ));
     }
     let (sn, cs) = theta.sin_cos();
     let h = c - s.x * cs - s.y * sn;
     let dh_dtheta = s.x * sn - s.y * cs;
     let dh_dt = -s.vx * cs - s.vy * sn;
-    let p = 3.0 * mu(h) / (h * h * h) * (z * z - 0.25 * length * length) * (speed * dh_dtheta + 2.0 * dh_dt);
+    let p = 3.0 * mu(h) / (h * h * h)
+        * (z * z - 0.25 * length * length)
+        * (speed * dh_dtheta + 2.0 * dh_dt);
     Ok(p.max(0.0))
 }
 
@@ -118,9 +176,21 @@ mod tests {
 
     #[test]
     fn midplane_pressure_integrates_to_the_force() {
-        let spec = ShortBearingSpec { node: 0, support: None, radius: 0.02, length: 0.015, clearance: 1e-4, viscosity: 0.05 };
+        let spec = ShortBearingSpec {
+            node: 0,
+            support: None,
+            radius: 0.02,
+            length: 0.015,
+            clearance: 1e-4,
+            viscosity: 0.05,
+        };
         let b = BearingSpec::Short(spec);
-        let s = JournalState { x: 3e-5, y: -4e-5, vx: 1e-3, vy: 2e-3 };
+        let s = JournalState {
+            x: 3e-5,
+            y: -4e-5,
+            vx: 1e-3,
+            vy: 2e-3,
+        };
         let w = 300.0;
         // the z-profile is parabolic: integral over z = (2/3) L p(z = 0)
         let n = 20000;
@@ -132,8 +202,16 @@ mod tests {
             fy -= spec.radius * p * t.sin() * std::f64::consts::TAU / n as f64;
         }
         let f = ShortBearing::new(&spec).unwrap().force(&s, w).unwrap();
-        assert!((fx - f[0]).abs() < 1e-6 * f[0].abs().max(f[1].abs()), "{fx} {}", f[0]);
-        assert!((fy - f[1]).abs() < 1e-6 * f[0].abs().max(f[1].abs()), "{fy} {}", f[1]);
+        assert!(
+            (fx - f[0]).abs() < 1e-6 * f[0].abs().max(f[1].abs()),
+            "{fx} {}",
+            f[0]
+        );
+        assert!(
+            (fy - f[1]).abs() < 1e-6 * f[0].abs().max(f[1].abs()),
+            "{fy} {}",
+            f[1]
+        );
     }
 
     #[test]
@@ -145,10 +223,17 @@ mod tests {
             spec.cavitation = cav;
             let b = BearingSpec::Finite(spec.clone());
             let c = spec.clearance;
-            let s = JournalState { x: 0.3 * c, y: -0.5 * c, vx: 0.02 * c * 300.0, vy: 0.01 * c * 300.0 };
+            let s = JournalState {
+                x: 0.3 * c,
+                y: -0.5 * c,
+                vx: 0.02 * c * 300.0,
+                vy: 0.01 * c * 300.0,
+            };
             let w = 300.0;
             let (nt, nz) = (4 * spec.n_theta, 4 * spec.n_z);
-            let th: Vec<f64> = (0..nt).map(|k| (k as f64 + 0.5) * std::f64::consts::TAU / nt as f64).collect();
+            let th: Vec<f64> = (0..nt)
+                .map(|k| (k as f64 + 0.5) * std::f64::consts::TAU / nt as f64)
+                .collect();
             let (dt, dz) = (std::f64::consts::TAU / nt as f64, spec.length / nz as f64);
             let (mut fx, mut fy) = (0.0, 0.0);
             for k in 0..nz {
@@ -166,8 +251,12 @@ mod tests {
             // one point equals the batch, z beyond the film and NaN are refused
             let one = pressure(&b, &s, w, th[5], 0.001).unwrap();
             assert_eq!(one, pressures(&b, &s, w, &th[5..6], 0.001).unwrap()[0]);
-            assert!(matches!(pressure(&b, &s, w, 0.0, 0.008), Err(Error::InvalidModel { field, .. }) if field == "z"));
-            assert!(matches!(pressure(&b, &s, w, f64::NAN, 0.0), Err(Error::InvalidModel { field, .. }) if field == "theta"));
+            assert!(
+                matches!(pressure(&b, &s, w, 0.0, 0.008), Err(Error::InvalidModel { field, .. }) if field == "z")
+            );
+            assert!(
+                matches!(pressure(&b, &s, w, f64::NAN, 0.0), Err(Error::InvalidModel { field, .. }) if field == "theta")
+            );
         }
     }
 }

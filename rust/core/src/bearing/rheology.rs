@@ -42,7 +42,9 @@ impl MrFluid {
     /// Coefficient of the yield law (A or k); 0 means a Newtonian fluid.
     pub fn coefficient(&self) -> f64 {
         match self.yield_law {
-            YieldLaw::Quadratic { coefficient } | YieldLaw::Power { coefficient, .. } | YieldLaw::Saturating { coefficient, .. } => coefficient,
+            YieldLaw::Quadratic { coefficient }
+            | YieldLaw::Power { coefficient, .. }
+            | YieldLaw::Saturating { coefficient, .. } => coefficient,
         }
     }
 
@@ -52,14 +54,20 @@ impl MrFluid {
         let h = field.abs();
         match self.yield_law {
             YieldLaw::Quadratic { coefficient } => (coefficient * h * h, 2.0 * coefficient * h),
-            YieldLaw::Power { coefficient, exponent } => {
+            YieldLaw::Power {
+                coefficient,
+                exponent,
+            } => {
                 if h == 0.0 {
                     return (0.0, 0.0);
                 }
                 let t = coefficient * h.powf(exponent);
                 (t, exponent * t / h)
             }
-            YieldLaw::Saturating { coefficient, saturation } => {
+            YieldLaw::Saturating {
+                coefficient,
+                saturation,
+            } => {
                 let t = (coefficient * h * h / saturation).tanh();
                 (saturation * t, 2.0 * coefficient * h * (1.0 - t * t))
             }
@@ -77,12 +85,27 @@ impl MrFluid {
     #[inline]
     pub fn viscosity(&self, shear_rate: f64, tau0: f64) -> Viscosity {
         if self.is_pre_yield(shear_rate, tau0) {
-            Viscosity { mu: self.mu_p, d_shear_rate: 0.0, d_yield_stress: 0.0, pre_yield: true }
+            Viscosity {
+                mu: self.mu_p,
+                d_shear_rate: 0.0,
+                d_yield_stress: 0.0,
+                pre_yield: true,
+            }
         } else if tau0 == 0.0 {
-            Viscosity { mu: self.mu_f, d_shear_rate: 0.0, d_yield_stress: 0.0, pre_yield: false }
+            Viscosity {
+                mu: self.mu_f,
+                d_shear_rate: 0.0,
+                d_yield_stress: 0.0,
+                pre_yield: false,
+            }
         } else {
             let ig = 1.0 / shear_rate;
-            Viscosity { mu: self.mu_f + tau0 * ig, d_shear_rate: -tau0 * ig * ig, d_yield_stress: ig, pre_yield: false }
+            Viscosity {
+                mu: self.mu_f + tau0 * ig,
+                d_shear_rate: -tau0 * ig * ig,
+                d_yield_stress: ig,
+                pre_yield: false,
+            }
         }
     }
 }
@@ -94,19 +117,47 @@ mod tests {
     fn laws() -> Vec<YieldLaw> {
         vec![
             YieldLaw::Quadratic { coefficient: 1e-10 },
-            YieldLaw::Power { coefficient: 2e-6, exponent: 1.3 },
-            YieldLaw::Power { coefficient: 40.0, exponent: 0.6 },
-            YieldLaw::Saturating { coefficient: 3.8e-6, saturation: 5e4 },
+            YieldLaw::Power {
+                coefficient: 2e-6,
+                exponent: 1.3,
+            },
+            YieldLaw::Power {
+                coefficient: 40.0,
+                exponent: 0.6,
+            },
+            YieldLaw::Saturating {
+                coefficient: 3.8e-6,
+                saturation: 5e4,
+            },
         ]
     }
 
     #[test]
     fn yield_stress_by_hand_and_derivative() {
-        let f = |law| MrFluid { mu_f: 0.1, mu_p: 2.0, yield_law: law };
-        assert_eq!(f(YieldLaw::Quadratic { coefficient: 1e-10 }).yield_stress(-3e5).0, 1e-10 * 9e10);
-        let p = f(YieldLaw::Power { coefficient: 2.0, exponent: 1.5 }).yield_stress(4.0).0;
+        let f = |law| MrFluid {
+            mu_f: 0.1,
+            mu_p: 2.0,
+            yield_law: law,
+        };
+        assert_eq!(
+            f(YieldLaw::Quadratic { coefficient: 1e-10 })
+                .yield_stress(-3e5)
+                .0,
+            1e-10 * 9e10
+        );
+        let p = f(YieldLaw::Power {
+            coefficient: 2.0,
+            exponent: 1.5,
+        })
+        .yield_stress(4.0)
+        .0;
         assert!((p - 16.0).abs() < 1e-14);
-        let s = f(YieldLaw::Saturating { coefficient: 1e-6, saturation: 4e4 }).yield_stress(1e6).0;
+        let s = f(YieldLaw::Saturating {
+            coefficient: 1e-6,
+            saturation: 4e4,
+        })
+        .yield_stress(1e6)
+        .0;
         assert!((s - 4e4 * (25.0f64).tanh()).abs() < 1e-9);
         for law in laws() {
             let fl = f(law);
@@ -114,7 +165,10 @@ mod tests {
                 let d = 1e-6 * h;
                 let num = (fl.yield_stress(h + d).0 - fl.yield_stress(h - d).0) / (2.0 * d);
                 let (_, an) = fl.yield_stress(h);
-                assert!((num - an).abs() <= 1e-7 * an.abs().max(1e-30), "{law:?} H {h}: {num} vs {an}");
+                assert!(
+                    (num - an).abs() <= 1e-7 * an.abs().max(1e-30),
+                    "{law:?} H {h}: {num} vs {an}"
+                );
             }
             assert_eq!(fl.yield_stress(0.0), (0.0, 0.0));
         }
@@ -122,7 +176,11 @@ mod tests {
 
     #[test]
     fn bi_viscous_branches_and_continuity() {
-        let fl = MrFluid { mu_f: 0.1, mu_p: 2.0, yield_law: YieldLaw::Quadratic { coefficient: 1e-10 } };
+        let fl = MrFluid {
+            mu_f: 0.1,
+            mu_p: 2.0,
+            yield_law: YieldLaw::Quadratic { coefficient: 1e-10 },
+        };
         let tau0 = 1.9e4;
         let gdc = tau0 / (fl.mu_p - fl.mu_f);
         let below = fl.viscosity(0.999 * gdc, tau0);

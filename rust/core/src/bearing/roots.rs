@@ -9,7 +9,14 @@ pub const MAX_ROOTS: usize = 8;
 /// closer than the sample spacing may be missed together (the films that use this lose only the
 /// contribution of that thin region, of second order in its width). Returns the count; the roots
 /// are in `out[..count]`, increasing. Bounded work: at most `samples` + 1 + 100 per root calls.
-pub fn roots_by_sampling(f: &mut dyn FnMut(f64) -> f64, a: f64, b: f64, samples: usize, tol: f64, out: &mut [f64; MAX_ROOTS]) -> usize {
+pub fn roots_by_sampling(
+    f: &mut dyn FnMut(f64) -> f64,
+    a: f64,
+    b: f64,
+    samples: usize,
+    tol: f64,
+    out: &mut [f64; MAX_ROOTS],
+) -> usize {
     let mut n = 0;
     if b.partial_cmp(&a) != Some(std::cmp::Ordering::Greater) || samples == 0 {
         return 0;
@@ -32,7 +39,14 @@ pub fn roots_by_sampling(f: &mut dyn FnMut(f64) -> f64, a: f64, b: f64, samples:
 }
 
 /// Illinois iteration on a bracket with f(lo) f(hi) < 0.
-fn illinois(f: &mut dyn FnMut(f64) -> f64, mut lo: f64, mut flo: f64, mut hi: f64, mut fhi: f64, tol: f64) -> f64 {
+fn illinois(
+    f: &mut dyn FnMut(f64) -> f64,
+    mut lo: f64,
+    mut flo: f64,
+    mut hi: f64,
+    mut fhi: f64,
+    tol: f64,
+) -> f64 {
     let mut side = 0i8;
     for _ in 0..100 {
         if hi - lo <= tol {
@@ -102,12 +116,28 @@ mod tests {
         assert!(n == 2 && (out[0] - 0.3).abs() < 1e-9 && (out[1] - 1.7).abs() < 1e-9);
         assert!(calls_loose <= calls);
         // Steep and flat: exp(40 x) - 2.
-        let n = roots_by_sampling(&mut |x: f64| (40.0 * x).exp() - 2.0, 0.0, 1.0, 8, 0.0, &mut out);
+        let n = roots_by_sampling(
+            &mut |x: f64| (40.0 * x).exp() - 2.0,
+            0.0,
+            1.0,
+            8,
+            0.0,
+            &mut out,
+        );
         assert_eq!(n, 1);
         assert!((out[0] - 2f64.ln() / 40.0).abs() < 1e-14);
         // No sign change, empty or reversed interval: nothing.
-        assert_eq!(roots_by_sampling(&mut |x: f64| x * x + 1.0, -1.0, 1.0, 8, 0.0, &mut out), 0);
-        assert_eq!(roots_by_sampling(&mut |x: f64| x, 1.0, -1.0, 8, 0.0, &mut out), 0);
-        assert_eq!(roots_by_sampling(&mut |x: f64| x, f64::NAN, 1.0, 8, 0.0, &mut out), 0);
+        assert_eq!(
+            roots_by_sampling(&mut |x: f64| x * x + 1.0, -1.0, 1.0, 8, 0.0, &mut out),
+            0
+        );
+        assert_eq!(
+            roots_by_sampling(&mut |x: f64| x, 1.0, -1.0, 8, 0.0, &mut out),
+            0
+        );
+        assert_eq!(
+            roots_by_sampling(&mut |x: f64| x, f64::NAN, 1.0, 8, 0.0, &mut out),
+            0
+        );
     }
 }

@@ -65,7 +65,11 @@ impl ShortBearing {
         require_positive("viscosity", spec.viscosity, &who)?;
         let k = 0.5 * spec.viscosity * spec.radius * spec.length.powi(3);
         if !k.is_finite() || k <= 0.0 {
-            return Err(crate::Error::invalid("viscosity", spec.viscosity, format!("{who}: mu R L^3 is not representable")));
+            return Err(crate::Error::invalid(
+                "viscosity",
+                spec.viscosity,
+                format!("{who}: mu R L^3 is not representable"),
+            ));
         }
         Ok(Self { spec: *spec, k })
     }
@@ -73,7 +77,9 @@ impl ShortBearing {
     /// Messages about the validity of the model for these parameters (empty when none): the
     /// short-bearing approximation weakens for L / D > 0.5.
     pub fn warnings(&self) -> Vec<String> {
-        length_ratio_warning(&self.name(), self.spec.length, self.spec.radius).into_iter().collect()
+        length_ratio_warning(&self.name(), self.spec.length, self.spec.radius)
+            .into_iter()
+            .collect()
     }
 }
 
@@ -115,7 +121,11 @@ pub(crate) fn newtonian_film(k: f64, c: f64, e: f64, s: &JournalState, om: f64) 
     // D^2 = c^2 - e^2, written as a product for accuracy near the wall.
     let w = (c - e) * (c + e);
     // The squares overflow (or underflow) at extreme but representable speeds and velocities.
-    let g = if g2.is_normal() { g2.sqrt() } else { ga.hypot(gb) };
+    let g = if g2.is_normal() {
+        g2.sqrt()
+    } else {
+        ga.hypot(gb)
+    };
     if g == 0.0 {
         return degenerate(k, w, x, y, om);
     }
@@ -126,7 +136,17 @@ pub(crate) fn newtonian_film(k: f64, c: f64, e: f64, s: &JournalState, om: f64) 
 /// `atan2(d, -a)` is asked for d > 0 only.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn film_arc(k: f64, w: f64, x: f64, y: f64, ga: f64, gb: f64, g: f64, om: f64, atan2: impl Fn(f64, f64) -> f64) -> ForceJacobian {
+fn film_arc(
+    k: f64,
+    w: f64,
+    x: f64,
+    y: f64,
+    ga: f64,
+    gb: f64,
+    g: f64,
+    om: f64,
+    atan2: impl Fn(f64, f64) -> f64,
+) -> ForceJacobian {
     let (force, jac) = film_arc_lanes(k, w, x, y, ga, gb, g, om, atan2);
     ForceJacobian { force, jac }
 }
@@ -134,7 +154,17 @@ fn film_arc(k: f64, w: f64, x: f64, y: f64, ga: f64, gb: f64, g: f64, om: f64, a
 /// [`film_arc`] on values of any [`Lane`] type: force and Jacobian per lane.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn film_arc_lanes<V: Lane>(k: V, w: V, x: V, y: V, ga: V, gb: V, g: V, om: V, atan2: impl Fn(V, V) -> V) -> ([V; 2], [[V; 4]; 2]) {
+fn film_arc_lanes<V: Lane>(
+    k: V,
+    w: V,
+    x: V,
+    y: V,
+    ga: V,
+    gb: V,
+    g: V,
+    om: V,
+    atan2: impl Fn(V, V) -> V,
+) -> ([V; 2], [[V; 4]; 2]) {
     let n = V::splat;
     let (cs, sn) = (ga / g, gb / g);
     // Journal position in the frame of the arc centre T*.
@@ -152,11 +182,21 @@ fn film_arc_lanes<V: Lane>(k: V, w: V, x: V, y: V, ga: V, gb: V, g: V, om: V, at
     let dpsi2 = n(2.0) * psi;
     let jaa = (dpsi2 * (w + n(3.0) * a2) + n(6.0) * d * a) * id5;
     let jab = b * (n(3.0) * a * dpsi2 + n(2.0) * d * (n(2.0) * w + n(3.0) * a2) * is2) * id5;
-    let jbb = (dpsi2 * (w + n(3.0) * b2) + n(2.0) * d * a * (w * s2 + b2 * (n(5.0) * w + n(3.0) * a2)) * is2 * is2) * id5;
-    let jaaa = (n(3.0) * a * dpsi2 * (n(3.0) * w + n(5.0) * a2) + n(2.0) * d * (n(4.0) * w + n(15.0) * a2)) * id7;
-    let jaab = b * (n(3.0) * dpsi2 * (w + n(5.0) * a2) + n(2.0) * d * a * (n(13.0) * w + n(15.0) * a2) * is2) * id7;
+    let jbb = (dpsi2 * (w + n(3.0) * b2)
+        + n(2.0) * d * a * (w * s2 + b2 * (n(5.0) * w + n(3.0) * a2)) * is2 * is2)
+        * id5;
+    let jaaa = (n(3.0) * a * dpsi2 * (n(3.0) * w + n(5.0) * a2)
+        + n(2.0) * d * (n(4.0) * w + n(15.0) * a2))
+        * id7;
+    let jaab = b
+        * (n(3.0) * dpsi2 * (w + n(5.0) * a2)
+            + n(2.0) * d * a * (n(13.0) * w + n(15.0) * a2) * is2)
+        * id7;
     let jabb = (n(3.0) * a * dpsi2 * (w + n(5.0) * b2)
-        + n(2.0) * d * (w * (n(2.0) * w + n(3.0) * a2) * is2 + b2 * (n(8.0) * w * w + n(25.0) * w * a2 + n(15.0) * a2 * a2) * is2 * is2))
+        + n(2.0)
+            * d
+            * (w * (n(2.0) * w + n(3.0) * a2) * is2
+                + b2 * (n(8.0) * w * w + n(25.0) * w * a2 + n(15.0) * a2 * a2) * is2 * is2))
         * id7;
     let hk = n(0.5) * k;
     let fa = -hk * g * jaa;
@@ -171,7 +211,13 @@ fn film_arc_lanes<V: Lane>(k: V, w: V, x: V, y: V, ga: V, gb: V, g: V, om: V, at
     let force = [cs * fa - sn * fb, sn * fa + cs * fb];
     let pp = rotate2(&rot, &p);
     let vv = rotate2(&rot, &v);
-    (force, [[pp[0][0], pp[0][1], vv[0][0], vv[0][1]], [pp[1][0], pp[1][1], vv[1][0], vv[1][1]]])
+    (
+        force,
+        [
+            [pp[0][0], pp[0][1], vv[0][0], vv[0][1]],
+            [pp[1][0], pp[1][1], vv[1][0], vv[1][1]],
+        ],
+    )
 }
 
 /// Up to [`LANES`] short bearings evaluated together: the same closed form as
@@ -198,7 +244,11 @@ impl ShortBatch {
             k[i] = b.k;
             c[i] = b.spec.clearance;
         }
-        Some(ShortBatch { k: F64x4(k), c: F64x4(c), n: bearings.len() })
+        Some(ShortBatch {
+            k: F64x4(k),
+            c: F64x4(c),
+            n: bearings.len(),
+        })
     }
 
     /// Number of bearings.
@@ -219,11 +269,19 @@ impl ShortBatch {
     pub fn eval(&self, s: &[JournalState], om: f64, out: &mut [ForceJacobian; LANES]) -> u32 {
         let n = self.n;
         // padding lanes: a state inside the film
-        let (mut x, mut y, mut vx, mut vy) = ([0.0; LANES], [0.0; LANES], [1.0; LANES], [0.0; LANES]);
+        let (mut x, mut y, mut vx, mut vy) =
+            ([0.0; LANES], [0.0; LANES], [1.0; LANES], [0.0; LANES]);
         for (i, st) in s[..n].iter().enumerate() {
             (x[i], y[i], vx[i], vy[i]) = (st.x, st.y, st.vx, st.vy);
         }
-        let (x, y, vx, vy, omv, c) = (F64x4(x), F64x4(y), F64x4(vx), F64x4(vy), F64x4::splat(om), self.c);
+        let (x, y, vx, vy, omv, c) = (
+            F64x4(x),
+            F64x4(y),
+            F64x4(vx),
+            F64x4(vy),
+            F64x4::splat(om),
+            self.c,
+        );
         let two = F64x4::splat(2.0);
         let e = (x * x + y * y).sqrt();
         let ga = two * vx + omv * y;
@@ -232,19 +290,36 @@ impl ShortBatch {
         let w = (c - e) * (c + e);
         let mut regular = [false; LANES];
         for (l, r) in regular.iter_mut().enumerate() {
-            let finite = x.0[l].is_finite() & y.0[l].is_finite() & vx.0[l].is_finite() & vy.0[l].is_finite() & om.is_finite();
+            let finite = x.0[l].is_finite()
+                & y.0[l].is_finite()
+                & vx.0[l].is_finite()
+                & vy.0[l].is_finite()
+                & om.is_finite();
             *r = finite & (e.0[l] < c.0[l]) & g2.0[l].is_normal();
         }
         // irregular lanes compute on a harmless state (their results are discarded)
         let one = F64x4::splat(1.0);
-        let (w, g2) = (F64x4::select(regular, w, one), F64x4::select(regular, g2, one));
+        let (w, g2) = (
+            F64x4::select(regular, w, one),
+            F64x4::select(regular, g2, one),
+        );
         let (f, j) = film_arc_lanes(self.k, w, x, y, ga, gb, g2.sqrt(), omv, atan2_upper);
         // as check_finite: v * 0 is 0 for a finite v
         let zero = F64x4::splat(0.0);
-        let z = [f[0], f[1], j[0][0], j[0][1], j[0][2], j[0][3], j[1][0], j[1][1], j[1][2], j[1][3]].iter().fold(zero, |z, &v| z + v * zero);
+        let z = [
+            f[0], f[1], j[0][0], j[0][1], j[0][2], j[0][3], j[1][0], j[1][1], j[1][2], j[1][3],
+        ]
+        .iter()
+        .fold(zero, |z, &v| z + v * zero);
         let mut mask = 0;
         for l in 0..n {
-            out[l] = ForceJacobian { force: [f[0].0[l], f[1].0[l]], jac: [[j[0][0].0[l], j[0][1].0[l], j[0][2].0[l], j[0][3].0[l]], [j[1][0].0[l], j[1][1].0[l], j[1][2].0[l], j[1][3].0[l]]] };
+            out[l] = ForceJacobian {
+                force: [f[0].0[l], f[1].0[l]],
+                jac: [
+                    [j[0][0].0[l], j[0][1].0[l], j[0][2].0[l], j[0][3].0[l]],
+                    [j[1][0].0[l], j[1][1].0[l], j[1][2].0[l], j[1][3].0[l]],
+                ],
+            };
             mask |= (!(regular[l] & (z.0[l] == 0.0)) as u32) << l;
         }
         mask
@@ -258,8 +333,20 @@ impl ShortBatch {
 #[allow(clippy::excessive_precision)] // Cephes' published digits
 pub fn atan2_upper<V: Lane>(y: V, x: V) -> V {
     use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
-    const P: [f64; 5] = [-8.750608600031904122785e-1, -1.615753718733365076637e1, -7.500855792314704667340e1, -1.228866684490136173410e2, -6.485021904942025371773e1];
-    const Q: [f64; 5] = [2.485846490142306297962e1, 1.650270098316988542046e2, 4.328810604912902668951e2, 4.853903996359136964868e2, 1.945506571482613964425e2];
+    const P: [f64; 5] = [
+        -8.750608600031904122785e-1,
+        -1.615753718733365076637e1,
+        -7.500855792314704667340e1,
+        -1.228866684490136173410e2,
+        -6.485021904942025371773e1,
+    ];
+    const Q: [f64; 5] = [
+        2.485846490142306297962e1,
+        1.650270098316988542046e2,
+        4.328810604912902668951e2,
+        4.853903996359136964868e2,
+        1.945506571482613964425e2,
+    ];
     // pi/4 - fl(pi/4), the bits the reduction's constant misses
     const MOREBITS: f64 = 0.5 * 6.123233995736765886130e-17;
     let n = V::splat;
@@ -305,13 +392,26 @@ fn degenerate(k: f64, w: f64, x: f64, y: f64, om: f64) -> ForceJacobian {
     let q = std::f64::consts::PI * iw32;
     let r = 3.0 * q * iw;
     // m_ij = (1/2) * int_0^{2pi} u_i u_j / h^3
-    let m = [[0.5 * (q + r * x * x), 0.5 * r * x * y], [0.5 * r * x * y, 0.5 * (q + r * y * y)]];
+    let m = [
+        [0.5 * (q + r * x * x), 0.5 * r * x * y],
+        [0.5 * r * x * y, 0.5 * (q + r * y * y)],
+    ];
     // dF_i/dv_j = -2 k m_ij ; dF_i/dx = k om m_i2 ; dF_i/dy = -k om m_i1
     ForceJacobian {
         force: [0.0, 0.0],
         jac: [
-            [k * om * m[0][1], -k * om * m[0][0], -2.0 * k * m[0][0], -2.0 * k * m[0][1]],
-            [k * om * m[1][1], -k * om * m[1][0], -2.0 * k * m[1][0], -2.0 * k * m[1][1]],
+            [
+                k * om * m[0][1],
+                -k * om * m[0][0],
+                -2.0 * k * m[0][0],
+                -2.0 * k * m[0][1],
+            ],
+            [
+                k * om * m[1][1],
+                -k * om * m[1][0],
+                -2.0 * k * m[1][0],
+                -2.0 * k * m[1][1],
+            ],
         ],
     }
 }
@@ -325,7 +425,14 @@ pub(crate) mod tests {
     use std::f64::consts::PI;
 
     pub(crate) fn table1() -> ShortBearingSpec {
-        ShortBearingSpec { node: 0, support: None, radius: 11.5e-3, length: 14e-3, clearance: 0.42e-3, viscosity: 0.2 }
+        ShortBearingSpec {
+            node: 0,
+            support: None,
+            radius: 11.5e-3,
+            length: 14e-3,
+            clearance: 0.42e-3,
+            viscosity: 0.2,
+        }
     }
 
     fn st(x: f64, y: f64, vx: f64, vy: f64) -> JournalState {
@@ -334,7 +441,12 @@ pub(crate) mod tests {
 
     /// Adaptive Gauss-Kronrod (15-point) quadrature of a vector-valued function (test reference).
     #[allow(clippy::excessive_precision)]
-    pub(crate) fn adaptive<const N: usize>(f: &dyn Fn(f64) -> [f64; N], a: f64, b: f64, tol: f64) -> [f64; N] {
+    pub(crate) fn adaptive<const N: usize>(
+        f: &dyn Fn(f64) -> [f64; N],
+        a: f64,
+        b: f64,
+        tol: f64,
+    ) -> [f64; N] {
         const XK: [f64; 8] = [
             0.991455371120812639206854697526329,
             0.949107912342758524526189684047851,
@@ -360,7 +472,11 @@ pub(crate) mod tests {
             let hl = 0.5 * (b - a);
             let mut k = [0.0; N];
             for i in 0..8 {
-                let pts: &[f64] = if i == 7 { &[m] } else { &[m - hl * XK[i], m + hl * XK[i]] };
+                let pts: &[f64] = if i == 7 {
+                    &[m]
+                } else {
+                    &[m - hl * XK[i], m + hl * XK[i]]
+                };
                 for &t in pts {
                     let v = f(t);
                     for n in 0..N {
@@ -372,11 +488,21 @@ pub(crate) mod tests {
         }
         // Error estimate: one Kronrod panel against its two halves (robust across the kinks of
         // max(p, 0), where the Gauss/Kronrod pair can agree by accident).
-        fn rec<const N: usize>(f: &dyn Fn(f64) -> [f64; N], a: f64, b: f64, whole: [f64; N], tol: f64, depth: u32, out: &mut [f64; N]) {
+        fn rec<const N: usize>(
+            f: &dyn Fn(f64) -> [f64; N],
+            a: f64,
+            b: f64,
+            whole: [f64; N],
+            tol: f64,
+            depth: u32,
+            out: &mut [f64; N],
+        ) {
             let m = 0.5 * (a + b);
             let l = k15(f, a, m);
             let r = k15(f, m, b);
-            let err: f64 = (0..N).map(|n| (l[n] + r[n] - whole[n]).abs()).fold(0.0, f64::max);
+            let err: f64 = (0..N)
+                .map(|n| (l[n] + r[n] - whole[n]).abs())
+                .fold(0.0, f64::max);
             if (err <= tol && depth >= 3) || depth > 40 {
                 for n in 0..N {
                     out[n] += l[n] + r[n];
@@ -408,7 +534,8 @@ pub(crate) mod tests {
             let mut pz = 0.0;
             for i in 0..3 {
                 let z = 0.5 * l * zg[i];
-                let p = 3.0 * mu / (h * h * h) * (z * z - l * l / 4.0) * (om * dh_dt_ang + 2.0 * dh_dt);
+                let p =
+                    3.0 * mu / (h * h * h) * (z * z - l * l / 4.0) * (om * dh_dt_ang + 2.0 * dh_dt);
                 pz += wg[i] * 0.5 * l * p.max(0.0);
             }
             [-r * pz * ct, -r * pz * sn]
@@ -422,7 +549,10 @@ pub(crate) mod tests {
         let n = 720;
         let mut brk = vec![0.0];
         for k in 0..n {
-            let (mut a, mut b) = (2.0 * PI * k as f64 / n as f64, 2.0 * PI * (k + 1) as f64 / n as f64);
+            let (mut a, mut b) = (
+                2.0 * PI * k as f64 / n as f64,
+                2.0 * PI * (k + 1) as f64 / n as f64,
+            );
             if p0(a) * p0(b) < 0.0 {
                 for _ in 0..200 {
                     let m = 0.5 * (a + b);
@@ -439,8 +569,14 @@ pub(crate) mod tests {
             }
         }
         brk.push(2.0 * PI);
-        let parts: Vec<[f64; 2]> = brk.windows(2).map(|w| adaptive(&f, w[0], w[1], f64::INFINITY)).collect();
-        let scale = parts.iter().map(|p| p[0].abs() + p[1].abs()).fold(0.0, f64::max);
+        let parts: Vec<[f64; 2]> = brk
+            .windows(2)
+            .map(|w| adaptive(&f, w[0], w[1], f64::INFINITY))
+            .collect();
+        let scale = parts
+            .iter()
+            .map(|p| p[0].abs() + p[1].abs())
+            .fold(0.0, f64::max);
         let mut out = [0.0; 2];
         for w in brk.windows(2) {
             let r = adaptive(&f, w[0], w[1], 1e-13 * scale);
@@ -478,8 +614,15 @@ pub(crate) mod tests {
                 let w = f[0].hypot(f[1]);
                 let n_rps = om / (2.0 * PI);
                 let somm = mu * n_rps * l * 2.0 * r / w * (r / c).powi(2);
-                let somm_ex = q * q / (PI * eps * (16.0 * eps * eps + PI * PI * q).sqrt()) / (l / (2.0 * r)).powi(2);
-                for err in [rel(fr, fr_ex), rel(ft, ft_ex), rel(att, att_ex), rel(somm, somm_ex)] {
+                let somm_ex = q * q
+                    / (PI * eps * (16.0 * eps * eps + PI * PI * q).sqrt())
+                    / (l / (2.0 * r)).powi(2);
+                for err in [
+                    rel(fr, fr_ex),
+                    rel(ft, ft_ex),
+                    rel(att, att_ex),
+                    rel(somm, somm_ex),
+                ] {
                     worst = worst.max(err);
                 }
                 assert!(rel(fr, fr_ex) < 1e-9, "eps {eps} fr {fr} vs {fr_ex}");
@@ -501,7 +644,9 @@ pub(crate) mod tests {
         assert!(f[0] < 0.0 && f[1] > 0.0, "{f:?}");
         // Reversed spin mirrors the tangential force.
         let g = b.force(&st(0.5 * c, 0.0, 0.0, 0.0), -100.0).unwrap();
-        assert!((g[0] - f[0]).abs() < 1e-12 * f[0].abs() && (g[1] + f[1]).abs() < 1e-12 * f[1].abs());
+        assert!(
+            (g[0] - f[0]).abs() < 1e-12 * f[0].abs() && (g[1] + f[1]).abs() < 1e-12 * f[1].abs()
+        );
     }
 
     #[test]
@@ -514,7 +659,10 @@ pub(crate) mod tests {
             let (ux, uy) = (f64::cos(dir), f64::sin(dir));
             let f = b.force(&st(0.0, 0.0, v * ux, v * uy), 0.0).unwrap();
             let ex = -PI * mu * r * l.powi(3) * v / (2.0 * c * c * c);
-            assert!((f[0] - ex * ux).hypot(f[1] - ex * uy) < 1e-12 * ex.abs(), "{f:?} {ex}");
+            assert!(
+                (f[0] - ex * ux).hypot(f[1] - ex * uy) < 1e-12 * ex.abs(),
+                "{f:?} {ex}"
+            );
         }
         // Eccentric journal (e along the direction of motion) moving radially outward, Omega = 0:
         // F_r = -mu R L^3 v / c^3 * I2,  I2 = int_{-pi/2}^{pi/2} cos^2 T / (1 - eps cos T)^3 dT
@@ -528,7 +676,9 @@ pub(crate) mod tests {
             let k2 = k1 + eps * dk1;
             // d2K1/deps2 from differentiating dk1 = 2 be^-2 + 2 eps acos(-eps) be^-3
             let ac = (-eps).acos();
-            let d2k1 = 4.0 * eps / be.powi(4) + 2.0 * ac / be.powi(3) + 2.0 * eps / be.powi(4)
+            let d2k1 = 4.0 * eps / be.powi(4)
+                + 2.0 * ac / be.powi(3)
+                + 2.0 * eps / be.powi(4)
                 + 6.0 * eps * eps * ac / be.powi(5);
             let dk2 = dk1 + dk1 + eps * d2k1;
             let k3 = k2 + 0.5 * eps * dk2;
@@ -536,7 +686,10 @@ pub(crate) mod tests {
             let v = 1e-3;
             let f = b.force(&st(eps * c, 0.0, v, 0.0), 0.0).unwrap();
             let ex = -mu * r * l.powi(3) * v / c.powi(3) * i2;
-            assert!(rel(f[0], ex) < 1e-9 && f[1].abs() < 1e-12 * ex.abs(), "eps {eps}: {f:?} vs {ex}");
+            assert!(
+                rel(f[0], ex) < 1e-9 && f[1].abs() < 1e-12 * ex.abs(),
+                "eps {eps}: {f:?} vs {ex}"
+            );
         }
     }
 
@@ -562,16 +715,34 @@ pub(crate) mod tests {
         let mut spec = table1();
         let b = ShortBearing::new(&spec).unwrap();
         let c = spec.clearance;
-        for s in [st(f64::NAN, 0.0, 0.0, 0.0), st(0.0, f64::INFINITY, 0.0, 0.0), st(0.0, 0.0, f64::NAN, 0.0), st(0.0, 0.0, 0.0, -f64::INFINITY)] {
+        for s in [
+            st(f64::NAN, 0.0, 0.0, 0.0),
+            st(0.0, f64::INFINITY, 0.0, 0.0),
+            st(0.0, 0.0, f64::NAN, 0.0),
+            st(0.0, 0.0, 0.0, -f64::INFINITY),
+        ] {
             assert!(matches!(b.force(&s, 10.0), Err(Error::InvalidState { .. })));
         }
-        assert!(matches!(b.force(&st(0.0, 0.0, 0.0, 0.0), f64::NAN), Err(Error::InvalidState { .. })));
+        assert!(matches!(
+            b.force(&st(0.0, 0.0, 0.0, 0.0), f64::NAN),
+            Err(Error::InvalidState { .. })
+        ));
         match b.force(&st(0.8 * c, 0.6 * c, 0.0, 0.0), 10.0) {
-            Err(Error::Contact { eccentricity_ratio, .. }) => assert!((eccentricity_ratio - 1.0).abs() < 1e-12),
+            Err(Error::Contact {
+                eccentricity_ratio, ..
+            }) => assert!((eccentricity_ratio - 1.0).abs() < 1e-12),
             other => panic!("{other:?}"),
         }
-        assert!(matches!(b.force(&st(2.0 * c, 0.0, 0.0, 0.0), 10.0), Err(Error::Contact { .. })));
-        for (field, val) in [("radius", 0.0), ("length", -1.0), ("clearance", f64::NAN), ("viscosity", 0.0)] {
+        assert!(matches!(
+            b.force(&st(2.0 * c, 0.0, 0.0, 0.0), 10.0),
+            Err(Error::Contact { .. })
+        ));
+        for (field, val) in [
+            ("radius", 0.0),
+            ("length", -1.0),
+            ("clearance", f64::NAN),
+            ("viscosity", 0.0),
+        ] {
             spec = table1();
             match field {
                 "radius" => spec.radius = val,
@@ -585,8 +756,14 @@ pub(crate) mod tests {
             }
         }
         // Very close to the wall: finite.
-        let fj = b.force_jacobian(&st((1.0 - 1e-12) * c, 0.0, 0.1, 0.0), 100.0).unwrap();
-        assert!(fj.force.iter().chain(fj.jac.iter().flatten()).all(|v| v.is_finite()));
+        let fj = b
+            .force_jacobian(&st((1.0 - 1e-12) * c, 0.0, 0.1, 0.0), 100.0)
+            .unwrap();
+        assert!(fj
+            .force
+            .iter()
+            .chain(fj.jac.iter().flatten())
+            .all(|v| v.is_finite()));
     }
 
     #[test]
@@ -624,7 +801,10 @@ pub(crate) mod tests {
         }
         let mut worst: f64 = 0.0;
         for blk in [0usize, 2] {
-            let scale = (0..2).flat_map(|i| (blk..blk + 2).map(move |j| (i, j))).map(|(i, j)| fj.jac[i][j].abs()).fold(0.0, f64::max);
+            let scale = (0..2)
+                .flat_map(|i| (blk..blk + 2).map(move |j| (i, j)))
+                .map(|(i, j)| fj.jac[i][j].abs())
+                .fold(0.0, f64::max);
             for i in 0..2 {
                 for j in blk..blk + 2 {
                     worst = worst.max((num[i][j] - fj.jac[i][j]).abs() / scale);
@@ -636,23 +816,46 @@ pub(crate) mod tests {
 
     fn arb_state() -> impl Strategy<Value = (f64, f64, f64, f64, f64)> {
         // (eps, angle, vx / (c |Om|), vy / (c |Om|), Omega)
-        (0.0..0.95f64, -PI..PI, -2.0..2.0f64, -2.0..2.0f64, prop_oneof![Just(0.0), -800.0..800.0f64])
+        (
+            0.0..0.95f64,
+            -PI..PI,
+            -2.0..2.0f64,
+            -2.0..2.0f64,
+            prop_oneof![Just(0.0), -800.0..800.0f64],
+        )
     }
 
-    fn make_state(c: f64, (eps, th, vx, vy, om): (f64, f64, f64, f64, f64)) -> (JournalState, f64, f64) {
+    fn make_state(
+        c: f64,
+        (eps, th, vx, vy, om): (f64, f64, f64, f64, f64),
+    ) -> (JournalState, f64, f64) {
         let vs = c * om.abs().max(100.0);
-        (st(eps * c * th.cos(), eps * c * th.sin(), vx * vs, vy * vs), om, vs)
+        (
+            st(eps * c * th.cos(), eps * c * th.sin(), vx * vs, vy * vs),
+            om,
+            vs,
+        )
     }
 
     /// Deterministic pseudo-random states (for the accuracy reports).
     pub(crate) fn lcg_states(n: usize, seed: u64) -> Vec<(f64, f64, f64, f64, f64)> {
         let mut z = seed;
         let mut u = move || {
-            z = z.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            z = z
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (z >> 11) as f64 / (1u64 << 53) as f64
         };
         (0..n)
-            .map(|_| (0.95 * u(), PI * (2.0 * u() - 1.0), 4.0 * u() - 2.0, 4.0 * u() - 2.0, 1600.0 * u() - 800.0))
+            .map(|_| {
+                (
+                    0.95 * u(),
+                    PI * (2.0 * u() - 1.0),
+                    4.0 * u() - 2.0,
+                    4.0 * u() - 2.0,
+                    1600.0 * u() - 800.0,
+                )
+            })
             .collect()
     }
 
@@ -662,11 +865,17 @@ pub(crate) mod tests {
         let mut worst = 0.0f64;
         let mut z = 11u64;
         for i in 0..200_000 {
-            z = z.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            z = z
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             let u = (z >> 11) as f64 / (1u64 << 53) as f64;
             let ang = PI * u;
             let r = 10f64.powi((i % 40) - 20);
-            let (y, x) = if i % 97 == 0 { (r, [r, -r, 0.0, -0.0, 0.66 * r, -0.66 * r][(i % 6) as usize]) } else { (r * ang.sin().max(1e-300), r * ang.cos()) };
+            let (y, x) = if i % 97 == 0 {
+                (r, [r, -r, 0.0, -0.0, 0.66 * r, -0.66 * r][(i % 6) as usize])
+            } else {
+                (r * ang.sin().max(1e-300), r * ang.cos())
+            };
             let (got, want) = (atan2_upper(y, x), y.atan2(x));
             worst = worst.max((got - want).abs() / want);
         }
@@ -678,7 +887,13 @@ pub(crate) mod tests {
         let fs = b.force[0].hypot(b.force[1]);
         let js = b.jac.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
         let ef = (a.force[0] - b.force[0]).hypot(a.force[1] - b.force[1]) / fs;
-        let ej = a.jac.iter().flatten().zip(b.jac.iter().flatten()).fold(0.0f64, |m, (x, y)| m.max((x - y).abs())) / js;
+        let ej = a
+            .jac
+            .iter()
+            .flatten()
+            .zip(b.jac.iter().flatten())
+            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+            / js;
         ef.max(ej)
     }
 
@@ -686,20 +901,36 @@ pub(crate) mod tests {
     fn batch_equals_the_scalar_law_to_rounding() {
         // four different bearings, the lanes filled from the same state list
         let specs: Vec<ShortBearingSpec> = (0..LANES)
-            .map(|i| ShortBearingSpec { node: i, clearance: [0.42e-3, 0.3e-3, 0.1e-3, 1e-3][i], viscosity: [0.2, 0.05, 0.01, 0.5][i], ..table1() })
+            .map(|i| ShortBearingSpec {
+                node: i,
+                clearance: [0.42e-3, 0.3e-3, 0.1e-3, 1e-3][i],
+                viscosity: [0.2, 0.05, 0.01, 0.5][i],
+                ..table1()
+            })
             .collect();
-        let bearings: Vec<ShortBearing> = specs.iter().map(|s| ShortBearing::new(s).unwrap()).collect();
+        let bearings: Vec<ShortBearing> = specs
+            .iter()
+            .map(|s| ShortBearing::new(s).unwrap())
+            .collect();
         let refs: Vec<&ShortBearing> = bearings.iter().collect();
         let mut states = lcg_states(20_000, 5);
         // high eccentricity, both sides of the arc
-        states.extend(lcg_states(4_000, 6).into_iter().map(|(_, th, vx, vy, om)| (0.99, th, vx, vy, om)));
+        states.extend(
+            lcg_states(4_000, 6)
+                .into_iter()
+                .map(|(_, th, vx, vy, om)| (0.99, th, vx, vy, om)),
+        );
         let mut worst = [0.0f64; 2];
         for n in 1..=LANES {
             let batch = ShortBatch::new(&refs[..n]).unwrap();
             assert_eq!(batch.len(), n);
             for chunk in states.chunks_exact(n) {
                 let om = chunk[0].4;
-                let st: Vec<JournalState> = chunk.iter().zip(&bearings).map(|(p, b)| make_state(b.spec.clearance, (p.0, p.1, p.2, p.3, om)).0).collect();
+                let st: Vec<JournalState> = chunk
+                    .iter()
+                    .zip(&bearings)
+                    .map(|(p, b)| make_state(b.spec.clearance, (p.0, p.1, p.2, p.3, om)).0)
+                    .collect();
                 let mut out = [ForceJacobian::default(); LANES];
                 let mask = batch.eval(&st, om, &mut out);
                 assert_eq!(mask, 0, "{st:?}");
@@ -726,10 +957,10 @@ pub(crate) mod tests {
         let c = b.spec.clearance;
         let good = st(0.3 * c, -0.2 * c, 0.01, 0.02);
         let cases = [
-            (st(c, 0.0, 0.0, 0.0), 300.0),              // contact
-            (st(f64::NAN, 0.0, 0.0, 0.0), 300.0),       // non-finite
-            (st(0.0, 0.0, 0.0, 0.0), 0.0),              // A = B = 0: degenerate
-            (st(0.5 * c, 0.0, 1e300, 0.0), 300.0),      // squares overflow
+            (st(c, 0.0, 0.0, 0.0), 300.0),         // contact
+            (st(f64::NAN, 0.0, 0.0, 0.0), 300.0),  // non-finite
+            (st(0.0, 0.0, 0.0, 0.0), 0.0),         // A = B = 0: degenerate
+            (st(0.5 * c, 0.0, 1e300, 0.0), 300.0), // squares overflow
         ];
         for (k, &(bad, om)) in cases.iter().enumerate() {
             let s = [good, bad, good, good];

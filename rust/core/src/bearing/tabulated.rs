@@ -69,7 +69,12 @@ pub struct Tables<const N: usize> {
 
 impl<const N: usize> Tables<N> {
     /// Tables with values `y[point][column]` at the strictly increasing speeds `x`.
-    pub fn new(x: Vec<f64>, y: Vec<[f64; N]>, interpolation: Interpolation, extrapolation: Extrapolation) -> Self {
+    pub fn new(
+        x: Vec<f64>,
+        y: Vec<[f64; N]>,
+        interpolation: Interpolation,
+        extrapolation: Extrapolation,
+    ) -> Self {
         let n = x.len();
         let mut d = vec![[0.0; N]; n];
         if n >= 2 {
@@ -90,7 +95,13 @@ impl<const N: usize> Tables<N> {
                 }
             }
         }
-        Tables { x, y, d, interpolation, extrapolation }
+        Tables {
+            x,
+            y,
+            d,
+            interpolation,
+            extrapolation,
+        }
     }
 
     /// The values at speed `w`.
@@ -117,8 +128,15 @@ impl<const N: usize> Tables<N> {
             Interpolation::Pchip => {
                 let (d0, d1) = (&self.d[k], &self.d[k + 1]);
                 let t = 1.0 - s;
-                let (h00, h10, h01, h11) = ((1.0 + 2.0 * s) * t * t, s * t * t, s * s * (3.0 - 2.0 * s), -s * s * t);
-                std::array::from_fn(|c| h00 * y0[c] + h10 * h * d0[c] + h01 * y1[c] + h11 * h * d1[c])
+                let (h00, h10, h01, h11) = (
+                    (1.0 + 2.0 * s) * t * t,
+                    s * t * t,
+                    s * s * (3.0 - 2.0 * s),
+                    -s * s * t,
+                );
+                std::array::from_fn(|c| {
+                    h00 * y0[c] + h10 * h * d0[c] + h01 * y1[c] + h11 * h * d1[c]
+                })
             }
         }
     }
@@ -136,10 +154,22 @@ impl TabulatedBearing {
     /// The law of a validated spec.
     pub fn new(spec: &TabulatedBearingSpec) -> Result<Self> {
         if spec.speeds.is_empty() {
-            return Err(Error::invalid("speeds", "[]", "give at least one speed (rad/s)"));
+            return Err(Error::invalid(
+                "speeds",
+                "[]",
+                "give at least one speed (rad/s)",
+            ));
         }
-        let tables = Tables::new(spec.speeds.clone(), spec.rows(), spec.interpolation, spec.extrapolation);
-        Ok(TabulatedBearing { node: spec.node, tables })
+        let tables = Tables::new(
+            spec.speeds.clone(),
+            spec.rows(),
+            spec.interpolation,
+            spec.extrapolation,
+        );
+        Ok(TabulatedBearing {
+            node: spec.node,
+            tables,
+        })
     }
 
     /// kxx kxy kyx kyy (N/m), cxx cxy cyx cyy (N s/m) at `speed` (rad/s).
@@ -165,7 +195,10 @@ impl Bearing for TabulatedBearing {
         let jac = self.jacobian(speed);
         let st = [s.x, s.y, s.vx, s.vy];
         let f = |r: &[f64; 4]| r.iter().zip(st.iter()).map(|(a, b)| a * b).sum::<f64>();
-        Ok(ForceJacobian { force: [f(&jac[0]), f(&jac[1])], jac })
+        Ok(ForceJacobian {
+            force: [f(&jac[0]), f(&jac[1])],
+            jac,
+        })
     }
     fn name(&self) -> String {
         format!("tabulated bearing at node {}", self.node)
@@ -181,7 +214,12 @@ mod tests {
     use crate::model::PerElement;
 
     fn table(x: &[f64], y: &[f64]) -> Tables<1> {
-        Tables::new(x.to_vec(), y.iter().map(|v| [*v]).collect(), Interpolation::Pchip, Extrapolation::Linear)
+        Tables::new(
+            x.to_vec(),
+            y.iter().map(|v| [*v]).collect(),
+            Interpolation::Pchip,
+            Extrapolation::Linear,
+        )
     }
 
     /// PCHIP reproduces a straight line and, through the Hermite form, its own points.
@@ -192,7 +230,11 @@ mod tests {
         let t = table(&x, &y);
         for w in [0.0, 37.0, 100.0, 180.0, 999.0, 1000.0, -50.0, 1300.0] {
             let want = 3e6 + 2e4 * w;
-            assert!((t.eval(w)[0] - want).abs() < 1e-9 * want.abs(), "{w}: {} vs {want}", t.eval(w)[0]);
+            assert!(
+                (t.eval(w)[0] - want).abs() < 1e-9 * want.abs(),
+                "{w}: {} vs {want}",
+                t.eval(w)[0]
+            );
         }
         let y = [1.0, 4.0, 2.0, 2.0, 7.0];
         let t = table(&x, &y);
@@ -224,8 +266,18 @@ mod tests {
     fn extrapolation_options() {
         let x = vec![0.0, 500.0, 1000.0];
         let y = vec![[1e7], [1.5e7], [2.5e7]];
-        let lin = Tables::new(x.clone(), y.clone(), Interpolation::Pchip, Extrapolation::Linear);
-        let clamp = Tables::new(x.clone(), y.clone(), Interpolation::Pchip, Extrapolation::Clamp);
+        let lin = Tables::new(
+            x.clone(),
+            y.clone(),
+            Interpolation::Pchip,
+            Extrapolation::Linear,
+        );
+        let clamp = Tables::new(
+            x.clone(),
+            y.clone(),
+            Interpolation::Pchip,
+            Extrapolation::Clamp,
+        );
         assert_eq!(clamp.eval(2000.0)[0], 2.5e7);
         assert_eq!(clamp.eval(-10.0)[0], 1e7);
         // end slope of the interpolant by differences inside the range
@@ -263,24 +315,47 @@ mod tests {
     #[test]
     fn force_and_jacobian_against_differences() {
         let b = TabulatedBearing::new(&spec()).unwrap();
-        let s = JournalState { x: 2e-5, y: -3e-5, vx: 1e-3, vy: 4e-4 };
+        let s = JournalState {
+            x: 2e-5,
+            y: -3e-5,
+            vx: 1e-3,
+            vy: 4e-4,
+        };
         for w in [0.0, 150.0, 450.0, 1100.0, 1500.0] {
             let fj = b.force_jacobian(&s, w).unwrap();
             let [kxx, kxy, kyx, kyy, cxx, cxy, cyx, cyy] = b.coefficients(w);
             let fx = -(kxx * s.x + kxy * s.y + cxx * s.vx + cxy * s.vy);
             let fy = -(kyx * s.x + kyy * s.y + cyx * s.vx + cyy * s.vy);
-            assert!((fj.force[0] - fx).abs() < 1e-12 * fx.abs() && (fj.force[1] - fy).abs() < 1e-12 * fy.abs());
+            assert!(
+                (fj.force[0] - fx).abs() < 1e-12 * fx.abs()
+                    && (fj.force[1] - fy).abs() < 1e-12 * fy.abs()
+            );
             let st = [s.x, s.y, s.vx, s.vy];
             for j in 0..4 {
                 let h = 1e-6 * st[j].abs();
                 let (mut p, mut m) = (st, st);
                 p[j] += h;
                 m[j] -= h;
-                let at = |v: [f64; 4]| b.force(&JournalState { x: v[0], y: v[1], vx: v[2], vy: v[3] }, w).unwrap();
+                let at = |v: [f64; 4]| {
+                    b.force(
+                        &JournalState {
+                            x: v[0],
+                            y: v[1],
+                            vx: v[2],
+                            vy: v[3],
+                        },
+                        w,
+                    )
+                    .unwrap()
+                };
                 let (fp, fm) = (at(p), at(m));
                 for i in 0..2 {
                     let fd = (fp[i] - fm[i]) / (2.0 * h);
-                    assert!((fd - fj.jac[i][j]).abs() <= 1e-6 * fj.jac[i][j].abs().max(1.0), "w {w} d{i}/d{j}: {fd} vs {}", fj.jac[i][j]);
+                    assert!(
+                        (fd - fj.jac[i][j]).abs() <= 1e-6 * fj.jac[i][j].abs().max(1.0),
+                        "w {w} d{i}/d{j}: {fd} vs {}",
+                        fj.jac[i][j]
+                    );
                 }
             }
             assert_eq!(b.linear_coefficients(w), Some(fj.jac));

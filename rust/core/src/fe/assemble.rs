@@ -48,7 +48,10 @@ impl NonlinearBearing {
 
     /// The relative state of the journal (journal minus support) from the DOF vectors.
     pub fn relative(&self, q: &[f64], v: &[f64]) -> crate::bearing::JournalState {
-        let (mut s, (x, y)) = (crate::bearing::JournalState::default(), (self.dof_x, self.dof_y));
+        let (mut s, (x, y)) = (
+            crate::bearing::JournalState::default(),
+            (self.dof_x, self.dof_y),
+        );
         s.x = q[x];
         s.y = q[y];
         s.vx = v[x];
@@ -121,11 +124,22 @@ impl Assembled {
     /// Global DOF index by direction name ("x", "y", "rx", "ry"), checked.
     pub fn dof_by_name(&self, node: usize, dir: &str) -> Result<usize> {
         if node >= self.node_dof.len() {
-            return Err(Error::invalid("node", node, format!("the rotor has nodes 0..{}", self.node_dof.len().saturating_sub(1))));
+            return Err(Error::invalid(
+                "node",
+                node,
+                format!(
+                    "the rotor has nodes 0..{}",
+                    self.node_dof.len().saturating_sub(1)
+                ),
+            ));
         }
         match DIRECTIONS.iter().position(|d| *d == dir) {
             Some(k) => Ok(self.node_dof[node] + k),
-            None => Err(Error::invalid("direction", format!("{dir:?}"), "must be one of \"x\", \"y\", \"rx\", \"ry\"")),
+            None => Err(Error::invalid(
+                "direction",
+                format!("{dir:?}"),
+                "must be one of \"x\", \"y\", \"rx\", \"ry\"",
+            )),
         }
     }
 
@@ -144,7 +158,13 @@ impl Assembled {
     /// couplings, point masses and supports (x masses; bearing mass coefficients, which are
     /// fluid inertia, not counted).
     pub fn total_mass(&self) -> f64 {
-        let shafts: f64 = self.spec.shafts.iter().flat_map(|s| s.spans()).map(|e| beam::span_mass(&e)).sum();
+        let shafts: f64 = self
+            .spec
+            .shafts
+            .iter()
+            .flat_map(|s| s.spans())
+            .map(|e| beam::span_mass(&e))
+            .sum();
         let disks: f64 = self.spec.disks.iter().map(|d| d.mass).sum();
         let couplings: f64 = self.spec.couplings.iter().map(|c| c.mass).sum();
         let points: f64 = self.spec.point_masses.iter().map(|p| p.mass).sum();
@@ -158,8 +178,20 @@ impl Assembled {
         let (mut k, mut c) = (self.k.clone(), self.c.clone());
         for b in &self.bearings {
             if let Some(j) = b.law.linear_coefficients(speed) {
-                add_link(&mut k, b.dof_x, b.dof_y, b.support, [[-j[0][0], -j[0][1]], [-j[1][0], -j[1][1]]]);
-                add_link(&mut c, b.dof_x, b.dof_y, b.support, [[-j[0][2], -j[0][3]], [-j[1][2], -j[1][3]]]);
+                add_link(
+                    &mut k,
+                    b.dof_x,
+                    b.dof_y,
+                    b.support,
+                    [[-j[0][0], -j[0][1]], [-j[1][0], -j[1][1]]],
+                );
+                add_link(
+                    &mut c,
+                    b.dof_x,
+                    b.dof_y,
+                    b.support,
+                    [[-j[0][2], -j[0][3]], [-j[1][2], -j[1][3]]],
+                );
             }
         }
         (k, c)
@@ -167,13 +199,24 @@ impl Assembled {
 
     /// DOFs (x, y) of every support.
     pub fn support_dofs(&self) -> Vec<(usize, usize)> {
-        self.spec.topology().support_dof.iter().map(|&b| (b, b + 1)).collect()
+        self.spec
+            .topology()
+            .support_dof
+            .iter()
+            .map(|&b| (b, b + 1))
+            .collect()
     }
 }
 
 /// Add a 2 x 2 coefficient matrix `a` (force on the journal `-a q`) linking the journal DOFs
 /// to ground, or to a support: then on the relative motion, `[a -a; -a a]`.
-pub fn add_link<A: std::ops::IndexMut<(usize, usize), Output = f64>>(dst: &mut A, dx: usize, dy: usize, support: Option<(usize, usize)>, a: [[f64; 2]; 2]) {
+pub fn add_link<A: std::ops::IndexMut<(usize, usize), Output = f64>>(
+    dst: &mut A,
+    dx: usize,
+    dy: usize,
+    support: Option<(usize, usize)>,
+    a: [[f64; 2]; 2],
+) {
     let mut d = vec![(dx, 1.0), (dy, 1.0)];
     if let Some((sx, sy)) = support {
         d.extend([(sx, -1.0), (sy, -1.0)]);
@@ -197,7 +240,12 @@ pub fn node_dofs(spec: &RotorSpec) -> (Vec<usize>, usize) {
     (t.node_dof, t.n_dof)
 }
 
-fn add_element<const N: usize>(dst: &mut SparseMatrix, src: &nalgebra::SMatrix<f64, N, N>, dofs: &[usize; N], scale: f64) {
+fn add_element<const N: usize>(
+    dst: &mut SparseMatrix,
+    src: &nalgebra::SMatrix<f64, N, N>,
+    dofs: &[usize; N],
+    scale: f64,
+) {
     for i in 0..N {
         for j in 0..N {
             dst[(dofs[i], dofs[j])] += scale * src[(i, j)];
@@ -227,7 +275,11 @@ fn element_dofs(node_dof: &[usize], left: usize) -> [usize; 8] {
 pub fn assemble(spec: &RotorSpec) -> Result<Assembled> {
     spec.validate()?;
     let top = spec.topology();
-    let (node_dof, n, first) = (top.node_dof.clone(), top.n_dof, top.shaft_first_nodes.clone());
+    let (node_dof, n, first) = (
+        top.node_dof.clone(),
+        top.n_dof,
+        top.shaft_first_nodes.clone(),
+    );
     let support_dof: Vec<(usize, usize)> = top.support_dof.iter().map(|&b| (b, b + 1)).collect();
 
     let mut m = SparseMatrix::zeros(n, n);
@@ -278,7 +330,9 @@ pub fn assemble(spec: &RotorSpec) -> Result<Assembled> {
     for (ci, cp) in spec.couplings.iter().enumerate() {
         let node_b = first[ci + 1];
         // validated: every shaft has at least one element
-        let Some(span) = spec.shafts[ci + 1].spans().into_iter().next() else { continue };
+        let Some(span) = spec.shafts[ci + 1].spans().into_iter().next() else {
+            continue;
+        };
         let e = beam::span_matrices(&span);
         let dofs = element_dofs(&node_dof, node_b);
         let cols = |src: &beam::Matrix8, scale: f64| {
@@ -311,7 +365,12 @@ pub fn assemble(spec: &RotorSpec) -> Result<Assembled> {
         }
         for (i, w) in gravity.iter_mut().enumerate() {
             // Sum over the y DOFs (shaft nodes and support masses) of row i.
-            let s: f64 = m.row(i).iter().filter(|&&(j, _)| is_y[j]).map(|&(_, v)| v).sum();
+            let s: f64 = m
+                .row(i)
+                .iter()
+                .filter(|&&(j, _)| is_y[j])
+                .map(|&(_, v)| v)
+                .sum();
             *w = -spec.gravity * s;
         }
     }
@@ -332,7 +391,13 @@ pub fn assemble(spec: &RotorSpec) -> Result<Assembled> {
         let [mxx, mxy, myx, myy] = b.masses();
         add_link(&mut m, dx, dy, support, [[mxx, mxy], [myx, myy]]);
         if let Some(law) = bearing::build(b)? {
-            bearings.push(NonlinearBearing { node: b.node(), dof_x: dx, dof_y: dy, support, law });
+            bearings.push(NonlinearBearing {
+                node: b.node(),
+                dof_x: dx,
+                dof_y: dy,
+                support,
+                law,
+            });
         }
     }
     check_mass_matrix(spec, &m)?;
@@ -341,16 +406,39 @@ pub fn assemble(spec: &RotorSpec) -> Result<Assembled> {
         .disks
         .iter()
         .filter(|d| d.unbalance != 0.0)
-        .map(|d| Unbalance { dof_x: node_dof[d.node], dof_y: node_dof[d.node] + 1, me: d.unbalance, phase: d.unbalance_phase })
+        .map(|d| Unbalance {
+            dof_x: node_dof[d.node],
+            dof_y: node_dof[d.node] + 1,
+            me: d.unbalance,
+            phase: d.unbalance_phase,
+        })
         .collect();
 
-    Ok(Assembled { spec: spec.clone(), n_dof: n, node_dof, m, g, k, c, gravity, unbalances, bearings, couplings })
+    Ok(Assembled {
+        spec: spec.clone(),
+        n_dof: n,
+        node_dof,
+        m,
+        g,
+        k,
+        c,
+        gravity,
+        unbalances,
+        bearings,
+        couplings,
+    })
 }
 
 /// With bearing mass coefficients the mass matrix could lose its definiteness (a large negative
 /// added mass): refused, naming the bearings that carry mass coefficients.
 fn check_mass_matrix(spec: &RotorSpec, m: &SparseMatrix) -> Result<()> {
-    let with_mass: Vec<usize> = spec.bearings.iter().enumerate().filter(|(_, b)| b.masses().iter().any(|v| *v != 0.0)).map(|(i, _)| i).collect();
+    let with_mass: Vec<usize> = spec
+        .bearings
+        .iter()
+        .enumerate()
+        .filter(|(_, b)| b.masses().iter().any(|v| *v != 0.0))
+        .map(|(i, _)| i)
+        .collect();
     if with_mass.is_empty() {
         return Ok(());
     }
@@ -370,15 +458,27 @@ fn check_mass_matrix(spec: &RotorSpec, m: &SparseMatrix) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::{Disk, Element, LinearBearing, Material, MisalignmentModel, PerElement, Shaft, ShortBearingSpec};
+    use crate::model::{
+        Disk, Element, LinearBearing, Material, MisalignmentModel, PerElement, Shaft,
+        ShortBearingSpec,
+    };
     use nalgebra::{DMatrix, DVector, SymmetricEigen};
 
     fn steel() -> Material {
-        Material { density: 7800.0, youngs_modulus: 206.7e9, poisson_ratio: 0.3 }
+        Material {
+            density: 7800.0,
+            youngs_modulus: 206.7e9,
+            poisson_ratio: 0.3,
+        }
     }
 
     fn shaft(n: usize, length: f64, d_o: f64, d_i: f64) -> Shaft {
-        let e = Element { length: length / n as f64, outer_diameter: d_o, inner_diameter: d_i, material: steel() };
+        let e = Element {
+            length: length / n as f64,
+            outer_diameter: d_o,
+            inner_diameter: d_i,
+            material: steel(),
+        };
         Shaft::from_elements(&vec![e; n])
     }
 
@@ -397,7 +497,12 @@ mod tests {
     }
 
     fn lin(node: usize, k: f64) -> BearingSpec {
-        BearingSpec::Linear(LinearBearing { node, kxx: k, kyy: k, ..Default::default() })
+        BearingSpec::Linear(LinearBearing {
+            node,
+            kxx: k,
+            kyy: k,
+            ..Default::default()
+        })
     }
 
     fn na(a: &SparseMatrix) -> DMatrix<f64> {
@@ -420,17 +525,52 @@ mod tests {
         }
         let s1 = shaft(5, 0.4, 0.06, 0.02);
         let mut spec = rotor(vec![s0, s1]);
-        spec.couplings[0] = RigidCoupling { mass: 3.0, polar_inertia: 0.02, diametral_inertia: 0.012, ..Default::default() };
+        spec.couplings[0] = RigidCoupling {
+            mass: 3.0,
+            polar_inertia: 0.02,
+            diametral_inertia: 0.012,
+            ..Default::default()
+        };
         spec.disks = vec![
-            Disk { node: 3, mass: 12.0, polar_inertia: 0.3, diametral_inertia: 0.16, unbalance: 1e-4, unbalance_phase: 0.3 },
-            Disk { node: 10, mass: 5.0, polar_inertia: 0.1, diametral_inertia: 0.05, unbalance: 0.0, unbalance_phase: 0.0 },
+            Disk {
+                node: 3,
+                mass: 12.0,
+                polar_inertia: 0.3,
+                diametral_inertia: 0.16,
+                unbalance: 1e-4,
+                unbalance_phase: 0.3,
+            },
+            Disk {
+                node: 10,
+                mass: 5.0,
+                polar_inertia: 0.1,
+                diametral_inertia: 0.05,
+                unbalance: 0.0,
+                unbalance_phase: 0.0,
+            },
         ];
         spec.bearings = vec![
             lin(0, 1e7),
             BearingSpec::Linear(LinearBearing {
-                node: 5, kxx: 2e7, kxy: 3e6, kyx: -1e6, kyy: 4e7, cxx: 1e3, cxy: 50.0, cyx: 50.0, cyy: 2e3, ..Default::default()
+                node: 5,
+                kxx: 2e7,
+                kxy: 3e6,
+                kyx: -1e6,
+                kyy: 4e7,
+                cxx: 1e3,
+                cxy: 50.0,
+                cyx: 50.0,
+                cyy: 2e3,
+                ..Default::default()
             }),
-            BearingSpec::Short(ShortBearingSpec { node: 12, support: None, radius: 0.03, length: 0.02, clearance: 1e-4, viscosity: 0.01 }),
+            BearingSpec::Short(ShortBearingSpec {
+                node: 12,
+                support: None,
+                radius: 0.03,
+                length: 0.02,
+                clearance: 1e-4,
+                viscosity: 0.01,
+            }),
         ];
         spec.damping_beta = 2.5e-4;
         spec.gravity = 9.81;
@@ -476,10 +616,16 @@ mod tests {
         assert!(max_abs(&(&c - c.transpose())) <= 1e-14 * max_abs(&c));
         assert!(max_abs(&(&g + g.transpose())) <= 1e-14 * max_abs(&g));
         assert!(max_abs(&g) > 0.0);
-        assert!(m.clone().cholesky().is_some(), "M must be positive definite");
+        assert!(
+            m.clone().cholesky().is_some(),
+            "M must be positive definite"
+        );
         // Supported by bearings on both shafts: the symmetric part of K is positive definite.
         let ksym = (&k + k.transpose()) * 0.5;
-        assert!(ksym.cholesky().is_some(), "constrained K must be positive definite");
+        assert!(
+            ksym.cholesky().is_some(),
+            "constrained K must be positive definite"
+        );
     }
 
     #[test]
@@ -495,15 +641,24 @@ mod tests {
         assert!(a.dof_by_name(13, "x").is_err());
         // The short bearing is a nonlinear one, on node 12; it adds nothing to K.
         assert_eq!(a.bearings.len(), 1);
-        assert_eq!((a.bearings[0].node, a.bearings[0].dof_x, a.bearings[0].dof_y), (12, a.dof(12, 0), a.dof(12, 1)));
+        assert_eq!(
+            (a.bearings[0].node, a.bearings[0].dof_x, a.bearings[0].dof_y),
+            (12, a.dof(12, 0), a.dof(12, 1))
+        );
         let mut free = spec.clone();
         free.bearings.clear();
         let f = assemble(&free).unwrap();
         let (dx, dy) = (a.dof(5, 0), a.dof(5, 1));
         let dk = |i: usize, j: usize| a.k[(i, j)] - f.k[(i, j)];
         let dc = |i: usize, j: usize| a.c[(i, j)] - f.c[(i, j)];
-        assert_eq!([dk(dx, dx), dk(dx, dy), dk(dy, dx), dk(dy, dy)], [2e7, 3e6, -1e6, 4e7]);
-        assert_eq!([dc(dx, dx), dc(dx, dy), dc(dy, dx), dc(dy, dy)], [1e3, 50.0, 50.0, 2e3]);
+        assert_eq!(
+            [dk(dx, dx), dk(dx, dy), dk(dy, dx), dk(dy, dy)],
+            [2e7, 3e6, -1e6, 4e7]
+        );
+        assert_eq!(
+            [dc(dx, dx), dc(dx, dy), dc(dy, dx), dc(dy, dy)],
+            [1e3, 50.0, 50.0, 2e3]
+        );
         let d12 = a.dof(12, 0);
         assert_eq!(a.k[(d12, d12)], f.k[(d12, d12)]);
         // C = beta K_structural + bearing damping.
@@ -511,12 +666,25 @@ mod tests {
         assert!((a.c[(i, i)] - 2.5e-4 * f.k[(i, i)]).abs() < 1e-12 * a.c[(i, i)]);
         // Unbalance only for the disk that has one.
         assert_eq!(a.unbalances.len(), 1);
-        assert_eq!((a.unbalances[0].dof_x, a.unbalances[0].me), (a.dof(3, 0), 1e-4));
+        assert_eq!(
+            (a.unbalances[0].dof_x, a.unbalances[0].me),
+            (a.dof(3, 0), 1e-4)
+        );
         // Gravity: total weight along -y, nothing along x, no net moment on rotations beyond M g.
         let total = a.total_mass();
-        let wy: f64 = (0..a.n_nodes()).filter(|n| *n != 7).map(|n| a.gravity[a.dof(n, 1)]).sum();
-        let wx: f64 = (0..a.n_nodes()).filter(|n| *n != 7).map(|n| a.gravity[a.dof(n, 0)]).sum();
-        assert!((wy + 9.81 * total).abs() < 1e-10 * total, "{wy} vs {}", -9.81 * total);
+        let wy: f64 = (0..a.n_nodes())
+            .filter(|n| *n != 7)
+            .map(|n| a.gravity[a.dof(n, 1)])
+            .sum();
+        let wx: f64 = (0..a.n_nodes())
+            .filter(|n| *n != 7)
+            .map(|n| a.gravity[a.dof(n, 0)])
+            .sum();
+        assert!(
+            (wy + 9.81 * total).abs() < 1e-10 * total,
+            "{wy} vs {}",
+            -9.81 * total
+        );
         assert_eq!(wx, 0.0);
     }
 
@@ -536,7 +704,8 @@ mod tests {
             let rho = e.material.density;
             let z1 = z0 + e.length;
             mass += rho * s.area * e.length;
-            inertia += rho * s.area * (z1.powi(3) - z0.powi(3)) / 3.0 + rho * s.second_moment * e.length;
+            inertia +=
+                rho * s.area * (z1.powi(3) - z0.powi(3)) / 3.0 + rho * s.second_moment * e.length;
             z0 = z1;
         }
         for d in &spec.disks {
@@ -560,9 +729,15 @@ mod tests {
             assert!((&k * &r).amax() < 1e-6 * max_abs(&k), "K r != 0");
         }
         // The polar inertia of the rigid rotor is the gyroscopic coupling between the two tilts.
-        let ip: f64 = spec.shafts.iter().flat_map(|s| s.elements())
+        let ip: f64 = spec
+            .shafts
+            .iter()
+            .flat_map(|s| s.elements())
             .map(|e| 2.0 * e.material.density * beam::section(&e).second_moment * e.length)
-            .sum::<f64>() + 0.3 + 0.1 + 0.02;
+            .sum::<f64>()
+            + 0.3
+            + 0.1
+            + 0.02;
         let gp = -(rigid_rotation(&a, true).transpose() * na(&a.g) * rigid_rotation(&a, false))[0];
         assert!((gp - ip).abs() < 1e-12 * ip, "{gp} vs {ip}");
     }
@@ -576,7 +751,11 @@ mod tests {
         let li = l.solve_lower_triangular(&DMatrix::identity(n, n)).unwrap();
         let s = &li * k * li.transpose();
         let s = (&s + s.transpose()) * 0.5;
-        let mut w: Vec<f64> = SymmetricEigen::new(s).eigenvalues.iter().map(|x| x.max(0.0).sqrt()).collect();
+        let mut w: Vec<f64> = SymmetricEigen::new(s)
+            .eigenvalues
+            .iter()
+            .map(|x| x.max(0.0).sqrt())
+            .collect();
         w.sort_by(f64::total_cmp);
         w
     }
@@ -595,7 +774,11 @@ mod tests {
     /// E I a^4 - w^2 (rho A + rho I a^2 (1 + E / (k G))) + w^4 rho^2 I / (k G) = 0, a = n pi / L.
     fn timoshenko_pinned(e: &Element, length: f64, n: usize) -> f64 {
         let s = beam::section(e);
-        let (rho, ym, kg) = (e.material.density, e.material.youngs_modulus, s.kappa * e.material.shear_modulus());
+        let (rho, ym, kg) = (
+            e.material.density,
+            e.material.youngs_modulus,
+            s.kappa * e.material.shear_modulus(),
+        );
         let a = n as f64 * std::f64::consts::PI / length;
         let c2 = rho * rho * s.second_moment / kg;
         let c1 = rho * s.area + rho * s.second_moment * a * a * (1.0 + ym / kg);
@@ -616,14 +799,24 @@ mod tests {
         }
         let w = distinct(&w, 1e-8);
         let e = spec.shafts[0].elements()[0];
-        (1..=modes).map(|n| (w[n - 1] - timoshenko_pinned(&e, length, n)) / timoshenko_pinned(&e, length, n)).collect()
+        (1..=modes)
+            .map(|n| {
+                (w[n - 1] - timoshenko_pinned(&e, length, n)) / timoshenko_pinned(&e, length, n)
+            })
+            .collect()
     }
 
     #[test]
     fn closed_form_reduces_to_euler_bernoulli_when_slender() {
-        let e = Element { length: 1.0, outer_diameter: 0.001, inner_diameter: 0.0, material: steel() };
+        let e = Element {
+            length: 1.0,
+            outer_diameter: 0.001,
+            inner_diameter: 0.0,
+            material: steel(),
+        };
         let s = beam::section(&e);
-        let eb = (std::f64::consts::PI / 1.0).powi(2) * (e.material.youngs_modulus * s.second_moment / (e.material.density * s.area)).sqrt();
+        let eb = (std::f64::consts::PI / 1.0).powi(2)
+            * (e.material.youngs_modulus * s.second_moment / (e.material.density * s.area)).sqrt();
         let w = timoshenko_pinned(&e, 1.0, 1);
         assert!(w < eb && (w - eb).abs() < 1e-5 * eb, "{w} vs {eb}");
     }
@@ -638,20 +831,38 @@ mod tests {
             }
         }
         // Shear matters in the stubby case: the Euler-Bernoulli value is well above it.
-        let e = Element { length: 0.25 / 40.0, outer_diameter: 0.05, inner_diameter: 0.0, material: steel() };
+        let e = Element {
+            length: 0.25 / 40.0,
+            outer_diameter: 0.05,
+            inner_diameter: 0.0,
+            material: steel(),
+        };
         let s = beam::section(&e);
-        let eb = (4.0 * std::f64::consts::PI / 0.25).powi(2) * (e.material.youngs_modulus * s.second_moment / (e.material.density * s.area)).sqrt();
+        let eb = (4.0 * std::f64::consts::PI / 0.25).powi(2)
+            * (e.material.youngs_modulus * s.second_moment / (e.material.density * s.area)).sqrt();
         assert!(eb > 1.2 * timoshenko_pinned(&e, 0.25, 4));
     }
 
     #[test]
     fn mesh_convergence_mode_1() {
-        let errs: Vec<f64> = [10, 20, 40].iter().map(|&n| pinned_pinned_errors(n, 1.0, 0.05, 1)[0].abs()).collect();
-        eprintln!("mode 1 errors for 10, 20, 40 elements: {:?}", errs.iter().map(|e| format!("{e:.3e}")).collect::<Vec<_>>());
+        let errs: Vec<f64> = [10, 20, 40]
+            .iter()
+            .map(|&n| pinned_pinned_errors(n, 1.0, 0.05, 1)[0].abs())
+            .collect();
+        eprintln!(
+            "mode 1 errors for 10, 20, 40 elements: {:?}",
+            errs.iter().map(|e| format!("{e:.3e}")).collect::<Vec<_>>()
+        );
         assert!(errs[0] > errs[1] && errs[1] > errs[2], "{errs:?}");
         // Stubby beam (L / d = 5), mode 4: the shear-dominated case converges too.
-        let errs: Vec<f64> = [20, 40, 80].iter().map(|&n| pinned_pinned_errors(n, 0.25, 0.05, 4)[3].abs()).collect();
-        eprintln!("stubby mode 4 errors for 20, 40, 80 elements: {:?}", errs.iter().map(|e| format!("{e:.3e}")).collect::<Vec<_>>());
+        let errs: Vec<f64> = [20, 40, 80]
+            .iter()
+            .map(|&n| pinned_pinned_errors(n, 0.25, 0.05, 4)[3].abs())
+            .collect();
+        eprintln!(
+            "stubby mode 4 errors for 20, 40, 80 elements: {:?}",
+            errs.iter().map(|e| format!("{e:.3e}")).collect::<Vec<_>>()
+        );
         assert!(errs[0] > errs[1] && errs[1] > errs[2], "{errs:?}");
     }
 
@@ -692,16 +903,32 @@ mod tests {
         // Overhung disk with a large polar inertia on a shaft with stiff isotropic bearings.
         let mut spec = rotor(vec![shaft(8, 0.8, 0.05, 0.0)]);
         spec.bearings = vec![lin(0, 1e9), lin(5, 1e9)];
-        spec.disks = vec![Disk { node: 8, mass: 10.0, polar_inertia: 0.5, diametral_inertia: 0.25, unbalance: 0.0, unbalance_phase: 0.0 }];
+        spec.disks = vec![Disk {
+            node: 8,
+            mass: 10.0,
+            polar_inertia: 0.5,
+            diametral_inertia: 0.25,
+            unbalance: 0.0,
+            unbalance_phase: 0.0,
+        }];
         let a = assemble(&spec).unwrap();
         let w0 = whirl_modes(&a, 0.0, 8);
-        assert!((w0[0].0 - w0[1].0).abs() < 1e-6 * w0[0].0, "isotropic rotor at rest: modes in pairs");
+        assert!(
+            (w0[0].0 - w0[1].0).abs() < 1e-6 * w0[0].0,
+            "isotropic rotor at rest: modes in pairs"
+        );
         let mut prev = (w0[0].0, w0[1].0);
         for speed in [200.0, 500.0, 1000.0] {
             let w = whirl_modes(&a, speed, 8);
             let (bwd, fwd) = (w[0], w[1]);
-            assert!(bwd.0 < prev.0 && fwd.0 > prev.1, "speed {speed}: {bwd:?} {fwd:?} (before {prev:?})");
-            assert!(bwd.1 < -0.9 && fwd.1 > 0.9, "whirl directions at {speed}: {bwd:?} {fwd:?}");
+            assert!(
+                bwd.0 < prev.0 && fwd.0 > prev.1,
+                "speed {speed}: {bwd:?} {fwd:?} (before {prev:?})"
+            );
+            assert!(
+                bwd.1 < -0.9 && fwd.1 > 0.9,
+                "whirl directions at {speed}: {bwd:?} {fwd:?}"
+            );
             prev = (bwd.0, fwd.0);
         }
     }
@@ -717,7 +944,11 @@ mod tests {
         assert_eq!(two.node_dof[6], two.node_dof[7]);
         assert_eq!(two.couplings.len(), 1);
         assert_eq!((two.couplings[0].node_a, two.couplings[0].node_b), (6, 7));
-        for (p, q, name) in [(&one.m, &two.m, "M"), (&one.k, &two.k, "K"), (&one.g, &two.g, "G")] {
+        for (p, q, name) in [
+            (&one.m, &two.m, "M"),
+            (&one.k, &two.k, "K"),
+            (&one.g, &two.g, "G"),
+        ] {
             let (p, q) = (na(p), na(q));
             assert!(max_abs(&(&p - &q)) <= 1e-12 * max_abs(&p), "{name} differs");
         }
@@ -727,7 +958,13 @@ mod tests {
     /// at the bearing nodes as (node, Fx, Fy).
     fn static_reactions(dr: f64, da: f64, phi: f64) -> Vec<(usize, f64, f64)> {
         let mut spec = rotor(vec![shaft(6, 0.6, 0.05, 0.0), shaft(6, 0.6, 0.05, 0.0)]);
-        spec.couplings[0] = RigidCoupling { radial_offset: dr, radial_phase: 0.4, angular_offset: da, angular_phase: 1.3, ..Default::default() };
+        spec.couplings[0] = RigidCoupling {
+            radial_offset: dr,
+            radial_phase: 0.4,
+            angular_offset: da,
+            angular_phase: 1.3,
+            ..Default::default()
+        };
         let nodes = [1, 5, 8, 12];
         spec.bearings = nodes.iter().map(|&n| lin(n, 1e9)).collect();
         spec.misalignment_model = MisalignmentModel::StiffnessOnly;
@@ -735,39 +972,70 @@ mod tests {
         let mut f = vec![0.0; a.n_dof];
         crate::misalignment::coupling_loads(&a, phi, 0.0, 0.0, &mut f);
         let q = na(&a.k).lu().solve(&DVector::from_vec(f)).unwrap();
-        nodes.iter().map(|&n| (n, -1e9 * q[a.dof(n, 0)], -1e9 * q[a.dof(n, 1)])).collect()
+        nodes
+            .iter()
+            .map(|&n| (n, -1e9 * q[a.dof(n, 0)], -1e9 * q[a.dof(n, 1)]))
+            .collect()
     }
 
     #[test]
     fn misalignment_static_reactions_balance_and_scale() {
-        let z = node_positions(&rotor(vec![shaft(6, 0.6, 0.05, 0.0), shaft(6, 0.6, 0.05, 0.0)]));
+        let z = node_positions(&rotor(vec![
+            shaft(6, 0.6, 0.05, 0.0),
+            shaft(6, 0.6, 0.05, 0.0),
+        ]));
         for (dr, da) in [(5e-6, 0.0), (0.0, 1e-4), (5e-6, 1e-4)] {
             for phi in [0.0, 1.0, 2.5] {
                 let r = static_reactions(dr, da, phi);
-                let fmax = r.iter().fold(0.0_f64, |s, &(_, fx, fy)| s.max(fx.abs()).max(fy.abs()));
+                let fmax = r
+                    .iter()
+                    .fold(0.0_f64, |s, &(_, fx, fy)| s.max(fx.abs()).max(fy.abs()));
                 assert!(fmax > 1.0, "misalignment must load the bearings: {r:?}");
-                let (sx, sy): (f64, f64) = (r.iter().map(|p| p.1).sum(), r.iter().map(|p| p.2).sum());
-                let (mx, my): (f64, f64) = (r.iter().map(|p| z[p.0] * p.1).sum(), r.iter().map(|p| z[p.0] * p.2).sum());
-                assert!(sx.abs() < 1e-9 * fmax && sy.abs() < 1e-9 * fmax, "net force {sx} {sy} of {fmax}");
-                assert!(mx.abs() < 1e-9 * fmax && my.abs() < 1e-9 * fmax, "net moment {mx} {my}");
+                let (sx, sy): (f64, f64) =
+                    (r.iter().map(|p| p.1).sum(), r.iter().map(|p| p.2).sum());
+                let (mx, my): (f64, f64) = (
+                    r.iter().map(|p| z[p.0] * p.1).sum(),
+                    r.iter().map(|p| z[p.0] * p.2).sum(),
+                );
+                assert!(
+                    sx.abs() < 1e-9 * fmax && sy.abs() < 1e-9 * fmax,
+                    "net force {sx} {sy} of {fmax}"
+                );
+                assert!(
+                    mx.abs() < 1e-9 * fmax && my.abs() < 1e-9 * fmax,
+                    "net moment {mx} {my}"
+                );
                 // Linear in the offsets.
                 let r2 = static_reactions(2.0 * dr, 2.0 * da, phi);
                 for (p, q) in r.iter().zip(&r2) {
-                    assert!((q.1 - 2.0 * p.1).abs() < 1e-9 * fmax && (q.2 - 2.0 * p.2).abs() < 1e-9 * fmax);
+                    assert!(
+                        (q.1 - 2.0 * p.1).abs() < 1e-9 * fmax
+                            && (q.2 - 2.0 * p.2).abs() < 1e-9 * fmax
+                    );
                 }
             }
         }
         // Radial offset: the reactions turn with the shaft (1x): half a turn flips them.
-        let (r0, r1) = (static_reactions(5e-6, 0.0, 0.3), static_reactions(5e-6, 0.0, 0.3 + std::f64::consts::PI));
+        let (r0, r1) = (
+            static_reactions(5e-6, 0.0, 0.3),
+            static_reactions(5e-6, 0.0, 0.3 + std::f64::consts::PI),
+        );
         for (p, q) in r0.iter().zip(&r1) {
-            assert!((p.1 + q.1).abs() < 1e-9 * p.1.abs().max(1.0) && (p.2 + q.2).abs() < 1e-9 * p.2.abs().max(1.0));
+            assert!(
+                (p.1 + q.1).abs() < 1e-9 * p.1.abs().max(1.0)
+                    && (p.2 + q.2).abs() < 1e-9 * p.2.abs().max(1.0)
+            );
         }
     }
 
     #[test]
     fn constraint_load_includes_inertia_and_gyroscopic_terms() {
         let mut spec = rotor(vec![shaft(4, 0.4, 0.05, 0.0), shaft(4, 0.4, 0.05, 0.0)]);
-        spec.couplings[0] = RigidCoupling { radial_offset: 1e-5, angular_offset: 1e-4, ..Default::default() };
+        spec.couplings[0] = RigidCoupling {
+            radial_offset: 1e-5,
+            angular_offset: 1e-4,
+            ..Default::default()
+        };
         spec.damping_beta = 1e-4;
         let a = assemble(&spec).unwrap();
         let (phi, w, al) = (0.9, 300.0, 50.0);
@@ -776,8 +1044,13 @@ mod tests {
         // Reference: the same expression with dense products over all rows.
         let cl = &a.couplings[0];
         let (d, v, acc) = crate::misalignment::offset(&cl.coupling, phi, w, al);
-        let (d, v, acc) = (DVector::from_row_slice(&d), DVector::from_row_slice(&v), DVector::from_row_slice(&acc));
-        let want = -(nad(&cl.k_b) * &d + (nad(&cl.c_b) + nad(&cl.g_b) * w) * &v + nad(&cl.m_b) * &acc);
+        let (d, v, acc) = (
+            DVector::from_row_slice(&d),
+            DVector::from_row_slice(&v),
+            DVector::from_row_slice(&acc),
+        );
+        let want =
+            -(nad(&cl.k_b) * &d + (nad(&cl.c_b) + nad(&cl.g_b) * w) * &v + nad(&cl.m_b) * &acc);
         let fmax = want.amax();
         for i in 0..a.n_dof {
             assert!((f[i] - want[i]).abs() <= 1e-12 * fmax, "row {i}");
@@ -789,7 +1062,10 @@ mod tests {
         let mut g = vec![0.0; b.n_dof];
         crate::misalignment::coupling_loads(&b, phi, w, al, &mut g);
         let kd = -(nad(&cl.k_b) * &d);
-        assert!(g.iter().zip(kd.iter()).all(|(x, y)| (x - y).abs() <= 1e-12 * fmax));
+        assert!(g
+            .iter()
+            .zip(kd.iter())
+            .all(|(x, y)| (x - y).abs() <= 1e-12 * fmax));
         assert!(f.iter().zip(&g).any(|(x, y)| (x - y).abs() > 1e-3 * fmax));
         // Rows outside the elements of shaft 1 next to the joint stay zero.
         assert_eq!(f[a.dof(0, 0)], 0.0);

@@ -51,7 +51,8 @@ pub fn hutchinson_shear_coefficient(poisson_ratio: f64, diameter_ratio: f64) -> 
     let nu = poisson_ratio;
     let m2 = diameter_ratio * diameter_ratio;
     let a = (1.0 + m2) * (1.0 + m2);
-    6.0 * (1.0 + nu) * (1.0 + nu) * a / ((7.0 + 12.0 * nu + 4.0 * nu * nu) * a + 4.0 * (5.0 + 6.0 * nu + 2.0 * nu * nu) * m2)
+    6.0 * (1.0 + nu) * (1.0 + nu) * a
+        / ((7.0 + 12.0 * nu + 4.0 * nu * nu) * a + 4.0 * (5.0 + 6.0 * nu + 2.0 * nu * nu) * m2)
 }
 
 /// The shear coefficient of a section by the chosen method.
@@ -65,7 +66,10 @@ pub fn kappa(method: ShearCoefficient, poisson_ratio: f64, diameter_ratio: f64) 
 
 fn annulus(d_o: f64, d_i: f64) -> (f64, f64) {
     let pi = std::f64::consts::PI;
-    (pi * (d_o * d_o - d_i * d_i) / 4.0, pi * (d_o.powi(4) - d_i.powi(4)) / 64.0)
+    (
+        pi * (d_o * d_o - d_i * d_i) / 4.0,
+        pi * (d_o.powi(4) - d_i.powi(4)) / 64.0,
+    )
 }
 
 /// Mid-section properties of a layer of length `length` (a conical layer at half length, where
@@ -78,11 +82,17 @@ pub fn layer_section(layer: &LayerSection, length: f64, shear_deformation: bool)
     let m = &layer.material;
     let kappa = kappa(layer.shear_coefficient, m.poisson_ratio, d_i / d_o);
     let phi = if shear_deformation {
-        12.0 * m.youngs_modulus * second_moment / (kappa * m.shear_modulus() * area * length * length)
+        12.0 * m.youngs_modulus * second_moment
+            / (kappa * m.shear_modulus() * area * length * length)
     } else {
         0.0
     };
-    Section { area, second_moment, kappa, phi }
+    Section {
+        area,
+        second_moment,
+        kappa,
+        phi,
+    }
 }
 
 /// Section properties and shear parameter of an element.
@@ -92,8 +102,14 @@ pub fn section(e: &Element) -> Section {
     let second_moment = std::f64::consts::PI * (d_o.powi(4) - d_i.powi(4)) / 64.0;
     let kappa = shear_coefficient(e.material.poisson_ratio, d_i / d_o);
     let g = e.material.shear_modulus();
-    let phi = 12.0 * e.material.youngs_modulus * second_moment / (kappa * g * area * e.length * e.length);
-    Section { area, second_moment, kappa, phi }
+    let phi =
+        12.0 * e.material.youngs_modulus * second_moment / (kappa * g * area * e.length * e.length);
+    Section {
+        area,
+        second_moment,
+        kappa,
+        phi,
+    }
 }
 
 /// Mass of the element, kg.
@@ -130,10 +146,22 @@ fn uniform_stiffness(l: f64, ph: f64, ei: f64) -> Matrix4 {
     let c = ei / ((1.0 + ph) * l.powi(3));
     let (a, b) = ((4.0 + ph) * l * l, (2.0 - ph) * l * l);
     c * Matrix4::new(
-        12.0, 6.0 * l, -12.0, 6.0 * l, //
-        6.0 * l, a, -6.0 * l, b, //
-        -12.0, -6.0 * l, 12.0, -6.0 * l, //
-        6.0 * l, b, -6.0 * l, a,
+        12.0,
+        6.0 * l,
+        -12.0,
+        6.0 * l, //
+        6.0 * l,
+        a,
+        -6.0 * l,
+        b, //
+        -12.0,
+        -6.0 * l,
+        12.0,
+        -6.0 * l, //
+        6.0 * l,
+        b,
+        -6.0 * l,
+        a,
     )
 }
 
@@ -262,13 +290,19 @@ fn planar_quadrature(layer: &LayerSection, l: f64, phi: f64, kappa: f64) -> Plan
             for c in 0..4 {
                 mt[(r, c)] += jw * m.density * a * w[r] * w[c];
                 mr[(r, c)] += jw * m.density * i * b[r] * b[c];
-                k[(r, c)] += jw * (m.youngs_modulus * i * db[r] * db[c] + kg * a * (dw[r] - b[r]) * (dw[c] - b[c]));
+                k[(r, c)] += jw
+                    * (m.youngs_modulus * i * db[r] * db[c]
+                        + kg * a * (dw[r] - b[r]) * (dw[c] - b[c]));
             }
         }
     }
     // exact symmetry (the sums above are symmetric up to rounding of the products)
     let sym = |x: Matrix4| (x + x.transpose()) * 0.5;
-    Planar { mt: sym(mt), mr: sym(mr), k: sym(k) }
+    Planar {
+        mt: sym(mt),
+        mr: sym(mr),
+        k: sym(k),
+    }
 }
 
 /// Mass (kg), stiffness and speed-independent gyroscopic matrices of one element.
@@ -288,7 +322,11 @@ pub fn span_matrices(span: &Span) -> SpanMatrices {
     let l = span.length;
     let o = span.options;
     let phi0 = layer_section(&span.layers[0], l, o.shear_deformation).phi;
-    let mut out = SpanMatrices { m: Matrix8::zeros(), g: Matrix8::zeros(), k: Matrix8::zeros() };
+    let mut out = SpanMatrices {
+        m: Matrix8::zeros(),
+        g: Matrix8::zeros(),
+        k: Matrix8::zeros(),
+    };
     for layer in &span.layers {
         let s = layer_section(layer, l, o.shear_deformation);
         let phi = if layer.mass_only { phi0 } else { s.phi };
@@ -312,7 +350,11 @@ pub fn span_mass(span: &Span) -> f64 {
     let frustum = |a: f64, b: f64| std::f64::consts::PI * (a * a + a * b + b * b) / 12.0;
     span.layers
         .iter()
-        .map(|y| y.material.density * span.length * (frustum(y.outer.0, y.outer.1) - frustum(y.inner.0, y.inner.1)))
+        .map(|y| {
+            y.material.density
+                * span.length
+                * (frustum(y.outer.0, y.outer.1) - frustum(y.inner.0, y.inner.1))
+        })
         .sum()
 }
 
@@ -346,7 +388,10 @@ pub fn translational_mass(e: &Element) -> Matrix8 {
 
 /// Rotary (rotatory) inertia mass matrix from the diametral inertia rho I per unit length.
 pub fn rotary_mass(e: &Element) -> Matrix8 {
-    both_planes(&planar_rotary(e, e.material.density * section(e).second_moment))
+    both_planes(&planar_rotary(
+        e,
+        e.material.density * section(e).second_moment,
+    ))
 }
 
 /// Total element mass matrix: translational plus rotary inertia.
@@ -361,7 +406,10 @@ pub fn mass(e: &Element) -> Matrix8 {
 /// `+R` against the planar y-z DOFs and the y-z rows `-R` against the x-z DOFs. For a lumped disk
 /// this reduces to `G[rx, ry] = Ip`, `G[ry, rx] = -Ip` (see [`super::disk`]).
 pub fn gyroscopic(e: &Element) -> Matrix8 {
-    gyroscopic_from(&planar_rotary(e, 2.0 * e.material.density * section(e).second_moment))
+    gyroscopic_from(&planar_rotary(
+        e,
+        2.0 * e.material.density * section(e).second_moment,
+    ))
 }
 
 /// The gyroscopic matrix from the planar rotary matrix `r` of the polar inertia per length.
@@ -393,15 +441,28 @@ mod tests {
     use crate::model::{ElementOptions, Material};
 
     fn steel() -> Material {
-        Material { density: 7800.0, youngs_modulus: 206.7e9, poisson_ratio: 0.3 }
+        Material {
+            density: 7800.0,
+            youngs_modulus: 206.7e9,
+            poisson_ratio: 0.3,
+        }
     }
 
     fn elem(l: f64, d_o: f64, d_i: f64) -> Element {
-        Element { length: l, outer_diameter: d_o, inner_diameter: d_i, material: steel() }
+        Element {
+            length: l,
+            outer_diameter: d_o,
+            inner_diameter: d_i,
+            material: steel(),
+        }
     }
 
     fn rel_asym(a: &Matrix8, skew: bool) -> f64 {
-        let b = if skew { a + a.transpose() } else { a - a.transpose() };
+        let b = if skew {
+            a + a.transpose()
+        } else {
+            a - a.transpose()
+        };
         b.abs().max() / a.abs().max()
     }
 
@@ -421,7 +482,10 @@ mod tests {
             assert!(rel_asym(&mass(&e), false) < 1e-14);
             assert!(rel_asym(&gyroscopic(&e), true) < 1e-14);
             let m = mass(&e);
-            assert!(m.cholesky().is_some(), "element mass must be positive definite");
+            assert!(
+                m.cholesky().is_some(),
+                "element mass must be positive definite"
+            );
             assert!(gyroscopic(&e).abs().max() > 0.0);
         }
     }
@@ -495,8 +559,20 @@ mod tests {
     #[test]
     fn planar_matrices_match_shape_function_integrals() {
         // 5-point Gauss-Legendre on [0, 1]: exact for the degree-6 integrands.
-        let gx = [0.0, -0.538_469_310_105_683, 0.538_469_310_105_683, -0.906_179_845_938_664, 0.906_179_845_938_664];
-        let gw = [0.568_888_888_888_889, 0.478_628_670_499_366, 0.478_628_670_499_366, 0.236_926_885_056_189, 0.236_926_885_056_189];
+        let gx = [
+            0.0,
+            -0.538_469_310_105_683,
+            0.538_469_310_105_683,
+            -0.906_179_845_938_664,
+            0.906_179_845_938_664,
+        ];
+        let gw = [
+            0.568_888_888_888_889,
+            0.478_628_670_499_366,
+            0.478_628_670_499_366,
+            0.236_926_885_056_189,
+            0.236_926_885_056_189,
+        ];
         for e in [elem(0.1, 0.05, 0.0), elem(0.01, 0.08, 0.02)] {
             let s = section(&e);
             let (l, p, rho) = (e.length, s.phi, e.material.density);
@@ -511,21 +587,33 @@ mod tests {
                     for j in 0..4 {
                         mt[(i, j)] += jw * rho * s.area * w[i] * w[j];
                         mr[(i, j)] += jw * rho * s.second_moment * b[i] * b[j];
-                        k[(i, j)] += jw * (ei * db[i] * db[j] + kga * (dw[i] - b[i]) * (dw[j] - b[j]));
+                        k[(i, j)] +=
+                            jw * (ei * db[i] * db[j] + kga * (dw[i] - b[i]) * (dw[j] - b[j]));
                     }
                 }
             }
             let close = |a: &Matrix4, b: &Matrix4, what: &str| {
-                assert!((a - b).abs().max() < 1e-11 * b.abs().max(), "{what} (Phi = {p}):\n{a}\nvs\n{b}");
+                assert!(
+                    (a - b).abs().max() < 1e-11 * b.abs().max(),
+                    "{what} (Phi = {p}):\n{a}\nvs\n{b}"
+                );
             };
             close(&planar_translational_mass(&e), &mt, "translational mass");
-            close(&planar_rotary(&e, rho * s.second_moment), &mr, "rotary mass");
+            close(
+                &planar_rotary(&e, rho * s.second_moment),
+                &mr,
+                "rotary mass",
+            );
             close(&planar_stiffness(&e), &k, "stiffness");
         }
     }
 
     fn span(layers: Vec<LayerSection>, l: f64, options: ElementOptions) -> Span {
-        Span { length: l, layers, options }
+        Span {
+            length: l,
+            layers,
+            options,
+        }
     }
 
     fn rel_diff(a: &Matrix8, b: &Matrix8) -> f64 {
@@ -538,8 +626,13 @@ mod tests {
             let solid = 6.0 * (1.0 + nu) * (1.0 + nu) / (7.0 + 12.0 * nu + 4.0 * nu * nu);
             assert!((hutchinson_shear_coefficient(nu, 0.0) - solid).abs() < 1e-15);
             // thin-walled tube: (1 + nu) / (2 + nu)
-            assert!((hutchinson_shear_coefficient(nu, 1.0) - (1.0 + nu) / (2.0 + nu)).abs() < 1e-14);
-            assert_eq!(kappa(ShearCoefficient::Cowper, nu, 0.4), shear_coefficient(nu, 0.4));
+            assert!(
+                (hutchinson_shear_coefficient(nu, 1.0) - (1.0 + nu) / (2.0 + nu)).abs() < 1e-14
+            );
+            assert_eq!(
+                kappa(ShearCoefficient::Cowper, nu, 0.4),
+                shear_coefficient(nu, 0.4)
+            );
             assert_eq!(kappa(ShearCoefficient::Value(0.7), nu, 0.4), 0.7);
         }
         // at nu = 0.3 the solid circle: Hutchinson 0.9252, Cowper 0.8864
@@ -565,7 +658,10 @@ mod tests {
                 let q = planar_quadrature(&layer, l, sec.phi, sec.kappa);
                 let c = planar_layer(&layer, l, sec.phi, sec.kappa);
                 for (a, b, what) in [(q.mt, c.mt, "M_t"), (q.mr, c.mr, "M_r"), (q.k, c.k, "K")] {
-                    assert!((a - b).abs().max() < 1e-12 * b.abs().max(), "{what} shear {shear}:\n{a}\nvs\n{b}");
+                    assert!(
+                        (a - b).abs().max() < 1e-12 * b.abs().max(),
+                        "{what} shear {shear}:\n{a}\nvs\n{b}"
+                    );
                 }
             }
         }
@@ -575,11 +671,22 @@ mod tests {
     #[test]
     fn default_span_is_the_timoshenko_element() {
         let e = elem(0.07, 0.06, 0.02);
-        let sp = span(vec![LayerSection::uniform(0.06, 0.02, steel())], 0.07, ElementOptions::default());
+        let sp = span(
+            vec![LayerSection::uniform(0.06, 0.02, steel())],
+            0.07,
+            ElementOptions::default(),
+        );
         let m = span_matrices(&sp);
         // equal to rounding (the optimizer may contract the products differently)
-        for (a, b, what) in [(m.k, stiffness(&e), "K"), (m.m, mass(&e), "M"), (m.g, gyroscopic(&e), "G")] {
-            assert!((a - b).abs().max() <= 1e-14 * b.abs().max(), "{what}:\n{a}\nvs\n{b}");
+        for (a, b, what) in [
+            (m.k, stiffness(&e), "K"),
+            (m.m, mass(&e), "M"),
+            (m.g, gyroscopic(&e), "G"),
+        ] {
+            assert!(
+                (a - b).abs().max() <= 1e-14 * b.abs().max(),
+                "{what}:\n{a}\nvs\n{b}"
+            );
         }
         assert!((span_mass(&sp) - element_mass(&e)).abs() < 1e-14 * element_mass(&e));
     }
@@ -591,18 +698,48 @@ mod tests {
         let (l, d) = (0.05, 0.06);
         let layer = LayerSection::uniform(d, 0.0, steel());
         let full = span_matrices(&span(vec![layer], l, ElementOptions::default()));
-        let eb = span_matrices(&span(vec![layer], l, ElementOptions { shear_deformation: false, rotary_inertia: false, gyroscopic: false }));
+        let eb = span_matrices(&span(
+            vec![layer],
+            l,
+            ElementOptions {
+                shear_deformation: false,
+                rotary_inertia: false,
+                gyroscopic: false,
+            },
+        ));
         let ei = steel().youngs_modulus * std::f64::consts::PI * d.powi(4) / 64.0;
         assert!((eb.k[(0, 0)] - 12.0 * ei / l.powi(3)).abs() < 1e-12 * eb.k[(0, 0)]);
-        assert!(eb.k[(0, 0)] > full.k[(0, 0)] * 1.01, "shear softens the element");
+        assert!(
+            eb.k[(0, 0)] > full.k[(0, 0)] * 1.01,
+            "shear softens the element"
+        );
         assert_eq!(eb.g, Matrix8::zeros());
         // Euler-Bernoulli consistent mass: rho A l / 420 (156, 22 l, 54, -13 l, 4 l^2, ...)
         let rho_a = steel().density * std::f64::consts::PI * d * d / 4.0;
         let c = rho_a * l / 420.0;
-        for (i, j, v) in [(0, 0, 156.0), (0, 3, 22.0 * l), (0, 4, 54.0), (0, 7, -13.0 * l), (3, 3, 4.0 * l * l), (3, 7, -3.0 * l * l)] {
-            assert!((eb.m[(i, j)] - c * v).abs() < 1e-12 * c * 156.0, "M[{i},{j}] = {} vs {}", eb.m[(i, j)], c * v);
+        for (i, j, v) in [
+            (0, 0, 156.0),
+            (0, 3, 22.0 * l),
+            (0, 4, 54.0),
+            (0, 7, -13.0 * l),
+            (3, 3, 4.0 * l * l),
+            (3, 7, -3.0 * l * l),
+        ] {
+            assert!(
+                (eb.m[(i, j)] - c * v).abs() < 1e-12 * c * 156.0,
+                "M[{i},{j}] = {} vs {}",
+                eb.m[(i, j)],
+                c * v
+            );
         }
-        let no_rotary = span_matrices(&span(vec![layer], l, ElementOptions { rotary_inertia: false, ..Default::default() }));
+        let no_rotary = span_matrices(&span(
+            vec![layer],
+            l,
+            ElementOptions {
+                rotary_inertia: false,
+                ..Default::default()
+            },
+        ));
         let e = elem(l, d, 0.0);
         assert!(rel_diff(&no_rotary.m, &translational_mass(&e)) < 1e-15);
         assert_eq!(no_rotary.g, full.g);
@@ -613,14 +750,39 @@ mod tests {
     #[test]
     fn split_section_without_shear_is_the_solid_section() {
         let (l, d, di) = (0.08, 0.07, 0.04);
-        let o = ElementOptions { shear_deformation: false, ..Default::default() };
+        let o = ElementOptions {
+            shear_deformation: false,
+            ..Default::default()
+        };
         let solid = span_matrices(&span(vec![LayerSection::uniform(d, 0.0, steel())], l, o));
-        let split = span_matrices(&span(vec![LayerSection::uniform(di, 0.0, steel()), LayerSection::uniform(d, di, steel())], l, o));
-        assert!(rel_diff(&split.k, &solid.k) < 1e-14 && rel_diff(&split.m, &solid.m) < 1e-14 && rel_diff(&split.g, &solid.g) < 1e-14);
+        let split = span_matrices(&span(
+            vec![
+                LayerSection::uniform(di, 0.0, steel()),
+                LayerSection::uniform(d, di, steel()),
+            ],
+            l,
+            o,
+        ));
+        assert!(
+            rel_diff(&split.k, &solid.k) < 1e-14
+                && rel_diff(&split.m, &solid.m) < 1e-14
+                && rel_diff(&split.g, &solid.g) < 1e-14
+        );
         // with shear each layer has its own Phi (as ROSS's stacked elements): stiffer than the
         // solid section, whose Phi is that of the whole
-        let split_t = span_matrices(&span(vec![LayerSection::uniform(di, 0.0, steel()), LayerSection::uniform(d, di, steel())], l, ElementOptions::default()));
-        let solid_t = span_matrices(&span(vec![LayerSection::uniform(d, 0.0, steel())], l, ElementOptions::default()));
+        let split_t = span_matrices(&span(
+            vec![
+                LayerSection::uniform(di, 0.0, steel()),
+                LayerSection::uniform(d, di, steel()),
+            ],
+            l,
+            ElementOptions::default(),
+        ));
+        let solid_t = span_matrices(&span(
+            vec![LayerSection::uniform(d, 0.0, steel())],
+            l,
+            ElementOptions::default(),
+        ));
         assert!(rel_diff(&split_t.k, &solid_t.k) > 1e-4);
     }
 
@@ -630,7 +792,14 @@ mod tests {
     fn mass_only_layer_scales_the_mass_only() {
         let (l, d, f) = (0.03, 0.05, 0.6);
         let base = LayerSection::uniform(d, 0.0, steel());
-        let heavy = LayerSection { mass_only: true, material: Material { density: f * steel().density, ..steel() }, ..base };
+        let heavy = LayerSection {
+            mass_only: true,
+            material: Material {
+                density: f * steel().density,
+                ..steel()
+            },
+            ..base
+        };
         let one = span_matrices(&span(vec![base], l, ElementOptions::default()));
         let two = span_matrices(&span(vec![base, heavy], l, ElementOptions::default()));
         assert_eq!(two.k, one.k);
@@ -642,11 +811,19 @@ mod tests {
     /// and rotary inertia of the frustum, G the polar inertia.
     #[test]
     fn conical_element_rigid_body_properties() {
-        let layer = LayerSection { outer: (0.08, 0.05), inner: (0.02, 0.03), ..LayerSection::uniform(0.08, 0.02, steel()) };
+        let layer = LayerSection {
+            outer: (0.08, 0.05),
+            inner: (0.02, 0.03),
+            ..LayerSection::uniform(0.08, 0.02, steel())
+        };
         let l = 0.12;
         let sp = span(vec![layer], l, ElementOptions::default());
         let e = span_matrices(&sp);
-        assert!(rel_asym(&e.k, false) < 1e-14 && rel_asym(&e.m, false) < 1e-14 && rel_asym(&e.g, true) < 1e-14);
+        assert!(
+            rel_asym(&e.k, false) < 1e-14
+                && rel_asym(&e.m, false) < 1e-14
+                && rel_asym(&e.g, true) < 1e-14
+        );
         assert!(e.m.cholesky().is_some());
         let mut r = SVector::<f64, 8>::zeros();
         r[3] = 1.0;

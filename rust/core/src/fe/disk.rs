@@ -13,7 +13,12 @@ pub type Matrix4 = SMatrix<f64, 4, 4>;
 
 /// Lumped mass matrix diag(m, m, Id, Id): mass in kg, diametral inertia in kg m^2.
 pub fn mass(mass: f64, diametral_inertia: f64) -> Matrix4 {
-    Matrix4::from_diagonal(&nalgebra::Vector4::new(mass, mass, diametral_inertia, diametral_inertia))
+    Matrix4::from_diagonal(&nalgebra::Vector4::new(
+        mass,
+        mass,
+        diametral_inertia,
+        diametral_inertia,
+    ))
 }
 
 /// Gyroscopic matrix from the polar inertia Ip (kg m^2); multiplied by the speed (rad/s).
@@ -37,12 +42,29 @@ mod tests {
         let g = gyroscopic(ip);
         // State-space on (rx, ry): [0 I; -M^-1 K  -M^-1 speed G].
         let a = nalgebra::Matrix4::new(
-            0.0, 0.0, 1.0, 0.0, //
-            0.0, 0.0, 0.0, 1.0, //
-            -k / m[(2, 2)], 0.0, -speed * g[(2, 2)] / id, -speed * g[(2, 3)] / id, //
-            0.0, -k / m[(3, 3)], -speed * g[(3, 2)] / id, -speed * g[(3, 3)] / id,
+            0.0,
+            0.0,
+            1.0,
+            0.0, //
+            0.0,
+            0.0,
+            0.0,
+            1.0, //
+            -k / m[(2, 2)],
+            0.0,
+            -speed * g[(2, 2)] / id,
+            -speed * g[(2, 3)] / id, //
+            0.0,
+            -k / m[(3, 3)],
+            -speed * g[(3, 2)] / id,
+            -speed * g[(3, 3)] / id,
         );
-        let mut w: Vec<f64> = a.complex_eigenvalues().iter().map(|z| z.im).filter(|w| *w > 0.0).collect();
+        let mut w: Vec<f64> = a
+            .complex_eigenvalues()
+            .iter()
+            .map(|z| z.im)
+            .filter(|w| *w > 0.0)
+            .collect();
         w.sort_by(f64::total_cmp);
         let disc = (ip * speed).powi(2) + 4.0 * id * k;
         let fwd = (ip * speed + disc.sqrt()) / (2.0 * id);
@@ -54,10 +76,22 @@ mod tests {
         // The mode at the higher frequency is forward: the spin-axis tip (ry, -rx) turns from
         // +x towards +y, like the shaft.
         let ev = nalgebra::Matrix4::new(
-            0.0, 0.0, 1.0, 0.0, //
-            0.0, 0.0, 0.0, 1.0, //
-            -k / id, 0.0, 0.0, -speed * ip / id, //
-            0.0, -k / id, speed * ip / id, 0.0,
+            0.0,
+            0.0,
+            1.0,
+            0.0, //
+            0.0,
+            0.0,
+            0.0,
+            1.0, //
+            -k / id,
+            0.0,
+            0.0,
+            -speed * ip / id, //
+            0.0,
+            -k / id,
+            speed * ip / id,
+            0.0,
         );
         // Forward trial motion ry = cos wt, rx = -sin wt must satisfy the equations at w = fwd.
         let (t, wf) = (0.0123, fwd);

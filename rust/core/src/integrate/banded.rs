@@ -35,7 +35,15 @@ impl BandModel {
         let g = (!g_is_zero).then(|| BandMatrix::from_sparse(&[(1.0, &asm.g)], &ord, b));
         let m_lu = factor(asm, &ord, b, [1.0, 0.0, 0.0, 0.0])?;
         let w = ord.old().iter().map(|&o| asm.gravity[o]).collect();
-        Ok(BandModel { ord, b, pad: row_width(b, b), m, g, m_lu, w })
+        Ok(BandModel {
+            ord,
+            b,
+            pad: row_width(b, b),
+            m,
+            g,
+            m_lu,
+            w,
+        })
     }
 
     /// Solve A x = r for a right-hand side in the original numbering (`lu` in the band order).
@@ -67,7 +75,12 @@ impl BandModel {
 /// The band LU of `cm M + cg G + cc C + ck K` in the order `ord`.
 /// Without row swaps (see [`BandLu::factor_with`]) unless the factors grow, then with partial
 /// pivoting.
-pub(super) fn factor(asm: &Assembled, ord: &Ordering, b: usize, [cm, cg, cc, ck]: [f64; 4]) -> Result<BandLu, SingularPivot> {
+pub(super) fn factor(
+    asm: &Assembled,
+    ord: &Ordering,
+    b: usize,
+    [cm, cg, cc, ck]: [f64; 4],
+) -> Result<BandLu, SingularPivot> {
     let fill = |set: &mut dyn FnMut(usize, usize, f64)| {
         for (coef, a) in [(cm, &asm.m), (cg, &asm.g), (cc, &asm.c), (ck, &asm.k)] {
             if coef != 0.0 {
@@ -77,7 +90,8 @@ pub(super) fn factor(asm: &Assembled, ord: &Ordering, b: usize, [cm, cg, cc, ck]
             }
         }
     };
-    BandLu::factor_with(asm.n_dof, b, b, false, fill).or_else(|_| BandLu::factor_with(asm.n_dof, b, b, true, fill))
+    BandLu::factor_with(asm.n_dof, b, b, false, fill)
+        .or_else(|_| BandLu::factor_with(asm.n_dof, b, b, true, fill))
 }
 
 /// The band operators of one factorization level.
@@ -89,7 +103,12 @@ pub(super) struct BandLevel {
 }
 
 impl BandLevel {
-    pub fn new(asm: &Assembled, model: &BandModel, c: &Coefs, speed: f64) -> Result<BandLevel, SingularPivot> {
+    pub fn new(
+        asm: &Assembled,
+        model: &BandModel,
+        c: &Coefs,
+        speed: f64,
+    ) -> Result<BandLevel, SingularPivot> {
         let lu = factor(asm, &model.ord, model.b, [c.m0, c.a1 * speed, c.a1, 1.0])?;
         let d = BandMatrix::from_sparse(&[(speed, &asm.g), (1.0, &asm.c)], &model.ord, model.b);
         Ok(BandLevel { lu, d })

@@ -49,7 +49,11 @@ pub struct StepError {
 
 impl std::fmt::Display for StepError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "simulation failed at t = {:e} s: {}", self.time, self.reason)
+        write!(
+            f,
+            "simulation failed at t = {:e} s: {}",
+            self.time, self.reason
+        )
     }
 }
 
@@ -61,7 +65,9 @@ impl StepErrorKind {
     pub fn failure_kind(self) -> FailureKind {
         match self {
             StepErrorKind::Contact => FailureKind::Contact,
-            StepErrorKind::NonConvergence | StepErrorKind::SpeedCorrection => FailureKind::Convergence,
+            StepErrorKind::NonConvergence | StepErrorKind::SpeedCorrection => {
+                FailureKind::Convergence
+            }
             StepErrorKind::InvalidState => FailureKind::InvalidState,
             StepErrorKind::Divergence | StepErrorKind::NonFinite => FailureKind::Divergence,
             StepErrorKind::Singular => FailureKind::Other,
@@ -71,11 +77,17 @@ impl StepErrorKind {
 
 impl From<StepError> for SimulationFailure {
     fn from(e: StepError) -> Self {
-        let f = SimulationFailure { kind: e.kind.failure_kind(), ..SimulationFailure::other(e.time, e.reason) };
+        let f = SimulationFailure {
+            kind: e.kind.failure_kind(),
+            ..SimulationFailure::other(e.time, e.reason)
+        };
         match e.bearing {
             Some(b) => {
                 let s = b.state;
-                SimulationFailure { eccentricity_ratio: Some(b.eccentricity_ratio), ..f.at_bearing(b.index, b.name, [s.x, s.y, s.vx, s.vy], f64::NAN) }
+                SimulationFailure {
+                    eccentricity_ratio: Some(b.eccentricity_ratio),
+                    ..f.at_bearing(b.index, b.name, [s.x, s.y, s.vx, s.vy], f64::NAN)
+                }
             }
             None => f,
         }

@@ -9,7 +9,8 @@ pub(super) fn gemv_add(y: &mut [f64], a: &[f64], x: &[f64]) {
     debug_assert_eq!(a.len(), y.len() * x.len());
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
             // SAFETY: the CPU supports the enabled features (checked above).
             unsafe { gemv_add_fma(y, a, x) };
             return;
@@ -131,7 +132,10 @@ impl<const NB: usize> NewtonLu<NB> {
         let s: &[f64] = &s[..NB * NB];
         let mut a = [[0.0; NB]; NB];
         for i in 0..NB / 2 {
-            let (s0, s1) = (&s[2 * i * NB..(2 * i + 1) * NB], &s[(2 * i + 1) * NB..(2 * i + 2) * NB]);
+            let (s0, s1) = (
+                &s[2 * i * NB..(2 * i + 1) * NB],
+                &s[(2 * i + 1) * NB..(2 * i + 2) * NB],
+            );
             let jqi = jq[i];
             for c in 0..2 {
                 for k in 0..NB {
@@ -226,18 +230,47 @@ pub(super) fn newton_residual<const NB: usize>(s: &[f64], fb: &[f64], r: &mut [f
 /// B (p x k, leading dimension ldb): the batched products of the tangent propagation. Dispatched
 /// at run time to an AVX-512 register-blocked kernel (tiles of 32 rows x 6 columns, masked row
 /// remainder), else to faer's matmul.
-pub(crate) fn gemm_add(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize) {
+pub(crate) fn gemm_add(
+    c: &mut [f64],
+    m: usize,
+    k: usize,
+    a: &[f64],
+    p: usize,
+    b: &[f64],
+    ldb: usize,
+) {
     gemm::<true>(c, m, k, a, p, b, ldb)
 }
 
 /// C = A B (as [`gemm_add`], C overwritten).
-pub(crate) fn gemm_set(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize) {
+pub(crate) fn gemm_set(
+    c: &mut [f64],
+    m: usize,
+    k: usize,
+    a: &[f64],
+    p: usize,
+    b: &[f64],
+    ldb: usize,
+) {
     gemm::<false>(c, m, k, a, p, b, ldb)
 }
 
 #[inline]
-fn gemm<const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize) {
-    assert!(c.len() >= m * k && a.len() >= m * p && ldb >= p && (k == 0 || b.len() >= (k - 1) * ldb + p));
+fn gemm<const ACC: bool>(
+    c: &mut [f64],
+    m: usize,
+    k: usize,
+    a: &[f64],
+    p: usize,
+    b: &[f64],
+    ldb: usize,
+) {
+    assert!(
+        c.len() >= m * k
+            && a.len() >= m * p
+            && ldb >= p
+            && (k == 0 || b.len() >= (k - 1) * ldb + p)
+    );
     if m == 0 || k == 0 {
         return;
     }
@@ -261,7 +294,15 @@ fn gemm<const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize,
     gemm_add_faer(c, m, k, a, p, b, ldb);
 }
 
-pub(crate) fn gemm_add_faer(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize) {
+pub(crate) fn gemm_add_faer(
+    c: &mut [f64],
+    m: usize,
+    k: usize,
+    a: &[f64],
+    p: usize,
+    b: &[f64],
+    ldb: usize,
+) {
     use faer::{Accum, MatMut, MatRef, Par};
     let cm = MatMut::from_column_major_slice_mut(&mut c[..m * k], m, k);
     let am = MatRef::from_column_major_slice(&a[..m * p], m, p);
@@ -271,7 +312,15 @@ pub(crate) fn gemm_add_faer(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usi
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-unsafe fn gemm_avx512<const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize) {
+unsafe fn gemm_avx512<const ACC: bool>(
+    c: &mut [f64],
+    m: usize,
+    k: usize,
+    a: &[f64],
+    p: usize,
+    b: &[f64],
+    ldb: usize,
+) {
     let mut r0 = 0;
     while r0 < m {
         let rows = (m - r0).min(32);
@@ -291,7 +340,17 @@ unsafe fn gemm_avx512<const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: &[f
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 #[allow(clippy::too_many_arguments)]
-unsafe fn gemm_tile_avx512<const R: usize, const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize, r0: usize, rows: usize) {
+unsafe fn gemm_tile_avx512<const R: usize, const ACC: bool>(
+    c: &mut [f64],
+    m: usize,
+    k: usize,
+    a: &[f64],
+    p: usize,
+    b: &[f64],
+    ldb: usize,
+    r0: usize,
+    rows: usize,
+) {
     let mut masks = [0xFFu8; R];
     for (i, mk) in masks.iter_mut().enumerate() {
         let left = rows - 8 * i;
@@ -358,7 +417,11 @@ unsafe fn gemm_cols_avx512<const R: usize, const C: usize, const ACC: bool>(
         for j in 0..C {
             for i in 0..R {
                 let dst = cp.add(j * m + 8 * i);
-                let v = if ACC { _mm512_add_pd(_mm512_maskz_loadu_pd(masks[i], dst), acc[i][j]) } else { acc[i][j] };
+                let v = if ACC {
+                    _mm512_add_pd(_mm512_maskz_loadu_pd(masks[i], dst), acc[i][j])
+                } else {
+                    acc[i][j]
+                };
                 _mm512_mask_storeu_pd(dst, masks[i], v);
             }
         }
@@ -370,8 +433,21 @@ unsafe fn gemm_cols_avx512<const R: usize, const C: usize, const ACC: bool>(
 /// propagation on its row-major batch (each row one state component over all tangent columns).
 /// Dispatched at run time to an AVX-512 kernel (3 rows x 64 columns in registers, X rows
 /// loaded once per 3 rows of C: a batch of 2n + 2 <= 64 columns in one pass), else to faer's matmul.
-pub(crate) fn gemm_rm<const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, x: &[f64], ldx: usize) {
-    assert!(c.len() >= m * k && a.len() >= m * p && ldx >= k && (p == 0 || x.len() >= (p - 1) * ldx + k));
+pub(crate) fn gemm_rm<const ACC: bool>(
+    c: &mut [f64],
+    m: usize,
+    k: usize,
+    a: &[f64],
+    p: usize,
+    x: &[f64],
+    ldx: usize,
+) {
+    assert!(
+        c.len() >= m * k
+            && a.len() >= m * p
+            && ldx >= k
+            && (p == 0 || x.len() >= (p - 1) * ldx + k)
+    );
     if m == 0 || k == 0 {
         return;
     }
@@ -395,12 +471,27 @@ pub(crate) fn gemm_rm<const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: &[f
     let cm = MatMut::from_row_major_slice_mut(&mut c[..m * k], m, k);
     let am = MatRef::from_column_major_slice(&a[..m * p], m, p);
     let xm = MatRef::from_row_major_slice_with_stride(&x[..(p - 1) * ldx + k], p, k, ldx);
-    faer::linalg::matmul::matmul(cm, if ACC { Accum::Add } else { Accum::Replace }, am, xm, 1.0, Par::Seq);
+    faer::linalg::matmul::matmul(
+        cm,
+        if ACC { Accum::Add } else { Accum::Replace },
+        am,
+        xm,
+        1.0,
+        Par::Seq,
+    );
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-unsafe fn gemm_rm_avx512<const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, x: &[f64], ldx: usize) {
+unsafe fn gemm_rm_avx512<const ACC: bool>(
+    c: &mut [f64],
+    m: usize,
+    k: usize,
+    a: &[f64],
+    p: usize,
+    x: &[f64],
+    ldx: usize,
+) {
     macro_rules! block {
         ($r:expr, $v:expr, $i0:expr, $j0:expr, $mask:expr) => {
             // SAFETY: rows i0..i0 + r of C and A and columns j0..j0 + 8 v (the last masked) exist.
@@ -412,7 +503,11 @@ unsafe fn gemm_rm_avx512<const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: 
         let kc = (k - j0).min(64);
         let nv = kc.div_ceil(8);
         let last = kc - 8 * (nv - 1);
-        let mask: u8 = if last == 8 { 0xFF } else { ((1u16 << last) - 1) as u8 };
+        let mask: u8 = if last == 8 {
+            0xFF
+        } else {
+            ((1u16 << last) - 1) as u8
+        };
         let mut i0 = 0;
         while i0 < m {
             let r = (m - i0).min(3);
@@ -491,7 +586,11 @@ unsafe fn gemm_rm_block<const R: usize, const V: usize, const ACC: bool>(
             let cr = c.as_mut_ptr().add((i0 + i) * k + j0);
             for v in 0..V {
                 let mk = if v + 1 == V { mask } else { 0xFF };
-                let val = if ACC { _mm512_add_pd(_mm512_maskz_loadu_pd(mk, cr.add(8 * v)), acc[i][v]) } else { acc[i][v] };
+                let val = if ACC {
+                    _mm512_add_pd(_mm512_maskz_loadu_pd(mk, cr.add(8 * v)), acc[i][v])
+                } else {
+                    acc[i][v]
+                };
                 _mm512_mask_storeu_pd(cr.add(8 * v), mk, val);
             }
         }
@@ -575,7 +674,9 @@ mod tests {
     }
 
     fn rnd(seed: &mut u64) -> f64 {
-        *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        *seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((*seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
     }
 
@@ -594,7 +695,11 @@ mod tests {
                     for f in [gemm_add, gemm_add_faer] {
                         let mut got = c0.clone();
                         f(&mut got, m, k, &a, p, &b, ldb);
-                        let err = got.iter().zip(&want).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+                        let err = got
+                            .iter()
+                            .zip(&want)
+                            .map(|(x, y)| (x - y).abs())
+                            .fold(0.0, f64::max);
                         assert!(err < 1e-13 * p as f64, "m {m} k {k} p {p}: {err:e}");
                     }
                     // overwriting: C = A B whatever C held
@@ -602,7 +707,11 @@ mod tests {
                     gemm_set(&mut got, m, k, &a, p, &b, ldb);
                     let mut prod = vec![0.0; m * k];
                     naive(&mut prod, m, k, &a, p, &b, ldb);
-                    let err = got.iter().zip(&prod).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+                    let err = got
+                        .iter()
+                        .zip(&prod)
+                        .map(|(x, y)| (x - y).abs())
+                        .fold(0.0, f64::max);
                     assert!(err < 1e-13 * p as f64, "set: m {m} k {k} p {p}: {err:e}");
                 }
             }
@@ -627,11 +736,20 @@ mod tests {
                         .collect();
                     let mut got = c0.clone();
                     gemm_rm::<true>(&mut got, m, k, &a, p, &x, ldx);
-                    let err = got.iter().zip(&c0).zip(&prod).map(|((g, c), p)| (g - c - p).abs()).fold(0.0, f64::max);
+                    let err = got
+                        .iter()
+                        .zip(&c0)
+                        .zip(&prod)
+                        .map(|((g, c), p)| (g - c - p).abs())
+                        .fold(0.0, f64::max);
                     assert!(err < 1e-13 * p as f64, "add: m {m} k {k} p {p}: {err:e}");
                     let mut got = c0.clone();
                     gemm_rm::<false>(&mut got, m, k, &a, p, &x, ldx);
-                    let err = got.iter().zip(&prod).map(|(g, p)| (g - p).abs()).fold(0.0, f64::max);
+                    let err = got
+                        .iter()
+                        .zip(&prod)
+                        .map(|(g, p)| (g - p).abs())
+                        .fold(0.0, f64::max);
                     assert!(err < 1e-13 * p as f64, "set: m {m} k {k} p {p}: {err:e}");
                 }
             }
@@ -644,7 +762,9 @@ mod tests {
         for col in 0..NB {
             let (i, c) = (col / 2, col % 2);
             for row in 0..NB {
-                let sj: f64 = (0..2).map(|r| s[(2 * i + r) * NB + row] * jq[i][r][c]).sum();
+                let sj: f64 = (0..2)
+                    .map(|r| s[(2 * i + r) * NB + row] * jq[i][r][c])
+                    .sum();
                 a[col * NB + row] = if row == col { 1.0 } else { 0.0 } - sj;
             }
         }
@@ -654,7 +774,14 @@ mod tests {
     fn newton_lu_case<const NB: usize>(seed: &mut u64) {
         let s: Vec<f64> = (0..NB * NB).map(|_| 1e-7 * rnd(seed)).collect();
         // film Jacobians of 1e7 N/m: J far from the identity, pivoting needed
-        let jq: Vec<[[f64; 2]; 2]> = (0..NB / 2).map(|_| [[3e7 * rnd(seed), 3e7 * rnd(seed)], [3e7 * rnd(seed), 3e7 * rnd(seed)]]).collect();
+        let jq: Vec<[[f64; 2]; 2]> = (0..NB / 2)
+            .map(|_| {
+                [
+                    [3e7 * rnd(seed), 3e7 * rnd(seed)],
+                    [3e7 * rnd(seed), 3e7 * rnd(seed)],
+                ]
+            })
+            .collect();
         let b0: [f64; NB] = std::array::from_fn(|_| rnd(seed));
         let lu = NewtonLu::<NB>::factor(&s, &jq).expect("regular");
         let mut x = b0;
@@ -672,7 +799,11 @@ mod tests {
         let xmax = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         for row in 0..NB {
             let jx: f64 = (0..NB).map(|col| a0[col * NB + row] * x[col]).sum();
-            assert!((jx - b0[row]).abs() <= 1e-13 * norm * xmax.max(1.0), "NB = {NB}, row {row}: {jx} vs {}", b0[row]);
+            assert!(
+                (jx - b0[row]).abs() <= 1e-13 * norm * xmax.max(1.0),
+                "NB = {NB}, row {row}: {jx} vs {}",
+                b0[row]
+            );
         }
     }
 
@@ -694,7 +825,9 @@ mod tests {
     fn small_lu_solves_against_the_product() {
         let mut seed = 3;
         for m in [1usize, 2, 4, 8, 12] {
-            let a: Vec<f64> = (0..m * m).map(|i| rnd(&mut seed) + if i % (m + 1) == 0 { 0.1 } else { 0.0 }).collect();
+            let a: Vec<f64> = (0..m * m)
+                .map(|i| rnd(&mut seed) + if i % (m + 1) == 0 { 0.1 } else { 0.0 })
+                .collect();
             let x: Vec<f64> = (0..m).map(|_| rnd(&mut seed)).collect();
             let mut b = vec![0.0; m];
             for j in 0..m {
@@ -706,7 +839,11 @@ mod tests {
             let mut piv = vec![0; m];
             assert!(lu_factor(&mut f, m, &mut piv));
             lu_solve(&f, m, &piv, &mut b);
-            let err = b.iter().zip(&x).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
+            let err = b
+                .iter()
+                .zip(&x)
+                .map(|(p, q)| (p - q).abs())
+                .fold(0.0, f64::max);
             assert!(err < 1e-10, "m {m}: {err:e}");
         }
         let mut z = vec![0.0; 4];

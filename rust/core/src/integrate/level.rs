@@ -29,13 +29,25 @@ pub struct Scheme {
 impl Scheme {
     pub fn new(rho_inf: f64) -> Self {
         if rho_inf == 1.0 {
-            return Scheme { rho_inf, alpha_m: 0.5, alpha_f: 0.5, beta: BETA, gamma: GAMMA };
+            return Scheme {
+                rho_inf,
+                alpha_m: 0.5,
+                alpha_f: 0.5,
+                beta: BETA,
+                gamma: GAMMA,
+            };
         }
         let alpha_m = (2.0 * rho_inf - 1.0) / (rho_inf + 1.0);
         let alpha_f = rho_inf / (rho_inf + 1.0);
         let gamma = 0.5 - alpha_m + alpha_f;
         let beta = 0.25 * (1.0 - alpha_m + alpha_f).powi(2);
-        Scheme { rho_inf, alpha_m, alpha_f, beta, gamma }
+        Scheme {
+            rho_inf,
+            alpha_m,
+            alpha_f,
+            beta,
+            gamma,
+        }
     }
 
     /// True for Newmark's average acceleration: the acceleration is then a function of (q, v)
@@ -76,7 +88,11 @@ impl Coefs {
         let a0 = 1.0 / (beta * dt * dt);
         let alpha = (!sc.is_average_acceleration()).then(|| {
             let (am, af) = (sc.alpha_m, sc.alpha_f);
-            Alpha { cm: (1.0 - am) / (1.0 - af), ba: am / (1.0 - af), bq: af / (1.0 - af) }
+            Alpha {
+                cm: (1.0 - am) / (1.0 - af),
+                ba: am / (1.0 - af),
+                bq: af / (1.0 - af),
+            }
         });
         Coefs {
             a0,
@@ -144,7 +160,15 @@ impl Level {
     }
 
     /// The band path: the LU of K_hat and Z = K_hat^-1 P_B by nb band solves.
-    fn build_band(asm: &Assembled, model: &BandModel, bd: &[usize], bs: &[Option<usize>], sc: &Scheme, dt: f64, speed: f64) -> Result<Level, Fail> {
+    fn build_band(
+        asm: &Assembled,
+        model: &BandModel,
+        bd: &[usize],
+        bs: &[Option<usize>],
+        sc: &Scheme,
+        dt: f64,
+        speed: f64,
+    ) -> Result<Level, Fail> {
         let n = asm.n_dof;
         let c = Coefs::new(dt, sc);
         let bl = BandLevel::new(asm, model, &c, speed).map_err(|_| Fail::Singular { dt, speed })?;
@@ -167,14 +191,41 @@ impl Level {
                 s[j * nb + i] = z[j * n + dof] - bs[i].map_or(0.0, |sd| z[j * n + sd]);
             }
         }
-        Ok(Level { dt, speed, c, md: vec![], y: vec![], hw: vec![], hu: vec![], z, s, kinv: vec![], eqv: vec![], band: Some(bl) })
+        Ok(Level {
+            dt,
+            speed,
+            c,
+            md: vec![],
+            y: vec![],
+            hw: vec![],
+            hu: vec![],
+            z,
+            s,
+            kinv: vec![],
+            eqv: vec![],
+            band: Some(bl),
+        })
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn build_dense(asm: &Assembled, bd: &[usize], bs: &[Option<usize>], ext_rows: &[usize], with_g: bool, sc: &Scheme, dt: f64, speed: f64) -> Result<Level, Fail> {
+    fn build_dense(
+        asm: &Assembled,
+        bd: &[usize],
+        bs: &[Option<usize>],
+        ext_rows: &[usize],
+        with_g: bool,
+        sc: &Scheme,
+        dt: f64,
+        speed: f64,
+    ) -> Result<Level, Fail> {
         let n = asm.n_dof;
         let c = Coefs::new(dt, sc);
-        let (m, g, k, cm) = (asm.m.to_dense(), asm.g.to_dense(), asm.k.to_dense(), asm.c.to_dense());
+        let (m, g, k, cm) = (
+            asm.m.to_dense(),
+            asm.g.to_dense(),
+            asm.k.to_dense(),
+            asm.c.to_dense(),
+        );
         let d = Mat::from_fn(n, n, |i, j| speed * g[(i, j)] + cm[(i, j)]);
         let kh = Mat::from_fn(n, n, |i, j| c.m0 * m[(i, j)] + c.a1 * d[(i, j)] + k[(i, j)]);
         let lu = kh.partial_piv_lu();
@@ -235,7 +286,20 @@ impl Level {
                 s[j * nb + i] = z[j * n + dof] - bs[i].map_or(0.0, |sd| z[j * n + sd]);
             }
         }
-        Ok(Level { dt, speed, c, md, y: cols(2 * n, ny), hw: cols(cw, 1), hu: cols(cw + 1, 2 * nu), z, s, kinv: cols(ck, nk), eqv: vec![], band: None })
+        Ok(Level {
+            dt,
+            speed,
+            c,
+            md,
+            y: cols(2 * n, ny),
+            hw: cols(cw, 1),
+            hu: cols(cw + 1, 2 * nu),
+            z,
+            s,
+            kinv: cols(ck, nk),
+            eqv: vec![],
+            band: None,
+        })
     }
 }
 
@@ -265,8 +329,15 @@ pub(super) fn same_dt(a: f64, b: f64) -> bool {
 
 impl LevelCache {
     pub fn new(depths: usize) -> Self {
-        let set = || LevelSet { dt: f64::NAN, levels: (0..depths).map(|_| None).collect(), last_use: 0 };
-        LevelCache { sets: [set(), set()], uses: 0 }
+        let set = || LevelSet {
+            dt: f64::NAN,
+            levels: (0..depths).map(|_| None).collect(),
+            last_use: 0,
+        };
+        LevelCache {
+            sets: [set(), set()],
+            uses: 0,
+        }
     }
 
     /// Forget every factorization.
@@ -287,7 +358,11 @@ impl LevelCache {
         } else if self.sets[1].dt == dt {
             1
         } else {
-            let i = if self.sets[0].last_use <= self.sets[1].last_use { 0 } else { 1 };
+            let i = if self.sets[0].last_use <= self.sets[1].last_use {
+                0
+            } else {
+                1
+            };
             self.sets[i].dt = dt;
             self.sets[i].levels.iter_mut().for_each(|l| *l = None);
             i

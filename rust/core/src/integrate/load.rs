@@ -19,7 +19,15 @@ pub trait ExternalLoad {
     /// and the time scale). The default is a central difference whose step changes the shaft
     /// angle by at most 1e-5 rad and the speed by at most 1e-5 of itself (relative error ~1e-10
     /// for loads smooth on that scale); implement it exactly where the load's form allows.
-    fn add_derivative(&mut self, t: f64, phi: f64, speed: f64, accel: f64, dir: [f64; 3], out: &mut [f64]) {
+    fn add_derivative(
+        &mut self,
+        t: f64,
+        phi: f64,
+        speed: f64,
+        accel: f64,
+        dir: [f64; 3],
+        out: &mut [f64],
+    ) {
         let w = speed.abs().max(1.0);
         let size = (dir[0].abs() * w).max(dir[1].abs()).max(dir[2].abs() / w);
         if size == 0.0 {
@@ -28,8 +36,20 @@ pub trait ExternalLoad {
         let h = 1e-5 / size;
         let n = out.len();
         let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
-        self.add_load(t + h * dir[0], phi + h * dir[1], speed + h * dir[2], accel, &mut fp);
-        self.add_load(t - h * dir[0], phi - h * dir[1], speed - h * dir[2], accel, &mut fm);
+        self.add_load(
+            t + h * dir[0],
+            phi + h * dir[1],
+            speed + h * dir[2],
+            accel,
+            &mut fp,
+        );
+        self.add_load(
+            t - h * dir[0],
+            phi - h * dir[1],
+            speed - h * dir[2],
+            accel,
+            &mut fm,
+        );
         for ((o, p), m) in out.iter_mut().zip(&fp).zip(&fm) {
             *o += (p - m) / (2.0 * h);
         }

@@ -27,12 +27,29 @@ pub(super) struct BearingGroups {
 /// Why a step attempt failed.
 #[derive(Debug, Clone)]
 pub(super) enum Fail {
-    NotConverged { bearing: usize, increment: f64, residual: f64, state: JournalState, limited: bool },
-    Bearing { bearing: usize, error: Error, state: JournalState },
-    SpeedPasses { change: f64 },
+    NotConverged {
+        bearing: usize,
+        increment: f64,
+        residual: f64,
+        state: JournalState,
+        limited: bool,
+    },
+    Bearing {
+        bearing: usize,
+        error: Error,
+        state: JournalState,
+    },
+    SpeedPasses {
+        change: f64,
+    },
     NonFinite,
-    Diverged { max: f64 },
-    Singular { dt: f64, speed: f64 },
+    Diverged {
+        max: f64,
+    },
+    Singular {
+        dt: f64,
+        speed: f64,
+    },
 }
 
 impl Fail {
@@ -48,8 +65,16 @@ pub(super) fn bearing_groups(asm: &Assembled, batch: bool) -> BearingGroups {
     let nb = asm.bearings.len();
     let mut batched = vec![false; nb];
     let mut groups = |of: &dyn Fn(usize) -> bool| -> Vec<Vec<usize>> {
-        let members: Vec<usize> = if batch { (0..nb).filter(|&i| of(i)).collect() } else { Vec::new() };
-        let chunks: Vec<Vec<usize>> = members.chunks(LANES).filter(|c| c.len() > 1).map(|c| c.to_vec()).collect();
+        let members: Vec<usize> = if batch {
+            (0..nb).filter(|&i| of(i)).collect()
+        } else {
+            Vec::new()
+        };
+        let chunks: Vec<Vec<usize>> = members
+            .chunks(LANES)
+            .filter(|c| c.len() > 1)
+            .map(|c| c.to_vec())
+            .collect();
         chunks.iter().flatten().for_each(|&i| batched[i] = true);
         chunks
     };
@@ -61,18 +86,34 @@ pub(super) fn bearing_groups(asm: &Assembled, batch: bool) -> BearingGroups {
     let short = groups(&|i| asm.bearings[i].law.as_short().is_some())
         .iter()
         .map(|chunk| {
-            let laws: Vec<&ShortBearing> = chunk.iter().map(|&i| asm.bearings[i].law.as_short().expect("short")).collect();
-            (ShortBatch::new(&laws).expect("1..=LANES bearings"), lanes(chunk))
+            let laws: Vec<&ShortBearing> = chunk
+                .iter()
+                .map(|&i| asm.bearings[i].law.as_short().expect("short"))
+                .collect();
+            (
+                ShortBatch::new(&laws).expect("1..=LANES bearings"),
+                lanes(chunk),
+            )
         })
         .collect();
     let table = groups(&|i| asm.bearings[i].law.as_table_batchable().is_some())
         .iter()
         .map(|chunk| {
-            let laws: Vec<&FiniteBearing> = chunk.iter().map(|&i| asm.bearings[i].law.as_table_batchable().expect("table")).collect();
-            (TableBatch::new(&laws).expect("1..=LANES bearings on tables"), lanes(chunk))
+            let laws: Vec<&FiniteBearing> = chunk
+                .iter()
+                .map(|&i| asm.bearings[i].law.as_table_batchable().expect("table"))
+                .collect();
+            (
+                TableBatch::new(&laws).expect("1..=LANES bearings on tables"),
+                lanes(chunk),
+            )
         })
         .collect();
-    BearingGroups { short, table, single: (0..nb).filter(|&i| !batched[i]).collect() }
+    BearingGroups {
+        short,
+        table,
+        single: (0..nb).filter(|&i| !batched[i]).collect(),
+    }
 }
 
 /// Newton iteration on the bearing DOFs for the predictor in `sim.qlin` (`use_qlin`) or
@@ -82,7 +123,14 @@ pub(super) fn bearing_groups(asm: &Assembled, batch: bool) -> BearingGroups {
 /// function so that the borrows of the level and the buffers stay disjoint. Up to 4 bearings the
 /// iteration runs on fixed-size arrays on the stack (unrolled, no bounds checks).
 #[inline(always)]
-pub(super) fn newton(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: f64, use_qlin: bool, warm: bool) -> Result<usize, Fail> {
+pub(super) fn newton(
+    sim: &mut Stepper<'_>,
+    set: usize,
+    lvl: usize,
+    w: f64,
+    use_qlin: bool,
+    warm: bool,
+) -> Result<usize, Fail> {
     match sim.bd.len() {
         0 => Ok(0),
         2 => newton_nb::<2>(sim, set, lvl, w, use_qlin, warm),
@@ -95,13 +143,28 @@ pub(super) fn newton(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: f64, use_
 
 /// Mutable views of the Newton working vectors: q_B, r, dq, F_b, then v_B - a1 q_B and the
 /// bearing Jacobians (dF/dq + a1 dF/dv and dF/dv).
-type Work<'s> = (&'s mut [f64], &'s mut [f64], &'s mut [f64], &'s mut [f64], &'s [f64], &'s mut [[[f64; 2]; 2]], &'s mut [[[f64; 2]; 2]]);
+type Work<'s> = (
+    &'s mut [f64],
+    &'s mut [f64],
+    &'s mut [f64],
+    &'s mut [f64],
+    &'s [f64],
+    &'s mut [[[f64; 2]; 2]],
+    &'s mut [[[f64; 2]; 2]],
+);
 
 /// [`newton`] for NB bearing DOFs on stack arrays, or any number (NB = 0) on the simulator's
 /// buffers.
 #[allow(clippy::needless_range_loop)]
 #[inline(always)]
-fn newton_nb<const NB: usize>(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: f64, use_qlin: bool, warm: bool) -> Result<usize, Fail> {
+fn newton_nb<const NB: usize>(
+    sim: &mut Stepper<'_>,
+    set: usize,
+    lvl: usize,
+    w: f64,
+    use_qlin: bool,
+    warm: bool,
+) -> Result<usize, Fail> {
     let Stepper {
         asm,
         opts,
@@ -130,7 +193,11 @@ fn newton_nb<const NB: usize>(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: 
         groups,
         ..
     } = sim;
-    let BearingGroups { short, table, single } = &*groups;
+    let BearingGroups {
+        short,
+        table,
+        single,
+    } = &*groups;
     let nb = if NB == 0 { bd.len() } else { NB };
     let lv = levels.get(set, lvl).expect("level built");
     let (s, a1) = (&lv.s[..nb * nb], lv.c.a1);
@@ -148,14 +215,32 @@ fn newton_nb<const NB: usize>(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: 
     let mut keep = false;
 
     // working vectors: on the stack for a fixed NB
-    let (mut qb_a, mut r_a, mut dq_a, mut f_a, mut vc_a, mut ql_a) = ([0.0; NB], [0.0; NB], [0.0; NB], [0.0; NB], [0.0; NB], [0.0; NB]);
+    let (mut qb_a, mut r_a, mut dq_a, mut f_a, mut vc_a, mut ql_a) = (
+        [0.0; NB], [0.0; NB], [0.0; NB], [0.0; NB], [0.0; NB], [0.0; NB],
+    );
     let (mut jq_a, mut jv_a) = ([[[0.0; 2]; 2]; NB], [[[0.0; 2]; 2]; NB]);
     let (qb, r, dq, fnew, vc, jq, jv): Work<'_> = if NB == 0 {
-        (&mut sim_qb[..], &mut sim_r[..], &mut sim_dq[..], &mut sim_fb_new[..], &sim_vc[..], &mut sim_jq[..], &mut sim_jv[..])
+        (
+            &mut sim_qb[..],
+            &mut sim_r[..],
+            &mut sim_dq[..],
+            &mut sim_fb_new[..],
+            &sim_vc[..],
+            &mut sim_jq[..],
+            &mut sim_jv[..],
+        )
     } else {
         qb_a.copy_from_slice(&sim_qb[..NB]);
         vc_a.copy_from_slice(&sim_vc[..NB]);
-        (&mut qb_a[..], &mut r_a[..], &mut dq_a[..], &mut f_a[..], &vc_a[..], &mut jq_a[..NB / 2], &mut jv_a[..NB / 2])
+        (
+            &mut qb_a[..],
+            &mut r_a[..],
+            &mut dq_a[..],
+            &mut f_a[..],
+            &vc_a[..],
+            &mut jq_a[..NB / 2],
+            &mut jv_a[..NB / 2],
+        )
     };
     // the predictor on the bearing DOFs (relative to a support)
     let rel = |v: &[f64], k: usize| v[bd[k]] - bs[k].map_or(0.0, |s| v[s]);
@@ -214,7 +299,12 @@ fn newton_nb<const NB: usize>(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: 
         // the journal state of bearing i at the iterate
         let state = |qb: &[f64], i: usize| {
             let (x, y) = (qb[2 * i], qb[2 * i + 1]);
-            JournalState { x, y, vx: a1 * x + vc[2 * i], vy: a1 * y + vc[2 * i + 1] }
+            JournalState {
+                x,
+                y,
+                vx: a1 * x + vc[2 * i],
+                vy: a1 * y + vc[2 * i + 1],
+            }
         };
         let mut store = |i: usize, fj: &ForceJacobian| {
             fnew[2 * i] = fj.force[0];
@@ -228,7 +318,20 @@ fn newton_nb<const NB: usize>(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: 
         };
         let single_law = |qb: &[f64], i: usize| {
             let st = state(qb, i);
-            bearings[i].law.force_jacobian_at(&st, Operating { speed: w, current: cur[i] }).map_err(|error| Fail::Bearing { bearing: i, error, state: st })
+            bearings[i]
+                .law
+                .force_jacobian_at(
+                    &st,
+                    Operating {
+                        speed: w,
+                        current: cur[i],
+                    },
+                )
+                .map_err(|error| Fail::Bearing {
+                    bearing: i,
+                    error,
+                    state: st,
+                })
         };
         for (batch, idx) in short.iter() {
             let m = batch.len();
@@ -240,7 +343,11 @@ fn newton_nb<const NB: usize>(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: 
             let flagged = batch.eval(&st, w, &mut out);
             for l in 0..m {
                 // flagged lanes: the scalar law decides (its checks, its degenerate branch)
-                let fj = if flagged & (1 << l) == 0 { out[l] } else { single_law(qb, idx[l])? };
+                let fj = if flagged & (1 << l) == 0 {
+                    out[l]
+                } else {
+                    single_law(qb, idx[l])?
+                };
                 store(idx[l], &fj);
             }
         }
@@ -254,7 +361,11 @@ fn newton_nb<const NB: usize>(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: 
             let flagged = batch.eval(&st, w, &mut out);
             for l in 0..m {
                 // flagged lanes: the scalar law decides (its direct solve outside the table)
-                let fj = if flagged & (1 << l) == 0 { out[l] } else { single_law(qb, idx[l])? };
+                let fj = if flagged & (1 << l) == 0 {
+                    out[l]
+                } else {
+                    single_law(qb, idx[l])?
+                };
                 store(idx[l], &fj);
             }
         }
@@ -296,7 +407,8 @@ fn newton_nb<const NB: usize>(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: 
                 for col in 0..2 {
                     let jc = 2 * i + col;
                     for k in 0..nb {
-                        let v = s[2 * i * nb + k] * jq[0][col] + s[(2 * i + 1) * nb + k] * jq[1][col];
+                        let v =
+                            s[2 * i * nb + k] * jq[0][col] + s[(2 * i + 1) * nb + k] * jq[1][col];
                         jmat[jc * nb + k] = if k == jc { 1.0 - v } else { -v };
                     }
                 }
@@ -347,12 +459,23 @@ fn newton_nb<const NB: usize>(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: 
                 if ratio > worst_ratio || ratio.is_nan() {
                     worst_ratio = ratio;
                     let (x, y) = (qb[2 * i], qb[2 * i + 1]);
-                    let st = JournalState { x, y, vx: a1 * x + vc[2 * i], vy: a1 * y + vc[2 * i + 1] };
+                    let st = JournalState {
+                        x,
+                        y,
+                        vx: a1 * x + vc[2 * i],
+                        vy: a1 * y + vc[2 * i + 1],
+                    };
                     worst = (i, inc, res, st, limited & (1 << i.min(63)) != 0);
                 }
             }
             let (bearing, increment, residual, state, limited) = worst;
-            return Err(Fail::NotConverged { bearing, increment, residual, state, limited });
+            return Err(Fail::NotConverged {
+                bearing,
+                increment,
+                residual,
+                state,
+                limited,
+            });
         }
         // step limiter: keep every journal inside emax c (at most halfway to that limit)
         let mut alpha = 1.0f64;
@@ -389,7 +512,13 @@ fn newton_nb<const NB: usize>(sim: &mut Stepper<'_>, set: usize, lvl: usize, w: 
     }
     if evals == 0 {
         // max_iter == 0 (refused by the options' validation)
-        return Err(Fail::NotConverged { bearing: 0, increment: 0.0, residual: 0.0, state: JournalState::default(), limited: false });
+        return Err(Fail::NotConverged {
+            bearing: 0,
+            increment: 0.0,
+            residual: 0.0,
+            state: JournalState::default(),
+            limited: false,
+        });
     }
     if NB > 0 {
         sim_qb[..NB].copy_from_slice(&qb_a);

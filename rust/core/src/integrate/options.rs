@@ -62,7 +62,12 @@ pub struct RecordOptions {
 
 impl Default for RecordOptions {
     fn default() -> Self {
-        RecordOptions { dofs: None, decimation: 1, velocities: false, bearing_forces: false }
+        RecordOptions {
+            dofs: None,
+            decimation: 1,
+            velocities: false,
+            bearing_forces: false,
+        }
     }
 }
 
@@ -185,18 +190,30 @@ impl NewmarkOptions {
         positive("residual_rel_tol", self.residual_rel_tol)?;
         count("max_iter", self.max_iter, 1, MAX_ITER)?;
         if self.max_halvings > MAX_HALVINGS {
-            return Err(Error::invalid("max_halvings", self.max_halvings, format!("must be <= {MAX_HALVINGS}")));
+            return Err(Error::invalid(
+                "max_halvings",
+                self.max_halvings,
+                format!("must be <= {MAX_HALVINGS}"),
+            ));
         }
         if let Refactorization::RelativeSpeedChange(tol) = self.refactorization {
             if !(tol.is_finite() && tol >= 0.0) {
-                return Err(Error::invalid("refactorization", tol, "the relative speed change must be finite and >= 0"));
+                return Err(Error::invalid(
+                    "refactorization",
+                    tol,
+                    "the relative speed change must be finite and >= 0",
+                ));
             }
         }
         count("max_speed_passes", self.max_speed_passes, 1, MAX_ITER)?;
         positive("reference_length", self.reference_length)?;
         positive("divergence_limit", self.divergence_limit)?;
         if !(self.max_eccentricity_ratio > 0.0 && self.max_eccentricity_ratio < 1.0) {
-            return Err(Error::invalid("max_eccentricity_ratio", self.max_eccentricity_ratio, "must be in (0, 1)"));
+            return Err(Error::invalid(
+                "max_eccentricity_ratio",
+                self.max_eccentricity_ratio,
+                "must be in (0, 1)",
+            ));
         }
         if !(0.0..=1.0).contains(&self.rho_inf) {
             return Err(Error::invalid("rho_inf", self.rho_inf, "must be in [0, 1]"));
@@ -208,14 +225,19 @@ impl NewmarkOptions {
             return Err(Error::invalid("max_record_values", 0, "must be >= 1"));
         }
         if self.callback_interval.is_nan() || self.callback_interval < 0.0 {
-            return Err(Error::invalid("callback_interval", self.callback_interval, "must be >= 0 s (infinite: never)"));
+            return Err(Error::invalid(
+                "callback_interval",
+                self.callback_interval,
+                "must be >= 0 s (infinite: never)",
+            ));
         }
         if self.max_steps == 0 {
             return Err(Error::invalid("max_steps", 0, "must be >= 1"));
         }
         for (i, c) in self.currents.iter().enumerate() {
             if let Some(c) = c {
-                c.validate().map_err(|e| e.within(&format!("currents[{i}].")))?;
+                c.validate()
+                    .map_err(|e| e.within(&format!("currents[{i}].")))?;
             }
         }
         Ok(())
@@ -237,24 +259,122 @@ mod tests {
     fn every_bound_names_its_field() {
         NewmarkOptions::default().validate().unwrap();
         let d = NewmarkOptions::default;
-        assert_eq!(field_of(NewmarkOptions { max_halvings: 21, ..d() }), "max_halvings");
+        assert_eq!(
+            field_of(NewmarkOptions {
+                max_halvings: 21,
+                ..d()
+            }),
+            "max_halvings"
+        );
         assert_eq!(field_of(NewmarkOptions { max_iter: 0, ..d() }), "max_iter");
-        assert_eq!(field_of(NewmarkOptions { max_iter: 1001, ..d() }), "max_iter");
-        assert_eq!(field_of(NewmarkOptions { max_speed_passes: 0, ..d() }), "max_speed_passes");
-        assert_eq!(field_of(NewmarkOptions { newton_rel_tol: 0.0, ..d() }), "newton_rel_tol");
-        assert_eq!(field_of(NewmarkOptions { residual_rel_tol: f64::NAN, ..d() }), "residual_rel_tol");
-        assert_eq!(field_of(NewmarkOptions { reference_length: -1.0, ..d() }), "reference_length");
-        assert_eq!(field_of(NewmarkOptions { divergence_limit: f64::INFINITY, ..d() }), "divergence_limit");
-        assert_eq!(field_of(NewmarkOptions { max_eccentricity_ratio: 1.0, ..d() }), "max_eccentricity_ratio");
-        assert_eq!(field_of(NewmarkOptions { rho_inf: 1.5, ..d() }), "rho_inf");
-        assert_eq!(field_of(NewmarkOptions { rho_inf: f64::NAN, ..d() }), "rho_inf");
-        assert_eq!(field_of(NewmarkOptions { callback_interval: -1.0, ..d() }), "callback_interval");
-        assert_eq!(field_of(NewmarkOptions { max_steps: 0, ..d() }), "max_steps");
-        assert_eq!(field_of(NewmarkOptions { refactorization: Refactorization::RelativeSpeedChange(f64::NAN), ..d() }), "refactorization");
+        assert_eq!(
+            field_of(NewmarkOptions {
+                max_iter: 1001,
+                ..d()
+            }),
+            "max_iter"
+        );
+        assert_eq!(
+            field_of(NewmarkOptions {
+                max_speed_passes: 0,
+                ..d()
+            }),
+            "max_speed_passes"
+        );
+        assert_eq!(
+            field_of(NewmarkOptions {
+                newton_rel_tol: 0.0,
+                ..d()
+            }),
+            "newton_rel_tol"
+        );
+        assert_eq!(
+            field_of(NewmarkOptions {
+                residual_rel_tol: f64::NAN,
+                ..d()
+            }),
+            "residual_rel_tol"
+        );
+        assert_eq!(
+            field_of(NewmarkOptions {
+                reference_length: -1.0,
+                ..d()
+            }),
+            "reference_length"
+        );
+        assert_eq!(
+            field_of(NewmarkOptions {
+                divergence_limit: f64::INFINITY,
+                ..d()
+            }),
+            "divergence_limit"
+        );
+        assert_eq!(
+            field_of(NewmarkOptions {
+                max_eccentricity_ratio: 1.0,
+                ..d()
+            }),
+            "max_eccentricity_ratio"
+        );
+        assert_eq!(
+            field_of(NewmarkOptions {
+                rho_inf: 1.5,
+                ..d()
+            }),
+            "rho_inf"
+        );
+        assert_eq!(
+            field_of(NewmarkOptions {
+                rho_inf: f64::NAN,
+                ..d()
+            }),
+            "rho_inf"
+        );
+        assert_eq!(
+            field_of(NewmarkOptions {
+                callback_interval: -1.0,
+                ..d()
+            }),
+            "callback_interval"
+        );
+        assert_eq!(
+            field_of(NewmarkOptions {
+                max_steps: 0,
+                ..d()
+            }),
+            "max_steps"
+        );
+        assert_eq!(
+            field_of(NewmarkOptions {
+                refactorization: Refactorization::RelativeSpeedChange(f64::NAN),
+                ..d()
+            }),
+            "refactorization"
+        );
         let rec = |r: RecordOptions| NewmarkOptions { record: r, ..d() };
-        assert_eq!(field_of(rec(RecordOptions { decimation: 0, ..Default::default() })), "record.decimation");
-        assert_eq!(field_of(NewmarkOptions { max_record_values: 0, ..d() }), "max_record_values");
+        assert_eq!(
+            field_of(rec(RecordOptions {
+                decimation: 0,
+                ..Default::default()
+            })),
+            "record.decimation"
+        );
+        assert_eq!(
+            field_of(NewmarkOptions {
+                max_record_values: 0,
+                ..d()
+            }),
+            "max_record_values"
+        );
         // the extremes allowed
-        NewmarkOptions { max_halvings: 20, max_iter: 1000, rho_inf: 0.0, callback_interval: f64::INFINITY, ..d() }.validate().unwrap();
+        NewmarkOptions {
+            max_halvings: 20,
+            max_iter: 1000,
+            rho_inf: 0.0,
+            callback_interval: f64::INFINITY,
+            ..d()
+        }
+        .validate()
+        .unwrap();
     }
 }

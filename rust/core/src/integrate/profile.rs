@@ -11,7 +11,12 @@ pub enum SpeedProfile {
     Constant(f64),
     /// Linear change from `start_speed` at `start_time` to `end_speed` at `end_time`, constant
     /// before and after (rad/s, s).
-    Ramp { start_speed: f64, end_speed: f64, start_time: f64, end_time: f64 },
+    Ramp {
+        start_speed: f64,
+        end_speed: f64,
+        start_time: f64,
+        end_time: f64,
+    },
     /// Piecewise-linear interpolation of (times, speeds), constant outside `[times[0],
     /// times[last]]`. Times strictly increasing (s), speeds in rad/s.
     Tabulated { times: Vec<f64>, speeds: Vec<f64> },
@@ -38,19 +43,32 @@ impl SpeedProfile {
     pub fn validate(&self) -> Result<()> {
         match self {
             SpeedProfile::Constant(w) => finite("speed", *w),
-            SpeedProfile::Ramp { start_speed, end_speed, start_time, end_time } => {
+            SpeedProfile::Ramp {
+                start_speed,
+                end_speed,
+                start_time,
+                end_time,
+            } => {
                 finite("start_speed", *start_speed)?;
                 finite("end_speed", *end_speed)?;
                 finite("start_time", *start_time)?;
                 finite("end_time", *end_time)?;
                 if end_time <= start_time {
-                    return Err(Error::invalid("end_time", end_time, format!("must be > start_time = {start_time}")));
+                    return Err(Error::invalid(
+                        "end_time",
+                        end_time,
+                        format!("must be > start_time = {start_time}"),
+                    ));
                 }
                 Ok(())
             }
             SpeedProfile::Tabulated { times, speeds } => {
                 if times.is_empty() {
-                    return Err(Error::invalid("times", "[]", "at least one point is needed"));
+                    return Err(Error::invalid(
+                        "times",
+                        "[]",
+                        "at least one point is needed",
+                    ));
                 }
                 if times.len() != speeds.len() {
                     return Err(Error::invalid(
@@ -66,7 +84,11 @@ impl SpeedProfile {
                         return Err(Error::invalid(
                             format!("times[{i}]"),
                             t,
-                            format!("times must be strictly increasing (times[{}] = {})", i - 1, times[i - 1]),
+                            format!(
+                                "times must be strictly increasing (times[{}] = {})",
+                                i - 1,
+                                times[i - 1]
+                            ),
                         ));
                     }
                 }
@@ -80,9 +102,12 @@ impl SpeedProfile {
     pub fn evaluator(&self) -> ProfileEvaluator {
         let (times, speeds) = match self {
             SpeedProfile::Constant(w) => (vec![0.0], vec![*w]),
-            SpeedProfile::Ramp { start_speed, end_speed, start_time, end_time } => {
-                (vec![*start_time, *end_time], vec![*start_speed, *end_speed])
-            }
+            SpeedProfile::Ramp {
+                start_speed,
+                end_speed,
+                start_time,
+                end_time,
+            } => (vec![*start_time, *end_time], vec![*start_speed, *end_speed]),
             SpeedProfile::Tabulated { times, speeds } => (times.clone(), speeds.clone()),
         };
         let mut cumulative = Vec::with_capacity(times.len());
@@ -92,7 +117,12 @@ impl SpeedProfile {
             acc += 0.5 * (speeds[i - 1] + speeds[i]) * (times[i] - times[i - 1]);
             cumulative.push(acc);
         }
-        let mut ev = ProfileEvaluator { times, speeds, cumulative, offset: 0.0 };
+        let mut ev = ProfileEvaluator {
+            times,
+            speeds,
+            cumulative,
+            offset: 0.0,
+        };
         ev.offset = ev.antiderivative(0.0).0;
         ev
     }
@@ -142,13 +172,21 @@ impl ProfileEvaluator {
             return (ws[0] * (t - ts[0]), ws[0], 0.0);
         }
         if t >= ts[n - 1] {
-            return (self.cumulative[n - 1] + ws[n - 1] * (t - ts[n - 1]), ws[n - 1], 0.0);
+            return (
+                self.cumulative[n - 1] + ws[n - 1] * (t - ts[n - 1]),
+                ws[n - 1],
+                0.0,
+            );
         }
         // segment i with ts[i] <= t < ts[i + 1]
         let i = ts.partition_point(|&x| x <= t) - 1;
         let slope = (ws[i + 1] - ws[i]) / (ts[i + 1] - ts[i]);
         let s = t - ts[i];
-        (self.cumulative[i] + ws[i] * s + 0.5 * slope * s * s, ws[i] + slope * s, slope)
+        (
+            self.cumulative[i] + ws[i] * s + 0.5 * slope * s * s,
+            ws[i] + slope * s,
+            slope,
+        )
     }
 
     /// (phi, speed, acceleration) at t: rad, rad/s, rad/s^2.
@@ -196,7 +234,10 @@ impl RunClock {
     /// The same profile (same time origin) with the shaft at angle `phi` (rad) at time `t` (s).
     pub fn with_angle(self, t: f64, phi: f64) -> RunClock {
         let p = self.ev.eval(t - self.t0).0;
-        RunClock { phi0: phi - p, ..self }
+        RunClock {
+            phi0: phi - p,
+            ..self
+        }
     }
 
     /// True when the speed never changes.
@@ -244,7 +285,12 @@ mod tests {
 
     #[test]
     fn ramp_phi_speed_accel() {
-        let p = SpeedProfile::Ramp { start_speed: 10.0, end_speed: 110.0, start_time: 0.2, end_time: 1.2 };
+        let p = SpeedProfile::Ramp {
+            start_speed: 10.0,
+            end_speed: 110.0,
+            start_time: 0.2,
+            end_time: 1.2,
+        };
         p.validate().unwrap();
         assert_eq!(p.phi(0.0), 0.0);
         assert_eq!(p.speed(0.1), 10.0);
@@ -259,7 +305,11 @@ mod tests {
         assert!((p.phi(t) - exact).abs() < 1e-12);
         for &t in &[0.05, 0.3, 0.9, 1.2, 1.5, 3.0] {
             let num = simpson_phi(&p, t, &[0.2, 1.2]);
-            assert!((p.phi(t) - num).abs() < 1e-10 * (1.0 + num.abs()), "t={t}: {} vs {num}", p.phi(t));
+            assert!(
+                (p.phi(t) - num).abs() < 1e-10 * (1.0 + num.abs()),
+                "t={t}: {} vs {num}",
+                p.phi(t)
+            );
         }
     }
 
@@ -271,7 +321,11 @@ mod tests {
         assert_eq!(p.phi(0.0), 0.0);
         for &t in &[-1.0, -0.2, 0.1, 0.25, 0.3, 0.75, 1.5, 2.5] {
             let num = simpson_phi(&p, t, &times);
-            assert!((p.phi(t) - num).abs() < 1e-10 * (1.0 + num.abs()), "t={t}: {} vs {num}", p.phi(t));
+            assert!(
+                (p.phi(t) - num).abs() < 1e-10 * (1.0 + num.abs()),
+                "t={t}: {} vs {num}",
+                p.phi(t)
+            );
         }
         // the speed is the derivative of phi and the acceleration that of the speed
         let h = 1e-6;
@@ -285,29 +339,61 @@ mod tests {
 
     #[test]
     fn run_clock_continues_the_angle() {
-        let p = SpeedProfile::Ramp { start_speed: 10.0, end_speed: 110.0, start_time: 0.2, end_time: 1.2 };
+        let p = SpeedProfile::Ramp {
+            start_speed: 10.0,
+            end_speed: 110.0,
+            start_time: 0.2,
+            end_time: 1.2,
+        };
         let c = p.evaluator().started(5.0, 123.0);
         assert_eq!(c.eval(5.0), (123.0, 10.0, 0.0));
         let (phi, w, dw) = c.eval(5.7);
         let (p0, w0, dw0) = p.eval(0.7);
-        assert!((phi - 123.0 - p0).abs() < 1e-12 && (w - w0).abs() < 1e-12 && (dw - dw0).abs() < 1e-9);
+        assert!(
+            (phi - 123.0 - p0).abs() < 1e-12 && (w - w0).abs() < 1e-12 && (dw - dw0).abs() < 1e-9
+        );
     }
 
     #[test]
     fn validation_names_the_field() {
         let e = SpeedProfile::tabulated(vec![0.0, 1.0, 1.0], vec![0.0, 1.0, 2.0]).unwrap_err();
-        assert!(matches!(&e, Error::InvalidModel { field, .. } if field == "times[2]"), "{e}");
+        assert!(
+            matches!(&e, Error::InvalidModel { field, .. } if field == "times[2]"),
+            "{e}"
+        );
         let e = SpeedProfile::tabulated(vec![0.0, f64::NAN], vec![0.0, 1.0]).unwrap_err();
-        assert!(matches!(&e, Error::InvalidModel { field, .. } if field == "times[1]"), "{e}");
+        assert!(
+            matches!(&e, Error::InvalidModel { field, .. } if field == "times[1]"),
+            "{e}"
+        );
         let e = SpeedProfile::tabulated(vec![0.0, 1.0], vec![0.0]).unwrap_err();
-        assert!(matches!(&e, Error::InvalidModel { field, .. } if field == "speeds"), "{e}");
+        assert!(
+            matches!(&e, Error::InvalidModel { field, .. } if field == "speeds"),
+            "{e}"
+        );
         let e = SpeedProfile::tabulated(vec![], vec![]).unwrap_err();
-        assert!(matches!(&e, Error::InvalidModel { field, .. } if field == "times"), "{e}");
-        let e = SpeedProfile::Ramp { start_speed: 0.0, end_speed: 1.0, start_time: 1.0, end_time: 1.0 }
+        assert!(
+            matches!(&e, Error::InvalidModel { field, .. } if field == "times"),
+            "{e}"
+        );
+        let e = SpeedProfile::Ramp {
+            start_speed: 0.0,
+            end_speed: 1.0,
+            start_time: 1.0,
+            end_time: 1.0,
+        }
+        .validate()
+        .unwrap_err();
+        assert!(
+            matches!(&e, Error::InvalidModel { field, .. } if field == "end_time"),
+            "{e}"
+        );
+        let e = SpeedProfile::Constant(f64::INFINITY)
             .validate()
             .unwrap_err();
-        assert!(matches!(&e, Error::InvalidModel { field, .. } if field == "end_time"), "{e}");
-        let e = SpeedProfile::Constant(f64::INFINITY).validate().unwrap_err();
-        assert!(matches!(&e, Error::InvalidModel { field, .. } if field == "speed"), "{e}");
+        assert!(
+            matches!(&e, Error::InvalidModel { field, .. } if field == "speed"),
+            "{e}"
+        );
     }
 }

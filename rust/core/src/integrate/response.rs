@@ -10,7 +10,12 @@ pub enum InitialState {
     /// Given displacements (m, rad) and velocities (m/s, rad/s) at `time` (s) with the shaft at
     /// angle `phi` (rad). The speed profile's time is then the time since `time`, and the shaft
     /// angle continues from `phi` (see [`super::profile::RunClock`]).
-    Given { time: f64, phi: f64, q: Vec<f64>, v: Vec<f64> },
+    Given {
+        time: f64,
+        phi: f64,
+        q: Vec<f64>,
+        v: Vec<f64>,
+    },
 }
 
 impl InitialState {
@@ -24,7 +29,12 @@ impl InitialState {
 
     /// Continue from a final state.
     pub fn from_state(s: &State) -> Self {
-        InitialState::Given { time: s.time, phi: s.phi, q: s.q.clone(), v: s.v.clone() }
+        InitialState::Given {
+            time: s.time,
+            phi: s.phi,
+            q: s.q.clone(),
+            v: s.v.clone(),
+        }
     }
 }
 

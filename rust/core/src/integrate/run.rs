@@ -21,14 +21,18 @@ pub struct Simulator<'a> {
 impl<'a> Simulator<'a> {
     /// Prepare an integrator for `asm` (options and dimensions are checked here).
     pub fn new(asm: &'a Assembled, opts: NewmarkOptions) -> crate::Result<Self> {
-        Ok(Simulator { stepper: Stepper::new(asm, opts)? })
+        Ok(Simulator {
+            stepper: Stepper::new(asm, opts)?,
+        })
     }
 
     /// Add a time-dependent load (called once per step and substep at the new time).
     ///
     /// Panics if the load declares a DOF out of range.
     pub fn with_external_load(self, load: impl ExternalLoad + 'a) -> Self {
-        Simulator { stepper: self.stepper.with_external_load(load) }
+        Simulator {
+            stepper: self.stepper.with_external_load(load),
+        }
     }
 
     pub fn options(&self) -> &NewmarkOptions {
@@ -45,7 +49,13 @@ impl<'a> Simulator<'a> {
     }
 
     /// Integrate from the initial state to `t_end` (s) with step `dt` (s).
-    pub fn run(&mut self, profile: &SpeedProfile, t_end: f64, dt: f64, initial: &InitialState) -> Outcome {
+    pub fn run(
+        &mut self,
+        profile: &SpeedProfile,
+        t_end: f64,
+        dt: f64,
+        initial: &InitialState,
+    ) -> Outcome {
         self.run_with_callback(profile, t_end, dt, initial, &mut |_| true)
     }
 
@@ -68,19 +78,42 @@ impl<'a> Simulator<'a> {
         let n = st.n;
         let rec = st.opts.record.clone();
         let rec_dofs: Vec<usize> = rec.dofs.clone().unwrap_or_else(|| (0..n).collect());
-        let mut resp = Response { dofs: rec_dofs, ..Default::default() };
+        let mut resp = Response {
+            dofs: rec_dofs,
+            ..Default::default()
+        };
         let (t0, phi0) = initial.start();
         if !(t0.is_finite() && phi0.is_finite()) {
-            return outcome(st, resp, Some(Error::invalid("initial state", format!("time {t0}, phi {phi0}"), "must be finite")));
+            return outcome(
+                st,
+                resp,
+                Some(Error::invalid(
+                    "initial state",
+                    format!("time {t0}, phi {phi0}"),
+                    "must be finite",
+                )),
+            );
         }
         if let Err(e) = profile.validate() {
             return outcome(st, resp, Some(e));
         }
         if !(dt.is_finite() && dt > 0.0) {
-            return outcome(st, resp, Some(Error::invalid("dt", dt, "must be finite and > 0")));
+            return outcome(
+                st,
+                resp,
+                Some(Error::invalid("dt", dt, "must be finite and > 0")),
+            );
         }
         if !(t_end.is_finite() && t_end > t0) {
-            return outcome(st, resp, Some(Error::invalid("t_end", t_end, format!("must be finite and > the initial time {t0}"))));
+            return outcome(
+                st,
+                resp,
+                Some(Error::invalid(
+                    "t_end",
+                    t_end,
+                    format!("must be finite and > the initial time {t0}"),
+                )),
+            );
         }
         let ratio = (t_end - t0) / dt;
         let whole = (ratio - ratio.round()).abs() <= 1e-9 * ratio.max(1.0);
@@ -92,7 +125,10 @@ impl<'a> Simulator<'a> {
                 Some(Error::invalid(
                     "t_end",
                     t_end,
-                    format!("(t_end - t0) / dt = {steps_f:e} steps exceeds max_steps = {}", st.opts.max_steps),
+                    format!(
+                        "(t_end - t0) / dt = {steps_f:e} steps exceeds max_steps = {}",
+                        st.opts.max_steps
+                    ),
                 )),
             );
         }
@@ -100,7 +136,9 @@ impl<'a> Simulator<'a> {
         let dec = rec.decimation;
         let n_samples = n_steps / dec + 1;
         let m = resp.dofs.len();
-        let per_sample = 3 + m * (1 + rec.velocities as usize) + if rec.bearing_forces { st.bd.len() } else { 0 };
+        let per_sample = 3
+            + m * (1 + rec.velocities as usize)
+            + if rec.bearing_forces { st.bd.len() } else { 0 };
         let max_values = st.opts.max_record_values;
         if (n_samples as f64) * (per_sample as f64) > max_values as f64 {
             return outcome(
@@ -109,7 +147,9 @@ impl<'a> Simulator<'a> {
                 Some(Error::invalid(
                     "record",
                     format!("{n_samples} samples x {per_sample} values"),
-                    format!("exceeds max_record_values = {max_values}: record fewer DOFs or decimate"),
+                    format!(
+                        "exceeds max_record_values = {max_values}: record fewer DOFs or decimate"
+                    ),
                 )),
             );
         }
@@ -131,7 +171,11 @@ impl<'a> Simulator<'a> {
         let mut timer = CallbackTimer::new(st.opts.callback_interval, st.opts.callback_every);
         let mut error = None;
         for step in 1..=n_steps {
-            let (t_to, h) = if step == n_steps && !whole { (t_end, t_end - st.t) } else { (t0 + step as f64 * dt, dt) };
+            let (t_to, h) = if step == n_steps && !whole {
+                (t_end, t_end - st.t)
+            } else {
+                (t0 + step as f64 * dt, dt)
+            };
             if let Err(e) = st.advance_to(t_to, h) {
                 error = Some(e.into());
                 break;
@@ -150,7 +194,11 @@ impl<'a> Simulator<'a> {
 
 fn outcome(st: &Stepper<'_>, mut response: Response, error: Option<Error>) -> Outcome {
     response.final_state = st.state();
-    Outcome { response, stats: st.stats(), error }
+    Outcome {
+        response,
+        stats: st.stats(),
+        error,
+    }
 }
 
 fn record(st: &Stepper<'_>, resp: &mut Response, velocities: bool, forces: bool) {
@@ -184,7 +232,14 @@ struct CallbackTimer {
 impl CallbackTimer {
     fn new(interval: f64, every: usize) -> Self {
         let now = Instant::now();
-        CallbackTimer { interval, every, last_call: now, last_check: now, stride: 1, since_check: 0 }
+        CallbackTimer {
+            interval,
+            every,
+            last_call: now,
+            last_check: now,
+            stride: 1,
+            since_check: 0,
+        }
     }
 
     #[inline]
@@ -197,7 +252,11 @@ impl CallbackTimer {
                 let per_step = (now - self.last_check).as_secs_f64() / self.since_check as f64;
                 self.last_check = now;
                 self.since_check = 0;
-                self.stride = if per_step > 0.0 { (0.25 * self.interval / per_step).clamp(1.0, 1e6) as usize } else { 1024 };
+                self.stride = if per_step > 0.0 {
+                    (0.25 * self.interval / per_step).clamp(1.0, 1e6) as usize
+                } else {
+                    1024
+                };
                 due |= (now - self.last_call).as_secs_f64() >= self.interval;
             }
         }
@@ -210,7 +269,9 @@ impl CallbackTimer {
 
 /// True when some coupling has a nonzero offset (only then is a per-step load needed).
 pub fn has_misalignment(asm: &Assembled) -> bool {
-    asm.couplings.iter().any(|c| c.coupling.radial_offset != 0.0 || c.coupling.angular_offset != 0.0)
+    asm.couplings
+        .iter()
+        .any(|c| c.coupling.radial_offset != 0.0 || c.coupling.angular_offset != 0.0)
 }
 
 /// The coupling misalignment loads of a model as an [`ExternalLoad`], nonzero only on the rows of
@@ -224,7 +285,10 @@ pub struct CouplingLoads {
 
 impl CouplingLoads {
     pub fn new(asm: &Assembled) -> Self {
-        CouplingLoads { table: CouplingLoadTable::new(asm), angle: SinCosRecurrence::default() }
+        CouplingLoads {
+            table: CouplingLoadTable::new(asm),
+            angle: SinCosRecurrence::default(),
+        }
     }
 }
 
@@ -241,10 +305,19 @@ impl ExternalLoad for CouplingLoads {
     /// Exact: the load is a first harmonic of the shaft angle (so d/dphi f(phi) = f(phi + pi/2))
     /// and a quadratic in the speed (so the central difference is exact); it does not depend on
     /// the time itself.
-    fn add_derivative(&mut self, _t: f64, phi: f64, speed: f64, accel: f64, dir: [f64; 3], out: &mut [f64]) {
+    fn add_derivative(
+        &mut self,
+        _t: f64,
+        phi: f64,
+        speed: f64,
+        accel: f64,
+        dir: [f64; 3],
+        out: &mut [f64],
+    ) {
         if dir[1] != 0.0 {
             let mut f = vec![0.0; out.len()];
-            self.table.add(phi + std::f64::consts::FRAC_PI_2, speed, accel, &mut f);
+            self.table
+                .add(phi + std::f64::consts::FRAC_PI_2, speed, accel, &mut f);
             for (o, fi) in out.iter_mut().zip(&f) {
                 *o += dir[1] * fi;
             }
@@ -264,18 +337,30 @@ impl ExternalLoad for CouplingLoads {
 /// A simulator for `asm` with every load of the model: gravity, unbalance and (when present) the
 /// rigid-coupling misalignment.
 pub fn simulator(asm: &Assembled, opts: NewmarkOptions) -> crate::Result<Simulator<'_>> {
-    Ok(Simulator { stepper: stepper_for(asm, opts)? })
+    Ok(Simulator {
+        stepper: stepper_for(asm, opts)?,
+    })
 }
 
 /// A [`Stepper`] for `asm` with every load of the model (as [`simulator`]), not started.
 pub fn stepper_for(asm: &Assembled, opts: NewmarkOptions) -> crate::Result<Stepper<'_>> {
     let st = Stepper::new(asm, opts)?;
-    Ok(if has_misalignment(asm) { st.with_external_load(CouplingLoads::new(asm)) } else { st })
+    Ok(if has_misalignment(asm) {
+        st.with_external_load(CouplingLoads::new(asm))
+    } else {
+        st
+    })
 }
 
 /// A [`Stepper`] for `asm` with every load of the model, started from `initial` under `profile`
 /// with step `dt` (s).
-pub fn stepper<'a>(asm: &'a Assembled, opts: NewmarkOptions, profile: &SpeedProfile, initial: &InitialState, dt: f64) -> crate::Result<Stepper<'a>> {
+pub fn stepper<'a>(
+    asm: &'a Assembled,
+    opts: NewmarkOptions,
+    profile: &SpeedProfile,
+    initial: &InitialState,
+    dt: f64,
+) -> crate::Result<Stepper<'a>> {
     let mut st = stepper_for(asm, opts)?;
     st.start(profile, initial, dt)?;
     Ok(st)
@@ -293,7 +378,11 @@ pub fn simulate(
 ) -> Outcome {
     match simulator(asm, opts) {
         Ok(mut sim) => sim.run_with_callback(profile, t_end, dt, initial, callback),
-        Err(e) => Outcome { response: Default::default(), stats: Default::default(), error: Some(e) },
+        Err(e) => Outcome {
+            response: Default::default(),
+            stats: Default::default(),
+            error: Some(e),
+        },
     }
 }
 
@@ -318,7 +407,10 @@ mod tests {
 
     #[test]
     fn coupling_load_table_matches_coupling_loads() {
-        for model in [crate::model::MisalignmentModel::Constraint, crate::model::MisalignmentModel::StiffnessOnly] {
+        for model in [
+            crate::model::MisalignmentModel::Constraint,
+            crate::model::MisalignmentModel::StiffnessOnly,
+        ] {
             let mut spec = spec();
             spec.misalignment_model = model;
             let asm = crate::fe::assemble(&spec).unwrap();
@@ -330,8 +422,16 @@ mod tests {
                 let mut got = vec![0.0; asm.n_dof];
                 load.add_load(0.0, phi, w, acc, &mut got);
                 let scale = want.iter().fold(0.0f64, |m, f| m.max(f.abs()));
-                assert!(got.iter().zip(&want).all(|(g, f)| (g - f).abs() <= 1e-14 * scale ), "{got:?} vs {want:?}");
-                assert!(want.iter().enumerate().all(|(i, f)| *f == 0.0 || rows.contains(&i)));
+                assert!(
+                    got.iter()
+                        .zip(&want)
+                        .all(|(g, f)| (g - f).abs() <= 1e-14 * scale),
+                    "{got:?} vs {want:?}"
+                );
+                assert!(want
+                    .iter()
+                    .enumerate()
+                    .all(|(i, f)| *f == 0.0 || rows.contains(&i)));
                 assert!(want.iter().any(|f| *f != 0.0));
             }
         }
@@ -359,15 +459,30 @@ mod tests {
                     p.iter().zip(&m).map(|(a, b)| (a - b) / (2.0 * h)).collect()
                 };
                 let (d1, d2) = (cd(h, &mut load), cd(0.5 * h, &mut load));
-                let want: Vec<f64> = d1.iter().zip(&d2).map(|(a, b)| (4.0 * b - a) / 3.0).collect();
+                let want: Vec<f64> = d1
+                    .iter()
+                    .zip(&d2)
+                    .map(|(a, b)| (4.0 * b - a) / 3.0)
+                    .collect();
                 let scale = want.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-                let err = got.iter().zip(&want).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-                assert!(scale > 0.0 && err < 1e-9 * scale, "{dir:?}: {err:e} vs {scale:e}");
+                let err = got
+                    .iter()
+                    .zip(&want)
+                    .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+                assert!(
+                    scale > 0.0 && err < 1e-9 * scale,
+                    "{dir:?}: {err:e} vs {scale:e}"
+                );
                 // the trait's default central difference agrees too
                 let mut dflt = vec![0.0; n];
-                let mut plain = |t: f64, p: f64, s: f64, a: f64, out: &mut [f64]| load.add_load(t, p, s, a, out);
+                let mut plain = |t: f64, p: f64, s: f64, a: f64, out: &mut [f64]| {
+                    load.add_load(t, p, s, a, out)
+                };
                 ExternalLoad::add_derivative(&mut plain, 0.0, phi, w, acc, dir, &mut dflt);
-                let err = dflt.iter().zip(&want).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+                let err = dflt
+                    .iter()
+                    .zip(&want)
+                    .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
                 assert!(err < 1e-8 * scale, "default {dir:?}: {err:e} vs {scale:e}");
             }
         }

@@ -137,11 +137,19 @@ impl<'a> Stepper<'a> {
         }
         for (name, m) in [("m", &asm.m), ("g", &asm.g), ("k", &asm.k), ("c", &asm.c)] {
             if m.nrows() != n || m.ncols() != n {
-                return Err(Error::invalid(name, format!("{}x{}", m.nrows(), m.ncols()), format!("must be {n}x{n}")));
+                return Err(Error::invalid(
+                    name,
+                    format!("{}x{}", m.nrows(), m.ncols()),
+                    format!("must be {n}x{n}"),
+                ));
             }
         }
         if asm.gravity.len() != n {
-            return Err(Error::invalid("gravity", asm.gravity.len(), format!("must have length {n}")));
+            return Err(Error::invalid(
+                "gravity",
+                asm.gravity.len(),
+                format!("must have length {n}"),
+            ));
         }
         let mut bd = Vec::new();
         let mut bs = Vec::new();
@@ -149,14 +157,30 @@ impl<'a> Stepper<'a> {
         let mut clearance = Vec::new();
         for (i, b) in asm.bearings.iter().enumerate() {
             if b.dof_x >= n || b.dof_y >= n || b.dof_x == b.dof_y {
-                return Err(Error::invalid(format!("bearings[{i}].dof_x/dof_y"), format!("{}/{}", b.dof_x, b.dof_y), "invalid DOFs"));
+                return Err(Error::invalid(
+                    format!("bearings[{i}].dof_x/dof_y"),
+                    format!("{}/{}", b.dof_x, b.dof_y),
+                    "invalid DOFs",
+                ));
             }
             if bd.contains(&b.dof_x) || bd.contains(&b.dof_y) {
-                return Err(Error::invalid(format!("bearings[{i}].dof_x"), b.dof_x, "two nonlinear bearings share a DOF"));
+                return Err(Error::invalid(
+                    format!("bearings[{i}].dof_x"),
+                    b.dof_x,
+                    "two nonlinear bearings share a DOF",
+                ));
             }
             if let Some((sx, sy)) = b.support {
-                if sx >= n || sy >= n || sx == sy || [sx, sy].iter().any(|d| *d == b.dof_x || *d == b.dof_y) {
-                    return Err(Error::invalid(format!("bearings[{i}].support"), format!("{sx}/{sy}"), "invalid support DOFs"));
+                if sx >= n
+                    || sy >= n
+                    || sx == sy
+                    || [sx, sy].iter().any(|d| *d == b.dof_x || *d == b.dof_y)
+                {
+                    return Err(Error::invalid(
+                        format!("bearings[{i}].support"),
+                        format!("{sx}/{sy}"),
+                        "invalid support DOFs",
+                    ));
                 }
             }
             bd.push(b.dof_x);
@@ -164,18 +188,30 @@ impl<'a> Stepper<'a> {
             bs.push(b.support.map(|s| s.0));
             bs.push(b.support.map(|s| s.1));
             let c = b.law.clearance();
-            let scale = if c.is_finite() && c > 0.0 { c } else { opts.reference_length };
+            let scale = if c.is_finite() && c > 0.0 {
+                c
+            } else {
+                opts.reference_length
+            };
             tol.push((opts.newton_rel_tol * scale, opts.residual_rel_tol * scale));
             clearance.push(c);
         }
         for (i, u) in asm.unbalances.iter().enumerate() {
             if u.dof_x >= n || u.dof_y >= n {
-                return Err(Error::invalid(format!("unbalances[{i}].dof_x"), u.dof_x, "out of range"));
+                return Err(Error::invalid(
+                    format!("unbalances[{i}].dof_x"),
+                    u.dof_x,
+                    "out of range",
+                ));
             }
         }
         if let Some(d) = &opts.record.dofs {
             if let Some(&bad) = d.iter().find(|&&d| d >= n) {
-                return Err(Error::invalid("record.dofs", bad, format!("the model has DOFs 0..{}", n - 1)));
+                return Err(Error::invalid(
+                    "record.dofs",
+                    bad,
+                    format!("the model has DOFs 0..{}", n - 1),
+                ));
             }
         }
         if opts.currents.len() > asm.bearings.len() {
@@ -198,13 +234,26 @@ impl<'a> Stepper<'a> {
                 schedules.push((i, c.clone()));
             }
         }
-        let cur = asm.bearings.iter().map(|b| b.law.nominal_current()).collect();
+        let cur = asm
+            .bearings
+            .iter()
+            .map(|b| b.law.nominal_current())
+            .collect();
         let groups = bearing_groups(asm, opts.batch_bearings);
-        let speed_tol = tol.iter().map(|t| t.0).fold(opts.newton_rel_tol * opts.reference_length, f64::min);
+        let speed_tol = tol
+            .iter()
+            .map(|t| t.0)
+            .fold(opts.newton_rel_tol * opts.reference_length, f64::min);
         let g_is_zero = asm.g.is_zero();
         let nb = bd.len();
         let band = if opts.linear_algebra.banded(n) {
-            Some(BandModel::new(asm, g_is_zero).map_err(|e| Error::invalid("m", format!("pivot {} of the band LU", e.column), "the mass matrix is singular"))?)
+            Some(BandModel::new(asm, g_is_zero).map_err(|e| {
+                Error::invalid(
+                    "m",
+                    format!("pivot {} of the band LU", e.column),
+                    "the mass matrix is singular",
+                )
+            })?)
         } else if n > DENSE_MAX_DOF {
             return Err(Error::invalid("linear_algebra", "Dense", format!("dense operators are limited to {DENSE_MAX_DOF} DOFs (the model has {n}): use Band or Auto")));
         } else {
@@ -214,7 +263,11 @@ impl<'a> Stepper<'a> {
         let pad = band.as_ref().map_or(0, |b| n + 2 * b.b);
         let wpad = band.as_ref().map_or(0, |b| n + 2 * b.pad);
         let scheme = Scheme::new(opts.rho_inf);
-        let nx = if scheme.is_average_acceleration() { 3 * n } else { 4 * n };
+        let nx = if scheme.is_average_acceleration() {
+            3 * n
+        } else {
+            4 * n
+        };
         Ok(Stepper {
             asm,
             external: None,
@@ -291,7 +344,10 @@ impl<'a> Stepper<'a> {
         self.ext_rows = load.rows().map(|mut rows| {
             rows.sort_unstable();
             rows.dedup();
-            assert!(rows.iter().all(|&r| r < n), "external load rows out of range 0..{n}");
+            assert!(
+                rows.iter().all(|&r| r < n),
+                "external load rows out of range 0..{n}"
+            );
             rows
         });
         self.fext_rows = vec![0.0; self.ext_rows.as_ref().map_or(0, |r| r.len())];
@@ -321,7 +377,11 @@ impl<'a> Stepper<'a> {
     pub fn start(&mut self, profile: &SpeedProfile, initial: &InitialState, dt: f64) -> Result<()> {
         let (t0, phi0) = initial.start();
         if !(t0.is_finite() && phi0.is_finite()) {
-            return Err(Error::invalid("initial state", format!("time {t0}, phi {phi0}"), "must be finite"));
+            return Err(Error::invalid(
+                "initial state",
+                format!("time {t0}, phi {phi0}"),
+                "must be finite",
+            ));
         }
         profile.validate()?;
         self.set_dt(dt)?;
@@ -361,13 +421,21 @@ impl<'a> Stepper<'a> {
     pub fn set_state(&mut self, t: f64, phi: f64, q: &[f64], v: &[f64]) -> Result<()> {
         let n = self.n;
         if q.len() != n || v.len() != n {
-            return Err(Error::invalid("initial state", format!("{}/{}", q.len(), v.len()), format!("q and v need {n} values")));
+            return Err(Error::invalid(
+                "initial state",
+                format!("{}/{}", q.len(), v.len()),
+                format!("q and v need {n} values"),
+            ));
         }
         if let Some(i) = q.iter().chain(v).position(|x| !x.is_finite()) {
             return Err(Error::invalid("initial state", i, "non-finite value"));
         }
         if !(t.is_finite() && phi.is_finite()) {
-            return Err(Error::invalid("initial state", format!("time {t}, phi {phi}"), "must be finite"));
+            return Err(Error::invalid(
+                "initial state",
+                format!("time {t}, phi {phi}"),
+                "must be finite",
+            ));
         }
         self.clock = self.clock.clone().with_angle(t, phi);
         self.x[..n].copy_from_slice(q);
@@ -387,8 +455,18 @@ impl<'a> Stepper<'a> {
     /// The full state: time, shaft angle, q, v and the (physical) acceleration.
     pub fn state(&self) -> State {
         let n = self.n;
-        let a = if self.x.len() == 4 * n { &self.x[3 * n..] } else { &self.x[2 * n..3 * n] };
-        State { time: self.t, phi: self.phi, q: self.x[..n].to_vec(), v: self.x[n..2 * n].to_vec(), a: a.to_vec() }
+        let a = if self.x.len() == 4 * n {
+            &self.x[3 * n..]
+        } else {
+            &self.x[2 * n..3 * n]
+        };
+        State {
+            time: self.t,
+            phi: self.phi,
+            q: self.x[..n].to_vec(),
+            v: self.x[n..2 * n].to_vec(),
+            a: a.to_vec(),
+        }
     }
 
     /// Time, s.
@@ -475,7 +553,9 @@ impl<'a> Stepper<'a> {
                 time: t_to,
                 kind: StepErrorKind::NonFinite,
                 bearing: None,
-                reason: format!("step size {h:e} s does not match the step from {t_from:e} s to {t_to:e} s"),
+                reason: format!(
+                    "step size {h:e} s does not match the step from {t_from:e} s to {t_to:e} s"
+                ),
             });
         }
         self.n_records = 0;
@@ -512,16 +592,37 @@ impl<'a> Stepper<'a> {
         }
         for (i, b) in asm.bearings.iter().enumerate() {
             let s = b.relative(&self.x[..n], &self.x[n..2 * n]);
-            let f = b.law.force_at(&s, Operating { speed: w, current: self.cur[i] }).map_err(|e| {
-                let kind = match e {
-                    Error::Contact { .. } => FailureKind::Contact,
-                    Error::InvalidState { .. } => FailureKind::InvalidState,
-                    _ => FailureKind::Other,
-                };
-                let reason = format!("initial state rejected by {}: {e}; {}", b.law.name(), fmt_state(&s, self.clearance[i]));
-                let f = SimulationFailure { kind, ..SimulationFailure::other(self.t, reason) };
-                Error::from(f.at_bearing(i, b.law.name(), [s.x, s.y, s.vx, s.vy], self.clearance[i]))
-            })?;
+            let f = b
+                .law
+                .force_at(
+                    &s,
+                    Operating {
+                        speed: w,
+                        current: self.cur[i],
+                    },
+                )
+                .map_err(|e| {
+                    let kind = match e {
+                        Error::Contact { .. } => FailureKind::Contact,
+                        Error::InvalidState { .. } => FailureKind::InvalidState,
+                        _ => FailureKind::Other,
+                    };
+                    let reason = format!(
+                        "initial state rejected by {}: {e}; {}",
+                        b.law.name(),
+                        fmt_state(&s, self.clearance[i])
+                    );
+                    let f = SimulationFailure {
+                        kind,
+                        ..SimulationFailure::other(self.t, reason)
+                    };
+                    Error::from(f.at_bearing(
+                        i,
+                        b.law.name(),
+                        [s.x, s.y, s.vx, s.vy],
+                        self.clearance[i],
+                    ))
+                })?;
             self.fb[2 * i] = f[0];
             self.fb[2 * i + 1] = f[1];
             for (k, (d, sign)) in b.dofs().into_iter().enumerate() {
@@ -538,7 +639,11 @@ impl<'a> Stepper<'a> {
         for i in 0..n {
             let a = rhs[i];
             if !a.is_finite() {
-                return Err(SimulationFailure::other(self.t, "initial acceleration is not finite: is M singular?").into());
+                return Err(SimulationFailure::other(
+                    self.t,
+                    "initial acceleration is not finite: is M singular?",
+                )
+                .into());
             }
             self.x[2 * n + i] = a;
         }
@@ -571,7 +676,13 @@ impl<'a> Stepper<'a> {
 
     /// Make sure level (`set`, `lvl`) is factorized for a step of size `dt` at a speed
     /// acceptable for `w` (exactly `w` while tangents are tracked).
-    fn ensure_level(&mut self, set: usize, lvl: usize, dt: f64, w: f64) -> std::result::Result<(), Fail> {
+    fn ensure_level(
+        &mut self,
+        set: usize,
+        lvl: usize,
+        dt: f64,
+        w: f64,
+    ) -> std::result::Result<(), Fail> {
         let need_y = (self.varying || self.tracking) && !self.g_is_zero && self.band.is_none();
         let ok = match self.levels.get(set, lvl) {
             None => false,
@@ -584,12 +695,24 @@ impl<'a> Stepper<'a> {
             Some(l) if self.tracking => l.speed == w,
             Some(l) => match self.opts.refactorization {
                 Refactorization::EveryChange => l.speed == w,
-                Refactorization::RelativeSpeedChange(tol) => (w - l.speed).abs() <= tol * w.abs().max(l.speed.abs()).max(1.0),
+                Refactorization::RelativeSpeedChange(tol) => {
+                    (w - l.speed).abs() <= tol * w.abs().max(l.speed.abs()).max(1.0)
+                }
             },
         };
         if !ok {
             let ext = self.ext_cols();
-            let level = Level::build(self.asm, self.band.as_ref(), &self.bd, &self.bs, &ext, need_y, &self.scheme, dt, w)?;
+            let level = Level::build(
+                self.asm,
+                self.band.as_ref(),
+                &self.bd,
+                &self.bs,
+                &ext,
+                need_y,
+                &self.scheme,
+                dt,
+                w,
+            )?;
             self.stats.factorizations += 1;
             *self.levels.slot(set, lvl) = Some(level);
         }
@@ -599,7 +722,14 @@ impl<'a> Stepper<'a> {
     /// Advance the committed state from t_from to t_to (nominal size h) at halving level `lvl`
     /// of `set`, splitting on failure. On error returns the failure and the time of the failed
     /// (sub)step.
-    fn advance(&mut self, set: usize, lvl: usize, t_from: f64, t_to: f64, h: f64) -> std::result::Result<(), Box<(Fail, f64)>> {
+    fn advance(
+        &mut self,
+        set: usize,
+        lvl: usize,
+        t_from: f64,
+        t_to: f64,
+        h: f64,
+    ) -> std::result::Result<(), Box<(Fail, f64)>> {
         match self.step_attempt(set, lvl, t_from, t_to, h) {
             Ok(evals) => {
                 if self.tracking {
@@ -633,10 +763,19 @@ impl<'a> Stepper<'a> {
     /// compiled twice: for the baseline target and, dispatched at run time, for AVX2 + FMA, so that
     /// its small dense loops use 4-wide vectors (no floating-point contraction is enabled by
     /// this: both give the same results).
-    fn step_attempt(&mut self, set: usize, lvl: usize, t_from: f64, t_to: f64, h: f64) -> std::result::Result<usize, Fail> {
+    fn step_attempt(
+        &mut self,
+        set: usize,
+        lvl: usize,
+        t_from: f64,
+        t_to: f64,
+        h: f64,
+    ) -> std::result::Result<usize, Fail> {
         #[cfg(target_arch = "x86_64")]
         {
-            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            if std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+            {
                 // SAFETY: the CPU supports the enabled features (checked above).
                 return unsafe { self.step_avx2(set, lvl, t_from, t_to, h) };
             }
@@ -646,13 +785,27 @@ impl<'a> Stepper<'a> {
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn step_avx2(&mut self, set: usize, lvl: usize, t_from: f64, t_to: f64, h: f64) -> std::result::Result<usize, Fail> {
+    unsafe fn step_avx2(
+        &mut self,
+        set: usize,
+        lvl: usize,
+        t_from: f64,
+        t_to: f64,
+        h: f64,
+    ) -> std::result::Result<usize, Fail> {
         self.step_impl(set, lvl, t_from, t_to, h)
     }
 
     #[allow(clippy::needless_range_loop)]
     #[inline(always)]
-    fn step_impl(&mut self, set: usize, lvl: usize, t_from: f64, t_to: f64, h: f64) -> std::result::Result<usize, Fail> {
+    fn step_impl(
+        &mut self,
+        set: usize,
+        lvl: usize,
+        t_from: f64,
+        t_to: f64,
+        h: f64,
+    ) -> std::result::Result<usize, Fail> {
         let n = self.n;
         let (phi, w, dw) = self.clock.eval(t_to);
         let dt = t_to - t_from;
@@ -681,7 +834,8 @@ impl<'a> Stepper<'a> {
                         let qdd = &self.x[3 * n..4 * n];
                         for k in 0..n {
                             let i = ord[k];
-                            s[k] = al.cm * (c.a0 * q[i] + c.a2 * v[i] + c.a3 * a[i]) - al.ba * a[i] + al.bq * qdd[i];
+                            s[k] = al.cm * (c.a0 * q[i] + c.a2 * v[i] + c.a3 * a[i]) - al.ba * a[i]
+                                + al.bq * qdd[i];
                             t[k] = c.a1 * q[i] + c.a4 * v[i] + c.a5 * a[i];
                         }
                     }
@@ -704,7 +858,9 @@ impl<'a> Stepper<'a> {
                     self.fext.fill(0.0);
                     ext.add_load(t_to, phi, w, dw, &mut self.fext);
                     match &self.ext_rows {
-                        Some(rows) => rows.iter().for_each(|&i| r[bm.ord.new_of(i)] += self.fext[i]),
+                        Some(rows) => rows
+                            .iter()
+                            .for_each(|&i| r[bm.ord.new_of(i)] += self.fext[i]),
                         None => (0..n).for_each(|i| r[bm.ord.new_of(i)] += self.fext[i]),
                     }
                 }
@@ -730,7 +886,8 @@ impl<'a> Stepper<'a> {
                         // M qdd_{n+1} = cm M a_{n+1} + M (ba a_n - bq qdd_n)
                         let qdd = &self.x[3 * n..4 * n];
                         for i in 0..n {
-                            s[i] = al.cm * (c.a0 * q[i] + c.a2 * v[i] + c.a3 * a[i]) - al.ba * a[i] + al.bq * qdd[i];
+                            s[i] = al.cm * (c.a0 * q[i] + c.a2 * v[i] + c.a3 * a[i]) - al.ba * a[i]
+                                + al.bq * qdd[i];
                             t[i] = c.a1 * q[i] + c.a4 * v[i] + c.a5 * a[i];
                         }
                     }
@@ -741,7 +898,11 @@ impl<'a> Stepper<'a> {
                 let (s, co) = (phi + u.phase).sin_cos();
                 let fx = u.me * (w * w * co + dw * s);
                 let fy = u.me * (w * w * s - dw * co);
-                gemv_add(&mut self.qlin_base, &lv.hu[2 * k * n..(2 * k + 2) * n], &[fx, fy]);
+                gemv_add(
+                    &mut self.qlin_base,
+                    &lv.hu[2 * k * n..(2 * k + 2) * n],
+                    &[fx, fy],
+                );
             }
             if let Some(ext) = self.external.as_mut() {
                 self.fext.fill(0.0);
@@ -778,7 +939,14 @@ impl<'a> Stepper<'a> {
             for i in 0..n {
                 self.vtmp[i] = self.x[n + i] + dt * self.x[2 * n + i];
             }
-            apply_y(lv, self.band.as_ref(), &self.vtmp, &mut self.sp, &mut self.wp, &mut self.corr);
+            apply_y(
+                lv,
+                self.band.as_ref(),
+                &self.vtmp,
+                &mut self.sp,
+                &mut self.wp,
+                &mut self.corr,
+            );
             self.corr.iter_mut().for_each(|x| *x *= -delta);
             let mut converged = false;
             let mut change = f64::INFINITY;
@@ -791,11 +959,20 @@ impl<'a> Stepper<'a> {
                 self.x_new[..n].copy_from_slice(&self.qlin);
                 gemv_add(&mut self.x_new[..n], &lv.z, &self.fb_new);
                 for i in 0..n {
-                    self.vtmp[i] = c.a1 * (self.x_new[i] - self.x[i]) - c.a4 * self.x[n + i] - c.a5 * self.x[2 * n + i];
+                    self.vtmp[i] = c.a1 * (self.x_new[i] - self.x[i])
+                        - c.a4 * self.x[n + i]
+                        - c.a5 * self.x[2 * n + i];
                 }
                 // corr_new - corr = -delta Y v_new - corr, computed in qlin (free now)
                 self.qlin.copy_from_slice(&self.corr);
-                apply_y(lv, self.band.as_ref(), &self.vtmp, &mut self.sp, &mut self.wp, &mut self.corr);
+                apply_y(
+                    lv,
+                    self.band.as_ref(),
+                    &self.vtmp,
+                    &mut self.sp,
+                    &mut self.wp,
+                    &mut self.corr,
+                );
                 change = 0.0;
                 for i in 0..n {
                     self.corr[i] *= -delta;
@@ -809,7 +986,9 @@ impl<'a> Stepper<'a> {
                     break;
                 }
                 for (k, &d) in self.bd.iter().enumerate() {
-                    self.qb[k] += self.corr[d] - self.qlin[d] - self.bs[k].map_or(0.0, |s| self.corr[s] - self.qlin[s]);
+                    self.qb[k] += self.corr[d]
+                        - self.qlin[d]
+                        - self.bs[k].map_or(0.0, |s| self.corr[s] - self.qlin[s]);
                 }
             }
             if !converged {
@@ -830,7 +1009,10 @@ impl<'a> Stepper<'a> {
                 let (q0, v0, a0) = (q0s[i], v0s[i], a0s[i]);
                 let q1 = q1s[i];
                 let dqi = q1 - q0;
-                let (v1, acc1) = (c.a1 * dqi - c.a4 * v0 - c.a5 * a0, c.a0 * dqi - c.a2 * v0 - c.a3 * a0);
+                let (v1, acc1) = (
+                    c.a1 * dqi - c.a4 * v0 - c.a5 * a0,
+                    c.a0 * dqi - c.a2 * v0 - c.a3 * a0,
+                );
                 v1s[i] = v1;
                 a1s[i] = acc1;
                 qmax = qmax.max(q1.abs());
@@ -906,13 +1088,25 @@ impl<'a> Stepper<'a> {
                 format!("the effective matrix is singular at dt = {dt:e} s, speed = {speed} rad/s"),
             ),
         };
-        StepError { time, kind, bearing, reason }
+        StepError {
+            time,
+            kind,
+            bearing,
+            reason,
+        }
     }
 }
 
 /// out = K_hat^-1 G v (dense: the operator Y; band: a product with G and a band solve, `sp` and
 /// `wp` the stepper's padded work vectors).
-fn apply_y(lv: &Level, band: Option<&BandModel>, v: &[f64], sp: &mut [f64], wp: &mut [f64], out: &mut [f64]) {
+fn apply_y(
+    lv: &Level,
+    band: Option<&BandModel>,
+    v: &[f64],
+    sp: &mut [f64],
+    wp: &mut [f64],
+    out: &mut [f64],
+) {
     match (&lv.band, band) {
         (Some(bl), Some(bm)) => {
             let (n, b) = (v.len(), bm.b);
@@ -920,7 +1114,9 @@ fn apply_y(lv: &Level, band: Option<&BandModel>, v: &[f64], sp: &mut [f64], wp: 
             for k in 0..n {
                 sp[b + k] = v[ord[k]];
             }
-            let g = bm.g.as_ref().expect("G is nonzero when the speed passes run");
+            let g =
+                bm.g.as_ref()
+                    .expect("G is nonzero when the speed passes run");
             let p = bm.pad;
             g.mul_padded::<false>(&mut wp[p..p + n], sp);
             bl.lu.solve_padded(wp);

@@ -28,7 +28,12 @@ pub fn diag(v: &[f64]) -> Mat<f64> {
 
 /// 1 node, 4 uncoupled DOFs: x, y with mass m and stiffness k, rotations stiff and light.
 pub fn oscillator(m: f64, k: f64, c: f64) -> Assembled {
-    assembled(diag(&[m, m, 1e-3, 1e-3]), Mat::zeros(4, 4), diag(&[k, k, 10.0, 10.0]), diag(&[c, c, 0.0, 0.0]))
+    assembled(
+        diag(&[m, m, 1e-3, 1e-3]),
+        Mat::zeros(4, 4),
+        diag(&[k, k, 10.0, 10.0]),
+        diag(&[c, c, 0.0, 0.0]),
+    )
 }
 
 /// A shaft of 4 elements (0.8 m, 30 mm) with a 5 kg disk at node 2, on two short journal
@@ -41,8 +46,16 @@ pub fn short_bearing_rotor() -> Assembled {
     let mut asm = shaft(4, 0.2, 0.03, 2, (5.0, 0.02, 0.04), (0.0, 0.0));
     asm.c = asm.k.map(|_, _, v| 1e-5 * v);
     for node in [0, 4] {
-        let spec = ShortBearingSpec { node, support: None, radius: 0.015, length: 0.01, clearance: 1e-4, viscosity: 0.02 };
-        asm.bearings.push(nonlinear(node, ShortBearing::new(&spec).unwrap()));
+        let spec = ShortBearingSpec {
+            node,
+            support: None,
+            radius: 0.015,
+            length: 0.01,
+            clearance: 1e-4,
+            viscosity: 0.02,
+        };
+        asm.bearings
+            .push(nonlinear(node, ShortBearing::new(&spec).unwrap()));
     }
     for i in (1..asm.n_dof).step_by(4) {
         asm.gravity[i] = -9.81 * asm.m[(i, i)];
@@ -53,7 +66,12 @@ pub fn short_bearing_rotor() -> Assembled {
 
 /// An Assembled value from its (dense) parts (node_dof: one node every 4 DOFs).
 pub fn assembled(m: Mat<f64>, g: Mat<f64>, k: Mat<f64>, c: Mat<f64>) -> Assembled {
-    from_parts(SparseMatrix::from_dense(&m), SparseMatrix::from_dense(&g), SparseMatrix::from_dense(&k), SparseMatrix::from_dense(&c))
+    from_parts(
+        SparseMatrix::from_dense(&m),
+        SparseMatrix::from_dense(&g),
+        SparseMatrix::from_dense(&k),
+        SparseMatrix::from_dense(&c),
+    )
 }
 
 /// An Assembled value from its sparse parts (node_dof: one node every 4 DOFs).
@@ -91,7 +109,16 @@ pub struct CubicBearing {
 
 impl CubicBearing {
     pub fn new(k1: f64, k3: f64, kc: f64, cd: f64, clearance: f64) -> Self {
-        CubicBearing { k1, k3, kc, cd, clearance, contact_ratio: 1.0, zero_jacobian: false, label: "cubic".into() }
+        CubicBearing {
+            k1,
+            k3,
+            kc,
+            cd,
+            clearance,
+            contact_ratio: 1.0,
+            zero_jacobian: false,
+            label: "cubic".into(),
+        }
     }
 }
 
@@ -106,16 +133,32 @@ impl Bearing for CubicBearing {
         let r2 = s.x * s.x + s.y * s.y;
         let e = r2.sqrt() / self.clearance;
         if e.is_nan() || e >= self.contact_ratio {
-            return Err(Error::Contact { bearing: self.name(), eccentricity_ratio: e });
+            return Err(Error::Contact {
+                bearing: self.name(),
+                eccentricity_ratio: e,
+            });
         }
         let ks = self.k1 + self.k3 * r2;
-        let force = [-ks * s.x - self.kc * s.y - self.cd * s.vx, -ks * s.y + self.kc * s.x - self.cd * s.vy];
+        let force = [
+            -ks * s.x - self.kc * s.y - self.cd * s.vx,
+            -ks * s.y + self.kc * s.x - self.cd * s.vy,
+        ];
         let jac = if self.zero_jacobian {
             [[0.0; 4]; 2]
         } else {
             [
-                [-ks - 2.0 * self.k3 * s.x * s.x, -2.0 * self.k3 * s.x * s.y - self.kc, -self.cd, 0.0],
-                [-2.0 * self.k3 * s.x * s.y + self.kc, -ks - 2.0 * self.k3 * s.y * s.y, 0.0, -self.cd],
+                [
+                    -ks - 2.0 * self.k3 * s.x * s.x,
+                    -2.0 * self.k3 * s.x * s.y - self.kc,
+                    -self.cd,
+                    0.0,
+                ],
+                [
+                    -2.0 * self.k3 * s.x * s.y + self.kc,
+                    -ks - 2.0 * self.k3 * s.y * s.y,
+                    0.0,
+                    -self.cd,
+                ],
             ]
         };
         Ok(ForceJacobian { force, jac })
@@ -126,17 +169,35 @@ impl Bearing for CubicBearing {
 }
 
 pub fn nonlinear(node: usize, law: impl Bearing + 'static) -> NonlinearBearing {
-    NonlinearBearing { node, dof_x: 4 * node, dof_y: 4 * node + 1, support: None, law: Box::new(law) }
+    NonlinearBearing {
+        node,
+        dof_x: 4 * node,
+        dof_y: 4 * node + 1,
+        support: None,
+        law: Box::new(law),
+    }
 }
 
 pub fn unbalance(node: usize, me: f64, phase: f64) -> Unbalance {
-    Unbalance { dof_x: 4 * node, dof_y: 4 * node + 1, me, phase }
+    Unbalance {
+        dof_x: 4 * node,
+        dof_y: 4 * node + 1,
+        me,
+        phase,
+    }
 }
 
 /// A steel shaft of `n_el` Euler-Bernoulli elements (length l each, diameter d), with a disk
 /// (mass, Id, Ip) at `disk_node` and optional linear support springs (k, c) at the end nodes.
 /// DOFs [x, y, rx, ry] per node, ry = du/dz, rx = -dv/dz.
-pub fn shaft(n_el: usize, l: f64, d: f64, disk_node: usize, disk: (f64, f64, f64), support: (f64, f64)) -> Assembled {
+pub fn shaft(
+    n_el: usize,
+    l: f64,
+    d: f64,
+    disk_node: usize,
+    disk: (f64, f64, f64),
+    support: (f64, f64),
+) -> Assembled {
     let nn = n_el + 1;
     let n = 4 * nn;
     let (rho, e) = (7800.0, 2.1e11);
@@ -216,7 +277,10 @@ impl Bearing for WallBearing {
         let c2 = self.clearance * self.clearance;
         let rho = (s.x * s.x + s.y * s.y) / c2;
         if rho.is_nan() || rho >= 1.0 {
-            return Err(Error::Contact { bearing: self.name(), eccentricity_ratio: rho.sqrt() });
+            return Err(Error::Contact {
+                bearing: self.name(),
+                eccentricity_ratio: rho.sqrt(),
+            });
         }
         let ks = self.k1 / (1.0 - rho);
         // d ks / d x = k1 (2 x / c^2) / (1 - rho)^2

@@ -24,7 +24,10 @@ impl BandMatrix {
         for &(alpha, a) in terms {
             for (i, j, v) in a.iter() {
                 let (pi, pj) = (ord.new_of(i), ord.new_of(j));
-                let k = (pj + b).checked_sub(pi).filter(|k| *k <= 2 * b).expect("entry outside the band");
+                let k = (pj + b)
+                    .checked_sub(pi)
+                    .filter(|k| *k <= 2 * b)
+                    .expect("entry outside the band");
                 d[k * n + pi] += alpha * v;
             }
         }
@@ -133,7 +136,12 @@ pub struct BandLu {
 impl BandLu {
     /// Factorize the n x n band matrix whose entries are given by `fill(set)`: `set(i, j, v)`
     /// adds v at (i, j), |i - j| within (kl, ku).
-    pub fn factor(n: usize, kl: usize, ku: usize, fill: impl FnOnce(&mut dyn FnMut(usize, usize, f64))) -> Result<BandLu, SingularPivot> {
+    pub fn factor(
+        n: usize,
+        kl: usize,
+        ku: usize,
+        fill: impl FnOnce(&mut dyn FnMut(usize, usize, f64)),
+    ) -> Result<BandLu, SingularPivot> {
         Self::factor_with(n, kl, ku, true, fill)
     }
 
@@ -143,12 +151,21 @@ impl BandLu {
     /// Partial pivoting would swap rows there only because translations and rotations have
     /// different units. Refused (`SingularPivot`) when the factors grow by more than 1e8 over the
     /// matrix, so that the caller can factorize again with pivoting.
-    pub fn factor_with(n: usize, kl: usize, ku: usize, pivoting: bool, fill: impl FnOnce(&mut dyn FnMut(usize, usize, f64))) -> Result<BandLu, SingularPivot> {
+    pub fn factor_with(
+        n: usize,
+        kl: usize,
+        ku: usize,
+        pivoting: bool,
+        fill: impl FnOnce(&mut dyn FnMut(usize, usize, f64)),
+    ) -> Result<BandLu, SingularPivot> {
         let ldab = 2 * kl + ku + 1;
         let kv = kl + ku;
         let mut ab = vec![0.0; ldab * n];
         fill(&mut |i: usize, j: usize, v: f64| {
-            assert!(i <= j + kl && j <= i + ku, "entry ({i}, {j}) outside the band ({kl}, {ku})");
+            assert!(
+                i <= j + kl && j <= i + ku,
+                "entry ({i}, {j}) outside the band ({kl}, {ku})"
+            );
             ab[j * ldab + kv + i - j] += v;
         });
         let at = |i: usize, j: usize| j * ldab + kv + i - j;
@@ -198,7 +215,19 @@ impl BandLu {
         if !pivoting && ab.iter().any(|v| v.abs() > 1e8 * amax) {
             return Err(SingularPivot { column: n });
         }
-        let mut lu = BandLu { n, kl, ku, ab, ldab, ipiv, fast, w: row_width(kl, ku), lrow: vec![], urow: vec![], dinv: vec![] };
+        let mut lu = BandLu {
+            n,
+            kl,
+            ku,
+            ab,
+            ldab,
+            ipiv,
+            fast,
+            w: row_width(kl, ku),
+            lrow: vec![],
+            urow: vec![],
+            dinv: vec![],
+        };
         if fast {
             lu.make_rows();
         }
@@ -277,13 +306,15 @@ impl BandLu {
         for i in 0..n {
             let l: &[f64; 8] = lrow[i * 8..i * 8 + 8].try_into().expect("8");
             let y: &[f64; 8] = v[i..i + 8].try_into().expect("8");
-            let old = ((l[0] * y[0] + l[1] * y[1]) + (l[2] * y[2] + l[3] * y[3])) + ((l[4] * y[4] + l[5] * y[5]) + l[6] * y[6]);
+            let old = ((l[0] * y[0] + l[1] * y[1]) + (l[2] * y[2] + l[3] * y[3]))
+                + ((l[4] * y[4] + l[5] * y[5]) + l[6] * y[6]);
             v[8 + i] = (v[8 + i] - old) - l[7] * y[7];
         }
         for i in (0..n).rev() {
             let u: &[f64; 8] = urow[i * 8..i * 8 + 8].try_into().expect("8");
             let x: &[f64; 8] = v[9 + i..17 + i].try_into().expect("8");
-            let old = ((u[7] * x[7] + u[6] * x[6]) + (u[5] * x[5] + u[4] * x[4])) + ((u[3] * x[3] + u[2] * x[2]) + u[1] * x[1]);
+            let old = ((u[7] * x[7] + u[6] * x[6]) + (u[5] * x[5] + u[4] * x[4]))
+                + ((u[3] * x[3] + u[2] * x[2]) + u[1] * x[1]);
             v[8 + i] = (v[8 + i] * dinv[i] - old) - u[0] * x[0];
         }
     }
@@ -396,7 +427,9 @@ mod tests {
     use faer::Mat;
 
     fn rnd(seed: &mut u64) -> f64 {
-        *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        *seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((*seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
     }
 
@@ -428,7 +461,9 @@ mod tests {
         assert_eq!(lu.unpivoted(), expect_fast);
         let mut seed = 7u64;
         let x: Vec<f64> = (0..n).map(|_| rnd(&mut seed)).collect();
-        let b: Vec<f64> = (0..n).map(|i| (0..n).map(|j| a[(i, j)] * x[j]).sum()).collect();
+        let b: Vec<f64> = (0..n)
+            .map(|i| (0..n).map(|j| a[(i, j)] * x[j]).sum())
+            .collect();
         let mut y = b.clone();
         lu.solve(&mut y);
         // reference: faer's dense LU with partial pivoting
@@ -457,7 +492,16 @@ mod tests {
     #[test]
     fn band_lu_solves_like_the_dense_lu() {
         let mut seed = 1u64;
-        for &(n, kl, ku) in &[(1, 0, 0), (5, 1, 1), (30, 7, 7), (40, 3, 5), (25, 6, 2), (9, 8, 8), (40, 11, 9), (12, 2, 10)] {
+        for &(n, kl, ku) in &[
+            (1, 0, 0),
+            (5, 1, 1),
+            (30, 7, 7),
+            (40, 3, 5),
+            (25, 6, 2),
+            (9, 8, 8),
+            (40, 11, 9),
+            (12, 2, 10),
+        ] {
             check(&band(n, kl, ku, true, &mut seed), kl, ku, true);
             // without dominance partial pivoting swaps rows
             let a = band(n, kl, ku, false, &mut seed);
@@ -483,7 +527,9 @@ mod tests {
         };
         let lu = BandLu::factor_with(n, b, b, false, fill).unwrap();
         let x: Vec<f64> = (0..n).map(|i| (i as f64).sin()).collect();
-        let mut y: Vec<f64> = (0..n).map(|i| (0..n).map(|j| a[(i, j)] * x[j]).sum()).collect();
+        let mut y: Vec<f64> = (0..n)
+            .map(|i| (0..n).map(|j| a[(i, j)] * x[j]).sum())
+            .collect();
         lu.solve(&mut y);
         assert!(y.iter().zip(&x).all(|(u, v)| (u - v).abs() < 1e-12));
         // a tiny leading pivot: growth ~1e12 without swaps

@@ -15,7 +15,10 @@ pub struct Ordering {
 
 impl Ordering {
     pub fn identity(n: usize) -> Self {
-        Ordering { old: (0..n).collect(), new: (0..n).collect() }
+        Ordering {
+            old: (0..n).collect(),
+            new: (0..n).collect(),
+        }
     }
 
     /// From the list of old indices in their new order.

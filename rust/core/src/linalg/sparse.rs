@@ -20,22 +20,38 @@ pub struct SparseMatrix {
 impl SparseMatrix {
     /// The zero matrix of the given shape.
     pub fn zeros(nrows: usize, ncols: usize) -> Self {
-        SparseMatrix { nrows, ncols, rows: vec![Vec::new(); nrows] }
+        SparseMatrix {
+            nrows,
+            ncols,
+            rows: vec![Vec::new(); nrows],
+        }
     }
 
     /// The entries of `a` that are not zero.
     pub fn from_dense(a: &Mat<f64>) -> Self {
         let mut s = SparseMatrix::zeros(a.nrows(), a.ncols());
         for i in 0..a.nrows() {
-            s.rows[i] = (0..a.ncols()).filter(|&j| a[(i, j)] != 0.0).map(|j| (j, a[(i, j)])).collect();
+            s.rows[i] = (0..a.ncols())
+                .filter(|&j| a[(i, j)] != 0.0)
+                .map(|j| (j, a[(i, j)]))
+                .collect();
         }
         s
     }
 
     /// `f(i, j)` on the pattern of `self` (and nothing outside it).
     pub fn map(&self, mut f: impl FnMut(usize, usize, f64) -> f64) -> Self {
-        let rows = self.rows.iter().enumerate().map(|(i, r)| r.iter().map(|&(j, v)| (j, f(i, j, v))).collect()).collect();
-        SparseMatrix { nrows: self.nrows, ncols: self.ncols, rows }
+        let rows = self
+            .rows
+            .iter()
+            .enumerate()
+            .map(|(i, r)| r.iter().map(|&(j, v)| (j, f(i, j, v))).collect())
+            .collect();
+        SparseMatrix {
+            nrows: self.nrows,
+            ncols: self.ncols,
+            rows,
+        }
     }
 
     /// `alpha a + beta b` (entries on the union of the patterns).
@@ -70,7 +86,10 @@ impl SparseMatrix {
 
     /// All stored entries `(row, column, value)`, row by row.
     pub fn iter(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
-        self.rows.iter().enumerate().flat_map(|(i, r)| r.iter().map(move |&(j, v)| (i, j, v)))
+        self.rows
+            .iter()
+            .enumerate()
+            .flat_map(|(i, r)| r.iter().map(move |&(j, v)| (i, j, v)))
     }
 
     /// True when every stored entry is zero.
@@ -88,7 +107,12 @@ impl SparseMatrix {
     }
 
     fn entry(&mut self, i: usize, j: usize) -> &mut f64 {
-        assert!(i < self.nrows && j < self.ncols, "index ({i}, {j}) out of range for a {}x{} matrix", self.nrows, self.ncols);
+        assert!(
+            i < self.nrows && j < self.ncols,
+            "index ({i}, {j}) out of range for a {}x{} matrix",
+            self.nrows,
+            self.ncols
+        );
         let row = &mut self.rows[i];
         let p = match row.binary_search_by_key(&j, |e| e.0) {
             Ok(p) => p,
@@ -178,7 +202,13 @@ mod tests {
 
     #[test]
     fn reads_writes_and_products_match_the_dense_matrix() {
-        let d = Mat::from_fn(5, 5, |i, j| if (i as i64 - j as i64).abs() <= 1 || (i == 4 && j == 0) { (1 + i * 5 + j) as f64 } else { 0.0 });
+        let d = Mat::from_fn(5, 5, |i, j| {
+            if (i as i64 - j as i64).abs() <= 1 || (i == 4 && j == 0) {
+                (1 + i * 5 + j) as f64
+            } else {
+                0.0
+            }
+        });
         let mut s = SparseMatrix::from_dense(&d);
         assert_eq!(s.nnz(), 14);
         assert_eq!(s.bandwidths(), (4, 1));

@@ -32,7 +32,11 @@ impl ShearCoefficient {
     pub fn validate(&self, field: &str) -> Result<()> {
         match *self {
             ShearCoefficient::Value(k) if !(k.is_finite() && k > 0.0 && k <= 1.5) => {
-                Err(Error::invalid_number(field, k, "a shear coefficient must be finite, > 0 and <= 1.5 (circles: 0.5..1)"))
+                Err(Error::invalid_number(
+                    field,
+                    k,
+                    "a shear coefficient must be finite, > 0 and <= 1.5 (circles: 0.5..1)",
+                ))
             }
             _ => Ok(()),
         }
@@ -153,15 +157,31 @@ impl Layer {
     pub fn validate(&self, path: &str, n_elements: usize) -> Result<()> {
         let f = |n: &str| format!("{path}{n}");
         if self.elements.0.is_empty() {
-            return Err(Error::invalid(f("elements"), "[]", "name at least one element of the shaft"));
+            return Err(Error::invalid(
+                f("elements"),
+                "[]",
+                "name at least one element of the shaft",
+            ));
         }
         if self.elements.0.len() > MAX_LAYER_ELEMENTS {
-            return Err(Error::invalid(f("elements"), format!("{} indices", self.elements.0.len()), format!("at most {MAX_LAYER_ELEMENTS}")));
+            return Err(Error::invalid(
+                f("elements"),
+                format!("{} indices", self.elements.0.len()),
+                format!("at most {MAX_LAYER_ELEMENTS}"),
+            ));
         }
         for (k, &e) in self.elements.0.iter().enumerate() {
             if e >= n_elements {
-                let p = if self.elements.0.len() == 1 { f("elements") } else { f(&format!("elements[{k}]")) };
-                return Err(Error::invalid(p, e, format!("the shaft has elements 0..{}", n_elements.saturating_sub(1))));
+                let p = if self.elements.0.len() == 1 {
+                    f("elements")
+                } else {
+                    f(&format!("elements[{k}]"))
+                };
+                return Err(Error::invalid(
+                    p,
+                    e,
+                    format!("the shaft has elements 0..{}", n_elements.saturating_sub(1)),
+                ));
             }
         }
         positive(&f("outer_diameter"), self.outer_diameter)?;
@@ -192,8 +212,14 @@ impl Layer {
     /// ((outer left, outer right), (inner left, inner right)), m.
     pub fn diameters(&self) -> ((f64, f64), (f64, f64)) {
         (
-            (self.outer_diameter, self.outer_diameter_right.unwrap_or(self.outer_diameter)),
-            (self.inner_diameter, self.inner_diameter_right.unwrap_or(self.inner_diameter)),
+            (
+                self.outer_diameter,
+                self.outer_diameter_right.unwrap_or(self.outer_diameter),
+            ),
+            (
+                self.inner_diameter,
+                self.inner_diameter_right.unwrap_or(self.inner_diameter),
+            ),
         )
     }
 }
@@ -211,7 +237,11 @@ pub struct ElementOptions {
 
 impl Default for ElementOptions {
     fn default() -> Self {
-        ElementOptions { shear_deformation: true, rotary_inertia: true, gyroscopic: true }
+        ElementOptions {
+            shear_deformation: true,
+            rotary_inertia: true,
+            gyroscopic: true,
+        }
     }
 }
 
@@ -232,7 +262,13 @@ pub struct LayerSection {
 impl LayerSection {
     /// A uniform section.
     pub fn uniform(outer: f64, inner: f64, material: Material) -> Self {
-        LayerSection { outer: (outer, outer), inner: (inner, inner), material, mass_only: false, shear_coefficient: ShearCoefficient::Cowper }
+        LayerSection {
+            outer: (outer, outer),
+            inner: (inner, inner),
+            material,
+            mass_only: false,
+            shear_coefficient: ShearCoefficient::Cowper,
+        }
     }
 
     pub fn is_uniform(&self) -> bool {

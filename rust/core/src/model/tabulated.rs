@@ -83,13 +83,17 @@ pub const TABLE_NAMES: [&str; 8] = ["kxx", "kxy", "kyx", "kyy", "cxx", "cxy", "c
 impl TabulatedBearingSpec {
     /// The 8 tables in the order of [`TABLE_NAMES`].
     pub fn tables(&self) -> [&PerElement<f64>; 8] {
-        [&self.kxx, &self.kxy, &self.kyx, &self.kyy, &self.cxx, &self.cxy, &self.cyx, &self.cyy]
+        [
+            &self.kxx, &self.kxy, &self.kyx, &self.kyy, &self.cxx, &self.cxy, &self.cyx, &self.cyy,
+        ]
     }
 
     /// Values of every coefficient at every speed, `[speed][coefficient]` (after validation).
     pub fn rows(&self) -> Vec<[f64; 8]> {
         let t = self.tables();
-        (0..self.speeds.len()).map(|i| std::array::from_fn(|c| t[c].at(i).copied().unwrap_or(0.0))).collect()
+        (0..self.speeds.len())
+            .map(|i| std::array::from_fn(|c| t[c].at(i).copied().unwrap_or(0.0)))
+            .collect()
     }
 
     /// (mxx, mxy, myx, myy), kg.
@@ -102,10 +106,18 @@ impl TabulatedBearingSpec {
         let f = |n: &str| format!("{path}{n}");
         let n = self.speeds.len();
         if n == 0 {
-            return Err(Error::invalid(f("speeds"), "[]", "give at least one speed (rad/s)"));
+            return Err(Error::invalid(
+                f("speeds"),
+                "[]",
+                "give at least one speed (rad/s)",
+            ));
         }
         if n > MAX_TABLE_SPEEDS {
-            return Err(Error::invalid(f("speeds"), format!("{n} speeds"), format!("at most {MAX_TABLE_SPEEDS}")));
+            return Err(Error::invalid(
+                f("speeds"),
+                format!("{n} speeds"),
+                format!("at most {MAX_TABLE_SPEEDS}"),
+            ));
         }
         for (i, &w) in self.speeds.iter().enumerate() {
             finite(&f(&format!("speeds[{i}]")), w)?;
@@ -113,7 +125,10 @@ impl TabulatedBearingSpec {
                 return Err(Error::invalid_number(
                     f(&format!("speeds[{i}]")),
                     w,
-                    format!("the speeds must increase strictly (previous {})", crate::error::show(self.speeds[i - 1])),
+                    format!(
+                        "the speeds must increase strictly (previous {})",
+                        crate::error::show(self.speeds[i - 1])
+                    ),
                 ));
             }
         }

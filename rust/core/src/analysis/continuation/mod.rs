@@ -1,41 +1,50 @@
 //! Continuation of static equilibria and periodic orbits in the speed or any model parameter,
 //! with the bifurcation points on the way and the branches that start there.
 //!
-//! * [`problem`]: the equilibrium `K q - W - P F_B(q) = 0` and the period map `P(x) - x = 0`
-//!   (forced, or autonomous with the period unknown and a phase condition) as problems in scaled
-//!   unknowns, with their Jacobians (the monodromy from the step tangents; the bearing
-//!   Jacobians) and the parameter derivative (exact for the speed, central differences for a
-//!   model parameter).
-//! * [`engine`]: pseudo-arclength predictor-corrector with step control, test functions and
-//!   their refinement (Illinois method along the arclength).
-//! * [`continuation`]: the driver: the first branch from a converged start, then a period-2k
-//!   branch at every period doubling and a limit-cycle branch at every Hopf point.
+//! The layers, each knowing only the one below (in the manner of BifurcationKit's problem /
+//! continuation parameters / events / results):
 //!
-//! Keller's pseudo-arclength method and the test functions follow Seydel, *Practical Bifurcation
-//! and Stability Analysis* (2010), ch. 4-7, and Kuznetsov, *Elements of Applied Bifurcation
-//! Theory* (2004), ch. 10.
+//! * [`problem`]: the families continued (the equilibrium `K q - W - P F_B(q) = 0`, the period
+//!   map `P(x) - x = 0`, forced or autonomous), in scaled unknowns, with their Jacobians, the
+//!   matrices whose spectrum decides stability, and the derivatives behind the normal forms.
+//! * [`engine`]: pseudo-arclength predictor-corrector and step control; no bifurcation kinds.
+//! * [`events`]: the modes tracked from point to point, the test functions, the location of
+//!   each special point, its criticality and the labels of its mode.
+//! * [`start`] and [`switch`]: the first point of a branch, and the branches born at Hopf and
+//!   period-doubling points.
+//! * here: the settings, the results, and the driver that queues the branches.
+//!
+//! Keller's pseudo-arclength method follows Seydel, *Practical Bifurcation and Stability
+//! Analysis* (2010), ch. 4-7; the test functions and normal forms Kuznetsov, *Elements of Applied
+//! Bifurcation Theory* (2004), ch. 3, 4 and 10.
 
 pub mod engine;
+pub mod events;
 pub mod problem;
+pub mod start;
+pub mod switch;
 
 #[cfg(test)]
 mod tests;
 
 use std::collections::VecDeque;
 
-use faer::linalg::solvers::Solve;
-use faer::{c64, Mat};
+use faer::c64;
 
-use crate::analysis::eigen::balanced_eigen;
 use crate::analysis::equilibrium::{static_equilibrium, EquilibriumOptions};
-use crate::analysis::periodic::{shoot, Period, PeriodMap, PhaseCondition, ShootingOptions};
+use crate::analysis::periodic::PeriodMap;
+use crate::analysis::spectrum::MIN_STEPS_PER_CYCLE;
 use crate::error::{Error, Result};
 use crate::fe::Assembled;
-use crate::integrate::profile::SpeedProfile;
 use crate::integrate::run::has_misalignment;
-use crate::integrate::{InitialState, NewmarkOptions, Simulator};
-use engine::{dot, Current, Engine, Located};
-pub use problem::{length_scale, EquilibriumProblem, Family, Parameter, PeriodicProblem, Problem, Spectrum};
+use crate::integrate::NewmarkOptions;
+use engine::Engine;
+use events::mode::{label, ModeLabel};
+use events::{Detector, Located, Unresolved};
+pub use problem::{
+    length_scale, EquilibriumProblem, Family, LoadFn, NormalForm, Parameter, PeriodicProblem,
+    Problem,
+};
 
 /// What is continued.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -80,9 +89,13 @@ impl SpecialKind {
 pub enum BranchKind {
     Equilibrium,
     /// Forced orbits of `revolutions` shaft revolutions.
-    Forced { revolutions: usize },
+    Forced {
+        revolutions: usize,
+    },
     /// Autonomous orbits (free whirl), period unknown; `multiple` periods of the first cycle.
-    Autonomous { multiple: usize },
+    Autonomous {
+        multiple: usize,
+    },
 }
 
 impl BranchKind {
@@ -107,10 +120,16 @@ pub struct BranchPoint {
     /// Nontrivial Floquet multipliers by decreasing modulus, or eigenvalues (1/s) by decreasing
     /// real part.
     pub spectrum: Vec<c64>,
+    /// Per value: the verdict uses it (the time step resolves its mode).
+    pub resolved: Vec<bool>,
+    /// Per value: the frequency of its mode, rad/s.
+    pub frequencies: Vec<f64>,
     /// The trivial multiplier of an autonomous orbit.
     pub trivial: Option<c64>,
     pub stable: bool,
     pub unstable: usize,
+    /// Values of unresolved modes beyond the boundary (not in the verdict).
+    pub unresolved_unstable: usize,
     /// Per observed node: max x, min x, max y, min y over the orbit and the largest distance
     /// from its mean point (m).
     pub measures: Vec<[f64; 5]>,
@@ -122,13 +141,23 @@ pub struct BranchPoint {
     pub tangent_p: f64,
 }
 
-/// Super- or subcritical Hopf point.
+/// Super- or subcritical bifurcation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Criticality {
-    /// The limit cycles exist where the equilibrium is unstable (a stable whirl grows from zero).
+    /// The new solutions exist where the old one is unstable and are stable: a small whirl
+    /// (cycle, torus, doubled orbit) grows from zero.
     Supercritical,
-    /// The cycles exist where the equilibrium is stable (unstable cycles; a jump and hysteresis).
+    /// They exist where the old one is stable and are unstable: a jump and hysteresis.
     Subcritical,
+}
+
+impl Criticality {
+    pub fn name(self) -> &'static str {
+        match self {
+            Criticality::Supercritical => "supercritical",
+            Criticality::Subcritical => "subcritical",
+        }
+    }
 }
 
 /// A located bifurcation point.
@@ -142,22 +171,74 @@ pub struct SpecialPoint {
     pub period: f64,
     pub state: Vec<f64>,
     pub spectrum: Vec<c64>,
-    /// The multiplier or eigenvalue at the crossing.
+    /// The multiplier or eigenvalue at the crossing (of the tracked critical mode).
     pub critical: c64,
     /// Hopf: the frequency Im(lambda) of the critical pair, rad/s (NaN otherwise).
     pub frequency: f64,
     /// Neimark-Sacker: the angle arg(mu) of the critical pair, rad (NaN otherwise).
     pub angle: f64,
-    /// Located by the refinement to `refine_rtol` (false: the end point of the bracketing step).
+    /// The critical mode: whirl direction, shape, frequency.
+    pub mode: Option<ModeLabel>,
+    /// Located to `refine_rtol` (points that are not are reported as [`Unresolved`]).
     pub refined: bool,
     /// The branch that starts here, if one was switched to.
     pub child: Option<usize>,
-    /// Hopf points with a limit-cycle branch.
+    /// From the normal form where there is one (Hopf, and period doubling / Neimark-Sacker of
+    /// forced orbits), else from the side of the born branch.
     pub criticality: Option<Criticality>,
-    /// Hopf points with a limit-cycle branch: (p1 - p_H) / a^2, p1 the parameter of the first
-    /// cycle, a its amplitude over the smallest clearance (the sign with the side on which
-    /// the equilibrium is unstable gives the criticality).
+    /// The normal form's coefficient (first Lyapunov coefficient l1 at a Hopf or
+    /// Neimark-Sacker point: negative is supercritical; b at a period doubling: positive is);
+    /// NaN when there is none.
+    pub normal_form: f64,
+    /// Why there is no normal form, or "".
+    pub normal_form_note: String,
+    /// The criticality the born branch shows (the side of its first point against the
+    /// unstable side): a check of the normal form.
+    pub branch_criticality: Option<Criticality>,
+    /// Branch points with a born branch: (p1 - p) / a^2, p1 the parameter of its first point,
+    /// a its amplitude over the smallest clearance.
     pub branch_coefficient: f64,
+    /// +1 when the old solution is unstable above the point, -1 below, 0 for folds.
+    pub unstable_side: f64,
+}
+
+/// A stability change between two points of a branch that could not be located (and is not
+/// reported as a special point).
+#[derive(Debug, Clone, PartialEq)]
+pub struct UnresolvedPoint {
+    /// What it looked like.
+    pub kind: SpecialKind,
+    pub branch: usize,
+    /// Index of the branch point before it.
+    pub point: usize,
+    /// The parameter values around it.
+    pub lo: f64,
+    pub hi: f64,
+    pub reason: String,
+}
+
+/// Why a branch ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EndReason {
+    /// It reached the end of the range asked for (or turned back to its start).
+    RangeEnd,
+    /// `max_points`.
+    MaxPoints,
+    /// The corrector failed below `min_step`, or a point could not be evaluated.
+    Lost,
+    /// The callback asked to stop (Ctrl-C).
+    Interrupted,
+}
+
+impl EndReason {
+    pub fn name(self) -> &'static str {
+        match self {
+            EndReason::RangeEnd => "range_end",
+            EndReason::MaxPoints => "max_points",
+            EndReason::Lost => "lost",
+            EndReason::Interrupted => "interrupted",
+        }
+    }
 }
 
 /// A branch: its points in order of arclength and why it ended.
@@ -167,7 +248,11 @@ pub struct Branch {
     /// The special point it started from.
     pub parent: Option<usize>,
     pub points: Vec<BranchPoint>,
+    pub end_reason: EndReason,
+    /// Why it ended, in words (with where).
     pub end: String,
+    /// How it started when not at the start of the range ("" otherwise).
+    pub note: String,
 }
 
 /// Everything computed.
@@ -176,6 +261,7 @@ pub struct Continuation {
     pub parameter: String,
     pub branches: Vec<Branch>,
     pub special_points: Vec<SpecialPoint>,
+    pub unresolved: Vec<UnresolvedPoint>,
 }
 
 /// Reported to the progress callback (returning false stops).
@@ -203,7 +289,10 @@ pub struct ContinuationOptions {
     pub step: f64,
     pub min_step: f64,
     pub max_step: f64,
-    /// Points per branch (default 200, at most 100 000).
+    /// Largest step in the parameter's own unit (rad/s for the speed); None: no bound beyond
+    /// `max_step`.
+    pub max_parameter_step: Option<f64>,
+    /// Points per branch (default 500, at most 100 000).
     pub max_points: usize,
     /// Branches in all (default 8, at most 100).
     pub max_branches: usize,
@@ -211,7 +300,8 @@ pub struct ContinuationOptions {
     pub corrector_max_iter: usize,
     /// Largest distance (scaled) between predictor and corrected point (default 0.2).
     pub max_predictor_error: f64,
-    /// Scaled residual tolerance (default 1e-9 of the clearance).
+    /// Newton's error estimate at a converged point, in displacements over the clearance and
+    /// in the scaled parameter (default 1e-9, at most 1e-4); located points use 1/100 of it.
     pub tol: f64,
     /// Relative accuracy of a located special point in the parameter (default 1e-10).
     pub refine_rtol: f64,
@@ -222,6 +312,9 @@ pub struct ContinuationOptions {
     pub revolutions: usize,
     /// Integration steps per shaft revolution (forced) or per period (autonomous) (default 256).
     pub steps_per_rev: usize,
+    /// A mode with fewer integration steps per cycle of its own is not resolved and stays out of
+    /// the stability verdict (default 6; see [`crate::analysis::spectrum`]).
+    pub min_steps_per_cycle: f64,
     /// Size of the first step off a Hopf or period-doubling point, over the smallest clearance
     /// (default 0.01).
     pub switch_amplitude: f64,
@@ -238,16 +331,18 @@ impl Default for ContinuationOptions {
             step: 0.02,
             min_step: 1e-6,
             max_step: 0.1,
-            max_points: 200,
+            max_parameter_step: None,
+            max_points: 500,
             max_branches: 8,
             corrector_max_iter: 8,
             max_predictor_error: 0.2,
             tol: 1e-9,
             refine_rtol: 1e-10,
-            max_refine_iter: 40,
+            max_refine_iter: 60,
             switch: true,
             revolutions: 1,
             steps_per_rev: 256,
+            min_steps_per_cycle: MIN_STEPS_PER_CYCLE,
             switch_amplitude: 0.01,
             settle_revolutions: 200,
             observe: vec![],
@@ -264,28 +359,65 @@ pub const MAX_BRANCHES: usize = 100;
 impl ContinuationOptions {
     pub fn validate(&self, n_dof: usize) -> Result<()> {
         self.newmark.validate()?;
-        let pos = |name: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
+        let within_f = |name: &str, v: f64, lo: f64, hi: f64| {
+            if v.is_finite() && v > lo && v <= hi {
                 Ok(())
             } else {
-                Err(Error::invalid_number(name, v, "must be finite and > 0"))
+                Err(Error::invalid_number(
+                    name,
+                    v,
+                    format!("must be finite, > {lo:e} and <= {hi:e}"),
+                ))
             }
         };
-        pos("step", self.step)?;
-        pos("min_step", self.min_step)?;
-        pos("max_step", self.max_step)?;
-        pos("max_predictor_error", self.max_predictor_error)?;
-        pos("tol", self.tol)?;
-        pos("refine_rtol", self.refine_rtol)?;
-        pos("switch_amplitude", self.switch_amplitude)?;
+        within_f("step", self.step, 0.0, 1.0)?;
+        within_f("min_step", self.min_step, 0.0, 1.0)?;
+        within_f("max_step", self.max_step, 0.0, 1.0)?;
+        within_f("max_predictor_error", self.max_predictor_error, 0.0, 1.0)?;
+        // a corrector tolerance coarser than 1e-4 of the clearance would leave the predictor
+        // uncorrected; one finer than 1e-13 is below the period map's rounding
+        if !(self.tol.is_finite() && (1e-13..=1e-4).contains(&self.tol)) {
+            return Err(Error::invalid_number(
+                "tol",
+                self.tol,
+                "must be in [1e-13, 1e-4] (of the clearance)",
+            ));
+        }
+        if !(self.refine_rtol.is_finite() && (1e-14..=1e-3).contains(&self.refine_rtol)) {
+            return Err(Error::invalid_number(
+                "refine_rtol",
+                self.refine_rtol,
+                "must be in [1e-14, 1e-3]",
+            ));
+        }
+        within_f("switch_amplitude", self.switch_amplitude, 0.0, 0.5)?;
+        if !(self.min_steps_per_cycle.is_finite()
+            && (2.0..=1e6).contains(&self.min_steps_per_cycle))
+        {
+            return Err(Error::invalid_number(
+                "min_steps_per_cycle",
+                self.min_steps_per_cycle,
+                "must be in [2, 1e6]",
+            ));
+        }
+        if let Some(d) = self.max_parameter_step {
+            if !(d.is_finite() && d > 0.0) {
+                return Err(Error::invalid_number(
+                    "max_parameter_step",
+                    d,
+                    "must be finite and > 0 (in the parameter's unit)",
+                ));
+            }
+        }
         if !(self.min_step <= self.step && self.step <= self.max_step) {
-            return Err(Error::invalid_number("step", self.step, format!("must be in [min_step, max_step] = [{:e}, {:e}]", self.min_step, self.max_step)));
-        }
-        if self.max_step > 1.0 {
-            return Err(Error::invalid_number("max_step", self.max_step, "must be <= 1 (a step of the whole range)"));
-        }
-        if self.switch_amplitude > 0.5 {
-            return Err(Error::invalid_number("switch_amplitude", self.switch_amplitude, "must be <= 0.5 (of the clearance)"));
+            return Err(Error::invalid_number(
+                "step",
+                self.step,
+                format!(
+                    "must be in [min_step, max_step] = [{:e}, {:e}]",
+                    self.min_step, self.max_step
+                ),
+            ));
         }
         let within = |name: &str, v: usize, lo: usize, hi: usize| {
             if (lo..=hi).contains(&v) {
@@ -303,16 +435,23 @@ impl ContinuationOptions {
         within("settle_revolutions", self.settle_revolutions, 0, 100_000)?;
         for (i, &(dx, dy)) in self.observe.iter().enumerate() {
             if dx >= n_dof || dy >= n_dof {
-                return Err(Error::invalid(format!("observe[{i}]"), format!("({dx}, {dy})"), format!("DOFs must be < {n_dof}")));
+                return Err(Error::invalid(
+                    format!("observe[{i}]"),
+                    format!("({dx}, {dy})"),
+                    format!("DOFs must be < {n_dof}"),
+                ));
             }
         }
         Ok(())
     }
 
-    fn newmark_for(&self, steps: usize) -> NewmarkOptions {
-        // the period map is only as smooth as (N / pi) x the integrator's tolerance
+    /// The integrator's settings for a map of `steps` steps: the period map is only as smooth as
+    /// (N / pi) x the integrator's tolerance, and located points are corrected to tol / 100.
+    pub(crate) fn newmark_for(&self, steps: usize) -> NewmarkOptions {
         let mut nm = self.newmark.clone();
-        nm.newton_rel_tol = nm.newton_rel_tol.min(self.tol * std::f64::consts::PI / (10.0 * steps as f64));
+        nm.newton_rel_tol = nm
+            .newton_rel_tol
+            .min((self.tol * std::f64::consts::PI / (10.0 * steps as f64)).max(1e-14));
         nm
     }
 }
@@ -324,7 +463,7 @@ pub fn is_forced(asm: &Assembled) -> bool {
 }
 
 /// What a pending branch starts from.
-enum Start {
+pub(crate) enum Start {
     Equilibrium(Vec<f64>),
     Forced { revolutions: usize, x: Vec<f64> },
     Autonomous { x: Vec<f64>, period: f64 },
@@ -333,14 +472,56 @@ enum Start {
 }
 
 /// What switching at a special point needs.
-struct Origin {
-    w: Vec<f64>,
-    t: Vec<f64>,
-    raw: Mat<f64>,
+pub(crate) struct Origin {
+    pub w: Vec<f64>,
+    pub t: Vec<f64>,
+    pub monodromy: Option<faer::Mat<f64>>,
+    pub kind: BranchKind,
+    pub scale: Vec<f64>,
+    pub p_scale: f64,
+    /// the critical mode's vector (scaled components) and value
+    pub mode: Option<crate::analysis::spectrum::Mode>,
+}
+
+/// A followed branch with what the driver needs of it.
+pub(crate) struct Followed {
+    pub branch: Branch,
+    pub located: Vec<Located>,
+    pub unresolved: Vec<Unresolved>,
+    pub scale: Vec<f64>,
+    pub p_scale: f64,
+    pub omega_scale: f64,
+}
+
+/// Follow a branch from its first point with a detector.
+pub(crate) fn follow<P: Problem>(
+    eng: &mut Engine<'_, P>,
+    c: engine::Point,
     kind: BranchKind,
-    scale: Vec<f64>,
-    p_scale: f64,
-    test_slope: f64,
+    index: usize,
+    parent: Option<usize>,
+    omega_ref: f64,
+    omega_scale: f64,
+    progress: &mut dyn FnMut(&Progress) -> bool,
+) -> Followed {
+    let opts = eng.opts;
+    let mut det = Detector::new(opts, index, omega_ref);
+    let run = eng.run(c, &mut det, progress, index);
+    Followed {
+        branch: Branch {
+            kind,
+            parent,
+            points: run.points,
+            end_reason: run.end,
+            end: run.reason,
+            note: String::new(),
+        },
+        located: det.found,
+        unresolved: det.unresolved,
+        scale: eng.problem.scale().to_vec(),
+        p_scale: eng.problem.p_scale(),
+        omega_scale,
+    }
 }
 
 /// Continue `kind` in `family`'s parameter from `start` to `stop` (either order).
@@ -359,14 +540,24 @@ pub fn continuation(
         return Err(Error::invalid_number("start", start, "must be finite"));
     }
     if !stop.is_finite() || stop == start {
-        return Err(Error::invalid_number("stop", stop, "must be finite and differ from start"));
+        return Err(Error::invalid_number(
+            "stop",
+            stop,
+            "must be finite and differ from start",
+        ));
     }
     if !family.is_speed() && !family.speed.is_finite() {
-        return Err(Error::invalid_number("speed", family.speed, "must be finite (rad/s)"));
+        return Err(Error::invalid_number(
+            "speed",
+            family.speed,
+            "must be finite (rad/s)",
+        ));
     }
     let model0 = family.model_at(start)?;
     // forced anywhere in the range: a forcing amplitude continued from 0 is forced beyond it
-    let forced = is_forced(&model0) || family.load.is_some() || (!family.is_speed() && is_forced(&*family.model_at(stop)?));
+    let forced = is_forced(&model0)
+        || family.load.is_some()
+        || (!family.is_speed() && is_forced(&*family.model_at(stop)?));
     let kind = match kind {
         Kind::Auto if forced => Kind::Periodic,
         Kind::Auto => Kind::Equilibrium,
@@ -381,7 +572,11 @@ pub fn continuation(
         return Err(Error::invalid("stop", crate::error::show(stop), "the speed range must not contain 0 rad/s (no orbit at rest, and the films carry no load there)"));
     }
     if kind == Kind::Periodic && !family.is_speed() && family.speed == 0.0 {
-        return Err(Error::invalid_number("speed", 0.0, "a periodic orbit needs a nonzero speed"));
+        return Err(Error::invalid_number(
+            "speed",
+            0.0,
+            "a periodic orbit needs a nonzero speed",
+        ));
     }
     let n = base.n_dof;
     let first = match (kind, initial) {
@@ -392,9 +587,7 @@ pub fn continuation(
             Start::Equilibrium(i.state.clone())
         }
         (Kind::Equilibrium, None) => Start::Equilibrium(
-            static_equilibrium(&model0, family.speed_at(start), 0.0, None, &EquilibriumOptions::default())
-                .map_err(|e| Error::NoConvergence(format!("the equilibrium at the start ({start}): {e}")))?
-                .q,
+            static_equilibrium(&model0, family.speed_at(start), 0.0, None, &EquilibriumOptions::default()).map(|e| e.q).unwrap_or_else(|_| vec![0.0; n]),
         ),
         (_, Some(i)) if !forced => match i.period {
             Some(t) if t.is_finite() && t > 0.0 => Start::Autonomous { x: i.state.clone(), period: t },
@@ -417,8 +610,12 @@ pub fn continuation(
     drop(model0);
     let p_scale = (stop - start).abs();
     let (lo, hi) = (start.min(stop) / p_scale, start.max(stop) / p_scale);
-    let reference = opts.newmark.reference_length;
-    let mut out = Continuation { parameter: family.parameter.name().to_string(), branches: vec![], special_points: vec![] };
+    let mut out = Continuation {
+        parameter: family.parameter.name().to_string(),
+        branches: vec![],
+        special_points: vec![],
+        unresolved: vec![],
+    };
     let mut origins: Vec<Origin> = vec![];
     let mut queue = VecDeque::from([(first, None::<usize>)]);
     let mut stopped = false;
@@ -427,42 +624,26 @@ pub fn continuation(
             break;
         }
         let index = out.branches.len();
-        let outcome = match st {
-            Start::Equilibrium(q) => {
-                let mut pb = EquilibriumProblem::new(family, &q, start, p_scale, reference)?;
-                let kind = BranchKind::Equilibrium;
-                let mut eng = Engine { problem: &mut pb, opts, lo, hi };
-                let w0 = eng.scaled(&q, start);
-                start_at(&mut eng, w0, start, stop).map(|c| follow(&mut eng, c, kind, index, parent, progress))
-            }
-            Start::Forced { revolutions, x } => {
-                let steps = opts.steps_per_rev * revolutions;
-                let nm = opts.newmark_for(steps);
-                let x0 = shoot_start(family, start, revolutions, steps, &nm, &x, opts)?;
-                let mut pb = PeriodicProblem::new(family, false, revolutions, steps, nm, start, f64::NAN, p_scale)?;
-                let mut eng = Engine { problem: &mut pb, opts, lo, hi };
-                let w0 = eng.scaled(&x0, start);
-                start_at(&mut eng, w0, start, stop).map(|c| follow(&mut eng, c, BranchKind::Forced { revolutions }, index, parent, progress))
-            }
-            Start::Autonomous { x, period } => {
-                let steps = opts.steps_per_rev;
-                let nm = opts.newmark_for(steps);
-                let asm = family.model_at(start)?;
-                let sopts = ShootingOptions { steps_per_period: steps, tol: opts.tol, newmark: nm.clone(), ..Default::default() };
-                let mut map = family.map(&asm, start, steps, &nm)?;
-                let orbit = shoot(&mut map, &Period::Autonomous { guess: period, phase: PhaseCondition::Orthogonal }, &x, &sopts).map_err(Error::from)?;
-                let mut pb = PeriodicProblem::new(family, true, 1, steps, nm, start, orbit.period, p_scale)?;
-                pb.set_phase_reference(&orbit.x0, orbit.period, start)?;
-                let mut u = orbit.x0.clone();
-                u.push(orbit.period);
-                let mut eng = Engine { problem: &mut pb, opts, lo, hi };
-                let w0 = eng.scaled(&u, start);
-                start_at(&mut eng, w0, start, stop).map(|c| follow(&mut eng, c, BranchKind::Autonomous { multiple: 1 }, index, parent, progress))
-            }
-            Start::Hopf(sp) => from_hopf(family, &out.special_points[sp], &origins[sp], opts, lo, hi, index, sp, progress),
-            Start::Doubling(sp) => from_doubling(family, &out.special_points[sp], &origins[sp], opts, lo, hi, index, sp, progress),
+        let ctx = start::Context {
+            family,
+            opts,
+            start,
+            stop,
+            lo,
+            hi,
+            p_scale,
+            index,
         };
-        let (branch, located, scale, ps) = match outcome {
+        let outcome = match st {
+            Start::Hopf(sp) => {
+                switch::from_hopf(&ctx, &out.special_points[sp], &origins[sp], sp, progress)
+            }
+            Start::Doubling(sp) => {
+                switch::from_doubling(&ctx, &out.special_points[sp], &origins[sp], sp, progress)
+            }
+            first => start::first_branch(&ctx, first, progress),
+        };
+        let f = match outcome {
             Ok(v) => v,
             Err(e) if parent.is_some() => {
                 // a failed switch: an empty branch that says why
@@ -470,125 +651,115 @@ pub fn continuation(
                     Some(SpecialKind::Hopf) => BranchKind::Autonomous { multiple: 1 },
                     _ => BranchKind::Forced { revolutions: 0 },
                 };
-                out.branches.push(Branch { kind, parent, points: vec![], end: format!("branch switching failed: {e}") });
+                out.branches.push(Branch {
+                    kind,
+                    parent,
+                    points: vec![],
+                    end_reason: EndReason::Lost,
+                    end: format!("branch switching failed: {e}"),
+                    note: String::new(),
+                });
                 continue;
             }
             Err(e) => return Err(e),
         };
-        stopped |= branch.end == "interrupted";
-        let bkind = branch.kind;
+        stopped |= f.branch.end_reason == EndReason::Interrupted;
+        let bkind = f.branch.kind;
         if let Some(p) = parent {
             out.special_points[p].child = Some(index);
         }
-        out.branches.push(branch);
-        for l in located {
-            let sp = describe(&l, index, &scale, ps, bkind, family);
-            if out.special_points.iter().any(|o| same_point(o, &sp, opts.refine_rtol)) {
+        for u in &f.unresolved {
+            out.unresolved.push(UnresolvedPoint {
+                kind: u.kind,
+                branch: index,
+                point: u.after,
+                lo: u.lo,
+                hi: u.hi,
+                reason: u.reason.clone(),
+            });
+        }
+        out.branches.push(f.branch);
+        for l in f.located {
+            let sp = describe(&l, index, &f.scale, f.p_scale, f.omega_scale, bkind, family);
+            if out
+                .special_points
+                .iter()
+                .any(|o| same_point(o, &sp, opts.refine_rtol))
+            {
                 // met again (a branch revisiting it, or a crossing seen from both sides of a
                 // retried step): listed and switched from once
                 continue;
             }
             let id = out.special_points.len();
             let switchable = opts.switch
-                && l.refined
                 && match (sp.kind, bkind) {
                     (SpecialKind::Hopf, BranchKind::Equilibrium) => true,
-                    (SpecialKind::PeriodDoubling, BranchKind::Forced { revolutions }) => revolutions <= 32,
-                    (SpecialKind::PeriodDoubling, BranchKind::Autonomous { multiple }) => multiple <= 32,
+                    (SpecialKind::PeriodDoubling, BranchKind::Forced { revolutions }) => {
+                        revolutions <= 32
+                    }
+                    (SpecialKind::PeriodDoubling, BranchKind::Autonomous { multiple }) => {
+                        multiple <= 32
+                    }
                     _ => false,
                 };
             out.special_points.push(sp);
-            origins.push(Origin { w: l.at.w, t: l.at.t, raw: l.at.lin.raw, kind: bkind, scale: scale.clone(), p_scale: ps, test_slope: l.test_slope });
+            origins.push(Origin {
+                w: l.at.w,
+                t: l.at.t,
+                monodromy: l.at.lin.stability.monodromy().cloned(),
+                kind: bkind,
+                scale: f.scale.clone(),
+                p_scale: f.p_scale,
+                mode: l.mode,
+            });
             if switchable {
-                queue.push_back((if bkind == BranchKind::Equilibrium { Start::Hopf(id) } else { Start::Doubling(id) }, Some(id)));
+                queue.push_back((
+                    if bkind == BranchKind::Equilibrium {
+                        Start::Hopf(id)
+                    } else {
+                        Start::Doubling(id)
+                    },
+                    Some(id),
+                ));
             }
         }
         if let Some(p) = parent {
-            hopf_criticality(&mut out, p, &origins[p], index, opts, family);
+            born_branch_criticality(&mut out, p, index, opts, family);
         }
     }
     Ok(out)
 }
 
-type Followed = (Branch, Vec<Located>, Vec<f64>, f64);
-
-/// The first point at the parameter value `start`, and its tangent towards `stop`.
-fn start_at<P: Problem>(eng: &mut Engine<'_, P>, w0: Vec<f64>, start: f64, stop: f64) -> Result<Current> {
-    let m = eng.problem.dim();
-    let pi = start / eng.problem.p_scale();
-    let s = eng.correct_at(w0, pi)?;
-    let e: Vec<f64> = (0..=m).map(|i| f64::from(i == m)).collect();
-    let mut t = eng.tangent(&s.lin, &e)?;
-    if (stop - start) * t[m] < 0.0 {
-        t.iter_mut().for_each(|v| *v = -*v);
-    }
-    let spectrum = eng.problem.spectrum(&s.lin)?;
-    Ok(Current { w: s.w, t, lin: s.lin, spectrum })
-}
-
-fn follow<P: Problem>(
-    eng: &mut Engine<'_, P>,
-    c: Current,
-    kind: BranchKind,
-    index: usize,
-    parent: Option<usize>,
-    progress: &mut dyn FnMut(&Progress) -> bool,
-) -> Followed {
-    let observe = eng.opts.observe.clone();
-    let (points, located, end) = eng.run(c, &observe, progress, index);
-    (Branch { kind, parent, points, end }, located, eng.problem.scale().to_vec(), eng.problem.p_scale())
-}
-
-/// The first orbit of a forced branch: shooting from the guess, else from the end of a
-/// transient started there.
-fn shoot_start(family: &Family<'_>, p: f64, revolutions: usize, steps: usize, nm: &NewmarkOptions, x: &[f64], opts: &ContinuationOptions) -> Result<Vec<f64>> {
-    let asm = family.model_at(p)?;
-    let w = family.speed_at(p);
-    let sopts = ShootingOptions { steps_per_period: steps, tol: opts.tol, newmark: nm.clone(), ..Default::default() };
-    let period = Period::Forced { revolutions };
-    let mut map = family.map(&asm, p, steps, nm)?;
-    if x.len() != map.dim() {
-        return Err(Error::invalid("initial", x.len(), format!("the map state has {} values", map.dim())));
-    }
-    let first = match shoot(&mut map, &period, x, &sopts) {
-        Ok(o) => return Ok(o.x0),
-        Err(e) => e,
-    };
-    if opts.settle_revolutions == 0 {
-        return Err(first.into());
-    }
-    // a transient from the guess, ending at a whole number of periods (same shaft angle)
-    let n = asm.n_dof;
-    let t_rev = std::f64::consts::TAU / w.abs();
-    let periods = opts.settle_revolutions.div_ceil(revolutions).max(1);
-    let mut sim = Simulator::new(&asm, nm.clone())?;
-    if let Some(l) = family.load {
-        sim = sim.with_external_load(l);
-    }
-    let init = InitialState::Given { time: 0.0, phi: 0.0, q: x[..n].to_vec(), v: x[n..2 * n].to_vec() };
-    let out = sim.run(&SpeedProfile::Constant(w), periods as f64 * revolutions as f64 * t_rev, t_rev / opts.steps_per_rev as f64, &init);
-    if let Some(e) = out.error {
-        return Err(Error::NoConvergence(format!("the first orbit: shooting failed ({first}) and so did the transient from the guess ({e})")));
-    }
-    let fs = &out.response.final_state;
-    let mut guess = fs.q.clone();
-    guess.extend(&fs.v);
-    guess.resize(map.dim(), 0.0);
-    shoot(&mut map, &period, &guess, &sopts).map(|o| o.x0).map_err(|e| Error::NoConvergence(format!("the first orbit: shooting failed from the guess and from a transient of {periods} periods: {e}")))
-}
-
 /// The same bifurcation point: its kind, its parameter to the located accuracy (within 1e3
 /// times `rtol`, relative) and its state to 1e-6 of the state's size.
-fn same_point(a: &SpecialPoint, b: &SpecialPoint, rtol: f64) -> bool {
+pub(crate) fn same_point(a: &SpecialPoint, b: &SpecialPoint, rtol: f64) -> bool {
     let p_tol = 1e3 * rtol * a.parameter.abs().max(b.parameter.abs()).max(1e-300);
-    if a.kind != b.kind || (a.parameter - b.parameter).abs() > p_tol || a.state.len() != b.state.len() {
+    if a.kind != b.kind
+        || (a.parameter - b.parameter).abs() > p_tol
+        || a.state.len() != b.state.len()
+    {
         return false;
     }
-    let size = a.state.iter().chain(&b.state).fold(0.0f64, |m, v| m.max(v.abs()));
-    a.state.iter().zip(&b.state).all(|(x, y)| (x - y).abs() <= 1e-6 * size)
+    let size = a
+        .state
+        .iter()
+        .chain(&b.state)
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    a.state
+        .iter()
+        .zip(&b.state)
+        .all(|(x, y)| (x - y).abs() <= 1e-6 * size)
 }
 
-fn describe(l: &Located, branch: usize, scale: &[f64], p_scale: f64, kind: BranchKind, family: &Family<'_>) -> SpecialPoint {
+fn describe(
+    l: &Located,
+    branch: usize,
+    scale: &[f64],
+    p_scale: f64,
+    omega_scale: f64,
+    kind: BranchKind,
+    family: &Family<'_>,
+) -> SpecialPoint {
     let m = scale.len();
     let u: Vec<f64> = l.at.w[..m].iter().zip(scale).map(|(z, s)| z * s).collect();
     let p = l.at.w[m] * p_scale;
@@ -596,9 +767,42 @@ fn describe(l: &Located, branch: usize, scale: &[f64], p_scale: f64, kind: Branc
     let (state, period) = match kind {
         BranchKind::Equilibrium => (u.clone(), f64::NAN),
         BranchKind::Autonomous { .. } => (u[..m - 1].to_vec(), u[m - 1]),
-        BranchKind::Forced { revolutions } => (u.clone(), revolutions as f64 * std::f64::consts::TAU / speed.abs()),
+        BranchKind::Forced { revolutions } => (
+            u.clone(),
+            revolutions as f64 * std::f64::consts::TAU / speed.abs(),
+        ),
     };
-    let critical = engine::critical(l.kind, &l.at.spectrum).unwrap_or(c64::new(f64::NAN, f64::NAN));
+    let discrete = l.at.spectrum.discrete;
+    let critical = l.mode.as_ref().map_or(c64::new(f64::NAN, f64::NAN), |md| {
+        if md.value.im < 0.0 {
+            md.value.conj()
+        } else {
+            md.value
+        }
+    });
+    let mode = l.mode.as_ref().and_then(|md| {
+        family.model_at(p).ok().map(|asm| {
+            label(
+                &asm,
+                md,
+                if discrete { omega_scale } else { 1.0 },
+                speed,
+                discrete,
+            )
+        })
+    });
+    let (criticality, normal_form, note) = match &l.normal_form {
+        Ok(nf) => (
+            Some(if nf.supercritical {
+                Criticality::Supercritical
+            } else {
+                Criticality::Subcritical
+            }),
+            nf.coefficient,
+            String::new(),
+        ),
+        Err(why) => (None, f64::NAN, why.clone()),
+    };
     SpecialPoint {
         kind: l.kind,
         branch,
@@ -606,186 +810,62 @@ fn describe(l: &Located, branch: usize, scale: &[f64], p_scale: f64, kind: Branc
         parameter: p,
         period,
         state,
-        spectrum: l.at.spectrum.values.clone(),
+        spectrum: l.at.spectrum.values(),
         critical,
-        frequency: if l.kind == SpecialKind::Hopf { critical.im } else { f64::NAN },
-        angle: if l.kind == SpecialKind::NeimarkSacker { critical.im.atan2(critical.re) } else { f64::NAN },
-        refined: l.refined,
+        frequency: if l.kind == SpecialKind::Hopf {
+            critical.im
+        } else {
+            f64::NAN
+        },
+        angle: if l.kind == SpecialKind::NeimarkSacker {
+            critical.im.atan2(critical.re)
+        } else {
+            f64::NAN
+        },
+        mode,
+        refined: true,
         child: None,
-        criticality: None,
+        criticality,
+        normal_form,
+        normal_form_note: note,
+        branch_criticality: None,
         branch_coefficient: f64::NAN,
+        unstable_side: l.unstable_side,
     }
 }
 
-/// The first cycle's side of the Hopf point against the equilibrium's unstable side.
-fn hopf_criticality(out: &mut Continuation, sp: usize, origin: &Origin, child: usize, opts: &ContinuationOptions, family: &Family<'_>) {
-    if out.special_points[sp].kind != SpecialKind::Hopf {
+/// The side of the born branch's first point against the old solution's unstable side: the
+/// criticality the branch shows; it becomes the criticality where the normal form has none.
+fn born_branch_criticality(
+    out: &mut Continuation,
+    sp: usize,
+    child: usize,
+    opts: &ContinuationOptions,
+    family: &Family<'_>,
+) {
+    let Some(first) = out.branches[child].points.first() else {
         return;
-    }
-    let Some(first) = out.branches[child].points.first() else { return };
+    };
     let ph = out.special_points[sp].parameter;
     let c = length_scale(family.base, opts.newmark.reference_length);
-    let a = first.measures.first().map_or(opts.switch_amplitude, |m| m[4] / c).max(1e-300);
+    let a = first
+        .measures
+        .first()
+        .map_or(opts.switch_amplitude, |m| m[4] / c)
+        .max(1e-300);
     let dp = first.parameter - ph;
-    out.special_points[sp].branch_coefficient = dp / (a * a);
-    // the equilibrium is unstable where (p - p_H) * slope > 0
-    if origin.test_slope != 0.0 && dp != 0.0 {
-        out.special_points[sp].criticality =
-            Some(if dp * origin.test_slope > 0.0 { Criticality::Supercritical } else { Criticality::Subcritical });
-    }
-}
-
-/// The limit-cycle branch from a Hopf point: x0 = x_eq + eps Re(v) (v the critical eigenvector,
-/// its largest journal component real), T from the trapezoidal map of i omega, the corrector
-/// held on the hyperplane through x0 normal to Re(v) so that it finds the small cycle on
-/// whichever side of the Hopf point it lies.
-#[allow(clippy::too_many_arguments)]
-fn from_hopf(
-    family: &Family<'_>,
-    sp: &SpecialPoint,
-    origin: &Origin,
-    opts: &ContinuationOptions,
-    lo: f64,
-    hi: f64,
-    index: usize,
-    parent: usize,
-    progress: &mut dyn FnMut(&Progress) -> bool,
-) -> Result<Followed> {
-    let asm = family.model_at(sp.parameter)?;
-    let n = asm.n_dof;
-    let (s, uvec) = balanced_eigen(&origin.raw).map_err(|e| Error::NoConvergence(format!("eigenvectors at the Hopf point: {e}")))?;
-    let j = (0..2 * n).min_by(|&a, &b| (s[a] - sp.critical).norm().total_cmp(&(s[b] - sp.critical).norm())).expect("non-empty");
-    let lam = s[j];
-    let u: Vec<c64> = (0..2 * n).map(|i| uvec[(i, j)]).collect();
-    let (mut best, mut k) = (0.0, 0);
-    for b in &asm.bearings {
-        for d in [b.dof_x, b.dof_y] {
-            if u[d].norm() > best {
-                best = u[d].norm();
-                k = d;
-            }
+    let s = &mut out.special_points[sp];
+    s.branch_coefficient = dp / (a * a);
+    // the old solution is unstable where (p - p*) * unstable_side > 0
+    if s.unstable_side != 0.0 && dp != 0.0 {
+        let c = if dp * s.unstable_side > 0.0 {
+            Criticality::Supercritical
+        } else {
+            Criticality::Subcritical
+        };
+        s.branch_criticality = Some(c);
+        if s.criticality.is_none() {
+            s.criticality = Some(c);
         }
     }
-    if best == 0.0 {
-        (best, k) = (0..n).map(|d| (u[d].norm(), d)).fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a });
-    }
-    if best == 0.0 {
-        return Err(Error::NoConvergence("the critical mode does not move the rotor".into()));
-    }
-    let rot = u[k].conj() / (best * best);
-    let steps = opts.steps_per_rev;
-    let nm = opts.newmark_for(steps);
-    let dim = PeriodMap::new(&asm, family.speed_at(sp.parameter), steps, nm.clone())?.dim();
-    let eps = opts.switch_amplitude * length_scale(&asm, opts.newmark.reference_length);
-    let mut x: Vec<f64> = sp.state.clone();
-    x.resize(dim, 0.0);
-    let mut dir = vec![0.0; dim];
-    for i in 0..2 * n {
-        dir[i] = (u[i] * rot).re;
-    }
-    if dim > 2 * n {
-        for i in 0..n {
-            dir[2 * n + i] = (lam * u[n + i] * rot).re;
-        }
-    }
-    for (xi, d) in x.iter_mut().zip(&dir) {
-        *xi += eps * d;
-    }
-    // the trapezoidal rule maps i omega onto the unit circle at angle 2 atan(omega h / 2)
-    let om = sp.frequency.abs();
-    let period = 2.0 * steps as f64 * (std::f64::consts::PI / steps as f64).tan() / om;
-    let mut pb = PeriodicProblem::new(family, true, 1, steps, nm, sp.parameter, period, origin.p_scale)?;
-    pb.set_phase_reference(&x, period, sp.parameter)?;
-    let mut eng = Engine { problem: &mut pb, opts, lo, hi };
-    let mut uu = x.clone();
-    uu.push(period);
-    let w_pred = eng.scaled(&uu, sp.parameter);
-    let mut eq = sp.state.clone();
-    eq.resize(dim, 0.0);
-    eq.push(period);
-    let w_eq = eng.scaled(&eq, sp.parameter);
-    let mut c: Vec<f64> = w_pred.iter().zip(&w_eq).map(|(a, b)| a - b).collect();
-    let nc = dot(&c, &c).sqrt();
-    c.iter_mut().for_each(|v| *v /= nc);
-    let cv = dot(&c, &w_pred);
-    let s = eng.correct(w_pred, &c, cv)?;
-    let t = eng.tangent(&s.lin, &c)?;
-    let spectrum = eng.problem.spectrum(&s.lin)?;
-    let cur = Current { w: s.w, t, lin: s.lin, spectrum };
-    Ok(follow(&mut eng, cur, BranchKind::Autonomous { multiple: 1 }, index, Some(parent), progress))
-}
-
-/// The period-2k branch from a period-doubling point: the orbit plus eps times the critical
-/// eigenvector of the monodromy (mu = -1), the corrector held on the hyperplane normal to it
-/// (orthogonalized against the old branch's tangent).
-#[allow(clippy::too_many_arguments)]
-fn from_doubling(
-    family: &Family<'_>,
-    sp: &SpecialPoint,
-    origin: &Origin,
-    opts: &ContinuationOptions,
-    lo: f64,
-    hi: f64,
-    index: usize,
-    parent: usize,
-    progress: &mut dyn FnMut(&Progress) -> bool,
-) -> Result<Followed> {
-    let dim = origin.raw.nrows();
-    let s = &origin.scale;
-    // inverse iteration on S^-1 M S for the multiplier at -1
-    let mu = sp.critical.re;
-    let b = Mat::from_fn(dim, dim, |i, j| origin.raw[(i, j)] * s[j] / s[i] - if i == j { mu * (1.0 + 1e-10) } else { 0.0 });
-    let lu = b.partial_piv_lu();
-    let mut v = Mat::from_fn(dim, 1, |i, _| 1.0 + 0.1 * ((i * 7) % 5) as f64);
-    for _ in 0..6 {
-        v = lu.solve(&v);
-        let nv = (0..dim).map(|i| v[(i, 0)] * v[(i, 0)]).sum::<f64>().sqrt();
-        if !(nv.is_finite() && nv > 0.0) {
-            return Err(Error::NoConvergence("the period-doubling eigenvector: inverse iteration failed".into()));
-        }
-        v = Mat::from_fn(dim, 1, |i, _| v[(i, 0)] / nv);
-    }
-    let (autonomous, rev_new, multiple) = match origin.kind {
-        BranchKind::Forced { revolutions } => (false, 2 * revolutions, 0),
-        BranchKind::Autonomous { multiple } => (true, 1, 2 * multiple),
-        BranchKind::Equilibrium => return Err(Error::invalid("branch", "equilibrium", "no period doubling on equilibria")),
-    };
-    let m = origin.w.len() - 1;
-    // the direction in the old scaled unknowns: (v, [0 for T], 0 for pi), minus its tangent part
-    let mut c = vec![0.0; m + 1];
-    for i in 0..dim {
-        c[i] = v[(i, 0)];
-    }
-    let ct = dot(&c, &origin.t);
-    c.iter_mut().zip(&origin.t).for_each(|(ci, ti)| *ci -= ct * ti);
-    let nc = dot(&c, &c).sqrt();
-    c.iter_mut().for_each(|x| *x /= nc);
-    let eps = opts.switch_amplitude;
-    let w_old: Vec<f64> = origin.w.iter().zip(&c).map(|(w, d)| w + eps * d).collect();
-    // unscale with the old scales, rescale with the new problem's
-    let u_old: Vec<f64> = w_old[..m].iter().zip(s).map(|(z, s)| z * s).collect();
-    let p = w_old[m] * origin.p_scale;
-    let (steps, period) = if autonomous { (opts.steps_per_rev * multiple, 2.0 * sp.period) } else { (opts.steps_per_rev * rev_new, f64::NAN) };
-    let nm = opts.newmark_for(steps);
-    let period0 = if autonomous { sp.period } else { f64::NAN };
-    let mut pb = PeriodicProblem::new(family, autonomous, rev_new, steps, nm, p, period0, origin.p_scale)?;
-    let mut u = u_old[..dim].to_vec();
-    if autonomous {
-        pb.set_phase_reference(&u, period, p)?;
-        u.push(period);
-    }
-    let mut eng = Engine { problem: &mut pb, opts, lo, hi };
-    let w_pred = eng.scaled(&u, p);
-    // the same direction in the new scaling
-    let mut c_new: Vec<f64> = (0..=m).map(|i| if i < dim { c[i] * s[i] / eng.problem.scale()[i] } else { 0.0 }).collect();
-    c_new[m] = c[m];
-    let nc = dot(&c_new, &c_new).sqrt();
-    c_new.iter_mut().for_each(|x| *x /= nc);
-    let cv = dot(&c_new, &w_pred);
-    let sol = eng.correct(w_pred, &c_new, cv)?;
-    let t = eng.tangent(&sol.lin, &c_new)?;
-    let spectrum = eng.problem.spectrum(&sol.lin)?;
-    let cur = Current { w: sol.w, t, lin: sol.lin, spectrum };
-    let kind = if autonomous { BranchKind::Autonomous { multiple } } else { BranchKind::Forced { revolutions: rev_new } };
-    Ok(follow(&mut eng, cur, kind, index, Some(parent), progress))
 }

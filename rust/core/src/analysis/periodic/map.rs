@@ -6,13 +6,13 @@
 //! displacements in m or rad, then velocities in m/s or rad/s, in the model's DOF order) for
 //! Newmark's average acceleration, `(q, v, a)` (3n) for the generalized-alpha scheme.
 
-use faer::Mat;
+use faer::{Mat, MatRef};
 
 use crate::error::{Error, Result};
 use crate::fe::Assembled;
+use crate::integrate::load::ExternalLoad;
 use crate::integrate::profile::SpeedProfile;
 use crate::integrate::run::stepper_for;
-use crate::integrate::load::ExternalLoad;
 use crate::integrate::{InitialState, NewmarkOptions, Parameter, Stepper};
 
 /// A parameter of the period map.
@@ -58,7 +58,9 @@ impl Trajectory {
 
     /// Component i over the period.
     pub fn series(&self, i: usize) -> Vec<f64> {
-        (0..self.time.len()).map(|k| self.states[k * self.dim + i]).collect()
+        (0..self.time.len())
+            .map(|k| self.states[k * self.dim + i])
+            .collect()
     }
 }
 
@@ -86,15 +88,25 @@ impl<'a> PeriodMap<'a> {
             return Err(Error::invalid("speed", speed, "must be finite"));
         }
         if !(4..=MAX_STEPS_PER_PERIOD).contains(&steps) {
-            return Err(Error::invalid("steps_per_period", steps, format!("must be in 4..={MAX_STEPS_PER_PERIOD}")));
+            return Err(Error::invalid(
+                "steps_per_period",
+                steps,
+                format!("must be in 4..={MAX_STEPS_PER_PERIOD}"),
+            ));
         }
         let reference = opts.reference_length;
         let mut st = stepper_for(asm, opts)?;
         st.start(&SpeedProfile::Constant(speed), &InitialState::Rest, 1.0)?;
-        let c = asm.bearings.iter().map(|b| b.law.clearance()).filter(|c| c.is_finite() && *c > 0.0).fold(f64::INFINITY, f64::min);
+        let c = asm
+            .bearings
+            .iter()
+            .map(|b| b.law.clearance())
+            .filter(|c| c.is_finite() && *c > 0.0)
+            .fold(f64::INFINITY, f64::min);
         let c = if c.is_finite() { c } else { reference };
         let z = asm.node_positions();
-        let length = z.iter().fold(0.0f64, |m, v| m.max(*v)) - z.iter().fold(0.0f64, |m, v| m.min(*v));
+        let length =
+            z.iter().fold(0.0f64, |m, v| m.max(*v)) - z.iter().fold(0.0f64, |m, v| m.min(*v));
         let length = if length > 0.0 { length } else { 1.0 };
         let mut q_scale = vec![c; asm.n_dof];
         for &b in &asm.node_dof {
@@ -104,7 +116,15 @@ impl<'a> PeriodMap<'a> {
                 }
             }
         }
-        Ok(PeriodMap { st, speed, t0: 0.0, phi0: 0.0, steps, q_scale, external: false })
+        Ok(PeriodMap {
+            st,
+            speed,
+            t0: 0.0,
+            phi0: 0.0,
+            steps,
+            q_scale,
+            external: false,
+        })
     }
 
     /// Add a load (e.g. a harmonic force for a test oscillator). It replaces the model's coupling
@@ -112,8 +132,15 @@ impl<'a> PeriodMap<'a> {
     pub fn with_external_load(mut self, load: impl ExternalLoad + 'a) -> Self {
         let opts = self.st.options().clone();
         let asm = self.st.model();
-        let mut st = Stepper::new(asm, opts).expect("options validated").with_external_load(load);
-        st.start(&SpeedProfile::Constant(self.speed), &InitialState::Rest, 1.0).expect("started before");
+        let mut st = Stepper::new(asm, opts)
+            .expect("options validated")
+            .with_external_load(load);
+        st.start(
+            &SpeedProfile::Constant(self.speed),
+            &InitialState::Rest,
+            1.0,
+        )
+        .expect("started before");
         self.st = st;
         self.external = true;
         self
@@ -136,7 +163,8 @@ impl<'a> PeriodMap<'a> {
             return Err(Error::invalid("speed", speed, "must be finite"));
         }
         if speed != self.speed {
-            self.st.start(&SpeedProfile::Constant(speed), &InitialState::Rest, 1.0)?;
+            self.st
+                .start(&SpeedProfile::Constant(speed), &InitialState::Rest, 1.0)?;
             // exact at the new speed also for evaluations without tangents (the refactorization
             // policy would accept a nearby speed)
             self.st.clear_factorizations();
@@ -180,7 +208,9 @@ impl<'a> PeriodMap<'a> {
     pub fn scale(&self, period: f64) -> Vec<f64> {
         let w = std::f64::consts::TAU / period;
         let n = self.q_scale.len();
-        (0..self.dim()).map(|i| self.q_scale[i % n] * w.powi((i / n) as i32)).collect()
+        (0..self.dim())
+            .map(|i| self.q_scale[i % n] * w.powi((i / n) as i32))
+            .collect()
     }
 
     fn begin(&mut self, x: &[f64], period: f64) -> Result<()> {
@@ -192,10 +222,18 @@ impl<'a> PeriodMap<'a> {
         self.st.set_map_state(self.t0, self.phi0, x)
     }
 
-    fn steps_to_end(&mut self, period: f64, mut each: impl FnMut(&mut Stepper<'a>) -> Result<()>) -> Result<()> {
+    fn steps_to_end(
+        &mut self,
+        period: f64,
+        mut each: impl FnMut(&mut Stepper<'a>) -> Result<()>,
+    ) -> Result<()> {
         let dt = period / self.steps as f64;
         for k in 1..=self.steps {
-            let t = if k == self.steps { self.t0 + period } else { self.t0 + k as f64 * dt };
+            let t = if k == self.steps {
+                self.t0 + period
+            } else {
+                self.t0 + k as f64 * dt
+            };
             self.st.advance_to(t, dt)?;
             each(&mut self.st)?;
         }
@@ -211,11 +249,20 @@ impl<'a> PeriodMap<'a> {
 
     /// x(T), the monodromy matrix (the product of the step tangents, propagated as one batch) and
     /// the derivatives with respect to `params`.
-    pub fn eval_tangent(&mut self, x: &[f64], period: f64, params: &[MapParameter]) -> Result<MapTangent> {
+    pub fn eval_tangent(
+        &mut self,
+        x: &[f64],
+        period: f64,
+        params: &[MapParameter],
+    ) -> Result<MapTangent> {
         self.begin(x, period)?;
         // the integrator's parameter columns these need
-        let need_w = params.iter().any(|p| matches!(p, MapParameter::Speed | MapParameter::ForcedSpeed));
-        let need_s = params.iter().any(|p| matches!(p, MapParameter::Period | MapParameter::ForcedSpeed));
+        let need_w = params
+            .iter()
+            .any(|p| matches!(p, MapParameter::Speed | MapParameter::ForcedSpeed));
+        let need_s = params
+            .iter()
+            .any(|p| matches!(p, MapParameter::Period | MapParameter::ForcedSpeed));
         let mut cols_p = Vec::new();
         if need_w {
             cols_p.push(Parameter::Speed);
@@ -229,28 +276,79 @@ impl<'a> PeriodMap<'a> {
         let dim = self.dim();
         let cols = batch.columns();
         let monodromy = Mat::from_fn(dim, dim, |i, j| cols[(i, j)]);
-        let col = |p: Parameter| batch.params().iter().position(|q| *q == p).map(|i| batch.parameter_column(i));
+        let col = |p: Parameter| {
+            batch
+                .params()
+                .iter()
+                .position(|q| *q == p)
+                .map(|i| batch.parameter_column(i))
+        };
         let (dw, ds) = (col(Parameter::Speed), col(Parameter::TimeScale));
         let (dw, ds) = (dw.as_deref(), ds.as_deref());
         let derivatives = params
             .iter()
             .map(|p| match p {
-                MapParameter::Period => ds.expect("time-scale column").iter().map(|v| v / period).collect(),
+                MapParameter::Period => ds
+                    .expect("time-scale column")
+                    .iter()
+                    .map(|v| v / period)
+                    .collect(),
                 MapParameter::Speed => dw.expect("speed column").to_vec(),
                 // T = k 2 pi / w: d/dw = d/dw|_grid - (1 / w) d/d(stretch)
-                MapParameter::ForcedSpeed => {
-                    dw.expect("speed column").iter().zip(ds.expect("time-scale column")).map(|(a, b)| a - b / self.speed).collect()
-                }
+                MapParameter::ForcedSpeed => dw
+                    .expect("speed column")
+                    .iter()
+                    .zip(ds.expect("time-scale column"))
+                    .map(|(a, b)| a - b / self.speed)
+                    .collect(),
             })
             .collect();
-        Ok(MapTangent { x_end, monodromy, derivatives })
+        Ok(MapTangent {
+            x_end,
+            monodromy,
+            derivatives,
+        })
+    }
+
+    /// x(T) and the images `dx(T)/dx(0) d` of the columns d of `seed` (dim x k): the monodromy
+    /// applied to a few directions, at the cost of a period with k tangent columns.
+    pub fn eval_directions(
+        &mut self,
+        x: &[f64],
+        period: f64,
+        seed: MatRef<'_, f64>,
+    ) -> Result<(Vec<f64>, Mat<f64>)> {
+        self.begin(x, period)?;
+        let mut batch = self.st.tangent_batch(seed, &[])?;
+        self.steps_to_end(period, |st| st.apply_tangent(&mut batch))?;
+        let cols = batch.state_columns();
+        Ok((
+            self.st.map_state(),
+            Mat::from_fn(cols.nrows(), cols.ncols(), |i, j| cols[(i, j)]),
+        ))
+    }
+
+    /// The flow (v, a) at the state x (the time derivative of the map's state; zero for the
+    /// acceleration rows of the generalized-alpha state).
+    pub fn flow(&mut self, x: &[f64]) -> Result<Vec<f64>> {
+        self.st.set_map_state(self.t0, self.phi0, x)?;
+        let s = self.st.state();
+        let mut f = s.v.clone();
+        f.extend(&s.a);
+        f.resize(x.len(), 0.0);
+        Ok(f)
     }
 
     /// The states at every step of the period from x(0).
     pub fn trajectory(&mut self, x: &[f64], period: f64) -> Result<Trajectory> {
         self.begin(x, period)?;
         let dim = self.dim();
-        let mut tr = Trajectory { time: vec![self.t0], phi: vec![self.phi0], states: x.to_vec(), dim };
+        let mut tr = Trajectory {
+            time: vec![self.t0],
+            phi: vec![self.phi0],
+            states: x.to_vec(),
+            dim,
+        };
         self.steps_to_end(period, |st| {
             tr.time.push(st.time());
             tr.phi.push(st.phi());
@@ -286,5 +384,9 @@ pub fn map_parameter_derivative(
         m.eval(x, period)
     };
     let (fp, fm) = (eval(p + h)?, eval(p - h)?);
-    Ok(fp.iter().zip(&fm).map(|(a, b)| (a - b) / (2.0 * h)).collect())
+    Ok(fp
+        .iter()
+        .zip(&fm)
+        .map(|(a, b)| (a - b) / (2.0 * h))
+        .collect())
 }

@@ -36,4 +36,6 @@ pub(crate) mod tests;
 pub use floquet::{Critical, Crossing, Floquet};
 pub use linearized::{linear_stability, LimitCycleGuess, LinearStability};
 pub use map::{map_parameter_derivative, MapParameter, MapTangent, PeriodMap, Trajectory};
-pub use shooting::{periodic_orbit, shoot, Period, PeriodicOrbit, PhaseCondition, ShootingError, ShootingOptions};
+pub use shooting::{
+    periodic_orbit, shoot, Period, PeriodicOrbit, PhaseCondition, ShootingError, ShootingOptions,
+};

@@ -11,14 +11,16 @@
 //! reaching the wall, also shortens the step). While the residual falls fast the monodromy of an
 //! earlier iterate is reused (chord steps, a trajectory each instead of a trajectory with its
 //! tangent); the converged orbit always gets the monodromy at its own state, from which the
-//! Floquet multipliers follow. Convergence: the residual, scaled by the smallest clearance (see
-//! [`PeriodMap::scale`]), below `tol`.
+//! Floquet multipliers follow. Convergence: Newton's next step, in displacements over the smallest
+//! clearance (see [`PeriodMap::scale`]) and the period over itself, below `tol`.
 
 use faer::linalg::solvers::Solve;
 use faer::Mat;
 
 use super::floquet::Floquet;
-use super::map::{MapParameter, PeriodMap, Trajectory};
+use super::map::{MapParameter, MapTangent, PeriodMap, Trajectory};
+use crate::analysis::continuation::engine::STAGNATION;
+use crate::analysis::spectrum::{MapContext, MIN_STEPS_PER_CYCLE};
 use crate::error::{Error, Result};
 use crate::fe::Assembled;
 use crate::integrate::run::has_misalignment;
@@ -50,8 +52,8 @@ pub enum Period {
 pub struct ShootingOptions {
     /// Integration steps per period (default 256).
     pub steps_per_period: usize,
-    /// Residual tolerance `max_i |P(x)_i - x_i| / scale_i` (default 1e-9, i.e. 1e-9 of the
-    /// clearance in displacement). A velocity is `a1 (q_{n+1} - q_n) - ...` with a1 = 2 N / T,
+    /// Tolerance on Newton's estimate of the error (its next step) in the displacements over
+    /// their scale and the period over itself (default 1e-9, i.e. 1e-9 of the clearance). A velocity is `a1 (q_{n+1} - q_n) - ...` with a1 = 2 N / T,
     /// so the period map is only as smooth as (N / pi) x the integrator's Newton tolerance in
     /// these units: [`periodic_orbit`] tightens `newmark.newton_rel_tol` to `tol pi / (10 N)`
     /// when it is looser.
@@ -67,6 +69,9 @@ pub struct ShootingOptions {
     pub start: (f64, f64),
     /// Derivatives of the map at the converged orbit to return (for continuation).
     pub derivatives: Vec<MapParameter>,
+    /// A mode with fewer integration steps per cycle of its own is not resolved by the step and
+    /// stays out of the stability verdict (default 6; see [`crate::analysis::spectrum`]).
+    pub min_steps_per_cycle: f64,
     pub newmark: NewmarkOptions,
 }
 
@@ -80,6 +85,7 @@ impl Default for ShootingOptions {
             max_backtracks: 12,
             start: (0.0, 0.0),
             derivatives: vec![],
+            min_steps_per_cycle: MIN_STEPS_PER_CYCLE,
             newmark: NewmarkOptions::default(),
         }
     }
@@ -92,16 +98,41 @@ impl ShootingOptions {
             return Err(Error::invalid("tol", self.tol, "must be finite and > 0"));
         }
         if !(1..=1000).contains(&self.max_iter) {
-            return Err(Error::invalid("max_iter", self.max_iter, "must be in 1..=1000"));
+            return Err(Error::invalid(
+                "max_iter",
+                self.max_iter,
+                "must be in 1..=1000",
+            ));
         }
         if !(0.0..1.0).contains(&self.chord_contraction) {
-            return Err(Error::invalid("chord_contraction", self.chord_contraction, "must be in [0, 1)"));
+            return Err(Error::invalid(
+                "chord_contraction",
+                self.chord_contraction,
+                "must be in [0, 1)",
+            ));
         }
         if self.max_backtracks > 60 {
-            return Err(Error::invalid("max_backtracks", self.max_backtracks, "must be <= 60"));
+            return Err(Error::invalid(
+                "max_backtracks",
+                self.max_backtracks,
+                "must be <= 60",
+            ));
+        }
+        if !(self.min_steps_per_cycle.is_finite()
+            && (2.0..=1e6).contains(&self.min_steps_per_cycle))
+        {
+            return Err(Error::invalid(
+                "min_steps_per_cycle",
+                self.min_steps_per_cycle,
+                "must be in [2, 1e6]",
+            ));
         }
         if !(self.start.0.is_finite() && self.start.1.is_finite()) {
-            return Err(Error::invalid("start", format!("{:?}", self.start), "must be finite"));
+            return Err(Error::invalid(
+                "start",
+                format!("{:?}", self.start),
+                "must be finite",
+            ));
         }
         Ok(())
     }
@@ -138,7 +169,8 @@ impl PeriodicOrbit {
     /// The states at every step of the orbit (re-integrated with `newmark`, which should be the
     /// options the orbit was found with).
     pub fn trajectory(&self, asm: &Assembled, newmark: &NewmarkOptions) -> Result<Trajectory> {
-        let mut map = PeriodMap::new(asm, self.speed, self.steps, newmark.clone())?.with_start(self.t0, self.phi0);
+        let mut map = PeriodMap::new(asm, self.speed, self.steps, newmark.clone())?
+            .with_start(self.t0, self.phi0);
         map.trajectory(&self.x0, self.period)
     }
 }
@@ -149,7 +181,13 @@ pub enum ShootingError {
     /// Invalid settings or guess.
     Invalid(Error),
     /// Newton did not converge; the last iterate is kept.
-    NoConvergence { reason: String, iterations: usize, x: Vec<f64>, period: f64, residual: f64 },
+    NoConvergence {
+        reason: String,
+        iterations: usize,
+        x: Vec<f64>,
+        period: f64,
+        residual: f64,
+    },
 }
 
 impl std::fmt::Display for ShootingError {
@@ -192,33 +230,54 @@ pub fn periodic_orbit(
 ) -> std::result::Result<PeriodicOrbit, ShootingError> {
     opts.validate()?;
     let mut newmark = opts.newmark.clone();
-    newmark.newton_rel_tol = newmark.newton_rel_tol.min(opts.tol * std::f64::consts::PI / (10.0 * opts.steps_per_period as f64));
-    let mut map = PeriodMap::new(asm, speed, opts.steps_per_period, newmark)?.with_start(opts.start.0, opts.start.1);
+    newmark.newton_rel_tol = newmark
+        .newton_rel_tol
+        .min(opts.tol * std::f64::consts::PI / (10.0 * opts.steps_per_period as f64));
+    let mut map = PeriodMap::new(asm, speed, opts.steps_per_period, newmark)?
+        .with_start(opts.start.0, opts.start.1);
     shoot(&mut map, period, guess, opts)
 }
 
 /// [`periodic_orbit`] on a period map built by the caller (e.g. with an extra load): its steps
 /// per period, start and integrator options are the map's (`opts.steps_per_period`, `start` and
 /// `newmark` are not used; see [`ShootingOptions::tol`] for the Newton tolerance it needs).
-pub fn shoot(map: &mut PeriodMap<'_>, period: &Period, guess: &[f64], opts: &ShootingOptions) -> std::result::Result<PeriodicOrbit, ShootingError> {
+pub fn shoot(
+    map: &mut PeriodMap<'_>,
+    period: &Period,
+    guess: &[f64],
+    opts: &ShootingOptions,
+) -> std::result::Result<PeriodicOrbit, ShootingError> {
     opts.validate()?;
     let speed = map.speed();
     let (t_guess, phase) = match *period {
         Period::Forced { revolutions } => {
             if !(1..=1000).contains(&revolutions) {
-                return Err(Error::invalid("revolutions", revolutions, "must be in 1..=1000").into());
+                return Err(
+                    Error::invalid("revolutions", revolutions, "must be in 1..=1000").into(),
+                );
             }
             if !(speed.is_finite() && speed != 0.0) {
-                return Err(Error::invalid("speed", speed, "a forced orbit needs a finite, nonzero speed").into());
+                return Err(Error::invalid(
+                    "speed",
+                    speed,
+                    "a forced orbit needs a finite, nonzero speed",
+                )
+                .into());
             }
-            (revolutions as f64 * std::f64::consts::TAU / speed.abs(), None)
+            (
+                revolutions as f64 * std::f64::consts::TAU / speed.abs(),
+                None,
+            )
         }
         Period::Autonomous { guess, phase } => {
             if !(guess.is_finite() && guess > 0.0) {
                 return Err(Error::invalid("period guess", guess, "must be finite and > 0").into());
             }
             let asm = map.model();
-            if asm.unbalances.iter().any(|u| u.me != 0.0) || has_misalignment(asm) || map.has_external_load() {
+            if asm.unbalances.iter().any(|u| u.me != 0.0)
+                || has_misalignment(asm)
+                || map.has_external_load()
+            {
                 return Err(Error::invalid(
                     "period",
                     "autonomous",
@@ -231,17 +290,33 @@ pub fn shoot(map: &mut PeriodMap<'_>, period: &Period, guess: &[f64], opts: &Sho
     };
     let dim = map.dim();
     if guess.len() != dim {
-        return Err(Error::invalid("guess", guess.len(), format!("the state has {dim} values")).into());
+        return Err(
+            Error::invalid("guess", guess.len(), format!("the state has {dim} values")).into(),
+        );
     }
     if let Some(i) = guess.iter().position(|v| !v.is_finite()) {
         return Err(Error::invalid(format!("guess[{i}]"), guess[i], "must be finite").into());
     }
     if let Some(PhaseCondition::Plane { index, value }) = phase {
         if index >= dim || !value.is_finite() {
-            return Err(Error::invalid("phase.index", index, format!("must be < {dim} with a finite value")).into());
+            return Err(Error::invalid(
+                "phase.index",
+                index,
+                format!("must be < {dim} with a finite value"),
+            )
+            .into());
         }
     }
-    Shooter { map, opts, phase, dim, iterations: 0, monodromies: 0, trajectories: 0 }.solve(guess.to_vec(), t_guess)
+    Shooter {
+        map,
+        opts,
+        phase,
+        dim,
+        iterations: 0,
+        monodromies: 0,
+        trajectories: 0,
+    }
+    .solve(guess.to_vec(), t_guess)
 }
 
 struct Shooter<'m, 'a> {
@@ -269,7 +344,9 @@ impl Shooter<'_, '_> {
 
     /// Scaled residual norm of (P(x) - x, phase) and the phase residual.
     fn norm(&self, r: &[f64], g: f64, scale: &[f64]) -> f64 {
-        r.iter().zip(scale).fold(g.abs(), |m, (v, s)| m.max((v / s).abs()))
+        r.iter()
+            .zip(scale)
+            .fold(g.abs(), |m, (v, s)| m.max((v / s).abs()))
     }
 
     fn phase_residual(&self, lin: Option<&Linear>, x: &[f64], scale: &[f64]) -> f64 {
@@ -278,13 +355,21 @@ impl Shooter<'_, '_> {
             Some(PhaseCondition::Plane { index, value }) => (x[index] - value) / scale[index],
             Some(PhaseCondition::Orthogonal) => match lin {
                 None => 0.0,
-                Some(l) => (0..self.dim).map(|i| l.row[i] * (x[i] - l.x_ref[i]) / scale[i]).sum(),
+                Some(l) => (0..self.dim)
+                    .map(|i| l.row[i] * (x[i] - l.x_ref[i]) / scale[i])
+                    .sum(),
             },
         }
     }
 
     fn fail(&self, reason: String, x: &[f64], period: f64, residual: f64) -> ShootingError {
-        ShootingError::NoConvergence { reason, iterations: self.iterations, x: x.to_vec(), period, residual }
+        ShootingError::NoConvergence {
+            reason,
+            iterations: self.iterations,
+            x: x.to_vec(),
+            period,
+            residual,
+        }
     }
 
     /// The flow (v, qdd) at x: the time derivative of the state (zero for the acceleration rows
@@ -300,7 +385,69 @@ impl Shooter<'_, '_> {
         Ok(f)
     }
 
-    fn solve(mut self, mut x: Vec<f64>, mut period: f64) -> std::result::Result<PeriodicOrbit, ShootingError> {
+    /// What the classification of the multipliers needs: the scales, the step and the flow.
+    fn context(&mut self, x: &[f64], period: f64) -> Result<MapContext> {
+        let scale = self.map.scale(period);
+        let omega_scale = std::f64::consts::TAU / period;
+        let flow = if self.autonomous() {
+            let f = self.flow(x)?;
+            Some(f.iter().zip(&scale).map(|(fi, s)| fi / s).collect())
+        } else {
+            None
+        };
+        Ok(MapContext {
+            n: self.map.model().n_dof,
+            scale,
+            omega_scale,
+            dt: period / self.map.steps() as f64,
+            flow,
+            min_steps_per_cycle: self.opts.min_steps_per_cycle,
+        })
+    }
+
+    /// The converged orbit at x with its monodromy and multipliers.
+    fn finish(
+        &mut self,
+        x: Vec<f64>,
+        period: f64,
+        tan: MapTangent,
+        res: f64,
+        params: &[MapParameter],
+    ) -> std::result::Result<PeriodicOrbit, ShootingError> {
+        let ctx = self.context(&x, period)?;
+        let floquet = Floquet::with_context(tan.monodromy.as_ref(), self.autonomous(), &ctx)?;
+        let derivatives = self
+            .opts
+            .derivatives
+            .iter()
+            .map(|p| {
+                tan.derivatives[params.iter().position(|q| q == p).expect("requested")].clone()
+            })
+            .collect();
+        let (t0, phi0) = self.map.start();
+        Ok(PeriodicOrbit {
+            speed: self.map.speed(),
+            period,
+            steps: self.map.steps(),
+            t0,
+            phi0,
+            x0: x,
+            monodromy: tan.monodromy,
+            floquet,
+            autonomous: self.autonomous(),
+            derivatives,
+            residual: res,
+            iterations: self.iterations,
+            monodromies: self.monodromies,
+            trajectories: self.trajectories,
+        })
+    }
+
+    fn solve(
+        mut self,
+        mut x: Vec<f64>,
+        mut period: f64,
+    ) -> std::result::Result<PeriodicOrbit, ShootingError> {
         let n_aug = self.dim + usize::from(self.autonomous());
         let mut params = self.opts.derivatives.clone();
         if self.autonomous() && !params.contains(&MapParameter::Period) {
@@ -311,7 +458,14 @@ impl Shooter<'_, '_> {
             let scale = self.map.scale(period);
             let tan = match self.map.eval_tangent(&x, period, &params) {
                 Ok(t) => t,
-                Err(e) => return Err(self.fail(format!("the trajectory from the iterate failed: {e}"), &x, period, f64::NAN)),
+                Err(e) => {
+                    return Err(self.fail(
+                        format!("the trajectory from the iterate failed: {e}"),
+                        &x,
+                        period,
+                        f64::NAN,
+                    ))
+                }
             };
             self.monodromies += 1;
             self.trajectories += 1;
@@ -321,46 +475,34 @@ impl Shooter<'_, '_> {
             if !res.is_finite() {
                 return Err(self.fail("non-finite residual".into(), &x, period, res));
             }
-            if res <= self.opts.tol {
-                let floquet = Floquet::new(tan.monodromy.as_ref(), self.autonomous())?;
-                let derivatives = self.opts.derivatives.iter().map(|p| tan.derivatives[params.iter().position(|q| q == p).expect("requested")].clone()).collect();
-                let (t0, phi0) = self.map.start();
-                return Ok(PeriodicOrbit {
-                    speed: self.map.speed(),
-                    period,
-                    steps: self.map.steps(),
-                    t0,
-                    phi0,
-                    x0: x,
-                    monodromy: tan.monodromy,
-                    floquet,
-                    autonomous: self.autonomous(),
-                    derivatives,
-                    residual: res,
-                    iterations: self.iterations,
-                    monodromies: self.monodromies,
-                    trajectories: self.trajectories,
-                });
-            }
-            if self.iterations >= self.opts.max_iter {
-                return Err(self.fail(format!("no convergence in {} Newton updates", self.opts.max_iter), &x, period, res));
-            }
             // the scaled, bordered Jacobian [[S^-1 (M - I) S, S^-1 dP/dT T], [row, 0]]
             let row = match self.phase {
                 None => vec![],
-                Some(PhaseCondition::Plane { index, .. }) => (0..self.dim).map(|i| f64::from(i == index)).collect(),
+                Some(PhaseCondition::Plane { index, .. }) => {
+                    (0..self.dim).map(|i| f64::from(i == index)).collect()
+                }
                 Some(PhaseCondition::Orthogonal) => {
                     let f = self.flow(&x)?;
                     let w = std::f64::consts::TAU / period;
                     let row: Vec<f64> = f.iter().zip(&scale).map(|(fi, s)| fi / (s * w)).collect();
                     let nrm = row.iter().map(|v| v * v).sum::<f64>().sqrt();
                     if !(nrm.is_finite() && nrm > 0.0) {
-                        return Err(self.fail("the flow vanishes at the iterate: an equilibrium, not an orbit".into(), &x, period, res));
+                        return Err(self.fail(
+                            "the flow vanishes at the iterate: an equilibrium, not an orbit".into(),
+                            &x,
+                            period,
+                            res,
+                        ));
                     }
                     row.iter().map(|v| v / nrm).collect()
                 }
             };
-            let dpdt = tan.derivatives.get(params.iter().position(|p| *p == MapParameter::Period).unwrap_or(usize::MAX));
+            let dpdt = tan.derivatives.get(
+                params
+                    .iter()
+                    .position(|p| *p == MapParameter::Period)
+                    .unwrap_or(usize::MAX),
+            );
             let mono = &tan.monodromy;
             let jac = Mat::from_fn(n_aug, n_aug, |i, j| match (i < self.dim, j < self.dim) {
                 (true, true) => (mono[(i, j)] - f64::from(i == j)) * scale[j] / scale[i],
@@ -368,20 +510,74 @@ impl Shooter<'_, '_> {
                 (false, true) => row[j],
                 (false, false) => 0.0,
             });
-            let lin = Linear { lu: jac.partial_piv_lu(), row, x_ref: x.clone() };
+            let lin = Linear {
+                lu: jac.partial_piv_lu(),
+                row,
+                x_ref: x.clone(),
+            };
+            // converged when Newton's own estimate of the error, the next step, is below tol in
+            // the displacements over the clearance (and the period): a small residual alone is
+            // not enough where a multiplier sits near 1 (a stiff mode, a fold), and the velocity
+            // components of an unresolved stiff mode carry no accuracy anyone needs
+            let newton_step = {
+                let g = self.phase_residual(Some(&lin), &x, &scale);
+                let mut rhs =
+                    Mat::from_fn(
+                        n_aug,
+                        1,
+                        |i, _| if i < self.dim { -r[i] / scale[i] } else { -g },
+                    );
+                lin.lu.solve_in_place(rhs.as_mut());
+                let n_dof = self.map.model().n_dof;
+                let dq = (0..n_dof.min(self.dim)).fold(0.0f64, |m, i| m.max(rhs[(i, 0)].abs()));
+                if self.autonomous() {
+                    dq.max(rhs[(self.dim, 0)].abs())
+                } else {
+                    dq
+                }
+            };
+            if newton_step.is_finite() && newton_step <= self.opts.tol {
+                return self.finish(x, period, tan, res, &params);
+            }
+            if self.iterations >= self.opts.max_iter {
+                return Err(self.fail(
+                    format!("no convergence in {} Newton updates", self.opts.max_iter),
+                    &x,
+                    period,
+                    res,
+                ));
+            }
             // Newton step, then chord steps while the residual falls fast
             let mut newton = true;
             loop {
                 let g = self.phase_residual(Some(&lin), &x, &scale);
-                let mut rhs = Mat::from_fn(n_aug, 1, |i, _| if i < self.dim { -r[i] / scale[i] } else { -g });
+                let mut rhs =
+                    Mat::from_fn(
+                        n_aug,
+                        1,
+                        |i, _| if i < self.dim { -r[i] / scale[i] } else { -g },
+                    );
                 lin.lu.solve_in_place(rhs.as_mut());
                 let step: Vec<f64> = (0..self.dim).map(|i| rhs[(i, 0)] * scale[i]).collect();
-                let dt_rel = if self.autonomous() { rhs[(self.dim, 0)] } else { 0.0 };
+                let dt_rel = if self.autonomous() {
+                    rhs[(self.dim, 0)]
+                } else {
+                    0.0
+                };
                 if !step.iter().all(|v| v.is_finite()) || !dt_rel.is_finite() {
-                    return Err(self.fail("singular shooting Jacobian (a multiplier at 1?)".into(), &x, period, res));
+                    return Err(self.fail(
+                        "singular shooting Jacobian (a multiplier at 1?)".into(),
+                        &x,
+                        period,
+                        res,
+                    ));
                 }
                 // backtracking line search on the scaled residual; a failed trajectory shortens too
-                let mut alpha = if dt_rel.abs() > 0.5 { 0.5 / dt_rel.abs() } else { 1.0 };
+                let mut alpha = if dt_rel.abs() > 0.5 {
+                    0.5 / dt_rel.abs()
+                } else {
+                    1.0
+                };
                 let mut accepted = None;
                 for _ in 0..=self.opts.max_backtracks {
                     let xt: Vec<f64> = x.iter().zip(&step).map(|(a, d)| a + alpha * d).collect();
@@ -400,6 +596,11 @@ impl Shooter<'_, '_> {
                     alpha *= 0.5;
                 }
                 let Some((xt, pt, rt, rest)) = accepted else {
+                    if newton && newton_step <= STAGNATION {
+                        // rounding keeps the residual from falling (a stiff shaft): the orbit
+                        // is as converged as its evaluation allows
+                        return self.finish(x, period, tan, res, &params);
+                    }
                     if newton {
                         let why = if res < 1e3 * self.opts.tol {
                             "the residual stagnates near the tolerance (the integrator's accuracy: tighten newmark.newton_rel_tol or loosen tol)"
@@ -416,7 +617,10 @@ impl Shooter<'_, '_> {
                 period = pt;
                 r = rt;
                 res = rest;
-                if res <= self.opts.tol || contraction > self.opts.chord_contraction || self.iterations >= self.opts.max_iter {
+                if res <= self.opts.tol
+                    || contraction > self.opts.chord_contraction
+                    || self.iterations >= self.opts.max_iter
+                {
                     break; // confirm (and get the monodromy) with a full evaluation
                 }
                 newton = false;

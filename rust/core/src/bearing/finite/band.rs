@@ -33,7 +33,11 @@ impl Band {
     /// factorization (the fill of a banded Cholesky stays inside the band).
     pub fn reset(&mut self, n: usize, bw: usize) {
         self.n = n;
-        self.bw = if bw <= 32 { bw.div_ceil(4).max(1) * 4 } else { bw };
+        self.bw = if bw <= 32 {
+            bw.div_ceil(4).max(1) * 4
+        } else {
+            bw
+        };
         self.a.clear();
         self.a.resize(n * (self.bw + 1), 0.0);
     }
@@ -50,7 +54,9 @@ impl Band {
     pub fn factor(&mut self) -> bool {
         #[cfg(target_arch = "x86_64")]
         {
-            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            if std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+            {
                 // SAFETY: the CPU supports the enabled features (checked above).
                 return unsafe { factor_fma(self) };
             }
@@ -67,7 +73,9 @@ impl Band {
         for rhs in b.chunks_exact_mut(self.n) {
             #[cfg(target_arch = "x86_64")]
             {
-                if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+                if std::arch::is_x86_feature_detected!("avx2")
+                    && std::arch::is_x86_feature_detected!("fma")
+                {
                     // SAFETY: the CPU supports the enabled features (checked above).
                     unsafe { solve_fma(self, rhs) };
                     continue;
@@ -183,7 +191,10 @@ fn solve_fixed<const W: usize>(m: &Band, b: &mut [f64]) {
     for k in 0..main {
         let yk = b[k] / a[k * s];
         b[k] = yk;
-        for (x, &l) in b[k + 1..k + 1 + W].iter_mut().zip(&a[k * s + 1..k * s + 1 + W]) {
+        for (x, &l) in b[k + 1..k + 1 + W]
+            .iter_mut()
+            .zip(&a[k * s + 1..k * s + 1 + W])
+        {
             *x = (-l).mul_add(yk, *x);
         }
     }
@@ -219,7 +230,10 @@ fn forward_from(m: &Band, b: &mut [f64], start: usize) {
         b[k] = yk;
         let len = bw.min(n - 1 - k);
         if yk != 0.0 {
-            for (x, &l) in b[k + 1..k + 1 + len].iter_mut().zip(&a[k * s + 1..k * s + 1 + len]) {
+            for (x, &l) in b[k + 1..k + 1 + len]
+                .iter_mut()
+                .zip(&a[k * s + 1..k * s + 1 + len])
+            {
                 *x = (-l).mul_add(yk, *x);
             }
         }
@@ -235,7 +249,10 @@ fn backward_to(m: &Band, b: &mut [f64], stop: usize) {
     for k in (stop..n).rev() {
         let len = bw.min(n - 1 - k);
         let mut acc = 0.0;
-        for (&x, &l) in b[k + 1..k + 1 + len].iter().zip(&a[k * s + 1..k * s + 1 + len]) {
+        for (&x, &l) in b[k + 1..k + 1 + len]
+            .iter()
+            .zip(&a[k * s + 1..k * s + 1 + len])
+        {
             acc = l.mul_add(x, acc);
         }
         b[k] = (b[k] - acc) / a[k * s];
@@ -264,10 +281,22 @@ mod tests {
     fn solves_spd_banded_systems() {
         let mut z = 12345u64;
         let mut u = move || {
-            z = z.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            z = z
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (z >> 11) as f64 / (1u64 << 53) as f64
         };
-        for (n, bw) in [(1usize, 0usize), (5, 2), (40, 7), (97, 13), (30, 40), (200, 12), (120, 24), (90, 33), (60, 3)] {
+        for (n, bw) in [
+            (1usize, 0usize),
+            (5, 2),
+            (40, 7),
+            (97, 13),
+            (30, 40),
+            (200, 12),
+            (120, 24),
+            (90, 33),
+            (60, 3),
+        ] {
             let bw_eff = bw.min(n.saturating_sub(1));
             let mut dense = vec![vec![0.0; n]; n];
             for i in 0..n {
@@ -288,12 +317,18 @@ mod tests {
                 }
             }
             let x: Vec<f64> = (0..n).map(|_| u() - 0.5).collect();
-            let b: Vec<f64> = (0..n).map(|i| (0..n).map(|j| dense[i][j] * x[j]).sum()).collect();
+            let b: Vec<f64> = (0..n)
+                .map(|i| (0..n).map(|j| dense[i][j] * x[j]).sum())
+                .collect();
             assert!(m.factor());
             let mut sol = [b.clone(), b].concat();
             m.solve(&mut sol);
             for (k, s) in sol.iter().enumerate() {
-                assert!((s - x[k % n]).abs() < 1e-12, "n {n} bw {bw}: {s} vs {}", x[k % n]);
+                assert!(
+                    (s - x[k % n]).abs() < 1e-12,
+                    "n {n} bw {bw}: {s} vs {}",
+                    x[k % n]
+                );
             }
         }
         let mut bad = Band::new(2, 1);
@@ -303,4 +338,3 @@ mod tests {
         assert!(!bad.factor());
     }
 }
-

@@ -31,10 +31,16 @@ impl TableBatch {
     /// on the table path at every state inside the table: see
     /// [`FiniteBearing::batchable`]).
     pub fn new(bearings: &[&FiniteBearing]) -> Option<Self> {
-        if bearings.is_empty() || bearings.len() > LANES || !bearings.iter().all(|b| b.batchable()) {
+        if bearings.is_empty() || bearings.len() > LANES || !bearings.iter().all(|b| b.batchable())
+        {
             return None;
         }
-        let table = |l: usize| bearings[l.min(bearings.len() - 1)].table.clone().expect("batchable");
+        let table = |l: usize| {
+            bearings[l.min(bearings.len() - 1)]
+                .table
+                .clone()
+                .expect("batchable")
+        };
         let tables = [table(0), table(1), table(2), table(3)];
         let (mut c, mut kf) = ([1.0; LANES], [1.0; LANES]);
         for (l, b) in bearings.iter().enumerate() {
@@ -42,7 +48,13 @@ impl TableBatch {
             kf[l] = b.kf;
         }
         let eps_max = F64x4([0, 1, 2, 3].map(|l| tables[l].max_eccentricity()));
-        Some(TableBatch { tables, c: F64x4(c), kf: F64x4(kf), eps_max, n: bearings.len() })
+        Some(TableBatch {
+            tables,
+            c: F64x4(c),
+            kf: F64x4(kf),
+            eps_max,
+            n: bearings.len(),
+        })
     }
 
     /// Number of bearings.
@@ -66,14 +78,28 @@ impl TableBatch {
 
     /// [`TableBatch::eval`] with the angle psi(eta, xi) in [0, 2 pi] from `psi_of`.
     #[inline(always)]
-    fn eval_with(&self, s: &[JournalState], om: f64, out: &mut [ForceJacobian; LANES], psi_of: impl Fn(F64x4, F64x4) -> F64x4) -> u32 {
+    fn eval_with(
+        &self,
+        s: &[JournalState],
+        om: f64,
+        out: &mut [ForceJacobian; LANES],
+        psi_of: impl Fn(F64x4, F64x4) -> F64x4,
+    ) -> u32 {
         let n = self.n;
         // padding lanes: a state inside the film
-        let (mut x, mut y, mut vx, mut vy) = ([0.0; LANES], [0.0; LANES], [1.0; LANES], [0.0; LANES]);
+        let (mut x, mut y, mut vx, mut vy) =
+            ([0.0; LANES], [0.0; LANES], [1.0; LANES], [0.0; LANES]);
         for (i, st) in s[..n].iter().enumerate() {
             (x[i], y[i], vx[i], vy[i]) = (st.x, st.y, st.vx, st.vy);
         }
-        let (x, y, vx, vy, omv, c) = (F64x4(x), F64x4(y), F64x4(vx), F64x4(vy), F64x4::splat(om), self.c);
+        let (x, y, vx, vy, omv, c) = (
+            F64x4(x),
+            F64x4(y),
+            F64x4(vx),
+            F64x4(vy),
+            F64x4::splat(om),
+            self.c,
+        );
         let (zero, one, two) = (F64x4::splat(0.0), F64x4::splat(1.0), F64x4::splat(2.0));
         // check_state, then the reduced state of FiniteBearing::force_jacobian_at
         let e = (x * x + y * y).sqrt();
@@ -84,11 +110,22 @@ impl TableBatch {
         let g2 = a * a + b * b;
         let mut regular = [false; LANES];
         for (l, r) in regular.iter_mut().enumerate() {
-            let finite = x.0[l].is_finite() & y.0[l].is_finite() & vx.0[l].is_finite() & vy.0[l].is_finite() & om.is_finite();
-            *r = finite & (e.0[l] < c.0[l]) & (eps.0[l] <= self.eps_max.0[l]) & (g2.0[l] > 0.0) & g2.0[l].is_finite();
+            let finite = x.0[l].is_finite()
+                & y.0[l].is_finite()
+                & vx.0[l].is_finite()
+                & vy.0[l].is_finite()
+                & om.is_finite();
+            *r = finite
+                & (e.0[l] < c.0[l])
+                & (eps.0[l] <= self.eps_max.0[l])
+                & (g2.0[l] > 0.0)
+                & g2.0[l].is_finite();
         }
         // irregular lanes compute on a harmless state (their results are discarded)
-        let (g2, eps) = (F64x4::select(regular, g2, one), F64x4::select(regular, eps, F64x4::splat(0.5 * EPS_MIN)));
+        let (g2, eps) = (
+            F64x4::select(regular, g2, one),
+            F64x4::select(regular, eps, F64x4::splat(0.5 * EPS_MIN)),
+        );
         let g = g2.sqrt();
         let (cg, sg) = (a / g, b / g);
         let xi = xx * cg + yy * sg;
@@ -108,8 +145,14 @@ impl TableBatch {
         }
         let q = [-f[1] - fp[0], f[0] - fp[1]];
         let phi = rot([g * f[0], g * f[1]]);
-        let d_x = rot([g * (fxi[0] * cg - feta[0] * sg), g * (fxi[1] * cg - feta[1] * sg)]);
-        let d_y = rot([g * (fxi[0] * sg + feta[0] * cg), g * (fxi[1] * sg + feta[1] * cg)]);
+        let d_x = rot([
+            g * (fxi[0] * cg - feta[0] * sg),
+            g * (fxi[1] * cg - feta[1] * sg),
+        ]);
+        let d_y = rot([
+            g * (fxi[0] * sg + feta[0] * cg),
+            g * (fxi[1] * sg + feta[1] * cg),
+        ]);
         let d_a = rot([cg * f[0] - sg * q[0], cg * f[1] - sg * q[1]]);
         let d_b = rot([sg * f[0] + cg * q[0], sg * f[1] + cg * q[1]]);
         // FiniteBearing::to_physical
@@ -119,14 +162,29 @@ impl TableBatch {
         let mut jac = [[zero; 4]; 2];
         for i in 0..2 {
             force[i] = k * phi[i];
-            jac[i] = [k * (d_x[i] * ic - omv * d_b[i]), k * (d_y[i] * ic + omv * d_a[i]), two * k * d_a[i], two * k * d_b[i]];
+            jac[i] = [
+                k * (d_x[i] * ic - omv * d_b[i]),
+                k * (d_y[i] * ic + omv * d_a[i]),
+                two * k * d_a[i],
+                two * k * d_b[i],
+            ];
         }
         // as check_finite: v * 0 is 0 for a finite v
         let (f, j) = (force, jac);
-        let z = [f[0], f[1], j[0][0], j[0][1], j[0][2], j[0][3], j[1][0], j[1][1], j[1][2], j[1][3]].iter().fold(zero, |z, &v| z + v * zero);
+        let z = [
+            f[0], f[1], j[0][0], j[0][1], j[0][2], j[0][3], j[1][0], j[1][1], j[1][2], j[1][3],
+        ]
+        .iter()
+        .fold(zero, |z, &v| z + v * zero);
         let mut mask = 0;
         for l in 0..n {
-            out[l] = ForceJacobian { force: [f[0].0[l], f[1].0[l]], jac: [[j[0][0].0[l], j[0][1].0[l], j[0][2].0[l], j[0][3].0[l]], [j[1][0].0[l], j[1][1].0[l], j[1][2].0[l], j[1][3].0[l]]] };
+            out[l] = ForceJacobian {
+                force: [f[0].0[l], f[1].0[l]],
+                jac: [
+                    [j[0][0].0[l], j[0][1].0[l], j[0][2].0[l], j[0][3].0[l]],
+                    [j[1][0].0[l], j[1][1].0[l], j[1][2].0[l], j[1][3].0[l]],
+                ],
+            };
             mask |= (!(regular[l] & (z.0[l] == 0.0)) as u32) << l;
         }
         mask
@@ -142,8 +200,14 @@ impl TableBatch {
         let l2 = self.tables[2].locate(e.0[2], psi.0[2]);
         let l3 = self.tables[3].locate(e.0[3], psi.0[3]);
         let cells = [l0.0, l1.0, l2.0, l3.0];
-        let (t, s) = (F64x4([l0.1, l1.1, l2.1, l3.1]), F64x4([l0.2, l1.2, l2.2, l3.2]));
-        let (ihe, idp) = (F64x4([l0.3, l1.3, l2.3, l3.3]), F64x4([l0.4, l1.4, l2.4, l3.4]));
+        let (t, s) = (
+            F64x4([l0.1, l1.1, l2.1, l3.1]),
+            F64x4([l0.2, l1.2, l2.2, l3.2]),
+        );
+        let (ihe, idp) = (
+            F64x4([l0.3, l1.3, l2.3, l3.3]),
+            F64x4([l0.4, l1.4, l2.4, l3.4]),
+        );
         let coef = |m: usize| F64x4([cells[0][m], cells[1][m], cells[2][m], cells[3][m]]);
         let (two, three) = (F64x4::splat(2.0), F64x4::splat(3.0));
         let zero = F64x4::splat(0.0);
@@ -188,14 +252,19 @@ mod tests {
         spec.length *= ld;
         spec.clearance = clearance;
         spec.viscosity = viscosity;
-        spec.table = TableChoice::Table(TableSpec { eccentricity_points: 20, angle_points: 32, max_eccentricity: 0.95 });
+        spec.table = TableChoice::Table(TableSpec {
+            eccentricity_points: 20,
+            angle_points: 32,
+            max_eccentricity: 0.95,
+        });
         FiniteBearing::with_cache(&spec, &Cache::Off).unwrap()
     }
 
     /// Largest difference of force and of each Jacobian block (positions, velocities) relative
     /// to the largest entry of that part of the reference.
     fn rel_err(a: &ForceJacobian, b: &ForceJacobian) -> [f64; 3] {
-        let part = |cols: std::ops::Range<usize>, get: &dyn Fn(&ForceJacobian, usize, usize) -> f64| {
+        let part = |cols: std::ops::Range<usize>,
+                    get: &dyn Fn(&ForceJacobian, usize, usize) -> f64| {
             let (mut d, mut m) = (0.0f64, 0.0f64);
             for i in 0..2 {
                 for j in cols.clone() {
@@ -205,7 +274,11 @@ mod tests {
             }
             d / m
         };
-        [part(0..1, &|f, i, _| f.force[i]), part(0..2, &|f, i, j| f.jac[i][j]), part(2..4, &|f, i, j| f.jac[i][j])]
+        [
+            part(0..1, &|f, i, _| f.force[i]),
+            part(0..2, &|f, i, j| f.jac[i][j]),
+            part(2..4, &|f, i, j| f.jac[i][j]),
+        ]
     }
 
     /// Four bearings of two geometries (two tables), clearances and viscosities, at states
@@ -215,12 +288,19 @@ mod tests {
     #[test]
     fn batch_equals_the_scalar_table_path() {
         for cav in [Cavitation::Gumbel, Cavitation::Reynolds] {
-            let laws = [bearing(cav, 1.0, 0.42e-3, 0.2), bearing(cav, 1.6, 0.1e-3, 0.05), bearing(cav, 1.0, 0.3e-3, 0.1), bearing(cav, 1.6, 0.42e-3, 0.2)];
+            let laws = [
+                bearing(cav, 1.0, 0.42e-3, 0.2),
+                bearing(cav, 1.6, 0.1e-3, 0.05),
+                bearing(cav, 1.0, 0.3e-3, 0.1),
+                bearing(cav, 1.6, 0.42e-3, 0.2),
+            ];
             assert_ne!(laws[0].table().unwrap().key, laws[1].table().unwrap().key);
             let refs: Vec<&FiniteBearing> = laws.iter().collect();
             let mut z = 17u64;
             let mut u = move || {
-                z = z.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                z = z
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
                 (z >> 11) as f64 / (1u64 << 53) as f64
             };
             let mut worst = [0.0f64; 3];
@@ -235,11 +315,20 @@ mod tests {
                             let c = b.spec.clearance;
                             let (eps, th) = (0.95 * u(), TAU * u());
                             let v = c * 300.0;
-                            JournalState { x: eps * c * th.cos(), y: eps * c * th.sin(), vx: v * (2.0 * u() - 1.0), vy: v * (2.0 * u() - 1.0) }
+                            JournalState {
+                                x: eps * c * th.cos(),
+                                y: eps * c * th.sin(),
+                                vx: v * (2.0 * u() - 1.0),
+                                vy: v * (2.0 * u() - 1.0),
+                            }
                         })
                         .collect();
                     let mut out = [ForceJacobian::default(); LANES];
-                    assert_eq!(batch.eval(&st, om, &mut out), 0, "{cav:?} {k}: a regular state flagged");
+                    assert_eq!(
+                        batch.eval(&st, om, &mut out),
+                        0,
+                        "{cav:?} {k}: a regular state flagged"
+                    );
                     for l in 0..n {
                         let want = laws[l].force_jacobian(&st[l], om).unwrap();
                         let e = rel_err(&out[l], &want);
@@ -270,12 +359,17 @@ mod tests {
             }))
         };
         for cav in [Cavitation::Gumbel, Cavitation::Reynolds] {
-            let laws = [bearing(cav, 1.0, 0.42e-3, 0.2), bearing(cav, 1.6, 0.1e-3, 0.05)];
+            let laws = [
+                bearing(cav, 1.0, 0.42e-3, 0.2),
+                bearing(cav, 1.6, 0.1e-3, 0.05),
+            ];
             let refs = [&laws[0], &laws[1], &laws[1], &laws[0]];
             let batch = TableBatch::new(&refs).unwrap();
             let mut z = 5u64;
             let mut u = move || {
-                z = z.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                z = z
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
                 (z >> 11) as f64 / (1u64 << 53) as f64
             };
             for k in 0..3000 {
@@ -285,12 +379,21 @@ mod tests {
                     // eccentricity ratios up to the table's end, the centre included
                     let eps = if k % 50 == 0 { 0.0 } else { 0.95 * u() };
                     let th = TAU * u();
-                    JournalState { x: eps * c * th.cos(), y: eps * c * th.sin(), vx: c * 300.0 * (2.0 * u() - 1.0), vy: c * 300.0 * (2.0 * u() - 1.0) }
+                    JournalState {
+                        x: eps * c * th.cos(),
+                        y: eps * c * th.sin(),
+                        vx: c * 300.0 * (2.0 * u() - 1.0),
+                        vy: c * 300.0 * (2.0 * u() - 1.0),
+                    }
                 });
                 let mut out = [ForceJacobian::default(); LANES];
                 assert_eq!(batch.eval_with(&st, om, &mut out, libm), 0);
                 for l in 0..LANES {
-                    assert_eq!(out[l], refs[l].force_jacobian(&st[l], om).unwrap(), "{cav:?} {k} lane {l}");
+                    assert_eq!(
+                        out[l],
+                        refs[l].force_jacobian(&st[l], om).unwrap(),
+                        "{cav:?} {k} lane {l}"
+                    );
                 }
             }
         }
@@ -304,30 +407,67 @@ mod tests {
         let batch = TableBatch::new(&[&b, &b, &b, &b]).unwrap();
         let c = b.spec.clearance;
         let om = 400.0;
-        let good = JournalState { x: 0.3 * c, y: -0.2 * c, vx: 0.1 * c * om, vy: 0.05 * c * om };
+        let good = JournalState {
+            x: 0.3 * c,
+            y: -0.2 * c,
+            vx: 0.1 * c * om,
+            vy: 0.05 * c * om,
+        };
         let bad = [
-            JournalState { x: f64::NAN, ..good },
-            JournalState { vy: f64::INFINITY, ..good },
-            JournalState { x: c, y: 0.0, ..good },
-            JournalState { x: 0.97 * c, y: 0.0, ..good },
+            JournalState {
+                x: f64::NAN,
+                ..good
+            },
+            JournalState {
+                vy: f64::INFINITY,
+                ..good
+            },
+            JournalState {
+                x: c,
+                y: 0.0,
+                ..good
+            },
+            JournalState {
+                x: 0.97 * c,
+                y: 0.0,
+                ..good
+            },
             // A = 2 vx + om y = 0, B = 2 vy - om x = 0
-            JournalState { x: 0.2 * c, y: 0.1 * c, vx: -0.5 * om * 0.1 * c, vy: 0.5 * om * 0.2 * c },
+            JournalState {
+                x: 0.2 * c,
+                y: 0.1 * c,
+                vx: -0.5 * om * 0.1 * c,
+                vy: 0.5 * om * 0.2 * c,
+            },
             JournalState { vx: 1e300, ..good },
         ];
         let want = b.force_jacobian(&good, om).unwrap();
         for (k, s) in bad.iter().enumerate() {
             let mut out = [ForceJacobian::default(); LANES];
-            assert_eq!(batch.eval(&[good, *s, good, good], om, &mut out), 0b10, "case {k}");
+            assert_eq!(
+                batch.eval(&[good, *s, good, good], om, &mut out),
+                0b10,
+                "case {k}"
+            );
             for l in [0, 2, 3] {
-                assert!(rel_err(&out[l], &want).iter().all(|&e| e < 1e-13), "case {k}, lane {l}");
+                assert!(
+                    rel_err(&out[l], &want).iter().all(|&e| e < 1e-13),
+                    "case {k}, lane {l}"
+                );
             }
         }
         let mut out = [ForceJacobian::default(); LANES];
         assert_eq!(batch.eval(&[good; LANES], f64::NAN, &mut out), 0b1111);
         // the centre of the bearing (the polar frame's singular point) is on the table path
-        let centre = JournalState { x: 0.0, y: 0.0, ..good };
+        let centre = JournalState {
+            x: 0.0,
+            y: 0.0,
+            ..good
+        };
         assert_eq!(batch.eval(&[centre; LANES], om, &mut out), 0);
-        assert!(rel_err(&out[0], &b.force_jacobian(&centre, om).unwrap()).iter().all(|&e| e < 1e-13));
+        assert!(rel_err(&out[0], &b.force_jacobian(&centre, om).unwrap())
+            .iter()
+            .all(|&e| e < 1e-13));
         assert!(TableBatch::new(&[]).is_none() && TableBatch::new(&[&b; LANES + 1]).is_none());
         assert!(TableBatch::new(&[&FiniteBearing::direct(&b.spec).unwrap()]).is_none());
     }

@@ -78,10 +78,18 @@ impl Grid {
         let n = n_theta * nzh;
         let idx = |i: usize, j: usize| (pos[i] * nzh + j) as u32;
         let mut bw = 0;
-        let node_cs: Vec<(f64, f64)> = (0..n_theta).map(|i| (i as f64 * dtheta).sin_cos()).map(|(s, c)| (c, s)).collect();
-        let mut cs: Vec<(f64, f64)> = (0..n_theta).map(|i| ((i as f64 + 0.5) * dtheta).sin_cos()).map(|(s, c)| (c, s)).collect();
+        let node_cs: Vec<(f64, f64)> = (0..n_theta)
+            .map(|i| (i as f64 * dtheta).sin_cos())
+            .map(|(s, c)| (c, s))
+            .collect();
+        let mut cs: Vec<(f64, f64)> = (0..n_theta)
+            .map(|i| ((i as f64 + 0.5) * dtheta).sin_cos())
+            .map(|(s, c)| (c, s))
+            .collect();
         cs.extend_from_slice(&node_cs);
-        let dzw: Vec<f64> = (0..nzh).map(|j| if j == 0 { 0.5 * dz } else { dz }).collect();
+        let dzw: Vec<f64> = (0..nzh)
+            .map(|j| if j == 0 { 0.5 * dz } else { dz })
+            .collect();
         let qw = axial_weights(nzh, dz);
         let mut faces = Vec::with_capacity(2 * n);
         for i in 0..n_theta {
@@ -89,13 +97,23 @@ impl Grid {
             for (j, &w) in dzw.iter().enumerate() {
                 let (a, b) = (idx(i, j), idx(i1, j));
                 bw = bw.max(a.abs_diff(b) as usize);
-                faces.push(Face { a, b, ci: i as u32, geo: w / dtheta });
+                faces.push(Face {
+                    a,
+                    b,
+                    ci: i as u32,
+                    geo: w / dtheta,
+                });
             }
         }
         for i in 0..n_theta {
             for j in 0..nzh {
                 let b = if j + 1 < nzh { idx(i, j + 1) } else { END };
-                faces.push(Face { a: idx(i, j), b, ci: (n_theta + i) as u32, geo: dtheta / dz });
+                faces.push(Face {
+                    a: idx(i, j),
+                    b,
+                    ci: (n_theta + i) as u32,
+                    geo: dtheta / dz,
+                });
             }
         }
         // Control-volume integrals of cos, sin over [theta_i -+ dtheta / 2] x [Z-extent].
@@ -109,7 +127,23 @@ impl Grid {
                 rs[k] = w * sinc * node_cs[i].1;
             }
         }
-        Self { n_theta, nzh, dtheta, dz, n, bw: bw.max(1).min(n - 1), pos, line_of: seq, cs, node_cs, dzw, qw, faces, rc, rs }
+        Self {
+            n_theta,
+            nzh,
+            dtheta,
+            dz,
+            n,
+            bw: bw.max(1).min(n - 1),
+            pos,
+            line_of: seq,
+            cs,
+            node_cs,
+            dzw,
+            qw,
+            faces,
+            rc,
+            rs,
+        }
     }
 
     /// Unknown index of node (theta line i, axial line j).
@@ -160,7 +194,11 @@ mod tests {
         // the weights integrate 1 - (Z / Zh)^2 exactly (the short-bearing profile)
         for nzh in 2..9 {
             let w = axial_weights(nzh, 1.0 / nzh as f64);
-            let q: f64 = w.iter().enumerate().map(|(j, w)| w * (1.0 - (j as f64 / nzh as f64).powi(2))).sum();
+            let q: f64 = w
+                .iter()
+                .enumerate()
+                .map(|(j, w)| w * (1.0 - (j as f64 / nzh as f64).powi(2)))
+                .sum();
             assert!((q - 2.0 / 3.0).abs() < 1e-14, "{nzh}: {q}");
         }
     }

@@ -52,7 +52,11 @@ impl Cache {
             Cache::Off => None,
             Cache::Dir(d) => Some(d.clone()),
             Cache::Default => {
-                let env = |k: &str| std::env::var_os(k).filter(|v| !v.is_empty()).map(PathBuf::from);
+                let env = |k: &str| {
+                    std::env::var_os(k)
+                        .filter(|v| !v.is_empty())
+                        .map(PathBuf::from)
+                };
                 env("MRROTOR_CACHE_DIR")
                     .or_else(|| env("XDG_CACHE_HOME").map(|d| d.join("mrrotor")))
                     .or_else(|| env("HOME").map(|d| d.join(".cache").join("mrrotor")))
@@ -88,7 +92,11 @@ impl FiniteBearing {
     pub fn with_cache(spec: &FiniteBearingSpec, cache: &Cache) -> Result<Self> {
         let mut b = Self::direct(spec)?;
         if let Some(t) = spec.table_spec() {
-            b.table = Some(Arc::new(ForceTable::load_or_build(&b, &t, cache.dir().as_deref())?));
+            b.table = Some(Arc::new(ForceTable::load_or_build(
+                &b,
+                &t,
+                cache.dir().as_deref(),
+            )?));
         }
         Ok(b)
     }
@@ -96,22 +104,43 @@ impl FiniteBearing {
     /// The bearing without its table (every force solves the film).
     pub fn direct(spec: &FiniteBearingSpec) -> Result<Self> {
         spec.validate()?;
-        let grid = Arc::new(Grid::new(spec.n_theta, spec.n_z, 0.5 * spec.length / spec.radius));
+        let grid = Arc::new(Grid::new(
+            spec.n_theta,
+            spec.n_z,
+            0.5 * spec.length / spec.radius,
+        ));
         let modes = Arc::new(separable::AxialModes::new(&grid));
-        let mut fixed_lines: Vec<usize> = spec.grooves.iter().flat_map(|g| spec::groove_nodes(g, spec.n_theta)).collect();
+        let mut fixed_lines: Vec<usize> = spec
+            .grooves
+            .iter()
+            .flat_map(|g| spec::groove_nodes(g, spec.n_theta))
+            .collect();
         fixed_lines.sort_unstable();
         fixed_lines.dedup();
         let (r, c, mu) = (spec.radius, spec.clearance, spec.viscosity);
         let scale = 6.0 * mu * r * r / (c * c * c);
         let kf = 2.0 * scale * r * r;
         if !(kf.is_finite() && kf > 0.0) {
-            return Err(crate::Error::invalid("viscosity", mu, format!("{}: mu R^4 / c^3 is not representable", spec.name())));
+            return Err(crate::Error::invalid(
+                "viscosity",
+                mu,
+                format!("{}: mu R^4 / c^3 is not representable", spec.name()),
+            ));
         }
         let mr = match &spec.mr {
             Some(m) => Some(MrBearing::new(&spec.mr_spec(m))?),
             None => None,
         };
-        Ok(Self { spec: spec.clone(), grid, modes, fixed_lines, supply: spec.supply_pressure / scale, kf, mr, table: None })
+        Ok(Self {
+            spec: spec.clone(),
+            grid,
+            modes,
+            fixed_lines,
+            supply: spec.supply_pressure / scale,
+            kf,
+            mr,
+            table: None,
+        })
     }
 
     /// The force table, when the spec asks for one.
@@ -133,26 +162,49 @@ impl FiniteBearing {
     /// The discrete problem at this speed and the nominal current for a journal at eccentricity
     /// `e` (m).
     fn problem(&self, speed: f64, e: f64) -> Problem<'_> {
-        self.problem_at(Operating { speed, current: self.nominal_current() }, e)
+        self.problem_at(
+            Operating {
+                speed,
+                current: self.nominal_current(),
+            },
+            e,
+        )
     }
 
     /// The discrete problem at an operating point (speed rad/s, coil current A) for a journal at
     /// eccentricity `e` (m; the MR yield zone is found over the film thicknesses c - e..c + e).
     fn problem_at(&self, op: Operating, e: f64) -> Problem<'_> {
         let film = match &self.mr {
-            Some(law) => {
-                match law.zone(op, e.min(self.spec.clearance)) {
-                    Some(zone) => Film::Mr { law, zone, op, clearance: self.spec.clearance },
-                    None => Film::Newtonian,
-                }
-            }
+            Some(law) => match law.zone(op, e.min(self.spec.clearance)) {
+                Some(zone) => Film::Mr {
+                    law,
+                    zone,
+                    op,
+                    clearance: self.spec.clearance,
+                },
+                None => Film::Newtonian,
+            },
             None => Film::Newtonian,
         };
-        Problem { grid: &self.grid, modes: &self.modes, cavitation: self.spec.cavitation, fixed_lines: &self.fixed_lines, supply: self.supply, film }
+        Problem {
+            grid: &self.grid,
+            modes: &self.modes,
+            cavitation: self.spec.cavitation,
+            fixed_lines: &self.fixed_lines,
+            supply: self.supply,
+            film,
+        }
     }
 
     /// Solve the film in the reduced variables (X = x / c, Y = y / c, A, B in m/s).
-    pub(crate) fn solve_reduced(&self, xx: f64, yy: f64, a: f64, b: f64, speed: f64) -> Result<Raw> {
+    pub(crate) fn solve_reduced(
+        &self,
+        xx: f64,
+        yy: f64,
+        a: f64,
+        b: f64,
+        speed: f64,
+    ) -> Result<Raw> {
         let pb = self.problem(speed, self.spec.clearance * xx.hypot(yy));
         reynolds::with_workspace(|ws| reynolds::solve(&pb, xx, yy, a, b, ws, None))
     }
@@ -160,7 +212,13 @@ impl FiniteBearing {
     /// Film force and Jacobian by a direct solve at the nominal current (no table, no magnetic
     /// pull).
     pub fn film_direct(&self, s: &JournalState, speed: f64) -> Result<ForceJacobian> {
-        self.film_direct_at(s, Operating { speed, current: self.nominal_current() })
+        self.film_direct_at(
+            s,
+            Operating {
+                speed,
+                current: self.nominal_current(),
+            },
+        )
     }
 
     /// Film force and Jacobian by a direct solve at the operating point (no table, no magnetic
@@ -201,12 +259,24 @@ impl FiniteBearing {
         let (a, b) = squeeze_wedge(s, speed);
         let pb = self.problem(speed, s.x.hypot(s.y));
         let mut p = Vec::new();
-        reynolds::with_workspace(|ws| reynolds::solve(&pb, s.x / c, s.y / c, a, b, ws, Some(&mut p)))?;
+        reynolds::with_workspace(|ws| {
+            reynolds::solve(&pb, s.x / c, s.y / c, a, b, ws, Some(&mut p))
+        })?;
         let (r, mu) = (self.spec.radius, self.spec.viscosity);
         let scale = 6.0 * mu * r * r / (c * c * c);
         let g = &self.grid;
         Ok((0..g.n_theta)
-            .map(|i| (0..=g.nzh).map(|j| if j == g.nzh { 0.0 } else { scale * p[g.idx(i, j)].max(0.0) }).collect())
+            .map(|i| {
+                (0..=g.nzh)
+                    .map(|j| {
+                        if j == g.nzh {
+                            0.0
+                        } else {
+                            scale * p[g.idx(i, j)].max(0.0)
+                        }
+                    })
+                    .collect()
+            })
             .collect())
     }
 
@@ -239,7 +309,13 @@ impl Bearing for FiniteBearing {
         Ok(self.force_jacobian(s, speed)?.force)
     }
     fn force_jacobian(&self, s: &JournalState, speed: f64) -> Result<ForceJacobian> {
-        self.force_jacobian_at(s, Operating { speed, current: self.nominal_current() })
+        self.force_jacobian_at(
+            s,
+            Operating {
+                speed,
+                current: self.nominal_current(),
+            },
+        )
     }
     fn name(&self) -> String {
         self.spec.name()
@@ -262,11 +338,15 @@ impl Bearing for FiniteBearing {
             check_current(|| self.name(), op.current)?;
         }
         let e = check_state(|| self.name(), s, op.speed, c)?;
-        let table = self.table.as_deref().filter(|_| op.current == self.nominal_current());
-        let mut fj = match table.and_then(|t| t.eval(s.x / c, s.y / c, e / c, squeeze_wedge(s, op.speed))) {
-            Some(r) => self.to_physical(&r, op.speed),
-            None => self.film_direct_at(s, op)?,
-        };
+        let table = self
+            .table
+            .as_deref()
+            .filter(|_| op.current == self.nominal_current());
+        let mut fj =
+            match table.and_then(|t| t.eval(s.x / c, s.y / c, e / c, squeeze_wedge(s, op.speed))) {
+                Some(r) => self.to_physical(&r, op.speed),
+                None => self.film_direct_at(s, op)?,
+            };
         self.pull(&mut fj, s, op.current);
         check_finite(|| self.name(), s, fj)
     }

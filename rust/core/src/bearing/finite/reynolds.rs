@@ -34,8 +34,8 @@ use super::band::Band;
 use super::grid::{Grid, END};
 use super::separable::{AxialModes, ModalFactors};
 use super::spec::Cavitation;
-use crate::bearing::mr::{MrBearing, Zone};
 use crate::bearing::mr::Operating;
+use crate::bearing::mr::{MrBearing, Zone};
 use crate::error::{Error, Result};
 use std::cell::RefCell;
 
@@ -47,7 +47,12 @@ pub const MAX_ACTIVE_SET_STEPS: usize = 200;
 pub(crate) enum Film<'a> {
     Newtonian,
     /// MR film at this speed (the yield zone depends on |Omega|), viscosity relative to mu_f.
-    Mr { law: &'a MrBearing, zone: Zone, op: Operating, clearance: f64 },
+    Mr {
+        law: &'a MrBearing,
+        zone: Zone,
+        op: Operating,
+        clearance: f64,
+    },
 }
 
 impl Film<'_> {
@@ -57,9 +62,16 @@ impl Film<'_> {
         let h2 = hh * hh;
         match *self {
             Film::Newtonian => (h2 * hh, 3.0 * h2),
-            Film::Mr { law, zone, op, clearance } => {
+            Film::Mr {
+                law,
+                zone,
+                op,
+                clearance,
+            } => {
                 let h = hh * clearance;
-                let pre = zone.pre_yield(h).unwrap_or_else(|| law.pre_yield_at(h, law.yield_shear(op.speed), op.current));
+                let pre = zone
+                    .pre_yield(h)
+                    .unwrap_or_else(|| law.pre_yield_at(h, law.yield_shear(op.speed), op.current));
                 // no warm start: the film model here has no iterative field solve to seed
                 let mut guess = 0.0;
                 let (mu, dmu) = law.mu(pre, h, op.speed.abs(), op.current, &mut guess);
@@ -155,7 +167,15 @@ pub(crate) struct Problem<'a> {
 
 /// Solve the film at (X, Y) with right-hand side (A, B); `pressure` receives P per unknown when
 /// given (in the grid's folded order).
-pub(crate) fn solve(pb: &Problem, xx: f64, yy: f64, a: f64, b: f64, ws: &mut Workspace, pressure: Option<&mut Vec<f64>>) -> Result<Raw> {
+pub(crate) fn solve(
+    pb: &Problem,
+    xx: f64,
+    yy: f64,
+    a: f64,
+    b: f64,
+    ws: &mut Workspace,
+    pressure: Option<&mut Vec<f64>>,
+) -> Result<Raw> {
     let g = pb.grid;
     ws.fit(g);
     let nt = g.n_theta;
@@ -179,7 +199,13 @@ pub(crate) fn solve(pb: &Problem, xx: f64, yy: f64, a: f64, b: f64, ws: &mut Wor
     let mut steps = 0;
     let reynolds = pb.cavitation == Cavitation::Reynolds;
     let key = (g as *const Grid as usize, g.n, g.bw);
-    let slot = if reynolds { ws.warm.iter().position(|(k, m)| *k == key && m.len() == g.n) } else { None };
+    let slot = if reynolds {
+        ws.warm
+            .iter()
+            .position(|(k, m)| *k == key && m.len() == g.n)
+    } else {
+        None
+    };
     let mut settled = false;
     if let Some(si) = slot {
         // Warm start from this bearing's last converged active set (consecutive states of a
@@ -216,7 +242,11 @@ pub(crate) fn solve(pb: &Problem, xx: f64, yy: f64, a: f64, b: f64, ws: &mut Wor
         // Reynolds iteration).
         ws.modal.factor(g, pb.modes, &ws.coef, pb.fixed_lines);
         for k in 0..g.n {
-            ws.p[k] = if ws.mask[k] == FIXED { pb.supply } else { a * g.rc[k] + b * g.rs[k] };
+            ws.p[k] = if ws.mask[k] == FIXED {
+                pb.supply
+            } else {
+                a * g.rc[k] + b * g.rs[k]
+            };
         }
         ws.modal.solve(g, pb.modes, &ws.coef, &mut ws.p, pb.supply);
         if reynolds {
@@ -240,7 +270,10 @@ pub(crate) fn solve(pb: &Problem, xx: f64, yy: f64, a: f64, b: f64, ws: &mut Wor
     }
     // Force and its gradient with respect to the nodal pressures.
     let degenerate = a == 0.0 && b == 0.0 && (pb.supply == 0.0 || pb.fixed_lines.is_empty());
-    let mut raw = Raw { steps, ..Raw::default() };
+    let mut raw = Raw {
+        steps,
+        ..Raw::default()
+    };
     let (lx, ly) = ws.lam.split_at_mut(g.n);
     lx.fill(0.0);
     ly.fill(0.0);
@@ -251,7 +284,11 @@ pub(crate) fn solve(pb: &Problem, xx: f64, yy: f64, a: f64, b: f64, ws: &mut Wor
             let (k0, k1) = (g.idx(i, j), g.idx(i1, j));
             let (c0, s0) = g.node_cs[i];
             let (c1, s1) = g.node_cs[i1];
-            let (p0, p1) = if degenerate { (1.0, 1.0) } else { (ws.p[k0], ws.p[k1]) };
+            let (p0, p1) = if degenerate {
+                (1.0, 1.0)
+            } else {
+                (ws.p[k0], ws.p[k1])
+            };
             let (ic, g0c, g1c) = segment(p0, p1, c0, c1);
             let (is, g0s, g1s) = segment(p0, p1, s0, s1);
             raw.phi[0] += w * ic;
@@ -281,7 +318,8 @@ pub(crate) fn solve(pb: &Problem, xx: f64, yy: f64, a: f64, b: f64, ws: &mut Wor
         let nf = ws.free.len();
         ws.cr.clear();
         ws.cr.extend(ws.free.iter().map(|&k| ws.lam[k as usize]));
-        ws.cr.extend(ws.free.iter().map(|&k| ws.lam[g.n + k as usize]));
+        ws.cr
+            .extend(ws.free.iter().map(|&k| ws.lam[g.n + k as usize]));
         ws.band.solve(&mut ws.cr);
         for (q, &k) in ws.free.iter().enumerate() {
             ws.lam[k as usize] = ws.cr[q];
@@ -397,7 +435,11 @@ fn assemble_and_solve(g: &Grid, a: f64, b: f64, ws: &mut Workspace) -> Result<()
     let (band, perm, cr, p) = (&mut ws.band, &ws.perm, &mut ws.cr, &mut ws.p);
     band.reset(nf, bw);
     cr.clear();
-    cr.extend(ws.free.iter().map(|&k| a * g.rc[k as usize] + b * g.rs[k as usize]));
+    cr.extend(
+        ws.free
+            .iter()
+            .map(|&k| a * g.rc[k as usize] + b * g.rs[k as usize]),
+    );
     for f in &g.faces {
         let c = ws.coef[f.ci as usize] * f.geo;
         let qa = perm[f.a as usize];
@@ -427,7 +469,10 @@ fn assemble_and_solve(g: &Grid, a: f64, b: f64, ws: &mut Workspace) -> Result<()
         }
     }
     if !band.factor() {
-        return Err(Error::NoConvergence("finite bearing: the film matrix is not positive definite (film thickness <= 0?)".into()));
+        return Err(Error::NoConvergence(
+            "finite bearing: the film matrix is not positive definite (film thickness <= 0?)"
+                .into(),
+        ));
     }
     band.solve(cr);
     for (&k, &v) in ws.free.iter().zip(cr.iter()) {
@@ -460,7 +505,9 @@ fn order_free(g: &Grid, mask: &[u8], perm: &mut Vec<u32>, free: &mut Vec<u32>) -
     match (0..nt).find(|&i| !line_has_free(i)) {
         Some(cut) => (1..nt).for_each(|o| push_line((cut + o) % nt)),
         // folded order: the lines by their position in the grid's unknowns
-        None => (0..g.n).step_by(nzh).for_each(|k0| push_line(g.line_of[k0 / nzh])),
+        None => (0..g.n)
+            .step_by(nzh)
+            .for_each(|k0| push_line(g.line_of[k0 / nzh])),
     }
     let mut bw = 0;
     for f in &g.faces {
@@ -490,7 +537,11 @@ pub fn segment(p0: f64, p1: f64, f0: f64, f1: f64) -> (f64, f64, f64) {
         let core = 0.5 * f0 + df * t / 3.0;
         let val = p0 * t * (0.5 * f0 + df * t / 6.0);
         let (dt0, dt1) = (-p1 / (d * d), p0 / (d * d));
-        (val, t * (0.5 * f0 + df * t / 6.0) + p0 * core * dt0, p0 * core * dt1)
+        (
+            val,
+            t * (0.5 * f0 + df * t / 6.0) + p0 * core * dt0,
+            p0 * core * dt1,
+        )
     } else if p1 > 0.0 {
         // positive on (1 - t, 1]
         let d = p1 - p0;
@@ -498,7 +549,11 @@ pub fn segment(p0: f64, p1: f64, f0: f64, f1: f64) -> (f64, f64, f64) {
         let core = 0.5 * f1 - df * t / 3.0;
         let val = p1 * t * (0.5 * f1 - df * t / 6.0);
         let (dt1, dt0) = (-p0 / (d * d), p1 / (d * d));
-        (val, p1 * core * dt0, t * (0.5 * f1 - df * t / 6.0) + p1 * core * dt1)
+        (
+            val,
+            p1 * core * dt0,
+            t * (0.5 * f1 - df * t / 6.0) + p1 * core * dt1,
+        )
     } else {
         (0.0, 0.0, 0.0)
     }
@@ -511,7 +566,13 @@ mod tests {
     #[test]
     fn segment_integral_and_gradient() {
         // against a fine midpoint rule and central differences
-        for &(p0, p1, f0, f1) in &[(1.0, 2.0, 0.3, -0.5), (1.5, -0.7, 0.9, 0.2), (-0.4, 2.2, -0.3, 0.8), (-1.0, -2.0, 1.0, 1.0), (0.0, 1.0, 1.0, 2.0)] {
+        for &(p0, p1, f0, f1) in &[
+            (1.0, 2.0, 0.3, -0.5),
+            (1.5, -0.7, 0.9, 0.2),
+            (-0.4, 2.2, -0.3, 0.8),
+            (-1.0, -2.0, 1.0, 1.0),
+            (0.0, 1.0, 1.0, 2.0),
+        ] {
             let n = 200_000;
             let mut r = 0.0;
             for k in 0..n {
@@ -524,7 +585,10 @@ mod tests {
             let n0 = (segment(p0 + h, p1, f0, f1).0 - segment(p0 - h, p1, f0, f1).0) / (2.0 * h);
             let n1 = (segment(p0, p1 + h, f0, f1).0 - segment(p0, p1 - h, f0, f1).0) / (2.0 * h);
             if p0 != 0.0 {
-                assert!((n0 - g0).abs() < 1e-7 && (n1 - g1).abs() < 1e-7, "{n0} {g0} {n1} {g1}");
+                assert!(
+                    (n0 - g0).abs() < 1e-7 && (n1 - g1).abs() < 1e-7,
+                    "{n0} {g0} {n1} {g1}"
+                );
             }
         }
     }
@@ -545,10 +609,18 @@ mod solver_tests {
     fn free_system_matches_dense_elimination() {
         let mut z = 7u64;
         let mut u = move || {
-            z = z.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            z = z
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (z >> 11) as f64 / (1u64 << 53) as f64
         };
-        for (nt, nz, cut) in [(24, 8, true), (24, 8, false), (37, 12, true), (36, 24, false), (20, 6, true)] {
+        for (nt, nz, cut) in [
+            (24, 8, true),
+            (24, 8, false),
+            (37, 12, true),
+            (36, 24, false),
+            (20, 6, true),
+        ] {
             let g = Grid::new(nt, nz, 0.6);
             let mut ws = Workspace::default();
             ws.fit(&g);
@@ -588,7 +660,11 @@ mod solver_tests {
                 }
                 for f in &g.faces {
                     let c = ws.coef[f.ci as usize] * f.geo;
-                    let ends: Vec<usize> = if f.b == END { vec![f.a as usize] } else { vec![f.a as usize, f.b as usize] };
+                    let ends: Vec<usize> = if f.b == END {
+                        vec![f.a as usize]
+                    } else {
+                        vec![f.a as usize, f.b as usize]
+                    };
                     for (t, &k) in ends.iter().enumerate() {
                         if let Some(r) = pos(k) {
                             dense[r][r] += c;
@@ -603,7 +679,9 @@ mod solver_tests {
                     }
                 }
                 for col in 0..m {
-                    let piv = (col..m).max_by(|&i, &j| dense[i][col].abs().total_cmp(&dense[j][col].abs())).unwrap();
+                    let piv = (col..m)
+                        .max_by(|&i, &j| dense[i][col].abs().total_cmp(&dense[j][col].abs()))
+                        .unwrap();
                     dense.swap(col, piv);
                     for r in col + 1..m {
                         let f = dense[r][col] / dense[col][col];
@@ -622,7 +700,12 @@ mod solver_tests {
                 assemble_and_solve(&g, a, b, &mut ws).unwrap();
                 let scale = x.iter().fold(0.0f64, |acc, v| acc.max(v.abs()));
                 for (r, &k) in free.iter().enumerate() {
-                    assert!((ws.p[k] - x[r]).abs() <= 1e-11 * scale, "{nt} x {nz} cut {cut}: {} vs {}", ws.p[k], x[r]);
+                    assert!(
+                        (ws.p[k] - x[r]).abs() <= 1e-11 * scale,
+                        "{nt} x {nz} cut {cut}: {} vs {}",
+                        ws.p[k],
+                        x[r]
+                    );
                 }
                 assert_eq!(ws.p[kf], 0.25);
                 let bw = order_free(&g, &ws.mask, &mut ws.perm, &mut ws.free);
@@ -637,7 +720,25 @@ mod solver_tests {
     /// (two different algorithms) agree, with and without fixed (groove) lines.
     #[test]
     fn separable_equals_banded() {
-        for (nt, nz, grooves) in [(48, 12, vec![]), (37, 10, vec![AxialGroove { angle: 1.0, width: 0.4 }]), (64, 8, vec![AxialGroove { angle: 0.0, width: 0.2 }])] {
+        for (nt, nz, grooves) in [
+            (48, 12, vec![]),
+            (
+                37,
+                10,
+                vec![AxialGroove {
+                    angle: 1.0,
+                    width: 0.4,
+                }],
+            ),
+            (
+                64,
+                8,
+                vec![AxialGroove {
+                    angle: 0.0,
+                    width: 0.2,
+                }],
+            ),
+        ] {
             let g = Grid::new(nt, nz, 0.7);
             let modes = AxialModes::new(&g);
             let fixed: Vec<usize> = grooves.iter().flat_map(|gr| groove_nodes(gr, nt)).collect();
@@ -663,7 +764,10 @@ mod solver_tests {
             let mut x: Vec<f64> = (0..g.n).map(|k| a * g.rc[k] + b * g.rs[k]).collect();
             ws.modal.solve(&g, &modes, &ws.coef, &mut x, supply);
             let scale = banded.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            let err = x.iter().zip(&banded).fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
+            let err = x
+                .iter()
+                .zip(&banded)
+                .fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
             assert!(err < 1e-11 * scale, "{nt} x {nz}: {err:e} vs {scale:e}");
         }
     }

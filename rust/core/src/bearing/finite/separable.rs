@@ -52,7 +52,9 @@ impl AxialModes {
         };
         let isd: Vec<f64> = g.dzw.iter().map(|d| 1.0 / d.sqrt()).collect();
         let s = Mat::<f64>::from_fn(n, n, |i, j| isd[i] * t(i, j) * isd[j]);
-        let eig = s.self_adjoint_eigen(Side::Lower).expect("symmetric tridiagonal eigenproblem");
+        let eig = s
+            .self_adjoint_eigen(Side::Lower)
+            .expect("symmetric tridiagonal eigenproblem");
         let u = eig.U();
         let lam = eig.S().column_vector();
         let mut v = vec![0.0; n * n];
@@ -68,7 +70,13 @@ impl AxialModes {
                 unit[m] += vjm * g.dzw[j];
             }
         }
-        Self { nzh: n, v, vt, lambda, unit }
+        Self {
+            nzh: n,
+            v,
+            vt,
+            lambda,
+            unit,
+        }
     }
 }
 
@@ -184,7 +192,11 @@ impl ModalFactors {
         for i in 1..nt {
             let (prev, cur) = r.split_at_mut(i * nzh);
             let prev = &prev[(i - 1) * nzh..];
-            for ((c, p), w) in cur[..nzh].iter_mut().zip(prev).zip(&self.mult[i * nzh..(i + 1) * nzh]) {
+            for ((c, p), w) in cur[..nzh]
+                .iter_mut()
+                .zip(prev)
+                .zip(&self.mult[i * nzh..(i + 1) * nzh])
+            {
                 *c -= w * p;
             }
         }
@@ -196,7 +208,11 @@ impl ModalFactors {
             let o = self.off[i];
             let (cur, next) = r.split_at_mut((i + 1) * nzh);
             let cur = &mut cur[i * nzh..];
-            for ((c, nx), d) in cur.iter_mut().zip(&next[..nzh]).zip(&self.dinv[i * nzh..(i + 1) * nzh]) {
+            for ((c, nx), d) in cur
+                .iter_mut()
+                .zip(&next[..nzh])
+                .zip(&self.dinv[i * nzh..(i + 1) * nzh])
+            {
                 *c = (*c - o * nx) * d;
             }
         }
@@ -204,10 +220,19 @@ impl ModalFactors {
 
     /// Solve K x = r in place (grid order); `fixed_value` is the pressure of the fixed lines
     /// (their entries of r are ignored, their couplings lifted into the right-hand side).
-    pub fn solve(&mut self, g: &Grid, modes: &AxialModes, coef: &[f64], x: &mut [f64], fixed_value: f64) {
+    pub fn solve(
+        &mut self,
+        g: &Grid,
+        modes: &AxialModes,
+        coef: &[f64],
+        x: &mut [f64],
+        fixed_value: f64,
+    ) {
         #[cfg(target_arch = "x86_64")]
         {
-            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            if std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+            {
                 // SAFETY: the CPU supports the enabled features (checked above).
                 unsafe { self.solve_fma(g, modes, coef, x, fixed_value) };
                 return;
@@ -218,12 +243,26 @@ impl ModalFactors {
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn solve_fma(&mut self, g: &Grid, modes: &AxialModes, coef: &[f64], x: &mut [f64], fixed_value: f64) {
+    unsafe fn solve_fma(
+        &mut self,
+        g: &Grid,
+        modes: &AxialModes,
+        coef: &[f64],
+        x: &mut [f64],
+        fixed_value: f64,
+    ) {
         self.solve_body(g, modes, coef, x, fixed_value);
     }
 
     #[inline(always)]
-    fn solve_body(&mut self, g: &Grid, modes: &AxialModes, coef: &[f64], x: &mut [f64], fixed_value: f64) {
+    fn solve_body(
+        &mut self,
+        g: &Grid,
+        modes: &AxialModes,
+        coef: &[f64],
+        x: &mut [f64],
+        fixed_value: f64,
+    ) {
         let (nt, nzh) = (self.nt, self.nzh);
         let idt = 1.0 / g.dtheta;
         let mut rhat = std::mem::take(&mut self.work);
@@ -241,7 +280,10 @@ impl ModalFactors {
         }
         for i in 0..nt {
             if self.fixed[i] {
-                let (im, ip) = (if i == 0 { nt - 1 } else { i - 1 }, if i + 1 == nt { 0 } else { i + 1 });
+                let (im, ip) = (
+                    if i == 0 { nt - 1 } else { i - 1 },
+                    if i + 1 == nt { 0 } else { i + 1 },
+                );
                 for m in 0..nzh {
                     let q = fixed_value * modes.unit[m];
                     rhat[i * nzh + m] = q;

@@ -75,7 +75,13 @@ fn default_exponent() -> f64 {
 
 impl FiniteMrSpec {
     /// The quadratic law tau0 = A H^2.
-    pub fn quadratic(current: f64, turns: f64, ratio: f64, coefficient: f64, permeability: f64) -> Self {
+    pub fn quadratic(
+        current: f64,
+        turns: f64,
+        ratio: f64,
+        coefficient: f64,
+        permeability: f64,
+    ) -> Self {
         FiniteMrSpec {
             current,
             turns,
@@ -157,15 +163,22 @@ impl<'de> Deserialize<'de> for TableChoice {
             fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
                 f.write_str(r#""auto", "off" or a table {eccentricity_points, angle_points, max_eccentricity}"#)
             }
-            fn visit_str<E: serde::de::Error>(self, v: &str) -> std::result::Result<TableChoice, E> {
+            fn visit_str<E: serde::de::Error>(
+                self,
+                v: &str,
+            ) -> std::result::Result<TableChoice, E> {
                 match v {
                     "auto" => Ok(TableChoice::Auto),
                     "off" => Ok(TableChoice::Off),
                     _ => Err(E::invalid_value(serde::de::Unexpected::Str(v), &self)),
                 }
             }
-            fn visit_map<A: serde::de::MapAccess<'de>>(self, a: A) -> std::result::Result<TableChoice, A::Error> {
-                TableSpec::deserialize(serde::de::value::MapAccessDeserializer::new(a)).map(TableChoice::Table)
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                a: A,
+            ) -> std::result::Result<TableChoice, A::Error> {
+                TableSpec::deserialize(serde::de::value::MapAccessDeserializer::new(a))
+                    .map(TableChoice::Table)
             }
         }
         d.deserialize_any(V)
@@ -256,7 +269,11 @@ impl FiniteBearingSpec {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(Error::invalid(field, v, format!("{who}: must be finite and > 0")))
+                Err(Error::invalid(
+                    field,
+                    v,
+                    format!("{who}: must be finite and > 0"),
+                ))
             }
         };
         positive("radius", self.radius)?;
@@ -264,7 +281,11 @@ impl FiniteBearingSpec {
         positive("clearance", self.clearance)?;
         positive("viscosity", self.viscosity)?;
         if self.clearance >= self.radius {
-            return Err(Error::invalid("clearance", self.clearance, format!("{who}: must be smaller than the radius {}", self.radius)));
+            return Err(Error::invalid(
+                "clearance",
+                self.clearance,
+                format!("{who}: must be smaller than the radius {}", self.radius),
+            ));
         }
         if !(MIN_THETA_CELLS..=MAX_THETA_CELLS).contains(&self.n_theta) {
             return Err(Error::invalid(
@@ -273,11 +294,15 @@ impl FiniteBearingSpec {
                 format!("{who}: must lie in {MIN_THETA_CELLS}..={MAX_THETA_CELLS} (a coarser grid cannot resolve the film)"),
             ));
         }
-        if !(MIN_AXIAL_INTERVALS..=MAX_AXIAL_INTERVALS).contains(&self.n_z) || !self.n_z.is_multiple_of(2) {
+        if !(MIN_AXIAL_INTERVALS..=MAX_AXIAL_INTERVALS).contains(&self.n_z)
+            || !self.n_z.is_multiple_of(2)
+        {
             return Err(Error::invalid(
                 "n_z",
                 self.n_z,
-                format!("{who}: must be even and lie in {MIN_AXIAL_INTERVALS}..={MAX_AXIAL_INTERVALS}"),
+                format!(
+                    "{who}: must be even and lie in {MIN_AXIAL_INTERVALS}..={MAX_AXIAL_INTERVALS}"
+                ),
             ));
         }
         let nzh = self.n_z / 2;
@@ -286,20 +311,35 @@ impl FiniteBearingSpec {
             return Err(Error::invalid(
                 "n_z",
                 self.n_z,
-                format!("{who}: the grid {} x {} needs {band} factor entries (> {MAX_BAND_ENTRIES})", self.n_theta, self.n_z),
+                format!(
+                    "{who}: the grid {} x {} needs {band} factor entries (> {MAX_BAND_ENTRIES})",
+                    self.n_theta, self.n_z
+                ),
             ));
         }
         if !(self.supply_pressure.is_finite() && self.supply_pressure >= 0.0) {
-            return Err(Error::invalid("supply_pressure", self.supply_pressure, format!("{who}: must be finite and >= 0")));
+            return Err(Error::invalid(
+                "supply_pressure",
+                self.supply_pressure,
+                format!("{who}: must be finite and >= 0"),
+            ));
         }
         let dtheta = TAU / self.n_theta as f64;
         let mut covered = 0;
         for (k, g) in self.grooves.iter().enumerate() {
             if !g.angle.is_finite() {
-                return Err(Error::invalid(format!("grooves[{k}].angle"), g.angle, format!("{who}: must be finite")));
+                return Err(Error::invalid(
+                    format!("grooves[{k}].angle"),
+                    g.angle,
+                    format!("{who}: must be finite"),
+                ));
             }
             if !(g.width.is_finite() && g.width > 0.0 && g.width < TAU) {
-                return Err(Error::invalid(format!("grooves[{k}].width"), g.width, format!("{who}: must lie in (0, 2 pi)")));
+                return Err(Error::invalid(
+                    format!("grooves[{k}].width"),
+                    g.width,
+                    format!("{who}: must lie in (0, 2 pi)"),
+                ));
             }
             let n = groove_nodes(g, self.n_theta).count();
             if n == 0 {
@@ -312,7 +352,11 @@ impl FiniteBearingSpec {
             covered += n;
         }
         if covered + 2 > self.n_theta {
-            return Err(Error::invalid("grooves", self.grooves.len(), format!("{who}: the grooves cover (nearly) the whole film")));
+            return Err(Error::invalid(
+                "grooves",
+                self.grooves.len(),
+                format!("{who}: the grooves cover (nearly) the whole film"),
+            ));
         }
         if let Some(m) = &self.mr {
             // The MR constitutive checks are those of the short MR bearing.
@@ -328,13 +372,28 @@ impl FiniteBearingSpec {
             }
             let (lo, hi) = TABLE_POINTS;
             if !(lo..=hi).contains(&t.eccentricity_points) {
-                return Err(Error::invalid("table.eccentricity_points", t.eccentricity_points, format!("{who}: must lie in {lo}..={hi}")));
+                return Err(Error::invalid(
+                    "table.eccentricity_points",
+                    t.eccentricity_points,
+                    format!("{who}: must lie in {lo}..={hi}"),
+                ));
             }
             if !(lo..=hi).contains(&t.angle_points) {
-                return Err(Error::invalid("table.angle_points", t.angle_points, format!("{who}: must lie in {lo}..={hi}")));
+                return Err(Error::invalid(
+                    "table.angle_points",
+                    t.angle_points,
+                    format!("{who}: must lie in {lo}..={hi}"),
+                ));
             }
-            if !(t.max_eccentricity.is_finite() && t.max_eccentricity > 0.0 && t.max_eccentricity <= 0.995) {
-                return Err(Error::invalid("table.max_eccentricity", t.max_eccentricity, format!("{who}: must lie in (0, 0.995]")));
+            if !(t.max_eccentricity.is_finite()
+                && t.max_eccentricity > 0.0
+                && t.max_eccentricity <= 0.995)
+            {
+                return Err(Error::invalid(
+                    "table.max_eccentricity",
+                    t.max_eccentricity,
+                    format!("{who}: must lie in (0, 0.995]"),
+                ));
             }
         }
         Ok(())
@@ -414,25 +473,99 @@ mod tests {
             ("n_theta", Box::new(|s| s.n_theta = 100_000)),
             ("n_z", Box::new(|s| s.n_z = 2)),
             ("n_z", Box::new(|s| s.n_z = 25)),
-            ("n_z", Box::new(|s| {
-                s.n_theta = 2048;
-                s.n_z = 512
-            })),
+            (
+                "n_z",
+                Box::new(|s| {
+                    s.n_theta = 2048;
+                    s.n_z = 512
+                }),
+            ),
             ("supply_pressure", Box::new(|s| s.supply_pressure = -1.0)),
-            ("grooves[0].width", Box::new(|s| s.grooves = vec![AxialGroove { angle: 0.0, width: 0.0 }])),
-            ("grooves[0].width", Box::new(|s| s.grooves = vec![AxialGroove { angle: 0.05, width: 0.01 }])),
-            ("grooves[1].angle", Box::new(|s| s.grooves = vec![AxialGroove { angle: 0.0, width: 0.3 }, AxialGroove { angle: f64::NAN, width: 0.3 }])),
-            ("grooves", Box::new(|s| s.grooves = vec![AxialGroove { angle: 0.0, width: 6.2 }])),
-            ("table", Box::new(|s| {
-                s.table = TableChoice::Table(TableSpec::default());
-                s.grooves = vec![AxialGroove { angle: 1.0, width: 0.3 }]
-            })),
-            ("table.eccentricity_points", Box::new(|s| s.table = TableChoice::Table(TableSpec { eccentricity_points: 2, ..TableSpec::default() }))),
-            ("table.angle_points", Box::new(|s| s.table = TableChoice::Table(TableSpec { angle_points: 5000, ..TableSpec::default() }))),
-            ("table.max_eccentricity", Box::new(|s| s.table = TableChoice::Table(TableSpec { max_eccentricity: 1.0, ..TableSpec::default() }))),
-            ("mr.current", Box::new(|s| {
-                s.mr = Some(FiniteMrSpec::quadratic(f64::NAN, 570.0, 20.0, 1e-10, 0.0))
-            })),
+            (
+                "grooves[0].width",
+                Box::new(|s| {
+                    s.grooves = vec![AxialGroove {
+                        angle: 0.0,
+                        width: 0.0,
+                    }]
+                }),
+            ),
+            (
+                "grooves[0].width",
+                Box::new(|s| {
+                    s.grooves = vec![AxialGroove {
+                        angle: 0.05,
+                        width: 0.01,
+                    }]
+                }),
+            ),
+            (
+                "grooves[1].angle",
+                Box::new(|s| {
+                    s.grooves = vec![
+                        AxialGroove {
+                            angle: 0.0,
+                            width: 0.3,
+                        },
+                        AxialGroove {
+                            angle: f64::NAN,
+                            width: 0.3,
+                        },
+                    ]
+                }),
+            ),
+            (
+                "grooves",
+                Box::new(|s| {
+                    s.grooves = vec![AxialGroove {
+                        angle: 0.0,
+                        width: 6.2,
+                    }]
+                }),
+            ),
+            (
+                "table",
+                Box::new(|s| {
+                    s.table = TableChoice::Table(TableSpec::default());
+                    s.grooves = vec![AxialGroove {
+                        angle: 1.0,
+                        width: 0.3,
+                    }]
+                }),
+            ),
+            (
+                "table.eccentricity_points",
+                Box::new(|s| {
+                    s.table = TableChoice::Table(TableSpec {
+                        eccentricity_points: 2,
+                        ..TableSpec::default()
+                    })
+                }),
+            ),
+            (
+                "table.angle_points",
+                Box::new(|s| {
+                    s.table = TableChoice::Table(TableSpec {
+                        angle_points: 5000,
+                        ..TableSpec::default()
+                    })
+                }),
+            ),
+            (
+                "table.max_eccentricity",
+                Box::new(|s| {
+                    s.table = TableChoice::Table(TableSpec {
+                        max_eccentricity: 1.0,
+                        ..TableSpec::default()
+                    })
+                }),
+            ),
+            (
+                "mr.current",
+                Box::new(|s| {
+                    s.mr = Some(FiniteMrSpec::quadratic(f64::NAN, 570.0, 20.0, 1e-10, 0.0))
+                }),
+            ),
         ];
         for (field, edit) in cases {
             let mut s = base();
@@ -446,19 +579,28 @@ mod tests {
 
     #[test]
     fn serde_defaults() {
-        let s: FiniteBearingSpec =
-            serde_json::from_str(r#"{"node": 1, "radius": 0.01, "length": 0.01, "clearance": 1e-4, "viscosity": 0.01}"#).unwrap();
-        assert_eq!((s.n_theta, s.n_z, s.cavitation), (72, 24, Cavitation::Reynolds));
+        let s: FiniteBearingSpec = serde_json::from_str(
+            r#"{"node": 1, "radius": 0.01, "length": 0.01, "clearance": 1e-4, "viscosity": 0.01}"#,
+        )
+        .unwrap();
+        assert_eq!(
+            (s.n_theta, s.n_z, s.cavitation),
+            (72, 24, Cavitation::Reynolds)
+        );
         assert!(s.grooves.is_empty() && s.mr.is_none() && s.table == TableChoice::Auto);
         let t: TableSpec = serde_json::from_str("{}").unwrap();
         assert_eq!(t, TableSpec::default());
-        let back: FiniteBearingSpec = serde_json::from_str(&serde_json::to_string(&s).unwrap()).unwrap();
+        let back: FiniteBearingSpec =
+            serde_json::from_str(&serde_json::to_string(&s).unwrap()).unwrap();
         assert_eq!(back, s);
     }
 
     #[test]
     fn groove_nodes_wrap() {
-        let g = AxialGroove { angle: -0.1, width: 0.5 };
+        let g = AxialGroove {
+            angle: -0.1,
+            width: 0.5,
+        };
         let n: Vec<usize> = groove_nodes(&g, 72).collect();
         // spacing 5 deg: -0.1 rad +- 0.25 rad covers -20..+5 deg -> nodes 68..71 and 0, 1
         assert_eq!(n, vec![0, 1, 68, 69, 70, 71]);

@@ -132,7 +132,15 @@ impl ForceTable {
         let umax = -(1.0 - t.max_eccentricity).ln();
         let du = umax / (ne - 1) as f64;
         let dpsi = TAU / np as f64;
-        let eps: Vec<f64> = (0..ne).map(|i| if i + 1 == ne { t.max_eccentricity } else { -(-(i as f64) * du).exp_m1() }).collect();
+        let eps: Vec<f64> = (0..ne)
+            .map(|i| {
+                if i + 1 == ne {
+                    t.max_eccentricity
+                } else {
+                    -(-(i as f64) * du).exp_m1()
+                }
+            })
+            .collect();
         let nodes: Vec<[f64; NV]> = (0..ne * np)
             .into_par_iter()
             .map(|idx| {
@@ -157,13 +165,16 @@ impl ForceTable {
                 let jj = j as isize;
                 let (m2, m1, p1, p2) = (at(jj - 2), at(jj - 1), at(jj + 1), at(jj + 2));
                 for k in 0..2 {
-                    data[(i * np + j) * NV + 6 + k] = (m2[2 + k] - 8.0 * m1[2 + k] + 8.0 * p1[2 + k] - p2[2 + k]) / (12.0 * dpsi);
+                    data[(i * np + j) * NV + 6 + k] =
+                        (m2[2 + k] - 8.0 * m1[2 + k] + 8.0 * p1[2 + k] - p2[2 + k]) / (12.0 * dpsi);
                 }
             }
         }
         let key = table_key(b, t);
         if data.iter().any(|v| !v.is_finite()) {
-            return Err(Error::NoConvergence("finite bearing table: a node gave a non-finite force".into()));
+            return Err(Error::NoConvergence(
+                "finite bearing table: a node gave a non-finite force".into(),
+            ));
         }
         Ok(Self::with_cells(key, ne, np, t.max_eccentricity, data))
     }
@@ -178,16 +189,30 @@ impl ForceTable {
     fn with_cells(key: u64, ne: usize, np: usize, em: f64, data: Vec<f64>) -> Self {
         let du = -(1.0 - em).ln() / (ne - 1) as f64;
         let dpsi = TAU / np as f64;
-        let eps: Vec<f64> = (0..ne).map(|i| if i + 1 == ne { em } else { -(-(i as f64) * du).exp_m1() }).collect();
+        let eps: Vec<f64> = (0..ne)
+            .map(|i| {
+                if i + 1 == ne {
+                    em
+                } else {
+                    -(-(i as f64) * du).exp_m1()
+                }
+            })
+            .collect();
         let inv_he: Vec<f64> = eps.windows(2).map(|w| 1.0 / (w[1] - w[0])).collect();
         // Hermite to power basis on [0, 1]: p(t) = [1 t t^2 t^3] M [p0 p1 p0' p1']^T
-        const M: [[f64; 4]; 4] = [[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [-3.0, 3.0, -2.0, -1.0], [2.0, -2.0, 1.0, 1.0]];
+        const M: [[f64; 4]; 4] = [
+            [1.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0, 0.0],
+            [-3.0, 3.0, -2.0, -1.0],
+            [2.0, -2.0, 1.0, 1.0],
+        ];
         let mut cells = vec![[0.0; 32]; (ne - 1) * np];
         for i in 0..ne - 1 {
             let he = eps[i + 1] - eps[i];
             for j in 0..np {
                 let j1 = if j + 1 == np { 0 } else { j + 1 };
-                let node = |ii: usize, jj: usize| &data[(ii * np + jj) * NV..(ii * np + jj + 1) * NV];
+                let node =
+                    |ii: usize, jj: usize| &data[(ii * np + jj) * NV..(ii * np + jj + 1) * NV];
                 for k in 0..2 {
                     // G[a][b]: rows (f at t=0, f at t=1, f_t at 0, f_t at 1), columns likewise in s
                     let mut gm = [[0.0; 4]; 4];
@@ -215,7 +240,20 @@ impl ForceTable {
                 }
             }
         }
-        Self { key, n_eps: ne, n_psi: np, eps_max: em, du, dpsi, inv_du: 1.0 / du, inv_dpsi: 1.0 / dpsi, eps, data, inv_he, cells }
+        Self {
+            key,
+            n_eps: ne,
+            n_psi: np,
+            eps_max: em,
+            du,
+            dpsi,
+            inv_du: 1.0 / du,
+            inv_dpsi: 1.0 / dpsi,
+            eps,
+            data,
+            inv_he,
+            cells,
+        }
     }
 
     /// Eccentricity interval holding `e` (0 < e <= eps_max): the nodes are uniform in
@@ -299,7 +337,12 @@ impl ForceTable {
         // Hermite basis (value part, derivative part) and their derivatives.
         let basis = |t: f64| {
             let (t2, t3) = (t * t, t * t * t);
-            ([2.0 * t3 - 3.0 * t2 + 1.0, -2.0 * t3 + 3.0 * t2], [t3 - 2.0 * t2 + t, t3 - t2], [6.0 * t2 - 6.0 * t, -6.0 * t2 + 6.0 * t], [3.0 * t2 - 4.0 * t + 1.0, 3.0 * t2 - 2.0 * t])
+            (
+                [2.0 * t3 - 3.0 * t2 + 1.0, -2.0 * t3 + 3.0 * t2],
+                [t3 - 2.0 * t2 + t, t3 - t2],
+                [6.0 * t2 - 6.0 * t, -6.0 * t2 + 6.0 * t],
+                [3.0 * t2 - 4.0 * t + 1.0, 3.0 * t2 - 2.0 * t],
+            )
         };
         let (a, abar, da, dabar) = basis(t);
         let (bv, bbar, db, dbbar) = basis(s);
@@ -311,9 +354,12 @@ impl ForceTable {
                 let d = &self.data[(ii * self.n_psi + jj) * NV..(ii * self.n_psi + jj + 1) * NV];
                 for k in 0..2 {
                     let (v, ve, vp, vep) = (d[k], he * d[2 + k], hp * d[4 + k], he * hp * d[6 + k]);
-                    f[k] += a[ia] * (bv[ib] * v + bbar[ib] * vp) + abar[ia] * (bv[ib] * ve + bbar[ib] * vep);
-                    fe[k] += da[ia] * (bv[ib] * v + bbar[ib] * vp) + dabar[ia] * (bv[ib] * ve + bbar[ib] * vep);
-                    fp[k] += a[ia] * (db[ib] * v + dbbar[ib] * vp) + abar[ia] * (db[ib] * ve + dbbar[ib] * vep);
+                    f[k] += a[ia] * (bv[ib] * v + bbar[ib] * vp)
+                        + abar[ia] * (bv[ib] * ve + bbar[ib] * vep);
+                    fe[k] += da[ia] * (bv[ib] * v + bbar[ib] * vp)
+                        + dabar[ia] * (bv[ib] * ve + bbar[ib] * vep);
+                    fp[k] += a[ia] * (db[ib] * v + dbbar[ib] * vp)
+                        + abar[ia] * (db[ib] * ve + dbbar[ib] * vep);
                 }
             }
         }
@@ -338,7 +384,12 @@ impl ForceTable {
         let eta = -xx * sg + yy * cg;
         let (e, cp, sp, psi) = if eps > EPS_MIN {
             let psi = eta.atan2(xi);
-            (eps, xi / eps, eta / eps, if psi < 0.0 { psi + TAU } else { psi })
+            (
+                eps,
+                xi / eps,
+                eta / eps,
+                if psi < 0.0 { psi + TAU } else { psi },
+            )
         } else {
             (EPS_MIN, 1.0, 0.0, 0.0)
         };
@@ -352,11 +403,24 @@ impl ForceTable {
         }
         let q = [-f[1] - fp[0], f[0] - fp[1]];
         let phi = rot([g * f[0], g * f[1]]);
-        let d_x = rot([g * (fxi[0] * cg - feta[0] * sg), g * (fxi[1] * cg - feta[1] * sg)]);
-        let d_y = rot([g * (fxi[0] * sg + feta[0] * cg), g * (fxi[1] * sg + feta[1] * cg)]);
+        let d_x = rot([
+            g * (fxi[0] * cg - feta[0] * sg),
+            g * (fxi[1] * cg - feta[1] * sg),
+        ]);
+        let d_y = rot([
+            g * (fxi[0] * sg + feta[0] * cg),
+            g * (fxi[1] * sg + feta[1] * cg),
+        ]);
         let d_a = rot([cg * f[0] - sg * q[0], cg * f[1] - sg * q[1]]);
         let d_b = rot([sg * f[0] + cg * q[0], sg * f[1] + cg * q[1]]);
-        Some(Raw { phi, d_x, d_y, d_a, d_b, steps: 0 })
+        Some(Raw {
+            phi,
+            d_x,
+            d_y,
+            d_a,
+            d_b,
+            steps: 0,
+        })
     }
 
     fn encode(&self) -> Vec<u8> {
@@ -388,16 +452,29 @@ impl ForceTable {
         }
         let u32_at = |o: usize| u32::from_le_bytes(body[o..o + 4].try_into().unwrap());
         let u64_at = |o: usize| u64::from_le_bytes(body[o..o + 8].try_into().unwrap());
-        let (ver, k, ne, np) = (u32_at(8), u64_at(12), u32_at(20) as usize, u32_at(24) as usize);
+        let (ver, k, ne, np) = (
+            u32_at(8),
+            u64_at(12),
+            u32_at(20) as usize,
+            u32_at(24) as usize,
+        );
         let em = f64::from_bits(u64_at(28));
         let len = u64_at(36) as usize;
-        if ver != FORMAT_VERSION || k != key || ne != t.eccentricity_points || np != t.angle_points || em != t.max_eccentricity {
+        if ver != FORMAT_VERSION
+            || k != key
+            || ne != t.eccentricity_points
+            || np != t.angle_points
+            || em != t.max_eccentricity
+        {
             return None;
         }
         if len != ne * np * NV || body.len() != head + 8 * len {
             return None;
         }
-        let data: Vec<f64> = body[head..].chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect();
+        let data: Vec<f64> = body[head..]
+            .chunks_exact(8)
+            .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+            .collect();
         if data.iter().any(|v| !v.is_finite()) {
             return None;
         }
@@ -416,31 +493,67 @@ mod tests {
     #[test]
     fn cells_equal_the_hermite_form() {
         for (cav, ts) in [
-            (Cavitation::Reynolds, TableSpec { eccentricity_points: 12, angle_points: 16, max_eccentricity: 0.9 }),
-            (Cavitation::Gumbel, TableSpec { eccentricity_points: 200, angle_points: 24, max_eccentricity: 0.995 }),
+            (
+                Cavitation::Reynolds,
+                TableSpec {
+                    eccentricity_points: 12,
+                    angle_points: 16,
+                    max_eccentricity: 0.9,
+                },
+            ),
+            (
+                Cavitation::Gumbel,
+                TableSpec {
+                    eccentricity_points: 200,
+                    angle_points: 24,
+                    max_eccentricity: 0.995,
+                },
+            ),
         ] {
             let spec = table1(32, 8, cav);
             let b = FiniteBearing::direct(&spec).unwrap();
             let tab = ForceTable::build(&b, &ts).unwrap();
             let mut z = 3u64;
             let mut u = move || {
-                z = z.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                z = z
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
                 (z >> 11) as f64 / (1u64 << 53) as f64
             };
-            let mut pts: Vec<(f64, f64)> = (0..2000).map(|_| (1e-6 + (ts.max_eccentricity - 1e-6) * u(), TAU * u())).collect();
+            let mut pts: Vec<(f64, f64)> = (0..2000)
+                .map(|_| (1e-6 + (ts.max_eccentricity - 1e-6) * u(), TAU * u()))
+                .collect();
             pts.extend(tab.eps.iter().map(|&e| (e.max(1e-9), 0.0)));
             pts.extend(tab.eps.iter().map(|&e| (e.max(1e-9), tab.dpsi * 3.0)));
             pts.push((ts.max_eccentricity, TAU));
             let scale = tab.data.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             for (e, psi) in pts {
                 let i = tab.eps_cell(e);
-                assert!(tab.eps[i] <= e && (e < tab.eps[i + 1] || i == tab.n_eps - 2), "{e}: cell {i}");
+                assert!(
+                    tab.eps[i] <= e && (e < tab.eps[i + 1] || i == tab.n_eps - 2),
+                    "{e}: cell {i}"
+                );
                 let (f, fe, fp) = tab.interp(e, psi);
                 let (g, ge, gp) = tab.interp_hermite(e, psi);
                 for k in 0..2 {
-                    assert!((f[k] - g[k]).abs() <= 1e-12 * scale, "{e} {psi}: {} {}", f[k], g[k]);
-                    assert!((fe[k] - ge[k]).abs() <= 1e-10 * scale.max(ge[k].abs()), "{e} {psi}: {} {}", fe[k], ge[k]);
-                    assert!((fp[k] - gp[k]).abs() <= 1e-11 * scale, "{e} {psi}: {} {}", fp[k], gp[k]);
+                    assert!(
+                        (f[k] - g[k]).abs() <= 1e-12 * scale,
+                        "{e} {psi}: {} {}",
+                        f[k],
+                        g[k]
+                    );
+                    assert!(
+                        (fe[k] - ge[k]).abs() <= 1e-10 * scale.max(ge[k].abs()),
+                        "{e} {psi}: {} {}",
+                        fe[k],
+                        ge[k]
+                    );
+                    assert!(
+                        (fp[k] - gp[k]).abs() <= 1e-11 * scale,
+                        "{e} {psi}: {} {}",
+                        fp[k],
+                        gp[k]
+                    );
                 }
             }
         }

@@ -33,8 +33,15 @@ fn with_ld(ld: f64, n_theta: usize, n_z: usize, cav: Cavitation) -> FiniteBearin
 }
 
 fn short_of(s: &FiniteBearingSpec) -> ShortBearing {
-    ShortBearing::new(&ShortBearingSpec { node: 0, support: None, radius: s.radius, length: s.length, clearance: s.clearance, viscosity: s.viscosity })
-        .unwrap()
+    ShortBearing::new(&ShortBearingSpec {
+        node: 0,
+        support: None,
+        radius: s.radius,
+        length: s.length,
+        clearance: s.clearance,
+        viscosity: s.viscosity,
+    })
+    .unwrap()
 }
 
 fn rel(a: [f64; 2], b: [f64; 2]) -> f64 {
@@ -43,7 +50,10 @@ fn rel(a: [f64; 2], b: [f64; 2]) -> f64 {
 
 fn fit_exponent(xs: &[f64], ys: &[f64]) -> f64 {
     let n = xs.len() as f64;
-    let (lx, ly): (Vec<f64>, Vec<f64>) = (xs.iter().map(|v| v.ln()).collect(), ys.iter().map(|v| v.ln()).collect());
+    let (lx, ly): (Vec<f64>, Vec<f64>) = (
+        xs.iter().map(|v| v.ln()).collect(),
+        ys.iter().map(|v| v.ln()).collect(),
+    );
     let (mx, my) = (lx.iter().sum::<f64>() / n, ly.iter().sum::<f64>() / n);
     let sxy: f64 = lx.iter().zip(&ly).map(|(a, b)| (a - mx) * (b - my)).sum();
     let sxx: f64 = lx.iter().map(|a| (a - mx) * (a - mx)).sum();
@@ -107,7 +117,10 @@ fn finite_film_is_weaker_than_short() {
 fn half_sommerfeld(spec: &FiniteBearingSpec, eps: f64, om: f64) -> (f64, f64) {
     let (mu, r, l, c) = (spec.viscosity, spec.radius, spec.length, spec.clearance);
     let k = mu * om * r.powi(3) * l / (c * c * (2.0 + eps * eps));
-    (-12.0 * k * eps * eps / (1.0 - eps * eps), 6.0 * PI * k * eps / (1.0 - eps * eps).sqrt())
+    (
+        -12.0 * k * eps * eps / (1.0 - eps * eps),
+        6.0 * PI * k * eps / (1.0 - eps * eps).sqrt(),
+    )
 }
 
 #[test]
@@ -134,17 +147,28 @@ fn long_bearing_limit() {
             let (mut worst, mut pmax) = (0.0f64, 0.0f64);
             for (i, row) in p.iter().enumerate() {
                 let t = i as f64 * 2.0 * PI / spec.n_theta as f64;
-                let ex = -6.0 * spec.viscosity * om * (spec.radius / c).powi(2) * eps * t.sin() * (2.0 - eps * t.cos())
+                let ex = -6.0
+                    * spec.viscosity
+                    * om
+                    * (spec.radius / c).powi(2)
+                    * eps
+                    * t.sin()
+                    * (2.0 - eps * t.cos())
                     / ((2.0 + eps * eps) * (1.0 - eps * t.cos()).powi(2));
                 worst = worst.max((row[0] - ex.max(0.0)).abs());
                 pmax = pmax.max(ex);
             }
-            eprintln!("long limit: mid-plane pressure at L/D = 8, max error / peak = {:.2e}", worst / pmax);
+            eprintln!(
+                "long limit: mid-plane pressure at L/D = 8, max error / peak = {:.2e}",
+                worst / pmax
+            );
             assert!(worst < 2e-3 * pmax);
         }
     }
     let p = fit_exponent(&lds, &defs);
-    eprintln!("long limit: force deficit vs half-Sommerfeld {defs:?} at L/D {lds:?}, exponent {p:.3}");
+    eprintln!(
+        "long limit: force deficit vs half-Sommerfeld {defs:?} at L/D {lds:?}, exponent {p:.3}"
+    );
     assert!(defs[2] < 0.15 && defs[0] > defs[1] && defs[1] > defs[2]);
     assert!((p + 1.0).abs() < 0.3, "exponent {p}");
 }
@@ -158,9 +182,42 @@ fn long_bearing_limit() {
 type RbRow = (f64, f64, f64);
 
 const RAIMONDI_BOYD: [(f64, [RbRow; 7]); 3] = [
-    (1.0, [(0.1, 1.33, 79.5), (0.2, 0.631, 74.02), (0.4, 0.264, 63.10), (0.6, 0.121, 50.58), (0.8, 0.0446, 36.24), (0.9, 0.0188, 26.45), (0.97, 0.00474, 15.47)]),
-    (0.5, [(0.1, 4.31, 81.62), (0.2, 2.03, 74.94), (0.4, 0.779, 61.45), (0.6, 0.319, 48.14), (0.8, 0.0923, 33.31), (0.9, 0.0313, 23.66), (0.97, 0.00609, 13.75)]),
-    (0.25, [(0.1, 16.2, 82.31), (0.2, 7.57, 75.18), (0.4, 2.83, 60.86), (0.6, 1.07, 46.95), (0.8, 0.261, 29.42), (0.9, 0.0736, 19.71), (0.97, 0.0101, 11.0)]),
+    (
+        1.0,
+        [
+            (0.1, 1.33, 79.5),
+            (0.2, 0.631, 74.02),
+            (0.4, 0.264, 63.10),
+            (0.6, 0.121, 50.58),
+            (0.8, 0.0446, 36.24),
+            (0.9, 0.0188, 26.45),
+            (0.97, 0.00474, 15.47),
+        ],
+    ),
+    (
+        0.5,
+        [
+            (0.1, 4.31, 81.62),
+            (0.2, 2.03, 74.94),
+            (0.4, 0.779, 61.45),
+            (0.6, 0.319, 48.14),
+            (0.8, 0.0923, 33.31),
+            (0.9, 0.0313, 23.66),
+            (0.97, 0.00609, 13.75),
+        ],
+    ),
+    (
+        0.25,
+        [
+            (0.1, 16.2, 82.31),
+            (0.2, 7.57, 75.18),
+            (0.4, 2.83, 60.86),
+            (0.6, 1.07, 46.95),
+            (0.8, 0.261, 29.42),
+            (0.9, 0.0736, 19.71),
+            (0.97, 0.0101, 11.0),
+        ],
+    ),
 ];
 
 /// Sommerfeld number and attitude angle (deg) of the steady film at eccentricity ratio eps.
@@ -185,7 +242,10 @@ fn raimondi_boyd_tables() {
     let (mut ws, mut wa) = (0.0f64, 0.0f64);
     for (ld, rows) in RAIMONDI_BOYD {
         let mut spec = with_ld(ld, nt, 40, Cavitation::Reynolds);
-        spec.grooves = vec![AxialGroove { angle: PI, width: 0.5 * 2.0 * PI / nt as f64 }];
+        spec.grooves = vec![AxialGroove {
+            angle: PI,
+            width: 0.5 * 2.0 * PI / nt as f64,
+        }];
         let b = FiniteBearing::direct(&spec).unwrap();
         // the plain complementarity film (no inlet line) carries the same load to a few percent
         let free = FiniteBearing::direct(&with_ld(ld, nt, 40, Cavitation::Reynolds)).unwrap();
@@ -200,10 +260,16 @@ fn raimondi_boyd_tables() {
             ws = ws.max(es);
             wa = wa.max(ea);
             let (sf, _) = sommerfeld(&free, eps, om);
-            assert!((sf - s_ref).abs() < 0.035 * s_ref, "free film L/D {ld} eps {eps}: S {sf} vs {s_ref}");
+            assert!(
+                (sf - s_ref).abs() < 0.035 * s_ref,
+                "free film L/D {ld} eps {eps}: S {sf} vs {s_ref}"
+            );
         }
     }
-    eprintln!("Raimondi & Boyd: worst S error {:.2} %, worst attitude error {wa:.2} deg", 100.0 * ws);
+    eprintln!(
+        "Raimondi & Boyd: worst S error {:.2} %, worst attitude error {wa:.2} deg",
+        100.0 * ws
+    );
 }
 
 #[test]
@@ -221,7 +287,9 @@ fn mesh_convergence_is_second_order() {
             f.push(FiniteBearing::direct(&spec).unwrap().force(&s, om).unwrap());
             h.push(1.0 / m as f64);
         }
-        let d: Vec<f64> = (0..3).map(|k| (f[k][0] - f[k + 1][0]).hypot(f[k][1] - f[k + 1][1])).collect();
+        let d: Vec<f64> = (0..3)
+            .map(|k| (f[k][0] - f[k + 1][0]).hypot(f[k][1] - f[k + 1][1]))
+            .collect();
         let orders: Vec<f64> = (0..2).map(|k| (d[k] / d[k + 1]).log2()).collect();
         let p = fit_exponent(&h[..3], &d);
         eprintln!("mesh convergence ({cav:?}): successive differences {d:?}, orders {orders:.3?}, fitted exponent {p:.3}");
@@ -233,9 +301,21 @@ fn mesh_convergence_is_second_order() {
 #[test]
 fn jacobian_matches_central_differences() {
     let om = 400.0;
-    let mut specs = vec![table1(72, 24, Cavitation::Gumbel), table1(72, 24, Cavitation::Reynolds)];
+    let mut specs = vec![
+        table1(72, 24, Cavitation::Gumbel),
+        table1(72, 24, Cavitation::Reynolds),
+    ];
     let mut grooved = table1(72, 24, Cavitation::Reynolds);
-    grooved.grooves = vec![AxialGroove { angle: PI / 2.0, width: 0.3 }, AxialGroove { angle: -PI / 2.0, width: 0.3 }];
+    grooved.grooves = vec![
+        AxialGroove {
+            angle: PI / 2.0,
+            width: 0.3,
+        },
+        AxialGroove {
+            angle: -PI / 2.0,
+            width: 0.3,
+        },
+    ];
     grooved.supply_pressure = 2e4;
     specs.push(grooved);
     let mut mr = table2_mr(1.0);
@@ -250,7 +330,12 @@ fn jacobian_matches_central_differences() {
             let err = fd_check(&b, &s, om, c * om);
             worst = worst.max(err);
         }
-        eprintln!("FD Jacobian ({:?}, grooves {}, MR {}): worst {worst:.2e}", spec.cavitation, spec.grooves.len(), spec.mr.is_some());
+        eprintln!(
+            "FD Jacobian ({:?}, grooves {}, MR {}): worst {worst:.2e}",
+            spec.cavitation,
+            spec.grooves.len(),
+            spec.mr.is_some()
+        );
         assert!(worst < 1e-5, "{worst}");
     }
 }
@@ -260,7 +345,13 @@ fn jacobian_matches_central_differences() {
 fn table2_mr(current: f64) -> FiniteBearingSpec {
     let mut s = FiniteBearingSpec::plain(0, 33.35e-3, 0.1, 10e-6, 0.09);
     s.cavitation = Cavitation::Gumbel;
-    s.mr = Some(FiniteMrSpec::quadratic(current, 570.0, 20.0, 1e-10, 5.0 * 4e-7 * PI));
+    s.mr = Some(FiniteMrSpec::quadratic(
+        current,
+        570.0,
+        20.0,
+        1e-10,
+        5.0 * 4e-7 * PI,
+    ));
     s
 }
 
@@ -272,9 +363,15 @@ fn mr_at_zero_current_is_newtonian() {
         spec.cavitation = cav;
         let mut plain = spec.clone();
         plain.mr = None;
-        let (a, b) = (FiniteBearing::direct(&spec).unwrap(), FiniteBearing::direct(&plain).unwrap());
+        let (a, b) = (
+            FiniteBearing::direct(&spec).unwrap(),
+            FiniteBearing::direct(&plain).unwrap(),
+        );
         for s in sample_states(spec.clearance, om) {
-            assert_eq!(a.force_jacobian(&s, om).unwrap(), b.force_jacobian(&s, om).unwrap());
+            assert_eq!(
+                a.force_jacobian(&s, om).unwrap(),
+                b.force_jacobian(&s, om).unwrap()
+            );
         }
     }
 }
@@ -314,12 +411,18 @@ fn mr_short_limit_equals_mr_bearing() {
     let ff = FiniteBearing::direct(&film).unwrap();
     let mb = MrBearing::new(&spec.mr_spec(spec.mr.as_ref().unwrap())).unwrap();
     let s = st(3e-6, -2e-6, 1e-3, 0.0);
-    let (a, b) = (fb.force_jacobian(&s, 300.0).unwrap(), ff.force_jacobian(&s, 300.0).unwrap());
+    let (a, b) = (
+        fb.force_jacobian(&s, 300.0).unwrap(),
+        ff.force_jacobian(&s, 300.0).unwrap(),
+    );
     let p = mb.magnetic_pull(s.x, s.y);
     for i in 0..2 {
         assert!((a.force[i] - b.force[i] - p.force[i]).abs() <= 1e-9 * a.force[i].abs().max(1.0));
         for j in 0..4 {
-            assert!((a.jac[i][j] - b.jac[i][j] - p.jac[i][j]).abs() <= 1e-9 * a.jac[i][j].abs().max(1.0));
+            assert!(
+                (a.jac[i][j] - b.jac[i][j] - p.jac[i][j]).abs()
+                    <= 1e-9 * a.jac[i][j].abs().max(1.0)
+            );
         }
     }
 }
@@ -342,22 +445,50 @@ fn operating_current_reaches_the_film() {
         };
         let (nominal, other) = (at(1.0, TableChoice::Off), at(0.4, TableChoice::Off));
         assert!(nominal.is_current_driven() && nominal.nominal_current() == 1.0);
-        let tabulated = at(0.0, TableChoice::Table(TableSpec { eccentricity_points: 12, angle_points: 16, max_eccentricity: 0.9 }));
+        let tabulated = at(
+            0.0,
+            TableChoice::Table(TableSpec {
+                eccentricity_points: 12,
+                angle_points: 16,
+                max_eccentricity: 0.9,
+            }),
+        );
         assert!(tabulated.table().is_some());
         for s in sample_states(nominal.spec.clearance, om) {
             let op = |current| Operating { speed: om, current };
             let want = other.force_jacobian(&s, om).unwrap();
             assert_eq!(nominal.force_jacobian_at(&s, op(0.4)).unwrap(), want);
-            assert_eq!(nominal.force_jacobian_at(&s, op(1.0)).unwrap(), nominal.force_jacobian(&s, om).unwrap());
-            assert!(rel(want.force, nominal.force(&s, om).unwrap()) > 0.05, "{cav:?}: the current changes the force");
+            assert_eq!(
+                nominal.force_jacobian_at(&s, op(1.0)).unwrap(),
+                nominal.force_jacobian(&s, om).unwrap()
+            );
+            assert!(
+                rel(want.force, nominal.force(&s, om).unwrap()) > 0.05,
+                "{cav:?}: the current changes the force"
+            );
             // the table holds 0 A only
-            assert_eq!(tabulated.force_jacobian_at(&s, op(0.0)).unwrap(), tabulated.force_jacobian(&s, om).unwrap());
-            assert_eq!(tabulated.force_jacobian_at(&s, op(1.0)).unwrap(), nominal.force_jacobian(&s, om).unwrap());
+            assert_eq!(
+                tabulated.force_jacobian_at(&s, op(0.0)).unwrap(),
+                tabulated.force_jacobian(&s, om).unwrap()
+            );
+            assert_eq!(
+                tabulated.force_jacobian_at(&s, op(1.0)).unwrap(),
+                nominal.force_jacobian(&s, om).unwrap()
+            );
         }
         let s = st(0.3 * nominal.spec.clearance, 0.0, 0.0, 0.0);
         for bad in [f64::NAN, f64::INFINITY] {
-            let r = nominal.force_jacobian_at(&s, Operating { speed: om, current: bad });
-            assert!(matches!(r, Err(Error::InvalidModel { ref field, .. }) if field == "current"), "{r:?}");
+            let r = nominal.force_jacobian_at(
+                &s,
+                Operating {
+                    speed: om,
+                    current: bad,
+                },
+            );
+            assert!(
+                matches!(r, Err(Error::InvalidModel { ref field, .. }) if field == "current"),
+                "{r:?}"
+            );
         }
     }
     // a Newtonian film has no coil
@@ -369,13 +500,19 @@ fn operating_current_reaches_the_film() {
 fn groove_pressure_pushes_the_centred_journal_away() {
     let mut spec = table1(72, 24, Cavitation::Reynolds);
     let ang = 8.0 * 2.0 * PI / 72.0; // on a grid line: the groove is symmetric about it
-    spec.grooves = vec![AxialGroove { angle: ang, width: 0.4 }];
+    spec.grooves = vec![AxialGroove {
+        angle: ang,
+        width: 0.4,
+    }];
     spec.supply_pressure = 1e5;
     let b = FiniteBearing::direct(&spec).unwrap();
     let f = b.force(&st(0.0, 0.0, 0.0, 0.0), 0.0).unwrap();
     let m = f[0].hypot(f[1]);
     assert!(m > 0.0);
-    assert!((f[0] / m + ang.cos()).abs() < 1e-9 && (f[1] / m + ang.sin()).abs() < 1e-9, "{f:?}");
+    assert!(
+        (f[0] / m + ang.cos()).abs() < 1e-9 && (f[1] / m + ang.sin()).abs() < 1e-9,
+        "{f:?}"
+    );
     // The groove's own area times the supply pressure bounds the force from below.
     assert!(m > 1e5 * 0.4 * spec.radius * spec.length * 0.5);
     let p = b.pressure_field(&st(0.0, 0.0, 0.0, 0.0), 0.0).unwrap();
@@ -398,10 +535,15 @@ fn zero_film_state() {
         let n = 16;
         for k in 0..n {
             let t = 2.0 * PI * (k as f64 + 0.5) / n as f64;
-            let g = b.force_jacobian(&st(0.0, 0.0, v * t.cos(), v * t.sin()), 0.0).unwrap();
+            let g = b
+                .force_jacobian(&st(0.0, 0.0, v * t.cos(), v * t.sin()), 0.0)
+                .unwrap();
             avg += 0.5 * (g.jac[0][2] + g.jac[1][3]) / n as f64;
         }
-        eprintln!("{cav:?}: degenerate damping {} vs direction average {avg}", fj.jac[0][2]);
+        eprintln!(
+            "{cav:?}: degenerate damping {} vs direction average {avg}",
+            fj.jac[0][2]
+        );
         assert!((fj.jac[0][2] - avg).abs() < 0.1 * avg.abs());
     }
 }
@@ -410,21 +552,44 @@ fn zero_film_state() {
 fn bad_input_errors() {
     let b = FiniteBearing::direct(&table1(72, 24, Cavitation::Reynolds)).unwrap();
     let c = b.spec.clearance;
-    for s in [st(f64::NAN, 0.0, 0.0, 0.0), st(0.0, f64::INFINITY, 0.0, 0.0), st(0.0, 0.0, f64::NAN, 0.0)] {
+    for s in [
+        st(f64::NAN, 0.0, 0.0, 0.0),
+        st(0.0, f64::INFINITY, 0.0, 0.0),
+        st(0.0, 0.0, f64::NAN, 0.0),
+    ] {
         assert!(matches!(b.force(&s, 10.0), Err(Error::InvalidState { .. })));
     }
-    assert!(matches!(b.force(&st(0.0, 0.0, 0.0, 0.0), f64::NAN), Err(Error::InvalidState { .. })));
-    assert!(matches!(b.force(&st(0.6 * c, 0.8 * c, 0.0, 0.0), 10.0), Err(Error::Contact { .. })));
-    assert!(matches!(b.force(&st(2.0 * c, 0.0, 0.0, 0.0), 10.0), Err(Error::Contact { .. })));
+    assert!(matches!(
+        b.force(&st(0.0, 0.0, 0.0, 0.0), f64::NAN),
+        Err(Error::InvalidState { .. })
+    ));
+    assert!(matches!(
+        b.force(&st(0.6 * c, 0.8 * c, 0.0, 0.0), 10.0),
+        Err(Error::Contact { .. })
+    ));
+    assert!(matches!(
+        b.force(&st(2.0 * c, 0.0, 0.0, 0.0), 10.0),
+        Err(Error::Contact { .. })
+    ));
     // very close to the wall: finite
-    let fj = b.force_jacobian(&st((1.0 - 1e-9) * c, 0.0, 0.0, 0.0), 100.0).unwrap();
-    assert!(fj.force.iter().chain(fj.jac.iter().flatten()).all(|v| v.is_finite()));
+    let fj = b
+        .force_jacobian(&st((1.0 - 1e-9) * c, 0.0, 0.0, 0.0), 100.0)
+        .unwrap();
+    assert!(fj
+        .force
+        .iter()
+        .chain(fj.jac.iter().flatten())
+        .all(|v| v.is_finite()));
     let mut s = table1(72, 24, Cavitation::Reynolds);
     s.n_theta = 4;
-    assert!(matches!(FiniteBearing::new(&s), Err(Error::InvalidModel { field, .. }) if field == "n_theta"));
+    assert!(
+        matches!(FiniteBearing::new(&s), Err(Error::InvalidModel { field, .. }) if field == "n_theta")
+    );
     s = table1(72, 24, Cavitation::Reynolds);
     s.length = 0.0;
-    assert!(matches!(FiniteBearing::new(&s), Err(Error::InvalidModel { field, .. }) if field == "length"));
+    assert!(
+        matches!(FiniteBearing::new(&s), Err(Error::InvalidModel { field, .. }) if field == "length")
+    );
 }
 
 /// Largest entry error of each 2 x 2 block (stiffness, damping) relative to the block's largest
@@ -432,7 +597,9 @@ fn bad_input_errors() {
 fn jac_block_err(a: &[[f64; 4]; 2], b: &[[f64; 4]; 2]) -> f64 {
     let mut w = 0.0f64;
     for blk in [0usize, 2] {
-        let scale = (0..2).flat_map(|i| (blk..blk + 2).map(move |j| b[i][j].abs())).fold(0.0, f64::max);
+        let scale = (0..2)
+            .flat_map(|i| (blk..blk + 2).map(move |j| b[i][j].abs()))
+            .fold(0.0, f64::max);
         for i in 0..2 {
             for j in blk..blk + 2 {
                 w = w.max((a[i][j] - b[i][j]).abs() / scale);
@@ -443,7 +610,11 @@ fn jac_block_err(a: &[[f64; 4]; 2], b: &[[f64; 4]; 2]) -> f64 {
 }
 
 fn table_spec() -> TableSpec {
-    TableSpec { eccentricity_points: 24, angle_points: 48, max_eccentricity: 0.9 }
+    TableSpec {
+        eccentricity_points: 24,
+        angle_points: 48,
+        max_eccentricity: 0.9,
+    }
 }
 
 #[test]
@@ -459,19 +630,34 @@ fn table_matches_direct_solve_and_is_consistent() {
         for p in crate::bearing::short::tests::lcg_states(60, 31) {
             let (eps, th, vx, vy, _) = p;
             let eps = eps * 0.9 / 0.95;
-            let s = st(eps * c * th.cos(), eps * c * th.sin(), 0.3 * vx * c * om, 0.3 * vy * c * om);
-            let (a, b) = (tb.force_jacobian(&s, om).unwrap(), db.force_jacobian(&s, om).unwrap());
+            let s = st(
+                eps * c * th.cos(),
+                eps * c * th.sin(),
+                0.3 * vx * c * om,
+                0.3 * vy * c * om,
+            );
+            let (a, b) = (
+                tb.force_jacobian(&s, om).unwrap(),
+                db.force_jacobian(&s, om).unwrap(),
+            );
             wf = wf.max(rel(a.force, b.force));
             wj = wj.max(jac_block_err(&a.jac, &b.jac));
             // the interpolant's Jacobian is the derivative of the interpolant
             wc = wc.max(fd_check(&tb, &s, om, c * om));
         }
         eprintln!("table ({cav:?}, 24 x 48 nodes, 48 x 12 grid): force {wf:.2e}, Jacobian {wj:.2e}, self-consistency {wc:.2e}");
-        let (tf, tj) = if cav == Cavitation::Gumbel { (3e-3, 3e-2) } else { (3e-2, 0.15) };
+        let (tf, tj) = if cav == Cavitation::Gumbel {
+            (3e-3, 3e-2)
+        } else {
+            (3e-2, 0.15)
+        };
         assert!(wf < tf && wj < tj && wc < 1e-6, "{wf} {wj} {wc}");
         // outside the table: the direct solve
         let s = st(0.93 * c, 0.0, 0.0, 0.0);
-        assert_eq!(tb.force_jacobian(&s, om).unwrap(), db.force_jacobian(&s, om).unwrap());
+        assert_eq!(
+            tb.force_jacobian(&s, om).unwrap(),
+            db.force_jacobian(&s, om).unwrap()
+        );
     }
 }
 
@@ -480,7 +666,11 @@ fn table_cache_round_trip_and_damage() {
     let dir = std::env::temp_dir().join(format!("mrrotor-finite-test-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let mut spec = table1(32, 8, Cavitation::Gumbel);
-    spec.table = TableChoice::Table(TableSpec { eccentricity_points: 10, angle_points: 16, max_eccentricity: 0.8 });
+    spec.table = TableChoice::Table(TableSpec {
+        eccentricity_points: 10,
+        angle_points: 16,
+        max_eccentricity: 0.8,
+    });
     let cache = Cache::Dir(dir.clone());
     let a = FiniteBearing::with_cache(&spec, &cache).unwrap();
     let key = a.table().unwrap().key;
@@ -496,7 +686,11 @@ fn table_cache_round_trip_and_damage() {
     assert_eq!(a.table(), c.table());
     assert_eq!(std::fs::read(&file).unwrap(), bytes);
     // truncated and garbage files
-    for junk in [&bytes[..bytes.len() / 2], b"not a table".as_slice(), &[][..]] {
+    for junk in [
+        &bytes[..bytes.len() / 2],
+        b"not a table".as_slice(),
+        &[][..],
+    ] {
         std::fs::write(&file, junk).unwrap();
         let d = FiniteBearing::with_cache(&spec, &cache).unwrap();
         assert_eq!(a.table(), d.table());
@@ -504,12 +698,24 @@ fn table_cache_round_trip_and_damage() {
     // another geometry (L/D) has another key; the same L/D with another radius shares it
     let mut other = spec.clone();
     other.length *= 1.1;
-    assert_ne!(table::table_key(&FiniteBearing::direct(&other).unwrap(), &other.table_spec().unwrap()), key);
+    assert_ne!(
+        table::table_key(
+            &FiniteBearing::direct(&other).unwrap(),
+            &other.table_spec().unwrap()
+        ),
+        key
+    );
     let mut scaled = spec.clone();
     scaled.radius *= 2.0;
     scaled.length *= 2.0;
     scaled.clearance *= 3.0;
-    assert_eq!(table::table_key(&FiniteBearing::direct(&scaled).unwrap(), &scaled.table_spec().unwrap()), key);
+    assert_eq!(
+        table::table_key(
+            &FiniteBearing::direct(&scaled).unwrap(),
+            &scaled.table_spec().unwrap()
+        ),
+        key
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -518,7 +724,11 @@ fn film_residual(g: &grid::Grid, coef: &[f64], p: &[f64], a: f64, b: f64) -> Vec
     let mut w: Vec<f64> = (0..g.n).map(|k| -(a * g.rc[k] + b * g.rs[k])).collect();
     for f in &g.faces {
         let c = coef[f.ci as usize] * f.geo;
-        let pb = if f.b == grid::END { 0.0 } else { p[f.b as usize] };
+        let pb = if f.b == grid::END {
+            0.0
+        } else {
+            p[f.b as usize]
+        };
         w[f.a as usize] += c * (p[f.a as usize] - pb);
         if f.b != grid::END {
             w[f.b as usize] += c * (pb - p[f.a as usize]);
@@ -528,7 +738,14 @@ fn film_residual(g: &grid::Grid, coef: &[f64], p: &[f64], a: f64, b: f64) -> Vec
 }
 
 /// Reduced solve of a plain bearing at (X, Y, A, B) in workspace `ws`, with its pressure.
-fn reduced(b: &FiniteBearing, xx: f64, yy: f64, a: f64, bb: f64, ws: &mut reynolds::Workspace) -> (reynolds::Raw, Vec<f64>) {
+fn reduced(
+    b: &FiniteBearing,
+    xx: f64,
+    yy: f64,
+    a: f64,
+    bb: f64,
+    ws: &mut reynolds::Workspace,
+) -> (reynolds::Raw, Vec<f64>) {
     let pb = b.problem(0.0, b.spec.clearance * xx.hypot(yy));
     let mut p = Vec::new();
     let r = reynolds::solve(&pb, xx, yy, a, bb, ws, Some(&mut p)).unwrap();
@@ -536,8 +753,16 @@ fn reduced(b: &FiniteBearing, xx: f64, yy: f64, a: f64, bb: f64, ws: &mut reynol
 }
 
 fn raw_close(r: &reynolds::Raw, q: &reynolds::Raw, tol: f64) -> bool {
-    let pairs = [(r.phi, q.phi), (r.d_x, q.d_x), (r.d_y, q.d_y), (r.d_a, q.d_a), (r.d_b, q.d_b)];
-    pairs.iter().all(|(u, v)| (u[0] - v[0]).hypot(u[1] - v[1]) <= tol * v[0].hypot(v[1]).max(1e-300))
+    let pairs = [
+        (r.phi, q.phi),
+        (r.d_x, q.d_x),
+        (r.d_y, q.d_y),
+        (r.d_a, q.d_a),
+        (r.d_b, q.d_b),
+    ];
+    pairs
+        .iter()
+        .all(|(u, v)| (u[0] - v[0]).hypot(u[1] - v[1]) <= tol * v[0].hypot(v[1]).max(1e-300))
 }
 
 proptest! {
@@ -616,7 +841,6 @@ proptest! {
     }
 }
 
-
 /// Figures for the results page (run with `cargo test --release -p mrrotor-core --lib
 /// finite::tests::report -- --ignored --nocapture`): the table's error against the direct
 /// solve on the default grid and table, and the finite / short ratios of the paper's bearings.
@@ -629,7 +853,10 @@ fn report_figures() {
         spec.table = TableChoice::Table(TableSpec::default());
         let t0 = std::time::Instant::now();
         let tb = FiniteBearing::with_cache(&spec, &Cache::Off).unwrap();
-        eprintln!("{cav:?}: default table on the 72 x 24 grid built in {:.2} s", t0.elapsed().as_secs_f64());
+        eprintln!(
+            "{cav:?}: default table on the 72 x 24 grid built in {:.2} s",
+            t0.elapsed().as_secs_f64()
+        );
         let db = FiniteBearing::direct(&spec).unwrap();
         let c = spec.clearance;
         let bins = [(0.0, 0.3), (0.3, 0.6), (0.6, 0.8), (0.8, 0.9), (0.9, 0.95)];
@@ -637,7 +864,9 @@ fn report_figures() {
         eprintln!("  worst force / Jacobian error, rows eps, columns |v| / (c Omega) = {ratios:?}");
         let mut z = 99u64;
         let mut u = move || {
-            z = z.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            z = z
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (z >> 11) as f64 / (1u64 << 53) as f64
         };
         for (lo, hi) in bins {
@@ -649,8 +878,16 @@ fn report_figures() {
                     let th = 2.0 * PI * u();
                     let tv = 2.0 * PI * u();
                     let v = q * c * om;
-                    let s = st(eps * c * th.cos(), eps * c * th.sin(), v * tv.cos(), v * tv.sin());
-                    let (a, b) = (tb.force_jacobian(&s, om).unwrap(), db.force_jacobian(&s, om).unwrap());
+                    let s = st(
+                        eps * c * th.cos(),
+                        eps * c * th.sin(),
+                        v * tv.cos(),
+                        v * tv.sin(),
+                    );
+                    let (a, b) = (
+                        tb.force_jacobian(&s, om).unwrap(),
+                        db.force_jacobian(&s, om).unwrap(),
+                    );
                     wf = wf.max(rel(a.force, b.force));
                     wj = wj.max(jac_block_err(&a.jac, &b.jac));
                 }
@@ -665,9 +902,16 @@ fn report_figures() {
             .iter()
             .map(|&eps| {
                 let s = st(eps * c, 0.0, 0.0, 0.0);
-                let (a, b) = (fb.force_jacobian(&s, om).unwrap(), sb.force_jacobian(&s, om).unwrap());
+                let (a, b) = (
+                    fb.force_jacobian(&s, om).unwrap(),
+                    sb.force_jacobian(&s, om).unwrap(),
+                );
                 let w = a.force[0].hypot(a.force[1]) / b.force[0].hypot(b.force[1]);
-                format!("eps {eps}: W {w:.3}, kxx {:.3}, kyy {:.3}", a.jac[0][0] / b.jac[0][0], a.jac[1][1] / b.jac[1][1])
+                format!(
+                    "eps {eps}: W {w:.3}, kxx {:.3}, kyy {:.3}",
+                    a.jac[0][0] / b.jac[0][0],
+                    a.jac[1][1] / b.jac[1][1]
+                )
             })
             .collect::<Vec<_>>()
             .join("; ")
@@ -675,7 +919,10 @@ fn report_figures() {
     for cav in [Cavitation::Gumbel, Cavitation::Reynolds] {
         let spec = table1(144, 48, cav);
         let fb = FiniteBearing::direct(&spec).unwrap();
-        eprintln!("Table 1 bearing (L/D 0.609), {cav:?} / short: {}", ratio_row(&fb, &short_of(&spec), spec.clearance, 300.0));
+        eprintln!(
+            "Table 1 bearing (L/D 0.609), {cav:?} / short: {}",
+            ratio_row(&fb, &short_of(&spec), spec.clearance, 300.0)
+        );
     }
     for current in [0.0, 1.0] {
         for cav in [Cavitation::Gumbel, Cavitation::Reynolds] {
@@ -691,41 +938,75 @@ fn report_figures() {
     }
 }
 
-
 /// Timing of direct solves along a slowly moving state, two bearings evaluated in turn as in a
 /// rotor's time loop (run with `cargo test --release -p mrrotor-core --lib
 /// finite::tests::profile_direct -- --ignored --nocapture`; also the callgrind driver).
 #[test]
 #[ignore]
 fn profile_direct() {
-    let n: usize = std::env::var("MRROTOR_PROFILE_N").ok().and_then(|v| v.parse().ok()).unwrap_or(400);
+    let n: usize = std::env::var("MRROTOR_PROFILE_N")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(400);
     let cases: Vec<(&str, FiniteBearingSpec, f64, f64)> = vec![
-        ("table 1, reynolds, eps 0.5", table1(72, 24, Cavitation::Reynolds), 0.5, 500.0),
-        ("table 1, gumbel, eps 0.5", table1(72, 24, Cavitation::Gumbel), 0.5, 500.0),
-        ("table 2 MR 1 A, reynolds, eps 2e-4", {
-            let mut s = table2_mr(1.0);
-            s.cavitation = Cavitation::Reynolds;
-            s.mr.as_mut().unwrap().permeability = 0.0;
-            s
-        }, 2e-4, 84.0),
+        (
+            "table 1, reynolds, eps 0.5",
+            table1(72, 24, Cavitation::Reynolds),
+            0.5,
+            500.0,
+        ),
+        (
+            "table 1, gumbel, eps 0.5",
+            table1(72, 24, Cavitation::Gumbel),
+            0.5,
+            500.0,
+        ),
+        (
+            "table 2 MR 1 A, reynolds, eps 2e-4",
+            {
+                let mut s = table2_mr(1.0);
+                s.cavitation = Cavitation::Reynolds;
+                s.mr.as_mut().unwrap().permeability = 0.0;
+                s
+            },
+            2e-4,
+            84.0,
+        ),
     ];
     for (label, spec, eps, om) in cases {
-        let bearings = [FiniteBearing::direct(&spec).unwrap(), FiniteBearing::direct(&spec).unwrap()];
+        let bearings = [
+            FiniteBearing::direct(&spec).unwrap(),
+            FiniteBearing::direct(&spec).unwrap(),
+        ];
         let c = spec.clearance;
         let t0 = std::time::Instant::now();
         let mut steps = 0;
         for k in 0..n {
             // a whirl orbit of 1 % of the eccentricity, 256 evaluations per turn
             let ph = k as f64 * 2.0 * PI / 256.0;
-            let (x, y) = (eps * c * (1.0 + 0.01 * ph.cos()), -eps * c * (0.3 + 0.01 * ph.sin()));
-            let s = st(x, y, -0.01 * eps * c * om * ph.sin(), -0.01 * eps * c * om * ph.cos());
+            let (x, y) = (
+                eps * c * (1.0 + 0.01 * ph.cos()),
+                -eps * c * (0.3 + 0.01 * ph.sin()),
+            );
+            let s = st(
+                x,
+                y,
+                -0.01 * eps * c * om * ph.sin(),
+                -0.01 * eps * c * om * ph.cos(),
+            );
             let b = &bearings[k % 2];
             let pb = b.problem(om, c * (s.x / c).hypot(s.y / c));
             let (a, bb) = squeeze_wedge(&s, om);
-            let r = reynolds::with_workspace(|ws| reynolds::solve(&pb, s.x / c, s.y / c, a, bb, ws, None)).unwrap();
+            let r = reynolds::with_workspace(|ws| {
+                reynolds::solve(&pb, s.x / c, s.y / c, a, bb, ws, None)
+            })
+            .unwrap();
             steps += r.steps;
         }
         let us = t0.elapsed().as_secs_f64() / n as f64 * 1e6;
-        eprintln!("{label}: {us:.0} us per force + Jacobian, {:.2} active-set steps", steps as f64 / n as f64);
+        eprintln!(
+            "{label}: {us:.0} us per force + Jacobian, {:.2} active-set steps",
+            steps as f64 / n as f64
+        );
     }
 }

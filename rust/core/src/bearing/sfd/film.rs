@@ -24,7 +24,8 @@ pub(crate) fn full_film(k: f64, c: f64, s: &JournalState) -> ForceJacobian {
         for kk in 0..2 {
             let dik = if i == kk { 1.0 } else { 0.0 };
             // sum_j dM_ij/dx_k v_j = b (x_k v_i + delta_ik (x . v) + x_i v_k) + d x_i x_k (x . v)
-            out.jac[i][kk] = -2.0 * k * (b * (x[kk] * v[i] + dik * xv + x[i] * v[kk]) + d * x[i] * x[kk] * xv);
+            out.jac[i][kk] =
+                -2.0 * k * (b * (x[kk] * v[i] + dik * xv + x[i] * v[kk]) + d * x[i] * x[kk] * xv);
             out.jac[i][2 + kk] = -2.0 * k * (a * dik + b * x[i] * x[kk]);
         }
     }
@@ -79,10 +80,16 @@ mod tests {
             assert_eq!(end_seal_factor(x, f64::INFINITY), 1.0);
             let sealed = end_seal_factor(x, 0.0);
             if x > 0.1 {
-                assert!((sealed - 1.0 / (1.0 - x.tanh() / x)).abs() < 1e-12 * sealed, "x {x}");
+                assert!(
+                    (sealed - 1.0 / (1.0 - x.tanh() / x)).abs() < 1e-12 * sealed,
+                    "x {x}"
+                );
             }
             if x < 0.06 {
-                assert!((sealed * x * x / 3.0 - 1.0).abs() < 0.5 * x * x, "x {x}: {sealed}");
+                assert!(
+                    (sealed * x * x / 3.0 - 1.0).abs() < 0.5 * x * x,
+                    "x {x}: {sealed}"
+                );
             }
             // monotone in the seal conductance
             let mut last = sealed;
@@ -112,7 +119,8 @@ mod tests {
                 let n = 4000;
                 let dz = 0.5 * l / n as f64;
                 let m = n + 1;
-                let (mut lo, mut di, mut up, mut rhs) = (vec![0.0; m], vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+                let (mut lo, mut di, mut up, mut rhs) =
+                    (vec![0.0; m], vec![0.0; m], vec![0.0; m], vec![0.0; m]);
                 for i in 0..m {
                     if i == 0 {
                         // symmetry P'(0) = 0 by a ghost node

@@ -172,21 +172,47 @@ impl MrDamperFluid {
     pub fn yield_law(&self) -> Result<YieldLaw> {
         let c = self.yield_coefficient;
         if !(c.is_finite() && c >= 0.0) {
-            return Err(Error::invalid_number("yield_coefficient", c, "must be finite and >= 0"));
+            return Err(Error::invalid_number(
+                "yield_coefficient",
+                c,
+                "must be finite and >= 0",
+            ));
         }
         Ok(match self.yield_law {
             YieldLawKind::Quadratic => YieldLaw::Quadratic { coefficient: c },
             YieldLawKind::Power => {
                 let n = self.yield_exponent;
                 if !(n.is_finite() && n > 0.0) {
-                    return Err(Error::invalid_number("yield_exponent", n, "must be finite and > 0"));
+                    return Err(Error::invalid_number(
+                        "yield_exponent",
+                        n,
+                        "must be finite and > 0",
+                    ));
                 }
-                YieldLaw::Power { coefficient: c, exponent: n }
+                YieldLaw::Power {
+                    coefficient: c,
+                    exponent: n,
+                }
             }
             YieldLawKind::Saturating => match self.yield_saturation {
-                None => return Err(Error::invalid("yield_saturation", "None", "the saturating yield law needs it (Pa)")),
-                Some(t) if !(t.is_finite() && t > 0.0) => return Err(Error::invalid_number("yield_saturation", t, "must be finite and > 0")),
-                Some(t) => YieldLaw::Saturating { coefficient: c, saturation: t },
+                None => {
+                    return Err(Error::invalid(
+                        "yield_saturation",
+                        "None",
+                        "the saturating yield law needs it (Pa)",
+                    ))
+                }
+                Some(t) if !(t.is_finite() && t > 0.0) => {
+                    return Err(Error::invalid_number(
+                        "yield_saturation",
+                        t,
+                        "must be finite and > 0",
+                    ))
+                }
+                Some(t) => YieldLaw::Saturating {
+                    coefficient: c,
+                    saturation: t,
+                },
             },
         })
     }
@@ -198,12 +224,18 @@ impl MrDamperFluid {
                 self.yield_law = YieldLawKind::Quadratic;
                 self.yield_coefficient = coefficient;
             }
-            YieldLaw::Power { coefficient, exponent } => {
+            YieldLaw::Power {
+                coefficient,
+                exponent,
+            } => {
                 self.yield_law = YieldLawKind::Power;
                 self.yield_coefficient = coefficient;
                 self.yield_exponent = exponent;
             }
-            YieldLaw::Saturating { coefficient, saturation } => {
+            YieldLaw::Saturating {
+                coefficient,
+                saturation,
+            } => {
                 self.yield_law = YieldLawKind::Saturating;
                 self.yield_coefficient = coefficient;
                 self.yield_saturation = Some(saturation);
@@ -244,7 +276,11 @@ fn positive(field: &str, v: f64, who: &str) -> Result<()> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err(Error::invalid_number(field, v, format!("{who}: must be finite and > 0")))
+        Err(Error::invalid_number(
+            field,
+            v,
+            format!("{who}: must be finite and > 0"),
+        ))
     }
 }
 
@@ -252,7 +288,11 @@ fn non_negative(field: &str, v: f64, who: &str) -> Result<()> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {
-        Err(Error::invalid_number(field, v, format!("{who}: must be finite and >= 0")))
+        Err(Error::invalid_number(
+            field,
+            v,
+            format!("{who}: must be finite and >= 0"),
+        ))
     }
 }
 
@@ -269,7 +309,11 @@ impl SqueezeFilmDamperSpec {
         positive("clearance", self.clearance, &who)?;
         positive("viscosity", self.viscosity, &who)?;
         if self.clearance >= self.radius {
-            return Err(Error::invalid_number("clearance", self.clearance, format!("{who}: must be smaller than the radius {} m", self.radius)));
+            return Err(Error::invalid_number(
+                "clearance",
+                self.clearance,
+                format!("{who}: must be smaller than the radius {} m", self.radius),
+            ));
         }
         if let EndSeal::Clearance { gap, length } = self.end_seal {
             positive("end_seal.gap", gap, &who)?;
@@ -279,31 +323,60 @@ impl SqueezeFilmDamperSpec {
         non_negative("centring_spring.stiffness", cs.stiffness, &who)?;
         non_negative("centring_spring.damping", cs.damping, &who)?;
         if !cs.preload_x.is_finite() {
-            return Err(Error::invalid_number("centring_spring.preload_x", cs.preload_x, format!("{who}: must be finite")));
+            return Err(Error::invalid_number(
+                "centring_spring.preload_x",
+                cs.preload_x,
+                format!("{who}: must be finite"),
+            ));
         }
         if !cs.preload_y.is_finite() {
-            return Err(Error::invalid_number("centring_spring.preload_y", cs.preload_y, format!("{who}: must be finite")));
+            return Err(Error::invalid_number(
+                "centring_spring.preload_y",
+                cs.preload_y,
+                format!("{who}: must be finite"),
+            ));
         }
         if let Some(m) = &self.mr {
             if !(m.plastic_viscosity_ratio.is_finite() && m.plastic_viscosity_ratio > 1.0) {
-                return Err(Error::invalid_number("mr.plastic_viscosity_ratio", m.plastic_viscosity_ratio, format!("{who}: must be finite and > 1")));
+                return Err(Error::invalid_number(
+                    "mr.plastic_viscosity_ratio",
+                    m.plastic_viscosity_ratio,
+                    format!("{who}: must be finite and > 1"),
+                ));
             }
             if !(self.viscosity * m.plastic_viscosity_ratio).is_finite() {
-                return Err(Error::invalid_number("mr.plastic_viscosity_ratio", m.plastic_viscosity_ratio, format!("{who}: mu_p = ratio * viscosity is not representable")));
+                return Err(Error::invalid_number(
+                    "mr.plastic_viscosity_ratio",
+                    m.plastic_viscosity_ratio,
+                    format!("{who}: mu_p = ratio * viscosity is not representable"),
+                ));
             }
-            m.yield_law().map_err(|e| reason_from(e.within("mr."), &who))?;
+            m.yield_law()
+                .map_err(|e| reason_from(e.within("mr."), &who))?;
             non_negative("mr.turns", m.turns, &who)?;
             if !m.current.is_finite() {
-                return Err(Error::invalid_number("mr.current", m.current, format!("{who}: must be finite")));
+                return Err(Error::invalid_number(
+                    "mr.current",
+                    m.current,
+                    format!("{who}: must be finite"),
+                ));
             }
             if !(m.turns * m.current).is_finite() {
-                return Err(Error::invalid_number("mr.current", m.current, format!("{who}: the MMF N I is not representable")));
+                return Err(Error::invalid_number(
+                    "mr.current",
+                    m.current,
+                    format!("{who}: the MMF N I is not representable"),
+                ));
             }
             m.circuit.validate("mr.circuit")?;
             if m.circuit.gaps as f64 * m.circuit.pole_length > self.length * (1.0 + 1e-12) {
                 return Err(Error::invalid_number(
-                    "mr.circuit.pole_length", m.circuit.pole_length,
-                    format!("{who}: {} pole faces of this length do not fit in the film length {} m", m.circuit.gaps, self.length),
+                    "mr.circuit.pole_length",
+                    m.circuit.pole_length,
+                    format!(
+                        "{who}: {} pole faces of this length do not fit in the film length {} m",
+                        m.circuit.gaps, self.length
+                    ),
                 ));
             }
         }
@@ -354,30 +427,54 @@ impl SqueezeFilmDamper {
         };
         let k = 0.5 * spec.radius * spec.length.powi(3) * seal_factor;
         if !(k.is_finite() && k > 0.0 && (k * spec.viscosity).is_finite()) {
-            return Err(Error::invalid_number("length", spec.length, format!("{}: R L^3 mu is not representable", spec.who())));
+            return Err(Error::invalid_number(
+                "length",
+                spec.length,
+                format!("{}: R L^3 mu is not representable", spec.who()),
+            ));
         }
         let mr = match &spec.mr {
             None => None,
             Some(m) => {
                 let mu_p = m.plastic_viscosity_ratio * spec.viscosity;
                 Some(MrParts {
-                    fluid: MrFluid { mu_f: spec.viscosity, mu_p, yield_law: m.yield_law()? },
+                    fluid: MrFluid {
+                        mu_f: spec.viscosity,
+                        mu_p,
+                        yield_law: m.yield_law()?,
+                    },
                     turns: m.turns,
-                    circuit: MagneticCircuit::new(&m.circuit).map_err(|e| prefix_field(e, "mr."))?,
+                    circuit: MagneticCircuit::new(&m.circuit)
+                        .map_err(|e| prefix_field(e, "mr."))?,
                     pull: m.magnetic_pull,
                     kflow: 2.0 / 3.0 * spec.length * (mu_p - spec.viscosity),
                 })
             }
         };
         let (nodes, weights) = gauss_legendre(DEFAULT_POINTS);
-        let pull_points = mr.as_ref().map_or(DEFAULT_PULL_POINTS, |m| m.circuit.default_pull_points());
-        Ok(Self { spec: spec.clone(), k, seal_factor, mr, nodes, weights, pull_points, samples: 8 })
+        let pull_points = mr
+            .as_ref()
+            .map_or(DEFAULT_PULL_POINTS, |m| m.circuit.default_pull_points());
+        Ok(Self {
+            spec: spec.clone(),
+            k,
+            seal_factor,
+            mr,
+            nodes,
+            weights,
+            pull_points,
+            samples: 8,
+        })
     }
 
     /// The same damper with `n` Gauss points per sub-arc of the MR film (1..=256).
     pub fn with_quadrature_points(mut self, n: usize) -> Result<Self> {
         if n == 0 || n > MAX_POINTS {
-            return Err(Error::invalid("quadrature_points", n, format!("must lie in 1..={MAX_POINTS}")));
+            return Err(Error::invalid(
+                "quadrature_points",
+                n,
+                format!("must lie in 1..={MAX_POINTS}"),
+            ));
         }
         (self.nodes, self.weights) = gauss_legendre(n);
         Ok(self)
@@ -387,7 +484,11 @@ impl SqueezeFilmDamper {
     /// [`MagneticCircuit::default_pull_points`]).
     pub fn with_pull_points(mut self, n: usize) -> Result<Self> {
         if !(3..=MAX_PULL_POINTS).contains(&n) {
-            return Err(Error::invalid("pull_points", n, format!("must lie in 3..={MAX_PULL_POINTS}")));
+            return Err(Error::invalid(
+                "pull_points",
+                n,
+                format!("must lie in 3..={MAX_PULL_POINTS}"),
+            ));
         }
         self.pull_points = n;
         Ok(self)
@@ -435,7 +536,10 @@ impl SqueezeFilmDamper {
         let mut w = vec![];
         let r = self.spec.length / (2.0 * self.spec.radius);
         if r > 0.5 {
-            w.push(format!("{}: L/D = {r:.3} > 0.5, the short-length film overestimates the damper forces", self.name()));
+            w.push(format!(
+                "{}: L/D = {r:.3} > 0.5, the short-length film overestimates the damper forces",
+                self.name()
+            ));
         }
         if let Some(m) = &self.spec.mr {
             w.extend(m.circuit.warnings(&format!("{}: mr.circuit", self.name())));
@@ -451,19 +555,32 @@ impl SqueezeFilmDamper {
         check_current(|| self.name(), current)?;
         check_state(|| self.name(), s, 0.0, self.spec.clearance)?;
         if !(theta.is_finite() && z.is_finite()) {
-            return Err(Error::invalid("theta/z", format!("{theta}/{z}"), "must be finite"));
+            return Err(Error::invalid(
+                "theta/z",
+                format!("{theta}/{z}"),
+                "must be finite",
+            ));
         }
         let l = self.spec.length;
         if z.abs() > 0.5 * l {
-            return Err(Error::invalid_number("z", z, format!("must lie within +-L/2 = {} m", 0.5 * l)));
+            return Err(Error::invalid_number(
+                "z",
+                z,
+                format!("must lie within +-L/2 = {} m", 0.5 * l),
+            ));
         }
         let (sn, cs) = theta.sin_cos();
         let h = self.spec.clearance - s.x * cs - s.y * sn;
         let hdot = -s.vx * cs - s.vy * sn;
         let mu = match &self.mr {
             Some(m) if current != 0.0 && m.turns != 0.0 && m.fluid.coefficient() != 0.0 => {
-                let tau0 = m.fluid.yield_stress(m.circuit.field(h, current.abs() * m.turns).0).0;
-                m.fluid.viscosity(4.0 / 3.0 * l * hdot.abs() / (h * h), tau0).mu
+                let tau0 = m
+                    .fluid
+                    .yield_stress(m.circuit.field(h, current.abs() * m.turns).0)
+                    .0;
+                m.fluid
+                    .viscosity(4.0 / 3.0 * l * hdot.abs() / (h * h), tau0)
+                    .mu
             }
             _ => self.spec.viscosity,
         };
@@ -500,7 +617,15 @@ impl SqueezeFilmDamper {
 /// Name the damper in the reason of a model error.
 fn reason_from(e: Error, who: &str) -> Error {
     match e {
-        Error::InvalidModel { field, value, reason } => Error::InvalidModel { field, value, reason: format!("{who}: {reason}") },
+        Error::InvalidModel {
+            field,
+            value,
+            reason,
+        } => Error::InvalidModel {
+            field,
+            value,
+            reason: format!("{who}: {reason}"),
+        },
         e => e,
     }
 }
@@ -508,9 +633,20 @@ fn reason_from(e: Error, who: &str) -> Error {
 /// Prefix the field name of a model error (for errors from nested specs).
 fn prefix_field(e: Error, prefix: &str) -> Error {
     match e {
-        Error::InvalidModel { field, value, reason } => {
-            let field = field.strip_prefix("circuit").map(|r| format!("{prefix}circuit{r}")).unwrap_or(field);
-            Error::InvalidModel { field, value, reason }
+        Error::InvalidModel {
+            field,
+            value,
+            reason,
+        } => {
+            let field = field
+                .strip_prefix("circuit")
+                .map(|r| format!("{prefix}circuit{r}"))
+                .unwrap_or(field);
+            Error::InvalidModel {
+                field,
+                value,
+                reason,
+            }
         }
         e => e,
     }
@@ -525,7 +661,13 @@ impl Bearing for SqueezeFilmDamper {
     }
     /// The damper journal does not spin: `speed` is only checked for finiteness.
     fn force_jacobian(&self, s: &JournalState, speed: f64) -> Result<ForceJacobian> {
-        self.force_jacobian_at(s, Operating { speed, current: self.nominal_current() })
+        self.force_jacobian_at(
+            s,
+            Operating {
+                speed,
+                current: self.nominal_current(),
+            },
+        )
     }
     fn name(&self) -> String {
         format!("squeeze-film damper at node {}", self.spec.node)
@@ -543,7 +685,14 @@ impl Bearing for SqueezeFilmDamper {
         let mut fj = self.film(e, s, op.current);
         if let Some(m) = &self.mr {
             if m.pull && op.current != 0.0 && m.turns != 0.0 {
-                let p = m.circuit.pull(self.spec.radius, c, s.x, s.y, op.current.abs() * m.turns, self.pull_points);
+                let p = m.circuit.pull(
+                    self.spec.radius,
+                    c,
+                    s.x,
+                    s.y,
+                    op.current.abs() * m.turns,
+                    self.pull_points,
+                );
                 for i in 0..2 {
                     fj.force[i] += p.force[i];
                     for j in 0..2 {

@@ -9,14 +9,24 @@ use std::f64::consts::PI;
 
 /// Film force and Jacobian of a moving journal (v != 0, checked state, current != 0); `None` when
 /// the whole film is pre-yield (the caller then uses the closed form with mu_p).
-pub(super) fn film(d: &SqueezeFilmDamper, m: &MrParts, e: f64, s: &JournalState, current: f64) -> Option<ForceJacobian> {
+pub(super) fn film(
+    d: &SqueezeFilmDamper,
+    m: &MrParts,
+    e: f64,
+    s: &JournalState,
+    current: f64,
+) -> Option<ForceJacobian> {
     let c = d.spec.clearance;
     let mmf = current.abs() * m.turns;
     let (vx, vy) = (s.vx, s.vy);
     let eps = e / c;
     let be2 = (1.0 - eps) * (1.0 + eps);
     let be = be2.sqrt();
-    let (ct, st) = if e > 0.0 { (s.x / e, s.y / e) } else { (1.0, 0.0) };
+    let (ct, st) = if e > 0.0 {
+        (s.x / e, s.y / e)
+    } else {
+        (1.0, 0.0)
+    };
     // The half circle where the gap closes (g > 0), and for the full film also the other half:
     // g = 0 at the ends, where the film is always pre-yield, so that sampling from an end finds
     // the switch next to it however thin the pre-yield zone is.
@@ -98,7 +108,11 @@ pub(super) fn film(d: &SqueezeFilmDamper, m: &MrParts, e: f64, s: &JournalState,
                 let (hf, dhf) = m.circuit.field_near(h, mmf, &mut guesses[side]);
                 let (t, dt) = m.fluid.yield_stress(hf);
                 let y = yl / g.abs();
-                (mu_f + t * h * h * y, (2.0 * h * t + h * h * dt * dhf) * y, mu_f)
+                (
+                    mu_f + t * h * h * y,
+                    (2.0 * h * t + h * h * dt * dhf) * y,
+                    mu_f,
+                )
             };
             let fm = mu * g * wt;
             f1 += fm * ctt;
@@ -118,6 +132,9 @@ pub(super) fn film(d: &SqueezeFilmDamper, m: &MrParts, e: f64, s: &JournalState,
     let k = d.k;
     Some(ForceJacobian {
         force: [-k * f1, -k * f2],
-        jac: [[-k * q11, -k * q12, -2.0 * k * m11, -2.0 * k * m12], [-k * q12, -k * q22, -2.0 * k * m12, -2.0 * k * m22]],
+        jac: [
+            [-k * q11, -k * q12, -2.0 * k * m11, -2.0 * k * m12],
+            [-k * q12, -k * q22, -2.0 * k * m12, -2.0 * k * m22],
+        ],
     })
 }

@@ -17,8 +17,14 @@ fn circuit() -> MagneticCircuitSpec {
         pole_length: 8e-3,
         iron_length: 0.12,
         iron_area_ratio: 0.6,
-        iron: BhCurve::FroehlichKennelly { relative_permeability: 1500.0, saturation_polarization: 1.7 },
-        fluid: BhCurve::FroehlichKennelly { relative_permeability: 5.5, saturation_polarization: 0.9 },
+        iron: BhCurve::FroehlichKennelly {
+            relative_permeability: 1500.0,
+            saturation_polarization: 1.7,
+        },
+        fluid: BhCurve::FroehlichKennelly {
+            relative_permeability: 5.5,
+            saturation_polarization: 0.9,
+        },
     }
 }
 
@@ -71,16 +77,25 @@ fn film_only(mut s: SqueezeFilmDamperSpec) -> SqueezeFilmDamperSpec {
 
 fn laws() -> Vec<YieldLaw> {
     vec![
-        YieldLaw::Saturating { coefficient: 3.8e-6, saturation: 5e4 },
+        YieldLaw::Saturating {
+            coefficient: 3.8e-6,
+            saturation: 5e4,
+        },
         YieldLaw::Quadratic { coefficient: 1e-6 },
-        YieldLaw::Power { coefficient: 0.05, exponent: 1.2 },
+        YieldLaw::Power {
+            coefficient: 0.05,
+            exponent: 1.2,
+        },
     ]
 }
 
 /// A state at (eps, angle) whirling with speed factors (a, b) of c * omega.
 fn state(c: f64, (eps, th, a, b, om): (f64, f64, f64, f64, f64)) -> (JournalState, f64) {
     let vs = c * om.abs().max(100.0);
-    (st(eps * c * th.cos(), eps * c * th.sin(), a * vs, b * vs), vs)
+    (
+        st(eps * c * th.cos(), eps * c * th.sin(), a * vs, b * vs),
+        vs,
+    )
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -94,7 +109,9 @@ fn vec_err(a: [f64; 2], b: [f64; 2]) -> f64 {
 fn jac_err(a: &[[f64; 4]; 2], b: &[[f64; 4]; 2]) -> f64 {
     let mut worst: f64 = 0.0;
     for blk in [0usize, 2] {
-        let scale = (0..2).flat_map(|i| (blk..blk + 2).map(move |j| b[i][j].abs())).fold(0.0, f64::max);
+        let scale = (0..2)
+            .flat_map(|i| (blk..blk + 2).map(move |j| b[i][j].abs()))
+            .fold(0.0, f64::max);
         if scale == 0.0 {
             continue;
         }
@@ -126,7 +143,10 @@ fn brute(d: &SqueezeFilmDamper, s: &JournalState, current: f64) -> [f64; 2] {
         let (h, hd) = (hh(t), hdot(t));
         match &d.mr {
             Some(m) if current != 0.0 => {
-                let tau0 = m.fluid.yield_stress(m.circuit.film(h, current.abs() * m.turns).field).0;
+                let tau0 = m
+                    .fluid
+                    .yield_stress(m.circuit.film(h, current.abs() * m.turns).field)
+                    .0;
                 let gd = 4.0 / 3.0 * l * hd.abs() / h / h;
                 m.fluid.viscosity(gd, tau0).mu
             }
@@ -136,7 +156,10 @@ fn brute(d: &SqueezeFilmDamper, s: &JournalState, current: f64) -> [f64; 2] {
     let pre = |t: f64| match &d.mr {
         Some(m) if current != 0.0 => {
             let (h, hd) = (hh(t), hdot(t));
-            let tau0 = m.fluid.yield_stress(m.circuit.film(h, current.abs() * m.turns).field).0;
+            let tau0 = m
+                .fluid
+                .yield_stress(m.circuit.film(h, current.abs() * m.turns).field)
+                .0;
             m.fluid.is_pre_yield(4.0 / 3.0 * l * hd.abs() / h / h, tau0)
         }
         _ => false,
@@ -148,12 +171,18 @@ fn brute(d: &SqueezeFilmDamper, s: &JournalState, current: f64) -> [f64; 2] {
         if sp.cavitation == Cavitation::PiFilm {
             pz = pz.max(0.0);
         }
-        [-r * pz * t.cos() * d.seal_factor, -r * pz * t.sin() * d.seal_factor]
+        [
+            -r * pz * t.cos() * d.seal_factor,
+            -r * pz * t.sin() * d.seal_factor,
+        ]
     };
     let n = 1440;
     let mut brk = vec![0.0];
     for k in 0..n {
-        let (a0, b0) = (2.0 * PI * k as f64 / n as f64, 2.0 * PI * (k + 1) as f64 / n as f64);
+        let (a0, b0) = (
+            2.0 * PI * k as f64 / n as f64,
+            2.0 * PI * (k + 1) as f64 / n as f64,
+        );
         let sign = |t: f64| hdot(t) > 0.0;
         for test in [&sign as &dyn Fn(f64) -> bool, &pre] {
             let (mut a, mut b) = (a0, b0);
@@ -176,8 +205,14 @@ fn brute(d: &SqueezeFilmDamper, s: &JournalState, current: f64) -> [f64; 2] {
     }
     brk.push(2.0 * PI);
     brk.sort_by(|a, b| a.total_cmp(b));
-    let parts: Vec<[f64; 2]> = brk.windows(2).map(|w| adaptive(&f, w[0], w[1], f64::INFINITY)).collect();
-    let scale = parts.iter().map(|p| p[0].abs() + p[1].abs()).fold(0.0, f64::max);
+    let parts: Vec<[f64; 2]> = brk
+        .windows(2)
+        .map(|w| adaptive(&f, w[0], w[1], f64::INFINITY))
+        .collect();
+    let scale = parts
+        .iter()
+        .map(|p| p[0].abs() + p[1].abs())
+        .fold(0.0, f64::max);
     let mut out = [0.0; 2];
     for w in brk.windows(2) {
         let q = adaptive(&f, w[0], w[1], 1e-13 * scale);
@@ -200,19 +235,34 @@ fn circular_centred_orbit_closed_forms() {
         for eps in [0.01, 0.1, 0.3, 0.5, 0.7, 0.9, 0.95, 0.99] {
             for th in [0.0f64, 1.1, -2.4] {
                 let e = eps * c;
-                let s = st(e * th.cos(), e * th.sin(), -e * w * th.sin(), e * w * th.cos());
+                let s = st(
+                    e * th.cos(),
+                    e * th.sin(),
+                    -e * w * th.sin(),
+                    e * w * th.cos(),
+                );
                 let f = d.force(&s, 1234.0).unwrap();
                 let (fr, ft) = radial_tangential(f, th);
                 let q = 1.0 - eps * eps;
                 let k = mu * r * l.powi(3) * w / (c * c);
                 let (fr_ex, ft_ex) = match cav {
-                    Cavitation::PiFilm => (-2.0 * k * eps * eps / (q * q), -PI * k * eps / (2.0 * q.powf(1.5))),
+                    Cavitation::PiFilm => (
+                        -2.0 * k * eps * eps / (q * q),
+                        -PI * k * eps / (2.0 * q.powf(1.5)),
+                    ),
                     Cavitation::FullFilm => (0.0, -PI * k * eps / q.powf(1.5)),
                 };
-                assert!(rel(ft, ft_ex) < 1e-11, "{cav:?} eps {eps}: F_t {ft} vs {ft_ex}");
+                assert!(
+                    rel(ft, ft_ex) < 1e-11,
+                    "{cav:?} eps {eps}: F_t {ft} vs {ft_ex}"
+                );
                 match cav {
-                    Cavitation::PiFilm => assert!(rel(fr, fr_ex) < 1e-10, "eps {eps}: F_r {fr} vs {fr_ex}"),
-                    Cavitation::FullFilm => assert!(fr.abs() < 1e-12 * ft.abs(), "eps {eps}: F_r {fr}"),
+                    Cavitation::PiFilm => {
+                        assert!(rel(fr, fr_ex) < 1e-10, "eps {eps}: F_r {fr} vs {fr_ex}")
+                    }
+                    Cavitation::FullFilm => {
+                        assert!(fr.abs() < 1e-12 * ft.abs(), "eps {eps}: F_r {fr}")
+                    }
                 }
                 // Against the raw pressure too.
                 assert!(vec_err(f, brute(&d, &s, 0.0)) < 1e-11);
@@ -227,12 +277,18 @@ fn centred_linear_coefficients() {
     for (cav, half) in [(Cavitation::FullFilm, 1.0), (Cavitation::PiFilm, 0.5)] {
         let spec = newtonian(cav);
         let d = SqueezeFilmDamper::new(&spec).unwrap();
-        let cc = half * PI * spec.viscosity * spec.radius * spec.length.powi(3) / spec.clearance.powi(3);
+        let cc =
+            half * PI * spec.viscosity * spec.radius * spec.length.powi(3) / spec.clearance.powi(3);
         let fj = d.force_jacobian(&st(0.0, 0.0, 0.0, 0.0), 0.0).unwrap();
         assert_eq!(fj.force, [0.0, 0.0]);
         assert!(rel(-fj.jac[0][2], cc) < 1e-14 && rel(-fj.jac[1][3], cc) < 1e-14);
         assert!(fj.jac[0][3] == 0.0 && fj.jac[1][2] == 0.0);
-        assert!(fj.jac[0][0] == 0.0 && fj.jac[0][1] == 0.0 && fj.jac[1][0] == 0.0 && fj.jac[1][1] == 0.0);
+        assert!(
+            fj.jac[0][0] == 0.0
+                && fj.jac[0][1] == 0.0
+                && fj.jac[1][0] == 0.0
+                && fj.jac[1][1] == 0.0
+        );
         assert!(rel(d.centred_damping(spec.viscosity), cc) < 1e-14);
         if cav == Cavitation::FullFilm {
             // Full film: linear in v at any position (zero stiffness at the centre for any motion).
@@ -247,13 +303,19 @@ fn centred_linear_coefficients() {
 fn end_seals_scale_the_film() {
     let open = SqueezeFilmDamper::new(&newtonian(Cavitation::FullFilm)).unwrap();
     let mut s = newtonian(Cavitation::FullFilm);
-    s.end_seal = EndSeal::Clearance { gap: 1e-4, length: 2e-3 };
+    s.end_seal = EndSeal::Clearance {
+        gap: 1e-4,
+        length: 2e-3,
+    };
     let sealed = SqueezeFilmDamper::new(&s).unwrap();
     let b = 0.04 / 2e-3 * (1e-4f64 / 3e-4).powi(3);
     let f = end_seal_factor(0.25, b);
     assert!(rel(sealed.seal_factor(), f) < 1e-15 && f > 1.0);
     let x = st(1e-4, -5e-5, 0.02, 0.01);
-    let (a, bb) = (open.force_jacobian(&x, 0.0).unwrap(), sealed.force_jacobian(&x, 0.0).unwrap());
+    let (a, bb) = (
+        open.force_jacobian(&x, 0.0).unwrap(),
+        sealed.force_jacobian(&x, 0.0).unwrap(),
+    );
     assert!(vec_err(bb.force, [f * a.force[0], f * a.force[1]]) < 1e-14);
     s.end_seal = EndSeal::Sealed;
     let tight = SqueezeFilmDamper::new(&s).unwrap();
@@ -275,7 +337,10 @@ fn zero_current_equals_newtonian() {
             let n = SqueezeFilmDamper::new(&newtonian(cav)).unwrap();
             for p in lcg_states(60, 3) {
                 let (s, _) = state(3e-4, p);
-                assert_eq!(m.force_jacobian(&s, 0.0).unwrap(), n.force_jacobian(&s, 0.0).unwrap());
+                assert_eq!(
+                    m.force_jacobian(&s, 0.0).unwrap(),
+                    n.force_jacobian(&s, 0.0).unwrap()
+                );
             }
         }
     }
@@ -363,7 +428,10 @@ fn quadrature_convergence() {
                 }
                 report.push(format!("n={n}: F {wf:.1e} J {wj:.1e}"));
                 if n == DEFAULT_POINTS {
-                    assert!(wf < 1e-9 && wj < 1e-8, "{cav:?} {law:?} n={n}: {wf:e} {wj:e}");
+                    assert!(
+                        wf < 1e-9 && wj < 1e-8,
+                        "{cav:?} {law:?} n={n}: {wf:e} {wj:e}"
+                    );
                 }
             }
             eprintln!("SFD MR {cav:?} {law:?}: {}", report.join(", "));
@@ -377,9 +445,17 @@ fn jacobians_match_finite_differences() {
     let mut specs = vec![];
     for cav in [Cavitation::PiFilm, Cavitation::FullFilm] {
         let mut n = newtonian(cav);
-        n.centring_spring = CentringSpring { stiffness: 2e5, damping: 30.0, preload_x: 1.0, preload_y: 40.0 };
+        n.centring_spring = CentringSpring {
+            stiffness: 2e5,
+            damping: 30.0,
+            preload_x: 1.0,
+            preload_y: 40.0,
+        };
         specs.push(n.clone());
-        n.end_seal = EndSeal::Clearance { gap: 1e-4, length: 2e-3 };
+        n.end_seal = EndSeal::Clearance {
+            gap: 1e-4,
+            length: 2e-3,
+        };
         specs.push(n);
         for law in laws() {
             for current in [0.2, 1.0, -2.0] {
@@ -429,7 +505,12 @@ fn squeeze_shear_rate_reproduces_the_bingham_slot_flow() {
             0.5 * (lo + hi)
         };
         // f = int p dz = 2 int_0^{L/2} z G dz
-        adaptive(&|z: f64| [2.0 * z * g_of(hdot * z)], 0.0, 0.5 * l, 1e-13 * mu * l.powi(3) * hdot / h.powi(3))[0]
+        adaptive(
+            &|z: f64| [2.0 * z * g_of(hdot * z)],
+            0.0,
+            0.5 * l,
+            1e-13 * mu * l.powi(3) * hdot / h.powi(3),
+        )[0]
     };
     let newt = mu * l.powi(3) * hdot / h.powi(3);
     let mut last = f64::INFINITY;
@@ -439,8 +520,14 @@ fn squeeze_shear_rate_reproduces_the_bingham_slot_flow() {
         let model = (mu + tau0 / gd) * l.powi(3) * hdot / h.powi(3);
         let (ye, ym) = (exact(tau0) - newt, model - newt);
         let err = (ym - ye).abs() / ye;
-        eprintln!("Bingham number {bn}: yield force, model / exact - 1 = {:+.2e}", ym / ye - 1.0);
-        assert!(err < 0.5 * bn * bn * (1.0 + (1.0 / bn).ln()), "Bn {bn}: {err:e}");
+        eprintln!(
+            "Bingham number {bn}: yield force, model / exact - 1 = {:+.2e}",
+            ym / ye - 1.0
+        );
+        assert!(
+            err < 0.5 * bn * bn * (1.0 + (1.0 / bn).ln()),
+            "Bn {bn}: {err:e}"
+        );
         assert!(err < last);
         last = err;
     }
@@ -455,9 +542,20 @@ fn dissipation_grows_with_current() {
                 let (s, _) = state(3e-4, p);
                 let mut last = 0.0;
                 for current in [0.0, 0.1, 0.3, 1.0, 3.0] {
-                    let f = d.force_at(&s, Operating { speed: 0.0, current }).unwrap();
+                    let f = d
+                        .force_at(
+                            &s,
+                            Operating {
+                                speed: 0.0,
+                                current,
+                            },
+                        )
+                        .unwrap();
                     let power = -(f[0] * s.vx + f[1] * s.vy);
-                    assert!(power >= last * (1.0 - 1e-12), "{law:?} I={current}: {power} < {last}");
+                    assert!(
+                        power >= last * (1.0 - 1e-12),
+                        "{law:?} I={current}: {power} < {last}"
+                    );
                     last = power;
                 }
             }
@@ -474,19 +572,50 @@ fn current_is_an_input_of_each_call() {
         let mut sp = spec.clone();
         sp.mr.as_mut().unwrap().current = current;
         let rebuilt = SqueezeFilmDamper::new(&sp).unwrap();
-        assert_eq!(d.force_jacobian_at(&s, Operating { speed: 10.0, current }).unwrap(), rebuilt.force_jacobian(&s, 10.0).unwrap());
+        assert_eq!(
+            d.force_jacobian_at(
+                &s,
+                Operating {
+                    speed: 10.0,
+                    current
+                }
+            )
+            .unwrap(),
+            rebuilt.force_jacobian(&s, 10.0).unwrap()
+        );
     }
     assert_eq!(d.nominal_current(), 0.7);
     // The sign of the current does not matter.
-    let a = d.force_jacobian_at(&s, Operating { speed: 0.0, current: 0.9 }).unwrap();
-    let b = d.force_jacobian_at(&s, Operating { speed: 0.0, current: -0.9 }).unwrap();
+    let a = d
+        .force_jacobian_at(
+            &s,
+            Operating {
+                speed: 0.0,
+                current: 0.9,
+            },
+        )
+        .unwrap();
+    let b = d
+        .force_jacobian_at(
+            &s,
+            Operating {
+                speed: 0.0,
+                current: -0.9,
+            },
+        )
+        .unwrap();
     assert_eq!(a, b);
 }
 
 #[test]
 fn spring_and_pull_are_part_of_the_force() {
     let mut spec = mr(Cavitation::PiFilm, 1.0, laws()[0]);
-    spec.centring_spring = CentringSpring { stiffness: 3e5, damping: 50.0, preload_x: -2.0, preload_y: 45.0 };
+    spec.centring_spring = CentringSpring {
+        stiffness: 3e5,
+        damping: 50.0,
+        preload_x: -2.0,
+        preload_y: 45.0,
+    };
     let d = SqueezeFilmDamper::new(&spec).unwrap();
     let s = st(1.2e-4, -0.7e-4, 0.02, -0.04);
     let all = d.force_jacobian(&s, 0.0).unwrap();
@@ -500,12 +629,18 @@ fn spring_and_pull_are_part_of_the_force() {
     .unwrap();
     let ci = MagneticCircuit::new(&circuit()).unwrap();
     let pull = ci.pull(0.04, 3e-4, s.x, s.y, 200.0, ci.default_pull_points());
-    let spring = [-2.0 - 3e5 * s.x - 50.0 * s.vx, 45.0 - 3e5 * s.y - 50.0 * s.vy];
+    let spring = [
+        -2.0 - 3e5 * s.x - 50.0 * s.vx,
+        45.0 - 3e5 * s.y - 50.0 * s.vy,
+    ];
     for i in 0..2 {
         let ex = film.force[i] + pull.force[i] + spring[i];
         assert!((all.force[i] - ex).abs() < 1e-12 * all.force[i].abs().max(1.0));
     }
-    assert!((all.jac[0][0] - (film.jac[0][0] + pull.jac[0][0] - 3e5)).abs() < 1e-9 * all.jac[0][0].abs());
+    assert!(
+        (all.jac[0][0] - (film.jac[0][0] + pull.jac[0][0] - 3e5)).abs()
+            < 1e-9 * all.jac[0][0].abs()
+    );
     assert!((all.jac[1][3] - (film.jac[1][3] - 50.0)).abs() < 1e-12 * all.jac[1][3].abs());
     // The pull pulls towards the wall; at the centre it is the circuit's negative stiffness.
     assert!(pull.force[0] * s.x + pull.force[1] * s.y > 0.0);
@@ -523,18 +658,73 @@ fn bad_input_names_the_field() {
         ("clearance", Box::new(|s| s.clearance = -1.0)),
         ("clearance", Box::new(|s| s.clearance = 1.0)),
         ("viscosity", Box::new(|s| s.viscosity = f64::INFINITY)),
-        ("end_seal.gap", Box::new(|s| s.end_seal = EndSeal::Clearance { gap: 0.0, length: 1e-3 })),
-        ("end_seal.length", Box::new(|s| s.end_seal = EndSeal::Clearance { gap: 1e-4, length: f64::NAN })),
-        ("centring_spring.stiffness", Box::new(|s| s.centring_spring.stiffness = -1.0)),
-        ("centring_spring.damping", Box::new(|s| s.centring_spring.damping = f64::NAN)),
-        ("centring_spring.preload_y", Box::new(|s| s.centring_spring.preload_y = f64::INFINITY)),
-        ("mr.plastic_viscosity_ratio", Box::new(|s| s.mr.as_mut().unwrap().plastic_viscosity_ratio = 1.0)),
-        ("mr.plastic_viscosity_ratio", Box::new(|s| s.mr.as_mut().unwrap().plastic_viscosity_ratio = f64::INFINITY)),
-        ("mr.turns", Box::new(|s| s.mr.as_mut().unwrap().turns = -5.0)),
-        ("mr.current", Box::new(|s| s.mr.as_mut().unwrap().current = f64::NAN)),
-        ("mr.current", Box::new(|s| s.mr.as_mut().unwrap().current = 1e307)),
-        ("mr.yield_coefficient", Box::new(|s| s.mr.as_mut().unwrap().set_law(YieldLaw::Quadratic { coefficient: -1.0 }))),
-        ("mr.yield_saturation", Box::new(|s| s.mr.as_mut().unwrap().set_law(YieldLaw::Saturating { coefficient: 1e-6, saturation: 0.0 }))),
+        (
+            "end_seal.gap",
+            Box::new(|s| {
+                s.end_seal = EndSeal::Clearance {
+                    gap: 0.0,
+                    length: 1e-3,
+                }
+            }),
+        ),
+        (
+            "end_seal.length",
+            Box::new(|s| {
+                s.end_seal = EndSeal::Clearance {
+                    gap: 1e-4,
+                    length: f64::NAN,
+                }
+            }),
+        ),
+        (
+            "centring_spring.stiffness",
+            Box::new(|s| s.centring_spring.stiffness = -1.0),
+        ),
+        (
+            "centring_spring.damping",
+            Box::new(|s| s.centring_spring.damping = f64::NAN),
+        ),
+        (
+            "centring_spring.preload_y",
+            Box::new(|s| s.centring_spring.preload_y = f64::INFINITY),
+        ),
+        (
+            "mr.plastic_viscosity_ratio",
+            Box::new(|s| s.mr.as_mut().unwrap().plastic_viscosity_ratio = 1.0),
+        ),
+        (
+            "mr.plastic_viscosity_ratio",
+            Box::new(|s| s.mr.as_mut().unwrap().plastic_viscosity_ratio = f64::INFINITY),
+        ),
+        (
+            "mr.turns",
+            Box::new(|s| s.mr.as_mut().unwrap().turns = -5.0),
+        ),
+        (
+            "mr.current",
+            Box::new(|s| s.mr.as_mut().unwrap().current = f64::NAN),
+        ),
+        (
+            "mr.current",
+            Box::new(|s| s.mr.as_mut().unwrap().current = 1e307),
+        ),
+        (
+            "mr.yield_coefficient",
+            Box::new(|s| {
+                s.mr.as_mut()
+                    .unwrap()
+                    .set_law(YieldLaw::Quadratic { coefficient: -1.0 })
+            }),
+        ),
+        (
+            "mr.yield_saturation",
+            Box::new(|s| {
+                s.mr.as_mut().unwrap().set_law(YieldLaw::Saturating {
+                    coefficient: 1e-6,
+                    saturation: 0.0,
+                })
+            }),
+        ),
         (
             "mr.yield_saturation",
             Box::new(|s| {
@@ -543,19 +733,39 @@ fn bad_input_names_the_field() {
                 m.yield_saturation = None;
             }),
         ),
-        ("mr.yield_exponent", Box::new(|s| s.mr.as_mut().unwrap().set_law(YieldLaw::Power { coefficient: 1.0, exponent: f64::NAN }))),
-        ("mr.circuit.pole_length", Box::new(|s| s.mr.as_mut().unwrap().circuit.pole_length = 0.011)),
-        ("mr.circuit.gaps", Box::new(|s| s.mr.as_mut().unwrap().circuit.gaps = 0)),
+        (
+            "mr.yield_exponent",
+            Box::new(|s| {
+                s.mr.as_mut().unwrap().set_law(YieldLaw::Power {
+                    coefficient: 1.0,
+                    exponent: f64::NAN,
+                })
+            }),
+        ),
+        (
+            "mr.circuit.pole_length",
+            Box::new(|s| s.mr.as_mut().unwrap().circuit.pole_length = 0.011),
+        ),
+        (
+            "mr.circuit.gaps",
+            Box::new(|s| s.mr.as_mut().unwrap().circuit.gaps = 0),
+        ),
         (
             "mr.circuit.iron.relative_permeability",
-            Box::new(|s| s.mr.as_mut().unwrap().circuit.iron = BhCurve::Linear { relative_permeability: f64::NAN }),
+            Box::new(|s| {
+                s.mr.as_mut().unwrap().circuit.iron = BhCurve::Linear {
+                    relative_permeability: f64::NAN,
+                }
+            }),
         ),
     ];
     for (field, edit) in cases {
         let mut s = mr(Cavitation::PiFilm, 1.0, laws()[0]);
         edit(&mut s);
         match SqueezeFilmDamper::new(&s) {
-            Err(Error::InvalidModel { field: f, value, .. }) => {
+            Err(Error::InvalidModel {
+                field: f, value, ..
+            }) => {
                 assert_eq!(f, field);
                 assert!(!value.is_empty());
             }
@@ -563,9 +773,15 @@ fn bad_input_names_the_field() {
         }
     }
     let d = SqueezeFilmDamper::new(&mr(Cavitation::PiFilm, 1.0, laws()[0])).unwrap();
-    assert!(d.clone().with_quadrature_points(0).is_err() && d.clone().with_quadrature_points(257).is_err());
+    assert!(
+        d.clone().with_quadrature_points(0).is_err()
+            && d.clone().with_quadrature_points(257).is_err()
+    );
     assert!(d.clone().with_pull_points(2).is_err() && d.clone().with_pull_points(5000).is_err());
-    assert!(d.clone().with_switch_samples(1).is_err() && d.clone().with_switch_samples(100_000).is_err());
+    assert!(
+        d.clone().with_switch_samples(1).is_err()
+            && d.clone().with_switch_samples(100_000).is_err()
+    );
     // L/D > 0.5 warns.
     let mut long = newtonian(Cavitation::PiFilm);
     long.length = 0.05;
@@ -577,18 +793,40 @@ fn bad_input_names_the_field() {
 #[test]
 fn extreme_states_are_finite_or_errors() {
     let c = 3e-4;
-    let mut specs = vec![newtonian(Cavitation::PiFilm), newtonian(Cavitation::FullFilm)];
+    let mut specs = vec![
+        newtonian(Cavitation::PiFilm),
+        newtonian(Cavitation::FullFilm),
+    ];
     for cav in [Cavitation::PiFilm, Cavitation::FullFilm] {
         specs.push(mr(cav, 1.0, laws()[0]));
     }
     for spec in specs {
         let d = SqueezeFilmDamper::new(&spec).unwrap();
-        for s in [st(f64::NAN, 0.0, 0.0, 0.0), st(0.0, 0.0, f64::INFINITY, 0.0), st(0.0, 0.0, 0.0, f64::NAN)] {
+        for s in [
+            st(f64::NAN, 0.0, 0.0, 0.0),
+            st(0.0, 0.0, f64::INFINITY, 0.0),
+            st(0.0, 0.0, 0.0, f64::NAN),
+        ] {
             assert!(matches!(d.force(&s, 0.0), Err(Error::InvalidState { .. })));
         }
-        assert!(matches!(d.force(&st(0.0, 0.0, 0.0, 0.0), f64::NAN), Err(Error::InvalidState { .. })));
-        assert!(matches!(d.force(&st(c, 0.0, 0.0, 0.0), 0.0), Err(Error::Contact { .. })));
-        assert!(matches!(d.force_at(&st(0.0, 0.0, 0.0, 0.0), Operating { speed: 0.0, current: f64::NAN }), Err(Error::InvalidModel { .. })));
+        assert!(matches!(
+            d.force(&st(0.0, 0.0, 0.0, 0.0), f64::NAN),
+            Err(Error::InvalidState { .. })
+        ));
+        assert!(matches!(
+            d.force(&st(c, 0.0, 0.0, 0.0), 0.0),
+            Err(Error::Contact { .. })
+        ));
+        assert!(matches!(
+            d.force_at(
+                &st(0.0, 0.0, 0.0, 0.0),
+                Operating {
+                    speed: 0.0,
+                    current: f64::NAN
+                }
+            ),
+            Err(Error::InvalidModel { .. })
+        ));
         for s in [
             st(0.3 * c, 0.1 * c, 1e300, 0.0),
             st(0.3 * c, 0.1 * c, 0.0, -1e300),
@@ -597,15 +835,29 @@ fn extreme_states_are_finite_or_errors() {
             st(0.5 * c, 0.0, 1e150, 1e150),
         ] {
             for current in [0.0, 1.0, 1e150] {
-                match d.force_jacobian_at(&s, Operating { speed: 1e300, current }) {
-                    Ok(fj) => assert!(fj.force.iter().chain(fj.jac.iter().flatten()).all(|v| v.is_finite()), "{s:?}: {fj:?}"),
+                match d.force_jacobian_at(
+                    &s,
+                    Operating {
+                        speed: 1e300,
+                        current,
+                    },
+                ) {
+                    Ok(fj) => assert!(
+                        fj.force
+                            .iter()
+                            .chain(fj.jac.iter().flatten())
+                            .all(|v| v.is_finite()),
+                        "{s:?}: {fj:?}"
+                    ),
                     Err(Error::InvalidState { .. }) => {}
                     Err(e) => panic!("{s:?} I {current}: {e}"),
                 }
             }
         }
         // A large but representable velocity: the film force is returned, not lost.
-        let fj = d.force_jacobian(&st(0.3 * c, 0.1 * c, 0.0, 1e100), 0.0).unwrap();
+        let fj = d
+            .force_jacobian(&st(0.3 * c, 0.1 * c, 0.0, 1e100), 0.0)
+            .unwrap();
         assert!(fj.force[1] < -1e100);
     }
 }
@@ -614,9 +866,15 @@ fn extreme_states_are_finite_or_errors() {
 /// the film force.
 #[test]
 fn pressure_integrates_to_the_film_force() {
-    let mut specs = vec![newtonian(Cavitation::PiFilm), film_only(mr(Cavitation::FullFilm, 0.7, laws()[0]))];
+    let mut specs = vec![
+        newtonian(Cavitation::PiFilm),
+        film_only(mr(Cavitation::FullFilm, 0.7, laws()[0])),
+    ];
     let mut sealed = film_only(mr(Cavitation::PiFilm, 0.4, laws()[1]));
-    sealed.end_seal = EndSeal::Clearance { gap: 1e-4, length: 2e-3 };
+    sealed.end_seal = EndSeal::Clearance {
+        gap: 1e-4,
+        length: 2e-3,
+    };
     specs.push(sealed);
     for spec in specs {
         let d = SqueezeFilmDamper::new(&spec).unwrap();
@@ -630,24 +888,38 @@ fn pressure_integrates_to_the_film_force() {
             fx -= spec.radius * p * t.cos() * 2.0 * PI / n as f64;
             fy -= spec.radius * p * t.sin() * 2.0 * PI / n as f64;
         }
-        let f = SqueezeFilmDamper::new(&film_only(spec.clone())).unwrap().force(&s, 0.0).unwrap();
+        let f = SqueezeFilmDamper::new(&film_only(spec.clone()))
+            .unwrap()
+            .force(&s, 0.0)
+            .unwrap();
         assert!(vec_err([fx, fy], f) < 1e-5, "{spec:?}: {fx} {fy} vs {f:?}");
-        assert_eq!(d.pressure(&s, current, 1.0, 0.5 * spec.length).unwrap(), 0.0);
+        assert_eq!(
+            d.pressure(&s, current, 1.0, 0.5 * spec.length).unwrap(),
+            0.0
+        );
         assert!(d.pressure(&s, current, 1.0, spec.length).is_err());
         assert!(d.pressure(&s, f64::NAN, 1.0, 0.0).is_err());
-        assert!(d.pressure(&st(3e-4, 0.0, 0.0, 0.0), current, 1.0, 0.0).is_err());
+        assert!(d
+            .pressure(&st(3e-4, 0.0, 0.0, 0.0), current, 1.0, 0.0)
+            .is_err());
     }
 }
 
 #[test]
 fn serde_round_trip() {
     let mut s = mr(Cavitation::FullFilm, 0.4, laws()[1]);
-    s.end_seal = EndSeal::Clearance { gap: 1e-4, length: 2e-3 };
+    s.end_seal = EndSeal::Clearance {
+        gap: 1e-4,
+        length: 2e-3,
+    };
     s.centring_spring.stiffness = 1e5;
     let j = serde_json::to_string(&s).unwrap();
     let back: SqueezeFilmDamperSpec = serde_json::from_str(&j).unwrap();
     assert_eq!(back, s);
-    let minimal: SqueezeFilmDamperSpec = serde_json::from_str(r#"{"node": 3, "radius": 0.04, "length": 0.02, "clearance": 3e-4, "viscosity": 0.1}"#).unwrap();
+    let minimal: SqueezeFilmDamperSpec = serde_json::from_str(
+        r#"{"node": 3, "radius": 0.04, "length": 0.02, "clearance": 3e-4, "viscosity": 0.1}"#,
+    )
+    .unwrap();
     assert!(serde_json::from_str::<SqueezeFilmDamperSpec>(r#"{"node": 3, "radius": 0.04, "length": 0.02, "clearance": 3e-4, "viscosity": 0.1, "viscosty": 1}"#).is_err());
     assert_eq!(minimal.cavitation, Cavitation::PiFilm);
     assert_eq!(minimal.end_seal, EndSeal::Open);
@@ -714,14 +986,37 @@ fn example_damper_equivalent_damping() {
         cavitation: Cavitation::PiFilm,
         end_seal: EndSeal::Open,
         centring_spring: CentringSpring::default(),
-        mr: Some(fluid(YieldLaw::Saturating { coefficient: 3.8e-6, saturation: 5e4 }, 15.0, 0.0)),
+        mr: Some(fluid(
+            YieldLaw::Saturating {
+                coefficient: 3.8e-6,
+                saturation: 5e4,
+            },
+            15.0,
+            0.0,
+        )),
         support: None,
     };
     let d = SqueezeFilmDamper::new(&spec).unwrap();
     let coeffs = |current: f64, r: f64, w: f64| {
-        crate::bearing::linear::circular_orbit_coefficients(&mut |s| d.force_at(s, Operating { speed: 0.0, current }), r, w, 1).unwrap()
+        crate::bearing::linear::circular_orbit_coefficients(
+            &mut |s| {
+                d.force_at(
+                    s,
+                    Operating {
+                        speed: 0.0,
+                        current,
+                    },
+                )
+            },
+            r,
+            w,
+            1,
+        )
+        .unwrap()
     };
-    let c0 = |eps: f64| PI * 0.1 * 0.035 * 0.02f64.powi(3) / (2.0 * 5e-4f64.powi(3) * (1.0 - eps * eps).powf(1.5));
+    let c0 = |eps: f64| {
+        PI * 0.1 * 0.035 * 0.02f64.powi(3) / (2.0 * 5e-4f64.powi(3) * (1.0 - eps * eps).powf(1.5))
+    };
     for (r, w) in [(7e-5, 198.0), (2.2e-5, 341.0)] {
         let a = coeffs(0.0, r, w);
         assert!(rel(a.damping, c0(r / 5e-4)) < 1e-12);
@@ -730,5 +1025,10 @@ fn example_damper_equivalent_damping() {
         assert!(b.damping > 3.0 * a.damping && b.stiffness > a.stiffness);
     }
     let f = d.circuit().unwrap().film(5e-4, 15.0);
-    eprintln!("example damper at 1 A: B {:.3} T, H {:.0} A/m, tau0 {:.0} Pa on the nominal gap", f.flux_density, f.field, d.fluid().unwrap().yield_stress(f.field).0);
+    eprintln!(
+        "example damper at 1 A: B {:.3} T, H {:.0} A/m, tau0 {:.0} Pa on the nominal gap",
+        f.flux_density,
+        f.field,
+        d.fluid().unwrap().yield_stress(f.field).0
+    );
 }

@@ -3,16 +3,22 @@
 //! [`super`]).
 
 use super::operators::bearing_operators;
-use super::{Explicit, Parameter, ParamForce, SubstepRecord, TangentBatch};
+use super::{Explicit, ParamForce, Parameter, SubstepRecord, TangentBatch};
 use crate::error::{Error, Result};
-use crate::integrate::kernels::{gemm_rm, gemv_add, gemv_add_sparse};
 use crate::fe::assemble::Assembled;
 use crate::integrate::banded::BandModel;
+use crate::integrate::kernels::{gemm_rm, gemv_add, gemv_add_sparse};
 use crate::integrate::level::Level;
 use crate::integrate::stepper::Stepper;
 
 /// `K_hat^-1 (M s + D t)` of a level, added to `u` (`st` = [s; t]).
-pub(super) fn add_md(u: &mut [f64], lv: &Level, st: &[f64], asm: &Assembled, band: Option<&BandModel>) {
+pub(super) fn add_md(
+    u: &mut [f64],
+    lv: &Level,
+    st: &[f64],
+    asm: &Assembled,
+    band: Option<&BandModel>,
+) {
     match (&lv.band, band) {
         (Some(bl), Some(bm)) => {
             let n = u.len();
@@ -31,7 +37,15 @@ pub(super) fn add_md(u: &mut [f64], lv: &Level, st: &[f64], asm: &Assembled, ban
 }
 
 /// `K_hat^-1 f` for an explicit forcing derivative, added to `u`.
-pub(super) fn add_forcing(u: &mut [f64], f: &ParamForce, lv: &Level, ext_rows: Option<&[usize]>, with_g: bool, asm: &Assembled, band: Option<&BandModel>) {
+pub(super) fn add_forcing(
+    u: &mut [f64],
+    f: &ParamForce,
+    lv: &Level,
+    ext_rows: Option<&[usize]>,
+    with_g: bool,
+    asm: &Assembled,
+    band: Option<&BandModel>,
+) {
     let n = u.len();
     if let (Some(bl), Some(bm)) = (&lv.band, band) {
         let mut r = vec![0.0; n];
@@ -81,13 +95,24 @@ impl Stepper<'_> {
     /// The tangent of one substep on (dq, dv).
     #[allow(clippy::needless_range_loop)]
     #[inline(always)]
-    pub(super) fn apply_average(&mut self, rec: &SubstepRecord, batch: &mut TangentBatch, ex: &Explicit) -> Result<()> {
+    pub(super) fn apply_average(
+        &mut self,
+        rec: &SubstepRecord,
+        batch: &mut TangentBatch,
+        ex: &Explicit,
+    ) -> Result<()> {
         let (n, nb) = (self.n, self.bd.len());
         let (rows, cols, n_state) = (batch.rows, batch.cols, batch.n_state);
         // [E | a2 K_hat^-1 M | Z] with E = 2 (a0 K_hat^-1 M + a1 K_hat^-1 D) - I, made once per
         // level
         match self.levels.slot(rec.set, rec.depth) {
-            None => return Err(Error::invalid("tangent", "stale", "the step's factorization is gone")),
+            None => {
+                return Err(Error::invalid(
+                    "tangent",
+                    "stale",
+                    "the step's factorization is gone",
+                ))
+            }
             Some(lv) if lv.eqv.is_empty() && lv.band.is_none() => {
                 let c = lv.c;
                 let mut e = vec![0.0; (2 * n + nb) * n];
@@ -109,12 +134,25 @@ impl Stepper<'_> {
         let (x0, x1) = (&rec.x0[..], &rec.x1[..]);
         let ext_rows = self.ext_rows.as_deref();
         let with_g = !self.g_is_zero;
-        let TangentBatch { data, ql, df, x2, pm, params, pstart, wk, .. } = batch;
+        let TangentBatch {
+            data,
+            ql,
+            df,
+            x2,
+            pm,
+            params,
+            pstart,
+            wk,
+            ..
+        } = batch;
         let (u, rest) = wk.split_at_mut(n);
         let (st, g) = rest.split_at_mut(2 * n);
         debug_assert_eq!(rows, 2 * n + nb);
         // the batch is row-major here: row r (a state component) over all columns
-        let ts_col = params.iter().position(|p| *p == Parameter::TimeScale).map(|i| n_state + i);
+        let ts_col = params
+            .iter()
+            .position(|p| *p == Parameter::TimeScale)
+            .map(|i| n_state + i);
 
         let (asm, band) = (self.asm, self.band.as_ref());
         // 1. u = [E | a2 K_hat^-1 M | Z] [dq; dv; dF_n]
@@ -122,7 +160,11 @@ impl Stepper<'_> {
             (Some(bl), Some(bm)) => {
                 // K_hat^-1 (M (2 m0 dq + a2 dv) + D (2 a1 dq)) - dq + Z dF_n, in the band
                 let (dq, dv) = (&data[..n * cols], &data[n * cols..2 * n * cols]);
-                let x1: Vec<f64> = dq.iter().zip(dv).map(|(q, v)| 2.0 * c.m0 * q + c.a2 * v).collect();
+                let x1: Vec<f64> = dq
+                    .iter()
+                    .zip(dv)
+                    .map(|(q, v)| 2.0 * c.m0 * q + c.a2 * v)
+                    .collect();
                 let ql = &mut ql[..n * cols];
                 ql.fill(0.0);
                 asm.m.mul_rows_add(ql, 1.0, &x1, cols);
@@ -169,7 +211,10 @@ impl Stepper<'_> {
                 let (p3, rest) = rest.split_at_mut(nb * nb);
                 let (wm, a) = rest.split_at_mut(nb * nb);
                 if !bearing_operators(s, &rec.jq, &rec.jv, nb, p1, p2, p3, wm, &mut a[..nb * nb]) {
-                    return Err(Error::Simulation { time: rec.t_to, reason: "tangent: the Newton matrix I - S J is singular".into() });
+                    return Err(Error::Simulation {
+                        time: rec.t_to,
+                        reason: "tangent: the Newton matrix I - S J is singular".into(),
+                    });
                 }
             }
             let (a1, a4) = (c.a1, c.a4);
@@ -184,7 +229,11 @@ impl Stepper<'_> {
                 }
                 let rel = |x: &[f64], o: usize| x[o + d] - self.bs[k].map_or(0.0, |sd| x[o + sd]);
                 if let Some(sd) = self.bs[k] {
-                    let (qs, vs, us) = (row(data, sd, cols), row(data, n + sd, cols), row(ql, sd, cols));
+                    let (qs, vs, us) = (
+                        row(data, sd, cols),
+                        row(data, n + sd, cols),
+                        row(ql, sd, cols),
+                    );
                     for j in 0..cols {
                         ub[j] -= us[j];
                         xr[j] += a1 * qs[j] + a4 * vs[j];

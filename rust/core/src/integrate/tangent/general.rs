@@ -11,17 +11,35 @@ impl Stepper<'_> {
     /// The tangent of one substep for the generalized-alpha layout (dq, dv, da, dqdd).
     #[allow(clippy::needless_range_loop)]
     #[inline(always)]
-    pub(super) fn apply_general(&mut self, rec: &SubstepRecord, batch: &mut TangentBatch, ex: &Explicit) -> Result<()> {
+    pub(super) fn apply_general(
+        &mut self,
+        rec: &SubstepRecord,
+        batch: &mut TangentBatch,
+        ex: &Explicit,
+    ) -> Result<()> {
         let (n, nb) = (self.n, self.bd.len());
         let (rows, cols, n_state) = (batch.rows, batch.cols, batch.n_state);
         if self.levels.get(rec.set, rec.depth).is_none() {
-            return Err(Error::invalid("tangent", "stale", "the step's factorization is gone"));
+            return Err(Error::invalid(
+                "tangent",
+                "stale",
+                "the step's factorization is gone",
+            ));
         }
         let lv = self.levels.get(rec.set, rec.depth).expect("checked above");
         let c = lv.c;
         let (cm, ba, bq) = c.alpha.map_or((1.0, 0.0, 0.0), |al| (al.cm, al.ba, al.bq));
         let (x0, x1) = (&rec.x0[..], &rec.x1[..]);
-        let TangentBatch { data, st, ql, df, x2, pm, params, .. } = batch;
+        let TangentBatch {
+            data,
+            st,
+            ql,
+            df,
+            x2,
+            pm,
+            params,
+            ..
+        } = batch;
         let _ = nb;
         let timescale = |j: usize| j >= n_state && params[j - n_state] == Parameter::TimeScale;
 
@@ -32,7 +50,8 @@ impl Stepper<'_> {
             let (dv, rest) = rest.split_at(n);
             let da = &rest[..n];
             let (s, t) = st[2 * n * j..2 * n * (j + 1)].split_at_mut(n);
-            for ((((si, ti), &q), &v), &a) in s.iter_mut().zip(t.iter_mut()).zip(dq).zip(dv).zip(da) {
+            for ((((si, ti), &q), &v), &a) in s.iter_mut().zip(t.iter_mut()).zip(dq).zip(dv).zip(da)
+            {
                 *si = cm * (c.a0 * q + c.a2 * v + c.a3 * a);
                 *ti = c.a1 * q + c.a4 * v + c.a5 * a;
             }
@@ -63,7 +82,15 @@ impl Stepper<'_> {
         }
         // 3. forcing derivatives of the parameter columns, and -G v' for the speed
         for (j, f) in &ex.forcing {
-            add_forcing(&mut ql[j * n..(j + 1) * n], f, lv, self.ext_rows.as_deref(), !self.g_is_zero, asm, band);
+            add_forcing(
+                &mut ql[j * n..(j + 1) * n],
+                f,
+                lv,
+                self.ext_rows.as_deref(),
+                !self.g_is_zero,
+                asm,
+                band,
+            );
         }
         // 4. the bearing correction: with W = (I - S J)^-1 and the velocity's explicit part dvc,
         //    dF = J W u_B + (J W S + I) (dF/dv dvc + f_B) = P1 u_B + P2 dvc + P3 f_B,
@@ -73,8 +100,21 @@ impl Stepper<'_> {
             let (p2, rest) = rest.split_at_mut(nb * nb);
             let (p3, rest) = rest.split_at_mut(nb * nb);
             let (wm, a) = rest.split_at_mut(nb * nb);
-            if !bearing_operators(&lv.s, &rec.jq, &rec.jv, nb, p1, p2, p3, wm, &mut a[..nb * nb]) {
-                return Err(Error::Simulation { time: rec.t_to, reason: "tangent: the Newton matrix I - S J is singular".into() });
+            if !bearing_operators(
+                &lv.s,
+                &rec.jq,
+                &rec.jv,
+                nb,
+                p1,
+                p2,
+                p3,
+                wm,
+                &mut a[..nb * nb],
+            ) {
+                return Err(Error::Simulation {
+                    time: rec.t_to,
+                    reason: "tangent: the Newton matrix I - S J is singular".into(),
+                });
             }
             // p = [P1 | P2] (nb x 2nb, column-major) is p1 and p2 side by side
             for j in 0..cols {
@@ -83,7 +123,8 @@ impl Stepper<'_> {
                 let u = &ql[j * n..(j + 1) * n];
                 for (k, &d) in self.bd.iter().enumerate() {
                     // the bearing DOFs relative to a support
-                    let rel = |x: &[f64], o: usize| x[o + d] - self.bs[k].map_or(0.0, |sd| x[o + sd]);
+                    let rel =
+                        |x: &[f64], o: usize| x[o + d] - self.bs[k].map_or(0.0, |sd| x[o + sd]);
                     xj[k] = rel(u, 0);
                     xj[nb + k] = -c.a1 * rel(col, 0) - c.a4 * rel(col, n) - c.a5 * rel(col, 2 * n);
                     if timescale(j) {

@@ -65,8 +65,8 @@ use faer::{Mat, MatRef};
 
 use super::stepper::Stepper;
 use crate::bearing::JournalState;
-use crate::fe::NonlinearBearing;
 use crate::error::{Error, Result};
+use crate::fe::NonlinearBearing;
 
 /// A parameter whose derivative a [`TangentBatch`] carries.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -170,9 +170,19 @@ impl TangentBatch {
     /// `dim x (n_state + params)`.
     pub fn columns(&self) -> MatRef<'_, f64> {
         if self.row_major {
-            MatRef::from_row_major_slice_with_stride(&self.data[..self.dim * self.cols], self.dim, self.cols, self.cols)
+            MatRef::from_row_major_slice_with_stride(
+                &self.data[..self.dim * self.cols],
+                self.dim,
+                self.cols,
+                self.cols,
+            )
         } else {
-            MatRef::from_column_major_slice_with_stride(&self.data[..], self.dim, self.cols, self.rows)
+            MatRef::from_column_major_slice_with_stride(
+                &self.data[..],
+                self.dim,
+                self.cols,
+                self.rows,
+            )
         }
     }
 
@@ -188,7 +198,6 @@ impl TangentBatch {
         let c = self.columns();
         (0..self.dim).map(|r| c[(r, j)]).collect()
     }
-
 }
 
 impl<'a> Stepper<'a> {
@@ -212,7 +221,11 @@ impl<'a> Stepper<'a> {
     pub fn set_map_state(&mut self, t: f64, phi: f64, x: &[f64]) -> Result<()> {
         let (n, dim) = (self.n, self.map_dim());
         if x.len() != dim {
-            return Err(Error::invalid("state", x.len(), format!("the map's state has {dim} values")));
+            return Err(Error::invalid(
+                "state",
+                x.len(),
+                format!("the map's state has {dim} values"),
+            ));
         }
         self.set_state(t, phi, &x[..n], &x[n..2 * n])?;
         if dim == 3 * n {
@@ -236,13 +249,25 @@ impl<'a> Stepper<'a> {
     /// map's state rows) and, after them, one column per parameter (zero at the start). Turns
     /// tangent tracking on. Needs a constant speed profile.
     #[allow(clippy::needless_range_loop)]
-    pub fn tangent_batch(&mut self, seed: MatRef<'_, f64>, params: &[Parameter]) -> Result<TangentBatch> {
+    pub fn tangent_batch(
+        &mut self,
+        seed: MatRef<'_, f64>,
+        params: &[Parameter],
+    ) -> Result<TangentBatch> {
         if !self.clock.is_constant() {
-            return Err(Error::invalid("profile", "varying speed", "tangents need a constant speed profile"));
+            return Err(Error::invalid(
+                "profile",
+                "varying speed",
+                "tangents need a constant speed profile",
+            ));
         }
         let (n, dim) = (self.n, self.map_dim());
         if seed.nrows() != dim {
-            return Err(Error::invalid("seed", seed.nrows(), format!("the map's state has {dim} rows")));
+            return Err(Error::invalid(
+                "seed",
+                seed.nrows(),
+                format!("the map's state has {dim} rows"),
+            ));
         }
         self.track_tangents(true);
         let average = self.scheme.is_average_acceleration();
@@ -266,8 +291,19 @@ impl<'a> Stepper<'a> {
         let mut jac = Vec::with_capacity(asm.bearings.len());
         for (i, b) in asm.bearings.iter().enumerate() {
             let s = self.journal(b, &self.x);
-            let op = crate::bearing::Operating { speed: w, current: self.cur[i] };
-            jac.push(b.law.force_jacobian_at(&s, op).map_err(|e| Error::Simulation { time: self.t, reason: format!("tangent at {}: {e}", b.law.name()) })?.jac);
+            let op = crate::bearing::Operating {
+                speed: w,
+                current: self.cur[i],
+            };
+            jac.push(
+                b.law
+                    .force_jacobian_at(&s, op)
+                    .map_err(|e| Error::Simulation {
+                        time: self.t,
+                        reason: format!("tangent at {}: {e}", b.law.name()),
+                    })?
+                    .jac,
+            );
         }
         for j in (0..n_state).filter(|_| !average) {
             let col = &data[j * rows..j * rows + 2 * n];
@@ -281,7 +317,8 @@ impl<'a> Stepper<'a> {
             for (b, jb) in asm.bearings.iter().zip(&jac) {
                 let ((qx, qy), (vx, vy)) = (relative(dq, b), relative(dv, b));
                 let d = [qx, qy, vx, vy];
-                let f = [0, 1].map(|k| jb[k][0] * d[0] + jb[k][1] * d[1] + jb[k][2] * d[2] + jb[k][3] * d[3]);
+                let f = [0, 1]
+                    .map(|k| jb[k][0] * d[0] + jb[k][1] * d[1] + jb[k][2] * d[2] + jb[k][3] * d[3]);
                 apply_force(&mut r, b, f);
             }
             for (i, ri) in r.into_iter().enumerate() {
@@ -296,7 +333,8 @@ impl<'a> Stepper<'a> {
                 let ((qx, qy), (vx, vy)) = (relative(&col[..n], b), relative(&col[n..], b));
                 let d = [qx, qy, vx, vy];
                 for r in 0..2 {
-                    fprev[j * nb + 2 * k + r] = jb[r][0] * d[0] + jb[r][1] * d[1] + jb[r][2] * d[2] + jb[r][3] * d[3];
+                    fprev[j * nb + 2 * k + r] =
+                        jb[r][0] * d[0] + jb[r][1] * d[1] + jb[r][2] * d[2] + jb[r][3] * d[3];
                 }
             }
         }
@@ -338,7 +376,8 @@ impl<'a> Stepper<'a> {
         }
         if average {
             for j in 0..cols {
-                data[j * rows + 2 * n..(j + 1) * rows].copy_from_slice(&fprev[j * nb..(j + 1) * nb]);
+                data[j * rows + 2 * n..(j + 1) * rows]
+                    .copy_from_slice(&fprev[j * nb..(j + 1) * nb]);
             }
             let mut rm = vec![0.0; rows * cols];
             for j in 0..cols {
@@ -389,11 +428,23 @@ impl<'a> Stepper<'a> {
     /// tangents) to every column of `batch`. Call it after each step, before the next one.
     pub fn apply_tangent(&mut self, batch: &mut TangentBatch) -> Result<()> {
         if !self.tracking {
-            return Err(Error::invalid("tangent", "off", "tangent tracking is off (make the batch with Stepper::tangent_batch)"));
+            return Err(Error::invalid(
+                "tangent",
+                "off",
+                "tangent tracking is off (make the batch with Stepper::tangent_batch)",
+            ));
         }
-        let rows = if self.scheme.is_average_acceleration() { 2 * self.n + self.bd.len() } else { 4 * self.n };
+        let rows = if self.scheme.is_average_acceleration() {
+            2 * self.n + self.bd.len()
+        } else {
+            4 * self.n
+        };
         if batch.n != self.n || batch.rows != rows {
-            return Err(Error::invalid("batch", batch.rows, "the batch belongs to another model or scheme"));
+            return Err(Error::invalid(
+                "batch",
+                batch.rows,
+                "the batch belongs to another model or scheme",
+            ));
         }
         for k in 0..self.n_records {
             self.apply_record(k, batch)?;
@@ -403,10 +454,19 @@ impl<'a> Stepper<'a> {
 
     /// The (start, end) times (s) of the substeps of the last step (while tangents are tracked).
     pub fn last_step_substeps(&self) -> Vec<(f64, f64)> {
-        self.records[..self.n_records].iter().map(|r| (r.t_from, r.t_to)).collect()
+        self.records[..self.n_records]
+            .iter()
+            .map(|r| (r.t_from, r.t_to))
+            .collect()
     }
 
-    pub(in crate::integrate) fn record_substep(&mut self, set: usize, depth: usize, t_from: f64, t_to: f64) {
+    pub(in crate::integrate) fn record_substep(
+        &mut self,
+        set: usize,
+        depth: usize,
+        t_from: f64,
+        t_to: f64,
+    ) {
         if self.n_records == self.records.len() {
             self.records.push(SubstepRecord::default());
         }
@@ -433,13 +493,26 @@ impl<'a> Stepper<'a> {
         let d = |q: &[f64]| relative(q, b);
         let (qx, qy) = d(&x[..n]);
         let (vx, vy) = d(&x[n..2 * n]);
-        JournalState { x: qx, y: qy, vx, vy }
+        JournalState {
+            x: qx,
+            y: qy,
+            vx,
+            vy,
+        }
     }
 
     /// The derivative of the unbalance and external forcing with respect to `p` at time t, angle
     /// phi and speed w (constant), with phi = phi_0 + w tau (tau: time since the batch's start),
     /// into `out` (its `unbalance` and `external`; `v` is emptied).
-    fn forcing_derivative(&mut self, p: Parameter, t: f64, phi: f64, w: f64, tau: f64, out: &mut ParamForce) {
+    fn forcing_derivative(
+        &mut self,
+        p: Parameter,
+        t: f64,
+        phi: f64,
+        w: f64,
+        tau: f64,
+        out: &mut ParamForce,
+    ) {
         // d(phi)/dp and the direction (t, phi, w) of the external load's derivative
         let (dphi, dir) = match p {
             Parameter::Speed => (tau, [0.0, tau, 1.0]),
@@ -470,17 +543,30 @@ impl<'a> Stepper<'a> {
     }
 
     /// The tangent loops compiled for AVX2 + FMA where available (run-time dispatch, as the step).
-    fn apply_record_dispatch(&mut self, rec: &SubstepRecord, batch: &mut TangentBatch) -> Result<()> {
+    fn apply_record_dispatch(
+        &mut self,
+        rec: &SubstepRecord,
+        batch: &mut TangentBatch,
+    ) -> Result<()> {
         let mut forcing = std::mem::take(&mut batch.explicit);
-        let out = self.explicit_terms(rec, batch, &mut forcing).and_then(|()| self.apply_record_simd(rec, batch, &forcing));
+        let out = self
+            .explicit_terms(rec, batch, &mut forcing)
+            .and_then(|()| self.apply_record_simd(rec, batch, &forcing));
         batch.explicit = forcing;
         out
     }
 
-    fn apply_record_simd(&mut self, rec: &SubstepRecord, batch: &mut TangentBatch, forcing: &Explicit) -> Result<()> {
+    fn apply_record_simd(
+        &mut self,
+        rec: &SubstepRecord,
+        batch: &mut TangentBatch,
+        forcing: &Explicit,
+    ) -> Result<()> {
         #[cfg(target_arch = "x86_64")]
         {
-            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            if std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+            {
                 // SAFETY: the CPU supports the enabled features (checked above).
                 return unsafe { self.apply_record_avx2(rec, batch, forcing) };
             }
@@ -490,12 +576,22 @@ impl<'a> Stepper<'a> {
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn apply_record_avx2(&mut self, rec: &SubstepRecord, batch: &mut TangentBatch, forcing: &Explicit) -> Result<()> {
+    unsafe fn apply_record_avx2(
+        &mut self,
+        rec: &SubstepRecord,
+        batch: &mut TangentBatch,
+        forcing: &Explicit,
+    ) -> Result<()> {
         self.apply_record_impl(rec, batch, forcing)
     }
 
     #[inline(always)]
-    fn apply_record_impl(&mut self, rec: &SubstepRecord, batch: &mut TangentBatch, forcing: &Explicit) -> Result<()> {
+    fn apply_record_impl(
+        &mut self,
+        rec: &SubstepRecord,
+        batch: &mut TangentBatch,
+        forcing: &Explicit,
+    ) -> Result<()> {
         if self.scheme.is_average_acceleration() {
             self.apply_average(rec, batch, forcing)
         } else {
@@ -506,13 +602,22 @@ impl<'a> Stepper<'a> {
     /// The explicit derivatives of the step at a fixed end state for the parameter columns: the
     /// forcing and, for the speed, the bearings (a central difference of the laws), into `out`
     /// (its vectors reused).
-    fn explicit_terms(&mut self, rec: &SubstepRecord, batch: &TangentBatch, out: &mut Explicit) -> Result<()> {
+    fn explicit_terms(
+        &mut self,
+        rec: &SubstepRecord,
+        batch: &TangentBatch,
+        out: &mut Explicit,
+    ) -> Result<()> {
         let nb = self.bd.len();
         let (phi, w, _) = self.clock.eval(rec.t_to);
         let tau = rec.t_to - batch.t_start;
         let np = batch.params.len();
         out.forcing.resize_with(np, Default::default);
-        let n_speed = batch.params.iter().filter(|p| **p == Parameter::Speed).count();
+        let n_speed = batch
+            .params
+            .iter()
+            .filter(|p| **p == Parameter::Speed)
+            .count();
         out.bearings.resize_with(n_speed, Default::default);
         let mut kb_out = 0;
         for (pi, &p) in batch.params.iter().enumerate() {
@@ -537,7 +642,6 @@ impl<'a> Stepper<'a> {
         }
         Ok(())
     }
-
 }
 
 /// The explicit end-of-step terms of the parameter columns (column index, value).
@@ -546,7 +650,6 @@ struct Explicit {
     forcing: Vec<(usize, ParamForce)>,
     bearings: Vec<(usize, Vec<f64>)>,
 }
-
 
 /// The (x, y) components of bearing `b`'s journal in the DOF vector `q`, relative to its
 /// support (or the ground).
@@ -571,10 +674,19 @@ fn apply_force(r: &mut [f64], b: &NonlinearBearing, f: [f64; 2]) {
 
 /// dF/dw of bearing `k` at journal state `s`, by a central difference of the law in the speed
 /// (relative step 1e-5; the laws are smooth in the speed).
-fn bearing_speed_derivative(st: &Stepper<'_>, k: usize, s: &JournalState, w: f64, time: f64) -> Result<[f64; 2]> {
+fn bearing_speed_derivative(
+    st: &Stepper<'_>,
+    k: usize,
+    s: &JournalState,
+    w: f64,
+    time: f64,
+) -> Result<[f64; 2]> {
     let b = &st.asm.bearings[k];
     let h = 1e-5 * w.abs().max(1.0);
-    let err = |e: Error| Error::Simulation { time, reason: format!("speed derivative of {}: {e}", b.law.name()) };
+    let err = |e: Error| Error::Simulation {
+        time,
+        reason: format!("speed derivative of {}: {e}", b.law.name()),
+    };
     let fp = b.law.force(s, w + h).map_err(err)?;
     let fm = b.law.force(s, w - h).map_err(err)?;
     Ok([(fp[0] - fm[0]) / (2.0 * h), (fp[1] - fm[1]) / (2.0 * h)])

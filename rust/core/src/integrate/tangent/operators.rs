@@ -48,7 +48,14 @@ pub(super) fn bearing_operators(
 /// partial pivoting.
 #[allow(clippy::needless_range_loop)]
 #[inline(always)]
-fn operators_fixed<const NB: usize>(s: &[f64], jq: &[[[f64; 2]; 2]], jv: &[[[f64; 2]; 2]], p1: &mut [f64], p2: &mut [f64], p3: &mut [f64]) -> bool {
+fn operators_fixed<const NB: usize>(
+    s: &[f64],
+    jq: &[[[f64; 2]; 2]],
+    jv: &[[[f64; 2]; 2]],
+    p1: &mut [f64],
+    p2: &mut [f64],
+    p3: &mut [f64],
+) -> bool {
     let s = &s[..NB * NB];
     let (jq, jv) = (&jq[..NB / 2], &jv[..NB / 2]);
     // a[col][row] = I - S J ; w = I
@@ -171,7 +178,9 @@ fn operators_any(
     }
     for c in 0..nb {
         let wc = &mut wm[c * nb..(c + 1) * nb];
-        wc.iter_mut().enumerate().for_each(|(i, v)| *v = f64::from(i == c));
+        wc.iter_mut()
+            .enumerate()
+            .for_each(|(i, v)| *v = f64::from(i == c));
         lu_solve(a, nb, pivots, wc);
     }
     // P1 = J W (J block diagonal)
@@ -197,10 +206,10 @@ fn operators_any(
         for col in 0..2 {
             let jc = 2 * i + col;
             for r in 0..nb {
-                p2[jc * nb + r] = p3[2 * i * nb + r] * jvi[0][col] + p3[(2 * i + 1) * nb + r] * jvi[1][col];
+                p2[jc * nb + r] =
+                    p3[2 * i * nb + r] * jvi[0][col] + p3[(2 * i + 1) * nb + r] * jvi[1][col];
             }
         }
     }
     true
 }
-

@@ -8,7 +8,9 @@ use crate::integrate::run::stepper_for;
 use crate::integrate::testutil::*;
 use crate::integrate::{InitialState, LinearAlgebra, NewmarkOptions, Parameter, Stepper};
 use crate::linalg::SparseMatrix;
-use crate::model::{BearingSpec, Element, Material, RigidCoupling, RotorSpec, Shaft, ShortBearingSpec, Support};
+use crate::model::{
+    BearingSpec, Element, Material, RigidCoupling, RotorSpec, Shaft, ShortBearingSpec, Support,
+};
 
 /// The paper's Table 1 rotor (two shafts, a misaligned rigid coupling, four short bearings).
 pub(super) fn table1() -> Assembled {
@@ -19,7 +21,17 @@ pub(super) fn table1() -> Assembled {
 /// bearing forces act on the relative motion and couple journal and support DOFs.
 pub(super) fn table1_on_supports() -> Assembled {
     let mut spec = table1_spec();
-    spec.supports = vec![Support { mass: 2.0, kxx: 4e6, kyy: 6e6, cxx: 300.0, cyy: 300.0, ..Default::default() }; 2];
+    spec.supports = vec![
+        Support {
+            mass: 2.0,
+            kxx: 4e6,
+            kyy: 6e6,
+            cxx: 300.0,
+            cyy: 300.0,
+            ..Default::default()
+        };
+        2
+    ];
     for (b, s) in [(0, 0), (3, 1)] {
         if let BearingSpec::Short(sb) = &mut spec.bearings[b] {
             sb.support = Some(s);
@@ -29,15 +41,42 @@ pub(super) fn table1_on_supports() -> Assembled {
 }
 
 fn table1_spec() -> RotorSpec {
-    let steel = Material { density: 7800.0, youngs_modulus: 206.7e9, poisson_ratio: 0.3 };
+    let steel = Material {
+        density: 7800.0,
+        youngs_modulus: 206.7e9,
+        poisson_ratio: 0.3,
+    };
     let shaft = |lengths: [f64; 3]| {
-        let e: Vec<Element> = lengths.iter().map(|&length| Element { length, outer_diameter: 0.02, inner_diameter: 0.0, material: steel }).collect();
+        let e: Vec<Element> = lengths
+            .iter()
+            .map(|&length| Element {
+                length,
+                outer_diameter: 0.02,
+                inner_diameter: 0.0,
+                material: steel,
+            })
+            .collect();
         Shaft::from_elements(&e)
     };
-    let bearing = |node| BearingSpec::Short(ShortBearingSpec { node, radius: 0.0115, length: 0.014, clearance: 0.00042, viscosity: 0.2, support: None });
+    let bearing = |node| {
+        BearingSpec::Short(ShortBearingSpec {
+            node,
+            radius: 0.0115,
+            length: 0.014,
+            clearance: 0.00042,
+            viscosity: 0.2,
+            support: None,
+        })
+    };
     RotorSpec {
         shafts: vec![shaft([0.25, 0.25, 0.08]), shaft([0.08, 0.25, 0.25])],
-        couplings: vec![RigidCoupling { mass: 0.3, polar_inertia: 9.4e-5, diametral_inertia: 5.7e-5, radial_offset: 2e-6, ..Default::default() }],
+        couplings: vec![RigidCoupling {
+            mass: 0.3,
+            polar_inertia: 9.4e-5,
+            diametral_inertia: 5.7e-5,
+            radial_offset: 2e-6,
+            ..Default::default()
+        }],
         disks: vec![],
         bearings: [0, 2, 5, 7].into_iter().map(bearing).collect(),
         damping_beta: 2.5e-4,
@@ -49,10 +88,20 @@ fn table1_spec() -> RotorSpec {
 }
 
 fn opts(la: LinearAlgebra, rho_inf: f64) -> NewmarkOptions {
-    NewmarkOptions { linear_algebra: la, rho_inf, ..Default::default() }
+    NewmarkOptions {
+        linear_algebra: la,
+        rho_inf,
+        ..Default::default()
+    }
 }
 
-fn run<'a>(asm: &'a Assembled, o: NewmarkOptions, profile: &SpeedProfile, h: f64, steps: usize) -> Stepper<'a> {
+fn run<'a>(
+    asm: &'a Assembled,
+    o: NewmarkOptions,
+    profile: &SpeedProfile,
+    h: f64,
+    steps: usize,
+) -> Stepper<'a> {
     let mut st = stepper_for(asm, o).unwrap();
     st.start(profile, &InitialState::Rest, h).unwrap();
     for _ in 0..steps {
@@ -63,13 +112,25 @@ fn run<'a>(asm: &'a Assembled, o: NewmarkOptions, profile: &SpeedProfile, h: f64
 
 fn rel_diff(a: &[f64], b: &[f64]) -> f64 {
     let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs())) / scale
+    a.iter()
+        .zip(b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+        / scale
 }
 
 #[test]
 fn band_steps_equal_dense_steps() {
-    let models = [("short-bearing rotor", short_bearing_rotor()), ("Table 1 rotor", table1()), ("Table 1 rotor on supports", table1_on_supports())];
-    let ramp = SpeedProfile::Ramp { start_speed: 300.0, end_speed: 600.0, start_time: 0.0, end_time: 0.05 };
+    let models = [
+        ("short-bearing rotor", short_bearing_rotor()),
+        ("Table 1 rotor", table1()),
+        ("Table 1 rotor on supports", table1_on_supports()),
+    ];
+    let ramp = SpeedProfile::Ramp {
+        start_speed: 300.0,
+        end_speed: 600.0,
+        start_time: 0.0,
+        end_time: 0.05,
+    };
     for (name, asm) in &models {
         for rho in [1.0, 0.8] {
             for profile in [SpeedProfile::Constant(500.0), ramp.clone()] {
@@ -94,13 +155,19 @@ fn band_tangent_equals_dense_tangent() {
         let mut cols = Vec::new();
         for la in [LinearAlgebra::Dense, LinearAlgebra::Band] {
             let mut st = run(&asm, opts(la, rho), &SpeedProfile::Constant(500.0), h, 100);
-            let mut batch = st.identity_batch(&[Parameter::Speed, Parameter::TimeScale]).unwrap();
+            let mut batch = st
+                .identity_batch(&[Parameter::Speed, Parameter::TimeScale])
+                .unwrap();
             for _ in 0..32 {
                 st.step().unwrap();
                 st.apply_tangent(&mut batch).unwrap();
             }
             let c = batch.columns();
-            cols.push((0..c.ncols()).flat_map(|j| (0..c.nrows()).map(move |i| c[(i, j)])).collect::<Vec<f64>>());
+            cols.push(
+                (0..c.ncols())
+                    .flat_map(|j| (0..c.nrows()).map(move |i| c[(i, j)]))
+                    .collect::<Vec<f64>>(),
+            );
         }
         let e = rel_diff(&cols[1], &cols[0]);
         eprintln!("rho_inf {rho}: 32-step tangent with speed and time-scale columns, band vs dense: {e:.2e}");
@@ -131,7 +198,15 @@ fn renumbered(asm: &Assembled, p: &[usize]) -> Assembled {
         k: perm(&asm.k),
         c: perm(&asm.c),
         gravity,
-        unbalances: asm.unbalances.iter().map(|u| Unbalance { dof_x: p[u.dof_x], dof_y: p[u.dof_y], ..*u }).collect(),
+        unbalances: asm
+            .unbalances
+            .iter()
+            .map(|u| Unbalance {
+                dof_x: p[u.dof_x],
+                dof_y: p[u.dof_y],
+                ..*u
+            })
+            .collect(),
         bearings: vec![],
         couplings: vec![],
     }
@@ -151,19 +226,31 @@ fn scrambled_numbering_is_banded_again() {
     let p: Vec<usize> = (0..n).map(|i| (i * 17 + 5) % n).collect();
     let mut scr = renumbered(&asm, &p);
     for (node, law) in [(0usize, 1e-4), (12, 1e-4)] {
-        asm.bearings.push(nonlinear(node, CubicBearing::new(5e6, 5e14, 1e6, 2e3, law)));
+        asm.bearings
+            .push(nonlinear(node, CubicBearing::new(5e6, 5e14, 1e6, 2e3, law)));
         let b = nonlinear(node, CubicBearing::new(5e6, 5e14, 1e6, 2e3, law));
-        scr.bearings.push(NonlinearBearing { dof_x: p[b.dof_x], dof_y: p[b.dof_y], ..b });
+        scr.bearings.push(NonlinearBearing {
+            dof_x: p[b.dof_x],
+            dof_y: p[b.dof_y],
+            ..b
+        });
     }
     let h = 2.0 * std::f64::consts::PI / 400.0 / 128.0;
     let profile = SpeedProfile::Constant(400.0);
     let d = run(&asm, opts(LinearAlgebra::Dense, 1.0), &profile, h, 300);
     let b = run(&scr, opts(LinearAlgebra::Band, 1.0), &profile, h, 300);
     let band = b.band.as_ref().unwrap();
-    assert!(!band.ord.is_identity() && band.b <= 8, "half bandwidth {} after reordering", band.b);
+    assert!(
+        !band.ord.is_identity() && band.b <= 8,
+        "half bandwidth {} after reordering",
+        band.b
+    );
     let q: Vec<f64> = (0..n).map(|i| b.q()[p[i]]).collect();
     let e = rel_diff(&q, d.q());
-    eprintln!("scrambled numbering, band ({} wide) vs dense: {e:.2e}", band.b);
+    eprintln!(
+        "scrambled numbering, band ({} wide) vs dense: {e:.2e}",
+        band.b
+    );
     assert!(e < 1e-9, "{e:e}");
 }
 
@@ -173,5 +260,9 @@ fn dense_operators_are_bounded_and_auto_picks_by_size() {
     assert!(LinearAlgebra::Auto.banded(10_000));
     let asm = shaft(1300, 0.001, 0.03, 2, (1.0, 0.01, 0.01), (1e6, 10.0));
     let r = Stepper::new(&asm, opts(LinearAlgebra::Dense, 1.0));
-    assert!(matches!(r, Err(crate::Error::InvalidModel { ref field, .. }) if field == "linear_algebra"), "{:?}", r.err());
+    assert!(
+        matches!(r, Err(crate::Error::InvalidModel { ref field, .. }) if field == "linear_algebra"),
+        "{:?}",
+        r.err()
+    );
 }

@@ -5,14 +5,29 @@
 //! constant speed, on a ramp and with the outer bearings on support masses, agree to rounding.
 
 use super::banded::{table1, table1_on_supports};
-use crate::bearing::finite::{Cache, Cavitation, FiniteBearing, FiniteBearingSpec, TableChoice, TableSpec};
+use crate::bearing::finite::{
+    Cache, Cavitation, FiniteBearing, FiniteBearingSpec, TableChoice, TableSpec,
+};
 use crate::fe::assemble::Assembled;
 use crate::integrate::profile::SpeedProfile;
 use crate::integrate::run::stepper_for;
 use crate::integrate::{InitialState, NewmarkOptions, Stepper};
 
-fn run<'a>(asm: &'a Assembled, batch: bool, profile: &SpeedProfile, h: f64, steps: usize) -> (Stepper<'a>, f64) {
-    let mut st = stepper_for(asm, NewmarkOptions { batch_bearings: batch, ..Default::default() }).unwrap();
+fn run<'a>(
+    asm: &'a Assembled,
+    batch: bool,
+    profile: &SpeedProfile,
+    h: f64,
+    steps: usize,
+) -> (Stepper<'a>, f64) {
+    let mut st = stepper_for(
+        asm,
+        NewmarkOptions {
+            batch_bearings: batch,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     st.start(profile, &InitialState::Rest, h).unwrap();
     // the largest displacement over the run, the scale of the comparison
     let mut scale = 0.0f64;
@@ -27,15 +42,34 @@ fn compare(name: &str, asm: &Assembled, profile: &SpeedProfile, h: f64, steps: u
     let (scalar, scale) = run(asm, false, profile, h, steps);
     let (batch, _) = run(asm, true, profile, h, steps);
     let g = (&batch.groups, &scalar.groups);
-    assert_eq!(g.0.short.len() + g.0.table.len(), 1, "{name}: one group of four");
-    assert!(g.0.single.is_empty() && g.1.short.is_empty() && g.1.table.is_empty() && g.1.single.len() == 4);
-    let diff = |a: &[f64], b: &[f64]| a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    assert_eq!(
+        g.0.short.len() + g.0.table.len(),
+        1,
+        "{name}: one group of four"
+    );
+    assert!(
+        g.0.single.is_empty()
+            && g.1.short.is_empty()
+            && g.1.table.is_empty()
+            && g.1.single.len() == 4
+    );
+    let diff = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+    };
     let dq = diff(batch.q(), scalar.q());
     let dv = diff(batch.v(), scalar.v());
     let vscale = scalar.v().iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let df = diff(batch.bearing_forces(), scalar.bearing_forces());
-    let fscale = scalar.bearing_forces().iter().fold(0.0f64, |m, f| m.max(f.abs()));
-    let (eb, es) = (batch.stats().newton_evaluations, scalar.stats().newton_evaluations);
+    let fscale = scalar
+        .bearing_forces()
+        .iter()
+        .fold(0.0f64, |m, f| m.max(f.abs()));
+    let (eb, es) = (
+        batch.stats().newton_evaluations,
+        scalar.stats().newton_evaluations,
+    );
     eprintln!(
         "{name}: {steps} steps, batch vs scalar bearings: q {:.2e}, v {:.2e}, forces {:.2e} (relative to the run's maxima); evaluations {eb} vs {es}",
         dq / scale,
@@ -45,20 +79,50 @@ fn compare(name: &str, asm: &Assembled, profile: &SpeedProfile, h: f64, steps: u
     // the lanes differ from the scalar law by psi's last bits, amplified on the thick side of
     // the film to ~1e-12 of the force (the law's own rounding level there): the runs stay that
     // close, the positions a tenth of the Newton tolerance (1e-10 of the clearance) apart
-    let clearance = asm.bearings.iter().map(|b| b.law.clearance()).fold(f64::INFINITY, f64::min);
-    assert!(dq <= 1e-11 * clearance && dq <= 1e-10 * scale, "{name}: q {dq:e}");
-    assert!(dv <= 1e-10 * vscale && df <= 1e-10 * fscale, "{name}: v {dv:e}, forces {df:e}");
-    assert!(eb.abs_diff(es) <= es / 1000, "{name}: {eb} evaluations vs {es}");
+    let clearance = asm
+        .bearings
+        .iter()
+        .map(|b| b.law.clearance())
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        dq <= 1e-11 * clearance && dq <= 1e-10 * scale,
+        "{name}: q {dq:e}"
+    );
+    assert!(
+        dv <= 1e-10 * vscale && df <= 1e-10 * fscale,
+        "{name}: v {dv:e}, forces {df:e}"
+    );
+    assert!(
+        eb.abs_diff(es) <= es / 1000,
+        "{name}: {eb} evaluations vs {es}"
+    );
 }
 
 #[test]
 fn batched_short_bearings_give_the_scalar_run_to_rounding() {
     let asm = table1();
     let h = 2.0 * std::f64::consts::PI / 500.0 / 256.0;
-    compare("Table 1 rotor at 500 rad/s", &asm, &SpeedProfile::Constant(500.0), h, 4000);
-    let ramp = SpeedProfile::Ramp { start_speed: 300.0, end_speed: 600.0, start_time: 0.0, end_time: 0.05 };
+    compare(
+        "Table 1 rotor at 500 rad/s",
+        &asm,
+        &SpeedProfile::Constant(500.0),
+        h,
+        4000,
+    );
+    let ramp = SpeedProfile::Ramp {
+        start_speed: 300.0,
+        end_speed: 600.0,
+        start_time: 0.0,
+        end_time: 0.05,
+    };
     compare("Table 1 rotor, ramp 300-600 rad/s", &asm, &ramp, h, 3000);
-    compare("Table 1 rotor on support masses at 500 rad/s", &table1_on_supports(), &SpeedProfile::Constant(500.0), h, 3000);
+    compare(
+        "Table 1 rotor on support masses at 500 rad/s",
+        &table1_on_supports(),
+        &SpeedProfile::Constant(500.0),
+        h,
+        3000,
+    );
 }
 
 /// The Table 1 rotor on four finite bearings through one force table (72 x 24 grid, the default
@@ -82,8 +146,25 @@ fn batched_table_bearings_give_the_scalar_run_to_rounding() {
     let h = 2.0 * std::f64::consts::PI / 500.0 / 256.0;
     for cav in [Cavitation::Gumbel, Cavitation::Reynolds] {
         let asm = table1_on_tables(cav);
-        compare(&format!("Table 1 rotor on {cav:?} tables at 500 rad/s"), &asm, &SpeedProfile::Constant(500.0), h, 3000);
+        compare(
+            &format!("Table 1 rotor on {cav:?} tables at 500 rad/s"),
+            &asm,
+            &SpeedProfile::Constant(500.0),
+            h,
+            3000,
+        );
     }
-    let ramp = SpeedProfile::Ramp { start_speed: 300.0, end_speed: 600.0, start_time: 0.0, end_time: 0.05 };
-    compare("Table 1 rotor on Gumbel tables, ramp 300-600 rad/s", &table1_on_tables(Cavitation::Gumbel), &ramp, h, 3000);
+    let ramp = SpeedProfile::Ramp {
+        start_speed: 300.0,
+        end_speed: 600.0,
+        start_time: 0.0,
+        end_time: 0.05,
+    };
+    compare(
+        "Table 1 rotor on Gumbel tables, ramp 300-600 rad/s",
+        &table1_on_tables(Cavitation::Gumbel),
+        &ramp,
+        h,
+        3000,
+    );
 }

@@ -1,9 +1,9 @@
-mod current;
-mod newmark;
-mod supports;
-mod stepper;
-mod tangent;
 mod banded;
-mod newton;
 mod batch;
+mod current;
 mod mr_film;
+mod newmark;
+mod newton;
+mod stepper;
+mod supports;
+mod tangent;

@@ -7,12 +7,11 @@ use faer::Mat;
 use crate::bearing::JournalState;
 use crate::error::Error;
 use crate::fe::assemble::Assembled;
+use crate::fe::assemble::Unbalance;
 use crate::integrate::level::{Coefs, Scheme};
 use crate::integrate::newmark::*;
 use crate::integrate::profile::SpeedProfile;
-use crate::fe::assemble::Unbalance;
 use crate::integrate::testutil::*;
-
 
 fn all_q(r: &Response, dof: usize) -> Vec<f64> {
     r.series(dof).unwrap()
@@ -26,14 +25,23 @@ fn free_vibration_is_exact_discrete_solution() {
     let dt = 0.01;
     let x0 = 1e-3;
     let mut sim = Simulator::new(&asm, NewmarkOptions::default()).unwrap();
-    let init = InitialState::Given { time: 0.0, phi: 0.0, q: vec![x0, 0.0, 0.0, 0.0], v: vec![0.0; 4] };
+    let init = InitialState::Given {
+        time: 0.0,
+        phi: 0.0,
+        q: vec![x0, 0.0, 0.0, 0.0],
+        v: vec![0.0; 4],
+    };
     let out = sim.run(&SpeedProfile::Constant(0.0), 20.0, dt, &init);
     assert!(out.error.is_none(), "{:?}", out.error);
     let x = all_q(&out.response, 0);
     assert_eq!(x.len(), 2001);
     // trapezoidal rule: x_n = x0 cos(n theta), tan(theta/2) = w dt / 2
     let theta = 2.0 * (w * dt / 2.0).atan();
-    let err = x.iter().enumerate().map(|(i, xi)| (xi - x0 * (i as f64 * theta).cos()).abs()).fold(0.0, f64::max);
+    let err = x
+        .iter()
+        .enumerate()
+        .map(|(i, xi)| (xi - x0 * (i as f64 * theta).cos()).abs())
+        .fold(0.0, f64::max);
     assert!(err < 1e-12 * x0 * 2000.0, "err {err:e}");
     // period elongation T_num / T = w dt / theta ~ 1 + (w dt)^2 / 12
     let elong = w * dt / theta;
@@ -72,7 +80,14 @@ fn forced_vibration_second_order_convergence() {
     for rho_inf in [1.0, 0.8, 0.5] {
         let mut errs = vec![];
         for dt in [4e-3, 2e-3, 1e-3, 5e-4] {
-            let mut sim = Simulator::new(&asm, NewmarkOptions { rho_inf, ..Default::default() }).unwrap();
+            let mut sim = Simulator::new(
+                &asm,
+                NewmarkOptions {
+                    rho_inf,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
             let out = sim.run(&SpeedProfile::Constant(ww), t_end, dt, &InitialState::Rest);
             assert!(out.error.is_none());
             let x = all_q(&out.response, 0);
@@ -93,7 +108,10 @@ fn forced_vibration_second_order_convergence() {
         assert!(errs[3] < 1e-3 * amp, "{errs:?}");
         for p in errs.windows(2) {
             let ratio = p[0] / p[1];
-            assert!((ratio - 4.0).abs() < 0.3, "rho_inf {rho_inf}: convergence ratio {ratio} ({errs:?})");
+            assert!(
+                (ratio - 4.0).abs() < 0.3,
+                "rho_inf {rho_inf}: convergence ratio {ratio} ({errs:?})"
+            );
         }
     }
 }
@@ -119,7 +137,12 @@ fn undamped_energy_is_conserved_with_gyroscopic_terms() {
     opts.record.velocities = true;
     opts.record.decimation = 10;
     let mut sim = Simulator::new(&asm, opts).unwrap();
-    let init = InitialState::Given { time: 0.0, phi: 0.0, q: q0, v: v0 };
+    let init = InitialState::Given {
+        time: 0.0,
+        phi: 0.0,
+        q: q0,
+        v: v0,
+    };
     let out = sim.run(&SpeedProfile::Constant(3000.0), 0.2, 1e-5, &init);
     assert!(out.error.is_none());
     let r = &out.response;
@@ -153,7 +176,10 @@ fn frequency_response(asm: &Assembled, ww: f64, u: &Unbalance) -> (Vec<f64>, Vec
     rhs[(u.dof_y, 0)] = f * u.phase.sin();
     rhs[(n + u.dof_y, 0)] = -f * u.phase.cos();
     big.partial_piv_lu().solve_in_place(rhs.as_mut());
-    ((0..n).map(|i| rhs[(i, 0)]).collect(), (0..n).map(|i| rhs[(n + i, 0)]).collect())
+    (
+        (0..n).map(|i| rhs[(i, 0)]).collect(),
+        (0..n).map(|i| rhs[(n + i, 0)]).collect(),
+    )
 }
 
 #[test]
@@ -202,7 +228,9 @@ fn reference_full_newton(asm: &Assembled, w: f64, t_end: f64, dt: f64) -> Vec<Ve
     let n = asm.n_dof;
     let c = Coefs::new(dt, &Scheme::new(1.0));
     let d = Mat::from_fn(n, n, |i, j| w * asm.g[(i, j)] + asm.c[(i, j)]);
-    let kh = Mat::from_fn(n, n, |i, j| c.a0 * asm.m[(i, j)] + c.a1 * d[(i, j)] + asm.k[(i, j)]);
+    let kh = Mat::from_fn(n, n, |i, j| {
+        c.a0 * asm.m[(i, j)] + c.a1 * d[(i, j)] + asm.k[(i, j)]
+    });
     let fext = |t: f64| {
         let mut f = asm.gravity.clone();
         for u in &asm.unbalances {
@@ -216,7 +244,12 @@ fn reference_full_newton(asm: &Assembled, w: f64, t_end: f64, dt: f64) -> Vec<Ve
         let mut f = vec![0.0; n];
         let mut jac = Mat::<f64>::zeros(n, n);
         for b in &asm.bearings {
-            let s = JournalState { x: q[b.dof_x], y: q[b.dof_y], vx: v[b.dof_x], vy: v[b.dof_y] };
+            let s = JournalState {
+                x: q[b.dof_x],
+                y: q[b.dof_y],
+                vx: v[b.dof_x],
+                vy: v[b.dof_y],
+            };
             let fj = b.law.force_jacobian(&s, w).unwrap();
             let dofs = [b.dof_x, b.dof_y];
             for r in 0..2 {
@@ -233,7 +266,10 @@ fn reference_full_newton(asm: &Assembled, w: f64, t_end: f64, dt: f64) -> Vec<Ve
     let mut a = {
         let (fb, _) = bforce(&q, &v);
         let mut rhs = Mat::from_fn(n, 1, |i, _| fext(0.0)[i] + fb[i]);
-        asm.m.to_dense().partial_piv_lu().solve_in_place(rhs.as_mut());
+        asm.m
+            .to_dense()
+            .partial_piv_lu()
+            .solve_in_place(rhs.as_mut());
         (0..n).map(|i| rhs[(i, 0)]).collect::<Vec<_>>()
     };
     let mut out = vec![q.clone()];
@@ -250,7 +286,9 @@ fn reference_full_newton(asm: &Assembled, w: f64, t_end: f64, dt: f64) -> Vec<Ve
         }
         let mut qn = q.clone();
         for _ in 0..50 {
-            let vn: Vec<f64> = (0..n).map(|i| c.a1 * (qn[i] - q[i]) - c.a4 * v[i] - c.a5 * a[i]).collect();
+            let vn: Vec<f64> = (0..n)
+                .map(|i| c.a1 * (qn[i] - q[i]) - c.a4 * v[i] - c.a5 * a[i])
+                .collect();
             let (fb, jb) = bforce(&qn, &vn);
             let mut res = Mat::<f64>::zeros(n, 1);
             for i in 0..n {
@@ -324,10 +362,17 @@ fn condensed_newton_matches_full_newton() {
     let bx = r.series(1).unwrap();
     assert!(bx.iter().map(|x| x.abs()).fold(0.0, f64::max) > 0.1e-4);
     eprintln!("condensed vs full Newton: {err:e} m, {:?}", out.stats);
-    assert!(err < 1e-11 * amp, "max difference {err:e} m (amplitude {amp:e} m)");
+    assert!(
+        err < 1e-11 * amp,
+        "max difference {err:e} m (amplitude {amp:e} m)"
+    );
     // true Newton: a few evaluations per step
     let mean = out.stats.newton_evaluations as f64 / out.stats.steps as f64;
-    assert!(out.stats.max_evaluations <= 5 && mean <= 3.5, "{:?}", out.stats);
+    assert!(
+        out.stats.max_evaluations <= 5 && mean <= 3.5,
+        "{:?}",
+        out.stats
+    );
 }
 
 #[test]
@@ -344,19 +389,32 @@ fn newton_converges_quadratically() {
         v[b.dof_x] = -0.05;
         v[b.dof_y] = 0.08;
     }
-    let init = InitialState::Given { time: 0.0, phi: 0.0, q, v };
+    let init = InitialState::Given {
+        time: 0.0,
+        phi: 0.0,
+        q,
+        v,
+    };
     let mut incs = vec![];
     let mut evals_needed = 0;
     for it in 1..=12 {
         // the full iteration (chord steps would make the last iterations linear)
-        let opts = NewmarkOptions { max_iter: it, max_halvings: 0, newton_chord: false, ..Default::default() };
+        let opts = NewmarkOptions {
+            max_iter: it,
+            max_halvings: 0,
+            newton_chord: false,
+            ..Default::default()
+        };
         let mut sim = Simulator::new(&asm, opts).unwrap();
         let out = sim.run(&SpeedProfile::Constant(w), dt, dt, &init);
         match out.error {
             Some(Error::SimulationFailed(f)) => {
                 let i = f.bearing_index.expect("the worst bearing");
                 assert_eq!(f.kind.name(), "convergence", "{f}");
-                assert_eq!(f.bearing.as_deref(), Some(asm.bearings[i].law.name().as_str()));
+                assert_eq!(
+                    f.bearing.as_deref(),
+                    Some(asm.bearings[i].law.name().as_str())
+                );
                 let s = f.reason.split("|increment| = ").nth(1).unwrap();
                 incs.push(s.split(' ').next().unwrap().parse::<f64>().unwrap());
             }
@@ -368,7 +426,10 @@ fn newton_converges_quadratically() {
         }
     }
     eprintln!("Newton increments (m): {incs:?}, converged with {evals_needed} evaluations");
-    assert!(incs.len() >= 3 && evals_needed > 0 && evals_needed <= 7, "{incs:?}");
+    assert!(
+        incs.len() >= 3 && evals_needed > 0 && evals_needed <= 7,
+        "{incs:?}"
+    );
     // quadratic convergence: e_{k+1} <= C e_k^2 with one C for the whole sequence (scaled by
     // the clearance), and much faster than linear
     let c = 1e-4;
@@ -377,18 +438,35 @@ fn newton_converges_quadratically() {
         assert!(e1 < 1e-1 * e0 && e1 < 10.0 * e0 * e0, "{incs:?}");
     }
     // with chord steps (the default) the step converges with at most one more evaluation
-    let opts = NewmarkOptions { max_iter: evals_needed + 1, max_halvings: 0, ..Default::default() };
-    let out = Simulator::new(&asm, opts).unwrap().run(&SpeedProfile::Constant(w), dt, dt, &init);
+    let opts = NewmarkOptions {
+        max_iter: evals_needed + 1,
+        max_halvings: 0,
+        ..Default::default()
+    };
+    let out = Simulator::new(&asm, opts)
+        .unwrap()
+        .run(&SpeedProfile::Constant(w), dt, dt, &init);
     assert!(out.error.is_none(), "{:?}", out.error);
 }
 
 #[test]
 fn refactorization_policy_does_not_change_the_result() {
     let asm = nonlinear_rotor();
-    let profile = SpeedProfile::Ramp { start_speed: 100.0, end_speed: 600.0, start_time: 0.0, end_time: 0.05 };
+    let profile = SpeedProfile::Ramp {
+        start_speed: 100.0,
+        end_speed: 600.0,
+        start_time: 0.0,
+        end_time: 0.05,
+    };
     let mut runs = vec![];
-    for policy in [Refactorization::EveryChange, Refactorization::RelativeSpeedChange(0.05)] {
-        let opts = NewmarkOptions { refactorization: policy, ..Default::default() };
+    for policy in [
+        Refactorization::EveryChange,
+        Refactorization::RelativeSpeedChange(0.05),
+    ] {
+        let opts = NewmarkOptions {
+            refactorization: policy,
+            ..Default::default()
+        };
         let mut sim = Simulator::new(&asm, opts).unwrap();
         let out = sim.run(&profile, 0.06, 1e-4, &InitialState::Rest);
         assert!(out.error.is_none(), "{:?}", out.error);
@@ -396,14 +474,34 @@ fn refactorization_policy_does_not_change_the_result() {
     }
     assert!(runs[0].stats.factorizations >= 500);
     assert!(runs[1].stats.factorizations < 50, "{:?}", runs[1].stats);
-    let err = runs[0].response.q.iter().zip(&runs[1].response.q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-    eprintln!("refactorization policies differ by {err:e} m; {:?} / {:?}", runs[0].stats, runs[1].stats);
+    let err = runs[0]
+        .response
+        .q
+        .iter()
+        .zip(&runs[1].response.q)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "refactorization policies differ by {err:e} m; {:?} / {:?}",
+        runs[0].stats, runs[1].stats
+    );
     assert!(err < 1e-13, "policies differ by {err:e}");
     // a stale factorization without the correction would be visibly wrong: compare with a
     // constant-speed run at the ramp's start speed
     let mut sim = Simulator::new(&asm, NewmarkOptions::default()).unwrap();
-    let stale = sim.run(&SpeedProfile::Constant(100.0), 0.06, 1e-4, &InitialState::Rest);
-    let diff = runs[0].response.q.iter().zip(&stale.response.q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    let stale = sim.run(
+        &SpeedProfile::Constant(100.0),
+        0.06,
+        1e-4,
+        &InitialState::Rest,
+    );
+    let diff = runs[0]
+        .response
+        .q
+        .iter()
+        .zip(&stale.response.q)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
     assert!(diff > 1e3 * err.max(1e-16));
 }
 
@@ -420,9 +518,17 @@ fn step_halving_recovers_and_matches_a_finer_step() {
     let mut fp = CubicBearing::new(3.2e5, 0.0, 0.0, 0.0, 1e-3);
     fp.zero_jacobian = true;
     let asm = oscillator_on(fp);
-    let init = InitialState::Given { time: 0.0, phi: 0.0, q: vec![1e-4, 0.0, 0.0, 0.0], v: vec![0.0; 4] };
+    let init = InitialState::Given {
+        time: 0.0,
+        phi: 0.0,
+        q: vec![1e-4, 0.0, 0.0, 0.0],
+        v: vec![0.0; 4],
+    };
     let dt = 1e-2;
-    let opts = NewmarkOptions { max_iter: 60, ..Default::default() };
+    let opts = NewmarkOptions {
+        max_iter: 60,
+        ..Default::default()
+    };
     let mut sim = Simulator::new(&asm, opts.clone()).unwrap();
     let out = sim.run(&SpeedProfile::Constant(0.0), 0.5, dt, &init);
     assert!(out.error.is_none(), "{:?}", out.error);
@@ -435,22 +541,47 @@ fn step_halving_recovers_and_matches_a_finer_step() {
     let mut sim = Simulator::new(&asm_ref, o2).unwrap();
     let reference = sim.run(&SpeedProfile::Constant(0.0), 0.5, dt / 4.0, &init);
     assert_eq!(reference.stats.substeps, 0);
-    let err = out.response.q.iter().zip(&reference.response.q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    let err = out
+        .response
+        .q
+        .iter()
+        .zip(&reference.response.q)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
     // the fixed point stops at the 1e-10 c tolerance: agreement ~1e-6 of the amplitude
     assert!(err < 1e-10, "{err:e}");
     assert!((out.response.time[50] - 0.5).abs() < 1e-12);
 
     // with one halving allowed the run fails at the first step, naming bearing and state
-    let mut sim = Simulator::new(&asm, NewmarkOptions { max_iter: 60, max_halvings: 1, ..Default::default() }).unwrap();
+    let mut sim = Simulator::new(
+        &asm,
+        NewmarkOptions {
+            max_iter: 60,
+            max_halvings: 1,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     let out = sim.run(&SpeedProfile::Constant(0.0), 0.5, dt, &init);
     match &out.error {
         Some(Error::SimulationFailed(f)) => {
             assert!((f.time - dt / 2.0).abs() < 1e-15, "{}", f.time);
-            assert!(f.reason.contains("cubic test bearing") && f.reason.contains("x = "), "{}", f.reason);
+            assert!(
+                f.reason.contains("cubic test bearing") && f.reason.contains("x = "),
+                "{}",
+                f.reason
+            );
             assert_eq!((f.kind.name(), f.bearing_index), ("convergence", Some(0)));
-            assert!(f.bearing.as_deref().is_some_and(|b| b.contains("cubic test bearing")));
+            assert!(f
+                .bearing
+                .as_deref()
+                .is_some_and(|b| b.contains("cubic test bearing")));
             let [x, y, _, _] = f.state.expect("journal state");
-            assert!(f.reason.contains(&format!("x = {x:e} m, y = {y:e} m")), "{}", f.reason);
+            assert!(
+                f.reason.contains(&format!("x = {x:e} m, y = {y:e} m")),
+                "{}",
+                f.reason
+            );
         }
         e => panic!("{e:?}"),
     }
@@ -459,15 +590,22 @@ fn step_halving_recovers_and_matches_a_finer_step() {
 
 #[test]
 fn contact_stops_the_run_and_keeps_the_partial_response() {
-    for (ratio, expect) in [(0.5, "journal contact in cubic test bearing"), (1.0, "bearing wall (contact)")] {
+    for (ratio, expect) in [
+        (0.5, "journal contact in cubic test bearing"),
+        (1.0, "bearing wall (contact)"),
+    ] {
         let mut b = CubicBearing::new(1e4, 0.0, 0.0, 10.0, 1e-3);
         b.contact_ratio = ratio;
         let asm = oscillator_on(b);
         // 20 N pushes the journal towards a static deflection of 1.9 mm > clearance
         let load = |_t: f64, _phi: f64, _w: f64, _dw: f64, f: &mut [f64]| f[0] += 20.0;
-        let mut sim = Simulator::new(&asm, NewmarkOptions::default()).unwrap().with_external_load(load);
+        let mut sim = Simulator::new(&asm, NewmarkOptions::default())
+            .unwrap()
+            .with_external_load(load);
         let out = sim.run(&SpeedProfile::Constant(0.0), 1.0, 1e-3, &InitialState::Rest);
-        let Some(Error::SimulationFailed(f)) = &out.error else { panic!("{:?}", out.error) };
+        let Some(Error::SimulationFailed(f)) = &out.error else {
+            panic!("{:?}", out.error)
+        };
         let (time, reason) = (&f.time, &f.reason);
         assert!(reason.contains(expect), "{reason}");
         assert!(reason.contains("eccentricity ratio"), "{reason}");
@@ -485,11 +623,23 @@ fn contact_stops_the_run_and_keeps_the_partial_response() {
 
 /// RK4 reference for x'' = (me (w^2 cos phi + w' sin phi) - c x' - k x) / m.
 #[allow(clippy::too_many_arguments)]
-fn rk4_unbalance(p: &SpeedProfile, m: f64, k: f64, c: f64, me: f64, accel_term: bool, t_end: f64, h: f64) -> Vec<(f64, f64)> {
+fn rk4_unbalance(
+    p: &SpeedProfile,
+    m: f64,
+    k: f64,
+    c: f64,
+    me: f64,
+    accel_term: bool,
+    t_end: f64,
+    h: f64,
+) -> Vec<(f64, f64)> {
     let f = |t: f64, x: f64, v: f64| {
         let (phi, w, dw) = p.eval(t);
         let dw = if accel_term { dw } else { 0.0 };
-        (v, (me * (w * w * phi.cos() + dw * phi.sin()) - c * v - k * x) / m)
+        (
+            v,
+            (me * (w * w * phi.cos() + dw * phi.sin()) - c * v - k * x) / m,
+        )
     };
     let (mut x, mut v) = (0.0, 0.0);
     let steps = (t_end / h).round() as usize;
@@ -513,7 +663,12 @@ fn run_up_unbalance_includes_the_acceleration_term() {
     let mut asm = oscillator(m, k, c);
     asm.unbalances.push(unbalance(0, me, 0.0));
     // fast run-up through the 20 rad/s resonance: large angular acceleration
-    let p = SpeedProfile::Ramp { start_speed: 0.0, end_speed: 60.0, start_time: 0.0, end_time: 0.5 };
+    let p = SpeedProfile::Ramp {
+        start_speed: 0.0,
+        end_speed: 60.0,
+        start_time: 0.0,
+        end_time: 0.5,
+    };
     let (t_end, dt) = (0.8, 1e-4);
     let mut sim = Simulator::new(&asm, NewmarkOptions::default()).unwrap();
     let out = sim.run(&p, t_end, dt, &InitialState::Rest);
@@ -534,7 +689,11 @@ fn run_up_unbalance_includes_the_acceleration_term() {
         diff = diff.max((without[10 * s].1 - xe).abs());
         amp = amp.max(xe.abs());
     }
-    eprintln!("run-up: Newmark error {:e}, effect of the acceleration term {:e} (relative)", err / amp, diff / amp);
+    eprintln!(
+        "run-up: Newmark error {:e}, effect of the acceleration term {:e} (relative)",
+        err / amp,
+        diff / amp
+    );
     assert!(err < 1e-4 * amp, "{err:e} vs amplitude {amp:e}");
     assert!(diff > 100.0 * err);
 }
@@ -543,7 +702,12 @@ fn run_up_unbalance_includes_the_acceleration_term() {
 fn recording_decimation_and_interrupt() {
     let asm = nonlinear_rotor();
     let opts = NewmarkOptions {
-        record: RecordOptions { dofs: Some(vec![1, 17]), decimation: 7, velocities: true, bearing_forces: true },
+        record: RecordOptions {
+            dofs: Some(vec![1, 17]),
+            decimation: 7,
+            velocities: true,
+            bearing_forces: true,
+        },
         callback_every: 10,
         callback_interval: f64::INFINITY,
         ..Default::default()
@@ -554,7 +718,13 @@ fn recording_decimation_and_interrupt() {
         calls += 1;
         t < 0.05 - 1e-12
     };
-    let out = sim.run_with_callback(&SpeedProfile::Constant(200.0), 1.0, 1e-4, &InitialState::Rest, &mut cb);
+    let out = sim.run_with_callback(
+        &SpeedProfile::Constant(200.0),
+        1.0,
+        1e-4,
+        &InitialState::Rest,
+        &mut cb,
+    );
     match out.error {
         Some(Error::Interrupted { time }) => assert!((time - 0.05).abs() < 1e-12),
         ref e => panic!("{e:?}"),
@@ -569,13 +739,28 @@ fn recording_decimation_and_interrupt() {
     assert!((r.final_state.time - 0.05).abs() < 1e-12);
     assert_eq!(out.stats.steps, 500);
     // the journals carry the weight (still oscillating after 50 ms)
-    let fy: f64 = r.bearing_forces[r.bearing_forces.len() - 3] + r.bearing_forces[r.bearing_forces.len() - 1];
+    let fy: f64 =
+        r.bearing_forces[r.bearing_forces.len() - 3] + r.bearing_forces[r.bearing_forces.len() - 1];
     let w: f64 = -asm.gravity.iter().sum::<f64>();
     assert!(fy > 0.2 * w && fy < 3.0 * w, "{fy} vs {w}");
     // invalid options are rejected up front
-    let bad = NewmarkOptions { record: RecordOptions { dofs: Some(vec![99]), ..Default::default() }, ..Default::default() };
-    assert!(matches!(Simulator::new(&asm, bad), Err(Error::InvalidModel { .. })));
+    let bad = NewmarkOptions {
+        record: RecordOptions {
+            dofs: Some(vec![99]),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    assert!(matches!(
+        Simulator::new(&asm, bad),
+        Err(Error::InvalidModel { .. })
+    ));
     let mut sim = Simulator::new(&asm, NewmarkOptions::default()).unwrap();
-    let out = sim.run(&SpeedProfile::Constant(200.0), 1.0, -1.0, &InitialState::Rest);
+    let out = sim.run(
+        &SpeedProfile::Constant(200.0),
+        1.0,
+        -1.0,
+        &InitialState::Rest,
+    );
     assert!(matches!(out.error, Some(Error::InvalidModel { ref field, .. }) if field == "dt"));
 }

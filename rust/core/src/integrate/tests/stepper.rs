@@ -18,7 +18,8 @@ fn stepping_by_hand_is_the_recorded_run() {
     let out = sim.run(&SpeedProfile::Constant(w), 0.02, dt, &InitialState::Rest);
     assert!(out.error.is_none(), "{:?}", out.error);
     let mut st = Stepper::new(&asm, NewmarkOptions::default()).unwrap();
-    st.start(&SpeedProfile::Constant(w), &InitialState::Rest, dt).unwrap();
+    st.start(&SpeedProfile::Constant(w), &InitialState::Rest, dt)
+        .unwrap();
     let n = asm.n_dof;
     for k in 1..=200 {
         let info = st.step_to(k as f64 * dt).unwrap();
@@ -31,7 +32,11 @@ fn stepping_by_hand_is_the_recorded_run() {
     let s = st.state();
     st.set_state(s.time, s.phi, &s.q, &s.v).unwrap();
     let a = st.state().a;
-    let err = a.iter().zip(&s.a).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    let err = a
+        .iter()
+        .zip(&s.a)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
     let scale = s.a.iter().map(|x| x.abs()).fold(0.0, f64::max);
     assert!(err < 1e-6 * scale, "{err:e} vs {scale:e}");
     // set_dt and step() take steps of that size
@@ -49,8 +54,11 @@ fn step_errors_are_structured() {
     let mut asm = oscillator(2.0, 800.0, 0.0);
     asm.bearings.push(nonlinear(0, b));
     let load = |_t: f64, _phi: f64, _w: f64, _dw: f64, f: &mut [f64]| f[0] += 20.0;
-    let mut st = Stepper::new(&asm, NewmarkOptions::default()).unwrap().with_external_load(load);
-    st.start(&SpeedProfile::Constant(0.0), &InitialState::Rest, 1e-3).unwrap();
+    let mut st = Stepper::new(&asm, NewmarkOptions::default())
+        .unwrap()
+        .with_external_load(load);
+    st.start(&SpeedProfile::Constant(0.0), &InitialState::Rest, 1e-3)
+        .unwrap();
     let e = loop {
         if let Err(e) = st.step() {
             break e;
@@ -61,15 +69,27 @@ fn step_errors_are_structured() {
     let bf = e.bearing.as_ref().unwrap();
     assert_eq!(bf.index, 0);
     assert!(bf.name.contains("cubic test bearing"));
-    assert!(bf.eccentricity_ratio >= 0.5 && bf.eccentricity_ratio < 0.6, "{}", bf.eccentricity_ratio);
+    assert!(
+        bf.eccentricity_ratio >= 0.5 && bf.eccentricity_ratio < 0.6,
+        "{}",
+        bf.eccentricity_ratio
+    );
     // the state is the last accepted substep, before the failure
     assert!(st.time() < e.time && st.q()[0] < 0.5e-3);
     let err: Error = e.clone().into();
-    let Error::SimulationFailed(f) = err else { panic!("{err:?}") };
-    assert_eq!((f.time, f.kind.name(), f.bearing_index), (e.time, "contact", Some(0)));
+    let Error::SimulationFailed(f) = err else {
+        panic!("{err:?}")
+    };
+    assert_eq!(
+        (f.time, f.kind.name(), f.bearing_index),
+        (e.time, "contact", Some(0))
+    );
     assert!(f.reason.contains("journal contact") && f.bearing.as_deref() == Some(bf.name.as_str()));
     let s = bf.state;
-    assert_eq!((f.state, f.eccentricity_ratio), (Some([s.x, s.y, s.vx, s.vy]), Some(bf.eccentricity_ratio)));
+    assert_eq!(
+        (f.state, f.eccentricity_ratio),
+        (Some([s.x, s.y, s.vx, s.vy]), Some(bf.eccentricity_ratio))
+    );
 }
 
 #[test]
@@ -77,7 +97,12 @@ fn last_step_ends_at_the_requested_time() {
     let (m, k) = (2.0f64, 800.0f64);
     let asm = oscillator(m, k, 0.0);
     let x0 = 1e-3;
-    let init = InitialState::Given { time: 0.0, phi: 0.0, q: vec![x0, 0.0, 0.0, 0.0], v: vec![0.0; 4] };
+    let init = InitialState::Given {
+        time: 0.0,
+        phi: 0.0,
+        q: vec![x0, 0.0, 0.0, 0.0],
+        v: vec![0.0; 4],
+    };
     let mut sim = Simulator::new(&asm, NewmarkOptions::default()).unwrap();
     let out = sim.run(&SpeedProfile::Constant(0.0), 0.5, 7e-3, &init);
     assert!(out.error.is_none());
@@ -97,13 +122,27 @@ fn last_step_ends_at_the_requested_time() {
     let h = 3e-3;
     let a = Mat::from_fn(2, 2, |i, j| [[0.0, 1.0], [-wn * wn, 0.0]][i][j]);
     let lhs = Mat::from_fn(2, 2, |i, j| f64::from(i == j) - 0.5 * h * a[(i, j)]);
-    let rhs = Mat::from_fn(2, 1, |i, _| [x71, v71][i] + 0.5 * h * (a[(i, 0)] * x71 + a[(i, 1)] * v71));
+    let rhs = Mat::from_fn(2, 1, |i, _| {
+        [x71, v71][i] + 0.5 * h * (a[(i, 0)] * x71 + a[(i, 1)] * v71)
+    });
     let want = lhs.partial_piv_lu().solve(&rhs);
-    assert!((r.q[71 * 4] - x71).abs() < 1e-12 * x0, "{} vs {x71}", r.q[71 * 4]);
-    assert!((r.final_state.q[0] - want[(0, 0)]).abs() < 1e-12 * x0, "{} vs {}", r.final_state.q[0], want[(0, 0)]);
+    assert!(
+        (r.q[71 * 4] - x71).abs() < 1e-12 * x0,
+        "{} vs {x71}",
+        r.q[71 * 4]
+    );
+    assert!(
+        (r.final_state.q[0] - want[(0, 0)]).abs() < 1e-12 * x0,
+        "{} vs {}",
+        r.final_state.q[0],
+        want[(0, 0)]
+    );
     // a whole number of steps (to rounding) has no extra step
     let out = sim.run(&SpeedProfile::Constant(0.0), 0.7, 7e-3, &init);
-    assert_eq!((out.response.n_samples(), out.stats.factorizations), (101, 0));
+    assert_eq!(
+        (out.response.n_samples(), out.stats.factorizations),
+        (101, 0)
+    );
     assert!((out.response.final_state.time - 0.7).abs() < 1e-15);
 }
 
@@ -116,13 +155,25 @@ fn callback_by_wall_time() {
                 std::thread::sleep(std::time::Duration::from_millis(load_sleep_ms));
             }
         };
-        let opts = NewmarkOptions { callback_interval: interval, callback_every: every, ..Default::default() };
-        let mut sim = Simulator::new(&asm, opts).unwrap().with_external_load(sleepy);
+        let opts = NewmarkOptions {
+            callback_interval: interval,
+            callback_every: every,
+            ..Default::default()
+        };
+        let mut sim = Simulator::new(&asm, opts)
+            .unwrap()
+            .with_external_load(sleepy);
         let mut calls = 0;
-        let out = sim.run_with_callback(&SpeedProfile::Constant(0.0), 0.05, 1e-3, &InitialState::Rest, &mut |_| {
-            calls += 1;
-            true
-        });
+        let out = sim.run_with_callback(
+            &SpeedProfile::Constant(0.0),
+            0.05,
+            1e-3,
+            &InitialState::Rest,
+            &mut |_| {
+                calls += 1;
+                true
+            },
+        );
         assert!(out.error.is_none());
         calls
     };
@@ -139,12 +190,32 @@ fn runs_are_bounded_up_front() {
     let asm = oscillator(2.0, 800.0, 0.0);
     let mut sim = Simulator::new(&asm, NewmarkOptions::default()).unwrap();
     let out = sim.run(&SpeedProfile::Constant(0.0), 1e9, 1e-6, &InitialState::Rest);
-    assert!(matches!(out.error, Some(Error::InvalidModel { ref field, .. }) if field == "t_end"), "{:?}", out.error);
-    let opts = NewmarkOptions { max_record_values: 1000, ..Default::default() };
+    assert!(
+        matches!(out.error, Some(Error::InvalidModel { ref field, .. }) if field == "t_end"),
+        "{:?}",
+        out.error
+    );
+    let opts = NewmarkOptions {
+        max_record_values: 1000,
+        ..Default::default()
+    };
     let mut sim = Simulator::new(&asm, opts).unwrap();
     let out = sim.run(&SpeedProfile::Constant(0.0), 1.0, 1e-3, &InitialState::Rest);
-    assert!(matches!(out.error, Some(Error::InvalidModel { ref field, .. }) if field == "record"), "{:?}", out.error);
-    assert!(matches!(Simulator::new(&asm, NewmarkOptions { max_halvings: 40, ..Default::default() }), Err(Error::InvalidModel { .. })));
+    assert!(
+        matches!(out.error, Some(Error::InvalidModel { ref field, .. }) if field == "record"),
+        "{:?}",
+        out.error
+    );
+    assert!(matches!(
+        Simulator::new(
+            &asm,
+            NewmarkOptions {
+                max_halvings: 40,
+                ..Default::default()
+            }
+        ),
+        Err(Error::InvalidModel { .. })
+    ));
 }
 
 /// The generalized-alpha amplification matrix of m x'' + c x' + k x = 0 on (q, v, a), built from
@@ -155,15 +226,29 @@ fn alpha_amplification(m: f64, c: f64, k: f64, h: f64, rho: f64) -> Mat<f64> {
     let gamma = 0.5 - am + af;
     let beta = 0.25 * (1.0 - am + af).powi(2);
     let lhs = Mat::from_fn(4, 4, |i, j| {
-        [[1.0, 0.0, -beta * h * h, 0.0], [0.0, 1.0, -gamma * h, 0.0], [0.0, 0.0, 1.0 - am, -(1.0 - af)], [k, c, 0.0, m]][i][j]
+        [
+            [1.0, 0.0, -beta * h * h, 0.0],
+            [0.0, 1.0, -gamma * h, 0.0],
+            [0.0, 0.0, 1.0 - am, -(1.0 - af)],
+            [k, c, 0.0, m],
+        ][i][j]
     });
     let lu = lhs.partial_piv_lu();
     let mut amp = Mat::zeros(3, 3);
     for col in 0..3 {
-        let (q0, v0, a0) = ([1.0, 0.0, 0.0][col], [0.0, 1.0, 0.0][col], [0.0, 0.0, 1.0][col]);
+        let (q0, v0, a0) = (
+            [1.0, 0.0, 0.0][col],
+            [0.0, 1.0, 0.0][col],
+            [0.0, 0.0, 1.0][col],
+        );
         let qdd0 = -(c * v0 + k * q0) / m;
         let rhs = Mat::from_fn(4, 1, |i, _| {
-            [q0 + h * v0 + h * h * (0.5 - beta) * a0, v0 + h * (1.0 - gamma) * a0, af * qdd0 - am * a0, 0.0][i]
+            [
+                q0 + h * v0 + h * h * (0.5 - beta) * a0,
+                v0 + h * (1.0 - gamma) * a0,
+                af * qdd0 - am * a0,
+                0.0,
+            ][i]
         });
         let y = lu.solve(&rhs);
         for r in 0..3 {
@@ -174,7 +259,11 @@ fn alpha_amplification(m: f64, c: f64, k: f64, h: f64, rho: f64) -> Mat<f64> {
 }
 
 fn spectral_radius(a: &Mat<f64>) -> f64 {
-    a.eigenvalues().unwrap().iter().map(|z| z.re.hypot(z.im)).fold(0.0, f64::max)
+    a.eigenvalues()
+        .unwrap()
+        .iter()
+        .map(|z| z.re.hypot(z.im))
+        .fold(0.0, f64::max)
 }
 
 #[test]
@@ -184,9 +273,17 @@ fn generalized_alpha_amplification_and_spectral_radius() {
     let n = asm.n_dof;
     for rho in [0.0, 0.5, 0.8, 0.95] {
         for h in [1e-2, 1e3] {
-            let opts = NewmarkOptions { rho_inf: rho, ..Default::default() };
+            let opts = NewmarkOptions {
+                rho_inf: rho,
+                ..Default::default()
+            };
             let mut st = Stepper::new(&asm, opts).unwrap();
-            let init = InitialState::Given { time: 0.0, phi: 0.0, q: vec![1e-3, 0.0, 0.0, 0.0], v: vec![0.0; 4] };
+            let init = InitialState::Given {
+                time: 0.0,
+                phi: 0.0,
+                q: vec![1e-3, 0.0, 0.0, 0.0],
+                v: vec![0.0; 4],
+            };
             st.start(&SpeedProfile::Constant(0.0), &init, h).unwrap();
             assert_eq!(st.map_dim(), 3 * n);
             let mut b = st.identity_batch(&[]).unwrap();
@@ -196,9 +293,18 @@ fn generalized_alpha_amplification_and_spectral_radius() {
             // the x DOF's (q, v, a) block against the independent construction
             let want = alpha_amplification(m, c, k, h, rho);
             let got = Mat::from_fn(3, 3, |i, j| t[(i * n, j * n)]);
-            let scale = (0..3).flat_map(|i| (0..3).map(move |j| (i, j))).map(|(i, j)| want[(i, j)].abs()).fold(0.0, f64::max);
-            let err = (0..3).flat_map(|i| (0..3).map(move |j| (i, j))).map(|(i, j)| (got[(i, j)] - want[(i, j)]).abs()).fold(0.0, f64::max);
-            assert!(err < 1e-11 * scale, "rho {rho}, h {h}: {err:e} vs {scale:e}\n{got:?}\n{want:?}");
+            let scale = (0..3)
+                .flat_map(|i| (0..3).map(move |j| (i, j)))
+                .map(|(i, j)| want[(i, j)].abs())
+                .fold(0.0, f64::max);
+            let err = (0..3)
+                .flat_map(|i| (0..3).map(move |j| (i, j)))
+                .map(|(i, j)| (got[(i, j)] - want[(i, j)]).abs())
+                .fold(0.0, f64::max);
+            assert!(
+                err < 1e-11 * scale,
+                "rho {rho}, h {h}: {err:e} vs {scale:e}\n{got:?}\n{want:?}"
+            );
             // w h = 2e4 for the x mode and 1e5 for the rotations: the spectral radius of the whole
             // tangent is close to rho_inf
             if h == 1e3 {
@@ -212,7 +318,8 @@ fn generalized_alpha_amplification_and_spectral_radius() {
     // average acceleration keeps every mode undamped at any step (|lambda| = 1 without damping)
     let asm0 = oscillator(m, k, 0.0);
     let mut st = Stepper::new(&asm0, NewmarkOptions::default()).unwrap();
-    st.start(&SpeedProfile::Constant(0.0), &InitialState::Rest, 10.0).unwrap();
+    st.start(&SpeedProfile::Constant(0.0), &InitialState::Rest, 10.0)
+        .unwrap();
     let mut b = st.identity_batch(&[]).unwrap();
     st.step().unwrap();
     st.apply_tangent(&mut b).unwrap();
@@ -224,14 +331,33 @@ fn generalized_alpha_amplification_and_spectral_radius() {
 fn generalized_alpha_tends_to_average_acceleration() {
     let asm = short_bearing_rotor();
     let run = |rho_inf: f64| {
-        let mut sim = Simulator::new(&asm, NewmarkOptions { rho_inf, ..Default::default() }).unwrap();
-        let out = sim.run(&SpeedProfile::Constant(300.0), 0.02, 1e-4, &InitialState::Rest);
+        let mut sim = Simulator::new(
+            &asm,
+            NewmarkOptions {
+                rho_inf,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let out = sim.run(
+            &SpeedProfile::Constant(300.0),
+            0.02,
+            1e-4,
+            &InitialState::Rest,
+        );
         assert!(out.error.is_none(), "{:?}", out.error);
         out.response.q
     };
     let (a, b) = (run(1.0), run(1.0 - 1e-9));
     let scale = a.iter().map(|x| x.abs()).fold(0.0, f64::max);
-    let err = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
-    eprintln!("rho_inf 1 - 1e-9 vs average acceleration: {:e} (relative)", err / scale);
+    let err = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "rho_inf 1 - 1e-9 vs average acceleration: {:e} (relative)",
+        err / scale
+    );
     assert!(err < 1e-6 * scale, "{err:e} vs {scale:e}");
 }

@@ -47,12 +47,26 @@ fn modes() -> [(f64, [f64; 2]); 2] {
 }
 
 fn free_response(asm: &Assembled, q0: [f64; 2], dt: f64, t_end: f64) -> crate::integrate::Response {
-    let opts = NewmarkOptions { record: RecordOptions { dofs: Some(vec![0, 4]), ..Default::default() }, ..Default::default() };
+    let opts = NewmarkOptions {
+        record: RecordOptions {
+            dofs: Some(vec![0, 4]),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
     let mut q = vec![0.0; 8];
     q[0] = q0[0];
     q[4] = q0[1];
-    let init = InitialState::Given { time: 0.0, phi: 0.0, q, v: vec![0.0; 8] };
-    let out = Simulator::new(asm, opts).unwrap().run(&SpeedProfile::Constant(0.0), t_end, dt, &init);
+    let init = InitialState::Given {
+        time: 0.0,
+        phi: 0.0,
+        q,
+        v: vec![0.0; 8],
+    };
+    let out =
+        Simulator::new(asm, opts)
+            .unwrap()
+            .run(&SpeedProfile::Constant(0.0), t_end, dt, &init);
     assert!(out.error.is_none(), "{:?}", out.error);
     out.response
 }
@@ -63,7 +77,10 @@ fn linear_law_on_a_support_is_the_coupling_assembled_in_k() {
     let dt = 2.0 * std::f64::consts::PI / w2 / 60.0;
     let a = free_response(&two_mass(0.0, false), [2e-5, -1e-5], dt, 0.05);
     let b = free_response(&two_mass(0.0, true), [2e-5, -1e-5], dt, 0.05);
-    let err = a.q.iter().zip(&b.q).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    let err =
+        a.q.iter()
+            .zip(&b.q)
+            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
     eprintln!("law on a support vs the same coupling in K: {err:.1e} m of 2e-5 m");
     assert!(err < 1e-12, "{err:e}");
 }
@@ -77,19 +94,30 @@ fn two_mass_frequencies_match_the_closed_form() {
         // = 1e-4
         let amp = 1e-5;
         let s = amp / (shape[0] - shape[1]).abs();
-        let r = free_response(&two_mass(1e-4 * K1 / (amp * amp), false), [s * shape[0], s * shape[1]], dt, 10.5 * period);
+        let r = free_response(
+            &two_mass(1e-4 * K1 / (amp * amp), false),
+            [s * shape[0], s * shape[1]],
+            dt,
+            10.5 * period,
+        );
         let x = r.series(0).unwrap();
         let crossings: Vec<f64> = (1..x.len())
             .filter(|&k| x[k - 1] < 0.0 && x[k] >= 0.0)
             .map(|k| r.time[k - 1] + x[k - 1] / (x[k - 1] - x[k]) * (r.time[k] - r.time[k - 1]))
             .collect();
-        let measured = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
+        let measured =
+            (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
         // the other mass moves in the mode's ratio (in phase or against)
         let h = r.series(4).unwrap();
-        let k = (0..x.len()).max_by(|&a, &b| x[a].abs().total_cmp(&x[b].abs())).unwrap();
+        let k = (0..x.len())
+            .max_by(|&a, &b| x[a].abs().total_cmp(&x[b].abs()))
+            .unwrap();
         eprintln!("two-mass mode {w:.2} rad/s: period {measured:.6e} s vs {period:.6e} s; housing/journal {:.4} vs {:.4}", h[k] / x[k], shape[1]);
         // Newmark's period elongation (w dt)^2 / 12 ~ 2e-5 and the cubic term 1e-4
-        assert!((measured / period - 1.0).abs() < 2e-4, "{measured} vs {period}");
+        assert!(
+            (measured / period - 1.0).abs() < 2e-4,
+            "{measured} vs {period}"
+        );
         assert!((h[k] / x[k] - shape[1]).abs() < 1e-3 * shape[1].abs().max(1.0));
     }
 }

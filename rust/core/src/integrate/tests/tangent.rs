@@ -78,10 +78,22 @@ fn linear_rotor_case(nodes: &[usize]) {
     asm.c = crate::linalg::SparseMatrix::lin_comb(1.0, &asm.c, 2e-5, &asm.k);
     let (k1, kc, cd) = (3e6, 8e5, 400.0);
     for &node in nodes {
-        asm.bearings.push(nonlinear(node, CubicBearing::new(k1, 0.0, kc, cd, 1e-3)));
+        asm.bearings
+            .push(nonlinear(node, CubicBearing::new(k1, 0.0, kc, cd, 1e-3)));
     }
     asm.unbalances.push(unbalance(2, 1e-4, 0.0));
-    let extra: Vec<_> = asm.bearings.iter().map(|b| (b.dof_x, b.dof_y, [[k1, kc], [-kc, k1]], [[cd, 0.0], [0.0, cd]])).collect();
+    let extra: Vec<_> = asm
+        .bearings
+        .iter()
+        .map(|b| {
+            (
+                b.dof_x,
+                b.dof_y,
+                [[k1, kc], [-kc, k1]],
+                [[cd, 0.0], [0.0, cd]],
+            )
+        })
+        .collect();
     let w = 900.0;
     let h = 2.0 * std::f64::consts::PI / w / 64.0;
     let amp = trapezoidal(&first_order(&asm, w, &extra), h);
@@ -89,12 +101,25 @@ fn linear_rotor_case(nodes: &[usize]) {
     let n = asm.n_dof;
     let q0: Vec<f64> = (0..n).map(|i| 1e-5 * (0.3 * i as f64).sin()).collect();
     let v0: Vec<f64> = (0..n).map(|i| 1e-3 * (0.7 * i as f64).cos()).collect();
-    st.start(&SpeedProfile::Constant(w), &InitialState::Given { time: 0.1, phi: 0.2, q: q0, v: v0 }, h).unwrap();
+    st.start(
+        &SpeedProfile::Constant(w),
+        &InitialState::Given {
+            time: 0.1,
+            phi: 0.2,
+            q: q0,
+            v: v0,
+        },
+        h,
+    )
+    .unwrap();
     let mut batch = st.identity_batch(&[]).unwrap();
     st.step().unwrap();
     st.apply_tangent(&mut batch).unwrap();
     let err = max_rel(batch.state_columns(), amp.as_ref());
-    eprintln!("{} bearings: one-step tangent vs trapezoidal amplification: {err:e}", nodes.len());
+    eprintln!(
+        "{} bearings: one-step tangent vs trapezoidal amplification: {err:e}",
+        nodes.len()
+    );
     assert!(err < 1e-11, "{err:e}");
     // the monodromy over a forcing period is the product: amp^64
     for _ in 1..64 {
@@ -106,16 +131,32 @@ fn linear_rotor_case(nodes: &[usize]) {
         pow = &pow * &amp;
     }
     let err = max_rel(batch.state_columns(), pow.as_ref());
-    eprintln!("{} bearings: 64-step monodromy vs amplification^64: {err:e}", nodes.len());
+    eprintln!(
+        "{} bearings: 64-step monodromy vs amplification^64: {err:e}",
+        nodes.len()
+    );
     assert!(err < 1e-10, "{err:e}");
 }
 
 /// The map over `steps` steps of size h from (t, phi, x) at speed w.
 #[allow(clippy::too_many_arguments)]
-fn map(asm: &Assembled, opts: &NewmarkOptions, w: f64, t: f64, phi: f64, x: &[f64], h: f64, steps: usize) -> Vec<f64> {
-    let opts = NewmarkOptions { refactorization: Refactorization::EveryChange, ..opts.clone() };
+fn map(
+    asm: &Assembled,
+    opts: &NewmarkOptions,
+    w: f64,
+    t: f64,
+    phi: f64,
+    x: &[f64],
+    h: f64,
+    steps: usize,
+) -> Vec<f64> {
+    let opts = NewmarkOptions {
+        refactorization: Refactorization::EveryChange,
+        ..opts.clone()
+    };
     let mut st = stepper_for(asm, opts).unwrap();
-    st.start(&SpeedProfile::Constant(w), &InitialState::Rest, h).unwrap();
+    st.start(&SpeedProfile::Constant(w), &InitialState::Rest, h)
+        .unwrap();
     st.set_map_state(t, phi, x).unwrap();
     for _ in 0..steps {
         st.step().unwrap();
@@ -128,9 +169,21 @@ fn map(asm: &Assembled, opts: &NewmarkOptions, w: f64, t: f64, phi: f64, x: &[f6
 fn generic_state(asm: &Assembled, opts: &NewmarkOptions, w: f64, h: f64) -> (f64, f64, Vec<f64>) {
     let n = asm.n_dof;
     let eq = static_equilibrium(asm, w, 0.0, None, &EquilibriumOptions::default()).unwrap();
-    let v: Vec<f64> = (0..n).map(|i| 2e-3 * ((1.0 + i as f64) * 0.9).sin()).collect();
+    let v: Vec<f64> = (0..n)
+        .map(|i| 2e-3 * ((1.0 + i as f64) * 0.9).sin())
+        .collect();
     let mut st = stepper_for(asm, opts.clone()).unwrap();
-    st.start(&SpeedProfile::Constant(w), &InitialState::Given { time: 0.0, phi: 0.0, q: eq.q, v }, h).unwrap();
+    st.start(
+        &SpeedProfile::Constant(w),
+        &InitialState::Given {
+            time: 0.0,
+            phi: 0.0,
+            q: eq.q,
+            v,
+        },
+        h,
+    )
+    .unwrap();
     for _ in 0..40 {
         st.step().unwrap();
     }
@@ -139,15 +192,42 @@ fn generic_state(asm: &Assembled, opts: &NewmarkOptions, w: f64, h: f64) -> (f64
 
 /// Columnwise error of the tangent against central differences of the map, rows scaled by the
 /// clearance (positions) and clearance x speed (velocities).
-fn check_columns(asm: &Assembled, opts: &NewmarkOptions, w: f64, h: f64, steps: usize) -> (f64, usize) {
-    let (t, phi, x) = generic_state(asm, &NewmarkOptions { max_iter: 20, ..opts.clone() }, w, h);
+fn check_columns(
+    asm: &Assembled,
+    opts: &NewmarkOptions,
+    w: f64,
+    h: f64,
+    steps: usize,
+) -> (f64, usize) {
+    let (t, phi, x) = generic_state(
+        asm,
+        &NewmarkOptions {
+            max_iter: 20,
+            ..opts.clone()
+        },
+        w,
+        h,
+    );
     let n = asm.n_dof;
     let c = 1e-4;
-    let scale: Vec<f64> = (0..x.len()).map(|i| if i < n { c } else if i < 2 * n { c * w } else { c * w * w }).collect();
+    let scale: Vec<f64> = (0..x.len())
+        .map(|i| {
+            if i < n {
+                c
+            } else if i < 2 * n {
+                c * w
+            } else {
+                c * w * w
+            }
+        })
+        .collect();
     let mut st = stepper_for(asm, opts.clone()).unwrap();
-    st.start(&SpeedProfile::Constant(w), &InitialState::Rest, h).unwrap();
+    st.start(&SpeedProfile::Constant(w), &InitialState::Rest, h)
+        .unwrap();
     st.set_map_state(t, phi, &x).unwrap();
-    let mut batch = st.identity_batch(&[Parameter::Speed, Parameter::TimeScale]).unwrap();
+    let mut batch = st
+        .identity_batch(&[Parameter::Speed, Parameter::TimeScale])
+        .unwrap();
     let mut substeps = 0;
     for _ in 0..steps {
         substeps += st.step().unwrap().substeps;
@@ -163,34 +243,70 @@ fn check_columns(asm: &Assembled, opts: &NewmarkOptions, w: f64, h: f64, steps: 
             let (mut xp, mut xm) = (x.clone(), x.clone());
             xp[j] += d;
             xm[j] -= d;
-            (map(asm, opts, w, t, phi, &xp, h, steps), map(asm, opts, w, t, phi, &xm, h, steps), 2.0 * e)
+            (
+                map(asm, opts, w, t, phi, &xp, h, steps),
+                map(asm, opts, w, t, phi, &xm, h, steps),
+                2.0 * e,
+            )
         } else if j == x.len() {
-            (map(asm, opts, w * (1.0 + e), t, phi, &x, h, steps), map(asm, opts, w * (1.0 - e), t, phi, &x, h, steps), 2.0 * e)
+            (
+                map(asm, opts, w * (1.0 + e), t, phi, &x, h, steps),
+                map(asm, opts, w * (1.0 - e), t, phi, &x, h, steps),
+                2.0 * e,
+            )
         } else {
-            (map(asm, opts, w, t, phi, &x, h * (1.0 + e), steps), map(asm, opts, w, t, phi, &x, h * (1.0 - e), steps), 2.0 * e)
+            (
+                map(asm, opts, w, t, phi, &x, h * (1.0 + e), steps),
+                map(asm, opts, w, t, phi, &x, h * (1.0 - e), steps),
+                2.0 * e,
+            )
         }
     };
     for j in 0..x.len() + 2 {
         // derivative in scaled units: (d x_i / scale_i) / (d p / p_scale)
         let cd = |e: f64| -> Vec<f64> {
             let (p, m, width) = diff(j, e);
-            (0..x.len()).map(|i| (p[i] - m[i]) / scale[i] / width).collect()
+            (0..x.len())
+                .map(|i| (p[i] - m[i]) / scale[i] / width)
+                .collect()
         };
         // the map is nearly linear in the algorithmic acceleration (it enters through beta h^2):
         // larger steps there keep the differences above the noise
-        let e = if j >= 2 * n && j < x.len() { 1e-2 } else { 1e-4 };
+        let e = if j >= 2 * n && j < x.len() {
+            1e-2
+        } else {
+            1e-4
+        };
         let (d1, d2) = (cd(2.0 * e), cd(e));
-        let fd: Vec<f64> = d1.iter().zip(&d2).map(|(a, b)| (4.0 * b - a) / 3.0).collect();
-        let col_scale = if j < x.len() { 1.0 / scale[j] } else if j == x.len() { 1.0 / w } else { 1.0 };
-        let got: Vec<f64> = (0..x.len()).map(|i| cols[(i, j)] / scale[i] / col_scale).collect();
+        let fd: Vec<f64> = d1
+            .iter()
+            .zip(&d2)
+            .map(|(a, b)| (4.0 * b - a) / 3.0)
+            .collect();
+        let col_scale = if j < x.len() {
+            1.0 / scale[j]
+        } else if j == x.len() {
+            1.0 / w
+        } else {
+            1.0
+        };
+        let got: Vec<f64> = (0..x.len())
+            .map(|i| cols[(i, j)] / scale[i] / col_scale)
+            .collect();
         let norm = fd.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-        let err = fd.iter().zip(&got).fold(0.0f64, |a, (u, v)| a.max((u - v).abs()));
+        let err = fd
+            .iter()
+            .zip(&got)
+            .fold(0.0f64, |a, (u, v)| a.max((u - v).abs()));
         if norm > 1e-6 {
             worst = worst.max(err / norm);
         }
         // columns are O(1) in these units; the floor is the differences' noise (the map is smooth
         // to ~1e-12 of the clearance) on weak columns
-        assert!(err <= 1e-6 * norm + 2e-7, "column {j}: error {err:e}, column norm {norm:e}");
+        assert!(
+            err <= 1e-6 * norm + 2e-7,
+            "column {j}: error {err:e}, column norm {norm:e}"
+        );
     }
     (worst, substeps)
 }
@@ -218,9 +334,12 @@ fn tangent_of_a_halved_step_is_the_product_of_its_substeps() {
     let (t, phi, x) = generic_state(&asm, &NewmarkOptions::default(), w, h);
     let run = |opts: NewmarkOptions, ends: Option<&[(f64, f64)]>| {
         let mut st = stepper_for(&asm, opts).unwrap();
-        st.start(&SpeedProfile::Constant(w), &InitialState::Rest, h).unwrap();
+        st.start(&SpeedProfile::Constant(w), &InitialState::Rest, h)
+            .unwrap();
         st.set_map_state(t, phi, &x).unwrap();
-        let mut b = st.identity_batch(&[Parameter::Speed, Parameter::TimeScale]).unwrap();
+        let mut b = st
+            .identity_batch(&[Parameter::Speed, Parameter::TimeScale])
+            .unwrap();
         let subs = match ends {
             None => {
                 let info = st.step().unwrap();
@@ -240,11 +359,21 @@ fn tangent_of_a_halved_step_is_the_product_of_its_substeps() {
         };
         (b.columns().to_owned(), st.map_state(), subs)
     };
-    let (halved, xh, subs) = run(NewmarkOptions { max_iter: 3, ..Default::default() }, None);
+    let (halved, xh, subs) = run(
+        NewmarkOptions {
+            max_iter: 3,
+            ..Default::default()
+        },
+        None,
+    );
     eprintln!("substeps of the halved step: {subs:?}");
     assert!(subs.len() > 1);
     let (manual, xm, _) = run(NewmarkOptions::default(), Some(&subs));
-    let xerr = xh.iter().zip(&xm).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    let xerr = xh
+        .iter()
+        .zip(&xm)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
     let err = max_rel(halved.as_ref(), manual.as_ref());
     eprintln!("halved step vs its substeps one by one: state {xerr:e}, tangent (relative) {err:e}");
     assert!(xerr < 1e-15 && err < 1e-8, "{xerr:e} {err:e}");
@@ -255,7 +384,10 @@ fn generalized_alpha_tangent_matches_central_differences() {
     let asm = short_bearing_rotor();
     let w = 300.0;
     let h = 2.0 * std::f64::consts::PI / w / 128.0;
-    let opts = NewmarkOptions { rho_inf: 0.7, ..Default::default() };
+    let opts = NewmarkOptions {
+        rho_inf: 0.7,
+        ..Default::default()
+    };
     let (worst, _) = check_columns(&asm, &opts, w, h, 4);
     eprintln!("generalized alpha (rho_inf 0.7), 4 steps: worst relative column error {worst:e}");
 }
@@ -264,30 +396,51 @@ fn generalized_alpha_tangent_matches_central_differences() {
 fn tangent_needs_a_constant_speed_and_a_matching_batch() {
     let asm = short_bearing_rotor();
     let mut st = stepper_for(&asm, NewmarkOptions::default()).unwrap();
-    let ramp = SpeedProfile::Ramp { start_speed: 100.0, end_speed: 200.0, start_time: 0.0, end_time: 1.0 };
+    let ramp = SpeedProfile::Ramp {
+        start_speed: 100.0,
+        end_speed: 200.0,
+        start_time: 0.0,
+        end_time: 1.0,
+    };
     let eq = static_equilibrium(&asm, 100.0, 0.0, None, &EquilibriumOptions::default()).unwrap();
-    let init = InitialState::Given { time: 0.0, phi: 0.0, q: eq.q, v: vec![0.0; asm.n_dof] };
+    let init = InitialState::Given {
+        time: 0.0,
+        phi: 0.0,
+        q: eq.q,
+        v: vec![0.0; asm.n_dof],
+    };
     st.start(&ramp, &init, 1e-4).unwrap();
     assert!(st.identity_batch(&[]).is_err());
     let other = oscillator(1.0, 1.0, 0.0);
     let mut so = Stepper::new(&other, NewmarkOptions::default()).unwrap();
-    so.start(&SpeedProfile::Constant(1.0), &InitialState::Rest, 0.1).unwrap();
+    so.start(&SpeedProfile::Constant(1.0), &InitialState::Rest, 0.1)
+        .unwrap();
     let mut b = so.identity_batch(&[]).unwrap();
-    st.start(&SpeedProfile::Constant(100.0), &init, 1e-4).unwrap();
+    st.start(&SpeedProfile::Constant(100.0), &init, 1e-4)
+        .unwrap();
     st.track_tangents(true);
     st.step().unwrap();
     assert!(st.apply_tangent(&mut b).is_err());
 }
-
-
 
 #[test]
 fn tangent_with_bearings_on_support_masses_matches_central_differences() {
     let asm = crate::analysis::periodic::tests::supports::rotor_on_supports();
     let w = 300.0;
     let h = 2.0 * std::f64::consts::PI / w / 128.0;
-    for (name, opts) in [("average acceleration", NewmarkOptions::default()), ("generalized alpha", NewmarkOptions { rho_inf: 0.8, ..Default::default() })] {
+    for (name, opts) in [
+        ("average acceleration", NewmarkOptions::default()),
+        (
+            "generalized alpha",
+            NewmarkOptions {
+                rho_inf: 0.8,
+                ..Default::default()
+            },
+        ),
+    ] {
         let (worst, _) = check_columns(&asm, &opts, w, h, 4);
-        eprintln!("bearings on support masses, {name}, 4 steps: worst relative column error {worst:e}");
+        eprintln!(
+            "bearings on support masses, {name}, 4 steps: worst relative column error {worst:e}"
+        );
     }
 }

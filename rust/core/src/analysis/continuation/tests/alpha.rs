@@ -14,7 +14,10 @@ fn options(rho_inf: f64, steps: usize, max_points: usize) -> ContinuationOptions
         max_points,
         max_branches: 2,
         steps_per_rev: steps,
-        newmark: NewmarkOptions { rho_inf, ..Default::default() },
+        newmark: NewmarkOptions {
+            rho_inf,
+            ..Default::default()
+        },
         ..Default::default()
     }
 }
@@ -22,11 +25,33 @@ fn options(rho_inf: f64, steps: usize, max_points: usize) -> ContinuationOptions
 /// The whirl cycle at the end of the range: (period s, amplitude m).
 fn whirl_at_end(rho_inf: f64, steps: usize, stop: f64) -> (f64, f64) {
     let asm = rigid_rotor();
-    let family = Family { base: &asm, parameter: Parameter::Speed, speed: 0.0, load: None };
-    let out = continuation(&family, Kind::Auto, 100.0, stop, None, &options(rho_inf, steps, 120), &mut |_| true).unwrap();
-    let h = out.special_points.iter().find(|s| s.kind == SpecialKind::Hopf).expect("a Hopf point");
+    let family = Family {
+        base: &asm,
+        parameter: Parameter::Speed,
+        speed: 0.0,
+        load: None,
+    };
+    let out = continuation(
+        &family,
+        Kind::Auto,
+        100.0,
+        stop,
+        None,
+        &options(rho_inf, steps, 120),
+        &mut |_| true,
+    )
+    .unwrap();
+    let h = out
+        .special_points
+        .iter()
+        .find(|s| s.kind == SpecialKind::Hopf)
+        .expect("a Hopf point");
     let lc = &out.branches[h.child.expect("a whirl branch")];
-    assert!(lc.end.starts_with("reached the end"), "rho_inf {rho_inf}, {steps} steps: {}", lc.end);
+    assert!(
+        lc.end.starts_with("reached the end"),
+        "rho_inf {rho_inf}, {steps} steps: {}",
+        lc.end
+    );
     let last = lc.points.last().unwrap();
     assert_eq!(last.parameter, stop);
     assert!(last.stable);
@@ -65,7 +90,11 @@ fn whirl_cycle_of_generalized_alpha_converges_to_average_acceleration() {
         let (t, a) = whirl_at_end(0.9, n, stop);
         t9.push(t);
         a9.push(a);
-        eprintln!("{n} steps: period {:.12e} / {t:.12e}, amplitude {:.9e} / {a:.9e}", t1.last().unwrap(), a1.last().unwrap());
+        eprintln!(
+            "{n} steps: period {:.12e} / {t:.12e}, amplitude {:.9e} / {a:.9e}",
+            t1.last().unwrap(),
+            a1.last().unwrap()
+        );
     }
     // the period: the two schemes' difference is their leading error terms' difference, O(h^2)
     let diff: Vec<f64> = t9.iter().zip(&t1).map(|(a, b)| a / b - 1.0).collect();
@@ -87,10 +116,25 @@ fn neimark_sacker(rho_inf: f64, steps: usize) -> f64 {
     let mut asm = rigid_rotor();
     asm.unbalances.push(unbalance(0, 2e-6, 0.0));
     asm.unbalances.push(unbalance(1, 2e-6, 0.0));
-    let family = Family { base: &asm, parameter: Parameter::Speed, speed: 0.0, load: None };
-    let opts = ContinuationOptions { switch: false, ..options(rho_inf, steps, 80) };
-    let out = continuation(&family, Kind::Auto, 200.0, 900.0, None, &opts, &mut |_| true).unwrap();
-    let ns: Vec<&SpecialPoint> = out.special_points.iter().filter(|s| s.kind == SpecialKind::NeimarkSacker).collect();
+    let family = Family {
+        base: &asm,
+        parameter: Parameter::Speed,
+        speed: 0.0,
+        load: None,
+    };
+    let opts = ContinuationOptions {
+        switch: false,
+        ..options(rho_inf, steps, 80)
+    };
+    let out = continuation(&family, Kind::Auto, 200.0, 900.0, None, &opts, &mut |_| {
+        true
+    })
+    .unwrap();
+    let ns: Vec<&SpecialPoint> = out
+        .special_points
+        .iter()
+        .filter(|s| s.kind == SpecialKind::NeimarkSacker)
+        .collect();
     assert!(!ns.is_empty() && ns[0].refined, "{:?}", out.special_points);
     ns[0].parameter
 }

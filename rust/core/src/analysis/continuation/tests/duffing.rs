@@ -18,8 +18,14 @@ const F: f64 = 0.02;
 const KY: f64 = 1e7;
 
 fn duffing() -> Assembled {
-    let mut asm = assembled(diag(&[M, M, 1e-3, 1e-3]), Mat::zeros(4, 4), diag(&[0.0, KY, 10.0, 10.0]), diag(&[C, C, 0.01, 0.01]));
-    asm.bearings.push(nonlinear(0, CubicBearing::new(K1, K3, 0.0, 0.0, 1e-2)));
+    let mut asm = assembled(
+        diag(&[M, M, 1e-3, 1e-3]),
+        Mat::zeros(4, 4),
+        diag(&[0.0, KY, 10.0, 10.0]),
+        diag(&[C, C, 0.01, 0.01]),
+    );
+    asm.bearings
+        .push(nonlinear(0, CubicBearing::new(K1, K3, 0.0, 0.0, 1e-2)));
     asm
 }
 
@@ -63,20 +69,40 @@ fn hb_fold(lo: f64, hi: f64, maximum: bool) -> (f64, f64) {
 
 fn run(steps: usize) -> Continuation {
     let asm = duffing();
-    let family = Family { base: &asm, parameter: Parameter::Speed, speed: 0.0, load: Some(load) };
+    let family = Family {
+        base: &asm,
+        parameter: Parameter::Speed,
+        speed: 0.0,
+        load: Some(load),
+    };
     let opts = ContinuationOptions {
         steps_per_rev: steps,
         observe: vec![(0, 1)],
         max_points: 400,
-        newmark: NewmarkOptions { newton_rel_tol: 1e-12, ..Default::default() },
+        newmark: NewmarkOptions {
+            newton_rel_tol: 1e-12,
+            ..Default::default()
+        },
         ..Default::default()
     };
-    let out = continuation(&family, Kind::Periodic, 15.0, 35.0, None, &opts, &mut |_| true).unwrap();
+    let out = continuation(
+        &family,
+        Kind::Periodic,
+        15.0,
+        35.0,
+        None,
+        &opts,
+        &mut |_| true,
+    )
+    .unwrap();
     eprintln!(
         "Duffing, {steps} steps: {} points, end: {}; special points {:?}",
         out.branches[0].points.len(),
         out.branches[0].end,
-        out.special_points.iter().map(|s| (s.kind, s.parameter, s.refined)).collect::<Vec<_>>()
+        out.special_points
+            .iter()
+            .map(|s| (s.kind, s.parameter, s.refined))
+            .collect::<Vec<_>>()
     );
     out
 }
@@ -85,14 +111,20 @@ fn run(steps: usize) -> Continuation {
 fn duffing_folds_against_harmonic_balance() {
     let (w_lo, a_lo) = hb_fold(1.0e-4, 2.4e-4, false);
     let (w_hi, a_hi) = hb_fold(2.6e-4, 3.6e-4, true);
-    eprintln!("harmonic balance folds: W = {w_lo:.6} (A = {a_lo:.3e}), W = {w_hi:.6} (A = {a_hi:.3e})");
+    eprintln!(
+        "harmonic balance folds: W = {w_lo:.6} (A = {a_lo:.3e}), W = {w_hi:.6} (A = {a_hi:.3e})"
+    );
     let mut folds = vec![];
     for steps in [128, 256, 512] {
         let out = run(steps);
         let b = &out.branches[0];
-        assert_eq!(b.end, "reached the end of the parameter range");
+        assert_eq!(b.end_reason, EndReason::RangeEnd, "{}", b.end);
         assert_eq!(b.points.last().unwrap().parameter, 35.0);
-        let f: Vec<&SpecialPoint> = out.special_points.iter().filter(|s| s.kind == SpecialKind::Fold).collect();
+        let f: Vec<&SpecialPoint> = out
+            .special_points
+            .iter()
+            .filter(|s| s.kind == SpecialKind::Fold)
+            .collect();
         assert_eq!(f.len(), 2, "{:?}", out.special_points);
         assert!(f.iter().all(|s| s.refined));
         // the upper fold first along the branch (the resonance bends to the right)
@@ -101,18 +133,47 @@ fn duffing_folds_against_harmonic_balance() {
         // the points between the folds are unstable (a real multiplier > 1), the others stable
         for (i, p) in b.points.iter().enumerate() {
             let middle = i > up.point && i <= down.point;
-            assert_eq!(p.stable, !middle, "point {i} at W = {}: {:?}", p.parameter, p.spectrum[0]);
+            assert_eq!(
+                p.stable, !middle,
+                "point {i} at W = {}: {:?}",
+                p.parameter, p.spectrum[0]
+            );
             if middle {
-                assert!(p.spectrum[0].re > 1.0 && p.spectrum[0].im == 0.0, "{:?}", p.spectrum[0]);
+                assert!(
+                    p.spectrum[0].re > 1.0 && p.spectrum[0].im == 0.0,
+                    "{:?}",
+                    p.spectrum[0]
+                );
             }
         }
         // refined folds: no point of the branch beyond them on their side
-        let near = |s: &SpecialPoint| b.points[s.point.saturating_sub(3)..(s.point + 4).min(b.points.len())].iter().map(|p| p.parameter).collect::<Vec<_>>();
-        assert!(near(up).iter().all(|&p| p <= up.parameter * (1.0 + 1e-10)), "{:?} vs {}", near(up), up.parameter);
-        assert!(near(down).iter().all(|&p| p >= down.parameter * (1.0 - 1e-10)), "{:?} vs {}", near(down), down.parameter);
+        let near = |s: &SpecialPoint| {
+            b.points[s.point.saturating_sub(3)..(s.point + 4).min(b.points.len())]
+                .iter()
+                .map(|p| p.parameter)
+                .collect::<Vec<_>>()
+        };
+        assert!(
+            near(up).iter().all(|&p| p <= up.parameter * (1.0 + 1e-10)),
+            "{:?} vs {}",
+            near(up),
+            up.parameter
+        );
+        assert!(
+            near(down)
+                .iter()
+                .all(|&p| p >= down.parameter * (1.0 - 1e-10)),
+            "{:?} vs {}",
+            near(down),
+            down.parameter
+        );
         // a multiplier at +1 there
         for s in [up, down] {
-            assert!((s.critical.re - 1.0).abs() < 1e-4 && s.critical.im == 0.0, "{:?}", s.critical);
+            assert!(
+                (s.critical.re - 1.0).abs() < 1e-4 && s.critical.im == 0.0,
+                "{:?}",
+                s.critical
+            );
         }
         folds.push((up.parameter, down.parameter));
     }
@@ -120,7 +181,10 @@ fn duffing_folds_against_harmonic_balance() {
     for k in [0, 1] {
         let g = |i: usize| if k == 0 { folds[i].0 } else { folds[i].1 };
         let ratio = (g(0) - g(1)) / (g(1) - g(2));
-        assert!((ratio - 4.0).abs() < 0.4, "fold {k}: {folds:?}, ratio {ratio}");
+        assert!(
+            (ratio - 4.0).abs() < 0.4,
+            "fold {k}: {folds:?}, ratio {ratio}"
+        );
     }
     // against harmonic balance: its truncation (the third harmonic, a few % of the fundamental
     // at these amplitudes) dominates the 512-step error (~1e-5)

@@ -28,13 +28,35 @@ fn hopf_point_equals_the_linear_threshold_and_starts_the_whirl_branch() {
     let threshold = 0.5 * (a + b);
     let ls = linear_stability(&asm, threshold, None, &EquilibriumOptions::default()).unwrap();
     let omega = ls.critical().unwrap().1.im;
-    let family = Family { base: &asm, parameter: Parameter::Speed, speed: 0.0, load: None };
-    let opts = ContinuationOptions { observe: vec![(0, 1)], max_points: 60, max_branches: 2, ..Default::default() };
-    let out = continuation(&family, Kind::Auto, 100.0, 900.0, None, &opts, &mut |_| true).unwrap();
+    let family = Family {
+        base: &asm,
+        parameter: Parameter::Speed,
+        speed: 0.0,
+        load: None,
+    };
+    let opts = ContinuationOptions {
+        observe: vec![(0, 1)],
+        max_points: 60,
+        max_branches: 2,
+        ..Default::default()
+    };
+    let out = continuation(&family, Kind::Auto, 100.0, 900.0, None, &opts, &mut |_| {
+        true
+    })
+    .unwrap();
     for (i, b) in out.branches.iter().enumerate() {
-        eprintln!("branch {i} ({:?}): {} points, {}", b.kind, b.points.len(), b.end);
+        eprintln!(
+            "branch {i} ({:?}): {} points, {}",
+            b.kind,
+            b.points.len(),
+            b.end
+        );
     }
-    let hopf: Vec<&SpecialPoint> = out.special_points.iter().filter(|s| s.kind == SpecialKind::Hopf).collect();
+    let hopf: Vec<&SpecialPoint> = out
+        .special_points
+        .iter()
+        .filter(|s| s.kind == SpecialKind::Hopf)
+        .collect();
     // the cylindrical whirl mode first, then the conical one
     assert_eq!(hopf.len(), 2, "{:?}", out.special_points);
     let h = hopf[0];
@@ -46,22 +68,38 @@ fn hopf_point_equals_the_linear_threshold_and_starts_the_whirl_branch() {
     // the equilibrium branch: stable below, unstable above
     let eq = &out.branches[0];
     assert_eq!(eq.kind, BranchKind::Equilibrium);
-    assert!(eq.points.iter().all(|p| p.stable == (p.parameter < h.parameter)));
-    assert!(eq.points.iter().all(|p| p.unstable == 2 * usize::from(p.parameter > h.parameter) + 2 * usize::from(p.parameter > hopf[1].parameter)));
+    assert!(eq
+        .points
+        .iter()
+        .all(|p| p.stable == (p.parameter < h.parameter)));
+    assert!(eq.points.iter().all(|p| p.unstable
+        == 2 * usize::from(p.parameter > h.parameter)
+            + 2 * usize::from(p.parameter > hopf[1].parameter)));
     // the whirl branch from it
     let child = h.child.expect("a limit-cycle branch");
     let lc = &out.branches[child];
     assert_eq!(lc.kind, BranchKind::Autonomous { multiple: 1 });
     assert_eq!(lc.parent, Some(0));
     let p0 = &lc.points[0];
-    assert!((p0.parameter - h.parameter).abs() < 0.05 * h.parameter, "{}", p0.parameter);
-    assert!((p0.period * omega / std::f64::consts::TAU - 1.0).abs() < 0.02, "{}", p0.period);
+    assert!(
+        (p0.parameter - h.parameter).abs() < 0.05 * h.parameter,
+        "{}",
+        p0.parameter
+    );
+    assert!(
+        (p0.period * omega / std::f64::consts::TAU - 1.0).abs() < 0.02,
+        "{}",
+        p0.period
+    );
     // the amplitude grows away from the Hopf point
     let amp: Vec<f64> = lc.points.iter().map(|p| p.measures[0][4]).collect();
     assert!(amp[amp.len() - 1] > 5.0 * amp[0], "{amp:?}");
     // the criticality says on which side the cycles are, and a supercritical cycle is stable
     let crit = h.criticality.expect("criticality");
-    assert_eq!(crit == Criticality::Supercritical, p0.parameter > h.parameter);
+    assert_eq!(
+        crit == Criticality::Supercritical,
+        p0.parameter > h.parameter
+    );
     if crit == Criticality::Supercritical {
         assert!(p0.stable);
     }

@@ -20,13 +20,22 @@ const W: f64 = 15.0;
 /// One node: x, y on the cubic law (isotropic, so y stays 0), rotations light and damped; the
 /// forcing F cos(phi) on x, with phi = W t.
 fn duffing() -> Assembled {
-    let mut asm = assembled(diag(&[M, M, 1e-3, 1e-3]), Mat::zeros(4, 4), diag(&[0.0, 0.0, 10.0, 10.0]), diag(&[C, C, 0.01, 0.01]));
-    asm.bearings.push(nonlinear(0, CubicBearing::new(K1, K3, 0.0, 0.0, 1e-2)));
+    let mut asm = assembled(
+        diag(&[M, M, 1e-3, 1e-3]),
+        Mat::zeros(4, 4),
+        diag(&[0.0, 0.0, 10.0, 10.0]),
+        diag(&[C, C, 0.01, 0.01]),
+    );
+    asm.bearings
+        .push(nonlinear(0, CubicBearing::new(K1, K3, 0.0, 0.0, 1e-2)));
     asm
 }
 
 fn simulator_opts() -> NewmarkOptions {
-    NewmarkOptions { newton_rel_tol: 1e-12, ..Default::default() }
+    NewmarkOptions {
+        newton_rel_tol: 1e-12,
+        ..Default::default()
+    }
 }
 
 /// The forced orbit with the forcing wired in as an external load.
@@ -36,9 +45,14 @@ fn orbit(steps: usize) -> (PeriodicOrbit, Assembled) {
     let mut guess = vec![0.0; 8];
     guess[0] = F / (K1 - M * W * W);
     let opts = ShootingOptions::default();
-    let mut map = PeriodMap::new(&asm, W, steps, simulator_opts()).unwrap().with_external_load(load);
+    let mut map = PeriodMap::new(&asm, W, steps, simulator_opts())
+        .unwrap()
+        .with_external_load(load);
     let orbit = shoot(&mut map, &Period::Forced { revolutions: 1 }, &guess, &opts).unwrap();
-    eprintln!("Duffing, {steps} steps: {} Newton updates, {} monodromies, {} trajectories", orbit.iterations, orbit.monodromies, orbit.trajectories);
+    eprintln!(
+        "Duffing, {steps} steps: {} Newton updates, {} monodromies, {} trajectories",
+        orbit.iterations, orbit.monodromies, orbit.trajectories
+    );
     drop(map);
     (orbit, asm)
 }
@@ -53,7 +67,9 @@ fn load(_t: f64, phi: f64, _w: f64, _dw: f64, f: &mut [f64]) {
 fn harmonic_balance(nh: usize) -> Vec<f64> {
     let np = 8 * nh;
     let nc = 2 * nh + 1;
-    let t: Vec<f64> = (0..np).map(|p| std::f64::consts::TAU / W * p as f64 / np as f64).collect();
+    let t: Vec<f64> = (0..np)
+        .map(|p| std::f64::consts::TAU / W * p as f64 / np as f64)
+        .collect();
     let residual = |c: &[f64]| -> Vec<f64> {
         let mut out = vec![0.0; nc];
         for &tp in &t {
@@ -90,7 +106,10 @@ fn harmonic_balance(nh: usize) -> Vec<f64> {
             cp[j] += h;
             (residual(&cp)[i] - r0[i]) / h
         });
-        let d = faer::linalg::solvers::Solve::solve(&jac.partial_piv_lu(), &Mat::from_fn(nc, 1, |i, _| -r0[i]));
+        let d = faer::linalg::solvers::Solve::solve(
+            &jac.partial_piv_lu(),
+            &Mat::from_fn(nc, 1, |i, _| -r0[i]),
+        );
         for i in 0..nc {
             c[i] += d[(i, 0)];
         }
@@ -112,7 +131,9 @@ fn fundamental(orbit: &PeriodicOrbit, asm: &Assembled) -> (f64, f64) {
 }
 
 fn trajectory_with_load(orbit: &PeriodicOrbit, asm: &Assembled) -> Trajectory {
-    let mut map = PeriodMap::new(asm, W, orbit.steps, simulator_opts()).unwrap().with_external_load(load);
+    let mut map = PeriodMap::new(asm, W, orbit.steps, simulator_opts())
+        .unwrap()
+        .with_external_load(load);
     map.trajectory(&orbit.x0, orbit.period).unwrap()
 }
 
@@ -130,7 +151,9 @@ fn duffing_orbit_against_harmonic_balance() {
         let (a, b) = fundamental(&o, &asm);
         errs.push((a - hb[1]).hypot(b - hb[2]) / amp);
     }
-    eprintln!("Duffing: fundamental vs harmonic balance, relative errors {errs:?} (64, 128, 256 steps)");
+    eprintln!(
+        "Duffing: fundamental vs harmonic balance, relative errors {errs:?} (64, 128, 256 steps)"
+    );
     // the Newmark error: ~ (W h)^2 / 12 relative, second order
     let wh = std::f64::consts::TAU / 256.0;
     assert!(errs[2] < wh * wh, "{errs:?}");
@@ -145,9 +168,15 @@ fn eig2(a: [[f64; 2]; 2]) -> [c64; 2] {
     let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
     let disc = 0.25 * tr * tr - det;
     if disc >= 0.0 {
-        [c64::new(0.5 * tr + disc.sqrt(), 0.0), c64::new(0.5 * tr - disc.sqrt(), 0.0)]
+        [
+            c64::new(0.5 * tr + disc.sqrt(), 0.0),
+            c64::new(0.5 * tr - disc.sqrt(), 0.0),
+        ]
     } else {
-        [c64::new(0.5 * tr, (-disc).sqrt()), c64::new(0.5 * tr, -(-disc).sqrt())]
+        [
+            c64::new(0.5 * tr, (-disc).sqrt()),
+            c64::new(0.5 * tr, -(-disc).sqrt()),
+        ]
     }
 }
 
@@ -161,17 +190,39 @@ fn duffing_multipliers_against_a_transient() {
     let mono = &o.monodromy;
     let block = eig2([[mono[(0, 0)], mono[(0, n)]], [mono[(n, 0)], mono[(n, n)]]]);
     for z in block {
-        assert!(o.floquet.multipliers.iter().any(|m| (m - z).norm() < 1e-12), "{z:?} not among {:?}", o.floquet.multipliers);
+        assert!(
+            o.floquet.multipliers.iter().any(|m| (m - z).norm() < 1e-12),
+            "{z:?} not among {:?}",
+            o.floquet.multipliers
+        );
     }
     // a transient from a perturbed orbit point, sampled once per period (dt = T / N)
     let mut q = o.x0[..4].to_vec();
     let mut v = o.x0[4..].to_vec();
     q[0] *= 1.0 + 1e-4;
     v[0] += 1e-4 * W * o.x0[0].abs();
-    let opts = NewmarkOptions { record: RecordOptions { dofs: Some(vec![0]), decimation: steps, velocities: true, ..Default::default() }, ..simulator_opts() };
+    let opts = NewmarkOptions {
+        record: RecordOptions {
+            dofs: Some(vec![0]),
+            decimation: steps,
+            velocities: true,
+            ..Default::default()
+        },
+        ..simulator_opts()
+    };
     let mut sim = Simulator::new(&asm, opts).unwrap().with_external_load(load);
     let periods = 40;
-    let out = sim.run(&SpeedProfile::Constant(W), periods as f64 * o.period, o.period / steps as f64, &InitialState::Given { time: 0.0, phi: 0.0, q, v });
+    let out = sim.run(
+        &SpeedProfile::Constant(W),
+        periods as f64 * o.period,
+        o.period / steps as f64,
+        &InitialState::Given {
+            time: 0.0,
+            phi: 0.0,
+            q,
+            v,
+        },
+    );
     assert!(out.error.is_none(), "{:?}", out.error);
     let r = &out.response;
     assert_eq!(r.n_samples(), periods + 1);
@@ -193,7 +244,11 @@ fn duffing_multipliers_against_a_transient() {
     let key = |z: &c64| z.im;
     fitted.sort_by(|p, q| key(p).total_cmp(&key(q)));
     block.sort_by(|p, q| key(p).total_cmp(&key(q)));
-    let err = fitted.iter().zip(&block).map(|(p, q)| (p - q).norm()).fold(0.0, f64::max);
+    let err = fitted
+        .iter()
+        .zip(&block)
+        .map(|(p, q)| (p - q).norm())
+        .fold(0.0, f64::max);
     eprintln!("Duffing multipliers: shooting {block:?}, fitted from the transient {fitted:?}, difference {err:e}");
     assert!(err < 1e-4 * block[0].norm(), "{err:e}");
 }

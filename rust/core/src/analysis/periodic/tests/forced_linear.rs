@@ -17,7 +17,12 @@ const PHASE: f64 = 0.4;
 
 /// x, y: mass M, stiffness k, damping C; rotations light, stiff and damped; an unbalance.
 fn oscillator_with(k: f64) -> Assembled {
-    let mut asm = assembled(diag(&[M, M, 1e-3, 1e-3]), Mat::zeros(4, 4), diag(&[k, k, 10.0, 10.0]), diag(&[C, C, 0.01, 0.01]));
+    let mut asm = assembled(
+        diag(&[M, M, 1e-3, 1e-3]),
+        Mat::zeros(4, 4),
+        diag(&[k, k, 10.0, 10.0]),
+        diag(&[C, C, 0.01, 0.01]),
+    );
     asm.unbalances.push(unbalance(0, ME, PHASE));
     asm
 }
@@ -38,8 +43,18 @@ fn forced_orbit_is_the_discrete_periodic_solution() {
     let asm = oscillator_with(k);
     let w = 13.0;
     let n_steps = 32;
-    let opts = ShootingOptions { steps_per_period: n_steps, ..Default::default() };
-    let orbit = periodic_orbit(&asm, w, &Period::Forced { revolutions: 1 }, &[0.0; 8], &opts).unwrap();
+    let opts = ShootingOptions {
+        steps_per_period: n_steps,
+        ..Default::default()
+    };
+    let orbit = periodic_orbit(
+        &asm,
+        w,
+        &Period::Forced { revolutions: 1 },
+        &[0.0; 8],
+        &opts,
+    )
+    .unwrap();
     assert!(orbit.iterations <= 2, "{}", orbit.iterations);
     let h = orbit.period / n_steps as f64;
     let (xa, va) = discrete_amplitude(k, w, h);
@@ -48,7 +63,12 @@ fn forced_orbit_is_the_discrete_periodic_solution() {
     for step in 0..=n_steps {
         let e = c64::new((w * tr.time[step]).cos(), (w * tr.time[step]).sin());
         // F_x = Re(F e^{i phi}), F_y = Re(-i F e^{i phi})
-        let want = [(xa * e).re, (xa * e * c64::new(0.0, -1.0)).re, (va * e).re, (va * e * c64::new(0.0, -1.0)).re];
+        let want = [
+            (xa * e).re,
+            (xa * e * c64::new(0.0, -1.0)).re,
+            (va * e).re,
+            (va * e * c64::new(0.0, -1.0)).re,
+        ];
         let s = tr.state(step);
         let got = [s[0], s[1], s[4], s[5]];
         for (i, (g, wv)) in got.iter().zip(want).enumerate() {
@@ -67,7 +87,8 @@ fn forced_orbit_is_the_discrete_periodic_solution() {
         let im = (kk / m - re * re).sqrt();
         for sign in [1.0, -1.0] {
             let lam = c64::new(re, sign * im);
-            let mut mu = (c64::new(1.0, 0.0) + lam * (0.5 * h)) / (c64::new(1.0, 0.0) - lam * (0.5 * h));
+            let mut mu =
+                (c64::new(1.0, 0.0) + lam * (0.5 * h)) / (c64::new(1.0, 0.0) - lam * (0.5 * h));
             let base = mu;
             for _ in 1..n_steps {
                 mu *= base;
@@ -81,14 +102,22 @@ fn forced_orbit_is_the_discrete_periodic_solution() {
     let mut free: Vec<c64> = got.clone();
     let mut merr = 0.0f64;
     for w in &want {
-        let (i, d) = free.iter().enumerate().map(|(i, z)| (i, (z - w).norm())).min_by(|a, b| a.1.total_cmp(&b.1)).unwrap();
+        let (i, d) = free
+            .iter()
+            .enumerate()
+            .map(|(i, z)| (i, (z - w).norm()))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap();
         merr = merr.max(d);
         free.remove(i);
     }
     eprintln!("multipliers vs trapezoidal eigenvalues^N: {merr:e}; got {got:?}");
     assert!(merr < 1e-9, "{merr:e}\n{got:?}\n{want:?}");
     assert!(orbit.floquet.stable);
-    assert!(matches!(orbit.floquet.critical.unwrap().crossing, Crossing::NeimarkSacker { .. }));
+    assert!(matches!(
+        orbit.floquet.critical.unwrap().crossing,
+        Crossing::NeimarkSacker { .. }
+    ));
 }
 
 #[test]
@@ -97,8 +126,19 @@ fn map_derivatives_against_differences_and_the_closed_form() {
     let asm = oscillator_with(k);
     let w = 13.0;
     let n_steps = 32;
-    let opts = ShootingOptions { steps_per_period: n_steps, derivatives: vec![MapParameter::ForcedSpeed], ..Default::default() };
-    let orbit = periodic_orbit(&asm, w, &Period::Forced { revolutions: 1 }, &[0.0; 8], &opts).unwrap();
+    let opts = ShootingOptions {
+        steps_per_period: n_steps,
+        derivatives: vec![MapParameter::ForcedSpeed],
+        ..Default::default()
+    };
+    let orbit = periodic_orbit(
+        &asm,
+        w,
+        &Period::Forced { revolutions: 1 },
+        &[0.0; 8],
+        &opts,
+    )
+    .unwrap();
     let x = &orbit.x0;
     let newmark = NewmarkOptions::default();
     // the forced-speed derivative (period tied to the speed) against a central difference
@@ -111,24 +151,51 @@ fn map_derivatives_against_differences_and_the_closed_form() {
     let fd: Vec<f64> = p.iter().zip(&m).map(|(a, b)| (a - b) / (2.0 * e)).collect();
     let got = &orbit.derivatives[0];
     let scale = fd.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-    let err = fd.iter().zip(got).fold(0.0f64, |a, (u, v)| a.max((u - v).abs()));
-    eprintln!("forced-speed derivative vs central difference: {:e} (relative)", err / scale);
+    let err = fd
+        .iter()
+        .zip(got)
+        .fold(0.0f64, |a, (u, v)| a.max((u - v).abs()));
+    eprintln!(
+        "forced-speed derivative vs central difference: {:e} (relative)",
+        err / scale
+    );
     assert!(err < 1e-6 * scale, "{err:e} vs {scale:e}");
 
     // the orbit's sensitivity to the stiffness, dx*/dk = (I - M)^-1 dP/dk, against the closed form
     // dX/dk = -X / (k + C s + M s^2) of the discrete solution
-    let dpdk = map_parameter_derivative(|kk| Ok(oscillator_with(kk)), k, 1e-5 * k, w, n_steps, (0.0, 0.0), x, orbit.period, &newmark).unwrap();
+    let dpdk = map_parameter_derivative(
+        |kk| Ok(oscillator_with(kk)),
+        k,
+        1e-5 * k,
+        w,
+        n_steps,
+        (0.0, 0.0),
+        x,
+        orbit.period,
+        &newmark,
+    )
+    .unwrap();
     let a = Mat::from_fn(8, 8, |i, j| f64::from(i == j) - orbit.monodromy[(i, j)]);
-    let dx = a.partial_piv_lu().solve(&Mat::from_fn(8, 1, |i, _| dpdk[i]));
+    let dx = a
+        .partial_piv_lu()
+        .solve(&Mat::from_fn(8, 1, |i, _| dpdk[i]));
     let h = orbit.period / n_steps as f64;
     let s = c64::new(0.0, 2.0 / h * (0.5 * w * h).tan());
     let (xa, _) = discrete_amplitude(k, w, h);
     let dxa = -xa / (c64::new(k, 0.0) + s * C + s * s * M);
-    let want = [dxa.re, (dxa * c64::new(0.0, -1.0)).re, (s * dxa).re, (s * dxa * c64::new(0.0, -1.0)).re];
+    let want = [
+        dxa.re,
+        (dxa * c64::new(0.0, -1.0)).re,
+        (s * dxa).re,
+        (s * dxa * c64::new(0.0, -1.0)).re,
+    ];
     let got = [dx[(0, 0)], dx[(1, 0)], dx[(4, 0)], dx[(5, 0)]];
     for (i, (g, wv)) in got.iter().zip(want).enumerate() {
         let scale = if i < 2 { dxa.norm() } else { (s * dxa).norm() };
-        assert!((g - wv).abs() < 1e-6 * scale, "component {i}: {g:e} vs {wv:e}; {got:?} vs {want:?}");
+        assert!(
+            (g - wv).abs() < 1e-6 * scale,
+            "component {i}: {g:e} vs {wv:e}; {got:?} vs {want:?}"
+        );
     }
 }
 
@@ -136,23 +203,55 @@ fn map_derivatives_against_differences_and_the_closed_form() {
 fn invalid_shooting_input_is_refused() {
     let asm = oscillator_with(800.0);
     let o = ShootingOptions::default();
-    let bad = |p: Period, g: &[f64], o: &ShootingOptions| periodic_orbit(&asm, 13.0, &p, g, o).unwrap_err();
-    assert!(matches!(bad(Period::Forced { revolutions: 0 }, &[0.0; 8], &o), ShootingError::Invalid(_)));
-    assert!(matches!(bad(Period::Forced { revolutions: 1 }, &[0.0; 7], &o), ShootingError::Invalid(_)));
+    let bad = |p: Period, g: &[f64], o: &ShootingOptions| {
+        periodic_orbit(&asm, 13.0, &p, g, o).unwrap_err()
+    };
+    assert!(matches!(
+        bad(Period::Forced { revolutions: 0 }, &[0.0; 8], &o),
+        ShootingError::Invalid(_)
+    ));
+    assert!(matches!(
+        bad(Period::Forced { revolutions: 1 }, &[0.0; 7], &o),
+        ShootingError::Invalid(_)
+    ));
     let mut nan = [0.0; 8];
     nan[3] = f64::NAN;
-    assert!(matches!(bad(Period::Forced { revolutions: 1 }, &nan, &o), ShootingError::Invalid(crate::Error::InvalidModel { ref field, .. }) if field == "guess[3]"));
+    assert!(
+        matches!(bad(Period::Forced { revolutions: 1 }, &nan, &o), ShootingError::Invalid(crate::Error::InvalidModel { ref field, .. }) if field == "guess[3]")
+    );
     // an autonomous orbit of a forced model
-    let p = Period::Autonomous { guess: 0.1, phase: PhaseCondition::Orthogonal };
+    let p = Period::Autonomous {
+        guess: 0.1,
+        phase: PhaseCondition::Orthogonal,
+    };
     assert!(matches!(bad(p, &[0.0; 8], &o), ShootingError::Invalid(_)));
-    let o2 = ShootingOptions { steps_per_period: 2, ..Default::default() };
-    assert!(matches!(bad(Period::Forced { revolutions: 1 }, &[0.0; 8], &o2), ShootingError::Invalid(_)));
-    let o3 = ShootingOptions { tol: 0.0, ..Default::default() };
-    assert!(matches!(bad(Period::Forced { revolutions: 1 }, &[0.0; 8], &o3), ShootingError::Invalid(_)));
+    let o2 = ShootingOptions {
+        steps_per_period: 2,
+        ..Default::default()
+    };
+    assert!(matches!(
+        bad(Period::Forced { revolutions: 1 }, &[0.0; 8], &o2),
+        ShootingError::Invalid(_)
+    ));
+    let o3 = ShootingOptions {
+        tol: 0.0,
+        ..Default::default()
+    };
+    assert!(matches!(
+        bad(Period::Forced { revolutions: 1 }, &[0.0; 8], &o3),
+        ShootingError::Invalid(_)
+    ));
     // no convergence in one update from far away keeps the last iterate
-    let o4 = ShootingOptions { max_iter: 1, chord_contraction: 0.0, tol: 1e-30, ..Default::default() };
+    let o4 = ShootingOptions {
+        max_iter: 1,
+        chord_contraction: 0.0,
+        tol: 1e-30,
+        ..Default::default()
+    };
     match bad(Period::Forced { revolutions: 1 }, &[1e-3; 8], &o4) {
-        ShootingError::NoConvergence { iterations, x, .. } => assert!(iterations == 1 && x.len() == 8),
+        ShootingError::NoConvergence { iterations, x, .. } => {
+            assert!(iterations == 1 && x.len() == 8)
+        }
         e => panic!("{e:?}"),
     }
     let e: crate::Error = bad(Period::Forced { revolutions: 1 }, &[1e-3; 8], &o4).into();
@@ -164,7 +263,9 @@ fn invalid_shooting_input_is_refused() {
 fn solve_complex(mut a: Vec<Vec<c64>>, mut b: Vec<c64>) -> Vec<c64> {
     let m = b.len();
     for k in 0..m {
-        let p = (k..m).max_by(|&i, &j| a[i][k].norm().total_cmp(&a[j][k].norm())).unwrap();
+        let p = (k..m)
+            .max_by(|&i, &j| a[i][k].norm().total_cmp(&a[j][k].norm()))
+            .unwrap();
         a.swap(k, p);
         b.swap(k, p);
         for i in k + 1..m {
@@ -196,8 +297,22 @@ fn generalized_alpha_forced_orbit_is_its_discrete_periodic_solution() {
     let w = 13.0;
     let n_steps = 32;
     let rho = 0.7;
-    let opts = ShootingOptions { steps_per_period: n_steps, newmark: NewmarkOptions { rho_inf: rho, ..Default::default() }, ..Default::default() };
-    let orbit = periodic_orbit(&asm, w, &Period::Forced { revolutions: 1 }, &[0.0; 12], &opts).unwrap();
+    let opts = ShootingOptions {
+        steps_per_period: n_steps,
+        newmark: NewmarkOptions {
+            rho_inf: rho,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let orbit = periodic_orbit(
+        &asm,
+        w,
+        &Period::Forced { revolutions: 1 },
+        &[0.0; 12],
+        &opts,
+    )
+    .unwrap();
     assert_eq!(orbit.x0.len(), 12);
     // the scheme's equations for x_n = X z^n etc. with z = e^{i W h} and the forcing F z^n at
     // every step (Arnold & Bruls form):
@@ -211,9 +326,19 @@ fn generalized_alpha_forced_orbit_is_its_discrete_periodic_solution() {
     let zero = c64::new(0.0, 0.0);
     let re = |v: f64| c64::new(v, 0.0);
     let a = vec![
-        vec![z - one, re(-h), -(re(0.5 - beta) + z * beta) * (h * h), zero],
+        vec![
+            z - one,
+            re(-h),
+            -(re(0.5 - beta) + z * beta) * (h * h),
+            zero,
+        ],
         vec![zero, z - one, -(re(1.0 - gamma) + z * gamma) * h, zero],
-        vec![zero, zero, z * (1.0 - am) + re(am), -(z * (1.0 - af) + re(af))],
+        vec![
+            zero,
+            zero,
+            z * (1.0 - am) + re(am),
+            -(z * (1.0 - af) + re(af)),
+        ],
         vec![re(k), re(C), zero, re(M)],
     ];
     let f = c64::new(PHASE.cos(), PHASE.sin()) * (ME * w * w);

@@ -4,7 +4,9 @@
 
 use faer::Mat;
 
-use crate::analysis::continuation::{continuation, BranchKind, ContinuationOptions, Family, Kind, Parameter};
+use crate::analysis::continuation::{
+    continuation, BranchKind, ContinuationOptions, Family, Kind, Parameter,
+};
 use crate::analysis::equilibrium::{static_equilibrium, EquilibriumOptions};
 use crate::analysis::periodic::*;
 use crate::fe::Assembled;
@@ -43,24 +45,56 @@ pub(crate) fn rotor_on_supports() -> Assembled {
     asm
 }
 
-
 /// Sections (the state once per revolution, at shaft angle 0) of a transient of `revs`
 /// revolutions at `w` from the static equilibrium, with STEPS steps per revolution.
 fn sections(asm: &Assembled, w: f64, revs: usize) -> Vec<Vec<f64>> {
     let n = asm.n_dof;
     let eq = static_equilibrium(asm, w, 0.0, None, &EquilibriumOptions::default()).unwrap();
     let period = std::f64::consts::TAU / w;
-    let rec = RecordOptions { dofs: None, decimation: STEPS, velocities: true, ..Default::default() };
-    let mut sim = Simulator::new(asm, NewmarkOptions { record: rec, ..Default::default() }).unwrap();
-    let init = InitialState::Given { time: 0.0, phi: 0.0, q: eq.q, v: vec![0.0; n] };
-    let out = sim.run(&SpeedProfile::Constant(w), revs as f64 * period, period / STEPS as f64, &init);
+    let rec = RecordOptions {
+        dofs: None,
+        decimation: STEPS,
+        velocities: true,
+        ..Default::default()
+    };
+    let mut sim = Simulator::new(
+        asm,
+        NewmarkOptions {
+            record: rec,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let init = InitialState::Given {
+        time: 0.0,
+        phi: 0.0,
+        q: eq.q,
+        v: vec![0.0; n],
+    };
+    let out = sim.run(
+        &SpeedProfile::Constant(w),
+        revs as f64 * period,
+        period / STEPS as f64,
+        &init,
+    );
     assert!(out.error.is_none(), "{:?}", out.error);
     let r = &out.response;
-    (0..r.n_samples()).map(|k| r.q[n * k..n * (k + 1)].iter().chain(&r.v[n * k..n * (k + 1)]).copied().collect()).collect()
+    (0..r.n_samples())
+        .map(|k| {
+            r.q[n * k..n * (k + 1)]
+                .iter()
+                .chain(&r.v[n * k..n * (k + 1)])
+                .copied()
+                .collect()
+        })
+        .collect()
 }
 
 fn max_dev(a: &[f64], b: &[f64], n: usize) -> f64 {
-    a[..n].iter().zip(&b[..n]).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+    a[..n]
+        .iter()
+        .zip(&b[..n])
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
 }
 
 #[test]
@@ -71,14 +105,24 @@ fn forced_orbit_with_bearings_on_supports_against_a_transient() {
     let s = sections(&asm, w, 400);
     let last = &s[s.len() - 1];
     // the transient has settled on the 1T orbit
-    assert!(max_dev(last, &s[s.len() - 2], n) < 1e-12, "{:e}", max_dev(last, &s[s.len() - 2], n));
+    assert!(
+        max_dev(last, &s[s.len() - 2], n) < 1e-12,
+        "{:e}",
+        max_dev(last, &s[s.len() - 2], n)
+    );
     let eq = static_equilibrium(&asm, w, 0.0, None, &EquilibriumOptions::default()).unwrap();
     let mut guess = eq.q.clone();
     guess.resize(2 * n, 0.0);
-    let opts = ShootingOptions { steps_per_period: STEPS, ..Default::default() };
+    let opts = ShootingOptions {
+        steps_per_period: STEPS,
+        ..Default::default()
+    };
     let orbit = periodic_orbit(&asm, w, &Period::Forced { revolutions: 1 }, &guess, &opts).unwrap();
     let dev = max_dev(&orbit.x0, last, n);
-    eprintln!("bearings on supports at {w} rad/s: orbit vs transient {dev:.2e} m; multipliers {:?}", &orbit.floquet.multipliers[..3]);
+    eprintln!(
+        "bearings on supports at {w} rad/s: orbit vs transient {dev:.2e} m; multipliers {:?}",
+        &orbit.floquet.multipliers[..3]
+    );
     assert!(dev < 1e-11, "{dev:e}");
     // the support DOFs move: the orbit is not that of grounded bearings
     let sy = asm.bearings[0].support.unwrap().1;
@@ -88,9 +132,19 @@ fn forced_orbit_with_bearings_on_supports_against_a_transient() {
     // a least-squares fit of its logarithm over sections 20..80 (the next pair, |mu| 0.80, is
     // close: 1 %)
     let ks: Vec<f64> = (20..80).map(|k| k as f64).collect();
-    let ls: Vec<f64> = (20..80).map(|k| max_dev(&s[k], &orbit.x0, n).ln()).collect();
-    let (mk, ml) = (ks.iter().sum::<f64>() / ks.len() as f64, ls.iter().sum::<f64>() / ls.len() as f64);
-    let slope = ks.iter().zip(&ls).map(|(k, l)| (k - mk) * (l - ml)).sum::<f64>() / ks.iter().map(|k| (k - mk) * (k - mk)).sum::<f64>();
+    let ls: Vec<f64> = (20..80)
+        .map(|k| max_dev(&s[k], &orbit.x0, n).ln())
+        .collect();
+    let (mk, ml) = (
+        ks.iter().sum::<f64>() / ks.len() as f64,
+        ls.iter().sum::<f64>() / ls.len() as f64,
+    );
+    let slope = ks
+        .iter()
+        .zip(&ls)
+        .map(|(k, l)| (k - mk) * (l - ml))
+        .sum::<f64>()
+        / ks.iter().map(|k| (k - mk) * (k - mk)).sum::<f64>();
     let rate = slope.exp();
     let mu = orbit.floquet.multipliers[0].norm();
     eprintln!("decay per revolution {rate:.5} vs |mu_1| {mu:.5}");
@@ -101,10 +155,29 @@ fn forced_orbit_with_bearings_on_supports_against_a_transient() {
 fn forced_branch_with_bearings_on_supports_against_transients() {
     let asm = rotor_on_supports();
     let n = asm.n_dof;
-    let family = Family { base: &asm, parameter: Parameter::Speed, speed: 0.0, load: None };
-    let opts = ContinuationOptions { observe: vec![(8, 9)], steps_per_rev: STEPS, max_points: 400, ..Default::default() };
+    let family = Family {
+        base: &asm,
+        parameter: Parameter::Speed,
+        speed: 0.0,
+        load: None,
+    };
+    let opts = ContinuationOptions {
+        observe: vec![(8, 9)],
+        steps_per_rev: STEPS,
+        max_points: 400,
+        ..Default::default()
+    };
     let (start, stop) = (250.0, 350.0);
-    let out = continuation(&family, Kind::Periodic, start, stop, None, &opts, &mut |_| true).unwrap();
+    let out = continuation(
+        &family,
+        Kind::Periodic,
+        start,
+        stop,
+        None,
+        &opts,
+        &mut |_| true,
+    )
+    .unwrap();
     let b = &out.branches[0];
     assert_eq!(b.kind, BranchKind::Forced { revolutions: 1 });
     assert!(b.end.starts_with("reached the end"), "{}", b.end);
@@ -112,6 +185,9 @@ fn forced_branch_with_bearings_on_supports_against_transients() {
     assert_eq!(last.parameter, stop);
     let s = sections(&asm, stop, 400);
     let dev = max_dev(&last.state, &s[s.len() - 1], n);
-    eprintln!("branch end at {stop} rad/s vs transient: {dev:.2e} m ({} points)", b.points.len());
+    eprintln!(
+        "branch end at {stop} rad/s vs transient: {dev:.2e} m ({} points)",
+        b.points.len()
+    );
     assert!(dev < 1e-11, "{dev:e}");
 }

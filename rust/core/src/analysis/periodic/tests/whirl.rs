@@ -52,8 +52,16 @@ pub(crate) fn rigid_rotor() -> Assembled {
     }
     let mut asm = assembled(m, g, k, c);
     for node in [0, 1] {
-        let spec = ShortBearingSpec { node, support: None, radius: 0.0115, length: 0.014, clearance: 4.2e-4, viscosity: 0.2 };
-        asm.bearings.push(nonlinear(node, ShortBearing::new(&spec).unwrap()));
+        let spec = ShortBearingSpec {
+            node,
+            support: None,
+            radius: 0.0115,
+            length: 0.014,
+            clearance: 4.2e-4,
+            viscosity: 0.2,
+        };
+        asm.bearings
+            .push(nonlinear(node, ShortBearing::new(&spec).unwrap()));
     }
     // weight: M times the gravity field on the y translations
     for i in [1, 5] {
@@ -69,7 +77,8 @@ fn crossings(t: &[f64], y: &[f64], vy: &[f64]) -> Vec<(f64, f64, usize)> {
     for k in 0..t.len() - 1 {
         if y[k] < 0.0 && y[k + 1] >= 0.0 {
             let h = t[k + 1] - t[k];
-            let f = |s: f64| crate::analysis::section::hermite(s, h, y[k], vy[k], y[k + 1], vy[k + 1]);
+            let f =
+                |s: f64| crate::analysis::section::hermite(s, h, y[k], vy[k], y[k + 1], vy[k + 1]);
             let (mut lo, mut hi) = (0.0, 1.0);
             for _ in 0..60 {
                 let mid = 0.5 * (lo + hi);
@@ -91,15 +100,40 @@ fn whirl_limit_cycle_against_a_long_transient() {
     let asm = rigid_rotor();
     let w = 600.0;
     let ls = linear_stability(&asm, w, None, &EquilibriumOptions::default()).unwrap();
-    assert!(!ls.stable(), "the equilibrium must be unstable at {w} rad/s");
+    assert!(
+        !ls.stable(),
+        "the equilibrium must be unstable at {w} rad/s"
+    );
     // transient from the equilibrium pushed sideways, recorded at every step
     let dt = std::f64::consts::TAU / w / 128.0;
     let mut v = vec![0.0; 8];
     v[0] = 1e-3;
     v[4] = 1e-3;
-    let rec = RecordOptions { dofs: None, decimation: 1, velocities: true, ..Default::default() };
-    let mut sim = Simulator::new(&asm, NewmarkOptions { record: rec, ..Default::default() }).unwrap();
-    let out = sim.run(&SpeedProfile::Constant(w), 1.6, dt, &InitialState::Given { time: 0.0, phi: 0.0, q: ls.equilibrium.q.clone(), v });
+    let rec = RecordOptions {
+        dofs: None,
+        decimation: 1,
+        velocities: true,
+        ..Default::default()
+    };
+    let mut sim = Simulator::new(
+        &asm,
+        NewmarkOptions {
+            record: rec,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let out = sim.run(
+        &SpeedProfile::Constant(w),
+        1.6,
+        dt,
+        &InitialState::Given {
+            time: 0.0,
+            phi: 0.0,
+            q: ls.equilibrium.q.clone(),
+            v,
+        },
+    );
     assert!(out.error.is_none(), "{:?}", out.error);
     let r = &out.response;
     let ns = r.n_samples();
@@ -107,24 +141,47 @@ fn whirl_limit_cycle_against_a_long_transient() {
     let (x1, y1, vy1) = (col(0, &r.q), col(1, &r.q), col(1, &r.v));
     let cr = crossings(&r.time, &y1, &vy1);
     // the crossing times carry the interpolation's O(h^4) jitter (~1e-7): average 20 periods
-    let last: Vec<f64> = cr[cr.len() - 21..].windows(2).map(|p| p[1].0 - p[0].0).collect();
+    let last: Vec<f64> = cr[cr.len() - 21..]
+        .windows(2)
+        .map(|p| p[1].0 - p[0].0)
+        .collect();
     let t_tr = last.iter().sum::<f64>() / last.len() as f64;
     let spread = last.iter().fold(0.0f64, |m, p| m.max((p - t_tr).abs()));
-    assert!(spread < 1e-6 * t_tr, "the transient has not settled: {last:?}");
+    assert!(
+        spread < 1e-6 * t_tr,
+        "the transient has not settled: {last:?}"
+    );
     // the amplitude: the largest x1 over the last periods (parabola through the top samples; the
     // maximum is near the crossings)
     let k_end = cr.last().unwrap().2;
     let k_start = cr[cr.len() - 3].2;
-    let max_of = |t: &[f64], y: &[f64]| crate::analysis::section::local_maxima(t, y).iter().map(|p| p.1).fold(f64::MIN, f64::max);
+    let max_of = |t: &[f64], y: &[f64]| {
+        crate::analysis::section::local_maxima(t, y)
+            .iter()
+            .map(|p| p.1)
+            .fold(f64::MIN, f64::max)
+    };
     let amp_tr = max_of(&r.time[k_start..k_end], &x1[k_start..k_end]);
 
     // shooting from the transient's state just after its last crossing, with the plane y1 = 0
     let steps = (t_tr / dt).round() as usize;
     let k = k_end + 1;
-    let (base_q, base_v) = (r.q[8 * k..8 * k + 8].to_vec(), r.v[8 * k..8 * k + 8].to_vec());
+    let (base_q, base_v) = (
+        r.q[8 * k..8 * k + 8].to_vec(),
+        r.v[8 * k..8 * k + 8].to_vec(),
+    );
     let guess: Vec<f64> = base_q.iter().chain(&base_v).copied().collect();
-    let opts = ShootingOptions { steps_per_period: steps, ..Default::default() };
-    let period = Period::Autonomous { guess: t_tr, phase: PhaseCondition::Plane { index: 1, value: 0.0 } };
+    let opts = ShootingOptions {
+        steps_per_period: steps,
+        ..Default::default()
+    };
+    let period = Period::Autonomous {
+        guess: t_tr,
+        phase: PhaseCondition::Plane {
+            index: 1,
+            value: 0.0,
+        },
+    };
     let orbit = periodic_orbit(&asm, w, &period, &guess, &opts).unwrap();
     eprintln!(
         "whirl at {w} rad/s: transient period {t_tr:.9e} s, shooting {:.9e} s ({} steps, {} updates, {} monodromies); trivial multiplier {:?}",
@@ -139,7 +196,10 @@ fn whirl_limit_cycle_against_a_long_transient() {
     x2.extend(tr.series(0)[1..].iter());
     let amp = max_of(&t2, &x2);
     eprintln!("whirl amplitude (max x1): transient {amp_tr:.9e} m, shooting {amp:.9e} m");
-    assert!((amp - amp_tr).abs() < 1e-5 * amp_tr, "{amp:e} vs {amp_tr:e}");
+    assert!(
+        (amp - amp_tr).abs() < 1e-5 * amp_tr,
+        "{amp:e} vs {amp_tr:e}"
+    );
     let triv = orbit.floquet.trivial.unwrap();
     assert!((triv.re - 1.0).hypot(triv.im) < 1e-6, "{triv:?}");
     assert!(orbit.floquet.stable, "{:?}", orbit.floquet);
@@ -161,13 +221,45 @@ fn whirl_limit_cycle_against_a_long_transient() {
             v[node] += s * kick[2] * amp * w;
             v[node + 1] += s * kick[3] * amp * w;
         }
-        let rec = RecordOptions { dofs: Some(vec![0, 1, 4, 5]), decimation: steps, velocities: true, ..Default::default() };
-        let mut sim = Simulator::new(&asm, NewmarkOptions { record: rec, ..Default::default() }).unwrap();
-        let out = sim.run(&SpeedProfile::Constant(w), 30.0 * orbit.period, h, &InitialState::Given { time: 0.0, phi: 0.0, q, v });
+        let rec = RecordOptions {
+            dofs: Some(vec![0, 1, 4, 5]),
+            decimation: steps,
+            velocities: true,
+            ..Default::default()
+        };
+        let mut sim = Simulator::new(
+            &asm,
+            NewmarkOptions {
+                record: rec,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let out = sim.run(
+            &SpeedProfile::Constant(w),
+            30.0 * orbit.period,
+            h,
+            &InitialState::Given {
+                time: 0.0,
+                phi: 0.0,
+                q,
+                v,
+            },
+        );
         assert!(out.error.is_none(), "{:?}", out.error);
         let r = &out.response;
         let (a, vv) = (amp, amp * w);
-        (0..r.n_samples()).map(|k| std::array::from_fn(|i| if i < 4 { r.q[4 * k + i] / a } else { r.v[4 * k + i - 4] / vv })).collect()
+        (0..r.n_samples())
+            .map(|k| {
+                std::array::from_fn(|i| {
+                    if i < 4 {
+                        r.q[4 * k + i] / a
+                    } else {
+                        r.v[4 * k + i - 4] / vv
+                    }
+                })
+            })
+            .collect()
     };
     let reference = run_from([0.0; 4], 1.0);
     let mut pairs: Vec<([f64; 8], [f64; 8])> = vec![];
@@ -176,7 +268,11 @@ fn whirl_limit_cycle_against_a_long_transient() {
             let mut kick = [0.0; 4];
             kick[j] = 1e-6;
             let sec = run_from(kick, sign);
-            let d: Vec<[f64; 8]> = sec.iter().zip(&reference).map(|(p, q)| std::array::from_fn(|i| p[i] - q[i])).collect();
+            let d: Vec<[f64; 8]> = sec
+                .iter()
+                .zip(&reference)
+                .map(|(p, q)| std::array::from_fn(|i| p[i] - q[i]))
+                .collect();
             pairs.extend(d.windows(2).map(|p| (p[0], p[1])));
         }
     }
@@ -192,10 +288,21 @@ fn whirl_limit_cycle_against_a_long_transient() {
     }
     let mut fitted: Vec<c64> = b.eigenvalues().unwrap();
     fitted.sort_by(|p, q| q.norm().total_cmp(&p.norm()));
-    assert!((fitted[0].re - 1.0).abs() < 1e-4 && fitted[0].im == 0.0, "{fitted:?}");
+    assert!(
+        (fitted[0].re - 1.0).abs() < 1e-4 && fitted[0].im == 0.0,
+        "{fitted:?}"
+    );
     let shot = &orbit.floquet.multipliers[..3];
-    let err = shot.iter().zip(&fitted[1..]).map(|(p, q)| (p - q).norm()).fold(0.0, f64::max);
-    eprintln!("whirl multipliers: shooting {shot:?}, fitted from {} section pairs {:?}: {err:e}", pairs.len(), &fitted[1..]);
+    let err = shot
+        .iter()
+        .zip(&fitted[1..])
+        .map(|(p, q)| (p - q).norm())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "whirl multipliers: shooting {shot:?}, fitted from {} section pairs {:?}: {err:e}",
+        pairs.len(),
+        &fitted[1..]
+    );
     assert!(err < 1e-4, "{shot:?} vs {fitted:?}");
     // the others are far smaller, in both
     assert!(orbit.floquet.multipliers[3].norm() < 1e-3 && fitted[4].norm() < 1e-3);

@@ -1,0 +1,539 @@
+//! One eigen path for every stability verdict of the package: the eigenvalues of a rotor
+//! linearized at its static equilibrium (`linear_stability`, `modal`, continuation of
+//! equilibria) and the Floquet multipliers of a period map (`periodic_orbit`, continuation of
+//! orbits), each value with its eigenvector, the frequency of its mode and whether the verdict
+//! may use it.
+//!
+//! # Eigenvalues: the inverted pencil
+//! The linearized rotor `M q'' + D q' + K q = 0` has the first-order matrix
+//! `A = [[0, I], [-M^-1 K, -M^-1 D]]`. A stiff, light shaft puts structural eigenvalues at
+//! 1e9 1/s and more next to whirl modes at 1e2: a backward-stable QR iteration on A errs by about
+//! `eps |A|` in every eigenvalue, 1e-7 1/s on a 1e9 scale and far more after the nonnormality of
+//! A, enough to move a Hopf point by 1e-4 (measured on a rigid rotor modelled with a stiff,
+//! nearly massless shaft). The eigenvalues are therefore computed from the inverse
+//! `(A - sigma I)^-1` (sigma = 0, or a small shift when K is singular),
+//!
+//! ```text
+//! (A - sigma I)^-1 = [[-P^-1 (D + sigma M),             -P^-1 M      ],
+//!                     [ I - sigma P^-1 (D + sigma M),   -sigma P^-1 M ]],   P = K + sigma D + sigma^2 M
+//! ```
+//!
+//! which needs neither M^-1 nor A: the eigenvalues of the bearing and whirl modes are the
+//! largest of this matrix and come out with a relative accuracy of a few eps, the stiff ones
+//! become tiny and lose accuracy that no verdict needs (they are heavily damped or, without
+//! damping, neutral: see [`Mode::tol`]). Massless DOFs (a singular M) give zero eigenvalues of
+//! the inverse, infinite ones of the pencil, which the QR iteration returns as values of about
+//! `sqrt(eps) |B|`; every value that small (a mode a million times and more stiffer than the
+//! softest) is beyond the solve's resolution and, like an unresolved multiplier, reported but
+//! kept out of the verdict.
+//!
+//! # Multipliers: the modes the time step resolves
+//! Newmark's average-acceleration rule is the trapezoidal rule on (q, v): one step maps a mode
+//! `exp(lambda t)` onto `c = (1 + h lambda / 2) / (1 - h lambda / 2)`, the imaginary axis onto
+//! the unit circle (so Hopf and Neimark-Sacker points of resolved modes are those of the
+//! differential equations), and `v = lambda q` holds exactly in the step's eigenvector. A mode
+//! with `|lambda| h >> 1` (a stiff shaft, a light journal on its film) has `c` near -1: over a
+//! period its multiplier sits on or near the unit circle, at an angle that says nothing, and the
+//! time-varying coefficients of a forced orbit can push it across. Such modes carry no physics;
+//! they are identified by the frequency of their eigenvector, `omega = |v| / |q|` in
+//! length-scaled components (the continuous |lambda| for a mode of constant coefficients), and
+//! kept out of the verdict when the step gives them fewer than `min_steps_per_cycle` steps per
+//! cycle (`omega h > 2 pi / min_steps_per_cycle`). They are still reported, with their count
+//! outside the circle.
+//!
+//! The trivial multiplier of an autonomous orbit (the phase along it, 1 for the exact flow) is
+//! the one whose eigenvector's displacements are the flow's `v` at the orbit's start, not merely
+//! the real multiplier nearest 1 (a stiff mode's multiplier can be nearer).
+
+use faer::linalg::solvers::Solve;
+use faer::{c64, Mat};
+
+use crate::analysis::eigen::balanced_eigen_norm;
+use crate::error::{Error, Result};
+
+/// A multiplier counts as on the unit circle within this distance (|mu| - 1): the accuracy of
+/// a monodromy computed through steps converged to ~1e-12, with margin.
+pub const MULTIPLIER_TOL: f64 = 1e-8;
+
+/// Default of [`MapContext::min_steps_per_cycle`]: a mode with fewer steps per cycle of its own
+/// is not resolved (at 6 steps the rule's frequency error is 8 % and its damping 80 % of the
+/// true one; the modes that decide the stability of a rotor on films, at 0.3-3 times the speed,
+/// get 80-800 steps at 256 steps per revolution).
+pub const MIN_STEPS_PER_CYCLE: f64 = 6.0;
+
+/// One eigenvalue or multiplier with its mode.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mode {
+    /// The eigenvalue lambda (1/s) or the multiplier mu.
+    pub value: c64,
+    /// Its right eigenvector in length-scaled components (see [`MapContext::scale`]), unit
+    /// 2-norm: the state (q, v) (or (q, v, a)).
+    pub vector: Vec<c64>,
+    /// Frequency of the mode, rad/s: |lambda|, or |v| / |q| of the multiplier's eigenvector.
+    pub omega: f64,
+    /// The verdict uses it (an eigenvalue; a multiplier the time step resolves).
+    pub resolved: bool,
+    /// Half-width of the neutral band of its margin: a value within it counts as on the
+    /// boundary (neither stable nor unstable; the verdict calls it not unstable).
+    pub tol: f64,
+}
+
+impl Mode {
+    /// Signed distance to the stability boundary: |mu| - 1, or Re lambda (1/s).
+    pub fn margin(&self, discrete: bool) -> f64 {
+        if discrete {
+            self.value.norm() - 1.0
+        } else {
+            self.value.re
+        }
+    }
+
+    /// +1 beyond the boundary (unstable), -1 inside or on it.
+    pub fn side(&self, discrete: bool) -> i8 {
+        if self.margin(discrete) > self.tol {
+            1
+        } else {
+            -1
+        }
+    }
+
+    /// The margin in units comparable across modes: |mu| - 1, or Re lambda / |lambda| (minus
+    /// the damping ratio).
+    pub fn relative_margin(&self, discrete: bool) -> f64 {
+        if discrete {
+            self.margin(true)
+        } else {
+            self.value.re / self.value.norm().max(f64::MIN_POSITIVE)
+        }
+    }
+}
+
+/// The spectrum of one linearization.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Spectrum {
+    /// Multipliers (true) or eigenvalues.
+    pub discrete: bool,
+    /// The nontrivial modes by decreasing margin.
+    pub modes: Vec<Mode>,
+    /// The trivial multiplier of an autonomous orbit.
+    pub trivial: Option<Mode>,
+    /// Resolved modes beyond the boundary.
+    pub unstable: usize,
+    /// Modes the step does not resolve that lie beyond the boundary (not in the verdict).
+    pub unresolved_unstable: usize,
+    /// Infinite eigenvalues of the pencil (exactly singular M), dropped.
+    pub infinite: usize,
+}
+
+impl Spectrum {
+    pub fn stable(&self) -> bool {
+        self.unstable == 0
+    }
+
+    /// The values by decreasing margin.
+    pub fn values(&self) -> Vec<c64> {
+        self.modes.iter().map(|m| m.value).collect()
+    }
+
+    fn finish(
+        discrete: bool,
+        mut modes: Vec<Mode>,
+        trivial: Option<Mode>,
+        infinite: usize,
+    ) -> Spectrum {
+        modes.sort_by(|a, b| {
+            b.margin(discrete)
+                .total_cmp(&a.margin(discrete))
+                .then(b.value.im.total_cmp(&a.value.im))
+        });
+        let unstable = modes
+            .iter()
+            .filter(|m| m.resolved && m.side(discrete) > 0)
+            .count();
+        let unresolved_unstable = modes
+            .iter()
+            .filter(|m| !m.resolved && m.side(discrete) > 0)
+            .count();
+        Spectrum {
+            discrete,
+            modes,
+            trivial,
+            unstable,
+            unresolved_unstable,
+            infinite,
+        }
+    }
+}
+
+fn unit(v: Vec<c64>) -> Vec<c64> {
+    let n = v.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+    if n > 0.0 && n.is_finite() {
+        v.into_iter().map(|z| z / n).collect()
+    } else {
+        v
+    }
+}
+
+/// The finite eigenpairs of `M q'' + D q' + K q = 0` (n DOFs) from the inverted pencil (module
+/// docs), eigenvectors (q, v) with q scaled by `q_scale` (per DOF; the velocity rows by the same
+/// factors), unit 2-norm. `K`, `D`, `M` are n x n and finite.
+pub fn pencil_spectrum(
+    m: &Mat<f64>,
+    d: &Mat<f64>,
+    k: &Mat<f64>,
+    q_scale: &[f64],
+) -> Result<Spectrum> {
+    let n = k.nrows();
+    for (name, a) in [("m", m), ("d", d), ("k", k)] {
+        if a.nrows() != n || a.ncols() != n {
+            return Err(Error::invalid(
+                name,
+                format!("{}x{}", a.nrows(), a.ncols()),
+                format!("must be {n}x{n}"),
+            ));
+        }
+        if (0..n).any(|j| (0..n).any(|i| !a[(i, j)].is_finite())) {
+            return Err(Error::invalid(
+                name,
+                "non-finite",
+                "every entry must be finite",
+            ));
+        }
+    }
+    if q_scale.len() != n || q_scale.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
+        return Err(Error::invalid(
+            "q_scale",
+            q_scale.len(),
+            format!("needs {n} finite, positive scales"),
+        ));
+    }
+    let (b, sigma) = inverse_first_order(m, d, k)?;
+    let (nu, w, norm_b) = balanced_eigen_norm(&b)
+        .map_err(|e| Error::NoConvergence(format!("the linearized system: {e}")))?;
+    // the rounding of nu: eps |B| for a simple eigenvalue (times a condition number taken as
+    // 1e3); sqrt(eps) |B| where a massless DOF makes nu = 0 a defective eigenvalue
+    let (round, defective) = (
+        1e3 * f64::EPSILON * norm_b,
+        10.0 * f64::EPSILON.sqrt() * norm_b,
+    );
+    let mut modes = Vec::with_capacity(2 * n);
+    let mut infinite = 0;
+    for (j, &nuj) in nu.iter().enumerate() {
+        let lam = c64::new(sigma, 0.0) + c64::new(1.0, 0.0) / nuj;
+        if nuj.norm() == 0.0 || !(lam.re.is_finite() && lam.im.is_finite()) {
+            infinite += 1;
+            continue;
+        }
+        let vector = unit((0..2 * n).map(|i| w[(i, j)] / q_scale[i % n]).collect());
+        // that error seen in lambda
+        let tol = round * (lam - c64::new(sigma, 0.0)).norm_sqr();
+        // beyond the solve's resolution: an infinite eigenvalue of a massless DOF, or a mode
+        // 1e6 and more times stiffer than the softest; reported, not in the verdict
+        let resolved = nuj.norm() > defective;
+        modes.push(Mode {
+            value: lam,
+            vector,
+            omega: lam.norm(),
+            resolved,
+            tol,
+        });
+    }
+    Ok(Spectrum::finish(false, modes, None, infinite))
+}
+
+/// `(A - sigma I)^-1` of the first-order system without M^-1 (module docs), and sigma: 0, or
+/// -1 1/s when K is singular (rigid-body motion, a static fold).
+fn inverse_first_order(m: &Mat<f64>, d: &Mat<f64>, k: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
+    let n = k.nrows();
+    for sigma in [0.0, -1.0, -1e3] {
+        let p = Mat::from_fn(n, n, |i, j| {
+            k[(i, j)] + sigma * d[(i, j)] + sigma * sigma * m[(i, j)]
+        });
+        let dm = Mat::from_fn(n, n, |i, j| d[(i, j)] + sigma * m[(i, j)]);
+        let lu = p.partial_piv_lu();
+        let x1 = lu.solve(&dm);
+        let x2 = lu.solve(m);
+        let finite =
+            (0..n).all(|j| (0..n).all(|i| x1[(i, j)].is_finite() && x2[(i, j)].is_finite()));
+        // a backward-stable solve leaves a residual of ~eps |P| |x|: far more means a singular P
+        let ok = finite && {
+            let norm = |a: &Mat<f64>| {
+                (0..n)
+                    .map(|j| (0..n).map(|i| a[(i, j)].abs()).sum::<f64>())
+                    .fold(0.0, f64::max)
+            };
+            let r = &p * &x2 - m;
+            norm(&r) <= 1e-6 * norm(&p) * norm(&x2) + 1e-300
+        };
+        if !ok {
+            continue;
+        }
+        let b = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+            (true, true) => -x1[(i, j)],
+            (true, false) => -x2[(i, j - n)],
+            (false, true) => f64::from(i - n == j) - sigma * x1[(i - n, j)],
+            (false, false) => -sigma * x2[(i - n, j - n)],
+        });
+        return Ok((b, sigma));
+    }
+    Err(Error::NoConvergence(
+        "the linearized system: K + sigma D + sigma^2 M is singular at every shift tried".into(),
+    ))
+}
+
+/// What the classification of multipliers needs to know of the map.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapContext {
+    /// DOFs n: the state is (q, v) (2n) or (q, v, a) (3n).
+    pub n: usize,
+    /// Scale of every state component: lengths for q, lengths x `omega_scale` for v, x
+    /// `omega_scale`^2 for a.
+    pub scale: Vec<f64>,
+    /// The frequency (rad/s) that scales velocities against displacements in `scale`.
+    pub omega_scale: f64,
+    /// Time step, s.
+    pub dt: f64,
+    /// The flow (v, a) at the orbit's start in scaled components (autonomous orbits): the
+    /// eigenvector of the trivial multiplier.
+    pub flow: Option<Vec<f64>>,
+    /// A mode with fewer steps per cycle is not resolved ([`MIN_STEPS_PER_CYCLE`]).
+    pub min_steps_per_cycle: f64,
+}
+
+impl MapContext {
+    /// The largest mode frequency the step resolves, rad/s.
+    pub fn omega_max(&self) -> f64 {
+        std::f64::consts::TAU / (self.min_steps_per_cycle * self.dt)
+    }
+}
+
+/// The multipliers of a monodromy matrix (square, finite) with their modes; `autonomous` takes
+/// out the trivial one. Without a context every multiplier counts as resolved, the eigenvectors
+/// are unscaled and the trivial multiplier is the one nearest 1.
+pub fn multiplier_spectrum(
+    monodromy: &Mat<f64>,
+    autonomous: bool,
+    ctx: Option<&MapContext>,
+) -> Result<Spectrum> {
+    let dim = monodromy.nrows();
+    if dim == 0 || monodromy.ncols() != dim {
+        return Err(Error::invalid(
+            "monodromy",
+            format!("{}x{}", dim, monodromy.ncols()),
+            "must be square and non-empty",
+        ));
+    }
+    if let Some(c) = ctx {
+        if c.scale.len() != dim
+            || c.n == 0
+            || 2 * c.n > dim
+            || !(c.dt.is_finite() && c.dt > 0.0)
+            || !(c.omega_scale.is_finite() && c.omega_scale > 0.0)
+        {
+            return Err(Error::invalid(
+                "context",
+                dim,
+                "the map context does not fit the monodromy",
+            ));
+        }
+    }
+    let (mu, v, _) = balanced_eigen_norm(monodromy)
+        .map_err(|e| Error::NoConvergence(format!("Floquet multipliers: {e}")))?;
+    let mut modes: Vec<Mode> = (0..dim)
+        .map(|j| {
+            let raw: Vec<c64> = (0..dim).map(|i| v[(i, j)]).collect();
+            let (vector, omega, resolved) = match ctx {
+                None => (unit(raw), f64::NAN, true),
+                Some(c) => {
+                    let z = unit(raw.iter().zip(&c.scale).map(|(x, s)| x / s).collect());
+                    let nq = z[..c.n].iter().map(|x| x.norm_sqr()).sum::<f64>().sqrt();
+                    let nv = z[c.n..2 * c.n]
+                        .iter()
+                        .map(|x| x.norm_sqr())
+                        .sum::<f64>()
+                        .sqrt();
+                    let omega = if nq > 0.0 {
+                        c.omega_scale * nv / nq
+                    } else {
+                        f64::INFINITY
+                    };
+                    (z, omega, omega <= c.omega_max())
+                }
+            };
+            Mode {
+                value: mu[j],
+                vector,
+                omega,
+                resolved,
+                tol: MULTIPLIER_TOL,
+            }
+        })
+        .collect();
+    let trivial = if autonomous {
+        let near = |m: &Mode| (m.value - c64::new(1.0, 0.0)).norm();
+        let flow = ctx.and_then(|c| c.flow.as_ref());
+        let pick = match (flow, ctx) {
+            (Some(f), Some(c)) => {
+                // among the values near 1, the one whose displacements are the flow's (the
+                // velocities at the start): the accelerations of stiff, light DOFs would
+                // dominate a comparison of whole vectors
+                let fq = &f[..c.n];
+                let nf = fq.iter().map(|x| x * x).sum::<f64>().sqrt();
+                modes
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, m)| near(m) < 0.5)
+                    .map(|(i, m)| {
+                        let zq = &m.vector[..c.n];
+                        let nz = zq.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+                        (
+                            i,
+                            zq.iter().zip(fq).map(|(z, x)| z * *x).sum::<c64>().norm()
+                                / (nf * nz).max(f64::MIN_POSITIVE),
+                        )
+                    })
+                    .max_by(|a, b| a.1.total_cmp(&b.1))
+                    .map(|(i, _)| i)
+            }
+            _ => None,
+        };
+        let i = pick.unwrap_or_else(|| {
+            (0..modes.len())
+                .min_by(|&a, &b| near(&modes[a]).total_cmp(&near(&modes[b])))
+                .expect("non-empty")
+        });
+        Some(modes.remove(i))
+    } else {
+        None
+    };
+    Ok(Spectrum::finish(true, modes, trivial, 0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A chain of n masses between springs, two of them stiff and light (a stiff shaft's
+    /// journals), with damping: the pencil's eigenvalues against those of the explicit
+    /// first-order matrix computed in extended care (same matrix, far better conditioned pieces
+    /// tested one by one), and a massless DOF dropped as an infinite eigenvalue.
+    #[test]
+    fn the_inverted_pencil_keeps_the_soft_modes_of_a_stiff_light_system() {
+        // 3 DOFs: a 20 kg mass between two 1e-8 kg journals, shaft springs 1e14 N/m, films
+        // 1e6 N/m with 1e3 N s/m (the soft modes: sqrt(2e6 / 20) ~ 316 rad/s)
+        let (ks, kf, cf, mj, md) = (1e14, 1e6, 1e3, 1e-8, 20.0);
+        let k = Mat::from_fn(3, 3, |i, j| match (i, j) {
+            (0, 0) | (2, 2) => ks + kf,
+            (1, 1) => 2.0 * ks,
+            (0, 1) | (1, 0) | (1, 2) | (2, 1) => -ks,
+            _ => 0.0,
+        });
+        let d = Mat::from_fn(3, 3, |i, j| if i == j && i != 1 { cf } else { 0.0 });
+        let m = Mat::from_fn(3, 3, |i, j| {
+            if i == j {
+                if i == 1 {
+                    md
+                } else {
+                    mj
+                }
+            } else {
+                0.0
+            }
+        });
+        let sp = pencil_spectrum(&m, &d, &k, &[1e-4; 3]).unwrap();
+        // the rigid limit: 20 kg on two films, m s^2 + 2 cf s + 2 kf = 0
+        let (a, b, c) = (md, 2.0 * cf, 2.0 * kf);
+        let rigid = c64::new(-b / (2.0 * a), (4.0 * a * c - b * b).sqrt() / (2.0 * a));
+        let got = sp
+            .modes
+            .iter()
+            .map(|m| m.value)
+            .find(|z| z.im > 0.0 && z.norm() < 1e3)
+            .expect("the soft pair");
+        // the shaft's compliance moves it by kf / ks ~ 1e-8
+        assert!(
+            (got - rigid).norm() < 1e-7 * rigid.norm(),
+            "{got:?} vs {rigid:?}"
+        );
+        assert!(
+            sp.stable() && sp.modes.len() == 6,
+            "{:?}",
+            sp.modes.iter().map(|m| m.value).collect::<Vec<_>>()
+        );
+        // the first-order matrix through M^-1 misplaces the soft pair by far more
+        let lu = m.partial_piv_lu();
+        let (mk, md_) = (lu.solve(&k), lu.solve(&d));
+        let a = Mat::from_fn(6, 6, |i, j| match (i < 3, j < 3) {
+            (true, true) => 0.0,
+            (true, false) => f64::from(i + 3 == j),
+            (false, true) => -mk[(i - 3, j)],
+            (false, false) => -md_[(i - 3, j - 3)],
+        });
+        let plain = a.eigenvalues().unwrap();
+        let near = plain
+            .iter()
+            .map(|z| (z - rigid).norm())
+            .fold(f64::INFINITY, f64::min);
+        eprintln!(
+            "soft pair: pencil error {:.1e}, first-order matrix {:.1e} (1/s)",
+            (got - rigid).norm(),
+            near
+        );
+        // massless journals: their relaxations (lambda ~ -(ks + kf) / cf) and, without damping,
+        // the infinite eigenvalues of algebraic DOFs lie beyond the solve's resolution: kept out
+        // of the verdict, the soft pair unchanged
+        let m0 = Mat::from_fn(3, 3, |i, j| if i == j && i == 1 { md } else { 0.0 });
+        for dd in [d.clone(), Mat::zeros(3, 3)] {
+            let sp0 = pencil_spectrum(&m0, &dd, &k, &[1e-4; 3]).unwrap();
+            let soft: Vec<_> = sp0.modes.iter().filter(|m| m.resolved).collect();
+            assert_eq!(
+                soft.len(),
+                2,
+                "{:?}",
+                sp0.modes
+                    .iter()
+                    .map(|m| (m.value, m.resolved))
+                    .collect::<Vec<_>>()
+            );
+            let got0 = soft
+                .iter()
+                .map(|m| m.value)
+                .find(|z| z.im > 0.0)
+                .expect("the soft pair");
+            let want = if dd[(0, 0)] > 0.0 {
+                rigid
+            } else {
+                c64::new(0.0, (2.0 * kf * ks / (ks + kf) / md).sqrt())
+            };
+            assert!(
+                (got0 - want).norm() < 1e-7 * want.norm(),
+                "{got0:?} vs {want:?}"
+            );
+            assert!(sp0.stable());
+        }
+    }
+
+    #[test]
+    fn a_singular_stiffness_shifts_and_an_undamped_mode_is_neutral() {
+        // a free mass on a damper (K singular: lambda = 0 and -2) and an undamped oscillator
+        let k = Mat::from_fn(2, 2, |i, j| if i == j && i == 1 { 4.0 } else { 0.0 });
+        let d = Mat::from_fn(2, 2, |i, j| if i == j && i == 0 { 2.0 } else { 0.0 });
+        let m = Mat::<f64>::identity(2, 2);
+        let sp = pencil_spectrum(&m, &d, &k, &[1.0, 1.0]).unwrap();
+        let vals = sp.values();
+        assert_eq!(vals.len(), 4);
+        assert!(
+            vals.iter().any(|z| (z - c64::new(0.0, 2.0)).norm() < 1e-12),
+            "{vals:?}"
+        );
+        assert!(
+            vals.iter().any(|z| z.norm() < 1e-12) && vals.iter().any(|z| (z + 2.0).norm() < 1e-12),
+            "{vals:?}"
+        );
+        // the undamped pair has Re ~ 0 to rounding: on the boundary, not unstable
+        assert_eq!(sp.unstable, 0, "{:?}", sp.modes);
+        assert!(
+            pencil_spectrum(&m, &d, &Mat::from_fn(2, 2, |_, _| f64::NAN), &[1.0, 1.0]).is_err()
+        );
+    }
+}
