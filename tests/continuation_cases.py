@@ -1027,3 +1027,21 @@ def criticality_evidence(rotor, lo: float, hi: float) -> dict:
         rotor, 1.03 * wh, [f * wh for f in (1.0, 0.99, 0.98, 0.97, 0.96, 0.95, 0.94)]
     )
     return out
+
+
+def mode_of(rotor, w: float, k: int = 0) -> tuple[str, str]:
+    """The whirl direction and the shape of the k-th oscillating eigenvalue (by decreasing real
+    part) of ``rotor.linear_stability(w)``: "forward" when the journal of the first bearing
+    turns with the shaft (x to y: Im(conj(v_x) v_y) < 0 for the eigenvector of Im lambda > 0),
+    else "backward"; "cylindrical" when the first and last bearings' journals move in phase
+    (Re(conj(v_first) v_last) > 0 over x and y), else "conical"."""
+    ls = rotor.linear_stability(w)
+    osc = [i for i, z in enumerate(ls.eigenvalues) if z.imag > 0]
+    i = sorted(osc, key=lambda i: -ls.eigenvalues[i].real)[k]
+    v = ls.eigenvectors[:, i]
+    nl = rotor.nonlinear_bearings
+    first = np.array([v[rotor.dof(nl[0].node, d)] for d in ("x", "y")])
+    last = np.array([v[rotor.dof(nl[-1].node, d)] for d in ("x", "y")])
+    whirl = "forward" if np.imag(np.conj(first[0]) * first[1]) < 0 else "backward"
+    shape = "cylindrical" if np.real(np.vdot(first, last)) > 0 else "conical"
+    return whirl, shape

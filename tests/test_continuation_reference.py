@@ -113,6 +113,27 @@ def test_flagship_points_do_not_depend_on_range_or_step(flagship_reference, lo, 
     assert got == pytest.approx(want, rel=1e-8)
 
 
+def test_special_points_name_their_mode(flagship_reference):
+    # the crossing pair's mode, from linear_stability's eigenvectors at the reference Hopf
+    # points: the cylindrical whirl first, then the conical one, both forward. Expects the
+    # fields SpecialPoint.whirl ("forward" / "backward") and SpecialPoint.mode_shape
+    # ("cylindrical" / "conical"), which main does not have yet.
+    free = cc.flagship(0.0)
+    ref = cc.Reference(free, False)
+    want = []
+    for lo, hi, k in ((380.0, 385.0, 0), (445.0, 455.0, 2)):
+        w = ref.root(lo, hi, k)
+        want.append(cc.mode_of(free, w, k // 2))
+    assert want == [("forward", "cylindrical"), ("forward", "conical")]
+    # only the equilibrium branch is looked at: no limit cycles
+    unforced = _points(_continue(free, 300.0, 500.0, switch=False), kinds=("hopf",))
+    forced = _points(_continue(cc.flagship(), 300.0, 500.0), kinds=("neimark_sacker",))
+    for pts in (unforced, forced):
+        pts = sorted(pts, key=lambda s: s.parameter)
+        assert len(pts) == 2
+        assert [(s.whirl, s.mode_shape) for s in pts] == want
+
+
 # -- case 2: conditioning independence -------------------------------------------------------------
 
 
