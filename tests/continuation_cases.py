@@ -886,6 +886,13 @@ def rigid_rotor_hopf(mass: float = 20.0) -> float:
     return jeffcott_hopf(0.0, mass)
 
 
+def case2_eigenvalues(youngs_modulus: float, density: float, w: float, disk_mass: float = 20.0):
+    """The cylindrical eigenvalues of :func:`stiff_shaft_rotor` (E, density) at ``w`` by the
+    Jeffcott model (see :func:`case2_hopf`)."""
+    shaft_mass = density * np.pi * 0.05**2 / 4 * 0.2
+    return jeffcott_eigenvalues(w, disk_mass + shaft_mass, shaft_compliance(youngs_modulus))
+
+
 def case2_hopf(youngs_modulus: float, density: float, disk_mass: float = 20.0) -> float:
     """The Hopf speed of :func:`stiff_shaft_rotor` (E, density) by the Jeffcott model: the
     shaft's mass added to the disk's, its midspan compliance in series with the films."""
