@@ -4,9 +4,13 @@
 //! field and pull, at eps ~ 0.5 with nonzero velocities.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use mrrotor_core::bearing::field::{BhCurve, MagneticCircuit, MagneticCircuitSpec, DEFAULT_PULL_POINTS};
+use mrrotor_core::bearing::field::{
+    BhCurve, MagneticCircuit, MagneticCircuitSpec, DEFAULT_PULL_POINTS,
+};
 use mrrotor_core::bearing::mr::MrBearing;
-use mrrotor_core::bearing::sfd::{Cavitation, CentringSpring, EndSeal, MrDamperFluid, SqueezeFilmDamper, SqueezeFilmDamperSpec};
+use mrrotor_core::bearing::sfd::{
+    Cavitation, CentringSpring, EndSeal, MrDamperFluid, SqueezeFilmDamper, SqueezeFilmDamperSpec,
+};
 use mrrotor_core::bearing::short::ShortBearing;
 use mrrotor_core::bearing::{Bearing, JournalState};
 use mrrotor_core::model::{MmfConvention, MrBearingSpec, ShortBearingSpec, YieldLawKind};
@@ -19,8 +23,14 @@ fn circuit() -> MagneticCircuitSpec {
         pole_length: 8e-3,
         iron_length: 0.12,
         iron_area_ratio: 0.6,
-        iron: BhCurve::FroehlichKennelly { relative_permeability: 1500.0, saturation_polarization: 1.7 },
-        fluid: BhCurve::FroehlichKennelly { relative_permeability: 5.5, saturation_polarization: 0.9 },
+        iron: BhCurve::FroehlichKennelly {
+            relative_permeability: 1500.0,
+            saturation_polarization: 1.7,
+        },
+        fluid: BhCurve::FroehlichKennelly {
+            relative_permeability: 5.5,
+            saturation_polarization: 0.9,
+        },
     }
 }
 
@@ -33,7 +43,10 @@ fn damper(cavitation: Cavitation, mr: bool) -> SqueezeFilmDamper {
         viscosity: 0.1,
         cavitation,
         end_seal: EndSeal::Open,
-        centring_spring: CentringSpring { stiffness: 2.5e5, ..Default::default() },
+        centring_spring: CentringSpring {
+            stiffness: 2.5e5,
+            ..Default::default()
+        },
         mr: mr.then(|| MrDamperFluid {
             plastic_viscosity_ratio: 20.0,
             yield_law: YieldLawKind::Saturating,
@@ -62,8 +75,19 @@ fn bearings(cr: &mut Criterion) {
     })
     .unwrap();
     let c = 0.42e-3;
-    let s = JournalState { x: 0.4 * c, y: -0.3 * c, vx: 0.2 * c * speed, vy: -0.1 * c * speed };
-    cr.bench_function("short_force_jacobian", |b| b.iter(|| black_box(&short).force_jacobian(black_box(&s), black_box(speed)).unwrap()));
+    let s = JournalState {
+        x: 0.4 * c,
+        y: -0.3 * c,
+        vx: 0.2 * c * speed,
+        vy: -0.1 * c * speed,
+    };
+    cr.bench_function("short_force_jacobian", |b| {
+        b.iter(|| {
+            black_box(&short)
+                .force_jacobian(black_box(&s), black_box(speed))
+                .unwrap()
+        })
+    });
 
     let mr_spec = MrBearingSpec {
         node: 0,
@@ -85,11 +109,33 @@ fn bearings(cr: &mut Criterion) {
     };
     let mr = MrBearing::new(&mr_spec).unwrap();
     let c = mr_spec.clearance;
-    let s = JournalState { x: 0.4 * c, y: -0.3 * c, vx: 0.2 * c * speed, vy: -0.1 * c * speed };
-    cr.bench_function("mr_force_jacobian", |b| b.iter(|| black_box(&mr).force_jacobian(black_box(&s), black_box(speed)).unwrap()));
+    let s = JournalState {
+        x: 0.4 * c,
+        y: -0.3 * c,
+        vx: 0.2 * c * speed,
+        vy: -0.1 * c * speed,
+    };
+    cr.bench_function("mr_force_jacobian", |b| {
+        b.iter(|| {
+            black_box(&mr)
+                .force_jacobian(black_box(&s), black_box(speed))
+                .unwrap()
+        })
+    });
     // A low speed puts a yield switch point inside the arc (two sub-arcs).
-    let s_low = JournalState { x: 0.4 * c, y: -0.3 * c, vx: 0.2 * c * 20.0, vy: -0.1 * c * 20.0 };
-    cr.bench_function("mr_force_jacobian_split_arc", |b| b.iter(|| black_box(&mr).force_jacobian(black_box(&s_low), black_box(20.0)).unwrap()));
+    let s_low = JournalState {
+        x: 0.4 * c,
+        y: -0.3 * c,
+        vx: 0.2 * c * 20.0,
+        vy: -0.1 * c * 20.0,
+    };
+    cr.bench_function("mr_force_jacobian_split_arc", |b| {
+        b.iter(|| {
+            black_box(&mr)
+                .force_jacobian(black_box(&s_low), black_box(20.0))
+                .unwrap()
+        })
+    });
     // The same bearing with its field from a saturating circuit (numerical switch points).
     let mut no_pull = mr_spec.clone();
     no_pull.permeability = 0.0;
@@ -98,32 +144,76 @@ fn bearings(cr: &mut Criterion) {
     ci.pole_length = 0.03;
     let mrc = MrBearing::new(&no_pull).unwrap().with_circuit(&ci).unwrap();
     let c = no_pull.clearance;
-    let s_c = JournalState { x: 0.4 * c, y: -0.3 * c, vx: 0.2 * c * 20.0, vy: -0.1 * c * 20.0 };
-    cr.bench_function("mr_circuit_force_jacobian", |b| b.iter(|| black_box(&mrc).force_jacobian(black_box(&s_c), black_box(20.0)).unwrap()));
+    let s_c = JournalState {
+        x: 0.4 * c,
+        y: -0.3 * c,
+        vx: 0.2 * c * 20.0,
+        vy: -0.1 * c * 20.0,
+    };
+    cr.bench_function("mr_circuit_force_jacobian", |b| {
+        b.iter(|| {
+            black_box(&mrc)
+                .force_jacobian(black_box(&s_c), black_box(20.0))
+                .unwrap()
+        })
+    });
 
     // Squeeze-film dampers on a whirl orbit at 0.4 c, 300 rad/s.
     let c = 3e-4;
     let w = 300.0;
-    let s = JournalState { x: 0.4 * c, y: -0.3 * c, vx: 0.3 * c * w, vy: 0.4 * c * w };
+    let s = JournalState {
+        x: 0.4 * c,
+        y: -0.3 * c,
+        vx: 0.3 * c * w,
+        vy: 0.4 * c * w,
+    };
     for (name, d) in [
-        ("sfd_newtonian_pi_force_jacobian", damper(Cavitation::PiFilm, false)),
-        ("sfd_newtonian_full_force_jacobian", damper(Cavitation::FullFilm, false)),
+        (
+            "sfd_newtonian_pi_force_jacobian",
+            damper(Cavitation::PiFilm, false),
+        ),
+        (
+            "sfd_newtonian_full_force_jacobian",
+            damper(Cavitation::FullFilm, false),
+        ),
         ("sfd_mr_pi_force_jacobian", damper(Cavitation::PiFilm, true)),
-        ("sfd_mr_full_force_jacobian", damper(Cavitation::FullFilm, true)),
+        (
+            "sfd_mr_full_force_jacobian",
+            damper(Cavitation::FullFilm, true),
+        ),
     ] {
-        cr.bench_function(name, |b| b.iter(|| black_box(&d).force_jacobian(black_box(&s), 0.0).unwrap()));
+        cr.bench_function(name, |b| {
+            b.iter(|| black_box(&d).force_jacobian(black_box(&s), 0.0).unwrap())
+        });
     }
 
     // The circuit alone: field at one gap (Newton on the saturating curves), and the pull.
     let ci = MagneticCircuit::new(&circuit()).unwrap();
-    cr.bench_function("circuit_field", |b| b.iter(|| black_box(&ci).field(black_box(2.1e-4), black_box(200.0))));
+    cr.bench_function("circuit_field", |b| {
+        b.iter(|| black_box(&ci).field(black_box(2.1e-4), black_box(200.0)))
+    });
     let mut lin = circuit();
-    lin.iron = BhCurve::Linear { relative_permeability: 1500.0 };
-    lin.fluid = BhCurve::Linear { relative_permeability: 5.5 };
+    lin.iron = BhCurve::Linear {
+        relative_permeability: 1500.0,
+    };
+    lin.fluid = BhCurve::Linear {
+        relative_permeability: 5.5,
+    };
     let cl = MagneticCircuit::new(&lin).unwrap();
-    cr.bench_function("circuit_field_linear", |b| b.iter(|| black_box(&cl).field(black_box(2.1e-4), black_box(200.0))));
+    cr.bench_function("circuit_field_linear", |b| {
+        b.iter(|| black_box(&cl).field(black_box(2.1e-4), black_box(200.0)))
+    });
     cr.bench_function("circuit_pull", |b| {
-        b.iter(|| black_box(&ci).pull(0.04, 3e-4, black_box(1.2e-4), black_box(-0.9e-4), black_box(200.0), DEFAULT_PULL_POINTS))
+        b.iter(|| {
+            black_box(&ci).pull(
+                0.04,
+                3e-4,
+                black_box(1.2e-4),
+                black_box(-0.9e-4),
+                black_box(200.0),
+                DEFAULT_PULL_POINTS,
+            )
+        })
     });
 }
 

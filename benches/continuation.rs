@@ -13,17 +13,36 @@ use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use mrrotor_core::analysis::continuation::engine::{Current, Engine};
-use mrrotor_core::analysis::continuation::{continuation, ContinuationOptions, Family, Kind, Parameter, PeriodicProblem, Problem};
+use mrrotor_core::analysis::continuation::{
+    continuation, ContinuationOptions, Family, Kind, Parameter, PeriodicProblem, Problem,
+};
 
 mod rotors;
 use rotors::table1_rotor;
 
 fn bench(c: &mut Criterion) {
     let asm = table1_rotor(2e-6);
-    let family = Family { base: &asm, parameter: Parameter::Speed, speed: 0.0, load: None };
-    let opts = ContinuationOptions { observe: vec![(asm.node_dof[4], asm.node_dof[4] + 1)], ..Default::default() };
+    let family = Family {
+        base: &asm,
+        parameter: Parameter::Speed,
+        speed: 0.0,
+        load: None,
+    };
+    let opts = ContinuationOptions {
+        observe: vec![(asm.node_dof[4], asm.node_dof[4] + 1)],
+        ..Default::default()
+    };
     let t0 = Instant::now();
-    let out = continuation(&family, Kind::Periodic, 100.0, 1000.0, None, &opts, &mut |_| true).expect("branch");
+    let out = continuation(
+        &family,
+        Kind::Periodic,
+        100.0,
+        1000.0,
+        None,
+        &opts,
+        &mut |_| true,
+    )
+    .expect("branch");
     let elapsed = t0.elapsed();
     let b = &out.branches[0];
     eprintln!(
@@ -35,15 +54,27 @@ fn bench(c: &mut Criterion) {
         out.special_points.iter().map(|s| (s.kind.name(), s.parameter)).collect::<Vec<_>>()
     );
     // a point of the branch near 300 rad/s and its neighbour
-    let k = b.points.iter().position(|p| p.parameter > 300.0).expect("a point above 300 rad/s");
+    let k = b
+        .points
+        .iter()
+        .position(|p| p.parameter > 300.0)
+        .expect("a point above 300 rad/s");
     let nm = {
         let mut nm = opts.newmark.clone();
-        nm.newton_rel_tol = nm.newton_rel_tol.min(opts.tol * std::f64::consts::PI / (10.0 * 256.0));
+        nm.newton_rel_tol = nm
+            .newton_rel_tol
+            .min(opts.tol * std::f64::consts::PI / (10.0 * 256.0));
         nm
     };
-    let mut pb = PeriodicProblem::new(&family, false, 1, 256, nm, 100.0, f64::NAN, 900.0).expect("problem");
+    let mut pb =
+        PeriodicProblem::new(&family, false, 1, 256, nm, 100.0, f64::NAN, 900.0).expect("problem");
     let p = &b.points[k];
-    let mut eng = Engine { problem: &mut pb, opts: &opts, lo: 100.0 / 900.0, hi: 1000.0 / 900.0 };
+    let mut eng = Engine {
+        problem: &mut pb,
+        opts: &opts,
+        lo: 100.0 / 900.0,
+        hi: 1000.0 / 900.0,
+    };
     let w = eng.scaled(&p.state, p.parameter);
     let lin = eng.linearize(&w).expect("linearization");
     let m = eng.problem.dim();
@@ -55,26 +86,46 @@ fn bench(c: &mut Criterion) {
     // a fixed number of corrector iterations and no timing, for counting instructions and
     // cycles (`perf stat -e instructions:u,cycles:u`, `valgrind --tool=callgrind`) on a busy
     // machine
-    if let Some(k) = std::env::var("MRROTOR_CORRECTOR_ITERATIONS").ok().and_then(|v| v.parse::<usize>().ok()) {
+    if let Some(k) = std::env::var("MRROTOR_CORRECTOR_ITERATIONS")
+        .ok()
+        .and_then(|v| v.parse::<usize>().ok())
+    {
         let t0 = Instant::now();
         for _ in 0..k {
             std::hint::black_box(eng.linearize(&pred).unwrap().r[0]);
         }
-        eprintln!("{k} corrector iterations in {:.3} s", t0.elapsed().as_secs_f64());
+        eprintln!(
+            "{k} corrector iterations in {:.3} s",
+            t0.elapsed().as_secs_f64()
+        );
         std::process::exit(0);
     }
     let mut group = c.benchmark_group("continuation");
     group.sample_size(20);
     group.measurement_time(Duration::from_secs(6));
-    group.bench_function("table1_300rad_s/corrector_iteration_256", |bch| bch.iter(|| std::hint::black_box(eng.linearize(&pred).unwrap().r[0])));
-    group.bench_function("table1_300rad_s/continuation_point_with_multipliers_256", |bch| {
-        bch.iter(|| {
-            let s = eng.correct(pred.clone(), &t, cv).unwrap();
-            let tan = eng.tangent(&s.lin, &t).unwrap();
-            let spectrum = eng.problem.spectrum(&s.lin).unwrap();
-            std::hint::black_box(Current { w: s.w, t: tan, lin: s.lin, spectrum }.spectrum.unstable)
-        })
+    group.bench_function("table1_300rad_s/corrector_iteration_256", |bch| {
+        bch.iter(|| std::hint::black_box(eng.linearize(&pred).unwrap().r[0]))
     });
+    group.bench_function(
+        "table1_300rad_s/continuation_point_with_multipliers_256",
+        |bch| {
+            bch.iter(|| {
+                let s = eng.correct(pred.clone(), &t, cv).unwrap();
+                let tan = eng.tangent(&s.lin, &t).unwrap();
+                let spectrum = eng.problem.spectrum(&s.lin).unwrap();
+                std::hint::black_box(
+                    Current {
+                        w: s.w,
+                        t: tan,
+                        lin: s.lin,
+                        spectrum,
+                    }
+                    .spectrum
+                    .unstable,
+                )
+            })
+        },
+    );
     group.finish();
 }
 

@@ -5,52 +5,116 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use mrrotor_core::analysis::equilibrium::{static_equilibrium, EquilibriumOptions};
-use mrrotor_core::bearing::finite::{Cache, Cavitation, FiniteBearing, FiniteBearingSpec, FiniteMrSpec, TableChoice, TableSpec};
+use mrrotor_core::bearing::finite::{
+    Cache, Cavitation, FiniteBearing, FiniteBearingSpec, FiniteMrSpec, TableChoice, TableSpec,
+};
 use mrrotor_core::bearing::{Bearing, JournalState};
 use mrrotor_core::fe::assemble::{assemble, Assembled};
 use mrrotor_core::integrate::newmark::{InitialState, NewmarkOptions, RecordOptions};
 use mrrotor_core::integrate::profile::SpeedProfile;
 use mrrotor_core::integrate::run;
-use mrrotor_core::model::{BearingSpec, Element, Material, RigidCoupling, RotorSpec, Shaft, ShortBearingSpec};
+use mrrotor_core::model::{
+    BearingSpec, Element, Material, RigidCoupling, RotorSpec, Shaft, ShortBearingSpec,
+};
 use std::hint::black_box;
 use std::time::Duration;
 
 fn finite(cr: &mut Criterion) {
     let speed = 500.0;
     let c = 0.42e-3;
-    let s = JournalState { x: 0.4 * c, y: -0.3 * c, vx: 0.2 * c * speed, vy: -0.1 * c * speed };
+    let s = JournalState {
+        x: 0.4 * c,
+        y: -0.3 * c,
+        vx: 0.2 * c * speed,
+        vy: -0.1 * c * speed,
+    };
     for cav in [Cavitation::Gumbel, Cavitation::Reynolds] {
         let mut spec = FiniteBearingSpec::plain(0, 11.5e-3, 14e-3, c, 0.2);
         spec.cavitation = cav;
         let direct = FiniteBearing::direct(&spec).unwrap();
         let name = format!("finite_direct_72x24_{cav:?}").to_lowercase();
-        cr.bench_function(&name, |b| b.iter(|| black_box(&direct).force_jacobian(black_box(&s), black_box(speed)).unwrap()));
+        cr.bench_function(&name, |b| {
+            b.iter(|| {
+                black_box(&direct)
+                    .force_jacobian(black_box(&s), black_box(speed))
+                    .unwrap()
+            })
+        });
         spec.table = TableChoice::Table(TableSpec::default());
         let tab = FiniteBearing::with_cache(&spec, &Cache::Default).unwrap();
         let name = format!("finite_table_{cav:?}").to_lowercase();
-        cr.bench_function(&name, |b| b.iter(|| black_box(&tab).force_jacobian(black_box(&s), black_box(speed)).unwrap()));
+        cr.bench_function(&name, |b| {
+            b.iter(|| {
+                black_box(&tab)
+                    .force_jacobian(black_box(&s), black_box(speed))
+                    .unwrap()
+            })
+        });
     }
     let mut mr = FiniteBearingSpec::plain(0, 33.35e-3, 0.1, 10e-6, 0.09);
     mr.cavitation = Cavitation::Gumbel;
-    mr.mr = Some(FiniteMrSpec::quadratic(1.0, 570.0, 20.0, 1e-10, 5.0 * 4e-7 * std::f64::consts::PI));
+    mr.mr = Some(FiniteMrSpec::quadratic(
+        1.0,
+        570.0,
+        20.0,
+        1e-10,
+        5.0 * 4e-7 * std::f64::consts::PI,
+    ));
     let b = FiniteBearing::direct(&mr).unwrap();
     let c = 10e-6;
-    let s = JournalState { x: 0.4 * c, y: -0.3 * c, vx: 0.2 * c * speed, vy: -0.1 * c * speed };
-    cr.bench_function("finite_direct_72x24_mr_gumbel", |bn| bn.iter(|| black_box(&b).force_jacobian(black_box(&s), black_box(speed)).unwrap()));
+    let s = JournalState {
+        x: 0.4 * c,
+        y: -0.3 * c,
+        vx: 0.2 * c * speed,
+        vy: -0.1 * c * speed,
+    };
+    cr.bench_function("finite_direct_72x24_mr_gumbel", |bn| {
+        bn.iter(|| {
+            black_box(&b)
+                .force_jacobian(black_box(&s), black_box(speed))
+                .unwrap()
+        })
+    });
 }
 
 /// The paper's Table 1 rotor (as benches/newmark.rs), optionally on finite bearings (table).
 fn table1_rotor(finite: Option<Cavitation>) -> Assembled {
-    let steel = Material { density: 7800.0, youngs_modulus: 206.7e9, poisson_ratio: 0.3 };
+    let steel = Material {
+        density: 7800.0,
+        youngs_modulus: 206.7e9,
+        poisson_ratio: 0.3,
+    };
     let shaft = |lengths: [f64; 3]| {
-        let elements: Vec<Element> =
-            lengths.iter().map(|&length| Element { length, outer_diameter: 0.02, inner_diameter: 0.0, material: steel }).collect();
+        let elements: Vec<Element> = lengths
+            .iter()
+            .map(|&length| Element {
+                length,
+                outer_diameter: 0.02,
+                inner_diameter: 0.0,
+                material: steel,
+            })
+            .collect();
         Shaft::from_elements(&elements)
     };
-    let bearing = |node| BearingSpec::Short(ShortBearingSpec { node, support: None, radius: 0.0115, length: 0.014, clearance: 0.00042, viscosity: 0.2 });
+    let bearing = |node| {
+        BearingSpec::Short(ShortBearingSpec {
+            node,
+            support: None,
+            radius: 0.0115,
+            length: 0.014,
+            clearance: 0.00042,
+            viscosity: 0.2,
+        })
+    };
     let spec = RotorSpec {
         shafts: vec![shaft([0.25, 0.25, 0.08]), shaft([0.08, 0.25, 0.25])],
-        couplings: vec![RigidCoupling { mass: 0.3, polar_inertia: 9.4e-5, diametral_inertia: 5.7e-5, radial_offset: 2e-6, ..Default::default() }],
+        couplings: vec![RigidCoupling {
+            mass: 0.3,
+            polar_inertia: 9.4e-5,
+            diametral_inertia: 5.7e-5,
+            radial_offset: 2e-6,
+            ..Default::default()
+        }],
         disks: vec![],
         bearings: [0, 2, 5, 7].into_iter().map(bearing).collect(),
         damping_beta: 2.5e-4,
@@ -78,12 +142,26 @@ fn newmark(cr: &mut Criterion) {
     group.throughput(Throughput::Elements(steps as u64));
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(5));
-    for (label, finite) in [("table1_short", None), ("table1_finite_table_gumbel", Some(Cavitation::Gumbel)), ("table1_finite_table_reynolds", Some(Cavitation::Reynolds))] {
+    for (label, finite) in [
+        ("table1_short", None),
+        ("table1_finite_table_gumbel", Some(Cavitation::Gumbel)),
+        ("table1_finite_table_reynolds", Some(Cavitation::Reynolds)),
+    ] {
         let asm = table1_rotor(finite);
-        let eq = static_equilibrium(&asm, speed, 0.0, None, &EquilibriumOptions::default()).expect("static equilibrium");
-        let initial = InitialState::Given { time: 0.0, phi: 0.0, v: vec![0.0; asm.n_dof], q: eq.q };
+        let eq = static_equilibrium(&asm, speed, 0.0, None, &EquilibriumOptions::default())
+            .expect("static equilibrium");
+        let initial = InitialState::Given {
+            time: 0.0,
+            phi: 0.0,
+            v: vec![0.0; asm.n_dof],
+            q: eq.q,
+        };
         let opts = NewmarkOptions {
-            record: RecordOptions { dofs: Some(vec![0, 1]), decimation: 10, ..Default::default() },
+            record: RecordOptions {
+                dofs: Some(vec![0, 1]),
+                decimation: 10,
+                ..Default::default()
+            },
             callback_every: 0,
             ..Default::default()
         };

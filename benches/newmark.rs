@@ -42,14 +42,30 @@ impl Bearing for CubicLaw {
     fn force_jacobian(&self, s: &JournalState, _speed: f64) -> Result<ForceJacobian> {
         let r2 = s.x * s.x + s.y * s.y;
         if r2 >= self.clearance * self.clearance {
-            return Err(Error::Contact { bearing: self.name(), eccentricity_ratio: r2.sqrt() / self.clearance });
+            return Err(Error::Contact {
+                bearing: self.name(),
+                eccentricity_ratio: r2.sqrt() / self.clearance,
+            });
         }
         let ks = self.k1 + self.k3 * r2;
         Ok(ForceJacobian {
-            force: [-ks * s.x - self.kc * s.y - self.cd * s.vx, -ks * s.y + self.kc * s.x - self.cd * s.vy],
+            force: [
+                -ks * s.x - self.kc * s.y - self.cd * s.vx,
+                -ks * s.y + self.kc * s.x - self.cd * s.vy,
+            ],
             jac: [
-                [-ks - 2.0 * self.k3 * s.x * s.x, -2.0 * self.k3 * s.x * s.y - self.kc, -self.cd, 0.0],
-                [-2.0 * self.k3 * s.x * s.y + self.kc, -ks - 2.0 * self.k3 * s.y * s.y, 0.0, -self.cd],
+                [
+                    -ks - 2.0 * self.k3 * s.x * s.x,
+                    -2.0 * self.k3 * s.x * s.y - self.kc,
+                    -self.cd,
+                    0.0,
+                ],
+                [
+                    -2.0 * self.k3 * s.x * s.y + self.kc,
+                    -ks - 2.0 * self.k3 * s.y * s.y,
+                    0.0,
+                    -self.cd,
+                ],
             ],
         })
     }
@@ -72,8 +88,18 @@ fn hand_built_rotor(n_bearings: usize) -> Assembled {
     let mut g = Mat::<f64>::zeros(n, n);
     let fk = e * inertia / l.powi(3);
     let fm = rho * area * l / 420.0;
-    let ke = [[12.0, 6.0 * l, -12.0, 6.0 * l], [6.0 * l, 4.0 * l * l, -6.0 * l, 2.0 * l * l], [-12.0, -6.0 * l, 12.0, -6.0 * l], [6.0 * l, 2.0 * l * l, -6.0 * l, 4.0 * l * l]];
-    let me = [[156.0, 22.0 * l, 54.0, -13.0 * l], [22.0 * l, 4.0 * l * l, 13.0 * l, -3.0 * l * l], [54.0, 13.0 * l, 156.0, -22.0 * l], [-13.0 * l, -3.0 * l * l, -22.0 * l, 4.0 * l * l]];
+    let ke = [
+        [12.0, 6.0 * l, -12.0, 6.0 * l],
+        [6.0 * l, 4.0 * l * l, -6.0 * l, 2.0 * l * l],
+        [-12.0, -6.0 * l, 12.0, -6.0 * l],
+        [6.0 * l, 2.0 * l * l, -6.0 * l, 4.0 * l * l],
+    ];
+    let me = [
+        [156.0, 22.0 * l, 54.0, -13.0 * l],
+        [22.0 * l, 4.0 * l * l, 13.0 * l, -3.0 * l * l],
+        [54.0, 13.0 * l, 156.0, -22.0 * l],
+        [-13.0 * l, -3.0 * l * l, -22.0 * l, 4.0 * l * l],
+    ];
     for el in 0..n_el {
         let (a, b) = (4 * el, 4 * (el + 1));
         let xz = [(a, 1.0), (a + 3, 1.0), (b, 1.0), (b + 3, 1.0)];
@@ -97,7 +123,9 @@ fn hand_built_rotor(n_bearings: usize) -> Assembled {
         g[(dn + 3, dn + 2)] -= ip;
     }
     let c = Mat::from_fn(n, n, |i, j| 1e-5 * k[(i, j)]);
-    let gravity = (0..n).map(|i| if i % 4 == 1 { -9.81 * m[(i, i)] } else { 0.0 }).collect();
+    let gravity = (0..n)
+        .map(|i| if i % 4 == 1 { -9.81 * m[(i, i)] } else { 0.0 })
+        .collect();
     let nodes = [0usize, 1, 5, 6];
     let bearings = nodes[..n_bearings]
         .iter()
@@ -106,7 +134,13 @@ fn hand_built_rotor(n_bearings: usize) -> Assembled {
             dof_x: 4 * node,
             dof_y: 4 * node + 1,
             support: None,
-            law: Box::new(CubicLaw { k1: 5e6, k3: 5e14, kc: 1e6, cd: 2e3, clearance: 1e-4 }),
+            law: Box::new(CubicLaw {
+                k1: 5e6,
+                k3: 5e14,
+                kc: 1e6,
+                cd: 2e3,
+                clearance: 1e-4,
+            }),
         })
         .collect();
     Assembled {
@@ -144,7 +178,16 @@ fn report(label: &str, asm: &Assembled, out: &mrrotor_core::integrate::newmark::
 /// Benchmark `steps` Newmark steps of `sim` at a constant speed from `initial`. The simulator is
 /// built once (factorization excluded); every iteration restarts from `initial`.
 #[allow(clippy::too_many_arguments)]
-fn bench_simulator(c: &mut Criterion, label: &str, asm: &Assembled, mut sim: Simulator<'_>, speed: f64, dt: f64, steps: usize, initial: &InitialState) {
+fn bench_simulator(
+    c: &mut Criterion,
+    label: &str,
+    asm: &Assembled,
+    mut sim: Simulator<'_>,
+    speed: f64,
+    dt: f64,
+    steps: usize,
+    initial: &InitialState,
+) {
     let profile = SpeedProfile::Constant(speed);
     let t_end = steps as f64 * dt;
     // warm-up run: factorization and a report of the Newton effort
@@ -167,14 +210,25 @@ fn bench_simulator(c: &mut Criterion, label: &str, asm: &Assembled, mut sim: Sim
 /// Recording 2 DOFs every 10 steps.
 fn sparse_recording() -> NewmarkOptions {
     NewmarkOptions {
-        record: RecordOptions { dofs: Some(vec![0, 1]), decimation: 10, ..Default::default() },
+        record: RecordOptions {
+            dofs: Some(vec![0, 1]),
+            decimation: 10,
+            ..Default::default()
+        },
         callback_every: 0,
         ..Default::default()
     }
 }
 
 /// Benchmark `steps` Newmark steps of `asm` at a constant speed from rest.
-pub fn bench_rotor(c: &mut Criterion, label: &str, asm: &Assembled, speed: f64, dt: f64, steps: usize) {
+pub fn bench_rotor(
+    c: &mut Criterion,
+    label: &str,
+    asm: &Assembled,
+    speed: f64,
+    dt: f64,
+    steps: usize,
+) {
     let sim = Simulator::new(asm, sparse_recording()).expect("simulator");
     bench_simulator(c, label, asm, sim, speed, dt, steps, &InitialState::Rest);
 }
@@ -188,28 +242,60 @@ fn table1(c: &mut Criterion) {
     let sim = run::simulator(&asm, sparse_recording()).expect("simulator");
     bench_simulator(c, "table1_500rad_s", &asm, sim, speed, dt, steps, &initial);
     // the same with the bearings evaluated one by one through the trait
-    let sim = run::simulator(&asm, NewmarkOptions { batch_bearings: false, ..sparse_recording() }).expect("simulator");
-    bench_simulator(c, "table1_500rad_s_scalar_bearings", &asm, sim, speed, dt, steps, &initial);
+    let sim = run::simulator(
+        &asm,
+        NewmarkOptions {
+            batch_bearings: false,
+            ..sparse_recording()
+        },
+    )
+    .expect("simulator");
+    bench_simulator(
+        c,
+        "table1_500rad_s_scalar_bearings",
+        &asm,
+        sim,
+        speed,
+        dt,
+        steps,
+        &initial,
+    );
 
     // The full one-call path: simulator built per call, node 0 (x, y) recorded every step, the
     // default progress callback interval.
     let profile = SpeedProfile::Constant(speed);
     let t_end = steps as f64 * dt;
     let opts = NewmarkOptions {
-        record: RecordOptions { dofs: Some(vec![asm.dof(0, 0), asm.dof(0, 1)]), decimation: 1, ..Default::default() },
+        record: RecordOptions {
+            dofs: Some(vec![asm.dof(0, 0), asm.dof(0, 1)]),
+            decimation: 1,
+            ..Default::default()
+        },
         ..Default::default()
     };
     let mut group = c.benchmark_group("newmark");
     group.throughput(Throughput::Elements(steps as u64));
     group.sample_size(20);
     group.measurement_time(Duration::from_secs(5));
-    group.bench_with_input(BenchmarkId::new("table1_simulate_record_node0", steps), &steps, |b, _| {
-        b.iter(|| {
-            let out = run::simulate(&asm, &profile, t_end, dt, &initial, opts.clone(), &mut |_| true);
-            assert!(out.error.is_none());
-            std::hint::black_box(out.response.q.len())
-        })
-    });
+    group.bench_with_input(
+        BenchmarkId::new("table1_simulate_record_node0", steps),
+        &steps,
+        |b, _| {
+            b.iter(|| {
+                let out = run::simulate(
+                    &asm,
+                    &profile,
+                    t_end,
+                    dt,
+                    &initial,
+                    opts.clone(),
+                    &mut |_| true,
+                );
+                assert!(out.error.is_none());
+                std::hint::black_box(out.response.q.len())
+            })
+        },
+    );
     group.finish();
 }
 
@@ -220,7 +306,16 @@ fn table2(c: &mut Criterion) {
     let asm = table2_rotor(1.0);
     let initial = equilibrium_start(&asm, speed);
     let sim = run::simulator(&asm, sparse_recording()).expect("simulator");
-    bench_simulator(c, "table2_mr_1A_800rpm", &asm, sim, speed, dt, steps, &initial);
+    bench_simulator(
+        c,
+        "table2_mr_1A_800rpm",
+        &asm,
+        sim,
+        speed,
+        dt,
+        steps,
+        &initial,
+    );
 }
 
 fn hand_built(c: &mut Criterion) {
@@ -246,7 +341,10 @@ criterion_group!(benches, table1, table2, hand_built);
 /// otherwise the criterion benches.
 fn main() {
     if let Ok(which) = std::env::var("MRROTOR_PROFILE_RUN") {
-        let steps: usize = std::env::var("MRROTOR_PROFILE_STEPS").ok().and_then(|s| s.parse().ok()).unwrap_or(20_000);
+        let steps: usize = std::env::var("MRROTOR_PROFILE_STEPS")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(20_000);
         let (asm, speed) = match which.as_str() {
             "table1" => (table1_rotor(2e-6), 500.0),
             "table2" => (table2_rotor(1.0), 800.0 * std::f64::consts::PI / 30.0),
@@ -255,7 +353,14 @@ fn main() {
         let dt = 2.0 * std::f64::consts::PI / speed / 256.0;
         let initial = equilibrium_start(&asm, speed);
         let scalar = std::env::var("MRROTOR_PROFILE_SCALAR").is_ok_and(|v| v == "1");
-        let mut sim = run::simulator(&asm, NewmarkOptions { batch_bearings: !scalar, ..sparse_recording() }).expect("simulator");
+        let mut sim = run::simulator(
+            &asm,
+            NewmarkOptions {
+                batch_bearings: !scalar,
+                ..sparse_recording()
+            },
+        )
+        .expect("simulator");
         let profile = SpeedProfile::Constant(speed);
         let warm = sim.run(&profile, 256.0 * dt, dt, &initial);
         assert!(warm.error.is_none(), "{:?}", warm.error);
@@ -264,7 +369,10 @@ fn main() {
         let secs = t0.elapsed().as_secs_f64();
         assert!(out.error.is_none(), "{:?}", out.error);
         report(&which, &asm, &out);
-        eprintln!("{which}: {steps} steps in {secs:.3} s, {:.0} steps/s", steps as f64 / secs);
+        eprintln!(
+            "{which}: {steps} steps in {secs:.3} s, {:.0} steps/s",
+            steps as f64 / secs
+        );
         return;
     }
     benches();
@@ -273,6 +381,12 @@ fn main() {
 
 /// The measured run, a separate symbol for callgrind's `--toggle-collect=*profiled_run*`.
 #[inline(never)]
-fn profiled_run(sim: &mut Simulator<'_>, profile: &SpeedProfile, t_end: f64, dt: f64, initial: &InitialState) -> mrrotor_core::integrate::newmark::Outcome {
+fn profiled_run(
+    sim: &mut Simulator<'_>,
+    profile: &SpeedProfile,
+    t_end: f64,
+    dt: f64,
+    initial: &InitialState,
+) -> mrrotor_core::integrate::newmark::Outcome {
     sim.run(profile, t_end, dt, initial)
 }

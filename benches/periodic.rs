@@ -24,10 +24,14 @@ fn shooting(c: &mut Criterion) {
     let (w, steps) = (300.0, 256);
     let period = std::f64::consts::TAU / w;
     let n = asm.n_dof;
-    let eq = static_equilibrium(&asm, w, 0.0, None, &EquilibriumOptions::default()).expect("equilibrium");
+    let eq = static_equilibrium(&asm, w, 0.0, None, &EquilibriumOptions::default())
+        .expect("equilibrium");
     let mut guess = eq.q.clone();
     guess.resize(2 * n, 0.0);
-    let opts = ShootingOptions { steps_per_period: steps, ..Default::default() };
+    let opts = ShootingOptions {
+        steps_per_period: steps,
+        ..Default::default()
+    };
     let forced = Period::Forced { revolutions: 1 };
     let orbit = periodic_orbit(&asm, w, &forced, &guess, &opts).expect("orbit");
     eprintln!(
@@ -36,14 +40,21 @@ fn shooting(c: &mut Criterion) {
         orbit.iterations, orbit.monodromies, orbit.trajectories, orbit.residual, orbit.floquet.critical, orbit.floquet.stable
     );
     // the integrator options periodic_orbit uses (its Newton tolerance tightened to the shooting's)
-    let newmark = NewmarkOptions { newton_rel_tol: 1e-10f64.min(opts.tol * std::f64::consts::PI / (10.0 * steps as f64)), ..Default::default() };
+    let newmark = NewmarkOptions {
+        newton_rel_tol: 1e-10f64.min(opts.tol * std::f64::consts::PI / (10.0 * steps as f64)),
+        ..Default::default()
+    };
     let mut map = PeriodMap::new(&asm, w, steps, newmark).expect("map");
     let x = orbit.x0.clone();
     let mut group = c.benchmark_group("periodic");
     group.sample_size(30);
     group.measurement_time(Duration::from_secs(6));
-    group.bench_function("table1_300rad_s/trajectory_256", |b| b.iter(|| std::hint::black_box(map.eval(&x, period).unwrap())));
-    group.bench_function("table1_300rad_s/monodromy_256", |b| b.iter(|| std::hint::black_box(map.eval_tangent(&x, period, &[]).unwrap())));
+    group.bench_function("table1_300rad_s/trajectory_256", |b| {
+        b.iter(|| std::hint::black_box(map.eval(&x, period).unwrap()))
+    });
+    group.bench_function("table1_300rad_s/monodromy_256", |b| {
+        b.iter(|| std::hint::black_box(map.eval_tangent(&x, period, &[]).unwrap()))
+    });
     // a Newton iteration near (not at) the orbit
     let mut near = x.clone();
     near[1] += 1e-8;
@@ -51,14 +62,26 @@ fn shooting(c: &mut Criterion) {
         b.iter(|| {
             let t = map.eval_tangent(&near, period, &[]).unwrap();
             let a = Mat::from_fn(2 * n, 2 * n, |i, j| t.monodromy[(i, j)] - f64::from(i == j));
-            let dx = a.partial_piv_lu().solve(&Mat::from_fn(2 * n, 1, |i, _| near[i] - t.x_end[i]));
+            let dx = a
+                .partial_piv_lu()
+                .solve(&Mat::from_fn(2 * n, 1, |i, _| near[i] - t.x_end[i]));
             let trial: Vec<f64> = (0..2 * n).map(|i| near[i] + dx[(i, 0)]).collect();
             std::hint::black_box(map.eval(&trial, period).unwrap())
         })
     });
-    group.bench_function("table1_300rad_s/orbit_with_multipliers_from_equilibrium", |b| {
-        b.iter(|| std::hint::black_box(periodic_orbit(&asm, w, &forced, &guess, &opts).unwrap().floquet.stable))
-    });
+    group.bench_function(
+        "table1_300rad_s/orbit_with_multipliers_from_equilibrium",
+        |b| {
+            b.iter(|| {
+                std::hint::black_box(
+                    periodic_orbit(&asm, w, &forced, &guess, &opts)
+                        .unwrap()
+                        .floquet
+                        .stable,
+                )
+            })
+        },
+    );
     group.finish();
 }
 

@@ -3,20 +3,41 @@
 use mrrotor_core::analysis::equilibrium::{static_equilibrium, EquilibriumOptions};
 use mrrotor_core::fe::assemble::{assemble, Assembled};
 use mrrotor_core::integrate::newmark::InitialState;
-use mrrotor_core::model::{BearingSpec, Disk, Element, Material, MrBearingSpec, RigidCoupling, RotorSpec, Shaft, ShortBearingSpec, YieldLawKind};
+use mrrotor_core::model::{
+    BearingSpec, Disk, Element, Material, MrBearingSpec, RigidCoupling, RotorSpec, Shaft,
+    ShortBearingSpec, YieldLawKind,
+};
 
 /// The paper's Table 1 rotor: two steel shafts of 3 elements joined by a rigid coupling with a
 /// radial offset, on four short bearings (as `python/mrrotor/examples/misaligned_rotor.toml`).
 #[allow(dead_code)]
 pub fn table1_rotor(radial_offset: f64) -> Assembled {
-    let steel = Material { density: 7800.0, youngs_modulus: 206.7e9, poisson_ratio: 0.3 };
+    let steel = Material {
+        density: 7800.0,
+        youngs_modulus: 206.7e9,
+        poisson_ratio: 0.3,
+    };
     let shaft = |lengths: [f64; 3]| {
-        let elements: Vec<Element> =
-            lengths.iter().map(|&length| Element { length, outer_diameter: 0.02, inner_diameter: 0.0, material: steel }).collect();
+        let elements: Vec<Element> = lengths
+            .iter()
+            .map(|&length| Element {
+                length,
+                outer_diameter: 0.02,
+                inner_diameter: 0.0,
+                material: steel,
+            })
+            .collect();
         Shaft::from_elements(&elements)
     };
     let bearing = |node| {
-        BearingSpec::Short(ShortBearingSpec { node, support: None, radius: 0.0115, length: 0.014, clearance: 0.00042, viscosity: 0.2 })
+        BearingSpec::Short(ShortBearingSpec {
+            node,
+            support: None,
+            radius: 0.0115,
+            length: 0.014,
+            clearance: 0.00042,
+            viscosity: 0.2,
+        })
     };
     let spec = RotorSpec {
         shafts: vec![shaft([0.25, 0.25, 0.08]), shaft([0.08, 0.25, 0.25])],
@@ -41,8 +62,17 @@ pub fn table1_rotor(radial_offset: f64) -> Assembled {
 /// `python/mrrotor/examples/mr_rotor.toml`).
 #[allow(dead_code)]
 pub fn table2_rotor(current: f64) -> Assembled {
-    let steel = Material { density: 7800.0, youngs_modulus: 206.7e9, poisson_ratio: 0.3 };
-    let element = Element { length: 0.04, outer_diameter: 0.0635, inner_diameter: 0.0, material: steel };
+    let steel = Material {
+        density: 7800.0,
+        youngs_modulus: 206.7e9,
+        poisson_ratio: 0.3,
+    };
+    let element = Element {
+        length: 0.04,
+        outer_diameter: 0.0635,
+        inner_diameter: 0.0,
+        material: steel,
+    };
     let bearing = |node| {
         BearingSpec::Mr(MrBearingSpec {
             node,
@@ -86,24 +116,50 @@ pub fn table2_rotor(current: f64) -> Assembled {
 /// Static equilibrium of `asm` at `speed` as an initial state (at rest there).
 #[allow(dead_code)]
 pub fn equilibrium_start(asm: &Assembled, speed: f64) -> InitialState {
-    let eq = static_equilibrium(asm, speed, 0.0, None, &EquilibriumOptions::default()).expect("static equilibrium");
-    InitialState::Given { time: 0.0, phi: 0.0, v: vec![0.0; asm.n_dof], q: eq.q }
+    let eq = static_equilibrium(asm, speed, 0.0, None, &EquilibriumOptions::default())
+        .expect("static equilibrium");
+    InitialState::Given {
+        time: 0.0,
+        phi: 0.0,
+        v: vec![0.0; asm.n_dof],
+        q: eq.q,
+    }
 }
-
 
 /// A uniform steel shaft (1.2 m, 40 mm) of `n_el` elements on four short bearings (at the ends
 /// and at the thirds), gravity and stiffness-proportional damping: the size sweep's model
 /// (4 (n_el + 1) DOFs).
 #[allow(dead_code)]
 pub fn uniform_shaft(n_el: usize) -> Assembled {
-    let steel = Material { density: 7800.0, youngs_modulus: 206.7e9, poisson_ratio: 0.3 };
-    let element = Element { length: 1.2 / n_el as f64, outer_diameter: 0.04, inner_diameter: 0.0, material: steel };
-    let bearing = |node| BearingSpec::Short(ShortBearingSpec { node, radius: 0.02, length: 0.02, clearance: 1e-4, viscosity: 0.02, support: None });
+    let steel = Material {
+        density: 7800.0,
+        youngs_modulus: 206.7e9,
+        poisson_ratio: 0.3,
+    };
+    let element = Element {
+        length: 1.2 / n_el as f64,
+        outer_diameter: 0.04,
+        inner_diameter: 0.0,
+        material: steel,
+    };
+    let bearing = |node| {
+        BearingSpec::Short(ShortBearingSpec {
+            node,
+            radius: 0.02,
+            length: 0.02,
+            clearance: 1e-4,
+            viscosity: 0.02,
+            support: None,
+        })
+    };
     let spec = RotorSpec {
         shafts: vec![Shaft::from_elements(&vec![element; n_el])],
         couplings: vec![],
         disks: vec![],
-        bearings: [0, n_el / 3, 2 * n_el / 3, n_el].into_iter().map(bearing).collect(),
+        bearings: [0, n_el / 3, 2 * n_el / 3, n_el]
+            .into_iter()
+            .map(bearing)
+            .collect(),
         damping_beta: 2.5e-4,
         gravity: 9.81,
         misalignment_model: Default::default(),

@@ -10,10 +10,10 @@ use std::time::{Duration, Instant};
 
 use criterion::{BenchmarkId, Criterion, Throughput};
 use mrrotor_core::analysis::equilibrium::{static_equilibrium, EquilibriumOptions};
+use mrrotor_core::fe::assemble::Assembled;
 use mrrotor_core::integrate::newmark::{InitialState, NewmarkOptions, RecordOptions, Simulator};
 use mrrotor_core::integrate::profile::SpeedProfile;
 use mrrotor_core::integrate::LinearAlgebra;
-use mrrotor_core::fe::assemble::Assembled;
 
 mod rotors;
 use rotors::uniform_shaft;
@@ -26,12 +26,26 @@ fn dt() -> f64 {
 }
 
 fn opts(la: LinearAlgebra, record: Vec<usize>) -> NewmarkOptions {
-    NewmarkOptions { linear_algebra: la, record: RecordOptions { dofs: Some(record), decimation: 1, ..Default::default() }, ..Default::default() }
+    NewmarkOptions {
+        linear_algebra: la,
+        record: RecordOptions {
+            dofs: Some(record),
+            decimation: 1,
+            ..Default::default()
+        },
+        ..Default::default()
+    }
 }
 
 fn start(asm: &Assembled) -> InitialState {
-    let eq = static_equilibrium(asm, SPEED, 0.0, None, &EquilibriumOptions::default()).expect("static equilibrium");
-    InitialState::Given { time: 0.0, phi: 0.0, v: vec![0.0; asm.n_dof], q: eq.q }
+    let eq = static_equilibrium(asm, SPEED, 0.0, None, &EquilibriumOptions::default())
+        .expect("static equilibrium");
+    InitialState::Given {
+        time: 0.0,
+        phi: 0.0,
+        v: vec![0.0; asm.n_dof],
+        q: eq.q,
+    }
 }
 
 /// Steps per second of `steps` steps (best of 3 runs; factorization excluded).
@@ -53,12 +67,19 @@ fn rate(asm: &Assembled, la: LinearAlgebra, steps: usize, initial: &InitialState
 
 fn peak_rss_mb() -> f64 {
     let s = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
-    s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| l.split_whitespace().nth(1)).and_then(|v| v.parse::<f64>().ok()).map_or(f64::NAN, |kb| kb / 1024.0)
+    s.lines()
+        .find(|l| l.starts_with("VmHWM:"))
+        .and_then(|l| l.split_whitespace().nth(1))
+        .and_then(|v| v.parse::<f64>().ok())
+        .map_or(f64::NAN, |kb| kb / 1024.0)
 }
 
 fn size_table() {
     println!("size sweep: uniform shaft on 4 short bearings, {SPEED} rad/s, 256 steps/rev (steps/s, best of 3)");
-    println!("{:>6} {:>12} {:>12} {:>8}", "DOF", "dense", "band", "band/dense");
+    println!(
+        "{:>6} {:>12} {:>12} {:>8}",
+        "DOF", "dense", "band", "band/dense"
+    );
     let mut pts = Vec::new();
     for &ne in &ELEMENTS {
         let asm = uniform_shaft(ne);
@@ -66,15 +87,31 @@ fn size_table() {
         let steps = (4_000_000 / asm.n_dof).clamp(5_000, 100_000);
         let dense = rate(&asm, LinearAlgebra::Dense, steps, &initial);
         let band = rate(&asm, LinearAlgebra::Band, steps, &initial);
-        println!("{:>6} {:>12.0} {:>12.0} {:>8.2}", asm.n_dof, dense, band, band / dense);
+        println!(
+            "{:>6} {:>12.0} {:>12.0} {:>8.2}",
+            asm.n_dof,
+            dense,
+            band,
+            band / dense
+        );
         pts.push((asm.n_dof as f64, band));
     }
     // least-squares slope of log(cost) against log(n)
     let m = pts.len() as f64;
-    let (sx, sy) = pts.iter().fold((0.0, 0.0), |(a, b), (n, r)| (a + n.ln(), b - r.ln()));
+    let (sx, sy) = pts
+        .iter()
+        .fold((0.0, 0.0), |(a, b), (n, r)| (a + n.ln(), b - r.ln()));
     let (mx, my) = (sx / m, sy / m);
-    let (num, den) = pts.iter().fold((0.0, 0.0), |(a, b), (n, r)| (a + (n.ln() - mx) * (-r.ln() - my), b + (n.ln() - mx).powi(2)));
-    println!("fitted cost exponent of the band path over 28-772 DOFs: {:.2}", num / den);
+    let (num, den) = pts.iter().fold((0.0, 0.0), |(a, b), (n, r)| {
+        (
+            a + (n.ln() - mx) * (-r.ln() - my),
+            b + (n.ln() - mx).powi(2),
+        )
+    });
+    println!(
+        "fitted cost exponent of the band path over 28-772 DOFs: {:.2}",
+        num / den
+    );
 }
 
 fn large_model() {
@@ -87,8 +124,20 @@ fn large_model() {
     let steps = 100_000;
     let node = asm.n_nodes() / 2;
     let t0 = Instant::now();
-    let mut sim = Simulator::new(&asm, opts(LinearAlgebra::Auto, vec![asm.dof(node, 0), asm.dof(node, 1)])).expect("simulator");
-    let out = sim.run(&SpeedProfile::Constant(SPEED), steps as f64 * dt(), dt(), &initial);
+    let mut sim = Simulator::new(
+        &asm,
+        opts(
+            LinearAlgebra::Auto,
+            vec![asm.dof(node, 0), asm.dof(node, 1)],
+        ),
+    )
+    .expect("simulator");
+    let out = sim.run(
+        &SpeedProfile::Constant(SPEED),
+        steps as f64 * dt(),
+        dt(),
+        &initial,
+    );
     let t_run = t0.elapsed().as_secs_f64();
     assert!(out.error.is_none(), "{:?}", out.error);
     println!(
@@ -112,11 +161,21 @@ fn criterion_sweep(c: &mut Criterion) {
         let initial = start(&asm);
         let steps = 5_000;
         group.throughput(Throughput::Elements(steps as u64));
-        for (name, la) in [("dense", LinearAlgebra::Dense), ("band", LinearAlgebra::Band)] {
+        for (name, la) in [
+            ("dense", LinearAlgebra::Dense),
+            ("band", LinearAlgebra::Band),
+        ] {
             let mut sim = Simulator::new(&asm, opts(la, vec![0, 1])).expect("simulator");
             let profile = SpeedProfile::Constant(SPEED);
             group.bench_with_input(BenchmarkId::new(name, asm.n_dof), &steps, |b, &s| {
-                b.iter(|| std::hint::black_box(sim.run(&profile, s as f64 * dt(), dt(), &initial).response.q.len()))
+                b.iter(|| {
+                    std::hint::black_box(
+                        sim.run(&profile, s as f64 * dt(), dt(), &initial)
+                            .response
+                            .q
+                            .len(),
+                    )
+                })
             });
         }
     }
@@ -132,10 +191,17 @@ fn main() {
     }
     if let Some(i) = std::env::args().position(|a| a == "--profile") {
         // one size on the band path only (for a profiler)
-        let ne: usize = std::env::args().nth(i + 1).and_then(|v| v.parse().ok()).unwrap_or(192);
+        let ne: usize = std::env::args()
+            .nth(i + 1)
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(192);
         let asm = uniform_shaft(ne);
         let initial = start(&asm);
-        println!("{} DOFs, band: {:.0} steps/s", asm.n_dof, rate(&asm, LinearAlgebra::Band, 50_000, &initial));
+        println!(
+            "{} DOFs, band: {:.0} steps/s",
+            asm.n_dof,
+            rate(&asm, LinearAlgebra::Band, 50_000, &initial)
+        );
         return;
     }
     size_table();

@@ -194,7 +194,7 @@ def subcritical_rotor() -> mr.Rotor:
     (:func:`small_cycle`) finds small UNSTABLE cycles below the threshold, radius 0.0102,
     0.0324, 0.102 of the clearance at 1 - 1e-5, 1e-4, 1e-3 of w_H (a = 3.2 sqrt(1 - w / w_H)),
     and none above: the first Lyapunov coefficient is positive, the Hopf point subcritical.
-    Their branch turns at a fold of cycles at 815.159017 rad/s (:data:`SUBCRITICAL_CYCLE_FOLD`).
+    Their branch turns at a fold of cycles at 815.15917 rad/s (:data:`SUBCRITICAL_CYCLE_FOLD`).
     Transients (:func:`run_down`, 2000 revolutions a speed): from the whirl at 1.03 w_H (radius
     0.844 c) the whirl holds at 0.815 c at w_H, 0.786 at 0.98 w_H, 0.741 at 0.96 w_H (823.60
     rad/s) and falls to the equilibrium at 0.95 w_H (815.02, just below the fold); from the
@@ -204,10 +204,13 @@ def subcritical_rotor() -> mr.Rotor:
     return _jeffcott_steel(2.5)
 
 
-SUBCRITICAL_CYCLE_FOLD = 815.159017
-"""rad/s, the fold of the whirl cycles of :func:`subcritical_rotor`: :func:`cycle_fold_speed`
-down from the transient at 1.03 w_H with steps halved to 1e-6 rad/s (815.1590169; to 1e-5,
-815.1590130; to 1e-4, 815.158938): +-1e-5 rad/s"""
+SUBCRITICAL_CYCLE_FOLD = 815.15917
+"""rad/s, the fold of the whirl cycles of :func:`subcritical_rotor`, +-1.5e-5: fixed-speed
+shooting of the cycle (converged on Newton's step, 1e-10 of the clearance) converges at
+815.15918 rad/s from three guesses near the fold (residual 3e-13 after 8-13 updates, the
+critical multiplier 0.99987) and at no speed from 815.15915 down. Stepping shooting down with a
+test on the residual alone (:func:`cycle_fold_speed`) reports cycles to 815.159017: beside a
+fold the shooting Jacobian is nearly singular, so a small residual there is no solution."""
 
 
 def near_degenerate_rotor() -> mr.Rotor:
@@ -231,12 +234,14 @@ def near_degenerate_rotor() -> mr.Rotor:
     return _jeffcott_steel(5.0)
 
 
-NEAR_DEGENERATE_CYCLE_FOLDS = (850.5804272, 823.189552)
-"""rad/s, the folds of the whirl cycles of :func:`near_degenerate_rotor` by
-:func:`cycle_fold_speed`: the bubble's, up from the small stable cycle at 1 + 1e-6 of w_H
-(steps halved to 1e-5, 1e-6, 1e-7 rad/s: 850.58042709, 850.58042718, 850.58042719; +-1e-7), and
-the large cycles', down from the transient at 1.03 w_H (to 1e-5 and 1e-6 rad/s: 823.189548,
-823.189552; +-1e-5)"""
+NEAR_DEGENERATE_CYCLE_FOLDS = (850.5804272, 823.18930)
+"""rad/s, the folds of the whirl cycles of :func:`near_degenerate_rotor`: the bubble's by
+:func:`cycle_fold_speed`, up from the small stable cycle at 1 + 1e-6 of w_H (steps halved to
+1e-5, 1e-6, 1e-7 rad/s: 850.58042709, 850.58042718, 850.58042719; +-1e-7); the large cycles' is
+below 823.1893004 rad/s, where fixed-speed shooting confirms a cycle (residual 7e-13 from a
+guess 3e-7 c away, 1 Newton update), and above 823.1892 (+-1e-4). Stepping shooting down from the
+transient at 1.03 w_H (:func:`cycle_fold_speed`) loses the branch at 823.18955, 2.5e-4 rad/s
+early: Newton's basin shrinks as sqrt(w - w_fold) at a fold, so that stepping stops short."""
 
 
 def supercritical_rotor() -> mr.Rotor:

@@ -328,6 +328,16 @@ class SpecialPoint:
     branch_criticality: str | None = None
     unstable_side: float = 0.0
 
+    @property
+    def whirl(self) -> str | None:
+        """The critical mode's whirl: "forward", "backward", "mixed" or "none" (a real value)."""
+        return None if self.mode is None else self.mode["whirl"]
+
+    @property
+    def mode_shape(self) -> str | None:
+        """The critical mode's shape: "cylindrical", "conical", "mixed" ("" with one bearing)."""
+        return None if self.mode is None else self.mode["shape"]
+
 
 @dataclass
 class UnresolvedPoint:
@@ -599,6 +609,7 @@ def continuation(
     tol: float = 1e-9,
     refine_rtol: float = 1e-10,
     min_steps_per_cycle: float = 6.0,
+    rho_inf: float = 1.0,
     switch: bool = True,
     switch_amplitude: float = 0.01,
     settle_revolutions: int = 200,
@@ -625,8 +636,11 @@ def continuation(
     ``max_branches`` branches. ``tol``: Newton's error estimate at a converged point, in
     displacements over the clearance; ``refine_rtol``: the relative accuracy of located points in
     the parameter. Modes with fewer than ``min_steps_per_cycle`` integration steps per cycle are
-    not resolved by the step and stay out of the stability verdict. ``node``: the node(s) whose
-    orbit measures are kept.
+    not resolved by the step and stay out of the stability verdict. ``rho_inf`` < 1 continues the
+    orbits of the generalized-alpha map instead of Newmark's average acceleration (it damps the
+    modes the step does not resolve, which can make a rotor with light, stiffly held DOFs
+    ill-conditioned; both maps are second order). ``node``: the node(s) whose orbit measures are
+    kept.
 
     Returns a :class:`ContinuationResult`. Every branch says why it ended in ``attrs["end"]``
     (``attrs["end_reason"]``: "range_end", "max_points", "lost", "interrupted") and, when it could
@@ -652,6 +666,7 @@ def continuation(
         "tol": _number("tol", tol, positive=True),
         "refine_rtol": _number("refine_rtol", refine_rtol, positive=True),
         "min_steps_per_cycle": _number("min_steps_per_cycle", min_steps_per_cycle, positive=True),
+        "rho_inf": _number("rho_inf", rho_inf),
         "max_parameter_step": (
             None
             if max_parameter_step is None

@@ -279,6 +279,7 @@ struct Settings {
     switch_amplitude: f64,
     settle_revolutions: usize,
     observe: Vec<(usize, usize)>,
+    rho_inf: f64,
 }
 
 impl Default for Settings {
@@ -303,6 +304,7 @@ impl Default for Settings {
             switch_amplitude: d.switch_amplitude,
             settle_revolutions: d.settle_revolutions,
             observe: d.observe,
+            rho_inf: d.newmark.rho_inf,
         }
     }
 }
@@ -328,6 +330,7 @@ impl Settings {
             switch_amplitude: self.switch_amplitude,
             settle_revolutions: self.settle_revolutions,
             observe: self.observe,
+            newmark: mrrotor_core::integrate::NewmarkOptions { rho_inf: self.rho_inf, ..Default::default() },
             ..Default::default()
         }
     }

@@ -310,11 +310,23 @@ impl MapContext {
 /// The multipliers of a monodromy matrix (square, finite) with their modes; `autonomous` takes
 /// out the trivial one. Without a context every multiplier counts as resolved, the eigenvectors
 /// are unscaled and the trivial multiplier is the one nearest 1.
-pub fn multiplier_spectrum(
-    monodromy: &Mat<f64>,
-    autonomous: bool,
-    ctx: Option<&MapContext>,
-) -> Result<Spectrum> {
+pub fn multiplier_spectrum(monodromy: &Mat<f64>, autonomous: bool, ctx: Option<&MapContext>) -> Result<Spectrum> {
+    decompose(monodromy, autonomous, ctx, false).map(|(s, _)| s)
+}
+
+/// [`multiplier_spectrum`], and the monodromy with the multipliers of its unresolved modes set
+/// to 0 (None when every mode is resolved): `M~ = M - sum_u mu_u v_u w_u^T` over the unresolved
+/// modes (v right and w left eigenvectors, `w^T v = 1`). Newton's method and the tangent of a
+/// branch use it: the trapezoidal rule leaves an unresolved mode's multiplier near the unit
+/// circle, which makes `M - I` nearly singular in directions that carry no physics (the
+/// velocities of light DOFs on stiff springs); the differential equations damp such a mode to a
+/// multiplier of ~exp(-zeta w T) ~ 0, which `M~` restores. The fixed point is the discrete map's
+/// own; only the way to it and the branch's measured direction change.
+pub fn regularized_monodromy(monodromy: &Mat<f64>, autonomous: bool, ctx: &MapContext) -> Result<(Spectrum, Option<Mat<f64>>)> {
+    decompose(monodromy, autonomous, Some(ctx), true)
+}
+
+fn decompose(monodromy: &Mat<f64>, autonomous: bool, ctx: Option<&MapContext>, regularize: bool) -> Result<(Spectrum, Option<Mat<f64>>)> {
     let dim = monodromy.nrows();
     if dim == 0 || monodromy.ncols() != dim {
         return Err(Error::invalid(
@@ -369,6 +381,7 @@ pub fn multiplier_spectrum(
             }
         })
         .collect();
+    let modes_all: Vec<(c64, bool)> = modes.iter().map(|m| (m.value, m.resolved)).collect();
     let trivial = if autonomous {
         let near = |m: &Mode| (m.value - c64::new(1.0, 0.0)).norm();
         let flow = ctx.and_then(|c| c.flow.as_ref());
@@ -406,7 +419,35 @@ pub fn multiplier_spectrum(
     } else {
         None
     };
-    Ok(Spectrum::finish(true, modes, trivial, 0))
+    let regular = if regularize { remove_unresolved(monodromy, &mu, &v, &modes_all.iter().map(|x| x.1).collect::<Vec<_>>())? } else { None };
+    Ok((Spectrum::finish(true, modes, trivial, 0), regular))
+}
+
+/// `M - sum_u mu_u v_u w_u^T` over the unresolved eigenpairs u (`resolved[u]` false).
+fn remove_unresolved(m: &Mat<f64>, mu: &[c64], v: &Mat<c64>, resolved: &[bool]) -> Result<Option<Mat<f64>>> {
+    let dim = m.nrows();
+    let out: Vec<usize> = (0..dim).filter(|&k| !resolved[k]).collect();
+    if out.is_empty() {
+        return Ok(None);
+    }
+    // left eigenvectors: the rows of V^-1, from V^T y_k = e_k
+    let vt = Mat::<c64>::from_fn(dim, dim, |i, j| v[(j, i)]);
+    let lu = vt.partial_piv_lu();
+    let rhs = Mat::<c64>::from_fn(dim, out.len(), |i, j| if i == out[j] { c64::new(1.0, 0.0) } else { c64::new(0.0, 0.0) });
+    let y = lu.solve(&rhs);
+    let mut r = m.clone();
+    for (jj, &k) in out.iter().enumerate() {
+        for i in 0..dim {
+            let a = mu[k] * v[(i, k)];
+            for l in 0..dim {
+                r[(i, l)] -= (a * y[(l, jj)]).re;
+            }
+        }
+    }
+    if (0..dim).any(|j| (0..dim).any(|i| !r[(i, j)].is_finite())) {
+        return Ok(None);
+    }
+    Ok(Some(r))
 }
 
 #[cfg(test)]

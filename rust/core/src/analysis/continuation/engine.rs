@@ -4,7 +4,10 @@
 //! events, correcting points through the engine).
 //!
 //! * Predictor: `w_pred = w_k + ds t_k`, t_k the unit tangent in the metric
-//!   `|w|^2 = theta |z|^2 + pi^2`.
+//!   `|w|^2 = theta |z|_w^2 + pi^2`, `|z|_w` over the displacements and the period only (the
+//!   problem's weights): the velocities of a stiff mode are its displacements times
+//!   |lambda| / omega, hundreds of times larger in scaled units, and would turn the measured
+//!   direction of the branch with every digit of noise.
 //! * Corrector: Newton on `[G(w); c . (w - w_pred)] = 0` with `c = W t_k` (the hyperplane normal
 //!   to the tangent, so that folds are passed), converged when Newton's next step is below `tol`
 //!   in the displacements over the clearance and in the parameter (a residual test would leave a
@@ -33,8 +36,10 @@ pub struct Solved {
 /// A point on the branch with what the next step and the monitor need.
 pub struct Point {
     pub w: Vec<f64>,
-    /// unit tangent in the engine's metric
+    /// unit tangent in the engine's metric: the direction of the next step
     pub t: Vec<f64>,
+    /// the parameter component of the map's own unit tangent: its sign change is a fold
+    pub tp: f64,
     pub lin: Lin,
     pub spectrum: Spectrum,
     pub iterations: usize,
@@ -129,7 +134,8 @@ impl<'p, P: Problem> Engine<'p, P> {
     /// The metric's inner product.
     pub fn inner(&self, a: &[f64], b: &[f64]) -> f64 {
         let m = self.m();
-        self.theta * dot(&a[..m], &b[..m]) + a[m] * b[m]
+        let w = self.problem.weights();
+        self.theta * (0..m).map(|i| w[i] * a[i] * b[i]).sum::<f64>() + a[m] * b[m]
     }
 
     fn normalize(&self, v: &mut [f64]) {
@@ -140,10 +146,8 @@ impl<'p, P: Problem> Engine<'p, P> {
     /// The row c = W t of the corrector's hyperplane normal to t.
     pub fn row(&self, t: &[f64]) -> Vec<f64> {
         let m = self.m();
-        t.iter()
-            .enumerate()
-            .map(|(i, v)| if i < m { self.theta * v } else { *v })
-            .collect()
+        let w = self.problem.weights();
+        t.iter().enumerate().map(|(i, v)| if i < m { self.theta * w[i] * v } else { *v }).collect()
     }
 
     /// u and p from the scaled unknowns.
@@ -169,11 +173,15 @@ impl<'p, P: Problem> Engine<'p, P> {
 
     /// The bordered matrix [[J, jp], [c^T]].
     fn bordered(&self, lin: &Lin, c: &[f64]) -> Mat<f64> {
-        let m = self.m();
-        Mat::from_fn(m + 1, m + 1, |i, j| match (i < m, j < m) {
-            (true, true) => lin.j[(i, j)],
+        Self::bordered_with(&lin.j, lin, c)
+    }
+
+    fn bordered_with(j: &Mat<f64>, lin: &Lin, c: &[f64]) -> Mat<f64> {
+        let m = j.nrows();
+        Mat::from_fn(m + 1, m + 1, |i, k| match (i < m, k < m) {
+            (true, true) => j[(i, k)],
             (true, false) => lin.jp[i],
-            (false, _) => c[j],
+            (false, _) => c[k],
         })
     }
 
@@ -182,9 +190,8 @@ impl<'p, P: Problem> Engine<'p, P> {
     pub fn tangent(&self, lin: &Lin, c: &[f64]) -> Result<Vec<f64>> {
         let m = self.m();
         let mut rhs = Mat::from_fn(m + 1, 1, |i, _| f64::from(i == m));
-        self.bordered(lin, c)
-            .partial_piv_lu()
-            .solve_in_place(rhs.as_mut());
+        // the direction without the unresolved modes' spurious sensitivity, where there is one
+        Self::bordered_with(lin.j_tangent.as_ref().unwrap_or(&lin.j), lin, c).partial_piv_lu().solve_in_place(rhs.as_mut());
         let mut t: Vec<f64> = (0..=m).map(|i| rhs[(i, 0)]).collect();
         if !t.iter().all(|v| v.is_finite()) || dot(&t, &t) == 0.0 {
             return Err(Error::NoConvergence(
@@ -278,14 +285,24 @@ impl<'p, P: Problem> Engine<'p, P> {
     pub fn complete(&mut self, s: Solved, along: &[f64]) -> Result<Point> {
         let c = self.row(along);
         let t = self.tangent(&s.lin, &c)?;
+        // the fold's test function from the map's own Jacobian (the direction may come from
+        // one without the unresolved modes, whose turns are not the map's)
+        let tp = match &s.lin.j_tangent {
+            None => t[self.m()],
+            Some(_) => {
+                let m = self.m();
+                let mut rhs = Mat::from_fn(m + 1, 1, |i, _| f64::from(i == m));
+                self.bordered(&s.lin, &c).partial_piv_lu().solve_in_place(rhs.as_mut());
+                let mut tt: Vec<f64> = (0..=m).map(|i| rhs[(i, 0)]).collect();
+                if !tt.iter().all(|v| v.is_finite()) {
+                    return Err(Error::NoConvergence("singular continuation system: no tangent".into()));
+                }
+                self.normalize(&mut tt);
+                tt[m]
+            }
+        };
         let spectrum = self.problem.spectrum(&s.lin)?;
-        Ok(Point {
-            w: s.w,
-            t,
-            lin: s.lin,
-            spectrum,
-            iterations: s.iterations,
-        })
+        Ok(Point { w: s.w, t, tp, lin: s.lin, spectrum, iterations: s.iterations })
     }
 
     /// The point at arclength `s` from `a` along its tangent: corrected on the hyperplane
@@ -327,13 +344,29 @@ impl<'p, P: Problem> Engine<'p, P> {
             measures,
             iterations: cur.iterations,
             step,
-            tangent_p: cur.t[self.m()],
+            tangent_p: cur.tp,
         })
     }
 
     /// Follow the branch from `start` until the range, `max_points`, a lost branch or the
-    /// callback ends it.
-    pub fn run(
+    /// callback ends it. A branch of orbits lost where modes the step does not resolve sit near
+    /// the unit circle says so, and what damps them.
+    pub fn run(&mut self, start: Point, monitor: &mut dyn Monitor<P>, progress: &mut dyn FnMut(&Progress) -> bool, branch: usize) -> Run {
+        let mut run = self.follow_branch(start, monitor, progress, branch);
+        if run.end == EndReason::Lost && self.opts.newmark.rho_inf == 1.0 {
+            if let Some(last) = run.points.last() {
+                let near = last.spectrum.iter().zip(&last.resolved).filter(|(z, r)| !**r && z.norm() > 0.9).count();
+                if near > 0 && last.period.is_finite() {
+                    run.reason.push_str(&format!(
+                        "; {near} modes the time step does not resolve have multipliers near the unit circle there, which leaves the average-acceleration map ill-conditioned: the generalized-alpha map (rho_inf = 0.9) damps them"
+                    ));
+                }
+            }
+        }
+        run
+    }
+
+    fn follow_branch(
         &mut self,
         start: Point,
         monitor: &mut dyn Monitor<P>,
@@ -356,6 +389,8 @@ impl<'p, P: Problem> Engine<'p, P> {
         let mut cur = start;
         self.adapt_metric(&mut cur);
         let mut ds = self.opts.step;
+        let mut peak_defect = 0.0f64;
+        let mut overshoot = false;
         // the largest step in scaled parameter units
         let max_dpi = self
             .opts
@@ -394,19 +429,22 @@ impl<'p, P: Problem> Engine<'p, P> {
                     reason: format!("lost at {p:.6e}: {e}"),
                 };
             }
+            self.problem.adjust_tangent(&mut cur.t);
+            self.normalize(&mut cur.t);
             if let Some(dp) = max_dpi {
                 if cur.t[m].abs() * ds > dp {
                     ds = dp / cur.t[m].abs();
                 }
             }
             let mut pred: Vec<f64> = cur.w.iter().zip(&cur.t).map(|(w, t)| w + ds * t).collect();
-            let bound = if pred[m] > self.hi {
+            let bound = if pred[m] > self.hi || (overshoot && cur.t[m] > 0.0) {
                 Some(self.hi)
-            } else if pred[m] < self.lo {
+            } else if pred[m] < self.lo || (overshoot && cur.t[m] < 0.0) {
                 Some(self.lo)
             } else {
                 None
             };
+            overshoot = false;
             let tol = self.opts.tol;
             let solved = match bound {
                 Some(b) if cur.t[m] != 0.0 => {
@@ -444,6 +482,11 @@ impl<'p, P: Problem> Engine<'p, P> {
                     continue;
                 }
             };
+            if bound.is_none() && (next.w[m] > self.hi || next.w[m] < self.lo) {
+                // corrected beyond the end of the range: end there instead
+                overshoot = true;
+                continue;
+            }
             let diff: Vec<f64> = next.w.iter().zip(&pred).map(|(x, y)| x - y).collect();
             let err = self.inner(&diff, &diff).sqrt();
             let turn = self.inner(&next.t, &cur.t);
@@ -509,6 +552,13 @@ impl<'p, P: Problem> Engine<'p, P> {
                         end: EndReason::Lost,
                         reason: format!("lost: {e}"),
                     }
+                }
+            }
+            if let Some(d) = self.problem.halving_defect() {
+                peak_defect = peak_defect.max(d);
+                if points.len() > 3 && d < 0.05 * peak_defect {
+                    let pe = points.last().expect("a point").parameter;
+                    return Run { points, end: EndReason::Rejoined, reason: format!("returned to the orbit of half the period at {pe:.6e} (a period doubling of the parent branch)") };
                 }
             }
             let iterations = next.iterations;

@@ -228,6 +228,8 @@ pub enum EndReason {
     Lost,
     /// The callback asked to stop (Ctrl-C).
     Interrupted,
+    /// A branch of a doubled period came back to its parent orbit (at another period doubling).
+    Rejoined,
 }
 
 impl EndReason {
@@ -237,6 +239,7 @@ impl EndReason {
             EndReason::MaxPoints => "max_points",
             EndReason::Lost => "lost",
             EndReason::Interrupted => "interrupted",
+            EndReason::Rejoined => "rejoined",
         }
     }
 }
@@ -725,9 +728,27 @@ pub fn continuation(
         }
         if let Some(p) = parent {
             born_branch_criticality(&mut out, p, index, opts, family);
+            if out.branches[index].end_reason == EndReason::Rejoined {
+                rejoined(&mut out, &mut queue, p, index);
+            }
         }
     }
     Ok(out)
+}
+
+/// A doubled branch that came back to its parent at another period doubling connects the two:
+/// that point's child is this branch, and its own switch is dropped.
+fn rejoined(out: &mut Continuation, queue: &mut VecDeque<(Start, Option<usize>)>, parent: usize, index: usize) {
+    let pts = &out.branches[index].points;
+    let Some(last) = pts.last() else { return };
+    let step = pts.len().checked_sub(2).map_or(0.0, |k| (last.parameter - pts[k].parameter).abs());
+    let tol = (2.0 * step).max(1e-6 * last.parameter.abs());
+    let origin = out.special_points[parent].branch;
+    let other = out.special_points.iter().enumerate().filter(|&(i, s)| i != parent && s.branch == origin && s.kind == SpecialKind::PeriodDoubling && s.child.is_none() && (s.parameter - last.parameter).abs() <= tol).map(|(i, _)| i).min_by(|&i, &j| (out.special_points[i].parameter - last.parameter).abs().total_cmp(&(out.special_points[j].parameter - last.parameter).abs()));
+    if let Some(i) = other {
+        out.special_points[i].child = Some(index);
+        queue.retain(|(st, _)| !matches!(st, Start::Doubling(k) if *k == i));
+    }
 }
 
 /// The same bifurcation point: its kind, its parameter to the located accuracy (within 1e3

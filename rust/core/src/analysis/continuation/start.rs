@@ -45,6 +45,7 @@ pub(crate) fn start_at<P: Problem>(
     let mut pt = eng.complete(s, &e)?;
     if (stop - p) * pt.t[m] < 0.0 {
         pt.t.iter_mut().for_each(|v| *v = -*v);
+        pt.tp = -pt.tp;
     }
     Ok(pt)
 }

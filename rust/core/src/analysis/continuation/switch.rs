@@ -202,7 +202,8 @@ pub(crate) fn from_doubling(
         period0,
         origin.p_scale,
         opts.min_steps_per_cycle,
-    )?;
+    )?
+    .doubled();
     let omega_scale = pb.omega_scale();
     let mut u = u_old[..dim].to_vec();
     if autonomous {

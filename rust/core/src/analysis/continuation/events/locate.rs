@@ -14,7 +14,7 @@ use super::super::engine::{Engine, Point};
 use super::super::problem::Problem;
 use super::super::{Progress, SpecialKind};
 use super::track::find;
-use super::{is_real, kind_of, Detector, Event, Located};
+use super::{kind_of, Detector, Event, Located};
 use crate::analysis::spectrum::Mode;
 
 /// Why a location did not succeed.
@@ -30,10 +30,10 @@ fn test<P: Problem>(
     c: &Point,
     reference: Option<&Mode>,
 ) -> Result<(f64, Option<Mode>), String> {
-    let m = eng.problem.dim();
+    let _ = eng;
     let discrete = c.spectrum.discrete;
     if ev.by_tangent {
-        return Ok((c.t[m], None));
+        return Ok((c.tp, None));
     }
     let r = reference.ok_or("no mode to follow")?;
     let (j, cost) = find(r, &c.spectrum.modes, discrete).ok_or("an empty spectrum")?;
@@ -111,6 +111,10 @@ pub fn locate<P: Problem>(
         if !s.is_finite() || (s - s_lo) * (s - s_hi) >= 0.0 {
             s = 0.5 * (s_lo + s_hi);
         }
+        if s_hi == s_lo {
+            converged = true;
+            break;
+        }
         let frac = (s - s_lo) / (s_hi - s_lo);
         let w0: Vec<f64> = w_lo
             .iter()
@@ -178,7 +182,7 @@ pub fn locate<P: Problem>(
         }
     } else {
         let md = md.expect("a tracked mode");
-        let turned = a.t[m] * b.t[m] < 0.0;
+        let turned = a.tp * b.tp < 0.0;
         (kind_of(md.value, discrete, turned), Some(md))
     };
     let slope = (f_hi - f_lo) * (p_hi - p_lo).signum();
@@ -207,28 +211,13 @@ pub fn locate<P: Problem>(
     })
 }
 
-/// The resolved real mode at +1 (multipliers) or 0 (eigenvalues, within 1e-3 of `omega_ref`).
+/// The resolved mode at +1 (multipliers, within 1e-2) or 0 (eigenvalues, within 1e-3 of
+/// `omega_ref`). Not required to be real: at a fold of limit cycles the fold's multiplier and the
+/// trivial one form a Jordan block at 1, which rounding splits into a pair 1 +- O(sqrt(eps)) i.
 fn plus_one(c: &Point, discrete: bool, omega_ref: f64) -> Option<Mode> {
-    let target = if discrete {
-        faer::c64::new(1.0, 0.0)
-    } else {
-        faer::c64::new(0.0, 0.0)
-    };
-    let md = c
-        .spectrum
-        .modes
-        .iter()
-        .filter(|md| md.resolved && is_real(md.value))
-        .min_by(|x, y| {
-            (x.value - target)
-                .norm()
-                .total_cmp(&(y.value - target).norm())
-        })?;
+    let target = if discrete { faer::c64::new(1.0, 0.0) } else { faer::c64::new(0.0, 0.0) };
+    let md = c.spectrum.modes.iter().filter(|md| md.resolved).min_by(|x, y| (x.value - target).norm().total_cmp(&(y.value - target).norm()))?;
     let d = (md.value - target).norm();
-    let ok = if discrete {
-        d <= 1e-3
-    } else {
-        d <= 1e-3 * omega_ref.max(1e-300)
-    };
+    let ok = if discrete { d <= 1e-2 } else { d <= 1e-3 * omega_ref.max(1e-300) };
     ok.then(|| md.clone())
 }

@@ -79,8 +79,20 @@ pub fn is_real(z: faer::c64) -> bool {
     z.im.abs() <= REAL * z.norm().max(1.0)
 }
 
+/// Within this distance of +1 a multiplier crosses as a real one (a fold or branch point): two
+/// multipliers at 1 (a fold of limit cycles next to the trivial one) form a Jordan block, which
+/// rounding splits into a pair 1 +- O(sqrt(eps)) i, not a Neimark-Sacker pair.
+pub const NEAR_ONE: f64 = 0.02;
+
+fn plus_one_like(z: faer::c64, discrete: bool) -> bool {
+    discrete && (z - faer::c64::new(1.0, 0.0)).norm() <= NEAR_ONE
+}
+
 /// The kind of a mode crossing, from the mode's value.
 pub fn kind_of(z: faer::c64, discrete: bool, turned: bool) -> SpecialKind {
+    if plus_one_like(z, discrete) {
+        return if turned { SpecialKind::Fold } else { SpecialKind::BranchPoint };
+    }
     if is_real(z) {
         if discrete && z.re < 0.0 {
             SpecialKind::PeriodDoubling
@@ -96,8 +108,9 @@ pub fn kind_of(z: faer::c64, discrete: bool, turned: bool) -> SpecialKind {
     }
 }
 
-/// The crossings of the boundary between a and b: (index at a, index at b), one per complex
-/// pair.
+/// The crossings of the boundary between a and b: every value that crosses, (index at a, index
+/// at b), and whether a match was unclear in a way that matters (its alternative lies on the
+/// other side).
 fn crossings(a: &Point, b: &Point) -> (Vec<(usize, usize)>, bool) {
     let discrete = a.spectrum.discrete;
     let (ma, mb) = (&a.spectrum.modes, &b.spectrum.modes);
@@ -105,21 +118,23 @@ fn crossings(a: &Point, b: &Point) -> (Vec<(usize, usize)>, bool) {
     let mut out = vec![];
     let mut ambiguous = false;
     for (i, &j) in mat.to.iter().enumerate() {
-        if j >= mb.len()
-            || !(ma[i].resolved && mb[j].resolved)
-            || ma[i].side(discrete) == mb[j].side(discrete)
-        {
+        if j >= mb.len() || !(ma[i].resolved && mb[j].resolved) {
             continue;
         }
-        ambiguous |= mat.ambiguous[i];
-        // one member of a pair: the one with Im >= 0 at either end
-        let neg = |z: faer::c64| z.im < 0.0 && !is_real(z);
-        if neg(ma[i].value) && neg(mb[j].value) {
-            continue;
+        if let Some(k) = mat.alternative[i] {
+            ambiguous |= mb[k].resolved && mb[k].side(discrete) != mb[j].side(discrete);
         }
-        out.push((i, j));
+        if ma[i].side(discrete) != mb[j].side(discrete) {
+            out.push((i, j));
+        }
     }
     (out, ambiguous)
+}
+
+/// One member of a complex pair (the one with Im >= 0 at either end) stands for both.
+fn representative(a: &Point, b: &Point, (i, j): (usize, usize)) -> bool {
+    let neg = |z: faer::c64| z.im < 0.0 && !is_real(z);
+    !(neg(a.spectrum.modes[i].value) && neg(b.spectrum.modes[j].value))
 }
 
 /// The detector of special points of one branch.
@@ -148,36 +163,27 @@ impl<'o> Detector<'o> {
     }
 
     /// The events between a and b (m unknowns).
-    pub fn events(&self, a: &Point, b: &Point, m: usize) -> (Vec<Event>, Option<String>) {
+    pub fn events(&self, a: &Point, b: &Point) -> (Vec<Event>, Option<String>) {
         let discrete = a.spectrum.discrete;
-        let turned = a.t[m] * b.t[m] < 0.0;
+        let turned = a.tp * b.tp < 0.0;
         let (cross, ambiguous) = crossings(a, b);
         let mut events = vec![];
         let mut fold_mode = None;
         let mut explained: i64 = 0;
         for &(i, j) in &cross {
+            explained += if b.spectrum.modes[j].side(discrete) > 0 { 1 } else { -1 };
+            if !representative(a, b, (i, j)) {
+                continue;
+            }
             let (za, zb) = (a.spectrum.modes[i].value, b.spectrum.modes[j].value);
-            let out = b.spectrum.modes[j].side(discrete) > 0;
-            let pair = !(is_real(za) || is_real(zb));
-            explained += if out { 1 } else { -1 } * if pair { 2 } else { 1 };
             // the kind from the value nearer the boundary of the two
-            let z = if a.spectrum.modes[i].margin(discrete).abs()
-                < b.spectrum.modes[j].margin(discrete).abs()
-            {
-                za
-            } else {
-                zb
-            };
+            let z = if a.spectrum.modes[i].margin(discrete).abs() < b.spectrum.modes[j].margin(discrete).abs() { za } else { zb };
             let kind = kind_of(z, discrete, turned);
             if kind == SpecialKind::Fold {
                 fold_mode = Some((i, j));
                 continue;
             }
-            events.push(Event {
-                kind,
-                mode: Some((i, j)),
-                by_tangent: false,
-            });
+            events.push(Event { kind, mode: Some((i, j)), by_tangent: false });
         }
         if turned {
             events.push(Event {
@@ -224,11 +230,23 @@ impl<P: Problem> Monitor<P> for Detector<'_> {
                 CROSS
             };
             let mut r = (rb - ra).abs() / allowed;
-            // near the boundary the match itself must be clear
+            // a crossing value off the real axis must stay off it through the step, or a pair
+            // may have met on the axis and crossed as two real values (two period doublings,
+            // not a Neimark-Sacker point): the step at most twice its distance to the axis
+            let plus_one = plus_one_like(x.value, discrete) && plus_one_like(y.value, discrete);
+            if !same && !plus_one && !(is_real(x.value) && is_real(y.value)) {
+                let axis = |z: faer::c64| if discrete { z.im.abs() } else { z.im.abs() / z.norm().max(f64::MIN_POSITIVE) };
+                let room = 2.0 * axis(x.value).min(axis(y.value));
+                r = r.max(distance(x.value, y.value, discrete) / room.max(f64::MIN_POSITIVE));
+            }
+            // near the boundary the match itself must be clear: a value moving far, or an
+            // alternative match on the other side of the boundary
             if ra.abs().min(rb.abs()) < 0.1 {
                 r = r.max(distance(x.value, y.value, discrete) / 0.5);
-                if mat.ambiguous[i] {
-                    r = r.max(2.0);
+                if let Some(k) = mat.alternative[i] {
+                    if mb[k].resolved && mb[k].side(discrete) != y.side(discrete) {
+                        r = r.max(2.0);
+                    }
                 }
             }
             if r > ratio {
@@ -240,8 +258,7 @@ impl<P: Problem> Monitor<P> for Detector<'_> {
             }
         }
         // the unstable count must be explained by the tracked crossings
-        let m = b.t.len() - 1;
-        let (_, note) = self.events(a, b, m);
+        let (_, note) = self.events(a, b);
         if note.is_some() {
             ratio = ratio.max(2.0);
             why = note.unwrap_or_default();
@@ -266,7 +283,7 @@ impl<P: Problem> Monitor<P> for Detector<'_> {
         progress: &mut dyn FnMut(&Progress) -> bool,
     ) -> bool {
         let m = eng.problem.dim();
-        let (events, note) = self.events(a, b, m);
+        let (events, note) = self.events(a, b);
         let p_scale = eng.problem.p_scale();
         let (pa, pb) = (a.w[m] * p_scale, b.w[m] * p_scale);
         if let Some(why) = note {

@@ -38,8 +38,9 @@ pub fn overlap(u: &[c64], v: &[c64]) -> f64 {
 #[derive(Debug, Clone)]
 pub struct Matching {
     pub to: Vec<usize>,
-    /// The match is not clear: a second candidate is about as near in value and in vector.
-    pub ambiguous: Vec<bool>,
+    /// A second candidate about as near in value and in vector (not the conjugate of the chosen
+    /// one): the match is not clear where the two lie on different sides of the boundary.
+    pub alternative: Vec<Option<usize>>,
 }
 
 /// The cost of continuing mode `x` as mode `y`: the distance of the values plus the lack of
@@ -53,7 +54,7 @@ fn cost(x: &Mode, y: &Mode, discrete: bool) -> f64 {
 pub fn assign(a: &[Mode], b: &[Mode], discrete: bool) -> Matching {
     let n = a.len().min(b.len());
     let mut to = vec![usize::MAX; a.len()];
-    let mut ambiguous = vec![false; a.len()];
+    let mut alternative = vec![None; a.len()];
     let mut taken = vec![false; b.len()];
     // the windows (a prefix: modes are sorted by decreasing margin), widened by a few modes so
     // that a mode entering one window is found in the other
@@ -82,12 +83,8 @@ pub fn assign(a: &[Mode], b: &[Mode], discrete: bool) -> Matching {
         let conj = |jj: usize| {
             distance(b[jj].value, b[j].value.conj(), discrete) <= 1e-9 + 1e-6 * b[j].value.norm()
         };
-        let second = cand
-            .iter()
-            .filter(|&&(_, ii, jj)| ii == i && jj != j && !taken[jj] && !conj(jj))
-            .map(|x| x.0)
-            .fold(f64::INFINITY, f64::min);
-        ambiguous[i] = second < 1.1 * c + 1e-9;
+        let second = cand.iter().filter(|&&(_, ii, jj)| ii == i && jj != j && !taken[jj] && !conj(jj)).min_by(|x, y| x.0.total_cmp(&y.0));
+        alternative[i] = second.filter(|x| x.0 < 1.1 * c + 1e-9).map(|x| x.2);
     }
     // the rest by value, nearest first
     let mut rest: Vec<(f64, usize, usize)> = vec![];
@@ -103,7 +100,7 @@ pub fn assign(a: &[Mode], b: &[Mode], discrete: bool) -> Matching {
             taken[j] = true;
         }
     }
-    Matching { to, ambiguous }
+    Matching { to, alternative }
 }
 
 /// The mode of `modes` that continues `reference` (by value and vector), with its cost.
@@ -144,6 +141,6 @@ mod tests {
         let b = vec![mode(c64::new(0.98, 0.0), e1), mode(c64::new(0.91, 0.0), e2)];
         let m = assign(&a, &b, true);
         assert_eq!(m.to, vec![1, 0]);
-        assert!(!m.ambiguous[0] && !m.ambiguous[1]);
+        assert!(m.alternative.iter().all(Option::is_none));
     }
 }

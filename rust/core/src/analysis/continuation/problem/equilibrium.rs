@@ -110,6 +110,8 @@ impl Problem for EquilibriumProblem<'_, '_> {
                 k: ke,
                 q_scale: self.scale.clone(),
             },
+            spectrum: None,
+            j_tangent: None,
         };
         if lin.r.iter().chain(&lin.jp).any(|v| !v.is_finite()) {
             return Err(Error::NoConvergence("non-finite static residual".into()));

@@ -163,10 +163,15 @@ pub struct Lin {
     pub r: Vec<f64>,
     /// dr/dz, m x m.
     pub j: Mat<f64>,
+    /// dr/dz for the branch's direction where it differs from `j`: an orbit's without the
+    /// multipliers of its unresolved modes (see [`crate::analysis::spectrum::regularized_monodromy`]).
+    pub j_tangent: Option<Mat<f64>>,
     /// dr/d(pi), m values (pi = p / p_scale).
     pub jp: Vec<f64>,
     /// What decides stability.
     pub stability: Stability,
+    /// Its spectrum, when the linearization computed it already.
+    pub spectrum: Option<Spectrum>,
 }
 
 /// The coefficient of a bifurcation's normal form that decides its criticality, with the sign
@@ -193,10 +198,19 @@ pub trait Problem {
     /// The scaled residual alone (cheaper than [`Problem::linearize`] for an orbit).
     fn residual(&mut self, u: &[f64], p: f64) -> Result<Vec<f64>>;
     fn spectrum(&self, lin: &Lin) -> Result<Spectrum> {
-        lin.stability.spectrum()
+        match &lin.spectrum {
+            Some(s) => Ok(s.clone()),
+            None => lin.stability.spectrum(),
+        }
     }
     /// Called at each accepted point before the next step (the phase condition's reference).
     fn set_reference(&mut self, u: &[f64], p: f64) -> Result<()>;
+    /// Make the tangent `t` (scaled unknowns and parameter) at the point of the last
+    /// [`Problem::set_reference`] tangent to the branch under the new reference (an autonomous
+    /// orbit: no component along the new phase row).
+    fn adjust_tangent(&self, t: &mut [f64]) {
+        let _ = t;
+    }
     /// Per observed node (x dof, y dof): max x, min x, max y, min y, and the largest distance
     /// from the orbit's mean point (m).
     fn measures(&mut self, u: &[f64], p: f64, observe: &[(usize, usize)]) -> Result<Vec<[f64; 5]>>;
@@ -205,6 +219,11 @@ pub trait Problem {
     /// The state part of u (the map state, or q).
     fn state<'u>(&self, u: &'u [f64]) -> &'u [f64] {
         u
+    }
+    /// For an orbit of a doubled period: how far the last measured orbit is from having half
+    /// its period (max |x(T/2) - x(0)| over the displacements, scaled); None otherwise.
+    fn halving_defect(&self) -> Option<f64> {
+        None
     }
     /// The criticality coefficient of a bifurcation of kind `kind` at (u, p) whose critical
     /// mode is `mode` (a value of [`Problem::spectrum`] at the point).

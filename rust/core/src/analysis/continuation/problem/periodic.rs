@@ -10,10 +10,14 @@ use super::{Family, Lin, NormalForm, Parameter, Problem, Stability};
 use crate::analysis::continuation::events::criticality::map_normal_form;
 use crate::analysis::continuation::SpecialKind;
 use crate::analysis::periodic::{MapParameter, PeriodMap};
-use crate::analysis::spectrum::{MapContext, Mode};
+use crate::analysis::spectrum::{regularized_monodromy, MapContext, Mode};
 use crate::error::{Error, Result};
 use crate::fe::Assembled;
 use crate::integrate::NewmarkOptions;
+
+fn steps_even(steps: usize) -> bool {
+    steps % 2 == 0
+}
 
 /// Periodic orbits in scaled unknowns.
 pub struct PeriodicProblem<'f, 'a> {
@@ -35,6 +39,9 @@ pub struct PeriodicProblem<'f, 'a> {
     x_ref: Vec<f64>,
     /// the period map of a speed family, kept from one evaluation to the next
     cached: Option<PeriodMap<'a>>,
+    /// a doubled period (a branch born at a period doubling): the last orbit's defect
+    doubled: bool,
+    defect: Option<f64>,
 }
 
 impl<'f, 'a> PeriodicProblem<'f, 'a> {
@@ -84,7 +91,16 @@ impl<'f, 'a> PeriodicProblem<'f, 'a> {
             row: vec![],
             x_ref: vec![],
             cached: None,
+            doubled: false,
+            defect: None,
         })
+    }
+
+    /// Mark the orbits as of a doubled period (born at a period doubling), so that their return
+    /// to the parent orbit is seen.
+    pub fn doubled(mut self) -> Self {
+        self.doubled = steps_even(self.steps);
+        self
     }
 
     /// The frequency (rad/s) that scales velocities against displacements.
@@ -216,35 +232,6 @@ impl Problem for PeriodicProblem<'_, '_> {
         };
         let m = self.dim();
         let s = &self.scale;
-        let mono = &tan.monodromy;
-        let mut r: Vec<f64> = (0..n).map(|i| (tan.x_end[i] - x[i]) / s[i]).collect();
-        let ps = self.p_scale;
-        let mut jp: Vec<f64> = (0..n).map(|i| dpdp[i] * ps / s[i]).collect();
-        let j = if self.autonomous {
-            if self.row.is_empty() {
-                return Err(Error::invalid(
-                    "phase",
-                    "unset",
-                    "an autonomous orbit needs a phase reference",
-                ));
-            }
-            r.push(self.phase_residual(x));
-            jp.push(0.0);
-            let dpdt = &tan.derivatives[0];
-            Mat::from_fn(m, m, |i, j| match (i < n, j < n) {
-                (true, true) => (mono[(i, j)] - f64::from(i == j)) * s[j] / s[i],
-                (true, false) => dpdt[i] * s[n] / s[i],
-                (false, true) => self.row[j],
-                (false, false) => 0.0,
-            })
-        } else {
-            Mat::from_fn(n, n, |i, j| {
-                (mono[(i, j)] - f64::from(i == j)) * s[j] / s[i]
-            })
-        };
-        if r.iter().chain(&jp).any(|v| !v.is_finite()) {
-            return Err(Error::NoConvergence("non-finite shooting residual".into()));
-        }
         let ctx = MapContext {
             n: self.n_dof,
             scale: s[..n].to_vec(),
@@ -253,16 +240,39 @@ impl Problem for PeriodicProblem<'_, '_> {
             flow,
             min_steps_per_cycle: self.min_steps_per_cycle,
         };
-        Ok(Lin {
-            r,
-            j,
-            jp,
-            stability: Stability::Map {
-                monodromy: tan.monodromy,
-                ctx,
-                autonomous: self.autonomous,
-            },
-        })
+        // the tangent on the monodromy without its unresolved modes (see regularized_monodromy),
+        // Newton and the spectrum on the map's own
+        let (spectrum, regular) = regularized_monodromy(&tan.monodromy, self.autonomous, &ctx)?;
+        let mono = &tan.monodromy;
+        let mut r: Vec<f64> = (0..n).map(|i| (tan.x_end[i] - x[i]) / s[i]).collect();
+        let ps = self.p_scale;
+        let mut jp: Vec<f64> = (0..n).map(|i| dpdp[i] * ps / s[i]).collect();
+        if self.autonomous {
+            if self.row.is_empty() {
+                return Err(Error::invalid("phase", "unset", "an autonomous orbit needs a phase reference"));
+            }
+            r.push(self.phase_residual(x));
+            jp.push(0.0);
+        }
+        let jacobian = |mono: &Mat<f64>| {
+            if self.autonomous {
+                let dpdt = &tan.derivatives[0];
+                Mat::from_fn(m, m, |i, j| match (i < n, j < n) {
+                    (true, true) => (mono[(i, j)] - f64::from(i == j)) * s[j] / s[i],
+                    (true, false) => dpdt[i] * s[n] / s[i],
+                    (false, true) => self.row[j],
+                    (false, false) => 0.0,
+                })
+            } else {
+                Mat::from_fn(n, n, |i, j| (mono[(i, j)] - f64::from(i == j)) * s[j] / s[i])
+            }
+        };
+        let j = jacobian(mono);
+        let j_tangent = regular.as_ref().map(jacobian);
+        if r.iter().chain(&jp).any(|v| !v.is_finite()) {
+            return Err(Error::NoConvergence("non-finite shooting residual".into()));
+        }
+        Ok(Lin { r, j, j_tangent, jp, stability: Stability::Map { monodromy: tan.monodromy, ctx, autonomous: self.autonomous }, spectrum: Some(spectrum) })
     }
 
     fn residual(&mut self, u: &[f64], p: f64) -> Result<Vec<f64>> {
@@ -293,6 +303,10 @@ impl Problem for PeriodicProblem<'_, '_> {
         let x = &u[..self.dim_x];
         let tr = self.with_map(p, |map| map.trajectory(x, period))?;
         let k = tr.time.len() - 1;
+        if self.doubled {
+            let (x0, xh) = (tr.state(0), tr.state(k / 2));
+            self.defect = Some((0..self.n_dof).map(|i| (xh[i] - x0[i]).abs() / self.scale[i]).fold(0.0, f64::max));
+        }
         Ok(observe
             .iter()
             .map(|&(dx, dy)| {
@@ -330,6 +344,21 @@ impl Problem for PeriodicProblem<'_, '_> {
 
     fn state<'u>(&self, u: &'u [f64]) -> &'u [f64] {
         &u[..self.dim_x]
+    }
+
+    fn adjust_tangent(&self, t: &mut [f64]) {
+        // the branch under the new phase condition <row, x - x_ref> = 0 has <row, t_x> = 0;
+        // the row is the unit flow, the direction in which the condition moves the point
+        if self.autonomous && self.row.len() == self.dim_x {
+            let c: f64 = (0..self.dim_x).map(|i| self.row[i] * t[i]).sum();
+            for i in 0..self.dim_x {
+                t[i] -= c * self.row[i];
+            }
+        }
+    }
+
+    fn halving_defect(&self) -> Option<f64> {
+        self.defect
     }
 
     fn normal_form(
