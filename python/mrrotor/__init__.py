@@ -12,6 +12,7 @@ from .analysis.diagrams import run_up, waterfall
 from .analysis.sweep import SteadyOptions, bifurcation, open_sweep
 from .continuation import ContinuationResult, continuation, periodic_orbit
 from .errors import (
+    CacheWarning,
     ContactError,
     ConvergenceError,
     DivergenceError,
@@ -63,6 +64,7 @@ from .simulate import (
 
 __all__ = [
     "BHCurve",
+    "CacheWarning",
     "CentringSpring",
     "AxialGroove",
     "ContactError",

@@ -22,7 +22,8 @@ a sweep can travel back from a worker process. The compiled core raises these cl
 this module), so they are the one definition.
 
 :class:`ModelWarning` is the warning of a valid but implausible model (units slips, a short
-bearing outside L/D <= 0.5, a coupling offset larger than a clearance).
+bearing outside L/D <= 0.5, a coupling offset larger than a clearance); :class:`CacheWarning`
+says that the force-table cache folder cannot be written (once per folder and process).
 """
 
 from __future__ import annotations
@@ -147,7 +148,15 @@ class ModelWarning(UserWarning):
     values far from any real rotor (probably a units slip)."""
 
 
+class CacheWarning(UserWarning):
+    """The force-table cache folder (``$MRROTOR_CACHE_DIR``, else ``$XDG_CACHE_HOME/mrrotor``,
+    else ``~/.cache/mrrotor``) cannot be written: the finite-bearing tables are kept in memory
+    for the process and rebuilt by every new process (seconds per bearing geometry). Issued once
+    per folder and process; the results are the same."""
+
+
 __all__ = [
+    "CacheWarning",
     "ContactError",
     "ConvergenceError",
     "ShootingError",

@@ -706,7 +706,10 @@ class FiniteBearing(_BearingBase):
     else ``$XDG_CACHE_HOME/mrrotor``, else ``~/.cache/mrrotor``) and solves every other film
     directly; ``"off"`` always solves directly; a :class:`ForceTable` sets the table's sizes (a
     model error for a film that cannot be tabulated). ``force``, ``jacobian`` and everything
-    built on them use the table when there is one.
+    built on them use the table when there is one. Tables are shared in memory within a
+    process; a cache folder that cannot be written is said once by a
+    :class:`mrrotor.CacheWarning` (see "The force-table cache" in docs/model-format.md; the
+    folder is not a trust boundary).
     """
 
     kind: Literal["finite"] = "finite"

@@ -54,6 +54,26 @@ fn error(py: Python<'_>, class: &str, message: String, fields: Vec<(&str, Py<PyA
     build().unwrap_or_else(|e| e)
 }
 
+/// Issue the core's messages about force-table cache folders that cannot be written as
+/// `mrrotor.errors.CacheWarning`, at the user's line (each message comes once per folder and
+/// process). Called after anything that may build a finite bearing.
+fn cache_warnings(py: Python<'_>) -> PyResult<()> {
+    let messages = mrrotor_core::bearing::finite::take_cache_warnings();
+    if messages.is_empty() {
+        return Ok(());
+    }
+    let class = py.import("mrrotor.errors")?.getattr("CacheWarning")?;
+    let level = py
+        .import("mrrotor.model")?
+        .getattr("_user_stacklevel")?
+        .call0()?;
+    let warn = py.import("warnings")?.getattr("warn")?;
+    for m in messages {
+        warn.call1((m, &class, &level))?;
+    }
+    Ok(())
+}
+
 fn obj<'py, T: IntoPyObject<'py>>(py: Python<'py>, v: T) -> Py<PyAny> {
     match v.into_bound_py_any(py) {
         Ok(o) => o.unbind(),
@@ -312,7 +332,9 @@ impl CoreRotor {
     #[new]
     fn new(py: Python<'_>, model: &Bound<'_, PyAny>) -> PyResult<Self> {
         let spec = rotor_spec(py, model)?;
-        Ok(Self { inner: assemble(&spec).map_err(|e| to_py(py, e))? })
+        let inner = assemble(&spec).map_err(|e| to_py(py, e));
+        cache_warnings(py)?;
+        Ok(Self { inner: inner? })
     }
 
     /// Number of independent DOFs (coupling flange nodes share theirs).
@@ -609,6 +631,7 @@ fn bearing_pressure<'py>(
         Some(current) => pressures_at(&spec, &s, bearing::Operating { speed, current }, th, z),
         None => pressures(&spec, &s, speed, th, z),
     });
+    cache_warnings(py)?;
     Ok(out.map_err(|e| to_py(py, e))?.into_pyarray(py))
 }
 
@@ -631,7 +654,9 @@ fn bearing_eval<'py>(
     current: Option<PyReadonlyArray1<'py, f64>>,
 ) -> PyResult<(Bound<'py, PyArray2<f64>>, Option<Bound<'py, PyArray3<f64>>>)> {
     let spec = bearing_spec(py, bearing)?;
-    let law: Box<dyn bearing::Bearing> = match (bearing::build(&spec).map_err(|e| to_py(py, e))?, spec.clone()) {
+    let built = bearing::build(&spec).map_err(|e| to_py(py, e));
+    cache_warnings(py)?;
+    let law: Box<dyn bearing::Bearing> = match (built?, spec.clone()) {
         (Some(b), _) => b,
         (None, BearingSpec::Linear(l)) => Box::new(l),
         (None, other) => {
@@ -697,6 +722,21 @@ fn bearing_eval<'py>(
     }
 }
 
+/// Where this process's finite-bearing force tables came from: a dict of counts (built,
+/// loaded from the cache folder, found in memory, rejected files at a table's path, tables
+/// that could not be written).
+#[pyfunction]
+fn table_cache_stats(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let s = mrrotor_core::bearing::finite::cache_stats();
+    let d = PyDict::new(py);
+    d.set_item("built", s.built)?;
+    d.set_item("loaded", s.loaded)?;
+    d.set_item("memory", s.memory)?;
+    d.set_item("rejected", s.rejected)?;
+    d.set_item("unwritten", s.unwritten)?;
+    Ok(d)
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // Load numpy's C API now: its first use runs Python code, and a Ctrl-C pending then (at the
@@ -709,6 +749,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bearing_eval, m)?)?;
     m.add_function(wrap_pyfunction!(steady_points, m)?)?;
     m.add_function(wrap_pyfunction!(bearing_pressure, m)?)?;
+    m.add_function(wrap_pyfunction!(table_cache_stats, m)?)?;
     m.add_function(wrap_pyfunction!(continuation::periodic_orbit, m)?)?;
     m.add_function(wrap_pyfunction!(continuation::linear_stability, m)?)?;
     m.add_function(wrap_pyfunction!(continuation::continuation, m)?)?;

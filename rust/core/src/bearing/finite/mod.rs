@@ -8,13 +8,15 @@
 //!   (folded periodic) ordering; [`band`]: the banded Cholesky factorization.
 //! * [`reynolds`]: the discrete problem, the cavitation solvers and the adjoint sensitivities.
 //! * [`table`]: the force table over the reduced state (eccentricity ratio, angle between the
-//!   eccentricity and the squeeze-wedge vector), bicubic Hermite, cached on disk; [`batch`]:
+//!   eccentricity and the squeeze-wedge vector), bicubic Hermite; [`cache`]: the tables kept
+//!   in memory by key and cached on disk, read only when safe; [`batch`]:
 //!   up to four bearings evaluated together through their tables (for the time loop).
 //!
 //! The equations are in `docs/physics.md` (section "Finite-length bearings").
 
 pub mod band;
 pub mod batch;
+pub mod cache;
 pub mod grid;
 pub mod reynolds;
 pub mod separable;
@@ -30,6 +32,7 @@ use std::sync::Arc;
 use super::mr::{check_current, MrBearing, Operating};
 use super::{check_finite, check_state, Bearing, ForceJacobian, JournalState};
 use crate::error::Result;
+pub use cache::{cache_stats, take_cache_warnings, CacheStats};
 use grid::Grid;
 use reynolds::{Film, Problem, Raw};
 pub use spec::{AxialGroove, Cavitation, FiniteBearingSpec, FiniteMrSpec, TableChoice, TableSpec};
@@ -42,7 +45,7 @@ pub enum Cache {
     Default,
     /// This directory.
     Dir(PathBuf),
-    /// Build in memory only.
+    /// Build a fresh table, kept by this bearing only (no memory or disk cache).
     Off,
 }
 
@@ -84,11 +87,15 @@ impl FiniteBearing {
         Self::with_cache(spec, &Cache::Default)
     }
 
-    /// As [`FiniteBearing::new`] with an explicit table cache.
+    /// As [`FiniteBearing::new`] with an explicit table cache (tables of the same key are shared
+    /// in memory whatever the folder, except with [`Cache::Off`]).
     pub fn with_cache(spec: &FiniteBearingSpec, cache: &Cache) -> Result<Self> {
         let mut b = Self::direct(spec)?;
         if let Some(t) = spec.table_spec() {
-            b.table = Some(Arc::new(ForceTable::load_or_build(&b, &t, cache.dir().as_deref())?));
+            b.table = Some(match cache {
+                Cache::Off => Arc::new(ForceTable::build(&b, &t)?),
+                _ => cache::table(&b, &t, cache.dir().as_deref())?,
+            });
         }
         Ok(b)
     }

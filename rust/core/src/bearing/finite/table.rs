@@ -33,21 +33,28 @@
 //!
 //! # Cache
 //! A versioned little-endian binary file `finite-<key>.bin`, key = 64-bit FNV-1a hash of the
-//! format version, L/D, grid, cavitation model and table sizes; the file ends with an FNV-1a
-//! checksum of its content. A file that is short, damaged or of another key is rebuilt.
+//! package version, the format and solver versions, the solver's settings, L/D, grid,
+//! cavitation model and table sizes ([`key_text`]); the file ends with an FNV-1a checksum of its
+//! content. A file that is short, damaged or of another key is rebuilt (see [`super::cache`],
+//! which also keeps the tables in memory).
 
 use std::f64::consts::TAU;
-use std::path::Path;
 
 use rayon::prelude::*;
 
-use super::reynolds::Raw;
+use super::reynolds::{Raw, MAX_ACTIVE_SET_STEPS};
 use super::spec::TableSpec;
 use super::FiniteBearing;
 use crate::error::{Error, Result};
 
 /// Format version of the cache file (bump on any change of layout or meaning).
 pub const FORMAT_VERSION: u32 = 1;
+/// Version of the film solver and of the table's construction from it (bump on any change of
+/// the discretization, the cavitation solvers or the node values that keeps the format: the
+/// package version in the key covers releases, this covers changes between them).
+pub const SOLVER_VERSION: u32 = 1;
+/// Size of the file header: magic, format version, key, sizes, largest eccentricity, length.
+const HEAD: usize = 8 + 4 + 8 + 4 + 4 + 8 + 8;
 const MAGIC: &[u8; 8] = b"MRRFTAB\0";
 /// Below this eccentricity ratio the table is evaluated at it (the polar frame is singular at 0).
 pub(super) const EPS_MIN: f64 = 1e-9;
@@ -84,12 +91,15 @@ fn fnv1a(bytes: &[u8]) -> u64 {
     h
 }
 
-/// Cache key of a bearing's table.
-pub fn table_key(b: &FiniteBearing, t: &TableSpec) -> u64 {
+/// Everything a table's values depend on, as text: the package, format and solver versions,
+/// the solver's settings, L/D, the grid, the cavitation model and the table's sizes.
+pub fn key_text(b: &FiniteBearing, t: &TableSpec) -> String {
     let s = &b.spec;
     let ld = s.length / (2.0 * s.radius);
-    let text = format!(
-        "v{FORMAT_VERSION};ld={:016x};nt={};nz={};cav={:?};ne={};np={};em={:016x}",
+    format!(
+        "mrrotor {};format {FORMAT_VERSION};solver {SOLVER_VERSION};active_set_steps={MAX_ACTIVE_SET_STEPS};eps_min={EPS_MIN:e};\
+         ld={:016x};nt={};nz={};cav={:?};ne={};np={};em={:016x}",
+        env!("CARGO_PKG_VERSION"),
         ld.to_bits(),
         s.n_theta,
         s.n_z,
@@ -97,35 +107,15 @@ pub fn table_key(b: &FiniteBearing, t: &TableSpec) -> u64 {
         t.eccentricity_points,
         t.angle_points,
         t.max_eccentricity.to_bits()
-    );
-    fnv1a(text.as_bytes())
+    )
+}
+
+/// Cache key of a bearing's table: the FNV-1a hash of [`key_text`].
+pub fn table_key(b: &FiniteBearing, t: &TableSpec) -> u64 {
+    fnv1a(key_text(b, t).as_bytes())
 }
 
 impl ForceTable {
-    /// Load the table from `dir` when a valid file is there, else build it (in parallel) and
-    /// try to store it (a cache that cannot be written is not an error).
-    pub fn load_or_build(b: &FiniteBearing, t: &TableSpec, dir: Option<&Path>) -> Result<Self> {
-        let key = table_key(b, t);
-        let path = dir.map(|d| d.join(format!("finite-{key:016x}.bin")));
-        if let Some(p) = &path {
-            if let Ok(bytes) = std::fs::read(p) {
-                if let Some(tab) = Self::decode(&bytes, key, t) {
-                    return Ok(tab);
-                }
-            }
-        }
-        let tab = Self::build(b, t)?;
-        if let (Some(p), Some(d)) = (&path, dir) {
-            let _ = std::fs::create_dir_all(d);
-            let tmp = p.with_extension(format!("tmp{}", std::process::id()));
-            if std::fs::write(&tmp, tab.encode()).is_ok() {
-                let _ = std::fs::rename(&tmp, p);
-            }
-            let _ = std::fs::remove_file(&tmp);
-        }
-        Ok(tab)
-    }
-
     /// Build the table by direct solves at every node (rayon over the nodes).
     pub fn build(b: &FiniteBearing, t: &TableSpec) -> Result<Self> {
         let (ne, np) = (t.eccentricity_points, t.angle_points);
@@ -359,8 +349,13 @@ impl ForceTable {
         Some(Raw { phi, d_x, d_y, d_a, d_b, steps: 0 })
     }
 
-    fn encode(&self) -> Vec<u8> {
-        let mut out = Vec::with_capacity(48 + 8 * self.data.len());
+    /// Size in bytes of the cache file of a table of sizes `t`.
+    pub(super) fn file_len(t: &TableSpec) -> u64 {
+        (HEAD + 8 * t.eccentricity_points * t.angle_points * NV + 8) as u64
+    }
+
+    pub(super) fn encode(&self) -> Vec<u8> {
+        let mut out = Vec::with_capacity(HEAD + 8 * self.data.len() + 8);
         out.extend_from_slice(MAGIC);
         out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
         out.extend_from_slice(&self.key.to_le_bytes());
@@ -377,9 +372,8 @@ impl ForceTable {
     }
 
     /// Parse a cache file; `None` when it is damaged or belongs to another table.
-    fn decode(bytes: &[u8], key: u64, t: &TableSpec) -> Option<Self> {
-        let head = 8 + 4 + 8 + 4 + 4 + 8 + 8;
-        if bytes.len() < head + 8 || &bytes[..8] != MAGIC {
+    pub(super) fn decode(bytes: &[u8], key: u64, t: &TableSpec) -> Option<Self> {
+        if bytes.len() < HEAD + 8 || &bytes[..8] != MAGIC {
             return None;
         }
         let (body, sum) = bytes.split_at(bytes.len() - 8);
@@ -394,10 +388,10 @@ impl ForceTable {
         if ver != FORMAT_VERSION || k != key || ne != t.eccentricity_points || np != t.angle_points || em != t.max_eccentricity {
             return None;
         }
-        if len != ne * np * NV || body.len() != head + 8 * len {
+        if len != ne * np * NV || body.len() != HEAD + 8 * len {
             return None;
         }
-        let data: Vec<f64> = body[head..].chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect();
+        let data: Vec<f64> = body[HEAD..].chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect();
         if data.iter().any(|v| !v.is_finite()) {
             return None;
         }
@@ -409,6 +403,40 @@ impl ForceTable {
 mod tests {
     use super::*;
     use crate::bearing::finite::{tests::table1, Cavitation};
+
+    /// The key holds the package, format and solver versions, so that a table written by
+    /// another release (or solver) of the same geometry is not read: rebuilt instead.
+    #[test]
+    fn a_table_of_another_version_is_not_read() {
+        let spec = table1(32, 8, Cavitation::Gumbel);
+        let b = FiniteBearing::direct(&spec).unwrap();
+        let ts = TableSpec {
+            eccentricity_points: 10,
+            angle_points: 16,
+            max_eccentricity: 0.8,
+        };
+        let text = key_text(&b, &ts);
+        let ours = format!(
+            "mrrotor {};format {FORMAT_VERSION};solver {SOLVER_VERSION};",
+            env!("CARGO_PKG_VERSION")
+        );
+        assert!(text.starts_with(&ours), "{text}");
+        let tab = ForceTable::build(&b, &ts).unwrap();
+        assert_eq!(tab.key, table_key(&b, &ts));
+        assert!(ForceTable::decode(&tab.encode(), tab.key, &ts).is_some());
+        for other in [
+            text.replacen(env!("CARGO_PKG_VERSION"), "0.0.0-older", 1),
+            text.replacen(&format!("solver {SOLVER_VERSION}"), "solver 0", 1),
+        ] {
+            let mut old = tab.clone();
+            old.key = fnv1a(other.as_bytes());
+            assert_ne!(old.key, tab.key);
+            // a complete, undamaged file (its checksum is right), of another key
+            let bytes = old.encode();
+            assert!(ForceTable::decode(&bytes, old.key, &ts).is_some());
+            assert!(ForceTable::decode(&bytes, tab.key, &ts).is_none());
+        }
+    }
 
     /// The power-basis cells equal the Hermite form at the nodes (a different evaluation of the
     /// same interpolant) to rounding, at random points, at the eccentricity nodes and on the

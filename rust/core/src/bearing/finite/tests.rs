@@ -481,26 +481,42 @@ fn table_cache_round_trip_and_damage() {
     let _ = std::fs::remove_dir_all(&dir);
     let mut spec = table1(32, 8, Cavitation::Gumbel);
     spec.table = TableChoice::Table(TableSpec { eccentricity_points: 10, angle_points: 16, max_eccentricity: 0.8 });
-    let cache = Cache::Dir(dir.clone());
-    let a = FiniteBearing::with_cache(&spec, &cache).unwrap();
-    let key = a.table().unwrap().key;
-    let file = dir.join(format!("finite-{key:016x}.bin"));
+    // the folder alone (cache::table adds the memory, which would answer the later calls)
+    let (bearing, ts) = (
+        FiniteBearing::direct(&spec).unwrap(),
+        spec.table_spec().unwrap(),
+    );
+    let load = || cache::load_or_build(&bearing, &ts, Some(&dir)).unwrap();
+    let a = load();
+    let key = a.key;
+    let file = cache::table_path(&dir, key);
     let bytes = std::fs::read(&file).unwrap();
-    let b = FiniteBearing::with_cache(&spec, &cache).unwrap();
-    assert_eq!(a.table(), b.table());
+    let before = cache::cache_stats();
+    let b = load();
+    assert_eq!(a, b);
+    assert_eq!(cache::cache_stats().loaded, before.loaded + 1);
     // damage one byte of the payload: detected (checksum) and rebuilt
     let mut bad = bytes.clone();
     bad[100] ^= 0x40;
     std::fs::write(&file, &bad).unwrap();
-    let c = FiniteBearing::with_cache(&spec, &cache).unwrap();
-    assert_eq!(a.table(), c.table());
+    let c = load();
+    assert_eq!(a, c);
     assert_eq!(std::fs::read(&file).unwrap(), bytes);
     // truncated and garbage files
     for junk in [&bytes[..bytes.len() / 2], b"not a table".as_slice(), &[][..]] {
         std::fs::write(&file, junk).unwrap();
-        let d = FiniteBearing::with_cache(&spec, &cache).unwrap();
-        assert_eq!(a.table(), d.table());
+        let d = load();
+        assert_eq!(a, d);
+        assert_eq!(std::fs::read(&file).unwrap(), bytes);
     }
+    // a bearing through the cache gets the same table, and a second one its copy in memory
+    let cached = Cache::Dir(dir.clone());
+    let e = FiniteBearing::with_cache(&spec, &cached).unwrap();
+    let hits = cache::cache_stats().memory;
+    let f = FiniteBearing::with_cache(&spec, &cached).unwrap();
+    assert_eq!(e.table(), Some(&a));
+    assert!(std::ptr::eq(e.table().unwrap(), f.table().unwrap()));
+    assert!(cache::cache_stats().memory > hits);
     // another geometry (L/D) has another key; the same L/D with another radius shares it
     let mut other = spec.clone();
     other.length *= 1.1;
