@@ -172,7 +172,7 @@ fn record(st: &Stepper<'_>, resp: &mut Response, velocities: bool, forces: bool)
 /// about four times per interval, at a stride in steps adapted to the measured step time, so it
 /// costs nothing for fast steps and reacts within the interval for slow ones), and every
 /// `every` steps if nonzero.
-struct CallbackTimer {
+pub(crate) struct CallbackTimer {
     interval: f64,
     every: usize,
     last_call: Instant,
@@ -182,13 +182,13 @@ struct CallbackTimer {
 }
 
 impl CallbackTimer {
-    fn new(interval: f64, every: usize) -> Self {
+    pub(crate) fn new(interval: f64, every: usize) -> Self {
         let now = Instant::now();
         CallbackTimer { interval, every, last_call: now, last_check: now, stride: 1, since_check: 0 }
     }
 
     #[inline]
-    fn due(&mut self, step: usize) -> bool {
+    pub(crate) fn due(&mut self, step: usize) -> bool {
         let mut due = self.every > 0 && step.is_multiple_of(self.every);
         if self.interval.is_finite() {
             self.since_check += 1;

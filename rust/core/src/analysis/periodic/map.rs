@@ -10,9 +10,9 @@ use faer::Mat;
 
 use crate::error::{Error, Result};
 use crate::fe::Assembled;
-use crate::integrate::profile::SpeedProfile;
-use crate::integrate::run::stepper_for;
 use crate::integrate::load::ExternalLoad;
+use crate::integrate::profile::SpeedProfile;
+use crate::integrate::run::{stepper_for, CallbackTimer};
 use crate::integrate::{InitialState, NewmarkOptions, Parameter, Stepper};
 
 /// A parameter of the period map.
@@ -65,6 +65,13 @@ impl Trajectory {
 /// Upper bound of the steps per period.
 pub const MAX_STEPS_PER_PERIOD: usize = 1 << 20;
 
+/// Wall time (s) between two polls of a map's interrupt hook.
+pub const INTERRUPT_INTERVAL: f64 = 0.05;
+
+/// A hook polled between the steps of a map's evaluations (every [`INTERRUPT_INTERVAL`] s of
+/// wall time): returning false interrupts them (e.g. Ctrl-C from the Python binding).
+pub type Interrupt<'a> = Box<dyn FnMut() -> bool + 'a>;
+
 /// The period map of `asm` at constant `speed` with every load of the model (gravity,
 /// unbalance, coupling misalignment).
 pub struct PeriodMap<'a> {
@@ -77,6 +84,9 @@ pub struct PeriodMap<'a> {
     /// length for rotations
     q_scale: Vec<f64>,
     external: bool,
+    interrupt: Option<(Interrupt<'a>, CallbackTimer)>,
+    /// the time at which the hook said stop: every later evaluation fails at once
+    interrupted: Option<f64>,
 }
 
 impl<'a> PeriodMap<'a> {
@@ -104,7 +114,17 @@ impl<'a> PeriodMap<'a> {
                 }
             }
         }
-        Ok(PeriodMap { st, speed, t0: 0.0, phi0: 0.0, steps, q_scale, external: false })
+        Ok(PeriodMap {
+            st,
+            speed,
+            t0: 0.0,
+            phi0: 0.0,
+            steps,
+            q_scale,
+            external: false,
+            interrupt: None,
+            interrupted: None,
+        })
     }
 
     /// Add a load (e.g. a harmonic force for a test oscillator). It replaces the model's coupling
@@ -143,6 +163,18 @@ impl<'a> PeriodMap<'a> {
             self.speed = speed;
         }
         Ok(())
+    }
+
+    /// Poll `hook` between steps (see [`Interrupt`]): once it returns false, this evaluation
+    /// and every later one fail with [`Error::Interrupted`].
+    pub fn with_interrupt(mut self, hook: impl FnMut() -> bool + 'a) -> Self {
+        self.interrupt = Some((Box::new(hook), CallbackTimer::new(INTERRUPT_INTERVAL, 0)));
+        self
+    }
+
+    /// The time (s) of the step at which the interrupt hook stopped the map, if it did.
+    pub fn interrupted(&self) -> Option<f64> {
+        self.interrupted
     }
 
     /// Start the period at time `t0` (s) with the shaft at angle `phi0` (rad).
@@ -195,9 +227,26 @@ impl<'a> PeriodMap<'a> {
     fn steps_to_end(&mut self, period: f64, mut each: impl FnMut(&mut Stepper<'a>) -> Result<()>) -> Result<()> {
         let dt = period / self.steps as f64;
         for k in 1..=self.steps {
+            self.poll(k)?;
             let t = if k == self.steps { self.t0 + period } else { self.t0 + k as f64 * dt };
             self.st.advance_to(t, dt)?;
             each(&mut self.st)?;
+        }
+        Ok(())
+    }
+
+    /// The interrupt hook, when due (before step `k`).
+    #[inline]
+    fn poll(&mut self, k: usize) -> Result<()> {
+        if let Some(time) = self.interrupted {
+            return Err(Error::Interrupted { time });
+        }
+        if let Some((hook, timer)) = self.interrupt.as_mut() {
+            if timer.due(k) && !hook() {
+                let time = self.st.time();
+                self.interrupted = Some(time);
+                return Err(Error::Interrupted { time });
+            }
         }
         Ok(())
     }

@@ -35,5 +35,10 @@ pub(crate) mod tests;
 
 pub use floquet::{Critical, Crossing, Floquet};
 pub use linearized::{linear_stability, LimitCycleGuess, LinearStability};
-pub use map::{map_parameter_derivative, MapParameter, MapTangent, PeriodMap, Trajectory};
-pub use shooting::{periodic_orbit, shoot, Period, PeriodicOrbit, PhaseCondition, ShootingError, ShootingOptions};
+pub use map::{
+    map_parameter_derivative, Interrupt, MapParameter, MapTangent, PeriodMap, Trajectory,
+};
+pub use shooting::{
+    periodic_orbit, periodic_orbit_interruptible, shoot, Period, PeriodicOrbit, PhaseCondition,
+    ShootingError, ShootingOptions,
+};

@@ -197,6 +197,28 @@ pub fn periodic_orbit(
     shoot(&mut map, period, guess, opts)
 }
 
+/// [`periodic_orbit`] polling `interrupt` between the integration steps (see
+/// [`PeriodMap::with_interrupt`]): once it returns false the shooting ends with
+/// `ShootingError::Invalid(Error::Interrupted { .. })`.
+pub fn periodic_orbit_interruptible(
+    asm: &Assembled,
+    speed: f64,
+    period: &Period,
+    guess: &[f64],
+    opts: &ShootingOptions,
+    interrupt: impl FnMut() -> bool,
+) -> std::result::Result<PeriodicOrbit, ShootingError> {
+    opts.validate()?;
+    let mut newmark = opts.newmark.clone();
+    newmark.newton_rel_tol = newmark
+        .newton_rel_tol
+        .min(opts.tol * std::f64::consts::PI / (10.0 * opts.steps_per_period as f64));
+    let mut map = PeriodMap::new(asm, speed, opts.steps_per_period, newmark)?
+        .with_start(opts.start.0, opts.start.1)
+        .with_interrupt(interrupt);
+    shoot(&mut map, period, guess, opts)
+}
+
 /// [`periodic_orbit`] on a period map built by the caller (e.g. with an extra load): its steps
 /// per period, start and integrator options are the map's (`opts.steps_per_period`, `start` and
 /// `newmark` are not used; see [`ShootingOptions::tol`] for the Newton tolerance it needs).
@@ -284,6 +306,10 @@ impl Shooter<'_, '_> {
     }
 
     fn fail(&self, reason: String, x: &[f64], period: f64, residual: f64) -> ShootingError {
+        // a trajectory cut short by the map's interrupt hook: no convergence failure
+        if let Some(time) = self.map.interrupted() {
+            return ShootingError::Invalid(Error::Interrupted { time });
+        }
         ShootingError::NoConvergence { reason, iterations: self.iterations, x: x.to_vec(), period, residual }
     }
 

@@ -1,5 +1,6 @@
 mod duffing;
 mod forced_linear;
+mod interrupt;
 mod linearized;
 pub(crate) mod supports;
 pub(crate) mod whirl;
