@@ -3,6 +3,8 @@
 //! spectra). [`steady_batch`] runs many independent points in parallel (rayon); every point is
 //! deterministic, so the results do not depend on the number of threads.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use rayon::prelude::*;
 
 use super::section::{local_maxima, poincare};
@@ -111,7 +113,25 @@ pub struct SteadyResult {
 
 /// Steady response of `asm` at constant `speed` (rad/s, nonzero) from `initial`: one stepper
 /// for the transient and the record.
-pub fn steady(asm: &Assembled, speed: f64, initial: &InitialState, s: &SteadySettings) -> SteadyResult {
+pub fn steady(
+    asm: &Assembled,
+    speed: f64,
+    initial: &InitialState,
+    s: &SteadySettings,
+) -> SteadyResult {
+    steady_until(asm, speed, initial, s, None)
+}
+
+/// [`steady`] checking `cancel` before every step: once it is set the point ends with
+/// [`Error::Interrupted`] (and the state reached).
+fn steady_until(
+    asm: &Assembled,
+    speed: f64,
+    initial: &InitialState,
+    s: &SteadySettings,
+    cancel: Option<&AtomicBool>,
+) -> SteadyResult {
+    let cancelled = || cancel.is_some_and(|c| c.load(Ordering::Relaxed));
     let mut out = SteadyResult::default();
     if let Err(e) = s.validate(asm) {
         out.error = Some(e);
@@ -144,6 +164,11 @@ pub fn steady(asm: &Assembled, speed: f64, initial: &InitialState, s: &SteadySet
     // transient: the steps end at t0 + k dt
     let t0 = st.time();
     for k in 1..=s.transient_revs * s.steps_per_rev {
+        if cancelled() {
+            let time = st.time();
+            finish(&mut out, &st, Some(Error::Interrupted { time }));
+            return out;
+        }
         if let Err(e) = st.advance_to(t0 + k as f64 * dt, dt) {
             finish(&mut out, &st, Some(e.into()));
             return out;
@@ -169,6 +194,11 @@ pub fn steady(asm: &Assembled, speed: f64, initial: &InitialState, s: &SteadySet
     sample(&st, &mut time, &mut phi, &mut qs, &mut vs);
     let t1 = st.time();
     for k in 1..=steps {
+        if cancelled() {
+            let time = st.time();
+            finish(&mut out, &st, Some(Error::Interrupted { time }));
+            return out;
+        }
         if let Err(e) = st.advance_to(t1 + k as f64 * dt, dt) {
             finish(&mut out, &st, Some(e.into()));
             return out;
@@ -198,6 +228,20 @@ pub fn steady(asm: &Assembled, speed: f64, initial: &InitialState, s: &SteadySet
 /// Many independent steady points, in parallel: `points[i] = (model, speed, initial)`.
 pub fn steady_batch(points: &[(&Assembled, f64, InitialState)], s: &SteadySettings) -> Vec<SteadyResult> {
     points.par_iter().map(|(asm, w, init)| steady(asm, *w, init, s)).collect()
+}
+
+/// [`steady_batch`] that another thread can stop (e.g. on Ctrl-C): once `cancel` is set, the
+/// points running end at their next step and those not started at once, all with
+/// [`Error::Interrupted`]; the points finished before keep their results.
+pub fn steady_batch_until(
+    points: &[(&Assembled, f64, InitialState)],
+    s: &SteadySettings,
+    cancel: &AtomicBool,
+) -> Vec<SteadyResult> {
+    points
+        .par_iter()
+        .map(|(asm, w, init)| steady_until(asm, *w, init, s, Some(cancel)))
+        .collect()
 }
 
 #[cfg(test)]
@@ -238,6 +282,30 @@ mod tests {
         // the synchronous orbit: every section point is the same
         let r = (a.section[0].hypot(a.section[1]), a.section[6].hypot(a.section[7]));
         assert!((r.0 - r.1).abs() < 1e-6 * r.0, "{r:?}");
+    }
+
+    #[test]
+    fn a_cancelled_batch_ends_every_point_as_interrupted_and_an_unset_flag_changes_nothing() {
+        let asm = rotor();
+        let pts: Vec<(&Assembled, f64, InitialState)> = (0..4)
+            .map(|i| (&asm, 30.0 + i as f64, InitialState::Rest))
+            .collect();
+        let free = steady_batch(&pts, &settings());
+        let unset = steady_batch_until(&pts, &settings(), &AtomicBool::new(false));
+        for (a, b) in free.iter().zip(&unset) {
+            assert!(a.error.is_none() && b.error.is_none());
+            assert_eq!(a.section, b.section);
+            assert_eq!(a.trace, b.trace);
+        }
+        let set = steady_batch_until(&pts, &settings(), &AtomicBool::new(true));
+        for r in &set {
+            assert!(
+                matches!(r.error, Some(Error::Interrupted { .. })),
+                "{:?}",
+                r.error
+            );
+            assert_eq!(r.stats.steps, 0);
+        }
     }
 
     #[test]
