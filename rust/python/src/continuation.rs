@@ -5,14 +5,22 @@ use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use serde::Deserialize;
+use std::sync::{Arc, Mutex, MutexGuard};
 
 use mrrotor_core::analysis::continuation::{self as cont, ContinuationOptions, Family, Initial, Kind, Parameter, Progress};
 use mrrotor_core::analysis::equilibrium::{static_equilibrium, EquilibriumOptions};
-use mrrotor_core::analysis::periodic::{linear_stability as core_linear_stability, periodic_orbit as core_periodic_orbit, Crossing, Period, PhaseCondition, ShootingError, ShootingOptions};
+use mrrotor_core::analysis::periodic::{
+    linear_stability as core_linear_stability, periodic_orbit_interruptible, Crossing, Period,
+    PeriodMap, PhaseCondition, ShootingError, ShootingOptions,
+};
 use mrrotor_core::fe::{assemble, Assembled};
 use mrrotor_core::Error;
 
 use super::{error, from_py, mat_to_py, obj, rotor_spec, to_py};
+
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
 
 fn c_parts(v: &[faer::c64]) -> (Vec<f64>, Vec<f64>) {
     (v.iter().map(|z| z.re).collect(), v.iter().map(|z| z.im).collect())
@@ -20,7 +28,9 @@ fn c_parts(v: &[faer::c64]) -> (Vec<f64>, Vec<f64>) {
 
 fn assembled(py: Python<'_>, model: &Bound<'_, PyAny>) -> PyResult<Assembled> {
     let spec = rotor_spec(py, model)?;
-    assemble(&spec).map_err(|e| to_py(py, e))
+    let asm = assemble(&spec).map_err(|e| to_py(py, e));
+    super::cache_warnings(py)?;
+    asm
 }
 
 fn shooting_to_py(py: Python<'_>, e: ShootingError) -> PyErr {
@@ -87,10 +97,26 @@ pub fn periodic_orbit<'py>(
             q
         }
     };
-    let orbit = py.detach(|| core_periodic_orbit(&asm, speed, &period, &guess, &opts)).map_err(|e| shooting_to_py(py, e))?;
+    // Ctrl-C is polled between the steps of the shooting and of the orbit's trajectory
+    let mut poll = super::progress::Poll::new(None);
+    let orbit = py.detach(|| {
+        periodic_orbit_interruptible(&asm, speed, &period, &guess, &opts, || poll.signals())
+    });
+    if poll.stopped() {
+        poll.finish_or_raise()?;
+        unreachable!("a stopped poll raises");
+    }
+    let orbit = orbit.map_err(|e| shooting_to_py(py, e))?;
     let mut nm = opts.newmark.clone();
     nm.newton_rel_tol = nm.newton_rel_tol.min(tol * std::f64::consts::PI / (10.0 * steps as f64));
-    let tr = py.detach(|| orbit.trajectory(&asm, &nm)).map_err(|e| to_py(py, e))?;
+    let tr = py.detach(|| {
+        let mut map = PeriodMap::new(&asm, orbit.speed, orbit.steps, nm)?
+            .with_start(orbit.t0, orbit.phi0)
+            .with_interrupt(|| poll.signals());
+        map.trajectory(&orbit.x0, orbit.period)
+    });
+    poll.finish_or_raise()?;
+    let tr = tr.map_err(|e| to_py(py, e))?;
     let d = PyDict::new(py);
     let (re, im) = c_parts(&orbit.floquet.multipliers);
     d.set_item("x0", orbit.x0.clone().into_pyarray(py))?;
@@ -302,6 +328,8 @@ pub fn continuation<'py>(
         "periodic" => Kind::Periodic,
         other => return Err(to_py(py, Error::invalid("kind", format!("{other:?}"), "must be 'auto', 'equilibrium' or 'periodic'"))),
     };
+    // an exception of the model builder that stops the continuation, to be re-raised
+    let raised: Arc<Mutex<Option<PyErr>>> = Arc::default();
     let param = if parameter == "speed" {
         Parameter::Speed
     } else {
@@ -309,10 +337,26 @@ pub fn continuation<'py>(
             return Err(to_py(py, Error::invalid("parameter", parameter, "a model parameter needs its model builder")));
         };
         let name = parameter.to_string();
+        let raised = raised.clone();
+        let model_error = py.import("mrrotor.errors")?.getattr("ModelError")?.unbind();
         let build_fn = move |p: f64| -> mrrotor_core::Result<Assembled> {
+            let invalid = |reason: String| Error::invalid(name.clone(), mrrotor_core::error::show(p), reason);
             Python::attach(|py| {
-                let m = build.call1(py, (p,)).map_err(|e| Error::invalid(name.clone(), mrrotor_core::error::show(p), e.value(py).to_string()))?;
-                let spec = rotor_spec(py, m.bind(py)).map_err(|e| Error::invalid(name.clone(), mrrotor_core::error::show(p), e.value(py).to_string()))?;
+                if lock(&raised).is_some() {
+                    return Err(invalid("the model builder raised an exception (re-raised when the continuation stops)".into()));
+                }
+                // A ModelError (a parameter value the model refuses) ends the branch; any
+                // other exception (Ctrl-C, MemoryError, a bug in the builder) stops the whole
+                // continuation and is re-raised.
+                let refused = |e: PyErr| {
+                    let reason = e.value(py).to_string();
+                    if !e.is_instance(py, model_error.bind(py)) {
+                        lock(&raised).get_or_insert(e);
+                    }
+                    invalid(reason)
+                };
+                let m = build.call1(py, (p,)).map_err(|e| refused(e))?;
+                let spec = rotor_spec(py, m.bind(py)).map_err(|e| refused(e))?;
                 assemble(&spec)
             })
         };
@@ -321,16 +365,39 @@ pub fn continuation<'py>(
     let family = Family { base: &asm, parameter: param, speed, load: None };
     let init = initial.map(|state| Initial { state, period: initial_period });
     let mut poll = super::progress::Poll::new(callback);
-    let result = py.detach(|| cont::continuation(&family, kind, start, stop, init.as_ref(), &opts, &mut |p: &Progress| poll.go(|| (p.branch, p.points, p.parameter, p.stable))));
+    let result = py.detach(|| {
+        cont::continuation(
+            &family,
+            kind,
+            start,
+            stop,
+            init.as_ref(),
+            &opts,
+            &mut |p: &Progress| {
+                lock(&raised).is_none() && poll.go(|| (p.branch, p.points, p.parameter, p.stable))
+            },
+        )
+    });
+    drop(family);
+    super::cache_warnings(py)?;
+    // the builder's exception first: a KeyboardInterrupt there is Ctrl-C, as in the poll
+    if let Some(e) = lock(&raised).take() {
+        poll.stop(py, e);
+    }
     let interrupted = poll.finish()?;
-    let out = result.map_err(|e| to_py(py, e))?;
+    let out = match result {
+        Ok(out) => Some(out),
+        // interrupted before the first branch (e.g. while building the model at the start)
+        Err(_) if interrupted => None,
+        Err(e) => return Err(to_py(py, e)),
+    };
     let d = PyDict::new(py);
     let branches = PyList::empty(py);
-    for b in &out.branches {
+    for b in out.iter().flat_map(|o| &o.branches) {
         branches.append(branch_to_py(py, b)?)?;
     }
     let special = PyList::empty(py);
-    for s in &out.special_points {
+    for s in out.iter().flat_map(|o| &o.special_points) {
         special.append(special_to_py(py, s)?)?;
     }
     d.set_item("branches", branches)?;

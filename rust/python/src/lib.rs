@@ -13,9 +13,10 @@ use pyo3::IntoPyObjectExt;
 use pyo3::types::{PyDict, PyList, PyString};
 use pythonize::Depythonizer;
 use serde::de::DeserializeOwned;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use mrrotor_core::analysis::equilibrium::{static_equilibrium, EquilibriumOptions};
-use mrrotor_core::analysis::steady::{steady_batch, SteadyResult};
+use mrrotor_core::analysis::steady::{steady_batch_until, SteadyResult};
 use mrrotor_core::bearing::field::{BhCurve, MagneticCircuitSpec};
 use mrrotor_core::bearing::{self, JournalState};
 use mrrotor_core::error::{FailureKind, SimulationFailure};
@@ -32,6 +33,8 @@ mod progress;
 
 /// Most threads a steady-point batch may ask for (a pool is built per call).
 const MAX_THREADS: usize = 1024;
+/// How often Ctrl-C is polled while a batch of steady points runs on its worker thread.
+const POLL_INTERVAL: std::time::Duration = std::time::Duration::from_millis(20);
 
 /// A state handed over from Python: (time s, shaft angle rad, q, v).
 type PyState = (f64, f64, Vec<f64>, Vec<f64>);
@@ -578,20 +581,51 @@ fn steady_points<'py>(
             let msg = e.value(py).to_string();
             error(py, "ModelError", format!("models[{i}]: {msg}"), vec![("field", obj(py, format!("models[{i}]"))), ("reason", obj(py, msg))])
         })?;
-        let a = assemble(&spec).map_err(|e| to_py(py, e))?;
+        let a = assemble(&spec).map_err(|e| to_py(py, e));
+        cache_warnings(py)?;
+        let a = a?;
         settings.validate(&a).map_err(|e| to_py(py, e.within("settings.")))?;
         asms.push(a);
     }
     let points: Vec<(&Assembled, f64, InitialState)> =
         asms.iter().zip(speeds.iter()).zip(initials).map(|((a, &w), init)| (a, w, initial_state(init))).collect();
-    let results = py.detach(|| -> Result<Vec<SteadyResult>, String> {
-        if threads == 0 {
-            Ok(steady_batch(&points, &settings))
-        } else {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| format!("thread pool: {e}"))?;
-            Ok(pool.install(|| steady_batch(&points, &settings)))
-        }
+    // The batch runs on a worker thread while this one polls Ctrl-C (every POLL_INTERVAL): on
+    // Ctrl-C the running points stop at their next step and KeyboardInterrupt is raised (the
+    // sweep keeps the points of earlier batches).
+    let cancel = AtomicBool::new(false);
+    let mut poll = progress::Poll::new(None);
+    let results = py.detach(|| {
+        std::thread::scope(|scope| {
+            let waiter = std::thread::current();
+            let (points, settings, cancel) = (&points, &settings, &cancel);
+            let worker = scope.spawn(move || {
+                let run = || -> Result<Vec<SteadyResult>, String> {
+                    if threads == 0 {
+                        Ok(steady_batch_until(points, settings, cancel))
+                    } else {
+                        let pool = rayon::ThreadPoolBuilder::new()
+                            .num_threads(threads)
+                            .build()
+                            .map_err(|e| format!("thread pool: {e}"))?;
+                        Ok(pool.install(|| steady_batch_until(points, settings, cancel)))
+                    }
+                };
+                let out = run();
+                waiter.unpark();
+                out
+            });
+            while !worker.is_finished() {
+                std::thread::park_timeout(POLL_INTERVAL);
+                if !worker.is_finished() && !poll.signals() {
+                    cancel.store(true, Ordering::Relaxed);
+                }
+            }
+            worker
+                .join()
+                .unwrap_or_else(|_| Err("a steady point panicked".into()))
+        })
     });
+    poll.finish_or_raise()?;
     let results = results.map_err(PyRuntimeError::new_err)?;
     let nn = settings.nodes.len();
     results.iter().map(|r| steady_to_py(py, r, nn)).collect()
