@@ -331,3 +331,33 @@ def test_overflow_is_reported_against_the_field_that_causes_it():
         mr_bearing(1.0, turns=1e300, permeability=4e-7 * np.pi).force(0.0, 0.0)
     with pytest.raises(ValueError, match=r"current = 1e\+300"):
         mr_bearing(1e300, permeability=4e-7 * np.pi).force(0.0, 0.0)
+
+
+# the issue's bearing: 25 mm radius, 30 mm long, 0.1 mm clearance, 0.02 Pa s, at 100 rad/s
+HEAVY = dict(node=0, radius=0.025, length=0.03, clearance=1e-4, viscosity=0.02)
+
+
+@pytest.mark.parametrize("kind", ["short", "finite"])
+@pytest.mark.parametrize("load", [10.0, 1e3, 1e5, 1e7, 1e9])
+@pytest.mark.parametrize("angle", [-np.pi / 2, 0.3])
+def test_bearing_equilibrium_carries_the_load_or_raises(kind, load, angle):
+    """A point returned by ``equilibrium`` balances the load to EQUILIBRIUM_RTOL of it (the
+    clamped Newton used to return e/c = 0.99 whose film carried 18 kN of 100 kN); otherwise a
+    ConvergenceError says how close it came."""
+    cls = mr.ShortBearing if kind == "short" else mr.FiniteBearing
+    b = cls(**HEAVY)
+    w = 100.0
+    u = np.array([np.cos(angle), np.sin(angle)])
+    try:
+        x, y = b.equilibrium(load, w, angle=angle)
+    except mr.ConvergenceError as e:
+        assert e.load == load and e.speed == w
+        assert np.isfinite(e.residual) and e.residual > mr.model.EQUILIBRIUM_RTOL * load
+        assert 0.0 < e.eccentricity_ratio < 1.0
+        assert f"{load:g} N" in str(e) and "unbalanced" in str(e)
+        # only loads far beyond what a 25 mm bearing carries at 100 rad/s fail
+        assert load >= 1e7
+        return
+    assert np.hypot(x, y) < b.clearance
+    unbalanced = b.force(x, y, 0.0, 0.0, w) + load * u
+    assert np.hypot(*unbalanced) <= mr.model.EQUILIBRIUM_RTOL * load

@@ -349,6 +349,80 @@ class RigidCoupling(_Model):
     """rad"""
 
 
+EQUILIBRIUM_RTOL = 1e-9
+"""Largest unbalanced force of a bearing's :meth:`equilibrium`, relative to the load."""
+EQUILIBRIUM_MAX_ITER = 200
+
+
+def _film_equilibrium(bearing, load: float, speed: float, u: np.ndarray, c: float) -> np.ndarray:
+    """The journal position where ``bearing``'s film carries ``load`` (N) along the unit vector
+    ``u`` at ``speed`` (rad/s) (see ``equilibrium``)."""
+    w_ext = load * u
+    tol = EQUILIBRIUM_RTOL * load
+
+    def unbalanced(q):
+        try:
+            r = bearing.force(q[0], q[1], 0.0, 0.0, speed) + w_ext
+        except MrrotorError:  # a state the film refuses (contact, a failed solve)
+            return None, np.inf
+        res = float(np.hypot(*r))
+        return (r, res) if np.isfinite(res) else (None, np.inf)
+
+    q = 0.3 * c * u
+    r, res = unbalanced(q)
+    best_res, best_q = res, q
+    reason = f"no convergence in {EQUILIBRIUM_MAX_ITER} Newton steps"
+    for _ in range(EQUILIBRIUM_MAX_ITER):
+        if r is None:
+            reason = "the film force is not defined at the start"
+            break
+        jac = bearing.jacobian(q[0], q[1], 0.0, 0.0, speed)[:, :2]
+        try:
+            dq = -np.linalg.solve(jac, r)
+        except np.linalg.LinAlgError:
+            dq = np.full(2, np.nan)
+        if not np.all(np.isfinite(dq)):
+            reason = "the film stiffness is singular there"
+            break
+        # stay clear of the wall: beyond 0.99 c a step covers at most half the gap left
+        e0 = float(np.hypot(*q)) / c
+        limit = max(0.99, e0 + 0.5 * (1.0 - e0)) * c
+        a = 1.0
+        while np.hypot(*(q + a * dq)) > limit and a > 1e-12:
+            a *= 0.5
+        # halve the step until the unbalanced force falls
+        while a > 1e-12:
+            rt, rest = unbalanced(q + a * dq)
+            if rest < (1.0 - 1e-4 * a) * res:
+                break
+            a *= 0.5
+        else:
+            if res <= tol:
+                return q  # the force balances to rounding: no step improves it
+            reason = "no step reduces the unbalanced force"
+            break
+        step = a * float(np.hypot(*dq))
+        q, r, res = q + a * dq, rt, rest
+        if res < best_res:
+            best_res, best_q = res, q
+        if res <= tol and (step <= 1e-13 * c or res == 0.0):
+            return q
+    e_best = float(np.hypot(*best_q)) / c
+    message = (
+        f"no film equilibrium for load {load:g} N at speed {speed:g} rad/s: {reason}; the best "
+        f"point found (eccentricity ratio {e_best:.6f}) leaves {best_res:.4g} N of the load "
+        "unbalanced"
+    )
+    raise ConvergenceError(
+        message,
+        reason=reason,
+        load=load,
+        speed=speed,
+        residual=best_res,
+        eccentricity_ratio=e_best,
+    )
+
+
 class _BearingBase(_Model):
     _kind = "bearing"
     node: NodeIndex
@@ -395,7 +469,14 @@ class _BearingBase(_Model):
     def equilibrium(self, load: float, speed: float, angle: float = -np.pi / 2) -> np.ndarray:
         """Journal position (x, y) in m where the film carries a static ``load`` (N) acting on
         the journal along ``angle`` (rad; default -pi/2: a weight along -y) at ``speed``
-        (rad/s). Damped Newton with the analytic Jacobian, from the centre."""
+        (rad/s): the film force balances the load to ``EQUILIBRIUM_RTOL`` (1e-9) of it.
+
+        Damped Newton with the analytic Jacobian from e/c = 0.3 along the load: beyond
+        e/c = 0.99 a step covers at most half the gap left to the wall (as the rotor's static
+        equilibrium does), and a step is halved until the unbalanced force falls. Raises
+        :class:`mrrotor.ConvergenceError` when no such point is found, with the attributes
+        ``load`` (N), ``speed`` (rad/s), ``residual`` (the smallest unbalanced force found, N)
+        and ``eccentricity_ratio`` (where it was found)."""
         c = getattr(self, "clearance", None)
         if c is None:
             raise ModelError(
@@ -426,22 +507,8 @@ class _BearingBase(_Model):
             raise ModelError(
                 f"speed = {speed!r}: {reason}", field="speed", value=repr(speed), reason=reason
             )
-        w_ext = load * np.array([np.cos(angle), np.sin(angle)])
-        q = 0.3 * c * np.array([np.cos(angle), np.sin(angle)])
-        for _ in range(200):
-            f = self.force(*q, 0.0, 0.0, speed) + w_ext
-            J = self.jacobian(*q, 0.0, 0.0, speed)[:, :2]
-            try:
-                dq = -np.linalg.solve(J, f)
-            except np.linalg.LinAlgError:
-                break
-            while np.hypot(*(q + dq)) > 0.99 * c:
-                dq *= 0.5
-            q = q + dq
-            if np.abs(dq).max() < 1e-13 * c:
-                return q
-        reason = f"no film equilibrium for load {load} N at speed {speed} rad/s"
-        raise ConvergenceError(reason, reason=reason)
+        u = np.array([np.cos(angle), np.sin(angle)])
+        return _film_equilibrium(self, float(load), float(speed), u, float(c))
 
     def coefficients(self, x, y, speed, current=None) -> dict[str, float]:
         """Linearized stiffness (N/m) and damping (N s/m) coefficients at a journal position.
