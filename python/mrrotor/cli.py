@@ -181,6 +181,27 @@ def _save(fig, path: Path):
     plt.close(fig)
 
 
+def _prepare_output() -> None:
+    """Load what writing a result needs before computing (h5netcdf, and what xarray imports on
+    its first dataset and its first write, e.g. dask's scheduler: about a second): a missing
+    ``io`` extra is said before the work, and after Ctrl-C the result so far is written at once."""
+    import io
+
+    import xarray as xr
+
+    from ._extras import require
+
+    require("h5netcdf", "io")
+    xr.Dataset({"x": ("t", np.zeros(1))}).to_netcdf(io.BytesIO(), engine="h5netcdf")
+
+
+def _interrupted(nc: Path, what: str) -> int:
+    """After Ctrl-C: ``what`` was written to ``nc``; no figure is drawn, so that the command
+    stops at once (``mrrotor plot`` draws it from the file)."""
+    print(f"interrupted: {what} in {nc} (no figure: mrrotor plot {nc} draws it)")
+    return EXIT_INTERRUPTED
+
+
 def _fmt_speed(w: float) -> str:
     return f"{w:.4g} rad/s ({w * RPM:.0f} rpm)"
 
@@ -236,6 +257,7 @@ def _cmd_simulate(args) -> int:
     rotor = _load_model(args.model)
     out = _out_dir(args.out)
     nc, png, partial = _targets(out, "simulation.nc", "simulation.png", "simulation.partial.nc")
+    _prepare_output()
     speed = _rad_s(args.speed, args.rpm)
     rev = 2 * np.pi / speed
     revs = 10 if args.quick else args.revs
@@ -261,6 +283,8 @@ def _cmd_simulate(args) -> int:
             e.add_note(f"the response up to the failure is in {partial}")
         raise
     save_netcdf(ds, nc)
+    if ds.attrs.get("interrupted"):
+        return _interrupted(nc, f"the response up to {float(ds.time[-1]):.4g} s")
     node = _largest_orbit_node(ds) if args.plot_node is None else args.plot_node
     _save(plots.orbit(ds, node, last_revs=10), png)
     amp = 0.5 * float(np.ptp(ds.y.sel(node=node).values[len(ds.time) // 2 :]))
@@ -268,10 +292,8 @@ def _cmd_simulate(args) -> int:
         f"simulated {duration:.4g} s at {_fmt_speed(speed)}: {ds.attrs['stats_steps']} steps; "
         f"node {node}: vertical amplitude {amp * 1e6:.4g} um over the second half"
     )
-    if ds.attrs.get("interrupted"):
-        print(f"interrupted at {float(ds.time[-1]):.4g} s: the file holds the response so far")
     print(f"wrote {nc} and {png}")
-    return EXIT_INTERRUPTED if ds.attrs.get("interrupted") else EXIT_OK
+    return EXIT_OK
 
 
 def _steady_options(args) -> dict:
@@ -304,6 +326,7 @@ def _cmd_sweep(args) -> int:
     rotor = _load_model(args.model)
     out = _out_dir(args.out)
     nc, png = _targets(out, "bifurcation.nc", "bifurcation.png")
+    _prepare_output()
     speed = None if args.speed is None else _rad_s(args.speed, args.rpm)
     if args.parameter == "speed":
         values = _speeds_arg(args, args.values)
@@ -336,19 +359,16 @@ def _cmd_sweep(args) -> int:
         if client is not None:
             client.close()
     save_netcdf(ds, nc)
-    _save(plots.bifurcation(ds), png)
     counts = {r: int((ds.regime.values == r).sum()) for r in np.unique(ds.regime.values)}
     print(f"{ds.value.size} points: " + ", ".join(f"{v} {k}" for k, v in counts.items()))
+    if ds.attrs.get("interrupted"):
+        if args.store:
+            print("run the same command again to resume")
+        return _interrupted(nc, "the points computed so far")
+    _save(plots.bifurcation(ds), png)
     if counts.get("not settled"):
         print("  not settled: the transient had not died out; raise --transient-revs")
     print(f"wrote {nc} and {png}")
-    if ds.attrs.get("interrupted"):
-        print(
-            "interrupted: run the same command again to resume"
-            if args.store
-            else "interrupted (no --store: finished points are in the output only)"
-        )
-        return EXIT_INTERRUPTED
     return EXIT_OK
 
 
@@ -360,6 +380,7 @@ def _cmd_continue(args) -> int:
     rotor = _load_model(args.model)
     out = _out_dir(args.out)
     nc, png = _targets(out, "continuation.nc", "continuation.png")
+    _prepare_output()
     speed = None if args.speed is None else float(_rad_s(args.speed, args.rpm))
     start, stop = args.start, args.stop
     if args.parameter == "speed":
@@ -384,6 +405,8 @@ def _cmd_continue(args) -> int:
         progress=not args.quiet,
     )
     res.save(nc)
+    if res.interrupted:
+        return _interrupted(nc, "the branches computed so far")
     _save(plots.continuation(res, node=args.node), png)
     for i, b in enumerate(res.branches):
         print(f"branch {i} ({b.attrs['kind']}): {b.sizes['point']} points; {b.attrs['end']}")
@@ -400,9 +423,6 @@ def _cmd_continue(args) -> int:
             f"  {s.kind} at {args.parameter} = {s.parameter:.10g}{unit} (branch {s.branch}{extra})"
         )
     print(f"wrote {nc} and {png}")
-    if res.interrupted:
-        print("interrupted: the branches computed so far are in the output")
-        return EXIT_INTERRUPTED
     return EXIT_OK
 
 
@@ -414,6 +434,7 @@ def _cmd_waterfall(args) -> int:
     rotor = _load_model(args.model)
     out = _out_dir(args.out)
     nc, png = _targets(out, "waterfall.nc", "waterfall.png")
+    _prepare_output()
     wf = waterfall(
         rotor,
         _speeds_arg(args, args.speeds),
@@ -423,6 +444,8 @@ def _cmd_waterfall(args) -> int:
         **_steady_options(args),
     )
     save_netcdf(wf, nc)
+    if wf.attrs.get("interrupted"):
+        return _interrupted(nc, "the spectra of the speeds computed so far")
     _save(plots.waterfall(wf), png)
     a1 = wf["amplitude_1x"].values
     if np.any(np.isfinite(a1)):
@@ -446,6 +469,7 @@ def _cmd_runup(args) -> int:
     rotor = _load_model(args.model)
     out = _out_dir(args.out)
     nc, png = _targets(out, "runup.nc", "runup.png")
+    _prepare_output()
     end = _rad_s(args.end, args.rpm)
     if args.start is not None:
         start = _rad_s(args.start, args.rpm)
@@ -469,6 +493,8 @@ def _cmd_runup(args) -> int:
         **_currents(args),
     )
     save_netcdf(ru, nc)
+    if ru.attrs.get("interrupted"):
+        return _interrupted(nc, "the diagram up to the speed reached")
     _save(plots.run_up(ru), png)
     if ru.speed.size:
         from .analysis.diagrams import MEASURABLE
@@ -1117,7 +1143,15 @@ def main(argv: list[str] | None = None) -> int:
 
 def run() -> None:
     """Entry point of the ``mrrotor`` script and of ``python -m mrrotor``."""
-    raise SystemExit(main())
+    code = main()
+    if code == EXIT_INTERRUPTED:
+        # After Ctrl-C what was computed is written and its files closed: leave without the
+        # interpreter's teardown of its modules (half a second with numpy, xarray, matplotlib
+        # and dask loaded), so that the prompt comes back at once.
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    raise SystemExit(code)
 
 
 if __name__ == "__main__":

@@ -22,6 +22,7 @@ import numpy as np
 import xarray as xr
 
 from . import _core
+from ._extras import prepare_results
 from .analysis import bounds
 from .analysis.params import get_parameter, with_parameter
 from .errors import ModelError, ModelWarning
@@ -132,6 +133,8 @@ def _autonomous_guess(rotor, speed: float, steps: int, settle_revolutions: int):
     out = rotor._core().simulate({"kind": "constant", "speed": speed}, opts, init)
     if out["error"] is not None:
         raise out["error"]
+    if out["interrupted"]:
+        raise KeyboardInterrupt  # Ctrl-C during the transient: no guess to shoot from
     t, yj = out["time"], out["q"][:, j]
     tail = t > 0.5 * t[-1]
     y0 = yj - np.mean(yj[tail])
@@ -575,6 +578,7 @@ def continuation(
         )
         init, init_period = list(orbit.x0), orbit.period
     bar = _Progress(progress, parameter)
+    prepare_results()
     try:
         out = _core.continuation(
             rotor._data(),

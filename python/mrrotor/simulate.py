@@ -9,6 +9,7 @@ import numpy as np
 import xarray as xr
 
 from . import _core
+from ._extras import prepare_results
 from .errors import ModelError
 from .rotor import node_index
 
@@ -420,6 +421,7 @@ def simulate(
                 bar_cb(t)
             return go is None or bool(go)
 
+    prepare_results()
     try:
         out = core.simulate(profile, options, init, cb, core_currents)
     finally:

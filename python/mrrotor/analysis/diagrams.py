@@ -24,7 +24,8 @@ def waterfall(
     the speed. Returns an ``xarray.Dataset`` over (speed, order) with the amplitude (m) and the
     frequency (Hz) of every bin, the 0.5x, 1x and 2x amplitudes per speed, and the dominant
     subsynchronous component (order and amplitude) per speed. ``steady`` keywords go to
-    :func:`mrrotor.bifurcation` (``transient_revs``, ``record_revs``, ...).
+    :func:`mrrotor.bifurcation` (``transient_revs``, ``record_revs``, ...). Ctrl-C stops and
+    returns the speeds computed so far (``attrs["interrupted"]`` 1).
     """
     if direction not in ("x", "y"):
         raise ValueError(f"direction = {direction!r}: expected 'x' or 'y'")
@@ -72,7 +73,13 @@ def waterfall(
             "error": ("speed", ds.error.values),
         },
         coords={"speed": ("speed", speeds, {"units": "rad/s"}), "order": orders},
-        attrs={"node": int(node), "direction": direction, "model": ds.attrs["model"]},
+        attrs={
+            "node": int(node),
+            "direction": direction,
+            "model": ds.attrs["model"],
+            # Ctrl-C: the speeds not computed have no spectrum (regime "not computed")
+            "interrupted": int(ds.attrs.get("interrupted", 0)),
+        },
     )
     return out
 
@@ -106,7 +113,8 @@ def run_up(
     component near half the speed without shifting a resonance peak; the speed of the largest
     smoothed amplitude is ``attrs["peak_speed_y"]``, and ``attrs["peak_interior_y"]`` says
     whether it is a measurable peak (above a picometre) inside the ramp (a peak at an end of
-    the ramp is no critical speed).
+    the ramp is no critical speed). Ctrl-C stops the run and returns the diagram up to the
+    speed reached (``attrs["interrupted"]`` 1).
     """
     from ..errors import SimulationError
     from ..simulate import Ramp
@@ -143,21 +151,7 @@ def run_up(
         if not partial_ok:
             raise
         ds, error = e.result, str(e)
-    phi = ds.phi.values
-    rev = np.floor(phi / (2 * np.pi)).astype(int)
-    x, y = ds.x.values[:, 0], ds.y.values[:, 0]
-    ids = np.unique(rev)
-    ids = ids[(ids > 0) & (ids < rev.max())]  # whole revolutions only
-    w, ax, ay, xm, ym = [], [], [], [], []
-    for k in ids:
-        s = rev == k
-        w.append(ds.speed.values[s].mean())
-        ax.append(0.5 * np.ptp(x[s]))
-        ay.append(0.5 * np.ptp(y[s]))
-        xm.append(x[s].mean())
-        ym.append(y[s].mean())
-    w = np.array(w)
-    ax, ay = np.array(ax), np.array(ay)
+    w, ax, ay, xm, ym = _per_revolution(ds)
     if smooth_revs is None:
         smooth_revs = max(5, int(0.01 * w.size))
     out = xr.Dataset(
@@ -176,6 +170,8 @@ def run_up(
             "model": ds.attrs["model"],
             "error": error,
             "smooth_revs": int(smooth_revs),
+            # Ctrl-C: the diagram up to the speed reached
+            "interrupted": int(bool(ds.attrs.get("interrupted", False))),
         },
     )
     if w.size:
@@ -186,6 +182,29 @@ def run_up(
             measurable = float(np.max(smooth)) > MEASURABLE
             out.attrs[f"peak_interior_{d}"] = int(measurable and interior_peak(smooth))
     return out
+
+
+def _per_revolution(ds: xr.Dataset):
+    """Mean speed, half peak-to-peak x and y and mean x and y over every whole revolution of a
+    run (the samples grouped by the revolution the shaft angle is in, in one pass)."""
+    rev = np.floor(ds.phi.values / (2 * np.pi)).astype(np.int64)
+    if rev.size == 0:
+        return (np.zeros(0),) * 5
+    order = np.argsort(rev, kind="stable")  # already sorted for a ramp up
+    r = rev[order]
+    starts = np.flatnonzero(np.r_[True, r[1:] != r[:-1]])
+    count = np.diff(np.r_[starts, r.size])
+    whole = (r[starts] > 0) & (r[starts] < r[-1])  # the first and the last may be partial
+
+    def reduce(ufunc, a):
+        return ufunc.reduceat(np.asarray(a)[order], starts)[whole]
+
+    def mean(a):
+        return reduce(np.add, a) / count[whole]
+
+    x, y = ds.x.values[:, 0], ds.y.values[:, 0]
+    half_range = [0.5 * (reduce(np.maximum, a) - reduce(np.minimum, a)) for a in (x, y)]
+    return mean(ds.speed.values), half_range[0], half_range[1], mean(x), mean(y)
 
 
 def running_median(a: np.ndarray, width: int) -> np.ndarray:

@@ -17,7 +17,7 @@ import numpy as np
 import xarray as xr
 
 from .. import _core
-from .._extras import require
+from .._extras import prepare_results, require
 from . import bounds
 from .classify import REGIMES, classify
 from .params import with_parameter
@@ -240,6 +240,7 @@ def bifurcation(
     }
     meta["fingerprint"] = fingerprint(meta)
     table = ResultTable(values.size, _shapes(values.size, opts, rotor.n_dof), store, meta)
+    prepare_results()
     try:
         interrupted = _run(
             table, model_json, speeds, core_settings, threads, size, continuation, client, progress
