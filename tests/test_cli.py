@@ -2,13 +2,12 @@
 distinct exit codes, output paths checked before computing, help for every option."""
 
 import argparse
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 import xarray as xr
 from memlimit import run_limited
+from subproc import mrrotor, stops_in_time
 
 import mrrotor as mr
 from mrrotor import cli
@@ -271,32 +270,13 @@ def test_version_and_python_dash_m():
 
 
 def test_ctrl_c_in_a_real_run_exits_130(tmp_path):
-    import signal
-    import time
-
-    proc = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "mrrotor",
-            "sweep",
-            "misaligned_rotor",
-            "--quiet",
-            "--values",
-            "50:500:40",
-            "--out",
-            str(tmp_path),
-        ],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    # the model's warnings come once the imports are done and the model is read: then the
-    # sweep runs (a Ctrl-C during the interpreter's imports is Python's, not mrrotor's)
-    first = proc.stderr.readline()
-    assert first.startswith("mrrotor: warning"), first
-    time.sleep(1.0)
-    proc.send_signal(signal.SIGINT)
-    out, err = proc.communicate(timeout=120)
-    assert proc.returncode == 130, err
-    assert "Traceback" not in err
+    # Ctrl-C once the sweep has computed its first batch of points (its progress bar says so):
+    # a state of the run, not a time, so that a loaded machine cannot make the run end first
+    child = mrrotor("sweep", "misaligned_rotor", "--values", "50:500:40", "--out", str(tmp_path))
+    child.wait_for(r"bifurcation:.*?\|\s*(\d+)/40", lambda m: 0 < int(m.group(1)) < 40, tail=True)
+    rc, stop = child.interrupt()
+    assert rc == 130, child.output
+    assert "Traceback" not in child.output
+    stops_in_time(child, stop)
+    with xr.open_dataset(tmp_path / "bifurcation.nc", engine="h5netcdf") as ds:
+        assert ds.attrs["interrupted"] and 0 < int(ds.done.values.sum()) < 40
