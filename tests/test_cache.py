@@ -15,7 +15,6 @@ import os
 import resource
 import subprocess
 import sys
-import time
 
 import pytest
 
@@ -24,6 +23,10 @@ pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="POSIX files")
 LIMIT = 2 * 2**30
 """Address space of a child (an import of mrrotor with its threads needs well under 1 GB): a
 read of the 3 GB file or of /dev/zero cannot fit."""
+PEAK_MB = 600
+"""Largest resident memory of a child, MB (about 200 MB: the interpreter, numpy, xarray, the
+core and one table). A file read whole (a 1 GB sparse file, /dev/zero up to the address-space
+limit) goes far beyond it."""
 TIMEOUT = 300
 """Seconds before a child counts as hung (a FIFO opened for reading waits for a writer)."""
 
@@ -34,7 +37,7 @@ BEARING = (
 STATES = "[(3e-5, -2e-5, 1e-3, -2e-3), (-5e-5, 4e-5, 0.0, 0.0), (1e-5, 7e-5, 2e-3, 1e-3)]"
 
 CHILD = """
-import json, warnings
+import json, resource, warnings
 import mrrotor as mr
 from mrrotor import _core
 caught = []
@@ -47,7 +50,9 @@ with warnings.catch_warnings(record=True) as w:
     caught = [(x.category.__name__, str(x.message)) for x in w
               if issubclass(x.category, mr.CacheWarning)]
 assert forces == again
-print(json.dumps({{"forces": forces, "stats": _core.table_cache_stats(), "warnings": caught}}))
+peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # KiB on Linux
+stats = _core.table_cache_stats()
+print(json.dumps({{"forces": forces, "stats": stats, "warnings": caught, "peak_mb": peak_mb}}))
 """
 
 
@@ -117,9 +122,9 @@ def _hostile(path, kind: str, valid: bytes):
         os.mkfifo(path)
     elif kind == "dev_zero":
         path.symlink_to("/dev/zero")
-    elif kind == "sparse":
+    elif kind in ("sparse_1g", "sparse_3g"):
         with open(path, "wb") as f:
-            f.truncate(3 * 2**30)
+            f.truncate(int(kind[-2]) * 2**30)
     elif kind == "truncated":
         path.write_bytes(valid[: len(valid) // 2])
     elif kind == "longer":
@@ -132,14 +137,16 @@ def _hostile(path, kind: str, valid: bytes):
         raise ValueError(kind)
 
 
-@pytest.mark.parametrize("kind", ["fifo", "dev_zero", "sparse", "truncated", "longer", "damaged"])
+@pytest.mark.parametrize(
+    "kind", ["fifo", "dev_zero", "sparse_1g", "sparse_3g", "truncated", "longer", "damaged"]
+)
 def test_a_hostile_file_at_the_table_path_is_not_read_and_is_replaced(reference, kind):
     cache, path, first = reference
     valid = path.read_bytes()
     _hostile(path, kind, valid)
-    t0 = time.monotonic()
-    res = run(cache)
-    assert time.monotonic() - t0 < TIMEOUT
+    res = run(cache)  # a child that hangs (a FIFO opened for reading) fails on TIMEOUT
+    # not read (the memory of a child stays that of a run without the file)
+    assert res["peak_mb"] < PEAK_MB, res["peak_mb"]
     # not used: rebuilt, to the same table
     assert res["stats"]["built"] == 1 and res["stats"]["loaded"] == 0
     assert res["stats"]["rejected"] == 1
