@@ -16,6 +16,9 @@ pub mod sfd;
 pub mod short;
 pub mod tabulated;
 
+#[cfg(test)]
+mod contract_tests;
+
 use crate::error::{Error, Result};
 use crate::model::BearingSpec;
 
