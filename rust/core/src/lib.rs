@@ -16,6 +16,14 @@
 //! rotation about the y axis (right-hand rule), so that for small slopes `ry = du/dz` and
 //! `rx = -dv/dz`.
 
+// Every unsafe operation in an explicit block with its `// SAFETY:` justification (the
+// AVX2 / AVX-512 kernels; see `simd`).
+#![deny(
+    unsafe_op_in_unsafe_fn,
+    clippy::undocumented_unsafe_blocks,
+    clippy::missing_safety_doc
+)]
+
 pub mod analysis;
 pub mod bearing;
 pub mod error;
@@ -25,5 +33,6 @@ pub mod linalg;
 pub mod misalignment;
 pub mod model;
 pub mod options;
+pub(crate) mod simd;
 
 pub use error::{Error, Result};

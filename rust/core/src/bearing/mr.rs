@@ -474,7 +474,7 @@ impl MrBearing {
     fn film_quadrature(&self, e: f64, s: &JournalState, op: Operating, zone: Option<Zone>) -> ForceJacobian {
         #[cfg(target_arch = "x86_64")]
         {
-            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            if crate::simd::avx2_fma() {
                 // SAFETY: the CPU supports the enabled features (checked above).
                 return unsafe { self.film_quadrature_avx2(e, s, op, zone) };
             }
@@ -482,6 +482,11 @@ impl MrBearing {
         self.film_quadrature_body(e, s, op, zone)
     }
 
+    /// The film quadrature compiled for AVX2 + FMA (the same operations as the baseline
+    /// build; see [`crate::simd`]).
+    ///
+    /// # Safety
+    /// The CPU must support AVX2 and FMA ([`crate::simd::avx2_fma`]).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     unsafe fn film_quadrature_avx2(&self, e: f64, s: &JournalState, op: Operating, zone: Option<Zone>) -> ForceJacobian {
@@ -804,6 +809,61 @@ mod tests {
     fn make_state(c: f64, (eps, th, vx, vy, om): (f64, f64, f64, f64, f64)) -> (JournalState, f64, f64) {
         let vs = c * om.abs().max(100.0);
         (st(eps * c * th.cos(), eps * c * th.sin(), vx * vs, vy * vs), om, vs)
+    }
+
+    /// The film quadrature's AVX2 + FMA build gives the bits of its baseline build (every
+    /// yield law, with and without a magnetic circuit, at currents from 0 to 3 A).
+    #[test]
+    fn avx2_build_of_the_film_quadrature_is_the_portable_build() {
+        if !crate::simd::has_avx2_fma() {
+            eprintln!("no AVX2 + FMA on this CPU: both runs take the portable build");
+        }
+        let circuit: crate::bearing::field::MagneticCircuitSpec = serde_json::from_str(
+            r#"{"gaps": 2, "pole_length": 0.02, "iron_length": 0.1, "iron_area_ratio": 0.8,
+                "iron": {"curve": "froehlich_kennelly", "relative_permeability": 2000, "saturation_polarization": 1.6},
+                "fluid": {"curve": "froehlich_kennelly", "relative_permeability": 5, "saturation_polarization": 0.8}}"#,
+        )
+        .unwrap();
+        let bits = |f: &ForceJacobian| -> Vec<u64> {
+            f.force
+                .iter()
+                .chain(f.jac.iter().flatten())
+                .map(|v| v.to_bits())
+                .collect()
+        };
+        let mut compared = 0;
+        for (k, law) in laws().into_iter().enumerate() {
+            for with_circuit in [false, true] {
+                let mut spec = table2();
+                spec.set_law(law);
+                spec.circuit = with_circuit.then(|| circuit.clone());
+                let b = match &spec.circuit {
+                    Some(c) => MrBearing::new(&spec).unwrap().with_circuit(c).unwrap(),
+                    None => MrBearing::new(&spec).unwrap(),
+                };
+                for (i, p) in lcg_states(40, 7 + k as u64).into_iter().enumerate() {
+                    let (s, om, _) = make_state(spec.clearance, p);
+                    let op = Operating {
+                        speed: om,
+                        current: 3.0 * (i % 4) as f64 / 3.0,
+                    };
+                    let fast = b.force_jacobian_at(&s, op);
+                    let base = crate::simd::portable(|| b.force_jacobian_at(&s, op));
+                    match (fast, base) {
+                        (Ok(f), Ok(g)) => {
+                            assert_eq!(
+                                bits(&f),
+                                bits(&g),
+                                "{law:?}, circuit {with_circuit}, {s:?}, {op:?}"
+                            );
+                            compared += 1;
+                        }
+                        (f, g) => assert_eq!(f.is_ok(), g.is_ok(), "{f:?} vs {g:?}"),
+                    }
+                }
+            }
+        }
+        assert!(compared > 300, "{compared}");
     }
 
     fn film_only(mut s: MrBearingSpec) -> MrBearingSpec {

@@ -9,7 +9,7 @@ pub(super) fn gemv_add(y: &mut [f64], a: &[f64], x: &[f64]) {
     debug_assert_eq!(a.len(), y.len() * x.len());
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        if crate::simd::has_avx2_fma() {
             // SAFETY: the CPU supports the enabled features (checked above).
             unsafe { gemv_add_fma(y, a, x) };
             return;
@@ -18,6 +18,11 @@ pub(super) fn gemv_add(y: &mut [f64], a: &[f64], x: &[f64]) {
     gemv_add_portable(y, a, x);
 }
 
+/// y += A x with AVX2 + FMA: each y_i is `acc = a_ij.mul_add(x_j, acc)` over the columns j in
+/// order (the portable loop rounds differently: see [`crate::simd`]).
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA ([`crate::simd::has_avx2_fma`]).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn gemv_add_fma(y: &mut [f64], a: &[f64], x: &[f64]) {
@@ -27,18 +32,22 @@ unsafe fn gemv_add_fma(y: &mut [f64], a: &[f64], x: &[f64]) {
     // sequence of fused multiply-adds over the columns whatever the blocking
     let mut r = 0;
     while n - r >= 32 {
-        gemv_rows_fma::<8>(y, a, x, r);
+        // SAFETY: this function's features; gemv_rows_fma checks its rows are in bounds.
+        unsafe { gemv_rows_fma::<8>(y, a, x, r) };
         r += 32;
     }
-    match (n - r) / 4 {
-        0 => {}
-        1 => gemv_rows_fma::<1>(y, a, x, r),
-        2 => gemv_rows_fma::<2>(y, a, x, r),
-        3 => gemv_rows_fma::<3>(y, a, x, r),
-        4 => gemv_rows_fma::<4>(y, a, x, r),
-        5 => gemv_rows_fma::<5>(y, a, x, r),
-        6 => gemv_rows_fma::<6>(y, a, x, r),
-        _ => gemv_rows_fma::<7>(y, a, x, r),
+    // SAFETY: as above (at most 4 x 7 rows from r, fewer than the n - r < 32 left).
+    unsafe {
+        match (n - r) / 4 {
+            0 => {}
+            1 => gemv_rows_fma::<1>(y, a, x, r),
+            2 => gemv_rows_fma::<2>(y, a, x, r),
+            3 => gemv_rows_fma::<3>(y, a, x, r),
+            4 => gemv_rows_fma::<4>(y, a, x, r),
+            5 => gemv_rows_fma::<5>(y, a, x, r),
+            6 => gemv_rows_fma::<6>(y, a, x, r),
+            _ => gemv_rows_fma::<7>(y, a, x, r),
+        }
     }
     r += (n - r) / 4 * 4;
     for (i, yi) in y.iter_mut().enumerate().skip(r) {
@@ -51,6 +60,9 @@ unsafe fn gemv_add_fma(y: &mut [f64], a: &[f64], x: &[f64]) {
 }
 
 /// y[r..r + 4V] += A[r..r + 4V, :] x with the 4V rows in V AVX registers.
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA (the bounds are checked here).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 #[inline]
@@ -269,13 +281,18 @@ pub(crate) fn gemm_add_faer(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usi
     faer::linalg::matmul::matmul(cm, Accum::Add, am, bm, 1.0, Par::Seq);
 }
 
+/// C (+)= A B, AVX-512 tiles of 32 rows x 6 columns.
+///
+/// # Safety
+/// The CPU must support AVX-512F, and the sizes satisfy the checks of [`gemm`].
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 unsafe fn gemm_avx512<const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize) {
     let mut r0 = 0;
     while r0 < m {
         let rows = (m - r0).min(32);
-        // SAFETY (all arms): rows r0..r0 + rows of C and A exist; masked lanes are not accessed.
+        // SAFETY: (all arms) this function's features; rows r0..r0 + rows of C and A exist;
+        // masked lanes are not accessed.
         unsafe {
             match rows.div_ceil(8) {
                 1 => gemm_tile_avx512::<1, ACC>(c, m, k, a, p, b, ldb, r0, rows),
@@ -288,6 +305,11 @@ unsafe fn gemm_avx512<const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: &[f
     }
 }
 
+/// Rows r0..r0 + rows (at most 8 R) of C (+)= A B, six columns at a time.
+///
+/// # Safety
+/// The CPU must support AVX-512F; rows r0..r0 + rows of C and A exist, and the sizes satisfy
+/// the checks of [`gemm`].
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 #[allow(clippy::too_many_arguments)]
@@ -300,7 +322,8 @@ unsafe fn gemm_tile_avx512<const R: usize, const ACC: bool>(c: &mut [f64], m: us
         }
     }
     let mut j0 = 0;
-    // SAFETY (all calls): columns j0..j0 + C of B and C exist.
+    // SAFETY: (all calls) this function's features and rows; columns j0..j0 + C of B and C
+    // exist (j0 + C <= k).
     unsafe {
         while j0 + 6 <= k {
             gemm_cols_avx512::<R, 6, ACC>(c, m, a, p, b, ldb, r0, &masks, j0);
@@ -318,6 +341,10 @@ unsafe fn gemm_tile_avx512<const R: usize, const ACC: bool>(c: &mut [f64], m: us
 }
 
 /// C[r0.., j0..j0 + C] += A[r0.., :] B[:, j0..j0 + C] with the 8R x C block in registers.
+///
+/// # Safety
+/// The CPU must support AVX-512F; the rows r0.. selected by `masks` of C and A and the
+/// columns j0..j0 + C of B and C exist.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 #[inline]
@@ -398,12 +425,17 @@ pub(crate) fn gemm_rm<const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: &[f
     faer::linalg::matmul::matmul(cm, if ACC { Accum::Add } else { Accum::Replace }, am, xm, 1.0, Par::Seq);
 }
 
+/// Row-major C (+)= A X, AVX-512 blocks of 3 rows x 64 columns.
+///
+/// # Safety
+/// The CPU must support AVX-512F, and the sizes satisfy the checks of [`gemm_rm`].
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 unsafe fn gemm_rm_avx512<const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, x: &[f64], ldx: usize) {
     macro_rules! block {
         ($r:expr, $v:expr, $i0:expr, $j0:expr, $mask:expr) => {
-            // SAFETY: rows i0..i0 + r of C and A and columns j0..j0 + 8 v (the last masked) exist.
+            // SAFETY: this function's features; rows i0..i0 + r of C and A and columns
+            // j0..j0 + 8 v (the last masked) exist.
             unsafe { gemm_rm_block::<$r, $v, ACC>(c, m, k, a, p, x, ldx, $i0, $j0, $mask) }
         };
     }
@@ -450,6 +482,10 @@ unsafe fn gemm_rm_avx512<const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: 
 
 /// C[i0..i0 + R, j0..j0 + 8V] (+)= A[i0..i0 + R, :] X[:, j0..j0 + 8V], the last vector of each
 /// row masked by `mask`.
+///
+/// # Safety
+/// The CPU must support AVX-512F; rows i0..i0 + R of C and A and the columns j0..j0 + 8V of
+/// C and X selected by `mask` exist.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 #[inline]
@@ -577,6 +613,56 @@ mod tests {
     fn rnd(seed: &mut u64) -> f64 {
         *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         ((*seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+    }
+
+    /// The AVX2 + FMA matrix-vector product is, entry by entry, the scalar loop
+    /// `acc = a_ij.mul_add(x_j, acc)` over the columns (bit for bit, for every row blocking),
+    /// and it differs from the portable loop (products summed in groups of four columns) by no
+    /// more than the two roundings allow: |y_fma - y_portable| <= 2 gamma_(k+1) sum_j |a_ij x_j|
+    /// + |y_i| terms, gamma_m = m u / (1 - m u).
+    #[test]
+    fn the_fma_matrix_vector_product_is_the_scalar_fma_loop_and_the_portable_one_to_rounding() {
+        if !crate::simd::has_avx2_fma() {
+            eprintln!("no AVX2 + FMA on this CPU: nothing to compare");
+            return;
+        }
+        let mut seed = 5u64;
+        let u = f64::EPSILON / 2.0;
+        for n in [1usize, 3, 4, 5, 8, 31, 32, 33, 36, 63, 64, 65, 97, 130] {
+            for k in [1usize, 2, 3, 4, 5, 8, 17, 40] {
+                let a: Vec<f64> = (0..n * k)
+                    .map(|_| rnd(&mut seed) * 10f64.powi((rnd(&mut seed) * 8.0) as i32))
+                    .collect();
+                let x: Vec<f64> = (0..k).map(|_| rnd(&mut seed)).collect();
+                let y0: Vec<f64> = (0..n).map(|_| rnd(&mut seed)).collect();
+                let mut fma = y0.clone();
+                // SAFETY: the CPU supports AVX2 and FMA (checked above).
+                unsafe { gemv_add_fma(&mut fma, &a, &x) };
+                let mut port = y0.clone();
+                gemv_add_portable(&mut port, &a, &x);
+                let gamma = |m: usize| m as f64 * u / (1.0 - m as f64 * u);
+                for i in 0..n {
+                    let scalar = (0..k).fold(y0[i], |acc, j| a[j * n + i].mul_add(x[j], acc));
+                    assert_eq!(fma[i].to_bits(), scalar.to_bits(), "n {n} k {k} row {i}");
+                    let mag =
+                        y0[i].abs() + (0..k).map(|j| (a[j * n + i] * x[j]).abs()).sum::<f64>();
+                    assert!(
+                        (fma[i] - port[i]).abs() <= 2.0 * gamma(k + 1) * mag,
+                        "n {n} k {k} row {i}: {} vs {}",
+                        fma[i],
+                        port[i]
+                    );
+                }
+                // and the dispatch takes the FMA kernel
+                let mut y = y0.clone();
+                gemv_add(&mut y, &a, &x);
+                assert_eq!(bits(&y), bits(&fma));
+            }
+        }
+    }
+
+    fn bits(v: &[f64]) -> Vec<u64> {
+        v.iter().map(|x| x.to_bits()).collect()
     }
 
     #[test]

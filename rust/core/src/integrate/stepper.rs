@@ -636,7 +636,7 @@ impl<'a> Stepper<'a> {
     fn step_attempt(&mut self, set: usize, lvl: usize, t_from: f64, t_to: f64, h: f64) -> std::result::Result<usize, Fail> {
         #[cfg(target_arch = "x86_64")]
         {
-            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            if crate::simd::avx2_fma() {
                 // SAFETY: the CPU supports the enabled features (checked above).
                 return unsafe { self.step_avx2(set, lvl, t_from, t_to, h) };
             }
@@ -644,6 +644,11 @@ impl<'a> Stepper<'a> {
         self.step_impl(set, lvl, t_from, t_to, h)
     }
 
+    /// The step attempt compiled for AVX2 + FMA (the same operations as the baseline
+    /// build; see [`crate::simd`]).
+    ///
+    /// # Safety
+    /// The CPU must support AVX2 and FMA ([`crate::simd::avx2_fma`]).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     unsafe fn step_avx2(&mut self, set: usize, lvl: usize, t_from: f64, t_to: f64, h: f64) -> std::result::Result<usize, Fail> {

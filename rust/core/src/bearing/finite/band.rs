@@ -50,7 +50,7 @@ impl Band {
     pub fn factor(&mut self) -> bool {
         #[cfg(target_arch = "x86_64")]
         {
-            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            if crate::simd::avx2_fma() {
                 // SAFETY: the CPU supports the enabled features (checked above).
                 return unsafe { factor_fma(self) };
             }
@@ -67,7 +67,7 @@ impl Band {
         for rhs in b.chunks_exact_mut(self.n) {
             #[cfg(target_arch = "x86_64")]
             {
-                if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+                if crate::simd::avx2_fma() {
                     // SAFETY: the CPU supports the enabled features (checked above).
                     unsafe { solve_fma(self, rhs) };
                     continue;
@@ -242,12 +242,22 @@ fn backward_to(m: &Band, b: &mut [f64], stop: usize) {
     }
 }
 
+/// The banded Cholesky factorization compiled for AVX2 + FMA (the same operations as the
+/// baseline build; see [`crate::simd`]).
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA ([`crate::simd::avx2_fma`]).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn factor_fma(m: &mut Band) -> bool {
     factor_dispatch(m)
 }
 
+/// The banded triangular solves compiled for AVX2 + FMA (the same operations as the baseline
+/// build; see [`crate::simd`]).
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA ([`crate::simd::avx2_fma`]).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn solve_fma(m: &Band, b: &mut [f64]) {

@@ -207,7 +207,7 @@ impl ModalFactors {
     pub fn solve(&mut self, g: &Grid, modes: &AxialModes, coef: &[f64], x: &mut [f64], fixed_value: f64) {
         #[cfg(target_arch = "x86_64")]
         {
-            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            if crate::simd::avx2_fma() {
                 // SAFETY: the CPU supports the enabled features (checked above).
                 unsafe { self.solve_fma(g, modes, coef, x, fixed_value) };
                 return;
@@ -216,6 +216,11 @@ impl ModalFactors {
         self.solve_body(g, modes, coef, x, fixed_value);
     }
 
+    /// The separable solve compiled for AVX2 + FMA (the same operations as the baseline
+    /// build; see [`crate::simd`]).
+    ///
+    /// # Safety
+    /// The CPU must support AVX2 and FMA ([`crate::simd::avx2_fma`]).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     unsafe fn solve_fma(&mut self, g: &Grid, modes: &AxialModes, coef: &[f64], x: &mut [f64], fixed_value: f64) {

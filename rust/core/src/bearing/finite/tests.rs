@@ -529,6 +529,73 @@ fn table_cache_round_trip_and_damage() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The finite film's solvers (the separable full-film solve, the banded Cholesky of the
+/// active-set iterations, the adjoint solves) in their AVX2 + FMA builds give the bits of their
+/// baseline builds: Gumbel, Reynolds, a grooved Reynolds and an MR film, each from a fresh
+/// workspace (no warm start from the other run).
+#[test]
+fn avx2_builds_of_the_film_solvers_are_the_portable_builds() {
+    if !crate::simd::has_avx2_fma() {
+        eprintln!("no AVX2 + FMA on this CPU: both runs take the portable build");
+    }
+    let mut grooved = table1(48, 12, Cavitation::Reynolds);
+    grooved.grooves = vec![AxialGroove {
+        angle: 0.3,
+        width: 0.3,
+    }];
+    grooved.supply_pressure = 3e3;
+    let mut mr = table1(32, 8, Cavitation::Reynolds);
+    mr.mr = Some(FiniteMrSpec::quadratic(1.0, 300.0, 20.0, 1e-10, 0.0));
+    let films = [
+        table1(48, 12, Cavitation::Gumbel),
+        table1(48, 12, Cavitation::Reynolds),
+        grooved,
+        mr,
+    ];
+    let raw_bits = |r: &reynolds::Raw| -> Vec<u64> {
+        r.phi
+            .iter()
+            .chain(&r.d_x)
+            .chain(&r.d_y)
+            .chain(&r.d_a)
+            .chain(&r.d_b)
+            .map(|v| v.to_bits())
+            .collect()
+    };
+    for spec in &films {
+        let b = FiniteBearing::direct(spec).unwrap();
+        for (eps, th, a, bb, om) in crate::bearing::short::tests::lcg_states(12, 5) {
+            let (xx, yy) = (eps * th.cos(), eps * th.sin());
+            let solve = || {
+                let pb = b.problem(om, spec.clearance * eps);
+                let mut p = Vec::new();
+                let r = reynolds::solve(
+                    &pb,
+                    xx,
+                    yy,
+                    a,
+                    bb,
+                    &mut reynolds::Workspace::default(),
+                    Some(&mut p),
+                )
+                .unwrap();
+                (
+                    raw_bits(&r),
+                    r.steps,
+                    p.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                )
+            };
+            let fast = solve();
+            let base = crate::simd::portable(solve);
+            assert_eq!(
+                fast, base,
+                "{:?} at ({xx}, {yy}, {a}, {bb})",
+                spec.cavitation
+            );
+        }
+    }
+}
+
 /// K P - r on every node of the grid, by the face fluxes (P of the end lines zero).
 fn film_residual(g: &grid::Grid, coef: &[f64], p: &[f64], a: f64, b: f64) -> Vec<f64> {
     let mut w: Vec<f64> = (0..g.n).map(|k| -(a * g.rc[k] + b * g.rs[k])).collect();

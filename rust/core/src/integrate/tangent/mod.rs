@@ -480,7 +480,7 @@ impl<'a> Stepper<'a> {
     fn apply_record_simd(&mut self, rec: &SubstepRecord, batch: &mut TangentBatch, forcing: &Explicit) -> Result<()> {
         #[cfg(target_arch = "x86_64")]
         {
-            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            if crate::simd::avx2_fma() {
                 // SAFETY: the CPU supports the enabled features (checked above).
                 return unsafe { self.apply_record_avx2(rec, batch, forcing) };
             }
@@ -488,6 +488,11 @@ impl<'a> Stepper<'a> {
         self.apply_record_impl(rec, batch, forcing)
     }
 
+    /// The tangent propagation of a substep compiled for AVX2 + FMA (the same operations as
+    /// the baseline build; see [`crate::simd`]).
+    ///
+    /// # Safety
+    /// The CPU must support AVX2 and FMA ([`crate::simd::avx2_fma`]).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     unsafe fn apply_record_avx2(&mut self, rec: &SubstepRecord, batch: &mut TangentBatch, forcing: &Explicit) -> Result<()> {
@@ -537,7 +542,6 @@ impl<'a> Stepper<'a> {
         }
         Ok(())
     }
-
 }
 
 /// The explicit end-of-step terms of the parameter columns (column index, value).

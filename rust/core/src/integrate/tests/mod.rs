@@ -7,3 +7,4 @@ mod banded;
 mod newton;
 mod batch;
 mod mr_film;
+mod simd;
