@@ -355,8 +355,8 @@ pub fn continuation<'py>(
                     }
                     invalid(reason)
                 };
-                let m = build.call1(py, (p,)).map_err(|e| refused(e))?;
-                let spec = rotor_spec(py, m.bind(py)).map_err(|e| refused(e))?;
+                let m = build.call1(py, (p,)).map_err(&refused)?;
+                let spec = rotor_spec(py, m.bind(py)).map_err(refused)?;
                 assemble(&spec)
             })
         };
