@@ -3,7 +3,9 @@
 Every command reads a model (a TOML file or a built-in example) and writes its results into the
 output folder ``--out``. Errors end in one line ``mrrotor: error: ...`` and an exit code:
 0 success, 2 bad input (arguments, model, paths), 3 a computation that failed (e.g. journal
-contact, no convergence), 4 an unexpected error (``--traceback`` shows where), 130 Ctrl-C.
+contact, no convergence), 4 an unexpected error (``--traceback`` shows where), 130 Ctrl-C (the
+command stops within a second and writes its data file with the results so far, without its
+figure: ``mrrotor plot`` draws it).
 """
 
 from __future__ import annotations

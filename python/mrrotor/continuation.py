@@ -175,7 +175,8 @@ def periodic_orbit(
     (limit cycle). ``node``: the node(s) of the returned orbit (default: every node).
 
     Raises :class:`mrrotor.errors.ShootingError` (a ``ConvergenceError``) with the last residual
-    when Newton does not converge.
+    when Newton does not converge. Ctrl-C raises ``KeyboardInterrupt`` within a fraction of a
+    second (polled between the integration steps).
     """
     speed = _number("speed", speed, nonzero=True)
     steps_per_rev = bounds.whole("steps_per_rev", steps_per_rev, 8, MAX_STEPS_PER_REV)
@@ -511,7 +512,9 @@ def continuation(
 
     Returns a :class:`ContinuationResult`. A failed corrector or a lost branch ends that branch
     with its reason in ``attrs["end"]``; Ctrl-C stops and returns what was computed
-    (``interrupted`` True).
+    (``interrupted`` True). Over a model parameter, a value the model refuses
+    (:class:`mrrotor.ModelError`) ends the branch; any other exception raised while building the
+    model at a parameter value propagates.
     """
     if not isinstance(parameter, str):
         raise _bad("parameter", parameter, "expected 'speed' or a model path")
