@@ -366,7 +366,8 @@ def simulate(
     damps the modes far above 1/dt (a stiff film next to a near-massless node that rings from
     step to step after a sudden speed change) and keeps second-order accuracy. At least 8 steps per
     revolution, at most 1e9 steps and a record of at most 4 GB per run. ``callback(t)`` is
-    called every 2000 steps (returning False stops the run; an exception it raises propagates).
+    called every 2000 steps (returning False stops the run as Ctrl-C does, a KeyboardInterrupt
+    in it too; any other exception it raises propagates).
     ``currents``: coil currents of the MR devices over the run (see :func:`current_schedules`:
     a number, a schedule or a callable of speed for every MR device, or a dict by bearing index;
     default: each device's own ``current``); with ``initial="equilibrium"`` the equilibrium is
