@@ -361,3 +361,9 @@ def test_bearing_equilibrium_carries_the_load_or_raises(kind, load, angle):
     assert np.hypot(x, y) < b.clearance
     unbalanced = b.force(x, y, 0.0, 0.0, w) + load * u
     assert np.hypot(*unbalanced) <= mr.model.EQUILIBRIUM_RTOL * load
+
+
+def test_bearing_equilibrium_names_a_bad_angle():
+    with pytest.raises(mr.ModelError, match="angle") as e:
+        mr.ShortBearing(**HEAVY).equilibrium(1e3, 100.0, angle=float("nan"))
+    assert e.value.field == "angle"

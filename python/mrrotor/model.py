@@ -499,6 +499,13 @@ class _BearingBase(_Model):
                 value=repr(speed),
                 reason="must be finite (rad/s)",
             )
+        if not np.isfinite(angle):
+            raise ModelError(
+                f"angle = {angle!r}: must be finite (rad)",
+                field="angle",
+                value=repr(angle),
+                reason="must be finite (rad)",
+            )
         if speed == 0:
             reason = (
                 "a journal-bearing film at rest carries no load (no wedge action without "
