@@ -121,6 +121,19 @@ class Child:
                     pytest.fail(f"no {pattern!r} in {timeout} s:\n{self.output_unlocked()}")
                 self._cond.wait(left)
 
+    def wait_cpu(self, seconds: float, timeout: float = START_TIMEOUT_S):
+        """Wait until the process has computed ``seconds`` more of CPU time (all threads): work
+        that reports no progress of its own is then well inside its loop."""
+        start = cpu_seconds(self.proc.pid)
+        deadline = time.monotonic() + timeout
+        while cpu_seconds(self.proc.pid) - start < seconds:
+            if self.proc.poll() is not None:
+                pytest.fail(f"ended while computing:\n{self.output}")
+            if time.monotonic() > deadline:
+                self.proc.kill()
+                pytest.fail(f"not {seconds} s of CPU in {timeout} s:\n{self.output}")
+            time.sleep(0.01)  # polling /proc, not a wait for the work
+
     def output_unlocked(self) -> str:
         return "\n".join(self.lines)
 

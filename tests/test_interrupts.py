@@ -85,6 +85,9 @@ def test_periodic_orbit_stops_with_keyboard_interrupt():
         """,
     )
     child.wait_for(r"^SHOOTING")
+    # the call sets up for milliseconds, then shoots for minutes: half a CPU second into it,
+    # the signal lands in the core's loop (no progress is reported from there)
+    child.wait_cpu(0.5)
     rc, stop = child.interrupt()
     assert rc == 0, child.output
     stops_in_time(child, stop)
@@ -185,6 +188,7 @@ def test_bifurcation_stops_and_keeps_the_points_computed():
     )
     child = python(*code)
     child.wait_for(r"^BATCH 1")
+    child.wait_cpu(0.5)  # into the next batch: the signal lands in the core's steady points
     rc, stop = child.interrupt()
     assert rc == 0, child.output
     stops_in_time(child, stop)
@@ -216,6 +220,7 @@ def test_waterfall_stops_and_keeps_the_speeds_computed():
     )
     child = python(*code)
     child.wait_for(r"^BATCH 1")
+    child.wait_cpu(0.5)  # into the next batch: the signal lands in the core's steady points
     rc, stop = child.interrupt()
     assert rc == 0, child.output
     stops_in_time(child, stop)
@@ -320,6 +325,9 @@ def test_ctrl_c_in_a_command_exits_130_promptly_with_the_partial_result(tmp_path
     name = command.split("-")[0]
     child = mrrotor(name, "misaligned_rotor", *args, "--out", str(tmp_path))
     child.wait_for(progress, accept, tail=True)
+    if name in ("sweep", "waterfall"):
+        # their bar moves between batches: into the next one, the signal lands in the core
+        child.wait_cpu(0.5)
     rc, stop = child.interrupt()
     assert rc == 130, child.output
     stops_in_time(child, stop)
