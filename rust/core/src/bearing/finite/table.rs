@@ -391,7 +391,10 @@ impl ForceTable {
         if len != ne * np * NV || body.len() != HEAD + 8 * len {
             return None;
         }
-        let data: Vec<f64> = body[HEAD..].chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect();
+        let data: Vec<f64> = body[HEAD..]
+            .chunks_exact(8)
+            .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+            .collect();
         if data.iter().any(|v| !v.is_finite()) {
             return None;
         }
