@@ -23,6 +23,7 @@ import numpy as np
 import xarray as xr
 
 from . import _core
+from ._extras import prepare_results
 from .analysis import bounds
 from .analysis.params import get_parameter, with_parameter
 from .errors import ModelError, ModelWarning
@@ -145,6 +146,8 @@ def _autonomous_guess(rotor, speed: float, steps: int, settle_revolutions: int):
     out = rotor._core().simulate({"kind": "constant", "speed": speed}, opts, init)
     if out["error"] is not None:
         raise out["error"]
+    if out["interrupted"]:
+        raise KeyboardInterrupt  # Ctrl-C during the transient: no guess to shoot from
     t, yj = out["time"], out["q"][:, j]
     tail = t > 0.5 * t[-1]
     y0 = yj - np.mean(yj[tail])
@@ -185,7 +188,8 @@ def periodic_orbit(
     (limit cycle). ``node``: the node(s) of the returned orbit (default: every node).
 
     Raises :class:`mrrotor.errors.ShootingError` (a ``ConvergenceError``) with the last residual
-    when Newton does not converge.
+    when Newton does not converge. Ctrl-C raises ``KeyboardInterrupt`` within a fraction of a
+    second (polled between the integration steps).
     """
     speed = _number("speed", speed, nonzero=True)
     steps_per_rev = bounds.whole("steps_per_rev", steps_per_rev, 8, MAX_STEPS_PER_REV)
@@ -643,10 +647,12 @@ def continuation(
     kept.
 
     Returns a :class:`ContinuationResult`. Every branch says why it ended in ``attrs["end"]``
-    (``attrs["end_reason"]``: "range_end", "max_points", "lost", "interrupted") and, when it could
-    not start at ``start``, where it started in ``attrs["note"]``; a stability change that could
-    not be located is listed in ``unresolved`` with why, never as a special point. Ctrl-C stops
-    and returns what was computed (``interrupted`` True).
+    (``attrs["end_reason"]``: "range_end", "max_points", "lost", "interrupted", "rejoined") and,
+    when it could not start at ``start``, where it started in ``attrs["note"]``; a stability
+    change that could not be located is listed in ``unresolved`` with why, never as a special
+    point. Ctrl-C stops and returns what was computed (``interrupted`` True). Over a model
+    parameter, a value the model refuses (:class:`mrrotor.ModelError`) ends the branch; any other
+    exception raised while building the model at a parameter value propagates.
     """
     if not isinstance(parameter, str):
         raise _bad("parameter", parameter, "expected 'speed' or a model path")
@@ -720,6 +726,7 @@ def continuation(
         )
         init, init_period = list(orbit.x0), orbit.period
     bar = _Progress(progress, parameter)
+    prepare_results()
     try:
         out = _core.continuation(
             rotor._data(),

@@ -13,9 +13,10 @@ use pyo3::types::{PyDict, PyList, PyString};
 use pyo3::IntoPyObjectExt;
 use pythonize::Depythonizer;
 use serde::de::DeserializeOwned;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use mrrotor_core::analysis::equilibrium::{static_equilibrium, EquilibriumOptions};
-use mrrotor_core::analysis::steady::{steady_batch, SteadyResult};
+use mrrotor_core::analysis::steady::{steady_batch_until, SteadyResult};
 use mrrotor_core::bearing::field::{BhCurve, MagneticCircuitSpec};
 use mrrotor_core::bearing::{self, JournalState};
 use mrrotor_core::error::{FailureKind, SimulationFailure};
@@ -32,6 +33,8 @@ mod progress;
 
 /// Most threads a steady-point batch may ask for (a pool is built per call).
 const MAX_THREADS: usize = 1024;
+/// How often Ctrl-C is polled while a batch of steady points runs on its worker thread.
+const POLL_INTERVAL: std::time::Duration = std::time::Duration::from_millis(20);
 
 /// A state handed over from Python: (time s, shaft angle rad, q, v).
 type PyState = (f64, f64, Vec<f64>, Vec<f64>);
@@ -52,6 +55,26 @@ fn error(py: Python<'_>, class: &str, message: String, fields: Vec<(&str, Py<PyA
         Ok(PyErr::from_value(cls.call((message.clone(),), Some(&kw))?))
     };
     build().unwrap_or_else(|e| e)
+}
+
+/// Issue the core's messages about force-table cache folders that cannot be written as
+/// `mrrotor.errors.CacheWarning`, at the user's line (each message comes once per folder and
+/// process). Called after anything that may build a finite bearing.
+fn cache_warnings(py: Python<'_>) -> PyResult<()> {
+    let messages = mrrotor_core::bearing::finite::take_cache_warnings();
+    if messages.is_empty() {
+        return Ok(());
+    }
+    let class = py.import("mrrotor.errors")?.getattr("CacheWarning")?;
+    let level = py
+        .import("mrrotor.model")?
+        .getattr("_user_stacklevel")?
+        .call0()?;
+    let warn = py.import("warnings")?.getattr("warn")?;
+    for m in messages {
+        warn.call1((m, &class, &level))?;
+    }
+    Ok(())
 }
 
 fn obj<'py, T: IntoPyObject<'py>>(py: Python<'py>, v: T) -> Py<PyAny> {
@@ -382,9 +405,9 @@ impl CoreRotor {
     #[new]
     fn new(py: Python<'_>, model: &Bound<'_, PyAny>) -> PyResult<Self> {
         let spec = rotor_spec(py, model)?;
-        Ok(Self {
-            inner: assemble(&spec).map_err(|e| to_py(py, e))?,
-        })
+        let inner = assemble(&spec).map_err(|e| to_py(py, e));
+        cache_warnings(py)?;
+        Ok(Self { inner: inner? })
     }
 
     /// Number of independent DOFs (coupling flange nodes share theirs).
@@ -713,29 +736,51 @@ fn steady_points<'py>(
                 ],
             )
         })?;
-        let a = assemble(&spec).map_err(|e| to_py(py, e))?;
-        settings
-            .validate(&a)
-            .map_err(|e| to_py(py, e.within("settings.")))?;
+        let a = assemble(&spec).map_err(|e| to_py(py, e));
+        cache_warnings(py)?;
+        let a = a?;
+        settings.validate(&a).map_err(|e| to_py(py, e.within("settings.")))?;
         asms.push(a);
     }
-    let points: Vec<(&Assembled, f64, InitialState)> = asms
-        .iter()
-        .zip(speeds.iter())
-        .zip(initials)
-        .map(|((a, &w), init)| (a, w, initial_state(init)))
-        .collect();
-    let results = py.detach(|| -> Result<Vec<SteadyResult>, String> {
-        if threads == 0 {
-            Ok(steady_batch(&points, &settings))
-        } else {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .map_err(|e| format!("thread pool: {e}"))?;
-            Ok(pool.install(|| steady_batch(&points, &settings)))
-        }
+    let points: Vec<(&Assembled, f64, InitialState)> =
+        asms.iter().zip(speeds.iter()).zip(initials).map(|((a, &w), init)| (a, w, initial_state(init))).collect();
+    // The batch runs on a worker thread while this one polls Ctrl-C (every POLL_INTERVAL): on
+    // Ctrl-C the running points stop at their next step and KeyboardInterrupt is raised (the
+    // sweep keeps the points of earlier batches).
+    let cancel = AtomicBool::new(false);
+    let mut poll = progress::Poll::new(None);
+    let results = py.detach(|| {
+        std::thread::scope(|scope| {
+            let waiter = std::thread::current();
+            let (points, settings, cancel) = (&points, &settings, &cancel);
+            let worker = scope.spawn(move || {
+                let run = || -> Result<Vec<SteadyResult>, String> {
+                    if threads == 0 {
+                        Ok(steady_batch_until(points, settings, cancel))
+                    } else {
+                        let pool = rayon::ThreadPoolBuilder::new()
+                            .num_threads(threads)
+                            .build()
+                            .map_err(|e| format!("thread pool: {e}"))?;
+                        Ok(pool.install(|| steady_batch_until(points, settings, cancel)))
+                    }
+                };
+                let out = run();
+                waiter.unpark();
+                out
+            });
+            while !worker.is_finished() {
+                std::thread::park_timeout(POLL_INTERVAL);
+                if !worker.is_finished() && !poll.signals() {
+                    cancel.store(true, Ordering::Relaxed);
+                }
+            }
+            worker
+                .join()
+                .unwrap_or_else(|_| Err("a steady point panicked".into()))
+        })
     });
+    poll.finish_or_raise()?;
     let results = results.map_err(PyRuntimeError::new_err)?;
     let nn = settings.nodes.len();
     results.iter().map(|r| steady_to_py(py, r, nn)).collect()
@@ -775,6 +820,7 @@ fn bearing_pressure<'py>(
         Some(current) => pressures_at(&spec, &s, bearing::Operating { speed, current }, th, z),
         None => pressures(&spec, &s, speed, th, z),
     });
+    cache_warnings(py)?;
     Ok(out.map_err(|e| to_py(py, e))?.into_pyarray(py))
 }
 
@@ -797,10 +843,9 @@ fn bearing_eval<'py>(
     current: Option<PyReadonlyArray1<'py, f64>>,
 ) -> PyResult<(Bound<'py, PyArray2<f64>>, Option<Bound<'py, PyArray3<f64>>>)> {
     let spec = bearing_spec(py, bearing)?;
-    let law: Box<dyn bearing::Bearing> = match (
-        bearing::build(&spec).map_err(|e| to_py(py, e))?,
-        spec.clone(),
-    ) {
+    let built = bearing::build(&spec).map_err(|e| to_py(py, e));
+    cache_warnings(py)?;
+    let law: Box<dyn bearing::Bearing> = match (built?, spec.clone()) {
         (Some(b), _) => b,
         (None, BearingSpec::Linear(l)) => Box::new(l),
         (None, other) => {
@@ -910,6 +955,21 @@ fn bearing_eval<'py>(
     }
 }
 
+/// Where this process's finite-bearing force tables came from: a dict of counts (built,
+/// loaded from the cache folder, found in memory, rejected files at a table's path, tables
+/// that could not be written).
+#[pyfunction]
+fn table_cache_stats(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let s = mrrotor_core::bearing::finite::cache_stats();
+    let d = PyDict::new(py);
+    d.set_item("built", s.built)?;
+    d.set_item("loaded", s.loaded)?;
+    d.set_item("memory", s.memory)?;
+    d.set_item("rejected", s.rejected)?;
+    d.set_item("unwritten", s.unwritten)?;
+    Ok(d)
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // Load numpy's C API now: its first use runs Python code, and a Ctrl-C pending then (at the
@@ -922,6 +982,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bearing_eval, m)?)?;
     m.add_function(wrap_pyfunction!(steady_points, m)?)?;
     m.add_function(wrap_pyfunction!(bearing_pressure, m)?)?;
+    m.add_function(wrap_pyfunction!(table_cache_stats, m)?)?;
     m.add_function(wrap_pyfunction!(continuation::periodic_orbit, m)?)?;
     m.add_function(wrap_pyfunction!(continuation::linear_stability, m)?)?;
     m.add_function(wrap_pyfunction!(continuation::pencil_eigen, m)?)?;

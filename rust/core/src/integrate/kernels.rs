@@ -9,8 +9,7 @@ pub(super) fn gemv_add(y: &mut [f64], a: &[f64], x: &[f64]) {
     debug_assert_eq!(a.len(), y.len() * x.len());
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-        {
+        if crate::simd::has_avx2_fma() {
             // SAFETY: the CPU supports the enabled features (checked above).
             unsafe { gemv_add_fma(y, a, x) };
             return;
@@ -19,6 +18,11 @@ pub(super) fn gemv_add(y: &mut [f64], a: &[f64], x: &[f64]) {
     gemv_add_portable(y, a, x);
 }
 
+/// y += A x with AVX2 + FMA: each y_i is `acc = a_ij.mul_add(x_j, acc)` over the columns j in
+/// order (the portable loop rounds differently: see [`crate::simd`]).
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA ([`crate::simd::has_avx2_fma`]).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn gemv_add_fma(y: &mut [f64], a: &[f64], x: &[f64]) {
@@ -28,18 +32,22 @@ unsafe fn gemv_add_fma(y: &mut [f64], a: &[f64], x: &[f64]) {
     // sequence of fused multiply-adds over the columns whatever the blocking
     let mut r = 0;
     while n - r >= 32 {
-        gemv_rows_fma::<8>(y, a, x, r);
+        // SAFETY: this function's features; gemv_rows_fma checks its rows are in bounds.
+        unsafe { gemv_rows_fma::<8>(y, a, x, r) };
         r += 32;
     }
-    match (n - r) / 4 {
-        0 => {}
-        1 => gemv_rows_fma::<1>(y, a, x, r),
-        2 => gemv_rows_fma::<2>(y, a, x, r),
-        3 => gemv_rows_fma::<3>(y, a, x, r),
-        4 => gemv_rows_fma::<4>(y, a, x, r),
-        5 => gemv_rows_fma::<5>(y, a, x, r),
-        6 => gemv_rows_fma::<6>(y, a, x, r),
-        _ => gemv_rows_fma::<7>(y, a, x, r),
+    // SAFETY: as above (at most 4 x 7 rows from r, fewer than the n - r < 32 left).
+    unsafe {
+        match (n - r) / 4 {
+            0 => {}
+            1 => gemv_rows_fma::<1>(y, a, x, r),
+            2 => gemv_rows_fma::<2>(y, a, x, r),
+            3 => gemv_rows_fma::<3>(y, a, x, r),
+            4 => gemv_rows_fma::<4>(y, a, x, r),
+            5 => gemv_rows_fma::<5>(y, a, x, r),
+            6 => gemv_rows_fma::<6>(y, a, x, r),
+            _ => gemv_rows_fma::<7>(y, a, x, r),
+        }
     }
     r += (n - r) / 4 * 4;
     for (i, yi) in y.iter_mut().enumerate().skip(r) {
@@ -52,6 +60,9 @@ unsafe fn gemv_add_fma(y: &mut [f64], a: &[f64], x: &[f64]) {
 }
 
 /// y[r..r + 4V] += A[r..r + 4V, :] x with the 4V rows in V AVX registers.
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA (the bounds are checked here).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 #[inline]
@@ -132,10 +143,7 @@ impl<const NB: usize> NewtonLu<NB> {
         let s: &[f64] = &s[..NB * NB];
         let mut a = [[0.0; NB]; NB];
         for i in 0..NB / 2 {
-            let (s0, s1) = (
-                &s[2 * i * NB..(2 * i + 1) * NB],
-                &s[(2 * i + 1) * NB..(2 * i + 2) * NB],
-            );
+            let (s0, s1) = (&s[2 * i * NB..(2 * i + 1) * NB], &s[(2 * i + 1) * NB..(2 * i + 2) * NB]);
             let jqi = jq[i];
             for c in 0..2 {
                 for k in 0..NB {
@@ -230,47 +238,18 @@ pub(super) fn newton_residual<const NB: usize>(s: &[f64], fb: &[f64], r: &mut [f
 /// B (p x k, leading dimension ldb): the batched products of the tangent propagation. Dispatched
 /// at run time to an AVX-512 register-blocked kernel (tiles of 32 rows x 6 columns, masked row
 /// remainder), else to faer's matmul.
-pub(crate) fn gemm_add(
-    c: &mut [f64],
-    m: usize,
-    k: usize,
-    a: &[f64],
-    p: usize,
-    b: &[f64],
-    ldb: usize,
-) {
+pub(crate) fn gemm_add(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize) {
     gemm::<true>(c, m, k, a, p, b, ldb)
 }
 
 /// C = A B (as [`gemm_add`], C overwritten).
-pub(crate) fn gemm_set(
-    c: &mut [f64],
-    m: usize,
-    k: usize,
-    a: &[f64],
-    p: usize,
-    b: &[f64],
-    ldb: usize,
-) {
+pub(crate) fn gemm_set(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize) {
     gemm::<false>(c, m, k, a, p, b, ldb)
 }
 
 #[inline]
-fn gemm<const ACC: bool>(
-    c: &mut [f64],
-    m: usize,
-    k: usize,
-    a: &[f64],
-    p: usize,
-    b: &[f64],
-    ldb: usize,
-) {
-    assert!(
-        c.len() >= m * k
-            && a.len() >= m * p
-            && ldb >= p
-            && (k == 0 || b.len() >= (k - 1) * ldb + p)
-    );
+fn gemm<const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize) {
+    assert!(c.len() >= m * k && a.len() >= m * p && ldb >= p && (k == 0 || b.len() >= (k - 1) * ldb + p));
     if m == 0 || k == 0 {
         return;
     }
@@ -294,15 +273,7 @@ fn gemm<const ACC: bool>(
     gemm_add_faer(c, m, k, a, p, b, ldb);
 }
 
-pub(crate) fn gemm_add_faer(
-    c: &mut [f64],
-    m: usize,
-    k: usize,
-    a: &[f64],
-    p: usize,
-    b: &[f64],
-    ldb: usize,
-) {
+pub(crate) fn gemm_add_faer(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize) {
     use faer::{Accum, MatMut, MatRef, Par};
     let cm = MatMut::from_column_major_slice_mut(&mut c[..m * k], m, k);
     let am = MatRef::from_column_major_slice(&a[..m * p], m, p);
@@ -310,21 +281,18 @@ pub(crate) fn gemm_add_faer(
     faer::linalg::matmul::matmul(cm, Accum::Add, am, bm, 1.0, Par::Seq);
 }
 
+/// C (+)= A B, AVX-512 tiles of 32 rows x 6 columns.
+///
+/// # Safety
+/// The CPU must support AVX-512F, and the sizes satisfy the checks of [`gemm`].
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-unsafe fn gemm_avx512<const ACC: bool>(
-    c: &mut [f64],
-    m: usize,
-    k: usize,
-    a: &[f64],
-    p: usize,
-    b: &[f64],
-    ldb: usize,
-) {
+unsafe fn gemm_avx512<const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize) {
     let mut r0 = 0;
     while r0 < m {
         let rows = (m - r0).min(32);
-        // SAFETY (all arms): rows r0..r0 + rows of C and A exist; masked lanes are not accessed.
+        // SAFETY: (all arms) this function's features; rows r0..r0 + rows of C and A exist;
+        // masked lanes are not accessed.
         unsafe {
             match rows.div_ceil(8) {
                 1 => gemm_tile_avx512::<1, ACC>(c, m, k, a, p, b, ldb, r0, rows),
@@ -337,20 +305,15 @@ unsafe fn gemm_avx512<const ACC: bool>(
     }
 }
 
+/// Rows r0..r0 + rows (at most 8 R) of C (+)= A B, six columns at a time.
+///
+/// # Safety
+/// The CPU must support AVX-512F; rows r0..r0 + rows of C and A exist, and the sizes satisfy
+/// the checks of [`gemm`].
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 #[allow(clippy::too_many_arguments)]
-unsafe fn gemm_tile_avx512<const R: usize, const ACC: bool>(
-    c: &mut [f64],
-    m: usize,
-    k: usize,
-    a: &[f64],
-    p: usize,
-    b: &[f64],
-    ldb: usize,
-    r0: usize,
-    rows: usize,
-) {
+unsafe fn gemm_tile_avx512<const R: usize, const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, b: &[f64], ldb: usize, r0: usize, rows: usize) {
     let mut masks = [0xFFu8; R];
     for (i, mk) in masks.iter_mut().enumerate() {
         let left = rows - 8 * i;
@@ -359,7 +322,8 @@ unsafe fn gemm_tile_avx512<const R: usize, const ACC: bool>(
         }
     }
     let mut j0 = 0;
-    // SAFETY (all calls): columns j0..j0 + C of B and C exist.
+    // SAFETY: (all calls) this function's features and rows; columns j0..j0 + C of B and C
+    // exist (j0 + C <= k).
     unsafe {
         while j0 + 6 <= k {
             gemm_cols_avx512::<R, 6, ACC>(c, m, a, p, b, ldb, r0, &masks, j0);
@@ -377,6 +341,10 @@ unsafe fn gemm_tile_avx512<const R: usize, const ACC: bool>(
 }
 
 /// C[r0.., j0..j0 + C] += A[r0.., :] B[:, j0..j0 + C] with the 8R x C block in registers.
+///
+/// # Safety
+/// The CPU must support AVX-512F; the rows r0.. selected by `masks` of C and A and the
+/// columns j0..j0 + C of B and C exist.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 #[inline]
@@ -417,11 +385,7 @@ unsafe fn gemm_cols_avx512<const R: usize, const C: usize, const ACC: bool>(
         for j in 0..C {
             for i in 0..R {
                 let dst = cp.add(j * m + 8 * i);
-                let v = if ACC {
-                    _mm512_add_pd(_mm512_maskz_loadu_pd(masks[i], dst), acc[i][j])
-                } else {
-                    acc[i][j]
-                };
+                let v = if ACC { _mm512_add_pd(_mm512_maskz_loadu_pd(masks[i], dst), acc[i][j]) } else { acc[i][j] };
                 _mm512_mask_storeu_pd(dst, masks[i], v);
             }
         }
@@ -433,21 +397,8 @@ unsafe fn gemm_cols_avx512<const R: usize, const C: usize, const ACC: bool>(
 /// propagation on its row-major batch (each row one state component over all tangent columns).
 /// Dispatched at run time to an AVX-512 kernel (3 rows x 64 columns in registers, X rows
 /// loaded once per 3 rows of C: a batch of 2n + 2 <= 64 columns in one pass), else to faer's matmul.
-pub(crate) fn gemm_rm<const ACC: bool>(
-    c: &mut [f64],
-    m: usize,
-    k: usize,
-    a: &[f64],
-    p: usize,
-    x: &[f64],
-    ldx: usize,
-) {
-    assert!(
-        c.len() >= m * k
-            && a.len() >= m * p
-            && ldx >= k
-            && (p == 0 || x.len() >= (p - 1) * ldx + k)
-    );
+pub(crate) fn gemm_rm<const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, x: &[f64], ldx: usize) {
+    assert!(c.len() >= m * k && a.len() >= m * p && ldx >= k && (p == 0 || x.len() >= (p - 1) * ldx + k));
     if m == 0 || k == 0 {
         return;
     }
@@ -471,30 +422,20 @@ pub(crate) fn gemm_rm<const ACC: bool>(
     let cm = MatMut::from_row_major_slice_mut(&mut c[..m * k], m, k);
     let am = MatRef::from_column_major_slice(&a[..m * p], m, p);
     let xm = MatRef::from_row_major_slice_with_stride(&x[..(p - 1) * ldx + k], p, k, ldx);
-    faer::linalg::matmul::matmul(
-        cm,
-        if ACC { Accum::Add } else { Accum::Replace },
-        am,
-        xm,
-        1.0,
-        Par::Seq,
-    );
+    faer::linalg::matmul::matmul(cm, if ACC { Accum::Add } else { Accum::Replace }, am, xm, 1.0, Par::Seq);
 }
 
+/// Row-major C (+)= A X, AVX-512 blocks of 3 rows x 64 columns.
+///
+/// # Safety
+/// The CPU must support AVX-512F, and the sizes satisfy the checks of [`gemm_rm`].
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-unsafe fn gemm_rm_avx512<const ACC: bool>(
-    c: &mut [f64],
-    m: usize,
-    k: usize,
-    a: &[f64],
-    p: usize,
-    x: &[f64],
-    ldx: usize,
-) {
+unsafe fn gemm_rm_avx512<const ACC: bool>(c: &mut [f64], m: usize, k: usize, a: &[f64], p: usize, x: &[f64], ldx: usize) {
     macro_rules! block {
         ($r:expr, $v:expr, $i0:expr, $j0:expr, $mask:expr) => {
-            // SAFETY: rows i0..i0 + r of C and A and columns j0..j0 + 8 v (the last masked) exist.
+            // SAFETY: this function's features; rows i0..i0 + r of C and A and columns
+            // j0..j0 + 8 v (the last masked) exist.
             unsafe { gemm_rm_block::<$r, $v, ACC>(c, m, k, a, p, x, ldx, $i0, $j0, $mask) }
         };
     }
@@ -503,11 +444,7 @@ unsafe fn gemm_rm_avx512<const ACC: bool>(
         let kc = (k - j0).min(64);
         let nv = kc.div_ceil(8);
         let last = kc - 8 * (nv - 1);
-        let mask: u8 = if last == 8 {
-            0xFF
-        } else {
-            ((1u16 << last) - 1) as u8
-        };
+        let mask: u8 = if last == 8 { 0xFF } else { ((1u16 << last) - 1) as u8 };
         let mut i0 = 0;
         while i0 < m {
             let r = (m - i0).min(3);
@@ -545,6 +482,10 @@ unsafe fn gemm_rm_avx512<const ACC: bool>(
 
 /// C[i0..i0 + R, j0..j0 + 8V] (+)= A[i0..i0 + R, :] X[:, j0..j0 + 8V], the last vector of each
 /// row masked by `mask`.
+///
+/// # Safety
+/// The CPU must support AVX-512F; rows i0..i0 + R of C and A and the columns j0..j0 + 8V of
+/// C and X selected by `mask` exist.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 #[inline]
@@ -586,11 +527,7 @@ unsafe fn gemm_rm_block<const R: usize, const V: usize, const ACC: bool>(
             let cr = c.as_mut_ptr().add((i0 + i) * k + j0);
             for v in 0..V {
                 let mk = if v + 1 == V { mask } else { 0xFF };
-                let val = if ACC {
-                    _mm512_add_pd(_mm512_maskz_loadu_pd(mk, cr.add(8 * v)), acc[i][v])
-                } else {
-                    acc[i][v]
-                };
+                let val = if ACC { _mm512_add_pd(_mm512_maskz_loadu_pd(mk, cr.add(8 * v)), acc[i][v]) } else { acc[i][v] };
                 _mm512_mask_storeu_pd(cr.add(8 * v), mk, val);
             }
         }
@@ -674,10 +611,58 @@ mod tests {
     }
 
     fn rnd(seed: &mut u64) -> f64 {
-        *seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
+        *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         ((*seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+    }
+
+    /// The AVX2 + FMA matrix-vector product is, entry by entry, the scalar loop
+    /// `acc = a_ij.mul_add(x_j, acc)` over the columns (bit for bit, for every row blocking),
+    /// and it differs from the portable loop (products summed in groups of four columns) by no
+    /// more than the two roundings allow: |y_fma - y_portable| <= 2 gamma_(k+1) sum_j |a_ij x_j|
+    /// + |y_i| terms, gamma_m = m u / (1 - m u).
+    #[test]
+    fn the_fma_matrix_vector_product_is_the_scalar_fma_loop_and_the_portable_one_to_rounding() {
+        if !crate::simd::has_avx2_fma() {
+            eprintln!("no AVX2 + FMA on this CPU: nothing to compare");
+            return;
+        }
+        let mut seed = 5u64;
+        let u = f64::EPSILON / 2.0;
+        for n in [1usize, 3, 4, 5, 8, 31, 32, 33, 36, 63, 64, 65, 97, 130] {
+            for k in [1usize, 2, 3, 4, 5, 8, 17, 40] {
+                let a: Vec<f64> = (0..n * k)
+                    .map(|_| rnd(&mut seed) * 10f64.powi((rnd(&mut seed) * 8.0) as i32))
+                    .collect();
+                let x: Vec<f64> = (0..k).map(|_| rnd(&mut seed)).collect();
+                let y0: Vec<f64> = (0..n).map(|_| rnd(&mut seed)).collect();
+                let mut fma = y0.clone();
+                // SAFETY: the CPU supports AVX2 and FMA (checked above).
+                unsafe { gemv_add_fma(&mut fma, &a, &x) };
+                let mut port = y0.clone();
+                gemv_add_portable(&mut port, &a, &x);
+                let gamma = |m: usize| m as f64 * u / (1.0 - m as f64 * u);
+                for i in 0..n {
+                    let scalar = (0..k).fold(y0[i], |acc, j| a[j * n + i].mul_add(x[j], acc));
+                    assert_eq!(fma[i].to_bits(), scalar.to_bits(), "n {n} k {k} row {i}");
+                    let mag =
+                        y0[i].abs() + (0..k).map(|j| (a[j * n + i] * x[j]).abs()).sum::<f64>();
+                    assert!(
+                        (fma[i] - port[i]).abs() <= 2.0 * gamma(k + 1) * mag,
+                        "n {n} k {k} row {i}: {} vs {}",
+                        fma[i],
+                        port[i]
+                    );
+                }
+                // and the dispatch takes the FMA kernel
+                let mut y = y0.clone();
+                gemv_add(&mut y, &a, &x);
+                assert_eq!(bits(&y), bits(&fma));
+            }
+        }
+    }
+
+    fn bits(v: &[f64]) -> Vec<u64> {
+        v.iter().map(|x| x.to_bits()).collect()
     }
 
     #[test]
@@ -695,11 +680,7 @@ mod tests {
                     for f in [gemm_add, gemm_add_faer] {
                         let mut got = c0.clone();
                         f(&mut got, m, k, &a, p, &b, ldb);
-                        let err = got
-                            .iter()
-                            .zip(&want)
-                            .map(|(x, y)| (x - y).abs())
-                            .fold(0.0, f64::max);
+                        let err = got.iter().zip(&want).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
                         assert!(err < 1e-13 * p as f64, "m {m} k {k} p {p}: {err:e}");
                     }
                     // overwriting: C = A B whatever C held
@@ -707,11 +688,7 @@ mod tests {
                     gemm_set(&mut got, m, k, &a, p, &b, ldb);
                     let mut prod = vec![0.0; m * k];
                     naive(&mut prod, m, k, &a, p, &b, ldb);
-                    let err = got
-                        .iter()
-                        .zip(&prod)
-                        .map(|(x, y)| (x - y).abs())
-                        .fold(0.0, f64::max);
+                    let err = got.iter().zip(&prod).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
                     assert!(err < 1e-13 * p as f64, "set: m {m} k {k} p {p}: {err:e}");
                 }
             }
@@ -736,20 +713,11 @@ mod tests {
                         .collect();
                     let mut got = c0.clone();
                     gemm_rm::<true>(&mut got, m, k, &a, p, &x, ldx);
-                    let err = got
-                        .iter()
-                        .zip(&c0)
-                        .zip(&prod)
-                        .map(|((g, c), p)| (g - c - p).abs())
-                        .fold(0.0, f64::max);
+                    let err = got.iter().zip(&c0).zip(&prod).map(|((g, c), p)| (g - c - p).abs()).fold(0.0, f64::max);
                     assert!(err < 1e-13 * p as f64, "add: m {m} k {k} p {p}: {err:e}");
                     let mut got = c0.clone();
                     gemm_rm::<false>(&mut got, m, k, &a, p, &x, ldx);
-                    let err = got
-                        .iter()
-                        .zip(&prod)
-                        .map(|(g, p)| (g - p).abs())
-                        .fold(0.0, f64::max);
+                    let err = got.iter().zip(&prod).map(|(g, p)| (g - p).abs()).fold(0.0, f64::max);
                     assert!(err < 1e-13 * p as f64, "set: m {m} k {k} p {p}: {err:e}");
                 }
             }
@@ -762,9 +730,7 @@ mod tests {
         for col in 0..NB {
             let (i, c) = (col / 2, col % 2);
             for row in 0..NB {
-                let sj: f64 = (0..2)
-                    .map(|r| s[(2 * i + r) * NB + row] * jq[i][r][c])
-                    .sum();
+                let sj: f64 = (0..2).map(|r| s[(2 * i + r) * NB + row] * jq[i][r][c]).sum();
                 a[col * NB + row] = if row == col { 1.0 } else { 0.0 } - sj;
             }
         }
@@ -774,14 +740,7 @@ mod tests {
     fn newton_lu_case<const NB: usize>(seed: &mut u64) {
         let s: Vec<f64> = (0..NB * NB).map(|_| 1e-7 * rnd(seed)).collect();
         // film Jacobians of 1e7 N/m: J far from the identity, pivoting needed
-        let jq: Vec<[[f64; 2]; 2]> = (0..NB / 2)
-            .map(|_| {
-                [
-                    [3e7 * rnd(seed), 3e7 * rnd(seed)],
-                    [3e7 * rnd(seed), 3e7 * rnd(seed)],
-                ]
-            })
-            .collect();
+        let jq: Vec<[[f64; 2]; 2]> = (0..NB / 2).map(|_| [[3e7 * rnd(seed), 3e7 * rnd(seed)], [3e7 * rnd(seed), 3e7 * rnd(seed)]]).collect();
         let b0: [f64; NB] = std::array::from_fn(|_| rnd(seed));
         let lu = NewtonLu::<NB>::factor(&s, &jq).expect("regular");
         let mut x = b0;
@@ -799,11 +758,7 @@ mod tests {
         let xmax = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         for row in 0..NB {
             let jx: f64 = (0..NB).map(|col| a0[col * NB + row] * x[col]).sum();
-            assert!(
-                (jx - b0[row]).abs() <= 1e-13 * norm * xmax.max(1.0),
-                "NB = {NB}, row {row}: {jx} vs {}",
-                b0[row]
-            );
+            assert!((jx - b0[row]).abs() <= 1e-13 * norm * xmax.max(1.0), "NB = {NB}, row {row}: {jx} vs {}", b0[row]);
         }
     }
 
@@ -825,9 +780,7 @@ mod tests {
     fn small_lu_solves_against_the_product() {
         let mut seed = 3;
         for m in [1usize, 2, 4, 8, 12] {
-            let a: Vec<f64> = (0..m * m)
-                .map(|i| rnd(&mut seed) + if i % (m + 1) == 0 { 0.1 } else { 0.0 })
-                .collect();
+            let a: Vec<f64> = (0..m * m).map(|i| rnd(&mut seed) + if i % (m + 1) == 0 { 0.1 } else { 0.0 }).collect();
             let x: Vec<f64> = (0..m).map(|_| rnd(&mut seed)).collect();
             let mut b = vec![0.0; m];
             for j in 0..m {
@@ -839,11 +792,7 @@ mod tests {
             let mut piv = vec![0; m];
             assert!(lu_factor(&mut f, m, &mut piv));
             lu_solve(&f, m, &piv, &mut b);
-            let err = b
-                .iter()
-                .zip(&x)
-                .map(|(p, q)| (p - q).abs())
-                .fold(0.0, f64::max);
+            let err = b.iter().zip(&x).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
             assert!(err < 1e-10, "m {m}: {err:e}");
         }
         let mut z = vec![0.0; 4];

@@ -1,9 +1,10 @@
-mod banded;
-mod batch;
 mod current;
-mod mr_film;
 mod newmark;
-mod newton;
-mod stepper;
 mod supports;
+mod stepper;
 mod tangent;
+mod banded;
+mod newton;
+mod batch;
+mod mr_film;
+mod simd;
