@@ -12,7 +12,7 @@
 use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use mrrotor_core::analysis::continuation::engine::{Current, Engine};
+use mrrotor_core::analysis::continuation::engine::Engine;
 use mrrotor_core::analysis::continuation::{
     continuation, ContinuationOptions, Family, Kind, Parameter, PeriodicProblem, Problem,
 };
@@ -67,14 +67,20 @@ fn bench(c: &mut Criterion) {
         nm
     };
     let mut pb =
-        PeriodicProblem::new(&family, false, 1, 256, nm, 100.0, f64::NAN, 900.0).expect("problem");
+        PeriodicProblem::new(
+        &family,
+        false,
+        1,
+        256,
+        nm,
+        100.0,
+        f64::NAN,
+        900.0,
+        opts.min_steps_per_cycle,
+    )
+    .expect("problem");
     let p = &b.points[k];
-    let mut eng = Engine {
-        problem: &mut pb,
-        opts: &opts,
-        lo: 100.0 / 900.0,
-        hi: 1000.0 / 900.0,
-    };
+    let mut eng = Engine::new(&mut pb, &opts, 100.0 / 900.0, 1000.0 / 900.0);
     let w = eng.scaled(&p.state, p.parameter);
     let lin = eng.linearize(&w).expect("linearization");
     let m = eng.problem.dim();
@@ -110,19 +116,10 @@ fn bench(c: &mut Criterion) {
         "table1_300rad_s/continuation_point_with_multipliers_256",
         |bch| {
             bch.iter(|| {
-                let s = eng.correct(pred.clone(), &t, cv).unwrap();
+                let s = eng.correct(pred.clone(), &t, cv, opts.tol).unwrap();
                 let tan = eng.tangent(&s.lin, &t).unwrap();
                 let spectrum = eng.problem.spectrum(&s.lin).unwrap();
-                std::hint::black_box(
-                    Current {
-                        w: s.w,
-                        t: tan,
-                        lin: s.lin,
-                        spectrum,
-                    }
-                    .spectrum
-                    .unstable,
-                )
+                std::hint::black_box((tan[0], spectrum.unstable))
             })
         },
     );

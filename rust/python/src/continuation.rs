@@ -347,8 +347,10 @@ impl Settings {
             switch_amplitude: self.switch_amplitude,
             settle_revolutions: self.settle_revolutions,
             observe: self.observe,
-            newmark: mrrotor_core::integrate::NewmarkOptions { rho_inf: self.rho_inf, ..Default::default() },
-            ..Default::default()
+            newmark: mrrotor_core::integrate::NewmarkOptions {
+                rho_inf: self.rho_inf,
+                ..Default::default()
+            },
         }
     }
 }

@@ -10,6 +10,10 @@ use crate::bearing::{ForceJacobian, JournalState, Operating};
 use crate::error::Error;
 use crate::fe::assemble::Assembled;
 
+/// An increment that stops falling within this factor of its tolerance marks a step converged
+/// to the precision of the bearing forces (see the convergence test of the Newton iteration).
+const STALL: f64 = 1e5;
+
 /// Short bearings evaluated together: the batch and the bearing index of each lane.
 pub(super) type ShortGroup = (ShortBatch, [usize; LANES]);
 /// Finite bearings on their force tables evaluated together: the batch and the bearing index of
@@ -294,6 +298,8 @@ fn newton_nb<const NB: usize>(
     // bit i: the step of bearing i was limited in the last iteration
     let mut limited: u64 = 0;
     let mut evals = 0;
+    // the largest increment over its tolerance in the last iteration (stall detection)
+    let mut last_ratio = f64::INFINITY;
     while evals < max_iter {
         evals += 1;
         // the journal state of bearing i at the iterate
@@ -423,6 +429,7 @@ fn newton_nb<const NB: usize>(
         }
         // convergence per bearing
         let mut converged = true;
+        let mut ratio = 0.0f64;
         for i in 0..nb / 2 {
             let (tinc, tres) = tol[i];
             let inc = dq[2 * i].abs().max(dq[2 * i + 1].abs());
@@ -433,7 +440,14 @@ fn newton_nb<const NB: usize>(
             let qmag = qb[2 * i].abs().max(qb[2 * i + 1].abs());
             let stagnated = inc <= 64.0 * f64::EPSILON * qmag;
             converged &= inc <= tinc && (res <= tres || stagnated);
+            ratio = ratio.max(inc / tinc);
         }
+        // Newton stalled at the precision of the force law itself (near the wall a film's force
+        // carries a relative rounding of ~1e-9, which S amplifies past a tight tolerance): an
+        // increment that no longer falls (by 10 % an iteration), within STALL times its
+        // tolerance, is converged
+        converged |= evals >= 3 && ratio <= STALL && ratio >= 0.9 * last_ratio;
+        last_ratio = ratio;
         if converged {
             for (i, jq) in jq.iter().enumerate() {
                 let (dx, dy) = (dq[2 * i], dq[2 * i + 1]);

@@ -220,8 +220,28 @@ impl<'p, P: Problem> Engine<'p, P> {
         let m = self.m();
         let mut last = f64::INFINITY;
         let mut prev: Option<Solved> = None;
+        let mut step: Option<Vec<f64>> = None;
         for it in 0..=self.opts.corrector_max_iter {
-            let lin = self.linearize(&w)?;
+            // an iterate the model cannot evaluate (a trajectory that fails near the wall) is
+            // brought back towards the last good one, four halvings at most
+            let lin = match self.linearize(&w) {
+                Ok(l) => l,
+                Err(e) => {
+                    let Some(d) = step.as_mut() else { return Err(e) };
+                    let mut result = Err(e);
+                    for _ in 0..4 {
+                        d.iter_mut().for_each(|v| *v *= 0.5);
+                        for (wi, di) in w.iter_mut().zip(d.iter()) {
+                            *wi -= di;
+                        }
+                        result = self.linearize(&w);
+                        if result.is_ok() {
+                            break;
+                        }
+                    }
+                    result?
+                }
+            };
             let g = dot(c, &w) - cv;
             let mut rhs = Mat::from_fn(m + 1, 1, |i, _| if i < m { -lin.r[i] } else { -g });
             self.bordered(&lin, c)
@@ -239,19 +259,19 @@ impl<'p, P: Problem> Engine<'p, P> {
                     iterations: it,
                 });
             }
-            let stalled = it >= 2 && size > 0.5 * last;
+            // stalled: Newton no longer halves its correction (at it >= 2), or already at the
+            // noise floor no longer contracts quadratically
+            let stalled = (it >= 2 && size > 0.5 * last) || (it >= 1 && size <= STAGNATION && size > 0.25 * last);
             if stalled || it == self.opts.corrector_max_iter {
                 if last.min(size) <= STAGNATION {
-                    // at the noise floor: the better of the last two iterates
-                    return Ok(if size <= last || prev.is_none() {
-                        Solved {
-                            w,
-                            lin,
-                            iterations: it,
-                        }
-                    } else {
-                        prev.expect("kept")
-                    });
+                    // at the noise floor: the better of the last two iterates; its iterations
+                    // count as an easy step (the floor is no reason to shorten the next one)
+                    let mut best = match prev {
+                        Some(kept) if size > last => kept,
+                        _ => Solved { w, lin, iterations: it },
+                    };
+                    best.iterations = best.iterations.min(2);
+                    return Ok(best);
                 }
                 return Err(Error::NoConvergence(if stalled {
                     format!("corrector: Newton does not converge (correction {size:.2e} after {last:.2e})")
@@ -268,6 +288,7 @@ impl<'p, P: Problem> Engine<'p, P> {
             for (wi, di) in w.iter_mut().zip(&d) {
                 *wi += di;
             }
+            step = Some(d);
         }
         unreachable!()
     }

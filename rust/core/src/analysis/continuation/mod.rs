@@ -452,9 +452,9 @@ impl ContinuationOptions {
     /// (N / pi) x the integrator's tolerance, and located points are corrected to tol / 100.
     pub(crate) fn newmark_for(&self, steps: usize) -> NewmarkOptions {
         let mut nm = self.newmark.clone();
-        nm.newton_rel_tol = nm
-            .newton_rel_tol
-            .min((self.tol * std::f64::consts::PI / (10.0 * steps as f64)).max(1e-14));
+        // not below 1e-11 of the clearance: near the wall the films' forces carry a relative
+        // rounding of ~1e-9, and the step's Newton iteration cannot go further there
+        nm.newton_rel_tol = nm.newton_rel_tol.min((self.tol * std::f64::consts::PI / (10.0 * steps as f64)).max(1e-11));
         nm
     }
 }
@@ -496,13 +496,22 @@ pub(crate) struct Followed {
     pub omega_scale: f64,
 }
 
+/// Which branch a run follows: its kind, its index in the result and the branch it left.
+pub(crate) struct Lineage {
+    pub kind: BranchKind,
+    pub index: usize,
+    pub parent: Option<usize>,
+}
+
 /// Follow a branch from its first point with a detector.
 pub(crate) fn follow<P: Problem>(
     eng: &mut Engine<'_, P>,
     c: engine::Point,
-    kind: BranchKind,
-    index: usize,
-    parent: Option<usize>,
+    Lineage {
+        kind,
+        index,
+        parent,
+    }: Lineage,
     omega_ref: f64,
     omega_scale: f64,
     progress: &mut dyn FnMut(&Progress) -> bool,

@@ -5,7 +5,7 @@
 use super::engine::{Engine, Point};
 use super::problem::{Family, Problem};
 use super::{
-    follow, BranchKind, ContinuationOptions, EquilibriumProblem, Followed, PeriodicProblem,
+    follow, BranchKind, Lineage, ContinuationOptions, EquilibriumProblem, Followed, PeriodicProblem,
     Progress, Start,
 };
 use crate::analysis::equilibrium::{static_equilibrium, EquilibriumOptions};
@@ -132,9 +132,11 @@ fn equilibrium_branch(
     Ok(follow(
         &mut eng,
         c,
-        BranchKind::Equilibrium,
-        ctx.index,
-        None,
+        Lineage {
+            kind: BranchKind::Equilibrium,
+            index: ctx.index,
+            parent: None,
+        },
         omega_ref,
         1.0,
         progress,
@@ -171,9 +173,11 @@ fn forced_branch(
     Ok(follow(
         &mut eng,
         c,
-        BranchKind::Forced { revolutions },
-        ctx.index,
-        None,
+        Lineage {
+            kind: BranchKind::Forced { revolutions },
+            index: ctx.index,
+            parent: None,
+        },
         omega_ref,
         omega_scale,
         progress,
@@ -231,9 +235,11 @@ fn autonomous_branch(
     Ok(follow(
         &mut eng,
         c,
-        BranchKind::Autonomous { multiple: 1 },
-        ctx.index,
-        None,
+        Lineage {
+            kind: BranchKind::Autonomous { multiple: 1 },
+            index: ctx.index,
+            parent: None,
+        },
         omega_ref,
         omega_scale,
         progress,

@@ -7,7 +7,7 @@ use faer::{c64, Mat};
 use super::engine::{dot, Engine};
 use super::problem::{length_scale, Problem};
 use super::start::Context;
-use super::{follow, BranchKind, Followed, Origin, PeriodicProblem, Progress, SpecialPoint};
+use super::{follow, BranchKind, Followed, Lineage, Origin, PeriodicProblem, Progress, SpecialPoint};
 use crate::analysis::periodic::PeriodMap;
 use crate::error::{Error, Result};
 
@@ -114,9 +114,11 @@ pub(crate) fn from_hopf(
     Ok(follow(
         &mut eng,
         cur,
-        BranchKind::Autonomous { multiple: 1 },
-        ctx.index,
-        Some(parent),
+        Lineage {
+            kind: BranchKind::Autonomous { multiple: 1 },
+            index: ctx.index,
+            parent: Some(parent),
+        },
         omega_ref,
         omega_scale,
         progress,
@@ -239,9 +241,11 @@ pub(crate) fn from_doubling(
     Ok(follow(
         &mut eng,
         cur,
-        kind,
-        ctx.index,
-        Some(parent),
+        Lineage {
+            kind,
+            index: ctx.index,
+            parent: Some(parent),
+        },
         omega_ref,
         omega_scale,
         progress,

@@ -34,6 +34,11 @@ use crate::fe::Assembled;
 
 use super::super::problem::NormalForm;
 
+/// A bearing's 2 x 4 derivative block (forces by journal state).
+type Block = [[f64; 4]; 2];
+/// Derivative columns of the map, one per seed direction.
+type Columns = Vec<Vec<f64>>;
+
 const ZERO: c64 = c64 { re: 0.0, im: 0.0 };
 const ONE: c64 = c64 { re: 1.0, im: 0.0 };
 
@@ -153,7 +158,7 @@ impl BearingTerms<'_> {
 
     /// Second (D2 F[d, .]) and third (D3 F[d, d, .]) derivative matrices (2 x 4) of bearing b
     /// along the real direction d.
-    fn derivatives(&self, b: usize, d: &[f64; 4]) -> Result<([[f64; 4]; 2], [[f64; 4]; 2])> {
+    fn derivatives(&self, b: usize, d: &[f64; 4]) -> Result<(Block, Block)> {
         if d.iter().all(|v| *v == 0.0) {
             return Ok(([[0.0; 4]; 2], [[0.0; 4]; 2]));
         }
@@ -385,7 +390,7 @@ pub fn map_normal_form(
         1e-3 / size.max(1e-300)
     };
     // D2P[d, c] and D3P[d, d, c] for the columns c, along the real direction d
-    let mut derivs = |d: &[f64], cols: &[Vec<f64>]| -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>)> {
+    let mut derivs = |d: &[f64], cols: &[Vec<f64>]| -> Result<(Columns, Columns)> {
         let e = eps_of(d);
         let seed = Mat::from_fn(dim, cols.len(), |i, j| cols[j][i]);
         let xp: Vec<f64> = x.iter().zip(d).map(|(a, b)| a + e * b).collect();
@@ -422,7 +427,7 @@ pub fn map_normal_form(
     );
     let coefficient = if kind == SpecialKind::PeriodDoubling {
         let u: Vec<f64> = q.iter().map(|z| z.re).collect();
-        let (d2, d3) = derivs(&u, &[u.clone()])?;
+        let (d2, d3) = derivs(&u, std::slice::from_ref(&u))?;
         let bqq = real(&d2[0]);
         let cqqq = real(&d3[0]);
         let w = solve(&i_minus_a, &bqq)?;

@@ -234,7 +234,7 @@ impl<P: Problem> Monitor<P> for Detector<'_> {
             // may have met on the axis and crossed as two real values (two period doublings,
             // not a Neimark-Sacker point): the step at most twice its distance to the axis
             let plus_one = plus_one_like(x.value, discrete) && plus_one_like(y.value, discrete);
-            if !same && !plus_one && !(is_real(x.value) && is_real(y.value)) {
+            if !(same || plus_one || is_real(x.value) && is_real(y.value)) {
                 let axis = |z: faer::c64| if discrete { z.im.abs() } else { z.im.abs() / z.norm().max(f64::MIN_POSITIVE) };
                 let room = 2.0 * axis(x.value).min(axis(y.value));
                 r = r.max(distance(x.value, y.value, discrete) / room.max(f64::MIN_POSITIVE));

@@ -66,9 +66,9 @@ pub fn assign(a: &[Mode], b: &[Mode], discrete: bool) -> Matching {
     };
     let k = (win(a).max(win(b)) + 8).min(n);
     let mut cand: Vec<(f64, usize, usize)> = Vec::with_capacity(k * k);
-    for i in 0..k {
-        for j in 0..k {
-            cand.push((cost(&a[i], &b[j], discrete), i, j));
+    for (i, x) in a.iter().enumerate().take(k) {
+        for (j, y) in b.iter().enumerate().take(k) {
+            cand.push((cost(x, y, discrete), i, j));
         }
     }
     cand.sort_by(|x, y| x.0.total_cmp(&y.0));

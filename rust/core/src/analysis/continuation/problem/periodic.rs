@@ -16,7 +16,7 @@ use crate::fe::Assembled;
 use crate::integrate::NewmarkOptions;
 
 fn steps_even(steps: usize) -> bool {
-    steps % 2 == 0
+    steps.is_multiple_of(2)
 }
 
 /// Periodic orbits in scaled unknowns.
@@ -350,9 +350,9 @@ impl Problem for PeriodicProblem<'_, '_> {
         // the branch under the new phase condition <row, x - x_ref> = 0 has <row, t_x> = 0;
         // the row is the unit flow, the direction in which the condition moves the point
         if self.autonomous && self.row.len() == self.dim_x {
-            let c: f64 = (0..self.dim_x).map(|i| self.row[i] * t[i]).sum();
-            for i in 0..self.dim_x {
-                t[i] -= c * self.row[i];
+            let c: f64 = self.row.iter().zip(t.iter()).map(|(r, v)| r * v).sum();
+            for (v, r) in t.iter_mut().zip(&self.row) {
+                *v -= c * r;
             }
         }
     }
