@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import sys
 import warnings
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -39,6 +40,16 @@ __all__ = [
 MAX_POINTS = 100_000
 MAX_BRANCHES = 100
 MAX_STEPS_PER_REV = 1 << 16
+MAX_SHOOTING_ITER = 1000
+"""Most Newton updates of a shooting (as the core allows)."""
+MAX_PERIOD_STEPS = 1 << 20
+"""Most integration steps of one period (period x steps_per_rev), as the core allows."""
+TOL_RANGE = (1e-14, 1e-6)
+"""Range of the scaled residual tolerance of a corrected point (``tol``; 1e-6 of the clearance
+and looser accepts predicted points uncorrected, below 1e-14 the rounding of the residual is
+never met); the core checks the same."""
+REFINE_RTOL_RANGE = (1e-14, 1e-3)
+"""Range of the relative accuracy of a located special point (``refine_rtol``)."""
 
 
 def _bad(field_name: str, value, reason: str) -> ModelError:
@@ -48,6 +59,8 @@ def _bad(field_name: str, value, reason: str) -> ModelError:
 
 
 def _number(name: str, value, *, positive: bool = False, nonzero: bool = False) -> float:
+    if isinstance(value, bool | np.bool_ | str | bytes):
+        raise _bad(name, value, "must be a number")
     try:
         v = float(value)
     except (TypeError, ValueError):
@@ -59,6 +72,8 @@ def _number(name: str, value, *, positive: bool = False, nonzero: bool = False) 
 
 
 def _nodes(rotor, node) -> list[int]:
+    if isinstance(node, str | bytes) or np.ndim(node) > 1:
+        raise _bad("node", node, "expected a node or a list of nodes")
     nodes = [node] if np.ndim(node) == 0 else list(node)
     if not nodes:
         raise _bad("node", node, "need at least one node")
@@ -70,6 +85,27 @@ def _forced(rotor) -> bool:
     if any(d.unbalance != 0 for d in rotor.disks):
         return True
     return any(c.radial_offset != 0 or c.angular_offset != 0 for c in rotor.couplings)
+
+
+def _initial(initial, size: int | None):
+    """(state, period) of an ``initial`` option: None, a :class:`PeriodicOrbit`, a state or
+    (state, period_s); a state of finite numbers (``size`` of them, if given)."""
+    if initial is None:
+        return None, None
+    if isinstance(initial, PeriodicOrbit):
+        return np.asarray(initial.x0, float), initial.period
+    period = None
+    if isinstance(initial, tuple) and len(initial) == 2 and np.ndim(initial[1]) == 0:
+        initial, period = initial
+        period = bounds.number("initial[1]", period, "s", low=0.0, low_open=True)
+    state = bounds.values("initial", initial, 10**7)
+    if size is not None and state.size != size:
+        raise _bad(
+            "initial",
+            bounds.Shown(f"<{state.size} values>"),
+            f"a state (q, v) of this rotor has {size} values",
+        )
+    return state, period
 
 
 # -- periodic orbits -----------------------------------------------------------------------
@@ -175,20 +211,25 @@ def periodic_orbit(
     when Newton does not converge.
     """
     speed = _number("speed", speed, nonzero=True)
+    speed = bounds.speed("speed", speed)
     steps_per_rev = bounds.whole("steps_per_rev", steps_per_rev, 8, MAX_STEPS_PER_REV)
     settle_revolutions = bounds.whole("settle_revolutions", settle_revolutions, 1, 100_000)
+    tol = bounds.number("tol", tol, low=TOL_RANGE[0], high=TOL_RANGE[1])
+    max_iter = bounds.whole("max_iter", max_iter, 1, MAX_SHOOTING_ITER)
     nodes = list(range(rotor.n_nodes)) if node is None else _nodes(rotor, node)
+    if isinstance(period, str) and period != "auto":
+        raise _bad("period", period, "expected a whole number of revolutions or 'auto'")
     autonomous = period == "auto" and not _forced(rotor)
     if not autonomous:
         revs = 1 if period == "auto" else bounds.whole("period", period, 1, 64)
-    guess_period = None
-    state = None
-    if isinstance(initial, PeriodicOrbit):
-        state, guess_period = initial.x0, initial.period
-    elif isinstance(initial, tuple) and len(initial) == 2 and np.ndim(initial[1]) == 0:
-        state, guess_period = np.asarray(initial[0], float), float(initial[1])
-    elif initial is not None:
-        state = np.asarray(initial, float)
+        if revs * steps_per_rev > MAX_PERIOD_STEPS:
+            raise _bad(
+                "steps_per_rev",
+                steps_per_rev,
+                f"{revs} revolutions x {steps_per_rev} steps exceed {MAX_PERIOD_STEPS} steps per "
+                "period: use fewer steps_per_rev",
+            )
+    state, guess_period = _initial(initial, 2 * rotor.n_dof)
     if autonomous:
         if state is None:
             state, guess_period = _autonomous_guess(rotor, speed, steps_per_rev, settle_revolutions)
@@ -343,7 +384,13 @@ class ContinuationResult:
 
     @classmethod
     def load(cls, path: str | Path) -> ContinuationResult:
-        """Read a file written by :meth:`save` (the special points' spectra are not stored)."""
+        """Read a file written by :meth:`save` (the special points' spectra are not stored); a
+        file that is not one is a :class:`mrrotor.ModelError` naming it."""
+        with _result_file(path):
+            return cls._load(path)
+
+    @classmethod
+    def _load(cls, path: str | Path) -> ContinuationResult:
         sp = xr.load_dataset(path, group="special_points", engine="h5netcdf")
         n = int(sp.attrs["n_branches"])
         branches = [xr.load_dataset(path, group=f"branch_{i}", engine="h5netcdf") for i in range(n)]
@@ -384,6 +431,26 @@ class ContinuationResult:
             extra = f", {s.criticality}" if s.criticality else ""
             lines.append(f"  {s.kind} at {s.parameter:.10g} on branch {s.branch}{extra}")
         return "\n".join(lines)
+
+
+@contextmanager
+def _result_file(path):
+    """Errors reading a result file as a ModelError naming the file (h5py's OSError says
+    "file signature not found" without it)."""
+    from ._extras import require
+
+    require("h5netcdf", "io")
+    p = Path(path)
+    if not p.is_file():
+        reason = "is a folder, not a result file" if p.is_dir() else "no such file"
+        raise _bad("path", str(p), reason)
+    try:
+        yield
+    except (OSError, KeyError, ValueError, TypeError, IndexError) as e:
+        if isinstance(e, ModelError):
+            raise
+        reason = f"not a continuation result written by ContinuationResult.save ({e})"
+        raise _bad("path", str(p), reason) from None
 
 
 def _to_netcdf(ds: xr.Dataset, path: Path, group: str, mode: str) -> None:
@@ -514,37 +581,52 @@ def continuation(
         raise _bad("parameter", parameter, "expected 'speed' or a model path")
     start = _number("start", start)
     stop = _number("stop", stop)
+    if parameter == "speed":
+        start, stop = bounds.speed("start", start), bounds.speed("stop", stop)
     if stop == start:
         raise _bad("stop", stop, "must differ from start")
     if kind not in ("auto", "equilibrium", "periodic"):
         raise _bad("kind", kind, "must be 'auto', 'equilibrium' or 'periodic'")
     nodes = _nodes(rotor, node)
+    progress = bounds.flag("progress", progress)
     options = {
         "step": _number("step", step, positive=True),
         "min_step": _number("min_step", min_step, positive=True),
         "max_step": _number("max_step", max_step, positive=True),
         "max_points": bounds.whole("max_points", max_points, 1, MAX_POINTS),
         "max_branches": bounds.whole("max_branches", max_branches, 1, MAX_BRANCHES),
-        "tol": _number("tol", tol, positive=True),
-        "refine_rtol": _number("refine_rtol", refine_rtol, positive=True),
-        "switch": bool(switch),
+        "tol": bounds.number("tol", tol, low=TOL_RANGE[0], high=TOL_RANGE[1]),
+        "refine_rtol": bounds.number(
+            "refine_rtol", refine_rtol, low=REFINE_RTOL_RANGE[0], high=REFINE_RTOL_RANGE[1]
+        ),
+        "switch": bounds.flag("switch", switch),
         "revolutions": bounds.whole("period", period, 1, 64),
         "steps_per_rev": bounds.whole("steps_per_rev", steps_per_rev, 8, MAX_STEPS_PER_REV),
         "switch_amplitude": _number("switch_amplitude", switch_amplitude, positive=True),
         "settle_revolutions": bounds.whole("settle_revolutions", settle_revolutions, 0, 100_000),
         "observe": [(rotor.dof(n, "x"), rotor.dof(n, "y")) for n in nodes],
     }
+    if options["revolutions"] * options["steps_per_rev"] > MAX_PERIOD_STEPS:
+        raise _bad(
+            "steps_per_rev",
+            steps_per_rev,
+            f"{options['revolutions']} revolutions x {options['steps_per_rev']} steps exceed "
+            f"{MAX_PERIOD_STEPS} steps per period: use fewer steps_per_rev",
+        )
     build = None
     run_speed = 0.0
     if parameter == "speed":
         model_at_start = model_at_stop = rotor
     else:
         value = get_parameter(rotor, parameter)
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise _bad("parameter", parameter, f"is not a number ({type(value).__name__})")
+        if isinstance(value, bool) or not isinstance(value, float):
+            what = "a whole number" if isinstance(value, int) else type(value).__name__
+            raise _bad(
+                "parameter", parameter, f"is {what}, not a real number that can be continued"
+            )
         if speed is None:
             raise _bad("speed", None, f"a continuation in {parameter!r} needs the running speed")
-        run_speed = _number("speed", speed)
+        run_speed = bounds.speed("speed", _number("speed", speed))
         model_at_start = with_parameter(rotor, parameter, start)
         # both ends valid (a bad stop fails here, not after a branch), their warnings shown once
         model_at_stop = with_parameter(rotor, parameter, stop)
@@ -554,14 +636,11 @@ def continuation(
                 warnings.simplefilter("ignore", ModelWarning)
                 return with_parameter(rotor, parameter, float(p))._data()
 
-    init = None
-    init_period = None
-    if isinstance(initial, PeriodicOrbit):
-        init, init_period = list(initial.x0), (initial.period if initial.autonomous else None)
-    elif isinstance(initial, tuple) and len(initial) == 2 and np.ndim(initial[1]) == 0:
-        init, init_period = list(np.asarray(initial[0], float)), float(initial[1])
-    elif initial is not None:
-        init = list(np.asarray(initial, float))
+    if isinstance(initial, PeriodicOrbit) and not initial.autonomous:
+        init, init_period = list(initial.x0), None
+    else:
+        state, init_period = _initial(initial, None)
+        init = None if state is None else list(state)
     forced = _forced(model_at_start) or _forced(model_at_stop)
     if kind == "periodic" and init is None and not forced:
         # a free whirl: its limit cycle at the start from a transient

@@ -12,6 +12,7 @@ import scipy.linalg
 import scipy.optimize
 import xarray as xr
 
+from .analysis import bounds
 from .errors import ConvergenceError, ModelError
 
 COEFFS = ("kxx", "kxy", "kyx", "kyy", "cxx", "cxy", "cyx", "cyy")
@@ -65,6 +66,7 @@ def static_equilibrium(rotor, speed: float = 0.0) -> xr.Dataset:
     clearance) and linearized coefficients (N/m, N s/m) about the equilibrium. Misalignment is
     not part of the static problem (its loads turn with the shaft).
     """
+    speed = bounds.speed("speed", speed)
     core = rotor._core()
     q, coeffs = _equilibrium_state(rotor, speed, core)
     top = rotor._topology()
@@ -129,6 +131,8 @@ def linearized_matrices(rotor, speed: float = 0.0, sparse: bool = False) -> dict
     linearized coefficients about the static equilibrium at ``speed`` (a tabulated bearing by
     its coefficients K(speed), C(speed)); a bearing on a support acts on the relative motion.
     ``sparse``: M, C, G, K as scipy.sparse CSR matrices."""
+    speed = bounds.speed("speed", speed)
+    sparse = bounds.flag("sparse", sparse)
     core = rotor._core()
     mats = _sparse_matrices(core) if sparse else dict(core.matrices())
     nl = rotor.nonlinear_bearings
@@ -377,12 +381,13 @@ def modal(
     (sparse above :data:`DENSE_MODAL_MAX_DOF` DOFs). ``n_modes`` (default 10 for the sparse
     method, all for the dense one) keeps the lowest modes.
     """
-    if method not in ("auto", "dense", "sparse"):
-        raise ValueError(f"method = {method!r}: expected 'auto', 'dense' or 'sparse'")
-    if n_modes is not None and (not isinstance(n_modes, int | np.integer) or n_modes < 1):
-        raise ValueError(f"n_modes = {n_modes!r}: expected a positive integer")
-    if rpm:
+    bounds.choice("method", method, ("auto", "dense", "sparse"))
+    if n_modes is not None:
+        n_modes = bounds.whole("n_modes", n_modes, 1, MAX_MODES)
+    linearize = bounds.flag("linearize", linearize)
+    if bounds.flag("rpm", rpm):
         speed = float(_speed_array(speed, True, "speed")[0])
+    speed = bounds.speed("speed", speed)
     sparse = method == "sparse" or (method == "auto" and rotor.n_dof > DENSE_MODAL_MAX_DOF)
     if sparse:
         mats = linearized_matrices(rotor, speed, sparse=True) if linearize else rotor.matrices(True)
@@ -530,16 +535,22 @@ def campbell(
     ``speed_rpm``, and per harmonic ``critical_speeds_<h>x`` (rad/s) with the tracked mode of
     each in ``critical_modes_<h>x``.
     """
-    speeds = _speed_array(speeds, rpm, "speeds")
+    speeds = _speed_array(speeds, rpm, "speeds", MAX_CAMPBELL_SPEEDS)
     if speeds.size < 2 or np.any(np.diff(speeds) <= 0):
-        raise ValueError(f"speeds = {speeds!r}: need an increasing 1-D array of 2+ values")
-    if tracking not in ("mac", "frequency"):
-        raise ValueError(f"tracking = {tracking!r}: expected 'mac' or 'frequency'")
-    if int(n_modes) != n_modes or not 1 <= n_modes <= 200:
-        raise ValueError(f"n_modes = {n_modes!r}: expected a whole number in 1..200")
-    if int(max_refinements) != max_refinements or not 0 <= max_refinements <= 8:
-        raise ValueError(f"max_refinements = {max_refinements!r}: expected 0..8")
-    n_modes = int(n_modes)
+        raise bounds.bad(
+            "speeds", bounds._short(speeds), "need an increasing 1-D array of 2 or more values"
+        )
+    bounds.choice("tracking", tracking, ("mac", "frequency"))
+    n_modes = bounds.whole("n_modes", n_modes, 1, 200)
+    max_refinements = bounds.whole("max_refinements", max_refinements, 0, 8)
+    max_damping_ratio = bounds.number("max_damping_ratio", max_damping_ratio)
+    refine_mac = bounds.number("refine_mac", refine_mac, low=0.0, high=1.0)
+    min_mac = bounds.number("min_mac", min_mac, low=0.0, high=1.0)
+    include_backward = bounds.flag("include_backward", include_backward)
+    harmonics = [
+        bounds.number(f"harmonics[{i}]", h, low=0.0, low_open=True)
+        for i, h in enumerate(np.atleast_1d(np.asarray(harmonics, dtype=object)).tolist())
+    ]
     ns = speeds.size
     f = np.full((ns, n_modes), np.nan)
     z = np.full_like(f, np.nan)
@@ -702,13 +713,16 @@ def stability_threshold(
     zero, found by scanning ``speed_range = (low, high)`` and bisecting the first sign change.
     With ``rpm=True`` the range is given and the threshold returned in rpm.
 
-    Raises ``ValueError`` if the rotor is stable (or unstable) over the whole range.
+    Raises :class:`mrrotor.ModelError` (a ``ValueError``) if the rotor is stable (or unstable)
+    over the whole range.
     """
+    rpm = bounds.flag("rpm", rpm)
+    w = _speed_array(speed_range, rpm, "speed_range", 2)
     if rpm:
-        return RPM * stability_threshold(
-            rotor, [float(v) / RPM for v in speed_range], n_scan=n_scan, xtol=xtol
-        )
-    lo, hi = (float(s) for s in speed_range)
+        return RPM * stability_threshold(rotor, w, n_scan=n_scan, xtol=xtol)
+    n_scan = bounds.whole("n_scan", n_scan, 2, 10_000)
+    xtol = bounds.number("xtol", xtol, low=1e-12, high=0.5)
+    lo, hi = (float(v) for v in (w if w.size == 2 else (0.0, 0.0)))
     if not 0 <= lo < hi:
         reason = "need 0 <= low < high"
         raise ModelError(
@@ -724,7 +738,9 @@ def stability_threshold(
     grid = np.linspace(lo, hi, n_scan)
     vals = [zmin(w) for w in grid]
     if vals[0] <= 0:
-        raise ValueError(f"the rotor is already unstable at the low end {lo} rad/s")
+        raise bounds.bad(
+            "speed_range", (lo, hi), f"the rotor is already unstable at the low end {lo:g} rad/s"
+        )
     for i in range(1, n_scan):
         if vals[i] <= 0:
             a, b = grid[i - 1], grid[i]
@@ -735,7 +751,7 @@ def stability_threshold(
                 else:
                     b = mid
             return 0.5 * (a + b)
-    raise ValueError(f"no instability found in speed_range = ({lo}, {hi}) rad/s")
+    raise bounds.bad("speed_range", (lo, hi), "no instability found in this range (rad/s)")
 
 
 # -- speeds ---------------------------------------------------------------------------------
@@ -743,59 +759,82 @@ RPM = 60.0 / (2.0 * np.pi)
 """rpm per rad/s"""
 
 
-def _speed_array(speeds, rpm: bool, name: str) -> np.ndarray:
-    """A 1-D array of finite speeds >= 0 in rad/s (given in rpm with ``rpm=True``)."""
-    try:
-        w = np.atleast_1d(np.asarray(speeds, dtype=float))
-    except (TypeError, ValueError) as e:
-        raise ValueError(f"{name} = {speeds!r}: expected numbers") from e
-    if w.ndim != 1 or w.size == 0:
-        raise ValueError(f"{name}: expected a 1-D array of speeds, got shape {w.shape}")
-    if not np.all(np.isfinite(w)) or np.any(w < 0):
-        bad = float(w[~(np.isfinite(w) & (w >= 0))][0])
-        raise ValueError(
-            f"{name}: {bad!r} is not a speed (finite, >= 0 {'rpm' if rpm else 'rad/s'})"
-        )
-    if w.size > 1_000_000:
-        raise ValueError(f"{name}: {w.size} speeds, at most 1000000")
-    return w / RPM if rpm else w
+MAX_SPEEDS = 1_000_000
+"""Most speeds of a frequency response (one triangular solve each)."""
+MAX_CAMPBELL_SPEEDS = 100_000
+"""Most speeds of a Campbell diagram (one eigenvalue problem each, as the command line)."""
+MAX_MODES = 10_000
+"""Most modes :func:`modal` returns."""
+
+
+def _speed_array(speeds, rpm: bool, name: str, max_size: int = MAX_SPEEDS) -> np.ndarray:
+    """A 1-D array of finite speeds >= 0 in rad/s (given in rpm with ``rpm=True``), at most
+    ``max_size`` of them."""
+    unit = "rpm" if bounds.flag("rpm", rpm) else "rad/s"
+    scalar = np.ndim(speeds) == 0 and not isinstance(speeds, str | bytes)
+    if scalar:
+        w = np.array([bounds.number(name, speeds, unit)])
+    else:
+        w = bounds.values(name, speeds, max_size, unit=unit)
+
+    def at(i: int) -> str:
+        return name if scalar else f"{name}[{i}]"
+
+    if np.any(w < 0):
+        i = int(np.argmax(w < 0))
+        raise bounds.bad(at(i), float(w[i]), f"is not a speed (finite, >= 0 {unit})")
+    w = w / RPM if rpm else w
+    if np.any(w > bounds.MAX_SPEED):
+        i = int(np.argmax(w > bounds.MAX_SPEED))
+        bounds.speed(at(i), float(w[i]))
+    return w
 
 
 # -- unbalance response in the frequency domain --------------------------------------------
+MAX_UNBALANCES = 10_000
+
+
+def _node_list(rotor, nodes, name: str) -> list[int]:
+    """Nodes of ``rotor`` (one or a non-empty list of whole numbers), checked."""
+    if isinstance(nodes, str | bytes) or np.ndim(nodes) > 1:
+        raise bounds.bad(name, nodes, "expected a node or a list of nodes")
+    items = np.atleast_1d(np.asarray(nodes, dtype=object)).tolist()
+    if not items:
+        raise bounds.bad(name, nodes, "need at least one node")
+    return [bounds.node_index(rotor, n, f"{name}[{i}]") for i, n in enumerate(items)]
+
+
 def _unbalances(rotor, unbalances) -> list[tuple[int, float, float]]:
     """(node, m e in kg m, phase in rad) of the given unbalances, or of the model's disks."""
     if unbalances is None:
         out = [(d.node, d.unbalance, d.unbalance_phase) for d in rotor.disks if d.unbalance]
         if not out:
-            raise ValueError(
-                "unbalances = None and no disk of the model has an unbalance: give "
-                "unbalances=[(node, magnitude_kg_m, phase_rad), ...]"
+            raise bounds.bad(
+                "unbalances",
+                None,
+                "no disk of the model has an unbalance: give "
+                "unbalances=[(node, magnitude_kg_m, phase_rad), ...]",
             )
         return out
+    if isinstance(unbalances, str | bytes | dict) or not hasattr(unbalances, "__iter__"):
+        raise bounds.bad("unbalances", unbalances, "expected a list of (node, magnitude, phase)")
     out = []
     for i, u in enumerate(unbalances):
+        name = f"unbalances[{i}]"
+        if i >= MAX_UNBALANCES:
+            raise bounds.bad("unbalances", bounds.Shown("<more>"), f"at most {MAX_UNBALANCES}")
         if isinstance(u, dict):
-            try:
-                u = (u["node"], u["magnitude"], u.get("phase", 0.0))
-            except KeyError as e:
-                raise ValueError(f"unbalances[{i}] = {u!r}: needs 'node' and 'magnitude'") from e
-        try:
-            node, mag, *ph = u
-            phase = float(ph[0]) if ph else 0.0
-            mag = float(mag)
-        except (TypeError, ValueError) as e:
-            raise ValueError(
-                f"unbalances[{i}] = {u!r}: expected (node, magnitude kg m, phase rad)"
-            ) from e
-        if int(node) != node or not 0 <= node < rotor.n_nodes:
-            raise ValueError(
-                f"unbalances[{i}].node = {node!r} does not exist (nodes 0..{rotor.n_nodes - 1})"
-            )
-        if not (np.isfinite(mag) and np.isfinite(phase)):
-            raise ValueError(f"unbalances[{i}] = {u!r}: magnitude and phase must be finite")
-        out.append((int(node), mag, phase))
+            if "node" not in u or "magnitude" not in u or set(u) - {"node", "magnitude", "phase"}:
+                raise bounds.bad(name, u, "needs the keys 'node' and 'magnitude' (and 'phase')")
+            u = (u["node"], u["magnitude"], u.get("phase", 0.0))
+        if isinstance(u, str | bytes) or not hasattr(u, "__len__") or len(u) not in (2, 3):
+            raise bounds.bad(name, u, "expected (node, magnitude kg m, phase rad)")
+        node = bounds.node_index(rotor, u[0], f"{name}.node")
+        mag = bounds.number(f"{name}.magnitude", u[1], "kg m")
+        phase = bounds.number(f"{name}.phase", u[2], "rad") if len(u) == 3 else 0.0
+        out.append((node, mag, phase))
     if not out:
-        raise ValueError("unbalances = []: give at least one (node, magnitude, phase)")
+        raise bounds.bad("unbalances", [], "give at least one (node, magnitude, phase)")
     return out
 
 
@@ -811,8 +850,7 @@ class _FrequencyResponse:
     """
 
     def __init__(self, rotor, unbalances, dofs, solver: str = "auto", n_speeds: int = 100):
-        if solver not in ("auto", "qz", "direct"):
-            raise ValueError(f"solver = {solver!r}: expected 'auto', 'qz' or 'direct'")
+        bounds.choice("solver", solver, ("auto", "qz", "direct"))
         self.rotor = rotor
         self.dofs = np.asarray(dofs, dtype=int)
         n = rotor.n_dof
@@ -824,9 +862,11 @@ class _FrequencyResponse:
         self.f0 = f0
         speed_dependent = bool(rotor.nonlinear_bearings)
         if solver == "qz" and speed_dependent:
-            raise ValueError(
-                "solver = 'qz' needs speed-independent matrices; this rotor has nonlinear "
-                "bearings (linearized at each speed): use solver='direct' or 'auto'"
+            raise bounds.bad(
+                "solver",
+                solver,
+                "needs speed-independent matrices; this rotor has nonlinear bearings "
+                "(linearized at each speed): use solver='direct' or 'auto'",
             )
         if solver == "auto":  # the QZ reduction pays off from a dozen or so speeds
             solver = "direct" if speed_dependent or n > 1500 or n_speeds < 12 else "qz"
@@ -863,12 +903,18 @@ class _FrequencyResponse:
                     continue  # no unbalance force at rest
                 m = self._mats if self._mats is not None else linearized_matrices(self.rotor, w)
                 P = m["K"] - w * w * m["M"] + 1j * w * (w * m["G"] + m["C"])
-                out[i] = np.linalg.solve(P, w * w * self.f0)[self.dofs]
+                try:
+                    out[i] = np.linalg.solve(P, w * w * self.f0)[self.dofs]
+                except np.linalg.LinAlgError:
+                    out[i] = np.nan  # singular: unbounded, as below
         bad = ~np.all(np.isfinite(out), axis=1)
         if np.any(bad):
-            raise ValueError(
-                f"the response at {speeds[bad][0]:g} rad/s is unbounded: an undamped mode "
-                "resonates exactly at this speed (add damping or move the speed)"
+            raise bounds.bad(
+                "speeds",
+                float(speeds[bad][0]),
+                "the response at this speed is unbounded: an undamped mode resonates exactly "
+                "at it, or the rotor is not supported (add damping or bearings, or move the "
+                "speed)",
             )
         return out
 
@@ -937,10 +983,7 @@ def unbalance_response(
     w = _speed_array(speeds, rpm, "speeds")
     if nodes is None:
         nodes = list(range(rotor.n_nodes))
-    nodes = [int(n) for n in np.atleast_1d(nodes)]
-    for n in nodes:
-        if not 0 <= n < rotor.n_nodes:
-            raise ValueError(f"nodes: node {n} does not exist (nodes 0..{rotor.n_nodes - 1})")
+    nodes = _node_list(rotor, nodes, "nodes")
     ub = _unbalances(rotor, unbalances)
     dofs = [rotor.dof(n, d) for n in nodes for d in ("x", "y")]
     fr = _FrequencyResponse(rotor, ub, dofs, solver, w.size)
@@ -986,8 +1029,7 @@ def required_separation_margin(af, position: str) -> float:
     or above the maximum continuous speed (``"above"``): none for AF < 2.5,
     else min(16, 17 (1 - 1 / (AF - 1.5))) below and min(26, 10 + 17 (1 - 1 / (AF - 1.5)))
     above. Inside the operating range the margin needed is that of the nearer side."""
-    if position not in ("below", "above"):
-        raise ValueError(f"position = {position!r}: expected 'below' or 'above'")
+    bounds.choice("position", position, ("below", "above"))
     af = float(af)
     if not np.isfinite(af):
         return float("nan")
@@ -1079,15 +1121,25 @@ def api684(
     ``margin`` and ``required_margin`` (%), ``margin_ok``, and ``resolved`` (3 or more samples
     inside the half-power band; an unrefined peak that is not resolved also warns).
     """
-    lo, hi = (float(v) for v in _speed_array(operating_range, rpm, "operating_range"))
-    if not lo <= hi:
-        raise ValueError(f"operating_range = {operating_range!r}: need minimum <= maximum")
+    rng = _speed_array(operating_range, rpm, "operating_range", 2)
+    if rng.size != 2 or not rng[0] <= rng[1]:
+        raise bounds.bad("operating_range", operating_range, "need (minimum, maximum) speeds")
+    lo, hi = float(rng[0]), float(rng[1])
     if lo <= 0:
-        raise ValueError(f"operating_range = {operating_range!r}: the minimum speed must be > 0")
+        raise bounds.bad("operating_range", operating_range, "the minimum speed must be > 0")
+    if not isinstance(response, xr.Dataset) or "major_axis" not in response:
+        raise bounds.bad("response", type(response).__name__, "expected an unbalance_response")
     w = response.speed.values
     if w.size < 3 or np.any(np.diff(w) <= 0):
-        raise ValueError("response: needs 3 or more increasing speeds")
-    sel = response.node.values if nodes is None else np.atleast_1d(nodes)
+        raise bounds.bad("response", f"<{w.size} speeds>", "needs 3 or more increasing speeds")
+    sel = response.node.values
+    if nodes is not None:
+        have = [int(n) for n in response.node.values]
+        sel = np.atleast_1d(np.asarray(nodes, dtype=object))
+        for i, n in enumerate(sel.tolist()):
+            if bounds.whole(f"nodes[{i}]", n, 0, 10**9) not in have:
+                raise bounds.bad(f"nodes[{i}]", n, f"is not a node of the response ({have})")
+        sel = np.array([int(n) for n in sel.tolist()])
     evaluator = None
     if rotor is not None:
         ub = list(
@@ -1136,9 +1188,11 @@ def api684(
                     if b2 is not None:
                         n2 = scipy.optimize.brentq(f, nc, w[b2], xtol=1e-12 * nc)
                 except ValueError as e:
-                    raise ValueError(
-                        f"api684: the response of rotor does not match the sampled response "
-                        f"at node {node} (is it the rotor that gave it?)"
+                    raise bounds.bad(
+                        "rotor",
+                        bounds.Shown("<Rotor>"),
+                        f"its response does not match the sampled response at node {node} "
+                        "(is it the rotor that gave it?)",
                     ) from e
             af = nc / (n2 - n1) if n2 > n1 else np.nan  # NaN: a point not found
             if nc < lo:
@@ -1256,16 +1310,14 @@ def mode_shapes(
     ``ds.x.real`` and ``ds.x.imag`` if needed.
     """
     w = float(_speed_array(speed, rpm, "speed")[0])
-    ppe = int(points_per_element)
-    if ppe != points_per_element or not 1 <= ppe <= 200:
-        raise ValueError(f"points_per_element = {points_per_element!r}: expected 1..200")
+    ppe = bounds.whole("points_per_element", points_per_element, 1, 200)
+    if n_modes is not None:
+        n_modes = bounds.whole("n_modes", n_modes, 1, MAX_MODES)
     m = modal(rotor, w)
     if n_modes is not None:
-        if int(n_modes) != n_modes or n_modes < 1:
-            raise ValueError(f"n_modes = {n_modes!r}: expected a whole number >= 1 or None")
-        m = m[: int(n_modes)]
+        m = m[:n_modes]
     if not len(m):
-        raise ValueError(f"the rotor has no mode of vibration at {w:g} rad/s")
+        raise bounds.bad("speed", w, "the rotor has no mode of vibration at this speed (rad/s)")
     z = rotor.node_positions
     X = np.array([mode.shape[:, 0] for mode in m])
     Y = np.array([mode.shape[:, 1] for mode in m])

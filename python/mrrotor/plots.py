@@ -9,6 +9,8 @@ matplotlib.use("Agg", force=False)
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .analysis import bounds  # noqa: E402
+
 RPM = 60.0 / (2.0 * np.pi)
 
 
@@ -194,6 +196,7 @@ def waterfall(wf, ax=None, max_order=3.0, dynamic_range: float = 1e3):
         _, ax = plt.subplots(figsize=(7.5, 5), dpi=120)
     orders = wf.order.values
     sel = orders <= max_order
+    wf = wf.sortby("speed")  # a diagram over increasing speed, whatever order it was run in
     amp = wf.amplitude.values[:, sel] * UM
     speeds = wf.speed.values
     top = np.nanmax(amp) if np.isfinite(amp).any() and np.nanmax(amp) > 0 else 1.0
@@ -207,7 +210,8 @@ def waterfall(wf, ax=None, max_order=3.0, dynamic_range: float = 1e3):
 
     we, oe = edges(speeds), edges(orders[sel])
     oe[0] = max(oe[0], 0.0)
-    fx = we[:, None] * oe[None, :] / (2 * np.pi)  # frequency of each cell corner, Hz
+    fx = np.abs(we[:, None]) * oe[None, :] / (2 * np.pi)  # frequency of each cell corner, Hz
+    fastest = float(np.max(np.abs(we)))
     sy = np.repeat(we[:, None] * RPM, oe.size, axis=1)
     shown = np.where(np.isfinite(amp), np.clip(amp, top / dynamic_range, None), np.nan)
     mesh = ax.pcolormesh(
@@ -220,16 +224,16 @@ def waterfall(wf, ax=None, max_order=3.0, dynamic_range: float = 1e3):
     )
     ax.figure.colorbar(mesh, ax=ax, label="amplitude [um]")
     for k, style in ((0.5, ":"), (1.0, "--"), (2.0, "-.")):
-        ax.plot(k * we / (2 * np.pi), we * RPM, style, color="w", lw=1.0)
+        ax.plot(k * np.abs(we) / (2 * np.pi), we * RPM, style, color="w", lw=1.0)
         ax.annotate(
             f"{k:g}x",
-            (k * we[-1] / (2 * np.pi), we[-1] * RPM),
+            (k * abs(we[-1]) / (2 * np.pi), we[-1] * RPM),
             xytext=(3, -10),
             textcoords="offset points",
             color="w",
             fontsize=8,
         )
-    ax.set_xlim(0, max_order * we[-1] / (2 * np.pi))
+    ax.set_xlim(0, max_order * fastest / (2 * np.pi))
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel("speed [rpm]")
     ax.set_title(
@@ -413,7 +417,7 @@ def polar(resp, node, direction: str = "x", ax=None, rpm: bool = True, labels: i
     """Polar plot of the unbalance response phasor of ``direction`` ("x" or "y") at ``node``:
     amplitude (um) at the phase angle, along speed, with a few speeds labelled."""
     if direction not in ("x", "y"):
-        raise ValueError(f"direction = {direction!r}: expected 'x' or 'y'")
+        raise bounds.bad("direction", direction, "expected 'x' or 'y'")
     if ax is None:
         _, ax = plt.subplots(figsize=(5.5, 5.5), dpi=120, subplot_kw={"projection": "polar"})
     d = resp.sel(node=node)

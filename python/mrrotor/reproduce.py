@@ -387,12 +387,12 @@ FUNCTIONS = {
 def reproduce(target: str, out, quick: bool = False, film: str = "short") -> dict:
     """Run one target (or ``"all"``) with the bearings' ``film`` model ("short": the paper's,
     "finite": finite-length films of the same geometry); returns {target: figures of merit}."""
+    from .analysis import bounds
+
+    bounds.choice("target", target, (*TARGETS, "all"))
     targets = TARGETS if target == "all" else (target,)
-    for t in targets:
-        if t not in FUNCTIONS:
-            raise ValueError(f"target = {t!r}: expected one of {TARGETS} or 'all'")
-    if film not in examples.FILMS:
-        raise ValueError(f"film = {film!r}: expected one of {examples.FILMS}")
+    bounds.choice("film", film, examples.FILMS)
+    quick = bounds.flag("quick", quick)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     results = {}

@@ -3,14 +3,38 @@ bearing DOFs, in the Rust core)."""
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
 import xarray as xr
 
 from . import _core
+from .analysis import bounds
 from .errors import ModelError
 from .rotor import node_index
+
+MAX_DECIMATION = 10**9
+"""Most steps between two recorded samples (a run has at most 1e9 steps)."""
+MAX_HALVINGS = 20
+"""Most local step halvings of a failed step (dt / 2^20), as the core allows."""
+
+
+MAX_TABLE = 1_000_000
+"""Most points of a speed or current table."""
+
+
+def _numbers(obj) -> None:
+    """The fields of a profile or schedule are numbers (a bool or a string is refused), a table
+    a 1-D list of them; the core checks their ranges."""
+    from dataclasses import fields
+
+    for f in fields(obj):
+        v = getattr(obj, f.name)
+        if isinstance(v, tuple | list | np.ndarray):
+            bounds.values(f.name, v, MAX_TABLE)
+        else:
+            bounds.number(f.name, v)
 
 
 @dataclass(frozen=True)
@@ -24,6 +48,7 @@ class Ramp:
     end_time: float = 1.0
 
     def __post_init__(self):
+        _numbers(self)
         _core.validate("profile", self._core_dict())
 
     def _core_dict(self) -> dict:
@@ -49,6 +74,7 @@ class Tabulated:
     speeds: tuple
 
     def __post_init__(self):
+        _numbers(self)
         _core.validate("profile", self._core_dict())
 
     def _core_dict(self) -> dict:
@@ -64,6 +90,7 @@ class _Current:
     """Base of the current schedules: checked by the core when built."""
 
     def __post_init__(self):
+        _numbers(self)
         _core.validate("current", self._core_dict())
 
 
@@ -193,15 +220,9 @@ def _schedule(value, speed, field: str):
             reason = f"the current callable is not finite at {w:.6g} rad/s"
             raise ModelError(f"{field}: {reason}", field=field, reason=reason)
         return CurrentBySpeed(speeds=tuple(ws), currents=tuple(cs))
-    try:
-        c = float(value)
-    except (TypeError, ValueError):
-        c = float("nan")
-    if not np.isfinite(c):
-        reason = "expected a number (A), a current schedule or a callable of speed"
-        raise ModelError(
-            f"{field} = {value!r}: {reason}", field=field, value=repr(value), reason=reason
-        )
+    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
+        raise bounds.bad(field, value, "expected a number (A), a current schedule or a callable")
+    c = bounds.number(field, value, "A")
     return CurrentTable(times=(0.0,), currents=(c,))
 
 
@@ -216,7 +237,7 @@ def current_schedules(rotor, currents, speed=0.0) -> dict:
         out = {}
         for k, v in currents.items():
             field = f"currents[{k!r}]"
-            if not (isinstance(k, int) and 0 <= k < len(rotor.bearings)):
+            if isinstance(k, bool) or not (isinstance(k, int) and 0 <= k < len(rotor.bearings)):
                 reason = f"not a bearing index of this rotor (0..{len(rotor.bearings) - 1})"
                 raise ModelError(f"{field}: {reason}", field=field, value=repr(k), reason=reason)
             if k not in mr_devices:
@@ -235,27 +256,40 @@ def with_current(rotor, current, bearings=None):
     """A copy of ``rotor`` whose MR devices (or those of the model indices ``bearings``) have
     the nominal coil current ``current`` (A): for the static equilibrium, modes and Campbell
     diagrams at a current, or for sweeps at a fixed current per point."""
+    current = bounds.number("current", current, "A")
     new = rotor.model_copy(deep=True)
-    idx = [i for i, b in enumerate(new.bearings) if _is_mr(b)] if bearings is None else bearings
+    if bearings is None:
+        idx = [i for i, b in enumerate(new.bearings) if _is_mr(b)]
+        if not idx:
+            raise bounds.bad("rotor", bounds.Shown("<Rotor>"), "has no MR bearing or MR damper")
+    else:
+        if isinstance(bearings, str | bytes) or np.ndim(bearings) != 1:
+            raise bounds.bad("bearings", bearings, "expected a list of bearing indices")
+        last = len(new.bearings) - 1
+        idx = [bounds.whole(f"bearings[{k}]", i, 0, last) for k, i in enumerate(bearings)]
     for i in idx:
         b = new.bearings[i]
         if not _is_mr(b):
             reason = f"bearings[{i}] has no coil"
             raise ModelError(f"bearings: {reason}", field="bearings", value=repr(i), reason=reason)
         if hasattr(b, "mr") and b.mr is not None:
-            b.mr.current = float(current)
+            b.mr.current = current
         else:
-            b.current = float(current)
+            b.current = current
     return type(new).model_validate(new.model_dump())
 
 
 def _profile(speed) -> dict:
     """The speed profile as the core reads it."""
     if isinstance(speed, Ramp | Tabulated):
+        top = float(np.max(np.abs(_speed_range(speed))))
+        bounds.speed("speed", top)  # the largest speed of the profile
         return speed._core_dict()
     if isinstance(speed, np.ndarray) and speed.ndim == 0:
         speed = speed.item()
-    return {"kind": "constant", "speed": speed}
+    if not isinstance(speed, numbers.Real) or isinstance(speed, bool | np.bool_):
+        raise bounds.bad("speed", speed, "expected a number (rad/s), a Ramp or a Tabulated profile")
+    return {"kind": "constant", "speed": bounds.speed("speed", speed)}
 
 
 def _speed0(speed) -> float:
@@ -382,18 +416,21 @@ def simulate(
     n_dof = core.n_dof
     profile = _profile(speed)
     options = {
-        "duration": duration,
-        "dt": dt,
-        "nodes": None
-        if nodes is None
-        else [node_index(n, f"nodes[{i}]") for i, n in enumerate(np.atleast_1d(nodes).tolist())],
-        "decimation": decimation,
-        "velocities": bool(velocities),
-        "bearing_forces": bool(bearing_forces),
-        "tolerance": tolerance,
-        "max_halvings": max_halvings,
-        "rho_inf": rho_inf,
+        "duration": bounds.positive("duration", duration, "s"),
+        "dt": bounds.positive("dt", dt, "s"),
+        "nodes": None if nodes is None else _recorded_nodes(nodes),
+        "decimation": bounds.whole("decimation", decimation, 1, MAX_DECIMATION),
+        "velocities": bounds.flag("velocities", velocities),
+        "bearing_forces": bounds.flag("bearing_forces", bearing_forces),
+        "tolerance": bounds.number(
+            "tolerance", tolerance, low=0.0, high=1.0, low_open=True, high_open=True
+        ),
+        "max_halvings": bounds.whole("max_halvings", max_halvings, 0, MAX_HALVINGS),
+        "rho_inf": bounds.number("rho_inf", rho_inf, low=0.0, high=1.0),
     }
+    progress = bounds.flag("progress", progress)
+    if callback is not None and not callable(callback):
+        raise bounds.bad("callback", callback, "expected a callable of the time (s), or None")
     schedules = None if currents is None else current_schedules(rotor, currents, speed)
     core_currents = None
     if schedules:
@@ -439,6 +476,17 @@ def simulate(
         raise err
     ds.attrs["interrupted"] = bool(out["interrupted"])
     return ds
+
+
+def _recorded_nodes(nodes) -> list[int]:
+    """The ``nodes`` option of :func:`simulate`: one node or a non-empty list of them (the core
+    checks that they exist)."""
+    if isinstance(nodes, str | bytes) or np.ndim(nodes) > 1:
+        raise bounds.bad("nodes", nodes, "expected a node or a list of nodes")
+    items = np.atleast_1d(np.asarray(nodes, dtype=object)).tolist()
+    if not items:
+        raise bounds.bad("nodes", nodes, "need at least one node (None: every node)")
+    return [node_index(n, f"nodes[{i}]") for i, n in enumerate(items)]
 
 
 def _to_dataset(rotor, core, out: dict, speed) -> xr.Dataset:

@@ -7,12 +7,15 @@ import xarray as xr
 
 from . import bounds
 from .classify import spectrum
-from .sweep import MAX_STEPS_PER_REV, bifurcation
+from .sweep import MAX_RECORD_REVS, MAX_STEPS_PER_REV, MAX_VALUES, SteadyOptions, bifurcation
 
 MEASURABLE = 1e-12
 """Amplitude (m) below which a run-up shows rounding, not vibration: no peak is reported."""
 RUN_UP_BYTES_PER_STEP = 64
 """Memory of one recorded step of a run-up (time, speed, angle, x, y and their copies), bytes."""
+MIN_REVOLUTIONS = 2
+"""Fewest shaft revolutions of a run-up: one whole revolution besides the first and the last,
+which the diagram leaves out (the last is partial)."""
 
 
 def waterfall(
@@ -21,18 +24,37 @@ def waterfall(
     """Spectra of the steady responses over ``speeds`` (rad/s) at ``node``.
 
     The records span whole revolutions, so the spectral lines fall on orders k / record_revs of
-    the speed. Returns an ``xarray.Dataset`` over (speed, order) with the amplitude (m) and the
-    frequency (Hz) of every bin, the 0.5x, 1x and 2x amplitudes per speed, and the dominant
-    subsynchronous component (order and amplitude) per speed. ``steady`` keywords go to
-    :func:`mrrotor.bifurcation` (``transient_revs``, ``record_revs``, ...).
+    the speed (``record_revs`` >= 2, ``trace_per_rev`` >= 5: the 0.5x and 2x lines). The speeds
+    are sorted (increasing) and must be distinct and nonzero. Returns an ``xarray.Dataset`` over
+    (speed, order) with the amplitude (m) and the frequency (Hz) of every bin, the 0.5x, 1x and
+    2x amplitudes per speed, and the dominant subsynchronous component (order and amplitude)
+    per speed. ``steady`` keywords go to :func:`mrrotor.bifurcation` (``transient_revs``,
+    ``record_revs``, ...).
     """
-    if direction not in ("x", "y"):
-        raise ValueError(f"direction = {direction!r}: expected 'x' or 'y'")
+    bounds.choice("direction", direction, ("x", "y"))
     node = bounds.node_index(rotor, node)
-    try:
-        speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
-    except (TypeError, ValueError):
-        raise ValueError(f"speeds = {speeds!r}: need a 1-D array of speeds (rad/s)") from None
+    speeds = bounds.values("speeds", speeds, MAX_VALUES, unit="rad/s")
+    # a diagram over increasing speed, whatever order the speeds come in (each point of a
+    # waterfall starts at rest: the order changes nothing else)
+    speeds = np.sort(speeds)
+    if np.any(np.diff(speeds) == 0):
+        w = float(speeds[np.argmax(np.diff(speeds) == 0)])
+        raise bounds.bad("speeds", w, "appears twice: a waterfall needs distinct speeds")
+    # the spectrum's lines lie at orders k / record_revs up to trace_per_rev / 2: a waterfall
+    # needs a subsynchronous line (record_revs >= 2) and the 2x line (trace_per_rev >= 5)
+    opts = steady.get("options") or SteadyOptions()
+    bounds.whole(
+        "record_revs",
+        steady.get("record_revs", getattr(opts, "record_revs", 64)),
+        2,
+        MAX_RECORD_REVS,
+    )
+    bounds.whole(
+        "trace_per_rev",
+        steady.get("trace_per_rev", getattr(opts, "trace_per_rev", 32)),
+        5,
+        MAX_STEPS_PER_REV,
+    )
     ds = bifurcation(rotor, "speed", speeds, node=node, progress=progress, **steady)
     trace = ds[f"trace_{direction}"].values
     per_rev = int(round(1.0 / float(ds.trace_time.values[1] - ds.trace_time.values[0])))
@@ -93,7 +115,9 @@ def run_up(
 ) -> xr.Dataset:
     """Response under a linear speed ramp from ``start_speed`` to ``end_speed`` (rad/s) over
     ``duration`` (s): the amplitude (half peak-to-peak over each revolution) of x and y at
-    ``node`` against the speed, and the speed of the largest amplitude.
+    ``node`` against the speed, and the speed of the largest amplitude. The speeds are >= 0 and
+    differ (a run-down ends at a lower speed), and the ramp turns the shaft at least
+    :data:`MIN_REVOLUTIONS` times.
 
     The step is ``2 pi / (max speed * steps_per_rev)``, fixed over the run (``steps_per_rev``
     8..65536; the run's recorded steps must fit in memory). With ``partial_ok`` a run that fails
@@ -111,28 +135,36 @@ def run_up(
     from ..errors import SimulationError
     from ..simulate import Ramp
 
-    for name, v in (("start_speed", start_speed), ("end_speed", end_speed)):
-        try:
-            v = float(v)
-        except (TypeError, ValueError):
-            v = float("nan")
-        if not (np.isfinite(v) and v >= 0):
-            raise ValueError(f"{name} = {v!r} must be finite and >= 0 (rad/s)")
-    start_speed, end_speed = float(start_speed), float(end_speed)
-    if not end_speed > 0:
-        raise ValueError(f"end_speed = {end_speed!r} must be > 0")
+    start_speed = bounds.speed("start_speed", start_speed, low=0.0)
+    end_speed = bounds.speed("end_speed", end_speed, low=0.0)
+    if end_speed == start_speed:
+        raise bounds.bad(
+            "end_speed", end_speed, "must differ from start_speed (a run-up changes the speed)"
+        )
     duration = bounds.positive("duration", duration, "s")
     node = bounds.node_index(rotor, node)
     steps_per_rev = bounds.whole("steps_per_rev", steps_per_rev, 8, MAX_STEPS_PER_REV)
+    progress = bounds.flag("progress", progress)
+    partial_ok = bounds.flag("partial_ok", partial_ok)
+    if smooth_revs is not None:
+        smooth_revs = bounds.whole("smooth_revs", smooth_revs, 1, 100_001)
+    # the diagram has one point per whole revolution; the first and the last are partial
+    revolutions = 0.5 * (start_speed + end_speed) * duration / (2 * np.pi)
+    if revolutions < MIN_REVOLUTIONS:
+        raise bounds.bad(
+            "duration",
+            duration,
+            f"the ramp turns the shaft {revolutions:.3g} times: a run-up diagram needs at least "
+            f"{MIN_REVOLUTIONS} revolutions (a longer duration or higher speeds)",
+        )
     top = max(start_speed, end_speed)
     dt = 2 * np.pi / (top * steps_per_rev)
     bounds.memory(
         f"a run-up of {duration / dt:.3g} steps",
         duration / dt * RUN_UP_BYTES_PER_STEP,
         "use a shorter duration, a lower end speed or fewer steps_per_rev",
+        name="duration",
     )
-    if smooth_revs is not None:
-        smooth_revs = bounds.whole("smooth_revs", smooth_revs, 1, 100_001)
     ramp = Ramp(start_speed=start_speed, end_speed=end_speed, start_time=0.0, end_time=duration)
     error = ""
     try:
@@ -158,6 +190,8 @@ def run_up(
         ym.append(y[s].mean())
     w = np.array(w)
     ax, ay = np.array(ax), np.array(ay)
+    if w.size == 0 and not error:
+        raise bounds.bad("duration", duration, "the run holds no whole revolution of the shaft")
     if smooth_revs is None:
         smooth_revs = max(5, int(0.01 * w.size))
     out = xr.Dataset(

@@ -20,7 +20,7 @@ from .. import _core
 from .._extras import require
 from . import bounds
 from .classify import REGIMES, classify
-from .params import with_parameter
+from .params import get_parameter, with_parameter
 from .store import (
     Point,
     ResultTable,
@@ -68,7 +68,8 @@ class SteadyOptions:
 
     def validate(self) -> SteadyOptions:
         """These options checked (whole numbers in their ranges, finite values) and normalized
-        (ints, the section angle reduced to [0, 2 pi)); raises ``ValueError`` naming the option.
+        (ints, the section angle reduced to [0, 2 pi)); raises :class:`mrrotor.ModelError` (a
+        ``ValueError``) naming the option and the value.
 
         Ranges: transient_revs 0..1e6, record_revs 1..1e5, steps_per_rev 8..65536,
         trace_per_rev 1..steps_per_rev (a divisor of it), max_halvings 0..30, tolerance in
@@ -78,21 +79,13 @@ class SteadyOptions:
         spr = w("steps_per_rev", self.steps_per_rev, 8, MAX_STEPS_PER_REV)
         tpr = w("trace_per_rev", self.trace_per_rev, 1, spr)
         if spr % tpr:
-            raise ValueError(
-                f"trace_per_rev = {self.trace_per_rev!r} must divide steps_per_rev = {spr}"
+            raise bounds.bad(
+                "trace_per_rev", self.trace_per_rev, f"must divide steps_per_rev = {spr}"
             )
-        try:
-            tol = float(self.tolerance)
-        except (TypeError, ValueError):
-            tol = float("nan")
-        if not (np.isfinite(tol) and 0 < tol < 1):
-            raise ValueError(f"tolerance = {self.tolerance!r} must lie in (0, 1)")
-        try:
-            rho = float(self.rho_inf)
-        except (TypeError, ValueError):
-            rho = float("nan")
-        if not 0.0 <= rho <= 1.0:
-            raise ValueError(f"rho_inf = {self.rho_inf!r} must lie in [0, 1]")
+        tol = bounds.number(
+            "tolerance", self.tolerance, low=0.0, high=1.0, low_open=True, high_open=True
+        )
+        rho = bounds.number("rho_inf", self.rho_inf, low=0.0, high=1.0)
         return replace(
             self,
             transient_revs=w("transient_revs", self.transient_revs, 0, MAX_TRANSIENT_REVS),
@@ -150,12 +143,14 @@ def _check_size(n: int, opts: SteadyOptions, n_dof: int, in_flight: int):
         f"the result table of {n} points",
         table_bytes(n, opts.record_revs, opts.record_revs * opts.trace_per_rev, n_dof),
         "use fewer values, record_revs or trace_per_rev",
+        name="record_revs",
     )
     bounds.memory(
         f"{in_flight} points in flight with {opts.record_revs} x {opts.steps_per_rev} "
         "recorded steps each",
         in_flight * opts.record_revs * opts.steps_per_rev * CORE_BYTES_PER_STEP,
         "use fewer record_revs, steps_per_rev or threads",
+        name="steps_per_rev",
     )
 
 
@@ -191,39 +186,45 @@ def bifurcation(
     sweep goes on). With ``store`` (a path) every finished point is written to a Zarr store at
     once and the same call on an existing store resumes it, recomputing nothing finished.
     """
+    if options is not None and not isinstance(options, SteadyOptions):
+        raise bounds.bad("options", options, "expected a SteadyOptions (or keyword overrides)")
     opts = options or SteadyOptions()
     if option_overrides:
         unknown = sorted(set(option_overrides) - set(asdict(opts)))
         if unknown:
-            raise ValueError(
-                f"unknown option(s) {', '.join(unknown)}: expected keywords of SteadyOptions "
-                f"({', '.join(asdict(opts))})"
+            raise bounds.bad(
+                unknown[0],
+                option_overrides[unknown[0]],
+                f"unknown option: expected keywords of SteadyOptions ({', '.join(asdict(opts))})",
             )
         opts = SteadyOptions(**{**asdict(opts), **option_overrides})
+    if not isinstance(parameter, str):
+        raise bounds.bad("parameter", parameter, "expected 'speed' or a model path")
+    if parameter != "speed":
+        get_parameter(rotor, parameter)  # the path exists, before the options are checked
     opts = opts.validate()
     node = bounds.node_index(rotor, node)
     threads = bounds.whole("threads", threads, 0, MAX_THREADS)
     if batch_size is not None:
         batch_size = bounds.whole("batch_size", batch_size, 1, MAX_BATCH)
-    try:
-        values = np.atleast_1d(np.asarray(values, dtype=float))
-    except (TypeError, ValueError):
-        raise ValueError(f"values = {values!r}: need a 1-D array of finite numbers") from None
-    if values.ndim != 1 or values.size == 0 or not np.all(np.isfinite(values)):
-        raise ValueError(f"values = {values!r}: need a non-empty 1-D array of finite numbers")
-    if values.size > MAX_VALUES:
-        raise ValueError(f"values: {values.size} values, at most {MAX_VALUES} per sweep")
+    values = bounds.values("values", values, MAX_VALUES)
+    continuation = bounds.flag("continuation", continuation)
+    progress = bounds.flag("progress", progress)
     size = batch_size or max(2, 6 * (threads or os.cpu_count() or 1))
     in_flight = 1 if continuation else min(size, threads or os.cpu_count() or 1)
     _check_size(values.size, opts, rotor.n_dof, in_flight)
     if parameter == "speed":
         if np.any(values == 0):
-            raise ValueError("values: a steady state needs a nonzero speed")
+            i = int(np.argmax(values == 0))
+            raise bounds.bad(f"values[{i}]", 0.0, "a steady state needs a nonzero speed")
         models = [rotor] * values.size
         speeds = values
     else:
-        if speed is None or not np.isfinite(speed) or speed == 0:
-            raise ValueError(f"speed = {speed!r}: give the running speed (rad/s, nonzero)")
+        if speed is None:
+            raise bounds.bad("speed", speed, "give the running speed (rad/s, nonzero)")
+        speed = bounds.number("speed", speed, "rad/s")
+        if speed == 0:
+            raise bounds.bad("speed", speed, "give the running speed (rad/s, nonzero)")
         models = [with_parameter(rotor, parameter, float(v)) for v in values]
         speeds = np.full(values.size, float(speed))
     model_json = [m.model_dump() for m in models]

@@ -21,6 +21,7 @@ from __future__ import annotations
 import warnings
 from importlib import resources
 
+from ..analysis import bounds
 from ..errors import ModelWarning
 from ..io import read_toml
 
@@ -31,14 +32,14 @@ FILMS = ("short", "finite")
 
 def path(name: str):
     """Path of a built-in model file."""
-    if name not in NAMES:
-        raise ValueError(f"example = {name!r}: expected one of {NAMES}")
+    bounds.choice("name", name, NAMES)
     return resources.files(__name__) / f"{name}.toml"
 
 
 def load(name: str, film: str = "short"):
     """Load a built-in rotor by name, with its film bearings as ``film`` ("short": as in the
     model file, "finite": see :func:`with_film`)."""
+    bounds.choice("film", film, FILMS)
     with resources.as_file(path(name)) as p, warnings.catch_warnings():
         if film != "short":
             # the short-bearing L/D warning is about films that are replaced here
@@ -55,15 +56,15 @@ def with_film(rotor, film: str, **finite):
     applied to every one. Linear and finite bearings are kept."""
     from ..model import FiniteBearing, FiniteMRFilm, MRBearing, ShortBearing
 
-    if film not in FILMS:
-        raise ValueError(f"film = {film!r}: expected one of {FILMS}")
+    bounds.choice("film", film, FILMS)
     if film == "short":
         if finite:
-            raise ValueError(f"{', '.join(finite)}: only for film='finite'")
+            name = next(iter(finite))
+            raise bounds.bad(name, finite[name], "only for film='finite'")
         return rotor
     films = [b for b in rotor.bearings if isinstance(b, ShortBearing | MRBearing)]
     if not films:
-        raise ValueError("film = 'finite': the rotor has no short or MR bearing to replace")
+        raise bounds.bad("film", film, "the rotor has no short or MR bearing to replace")
     out = rotor.model_copy(deep=True)
     bearings = []
     for b in out.bearings:
