@@ -32,7 +32,8 @@ from pydantic import (
 )
 
 from . import _core
-from .errors import ConvergenceError, ModelError, ModelWarning, MrrotorError
+from ._strict import Flag, Real, Whole
+from .errors import ConvergenceError, ModelError, ModelWarning, MrrotorError, StateError
 
 DIRECTIONS = ("x", "y", "rx", "ry")
 
@@ -92,11 +93,21 @@ def _path(loc: tuple) -> str:
     for i, part in enumerate(loc):
         if isinstance(part, int):
             out += f"[{part}]"
-        elif i > 0 and part in _UNION_TAGS:
+        elif i > 0 and _is_tag(part):
             continue
         else:
             out += f".{part}" if out else str(part)
     return out
+
+
+def _is_tag(part: str) -> bool:
+    """A union member's tag: a bearing kind, or a type ('list[...]', 'function-before[...]'),
+    which is no identifier (field names are)."""
+    return part in _UNION_TAGS or not part.isidentifier()
+
+
+def _depth(err: dict) -> int:
+    return sum(1 for i, p in enumerate(err["loc"]) if isinstance(p, int) or not (i and _is_tag(p)))
 
 
 _UNION_TAGS = {
@@ -120,8 +131,10 @@ _UNION_TAGS = {
 
 
 def _model_error(e: ValidationError) -> ModelError:
-    """The first problem of a pydantic error as a ModelError (the core's, if it was one)."""
-    err = e.errors()[0]
+    """The most specific problem of a pydantic error (the deepest path: ``lengths[1]`` of a
+    list rather than the number the union also tried) as a ModelError (the core's, if it was
+    one)."""
+    err = max(e.errors(), key=_depth)
     prefix = _path(tuple(err["loc"]))
     cause = (err.get("ctx") or {}).get("error")
     if isinstance(cause, MrrotorError):
@@ -165,12 +178,54 @@ def _user_stacklevel() -> int:
     return 2
 
 
+_HOST_BEARING = dict(
+    kind="finite", node=0, radius=0.02, length=0.02, clearance=1e-4, viscosity=0.01
+)
+"""The finite bearing a part of one built on its own is validated in."""
+
+
+def _validate_in_host(field: str, data: dict) -> None:
+    """Validate a part of a finite bearing (its force table, a groove, its MR film) as the core
+    does, in a bearing of its own; errors name the part's own fields."""
+    host = {**_HOST_BEARING, field: [data] if field == "grooves" else data}
+    try:
+        _core.validate("bearing", host)
+    except ModelError as e:
+        prefix = "grooves[0]." if field == "grooves" else f"{field}."
+        name = (e.field or "").removeprefix(prefix)
+        reason = (e.reason or e.message).removeprefix("finite bearing at node 0: ")
+        reason = reason.removeprefix("MR bearing at node 0: ")
+        value = e.value or ""
+        message = f"{name} = {value}: {reason}" if value else f"{name}: {reason}"
+        raise ModelError(message, field=name, value=value, reason=reason) from None
+
+
+def _all_finite(data, path: str = "") -> None:
+    """Every number of a model is finite, also one the model does not use as it stands (the
+    exponent of a power yield law under the quadratic law): the core checks the ones it uses,
+    with their ranges, first."""
+    if isinstance(data, dict):
+        for k, v in data.items():
+            _all_finite(v, f"{path}.{k}" if path else str(k))
+    elif isinstance(data, list):
+        for i, v in enumerate(data):
+            _all_finite(v, f"{path}[{i}]")
+    elif isinstance(data, float) and not np.isfinite(data):
+        reason = "must be finite (also where the model does not use it as it stands)"
+        raise ModelError(
+            f"{path} = {data!r}: {reason}", field=path, value=repr(data), reason=reason
+        )
+
+
 class _Model(BaseModel):
     """Base of the model classes: pydantic types and defaults, the core's validation."""
 
     model_config = ConfigDict(extra="forbid", validate_assignment=True)
     _kind: ClassVar[str] = ""
     """what the core validates this class as"""
+    _host: ClassVar[str] = ""
+    """the field of a finite bearing this part of one is validated in, when built on its own
+    (the core validates it as part of a bearing)"""
     _warned: set = PrivateAttr(default_factory=set)
     """the plausibility warnings already issued for this instance"""
 
@@ -193,6 +248,16 @@ class _Model(BaseModel):
                 self.__dict__[name] = old  # a refused assignment leaves the model as it was
             raise
 
+    def __eq__(self, other: object) -> bool:
+        # a model is its fields: which plausibility warnings this instance has shown already
+        # (a private attribute, which pydantic compares too) is not part of it, so that a model
+        # equals itself read back from its file
+        if not isinstance(other, BaseModel):
+            return NotImplemented
+        return type(self) is type(other) and self.__dict__ == other.__dict__
+
+    __hash__ = None  # type: ignore[assignment]  (mutable, as pydantic's models are)
+
     def _data(self) -> dict:
         """The model as plain data, as the core reads it (values changed in place included)."""
         return self.model_dump(warnings=False)
@@ -208,8 +273,13 @@ class _Model(BaseModel):
             self = handler(data)
         finally:
             _VALIDATING.reset(token)
+        data = self._data() if (cls._kind or outer) else None
+        if cls._host and outer:
+            _validate_in_host(cls._host, data)
+        found = [tuple(w) for w in _core.validate(cls._kind, data)] if cls._kind else []
+        if outer:
+            _all_finite(data)
         if cls._kind:
-            found = [tuple(w) for w in _core.validate(cls._kind, self._data())]
             if outer:
                 # an assignment warns only of what it changed, not again of what was said
                 said = self.__pydantic_private__.get("_warned") or set()
@@ -225,11 +295,11 @@ class Material(_Model):
     """Isotropic elastic material."""
 
     _kind = "material"
-    density: float
+    density: Real
     """kg/m^3"""
-    youngs_modulus: float
+    youngs_modulus: Real
     """Pa"""
-    poisson_ratio: float
+    poisson_ratio: Real
     """-, in (-1, 0.5)"""
 
     @property
@@ -238,7 +308,7 @@ class Material(_Model):
         return self.youngs_modulus / (2.0 * (1.0 + self.poisson_ratio))
 
 
-ShearCoefficient = Literal["cowper", "hutchinson"] | float | None
+ShearCoefficient = Literal["cowper", "hutchinson"] | Real | None
 """None or "cowper": Cowper's formula for the hollow circle; "hutchinson": Hutchinson's (2001);
 or a value in (0, 1.5]."""
 
@@ -252,18 +322,18 @@ class Layer(_Model):
     """
 
     _kind = "layer"
-    elements: int | list[int]
+    elements: Whole | list[Whole]
     """0-based indices of the shaft's elements that carry the layer"""
-    outer_diameter: float
+    outer_diameter: Real
     """m (at the left node of a conical layer)"""
-    inner_diameter: float = 0.0
+    inner_diameter: Real = 0.0
     """m"""
-    outer_diameter_right: float | None = None
+    outer_diameter_right: Real | None = None
     """m, right node (None: uniform)"""
-    inner_diameter_right: float | None = None
+    inner_diameter_right: Real | None = None
     """m, right node (None: uniform)"""
     material: Material
-    mass_only: bool = False
+    mass_only: Flag = False
     shear_coefficient: ShearCoefficient = None
     """None: the element's method applied to the layer's own section"""
 
@@ -281,20 +351,20 @@ class Shaft(_Model):
     """
 
     _kind = "shaft"
-    element_lengths: list[float]
+    element_lengths: list[Real]
     """m, one per element"""
-    outer_diameters: float | list[float]
+    outer_diameters: Real | list[Real]
     """m (at the left node of a conical element)"""
-    inner_diameters: float | list[float] = 0.0
+    inner_diameters: Real | list[Real] = 0.0
     """m (0: solid)"""
     material: Material | list[Material]
-    outer_diameters_right: float | list[float] | None = None
+    outer_diameters_right: Real | list[Real] | None = None
     """m at the right node of each element (None: equal to ``outer_diameters``)"""
-    inner_diameters_right: float | list[float] | None = None
+    inner_diameters_right: Real | list[Real] | None = None
     """m at the right node of each element (None: equal to ``inner_diameters``)"""
-    shear_deformation: bool | list[bool] = True
-    rotary_inertia: bool | list[bool] = True
-    gyroscopic: bool | list[bool] = True
+    shear_deformation: Flag | list[Flag] = True
+    rotary_inertia: Flag | list[Flag] = True
+    gyroscopic: Flag | list[Flag] = True
     shear_coefficient: ShearCoefficient | list[ShearCoefficient] = None
     layers: list[Layer] = []
 
@@ -313,15 +383,15 @@ class Disk(_Model):
 
     _kind = "disk"
     node: NodeIndex
-    mass: float
+    mass: Real
     """kg"""
-    polar_inertia: float = 0.0
+    polar_inertia: Real = 0.0
     """kg m^2"""
-    diametral_inertia: float = 0.0
+    diametral_inertia: Real = 0.0
     """kg m^2"""
-    unbalance: float = 0.0
+    unbalance: Real = 0.0
     """kg m"""
-    unbalance_phase: float = 0.0
+    unbalance_phase: Real = 0.0
     """rad"""
 
 
@@ -333,20 +403,39 @@ class RigidCoupling(_Model):
     """
 
     _kind = "coupling"
-    mass: float = 0.0
+    mass: Real = 0.0
     """kg"""
-    polar_inertia: float = 0.0
+    polar_inertia: Real = 0.0
     """kg m^2"""
-    diametral_inertia: float = 0.0
+    diametral_inertia: Real = 0.0
     """kg m^2"""
-    radial_offset: float = 0.0
+    radial_offset: Real = 0.0
     """m"""
-    radial_phase: float = 0.0
+    radial_phase: Real = 0.0
     """rad"""
-    angular_offset: float = 0.0
+    angular_offset: Real = 0.0
     """rad"""
-    angular_phase: float = 0.0
+    angular_phase: Real = 0.0
     """rad"""
+
+
+MAX_PRESSURE_POINTS = 10**6
+"""Most points of a pressure evaluation (``theta``, or ``n_theta`` x ``n_z`` of a field)."""
+
+
+def _state_array(name: str, value) -> np.ndarray:
+    """A journal state or speed argument as a float array (a bool or a string is no number)."""
+    from .analysis import bounds
+
+    if value is None or isinstance(value, bool | np.bool_ | str | bytes):
+        raise bounds.bad(name, value, "expected a number or an array of numbers")
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        raise bounds.bad(name, value, "expected a number or an array of numbers") from None
+    if np.asarray(value).dtype == bool:
+        raise bounds.bad(name, value, "expected a number or an array of numbers")
+    return arr
 
 
 class _BearingBase(_Model):
@@ -354,8 +443,18 @@ class _BearingBase(_Model):
     node: NodeIndex
 
     def _eval(self, x, y, vx, vy, speed, jacobian: bool, current=None):
+        names = ("x", "y", "vx", "vy", "speed", "current")
         values = (x, y, vx, vy, speed) + (() if current is None else (current,))
-        arrs = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in values))
+        arrs = [_state_array(n, a) for n, a in zip(names, values, strict=False)]
+        try:
+            arrs = np.broadcast_arrays(*arrs)
+        except ValueError:
+            from .analysis import bounds
+
+            shapes = ", ".join(f"{n} {a.shape}" for n, a in zip(names, arrs, strict=False))
+            raise bounds.bad(
+                "x", bounds.Shown(f"<{shapes}>"), "the shapes do not broadcast"
+            ) from None
         shape = arrs[0].shape
         flat = [np.ascontiguousarray(a.ravel()) for a in arrs]
         cur = flat[5] if current is not None else None
@@ -386,11 +485,32 @@ class _BearingBase(_Model):
         ``current`` (A; None: the bearing's own). Short and MR bearings and dampers: Gumbel
         (negative pressures are zero; a full-film damper keeps them); a finite bearing: its own
         cavitation model, the discrete solution interpolated linearly between the grid nodes."""
-        th = np.linspace(0, 2 * np.pi, 361) if theta is None else np.atleast_1d(theta)
+        from .analysis import bounds
+
+        if theta is None:
+            th = np.linspace(0, 2 * np.pi, 361)
+        else:
+            th = bounds.values("theta", theta, MAX_PRESSURE_POINTS, unit="rad")
         th = np.ascontiguousarray(th, dtype=float)
-        args = (float(x), float(y), float(vx), float(vy), float(speed))
-        cur = None if current is None else float(current)
-        return _core.bearing_pressure(self._data(), *args, th, float(z), cur)
+        names = ("x", "y", "vx", "vy", "speed")
+        args = tuple(bounds.number(n, v) for n, v in zip(names, (x, y, vx, vy, speed), strict=True))
+        cur = None if current is None else bounds.number("current", current, "A")
+        z = bounds.number("z", z, "m")
+        p = _core.bearing_pressure(self._data(), *args, th, z, cur)
+        if not np.all(np.isfinite(p)):  # as the force at such a state: not representable
+            reason = (
+                "the film pressure is not representable at this state (floating-point overflow)"
+            )
+            raise StateError(
+                f"{reason}: x = {args[0]!r}, y = {args[1]!r}, speed = {args[4]!r}",
+                bearing=self.kind,
+                x=args[0],
+                y=args[1],
+                vx=args[2],
+                vy=args[3],
+                reason=reason,
+            )
+        return p
 
     def equilibrium(self, load: float, speed: float, angle: float = -np.pi / 2) -> np.ndarray:
         """Journal position (x, y) in m where the film carries a static ``load`` (N) acting on
@@ -404,20 +524,11 @@ class _BearingBase(_Model):
                 value="'linear'",
                 reason="a linear bearing has no clearance",
             )
-        if not (np.isfinite(load) and load > 0):
-            raise ModelError(
-                f"load = {load!r}: must be finite and > 0 (N)",
-                field="load",
-                value=repr(load),
-                reason="must be finite and > 0 (N)",
-            )
-        if not np.isfinite(speed):
-            raise ModelError(
-                f"speed = {speed!r}: must be finite (rad/s)",
-                field="speed",
-                value=repr(speed),
-                reason="must be finite (rad/s)",
-            )
+        from .analysis import bounds
+
+        load = bounds.number("load", load, "N", low=0.0, low_open=True)
+        speed = bounds.speed("speed", speed)
+        angle = bounds.number("angle", angle, "rad")
         if speed == 0:
             reason = (
                 "a journal-bearing film at rest carries no load (no wedge action without "
@@ -434,6 +545,8 @@ class _BearingBase(_Model):
             try:
                 dq = -np.linalg.solve(J, f)
             except np.linalg.LinAlgError:
+                break
+            if not np.all(np.isfinite(dq)):  # a singular film: halving inf would never end
                 break
             while np.hypot(*(q + dq)) > 0.99 * c:
                 dq *= 0.5
@@ -466,19 +579,19 @@ class LinearBearing(_BearingBase):
     kind: Literal["linear"] = "linear"
     support: SupportIndex | None = None
     """index into ``Rotor.supports`` (None: the bearing is grounded)"""
-    kxx: float = 0.0
-    kxy: float = 0.0
-    kyx: float = 0.0
-    kyy: float = 0.0
-    cxx: float = 0.0
-    cxy: float = 0.0
-    cyx: float = 0.0
-    cyy: float = 0.0
-    mxx: float = 0.0
+    kxx: Real = 0.0
+    kxy: Real = 0.0
+    kyx: Real = 0.0
+    kyy: Real = 0.0
+    cxx: Real = 0.0
+    cxy: Real = 0.0
+    cyx: Real = 0.0
+    cyy: Real = 0.0
+    mxx: Real = 0.0
     """kg (added mass, e.g. a seal's fluid inertia)"""
-    mxy: float = 0.0
-    myx: float = 0.0
-    myy: float = 0.0
+    mxy: Real = 0.0
+    myx: Real = 0.0
+    myy: Real = 0.0
 
 
 class TabulatedBearing(_BearingBase):
@@ -495,23 +608,23 @@ class TabulatedBearing(_BearingBase):
     kind: Literal["tabulated"] = "tabulated"
     support: SupportIndex | None = None
     """index into ``Rotor.supports`` (None: grounded)"""
-    speeds: list[float]
+    speeds: list[Real]
     """rad/s, strictly increasing"""
-    kxx: float | list[float] = 0.0
+    kxx: Real | list[Real] = 0.0
     """N/m"""
-    kxy: float | list[float] = 0.0
-    kyx: float | list[float] = 0.0
-    kyy: float | list[float] = 0.0
-    cxx: float | list[float] = 0.0
+    kxy: Real | list[Real] = 0.0
+    kyx: Real | list[Real] = 0.0
+    kyy: Real | list[Real] = 0.0
+    cxx: Real | list[Real] = 0.0
     """N s/m"""
-    cxy: float | list[float] = 0.0
-    cyx: float | list[float] = 0.0
-    cyy: float | list[float] = 0.0
-    mxx: float = 0.0
+    cxy: Real | list[Real] = 0.0
+    cyx: Real | list[Real] = 0.0
+    cyy: Real | list[Real] = 0.0
+    mxx: Real = 0.0
     """kg"""
-    mxy: float = 0.0
-    myx: float = 0.0
-    myy: float = 0.0
+    mxy: Real = 0.0
+    myx: Real = 0.0
+    myy: Real = 0.0
     interpolation: Literal["pchip", "linear"] = "pchip"
     extrapolation: Literal["linear", "clamp"] = "linear"
 
@@ -537,11 +650,11 @@ class PointMass(_Model):
 
     _kind = "point_mass"
     node: NodeIndex
-    mass: float
+    mass: Real
     """kg, on x (and on y unless ``mass_y`` is given)"""
-    mass_y: float | None = None
+    mass_y: Real | None = None
     """kg on y, if different"""
-    diametral_inertia: float = 0.0
+    diametral_inertia: Real = 0.0
     """kg m^2 on both rotations"""
 
 
@@ -551,17 +664,17 @@ class Support(_Model):
     shaft node to it; its DOFs are numbered after the shaft's (``Rotor.support_dof``)."""
 
     _kind = "support"
-    mass: float
+    mass: Real
     """kg (> 0), on x (and on y unless ``mass_y`` is given)"""
-    mass_y: float | None = None
-    kxx: float = 0.0
-    kxy: float = 0.0
-    kyx: float = 0.0
-    kyy: float = 0.0
-    cxx: float = 0.0
-    cxy: float = 0.0
-    cyx: float = 0.0
-    cyy: float = 0.0
+    mass_y: Real | None = None
+    kxx: Real = 0.0
+    kxy: Real = 0.0
+    kyx: Real = 0.0
+    kyy: Real = 0.0
+    cxx: Real = 0.0
+    cxy: Real = 0.0
+    cyx: Real = 0.0
+    cyy: Real = 0.0
 
 
 class ShortBearing(_BearingBase):
@@ -574,13 +687,13 @@ class ShortBearing(_BearingBase):
     kind: Literal["short"] = "short"
     support: SupportIndex | None = None
     """support mass the housing sits on (None: ground): the film acts on the relative motion"""
-    radius: float
+    radius: Real
     """journal radius R, m"""
-    length: float
+    length: Real
     """axial length L, m"""
-    clearance: float
+    clearance: Real
     """radial clearance c, m (< radius)"""
-    viscosity: float
+    viscosity: Real
     """dynamic viscosity, Pa s"""
 
 
@@ -601,28 +714,28 @@ class MRBearing(_BearingBase):
     kind: Literal["mr"] = "mr"
     support: SupportIndex | None = None
     """support mass the housing sits on (None: ground): the film acts on the relative motion"""
-    radius: float
+    radius: Real
     """journal radius R, m"""
-    length: float
+    length: Real
     """axial length L, m"""
-    clearance: float
+    clearance: Real
     """radial clearance c, m (< radius)"""
-    viscosity: float
+    viscosity: Real
     """Newtonian (post-yield) viscosity mu_f, Pa s"""
-    current: float = 0.0
+    current: Real = 0.0
     """coil current I, A"""
-    turns: float = 570.0
+    turns: Real = 570.0
     """coil turns N"""
-    yield_coefficient: float = 0.0
+    yield_coefficient: Real = 0.0
     """A in tau0 = A H^2 (Pa m^2 / A^2), or k of the power law"""
-    plastic_viscosity_ratio: float = 20.0
+    plastic_viscosity_ratio: Real = 20.0
     """mu_p / mu_f, > 1"""
-    permeability: float = 4e-7 * np.pi
+    permeability: Real = 4e-7 * np.pi
     """film magnetic permeability mu_0 mu_r, H/m"""
     yield_law: Literal["quadratic", "power", "saturating"] = "quadratic"
-    yield_exponent: float = 2.0
+    yield_exponent: Real = 2.0
     """n of the power law"""
-    yield_saturation: float | None = None
+    yield_saturation: Real | None = None
     """tau_s of the saturating law, Pa (needed by it)"""
     mmf: Literal["half_turns", "full_turns"] = "half_turns"
     circuit: MagneticCircuit | None = None
@@ -648,9 +761,11 @@ class AxialGroove(_Model):
     """An axial supply groove of a :class:`FiniteBearing`: a strip over the full length, fixed in
     space, held at the bearing's ``supply_pressure``."""
 
-    angle: float
+    _host = "grooves"
+
+    angle: Real
     """rad, centre of the groove from +x towards +y"""
-    width: float
+    width: Real
     """rad, angular width (must cover at least one grid line)"""
 
 
@@ -659,21 +774,23 @@ class FiniteMRFilm(_Model):
     :class:`MRBearing` (bi-viscous Bingham film, yield stress from H = I N / (2 h), magnetic pull)
     with the bearing's ``viscosity`` as the post-yield viscosity mu_f."""
 
-    current: float = 0.0
+    _host = "mr"
+
+    current: Real = 0.0
     """nominal coil current I, A (``simulate(currents=...)`` schedules it; at a current other
     than the nominal one the film is solved directly, without the force table)"""
-    turns: float = 570.0
+    turns: Real = 570.0
     """coil turns N"""
-    plastic_viscosity_ratio: float = 20.0
+    plastic_viscosity_ratio: Real = 20.0
     """mu_p / mu_f, > 1"""
     yield_law: Literal["quadratic", "power", "saturating"] = "quadratic"
-    yield_coefficient: float = 0.0
+    yield_coefficient: Real = 0.0
     """A in tau0 = A H^2 (Pa m^2 / A^2), or k of the power law"""
-    yield_exponent: float = 2.0
+    yield_exponent: Real = 2.0
     """n of the power law"""
-    yield_saturation: float | None = None
+    yield_saturation: Real | None = None
     """tau_s of the saturating law, Pa (needed by it)"""
-    permeability: float = 4e-7 * np.pi
+    permeability: Real = 4e-7 * np.pi
     """film magnetic permeability mu_0 mu_r, H/m (0: no magnetic pull)"""
     mmf: Literal["half_turns", "full_turns"] = "half_turns"
 
@@ -681,11 +798,13 @@ class FiniteMRFilm(_Model):
 class ForceTable(_Model):
     """Sizes of the force table of a :class:`FiniteBearing` (see its ``table``)."""
 
-    eccentricity_points: int = 56
+    _host = "table"
+
+    eccentricity_points: Whole = 56
     """nodes in the eccentricity ratio, graded towards the wall (8..1024)"""
-    angle_points: int = 96
+    angle_points: Whole = 96
     """nodes in the angle between the eccentricity and the squeeze-wedge vector (8..1024)"""
-    max_eccentricity: float = 0.99
+    max_eccentricity: Real = 0.99
     """largest tabulated eccentricity ratio (<= 0.995); beyond it the film is solved directly"""
 
 
@@ -712,21 +831,21 @@ class FiniteBearing(_BearingBase):
     kind: Literal["finite"] = "finite"
     support: SupportIndex | None = None
     """support mass the housing sits on (None: ground): the film acts on the relative motion"""
-    radius: float
+    radius: Real
     """journal radius R, m"""
-    length: float
+    length: Real
     """axial length L, m"""
-    clearance: float
+    clearance: Real
     """radial clearance c, m (< radius)"""
-    viscosity: float
+    viscosity: Real
     """dynamic viscosity, Pa s (the post-yield viscosity mu_f of an MR film)"""
-    n_theta: int = 72
+    n_theta: Whole = 72
     """cells around the bearing (16..2048)"""
-    n_z: int = 24
+    n_z: Whole = 24
     """axial intervals over the full length (even, 4..512)"""
     cavitation: Literal["reynolds", "gumbel"] = "reynolds"
     grooves: list[AxialGroove] = []
-    supply_pressure: float = 0.0
+    supply_pressure: Real = 0.0
     """gauge pressure in the grooves, Pa"""
     mr: FiniteMRFilm | None = None
     table: Literal["auto", "off"] | ForceTable = "auto"
@@ -735,8 +854,18 @@ class FiniteBearing(_BearingBase):
         """Film pressure (Pa, with the bearing's cavitation model) on a regular grid of
         ``n_theta`` angles over [0, 2 pi] and ``n_z`` axial positions over [-L/2, L/2]: an array
         of shape (n_z, n_theta), with the angles and positions (rad, m)."""
-        theta = np.linspace(0.0, 2 * np.pi, int(n_theta))
-        z = np.linspace(-0.5 * self.length, 0.5 * self.length, int(n_z))
+        from .analysis import bounds
+
+        n_theta = bounds.whole("n_theta", n_theta, 2, MAX_PRESSURE_POINTS)
+        n_z = bounds.whole("n_z", n_z, 1, MAX_PRESSURE_POINTS)
+        if n_theta * n_z > MAX_PRESSURE_POINTS:
+            raise bounds.bad(
+                "n_theta",
+                n_theta,
+                f"n_theta x n_z = {n_theta * n_z} points: at most {MAX_PRESSURE_POINTS}",
+            )
+        theta = np.linspace(0.0, 2 * np.pi, n_theta)
+        z = np.linspace(-0.5 * self.length, 0.5 * self.length, n_z)
         p = np.array([self.pressure(x, y, vx, vy, speed, theta=theta, z=float(zk)) for zk in z])
         return p, theta, z
 

@@ -15,6 +15,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Field, model_validator
 
+from ._strict import Flag, Real, Whole
 from .errors import ModelError
 from .model import SupportIndex, _BearingBase, _Model
 
@@ -28,7 +29,7 @@ class LinearCurve(_Curve):
     """B = mu_0 mu_r H."""
 
     curve: Literal["linear"] = "linear"
-    relative_permeability: float
+    relative_permeability: Real
     """mu_r, >= 1"""
 
 
@@ -37,9 +38,9 @@ class FroehlichKennellyCurve(_Curve):
     1)): initial relative permeability mu_r, saturation polarization J_s (T)."""
 
     curve: Literal["froehlich_kennelly"] = "froehlich_kennelly"
-    relative_permeability: float
+    relative_permeability: Real
     """initial mu_r, > 1"""
-    saturation_polarization: float
+    saturation_polarization: Real
     """J_s, T, in (0, 10]"""
 
 
@@ -48,9 +49,9 @@ class TableCurve(_Curve):
     increasing; beyond the last point B grows as mu_0 H (the table should reach saturation)."""
 
     curve: Literal["table"] = "table"
-    field: list[float]
+    field: list[Real]
     """H, A/m"""
-    flux_density: list[float]
+    flux_density: list[Real]
     """B, T"""
 
 
@@ -78,9 +79,9 @@ class BHCurve:
     @staticmethod
     def table(field, flux_density) -> TableCurve:
         """Measured curve: H (A/m) and B (T) from (0, 0), strictly increasing."""
-        return TableCurve(
-            field=list(map(float, field)), flux_density=list(map(float, flux_density))
-        )
+        # the model's strict numbers check every entry (a string or a boolean is refused)
+        as_list = lambda v: v.tolist() if hasattr(v, "tolist") else v  # noqa: E731
+        return TableCurve(field=as_list(field), flux_density=as_list(flux_density))
 
 
 # -- magnetic circuit ---------------------------------------------------------------------------
@@ -92,13 +93,13 @@ class MagneticCircuit(_Model):
     the pole faces (see docs/physics.md)."""
 
     _kind = "circuit"
-    gaps: int = 2
+    gaps: Whole = 2
     """film gaps crossed in series (2 for a coil between two pole rings)"""
-    pole_length: float
+    pole_length: Real
     """axial length of the pole face of one gap, m"""
-    iron_length: float = 0.0
+    iron_length: Real = 0.0
     """mean iron path length of a flux tube, m (0: ideal iron)"""
-    iron_area_ratio: float = 1.0
+    iron_area_ratio: Real = 1.0
     """iron cross-section over the pole-face area of one gap, -"""
     iron: Curve = LinearCurve(relative_permeability=1000.0)
     """B-H curve of the iron"""
@@ -123,9 +124,9 @@ class ClearanceSeal(_Model):
     """A clearance seal (piston ring) at each end: radial ``gap`` and axial ``length`` (m)."""
 
     seal: Literal["clearance"] = "clearance"
-    gap: float
+    gap: Real
     """m"""
-    length: float
+    length: Real
     """m"""
 
 
@@ -153,13 +154,13 @@ class CentringSpring(_Model):
     """Centring spring (squirrel cage) in parallel with the film: F = F_0 - k q - c q' on the
     damper journal."""
 
-    stiffness: float = 0.0
+    stiffness: Real = 0.0
     """N/m"""
-    damping: float = 0.0
+    damping: Real = 0.0
     """structural damping, N s/m"""
-    preload_x: float = 0.0
+    preload_x: Real = 0.0
     """N, force on the journal at the damper centre (e.g. +W along y to centre a weight W)"""
-    preload_y: float = 0.0
+    preload_y: Real = 0.0
     """N"""
 
 
@@ -168,26 +169,26 @@ class MRFluid(_Model):
     (mu_f the device's ``viscosity``) and the yield stress tau0(H) of the field H (A/m):
     ``quadratic`` A H^2, ``power`` A H^n, ``saturating`` tau_s tanh(A H^2 / tau_s)."""
 
-    plastic_viscosity_ratio: float = 20.0
+    plastic_viscosity_ratio: Real = 20.0
     """mu_p / mu_f, > 1"""
     yield_law: Literal["quadratic", "power", "saturating"] = "quadratic"
-    yield_coefficient: float = 0.0
+    yield_coefficient: Real = 0.0
     """A, Pa m^2/A^2 (or of the power law)"""
-    yield_exponent: float = 2.0
+    yield_exponent: Real = 2.0
     """n of the power law"""
-    yield_saturation: float | None = None
+    yield_saturation: Real | None = None
     """tau_s of the saturating law, Pa"""
 
 
 class MRDamperFluid(MRFluid):
     """The MR fluid and the coil of a damper (the model-file form of ``SqueezeFilmDamper.mr``)."""
 
-    turns: float
+    turns: Real
     """coil turns N"""
-    current: float = 0.0
+    current: Real = 0.0
     """nominal coil current, A"""
     circuit: MagneticCircuit
-    magnetic_pull: bool = True
+    magnetic_pull: Flag = True
     """include the pull of the poles"""
 
 
@@ -216,13 +217,13 @@ class SqueezeFilmDamper(_BearingBase):
     kind: Literal["squeeze_film_damper"] = "squeeze_film_damper"
     support: SupportIndex | None = None
     """support mass the damper housing sits on (None: ground)"""
-    radius: float
+    radius: Real
     """damper journal radius R, m"""
-    length: float
+    length: Real
     """film land length L, m"""
-    clearance: float
+    clearance: Real
     """radial clearance c, m"""
-    viscosity: float
+    viscosity: Real
     """viscosity, Pa s (MR fluid: the field-free mu_f)"""
     cavitation: Literal["pi_film", "full_film"] = "pi_film"
     end_seal: Seal = OpenEnds()
@@ -238,7 +239,7 @@ class SqueezeFilmDamper(_BearingBase):
         d = dict(data)
         if "film" in d:
             film = d.pop("film")
-            if film not in _FILMS:
+            if not isinstance(film, str) or film not in _FILMS:
                 raise ModelError(
                     f"film = {film!r}: expected 'pi' or 'full'",
                     field="film",
@@ -260,6 +261,14 @@ class SqueezeFilmDamper(_BearingBase):
         if "fluid" in d:
             fluid = d.pop("fluid")
             if fluid is not None:
+                if not isinstance(fluid, _Model | dict):
+                    reason = "expected an MRFluid (or None: a Newtonian damper)"
+                    raise ModelError(
+                        f"fluid = {fluid!r}: {reason}",
+                        field="fluid",
+                        value=repr(fluid),
+                        reason=reason,
+                    )
                 fl = fluid.model_dump() if isinstance(fluid, _Model) else dict(fluid)
                 d["mr"] = {**fl, **coil}
                 coil = {}

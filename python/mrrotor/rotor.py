@@ -9,6 +9,7 @@ from typing import Literal, NamedTuple
 import numpy as np
 
 from . import _core
+from ._strict import Real
 from .errors import ModelError
 from .model import (
     DIRECTIONS,
@@ -66,9 +67,9 @@ class Rotor(_Model):
     couplings: list[RigidCoupling] = []
     disks: list[Disk] = []
     bearings: list[Bearing] = []
-    damping_beta: float = 0.0
+    damping_beta: Real = 0.0
     """s"""
-    gravity: float = 0.0
+    gravity: Real = 0.0
     """m/s^2, along -y"""
     misalignment_model: Literal["constraint", "stiffness_only"] = "constraint"
     point_masses: list[PointMass] = []
