@@ -15,12 +15,15 @@ the list).
 from __future__ import annotations
 
 import json
+import numbers
+import re
 import warnings
 from pathlib import Path
 
 import numpy as np
 import tomllib
 
+from .errors import ModelError
 from .model import ModelWarning
 
 __all__ = ["RossImportError", "read_ross"]
@@ -46,31 +49,83 @@ MASS = ("mxx", "mxy", "myx", "myy")
 AXIAL = ("kzz", "czz", "mzz")
 
 
-class RossImportError(ValueError):
-    """A ROSS model holds an element or an option mrrotor cannot map (yet)."""
+class RossImportError(ModelError):
+    """A ROSS model file that cannot be read, or holds an element or an option mrrotor cannot
+    map (yet): ``field`` names the element and the option (``Element 3.L``), ``value`` shows it,
+    and the message names the file (``read_ross`` adds it)."""
+
+    def __init__(self, message: str = "", **fields):
+        if "field" not in fields:
+            # "Element 3.L = True: ..." or "Element 3: ..." name the element and the option
+            m = re.match(r"^([^=:]+?)(?: = (.*?))?: ", message)
+            if m:
+                fields.setdefault("field", m.group(1))
+                if m.group(2) is not None:
+                    fields.setdefault("value", m.group(2))
+        fields.setdefault("reason", message)
+        super().__init__(message, **fields)
 
 
 def _load(path: Path) -> dict:
-    text = path.read_text()
+    from .io import read_bytes
+
+    def error(p, reason):
+        return RossImportError(f"{p}: {reason}", field="path", value=str(p), reason=reason)
+
+    raw = read_bytes(path, "a ROSS model file", error)
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as e:
+        reason = f"not a UTF-8 text file (byte {e.start}: {raw[e.start]:#04x})"
+        raise error(path, reason) from None
     try:
         if path.suffix.lower() == ".json":
-            return json.loads(text)
-        return tomllib.loads(text)
-    except (json.JSONDecodeError, tomllib.TOMLDecodeError) as e:
-        raise RossImportError(f"{path}: not a ROSS model file ({e})") from e
+            data = json.loads(text)
+        else:
+            data = tomllib.loads(text)
+    except (json.JSONDecodeError, tomllib.TOMLDecodeError, RecursionError) as e:
+        raise error(path, f"not a ROSS model file ({e})") from None
+    if not isinstance(data, dict):
+        raise error(path, f"not a ROSS model file (it holds {type(data).__name__}, not a table)")
+    return data
+
+
+def _is_number(v) -> bool:
+    """A number of the file: an int or a float (a JSON or TOML boolean is not one)."""
+    return isinstance(v, numbers.Real) and not isinstance(v, bool | np.bool_)
 
 
 def _num(key: str, data: dict, name: str, default=None) -> float:
     v = data.get(name, default)
     if v is None:
         raise RossImportError(f"{key}: missing {name!r}")
-    try:
-        v = float(v)
-    except (TypeError, ValueError) as e:
-        raise RossImportError(f"{key}.{name} = {v!r}: expected a number") from e
+    if not _is_number(v):
+        raise RossImportError(f"{key}.{name} = {v!r}: expected a number")
+    v = float(v)
     if not np.isfinite(v):
         raise RossImportError(f"{key}.{name} = {v!r}: must be finite")
     return v
+
+
+def _node(key: str, d: dict, name: str = "n", what: str = "expected a node") -> int:
+    """A node number: a whole number >= 0 (2.0 is 2; True, "2" and 2.5 are refused)."""
+    n = d.get(name)
+    if not _is_number(n) or not np.isfinite(n) or int(n) != n or n < 0:
+        raise RossImportError(f"{key}: {name} = {n!r}, {what}")
+    return int(n)
+
+
+def _table(key: str, d: dict) -> dict:
+    if not isinstance(d, dict):
+        raise RossImportError(f"{key} = {d!r}: expected a table of the element's arguments")
+    return d
+
+
+def _numbers(v) -> bool:
+    """Whether ``v`` is a number or a (nested) list of numbers only."""
+    if isinstance(v, list | tuple):
+        return all(_numbers(x) for x in v)
+    return _is_number(v)
 
 
 def _material(key: str, data: dict) -> dict:
@@ -84,16 +139,16 @@ def _material(key: str, data: dict) -> dict:
         raise RossImportError(f"{key}: missing material")
     where = f"{key}.material"
     rho = _num(where, mat, "rho")
-    E = mat.get("E")
-    G = mat.get("G_s")
-    nu = mat.get("Poisson")
+    E = _num(where, mat, "E") if mat.get("E") is not None else None
+    G = _num(where, mat, "G_s") if mat.get("G_s") is not None else None
+    nu = _num(where, mat, "Poisson") if mat.get("Poisson") is not None else None
     if E is not None and G is not None:
-        E, G = float(E), float(G)
+        if G == 0.0:
+            raise RossImportError(f"{where}.G_s = {G!r}: must be > 0")
         nu = E / (2.0 * G) - 1.0
     elif E is not None and nu is not None:
-        E, nu = float(E), float(nu)
+        pass
     elif G is not None and nu is not None:
-        G, nu = float(G), float(nu)
         E = 2.0 * G * (1.0 + nu)
     else:
         raise RossImportError(f"{where}: needs two of E, G_s, Poisson")
@@ -163,10 +218,8 @@ def _shaft(items: list[tuple[str, dict]]) -> tuple[dict, list[float]]:
     by_n: dict[int, list[tuple[str, dict]]] = {}
     betas = []
     for key, d in items:
-        n = d.get("n")
-        if n is None or int(n) != n or n < 0:
-            raise RossImportError(f"{key}: n = {n!r}, expected the element's first node")
-        by_n.setdefault(int(n), []).append((key, d))
+        n = _node(key, d, "n", "expected the element's first node")
+        by_n.setdefault(n, []).append((key, d))
     ns = sorted(by_n)
     if ns != list(range(len(ns))):
         raise RossImportError(
@@ -249,9 +302,11 @@ def _shaft(items: list[tuple[str, dict]]) -> tuple[dict, list[float]]:
 def _values(key: str, d: dict, name: str) -> np.ndarray:
     """A coefficient as a 1-D array of finite values (one value, or one per table entry)."""
     v = d.get(name, 0.0)
+    if v is not None and not _numbers(v):
+        raise RossImportError(f"{key}.{name} = {v!r}: expected a number or a list of numbers")
     try:
         arr = np.asarray(v if v is not None else 0.0, dtype=float)
-    except (TypeError, ValueError) as e:
+    except (TypeError, ValueError) as e:  # a ragged table
         raise RossImportError(f"{key}.{name} = {v!r}: expected a number or a list") from e
     if arr.ndim > 1:
         raise RossImportError(
@@ -286,19 +341,22 @@ def _axis(key: str, d: dict) -> tuple[str, np.ndarray] | None:
         )
     if not axes:
         return None
+    v = d[axes[0]]
+    if not _numbers(v):
+        raise RossImportError(f"{key}.{axes[0]} = {v!r}: expected numbers")
     try:
-        x = np.atleast_1d(np.asarray(d[axes[0]], dtype=float))
+        x = np.atleast_1d(np.asarray(v, dtype=float))
     except (TypeError, ValueError) as e:
-        raise RossImportError(f"{key}.{axes[0]} = {d[axes[0]]!r}: expected numbers") from e
+        raise RossImportError(f"{key}.{axes[0]} = {v!r}: expected numbers") from e
+    if x.ndim != 1 or not np.all(np.isfinite(x)):
+        raise RossImportError(f"{key}.{axes[0]} = {v!r}: expected a list of finite numbers")
     return axes[0], x
 
 
 def _bearing(key: str, d: dict) -> dict:
     """A ROSS bearing or seal as a linear or tabulated bearing at node ``n`` (support links
     resolved by the caller)."""
-    n = d.get("n")
-    if n is None or int(n) != n or n < 0:
-        raise RossImportError(f"{key}: n = {n!r}, expected a node")
+    n = _node(key, d)
     axis = _axis(key, d)
     values = {name: _values(key, d, name) for name in LATERAL}
     out: dict = {"node": int(n)}
@@ -355,12 +413,10 @@ def _supports_and_bearings(bearing_items, point_items, n_nodes: int):
     grounding coefficients summed, and the linking bearing with ``support = k``."""
     masses: dict[int, tuple[str, dict]] = {}
     for key, d in point_items:
-        n = d.get("n")
-        if n is None or int(n) != n or n < 0:
-            raise RossImportError(f"{key}: n = {n!r}, expected a node")
-        if int(n) in masses:
+        n = _node(key, d)
+        if n in masses:
             raise RossImportError(f"{key}: a second point mass on node {n}")
-        masses[int(n)] = (key, d)
+        masses[n] = (key, d)
     support_nodes = sorted(n for n in masses if n >= n_nodes)
     index = {n: k for k, n in enumerate(support_nodes)}
     supports = []
@@ -384,7 +440,7 @@ def _supports_and_bearings(bearing_items, point_items, n_nodes: int):
         b = _bearing(key, d)
         n, link = b["node"], d.get("n_link")
         if link is not None:
-            if int(link) != link or int(link) not in index:
+            if not _is_number(link) or int(link) != link or int(link) not in index:
                 raise RossImportError(
                     f"{key}: n_link = {link!r} is not a support node (a node after the shaft's "
                     f"0..{n_nodes - 1} with a PointMass): links between shaft nodes are not "
@@ -419,39 +475,57 @@ def read_ross(path: str | Path) -> dict:
     ``mr.Rotor.model_validate`` (or use ``mr.Rotor.from_ross``).
 
     ROSS's node numbers become mrrotor's (one shaft, nodes 0..N from the left). Raises
-    :class:`RossImportError` (a ``ValueError``) naming the element and the option for what
-    does not map yet (see the module documentation).
+    :class:`RossImportError` (a :class:`mrrotor.ModelError`, also a ``ValueError``) naming the
+    file, the element and the option for what cannot be read or does not map yet (see the
+    module documentation); numbers are numbers (a boolean or a string is refused).
     """
+    if not isinstance(path, str | Path) or not str(path):
+        raise RossImportError(
+            f"path = {path!r}: expected the path of a ROSS model file", field="path"
+        )
     p = Path(path)
-    if not p.is_file():
-        raise RossImportError(f"{p}: no such file")
     data = _load(p)
+    try:
+        return _read(data)
+    except RossImportError as e:
+        if e.field == "path":
+            raise
+        raise RossImportError(
+            f"{p}: {e.message}", field=e.field, value=e.value, reason=e.reason
+        ) from None
+
+
+def _read(data: dict) -> dict:
     if "parameters" not in data:
-        raise RossImportError(f"{p}: no [parameters] table: not a rotor saved by ROSS")
+        raise RossImportError(
+            "parameters: no [parameters] table: not a rotor saved by ROSS", field="parameters"
+        )
     params = data["parameters"] or {}
+    if not isinstance(params, dict):
+        raise RossImportError(f"parameters = {params!r}: expected a table")
     groups: dict[str, list[tuple[str, dict]]] = {}
     for key, d in data.items():
         if key in ("parameters", "ross_version") or key.startswith("_"):
             continue
         if not isinstance(d, dict):
-            raise RossImportError(f"{p}: entry {key!r} is not an element table")
+            raise RossImportError(f"{key}: entry {key!r} is not an element table")
         groups.setdefault(key.split("_")[0], []).append((key, d))
     unknown = sorted(set(groups) - {"ShaftElement", "DiskElement", "PointMass"} - BEARING_CLASSES)
     if unknown:
         key = groups[unknown[0]][0][0]
         raise RossImportError(f"{key}: element class {unknown[0]} is not supported yet")
     if "ShaftElement" not in groups:
-        raise RossImportError(f"{p}: the model has no shaft elements")
+        raise RossImportError("ShaftElement: the model has no shaft elements", field="ShaftElement")
     shaft, betas = _shaft(groups["ShaftElement"])
     n_nodes = len(shaft["element_lengths"]) + 1
     disks = []
     for key, d in groups.get("DiskElement", []):
-        n = d.get("n")
-        if n is None or int(n) != n or not 0 <= n < n_nodes:
-            raise RossImportError(f"{key}: n = {n!r} is not a shaft node (0..{n_nodes - 1})")
+        n = _node(key, d, "n", f"is not a shaft node (0..{n_nodes - 1})")
+        if n >= n_nodes:
+            raise RossImportError(f"{key}: n = {n!r}, is not a shaft node (0..{n_nodes - 1})")
         disks.append(
             {
-                "node": int(n),
+                "node": n,
                 "mass": _num(key, d, "m"),
                 "polar_inertia": _num(key, d, "Ip"),
                 "diametral_inertia": _num(key, d, "Id"),
@@ -467,8 +541,8 @@ def read_ross(path: str | Path) -> dict:
             f"parameters: modal_damping_ratio = {params['modal_damping_ratio']!r} (modal "
             "damping) is not supported yet"
         )
-    alpha = float(params.get("alpha") or 0.0)
-    beta = float(params.get("beta") or 0.0)
+    alpha = _num("parameters", params, "alpha", 0.0) if params.get("alpha") is not None else 0.0
+    beta = _num("parameters", params, "beta", 0.0) if params.get("beta") is not None else 0.0
     if alpha != 0.0:
         raise RossImportError(
             f"parameters: alpha = {alpha!r} (mass-proportional damping) is not supported"

@@ -267,6 +267,12 @@ class Rotor(_Model):
     def from_ross(cls, path: str | Path) -> Rotor:
         """Read a rotor saved by ROSS (``Rotor.save``, TOML or JSON), without importing ross
         (see :func:`mrrotor.ross.read_ross` for what maps and what is refused)."""
-        from .ross import read_ross
+        from .ross import RossImportError, read_ross
 
-        return cls.model_validate(read_ross(path))
+        data = read_ross(path)
+        try:
+            return cls.model_validate(data)
+        except ModelError as e:  # a value ROSS took that mrrotor refuses: name the file too
+            raise RossImportError(
+                f"{path}: {e.message}", field=e.field, value=e.value, reason=e.reason
+            ) from None
