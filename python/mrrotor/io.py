@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import stat
 import sys
 from pathlib import Path
 
@@ -49,16 +50,61 @@ def rotor_from_dict(data: dict):
     return Rotor.model_validate(data)
 
 
+MAX_FILE_BYTES = 64 * 2**20
+"""Largest model file read (64 MiB: a model of a million elements is a tenth of it)."""
+
+
 def write_toml(rotor, path: str | Path) -> None:
-    Path(path).write_text(tomli_w.dumps(rotor_to_dict(rotor)), encoding="utf-8")
+    p = _path(path)
+    text = tomli_w.dumps(rotor_to_dict(rotor))
+    try:
+        p.write_text(text, encoding="utf-8")
+    except OSError as e:
+        raise _file_error(p, f"cannot be written ({e.strerror or e})") from None
+
+
+def _path(path) -> Path:
+    if isinstance(path, bytes):
+        path = path.decode(errors="replace")
+    if not isinstance(path, str | Path) or not str(path):
+        raise ModelError(
+            f"path = {path!r}: expected the path of a model file",
+            field="path",
+            value=repr(path),
+            reason="expected the path of a model file",
+        )
+    return Path(path)
+
+
+def read_bytes(path: Path, what: str, error=None) -> bytes:
+    """The bytes of the regular file ``path`` of at most :data:`MAX_FILE_BYTES`; a missing file,
+    a folder, a device or a pipe (which would never end, or block) is refused naming it."""
+    error = error or _file_error
+    try:
+        st = path.stat()
+    except FileNotFoundError:
+        raise error(path, "no such file") from None
+    except OSError as e:
+        raise error(path, f"cannot be read ({e.strerror or e})") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise error(path, f"is a folder, not {what}")
+    if not stat.S_ISREG(st.st_mode):
+        raise error(path, f"is not a regular file (a device or a pipe), not {what}")
+    if st.st_size > MAX_FILE_BYTES:
+        size = f"{st.st_size / 2**20:.0f} MiB"
+        raise error(path, f"is {size}, larger than any {what} ({MAX_FILE_BYTES // 2**20} MiB)")
+    try:
+        with open(path, "rb") as f:
+            return f.read(MAX_FILE_BYTES + 1)
+    except OSError as e:
+        raise error(path, f"cannot be read ({e.strerror or e})") from None
 
 
 def read_toml(path: str | Path):
-    """Read a model file; a file that is not UTF-8 TOML (or a folder) is a ModelError naming it."""
-    p = Path(path)
-    if p.is_dir():
-        raise _file_error(p, "is a folder, not a model file")
-    raw = p.read_bytes()  # a missing file: FileNotFoundError, which names it
+    """Read a model file; a file that is not UTF-8 TOML, a missing file, a folder or anything
+    but a regular file is a ModelError naming it."""
+    p = _path(path)
+    raw = read_bytes(p, "a model file")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as e:
