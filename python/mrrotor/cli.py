@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .errors import ModelError
 from .examples import NAMES
 
 EXIT_OK, EXIT_INPUT, EXIT_FAILED, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 2, 3, 4, 130
@@ -29,7 +30,7 @@ MODEL_HELP = (
 MAX_POINTS = 100_000  # speeds of a Campbell diagram, values of a list option
 
 
-class InputError(ValueError):
+class InputError(ModelError):
     """Bad command-line input that the parser cannot see (paths, models)."""
 
 
@@ -52,13 +53,11 @@ def _load_model(spec: str):
         except ValueError as e:
             raise InputError(f"model {spec!r}: {e}") from None
     p = Path(spec)
-    if not p.exists():
+    if not spec or not p.exists():
         raise InputError(
             f"model {spec!r} is neither a file nor a built-in example ({', '.join(examples.NAMES)})"
         )
-    if not p.is_file():
-        raise InputError(f"model {spec!r} is a folder, not a model file (TOML)")
-    return read_toml(p)
+    return read_toml(p)  # refuses a folder, a device or a pipe, naming it
 
 
 def _has_film(rotor) -> bool:
@@ -151,6 +150,8 @@ def _rad_s(value, rpm: bool):
 
 def _out_dir(path: str) -> Path:
     """The output folder, created and checked (a writable folder) before any computation."""
+    if not path.strip():
+        raise InputError(f"--out {path!r}: give the output folder (e.g. --out out, or . for here)")
     out = Path(path)
     if out.exists() and not out.is_dir():
         raise InputError(f"--out {path!r} is a file: --out is the output folder")
@@ -361,11 +362,9 @@ def _cmd_continue(args) -> int:
     out = _out_dir(args.out)
     nc, png = _targets(out, "continuation.nc", "continuation.png")
     speed = None if args.speed is None else float(_rad_s(args.speed, args.rpm))
-    start, stop = args.start, args.stop
-    if args.parameter == "speed":
-        start, stop = float(_rad_s(start, args.rpm)), float(_rad_s(stop, args.rpm))
-    elif speed is None:
+    if args.parameter != "speed" and speed is None:
         raise InputError(f"--speed: a continuation in {args.parameter} needs the running speed")
+    start, stop = _continuation_range(rotor, args)
     res = continuation(
         rotor,
         args.parameter,
@@ -404,6 +403,24 @@ def _cmd_continue(args) -> int:
         print("interrupted: the branches computed so far are in the output")
         return EXIT_INTERRUPTED
     return EXIT_OK
+
+
+def _continuation_range(rotor, args) -> tuple[float, float]:
+    """--start and --stop, in SI units, with defaults from the model (see ``ranges``)."""
+    from .analysis import ranges
+
+    speed = args.parameter == "speed"
+    start = None if args.start is None else (_rad_s(args.start, args.rpm) if speed else args.start)
+    stop = None if args.stop is None else (_rad_s(args.stop, args.rpm) if speed else args.stop)
+    if start is None or stop is None:
+        lo, hi, how = (
+            ranges.speed_range(rotor) if speed else ranges.parameter_range(rotor, args.parameter)
+        )
+        start = lo if start is None else start
+        stop = hi if stop is None else stop
+        unit = " rad/s" if speed else ""
+        print(f"continuation from {start:.6g} to {stop:.6g}{unit} ({how}; set --start and --stop)")
+    return float(start), float(stop)
 
 
 def _cmd_waterfall(args) -> int:
@@ -499,7 +516,7 @@ def _cmd_plot(args) -> int:
     src = Path(args.result)
     if not src.exists():
         raise InputError(f"result {str(src)!r} does not exist")
-    out = _out_dir(args.out) if args.out else src.parent
+    out = _out_dir(args.out) if args.out is not None else src.parent
     (png,) = _targets(out, src.with_suffix(".png").name if src.suffix else src.name + ".png")
     if src.is_dir():
         ds = open_sweep(src)
@@ -870,14 +887,19 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument(
         "--start",
         type=_number(),
-        required=True,
-        help="first parameter value (SI; rad/s for speed, rpm with --rpm)",
+        default=None,
+        help="first parameter value (SI; rad/s for speed, rpm with --rpm); default from the "
+        "model: for speed, half the lower of the first critical speed and the whirl threshold "
+        "(from the linear stability of the equilibrium at 24 speeds from 20 to 5000 rad/s; that "
+        "range if neither is found), for a model parameter half its value",
     )
     c.add_argument(
         "--stop",
         type=_number(),
-        required=True,
-        help="last parameter value (SI; rad/s for speed, rpm with --rpm)",
+        default=None,
+        help="last parameter value (SI; rad/s for speed, rpm with --rpm); default from the "
+        "model: for speed, 1.5 times the higher of the first critical speed and the whirl "
+        "threshold, for a model parameter 1.5 times its value",
     )
     c.add_argument(
         "--speed",
