@@ -6,11 +6,13 @@ import hypothesis.strategies as st
 import numpy as np
 import pytest
 from hypothesis import given, settings
+from numerics import eigenvalue_rtol, mode_shape_tol, state_matrix
 from test_sweep import journal_rotor
 
 import mrrotor as mr
 from mrrotor import linear, plots
 from mrrotor.cli import main
+from mrrotor.linear import linearized_matrices
 
 LIGHT = mr.Material(density=1.0, youngs_modulus=2e11, poisson_ratio=0.3)
 STIFF = mr.Material(density=1.0, youngs_modulus=1e14, poisson_ratio=0.3)
@@ -89,7 +91,7 @@ def test_bad_input_is_named():
         r.unbalance_response([-1.0, 2.0])
     with pytest.raises(ValueError, match=r"unbalances\[0\].node = 7"):
         r.unbalance_response([100.0], unbalances=[(7, 1e-4, 0.0)])
-    with pytest.raises(ValueError, match="nodes: node 9"):
+    with pytest.raises(mr.ModelError, match=r"nodes\[0\] = 9"):
         r.unbalance_response([100.0], nodes=[9])
     r.disks[0].unbalance = 0.0
     with pytest.raises(ValueError, match="no disk of the model has an unbalance"):
@@ -296,8 +298,12 @@ def test_mac_tracking_follows_crossing_modes():
     assert 1 <= crit.size <= 2
     assert crit == pytest.approx(np.full(crit.size, wt), rel=2e-4)  # shaft mass, flexibility
     # refined on the mode itself (the translational frequency barely moves with speed):
-    # the line h W meets the model's frequency far inside the 45 rad/s speed step
-    assert crit == pytest.approx(np.full(crit.size, np.mean(f[:, trans])), rel=1e-7)
+    # the line h W meets the model's frequency far inside the 45 rad/s speed step, to the
+    # refinement's 1e-7 and what LAPACK guarantees for the repeated pair at each end
+    A = state_matrix(linearized_matrices(r, wt), wt)
+    tol = 1e-7 + 2 * eigenvalue_rtol(A, 1j * np.mean(f[:, trans]))
+    assert tol < 1e-4  # still far finer than the speed step
+    assert crit == pytest.approx(np.full(crit.size, np.mean(f[:, trans])), rel=tol)
     assert set(ds["critical_modes_1x"].values) <= set(trans)
 
 
@@ -398,10 +404,18 @@ def test_mode_shape_orbits_and_whirl():
         assert m.whirl.item() == kind
         moving = np.hypot(np.abs(m.x), np.abs(m.y)).values > 1e-3
         assert moving.sum() == 2  # the bearing nodes; the disk at the centre only tilts
+        # what LAPACK guarantees for this shape (about 2e-7 here: the stiff light shaft puts
+        # structural modes far above these); one machine's OpenBLAS gives 3e-9
+        w = 2 * np.pi * float(m.frequency_hz)
+        lam = complex(-float(m.damping_ratio) * w / np.sqrt(1 - float(m.damping_ratio) ** 2), w)
+        tol = mode_shape_tol(state_matrix(linearized_matrices(r, 200.0), 200.0), lam)
+        assert tol < 1e-5  # the bound itself is tight enough to test the shape
         # isotropic supports: circular orbits, each whirling like the mode
-        np.testing.assert_allclose(m.major_axis[moving], m.minor_axis[moving], rtol=1e-6)
+        np.testing.assert_allclose(m.major_axis[moving], m.minor_axis[moving], rtol=tol)
         assert set(m.node_whirl.values[moving]) == {kind}
-        assert float(np.max(m.major_axis)) == pytest.approx(1.0, rel=1e-9)  # the scaling
+        # the scaling: the largest translation is 1, and it lies between the semi-axes of its
+        # orbit, which are equal to within tol
+        assert float(np.max(m.major_axis)) == pytest.approx(1.0, rel=tol)
 
 
 def test_plots_and_cli(tmp_path, capsys):

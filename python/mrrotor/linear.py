@@ -689,7 +689,9 @@ def _refine_crossing(rotor, h, wa, wb, da, db, ref, n_cand, rtol=1e-7, max_iter=
         m, shapes = _modal_block(rotor, w, n_cand)
         if not len(m):
             return lin
-        k = int(np.argmax(mac(ref, shapes)[0]))
+        # against the span of a repeated frequency's shapes (an isotropic pair: LAPACK returns
+        # any basis of it, which changes with the BLAS build), not one arbitrary vector of it
+        k = int(np.argmax(_subspace_mac(shapes, m.frequency_hz, np.atleast_2d(ref))[:, 0]))
         d = m[k].frequency_hz - h * w / (2 * np.pi)
         if d == 0:
             return w
