@@ -1,5 +1,6 @@
-"""Options that size memory or loops are bounded: a clear ValueError naming the option and the
-value, never an out-of-memory kill, an OverflowError, a silent empty result or a truncation."""
+"""Options that size memory or loops are bounded: a clear mr.ModelError (a ValueError) naming
+the option and the value, never an out-of-memory kill, an OverflowError, a silent empty result
+or a truncation."""
 
 import json
 import textwrap
@@ -92,7 +93,7 @@ def test_bounded_options_name_the_option_and_value():
     bad = [
         r
         for r in results
-        if r[2] != "ValueError" or f"{r[0]} = " not in r[3] or r[1][:6] not in r[3]
+        if r[2] != "ModelError" or f"{r[0]} = " not in r[3] or r[1][:6] not in r[3]
     ]
     assert not bad, bad
 
@@ -187,4 +188,4 @@ def test_run_up_too_long_is_refused_under_a_memory_limit():
     assert res.returncode == 0, res.stderr[-2000:]
     lines = res.stdout.splitlines()
     assert lines[0].startswith("refused: steps_per_rev = 1000000000000")
-    assert lines[1].startswith("refused: a run-up of") and "GiB" in lines[1]
+    assert lines[1].startswith("refused: duration: a run-up of") and "GiB" in lines[1]

@@ -217,7 +217,7 @@ def test_bad_arguments(kw, match):
         (lambda: Tabulated(times=(0.0,), speeds=(1.0, 2.0)), "length of times"),
         # a non-number is named, never silently dropped
         (lambda: Tabulated(times=(0.0, "one"), speeds=(1.0, 2.0)), r"times\[1\] = 'one'"),
-        (lambda: Ramp(0.0, None), "missing field `end_speed`"),
+        (lambda: Ramp(0.0, None), "end_speed = None: must be a number"),
     ],
 )
 def test_bad_profiles(profile, match):
