@@ -155,8 +155,54 @@ fn from_py<T: DeserializeOwned>(py: Python<'_>, value: &Bound<'_, PyAny>, what: 
         let path = e.path().to_string();
         let field = if path == "." { what.to_string() } else { path };
         let shown = repr_at(value, e.path()).filter(|_| e.path().iter().next().is_some()).unwrap_or_default();
-        to_py(py, Error::invalid(field, shown, e.inner().to_string()))
+        to_py(py, Error::invalid(field, shown, plain_reason(&e.inner().to_string())))
     })
+}
+
+/// A deserialization error in the user's terms: serde names Rust types ("invalid type: string
+/// \"a\", expected f64", "expected usize") and pythonize Python's conversion errors
+/// ("OverflowError: can't convert negative int to unsigned"); the field's path is added by the
+/// caller.
+fn plain_reason(msg: &str) -> String {
+    const WHOLE: &str = "a whole number >= 0";
+    let kind = |m: &str| -> String {
+        match m {
+            "usize" | "u64" | "u32" | "u16" | "u8" => WHOLE.to_string(),
+            "i64" | "i32" => "a whole number".to_string(),
+            "f64" | "f32" => "a number".to_string(),
+            "a boolean" => "true or false".to_string(),
+            "a sequence" => "a list".to_string(),
+            other => other.to_string(),
+        }
+    };
+    if msg.contains("can't convert negative int to unsigned") {
+        return format!("expected {WHOLE}, not a negative number");
+    }
+    if msg.starts_with("OverflowError") || msg.contains(" as u128") || msg.contains(" as i128") {
+        return format!("expected {WHOLE} within range (the value is too large)");
+    }
+    if let Some(rest) = msg.strip_prefix("TypeError: ") {
+        if rest.contains("cannot be interpreted as an integer") {
+            return format!("expected {WHOLE}");
+        }
+        if rest.starts_with("must be real number") {
+            return "expected a number".to_string();
+        }
+        return rest.to_string();
+    }
+    // serde: "invalid type: X, expected Y" / "invalid value: X, expected Y"
+    for head in ["invalid type: ", "invalid value: "] {
+        if let Some(rest) = msg.strip_prefix(head) {
+            if let Some((got, want)) = rest.rsplit_once(", expected ") {
+                let got = got.replace("integer ", "").replace("floating point ", "").replace('`', "");
+                return format!("expected {}, not {got}", kind(want));
+            }
+        }
+    }
+    if let Some(want) = msg.strip_prefix("expected ") {
+        return format!("expected {}", kind(want));
+    }
+    msg.to_string()
 }
 
 /// A model: a dict (`Rotor.model_dump()`) or a JSON string of the same fields.

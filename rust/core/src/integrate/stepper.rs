@@ -534,6 +534,12 @@ impl<'a> Stepper<'a> {
         if w != 0.0 {
             asm.g.mul_add(&mut rhs, -w, v);
         }
+        // non-finite loads (an unbalance force at an absurd speed, an initial state far out)
+        // say more than the acceleration they give
+        if let Some(i) = rhs.iter().position(|r| !r.is_finite()) {
+            let reason = format!("the loads at the start are not finite (DOF {i}, speed {w:e} rad/s): is the speed, the unbalance or the initial state far too large?");
+            return Err(SimulationFailure::other(self.t, reason).into());
+        }
         self.solve_mass(&mut rhs);
         for i in 0..n {
             let a = rhs[i];

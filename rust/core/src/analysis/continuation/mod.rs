@@ -278,6 +278,22 @@ impl ContinuationOptions {
         pos("tol", self.tol)?;
         pos("refine_rtol", self.refine_rtol)?;
         pos("switch_amplitude", self.switch_amplitude)?;
+        // A tolerance looser than the predictor's error accepts predicted points uncorrected
+        // (tol = 1 gives branches 6 % off after 0 iterations): at most 1e-6 of the clearance,
+        // well below the error of a predicted point (the first step is 0.02 of the range); one
+        // tighter than a few hundred rounding errors of unknowns of order 1 is never met.
+        const MAX_TOL: f64 = 1e-6;
+        const MAX_REFINE_RTOL: f64 = 1e-3;
+        const TOL_FLOOR: f64 = 1e-14;
+        let bounded = |name: &str, v: f64, hi: f64, what: &str| {
+            if (TOL_FLOOR..=hi).contains(&v) {
+                Ok(())
+            } else {
+                Err(Error::invalid_number(name, v, format!("must lie in [{TOL_FLOOR:e}, {hi:e}] ({what})")))
+            }
+        };
+        bounded("tol", self.tol, MAX_TOL, "the scaled residual of a corrected point")?;
+        bounded("refine_rtol", self.refine_rtol, MAX_REFINE_RTOL, "the relative accuracy of a located point in the parameter")?;
         if !(self.min_step <= self.step && self.step <= self.max_step) {
             return Err(Error::invalid_number("step", self.step, format!("must be in [min_step, max_step] = [{:e}, {:e}]", self.min_step, self.max_step)));
         }
