@@ -63,6 +63,8 @@ def _number(name: str, value, *, positive: bool = False, nonzero: bool = False) 
         raise _bad(name, value, "must be a number")
     try:
         v = float(value)
+    except OverflowError:  # an int beyond the floats
+        v = float("inf")
     except (TypeError, ValueError):
         raise _bad(name, value, "must be a number") from None
     if not np.isfinite(v) or (positive and v <= 0) or (nonzero and v == 0):
@@ -72,12 +74,7 @@ def _number(name: str, value, *, positive: bool = False, nonzero: bool = False) 
 
 
 def _nodes(rotor, node) -> list[int]:
-    if isinstance(node, str | bytes) or np.ndim(node) > 1:
-        raise _bad("node", node, "expected a node or a list of nodes")
-    nodes = [node] if np.ndim(node) == 0 else list(node)
-    if not nodes:
-        raise _bad("node", node, "need at least one node")
-    return [bounds.node_index(rotor, n) for n in nodes]
+    return bounds.nodes(rotor, node, "node")
 
 
 def _forced(rotor) -> bool:

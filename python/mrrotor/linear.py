@@ -386,7 +386,7 @@ def modal(
         n_modes = bounds.whole("n_modes", n_modes, 1, MAX_MODES)
     linearize = bounds.flag("linearize", linearize)
     if bounds.flag("rpm", rpm):
-        speed = float(_speed_array(speed, True, "speed")[0])
+        speed = float(_speed_array(_scalar("speed", speed), True, "speed")[0])
     speed = bounds.speed("speed", speed)
     sparse = method == "sparse" or (method == "auto" and rotor.n_dof > DENSE_MODAL_MAX_DOF)
     if sparse:
@@ -761,6 +761,15 @@ RPM = 60.0 / (2.0 * np.pi)
 """rpm per rad/s"""
 
 
+def _scalar(name: str, value):
+    """A scalar option (one speed), not an array of them."""
+    if isinstance(value, list | tuple | dict | set) or (
+        isinstance(value, np.ndarray) and value.ndim
+    ):
+        raise bounds.bad(name, value, "expected a number (one speed)")
+    return value
+
+
 MAX_SPEEDS = 1_000_000
 """Most speeds of a frequency response (one triangular solve each)."""
 MAX_CAMPBELL_SPEEDS = 100_000
@@ -794,22 +803,26 @@ def _speed_array(speeds, rpm: bool, name: str, max_size: int = MAX_SPEEDS) -> np
 
 # -- unbalance response in the frequency domain --------------------------------------------
 MAX_UNBALANCES = 10_000
+MAX_UNBALANCE = 1e6
+"""Largest |unbalance| (kg m) of a frequency response: far beyond any rotor (a units slip), and
+below the overflow of m e W^2 at the largest speed."""
+
+
+def _magnitude(name: str, value) -> float:
+    return bounds.number(name, value, "kg m", low=-MAX_UNBALANCE, high=MAX_UNBALANCE)
 
 
 def _node_list(rotor, nodes, name: str) -> list[int]:
     """Nodes of ``rotor`` (one or a non-empty list of whole numbers), checked."""
-    if isinstance(nodes, str | bytes) or np.ndim(nodes) > 1:
-        raise bounds.bad(name, nodes, "expected a node or a list of nodes")
-    items = np.atleast_1d(np.asarray(nodes, dtype=object)).tolist()
-    if not items:
-        raise bounds.bad(name, nodes, "need at least one node")
-    return [bounds.node_index(rotor, n, f"{name}[{i}]") for i, n in enumerate(items)]
+    return bounds.nodes(rotor, nodes, name)
 
 
 def _unbalances(rotor, unbalances) -> list[tuple[int, float, float]]:
     """(node, m e in kg m, phase in rad) of the given unbalances, or of the model's disks."""
     if unbalances is None:
         out = [(d.node, d.unbalance, d.unbalance_phase) for d in rotor.disks if d.unbalance]
+        for k, d in enumerate(rotor.disks):
+            _magnitude(f"disks[{k}].unbalance", d.unbalance)
         if not out:
             raise bounds.bad(
                 "unbalances",
@@ -832,7 +845,7 @@ def _unbalances(rotor, unbalances) -> list[tuple[int, float, float]]:
         if isinstance(u, str | bytes) or not hasattr(u, "__len__") or len(u) not in (2, 3):
             raise bounds.bad(name, u, "expected (node, magnitude kg m, phase rad)")
         node = bounds.node_index(rotor, u[0], f"{name}.node")
-        mag = bounds.number(f"{name}.magnitude", u[1], "kg m")
+        mag = _magnitude(f"{name}.magnitude", u[1])
         phase = bounds.number(f"{name}.phase", u[2], "rad") if len(u) == 3 else 0.0
         out.append((node, mag, phase))
     if not out:
@@ -1137,11 +1150,11 @@ def api684(
     sel = response.node.values
     if nodes is not None:
         have = [int(n) for n in response.node.values]
-        sel = np.atleast_1d(np.asarray(nodes, dtype=object))
-        for i, n in enumerate(sel.tolist()):
+        sel = bounds.items("nodes", nodes)
+        for i, n in enumerate(sel):
             if bounds.whole(f"nodes[{i}]", n, 0, 10**9) not in have:
                 raise bounds.bad(f"nodes[{i}]", n, f"is not a node of the response ({have})")
-        sel = np.array([int(n) for n in sel.tolist()])
+        sel = np.array([int(n) for n in sel])
     evaluator = None
     if rotor is not None:
         ub = list(
@@ -1311,7 +1324,7 @@ def mode_shapes(
     with coordinate ``z_line`` (m). Complex variables do not go into netCDF files: save
     ``ds.x.real`` and ``ds.x.imag`` if needed.
     """
-    w = float(_speed_array(speed, rpm, "speed")[0])
+    w = float(_speed_array(_scalar("speed", speed), rpm, "speed")[0])
     ppe = bounds.whole("points_per_element", points_per_element, 1, 200)
     if n_modes is not None:
         n_modes = bounds.whole("n_modes", n_modes, 1, MAX_MODES)

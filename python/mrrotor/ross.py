@@ -107,10 +107,15 @@ def _num(key: str, data: dict, name: str, default=None) -> float:
     return v
 
 
+def _is_whole(v) -> bool:
+    """A whole number of the file (2.0 is 2; True, "2", 2.5 and nan are not)."""
+    return _is_number(v) and bool(np.isfinite(v)) and int(v) == v
+
+
 def _node(key: str, d: dict, name: str = "n", what: str = "expected a node") -> int:
     """A node number: a whole number >= 0 (2.0 is 2; True, "2" and 2.5 are refused)."""
     n = d.get(name)
-    if not _is_number(n) or not np.isfinite(n) or int(n) != n or n < 0:
+    if not _is_whole(n) or n < 0:
         raise RossImportError(f"{key}: {name} = {n!r}, {what}")
     return int(n)
 
@@ -397,10 +402,12 @@ def _bearing(key: str, d: dict) -> dict:
 
 
 def _point_masses(key: str, d: dict) -> tuple[float, float]:
-    """(m_x, m_y) of a ROSS PointMass, kg: mx, my, or m for both."""
-    m = d.get("m")
-    mx = _num(key, d, "mx", m) if d.get("mx") is not None else _num(key, d, "m")
-    my = _num(key, d, "my", m) if d.get("my") is not None else _num(key, d, "m")
+    """(m_x, m_y) of a ROSS PointMass, kg: mx, my, or m for both (m is checked also when mx
+    and my are given)."""
+    if d.get("m") is not None:
+        _num(key, d, "m")
+    mx = _num(key, d, "mx") if d.get("mx") is not None else _num(key, d, "m")
+    my = _num(key, d, "my") if d.get("my") is not None else _num(key, d, "m")
     return mx, my
 
 
@@ -440,7 +447,7 @@ def _supports_and_bearings(bearing_items, point_items, n_nodes: int):
         b = _bearing(key, d)
         n, link = b["node"], d.get("n_link")
         if link is not None:
-            if not _is_number(link) or int(link) != link or int(link) not in index:
+            if not _is_whole(link) or int(link) not in index:
                 raise RossImportError(
                     f"{key}: n_link = {link!r} is not a support node (a node after the shaft's "
                     f"0..{n_nodes - 1} with a PointMass): links between shaft nodes are not "

@@ -263,10 +263,11 @@ def with_current(rotor, current, bearings=None):
         if not idx:
             raise bounds.bad("rotor", bounds.Shown("<Rotor>"), "has no MR bearing or MR damper")
     else:
-        if isinstance(bearings, str | bytes) or np.ndim(bearings) != 1:
+        if not isinstance(bearings, list | tuple | range | np.ndarray):
             raise bounds.bad("bearings", bearings, "expected a list of bearing indices")
         last = len(new.bearings) - 1
-        idx = [bounds.whole(f"bearings[{k}]", i, 0, last) for k, i in enumerate(bearings)]
+        chosen = bounds.items("bearings", bearings, "a list of bearing indices")
+        idx = [bounds.whole(f"bearings[{k}]", i, 0, last) for k, i in enumerate(chosen)]
     for i in idx:
         b = new.bearings[i]
         if not _is_mr(b):
@@ -481,9 +482,7 @@ def simulate(
 def _recorded_nodes(nodes) -> list[int]:
     """The ``nodes`` option of :func:`simulate`: one node or a non-empty list of them (the core
     checks that they exist)."""
-    if isinstance(nodes, str | bytes) or np.ndim(nodes) > 1:
-        raise bounds.bad("nodes", nodes, "expected a node or a list of nodes")
-    items = np.atleast_1d(np.asarray(nodes, dtype=object)).tolist()
+    items = bounds.items("nodes", nodes)
     if not items:
         raise bounds.bad("nodes", nodes, "need at least one node (None: every node)")
     return [node_index(n, f"nodes[{i}]") for i, n in enumerate(items)]

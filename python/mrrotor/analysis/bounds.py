@@ -195,3 +195,26 @@ def speed(name: str, value, *, low: float | None = None) -> float:
             "probably a units slip)",
         )
     return v
+
+
+def items(name: str, value, what: str = "a node or a list of nodes") -> list:
+    """One item or a list (tuple, range, 1-D array) of them, as a list: what an option such as
+    ``nodes`` takes; the items are checked by the caller."""
+    if isinstance(value, np.ndarray):
+        if value.ndim > 1:
+            raise bad(name, _short(value), f"expected {what}")
+        return value.ravel().tolist()
+    if isinstance(value, list | tuple | range):
+        return list(value)
+    if isinstance(value, str | bytes | dict | set):
+        raise bad(name, value, f"expected {what}")
+    return [value]
+
+
+def nodes(rotor, value, name: str = "nodes") -> list[int]:
+    """A node or a non-empty list of nodes of ``rotor``, checked."""
+    out = items(name, value)
+    if not out:
+        raise bad(name, value, "need at least one node")
+    single = not isinstance(value, list | tuple | range | np.ndarray)
+    return [node_index(rotor, n, name if single else f"{name}[{i}]") for i, n in enumerate(out)]

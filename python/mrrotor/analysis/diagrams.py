@@ -34,6 +34,10 @@ def waterfall(
     bounds.choice("direction", direction, ("x", "y"))
     node = bounds.node_index(rotor, node)
     speeds = bounds.values("speeds", speeds, MAX_VALUES, unit="rad/s")
+    for i, w in enumerate(speeds):
+        bounds.speed(f"speeds[{i}]", float(w))
+        if w == 0:
+            raise bounds.bad(f"speeds[{i}]", 0.0, "a steady state needs a nonzero speed")
     # a diagram over increasing speed, whatever order the speeds come in (each point of a
     # waterfall starts at rest: the order changes nothing else)
     speeds = np.sort(speeds)
@@ -146,6 +150,10 @@ def run_up(
     steps_per_rev = bounds.whole("steps_per_rev", steps_per_rev, 8, MAX_STEPS_PER_REV)
     progress = bounds.flag("progress", progress)
     partial_ok = bounds.flag("partial_ok", partial_ok)
+    if simulate_kw.get("currents") is not None:  # checked with the other options, not after
+        from ..simulate import current_schedules
+
+        current_schedules(rotor, simulate_kw["currents"], max(start_speed, end_speed))
     if smooth_revs is not None:
         smooth_revs = bounds.whole("smooth_revs", smooth_revs, 1, 100_001)
     # the diagram has one point per whole revolution; the first and the last are partial

@@ -217,6 +217,8 @@ def bifurcation(
         if np.any(values == 0):
             i = int(np.argmax(values == 0))
             raise bounds.bad(f"values[{i}]", 0.0, "a steady state needs a nonzero speed")
+        for i in np.nonzero(np.abs(values) > bounds.MAX_SPEED)[0][:1]:
+            bounds.speed(f"values[{i}]", float(values[i]))
         models = [rotor] * values.size
         speeds = values
     else:
