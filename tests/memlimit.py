@@ -7,6 +7,7 @@ import subprocess
 import sys
 
 LIMIT = 3 * 2**30  # bytes of address space: a few times what an import of mrrotor needs
+TESTS = os.path.dirname(os.path.abspath(__file__))
 
 
 def run_limited(args, limit: int = LIMIT, timeout: float = 300, cwd=None):
@@ -15,6 +16,8 @@ def run_limited(args, limit: int = LIMIT, timeout: float = 300, cwd=None):
     def cap():
         resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
 
+    if cwd == "tests":  # the test folder, wherever pytest runs from
+        cwd = TESTS
     env = {**os.environ, "MPLBACKEND": "Agg", "RAYON_NUM_THREADS": "2", "COLUMNS": "100"}
     return subprocess.run(
         [sys.executable, *args],
