@@ -87,3 +87,28 @@ def mode_shape_tol(A: np.ndarray, value: complex) -> float:
     n = A.shape[0] // 2
     amplification = float(np.max(scale[:n]) / np.linalg.norm(scale[:n] * v[:n]))
     return SAFETY * EPS * float(np.linalg.norm(B, "fro")) / gap * amplification
+
+
+def modal_rtols(A: np.ndarray, eigenvalues) -> dict[str, np.ndarray]:
+    """Relative error bounds of the damped frequency (Im lambda), the damping ratio
+    (-Re lambda / |lambda|) and the log decrement (-2 pi Re lambda / Im lambda) of each of
+    ``eigenvalues`` (modes of the state matrix ``A``), from the absolute bound e of each
+    eigenvalue: e / |Im|, e / |Re| + e / |lambda| and e / |Re| + e / |Im|. A lightly damped
+    mode has a small Re lambda: its damping is known to fewer digits than its frequency."""
+    lam, err, _ = eigen_bounds(A)
+    z = np.atleast_1d(np.asarray(eigenvalues, dtype=complex))
+    e = np.array([err[int(np.argmin(np.abs(lam - v)))] for v in z])
+    re, im, mod = np.abs(z.real), np.abs(z.imag), np.abs(z)
+    return {
+        "frequency": e / im,
+        "damping_ratio": e / re + e / mod,
+        "log_dec": e / re + e / im,
+    }
+
+
+def agree(a, b, rtol, what: str = "") -> None:
+    """|a - b| <= rtol |b| elementwise (rtol an array or a number), with a readable failure."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    bad = np.abs(a - b) > np.asarray(rtol) * np.abs(b)
+    tol = np.broadcast_to(rtol, a.shape)[bad]
+    assert not np.any(bad), f"{what}: {a[bad]} against {b[bad]} (rtol {tol})"

@@ -4,6 +4,7 @@ eigenproblem, and band-path time integration against the dense path."""
 import numpy as np
 import pytest
 import scipy.sparse as sp
+from numerics import modal_rtols, mode_shape_tol, state_matrix
 
 import mrrotor as mr
 from mrrotor import linear
@@ -48,11 +49,17 @@ def test_sparse_modes_equal_the_dense_modes(journal):
     d = linear.modal(r, w, method="dense", n_modes=10)
     s = linear.modal(r, w, method="sparse", n_modes=10)
     assert len(d.modes) == len(s.modes) == 10
-    for a, b in zip(d.modes, s.modes, strict=True):
-        assert abs(a.eigenvalue - b.eigenvalue) <= 1e-9 * abs(a.eigenvalue)
+    # two solvers (ARPACK on the shift-inverted pencil, LAPACK's geev), each within LAPACK's
+    # bound for this problem: 1e-11 to 4e-7 relative here (the journal's film modes next to stiff
+    # shaft modes), where one machine's OpenBLAS gives 2e-12 and 7e-11
+    A = state_matrix(linear.linearized_matrices(r, w), w)
+    rtol = modal_rtols(A, [m.eigenvalue for m in d.modes])["frequency"]
+    for a, b, tol in zip(d.modes, s.modes, rtol, strict=True):
+        assert abs(a.eigenvalue - b.eigenvalue) <= 2 * tol * abs(a.eigenvalue)
         assert a.whirl == b.whirl
         # the same shape up to the phase reference (both scaled to a real largest component)
-        assert np.allclose(np.abs(a.shape), np.abs(b.shape), atol=1e-7)
+        atol = 2 * mode_shape_tol(A, a.eigenvalue)
+        assert np.allclose(np.abs(a.shape), np.abs(b.shape), rtol=0, atol=atol)
 
 
 def test_large_model_equilibrium_and_modes():

@@ -7,6 +7,7 @@ import warnings
 import numpy as np
 import pytest
 import scipy.linalg
+from numerics import eigen_bounds
 from test_continuation_supports import on_supports
 
 import mrrotor as mr
@@ -35,14 +36,18 @@ def _unforced(name):
     return r
 
 
-def _check(r, w, rtol, vtol=1e-7):
+def _check(r, w, vtol=1e-7):
     ls = r.linear_stability(w)
     A = _first_order(r, w)
     want = scipy.linalg.eig(A, right=False)
-    # every LAPACK eigenvalue among the core's and back, relative to its modulus
+    # every LAPACK eigenvalue among the core's and back: two backward-stable solvers (faer's and
+    # LAPACK's), each within LAPACK's bound for that eigenvalue (up to 3e-9 of its modulus on
+    # the built-in rotors, 3e-7 with the housing modes), where one machine gives 7e-12
+    lam, bound, _ = eigen_bounds(A)
     for a, b in ((want, ls.eigenvalues), (ls.eigenvalues, want)):
-        err = max(np.min(np.abs(b - z)) / abs(z) for z in a)
-        assert err < rtol, err
+        for z in a:
+            e = bound[int(np.argmin(np.abs(lam - z)))]
+            assert np.min(np.abs(b - z)) <= 2 * e, (z, np.min(np.abs(b - z)), e)
     # by decreasing real part; unit eigenvectors with A v = lambda v to |lambda| (not |A|)
     assert np.all(np.diff(ls.eigenvalues.real) <= 0)
     V = ls.eigenvectors
@@ -54,7 +59,7 @@ def _check(r, w, rtol, vtol=1e-7):
 
 @pytest.mark.parametrize("name, w", [("misaligned_rotor", 400.0), ("overhung_rotor", 400.0)])
 def test_eigenvalues_of_the_built_in_rotors_against_lapack(name, w):
-    ls, want = _check(_unforced(name), w, 1e-8)
+    ls, want = _check(_unforced(name), w)
     # the stability verdict is LAPACK's (the unbalanced iteration put structural modes of the
     # overhung rotor at 5e5 rad/s into the right half-plane)
     assert ls.stable == bool(np.all(want.real < 0))
@@ -64,7 +69,7 @@ def test_eigenvalues_with_bearings_on_support_masses_against_lapack():
     r = on_supports(unbalance=0.0)
     # the two assemblies of A agree to rounding, but the housing modes make the least damped
     # pair ill-conditioned: its vector's residual in the other A is 1e-4 of |lambda|
-    ls, _ = _check(r, 300.0, 1e-8, vtol=1e-3)
+    ls, _ = _check(r, 300.0, vtol=1e-3)
     # the housings move: the support DOFs take part in the least damped mode
     v = ls.eigenvectors[:, 0]
     assert abs(v[r.support_dof(0, "x")]) > 1e-3 * np.abs(v[: r.n_dof]).max()

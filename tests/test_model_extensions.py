@@ -6,8 +6,10 @@ import pytest
 import scipy.interpolate
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from numerics import modal_rtols, state_matrix
 
 import mrrotor as mr
+from mrrotor.linear import linearized_matrices
 
 LIGHT = mr.Material(density=1.0, youngs_modulus=2e11, poisson_ratio=0.3)
 STEEL = mr.Material(density=7800.0, youngs_modulus=2.1e11, poisson_ratio=0.3)
@@ -108,6 +110,8 @@ def test_tabulated_bearing_in_modal_and_unbalance_response_at_each_speed():
     for i, w in enumerate(speeds):
         c = tb.coefficients_at(w)
         lin = jeffcott_on(mr.LinearBearing(node=1, **c))
+        # the same matrices to the bit (the table's coefficients are the linear bearing's), so
+        # the same LAPACK results: equal, whatever the BLAS
         np.testing.assert_allclose(r.modal(w).frequency_hz, lin.modal(w).frequency_hz, rtol=1e-12)
         ref = lin.unbalance_response([w], nodes=[1])
         np.testing.assert_allclose(resp.x_amplitude[i], ref.x_amplitude[0], rtol=1e-12)
@@ -115,8 +119,15 @@ def test_tabulated_bearing_in_modal_and_unbalance_response_at_each_speed():
     # with a constant table the stiffness is the Jeffcott's, sqrt(k / m)
     const = jeffcott_on(mr.TabulatedBearing(node=1, speeds=[0.0, 1.0], kxx=4e6, kyy=4e6))
     m = 10.0 + LIGHT.density * np.pi / 4 * 0.05**2 * 0.4
-    f = translational(const.modal(100.0))[0]
-    assert f == pytest.approx(np.sqrt(4e6 / m) / (2 * np.pi), rel=1e-9)
+    modes = const.modal(100.0)
+    f = translational(modes)[0]
+    # to what LAPACK guarantees for this mode (6e-9: the weightless stiff shaft puts its own
+    # modes far above it), where one machine's OpenBLAS gives 5e-11
+    k = int(np.argmin(np.abs(modes.frequency_hz - f)))
+    A = state_matrix(linearized_matrices(const, 100.0), 100.0)
+    tol = modal_rtols(A, [modes[k].eigenvalue])["frequency"][0]
+    assert tol < 1e-6
+    assert f == pytest.approx(np.sqrt(4e6 / m) / (2 * np.pi), rel=tol)
 
 
 def test_bearing_mass_coefficients_lower_the_frequency():
@@ -270,6 +281,7 @@ def test_point_masses_sleeves_and_element_options():
     sleeve = mr.Layer(elements=list(range(6)), outer_diameter=0.04, material=light, mass_only=True)
     sleeved = mr.Rotor(shafts=[mr.Shaft(**base, layers=[sleeve])], bearings=bearings)
     f0, f1 = plain.modal(0.0).frequency_hz[:6], sleeved.modal(0.0).frequency_hz[:6]
+    # above LAPACK's bound for the two problems (at most 2e-10 here), where they agree to 1e-13
     np.testing.assert_allclose(f1, f0 / np.sqrt(1.5), rtol=1e-9)
     np.testing.assert_array_equal(plain.matrices()["K"], sleeved.matrices()["K"])
     pm = mr.Rotor(

@@ -5,12 +5,13 @@ them, and a clear refusal, naming the element and the option, of what does not m
 import json
 from pathlib import Path
 
-import numpy as np
 import pytest
 import tomli_w
 import tomllib
+from numerics import agree, modal_rtols, state_matrix
 
 import mrrotor as mr
+from mrrotor.linear import linearized_matrices
 from mrrotor.ross import RossImportError, read_ross
 
 FIX = Path(__file__).parent / "fixtures" / "ross"
@@ -37,9 +38,14 @@ def test_fixture_modes_match_ross(name):
         r = ref[str(speed)]
         k = min(12, len(r["frequency_hz"]))
         m = rotor.modal(speed)[:k]
-        np.testing.assert_allclose(m.frequency_hz, r["frequency_hz"][:k], rtol=1e-9)
-        np.testing.assert_allclose(m.log_dec, r["log_dec"][:k], rtol=1e-8)
-        np.testing.assert_allclose(m.damping_ratio, r["damping_ratio"][:k], rtol=1e-8)
+        # the same model, so the same matrices to rounding: ROSS's LAPACK and this one each
+        # within LAPACK's bound for these modes (frequencies 1e-11 to 2e-9, a lightly damped
+        # mode's damping coarser), where they agree to 1e-12 on one machine
+        A = state_matrix(linearized_matrices(rotor, speed), speed)
+        tol = {k_: 2 * v for k_, v in modal_rtols(A, [z.eigenvalue for z in m.modes]).items()}
+        agree(m.frequency_hz, r["frequency_hz"][:k], tol["frequency"], "frequency_hz")
+        agree(m.log_dec, r["log_dec"][:k], tol["log_dec"], "log_dec")
+        agree(m.damping_ratio, r["damping_ratio"][:k], tol["damping_ratio"], "damping_ratio")
         if speed > 0:  # at rest the orbits are planar and ROSS's label arbitrary
             assert list(m.whirl) == r["whirl"][:k]
 
