@@ -202,7 +202,9 @@ def periodic_orbit(
     unknown, with ``steps_per_rev`` steps per period). ``initial``: the map state (q, v) at t = 0
     (m, rad, m/s, rad/s), or ``(state, period_s)`` for a limit cycle; by default the static
     equilibrium (forced) or the end of a transient of ``settle_revolutions`` revolutions from it
-    (limit cycle). ``node``: the node(s) of the returned orbit (default: every node).
+    (limit cycle). ``node``: the node(s) of the returned orbit (default: every node). ``tol``:
+    the scaled residual, in [1e-14, 1e-6]; ``max_iter``: Newton updates, 1..1000; a period has
+    at most 2^20 steps (``period`` x ``steps_per_rev``).
 
     Raises :class:`mrrotor.errors.ShootingError` (a ``ConvergenceError``) with the last residual
     when Newton does not converge.
@@ -567,8 +569,9 @@ def continuation(
     Steps are pseudo-arclength steps in scaled units (the parameter over ``|stop - start|``,
     displacements over the smallest bearing clearance): ``step`` first, within [``min_step``,
     ``max_step``]; at most ``max_points`` per branch and ``max_branches`` branches. ``tol`` is
-    the scaled residual tolerance, ``refine_rtol`` the relative accuracy of located points in the
-    parameter. ``node``: the node(s) whose orbit measures are kept.
+    the scaled residual tolerance (in [1e-14, 1e-6]: a looser one would accept predicted points
+    uncorrected), ``refine_rtol`` the relative accuracy of located points in the parameter (in
+    [1e-14, 1e-3]). ``node``: the node(s) whose orbit measures are kept.
 
     Returns a :class:`ContinuationResult`. A failed corrector or a lost branch ends that branch
     with its reason in ``attrs["end"]``; Ctrl-C stops and returns what was computed
