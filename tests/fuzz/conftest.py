@@ -1,9 +1,8 @@
 """Hypothesis profiles of the fuzz suite.
 
-``HYPOTHESIS_PROFILE`` selects the profile: ``quick`` (the default, run in CI: a few dozen inputs
-per test, well under a minute on 2 cores) or ``long`` (twenty times as many, on demand:
-``HYPOTHESIS_PROFILE=long pytest tests/fuzz``); :func:`fuzzing.examples` scales each test's
-number of inputs by the profile. The count of the inputs tried is printed at the end of the run
+``HYPOTHESIS_PROFILE`` selects the profile: ``quick`` (the default, run in CI: about 4,000 inputs,
+some 20 s of one core) or ``long`` (about 27,000, on demand: ``HYPOTHESIS_PROFILE=long pytest
+tests/fuzz``); :func:`fuzzing.examples` scales each test's number of inputs by the profile. The count of the inputs tried is printed at the end of the run
 (see ``tests/conftest.py``).
 """
 

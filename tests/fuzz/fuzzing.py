@@ -29,7 +29,9 @@ from hypothesis import settings
 import mrrotor as mr
 
 PROFILE = os.environ.get("HYPOTHESIS_PROFILE", "quick")
-SCALE = {"quick": 1, "long": 20}.get(PROFILE, 1)
+SCALE = {"quick": 3, "long": 20}.get(PROFILE, 3)
+"""Inputs per test: the test's base count times this (quick: about 4,000 inputs in all, some 20 s
+of one core; long: about 27,000)."""
 HANG_SECONDS = 120.0
 """One input taking longer than this is a hang: the watchdog dumps every thread's stack and
 ends the process (the test fails, pytest-xdist reports the crashed worker). No input of the
@@ -41,7 +43,7 @@ MrrotorError: a computation that failed cleanly), 'finite' (a finite result)."""
 
 
 def examples(n: int, **kw):
-    """``settings`` with ``n`` inputs in the quick profile (``SCALE`` times as many in long)."""
+    """``settings`` with ``n`` x ``SCALE`` inputs."""
     return settings(max_examples=n * SCALE, **kw)
 
 
