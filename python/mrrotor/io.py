@@ -131,6 +131,11 @@ def save_netcdf(ds, path: str | Path) -> None:
     from ._extras import require
 
     require("h5netcdf", "io")
+    if Path(path).is_dir():
+        reason = "is a folder: give the path of the netCDF file to write"
+        raise ModelError(
+            f"path = {str(path)!r}: {reason}", field="path", value=str(path), reason=reason
+        )
     out = ds.copy()
     for name, var in out.variables.items():
         if var.dtype == bool:

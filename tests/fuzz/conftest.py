@@ -2,8 +2,8 @@
 
 ``HYPOTHESIS_PROFILE`` selects the profile: ``quick`` (the default, run in CI: about 4,000 inputs,
 some 20 s of one core) or ``long`` (about 27,000, on demand: ``HYPOTHESIS_PROFILE=long pytest
-tests/fuzz``); :func:`fuzzing.examples` scales each test's number of inputs by the profile. The count of the inputs tried is printed at the end of the run
-(see ``tests/conftest.py``).
+tests/fuzz``); :func:`fuzzing.examples` scales each test's number of inputs by the profile. The
+count of the inputs tried is printed at the end of the run (see ``tests/conftest.py``).
 """
 
 from __future__ import annotations

@@ -609,3 +609,34 @@ def test_examples_load(name, film):
     if kw["film"] == "finite" and kw["name"] in ("overhung_rotor", "mr_damper_rotor"):
         bad = bad or ("film",)  # no short or MR bearing to replace
     check(lambda: mr.examples.load(**kw), refuse=bad, also=tuple(kw))
+
+
+# -- signal analysis helpers -------------------------------------------------------------------
+SIGNAL = st.one_of(
+    st.lists(st.floats(-1.0, 1.0), min_size=1, max_size=64),
+    st.sampled_from(HOSTILE_LISTS),
+)
+
+
+@examples(30)
+@given(SIGNAL, SIGNAL, real(1e-4, 1e-2), st.sampled_from(["hann", "none", Bad("hamming")]))
+def test_spectra(x, y, dt, window):
+    kw, bad = split(dict(signal=x, dt=dt, window=window))
+    if isinstance(kw["signal"], list) and len(kw["signal"]) < 3:  # too short for a spectrum
+        bad = (*(bad or ()), "signal")
+    check(
+        lambda: mr.analysis.spectrum(**kw),
+        refuse=bad,
+        also=tuple(kw),
+        finite=lambda out: [("freqs", out[0]), ("amplitude", out[1])],
+    )
+    kw, bad = split(dict(x=x, y=y, dt=dt))
+    (xv, _), (yv, _) = unwrap(x), unwrap(y)
+    if bad is None and (len(xv) != len(yv) or len(xv) < 3):
+        bad = ("x", "y")
+    check(
+        lambda: mr.analysis.full_spectrum(**kw),
+        refuse=bad,
+        also=tuple(kw),
+        finite=lambda out: [("freqs", out[0]), ("amplitude", out[1])],
+    )

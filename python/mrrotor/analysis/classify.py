@@ -20,6 +20,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import bounds
+
+MAX_SAMPLES = 10**8
+"""Most samples of a signal given to a spectrum (0.8 GB of floats)."""
+
+
+def _samples(name: str, signal) -> np.ndarray:
+    """A signal of 3 or more finite samples (a Hann window of 2 samples is all zeros)."""
+    x = bounds.values(name, signal, MAX_SAMPLES)
+    if x.size < 3:
+        raise bounds.bad(name, signal, "a spectrum needs 3 or more samples")
+    return x
+
+
 REGIMES = (
     "periodic",
     "quasi-periodic",
@@ -250,9 +264,12 @@ def spectrum(signal: np.ndarray, dt: float, window: str = "hann"):
     """One-sided amplitude spectrum of a real signal: (frequencies in Hz, amplitudes).
 
     A Hann window with amplitude correction: a sinusoid of amplitude a with an integer number of
-    periods in the record (steady records span whole revolutions) shows a peak of exactly a.
+    periods in the record (steady records span whole revolutions) shows a peak of exactly a;
+    ``window="none"``: no window. ``dt``: the sample step, s.
     """
-    x = np.asarray(signal, dtype=float)
+    x = _samples("signal", signal)
+    dt = bounds.positive("dt", dt, "s")
+    bounds.choice("window", window, ("hann", "none"))
     x = x - x.mean()
     n = len(x)
     w = np.hanning(n) if window == "hann" else np.ones(n)
@@ -264,7 +281,11 @@ def spectrum(signal: np.ndarray, dt: float, window: str = "hann"):
 def full_spectrum(x: np.ndarray, y: np.ndarray, dt: float):
     """Full (two-sided) spectrum of the orbit z = x + i y: positive frequencies are forward
     whirl, negative backward. Returns (frequencies in Hz, sorted ascending, amplitudes)."""
-    z = np.asarray(x, dtype=float) + 1j * np.asarray(y, dtype=float)
+    x, y = _samples("x", x), _samples("y", y)
+    dt = bounds.positive("dt", dt, "s")
+    if x.size != y.size:
+        raise bounds.bad("y", bounds.Shown(f"<{y.size} values>"), f"x has {x.size}: one y per x")
+    z = x + 1j * y
     z = z - z.mean()
     n = len(z)
     w = np.hanning(n)
