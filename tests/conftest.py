@@ -58,6 +58,8 @@ def _report_hangs(terminalreporter) -> None:
 def pytest_terminal_summary(terminalreporter, config):
     from collections import Counter
 
+    if hasattr(config, "workerinput"):
+        return  # an xdist worker: the controller reports (and removes the folder of) the hangs
     _report_hangs(terminalreporter)
 
     counts = Counter(config.__dict__.get("_fuzz_counts", {}))

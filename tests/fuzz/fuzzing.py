@@ -57,7 +57,10 @@ def _hang_log():
     global _HANG_LOG
     folder = os.environ.get("MRROTOR_FUZZ_HANG_DIR")
     if _HANG_LOG is None and folder:
-        _HANG_LOG = open(os.path.join(folder, f"hang-{os.getpid()}.txt"), "w")  # noqa: SIM115
+        try:
+            _HANG_LOG = open(os.path.join(folder, f"hang-{os.getpid()}.txt"), "w")  # noqa: SIM115
+        except OSError:  # no such folder (a run outside tests/conftest.py's session)
+            _HANG_LOG = sys.__stderr__
     return _HANG_LOG or sys.__stderr__
 
 
