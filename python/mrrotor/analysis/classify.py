@@ -26,6 +26,14 @@ MAX_SAMPLES = 10**8
 """Most samples of a signal given to a spectrum (0.8 GB of floats)."""
 
 
+MIN_STEP = 1e-12
+"""Shortest sample step of a spectrum, s (a picosecond; below, 1 / (n dt) overflows)."""
+
+
+def _step(dt) -> float:
+    return bounds.number("dt", dt, "s", low=MIN_STEP)
+
+
 def _samples(name: str, signal) -> np.ndarray:
     """A signal of 3 or more finite samples (a Hann window of 2 samples is all zeros)."""
     x = bounds.values(name, signal, MAX_SAMPLES)
@@ -268,7 +276,7 @@ def spectrum(signal: np.ndarray, dt: float, window: str = "hann"):
     ``window="none"``: no window. ``dt``: the sample step, s.
     """
     x = _samples("signal", signal)
-    dt = bounds.positive("dt", dt, "s")
+    dt = _step(dt)
     bounds.choice("window", window, ("hann", "none"))
     x = x - x.mean()
     n = len(x)
@@ -282,7 +290,7 @@ def full_spectrum(x: np.ndarray, y: np.ndarray, dt: float):
     """Full (two-sided) spectrum of the orbit z = x + i y: positive frequencies are forward
     whirl, negative backward. Returns (frequencies in Hz, sorted ascending, amplitudes)."""
     x, y = _samples("x", x), _samples("y", y)
-    dt = bounds.positive("dt", dt, "s")
+    dt = _step(dt)
     if x.size != y.size:
         raise bounds.bad("y", bounds.Shown(f"<{y.size} values>"), f"x has {x.size}: one y per x")
     z = x + 1j * y
