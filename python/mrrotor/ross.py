@@ -208,9 +208,19 @@ def _element_options(key: str, d: dict) -> tuple:
 
 
 def _diameters(key: str, d: dict) -> tuple[float, float, float, float]:
-    """(odl, idl, odr, idr), m."""
+    """(odl, idl, odr, idr), m: 0 <= inner < outer at both ends (the shear coefficient of a
+    hollow section is computed from them here, before the model checks them)."""
     idl, odl = _num(key, d, "idl"), _num(key, d, "odl")
-    return odl, idl, _num(key, d, "odr", odl), _num(key, d, "idr", idl)
+    odr, idr = _num(key, d, "odr", odl), _num(key, d, "idr", idl)
+    for (i_name, inner), (o_name, outer) in (
+        (("idl", idl), ("odl", odl)),
+        (("idr", idr), ("odr", odr)),
+    ):
+        if not 0.0 <= inner < outer:
+            raise RossImportError(
+                f"{key}.{i_name} = {inner!r}: need 0 <= {i_name} < {o_name} = {outer!r} (m)"
+            )
+    return odl, idl, odr, idr
 
 
 def _shaft(items: list[tuple[str, dict]]) -> tuple[dict, list[float]]:
