@@ -430,8 +430,11 @@ def modal(
 def mac(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Modal assurance criterion between the complex shapes in the rows of ``a`` and ``b``:
     MAC_ij = |a_i^H b_j|^2 / ((a_i^H a_i)(b_j^H b_j)), in [0, 1] (Allemang 2003)."""
-    a = np.atleast_2d(a).reshape(np.atleast_2d(a).shape[0], -1)
-    b = np.atleast_2d(b).reshape(np.atleast_2d(b).shape[0], -1)
+    a, b = np.atleast_2d(a), np.atleast_2d(b)
+    if not (a.shape[0] and b.shape[0]):  # no shapes on one side (no mode found)
+        return np.zeros((a.shape[0], b.shape[0]))
+    a = a.reshape(a.shape[0], -1)
+    b = b.reshape(b.shape[0], -1)
     num = np.abs(a.conj() @ b.T) ** 2
     den = np.outer(np.sum(np.abs(a) ** 2, axis=1), np.sum(np.abs(b) ** 2, axis=1))
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -483,9 +486,9 @@ def _assign(track: _Track, shapes: np.ndarray, freqs: np.ndarray):
     from scipy.optimize import linear_sum_assignment
 
     n_t, n_c = len(track.freqs), len(freqs)
-    if n_c == 0:
-        return np.full(n_t, -1), np.zeros(n_t)
     ok = np.isfinite(track.freqs)
+    if n_c == 0 or not np.any(ok):  # nothing to match (no mode found yet, or none now)
+        return np.full(n_t, -1), np.zeros(n_t)
     m = np.zeros((n_t, n_c))
     m[ok] = _subspace_mac(track.shapes[ok], track.freqs[ok], shapes)
     scale = np.maximum(np.abs(track.freqs), 1e-12)[:, None]

@@ -339,7 +339,9 @@ def rotors(draw):
     )
     bad = False
     if path is not None:
-        value, bad = unwrap(draw(real(0.0, 20.0) if path[-1] != "node" else whole(0, n + 1)))
+        lists = path[-1] == "outer_diameters"  # one value or one per element
+        number = real(0.0, 20.0, arrays=lists)
+        value, bad = unwrap(draw(number if path[-1] != "node" else whole(0, n + 1)))
         if path == ("misalignment_model",):
             value, bad = unwrap(draw(choice(["constraint", "stiffness_only"])))
         obj = data
