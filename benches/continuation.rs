@@ -66,8 +66,7 @@ fn bench(c: &mut Criterion) {
             .min(opts.tol * std::f64::consts::PI / (10.0 * 256.0));
         nm
     };
-    let mut pb =
-        PeriodicProblem::new(
+    let mut pb = PeriodicProblem::new(
         &family,
         false,
         1,

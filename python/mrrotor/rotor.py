@@ -9,6 +9,7 @@ from typing import Literal, NamedTuple
 import numpy as np
 
 from . import _core
+from ._strict import Real
 from .errors import ModelError
 from .model import (
     DIRECTIONS,
@@ -66,9 +67,9 @@ class Rotor(_Model):
     couplings: list[RigidCoupling] = []
     disks: list[Disk] = []
     bearings: list[Bearing] = []
-    damping_beta: float = 0.0
+    damping_beta: Real = 0.0
     """s"""
-    gravity: float = 0.0
+    gravity: Real = 0.0
     """m/s^2, along -y"""
     misalignment_model: Literal["constraint", "stiffness_only"] = "constraint"
     point_masses: list[PointMass] = []
@@ -266,6 +267,12 @@ class Rotor(_Model):
     def from_ross(cls, path: str | Path) -> Rotor:
         """Read a rotor saved by ROSS (``Rotor.save``, TOML or JSON), without importing ross
         (see :func:`mrrotor.ross.read_ross` for what maps and what is refused)."""
-        from .ross import read_ross
+        from .ross import RossImportError, read_ross
 
-        return cls.model_validate(read_ross(path))
+        data = read_ross(path)
+        try:
+            return cls.model_validate(data)
+        except ModelError as e:  # a value ROSS took that mrrotor refuses: name the file too
+            raise RossImportError(
+                f"{path}: {e.message}", field=e.field, value=e.value, reason=e.reason
+            ) from None

@@ -141,7 +141,9 @@ pub fn periodic_orbit<'py>(
     }
     let orbit = orbit.map_err(|e| shooting_to_py(py, e))?;
     let mut nm = opts.newmark.clone();
-    nm.newton_rel_tol = nm.newton_rel_tol.min(tol * std::f64::consts::PI / (10.0 * steps as f64));
+    nm.newton_rel_tol = nm
+        .newton_rel_tol
+        .min(tol * std::f64::consts::PI / (10.0 * steps as f64));
     let tr = py.detach(|| {
         let mut map = PeriodMap::new(&asm, orbit.speed, orbit.steps, nm)?
             .with_start(orbit.t0, orbit.phi0)
@@ -532,7 +534,8 @@ pub fn continuation<'py>(
         let raised = raised.clone();
         let model_error = py.import("mrrotor.errors")?.getattr("ModelError")?.unbind();
         let build_fn = move |p: f64| -> mrrotor_core::Result<Assembled> {
-            let invalid = |reason: String| Error::invalid(name.clone(), mrrotor_core::error::show(p), reason);
+            let invalid =
+                |reason: String| Error::invalid(name.clone(), mrrotor_core::error::show(p), reason);
             Python::attach(|py| {
                 if lock(&raised).is_some() {
                     return Err(invalid("the model builder raised an exception (re-raised when the continuation stops)".into()));

@@ -147,7 +147,10 @@ impl<'p, P: Problem> Engine<'p, P> {
     pub fn row(&self, t: &[f64]) -> Vec<f64> {
         let m = self.m();
         let w = self.problem.weights();
-        t.iter().enumerate().map(|(i, v)| if i < m { self.theta * w[i] * v } else { *v }).collect()
+        t.iter()
+            .enumerate()
+            .map(|(i, v)| if i < m { self.theta * w[i] * v } else { *v })
+            .collect()
     }
 
     /// u and p from the scaled unknowns.
@@ -191,7 +194,9 @@ impl<'p, P: Problem> Engine<'p, P> {
         let m = self.m();
         let mut rhs = Mat::from_fn(m + 1, 1, |i, _| f64::from(i == m));
         // the direction without the unresolved modes' spurious sensitivity, where there is one
-        Self::bordered_with(lin.j_tangent.as_ref().unwrap_or(&lin.j), lin, c).partial_piv_lu().solve_in_place(rhs.as_mut());
+        Self::bordered_with(lin.j_tangent.as_ref().unwrap_or(&lin.j), lin, c)
+            .partial_piv_lu()
+            .solve_in_place(rhs.as_mut());
         let mut t: Vec<f64> = (0..=m).map(|i| rhs[(i, 0)]).collect();
         if !t.iter().all(|v| v.is_finite()) || dot(&t, &t) == 0.0 {
             return Err(Error::NoConvergence(
@@ -227,7 +232,9 @@ impl<'p, P: Problem> Engine<'p, P> {
             let lin = match self.linearize(&w) {
                 Ok(l) => l,
                 Err(e) => {
-                    let Some(d) = step.as_mut() else { return Err(e) };
+                    let Some(d) = step.as_mut() else {
+                        return Err(e);
+                    };
                     let mut result = Err(e);
                     for _ in 0..4 {
                         d.iter_mut().for_each(|v| *v *= 0.5);
@@ -261,14 +268,19 @@ impl<'p, P: Problem> Engine<'p, P> {
             }
             // stalled: Newton no longer halves its correction (at it >= 2), or already at the
             // noise floor no longer contracts quadratically
-            let stalled = (it >= 2 && size > 0.5 * last) || (it >= 1 && size <= STAGNATION && size > 0.25 * last);
+            let stalled = (it >= 2 && size > 0.5 * last)
+                || (it >= 1 && size <= STAGNATION && size > 0.25 * last);
             if stalled || it == self.opts.corrector_max_iter {
                 if last.min(size) <= STAGNATION {
                     // at the noise floor: the better of the last two iterates; its iterations
                     // count as an easy step (the floor is no reason to shorten the next one)
                     let mut best = match prev {
                         Some(kept) if size > last => kept,
-                        _ => Solved { w, lin, iterations: it },
+                        _ => Solved {
+                            w,
+                            lin,
+                            iterations: it,
+                        },
                     };
                     best.iterations = best.iterations.min(2);
                     return Ok(best);
@@ -313,17 +325,28 @@ impl<'p, P: Problem> Engine<'p, P> {
             Some(_) => {
                 let m = self.m();
                 let mut rhs = Mat::from_fn(m + 1, 1, |i, _| f64::from(i == m));
-                self.bordered(&s.lin, &c).partial_piv_lu().solve_in_place(rhs.as_mut());
+                self.bordered(&s.lin, &c)
+                    .partial_piv_lu()
+                    .solve_in_place(rhs.as_mut());
                 let mut tt: Vec<f64> = (0..=m).map(|i| rhs[(i, 0)]).collect();
                 if !tt.iter().all(|v| v.is_finite()) {
-                    return Err(Error::NoConvergence("singular continuation system: no tangent".into()));
+                    return Err(Error::NoConvergence(
+                        "singular continuation system: no tangent".into(),
+                    ));
                 }
                 self.normalize(&mut tt);
                 tt[m]
             }
         };
         let spectrum = self.problem.spectrum(&s.lin)?;
-        Ok(Point { w: s.w, t, tp, lin: s.lin, spectrum, iterations: s.iterations })
+        Ok(Point {
+            w: s.w,
+            t,
+            tp,
+            lin: s.lin,
+            spectrum,
+            iterations: s.iterations,
+        })
     }
 
     /// The point at arclength `s` from `a` along its tangent: corrected on the hyperplane
@@ -372,11 +395,22 @@ impl<'p, P: Problem> Engine<'p, P> {
     /// Follow the branch from `start` until the range, `max_points`, a lost branch or the
     /// callback ends it. A branch of orbits lost where modes the step does not resolve sit near
     /// the unit circle says so, and what damps them.
-    pub fn run(&mut self, start: Point, monitor: &mut dyn Monitor<P>, progress: &mut dyn FnMut(&Progress) -> bool, branch: usize) -> Run {
+    pub fn run(
+        &mut self,
+        start: Point,
+        monitor: &mut dyn Monitor<P>,
+        progress: &mut dyn FnMut(&Progress) -> bool,
+        branch: usize,
+    ) -> Run {
         let mut run = self.follow_branch(start, monitor, progress, branch);
         if run.end == EndReason::Lost && self.opts.newmark.rho_inf == 1.0 {
             if let Some(last) = run.points.last() {
-                let near = last.spectrum.iter().zip(&last.resolved).filter(|(z, r)| !**r && z.norm() > 0.9).count();
+                let near = last
+                    .spectrum
+                    .iter()
+                    .zip(&last.resolved)
+                    .filter(|(z, r)| !**r && z.norm() > 0.9)
+                    .count();
                 if near > 0 && last.period.is_finite() {
                     run.reason.push_str(&format!(
                         "; {near} modes the time step does not resolve have multipliers near the unit circle there, which leaves the average-acceleration map ill-conditioned: the generalized-alpha map (rho_inf = 0.9) damps them"

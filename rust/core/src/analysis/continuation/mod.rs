@@ -377,13 +377,14 @@ impl ContinuationOptions {
         within_f("min_step", self.min_step, 0.0, 1.0)?;
         within_f("max_step", self.max_step, 0.0, 1.0)?;
         within_f("max_predictor_error", self.max_predictor_error, 0.0, 1.0)?;
-        // a corrector tolerance coarser than 1e-4 of the clearance would leave the predictor
-        // uncorrected; one finer than 1e-13 is below the period map's rounding
-        if !(self.tol.is_finite() && (1e-13..=1e-4).contains(&self.tol)) {
+        // a corrector tolerance coarser than 1e-6 of the clearance could accept predicted points
+        // uncorrected (the first step is 0.02 of the range); one finer than the map's rounding
+        // ends at the noise floor (a stalled Newton accepted there, see engine::STAGNATION)
+        if !(self.tol.is_finite() && (1e-14..=1e-6).contains(&self.tol)) {
             return Err(Error::invalid_number(
                 "tol",
                 self.tol,
-                "must be in [1e-13, 1e-4] (of the clearance)",
+                "must be in [1e-14, 1e-6] (of the clearance)",
             ));
         }
         if !(self.refine_rtol.is_finite() && (1e-14..=1e-3).contains(&self.refine_rtol)) {
@@ -454,7 +455,9 @@ impl ContinuationOptions {
         let mut nm = self.newmark.clone();
         // not below 1e-11 of the clearance: near the wall the films' forces carry a relative
         // rounding of ~1e-9, and the step's Newton iteration cannot go further there
-        nm.newton_rel_tol = nm.newton_rel_tol.min((self.tol * std::f64::consts::PI / (10.0 * steps as f64)).max(1e-11));
+        nm.newton_rel_tol = nm
+            .newton_rel_tol
+            .min((self.tol * std::f64::consts::PI / (10.0 * steps as f64)).max(1e-11));
         nm
     }
 }
@@ -747,13 +750,37 @@ pub fn continuation(
 
 /// A doubled branch that came back to its parent at another period doubling connects the two:
 /// that point's child is this branch, and its own switch is dropped.
-fn rejoined(out: &mut Continuation, queue: &mut VecDeque<(Start, Option<usize>)>, parent: usize, index: usize) {
+fn rejoined(
+    out: &mut Continuation,
+    queue: &mut VecDeque<(Start, Option<usize>)>,
+    parent: usize,
+    index: usize,
+) {
     let pts = &out.branches[index].points;
     let Some(last) = pts.last() else { return };
-    let step = pts.len().checked_sub(2).map_or(0.0, |k| (last.parameter - pts[k].parameter).abs());
+    let step = pts
+        .len()
+        .checked_sub(2)
+        .map_or(0.0, |k| (last.parameter - pts[k].parameter).abs());
     let tol = (2.0 * step).max(1e-6 * last.parameter.abs());
     let origin = out.special_points[parent].branch;
-    let other = out.special_points.iter().enumerate().filter(|&(i, s)| i != parent && s.branch == origin && s.kind == SpecialKind::PeriodDoubling && s.child.is_none() && (s.parameter - last.parameter).abs() <= tol).map(|(i, _)| i).min_by(|&i, &j| (out.special_points[i].parameter - last.parameter).abs().total_cmp(&(out.special_points[j].parameter - last.parameter).abs()));
+    let other = out
+        .special_points
+        .iter()
+        .enumerate()
+        .filter(|&(i, s)| {
+            i != parent
+                && s.branch == origin
+                && s.kind == SpecialKind::PeriodDoubling
+                && s.child.is_none()
+                && (s.parameter - last.parameter).abs() <= tol
+        })
+        .map(|(i, _)| i)
+        .min_by(|&i, &j| {
+            (out.special_points[i].parameter - last.parameter)
+                .abs()
+                .total_cmp(&(out.special_points[j].parameter - last.parameter).abs())
+        });
     if let Some(i) = other {
         out.special_points[i].child = Some(index);
         queue.retain(|(st, _)| !matches!(st, Start::Doubling(k) if *k == i));

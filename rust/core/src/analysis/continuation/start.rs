@@ -5,8 +5,8 @@
 use super::engine::{Engine, Point};
 use super::problem::{Family, Problem};
 use super::{
-    follow, BranchKind, Lineage, ContinuationOptions, EquilibriumProblem, Followed, PeriodicProblem,
-    Progress, Start,
+    follow, BranchKind, ContinuationOptions, EquilibriumProblem, Followed, Lineage,
+    PeriodicProblem, Progress, Start,
 };
 use crate::analysis::equilibrium::{static_equilibrium, EquilibriumOptions};
 use crate::analysis::periodic::{shoot, Period, PhaseCondition, ShootingOptions};

@@ -7,7 +7,9 @@ use faer::{c64, Mat};
 use super::engine::{dot, Engine};
 use super::problem::{length_scale, Problem};
 use super::start::Context;
-use super::{follow, BranchKind, Followed, Lineage, Origin, PeriodicProblem, Progress, SpecialPoint};
+use super::{
+    follow, BranchKind, Followed, Lineage, Origin, PeriodicProblem, Progress, SpecialPoint,
+};
 use crate::analysis::periodic::PeriodMap;
 use crate::error::{Error, Result};
 

@@ -254,7 +254,11 @@ impl<'a> PeriodMap<'a> {
         let dt = period / self.steps as f64;
         for k in 1..=self.steps {
             self.poll(k)?;
-            let t = if k == self.steps { self.t0 + period } else { self.t0 + k as f64 * dt };
+            let t = if k == self.steps {
+                self.t0 + period
+            } else {
+                self.t0 + k as f64 * dt
+            };
             self.st.advance_to(t, dt)?;
             each(&mut self.st)?;
         }

@@ -389,7 +389,13 @@ impl Shooter<'_, '_> {
         if let Some(time) = self.map.interrupted() {
             return ShootingError::Invalid(Error::Interrupted { time });
         }
-        ShootingError::NoConvergence { reason, iterations: self.iterations, x: x.to_vec(), period, residual }
+        ShootingError::NoConvergence {
+            reason,
+            iterations: self.iterations,
+            x: x.to_vec(),
+            period,
+            residual,
+        }
     }
 
     /// The flow (v, qdd) at x: the time derivative of the state (zero for the acceleration rows

@@ -1,10 +1,10 @@
-mod current;
-mod newmark;
-mod supports;
-mod stepper;
-mod tangent;
 mod banded;
-mod newton;
 mod batch;
+mod current;
 mod mr_film;
+mod newmark;
+mod newton;
 mod simd;
+mod stepper;
+mod supports;
+mod tangent;

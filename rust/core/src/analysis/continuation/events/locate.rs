@@ -215,9 +215,26 @@ pub fn locate<P: Problem>(
 /// `omega_ref`). Not required to be real: at a fold of limit cycles the fold's multiplier and the
 /// trivial one form a Jordan block at 1, which rounding splits into a pair 1 +- O(sqrt(eps)) i.
 fn plus_one(c: &Point, discrete: bool, omega_ref: f64) -> Option<Mode> {
-    let target = if discrete { faer::c64::new(1.0, 0.0) } else { faer::c64::new(0.0, 0.0) };
-    let md = c.spectrum.modes.iter().filter(|md| md.resolved).min_by(|x, y| (x.value - target).norm().total_cmp(&(y.value - target).norm()))?;
+    let target = if discrete {
+        faer::c64::new(1.0, 0.0)
+    } else {
+        faer::c64::new(0.0, 0.0)
+    };
+    let md = c
+        .spectrum
+        .modes
+        .iter()
+        .filter(|md| md.resolved)
+        .min_by(|x, y| {
+            (x.value - target)
+                .norm()
+                .total_cmp(&(y.value - target).norm())
+        })?;
     let d = (md.value - target).norm();
-    let ok = if discrete { d <= 1e-2 } else { d <= 1e-3 * omega_ref.max(1e-300) };
+    let ok = if discrete {
+        d <= 1e-2
+    } else {
+        d <= 1e-3 * omega_ref.max(1e-300)
+    };
     ok.then(|| md.clone())
 }

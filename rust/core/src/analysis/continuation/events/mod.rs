@@ -91,7 +91,11 @@ fn plus_one_like(z: faer::c64, discrete: bool) -> bool {
 /// The kind of a mode crossing, from the mode's value.
 pub fn kind_of(z: faer::c64, discrete: bool, turned: bool) -> SpecialKind {
     if plus_one_like(z, discrete) {
-        return if turned { SpecialKind::Fold } else { SpecialKind::BranchPoint };
+        return if turned {
+            SpecialKind::Fold
+        } else {
+            SpecialKind::BranchPoint
+        };
     }
     if is_real(z) {
         if discrete && z.re < 0.0 {
@@ -171,19 +175,33 @@ impl<'o> Detector<'o> {
         let mut fold_mode = None;
         let mut explained: i64 = 0;
         for &(i, j) in &cross {
-            explained += if b.spectrum.modes[j].side(discrete) > 0 { 1 } else { -1 };
+            explained += if b.spectrum.modes[j].side(discrete) > 0 {
+                1
+            } else {
+                -1
+            };
             if !representative(a, b, (i, j)) {
                 continue;
             }
             let (za, zb) = (a.spectrum.modes[i].value, b.spectrum.modes[j].value);
             // the kind from the value nearer the boundary of the two
-            let z = if a.spectrum.modes[i].margin(discrete).abs() < b.spectrum.modes[j].margin(discrete).abs() { za } else { zb };
+            let z = if a.spectrum.modes[i].margin(discrete).abs()
+                < b.spectrum.modes[j].margin(discrete).abs()
+            {
+                za
+            } else {
+                zb
+            };
             let kind = kind_of(z, discrete, turned);
             if kind == SpecialKind::Fold {
                 fold_mode = Some((i, j));
                 continue;
             }
-            events.push(Event { kind, mode: Some((i, j)), by_tangent: false });
+            events.push(Event {
+                kind,
+                mode: Some((i, j)),
+                by_tangent: false,
+            });
         }
         if turned {
             events.push(Event {
@@ -235,7 +253,13 @@ impl<P: Problem> Monitor<P> for Detector<'_> {
             // not a Neimark-Sacker point): the step at most twice its distance to the axis
             let plus_one = plus_one_like(x.value, discrete) && plus_one_like(y.value, discrete);
             if !(same || plus_one || is_real(x.value) && is_real(y.value)) {
-                let axis = |z: faer::c64| if discrete { z.im.abs() } else { z.im.abs() / z.norm().max(f64::MIN_POSITIVE) };
+                let axis = |z: faer::c64| {
+                    if discrete {
+                        z.im.abs()
+                    } else {
+                        z.im.abs() / z.norm().max(f64::MIN_POSITIVE)
+                    }
+                };
                 let room = 2.0 * axis(x.value).min(axis(y.value));
                 r = r.max(distance(x.value, y.value, discrete) / room.max(f64::MIN_POSITIVE));
             }

@@ -83,7 +83,10 @@ pub fn assign(a: &[Mode], b: &[Mode], discrete: bool) -> Matching {
         let conj = |jj: usize| {
             distance(b[jj].value, b[j].value.conj(), discrete) <= 1e-9 + 1e-6 * b[j].value.norm()
         };
-        let second = cand.iter().filter(|&&(_, ii, jj)| ii == i && jj != j && !taken[jj] && !conj(jj)).min_by(|x, y| x.0.total_cmp(&y.0));
+        let second = cand
+            .iter()
+            .filter(|&&(_, ii, jj)| ii == i && jj != j && !taken[jj] && !conj(jj))
+            .min_by(|x, y| x.0.total_cmp(&y.0));
         alternative[i] = second.filter(|x| x.0 < 1.1 * c + 1e-9).map(|x| x.2);
     }
     // the rest by value, nearest first

@@ -249,7 +249,11 @@ impl Problem for PeriodicProblem<'_, '_> {
         let mut jp: Vec<f64> = (0..n).map(|i| dpdp[i] * ps / s[i]).collect();
         if self.autonomous {
             if self.row.is_empty() {
-                return Err(Error::invalid("phase", "unset", "an autonomous orbit needs a phase reference"));
+                return Err(Error::invalid(
+                    "phase",
+                    "unset",
+                    "an autonomous orbit needs a phase reference",
+                ));
             }
             r.push(self.phase_residual(x));
             jp.push(0.0);
@@ -264,7 +268,9 @@ impl Problem for PeriodicProblem<'_, '_> {
                     (false, false) => 0.0,
                 })
             } else {
-                Mat::from_fn(n, n, |i, j| (mono[(i, j)] - f64::from(i == j)) * s[j] / s[i])
+                Mat::from_fn(n, n, |i, j| {
+                    (mono[(i, j)] - f64::from(i == j)) * s[j] / s[i]
+                })
             }
         };
         let j = jacobian(mono);
@@ -272,7 +278,18 @@ impl Problem for PeriodicProblem<'_, '_> {
         if r.iter().chain(&jp).any(|v| !v.is_finite()) {
             return Err(Error::NoConvergence("non-finite shooting residual".into()));
         }
-        Ok(Lin { r, j, j_tangent, jp, stability: Stability::Map { monodromy: tan.monodromy, ctx, autonomous: self.autonomous }, spectrum: Some(spectrum) })
+        Ok(Lin {
+            r,
+            j,
+            j_tangent,
+            jp,
+            stability: Stability::Map {
+                monodromy: tan.monodromy,
+                ctx,
+                autonomous: self.autonomous,
+            },
+            spectrum: Some(spectrum),
+        })
     }
 
     fn residual(&mut self, u: &[f64], p: f64) -> Result<Vec<f64>> {
@@ -305,7 +322,11 @@ impl Problem for PeriodicProblem<'_, '_> {
         let k = tr.time.len() - 1;
         if self.doubled {
             let (x0, xh) = (tr.state(0), tr.state(k / 2));
-            self.defect = Some((0..self.n_dof).map(|i| (xh[i] - x0[i]).abs() / self.scale[i]).fold(0.0, f64::max));
+            self.defect = Some(
+                (0..self.n_dof)
+                    .map(|i| (xh[i] - x0[i]).abs() / self.scale[i])
+                    .fold(0.0, f64::max),
+            );
         }
         Ok(observe
             .iter()
