@@ -5,7 +5,9 @@ long transients, which see the attracting solutions only).
 
     python benches/continuation_figure.py [--out docs/img/continuation_table1.png] [--values 91]
 
-Prints the branches and the special points with the time of each computation.
+Prints the branches and the special points with the time of each computation, and the special
+points of the forced orbit with 2 um of radial coupling offset (``forced_points``; the test
+tests/test_docs_continuation.py checks that the docs quote them).
 """
 
 from __future__ import annotations
@@ -20,6 +22,23 @@ import mrrotor as mr
 from mrrotor import plots
 
 NODE = 0  # the left journal
+OFFSET = 2e-6  # m, the radial coupling offset of the forced example
+
+
+def forced_points(offset: float = OFFSET) -> tuple[float, list[str]]:
+    """The Table 1 rotor with ``offset`` (m) of radial coupling offset, continued over
+    100-1000 rad/s with the defaults: the time (s) and one line per special point (its kind,
+    speed to 7 decimals, criticality and critical mode), as the docs quote them."""
+    rotor = mr.examples.misaligned_rotor()
+    rotor.couplings[0].radial_offset = offset
+    t0 = time.perf_counter()
+    res = mr.continuation(rotor, "speed", 100.0, 1000.0, progress=False)
+    elapsed = time.perf_counter() - t0
+    lines = [f"branch 0: {res.branches[0].sizes['point']} points, {res.branches[0].attrs['end']}"]
+    for s in res.special_points:
+        mode = f", {s.whirl} {s.mode_shape} mode" if s.mode else ""
+        lines.append(f"{s.kind} at {s.parameter:.7f} rad/s, {s.criticality}{mode}")
+    return elapsed, lines
 
 
 def main() -> None:
@@ -61,6 +80,10 @@ def main() -> None:
         threads=args.threads,
     )
     print(f"bifurcation: {ds.value.size} values in {time.perf_counter() - t0:.2f} s")
+    elapsed, lines = forced_points()
+    print(f"with {OFFSET * 1e6:g} um of radial offset: {elapsed:.2f} s")
+    for line in lines:
+        print(f"  {line}")
     fig = plots.continuation(res, node=NODE, var="x_max", bifurcation_ds=ds)
     ax = fig.axes[0]
     ax.set_title(

@@ -658,11 +658,12 @@ def length_scale(rotor) -> np.ndarray:
 
 def _eigen_frequencies(rotor, orbit):
     """The monodromy's eigenvalues, the frequency estimate ||v|| / ||q|| of each eigenvector in
-    length-scaled coordinates, and the time step."""
+    length-scaled coordinates, and the time step. A generalized-alpha map's state (q, v, a)
+    has its accelerations last: they do not enter the estimate."""
     n = rotor.n_dof
     mu, vec = np.linalg.eig(orbit.monodromy)
-    v = vec * np.concatenate([length_scale(rotor)] * 2)[:, None]
-    f = np.linalg.norm(v[n:], axis=0) / np.maximum(np.linalg.norm(v[:n], axis=0), 1e-300)
+    v = vec * np.concatenate([length_scale(rotor)] * (vec.shape[0] // n))[:, None]
+    f = np.linalg.norm(v[n : 2 * n], axis=0) / np.maximum(np.linalg.norm(v[:n], axis=0), 1e-300)
     steps = round(orbit.period * orbit.speed / (2 * np.pi)) * 256 if not orbit.autonomous else 256
     return mu, f, orbit.period / steps
 

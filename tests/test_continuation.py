@@ -126,7 +126,8 @@ def test_periodic_orbit_of_the_whirl_and_its_multipliers(whirl):
     stable = np.nonzero(lc.stable.values)[0]
     i = int(stable[len(stable) // 3])
     w = float(lc.parameter[i])
-    orbit = mr.periodic_orbit(r, w, period="auto", node=1)
+    # the map the result is of (average acceleration, or generalized alpha where it fell back)
+    orbit = mr.periodic_orbit(r, w, period="auto", node=1, rho_inf=res.attrs["rho_inf"])
     assert orbit.autonomous and orbit.stable
     assert orbit.period == pytest.approx(float(lc.period[i]), rel=1e-6)
     mu = lc.multiplier_re[i].values + 1j * lc.multiplier_im[i].values

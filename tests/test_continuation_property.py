@@ -30,9 +30,11 @@ The random rotors (bounds chosen to cover what users build, not what passes):
 
 Each example is one continuation (0.1-1 s) and a few dozen shootings of a 12-20 DOF rotor; the
 shrink phase is off (a failing example prints its rotor in full; shrinking it would take
-minutes).
+minutes). The test suite draws the same 30 rotors every run (``derandomize``: a failure is a
+change of the code, not of the draw); ``HYPOTHESIS_PROFILE=long`` draws 200 fresh ones.
 """
 
+import os
 import warnings
 
 import continuation_cases as cc
@@ -124,11 +126,11 @@ def threshold(rotor) -> float | None:
     return None
 
 
-def _verdict(rotor, kind: str, w: float, state, period=None, multiple=1):
+def _verdict(rotor, kind: str, w: float, state, period=None, multiple=1, rho_inf=1.0):
     """The fixed-speed reference at w started from a branch state: (unstable count of the
     resolved spectrum, its smallest margin; 0 where the verdict is ambiguous) or None if
     shooting fails. The shooting tolerance is loosened where the integrator cannot reach the
-    default (its residual stagnates: stiff shafts)."""
+    default (its residual stagnates: stiff shafts). ``rho_inf``: the map the branch is of."""
     state = np.asarray(state, float)
     if state.size == rotor.n_dof:  # an equilibrium: (q, 0)
         state = np.concatenate([state, np.zeros(rotor.n_dof)])
@@ -137,9 +139,13 @@ def _verdict(rotor, kind: str, w: float, state, period=None, multiple=1):
         try:
             if kind == "limit_cycle":
                 init = (state, period)
-                o = mr.periodic_orbit(rotor, w, period="auto", initial=init, node=[0], tol=tol)
+                o = mr.periodic_orbit(
+                    rotor, w, period="auto", initial=init, node=[0], tol=tol, rho_inf=rho_inf
+                )
             else:
-                o = mr.periodic_orbit(rotor, w, period=multiple, initial=state, node=[0], tol=tol)
+                o = mr.periodic_orbit(
+                    rotor, w, period=multiple, initial=state, node=[0], tol=tol, rho_inf=rho_inf
+                )
             break
         except mr.ConvergenceError:
             continue
@@ -165,6 +171,7 @@ def _samples(n: int, special: list[int]) -> list[int]:
 def check_branch(rotor, res, bi: int, problems: list[str]):
     b = res.branches[bi]
     kind, multiple = b.attrs["kind"], max(int(b.attrs["multiple"]), 1)
+    rho = float(res.attrs.get("rho_inf", 1.0))
     p = b.parameter.values
     if p.size == 0:  # a branch that could not start says why (attrs["end"]): nothing to sample
         return
@@ -174,7 +181,7 @@ def check_branch(rotor, res, bi: int, problems: list[str]):
     idx = _samples(p.size, [s.point for s in sps])
     ref = {}
     for i in idx:
-        ref[i] = _verdict(rotor, kind, float(p[i]), state[i], period[i], multiple)
+        ref[i] = _verdict(rotor, kind, float(p[i]), state[i], period[i], multiple, rho)
     near_sp = [s.parameter for s in sps]
     # 1. the stability at the samples
     for i in idx:
@@ -223,12 +230,12 @@ def check_branch(rotor, res, bi: int, problems: list[str]):
             first, second = (k, k + 1) if p[k] <= p[k + 1] else (k + 1, k)
             va = vb = None
             if np.size(s.state) == state.shape[1]:
-                va = _verdict(rotor, kind, below, s.state, s.period, multiple)
-                vb = _verdict(rotor, kind, above, s.state, s.period, multiple)
+                va = _verdict(rotor, kind, below, s.state, s.period, multiple, rho)
+                vb = _verdict(rotor, kind, above, s.state, s.period, multiple, rho)
             if va is None:
-                va = _verdict(rotor, kind, below, state[first], period[first], multiple)
+                va = _verdict(rotor, kind, below, state[first], period[first], multiple, rho)
             if vb is None:
-                vb = _verdict(rotor, kind, above, state[second], period[second], multiple)
+                vb = _verdict(rotor, kind, above, state[second], period[second], multiple, rho)
         if va is None or vb is None:
             problems.append(
                 f"branch {bi}: {s.kind} at {s.parameter:.10g}: no fixed-speed reference beside it"
@@ -261,8 +268,13 @@ def check(rotor, lo: float, hi: float) -> list[str]:
     return problems
 
 
+LONG = os.environ.get("HYPOTHESIS_PROFILE") == "long"
+
+
 @settings(
-    max_examples=30,
+    max_examples=200 if LONG else 30,
+    derandomize=not LONG,
+    database=None if not LONG else settings.default.database,
     deadline=None,
     phases=[Phase.explicit, Phase.reuse, Phase.generate],
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],

@@ -101,6 +101,7 @@ def periodic_orbit(
     period_guess: float | None = None,
     tol: float = 1e-9,
     max_iter: int = 40,
+    rho_inf: float = 1.0,
 ) -> dict[str, Any]: ...
 def linear_stability(
     model: Any, speed: float

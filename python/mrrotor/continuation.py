@@ -210,6 +210,7 @@ def periodic_orbit(
     tol: float = 1e-9,
     max_iter: int = 40,
     settle_revolutions: int = 300,
+    rho_inf: float = 1.0,
 ) -> PeriodicOrbit:
     """The periodic orbit of ``rotor`` at ``speed`` (rad/s) by shooting on the integrator's map.
 
@@ -220,7 +221,8 @@ def periodic_orbit(
     equilibrium (forced) or the end of a transient of ``settle_revolutions`` revolutions from it
     (limit cycle). ``node``: the node(s) of the returned orbit (default: every node). ``tol``:
     the scaled residual, in [1e-14, 1e-6]; ``max_iter``: Newton updates, 1..1000; a period has
-    at most 2^20 steps (``period`` x ``steps_per_rev``).
+    at most 2^20 steps (``period`` x ``steps_per_rev``). ``rho_inf`` in [0, 1]: the map of the
+    generalized-alpha method (1: Newmark's average acceleration), as :func:`continuation` uses.
 
     Raises :class:`mrrotor.errors.ShootingError` (a ``ConvergenceError``) with the last residual
     when Newton does not converge. Ctrl-C raises ``KeyboardInterrupt`` within a fraction of a
@@ -232,6 +234,7 @@ def periodic_orbit(
     settle_revolutions = bounds.whole("settle_revolutions", settle_revolutions, 1, 100_000)
     tol = bounds.number("tol", tol, low=TOL_RANGE[0], high=TOL_RANGE[1])
     max_iter = bounds.whole("max_iter", max_iter, 1, MAX_SHOOTING_ITER)
+    rho_inf = bounds.number("rho_inf", rho_inf, low=0.0, high=1.0)
     nodes = list(range(rotor.n_nodes)) if node is None else _nodes(rotor, node)
     if isinstance(period, str) and period != "auto":
         raise _bad("period", period, "expected a whole number of revolutions or 'auto'")
@@ -245,19 +248,41 @@ def periodic_orbit(
                 f"{revs} revolutions x {steps_per_rev} steps exceed {MAX_PERIOD_STEPS} steps per "
                 "period: use fewer steps_per_rev",
             )
-    state, guess_period = _initial(initial, 2 * rotor.n_dof)
+    n = rotor.n_dof
+    state, guess_period = _initial(initial, None)
+    if state is not None and not (state.size == 2 * n or (rho_inf < 1.0 and state.size == 3 * n)):
+        sizes = f"{2 * n}" + (f" (or {3 * n} with the accelerations)" if rho_inf < 1.0 else "")
+        raise _bad(
+            "initial",
+            bounds.Shown(f"<{state.size} values>"),
+            f"a state (q, v) of this rotor has {sizes} values",
+        )
     if autonomous:
         if state is None:
             state, guess_period = _autonomous_guess(rotor, speed, steps_per_rev, settle_revolutions)
         elif guess_period is None:
             raise _bad("initial", "state", "a limit cycle needs (state, period_s) to start from")
+    if state is not None and rho_inf < 1.0 and state.size == 2 * n:
+        # the generalized-alpha map's state holds the accelerations too: shooting finds them
+        state = np.concatenate([state, np.zeros(n)])
+    if autonomous:
         out = _core.periodic_orbit(
-            rotor._data(), speed, None, steps_per_rev, list(state), guess_period, tol, max_iter
+            rotor._data(),
+            speed,
+            None,
+            steps_per_rev,
+            list(state),
+            guess_period,
+            tol,
+            max_iter,
+            rho_inf,
         )
     else:
         steps = steps_per_rev * revs
         st = None if state is None else list(state)
-        out = _core.periodic_orbit(rotor._data(), speed, revs, steps, st, None, tol, max_iter)
+        out = _core.periodic_orbit(
+            rotor._data(), speed, revs, steps, st, None, tol, max_iter, rho_inf
+        )
     crit = out["critical"]
     critical = None
     if crit is not None:
@@ -658,6 +683,30 @@ class _Progress:
             self.bar.close()
 
 
+FALLBACK_RHO_INF = 0.9
+"""The generalized-alpha map's spectral radius at infinite step that :func:`continuation` falls
+back to (rho_inf=None) when average acceleration loses a branch to modes the step does not
+resolve."""
+
+
+def _lost_to_unresolved_modes(out: dict) -> int:
+    """The branches of a core result lost where unresolved modes sit near the unit circle (the
+    core's end message then suggests the generalized-alpha map)."""
+    return sum(
+        1
+        for b in out["branches"]
+        if b.get("end_reason") == "lost" and "rho_inf = 0.9" in str(b.get("end", ""))
+    )
+
+
+def _standing(out: dict) -> tuple[int, float]:
+    """How well a core result covers its range: fewer lost branches first, then the span of
+    the parameter its branches cover."""
+    lost = sum(1 for b in out["branches"] if b.get("end_reason") == "lost")
+    span = sum(float(np.ptp(b["parameter"])) for b in out["branches"] if len(b["parameter"]))
+    return -lost, span
+
+
 def continuation(
     rotor,
     parameter: str,
@@ -679,7 +728,7 @@ def continuation(
     tol: float = 1e-9,
     refine_rtol: float = 1e-10,
     min_steps_per_cycle: float = 6.0,
-    rho_inf: float = 1.0,
+    rho_inf: float | None = None,
     switch: bool = True,
     switch_amplitude: float = 0.01,
     settle_revolutions: int = 200,
@@ -710,8 +759,12 @@ def continuation(
     steps per cycle are not resolved by the step and stay out of the stability verdict.
     ``rho_inf`` < 1 continues the orbits of the generalized-alpha map instead of Newmark's
     average acceleration (it damps the modes the step does not resolve, which can make a rotor
-    with light, stiffly held DOFs ill-conditioned; both maps are second order). ``node``: the
-    node(s) whose orbit measures are kept.
+    with light, stiffly held DOFs ill-conditioned; both maps are second order). ``None`` (the
+    default): average acceleration (1.0), and when a branch is lost where modes the step does
+    not resolve sit near the unit circle, the whole continuation again with
+    ``FALLBACK_RHO_INF`` (0.9), kept if it loses fewer branches (``attrs["rho_inf"]`` says
+    which map the result is of, ``attrs["rho_inf_note"]`` why). ``node``: the node(s) whose
+    orbit measures are kept.
 
     Returns a :class:`ContinuationResult`. Every branch says why it ended in ``attrs["end"]``
     (``attrs["end_reason"]``: "range_end", "max_points", "lost", "interrupted", "rejoined") and,
@@ -746,7 +799,7 @@ def continuation(
         "min_steps_per_cycle": bounds.number(
             "min_steps_per_cycle", min_steps_per_cycle, low=2.0, high=1e6
         ),
-        "rho_inf": bounds.number("rho_inf", rho_inf, low=0.0, high=1.0),
+        "rho_inf": 1.0 if rho_inf is None else bounds.number("rho_inf", rho_inf, low=0.0, high=1.0),
         "max_parameter_step": (
             None
             if max_parameter_step is None
@@ -806,24 +859,41 @@ def continuation(
             settle_revolutions=max(settle_revolutions, 50),
         )
         init, init_period = list(orbit.x0), orbit.period
-    bar = _Progress(progress, parameter)
     prepare_results()
-    try:
-        out = _core.continuation(
-            rotor._data(),
-            parameter,
-            start,
-            stop,
-            options,
-            build,
-            run_speed,
-            kind,
-            init,
-            init_period,
-            bar,
-        )
-    finally:
-        bar.close()
+
+    def run(opts: dict) -> dict:
+        bar = _Progress(progress, parameter)
+        try:
+            return _core.continuation(
+                rotor._data(),
+                parameter,
+                start,
+                stop,
+                opts,
+                build,
+                run_speed,
+                kind,
+                init,
+                init_period,
+                bar,
+            )
+        finally:
+            bar.close()
+
+    out = run(options)
+    used, note = options["rho_inf"], ""
+    lost = _lost_to_unresolved_modes(out)
+    if rho_inf is None and lost and not out["interrupted"]:
+        retry = run({**options, "rho_inf": FALLBACK_RHO_INF})
+        if retry["interrupted"] or _standing(retry) > _standing(out):
+            out, used = retry, FALLBACK_RHO_INF
+            note = (
+                f"average acceleration lost {lost} branch(es) where modes the time step does not "
+                f"resolve sit near the unit circle: the generalized-alpha map, rho_inf = "
+                f"{FALLBACK_RHO_INF}"
+            )
+        else:
+            note = f"the generalized-alpha map (rho_inf = {FALLBACK_RHO_INF}) did no better"
     sp_speed = None if parameter == "speed" else run_speed
     branches = [
         _branch_dataset(
@@ -864,7 +934,9 @@ def continuation(
         for s in out["special_points"]
     ]
     unresolved = [UnresolvedPoint(**u) for u in out["unresolved"]]
-    attrs = {"model": rotor._core_json()}
+    attrs = {"model": rotor._core_json(), "rho_inf": float(used)}
+    if note:
+        attrs["rho_inf_note"] = note
     if sp_speed is not None:
         attrs["speed"] = sp_speed
     return ContinuationResult(

@@ -71,7 +71,7 @@ fn shooting_to_py(py: Python<'_>, e: ShootingError) -> PyErr {
 /// multipliers (re, im), trivial, stable, unstable, critical, residual, iterations, monodromy,
 /// time and states along the orbit (steps + 1 rows).
 #[pyfunction]
-#[pyo3(signature = (model, speed, revolutions, steps, initial=None, period_guess=None, tol=1e-9, max_iter=40))]
+#[pyo3(signature = (model, speed, revolutions, steps, initial=None, period_guess=None, tol=1e-9, max_iter=40, rho_inf=1.0))]
 #[allow(clippy::too_many_arguments)]
 pub fn periodic_orbit<'py>(
     py: Python<'py>,
@@ -83,6 +83,7 @@ pub fn periodic_orbit<'py>(
     period_guess: Option<f64>,
     tol: f64,
     max_iter: usize,
+    rho_inf: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let asm = assembled(py, model)?;
     if !speed.is_finite() {
@@ -110,12 +111,14 @@ pub fn periodic_orbit<'py>(
             }
         },
     };
-    let opts = ShootingOptions {
+    let mut opts = ShootingOptions {
         steps_per_period: steps,
         tol,
         max_iter,
         ..Default::default()
     };
+    // the map of the generalized-alpha method (rho_inf < 1), as continuation may use
+    opts.newmark.rho_inf = rho_inf;
     let n = asm.n_dof;
     let guess = match initial {
         Some(g) => g,
@@ -126,7 +129,8 @@ pub fn periodic_orbit<'py>(
                 })
                 .map(|e| e.q)
                 .unwrap_or_else(|_| vec![0.0; n]);
-            q.resize(2 * n, 0.0);
+            // (q, v), and the accelerations of the generalized-alpha map's state
+            q.resize(if rho_inf < 1.0 { 3 * n } else { 2 * n }, 0.0);
             q
         }
     };

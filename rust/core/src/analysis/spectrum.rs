@@ -483,6 +483,80 @@ fn remove_unresolved(
     Ok(Some(r))
 }
 
+/// Polishes the eigenvalues of `spectrum` (from [`pencil_spectrum`] of the same `m`, `d`, `k`,
+/// with unit length scales) by Newton's method on the quadratic pencil
+/// T(lambda) x = (lambda^2 M + lambda D + K) x = 0, each from its own value and vector
+/// (inverse iteration with the derivative T'(lambda) = 2 lambda M + D; quadratic
+/// convergence).
+///
+/// Why: the inverted pencil resolves the small eigenvalues (the bearing and whirl modes) to
+/// their condition, but a large one only to eps |lambda|^2 ||(A - sigma)^-1||: structural modes
+/// at 1e7 rad/s carried errors of 0.02 1/s. One complex LU of the n x n pencil per step and
+/// mode: for the dense linear analyses, not for the continuation's every point. A value that
+/// moves by more than a third of its distance to its nearest neighbour is kept as it was (the
+/// iteration went to that neighbour), as is one the pencil did not resolve.
+pub fn polish_quadratic(m: &Mat<f64>, d: &Mat<f64>, k: &Mat<f64>, spectrum: &mut Spectrum) {
+    const MAX_STEPS: usize = 4;
+    let n = k.nrows();
+    let values: Vec<c64> = spectrum.modes.iter().map(|md| md.value).collect();
+    for (idx, mode) in spectrum.modes.iter_mut().enumerate() {
+        if !mode.resolved || mode.vector.len() < n || !mode.value.is_finite() {
+            continue;
+        }
+        let lam0 = mode.value;
+        let gap = values
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| *j != idx)
+            .map(|(_, z)| (z - lam0).norm())
+            .fold(f64::INFINITY, f64::min);
+        let mut x: Vec<c64> = unit(mode.vector[..n].to_vec());
+        let c = x.clone(); // normalization c^H x = 1
+        let mut lam = lam0;
+        let mut ok = true;
+        for _ in 0..MAX_STEPS {
+            let t = Mat::from_fn(n, n, |i, j| {
+                lam * lam * c64::new(m[(i, j)], 0.0)
+                    + lam * c64::new(d[(i, j)], 0.0)
+                    + c64::new(k[(i, j)], 0.0)
+            });
+            let tp_x = Mat::from_fn(n, 1, |i, _| {
+                (0..n)
+                    .map(|j| (lam * 2.0 * m[(i, j)] + c64::new(d[(i, j)], 0.0)) * x[j])
+                    .sum::<c64>()
+            });
+            let u = t.partial_piv_lu().solve(&tp_x);
+            let cu: c64 = (0..n).map(|i| c[i].conj() * u[(i, 0)]).sum();
+            let cx: c64 = (0..n).map(|i| c[i].conj() * x[i]).sum();
+            if !(cu.is_finite() && cu.norm() > 0.0) {
+                ok = false; // lambda is an eigenvalue to rounding: T is singular
+                break;
+            }
+            let step = cx / cu;
+            lam -= step;
+            x = (0..n).map(|i| u[(i, 0)] / cu).collect();
+            if !(lam.is_finite() && x.iter().all(|z| z.is_finite())) {
+                ok = false;
+                break;
+            }
+            if step.norm() <= 4.0 * f64::EPSILON * lam.norm() {
+                break;
+            }
+        }
+        if !ok || (lam - lam0).norm() > gap / 3.0 {
+            continue;
+        }
+        let mut v = x.clone();
+        v.extend(x.iter().map(|z| lam * z));
+        mode.vector = unit(v);
+        mode.value = lam;
+        mode.omega = lam.norm();
+    }
+    let modes = std::mem::take(&mut spectrum.modes);
+    let trivial = spectrum.trivial.take();
+    *spectrum = Spectrum::finish(spectrum.discrete, modes, trivial, spectrum.infinite);
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

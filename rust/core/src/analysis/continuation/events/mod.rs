@@ -287,6 +287,16 @@ impl<P: Problem> Monitor<P> for Detector<'_> {
             ratio = ratio.max(2.0);
             why = note.unwrap_or_default();
         }
+        // a fold moves one real multiplier (eigenvalue) across +1 (0): a branch that turns back
+        // with the unstable count unchanged has a spurious direction (the sensitivity of modes
+        // the step does not resolve), and would retrace itself; a smaller step, else the end
+        if a.tp * b.tp < 0.0 && a.spectrum.unstable == b.spectrum.unstable {
+            ratio = ratio.max(2.0);
+            why = "the branch turns back with no multiplier or eigenvalue crossing the stability \
+                   boundary (no fold: its direction is dominated by modes the step does not \
+                   resolve)"
+                .to_string();
+        }
         if ratio > 1.0 && !last_chance {
             self.rejected += 1;
             return Check::Reject((0.8 / ratio).clamp(0.1, 0.7), why);
