@@ -315,10 +315,14 @@ def test_mac_tracking_keeps_shapes_continuous():
     speeds = np.linspace(0.0, 2000.0, 21)
     ds = r.campbell(speeds, n_modes=6)
     f = ds.frequency_hz.values
-    j3, j4 = 3, 4
+    # the crossing pair: at 0 rad/s each pair is repeated and its columns' order is the
+    # eigensolver's basis, so the pair is found by its frequencies at the next speed
+    j3 = int(np.argmin(np.abs(f[1] - 167.86)))  # forward cylindrical
+    j4 = int(np.argmin(np.abs(f[1] - 171.03)))  # backward
     assert np.any(np.diff(np.sign(f[1:, j3] - f[1:, j4])) != 0)  # they cross
     for j in (j3, j4):
         assert len(set(ds.whirl.values[1:, j])) == 1
+    assert ds.whirl.values[1, j3] != ds.whirl.values[1, j4]
     modes = [r.modal(w)[:8] for w in speeds]
 
     def shape_of(m, freq):
@@ -331,7 +335,9 @@ def test_mac_tracking_keeps_shapes_continuous():
             b = shape_of(modes[i + 1], f[i + 1, j])
             assert abs(np.vdot(a, b)) ** 2 / (np.vdot(a, a).real * np.vdot(b, b).real) > 0.9
     sorted_f = r.campbell(speeds, n_modes=6, tracking="frequency")
-    assert len(set(sorted_f.whirl.values[1:, 3])) == 2  # the sorted column changes whirl
+    # sorted by frequency, the column of the lower of the two at the start changes whirl
+    k = int(np.argmin(np.abs(sorted_f.frequency_hz.values[1] - 167.86)))
+    assert len(set(sorted_f.whirl.values[1:, k])) == 2
 
 
 def test_campbell_options_and_rpm():

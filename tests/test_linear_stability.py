@@ -73,3 +73,26 @@ def test_eigenvalues_with_bearings_on_support_masses_against_lapack():
     # the housings move: the support DOFs take part in the least damped mode
     v = ls.eigenvectors[:, 0]
     assert abs(v[r.support_dof(0, "x")]) > 1e-3 * np.abs(v[: r.n_dof]).max()
+
+
+@pytest.mark.parametrize(
+    "name, speed", [("flagship", 400.0), ("stiff_shaft", 814.0), ("light_journals", 600.0)]
+)
+def test_modal_and_linear_stability_are_one_eigen_path(name, speed):
+    # the same linearization and the same eigen solver: every mode of modal is an eigenvalue
+    # of linear_stability to 1e-8 (here they are the same numbers), on a flexible rotor, a
+    # stiff light shaft (modes from 1e2 to 1e9 1/s) and light journals
+    import continuation_cases as cc
+
+    rotor = {
+        "flagship": cc.flagship,
+        "stiff_shaft": lambda: cc.stiff_shaft_rotor(2e16, 1e-3),
+        "light_journals": cc.light_journal_rotor,
+    }[name]()
+    ls = rotor.linear_stability(speed)
+    modes = rotor.modal(speed)
+    lam = ls.eigenvalues[ls.resolved]
+    assert len(modes) > 0
+    for m in modes:
+        z = m.eigenvalue
+        assert np.min(np.abs(lam - z)) <= 1e-8 * abs(z), (z, lam[np.argmin(np.abs(lam - z))])

@@ -20,6 +20,7 @@ __all__ = [
     "pencil_eigen",
     "periodic_orbit",
     "steady_points",
+    "table_cache_stats",
     "topology",
     "validate",
     "__version__",
@@ -35,6 +36,7 @@ _Warnings: TypeAlias = list[tuple[str, str]]
 def validate(kind: str, value: Any) -> _Warnings: ...
 def model_warnings(model: Any) -> _Warnings: ...
 def topology(model: Any) -> tuple[list[int], list[float], int, list[int]]: ...
+def table_cache_stats() -> dict[str, int]: ...
 
 @final
 class CoreRotor:

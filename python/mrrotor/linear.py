@@ -12,6 +12,7 @@ import scipy.linalg
 import scipy.optimize
 import xarray as xr
 
+from . import _core
 from .analysis import bounds
 from .errors import ConvergenceError, ModelError
 
@@ -289,20 +290,15 @@ def _whirl(shape: np.ndarray, rel: float = 1e-2, planar_tol: float = 1e-6) -> st
 
 def _dense_eigen(mats: dict, speed: float):
     """All eigenvalues and the displacement rows of the eigenvectors of the state-space
-    system (dense)."""
-    M, K = mats["M"], mats["K"]
-    D = mats["C"] + speed * mats["G"]
+    system (dense): the inverted pencil of ``lambda^2 M + lambda D + K`` polished by Newton,
+    the eigen solver of :func:`mrrotor.linear_stability` and continuation (no ``M^-1``: a stiff,
+    light shaft costs the bearing modes no accuracy). Infinite eigenvalues (massless DOFs) are
+    left out."""
+    M, K = (np.ascontiguousarray(mats[k], dtype=float) for k in ("M", "K"))
+    D = np.ascontiguousarray(mats["C"] + speed * mats["G"], dtype=float)
     n = M.shape[0]
-    A = np.zeros((2 * n, 2 * n))
-    A[:n, n:] = np.eye(n)
-    if np.array_equal(M, M.T):
-        Minv = scipy.linalg.cho_solve(scipy.linalg.cho_factor(M), np.eye(n))
-    else:  # bearing mass coefficients with mxy != myx
-        Minv = scipy.linalg.solve(M, np.eye(n))
-    A[n:, :n] = -Minv @ K
-    A[n:, n:] = -Minv @ D
-    lam, vec = scipy.linalg.eig(A)
-    return lam, vec[:n]
+    re, im, vr, vi, _ = _core.pencil_eigen(M, D, K)
+    return re + 1j * im, (vr + 1j * vi)[:n]
 
 
 def _sparse_eigen(mats: dict, speed: float, n_modes: int):

@@ -242,7 +242,9 @@ pub fn linear_stability<'py>(
 
 /// The eigenvalues (1/s) and eigenvectors (columns (q, v), unit 2-norm) of the pencil
 /// `lambda^2 M + lambda D + K` (n x n each), by decreasing real part, and which of them lie within
-/// the solve's resolution: the one eigen path of `modal`, `linear_stability` and continuation.
+/// the solve's resolution, the large ones from the first-order matrix where that is more
+/// accurate: the one eigen path of `modal` and `linear_stability` (continuation's points use
+/// the pencil alone: the small eigenvalues decide stability).
 #[pyfunction]
 #[allow(clippy::type_complexity)]
 pub fn pencil_eigen<'py>(
@@ -264,7 +266,12 @@ pub fn pencil_eigen<'py>(
     let (mm, dd, kk) = (to_mat(&m), to_mat(&d), to_mat(&k));
     let n = kk.nrows();
     let sp = py
-        .detach(|| mrrotor_core::analysis::spectrum::pencil_spectrum(&mm, &dd, &kk, &vec![1.0; n]))
+        .detach(|| {
+            use mrrotor_core::analysis::spectrum::{pencil_spectrum, refine_eigenpairs};
+            let mut sp = pencil_spectrum(&mm, &dd, &kk, &vec![1.0; n])?;
+            refine_eigenpairs(&mm, &dd, &kk, &mut sp);
+            Ok::<_, mrrotor_core::error::Error>(sp)
+        })
         .map_err(|e| to_py(py, e))?;
     let (re, im) = c_parts(&sp.values());
     let r = sp.modes.len();

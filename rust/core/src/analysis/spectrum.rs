@@ -483,78 +483,196 @@ fn remove_unresolved(
     Ok(Some(r))
 }
 
-/// Polishes the eigenvalues of `spectrum` (from [`pencil_spectrum`] of the same `m`, `d`, `k`,
-/// with unit length scales) by Newton's method on the quadratic pencil
-/// T(lambda) x = (lambda^2 M + lambda D + K) x = 0, each from its own value and vector
-/// (inverse iteration with the derivative T'(lambda) = 2 lambda M + D; quadratic
-/// convergence).
+/// Takes each eigenpair of `spectrum` (from [`pencil_spectrum`] of the same `m`, `d`, `k`, with
+/// unit length scales) from the first-order matrix `A = [[0, I], [-M^-1 K, -M^-1 D]]` where
+/// that pair has the smaller backward error in the quadratic pencil.
 ///
 /// Why: the inverted pencil resolves the small eigenvalues (the bearing and whirl modes) to
-/// their condition, but a large one only to eps |lambda|^2 ||(A - sigma)^-1||: structural modes
-/// at 1e7 rad/s carried errors of 0.02 1/s. One complex LU of the n x n pencil per step and
-/// mode: for the dense linear analyses, not for the continuation's every point. A value that
-/// moves by more than a third of its distance to its nearest neighbour is kept as it was (the
-/// iteration went to that neighbour), as is one the pencil did not resolve.
-pub fn polish_quadratic(m: &Mat<f64>, d: &Mat<f64>, k: &Mat<f64>, spectrum: &mut Spectrum) {
-    const MAX_STEPS: usize = 4;
+/// their condition however stiff the shaft, but a large one only to about
+/// `eps |B| |lambda - sigma|^2` (structural modes at 1e7 rad/s to 0.02 1/s), and a shifted one
+/// (sigma = -1 where K is singular: a free rigid-body motion) worse; the balanced QR iteration
+/// on A resolves every eigenvalue to about `eps |A|`, fine for the large ones and poor for the
+/// small ones of a stiff, light shaft. Which is better is measured, not estimated: the backward
+/// error `|T(lambda) x| / ((|lambda|^2 |M| + |lambda| |D| + |K|) |x|)` of each pair in
+/// `T(lambda) = lambda^2 M + lambda D + K` (Tisseur, Linear Algebra Appl. 309, 2000), the pair
+/// of A being the nearest unused value within 1e-4 of the pencil's (none where M is singular:
+/// massless DOFs); a pair neither gives well is polished by Newton's method on T (at most 64
+/// pairs, one complex LU of n x n per step). One more dense eigen decomposition of 2n and
+/// O(n^2) per pair: for the linear analyses, not for the continuation's every point.
+pub fn refine_eigenpairs(m: &Mat<f64>, d: &Mat<f64>, k: &Mat<f64>, spectrum: &mut Spectrum) {
+    const MATCH: f64 = 1e-4;
     let n = k.nrows();
+    if spectrum.discrete || n == 0 {
+        return;
+    }
+    let norm = |a: &Mat<f64>| {
+        (0..a.ncols())
+            .map(|j| (0..a.nrows()).map(|i| a[(i, j)].abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+    };
+    let (nm, nd, nk) = (norm(m), norm(d), norm(k));
+    // the backward error of (lambda, x) in T(lambda), x the displacement part of a state vector
+    let backward = |lam: c64, x: &[c64]| {
+        let nx: f64 = x.iter().map(|z| z.norm()).sum();
+        let r = (0..n)
+            .map(|i| {
+                (0..n)
+                    .map(|j| {
+                        (lam * lam * m[(i, j)] + lam * d[(i, j)] + c64::new(k[(i, j)], 0.0)) * x[j]
+                    })
+                    .sum::<c64>()
+                    .norm()
+            })
+            .sum::<f64>();
+        let scale = (lam.norm_sqr() * nm + lam.norm() * nd + nk) * nx;
+        if scale > 0.0 && scale.is_finite() {
+            r / scale
+        } else {
+            f64::INFINITY
+        }
+    };
+    // every finite pair, also one the pencil could not resolve (a shift of -1 on a rotor free
+    // to tilt makes |B| huge, and the resolution with it): a pair that comes out with a
+    // backward error of a few hundred roundings is resolved
+    const POLISH_ABOVE: f64 = 500.0 * f64::EPSILON;
+    if let Some((values, vectors, norm_a)) = first_order_eigen(m, d, k) {
+        let mut used = vec![false; values.len()];
+        for mode in spectrum.modes.iter_mut() {
+            let nearest = values
+                .iter()
+                .enumerate()
+                .filter(|(j, _)| !used[*j])
+                .map(|(j, z)| (j, (z - mode.value).norm()))
+                .min_by(|x, y| x.1.total_cmp(&y.1));
+            let Some((j, dist)) = nearest else { continue };
+            if dist > MATCH * mode.value.norm() {
+                continue; // no value of A is this one
+            }
+            used[j] = true;
+            let xa: Vec<c64> = (0..n).map(|i| vectors[(i, j)]).collect();
+            let eta = backward(values[j], &xa);
+            if eta < backward(mode.value, &mode.vector[..n]) {
+                mode.resolved |= eta <= POLISH_ABOVE;
+                mode.value = values[j];
+                mode.vector = unit((0..2 * n).map(|i| vectors[(i, j)]).collect());
+                mode.omega = values[j].norm();
+                // the neutral band from A's rounding, as the pencil's from its own
+                mode.tol = mode.tol.min(1e3 * f64::EPSILON * norm_a);
+            }
+        }
+    }
+    // a pair that neither transform gives to a backward error of a few hundred roundings (both
+    // ill-conditioned: a light shaft on one bearing, free to tilt, needs the shift -1 and has
+    // an ill-conditioned M; its translational mode was 7e-7 off) is polished by Newton's method
+    // on T (inverse iteration with
+    // T'(lambda) = 2 lambda M + D, quadratic convergence): one complex LU of n x n per step,
+    // for the few such pairs only
+    const MAX_POLISHED: usize = 64;
     let values: Vec<c64> = spectrum.modes.iter().map(|md| md.value).collect();
-    for (idx, mode) in spectrum.modes.iter_mut().enumerate() {
-        if !mode.resolved || mode.vector.len() < n || !mode.value.is_finite() {
+    let mut polished = 0;
+    for idx in 0..spectrum.modes.len() {
+        let mode = &spectrum.modes[idx];
+        if polished >= MAX_POLISHED {
+            break;
+        }
+        let eta = backward(mode.value, &mode.vector[..n]);
+        if eta <= POLISH_ABOVE {
             continue;
         }
-        let lam0 = mode.value;
+        polished += 1;
         let gap = values
             .iter()
             .enumerate()
             .filter(|(j, _)| *j != idx)
-            .map(|(_, z)| (z - lam0).norm())
+            .map(|(_, z)| (z - mode.value).norm())
             .fold(f64::INFINITY, f64::min);
-        let mut x: Vec<c64> = unit(mode.vector[..n].to_vec());
-        let c = x.clone(); // normalization c^H x = 1
-        let mut lam = lam0;
-        let mut ok = true;
-        for _ in 0..MAX_STEPS {
-            let t = Mat::from_fn(n, n, |i, j| {
-                lam * lam * c64::new(m[(i, j)], 0.0)
-                    + lam * c64::new(d[(i, j)], 0.0)
-                    + c64::new(k[(i, j)], 0.0)
-            });
-            let tp_x = Mat::from_fn(n, 1, |i, _| {
-                (0..n)
-                    .map(|j| (lam * 2.0 * m[(i, j)] + c64::new(d[(i, j)], 0.0)) * x[j])
-                    .sum::<c64>()
-            });
-            let u = t.partial_piv_lu().solve(&tp_x);
-            let cu: c64 = (0..n).map(|i| c[i].conj() * u[(i, 0)]).sum();
-            let cx: c64 = (0..n).map(|i| c[i].conj() * x[i]).sum();
-            if !(cu.is_finite() && cu.norm() > 0.0) {
-                ok = false; // lambda is an eigenvalue to rounding: T is singular
-                break;
-            }
-            let step = cx / cu;
-            lam -= step;
-            x = (0..n).map(|i| u[(i, 0)] / cu).collect();
-            if !(lam.is_finite() && x.iter().all(|z| z.is_finite())) {
-                ok = false;
-                break;
-            }
-            if step.norm() <= 4.0 * f64::EPSILON * lam.norm() {
-                break;
+        if let Some((lam, x)) = newton_polish(m, d, k, mode.value, &mode.vector[..n]) {
+            // kept if better and not gone to a neighbour
+            let eta_new = backward(lam, &x);
+            if (lam - mode.value).norm() <= gap / 3.0 && eta_new < eta {
+                let mode = &mut spectrum.modes[idx];
+                mode.resolved |= eta_new <= POLISH_ABOVE;
+                let mut v = x.clone();
+                v.extend(x.iter().map(|z| lam * z));
+                mode.vector = unit(v);
+                mode.value = lam;
+                mode.omega = lam.norm();
             }
         }
-        if !ok || (lam - lam0).norm() > gap / 3.0 {
-            continue;
-        }
-        let mut v = x.clone();
-        v.extend(x.iter().map(|z| lam * z));
-        mode.vector = unit(v);
-        mode.value = lam;
-        mode.omega = lam.norm();
     }
     let modes = std::mem::take(&mut spectrum.modes);
     let trivial = spectrum.trivial.take();
-    *spectrum = Spectrum::finish(spectrum.discrete, modes, trivial, spectrum.infinite);
+    *spectrum = Spectrum::finish(false, modes, trivial, spectrum.infinite);
+}
+
+/// The eigenvalues, eigenvectors and balanced norm of `A = [[0, I], [-M^-1 K, -M^-1 D]]`; None
+/// where M is singular (a massless DOF) or the QR iteration fails.
+fn first_order_eigen(
+    m: &Mat<f64>,
+    d: &Mat<f64>,
+    k: &Mat<f64>,
+) -> Option<(Vec<c64>, Mat<c64>, f64)> {
+    let n = k.nrows();
+    let norm = |a: &Mat<f64>| {
+        (0..a.ncols())
+            .map(|j| (0..a.nrows()).map(|i| a[(i, j)].abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+    };
+    let lu = m.partial_piv_lu();
+    let (mk, md) = (lu.solve(k), lu.solve(d));
+    let finite = (0..n).all(|j| (0..n).all(|i| mk[(i, j)].is_finite() && md[(i, j)].is_finite()));
+    // a backward-stable solve leaves a residual of ~eps |M| |X|: far more means a singular M
+    if !finite || norm(&(m * &mk - k)) > 1e-8 * norm(m) * norm(&mk) + 1e-300 {
+        return None;
+    }
+    let a = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+        (true, true) => 0.0,
+        (true, false) => f64::from(i == j - n),
+        (false, true) => -mk[(i - n, j)],
+        (false, false) => -md[(i - n, j - n)],
+    });
+    balanced_eigen_norm(&a).ok()
+}
+
+/// Newton's method on `T(lambda) x = 0` from (lam0, x0): `T(lambda) u = T'(lambda) x`,
+/// `lambda -= (c^H x) / (c^H u)`, `x = u / (c^H u)` with c = x0 (at most 4 steps).
+fn newton_polish(
+    m: &Mat<f64>,
+    d: &Mat<f64>,
+    k: &Mat<f64>,
+    lam0: c64,
+    x0: &[c64],
+) -> Option<(c64, Vec<c64>)> {
+    let n = k.nrows();
+    let mut x = unit(x0.to_vec());
+    let c = x.clone();
+    let mut lam = lam0;
+    for _ in 0..4 {
+        let t = Mat::from_fn(n, n, |i, j| {
+            lam * lam * m[(i, j)] + lam * d[(i, j)] + c64::new(k[(i, j)], 0.0)
+        });
+        let tp_x = Mat::from_fn(n, 1, |i, _| {
+            (0..n)
+                .map(|j| (lam * 2.0 * m[(i, j)] + c64::new(d[(i, j)], 0.0)) * x[j])
+                .sum::<c64>()
+        });
+        let u = t.partial_piv_lu().solve(&tp_x);
+        let cu: c64 = (0..n).map(|i| c[i].conj() * u[(i, 0)]).sum();
+        let cx: c64 = (0..n).map(|i| c[i].conj() * x[i]).sum();
+        if !(cu.is_finite() && cu.norm() > 0.0) {
+            break; // T(lambda) singular to rounding: lambda is an eigenvalue
+        }
+        let step = cx / cu;
+        lam -= step;
+        x = (0..n).map(|i| u[(i, 0)] / cu).collect();
+        if !(lam.is_finite() && x.iter().all(|z| z.is_finite())) {
+            return None;
+        }
+        if step.norm() <= 4.0 * f64::EPSILON * lam.norm() {
+            break;
+        }
+    }
+    Some((lam, x))
 }
 
 #[cfg(test)]

@@ -14,7 +14,7 @@
 use faer::{c64, Mat};
 
 use crate::analysis::equilibrium::{static_equilibrium, Equilibrium, EquilibriumOptions};
-use crate::analysis::spectrum::{pencil_spectrum, polish_quadratic, Spectrum};
+use crate::analysis::spectrum::{pencil_spectrum, refine_eigenpairs, Spectrum};
 use crate::bearing::JournalState;
 use crate::error::{Error, Result};
 use crate::fe::Assembled;
@@ -169,7 +169,8 @@ pub fn static_residual(
 
 /// The static equilibrium of `asm` at `speed` (rad/s) and the eigenvalues of the system
 /// linearized about it (the static load hook as in [`static_equilibrium`]), from the inverted
-/// pencil ([`crate::analysis::spectrum::pencil_spectrum`]), polished by Newton on the quadratic pencil.
+/// pencil ([`crate::analysis::spectrum::pencil_spectrum`]), its large eigenvalues from the first-order matrix where that is more accurate
+/// ([`crate::analysis::spectrum::refine_eigenpairs`]).
 pub fn linear_stability(
     asm: &Assembled,
     speed: f64,
@@ -182,7 +183,7 @@ pub fn linear_stability(
     let (k, d) = jac.expect("asked");
     let m = asm.m.to_dense();
     let mut spectrum = pencil_spectrum(&m, &d, &k, &vec![1.0; n])?;
-    polish_quadratic(&m, &d, &k, &mut spectrum);
+    refine_eigenpairs(&m, &d, &k, &mut spectrum);
     let eigenvalues = spectrum.values();
     let r = eigenvalues.len();
     let eigenvectors = Mat::from_fn(2 * n, r, |i, j| spectrum.modes[j].vector[i]);
