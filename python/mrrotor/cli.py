@@ -411,17 +411,28 @@ def _cmd_continue(args) -> int:
     _save(plots.continuation(res, node=args.node), png)
     for i, b in enumerate(res.branches):
         print(f"branch {i} ({b.attrs['kind']}): {b.sizes['point']} points; {b.attrs['end']}")
+    if "rho_inf_note" in res.attrs:
+        print(f"note: {res.attrs['rho_inf_note']}")
+    unit = " rad/s" if args.parameter == "speed" else ""
     for s in res.special_points:
-        unit = " rad/s" if args.parameter == "speed" else ""
         extra = ""
         if s.kind == "hopf":
             extra = f", whirl frequency {s.frequency:.6g} rad/s"
-            if s.criticality:
-                extra += f", {s.criticality}"
         elif s.kind == "neimark_sacker":
             extra = f", angle {s.angle:.6g} rad"
+        if s.criticality:
+            extra += f", {s.criticality}"
+        if s.mode and s.whirl not in (None, "none"):
+            extra += f", {s.whirl} {s.mode_shape} mode".replace("  ", " ")
+        if not s.refined:
+            extra += ", not refined"
         print(
             f"  {s.kind} at {args.parameter} = {s.parameter:.10g}{unit} (branch {s.branch}{extra})"
+        )
+    for u in res.unresolved:
+        print(
+            f"  unresolved {u.kind} between {u.lo:.8g} and {u.hi:.8g}{unit} (branch {u.branch}): "
+            f"{u.reason}"
         )
     print(f"wrote {nc} and {png}")
     return EXIT_OK

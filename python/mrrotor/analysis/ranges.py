@@ -4,8 +4,9 @@
 In the speed: the linear stability of the static equilibrium on a coarse logarithmic grid of
 speeds gives the first critical speed (the lowest lightly damped mode, damping ratio below
 :data:`RESONANT_DAMPING`, crossing the 1x line) and the whirl threshold (the first speed where
-the equilibrium is unstable); the range runs from half the lower to 1.5 times the higher of the
-two, which puts both inside it. In a model parameter: half to 1.5 times its value in the model.
+the equilibrium is unstable, bisected between the scan's speeds); the range runs from half the
+lower to 1.5 times the higher of the two, which puts both inside it. In a model parameter: half
+to 1.5 times its value in the model.
 """
 
 from __future__ import annotations
@@ -55,7 +56,19 @@ def _features(rotor) -> tuple[float | None, float | None]:
         if np.isfinite(a) and np.isfinite(b) and a > 0 >= b:
             critical = float(speeds[i - 1] + a / (a - b) * (speeds[i] - speeds[i - 1]))
             break
-    threshold = next((float(w) for w, u in zip(speeds, unstable, strict=True) if u), None)
+    first = next((i for i, u in enumerate(unstable) if u), None)
+    threshold = None if first is None else float(speeds[first])
+    if first is not None and first > 0 and np.isfinite(lowest[first - 1]):
+        # the scan only brackets the threshold (its speeds are 30 % apart): bisected to 1e-4
+        from ..linear import stability_threshold
+
+        lo, hi = float(speeds[first - 1]), float(speeds[first])
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", ModelWarning)
+                threshold = stability_threshold(rotor, (lo, hi), n_scan=2, xtol=1e-4)
+        except MrrotorError:  # no sign change of the least damped mode between the two
+            pass
     return critical, threshold
 
 
