@@ -27,6 +27,7 @@ fn bench(c: &mut Criterion) {
         parameter: Parameter::Speed,
         speed: 0.0,
         load: None,
+        interrupt: None,
     };
     let opts = ContinuationOptions {
         observe: vec![(asm.node_dof[4], asm.node_dof[4] + 1)],

@@ -95,10 +95,11 @@ def test_periodic_orbit_stops_with_keyboard_interrupt():
     assert result_line(child, "RESULT") == "KeyboardInterrupt 'interrupted'"
 
 
-def _continuation_child(call: str) -> Child:
+def _continuation_child(call: str, setup: str = "") -> Child:
     return python(
         PRELUDE,
         f"""
+        {setup}
         cont = sys.modules["mrrotor.continuation"]
         real = cont._Progress.__call__
         points = []
@@ -135,6 +136,23 @@ def test_continuation_stops_and_keeps_its_branches(call):
     assert interrupted == "True"
     # the points reported before the signal are in the result
     assert int(n) >= 3 and int(n) >= int(reported) - 1
+
+
+def test_continuation_stops_inside_a_point():
+    # forced orbits of 65536 steps a period: a point takes seconds, and Ctrl-C lands inside it
+    # (the period maps poll it between their steps), not at the next point
+    child = _continuation_child(
+        "'speed', 300.0, 700.0, steps_per_rev=65536, max_points=50",
+        setup="r.couplings[0].radial_offset = 2e-6",
+    )
+    child.wait_for(r"^POINT \d+ (\d+)", accept=lambda m: int(m.group(1)) >= 1)
+    child.wait_cpu(0.5)  # into the next point: no progress is reported from inside it
+    rc, stop = child.interrupt()
+    assert rc == 0, child.output
+    stops_in_time(child, stop)
+    interrupted, n, reported = result_line(child, "RESULT").split()
+    assert interrupted == "True"
+    assert int(n) >= 1 and int(n) >= int(reported) - 1
 
 
 def test_a_parameter_continuation_propagates_an_exception_of_its_model_builder():

@@ -8,7 +8,7 @@ use serde::Deserialize;
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use mrrotor_core::analysis::continuation::{
-    self as cont, ContinuationOptions, Family, Initial, Kind, Parameter, Progress,
+    self as cont, ContinuationOptions, Family, Initial, Interrupt, Kind, Parameter, Progress,
 };
 use mrrotor_core::analysis::equilibrium::{static_equilibrium, EquilibriumOptions};
 use mrrotor_core::analysis::periodic::{
@@ -571,11 +571,17 @@ pub fn continuation<'py>(
             build: Box::new(build_fn),
         }
     };
+    // Ctrl-C inside a point: every period map polls it between its steps (a point of a large
+    // model takes seconds); the progress poll between points checks it too
+    let signals = Mutex::new(super::progress::Poll::new(None));
+    let hook = || lock(&signals).signals();
+    let interrupt = Interrupt::new(&hook);
     let family = Family {
         base: &asm,
         parameter: param,
         speed,
         load: None,
+        interrupt: Some(&interrupt),
     };
     let init = initial.map(|state| Initial {
         state,
@@ -591,7 +597,9 @@ pub fn continuation<'py>(
             init.as_ref(),
             &opts,
             &mut |p: &Progress| {
-                lock(&raised).is_none() && poll.go(|| (p.branch, p.points, p.parameter, p.stable))
+                lock(&raised).is_none()
+                    && !interrupt.fired()
+                    && poll.go(|| (p.branch, p.points, p.parameter, p.stable))
             },
         )
     });
@@ -601,7 +609,8 @@ pub fn continuation<'py>(
     if let Some(e) = lock(&raised).take() {
         poll.stop(py, e);
     }
-    let interrupted = poll.finish()?;
+    let by_signal = lock(&signals).stopped();
+    let interrupted = poll.finish()? || by_signal;
     let out = match result {
         Ok(out) => Some(out),
         // interrupted before the first branch (e.g. while building the model at the start)

@@ -403,6 +403,13 @@ impl<'p, P: Problem> Engine<'p, P> {
         branch: usize,
     ) -> Run {
         let mut run = self.follow_branch(start, monitor, progress, branch);
+        if self.problem.interrupted() && run.end != EndReason::Interrupted {
+            // the hook stopped a period map inside a point: every evaluation since failed
+            let p = run.points.last().map_or(f64::NAN, |q| q.parameter);
+            run.end = EndReason::Interrupted;
+            run.reason = format!("interrupted after {p:.6e}");
+            return run;
+        }
         if run.end == EndReason::Lost && self.opts.newmark.rho_inf == 1.0 {
             if let Some(last) = run.points.last() {
                 let near = last

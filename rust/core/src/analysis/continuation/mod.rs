@@ -42,8 +42,8 @@ use engine::Engine;
 use events::mode::{label, ModeLabel};
 use events::{Detector, Located, Unresolved};
 pub use problem::{
-    length_scale, EquilibriumProblem, Family, LoadFn, NormalForm, Parameter, PeriodicProblem,
-    Problem,
+    length_scale, EquilibriumProblem, Family, Interrupt, LoadFn, NormalForm, Parameter,
+    PeriodicProblem, Problem,
 };
 
 /// What is continued.

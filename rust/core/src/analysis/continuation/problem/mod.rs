@@ -55,6 +55,41 @@ pub struct Family<'a> {
     /// An extra load of the time, shaft angle, speed and acceleration (e.g. the harmonic force
     /// of a test oscillator); it replaces the model's coupling misalignment loads.
     pub load: Option<LoadFn>,
+    /// Polled by every period map between its steps (every few tens of milliseconds): a point
+    /// of a large model takes seconds, and Ctrl-C must not wait for it.
+    pub interrupt: Option<&'a Interrupt<'a>>,
+}
+
+/// A hook that says whether to go on (false: stop), and whether it ever said stop.
+pub struct Interrupt<'a> {
+    hook: &'a (dyn Fn() -> bool + Sync),
+    fired: std::sync::atomic::AtomicBool,
+}
+
+impl<'a> Interrupt<'a> {
+    pub fn new(hook: &'a (dyn Fn() -> bool + Sync)) -> Self {
+        Interrupt {
+            hook,
+            fired: std::sync::atomic::AtomicBool::new(false),
+        }
+    }
+
+    /// True to go on; once false, false ever after (without calling the hook again).
+    pub fn go(&self) -> bool {
+        use std::sync::atomic::Ordering::Relaxed;
+        if self.fired.load(Relaxed) {
+            return false;
+        }
+        let go = (self.hook)();
+        if !go {
+            self.fired.store(true, Relaxed);
+        }
+        go
+    }
+
+    pub fn fired(&self) -> bool {
+        self.fired.load(std::sync::atomic::Ordering::Relaxed)
+    }
 }
 
 /// A load `f(t, phi, speed, accel, out)` added to `out` (N, N m).
@@ -76,7 +111,12 @@ impl Deref for ModelAt<'_> {
     }
 }
 
-impl Family<'_> {
+impl<'a> Family<'a> {
+    /// Whether the interrupt hook said stop.
+    pub fn interrupted(&self) -> bool {
+        self.interrupt.is_some_and(|i| i.fired())
+    }
+
     pub fn model_at(&self, p: f64) -> Result<ModelAt<'_>> {
         match &self.parameter {
             Parameter::Speed => Ok(ModelAt::Borrowed(self.base)),
@@ -98,12 +138,18 @@ impl Family<'_> {
         p: f64,
         steps: usize,
         newmark: &NewmarkOptions,
-    ) -> Result<PeriodMap<'m>> {
-        let map = PeriodMap::new(asm, self.speed_at(p), steps, newmark.clone())?;
-        Ok(match self.load {
-            Some(l) => map.with_external_load(l),
-            None => map,
-        })
+    ) -> Result<PeriodMap<'m>>
+    where
+        'a: 'm,
+    {
+        let mut map = PeriodMap::new(asm, self.speed_at(p), steps, newmark.clone())?;
+        if let Some(l) = self.load {
+            map = map.with_external_load(l);
+        }
+        if let Some(i) = self.interrupt {
+            map = map.with_interrupt(move || i.go());
+        }
+        Ok(map)
     }
 
     pub fn is_speed(&self) -> bool {
@@ -220,6 +266,11 @@ pub trait Problem {
     fn state<'u>(&self, u: &'u [f64]) -> &'u [f64] {
         u
     }
+    /// Whether the family's interrupt hook stopped an evaluation (then every later one fails).
+    fn interrupted(&self) -> bool {
+        false
+    }
+
     /// For an orbit of a doubled period: how far the last measured orbit is from having half
     /// its period (max |x(T/2) - x(0)| over the displacements, scaled); None otherwise.
     fn halving_defect(&self) -> Option<f64> {

@@ -141,7 +141,10 @@ impl<'f, 'a> PeriodicProblem<'f, 'a> {
         Ok(row.iter().map(|v| v / nrm).collect())
     }
 
-    fn map<'m>(&self, asm: &'m Assembled, p: f64) -> Result<PeriodMap<'m>> {
+    fn map<'m>(&self, asm: &'m Assembled, p: f64) -> Result<PeriodMap<'m>>
+    where
+        'a: 'm,
+    {
         self.family.map(asm, p, self.steps, &self.newmark)
     }
 
@@ -182,6 +185,10 @@ impl<'f, 'a> PeriodicProblem<'f, 'a> {
 }
 
 impl Problem for PeriodicProblem<'_, '_> {
+    fn interrupted(&self) -> bool {
+        self.family.interrupted()
+    }
+
     fn dim(&self) -> usize {
         self.scale.len()
     }

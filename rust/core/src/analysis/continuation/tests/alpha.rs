@@ -30,6 +30,7 @@ fn whirl_at_end(rho_inf: f64, steps: usize, stop: f64) -> (f64, f64) {
         parameter: Parameter::Speed,
         speed: 0.0,
         load: None,
+        interrupt: None,
     };
     let out = continuation(
         &family,
@@ -121,6 +122,7 @@ fn neimark_sacker(rho_inf: f64, steps: usize) -> f64 {
         parameter: Parameter::Speed,
         speed: 0.0,
         load: None,
+        interrupt: None,
     };
     let opts = ContinuationOptions {
         switch: false,

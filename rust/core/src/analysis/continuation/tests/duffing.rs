@@ -74,6 +74,7 @@ fn run(steps: usize) -> Continuation {
         parameter: Parameter::Speed,
         speed: 0.0,
         load: Some(load),
+        interrupt: None,
     };
     let opts = ContinuationOptions {
         steps_per_rev: steps,

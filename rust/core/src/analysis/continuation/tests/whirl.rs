@@ -33,6 +33,7 @@ fn hopf_point_equals_the_linear_threshold_and_starts_the_whirl_branch() {
         parameter: Parameter::Speed,
         speed: 0.0,
         load: None,
+        interrupt: None,
     };
     let opts = ContinuationOptions {
         observe: vec![(0, 1)],

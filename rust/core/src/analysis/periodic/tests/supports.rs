@@ -160,6 +160,7 @@ fn forced_branch_with_bearings_on_supports_against_transients() {
         parameter: Parameter::Speed,
         speed: 0.0,
         load: None,
+        interrupt: None,
     };
     let opts = ContinuationOptions {
         observe: vec![(8, 9)],
