@@ -10,9 +10,10 @@ use crate::bearing::{ForceJacobian, JournalState, Operating};
 use crate::error::Error;
 use crate::fe::assemble::Assembled;
 
-/// An increment that stops falling within this factor of its tolerance marks a step converged
-/// to the precision of the bearing forces (see the convergence test of the Newton iteration).
-const STALL: f64 = 1e5;
+/// An increment (over the clearance) that stops falling below this marks a step converged to
+/// the precision of the bearing forces (see the convergence test of the Newton iteration): a
+/// nanometre on a 1 mm clearance, far below what any analysis resolves.
+const STALL_FLOOR: f64 = 1e-9;
 
 /// Short bearings evaluated together: the batch and the bearing index of each lane.
 pub(super) type ShortGroup = (ShortBatch, [usize; LANES]);
@@ -298,8 +299,10 @@ fn newton_nb<const NB: usize>(
     // bit i: the step of bearing i was limited in the last iteration
     let mut limited: u64 = 0;
     let mut evals = 0;
-    // the largest increment over its tolerance in the last iteration (stall detection)
-    let mut last_ratio = f64::INFINITY;
+    // the smallest over the iterations of the largest increment over its tolerance (stall
+    // detection), and the ratio at which an increment is at the stall floor
+    let mut best_ratio = f64::INFINITY;
+    let stall_ratio = (STALL_FLOOR / opts.newton_rel_tol).max(1.0);
     while evals < max_iter {
         evals += 1;
         // the journal state of bearing i at the iterate
@@ -444,10 +447,10 @@ fn newton_nb<const NB: usize>(
         }
         // Newton stalled at the precision of the force law itself (near the wall a film's force
         // carries a relative rounding of ~1e-9, which S amplifies past a tight tolerance): an
-        // increment that no longer falls (by 10 % an iteration), within STALL times its
-        // tolerance, is converged
-        converged |= evals >= 3 && ratio <= STALL && ratio >= 0.9 * last_ratio;
-        last_ratio = ratio;
+        // increment below the stall floor that no longer falls (not below half the best one so
+        // far: rounding noise goes up and down) is converged
+        converged |= evals >= 3 && ratio <= stall_ratio && ratio >= 0.5 * best_ratio;
+        best_ratio = best_ratio.min(ratio);
         if converged {
             for (i, jq) in jq.iter().enumerate() {
                 let (dx, dy) = (dq[2 * i], dq[2 * i + 1]);
