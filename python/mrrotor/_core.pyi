@@ -24,8 +24,10 @@ __all__ = [
     "topology",
     "validate",
     "__version__",
+    "SUGGESTED_RHO_INF",
 ]
 __version__: str
+SUGGESTED_RHO_INF: float
 
 _Vector: TypeAlias = Sequence[float] | NDArray[np.float64]
 _State: TypeAlias = tuple[float, float, _Vector, _Vector]

@@ -423,7 +423,7 @@ def _cmd_continue(args) -> int:
         if s.criticality:
             extra += f", {s.criticality}"
         if s.mode and s.whirl not in (None, "none"):
-            extra += f", {s.whirl} {s.mode_shape} mode".replace("  ", " ")
+            extra += ", " + " ".join(w for w in (s.whirl, s.mode_shape, "mode") if w)
         if not s.refined:
             extra += ", not refined"
         print(

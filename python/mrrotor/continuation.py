@@ -683,20 +683,15 @@ class _Progress:
             self.bar.close()
 
 
-FALLBACK_RHO_INF = 0.9
+FALLBACK_RHO_INF: float = _core.SUGGESTED_RHO_INF
 """The generalized-alpha map's spectral radius at infinite step that :func:`continuation` falls
 back to (rho_inf=None) when average acceleration loses a branch to modes the step does not
-resolve."""
+resolve (0.9, the core's suggestion in the branch's end message)."""
 
 
 def _lost_to_unresolved_modes(out: dict) -> int:
-    """The branches of a core result lost where unresolved modes sit near the unit circle (the
-    core's end message then suggests the generalized-alpha map)."""
-    return sum(
-        1
-        for b in out["branches"]
-        if b.get("end_reason") == "lost" and "rho_inf = 0.9" in str(b.get("end", ""))
-    )
+    """The branches of a core result lost where unresolved modes sit near the unit circle."""
+    return sum(1 for b in out["branches"] if b["lost_unresolved"] > 0)
 
 
 def _standing(out: dict) -> tuple[int, float]:
@@ -762,9 +757,9 @@ def continuation(
     with light, stiffly held DOFs ill-conditioned; both maps are second order). ``None`` (the
     default): average acceleration (1.0), and when a branch is lost where modes the step does
     not resolve sit near the unit circle, the whole continuation again with
-    ``FALLBACK_RHO_INF`` (0.9), kept if it loses fewer branches (``attrs["rho_inf"]`` says
-    which map the result is of, ``attrs["rho_inf_note"]`` why). ``node``: the node(s) whose
-    orbit measures are kept.
+    ``FALLBACK_RHO_INF`` (0.9), kept if it loses fewer branches or, as many, covers more of the
+    range (``attrs["rho_inf"]`` says which map the result is of, ``attrs["rho_inf_note"]``
+    why). ``node``: the node(s) whose orbit measures are kept.
 
     Returns a :class:`ContinuationResult`. Every branch says why it ended in ``attrs["end"]``
     (``attrs["end_reason"]``: "range_end", "max_points", "lost", "interrupted", "rejoined") and,

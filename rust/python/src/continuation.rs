@@ -266,12 +266,7 @@ pub fn pencil_eigen<'py>(
     let (mm, dd, kk) = (to_mat(&m), to_mat(&d), to_mat(&k));
     let n = kk.nrows();
     let sp = py
-        .detach(|| {
-            use mrrotor_core::analysis::spectrum::{pencil_spectrum, refine_eigenpairs};
-            let mut sp = pencil_spectrum(&mm, &dd, &kk, &vec![1.0; n])?;
-            refine_eigenpairs(&mm, &dd, &kk, &mut sp);
-            Ok::<_, mrrotor_core::error::Error>(sp)
-        })
+        .detach(|| mrrotor_core::analysis::spectrum::linear_spectrum(&mm, &dd, &kk))
         .map_err(|e| to_py(py, e))?;
     let (re, im) = c_parts(&sp.values());
     let r = sp.modes.len();
@@ -381,6 +376,7 @@ fn branch_to_py<'py>(py: Python<'py>, b: &cont::Branch) -> PyResult<Bound<'py, P
     d.set_item("end", b.end.clone())?;
     d.set_item("end_reason", b.end_reason.name())?;
     d.set_item("note", b.note.clone())?;
+    d.set_item("lost_unresolved", b.lost_unresolved)?;
     let np = b.points.len();
     let col =
         |f: &dyn Fn(&cont::BranchPoint) -> f64| -> Vec<f64> { b.points.iter().map(f).collect() };

@@ -1046,5 +1046,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(continuation::pencil_eigen, m)?)?;
     m.add_function(wrap_pyfunction!(continuation::continuation, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add(
+        "SUGGESTED_RHO_INF",
+        mrrotor_core::analysis::continuation::engine::SUGGESTED_RHO_INF,
+    )?;
     Ok(())
 }

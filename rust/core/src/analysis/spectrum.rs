@@ -252,20 +252,10 @@ fn inverse_first_order(m: &Mat<f64>, d: &Mat<f64>, k: &Mat<f64>) -> Result<(Mat<
         let dm = Mat::from_fn(n, n, |i, j| d[(i, j)] + sigma * m[(i, j)]);
         let lu = p.partial_piv_lu();
         let x1 = lu.solve(&dm);
-        let x2 = lu.solve(m);
-        let finite =
-            (0..n).all(|j| (0..n).all(|i| x1[(i, j)].is_finite() && x2[(i, j)].is_finite()));
-        // a backward-stable solve leaves a residual of ~eps |P| |x|: far more means a singular P
-        let ok = finite && {
-            let norm = |a: &Mat<f64>| {
-                (0..n)
-                    .map(|j| (0..n).map(|i| a[(i, j)].abs()).sum::<f64>())
-                    .fold(0.0, f64::max)
-            };
-            let r = &p * &x2 - m;
-            norm(&r) <= 1e-6 * norm(&p) * norm(&x2) + 1e-300
+        let Some(x2) = solve_checked(&lu, &p, m, 1e-6) else {
+            continue;
         };
-        if !ok {
+        if !all_finite(&x1) {
             continue;
         }
         let b = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
@@ -279,6 +269,30 @@ fn inverse_first_order(m: &Mat<f64>, d: &Mat<f64>, k: &Mat<f64>) -> Result<(Mat<
     Err(Error::NoConvergence(
         "the linearized system: K + sigma D + sigma^2 M is singular at every shift tried".into(),
     ))
+}
+
+/// The 1-norm (largest absolute column sum).
+fn norm1(a: &Mat<f64>) -> f64 {
+    (0..a.ncols())
+        .map(|j| (0..a.nrows()).map(|i| a[(i, j)].abs()).sum::<f64>())
+        .fold(0.0, f64::max)
+}
+
+fn all_finite(a: &Mat<f64>) -> bool {
+    (0..a.ncols()).all(|j| (0..a.nrows()).all(|i| a[(i, j)].is_finite()))
+}
+
+/// `a^-1 b` from the LU of `a`, or None where `a` is singular: a non-finite solution, or a
+/// residual beyond `rtol |a| |x|` (a backward-stable solve leaves about `eps |a| |x|`).
+fn solve_checked(
+    lu: &faer::linalg::solvers::PartialPivLu<f64>,
+    a: &Mat<f64>,
+    b: &Mat<f64>,
+    rtol: f64,
+) -> Option<Mat<f64>> {
+    let x = lu.solve(b);
+    let ok = all_finite(&x) && norm1(&(a * &x - b)) <= rtol * norm1(a) * norm1(&x) + 1e-300;
+    ok.then_some(x)
 }
 
 /// What the classification of multipliers needs to know of the map.
@@ -483,6 +497,15 @@ fn remove_unresolved(
     Ok(Some(r))
 }
 
+/// The eigenvalues of the linearized system `lambda^2 M + lambda D + K` for the linear analyses
+/// (`linear_stability`, `modal`): [`pencil_spectrum`] with unit length scales, each pair then
+/// from the better of the two transforms ([`refine_eigenpairs`]).
+pub fn linear_spectrum(m: &Mat<f64>, d: &Mat<f64>, k: &Mat<f64>) -> Result<Spectrum> {
+    let mut spectrum = pencil_spectrum(m, d, k, &vec![1.0; k.nrows()])?;
+    refine_eigenpairs(m, d, k, &mut spectrum);
+    Ok(spectrum)
+}
+
 /// Takes each eigenpair of `spectrum` (from [`pencil_spectrum`] of the same `m`, `d`, `k`, with
 /// unit length scales) from the first-order matrix `A = [[0, I], [-M^-1 K, -M^-1 D]]` where
 /// that pair has the smaller backward error in the quadratic pencil.
@@ -505,12 +528,7 @@ pub fn refine_eigenpairs(m: &Mat<f64>, d: &Mat<f64>, k: &Mat<f64>, spectrum: &mu
     if spectrum.discrete || n == 0 {
         return;
     }
-    let norm = |a: &Mat<f64>| {
-        (0..a.ncols())
-            .map(|j| (0..a.nrows()).map(|i| a[(i, j)].abs()).sum::<f64>())
-            .fold(0.0, f64::max)
-    };
-    let (nm, nd, nk) = (norm(m), norm(d), norm(k));
+    let (nm, nd, nk) = (norm1(m), norm1(d), norm1(k));
     // the backward error of (lambda, x) in T(lambda), x the displacement part of a state vector
     let backward = |lam: c64, x: &[c64]| {
         let nx: f64 = x.iter().map(|z| z.norm()).sum();
@@ -613,16 +631,10 @@ fn first_order_eigen(
     k: &Mat<f64>,
 ) -> Option<(Vec<c64>, Mat<c64>, f64)> {
     let n = k.nrows();
-    let norm = |a: &Mat<f64>| {
-        (0..a.ncols())
-            .map(|j| (0..a.nrows()).map(|i| a[(i, j)].abs()).sum::<f64>())
-            .fold(0.0, f64::max)
-    };
     let lu = m.partial_piv_lu();
-    let (mk, md) = (lu.solve(k), lu.solve(d));
-    let finite = (0..n).all(|j| (0..n).all(|i| mk[(i, j)].is_finite() && md[(i, j)].is_finite()));
-    // a backward-stable solve leaves a residual of ~eps |M| |X|: far more means a singular M
-    if !finite || norm(&(m * &mk - k)) > 1e-8 * norm(m) * norm(&mk) + 1e-300 {
+    let mk = solve_checked(&lu, m, k, 1e-8)?;
+    let md = lu.solve(d);
+    if !all_finite(&md) {
         return None;
     }
     let a = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {

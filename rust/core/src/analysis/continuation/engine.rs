@@ -110,6 +110,25 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// How a branch ended, with its points.
+/// The generalized-alpha spectral radius suggested where unresolved modes leave the
+/// average-acceleration map ill-conditioned (Python's `rho_inf=None` falls back to it).
+pub const SUGGESTED_RHO_INF: f64 = 0.9;
+
+/// The multipliers the time step does not resolve within 0.1 of the unit circle at a periodic
+/// branch's last point (0 for equilibria and empty branches).
+pub fn unresolved_near_circle(points: &[BranchPoint]) -> usize {
+    points.last().map_or(0, |last| {
+        if !last.period.is_finite() {
+            return 0;
+        }
+        last.spectrum
+            .iter()
+            .zip(&last.resolved)
+            .filter(|(z, r)| !**r && z.norm() > 0.9)
+            .count()
+    })
+}
+
 pub struct Run {
     pub points: Vec<BranchPoint>,
     pub end: EndReason,
@@ -411,18 +430,11 @@ impl<'p, P: Problem> Engine<'p, P> {
             return run;
         }
         if run.end == EndReason::Lost && self.opts.newmark.rho_inf == 1.0 {
-            if let Some(last) = run.points.last() {
-                let near = last
-                    .spectrum
-                    .iter()
-                    .zip(&last.resolved)
-                    .filter(|(z, r)| !**r && z.norm() > 0.9)
-                    .count();
-                if near > 0 && last.period.is_finite() {
-                    run.reason.push_str(&format!(
-                        "; {near} modes the time step does not resolve have multipliers near the unit circle there, which leaves the average-acceleration map ill-conditioned: the generalized-alpha map (rho_inf = 0.9) damps them"
-                    ));
-                }
+            let near = unresolved_near_circle(&run.points);
+            if near > 0 {
+                run.reason.push_str(&format!(
+                    "; {near} modes the time step does not resolve have multipliers near the unit circle there, which leaves the average-acceleration map ill-conditioned: the generalized-alpha map (rho_inf = {SUGGESTED_RHO_INF}) damps them"
+                ));
             }
         }
         run

@@ -256,6 +256,10 @@ pub struct Branch {
     pub end: String,
     /// How it started when not at the start of the range ("" otherwise).
     pub note: String,
+    /// The multipliers the time step does not resolve near the unit circle at its last point,
+    /// where it was lost ([`engine::unresolved_near_circle`]; 0 when it was not lost): what
+    /// makes the average-acceleration map ill-conditioned.
+    pub lost_unresolved: usize,
 }
 
 /// Everything computed.
@@ -522,6 +526,11 @@ pub(crate) fn follow<P: Problem>(
     let opts = eng.opts;
     let mut det = Detector::new(opts, index, omega_ref);
     let run = eng.run(c, &mut det, progress, index);
+    let lost_unresolved = if run.end == EndReason::Lost {
+        engine::unresolved_near_circle(&run.points)
+    } else {
+        0
+    };
     Followed {
         branch: Branch {
             kind,
@@ -530,6 +539,7 @@ pub(crate) fn follow<P: Problem>(
             end_reason: run.end,
             end: run.reason,
             note: String::new(),
+            lost_unresolved,
         },
         located: det.found,
         unresolved: det.unresolved,
@@ -673,6 +683,7 @@ pub fn continuation(
                     end_reason: EndReason::Lost,
                     end: format!("branch switching failed: {e}"),
                     note: String::new(),
+                    lost_unresolved: 0,
                 });
                 continue;
             }

@@ -14,7 +14,7 @@
 use faer::{c64, Mat};
 
 use crate::analysis::equilibrium::{static_equilibrium, Equilibrium, EquilibriumOptions};
-use crate::analysis::spectrum::{pencil_spectrum, refine_eigenpairs, Spectrum};
+use crate::analysis::spectrum::{linear_spectrum, Spectrum};
 use crate::bearing::JournalState;
 use crate::error::{Error, Result};
 use crate::fe::Assembled;
@@ -168,9 +168,9 @@ pub fn static_residual(
 }
 
 /// The static equilibrium of `asm` at `speed` (rad/s) and the eigenvalues of the system
-/// linearized about it (the static load hook as in [`static_equilibrium`]), from the inverted
-/// pencil ([`crate::analysis::spectrum::pencil_spectrum`]), its large eigenvalues from the first-order matrix where that is more accurate
-/// ([`crate::analysis::spectrum::refine_eigenpairs`]).
+/// linearized about it (the static load hook as in [`static_equilibrium`]), from
+/// [`crate::analysis::spectrum::linear_spectrum`]: the inverted pencil, each pair from the
+/// first-order matrix where that is more accurate.
 pub fn linear_stability(
     asm: &Assembled,
     speed: f64,
@@ -182,8 +182,7 @@ pub fn linear_stability(
     let (_, jac) = static_residual(asm, &equilibrium.q, speed, true)?;
     let (k, d) = jac.expect("asked");
     let m = asm.m.to_dense();
-    let mut spectrum = pencil_spectrum(&m, &d, &k, &vec![1.0; n])?;
-    refine_eigenpairs(&m, &d, &k, &mut spectrum);
+    let spectrum = linear_spectrum(&m, &d, &k)?;
     let eigenvalues = spectrum.values();
     let r = eigenvalues.len();
     let eigenvectors = Mat::from_fn(2 * n, r, |i, j| spectrum.modes[j].vector[i]);
