@@ -9,14 +9,13 @@ use mrrotor_core::bearing::finite::{
     Cache, Cavitation, FiniteBearing, FiniteBearingSpec, FiniteMrSpec, TableChoice, TableSpec,
 };
 use mrrotor_core::bearing::{Bearing, JournalState};
-use mrrotor_core::fe::assemble::{assemble, Assembled};
+use mrrotor_core::fe::assemble::Assembled;
 use mrrotor_core::integrate::newmark::{InitialState, NewmarkOptions, RecordOptions};
 use mrrotor_core::integrate::profile::SpeedProfile;
 use mrrotor_core::integrate::run;
-use mrrotor_core::model::{
-    BearingSpec, Element, Material, RigidCoupling, RotorSpec, Shaft, ShortBearingSpec,
-};
 use std::hint::black_box;
+
+mod rotors;
 use std::time::Duration;
 
 fn finite(cr: &mut Criterion) {
@@ -77,52 +76,9 @@ fn finite(cr: &mut Criterion) {
     });
 }
 
-/// The paper's Table 1 rotor (as benches/newmark.rs), optionally on finite bearings (table).
+/// The paper's Table 1 rotor (2 um offset), optionally on finite bearings (table).
 fn table1_rotor(finite: Option<Cavitation>) -> Assembled {
-    let steel = Material {
-        density: 7800.0,
-        youngs_modulus: 206.7e9,
-        poisson_ratio: 0.3,
-    };
-    let shaft = |lengths: [f64; 3]| {
-        let elements: Vec<Element> = lengths
-            .iter()
-            .map(|&length| Element {
-                length,
-                outer_diameter: 0.02,
-                inner_diameter: 0.0,
-                material: steel,
-            })
-            .collect();
-        Shaft::from_elements(&elements)
-    };
-    let bearing = |node| {
-        BearingSpec::Short(ShortBearingSpec {
-            node,
-            support: None,
-            radius: 0.0115,
-            length: 0.014,
-            clearance: 0.00042,
-            viscosity: 0.2,
-        })
-    };
-    let spec = RotorSpec {
-        shafts: vec![shaft([0.25, 0.25, 0.08]), shaft([0.08, 0.25, 0.25])],
-        couplings: vec![RigidCoupling {
-            mass: 0.3,
-            polar_inertia: 9.4e-5,
-            diametral_inertia: 5.7e-5,
-            radial_offset: 2e-6,
-            ..Default::default()
-        }],
-        disks: vec![],
-        bearings: [0, 2, 5, 7].into_iter().map(bearing).collect(),
-        damping_beta: 2.5e-4,
-        gravity: 9.81,
-        misalignment_model: Default::default(),
-        ..Default::default()
-    };
-    let mut asm = assemble(&spec).expect("Table 1 rotor");
+    let mut asm = rotors::table1_rotor(2e-6);
     if let Some(cav) = finite {
         for b in asm.bearings.iter_mut() {
             let mut f = FiniteBearingSpec::plain(b.node, 0.0115, 0.014, 0.00042, 0.2);

@@ -116,43 +116,48 @@ def _continuation_child(call: str, setup: str = "") -> Child:
 
 
 @pytest.mark.parametrize(
-    "call",
+    "call, setup, first, into",
     [
         # forced orbits over the speed: hundreds of points
-        "'speed', 150.0, 700.0, steps_per_rev=512, max_points=5000, step=0.002, max_step=0.002",
+        (
+            "'speed', 150.0, 700.0, steps_per_rev=512, max_points=5000, step=0.002, max_step=0.002",
+            "",
+            3,
+            0.0,
+        ),
         # over a model parameter: the builder runs in Python at every corrector step
-        "'couplings[0].radial_offset', 1e-5, 1e-3, speed=400.0, steps_per_rev=512, "
-        "max_points=5000, step=0.002, max_step=0.002",
+        (
+            "'couplings[0].radial_offset', 1e-5, 1e-3, speed=400.0, steps_per_rev=512, "
+            "max_points=5000, step=0.002, max_step=0.002",
+            "",
+            3,
+            0.0,
+        ),
+        # forced orbits of 65536 steps a period: a point takes seconds, and Ctrl-C lands inside
+        # it (the period maps poll it between their steps), not at the next point; half a CPU
+        # second after the first point the signal is well into the second (no progress is
+        # reported from inside it)
+        (
+            "'speed', 300.0, 700.0, steps_per_rev=65536, max_points=50",
+            "r.couplings[0].radial_offset = 2e-6",
+            1,
+            0.5,
+        ),
     ],
-    ids=["speed", "parameter"],
+    ids=["speed", "parameter", "inside_a_point"],
 )
-def test_continuation_stops_and_keeps_its_branches(call):
-    child = _continuation_child(call)
-    child.wait_for(r"^POINT \d+ (\d+)", accept=lambda m: int(m.group(1)) >= 3)
+def test_continuation_stops_and_keeps_its_branches(call, setup, first, into):
+    child = _continuation_child(call, setup)
+    child.wait_for(r"^POINT \d+ (\d+)", accept=lambda m: int(m.group(1)) >= first)
+    if into:
+        child.wait_cpu(into)
     rc, stop = child.interrupt()
     assert rc == 0, child.output
     stops_in_time(child, stop)
     interrupted, n, reported = result_line(child, "RESULT").split()
     assert interrupted == "True"
     # the points reported before the signal are in the result
-    assert int(n) >= 3 and int(n) >= int(reported) - 1
-
-
-def test_continuation_stops_inside_a_point():
-    # forced orbits of 65536 steps a period: a point takes seconds, and Ctrl-C lands inside it
-    # (the period maps poll it between their steps), not at the next point
-    child = _continuation_child(
-        "'speed', 300.0, 700.0, steps_per_rev=65536, max_points=50",
-        setup="r.couplings[0].radial_offset = 2e-6",
-    )
-    child.wait_for(r"^POINT \d+ (\d+)", accept=lambda m: int(m.group(1)) >= 1)
-    child.wait_cpu(0.5)  # into the next point: no progress is reported from inside it
-    rc, stop = child.interrupt()
-    assert rc == 0, child.output
-    stops_in_time(child, stop)
-    interrupted, n, reported = result_line(child, "RESULT").split()
-    assert interrupted == "True"
-    assert int(n) >= 1 and int(n) >= int(reported) - 1
+    assert int(n) >= first and int(n) >= int(reported) - 1
 
 
 def test_a_parameter_continuation_propagates_an_exception_of_its_model_builder():
@@ -183,20 +188,27 @@ def test_a_parameter_continuation_propagates_an_exception_of_its_model_builder()
     assert result_line(child, "RESULT") == "MemoryError builder out of memory"
 
 
+TRACE_BATCHES = """
+    sweep = sys.modules["mrrotor.analysis.sweep"]
+    real = sweep.run_points
+    batches = []
+    def batch(models, *a, **k):
+        if batches:  # the batches before this one are computed and written
+            print("BATCH", len(batches), flush=True)
+        out = real(models, *a, **k)
+        batches.append(len(models))
+        return out
+    sweep.run_points = batch
+"""
+"""Child code that prints BATCH k once k batches of a sweep are computed (``batches`` their
+sizes)."""
+
+
 def test_bifurcation_stops_and_keeps_the_points_computed():
     code = (
         PRELUDE,
+        TRACE_BATCHES,
         """
-        sweep = sys.modules["mrrotor.analysis.sweep"]
-        real = sweep.run_points
-        batches = []
-        def batch(models, *a, **k):
-            if batches:  # the batches before this one are computed and written
-                print("BATCH", len(batches), flush=True)
-            out = real(models, *a, **k)
-            batches.append(len(models))
-            return out
-        sweep.run_points = batch
         ds = mr.bifurcation(r, "speed", np.linspace(100.0, 500.0, 400), node=2, threads=2,
                             batch_size=8, transient_revs=400, progress=False)
         done = int(ds.done.values.sum())
@@ -219,17 +231,8 @@ def test_bifurcation_stops_and_keeps_the_points_computed():
 def test_waterfall_stops_and_keeps_the_speeds_computed():
     code = (
         PRELUDE,
+        TRACE_BATCHES,
         """
-        sweep = sys.modules["mrrotor.analysis.sweep"]
-        real = sweep.run_points
-        batches = []
-        def batch(models, *a, **k):
-            if batches:  # the batches before this one are computed and written
-                print("BATCH", len(batches), flush=True)
-            out = real(models, *a, **k)
-            batches.append(len(models))
-            return out
-        sweep.run_points = batch
         wf = mr.waterfall(r, np.linspace(100.0, 500.0, 400), node=2, threads=2, batch_size=8,
                           transient_revs=400, progress=False)
         finish(wf.attrs["interrupted"], sum(batches),
