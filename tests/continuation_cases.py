@@ -37,7 +37,7 @@ import scipy.integrate
 import scipy.optimize
 
 import mrrotor as mr
-from mrrotor.continuation import PeriodicOrbit
+from mrrotor.analysis.continuation import PeriodicOrbit
 
 GRAVITY = 9.81
 XTOL = 1e-12

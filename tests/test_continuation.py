@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import mrrotor as mr
-from mrrotor.continuation import ContinuationResult
+from mrrotor.analysis.continuation import ContinuationResult
 
 CLEARANCE = 0.42e-3
 
@@ -229,7 +229,7 @@ def test_forcing_continued_from_zero_gives_forced_orbits_from_the_equilibrium():
 
 
 def test_a_branch_without_points_keeps_the_dataset_shapes():
-    from mrrotor.continuation import _branch_dataset
+    from mrrotor.analysis.continuation import _branch_dataset
 
     empty = {
         "measures": np.zeros((0, 0, 5)),

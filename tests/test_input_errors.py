@@ -10,7 +10,7 @@ from test_sweep import FAST, journal_rotor
 import mrrotor as mr
 from mrrotor import _core
 from mrrotor.cli import main
-from mrrotor.ross import RossImportError, read_ross
+from mrrotor.model.ross import RossImportError, read_ross
 
 SHORT_CONT = dict(max_points=2, steps_per_rev=16, progress=False)
 

@@ -100,7 +100,7 @@ def _continuation_child(call: str, setup: str = "") -> Child:
         PRELUDE,
         f"""
         {setup}
-        cont = sys.modules["mrrotor.continuation"]
+        cont = sys.modules["mrrotor.analysis.continuation"]
         real = cont._Progress.__call__
         points = []
         def reported(self, branch, n, value, stable):
@@ -165,7 +165,7 @@ def test_a_parameter_continuation_propagates_an_exception_of_its_model_builder()
     child = python(
         PRELUDE,
         """
-        cont = sys.modules["mrrotor.continuation"]
+        cont = sys.modules["mrrotor.analysis.continuation"]
         real = cont.with_parameter
         calls = []
         def failing(rotor, path, value):
@@ -359,7 +359,7 @@ def test_ctrl_c_in_a_command_exits_130_promptly_with_the_partial_result(tmp_path
     path = tmp_path / result
     assert path.stat().st_size > 0, out
     if name == "continue":
-        from mrrotor.continuation import ContinuationResult
+        from mrrotor.analysis.continuation import ContinuationResult
 
         res = ContinuationResult.load(path)
         assert res.interrupted and sum(b.sizes["point"] for b in res.branches) >= 3

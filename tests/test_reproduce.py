@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from mrrotor.cli import main
-from mrrotor.reproduce import reproduce
+from mrrotor.plots.reproduce import reproduce
 
 
 @pytest.fixture(scope="module")

@@ -12,7 +12,7 @@ from numerics import agree, modal_rtols, state_matrix
 
 import mrrotor as mr
 from mrrotor.linear import linearized_matrices
-from mrrotor.ross import RossImportError, read_ross
+from mrrotor.model.ross import RossImportError, read_ross
 
 FIX = Path(__file__).parent / "fixtures" / "ross"
 MAPPABLE = [

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import mrrotor as mr
-from mrrotor.simulate import Ramp, Tabulated
+from mrrotor.analysis.simulate import Ramp, Tabulated
 
 STEEL = mr.Material(density=7800.0, youngs_modulus=2.0e11, poisson_ratio=0.3)
 
@@ -339,7 +339,7 @@ def test_steady_points_settings_are_typed():
 
 
 def test_interrupt_returns_what_was_computed(monkeypatch):
-    from mrrotor import simulate as sim
+    from mrrotor.analysis import simulate as sim
 
     def stopping_bar(progress, t0, t_end):
         calls = []

@@ -6,11 +6,20 @@ Newmark-Newton time integration and the analyses that turn responses into insigh
 bifurcation, waterfall, run-up), plus linear modal analysis. SI units throughout.
 """
 
-from . import analysis, errors, examples
+from . import analysis, errors
 from ._core import __version__ as __version__
+from .analysis.continuation import ContinuationResult, continuation, periodic_orbit
 from .analysis.diagrams import run_up, waterfall
+from .analysis.simulate import (
+    CurrentBySpeed,
+    CurrentRamp,
+    CurrentStep,
+    CurrentTable,
+    Ramp,
+    Tabulated,
+    with_current,
+)
 from .analysis.sweep import SteadyOptions, bifurcation, open_sweep
-from .continuation import ContinuationResult, continuation, periodic_orbit
 from .errors import (
     CacheWarning,
     ContactError,
@@ -26,9 +35,10 @@ from .errors import (
     SimulationError,
     StateError,
 )
-from .io import save_netcdf
 from .linear import ModalResult, Mode
-from .model import (
+from .model import examples
+from .model.io import save_netcdf
+from .model.parts import (
     AxialGroove,
     BHCurve,
     CentringSpring,
@@ -51,16 +61,7 @@ from .model import (
     Support,
     TabulatedBearing,
 )
-from .rotor import Rotor
-from .simulate import (
-    CurrentBySpeed,
-    CurrentRamp,
-    CurrentStep,
-    CurrentTable,
-    Ramp,
-    Tabulated,
-    with_current,
-)
+from .model.rotor import Rotor
 
 __all__ = [
     "BHCurve",

@@ -15,7 +15,7 @@ from fuzzing import NOT_A_NUMBER, check, examples
 from hypothesis import given
 
 import mrrotor as mr
-from mrrotor.ross import RossImportError, read_ross
+from mrrotor.model.ross import RossImportError, read_ross
 
 ROSS = Path(__file__).parent.parent / "fixtures" / "ross"
 EXAMPLES = Path(mr.examples.__file__).parent

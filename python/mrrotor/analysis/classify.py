@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import bounds
+from .. import _bounds as bounds
 
 MAX_SAMPLES = 10**8
 """Most samples of a signal given to a spectrum (0.8 GB of floats)."""

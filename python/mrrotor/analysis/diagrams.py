@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from . import bounds
+from .. import _bounds as bounds
 from .classify import spectrum
 from .sweep import MAX_RECORD_REVS, MAX_STEPS_PER_REV, MAX_VALUES, SteadyOptions, bifurcation
 
@@ -145,7 +145,7 @@ def run_up(
     speed reached (``attrs["interrupted"]`` 1).
     """
     from ..errors import SimulationError
-    from ..simulate import Ramp
+    from .simulate import Ramp
 
     start_speed = bounds.speed("start_speed", start_speed, low=0.0)
     end_speed = bounds.speed("end_speed", end_speed, low=0.0)
@@ -159,7 +159,7 @@ def run_up(
     progress = bounds.flag("progress", progress)
     partial_ok = bounds.flag("partial_ok", partial_ok)
     if simulate_kw.get("currents") is not None:  # checked with the other options, not after
-        from ..simulate import current_schedules
+        from .simulate import current_schedules
 
         current_schedules(rotor, simulate_kw["currents"], max(start_speed, end_speed))
     if smooth_revs is not None:

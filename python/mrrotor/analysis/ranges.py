@@ -15,8 +15,8 @@ import warnings
 
 import numpy as np
 
+from .. import _bounds as bounds
 from ..errors import ModelError, ModelWarning, MrrotorError
-from . import bounds
 from .params import get_parameter
 
 SCAN = (20.0, 5000.0, 24)
@@ -30,7 +30,7 @@ LOW, HIGH = 0.5, 1.5
 
 def _features(rotor) -> tuple[float | None, float | None]:
     """(first critical speed, whirl threshold) in rad/s within the scan, None where not found."""
-    from ..continuation import linear_stability
+    from .continuation import linear_stability
 
     speeds = np.geomspace(SCAN[0], SCAN[1], SCAN[2])
     lowest, unstable = [], []

@@ -16,9 +16,9 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 import xarray as xr
 
+from .. import _bounds as bounds
 from .. import _core
 from .._extras import prepare_results, require
-from . import bounds
 from .classify import REGIMES, classify
 from .params import get_parameter, with_parameter
 from .store import (

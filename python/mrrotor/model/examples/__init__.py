@@ -21,8 +21,8 @@ from __future__ import annotations
 import warnings
 from importlib import resources
 
-from ..analysis import bounds
-from ..errors import ModelWarning
+from ... import _bounds as bounds
+from ...errors import ModelWarning
 from ..io import read_toml
 
 NAMES = ("misaligned_rotor", "mr_rotor", "mr_damper_rotor", "overhung_rotor")
@@ -54,7 +54,7 @@ def with_film(rotor, film: str, **finite):
     node, radius, length, clearance and viscosity (and, for an MR bearing, the same MR film),
     with the keyword arguments ``finite`` (e.g. ``cavitation="gumbel"``, ``n_theta=96``)
     applied to every one. Linear and finite bearings are kept."""
-    from ..model import FiniteBearing, FiniteMRFilm, MRBearing, ShortBearing
+    from ..parts import FiniteBearing, FiniteMRFilm, MRBearing, ShortBearing
 
     bounds.choice("film", film, FILMS)
     if film == "short":

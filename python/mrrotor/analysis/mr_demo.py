@@ -15,8 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import examples
-from .analysis.diagrams import run_up
+from ..model import examples
+from .diagrams import run_up
 from .simulate import CurrentBySpeed
 
 HZ = 2 * np.pi

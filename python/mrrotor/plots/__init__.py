@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
-from ._extras import require
+from .._extras import require
 
 matplotlib = require("matplotlib", "plot")
 matplotlib.use("Agg", force=False)
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .analysis import bounds  # noqa: E402
+from .. import _bounds as bounds  # noqa: E402
 
 RPM = 60.0 / (2.0 * np.pi)
 
@@ -345,7 +345,7 @@ def coefficients(ds, ax=None):
 def full_spectrum(ds, node, ax=None, last_fraction: float = 0.5):
     """Full spectrum of the orbit at ``node`` of a simulation: forward whirl at positive,
     backward at negative frequencies (um), over the last ``last_fraction`` of the record."""
-    from .analysis.classify import full_spectrum as _fs
+    from ..analysis.classify import full_spectrum as _fs
 
     if ax is None:
         _, ax = plt.subplots(figsize=(7, 3.5), dpi=120)
@@ -551,8 +551,8 @@ _CASE_LABELS = {
 
 def mr_run_ups(runs: dict, merit: dict | None = None):
     """Run-ups of an MR-damped rotor at several coil currents or schedules (``{case:
-    run_up dataset}``, e.g. from :func:`mrrotor.mr_demo.damper_demo`): smoothed disk amplitude
-    against speed, peaks marked, and the coil current of each case below."""
+    run_up dataset}``, e.g. from :func:`mrrotor.analysis.mr_demo.damper_demo`): smoothed disk
+    amplitude against speed, peaks marked, and the coil current of each case below."""
     fig, (ax, axc) = plt.subplots(
         2, 1, figsize=(8, 6), dpi=120, sharex=True, gridspec_kw={"height_ratios": [3, 1]}
     )

@@ -15,9 +15,9 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Field, model_validator
 
-from ._strict import Flag, Real, Whole
-from .errors import ModelError
-from .model import SupportIndex, _BearingBase, _Model
+from .._strict import Flag, Real, Whole
+from ..errors import ModelError
+from .parts import SupportIndex, _BearingBase, _Model
 
 
 # -- B-H curves ---------------------------------------------------------------------------------

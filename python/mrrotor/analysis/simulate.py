@@ -9,11 +9,11 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
-from . import _core
-from ._extras import prepare_results
-from .analysis import bounds
-from .errors import ModelError
-from .rotor import node_index
+from .. import _bounds as bounds
+from .. import _core
+from .._extras import prepare_results
+from ..errors import ModelError
+from ..model.rotor import node_index
 
 MAX_DECIMATION = 10**9
 """Most steps between two recorded samples (a run has at most 1e9 steps)."""
@@ -188,7 +188,7 @@ CALLABLE_POINTS = 513
 
 def _is_mr(bearing) -> bool:
     """A bearing whose coil current is an input (MR bearing, MR damper, finite MR film)."""
-    from .model import FiniteBearing, MRBearing, SqueezeFilmDamper
+    from ..model.parts import FiniteBearing, MRBearing, SqueezeFilmDamper
 
     return isinstance(bearing, MRBearing) or (
         isinstance(bearing, SqueezeFilmDamper | FiniteBearing) and bearing.mr is not None
@@ -310,7 +310,7 @@ def _initial_state(rotor, initial, speed0: float, n_dof: int):
                 value=repr(initial),
                 reason="expected None, 'equilibrium' or a result",
             )
-        from .linear import _equilibrium_state
+        from ..linear import _equilibrium_state
 
         q, _ = _equilibrium_state(rotor, speed0)
         return 0.0, 0.0, np.asarray(q, dtype=float), np.zeros(n_dof)

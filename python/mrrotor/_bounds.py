@@ -13,7 +13,7 @@ import numbers
 
 import numpy as np
 
-from ..errors import ModelError
+from .errors import ModelError
 
 MAX_RESULT_BYTES = 4 * 2**30
 """Largest result table (bytes) a sweep or diagram builds; larger requests are refused."""

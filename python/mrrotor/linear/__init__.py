@@ -12,9 +12,9 @@ import scipy.linalg
 import scipy.optimize
 import xarray as xr
 
-from . import _core
-from .analysis import bounds
-from .errors import ConvergenceError, ModelError
+from .. import _bounds as bounds
+from .. import _core
+from ..errors import ConvergenceError, ModelError
 
 COEFFS = ("kxx", "kxy", "kyx", "kyy", "cxx", "cxy", "cyx", "cyy")
 SPARSE_MATRICES_DOF = 2000

@@ -8,10 +8,10 @@ from typing import Literal, NamedTuple
 
 import numpy as np
 
-from . import _core
-from ._strict import Real
-from .errors import ModelError
-from .model import (
+from .. import _core
+from .._strict import Real
+from ..errors import ModelError
+from .parts import (
     DIRECTIONS,
     Bearing,
     Disk,
@@ -172,7 +172,7 @@ class Rotor(_Model):
         :data:`mrrotor.linear.SPARSE_MATRICES_DOF` DOFs (2,000), where dense copies take
         32 n^2 bytes.
         """
-        from .linear import SPARSE_MATRICES_DOF, _sparse_matrices
+        from ..linear import SPARSE_MATRICES_DOF, _sparse_matrices
 
         if sparse is None:
             sparse = self.n_dof > SPARSE_MATRICES_DOF
@@ -202,20 +202,20 @@ class Rotor(_Model):
     def static_equilibrium(self, speed: float = 0.0, **kw):
         """Static equilibrium under gravity at ``speed`` (rad/s): ``xarray.Dataset`` of x, y (m)
         per node, with the linearized coefficients of every nonlinear bearing."""
-        from .linear import static_equilibrium
+        from ..linear import static_equilibrium
 
         return static_equilibrium(self, speed, **kw)
 
     def linearized_matrices(self, speed: float = 0.0) -> dict[str, np.ndarray]:
         """M, C(speed), G, K(speed): nonlinear bearings linearized about the equilibrium."""
-        from .linear import linearized_matrices
+        from ..linear import linearized_matrices
 
         return linearized_matrices(self, speed)
 
     def modal(self, speed: float = 0.0, **kw):
         """Damped modes at ``speed`` (rad/s; rpm with ``rpm=True``), sorted by frequency (see
         :mod:`mrrotor.linear`)."""
-        from .linear import modal
+        from ..linear import modal
 
         return modal(self, speed, **kw)
 
@@ -223,50 +223,50 @@ class Rotor(_Model):
         """Campbell diagram over ``speeds`` (rad/s): an ``xarray.Dataset`` with the damped
         frequencies, damping ratios and whirl of the first ``n_modes`` modes and the 1x critical
         speeds."""
-        from .linear import campbell
+        from ..linear import campbell
 
         return campbell(self, speeds, n_modes=n_modes, **kw)
 
     def stability_threshold(self, speed_range, **kw) -> float:
         """Speed (rad/s; rpm in and out with ``rpm=True``) where the least-damped mode's damping
         ratio crosses zero."""
-        from .linear import stability_threshold
+        from ..linear import stability_threshold
 
         return stability_threshold(self, speed_range, **kw)
 
     def linear_stability(self, speed: float):
         """Equilibrium and eigenvalues at ``speed`` (rad/s): see
-        :func:`mrrotor.continuation.linear_stability`."""
-        from .continuation import linear_stability
+        :func:`mrrotor.analysis.continuation.linear_stability`."""
+        from ..analysis.continuation import linear_stability
 
         return linear_stability(self, speed)
 
     def simulate(self, speed, duration: float, dt: float, initial=None, **kw):
-        """Nonlinear time response (see :func:`mrrotor.simulate.simulate`)."""
-        from .simulate import simulate
+        """Nonlinear time response (see :func:`mrrotor.analysis.simulate.simulate`)."""
+        from ..analysis.simulate import simulate
 
         return simulate(self, speed, duration, dt, initial=initial, **kw)
 
-    # -- frequency response, mode shapes, ROSS models (mrrotor.linear, mrrotor.ross) --------
+    # -- frequency response, mode shapes, ROSS models (mrrotor.linear, mrrotor.model.ross) --------
     def unbalance_response(self, speeds, nodes=None, unbalances=None, **kw):
         """Synchronous unbalance response over ``speeds`` (rad/s; rpm with ``rpm=True``) in
         the frequency domain: ``xarray.Dataset`` of amplitudes, phases and orbit axes per
         speed and node (see :func:`mrrotor.linear.unbalance_response`)."""
-        from .linear import unbalance_response
+        from ..linear import unbalance_response
 
         return unbalance_response(self, speeds, nodes=nodes, unbalances=unbalances, **kw)
 
     def mode_shapes(self, speed: float = 0.0, n_modes: int | None = 6, **kw):
         """Damped mode shapes at ``speed`` (rad/s) at the nodes and interpolated along the
         shaft (see :func:`mrrotor.linear.mode_shapes`)."""
-        from .linear import mode_shapes
+        from ..linear import mode_shapes
 
         return mode_shapes(self, speed, n_modes, **kw)
 
     @classmethod
     def from_ross(cls, path: str | Path) -> Rotor:
         """Read a rotor saved by ROSS (``Rotor.save``, TOML or JSON), without importing ross
-        (see :func:`mrrotor.ross.read_ross` for what maps and what is refused)."""
+        (see :func:`mrrotor.model.ross.read_ross` for what maps and what is refused)."""
         from .ross import RossImportError, read_ross
 
         data = read_ross(path)

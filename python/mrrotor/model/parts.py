@@ -31,9 +31,9 @@ from pydantic import (
     model_validator,
 )
 
-from . import _core
-from ._strict import Flag, Real, Whole
-from .errors import ConvergenceError, ModelError, ModelWarning, MrrotorError, StateError
+from .. import _core
+from .._strict import Flag, Real, Whole
+from ..errors import ConvergenceError, ModelError, ModelWarning, MrrotorError, StateError
 
 DIRECTIONS = ("x", "y", "rx", "ry")
 
@@ -159,7 +159,7 @@ def _model_errors():
 
 
 _VALIDATING: contextvars.ContextVar[bool] = contextvars.ContextVar("_VALIDATING", default=False)
-_PACKAGE = os.path.dirname(os.path.abspath(__file__))
+_PACKAGE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def _user_stacklevel() -> int:
@@ -499,7 +499,7 @@ MAX_PRESSURE_POINTS = 10**6
 
 def _state_array(name: str, value) -> np.ndarray:
     """A journal state or speed argument as a float array (a bool or a string is no number)."""
-    from .analysis import bounds
+    from .. import _bounds as bounds
 
     if value is None or isinstance(value, bool | np.bool_ | str | bytes):
         raise bounds.bad(name, value, "expected a number or an array of numbers")
@@ -523,7 +523,7 @@ class _BearingBase(_Model):
         try:
             arrs = np.broadcast_arrays(*arrs)
         except ValueError:
-            from .analysis import bounds
+            from .. import _bounds as bounds
 
             shapes = ", ".join(f"{n} {a.shape}" for n, a in zip(names, arrs, strict=False))
             raise bounds.bad(
@@ -559,7 +559,7 @@ class _BearingBase(_Model):
         ``current`` (A; None: the bearing's own). Short and MR bearings and dampers: Gumbel
         (negative pressures are zero; a full-film damper keeps them); a finite bearing: its own
         cavitation model, the discrete solution interpolated linearly between the grid nodes."""
-        from .analysis import bounds
+        from .. import _bounds as bounds
 
         if theta is None:
             th = np.linspace(0, 2 * np.pi, 361)
@@ -605,7 +605,7 @@ class _BearingBase(_Model):
                 value="'linear'",
                 reason="a linear bearing has no clearance",
             )
-        from .analysis import bounds
+        from .. import _bounds as bounds
 
         load = bounds.number("load", load, "N", low=0.0, low_open=True)
         speed = bounds.speed("speed", speed)
@@ -922,7 +922,7 @@ class FiniteBearing(_BearingBase):
         """Film pressure (Pa, with the bearing's cavitation model) on a regular grid of
         ``n_theta`` angles over [0, 2 pi] and ``n_z`` axial positions over [-L/2, L/2]: an array
         of shape (n_z, n_theta), with the angles and positions (rad, m)."""
-        from .analysis import bounds
+        from .. import _bounds as bounds
 
         n_theta = bounds.whole("n_theta", n_theta, 2, MAX_PRESSURE_POINTS)
         n_z = bounds.whole("n_z", n_z, 1, MAX_PRESSURE_POINTS)

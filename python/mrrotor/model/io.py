@@ -8,7 +8,7 @@ from pathlib import Path
 
 import tomli_w
 
-from .errors import ModelError
+from ..errors import ModelError
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -128,7 +128,7 @@ def save_netcdf(ds, path: str | Path) -> None:
     Needs the ``io`` extra (h5netcdf)."""
     import numpy as np
 
-    from ._extras import require
+    from .._extras import require
 
     require("h5netcdf", "io")
     if Path(path).is_dir():

@@ -23,8 +23,8 @@ from pathlib import Path
 import numpy as np
 import tomllib
 
-from .errors import ModelError
-from .model import ModelWarning
+from ..errors import ModelError
+from .parts import ModelWarning
 
 __all__ = ["RossImportError", "read_ross"]
 

@@ -16,13 +16,14 @@ from pathlib import Path
 
 import numpy as np
 
-from . import examples, plots
-from .analysis.classify import spectrum
-from .analysis.diagrams import interior_peak, run_up, waterfall
-from .analysis.sweep import bifurcation
-from .io import save_netcdf
-from .model import FiniteBearing
-from .plots import plt
+from .. import plots
+from ..analysis.classify import spectrum
+from ..analysis.diagrams import interior_peak, run_up, waterfall
+from ..analysis.sweep import bifurcation
+from ..model import examples
+from ..model.io import save_netcdf
+from ..model.parts import FiniteBearing
+from . import plt
 
 TARGETS = ("fig6", "fig7", "fig9", "fig10", "fig11", "fig13", "fig14")
 RPM = 2 * np.pi / 60
@@ -387,7 +388,7 @@ FUNCTIONS = {
 def reproduce(target: str, out, quick: bool = False, film: str = "short") -> dict:
     """Run one target (or ``"all"``) with the bearings' ``film`` model ("short": the paper's,
     "finite": finite-length films of the same geometry); returns {target: figures of merit}."""
-    from .analysis import bounds
+    from .. import _bounds as bounds
 
     bounds.choice("target", target, (*TARGETS, "all"))
     targets = TARGETS if target == "all" else (target,)

@@ -23,11 +23,11 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from . import _core
-from ._extras import prepare_results
-from .analysis import bounds
-from .analysis.params import get_parameter, with_parameter
-from .errors import ModelError, ModelWarning
+from .. import _bounds as bounds
+from .. import _core
+from .._extras import prepare_results
+from ..errors import ModelError, ModelWarning
+from .params import get_parameter, with_parameter
 
 __all__ = [
     "ContinuationResult",
@@ -483,7 +483,7 @@ class ContinuationResult:
     def save(self, path: str | Path) -> None:
         """Write every branch (groups ``branch_0``, ...) and the special points (group
         ``special_points``) to one netCDF-4 file (needs h5netcdf)."""
-        from ._extras import require
+        from .._extras import require
 
         require("h5netcdf", "io")
         path = Path(path)
@@ -585,7 +585,7 @@ def _stored_mode(sp: xr.Dataset, i: int) -> dict | None:
 def _result_file(path):
     """Errors reading a result file as a ModelError naming the file (h5py's OSError says
     "file signature not found" without it)."""
-    from ._extras import require
+    from .._extras import require
 
     require("h5netcdf", "io")
     p = Path(path)

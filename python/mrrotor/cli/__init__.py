@@ -18,8 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import ModelError
-from .examples import NAMES
+from ..errors import ModelError
+from ..model.examples import NAMES
 
 EXIT_OK, EXIT_INPUT, EXIT_FAILED, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 2, 3, 4, 130
 RPM = 60.0 / (2.0 * np.pi)
@@ -38,8 +38,8 @@ class InputError(ModelError):
 
 # -- input -----------------------------------------------------------------------------------
 def _load_model(spec: str):
-    from . import examples
-    from .io import read_toml
+    from ..model import examples
+    from ..model.io import read_toml
 
     if spec in examples.NAMES:
         return examples.load(spec)
@@ -192,7 +192,7 @@ def _prepare_output() -> None:
 
     import xarray as xr
 
-    from ._extras import require
+    from .._extras import require
 
     require("h5netcdf", "io")
     xr.Dataset({"x": ("t", np.zeros(1))}).to_netcdf(io.BytesIO(), engine="h5netcdf")
@@ -211,8 +211,8 @@ def _fmt_speed(w: float) -> str:
 
 # -- commands --------------------------------------------------------------------------------
 def _cmd_campbell(args) -> int:
-    from . import plots
-    from .io import save_netcdf
+    from .. import plots
+    from ..model.io import save_netcdf
 
     rotor = _load_model(args.model)
     out = _out_dir(args.out)
@@ -254,8 +254,8 @@ def _largest_orbit_node(ds) -> int:
 
 
 def _cmd_simulate(args) -> int:
-    from . import plots
-    from .io import save_netcdf
+    from .. import plots
+    from ..model.io import save_netcdf
 
     rotor = _load_model(args.model)
     out = _out_dir(args.out)
@@ -322,9 +322,9 @@ def _speeds_arg(args, values) -> np.ndarray:
 
 
 def _cmd_sweep(args) -> int:
-    from . import plots
-    from .analysis.sweep import bifurcation
-    from .io import save_netcdf
+    from .. import plots
+    from ..analysis.sweep import bifurcation
+    from ..model.io import save_netcdf
 
     rotor = _load_model(args.model)
     out = _out_dir(args.out)
@@ -377,8 +377,8 @@ def _cmd_sweep(args) -> int:
 
 def _cmd_continue(args) -> int:
     """Branches of equilibria / periodic orbits with their bifurcation points."""
-    from . import plots
-    from .continuation import continuation
+    from .. import plots
+    from ..analysis.continuation import continuation
 
     rotor = _load_model(args.model)
     out = _out_dir(args.out)
@@ -440,7 +440,7 @@ def _cmd_continue(args) -> int:
 
 def _continuation_range(rotor, args) -> tuple[float, float]:
     """--start and --stop, in SI units, with defaults from the model (see ``ranges``)."""
-    from .analysis import ranges
+    from ..analysis import ranges
 
     speed = args.parameter == "speed"
     start = None if args.start is None else (_rad_s(args.start, args.rpm) if speed else args.start)
@@ -457,9 +457,9 @@ def _continuation_range(rotor, args) -> tuple[float, float]:
 
 
 def _cmd_waterfall(args) -> int:
-    from . import plots
-    from .analysis.diagrams import waterfall
-    from .io import save_netcdf
+    from .. import plots
+    from ..analysis.diagrams import waterfall
+    from ..model.io import save_netcdf
 
     rotor = _load_model(args.model)
     out = _out_dir(args.out)
@@ -492,9 +492,9 @@ def _cmd_waterfall(args) -> int:
 
 
 def _cmd_runup(args) -> int:
-    from . import plots
-    from .analysis.diagrams import run_up
-    from .io import save_netcdf
+    from .. import plots
+    from ..analysis.diagrams import run_up
+    from ..model.io import save_netcdf
 
     rotor = _load_model(args.model)
     out = _out_dir(args.out)
@@ -527,7 +527,7 @@ def _cmd_runup(args) -> int:
         return _interrupted(nc, "the diagram up to the speed reached")
     _save(plots.run_up(ru), png)
     if ru.speed.size:
-        from .analysis.diagrams import MEASURABLE
+        from ..analysis.diagrams import MEASURABLE
 
         w = ru.attrs["peak_speed_y"]
         top = float(np.max(ru.amplitude_y_smooth.values))
@@ -549,8 +549,8 @@ def _cmd_runup(args) -> int:
 def _cmd_plot(args) -> int:
     import xarray as xr
 
-    from . import plots
-    from .analysis.sweep import open_sweep
+    from .. import plots
+    from ..analysis.sweep import open_sweep
 
     src = Path(args.result)
     if not src.exists():
@@ -585,7 +585,7 @@ def _cmd_plot(args) -> int:
 def _cmd_reproduce(args) -> int:
     import json
 
-    from .reproduce import reproduce
+    from ..plots.reproduce import reproduce
 
     out = _out_dir(args.out)
     (merit_file,) = _targets(out, "figures_of_merit.json")
@@ -620,9 +620,9 @@ def _cmd_demo(args) -> int:
     """Run-ups of the MR-damped rotor without and with current and with two current schedules."""
     import json
 
-    from . import plots
-    from .io import save_netcdf
-    from .mr_demo import damper_demo
+    from .. import plots
+    from ..analysis.mr_demo import damper_demo
+    from ..model.io import save_netcdf
 
     out = _out_dir(args.out)
     names = ("off", "on", "window", "outside")
@@ -738,7 +738,7 @@ def _steady(p):
 
 def _cmd_modes(args) -> int:
     """Damped modes at one speed: a 3-D and a two-plane plot per mode and a text table."""
-    from . import plots
+    from .. import plots
 
     rotor = _load_model(args.model)
     out = _out_dir(args.out)
@@ -773,7 +773,7 @@ def _cmd_modes(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from . import __version__
+    from .. import __version__
 
     p = _Parser(
         prog="mrrotor",
@@ -1094,7 +1094,7 @@ def _quiet_warnings() -> None:
     """Model warnings once each, as one readable line."""
     import warnings
 
-    from .model import ModelWarning
+    from ..model.parts import ModelWarning
 
     show = warnings.showwarning
     seen: set[str] = set()
@@ -1112,7 +1112,7 @@ def _quiet_warnings() -> None:
 
 def _error_classes():
     """(bad input, failed computation) exception classes."""
-    from . import errors
+    from .. import errors
 
     bad = (errors.ModelError, errors.StateError, InputError)
     failed = (errors.SimulationError, errors.ConvergenceError)
@@ -1138,7 +1138,7 @@ def main(argv: list[str] | None = None) -> int:
     show_trace = bool(getattr(args, "traceback", False))
     _quiet_warnings()
     try:
-        from . import errors
+        from .. import errors
 
         bad, failed = _error_classes()
         try:
