@@ -159,7 +159,7 @@ def test_a_sweep_store_in_a_folder_of_user_files_is_refused(tmp_path, capsys, mo
 
 
 def contact_model(path):
-    from test_sweep import journal_rotor
+    from rotors import journal_rotor
 
     r = journal_rotor()
     r.disks[0].unbalance = 5.0  # an absurd unbalance: the journals hit the bearings

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 import xarray as xr
-from test_sweep import FAST, journal_rotor
+from rotors import FAST, journal_rotor
 
 import mrrotor as mr
 from mrrotor.cli import main

@@ -3,22 +3,11 @@ acts between journal and housing), against long transients by ``simulate``."""
 
 import numpy as np
 import pytest
-from test_continuation import CLEARANCE, rigid_rotor
+from rotors import CLEARANCE, on_supports, rigid_rotor
 
 import mrrotor as mr
 
 STEPS = 128
-
-
-def on_supports(unbalance=2e-5, mass=0.6, k=3e6, c=400.0):
-    """The rigid rotor of test_continuation with each bearing in a housing of ``mass`` kg on
-    springs ``k`` (N/m) and dampers ``c`` (N s/m) to ground."""
-    r = rigid_rotor(unbalance=unbalance)
-    data = r.model_dump()
-    data["supports"] = [dict(mass=mass, kxx=k, kyy=k, cxx=c, cyy=c) for _ in range(2)]
-    for i, b in enumerate(data["bearings"]):
-        b["support"] = i
-    return mr.Rotor.model_validate(data)
 
 
 def _sections(r, w, revolutions):

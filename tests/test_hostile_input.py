@@ -8,7 +8,7 @@ import textwrap
 import numpy as np
 import pytest
 from memlimit import run_code
-from test_sweep import FAST, journal_rotor
+from rotors import FAST, journal_rotor
 
 import mrrotor as mr
 
@@ -23,7 +23,7 @@ def test_huge_section_angle_is_reduced_modulo_two_pi_under_a_memory_limit():
     code = textwrap.dedent(
         """
         import numpy as np, mrrotor as mr
-        from test_sweep import FAST, journal_rotor
+        from rotors import FAST, journal_rotor
         args = dict(parameter="disks[0].unbalance", values=[1e-5], speed=200.0, node=2,
                     progress=False, **FAST)
         a = mr.bifurcation(journal_rotor(), section_angle=1e20, **args)
@@ -74,7 +74,7 @@ def test_bounded_options_name_the_option_and_value():
     code = textwrap.dedent(
         f"""
         import json, mrrotor as mr
-        from test_sweep import FAST, journal_rotor
+        from rotors import FAST, journal_rotor
         args = dict(parameter="disks[0].unbalance", values=[1e-5], speed=200.0, node=2,
                     progress=False, **FAST)
         out = []
@@ -112,7 +112,7 @@ def test_result_table_too_large_is_refused_before_computing():
     code = textwrap.dedent(
         """
         import numpy as np, mrrotor as mr
-        from test_sweep import journal_rotor
+        from rotors import journal_rotor
         try:
             mr.bifurcation(journal_rotor(), "disks[0].unbalance", np.linspace(1e-6, 1e-5, 10**6),
                            speed=200.0, node=2, progress=False, record_revs=512,
@@ -174,7 +174,7 @@ def test_run_up_too_long_is_refused_under_a_memory_limit():
     code = textwrap.dedent(
         """
         import mrrotor as mr
-        from test_sweep import journal_rotor
+        from rotors import journal_rotor
         for kw in (dict(steps_per_rev=10**12), dict(duration=1e9)):
             args = dict(start_speed=10.0, end_speed=300.0, duration=0.1, node=2, progress=False)
             try:

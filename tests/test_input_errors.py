@@ -5,7 +5,7 @@ import json
 
 import numpy as np
 import pytest
-from test_sweep import FAST, journal_rotor
+from rotors import FAST, journal_rotor
 
 import mrrotor as mr
 from mrrotor import _core

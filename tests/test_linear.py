@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from numerics import eigenvalue_rtol, mode_shape_tol, state_matrix
-from test_sweep import journal_rotor
+from rotors import journal_rotor
 
 import mrrotor as mr
 from mrrotor import linear, plots

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 from numerics import eigen_bounds
-from test_continuation_supports import on_supports
+from rotors import on_supports
 
 import mrrotor as mr
 from mrrotor.linear import linearized_matrices

@@ -11,7 +11,7 @@ speeds bracketing the located point.
 
 import numpy as np
 import pytest
-from test_continuation import CLEARANCE, rigid_rotor
+from rotors import CLEARANCE, rigid_rotor
 
 import mrrotor as mr
 

@@ -2,28 +2,11 @@
 
 import numpy as np
 import pytest
+from rotors import FAST, journal_rotor
 
 import mrrotor as mr
 from mrrotor.analysis import sweep
 from mrrotor.analysis.params import get_parameter, with_parameter
-
-STEEL = mr.Material(density=7800.0, youngs_modulus=2.0e11, poisson_ratio=0.3)
-FAST = dict(transient_revs=30, record_revs=16, steps_per_rev=64, trace_per_rev=16)
-
-
-def journal_rotor():
-    """A light flexible rotor on two short bearings with a central unbalanced disk."""
-    shaft = mr.Shaft(element_lengths=[0.1] * 4, outer_diameters=0.02, material=STEEL)
-    brg = dict(radius=0.0125, length=0.01, clearance=1e-4, viscosity=0.02)
-    return mr.Rotor(
-        shafts=[shaft],
-        disks=[
-            mr.Disk(node=2, mass=2.0, polar_inertia=2e-3, diametral_inertia=1e-3, unbalance=2e-5)
-        ],
-        bearings=[mr.ShortBearing(node=0, **brg), mr.ShortBearing(node=4, **brg)],
-        gravity=9.81,
-        damping_beta=1e-4,
-    )
 
 
 def test_parameter_paths():

@@ -12,7 +12,7 @@ import warnings
 import numpy as np
 import pytest
 from memlimit import run_code
-from test_sweep import FAST, journal_rotor
+from rotors import FAST, journal_rotor
 
 import mrrotor as mr
 from mrrotor.analysis import sweep
@@ -217,7 +217,7 @@ def test_two_processes_on_one_new_store(tmp_path):
     code = textwrap.dedent(
         f"""
         import numpy as np, mrrotor as mr
-        from test_sweep import FAST, journal_rotor
+        from rotors import FAST, journal_rotor
         try:
             ds = mr.bifurcation(journal_rotor(), "disks[0].unbalance", np.linspace(1e-5, 4e-5, 8),
                                 speed=200.0, node=2, progress=False, threads=1,

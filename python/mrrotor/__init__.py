@@ -36,9 +36,7 @@ from .errors import (
     StateError,
 )
 from .linear import ModalResult, Mode
-from .model import examples
-from .model.io import save_netcdf
-from .model.parts import (
+from .model import (
     AxialGroove,
     BHCurve,
     CentringSpring,
@@ -60,7 +58,9 @@ from .model.parts import (
     SqueezeFilmDamper,
     Support,
     TabulatedBearing,
+    examples,
 )
+from .model.io import save_netcdf
 from .model.rotor import Rotor
 
 __all__ = [

@@ -188,7 +188,7 @@ CALLABLE_POINTS = 513
 
 def _is_mr(bearing) -> bool:
     """A bearing whose coil current is an input (MR bearing, MR damper, finite MR film)."""
-    from ..model.parts import FiniteBearing, MRBearing, SqueezeFilmDamper
+    from ..model.bearings import FiniteBearing, MRBearing, SqueezeFilmDamper
 
     return isinstance(bearing, MRBearing) or (
         isinstance(bearing, SqueezeFilmDamper | FiniteBearing) and bearing.mr is not None

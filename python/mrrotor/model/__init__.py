@@ -1,8 +1,19 @@
-"""The model layer: the pydantic model classes (:mod:`.parts`, :mod:`.mr_devices`), the rotor
-(:mod:`.rotor`), model files (:mod:`.io`), ROSS import (:mod:`.ross`) and the built-in rotors
-(:mod:`.examples`). Depends only on :mod:`mrrotor.errors`, :mod:`mrrotor._core` and the small
-checks beside them."""
+"""The model layer: the pydantic model classes (:mod:`.parts`, :mod:`.mr_devices`,
+:mod:`.bearings`), the rotor (:mod:`.rotor`), model files (:mod:`.io`), ROSS import (:mod:`.ross`)
+and the built-in rotors (:mod:`.examples`). Depends only on :mod:`mrrotor.errors`,
+:mod:`mrrotor._core` and the small checks beside them."""
 
+from .bearings import *  # noqa: F403
+from .bearings import __all__ as _bearings_all
+from .mr_devices import (
+    BHCurve,
+    CentringSpring,
+    EndSeal,
+    MagneticCircuit,
+    MRDamperFluid,
+    MRFluid,
+    SqueezeFilmDamper,
+)
 from .parts import *  # noqa: F403
 from .parts import EQUILIBRIUM_MAX_ITER as EQUILIBRIUM_MAX_ITER
 from .parts import EQUILIBRIUM_RTOL as EQUILIBRIUM_RTOL
@@ -11,4 +22,15 @@ from .parts import __all__ as _parts_all
 from .parts import _user_stacklevel as _user_stacklevel
 from .rotor import Rotor
 
-__all__ = [*_parts_all, "Rotor"]
+__all__ = [
+    *_parts_all,
+    *_bearings_all,
+    "BHCurve",
+    "CentringSpring",
+    "EndSeal",
+    "MRDamperFluid",
+    "MRFluid",
+    "MagneticCircuit",
+    "SqueezeFilmDamper",
+    "Rotor",
+]

@@ -11,9 +11,9 @@ import numpy as np
 from .. import _core
 from .._strict import Real
 from ..errors import ModelError
+from .bearings import Bearing
 from .parts import (
     DIRECTIONS,
-    Bearing,
     Disk,
     LinearBearing,
     PointMass,

@@ -21,8 +21,8 @@ from ..analysis.classify import spectrum
 from ..analysis.diagrams import interior_peak, run_up, waterfall
 from ..analysis.sweep import bifurcation
 from ..model import examples
+from ..model.bearings import FiniteBearing
 from ..model.io import save_netcdf
-from ..model.parts import FiniteBearing
 from . import plt
 
 TARGETS = ("fig6", "fig7", "fig9", "fig10", "fig11", "fig13", "fig14")

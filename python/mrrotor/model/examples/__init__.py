@@ -54,7 +54,8 @@ def with_film(rotor, film: str, **finite):
     node, radius, length, clearance and viscosity (and, for an MR bearing, the same MR film),
     with the keyword arguments ``finite`` (e.g. ``cavitation="gumbel"``, ``n_theta=96``)
     applied to every one. Linear and finite bearings are kept."""
-    from ..parts import FiniteBearing, FiniteMRFilm, MRBearing, ShortBearing
+    from ..bearings import FiniteBearing, FiniteMRFilm, MRBearing
+    from ..parts import ShortBearing
 
     bounds.choice("film", film, FILMS)
     if film == "short":
