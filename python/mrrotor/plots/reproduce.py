@@ -23,7 +23,7 @@ from ..analysis.sweep import bifurcation
 from ..model import examples
 from ..model.bearings import FiniteBearing
 from ..model.io import save_netcdf
-from . import plt
+from ._common import plt
 
 TARGETS = ("fig6", "fig7", "fig9", "fig10", "fig11", "fig13", "fig14")
 RPM = 2 * np.pi / 60
