@@ -48,7 +48,7 @@ def whole(name: str, value, low: int, high: int) -> int:
         v = float(value)
         if not math.isfinite(v) or v != math.floor(v):
             raise bad(name, value, need)
-    v = int(value)
+    v = int(value) if isinstance(value, numbers.Integral) else int(float(value))
     if not low <= v <= high:
         raise bad(name, value, f"is out of range: expected {low} <= {name} <= {high}")
     return v

@@ -781,7 +781,7 @@ def continuation(
         raise _bad("kind", kind, "must be 'auto', 'equilibrium' or 'periodic'")
     nodes = _nodes(rotor, node)
     progress = bounds.flag("progress", progress)
-    options = {
+    options: dict[str, Any] = {
         "step": _number("step", step, positive=True),
         "min_step": _number("min_step", min_step, positive=True),
         "max_step": _number("max_step", max_step, positive=True),
@@ -838,7 +838,8 @@ def continuation(
                 return with_parameter(rotor, parameter, float(p))._data()
 
     if isinstance(initial, PeriodicOrbit) and not initial.autonomous:
-        init, init_period = list(initial.x0), None
+        init: list | None = list(initial.x0)
+        init_period = None
     else:
         state, init_period = _initial(initial, None)
         init = None if state is None else list(state)

@@ -13,6 +13,8 @@ undamped and is the worst choice.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from ..model import examples
@@ -81,7 +83,7 @@ def damper_demo(quick: bool = False, progress: bool = False) -> tuple[dict, dict
     sw = tuple(HZ * f for f in (fon - half, fon + half, fx - half, fx + half))
     runs["window"] = run(CurrentBySpeed(speeds=sw, currents=(0.0, CURRENT, CURRENT, 0.0)))
     runs["outside"] = run(CurrentBySpeed(speeds=sw, currents=(CURRENT, 0.0, 0.0, CURRENT)))
-    merit = {name: figures(ru) for name, ru in runs.items()}
+    merit: dict[str, Any] = {name: figures(ru) for name, ru in runs.items()}
     base = merit["off"]
     for m in merit.values():
         m["critical_change_pct"] = 100 * (m["critical_hz"] / base["critical_hz"] - 1)

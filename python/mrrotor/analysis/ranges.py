@@ -49,16 +49,16 @@ def _features(rotor) -> tuple[float | None, float | None]:
             resonant = osc.imag[zeta < RESONANT_DAMPING]
             lowest.append(float(resonant.min()) if resonant.size else np.nan)
             unstable.append(not ls.stable)
-    lowest = np.asarray(lowest)
+    lows = np.asarray(lowest)
     critical = None
     for i in range(1, speeds.size):  # the lowest mode's frequency falls below the 1x line
-        a, b = lowest[i - 1] - speeds[i - 1], lowest[i] - speeds[i]
+        a, b = lows[i - 1] - speeds[i - 1], lows[i] - speeds[i]
         if np.isfinite(a) and np.isfinite(b) and a > 0 >= b:
             critical = float(speeds[i - 1] + a / (a - b) * (speeds[i] - speeds[i - 1]))
             break
     first = next((i for i, u in enumerate(unstable) if u), None)
     threshold = None if first is None else float(speeds[first])
-    if first is not None and first > 0 and np.isfinite(lowest[first - 1]):
+    if first is not None and first > 0 and np.isfinite(lows[first - 1]):
         # the scan only brackets the threshold (its speeds are 30 % apart): bisected to 1e-4
         from ..linear import stability_threshold
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numbers
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import xarray as xr
@@ -343,7 +344,8 @@ class _Bar:
     first step (a bad option) prints nothing but its error."""
 
     def __init__(self, t0: float, t_end: float):
-        self.t, self.total, self.bar = t0, t_end - t0, None
+        self.t, self.total = t0, t_end - t0
+        self.bar: Any = None  # a tqdm bar
 
     def __call__(self, t: float) -> bool:
         if self.bar is None:
@@ -499,7 +501,7 @@ def _to_dataset(rotor, core, out: dict, speed) -> xr.Dataset:
     ix = [col[nd[n]] for n in nodes]
     iy = [col[nd[n] + 1] for n in nodes]
     z = np.asarray(core.node_positions)[nodes]
-    data = {
+    data: dict[str, Any] = {
         "x": (("time", "node"), q[:, ix], {"units": "m", "long_name": "horizontal displacement"}),
         "y": (("time", "node"), q[:, iy], {"units": "m", "long_name": "vertical displacement"}),
     }

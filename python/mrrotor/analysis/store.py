@@ -23,6 +23,7 @@ import socket
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -312,20 +313,22 @@ class ResultTable:
 
     def __init__(self, n: int, shapes: dict, store=None, meta: dict | None = None):
         self.n, self.shapes = n, shapes
-        self.group = None
+        self.group: Any = None
         self.store = None if store is None else str(store)
         self.damaged: list[tuple[int, str]] = []
-        self._lock = None
+        self._lock: _Lock | None = None
         if store is None:
             self.arrays = {k: np.full(s, f, dtype=d) for k, (s, d, f) in shapes.items()}
             self.errors: dict[int, str] = {}
         else:
+            assert meta is not None, "a store needs the sweep's meta"
             with _quiet_zarr():
                 self._open(Path(store), meta)
 
     # -- store -------------------------------------------------------------------------------
     def _open(self, folder: Path, meta: dict):
         store = self.store
+        assert store is not None
         _check_dedicated(folder, store)
         folder.mkdir(parents=True, exist_ok=True)
         self._lock = _Lock(folder)
@@ -472,14 +475,15 @@ def verify(arrays: dict, errors: dict, n: int) -> list[tuple[int, str]]:
     if done is None or sums is None:
         return [(i, "its done flag or checksum cannot be read") for i in range(n)]
     data = {name: _read_rows(arrays[name], name, n, bad) for name in POINT_ARRAYS}
-    for i in np.flatnonzero(done.astype(bool)):
-        i = int(i)
+    readable = {name: a for name, a in data.items() if a is not None}
+    for k in np.flatnonzero(done.astype(bool)):
+        i = int(k)
         if i in bad:
             continue
-        if any(data[name] is None for name in POINT_ARRAYS):
+        if len(readable) < len(POINT_ARRAYS):
             bad[i] = "unreadable array"
             continue
-        rows = {name: data[name][i] for name in POINT_ARRAYS}
+        rows = {name: readable[name][i] for name in POINT_ARRAYS}
         wrong = np.flatnonzero(_checksums(rows, errors.get(i, "")) != sums[i])
         if wrong.size:
             names = [*POINT_ARRAYS, "errors"]

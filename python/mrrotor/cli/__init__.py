@@ -73,8 +73,8 @@ def _values(option: str):
     def parse(text: str) -> np.ndarray:
         try:
             if ":" in text:
-                a, b, n = text.split(":")
-                n = int(n)
+                a, b, count = text.split(":")
+                n = int(count)
                 if not 1 <= n <= MAX_POINTS:
                     raise ValueError
                 v = np.linspace(float(a), float(b), n)
@@ -283,7 +283,8 @@ def _cmd_simulate(args) -> int:
         result = getattr(e, "result", None)
         if result is not None and len(getattr(result, "time", ())) > 0:
             save_netcdf(result, partial)
-            e.add_note(f"the response up to the failure is in {partial}")
+            if sys.version_info >= (3, 11):  # (no notes on Python 3.10)
+                e.add_note(f"the response up to the failure is in {partial}")
         raise
     save_netcdf(ds, nc)
     if ds.attrs.get("interrupted"):
@@ -1141,6 +1142,7 @@ def main(argv: list[str] | None = None) -> int:
         from .. import errors
 
         bad, failed = _error_classes()
+        err: Exception
         try:
             return args.func(args)
         except errors.MrrotorError as e:

@@ -95,7 +95,9 @@ def mode_shapes(
     RX = np.array([mode.rotation[:, 0] for mode in m])
     RY = np.array([mode.rotation[:, 1] for mode in m])
     xi = np.linspace(0.0, 1.0, ppe + 1)
-    zl, xl, yl = [], [], []
+    zl: list[np.ndarray] = []
+    xl: list[np.ndarray] = []
+    yl: list[np.ndarray] = []
     for k, (a, length, phi) in enumerate(_elements(rotor)):
         b = a + 1
         shared = k > 0 and np.isclose(z[a], zl[-1][-1], rtol=0, atol=1e-12)

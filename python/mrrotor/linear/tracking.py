@@ -202,7 +202,8 @@ def campbell(
                     continue
                 if min(z[i, j], z[i + 1, j]) > max_damping_ratio:
                     continue
-                ref = shapes_out[i][j] if shapes_out[i] is not None else None
+                s_i = shapes_out[i]
+                ref = s_i[j] if s_i is not None else None
                 crit.append(
                     _refine_crossing(
                         rotor, h, speeds[i], speeds[i + 1], d[i], d[i + 1], ref, n_cand

@@ -16,9 +16,10 @@ import contextvars
 import operator
 import os
 import sys
+import types
 import warnings
 from contextlib import contextmanager
-from typing import Annotated, Any, ClassVar, Literal
+from typing import TYPE_CHECKING, Annotated, Any, ClassVar, Literal
 
 import numpy as np
 from pydantic import (
@@ -29,6 +30,7 @@ from pydantic import (
     ValidationError,
     model_validator,
 )
+from pydantic_core import ErrorDetails
 
 from .. import _core
 from .._strict import Flag, Real, Whole
@@ -93,7 +95,7 @@ def _is_tag(part: str) -> bool:
     return part in _UNION_TAGS or not part.isidentifier()
 
 
-def _depth(err: dict) -> int:
+def _depth(err: ErrorDetails) -> int:
     return sum(1 for i, p in enumerate(err["loc"]) if isinstance(p, int) or not (i and _is_tag(p)))
 
 
@@ -152,7 +154,8 @@ _PACKAGE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 def _user_stacklevel() -> int:
     """The stack level of the first caller outside mrrotor and pydantic, so that a warning
     names the user's line (not pydantic's)."""
-    level, f = 1, sys._getframe(1)
+    level = 1
+    f: types.FrameType | None = sys._getframe(1)
     while f is not None:
         name = f.f_code.co_filename
         if not (
@@ -243,7 +246,7 @@ class _Model(BaseModel):
             return NotImplemented
         return type(self) is type(other) and self.__dict__ == other.__dict__
 
-    __hash__ = None  # type: ignore[assignment]  (mutable, as pydantic's models are)
+    __hash__ = None  # type: ignore[assignment]  # mutable, as pydantic's models are
 
     def _data(self) -> dict:
         """The model as plain data, as the core reads it (values changed in place included)."""
@@ -502,13 +505,15 @@ def _state_array(name: str, value) -> np.ndarray:
 class _BearingBase(_Model):
     _kind = "bearing"
     node: NodeIndex
+    if TYPE_CHECKING:  # each bearing class's tag (a field of its own)
+        kind: str
 
     def _eval(self, x, y, vx, vy, speed, jacobian: bool, current=None):
         names = ("x", "y", "vx", "vy", "speed", "current")
         values = (x, y, vx, vy, speed) + (() if current is None else (current,))
         arrs = [_state_array(n, a) for n, a in zip(names, values, strict=False)]
         try:
-            arrs = np.broadcast_arrays(*arrs)
+            arrs = list(np.broadcast_arrays(*arrs))
         except ValueError:
             from .. import _bounds as bounds
 
@@ -519,7 +524,8 @@ class _BearingBase(_Model):
         shape = arrs[0].shape
         flat = [np.ascontiguousarray(a.ravel()) for a in arrs]
         cur = flat[5] if current is not None else None
-        f, j = _core.bearing_eval(self._data(), *flat[:5], jacobian, cur)
+        fx, fy, fvx, fvy, fspeed = flat[:5]
+        f, j = _core.bearing_eval(self._data(), fx, fy, fvx, fvy, fspeed, jacobian, cur)
         return f.reshape(*shape, 2), (None if j is None else j.reshape(*shape, 2, 4))
 
     def force(self, x, y, vx=0.0, vy=0.0, speed=0.0, current=None) -> np.ndarray:
@@ -557,7 +563,8 @@ class _BearingBase(_Model):
         args = tuple(bounds.number(n, v) for n, v in zip(names, (x, y, vx, vy, speed), strict=True))
         cur = None if current is None else bounds.number("current", current, "A")
         z = bounds.number("z", z, "m")
-        p = _core.bearing_pressure(self._data(), *args, th, z, cur)
+        px, py, pvx, pvy, pspeed = args
+        p = _core.bearing_pressure(self._data(), px, py, pvx, pvy, pspeed, th, z, cur)
         if not np.all(np.isfinite(p)):  # as the force at such a state: not representable
             reason = (
                 "the film pressure is not representable at this state (floating-point overflow)"

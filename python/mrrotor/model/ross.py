@@ -17,11 +17,17 @@ from __future__ import annotations
 import json
 import numbers
 import re
+import sys
 import warnings
 from pathlib import Path
+from typing import Any
 
 import numpy as np
-import tomllib
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # Python 3.10
+    import tomli as tomllib
 
 from ..errors import ModelError
 from .parts import ModelWarning
@@ -114,7 +120,7 @@ def _is_whole(v) -> bool:
 
 def _node(key: str, d: dict, name: str = "n", what: str = "expected a node") -> int:
     """A node number: a whole number >= 0 (2.0 is 2; True, "2" and 2.5 are refused)."""
-    n = d.get(name)
+    n: Any = d.get(name)
     if not _is_whole(n) or n < 0:
         raise RossImportError(f"{key}: {name} = {n!r}, {what}")
     return int(n)

@@ -30,7 +30,7 @@ def _at_special(b, s, var: str, nd) -> tuple[float, float]:
 def _branch_segments(p: np.ndarray, v: np.ndarray, stable: np.ndarray, cuts: dict):
     """Polylines (p, v, stable) of equal stability. Where stability changes between points k and
     k + 1 the lines meet at ``cuts[k]`` (the located special point, (p, v)), else halfway."""
-    runs = []
+    runs: list[tuple[np.ndarray, np.ndarray, bool]] = []
     if len(p) == 0:
         return runs
     ps, vs = [p[0]], [v[0]]

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -40,6 +41,7 @@ def _with_current(rotor, current: float):
     r = rotor.model_copy(deep=True)
     for b in r.bearings:
         if isinstance(b, FiniteBearing):
+            assert b.mr is not None, "the finite bearings of these rotors have an MR film"
             b.mr = b.mr.model_copy(update={"current": current})
         else:
             b.current = current
@@ -55,7 +57,7 @@ def fig6(out: Path, quick: bool = False, film: str = "short") -> dict:
     """Steady orbits at bearing 1 (node 0) at 100 rad/s under radial and angular misalignment."""
     rotor = examples.misaligned_rotor(film)
     w = 100.0
-    kw = dict(
+    kw: dict[str, Any] = dict(
         speed=w,
         node=0,
         progress=False,
@@ -66,7 +68,7 @@ def fig6(out: Path, quick: bool = False, film: str = "short") -> dict:
     )
     radial = np.array([2e-6, 10e-6, 50e-6]) if quick else np.array([2e-6, 10e-6, 25e-6, 50e-6])
     angular = np.array([1e-4, 5e-4, 1e-3]) if quick else np.array([1e-4, 2.5e-4, 5e-4, 1e-3])
-    res = {}
+    res: dict[str, Any] = {}
     fig, axes = plt.subplots(1, 2, figsize=(11, 5), dpi=120)
     for ax, par, vals, unit, scale in (
         (axes[0], "couplings[0].radial_offset", radial, "um", 1e6),
@@ -225,7 +227,7 @@ def _run_up(rotor, out: Path, name: str, quick: bool) -> dict:
     amp = ru.amplitude_y_smooth.values
     window = amp[low]
     k = int(np.argmax(window)) if window.size else 0
-    res = {
+    res: dict[str, Any] = {
         "largest_amplitude_below_60hz_um": float(window[k] * UM) if window.size else None,
         "at_hz": float(hz[k]) if window.size else None,
         "amplitude_at_100hz_um": float(amp[-1] * UM) if amp.size else None,
@@ -316,7 +318,7 @@ def fig11(out: Path, quick: bool = False, film: str = "short") -> dict:
     y = ds.y.sel(node=4).values
     late = t > (0.1 if quick else 0.3)
     amp = float(0.5 * np.ptp(y[late]) * UM)
-    res = {
+    res: dict[str, Any] = {
         "amplitude_after_transient_um": amp,
         "mean_y_um": float(y[late].mean() * UM),
         "peak_transient_um": float(np.max(np.abs(y)) * UM),
@@ -333,7 +335,7 @@ def fig11(out: Path, quick: bool = False, film: str = "short") -> dict:
 def fig13(out: Path, quick: bool = False, film: str = "short") -> dict:
     """Steady orbits at bearing 2 at 800 rpm without and with 1 A."""
     w = 800 * RPM
-    res = {}
+    res: dict[str, Any] = {}
     fig, ax = plt.subplots(figsize=(5.5, 5.5), dpi=120)
     for current in (0.0, 1.0):
         rotor = _with_current(examples.mr_rotor(film), current)
