@@ -185,7 +185,7 @@ def test_unexpected_errors_and_interrupts(tmp_path, capsys, monkeypatch):
     def interrupt(args):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(cli, "_cmd_campbell", boom)
+    monkeypatch.setattr(cli.campbell, "run", boom)
     # the parser binds the function when built: rebuild it with the patched one
     assert main(["campbell", "mr_rotor", "--out", str(tmp_path)]) == cli.EXIT_INTERNAL
     line = one_error_line(capsys.readouterr().err)
@@ -194,7 +194,7 @@ def test_unexpected_errors_and_interrupts(tmp_path, capsys, monkeypatch):
     assert "Traceback" in capsys.readouterr().err
     assert main(["campbell", "mr_rotor", "--traceback", "--out", str(tmp_path)]) == 4
     assert "Traceback" in capsys.readouterr().err
-    monkeypatch.setattr(cli, "_cmd_campbell", interrupt)
+    monkeypatch.setattr(cli.campbell, "run", interrupt)
     assert main(["campbell", "mr_rotor", "--out", str(tmp_path)]) == 130
     assert "interrupted" in capsys.readouterr().err
 
@@ -215,7 +215,7 @@ def test_errors_are_mapped_to_exit_codes(tmp_path, capsys, monkeypatch):
         def raiser(args, exc=exc):
             raise exc
 
-        monkeypatch.setattr(cli, "_cmd_campbell", raiser)
+        monkeypatch.setattr(cli.campbell, "run", raiser)
         assert main(["campbell", "mr_rotor", "--out", str(tmp_path)]) == code, exc
         one_error_line(capsys.readouterr().err)
 

@@ -1,0 +1,71 @@
+"""``mrrotor modes``: damped mode shapes at one speed."""
+
+from __future__ import annotations
+
+from ._common import (
+    EXIT_OK,
+    MODEL,
+    _count,
+    _fmt_speed,
+    _has_film,
+    _load_model,
+    _number,
+    _out_dir,
+    _rad_s,
+    _save,
+    _targets,
+    common,
+    opt,
+)
+
+NAME = "modes"
+HELP = "damped mode shapes at one speed (plots and a table)"
+OPTIONS = [
+    *MODEL,
+    opt(
+        "--speed",
+        type=_number(0.0, strict=False),
+        default=None,
+        help="speed [rad/s, or rpm with --rpm] (default: 0 on linear bearings, 100 rad/s on film "
+        "bearings, which have no equilibrium at rest)",
+    ),
+    opt("--rpm", action="store_true", help="--speed is in rpm"),
+    opt("--modes", type=_count(1, 1000), default=6, help="number of modes (lowest first)"),
+    *common(quick="2 modes instead of --modes"),
+]
+
+
+def run(args) -> int:
+    """Damped modes at one speed: a 3-D and a two-plane plot per mode and a text table."""
+    from .. import plots
+
+    rotor = _load_model(args.model)
+    out = _out_dir(args.out)
+    (txt,) = _targets(out, "modes.txt")
+    if args.speed is not None:
+        speed = _rad_s(args.speed, args.rpm)
+    else:
+        speed = 100.0 if _has_film(rotor) else 0.0
+        if speed > 0:
+            print(
+                f"modes at {_fmt_speed(speed)}: film bearings carry no load at rest (no "
+                "equilibrium at speed 0); set --speed to change"
+            )
+    shapes = rotor.mode_shapes(speed, 2 if args.quick else args.modes)
+    rows = [
+        f"modes of {args.model} at {_fmt_speed(speed)}",
+        " mode   frequency [Hz]  damping ratio     log dec  whirl",
+    ]
+    for k in shapes.mode.values:
+        m = shapes.sel(mode=k)
+        rows.append(
+            f"{k:5d}  {float(m.frequency_hz):15.6g}  {float(m.damping_ratio):13.5g}  "
+            f"{float(m.log_dec):10.5g}  {m.whirl.item()}"
+        )
+        for name, plot in (("3d", plots.mode_shape_3d), ("2d", plots.mode_shape_2d)):
+            _save(plot(shapes, int(k)), out / f"mode_{k}_{name}.png")
+    table = "\n".join(rows)
+    txt.write_text(table + "\n")
+    print(table)
+    print(f"wrote {txt} and mode_<k>_3d.png, mode_<k>_2d.png in {out}")
+    return EXIT_OK

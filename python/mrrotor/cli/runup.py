@@ -1,0 +1,109 @@
+"""``mrrotor runup``: response under a linear speed ramp."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._common import (
+    CURRENT,
+    EXIT_FAILED,
+    EXIT_OK,
+    MODEL,
+    PROGRESS,
+    _count,
+    _currents,
+    _fmt_speed,
+    _has_film,
+    _interrupted,
+    _load_model,
+    _number,
+    _out_dir,
+    _positive,
+    _prepare_output,
+    _rad_s,
+    _save,
+    _targets,
+    common,
+    opt,
+)
+
+NAME = "runup"
+HELP = "run-up: response under a linear speed ramp"
+OPTIONS = [
+    *MODEL,
+    *CURRENT,
+    opt(
+        "--start",
+        type=_number(0.0, strict=False),
+        default=None,
+        help="start speed [rad/s, or rpm with --rpm] (default: 0 on linear bearings, 5 %% of "
+        "--end on film bearings, which carry no load at rest)",
+    ),
+    opt("--end", type=_positive, default=500.0, help="end speed [rad/s, or rpm with --rpm]"),
+    opt("--rpm", action="store_true", help="--start and --end are in rpm"),
+    opt("--duration", type=_positive, default=2.0, help="ramp duration [s]"),
+    opt(
+        "--steps-per-rev",
+        type=_count(8, 65_536),
+        default=128,
+        help="time steps per revolution at the highest speed",
+    ),
+    opt("--node", type=_count(0, 10**6), default=0, help="node sampled"),
+    *PROGRESS,
+    *common(quick="at most 0.5 s of ramp with 32 steps per revolution (a smoke test)"),
+]
+
+
+def run(args) -> int:
+    from .. import plots
+    from ..analysis.diagrams import run_up
+    from ..model.io import save_netcdf
+
+    rotor = _load_model(args.model)
+    out = _out_dir(args.out)
+    nc, png = _targets(out, "runup.nc", "runup.png")
+    _prepare_output()
+    end = _rad_s(args.end, args.rpm)
+    if args.start is not None:
+        start = _rad_s(args.start, args.rpm)
+    else:
+        start = 0.05 * end if _has_film(rotor) else 0.0
+        if start > 0:
+            print(
+                f"the ramp starts at {_fmt_speed(start)} (5 % of the end speed): film bearings "
+                "carry no load at rest; set --start to change"
+            )
+    duration = min(args.duration, 0.5) if args.quick else args.duration
+    ru = run_up(
+        rotor,
+        start,
+        end,
+        duration,
+        node=args.node,
+        steps_per_rev=32 if args.quick else args.steps_per_rev,
+        progress=not args.quiet,
+        partial_ok=True,
+        **_currents(args),
+    )
+    save_netcdf(ru, nc)
+    if ru.attrs.get("interrupted"):
+        return _interrupted(nc, "the diagram up to the speed reached")
+    _save(plots.run_up(ru), png)
+    if ru.speed.size:
+        from ..analysis.diagrams import MEASURABLE
+
+        w = ru.attrs["peak_speed_y"]
+        top = float(np.max(ru.amplitude_y_smooth.values))
+        if ru.attrs["peak_interior_y"]:
+            where = "a resonance peak"
+        elif top <= MEASURABLE:
+            where = "no measurable vibration (below a picometre)"
+        else:
+            where = "at an end of the ramp, no resonance peak inside it"
+        print(
+            f"largest vertical amplitude (smoothed) {top * 1e6:.4g} um at {_fmt_speed(w)}: {where}"
+        )
+    if ru.attrs["error"]:
+        print(f"the run stopped early: {ru.attrs['error']}")
+    print(f"wrote {nc} and {png}")
+    return EXIT_FAILED if ru.attrs["error"] else EXIT_OK
