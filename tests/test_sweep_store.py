@@ -244,7 +244,7 @@ def test_the_default_rho_inf_resumes_a_store_and_another_is_refused(finished, mo
     # a store written without the option (average acceleration) holds the same sweep as one
     # asked with rho_inf = 1; numerical dissipation makes it a different sweep
     meta = json.loads((finished / "zarr.json").read_text())
-    assert "rho_inf" not in json.dumps(meta)
+    assert "rho_inf" not in meta["attributes"]["settings"]  # (its provenance names the scheme)
     calls = count_calls(monkeypatch)
     run(finished, rho_inf=1.0)
     assert calls == []

@@ -23,6 +23,8 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
+from mrrotor.provenance import carried, provenance
+
 from . import _core
 from ._extras import prepare_results
 from .analysis import bounds
@@ -300,7 +302,16 @@ def periodic_orbit(
         unstable=int(out["unstable"]),
         critical=critical,
         monodromy=out["monodromy"],
-        orbit=_orbit_dataset(rotor, out, nodes, speed),
+        orbit=_orbit_dataset(rotor, out, nodes, speed).assign_attrs(
+            provenance(
+                rotor,
+                dt=float(out["period"]) / (steps_per_rev * (1 if autonomous else revs)),
+                steps_per_rev=steps_per_rev,
+                tol=tol,
+                max_iter=max_iter,
+                rho_inf=rho_inf,
+            )
+        ),
         residual=float(out["residual"]),
         iterations=int(out["iterations"]),
         resolved=np.asarray(out["resolved"], bool),
@@ -547,6 +558,7 @@ class ContinuationResult:
             branches,
             pts,
             bool(sp.attrs.get("interrupted", 0)),
+            attrs=carried(sp.attrs),
             unresolved=unresolved,
         )
 
@@ -700,6 +712,13 @@ def _standing(out: dict) -> tuple[int, float]:
     lost = sum(1 for b in out["branches"] if b.get("end_reason") == "lost")
     span = sum(float(np.ptp(b["parameter"])) for b in out["branches"] if len(b["parameter"]))
     return -lost, span
+
+
+def _provenance_options(options: dict, rho_inf: float) -> dict:
+    """The options of a continuation its result's provenance attributes name (the map's time
+    step varies along a branch: dt = period / (revolutions x steps_per_rev))."""
+    names = ("revolutions", "steps_per_rev", "tol", "refine_rtol", "min_steps_per_cycle")
+    return {**{k: options[k] for k in names}, "rho_inf": float(rho_inf)}
 
 
 def continuation(
@@ -929,7 +948,7 @@ def continuation(
         for s in out["special_points"]
     ]
     unresolved = [UnresolvedPoint(**u) for u in out["unresolved"]]
-    attrs = {"model": rotor._core_json(), "rho_inf": float(used)}
+    attrs = {"model": rotor._core_json(), **provenance(rotor, **_provenance_options(options, used))}
     if note:
         attrs["rho_inf_note"] = note
     if sp_speed is not None:

@@ -12,6 +12,8 @@ import scipy.linalg
 import scipy.optimize
 import xarray as xr
 
+from mrrotor.provenance import carried, provenance
+
 from . import _core
 from .analysis import bounds
 from .errors import ConvergenceError, ModelError
@@ -80,7 +82,7 @@ def static_equilibrium(rotor, speed: float = 0.0) -> xr.Dataset:
             "ry": ("node", q[nd + 3]),
         },
         coords={"node": np.arange(rotor.n_nodes), "z": ("node", rotor.node_positions)},
-        attrs={"speed": float(speed), "units": "m, rad"},
+        attrs={"speed": float(speed), "units": "m, rad", **provenance(rotor)},
     )
     if len(sd):
         ds = ds.assign(support_x=("support", q[sd]), support_y=("support", q[sd + 1]))
@@ -609,7 +611,12 @@ def campbell(
             "speed_rpm": ("speed", speeds * RPM, {"units": "rpm"}),
             "mode": np.arange(n_modes),
         },
-        attrs={"speed_units": "rad/s", "frequency_units": "Hz", "tracking": tracking},
+        attrs={
+            "speed_units": "rad/s",
+            "frequency_units": "Hz",
+            "tracking": tracking,
+            **provenance(rotor, n_modes=n_modes, refine_mac=refine_mac, min_mac=min_mac),
+        },
     )
     for h in harmonics:
         crit, modes_ = [], []
@@ -1028,6 +1035,7 @@ def unbalance_response(
         attrs={
             "solver": fr.solver,
             "phase_convention": "x(t) = amplitude cos(speed t + phase), shaft angle speed t",
+            **provenance(rotor),
         },
     )
     return ds
@@ -1250,6 +1258,7 @@ def api684(
             "operating_max": hi,
             "operating_units": "rad/s",
             "refined": rotor is not None,
+            **carried(response.attrs),
         },
     )
     return ds
@@ -1370,6 +1379,6 @@ def mode_shapes(
             "z": ("node", z, {"units": "m"}),
             "z_line": ("station", np.concatenate(zl), {"units": "m"}),
         },
-        attrs={"speed": w, "speed_rpm": w * RPM, "speed_units": "rad/s"},
+        attrs={"speed": w, "speed_rpm": w * RPM, "speed_units": "rad/s", **provenance(rotor)},
     )
     return ds

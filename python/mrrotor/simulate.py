@@ -9,6 +9,8 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
+from mrrotor.provenance import provenance
+
 from . import _core
 from ._extras import prepare_results
 from .analysis import bounds
@@ -23,6 +25,8 @@ MAX_HALVINGS = 20
 
 MAX_TABLE = 1_000_000
 """Most points of a speed or current table."""
+_SCHEME_OPTIONS = ("dt", "tolerance", "max_halvings", "rho_inf")
+"""The options of :func:`simulate` its results' provenance attributes name."""
 
 
 def _numbers(obj) -> None:
@@ -467,6 +471,7 @@ def simulate(
         if bar is not None:
             bar.close()
     ds = _to_dataset(rotor, core, out, speed)
+    ds.attrs.update(provenance(rotor, **{k: options[k] for k in _SCHEME_OPTIONS}))
     if schedules:
         t, w = ds.time.values, ds.speed.values
         idx = sorted(schedules)
@@ -528,7 +533,6 @@ def _to_dataset(rotor, core, out: dict, speed) -> xr.Dataset:
         "final_phi": float(out["final_phi"]),
         "model": rotor._core_json(),
         "speed_profile": repr(speed),
-        "integrator": "Newmark beta=1/4 gamma=1/2, Newton on the bearing DOFs",
         **{f"stats_{k}": int(v) for k, v in stats.items()},
     }
     return xr.Dataset(data, coords=coords, attrs=attrs)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
+from ..provenance import carried
 from . import bounds
 from .classify import spectrum
 from .sweep import MAX_RECORD_REVS, MAX_STEPS_PER_REV, MAX_VALUES, SteadyOptions, bifurcation
@@ -105,6 +106,7 @@ def waterfall(
             "model": ds.attrs["model"],
             # Ctrl-C: the speeds not computed have no spectrum (regime "not computed")
             "interrupted": int(ds.attrs.get("interrupted", 0)),
+            **carried(ds.attrs),
         },
     )
     return out
@@ -214,6 +216,7 @@ def run_up(
             "smooth_revs": int(smooth_revs),
             # Ctrl-C: the diagram up to the speed reached
             "interrupted": int(bool(ds.attrs.get("interrupted", False))),
+            **carried(ds.attrs, steps_per_rev=steps_per_rev),
         },
     )
     if w.size:

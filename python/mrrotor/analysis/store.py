@@ -28,6 +28,7 @@ import numpy as np
 
 from .._extras import require
 from ..errors import MrrotorError
+from ..provenance import carried
 
 LOCK_NAME = "mrrotor.lock"
 MARKER = "mrrotor_sweep"
@@ -285,6 +286,7 @@ def _read_meta(g, store: str) -> dict:
             reason="damaged metadata",
         )
     meta["errors"] = errs
+    meta["provenance"] = carried(attrs)
     return meta
 
 
@@ -342,6 +344,8 @@ class ResultTable:
                         reason="different sweep",
                     )
                 self.errors = {int(k): str(v) for k, v in old["errors"].items()}
+                if not old["provenance"]:  # a store written before stores said how
+                    g.attrs.update(meta.get("provenance", {}))
                 self.group = g
                 self.arrays = _check_arrays(g, self.shapes, store)
                 self.damaged = verify(self.arrays, self.errors, self.n)
@@ -366,6 +370,7 @@ class ResultTable:
                 g.attrs.update(
                     {**{k: meta[k] for k in META_KEYS}, "fingerprint": meta["fingerprint"]}
                 )
+                g.attrs.update(meta.get("provenance", {}))  # how the store's sweep is computed
                 g.attrs.update({"errors": {}, MARKER: FORMAT})
                 self.group = g
                 self.errors = {}

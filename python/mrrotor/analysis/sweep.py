@@ -18,6 +18,7 @@ import xarray as xr
 
 from .. import _core
 from .._extras import prepare_results, require
+from ..provenance import provenance, steady_dt
 from . import bounds
 from .classify import REGIMES, classify
 from .params import get_parameter, with_parameter
@@ -242,6 +243,7 @@ def bifurcation(
         "settings": settings,
     }
     meta["fingerprint"] = fingerprint(meta)
+    meta["provenance"] = provenance(rotor, **steady_dt(speeds, opts.steps_per_rev), **asdict(opts))
     table = ResultTable(values.size, _shapes(values.size, opts, rotor.n_dof), store, meta)
     prepare_results()
     try:
@@ -368,6 +370,7 @@ def _dataset(arrays: dict, errors: dict, values, parameter, meta, opts) -> xr.Da
             "settings": meta["settings"],
             "model": meta["model"],
             "regimes": ", ".join(REGIMES),
+            **meta.get("provenance", {}),
         },
     )
     return ds
