@@ -16,6 +16,9 @@ use mrrotor_core::bearing::{Bearing, JournalState};
 use mrrotor_core::model::{MmfConvention, MrBearingSpec, ShortBearingSpec, YieldLawKind};
 use std::hint::black_box;
 
+mod rotors;
+use rotors::{bench_law, journal_state, table2_bearing};
+
 /// A saturating circuit: low-carbon steel path, MR fluid of initial mu_r 5.5 saturating at 0.9 T.
 fn circuit() -> MagneticCircuitSpec {
     MagneticCircuitSpec {
@@ -74,68 +77,13 @@ fn bearings(cr: &mut Criterion) {
         viscosity: 0.2,
     })
     .unwrap();
-    let c = 0.42e-3;
-    let s = JournalState {
-        x: 0.4 * c,
-        y: -0.3 * c,
-        vx: 0.2 * c * speed,
-        vy: -0.1 * c * speed,
-    };
-    cr.bench_function("short_force_jacobian", |b| {
-        b.iter(|| {
-            black_box(&short)
-                .force_jacobian(black_box(&s), black_box(speed))
-                .unwrap()
-        })
-    });
-
+    // the Table 2 bearing with the magnetic pull of a fluid of relative permeability 5
     let mr_spec = MrBearingSpec {
-        node: 0,
-        support: None,
-        radius: 33.35e-3,
-        length: 0.1,
-        clearance: 10e-6,
-        viscosity: 0.09,
-        current: 1.0,
-        turns: 570.0,
-        plastic_viscosity_ratio: 20.0,
-        yield_law: YieldLawKind::Quadratic,
-        yield_coefficient: 1e-10,
-        yield_exponent: 2.0,
-        yield_saturation: None,
         permeability: 5.0 * 4e-7 * std::f64::consts::PI,
         mmf: MmfConvention::HalfTurns,
-        circuit: None,
+        ..table2_bearing(0, 1.0)
     };
     let mr = MrBearing::new(&mr_spec).unwrap();
-    let c = mr_spec.clearance;
-    let s = JournalState {
-        x: 0.4 * c,
-        y: -0.3 * c,
-        vx: 0.2 * c * speed,
-        vy: -0.1 * c * speed,
-    };
-    cr.bench_function("mr_force_jacobian", |b| {
-        b.iter(|| {
-            black_box(&mr)
-                .force_jacobian(black_box(&s), black_box(speed))
-                .unwrap()
-        })
-    });
-    // A low speed puts a yield switch point inside the arc (two sub-arcs).
-    let s_low = JournalState {
-        x: 0.4 * c,
-        y: -0.3 * c,
-        vx: 0.2 * c * 20.0,
-        vy: -0.1 * c * 20.0,
-    };
-    cr.bench_function("mr_force_jacobian_split_arc", |b| {
-        b.iter(|| {
-            black_box(&mr)
-                .force_jacobian(black_box(&s_low), black_box(20.0))
-                .unwrap()
-        })
-    });
     // The same bearing with its field from a saturating circuit (numerical switch points).
     let mut no_pull = mr_spec.clone();
     no_pull.permeability = 0.0;
@@ -143,20 +91,31 @@ fn bearings(cr: &mut Criterion) {
     let mut ci = circuit();
     ci.pole_length = 0.03;
     let mrc = MrBearing::new(&no_pull).unwrap().with_circuit(&ci).unwrap();
-    let c = no_pull.clearance;
-    let s_c = JournalState {
-        x: 0.4 * c,
-        y: -0.3 * c,
-        vx: 0.2 * c * 20.0,
-        vy: -0.1 * c * 20.0,
-    };
-    cr.bench_function("mr_circuit_force_jacobian", |b| {
-        b.iter(|| {
-            black_box(&mrc)
-                .force_jacobian(black_box(&s_c), black_box(20.0))
-                .unwrap()
-        })
-    });
+    let (c_short, c_mr) = (0.42e-3, mr_spec.clearance);
+    bench_law(
+        cr,
+        "short_force_jacobian",
+        &short,
+        &journal_state(c_short, speed),
+        speed,
+    );
+    bench_law(
+        cr,
+        "mr_force_jacobian",
+        &mr,
+        &journal_state(c_mr, speed),
+        speed,
+    );
+    // A low speed puts a yield switch point inside the arc (two sub-arcs).
+    bench_law(
+        cr,
+        "mr_force_jacobian_split_arc",
+        &mr,
+        &journal_state(c_mr, 20.0),
+        20.0,
+    );
+    let s_c = journal_state(no_pull.clearance, 20.0);
+    bench_law(cr, "mr_circuit_force_jacobian", &mrc, &s_c, 20.0);
 
     // Squeeze-film dampers on a whirl orbit at 0.4 c, 300 rad/s.
     let c = 3e-4;

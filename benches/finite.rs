@@ -4,51 +4,31 @@
 //! short bearings against the same rotor on four finite bearings with the force table.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use mrrotor_core::analysis::equilibrium::{static_equilibrium, EquilibriumOptions};
 use mrrotor_core::bearing::finite::{
     Cache, Cavitation, FiniteBearing, FiniteBearingSpec, FiniteMrSpec, TableChoice, TableSpec,
 };
-use mrrotor_core::bearing::{Bearing, JournalState};
-use mrrotor_core::fe::assemble::Assembled;
-use mrrotor_core::integrate::newmark::{InitialState, NewmarkOptions, RecordOptions};
 use mrrotor_core::integrate::profile::SpeedProfile;
 use mrrotor_core::integrate::run;
 use std::hint::black_box;
 
 mod rotors;
+use rotors::{bench_law, equilibrium_start, journal_state, sparse_recording, table1_rotor_on};
 use std::time::Duration;
 
 fn finite(cr: &mut Criterion) {
     let speed = 500.0;
     let c = 0.42e-3;
-    let s = JournalState {
-        x: 0.4 * c,
-        y: -0.3 * c,
-        vx: 0.2 * c * speed,
-        vy: -0.1 * c * speed,
-    };
+    let s = journal_state(c, speed);
     for cav in [Cavitation::Gumbel, Cavitation::Reynolds] {
         let mut spec = FiniteBearingSpec::plain(0, 11.5e-3, 14e-3, c, 0.2);
         spec.cavitation = cav;
         let direct = FiniteBearing::direct(&spec).unwrap();
         let name = format!("finite_direct_72x24_{cav:?}").to_lowercase();
-        cr.bench_function(&name, |b| {
-            b.iter(|| {
-                black_box(&direct)
-                    .force_jacobian(black_box(&s), black_box(speed))
-                    .unwrap()
-            })
-        });
+        bench_law(cr, &name, &direct, &s, speed);
         spec.table = TableChoice::Table(TableSpec::default());
         let tab = FiniteBearing::with_cache(&spec, &Cache::Default).unwrap();
         let name = format!("finite_table_{cav:?}").to_lowercase();
-        cr.bench_function(&name, |b| {
-            b.iter(|| {
-                black_box(&tab)
-                    .force_jacobian(black_box(&s), black_box(speed))
-                    .unwrap()
-            })
-        });
+        bench_law(cr, &name, &tab, &s, speed);
     }
     let mut mr = FiniteBearingSpec::plain(0, 33.35e-3, 0.1, 10e-6, 0.09);
     mr.cavitation = Cavitation::Gumbel;
@@ -60,34 +40,8 @@ fn finite(cr: &mut Criterion) {
         5.0 * 4e-7 * std::f64::consts::PI,
     ));
     let b = FiniteBearing::direct(&mr).unwrap();
-    let c = 10e-6;
-    let s = JournalState {
-        x: 0.4 * c,
-        y: -0.3 * c,
-        vx: 0.2 * c * speed,
-        vy: -0.1 * c * speed,
-    };
-    cr.bench_function("finite_direct_72x24_mr_gumbel", |bn| {
-        bn.iter(|| {
-            black_box(&b)
-                .force_jacobian(black_box(&s), black_box(speed))
-                .unwrap()
-        })
-    });
-}
-
-/// The paper's Table 1 rotor (2 um offset), optionally on finite bearings (table).
-fn table1_rotor(finite: Option<Cavitation>) -> Assembled {
-    let mut asm = rotors::table1_rotor(2e-6);
-    if let Some(cav) = finite {
-        for b in asm.bearings.iter_mut() {
-            let mut f = FiniteBearingSpec::plain(b.node, 0.0115, 0.014, 0.00042, 0.2);
-            f.cavitation = cav;
-            f.table = TableChoice::Table(TableSpec::default());
-            b.law = Box::new(FiniteBearing::with_cache(&f, &Cache::Default).unwrap());
-        }
-    }
-    asm
+    let s = journal_state(10e-6, speed);
+    bench_law(cr, "finite_direct_72x24_mr_gumbel", &b, &s, speed);
 }
 
 fn newmark(cr: &mut Criterion) {
@@ -103,25 +57,9 @@ fn newmark(cr: &mut Criterion) {
         ("table1_finite_table_gumbel", Some(Cavitation::Gumbel)),
         ("table1_finite_table_reynolds", Some(Cavitation::Reynolds)),
     ] {
-        let asm = table1_rotor(finite);
-        let eq = static_equilibrium(&asm, speed, 0.0, None, &EquilibriumOptions::default())
-            .expect("static equilibrium");
-        let initial = InitialState::Given {
-            time: 0.0,
-            phi: 0.0,
-            v: vec![0.0; asm.n_dof],
-            q: eq.q,
-        };
-        let opts = NewmarkOptions {
-            record: RecordOptions {
-                dofs: Some(vec![0, 1]),
-                decimation: 10,
-                ..Default::default()
-            },
-            callback_every: 0,
-            ..Default::default()
-        };
-        let mut sim = run::simulator(&asm, opts).expect("simulator");
+        let asm = table1_rotor_on(finite);
+        let initial = equilibrium_start(&asm, speed);
+        let mut sim = run::simulator(&asm, sparse_recording()).expect("simulator");
         let profile = SpeedProfile::Constant(speed);
         let t_end = steps as f64 * dt;
         let out = sim.run(&profile, t_end, dt, &initial);

@@ -9,14 +9,13 @@
 use std::time::{Duration, Instant};
 
 use criterion::{BenchmarkId, Criterion, Throughput};
-use mrrotor_core::analysis::equilibrium::{static_equilibrium, EquilibriumOptions};
 use mrrotor_core::fe::assemble::Assembled;
 use mrrotor_core::integrate::newmark::{InitialState, NewmarkOptions, RecordOptions, Simulator};
 use mrrotor_core::integrate::profile::SpeedProfile;
 use mrrotor_core::integrate::LinearAlgebra;
 
 mod rotors;
-use rotors::uniform_shaft;
+use rotors::{equilibrium_start, uniform_shaft};
 
 const SPEED: f64 = 500.0;
 const ELEMENTS: [usize; 6] = [6, 12, 24, 48, 96, 192];
@@ -34,17 +33,6 @@ fn opts(la: LinearAlgebra, record: Vec<usize>) -> NewmarkOptions {
             ..Default::default()
         },
         ..Default::default()
-    }
-}
-
-fn start(asm: &Assembled) -> InitialState {
-    let eq = static_equilibrium(asm, SPEED, 0.0, None, &EquilibriumOptions::default())
-        .expect("static equilibrium");
-    InitialState::Given {
-        time: 0.0,
-        phi: 0.0,
-        v: vec![0.0; asm.n_dof],
-        q: eq.q,
     }
 }
 
@@ -83,7 +71,7 @@ fn size_table() {
     let mut pts = Vec::new();
     for &ne in &ELEMENTS {
         let asm = uniform_shaft(ne);
-        let initial = start(&asm);
+        let initial = equilibrium_start(&asm, SPEED);
         let steps = (4_000_000 / asm.n_dof).clamp(5_000, 100_000);
         let dense = rate(&asm, LinearAlgebra::Dense, steps, &initial);
         let band = rate(&asm, LinearAlgebra::Band, steps, &initial);
@@ -119,7 +107,7 @@ fn large_model() {
     let asm = uniform_shaft(2000);
     let t_asm = t0.elapsed().as_secs_f64();
     let t0 = Instant::now();
-    let initial = start(&asm);
+    let initial = equilibrium_start(&asm, SPEED);
     let t_eq = t0.elapsed().as_secs_f64();
     let steps = 100_000;
     let node = asm.n_nodes() / 2;
@@ -158,7 +146,7 @@ fn criterion_sweep(c: &mut Criterion) {
     group.measurement_time(Duration::from_secs(3));
     for &ne in &[6usize, 48, 192] {
         let asm = uniform_shaft(ne);
-        let initial = start(&asm);
+        let initial = equilibrium_start(&asm, SPEED);
         let steps = 5_000;
         group.throughput(Throughput::Elements(steps as u64));
         for (name, la) in [
@@ -196,7 +184,7 @@ fn main() {
             .and_then(|v| v.parse().ok())
             .unwrap_or(192);
         let asm = uniform_shaft(ne);
-        let initial = start(&asm);
+        let initial = equilibrium_start(&asm, SPEED);
         println!(
             "{} DOFs, band: {:.0} steps/s",
             asm.n_dof,
