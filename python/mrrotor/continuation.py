@@ -714,7 +714,7 @@ def _standing(out: dict) -> tuple[int, float]:
     return -lost, span
 
 
-def _provenance_options(options: dict, rho_inf: float) -> dict:
+def _provenance_options(options: dict, rho_inf: Any) -> dict:
     """The options of a continuation its result's provenance attributes name (the map's time
     step varies along a branch: dt = period / (revolutions x steps_per_rev))."""
     names = ("revolutions", "steps_per_rev", "tol", "refine_rtol", "min_steps_per_cycle")
