@@ -21,6 +21,7 @@ LAYERS = {
     "mrrotor._strict": 0,
     "mrrotor._bounds": 0,
     "mrrotor._extras": 0,
+    "mrrotor.provenance": 0,
     "mrrotor.model": 1,
     "mrrotor.analysis": 2,
     "mrrotor.linear": 2,

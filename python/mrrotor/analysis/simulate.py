@@ -15,6 +15,7 @@ from .. import _core
 from .._extras import prepare_results
 from ..errors import ModelError
 from ..model.rotor import node_index
+from ..provenance import provenance
 
 MAX_DECIMATION = 10**9
 """Most steps between two recorded samples (a run has at most 1e9 steps)."""
@@ -24,6 +25,8 @@ MAX_HALVINGS = 20
 
 MAX_TABLE = 1_000_000
 """Most points of a speed or current table."""
+_SCHEME_OPTIONS = ("dt", "tolerance", "max_halvings", "rho_inf")
+"""The options of :func:`simulate` its results' provenance attributes name."""
 
 
 def _numbers(obj) -> None:
@@ -469,6 +472,7 @@ def simulate(
         if bar is not None:
             bar.close()
     ds = _to_dataset(rotor, core, out, speed)
+    ds.attrs.update(provenance(rotor, **{k: options[k] for k in _SCHEME_OPTIONS}))
     if schedules:
         t, w = ds.time.values, ds.speed.values
         idx = sorted(schedules)
@@ -530,7 +534,6 @@ def _to_dataset(rotor, core, out: dict, speed) -> xr.Dataset:
         "final_phi": float(out["final_phi"]),
         "model": rotor._core_json(),
         "speed_profile": repr(speed),
-        "integrator": "Newmark beta=1/4 gamma=1/2, Newton on the bearing DOFs",
         **{f"stats_{k}": int(v) for k, v in stats.items()},
     }
     return xr.Dataset(data, coords=coords, attrs=attrs)

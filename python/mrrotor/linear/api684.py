@@ -11,6 +11,7 @@ import scipy.optimize
 import xarray as xr
 
 from .. import _bounds as bounds
+from ..provenance import carried
 from .response import _FrequencyResponse, _orbit
 from .speeds import RPM, _speed_array
 
@@ -231,6 +232,7 @@ def api684(
             "operating_max": hi,
             "operating_units": "rad/s",
             "refined": rotor is not None,
+            **carried(response.attrs),
         },
     )
     return ds

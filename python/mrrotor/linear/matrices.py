@@ -8,6 +8,7 @@ import xarray as xr
 
 from .. import _bounds as bounds
 from ..errors import ConvergenceError
+from ..provenance import provenance
 
 COEFFS = ("kxx", "kxy", "kyx", "kyy", "cxx", "cxy", "cyx", "cyy")
 SPARSE_MATRICES_DOF = 2000
@@ -67,7 +68,7 @@ def static_equilibrium(rotor, speed: float = 0.0) -> xr.Dataset:
             "ry": ("node", q[nd + 3]),
         },
         coords={"node": np.arange(rotor.n_nodes), "z": ("node", rotor.node_positions)},
-        attrs={"speed": float(speed), "units": "m, rad"},
+        attrs={"speed": float(speed), "units": "m, rad", **provenance(rotor)},
     )
     if len(sd):
         ds = ds.assign(support_x=("support", q[sd]), support_y=("support", q[sd + 1]))

@@ -8,6 +8,7 @@ import scipy.optimize
 import xarray as xr
 
 from .. import _bounds as bounds
+from ..provenance import provenance
 from .matrices import linearized_matrices
 from .speeds import RPM, _speed_array
 
@@ -239,6 +240,7 @@ def unbalance_response(
         attrs={
             "solver": fr.solver,
             "phase_convention": "x(t) = amplitude cos(speed t + phase), shaft angle speed t",
+            **provenance(rotor),
         },
     )
     return ds

@@ -7,6 +7,7 @@ import numpy as np
 import xarray as xr
 
 from .. import _bounds as bounds
+from ..provenance import provenance
 from .modes import modal
 from .response import _orbit
 from .speeds import MAX_MODES, RPM, _scalar, _speed_array
@@ -129,6 +130,6 @@ def mode_shapes(
             "z": ("node", z, {"units": "m"}),
             "z_line": ("station", np.concatenate(zl), {"units": "m"}),
         },
-        attrs={"speed": w, "speed_rpm": w * RPM, "speed_units": "rad/s"},
+        attrs={"speed": w, "speed_rpm": w * RPM, "speed_units": "rad/s", **provenance(rotor)},
     )
     return ds

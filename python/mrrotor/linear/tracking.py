@@ -10,6 +10,7 @@ import xarray as xr
 
 from .. import _bounds as bounds
 from ..errors import ModelError
+from ..provenance import provenance
 from .modes import mac, modal
 from .speeds import MAX_CAMPBELL_SPEEDS, RPM, _speed_array
 
@@ -186,7 +187,12 @@ def campbell(
             "speed_rpm": ("speed", speeds * RPM, {"units": "rpm"}),
             "mode": np.arange(n_modes),
         },
-        attrs={"speed_units": "rad/s", "frequency_units": "Hz", "tracking": tracking},
+        attrs={
+            "speed_units": "rad/s",
+            "frequency_units": "Hz",
+            "tracking": tracking,
+            **provenance(rotor, n_modes=n_modes, refine_mac=refine_mac, min_mac=min_mac),
+        },
     )
     for h in harmonics:
         crit, modes_ = [], []
