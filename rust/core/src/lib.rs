@@ -6,7 +6,8 @@
 //! * [`fe`]: Timoshenko beam elements, disks, couplings and global assembly.
 //! * [`bearing`]: bearing force laws (linear, short journal bearing, MR squeeze film) and their
 //!   analytic Jacobians, behind one trait.
-//! * [`misalignment`]: the prescribed relative motion at a rigid coupling and its loads.
+//! * [`misalignment`] (= `fe::misalignment`): the prescribed relative motion at a rigid coupling
+//!   and its loads.
 //! * [`integrate`]: Newmark time integration with Newton iterations on the bearing DOFs.
 //! * [`analysis`]: static equilibrium, linearisation and post-processing of responses.
 //! * [`linalg`]: sparse storage, band orderings and band factorizations of the linear part.
@@ -30,9 +31,11 @@ pub mod error;
 pub mod fe;
 pub mod integrate;
 pub mod linalg;
-pub mod misalignment;
 pub mod model;
 pub mod options;
 pub(crate) mod simd;
+
+/// The coupling force law lives with the assembly ([`fe::misalignment`]); this path stays.
+pub use fe::misalignment;
 
 pub use error::{Error, Result};

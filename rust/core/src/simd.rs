@@ -8,7 +8,7 @@
 //!   (Rust never contracts `a * b + c` into a fused multiply-add, and `mul_add` is exact in both),
 //!   so they give the same bits; [`avx2_fma`] picks the build, and the tests run each loop on
 //!   both builds with [`portable`] and compare them bit for bit.
-//! * the matrix-vector kernel written with AVX2 intrinsics ([`crate::integrate::kernels`]): its
+//! * the matrix-vector kernel written with AVX2 intrinsics (the integrator's `kernels`): its
 //!   fused multiply-adds round differently from the portable loop, so it dispatches on
 //!   [`has_avx2_fma`] alone (not switched by [`portable`]) and is tested against the portable
 //!   loop to a rounding bound and against a scalar `mul_add` loop bit for bit.

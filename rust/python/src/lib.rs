@@ -30,6 +30,7 @@ use mrrotor_core::Error;
 
 mod continuation;
 mod progress;
+mod schema;
 
 /// Most threads a steady-point batch may ask for (a pool is built per call).
 const MAX_THREADS: usize = 1024;
@@ -1045,6 +1046,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(continuation::linear_stability, m)?)?;
     m.add_function(wrap_pyfunction!(continuation::pencil_eigen, m)?)?;
     m.add_function(wrap_pyfunction!(continuation::continuation, m)?)?;
+    m.add_function(wrap_pyfunction!(schema::model_schema, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add(
         "SUGGESTED_RHO_INF",

@@ -15,6 +15,7 @@ pub mod roots;
 pub mod sfd;
 pub mod short;
 pub mod tabulated;
+mod validate;
 
 #[cfg(test)]
 mod contract_tests;

@@ -930,7 +930,7 @@ impl Bearing for MrBearing {
 #[allow(clippy::needless_range_loop)]
 mod tests {
     use super::*;
-    use crate::bearing::short::tests::{adaptive, fd_check, lcg_states};
+    use crate::bearing::short::tests::{fd_check, lcg_states, piecewise_circle};
     use crate::bearing::short::ShortBearing;
     use crate::model::ShortBearingSpec;
     use proptest::prelude::*;
@@ -1112,50 +1112,8 @@ mod tests {
             let pz = (-(l.powi(3)) / 6.0 * 3.0 * mu(h) / (h * h * h) * w(t)).max(0.0);
             [-r * pz * ct, -r * pz * sn]
         };
-        let n = 1440;
-        let mut brk = vec![0.0];
-        for k in 0..n {
-            let (a0, b0) = (
-                2.0 * PI * k as f64 / n as f64,
-                2.0 * PI * (k + 1) as f64 / n as f64,
-            );
-            let sign_w = |t: f64| w(t) > 0.0;
-            for test in [&sign_w as &dyn Fn(f64) -> bool, &pre] {
-                let (mut a, mut bb) = (a0, b0);
-                if test(a) != test(bb) {
-                    let ta = test(a);
-                    for _ in 0..200 {
-                        let m = 0.5 * (a + bb);
-                        if m <= a || m >= bb {
-                            break;
-                        }
-                        if test(m) == ta {
-                            a = m
-                        } else {
-                            bb = m
-                        }
-                    }
-                    brk.push(0.5 * (a + bb));
-                }
-            }
-        }
-        brk.push(2.0 * PI);
-        brk.sort_by(|a, b| a.total_cmp(b));
-        let parts: Vec<[f64; 2]> = brk
-            .windows(2)
-            .map(|w| adaptive(&f, w[0], w[1], f64::INFINITY))
-            .collect();
-        let scale = parts
-            .iter()
-            .map(|p| p[0].abs() + p[1].abs())
-            .fold(0.0, f64::max);
-        let mut out = [0.0; 2];
-        for w in brk.windows(2) {
-            let q = adaptive(&f, w[0], w[1], 1e-13 * scale);
-            out[0] += q[0];
-            out[1] += q[1];
-        }
-        out
+        let sign_w = |t: f64| w(t) > 0.0;
+        piecewise_circle(&f, &sign_w, &pre)
     }
 
     #[test]

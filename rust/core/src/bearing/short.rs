@@ -439,6 +439,60 @@ pub(crate) mod tests {
         JournalState { x, y, vx, vy }
     }
 
+    /// The integral of `f` over [0, 2 pi] in pieces split where `a` or `b` changes its value (the
+    /// changes bisected on 1440 intervals), each piece integrated by [`adaptive`] to 1e-13 of the
+    /// largest piece (test reference for integrands with kinks).
+    pub(crate) fn piecewise_circle(
+        f: &dyn Fn(f64) -> [f64; 2],
+        a: &dyn Fn(f64) -> bool,
+        b: &dyn Fn(f64) -> bool,
+    ) -> [f64; 2] {
+        use std::f64::consts::PI;
+        let n = 1440;
+        let mut brk = vec![0.0];
+        for k in 0..n {
+            let (a0, b0) = (
+                2.0 * PI * k as f64 / n as f64,
+                2.0 * PI * (k + 1) as f64 / n as f64,
+            );
+            for test in [a, b] {
+                let (mut lo, mut hi) = (a0, b0);
+                if test(lo) != test(hi) {
+                    let ta = test(lo);
+                    for _ in 0..200 {
+                        let m = 0.5 * (lo + hi);
+                        if m <= lo || m >= hi {
+                            break;
+                        }
+                        if test(m) == ta {
+                            lo = m
+                        } else {
+                            hi = m
+                        }
+                    }
+                    brk.push(0.5 * (lo + hi));
+                }
+            }
+        }
+        brk.push(2.0 * PI);
+        brk.sort_by(|a, b| a.total_cmp(b));
+        let parts: Vec<[f64; 2]> = brk
+            .windows(2)
+            .map(|w| adaptive(f, w[0], w[1], f64::INFINITY))
+            .collect();
+        let scale = parts
+            .iter()
+            .map(|p| p[0].abs() + p[1].abs())
+            .fold(0.0, f64::max);
+        let mut out = [0.0; 2];
+        for w in brk.windows(2) {
+            let q = adaptive(f, w[0], w[1], 1e-13 * scale);
+            out[0] += q[0];
+            out[1] += q[1];
+        }
+        out
+    }
+
     /// Adaptive Gauss-Kronrod (15-point) quadrature of a vector-valued function (test reference).
     #[allow(clippy::excessive_precision)]
     pub(crate) fn adaptive<const N: usize>(

@@ -3,6 +3,7 @@
 pub mod assemble;
 pub mod beam;
 pub mod disk;
+pub mod misalignment;
 
 pub use assemble::{assemble, Assembled, CouplingLoad, NonlinearBearing, Unbalance};
 

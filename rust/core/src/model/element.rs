@@ -3,10 +3,12 @@
 //! A span (one element of a [`super::Shaft`]) is a stack of layers: the element's own section
 //! first, then the [`Layer`]s the user adds (a sleeve, an impeller hub, a mass-only shrink fit).
 //! Each layer is a beam of its own section and material, possibly conical (linearly varying
-//! diameters), whose matrices are added at the two nodes of the span; see [`crate::fe::beam`].
+//! diameters), whose matrices (the FE layer's beam element) are added at the two nodes of the
+//! span.
 
 use std::fmt;
 
+use schemars::JsonSchema;
 use serde::de::{self, Deserializer};
 use serde::{Deserialize, Serialize, Serializer};
 
@@ -50,6 +52,23 @@ impl Serialize for ShearCoefficient {
             ShearCoefficient::Hutchinson => s.serialize_str("hutchinson"),
             ShearCoefficient::Value(v) => s.serialize_f64(*v),
         }
+    }
+}
+
+/// `None` (null), "cowper", "hutchinson" or a number.
+impl JsonSchema for ShearCoefficient {
+    fn inline_schema() -> bool {
+        true
+    }
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "ShearCoefficient".into()
+    }
+    fn json_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        schemars::json_schema!({"anyOf": [
+            {"type": "null"},
+            {"type": "string", "enum": ["cowper", "hutchinson"]},
+            {"type": "number"}
+        ]})
     }
 }
 
@@ -112,6 +131,19 @@ impl Serialize for Indices {
     }
 }
 
+/// One index or a list.
+impl JsonSchema for Indices {
+    fn inline_schema() -> bool {
+        true
+    }
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "Indices".into()
+    }
+    fn json_schema(g: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        PerElement::<usize>::json_schema(g)
+    }
+}
+
 impl<'de> Deserialize<'de> for Indices {
     fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
         Ok(Indices(match PerElement::<usize>::deserialize(d)? {
@@ -124,7 +156,7 @@ impl<'de> Deserialize<'de> for Indices {
 /// A layer stacked on elements of a shaft (a sleeve, a hub, a shrink-fitted part): a beam of its
 /// own annular section and material between the element's two nodes. A `mass_only` layer adds
 /// its mass and inertia but no stiffness (a part that does not carry bending).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Layer {
     /// Elements of the shaft (0-based, within the shaft) that carry the layer.

@@ -1,5 +1,6 @@
 //! Added masses at shaft nodes and support masses (pedestals, housings) with their own DOFs.
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::{finite, non_negative, positive};
@@ -7,7 +8,7 @@ use crate::error::Result;
 
 /// A lumped mass at a shaft node without gyroscopic effect: the added mass of attached parts,
 /// of a fluid, of instrumentation. A spinning rigid body is a [`super::Disk`].
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PointMass {
     pub node: usize,
@@ -40,7 +41,7 @@ impl PointMass {
 /// its own stiffness and damping: force on the support `-K q_s - C q_s'`. Bearings connect a
 /// shaft node to it with `support = k` (their force acts on the journal and, opposite, on the
 /// support). Its DOFs are numbered after those of the shaft nodes.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema, Default)]
 #[serde(deny_unknown_fields)]
 pub struct Support {
     /// kg, on x (and on y unless `mass_y` is given); > 0

@@ -1,12 +1,13 @@
 //! Linear bearings and seals with speed-dependent coefficients (tables over the shaft speed).
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::{finite, PerElement};
 use crate::error::{Error, Result};
 
 /// How a coefficient table is interpolated between its speeds.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum Interpolation {
     /// Piecewise cubic Hermite with the Fritsch-Butland slopes (PCHIP): through the points,
@@ -18,7 +19,7 @@ pub enum Interpolation {
 }
 
 /// What a coefficient table gives outside its speed range.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum Extrapolation {
     /// Continue linearly with the end slope of the interpolant (what ROSS does). Default.
@@ -36,7 +37,7 @@ pub const MAX_TABLE_SPEEDS: usize = 10_000;
 /// `speeds` (rad/s) and interpolated, the 4 mass coefficients (kg) constant. With `support = k`
 /// the force acts on the relative motion of the journal and support k, and opposite on the
 /// support.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TabulatedBearingSpec {
     pub node: usize,

@@ -1,9 +1,10 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::*;
-use crate::bearing::field::{BhCurve, MU0};
-use crate::bearing::short::tests::{adaptive, fd_check, lcg_states};
+use crate::bearing::field::{BhCurve, MagneticCircuitSpec, MU0};
+use crate::bearing::short::tests::{adaptive, fd_check, lcg_states, piecewise_circle};
 use crate::error::Error;
+use crate::model::{YieldLaw, YieldLawKind};
 use proptest::prelude::*;
 use std::f64::consts::PI;
 
@@ -176,50 +177,8 @@ fn brute(d: &SqueezeFilmDamper, s: &JournalState, current: f64) -> [f64; 2] {
             -r * pz * t.sin() * d.seal_factor,
         ]
     };
-    let n = 1440;
-    let mut brk = vec![0.0];
-    for k in 0..n {
-        let (a0, b0) = (
-            2.0 * PI * k as f64 / n as f64,
-            2.0 * PI * (k + 1) as f64 / n as f64,
-        );
-        let sign = |t: f64| hdot(t) > 0.0;
-        for test in [&sign as &dyn Fn(f64) -> bool, &pre] {
-            let (mut a, mut b) = (a0, b0);
-            if test(a) != test(b) {
-                let ta = test(a);
-                for _ in 0..200 {
-                    let m = 0.5 * (a + b);
-                    if m <= a || m >= b {
-                        break;
-                    }
-                    if test(m) == ta {
-                        a = m
-                    } else {
-                        b = m
-                    }
-                }
-                brk.push(0.5 * (a + b));
-            }
-        }
-    }
-    brk.push(2.0 * PI);
-    brk.sort_by(|a, b| a.total_cmp(b));
-    let parts: Vec<[f64; 2]> = brk
-        .windows(2)
-        .map(|w| adaptive(&f, w[0], w[1], f64::INFINITY))
-        .collect();
-    let scale = parts
-        .iter()
-        .map(|p| p[0].abs() + p[1].abs())
-        .fold(0.0, f64::max);
-    let mut out = [0.0; 2];
-    for w in brk.windows(2) {
-        let q = adaptive(&f, w[0], w[1], 1e-13 * scale);
-        out[0] += q[0];
-        out[1] += q[1];
-    }
-    out
+    let sign = |t: f64| hdot(t) > 0.0;
+    piecewise_circle(&f, &sign, &pre)
 }
 
 #[test]
