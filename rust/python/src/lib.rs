@@ -139,11 +139,11 @@ fn to_py(py: Python<'_>, e: Error) -> PyErr {
             failure_to_py(py, &SimulationFailure::other(time, reason))
         }
         Error::SimulationFailed(f) => failure_to_py(py, &f),
-        Error::NoConvergence(reason) => error(
+        Error::NoConvergence(f) => error(
             py,
             "ConvergenceError",
             msg,
-            vec![("reason", obj(py, reason))],
+            vec![("reason", obj(py, f.reason.clone()))],
         ),
         Error::Interrupted { time } => error(
             py,

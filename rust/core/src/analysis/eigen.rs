@@ -7,7 +7,7 @@
 use faer::linalg::solvers::Solve;
 use faer::{c64, Mat};
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, Solver};
 
 /// Balancing of a square matrix (Parlett & Reinsch, Numer. Math. 13, 1969): `B = D^-1 A D` with
 /// D a diagonal of powers of 2 that equalizes the norms of every row and column, and D. The
@@ -62,10 +62,12 @@ pub fn balance(a: &Mat<f64>) -> (Mat<f64>, Vec<f64>) {
 /// The eigenvalues of `a` (square, finite), from its balanced form.
 pub fn balanced_eigenvalues(a: &Mat<f64>) -> Result<Vec<c64>> {
     check(a)?;
-    balance(a)
-        .0
-        .eigenvalues()
-        .map_err(|e| Error::NoConvergence(format!("eigenvalues: the QR iteration failed ({e:?})")))
+    balance(a).0.eigenvalues().map_err(|e| {
+        Error::no_convergence(
+            Solver::Eigen,
+            format!("eigenvalues: the QR iteration failed ({e:?})"),
+        )
+    })
 }
 
 /// The eigenvalues of `a` (square, finite) and its right eigenvectors (columns, each of unit
@@ -81,7 +83,10 @@ pub fn balanced_eigen_norm(a: &Mat<f64>) -> Result<(Vec<c64>, Mat<c64>, f64)> {
     check(a)?;
     let (b, d) = balance(a);
     let evd = b.eigen().map_err(|e| {
-        Error::NoConvergence(format!("eigenvectors: the QR iteration failed ({e:?})"))
+        Error::no_convergence(
+            Solver::Eigen,
+            format!("eigenvectors: the QR iteration failed ({e:?})"),
+        )
     })?;
     let (s, w) = (evd.S(), evd.U());
     let m = a.nrows();
@@ -120,8 +125,9 @@ pub fn balanced_eigen_norm(a: &Mat<f64>) -> Result<(Vec<c64>, Mat<c64>, f64)> {
             x = lu.solve(&x);
             let nx = (0..m).map(|i| x[(i, 0)].norm_sqr()).sum::<f64>().sqrt();
             if !(nx.is_finite() && nx > 0.0) {
-                return Err(Error::NoConvergence(
-                    "eigenvectors: inverse iteration failed".into(),
+                return Err(Error::no_convergence(
+                    Solver::Eigen,
+                    "eigenvectors: inverse iteration failed",
                 ));
             }
             for i in 0..m {

@@ -11,7 +11,7 @@
 //! A bearing on a support mass acts on the journal's displacement relative to the support and
 //! pushes the support back with the opposite force; its Jacobian enters J on the four DOFs.
 
-use crate::error::{Error, Result};
+use crate::error::{ConvergenceFailure, Error, Result, Solver};
 use crate::fe::assemble::Assembled;
 use crate::integrate::newmark::ExternalLoad;
 use crate::linalg::order::{band_ordering, Ordering};
@@ -165,24 +165,30 @@ pub fn static_equilibrium(
         x.hypot(y) / clearances[i]
     };
     let mut q = vec![0.0; n];
-    let mut ev = evaluate(asm, &load, &q, speed).map_err(|e| {
-        Error::NoConvergence(format!(
-            "static equilibrium at speed {speed} rad/s: bearing error at the centred start: {e}"
-        ))
+    let mut ev = evaluate(asm, &load, &q, speed).map_err(|e| -> Error {
+        ConvergenceFailure::new(
+            Solver::Equilibrium,
+            format!(
+                "static equilibrium at speed {speed} rad/s: bearing error at the centred start: {e}"
+            ),
+        )
+        .with_parameter(speed)
+        .into()
     })?;
     // At rest a journal-bearing film has no wedge action: its static stiffness at the centre is
     // zero (or negative, with a magnetic pull). Said first when no equilibrium is found.
     let films_at_rest = speed == 0.0
         && !asm.bearings.is_empty()
         && ev.jac.iter().all(|j| -j[0][0] <= 0.0 && -j[1][1] <= 0.0);
-    let no_conv = |what: String| {
-        if films_at_rest {
-            Error::NoConvergence(format!(
+    let no_conv = |what: String| -> ConvergenceFailure {
+        let reason = if films_at_rest {
+            format!(
                 "static equilibrium at speed 0 rad/s: a journal-bearing film at rest carries no load (no wedge action without rotation); give a speed > 0 or support the rotor with linear bearings ({what})"
-            ))
+            )
         } else {
-            Error::NoConvergence(format!("static equilibrium at speed {speed} rad/s: {what}"))
-        }
+            format!("static equilibrium at speed {speed} rad/s: {what}")
+        };
+        ConvergenceFailure::new(Solver::Equilibrium, reason).with_parameter(speed)
     };
     // the band order of J = K - P_B dF/dq P_B^T (the pattern of K plus the bearing blocks)
     let mut pattern = asm.k.clone();
@@ -226,13 +232,19 @@ pub fn static_equilibrium(
         let Some(solver) = ScaledLu::new(&jm, &order, band) else {
             return Err(no_conv(format!(
                 "singular Jacobian at iteration {it} (is the rotor held at this speed?)"
-            )));
+            ))
+            .with_iterations(it)
+            .with_state(q)
+            .into());
         };
         let dq = solver.solve(&ev.r);
         if dq.iter().any(|x| !x.is_finite()) {
             return Err(no_conv(format!(
                 "singular Jacobian at iteration {it} (is the rotor held at this speed?)"
-            )));
+            ))
+            .with_iterations(it)
+            .with_state(q)
+            .into());
         }
         // step back: stay clear of the wall
         let mut alpha = 1.0f64;
@@ -277,7 +289,11 @@ pub fn static_equilibrium(
         let Some((qt, et, a)) = accepted else {
             return Err(no_conv(format!(
                 "line search failed at iteration {it}, residual {res:e} N"
-            )));
+            ))
+            .with_iterations(it)
+            .with_residual(res)
+            .with_state(q)
+            .into());
         };
         last_inc = a * max_abs(&dq);
         q = qt;
@@ -297,11 +313,15 @@ pub fn static_equilibrium(
             )
         })
         .unwrap_or_default();
+    let residual = max_abs(&ev.r);
     Err(no_conv(format!(
-        "{} iterations, residual {:e} N{worst}",
+        "{} iterations, residual {residual:e} N{worst}",
         opts.max_iter,
-        max_abs(&ev.r)
-    )))
+    ))
+    .with_iterations(opts.max_iter)
+    .with_residual(residual)
+    .with_state(q)
+    .into())
 }
 
 /// Solves J dq = r for a finite-element Jacobian: symmetric diagonal scaling (translations in m

@@ -49,7 +49,7 @@ use faer::linalg::solvers::Solve;
 use faer::{c64, Mat};
 
 use crate::analysis::eigen::balanced_eigen_norm;
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, Solver};
 
 /// A multiplier counts as on the unit circle within this distance (|mu| - 1): the accuracy of
 /// a monodromy computed through steps converged to ~1e-12, with margin.
@@ -208,8 +208,9 @@ pub fn pencil_spectrum(
         ));
     }
     let (b, sigma) = inverse_first_order(m, d, k)?;
-    let (nu, w, norm_b) = balanced_eigen_norm(&b)
-        .map_err(|e| Error::NoConvergence(format!("the linearized system: {e}")))?;
+    let (nu, w, norm_b) = balanced_eigen_norm(&b).map_err(|e| {
+        Error::no_convergence(Solver::Spectrum, format!("the linearized system: {e}"))
+    })?;
     // the rounding of nu: eps |B| for a simple eigenvalue (times a condition number taken as
     // 1e3); sqrt(eps) |B| where a massless DOF makes nu = 0 a defective eigenvalue
     let (round, defective) = (
@@ -266,8 +267,9 @@ fn inverse_first_order(m: &Mat<f64>, d: &Mat<f64>, k: &Mat<f64>) -> Result<(Mat<
         });
         return Ok((b, sigma));
     }
-    Err(Error::NoConvergence(
-        "the linearized system: K + sigma D + sigma^2 M is singular at every shift tried".into(),
+    Err(Error::no_convergence(
+        Solver::Spectrum,
+        "the linearized system: K + sigma D + sigma^2 M is singular at every shift tried",
     ))
 }
 
@@ -377,7 +379,7 @@ fn decompose(
         }
     }
     let (mu, v, _) = balanced_eigen_norm(monodromy)
-        .map_err(|e| Error::NoConvergence(format!("Floquet multipliers: {e}")))?;
+        .map_err(|e| Error::no_convergence(Solver::Floquet, format!("Floquet multipliers: {e}")))?;
     let mut modes: Vec<Mode> = (0..dim)
         .map(|j| {
             let raw: Vec<c64> = (0..dim).map(|i| v[(i, j)]).collect();

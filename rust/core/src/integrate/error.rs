@@ -3,7 +3,10 @@
 //! of the core's `Result`.
 
 use crate::bearing::JournalState;
-use crate::error::{Error, FailureKind, SimulationFailure};
+use crate::error::Error;
+/// The failure of a whole run lives in the foundation's error module; re-exported here for the
+/// integrator's callers.
+pub use crate::error::{FailureKind, SimulationFailure};
 
 /// What stopped the integration.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

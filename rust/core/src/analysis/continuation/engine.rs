@@ -24,7 +24,7 @@ use faer::Mat;
 use super::problem::{Lin, Problem};
 use super::{BranchPoint, ContinuationOptions, EndReason, Progress};
 use crate::analysis::spectrum::Spectrum;
-use crate::error::{Error, Result};
+use crate::error::{ConvergenceFailure, Error, Result, Solver};
 
 /// A corrected point in scaled unknowns with its linearization.
 pub struct Solved {
@@ -218,8 +218,9 @@ impl<'p, P: Problem> Engine<'p, P> {
             .solve_in_place(rhs.as_mut());
         let mut t: Vec<f64> = (0..=m).map(|i| rhs[(i, 0)]).collect();
         if !t.iter().all(|v| v.is_finite()) || dot(&t, &t) == 0.0 {
-            return Err(Error::NoConvergence(
-                "singular continuation system: no tangent".into(),
+            return Err(Error::no_convergence(
+                Solver::ContinuationCorrector,
+                "singular continuation system: no tangent",
             ));
         }
         self.normalize(&mut t);
@@ -275,7 +276,10 @@ impl<'p, P: Problem> Engine<'p, P> {
                 .solve_in_place(rhs.as_mut());
             let d: Vec<f64> = (0..=m).map(|i| rhs[(i, 0)]).collect();
             if !d.iter().all(|v| v.is_finite()) {
-                return Err(Error::NoConvergence("corrector: singular Jacobian".into()));
+                return Err(Error::no_convergence(
+                    Solver::ContinuationCorrector,
+                    "corrector: singular Jacobian",
+                ));
             }
             let size = self.step_norm(&d);
             if size <= tol {
@@ -304,11 +308,20 @@ impl<'p, P: Problem> Engine<'p, P> {
                     best.iterations = best.iterations.min(2);
                     return Ok(best);
                 }
-                return Err(Error::NoConvergence(if stalled {
+                let reason = if stalled {
                     format!("corrector: Newton does not converge (correction {size:.2e} after {last:.2e})")
                 } else {
                     format!("corrector: no convergence in {it} Newton iterations (last correction {size:.2e})")
-                }));
+                };
+                let (u, p) = self.unscale(&w);
+                return Err(
+                    ConvergenceFailure::new(Solver::ContinuationCorrector, reason)
+                        .with_iterations(it)
+                        .with_residual(size)
+                        .with_parameter(p)
+                        .with_state(u)
+                        .into(),
+                );
             }
             last = size;
             prev = Some(Solved {
@@ -349,8 +362,9 @@ impl<'p, P: Problem> Engine<'p, P> {
                     .solve_in_place(rhs.as_mut());
                 let mut tt: Vec<f64> = (0..=m).map(|i| rhs[(i, 0)]).collect();
                 if !tt.iter().all(|v| v.is_finite()) {
-                    return Err(Error::NoConvergence(
-                        "singular continuation system: no tangent".into(),
+                    return Err(Error::no_convergence(
+                        Solver::ContinuationCorrector,
+                        "singular continuation system: no tangent",
                     ));
                 }
                 self.normalize(&mut tt);

@@ -10,7 +10,7 @@ use super::{
 };
 use crate::analysis::equilibrium::{static_equilibrium, EquilibriumOptions};
 use crate::analysis::periodic::{shoot, Period, PhaseCondition, ShootingOptions};
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, Solver};
 use crate::integrate::profile::SpeedProfile;
 use crate::integrate::{InitialState, NewmarkOptions, Simulator};
 
@@ -104,7 +104,7 @@ pub(crate) fn first_branch(
             }
         }
     }
-    Err(Error::NoConvergence(format!(
+    Err(Error::no_convergence(Solver::ContinuationStart, format!(
         "the first point: no solution at the start {:.6e} nor at {} points inside the range (first error: {})",
         ctx.start,
         RETRIES.len(),
@@ -303,11 +303,11 @@ pub(crate) fn shoot_start(
         &init,
     );
     if let Some(e) = out.error {
-        return Err(Error::NoConvergence(format!("the first orbit: shooting failed ({first}) and so did the transient from the guess ({e})")));
+        return Err(Error::no_convergence(Solver::ContinuationStart, format!("the first orbit: shooting failed ({first}) and so did the transient from the guess ({e})")));
     }
     let fs = &out.response.final_state;
     let mut guess = fs.q.clone();
     guess.extend(&fs.v);
     guess.resize(map.dim(), 0.0);
-    shoot(&mut map, &period, &guess, &sopts).map(|o| o.x0).map_err(|e| Error::NoConvergence(format!("the first orbit: shooting failed from the guess and from a transient of {periods} periods: {e}")))
+    shoot(&mut map, &period, &guess, &sopts).map(|o| o.x0).map_err(|e| Error::no_convergence(Solver::ContinuationStart, format!("the first orbit: shooting failed from the guess and from a transient of {periods} periods: {e}")))
 }

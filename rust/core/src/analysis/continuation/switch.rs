@@ -11,7 +11,7 @@ use super::{
     follow, BranchKind, Followed, Lineage, Origin, PeriodicProblem, Progress, SpecialPoint,
 };
 use crate::analysis::periodic::PeriodMap;
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, Solver};
 
 /// The limit-cycle branch from a Hopf point: x0 = x_eq + eps Re(v) (v the critical eigenvector,
 /// its largest journal component real), T from the trapezoidal map of i omega, the corrector
@@ -27,10 +27,9 @@ pub(crate) fn from_hopf(
     let (family, opts) = (ctx.family, ctx.opts);
     let asm = family.model_at(sp.parameter)?;
     let n = asm.n_dof;
-    let mode = origin
-        .mode
-        .as_ref()
-        .ok_or_else(|| Error::NoConvergence("the Hopf point has no critical mode".into()))?;
+    let mode = origin.mode.as_ref().ok_or_else(|| {
+        Error::no_convergence(Solver::BranchSwitch, "the Hopf point has no critical mode")
+    })?;
     let flip = mode.value.im < 0.0;
     let lam = if flip { mode.value.conj() } else { mode.value };
     // the eigenvector (q, v) in SI components
@@ -59,8 +58,9 @@ pub(crate) fn from_hopf(
             .fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a });
     }
     if best == 0.0 {
-        return Err(Error::NoConvergence(
-            "the critical mode does not move the rotor".into(),
+        return Err(Error::no_convergence(
+            Solver::BranchSwitch,
+            "the critical mode does not move the rotor",
         ));
     }
     let rot = u[k].conj() / (best * best);
@@ -154,8 +154,9 @@ pub(crate) fn from_doubling(
         v = lu.solve(&v);
         let nv = (0..dim).map(|i| v[(i, 0)] * v[(i, 0)]).sum::<f64>().sqrt();
         if !(nv.is_finite() && nv > 0.0) {
-            return Err(Error::NoConvergence(
-                "the period-doubling eigenvector: inverse iteration failed".into(),
+            return Err(Error::no_convergence(
+                Solver::BranchSwitch,
+                "the period-doubling eigenvector: inverse iteration failed",
             ));
         }
         v = Mat::from_fn(dim, 1, |i, _| v[(i, 0)] / nv);

@@ -21,7 +21,7 @@ use super::floquet::Floquet;
 use super::map::{MapParameter, MapTangent, PeriodMap, Trajectory};
 use crate::analysis::continuation::engine::STAGNATION;
 use crate::analysis::spectrum::{MapContext, MIN_STEPS_PER_CYCLE};
-use crate::error::{Error, Result};
+use crate::error::{ConvergenceFailure, Error, Result, Solver};
 use crate::fe::Assembled;
 use crate::integrate::run::has_misalignment;
 use crate::integrate::NewmarkOptions;
@@ -214,7 +214,18 @@ impl From<ShootingError> for Error {
     fn from(e: ShootingError) -> Self {
         match e {
             ShootingError::Invalid(e) => e,
-            other => Error::NoConvergence(other.to_string()),
+            ShootingError::NoConvergence {
+                ref x,
+                iterations,
+                period,
+                residual,
+                ..
+            } => ConvergenceFailure::new(Solver::Shooting, e.to_string())
+                .with_iterations(iterations)
+                .with_residual(residual)
+                .with_period(period)
+                .with_state(x.clone())
+                .into(),
         }
     }
 }

@@ -36,7 +36,7 @@ use super::separable::{AxialModes, ModalFactors};
 use super::spec::Cavitation;
 use crate::bearing::mr::Operating;
 use crate::bearing::mr::{MrBearing, Zone};
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, Solver};
 use std::cell::RefCell;
 
 /// Most active-set steps before the Reynolds solve gives up (it ends far sooner in practice).
@@ -251,7 +251,7 @@ pub(crate) fn solve(
         ws.modal.solve(g, pb.modes, &ws.coef, &mut ws.p, pb.supply);
         if reynolds {
             let s = active_set(g, a, b, ws, MAX_ACTIVE_SET_STEPS)?.ok_or_else(|| {
-                Error::NoConvergence(format!("Reynolds cavitation: the active set did not settle in {MAX_ACTIVE_SET_STEPS} steps"))
+                Error::no_convergence(Solver::ReynoldsFilm, format!("Reynolds cavitation: the active set did not settle in {MAX_ACTIVE_SET_STEPS} steps"))
             })?;
             banded |= s > 0;
             steps += s;
@@ -469,9 +469,9 @@ fn assemble_and_solve(g: &Grid, a: f64, b: f64, ws: &mut Workspace) -> Result<()
         }
     }
     if !band.factor() {
-        return Err(Error::NoConvergence(
-            "finite bearing: the film matrix is not positive definite (film thickness <= 0?)"
-                .into(),
+        return Err(Error::no_convergence(
+            Solver::ReynoldsFilm,
+            "finite bearing: the film matrix is not positive definite (film thickness <= 0?)",
         ));
     }
     band.solve(cr);

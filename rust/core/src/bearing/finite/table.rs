@@ -45,7 +45,7 @@ use rayon::prelude::*;
 use super::reynolds::{Raw, MAX_ACTIVE_SET_STEPS};
 use super::spec::TableSpec;
 use super::FiniteBearing;
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, Solver};
 
 /// Format version of the cache file (bump on any change of layout or meaning).
 pub const FORMAT_VERSION: u32 = 1;
@@ -162,8 +162,9 @@ impl ForceTable {
         }
         let key = table_key(b, t);
         if data.iter().any(|v| !v.is_finite()) {
-            return Err(Error::NoConvergence(
-                "finite bearing table: a node gave a non-finite force".into(),
+            return Err(Error::no_convergence(
+                Solver::ForceTable,
+                "finite bearing table: a node gave a non-finite force",
             ));
         }
         Ok(Self::with_cells(key, ne, np, t.max_eccentricity, data))

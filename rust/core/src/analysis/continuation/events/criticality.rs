@@ -29,7 +29,7 @@ use faer::{c64, Mat};
 use crate::analysis::continuation::SpecialKind;
 use crate::analysis::periodic::PeriodMap;
 use crate::bearing::JournalState;
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, Solver};
 use crate::fe::Assembled;
 
 use super::super::problem::NormalForm;
@@ -67,8 +67,9 @@ fn null_vector(a: &Mat<c64>) -> Result<Vec<c64>> {
         x = lu.solve(&x);
         let nx = (0..n).map(|i| x[(i, 0)].norm_sqr()).sum::<f64>().sqrt();
         if !(nx.is_finite() && nx > 0.0) {
-            return Err(Error::NoConvergence(
-                "normal form: inverse iteration for the critical vector failed".into(),
+            return Err(Error::no_convergence(
+                Solver::NormalForm,
+                "normal form: inverse iteration for the critical vector failed",
             ));
         }
         for i in 0..n {
@@ -87,7 +88,10 @@ fn solve(a: &Mat<c64>, b: &[c64]) -> Result<Vec<c64>> {
     if v.iter().all(|z| z.re.is_finite() && z.im.is_finite()) {
         Ok(v)
     } else {
-        Err(Error::NoConvergence("normal form: a singular solve".into()))
+        Err(Error::no_convergence(
+            Solver::NormalForm,
+            "normal form: a singular solve",
+        ))
     }
 }
 
@@ -237,8 +241,9 @@ pub fn hopf_lyapunov(
     });
     let norm = tdot(&psi, &matvec(&dp, &phi));
     if norm.norm() == 0.0 {
-        return Err(Error::NoConvergence(
-            "normal form: the critical eigenvalue is not simple".into(),
+        return Err(Error::no_convergence(
+            Solver::NormalForm,
+            "normal form: the critical eigenvalue is not simple",
         ));
     }
     let psi: Vec<c64> = psi.iter().map(|z| z / norm).collect();
@@ -297,8 +302,9 @@ pub fn hopf_lyapunov(
     let total = tdot(&psi, &c21) - c64::new(2.0, 0.0) * tdot(&psi, &bq_w11) + tdot(&psi, &bqb_w20);
     let l1 = total.re / (2.0 * w0);
     if !l1.is_finite() {
-        return Err(Error::NoConvergence(
-            "normal form: a non-finite coefficient".into(),
+        return Err(Error::no_convergence(
+            Solver::NormalForm,
+            "normal form: a non-finite coefficient",
         ));
     }
     Ok(l1)
@@ -351,8 +357,9 @@ pub fn map_normal_form(
             x0 = lu.solve(&x0);
             let nx = (0..dim).map(|i| x0[(i, 0)].norm_sqr()).sum::<f64>().sqrt();
             if !(nx.is_finite() && nx > 0.0) {
-                return Err(Error::NoConvergence(
-                    "normal form: inverse iteration failed".into(),
+                return Err(Error::no_convergence(
+                    Solver::NormalForm,
+                    "normal form: inverse iteration failed",
                 ));
             }
             for i in 0..dim {
@@ -376,8 +383,9 @@ pub fn map_normal_form(
     let y = null_vector(&shifted.transpose().to_owned())?;
     let yq = tdot(&y, &q);
     if yq.norm() == 0.0 {
-        return Err(Error::NoConvergence(
-            "normal form: the critical multiplier is not simple".into(),
+        return Err(Error::no_convergence(
+            Solver::NormalForm,
+            "normal form: the critical multiplier is not simple",
         ));
     }
     let y: Vec<c64> = y.iter().map(|z| z / yq).collect();
@@ -490,8 +498,9 @@ pub fn map_normal_form(
         0.5 * (mu.conj() * tdot(&y, &total)).re
     };
     if !coefficient.is_finite() {
-        return Err(Error::NoConvergence(
-            "normal form: a non-finite coefficient".into(),
+        return Err(Error::no_convergence(
+            Solver::NormalForm,
+            "normal form: a non-finite coefficient",
         ));
     }
     let supercritical = if kind == SpecialKind::PeriodDoubling {

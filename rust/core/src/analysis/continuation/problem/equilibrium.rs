@@ -8,7 +8,7 @@ use crate::analysis::continuation::events::criticality::hopf_lyapunov;
 use crate::analysis::continuation::SpecialKind;
 use crate::analysis::periodic::linearized::static_residual;
 use crate::analysis::spectrum::Mode;
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, Solver};
 
 /// Static equilibria as a [`Problem`]: unknowns q / s (s the clearance for translations, over
 /// the rotor length for rotations), residual rows over the size of their stiffness terms.
@@ -114,7 +114,10 @@ impl Problem for EquilibriumProblem<'_, '_> {
             j_tangent: None,
         };
         if lin.r.iter().chain(&lin.jp).any(|v| !v.is_finite()) {
-            return Err(Error::NoConvergence("non-finite static residual".into()));
+            return Err(Error::no_convergence(
+                Solver::Equilibrium,
+                "non-finite static residual",
+            ));
         }
         Ok(lin)
     }

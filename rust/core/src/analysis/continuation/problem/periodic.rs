@@ -11,7 +11,7 @@ use crate::analysis::continuation::events::criticality::map_normal_form;
 use crate::analysis::continuation::SpecialKind;
 use crate::analysis::periodic::{MapParameter, PeriodMap};
 use crate::analysis::spectrum::{regularized_monodromy, MapContext, Mode};
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, Solver};
 use crate::fe::Assembled;
 use crate::integrate::NewmarkOptions;
 
@@ -134,8 +134,9 @@ impl<'f, 'a> PeriodicProblem<'f, 'a> {
             .collect();
         let nrm = row.iter().map(|v| v * v).sum::<f64>().sqrt();
         if !(nrm.is_finite() && nrm > 0.0) {
-            return Err(Error::NoConvergence(
-                "the flow vanishes at the orbit: an equilibrium, not an orbit".into(),
+            return Err(Error::no_convergence(
+                Solver::Shooting,
+                "the flow vanishes at the orbit: an equilibrium, not an orbit",
             ));
         }
         Ok(row.iter().map(|v| v / nrm).collect())
@@ -283,7 +284,10 @@ impl Problem for PeriodicProblem<'_, '_> {
         let j = jacobian(mono);
         let j_tangent = regular.as_ref().map(jacobian);
         if r.iter().chain(&jp).any(|v| !v.is_finite()) {
-            return Err(Error::NoConvergence("non-finite shooting residual".into()));
+            return Err(Error::no_convergence(
+                Solver::Shooting,
+                "non-finite shooting residual",
+            ));
         }
         Ok(Lin {
             r,
@@ -309,7 +313,10 @@ impl Problem for PeriodicProblem<'_, '_> {
             r.push(self.phase_residual(x));
         }
         if r.iter().any(|v| !v.is_finite()) {
-            return Err(Error::NoConvergence("non-finite shooting residual".into()));
+            return Err(Error::no_convergence(
+                Solver::Shooting,
+                "non-finite shooting residual",
+            ));
         }
         Ok(r)
     }

@@ -1,7 +1,19 @@
 //! One error type for the whole core; the Python binding maps every variant onto a class of
 //! `mrrotor.errors` with the variant's fields as attributes.
+//!
+//! Layered: [`Error`] says what kind of thing failed (the model, a bearing's state, a time
+//! integration, an iterative solver); the structured variants carry a struct of their own
+//! ([`SimulationFailure`] with its [`FailureKind`], [`ConvergenceFailure`] with its [`Solver`])
+//! with the state and iteration data. This module is the foundation layer: it names no other
+//! module of the core.
 
 use thiserror::Error;
+
+mod convergence;
+mod simulation;
+
+pub use convergence::{ConvergenceFailure, Solver};
+pub use simulation::{FailureKind, SimulationFailure};
 
 /// Everything that can go wrong in the core.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -44,9 +56,10 @@ pub enum Error {
     #[error("{0}")]
     SimulationFailed(Box<SimulationFailure>),
 
-    /// An iterative solver (equilibrium, Newton) did not converge.
-    #[error("no convergence: {0}")]
-    NoConvergence(String),
+    /// An iterative solver (equilibrium, shooting, a continuation's corrector, ...) did not
+    /// converge: which one, why, and its last iterate where known.
+    #[error("{0}")]
+    NoConvergence(Box<ConvergenceFailure>),
 
     /// The run was interrupted by the user (e.g. Ctrl-C); the partial result is kept.
     #[error("interrupted at t = {time:e} s")]
@@ -125,98 +138,6 @@ impl Error {
             },
             e => e,
         }
-    }
-}
-
-/// How a time integration failed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum FailureKind {
-    /// A journal reached its bearing wall.
-    Contact,
-    /// The Newton iteration of a step (or the speed-change correction) did not converge after
-    /// the allowed step halvings.
-    Convergence,
-    /// The response diverged or became non-finite.
-    Divergence,
-    /// A bearing rejected the journal state (e.g. non-finite values).
-    InvalidState,
-    /// Anything else (a singular effective matrix, a singular mass matrix).
-    Other,
-}
-
-impl FailureKind {
-    /// The name used across the boundary: "contact", "convergence", "divergence",
-    /// "invalid_state", "other".
-    pub fn name(self) -> &'static str {
-        match self {
-            FailureKind::Contact => "contact",
-            FailureKind::Convergence => "convergence",
-            FailureKind::Divergence => "divergence",
-            FailureKind::InvalidState => "invalid_state",
-            FailureKind::Other => "other",
-        }
-    }
-}
-
-/// A failed time integration. `bearing_index` counts the nonlinear bearings in model order.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SimulationFailure {
-    /// s
-    pub time: f64,
-    pub kind: FailureKind,
-    pub bearing_index: Option<usize>,
-    pub bearing: Option<String>,
-    /// Journal x, y (m) and vx, vy (m/s) of that bearing at the failure.
-    pub state: Option<[f64; 4]>,
-    pub eccentricity_ratio: Option<f64>,
-    pub reason: String,
-}
-
-impl std::fmt::Display for SimulationFailure {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "simulation failed at t = {:e} s: {}",
-            self.time, self.reason
-        )
-    }
-}
-
-impl SimulationFailure {
-    /// A failure without a bearing (kind [`FailureKind::Other`] unless given): a singular
-    /// matrix, a failed tangent.
-    pub fn other(time: f64, reason: impl Into<String>) -> Self {
-        SimulationFailure {
-            time,
-            kind: FailureKind::Other,
-            bearing_index: None,
-            bearing: None,
-            state: None,
-            eccentricity_ratio: None,
-            reason: reason.into(),
-        }
-    }
-
-    /// The same failure located at bearing `index` (`name`) in the journal state `state` =
-    /// [x, y, vx, vy] (m, m/s) of a bearing of radial clearance `clearance` (m).
-    pub fn at_bearing(
-        mut self,
-        index: usize,
-        name: impl Into<String>,
-        state: [f64; 4],
-        clearance: f64,
-    ) -> Self {
-        self.bearing_index = Some(index);
-        self.bearing = Some(name.into());
-        self.state = Some(state);
-        self.eccentricity_ratio = Some(state[0].hypot(state[1]) / clearance);
-        self
-    }
-}
-
-impl From<SimulationFailure> for Error {
-    fn from(f: SimulationFailure) -> Self {
-        Error::SimulationFailed(Box::new(f))
     }
 }
 
