@@ -31,6 +31,22 @@ ERRORS = [
     (errors.StateError, dict(bearing="b", x=1e-5, y=2e-5, vx=0.1, vy=-0.2, reason="r", index=3)),
     (errors.ContactError, dict(bearing="b", x=1e-5, eccentricity_ratio=1.01, reason="r")),
     (errors.ConvergenceError, dict(reason="r")),
+    (
+        errors.ConvergenceError,
+        dict(
+            solver="continuation_corrector",
+            reason="r",
+            iterations=7,
+            residual=1e-3,
+            parameter=250.0,
+            state=[1.0, 2.0],
+        ),
+    ),
+    (
+        errors.ShootingError,
+        dict(solver="shooting", reason="r", iterations=2, residual=0.5, period=0.01, state=[0.0]),
+    ),
+    (errors.InternalError, dict(reason="r")),
     (errors.SimulationError, dict(time=0.5, kind="other", reason="r")),
     (
         errors.SimulationContactError,
@@ -42,7 +58,9 @@ ERRORS = [
 ]
 
 
-@pytest.mark.parametrize("cls,fields", ERRORS, ids=[c.__name__ for c, _ in ERRORS])
+@pytest.mark.parametrize(
+    "cls,fields", ERRORS, ids=[f"{c.__name__}-{i}" for i, (c, _) in enumerate(ERRORS)]
+)
 def test_every_error_pickles_with_its_fields(cls, fields):
     e = cls("message text", **fields)
     if isinstance(e, errors.SimulationError):

@@ -9,9 +9,17 @@ from typing import Any, TypeAlias, final
 
 import numpy as np
 from numpy.typing import NDArray
+from typing_extensions import Self
+
+from .errors import MrrotorError
 
 __all__ = [
     "CoreRotor",
+    "Matrices",
+    "MatricesCoo",
+    "Orbit",
+    "Run",
+    "SteadyPoint",
     "bearing_eval",
     "bearing_pressure",
     "continuation",
@@ -34,6 +42,250 @@ _State: TypeAlias = tuple[float, float, _Vector, _Vector]
 """(time s, shaft angle rad, q, v)"""
 _Warnings: TypeAlias = list[tuple[str, str]]
 """(field, message) per warning"""
+_Coo: TypeAlias = tuple[NDArray[np.float64], NDArray[np.int64], NDArray[np.int64]]
+"""(values, rows, columns) of a sparse matrix"""
+
+@final
+class Matrices:
+    """The linear part of the assembled rotor, dense (n_dof x n_dof)."""
+
+    def __new__(
+        cls,
+        M: NDArray[np.float64],
+        C: NDArray[np.float64],
+        G: NDArray[np.float64],
+        K: NDArray[np.float64],
+        W: NDArray[np.float64],
+    ) -> Self: ...
+    def __reduce__(self) -> tuple[type[Self], tuple[Any, ...]]: ...
+    @property
+    def M(self) -> NDArray[np.float64]:
+        """mass, kg (kg m^2 on rotations)"""
+    @property
+    def C(self) -> NDArray[np.float64]:
+        """damping, N s/m"""
+    @property
+    def G(self) -> NDArray[np.float64]:
+        """gyroscopic matrix per rad/s of speed"""
+    @property
+    def K(self) -> NDArray[np.float64]:
+        """stiffness, N/m"""
+    @property
+    def W(self) -> NDArray[np.float64]:
+        """gravity load on every DOF, N"""
+
+@final
+class MatricesCoo:
+    """The linear part as coordinate triplets (values, rows, columns)."""
+
+    def __new__(
+        cls, M: _Coo, C: _Coo, G: _Coo, K: _Coo, W: NDArray[np.float64], n_dof: int
+    ) -> Self: ...
+    def __reduce__(self) -> tuple[type[Self], tuple[Any, ...]]: ...
+    @property
+    def M(self) -> _Coo: ...
+    @property
+    def C(self) -> _Coo: ...
+    @property
+    def G(self) -> _Coo: ...
+    @property
+    def K(self) -> _Coo: ...
+    @property
+    def W(self) -> NDArray[np.float64]:
+        """gravity load on every DOF, N"""
+    @property
+    def n_dof(self) -> int: ...
+
+@final
+class Run:
+    """A time integration under a speed profile (``CoreRotor.simulate``)."""
+
+    def __new__(
+        cls,
+        time: NDArray[np.float64],
+        speed: NDArray[np.float64],
+        phi: NDArray[np.float64],
+        dofs: list[int],
+        nodes: list[int],
+        q: NDArray[np.float64],
+        v: NDArray[np.float64] | None,
+        bearing_forces: NDArray[np.float64] | None,
+        final_time: float,
+        final_phi: float,
+        final_q: NDArray[np.float64],
+        final_v: NDArray[np.float64],
+        stats: dict[str, int],
+        error: MrrotorError | None,
+        interrupted: bool,
+    ) -> Self: ...
+    def __reduce__(self) -> tuple[type[Self], tuple[Any, ...]]: ...
+    @property
+    def time(self) -> NDArray[np.float64]:
+        """s, per sample"""
+    @property
+    def speed(self) -> NDArray[np.float64]:
+        """rad/s, per sample"""
+    @property
+    def phi(self) -> NDArray[np.float64]:
+        """shaft angle, rad, per sample"""
+    @property
+    def dofs(self) -> list[int]:
+        """the recorded global DOFs (the columns of q and v)"""
+    @property
+    def nodes(self) -> list[int]:
+        """the recorded nodes"""
+    @property
+    def q(self) -> NDArray[np.float64]:
+        """(samples, recorded DOFs), m and rad"""
+    @property
+    def v(self) -> NDArray[np.float64] | None:
+        """(samples, recorded DOFs), m/s and rad/s; None unless asked for"""
+    @property
+    def bearing_forces(self) -> NDArray[np.float64] | None:
+        """(samples, 2 per nonlinear bearing: fx, fy), N; None unless asked for"""
+    @property
+    def final_time(self) -> float:
+        """s"""
+    @property
+    def final_phi(self) -> float:
+        """rad"""
+    @property
+    def final_q(self) -> NDArray[np.float64]:
+        """every DOF at the end"""
+    @property
+    def final_v(self) -> NDArray[np.float64]:
+        """every DOF's velocity at the end"""
+    @property
+    def stats(self) -> dict[str, int]:
+        """steps, substeps, newton_evaluations, max_evaluations, factorizations"""
+    @property
+    def error(self) -> MrrotorError | None:
+        """the error of a failed run (the rest is the response so far)"""
+    @property
+    def interrupted(self) -> bool:
+        """stopped by Ctrl-C or the callback's False"""
+
+@final
+class SteadyPoint:
+    """The steady response of one point of a sweep."""
+
+    def __new__(
+        cls,
+        section: NDArray[np.float64],
+        trace: NDArray[np.float64],
+        peaks: NDArray[np.float64],
+        dt: float,
+        trace_dt: float,
+        steps: int,
+        newton_evaluations: int,
+        final_time: float,
+        final_phi: float,
+        final_q: NDArray[np.float64],
+        final_v: NDArray[np.float64],
+        error: MrrotorError | None,
+    ) -> Self: ...
+    def __reduce__(self) -> tuple[type[Self], tuple[Any, ...]]: ...
+    @property
+    def section(self) -> NDArray[np.float64]:
+        """Poincare section: (samples, nodes, 2) of x, y, m"""
+    @property
+    def trace(self) -> NDArray[np.float64]:
+        """the recorded trace: (samples, nodes, 2) of x, y, m"""
+    @property
+    def peaks(self) -> NDArray[np.float64]: ...
+    @property
+    def dt(self) -> float:
+        """time step, s"""
+    @property
+    def trace_dt(self) -> float:
+        """sampling interval of the trace, s"""
+    @property
+    def steps(self) -> int: ...
+    @property
+    def newton_evaluations(self) -> int: ...
+    @property
+    def final_time(self) -> float:
+        """s"""
+    @property
+    def final_phi(self) -> float:
+        """shaft angle, rad"""
+    @property
+    def final_q(self) -> NDArray[np.float64]: ...
+    @property
+    def final_v(self) -> NDArray[np.float64]: ...
+    @property
+    def error(self) -> MrrotorError | None:
+        """the error of a failed point (None: converged)"""
+
+@final
+class Orbit:
+    """A periodic orbit found by shooting, its Floquet multipliers and its trajectory."""
+
+    def __new__(
+        cls,
+        x0: NDArray[np.float64],
+        period: float,
+        multipliers_re: NDArray[np.float64],
+        multipliers_im: NDArray[np.float64],
+        trivial: tuple[float, float] | None,
+        stable: bool,
+        unstable: int,
+        resolved: list[bool],
+        mode_frequency: NDArray[np.float64],
+        unresolved_unstable: int,
+        critical: tuple[str, float, float, float, float] | None,
+        residual: float,
+        iterations: int,
+        monodromy: NDArray[np.float64],
+        time: NDArray[np.float64],
+        phi: NDArray[np.float64],
+        states: NDArray[np.float64],
+    ) -> Self: ...
+    def __reduce__(self) -> tuple[type[Self], tuple[Any, ...]]: ...
+    @property
+    def x0(self) -> NDArray[np.float64]:
+        """the map state at t0 = 0"""
+    @property
+    def period(self) -> float:
+        """s"""
+    @property
+    def multipliers_re(self) -> NDArray[np.float64]: ...
+    @property
+    def multipliers_im(self) -> NDArray[np.float64]: ...
+    @property
+    def trivial(self) -> tuple[float, float] | None:
+        """(re, im) of the trivial multiplier of an autonomous orbit"""
+    @property
+    def stable(self) -> bool: ...
+    @property
+    def unstable(self) -> int:
+        """resolved multipliers outside the unit circle"""
+    @property
+    def resolved(self) -> list[bool]: ...
+    @property
+    def mode_frequency(self) -> NDArray[np.float64]:
+        """rad/s, per multiplier"""
+    @property
+    def unresolved_unstable(self) -> int: ...
+    @property
+    def critical(self) -> tuple[str, float, float, float, float] | None:
+        """(kind, re, im, modulus, angle), kind one of fold, period_doubling, neimark_sacker"""
+    @property
+    def residual(self) -> float:
+        """the shooting's last scaled residual"""
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def monodromy(self) -> NDArray[np.float64]: ...
+    @property
+    def time(self) -> NDArray[np.float64]:
+        """s, steps + 1 samples"""
+    @property
+    def phi(self) -> NDArray[np.float64]:
+        """shaft angle, rad"""
+    @property
+    def states(self) -> NDArray[np.float64]:
+        """(steps + 1, map dimension)"""
 
 def validate(kind: str, value: Any) -> _Warnings: ...
 def model_warnings(model: Any) -> _Warnings: ...
@@ -51,8 +303,8 @@ class CoreRotor:
     def node_positions(self) -> list[float]: ...
     @property
     def bearing_names(self) -> list[str]: ...
-    def matrices(self) -> dict[str, NDArray[np.float64]]: ...
-    def matrices_coo(self) -> dict[str, Any]: ...
+    def matrices(self) -> Matrices: ...
+    def matrices_coo(self) -> MatricesCoo: ...
     def matrices_at(self, speed: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]: ...
     def bearing_dofs(self) -> list[tuple[int, int, int, int]]: ...
     def static_equilibrium(
@@ -66,7 +318,7 @@ class CoreRotor:
         initial: _State | None = None,
         callback: Callable[[float], bool | None] | None = None,
         currents: list[dict[str, Any] | None] | None = None,
-    ) -> dict[str, Any]: ...
+    ) -> Run: ...
 
 def bearing_eval(
     bearing: dict[str, Any],
@@ -95,7 +347,7 @@ def steady_points(
     initials: Sequence[_State | None],
     settings: dict[str, Any],
     threads: int = 0,
-) -> list[dict[str, Any]]: ...
+) -> list[SteadyPoint]: ...
 def periodic_orbit(
     model: Any,
     speed: float,
@@ -106,7 +358,7 @@ def periodic_orbit(
     tol: float = 1e-9,
     max_iter: int = 40,
     rho_inf: float = 1.0,
-) -> dict[str, Any]: ...
+) -> Orbit: ...
 def linear_stability(
     model: Any, speed: float
 ) -> tuple[

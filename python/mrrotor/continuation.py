@@ -145,8 +145,8 @@ class PeriodicOrbit:
     """multipliers of unresolved modes outside the unit circle (not in the verdict)"""
 
 
-def _orbit_dataset(rotor, out: dict, nodes: list[int], speed: float) -> xr.Dataset:
-    states = out["states"]
+def _orbit_dataset(rotor, out: _core.Orbit, nodes: list[int], speed: float) -> xr.Dataset:
+    states = out.states
     dx = [rotor.dof(n, "x") for n in nodes]
     dy = [rotor.dof(n, "y") for n in nodes]
     n = rotor.n_dof
@@ -157,8 +157,8 @@ def _orbit_dataset(rotor, out: dict, nodes: list[int], speed: float) -> xr.Datas
             "vx": (("time", "node"), states[:, [n + d for d in dx]], {"units": "m/s"}),
             "vy": (("time", "node"), states[:, [n + d for d in dy]], {"units": "m/s"}),
         },
-        coords={"time": ("time", out["time"], {"units": "s"}), "node": nodes},
-        attrs={"speed": speed, "period": out["period"]},
+        coords={"time": ("time", out.time, {"units": "s"}), "node": nodes},
+        attrs={"speed": speed, "period": out.period},
     )
 
 
@@ -177,11 +177,11 @@ def _autonomous_guess(rotor, speed: float, steps: int, settle_revolutions: int):
     init = (0.0, 0.0, q + 1e-6 * mode[:n], 1e-6 * mode[n:])
     opts = {"duration": duration, "dt": dt, "nodes": None, "decimation": 1, "velocities": True}
     out = rotor._core().simulate({"kind": "constant", "speed": speed}, opts, init)
-    if out["error"] is not None:
-        raise out["error"]
-    if out["interrupted"]:
+    if out.error is not None:
+        raise out.error
+    if out.interrupted:
         raise KeyboardInterrupt  # Ctrl-C during the transient: no guess to shoot from
-    t, yj = out["time"], out["q"][:, j]
+    t, yj = out.time, out.q[:, j]
     tail = t > 0.5 * t[-1]
     y0 = yj - np.mean(yj[tail])
     up = np.nonzero((y0[:-1] < 0) & (y0[1:] >= 0) & tail[:-1])[0]
@@ -195,7 +195,7 @@ def _autonomous_guess(rotor, speed: float, steps: int, settle_revolutions: int):
     frac = -y0[up] / (y0[up + 1] - y0[up])
     tc = t[up] + frac * (t[up + 1] - t[up])
     period = float(np.mean(np.diff(tc[-6:]))) if len(tc) > 6 else float(np.mean(np.diff(tc)))
-    x = np.concatenate([out["final_q"], out["final_v"]])
+    x = np.concatenate([out.final_q, out.final_v])
     return x, period
 
 
@@ -283,29 +283,29 @@ def periodic_orbit(
         out = _core.periodic_orbit(
             rotor._data(), speed, revs, steps, st, None, tol, max_iter, rho_inf
         )
-    crit = out["critical"]
+    crit = out.critical
     critical = None
     if crit is not None:
         kind, re, im, mod, angle = crit
         critical = {"kind": kind, "value": complex(re, im), "modulus": mod, "angle": angle}
-    triv = out["trivial"]
+    triv = out.trivial
     return PeriodicOrbit(
         speed=speed,
-        period=float(out["period"]),
+        period=float(out.period),
         autonomous=autonomous,
-        x0=out["x0"],
-        multipliers=out["multipliers_re"] + 1j * out["multipliers_im"],
+        x0=out.x0,
+        multipliers=out.multipliers_re + 1j * out.multipliers_im,
         trivial=None if triv is None else complex(*triv),
-        stable=bool(out["stable"]),
-        unstable=int(out["unstable"]),
+        stable=bool(out.stable),
+        unstable=int(out.unstable),
         critical=critical,
-        monodromy=out["monodromy"],
+        monodromy=out.monodromy,
         orbit=_orbit_dataset(rotor, out, nodes, speed),
-        residual=float(out["residual"]),
-        iterations=int(out["iterations"]),
-        resolved=np.asarray(out["resolved"], bool),
-        mode_frequency=np.asarray(out["mode_frequency"], float),
-        unresolved_unstable=int(out["unresolved_unstable"]),
+        residual=float(out.residual),
+        iterations=int(out.iterations),
+        resolved=np.asarray(out.resolved, bool),
+        mode_frequency=np.asarray(out.mode_frequency, float),
+        unresolved_unstable=int(out.unresolved_unstable),
     )
 
 

@@ -8,14 +8,26 @@ computation a ``RuntimeError``, so generic handlers keep working::
     │   └── RossImportError                  a ROSS model file (mrrotor.ross)
     ├── StateError (ValueError)              bearing, x, y, vx, vy, reason, index
     │   └── ContactError                     + eccentricity_ratio
-    ├── ConvergenceError (RuntimeError)      reason
-    │   └── ShootingError                    + iterations, state, period, residual
-    └── SimulationError (RuntimeError)       time, kind, reason, bearing, bearing_index, state,
-        │                                    eccentricity_ratio, result (the response so far)
-        ├── SimulationContactError           also a ContactError: the journal reached the wall
-        ├── NewtonConvergenceError           also a ConvergenceError: no convergence after halvings
-        ├── DivergenceError                  the response diverged or became non-finite
-        └── InvalidStateError                also a StateError: a bearing rejected the state
+    ├── ConvergenceError (RuntimeError)      solver, reason, iterations, residual, parameter,
+    │   │                                    period, state
+    │   └── ShootingError                    solver "shooting": a periodic orbit
+    ├── SimulationError (RuntimeError)       time, kind, reason, bearing, bearing_index, state,
+    │   │                                    eccentricity_ratio, result (the response so far)
+    │   ├── SimulationContactError           also a ContactError: the journal reached the wall
+    │   ├── NewtonConvergenceError           also a ConvergenceError (solver "time_step"): no
+    │   │                                    convergence after halvings
+    │   ├── DivergenceError                  the response diverged or became non-finite
+    │   └── InvalidStateError                also a StateError: a bearing rejected the state
+    └── InternalError (RuntimeError)         reason: a broken invariant, never the input
+
+``ConvergenceError.solver`` names the iterative solver that failed: "equilibrium",
+"shooting", "continuation_start", "continuation_corrector", "branch_switch", "normal_form",
+"eigen", "spectrum", "floquet", "reynolds_film", "force_table" (the core's ``Solver``),
+"time_step" for the Newton iteration of a time step, or "bearing_equilibrium" for a single
+bearing's film equilibrium under a load (which also has ``load`` and ``eccentricity_ratio``).
+``iterations``, ``residual`` (in the solver's scaling), ``parameter`` (the continuation
+parameter or the speed, rad/s), ``period`` (s) and ``state`` (the last iterate) are ``None``
+where the solver does not know them.
 
 The fields are plain attributes (``err.time``, ``err.bearing``, ...), ``None`` where they do not
 apply. Every error pickles and unpickles with its message and fields, so that a failed point of
@@ -87,17 +99,17 @@ class ContactError(StateError):
 
 
 class ConvergenceError(MrrotorError, RuntimeError):
-    """An iterative solver (static equilibrium, a periodic orbit, ...) did not converge."""
+    """An iterative solver (static equilibrium, a periodic orbit, a continuation's corrector,
+    ...) did not converge: ``solver`` names it, ``reason`` says why; ``iterations``,
+    ``residual``, ``parameter``, ``period`` and ``state`` (the last iterate) where known."""
 
-    _field_names = ("reason",)
+    _field_names = ("solver", "reason", "iterations", "residual", "parameter", "period", "state")
 
 
 class ShootingError(ConvergenceError):
     """Shooting for a periodic orbit did not converge: ``residual`` is the last scaled residual
     (over the smallest clearance), ``state`` and ``period`` (s) the last iterate, ``iterations``
     the Newton updates made."""
-
-    _field_names = ("iterations", "state", "period", "residual")
 
 
 class SimulationError(MrrotorError, RuntimeError):
@@ -144,6 +156,12 @@ class InvalidStateError(SimulationError, StateError):
     """A bearing rejected the journal state reached during a time integration."""
 
 
+class InternalError(MrrotorError, RuntimeError):
+    """A broken invariant inside mrrotor (a bug, never the input): please report it."""
+
+    _field_names = ("reason",)
+
+
 class ModelWarning(UserWarning):
     """A valid model outside the range where a physical approximation holds well, or with
     values far from any real rotor (probably a units slip)."""
@@ -162,6 +180,7 @@ __all__ = [
     "ConvergenceError",
     "ShootingError",
     "DivergenceError",
+    "InternalError",
     "InvalidStateError",
     "ModelError",
     "ModelWarning",

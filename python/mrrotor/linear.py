@@ -29,10 +29,19 @@ def _sparse_matrices(core) -> dict:
     import scipy.sparse as sp
 
     d = core.matrices_coo()
-    n = int(d["n_dof"])
-    out = {k: sp.csr_matrix((d[k][0], (d[k][1], d[k][2])), shape=(n, n)) for k in "MCGK"}
-    out["W"] = np.asarray(d["W"])
+    n = int(d.n_dof)
+    out = {}
+    for k in "MCGK":
+        v, r, c = getattr(d, k)
+        out[k] = sp.csr_matrix((v, (r, c)), shape=(n, n))
+    out["W"] = np.asarray(d.W)
     return out
+
+
+def _dense_matrices(core) -> dict:
+    """M, C, G, K (dense) and W as a dict."""
+    d = core.matrices()
+    return {"M": d.M, "C": d.C, "G": d.G, "K": d.K, "W": d.W}
 
 
 OVERDAMPED = 0.999  # damping ratio from which a complex pair counts as an overdamped motion
@@ -54,7 +63,7 @@ def _equilibrium_state(rotor, speed: float, core=None):
             raise np.linalg.LinAlgError("singular")
     except (np.linalg.LinAlgError, RuntimeError) as e:
         reason = "the stiffness matrix is singular: the rotor is not supported (add bearings)"
-        raise ConvergenceError(reason, reason=reason) from e
+        raise ConvergenceError(reason, solver="equilibrium", reason=reason) from e
     return q, np.zeros((0, 8))
 
 
@@ -135,7 +144,7 @@ def linearized_matrices(rotor, speed: float = 0.0, sparse: bool = False) -> dict
     speed = bounds.speed("speed", speed)
     sparse = bounds.flag("sparse", sparse)
     core = rotor._core()
-    mats = _sparse_matrices(core) if sparse else dict(core.matrices())
+    mats = _sparse_matrices(core) if sparse else _dense_matrices(core)
     nl = rotor.nonlinear_bearings
     if not nl:
         return mats
@@ -350,7 +359,7 @@ def _sparse_eigen(mats: dict, speed: float, n_modes: int):
             "of stiffness-proportional damping (real eigenvalues near -1/damping_beta) slow the "
             "iteration: ask for fewer modes or use method='dense'"
         )
-        raise ConvergenceError(reason, reason=reason)
+        raise ConvergenceError(reason, solver="eigen", reason=reason)
     lam = sigma + 1.0 / nu
     return lam, vec[:n]
 

@@ -485,7 +485,10 @@ def _film_equilibrium(bearing, load: float, speed: float, u: np.ndarray, c: floa
     )
     raise ConvergenceError(
         message,
+        solver="bearing_equilibrium",
         reason=reason,
+        parameter=speed,
+        state=[float(v) for v in best_q],
         load=load,
         speed=speed,
         residual=best_res,

@@ -172,13 +172,13 @@ class Rotor(_Model):
         :data:`mrrotor.linear.SPARSE_MATRICES_DOF` DOFs (2,000), where dense copies take
         32 n^2 bytes.
         """
-        from .linear import SPARSE_MATRICES_DOF, _sparse_matrices
+        from .linear import SPARSE_MATRICES_DOF, _dense_matrices, _sparse_matrices
 
         if sparse is None:
             sparse = self.n_dof > SPARSE_MATRICES_DOF
         if sparse:
             return _sparse_matrices(self._core())
-        return dict(self._core().matrices())
+        return _dense_matrices(self._core())
 
     @property
     def nonlinear_bearings(self) -> list:

@@ -474,11 +474,11 @@ def simulate(
         ds["coil_current"] = (("time", "mr_device"), cur, {"units": "A"})
         ds = ds.assign_coords(mr_device=idx)
         ds.attrs["currents"] = repr({i: schedules[i] for i in idx})
-    err = out["error"]
+    err = out.error
     if err is not None:
         err.result = ds  # the response computed up to the failure
         raise err
-    ds.attrs["interrupted"] = bool(out["interrupted"])
+    ds.attrs["interrupted"] = bool(out.interrupted)
     return ds
 
 
@@ -491,10 +491,10 @@ def _recorded_nodes(nodes) -> list[int]:
     return [node_index(n, f"nodes[{i}]") for i, n in enumerate(items)]
 
 
-def _to_dataset(rotor, core, out: dict, speed) -> xr.Dataset:
-    q = np.asarray(out["q"])
-    nodes = list(out["nodes"])
-    col = {d: j for j, d in enumerate(out["dofs"])}
+def _to_dataset(rotor, core, out: _core.Run, speed) -> xr.Dataset:
+    q = np.asarray(out.q)
+    nodes = list(out.nodes)
+    col = {d: j for j, d in enumerate(out.dofs)}
     nd = core.node_dof
     ix = [col[nd[n]] for n in nodes]
     iy = [col[nd[n] + 1] for n in nodes]
@@ -503,29 +503,29 @@ def _to_dataset(rotor, core, out: dict, speed) -> xr.Dataset:
         "x": (("time", "node"), q[:, ix], {"units": "m", "long_name": "horizontal displacement"}),
         "y": (("time", "node"), q[:, iy], {"units": "m", "long_name": "vertical displacement"}),
     }
-    if out["v"] is not None:
-        v = np.asarray(out["v"])
+    if out.v is not None:
+        v = np.asarray(out.v)
         data["vx"] = (("time", "node"), v[:, ix], {"units": "m/s"})
         data["vy"] = (("time", "node"), v[:, iy], {"units": "m/s"})
-    if out["bearing_forces"] is not None:
-        f = np.asarray(out["bearing_forces"])
+    if out.bearing_forces is not None:
+        f = np.asarray(out.bearing_forces)
         data["bearing_fx"] = (("time", "bearing"), f[:, 0::2], {"units": "N"})
         data["bearing_fy"] = (("time", "bearing"), f[:, 1::2], {"units": "N"})
-    data["final_q"] = ("dof", np.asarray(out["final_q"]))
-    data["final_v"] = ("dof", np.asarray(out["final_v"]))
+    data["final_q"] = ("dof", np.asarray(out.final_q))
+    data["final_v"] = ("dof", np.asarray(out.final_v))
     coords = {
-        "time": ("time", np.asarray(out["time"]), {"units": "s"}),
+        "time": ("time", np.asarray(out.time), {"units": "s"}),
         "node": nodes,
         "z": ("node", z, {"units": "m"}),
-        "speed": ("time", np.asarray(out["speed"]), {"units": "rad/s"}),
-        "phi": ("time", np.asarray(out["phi"]), {"units": "rad", "long_name": "shaft angle"}),
+        "speed": ("time", np.asarray(out.speed), {"units": "rad/s"}),
+        "phi": ("time", np.asarray(out.phi), {"units": "rad", "long_name": "shaft angle"}),
     }
-    if out["bearing_forces"] is not None:
+    if out.bearing_forces is not None:
         coords["bearing_node"] = ("bearing", [b.node for b in rotor.nonlinear_bearings])
-    stats = out["stats"]
+    stats = out.stats
     attrs = {
-        "final_time": float(out["final_time"]),
-        "final_phi": float(out["final_phi"]),
+        "final_time": float(out.final_time),
+        "final_phi": float(out.final_phi),
         "model": rotor._core_json(),
         "speed_profile": repr(speed),
         "integrator": "Newmark beta=1/4 gamma=1/2, Newton on the bearing DOFs",

@@ -115,22 +115,22 @@ def run_points(models, speeds, initials, settings: dict, threads: int = 0):
     )
 
 
-def _point(res: dict) -> Point:
-    err = res["error"]
+def _point(res: _core.SteadyPoint) -> Point:
+    err = res.error
     final = None
     if err is None:
         final = (
-            float(res["final_time"]),
-            float(res["final_phi"]),
-            np.asarray(res["final_q"]),
-            np.asarray(res["final_v"]),
+            float(res.final_time),
+            float(res.final_phi),
+            np.asarray(res.final_q),
+            np.asarray(res.final_v),
         )
     return Point(
-        section=np.asarray(res["section"])[:, 0, :],
-        peaks=np.asarray(res["peaks"]),
-        trace=np.asarray(res["trace"])[:, 0, :],
+        section=np.asarray(res.section)[:, 0, :],
+        peaks=np.asarray(res.peaks),
+        trace=np.asarray(res.trace)[:, 0, :],
         final=final,
-        error="" if err is None else err[1],
+        error="" if err is None else str(err),
     )
 
 

@@ -1,7 +1,8 @@
-//! Periodic orbits, linear stability of the equilibrium and continuation: conversions only.
+//! Continuation of equilibria and periodic orbits in the speed or a model parameter, with
+//! branch switching and special points: conversions only.
 
 use numpy::ndarray::{Array2, Array3};
-use numpy::{IntoPyArray, PyArray1, PyArray2};
+use numpy::IntoPyArray;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use serde::Deserialize;
@@ -10,276 +11,28 @@ use std::sync::{Arc, Mutex, MutexGuard};
 use mrrotor_core::analysis::continuation::{
     self as cont, ContinuationOptions, Family, Initial, Interrupt, Kind, Parameter, Progress,
 };
-use mrrotor_core::analysis::equilibrium::{static_equilibrium, EquilibriumOptions};
-use mrrotor_core::analysis::periodic::{
-    linear_stability as core_linear_stability, periodic_orbit_interruptible, Crossing, Period,
-    PeriodMap, PhaseCondition, ShootingError, ShootingOptions,
-};
 use mrrotor_core::fe::{assemble, Assembled};
 use mrrotor_core::Error;
 
-use super::{error, from_py, mat_to_py, obj, rotor_spec, to_py};
+use crate::errors::{cache_warnings, to_py};
+use crate::model::{from_py, rotor_spec};
 
 fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
     m.lock().unwrap_or_else(|e| e.into_inner())
 }
 
-fn c_parts(v: &[faer::c64]) -> (Vec<f64>, Vec<f64>) {
+pub fn c_parts(v: &[faer::c64]) -> (Vec<f64>, Vec<f64>) {
     (
         v.iter().map(|z| z.re).collect(),
         v.iter().map(|z| z.im).collect(),
     )
 }
 
-fn assembled(py: Python<'_>, model: &Bound<'_, PyAny>) -> PyResult<Assembled> {
+pub fn assembled(py: Python<'_>, model: &Bound<'_, PyAny>) -> PyResult<Assembled> {
     let spec = rotor_spec(py, model)?;
     let asm = assemble(&spec).map_err(|e| to_py(py, e));
-    super::cache_warnings(py)?;
+    cache_warnings(py)?;
     asm
-}
-
-fn shooting_to_py(py: Python<'_>, e: ShootingError) -> PyErr {
-    match e {
-        ShootingError::Invalid(e) => to_py(py, e),
-        ShootingError::NoConvergence {
-            ref reason,
-            iterations,
-            ref x,
-            period,
-            residual,
-        } => {
-            let msg = e.to_string();
-            error(
-                py,
-                "ShootingError",
-                msg,
-                vec![
-                    ("reason", obj(py, reason.clone())),
-                    ("iterations", obj(py, iterations)),
-                    ("state", obj(py, x.clone())),
-                    ("period", obj(py, period)),
-                    ("residual", obj(py, residual)),
-                ],
-            )
-        }
-    }
-}
-
-/// The periodic orbit at `speed` (rad/s): forced of `revolutions` revolutions, or autonomous
-/// (`revolutions` None) from `period_guess` (s). `initial`: the map state (q, v) at t0 = 0, shaft
-/// angle 0 (None: the static equilibrium, forced orbits only). Returns a dict: x0, period,
-/// multipliers (re, im), trivial, stable, unstable, critical, residual, iterations, monodromy,
-/// time and states along the orbit (steps + 1 rows).
-#[pyfunction]
-#[pyo3(signature = (model, speed, revolutions, steps, initial=None, period_guess=None, tol=1e-9, max_iter=40, rho_inf=1.0))]
-#[allow(clippy::too_many_arguments)]
-pub fn periodic_orbit<'py>(
-    py: Python<'py>,
-    model: &Bound<'py, PyAny>,
-    speed: f64,
-    revolutions: Option<usize>,
-    steps: usize,
-    initial: Option<Vec<f64>>,
-    period_guess: Option<f64>,
-    tol: f64,
-    max_iter: usize,
-    rho_inf: f64,
-) -> PyResult<Bound<'py, PyDict>> {
-    let asm = assembled(py, model)?;
-    if !speed.is_finite() {
-        return Err(to_py(
-            py,
-            Error::invalid_number("speed", speed, "must be finite (rad/s)"),
-        ));
-    }
-    let period = match revolutions {
-        Some(k) => Period::Forced { revolutions: k },
-        None => match period_guess {
-            Some(t) => Period::Autonomous {
-                guess: t,
-                phase: PhaseCondition::Orthogonal,
-            },
-            None => {
-                return Err(to_py(
-                    py,
-                    Error::invalid(
-                        "period_guess",
-                        "None",
-                        "an autonomous orbit needs a period guess (s)",
-                    ),
-                ))
-            }
-        },
-    };
-    let mut opts = ShootingOptions {
-        steps_per_period: steps,
-        tol,
-        max_iter,
-        ..Default::default()
-    };
-    // the map of the generalized-alpha method (rho_inf < 1), as continuation may use
-    opts.newmark.rho_inf = rho_inf;
-    let n = asm.n_dof;
-    let guess = match initial {
-        Some(g) => g,
-        None => {
-            let mut q = py
-                .detach(|| {
-                    static_equilibrium(&asm, speed, 0.0, None, &EquilibriumOptions::default())
-                })
-                .map(|e| e.q)
-                .unwrap_or_else(|_| vec![0.0; n]);
-            // (q, v), and the accelerations of the generalized-alpha map's state
-            q.resize(if rho_inf < 1.0 { 3 * n } else { 2 * n }, 0.0);
-            q
-        }
-    };
-    // Ctrl-C is polled between the steps of the shooting and of the orbit's trajectory
-    let mut poll = super::progress::Poll::new(None);
-    let orbit = py.detach(|| {
-        periodic_orbit_interruptible(&asm, speed, &period, &guess, &opts, || poll.signals())
-    });
-    if poll.stopped() {
-        poll.finish_or_raise()?;
-        unreachable!("a stopped poll raises");
-    }
-    let orbit = orbit.map_err(|e| shooting_to_py(py, e))?;
-    let mut nm = opts.newmark.clone();
-    nm.newton_rel_tol = nm
-        .newton_rel_tol
-        .min(tol * std::f64::consts::PI / (10.0 * steps as f64));
-    let tr = py.detach(|| {
-        let mut map = PeriodMap::new(&asm, orbit.speed, orbit.steps, nm)?
-            .with_start(orbit.t0, orbit.phi0)
-            .with_interrupt(|| poll.signals());
-        map.trajectory(&orbit.x0, orbit.period)
-    });
-    poll.finish_or_raise()?;
-    let tr = tr.map_err(|e| to_py(py, e))?;
-    let d = PyDict::new(py);
-    let (re, im) = c_parts(&orbit.floquet.multipliers);
-    d.set_item("x0", orbit.x0.clone().into_pyarray(py))?;
-    d.set_item("period", orbit.period)?;
-    d.set_item("multipliers_re", re.into_pyarray(py))?;
-    d.set_item("multipliers_im", im.into_pyarray(py))?;
-    d.set_item("trivial", orbit.floquet.trivial.map(|z| (z.re, z.im)))?;
-    d.set_item("stable", orbit.floquet.stable)?;
-    d.set_item("unstable", orbit.floquet.unstable)?;
-    d.set_item("resolved", orbit.floquet.resolved.clone())?;
-    d.set_item(
-        "mode_frequency",
-        orbit.floquet.frequencies.clone().into_pyarray(py),
-    )?;
-    d.set_item("unresolved_unstable", orbit.floquet.unresolved_unstable)?;
-    d.set_item(
-        "critical",
-        orbit.floquet.critical.map(|c| {
-            let (kind, angle) = match c.crossing {
-                Crossing::Fold => ("fold", 0.0),
-                Crossing::PeriodDoubling => ("period_doubling", std::f64::consts::PI),
-                Crossing::NeimarkSacker { angle } => ("neimark_sacker", angle),
-            };
-            (kind, c.value.re, c.value.im, c.modulus, angle)
-        }),
-    )?;
-    d.set_item("residual", orbit.residual)?;
-    d.set_item("iterations", orbit.iterations)?;
-    d.set_item("monodromy", mat_to_py(py, &orbit.monodromy))?;
-    d.set_item("time", tr.time.clone().into_pyarray(py))?;
-    d.set_item("phi", tr.phi.clone().into_pyarray(py))?;
-    let rows = tr.time.len();
-    let states = Array2::from_shape_vec((rows, tr.dim), tr.states.clone())
-        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
-    d.set_item("states", states.into_pyarray(py))?;
-    Ok(d)
-}
-
-/// The static equilibrium at `speed` (rad/s) and the eigenvalues (1/s, by decreasing real part)
-/// and eigenvectors (columns on (q, v)) of the system linearized there, and which of them the
-/// verdict uses and the half-width of each value's neutral band on Re lambda (1/s): (q, eig_re,
-/// eig_im, vectors_re, vectors_im, resolved, tol).
-#[pyfunction]
-#[allow(clippy::type_complexity)]
-pub fn linear_stability<'py>(
-    py: Python<'py>,
-    model: &Bound<'py, PyAny>,
-    speed: f64,
-) -> PyResult<(
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray2<f64>>,
-    Bound<'py, PyArray2<f64>>,
-    Vec<bool>,
-    Bound<'py, PyArray1<f64>>,
-)> {
-    let asm = assembled(py, model)?;
-    if !speed.is_finite() {
-        return Err(to_py(
-            py,
-            Error::invalid_number("speed", speed, "must be finite (rad/s)"),
-        ));
-    }
-    let ls = py
-        .detach(|| core_linear_stability(&asm, speed, None, &EquilibriumOptions::default()))
-        .map_err(|e| to_py(py, e))?;
-    let (re, im) = c_parts(&ls.eigenvalues);
-    let (m, r) = (ls.eigenvectors.nrows(), ls.eigenvectors.ncols());
-    let vr = Array2::from_shape_fn((m, r), |(i, j)| ls.eigenvectors[(i, j)].re);
-    let vi = Array2::from_shape_fn((m, r), |(i, j)| ls.eigenvectors[(i, j)].im);
-    let resolved = ls.spectrum.modes.iter().map(|md| md.resolved).collect();
-    let tol: Vec<f64> = ls.spectrum.modes.iter().map(|md| md.tol).collect();
-    Ok((
-        ls.equilibrium.q.into_pyarray(py),
-        re.into_pyarray(py),
-        im.into_pyarray(py),
-        vr.into_pyarray(py),
-        vi.into_pyarray(py),
-        resolved,
-        tol.into_pyarray(py),
-    ))
-}
-
-/// The eigenvalues (1/s) and eigenvectors (columns (q, v), unit 2-norm) of the pencil
-/// `lambda^2 M + lambda D + K` (n x n each), by decreasing real part, and which of them lie within
-/// the solve's resolution, the large ones from the first-order matrix where that is more
-/// accurate: the one eigen path of `modal` and `linear_stability` (continuation's points use
-/// the pencil alone: the small eigenvalues decide stability).
-#[pyfunction]
-#[allow(clippy::type_complexity)]
-pub fn pencil_eigen<'py>(
-    py: Python<'py>,
-    m: numpy::PyReadonlyArray2<'py, f64>,
-    d: numpy::PyReadonlyArray2<'py, f64>,
-    k: numpy::PyReadonlyArray2<'py, f64>,
-) -> PyResult<(
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray2<f64>>,
-    Bound<'py, PyArray2<f64>>,
-    Vec<bool>,
-)> {
-    let to_mat = |a: &numpy::PyReadonlyArray2<'py, f64>| {
-        let v = a.as_array();
-        faer::Mat::from_fn(v.nrows(), v.ncols(), |i, j| v[(i, j)])
-    };
-    let (mm, dd, kk) = (to_mat(&m), to_mat(&d), to_mat(&k));
-    let n = kk.nrows();
-    let sp = py
-        .detach(|| mrrotor_core::analysis::spectrum::linear_spectrum(&mm, &dd, &kk))
-        .map_err(|e| to_py(py, e))?;
-    let (re, im) = c_parts(&sp.values());
-    let r = sp.modes.len();
-    let vr = Array2::from_shape_fn((2 * n, r), |(i, j)| sp.modes[j].vector[i].re);
-    let vi = Array2::from_shape_fn((2 * n, r), |(i, j)| sp.modes[j].vector[i].im);
-    let resolved = sp.modes.iter().map(|md| md.resolved).collect();
-    Ok((
-        re.into_pyarray(py),
-        im.into_pyarray(py),
-        vr.into_pyarray(py),
-        vi.into_pyarray(py),
-        resolved,
-    ))
 }
 
 /// Continuation settings from Python (every field optional).
@@ -569,7 +322,7 @@ pub fn continuation<'py>(
     };
     // Ctrl-C inside a point: every period map polls it between its steps (a point of a large
     // model takes seconds); the progress poll between points checks it too
-    let signals = Mutex::new(super::progress::Poll::new(None));
+    let signals = Mutex::new(crate::progress::Poll::new(None));
     let hook = || lock(&signals).signals();
     let interrupt = Interrupt::new(&hook);
     let family = Family {
@@ -583,7 +336,7 @@ pub fn continuation<'py>(
         state,
         period: initial_period,
     });
-    let mut poll = super::progress::Poll::new(callback);
+    let mut poll = crate::progress::Poll::new(callback);
     let result = py.detach(|| {
         cont::continuation(
             &family,
@@ -600,7 +353,7 @@ pub fn continuation<'py>(
         )
     });
     drop(family);
-    super::cache_warnings(py)?;
+    cache_warnings(py)?;
     // the builder's exception first: a KeyboardInterrupt there is Ctrl-C, as in the poll
     if let Some(e) = lock(&raised).take() {
         poll.stop(py, e);

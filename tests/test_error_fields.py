@@ -1,0 +1,181 @@
+"""Errors raised by real failing calls carry their structured fields, and pickle with them; the
+core's typed results are frozen and pickle with their fields."""
+
+import pickle
+
+import numpy as np
+import pytest
+
+import mrrotor as mr
+from mrrotor import _core, errors
+
+
+def _same(a, b) -> bool:
+    if isinstance(a, float) and np.isnan(a):
+        return isinstance(b, float) and np.isnan(b)
+    if isinstance(a, list | tuple | np.ndarray):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
+    return a == b
+
+
+def _round_trip(e: errors.MrrotorError) -> errors.MrrotorError:
+    e2 = pickle.loads(pickle.dumps(e))
+    assert type(e2) is type(e)
+    assert str(e2) == str(e)
+    assert e2.fields.keys() == e.fields.keys()
+    for k, v in e.fields.items():
+        assert _same(v, getattr(e2, k)), k
+    return e2
+
+
+def _raised(call, cls):
+    with pytest.raises(cls) as info:
+        call()
+    assert type(info.value) is cls, type(info.value)
+    return info.value
+
+
+CLEARANCE = 0.42e-3
+
+
+def rigid_rotor(unbalance: float = 0.0):
+    """A nearly rigid, light rotor on two short bearings (as in test_continuation)."""
+    stiff = mr.Material(density=7800.0, youngs_modulus=1e16, poisson_ratio=0.3)
+    d = 0.005
+    shaft = mr.Shaft(element_lengths=[0.1, 0.1], outer_diameters=d, material=stiff)
+    ms = 7800 * np.pi * d**2 / 4 * 0.2
+    brg = dict(radius=0.0115, length=0.014, clearance=CLEARANCE, viscosity=0.2)
+    disk = mr.Disk(
+        node=1, mass=2.4 - ms, polar_inertia=1e-6, diametral_inertia=1e-6, unbalance=unbalance
+    )
+    return mr.Rotor(
+        shafts=[shaft],
+        disks=[disk],
+        bearings=[mr.ShortBearing(node=0, **brg), mr.ShortBearing(node=2, **brg)],
+        gravity=9.81,
+    )
+
+
+def _short():
+    return mr.ShortBearing(node=0, radius=0.01, length=0.01, clearance=1e-4, viscosity=0.1)
+
+
+def test_model_error_from_a_bad_model():
+    r = mr.examples.overhung_rotor()
+    r.shafts[0].element_lengths[3] = float("nan")  # in place: no pydantic validation
+    e = _raised(r.matrices, errors.ModelError)
+    assert e.field == "shafts[0].element_lengths[3]" and e.value == "nan"
+    _round_trip(e)
+
+
+def test_model_error_for_bad_arguments_of_the_binding():
+    b = _short()
+    x = np.zeros(3)
+    e = _raised(
+        lambda: _core.bearing_eval(b._data(), x, x, x, np.zeros(2), x, False), errors.ModelError
+    )
+    assert e.field == "x" and "same length" in e.reason
+    e = _raised(lambda: _core.validate("no_such_kind", {}), errors.ModelError)
+    assert e.field == "kind" and isinstance(e, ValueError)
+    _round_trip(e)
+
+
+def test_state_and_contact_errors_from_a_bearing():
+    b = _short()
+    e = _raised(lambda: b.force(np.nan, 0.0, 0.0, 0.0, 100.0), errors.StateError)
+    assert np.isnan(e.x) and e.bearing == "short bearing at node 0"
+    _round_trip(e)
+    e = _raised(lambda: b.force([0.0, 2e-4], 0.0, 0.0, 0.0, 100.0), errors.ContactError)
+    assert e.index == 1 and e.eccentricity_ratio == 2.0
+    _round_trip(e)
+
+
+def test_convergence_error_of_the_equilibrium_names_its_solver():
+    r = mr.examples.misaligned_rotor()
+    e = _raised(lambda: r.static_equilibrium(0.0), errors.ConvergenceError)
+    assert e.solver == "equilibrium"
+    assert "film at rest carries no load" in e.reason
+    assert e.parameter == 0.0
+    assert str(e) == f"no convergence: {e.reason}"
+    _round_trip(e)
+
+
+def test_shooting_error_carries_the_last_iterate():
+    r = rigid_rotor(unbalance=1e-6)
+    bad = np.zeros(2 * r.n_dof)
+    bad[r.dof(0, "x")] = 0.9 * CLEARANCE
+    e = _raised(lambda: mr.periodic_orbit(r, 400.0, initial=bad, max_iter=1), errors.ShootingError)
+    assert e.solver == "shooting" and isinstance(e, mr.ConvergenceError)
+    assert e.iterations <= 1 and e.residual > 0 and e.period > 0
+    assert len(e.state) == 2 * r.n_dof
+    assert e.parameter is None
+    _round_trip(e)
+
+
+def test_simulation_contact_error_before_the_first_step():
+    r = mr.examples.misaligned_rotor()
+    start = r.simulate(300.0, 1e-3, 1e-5, nodes=[0])
+    q = start.final_q.values.copy()
+    q[r.dof(0, "x")] = 2 * 0.42e-3  # outside the clearance
+    bad = start.copy()
+    bad["final_q"] = ("dof", q)
+    e = _raised(lambda: r.simulate(300.0, 1e-3, 1e-5, initial=bad), errors.SimulationContactError)
+    assert e.kind == "contact" and e.bearing_index == 0 and e.eccentricity_ratio > 1
+    _round_trip(e)
+
+
+def test_ross_import_error_pickles():
+    from mrrotor.ross import RossImportError
+
+    e = RossImportError("a.json: not a model", field="a.json", value="", reason="not a model")
+    _round_trip(e)
+
+
+def test_internal_error_is_a_mrrotor_error():
+    e = errors.InternalError("internal error: x", reason="x")
+    assert isinstance(e, mr.MrrotorError) and isinstance(e, RuntimeError)
+    assert mr.InternalError is errors.InternalError
+    _round_trip(e)
+
+
+def test_mrrotor_error_is_exported():
+    assert mr.MrrotorError is errors.MrrotorError
+    assert "MrrotorError" in mr.__all__
+    for name in errors.__all__:
+        cls = getattr(errors, name)
+        if issubclass(cls, Exception) and not issubclass(cls, Warning):
+            assert issubclass(cls, mr.MrrotorError), name
+
+
+# ---------------------------------------------------------------------------------------------
+# typed results
+
+
+def test_matrices_are_typed_and_pickle():
+    core = mr.examples.overhung_rotor()._core()
+    m = core.matrices()
+    assert isinstance(m, _core.Matrices)
+    n = core.n_dof
+    assert m.M.shape == (n, n) and m.W.shape == (n,)
+    with pytest.raises(AttributeError):
+        m.M = None  # frozen
+    m2 = pickle.loads(pickle.dumps(m))
+    for k in "MCGKW":
+        np.testing.assert_array_equal(getattr(m2, k), getattr(m, k))
+    coo = core.matrices_coo()
+    assert coo.n_dof == n
+    v, r, c = coo.K
+    dense = np.zeros((n, n))
+    np.add.at(dense, (r, c), v)
+    np.testing.assert_array_equal(dense, m.K)
+
+
+def test_orbit_is_typed_and_pickles():
+    r = rigid_rotor(unbalance=1e-6)
+    o = _core.periodic_orbit(r._data(), 400.0, 1, 64)
+    assert isinstance(o, _core.Orbit)
+    assert o.states.shape[0] == o.time.shape[0] == 65
+    assert o.x0.dtype == np.float64 and isinstance(o.stable, bool)
+    o2 = pickle.loads(pickle.dumps(o))
+    np.testing.assert_array_equal(o2.monodromy, o.monodromy)
+    assert o2.critical == o.critical and o2.period == o.period
