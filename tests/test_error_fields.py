@@ -124,6 +124,30 @@ def test_simulation_contact_error_before_the_first_step():
     _round_trip(e)
 
 
+def test_newton_convergence_error_of_a_time_step():
+    r = mr.examples.mr_rotor()
+    for b in r.bearings:  # pulled to the wall by the magnetic force
+        b.current, b.permeability = 1.0, 4e-7 * np.pi
+    w = 800 * 2 * np.pi / 60
+    e = _raised(
+        lambda: r.simulate(w, 0.5, 2 * np.pi / w / 64, nodes=[4], tolerance=1e-14, max_halvings=0),
+        errors.NewtonConvergenceError,
+    )
+    assert e.kind == "convergence" and e.solver == "time_step" and 0 < e.time < 0.5
+    assert isinstance(e, mr.ConvergenceError) and e.result is not None
+    e2 = _round_trip(e)
+    assert e2.result is not None
+
+
+def test_divergence_error_of_a_negatively_damped_rotor():
+    r = mr.examples.overhung_rotor()
+    for b in r.bearings:
+        b.cxx = b.cyy = -5e3
+    e = _raised(lambda: r.simulate(100.0, 1.0, 1e-4, nodes=[0]), errors.DivergenceError)
+    assert e.kind == "divergence" and e.bearing is None and "diverged" in e.reason
+    _round_trip(e)
+
+
 def test_ross_import_error_pickles():
     from mrrotor.ross import RossImportError
 
