@@ -203,7 +203,7 @@ def _sparse_eigen(mats: dict, speed: float, n_modes: int):
             "of stiffness-proportional damping (real eigenvalues near -1/damping_beta) slow the "
             "iteration: ask for fewer modes or use method='dense'"
         )
-        raise ConvergenceError(reason, reason=reason)
+        raise ConvergenceError(reason, solver="eigen", reason=reason)
     lam = sigma + 1.0 / nu
     return lam, vec[:n]
 
