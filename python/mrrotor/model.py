@@ -13,6 +13,7 @@ Valid but implausible values (a modulus in GPa, L/D > 0.5 for a short bearing) g
 from __future__ import annotations
 
 import contextvars
+import json
 import operator
 import os
 import sys
@@ -110,17 +111,32 @@ def _depth(err: dict) -> int:
     return sum(1 for i, p in enumerate(err["loc"]) if isinstance(p, int) or not (i and _is_tag(p)))
 
 
-_UNION_TAGS = {
-    "linear",
-    "short",
-    "mr",
-    "squeeze_film_damper",
-    "froehlich_kennelly",
-    "table",
-    "open",
-    "sealed",
-    "clearance",
-    "finite",
+def _schema_tags() -> set[str]:
+    """The tag values of the model's tagged unions (bearing kinds, B-H curves, end seals), read
+    from the core's schema of the model: the alternatives of a union that carry a constant
+    property (``{"kind": "short", ...}``)."""
+    tags: set[str] = set()
+
+    def walk(node: Any) -> None:
+        if isinstance(node, dict):
+            for key in ("oneOf", "anyOf"):
+                for branch in node.get(key, []):
+                    props = branch.get("properties", {}) if isinstance(branch, dict) else {}
+                    for prop in props.values():
+                        if isinstance(prop, dict) and isinstance(prop.get("const"), str):
+                            tags.add(prop["const"])
+            for value in node.values():
+                walk(value)
+        elif isinstance(node, list):
+            for value in node:
+                walk(value)
+
+    walk(json.loads(_core.model_schema()))
+    return tags
+
+
+# pydantic's labels of the members of plain (untagged) unions, as they appear in an error's loc
+_UNION_MEMBERS = {
     "float",
     "list[float]",
     "Material",
@@ -128,6 +144,7 @@ _UNION_TAGS = {
     "ForceTable",
     "literal['auto','off']",
 }
+_UNION_TAGS = _schema_tags() | _UNION_MEMBERS
 
 
 def _model_error(e: ValidationError) -> ModelError:

@@ -7,6 +7,7 @@ use super::{finite, non_negative, positive, TabulatedBearingSpec};
 use super::{FiniteBearingSpec, MagneticCircuitSpec, SqueezeFilmDamperSpec};
 use crate::error::{show, Error, Result};
 
+/// Linear bearing or seal: 8 coefficients and 4 mass coefficients, force on the journal
 /// F = -K q - C q' - M_b q''. With `support = k` it acts on the motion of the journal relative
 /// to support k, and opposite on the support.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema, Default)]

@@ -47,8 +47,6 @@ impl RigidCoupling {
     }
 }
 
-/// Linear bearing or seal: 8 coefficients and 4 mass coefficients, force on the journal
-
 /// How the coupling misalignment enters the equations of motion.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
 #[serde(rename_all = "snake_case")]

@@ -12,7 +12,7 @@
 //!   of one shaft to the first node of the next, and the two flange nodes share their DOFs (the
 //!   misalignment is a prescribed offset between them: the coupling force law of the FE layer).
 //!   Every node has the DOFs `[x, y, rx, ry]`.
-
+//!
 //! This layer names only the foundation (`error`): the checks that need a force law or an
 //! element matrix (building each bearing once, the finite film's derived constants) are the
 //! bearing layer's, in `RotorSpec::validate`, `RotorSpec::from_json` and `RotorSpec::warnings`

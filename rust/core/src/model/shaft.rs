@@ -262,7 +262,10 @@ pub struct Shaft {
     pub rotary_inertia: PerElement<bool>,
     #[serde(default = "PerElement::on")]
     pub gyroscopic: PerElement<bool>,
+    /// None (null, the default as the model file and the Python model write it): Cowper's
+    /// formula for every element
     #[serde(default)]
+    #[schemars(extend("default" = null))]
     pub shear_coefficient: PerElement<ShearCoefficient>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub layers: Vec<Layer>,
