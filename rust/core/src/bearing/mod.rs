@@ -3,6 +3,7 @@
 //! (x, y, vx, vy). Adding a bearing model means adding a type here; the integrator only sees the
 //! trait.
 
+pub mod batch;
 pub mod field;
 pub mod finite;
 pub mod lanes;

@@ -3,7 +3,7 @@
 //! `K_hat = m0 M + a1 (speed G + C) + K` with `D = speed G + C`. A step then costs two band
 //! products and one band solve, O(n b), instead of the dense n x 2n product.
 
-use super::level::Coefs;
+use super::scheme::Coefs;
 use crate::fe::assemble::Assembled;
 use crate::linalg::band::{row_width, BandLu, BandMatrix, SingularPivot};
 use crate::linalg::order::{band_ordering, Ordering};

@@ -542,31 +542,25 @@ unsafe fn gemm_rm_avx512<const ACC: bool>(
         let mut i0 = 0;
         while i0 < m {
             let r = (m - i0).min(3);
-            match (r, nv) {
-                (3, 8) => block!(3, 8, i0, j0, mask),
-                (3, 7) => block!(3, 7, i0, j0, mask),
-                (3, 6) => block!(3, 6, i0, j0, mask),
-                (3, 5) => block!(3, 5, i0, j0, mask),
-                (3, 4) => block!(3, 4, i0, j0, mask),
-                (3, 3) => block!(3, 3, i0, j0, mask),
-                (3, 2) => block!(3, 2, i0, j0, mask),
-                (3, _) => block!(3, 1, i0, j0, mask),
-                (2, 8) => block!(2, 8, i0, j0, mask),
-                (2, 7) => block!(2, 7, i0, j0, mask),
-                (2, 6) => block!(2, 6, i0, j0, mask),
-                (2, 5) => block!(2, 5, i0, j0, mask),
-                (2, 4) => block!(2, 4, i0, j0, mask),
-                (2, 3) => block!(2, 3, i0, j0, mask),
-                (2, 2) => block!(2, 2, i0, j0, mask),
-                (2, _) => block!(2, 1, i0, j0, mask),
-                (_, 8) => block!(1, 8, i0, j0, mask),
-                (_, 7) => block!(1, 7, i0, j0, mask),
-                (_, 6) => block!(1, 6, i0, j0, mask),
-                (_, 5) => block!(1, 5, i0, j0, mask),
-                (_, 4) => block!(1, 4, i0, j0, mask),
-                (_, 3) => block!(1, 3, i0, j0, mask),
-                (_, 2) => block!(1, 2, i0, j0, mask),
-                (_, _) => block!(1, 1, i0, j0, mask),
+            // the block for r rows and nv vectors (const parameters: one arm per pair)
+            macro_rules! rows {
+                ($r:literal) => {
+                    match nv {
+                        8 => block!($r, 8, i0, j0, mask),
+                        7 => block!($r, 7, i0, j0, mask),
+                        6 => block!($r, 6, i0, j0, mask),
+                        5 => block!($r, 5, i0, j0, mask),
+                        4 => block!($r, 4, i0, j0, mask),
+                        3 => block!($r, 3, i0, j0, mask),
+                        2 => block!($r, 2, i0, j0, mask),
+                        _ => block!($r, 1, i0, j0, mask),
+                    }
+                };
+            }
+            match r {
+                3 => rows!(3),
+                2 => rows!(2),
+                _ => rows!(1),
             }
             i0 += r;
         }

@@ -60,24 +60,38 @@
 //!
 //! # Layout
 //! [`stepper::Stepper`] takes one step at a time (state, step size and the tangent of the step:
-//! [`tangent`]); [`run::Simulator`] records runs of fixed steps with it. The step's parts:
-//! [`level`] (coefficients and factorized operators), `newton` (the condensed Newton iteration),
-//! `kernels` (dense kernels), [`options`], [`response`], [`load`], [`profile`].
+//! [`tangent`]); [`run::Simulator`] records runs of fixed steps with it. The stepper is made of
+//! separate parts: `settings` (the options and the per-bearing tolerances derived from them),
+//! `operators` (the scheme, the factorization levels of [`level`], the band model, the mass
+//! solver), `state` (the committed state and the candidate of a step), `workspace` (every buffer
+//! of a step) and the bearings in batches ([`crate::bearing::batch`]: a new bearing kind brings
+//! its own batch through [`stepper::Stepper::with_bearing_batch`] and touches no code here).
+//! `step` takes a step attempt (predictor, Newton iteration, speed passes, updates) and halves a
+//! failed one; `newton` is the condensed Newton iteration; `kernels` the dense kernels; `fail`
+//! why an attempt failed. Files depend one way: `stepper` <- `step`, `tangent`, `run`;
+//! `step` -> `newton` -> `level` -> `banded` -> `scheme`.
 
 mod banded;
 pub mod current;
 pub mod error;
+mod fail;
 mod kernels;
 pub mod level;
 pub mod load;
 pub mod newmark;
 mod newton;
+mod operators;
 pub mod options;
 pub mod profile;
 pub mod response;
 pub mod run;
+mod step;
+mod scheme;
+mod settings;
+mod state;
 pub mod stepper;
 pub mod tangent;
+mod workspace;
 
 pub use current::CurrentSchedule;
 pub use error::{StepError, StepErrorKind};

@@ -75,8 +75,8 @@ impl<'a> Simulator<'a> {
     ) -> Outcome {
         let st = &mut self.stepper;
         st.reset_stats();
-        let n = st.n;
-        let rec = st.opts.record.clone();
+        let n = st.cfg.n;
+        let rec = st.cfg.opts.record.clone();
         let rec_dofs: Vec<usize> = rec.dofs.clone().unwrap_or_else(|| (0..n).collect());
         let mut resp = Response {
             dofs: rec_dofs,
@@ -118,7 +118,7 @@ impl<'a> Simulator<'a> {
         let ratio = (t_end - t0) / dt;
         let whole = (ratio - ratio.round()).abs() <= 1e-9 * ratio.max(1.0);
         let steps_f = if whole { ratio.round() } else { ratio.ceil() }.max(1.0);
-        if steps_f > st.opts.max_steps as f64 {
+        if steps_f > st.cfg.opts.max_steps as f64 {
             return outcome(
                 st,
                 resp,
@@ -127,7 +127,7 @@ impl<'a> Simulator<'a> {
                     t_end,
                     format!(
                         "(t_end - t0) / dt = {steps_f:e} steps exceeds max_steps = {}",
-                        st.opts.max_steps
+                        st.cfg.opts.max_steps
                     ),
                 )),
             );
@@ -138,8 +138,12 @@ impl<'a> Simulator<'a> {
         let m = resp.dofs.len();
         let per_sample = 3
             + m * (1 + rec.velocities as usize)
-            + if rec.bearing_forces { st.bd.len() } else { 0 };
-        let max_values = st.opts.max_record_values;
+            + if rec.bearing_forces {
+                st.cfg.bd.len()
+            } else {
+                0
+            };
+        let max_values = st.cfg.opts.max_record_values;
         if (n_samples as f64) * (per_sample as f64) > max_values as f64 {
             return outcome(
                 st,
@@ -164,15 +168,17 @@ impl<'a> Simulator<'a> {
             resp.v.reserve_exact(n_samples * m);
         }
         if rec.bearing_forces {
-            resp.bearing_forces.reserve_exact(n_samples * st.fb.len());
+            resp.bearing_forces
+                .reserve_exact(n_samples * st.state.fb.len());
         }
         record(st, &mut resp, rec.velocities, rec.bearing_forces);
 
-        let mut timer = CallbackTimer::new(st.opts.callback_interval, st.opts.callback_every);
+        let mut timer =
+            CallbackTimer::new(st.cfg.opts.callback_interval, st.cfg.opts.callback_every);
         let mut error = None;
         for step in 1..=n_steps {
             let (t_to, h) = if step == n_steps && !whole {
-                (t_end, t_end - st.t)
+                (t_end, t_end - st.state.t)
             } else {
                 (t0 + step as f64 * dt, dt)
             };
@@ -202,8 +208,8 @@ fn outcome(st: &Stepper<'_>, mut response: Response, error: Option<Error>) -> Ou
 }
 
 fn record(st: &Stepper<'_>, resp: &mut Response, velocities: bool, forces: bool) {
-    let (phi, w, _) = st.clock.eval(st.t);
-    resp.time.push(st.t);
+    let (phi, w, _) = st.clock.eval(st.state.t);
+    resp.time.push(st.state.t);
     resp.speed.push(w);
     resp.phi.push(phi);
     let (q, v) = (st.q(), st.v());
@@ -212,7 +218,7 @@ fn record(st: &Stepper<'_>, resp: &mut Response, velocities: bool, forces: bool)
         resp.v.extend(resp.dofs.iter().map(|&d| v[d]));
     }
     if forces {
-        resp.bearing_forces.extend_from_slice(&st.fb);
+        resp.bearing_forces.extend_from_slice(&st.state.fb);
     }
 }
 

@@ -101,11 +101,11 @@ impl Stepper<'_> {
         batch: &mut TangentBatch,
         ex: &Explicit,
     ) -> Result<()> {
-        let (n, nb) = (self.n, self.bd.len());
+        let (n, nb) = (self.cfg.n, self.cfg.bd.len());
         let (rows, cols, n_state) = (batch.rows, batch.cols, batch.n_state);
         // [E | a2 K_hat^-1 M | Z] with E = 2 (a0 K_hat^-1 M + a1 K_hat^-1 D) - I, made once per
         // level
-        match self.levels.slot(rec.set, rec.depth) {
+        match self.ops.levels.slot(rec.set, rec.depth) {
             None => {
                 return Err(Error::invalid(
                     "tangent",
@@ -129,11 +129,15 @@ impl Stepper<'_> {
             }
             Some(_) => {}
         }
-        let lv = self.levels.get(rec.set, rec.depth).expect("checked above");
+        let lv = self
+            .ops
+            .levels
+            .get(rec.set, rec.depth)
+            .expect("checked above");
         let c = lv.c;
         let (x0, x1) = (&rec.x0[..], &rec.x1[..]);
         let ext_rows = self.ext_rows.as_deref();
-        let with_g = !self.g_is_zero;
+        let with_g = !self.ops.g_is_zero;
         let TangentBatch {
             data,
             ql,
@@ -154,7 +158,7 @@ impl Stepper<'_> {
             .position(|p| *p == Parameter::TimeScale)
             .map(|i| n_state + i);
 
-        let (asm, band) = (self.asm, self.band.as_ref());
+        let (asm, band) = (self.asm, self.ops.band.as_ref());
         // 1. u = [E | a2 K_hat^-1 M | Z] [dq; dv; dF_n]
         match (&lv.band, band) {
             (Some(bl), Some(bm)) => {
@@ -218,7 +222,7 @@ impl Stepper<'_> {
                 }
             }
             let (a1, a4) = (c.a1, c.a4);
-            for (k, &d) in self.bd.iter().enumerate() {
+            for (k, &d) in self.cfg.bd.iter().enumerate() {
                 // rows of the bearing DOFs, relative to a support
                 let (ub, rest) = x2[k * cols..].split_at_mut(cols);
                 let xr = &mut rest[(nb - 1) * cols..nb * cols];
@@ -227,8 +231,9 @@ impl Stepper<'_> {
                 for j in 0..cols {
                     xr[j] = -a1 * qd[j] - a4 * vd[j];
                 }
-                let rel = |x: &[f64], o: usize| x[o + d] - self.bs[k].map_or(0.0, |sd| x[o + sd]);
-                if let Some(sd) = self.bs[k] {
+                let rel =
+                    |x: &[f64], o: usize| x[o + d] - self.cfg.bs[k].map_or(0.0, |sd| x[o + sd]);
+                if let Some(sd) = self.cfg.bs[k] {
                     let (qs, vs, us) = (
                         row(data, sd, cols),
                         row(data, n + sd, cols),

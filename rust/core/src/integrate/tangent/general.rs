@@ -17,16 +17,20 @@ impl Stepper<'_> {
         batch: &mut TangentBatch,
         ex: &Explicit,
     ) -> Result<()> {
-        let (n, nb) = (self.n, self.bd.len());
+        let (n, nb) = (self.cfg.n, self.cfg.bd.len());
         let (rows, cols, n_state) = (batch.rows, batch.cols, batch.n_state);
-        if self.levels.get(rec.set, rec.depth).is_none() {
+        if self.ops.levels.get(rec.set, rec.depth).is_none() {
             return Err(Error::invalid(
                 "tangent",
                 "stale",
                 "the step's factorization is gone",
             ));
         }
-        let lv = self.levels.get(rec.set, rec.depth).expect("checked above");
+        let lv = self
+            .ops
+            .levels
+            .get(rec.set, rec.depth)
+            .expect("checked above");
         let c = lv.c;
         let (cm, ba, bq) = c.alpha.map_or((1.0, 0.0, 0.0), |al| (al.cm, al.ba, al.bq));
         let (x0, x1) = (&rec.x0[..], &rec.x1[..]);
@@ -70,7 +74,7 @@ impl Stepper<'_> {
             }
         }
         // 2. u = md [ds; dt]
-        let (asm, band) = (self.asm, self.band.as_ref());
+        let (asm, band) = (self.asm, self.ops.band.as_ref());
         if lv.band.is_some() {
             for j in 0..cols {
                 let u = &mut ql[j * n..(j + 1) * n];
@@ -87,7 +91,7 @@ impl Stepper<'_> {
                 f,
                 lv,
                 self.ext_rows.as_deref(),
-                !self.g_is_zero,
+                !self.ops.g_is_zero,
                 asm,
                 band,
             );
@@ -121,10 +125,10 @@ impl Stepper<'_> {
                 let col = &data[j * rows..(j + 1) * rows];
                 let xj = &mut x2[2 * nb * j..2 * nb * (j + 1)];
                 let u = &ql[j * n..(j + 1) * n];
-                for (k, &d) in self.bd.iter().enumerate() {
+                for (k, &d) in self.cfg.bd.iter().enumerate() {
                     // the bearing DOFs relative to a support
                     let rel =
-                        |x: &[f64], o: usize| x[o + d] - self.bs[k].map_or(0.0, |sd| x[o + sd]);
+                        |x: &[f64], o: usize| x[o + d] - self.cfg.bs[k].map_or(0.0, |sd| x[o + sd]);
                     xj[k] = rel(u, 0);
                     xj[nb + k] = -c.a1 * rel(col, 0) - c.a4 * rel(col, n) - c.a5 * rel(col, 2 * n);
                     if timescale(j) {

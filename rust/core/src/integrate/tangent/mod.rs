@@ -63,6 +63,7 @@ mod operators;
 
 use faer::{Mat, MatRef};
 
+use super::state::SubstepRecord;
 use super::stepper::Stepper;
 use crate::bearing::JournalState;
 use crate::error::{Error, Result};
@@ -76,21 +77,6 @@ pub enum Parameter {
     Speed,
     /// A uniform stretch of the time grid about the batch's start (dimensionless).
     TimeScale,
-}
-
-/// What the tangent of one accepted substep needs.
-#[derive(Debug, Clone, Default)]
-pub(super) struct SubstepRecord {
-    pub set: usize,
-    pub depth: usize,
-    pub t_from: f64,
-    pub t_to: f64,
-    /// state before and after ([q | v | a] or [q | v | a | qdd])
-    pub x0: Vec<f64>,
-    pub x1: Vec<f64>,
-    /// bearing Jacobians at the converged iterate: dF/dq + a1 dF/dv and dF/dv
-    pub jq: Vec<[[f64; 2]; 2]>,
-    pub jv: Vec<[[f64; 2]; 2]>,
 }
 
 /// Tangent vectors of the stepper's map (and parameter derivatives), propagated step by step by
@@ -204,22 +190,22 @@ impl<'a> Stepper<'a> {
     /// Dimension of the map's state: 2n (q, v) for Newmark's average acceleration, 3n (q, v, a)
     /// for the generalized-alpha scheme.
     pub fn map_dim(&self) -> usize {
-        if self.scheme.is_average_acceleration() {
-            2 * self.n
+        if self.ops.scheme.is_average_acceleration() {
+            2 * self.cfg.n
         } else {
-            3 * self.n
+            3 * self.cfg.n
         }
     }
 
     /// The map's state vector: (q, v), or (q, v, a) for the generalized-alpha scheme.
     pub fn map_state(&self) -> Vec<f64> {
-        self.x[..self.map_dim()].to_vec()
+        self.state.x[..self.map_dim()].to_vec()
     }
 
     /// Set the map's state vector ([`Stepper::map_state`]) at time `t` (s) and shaft angle `phi`
     /// (rad); the physical acceleration follows from the equation of motion.
     pub fn set_map_state(&mut self, t: f64, phi: f64, x: &[f64]) -> Result<()> {
-        let (n, dim) = (self.n, self.map_dim());
+        let (n, dim) = (self.cfg.n, self.map_dim());
         if x.len() != dim {
             return Err(Error::invalid(
                 "state",
@@ -232,7 +218,7 @@ impl<'a> Stepper<'a> {
             if let Some(i) = x[2 * n..].iter().position(|v| !v.is_finite()) {
                 return Err(Error::invalid("state", 2 * n + i, "non-finite value"));
             }
-            self.x[2 * n..3 * n].copy_from_slice(&x[2 * n..]);
+            self.state.x[2 * n..3 * n].copy_from_slice(&x[2 * n..]);
         }
         Ok(())
     }
@@ -261,7 +247,7 @@ impl<'a> Stepper<'a> {
                 "tangents need a constant speed profile",
             ));
         }
-        let (n, dim) = (self.n, self.map_dim());
+        let (n, dim) = (self.cfg.n, self.map_dim());
         if seed.nrows() != dim {
             return Err(Error::invalid(
                 "seed",
@@ -270,8 +256,8 @@ impl<'a> Stepper<'a> {
             ));
         }
         self.track_tangents(true);
-        let average = self.scheme.is_average_acceleration();
-        let nb = self.bd.len();
+        let average = self.ops.scheme.is_average_acceleration();
+        let nb = self.cfg.bd.len();
         // average acceleration: [dq; dv; dF] with dF the bearing force perturbation at the
         // current state; generalized alpha: [dq; dv; da; dqdd]
         let rows = if average { 2 * n + nb } else { 4 * n };
@@ -286,20 +272,20 @@ impl<'a> Stepper<'a> {
         }
         // the physical acceleration from the linearized equation of motion (M^-1 solve)
         let asm = self.asm;
-        let (phi, w, _) = self.clock.eval(self.t);
+        let (phi, w, _) = self.clock.eval(self.state.t);
         let mut rhs = Mat::<f64>::zeros(n, cols);
         let mut jac = Vec::with_capacity(asm.bearings.len());
         for (i, b) in asm.bearings.iter().enumerate() {
-            let s = self.journal(b, &self.x);
+            let s = self.journal(b, &self.state.x);
             let op = crate::bearing::Operating {
                 speed: w,
-                current: self.cur[i],
+                current: self.state.cur[i],
             };
             jac.push(
                 b.law
                     .force_jacobian_at(&s, op)
                     .map_err(|e| Error::Simulation {
-                        time: self.t,
+                        time: self.state.t,
                         reason: format!("tangent at {}: {e}", b.law.name()),
                     })?
                     .jac,
@@ -341,9 +327,9 @@ impl<'a> Stepper<'a> {
         let mut pstart = Vec::with_capacity(params.len());
         for (pi, p) in params.iter().enumerate() {
             let mut f = ParamForce::default();
-            self.forcing_derivative(*p, self.t, phi, w, 0.0, &mut f);
+            self.forcing_derivative(*p, self.state.t, phi, w, 0.0, &mut f);
             if *p == Parameter::Speed {
-                f.v.extend_from_slice(&self.x[n..2 * n]);
+                f.v.extend_from_slice(&self.state.x[n..2 * n]);
             }
             pstart.push(f.clone());
             if *p == Parameter::Speed {
@@ -356,8 +342,8 @@ impl<'a> Stepper<'a> {
                     rhs[(i, j)] += fi;
                 }
                 for (k, b) in asm.bearings.iter().enumerate() {
-                    let s = self.journal(b, &self.x);
-                    let d = bearing_speed_derivative(self, k, &s, w, self.t)?;
+                    let s = self.journal(b, &self.state.x);
+                    let d = bearing_speed_derivative(self, k, &s, w, self.state.t)?;
                     rhs[(b.dof_x, j)] += d[0];
                     rhs[(b.dof_y, j)] += d[1];
                     if let Some((sx, sy)) = b.support {
@@ -368,7 +354,7 @@ impl<'a> Stepper<'a> {
                     fprev[j * nb + 2 * k + 1] = d[1];
                 }
                 let mut gv = vec![0.0; n];
-                asm.g.mul_add(&mut gv, 1.0, &self.x[n..2 * n]);
+                asm.g.mul_add(&mut gv, 1.0, &self.state.x[n..2 * n]);
                 for (i, g) in gv.into_iter().enumerate() {
                     rhs[(i, j)] -= g;
                 }
@@ -406,13 +392,13 @@ impl<'a> Stepper<'a> {
             params: params.to_vec(),
             data,
             row_major: average,
-            t_start: self.t,
+            t_start: self.state.t,
             pstart,
             st: vec![0.0; 2 * n * cols],
             ql: vec![0.0; n * cols],
-            df: vec![0.0; self.bd.len() * cols],
-            x2: vec![0.0; 2 * self.bd.len() * cols],
-            pm: vec![0.0; 5 * self.bd.len() * self.bd.len()],
+            df: vec![0.0; self.cfg.bd.len() * cols],
+            x2: vec![0.0; 2 * self.cfg.bd.len() * cols],
+            pm: vec![0.0; 5 * self.cfg.bd.len() * self.cfg.bd.len()],
             explicit: Explicit::default(),
             wk: vec![0.0; 3 * n + nb],
         })
@@ -434,12 +420,12 @@ impl<'a> Stepper<'a> {
                 "tangent tracking is off (make the batch with Stepper::tangent_batch)",
             ));
         }
-        let rows = if self.scheme.is_average_acceleration() {
-            2 * self.n + self.bd.len()
+        let rows = if self.ops.scheme.is_average_acceleration() {
+            2 * self.cfg.n + self.cfg.bd.len()
         } else {
-            4 * self.n
+            4 * self.cfg.n
         };
-        if batch.n != self.n || batch.rows != rows {
+        if batch.n != self.cfg.n || batch.rows != rows {
             return Err(Error::invalid(
                 "batch",
                 batch.rows,
@@ -476,20 +462,20 @@ impl<'a> Stepper<'a> {
         r.t_from = t_from;
         r.t_to = t_to;
         r.x0.clear();
-        r.x0.extend_from_slice(&self.x);
+        r.x0.extend_from_slice(&self.state.x);
         r.x1.clear();
-        r.x1.extend_from_slice(&self.x_new);
+        r.x1.extend_from_slice(&self.state.x_new);
         r.jq.clear();
-        r.jq.extend_from_slice(&self.jq);
+        r.jq.extend_from_slice(&self.work.newton.jq);
         r.jv.clear();
-        r.jv.extend_from_slice(&self.jv);
+        r.jv.extend_from_slice(&self.work.newton.jv);
         self.n_records += 1;
     }
 
     /// The state of bearing `b`'s journal relative to its support (or the ground) in the
     /// stepper's state layout `x` ([q | v | ...]).
     fn journal(&self, b: &NonlinearBearing, x: &[f64]) -> JournalState {
-        let n = self.n;
+        let n = self.cfg.n;
         let d = |q: &[f64]| relative(q, b);
         let (qx, qy) = d(&x[..n]);
         let (vx, vy) = d(&x[n..2 * n]);
@@ -529,7 +515,7 @@ impl<'a> Stepper<'a> {
         out.external.clear();
         out.v.clear();
         if let Some(ext) = self.external.as_mut() {
-            out.external.resize(self.n, 0.0);
+            out.external.resize(self.cfg.n, 0.0);
             ext.add_derivative(t, phi, w, 0.0, dir, &mut out.external);
         }
     }
@@ -595,7 +581,7 @@ impl<'a> Stepper<'a> {
         batch: &mut TangentBatch,
         forcing: &Explicit,
     ) -> Result<()> {
-        if self.scheme.is_average_acceleration() {
+        if self.ops.scheme.is_average_acceleration() {
             self.apply_average(rec, batch, forcing)
         } else {
             self.apply_general(rec, batch, forcing)
@@ -611,7 +597,7 @@ impl<'a> Stepper<'a> {
         batch: &TangentBatch,
         out: &mut Explicit,
     ) -> Result<()> {
-        let nb = self.bd.len();
+        let nb = self.cfg.bd.len();
         let (phi, w, _) = self.clock.eval(rec.t_to);
         let tau = rec.t_to - batch.t_start;
         let np = batch.params.len();
@@ -629,7 +615,7 @@ impl<'a> Stepper<'a> {
             *col = j;
             self.forcing_derivative(p, rec.t_to, phi, w, tau, f);
             if p == Parameter::Speed {
-                f.v.extend_from_slice(&rec.x1[self.n..2 * self.n]);
+                f.v.extend_from_slice(&rec.x1[self.cfg.n..2 * self.cfg.n]);
                 let (col, fb) = &mut out.bearings[kb_out];
                 kb_out += 1;
                 *col = j;

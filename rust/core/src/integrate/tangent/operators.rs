@@ -1,7 +1,7 @@
 //! Small operators of the tangent propagation.
 
 use super::super::kernels::{lu_factor, lu_solve};
-use super::super::level::Coefs;
+use super::super::scheme::Coefs;
 
 /// The Newmark update of one tangent column: q' = u, v' = a1 (u - q) - a4 v - a5 a,
 /// a' = a0 (u - q) - a2 v - a3 a (equal lengths, so that the loop vectorizes).

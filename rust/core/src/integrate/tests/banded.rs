@@ -137,7 +137,7 @@ fn band_steps_equal_dense_steps() {
                 let h = 2.0 * std::f64::consts::PI / 500.0 / 128.0;
                 let d = run(asm, opts(LinearAlgebra::Dense, rho), &profile, h, 400);
                 let b = run(asm, opts(LinearAlgebra::Band, rho), &profile, h, 400);
-                assert!(b.band.is_some() && d.band.is_none());
+                assert!(b.ops.band.is_some() && d.ops.band.is_none());
                 let (eq, ev) = (rel_diff(b.q(), d.q()), rel_diff(b.v(), d.v()));
                 eprintln!("{name}, rho_inf {rho}, {profile:?}: band vs dense after 400 steps: q {eq:.2e}, v {ev:.2e}");
                 assert!(eq < 1e-9 && ev < 1e-9, "{name}: {eq:e} {ev:e}");
@@ -239,7 +239,7 @@ fn scrambled_numbering_is_banded_again() {
     let profile = SpeedProfile::Constant(400.0);
     let d = run(&asm, opts(LinearAlgebra::Dense, 1.0), &profile, h, 300);
     let b = run(&scr, opts(LinearAlgebra::Band, 1.0), &profile, h, 300);
-    let band = b.band.as_ref().unwrap();
+    let band = b.ops.band.as_ref().unwrap();
     assert!(
         !band.ord.is_identity() && band.b <= 8,
         "half bandwidth {} after reordering",

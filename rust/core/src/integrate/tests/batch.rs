@@ -5,6 +5,7 @@
 //! constant speed, on a ramp and with the outer bearings on support masses, agree to rounding.
 
 use super::banded::{table1, table1_on_supports};
+use crate::bearing::batch::BearingBatch;
 use crate::bearing::finite::{
     Cache, Cavitation, FiniteBearing, FiniteBearingSpec, TableChoice, TableSpec,
 };
@@ -41,18 +42,14 @@ fn run<'a>(
 fn compare(name: &str, asm: &Assembled, profile: &SpeedProfile, h: f64, steps: usize) {
     let (scalar, scale) = run(asm, false, profile, h, steps);
     let (batch, _) = run(asm, true, profile, h, steps);
-    let g = (&batch.groups, &scalar.groups);
+    let (b, s) = (&batch.batches, &scalar.batches);
+    assert_eq!(b.batches().len(), 1, "{name}: one group of four");
     assert_eq!(
-        g.0.short.len() + g.0.table.len(),
-        1,
+        b.batches()[0].members().len(),
+        4,
         "{name}: one group of four"
     );
-    assert!(
-        g.0.single.is_empty()
-            && g.1.short.is_empty()
-            && g.1.table.is_empty()
-            && g.1.single.len() == 4
-    );
+    assert!(b.single().is_empty() && s.batches().is_empty() && s.single().len() == 4);
     let diff = |a: &[f64], b: &[f64]| {
         a.iter()
             .zip(b)
