@@ -33,9 +33,8 @@ const LAYERS: &[(&str, u32)] = &[
     ("options", 4),
 ];
 
-/// (top-level module of the file, module it may name although higher). Temporary: `error`
-/// names `integrate`'s `SimulationFailure` until that type moves into the error module.
-const EXCEPTIONS: &[(&str, &str)] = &[("error", "integrate")];
+/// (top-level module of the file, module it may name although higher): none.
+const EXCEPTIONS: &[(&str, &str)] = &[];
 
 /// Modules the model files must not name by any path (also not through an alias).
 const NOT_IN_MODEL: &[&str] = &["bearing", "fe", "integrate", "analysis"];
