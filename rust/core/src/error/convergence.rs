@@ -174,6 +174,7 @@ mod tests {
         assert_eq!(f.state.as_deref(), Some(&[1.0, 2.0][..]));
         let names: Vec<_> = Solver::ALL.iter().map(|s| s.name()).collect();
         let mut unique = names.clone();
+        unique.sort_unstable();
         unique.dedup();
         assert_eq!(names.len(), unique.len());
     }
