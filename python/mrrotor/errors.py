@@ -41,13 +41,13 @@ says that the force-table cache folder cannot be written (once per folder and pr
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, ClassVar
 
 
 class MrrotorError(Exception):
     """Base of every mrrotor error. Keyword fields become attributes (see :attr:`fields`)."""
 
-    _field_names: tuple[str, ...] = ()
+    _field_names: ClassVar[tuple[str, ...]] = ()
 
     def __init__(self, message: str = "", **fields: Any):
         super().__init__(message)
@@ -82,20 +82,31 @@ class MrrotorError(Exception):
 class ModelError(MrrotorError, ValueError):
     """An invalid model parameter or option: ``field`` names it, ``value`` shows it."""
 
-    _field_names = ("field", "value", "reason")
+    _field_names: ClassVar[tuple[str, ...]] = ("field", "value", "reason")
+    field: str | None
+    value: str | None
+    reason: str | None
 
 
 class StateError(MrrotorError, ValueError):
     """A bearing was asked for a force at an inadmissible journal state (m, m/s); ``index`` is
     the flat index of that state in an array evaluation."""
 
-    _field_names = ("bearing", "x", "y", "vx", "vy", "reason", "index")
+    _field_names: ClassVar[tuple[str, ...]] = ("bearing", "x", "y", "vx", "vy", "reason", "index")
+    bearing: str | None
+    x: float | None
+    y: float | None
+    vx: float | None
+    vy: float | None
+    reason: str | None
+    index: int | None
 
 
 class ContactError(StateError):
     """The journal reached the bearing wall (eccentricity ratio >= 1)."""
 
-    _field_names = ("eccentricity_ratio",)
+    _field_names: ClassVar[tuple[str, ...]] = ("eccentricity_ratio",)
+    eccentricity_ratio: float | None
 
 
 class ConvergenceError(MrrotorError, RuntimeError):
@@ -103,7 +114,22 @@ class ConvergenceError(MrrotorError, RuntimeError):
     ...) did not converge: ``solver`` names it, ``reason`` says why; ``iterations``,
     ``residual``, ``parameter``, ``period`` and ``state`` (the last iterate) where known."""
 
-    _field_names = ("solver", "reason", "iterations", "residual", "parameter", "period", "state")
+    _field_names: ClassVar[tuple[str, ...]] = (
+        "solver",
+        "reason",
+        "iterations",
+        "residual",
+        "parameter",
+        "period",
+        "state",
+    )
+    solver: str | None
+    reason: str | None
+    iterations: int | None
+    residual: float | None
+    parameter: float | None
+    period: float | None
+    state: Any
 
 
 class ShootingError(ConvergenceError):
@@ -119,7 +145,7 @@ class SimulationError(MrrotorError, RuntimeError):
     ``eccentricity_ratio`` say where, when a bearing is involved. ``kind`` is one of "contact",
     "convergence", "divergence", "invalid_state", "other"."""
 
-    _field_names = (
+    _field_names: ClassVar[tuple[str, ...]] = (
         "time",
         "kind",
         "reason",
@@ -128,6 +154,13 @@ class SimulationError(MrrotorError, RuntimeError):
         "state",
         "eccentricity_ratio",
     )
+    time: float | None
+    kind: str | None
+    reason: str | None
+    bearing: str | None
+    bearing_index: int | None
+    state: Any
+    eccentricity_ratio: float | None
 
     @property
     def result(self):
@@ -159,7 +192,8 @@ class InvalidStateError(SimulationError, StateError):
 class InternalError(MrrotorError, RuntimeError):
     """A broken invariant inside mrrotor (a bug, never the input): please report it."""
 
-    _field_names = ("reason",)
+    _field_names: ClassVar[tuple[str, ...]] = ("reason",)
+    reason: str | None
 
 
 class ModelWarning(UserWarning):

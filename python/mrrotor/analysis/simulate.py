@@ -519,7 +519,7 @@ def _to_dataset(rotor, core, out: _core.Run, speed) -> xr.Dataset:
         data["bearing_fy"] = (("time", "bearing"), f[:, 1::2], {"units": "N"})
     data["final_q"] = ("dof", np.asarray(out.final_q))
     data["final_v"] = ("dof", np.asarray(out.final_v))
-    coords = {
+    coords: dict[str, Any] = {
         "time": ("time", np.asarray(out.time), {"units": "s"}),
         "node": nodes,
         "z": ("node", z, {"units": "m"}),

@@ -17,8 +17,8 @@ from .matrices import (
     linearized_matrices,
     static_equilibrium,
 )
-from .matrices import _equilibrium_state as _equilibrium_state
 from .matrices import _dense_matrices as _dense_matrices
+from .matrices import _equilibrium_state as _equilibrium_state
 from .matrices import _sparse_matrices as _sparse_matrices
 from .modes import (
     DENSE_MODAL_MAX_DOF,
