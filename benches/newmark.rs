@@ -1,6 +1,6 @@
 //! Newmark-Newton throughput, steps per second:
 //!
-//! * the paper's Table 1 rotor (`python/mrrotor/examples/misaligned_rotor.toml` with a 2 um radial
+//! * the paper's Table 1 rotor (`python/mrrotor/model/examples/misaligned_rotor.toml` with a 2 um radial
 //!   offset: 28 DOFs, four short bearings, coupling misalignment load) at 500 rad/s, started from
 //!   the static equilibrium, through `integrate::run::simulator`; also through
 //!   `integrate::run::simulate` recording node 0 every step (the path the Python binding takes);

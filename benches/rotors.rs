@@ -35,7 +35,7 @@ fn element(length: f64, outer_diameter: f64) -> Element {
 }
 
 /// The paper's Table 1 rotor: two steel shafts of 3 elements joined by a rigid coupling with a
-/// radial offset, on four short bearings (as `python/mrrotor/examples/misaligned_rotor.toml`).
+/// radial offset, on four short bearings (as `python/mrrotor/model/examples/misaligned_rotor.toml`).
 #[allow(dead_code)]
 pub fn table1_rotor(radial_offset: f64) -> Assembled {
     let shaft = |lengths: [f64; 3]| Shaft::from_elements(&lengths.map(|l| element(l, 0.02)));
@@ -108,7 +108,7 @@ pub fn table2_bearing(node: usize, current: f64) -> MrBearingSpec {
 }
 
 /// The paper's Table 2 rotor on two MR bearings at `current` (as
-/// `python/mrrotor/examples/mr_rotor.toml`).
+/// `python/mrrotor/model/examples/mr_rotor.toml`).
 #[allow(dead_code)]
 pub fn table2_rotor(current: f64) -> Assembled {
     let spec = RotorSpec {

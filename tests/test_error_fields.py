@@ -149,7 +149,7 @@ def test_divergence_error_of_a_negatively_damped_rotor():
 
 
 def test_ross_import_error_pickles():
-    from mrrotor.ross import RossImportError
+    from mrrotor.model.ross import RossImportError
 
     e = RossImportError("a.json: not a model", field="a.json", value="", reason="not a model")
     _round_trip(e)

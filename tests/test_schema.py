@@ -13,9 +13,8 @@ import pytest
 from pydantic import BaseModel
 
 import mrrotor as mr
-from mrrotor import _core, mr_devices
-from mrrotor import model as model_module
-from mrrotor import rotor as rotor_module
+from mrrotor import _core
+from mrrotor.model import bearings, mr_devices, parts, rotor
 
 
 def _rust_schema() -> dict:
@@ -211,7 +210,7 @@ def _pair_classes():
 def _model_classes() -> list[type[BaseModel]]:
     """Every concrete model class of the model modules."""
     out = []
-    for module in (model_module, mr_devices, rotor_module):
+    for module in (parts, bearings, mr_devices, rotor):
         for value in vars(module).values():
             if (
                 isinstance(value, type)
@@ -280,4 +279,4 @@ def test_union_tags_come_from_the_schema():
             if t is not None and len(branches) > 1:
                 tags.add(t[1])
     assert {"linear", "short", "mr", "tabulated", "squeeze_film_damper", "finite"} <= tags
-    assert tags <= model_module._UNION_TAGS
+    assert tags <= parts._UNION_TAGS

@@ -5,7 +5,7 @@ computation a ``RuntimeError``, so generic handlers keep working::
 
     MrrotorError
     ├── ModelError (ValueError)              field, value, reason
-    │   └── RossImportError                  a ROSS model file (mrrotor.ross)
+    │   └── RossImportError                  a ROSS model file (mrrotor.model.ross)
     ├── StateError (ValueError)              bearing, x, y, vx, vy, reason, index
     │   └── ContactError                     + eccentricity_ratio
     ├── ConvergenceError (RuntimeError)      solver, reason, iterations, residual, parameter,

@@ -11,7 +11,7 @@ use crate::model::{
     BearingSpec, Disk, Element, Material, MrBearingSpec, RotorSpec, Shaft, YieldLawKind,
 };
 
-/// The Table 2 rotor (as `python/mrrotor/examples/mr_rotor.toml` and benches/rotors.rs).
+/// The Table 2 rotor (as `python/mrrotor/model/examples/mr_rotor.toml` and benches/rotors.rs).
 fn table2_rotor(current: f64) -> Assembled {
     let steel = Material {
         density: 7800.0,
