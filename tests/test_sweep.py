@@ -129,6 +129,28 @@ def test_continuation_chain_stays_periodic():
     assert list(cont.period.values) == [1, 1]
 
 
+@pytest.mark.parametrize("transient_revs", [2, 5])
+def test_continued_point_has_a_section_point_every_recorded_revolution(transient_revs):
+    # a point continued from the previous one's final state starts its record just past a
+    # section crossing; the accumulated shaft angle may then end a rounding short of the last
+    # crossing, which was lost (a NaN in a point without an error)
+    kw = dict(transient_revs=transient_revs, record_revs=2, steps_per_rev=16, trace_per_rev=4)
+    ds = mr.bifurcation(
+        journal_rotor(),
+        "disks[0].unbalance",
+        [1e-5, 2e-5],
+        speed=200.0,
+        node=2,
+        progress=False,
+        continuation=True,
+        **kw,
+    )
+    assert list(ds.error.values) == ["", ""]
+    assert np.all(np.isfinite(ds.x.values)) and np.all(np.isfinite(ds.y.values))
+    # the synchronous orbit: both section points of a value coincide
+    np.testing.assert_allclose(ds.x.values[:, 0], ds.x.values[:, 1], rtol=1e-3)
+
+
 def test_dask_local_cluster_equals_local_run():
     distributed = pytest.importorskip("distributed")
     values = [1e-5, 2e-5, 3e-5, 4e-5]

@@ -48,6 +48,26 @@ pub fn angle_crossings(phi: &[f64], phi0: f64) -> Vec<(usize, f64)> {
     out
 }
 
+/// The crossings of a record that spans `revs` whole revolutions from its first sample: the
+/// first `revs` crossings after it. The accumulated shaft angle can fall short of the record's
+/// last crossing by rounding when the record starts just past a crossing (a sweep continued
+/// from the previous point's final state starts there); that crossing, less than a thousandth
+/// of a step past the end, is then taken at the last sample instead of being lost.
+pub fn revolution_crossings(phi: &[f64], phi0: f64, revs: usize) -> Vec<(usize, f64)> {
+    let mut out = angle_crossings(phi, phi0);
+    out.truncate(revs);
+    let n = phi.len();
+    if out.len() + 1 == revs && n >= 2 {
+        let two_pi = std::f64::consts::TAU;
+        let (a, b) = (phi[n - 2], phi[n - 1]);
+        let last = phi0 + two_pi * (((phi[0] - phi0) / two_pi).floor() + revs as f64);
+        if b > a && last > b && last - b <= 1e-3 * (b - a) {
+            out.push((n - 2, 1.0));
+        }
+    }
+    out
+}
+
 /// Sample signals `y` (each with derivative `dy`) on a time grid at the crossings of phi.
 ///
 /// The fraction along phi is mapped to time assuming the speed is constant over one step (the
@@ -59,8 +79,31 @@ pub fn poincare(
     y: &[&[f64]],
     dy: &[&[f64]],
 ) -> Vec<SectionPoint> {
-    angle_crossings(phi, phi0)
-        .into_iter()
+    sample_at(time, &angle_crossings(phi, phi0), y, dy)
+}
+
+/// [`poincare`] of a record of `revs` whole revolutions: one point per revolution
+/// ([`revolution_crossings`]).
+pub fn poincare_revs(
+    time: &[f64],
+    phi: &[f64],
+    phi0: f64,
+    revs: usize,
+    y: &[&[f64]],
+    dy: &[&[f64]],
+) -> Vec<SectionPoint> {
+    sample_at(time, &revolution_crossings(phi, phi0, revs), y, dy)
+}
+
+fn sample_at(
+    time: &[f64],
+    crossings: &[(usize, f64)],
+    y: &[&[f64]],
+    dy: &[&[f64]],
+) -> Vec<SectionPoint> {
+    crossings
+        .iter()
+        .copied()
         .map(|(i, s)| {
             let h = time[i + 1] - time[i];
             SectionPoint {
@@ -170,5 +213,31 @@ mod tests {
             let phase = (7.0 * tm - std::f64::consts::FRAC_PI_2).rem_euclid(TAU);
             assert!(phase.min(TAU - phase) < 1e-5);
         }
+    }
+
+    #[test]
+    fn a_record_of_whole_revolutions_keeps_its_last_crossing_through_rounding() {
+        let tau = std::f64::consts::TAU;
+        let spr = 16;
+        let revs = 2;
+        // started just past a crossing, the accumulated angle ends a rounding short of the last
+        let start = 12.0 * tau + 1e-13;
+        let mut phi = vec![start];
+        for _ in 0..revs * spr {
+            let p = *phi.last().unwrap();
+            phi.push(p + tau / spr as f64);
+        }
+        let n = phi.len();
+        phi[n - 1] = 14.0 * tau - 1e-12;
+        assert_eq!(angle_crossings(&phi, 0.0).len(), revs - 1);
+        let c = revolution_crossings(&phi, 0.0, revs);
+        assert_eq!(c.len(), revs);
+        assert_eq!(c[revs - 1], (n - 2, 1.0));
+        // a record that ends well short of the crossing does not get it
+        phi[n - 1] = 14.0 * tau - 1e-2;
+        assert_eq!(revolution_crossings(&phi, 0.0, revs).len(), revs - 1);
+        // never more than one point per revolution
+        let full: Vec<f64> = (0..=40).map(|k| k as f64 * tau / 8.0 - 1e-9).collect();
+        assert_eq!(revolution_crossings(&full, 0.0, 3).len(), 3);
     }
 }

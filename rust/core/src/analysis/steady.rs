@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 
-use super::section::{local_maxima, poincare};
+use super::section::{local_maxima, poincare_revs};
 use crate::error::{Error, Result};
 use crate::fe::Assembled;
 use crate::integrate::newmark::{InitialState, NewmarkOptions, State, Stats};
@@ -248,10 +248,11 @@ fn steady_until(
     let vsj: Vec<Vec<f64>> = (0..m).map(|j| col(j, &vs)).collect();
     let yr: Vec<&[f64]> = ys.iter().map(|v| v.as_slice()).collect();
     let vr: Vec<&[f64]> = vsj.iter().map(|v| v.as_slice()).collect();
-    let pts = poincare(
+    let pts = poincare_revs(
         &time,
         &phi,
         s.section_angle.rem_euclid(std::f64::consts::TAU),
+        s.record_revs,
         &yr,
         &vr,
     );
