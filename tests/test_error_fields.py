@@ -5,6 +5,7 @@ import pickle
 
 import numpy as np
 import pytest
+from rotors import CLEARANCE, rigid_rotor
 
 import mrrotor as mr
 from mrrotor import _core, errors
@@ -33,27 +34,6 @@ def _raised(call, cls):
         call()
     assert type(info.value) is cls, type(info.value)
     return info.value
-
-
-CLEARANCE = 0.42e-3
-
-
-def rigid_rotor(unbalance: float = 0.0):
-    """A nearly rigid, light rotor on two short bearings (as in test_continuation)."""
-    stiff = mr.Material(density=7800.0, youngs_modulus=1e16, poisson_ratio=0.3)
-    d = 0.005
-    shaft = mr.Shaft(element_lengths=[0.1, 0.1], outer_diameters=d, material=stiff)
-    ms = 7800 * np.pi * d**2 / 4 * 0.2
-    brg = dict(radius=0.0115, length=0.014, clearance=CLEARANCE, viscosity=0.2)
-    disk = mr.Disk(
-        node=1, mass=2.4 - ms, polar_inertia=1e-6, diametral_inertia=1e-6, unbalance=unbalance
-    )
-    return mr.Rotor(
-        shafts=[shaft],
-        disks=[disk],
-        bearings=[mr.ShortBearing(node=0, **brg), mr.ShortBearing(node=2, **brg)],
-        gravity=9.81,
-    )
 
 
 def _short():
