@@ -17,6 +17,7 @@ from __future__ import annotations
 import faulthandler
 import math
 import os
+import re
 import sys
 import warnings
 from collections import Counter
@@ -149,8 +150,10 @@ def named(e: mr.ModelError) -> None:
     if e.value:
         assert _shows(msg, str(e.value)), f"value {e.value!r} not in the message {msg!r}"
     assert "Traceback" not in msg and "PyErr" not in msg, msg
+    # as whole words: a value's repr may hold them by chance ("<object at 0x7f649b...>")
     for internal in ("usize", "f64", "u32", "steps_per_period", "OverflowError"):
-        assert internal not in msg, f"internal name {internal!r} in {msg!r}"
+        found = re.search(rf"\b{internal}\b", msg)
+        assert found is None, f"internal name {internal!r} in {msg!r}"
 
 
 # -- values --------------------------------------------------------------------------------------
