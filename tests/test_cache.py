@@ -51,7 +51,8 @@ with warnings.catch_warnings(record=True) as w:
               if issubclass(x.category, mr.CacheWarning)]
 assert forces == again
 peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # KiB on Linux
-stats = _core.table_cache_stats()
+s = _core.table_cache_stats()
+stats = {{k: getattr(s, k) for k in ("built", "loaded", "memory", "rejected", "unwritten")}}
 print(json.dumps({{"forces": forces, "stats": stats, "warnings": caught, "peak_mb": peak_mb}}))
 """
 
@@ -230,7 +231,9 @@ print("READY", flush=True)
 while not os.path.exists(sys.argv[1]):  # start together
     time.sleep(0.005)
 f = b.force(3e-5, -2e-5, 1e-3, -2e-3, speed=100.0).tolist()
-print(json.dumps({{"force": f, "stats": _core.table_cache_stats()}}))
+s = _core.table_cache_stats()
+stats = {{k: getattr(s, k) for k in ("built", "loaded", "memory", "rejected", "unwritten")}}
+print(json.dumps({{"force": f, "stats": stats}}))
 """
 
 

@@ -212,7 +212,7 @@ def test_forcing_continued_from_zero_gives_forced_orbits_from_the_equilibrium():
 def test_a_branch_without_points_keeps_the_dataset_shapes():
     from mrrotor.analysis.continuation import _branch_dataset
 
-    empty = {
+    empty: dict = {
         "measures": np.zeros((0, 0, 5)),
         "parameter": np.zeros(0),
         "period": np.zeros(0),
@@ -234,8 +234,9 @@ def test_a_branch_without_points_keeps_the_dataset_shapes():
         "end": "lost at its start",
         "end_reason": "lost",
         "note": "",
+        "lost_unresolved": 0,
     }
-    ds = _branch_dataset(empty, "speed", [0, 1], None, "multipliers")
+    ds = _branch_dataset(mr._core.ContinuationBranch(**empty), "speed", [0, 1], None, "multipliers")
     assert ds.sizes["point"] == 0 and ds.sizes["node"] == 2
     assert ds.x_max.shape == (0, 2) and ds.attrs["end"] == "lost at its start"
 
@@ -261,9 +262,9 @@ def test_callback_stop_keeps_what_was_computed():
     out = mr._core.continuation(
         r._data(), "speed", 150.0, 1500.0, {}, None, 0.0, "auto", None, None, stop_after_three
     )
-    assert out["interrupted"]
-    assert len(out["branches"]) == 1 and len(out["branches"][0]["parameter"]) == 3
-    assert out["branches"][0]["end"] == "interrupted"
+    assert out.interrupted
+    assert len(out.branches) == 1 and len(out.branches[0].parameter) == 3
+    assert out.branches[0].end == "interrupted"
 
 
 def test_cli_continue_writes_the_branches_and_the_plot(tmp_path, capsys):

@@ -183,3 +183,35 @@ def test_orbit_is_typed_and_pickles():
     o2 = pickle.loads(pickle.dumps(o))
     np.testing.assert_array_equal(o2.monodromy, o.monodromy)
     assert o2.critical == o.critical and o2.period == o.period
+
+
+def test_continuation_crosses_the_boundary_typed_and_pickles():
+    """The core's continuation result: typed classes (no dicts), picklable, and what
+    mr.continuation builds its Datasets and special points from."""
+    r = rigid_rotor()
+    res = mr.continuation(r, "speed", 150.0, 1500.0, node=1, max_branches=2, progress=False)
+    assert res.special_points, "the rigid rotor's whirl onset is a Hopf point in the range"
+    hopf = res.special_points[0]
+    assert isinstance(hopf.mode, mr.analysis.continuation.CriticalMode)
+    assert hopf.mode["whirl"] == hopf.mode.whirl == hopf.whirl
+    opts = {"max_branches": 1, "max_points": 20}
+    out = _core.continuation(r._data(), "speed", 150.0, 400.0, opts)
+    assert isinstance(out, _core.ContinuationRun)
+    b = out.branches[0]
+    assert isinstance(b, _core.ContinuationBranch) and b.kind == "equilibrium"
+    n = b.parameter.shape[0]
+    assert n > 1 and len(b.stable) == n and b.state.shape[0] == n
+    assert b.spectrum_re.shape == b.resolved.shape and b.resolved.dtype == bool
+    back = pickle.loads(pickle.dumps(out))
+    np.testing.assert_array_equal(back.branches[0].parameter, b.parameter)
+    assert back.interrupted == out.interrupted and back.branches[0].end == b.end
+
+
+def test_run_stats_are_typed():
+    r = rigid_rotor(unbalance=1e-6)
+    dt = 2 * np.pi / 400.0 / 64
+    ds = r.simulate(400.0, 128 * dt, dt)
+    assert ds.attrs["stats_steps"] >= 128 and "stats_factorizations" in ds.attrs
+    run = r._core().simulate({"kind": "constant", "speed": 400.0}, {"dt": dt, "duration": 16 * dt})
+    assert isinstance(run.stats, _core.StepStats) and run.stats.steps >= 16
+    assert isinstance(_core.table_cache_stats(), _core.TableCacheStats)

@@ -49,7 +49,7 @@ def test_the_core_bounds_continuation_tolerances_too():
         args = (r._data(), "speed", 200.0, 300.0, opts, None, 0.0, "periodic", None, None, None)
         if ok:
             out = _core.continuation(*args)
-            assert len(out["branches"][0]["parameter"]) == 2
+            assert len(out.branches[0].parameter) == 2
         else:
             with pytest.raises(mr.ModelError, match=r"tol = 1(\.0)?: must be in \[1e-14, 1e-6\]"):
                 _core.continuation(*args)

@@ -14,12 +14,18 @@ from typing_extensions import Self
 from .errors import MrrotorError
 
 __all__ = [
+    "ContinuationBranch",
+    "ContinuationRun",
+    "ContinuationSpecial",
+    "ContinuationUnresolved",
     "CoreRotor",
     "Matrices",
     "MatricesCoo",
     "Orbit",
     "Run",
     "SteadyPoint",
+    "StepStats",
+    "TableCacheStats",
     "bearing_eval",
     "bearing_pressure",
     "continuation",
@@ -115,7 +121,7 @@ class Run:
         final_phi: float,
         final_q: NDArray[np.float64],
         final_v: NDArray[np.float64],
-        stats: dict[str, int],
+        stats: StepStats,
         error: MrrotorError | None,
         interrupted: bool,
     ) -> Self: ...
@@ -157,8 +163,8 @@ class Run:
     def final_v(self) -> NDArray[np.float64]:
         """every DOF's velocity at the end"""
     @property
-    def stats(self) -> dict[str, int]:
-        """steps, substeps, newton_evaluations, max_evaluations, factorizations"""
+    def stats(self) -> StepStats:
+        """what the stepping did"""
     @property
     def error(self) -> MrrotorError | None:
         """the error of a failed run (the rest is the response so far)"""
@@ -292,7 +298,283 @@ def validate(kind: str, value: Any) -> _Warnings: ...
 def model_schema() -> str: ...
 def model_warnings(model: Any) -> _Warnings: ...
 def topology(model: Any) -> tuple[list[int], list[float], int, list[int]]: ...
-def table_cache_stats() -> dict[str, int]: ...
+def table_cache_stats() -> TableCacheStats: ...
+
+@final
+class StepStats:
+    """What the stepping of a run did (counts)."""
+
+    def __new__(
+        cls,
+        steps: int,
+        substeps: int,
+        newton_evaluations: int,
+        max_evaluations: int,
+        factorizations: int,
+    ) -> Self: ...
+    def __reduce__(self) -> tuple[type[Self], tuple[Any, ...]]: ...
+    @property
+    def steps(self) -> int:
+        """accepted steps (of any size)"""
+    @property
+    def substeps(self) -> int:
+        """steps taken at a halved size"""
+    @property
+    def newton_evaluations(self) -> int:
+        """evaluations of all bearing laws in Newton iterations"""
+    @property
+    def max_evaluations(self) -> int:
+        """the most evaluations in one accepted step"""
+    @property
+    def factorizations(self) -> int:
+        """factorizations of the iteration matrix"""
+
+@final
+class TableCacheStats:
+    """Where this process's finite-bearing force tables came from (counts)."""
+
+    def __new__(
+        cls,
+        built: int,
+        loaded: int,
+        memory: int,
+        rejected: int,
+        unwritten: int,
+    ) -> Self: ...
+    def __reduce__(self) -> tuple[type[Self], tuple[Any, ...]]: ...
+    @property
+    def built(self) -> int:
+        """tables built"""
+    @property
+    def loaded(self) -> int:
+        """tables read from the cache folder"""
+    @property
+    def memory(self) -> int:
+        """tables found in memory"""
+    @property
+    def rejected(self) -> int:
+        """files rejected at a table's path"""
+    @property
+    def unwritten(self) -> int:
+        """tables that could not be written"""
+
+@final
+class ContinuationBranch:
+    """One continued branch (``continuation``): per point along the first axis."""
+
+    def __new__(
+        cls,
+        kind: str,
+        multiple: int,
+        parent: int | None,
+        end: str,
+        end_reason: str,
+        note: str,
+        lost_unresolved: int,
+        parameter: NDArray[np.float64],
+        period: NDArray[np.float64],
+        step: NDArray[np.float64],
+        tangent_p: NDArray[np.float64],
+        stable: list[bool],
+        unstable: list[int],
+        unresolved_unstable: list[int],
+        iterations: list[int],
+        trivial: NDArray[np.float64],
+        spectrum_re: NDArray[np.float64],
+        spectrum_im: NDArray[np.float64],
+        resolved: NDArray[np.bool_],
+        mode_frequency: NDArray[np.float64],
+        state: NDArray[np.float64],
+        measures: NDArray[np.float64],
+    ) -> Self: ...
+    def __reduce__(self) -> tuple[type[Self], tuple[Any, ...]]: ...
+    @property
+    def kind(self) -> str:
+        """equilibrium, forced or limit_cycle"""
+    @property
+    def multiple(self) -> int:
+        """revolutions of a forced orbit's map, a limit cycle's period multiple; 0: equilibria"""
+    @property
+    def parent(self) -> int | None:
+        """the branch it was switched from"""
+    @property
+    def end(self) -> str:
+        """why it ended, in words"""
+    @property
+    def end_reason(self) -> str:
+        """range_end, max_points, lost, interrupted or rejoined"""
+    @property
+    def note(self) -> str:
+        """where it started, when not at the start"""
+    @property
+    def lost_unresolved(self) -> int:
+        """> 0: lost where modes the step does not resolve sit near the unit circle"""
+    @property
+    def parameter(self) -> NDArray[np.float64]:
+        """per point"""
+    @property
+    def period(self) -> NDArray[np.float64]:
+        """s, per point (NaN for equilibria)"""
+    @property
+    def step(self) -> NDArray[np.float64]:
+        """arclength step to the point"""
+    @property
+    def tangent_p(self) -> NDArray[np.float64]:
+        """the tangent's parameter component"""
+    @property
+    def stable(self) -> list[bool]: ...
+    @property
+    def unstable(self) -> list[int]:
+        """multipliers/eigenvalues on the unstable side"""
+    @property
+    def unresolved_unstable(self) -> list[int]:
+        """of them, modes the step does not resolve"""
+    @property
+    def iterations(self) -> list[int]:
+        """corrector iterations"""
+    @property
+    def trivial(self) -> NDArray[np.float64]:
+        """the trivial multiplier (re) of an autonomous orbit"""
+    @property
+    def spectrum_re(self) -> NDArray[np.float64]:
+        """(points, modes)"""
+    @property
+    def spectrum_im(self) -> NDArray[np.float64]:
+        """(points, modes)"""
+    @property
+    def resolved(self) -> NDArray[np.bool_]:
+        """(points, modes)"""
+    @property
+    def mode_frequency(self) -> NDArray[np.float64]:
+        """(points, modes), rad/s"""
+    @property
+    def state(self) -> NDArray[np.float64]:
+        """(points, components)"""
+    @property
+    def measures(self) -> NDArray[np.float64]:
+        """(points, nodes, 5): x max, x min, y max, y min, amplitude; m"""
+
+@final
+class ContinuationSpecial:
+    """A located special point (``continuation``)."""
+
+    def __new__(
+        cls,
+        kind: str,
+        branch: int,
+        point: int,
+        parameter: float,
+        period: float,
+        state: NDArray[np.float64],
+        spectrum_re: NDArray[np.float64],
+        spectrum_im: NDArray[np.float64],
+        critical: tuple[float, float],
+        frequency: float,
+        angle: float,
+        refined: bool,
+        child: int | None,
+        criticality: str | None,
+        branch_criticality: str | None,
+        normal_form: float,
+        normal_form_note: str,
+        branch_coefficient: float,
+        unstable_side: float,
+        mode: tuple[str, str, float] | None,
+    ) -> Self: ...
+    def __reduce__(self) -> tuple[type[Self], tuple[Any, ...]]: ...
+    @property
+    def kind(self) -> str: ...
+    @property
+    def branch(self) -> int: ...
+    @property
+    def point(self) -> int: ...
+    @property
+    def parameter(self) -> float: ...
+    @property
+    def period(self) -> float:
+        """s"""
+    @property
+    def state(self) -> NDArray[np.float64]: ...
+    @property
+    def spectrum_re(self) -> NDArray[np.float64]: ...
+    @property
+    def spectrum_im(self) -> NDArray[np.float64]: ...
+    @property
+    def critical(self) -> tuple[float, float]:
+        """(re, im)"""
+    @property
+    def frequency(self) -> float:
+        """rad/s"""
+    @property
+    def angle(self) -> float:
+        """rad"""
+    @property
+    def refined(self) -> bool: ...
+    @property
+    def child(self) -> int | None: ...
+    @property
+    def criticality(self) -> str | None: ...
+    @property
+    def branch_criticality(self) -> str | None: ...
+    @property
+    def normal_form(self) -> float: ...
+    @property
+    def normal_form_note(self) -> str: ...
+    @property
+    def branch_coefficient(self) -> float: ...
+    @property
+    def unstable_side(self) -> float: ...
+    @property
+    def mode(self) -> tuple[str, str, float] | None:
+        """(whirl, shape, frequency rad/s)"""
+
+@final
+class ContinuationUnresolved:
+    """A stability change that could not be located."""
+
+    def __new__(
+        cls,
+        kind: str,
+        branch: int,
+        point: int,
+        lo: float,
+        hi: float,
+        reason: str,
+    ) -> Self: ...
+    def __reduce__(self) -> tuple[type[Self], tuple[Any, ...]]: ...
+    @property
+    def kind(self) -> str: ...
+    @property
+    def branch(self) -> int: ...
+    @property
+    def point(self) -> int: ...
+    @property
+    def lo(self) -> float: ...
+    @property
+    def hi(self) -> float: ...
+    @property
+    def reason(self) -> str: ...
+
+@final
+class ContinuationRun:
+    """What ``continuation`` returns."""
+
+    def __new__(
+        cls,
+        branches: list[ContinuationBranch],
+        special_points: list[ContinuationSpecial],
+        unresolved: list[ContinuationUnresolved],
+        interrupted: bool,
+    ) -> Self: ...
+    def __reduce__(self) -> tuple[type[Self], tuple[Any, ...]]: ...
+    @property
+    def branches(self) -> list[ContinuationBranch]: ...
+    @property
+    def special_points(self) -> list[ContinuationSpecial]: ...
+    @property
+    def unresolved(self) -> list[ContinuationUnresolved]: ...
+    @property
+    def interrupted(self) -> bool: ...
 
 @final
 class CoreRotor:
@@ -393,4 +675,4 @@ def continuation(
     initial: _Vector | None = None,
     initial_period: float | None = None,
     callback: Callable[[int, int, float, bool], bool | None] | None = None,
-) -> dict[str, Any]: ...
+) -> ContinuationRun: ...

@@ -32,6 +32,7 @@ from .params import get_parameter, with_parameter
 
 __all__ = [
     "ContinuationResult",
+    "CriticalMode",
     "LinearStability",
     "PeriodicOrbit",
     "SpecialPoint",
@@ -372,6 +373,23 @@ def linear_stability(rotor, speed: float) -> LinearStability:
 # -- continuation --------------------------------------------------------------------------
 
 
+@dataclass(frozen=True)
+class CriticalMode:
+    """The mode that crosses at a special point: its ``whirl`` ("forward", "backward" against
+    the shaft's rotation, "mixed" where nodes disagree, "none" for a real value), its ``shape``
+    at the bearings ("cylindrical", "conical", "mixed"; "" with fewer than two bearings) and its
+    ``frequency`` (rad/s). Fields also by name: ``mode["whirl"]``."""
+
+    whirl: str
+    shape: str
+    frequency: float
+
+    def __getitem__(self, name: str) -> str | float:
+        if name not in ("whirl", "shape", "frequency"):
+            raise KeyError(name)
+        return getattr(self, name)
+
+
 @dataclass
 class SpecialPoint:
     """A located bifurcation point: ``kind`` ("fold", "branch_point", "period_doubling",
@@ -379,12 +397,11 @@ class SpecialPoint:
     the index of the branch point before it, the period (s; NaN for equilibria), the state, the
     multipliers or eigenvalues (``spectrum``), the critical one (the tracked mode that crosses),
     the Hopf frequency (rad/s) or the Neimark-Sacker angle (rad), the critical ``mode``
-    (``{"whirl": "forward"/"backward"/"mixed"/"none", "shape": "cylindrical"/"conical"/"mixed",
-    "frequency": rad/s}``), the branch started there (``child``), its ``criticality``
-    ("supercritical" / "subcritical": from the normal form, ``normal_form`` its coefficient
-    (the first Lyapunov coefficient at Hopf and Neimark-Sacker points, negative when
-    supercritical; b at a period doubling, positive when supercritical), else from the born
-    branch), ``branch_criticality`` (what the born branch shows: a check) and
+    (:class:`CriticalMode`: whirl, shape, frequency), the branch started there (``child``), its
+    ``criticality`` ("supercritical" / "subcritical": from the normal form, ``normal_form`` its
+    coefficient (the first Lyapunov coefficient at Hopf and Neimark-Sacker points, negative
+    when supercritical; b at a period doubling, positive when supercritical), else from the
+    born branch), ``branch_criticality`` (what the born branch shows: a check) and
     ``unstable_side`` (+1: the old solution is unstable above the point, -1 below)."""
 
     kind: str
@@ -401,7 +418,7 @@ class SpecialPoint:
     child: int | None
     criticality: str | None
     branch_coefficient: float
-    mode: dict | None = None
+    mode: CriticalMode | None = None
     normal_form: float = float("nan")
     normal_form_note: str = ""
     branch_criticality: str | None = None
@@ -410,12 +427,12 @@ class SpecialPoint:
     @property
     def whirl(self) -> str | None:
         """The critical mode's whirl: "forward", "backward", "mixed" or "none" (a real value)."""
-        return None if self.mode is None else self.mode["whirl"]
+        return None if self.mode is None else self.mode.whirl
 
     @property
     def mode_shape(self) -> str | None:
         """The critical mode's shape: "cylindrical", "conical", "mixed" ("" with one bearing)."""
-        return None if self.mode is None else self.mode["shape"]
+        return None if self.mode is None else self.mode.shape
 
 
 @dataclass
@@ -479,11 +496,11 @@ class ContinuationResult:
                 "normal_form": ("special", col(lambda s: s.normal_form)),
                 "branch_criticality": ("special", col(lambda s: s.branch_criticality or "", str)),
                 "unstable_side": ("special", col(lambda s: s.unstable_side)),
-                "whirl": ("special", col(lambda s: (s.mode or {}).get("whirl", ""), str)),
-                "shape": ("special", col(lambda s: (s.mode or {}).get("shape", ""), str)),
+                "whirl": ("special", col(lambda s: s.mode.whirl if s.mode else "", str)),
+                "shape": ("special", col(lambda s: s.mode.shape if s.mode else "", str)),
                 "mode_frequency": (
                     "special",
-                    col(lambda s: (s.mode or {}).get("frequency", np.nan)),
+                    col(lambda s: s.mode.frequency if s.mode else np.nan),
                     {"units": "rad/s"},
                 ),
             },
@@ -571,8 +588,8 @@ class ContinuationResult:
             )
         for s in self.special_points:
             extra = f", {s.criticality}" if s.criticality else ""
-            if s.mode and s.mode.get("whirl") not in (None, "", "none"):
-                extra += f", {s.mode['whirl']} {s.mode.get('shape') or ''} mode".replace("  ", " ")
+            if s.mode and s.mode.whirl not in ("", "none"):
+                extra += f", {s.mode.whirl} {s.mode.shape} mode".replace("  ", " ")
             lines.append(f"  {s.kind} at {s.parameter:.10g} on branch {s.branch}{extra}")
         for u in self.unresolved:
             lines.append(
@@ -582,14 +599,12 @@ class ContinuationResult:
         return "\n".join(lines)
 
 
-def _stored_mode(sp: xr.Dataset, i: int) -> dict | None:
+def _stored_mode(sp: xr.Dataset, i: int) -> CriticalMode | None:
     if "whirl" not in sp or not str(sp.whirl[i].item()):
         return None
-    return {
-        "whirl": str(sp.whirl[i].item()),
-        "shape": str(sp.shape[i].item()),
-        "frequency": float(sp.mode_frequency[i]),
-    }
+    return CriticalMode(
+        str(sp.whirl[i].item()), str(sp.shape[i].item()), float(sp.mode_frequency[i])
+    )
 
 
 @contextmanager
@@ -624,21 +639,23 @@ def _to_netcdf(ds: xr.Dataset, path: Path, group: str, mode: str) -> None:
     out.to_netcdf(path, group=group, mode=mode, engine="h5netcdf")
 
 
-def _branch_dataset(b: dict, parameter: str, nodes: list[int], speed, spectrum: str) -> xr.Dataset:
-    npts = len(b["parameter"])
+def _branch_dataset(
+    b: _core.ContinuationBranch, parameter: str, nodes: list[int], speed, spectrum: str
+) -> xr.Dataset:
+    npts = len(b.parameter)
     # a branch lost at its first point has no columns: keep the shapes of the others
-    m = np.asarray(b["measures"], float).reshape(npts, len(nodes), 5)
+    m = np.asarray(b.measures, float).reshape(npts, len(nodes), 5)
     meas = {}
     names = ("x_max", "x_min", "y_max", "y_min", "amplitude")
     for j, name in enumerate(names):
         meas[name] = (("point", "node"), m[:, :, j], {"units": "m"})
     attrs = {
-        "kind": b["kind"],
-        "multiple": int(b["multiple"]),
-        "parent": -1 if b["parent"] is None else int(b["parent"]),
-        "end": b["end"],
-        "end_reason": b["end_reason"],
-        "note": b["note"],
+        "kind": b.kind,
+        "multiple": int(b.multiple),
+        "parent": -1 if b.parent is None else int(b.parent),
+        "end": b.end,
+        "end_reason": b.end_reason,
+        "note": b.note,
         "parameter_name": parameter,
         "spectrum": spectrum,
     }
@@ -646,20 +663,20 @@ def _branch_dataset(b: dict, parameter: str, nodes: list[int], speed, spectrum: 
         attrs["speed"] = float(speed)
     return xr.Dataset(
         {
-            "parameter": ("point", b["parameter"]),
-            "period": ("point", b["period"], {"units": "s"}),
-            "stable": ("point", np.asarray(b["stable"], bool)),
-            "unstable": ("point", np.asarray(b["unstable"], int)),
-            "iterations": ("point", np.asarray(b["iterations"], int)),
-            "step": ("point", b["step"]),
-            "tangent_p": ("point", b["tangent_p"]),
-            "trivial": ("point", b["trivial"]),
-            "multiplier_re": (("point", "mode"), b["spectrum_re"]),
-            "multiplier_im": (("point", "mode"), b["spectrum_im"]),
-            "resolved": (("point", "mode"), np.asarray(b["resolved"], bool)),
-            "mode_frequency": (("point", "mode"), b["mode_frequency"], {"units": "rad/s"}),
-            "unresolved_unstable": ("point", np.asarray(b["unresolved_unstable"], int)),
-            "state": (("point", "component"), b["state"]),
+            "parameter": ("point", b.parameter),
+            "period": ("point", b.period, {"units": "s"}),
+            "stable": ("point", np.asarray(b.stable, bool)),
+            "unstable": ("point", np.asarray(b.unstable, int)),
+            "iterations": ("point", np.asarray(b.iterations, int)),
+            "step": ("point", b.step),
+            "tangent_p": ("point", b.tangent_p),
+            "trivial": ("point", b.trivial),
+            "multiplier_re": (("point", "mode"), b.spectrum_re),
+            "multiplier_im": (("point", "mode"), b.spectrum_im),
+            "resolved": (("point", "mode"), np.asarray(b.resolved, bool)),
+            "mode_frequency": (("point", "mode"), b.mode_frequency, {"units": "rad/s"}),
+            "unresolved_unstable": ("point", np.asarray(b.unresolved_unstable, int)),
+            "state": (("point", "component"), b.state),
             **meas,
             "radius_pp": (
                 ("point", "node"),
@@ -700,16 +717,16 @@ back to (rho_inf=None) when average acceleration loses a branch to modes the ste
 resolve (0.9, the core's suggestion in the branch's end message)."""
 
 
-def _lost_to_unresolved_modes(out: dict) -> int:
+def _lost_to_unresolved_modes(out: _core.ContinuationRun) -> int:
     """The branches of a core result lost where unresolved modes sit near the unit circle."""
-    return sum(1 for b in out["branches"] if b["lost_unresolved"] > 0)
+    return sum(1 for b in out.branches if b.lost_unresolved > 0)
 
 
-def _standing(out: dict) -> tuple[int, float]:
+def _standing(out: _core.ContinuationRun) -> tuple[int, float]:
     """How well a core result covers its range: fewer lost branches first, then the span of
     the parameter its branches cover."""
-    lost = sum(1 for b in out["branches"] if b.get("end_reason") == "lost")
-    span = sum(float(np.ptp(b["parameter"])) for b in out["branches"] if len(b["parameter"]))
+    lost = sum(1 for b in out.branches if b.end_reason == "lost")
+    span = sum(float(np.ptp(b.parameter)) for b in out.branches if len(b.parameter))
     return -lost, span
 
 
@@ -875,7 +892,7 @@ def continuation(
         init, init_period = list(orbit.x0), orbit.period
     prepare_results()
 
-    def run(opts: dict) -> dict:
+    def run(opts: dict) -> _core.ContinuationRun:
         bar = _Progress(progress, parameter)
         try:
             return _core.continuation(
@@ -897,9 +914,9 @@ def continuation(
     out = run(options)
     used, note = options["rho_inf"], ""
     lost = _lost_to_unresolved_modes(out)
-    if rho_inf is None and lost and not out["interrupted"]:
+    if rho_inf is None and lost and not out.interrupted:
         retry = run({**options, "rho_inf": FALLBACK_RHO_INF})
-        if retry["interrupted"] or _standing(retry) > _standing(out):
+        if retry.interrupted or _standing(retry) > _standing(out):
             out, used = retry, FALLBACK_RHO_INF
             note = (
                 f"average acceleration lost {lost} branch(es) where modes the time step does not "
@@ -915,44 +932,42 @@ def continuation(
             parameter,
             nodes,
             sp_speed,
-            "eigenvalues" if b["kind"] == "equilibrium" else "multipliers",
+            "eigenvalues" if b.kind == "equilibrium" else "multipliers",
         )
-        for b in out["branches"]
+        for b in out.branches
     ]
     special = [
         SpecialPoint(
-            kind=s["kind"],
-            parameter=float(s["parameter"]),
-            branch=int(s["branch"]),
-            point=int(s["point"]),
-            period=float(s["period"]),
-            state=s["state"],
-            spectrum=s["spectrum_re"] + 1j * s["spectrum_im"],
-            critical=complex(*s["critical"]),
-            frequency=float(s["frequency"]),
-            angle=float(s["angle"]),
-            refined=bool(s["refined"]),
-            child=s["child"],
-            criticality=s["criticality"],
-            branch_coefficient=float(s["branch_coefficient"]),
-            mode=(
-                None
-                if s["mode"] is None
-                else dict(zip(("whirl", "shape", "frequency"), s["mode"], strict=True))
-            ),
-            normal_form=float(s["normal_form"]),
-            normal_form_note=s["normal_form_note"],
-            branch_criticality=s["branch_criticality"],
-            unstable_side=float(s["unstable_side"]),
+            kind=s.kind,
+            parameter=float(s.parameter),
+            branch=int(s.branch),
+            point=int(s.point),
+            period=float(s.period),
+            state=s.state,
+            spectrum=s.spectrum_re + 1j * s.spectrum_im,
+            critical=complex(*s.critical),
+            frequency=float(s.frequency),
+            angle=float(s.angle),
+            refined=bool(s.refined),
+            child=s.child,
+            criticality=s.criticality,
+            branch_coefficient=float(s.branch_coefficient),
+            mode=None if s.mode is None else CriticalMode(*s.mode),
+            normal_form=float(s.normal_form),
+            normal_form_note=s.normal_form_note,
+            branch_criticality=s.branch_criticality,
+            unstable_side=float(s.unstable_side),
         )
-        for s in out["special_points"]
+        for s in out.special_points
     ]
-    unresolved = [UnresolvedPoint(**u) for u in out["unresolved"]]
+    unresolved = [
+        UnresolvedPoint(u.kind, u.branch, u.point, u.lo, u.hi, u.reason) for u in out.unresolved
+    ]
     attrs = {"model": rotor._core_json(), **provenance(rotor, **_provenance_options(options, used))}
     if note:
         attrs["rho_inf_note"] = note
     if sp_speed is not None:
         attrs["speed"] = sp_speed
     return ContinuationResult(
-        parameter, branches, special, bool(out["interrupted"]), attrs, unresolved
+        parameter, branches, special, bool(out.interrupted), attrs, unresolved
     )

@@ -26,6 +26,8 @@ MAX_HALVINGS = 20
 MAX_TABLE = 1_000_000
 """Most points of a speed or current table."""
 _SCHEME_OPTIONS = ("dt", "tolerance", "max_halvings", "rho_inf")
+_STATS = ("steps", "substeps", "newton_evaluations", "max_evaluations", "factorizations")
+"""The fields of a run's :class:`mrrotor._core.StepStats`, stored as ``stats_<name>`` attrs."""
 """The options of :func:`simulate` its results' provenance attributes name."""
 
 
@@ -529,11 +531,11 @@ def _to_dataset(rotor, core, out: _core.Run, speed) -> xr.Dataset:
     if out.bearing_forces is not None:
         coords["bearing_node"] = ("bearing", [b.node for b in rotor.nonlinear_bearings])
     stats = out.stats
-    attrs = {
+    attrs: dict[str, Any] = {
         "final_time": float(out.final_time),
         "final_phi": float(out.final_phi),
         "model": rotor._core_json(),
         "speed_profile": repr(speed),
-        **{f"stats_{k}": int(v) for k, v in stats.items()},
+        **{f"stats_{k}": int(getattr(stats, k)) for k in _STATS},
     }
     return xr.Dataset(data, coords=coords, attrs=attrs)

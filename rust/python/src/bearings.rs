@@ -4,7 +4,6 @@
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
 
 use mrrotor_core::bearing::{self, JournalState};
 use mrrotor_core::model::BearingSpec;
@@ -12,6 +11,7 @@ use mrrotor_core::Error;
 
 use crate::errors::{cache_warnings, error, model_error, obj, to_py};
 use crate::model::from_py;
+use crate::results::result_class;
 
 fn bearing_spec(py: Python<'_>, b: &Bound<'_, PyAny>) -> PyResult<BearingSpec> {
     let spec: BearingSpec = from_py(py, b, "bearing")?;
@@ -195,17 +195,28 @@ pub fn bearing_eval<'py>(
     }
 }
 
-/// Where this process's finite-bearing force tables came from: a dict of counts (built,
-/// loaded from the cache folder, found in memory, rejected files at a table's path, tables
-/// that could not be written).
+result_class! {
+    /// Where this process's finite-bearing force tables came from (counts): built, loaded
+    /// from the cache folder, found in memory, files rejected at a table's path, tables that
+    /// could not be written.
+    TableCacheStats {
+        built: u64,
+        loaded: u64,
+        memory: u64,
+        rejected: u64,
+        unwritten: u64,
+    }
+}
+
+/// The counts of this process's finite-bearing force tables (`TableCacheStats`).
 #[pyfunction]
-pub fn table_cache_stats(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+pub fn table_cache_stats() -> TableCacheStats {
     let s = mrrotor_core::bearing::finite::cache_stats();
-    let d = PyDict::new(py);
-    d.set_item("built", s.built)?;
-    d.set_item("loaded", s.loaded)?;
-    d.set_item("memory", s.memory)?;
-    d.set_item("rejected", s.rejected)?;
-    d.set_item("unwritten", s.unwritten)?;
-    Ok(d)
+    TableCacheStats {
+        built: s.built,
+        loaded: s.loaded,
+        memory: s.memory,
+        rejected: s.rejected,
+        unwritten: s.unwritten,
+    }
 }

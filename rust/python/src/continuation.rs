@@ -2,9 +2,8 @@
 //! branch switching and special points: conversions only.
 
 use numpy::ndarray::{Array2, Array3};
-use numpy::IntoPyArray;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
 use serde::Deserialize;
 use std::sync::{Arc, Mutex, MutexGuard};
 
@@ -16,6 +15,7 @@ use mrrotor_core::Error;
 
 use crate::errors::{cache_warnings, to_py};
 use crate::model::{from_py, rotor_spec};
+use crate::results::result_class;
 
 fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
     m.lock().unwrap_or_else(|e| e.into_inner())
@@ -116,50 +116,109 @@ impl Settings {
     }
 }
 
-fn branch_to_py<'py>(py: Python<'py>, b: &cont::Branch) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
+result_class! {
+    /// One continued branch: `kind` ("equilibrium", "forced" or "limit_cycle"), `multiple`
+    /// (revolutions of a forced orbit's map, the period multiple of a limit cycle; 0 for
+    /// equilibria), the `parent` branch it was switched from, why it ended (`end` in words,
+    /// `end_reason`: "range_end", "max_points", "lost", "interrupted", "rejoined"), a `note` on
+    /// where it started, `lost_unresolved` (> 0: lost where modes the step does not resolve sit
+    /// near the unit circle); per point: parameter, period (s), step (arclength), tangent_p
+    /// (the tangent's parameter component), stability, iterations, the trivial multiplier (re),
+    /// the spectrum (re, im, resolved, mode frequency rad/s) and the state (points x components),
+    /// and per observed node the measures (points x nodes x 5: x max, x min, y max, y min,
+    /// amplitude; m).
+    ContinuationBranch {
+        kind: String,
+        multiple: usize,
+        parent: Option<usize>,
+        end: String,
+        end_reason: String,
+        note: String,
+        lost_unresolved: usize,
+        parameter: Py<PyArray1<f64>>,
+        period: Py<PyArray1<f64>>,
+        step: Py<PyArray1<f64>>,
+        tangent_p: Py<PyArray1<f64>>,
+        stable: Vec<bool>,
+        unstable: Vec<usize>,
+        unresolved_unstable: Vec<usize>,
+        iterations: Vec<usize>,
+        trivial: Py<PyArray1<f64>>,
+        spectrum_re: Py<PyArray2<f64>>,
+        spectrum_im: Py<PyArray2<f64>>,
+        resolved: Py<PyArray2<bool>>,
+        mode_frequency: Py<PyArray2<f64>>,
+        state: Py<PyArray2<f64>>,
+        measures: Py<PyArray3<f64>>,
+    }
+}
+
+result_class! {
+    /// A located special point (see `mrrotor.analysis.continuation.SpecialPoint` for the meaning of each field);
+    /// `critical` as (re, im), `mode` as (whirl, shape, frequency rad/s).
+    ContinuationSpecial {
+        kind: String,
+        branch: usize,
+        point: usize,
+        parameter: f64,
+        period: f64,
+        state: Py<PyArray1<f64>>,
+        spectrum_re: Py<PyArray1<f64>>,
+        spectrum_im: Py<PyArray1<f64>>,
+        critical: (f64, f64),
+        frequency: f64,
+        angle: f64,
+        refined: bool,
+        child: Option<usize>,
+        criticality: Option<String>,
+        branch_criticality: Option<String>,
+        normal_form: f64,
+        normal_form_note: String,
+        branch_coefficient: f64,
+        unstable_side: f64,
+        mode: Option<(String, String, f64)>,
+    }
+}
+
+result_class! {
+    /// A stability change between parameters `lo` and `hi` of a branch that could not be
+    /// located; `reason` says why.
+    ContinuationUnresolved {
+        kind: String,
+        branch: usize,
+        point: usize,
+        lo: f64,
+        hi: f64,
+        reason: String,
+    }
+}
+
+result_class! {
+    /// What a continuation returns: its branches, special points, the stability changes it
+    /// could not locate, and whether it was interrupted.
+    ContinuationRun {
+        branches: Vec<Py<ContinuationBranch>>,
+        special_points: Vec<Py<ContinuationSpecial>>,
+        unresolved: Vec<Py<ContinuationUnresolved>>,
+        interrupted: bool,
+    }
+}
+
+fn branch_to_py(py: Python<'_>, b: &cont::Branch) -> ContinuationBranch {
     let (kind, multiple) = match b.kind {
         cont::BranchKind::Equilibrium => ("equilibrium", 0),
         cont::BranchKind::Forced { revolutions } => ("forced", revolutions),
         cont::BranchKind::Autonomous { multiple } => ("limit_cycle", multiple),
     };
-    d.set_item("kind", kind)?;
-    d.set_item("multiple", multiple)?;
-    d.set_item("parent", b.parent)?;
-    d.set_item("end", b.end.clone())?;
-    d.set_item("end_reason", b.end_reason.name())?;
-    d.set_item("note", b.note.clone())?;
-    d.set_item("lost_unresolved", b.lost_unresolved)?;
     let np = b.points.len();
-    let col =
-        |f: &dyn Fn(&cont::BranchPoint) -> f64| -> Vec<f64> { b.points.iter().map(f).collect() };
-    d.set_item("parameter", col(&|p| p.parameter).into_pyarray(py))?;
-    d.set_item("period", col(&|p| p.period).into_pyarray(py))?;
-    d.set_item("step", col(&|p| p.step).into_pyarray(py))?;
-    d.set_item("tangent_p", col(&|p| p.tangent_p).into_pyarray(py))?;
-    d.set_item(
-        "stable",
-        b.points.iter().map(|p| p.stable).collect::<Vec<_>>(),
-    )?;
-    d.set_item(
-        "unstable",
-        b.points.iter().map(|p| p.unstable).collect::<Vec<_>>(),
-    )?;
-    d.set_item(
-        "unresolved_unstable",
+    let col = |f: &dyn Fn(&cont::BranchPoint) -> f64| -> Py<PyArray1<f64>> {
         b.points
             .iter()
-            .map(|p| p.unresolved_unstable)
-            .collect::<Vec<_>>(),
-    )?;
-    d.set_item(
-        "iterations",
-        b.points.iter().map(|p| p.iterations).collect::<Vec<_>>(),
-    )?;
-    d.set_item(
-        "trivial",
-        col(&|p| p.trivial.map_or(f64::NAN, |z| z.re)).into_pyarray(py),
-    )?;
+            .map(f)
+            .collect::<Vec<_>>()
+            .into_pyarray(py)
+            .unbind()
+    };
     let ns = b.points.first().map_or(0, |p| p.spectrum.len());
     let nd = b.points.first().map_or(0, |p| p.state.len());
     let nn = b.points.first().map_or(0, |p| p.measures.len());
@@ -169,69 +228,74 @@ fn branch_to_py<'py>(py: Python<'py>, b: &cont::Branch) -> PyResult<Bound<'py, P
             .copied()
             .unwrap_or(faer::c64::new(f64::NAN, f64::NAN))
     };
-    d.set_item(
-        "spectrum_re",
-        Array2::from_shape_fn((np, ns), |(k, i)| get(&b.points[k], i).re).into_pyarray(py),
-    )?;
-    d.set_item(
-        "spectrum_im",
-        Array2::from_shape_fn((np, ns), |(k, i)| get(&b.points[k], i).im).into_pyarray(py),
-    )?;
-    d.set_item(
-        "resolved",
-        Array2::from_shape_fn((np, ns), |(k, i)| {
+    let by_mode = |f: &dyn Fn(&cont::BranchPoint, usize) -> f64| {
+        Array2::from_shape_fn((np, ns), |(k, i)| f(&b.points[k], i))
+            .into_pyarray(py)
+            .unbind()
+    };
+    ContinuationBranch {
+        kind: kind.into(),
+        multiple,
+        parent: b.parent,
+        end: b.end.clone(),
+        end_reason: b.end_reason.name().into(),
+        note: b.note.clone(),
+        lost_unresolved: b.lost_unresolved,
+        parameter: col(&|p| p.parameter),
+        period: col(&|p| p.period),
+        step: col(&|p| p.step),
+        tangent_p: col(&|p| p.tangent_p),
+        stable: b.points.iter().map(|p| p.stable).collect(),
+        unstable: b.points.iter().map(|p| p.unstable).collect(),
+        unresolved_unstable: b.points.iter().map(|p| p.unresolved_unstable).collect(),
+        iterations: b.points.iter().map(|p| p.iterations).collect(),
+        trivial: col(&|p| p.trivial.map_or(f64::NAN, |z| z.re)),
+        spectrum_re: by_mode(&|p, i| get(p, i).re),
+        spectrum_im: by_mode(&|p, i| get(p, i).im),
+        resolved: Array2::from_shape_fn((np, ns), |(k, i)| {
             b.points[k].resolved.get(i).copied().unwrap_or(false)
         })
-        .into_pyarray(py),
-    )?;
-    d.set_item(
-        "mode_frequency",
-        Array2::from_shape_fn((np, ns), |(k, i)| {
-            b.points[k].frequencies.get(i).copied().unwrap_or(f64::NAN)
-        })
-        .into_pyarray(py),
-    )?;
-    d.set_item(
-        "state",
-        Array2::from_shape_fn((np, nd), |(k, i)| {
+        .into_pyarray(py)
+        .unbind(),
+        mode_frequency: by_mode(&|p, i| p.frequencies.get(i).copied().unwrap_or(f64::NAN)),
+        state: Array2::from_shape_fn((np, nd), |(k, i)| {
             b.points[k].state.get(i).copied().unwrap_or(f64::NAN)
         })
-        .into_pyarray(py),
-    )?;
-    d.set_item(
-        "measures",
-        Array3::from_shape_fn((np, nn, 5), |(k, i, j)| b.points[k].measures[i][j]).into_pyarray(py),
-    )?;
-    Ok(d)
+        .into_pyarray(py)
+        .unbind(),
+        measures: Array3::from_shape_fn((np, nn, 5), |(k, i, j)| b.points[k].measures[i][j])
+            .into_pyarray(py)
+            .unbind(),
+    }
 }
 
-fn special_to_py<'py>(py: Python<'py>, s: &cont::SpecialPoint) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("kind", s.kind.name())?;
-    d.set_item("branch", s.branch)?;
-    d.set_item("point", s.point)?;
-    d.set_item("parameter", s.parameter)?;
-    d.set_item("period", s.period)?;
-    d.set_item("state", s.state.clone().into_pyarray(py))?;
+fn special_to_py(py: Python<'_>, s: &cont::SpecialPoint) -> ContinuationSpecial {
     let (re, im) = c_parts(&s.spectrum);
-    d.set_item("spectrum_re", re.into_pyarray(py))?;
-    d.set_item("spectrum_im", im.into_pyarray(py))?;
-    d.set_item("critical", (s.critical.re, s.critical.im))?;
-    d.set_item("frequency", s.frequency)?;
-    d.set_item("angle", s.angle)?;
-    d.set_item("refined", s.refined)?;
-    d.set_item("child", s.child)?;
-    d.set_item("criticality", s.criticality.map(|c| c.name()))?;
-    d.set_item("branch_criticality", s.branch_criticality.map(|c| c.name()))?;
-    d.set_item("normal_form", s.normal_form)?;
-    d.set_item("normal_form_note", s.normal_form_note.clone())?;
-    d.set_item("branch_coefficient", s.branch_coefficient)?;
-    d.set_item("unstable_side", s.unstable_side)?;
-    d.set_item(
-        "mode",
-        s.mode.as_ref().map(|m| (m.whirl, m.shape, m.frequency)),
-    )?;
-    Ok(d)
+    ContinuationSpecial {
+        kind: s.kind.name().into(),
+        branch: s.branch,
+        point: s.point,
+        parameter: s.parameter,
+        period: s.period,
+        state: s.state.clone().into_pyarray(py).unbind(),
+        spectrum_re: re.into_pyarray(py).unbind(),
+        spectrum_im: im.into_pyarray(py).unbind(),
+        critical: (s.critical.re, s.critical.im),
+        frequency: s.frequency,
+        angle: s.angle,
+        refined: s.refined,
+        child: s.child,
+        criticality: s.criticality.map(|c| c.name().into()),
+        branch_criticality: s.branch_criticality.map(|c| c.name().into()),
+        normal_form: s.normal_form,
+        normal_form_note: s.normal_form_note.clone(),
+        branch_coefficient: s.branch_coefficient,
+        unstable_side: s.unstable_side,
+        mode: s
+            .mode
+            .as_ref()
+            .map(|m| (m.whirl.into(), m.shape.into(), m.frequency)),
+    }
 }
 
 /// Continue from `start` to `stop` in `parameter` ("speed", or a model path with `build(p)`
@@ -239,7 +303,7 @@ fn special_to_py<'py>(py: Python<'py>, s: &cont::SpecialPoint) -> PyResult<Bound
 /// "equilibrium" or "periodic"; `initial` a state (q for equilibria, the map state (q, v) for
 /// orbits) with `initial_period` (s) for an autonomous orbit; `options` a dict of settings;
 /// `callback(branch, points, parameter, stable) -> bool` after every point (False stops).
-/// Returns a dict: branches, special_points, interrupted.
+/// Returns a `ContinuationRun`.
 #[pyfunction]
 #[pyo3(signature = (model, parameter, start, stop, options, build=None, speed=0.0, kind="auto", initial=None, initial_period=None, callback=None))]
 #[allow(clippy::too_many_arguments)]
@@ -256,7 +320,7 @@ pub fn continuation<'py>(
     initial: Option<Vec<f64>>,
     initial_period: Option<f64>,
     callback: Option<Py<PyAny>>,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<ContinuationRun> {
     let asm = assembled(py, model)?;
     let settings: Settings = from_py(py, options, "options")?;
     let opts = settings.options();
@@ -366,29 +430,35 @@ pub fn continuation<'py>(
         Err(_) if interrupted => None,
         Err(e) => return Err(to_py(py, e)),
     };
-    let d = PyDict::new(py);
-    let branches = PyList::empty(py);
-    for b in out.iter().flat_map(|o| &o.branches) {
-        branches.append(branch_to_py(py, b)?)?;
-    }
-    let special = PyList::empty(py);
-    for s in out.iter().flat_map(|o| &o.special_points) {
-        special.append(special_to_py(py, s)?)?;
-    }
-    let unresolved = PyList::empty(py);
-    for u in out.iter().flat_map(|o| &o.unresolved) {
-        let e = PyDict::new(py);
-        e.set_item("kind", u.kind.name())?;
-        e.set_item("branch", u.branch)?;
-        e.set_item("point", u.point)?;
-        e.set_item("lo", u.lo)?;
-        e.set_item("hi", u.hi)?;
-        e.set_item("reason", u.reason.clone())?;
-        unresolved.append(e)?;
-    }
-    d.set_item("branches", branches)?;
-    d.set_item("special_points", special)?;
-    d.set_item("unresolved", unresolved)?;
-    d.set_item("interrupted", interrupted)?;
-    Ok(d)
+    let branches = out
+        .iter()
+        .flat_map(|o| &o.branches)
+        .map(|b| Py::new(py, branch_to_py(py, b)))
+        .collect::<PyResult<_>>()?;
+    let special_points = out
+        .iter()
+        .flat_map(|o| &o.special_points)
+        .map(|s| Py::new(py, special_to_py(py, s)))
+        .collect::<PyResult<_>>()?;
+    let unresolved = out
+        .iter()
+        .flat_map(|o| &o.unresolved)
+        .map(|u| {
+            let u = ContinuationUnresolved {
+                kind: u.kind.name().into(),
+                branch: u.branch,
+                point: u.point,
+                lo: u.lo,
+                hi: u.hi,
+                reason: u.reason.clone(),
+            };
+            Py::new(py, u)
+        })
+        .collect::<PyResult<_>>()?;
+    Ok(ContinuationRun {
+        branches,
+        special_points,
+        unresolved,
+        interrupted,
+    })
 }

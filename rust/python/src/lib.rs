@@ -31,6 +31,12 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<simulate::Run>()?;
     m.add_class::<simulate::SteadyPoint>()?;
     m.add_class::<periodic::Orbit>()?;
+    m.add_class::<simulate::StepStats>()?;
+    m.add_class::<bearings::TableCacheStats>()?;
+    m.add_class::<continuation::ContinuationRun>()?;
+    m.add_class::<continuation::ContinuationBranch>()?;
+    m.add_class::<continuation::ContinuationSpecial>()?;
+    m.add_class::<continuation::ContinuationUnresolved>()?;
     m.add_function(wrap_pyfunction!(model::validate, m)?)?;
     m.add_function(wrap_pyfunction!(model::model_warnings, m)?)?;
     m.add_function(wrap_pyfunction!(model::topology, m)?)?;

@@ -4,7 +4,7 @@
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::PyList;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use mrrotor_core::analysis::steady::{steady_batch_until, SteadyResult};
@@ -49,6 +49,19 @@ fn initial_state(init: Option<PyState>) -> InitialState {
 // a run
 
 result_class! {
+    /// What the stepping of a run did: accepted steps (of any size), of them the steps taken
+    /// at a halved size, evaluations of all bearing laws in Newton iterations, the most in one
+    /// accepted step, and factorizations of the iteration matrix.
+    StepStats {
+        steps: usize,
+        substeps: usize,
+        newton_evaluations: usize,
+        max_evaluations: usize,
+        factorizations: usize,
+    }
+}
+
+result_class! {
     /// A time integration: the samples' time (s), speed (rad/s) and shaft angle (rad); the
     /// recorded DOFs (global indices) of the recorded nodes; q (samples x DOFs, m and rad),
     /// v (m/s, rad/s; None unless asked for) and the bearing forces (samples x 2 per nonlinear
@@ -69,7 +82,7 @@ result_class! {
         final_phi: f64,
         final_q: Py<PyArray1<f64>>,
         final_v: Py<PyArray1<f64>>,
-        stats: Py<PyDict>,
+        stats: Py<StepStats>,
         error: Option<Py<PyAny>>,
         interrupted: bool,
     }
@@ -131,12 +144,13 @@ pub fn simulate<'py>(
     let ns = r.n_samples();
     let m = r.dofs.len();
     let nb = 2 * a.bearings.len();
-    let stats = PyDict::new(py);
-    stats.set_item("steps", outcome.stats.steps)?;
-    stats.set_item("substeps", outcome.stats.substeps)?;
-    stats.set_item("newton_evaluations", outcome.stats.newton_evaluations)?;
-    stats.set_item("max_evaluations", outcome.stats.max_evaluations)?;
-    stats.set_item("factorizations", outcome.stats.factorizations)?;
+    let stats = StepStats {
+        steps: outcome.stats.steps,
+        substeps: outcome.stats.substeps,
+        newton_evaluations: outcome.stats.newton_evaluations,
+        max_evaluations: outcome.stats.max_evaluations,
+        factorizations: outcome.stats.factorizations,
+    };
     let s = &r.final_state;
     Ok(Run {
         time: r.time.clone().into_pyarray(py).unbind(),
@@ -159,7 +173,7 @@ pub fn simulate<'py>(
         final_phi: s.phi,
         final_q: s.q.clone().into_pyarray(py).unbind(),
         final_v: s.v.clone().into_pyarray(py).unbind(),
-        stats: stats.unbind(),
+        stats: Py::new(py, stats)?,
         error: error.map(|e| e.into_value(py).into_any()),
         interrupted,
     })
