@@ -183,3 +183,16 @@ def test_linear_analyses():
     check(resp.attrs, r)
     check(mr.linear.api684(resp, (150.0, 300.0)).attrs, r)
     check(r.mode_shapes(300.0, n_modes=2).attrs, r)
+    modes = r.modal(300.0)
+    check(modes.attrs, r, method="dense", linearize=1)
+    check(modes.to_dataset().attrs, r, method="dense")
+    check(modes[:2].attrs, r)
+    check(r.linear_stability(300.0).attrs, r)
+
+
+def test_bearing_maps():
+    from mrrotor.analysis.bearing_maps import coefficient_map, locus
+
+    b = mr.ShortBearing(node=0, radius=0.0125, length=0.01, clearance=1e-4, viscosity=0.02)
+    check(locus(b, 50.0, [100.0, 200.0]).attrs, b)
+    check(coefficient_map(b, 200.0, [20.0, 50.0]).attrs, b)

@@ -19,10 +19,12 @@ __all__ = [
     "ContinuationSpecial",
     "ContinuationUnresolved",
     "CoreRotor",
+    "EquilibriumStability",
     "Matrices",
     "MatricesCoo",
     "Orbit",
     "Run",
+    "Spectrum",
     "SteadyPoint",
     "StepStats",
     "TableCacheStats",
@@ -577,6 +579,55 @@ class ContinuationRun:
     def interrupted(self) -> bool: ...
 
 @final
+class Spectrum:
+    """Eigenvalues (by decreasing real part) and eigenvectors of a linear system."""
+
+    def __new__(
+        cls,
+        eig_re: NDArray[np.float64],
+        eig_im: NDArray[np.float64],
+        vectors_re: NDArray[np.float64],
+        vectors_im: NDArray[np.float64],
+        resolved: list[bool],
+        tol: NDArray[np.float64],
+    ) -> Self: ...
+    def __reduce__(self) -> tuple[type[Self], tuple[Any, ...]]: ...
+    @property
+    def eig_re(self) -> NDArray[np.float64]:
+        """1/s"""
+    @property
+    def eig_im(self) -> NDArray[np.float64]:
+        """1/s"""
+    @property
+    def vectors_re(self) -> NDArray[np.float64]:
+        """columns on (q, v)"""
+    @property
+    def vectors_im(self) -> NDArray[np.float64]:
+        """columns on (q, v)"""
+    @property
+    def resolved(self) -> list[bool]:
+        """within the solve's resolution"""
+    @property
+    def tol(self) -> NDArray[np.float64]:
+        """half-width of each value's neutral band on Re lambda, 1/s (empty from pencil_eigen)"""
+
+@final
+class EquilibriumStability:
+    """The static equilibrium at a speed and the spectrum linearized there."""
+
+    def __new__(
+        cls,
+        q: NDArray[np.float64],
+        spectrum: Spectrum,
+    ) -> Self: ...
+    def __reduce__(self) -> tuple[type[Self], tuple[Any, ...]]: ...
+    @property
+    def q(self) -> NDArray[np.float64]:
+        """m and rad"""
+    @property
+    def spectrum(self) -> Spectrum: ...
+
+@final
 class CoreRotor:
     def __new__(cls, model: Any) -> CoreRotor: ...
     @property
@@ -643,26 +694,10 @@ def periodic_orbit(
     max_iter: int = 40,
     rho_inf: float = 1.0,
 ) -> Orbit: ...
-def linear_stability(
-    model: Any, speed: float
-) -> tuple[
-    NDArray[np.float64],
-    NDArray[np.float64],
-    NDArray[np.float64],
-    NDArray[np.float64],
-    NDArray[np.float64],
-    list[bool],
-    NDArray[np.float64],
-]: ...
+def linear_stability(model: Any, speed: float) -> EquilibriumStability: ...
 def pencil_eigen(
     m: NDArray[np.float64], d: NDArray[np.float64], k: NDArray[np.float64]
-) -> tuple[
-    NDArray[np.float64],
-    NDArray[np.float64],
-    NDArray[np.float64],
-    NDArray[np.float64],
-    list[bool],
-]: ...
+) -> Spectrum: ...
 def continuation(
     model: Any,
     parameter: str,

@@ -7,6 +7,7 @@ import numpy as np
 import xarray as xr
 
 from ..linear import COEFFS
+from ..provenance import provenance
 
 
 def locus(bearing, load: float, speeds) -> xr.Dataset:
@@ -40,4 +41,5 @@ def _table(bearing, cases, dim, coord) -> xr.Dataset:
     for name in COEFFS:
         unit = "N/m" if name[0] == "k" else "N s/m"
         data[name] = (dim, np.array([r[2][name] for r in rows]), {"units": unit})
-    return xr.Dataset(data, coords={dim: coord})
+    # the model hashed is the bearing's own spec
+    return xr.Dataset(data, coords={dim: coord}, attrs=provenance(bearing))

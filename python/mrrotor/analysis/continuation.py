@@ -337,6 +337,8 @@ class LinearStability:
     and modes a million times stiffer than the softest are not, and stay out of the verdict)"""
     tol: np.ndarray = field(default_factory=lambda: np.zeros(0))
     """per eigenvalue: the half-width of its neutral band on the real part (1/s, its rounding)"""
+    attrs: dict[str, Any] = field(default_factory=dict)
+    """how the result was made (:func:`mrrotor.provenance.provenance`)"""
 
     @property
     def unstable(self) -> int:
@@ -366,8 +368,11 @@ def linear_stability(rotor, speed: float) -> LinearStability:
     accuracy there); the eigenvectors (q, v) have unit 2-norm. The spectrum continuation and
     :func:`mrrotor.modal` use."""
     speed = _number("speed", speed)
-    q, re, im, vr, vi, resolved, tol = _core.linear_stability(rotor._data(), speed)
-    return LinearStability(speed, q, re + 1j * im, vr + 1j * vi, np.asarray(resolved, bool), tol)
+    out = _core.linear_stability(rotor._data(), speed)
+    sp = out.spectrum
+    values, vectors = sp.eig_re + 1j * sp.eig_im, sp.vectors_re + 1j * sp.vectors_im
+    resolved = np.asarray(sp.resolved, bool)
+    return LinearStability(speed, out.q, values, vectors, resolved, sp.tol, provenance(rotor))
 
 
 # -- continuation --------------------------------------------------------------------------

@@ -12,6 +12,7 @@ import xarray as xr
 from .. import _bounds as bounds
 from .. import _core
 from ..errors import ConvergenceError
+from ..provenance import provenance
 from .matrices import linearized_matrices
 from .speeds import MAX_MODES, _scalar, _speed_array
 
@@ -67,11 +68,13 @@ class ModalResult(Sequence):
     """The modes sorted by frequency: a sequence of :class:`Mode` whose fields are also
     available as arrays (``result.frequency_hz``, ``result["damping_ratio"]``)."""
 
-    def __init__(self, modes: list[Mode], speed: float, eigenvalues=None):
+    def __init__(self, modes: list[Mode], speed: float, eigenvalues=None, attrs=None):
         self.modes = modes
         self.speed = speed
         self.eigenvalues = np.asarray([] if eigenvalues is None else eigenvalues)
         """every eigenvalue of the state-space system, 1/s (real ones included)"""
+        self.attrs: dict = dict(attrs or {})
+        """how the result was made (:func:`mrrotor.provenance.provenance`)"""
 
     @property
     def max_growth_rate(self) -> float:
@@ -88,7 +91,7 @@ class ModalResult(Sequence):
         if isinstance(i, str):
             return self._array(i)
         if isinstance(i, slice):
-            return ModalResult(self.modes[i], self.speed, self.eigenvalues)
+            return ModalResult(self.modes[i], self.speed, self.eigenvalues, self.attrs)
         return self.modes[i]
 
     def __len__(self) -> int:
@@ -111,7 +114,7 @@ class ModalResult(Sequence):
                 "whirl": ("mode", self._array("whirl")),
             },
             coords={"mode": np.arange(len(self))},
-            attrs={"speed": self.speed},
+            attrs={"speed": self.speed, **self.attrs},
         )
 
     def __repr__(self) -> str:
@@ -150,8 +153,8 @@ def _dense_eigen(mats: dict, speed: float):
     M, K = (np.ascontiguousarray(mats[k], dtype=float) for k in ("M", "K"))
     D = np.ascontiguousarray(mats["C"] + speed * mats["G"], dtype=float)
     n = M.shape[0]
-    re, im, vr, vi, _ = _core.pencil_eigen(M, D, K)
-    return re + 1j * im, (vr + 1j * vi)[:n]
+    sp = _core.pencil_eigen(M, D, K)
+    return sp.eig_re + 1j * sp.eig_im, (sp.vectors_re + 1j * sp.vectors_im)[:n]
 
 
 def _sparse_eigen(mats: dict, speed: float, n_modes: int):
@@ -273,7 +276,8 @@ def modal(
         )
     if n_modes is not None:
         modes = modes[:n_modes]
-    return ModalResult(modes, float(speed), all_lam)
+    how = provenance(rotor, method="sparse" if sparse else "dense", linearize=linearize)
+    return ModalResult(modes, float(speed), all_lam, how)
 
 
 def mac(a: np.ndarray, b: np.ndarray) -> np.ndarray:

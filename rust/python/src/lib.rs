@@ -32,6 +32,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<simulate::SteadyPoint>()?;
     m.add_class::<periodic::Orbit>()?;
     m.add_class::<simulate::StepStats>()?;
+    m.add_class::<linear::Spectrum>()?;
+    m.add_class::<linear::EquilibriumStability>()?;
     m.add_class::<bearings::TableCacheStats>()?;
     m.add_class::<continuation::ContinuationRun>()?;
     m.add_class::<continuation::ContinuationBranch>()?;
