@@ -118,6 +118,8 @@ def _count(low: int, high: int):
 
 
 _positive = _number(0.0)
+_non_negative = _number(0.0, strict=False)
+_node = _count(0, 10**6)  # parser of a node number
 
 
 def _spectral_radius(text: str) -> float:
@@ -129,7 +131,9 @@ def _spectral_radius(text: str) -> float:
 
 
 def _rad_s(value, rpm: bool):
-    """A speed given on the command line, in rad/s (from rpm with --rpm)."""
+    """A speed given on the command line, in rad/s (from rpm with --rpm); None if not given."""
+    if value is None:
+        return None
     return value / RPM if rpm else value
 
 
@@ -149,6 +153,18 @@ def _out_dir(path: str) -> Path:
     if not os.access(out, os.W_OK | os.X_OK):
         raise InputError(f"--out {path!r}: the folder is not writable")
     return out
+
+
+def _start(args, *names: str, netcdf: bool = True) -> tuple[Any, Path, list[Path]]:
+    """The model, the output folder and the output files of a command, checked in this order
+    before any computation; with ``netcdf``, also what writing its result needs is loaded (see
+    :func:`_prepare_output`)."""
+    rotor = _load_model(args.model)
+    out = _out_dir(args.out)
+    paths = _targets(out, *names)
+    if netcdf:
+        _prepare_output()
+    return rotor, out, paths
 
 
 def _targets(out: Path, *names: str) -> list[Path]:
@@ -186,6 +202,14 @@ def _interrupted(nc: Path, what: str) -> int:
     stops at once (``mrrotor plot`` draws it from the file)."""
     print(f"interrupted: {what} in {nc} (no figure: mrrotor plot {nc} draws it)")
     return EXIT_INTERRUPTED
+
+
+def _from_rest(value, rotor, on_film: float) -> float:
+    """A lowest speed given on the command line (see :func:`from_rest`), or its default: 0 on
+    linear bearings, ``on_film`` on film bearings."""
+    if value is not None:
+        return value
+    return on_film if _has_film(rotor) else 0.0
 
 
 def _fmt_speed(w: float) -> str:
@@ -286,6 +310,32 @@ RHO_INF = [
         "(1: average acceleration; 0.8-0.9 damps the modes far above 1/dt)",
     )
 ]
+
+
+def node(help: str = "node sampled") -> Opt:
+    return opt("--node", type=_node, default=0, help=help)
+
+
+def rpm(help: str) -> Opt:
+    """--rpm, ``help`` saying which speeds it turns to rpm."""
+    return opt("--rpm", action="store_true", help=help)
+
+
+def steps_per_rev(default: int = 256, help: str = "time steps per revolution") -> Opt:
+    return opt("--steps-per-rev", type=_count(8, 65_536), default=default, help=help)
+
+
+def from_rest(name: str, what: str, on_film: str, why: str) -> Opt:
+    """A lowest speed ``name``, by default 0 on linear bearings and ``on_film`` on film bearings
+    (``why``: which carry no load at rest); see :func:`_from_rest`."""
+    return opt(
+        name,
+        type=_non_negative,
+        default=None,
+        help=f"{what} (default: 0 on linear bearings, {on_film} on film bearings, which {why})",
+    )
+
+
 STEADY = [
     opt(
         "--transient-revs",
@@ -299,7 +349,7 @@ STEADY = [
         default=64,
         help="revolutions recorded (one section point each)",
     ),
-    opt("--steps-per-rev", type=_count(8, 65_536), default=256, help="time steps per revolution"),
+    steps_per_rev(),
     opt(
         "--trace-per-rev",
         type=_count(1, 65_536),

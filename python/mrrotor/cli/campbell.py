@@ -11,14 +11,13 @@ from ._common import (
     RPM,
     InputError,
     _count,
-    _has_film,
-    _load_model,
-    _number,
-    _out_dir,
+    _from_rest,
     _positive,
+    _rad_s,
     _save,
-    _targets,
+    _start,
     common,
+    from_rest,
     opt,
 )
 
@@ -27,12 +26,11 @@ HELP = "Campbell diagram and critical speeds of a model"
 OPTIONS = [
     *MODEL,
     opt("--max-rpm", type=_positive, default=30000.0, help="highest speed [rpm]"),
-    opt(
+    from_rest(
         "--min-rpm",
-        type=_number(0.0, strict=False),
-        default=None,
-        help="lowest speed [rpm] (default: 0 on linear bearings, 1 %% of --max-rpm on film "
-        "bearings, which have no equilibrium at rest)",
+        "lowest speed [rpm]",
+        on_film="1 %% of --max-rpm",
+        why="have no equilibrium at rest",
     ),
     opt("--points", type=_count(2, MAX_POINTS), default=61, help="number of speeds"),
     opt("--modes", type=_count(1, 1000), default=8, help="number of modes"),
@@ -44,15 +42,11 @@ def run(args) -> int:
     from .. import plots
     from ..model.io import save_netcdf
 
-    rotor = _load_model(args.model)
-    out = _out_dir(args.out)
-    png, txt, nc = _targets(out, "campbell.png", "critical_speeds.txt", "campbell.nc")
+    files = ("campbell.png", "critical_speeds.txt", "campbell.nc")
+    rotor, _, (png, txt, nc) = _start(args, *files, netcdf=False)
     hi = args.max_rpm / RPM
     points = 11 if args.quick else args.points
-    if args.min_rpm is not None:
-        lo = args.min_rpm / RPM
-    else:
-        lo = hi / 100 if _has_film(rotor) else 0.0
+    lo = _from_rest(_rad_s(args.min_rpm, rpm=True), rotor, on_film=hi / 100)
     if not lo < hi:
         raise InputError(f"--min-rpm {args.min_rpm:g} must be below --max-rpm {args.max_rpm:g}")
     if args.min_rpm is None and lo > 0:

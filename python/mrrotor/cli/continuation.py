@@ -9,16 +9,16 @@ from ._common import (
     InputError,
     _count,
     _interrupted,
-    _load_model,
     _number,
-    _out_dir,
     _positive,
-    _prepare_output,
     _rad_s,
     _save,
-    _targets,
+    _start,
     common,
+    node,
     opt,
+    rpm,
+    steps_per_rev,
 )
 
 NAME = "continue"
@@ -57,8 +57,8 @@ OPTIONS = [
         default=None,
         help="running speed [rad/s, rpm with --rpm] for a model parameter",
     ),
-    opt("--rpm", action="store_true", help="speeds (and a speed range) in rpm"),
-    opt("--node", type=_count(0, 10**6), default=0, help="node whose orbit measures are kept"),
+    rpm("speeds (and a speed range) in rpm"),
+    node("node whose orbit measures are kept"),
     opt(
         "--kind",
         choices=["auto", "periodic", "equilibrium"],
@@ -66,12 +66,7 @@ OPTIONS = [
         help="periodic orbits (forced rotors), equilibria (unforced), or auto",
     ),
     opt("--period", type=_count(1, 64), default=1, help="revolutions of a forced orbit"),
-    opt(
-        "--steps-per-rev",
-        type=_count(8, 65_536),
-        default=256,
-        help="time steps per revolution (per period of a limit cycle)",
-    ),
+    steps_per_rev(help="time steps per revolution (per period of a limit cycle)"),
     opt("--max-points", type=_count(1, 100_000), default=200, help="points per branch"),
     opt("--max-branches", type=_count(1, 100), default=8, help="branches in all"),
     opt(
@@ -101,10 +96,7 @@ def run(args) -> int:
     from .. import plots
     from ..analysis.continuation import continuation
 
-    rotor = _load_model(args.model)
-    out = _out_dir(args.out)
-    nc, png = _targets(out, "continuation.nc", "continuation.png")
-    _prepare_output()
+    rotor, _, (nc, png) = _start(args, "continuation.nc", "continuation.png")
     speed = None if args.speed is None else float(_rad_s(args.speed, args.rpm))
     if args.parameter != "speed" and speed is None:
         raise InputError(f"--speed: a continuation in {args.parameter} needs the running speed")
@@ -164,8 +156,8 @@ def _continuation_range(rotor, args) -> tuple[float, float]:
     from ..analysis import ranges
 
     speed = args.parameter == "speed"
-    start = None if args.start is None else (_rad_s(args.start, args.rpm) if speed else args.start)
-    stop = None if args.stop is None else (_rad_s(args.stop, args.rpm) if speed else args.stop)
+    start = _rad_s(args.start, args.rpm and speed)  # rpm for a speed only
+    stop = _rad_s(args.stop, args.rpm and speed)
     if start is None or stop is None:
         lo, hi, how = (
             ranges.speed_range(rotor) if speed else ranges.parameter_range(rotor, args.parameter)

@@ -7,29 +7,27 @@ from ._common import (
     MODEL,
     _count,
     _fmt_speed,
-    _has_film,
-    _load_model,
-    _number,
-    _out_dir,
+    _from_rest,
     _rad_s,
     _save,
-    _targets,
+    _start,
     common,
+    from_rest,
     opt,
+    rpm,
 )
 
 NAME = "modes"
 HELP = "damped mode shapes at one speed (plots and a table)"
 OPTIONS = [
     *MODEL,
-    opt(
+    from_rest(
         "--speed",
-        type=_number(0.0, strict=False),
-        default=None,
-        help="speed [rad/s, or rpm with --rpm] (default: 0 on linear bearings, 100 rad/s on film "
-        "bearings, which have no equilibrium at rest)",
+        "speed [rad/s, or rpm with --rpm]",
+        on_film="100 rad/s",
+        why="have no equilibrium at rest",
     ),
-    opt("--rpm", action="store_true", help="--speed is in rpm"),
+    rpm("--speed is in rpm"),
     opt("--modes", type=_count(1, 1000), default=6, help="number of modes (lowest first)"),
     *common(quick="2 modes instead of --modes"),
 ]
@@ -39,18 +37,13 @@ def run(args) -> int:
     """Damped modes at one speed: a 3-D and a two-plane plot per mode and a text table."""
     from .. import plots
 
-    rotor = _load_model(args.model)
-    out = _out_dir(args.out)
-    (txt,) = _targets(out, "modes.txt")
-    if args.speed is not None:
-        speed = _rad_s(args.speed, args.rpm)
-    else:
-        speed = 100.0 if _has_film(rotor) else 0.0
-        if speed > 0:
-            print(
-                f"modes at {_fmt_speed(speed)}: film bearings carry no load at rest (no "
-                "equilibrium at speed 0); set --speed to change"
-            )
+    rotor, out, (txt,) = _start(args, "modes.txt", netcdf=False)
+    speed = _from_rest(_rad_s(args.speed, args.rpm), rotor, on_film=100.0)
+    if args.speed is None and speed > 0:
+        print(
+            f"modes at {_fmt_speed(speed)}: film bearings carry no load at rest (no "
+            "equilibrium at speed 0); set --speed to change"
+        )
     shapes = rotor.mode_shapes(speed, 2 if args.quick else args.modes)
     rows = [
         f"modes of {args.model} at {_fmt_speed(speed)}",

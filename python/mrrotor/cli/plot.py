@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ._common import EXIT_OK, InputError, _count, _out_dir, _positive, _save, _targets, opt
+from ._common import EXIT_OK, InputError, _node, _out_dir, _positive, _save, _targets, opt
 from .simulate import _largest_orbit_node
 
 NAME = "plot"
@@ -14,7 +14,7 @@ OPTIONS = [
     opt("result", help="a result file (.nc) or a sweep store (folder)"),
     opt(
         "--node",
-        type=_count(0, 10**6),
+        type=_node,
         default=None,
         help="node of an orbit plot (default: the node with the largest orbit)",
     ),

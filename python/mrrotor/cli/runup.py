@@ -10,21 +10,20 @@ from ._common import (
     EXIT_OK,
     MODEL,
     PROGRESS,
-    _count,
     _currents,
     _fmt_speed,
-    _has_film,
+    _from_rest,
     _interrupted,
-    _load_model,
-    _number,
-    _out_dir,
     _positive,
-    _prepare_output,
     _rad_s,
     _save,
-    _targets,
+    _start,
     common,
+    from_rest,
+    node,
     opt,
+    rpm,
+    steps_per_rev,
 )
 
 NAME = "runup"
@@ -32,23 +31,17 @@ HELP = "run-up: response under a linear speed ramp"
 OPTIONS = [
     *MODEL,
     *CURRENT,
-    opt(
+    from_rest(
         "--start",
-        type=_number(0.0, strict=False),
-        default=None,
-        help="start speed [rad/s, or rpm with --rpm] (default: 0 on linear bearings, 5 %% of "
-        "--end on film bearings, which carry no load at rest)",
+        "start speed [rad/s, or rpm with --rpm]",
+        on_film="5 %% of --end",
+        why="carry no load at rest",
     ),
     opt("--end", type=_positive, default=500.0, help="end speed [rad/s, or rpm with --rpm]"),
-    opt("--rpm", action="store_true", help="--start and --end are in rpm"),
+    rpm("--start and --end are in rpm"),
     opt("--duration", type=_positive, default=2.0, help="ramp duration [s]"),
-    opt(
-        "--steps-per-rev",
-        type=_count(8, 65_536),
-        default=128,
-        help="time steps per revolution at the highest speed",
-    ),
-    opt("--node", type=_count(0, 10**6), default=0, help="node sampled"),
+    steps_per_rev(128, help="time steps per revolution at the highest speed"),
+    node(),
     *PROGRESS,
     *common(quick="at most 0.5 s of ramp with 32 steps per revolution (a smoke test)"),
 ]
@@ -59,20 +52,14 @@ def run(args) -> int:
     from ..analysis.diagrams import run_up
     from ..model.io import save_netcdf
 
-    rotor = _load_model(args.model)
-    out = _out_dir(args.out)
-    nc, png = _targets(out, "runup.nc", "runup.png")
-    _prepare_output()
+    rotor, _, (nc, png) = _start(args, "runup.nc", "runup.png")
     end = _rad_s(args.end, args.rpm)
-    if args.start is not None:
-        start = _rad_s(args.start, args.rpm)
-    else:
-        start = 0.05 * end if _has_film(rotor) else 0.0
-        if start > 0:
-            print(
-                f"the ramp starts at {_fmt_speed(start)} (5 % of the end speed): film bearings "
-                "carry no load at rest; set --start to change"
-            )
+    start = _from_rest(_rad_s(args.start, args.rpm), rotor, on_film=0.05 * end)
+    if args.start is None and start > 0:
+        print(
+            f"the ramp starts at {_fmt_speed(start)} (5 % of the end speed): film bearings "
+            "carry no load at rest; set --start to change"
+        )
     duration = min(args.duration, 0.5) if args.quick else args.duration
     ru = run_up(
         rotor,

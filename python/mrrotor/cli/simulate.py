@@ -16,15 +16,15 @@ from ._common import (
     _currents,
     _fmt_speed,
     _interrupted,
-    _load_model,
-    _out_dir,
+    _node,
     _positive,
-    _prepare_output,
     _rad_s,
     _save,
-    _targets,
+    _start,
     common,
     opt,
+    rpm,
+    steps_per_rev,
 )
 
 NAME = "simulate"
@@ -33,7 +33,7 @@ OPTIONS = [
     *MODEL,
     *CURRENT,
     opt("--speed", type=_positive, default=100.0, help="running speed [rad/s, or rpm with --rpm]"),
-    opt("--rpm", action="store_true", help="--speed is in rpm"),
+    rpm("--speed is in rpm"),
     opt(
         "--duration",
         type=_positive,
@@ -52,15 +52,10 @@ OPTIONS = [
         default=None,
         help="time step [s] (default: one revolution / --steps-per-rev)",
     ),
-    opt(
-        "--steps-per-rev",
-        type=_count(8, 65_536),
-        default=256,
-        help="time steps per revolution when --dt is not given",
-    ),
+    steps_per_rev(help="time steps per revolution when --dt is not given"),
     opt(
         "--nodes",
-        type=_count(0, 10**6),
+        type=_node,
         nargs="*",
         metavar="NODE",
         help="nodes to record (default: all)",
@@ -74,7 +69,7 @@ OPTIONS = [
     ),
     opt(
         "--plot-node",
-        type=_count(0, 10**6),
+        type=_node,
         default=None,
         help="node of the orbit plot (default: the recorded node with the largest orbit)",
     ),
@@ -94,10 +89,8 @@ def run(args) -> int:
     from .. import plots
     from ..model.io import save_netcdf
 
-    rotor = _load_model(args.model)
-    out = _out_dir(args.out)
-    nc, png, partial = _targets(out, "simulation.nc", "simulation.png", "simulation.partial.nc")
-    _prepare_output()
+    files = ("simulation.nc", "simulation.png", "simulation.partial.nc")
+    rotor, _, (nc, png, partial) = _start(args, *files)
     speed = _rad_s(args.speed, args.rpm)
     rev = 2 * np.pi / speed
     revs = 10 if args.quick else args.revs

@@ -9,21 +9,19 @@ from ._common import (
     MODEL,
     PROGRESS,
     STEADY,
-    _count,
     _fmt_speed,
     _interrupted,
-    _load_model,
-    _out_dir,
     _positive,
-    _prepare_output,
     _rad_s,
     _save,
     _speeds_arg,
+    _start,
     _steady_options,
-    _targets,
     _values,
     common,
+    node,
     opt,
+    rpm,
 )
 
 NAME = "sweep"
@@ -49,8 +47,8 @@ OPTIONS = [
         help="running speed when the parameter is not speed [rad/s, or rpm with --rpm] "
         "(default: 100 rad/s)",
     ),
-    opt("--rpm", action="store_true", help="speeds are in rpm"),
-    opt("--node", type=_count(0, 10**6), default=0, help="node sampled"),
+    rpm("speeds are in rpm"),
+    node(),
     opt(
         "--store",
         default=None,
@@ -73,11 +71,8 @@ def run(args) -> int:
     from ..analysis.sweep import bifurcation
     from ..model.io import save_netcdf
 
-    rotor = _load_model(args.model)
-    out = _out_dir(args.out)
-    nc, png = _targets(out, "bifurcation.nc", "bifurcation.png")
-    _prepare_output()
-    speed = None if args.speed is None else _rad_s(args.speed, args.rpm)
+    rotor, _, (nc, png) = _start(args, "bifurcation.nc", "bifurcation.png")
+    speed = _rad_s(args.speed, args.rpm)
     if args.parameter == "speed":
         values = _speeds_arg(args, args.values)
     else:

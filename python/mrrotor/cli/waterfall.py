@@ -9,19 +9,17 @@ from ._common import (
     MODEL,
     PROGRESS,
     STEADY,
-    _count,
     _fmt_speed,
     _interrupted,
-    _load_model,
-    _out_dir,
-    _prepare_output,
     _save,
     _speeds_arg,
+    _start,
     _steady_options,
-    _targets,
     _values,
     common,
+    node,
     opt,
+    rpm,
 )
 
 NAME = "waterfall"
@@ -34,8 +32,8 @@ OPTIONS = [
         default="50:500:10",
         help="START:STOP:COUNT or v1,v2,... [rad/s, or rpm with --rpm]",
     ),
-    opt("--rpm", action="store_true", help="--speeds are in rpm"),
-    opt("--node", type=_count(0, 10**6), default=0, help="node sampled"),
+    rpm("--speeds are in rpm"),
+    node(),
     opt("--direction", choices=["x", "y"], default="y", help="displacement analysed"),
     *STEADY,
     *PROGRESS,
@@ -48,10 +46,7 @@ def run(args) -> int:
     from ..analysis.diagrams import waterfall
     from ..model.io import save_netcdf
 
-    rotor = _load_model(args.model)
-    out = _out_dir(args.out)
-    nc, png = _targets(out, "waterfall.nc", "waterfall.png")
-    _prepare_output()
+    rotor, _, (nc, png) = _start(args, "waterfall.nc", "waterfall.png")
     wf = waterfall(
         rotor,
         _speeds_arg(args, args.speeds),
