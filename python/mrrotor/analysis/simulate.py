@@ -4,7 +4,7 @@ bearing DOFs, in the Rust core)."""
 from __future__ import annotations
 
 import numbers
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
@@ -32,14 +32,17 @@ _SCHEME_OPTIONS = ("dt", "tolerance", "max_halvings", "rho_inf")
 def _numbers(obj) -> None:
     """The fields of a profile or schedule are numbers (a bool or a string is refused), a table
     a 1-D list of them; the core checks their ranges."""
-    from dataclasses import fields
-
     for f in fields(obj):
         v = getattr(obj, f.name)
         if isinstance(v, tuple | list | np.ndarray):
             bounds.values(f.name, v, MAX_TABLE)
         else:
             bounds.number(f.name, v)
+
+
+def _tagged(kind: str, obj) -> dict:
+    """The core's form of a profile or schedule of numbers: its ``kind`` and its fields."""
+    return {"kind": kind, **{f.name: getattr(obj, f.name) for f in fields(obj)}}
 
 
 @dataclass(frozen=True)
@@ -57,13 +60,7 @@ class Ramp:
         _core.validate("profile", self._core_dict())
 
     def _core_dict(self) -> dict:
-        return {
-            "kind": "ramp",
-            "start_speed": self.start_speed,
-            "end_speed": self.end_speed,
-            "start_time": self.start_time,
-            "end_time": self.end_time,
-        }
+        return _tagged("ramp", self)
 
     def speed_at(self, t):
         s = np.clip((np.asarray(t) - self.start_time) / (self.end_time - self.start_time), 0, 1)
@@ -109,7 +106,7 @@ class CurrentStep(_Current):
     time: float
 
     def _core_dict(self) -> dict:
-        return {"kind": "step", "before": self.before, "after": self.after, "time": self.time}
+        return _tagged("step", self)
 
     def current_at(self, t, speed=0.0):
         """Current (A) at time ``t`` (s)."""
@@ -129,13 +126,7 @@ class CurrentRamp(_Current):
     end_time: float = 1.0
 
     def _core_dict(self) -> dict:
-        return {
-            "kind": "ramp",
-            "start_current": self.start_current,
-            "end_current": self.end_current,
-            "start_time": self.start_time,
-            "end_time": self.end_time,
-        }
+        return _tagged("ramp", self)
 
     def current_at(self, t, speed=0.0):
         s = np.clip((np.asarray(t) - self.start_time) / (self.end_time - self.start_time), 0, 1)

@@ -15,6 +15,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Field, model_validator
 
+from .. import _bounds as bounds
 from .._strict import Flag, Real, Whole
 from ..errors import ModelError
 from .parts import SupportIndex, _BearingBase, _Model
@@ -263,12 +264,7 @@ class SqueezeFilmDamper(_BearingBase):
             if fluid is not None:
                 if not isinstance(fluid, _Model | dict):
                     reason = "expected an MRFluid (or None: a Newtonian damper)"
-                    raise ModelError(
-                        f"fluid = {fluid!r}: {reason}",
-                        field="fluid",
-                        value=repr(fluid),
-                        reason=reason,
-                    )
+                    raise bounds.bad("fluid", fluid, reason)
                 fl = fluid.model_dump() if isinstance(fluid, _Model) else dict(fluid)
                 d["mr"] = {**fl, **coil}
                 coil = {}

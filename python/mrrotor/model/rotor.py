@@ -8,6 +8,7 @@ from typing import Literal, NamedTuple
 
 import numpy as np
 
+from .. import _bounds as bounds
 from .. import _core
 from .._strict import Real
 from ..errors import ModelError
@@ -44,10 +45,7 @@ def node_index(node, field: str = "node") -> int:
     try:
         return operator.index(node)
     except TypeError:
-        reason = "a node is an integer"
-        raise ModelError(
-            f"{field} = {node!r}: {reason}", field=field, value=repr(node), reason=reason
-        ) from None
+        raise bounds.bad(field, node, "a node is an integer") from None
 
 
 class Rotor(_Model):
@@ -130,13 +128,7 @@ class Rotor(_Model):
         """Global DOF index of support mass ``support`` in ``direction`` ("x" or "y"): the
         supports' DOFs follow those of the shaft nodes, two per support."""
         if direction not in ("x", "y"):
-            reason = "a support moves in x and y only"
-            raise ModelError(
-                f"direction = {direction!r}: {reason}",
-                field="direction",
-                value=repr(direction),
-                reason=reason,
-            )
+            raise bounds.bad("direction", direction, "a support moves in x and y only")
         k = node_index(support, "support")
         sd = self._topology().support_dof
         if not 0 <= k < len(sd):
@@ -145,9 +137,7 @@ class Rotor(_Model):
                 if len(sd)
                 else "the rotor has no supports"
             )
-            raise ModelError(
-                f"support = {k!r}: {reason}", field="support", value=repr(k), reason=reason
-            )
+            raise bounds.bad("support", k, reason)
         return int(sd[k]) + ("x", "y").index(direction)
 
     def warnings(self) -> list[str]:
