@@ -10,15 +10,17 @@ LIMIT = 3 * 2**30  # bytes of address space: a few times what an import of mrrot
 TESTS = os.path.dirname(os.path.abspath(__file__))
 
 
-def run_limited(args, limit: int = LIMIT, timeout: float = 300, cwd=None):
-    """Run ``python *args`` with RLIMIT_AS = ``limit``; returns the CompletedProcess."""
+def run_limited(args, limit: int = LIMIT, timeout: float = 300, cwd=None, env=None):
+    """Run ``python *args`` with RLIMIT_AS = ``limit`` (``env``: more environment variables);
+    returns the CompletedProcess."""
 
     def cap():
         resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
 
     if cwd == "tests":  # the test folder, wherever pytest runs from
         cwd = TESTS
-    env = {**os.environ, "MPLBACKEND": "Agg", "RAYON_NUM_THREADS": "2", "COLUMNS": "100"}
+    more = env or {}
+    env = {**os.environ, "MPLBACKEND": "Agg", "RAYON_NUM_THREADS": "2", "COLUMNS": "100", **more}
     return subprocess.run(
         [sys.executable, *args],
         preexec_fn=cap,

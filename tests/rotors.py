@@ -13,6 +13,23 @@ CLEARANCE = 0.42e-3
 """Radial clearance of the rigid rotor's bearings (m)."""
 
 
+def mr_bearing(current=1.0, **kw):
+    """An MR bearing at node 0 without magnetic pull (``kw``: other fields)."""
+    args = dict(
+        node=0,
+        radius=0.03335,
+        length=0.02,
+        clearance=1e-5,
+        viscosity=0.09,
+        current=current,
+        turns=570,
+        yield_coefficient=1e-10,
+        permeability=0.0,
+    )
+    args.update(kw)
+    return mr.MRBearing(**args)
+
+
 def journal_rotor():
     """A light flexible rotor on two short bearings with a central unbalanced disk."""
     shaft = mr.Shaft(element_lengths=[0.1] * 4, outer_diameters=0.02, material=STEEL)

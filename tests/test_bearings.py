@@ -5,27 +5,12 @@ import hypothesis.strategies as st
 import numpy as np
 import pytest
 from hypothesis import given, settings
+from rotors import mr_bearing
 
 import mrrotor as mr
 
 R, L, C, MU = 0.0115, 0.014, 0.42e-3, 0.2
 SHORT = mr.ShortBearing(node=0, radius=R, length=L, clearance=C, viscosity=MU)
-
-
-def mr_bearing(current=1.0, **kw):
-    args = dict(
-        node=0,
-        radius=0.03335,
-        length=0.02,
-        clearance=1e-5,
-        viscosity=0.09,
-        current=current,
-        turns=570,
-        yield_coefficient=1e-10,
-        permeability=0.0,
-    )
-    args.update(kw)
-    return mr.MRBearing(**args)
 
 
 @pytest.mark.parametrize("eps", [0.05, 0.3, 0.6, 0.9, 0.95])

@@ -12,11 +12,11 @@ from __future__ import annotations
 
 import json
 import os
-import resource
 import subprocess
 import sys
 
 import pytest
+from memlimit import run_limited
 
 pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="POSIX files")
 
@@ -62,19 +62,7 @@ def bearing(extra: str = "") -> str:
 
 def limited(args: list[str], cache, timeout: float = TIMEOUT) -> subprocess.CompletedProcess:
     """``python *args`` with the cache folder ``cache`` and an address space of LIMIT bytes."""
-
-    def cap():
-        resource.setrlimit(resource.RLIMIT_AS, (LIMIT, LIMIT))
-
-    env = {**os.environ, "MRROTOR_CACHE_DIR": str(cache), "RAYON_NUM_THREADS": "2"}
-    return subprocess.run(
-        [sys.executable, *args],
-        preexec_fn=cap,
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-        env=env,
-    )
+    return run_limited(args, LIMIT, timeout, env={"MRROTOR_CACHE_DIR": str(cache)})
 
 
 def run(cache, bearings: list[str] | None = None) -> dict:

@@ -32,6 +32,18 @@ def _continue(rotor, lo, hi, **kw):
     return mr.continuation(rotor, "speed", lo, hi, progress=False, **kw)
 
 
+def _whirl_onset(rotor, wh, lo, hi, criticality):
+    """The continuation from ``lo`` to ``hi`` and its one Hopf point, checked: refined at the
+    threshold ``wh``, of ``criticality``."""
+    res = _continue(rotor, lo, hi)
+    hopf = _points(res, kinds=("hopf",))
+    assert len(hopf) == 1, res
+    h = hopf[0]
+    assert h.refined and h.parameter == pytest.approx(wh, rel=1e-8)
+    assert h.criticality == criticality
+    return res, h
+
+
 def _cycle(rotor, w):
     """The small whirl cycle fixed-speed shooting finds at w from the equilibrium displaced
     along the critical mode (the first start that does not fall back to the equilibrium)."""
@@ -242,12 +254,7 @@ def test_subcritical_whirl_shows_hysteresis(subcritical):
 @pytest.mark.parametrize("span", [0.5, 0.2, 0.1])
 def test_subcritical_whirl_is_labelled_subcritical(subcritical, span):
     r, wh = subcritical
-    res = _continue(r, wh * (1 - span), wh * (1 + span))
-    hopf = _points(res, kinds=("hopf",))
-    assert len(hopf) == 1, res
-    h = hopf[0]
-    assert h.refined and h.parameter == pytest.approx(wh, rel=1e-8)
-    assert h.criticality == "subcritical"
+    res, h = _whirl_onset(r, wh, wh * (1 - span), wh * (1 + span), "subcritical")
     assert h.child is not None
     lc = res.branches[h.child]
     # the cycles are born below the threshold (unstable, around the stable equilibrium)
@@ -267,12 +274,7 @@ def test_near_degenerate_whirl_is_supercritical_with_hysteresis():
     # back, unstable, to the fold of the large ones 3.2 % below w_H
     r = cc.near_degenerate_rotor()
     wh = cc.hopf_speed(r, 800.0, 900.0)
-    res = _continue(r, 0.8 * wh, 1.2 * wh)
-    hopf = _points(res, kinds=("hopf",))
-    assert len(hopf) == 1, res
-    h = hopf[0]
-    assert h.refined and h.parameter == pytest.approx(wh, rel=1e-8)
-    assert h.criticality == "supercritical"
+    res, h = _whirl_onset(r, wh, 0.8 * wh, 1.2 * wh, "supercritical")
     folds = sorted(_points(res, branch=h.child), key=lambda s: -s.parameter)
     assert [s.kind for s in folds] == ["fold", "fold"], res
     bubble, large = cc.NEAR_DEGENERATE_CYCLE_FOLDS
@@ -304,12 +306,7 @@ def test_supercritical_whirl_grows_as_a_square_root(supercritical):
 @pytest.mark.parametrize("span", [0.5, 0.2, 0.1])
 def test_supercritical_whirl_is_labelled_supercritical(supercritical, span):
     r, wh = supercritical
-    res = _continue(r, wh * (1 - span), wh * (1 + span))
-    hopf = _points(res, kinds=("hopf",))
-    assert len(hopf) == 1, res
-    h = hopf[0]
-    assert h.refined and h.parameter == pytest.approx(wh, rel=1e-8)
-    assert h.criticality == "supercritical"
+    res, h = _whirl_onset(r, wh, wh * (1 - span), wh * (1 + span), "supercritical")
     lc = res.branches[h.child]
     p = lc.parameter.values
     # cycles above the threshold only, stable near it, no fold below it

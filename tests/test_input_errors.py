@@ -310,34 +310,16 @@ def test_continue_defaults_for_a_model_parameter_and_the_help(tmp_path, capsys):
     r = mr.examples.misaligned_rotor()
     r.couplings[0].radial_offset = 2e-6
     r.to_toml(tmp_path / "r.toml")
-    args = [
-        "continue",
-        str(tmp_path / "r.toml"),
-        "--parameter",
-        "couplings[0].radial_offset",
-        "--speed",
-        "300",
-        "--quick",
-        "--quiet",
-        "--max-points",
-        "3",
-        "--out",
-        str(tmp_path),
-    ]
+
+    def offset_continuation(model, *options):
+        parameter = ["--parameter", "couplings[0].radial_offset", "--speed", "300"]
+        return ["continue", model, *parameter, *options, "--out", str(tmp_path)]
+
+    args = offset_continuation(str(tmp_path / "r.toml"), "--quick", "--quiet", "--max-points", "3")
     assert main(args) == 0
     assert "from 1e-06 to 3e-06 (0.5 to 1.5 times its value" in capsys.readouterr().out
     # a parameter that is 0 in the model has no scale: the range must be given
-    args = [
-        "continue",
-        "misaligned_rotor",
-        "--parameter",
-        "couplings[0].radial_offset",
-        "--speed",
-        "300",
-        "--out",
-        str(tmp_path),
-    ]
-    assert main(args) == 2
+    assert main(offset_continuation("misaligned_rotor")) == 2
     assert "--start and --stop" in capsys.readouterr().err
     assert main(["continue", "--help"]) == 0
     text = " ".join(capsys.readouterr().out.split())

@@ -204,48 +204,40 @@ TRACE_BATCHES = """
 sizes)."""
 
 
-def test_bifurcation_stops_and_keeps_the_points_computed():
-    code = (
-        PRELUDE,
-        TRACE_BATCHES,
-        """
-        ds = mr.bifurcation(r, "speed", np.linspace(100.0, 500.0, 400), node=2, threads=2,
-                            batch_size=8, transient_revs=400, progress=False)
-        done = int(ds.done.values.sum())
-        finish(int(ds.attrs["interrupted"]), sum(batches), done,
-               int((ds.regime.values == "not computed").sum()))
-        """,
-    )
-    child = python(*code)
+def stopped_in_a_batch(code: str) -> list[int]:
+    """Run ``code`` (after PRELUDE and TRACE_BATCHES) in a child, interrupt it in its second
+    batch of points: the numbers of its RESULT line."""
+    child = python(PRELUDE, TRACE_BATCHES, code)
     child.wait_for(r"^BATCH 1")
     child.wait_cpu(0.5)  # into the next batch: the signal lands in the core's steady points
     rc, stop = child.interrupt()
     assert rc == 0, child.output
     stops_in_time(child, stop)
-    interrupted, returned, done, missing = map(int, result_line(child, "RESULT").split())
+    return [int(v) for v in result_line(child, "RESULT").split()]
+
+
+def test_bifurcation_stops_and_keeps_the_points_computed():
+    code = """
+        ds = mr.bifurcation(r, "speed", np.linspace(100.0, 500.0, 400), node=2, threads=2,
+                            batch_size=8, transient_revs=400, progress=False)
+        done = int(ds.done.values.sum())
+        finish(int(ds.attrs["interrupted"]), sum(batches), done,
+               int((ds.regime.values == "not computed").sum()))
+        """
+    interrupted, returned, done, missing = stopped_in_a_batch(code)
     assert interrupted == 1
     # every point of a finished batch is kept, the rest is marked as not computed
     assert done == returned >= 8 and done + missing == 400 and missing > 0
 
 
 def test_waterfall_stops_and_keeps_the_speeds_computed():
-    code = (
-        PRELUDE,
-        TRACE_BATCHES,
-        """
+    code = """
         wf = mr.waterfall(r, np.linspace(100.0, 500.0, 400), node=2, threads=2, batch_size=8,
                           transient_revs=400, progress=False)
         finish(wf.attrs["interrupted"], sum(batches),
                int(np.isfinite(wf["amplitude_1x"].values).sum()))
-        """,
-    )
-    child = python(*code)
-    child.wait_for(r"^BATCH 1")
-    child.wait_cpu(0.5)  # into the next batch: the signal lands in the core's steady points
-    rc, stop = child.interrupt()
-    assert rc == 0, child.output
-    stops_in_time(child, stop)
-    interrupted, returned, spectra = map(int, result_line(child, "RESULT").split())
+        """
+    interrupted, returned, spectra = stopped_in_a_batch(code)
     assert interrupted == 1
     assert spectra == returned >= 8 and spectra < 400
 

@@ -10,6 +10,10 @@ from hypothesis import given, settings
 import mrrotor as mr
 
 STEEL = mr.Material(density=7800.0, youngs_modulus=206.7e9, poisson_ratio=0.3)
+FILM = dict(radius=0.02, length=0.01, clearance=1e-4, viscosity=0.1)
+"""A short bearing's film (give its node)."""
+MR_FILM = dict(node=0, radius=0.03, length=0.02, clearance=1e-5, viscosity=0.1)
+"""An MR bearing's journal and Newtonian film."""
 
 
 def simple_rotor(steel, **kw):
@@ -90,9 +94,7 @@ def test_short_bearing_warns_outside_short_range():
 
 def test_mr_saturating_law_needs_saturation():
     with pytest.raises(ValueError, match="yield_saturation"):
-        mr.MRBearing(
-            node=0, radius=0.03, length=0.02, clearance=1e-5, viscosity=0.1, yield_law="saturating"
-        )
+        mr.MRBearing(**MR_FILM, yield_law="saturating")
 
 
 def test_dof_numbering_with_coupling(steel):
@@ -252,9 +254,7 @@ def test_construction_and_assignment_raise_the_core_message(steel):
             lambda s: simple_rotor(
                 s,
                 bearings=[
-                    mr.ShortBearing(
-                        node=3, radius=0.02, length=0.01, clearance=1e-4, viscosity=0.1
-                    ),
+                    mr.ShortBearing(node=3, **FILM),
                     mr.MRBearing(node=3, radius=0.02, length=0.01, clearance=1e-5, viscosity=0.1),
                 ],
             ),
@@ -265,37 +265,18 @@ def test_construction_and_assignment_raise_the_core_message(steel):
                 shafts=[mr.Shaft(element_lengths=[0.1] * 2, outer_diameters=0.05, material=s)] * 2,
                 couplings=[mr.RigidCoupling()],
                 bearings=[
-                    mr.ShortBearing(
-                        node=2, radius=0.02, length=0.01, clearance=1e-4, viscosity=0.1
-                    ),
-                    mr.ShortBearing(
-                        node=3, radius=0.02, length=0.01, clearance=1e-4, viscosity=0.1
-                    ),
+                    mr.ShortBearing(node=2, **FILM),
+                    mr.ShortBearing(node=3, **FILM),
                 ],
             ),
             "bearings[1].node",
         ),
         (
-            lambda s: mr.MRBearing(
-                node=0,
-                radius=0.03,
-                length=0.02,
-                clearance=1e-5,
-                viscosity=0.1,
-                yield_law="power",
-                yield_exponent=-1.0,
-            ),
+            lambda s: mr.MRBearing(**MR_FILM, yield_law="power", yield_exponent=-1.0),
             "yield_exponent",
         ),
         (
-            lambda s: mr.MRBearing(
-                node=0,
-                radius=0.03,
-                length=0.02,
-                clearance=1e-5,
-                viscosity=0.1,
-                plastic_viscosity_ratio=0.5,
-            ),
+            lambda s: mr.MRBearing(**MR_FILM, plastic_viscosity_ratio=0.5),
             "plastic_viscosity_ratio",
         ),
         (
@@ -320,12 +301,11 @@ def test_cross_field_and_derived_checks(steel, build, field):
 
 def test_flange_nodes_share_dofs_message(steel):
     s = mr.Shaft(element_lengths=[0.1] * 2, outer_diameters=0.05, material=steel)
-    b = dict(radius=0.02, length=0.01, clearance=1e-4, viscosity=0.1)
     with pytest.raises(mr.ModelError, match="other flange node of the same rigid coupling"):
         mr.Rotor(
             shafts=[s, s],
             couplings=[mr.RigidCoupling()],
-            bearings=[mr.ShortBearing(node=2, **b), mr.ShortBearing(node=3, **b)],
+            bearings=[mr.ShortBearing(node=2, **FILM), mr.ShortBearing(node=3, **FILM)],
         )
 
 

@@ -3,6 +3,7 @@ currents as inputs of the force laws and of the time loop, the MR-damped example
 
 import numpy as np
 import pytest
+from rotors import mr_bearing
 
 import mrrotor as mr
 from mrrotor.cli import main
@@ -88,19 +89,15 @@ def test_force_at_a_current_and_zero_current_is_newtonian():
 
 def test_mr_bearing_circuit_is_optional_and_changes_the_field():
     args = dict(
-        node=0,
         radius=0.03,
-        length=0.02,
         clearance=1e-4,
         viscosity=0.1,
-        current=1.0,
         yield_coefficient=3.8e-6,
         yield_law="saturating",
         yield_saturation=5e4,
-        permeability=0.0,
     )
-    paper = mr.MRBearing(**args)
-    with_circuit = mr.MRBearing(**args, circuit=mr.MagneticCircuit(**CIRCUIT, fluid=FK(5.5, 0.9)))
+    paper = mr_bearing(**args)
+    with_circuit = mr_bearing(**args, circuit=mr.MagneticCircuit(**CIRCUIT, fluid=FK(5.5, 0.9)))
     s = (3e-5, -2e-5, 1e-3, 0.0, 200.0)
     assert paper.circuit is None
     assert not np.allclose(paper.force(*s), with_circuit.force(*s))

@@ -133,59 +133,67 @@ def test_mapping_of_the_pedestal_and_compressor_rotors():
     assert d["bearings"][1]["mxx"] == 0.4
 
 
-def test_refusals_name_the_element_and_option(tmp_path):
-    def link_to_shaft(data):
-        data["BearingElement_Bearing 1"]["n_link"] = 5
+def setting(section, field, value):
+    """A change of a fixture: ``field`` of ``section`` set to ``value``."""
 
-    with pytest.raises(RossImportError, match="Bearing 1: n_link = 5 is not a support node"):
-        read_ross(edited(tmp_path, "sleeve_rotor.toml", link_to_shaft))
+    def change(data):
+        data[section][field] = value
 
-    def varying_mass(data):
-        data["BearingElement_Bearing 0"]["mxx"] = [1.0, 2.0, 3.0, 4.0, 5.0]
-
-    with pytest.raises(RossImportError, match="Bearing 0: mxx takes 5 values"):
-        read_ross(edited(tmp_path, "sleeve_rotor.toml", varying_mass))
-
-    def no_support_mass(data):
-        del data["PointMass_Point Mass 0"]
-
-    with pytest.raises(RossImportError, match="n_link = 8 is not a support node"):
-        read_ross(edited(tmp_path, "sleeve_rotor.toml", no_support_mass))
-
-    def sleeve_options(data):
-        data["ShaftElement_Shaft Element 6"]["gyroscopic"] = False
-
-    with pytest.raises(RossImportError, match="Element 6: gyroscopic = False differs"):
-        read_ross(edited(tmp_path, "sleeve_rotor.toml", sleeve_options))
-
-    def both_axes(data):
-        data["BearingElement_Bearing 0"]["frequency"] = [0.0, 1.0, 2.0, 3.0, 4.0]
-
-    with pytest.raises(RossImportError, match="over both speed and frequency"):
-        read_ross(edited(tmp_path, "sleeve_rotor.toml", both_axes))
-
-    def table_length(data):
-        data["BearingElement_Bearing 0"]["kxx"] = [1e7, 2e7]
-
-    with pytest.raises(RossImportError, match="kxx has 2 values for 5 speed points"):
-        read_ross(edited(tmp_path, "sleeve_rotor.toml", table_length))
+    return change
 
 
 @pytest.mark.parametrize(
-    "field,value,match",
+    "name,change,match",
     [
-        ("shear_method_calc", "timoshenko", "shear_method_calc = 'timoshenko'"),
-        ("axial_force", 1e3, "axial_force"),
-        ("alpha", 0.1, "alpha = 0.1 .mass-proportional"),
-        ("n", 11, "not contiguous"),
+        (
+            "sleeve_rotor.toml",
+            setting("BearingElement_Bearing 1", "n_link", 5),
+            "Bearing 1: n_link = 5 is not a support node",
+        ),
+        (
+            "sleeve_rotor.toml",
+            setting("BearingElement_Bearing 0", "mxx", [1.0, 2.0, 3.0, 4.0, 5.0]),
+            "Bearing 0: mxx takes 5 values",
+        ),
+        (
+            "sleeve_rotor.toml",
+            without("PointMass_Point Mass 0"),
+            "n_link = 8 is not a support node",
+        ),
+        (
+            "sleeve_rotor.toml",
+            setting("ShaftElement_Shaft Element 6", "gyroscopic", False),
+            "Element 6: gyroscopic = False differs",
+        ),
+        (
+            "sleeve_rotor.toml",
+            setting("BearingElement_Bearing 0", "frequency", [0.0, 1.0, 2.0, 3.0, 4.0]),
+            "over both speed and frequency",
+        ),
+        (
+            "sleeve_rotor.toml",
+            setting("BearingElement_Bearing 0", "kxx", [1e7, 2e7]),
+            "kxx has 2 values for 5 speed points",
+        ),
+        *(
+            ("stepped_rotor.toml", setting("ShaftElement_Shaft Element 2", field, value), match)
+            for field, value, match in [
+                ("shear_method_calc", "timoshenko", "shear_method_calc = 'timoshenko'"),
+                ("axial_force", 1e3, "axial_force"),
+                ("alpha", 0.1, "alpha = 0.1 .mass-proportional"),
+                ("n", 11, "not contiguous"),
+            ]
+        ),
+        (
+            "stepped_rotor.toml",
+            setting("parameters", "modal_damping_ratio", [0.01]),
+            "modal_damping_ratio",
+        ),
     ],
 )
-def test_shaft_options_refused(tmp_path, field, value, match):
-    def change(data):
-        data["ShaftElement_Shaft Element 2"][field] = value
-
+def test_refusals_name_the_element_and_option(tmp_path, name, change, match):
     with pytest.raises(RossImportError, match=match):
-        read_ross(edited(tmp_path, "stepped_rotor.toml", change))
+        read_ross(edited(tmp_path, name, change))
 
 
 def test_other_refusals(tmp_path):
@@ -194,12 +202,6 @@ def test_other_refusals(tmp_path):
 
     with pytest.raises(RossImportError, match="class CouplingElement"):
         read_ross(edited(tmp_path, "stepped_rotor.toml", coupling))
-
-    def modal_damping(data):
-        data["parameters"]["modal_damping_ratio"] = [0.01]
-
-    with pytest.raises(RossImportError, match="modal_damping_ratio"):
-        read_ross(edited(tmp_path, "stepped_rotor.toml", modal_damping))
 
     def per_element_beta(data):
         data["parameters"]["beta"] = 0.0

@@ -488,28 +488,13 @@ def test_run_up(rotor, drawn):
 
 # -- bearings and MR currents ----------------------------------------------------------------
 C = 1e-4
+FILM = dict(node=0, radius=0.02, clearance=C)
+"""The journal of the film bearings below."""
 BEARINGS = {
-    "short": mr.ShortBearing(node=0, radius=0.02, length=0.01, clearance=C, viscosity=0.02),
-    "mr": mr.MRBearing(
-        node=0,
-        radius=0.02,
-        length=0.01,
-        clearance=C,
-        viscosity=0.02,
-        current=0.5,
-        yield_coefficient=1e-7,
-    ),
-    "finite": mr.FiniteBearing(
-        node=0,
-        radius=0.02,
-        length=0.02,
-        clearance=C,
-        viscosity=0.02,
-        n_theta=16,
-        n_z=4,
-        table="off",
-    ),
-    "damper": mr.SqueezeFilmDamper(node=0, radius=0.02, length=0.01, clearance=C, viscosity=0.05),
+    "short": mr.ShortBearing(**FILM, length=0.01, viscosity=0.02),
+    "mr": mr.MRBearing(**FILM, length=0.01, viscosity=0.02, current=0.5, yield_coefficient=1e-7),
+    "finite": mr.FiniteBearing(**FILM, length=0.02, viscosity=0.02, n_theta=16, n_z=4, table="off"),
+    "damper": mr.SqueezeFilmDamper(**FILM, length=0.01, viscosity=0.05),
     "linear": mr.LinearBearing(node=0, kxx=1e7, kyy=1e7),
 }
 STATE = st.one_of(

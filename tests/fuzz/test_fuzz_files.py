@@ -68,22 +68,38 @@ def _copy(data):
     return json.loads(json.dumps(data))
 
 
+def _read_edited(tmp_path_factory, data, files, read, *, null, suffix, dumps):
+    """One of ``files`` (name -> its parsed content) with one hostile value, written to a fresh
+    file and read back by ``read`` (through ``check``): (the edited field's path, its old value,
+    the new value, the file, what the read gave). A model error names the file."""
+    name = data.draw(st.sampled_from(sorted(files)))
+    model = _copy(files[name])
+    path, old, value = data.draw(edits(model, null=null))
+    _set(model, path, value)
+    f = _fresh(tmp_path_factory, suffix)
+    f.write_text(dumps(model))
+    out = check(lambda: read(f))
+    if isinstance(out, mr.ModelError):
+        assert str(f) in str(out), out  # the file is named, and (check) the field
+    return path, old, value, f, out
+
+
 MODEL_FILES = {n: tomllib.loads((EXAMPLES / f"{n}.toml").read_text()) for n in mr.examples.NAMES}
 
 
 @examples(60)
 @given(st.data())
 def test_model_files_with_one_hostile_value(tmp_path_factory, data):
-    name = data.draw(st.sampled_from(sorted(MODEL_FILES)))
-    model = _copy(MODEL_FILES[name])
-    path, old, value = data.draw(edits(model, null=False))
-    _set(model, path, value)
-    f = _fresh(tmp_path_factory, ".toml")
-    f.write_text(tomli_w.dumps(model))
-    out = check(lambda: mr.Rotor.from_toml(f))
-    if isinstance(out, mr.ModelError):
-        assert str(f) in str(out), out  # the file is named, and (check) the field
-    else:
+    *_, f, out = _read_edited(
+        tmp_path_factory,
+        data,
+        MODEL_FILES,
+        mr.Rotor.from_toml,
+        null=False,
+        suffix=".toml",
+        dumps=tomli_w.dumps,
+    )
+    if not isinstance(out, mr.ModelError):
         assert isinstance(out, mr.Rotor) and out == mr.Rotor.from_toml(f)
 
 
@@ -120,16 +136,17 @@ ROSS_FILES = {
 @examples(80)
 @given(st.data())
 def test_ross_models_with_one_hostile_value(tmp_path_factory, data):
-    name = data.draw(st.sampled_from(sorted(ROSS_FILES)))
-    model = _copy(ROSS_FILES[name])
-    path, old, value = data.draw(edits(model, null=True))
-    _set(model, path, value)
-    f = _fresh(tmp_path_factory, ".json")
-    f.write_text(json.dumps(model))
-    out = check(lambda: mr.Rotor.from_ross(f))
+    path, old, value, f, out = _read_edited(
+        tmp_path_factory,
+        data,
+        ROSS_FILES,
+        mr.Rotor.from_ross,
+        null=True,
+        suffix=".json",
+        dumps=json.dumps,
+    )
     if isinstance(out, mr.ModelError):
         assert isinstance(out, RossImportError), repr(out)
-        assert str(f) in str(out), out
     strict = (
         isinstance(value, bool | str) and isinstance(old, float | int) and not isinstance(old, bool)
     )
