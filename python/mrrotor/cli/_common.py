@@ -291,8 +291,13 @@ def add_options(parser: argparse.ArgumentParser, options: list[Opt]) -> None:
         parser.add_argument(*o.args, **o.kwargs)
 
 
+def flag(name: str, help: str) -> Opt:
+    """An option without a value: True when given."""
+    return opt(name, action="store_true", help=help)
+
+
 MODEL = [opt("model", help=MODEL_HELP)]
-PROGRESS = [opt("--quiet", action="store_true", help="no progress bar")]
+PROGRESS = [flag("--quiet", "no progress bar")]
 CURRENT = [
     opt(
         "--current",
@@ -318,7 +323,7 @@ def node(help: str = "node sampled") -> Opt:
 
 def rpm(help: str) -> Opt:
     """--rpm, ``help`` saying which speeds it turns to rpm."""
-    return opt("--rpm", action="store_true", help=help)
+    return flag("--rpm", help)
 
 
 def steps_per_rev(default: int = 256, help: str = "time steps per revolution") -> Opt:
@@ -377,5 +382,5 @@ def common(quick: str | None = None) -> list[Opt]:
         )
     ]
     if quick:
-        out.append(opt("--quick", action="store_true", help=quick))
+        out.append(flag("--quick", quick))
     return [*out, TRACEBACK]

@@ -15,6 +15,7 @@ from ._common import (
     _save,
     _start,
     common,
+    flag,
     node,
     opt,
     rpm,
@@ -81,11 +82,7 @@ OPTIONS = [
         default=0.1,
         help="largest arclength step [fraction of the parameter range]",
     ),
-    opt(
-        "--no-switch",
-        action="store_true",
-        help="do not start branches at period-doubling and Hopf points",
-    ),
+    flag("--no-switch", "do not start branches at period-doubling and Hopf points"),
     *PROGRESS,
     *common(quick="64 steps per revolution and at most 15 points per branch"),
 ]

@@ -2,10 +2,19 @@
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
-from ._common import EXIT_OK, InputError, _node, _out_dir, _positive, _save, _targets, opt
+from ._common import (
+    EXIT_OK,
+    TRACEBACK,
+    InputError,
+    _node,
+    _out_dir,
+    _positive,
+    _save,
+    _targets,
+    opt,
+)
 from .simulate import _largest_orbit_node
 
 NAME = "plot"
@@ -29,12 +38,7 @@ OPTIONS = [
         default=None,
         help="output folder (default: the result's folder); the PNG is named after the result",
     ),
-    opt(
-        "--traceback",
-        action="store_true",
-        default=argparse.SUPPRESS,
-        help="show the trace of an error",
-    ),
+    TRACEBACK,
 ]
 
 
