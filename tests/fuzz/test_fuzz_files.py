@@ -68,10 +68,12 @@ def _copy(data):
     return json.loads(json.dumps(data))
 
 
-def _read_edited(tmp_path_factory, data, files, read, *, null, suffix, dumps):
-    """One of ``files`` (name -> its parsed content) with one hostile value, written to a fresh
-    file and read back by ``read`` (through ``check``): (the edited field's path, its old value,
-    the new value, the file, what the read gave). A model error names the file."""
+def _read_edited(tmp_path_factory, data, kind, *, null):
+    """One of the files of ``kind`` (their parsed contents by name, the suffix and the writer
+    of an edited copy, its reader) with one hostile value, written to a fresh file and read back
+    (through ``check``): (the edited field's path, its old value, the new value, the file, what
+    the read gave). A model error names the file."""
+    files, suffix, dumps, read = kind
     name = data.draw(st.sampled_from(sorted(files)))
     model = _copy(files[name])
     path, old, value = data.draw(edits(model, null=null))
@@ -85,20 +87,13 @@ def _read_edited(tmp_path_factory, data, files, read, *, null, suffix, dumps):
 
 
 MODEL_FILES = {n: tomllib.loads((EXAMPLES / f"{n}.toml").read_text()) for n in mr.examples.NAMES}
+MODELS = (MODEL_FILES, ".toml", tomli_w.dumps, mr.Rotor.from_toml)
 
 
 @examples(60)
 @given(st.data())
 def test_model_files_with_one_hostile_value(tmp_path_factory, data):
-    *_, f, out = _read_edited(
-        tmp_path_factory,
-        data,
-        MODEL_FILES,
-        mr.Rotor.from_toml,
-        null=False,
-        suffix=".toml",
-        dumps=tomli_w.dumps,
-    )
+    *_, f, out = _read_edited(tmp_path_factory, data, MODELS, null=False)
     if not isinstance(out, mr.ModelError):
         assert isinstance(out, mr.Rotor) and out == mr.Rotor.from_toml(f)
 
@@ -131,20 +126,13 @@ ROSS_FILES = {
     for p in sorted(ROSS.iterdir())
     if p.suffix in (".toml", ".json") and ".modal" not in p.name
 }
+ROSS_MODELS = (ROSS_FILES, ".json", json.dumps, mr.Rotor.from_ross)
 
 
 @examples(80)
 @given(st.data())
 def test_ross_models_with_one_hostile_value(tmp_path_factory, data):
-    path, old, value, f, out = _read_edited(
-        tmp_path_factory,
-        data,
-        ROSS_FILES,
-        mr.Rotor.from_ross,
-        null=True,
-        suffix=".json",
-        dumps=json.dumps,
-    )
+    path, old, value, f, out = _read_edited(tmp_path_factory, data, ROSS_MODELS, null=True)
     if isinstance(out, mr.ModelError):
         assert isinstance(out, RossImportError), repr(out)
     strict = (
