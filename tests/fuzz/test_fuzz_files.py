@@ -68,22 +68,33 @@ def _copy(data):
     return json.loads(json.dumps(data))
 
 
+def _read_edited(tmp_path_factory, data, kind, *, null):
+    """One of the files of ``kind`` (their parsed contents by name, the suffix and the writer
+    of an edited copy, its reader) with one hostile value, written to a fresh file and read back
+    (through ``check``): (the edited field's path, its old value, the new value, the file, what
+    the read gave). A model error names the file."""
+    files, suffix, dumps, read = kind
+    name = data.draw(st.sampled_from(sorted(files)))
+    model = _copy(files[name])
+    path, old, value = data.draw(edits(model, null=null))
+    _set(model, path, value)
+    f = _fresh(tmp_path_factory, suffix)
+    f.write_text(dumps(model))
+    out = check(lambda: read(f))
+    if isinstance(out, mr.ModelError):
+        assert str(f) in str(out), out  # the file is named, and (check) the field
+    return path, old, value, f, out
+
+
 MODEL_FILES = {n: tomllib.loads((EXAMPLES / f"{n}.toml").read_text()) for n in mr.examples.NAMES}
+MODELS = (MODEL_FILES, ".toml", tomli_w.dumps, mr.Rotor.from_toml)
 
 
 @examples(60)
 @given(st.data())
 def test_model_files_with_one_hostile_value(tmp_path_factory, data):
-    name = data.draw(st.sampled_from(sorted(MODEL_FILES)))
-    model = _copy(MODEL_FILES[name])
-    path, old, value = data.draw(edits(model, null=False))
-    _set(model, path, value)
-    f = _fresh(tmp_path_factory, ".toml")
-    f.write_text(tomli_w.dumps(model))
-    out = check(lambda: mr.Rotor.from_toml(f))
-    if isinstance(out, mr.ModelError):
-        assert str(f) in str(out), out  # the file is named, and (check) the field
-    else:
+    *_, f, out = _read_edited(tmp_path_factory, data, MODELS, null=False)
+    if not isinstance(out, mr.ModelError):
         assert isinstance(out, mr.Rotor) and out == mr.Rotor.from_toml(f)
 
 
@@ -115,21 +126,15 @@ ROSS_FILES = {
     for p in sorted(ROSS.iterdir())
     if p.suffix in (".toml", ".json") and ".modal" not in p.name
 }
+ROSS_MODELS = (ROSS_FILES, ".json", json.dumps, mr.Rotor.from_ross)
 
 
 @examples(80)
 @given(st.data())
 def test_ross_models_with_one_hostile_value(tmp_path_factory, data):
-    name = data.draw(st.sampled_from(sorted(ROSS_FILES)))
-    model = _copy(ROSS_FILES[name])
-    path, old, value = data.draw(edits(model, null=True))
-    _set(model, path, value)
-    f = _fresh(tmp_path_factory, ".json")
-    f.write_text(json.dumps(model))
-    out = check(lambda: mr.Rotor.from_ross(f))
+    path, old, value, f, out = _read_edited(tmp_path_factory, data, ROSS_MODELS, null=True)
     if isinstance(out, mr.ModelError):
         assert isinstance(out, RossImportError), repr(out)
-        assert str(f) in str(out), out
     strict = (
         isinstance(value, bool | str) and isinstance(old, float | int) and not isinstance(old, bool)
     )

@@ -9,21 +9,20 @@ from ._common import (
     MODEL,
     PROGRESS,
     STEADY,
-    _count,
     _fmt_speed,
     _interrupted,
-    _load_model,
-    _out_dir,
     _positive,
-    _prepare_output,
     _rad_s,
     _save,
     _speeds_arg,
+    _start,
     _steady_options,
-    _targets,
     _values,
     common,
+    flag,
+    node,
     opt,
+    rpm,
 )
 
 NAME = "sweep"
@@ -49,19 +48,15 @@ OPTIONS = [
         help="running speed when the parameter is not speed [rad/s, or rpm with --rpm] "
         "(default: 100 rad/s)",
     ),
-    opt("--rpm", action="store_true", help="speeds are in rpm"),
-    opt("--node", type=_count(0, 10**6), default=0, help="node sampled"),
+    rpm("speeds are in rpm"),
+    node(),
     opt(
         "--store",
         default=None,
         help="Zarr store (a dedicated folder): written point by point, resumed when it exists",
     ),
     opt("--scheduler", default=None, help="address of a dask.distributed scheduler"),
-    opt(
-        "--continuation",
-        action="store_true",
-        help="start each point from the previous one's final state",
-    ),
+    flag("--continuation", "start each point from the previous one's final state"),
     *STEADY,
     *PROGRESS,
     *common(quick="at most 3 values and short records (a smoke test)"),
@@ -73,11 +68,8 @@ def run(args) -> int:
     from ..analysis.sweep import bifurcation
     from ..model.io import save_netcdf
 
-    rotor = _load_model(args.model)
-    out = _out_dir(args.out)
-    nc, png = _targets(out, "bifurcation.nc", "bifurcation.png")
-    _prepare_output()
-    speed = None if args.speed is None else _rad_s(args.speed, args.rpm)
+    rotor, _, (nc, png) = _start(args, "bifurcation.nc", "bifurcation.png")
+    speed = _rad_s(args.speed, args.rpm)
     if args.parameter == "speed":
         values = _speeds_arg(args, args.values)
     else:
