@@ -4,38 +4,22 @@
 //! field and pull, at eps ~ 0.5 with nonzero velocities.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use mrrotor_core::bearing::field::{
-    BhCurve, MagneticCircuit, MagneticCircuitSpec, DEFAULT_PULL_POINTS,
-};
+use mrrotor_core::bearing::field::{BhCurve, MagneticCircuit, DEFAULT_PULL_POINTS};
 use mrrotor_core::bearing::mr::MrBearing;
 use mrrotor_core::bearing::sfd::{
     Cavitation, CentringSpring, EndSeal, MrDamperFluid, SqueezeFilmDamper, SqueezeFilmDamperSpec,
 };
 use mrrotor_core::bearing::short::ShortBearing;
 use mrrotor_core::bearing::{Bearing, JournalState};
-use mrrotor_core::model::{MmfConvention, MrBearingSpec, ShortBearingSpec, YieldLawKind};
+use mrrotor_core::model::{MmfConvention, MrBearingSpec, YieldLawKind};
 use std::hint::black_box;
 
-mod rotors;
-use rotors::{bench_law, journal_state, table2_bearing};
+use mrrotor_core::reference::{
+    journal_state, saturating_circuit as circuit, table1_bearing, table2_bearing,
+};
 
-/// A saturating circuit: low-carbon steel path, MR fluid of initial mu_r 5.5 saturating at 0.9 T.
-fn circuit() -> MagneticCircuitSpec {
-    MagneticCircuitSpec {
-        gaps: 2,
-        pole_length: 8e-3,
-        iron_length: 0.12,
-        iron_area_ratio: 0.6,
-        iron: BhCurve::FroehlichKennelly {
-            relative_permeability: 1500.0,
-            saturation_polarization: 1.7,
-        },
-        fluid: BhCurve::FroehlichKennelly {
-            relative_permeability: 5.5,
-            saturation_polarization: 0.9,
-        },
-    }
-}
+mod common;
+use common::bench_law;
 
 fn damper(cavitation: Cavitation, mr: bool) -> SqueezeFilmDamper {
     SqueezeFilmDamper::new(&SqueezeFilmDamperSpec {
@@ -68,15 +52,7 @@ fn damper(cavitation: Cavitation, mr: bool) -> SqueezeFilmDamper {
 
 fn bearings(cr: &mut Criterion) {
     let speed = 500.0;
-    let short = ShortBearing::new(&ShortBearingSpec {
-        node: 0,
-        support: None,
-        radius: 11.5e-3,
-        length: 14e-3,
-        clearance: 0.42e-3,
-        viscosity: 0.2,
-    })
-    .unwrap();
+    let short = ShortBearing::new(&table1_bearing(0)).unwrap();
     // the Table 2 bearing with the magnetic pull of a fluid of relative permeability 5
     let mr_spec = MrBearingSpec {
         permeability: 5.0 * 4e-7 * std::f64::consts::PI,

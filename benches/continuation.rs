@@ -14,21 +14,14 @@ use std::time::{Duration, Instant};
 use criterion::{criterion_group, criterion_main, Criterion};
 use mrrotor_core::analysis::continuation::engine::Engine;
 use mrrotor_core::analysis::continuation::{
-    continuation, ContinuationOptions, Family, Kind, Parameter, PeriodicProblem, Problem,
+    continuation, ContinuationOptions, Family, Kind, PeriodicProblem, Problem,
 };
 
-mod rotors;
-use rotors::table1_rotor;
+use mrrotor_core::reference::table1_rotor;
 
 fn bench(c: &mut Criterion) {
     let asm = table1_rotor(2e-6);
-    let family = Family {
-        base: &asm,
-        parameter: Parameter::Speed,
-        speed: 0.0,
-        load: None,
-        interrupt: None,
-    };
+    let family = Family::over_speed(&asm);
     let opts = ContinuationOptions {
         observe: vec![(asm.node_dof[4], asm.node_dof[4] + 1)],
         ..Default::default()

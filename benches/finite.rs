@@ -11,8 +11,12 @@ use mrrotor_core::integrate::profile::SpeedProfile;
 use mrrotor_core::integrate::run;
 use std::hint::black_box;
 
-mod rotors;
-use rotors::{bench_law, equilibrium_start, journal_state, sparse_recording, table1_rotor_on};
+use mrrotor_core::reference::{
+    equilibrium_start, journal_state, sparse_recording, table1_rotor_on,
+};
+
+mod common;
+use common::bench_law;
 use std::time::Duration;
 
 fn finite(cr: &mut Criterion) {

@@ -8,7 +8,8 @@
 
 use std::time::Duration;
 
-use criterion::{criterion_group, BenchmarkId, Criterion, Throughput};
+use criterion::measurement::WallTime;
+use criterion::{criterion_group, BenchmarkGroup, BenchmarkId, Criterion, Throughput};
 use faer::Mat;
 use mrrotor_core::bearing::{Bearing, ForceJacobian, JournalState};
 use mrrotor_core::error::{Error, Result};
@@ -19,8 +20,7 @@ use mrrotor_core::integrate::run;
 use mrrotor_core::linalg::SparseMatrix;
 use mrrotor_core::model::RotorSpec;
 
-mod rotors;
-use rotors::{equilibrium_start, table1_rotor, table2_rotor};
+use mrrotor_core::reference::{equilibrium_start, sparse_recording, table1_rotor, table2_rotor};
 
 /// Cubic-hardening spring-damper with cross-coupling (cheap: a few ns per evaluation).
 #[derive(Debug)]
@@ -175,29 +175,57 @@ fn report(label: &str, asm: &Assembled, out: &mrrotor_core::integrate::newmark::
     );
 }
 
-/// Benchmark `steps` Newmark steps of `sim` at a constant speed from `initial`. The simulator is
-/// built once (factorization excluded); every iteration restarts from `initial`.
-#[allow(clippy::too_many_arguments)]
+/// The benchmark group of runs of `steps` steps (throughput in steps, 20 samples of 5 s).
+fn steps_group(c: &mut Criterion, steps: usize) -> BenchmarkGroup<'_, WallTime> {
+    let mut group = c.benchmark_group("newmark");
+    group.throughput(Throughput::Elements(steps as u64));
+    group.sample_size(20);
+    group.measurement_time(Duration::from_secs(5));
+    group
+}
+
+/// A benchmarked run: `steps` steps of `dt` at the constant `speed` from `initial`.
+struct Workload {
+    speed: f64,
+    dt: f64,
+    steps: usize,
+    initial: InitialState,
+}
+
+impl Workload {
+    /// `steps` steps of 256 a revolution at `speed` from the static equilibrium of `asm` there.
+    fn from_equilibrium(asm: &Assembled, speed: f64, steps: usize) -> Self {
+        Workload {
+            speed,
+            dt: 2.0 * std::f64::consts::PI / speed / 256.0,
+            steps,
+            initial: equilibrium_start(asm, speed),
+        }
+    }
+}
+
+/// Benchmark the workload `w` on `sim`. The simulator is built once (factorization excluded);
+/// every iteration restarts from the workload's initial state.
 fn bench_simulator(
     c: &mut Criterion,
     label: &str,
     asm: &Assembled,
     mut sim: Simulator<'_>,
-    speed: f64,
-    dt: f64,
-    steps: usize,
-    initial: &InitialState,
+    w: &Workload,
 ) {
+    let Workload {
+        speed,
+        dt,
+        steps,
+        ref initial,
+    } = *w;
     let profile = SpeedProfile::Constant(speed);
     let t_end = steps as f64 * dt;
     // warm-up run: factorization and a report of the Newton effort
     let out = sim.run(&profile, t_end, dt, initial);
     assert!(out.error.is_none(), "{:?}", out.error);
     report(label, asm, &out);
-    let mut group = c.benchmark_group("newmark");
-    group.throughput(Throughput::Elements(steps as u64));
-    group.sample_size(20);
-    group.measurement_time(Duration::from_secs(5));
+    let mut group = steps_group(c, steps);
     group.bench_with_input(BenchmarkId::new(label, steps), &steps, |b, _| {
         b.iter(|| {
             let out = sim.run(&profile, t_end, dt, initial);
@@ -205,19 +233,6 @@ fn bench_simulator(
         })
     });
     group.finish();
-}
-
-/// Recording 2 DOFs every 10 steps.
-fn sparse_recording() -> NewmarkOptions {
-    NewmarkOptions {
-        record: RecordOptions {
-            dofs: Some(vec![0, 1]),
-            decimation: 10,
-            ..Default::default()
-        },
-        callback_every: 0,
-        ..Default::default()
-    }
 }
 
 /// Benchmark `steps` Newmark steps of `asm` at a constant speed from rest.
@@ -230,17 +245,20 @@ pub fn bench_rotor(
     steps: usize,
 ) {
     let sim = Simulator::new(asm, sparse_recording()).expect("simulator");
-    bench_simulator(c, label, asm, sim, speed, dt, steps, &InitialState::Rest);
+    let w = Workload {
+        speed,
+        dt,
+        steps,
+        initial: InitialState::Rest,
+    };
+    bench_simulator(c, label, asm, sim, &w);
 }
 
 fn table1(c: &mut Criterion) {
-    let steps = 20_000;
-    let speed = 500.0;
-    let dt = 2.0 * std::f64::consts::PI / speed / 256.0;
     let asm = table1_rotor(2e-6);
-    let initial = equilibrium_start(&asm, speed);
+    let w = Workload::from_equilibrium(&asm, 500.0, 20_000);
     let sim = run::simulator(&asm, sparse_recording()).expect("simulator");
-    bench_simulator(c, "table1_500rad_s", &asm, sim, speed, dt, steps, &initial);
+    bench_simulator(c, "table1_500rad_s", &asm, sim, &w);
     // the same with the bearings evaluated one by one through the trait
     let sim = run::simulator(
         &asm,
@@ -250,19 +268,16 @@ fn table1(c: &mut Criterion) {
         },
     )
     .expect("simulator");
-    bench_simulator(
-        c,
-        "table1_500rad_s_scalar_bearings",
-        &asm,
-        sim,
-        speed,
-        dt,
-        steps,
-        &initial,
-    );
+    bench_simulator(c, "table1_500rad_s_scalar_bearings", &asm, sim, &w);
 
     // The full one-call path: simulator built per call, node 0 (x, y) recorded every step, the
     // default progress callback interval.
+    let Workload {
+        speed,
+        dt,
+        steps,
+        ref initial,
+    } = w;
     let profile = SpeedProfile::Constant(speed);
     let t_end = steps as f64 * dt;
     let opts = NewmarkOptions {
@@ -273,10 +288,7 @@ fn table1(c: &mut Criterion) {
         },
         ..Default::default()
     };
-    let mut group = c.benchmark_group("newmark");
-    group.throughput(Throughput::Elements(steps as u64));
-    group.sample_size(20);
-    group.measurement_time(Duration::from_secs(5));
+    let mut group = steps_group(c, steps);
     group.bench_with_input(
         BenchmarkId::new("table1_simulate_record_node0", steps),
         &steps,
@@ -287,7 +299,7 @@ fn table1(c: &mut Criterion) {
                     &profile,
                     t_end,
                     dt,
-                    &initial,
+                    initial,
                     opts.clone(),
                     &mut |_| true,
                 );
@@ -300,22 +312,10 @@ fn table1(c: &mut Criterion) {
 }
 
 fn table2(c: &mut Criterion) {
-    let steps = 20_000;
-    let speed = 800.0 * std::f64::consts::PI / 30.0;
-    let dt = 2.0 * std::f64::consts::PI / speed / 256.0;
     let asm = table2_rotor(1.0);
-    let initial = equilibrium_start(&asm, speed);
+    let w = Workload::from_equilibrium(&asm, 800.0 * std::f64::consts::PI / 30.0, 20_000);
     let sim = run::simulator(&asm, sparse_recording()).expect("simulator");
-    bench_simulator(
-        c,
-        "table2_mr_1A_800rpm",
-        &asm,
-        sim,
-        speed,
-        dt,
-        steps,
-        &initial,
-    );
+    bench_simulator(c, "table2_mr_1A_800rpm", &asm, sim, &w);
 }
 
 fn hand_built(c: &mut Criterion) {
@@ -350,8 +350,7 @@ fn main() {
             "table2" => (table2_rotor(1.0), 800.0 * std::f64::consts::PI / 30.0),
             other => panic!("MRROTOR_PROFILE_RUN={other}: use table1 or table2"),
         };
-        let dt = 2.0 * std::f64::consts::PI / speed / 256.0;
-        let initial = equilibrium_start(&asm, speed);
+        let Workload { dt, initial, .. } = Workload::from_equilibrium(&asm, speed, steps);
         let scalar = std::env::var("MRROTOR_PROFILE_SCALAR").is_ok_and(|v| v == "1");
         let mut sim = run::simulator(
             &asm,

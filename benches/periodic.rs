@@ -16,8 +16,7 @@ use mrrotor_core::analysis::equilibrium::{static_equilibrium, EquilibriumOptions
 use mrrotor_core::analysis::periodic::{periodic_orbit, Period, PeriodMap, ShootingOptions};
 use mrrotor_core::integrate::NewmarkOptions;
 
-mod rotors;
-use rotors::table1_rotor;
+use mrrotor_core::reference::table1_rotor;
 
 fn shooting(c: &mut Criterion) {
     let asm = table1_rotor(2e-6);

@@ -1,4 +1,4 @@
-//! Cost against model size: a uniform shaft on four short bearings (`rotors::uniform_shaft`),
+//! Cost against model size: a uniform shaft on four short bearings (`reference::uniform_shaft`),
 //! 28 to 772 DOFs, at 500 rad/s and 256 steps per revolution from the static equilibrium, on
 //! dense and on band operators; and a 2,000-element shaft (8,004 DOFs): assembly, static
 //! equilibrium and 100,000 steps recording one node (peak memory from /proc).
@@ -14,8 +14,7 @@ use mrrotor_core::integrate::newmark::{InitialState, NewmarkOptions, RecordOptio
 use mrrotor_core::integrate::profile::SpeedProfile;
 use mrrotor_core::integrate::LinearAlgebra;
 
-mod rotors;
-use rotors::{equilibrium_start, uniform_shaft};
+use mrrotor_core::reference::{equilibrium_start, uniform_shaft};
 
 const SPEED: f64 = 500.0;
 const ELEMENTS: [usize; 6] = [6, 12, 24, 48, 96, 192];

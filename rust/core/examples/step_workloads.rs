@@ -19,14 +19,11 @@
 //! * `scale772`: a uniform shaft of 192 elements (772 DOFs) on four short bearings, band
 //!   operators; `scale772_dense`: the same on dense operators.
 
-#[path = "../../../benches/rotors.rs"]
-mod rotors;
-
 use mrrotor_core::fe::assemble::Assembled;
 use mrrotor_core::integrate::newmark::{InitialState, NewmarkOptions};
 use mrrotor_core::integrate::profile::SpeedProfile;
 use mrrotor_core::integrate::{LinearAlgebra, Stepper};
-use rotors::{equilibrium_start, table1_rotor, table2_rotor, uniform_shaft};
+use mrrotor_core::reference::{equilibrium_start, table1_rotor, table2_rotor, uniform_shaft};
 
 struct Fnv(u64);
 
@@ -86,64 +83,48 @@ fn main() {
     let table1 = table1_rotor(2e-6);
     let eq1 = equilibrium_start(&table1, speed);
     let c = SpeedProfile::Constant(speed);
-    if pick("table1") {
-        let o = NewmarkOptions::default();
-        run("table1", &table1, o, c.clone(), dt, n(4000), &eq1, false);
-    }
-    if pick("table1_scalar") {
-        let o = NewmarkOptions {
-            batch_bearings: false,
-            ..Default::default()
-        };
-        run(
+    let ramp = SpeedProfile::Ramp {
+        start_speed: 400.0,
+        end_speed: 600.0,
+        start_time: 0.0,
+        end_time: 0.2,
+    };
+    // the Table 1 workloads: name, options, speed profile, default steps, tangents kept
+    let table1_cases = [
+        ("table1", NewmarkOptions::default(), c.clone(), 4000, false),
+        (
             "table1_scalar",
-            &table1,
-            o,
+            NewmarkOptions {
+                batch_bearings: false,
+                ..Default::default()
+            },
             c.clone(),
-            dt,
-            n(4000),
-            &eq1,
+            4000,
             false,
-        );
-    }
-    if pick("table1_alpha") {
-        let o = NewmarkOptions {
-            rho_inf: 0.8,
-            ..Default::default()
-        };
-        run(
+        ),
+        (
             "table1_alpha",
-            &table1,
-            o,
+            NewmarkOptions {
+                rho_inf: 0.8,
+                ..Default::default()
+            },
             c.clone(),
-            dt,
-            n(4000),
-            &eq1,
+            4000,
             false,
-        );
-    }
-    if pick("table1_runup") {
-        let ramp = SpeedProfile::Ramp {
-            start_speed: 400.0,
-            end_speed: 600.0,
-            start_time: 0.0,
-            end_time: 0.2,
-        };
-        let o = NewmarkOptions::default();
-        run("table1_runup", &table1, o, ramp, dt, n(4000), &eq1, false);
-    }
-    if pick("table1_tangent") {
-        let o = NewmarkOptions::default();
-        run(
+        ),
+        ("table1_runup", NewmarkOptions::default(), ramp, 4000, false),
+        (
             "table1_tangent",
-            &table1,
-            o,
+            NewmarkOptions::default(),
             c.clone(),
-            dt,
-            n(1000),
-            &eq1,
+            1000,
             true,
-        );
+        ),
+    ];
+    for (name, o, profile, k, tangent) in table1_cases {
+        if pick(name) {
+            run(name, &table1, o, profile, dt, n(k), &eq1, tangent);
+        }
     }
     if pick("mr") {
         let asm = table2_rotor(1.0);

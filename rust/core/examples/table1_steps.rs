@@ -15,11 +15,7 @@ use mrrotor_core::bearing::finite::Cavitation;
 use mrrotor_core::integrate::newmark::NewmarkOptions;
 use mrrotor_core::integrate::profile::SpeedProfile;
 use mrrotor_core::integrate::run;
-
-// the Table 1 rotor and the options of benches/finite.rs, from one place
-#[path = "../../../benches/rotors.rs"]
-mod rotors;
-use rotors::{equilibrium_start, sparse_recording, table1_rotor_on};
+use mrrotor_core::reference::{equilibrium_start, sparse_recording, table1_rotor_on};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();

@@ -10,6 +10,8 @@
 //!   and its loads.
 //! * [`integrate`]: Newmark time integration with Newton iterations on the bearing DOFs.
 //! * [`analysis`]: static equilibrium, linearisation and post-processing of responses.
+//! * [`reference`]: the paper's reference rotors (Table 1, Table 2) and the uniform shaft, with
+//!   the start states and specs the benches, examples and tests share.
 //! * [`linalg`]: sparse storage, band orderings and band factorizations of the linear part.
 //!
 //! Units are SI throughout. DOF convention (Friswell et al. 2010, ch. 5): every node has the four
@@ -33,6 +35,7 @@ pub mod integrate;
 pub mod linalg;
 pub mod model;
 pub mod options;
+pub mod reference;
 pub(crate) mod simd;
 
 /// The coupling force law lives with the assembly ([`fe::misalignment`]); this path stays.

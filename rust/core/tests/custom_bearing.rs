@@ -14,7 +14,8 @@ use mrrotor_core::fe::assemble::{assemble, Assembled, NonlinearBearing};
 use mrrotor_core::integrate::newmark::{InitialState, NewmarkOptions};
 use mrrotor_core::integrate::profile::SpeedProfile;
 use mrrotor_core::integrate::Stepper;
-use mrrotor_core::model::{BearingSpec, Disk, Element, LinearBearing, Material, RotorSpec, Shaft};
+use mrrotor_core::model::{BearingSpec, Disk, LinearBearing, RotorSpec, Shaft};
+use mrrotor_core::reference::steel_element;
 
 const K: f64 = 2.0e6;
 const C: f64 = 400.0;
@@ -78,17 +79,7 @@ impl BearingBatch for SpringDamperBatch {
 /// A steel shaft of 4 elements with a disk (unbalanced) at node 2 and a bearing at each end:
 /// built-in linear bearings, or none (the test adds its own).
 fn rotor(builtin: bool) -> Assembled {
-    let steel = Material {
-        density: 7800.0,
-        youngs_modulus: 206.7e9,
-        poisson_ratio: 0.3,
-    };
-    let element = Element {
-        length: 0.2,
-        outer_diameter: 0.03,
-        inner_diameter: 0.0,
-        material: steel,
-    };
+    let element = steel_element(0.2, 0.03);
     let bearings = if builtin {
         [0, 4]
             .into_iter()

@@ -31,6 +31,8 @@ const LAYERS: &[(&str, u32)] = &[
     // 4: analyses and the run options that read their settings
     ("analysis", 4),
     ("options", 4),
+    // the reference models (rotors built and brought to their equilibrium)
+    ("reference", 4),
 ];
 
 /// (top-level module of the file, module it may name although higher): none.

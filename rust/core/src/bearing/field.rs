@@ -781,6 +781,7 @@ impl MagneticCircuit {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::reference::{IRON, MR_FLUID};
     use proptest::prelude::*;
 
     fn linear_circuit(mu_f: f64, mu_fe: f64, l_fe: f64) -> MagneticCircuit {
@@ -805,14 +806,8 @@ mod tests {
             pole_length: 0.01,
             iron_length: l_fe,
             iron_area_ratio: 0.8,
-            iron: BhCurve::FroehlichKennelly {
-                relative_permeability: 1500.0,
-                saturation_polarization: 1.7,
-            },
-            fluid: BhCurve::FroehlichKennelly {
-                relative_permeability: 5.5,
-                saturation_polarization: 0.9,
-            },
+            iron: IRON,
+            fluid: MR_FLUID,
         })
         .unwrap()
     }

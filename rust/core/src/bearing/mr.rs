@@ -62,8 +62,6 @@ use super::roots::{roots_by_sampling, MAX_ROOTS};
 use super::short::{length_ratio_warning, newtonian_film};
 use super::{check_finite, check_state, require_positive, Bearing, ForceJacobian, JournalState};
 use crate::error::{Error, Result};
-#[cfg(test)]
-use crate::model::YieldLawKind;
 use crate::model::{MmfConvention, MrBearingSpec, YieldLaw};
 use std::f64::consts::PI;
 
@@ -933,6 +931,7 @@ mod tests {
     use crate::bearing::short::tests::{fd_check, lcg_states, piecewise_circle};
     use crate::bearing::short::ShortBearing;
     use crate::model::ShortBearingSpec;
+    use crate::reference::{table2_bearing, IRON, MR_FLUID};
     use proptest::prelude::*;
 
     const MU0: f64 = 4e-7 * PI;
@@ -940,22 +939,9 @@ mod tests {
     /// The paper's Table 2 MR bearing with A = 1e-10 and mu_r = 5.
     fn table2() -> MrBearingSpec {
         MrBearingSpec {
-            node: 0,
-            support: None,
-            radius: 33.35e-3,
-            length: 0.1,
-            clearance: 10e-6,
-            viscosity: 0.09,
-            current: 1.0,
-            turns: 570.0,
-            plastic_viscosity_ratio: 20.0,
-            yield_law: YieldLawKind::Quadratic,
-            yield_coefficient: 1e-10,
-            yield_exponent: 2.0,
-            yield_saturation: None,
             permeability: 5.0 * MU0,
             mmf: MmfConvention::HalfTurns,
-            circuit: None,
+            ..table2_bearing(0, 1.0)
         }
     }
 
@@ -1804,7 +1790,6 @@ mod tests {
 
     #[test]
     fn saturating_circuit_jacobian_matches_finite_differences() {
-        use crate::bearing::field::BhCurve;
         let mut spec = table2();
         spec.permeability = 0.0;
         spec.clearance = 1e-4;
@@ -1817,14 +1802,8 @@ mod tests {
             pole_length: 0.03,
             iron_length: 0.15,
             iron_area_ratio: 0.7,
-            iron: BhCurve::FroehlichKennelly {
-                relative_permeability: 1500.0,
-                saturation_polarization: 1.7,
-            },
-            fluid: BhCurve::FroehlichKennelly {
-                relative_permeability: 5.5,
-                saturation_polarization: 0.9,
-            },
+            iron: IRON,
+            fluid: MR_FLUID,
         };
         let b = MrBearing::new(&spec)
             .unwrap()

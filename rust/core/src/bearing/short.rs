@@ -425,14 +425,7 @@ pub(crate) mod tests {
     use std::f64::consts::PI;
 
     pub(crate) fn table1() -> ShortBearingSpec {
-        ShortBearingSpec {
-            node: 0,
-            support: None,
-            radius: 11.5e-3,
-            length: 14e-3,
-            clearance: 0.42e-3,
-            viscosity: 0.2,
-        }
+        crate::reference::table1_bearing(0)
     }
 
     fn st(x: f64, y: f64, vx: f64, vy: f64) -> JournalState {

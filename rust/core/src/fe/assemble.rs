@@ -459,18 +459,11 @@ fn check_mass_matrix(spec: &RotorSpec, m: &SparseMatrix) -> Result<()> {
 mod tests {
     use super::*;
     use crate::model::{
-        Disk, Element, LinearBearing, Material, MisalignmentModel, PerElement, Shaft,
-        ShortBearingSpec,
+        Disk, Element, LinearBearing, MisalignmentModel, PerElement, Shaft, ShortBearingSpec,
     };
-    use nalgebra::{DMatrix, DVector, SymmetricEigen};
+    use nalgebra::{DMatrix, DVector};
 
-    fn steel() -> Material {
-        Material {
-            density: 7800.0,
-            youngs_modulus: 206.7e9,
-            poisson_ratio: 0.3,
-        }
-    }
+    use crate::fe::tests::{frequencies, lin, steel};
 
     fn shaft(n: usize, length: f64, d_o: f64, d_i: f64) -> Shaft {
         let e = Element {
@@ -494,15 +487,6 @@ mod tests {
             misalignment_model: MisalignmentModel::Constraint,
             ..Default::default()
         }
-    }
-
-    fn lin(node: usize, k: f64) -> BearingSpec {
-        BearingSpec::Linear(LinearBearing {
-            node,
-            kxx: k,
-            kyy: k,
-            ..Default::default()
-        })
     }
 
     fn na(a: &SparseMatrix) -> DMatrix<f64> {
@@ -744,20 +728,7 @@ mod tests {
 
     /// Sorted natural frequencies (rad/s) of K v = w^2 M v restricted to the DOFs `keep`.
     fn natural_frequencies(a: &Assembled, keep: &[usize]) -> Vec<f64> {
-        let n = keep.len();
-        let m = DMatrix::from_fn(n, n, |i, j| a.m[(keep[i], keep[j])]);
-        let k = DMatrix::from_fn(n, n, |i, j| a.k[(keep[i], keep[j])]);
-        let l = m.cholesky().expect("M positive definite").l();
-        let li = l.solve_lower_triangular(&DMatrix::identity(n, n)).unwrap();
-        let s = &li * k * li.transpose();
-        let s = (&s + s.transpose()) * 0.5;
-        let mut w: Vec<f64> = SymmetricEigen::new(s)
-            .eigenvalues
-            .iter()
-            .map(|x| x.max(0.0).sqrt())
-            .collect();
-        w.sort_by(f64::total_cmp);
-        w
+        frequencies(&na(&a.m), &na(&a.k), keep)
     }
 
     fn distinct(w: &[f64], rel: f64) -> Vec<f64> {

@@ -353,13 +353,7 @@ mod tests {
     use super::*;
     use crate::model::{ElementOptions, Material, ShearCoefficient};
 
-    fn steel() -> Material {
-        Material {
-            density: 7800.0,
-            youngs_modulus: 206.7e9,
-            poisson_ratio: 0.3,
-        }
-    }
+    use crate::fe::tests::steel;
 
     fn elem(l: f64, d_o: f64, d_i: f64) -> Element {
         Element {

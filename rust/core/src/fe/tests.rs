@@ -11,13 +11,11 @@ use crate::model::{
     BearingSpec, Disk, Element, Layer, LinearBearing, Material, PerElement, PointMass, RotorSpec,
     Shaft, Support, TabulatedBearingSpec,
 };
+use crate::reference::STEEL;
 
-fn steel() -> Material {
-    Material {
-        density: 7800.0,
-        youngs_modulus: 206.7e9,
-        poisson_ratio: 0.3,
-    }
+/// The steel of the paper's rotors (also for the element and assembly tests of `fe`).
+pub(super) fn steel() -> Material {
+    STEEL
 }
 
 fn uniform(n: usize, length: f64, d: f64) -> Shaft {
@@ -37,7 +35,8 @@ fn one_shaft(s: Shaft) -> RotorSpec {
     }
 }
 
-fn lin(node: usize, k: f64) -> BearingSpec {
+/// A linear isotropic bearing of stiffness `k` at `node`.
+pub(super) fn lin(node: usize, k: f64) -> BearingSpec {
     BearingSpec::Linear(LinearBearing {
         node,
         kxx: k,
@@ -51,7 +50,7 @@ fn dense(a: &SparseMatrix) -> DMatrix<f64> {
 }
 
 /// Sorted natural frequencies (rad/s) of K v = w^2 M v on the DOFs `keep` (M, K symmetric).
-fn frequencies(m: &DMatrix<f64>, k: &DMatrix<f64>, keep: &[usize]) -> Vec<f64> {
+pub(super) fn frequencies(m: &DMatrix<f64>, k: &DMatrix<f64>, keep: &[usize]) -> Vec<f64> {
     let n = keep.len();
     let m = DMatrix::from_fn(n, n, |i, j| m[(keep[i], keep[j])]);
     let k = DMatrix::from_fn(n, n, |i, j| k[(keep[i], keep[j])]);

@@ -7,7 +7,10 @@ use crate::linalg::SparseMatrix;
 use crate::bearing::{Bearing, ForceJacobian, JournalState};
 use crate::error::{Error, Result};
 use crate::fe::assemble::{Assembled, NonlinearBearing, Unbalance};
-use crate::model::RotorSpec;
+use crate::integrate::profile::SpeedProfile;
+use crate::integrate::run::stepper_for;
+use crate::integrate::{InitialState, NewmarkOptions, Outcome, Simulator, Stepper};
+use crate::model::{RotorSpec, ShortBearingSpec};
 
 pub fn empty_spec() -> RotorSpec {
     RotorSpec {
@@ -36,26 +39,29 @@ pub fn oscillator(m: f64, k: f64, c: f64) -> Assembled {
     )
 }
 
+/// The journal bearings of [`short_bearing_rotor`]: R 15 mm, L 10 mm, c 0.1 mm, 0.02 Pa s.
+pub fn short_test_bearing(node: usize) -> ShortBearingSpec {
+    ShortBearingSpec {
+        node,
+        support: None,
+        radius: 0.015,
+        length: 0.01,
+        clearance: 1e-4,
+        viscosity: 0.02,
+    }
+}
+
 /// A shaft of 4 elements (0.8 m, 30 mm) with a 5 kg disk at node 2, on two short journal
 /// bearings at the ends (R 15 mm, L 10 mm, c 0.1 mm, 0.02 Pa s), gravity, stiffness-proportional
 /// damping and an unbalance of 2e-5 kg m at the disk: a strongly nonlinear rotor (eccentricity
 /// ratio ~0.7 at 300 rad/s).
 pub fn short_bearing_rotor() -> Assembled {
     use crate::bearing::short::ShortBearing;
-    use crate::model::ShortBearingSpec;
     let mut asm = shaft(4, 0.2, 0.03, 2, (5.0, 0.02, 0.04), (0.0, 0.0));
     asm.c = asm.k.map(|_, _, v| 1e-5 * v);
     for node in [0, 4] {
-        let spec = ShortBearingSpec {
-            node,
-            support: None,
-            radius: 0.015,
-            length: 0.01,
-            clearance: 1e-4,
-            viscosity: 0.02,
-        };
-        asm.bearings
-            .push(nonlinear(node, ShortBearing::new(&spec).unwrap()));
+        let law = ShortBearing::new(&short_test_bearing(node)).unwrap();
+        asm.bearings.push(nonlinear(node, law));
     }
     for i in (1..asm.n_dof).step_by(4) {
         asm.gravity[i] = -9.81 * asm.m[(i, i)];
@@ -90,6 +96,80 @@ pub fn from_parts(m: SparseMatrix, g: SparseMatrix, k: SparseMatrix, c: SparseMa
         bearings: vec![],
         couplings: vec![],
     }
+}
+
+/// The step of the Table 1 runs: 256 a revolution at 500 rad/s.
+pub const TABLE1_STEP: f64 = 2.0 * std::f64::consts::PI / 500.0 / 256.0;
+
+/// The speed ramp 300 -> 600 rad/s over the first 50 ms.
+pub fn ramp_300_600() -> SpeedProfile {
+    SpeedProfile::Ramp {
+        start_speed: 300.0,
+        end_speed: 600.0,
+        start_time: 0.0,
+        end_time: 0.05,
+    }
+}
+
+/// A stepper of `asm` with `o`, started from rest under `profile` with step `h`, after `steps`
+/// steps.
+pub fn steps_from_rest<'a>(
+    asm: &'a Assembled,
+    o: NewmarkOptions,
+    profile: &SpeedProfile,
+    h: f64,
+    steps: usize,
+) -> Stepper<'a> {
+    scaled_steps_from_rest(asm, o, profile, h, steps, |_| 0.0).0
+}
+
+/// [`steps_from_rest`] and the largest `scale_of` the stepper after a step (the scale of a
+/// comparison of runs).
+pub fn scaled_steps_from_rest<'a>(
+    asm: &'a Assembled,
+    o: NewmarkOptions,
+    profile: &SpeedProfile,
+    h: f64,
+    steps: usize,
+    scale_of: impl Fn(&Stepper<'a>) -> f64,
+) -> (Stepper<'a>, f64) {
+    let mut st = stepper_for(asm, o).unwrap();
+    st.start(profile, &InitialState::Rest, h).unwrap();
+    let mut scale = 0.0f64;
+    for _ in 0..steps {
+        st.step().unwrap();
+        scale = scale.max(scale_of(&st));
+    }
+    (st, scale)
+}
+
+/// A simulation of `asm` with `opts` at the constant `speed` from rest to `t_end`, step `dt`.
+pub fn run_from_rest(
+    asm: &Assembled,
+    opts: NewmarkOptions,
+    speed: f64,
+    t_end: f64,
+    dt: f64,
+) -> Outcome {
+    let mut sim = Simulator::new(asm, opts).unwrap();
+    sim.run(
+        &SpeedProfile::Constant(speed),
+        t_end,
+        dt,
+        &InitialState::Rest,
+    )
+}
+
+/// max |a_i|.
+pub fn max_abs(a: &[f64]) -> f64 {
+    a.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
+/// max |a_i - b_i|.
+pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
 }
 
 /// Isotropic spring-damper with cubic hardening, a cross-coupled stiffness and a wall:

@@ -1,32 +1,16 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::*;
-use crate::bearing::field::{BhCurve, MagneticCircuitSpec, MU0};
+use crate::bearing::field::{BhCurve, MU0};
 use crate::bearing::short::tests::{adaptive, fd_check, lcg_states, piecewise_circle};
 use crate::error::Error;
 use crate::model::{YieldLaw, YieldLawKind};
+use crate::reference::saturating_circuit as circuit;
 use proptest::prelude::*;
 use std::f64::consts::PI;
 
 fn st(x: f64, y: f64, vx: f64, vy: f64) -> JournalState {
     JournalState { x, y, vx, vy }
-}
-
-fn circuit() -> MagneticCircuitSpec {
-    MagneticCircuitSpec {
-        gaps: 2,
-        pole_length: 8e-3,
-        iron_length: 0.12,
-        iron_area_ratio: 0.6,
-        iron: BhCurve::FroehlichKennelly {
-            relative_permeability: 1500.0,
-            saturation_polarization: 1.7,
-        },
-        fluid: BhCurve::FroehlichKennelly {
-            relative_permeability: 5.5,
-            saturation_polarization: 0.9,
-        },
-    }
 }
 
 /// A Newtonian damper: R = 40 mm, L = 20 mm, c = 0.3 mm, mu = 0.1 Pa s.

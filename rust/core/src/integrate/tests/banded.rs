@@ -4,23 +4,21 @@
 
 use crate::fe::assemble::{assemble, Assembled, NonlinearBearing, Unbalance};
 use crate::integrate::profile::SpeedProfile;
-use crate::integrate::run::stepper_for;
 use crate::integrate::testutil::*;
-use crate::integrate::{InitialState, LinearAlgebra, NewmarkOptions, Parameter, Stepper};
+use crate::integrate::{LinearAlgebra, NewmarkOptions, Parameter, Stepper};
 use crate::linalg::SparseMatrix;
-use crate::model::{
-    BearingSpec, Element, Material, RigidCoupling, RotorSpec, Shaft, ShortBearingSpec, Support,
-};
+use crate::model::{BearingSpec, Support};
+use crate::reference::{table1_rotor, table1_spec};
 
 /// The paper's Table 1 rotor (two shafts, a misaligned rigid coupling, four short bearings).
 pub(super) fn table1() -> Assembled {
-    assemble(&table1_spec()).unwrap()
+    table1_rotor(2e-6)
 }
 
 /// The Table 1 rotor with its outer bearings on support masses (pedestals on springs): the
 /// bearing forces act on the relative motion and couple journal and support DOFs.
 pub(super) fn table1_on_supports() -> Assembled {
-    let mut spec = table1_spec();
+    let mut spec = table1_spec(2e-6);
     spec.supports = vec![
         Support {
             mass: 2.0,
@@ -40,53 +38,6 @@ pub(super) fn table1_on_supports() -> Assembled {
     assemble(&spec).unwrap()
 }
 
-fn table1_spec() -> RotorSpec {
-    let steel = Material {
-        density: 7800.0,
-        youngs_modulus: 206.7e9,
-        poisson_ratio: 0.3,
-    };
-    let shaft = |lengths: [f64; 3]| {
-        let e: Vec<Element> = lengths
-            .iter()
-            .map(|&length| Element {
-                length,
-                outer_diameter: 0.02,
-                inner_diameter: 0.0,
-                material: steel,
-            })
-            .collect();
-        Shaft::from_elements(&e)
-    };
-    let bearing = |node| {
-        BearingSpec::Short(ShortBearingSpec {
-            node,
-            radius: 0.0115,
-            length: 0.014,
-            clearance: 0.00042,
-            viscosity: 0.2,
-            support: None,
-        })
-    };
-    RotorSpec {
-        shafts: vec![shaft([0.25, 0.25, 0.08]), shaft([0.08, 0.25, 0.25])],
-        couplings: vec![RigidCoupling {
-            mass: 0.3,
-            polar_inertia: 9.4e-5,
-            diametral_inertia: 5.7e-5,
-            radial_offset: 2e-6,
-            ..Default::default()
-        }],
-        disks: vec![],
-        bearings: [0, 2, 5, 7].into_iter().map(bearing).collect(),
-        damping_beta: 2.5e-4,
-        gravity: 9.81,
-        misalignment_model: Default::default(),
-        point_masses: vec![],
-        supports: vec![],
-    }
-}
-
 fn opts(la: LinearAlgebra, rho_inf: f64) -> NewmarkOptions {
     NewmarkOptions {
         linear_algebra: la,
@@ -95,27 +46,9 @@ fn opts(la: LinearAlgebra, rho_inf: f64) -> NewmarkOptions {
     }
 }
 
-fn run<'a>(
-    asm: &'a Assembled,
-    o: NewmarkOptions,
-    profile: &SpeedProfile,
-    h: f64,
-    steps: usize,
-) -> Stepper<'a> {
-    let mut st = stepper_for(asm, o).unwrap();
-    st.start(profile, &InitialState::Rest, h).unwrap();
-    for _ in 0..steps {
-        st.step().unwrap();
-    }
-    st
-}
-
 fn rel_diff(a: &[f64], b: &[f64]) -> f64 {
-    let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    a.iter()
-        .zip(b)
-        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
-        / scale
+    let scale = max_abs(b);
+    max_abs_diff(a, b) / scale
 }
 
 #[test]
@@ -125,18 +58,13 @@ fn band_steps_equal_dense_steps() {
         ("Table 1 rotor", table1()),
         ("Table 1 rotor on supports", table1_on_supports()),
     ];
-    let ramp = SpeedProfile::Ramp {
-        start_speed: 300.0,
-        end_speed: 600.0,
-        start_time: 0.0,
-        end_time: 0.05,
-    };
+    let ramp = ramp_300_600();
     for (name, asm) in &models {
         for rho in [1.0, 0.8] {
             for profile in [SpeedProfile::Constant(500.0), ramp.clone()] {
                 let h = 2.0 * std::f64::consts::PI / 500.0 / 128.0;
-                let d = run(asm, opts(LinearAlgebra::Dense, rho), &profile, h, 400);
-                let b = run(asm, opts(LinearAlgebra::Band, rho), &profile, h, 400);
+                let d = steps_from_rest(asm, opts(LinearAlgebra::Dense, rho), &profile, h, 400);
+                let b = steps_from_rest(asm, opts(LinearAlgebra::Band, rho), &profile, h, 400);
                 assert!(b.ops.band.is_some() && d.ops.band.is_none());
                 let (eq, ev) = (rel_diff(b.q(), d.q()), rel_diff(b.v(), d.v()));
                 eprintln!("{name}, rho_inf {rho}, {profile:?}: band vs dense after 400 steps: q {eq:.2e}, v {ev:.2e}");
@@ -154,7 +82,8 @@ fn band_tangent_equals_dense_tangent() {
         let h = 2.0 * std::f64::consts::PI / 500.0 / 64.0;
         let mut cols = Vec::new();
         for la in [LinearAlgebra::Dense, LinearAlgebra::Band] {
-            let mut st = run(&asm, opts(la, rho), &SpeedProfile::Constant(500.0), h, 100);
+            let mut st =
+                steps_from_rest(&asm, opts(la, rho), &SpeedProfile::Constant(500.0), h, 100);
             let mut batch = st
                 .identity_batch(&[Parameter::Speed, Parameter::TimeScale])
                 .unwrap();
@@ -237,8 +166,8 @@ fn scrambled_numbering_is_banded_again() {
     }
     let h = 2.0 * std::f64::consts::PI / 400.0 / 128.0;
     let profile = SpeedProfile::Constant(400.0);
-    let d = run(&asm, opts(LinearAlgebra::Dense, 1.0), &profile, h, 300);
-    let b = run(&scr, opts(LinearAlgebra::Band, 1.0), &profile, h, 300);
+    let d = steps_from_rest(&asm, opts(LinearAlgebra::Dense, 1.0), &profile, h, 300);
+    let b = steps_from_rest(&scr, opts(LinearAlgebra::Band, 1.0), &profile, h, 300);
     let band = b.ops.band.as_ref().unwrap();
     assert!(
         !band.ord.is_identity() && band.b <= 8,

@@ -11,9 +11,11 @@ use crate::bearing::finite::{
 };
 use crate::fe::assemble::Assembled;
 use crate::integrate::profile::SpeedProfile;
-use crate::integrate::run::stepper_for;
-use crate::integrate::{InitialState, NewmarkOptions, Stepper};
+use crate::integrate::testutil::*;
+use crate::integrate::{NewmarkOptions, Stepper};
 
+/// A run from rest with the bearings in batches or one by one, and the largest displacement over
+/// it (the scale of the comparison).
 fn run<'a>(
     asm: &'a Assembled,
     batch: bool,
@@ -21,22 +23,11 @@ fn run<'a>(
     h: f64,
     steps: usize,
 ) -> (Stepper<'a>, f64) {
-    let mut st = stepper_for(
-        asm,
-        NewmarkOptions {
-            batch_bearings: batch,
-            ..Default::default()
-        },
-    )
-    .unwrap();
-    st.start(profile, &InitialState::Rest, h).unwrap();
-    // the largest displacement over the run, the scale of the comparison
-    let mut scale = 0.0f64;
-    for _ in 0..steps {
-        st.step().unwrap();
-        scale = st.q().iter().fold(scale, |m, q| m.max(q.abs()));
-    }
-    (st, scale)
+    let o = NewmarkOptions {
+        batch_bearings: batch,
+        ..Default::default()
+    };
+    scaled_steps_from_rest(asm, o, profile, h, steps, |st| max_abs(st.q()))
 }
 
 fn compare(name: &str, asm: &Assembled, profile: &SpeedProfile, h: f64, steps: usize) {
@@ -50,19 +41,11 @@ fn compare(name: &str, asm: &Assembled, profile: &SpeedProfile, h: f64, steps: u
         "{name}: one group of four"
     );
     assert!(b.single().is_empty() && s.batches().is_empty() && s.single().len() == 4);
-    let diff = |a: &[f64], b: &[f64]| {
-        a.iter()
-            .zip(b)
-            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
-    };
-    let dq = diff(batch.q(), scalar.q());
-    let dv = diff(batch.v(), scalar.v());
-    let vscale = scalar.v().iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let df = diff(batch.bearing_forces(), scalar.bearing_forces());
-    let fscale = scalar
-        .bearing_forces()
-        .iter()
-        .fold(0.0f64, |m, f| m.max(f.abs()));
+    let dq = max_abs_diff(batch.q(), scalar.q());
+    let dv = max_abs_diff(batch.v(), scalar.v());
+    let vscale = max_abs(scalar.v());
+    let df = max_abs_diff(batch.bearing_forces(), scalar.bearing_forces());
+    let fscale = max_abs(scalar.bearing_forces());
     let (eb, es) = (
         batch.stats().newton_evaluations,
         scalar.stats().newton_evaluations,
@@ -98,7 +81,7 @@ fn compare(name: &str, asm: &Assembled, profile: &SpeedProfile, h: f64, steps: u
 #[test]
 fn batched_short_bearings_give_the_scalar_run_to_rounding() {
     let asm = table1();
-    let h = 2.0 * std::f64::consts::PI / 500.0 / 256.0;
+    let h = TABLE1_STEP;
     compare(
         "Table 1 rotor at 500 rad/s",
         &asm,
@@ -106,12 +89,7 @@ fn batched_short_bearings_give_the_scalar_run_to_rounding() {
         h,
         4000,
     );
-    let ramp = SpeedProfile::Ramp {
-        start_speed: 300.0,
-        end_speed: 600.0,
-        start_time: 0.0,
-        end_time: 0.05,
-    };
+    let ramp = ramp_300_600();
     compare("Table 1 rotor, ramp 300-600 rad/s", &asm, &ramp, h, 3000);
     compare(
         "Table 1 rotor on support masses at 500 rad/s",
@@ -140,7 +118,7 @@ fn table1_on_tables(cav: Cavitation) -> Assembled {
 
 #[test]
 fn batched_table_bearings_give_the_scalar_run_to_rounding() {
-    let h = 2.0 * std::f64::consts::PI / 500.0 / 256.0;
+    let h = TABLE1_STEP;
     for cav in [Cavitation::Gumbel, Cavitation::Reynolds] {
         let asm = table1_on_tables(cav);
         compare(
@@ -151,12 +129,7 @@ fn batched_table_bearings_give_the_scalar_run_to_rounding() {
             3000,
         );
     }
-    let ramp = SpeedProfile::Ramp {
-        start_speed: 300.0,
-        end_speed: 600.0,
-        start_time: 0.0,
-        end_time: 0.05,
-    };
+    let ramp = ramp_300_600();
     compare(
         "Table 1 rotor on Gumbel tables, ramp 300-600 rad/s",
         &table1_on_tables(Cavitation::Gumbel),

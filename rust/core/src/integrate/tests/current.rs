@@ -15,13 +15,14 @@ use crate::model::{MrBearingSpec, YieldLawKind};
 pub(super) fn mr_rotor() -> Assembled {
     let mut asm = short_bearing_rotor();
     for (k, node) in [0usize, 4].into_iter().enumerate() {
+        let short = short_test_bearing(node);
         let spec = MrBearingSpec {
             node,
-            support: None,
-            radius: 0.015,
-            length: 0.01,
-            clearance: 1e-4,
-            viscosity: 0.02,
+            support: short.support,
+            radius: short.radius,
+            length: short.length,
+            clearance: short.clearance,
+            viscosity: short.viscosity,
             current: 0.0,
             turns: 300.0,
             yield_coefficient: 3.8e-6,

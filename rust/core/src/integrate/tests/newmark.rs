@@ -80,15 +80,11 @@ fn forced_vibration_second_order_convergence() {
     for rho_inf in [1.0, 0.8, 0.5] {
         let mut errs = vec![];
         for dt in [4e-3, 2e-3, 1e-3, 5e-4] {
-            let mut sim = Simulator::new(
-                &asm,
-                NewmarkOptions {
-                    rho_inf,
-                    ..Default::default()
-                },
-            )
-            .unwrap();
-            let out = sim.run(&SpeedProfile::Constant(ww), t_end, dt, &InitialState::Rest);
+            let opts = NewmarkOptions {
+                rho_inf,
+                ..Default::default()
+            };
+            let out = run_from_rest(&asm, opts, ww, t_end, dt);
             assert!(out.error.is_none());
             let x = all_q(&out.response, 0);
             let err = out

@@ -7,34 +7,8 @@ use super::banded::table1;
 use crate::fe::assemble::Assembled;
 use crate::integrate::current::CurrentSchedule;
 use crate::integrate::profile::SpeedProfile;
-use crate::integrate::run::stepper_for;
-use crate::integrate::{InitialState, NewmarkOptions, Stepper};
-
-fn run<'a>(
-    asm: &'a Assembled,
-    o: NewmarkOptions,
-    profile: &SpeedProfile,
-    h: f64,
-    steps: usize,
-) -> (Stepper<'a>, f64) {
-    let mut st = stepper_for(asm, o).unwrap();
-    st.start(profile, &InitialState::Rest, h).unwrap();
-    // the largest journal displacement over the run, the scale of the comparison
-    let mut scale = 0.0f64;
-    for _ in 0..steps {
-        st.step().unwrap();
-        for b in &asm.bearings {
-            scale = scale.max(st.q()[b.dof_x].abs()).max(st.q()[b.dof_y].abs());
-        }
-    }
-    (st, scale)
-}
-
-fn max_diff(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
-}
+use crate::integrate::testutil::*;
+use crate::integrate::{NewmarkOptions, Stepper};
 
 fn compare(
     name: &str,
@@ -44,26 +18,23 @@ fn compare(
     h: f64,
     steps: usize,
 ) {
-    let (full, scale) = run(
-        asm,
-        NewmarkOptions {
-            newton_chord: false,
-            ..base.clone()
-        },
-        profile,
-        h,
-        steps,
-    );
-    let (chord, _) = run(
-        asm,
-        NewmarkOptions {
-            newton_chord: true,
-            ..base
-        },
-        profile,
-        h,
-        steps,
-    );
+    // the largest journal displacement over the run, the scale of the comparison
+    let journals = |st: &Stepper| {
+        let q = st.q();
+        asm.bearings
+            .iter()
+            .fold(0.0f64, |m, b| m.max(q[b.dof_x].abs()).max(q[b.dof_y].abs()))
+    };
+    let full = NewmarkOptions {
+        newton_chord: false,
+        ..base.clone()
+    };
+    let (full, scale) = scaled_steps_from_rest(asm, full, profile, h, steps, journals);
+    let chord = NewmarkOptions {
+        newton_chord: true,
+        ..base
+    };
+    let (chord, _) = scaled_steps_from_rest(asm, chord, profile, h, steps, journals);
     let (ef, ec) = (
         full.stats().newton_evaluations,
         chord.stats().newton_evaluations,
@@ -77,13 +48,13 @@ fn compare(
         .bearings
         .iter()
         .map(|b| {
-            max_diff(
+            max_abs_diff(
                 &[chord.q()[b.dof_x], chord.q()[b.dof_y]],
                 &[full.q()[b.dof_x], full.q()[b.dof_y]],
             )
         })
         .fold(0.0, f64::max);
-    let df = max_diff(chord.bearing_forces(), full.bearing_forces());
+    let df = max_abs_diff(chord.bearing_forces(), full.bearing_forces());
     let fscale = full
         .bearing_forces()
         .iter()
@@ -110,7 +81,7 @@ fn compare(
 #[test]
 fn chord_steps_converge_to_the_newton_result_on_table1() {
     let asm = table1();
-    let h = 2.0 * std::f64::consts::PI / 500.0 / 256.0;
+    let h = TABLE1_STEP;
     compare(
         "Table 1 rotor at 500 rad/s",
         &asm,
@@ -119,12 +90,7 @@ fn chord_steps_converge_to_the_newton_result_on_table1() {
         h,
         3000,
     );
-    let ramp = SpeedProfile::Ramp {
-        start_speed: 300.0,
-        end_speed: 600.0,
-        start_time: 0.0,
-        end_time: 0.05,
-    };
+    let ramp = ramp_300_600();
     compare(
         "Table 1 rotor, ramp 300-600 rad/s",
         &asm,

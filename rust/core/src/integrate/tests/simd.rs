@@ -8,40 +8,15 @@ use crate::fe::assemble::{assemble, Assembled};
 use crate::integrate::profile::SpeedProfile;
 use crate::integrate::run;
 use crate::integrate::{InitialState, NewmarkOptions};
-use crate::model::{
-    BearingSpec, Disk, Element, Material, MrBearingSpec, RotorSpec, Shaft, ShortBearingSpec,
-    YieldLawKind,
-};
+use crate::model::{BearingSpec, MrBearingSpec, ShortBearingSpec};
+use crate::reference::{table2_bearing, table2_disk, table2_spec_on};
 
+/// The Table 2 rotor (an unbalance of 2e-3 kg m) on a Table 2 MR bearing at 0.5 A with the pull
+/// of a fluid of mu_r 5 (node 0) and a short bearing (node 4).
 fn rotor() -> Assembled {
-    let steel = Material {
-        density: 7800.0,
-        youngs_modulus: 206.7e9,
-        poisson_ratio: 0.3,
-    };
-    let element = Element {
-        length: 0.04,
-        outer_diameter: 0.0635,
-        inner_diameter: 0.0,
-        material: steel,
-    };
     let mr = BearingSpec::Mr(MrBearingSpec {
-        node: 0,
-        support: None,
-        radius: 0.03335,
-        length: 0.1,
-        clearance: 1e-5,
-        viscosity: 0.09,
-        current: 0.5,
-        turns: 570.0,
-        plastic_viscosity_ratio: 20.0,
-        yield_law: YieldLawKind::Quadratic,
-        yield_coefficient: 1e-10,
-        yield_exponent: 2.0,
-        yield_saturation: None,
         permeability: 5.0 * 4e-7 * std::f64::consts::PI,
-        mmf: Default::default(),
-        circuit: None,
+        ..table2_bearing(0, 0.5)
     });
     let short = BearingSpec::Short(ShortBearingSpec {
         node: 4,
@@ -51,21 +26,8 @@ fn rotor() -> Assembled {
         clearance: 5e-5,
         viscosity: 0.05,
     });
-    let spec = RotorSpec {
-        shafts: vec![Shaft::from_elements(&[element; 5])],
-        disks: vec![Disk {
-            node: 5,
-            mass: 98.0,
-            polar_inertia: 1.96,
-            diametral_inertia: 1.0617,
-            unbalance: 0.002,
-            unbalance_phase: 0.0,
-        }],
-        bearings: vec![mr, short],
-        damping_beta: 2.5e-4,
-        gravity: 9.81,
-        ..Default::default()
-    };
+    let mut spec = table2_spec_on(vec![mr, short]);
+    spec.disks = vec![table2_disk(0.002)];
     assemble(&spec).unwrap()
 }
 

@@ -331,20 +331,11 @@ fn generalized_alpha_amplification_and_spectral_radius() {
 fn generalized_alpha_tends_to_average_acceleration() {
     let asm = short_bearing_rotor();
     let run = |rho_inf: f64| {
-        let mut sim = Simulator::new(
-            &asm,
-            NewmarkOptions {
-                rho_inf,
-                ..Default::default()
-            },
-        )
-        .unwrap();
-        let out = sim.run(
-            &SpeedProfile::Constant(300.0),
-            0.02,
-            1e-4,
-            &InitialState::Rest,
-        );
+        let opts = NewmarkOptions {
+            rho_inf,
+            ..Default::default()
+        };
+        let out = run_from_rest(&asm, opts, 300.0, 0.02, 1e-4);
         assert!(out.error.is_none(), "{:?}", out.error);
         out.response.q
     };

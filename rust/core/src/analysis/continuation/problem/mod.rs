@@ -112,6 +112,17 @@ impl Deref for ModelAt<'_> {
 }
 
 impl<'a> Family<'a> {
+    /// The family of `base` over its running speed: no extra load, no interrupt hook.
+    pub fn over_speed(base: &'a Assembled) -> Self {
+        Family {
+            base,
+            parameter: Parameter::Speed,
+            speed: 0.0,
+            load: None,
+            interrupt: None,
+        }
+    }
+
     /// Whether the interrupt hook said stop.
     pub fn interrupted(&self) -> bool {
         self.interrupt.is_some_and(|i| i.fired())

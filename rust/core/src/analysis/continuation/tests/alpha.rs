@@ -25,13 +25,7 @@ fn options(rho_inf: f64, steps: usize, max_points: usize) -> ContinuationOptions
 /// The whirl cycle at the end of the range: (period s, amplitude m).
 fn whirl_at_end(rho_inf: f64, steps: usize, stop: f64) -> (f64, f64) {
     let asm = rigid_rotor();
-    let family = Family {
-        base: &asm,
-        parameter: Parameter::Speed,
-        speed: 0.0,
-        load: None,
-        interrupt: None,
-    };
+    let family = Family::over_speed(&asm);
     let out = continuation(
         &family,
         Kind::Auto,
@@ -117,13 +111,7 @@ fn neimark_sacker(rho_inf: f64, steps: usize) -> f64 {
     let mut asm = rigid_rotor();
     asm.unbalances.push(unbalance(0, 2e-6, 0.0));
     asm.unbalances.push(unbalance(1, 2e-6, 0.0));
-    let family = Family {
-        base: &asm,
-        parameter: Parameter::Speed,
-        speed: 0.0,
-        load: None,
-        interrupt: None,
-    };
+    let family = Family::over_speed(&asm);
     let opts = ContinuationOptions {
         switch: false,
         ..options(rho_inf, steps, 80)

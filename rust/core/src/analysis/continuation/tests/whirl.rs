@@ -28,13 +28,7 @@ fn hopf_point_equals_the_linear_threshold_and_starts_the_whirl_branch() {
     let threshold = 0.5 * (a + b);
     let ls = linear_stability(&asm, threshold, None, &EquilibriumOptions::default()).unwrap();
     let omega = ls.critical().unwrap().1.im;
-    let family = Family {
-        base: &asm,
-        parameter: Parameter::Speed,
-        speed: 0.0,
-        load: None,
-        interrupt: None,
-    };
+    let family = Family::over_speed(&asm);
     let opts = ContinuationOptions {
         observe: vec![(0, 1)],
         max_points: 60,

@@ -14,6 +14,10 @@ const M: f64 = 2.0;
 const C: f64 = 3.0;
 const ME: f64 = 1e-4;
 const PHASE: f64 = 0.4;
+/// The stiffness, speed and steps a period of the forced orbits.
+const K: f64 = 800.0;
+const W: f64 = 13.0;
+const N_STEPS: usize = 32;
 
 /// x, y: mass M, stiffness k, damping C; rotations light, stiff and damped; an unbalance.
 fn oscillator_with(k: f64) -> Assembled {
@@ -37,24 +41,30 @@ fn discrete_amplitude(k: f64, w: f64, h: f64) -> (c64, c64) {
     (x, s * x)
 }
 
+/// (x, y, vx, vy) of the complex amplitudes of displacement and velocity of the forcing in x
+/// (F_x = Re(F e^{i phi}), F_y = Re(-i F e^{i phi})).
+fn xy_response(x: c64, v: c64) -> [f64; 4] {
+    let minus_i = c64::new(0.0, -1.0);
+    [x.re, (x * minus_i).re, v.re, (v * minus_i).re]
+}
+
+/// The forced orbit (one revolution, N_STEPS steps) of `oscillator_with(K)` at W from rest
+/// (`dim` the map's state size), with `opts` for the rest; the model and the orbit.
+fn forced_orbit(opts: &ShootingOptions, dim: usize) -> (Assembled, PeriodicOrbit) {
+    let asm = oscillator_with(K);
+    let guess = vec![0.0; dim];
+    let orbit = periodic_orbit(&asm, W, &Period::Forced { revolutions: 1 }, &guess, opts);
+    (asm, orbit.unwrap())
+}
+
 #[test]
 fn forced_orbit_is_the_discrete_periodic_solution() {
-    let k = 800.0;
-    let asm = oscillator_with(k);
-    let w = 13.0;
-    let n_steps = 32;
+    let (k, w, n_steps) = (K, W, N_STEPS);
     let opts = ShootingOptions {
         steps_per_period: n_steps,
         ..Default::default()
     };
-    let orbit = periodic_orbit(
-        &asm,
-        w,
-        &Period::Forced { revolutions: 1 },
-        &[0.0; 8],
-        &opts,
-    )
-    .unwrap();
+    let (asm, orbit) = forced_orbit(&opts, 8);
     assert!(orbit.iterations <= 2, "{}", orbit.iterations);
     let h = orbit.period / n_steps as f64;
     let (xa, va) = discrete_amplitude(k, w, h);
@@ -62,13 +72,7 @@ fn forced_orbit_is_the_discrete_periodic_solution() {
     let mut err = 0.0f64;
     for step in 0..=n_steps {
         let e = c64::new((w * tr.time[step]).cos(), (w * tr.time[step]).sin());
-        // F_x = Re(F e^{i phi}), F_y = Re(-i F e^{i phi})
-        let want = [
-            (xa * e).re,
-            (xa * e * c64::new(0.0, -1.0)).re,
-            (va * e).re,
-            (va * e * c64::new(0.0, -1.0)).re,
-        ];
+        let want = xy_response(xa * e, va * e);
         let s = tr.state(step);
         let got = [s[0], s[1], s[4], s[5]];
         for (i, (g, wv)) in got.iter().zip(want).enumerate() {
@@ -122,23 +126,13 @@ fn forced_orbit_is_the_discrete_periodic_solution() {
 
 #[test]
 fn map_derivatives_against_differences_and_the_closed_form() {
-    let k = 800.0;
-    let asm = oscillator_with(k);
-    let w = 13.0;
-    let n_steps = 32;
+    let (k, w, n_steps) = (K, W, N_STEPS);
     let opts = ShootingOptions {
         steps_per_period: n_steps,
         derivatives: vec![MapParameter::ForcedSpeed],
         ..Default::default()
     };
-    let orbit = periodic_orbit(
-        &asm,
-        w,
-        &Period::Forced { revolutions: 1 },
-        &[0.0; 8],
-        &opts,
-    )
-    .unwrap();
+    let (asm, orbit) = forced_orbit(&opts, 8);
     let x = &orbit.x0;
     let newmark = NewmarkOptions::default();
     // the forced-speed derivative (period tied to the speed) against a central difference
@@ -183,12 +177,7 @@ fn map_derivatives_against_differences_and_the_closed_form() {
     let s = c64::new(0.0, 2.0 / h * (0.5 * w * h).tan());
     let (xa, _) = discrete_amplitude(k, w, h);
     let dxa = -xa / (c64::new(k, 0.0) + s * C + s * s * M);
-    let want = [
-        dxa.re,
-        (dxa * c64::new(0.0, -1.0)).re,
-        (s * dxa).re,
-        (s * dxa * c64::new(0.0, -1.0)).re,
-    ];
+    let want = xy_response(dxa, s * dxa);
     let got = [dx[(0, 0)], dx[(1, 0)], dx[(4, 0)], dx[(5, 0)]];
     for (i, (g, wv)) in got.iter().zip(want).enumerate() {
         let scale = if i < 2 { dxa.norm() } else { (s * dxa).norm() };
@@ -292,10 +281,7 @@ fn solve_complex(mut a: Vec<Vec<c64>>, mut b: Vec<c64>) -> Vec<c64> {
 #[test]
 fn generalized_alpha_forced_orbit_is_its_discrete_periodic_solution() {
     // the map's state is (q, v, a) here: the algorithmic acceleration is part of the orbit
-    let k = 800.0;
-    let asm = oscillator_with(k);
-    let w = 13.0;
-    let n_steps = 32;
+    let (k, w, n_steps) = (K, W, N_STEPS);
     let rho = 0.7;
     let opts = ShootingOptions {
         steps_per_period: n_steps,
@@ -305,14 +291,7 @@ fn generalized_alpha_forced_orbit_is_its_discrete_periodic_solution() {
         },
         ..Default::default()
     };
-    let orbit = periodic_orbit(
-        &asm,
-        w,
-        &Period::Forced { revolutions: 1 },
-        &[0.0; 12],
-        &opts,
-    )
-    .unwrap();
+    let (asm, orbit) = forced_orbit(&opts, 12);
     assert_eq!(orbit.x0.len(), 12);
     // the scheme's equations for x_n = X z^n etc. with z = e^{i W h} and the forcing F z^n at
     // every step (Arnold & Bruls form):

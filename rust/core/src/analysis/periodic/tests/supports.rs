@@ -4,9 +4,7 @@
 
 use faer::Mat;
 
-use crate::analysis::continuation::{
-    continuation, BranchKind, ContinuationOptions, Family, Kind, Parameter,
-};
+use crate::analysis::continuation::{continuation, BranchKind, ContinuationOptions, Family, Kind};
 use crate::analysis::equilibrium::{static_equilibrium, EquilibriumOptions};
 use crate::analysis::periodic::*;
 use crate::fe::Assembled;
@@ -155,13 +153,7 @@ fn forced_orbit_with_bearings_on_supports_against_a_transient() {
 fn forced_branch_with_bearings_on_supports_against_transients() {
     let asm = rotor_on_supports();
     let n = asm.n_dof;
-    let family = Family {
-        base: &asm,
-        parameter: Parameter::Speed,
-        speed: 0.0,
-        load: None,
-        interrupt: None,
-    };
+    let family = Family::over_speed(&asm);
     let opts = ContinuationOptions {
         observe: vec![(8, 9)],
         steps_per_rev: STEPS,

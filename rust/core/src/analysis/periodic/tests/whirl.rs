@@ -10,8 +10,44 @@ use crate::bearing::short::ShortBearing;
 use crate::fe::Assembled;
 use crate::integrate::profile::SpeedProfile;
 use crate::integrate::testutil::*;
-use crate::integrate::{InitialState, NewmarkOptions, RecordOptions, Simulator};
-use crate::model::ShortBearingSpec;
+use crate::integrate::{InitialState, NewmarkOptions, Outcome, RecordOptions, Simulator};
+use crate::reference::table1_bearing;
+
+/// A transient of `asm` at the constant speed `w` over (t_end, dt) from (q, v) at time 0,
+/// recording `dofs` (`None`: all) with their velocities every `decimation` steps; checked free
+/// of errors.
+fn transient(
+    asm: &Assembled,
+    w: f64,
+    (t_end, dt): (f64, f64),
+    (q, v): (Vec<f64>, Vec<f64>),
+    dofs: Option<Vec<usize>>,
+    decimation: usize,
+) -> Outcome {
+    let record = RecordOptions {
+        dofs,
+        decimation,
+        velocities: true,
+        ..Default::default()
+    };
+    let mut sim = Simulator::new(
+        asm,
+        NewmarkOptions {
+            record,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let initial = InitialState::Given {
+        time: 0.0,
+        phi: 0.0,
+        q,
+        v,
+    };
+    let out = sim.run(&SpeedProfile::Constant(w), t_end, dt, &initial);
+    assert!(out.error.is_none(), "{:?}", out.error);
+    out
+}
 
 /// A rigid rotor (mass MASS, transverse inertia ID about its centre, polar IP) of length LEN with
 /// a short bearing at each end; DOFs [x, y, rx, ry] at the two ends, the end translations as
@@ -51,17 +87,10 @@ pub(crate) fn rigid_rotor() -> Assembled {
         c[(d, d)] = 1.0;
     }
     let mut asm = assembled(m, g, k, c);
+    // the paper's Table 1 bearings
     for node in [0, 1] {
-        let spec = ShortBearingSpec {
-            node,
-            support: None,
-            radius: 0.0115,
-            length: 0.014,
-            clearance: 4.2e-4,
-            viscosity: 0.2,
-        };
-        asm.bearings
-            .push(nonlinear(node, ShortBearing::new(&spec).unwrap()));
+        let law = ShortBearing::new(&table1_bearing(node)).unwrap();
+        asm.bearings.push(nonlinear(node, law));
     }
     // weight: M times the gravity field on the y translations
     for i in [1, 5] {
@@ -109,32 +138,7 @@ fn whirl_limit_cycle_against_a_long_transient() {
     let mut v = vec![0.0; 8];
     v[0] = 1e-3;
     v[4] = 1e-3;
-    let rec = RecordOptions {
-        dofs: None,
-        decimation: 1,
-        velocities: true,
-        ..Default::default()
-    };
-    let mut sim = Simulator::new(
-        &asm,
-        NewmarkOptions {
-            record: rec,
-            ..Default::default()
-        },
-    )
-    .unwrap();
-    let out = sim.run(
-        &SpeedProfile::Constant(w),
-        1.6,
-        dt,
-        &InitialState::Given {
-            time: 0.0,
-            phi: 0.0,
-            q: ls.equilibrium.q.clone(),
-            v,
-        },
-    );
-    assert!(out.error.is_none(), "{:?}", out.error);
+    let out = transient(&asm, w, (1.6, dt), (ls.equilibrium.q.clone(), v), None, 1);
     let r = &out.response;
     let ns = r.n_samples();
     let col = |j: usize, src: &[f64]| -> Vec<f64> { (0..ns).map(|k| src[8 * k + j]).collect() };
@@ -221,32 +225,8 @@ fn whirl_limit_cycle_against_a_long_transient() {
             v[node] += s * kick[2] * amp * w;
             v[node + 1] += s * kick[3] * amp * w;
         }
-        let rec = RecordOptions {
-            dofs: Some(vec![0, 1, 4, 5]),
-            decimation: steps,
-            velocities: true,
-            ..Default::default()
-        };
-        let mut sim = Simulator::new(
-            &asm,
-            NewmarkOptions {
-                record: rec,
-                ..Default::default()
-            },
-        )
-        .unwrap();
-        let out = sim.run(
-            &SpeedProfile::Constant(w),
-            30.0 * orbit.period,
-            h,
-            &InitialState::Given {
-                time: 0.0,
-                phi: 0.0,
-                q,
-                v,
-            },
-        );
-        assert!(out.error.is_none(), "{:?}", out.error);
+        let dofs = Some(vec![0, 1, 4, 5]);
+        let out = transient(&asm, w, (30.0 * orbit.period, h), (q, v), dofs, steps);
         let r = &out.response;
         let (a, vv) = (amp, amp * w);
         (0..r.n_samples())
