@@ -157,18 +157,7 @@ impl<const NB: usize> NewtonLu<NB> {
         }
         let mut piv = [0usize; NB];
         for k in 0..NB {
-            let mut p = k;
-            let mut best = a[k][k].abs();
-            for i in k + 1..NB {
-                let v = a[k][i].abs();
-                if v > best {
-                    best = v;
-                    p = i;
-                }
-            }
-            if best == 0.0 || !best.is_finite() {
-                return None;
-            }
+            let p = pivot_row(&a[k], k)?;
             piv[k] = p;
             if p != k {
                 for j in 0..NB {
@@ -197,25 +186,54 @@ impl<const NB: usize> NewtonLu<NB> {
     /// and the upper triangle: the same operations, in the same order for every entry, as an
     /// elimination carrying b along).
     #[inline(always)]
-    #[allow(clippy::needless_range_loop)]
     pub(super) fn solve(&self, b: &mut [f64; NB]) {
-        let a = &self.a;
-        for k in 0..NB {
-            b.swap(k, self.piv[k]);
+        lu_solve_by(|col, row| self.a[col][row], &self.piv, b);
+    }
+}
+
+/// The pivot row of step k of an elimination with partial pivoting in column `col`: the first
+/// row i >= k of largest |col[i]|; None if that is zero or not finite (a singular matrix).
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+pub(super) fn pivot_row(col: &[f64], k: usize) -> Option<usize> {
+    let mut p = k;
+    let mut best = col[k].abs();
+    for i in k + 1..col.len() {
+        let v = col[i].abs();
+        if v > best {
+            best = v;
+            p = i;
         }
-        for k in 0..NB {
-            let bk = b[k];
-            for i in k + 1..NB {
-                b[i] -= a[k][i] * bk;
-            }
+    }
+    if best == 0.0 || !best.is_finite() {
+        None
+    } else {
+        Some(p)
+    }
+}
+
+/// Solve with LU factors in place for one right-hand side `b`: its rows exchanged by `piv` as
+/// the factorization exchanged them (L included), then the unit lower and the upper triangle;
+/// `lu(col, row)` is the factors' entry.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+fn lu_solve_by(lu: impl Fn(usize, usize) -> f64, piv: &[usize], b: &mut [f64]) {
+    let n = b.len();
+    for k in 0..n {
+        b.swap(k, piv[k]);
+    }
+    for k in 0..n {
+        let bk = b[k];
+        for i in k + 1..n {
+            b[i] -= lu(k, i) * bk;
         }
-        for k in (0..NB).rev() {
-            let mut acc = b[k];
-            for j in k + 1..NB {
-                acc -= a[j][k] * b[j];
-            }
-            b[k] = acc / a[k][k];
+    }
+    for k in (0..n).rev() {
+        let mut acc = b[k];
+        for j in k + 1..n {
+            acc -= lu(j, k) * b[j];
         }
+        b[k] = acc / lu(k, k);
     }
 }
 
@@ -237,84 +255,91 @@ pub(super) fn newton_residual<const NB: usize>(s: &[f64], fb: &[f64], r: &mut [f
     r[..NB].copy_from_slice(&rr);
 }
 
-/// C += A B for column-major C (m x k, leading dimension m), A (m x p, leading dimension m) and
-/// B (p x k, leading dimension ldb): the batched products of the tangent propagation. Dispatched
-/// at run time to an AVX-512 register-blocked kernel (tiles of 32 rows x 6 columns, masked row
-/// remainder), else to faer's matmul.
-pub(crate) fn gemm_add(
-    c: &mut [f64],
-    m: usize,
-    k: usize,
-    a: &[f64],
-    p: usize,
-    b: &[f64],
-    ldb: usize,
-) {
-    gemm::<true>(c, m, k, a, p, b, ldb)
+/// The factors of a product A B: A column-major m x p (leading dimension m), B p x k with
+/// leading dimension `ldb`, column-major (B[q, j] = b[j ldb + q]) for [`gemm_add`] and
+/// [`gemm_set`], row-major (B[q, j] = b[q ldb + j]) for [`gemm_rm`]. The product is m x k.
+#[derive(Clone, Copy)]
+pub(crate) struct Factors<'f> {
+    pub m: usize,
+    pub k: usize,
+    pub a: &'f [f64],
+    pub p: usize,
+    pub b: &'f [f64],
+    pub ldb: usize,
+}
+
+impl<'f> Factors<'f> {
+    #[inline]
+    pub(crate) fn new(
+        m: usize,
+        k: usize,
+        a: &'f [f64],
+        p: usize,
+        b: &'f [f64],
+        ldb: usize,
+    ) -> Self {
+        Factors { m, k, a, p, b, ldb }
+    }
+
+    /// Check the sizes for C (+)= A B into `c` (B row-major if `row_major`), and do the
+    /// products with nothing to sum (C untouched, or zeroed for !ACC): true if nothing is left.
+    #[inline]
+    fn trivial<const ACC: bool>(&self, c: &mut [f64], row_major: bool) -> bool {
+        let Factors { m, k, a, p, b, ldb } = *self;
+        let (inner, outer) = if row_major { (k, p) } else { (p, k) };
+        assert!(
+            c.len() >= m * k
+                && a.len() >= m * p
+                && ldb >= inner
+                && (outer == 0 || b.len() >= (outer - 1) * ldb + inner)
+        );
+        if m == 0 || k == 0 {
+            return true;
+        }
+        if p == 0 {
+            if !ACC {
+                c[..m * k].iter_mut().for_each(|v| *v = 0.0);
+            }
+            return true;
+        }
+        false
+    }
+}
+
+/// C += A B for column-major C (m x k, leading dimension m) and a column-major B: the batched
+/// products of the tangent propagation. Dispatched at run time to an AVX-512 register-blocked
+/// kernel (tiles of 32 rows x 6 columns, masked row remainder), else to faer's matmul.
+pub(crate) fn gemm_add(c: &mut [f64], f: Factors<'_>) {
+    gemm::<true>(c, f)
 }
 
 /// C = A B (as [`gemm_add`], C overwritten).
-pub(crate) fn gemm_set(
-    c: &mut [f64],
-    m: usize,
-    k: usize,
-    a: &[f64],
-    p: usize,
-    b: &[f64],
-    ldb: usize,
-) {
-    gemm::<false>(c, m, k, a, p, b, ldb)
+pub(crate) fn gemm_set(c: &mut [f64], f: Factors<'_>) {
+    gemm::<false>(c, f)
 }
 
 #[inline]
-fn gemm<const ACC: bool>(
-    c: &mut [f64],
-    m: usize,
-    k: usize,
-    a: &[f64],
-    p: usize,
-    b: &[f64],
-    ldb: usize,
-) {
-    assert!(
-        c.len() >= m * k
-            && a.len() >= m * p
-            && ldb >= p
-            && (k == 0 || b.len() >= (k - 1) * ldb + p)
-    );
-    if m == 0 || k == 0 {
-        return;
-    }
-    if p == 0 {
-        if !ACC {
-            c[..m * k].iter_mut().for_each(|v| *v = 0.0);
-        }
+fn gemm<const ACC: bool>(c: &mut [f64], f: Factors<'_>) {
+    if f.trivial::<ACC>(c, false) {
         return;
     }
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx512f") {
             // SAFETY: the CPU supports AVX-512F (checked above); the sizes are checked above.
-            unsafe { gemm_avx512::<ACC>(c, m, k, a, p, b, ldb) };
+            unsafe { gemm_avx512::<ACC>(c, f) };
             return;
         }
     }
     if !ACC {
-        c[..m * k].iter_mut().for_each(|v| *v = 0.0);
+        c[..f.m * f.k].iter_mut().for_each(|v| *v = 0.0);
     }
-    gemm_add_faer(c, m, k, a, p, b, ldb);
+    gemm_add_faer(c, f);
 }
 
-pub(crate) fn gemm_add_faer(
-    c: &mut [f64],
-    m: usize,
-    k: usize,
-    a: &[f64],
-    p: usize,
-    b: &[f64],
-    ldb: usize,
-) {
+pub(crate) fn gemm_add_faer(c: &mut [f64], f: Factors<'_>) {
     use faer::{Accum, MatMut, MatRef, Par};
+    let Factors { m, k, a, p, b, ldb } = f;
     let cm = MatMut::from_column_major_slice_mut(&mut c[..m * k], m, k);
     let am = MatRef::from_column_major_slice(&a[..m * p], m, p);
     let bm = MatRef::from_column_major_slice_with_stride(&b[..(k - 1) * ldb + p], p, k, ldb);
@@ -324,29 +349,21 @@ pub(crate) fn gemm_add_faer(
 /// C (+)= A B, AVX-512 tiles of 32 rows x 6 columns.
 ///
 /// # Safety
-/// The CPU must support AVX-512F, and the sizes satisfy the checks of [`gemm`].
+/// The CPU must support AVX-512F, and the sizes satisfy the checks of [`Factors::trivial`].
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-unsafe fn gemm_avx512<const ACC: bool>(
-    c: &mut [f64],
-    m: usize,
-    k: usize,
-    a: &[f64],
-    p: usize,
-    b: &[f64],
-    ldb: usize,
-) {
+unsafe fn gemm_avx512<const ACC: bool>(c: &mut [f64], f: Factors<'_>) {
     let mut r0 = 0;
-    while r0 < m {
-        let rows = (m - r0).min(32);
+    while r0 < f.m {
+        let rows = (f.m - r0).min(32);
         // SAFETY: (all arms) this function's features; rows r0..r0 + rows of C and A exist;
         // masked lanes are not accessed.
         unsafe {
             match rows.div_ceil(8) {
-                1 => gemm_tile_avx512::<1, ACC>(c, m, k, a, p, b, ldb, r0, rows),
-                2 => gemm_tile_avx512::<2, ACC>(c, m, k, a, p, b, ldb, r0, rows),
-                3 => gemm_tile_avx512::<3, ACC>(c, m, k, a, p, b, ldb, r0, rows),
-                _ => gemm_tile_avx512::<4, ACC>(c, m, k, a, p, b, ldb, r0, rows),
+                1 => gemm_tile_avx512::<1, ACC>(c, f, r0, rows),
+                2 => gemm_tile_avx512::<2, ACC>(c, f, r0, rows),
+                3 => gemm_tile_avx512::<3, ACC>(c, f, r0, rows),
+                _ => gemm_tile_avx512::<4, ACC>(c, f, r0, rows),
             }
         }
         r0 += rows;
@@ -357,18 +374,12 @@ unsafe fn gemm_avx512<const ACC: bool>(
 ///
 /// # Safety
 /// The CPU must support AVX-512F; rows r0..r0 + rows of C and A exist, and the sizes satisfy
-/// the checks of [`gemm`].
+/// the checks of [`Factors::trivial`].
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-#[allow(clippy::too_many_arguments)]
 unsafe fn gemm_tile_avx512<const R: usize, const ACC: bool>(
     c: &mut [f64],
-    m: usize,
-    k: usize,
-    a: &[f64],
-    p: usize,
-    b: &[f64],
-    ldb: usize,
+    f: Factors<'_>,
     r0: usize,
     rows: usize,
 ) {
@@ -379,21 +390,22 @@ unsafe fn gemm_tile_avx512<const R: usize, const ACC: bool>(
             *mk = ((1u16 << left) - 1) as u8;
         }
     }
+    let k = f.k;
     let mut j0 = 0;
     // SAFETY: (all calls) this function's features and rows; columns j0..j0 + C of B and C
     // exist (j0 + C <= k).
     unsafe {
         while j0 + 6 <= k {
-            gemm_cols_avx512::<R, 6, ACC>(c, m, a, p, b, ldb, r0, &masks, j0);
+            gemm_cols_avx512::<R, 6, ACC>(c, f, r0, &masks, j0);
             j0 += 6;
         }
         match k - j0 {
             0 => {}
-            1 => gemm_cols_avx512::<R, 1, ACC>(c, m, a, p, b, ldb, r0, &masks, j0),
-            2 => gemm_cols_avx512::<R, 2, ACC>(c, m, a, p, b, ldb, r0, &masks, j0),
-            3 => gemm_cols_avx512::<R, 3, ACC>(c, m, a, p, b, ldb, r0, &masks, j0),
-            4 => gemm_cols_avx512::<R, 4, ACC>(c, m, a, p, b, ldb, r0, &masks, j0),
-            _ => gemm_cols_avx512::<R, 5, ACC>(c, m, a, p, b, ldb, r0, &masks, j0),
+            1 => gemm_cols_avx512::<R, 1, ACC>(c, f, r0, &masks, j0),
+            2 => gemm_cols_avx512::<R, 2, ACC>(c, f, r0, &masks, j0),
+            3 => gemm_cols_avx512::<R, 3, ACC>(c, f, r0, &masks, j0),
+            4 => gemm_cols_avx512::<R, 4, ACC>(c, f, r0, &masks, j0),
+            _ => gemm_cols_avx512::<R, 5, ACC>(c, f, r0, &masks, j0),
         }
     }
 }
@@ -406,19 +418,18 @@ unsafe fn gemm_tile_avx512<const R: usize, const ACC: bool>(
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 #[inline]
-#[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
+#[allow(clippy::needless_range_loop)]
 unsafe fn gemm_cols_avx512<const R: usize, const C: usize, const ACC: bool>(
     c: &mut [f64],
-    m: usize,
-    a: &[f64],
-    p: usize,
-    b: &[f64],
-    ldb: usize,
+    f: Factors<'_>,
     r0: usize,
     masks: &[u8; R],
     j0: usize,
 ) {
     use std::arch::x86_64::*;
+    let Factors {
+        m, a, p, b, ldb, ..
+    } = f;
     debug_assert!((j0 + C - 1) * ldb + p <= b.len() && (j0 + C) * m <= c.len());
     // SAFETY: the caller guarantees the rows and columns exist; masked-off lanes of the masked
     // loads and stores are not accessed.
@@ -454,49 +465,28 @@ unsafe fn gemm_cols_avx512<const R: usize, const C: usize, const ACC: bool>(
     }
 }
 
-/// C (+)= A X for a row-major C (m x k, leading dimension k), a column-major A (m x p, leading
-/// dimension m) and a row-major X (p x k, leading dimension ldx): the products of the tangent
-/// propagation on its row-major batch (each row one state component over all tangent columns).
-/// Dispatched at run time to an AVX-512 kernel (3 rows x 64 columns in registers, X rows
-/// loaded once per 3 rows of C: a batch of 2n + 2 <= 64 columns in one pass), else to faer's matmul.
-pub(crate) fn gemm_rm<const ACC: bool>(
-    c: &mut [f64],
-    m: usize,
-    k: usize,
-    a: &[f64],
-    p: usize,
-    x: &[f64],
-    ldx: usize,
-) {
-    assert!(
-        c.len() >= m * k
-            && a.len() >= m * p
-            && ldx >= k
-            && (p == 0 || x.len() >= (p - 1) * ldx + k)
-    );
-    if m == 0 || k == 0 {
-        return;
-    }
-    if !ACC {
-        if p == 0 {
-            c[..m * k].iter_mut().for_each(|v| *v = 0.0);
-            return;
-        }
-    } else if p == 0 {
+/// C (+)= A B for a row-major C (m x k, leading dimension k) and a row-major B (`f.b`: each
+/// row one state component over all tangent columns): the products of the tangent propagation
+/// on its row-major batch. Dispatched at run time to an AVX-512 kernel (3 rows x 64 columns in
+/// registers, B rows loaded once per 3 rows of C: a batch of 2n + 2 <= 64 columns in one
+/// pass), else to faer's matmul.
+pub(crate) fn gemm_rm<const ACC: bool>(c: &mut [f64], f: Factors<'_>) {
+    if f.trivial::<ACC>(c, true) {
         return;
     }
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx512f") {
             // SAFETY: the CPU supports AVX-512F (checked above); the sizes are checked above.
-            unsafe { gemm_rm_avx512::<ACC>(c, m, k, a, p, x, ldx) };
+            unsafe { gemm_rm_avx512::<ACC>(c, f) };
             return;
         }
     }
     use faer::{Accum, MatMut, MatRef, Par};
+    let Factors { m, k, a, p, b, ldb } = f;
     let cm = MatMut::from_row_major_slice_mut(&mut c[..m * k], m, k);
     let am = MatRef::from_column_major_slice(&a[..m * p], m, p);
-    let xm = MatRef::from_row_major_slice_with_stride(&x[..(p - 1) * ldx + k], p, k, ldx);
+    let xm = MatRef::from_row_major_slice_with_stride(&b[..(p - 1) * ldb + k], p, k, ldb);
     faer::linalg::matmul::matmul(
         cm,
         if ACC { Accum::Add } else { Accum::Replace },
@@ -507,28 +497,21 @@ pub(crate) fn gemm_rm<const ACC: bool>(
     );
 }
 
-/// Row-major C (+)= A X, AVX-512 blocks of 3 rows x 64 columns.
+/// Row-major C (+)= A B, AVX-512 blocks of 3 rows x 64 columns.
 ///
 /// # Safety
-/// The CPU must support AVX-512F, and the sizes satisfy the checks of [`gemm_rm`].
+/// The CPU must support AVX-512F, and the sizes satisfy the checks of [`Factors::trivial`].
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-unsafe fn gemm_rm_avx512<const ACC: bool>(
-    c: &mut [f64],
-    m: usize,
-    k: usize,
-    a: &[f64],
-    p: usize,
-    x: &[f64],
-    ldx: usize,
-) {
+unsafe fn gemm_rm_avx512<const ACC: bool>(c: &mut [f64], f: Factors<'_>) {
     macro_rules! block {
         ($r:expr, $v:expr, $i0:expr, $j0:expr, $mask:expr) => {
             // SAFETY: this function's features; rows i0..i0 + r of C and A and columns
             // j0..j0 + 8 v (the last masked) exist.
-            unsafe { gemm_rm_block::<$r, $v, ACC>(c, m, k, a, p, x, ldx, $i0, $j0, $mask) }
+            unsafe { gemm_rm_block::<$r, $v, ACC>(c, f, $i0, $j0, $mask) }
         };
     }
+    let (m, k) = (f.m, f.k);
     let mut j0 = 0;
     while j0 < k {
         let kc = (k - j0).min(64);
@@ -568,42 +551,38 @@ unsafe fn gemm_rm_avx512<const ACC: bool>(
     }
 }
 
-/// C[i0..i0 + R, j0..j0 + 8V] (+)= A[i0..i0 + R, :] X[:, j0..j0 + 8V], the last vector of each
+/// C[i0..i0 + R, j0..j0 + 8V] (+)= A[i0..i0 + R, :] B[:, j0..j0 + 8V], the last vector of each
 /// row masked by `mask`.
 ///
 /// # Safety
 /// The CPU must support AVX-512F; rows i0..i0 + R of C and A and the columns j0..j0 + 8V of
-/// C and X selected by `mask` exist.
+/// C and B selected by `mask` exist.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 #[inline]
-#[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
+#[allow(clippy::needless_range_loop)]
 unsafe fn gemm_rm_block<const R: usize, const V: usize, const ACC: bool>(
     c: &mut [f64],
-    m: usize,
-    k: usize,
-    a: &[f64],
-    p: usize,
-    x: &[f64],
-    ldx: usize,
+    f: Factors<'_>,
     i0: usize,
     j0: usize,
     mask: u8,
 ) {
     use std::arch::x86_64::*;
+    let Factors { m, k, a, p, b, ldb } = f;
     debug_assert!(i0 + R <= m && j0 + 8 * (V - 1) < k);
     // SAFETY: the caller guarantees the rows and columns exist; masked-off lanes are not accessed.
     unsafe {
         let mut acc = [[_mm512_setzero_pd(); V]; R];
         for q in 0..p {
-            // R broadcasts, then one X vector at a time: R V accumulators + R + 1 registers
+            // R broadcasts, then one B vector at a time: R V accumulators + R + 1 registers
             // (28 of the 32 for 3 x 8)
             let ac = a.as_ptr().add(q * m + i0);
             let mut av = [_mm512_setzero_pd(); R];
             for i in 0..R {
                 av[i] = _mm512_set1_pd(*ac.add(i));
             }
-            let xr = x.as_ptr().add(q * ldx + j0);
+            let xr = b.as_ptr().add(q * ldb + j0);
             for v in 0..V {
                 let xv = _mm512_maskz_loadu_pd(if v + 1 == V { mask } else { 0xFF }, xr.add(8 * v));
                 for i in 0..R {
@@ -630,18 +609,9 @@ unsafe fn gemm_rm_block<const R: usize, const V: usize, const ACC: bool>(
 /// the row swapped with row k. Returns false if the matrix is singular.
 pub(crate) fn lu_factor(a: &mut [f64], m: usize, piv: &mut [usize]) -> bool {
     for k in 0..m {
-        let mut p = k;
-        let mut best = a[k * m + k].abs();
-        for i in k + 1..m {
-            let v = a[k * m + i].abs();
-            if v > best {
-                best = v;
-                p = i;
-            }
-        }
-        if best == 0.0 || !best.is_finite() {
+        let Some(p) = pivot_row(&a[k * m..(k + 1) * m], k) else {
             return false;
-        }
+        };
         piv[k] = p;
         if p != k {
             for j in 0..m {
@@ -665,25 +635,8 @@ pub(crate) fn lu_factor(a: &mut [f64], m: usize, piv: &mut [usize]) -> bool {
 }
 
 /// Solve with the factors of [`lu_factor`] in place for one right-hand side `b` (length m).
-#[allow(clippy::needless_range_loop)]
 pub(crate) fn lu_solve(a: &[f64], m: usize, piv: &[usize], b: &mut [f64]) {
-    // the factorization swapped whole rows (L included): P b first, then L and U
-    for k in 0..m {
-        b.swap(k, piv[k]);
-    }
-    for k in 0..m {
-        let bk = b[k];
-        for i in k + 1..m {
-            b[i] -= a[k * m + i] * bk;
-        }
-    }
-    for k in (0..m).rev() {
-        let mut s = b[k];
-        for j in k + 1..m {
-            s -= a[j * m + k] * b[j];
-        }
-        b[k] = s / a[k * m + k];
-    }
+    lu_solve_by(|col, row| a[col * m + row], &piv[..m], &mut b[..m]);
 }
 
 #[cfg(test)]
@@ -773,7 +726,7 @@ mod tests {
                     naive(&mut want, m, k, &a, p, &b, ldb);
                     for f in [gemm_add, gemm_add_faer] {
                         let mut got = c0.clone();
-                        f(&mut got, m, k, &a, p, &b, ldb);
+                        f(&mut got, Factors::new(m, k, &a, p, &b, ldb));
                         let err = got
                             .iter()
                             .zip(&want)
@@ -783,7 +736,7 @@ mod tests {
                     }
                     // overwriting: C = A B whatever C held
                     let mut got = c0.clone();
-                    gemm_set(&mut got, m, k, &a, p, &b, ldb);
+                    gemm_set(&mut got, Factors::new(m, k, &a, p, &b, ldb));
                     let mut prod = vec![0.0; m * k];
                     naive(&mut prod, m, k, &a, p, &b, ldb);
                     let err = got
@@ -814,7 +767,7 @@ mod tests {
                         })
                         .collect();
                     let mut got = c0.clone();
-                    gemm_rm::<true>(&mut got, m, k, &a, p, &x, ldx);
+                    gemm_rm::<true>(&mut got, Factors::new(m, k, &a, p, &x, ldx));
                     let err = got
                         .iter()
                         .zip(&c0)
@@ -823,7 +776,7 @@ mod tests {
                         .fold(0.0, f64::max);
                     assert!(err < 1e-13 * p as f64, "add: m {m} k {k} p {p}: {err:e}");
                     let mut got = c0.clone();
-                    gemm_rm::<false>(&mut got, m, k, &a, p, &x, ldx);
+                    gemm_rm::<false>(&mut got, Factors::new(m, k, &a, p, &x, ldx));
                     let err = got
                         .iter()
                         .zip(&prod)

@@ -7,7 +7,7 @@ use super::{Explicit, ParamForce, Parameter, SubstepRecord, TangentBatch};
 use crate::error::{Error, Result};
 use crate::fe::assemble::Assembled;
 use crate::integrate::banded::BandModel;
-use crate::integrate::kernels::{gemm_rm, gemv_add, gemv_add_sparse};
+use crate::integrate::kernels::{gemm_rm, gemv_add, gemv_add_sparse, Factors};
 use crate::integrate::level::Level;
 use crate::integrate::stepper::Stepper;
 
@@ -179,10 +179,13 @@ impl Stepper<'_> {
                 bm.solve_rows_original(&bl.lu, ql, cols);
                 ql.iter_mut().zip(dq).for_each(|(u, q)| *u -= q);
                 if nb > 0 {
-                    gemm_rm::<true>(ql, n, cols, &lv.z, nb, &data[2 * n * cols..], cols);
+                    gemm_rm::<true>(
+                        ql,
+                        Factors::new(n, cols, &lv.z, nb, &data[2 * n * cols..], cols),
+                    );
                 }
             }
-            _ => gemm_rm::<false>(ql, n, cols, &lv.eqv, 2 * n + nb, data, cols),
+            _ => gemm_rm::<false>(ql, Factors::new(n, cols, &lv.eqv, 2 * n + nb, data, cols)),
         }
         // 2. the parameters: the explicit forcing at the start and the end of the step, and the
         //    coefficients' dependence on the step size
@@ -209,18 +212,7 @@ impl Stepper<'_> {
         //    dF = P1 u_B + P2 dvc (+ P3 f_B); then dq' = u + Z dF
         if nb > 0 {
             let s = &lv.s;
-            {
-                let (p1, rest) = pm.split_at_mut(nb * nb);
-                let (p2, rest) = rest.split_at_mut(nb * nb);
-                let (p3, rest) = rest.split_at_mut(nb * nb);
-                let (wm, a) = rest.split_at_mut(nb * nb);
-                if !bearing_operators(s, &rec.jq, &rec.jv, nb, p1, p2, p3, wm, &mut a[..nb * nb]) {
-                    return Err(Error::Simulation {
-                        time: rec.t_to,
-                        reason: "tangent: the Newton matrix I - S J is singular".into(),
-                    });
-                }
-            }
+            bearing_operators(s, rec, nb, pm)?;
             let (a1, a4) = (c.a1, c.a4);
             for (k, &d) in self.cfg.bd.iter().enumerate() {
                 // rows of the bearing DOFs, relative to a support
@@ -248,7 +240,10 @@ impl Stepper<'_> {
                     xr[j] += -c.a1 * (rel(x1, 0) - rel(x0, 0)) - c.a5 * rel(x0, 2 * n);
                 }
             }
-            gemm_rm::<false>(df, nb, cols, &pm[..2 * nb * nb], 2 * nb, x2, cols);
+            gemm_rm::<false>(
+                df,
+                Factors::new(nb, cols, &pm[..2 * nb * nb], 2 * nb, x2, cols),
+            );
             for (j, fb) in &ex.bearings {
                 g.iter_mut().for_each(|v| *v = 0.0);
                 gemv_add(g, &pm[2 * nb * nb..3 * nb * nb], fb);
@@ -256,7 +251,7 @@ impl Stepper<'_> {
                     df[k * cols + j] += gk;
                 }
             }
-            gemm_rm::<true>(ql, n, cols, &lv.z, nb, df, cols);
+            gemm_rm::<true>(ql, Factors::new(n, cols, &lv.z, nb, df, cols));
         }
         // 4. the velocity update: dv' = a1 (dq' - dq) - a4 dv (a5 = 0 here), dq' = u, and the
         //    bearing force perturbation of the new state

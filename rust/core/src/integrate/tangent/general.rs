@@ -4,7 +4,7 @@ use super::average::{add_forcing, add_md};
 use super::operators::{bearing_operators, update_columns};
 use super::{Explicit, Parameter, SubstepRecord, TangentBatch};
 use crate::error::{Error, Result};
-use crate::integrate::kernels::{gemm_add, gemm_set, gemv_add};
+use crate::integrate::kernels::{gemm_add, gemm_set, gemv_add, Factors};
 use crate::integrate::stepper::Stepper;
 
 impl Stepper<'_> {
@@ -82,7 +82,7 @@ impl Stepper<'_> {
                 add_md(u, lv, &st[2 * n * j..2 * n * (j + 1)], asm, band);
             }
         } else {
-            gemm_set(ql, n, cols, &lv.md, 2 * n, st, 2 * n);
+            gemm_set(ql, Factors::new(n, cols, &lv.md, 2 * n, st, 2 * n));
         }
         // 3. forcing derivatives of the parameter columns, and -G v' for the speed
         for (j, f) in &ex.forcing {
@@ -100,26 +100,7 @@ impl Stepper<'_> {
         //    dF = J W u_B + (J W S + I) (dF/dv dvc + f_B) = P1 u_B + P2 dvc + P3 f_B,
         //    one small product for all columns
         if nb > 0 {
-            let (p1, rest) = pm.split_at_mut(nb * nb);
-            let (p2, rest) = rest.split_at_mut(nb * nb);
-            let (p3, rest) = rest.split_at_mut(nb * nb);
-            let (wm, a) = rest.split_at_mut(nb * nb);
-            if !bearing_operators(
-                &lv.s,
-                &rec.jq,
-                &rec.jv,
-                nb,
-                p1,
-                p2,
-                p3,
-                wm,
-                &mut a[..nb * nb],
-            ) {
-                return Err(Error::Simulation {
-                    time: rec.t_to,
-                    reason: "tangent: the Newton matrix I - S J is singular".into(),
-                });
-            }
+            bearing_operators(&lv.s, rec, nb, pm)?;
             // p = [P1 | P2] (nb x 2nb, column-major) is p1 and p2 side by side
             for j in 0..cols {
                 let col = &data[j * rows..(j + 1) * rows];
@@ -136,13 +117,16 @@ impl Stepper<'_> {
                     }
                 }
             }
-            gemm_set(df, nb, cols, &pm[..2 * nb * nb], 2 * nb, x2, 2 * nb);
+            gemm_set(
+                df,
+                Factors::new(nb, cols, &pm[..2 * nb * nb], 2 * nb, x2, 2 * nb),
+            );
             for (j, fb) in &ex.bearings {
                 let dfj = &mut df[j * nb..(j + 1) * nb];
                 gemv_add(dfj, &pm[2 * nb * nb..3 * nb * nb], fb);
             }
             // 5. dq' = u + Z dF
-            gemm_add(ql, n, cols, &lv.z, nb, df, nb);
+            gemm_add(ql, Factors::new(n, cols, &lv.z, nb, df, nb));
         }
         // 6. the velocity and acceleration updates
         for j in 0..cols {

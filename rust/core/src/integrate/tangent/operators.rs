@@ -2,6 +2,8 @@
 
 use super::super::kernels::{lu_factor, lu_solve};
 use super::super::scheme::Coefs;
+use super::SubstepRecord;
+use crate::error::{Error, Result};
 
 /// The Newmark update of one tangent column: q' = u, v' = a1 (u - q) - a4 v - a5 a,
 /// a' = a0 (u - q) - a2 v - a3 a (equal lengths, so that the loop vectorizes).
@@ -19,33 +21,41 @@ pub(super) fn update_columns(c: &Coefs, u: &[f64], q: &mut [f64], v: &mut [f64],
     }
 }
 
-/// The small operators of the bearing correction of one step: with J = dF/dq + a1 dF/dv
-/// (`jq`, 2 x 2 per bearing), dF/dv (`jv`) and W = (I - S J)^-1, P1 = J W, P3 = J W S + I and
-/// P2 = P3 dF/dv (all nb x nb, column-major; `wm` and `a` are work space for other sizes than
-/// 2, 4, 6, 8). Returns false if I - S J is singular.
-#[allow(clippy::too_many_arguments)]
+/// The small operators of the bearing correction of substep `rec`: with J = dF/dq + a1 dF/dv
+/// (`rec.jq`, 2 x 2 per bearing), dF/dv (`rec.jv`) and W = (I - S J)^-1, P1 = J W, P3 = J W S +
+/// I and P2 = P3 dF/dv (all nb x nb, column-major), into `pm` = [P1 | P2 | P3 | work] (5 nb^2
+/// entries at least; the work space serves other sizes than 2, 4, 6, 8). An error if I - S J
+/// is singular.
 pub(super) fn bearing_operators(
     s: &[f64],
-    jq: &[[[f64; 2]; 2]],
-    jv: &[[[f64; 2]; 2]],
+    rec: &SubstepRecord,
     nb: usize,
-    p1: &mut [f64],
-    p2: &mut [f64],
-    p3: &mut [f64],
-    wm: &mut [f64],
-    a: &mut [f64],
-) -> bool {
-    match nb {
+    pm: &mut [f64],
+) -> Result<()> {
+    let (jq, jv) = (&rec.jq[..], &rec.jv[..]);
+    let (p1, rest) = pm.split_at_mut(nb * nb);
+    let (p2, rest) = rest.split_at_mut(nb * nb);
+    let (p3, rest) = rest.split_at_mut(nb * nb);
+    let (wm, a) = rest.split_at_mut(nb * nb);
+    let regular = match nb {
         2 => operators_fixed::<2>(s, jq, jv, p1, p2, p3),
         4 => operators_fixed::<4>(s, jq, jv, p1, p2, p3),
         6 => operators_fixed::<6>(s, jq, jv, p1, p2, p3),
         8 => operators_fixed::<8>(s, jq, jv, p1, p2, p3),
-        _ => operators_any(s, jq, jv, nb, p1, p2, p3, wm, a),
+        _ => operators_any(s, jq, jv, nb, p1, p2, p3, wm, &mut a[..nb * nb]),
+    };
+    if regular {
+        Ok(())
+    } else {
+        Err(Error::Simulation {
+            time: rec.t_to,
+            reason: "tangent: the Newton matrix I - S J is singular".into(),
+        })
     }
 }
 
 /// [`bearing_operators`] on the stack for NB bearing DOFs: W by Gauss-Jordan elimination with
-/// partial pivoting.
+/// partial pivoting; false if I - S J is singular.
 #[allow(clippy::needless_range_loop)]
 #[inline(always)]
 fn operators_fixed<const NB: usize>(
@@ -142,7 +152,8 @@ fn operators_fixed<const NB: usize>(
     true
 }
 
-/// [`bearing_operators`] for any number of bearing DOFs (LU on the heap work space).
+/// [`bearing_operators`] for any number of bearing DOFs (LU on the heap work space `wm`, `a`);
+/// false if I - S J is singular.
 #[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
 fn operators_any(
     s: &[f64],
