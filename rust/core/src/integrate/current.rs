@@ -48,6 +48,11 @@ fn finite(field: &str, v: f64) -> Result<()> {
     }
 }
 
+/// The first of `fields` (name, value) that is not finite, as an error.
+fn all_finite(fields: &[(&str, f64)]) -> Result<()> {
+    fields.iter().try_for_each(|&(field, v)| finite(field, v))
+}
+
 fn check_table(kname: &str, keys: &[f64], currents: &[f64]) -> Result<()> {
     if keys.is_empty() {
         return Err(Error::invalid(kname, "[]", "at least one point is needed"));
@@ -110,21 +115,19 @@ impl CurrentSchedule {
                 before,
                 after,
                 time,
-            } => {
-                finite("before", *before)?;
-                finite("after", *after)?;
-                finite("time", *time)
-            }
+            } => all_finite(&[("before", *before), ("after", *after), ("time", *time)]),
             CurrentSchedule::Ramp {
                 start_current,
                 end_current,
                 start_time,
                 end_time,
             } => {
-                finite("start_current", *start_current)?;
-                finite("end_current", *end_current)?;
-                finite("start_time", *start_time)?;
-                finite("end_time", *end_time)?;
+                all_finite(&[
+                    ("start_current", *start_current),
+                    ("end_current", *end_current),
+                    ("start_time", *start_time),
+                    ("end_time", *end_time),
+                ])?;
                 if end_time <= start_time {
                     return Err(Error::invalid_number(
                         "end_time",

@@ -1,6 +1,6 @@
 //! What a run returns: the initial and final states, the recorded response, counters.
 
-use crate::error::Error;
+use crate::error::{Error, Result};
 
 /// Initial condition.
 #[derive(Debug, Clone, PartialEq)]
@@ -25,6 +25,19 @@ impl InitialState {
             InitialState::Rest => (0.0, 0.0),
             InitialState::Given { time, phi, .. } => (*time, *phi),
         }
+    }
+
+    /// [`InitialState::start`], an error unless both are finite.
+    pub fn checked_start(&self) -> Result<(f64, f64)> {
+        let (t0, phi0) = self.start();
+        if !(t0.is_finite() && phi0.is_finite()) {
+            return Err(Error::invalid(
+                "initial state",
+                format!("time {t0}, phi {phi0}"),
+                "must be finite",
+            ));
+        }
+        Ok((t0, phi0))
     }
 
     /// Continue from a final state.

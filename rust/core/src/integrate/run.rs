@@ -9,7 +9,7 @@ use super::options::NewmarkOptions;
 use super::profile::SpeedProfile;
 use super::response::{InitialState, Outcome, Response};
 use super::stepper::Stepper;
-use crate::error::Error;
+use crate::error::{Error, Result};
 use crate::fe::Assembled;
 use crate::misalignment::{CouplingLoadTable, SinCosRecurrence};
 
@@ -82,57 +82,12 @@ impl<'a> Simulator<'a> {
             dofs: rec_dofs,
             ..Default::default()
         };
-        let (t0, phi0) = initial.start();
-        if !(t0.is_finite() && phi0.is_finite()) {
-            return outcome(
-                st,
-                resp,
-                Some(Error::invalid(
-                    "initial state",
-                    format!("time {t0}, phi {phi0}"),
-                    "must be finite",
-                )),
-            );
-        }
-        if let Err(e) = profile.validate() {
-            return outcome(st, resp, Some(e));
-        }
-        if !(dt.is_finite() && dt > 0.0) {
-            return outcome(
-                st,
-                resp,
-                Some(Error::invalid("dt", dt, "must be finite and > 0")),
-            );
-        }
-        if !(t_end.is_finite() && t_end > t0) {
-            return outcome(
-                st,
-                resp,
-                Some(Error::invalid(
-                    "t_end",
-                    t_end,
-                    format!("must be finite and > the initial time {t0}"),
-                )),
-            );
-        }
-        let ratio = (t_end - t0) / dt;
-        let whole = (ratio - ratio.round()).abs() <= 1e-9 * ratio.max(1.0);
-        let steps_f = if whole { ratio.round() } else { ratio.ceil() }.max(1.0);
-        if steps_f > st.cfg.opts.max_steps as f64 {
-            return outcome(
-                st,
-                resp,
-                Some(Error::invalid(
-                    "t_end",
-                    t_end,
-                    format!(
-                        "(t_end - t0) / dt = {steps_f:e} steps exceeds max_steps = {}",
-                        st.cfg.opts.max_steps
-                    ),
-                )),
-            );
-        }
-        let n_steps = steps_f as usize;
+        let t0 = initial.start().0;
+        let (n_steps, whole) = match step_count(profile, initial, t_end, dt, st.cfg.opts.max_steps)
+        {
+            Ok(counted) => counted,
+            Err(e) => return outcome(st, resp, Some(e)),
+        };
         let dec = rec.decimation;
         let n_samples = n_steps / dec + 1;
         let m = resp.dofs.len();
@@ -196,6 +151,41 @@ impl<'a> Simulator<'a> {
         }
         outcome(st, resp, error)
     }
+}
+
+/// The number of steps of a run from the `initial` state to `t_end` with step `dt`, and whether
+/// `(t_end - t0) / dt` is an integer to 1e-9 (else the last step is shortened), after checking
+/// the start, the profile and the times.
+fn step_count(
+    profile: &SpeedProfile,
+    initial: &InitialState,
+    t_end: f64,
+    dt: f64,
+    max_steps: usize,
+) -> Result<(usize, bool)> {
+    let (t0, _) = initial.checked_start()?;
+    profile.validate()?;
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(Error::invalid("dt", dt, "must be finite and > 0"));
+    }
+    if !(t_end.is_finite() && t_end > t0) {
+        return Err(Error::invalid(
+            "t_end",
+            t_end,
+            format!("must be finite and > the initial time {t0}"),
+        ));
+    }
+    let ratio = (t_end - t0) / dt;
+    let whole = (ratio - ratio.round()).abs() <= 1e-9 * ratio.max(1.0);
+    let steps_f = if whole { ratio.round() } else { ratio.ceil() }.max(1.0);
+    if steps_f > max_steps as f64 {
+        return Err(Error::invalid(
+            "t_end",
+            t_end,
+            format!("(t_end - t0) / dt = {steps_f:e} steps exceeds max_steps = {max_steps}"),
+        ));
+    }
+    Ok((steps_f as usize, whole))
 }
 
 fn outcome(st: &Stepper<'_>, mut response: Response, error: Option<Error>) -> Outcome {

@@ -12,6 +12,17 @@ use super::scheme::Coefs;
 use super::stepper::Stepper;
 use crate::linalg::BandMatrix;
 
+/// One (sub)step from `t_from` to `t_to` of nominal size `h` with the factorization at halving
+/// depth `lvl` of the level set `set`.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Substep {
+    pub set: usize,
+    pub lvl: usize,
+    pub t_from: f64,
+    pub t_to: f64,
+    pub h: f64,
+}
+
 impl Stepper<'_> {
     /// Make sure level (`set`, `lvl`) is factorized for a step of size `dt` at a speed
     /// acceptable for `w` (exactly `w` while tangents are tracked).
@@ -59,18 +70,17 @@ impl Stepper<'_> {
         Ok(())
     }
 
-    /// Advance the committed state from t_from to t_to (nominal size h) at halving level `lvl`
-    /// of `set`, splitting on failure. On error returns the failure and the time of the failed
-    /// (sub)step.
-    pub(super) fn advance(
-        &mut self,
-        set: usize,
-        lvl: usize,
-        t_from: f64,
-        t_to: f64,
-        h: f64,
-    ) -> std::result::Result<(), Box<(Fail, f64)>> {
-        match self.step_attempt(set, lvl, t_from, t_to, h) {
+    /// Advance the committed state over the (sub)step `sub`, splitting on failure. On error
+    /// returns the failure and the time of the failed (sub)step.
+    pub(super) fn advance(&mut self, sub: Substep) -> std::result::Result<(), Box<(Fail, f64)>> {
+        let Substep {
+            set,
+            lvl,
+            t_from,
+            t_to,
+            h,
+        } = sub;
+        match self.step_attempt(sub) {
             Ok(evals) => {
                 if self.tracking {
                     self.record_substep(set, lvl, t_from, t_to);
@@ -87,8 +97,19 @@ impl Stepper<'_> {
             }
             Err(f) if f.retryable() && lvl < self.cfg.opts.max_halvings as usize => {
                 let t_mid = 0.5 * (t_from + t_to);
-                self.advance(set, lvl + 1, t_from, t_mid, 0.5 * h)?;
-                self.advance(set, lvl + 1, t_mid, t_to, 0.5 * h)
+                let half = Substep {
+                    lvl: lvl + 1,
+                    h: 0.5 * h,
+                    ..sub
+                };
+                self.advance(Substep {
+                    t_to: t_mid,
+                    ..half
+                })?;
+                self.advance(Substep {
+                    t_from: t_mid,
+                    ..half
+                })
             }
             Err(f) => Err(Box::new((f, t_to))),
         }
@@ -99,22 +120,15 @@ impl Stepper<'_> {
     /// compiled twice: for the baseline target and, dispatched at run time, for AVX2 + FMA, so that
     /// its small dense loops use 4-wide vectors (no floating-point contraction is enabled by
     /// this: both give the same results).
-    fn step_attempt(
-        &mut self,
-        set: usize,
-        lvl: usize,
-        t_from: f64,
-        t_to: f64,
-        h: f64,
-    ) -> std::result::Result<usize, Fail> {
+    fn step_attempt(&mut self, sub: Substep) -> std::result::Result<usize, Fail> {
         #[cfg(target_arch = "x86_64")]
         {
             if crate::simd::avx2_fma() {
                 // SAFETY: the CPU supports the enabled features (checked above).
-                return unsafe { self.step_avx2(set, lvl, t_from, t_to, h) };
+                return unsafe { self.step_avx2(sub) };
             }
         }
-        self.step_impl(set, lvl, t_from, t_to, h)
+        self.step_impl(sub)
     }
 
     /// The step attempt compiled for AVX2 + FMA (the same operations as the baseline
@@ -124,29 +138,18 @@ impl Stepper<'_> {
     /// The CPU must support AVX2 and FMA ([`crate::simd::avx2_fma`]).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn step_avx2(
-        &mut self,
-        set: usize,
-        lvl: usize,
-        t_from: f64,
-        t_to: f64,
-        h: f64,
-    ) -> std::result::Result<usize, Fail> {
-        self.step_impl(set, lvl, t_from, t_to, h)
+    unsafe fn step_avx2(&mut self, sub: Substep) -> std::result::Result<usize, Fail> {
+        self.step_impl(sub)
     }
 
     /// The step attempt: the linear predictor, the bearing velocities' constant part, the
     /// Newton iteration (with the speed-difference passes when the factorization's speed is not
     /// the step's), the velocity and acceleration updates.
     #[inline(always)]
-    fn step_impl(
-        &mut self,
-        set: usize,
-        lvl: usize,
-        t_from: f64,
-        t_to: f64,
-        h: f64,
-    ) -> std::result::Result<usize, Fail> {
+    fn step_impl(&mut self, sub: Substep) -> std::result::Result<usize, Fail> {
+        let Substep {
+            set, lvl, t_to, h, ..
+        } = sub;
         let (phi, w, dw) = self.clock.eval(t_to);
         self.set_currents(t_to, w);
         self.ensure_level(set, lvl, h, w)?;
@@ -161,7 +164,7 @@ impl Stepper<'_> {
             self.compose(set, lvl, false);
             evals
         } else {
-            self.speed_passes(set, lvl, w, delta, t_to - t_from)?
+            self.speed_passes(sub, w, delta)?
         };
         self.update_kinematics(&c)?;
         Ok(evals)
@@ -263,19 +266,18 @@ impl Stepper<'_> {
         gemv_add(&mut self.state.x_new[..n], &lv.z, &self.state.fb_new);
     }
 
-    /// The Newton iteration with the term -(w - speed_f) G v_{n+1} (`delta` = w - speed_f)
-    /// iterated to the speed tolerance (see the module docs of [`super`]), started from the
-    /// velocity extrapolated with a_n over `dt`. Returns the bearing evaluations.
+    /// The Newton iteration of `sub` with the term -(w - speed_f) G v_{n+1} (`delta` = w -
+    /// speed_f) iterated to the speed tolerance (see the module docs of [`super`]), started from
+    /// the velocity extrapolated with a_n over the substep. Returns the bearing evaluations.
     #[allow(clippy::needless_range_loop)]
     #[inline(always)]
     fn speed_passes(
         &mut self,
-        set: usize,
-        lvl: usize,
+        sub: Substep,
         w: f64,
         delta: f64,
-        dt: f64,
     ) -> std::result::Result<usize, Fail> {
+        let (set, lvl, dt) = (sub.set, sub.lvl, sub.t_to - sub.t_from);
         let n = self.cfg.n;
         let x = &self.state.x;
         for i in 0..n {

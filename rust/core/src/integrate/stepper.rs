@@ -26,6 +26,7 @@ use super::response::{InitialState, State, Stats};
 use super::scheme::Scheme;
 use super::settings::Settings;
 use super::state::{StepState, SubstepRecord};
+use super::step::Substep;
 use super::workspace::{NewtonWork, Workspace};
 use crate::bearing::batch::{Batches, BearingBatch};
 use crate::bearing::{Bearing, JournalState, Operating};
@@ -310,14 +311,7 @@ impl<'a> Stepper<'a> {
     /// time), the initial state (the acceleration follows from the equation of motion) and the
     /// step size `dt` (s) of [`Stepper::step`]. Factorizations are kept from earlier runs.
     pub fn start(&mut self, profile: &SpeedProfile, initial: &InitialState, dt: f64) -> Result<()> {
-        let (t0, phi0) = initial.start();
-        if !(t0.is_finite() && phi0.is_finite()) {
-            return Err(Error::invalid(
-                "initial state",
-                format!("time {t0}, phi {phi0}"),
-                "must be finite",
-            ));
-        }
+        let (t0, phi0) = initial.checked_start()?;
         profile.validate()?;
         self.set_dt(dt)?;
         let n = self.cfg.n;
@@ -495,7 +489,13 @@ impl<'a> Stepper<'a> {
         }
         self.n_records = 0;
         let set = self.ops.levels.select(h);
-        match self.advance(set, 0, t_from, t_to, h) {
+        match self.advance(Substep {
+            set,
+            lvl: 0,
+            t_from,
+            t_to,
+            h,
+        }) {
             Ok(()) => Ok(()),
             Err(failure) => {
                 let (fail, time) = *failure;
