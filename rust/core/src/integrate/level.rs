@@ -56,71 +56,11 @@ impl Level {
         dt: f64,
         speed: f64,
     ) -> Result<Level, Fail> {
-        match band {
-            Some(model) => Self::build_band(asm, model, bd, bs, sc, dt, speed),
-            None => Self::build_dense(asm, bd, bs, ext_rows, with_g, sc, dt, speed),
+        if let Some(model) = band {
+            return Self::build_band(asm, model, bd, bs, sc, dt, speed);
         }
-    }
-
-    /// The band path: the LU of K_hat and Z = K_hat^-1 P_B by nb band solves.
-    fn build_band(
-        asm: &Assembled,
-        model: &BandModel,
-        bd: &[usize],
-        bs: &[Option<usize>],
-        sc: &Scheme,
-        dt: f64,
-        speed: f64,
-    ) -> Result<Level, Fail> {
-        let n = asm.n_dof;
-        let c = Coefs::new(dt, sc);
-        let bl = BandLevel::new(asm, model, &c, speed).map_err(|_| Fail::Singular { dt, speed })?;
-        let nb = bd.len();
-        let mut z = vec![0.0; n * nb];
-        for (k, &dof) in bd.iter().enumerate() {
-            let col = &mut z[k * n..(k + 1) * n];
-            col[dof] = 1.0;
-            if let Some(sd) = bs[k] {
-                col[sd] -= 1.0;
-            }
-            model.solve_original(&bl.lu, col);
-        }
-        if z.iter().any(|x| !x.is_finite()) {
-            return Err(Fail::Singular { dt, speed });
-        }
-        let mut s = vec![0.0; nb * nb];
-        for j in 0..nb {
-            for (i, &dof) in bd.iter().enumerate() {
-                s[j * nb + i] = z[j * n + dof] - bs[i].map_or(0.0, |sd| z[j * n + sd]);
-            }
-        }
-        Ok(Level {
-            dt,
-            speed,
-            c,
-            md: vec![],
-            y: vec![],
-            hw: vec![],
-            hu: vec![],
-            z,
-            s,
-            kinv: vec![],
-            eqv: vec![],
-            band: Some(bl),
-        })
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    fn build_dense(
-        asm: &Assembled,
-        bd: &[usize],
-        bs: &[Option<usize>],
-        ext_rows: &[usize],
-        with_g: bool,
-        sc: &Scheme,
-        dt: f64,
-        speed: f64,
-    ) -> Result<Level, Fail> {
+        // the dense path: K_hat^-1 applied to [M, D, G, W, the unbalance and bearing columns,
+        // the external load's columns] in one solve
         let n = asm.n_dof;
         let c = Coefs::new(dt, sc);
         let (m, g, k, cm) = (
@@ -182,27 +122,80 @@ impl Level {
         if md.iter().any(|x| !x.is_finite()) {
             return Err(Fail::Singular { dt, speed });
         }
-        let z = cols(cz, nb);
+        Ok(Level {
+            md,
+            y: cols(2 * n, ny),
+            hw: cols(cw, 1),
+            hu: cols(cw + 1, 2 * nu),
+            kinv: cols(ck, nk),
+            ..Level::with_z(dt, speed, c, cols(cz, nb), bd, bs)
+        })
+    }
+
+    /// The band path: the LU of K_hat and Z = K_hat^-1 P_B by nb band solves.
+    fn build_band(
+        asm: &Assembled,
+        model: &BandModel,
+        bd: &[usize],
+        bs: &[Option<usize>],
+        sc: &Scheme,
+        dt: f64,
+        speed: f64,
+    ) -> Result<Level, Fail> {
+        let n = asm.n_dof;
+        let c = Coefs::new(dt, sc);
+        let bl = BandLevel::new(asm, model, &c, speed).map_err(|_| Fail::Singular { dt, speed })?;
+        let nb = bd.len();
+        let mut z = vec![0.0; n * nb];
+        for (k, &dof) in bd.iter().enumerate() {
+            let col = &mut z[k * n..(k + 1) * n];
+            col[dof] = 1.0;
+            if let Some(sd) = bs[k] {
+                col[sd] -= 1.0;
+            }
+            model.solve_original(&bl.lu, col);
+        }
+        if z.iter().any(|x| !x.is_finite()) {
+            return Err(Fail::Singular { dt, speed });
+        }
+        Ok(Level {
+            band: Some(bl),
+            ..Level::with_z(dt, speed, c, z, bd, bs)
+        })
+    }
+
+    /// The level with Z (n x nb, column-major) and its bearing block S = Z_BB (row i of column
+    /// j: Z at bearing DOF i, less Z at its support DOF), every other operator empty.
+    fn with_z(
+        dt: f64,
+        speed: f64,
+        c: Coefs,
+        z: Vec<f64>,
+        bd: &[usize],
+        bs: &[Option<usize>],
+    ) -> Level {
+        let nb = bd.len();
+        let n = z.len().checked_div(nb).unwrap_or(0);
         let mut s = vec![0.0; nb * nb];
         for j in 0..nb {
             for (i, &dof) in bd.iter().enumerate() {
                 s[j * nb + i] = z[j * n + dof] - bs[i].map_or(0.0, |sd| z[j * n + sd]);
             }
         }
-        Ok(Level {
+        Level {
             dt,
             speed,
             c,
-            md,
-            y: cols(2 * n, ny),
-            hw: cols(cw, 1),
-            hu: cols(cw + 1, 2 * nu),
+            md: vec![],
+            y: vec![],
+            hw: vec![],
+            hu: vec![],
             z,
             s,
-            kinv: cols(ck, nk),
+            kinv: vec![],
             eqv: vec![],
             band: None,
-        })
+        }
     }
 }
 
