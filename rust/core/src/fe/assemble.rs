@@ -148,6 +148,41 @@ impl Assembled {
         self.node_dof.len()
     }
 
+    /// Translation length scale of the model: the smallest bearing clearance (m), or
+    /// `reference` without a finite positive one.
+    pub fn length_scale(&self, reference: f64) -> f64 {
+        let c = self
+            .bearings
+            .iter()
+            .map(|b| b.law.clearance())
+            .filter(|c| c.is_finite() && *c > 0.0)
+            .fold(f64::INFINITY, f64::min);
+        if c.is_finite() {
+            c
+        } else {
+            reference
+        }
+    }
+
+    /// Scale of every DOF: [`Assembled::length_scale`] for translations, that over the rotor
+    /// length for rotations.
+    pub fn q_scale(&self, reference: f64) -> Vec<f64> {
+        let c = self.length_scale(reference);
+        let z = self.node_positions();
+        let length =
+            z.iter().fold(0.0f64, |m, v| m.max(*v)) - z.iter().fold(0.0f64, |m, v| m.min(*v));
+        let length = if length > 0.0 { length } else { 1.0 };
+        let mut s = vec![c; self.n_dof];
+        for &b in &self.node_dof {
+            for d in [b + 2, b + 3] {
+                if d < self.n_dof {
+                    s[d] = c / length;
+                }
+            }
+        }
+        s
+    }
+
     /// Axial position z (m) of every node, from the left end; the flange nodes of a coupling
     /// share their position.
     pub fn node_positions(&self) -> Vec<f64> {

@@ -135,6 +135,16 @@ pub struct Run {
     pub reason: String,
 }
 
+impl Run {
+    fn new(points: Vec<BranchPoint>, end: EndReason, reason: impl Into<String>) -> Run {
+        Run {
+            points,
+            end,
+            reason: reason.into(),
+        }
+    }
+}
+
 impl<'p, P: Problem> Engine<'p, P> {
     pub fn new(problem: &'p mut P, opts: &'p ContinuationOptions, lo: f64, hi: f64) -> Self {
         Engine {
@@ -467,11 +477,11 @@ impl<'p, P: Problem> Engine<'p, P> {
         match self.record(&start, 0.0, &observe) {
             Ok(p) => points.push(p),
             Err(e) => {
-                return Run {
+                return Run::new(
                     points,
-                    end: EndReason::Lost,
-                    reason: format!("the first point failed: {e}"),
-                }
+                    EndReason::Lost,
+                    format!("the first point failed: {e}"),
+                )
             }
         }
         let mut cur = start;
@@ -487,14 +497,14 @@ impl<'p, P: Problem> Engine<'p, P> {
         loop {
             if points.len() >= self.opts.max_points {
                 let last = points.last().expect("a point").parameter;
-                return Run {
+                return Run::new(
                     points,
-                    end: EndReason::MaxPoints,
-                    reason: format!(
+                    EndReason::MaxPoints,
+                    format!(
                         "reached max_points = {} at {last:.6e}",
                         self.opts.max_points
                     ),
-                };
+                );
             }
             let last = points.last().expect("a point");
             if !progress(&Progress {
@@ -503,19 +513,11 @@ impl<'p, P: Problem> Engine<'p, P> {
                 parameter: last.parameter,
                 stable: last.stable,
             }) {
-                return Run {
-                    points,
-                    end: EndReason::Interrupted,
-                    reason: "interrupted".into(),
-                };
+                return Run::new(points, EndReason::Interrupted, "interrupted");
             }
             let (u, p) = self.unscale(&cur.w);
             if let Err(e) = self.problem.set_reference(&u, p) {
-                return Run {
-                    points,
-                    end: EndReason::Lost,
-                    reason: format!("lost at {p:.6e}: {e}"),
-                };
+                return Run::new(points, EndReason::Lost, format!("lost at {p:.6e}: {e}"));
             }
             self.problem.adjust_tangent(&mut cur.t);
             self.normalize(&mut cur.t);
@@ -558,14 +560,14 @@ impl<'p, P: Problem> Engine<'p, P> {
                 Err(e) => {
                     ds *= 0.5;
                     if ds < self.opts.min_step {
-                        return Run {
+                        return Run::new(
                             points,
-                            end: EndReason::Lost,
-                            reason: format!(
+                            EndReason::Lost,
+                            format!(
                                 "lost at {p:.6e}: {e} (step below min_step = {:e})",
                                 self.opts.min_step
                             ),
-                        };
+                        );
                     }
                     continue;
                 }
@@ -587,25 +589,21 @@ impl<'p, P: Problem> Engine<'p, P> {
                     // even the smallest step turns: the tangent is ill-determined (two modes at
                     // the boundary at once, or the evaluation's rounding dominates)
                     let deg = turn.clamp(-1.0, 1.0).acos().to_degrees();
-                    return Run {
-                        points,
-                        end: EndReason::Lost,
-                        reason: format!("lost at {p:.6e}: the branch's direction is ill-determined (it turns by {deg:.0} degrees in a step of {ds:.1e}): a degenerate point, or the rounding of the evaluation dominates"),
-                    };
+                    return Run::new(points, EndReason::Lost, format!("lost at {p:.6e}: the branch's direction is ill-determined (it turns by {deg:.0} degrees in a step of {ds:.1e}): a degenerate point, or the rounding of the evaluation dominates"));
                 }
             }
             let grow = match monitor.check(&cur, &next, last_chance || bound.is_some()) {
                 Check::Accept(f) => f,
                 Check::Reject(f, why) => {
                     if last_chance {
-                        return Run {
+                        return Run::new(
                             points,
-                            end: EndReason::Lost,
-                            reason: format!(
+                            EndReason::Lost,
+                            format!(
                                 "lost at {p:.6e}: {why} (step below min_step = {:e})",
                                 self.opts.min_step
                             ),
-                        };
+                        );
                     }
                     ds *= f.clamp(0.1, 0.7);
                     continue;
@@ -615,49 +613,30 @@ impl<'p, P: Problem> Engine<'p, P> {
                 let c = self.row(&cur.t);
                 dot(&c, &next.w) - dot(&c, &cur.w)
             };
-            if !monitor.accepted(self, &cur, &next, points.len() - 1, progress) {
-                match self.record(&next, step, &observe) {
-                    Ok(pt) => points.push(pt),
-                    Err(e) => {
-                        return Run {
-                            points,
-                            end: EndReason::Lost,
-                            reason: format!("lost: {e}"),
-                        }
-                    }
-                }
-                return Run {
-                    points,
-                    end: EndReason::Interrupted,
-                    reason: "interrupted".into(),
-                };
-            }
+            let interrupted = !monitor.accepted(self, &cur, &next, points.len() - 1, progress);
             match self.record(&next, step, &observe) {
                 Ok(pt) => points.push(pt),
-                Err(e) => {
-                    return Run {
-                        points,
-                        end: EndReason::Lost,
-                        reason: format!("lost: {e}"),
-                    }
-                }
+                Err(e) => return Run::new(points, EndReason::Lost, format!("lost: {e}")),
+            }
+            if interrupted {
+                return Run::new(points, EndReason::Interrupted, "interrupted");
             }
             if let Some(d) = self.problem.halving_defect() {
                 peak_defect = peak_defect.max(d);
                 if points.len() > 3 && d < 0.05 * peak_defect {
                     let pe = points.last().expect("a point").parameter;
-                    return Run { points, end: EndReason::Rejoined, reason: format!("returned to the orbit of half the period at {pe:.6e} (a period doubling of the parent branch)") };
+                    return Run::new(points, EndReason::Rejoined, format!("returned to the orbit of half the period at {pe:.6e} (a period doubling of the parent branch)"));
                 }
             }
             let iterations = next.iterations;
             cur = next;
             if let Some(b) = bound {
                 let p_end = b * self.problem.p_scale();
-                return Run {
+                return Run::new(
                     points,
-                    end: EndReason::RangeEnd,
-                    reason: format!("reached the end of the parameter range at {p_end:.6e}"),
-                };
+                    EndReason::RangeEnd,
+                    format!("reached the end of the parameter range at {p_end:.6e}"),
+                );
             }
             let f: f64 = match iterations {
                 0..=2 => 1.6,

@@ -32,7 +32,7 @@ use std::collections::VecDeque;
 use faer::c64;
 
 use crate::analysis::equilibrium::{static_equilibrium, EquilibriumOptions};
-use crate::analysis::periodic::PeriodMap;
+use crate::analysis::periodic::{PeriodMap, ShootingOptions};
 use crate::analysis::spectrum::MIN_STEPS_PER_CYCLE;
 use crate::error::{Error, Result};
 use crate::fe::Assembled;
@@ -42,8 +42,8 @@ use engine::Engine;
 use events::mode::{label, ModeLabel};
 use events::{Detector, Located, Unresolved};
 pub use problem::{
-    length_scale, EquilibriumProblem, Family, Interrupt, LoadFn, NormalForm, Parameter,
-    PeriodicProblem, Problem,
+    EquilibriumProblem, Family, Interrupt, LoadFn, NormalForm, Parameter, PeriodicProblem, Problem,
+    Scaling,
 };
 
 /// What is continued.
@@ -463,6 +463,17 @@ impl ContinuationOptions {
             .newton_rel_tol
             .min((self.tol * std::f64::consts::PI / (10.0 * steps as f64)).max(1e-11));
         nm
+    }
+
+    /// The shooting's settings for a map of `steps` steps with the integrator `nm`.
+    pub(crate) fn shooting_for(&self, steps: usize, nm: &NewmarkOptions) -> ShootingOptions {
+        ShootingOptions {
+            steps_per_period: steps,
+            tol: self.tol,
+            newmark: nm.clone(),
+            min_steps_per_cycle: self.min_steps_per_cycle,
+            ..Default::default()
+        }
     }
 }
 
@@ -915,7 +926,7 @@ fn born_branch_criticality(
         return;
     };
     let ph = out.special_points[sp].parameter;
-    let c = length_scale(family.base, opts.newmark.reference_length);
+    let c = family.base.length_scale(opts.newmark.reference_length);
     let a = first
         .measures
         .first()

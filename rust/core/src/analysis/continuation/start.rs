@@ -9,7 +9,7 @@ use super::{
     PeriodicProblem, Progress, Start,
 };
 use crate::analysis::equilibrium::{static_equilibrium, EquilibriumOptions};
-use crate::analysis::periodic::{shoot, Period, PhaseCondition, ShootingOptions};
+use crate::analysis::periodic::{shoot, Period, PhaseCondition};
 use crate::error::{Error, Result, Solver};
 use crate::integrate::profile::SpeedProfile;
 use crate::integrate::{InitialState, NewmarkOptions, Simulator};
@@ -125,20 +125,34 @@ fn equilibrium_branch(
         ctx.p_scale,
         ctx.opts.newmark.reference_length,
     )?;
-    let mut eng = Engine::new(&mut pb, ctx.opts, ctx.lo, ctx.hi);
-    let w0 = eng.scaled(q, p);
+    follow_from(ctx, &mut pb, q, p, BranchKind::Equilibrium, 1.0, progress)
+}
+
+/// Follow the new branch `kind` of `pb` from its first point near the unknowns `u` at `p`
+/// (`omega_scale`: the problem's frequency scale).
+fn follow_from<P: Problem>(
+    ctx: &Context<'_, '_>,
+    pb: &mut P,
+    u: &[f64],
+    p: f64,
+    kind: BranchKind,
+    omega_scale: f64,
+    progress: &mut dyn FnMut(&Progress) -> bool,
+) -> Result<Followed> {
+    let mut eng = Engine::new(pb, ctx.opts, ctx.lo, ctx.hi);
+    let w0 = eng.scaled(u, p);
     let c = start_at(&mut eng, w0, p, ctx.stop)?;
     let omega_ref = ctx.family.speed_at(p).abs().max(1.0);
     Ok(follow(
         &mut eng,
         c,
         Lineage {
-            kind: BranchKind::Equilibrium,
+            kind,
             index: ctx.index,
             parent: None,
         },
         omega_ref,
-        1.0,
+        omega_scale,
         progress,
     ))
 }
@@ -166,22 +180,8 @@ fn forced_branch(
         opts.min_steps_per_cycle,
     )?;
     let omega_scale = pb.omega_scale();
-    let mut eng = Engine::new(&mut pb, opts, ctx.lo, ctx.hi);
-    let w0 = eng.scaled(&x0, p);
-    let c = start_at(&mut eng, w0, p, ctx.stop)?;
-    let omega_ref = ctx.family.speed_at(p).abs().max(1.0);
-    Ok(follow(
-        &mut eng,
-        c,
-        Lineage {
-            kind: BranchKind::Forced { revolutions },
-            index: ctx.index,
-            parent: None,
-        },
-        omega_ref,
-        omega_scale,
-        progress,
-    ))
+    let kind = BranchKind::Forced { revolutions };
+    follow_from(ctx, &mut pb, &x0, p, kind, omega_scale, progress)
 }
 
 fn autonomous_branch(
@@ -195,13 +195,7 @@ fn autonomous_branch(
     let steps = opts.steps_per_rev;
     let nm = opts.newmark_for(steps);
     let asm = ctx.family.model_at(p)?;
-    let sopts = ShootingOptions {
-        steps_per_period: steps,
-        tol: opts.tol,
-        newmark: nm.clone(),
-        min_steps_per_cycle: opts.min_steps_per_cycle,
-        ..Default::default()
-    };
+    let sopts = opts.shooting_for(steps, &nm);
     let mut map = ctx.family.map(&asm, p, steps, &nm)?;
     let orbit = shoot(
         &mut map,
@@ -228,22 +222,8 @@ fn autonomous_branch(
     let omega_scale = pb.omega_scale();
     let mut u = orbit.x0.clone();
     u.push(orbit.period);
-    let mut eng = Engine::new(&mut pb, opts, ctx.lo, ctx.hi);
-    let w0 = eng.scaled(&u, p);
-    let c = start_at(&mut eng, w0, p, ctx.stop)?;
-    let omega_ref = ctx.family.speed_at(p).abs().max(1.0);
-    Ok(follow(
-        &mut eng,
-        c,
-        Lineage {
-            kind: BranchKind::Autonomous { multiple: 1 },
-            index: ctx.index,
-            parent: None,
-        },
-        omega_ref,
-        omega_scale,
-        progress,
-    ))
+    let kind = BranchKind::Autonomous { multiple: 1 };
+    follow_from(ctx, &mut pb, &u, p, kind, omega_scale, progress)
 }
 
 /// The first orbit of a forced branch: shooting from the guess, else from the end of a
@@ -259,13 +239,7 @@ pub(crate) fn shoot_start(
 ) -> Result<Vec<f64>> {
     let asm = family.model_at(p)?;
     let w = family.speed_at(p);
-    let sopts = ShootingOptions {
-        steps_per_period: steps,
-        tol: opts.tol,
-        newmark: nm.clone(),
-        min_steps_per_cycle: opts.min_steps_per_cycle,
-        ..Default::default()
-    };
+    let sopts = opts.shooting_for(steps, nm);
     let period = Period::Forced { revolutions };
     let mut map = family.map(&asm, p, steps, nm)?;
     if x.len() != map.dim() {

@@ -5,7 +5,7 @@ use faer::linalg::solvers::Solve;
 use faer::{c64, Mat};
 
 use super::engine::{dot, Engine};
-use super::problem::{length_scale, Problem};
+use super::problem::Problem;
 use super::start::Context;
 use super::{
     follow, BranchKind, Followed, Lineage, Origin, PeriodicProblem, Progress, SpecialPoint,
@@ -67,7 +67,7 @@ pub(crate) fn from_hopf(
     let steps = opts.steps_per_rev;
     let nm = opts.newmark_for(steps);
     let dim = PeriodMap::new(&asm, family.speed_at(sp.parameter), steps, nm.clone())?.dim();
-    let eps = opts.switch_amplitude * length_scale(&asm, opts.newmark.reference_length);
+    let eps = opts.switch_amplitude * asm.length_scale(opts.newmark.reference_length);
     let mut x: Vec<f64> = sp.state.clone();
     x.resize(dim, 0.0);
     let mut dir = vec![0.0; dim];

@@ -107,25 +107,7 @@ impl<'a> PeriodMap<'a> {
         let reference = opts.reference_length;
         let mut st = stepper_for(asm, opts)?;
         st.start(&SpeedProfile::Constant(speed), &InitialState::Rest, 1.0)?;
-        let c = asm
-            .bearings
-            .iter()
-            .map(|b| b.law.clearance())
-            .filter(|c| c.is_finite() && *c > 0.0)
-            .fold(f64::INFINITY, f64::min);
-        let c = if c.is_finite() { c } else { reference };
-        let z = asm.node_positions();
-        let length =
-            z.iter().fold(0.0f64, |m, v| m.max(*v)) - z.iter().fold(0.0f64, |m, v| m.min(*v));
-        let length = if length > 0.0 { length } else { 1.0 };
-        let mut q_scale = vec![c; asm.n_dof];
-        for &b in &asm.node_dof {
-            for d in [b + 2, b + 3] {
-                if d < asm.n_dof {
-                    q_scale[d] = c / length;
-                }
-            }
-        }
+        let q_scale = asm.q_scale(reference);
         Ok(PeriodMap {
             st,
             speed,

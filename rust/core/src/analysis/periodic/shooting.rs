@@ -239,14 +239,7 @@ pub fn periodic_orbit(
     guess: &[f64],
     opts: &ShootingOptions,
 ) -> std::result::Result<PeriodicOrbit, ShootingError> {
-    opts.validate()?;
-    let mut newmark = opts.newmark.clone();
-    newmark.newton_rel_tol = newmark
-        .newton_rel_tol
-        .min(opts.tol * std::f64::consts::PI / (10.0 * opts.steps_per_period as f64));
-    let mut map = PeriodMap::new(asm, speed, opts.steps_per_period, newmark)?
-        .with_start(opts.start.0, opts.start.1);
-    shoot(&mut map, period, guess, opts)
+    shoot(&mut shooting_map(asm, speed, opts)?, period, guess, opts)
 }
 
 /// [`periodic_orbit`] polling `interrupt` between the integration steps (see
@@ -260,15 +253,24 @@ pub fn periodic_orbit_interruptible(
     opts: &ShootingOptions,
     interrupt: impl FnMut() -> bool,
 ) -> std::result::Result<PeriodicOrbit, ShootingError> {
+    let mut map = shooting_map(asm, speed, opts)?.with_interrupt(interrupt);
+    shoot(&mut map, period, guess, opts)
+}
+
+/// The period map of [`periodic_orbit`] after checking `opts`: their steps per period, start
+/// and integrator, its Newton tolerance tightened to the shooting's.
+fn shooting_map<'a>(
+    asm: &'a Assembled,
+    speed: f64,
+    opts: &ShootingOptions,
+) -> std::result::Result<PeriodMap<'a>, ShootingError> {
     opts.validate()?;
     let mut newmark = opts.newmark.clone();
     newmark.newton_rel_tol = newmark
         .newton_rel_tol
         .min(opts.tol * std::f64::consts::PI / (10.0 * opts.steps_per_period as f64));
-    let mut map = PeriodMap::new(asm, speed, opts.steps_per_period, newmark)?
-        .with_start(opts.start.0, opts.start.1)
-        .with_interrupt(interrupt);
-    shoot(&mut map, period, guess, opts)
+    Ok(PeriodMap::new(asm, speed, opts.steps_per_period, newmark)?
+        .with_start(opts.start.0, opts.start.1))
 }
 
 /// [`periodic_orbit`] on a period map built by the caller (e.g. with an extra load): its steps
@@ -373,6 +375,27 @@ struct Linear {
 impl Shooter<'_, '_> {
     fn autonomous(&self) -> bool {
         self.phase.is_some()
+    }
+
+    /// The scaled Newton update (the state, then the relative period change of an autonomous
+    /// orbit) at `x` with residual `r`: the solution with the factors of `lin` for minus the
+    /// scaled residual and phase residual.
+    fn newton_update(&self, lin: &Linear, x: &[f64], r: &[f64], scale: &[f64]) -> Mat<f64> {
+        let g = self.phase_residual(Some(lin), x, scale);
+        let n_aug = self.dim + usize::from(self.autonomous());
+        let mut rhs = Mat::from_fn(
+            n_aug,
+            1,
+            |i, _| {
+                if i < self.dim {
+                    -r[i] / scale[i]
+                } else {
+                    -g
+                }
+            },
+        );
+        lin.lu.solve_in_place(rhs.as_mut());
+        rhs
     }
 
     /// Scaled residual norm of (P(x) - x, phase) and the phase residual.
@@ -557,14 +580,7 @@ impl Shooter<'_, '_> {
             // not enough where a multiplier sits near 1 (a stiff mode, a fold), and the velocity
             // components of an unresolved stiff mode carry no accuracy anyone needs
             let newton_step = {
-                let g = self.phase_residual(Some(&lin), &x, &scale);
-                let mut rhs =
-                    Mat::from_fn(
-                        n_aug,
-                        1,
-                        |i, _| if i < self.dim { -r[i] / scale[i] } else { -g },
-                    );
-                lin.lu.solve_in_place(rhs.as_mut());
+                let rhs = self.newton_update(&lin, &x, &r, &scale);
                 let n_dof = self.map.model().n_dof;
                 let dq = (0..n_dof.min(self.dim)).fold(0.0f64, |m, i| m.max(rhs[(i, 0)].abs()));
                 if self.autonomous() {
@@ -587,14 +603,7 @@ impl Shooter<'_, '_> {
             // Newton step, then chord steps while the residual falls fast
             let mut newton = true;
             loop {
-                let g = self.phase_residual(Some(&lin), &x, &scale);
-                let mut rhs =
-                    Mat::from_fn(
-                        n_aug,
-                        1,
-                        |i, _| if i < self.dim { -r[i] / scale[i] } else { -g },
-                    );
-                lin.lu.solve_in_place(rhs.as_mut());
+                let rhs = self.newton_update(&lin, &x, &r, &scale);
                 let step: Vec<f64> = (0..self.dim).map(|i| rhs[(i, 0)] * scale[i]).collect();
                 let dt_rel = if self.autonomous() {
                     rhs[(self.dim, 0)]

@@ -3,7 +3,7 @@
 
 use faer::Mat;
 
-use super::{q_scale, Family, Lin, NormalForm, Problem, Stability};
+use super::{Family, Lin, NormalForm, Problem, Scaling, Stability};
 use crate::analysis::continuation::events::criticality::hopf_lyapunov;
 use crate::analysis::continuation::SpecialKind;
 use crate::analysis::periodic::linearized::static_residual;
@@ -14,10 +14,8 @@ use crate::error::{Error, Result, Solver};
 /// the rotor length for rotations), residual rows over the size of their stiffness terms.
 pub struct EquilibriumProblem<'f, 'a> {
     family: &'f Family<'a>,
-    scale: Vec<f64>,
-    weights: Vec<f64>,
+    scaling: Scaling,
     r_scale: Vec<f64>,
-    p_scale: f64,
     /// the mass matrix (dense) of a speed family, kept
     mass: Option<Mat<f64>>,
 }
@@ -32,7 +30,7 @@ impl<'f, 'a> EquilibriumProblem<'f, 'a> {
         reference: f64,
     ) -> Result<Self> {
         let asm = family.model_at(p0)?;
-        let scale = q_scale(&asm, reference);
+        let scale = asm.q_scale(reference);
         let (_, jac) = static_residual(&asm, q0, family.speed_at(p0), true)?;
         let (k, _) = jac.expect("asked");
         let n = asm.n_dof;
@@ -51,27 +49,20 @@ impl<'f, 'a> EquilibriumProblem<'f, 'a> {
         let mass = family.is_speed().then(|| asm.m.to_dense());
         Ok(EquilibriumProblem {
             family,
-            scale,
-            weights: vec![1.0; n],
+            scaling: Scaling {
+                scale,
+                weights: vec![1.0; n],
+                p_scale,
+            },
             r_scale,
-            p_scale,
             mass,
         })
     }
 }
 
 impl Problem for EquilibriumProblem<'_, '_> {
-    fn dim(&self) -> usize {
-        self.scale.len()
-    }
-    fn scale(&self) -> &[f64] {
-        &self.scale
-    }
-    fn weights(&self) -> &[f64] {
-        &self.weights
-    }
-    fn p_scale(&self) -> f64 {
-        self.p_scale
+    fn scaling(&self) -> &Scaling {
+        &self.scaling
     }
 
     fn linearize(&mut self, q: &[f64], p: f64) -> Result<Lin> {
@@ -80,7 +71,7 @@ impl Problem for EquilibriumProblem<'_, '_> {
         let (r, jac) = static_residual(&asm, q, w, true)?;
         let (ke, de) = jac.expect("asked");
         let n = self.dim();
-        let h = self.family.difference_step(p, self.p_scale);
+        let h = self.family.difference_step(p, self.scaling.p_scale);
         let (rp, rm) = if self.family.is_speed() {
             (
                 static_residual(&asm, q, p + h, false)?.0,
@@ -93,7 +84,7 @@ impl Problem for EquilibriumProblem<'_, '_> {
                 static_residual(&am, q, w, false)?.0,
             )
         };
-        let (s, rs, ps) = (&self.scale, &self.r_scale, self.p_scale);
+        let (s, rs, ps) = (&self.scaling.scale, &self.r_scale, self.scaling.p_scale);
         let m = match &self.mass {
             Some(m) => m.clone(),
             None => asm.m.to_dense(),
@@ -108,7 +99,7 @@ impl Problem for EquilibriumProblem<'_, '_> {
                 m,
                 d: de,
                 k: ke,
-                q_scale: self.scale.clone(),
+                q_scale: self.scaling.scale.clone(),
             },
             spectrum: None,
             j_tangent: None,

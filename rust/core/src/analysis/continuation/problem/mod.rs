@@ -229,17 +229,37 @@ pub struct NormalForm {
     pub supercritical: bool,
 }
 
-/// A family of solutions in scaled unknowns.
-pub trait Problem {
-    /// Number of unknowns m (without the parameter).
-    fn dim(&self) -> usize;
+/// The scales of a problem's unknowns and of its parameter.
+pub struct Scaling {
     /// The scale of every unknown.
-    fn scale(&self) -> &[f64];
+    pub scale: Vec<f64>,
     /// Weight of every scaled unknown in the convergence test: 1 for displacements (over the
     /// clearance) and the period, 0 for velocities (see [`crate::analysis::spectrum`] for why a
     /// stiff mode's velocity is no measure of accuracy).
-    fn weights(&self) -> &[f64];
-    fn p_scale(&self) -> f64;
+    pub weights: Vec<f64>,
+    /// The scale of the parameter.
+    pub p_scale: f64,
+}
+
+/// A family of solutions in scaled unknowns.
+pub trait Problem {
+    /// The scales of the unknowns and of the parameter.
+    fn scaling(&self) -> &Scaling;
+    /// Number of unknowns m (without the parameter).
+    fn dim(&self) -> usize {
+        self.scaling().scale.len()
+    }
+    /// The scale of every unknown.
+    fn scale(&self) -> &[f64] {
+        &self.scaling().scale
+    }
+    /// Weight of every scaled unknown in the convergence test ([`Scaling::weights`]).
+    fn weights(&self) -> &[f64] {
+        &self.scaling().weights
+    }
+    fn p_scale(&self) -> f64 {
+        self.scaling().p_scale
+    }
     fn linearize(&mut self, u: &[f64], p: f64) -> Result<Lin>;
     /// The scaled residual alone (cheaper than [`Problem::linearize`] for an orbit).
     fn residual(&mut self, u: &[f64], p: f64) -> Result<Vec<f64>>;
@@ -293,36 +313,4 @@ pub trait Problem {
             "no normal form for this kind of point on this branch",
         ))
     }
-}
-
-/// Translation length scale of a model: the smallest bearing clearance (m), or `reference`.
-pub fn length_scale(asm: &Assembled, reference: f64) -> f64 {
-    let c = asm
-        .bearings
-        .iter()
-        .map(|b| b.law.clearance())
-        .filter(|c| c.is_finite() && *c > 0.0)
-        .fold(f64::INFINITY, f64::min);
-    if c.is_finite() {
-        c
-    } else {
-        reference
-    }
-}
-
-/// q scale: the clearance for translations, clearance / rotor length for rotations.
-pub fn q_scale(asm: &Assembled, reference: f64) -> Vec<f64> {
-    let c = length_scale(asm, reference);
-    let z = asm.node_positions();
-    let length = z.iter().fold(0.0f64, |m, v| m.max(*v)) - z.iter().fold(0.0f64, |m, v| m.min(*v));
-    let length = if length > 0.0 { length } else { 1.0 };
-    let mut s = vec![c; asm.n_dof];
-    for &b in &asm.node_dof {
-        for d in [b + 2, b + 3] {
-            if d < asm.n_dof {
-                s[d] = c / length;
-            }
-        }
-    }
-    s
 }

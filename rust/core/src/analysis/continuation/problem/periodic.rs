@@ -6,7 +6,7 @@
 
 use faer::Mat;
 
-use super::{Family, Lin, NormalForm, Parameter, Problem, Stability};
+use super::{Family, Lin, NormalForm, Parameter, Problem, Scaling, Stability};
 use crate::analysis::continuation::events::criticality::map_normal_form;
 use crate::analysis::continuation::SpecialKind;
 use crate::analysis::periodic::{MapParameter, PeriodMap};
@@ -28,11 +28,10 @@ pub struct PeriodicProblem<'f, 'a> {
     newmark: NewmarkOptions,
     dim_x: usize,
     n_dof: usize,
-    scale: Vec<f64>,
-    weights: Vec<f64>,
-    /// the frequency (rad/s) that scales velocities in `scale`
+    /// the velocities scaled with `omega_scale`
+    scaling: Scaling,
+    /// the frequency (rad/s) that scales velocities
     omega_scale: f64,
-    p_scale: f64,
     min_steps_per_cycle: f64,
     /// scaled phase row and reference state (autonomous)
     row: Vec<f64>,
@@ -83,10 +82,12 @@ impl<'f, 'a> PeriodicProblem<'f, 'a> {
             newmark,
             dim_x,
             n_dof,
-            scale,
-            weights,
+            scaling: Scaling {
+                scale,
+                weights,
+                p_scale,
+            },
             omega_scale: std::f64::consts::TAU / t_scale,
-            p_scale,
             min_steps_per_cycle,
             row: vec![],
             x_ref: vec![],
@@ -128,7 +129,7 @@ impl<'f, 'a> PeriodicProblem<'f, 'a> {
     fn phase_row(&self, asm: &Assembled, p: f64, x: &[f64], period: f64) -> Result<Vec<f64>> {
         let mut map = self.family.map(asm, p, self.steps, &self.newmark)?;
         let om = std::f64::consts::TAU / period;
-        let row: Vec<f64> = Self::scaled_flow(&mut map, x, &self.scale)?
+        let row: Vec<f64> = Self::scaled_flow(&mut map, x, &self.scaling.scale)?
             .iter()
             .map(|f| f * self.omega_scale / om)
             .collect();
@@ -180,7 +181,7 @@ impl<'f, 'a> PeriodicProblem<'f, 'a> {
 
     fn phase_residual(&self, x: &[f64]) -> f64 {
         (0..self.dim_x)
-            .map(|i| self.row[i] * (x[i] - self.x_ref[i]) / self.scale[i])
+            .map(|i| self.row[i] * (x[i] - self.x_ref[i]) / self.scaling.scale[i])
             .sum()
     }
 }
@@ -190,17 +191,8 @@ impl Problem for PeriodicProblem<'_, '_> {
         self.family.interrupted()
     }
 
-    fn dim(&self) -> usize {
-        self.scale.len()
-    }
-    fn scale(&self) -> &[f64] {
-        &self.scale
-    }
-    fn weights(&self) -> &[f64] {
-        &self.weights
-    }
-    fn p_scale(&self) -> f64 {
-        self.p_scale
+    fn scaling(&self) -> &Scaling {
+        &self.scaling
     }
 
     fn linearize(&mut self, u: &[f64], p: f64) -> Result<Lin> {
@@ -213,7 +205,7 @@ impl Problem for PeriodicProblem<'_, '_> {
             (true, true) => vec![MapParameter::Period, MapParameter::Speed],
             (true, false) => vec![MapParameter::Period],
         };
-        let (autonomous, scale) = (self.autonomous, self.scale[..n].to_vec());
+        let (autonomous, scale) = (self.autonomous, self.scaling.scale[..n].to_vec());
         let (tan, flow) = self.with_map(p, |map| {
             let tan = map.eval_tangent(x, period, &params)?;
             let flow = if autonomous {
@@ -226,7 +218,7 @@ impl Problem for PeriodicProblem<'_, '_> {
         let dpdp: Vec<f64> = if self.family.is_speed() {
             tan.derivatives.last().expect("speed column").clone()
         } else {
-            let h = self.family.difference_step(p, self.p_scale);
+            let h = self.family.difference_step(p, self.scaling.p_scale);
             let ev = |pv: f64| -> Result<Vec<f64>> {
                 let a = self.family.model_at(pv)?;
                 let mut map = self.map(&a, pv)?;
@@ -239,7 +231,7 @@ impl Problem for PeriodicProblem<'_, '_> {
                 .collect()
         };
         let m = self.dim();
-        let s = &self.scale;
+        let s = &self.scaling.scale;
         let ctx = MapContext {
             n: self.n_dof,
             scale: s[..n].to_vec(),
@@ -253,7 +245,7 @@ impl Problem for PeriodicProblem<'_, '_> {
         let (spectrum, regular) = regularized_monodromy(&tan.monodromy, self.autonomous, &ctx)?;
         let mono = &tan.monodromy;
         let mut r: Vec<f64> = (0..n).map(|i| (tan.x_end[i] - x[i]) / s[i]).collect();
-        let ps = self.p_scale;
+        let ps = self.scaling.p_scale;
         let mut jp: Vec<f64> = (0..n).map(|i| dpdp[i] * ps / s[i]).collect();
         if self.autonomous {
             if self.row.is_empty() {
@@ -308,7 +300,9 @@ impl Problem for PeriodicProblem<'_, '_> {
         let x = &u[..n];
         let period = self.period(u, p);
         let end = self.with_map(p, |map| map.eval(x, period))?;
-        let mut r: Vec<f64> = (0..n).map(|i| (end[i] - x[i]) / self.scale[i]).collect();
+        let mut r: Vec<f64> = (0..n)
+            .map(|i| (end[i] - x[i]) / self.scaling.scale[i])
+            .collect();
         if self.autonomous {
             r.push(self.phase_residual(x));
         }
@@ -338,7 +332,7 @@ impl Problem for PeriodicProblem<'_, '_> {
             let (x0, xh) = (tr.state(0), tr.state(k / 2));
             self.defect = Some(
                 (0..self.n_dof)
-                    .map(|i| (xh[i] - x0[i]).abs() / self.scale[i])
+                    .map(|i| (xh[i] - x0[i]).abs() / self.scaling.scale[i])
                     .fold(0.0, f64::max),
             );
         }
@@ -431,10 +425,10 @@ impl Problem for PeriodicProblem<'_, '_> {
         let v: Vec<faer::c64> = mode
             .vector
             .iter()
-            .zip(&self.scale[..n])
+            .zip(&self.scaling.scale[..n])
             .map(|(z, s)| z * *s)
             .collect();
-        let scale = self.scale[..n].to_vec();
+        let scale = self.scaling.scale[..n].to_vec();
         let mono = monodromy.clone();
         self.with_map(p, |map| {
             map_normal_form(map, &x, period, &mono, kind, mode.value, &v, &scale)
