@@ -147,6 +147,27 @@ pub fn steady(
     steady_until(asm, speed, initial, s, None)
 }
 
+/// `n` steps of `dt` ending at t0 + k dt (t0 the stepper's time), `cancelled` checked before
+/// and `each` called after every one; the error of the step that failed, or
+/// [`Error::Interrupted`].
+fn advance_steps(
+    st: &mut Stepper<'_>,
+    n: usize,
+    dt: f64,
+    cancelled: &dyn Fn() -> bool,
+    mut each: impl FnMut(&Stepper<'_>),
+) -> Result<()> {
+    let t0 = st.time();
+    for k in 1..=n {
+        if cancelled() {
+            return Err(Error::Interrupted { time: st.time() });
+        }
+        st.advance_to(t0 + k as f64 * dt, dt)?;
+        each(st);
+    }
+    Ok(())
+}
+
 /// [`steady`] checking `cancel` before every step: once it is set the point ends with
 /// [`Error::Interrupted`] (and the state reached).
 fn steady_until(
@@ -190,18 +211,16 @@ fn steady_until(
         out.stats = st.stats();
         out.error = e;
     };
-    // transient: the steps end at t0 + k dt
-    let t0 = st.time();
-    for k in 1..=s.transient_revs * s.steps_per_rev {
-        if cancelled() {
-            let time = st.time();
-            finish(&mut out, &st, Some(Error::Interrupted { time }));
-            return out;
-        }
-        if let Err(e) = st.advance_to(t0 + k as f64 * dt, dt) {
-            finish(&mut out, &st, Some(e.into()));
-            return out;
-        }
+    // transient
+    if let Err(e) = advance_steps(
+        &mut st,
+        s.transient_revs * s.steps_per_rev,
+        dt,
+        &cancelled,
+        |_| {},
+    ) {
+        finish(&mut out, &st, Some(e));
+        return out;
     }
     // record: x, y of the nodes with velocities at every step
     let mut dofs = Vec::with_capacity(2 * s.nodes.len());
@@ -228,18 +247,12 @@ fn steady_until(
         vs.extend(dofs.iter().map(|&d| st.v()[d]));
     };
     sample(&st, &mut time, &mut phi, &mut qs, &mut vs);
-    let t1 = st.time();
-    for k in 1..=steps {
-        if cancelled() {
-            let time = st.time();
-            finish(&mut out, &st, Some(Error::Interrupted { time }));
-            return out;
-        }
-        if let Err(e) = st.advance_to(t1 + k as f64 * dt, dt) {
-            finish(&mut out, &st, Some(e.into()));
-            return out;
-        }
-        sample(&st, &mut time, &mut phi, &mut qs, &mut vs);
+    let recorded = advance_steps(&mut st, steps, dt, &cancelled, |st| {
+        sample(st, &mut time, &mut phi, &mut qs, &mut vs)
+    });
+    if let Err(e) = recorded {
+        finish(&mut out, &st, Some(e));
+        return out;
     }
     finish(&mut out, &st, None);
     let ns = time.len();

@@ -53,41 +53,32 @@ pub enum Check {
     Reject(f64, String),
 }
 
-/// What watches a branch as it is followed.
+/// What watches a branch as it is followed; by default nothing (every step accepted, none
+/// stopping the branch).
 pub trait Monitor<P: Problem> {
-    /// A corrected step from `a` to `b` (before it is accepted). `last_chance`: the step is at
-    /// its minimum, a rejection ends the branch.
-    fn check(&mut self, a: &Point, b: &Point, last_chance: bool) -> Check;
-    /// An accepted step: find and locate what happened between `a` and `b`; `after` is the
-    /// index of `a` on the branch. Returns false to stop (interrupted).
+    /// A corrected step from `_a` to `_b` (before it is accepted). `_last_chance`: the step is
+    /// at its minimum, a rejection ends the branch.
+    fn check(&mut self, _a: &Point, _b: &Point, _last_chance: bool) -> Check {
+        Check::Accept(f64::INFINITY)
+    }
+    /// An accepted step: find and locate what happened between `_a` and `_b`; `_after` is the
+    /// index of `_a` on the branch. Returns false to stop (interrupted).
     fn accepted(
         &mut self,
-        eng: &mut Engine<'_, P>,
-        a: &Point,
-        b: &Point,
-        after: usize,
-        progress: &mut dyn FnMut(&Progress) -> bool,
-    ) -> bool;
+        _eng: &mut Engine<'_, P>,
+        _a: &Point,
+        _b: &Point,
+        _after: usize,
+        _progress: &mut dyn FnMut(&Progress) -> bool,
+    ) -> bool {
+        true
+    }
 }
 
 /// The monitor of a branch that needs none.
 pub struct Silent;
 
-impl<P: Problem> Monitor<P> for Silent {
-    fn check(&mut self, _a: &Point, _b: &Point, _last: bool) -> Check {
-        Check::Accept(f64::INFINITY)
-    }
-    fn accepted(
-        &mut self,
-        _e: &mut Engine<'_, P>,
-        _a: &Point,
-        _b: &Point,
-        _after: usize,
-        _p: &mut dyn FnMut(&Progress) -> bool,
-    ) -> bool {
-        true
-    }
-}
+impl<P: Problem> Monitor<P> for Silent {}
 
 pub struct Engine<'p, P: Problem> {
     pub problem: &'p mut P,
