@@ -6,6 +6,8 @@
 
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
+use super::{ForceJacobian, JournalState};
+
 /// Number of lanes of [`F64x4`].
 pub const LANES: usize = 4;
 
@@ -155,6 +157,57 @@ impl Lane for F64x4 {
             if m[3] { a.0[3] } else { b.0[3] },
         ])
     }
+}
+
+/// The journal states `s` (at most [`LANES`]) over the lanes as `[x, y, vx, vy]`, the padding
+/// lanes holding a state inside any film (at the centre, moving along x), and per lane whether
+/// the state and the speed `om` are finite (the state checks of a lane kernel).
+#[inline(always)]
+pub fn journal_lanes(s: &[JournalState], om: f64) -> ([F64x4; 4], [bool; LANES]) {
+    let (mut x, mut y, mut vx, mut vy) = ([0.0; LANES], [0.0; LANES], [1.0; LANES], [0.0; LANES]);
+    for (i, st) in s.iter().enumerate() {
+        (x[i], y[i], vx[i], vy[i]) = (st.x, st.y, st.vx, st.vy);
+    }
+    let mut finite = [false; LANES];
+    for (l, f) in finite.iter_mut().enumerate() {
+        *f = x[l].is_finite()
+            & y[l].is_finite()
+            & vx[l].is_finite()
+            & vy[l].is_finite()
+            & om.is_finite();
+    }
+    ([F64x4(x), F64x4(y), F64x4(vx), F64x4(vy)], finite)
+}
+
+/// Lane l of the force `f` and Jacobian `j` into `out[l]` for l < n. Returns the bit mask of
+/// the lanes to evaluate with the scalar law instead: those not `regular` and those with a
+/// non-finite result (as `check_finite`: v * 0 is 0 for a finite v).
+#[inline(always)]
+pub fn store_lanes(
+    f: [F64x4; 2],
+    j: [[F64x4; 4]; 2],
+    regular: [bool; LANES],
+    n: usize,
+    out: &mut [ForceJacobian; LANES],
+) -> u32 {
+    let zero = F64x4::splat(0.0);
+    let z = [
+        f[0], f[1], j[0][0], j[0][1], j[0][2], j[0][3], j[1][0], j[1][1], j[1][2], j[1][3],
+    ]
+    .iter()
+    .fold(zero, |z, &v| z + v * zero);
+    let mut mask = 0;
+    for l in 0..n {
+        out[l] = ForceJacobian {
+            force: [f[0].0[l], f[1].0[l]],
+            jac: [
+                [j[0][0].0[l], j[0][1].0[l], j[0][2].0[l], j[0][3].0[l]],
+                [j[1][0].0[l], j[1][1].0[l], j[1][2].0[l], j[1][3].0[l]],
+            ],
+        };
+        mask |= (!(regular[l] & (z.0[l] == 0.0)) as u32) << l;
+    }
+    mask
 }
 
 #[cfg(test)]

@@ -20,6 +20,8 @@ mod validate;
 
 #[cfg(test)]
 mod contract_tests;
+#[cfg(test)]
+pub(crate) mod test_support;
 
 use crate::error::{Error, Result};
 use crate::model::BearingSpec;
@@ -182,15 +184,59 @@ pub(crate) fn check_finite(
     }
 }
 
-/// Validation helper for the constructors: finite and > 0.
-pub(crate) fn require_positive(field: &str, v: f64, who: &str) -> Result<()> {
-    if v.is_finite() && v > 0.0 {
+/// Validation helper for the constructors: `v` finite and `holds` (its range condition), else
+/// an error on `field` saying "{who}: must be finite{rule}".
+pub(crate) fn require(field: &str, v: f64, who: &str, holds: bool, rule: &str) -> Result<()> {
+    if v.is_finite() && holds {
         Ok(())
     } else {
         Err(Error::invalid_number(
             field,
             v,
-            format!("{who}: must be finite and > 0"),
+            format!("{who}: must be finite{rule}"),
         ))
+    }
+}
+
+/// Validation helper for the constructors: finite and > 0.
+pub(crate) fn require_positive(field: &str, v: f64, who: &str) -> Result<()> {
+    require(field, v, who, v > 0.0, " and > 0")
+}
+
+/// Validation helper for the constructors: finite and >= 0.
+pub(crate) fn require_non_negative(field: &str, v: f64, who: &str) -> Result<()> {
+    require(field, v, who, v >= 0.0, " and >= 0")
+}
+
+/// Validation helper for the constructors: a count (of points, of samples) in `range`.
+pub(crate) fn require_count(
+    field: &str,
+    n: usize,
+    range: std::ops::RangeInclusive<usize>,
+) -> Result<usize> {
+    if range.contains(&n) {
+        Ok(n)
+    } else {
+        Err(Error::invalid(
+            field,
+            n,
+            format!("must lie in {}..={}", range.start(), range.end()),
+        ))
+    }
+}
+
+/// The same error with `who` named at the start of a model error's reason.
+pub(crate) fn naming(e: Error, who: &str) -> Error {
+    match e {
+        Error::InvalidModel {
+            field,
+            value,
+            reason,
+        } => Error::InvalidModel {
+            field,
+            value,
+            reason: format!("{who}: {reason}"),
+        },
+        e => e,
     }
 }

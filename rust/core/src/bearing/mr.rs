@@ -60,7 +60,10 @@ use super::mr_lanes::{add_arc, sommerfeld_arc_lanes, ArcViscosity, Film, HalfRul
 use super::rheology::MrFluid;
 use super::roots::{roots_by_sampling, MAX_ROOTS};
 use super::short::{length_ratio_warning, newtonian_film};
-use super::{check_finite, check_state, require_positive, Bearing, ForceJacobian, JournalState};
+use super::{
+    check_finite, check_state, naming, require, require_count, require_non_negative,
+    require_positive, Bearing, ForceJacobian, JournalState,
+};
 use crate::error::{Error, Result};
 #[cfg(test)]
 use crate::model::YieldLawKind;
@@ -77,6 +80,15 @@ thread_local! {
 pub const MAX_POINTS: usize = 256;
 
 pub use super::Operating;
+
+/// The Gauss-Legendre rule of `n` points per sub-arc (1..=[`MAX_POINTS`]).
+pub(crate) fn quadrature_rule(n: usize) -> Result<(Vec<f64>, Vec<f64>)> {
+    Ok(gauss_legendre(require_count(
+        "quadrature_points",
+        n,
+        1..=MAX_POINTS,
+    )?))
+}
 
 /// An evaluation-time current must be finite.
 pub(crate) fn check_current(name: impl FnOnce() -> String, current: f64) -> Result<()> {
@@ -205,46 +217,18 @@ impl MrBearing {
         require_positive("length", spec.length, &who)?;
         require_positive("clearance", spec.clearance, &who)?;
         require_positive("viscosity", spec.viscosity, &who)?;
-        if !spec.current.is_finite() {
-            return Err(Error::invalid_number(
-                "current",
-                spec.current,
-                format!("{who}: must be finite"),
-            ));
-        }
-        if !(spec.turns.is_finite() && spec.turns >= 0.0) {
-            return Err(Error::invalid_number(
-                "turns",
-                spec.turns,
-                format!("{who}: must be finite and >= 0"),
-            ));
-        }
-        if !(spec.plastic_viscosity_ratio.is_finite() && spec.plastic_viscosity_ratio > 1.0) {
-            return Err(Error::invalid_number(
-                "plastic_viscosity_ratio",
-                spec.plastic_viscosity_ratio,
-                format!("{who}: must be finite and > 1"),
-            ));
-        }
-        if !(spec.permeability.is_finite() && spec.permeability >= 0.0) {
-            return Err(Error::invalid_number(
-                "permeability",
-                spec.permeability,
-                format!("{who}: must be finite and >= 0"),
-            ));
-        }
-        let law = spec.yield_law().map_err(|e| match e {
-            Error::InvalidModel {
-                field,
-                value,
-                reason,
-            } => Error::InvalidModel {
-                field,
-                value,
-                reason: format!("{who}: {reason}"),
-            },
-            e => e,
-        })?;
+        require("current", spec.current, &who, true, "")?;
+        require_non_negative("turns", spec.turns, &who)?;
+        let ratio = spec.plastic_viscosity_ratio;
+        require(
+            "plastic_viscosity_ratio",
+            ratio,
+            &who,
+            ratio > 1.0,
+            " and > 1",
+        )?;
+        require_non_negative("permeability", spec.permeability, &who)?;
+        let law = spec.yield_law().map_err(|e| naming(e, &who))?;
         let n = default_points(&law);
         let m = match spec.mmf {
             MmfConvention::HalfTurns => 0.5,
@@ -337,27 +321,13 @@ impl MrBearing {
     /// The same bearing with `n` trapezoidal points for the circuit's pull (3..=1024; default
     /// [`MagneticCircuit::default_pull_points`]).
     pub fn with_pull_points(mut self, n: usize) -> Result<Self> {
-        if !(3..=MAX_PULL_POINTS).contains(&n) {
-            return Err(Error::invalid(
-                "pull_points",
-                n,
-                format!("must lie in 3..={MAX_PULL_POINTS}"),
-            ));
-        }
-        self.pull_points = n;
+        self.pull_points = require_count("pull_points", n, 3..=MAX_PULL_POINTS)?;
         Ok(self)
     }
 
     /// The same bearing with `n` Gauss points per sub-arc (1..=[`MAX_POINTS`]).
     pub fn with_quadrature_points(mut self, n: usize) -> Result<Self> {
-        if n == 0 || n > MAX_POINTS {
-            return Err(Error::invalid(
-                "quadrature_points",
-                n,
-                format!("must lie in 1..={MAX_POINTS}"),
-            ));
-        }
-        (self.nodes, self.weights) = gauss_legendre(n);
+        (self.nodes, self.weights) = quadrature_rule(n)?;
         self.half_rule = HalfRule::new(&self.nodes, &self.weights);
         Ok(self)
     }
@@ -932,6 +902,7 @@ mod tests {
     use super::*;
     use crate::bearing::short::tests::{fd_check, lcg_states, piecewise_circle};
     use crate::bearing::short::ShortBearing;
+    use crate::bearing::test_support::{assert_finite, jac_err, st, uniform, vec_err};
     use crate::model::ShortBearingSpec;
     use proptest::prelude::*;
 
@@ -979,10 +950,6 @@ mod tests {
                 saturation: 5e4,
             },
         ]
-    }
-
-    fn st(x: f64, y: f64, vx: f64, vy: f64) -> JournalState {
-        JournalState { x, y, vx, vy }
     }
 
     fn make_state(
@@ -1055,25 +1022,6 @@ mod tests {
     fn film_only(mut s: MrBearingSpec) -> MrBearingSpec {
         s.permeability = 0.0;
         s
-    }
-
-    fn vec_err(a: [f64; 2], b: [f64; 2]) -> f64 {
-        (a[0] - b[0]).hypot(a[1] - b[1]) / b[0].hypot(b[1])
-    }
-
-    fn jac_err(a: &[[f64; 4]; 2], b: &[[f64; 4]; 2]) -> f64 {
-        let mut worst: f64 = 0.0;
-        for blk in [0usize, 2] {
-            let scale = (0..2)
-                .flat_map(|i| (blk..blk + 2).map(move |j| b[i][j].abs()))
-                .fold(0.0, f64::max);
-            for i in 0..2 {
-                for j in blk..blk + 2 {
-                    worst = worst.max((a[i][j] - b[i][j]).abs() / scale);
-                }
-            }
-        }
-        worst
     }
 
     /// Independent reference: the raw pressure with the local bi-viscous viscosity, max(p, 0), and
@@ -1418,13 +1366,7 @@ mod tests {
     /// -800..800 rad/s and slow ones (pre-yield arcs), the pull off (film only) and on.
     #[test]
     fn lane_kernel_matches_scalar_nodes() {
-        let mut z = 0x5eed_u64;
-        let mut u = move || {
-            z = z
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (z >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut u = uniform(0x5eed);
         let (mut wf, mut wj, mut differ, mut total, mut quadrature) = (0.0f64, 0.0f64, 0, 0, 0);
         for (il, law) in laws().into_iter().enumerate() {
             for pull in [false, true] {
@@ -1581,11 +1523,7 @@ mod tests {
         let fj = b
             .force_jacobian(&st((1.0 - 1e-10) * c, 0.0, 1e-4, 0.0), 100.0)
             .unwrap();
-        assert!(fj
-            .force
-            .iter()
-            .chain(fj.jac.iter().flatten())
-            .all(|v| v.is_finite()));
+        assert_finite(&fj);
     }
 
     /// Finite in, finite out, or a clear error: an extreme but representable speed gives the
@@ -1631,11 +1569,7 @@ mod tests {
             (st(0.3 * c, 0.0, 1e-300, 0.0), 0.0),
         ] {
             match b.force_jacobian(&state, speed) {
-                Ok(fj) => assert!(fj
-                    .force
-                    .iter()
-                    .chain(fj.jac.iter().flatten())
-                    .all(|v| v.is_finite())),
+                Ok(fj) => assert_finite(&fj),
                 Err(Error::InvalidState { .. }) => {}
                 Err(e) => panic!("{e}"),
             }

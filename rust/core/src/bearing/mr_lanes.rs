@@ -285,6 +285,7 @@ fn add_nodes(
 mod tests {
     use super::*;
     use crate::bearing::mr::gauss_legendre;
+    use crate::bearing::test_support::uniform;
     use std::f64::consts::PI;
 
     #[test]
@@ -313,13 +314,7 @@ mod tests {
     #[test]
     fn sommerfeld_arc_lanes_matches_libm() {
         use crate::bearing::mr::sommerfeld_arc;
-        let mut z = 7u64;
-        let mut u = move || {
-            z = z
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (z >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut u = uniform(7);
         let mut worst: f64 = 0.0;
         for k in 0..20_000 {
             let (th, ts) = (PI * (2.0 * u() - 1.0), PI * (2.0 * u() - 1.0));

@@ -42,7 +42,7 @@
 //! returned is the average over all arc directions: the full-film (2 pi) coefficients halved.
 
 pub use super::lanes::LANES;
-use super::lanes::{F64x4, Lane};
+use super::lanes::{journal_lanes, store_lanes, F64x4, Lane};
 use super::{check_finite, check_state, require_positive, Bearing, ForceJacobian, JournalState};
 use crate::error::Result;
 use crate::model::ShortBearingSpec;
@@ -268,20 +268,8 @@ impl ShortBatch {
     #[inline(always)]
     pub fn eval(&self, s: &[JournalState], om: f64, out: &mut [ForceJacobian; LANES]) -> u32 {
         let n = self.n;
-        // padding lanes: a state inside the film
-        let (mut x, mut y, mut vx, mut vy) =
-            ([0.0; LANES], [0.0; LANES], [1.0; LANES], [0.0; LANES]);
-        for (i, st) in s[..n].iter().enumerate() {
-            (x[i], y[i], vx[i], vy[i]) = (st.x, st.y, st.vx, st.vy);
-        }
-        let (x, y, vx, vy, omv, c) = (
-            F64x4(x),
-            F64x4(y),
-            F64x4(vx),
-            F64x4(vy),
-            F64x4::splat(om),
-            self.c,
-        );
+        let ([x, y, vx, vy], finite) = journal_lanes(&s[..n], om);
+        let (omv, c) = (F64x4::splat(om), self.c);
         let two = F64x4::splat(2.0);
         let e = (x * x + y * y).sqrt();
         let ga = two * vx + omv * y;
@@ -290,12 +278,7 @@ impl ShortBatch {
         let w = (c - e) * (c + e);
         let mut regular = [false; LANES];
         for (l, r) in regular.iter_mut().enumerate() {
-            let finite = x.0[l].is_finite()
-                & y.0[l].is_finite()
-                & vx.0[l].is_finite()
-                & vy.0[l].is_finite()
-                & om.is_finite();
-            *r = finite & (e.0[l] < c.0[l]) & g2.0[l].is_normal();
+            *r = finite[l] & (e.0[l] < c.0[l]) & g2.0[l].is_normal();
         }
         // irregular lanes compute on a harmless state (their results are discarded)
         let one = F64x4::splat(1.0);
@@ -304,25 +287,7 @@ impl ShortBatch {
             F64x4::select(regular, g2, one),
         );
         let (f, j) = film_arc_lanes(self.k, w, x, y, ga, gb, g2.sqrt(), omv, atan2_upper);
-        // as check_finite: v * 0 is 0 for a finite v
-        let zero = F64x4::splat(0.0);
-        let z = [
-            f[0], f[1], j[0][0], j[0][1], j[0][2], j[0][3], j[1][0], j[1][1], j[1][2], j[1][3],
-        ]
-        .iter()
-        .fold(zero, |z, &v| z + v * zero);
-        let mut mask = 0;
-        for l in 0..n {
-            out[l] = ForceJacobian {
-                force: [f[0].0[l], f[1].0[l]],
-                jac: [
-                    [j[0][0].0[l], j[0][1].0[l], j[0][2].0[l], j[0][3].0[l]],
-                    [j[1][0].0[l], j[1][1].0[l], j[1][2].0[l], j[1][3].0[l]],
-                ],
-            };
-            mask |= (!(regular[l] & (z.0[l] == 0.0)) as u32) << l;
-        }
-        mask
+        store_lanes(f, j, regular, n, out)
     }
 }
 
@@ -420,6 +385,7 @@ fn degenerate(k: f64, w: f64, x: f64, y: f64, om: f64) -> ForceJacobian {
 #[allow(clippy::needless_range_loop)]
 pub(crate) mod tests {
     use super::*;
+    use crate::bearing::test_support::{assert_finite, st, uniform};
     use crate::error::Error;
     use proptest::prelude::*;
     use std::f64::consts::PI;
@@ -433,10 +399,6 @@ pub(crate) mod tests {
             clearance: 0.42e-3,
             viscosity: 0.2,
         }
-    }
-
-    fn st(x: f64, y: f64, vx: f64, vy: f64) -> JournalState {
-        JournalState { x, y, vx, vy }
     }
 
     /// The integral of `f` over [0, 2 pi] in pieces split where `a` or `b` changes its value (the
@@ -813,11 +775,7 @@ pub(crate) mod tests {
         let fj = b
             .force_jacobian(&st((1.0 - 1e-12) * c, 0.0, 0.1, 0.0), 100.0)
             .unwrap();
-        assert!(fj
-            .force
-            .iter()
-            .chain(fj.jac.iter().flatten())
-            .all(|v| v.is_finite()));
+        assert_finite(&fj);
     }
 
     #[test]
@@ -893,13 +851,7 @@ pub(crate) mod tests {
 
     /// Deterministic pseudo-random states (for the accuracy reports).
     pub(crate) fn lcg_states(n: usize, seed: u64) -> Vec<(f64, f64, f64, f64, f64)> {
-        let mut z = seed;
-        let mut u = move || {
-            z = z
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (z >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut u = uniform(seed);
         (0..n)
             .map(|_| {
                 (

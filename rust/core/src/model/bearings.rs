@@ -165,6 +165,33 @@ impl YieldLaw {
     }
 }
 
+/// The methods of a spec that holds a yield law in the flat fields `yield_law`,
+/// `yield_coefficient`, `yield_exponent` and `yield_saturation`: the law from them and back.
+macro_rules! flat_yield_law_methods {
+    () => {
+        /// The yield law with its parameters checked (field names relative to this spec).
+        pub fn yield_law(&self) -> $crate::error::Result<YieldLaw> {
+            YieldLaw::from_fields(
+                self.yield_law,
+                self.yield_coefficient,
+                self.yield_exponent,
+                self.yield_saturation,
+            )
+        }
+
+        /// Set the flat yield fields from a law.
+        pub fn set_law(&mut self, law: YieldLaw) {
+            law.to_fields(
+                &mut self.yield_law,
+                &mut self.yield_coefficient,
+                &mut self.yield_exponent,
+                &mut self.yield_saturation,
+            );
+        }
+    };
+}
+pub(super) use flat_yield_law_methods;
+
 /// Name of the yield law of an MR bearing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
 #[serde(rename_all = "snake_case")]
@@ -250,25 +277,7 @@ pub struct MrBearingSpec {
 }
 
 impl MrBearingSpec {
-    /// The yield law with its parameters checked (field names as the user writes them).
-    pub fn yield_law(&self) -> Result<YieldLaw> {
-        YieldLaw::from_fields(
-            self.yield_law,
-            self.yield_coefficient,
-            self.yield_exponent,
-            self.yield_saturation,
-        )
-    }
-
-    /// Set the flat yield fields from a law.
-    pub fn set_law(&mut self, law: YieldLaw) {
-        law.to_fields(
-            &mut self.yield_law,
-            &mut self.yield_coefficient,
-            &mut self.yield_exponent,
-            &mut self.yield_saturation,
-        );
-    }
+    flat_yield_law_methods!();
 }
 
 /// Any bearing of the model, tagged by `kind`.

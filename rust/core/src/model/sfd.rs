@@ -4,8 +4,8 @@
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
+use super::bearings::flat_yield_law_methods;
 use super::{MagneticCircuitSpec, YieldLaw, YieldLawKind};
-use crate::error::Result;
 
 /// Cavitation condition of the film.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
@@ -91,25 +91,7 @@ fn default_exponent() -> f64 {
 }
 
 impl MrDamperFluid {
-    /// The yield law with its parameters checked (field names relative to this struct).
-    pub fn yield_law(&self) -> Result<YieldLaw> {
-        YieldLaw::from_fields(
-            self.yield_law,
-            self.yield_coefficient,
-            self.yield_exponent,
-            self.yield_saturation,
-        )
-    }
-
-    /// Set the flat yield fields from a law.
-    pub fn set_law(&mut self, law: YieldLaw) {
-        law.to_fields(
-            &mut self.yield_law,
-            &mut self.yield_coefficient,
-            &mut self.yield_exponent,
-            &mut self.yield_saturation,
-        );
-    }
+    flat_yield_law_methods!();
 }
 
 /// A squeeze-film damper with its centring spring.

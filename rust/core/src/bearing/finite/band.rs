@@ -281,17 +281,12 @@ unsafe fn solve_fma(m: &Band, b: &mut [f64]) {
 #[allow(clippy::needless_range_loop)]
 mod tests {
     use super::*;
+    use crate::bearing::test_support::uniform;
 
     /// Against a dense reference: a random SPD banded matrix, A x = b with x known.
     #[test]
     fn solves_spd_banded_systems() {
-        let mut z = 12345u64;
-        let mut u = move || {
-            z = z
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (z >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut u = uniform(12345);
         for (n, bw) in [
             (1usize, 0usize),
             (5, 2),

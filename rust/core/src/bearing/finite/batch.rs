@@ -9,9 +9,9 @@
 use std::f64::consts::PI;
 use std::sync::Arc;
 
-use super::table::{ForceTable, EPS_MIN};
+use super::table::{unreduce, ForceTable, EPS_MIN};
 use super::FiniteBearing;
-use crate::bearing::lanes::{F64x4, Lane, LANES};
+use crate::bearing::lanes::{journal_lanes, store_lanes, F64x4, Lane, LANES};
 use crate::bearing::short::atan2_upper;
 use crate::bearing::{ForceJacobian, JournalState};
 
@@ -86,20 +86,8 @@ impl TableBatch {
         psi_of: impl Fn(F64x4, F64x4) -> F64x4,
     ) -> u32 {
         let n = self.n;
-        // padding lanes: a state inside the film
-        let (mut x, mut y, mut vx, mut vy) =
-            ([0.0; LANES], [0.0; LANES], [1.0; LANES], [0.0; LANES]);
-        for (i, st) in s[..n].iter().enumerate() {
-            (x[i], y[i], vx[i], vy[i]) = (st.x, st.y, st.vx, st.vy);
-        }
-        let (x, y, vx, vy, omv, c) = (
-            F64x4(x),
-            F64x4(y),
-            F64x4(vx),
-            F64x4(vy),
-            F64x4::splat(om),
-            self.c,
-        );
+        let ([x, y, vx, vy], finite) = journal_lanes(&s[..n], om);
+        let (omv, c) = (F64x4::splat(om), self.c);
         let (zero, one, two) = (F64x4::splat(0.0), F64x4::splat(1.0), F64x4::splat(2.0));
         // check_state, then the reduced state of FiniteBearing::force_jacobian_at
         let e = (x * x + y * y).sqrt();
@@ -110,12 +98,7 @@ impl TableBatch {
         let g2 = a * a + b * b;
         let mut regular = [false; LANES];
         for (l, r) in regular.iter_mut().enumerate() {
-            let finite = x.0[l].is_finite()
-                & y.0[l].is_finite()
-                & vx.0[l].is_finite()
-                & vy.0[l].is_finite()
-                & om.is_finite();
-            *r = finite
+            *r = finite[l]
                 & (e.0[l] < c.0[l])
                 & (eps.0[l] <= self.eps_max.0[l])
                 & (g2.0[l] > 0.0)
@@ -135,26 +118,7 @@ impl TableBatch {
         let e = F64x4::select(big, eps, F64x4::splat(EPS_MIN));
         let cp = F64x4::select(big, xi / eps, one);
         let sp = F64x4::select(big, eta / eps, zero);
-        let (f, fe, fp) = self.interp(e, psi);
-        let rot = |v: [F64x4; 2]| [cg * v[0] - sg * v[1], sg * v[0] + cg * v[1]];
-        let mut fxi = [zero; 2];
-        let mut feta = [zero; 2];
-        for k in 0..2 {
-            fxi[k] = cp * fe[k] - sp * fp[k] / e;
-            feta[k] = sp * fe[k] + cp * fp[k] / e;
-        }
-        let q = [-f[1] - fp[0], f[0] - fp[1]];
-        let phi = rot([g * f[0], g * f[1]]);
-        let d_x = rot([
-            g * (fxi[0] * cg - feta[0] * sg),
-            g * (fxi[1] * cg - feta[1] * sg),
-        ]);
-        let d_y = rot([
-            g * (fxi[0] * sg + feta[0] * cg),
-            g * (fxi[1] * sg + feta[1] * cg),
-        ]);
-        let d_a = rot([cg * f[0] - sg * q[0], cg * f[1] - sg * q[1]]);
-        let d_b = rot([sg * f[0] + cg * q[0], sg * f[1] + cg * q[1]]);
+        let [phi, d_x, d_y, d_a, d_b] = unreduce(g, cg, sg, cp, sp, e, self.interp(e, psi));
         // FiniteBearing::to_physical
         let k = -self.kf;
         let ic = one / c;
@@ -169,25 +133,7 @@ impl TableBatch {
                 two * k * d_b[i],
             ];
         }
-        // as check_finite: v * 0 is 0 for a finite v
-        let (f, j) = (force, jac);
-        let z = [
-            f[0], f[1], j[0][0], j[0][1], j[0][2], j[0][3], j[1][0], j[1][1], j[1][2], j[1][3],
-        ]
-        .iter()
-        .fold(zero, |z, &v| z + v * zero);
-        let mut mask = 0;
-        for l in 0..n {
-            out[l] = ForceJacobian {
-                force: [f[0].0[l], f[1].0[l]],
-                jac: [
-                    [j[0][0].0[l], j[0][1].0[l], j[0][2].0[l], j[0][3].0[l]],
-                    [j[1][0].0[l], j[1][1].0[l], j[1][2].0[l], j[1][3].0[l]],
-                ],
-            };
-            mask |= (!(regular[l] & (z.0[l] == 0.0)) as u32) << l;
-        }
-        mask
+        store_lanes(force, jac, regular, n, out)
     }
 
     /// [`ForceTable::interp`] per lane: the cells located and their coefficients gathered lane
@@ -243,6 +189,7 @@ mod tests {
     use super::*;
     use crate::bearing::finite::tests::table1;
     use crate::bearing::finite::{Cache, Cavitation, TableChoice, TableSpec};
+    use crate::bearing::test_support::uniform;
     use crate::bearing::Bearing;
     use std::f64::consts::TAU;
 
@@ -296,13 +243,7 @@ mod tests {
             ];
             assert_ne!(laws[0].table().unwrap().key, laws[1].table().unwrap().key);
             let refs: Vec<&FiniteBearing> = laws.iter().collect();
-            let mut z = 17u64;
-            let mut u = move || {
-                z = z
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                (z >> 11) as f64 / (1u64 << 53) as f64
-            };
+            let mut u = uniform(17);
             let mut worst = [0.0f64; 3];
             for n in 1..=LANES {
                 let batch = TableBatch::new(&refs[..n]).unwrap();
@@ -365,13 +306,7 @@ mod tests {
             ];
             let refs = [&laws[0], &laws[1], &laws[1], &laws[0]];
             let batch = TableBatch::new(&refs).unwrap();
-            let mut z = 5u64;
-            let mut u = move || {
-                z = z
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                (z >> 11) as f64 / (1u64 << 53) as f64
-            };
+            let mut u = uniform(5);
             for k in 0..3000 {
                 let om = if k % 10 == 0 { 0.0 } else { 1000.0 * u() };
                 let st: [JournalState; LANES] = std::array::from_fn(|l| {

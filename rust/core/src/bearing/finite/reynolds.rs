@@ -600,6 +600,7 @@ mod solver_tests {
     use super::*;
     use crate::bearing::finite::spec::groove_nodes;
     use crate::bearing::finite::AxialGroove;
+    use crate::bearing::test_support::uniform;
 
     /// The solve on the free nodes (cut or folded order, fixed-width kernels) against dense
     /// Gaussian elimination of the same reduced system assembled node by node, for random
@@ -607,13 +608,7 @@ mod solver_tests {
     /// cut order.
     #[test]
     fn free_system_matches_dense_elimination() {
-        let mut z = 7u64;
-        let mut u = move || {
-            z = z
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (z >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut u = uniform(7);
         for (nt, nz, cut) in [
             (24, 8, true),
             (24, 8, false),

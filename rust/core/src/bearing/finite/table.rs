@@ -45,6 +45,7 @@ use rayon::prelude::*;
 use super::reynolds::{Raw, MAX_ACTIVE_SET_STEPS};
 use super::spec::TableSpec;
 use super::FiniteBearing;
+use crate::bearing::lanes::Lane;
 use crate::error::{Error, Result, Solver};
 
 /// Format version of the cache file (bump on any change of layout or meaning).
@@ -384,26 +385,7 @@ impl ForceTable {
         } else {
             (EPS_MIN, 1.0, 0.0, 0.0)
         };
-        let (f, fe, fp) = self.interp(e, psi);
-        let rot = |v: [f64; 2]| [cg * v[0] - sg * v[1], sg * v[0] + cg * v[1]];
-        let mut fxi = [0.0; 2];
-        let mut feta = [0.0; 2];
-        for k in 0..2 {
-            fxi[k] = cp * fe[k] - sp * fp[k] / e;
-            feta[k] = sp * fe[k] + cp * fp[k] / e;
-        }
-        let q = [-f[1] - fp[0], f[0] - fp[1]];
-        let phi = rot([g * f[0], g * f[1]]);
-        let d_x = rot([
-            g * (fxi[0] * cg - feta[0] * sg),
-            g * (fxi[1] * cg - feta[1] * sg),
-        ]);
-        let d_y = rot([
-            g * (fxi[0] * sg + feta[0] * cg),
-            g * (fxi[1] * sg + feta[1] * cg),
-        ]);
-        let d_a = rot([cg * f[0] - sg * q[0], cg * f[1] - sg * q[1]]);
-        let d_b = rot([sg * f[0] + cg * q[0], sg * f[1] + cg * q[1]]);
+        let [phi, d_x, d_y, d_a, d_b] = unreduce(g, cg, sg, cp, sp, e, self.interp(e, psi));
         Some(Raw {
             phi,
             d_x,
@@ -477,10 +459,47 @@ impl ForceTable {
     }
 }
 
+/// The reduced force and its derivatives `[phi, d/dX, d/dY, d/dA, d/dB]` from the table's
+/// interpolated values `(f, df/de, df/dpsi)` at (e, psi), for the right-hand side of norm `g`
+/// and direction (`cg`, `sg`) and the position angle's (`cp`, `sp`): the same operations for
+/// one bearing ([`ForceTable::eval`]) and over the lanes of a batch.
+#[inline(always)]
+pub(super) fn unreduce<L: Lane>(
+    g: L,
+    cg: L,
+    sg: L,
+    cp: L,
+    sp: L,
+    e: L,
+    (f, fe, fp): ([L; 2], [L; 2], [L; 2]),
+) -> [[L; 2]; 5] {
+    let rot = |v: [L; 2]| [cg * v[0] - sg * v[1], sg * v[0] + cg * v[1]];
+    let mut fxi = [L::splat(0.0); 2];
+    let mut feta = [L::splat(0.0); 2];
+    for k in 0..2 {
+        fxi[k] = cp * fe[k] - sp * fp[k] / e;
+        feta[k] = sp * fe[k] + cp * fp[k] / e;
+    }
+    let q = [-f[1] - fp[0], f[0] - fp[1]];
+    let phi = rot([g * f[0], g * f[1]]);
+    let d_x = rot([
+        g * (fxi[0] * cg - feta[0] * sg),
+        g * (fxi[1] * cg - feta[1] * sg),
+    ]);
+    let d_y = rot([
+        g * (fxi[0] * sg + feta[0] * cg),
+        g * (fxi[1] * sg + feta[1] * cg),
+    ]);
+    let d_a = rot([cg * f[0] - sg * q[0], cg * f[1] - sg * q[1]]);
+    let d_b = rot([sg * f[0] + cg * q[0], sg * f[1] + cg * q[1]]);
+    [phi, d_x, d_y, d_a, d_b]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::bearing::finite::{tests::table1, Cavitation};
+    use crate::bearing::test_support::uniform;
 
     /// The key holds the package, format and solver versions, so that a table written by
     /// another release (or solver) of the same geometry is not read: rebuilt instead.
@@ -542,13 +561,7 @@ mod tests {
             let spec = table1(32, 8, cav);
             let b = FiniteBearing::direct(&spec).unwrap();
             let tab = ForceTable::build(&b, &ts).unwrap();
-            let mut z = 3u64;
-            let mut u = move || {
-                z = z
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                (z >> 11) as f64 / (1u64 << 53) as f64
-            };
+            let mut u = uniform(3);
             let mut pts: Vec<(f64, f64)> = (0..2000)
                 .map(|_| (1e-6 + (ts.max_eccentricity - 1e-6) * u(), TAU * u()))
                 .collect();

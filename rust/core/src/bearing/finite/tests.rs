@@ -8,14 +8,11 @@ use super::*;
 use crate::bearing::mr::MrBearing;
 use crate::bearing::short::tests::fd_check;
 use crate::bearing::short::ShortBearing;
+use crate::bearing::test_support::{assert_finite, jac_err, st, uniform};
 use crate::error::Error;
 use crate::model::ShortBearingSpec;
 use proptest::prelude::*;
 use std::f64::consts::PI;
-
-fn st(x: f64, y: f64, vx: f64, vy: f64) -> JournalState {
-    JournalState { x, y, vx, vy }
-}
 
 /// The paper's Table 1 bearing geometry (R = 11.5 mm, L = 14 mm, c = 0.42 mm, mu = 0.2 Pa s).
 pub(crate) fn table1(n_theta: usize, n_z: usize, cav: Cavitation) -> FiniteBearingSpec {
@@ -575,11 +572,7 @@ fn bad_input_errors() {
     let fj = b
         .force_jacobian(&st((1.0 - 1e-9) * c, 0.0, 0.0, 0.0), 100.0)
         .unwrap();
-    assert!(fj
-        .force
-        .iter()
-        .chain(fj.jac.iter().flatten())
-        .all(|v| v.is_finite()));
+    assert_finite(&fj);
     let mut s = table1(72, 24, Cavitation::Reynolds);
     s.n_theta = 4;
     assert!(
@@ -590,23 +583,6 @@ fn bad_input_errors() {
     assert!(
         matches!(FiniteBearing::new(&s), Err(Error::InvalidModel { field, .. }) if field == "length")
     );
-}
-
-/// Largest entry error of each 2 x 2 block (stiffness, damping) relative to the block's largest
-/// reference entry.
-fn jac_block_err(a: &[[f64; 4]; 2], b: &[[f64; 4]; 2]) -> f64 {
-    let mut w = 0.0f64;
-    for blk in [0usize, 2] {
-        let scale = (0..2)
-            .flat_map(|i| (blk..blk + 2).map(move |j| b[i][j].abs()))
-            .fold(0.0, f64::max);
-        for i in 0..2 {
-            for j in blk..blk + 2 {
-                w = w.max((a[i][j] - b[i][j]).abs() / scale);
-            }
-        }
-    }
-    w
 }
 
 fn table_spec() -> TableSpec {
@@ -641,7 +617,7 @@ fn table_matches_direct_solve_and_is_consistent() {
                 db.force_jacobian(&s, om).unwrap(),
             );
             wf = wf.max(rel(a.force, b.force));
-            wj = wj.max(jac_block_err(&a.jac, &b.jac));
+            wj = wj.max(jac_err(&a.jac, &b.jac));
             // the interpolant's Jacobian is the derivative of the interpolant
             wc = wc.max(fd_check(&tb, &s, om, c * om));
         }
@@ -945,13 +921,7 @@ fn report_figures() {
         let bins = [(0.0, 0.3), (0.3, 0.6), (0.6, 0.8), (0.8, 0.9), (0.9, 0.95)];
         let ratios = [0.0, 0.1, 0.5, 2.0];
         eprintln!("  worst force / Jacobian error, rows eps, columns |v| / (c Omega) = {ratios:?}");
-        let mut z = 99u64;
-        let mut u = move || {
-            z = z
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (z >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut u = uniform(99);
         for (lo, hi) in bins {
             let mut row = String::new();
             for &q in &ratios {
@@ -972,7 +942,7 @@ fn report_figures() {
                         db.force_jacobian(&s, om).unwrap(),
                     );
                     wf = wf.max(rel(a.force, b.force));
-                    wj = wj.max(jac_block_err(&a.jac, &b.jac));
+                    wj = wj.max(jac_err(&a.jac, &b.jac));
                 }
                 row += &format!("  {wf:.1e} / {wj:.1e}");
             }

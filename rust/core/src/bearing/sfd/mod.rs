@@ -74,40 +74,19 @@ mod mr_film;
 mod tests;
 
 use super::field::{MagneticCircuit, DEFAULT_PULL_POINTS, MAX_PULL_POINTS};
-use super::mr::{check_current, gauss_legendre, Operating, MAX_POINTS};
+use super::mr::{check_current, gauss_legendre, quadrature_rule, Operating};
 use super::rheology::MrFluid;
 use super::short::newtonian_film;
-use super::{check_finite, check_state, Bearing, ForceJacobian, JournalState};
+use super::{
+    check_finite, check_state, naming, require_count, require_non_negative, require_positive,
+    Bearing, ForceJacobian, JournalState,
+};
 use crate::error::{Error, Result};
 pub use crate::model::sfd::{
     Cavitation, CentringSpring, EndSeal, MrDamperFluid, SqueezeFilmDamperSpec,
 };
 
 pub use film::end_seal_factor;
-
-fn positive(field: &str, v: f64, who: &str) -> Result<()> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(Error::invalid_number(
-            field,
-            v,
-            format!("{who}: must be finite and > 0"),
-        ))
-    }
-}
-
-fn non_negative(field: &str, v: f64, who: &str) -> Result<()> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(())
-    } else {
-        Err(Error::invalid_number(
-            field,
-            v,
-            format!("{who}: must be finite and >= 0"),
-        ))
-    }
-}
 
 impl SqueezeFilmDamperSpec {
     fn who(&self) -> String {
@@ -117,10 +96,10 @@ impl SqueezeFilmDamperSpec {
     /// Check every parameter; the error names the field and the value.
     pub fn validate(&self) -> Result<()> {
         let who = self.who();
-        positive("radius", self.radius, &who)?;
-        positive("length", self.length, &who)?;
-        positive("clearance", self.clearance, &who)?;
-        positive("viscosity", self.viscosity, &who)?;
+        require_positive("radius", self.radius, &who)?;
+        require_positive("length", self.length, &who)?;
+        require_positive("clearance", self.clearance, &who)?;
+        require_positive("viscosity", self.viscosity, &who)?;
         if self.clearance >= self.radius {
             return Err(Error::invalid_number(
                 "clearance",
@@ -129,12 +108,12 @@ impl SqueezeFilmDamperSpec {
             ));
         }
         if let EndSeal::Clearance { gap, length } = self.end_seal {
-            positive("end_seal.gap", gap, &who)?;
-            positive("end_seal.length", length, &who)?;
+            require_positive("end_seal.gap", gap, &who)?;
+            require_positive("end_seal.length", length, &who)?;
         }
         let cs = &self.centring_spring;
-        non_negative("centring_spring.stiffness", cs.stiffness, &who)?;
-        non_negative("centring_spring.damping", cs.damping, &who)?;
+        require_non_negative("centring_spring.stiffness", cs.stiffness, &who)?;
+        require_non_negative("centring_spring.damping", cs.damping, &who)?;
         if !cs.preload_x.is_finite() {
             return Err(Error::invalid_number(
                 "centring_spring.preload_x",
@@ -164,9 +143,8 @@ impl SqueezeFilmDamperSpec {
                     format!("{who}: mu_p = ratio * viscosity is not representable"),
                 ));
             }
-            m.yield_law()
-                .map_err(|e| reason_from(e.within("mr."), &who))?;
-            non_negative("mr.turns", m.turns, &who)?;
+            m.yield_law().map_err(|e| naming(e.within("mr."), &who))?;
+            require_non_negative("mr.turns", m.turns, &who)?;
             if !m.current.is_finite() {
                 return Err(Error::invalid_number(
                     "mr.current",
@@ -282,38 +260,21 @@ impl SqueezeFilmDamper {
 
     /// The same damper with `n` Gauss points per sub-arc of the MR film (1..=256).
     pub fn with_quadrature_points(mut self, n: usize) -> Result<Self> {
-        if n == 0 || n > MAX_POINTS {
-            return Err(Error::invalid(
-                "quadrature_points",
-                n,
-                format!("must lie in 1..={MAX_POINTS}"),
-            ));
-        }
-        (self.nodes, self.weights) = gauss_legendre(n);
+        (self.nodes, self.weights) = quadrature_rule(n)?;
         Ok(self)
     }
 
     /// The same damper with `n` trapezoidal points for the magnetic pull (3..=1024; default
     /// [`MagneticCircuit::default_pull_points`]).
     pub fn with_pull_points(mut self, n: usize) -> Result<Self> {
-        if !(3..=MAX_PULL_POINTS).contains(&n) {
-            return Err(Error::invalid(
-                "pull_points",
-                n,
-                format!("must lie in 3..={MAX_PULL_POINTS}"),
-            ));
-        }
-        self.pull_points = n;
+        self.pull_points = require_count("pull_points", n, 3..=MAX_PULL_POINTS)?;
         Ok(self)
     }
 
     /// The same damper with `n` sample intervals per half circle for the yield switch points
     /// (2..=256; more finds closer pairs of switch points).
     pub fn with_switch_samples(mut self, n: usize) -> Result<Self> {
-        if !(2..=256).contains(&n) {
-            return Err(Error::invalid("switch_samples", n, "must lie in 2..=256"));
-        }
-        self.samples = n;
+        self.samples = require_count("switch_samples", n, 2..=256)?;
         Ok(self)
     }
 
@@ -424,22 +385,6 @@ impl SqueezeFilmDamper {
             }
             _ => newtonian(self.spec.viscosity),
         }
-    }
-}
-
-/// Name the damper in the reason of a model error.
-fn reason_from(e: Error, who: &str) -> Error {
-    match e {
-        Error::InvalidModel {
-            field,
-            value,
-            reason,
-        } => Error::InvalidModel {
-            field,
-            value,
-            reason: format!("{who}: {reason}"),
-        },
-        e => e,
     }
 }
 

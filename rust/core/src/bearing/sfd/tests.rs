@@ -3,14 +3,11 @@
 use super::*;
 use crate::bearing::field::{BhCurve, MagneticCircuitSpec, MU0};
 use crate::bearing::short::tests::{adaptive, fd_check, lcg_states, piecewise_circle};
+use crate::bearing::test_support::{jac_err, st, vec_err};
 use crate::error::Error;
 use crate::model::{YieldLaw, YieldLawKind};
 use proptest::prelude::*;
 use std::f64::consts::PI;
-
-fn st(x: f64, y: f64, vx: f64, vy: f64) -> JournalState {
-    JournalState { x, y, vx, vy }
-}
 
 fn circuit() -> MagneticCircuitSpec {
     MagneticCircuitSpec {
@@ -101,28 +98,6 @@ fn state(c: f64, (eps, th, a, b, om): (f64, f64, f64, f64, f64)) -> (JournalStat
 
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
-}
-
-fn vec_err(a: [f64; 2], b: [f64; 2]) -> f64 {
-    (a[0] - b[0]).hypot(a[1] - b[1]) / b[0].hypot(b[1])
-}
-
-fn jac_err(a: &[[f64; 4]; 2], b: &[[f64; 4]; 2]) -> f64 {
-    let mut worst: f64 = 0.0;
-    for blk in [0usize, 2] {
-        let scale = (0..2)
-            .flat_map(|i| (blk..blk + 2).map(move |j| b[i][j].abs()))
-            .fold(0.0, f64::max);
-        if scale == 0.0 {
-            continue;
-        }
-        for i in 0..2 {
-            for j in blk..blk + 2 {
-                worst = worst.max((a[i][j] - b[i][j]).abs() / scale);
-            }
-        }
-    }
-    worst
 }
 
 /// Radial (outward) and tangential (along the whirl) components of a force at angle th.

@@ -1,0 +1,57 @@
+//! Helpers shared by the bearing tests: states, error measures, checks and random numbers.
+
+use super::{ForceJacobian, JournalState};
+
+/// The journal state (x, y, vx, vy).
+pub fn st(x: f64, y: f64, vx: f64, vy: f64) -> JournalState {
+    JournalState { x, y, vx, vy }
+}
+
+/// Error of the force `a` against `b`, relative to |b|.
+pub fn vec_err(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1]) / b[0].hypot(b[1])
+}
+
+/// Largest entry error of each 2 x 2 block (stiffness, damping) of the Jacobian `a` against
+/// `b`, relative to the block's largest entry of `b` (a block of `b` that is all zero is
+/// skipped).
+pub fn jac_err(a: &[[f64; 4]; 2], b: &[[f64; 4]; 2]) -> f64 {
+    let mut worst: f64 = 0.0;
+    for blk in [0usize, 2] {
+        let scale = (0..2)
+            .flat_map(|i| (blk..blk + 2).map(move |j| b[i][j].abs()))
+            .fold(0.0, f64::max);
+        if scale == 0.0 {
+            continue;
+        }
+        for i in 0..2 {
+            for j in blk..blk + 2 {
+                worst = worst.max((a[i][j] - b[i][j]).abs() / scale);
+            }
+        }
+    }
+    worst
+}
+
+/// Asserts that the force and every entry of the Jacobian are finite.
+pub fn assert_finite(fj: &ForceJacobian) {
+    assert!(
+        fj.force
+            .iter()
+            .chain(fj.jac.iter().flatten())
+            .all(|v| v.is_finite()),
+        "{fj:?}"
+    );
+}
+
+/// Uniform numbers in [0, 1) from a 64-bit linear congruential generator (Knuth's MMIX
+/// constants) started at `seed`: the same sequence on every platform.
+pub fn uniform(seed: u64) -> impl FnMut() -> f64 {
+    let mut z = seed;
+    move || {
+        z = z
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (z >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
