@@ -7,7 +7,9 @@
 //!   first harmonic of the force, [`circular_orbit_coefficients`]), the standard design figures of
 //!   squeeze-film dampers, whose force depends strongly on the orbit size.
 
-use super::{check_finite, Bearing, ForceJacobian, JournalState};
+use super::{
+    check_finite, non_finite_state, state_is_finite, Bearing, ForceJacobian, JournalState,
+};
 use crate::error::{Error, Result};
 use crate::model::LinearBearing;
 
@@ -15,24 +17,9 @@ impl Bearing for LinearBearing {
     fn clearance(&self) -> f64 {
         f64::INFINITY
     }
-    fn force(&self, s: &JournalState, speed: f64) -> Result<[f64; 2]> {
-        Ok(self.force_jacobian(s, speed)?.force)
-    }
     fn force_jacobian(&self, s: &JournalState, speed: f64) -> Result<ForceJacobian> {
-        if !(s.x.is_finite()
-            && s.y.is_finite()
-            && s.vx.is_finite()
-            && s.vy.is_finite()
-            && speed.is_finite())
-        {
-            return Err(Error::InvalidState {
-                bearing: self.name(),
-                reason: format!("non-finite journal state or speed (speed = {speed:e} rad/s)"),
-                x: s.x,
-                y: s.y,
-                vx: s.vx,
-                vy: s.vy,
-            });
+        if !state_is_finite(s, speed) {
+            return Err(non_finite_state(self.name(), s, speed));
         }
         let jac = [
             [-self.kxx, -self.kxy, -self.cxx, -self.cxy],

@@ -61,8 +61,10 @@ pub trait Bearing: Send + Sync + std::fmt::Debug {
     /// Radial clearance, m (the scale of the Newton tolerance and of contact checks).
     fn clearance(&self) -> f64;
     /// Force on the journal at the nominal current, N. Errors on contact (e >= c) or non-finite
-    /// input; never NaN.
-    fn force(&self, s: &JournalState, speed: f64) -> Result<[f64; 2]>;
+    /// input; never NaN. The default: the force of [`Bearing::force_jacobian`].
+    fn force(&self, s: &JournalState, speed: f64) -> Result<[f64; 2]> {
+        Ok(self.force_jacobian(s, speed)?.force)
+    }
     /// Force and its analytic Jacobian at the nominal current.
     fn force_jacobian(&self, s: &JournalState, speed: f64) -> Result<ForceJacobian>;
     /// Short human-readable name used in error messages, e.g. "short bearing at node 3".
@@ -129,20 +131,8 @@ pub(crate) fn check_state(
     speed: f64,
     clearance: f64,
 ) -> Result<f64> {
-    if !(s.x.is_finite()
-        && s.y.is_finite()
-        && s.vx.is_finite()
-        && s.vy.is_finite()
-        && speed.is_finite())
-    {
-        return Err(Error::InvalidState {
-            bearing: name(),
-            reason: format!("non-finite journal state or speed (speed = {speed:e} rad/s)"),
-            x: s.x,
-            y: s.y,
-            vx: s.vx,
-            vy: s.vy,
-        });
+    if !state_is_finite(s, speed) {
+        return Err(non_finite_state(name(), s, speed));
     }
     let e = (s.x * s.x + s.y * s.y).sqrt();
     if e >= clearance {
@@ -152,6 +142,41 @@ pub(crate) fn check_state(
         });
     }
     Ok(e)
+}
+
+/// Whether every component of a journal state and the speed are finite.
+#[inline(always)]
+pub(crate) fn state_is_finite(s: &JournalState, speed: f64) -> bool {
+    s.x.is_finite() && s.y.is_finite() && s.vx.is_finite() && s.vy.is_finite() && speed.is_finite()
+}
+
+/// The error of a journal state or speed that is not finite.
+pub(crate) fn non_finite_state(bearing: String, s: &JournalState, speed: f64) -> Error {
+    Error::InvalidState {
+        bearing,
+        reason: format!("non-finite journal state or speed (speed = {speed:e} rad/s)"),
+        x: s.x,
+        y: s.y,
+        vx: s.vx,
+        vy: s.vy,
+    }
+}
+
+/// [`Bearing::force_jacobian`] of a law with a coil: its law at the operating point of `speed`
+/// and the nominal current.
+#[inline]
+pub(crate) fn at_nominal_current(
+    law: &impl Bearing,
+    s: &JournalState,
+    speed: f64,
+) -> Result<ForceJacobian> {
+    law.force_jacobian_at(
+        s,
+        Operating {
+            speed,
+            current: law.nominal_current(),
+        },
+    )
 }
 
 /// Guard against overflow very close to the wall: a force law never returns non-finite numbers.

@@ -61,8 +61,8 @@ use super::rheology::MrFluid;
 use super::roots::{roots_by_sampling, MAX_ROOTS};
 use super::short::{length_ratio_warning, newtonian_film};
 use super::{
-    check_finite, check_state, naming, require, require_count, require_non_negative,
-    require_positive, Bearing, ForceJacobian, JournalState,
+    at_nominal_current, check_finite, check_state, naming, require, require_count,
+    require_non_negative, require_positive, Bearing, ForceJacobian, JournalState,
 };
 use crate::error::{Error, Result};
 #[cfg(test)]
@@ -857,17 +857,8 @@ impl Bearing for MrBearing {
     fn clearance(&self) -> f64 {
         self.spec.clearance
     }
-    fn force(&self, s: &JournalState, speed: f64) -> Result<[f64; 2]> {
-        Ok(self.force_jacobian(s, speed)?.force)
-    }
     fn force_jacobian(&self, s: &JournalState, speed: f64) -> Result<ForceJacobian> {
-        self.force_jacobian_at(
-            s,
-            Operating {
-                speed,
-                current: self.spec.current,
-            },
-        )
+        at_nominal_current(self, s, speed)
     }
     fn name(&self) -> String {
         format!("MR bearing at node {}", self.spec.node)
@@ -900,7 +891,7 @@ impl Bearing for MrBearing {
 #[allow(clippy::needless_range_loop)]
 mod tests {
     use super::*;
-    use crate::bearing::short::tests::{fd_check, lcg_states, piecewise_circle};
+    use crate::bearing::short::tests::{fd_check, lcg_states, make_state, piecewise_circle};
     use crate::bearing::short::ShortBearing;
     use crate::bearing::test_support::{assert_finite, jac_err, st, uniform, vec_err};
     use crate::model::ShortBearingSpec;
@@ -952,16 +943,17 @@ mod tests {
         ]
     }
 
-    fn make_state(
-        c: f64,
-        (eps, th, vx, vy, om): (f64, f64, f64, f64, f64),
-    ) -> (JournalState, f64, f64) {
-        let vs = c * om.abs().max(100.0);
-        (
-            st(eps * c * th.cos(), eps * c * th.sin(), vx * vs, vy * vs),
-            om,
-            vs,
-        )
+    /// The short bearing of the geometry of `spec` with the Newtonian viscosity `viscosity`.
+    fn newtonian_twin(spec: &MrBearingSpec, viscosity: f64) -> ShortBearing {
+        ShortBearing::new(&ShortBearingSpec {
+            node: 0,
+            support: None,
+            radius: spec.radius,
+            length: spec.length,
+            clearance: spec.clearance,
+            viscosity,
+        })
+        .unwrap()
     }
 
     /// The film quadrature's AVX2 + FMA build gives the bits of its baseline build (every
@@ -1069,15 +1061,7 @@ mod tests {
         let mut spec = table2();
         spec.current = 0.0;
         let mr = MrBearing::new(&spec).unwrap();
-        let sb = ShortBearing::new(&ShortBearingSpec {
-            node: 0,
-            support: None,
-            radius: spec.radius,
-            length: spec.length,
-            clearance: spec.clearance,
-            viscosity: spec.viscosity,
-        })
-        .unwrap();
+        let sb = newtonian_twin(&spec, spec.viscosity);
         let (mut wf, mut wj) = (0.0f64, 0.0f64);
         for p in lcg_states(200, 11) {
             let (s, om, _) = make_state(spec.clearance, p);
@@ -1108,15 +1092,7 @@ mod tests {
     fn zero_speed_is_newtonian_with_plastic_viscosity() {
         let spec = film_only(table2());
         let mr = MrBearing::new(&spec).unwrap();
-        let sb = ShortBearing::new(&ShortBearingSpec {
-            node: 0,
-            support: None,
-            radius: spec.radius,
-            length: spec.length,
-            clearance: spec.clearance,
-            viscosity: spec.viscosity * spec.plastic_viscosity_ratio,
-        })
-        .unwrap();
+        let sb = newtonian_twin(&spec, spec.viscosity * spec.plastic_viscosity_ratio);
         let c = spec.clearance;
         let s = st(0.3 * c, -0.2 * c, 1e-4, -3e-4);
         let (a, b) = (
@@ -1533,15 +1509,7 @@ mod tests {
         let spec = table2();
         let b = MrBearing::new(&spec).unwrap();
         let c = spec.clearance;
-        let sb = ShortBearing::new(&ShortBearingSpec {
-            node: 0,
-            support: None,
-            radius: spec.radius,
-            length: spec.length,
-            clearance: c,
-            viscosity: spec.viscosity,
-        })
-        .unwrap();
+        let sb = newtonian_twin(&spec, spec.viscosity);
         let s = st(0.3 * c, -0.2 * c, 0.0, 0.0);
         // Post-yield at this speed: mu = mu_f + tau0 h / (R Omega) = mu_f to 1e-190; the Newtonian
         // force is linear in the speed at rest.

@@ -94,9 +94,6 @@ impl Bearing for ShortBearing {
     fn clearance(&self) -> f64 {
         self.spec.clearance
     }
-    fn force(&self, s: &JournalState, speed: f64) -> Result<[f64; 2]> {
-        Ok(self.force_jacobian(s, speed)?.force)
-    }
     fn force_jacobian(&self, s: &JournalState, speed: f64) -> Result<ForceJacobian> {
         let c = self.spec.clearance;
         let e = check_state(|| self.name(), s, speed, c)?;
@@ -837,7 +834,9 @@ pub(crate) mod tests {
         )
     }
 
-    fn make_state(
+    /// The state of a test point (eps, angle, vx, vy in units of c max(|Omega|, 100), Omega) in a
+    /// film of clearance `c`: the state, the speed and the velocity scale.
+    pub(crate) fn make_state(
         c: f64,
         (eps, th, vx, vy, om): (f64, f64, f64, f64, f64),
     ) -> (JournalState, f64, f64) {

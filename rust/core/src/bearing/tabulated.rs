@@ -187,9 +187,6 @@ impl Bearing for TabulatedBearing {
     fn clearance(&self) -> f64 {
         f64::INFINITY
     }
-    fn force(&self, s: &JournalState, speed: f64) -> Result<[f64; 2]> {
-        Ok(self.force_jacobian(s, speed)?.force)
-    }
     fn force_jacobian(&self, s: &JournalState, speed: f64) -> Result<ForceJacobian> {
         check_state(|| self.name(), s, speed, f64::INFINITY)?;
         let jac = self.jacobian(speed);

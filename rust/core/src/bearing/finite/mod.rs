@@ -30,7 +30,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use super::mr::{check_current, MrBearing, Operating};
-use super::{check_finite, check_state, Bearing, ForceJacobian, JournalState};
+use super::{at_nominal_current, check_finite, check_state, Bearing, ForceJacobian, JournalState};
 use crate::error::Result;
 pub use cache::{cache_stats, take_cache_warnings, CacheStats};
 use grid::Grid;
@@ -308,17 +308,8 @@ impl Bearing for FiniteBearing {
     fn clearance(&self) -> f64 {
         self.spec.clearance
     }
-    fn force(&self, s: &JournalState, speed: f64) -> Result<[f64; 2]> {
-        Ok(self.force_jacobian(s, speed)?.force)
-    }
     fn force_jacobian(&self, s: &JournalState, speed: f64) -> Result<ForceJacobian> {
-        self.force_jacobian_at(
-            s,
-            Operating {
-                speed,
-                current: self.nominal_current(),
-            },
-        )
+        at_nominal_current(self, s, speed)
     }
     fn name(&self) -> String {
         self.spec.name()

@@ -78,8 +78,8 @@ use super::mr::{check_current, gauss_legendre, quadrature_rule, Operating};
 use super::rheology::MrFluid;
 use super::short::newtonian_film;
 use super::{
-    check_finite, check_state, naming, require_count, require_non_negative, require_positive,
-    Bearing, ForceJacobian, JournalState,
+    at_nominal_current, check_finite, check_state, naming, require_count, require_non_negative,
+    require_positive, Bearing, ForceJacobian, JournalState,
 };
 use crate::error::{Error, Result};
 pub use crate::model::sfd::{
@@ -414,18 +414,9 @@ impl Bearing for SqueezeFilmDamper {
     fn clearance(&self) -> f64 {
         self.spec.clearance
     }
-    fn force(&self, s: &JournalState, speed: f64) -> Result<[f64; 2]> {
-        Ok(self.force_jacobian(s, speed)?.force)
-    }
     /// The damper journal does not spin: `speed` is only checked for finiteness.
     fn force_jacobian(&self, s: &JournalState, speed: f64) -> Result<ForceJacobian> {
-        self.force_jacobian_at(
-            s,
-            Operating {
-                speed,
-                current: self.nominal_current(),
-            },
-        )
+        at_nominal_current(self, s, speed)
     }
     fn name(&self) -> String {
         format!("squeeze-film damper at node {}", self.spec.node)
