@@ -781,6 +781,7 @@ impl MagneticCircuit {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::bearing::test_support::assert_json_round_trip;
     use proptest::prelude::*;
 
     fn linear_circuit(mu_f: f64, mu_fe: f64, l_fe: f64) -> MagneticCircuit {
@@ -1310,9 +1311,7 @@ mod tests {
             field: vec![0.0, 1e4, 1e5, 1e6],
             flux_density: vec![0.0, 0.0625, 0.5, 1.75],
         };
-        let j = serde_json::to_string(&s).unwrap();
-        let back: MagneticCircuitSpec = serde_json::from_str(&j).unwrap();
-        assert_eq!(back, s);
+        assert_json_round_trip(&s);
         // Defaults: two gaps, ideal iron.
         let m: MagneticCircuitSpec = serde_json::from_str(
             r#"{"pole_length": 0.01, "fluid": {"curve": "linear", "relative_permeability": 1.0}}"#,

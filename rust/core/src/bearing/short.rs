@@ -435,6 +435,12 @@ pub(crate) mod tests {
         }
         brk.push(2.0 * PI);
         brk.sort_by(|a, b| a.total_cmp(b));
+        integrate_pieces(f, &brk)
+    }
+
+    /// The integral of `f` over the pieces between the sorted break points `brk`, each by
+    /// [`adaptive`] to 1e-13 of the largest piece.
+    fn integrate_pieces(f: &dyn Fn(f64) -> [f64; 2], brk: &[f64]) -> [f64; 2] {
         let parts: Vec<[f64; 2]> = brk
             .windows(2)
             .map(|w| adaptive(f, w[0], w[1], f64::INFINITY))
@@ -582,21 +588,7 @@ pub(crate) mod tests {
             }
         }
         brk.push(2.0 * PI);
-        let parts: Vec<[f64; 2]> = brk
-            .windows(2)
-            .map(|w| adaptive(&f, w[0], w[1], f64::INFINITY))
-            .collect();
-        let scale = parts
-            .iter()
-            .map(|p| p[0].abs() + p[1].abs())
-            .fold(0.0, f64::max);
-        let mut out = [0.0; 2];
-        for w in brk.windows(2) {
-            let r = adaptive(&f, w[0], w[1], 1e-13 * scale);
-            out[0] += r[0];
-            out[1] += r[1];
-        }
-        out
+        integrate_pieces(&f, &brk)
     }
 
     fn rel(a: f64, b: f64) -> f64 {

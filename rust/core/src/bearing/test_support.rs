@@ -1,5 +1,7 @@
 //! Helpers shared by the bearing tests: states, error measures, checks and random numbers.
 
+use serde::{de::DeserializeOwned, Serialize};
+
 use super::{ForceJacobian, JournalState};
 
 /// The journal state (x, y, vx, vy).
@@ -54,4 +56,13 @@ pub fn uniform(seed: u64) -> impl FnMut() -> f64 {
             .wrapping_add(1442695040888963407);
         (z >> 11) as f64 / (1u64 << 53) as f64
     }
+}
+
+/// Asserts that `spec` reads back from its JSON as itself.
+pub fn assert_json_round_trip<T: Serialize + DeserializeOwned + PartialEq + std::fmt::Debug>(
+    spec: &T,
+) {
+    let j = serde_json::to_string(spec).unwrap();
+    let back: T = serde_json::from_str(&j).unwrap();
+    assert_eq!(&back, spec);
 }

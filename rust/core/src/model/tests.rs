@@ -27,15 +27,16 @@ pub(crate) fn short(node: usize) -> String {
     )
 }
 
+/// The model of the one shaft `shaft` (JSON).
+fn one_shaft(shaft: &str) -> RotorSpec {
+    RotorSpec::from_json(&json(shaft, "")).unwrap()
+}
+
 #[test]
 fn user_format_with_per_element_lists() {
-    let s = json(
-        &format!(
-            r#"{{"element_lengths": [0.1, 0.2], "outer_diameters": [0.05, 0.06], "inner_diameters": 0.01, "material": [{STEEL_JSON}, {STEEL_JSON}]}}"#
-        ),
-        "",
-    );
-    let spec = RotorSpec::from_json(&s).unwrap();
+    let spec = one_shaft(&format!(
+        r#"{{"element_lengths": [0.1, 0.2], "outer_diameters": [0.05, 0.06], "inner_diameters": 0.01, "material": [{STEEL_JSON}, {STEEL_JSON}]}}"#
+    ));
     let e = spec.shafts[0].elements();
     assert_eq!(e.len(), 2);
     assert_eq!(
@@ -47,13 +48,9 @@ fn user_format_with_per_element_lists() {
 
 #[test]
 fn older_element_list_form_still_reads() {
-    let s = json(
-        &format!(
-            r#"{{"elements": [{{"length": 0.2, "outer_diameter": 0.02, "material": {STEEL_JSON}}}]}}"#
-        ),
-        "",
-    );
-    let spec = RotorSpec::from_json(&s).unwrap();
+    let spec = one_shaft(&format!(
+        r#"{{"elements": [{{"length": 0.2, "outer_diameter": 0.02, "material": {STEEL_JSON}}}]}}"#
+    ));
     assert_eq!(spec.shafts[0].elements()[0].inner_diameter, 0.0);
     assert_eq!(spec.shafts[0].element_lengths, vec![0.2]);
 }

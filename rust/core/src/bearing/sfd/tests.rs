@@ -3,7 +3,7 @@
 use super::*;
 use crate::bearing::field::{BhCurve, MagneticCircuitSpec, MU0};
 use crate::bearing::short::tests::{adaptive, fd_check, lcg_states, piecewise_circle};
-use crate::bearing::test_support::{jac_err, st, vec_err};
+use crate::bearing::test_support::{assert_json_round_trip, jac_err, st, vec_err};
 use crate::error::Error;
 use crate::model::{YieldLaw, YieldLawKind};
 use proptest::prelude::*;
@@ -847,9 +847,7 @@ fn serde_round_trip() {
         length: 2e-3,
     };
     s.centring_spring.stiffness = 1e5;
-    let j = serde_json::to_string(&s).unwrap();
-    let back: SqueezeFilmDamperSpec = serde_json::from_str(&j).unwrap();
-    assert_eq!(back, s);
+    assert_json_round_trip(&s);
     let minimal: SqueezeFilmDamperSpec = serde_json::from_str(
         r#"{"node": 3, "radius": 0.04, "length": 0.02, "clearance": 3e-4, "viscosity": 0.1}"#,
     )
