@@ -781,7 +781,7 @@ impl MagneticCircuit {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::bearing::test_support::assert_json_round_trip;
+    use crate::bearing::test_support::{assert_json_round_trip, fk_fluid, fk_iron};
     use proptest::prelude::*;
 
     fn linear_circuit(mu_f: f64, mu_fe: f64, l_fe: f64) -> MagneticCircuit {
@@ -806,14 +806,8 @@ mod tests {
             pole_length: 0.01,
             iron_length: l_fe,
             iron_area_ratio: 0.8,
-            iron: BhCurve::FroehlichKennelly {
-                relative_permeability: 1500.0,
-                saturation_polarization: 1.7,
-            },
-            fluid: BhCurve::FroehlichKennelly {
-                relative_permeability: 5.5,
-                saturation_polarization: 0.9,
-            },
+            iron: fk_iron(),
+            fluid: fk_fluid(),
         })
         .unwrap()
     }
@@ -831,10 +825,7 @@ mod tests {
             pole_length: 0.01,
             iron_length: l_fe,
             iron_area_ratio: 0.8,
-            iron: BhCurve::FroehlichKennelly {
-                relative_permeability: 1500.0,
-                saturation_polarization: 1.7,
-            },
+            iron: fk_iron(),
             fluid: BhCurve::Table {
                 field: hs,
                 flux_density: bs,

@@ -893,7 +893,9 @@ mod tests {
     use super::*;
     use crate::bearing::short::tests::{fd_check, lcg_states, make_state, piecewise_circle};
     use crate::bearing::short::ShortBearing;
-    use crate::bearing::test_support::{assert_finite, jac_err, st, uniform, vec_err};
+    use crate::bearing::test_support::{
+        assert_finite, fk_fluid, fk_iron, jac_err, st, uniform, vec_err,
+    };
     use crate::model::ShortBearingSpec;
     use proptest::prelude::*;
 
@@ -1706,7 +1708,6 @@ mod tests {
 
     #[test]
     fn saturating_circuit_jacobian_matches_finite_differences() {
-        use crate::bearing::field::BhCurve;
         let mut spec = table2();
         spec.permeability = 0.0;
         spec.clearance = 1e-4;
@@ -1719,14 +1720,8 @@ mod tests {
             pole_length: 0.03,
             iron_length: 0.15,
             iron_area_ratio: 0.7,
-            iron: BhCurve::FroehlichKennelly {
-                relative_permeability: 1500.0,
-                saturation_polarization: 1.7,
-            },
-            fluid: BhCurve::FroehlichKennelly {
-                relative_permeability: 5.5,
-                saturation_polarization: 0.9,
-            },
+            iron: fk_iron(),
+            fluid: fk_fluid(),
         };
         let b = MrBearing::new(&spec)
             .unwrap()

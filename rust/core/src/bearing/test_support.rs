@@ -2,6 +2,7 @@
 
 use serde::{de::DeserializeOwned, Serialize};
 
+use super::field::BhCurve;
 use super::{ForceJacobian, JournalState};
 
 /// The journal state (x, y, vx, vy).
@@ -65,4 +66,21 @@ pub fn assert_json_round_trip<T: Serialize + DeserializeOwned + PartialEq + std:
     let j = serde_json::to_string(spec).unwrap();
     let back: T = serde_json::from_str(&j).unwrap();
     assert_eq!(&back, spec);
+}
+
+/// The saturating iron of the tests' magnetic circuits (Froehlich-Kennelly: mu_r 1500, 1.7 T).
+pub fn fk_iron() -> BhCurve {
+    BhCurve::FroehlichKennelly {
+        relative_permeability: 1500.0,
+        saturation_polarization: 1.7,
+    }
+}
+
+/// The saturating MR fluid of the tests' magnetic circuits (Froehlich-Kennelly: mu_r 5.5,
+/// 0.9 T).
+pub fn fk_fluid() -> BhCurve {
+    BhCurve::FroehlichKennelly {
+        relative_permeability: 5.5,
+        saturation_polarization: 0.9,
+    }
 }

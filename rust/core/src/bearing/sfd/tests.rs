@@ -3,7 +3,9 @@
 use super::*;
 use crate::bearing::field::{BhCurve, MagneticCircuitSpec, MU0};
 use crate::bearing::short::tests::{adaptive, fd_check, lcg_states, piecewise_circle};
-use crate::bearing::test_support::{assert_json_round_trip, jac_err, st, vec_err};
+use crate::bearing::test_support::{
+    assert_json_round_trip, fk_fluid, fk_iron, jac_err, st, vec_err,
+};
 use crate::error::Error;
 use crate::model::{YieldLaw, YieldLawKind};
 use proptest::prelude::*;
@@ -15,14 +17,8 @@ fn circuit() -> MagneticCircuitSpec {
         pole_length: 8e-3,
         iron_length: 0.12,
         iron_area_ratio: 0.6,
-        iron: BhCurve::FroehlichKennelly {
-            relative_permeability: 1500.0,
-            saturation_polarization: 1.7,
-        },
-        fluid: BhCurve::FroehlichKennelly {
-            relative_permeability: 5.5,
-            saturation_polarization: 0.9,
-        },
+        iron: fk_iron(),
+        fluid: fk_fluid(),
     }
 }
 
