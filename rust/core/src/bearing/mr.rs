@@ -891,7 +891,9 @@ impl Bearing for MrBearing {
 #[allow(clippy::needless_range_loop)]
 mod tests {
     use super::*;
-    use crate::bearing::short::tests::{fd_check, lcg_states, make_state, piecewise_circle};
+    use crate::bearing::short::tests::{
+        fd_check, lcg_states, make_state, piecewise_circle, rotation_error,
+    };
     use crate::bearing::short::ShortBearing;
     use crate::bearing::test_support::{
         assert_finite, fk_fluid, fk_iron, jac_err, st, uniform, vec_err,
@@ -1756,15 +1758,8 @@ mod tests {
             spec.set_law(laws()[law]);
             let b = MrBearing::new(&spec).unwrap();
             let (s, om, _) = make_state(spec.clearance, (eps, th, vx, vy, om));
-            let (c, sn) = (rot.cos(), rot.sin());
-            let r = |x: f64, y: f64| (c * x - sn * y, sn * x + c * y);
-            let (x, y) = r(s.x, s.y);
-            let (vx, vy) = r(s.vx, s.vy);
-            let f = b.force(&s, om).unwrap();
-            let g = b.force(&st(x, y, vx, vy), om).unwrap();
-            let (fx, fy) = r(f[0], f[1]);
-            let scale = f[0].hypot(f[1]).max(1e-300);
-            prop_assert!((fx - g[0]).hypot(fy - g[1]) <= 1e-10 * scale);
+            let (err, scale) = rotation_error(&b, &s, om, rot);
+            prop_assert!(err <= 1e-10 * scale);
         }
     }
 }

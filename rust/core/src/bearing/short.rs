@@ -826,6 +826,25 @@ pub(crate) mod tests {
         )
     }
 
+    /// The force at the state `s` turned by the angle `rot` against the force at `s` turned by
+    /// `rot` (the law of a round bearing is invariant): the error and the size of the force.
+    pub(crate) fn rotation_error(
+        b: &dyn Bearing,
+        s: &JournalState,
+        om: f64,
+        rot: f64,
+    ) -> (f64, f64) {
+        let (c, sn) = (rot.cos(), rot.sin());
+        let r = |x: f64, y: f64| (c * x - sn * y, sn * x + c * y);
+        let (x, y) = r(s.x, s.y);
+        let (vx, vy) = r(s.vx, s.vy);
+        let f = b.force(s, om).unwrap();
+        let g = b.force(&st(x, y, vx, vy), om).unwrap();
+        let (fx, fy) = r(f[0], f[1]);
+        let scale = f[0].hypot(f[1]).max(1e-300);
+        ((fx - g[0]).hypot(fy - g[1]), scale)
+    }
+
     /// The state of a test point (eps, angle, vx, vy in units of c max(|Omega|, 100), Omega) in a
     /// film of clearance `c`: the state, the speed and the velocity scale.
     pub(crate) fn make_state(
@@ -1021,15 +1040,8 @@ pub(crate) mod tests {
             let spec = table1();
             let b = ShortBearing::new(&spec).unwrap();
             let (s, om, _) = make_state(spec.clearance, p);
-            let (c, sn) = (rot.cos(), rot.sin());
-            let r = |x: f64, y: f64| (c * x - sn * y, sn * x + c * y);
-            let (x, y) = r(s.x, s.y);
-            let (vx, vy) = r(s.vx, s.vy);
-            let f = b.force(&s, om).unwrap();
-            let g = b.force(&st(x, y, vx, vy), om).unwrap();
-            let (fx, fy) = r(f[0], f[1]);
-            let scale = f[0].hypot(f[1]).max(1e-300);
-            prop_assert!((fx - g[0]).hypot(fy - g[1]) <= 1e-11 * scale);
+            let (err, scale) = rotation_error(&b, &s, om, rot);
+            prop_assert!(err <= 1e-11 * scale);
         }
     }
 }

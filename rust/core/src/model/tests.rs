@@ -57,25 +57,27 @@ fn older_element_list_form_still_reads() {
 
 #[test]
 fn unknown_fields_and_types_name_their_path() {
-    let s = json(
-        &shaft(2),
-        r#", "disks": [{"node": 1, "mass": 1.0, "masss": 2.0}]"#,
-    );
-    let (field, reason) = err(&s);
-    assert_eq!(field, "disks[0].masss");
-    assert!(reason.contains("unknown field `masss`"), "{reason}");
+    for (rest, path, why) in [
+        (
+            r#", "disks": [{"node": 1, "mass": 1.0, "masss": 2.0}]"#,
+            "disks[0].masss",
+            "unknown field `masss`",
+        ),
+        (
+            r#", "bearings": [{"kind": "tilting", "node": 0}]"#,
+            "bearings[0].kind",
+            "unknown variant `tilting`",
+        ),
+    ] {
+        let (field, reason) = err(&json(&shaft(2), rest));
+        assert_eq!(field, path);
+        assert!(reason.contains(why), "{reason}");
+    }
     let s = json(
         r#"{"element_lengths": [0.1, "a"], "outer_diameters": 0.05, "material": {"density": 1}}"#,
         "",
     );
     assert_eq!(err(&s).0, "shafts[0].element_lengths[1]");
-    let s = json(
-        &shaft(2),
-        r#", "bearings": [{"kind": "tilting", "node": 0}]"#,
-    );
-    let (field, reason) = err(&s);
-    assert_eq!(field, "bearings[0].kind");
-    assert!(reason.contains("unknown variant `tilting`"), "{reason}");
     let s = json(&shaft(2), r#", "disks": [{"node": 1.5, "mass": 1.0}]"#);
     assert_eq!(err(&s).0, "disks[0].node");
 }
