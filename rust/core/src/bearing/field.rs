@@ -400,14 +400,7 @@ impl Curve {
                     if step.abs() <= 2.0 * f64::EPSILON * b {
                         return b - step;
                     }
-                    let mut nb = b - step;
-                    if !(nb > lo && nb < hi) {
-                        nb = if hi.is_finite() {
-                            0.5 * (lo + hi)
-                        } else {
-                            2.0 * b
-                        };
-                    }
+                    let nb = bracketed(b - step, b, lo, hi);
                     if hi.is_finite() && hi - lo <= 2.0 * f64::EPSILON * hi {
                         return nb;
                     }
@@ -416,6 +409,19 @@ impl Curve {
                 b
             }
         }
+    }
+}
+
+/// The Newton iterate `nb` from `b` kept in the bracket (lo, hi) of the root: where it leaves
+/// the bracket, the bracket's midpoint, or twice `b` while the bracket is open above.
+#[inline]
+fn bracketed(nb: f64, b: f64, lo: f64, hi: f64) -> f64 {
+    if nb > lo && nb < hi {
+        nb
+    } else if hi.is_finite() {
+        0.5 * (lo + hi)
+    } else {
+        2.0 * b
     }
 }
 
@@ -615,14 +621,7 @@ impl MagneticCircuit {
             if step.abs() <= 4.0 * f64::EPSILON * b {
                 return (b - step, rp, hf - df * step, df);
             }
-            let mut nb = b - step;
-            if !(nb > lo && nb < hi) {
-                nb = if hi.is_finite() {
-                    0.5 * (lo + hi)
-                } else {
-                    2.0 * b
-                };
-            }
+            let nb = bracketed(b - step, b, lo, hi);
             if hi.is_finite() && hi - lo <= 4.0 * f64::EPSILON * hi {
                 let (_, rp, hf, df) = resid(nb);
                 return (nb, rp, hf, df);
