@@ -160,23 +160,25 @@ impl Lane for F64x4 {
 }
 
 /// The journal states `s` (at most [`LANES`]) over the lanes as `[x, y, vx, vy]`, the padding
-/// lanes holding a state inside any film (at the centre, moving along x), and per lane whether
-/// the state and the speed `om` are finite (the state checks of a lane kernel).
+/// lanes holding a state inside any film (at the centre, moving along x).
 #[inline(always)]
-pub fn journal_lanes(s: &[JournalState], om: f64) -> ([F64x4; 4], [bool; LANES]) {
+pub fn journal_lanes(s: &[JournalState]) -> [F64x4; 4] {
     let (mut x, mut y, mut vx, mut vy) = ([0.0; LANES], [0.0; LANES], [1.0; LANES], [0.0; LANES]);
     for (i, st) in s.iter().enumerate() {
         (x[i], y[i], vx[i], vy[i]) = (st.x, st.y, st.vx, st.vy);
     }
-    let mut finite = [false; LANES];
-    for (l, f) in finite.iter_mut().enumerate() {
-        *f = x[l].is_finite()
-            & y[l].is_finite()
-            & vx[l].is_finite()
-            & vy[l].is_finite()
-            & om.is_finite();
-    }
-    ([F64x4(x), F64x4(y), F64x4(vx), F64x4(vy)], finite)
+    [F64x4(x), F64x4(y), F64x4(vx), F64x4(vy)]
+}
+
+/// Whether lane l of the journal states `[x, y, vx, vy]` and the speed `om` are finite (the
+/// state check of a lane kernel).
+#[inline(always)]
+pub fn finite_lane([x, y, vx, vy]: [F64x4; 4], om: f64, l: usize) -> bool {
+    x.0[l].is_finite()
+        & y.0[l].is_finite()
+        & vx.0[l].is_finite()
+        & vy.0[l].is_finite()
+        & om.is_finite()
 }
 
 /// Lane l of the force `f` and Jacobian `j` into `out[l]` for l < n. Returns the bit mask of

@@ -42,7 +42,7 @@
 //! returned is the average over all arc directions: the full-film (2 pi) coefficients halved.
 
 pub use super::lanes::LANES;
-use super::lanes::{journal_lanes, store_lanes, F64x4, Lane};
+use super::lanes::{finite_lane, journal_lanes, store_lanes, F64x4, Lane};
 use super::{check_finite, check_state, require_positive, Bearing, ForceJacobian, JournalState};
 use crate::error::Result;
 use crate::model::ShortBearingSpec;
@@ -265,7 +265,7 @@ impl ShortBatch {
     #[inline(always)]
     pub fn eval(&self, s: &[JournalState], om: f64, out: &mut [ForceJacobian; LANES]) -> u32 {
         let n = self.n;
-        let ([x, y, vx, vy], finite) = journal_lanes(&s[..n], om);
+        let [x, y, vx, vy] = journal_lanes(&s[..n]);
         let (omv, c) = (F64x4::splat(om), self.c);
         let two = F64x4::splat(2.0);
         let e = (x * x + y * y).sqrt();
@@ -275,7 +275,7 @@ impl ShortBatch {
         let w = (c - e) * (c + e);
         let mut regular = [false; LANES];
         for (l, r) in regular.iter_mut().enumerate() {
-            *r = finite[l] & (e.0[l] < c.0[l]) & g2.0[l].is_normal();
+            *r = finite_lane([x, y, vx, vy], om, l) & (e.0[l] < c.0[l]) & g2.0[l].is_normal();
         }
         // irregular lanes compute on a harmless state (their results are discarded)
         let one = F64x4::splat(1.0);

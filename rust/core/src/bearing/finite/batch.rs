@@ -11,7 +11,7 @@ use std::sync::Arc;
 
 use super::table::{unreduce, ForceTable, EPS_MIN};
 use super::FiniteBearing;
-use crate::bearing::lanes::{journal_lanes, store_lanes, F64x4, Lane, LANES};
+use crate::bearing::lanes::{finite_lane, journal_lanes, store_lanes, F64x4, Lane, LANES};
 use crate::bearing::short::atan2_upper;
 use crate::bearing::{ForceJacobian, JournalState};
 
@@ -86,7 +86,7 @@ impl TableBatch {
         psi_of: impl Fn(F64x4, F64x4) -> F64x4,
     ) -> u32 {
         let n = self.n;
-        let ([x, y, vx, vy], finite) = journal_lanes(&s[..n], om);
+        let [x, y, vx, vy] = journal_lanes(&s[..n]);
         let (omv, c) = (F64x4::splat(om), self.c);
         let (zero, one, two) = (F64x4::splat(0.0), F64x4::splat(1.0), F64x4::splat(2.0));
         // check_state, then the reduced state of FiniteBearing::force_jacobian_at
@@ -98,7 +98,7 @@ impl TableBatch {
         let g2 = a * a + b * b;
         let mut regular = [false; LANES];
         for (l, r) in regular.iter_mut().enumerate() {
-            *r = finite[l]
+            *r = finite_lane([x, y, vx, vy], om, l)
                 & (e.0[l] < c.0[l])
                 & (eps.0[l] <= self.eps_max.0[l])
                 & (g2.0[l] > 0.0)
