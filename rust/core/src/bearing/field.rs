@@ -400,14 +400,7 @@ impl Curve {
                     if step.abs() <= 2.0 * f64::EPSILON * b {
                         return b - step;
                     }
-                    let mut nb = b - step;
-                    if !(nb > lo && nb < hi) {
-                        nb = if hi.is_finite() {
-                            0.5 * (lo + hi)
-                        } else {
-                            2.0 * b
-                        };
-                    }
+                    let nb = bracketed(b - step, b, lo, hi);
                     if hi.is_finite() && hi - lo <= 2.0 * f64::EPSILON * hi {
                         return nb;
                     }
@@ -416,6 +409,19 @@ impl Curve {
                 b
             }
         }
+    }
+}
+
+/// The Newton iterate `nb` from `b` kept in the bracket (lo, hi) of the root: where it leaves
+/// the bracket, the bracket's midpoint, or twice `b` while the bracket is open above.
+#[inline]
+fn bracketed(nb: f64, b: f64, lo: f64, hi: f64) -> f64 {
+    if nb > lo && nb < hi {
+        nb
+    } else if hi.is_finite() {
+        0.5 * (lo + hi)
+    } else {
+        2.0 * b
     }
 }
 
@@ -615,14 +621,7 @@ impl MagneticCircuit {
             if step.abs() <= 4.0 * f64::EPSILON * b {
                 return (b - step, rp, hf - df * step, df);
             }
-            let mut nb = b - step;
-            if !(nb > lo && nb < hi) {
-                nb = if hi.is_finite() {
-                    0.5 * (lo + hi)
-                } else {
-                    2.0 * b
-                };
-            }
+            let nb = bracketed(b - step, b, lo, hi);
             if hi.is_finite() && hi - lo <= 4.0 * f64::EPSILON * hi {
                 let (_, rp, hf, df) = resid(nb);
                 return (nb, rp, hf, df);
@@ -781,6 +780,7 @@ impl MagneticCircuit {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::bearing::test_support::assert_json_round_trip;
     use crate::reference::{IRON, MR_FLUID};
     use proptest::prelude::*;
 
@@ -825,10 +825,7 @@ mod tests {
             pole_length: 0.01,
             iron_length: l_fe,
             iron_area_ratio: 0.8,
-            iron: BhCurve::FroehlichKennelly {
-                relative_permeability: 1500.0,
-                saturation_polarization: 1.7,
-            },
+            iron: IRON,
             fluid: BhCurve::Table {
                 field: hs,
                 flux_density: bs,
@@ -1305,9 +1302,7 @@ mod tests {
             field: vec![0.0, 1e4, 1e5, 1e6],
             flux_density: vec![0.0, 0.0625, 0.5, 1.75],
         };
-        let j = serde_json::to_string(&s).unwrap();
-        let back: MagneticCircuitSpec = serde_json::from_str(&j).unwrap();
-        assert_eq!(back, s);
+        assert_json_round_trip(&s);
         // Defaults: two gaps, ideal iron.
         let m: MagneticCircuitSpec = serde_json::from_str(
             r#"{"pole_length": 0.01, "fluid": {"curve": "linear", "relative_permeability": 1.0}}"#,

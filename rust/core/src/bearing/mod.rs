@@ -20,6 +20,8 @@ mod validate;
 
 #[cfg(test)]
 mod contract_tests;
+#[cfg(test)]
+pub(crate) mod test_support;
 
 use crate::error::{Error, Result};
 use crate::model::BearingSpec;
@@ -59,8 +61,10 @@ pub trait Bearing: Send + Sync + std::fmt::Debug {
     /// Radial clearance, m (the scale of the Newton tolerance and of contact checks).
     fn clearance(&self) -> f64;
     /// Force on the journal at the nominal current, N. Errors on contact (e >= c) or non-finite
-    /// input; never NaN.
-    fn force(&self, s: &JournalState, speed: f64) -> Result<[f64; 2]>;
+    /// input; never NaN. The default: the force of [`Bearing::force_jacobian`].
+    fn force(&self, s: &JournalState, speed: f64) -> Result<[f64; 2]> {
+        Ok(self.force_jacobian(s, speed)?.force)
+    }
     /// Force and its analytic Jacobian at the nominal current.
     fn force_jacobian(&self, s: &JournalState, speed: f64) -> Result<ForceJacobian>;
     /// Short human-readable name used in error messages, e.g. "short bearing at node 3".
@@ -127,20 +131,8 @@ pub(crate) fn check_state(
     speed: f64,
     clearance: f64,
 ) -> Result<f64> {
-    if !(s.x.is_finite()
-        && s.y.is_finite()
-        && s.vx.is_finite()
-        && s.vy.is_finite()
-        && speed.is_finite())
-    {
-        return Err(Error::InvalidState {
-            bearing: name(),
-            reason: format!("non-finite journal state or speed (speed = {speed:e} rad/s)"),
-            x: s.x,
-            y: s.y,
-            vx: s.vx,
-            vy: s.vy,
-        });
+    if !state_is_finite(s, speed) {
+        return Err(non_finite_state(name(), s, speed));
     }
     let e = (s.x * s.x + s.y * s.y).sqrt();
     if e >= clearance {
@@ -150,6 +142,41 @@ pub(crate) fn check_state(
         });
     }
     Ok(e)
+}
+
+/// Whether every component of a journal state and the speed are finite.
+#[inline(always)]
+pub(crate) fn state_is_finite(s: &JournalState, speed: f64) -> bool {
+    s.x.is_finite() && s.y.is_finite() && s.vx.is_finite() && s.vy.is_finite() && speed.is_finite()
+}
+
+/// The error of a journal state or speed that is not finite.
+pub(crate) fn non_finite_state(bearing: String, s: &JournalState, speed: f64) -> Error {
+    Error::InvalidState {
+        bearing,
+        reason: format!("non-finite journal state or speed (speed = {speed:e} rad/s)"),
+        x: s.x,
+        y: s.y,
+        vx: s.vx,
+        vy: s.vy,
+    }
+}
+
+/// [`Bearing::force_jacobian`] of a law with a coil: its law at the operating point of `speed`
+/// and the nominal current.
+#[inline]
+pub(crate) fn at_nominal_current(
+    law: &impl Bearing,
+    s: &JournalState,
+    speed: f64,
+) -> Result<ForceJacobian> {
+    law.force_jacobian_at(
+        s,
+        Operating {
+            speed,
+            current: law.nominal_current(),
+        },
+    )
 }
 
 /// Guard against overflow very close to the wall: a force law never returns non-finite numbers.
@@ -182,15 +209,59 @@ pub(crate) fn check_finite(
     }
 }
 
-/// Validation helper for the constructors: finite and > 0.
-pub(crate) fn require_positive(field: &str, v: f64, who: &str) -> Result<()> {
-    if v.is_finite() && v > 0.0 {
+/// Validation helper for the constructors: `v` finite and `holds` (its range condition), else
+/// an error on `field` saying "{who}: must be finite{rule}".
+pub(crate) fn require(field: &str, v: f64, who: &str, holds: bool, rule: &str) -> Result<()> {
+    if v.is_finite() && holds {
         Ok(())
     } else {
         Err(Error::invalid_number(
             field,
             v,
-            format!("{who}: must be finite and > 0"),
+            format!("{who}: must be finite{rule}"),
         ))
+    }
+}
+
+/// Validation helper for the constructors: finite and > 0.
+pub(crate) fn require_positive(field: &str, v: f64, who: &str) -> Result<()> {
+    require(field, v, who, v > 0.0, " and > 0")
+}
+
+/// Validation helper for the constructors: finite and >= 0.
+pub(crate) fn require_non_negative(field: &str, v: f64, who: &str) -> Result<()> {
+    require(field, v, who, v >= 0.0, " and >= 0")
+}
+
+/// Validation helper for the constructors: a count (of points, of samples) in `range`.
+pub(crate) fn require_count(
+    field: &str,
+    n: usize,
+    range: std::ops::RangeInclusive<usize>,
+) -> Result<usize> {
+    if range.contains(&n) {
+        Ok(n)
+    } else {
+        Err(Error::invalid(
+            field,
+            n,
+            format!("must lie in {}..={}", range.start(), range.end()),
+        ))
+    }
+}
+
+/// The same error with `who` named at the start of a model error's reason.
+pub(crate) fn naming(e: Error, who: &str) -> Error {
+    match e {
+        Error::InvalidModel {
+            field,
+            value,
+            reason,
+        } => Error::InvalidModel {
+            field,
+            value,
+            reason: format!("{who}: {reason}"),
+        },
+        e => e,
     }
 }

@@ -60,7 +60,10 @@ use super::mr_lanes::{add_arc, sommerfeld_arc_lanes, ArcViscosity, Film, HalfRul
 use super::rheology::MrFluid;
 use super::roots::{roots_by_sampling, MAX_ROOTS};
 use super::short::{length_ratio_warning, newtonian_film};
-use super::{check_finite, check_state, require_positive, Bearing, ForceJacobian, JournalState};
+use super::{
+    at_nominal_current, check_finite, check_state, naming, require, require_count,
+    require_non_negative, require_positive, Bearing, ForceJacobian, JournalState,
+};
 use crate::error::{Error, Result};
 use crate::model::{MmfConvention, MrBearingSpec, YieldLaw};
 use std::f64::consts::PI;
@@ -75,6 +78,15 @@ thread_local! {
 pub const MAX_POINTS: usize = 256;
 
 pub use super::Operating;
+
+/// The Gauss-Legendre rule of `n` points per sub-arc (1..=[`MAX_POINTS`]).
+pub(crate) fn quadrature_rule(n: usize) -> Result<(Vec<f64>, Vec<f64>)> {
+    Ok(gauss_legendre(require_count(
+        "quadrature_points",
+        n,
+        1..=MAX_POINTS,
+    )?))
+}
 
 /// An evaluation-time current must be finite.
 pub(crate) fn check_current(name: impl FnOnce() -> String, current: f64) -> Result<()> {
@@ -203,46 +215,18 @@ impl MrBearing {
         require_positive("length", spec.length, &who)?;
         require_positive("clearance", spec.clearance, &who)?;
         require_positive("viscosity", spec.viscosity, &who)?;
-        if !spec.current.is_finite() {
-            return Err(Error::invalid_number(
-                "current",
-                spec.current,
-                format!("{who}: must be finite"),
-            ));
-        }
-        if !(spec.turns.is_finite() && spec.turns >= 0.0) {
-            return Err(Error::invalid_number(
-                "turns",
-                spec.turns,
-                format!("{who}: must be finite and >= 0"),
-            ));
-        }
-        if !(spec.plastic_viscosity_ratio.is_finite() && spec.plastic_viscosity_ratio > 1.0) {
-            return Err(Error::invalid_number(
-                "plastic_viscosity_ratio",
-                spec.plastic_viscosity_ratio,
-                format!("{who}: must be finite and > 1"),
-            ));
-        }
-        if !(spec.permeability.is_finite() && spec.permeability >= 0.0) {
-            return Err(Error::invalid_number(
-                "permeability",
-                spec.permeability,
-                format!("{who}: must be finite and >= 0"),
-            ));
-        }
-        let law = spec.yield_law().map_err(|e| match e {
-            Error::InvalidModel {
-                field,
-                value,
-                reason,
-            } => Error::InvalidModel {
-                field,
-                value,
-                reason: format!("{who}: {reason}"),
-            },
-            e => e,
-        })?;
+        require("current", spec.current, &who, true, "")?;
+        require_non_negative("turns", spec.turns, &who)?;
+        let ratio = spec.plastic_viscosity_ratio;
+        require(
+            "plastic_viscosity_ratio",
+            ratio,
+            &who,
+            ratio > 1.0,
+            " and > 1",
+        )?;
+        require_non_negative("permeability", spec.permeability, &who)?;
+        let law = spec.yield_law().map_err(|e| naming(e, &who))?;
         let n = default_points(&law);
         let m = match spec.mmf {
             MmfConvention::HalfTurns => 0.5,
@@ -335,27 +319,13 @@ impl MrBearing {
     /// The same bearing with `n` trapezoidal points for the circuit's pull (3..=1024; default
     /// [`MagneticCircuit::default_pull_points`]).
     pub fn with_pull_points(mut self, n: usize) -> Result<Self> {
-        if !(3..=MAX_PULL_POINTS).contains(&n) {
-            return Err(Error::invalid(
-                "pull_points",
-                n,
-                format!("must lie in 3..={MAX_PULL_POINTS}"),
-            ));
-        }
-        self.pull_points = n;
+        self.pull_points = require_count("pull_points", n, 3..=MAX_PULL_POINTS)?;
         Ok(self)
     }
 
     /// The same bearing with `n` Gauss points per sub-arc (1..=[`MAX_POINTS`]).
     pub fn with_quadrature_points(mut self, n: usize) -> Result<Self> {
-        if n == 0 || n > MAX_POINTS {
-            return Err(Error::invalid(
-                "quadrature_points",
-                n,
-                format!("must lie in 1..={MAX_POINTS}"),
-            ));
-        }
-        (self.nodes, self.weights) = gauss_legendre(n);
+        (self.nodes, self.weights) = quadrature_rule(n)?;
         self.half_rule = HalfRule::new(&self.nodes, &self.weights);
         Ok(self)
     }
@@ -885,17 +855,8 @@ impl Bearing for MrBearing {
     fn clearance(&self) -> f64 {
         self.spec.clearance
     }
-    fn force(&self, s: &JournalState, speed: f64) -> Result<[f64; 2]> {
-        Ok(self.force_jacobian(s, speed)?.force)
-    }
     fn force_jacobian(&self, s: &JournalState, speed: f64) -> Result<ForceJacobian> {
-        self.force_jacobian_at(
-            s,
-            Operating {
-                speed,
-                current: self.spec.current,
-            },
-        )
+        at_nominal_current(self, s, speed)
     }
     fn name(&self) -> String {
         format!("MR bearing at node {}", self.spec.node)
@@ -928,8 +889,11 @@ impl Bearing for MrBearing {
 #[allow(clippy::needless_range_loop)]
 mod tests {
     use super::*;
-    use crate::bearing::short::tests::{fd_check, lcg_states, piecewise_circle};
+    use crate::bearing::short::tests::{
+        fd_check, lcg_states, make_state, piecewise_circle, rotation_error,
+    };
     use crate::bearing::short::ShortBearing;
+    use crate::bearing::test_support::{assert_finite, jac_err, st, uniform, vec_err};
     use crate::model::ShortBearingSpec;
     use crate::reference::{table2_bearing, IRON, MR_FLUID};
     use proptest::prelude::*;
@@ -967,20 +931,17 @@ mod tests {
         ]
     }
 
-    fn st(x: f64, y: f64, vx: f64, vy: f64) -> JournalState {
-        JournalState { x, y, vx, vy }
-    }
-
-    fn make_state(
-        c: f64,
-        (eps, th, vx, vy, om): (f64, f64, f64, f64, f64),
-    ) -> (JournalState, f64, f64) {
-        let vs = c * om.abs().max(100.0);
-        (
-            st(eps * c * th.cos(), eps * c * th.sin(), vx * vs, vy * vs),
-            om,
-            vs,
-        )
+    /// The short bearing of the geometry of `spec` with the Newtonian viscosity `viscosity`.
+    fn newtonian_twin(spec: &MrBearingSpec, viscosity: f64) -> ShortBearing {
+        ShortBearing::new(&ShortBearingSpec {
+            node: 0,
+            support: None,
+            radius: spec.radius,
+            length: spec.length,
+            clearance: spec.clearance,
+            viscosity,
+        })
+        .unwrap()
     }
 
     /// The film quadrature's AVX2 + FMA build gives the bits of its baseline build (every
@@ -1043,25 +1004,6 @@ mod tests {
         s
     }
 
-    fn vec_err(a: [f64; 2], b: [f64; 2]) -> f64 {
-        (a[0] - b[0]).hypot(a[1] - b[1]) / b[0].hypot(b[1])
-    }
-
-    fn jac_err(a: &[[f64; 4]; 2], b: &[[f64; 4]; 2]) -> f64 {
-        let mut worst: f64 = 0.0;
-        for blk in [0usize, 2] {
-            let scale = (0..2)
-                .flat_map(|i| (blk..blk + 2).map(move |j| b[i][j].abs()))
-                .fold(0.0, f64::max);
-            for i in 0..2 {
-                for j in blk..blk + 2 {
-                    worst = worst.max((a[i][j] - b[i][j]).abs() / scale);
-                }
-            }
-        }
-        worst
-    }
-
     /// Independent reference: the raw pressure with the local bi-viscous viscosity, max(p, 0), and
     /// an adaptive rule in T over [0, 2 pi) with break points at the sign changes of p and at the
     /// yield switches (both found by sampling and bisection).
@@ -1107,15 +1049,7 @@ mod tests {
         let mut spec = table2();
         spec.current = 0.0;
         let mr = MrBearing::new(&spec).unwrap();
-        let sb = ShortBearing::new(&ShortBearingSpec {
-            node: 0,
-            support: None,
-            radius: spec.radius,
-            length: spec.length,
-            clearance: spec.clearance,
-            viscosity: spec.viscosity,
-        })
-        .unwrap();
+        let sb = newtonian_twin(&spec, spec.viscosity);
         let (mut wf, mut wj) = (0.0f64, 0.0f64);
         for p in lcg_states(200, 11) {
             let (s, om, _) = make_state(spec.clearance, p);
@@ -1146,15 +1080,7 @@ mod tests {
     fn zero_speed_is_newtonian_with_plastic_viscosity() {
         let spec = film_only(table2());
         let mr = MrBearing::new(&spec).unwrap();
-        let sb = ShortBearing::new(&ShortBearingSpec {
-            node: 0,
-            support: None,
-            radius: spec.radius,
-            length: spec.length,
-            clearance: spec.clearance,
-            viscosity: spec.viscosity * spec.plastic_viscosity_ratio,
-        })
-        .unwrap();
+        let sb = newtonian_twin(&spec, spec.viscosity * spec.plastic_viscosity_ratio);
         let c = spec.clearance;
         let s = st(0.3 * c, -0.2 * c, 1e-4, -3e-4);
         let (a, b) = (
@@ -1404,13 +1330,7 @@ mod tests {
     /// -800..800 rad/s and slow ones (pre-yield arcs), the pull off (film only) and on.
     #[test]
     fn lane_kernel_matches_scalar_nodes() {
-        let mut z = 0x5eed_u64;
-        let mut u = move || {
-            z = z
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (z >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut u = uniform(0x5eed);
         let (mut wf, mut wj, mut differ, mut total, mut quadrature) = (0.0f64, 0.0f64, 0, 0, 0);
         for (il, law) in laws().into_iter().enumerate() {
             for pull in [false, true] {
@@ -1567,11 +1487,7 @@ mod tests {
         let fj = b
             .force_jacobian(&st((1.0 - 1e-10) * c, 0.0, 1e-4, 0.0), 100.0)
             .unwrap();
-        assert!(fj
-            .force
-            .iter()
-            .chain(fj.jac.iter().flatten())
-            .all(|v| v.is_finite()));
+        assert_finite(&fj);
     }
 
     /// Finite in, finite out, or a clear error: an extreme but representable speed gives the
@@ -1581,15 +1497,7 @@ mod tests {
         let spec = table2();
         let b = MrBearing::new(&spec).unwrap();
         let c = spec.clearance;
-        let sb = ShortBearing::new(&ShortBearingSpec {
-            node: 0,
-            support: None,
-            radius: spec.radius,
-            length: spec.length,
-            clearance: c,
-            viscosity: spec.viscosity,
-        })
-        .unwrap();
+        let sb = newtonian_twin(&spec, spec.viscosity);
         let s = st(0.3 * c, -0.2 * c, 0.0, 0.0);
         // Post-yield at this speed: mu = mu_f + tau0 h / (R Omega) = mu_f to 1e-190; the Newtonian
         // force is linear in the speed at rest.
@@ -1617,11 +1525,7 @@ mod tests {
             (st(0.3 * c, 0.0, 1e-300, 0.0), 0.0),
         ] {
             match b.force_jacobian(&state, speed) {
-                Ok(fj) => assert!(fj
-                    .force
-                    .iter()
-                    .chain(fj.jac.iter().flatten())
-                    .all(|v| v.is_finite())),
+                Ok(fj) => assert_finite(&fj),
                 Err(Error::InvalidState { .. }) => {}
                 Err(e) => panic!("{e}"),
             }
@@ -1838,15 +1742,8 @@ mod tests {
             spec.set_law(laws()[law]);
             let b = MrBearing::new(&spec).unwrap();
             let (s, om, _) = make_state(spec.clearance, (eps, th, vx, vy, om));
-            let (c, sn) = (rot.cos(), rot.sin());
-            let r = |x: f64, y: f64| (c * x - sn * y, sn * x + c * y);
-            let (x, y) = r(s.x, s.y);
-            let (vx, vy) = r(s.vx, s.vy);
-            let f = b.force(&s, om).unwrap();
-            let g = b.force(&st(x, y, vx, vy), om).unwrap();
-            let (fx, fy) = r(f[0], f[1]);
-            let scale = f[0].hypot(f[1]).max(1e-300);
-            prop_assert!((fx - g[0]).hypot(fy - g[1]) <= 1e-10 * scale);
+            let (err, scale) = rotation_error(&b, &s, om, rot);
+            prop_assert!(err <= 1e-10 * scale);
         }
     }
 }

@@ -42,7 +42,7 @@
 //! returned is the average over all arc directions: the full-film (2 pi) coefficients halved.
 
 pub use super::lanes::LANES;
-use super::lanes::{F64x4, Lane};
+use super::lanes::{finite_lane, journal_lanes, store_lanes, F64x4, Lane};
 use super::{check_finite, check_state, require_positive, Bearing, ForceJacobian, JournalState};
 use crate::error::Result;
 use crate::model::ShortBearingSpec;
@@ -93,9 +93,6 @@ pub(crate) fn length_ratio_warning(name: &str, length: f64, radius: f64) -> Opti
 impl Bearing for ShortBearing {
     fn clearance(&self) -> f64 {
         self.spec.clearance
-    }
-    fn force(&self, s: &JournalState, speed: f64) -> Result<[f64; 2]> {
-        Ok(self.force_jacobian(s, speed)?.force)
     }
     fn force_jacobian(&self, s: &JournalState, speed: f64) -> Result<ForceJacobian> {
         let c = self.spec.clearance;
@@ -268,20 +265,8 @@ impl ShortBatch {
     #[inline(always)]
     pub fn eval(&self, s: &[JournalState], om: f64, out: &mut [ForceJacobian; LANES]) -> u32 {
         let n = self.n;
-        // padding lanes: a state inside the film
-        let (mut x, mut y, mut vx, mut vy) =
-            ([0.0; LANES], [0.0; LANES], [1.0; LANES], [0.0; LANES]);
-        for (i, st) in s[..n].iter().enumerate() {
-            (x[i], y[i], vx[i], vy[i]) = (st.x, st.y, st.vx, st.vy);
-        }
-        let (x, y, vx, vy, omv, c) = (
-            F64x4(x),
-            F64x4(y),
-            F64x4(vx),
-            F64x4(vy),
-            F64x4::splat(om),
-            self.c,
-        );
+        let [x, y, vx, vy] = journal_lanes(&s[..n]);
+        let (omv, c) = (F64x4::splat(om), self.c);
         let two = F64x4::splat(2.0);
         let e = (x * x + y * y).sqrt();
         let ga = two * vx + omv * y;
@@ -290,12 +275,7 @@ impl ShortBatch {
         let w = (c - e) * (c + e);
         let mut regular = [false; LANES];
         for (l, r) in regular.iter_mut().enumerate() {
-            let finite = x.0[l].is_finite()
-                & y.0[l].is_finite()
-                & vx.0[l].is_finite()
-                & vy.0[l].is_finite()
-                & om.is_finite();
-            *r = finite & (e.0[l] < c.0[l]) & g2.0[l].is_normal();
+            *r = finite_lane([x, y, vx, vy], om, l) & (e.0[l] < c.0[l]) & g2.0[l].is_normal();
         }
         // irregular lanes compute on a harmless state (their results are discarded)
         let one = F64x4::splat(1.0);
@@ -304,25 +284,7 @@ impl ShortBatch {
             F64x4::select(regular, g2, one),
         );
         let (f, j) = film_arc_lanes(self.k, w, x, y, ga, gb, g2.sqrt(), omv, atan2_upper);
-        // as check_finite: v * 0 is 0 for a finite v
-        let zero = F64x4::splat(0.0);
-        let z = [
-            f[0], f[1], j[0][0], j[0][1], j[0][2], j[0][3], j[1][0], j[1][1], j[1][2], j[1][3],
-        ]
-        .iter()
-        .fold(zero, |z, &v| z + v * zero);
-        let mut mask = 0;
-        for l in 0..n {
-            out[l] = ForceJacobian {
-                force: [f[0].0[l], f[1].0[l]],
-                jac: [
-                    [j[0][0].0[l], j[0][1].0[l], j[0][2].0[l], j[0][3].0[l]],
-                    [j[1][0].0[l], j[1][1].0[l], j[1][2].0[l], j[1][3].0[l]],
-                ],
-            };
-            mask |= (!(regular[l] & (z.0[l] == 0.0)) as u32) << l;
-        }
-        mask
+        store_lanes(f, j, regular, n, out)
     }
 }
 
@@ -420,16 +382,13 @@ fn degenerate(k: f64, w: f64, x: f64, y: f64, om: f64) -> ForceJacobian {
 #[allow(clippy::needless_range_loop)]
 pub(crate) mod tests {
     use super::*;
+    use crate::bearing::test_support::{assert_finite, st, uniform};
     use crate::error::Error;
     use proptest::prelude::*;
     use std::f64::consts::PI;
 
     pub(crate) fn table1() -> ShortBearingSpec {
         crate::reference::table1_bearing(0)
-    }
-
-    fn st(x: f64, y: f64, vx: f64, vy: f64) -> JournalState {
-        JournalState { x, y, vx, vy }
     }
 
     /// The integral of `f` over [0, 2 pi] in pieces split where `a` or `b` changes its value (the
@@ -469,6 +428,12 @@ pub(crate) mod tests {
         }
         brk.push(2.0 * PI);
         brk.sort_by(|a, b| a.total_cmp(b));
+        integrate_pieces(f, &brk)
+    }
+
+    /// The integral of `f` over the pieces between the sorted break points `brk`, each by
+    /// [`adaptive`] to 1e-13 of the largest piece.
+    fn integrate_pieces(f: &dyn Fn(f64) -> [f64; 2], brk: &[f64]) -> [f64; 2] {
         let parts: Vec<[f64; 2]> = brk
             .windows(2)
             .map(|w| adaptive(f, w[0], w[1], f64::INFINITY))
@@ -616,21 +581,7 @@ pub(crate) mod tests {
             }
         }
         brk.push(2.0 * PI);
-        let parts: Vec<[f64; 2]> = brk
-            .windows(2)
-            .map(|w| adaptive(&f, w[0], w[1], f64::INFINITY))
-            .collect();
-        let scale = parts
-            .iter()
-            .map(|p| p[0].abs() + p[1].abs())
-            .fold(0.0, f64::max);
-        let mut out = [0.0; 2];
-        for w in brk.windows(2) {
-            let r = adaptive(&f, w[0], w[1], 1e-13 * scale);
-            out[0] += r[0];
-            out[1] += r[1];
-        }
-        out
+        integrate_pieces(&f, &brk)
     }
 
     fn rel(a: f64, b: f64) -> f64 {
@@ -806,11 +757,7 @@ pub(crate) mod tests {
         let fj = b
             .force_jacobian(&st((1.0 - 1e-12) * c, 0.0, 0.1, 0.0), 100.0)
             .unwrap();
-        assert!(fj
-            .force
-            .iter()
-            .chain(fj.jac.iter().flatten())
-            .all(|v| v.is_finite()));
+        assert_finite(&fj);
     }
 
     #[test]
@@ -872,7 +819,28 @@ pub(crate) mod tests {
         )
     }
 
-    fn make_state(
+    /// The force at the state `s` turned by the angle `rot` against the force at `s` turned by
+    /// `rot` (the law of a round bearing is invariant): the error and the size of the force.
+    pub(crate) fn rotation_error(
+        b: &dyn Bearing,
+        s: &JournalState,
+        om: f64,
+        rot: f64,
+    ) -> (f64, f64) {
+        let (c, sn) = (rot.cos(), rot.sin());
+        let r = |x: f64, y: f64| (c * x - sn * y, sn * x + c * y);
+        let (x, y) = r(s.x, s.y);
+        let (vx, vy) = r(s.vx, s.vy);
+        let f = b.force(s, om).unwrap();
+        let g = b.force(&st(x, y, vx, vy), om).unwrap();
+        let (fx, fy) = r(f[0], f[1]);
+        let scale = f[0].hypot(f[1]).max(1e-300);
+        ((fx - g[0]).hypot(fy - g[1]), scale)
+    }
+
+    /// The state of a test point (eps, angle, vx, vy in units of c max(|Omega|, 100), Omega) in a
+    /// film of clearance `c`: the state, the speed and the velocity scale.
+    pub(crate) fn make_state(
         c: f64,
         (eps, th, vx, vy, om): (f64, f64, f64, f64, f64),
     ) -> (JournalState, f64, f64) {
@@ -886,13 +854,7 @@ pub(crate) mod tests {
 
     /// Deterministic pseudo-random states (for the accuracy reports).
     pub(crate) fn lcg_states(n: usize, seed: u64) -> Vec<(f64, f64, f64, f64, f64)> {
-        let mut z = seed;
-        let mut u = move || {
-            z = z
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (z >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut u = uniform(seed);
         (0..n)
             .map(|_| {
                 (
@@ -1071,15 +1033,8 @@ pub(crate) mod tests {
             let spec = table1();
             let b = ShortBearing::new(&spec).unwrap();
             let (s, om, _) = make_state(spec.clearance, p);
-            let (c, sn) = (rot.cos(), rot.sin());
-            let r = |x: f64, y: f64| (c * x - sn * y, sn * x + c * y);
-            let (x, y) = r(s.x, s.y);
-            let (vx, vy) = r(s.vx, s.vy);
-            let f = b.force(&s, om).unwrap();
-            let g = b.force(&st(x, y, vx, vy), om).unwrap();
-            let (fx, fy) = r(f[0], f[1]);
-            let scale = f[0].hypot(f[1]).max(1e-300);
-            prop_assert!((fx - g[0]).hypot(fy - g[1]) <= 1e-11 * scale);
+            let (err, scale) = rotation_error(&b, &s, om, rot);
+            prop_assert!(err <= 1e-11 * scale);
         }
     }
 }

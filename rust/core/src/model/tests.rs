@@ -27,15 +27,16 @@ pub(crate) fn short(node: usize) -> String {
     )
 }
 
+/// The model of the one shaft `shaft` (JSON).
+fn one_shaft(shaft: &str) -> RotorSpec {
+    RotorSpec::from_json(&json(shaft, "")).unwrap()
+}
+
 #[test]
 fn user_format_with_per_element_lists() {
-    let s = json(
-        &format!(
-            r#"{{"element_lengths": [0.1, 0.2], "outer_diameters": [0.05, 0.06], "inner_diameters": 0.01, "material": [{STEEL_JSON}, {STEEL_JSON}]}}"#
-        ),
-        "",
-    );
-    let spec = RotorSpec::from_json(&s).unwrap();
+    let spec = one_shaft(&format!(
+        r#"{{"element_lengths": [0.1, 0.2], "outer_diameters": [0.05, 0.06], "inner_diameters": 0.01, "material": [{STEEL_JSON}, {STEEL_JSON}]}}"#
+    ));
     let e = spec.shafts[0].elements();
     assert_eq!(e.len(), 2);
     assert_eq!(
@@ -47,38 +48,36 @@ fn user_format_with_per_element_lists() {
 
 #[test]
 fn older_element_list_form_still_reads() {
-    let s = json(
-        &format!(
-            r#"{{"elements": [{{"length": 0.2, "outer_diameter": 0.02, "material": {STEEL_JSON}}}]}}"#
-        ),
-        "",
-    );
-    let spec = RotorSpec::from_json(&s).unwrap();
+    let spec = one_shaft(&format!(
+        r#"{{"elements": [{{"length": 0.2, "outer_diameter": 0.02, "material": {STEEL_JSON}}}]}}"#
+    ));
     assert_eq!(spec.shafts[0].elements()[0].inner_diameter, 0.0);
     assert_eq!(spec.shafts[0].element_lengths, vec![0.2]);
 }
 
 #[test]
 fn unknown_fields_and_types_name_their_path() {
-    let s = json(
-        &shaft(2),
-        r#", "disks": [{"node": 1, "mass": 1.0, "masss": 2.0}]"#,
-    );
-    let (field, reason) = err(&s);
-    assert_eq!(field, "disks[0].masss");
-    assert!(reason.contains("unknown field `masss`"), "{reason}");
+    for (rest, path, why) in [
+        (
+            r#", "disks": [{"node": 1, "mass": 1.0, "masss": 2.0}]"#,
+            "disks[0].masss",
+            "unknown field `masss`",
+        ),
+        (
+            r#", "bearings": [{"kind": "tilting", "node": 0}]"#,
+            "bearings[0].kind",
+            "unknown variant `tilting`",
+        ),
+    ] {
+        let (field, reason) = err(&json(&shaft(2), rest));
+        assert_eq!(field, path);
+        assert!(reason.contains(why), "{reason}");
+    }
     let s = json(
         r#"{"element_lengths": [0.1, "a"], "outer_diameters": 0.05, "material": {"density": 1}}"#,
         "",
     );
     assert_eq!(err(&s).0, "shafts[0].element_lengths[1]");
-    let s = json(
-        &shaft(2),
-        r#", "bearings": [{"kind": "tilting", "node": 0}]"#,
-    );
-    let (field, reason) = err(&s);
-    assert_eq!(field, "bearings[0].kind");
-    assert!(reason.contains("unknown variant `tilting`"), "{reason}");
     let s = json(&shaft(2), r#", "disks": [{"node": 1.5, "mass": 1.0}]"#);
     assert_eq!(err(&s).0, "disks[0].node");
 }
