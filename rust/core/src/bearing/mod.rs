@@ -4,6 +4,7 @@
 //! trait.
 
 pub mod batch;
+pub mod contact;
 pub mod field;
 pub mod finite;
 pub mod lanes;
