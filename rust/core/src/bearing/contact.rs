@@ -234,6 +234,9 @@ impl Bearing for ContactLaw {
     fn clearance(&self) -> f64 {
         self.p.clearance
     }
+    fn wall(&self) -> f64 {
+        f64::INFINITY
+    }
     fn force(&self, s: &JournalState, speed: f64) -> Result<[f64; 2]> {
         Ok(self.evaluate(s, speed)?.0.force)
     }

@@ -59,6 +59,13 @@ pub struct Operating {
 pub trait Bearing: Send + Sync + std::fmt::Debug {
     /// Radial clearance, m (the scale of the Newton tolerance and of contact checks).
     fn clearance(&self) -> f64;
+    /// The radius of the journal's admissible region, m: the law has no value at or beyond it,
+    /// and the integrator keeps its Newton iterates inside. The clearance (the default) for a
+    /// film; infinite for a law defined everywhere (a contact ring: beyond its clearance is
+    /// the penetration).
+    fn wall(&self) -> f64 {
+        self.clearance()
+    }
     /// Force on the journal at the nominal current, N. Errors on contact (e >= c) or non-finite
     /// input; never NaN.
     fn force(&self, s: &JournalState, speed: f64) -> Result<[f64; 2]>;

@@ -141,7 +141,8 @@ impl<'a> Stepper<'a> {
                 opts.reference_length
             };
             tol.push((opts.newton_rel_tol * scale, opts.residual_rel_tol * scale));
-            clearance.push(c);
+            // the wall the iterates stay inside (the clearance of a film)
+            clearance.push(b.law.wall());
         }
         for (i, u) in asm.unbalances.iter().enumerate() {
             if u.dof_x >= n || u.dof_y >= n {

@@ -1,5 +1,6 @@
 mod banded;
 mod batch;
+mod contact;
 mod current;
 mod mr_film;
 mod newmark;
