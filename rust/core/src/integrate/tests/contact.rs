@@ -16,6 +16,7 @@ use crate::integrate::testutil::*;
 /// ((k - m w^2) R + kc (R - delta)) + i (c w R + mu kc (R - delta)) = u w^2 e^{i lag},
 /// so |A R - B|^2 = (u w^2)^2 with A = (k - m w^2 + kc, c w + mu kc), B = kc delta (1, mu): a
 /// quadratic in R, its root with R > delta.
+#[allow(clippy::too_many_arguments)] // the closed form of eight physical quantities
 fn full_rub(m: f64, k: f64, c: f64, u: f64, w: f64, delta: f64, kc: f64, mu: f64) -> (f64, f64) {
     let (a1, a2) = (k - m * w * w + kc, c * w + mu * kc);
     let (b1, b2) = (kc * delta, mu * kc * delta);
@@ -159,5 +160,104 @@ fn jeffcott_with_friction_whips_backwards_at_the_rolling_radius() {
     assert!(
         (mean_r - r_roll).abs() < 1e-3 * r_roll,
         "radius {mean_r:e} m, closed form {r_roll:e}"
+    );
+}
+
+/// The journal's rebound speed after an impact on the ring, from rest at the ring's radius
+/// moving outwards at `v0`, with the normal law `law` only (no shaft stiffness, no friction).
+fn rebound(law: ContactLaw, m: f64, v0: f64, dt: f64, t_end: f64) -> f64 {
+    let mut asm = oscillator(m, 0.0, 0.0);
+    let gap = 1e-7; // the touch falls inside a step
+    let delta = law.params().clearance;
+    asm.bearings.push(nonlinear(0, law));
+    let init = InitialState::Given {
+        time: 0.0,
+        phi: 0.0,
+        q: vec![delta - gap, 0.0, 0.0, 0.0],
+        v: vec![v0, 0.0, 0.0, 0.0],
+    };
+    let mut sim = Simulator::new(&asm, NewmarkOptions::default()).unwrap();
+    let out = sim.run(&SpeedProfile::Constant(0.0), t_end, dt, &init);
+    assert!(out.error.is_none(), "{:?}", out.error);
+    let fin = &out.response.final_state;
+    assert!(
+        fin.q[0] < delta,
+        "the journal left the ring: {:e}",
+        fin.q[0]
+    );
+    -fin.v[0]
+}
+
+/// The same impact by a fine fourth-order Runge-Kutta integration of m p'' = -N(p, p') from
+/// p = 0, p' = v0 until the journal leaves (p = 0 again): the rebound speed.
+fn rebound_rk4(k: f64, exponent: f64, alpha: f64, m: f64, v0: f64) -> f64 {
+    let acc = |p: f64, v: f64| {
+        let n = k * p.max(0.0).powf(exponent) * (1.0 + alpha * v);
+        -n.max(0.0) / m
+    };
+    let h = 1e-9;
+    let (mut p, mut v) = (0.0f64, v0);
+    loop {
+        let (k1p, k1v) = (v, acc(p, v));
+        let (k2p, k2v) = (v + 0.5 * h * k1v, acc(p + 0.5 * h * k1p, v + 0.5 * h * k1v));
+        let (k3p, k3v) = (v + 0.5 * h * k2v, acc(p + 0.5 * h * k2p, v + 0.5 * h * k2v));
+        let (k4p, k4v) = (v + h * k3v, acc(p + h * k3p, v + h * k3v));
+        let pn = p + h / 6.0 * (k1p + 2.0 * k2p + 2.0 * k3p + k4p);
+        let vn = v + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+        if pn <= 0.0 && vn < 0.0 {
+            // interpolate the crossing (the velocity changes by ~h * acc there: nothing)
+            return -vn;
+        }
+        (p, v) = (pn, vn);
+    }
+}
+
+#[test]
+fn an_impact_keeps_its_energy_or_loses_what_hunt_crossley_damping_takes() {
+    let (m, v0, kc, delta) = (1.0f64, 0.1f64, 1e8f64, 1e-4);
+    // Hertz contact time 3.21 (m^2 / (kc^2 v0))^(1/5) (with kc in the p^(3/2) law, m the mass)
+    let tc = 3.21 * (m * m / (kc * kc * v0)).powf(0.2);
+    let ring = |damping| {
+        ContactLaw::new(&ContactParams {
+            node: 0,
+            clearance: delta,
+            offset: [0.0, 0.0],
+            stiffness: kc,
+            exponent: 1.5,
+            damping,
+            friction: 0.0,
+            stick_velocity: 1e-3,
+            surface_radius: 0.0,
+        })
+        .unwrap()
+    };
+    // (1.5 tc: the journal leaves the ring and has not crossed to its far side yet)
+    // elastic: the rebound speed is v0 up to the step's error, second order in the step
+    let err = |steps: f64| {
+        (rebound(ring(ContactDamping::None), m, v0, tc / steps, 1.5 * tc) - v0).abs() / v0
+    };
+    let (coarse, fine) = (err(50.0), err(100.0));
+    assert!(fine < 1e-5, "elastic impact: {coarse:e} {fine:e}");
+    assert!(coarse > 2.5 * fine || coarse < 1e-6, "{coarse:e} {fine:e}");
+    // Hunt-Crossley with alpha for e = 0.9: the rebound as the fine Runge-Kutta integration
+    // gives it, and near e (the relation is first order in 1 - e)
+    let e = 0.9;
+    let alpha = 1.5 * (1.0 - e) / v0;
+    let reference = rebound_rk4(kc, 1.5, alpha, m, v0);
+    assert!(
+        (reference / v0 - e).abs() < 0.02,
+        "Hunt-Crossley e {}",
+        reference / v0
+    );
+    let got = rebound(
+        ring(ContactDamping::HuntCrossley { alpha }),
+        m,
+        v0,
+        tc / 100.0,
+        1.5 * tc,
+    );
+    assert!(
+        (got - reference).abs() < 2e-4 * v0,
+        "rebound {got} m/s, reference {reference} m/s"
     );
 }
