@@ -237,9 +237,6 @@ impl Bearing for ContactLaw {
     fn wall(&self) -> f64 {
         f64::INFINITY
     }
-    fn force(&self, s: &JournalState, speed: f64) -> Result<[f64; 2]> {
-        Ok(self.evaluate(s, speed)?.0.force)
-    }
     fn force_jacobian(&self, s: &JournalState, speed: f64) -> Result<ForceJacobian> {
         Ok(self.evaluate(s, speed)?.0)
     }
