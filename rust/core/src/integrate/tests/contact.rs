@@ -29,6 +29,35 @@ fn full_rub(m: f64, k: f64, c: f64, u: f64, w: f64, delta: f64, kc: f64, mu: f64
     (r, lag)
 }
 
+/// The Jeffcott rotor (m, k, c) with unbalance u at node 0 inside a centred linear contact ring
+/// (clearance delta, stiffness kc, friction mu at a journal radius rs; no contact damping).
+#[allow(clippy::too_many_arguments)]
+fn jeffcott_in_ring(
+    (m, k, c, u): (f64, f64, f64, f64),
+    delta: f64,
+    kc: f64,
+    mu: f64,
+    rs: f64,
+) -> crate::fe::assemble::Assembled {
+    let mut asm = oscillator(m, k, c);
+    asm.unbalances.push(unbalance(0, u, 0.0));
+    let ring = ContactLaw::new(&ContactParams {
+        node: 0,
+        clearance: delta,
+        offset: [0.0, 0.0],
+        stiffness: kc,
+        exponent: 1.0,
+        damping: ContactDamping::None,
+        friction: mu,
+        // the slip is W (R + rs), metres per second: friction at mu F_n to 1e-12
+        stick_velocity: 1e-3,
+        surface_radius: rs,
+    })
+    .unwrap();
+    asm.bearings.push(nonlinear(0, ring));
+    asm
+}
+
 #[test]
 fn jeffcott_settles_on_the_closed_form_full_annular_rub() {
     let (m, k, zeta) = (10.0f64, 1e6f64, 0.02);
@@ -41,22 +70,7 @@ fn jeffcott_settles_on_the_closed_form_full_annular_rub() {
         assert!(pen_exact > 5e-7, "the case rubs: {pen_exact:e}");
         let mut errs = Vec::new();
         for steps in [128usize, 256] {
-            let mut asm = oscillator(m, k, c);
-            asm.unbalances.push(unbalance(0, u, 0.0));
-            let ring = ContactLaw::new(&ContactParams {
-                node: 0,
-                clearance: delta,
-                offset: [0.0, 0.0],
-                stiffness: kc,
-                exponent: 1.0,
-                damping: ContactDamping::None,
-                friction: mu,
-                // the slip is w (R + rs) ~ 6 m/s: friction at mu F_n to 1e-12
-                stick_velocity: 1e-3,
-                surface_radius: rs,
-            })
-            .unwrap();
-            asm.bearings.push(nonlinear(0, ring));
+            let asm = jeffcott_in_ring((m, k, c, u), delta, kc, mu, rs);
             let dt = 2.0 * std::f64::consts::PI / w / steps as f64;
             let revs = 150;
             let mut sim = Simulator::new(&asm, NewmarkOptions::default()).unwrap();
@@ -114,21 +128,8 @@ fn jeffcott_with_friction_whips_backwards_at_the_rolling_radius() {
     let b = kc * delta / (w * rs);
     let wb = (-b + (b * b + 4.0 * m * (k + kc)).sqrt()) / (2.0 * m);
     let r_roll = w * rs / wb;
-    let mut asm = oscillator(m, k, c);
-    asm.unbalances.push(unbalance(0, u, 0.0));
-    let ring = ContactLaw::new(&ContactParams {
-        node: 0,
-        clearance: delta,
-        offset: [0.0, 0.0],
-        stiffness: kc,
-        exponent: 1.0,
-        damping: ContactDamping::None,
-        friction: 0.1,
-        stick_velocity: 1e-3,
-        surface_radius: rs,
-    })
-    .unwrap();
-    asm.bearings.push(nonlinear(0, ring));
+    // the friction that whips
+    let asm = jeffcott_in_ring((m, k, c, u), delta, kc, 0.1, rs);
     // the whirl is fast (w_b ~ 1.4 W): 256 steps per revolution of the shaft
     let dt = 2.0 * std::f64::consts::PI / w / 256.0;
     let mut sim = Simulator::new(&asm, NewmarkOptions::default()).unwrap();
