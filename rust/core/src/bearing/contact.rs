@@ -21,8 +21,10 @@
 //! (a linear damper would, while the journal leaves). The Jacobian is exact (the clamp and the
 //! onset are where it jumps).
 
-use super::{Bearing, ForceJacobian, JournalState};
-use crate::error::{Error, Result};
+use super::{
+    check_finite, non_finite_state, require, state_is_finite, Bearing, ForceJacobian, JournalState,
+};
+use crate::error::Result;
 
 /// The normal damping of a contact.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -74,51 +76,25 @@ pub struct ContactLaw {
     p: ContactParams,
 }
 
-fn positive(field: &str, v: f64, what: &str) -> Result<()> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(Error::invalid_number(
-            field,
-            v,
-            format!("must be a positive number ({what})"),
-        ))
-    }
-}
-
-fn non_negative(field: &str, v: f64, what: &str) -> Result<()> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(())
-    } else {
-        Err(Error::invalid_number(
-            field,
-            v,
-            format!("must be a number >= 0 ({what})"),
-        ))
-    }
-}
-
 impl ContactLaw {
     /// The law of `p`; an error naming the field of any value out of range.
     pub fn new(p: &ContactParams) -> Result<Self> {
+        let law = ContactLaw { p: *p };
+        let who = law.name();
+        let positive = |field: &str, v: f64, unit: &str| {
+            require(field, v, &who, v > 0.0, &format!(" and > 0 ({unit})"))
+        };
+        let non_negative = |field: &str, v: f64, unit: &str| {
+            require(field, v, &who, v >= 0.0, &format!(" and >= 0 ({unit})"))
+        };
         positive("clearance", p.clearance, "m")?;
-        for (i, o) in p.offset.iter().enumerate() {
-            if !o.is_finite() {
-                return Err(Error::invalid_number(
-                    format!("offset[{i}]"),
-                    *o,
-                    "must be finite (m)",
-                ));
-            }
+        for (i, &o) in p.offset.iter().enumerate() {
+            require(&format!("offset[{i}]"), o, &who, true, " (m)")?;
         }
         positive("stiffness", p.stiffness, "N/m^exponent")?;
-        if !(p.exponent.is_finite() && (1.0..=3.0).contains(&p.exponent)) {
-            return Err(Error::invalid_number(
-                "exponent",
-                p.exponent,
-                "must be in [1, 3] (1 linear, 1.5 Hertz-type)",
-            ));
-        }
+        let in_range = (1.0..=3.0).contains(&p.exponent);
+        let rule = " and in [1, 3] (1 linear, 1.5 Hertz-type)";
+        require("exponent", p.exponent, &who, in_range, rule)?;
         match p.damping {
             ContactDamping::None => {}
             ContactDamping::Linear { damping } => non_negative("damping", damping, "N s/m")?,
@@ -127,7 +103,7 @@ impl ContactLaw {
         non_negative("friction", p.friction, "Coulomb coefficient")?;
         positive("stick_velocity", p.stick_velocity, "m/s")?;
         non_negative("surface_radius", p.surface_radius, "m")?;
-        Ok(ContactLaw { p: *p })
+        Ok(law)
     }
 
     pub fn params(&self) -> &ContactParams {
@@ -136,16 +112,8 @@ impl ContactLaw {
 
     /// Force, Jacobian and contact state at journal state `s` and shaft speed `speed` (rad/s).
     pub fn evaluate(&self, s: &JournalState, speed: f64) -> Result<(ForceJacobian, ContactState)> {
-        let finite = [s.x, s.y, s.vx, s.vy, speed].iter().all(|v| v.is_finite());
-        if !finite {
-            return Err(Error::InvalidState {
-                bearing: self.name(),
-                reason: format!("non-finite journal state or speed (speed = {speed:e} rad/s)"),
-                x: s.x,
-                y: s.y,
-                vx: s.vx,
-                vy: s.vy,
-            });
+        if !state_is_finite(s, speed) {
+            return Err(non_finite_state(self.name(), s, speed));
         }
         let p = &self.p;
         let d = [s.x - p.offset[0], s.y - p.offset[1]];
@@ -207,16 +175,7 @@ impl ContactLaw {
             }
         }
         let force = [-fnorm * n[0] + ft * t[0], -fnorm * n[1] + ft * t[1]];
-        if !(force.iter().all(|f| f.is_finite()) && jac.iter().flatten().all(|j| j.is_finite())) {
-            return Err(Error::InvalidState {
-                bearing: self.name(),
-                reason: format!("the contact force overflows at penetration {pen:e} m"),
-                x: s.x,
-                y: s.y,
-                vx: s.vx,
-                vy: s.vy,
-            });
-        }
+        let fj = check_finite(|| self.name(), s, ForceJacobian { force, jac })?;
         let state = ContactState {
             penetration: pen,
             penetration_rate: rate,
@@ -224,7 +183,7 @@ impl ContactLaw {
             friction_force: ft,
             slip_velocity: slip,
         };
-        Ok((ForceJacobian { force, jac }, state))
+        Ok((fj, state))
     }
 }
 
@@ -248,6 +207,7 @@ impl Bearing for ContactLaw {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::Error;
 
     fn params(damping: ContactDamping, exponent: f64) -> ContactParams {
         ContactParams {
