@@ -390,7 +390,7 @@ class CriticalMode:
     frequency: float
 
     def __getitem__(self, name: str) -> str | float:
-        if name not in ("whirl", "shape", "frequency"):
+        if name not in self.__dataclass_fields__:
             raise KeyError(name)
         return getattr(self, name)
 
