@@ -8,6 +8,7 @@ bifurcation, waterfall, run-up), plus linear modal analysis. SI units throughout
 
 from . import analysis, errors
 from ._core import __version__ as __version__
+from .analysis.contact import ContactRegime, contact_regime
 from .analysis.continuation import ContinuationResult, continuation, periodic_orbit
 from .analysis.diagrams import run_up, waterfall
 from .analysis.simulate import (
@@ -41,6 +42,7 @@ from .model import (
     AxialGroove,
     BHCurve,
     CentringSpring,
+    ContactRing,
     Disk,
     EndSeal,
     FiniteBearing,
@@ -68,8 +70,10 @@ __all__ = [
     "BHCurve",
     "CacheWarning",
     "CentringSpring",
+    "ContactRing",
     "AxialGroove",
     "ContactError",
+    "ContactRegime",
     "ContinuationResult",
     "ConvergenceError",
     "CurrentBySpeed",
@@ -113,6 +117,7 @@ __all__ = [
     "TabulatedBearing",
     "analysis",
     "bifurcation",
+    "contact_regime",
     "continuation",
     "errors",
     "examples",

@@ -27,8 +27,10 @@ __all__ = [
     "Spectrum",
     "SteadyPoint",
     "StepStats",
+    "ContactStates",
     "TableCacheStats",
     "bearing_eval",
+    "contact_state",
     "bearing_pressure",
     "continuation",
     "linear_stability",
@@ -330,6 +332,35 @@ class StepStats:
     @property
     def factorizations(self) -> int:
         """factorizations of the iteration matrix"""
+
+@final
+class ContactStates:
+    """The state of a contact ring along journal states (one entry per state)."""
+
+    def __new__(
+        cls,
+        penetration: NDArray[np.float64],
+        penetration_rate: NDArray[np.float64],
+        normal_force: NDArray[np.float64],
+        friction_force: NDArray[np.float64],
+        slip_velocity: NDArray[np.float64],
+    ) -> Self: ...
+    def __reduce__(self) -> tuple[type[Self], tuple[Any, ...]]: ...
+    @property
+    def penetration(self) -> NDArray[np.float64]:
+        """m, negative when apart"""
+    @property
+    def penetration_rate(self) -> NDArray[np.float64]:
+        """m/s"""
+    @property
+    def normal_force(self) -> NDArray[np.float64]:
+        """N, >= 0"""
+    @property
+    def friction_force(self) -> NDArray[np.float64]:
+        """N, along the tangent of positive rotation"""
+    @property
+    def slip_velocity(self) -> NDArray[np.float64]:
+        """m/s"""
 
 @final
 class TableCacheStats:
@@ -665,6 +696,14 @@ def bearing_eval(
     jacobian: bool,
     current: NDArray[np.float64] | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]: ...
+def contact_state(
+    bearing: dict[str, Any],
+    x: NDArray[np.float64],
+    y: NDArray[np.float64],
+    vx: NDArray[np.float64],
+    vy: NDArray[np.float64],
+    speed: NDArray[np.float64],
+) -> ContactStates: ...
 def bearing_pressure(
     bearing: dict[str, Any],
     x: float,

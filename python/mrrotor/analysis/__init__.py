@@ -11,9 +11,13 @@ from .classify import (
     spectrum,
     zero_one_test,
 )
+from .contact import ContactRegime, add_contact_state, contact_regime
 from .diagrams import run_up, waterfall
 
 __all__ = [
+    "ContactRegime",
+    "add_contact_state",
+    "contact_regime",
     "run_up",
     "waterfall",
     "Classification",

@@ -408,7 +408,9 @@ def simulate(
     (time, bearing).
 
     Returns an ``xarray.Dataset`` with ``x``, ``y`` (m) over (time, node), the speed (rad/s) and
-    shaft angle (rad) as coordinates, and the final state for continuation. A failed run raises
+    shaft angle (rad) as coordinates, and the final state for continuation; with contact rings,
+    their state over (time, ring) (``contact_penetration`` and, with ``velocities``, the
+    contact forces: see :func:`mrrotor.analysis.contact.add_contact_state`). A failed run raises
     a :class:`mrrotor.SimulationError` subclass whose ``result`` holds the response computed so
     far (an error before the first step, e.g. a model error, raises without one); Ctrl-C stops
     the run and returns what was computed (``attrs["interrupted"] = True``).
@@ -435,8 +437,8 @@ def simulate(
     schedules = None if currents is None else current_schedules(rotor, currents, speed)
     core_currents = None
     if schedules:
-        nonlinear = [i for i, b in enumerate(rotor.bearings) if b.kind != "linear"]
-        core_currents = [schedules[i]._core_dict() if i in schedules else None for i in nonlinear]
+        laws = rotor._law_indices
+        core_currents = [schedules[i]._core_dict() if i in schedules else None for i in laws]
     init = None
     if initial is not None:
         _core.validate("profile", profile)
@@ -529,4 +531,9 @@ def _to_dataset(rotor, core, out: _core.Run, speed) -> xr.Dataset:
         "speed_profile": repr(speed),
         **{f"stats_{k}": int(getattr(stats, k)) for k in _STATS},
     }
-    return xr.Dataset(data, coords=coords, attrs=attrs)
+    ds = xr.Dataset(data, coords=coords, attrs=attrs)
+    if any(b.kind == "contact" for b in rotor.bearings):
+        from .contact import add_contact_state
+
+        ds = add_contact_state(ds, rotor)
+    return ds

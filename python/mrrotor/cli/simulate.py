@@ -97,6 +97,7 @@ def run(args) -> int:
     duration = args.duration if args.duration is not None else revs * rev
     dt = args.dt if args.dt is not None else rev / args.steps_per_rev
     nodes = args.nodes or list(range(rotor.n_nodes))
+    rings = [i for i, b in enumerate(rotor.bearings) if b.kind == "contact"]
     try:
         ds = rotor.simulate(
             speed,
@@ -106,6 +107,7 @@ def run(args) -> int:
             nodes=nodes,
             decimation=args.decimation,
             rho_inf=args.rho_inf,
+            velocities=bool(rings),  # the contact forces need them
             progress=not args.quiet,
             **_currents(args),
         )
@@ -126,5 +128,16 @@ def run(args) -> int:
         f"simulated {duration:.4g} s at {_fmt_speed(speed)}: {ds.attrs['stats_steps']} steps; "
         f"node {node}: vertical amplitude {amp * 1e6:.4g} um over the second half"
     )
+    for i in rings:
+        if "ring" in ds.coords and i in ds.ring.values:
+            from ..analysis.contact import contact_regime
+
+            c = contact_regime(ds, rotor, ring=i, last_revs=min(10.0, revs / 2))
+            print(
+                f"contact ring bearings[{i}] at node {rotor.bearings[i].node}: {c.regime} "
+                f"(in contact {100 * c.contact_fraction:.3g} % of the time, "
+                f"{c.impacts_per_revolution:.3g} impacts/rev, whirl {c.whirl_ratio:+.3g} x speed, "
+                f"max normal force {c.max_normal_force:.4g} N)"
+            )
     print(f"wrote {nc} and {png}")
     return EXIT_OK

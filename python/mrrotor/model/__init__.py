@@ -5,6 +5,7 @@ and the built-in rotors (:mod:`.examples`). Depends only on :mod:`mrrotor.errors
 
 from .bearings import *  # noqa: F403
 from .bearings import __all__ as _bearings_all
+from .contact import ContactRing
 from .mr_devices import (
     BHCurve,
     CentringSpring,
@@ -27,6 +28,7 @@ __all__ = [
     *_bearings_all,
     "BHCurve",
     "CentringSpring",
+    "ContactRing",
     "EndSeal",
     "MRDamperFluid",
     "MRFluid",

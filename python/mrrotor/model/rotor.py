@@ -172,7 +172,23 @@ class Rotor(_Model):
 
     @property
     def nonlinear_bearings(self) -> list:
-        return [b for b in self.bearings if not isinstance(b, LinearBearing)]
+        """The bearings with a force law of their own, in the core's order (one per node): a
+        contact ring at the node of a film bearing (same support) acts with that film as one
+        law, and the film stands for both here."""
+        return [self.bearings[i] for i in self._law_indices]
+
+    @property
+    def _law_indices(self) -> list[int]:
+        """Index in ``bearings`` of each of the core's nonlinear laws (see
+        ``nonlinear_bearings``)."""
+        nl = [(i, b) for i, b in enumerate(self.bearings) if not isinstance(b, LinearBearing)]
+        films = {(b.node, getattr(b, "support", None)) for _, b in nl if b.kind != "contact"}
+        return [i for i, b in nl if b.kind != "contact" or (b.node, b.support) not in films]
+
+    @property
+    def contact_rings(self) -> list:
+        """The model's contact rings, in the order of ``bearings``."""
+        return [b for b in self.bearings if b.kind == "contact"]
 
     # -- file I/O -------------------------------------------------------------------------
     def to_toml(self, path: str | Path) -> None:

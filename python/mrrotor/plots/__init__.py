@@ -1,8 +1,9 @@
 """matplotlib figures (publication quality, SI units on the axes; rpm and Hz where customary),
 by kind: :mod:`.time` (orbits, traces, spectra), :mod:`.diagrams` (bifurcation, waterfall,
 run-up), :mod:`.branches` (continuation), :mod:`.linear` (Campbell, Bode, polar, mode shapes),
-:mod:`.bearings` (one bearing), :mod:`.mr_devices` (MR run-ups); :mod:`.reproduce` builds the
-reference paper's figures."""
+:mod:`.bearings` (one bearing),
+:mod:`.contact` (orbits in a contact ring, contact forces), :mod:`.mr_devices` (MR run-ups);
+:mod:`.reproduce` builds the reference paper's figures."""
 
 from ._common import RPM, UM, matplotlib, plt
 from .bearings import (
@@ -12,6 +13,10 @@ from .bearings import (
 )
 from .branches import (
     continuation,
+)
+from .contact import (
+    contact_forces,
+    contact_orbit,
 )
 from .diagrams import (
     REGIME_COLOURS,
@@ -46,6 +51,8 @@ __all__ = [
     "campbell",
     "campbell_modes",
     "coefficients",
+    "contact_forces",
+    "contact_orbit",
     "continuation",
     "full_spectrum",
     "locus",

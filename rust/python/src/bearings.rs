@@ -79,32 +79,8 @@ pub fn bearing_eval<'py>(
             ));
         }
     };
-    let (x, y, vx, vy, w) = (
-        x.as_slice()?,
-        y.as_slice()?,
-        vx.as_slice()?,
-        vy.as_slice()?,
-        speed.as_slice()?,
-    );
+    let (x, y, vx, vy, w) = states(py, [&x, &y, &vx, &vy, &speed])?;
     let n = x.len();
-    if [y.len(), vx.len(), vy.len(), w.len()]
-        .iter()
-        .any(|&l| l != n)
-    {
-        let lengths = format!(
-            "x: {n}, y: {}, vx: {}, vy: {}, speed: {}",
-            y.len(),
-            vx.len(),
-            vy.len(),
-            w.len()
-        );
-        return Err(model_error(
-            py,
-            "x",
-            lengths,
-            "x, y, vx, vy and speed must have the same length",
-        ));
-    }
     let current = current.as_ref().map(|c| c.as_slice()).transpose()?;
     if current.is_some_and(|c| c.len() != n) {
         let lengths = format!("current: {}, x: {n}", current.map_or(0, |c| c.len()));
@@ -193,6 +169,108 @@ pub fn bearing_eval<'py>(
             })
         }
     }
+}
+
+/// The slices of (x, y, vx, vy, speed), checked to have one length.
+#[allow(clippy::type_complexity)]
+fn states<'a>(
+    py: Python<'_>,
+    a: [&'a PyReadonlyArray1<'_, f64>; 5],
+) -> PyResult<(&'a [f64], &'a [f64], &'a [f64], &'a [f64], &'a [f64])> {
+    let [x, y, vx, vy, w] = [
+        a[0].as_slice()?,
+        a[1].as_slice()?,
+        a[2].as_slice()?,
+        a[3].as_slice()?,
+        a[4].as_slice()?,
+    ];
+    let n = x.len();
+    if [y.len(), vx.len(), vy.len(), w.len()]
+        .iter()
+        .any(|&l| l != n)
+    {
+        let lengths = format!(
+            "x: {n}, y: {}, vx: {}, vy: {}, speed: {}",
+            y.len(),
+            vx.len(),
+            vy.len(),
+            w.len()
+        );
+        return Err(model_error(
+            py,
+            "x",
+            lengths,
+            "x, y, vx, vy and speed must have the same length",
+        ));
+    }
+    Ok((x, y, vx, vy, w))
+}
+
+result_class! {
+    /// The state of a contact ring along journal states (one entry per state): penetration
+    /// (m, negative when apart), its rate (m/s), the normal force (N, >= 0), the friction
+    /// force (N, along the tangent of positive rotation) and the slip velocity (m/s).
+    ContactStates {
+        penetration: Py<PyArray1<f64>>,
+        penetration_rate: Py<PyArray1<f64>>,
+        normal_force: Py<PyArray1<f64>>,
+        friction_force: Py<PyArray1<f64>>,
+        slip_velocity: Py<PyArray1<f64>>,
+    }
+}
+
+/// The contact state (`ContactStates`) of a contact ring (a bearing dict of kind "contact")
+/// over 1-D arrays of journal states of equal length, at shaft speeds `speed` (rad/s).
+#[pyfunction]
+pub fn contact_state<'py>(
+    py: Python<'py>,
+    bearing: &Bound<'py, PyAny>,
+    x: PyReadonlyArray1<'py, f64>,
+    y: PyReadonlyArray1<'py, f64>,
+    vx: PyReadonlyArray1<'py, f64>,
+    vy: PyReadonlyArray1<'py, f64>,
+    speed: PyReadonlyArray1<'py, f64>,
+) -> PyResult<ContactStates> {
+    let spec = bearing_spec(py, bearing)?;
+    let BearingSpec::Contact(ring) = &spec else {
+        let why = "must be \"contact\" (a contact ring)";
+        return Err(model_error(py, "kind", spec.kind(), why));
+    };
+    let law = bearing::contact::ContactLaw::from_spec(ring).map_err(|e| to_py(py, e))?;
+    let (x, y, vx, vy, w) = states(py, [&x, &y, &vx, &vy, &speed])?;
+    let out = py.detach(|| -> Result<[Vec<f64>; 5], Error> {
+        let mut out: [Vec<f64>; 5] = Default::default();
+        for i in 0..x.len() {
+            let s = JournalState {
+                x: x[i],
+                y: y[i],
+                vx: vx[i],
+                vy: vy[i],
+            };
+            let (_, c) = law.evaluate(&s, w[i])?;
+            let values = [
+                c.penetration,
+                c.penetration_rate,
+                c.normal_force,
+                c.friction_force,
+                c.slip_velocity,
+            ];
+            for (o, v) in out.iter_mut().zip(values) {
+                o.push(v);
+            }
+        }
+        Ok(out)
+    });
+    let [penetration, penetration_rate, normal_force, friction_force, slip_velocity] = out
+        .map_err(|e| to_py(py, e))?
+        .map(|v| v.into_pyarray(py).unbind());
+    Ok(ContactStates {
+        penetration,
+        penetration_rate,
+        normal_force,
+        friction_force,
+        slip_velocity,
+    })
 }
 
 result_class! {

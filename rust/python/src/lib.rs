@@ -35,6 +35,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<linear::Spectrum>()?;
     m.add_class::<linear::EquilibriumStability>()?;
     m.add_class::<bearings::TableCacheStats>()?;
+    m.add_class::<bearings::ContactStates>()?;
     m.add_class::<continuation::ContinuationRun>()?;
     m.add_class::<continuation::ContinuationBranch>()?;
     m.add_class::<continuation::ContinuationSpecial>()?;
@@ -43,6 +44,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(model::model_warnings, m)?)?;
     m.add_function(wrap_pyfunction!(model::topology, m)?)?;
     m.add_function(wrap_pyfunction!(bearings::bearing_eval, m)?)?;
+    m.add_function(wrap_pyfunction!(bearings::contact_state, m)?)?;
     m.add_function(wrap_pyfunction!(bearings::bearing_pressure, m)?)?;
     m.add_function(wrap_pyfunction!(bearings::table_cache_stats, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::steady_points, m)?)?;

@@ -8,6 +8,7 @@
   with centring springs: the coil current shifts the first critical speed and cuts its peak.
 * :func:`overhung_rotor`: a small rotor on linear bearings with an overhung disk, for Campbell
   diagrams and tests.
+* :func:`rub_rotor`: a Jeffcott rotor with a contact ring around its disk, for rub.
 
 The model files document every parameter the paper leaves out and why it was chosen. They are the
 short-bearing reference, as in the paper; ``film="finite"`` (or :func:`with_film`) replaces each
@@ -25,7 +26,7 @@ from ... import _bounds as bounds
 from ...errors import ModelWarning
 from ..io import read_toml
 
-NAMES = ("misaligned_rotor", "mr_rotor", "mr_damper_rotor", "overhung_rotor")
+NAMES = ("misaligned_rotor", "mr_rotor", "mr_damper_rotor", "overhung_rotor", "rub_rotor")
 FILMS = ("short", "finite")
 """Film models of the built-in rotors' journal bearings."""
 
@@ -90,6 +91,12 @@ def mr_rotor(film: str = "short"):
     """The paper's Table 2 rotor on MR bearings (section 6.2); see ``mr_rotor.toml``.
     ``film="finite"``: on finite-length MR bearings (L/D = 1.5) instead of short ones."""
     return load("mr_rotor", film)
+
+
+def rub_rotor():
+    """A Jeffcott rotor (2 kg disk on a light shaft, 137 rad/s) with a contact ring around its
+    disk (50 um, 2e5 N/m, friction 0.05); see ``rub_rotor.toml`` and docs/contact.md."""
+    return load("rub_rotor")
 
 
 def mr_damper_rotor():

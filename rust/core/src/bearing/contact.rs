@@ -23,8 +23,11 @@
 
 use super::{
     check_finite, non_finite_state, require, state_is_finite, Bearing, ForceJacobian, JournalState,
+    Operating,
 };
 use crate::error::Result;
+use crate::model::contact::DEFAULT_ONSET_FRACTION;
+use crate::model::ContactRingSpec;
 
 /// The normal damping of a contact.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -74,12 +77,43 @@ pub struct ContactState {
 #[derive(Debug, Clone, PartialEq)]
 pub struct ContactLaw {
     p: ContactParams,
+    /// The largest penetration at the end of a step in which the contact begins, m.
+    onset: f64,
+}
+
+impl ContactParams {
+    /// The parameters of a model's contact ring.
+    pub fn from_spec(s: &ContactRingSpec) -> Self {
+        let damping = if s.damping > 0.0 {
+            ContactDamping::Linear { damping: s.damping }
+        } else if s.hunt_crossley > 0.0 {
+            ContactDamping::HuntCrossley {
+                alpha: s.hunt_crossley,
+            }
+        } else {
+            ContactDamping::None
+        };
+        ContactParams {
+            node: s.node,
+            clearance: s.clearance,
+            offset: s.offset,
+            stiffness: s.stiffness,
+            exponent: s.exponent,
+            damping,
+            friction: s.friction,
+            stick_velocity: s.stick_velocity,
+            surface_radius: s.radius,
+        }
+    }
 }
 
 impl ContactLaw {
     /// The law of `p`; an error naming the field of any value out of range.
     pub fn new(p: &ContactParams) -> Result<Self> {
-        let law = ContactLaw { p: *p };
+        let law = ContactLaw {
+            p: *p,
+            onset: DEFAULT_ONSET_FRACTION * p.clearance,
+        };
         let who = law.name();
         let positive = |field: &str, v: f64, unit: &str| {
             require(field, v, &who, v > 0.0, &format!(" and > 0 ({unit})"))
@@ -106,8 +140,44 @@ impl ContactLaw {
         Ok(law)
     }
 
+    /// The law of a model's contact ring.
+    pub fn from_spec(s: &ContactRingSpec) -> Result<Self> {
+        Self::new(&ContactParams::from_spec(s))?.with_onset_fraction(s.onset_fraction)
+    }
+
+    /// The law with the event tolerance `fraction` of the clearance (> 0).
+    pub fn with_onset_fraction(self, fraction: f64) -> Result<Self> {
+        require(
+            "onset_fraction",
+            fraction,
+            &self.name(),
+            fraction > 0.0,
+            " and > 0",
+        )?;
+        Ok(ContactLaw {
+            onset: fraction * self.p.clearance,
+            ..self
+        })
+    }
+
     pub fn params(&self) -> &ContactParams {
         &self.p
+    }
+
+    /// Penetration (m; negative when apart) at journal position (x, y).
+    pub fn penetration(&self, s: &JournalState) -> f64 {
+        (s.x - self.p.offset[0]).hypot(s.y - self.p.offset[1]) - self.p.clearance
+    }
+
+    /// True unless the step from `before` to `after` begins a contact and ends deeper than
+    /// the tolerance, or ends one that was deeper than it at the step's start (the integrator
+    /// then halves the step: no force jumps from zero to a large value, or back, unresolved;
+    /// resolving both events keeps the time symmetry of the trapezoidal rule, whose errors at
+    /// the onset and at the separation of an elastic impact cancel).
+    pub fn onset_resolved(&self, before: &JournalState, after: &JournalState) -> bool {
+        let (p0, p1) = (self.penetration(before), self.penetration(after));
+        let crossed = (p0 > 0.0) != (p1 > 0.0);
+        !crossed || p0.max(p1) <= self.onset
     }
 
     /// Force, Jacobian and contact state at journal state `s` and shaft speed `speed` (rad/s).
@@ -201,6 +271,131 @@ impl Bearing for ContactLaw {
     }
     fn name(&self) -> String {
         format!("contact ring at node {}", self.p.node)
+    }
+    fn onset_resolved(&self, before: &JournalState, after: &JournalState) -> bool {
+        ContactLaw::onset_resolved(self, before, after)
+    }
+    fn has_contact(&self) -> bool {
+        true
+    }
+    fn contact(&self) -> Option<&ContactLaw> {
+        Some(self)
+    }
+}
+
+/// A film bearing and a contact ring at the same node (a journal bearing with its wall, a
+/// damper with its stop): the film acts on the journal's state with its eccentricity held at
+/// `limit` times its clearance beyond that radius (its force stays finite: the film's own
+/// singularity at the wall would stop the journal before the ring), the ring on the journal's
+/// state as it is. Both forces add; the Jacobian is exact (the hold projects the position
+/// radially: its derivative is (limit c / r) (I - n n^T)).
+#[derive(Debug)]
+pub struct FilmWithRing {
+    film: Box<dyn Bearing>,
+    ring: ContactLaw,
+    /// The radius at which the film's eccentricity is held, m.
+    hold: f64,
+}
+
+impl FilmWithRing {
+    /// The film `film` with the ring of `spec` (its `film_eccentricity_limit`).
+    pub fn new(film: Box<dyn Bearing>, spec: &ContactRingSpec) -> Result<Self> {
+        let ring = ContactLaw::from_spec(spec)?;
+        let e = spec.film_eccentricity_limit;
+        let rule = " and in (0, 1)";
+        require(
+            "film_eccentricity_limit",
+            e,
+            &ring.name(),
+            e > 0.0 && e < 1.0,
+            rule,
+        )?;
+        let hold = e * film.clearance();
+        Ok(FilmWithRing { film, ring, hold })
+    }
+
+    pub fn ring(&self) -> &ContactLaw {
+        &self.ring
+    }
+
+    /// The film's state (the position held on the circle of radius `hold`) and the derivative
+    /// of the held position over (x, y); None where the film sees the state as it is.
+    fn held(&self, s: &JournalState) -> Option<(JournalState, [[f64; 2]; 2])> {
+        let r = s.x.hypot(s.y);
+        if r.is_nan() || r <= self.hold {
+            return None;
+        }
+        let (nx, ny) = (s.x / r, s.y / r);
+        let g = self.hold / r;
+        let held = JournalState {
+            x: self.hold * nx,
+            y: self.hold * ny,
+            ..*s
+        };
+        Some((
+            held,
+            [
+                [g * (1.0 - nx * nx), -g * nx * ny],
+                [-g * nx * ny, g * (1.0 - ny * ny)],
+            ],
+        ))
+    }
+}
+
+impl Bearing for FilmWithRing {
+    /// The film's clearance (the Newton tolerance's scale).
+    fn clearance(&self) -> f64 {
+        self.film.clearance()
+    }
+    fn wall(&self) -> f64 {
+        f64::INFINITY
+    }
+    fn force_jacobian(&self, s: &JournalState, speed: f64) -> Result<ForceJacobian> {
+        let op = Operating {
+            speed,
+            current: self.film.nominal_current(),
+        };
+        self.force_jacobian_at(s, op)
+    }
+    fn force_jacobian_at(&self, s: &JournalState, op: Operating) -> Result<ForceJacobian> {
+        let ring = self.ring.evaluate(s, op.speed)?.0;
+        let mut film = match self.held(s) {
+            None => self.film.force_jacobian_at(s, op)?,
+            Some((held, dp)) => {
+                let mut fj = self.film.force_jacobian_at(&held, op)?;
+                for row in fj.jac.iter_mut() {
+                    let (a, b) = (row[0], row[1]);
+                    row[0] = a * dp[0][0] + b * dp[1][0];
+                    row[1] = a * dp[0][1] + b * dp[1][1];
+                }
+                fj
+            }
+        };
+        for i in 0..2 {
+            film.force[i] += ring.force[i];
+            for j in 0..4 {
+                film.jac[i][j] += ring.jac[i][j];
+            }
+        }
+        Ok(film)
+    }
+    fn name(&self) -> String {
+        format!("{} with its contact ring", self.film.name())
+    }
+    fn is_current_driven(&self) -> bool {
+        self.film.is_current_driven()
+    }
+    fn nominal_current(&self) -> f64 {
+        self.film.nominal_current()
+    }
+    fn onset_resolved(&self, before: &JournalState, after: &JournalState) -> bool {
+        self.ring.onset_resolved(before, after)
+    }
+    fn has_contact(&self) -> bool {
+        true
+    }
+    fn contact(&self) -> Option<&ContactLaw> {
+        Some(&self.ring)
     }
 }
 

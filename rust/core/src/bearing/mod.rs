@@ -20,6 +20,8 @@ pub mod tabulated;
 mod validate;
 
 #[cfg(test)]
+mod contact_tests;
+#[cfg(test)]
 mod contract_tests;
 #[cfg(test)]
 pub(crate) mod test_support;
@@ -109,6 +111,20 @@ pub trait Bearing: Send + Sync + std::fmt::Debug {
     fn as_table_batchable(&self) -> Option<&finite::FiniteBearing> {
         None
     }
+    /// True for a law with a contact (whose onset the integrator resolves by
+    /// [`Bearing::onset_resolved`]); false (the default) for a film.
+    fn has_contact(&self) -> bool {
+        false
+    }
+    /// For a law with a contact: false when the step from `before` to `after` begins a
+    /// contact and ends deeper than the law's onset tolerance (the integrator halves it).
+    fn onset_resolved(&self, _before: &JournalState, _after: &JournalState) -> bool {
+        true
+    }
+    /// The law's contact ring, if it has one (its state along a recorded orbit).
+    fn contact(&self) -> Option<&contact::ContactLaw> {
+        None
+    }
 }
 
 /// Build the force law of a nonlinear bearing; `None` for a linear bearing (assembled into the
@@ -127,7 +143,45 @@ pub fn build(spec: &BearingSpec) -> Result<Option<Box<dyn Bearing>>> {
         BearingSpec::SqueezeFilmDamper(d) => Some(Box::new(sfd::SqueezeFilmDamper::new(d)?)),
         BearingSpec::Finite(f) => Some(Box::new(finite::FiniteBearing::new(f)?)),
         BearingSpec::Tabulated(t) => Some(Box::new(tabulated::TabulatedBearing::new(t)?)),
+        BearingSpec::Contact(c) => Some(Box::new(contact::ContactLaw::from_spec(c)?)),
     })
+}
+
+/// The laws of a rotor's nonlinear bearings, one per DOF pair: a contact ring at the node of a
+/// film bearing joins it ([`contact::FilmWithRing`], in the film's place of the list). Returns
+/// (index of the spec, law) in the order of the specs; the rotor's validation has allowed at
+/// most one ring and one film per node, on the same support.
+pub fn build_all(specs: &[BearingSpec]) -> Result<Vec<(usize, Box<dyn Bearing>)>> {
+    let mut laws: Vec<(usize, Box<dyn Bearing>)> = Vec::new();
+    for (i, spec) in specs.iter().enumerate() {
+        if let Some(law) = build(spec).map_err(|e| e.within(&format!("bearings[{i}].")))? {
+            laws.push((i, law));
+        }
+    }
+    let node = |k: usize| (specs[k].node(), specs[k].support());
+    let mut out: Vec<(usize, Box<dyn Bearing>)> = Vec::with_capacity(laws.len());
+    let mut rings = Vec::new();
+    for (i, law) in laws {
+        match &specs[i] {
+            BearingSpec::Contact(c) => rings.push((i, c, law)),
+            _ => out.push((i, law)),
+        }
+    }
+    for (i, spec, law) in rings {
+        match out.iter().position(|(j, _)| node(*j) == node(i)) {
+            Some(k) => {
+                let (j, film) = out.remove(k);
+                let joined = contact::FilmWithRing::new(film, spec)
+                    .map_err(|e| e.within(&format!("bearings[{i}].")))?;
+                out.insert(k, (j, Box::new(joined)));
+            }
+            None => {
+                let k = out.partition_point(|(j, _)| *j < i);
+                out.insert(k, (i, law));
+            }
+        }
+    }
+    Ok(out)
 }
 
 /// Check a journal state before a force evaluation: every component and the speed finite, and the

@@ -57,7 +57,10 @@ impl BearingSpec {
                 FiniteBearing::direct(b).map_err(|e| e.within(path))?;
                 return Ok(());
             }
-            BearingSpec::Linear(_) | BearingSpec::Short(_) | BearingSpec::Tabulated(_) => {}
+            BearingSpec::Linear(_)
+            | BearingSpec::Short(_)
+            | BearingSpec::Tabulated(_)
+            | BearingSpec::Contact(_) => {}
         }
         // the force law's own checks (derived constants representable)
         crate::bearing::build(self).map_err(|e| e.within(path))?;

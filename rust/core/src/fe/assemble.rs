@@ -425,15 +425,17 @@ pub fn assemble(spec: &RotorSpec) -> Result<Assembled> {
         }
         let [mxx, mxy, myx, myy] = b.masses();
         add_link(&mut m, dx, dy, support, [[mxx, mxy], [myx, myy]]);
-        if let Some(law) = bearing::build(b)? {
-            bearings.push(NonlinearBearing {
-                node: b.node(),
-                dof_x: dx,
-                dof_y: dy,
-                support,
-                law,
-            });
-        }
+    }
+    for (i, law) in bearing::build_all(&spec.bearings)? {
+        let b = &spec.bearings[i];
+        let (dx, dy) = (node_dof[b.node()], node_dof[b.node()] + 1);
+        bearings.push(NonlinearBearing {
+            node: b.node(),
+            dof_x: dx,
+            dof_y: dy,
+            support: b.support().map(|s| support_dof[s]),
+            law,
+        });
     }
     check_mass_matrix(spec, &m)?;
 

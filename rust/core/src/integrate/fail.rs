@@ -21,6 +21,12 @@ pub(super) enum Fail {
     SpeedPasses {
         change: f64,
     },
+    /// A contact began in the step and ended deeper than its onset tolerance (retried halved;
+    /// raised only while halvings are left).
+    ContactOnset {
+        bearing: usize,
+        state: JournalState,
+    },
     NonFinite,
     Diverged {
         max: f64,

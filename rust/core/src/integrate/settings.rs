@@ -14,8 +14,11 @@ pub(super) struct Settings {
     pub bs: Vec<Option<usize>>,
     /// per bearing: (increment tolerance, residual tolerance), m
     pub tol: Vec<(f64, f64)>,
-    /// per bearing: clearance used for the step limiter (m, may be infinite)
+    /// per bearing: the radius of its admissible region, the step limiter's wall (m, may be
+    /// infinite: a contact ring)
     pub clearance: Vec<f64>,
+    /// the bearings with a contact, whose onset a step must resolve
+    pub contacts: Vec<usize>,
     /// the tolerance of the speed-difference passes, m
     pub speed_tol: f64,
 }

@@ -167,7 +167,29 @@ impl Stepper<'_> {
             self.speed_passes(sub, w, delta)?
         };
         self.update_kinematics(&c)?;
+        if !self.cfg.contacts.is_empty() && lvl < self.cfg.opts.max_halvings as usize {
+            self.check_onsets()?;
+        }
         Ok(evals)
+    }
+
+    /// Every contact that begins in the step ends within its onset tolerance; else the step
+    /// is to be halved (at the last halving level the step is taken as it is).
+    fn check_onsets(&self) -> std::result::Result<(), Fail> {
+        let n = self.cfg.n;
+        let (x0, x1) = (&self.state.x, &self.state.x_new);
+        for &i in &self.cfg.contacts {
+            let b = &self.asm.bearings[i];
+            let before = b.relative(&x0[..n], &x0[n..2 * n]);
+            let after = b.relative(&x1[..n], &x1[n..2 * n]);
+            if !b.law.onset_resolved(&before, &after) {
+                return Err(Fail::ContactOnset {
+                    bearing: i,
+                    state: after,
+                });
+            }
+        }
+        Ok(())
     }
 
     /// The linear predictor without the bearing forces into `qlin_base`: K_hat^-1 (M s_n + D t_n

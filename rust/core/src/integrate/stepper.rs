@@ -103,6 +103,9 @@ impl<'a> Stepper<'a> {
         let mut bs = Vec::new();
         let mut tol = Vec::new();
         let mut clearance = Vec::new();
+        let contacts = (asm.bearings.iter().enumerate())
+            .filter_map(|(i, b)| b.law.has_contact().then_some(i))
+            .collect();
         for (i, b) in asm.bearings.iter().enumerate() {
             if b.dof_x >= n || b.dof_y >= n || b.dof_x == b.dof_y {
                 return Err(Error::invalid(
@@ -236,6 +239,7 @@ impl<'a> Stepper<'a> {
                 bs,
                 tol,
                 clearance,
+                contacts,
                 speed_tol,
             },
             batches,
@@ -546,7 +550,7 @@ impl<'a> Stepper<'a> {
                     let reason = format!(
                         "initial state rejected by {}: {e}; {}",
                         b.law.name(),
-                        fmt_state(&s, self.cfg.clearance[i])
+                        fmt_state(&s, b.law.clearance())
                     );
                     let f = SimulationFailure {
                         kind,
@@ -556,7 +560,7 @@ impl<'a> Stepper<'a> {
                         i,
                         b.law.name(),
                         [s.x, s.y, s.vx, s.vy],
-                        self.cfg.clearance[i],
+                        b.law.clearance(),
                     ))
                 })?;
             self.state.fb[2 * i] = f[0];
@@ -613,7 +617,7 @@ impl<'a> Stepper<'a> {
             index: i,
             name: name(i),
             state,
-            eccentricity_ratio: state.x.hypot(state.y) / self.cfg.clearance[i],
+            eccentricity_ratio: state.x.hypot(state.y) / self.asm.bearings[i].law.clearance(),
         };
         let (kind, bearing, reason) = match fail {
             Fail::NotConverged { bearing, increment, residual, state, limited } => {
@@ -626,7 +630,7 @@ impl<'a> Stepper<'a> {
                     "Newton iteration did not converge in {} iterations after {} step halvings: {what}, |increment| = {increment:e} m, |residual| = {residual:e} m, {}",
                     self.cfg.opts.max_iter,
                     self.cfg.opts.max_halvings,
-                    fmt_state(&state, self.cfg.clearance[bearing])
+                    fmt_state(&state, self.asm.bearings[bearing].law.clearance())
                 );
                 let kind = if limited { StepErrorKind::Contact } else { StepErrorKind::NonConvergence };
                 (kind, Some(at(bearing, state)), reason)
@@ -637,7 +641,7 @@ impl<'a> Stepper<'a> {
                     "{} failed after {} step halvings: {error}; {}",
                     name(bearing),
                     self.cfg.opts.max_halvings,
-                    fmt_state(&state, self.cfg.clearance[bearing])
+                    fmt_state(&state, self.asm.bearings[bearing].law.clearance())
                 );
                 (kind, Some(at(bearing, state)), reason)
             }
@@ -646,6 +650,15 @@ impl<'a> Stepper<'a> {
                 None,
                 format!("the speed-change correction did not converge (last change {change:e} m); use Refactorization::EveryChange"),
             ),
+            Fail::ContactOnset { bearing, state } => {
+                let reason = format!(
+                    "the onset of contact in {} is not resolved after {} step halvings; {}",
+                    name(bearing),
+                    self.cfg.opts.max_halvings,
+                    fmt_state(&state, self.asm.bearings[bearing].law.clearance())
+                );
+                (StepErrorKind::Contact, Some(at(bearing, state)), reason)
+            }
             Fail::NonFinite => (StepErrorKind::NonFinite, None, "the state became non-finite (NaN or infinite)".into()),
             Fail::Diverged { max } => (
                 StepErrorKind::Divergence,

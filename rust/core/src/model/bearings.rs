@@ -4,7 +4,7 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::{finite, non_negative, positive, TabulatedBearingSpec};
-use super::{FiniteBearingSpec, MagneticCircuitSpec, SqueezeFilmDamperSpec};
+use super::{ContactRingSpec, FiniteBearingSpec, MagneticCircuitSpec, SqueezeFilmDamperSpec};
 use crate::error::{show, Error, Result};
 
 /// Linear bearing or seal: 8 coefficients and 4 mass coefficients, force on the journal
@@ -293,6 +293,8 @@ pub enum BearingSpec {
     SqueezeFilmDamper(SqueezeFilmDamperSpec),
     /// Finite-length film: the 2-D Reynolds equation (see [`FiniteBearingSpec`]).
     Finite(FiniteBearingSpec),
+    /// A contact ring (rub stator, seal, catcher bearing; see [`ContactRingSpec`]).
+    Contact(ContactRingSpec),
 }
 
 impl BearingSpec {
@@ -304,6 +306,7 @@ impl BearingSpec {
             BearingSpec::Tabulated(b) => b.node,
             BearingSpec::SqueezeFilmDamper(b) => b.node,
             BearingSpec::Finite(b) => b.node,
+            BearingSpec::Contact(b) => b.node,
         }
     }
 
@@ -316,6 +319,7 @@ impl BearingSpec {
             BearingSpec::Tabulated(b) => b.support,
             BearingSpec::SqueezeFilmDamper(b) => b.support,
             BearingSpec::Finite(b) => b.support,
+            BearingSpec::Contact(b) => b.support,
         }
     }
 
@@ -328,6 +332,7 @@ impl BearingSpec {
             BearingSpec::Tabulated(_) => "tabulated",
             BearingSpec::SqueezeFilmDamper(_) => "squeeze_film_damper",
             BearingSpec::Finite(_) => "finite",
+            BearingSpec::Contact(_) => "contact",
         }
     }
 
@@ -354,6 +359,7 @@ impl BearingSpec {
             BearingSpec::Mr(b) => Some(b.clearance),
             BearingSpec::SqueezeFilmDamper(b) => Some(b.clearance),
             BearingSpec::Finite(b) => Some(b.clearance),
+            BearingSpec::Contact(b) => Some(b.clearance),
         }
     }
 
@@ -363,7 +369,7 @@ impl BearingSpec {
             BearingSpec::Linear(_) | BearingSpec::Tabulated(_) => None,
             BearingSpec::Short(b) => Some((b.radius, b.length, b.clearance)),
             BearingSpec::Mr(b) => Some((b.radius, b.length, b.clearance)),
-            BearingSpec::SqueezeFilmDamper(_) => None,
+            BearingSpec::SqueezeFilmDamper(_) | BearingSpec::Contact(_) => None,
             BearingSpec::Finite(b) => Some((b.radius, b.length, b.clearance)),
         }
     }
@@ -401,6 +407,7 @@ impl BearingSpec {
             }
             BearingSpec::SqueezeFilmDamper(_) | BearingSpec::Finite(_) => {}
             BearingSpec::Tabulated(t) => t.validate(path)?,
+            BearingSpec::Contact(c) => c.check(path)?,
         }
         Ok(())
     }

@@ -31,6 +31,7 @@ use crate::error::{Error, Result};
 
 mod bearings;
 pub mod circuit;
+pub mod contact;
 mod coupling;
 mod disk;
 mod element;
@@ -50,6 +51,7 @@ pub use bearings::{
     YieldLawKind,
 };
 pub use circuit::{BhCurve, MagneticCircuitSpec};
+pub use contact::ContactRingSpec;
 pub use coupling::{MisalignmentModel, RigidCoupling};
 pub use disk::Disk;
 pub use element::{

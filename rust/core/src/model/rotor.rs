@@ -243,7 +243,27 @@ impl RotorSpec {
             bearing(b, &format!("bearings[{i}]."))?;
             if b.is_nonlinear() {
                 let base = top.node_dof[node];
-                if let Some(&(_, j)) = owners.iter().find(|(d, _)| *d == base) {
+                let contact = |k: usize| matches!(self.bearings[k], BearingSpec::Contact(_));
+                // a contact ring may share its node with one film (with the same support): the
+                // two act together as one law (a film with its wall)
+                let mut sharing = owners.iter().filter(|(d, _)| *d == base);
+                let (first, second) = (sharing.next(), sharing.next());
+                if let (Some(&(_, j)), None) = (first, second) {
+                    if contact(i) != contact(j) && b.support() != self.bearings[j].support() {
+                        return Err(Error::invalid(
+                            format!("bearings[{i}].support"),
+                            b.support().map_or("none (ground)".to_string(), |k| k.to_string()),
+                            format!("a contact ring and the film bearing at its node (bearings[{j}]) must sit on the same support"),
+                        ));
+                    }
+                }
+                let allowed = match (first, second) {
+                    (Some(&(_, j)), None) => {
+                        contact(i) != contact(j) && self.bearings[j].node() == node
+                    }
+                    _ => false,
+                };
+                if let Some(&(_, j)) = first.filter(|_| !allowed) {
                     let other = self.bearings[j].node();
                     let why = if other == node {
                         format!("bearings[{j}] already acts on node {node}")
@@ -260,7 +280,7 @@ impl RotorSpec {
                     return Err(Error::invalid(
                         format!("bearings[{i}].node"),
                         node,
-                        format!("{why}: two nonlinear bearings cannot act on the same DOFs{hint}"),
+                        format!("{why}: two nonlinear bearings cannot act on the same DOFs (but a contact ring and one film bearing can){hint}"),
                     ));
                 }
                 owners.push((base, i));

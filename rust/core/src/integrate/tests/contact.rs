@@ -262,3 +262,123 @@ fn an_impact_keeps_its_energy_or_loses_what_hunt_crossley_damping_takes() {
         "rebound {got} m/s, reference {reference} m/s"
     );
 }
+
+/// A rotating load far beyond what a weak short film carries: alone, the film lets the journal
+/// reach its wall and the run stops with a contact error; with a contact ring at its node (the
+/// bearing's wall modelled), the run goes on in steady rub, the film held at its limit and the
+/// ring carrying the rest.
+#[test]
+fn a_film_with_its_ring_runs_on_in_contact_where_the_film_alone_stops() {
+    use crate::bearing::contact::FilmWithRing;
+    use crate::model::{BearingSpec, ContactRingSpec};
+    let c = 1e-4;
+    let film = || {
+        let spec: BearingSpec = serde_json::from_str(&format!(
+            r#"{{"kind": "short", "node": 0, "radius": 0.02, "length": 0.005, "clearance": {c}, "viscosity": 1e-4}}"#
+        ))
+        .unwrap();
+        crate::bearing::build(&spec).unwrap().unwrap()
+    };
+    let ring: ContactRingSpec = serde_json::from_str(&format!(
+        r#"{{"node": 0, "clearance": {c}, "stiffness": 1e7, "damping": 100, "radius": 0.02}}"#
+    ))
+    .unwrap();
+    let (w, steps) = (300.0f64, 256usize);
+    let dt = 2.0 * std::f64::consts::PI / w / steps as f64;
+    let run = |law: Box<dyn crate::bearing::Bearing>| {
+        let mut asm = oscillator(5.0, 1e4, 10.0);
+        asm.unbalances.push(unbalance(0, 1e-2, 0.0));
+        asm.bearings.push(crate::fe::assemble::NonlinearBearing {
+            node: 0,
+            dof_x: 0,
+            dof_y: 1,
+            support: None,
+            law,
+        });
+        let mut sim = Simulator::new(&asm, NewmarkOptions::default()).unwrap();
+        let out = sim.run(
+            &SpeedProfile::Constant(w),
+            60.0 * steps as f64 * dt,
+            dt,
+            &InitialState::Rest,
+        );
+        let (x, y) = (
+            out.response.series(0).unwrap(),
+            out.response.series(1).unwrap(),
+        );
+        let r: Vec<f64> = x.iter().zip(&y).map(|(a, b)| a.hypot(*b)).collect();
+        (out.error, r)
+    };
+    let (alone, _) = run(film());
+    match alone.expect("the film alone reaches its wall") {
+        crate::error::Error::SimulationFailed(f) => {
+            assert_eq!(f.kind, crate::error::FailureKind::Contact, "{f}")
+        }
+        e => panic!("{e}"),
+    }
+    let (error, r) = run(Box::new(FilmWithRing::new(film(), &ring).unwrap()));
+    assert!(error.is_none(), "{error:?}");
+    // steady rub: the last revolution beyond the wall, by about the load over kc (the film's
+    // force at its limit is a few N of the 450 N)
+    let last = &r[r.len() - steps..];
+    let (lo, hi) = last
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
+    let load = 1e-2 * w * w;
+    let rub = 0.5 * (lo + hi) - c;
+    assert!(lo > c && hi - lo < 0.05 * rub, "{lo:e}..{hi:e}");
+    assert!(
+        (rub * 1e7 / load - 1.0).abs() < 0.1,
+        "penetration {rub:e} m for a load of {load} N"
+    );
+}
+
+/// The step in which a contact begins is halved until it ends within the ring's onset
+/// tolerance; without that control the step's trapezoidal work of the contact force is off by
+/// ~ kc p1 (v0 dt - p1) / 2 at the onset (p1 the first penetration), with it the onset is
+/// resolved and the impact's rebound speed is the closer to v0 (elastic ring).
+#[test]
+fn the_onset_of_contact_is_resolved_within_its_tolerance() {
+    let (m, v0, kc, delta) = (1.0f64, 0.1f64, 1e8f64, 1e-4);
+    let ring = |fraction: f64| {
+        ContactLaw::new(&ContactParams {
+            node: 0,
+            clearance: delta,
+            offset: [0.0, 0.0],
+            stiffness: kc,
+            exponent: 1.0,
+            damping: ContactDamping::None,
+            friction: 0.0,
+            stick_velocity: 1e-3,
+            surface_radius: 0.0,
+        })
+        .unwrap()
+        .with_onset_fraction(fraction)
+        .unwrap()
+    };
+    // contact time pi sqrt(m / kc) = 314 us: 31 steps of 10 us; the first step flies 0.37 of
+    // its length past the onset (3.7e-7 m, against a tolerance of 1e-7 m)
+    let dt = 1e-5;
+    let run = |fraction: f64| {
+        let mut asm = oscillator(m, 0.0, 0.0);
+        asm.bearings.push(nonlinear(0, ring(fraction)));
+        let mut sim = Simulator::new(&asm, NewmarkOptions::default()).unwrap();
+        let (mut q, mut v) = (vec![0.0; asm.n_dof], vec![0.0; asm.n_dof]);
+        q[0] = delta - 0.63 * v0 * dt;
+        v[0] = v0;
+        let init = InitialState::Given {
+            time: 0.0,
+            phi: 0.0,
+            q,
+            v,
+        };
+        let out = sim.run(&SpeedProfile::Constant(0.0), 45.0 * dt, dt, &init);
+        assert!(out.error.is_none(), "{:?}", out.error);
+        let rebound = -out.response.final_state.v[0];
+        (out.stats.substeps, (rebound - v0).abs() / v0)
+    };
+    let (sub_on, err_on) = run(1e-3);
+    let (sub_off, err_off) = run(1e9);
+    assert!(sub_on > 0 && sub_off == 0, "{sub_on} {sub_off}");
+    assert!(err_on < 0.5 * err_off, "{err_on:e} {err_off:e}");
+}
