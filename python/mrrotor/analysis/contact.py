@@ -79,7 +79,7 @@ class ContactRegime:
 
     ``contact_fraction``: the fraction of the samples in contact; ``impacts_per_revolution``:
     the onsets of contact per shaft revolution; ``whirl_ratio``: the orbit's mean whirl speed
-    about the ring's centre over the shaft speed (1 synchronous forward, negative backward);
+    about its own centre over the shaft speed (1 synchronous forward, negative backward);
     ``max_penetration`` (m) and ``max_normal_force`` (N, NaN without recorded velocities);
     ``revolutions``: the revolutions analysed."""
 
@@ -140,9 +140,10 @@ def contact_regime(ds: xr.Dataset, rotor, ring: int | None = None, last_revs: fl
     touching = pen > 0
     fraction = float(np.mean(touching))
     onsets = int(np.count_nonzero(touching[1:] & ~touching[:-1]))
-    x = ds.x.sel(node=spec.node).values[keep] - spec.offset[0]
-    y = ds.y.sel(node=spec.node).values[keep] - spec.offset[1]
-    theta = np.unwrap(np.arctan2(y, x))
+    # the whirl about the orbit's own centre (a partial rub's orbit need not enclose the ring's)
+    x = ds.x.sel(node=spec.node).values[keep]
+    y = ds.y.sel(node=spec.node).values[keep]
+    theta = np.unwrap(np.arctan2(y - y.mean(), x - x.mean()))
     whirl = float((theta[-1] - theta[0]) / (phi[keep][-1] - phi[keep][0]))
     normal = (
         float(np.max(ds.contact_normal_force.sel(ring=ring).values[keep]))

@@ -45,6 +45,9 @@ def load(name: str, film: str = "short"):
         if film != "short":
             # the short-bearing L/D warning is about films that are replaced here
             warnings.filterwarnings("ignore", message=r".*short-bearing", category=ModelWarning)
+        if name == "rub_rotor":
+            # its shaft is light on purpose (the disk is the mass: a Jeffcott rotor)
+            warnings.filterwarnings("ignore", message=r".*mass per length", category=ModelWarning)
         rotor = read_toml(p)
     return with_film(rotor, film)
 
