@@ -320,3 +320,50 @@ def test_an_offset_ring_is_touched_once_a_revolution():
     _, _, got = rub_case(100.0, 0.05, revs=150, offset=[8e-5, 0.0], clearance=1.5e-4)
     assert got.regime == "partial rub", got
     assert got.impacts_per_revolution == pytest.approx(1.0, abs=0.06), got
+
+
+# -- continuation through contact ------------------------------------------------------------
+
+
+def test_continuation_reports_the_grazing_and_continues_in_rub():
+    """The rub rotor's unbalance orbit grows with the speed until it touches the ring: a
+    grazing, where |k - m w^2 + i c w| delta = u w^2 (the linear response's radius reaches the
+    clearance). The branch has a corner there; the continuation reports the grazing and goes on
+    in full annular rub, whose radius at 100 rad/s is the closed form of steady rub."""
+    rotor = mr.examples.rub_rotor()
+    m, delta, kc, u = 2.0, 5e-5, 2e5, 2e-4
+    K = np.asarray(rotor.matrices()["K"])
+    unit = np.zeros(K.shape[0])
+    j = rotor.dof(1, "x")
+    unit[j] = 1.0
+    k = 1.0 / np.linalg.solve(K, unit)[j]
+    c = 1e-3 * k
+
+    def linear_radius(w):
+        return u * w * w / abs(complex(k - m * w * w, c * w))
+
+    lo, hi = 50.0, 137.0 * 0.8  # below the whirl mode: the radius grows with the speed
+    while hi - lo > 1e-10:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if linear_radius(mid) < delta else (lo, mid)
+    w_graze = 0.5 * (lo + hi)
+    res = mr.continuation(rotor, "speed", 50.0, 130.0, node=1, progress=False)
+    grazes = [s for s in res.special_points if s.kind == "grazing"]
+    assert len(grazes) == 1, res
+    g = grazes[0]
+    # the shaft's mass (1e-4 of the disk's) and the step's error in the orbit's radius
+    # ((w dt)^2 / 12 = 5e-5 at 256 steps a revolution) move the grazing speed by < 2e-4
+    assert g.parameter == pytest.approx(w_graze, rel=2e-4), (g.parameter, w_graze)
+    assert res.branches[g.branch].attrs["end_reason"] == "grazing"
+    past = res.branches[g.child]
+    assert past.attrs["parent"] == g.branch
+    assert past.attrs["end_reason"] == "range_end", past.attrs
+    # on the far side: steady synchronous rub, against its closed form (no friction)
+    w = 100.0
+    a = complex(k - m * w * w + kc, c * w)
+    qa, qb, qc = abs(a) ** 2, -2 * a.real * kc * delta, (kc * delta) ** 2 - (u * w * w) ** 2
+    r_rub = (-qb + np.sqrt(qb * qb - 4 * qa * qc)) / (2 * qa)
+    amp = np.interp(w, past.parameter.values, past.amplitude.sel(node=1).values)
+    # the interpolation between branch points and the friction (mu = 0.05 in the file, not in
+    # the closed form: its tangential force mu kc p shifts R by ~ (mu kc p / (kc R))^2 / 2)
+    assert amp == pytest.approx(r_rub, rel=2e-3), (amp, r_rub)

@@ -65,3 +65,16 @@ def test_the_docs_quote_the_dry_whip_closed_form(script, runs):
     _, _, c = runs["dry whip"]
     assert script.CASES["dry whip"][1]["friction"] > w["mu_min"]
     assert c.whirl_ratio == pytest.approx(-w["whirl"] / 300, rel=5e-4)
+
+
+def test_the_docs_quote_the_grazing_of_the_rub_rotor(script):
+    import warnings
+
+    import mrrotor as mr
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", mr.ModelWarning)
+        res = mr.continuation(mr.examples.rub_rotor(), "speed", 50.0, 130.0, node=1, progress=False)
+    (g,) = [s for s in res.special_points if s.kind == "grazing"]
+    assert f"grazing is\nat {g.parameter:.4f} rad/s" in DOC, g.parameter
+    assert "gives 79.4186 rad/s" in DOC

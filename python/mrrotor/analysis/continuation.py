@@ -799,10 +799,14 @@ def continuation(
     not resolve sit near the unit circle, the whole continuation again with
     ``FALLBACK_RHO_INF`` (0.9), kept if it loses fewer branches or, as many, covers more of the
     range (``attrs["rho_inf"]`` says which map the result is of, ``attrs["rho_inf_note"]``
-    why). ``node``: the node(s) whose orbit measures are kept.
+    why). ``node``: the node(s) whose orbit measures are kept. With contact rings, a forced
+    branch lost where its orbit grazes a ring (its largest penetration within 1 % of the ring's
+    clearance) ends there with a special point of kind ``"grazing"`` and is continued on the
+    far side from the grazing orbit (:mod:`mrrotor.analysis.grazing`).
 
     Returns a :class:`ContinuationResult`. Every branch says why it ended in ``attrs["end"]``
-    (``attrs["end_reason"]``: "range_end", "max_points", "lost", "interrupted", "rejoined") and,
+    (``attrs["end_reason"]``: "range_end", "max_points", "lost", "interrupted", "rejoined",
+    "grazing") and,
     when it could not start at ``start``, where it started in ``attrs["note"]``; a stability
     change that could not be located is listed in ``unresolved`` with why, never as a special
     point. Ctrl-C stops and returns what was computed (``interrupted`` True). Over a model
@@ -919,6 +923,8 @@ def continuation(
     out = run(options)
     used, note = options["rho_inf"], ""
     lost = _lost_to_unresolved_modes(out)
+    if lost and any(b.kind == "contact" for b in rotor.bearings):
+        lost -= _grazing_losses(out, rotor, parameter, run_speed, steps_per_rev)
     if rho_inf is None and lost and not out.interrupted:
         retry = run({**options, "rho_inf": FALLBACK_RHO_INF})
         if retry.interrupted or _standing(retry) > _standing(out):
@@ -973,6 +979,150 @@ def continuation(
         attrs["rho_inf_note"] = note
     if sp_speed is not None:
         attrs["speed"] = sp_speed
-    return ContinuationResult(
+    result = ContinuationResult(
         parameter, branches, special, bool(out.interrupted), attrs, unresolved
     )
+    if kind != "equilibrium" and any(b.kind == "contact" for b in rotor.bearings):
+
+        def model_at(p: float):
+            return rotor if parameter == "speed" else with_parameter(rotor, parameter, p)
+
+        def again(new_start: float, new_stop: float, state: np.ndarray, left: int):
+            return continuation(
+                rotor,
+                parameter,
+                new_start,
+                new_stop,
+                speed=speed,
+                node=node,
+                kind="periodic",
+                period=period,
+                steps_per_rev=steps_per_rev,
+                initial=state,
+                max_points=max_points,
+                max_branches=left,
+                step=step,
+                min_step=min_step,
+                max_step=max_step,
+                max_parameter_step=max_parameter_step,
+                tol=tol,
+                refine_rtol=refine_rtol,
+                min_steps_per_cycle=min_steps_per_cycle,
+                rho_inf=rho_inf,
+                switch=switch,
+                switch_amplitude=switch_amplitude,
+                settle_revolutions=settle_revolutions,
+                progress=progress,
+            )
+
+        result = _past_grazings(
+            result,
+            (start, stop),
+            model_at,
+            (lambda p: p) if parameter == "speed" else (lambda p: run_speed),
+            steps_per_rev,
+            again,
+            options["max_branches"],
+        )
+    return result
+
+
+def _grazing_losses(out, rotor, parameter: str, run_speed: float, steps_per_rev: int) -> int:
+    """How many of the core's lost branches end where their orbit grazes a contact ring (a
+    corner of the branch, not modes the time step does not resolve)."""
+    from .grazing import grazing_end
+
+    def model_at(p: float):
+        return rotor if parameter == "speed" else with_parameter(rotor, parameter, p)
+
+    def speed_of(p: float) -> float:
+        return p if parameter == "speed" else run_speed
+
+    return sum(
+        1
+        for b in out.branches
+        if b.end_reason == "lost"
+        and grazing_end(model_at, b.kind, b.multiple, b.parameter, b.state, steps_per_rev, speed_of)
+        is not None
+    )
+
+
+def _past_grazings(result, bounds_, model_at, speed_of, steps_per_rev, again, max_branches):
+    """``result`` with every branch lost where its orbit grazes a contact ring ended there,
+    a ``"grazing"`` special point at its last point, and the branch continued on the far side
+    (``again(start, stop, state, branches_left)``: the continuation from the grazing orbit),
+    its branches appended with the lost one as their parent."""
+    from .grazing import PAST_GRAZING, grazing_end
+
+    lo, hi = bounds_
+    span = abs(hi - lo)
+    k = 0
+    while k < len(result.branches) and len(result.branches) < max_branches:
+        b = result.branches[k]
+        k += 1
+        if b.attrs.get("end_reason") != "lost" or result.interrupted:
+            continue
+        hit = grazing_end(
+            model_at,
+            b.attrs.get("kind", ""),
+            int(b.attrs.get("multiple", 1)),
+            b.parameter.values,
+            b.state.values,
+            steps_per_rev,
+            speed_of,
+        )
+        if hit is None:
+            continue
+        ring, pen = hit
+        p = b.parameter.values
+        direction = float(np.sign(p[-1] - p[-2])) or float(np.sign(hi - lo))
+        target = hi if np.sign(hi - p[-1]) == direction else lo
+        new_start = float(p[-1] + direction * PAST_GRAZING * span)
+        i = k - 1
+        b.attrs["end_reason"] = "grazing"
+        b.attrs["end"] = (
+            f"grazing at {p[-1]:.9g}: the orbit touches the contact ring bearings[{ring}] "
+            f"(largest penetration {pen:.3e} m), where the contact's stiffness switches on"
+        )
+        mult = b.multiplier_re.values[-1] + 1j * b.multiplier_im.values[-1]
+        result.special_points.append(
+            SpecialPoint(
+                kind="grazing",
+                parameter=float(p[-1]),
+                branch=i,
+                point=len(p) - 1,
+                period=float(b.period.values[-1]),
+                state=b.state.values[-1],
+                spectrum=mult,
+                critical=complex(np.nan, np.nan),
+                frequency=float("nan"),
+                angle=float("nan"),
+                refined=False,
+                child=None,
+                criticality=None,
+                branch_coefficient=float("nan"),
+            )
+        )
+        if (target - new_start) * direction <= 0:
+            continue  # the grazing is at the end of the range
+        more = again(new_start, target, b.state.values[-1], max_branches - len(result.branches))
+        off = len(result.branches)
+        for nb in more.branches:
+            parent = int(nb.attrs.get("parent", -1))
+            nb.attrs["parent"] = i if parent < 0 else parent + off
+        if more.branches:
+            more.branches[0].attrs["note"] = (
+                f"continued past the grazing of branch {i} at {p[-1]:.9g} from its orbit"
+            )
+            result.special_points[-1].child = off
+        for sp in more.special_points:
+            sp.branch += off
+            if sp.child is not None:
+                sp.child += off
+        for u in more.unresolved:
+            u.branch += off
+        result.branches.extend(more.branches)
+        result.special_points.extend(more.special_points)
+        result.unresolved.extend(more.unresolved)
+        result.interrupted = result.interrupted or more.interrupted
+    return result
