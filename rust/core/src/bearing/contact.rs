@@ -278,9 +278,6 @@ impl Bearing for ContactLaw {
     fn has_contact(&self) -> bool {
         true
     }
-    fn contact(&self) -> Option<&ContactLaw> {
-        Some(self)
-    }
 }
 
 /// A film bearing and a contact ring at the same node (a journal bearing with its wall, a
@@ -393,9 +390,6 @@ impl Bearing for FilmWithRing {
     }
     fn has_contact(&self) -> bool {
         true
-    }
-    fn contact(&self) -> Option<&ContactLaw> {
-        Some(&self.ring)
     }
 }
 

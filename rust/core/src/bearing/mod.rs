@@ -121,10 +121,6 @@ pub trait Bearing: Send + Sync + std::fmt::Debug {
     fn onset_resolved(&self, _before: &JournalState, _after: &JournalState) -> bool {
         true
     }
-    /// The law's contact ring, if it has one (its state along a recorded orbit).
-    fn contact(&self) -> Option<&contact::ContactLaw> {
-        None
-    }
 }
 
 /// Build the force law of a nonlinear bearing; `None` for a linear bearing (assembled into the

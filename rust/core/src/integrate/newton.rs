@@ -211,7 +211,7 @@ fn newton_nb<const NB: usize>(
         keep = opts.newton_chord
             && limited == 0
             && (0..nb / 2).all(|i| {
-                let c = cfg.clearance[i];
+                let c = cfg.scale[i];
                 c.is_finite() && dq[2 * i].abs().max(dq[2 * i + 1].abs()) <= CHORD_INCREMENT * c
             });
     }

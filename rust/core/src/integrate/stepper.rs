@@ -103,6 +103,7 @@ impl<'a> Stepper<'a> {
         let mut bs = Vec::new();
         let mut tol = Vec::new();
         let mut clearance = Vec::new();
+        let mut scales = Vec::new();
         let contacts = (asm.bearings.iter().enumerate())
             .filter_map(|(i, b)| b.law.has_contact().then_some(i))
             .collect();
@@ -145,6 +146,7 @@ impl<'a> Stepper<'a> {
                 opts.reference_length
             };
             tol.push((opts.newton_rel_tol * scale, opts.residual_rel_tol * scale));
+            scales.push(c);
             // the wall the iterates stay inside (the clearance of a film)
             clearance.push(b.law.wall());
         }
@@ -239,6 +241,7 @@ impl<'a> Stepper<'a> {
                 bs,
                 tol,
                 clearance,
+                scale: scales,
                 contacts,
                 speed_tol,
             },
