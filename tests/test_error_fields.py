@@ -1,7 +1,10 @@
 """Errors raised by real failing calls carry their structured fields, and pickle with them; the
 core's typed results are frozen and pickle with their fields."""
 
+import ast
 import pickle
+import types
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -215,3 +218,41 @@ def test_run_stats_are_typed():
     run = r._core().simulate({"kind": "constant", "speed": 400.0}, {"dt": dt, "duration": 16 * dt})
     assert isinstance(run.stats, _core.StepStats) and run.stats.steps >= 16
     assert isinstance(_core.table_cache_stats(), _core.TableCacheStats)
+
+
+def _stub_fields() -> dict[str, tuple[list[str], list[str]]]:
+    """Per class of ``_core.pyi`` that declares ``Final`` fields: (the fields, the parameters of
+    its ``__new__``), in the stub's order."""
+    stub = Path(__file__).resolve().parents[1] / "python" / "mrrotor" / "_core.pyi"
+    out = {}
+    for cls in ast.parse(stub.read_text()).body:
+        if not isinstance(cls, ast.ClassDef):
+            continue
+        fields = [
+            s.target.id
+            for s in cls.body
+            if isinstance(s, ast.AnnAssign)
+            and isinstance(s.target, ast.Name)
+            and ast.unparse(s.annotation).startswith("Final[")
+        ]
+        new = [s for s in cls.body if isinstance(s, ast.FunctionDef) and s.name == "__new__"]
+        if fields:
+            out[cls.name] = (fields, [a.arg for a in new[0].args.args[1:]] if new else [])
+    return out
+
+
+def test_stub_declares_every_result_field():
+    """The stub's read-only fields of a result class are its runtime fields, in the order of its
+    constructor (stubtest checks the constructor against the binding, not the fields)."""
+    classes = _stub_fields()
+    assert {"Run", "Orbit", "ContinuationBranch", "Spectrum"} <= set(classes)
+    for name, (fields, new) in classes.items():
+        runtime = getattr(_core, name)
+        members = {
+            k
+            for k, v in vars(runtime).items()
+            if isinstance(v, types.MemberDescriptorType | types.GetSetDescriptorType)
+            and not k.startswith("__")
+        }
+        assert set(fields) == members, name
+        assert fields == new, name

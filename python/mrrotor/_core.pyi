@@ -5,7 +5,7 @@ classes, dicts of options); every error raised is a class of :mod:`mrrotor.error
 """
 
 from collections.abc import Callable, Sequence
-from typing import Any, TypeAlias, final
+from typing import Any, Final, TypeAlias, final
 
 import numpy as np
 from numpy.typing import NDArray
@@ -58,6 +58,16 @@ _Coo: TypeAlias = tuple[NDArray[np.float64], NDArray[np.int64], NDArray[np.int64
 class Matrices:
     """The linear part of the assembled rotor, dense (n_dof x n_dof)."""
 
+    M: Final[NDArray[np.float64]]
+    """mass, kg (kg m^2 on rotations)"""
+    C: Final[NDArray[np.float64]]
+    """damping, N s/m"""
+    G: Final[NDArray[np.float64]]
+    """gyroscopic matrix per rad/s of speed"""
+    K: Final[NDArray[np.float64]]
+    """stiffness, N/m"""
+    W: Final[NDArray[np.float64]]
+    """gravity load on every DOF, N"""
     def __new__(
         cls,
         M: NDArray[np.float64],
@@ -67,48 +77,57 @@ class Matrices:
         W: NDArray[np.float64],
     ) -> Self: ...
     def __reduce__(self) -> tuple[type[Self], tuple[Any, ...]]: ...
-    @property
-    def M(self) -> NDArray[np.float64]:
-        """mass, kg (kg m^2 on rotations)"""
-    @property
-    def C(self) -> NDArray[np.float64]:
-        """damping, N s/m"""
-    @property
-    def G(self) -> NDArray[np.float64]:
-        """gyroscopic matrix per rad/s of speed"""
-    @property
-    def K(self) -> NDArray[np.float64]:
-        """stiffness, N/m"""
-    @property
-    def W(self) -> NDArray[np.float64]:
-        """gravity load on every DOF, N"""
 
 @final
 class MatricesCoo:
     """The linear part as coordinate triplets (values, rows, columns)."""
 
+    M: Final[_Coo]
+    C: Final[_Coo]
+    G: Final[_Coo]
+    K: Final[_Coo]
+    W: Final[NDArray[np.float64]]
+    """gravity load on every DOF, N"""
+    n_dof: Final[int]
     def __new__(
         cls, M: _Coo, C: _Coo, G: _Coo, K: _Coo, W: NDArray[np.float64], n_dof: int
     ) -> Self: ...
     def __reduce__(self) -> tuple[type[Self], tuple[Any, ...]]: ...
-    @property
-    def M(self) -> _Coo: ...
-    @property
-    def C(self) -> _Coo: ...
-    @property
-    def G(self) -> _Coo: ...
-    @property
-    def K(self) -> _Coo: ...
-    @property
-    def W(self) -> NDArray[np.float64]:
-        """gravity load on every DOF, N"""
-    @property
-    def n_dof(self) -> int: ...
 
 @final
 class Run:
     """A time integration under a speed profile (``CoreRotor.simulate``)."""
 
+    time: Final[NDArray[np.float64]]
+    """s, per sample"""
+    speed: Final[NDArray[np.float64]]
+    """rad/s, per sample"""
+    phi: Final[NDArray[np.float64]]
+    """shaft angle, rad, per sample"""
+    dofs: Final[list[int]]
+    """the recorded global DOFs (the columns of q and v)"""
+    nodes: Final[list[int]]
+    """the recorded nodes"""
+    q: Final[NDArray[np.float64]]
+    """(samples, recorded DOFs), m and rad"""
+    v: Final[NDArray[np.float64] | None]
+    """(samples, recorded DOFs), m/s and rad/s; None unless asked for"""
+    bearing_forces: Final[NDArray[np.float64] | None]
+    """(samples, 2 per nonlinear bearing: fx, fy), N; None unless asked for"""
+    final_time: Final[float]
+    """s"""
+    final_phi: Final[float]
+    """rad"""
+    final_q: Final[NDArray[np.float64]]
+    """every DOF at the end"""
+    final_v: Final[NDArray[np.float64]]
+    """every DOF's velocity at the end"""
+    stats: Final[StepStats]
+    """what the stepping did"""
+    error: Final[MrrotorError | None]
+    """the error of a failed run (the rest is the response so far)"""
+    interrupted: Final[bool]
+    """stopped by Ctrl-C or the callback's False"""
     def __new__(
         cls,
         time: NDArray[np.float64],
@@ -128,56 +147,30 @@ class Run:
         interrupted: bool,
     ) -> Self: ...
     def __reduce__(self) -> tuple[type[Self], tuple[Any, ...]]: ...
-    @property
-    def time(self) -> NDArray[np.float64]:
-        """s, per sample"""
-    @property
-    def speed(self) -> NDArray[np.float64]:
-        """rad/s, per sample"""
-    @property
-    def phi(self) -> NDArray[np.float64]:
-        """shaft angle, rad, per sample"""
-    @property
-    def dofs(self) -> list[int]:
-        """the recorded global DOFs (the columns of q and v)"""
-    @property
-    def nodes(self) -> list[int]:
-        """the recorded nodes"""
-    @property
-    def q(self) -> NDArray[np.float64]:
-        """(samples, recorded DOFs), m and rad"""
-    @property
-    def v(self) -> NDArray[np.float64] | None:
-        """(samples, recorded DOFs), m/s and rad/s; None unless asked for"""
-    @property
-    def bearing_forces(self) -> NDArray[np.float64] | None:
-        """(samples, 2 per nonlinear bearing: fx, fy), N; None unless asked for"""
-    @property
-    def final_time(self) -> float:
-        """s"""
-    @property
-    def final_phi(self) -> float:
-        """rad"""
-    @property
-    def final_q(self) -> NDArray[np.float64]:
-        """every DOF at the end"""
-    @property
-    def final_v(self) -> NDArray[np.float64]:
-        """every DOF's velocity at the end"""
-    @property
-    def stats(self) -> StepStats:
-        """what the stepping did"""
-    @property
-    def error(self) -> MrrotorError | None:
-        """the error of a failed run (the rest is the response so far)"""
-    @property
-    def interrupted(self) -> bool:
-        """stopped by Ctrl-C or the callback's False"""
 
 @final
 class SteadyPoint:
     """The steady response of one point of a sweep."""
 
+    section: Final[NDArray[np.float64]]
+    """Poincare section: (samples, nodes, 2) of x, y, m"""
+    trace: Final[NDArray[np.float64]]
+    """the recorded trace: (samples, nodes, 2) of x, y, m"""
+    peaks: Final[NDArray[np.float64]]
+    dt: Final[float]
+    """time step, s"""
+    trace_dt: Final[float]
+    """sampling interval of the trace, s"""
+    steps: Final[int]
+    newton_evaluations: Final[int]
+    final_time: Final[float]
+    """s"""
+    final_phi: Final[float]
+    """shaft angle, rad"""
+    final_q: Final[NDArray[np.float64]]
+    final_v: Final[NDArray[np.float64]]
+    error: Final[MrrotorError | None]
+    """the error of a failed point (None: converged)"""
     def __new__(
         cls,
         section: NDArray[np.float64],
@@ -194,42 +187,38 @@ class SteadyPoint:
         error: MrrotorError | None,
     ) -> Self: ...
     def __reduce__(self) -> tuple[type[Self], tuple[Any, ...]]: ...
-    @property
-    def section(self) -> NDArray[np.float64]:
-        """Poincare section: (samples, nodes, 2) of x, y, m"""
-    @property
-    def trace(self) -> NDArray[np.float64]:
-        """the recorded trace: (samples, nodes, 2) of x, y, m"""
-    @property
-    def peaks(self) -> NDArray[np.float64]: ...
-    @property
-    def dt(self) -> float:
-        """time step, s"""
-    @property
-    def trace_dt(self) -> float:
-        """sampling interval of the trace, s"""
-    @property
-    def steps(self) -> int: ...
-    @property
-    def newton_evaluations(self) -> int: ...
-    @property
-    def final_time(self) -> float:
-        """s"""
-    @property
-    def final_phi(self) -> float:
-        """shaft angle, rad"""
-    @property
-    def final_q(self) -> NDArray[np.float64]: ...
-    @property
-    def final_v(self) -> NDArray[np.float64]: ...
-    @property
-    def error(self) -> MrrotorError | None:
-        """the error of a failed point (None: converged)"""
 
 @final
 class Orbit:
     """A periodic orbit found by shooting, its Floquet multipliers and its trajectory."""
 
+    x0: Final[NDArray[np.float64]]
+    """the map state at t0 = 0"""
+    period: Final[float]
+    """s"""
+    multipliers_re: Final[NDArray[np.float64]]
+    multipliers_im: Final[NDArray[np.float64]]
+    trivial: Final[tuple[float, float] | None]
+    """(re, im) of the trivial multiplier of an autonomous orbit"""
+    stable: Final[bool]
+    unstable: Final[int]
+    """resolved multipliers outside the unit circle"""
+    resolved: Final[list[bool]]
+    mode_frequency: Final[NDArray[np.float64]]
+    """rad/s, per multiplier"""
+    unresolved_unstable: Final[int]
+    critical: Final[tuple[str, float, float, float, float] | None]
+    """(kind, re, im, modulus, angle), kind one of fold, period_doubling, neimark_sacker"""
+    residual: Final[float]
+    """the shooting's last scaled residual"""
+    iterations: Final[int]
+    monodromy: Final[NDArray[np.float64]]
+    time: Final[NDArray[np.float64]]
+    """s, steps + 1 samples"""
+    phi: Final[NDArray[np.float64]]
+    """shaft angle, rad"""
+    states: Final[NDArray[np.float64]]
+    """(steps + 1, map dimension)"""
     def __new__(
         cls,
         x0: NDArray[np.float64],
@@ -251,50 +240,6 @@ class Orbit:
         states: NDArray[np.float64],
     ) -> Self: ...
     def __reduce__(self) -> tuple[type[Self], tuple[Any, ...]]: ...
-    @property
-    def x0(self) -> NDArray[np.float64]:
-        """the map state at t0 = 0"""
-    @property
-    def period(self) -> float:
-        """s"""
-    @property
-    def multipliers_re(self) -> NDArray[np.float64]: ...
-    @property
-    def multipliers_im(self) -> NDArray[np.float64]: ...
-    @property
-    def trivial(self) -> tuple[float, float] | None:
-        """(re, im) of the trivial multiplier of an autonomous orbit"""
-    @property
-    def stable(self) -> bool: ...
-    @property
-    def unstable(self) -> int:
-        """resolved multipliers outside the unit circle"""
-    @property
-    def resolved(self) -> list[bool]: ...
-    @property
-    def mode_frequency(self) -> NDArray[np.float64]:
-        """rad/s, per multiplier"""
-    @property
-    def unresolved_unstable(self) -> int: ...
-    @property
-    def critical(self) -> tuple[str, float, float, float, float] | None:
-        """(kind, re, im, modulus, angle), kind one of fold, period_doubling, neimark_sacker"""
-    @property
-    def residual(self) -> float:
-        """the shooting's last scaled residual"""
-    @property
-    def iterations(self) -> int: ...
-    @property
-    def monodromy(self) -> NDArray[np.float64]: ...
-    @property
-    def time(self) -> NDArray[np.float64]:
-        """s, steps + 1 samples"""
-    @property
-    def phi(self) -> NDArray[np.float64]:
-        """shaft angle, rad"""
-    @property
-    def states(self) -> NDArray[np.float64]:
-        """(steps + 1, map dimension)"""
 
 def validate(kind: str, value: Any) -> _Warnings: ...
 def model_schema() -> str: ...
@@ -306,6 +251,16 @@ def table_cache_stats() -> TableCacheStats: ...
 class StepStats:
     """What the stepping of a run did (counts)."""
 
+    steps: Final[int]
+    """accepted steps (of any size)"""
+    substeps: Final[int]
+    """steps taken at a halved size"""
+    newton_evaluations: Final[int]
+    """evaluations of all bearing laws in Newton iterations"""
+    max_evaluations: Final[int]
+    """the most evaluations in one accepted step"""
+    factorizations: Final[int]
+    """factorizations of the iteration matrix"""
     def __new__(
         cls,
         steps: int,
@@ -315,26 +270,21 @@ class StepStats:
         factorizations: int,
     ) -> Self: ...
     def __reduce__(self) -> tuple[type[Self], tuple[Any, ...]]: ...
-    @property
-    def steps(self) -> int:
-        """accepted steps (of any size)"""
-    @property
-    def substeps(self) -> int:
-        """steps taken at a halved size"""
-    @property
-    def newton_evaluations(self) -> int:
-        """evaluations of all bearing laws in Newton iterations"""
-    @property
-    def max_evaluations(self) -> int:
-        """the most evaluations in one accepted step"""
-    @property
-    def factorizations(self) -> int:
-        """factorizations of the iteration matrix"""
 
 @final
 class TableCacheStats:
     """Where this process's finite-bearing force tables came from (counts)."""
 
+    built: Final[int]
+    """tables built"""
+    loaded: Final[int]
+    """tables read from the cache folder"""
+    memory: Final[int]
+    """tables found in memory"""
+    rejected: Final[int]
+    """files rejected at a table's path"""
+    unwritten: Final[int]
+    """tables that could not be written"""
     def __new__(
         cls,
         built: int,
@@ -344,26 +294,54 @@ class TableCacheStats:
         unwritten: int,
     ) -> Self: ...
     def __reduce__(self) -> tuple[type[Self], tuple[Any, ...]]: ...
-    @property
-    def built(self) -> int:
-        """tables built"""
-    @property
-    def loaded(self) -> int:
-        """tables read from the cache folder"""
-    @property
-    def memory(self) -> int:
-        """tables found in memory"""
-    @property
-    def rejected(self) -> int:
-        """files rejected at a table's path"""
-    @property
-    def unwritten(self) -> int:
-        """tables that could not be written"""
 
 @final
 class ContinuationBranch:
     """One continued branch (``continuation``): per point along the first axis."""
 
+    kind: Final[str]
+    """equilibrium, forced or limit_cycle"""
+    multiple: Final[int]
+    """revolutions of a forced orbit's map, a limit cycle's period multiple; 0: equilibria"""
+    parent: Final[int | None]
+    """the branch it was switched from"""
+    end: Final[str]
+    """why it ended, in words"""
+    end_reason: Final[str]
+    """range_end, max_points, lost, interrupted or rejoined"""
+    note: Final[str]
+    """where it started, when not at the start"""
+    lost_unresolved: Final[int]
+    """> 0: lost where modes the step does not resolve sit near the unit circle"""
+    parameter: Final[NDArray[np.float64]]
+    """per point"""
+    period: Final[NDArray[np.float64]]
+    """s, per point (NaN for equilibria)"""
+    step: Final[NDArray[np.float64]]
+    """arclength step to the point"""
+    tangent_p: Final[NDArray[np.float64]]
+    """the tangent's parameter component"""
+    stable: Final[list[bool]]
+    unstable: Final[list[int]]
+    """multipliers/eigenvalues on the unstable side"""
+    unresolved_unstable: Final[list[int]]
+    """of them, modes the step does not resolve"""
+    iterations: Final[list[int]]
+    """corrector iterations"""
+    trivial: Final[NDArray[np.float64]]
+    """the trivial multiplier (re) of an autonomous orbit"""
+    spectrum_re: Final[NDArray[np.float64]]
+    """(points, modes)"""
+    spectrum_im: Final[NDArray[np.float64]]
+    """(points, modes)"""
+    resolved: Final[NDArray[np.bool_]]
+    """(points, modes)"""
+    mode_frequency: Final[NDArray[np.float64]]
+    """(points, modes), rad/s"""
+    state: Final[NDArray[np.float64]]
+    """(points, components)"""
+    measures: Final[NDArray[np.float64]]
+    """(points, nodes, 5): x max, x min, y max, y min, amplitude; m"""
     def __new__(
         cls,
         kind: str,
@@ -390,76 +368,36 @@ class ContinuationBranch:
         measures: NDArray[np.float64],
     ) -> Self: ...
     def __reduce__(self) -> tuple[type[Self], tuple[Any, ...]]: ...
-    @property
-    def kind(self) -> str:
-        """equilibrium, forced or limit_cycle"""
-    @property
-    def multiple(self) -> int:
-        """revolutions of a forced orbit's map, a limit cycle's period multiple; 0: equilibria"""
-    @property
-    def parent(self) -> int | None:
-        """the branch it was switched from"""
-    @property
-    def end(self) -> str:
-        """why it ended, in words"""
-    @property
-    def end_reason(self) -> str:
-        """range_end, max_points, lost, interrupted or rejoined"""
-    @property
-    def note(self) -> str:
-        """where it started, when not at the start"""
-    @property
-    def lost_unresolved(self) -> int:
-        """> 0: lost where modes the step does not resolve sit near the unit circle"""
-    @property
-    def parameter(self) -> NDArray[np.float64]:
-        """per point"""
-    @property
-    def period(self) -> NDArray[np.float64]:
-        """s, per point (NaN for equilibria)"""
-    @property
-    def step(self) -> NDArray[np.float64]:
-        """arclength step to the point"""
-    @property
-    def tangent_p(self) -> NDArray[np.float64]:
-        """the tangent's parameter component"""
-    @property
-    def stable(self) -> list[bool]: ...
-    @property
-    def unstable(self) -> list[int]:
-        """multipliers/eigenvalues on the unstable side"""
-    @property
-    def unresolved_unstable(self) -> list[int]:
-        """of them, modes the step does not resolve"""
-    @property
-    def iterations(self) -> list[int]:
-        """corrector iterations"""
-    @property
-    def trivial(self) -> NDArray[np.float64]:
-        """the trivial multiplier (re) of an autonomous orbit"""
-    @property
-    def spectrum_re(self) -> NDArray[np.float64]:
-        """(points, modes)"""
-    @property
-    def spectrum_im(self) -> NDArray[np.float64]:
-        """(points, modes)"""
-    @property
-    def resolved(self) -> NDArray[np.bool_]:
-        """(points, modes)"""
-    @property
-    def mode_frequency(self) -> NDArray[np.float64]:
-        """(points, modes), rad/s"""
-    @property
-    def state(self) -> NDArray[np.float64]:
-        """(points, components)"""
-    @property
-    def measures(self) -> NDArray[np.float64]:
-        """(points, nodes, 5): x max, x min, y max, y min, amplitude; m"""
 
 @final
 class ContinuationSpecial:
     """A located special point (``continuation``)."""
 
+    kind: Final[str]
+    branch: Final[int]
+    point: Final[int]
+    parameter: Final[float]
+    period: Final[float]
+    """s"""
+    state: Final[NDArray[np.float64]]
+    spectrum_re: Final[NDArray[np.float64]]
+    spectrum_im: Final[NDArray[np.float64]]
+    critical: Final[tuple[float, float]]
+    """(re, im)"""
+    frequency: Final[float]
+    """rad/s"""
+    angle: Final[float]
+    """rad"""
+    refined: Final[bool]
+    child: Final[int | None]
+    criticality: Final[str | None]
+    branch_criticality: Final[str | None]
+    normal_form: Final[float]
+    normal_form_note: Final[str]
+    branch_coefficient: Final[float]
+    unstable_side: Final[float]
+    mode: Final[tuple[str, str, float] | None]
+    """(whirl, shape, frequency rad/s)"""
     def __new__(
         cls,
         kind: str,
@@ -484,56 +422,17 @@ class ContinuationSpecial:
         mode: tuple[str, str, float] | None,
     ) -> Self: ...
     def __reduce__(self) -> tuple[type[Self], tuple[Any, ...]]: ...
-    @property
-    def kind(self) -> str: ...
-    @property
-    def branch(self) -> int: ...
-    @property
-    def point(self) -> int: ...
-    @property
-    def parameter(self) -> float: ...
-    @property
-    def period(self) -> float:
-        """s"""
-    @property
-    def state(self) -> NDArray[np.float64]: ...
-    @property
-    def spectrum_re(self) -> NDArray[np.float64]: ...
-    @property
-    def spectrum_im(self) -> NDArray[np.float64]: ...
-    @property
-    def critical(self) -> tuple[float, float]:
-        """(re, im)"""
-    @property
-    def frequency(self) -> float:
-        """rad/s"""
-    @property
-    def angle(self) -> float:
-        """rad"""
-    @property
-    def refined(self) -> bool: ...
-    @property
-    def child(self) -> int | None: ...
-    @property
-    def criticality(self) -> str | None: ...
-    @property
-    def branch_criticality(self) -> str | None: ...
-    @property
-    def normal_form(self) -> float: ...
-    @property
-    def normal_form_note(self) -> str: ...
-    @property
-    def branch_coefficient(self) -> float: ...
-    @property
-    def unstable_side(self) -> float: ...
-    @property
-    def mode(self) -> tuple[str, str, float] | None:
-        """(whirl, shape, frequency rad/s)"""
 
 @final
 class ContinuationUnresolved:
     """A stability change that could not be located."""
 
+    kind: Final[str]
+    branch: Final[int]
+    point: Final[int]
+    lo: Final[float]
+    hi: Final[float]
+    reason: Final[str]
     def __new__(
         cls,
         kind: str,
@@ -544,23 +443,15 @@ class ContinuationUnresolved:
         reason: str,
     ) -> Self: ...
     def __reduce__(self) -> tuple[type[Self], tuple[Any, ...]]: ...
-    @property
-    def kind(self) -> str: ...
-    @property
-    def branch(self) -> int: ...
-    @property
-    def point(self) -> int: ...
-    @property
-    def lo(self) -> float: ...
-    @property
-    def hi(self) -> float: ...
-    @property
-    def reason(self) -> str: ...
 
 @final
 class ContinuationRun:
     """What ``continuation`` returns."""
 
+    branches: Final[list[ContinuationBranch]]
+    special_points: Final[list[ContinuationSpecial]]
+    unresolved: Final[list[ContinuationUnresolved]]
+    interrupted: Final[bool]
     def __new__(
         cls,
         branches: list[ContinuationBranch],
@@ -569,19 +460,23 @@ class ContinuationRun:
         interrupted: bool,
     ) -> Self: ...
     def __reduce__(self) -> tuple[type[Self], tuple[Any, ...]]: ...
-    @property
-    def branches(self) -> list[ContinuationBranch]: ...
-    @property
-    def special_points(self) -> list[ContinuationSpecial]: ...
-    @property
-    def unresolved(self) -> list[ContinuationUnresolved]: ...
-    @property
-    def interrupted(self) -> bool: ...
 
 @final
 class Spectrum:
     """Eigenvalues (by decreasing real part) and eigenvectors of a linear system."""
 
+    eig_re: Final[NDArray[np.float64]]
+    """1/s"""
+    eig_im: Final[NDArray[np.float64]]
+    """1/s"""
+    vectors_re: Final[NDArray[np.float64]]
+    """columns on (q, v)"""
+    vectors_im: Final[NDArray[np.float64]]
+    """columns on (q, v)"""
+    resolved: Final[list[bool]]
+    """within the solve's resolution"""
+    tol: Final[NDArray[np.float64]]
+    """half-width of each value's neutral band on Re lambda, 1/s (empty from pencil_eigen)"""
     def __new__(
         cls,
         eig_re: NDArray[np.float64],
@@ -592,40 +487,20 @@ class Spectrum:
         tol: NDArray[np.float64],
     ) -> Self: ...
     def __reduce__(self) -> tuple[type[Self], tuple[Any, ...]]: ...
-    @property
-    def eig_re(self) -> NDArray[np.float64]:
-        """1/s"""
-    @property
-    def eig_im(self) -> NDArray[np.float64]:
-        """1/s"""
-    @property
-    def vectors_re(self) -> NDArray[np.float64]:
-        """columns on (q, v)"""
-    @property
-    def vectors_im(self) -> NDArray[np.float64]:
-        """columns on (q, v)"""
-    @property
-    def resolved(self) -> list[bool]:
-        """within the solve's resolution"""
-    @property
-    def tol(self) -> NDArray[np.float64]:
-        """half-width of each value's neutral band on Re lambda, 1/s (empty from pencil_eigen)"""
 
 @final
 class EquilibriumStability:
     """The static equilibrium at a speed and the spectrum linearized there."""
 
+    q: Final[NDArray[np.float64]]
+    """m and rad"""
+    spectrum: Final[Spectrum]
     def __new__(
         cls,
         q: NDArray[np.float64],
         spectrum: Spectrum,
     ) -> Self: ...
     def __reduce__(self) -> tuple[type[Self], tuple[Any, ...]]: ...
-    @property
-    def q(self) -> NDArray[np.float64]:
-        """m and rad"""
-    @property
-    def spectrum(self) -> Spectrum: ...
 
 @final
 class CoreRotor:
