@@ -204,12 +204,18 @@ def _interrupted(nc: Path, what: str) -> int:
     return EXIT_INTERRUPTED
 
 
-def _from_rest(value, rotor, on_film: float) -> float:
-    """A lowest speed given on the command line (see :func:`from_rest`), or its default: 0 on
-    linear bearings, ``on_film`` on film bearings."""
+def _from_rest(
+    value, rotor, on_film: float, option: str, said: str, why: str = " (no equilibrium at speed 0)"
+) -> float:
+    """A lowest speed given on the command line as ``option`` (see :func:`from_rest`), or its
+    default: 0 on linear bearings; on film bearings ``on_film``, said in a line that begins with
+    ``said`` (where the speed starts) and tells why and how to change it."""
     if value is not None:
         return value
-    return on_film if _has_film(rotor) else 0.0
+    if not _has_film(rotor):
+        return 0.0
+    print(f"{said}: film bearings carry no load at rest{why}; set {option} to change")
+    return on_film
 
 
 def _fmt_speed(w: float) -> str:

@@ -46,14 +46,10 @@ def run(args) -> int:
     rotor, _, (png, txt, nc) = _start(args, *files, netcdf=False)
     hi = args.max_rpm / RPM
     points = 11 if args.quick else args.points
-    lo = _from_rest(_rad_s(args.min_rpm, rpm=True), rotor, on_film=hi / 100)
+    said = f"speeds start at {hi / 100 * RPM:.0f} rpm"
+    lo = _from_rest(_rad_s(args.min_rpm, rpm=True), rotor, hi / 100, "--min-rpm", said)
     if not lo < hi:
         raise InputError(f"--min-rpm {args.min_rpm:g} must be below --max-rpm {args.max_rpm:g}")
-    if args.min_rpm is None and lo > 0:
-        print(
-            f"speeds start at {lo * RPM:.0f} rpm: film bearings carry no load at rest "
-            "(no equilibrium at speed 0); set --min-rpm to change"
-        )
     ds = rotor.campbell(np.linspace(lo, hi, points), n_modes=args.modes)
     _save(plots.campbell(ds), png)
     crit = ds["critical_speeds_1x"].values

@@ -38,12 +38,8 @@ def run(args) -> int:
     from .. import plots
 
     rotor, out, (txt,) = _start(args, "modes.txt", netcdf=False)
-    speed = _from_rest(_rad_s(args.speed, args.rpm), rotor, on_film=100.0)
-    if args.speed is None and speed > 0:
-        print(
-            f"modes at {_fmt_speed(speed)}: film bearings carry no load at rest (no "
-            "equilibrium at speed 0); set --speed to change"
-        )
+    said = f"modes at {_fmt_speed(100.0)}"
+    speed = _from_rest(_rad_s(args.speed, args.rpm), rotor, 100.0, "--speed", said)
     shapes = rotor.mode_shapes(speed, 2 if args.quick else args.modes)
     rows = [
         f"modes of {args.model} at {_fmt_speed(speed)}",

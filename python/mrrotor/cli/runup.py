@@ -54,12 +54,8 @@ def run(args) -> int:
 
     rotor, _, (nc, png) = _start(args, "runup.nc", "runup.png")
     end = _rad_s(args.end, args.rpm)
-    start = _from_rest(_rad_s(args.start, args.rpm), rotor, on_film=0.05 * end)
-    if args.start is None and start > 0:
-        print(
-            f"the ramp starts at {_fmt_speed(start)} (5 % of the end speed): film bearings "
-            "carry no load at rest; set --start to change"
-        )
+    said = f"the ramp starts at {_fmt_speed(0.05 * end)} (5 % of the end speed)"
+    start = _from_rest(_rad_s(args.start, args.rpm), rotor, 0.05 * end, "--start", said, why="")
     duration = min(args.duration, 0.5) if args.quick else args.duration
     ru = run_up(
         rotor,
