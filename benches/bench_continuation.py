@@ -14,18 +14,16 @@ from __future__ import annotations
 import argparse
 import time
 
-import numpy as np
+from continuation_figure import OFFSET, brute_force, sweep_arguments, table1_rotor
 
 import mrrotor as mr
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--values", type=int, default=91, help="values of the brute-force sweep")
-    ap.add_argument("--threads", type=int, default=0, help="threads of the sweep (0: all)")
+    sweep_arguments(ap)
     args = ap.parse_args()
-    rotor = mr.examples.misaligned_rotor()
-    rotor.couplings[0].radial_offset = 2e-6
+    rotor = table1_rotor(OFFSET)
     t0 = time.perf_counter()
     res = mr.continuation(rotor, "speed", 100.0, 1000.0, node=4, progress=False)
     t_cont = time.perf_counter() - t0
@@ -36,16 +34,7 @@ def main() -> None:
     )
     for s in res.special_points:
         print(f"  {s.kind} at {s.parameter:.10g} rad/s (branch {s.branch})")
-    t0 = time.perf_counter()
-    ds = mr.bifurcation(
-        rotor,
-        "speed",
-        np.linspace(100.0, 1000.0, args.values),
-        node=4,
-        progress=False,
-        threads=args.threads,
-    )
-    t_bif = time.perf_counter() - t0
+    ds, t_bif = brute_force(rotor, 4, args)
     print(f"bifurcation: {ds.value.size} values in {t_bif:.2f} s")
     print(f"ratio bifurcation / continuation: {t_bif / t_cont:.1f}")
 

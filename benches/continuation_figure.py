@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -25,12 +26,39 @@ NODE = 0  # the left journal
 OFFSET = 2e-6  # m, the radial coupling offset of the forced example
 
 
+def table1_rotor(offset: float) -> mr.Rotor:
+    """The paper's Table 1 rotor with ``offset`` (m) of radial coupling offset."""
+    rotor = mr.examples.misaligned_rotor()
+    rotor.couplings[0].radial_offset = offset
+    return rotor
+
+
+def sweep_arguments(ap: argparse.ArgumentParser) -> None:
+    """The options of the brute-force sweep (:func:`brute_force`)."""
+    ap.add_argument("--values", type=int, default=91, help="values of the brute-force sweep")
+    ap.add_argument("--threads", type=int, default=0, help="threads of the sweep (0: all)")
+
+
+def brute_force(rotor: mr.Rotor, node: int, args: argparse.Namespace) -> tuple[Any, float]:
+    """``mr.bifurcation`` of ``rotor`` over 100-1000 rad/s (``args.values`` speeds, on
+    ``args.threads`` threads) with its default settings: the diagram and its time (s)."""
+    t0 = time.perf_counter()
+    ds = mr.bifurcation(
+        rotor,
+        "speed",
+        np.linspace(100.0, 1000.0, args.values),
+        node=node,
+        progress=False,
+        threads=args.threads,
+    )
+    return ds, time.perf_counter() - t0
+
+
 def forced_points(offset: float = OFFSET) -> tuple[float, list[str]]:
     """The Table 1 rotor with ``offset`` (m) of radial coupling offset, continued over
     100-1000 rad/s with the defaults: the time (s) and one line per special point (its kind,
     speed to 7 decimals, criticality and critical mode), as the docs quote them."""
-    rotor = mr.examples.misaligned_rotor()
-    rotor.couplings[0].radial_offset = offset
+    rotor = table1_rotor(offset)
     t0 = time.perf_counter()
     res = mr.continuation(rotor, "speed", 100.0, 1000.0, progress=False)
     elapsed = time.perf_counter() - t0
@@ -44,11 +72,9 @@ def forced_points(offset: float = OFFSET) -> tuple[float, list[str]]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="docs/img/continuation_table1.png", help="figure (png)")
-    ap.add_argument("--values", type=int, default=91, help="values of the brute-force sweep")
-    ap.add_argument("--threads", type=int, default=0, help="threads of the sweep (0: all)")
+    sweep_arguments(ap)
     args = ap.parse_args()
-    rotor = mr.examples.misaligned_rotor()
-    rotor.couplings[0].radial_offset = 0.0  # no forcing: equilibria, then limit cycles
+    rotor = table1_rotor(0.0)  # no forcing: equilibria, then limit cycles
     t0 = time.perf_counter()
     res = mr.continuation(
         rotor, "speed", 100.0, 1000.0, node=NODE, max_branches=3, max_points=400, progress=False
@@ -70,16 +96,8 @@ def main() -> None:
                 k = int(np.argmin(np.abs(p - w)))
                 a = float(b.amplitude.sel(node=NODE)[k]) / clearance
                 print(f"  branch {i} at {p[k]:.1f} rad/s: amplitude {a:.3f} of the clearance")
-    t0 = time.perf_counter()
-    ds = mr.bifurcation(
-        rotor,
-        "speed",
-        np.linspace(100.0, 1000.0, args.values),
-        node=NODE,
-        progress=False,
-        threads=args.threads,
-    )
-    print(f"bifurcation: {ds.value.size} values in {time.perf_counter() - t0:.2f} s")
+    ds, t_bif = brute_force(rotor, NODE, args)
+    print(f"bifurcation: {ds.value.size} values in {t_bif:.2f} s")
     elapsed, lines = forced_points()
     print(f"with {OFFSET * 1e6:g} um of radial offset: {elapsed:.2f} s")
     for line in lines:
