@@ -19,16 +19,15 @@ from .parts import (
     MAX_PRESSURE_POINTS,
     LinearBearing,
     ShortBearing,
-    SupportIndex,
     TabulatedBearing,
-    _BearingBase,
+    _JournalBearing,
     _Model,
 )
 
 __all__ = ["AxialGroove", "FiniteBearing", "FiniteMRFilm", "ForceTable", "MRBearing"]
 
 
-class MRBearing(_BearingBase):
+class MRBearing(_JournalBearing):
     """Magnetorheological squeeze-film bearing: bi-viscous Bingham film plus magnetic pull.
 
     Apparent viscosity mu = mu_p below the critical shear rate tau0 / (mu_p - mu_f), else
@@ -43,14 +42,6 @@ class MRBearing(_BearingBase):
     """
 
     kind: Literal["mr"] = "mr"
-    support: SupportIndex | None = None
-    """support mass the housing sits on (None: ground): the film acts on the relative motion"""
-    radius: Real
-    """journal radius R, m"""
-    length: Real
-    """axial length L, m"""
-    clearance: Real
-    """radial clearance c, m (< radius)"""
     viscosity: Real
     """Newtonian (post-yield) viscosity mu_f, Pa s"""
     current: Real = 0.0
@@ -129,7 +120,7 @@ class ForceTable(_Model):
     """largest tabulated eccentricity ratio (<= 0.995); beyond it the film is solved directly"""
 
 
-class FiniteBearing(_BearingBase):
+class FiniteBearing(_JournalBearing):
     """Finite-length 360-degree journal bearing: the 2-D Reynolds equation in (theta, z) with the
     wedge and squeeze terms of the moving journal, solved by finite volumes on ``n_theta`` x
     ``n_z`` cells (the symmetric half is solved), with the exact Jacobian of the discrete force.
@@ -153,14 +144,6 @@ class FiniteBearing(_BearingBase):
     """
 
     kind: Literal["finite"] = "finite"
-    support: SupportIndex | None = None
-    """support mass the housing sits on (None: ground): the film acts on the relative motion"""
-    radius: Real
-    """journal radius R, m"""
-    length: Real
-    """axial length L, m"""
-    clearance: Real
-    """radial clearance c, m (< radius)"""
     viscosity: Real
     """dynamic viscosity, Pa s (the post-yield viscosity mu_f of an MR film)"""
     n_theta: Whole = 72

@@ -756,14 +756,13 @@ class Support(_Model):
     cyy: Real = 0.0
 
 
-class ShortBearing(_BearingBase):
-    """Short (Ocvirk) journal bearing, Newtonian film, Gumbel (pi-film) condition.
+class _JournalBearing(_BearingBase):
+    """What the journal bearings with a fluid film (short, MR, finite-length) share: where the
+    housing sits and the film's geometry."""
 
-    The squeeze terms are kept and the positive-pressure half circle moves with the journal
-    velocity; forces and Jacobians are closed form. A warning says when L/D > 0.5.
-    """
-
-    kind: Literal["short"] = "short"
+    kind: str
+    """the bearing's tag (each class's own literal), declared here so that it stays the first
+    field after ``node``"""
     support: SupportIndex | None = None
     """support mass the housing sits on (None: ground): the film acts on the relative motion"""
     radius: Real
@@ -772,5 +771,15 @@ class ShortBearing(_BearingBase):
     """axial length L, m"""
     clearance: Real
     """radial clearance c, m (< radius)"""
+
+
+class ShortBearing(_JournalBearing):
+    """Short (Ocvirk) journal bearing, Newtonian film, Gumbel (pi-film) condition.
+
+    The squeeze terms are kept and the positive-pressure half circle moves with the journal
+    velocity; forces and Jacobians are closed form. A warning says when L/D > 0.5.
+    """
+
+    kind: Literal["short"] = "short"
     viscosity: Real
     """dynamic viscosity, Pa s"""
