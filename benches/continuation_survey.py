@@ -50,6 +50,8 @@ NEAR = 0.02
 """relative distance within which a special point is matched to a reference change"""
 LOCATED = 1e-6
 """relative location error above which a found point counts as mislocated"""
+COUNTS = "found between missed spurious mislocated mislabelled unrefined flags crit".split()
+"""what a run counts (see the module's docstring; ``between``: found between samples)"""
 SIDE = 1e-4
 """relative offset of the fixed-speed checks on both sides of an unmatched point"""
 
@@ -109,7 +111,7 @@ def survey_one(
     row["end"] = b0.attrs.get("end", "")
     sps = [s for s in res.special_points if s.branch == 0]
     used = set()
-    found = missed = mislocated = mislabelled = unrefined = 0
+    tally = dict.fromkeys(COUNTS, 0)
     err_max = 0.0
     for c in reference:
         cands = [
@@ -124,7 +126,7 @@ def survey_one(
             else ""
         )
         if not cands:
-            missed += 1
+            tally["missed"] += 1
             row["problems"].append(
                 f"missed {c.kind} at {c.speed:.10g} (crossing {c.value:.5f}){stiff}"
             )
@@ -132,17 +134,17 @@ def survey_one(
         rel, i = min(cands)
         used.add(i)
         s = sps[i]
-        found += 1
+        tally["found"] += 1
         err_max = max(err_max, rel)
         bad = []
         if rel > LOCATED:
-            mislocated += 1
+            tally["mislocated"] += 1
             bad.append(f"{rel:.2e} off")
         if s.kind not in cc.COMPATIBLE[c.kind]:
-            mislabelled += 1
+            tally["mislabelled"] += 1
             bad.append(f"labelled {s.kind}")
         if not s.refined:
-            unrefined += 1
+            tally["unrefined"] += 1
             bad.append("not refined")
         if bad:
             row["problems"].append(
@@ -150,25 +152,23 @@ def survey_one(
                 f"{s.parameter:.10g} as {s.kind}, critical {s.critical:.5f} "
                 f"|{abs(s.critical):.5f}|: " + ", ".join(bad) + stiff
             )
-    spurious = between = 0
     for i, s in enumerate(sps):
         if i in used:
             continue
         if _genuine(ref, s.parameter):
-            between += 1
-            found += 1
+            tally["between"] += 1
+            tally["found"] += 1
             row["problems"].append(
                 f"{s.kind} at {s.parameter:.10g} marks a change the samples did not resolve"
             )
         else:
-            spurious += 1
+            tally["spurious"] += 1
             row["problems"].append(
                 f"spurious {s.kind} at {s.parameter:.10g} (critical {s.critical:.5f}, "
                 f"|{abs(s.critical):.5f}|, refined {s.refined})"
             )
     # the branch's own stability flags against the fixed-speed verdict at its points (for a
     # branch monotonic in speed, where the fixed-speed solution is the branch's)
-    flags = 0
     if p.size > 1 and (np.all(np.diff(p) > 0) or np.all(np.diff(p) < 0)):
         near_sp = [s.parameter for s in sps]
         for w, st in zip(p, b0.stable.values, strict=True):
@@ -180,7 +180,7 @@ def survey_one(
                 else:
                     expect = ref(w).stable
                 if expect != bool(st):
-                    flags += 1
+                    tally["flags"] += 1
             except mr.ConvergenceError:
                 pass
     if span < 1 - 1e-9:
@@ -195,12 +195,11 @@ def survey_one(
                 f"(branch {s.branch}) {s.kind} at {s.parameter:.10g}, refined {s.refined}, "
                 f"criticality {s.criticality}"
             )
-    crit = 0
     hopfs = [s for s in sps if s.kind == "hopf"]
     if case.criticality and hopfs:
         h = min(hopfs, key=lambda s: s.parameter)
         if h.criticality != case.criticality:
-            crit += 1
+            tally["crit"] += 1
             row["problems"].append(
                 f"hopf at {h.parameter:.10g} called {h.criticality}: the transients show "
                 f"{case.criticality}"
@@ -218,7 +217,7 @@ def survey_one(
             if near:
                 matched.append(near[0])
             else:
-                crit += 1
+                tally["crit"] += 1
                 row["problems"].append(
                     f"fold of cycles at {wf} not reported (points off branch 0: "
                     + ", ".join(f"{s.kind} {s.parameter:.8g}" for s in off)
@@ -233,19 +232,7 @@ def survey_one(
                 + ", ".join(f"{s.kind} {s.parameter:.8g} (refined {s.refined})" for s in extra)
             )
     row.update(
-        ref=len(reference),
-        found=found,
-        between=between,
-        missed=missed,
-        spurious=spurious,
-        mislocated=mislocated,
-        mislabelled=mislabelled,
-        unrefined=unrefined,
-        err=err_max,
-        flags=flags,
-        crit=crit,
-        points=int(p.size),
-        branches=len(res.branches),
+        tally, ref=len(reference), err=err_max, points=int(p.size), branches=len(res.branches)
     )
     if verbose:
         for c in reference:
@@ -308,10 +295,7 @@ def main(argv=None) -> int:
             down = ", ".join(f"{w / ev['hopf']:.2f}: {a:.3g}" for w, a in ev["run_down"])
             print(f"    run-down from 1.03 w_H, radius at w / w_H = {down}", flush=True)
     ok = [r for r in rows if "found" in r]
-    tot = {k: sum(r[k] for r in ok) for k in ("ref", "found", "missed", "spurious")}
-    tot.update({k: sum(r[k] for r in ok) for k in ("mislocated", "mislabelled", "unrefined")})
-    tot["crit"] = sum(r["crit"] for r in ok)
-    tot["flags"] = sum(r["flags"] for r in ok)
+    tot = {k: sum(r[k] for r in ok) for k in ("ref", *COUNTS)}
     failed = sum(1 for r in rows if "error" in r)
     errs = [r["err"] for r in ok if r["found"]]
     short = sum(1 for r in ok if r["cover"] < 1 - 1e-9)
