@@ -46,6 +46,60 @@ pub(crate) fn avx2_fma() -> bool {
     has_avx2_fma()
 }
 
+/// A method compiled twice: `fn name(&self or &mut self, args) -> R => body, fast;` defines
+/// `name`, which runs `body` (an `#[inline(always)]` method of the same arguments) from `fast`,
+/// the same body compiled for AVX2 + FMA, when [`avx2_fma`] says so, and from the baseline build
+/// otherwise. Both builds run the same operations in the same order (see the module's text).
+macro_rules! compiled_twice {
+    (
+        $(#[$attr:meta])*
+        $vis:vis fn $name:ident(&mut $s:ident $(, $arg:ident: $ty:ty)* $(,)?) $(-> $ret:ty)?
+        => $body:ident, $fast:ident;
+    ) => {
+        $crate::simd::compiled_twice! {
+            @emit [&mut $s] $s $(#[$attr])* $vis fn $name($($arg: $ty),*) $(-> $ret)?
+            => $body, $fast
+        }
+    };
+    (
+        $(#[$attr:meta])*
+        $vis:vis fn $name:ident(&$s:ident $(, $arg:ident: $ty:ty)* $(,)?) $(-> $ret:ty)?
+        => $body:ident, $fast:ident;
+    ) => {
+        $crate::simd::compiled_twice! {
+            @emit [&$s] $s $(#[$attr])* $vis fn $name($($arg: $ty),*) $(-> $ret)?
+            => $body, $fast
+        }
+    };
+    (
+        @emit [$($recv:tt)+] $s:ident $(#[$attr:meta])* $vis:vis fn $name:ident($($arg:ident: $ty:ty),*)
+        $(-> $ret:ty)? => $body:ident, $fast:ident
+    ) => {
+        $(#[$attr])*
+        $vis fn $name($($recv)+, $($arg: $ty),*) $(-> $ret)? {
+            #[cfg(target_arch = "x86_64")]
+            {
+                if $crate::simd::avx2_fma() {
+                    // SAFETY: the CPU supports the enabled features (checked above).
+                    return unsafe { $s.$fast($($arg),*) };
+                }
+            }
+            $s.$body($($arg),*)
+        }
+
+        #[doc = concat!("[`Self::", stringify!($body), "`] compiled for AVX2 + FMA (the same operations as the baseline build; see [`crate::simd`]).")]
+        ///
+        /// # Safety
+        /// The CPU must support AVX2 and FMA ([`crate::simd::avx2_fma`]).
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx2,fma")]
+        unsafe fn $fast($($recv)+, $($arg: $ty),*) $(-> $ret)? {
+            $s.$body($($arg),*)
+        }
+    };
+}
+pub(crate) use compiled_twice;
+
 /// Tests: `f` with the baseline builds of the loops compiled twice, on this thread.
 #[cfg(test)]
 pub(crate) fn portable<T>(f: impl FnOnce() -> T) -> T {

@@ -542,41 +542,13 @@ impl MrBearing {
         )
     }
 
-    /// The film force and Jacobian by quadrature (any zone; `None` = Newtonian mu_f). Compiled
-    /// twice: for the baseline target and, dispatched at run time, for AVX2 + FMA (the lane
-    /// kernel's 4-wide operations become single instructions; both give the same results).
-    fn film_quadrature(
-        &self,
-        e: f64,
-        s: &JournalState,
-        op: Operating,
-        zone: Option<Zone>,
-    ) -> ForceJacobian {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if crate::simd::avx2_fma() {
-                // SAFETY: the CPU supports the enabled features (checked above).
-                return unsafe { self.film_quadrature_avx2(e, s, op, zone) };
-            }
-        }
-        self.film_quadrature_body(e, s, op, zone)
-    }
-
-    /// The film quadrature compiled for AVX2 + FMA (the same operations as the baseline
-    /// build; see [`crate::simd`]).
-    ///
-    /// # Safety
-    /// The CPU must support AVX2 and FMA ([`crate::simd::avx2_fma`]).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn film_quadrature_avx2(
-        &self,
-        e: f64,
-        s: &JournalState,
-        op: Operating,
-        zone: Option<Zone>,
-    ) -> ForceJacobian {
-        self.film_quadrature_body(e, s, op, zone)
+    crate::simd::compiled_twice! {
+        /// The film force and Jacobian by quadrature (any zone; `None` = Newtonian mu_f).
+        /// Compiled twice: for the baseline target and, dispatched at run time, for AVX2 + FMA
+        /// (the lane kernel's 4-wide operations become single instructions; both give the same
+        /// results).
+        fn film_quadrature(&self, e: f64, s: &JournalState, op: Operating, zone: Option<Zone>)
+            -> ForceJacobian => film_quadrature_body, film_quadrature_avx2;
     }
 
     /// The lane kernel serves every film but a magnetic circuit's (whose field solve is

@@ -115,31 +115,14 @@ impl Stepper<'_> {
         }
     }
 
-    /// One step attempt from the committed state (x, fb) to t_to; writes x_new, fb_new.
-    /// Returns the number of bearing evaluations. The step (Newton iteration included) is
-    /// compiled twice: for the baseline target and, dispatched at run time, for AVX2 + FMA, so that
-    /// its small dense loops use 4-wide vectors (no floating-point contraction is enabled by
-    /// this: both give the same results).
-    fn step_attempt(&mut self, sub: Substep) -> std::result::Result<usize, Fail> {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if crate::simd::avx2_fma() {
-                // SAFETY: the CPU supports the enabled features (checked above).
-                return unsafe { self.step_avx2(sub) };
-            }
-        }
-        self.step_impl(sub)
-    }
-
-    /// The step attempt compiled for AVX2 + FMA (the same operations as the baseline
-    /// build; see [`crate::simd`]).
-    ///
-    /// # Safety
-    /// The CPU must support AVX2 and FMA ([`crate::simd::avx2_fma`]).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn step_avx2(&mut self, sub: Substep) -> std::result::Result<usize, Fail> {
-        self.step_impl(sub)
+    crate::simd::compiled_twice! {
+        /// One step attempt from the committed state (x, fb) to t_to; writes x_new, fb_new.
+        /// Returns the number of bearing evaluations. The step (Newton iteration included) is
+        /// compiled twice: for the baseline target and, dispatched at run time, for AVX2 + FMA,
+        /// so that its small dense loops use 4-wide vectors (no floating-point contraction is
+        /// enabled by this: both give the same results).
+        fn step_attempt(&mut self, sub: Substep) -> std::result::Result<usize, Fail>
+            => step_impl, step_avx2;
     }
 
     /// The step attempt: the linear predictor, the bearing velocities' constant part, the

@@ -218,43 +218,17 @@ impl ModalFactors {
         }
     }
 
-    /// Solve K x = r in place (grid order); `fixed_value` is the pressure of the fixed lines
-    /// (their entries of r are ignored, their couplings lifted into the right-hand side).
-    pub fn solve(
-        &mut self,
-        g: &Grid,
-        modes: &AxialModes,
-        coef: &[f64],
-        x: &mut [f64],
-        fixed_value: f64,
-    ) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if crate::simd::avx2_fma() {
-                // SAFETY: the CPU supports the enabled features (checked above).
-                unsafe { self.solve_fma(g, modes, coef, x, fixed_value) };
-                return;
-            }
-        }
-        self.solve_body(g, modes, coef, x, fixed_value);
-    }
-
-    /// The separable solve compiled for AVX2 + FMA (the same operations as the baseline
-    /// build; see [`crate::simd`]).
-    ///
-    /// # Safety
-    /// The CPU must support AVX2 and FMA ([`crate::simd::avx2_fma`]).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn solve_fma(
-        &mut self,
-        g: &Grid,
-        modes: &AxialModes,
-        coef: &[f64],
-        x: &mut [f64],
-        fixed_value: f64,
-    ) {
-        self.solve_body(g, modes, coef, x, fixed_value);
+    crate::simd::compiled_twice! {
+        /// Solve K x = r in place (grid order); `fixed_value` is the pressure of the fixed lines
+        /// (their entries of r are ignored, their couplings lifted into the right-hand side).
+        pub fn solve(
+            &mut self,
+            g: &Grid,
+            modes: &AxialModes,
+            coef: &[f64],
+            x: &mut [f64],
+            fixed_value: f64,
+        ) => solve_body, solve_fma;
     }
 
     #[inline(always)]

@@ -542,36 +542,14 @@ impl<'a> Stepper<'a> {
         out
     }
 
-    fn apply_record_simd(
-        &mut self,
-        rec: &SubstepRecord,
-        batch: &mut TangentBatch,
-        forcing: &Explicit,
-    ) -> Result<()> {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if crate::simd::avx2_fma() {
-                // SAFETY: the CPU supports the enabled features (checked above).
-                return unsafe { self.apply_record_avx2(rec, batch, forcing) };
-            }
-        }
-        self.apply_record_impl(rec, batch, forcing)
-    }
-
-    /// The tangent propagation of a substep compiled for AVX2 + FMA (the same operations as
-    /// the baseline build; see [`crate::simd`]).
-    ///
-    /// # Safety
-    /// The CPU must support AVX2 and FMA ([`crate::simd::avx2_fma`]).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn apply_record_avx2(
-        &mut self,
-        rec: &SubstepRecord,
-        batch: &mut TangentBatch,
-        forcing: &Explicit,
-    ) -> Result<()> {
-        self.apply_record_impl(rec, batch, forcing)
+    crate::simd::compiled_twice! {
+        /// The tangent propagation of a substep, compiled twice (baseline and AVX2 + FMA).
+        fn apply_record_simd(
+            &mut self,
+            rec: &SubstepRecord,
+            batch: &mut TangentBatch,
+            forcing: &Explicit,
+        ) -> Result<()> => apply_record_impl, apply_record_avx2;
     }
 
     #[inline(always)]
