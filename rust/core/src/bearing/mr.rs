@@ -194,6 +194,46 @@ pub(crate) fn symmetric_nodes(
     }
 }
 
+/// The film integrals a quadrature sums node by node: the force (f1, f2) along and across the
+/// journal's direction, the stiffness terms q and the squeeze terms m (symmetric 2 x 2: 11, 12,
+/// 22).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct FilmSums {
+    pub f1: f64,
+    pub f2: f64,
+    pub q11: f64,
+    pub q12: f64,
+    pub q22: f64,
+    pub m11: f64,
+    pub m12: f64,
+    pub m22: f64,
+}
+
+impl FilmSums {
+    /// Add a node in the direction (ctt, stt) with force density fm, stiffness density q and
+    /// squeeze density mm (weights included).
+    #[inline(always)]
+    pub(crate) fn add(&mut self, ctt: f64, stt: f64, fm: f64, q: f64, mm: f64) {
+        self.f1 += fm * ctt;
+        self.f2 += fm * stt;
+        let (c2, cs2, s2) = (ctt * ctt, ctt * stt, stt * stt);
+        self.q11 += q * c2;
+        self.q12 += q * cs2;
+        self.q22 += q * s2;
+        self.m11 += mm * c2;
+        self.m12 += mm * cs2;
+        self.m22 += mm * s2;
+    }
+
+    /// [f1, f2, q11, q12, q22, m11, m12, m22].
+    #[inline(always)]
+    pub(crate) fn total(&self) -> [f64; 8] {
+        [
+            self.f1, self.f2, self.q11, self.q12, self.q22, self.m11, self.m12, self.m22,
+        ]
+    }
+}
+
 /// Sommerfeld angles (psi1, psi2), psi2 > psi1, of the ends of the half circle of directions
 /// within 90 degrees of (cs, sn), for a journal along (ct, st) at eccentricity ratio eps
 /// (be = sqrt(1 - eps^2)).
@@ -621,9 +661,7 @@ impl MrBearing {
         let s_yield = self.spec.radius * om_abs * (self.fluid.mu_p - self.fluid.mu_f);
         let iw0 = 1.0 / (c * c * c * be2 * be2 * be);
         let cbe2 = c * be2;
-        let (mut f1, mut f2) = (0.0, 0.0);
-        let (mut q11, mut q12, mut q22) = (0.0, 0.0, 0.0);
-        let (mut m11, mut m12, mut m22) = (0.0, 0.0, 0.0);
+        let mut sums = FilmSums::default();
         let mut guesses = [0.0f64; 2];
         let film = Film {
             eps,
@@ -680,24 +718,12 @@ impl MrBearing {
                 let wt = wj * hl * den * den * iw0;
                 let g = ga * ctt + gb * stt;
                 let (mu, dmu) = self.mu(pre, h, om_abs, op.current, &mut guesses[side]);
-                let fm = mu * g * wt;
-                f1 += fm * ctt;
-                f2 += fm * stt;
-                let q = (3.0 * mu / h - dmu) * g * wt;
-                let mm = mu * wt;
-                let (c2, cs2, s2) = (ctt * ctt, ctt * stt, stt * stt);
-                q11 += q * c2;
-                q12 += q * cs2;
-                q22 += q * s2;
-                m11 += mm * c2;
-                m12 += mm * cs2;
-                m22 += mm * s2;
+                let (fm, q, mm) = (mu * g * wt, (3.0 * mu / h - dmu) * g * wt, mu * wt);
+                sums.add(ctt, stt, fm, q, mm);
             };
             symmetric_nodes(&self.nodes, &self.weights, hl, (spm, cpm), node);
         }
-        if lanes {
-            [f1, f2, q11, q12, q22, m11, m12, m22] = acc.total();
-        }
+        let [f1, f2, q11, q12, q22, m11, m12, m22] = if lanes { acc.total() } else { sums.total() };
         let k = self.k;
         let (m11, m12, m22) = (half * m11, half * m12, half * m22);
         ForceJacobian {

@@ -2,7 +2,7 @@
 //! the Sommerfeld variable, split at the yield switch points.
 
 use super::{Cavitation, MrParts, SqueezeFilmDamper};
-use crate::bearing::mr::{sommerfeld_arc, symmetric_nodes};
+use crate::bearing::mr::{sommerfeld_arc, symmetric_nodes, FilmSums};
 use crate::bearing::roots::{roots_by_sampling, MAX_ROOTS};
 use crate::bearing::{ForceJacobian, JournalState};
 use std::f64::consts::PI;
@@ -84,9 +84,7 @@ pub(super) fn film(
     let (mu_f, mu_p) = (m.fluid.mu_f, m.fluid.mu_p);
     let yl = 1.5 / d.spec.length;
     let iw0 = 1.0 / (c * c * c * be2 * be2 * be);
-    let (mut f1, mut f2) = (0.0, 0.0);
-    let (mut q11, mut q12, mut q22) = (0.0, 0.0, 0.0);
-    let (mut m11, mut m12, mut m22) = (0.0, 0.0, 0.0);
+    let mut sums = FilmSums::default();
     // warm starts of the circuit, one per side of the symmetric node pairs (nearby gaps in turn)
     let mut guesses = [0.0f64; 2];
     for &(a, b, pre) in &sub[..ns] {
@@ -114,21 +112,12 @@ pub(super) fn film(
                     mu_f,
                 )
             };
-            let fm = mu * g * wt;
-            f1 += fm * ctt;
-            f2 += fm * stt;
-            let q = (3.0 * mu / h - mu_h) * g * wt;
-            let mm = mu_v * wt;
-            let (c2, cs2, s2) = (ctt * ctt, ctt * stt, stt * stt);
-            q11 += q * c2;
-            q12 += q * cs2;
-            q22 += q * s2;
-            m11 += mm * c2;
-            m12 += mm * cs2;
-            m22 += mm * s2;
+            let (fm, q, mm) = (mu * g * wt, (3.0 * mu / h - mu_h) * g * wt, mu_v * wt);
+            sums.add(ctt, stt, fm, q, mm);
         };
         symmetric_nodes(&d.nodes, &d.weights, hl, (spm, cpm), node);
     }
+    let [f1, f2, q11, q12, q22, m11, m12, m22] = sums.total();
     let k = d.k;
     Some(ForceJacobian {
         force: [-k * f1, -k * f2],
