@@ -383,7 +383,7 @@ impl Curve {
                 if h == 0.0 {
                     return 0.0;
                 }
-                let (mut lo, mut hi) = (0.0f64, f64::INFINITY);
+                let mut bracket = Bracket::OPEN;
                 let mut b = self.initial_permeability() * h;
                 for _ in 0..200 {
                     let (hb, d) = self.h_of_b(b);
@@ -391,20 +391,11 @@ impl Curve {
                     if r == 0.0 {
                         return b;
                     }
-                    if r > 0.0 {
-                        hi = b
-                    } else {
-                        lo = b
+                    match bracket.newton(b, r, d, 2.0) {
+                        Newton::Converged(step) => return b - step,
+                        Newton::Closed(nb) => return nb,
+                        Newton::Next(nb) => b = nb,
                     }
-                    let step = r / d;
-                    if step.abs() <= 2.0 * f64::EPSILON * b {
-                        return b - step;
-                    }
-                    let nb = bracketed(b - step, b, lo, hi);
-                    if hi.is_finite() && hi - lo <= 2.0 * f64::EPSILON * hi {
-                        return nb;
-                    }
-                    b = nb;
                 }
                 b
             }
@@ -412,16 +403,63 @@ impl Curve {
     }
 }
 
-/// The Newton iterate `nb` from `b` kept in the bracket (lo, hi) of the root: where it leaves
-/// the bracket, the bracket's midpoint, or twice `b` while the bracket is open above.
-#[inline]
-fn bracketed(nb: f64, b: f64, lo: f64, hi: f64) -> f64 {
-    if nb > lo && nb < hi {
-        nb
-    } else if hi.is_finite() {
-        0.5 * (lo + hi)
-    } else {
-        2.0 * b
+/// The bracket (lo, hi) of the root b >= 0 of a residual that rises through it, open above
+/// until a positive residual is seen.
+#[derive(Debug, Clone, Copy)]
+struct Bracket {
+    lo: f64,
+    hi: f64,
+}
+
+/// Where a safeguarded Newton step from b leaves the iteration.
+enum Newton {
+    /// The step is at rounding level (it may not even move b): the root is b - step.
+    Converged(f64),
+    /// The bracket has closed to rounding around this iterate.
+    Closed(f64),
+    /// The next iterate.
+    Next(f64),
+}
+
+impl Bracket {
+    const OPEN: Bracket = Bracket {
+        lo: 0.0,
+        hi: f64::INFINITY,
+    };
+
+    /// The Newton step from b with residual r != 0 and slope d: the bracket narrowed by the
+    /// residual's sign, convergence and closing judged to `ulps` units of rounding.
+    #[inline]
+    fn newton(&mut self, b: f64, r: f64, d: f64, ulps: f64) -> Newton {
+        if r > 0.0 {
+            self.hi = b
+        } else {
+            self.lo = b
+        }
+        let step = r / d;
+        if step.abs() <= ulps * f64::EPSILON * b {
+            return Newton::Converged(step);
+        }
+        let nb = self.keep(b - step, b);
+        if self.hi.is_finite() && self.hi - self.lo <= ulps * f64::EPSILON * self.hi {
+            Newton::Closed(nb)
+        } else {
+            Newton::Next(nb)
+        }
+    }
+
+    /// The Newton iterate `nb` from `b` kept in the bracket: where it leaves the bracket, the
+    /// bracket's midpoint, or twice `b` while the bracket is open above.
+    #[inline]
+    fn keep(&self, nb: f64, b: f64) -> f64 {
+        let (lo, hi) = (self.lo, self.hi);
+        if nb > lo && nb < hi {
+            nb
+        } else if hi.is_finite() {
+            0.5 * (lo + hi)
+        } else {
+            2.0 * b
+        }
     }
 }
 
@@ -599,7 +637,7 @@ impl MagneticCircuit {
         } else {
             self.start(h, u)
         };
-        let (mut lo, mut hi) = (0.0f64, f64::INFINITY);
+        let mut bracket = Bracket::OPEN;
         for _it in 0..200 {
             #[cfg(test)]
             ITERS.with(|c| c.set(c.get() + 1));
@@ -610,23 +648,15 @@ impl MagneticCircuit {
             if r == 0.0 {
                 return (b, rp, hf, df);
             }
-            if r > 0.0 {
-                hi = b
-            } else {
-                lo = b
+            match bracket.newton(b, r, rp, 4.0) {
+                // the returned H_f is corrected to first order
+                Newton::Converged(step) => return (b - step, rp, hf - df * step, df),
+                Newton::Closed(nb) => {
+                    let (_, rp, hf, df) = resid(nb);
+                    return (nb, rp, hf, df);
+                }
+                Newton::Next(nb) => b = nb,
             }
-            let step = r / rp;
-            // converged: the Newton step is at rounding level (it may not even move b); the
-            // returned H_f is corrected to first order
-            if step.abs() <= 4.0 * f64::EPSILON * b {
-                return (b - step, rp, hf - df * step, df);
-            }
-            let nb = bracketed(b - step, b, lo, hi);
-            if hi.is_finite() && hi - lo <= 4.0 * f64::EPSILON * hi {
-                let (_, rp, hf, df) = resid(nb);
-                return (nb, rp, hf, df);
-            }
-            b = nb;
         }
         let (_, rp, hf, df) = resid(b);
         (b, rp, hf, df)
