@@ -814,32 +814,28 @@ mod tests {
     use crate::reference::{IRON, MR_FLUID};
     use proptest::prelude::*;
 
-    fn linear_circuit(mu_f: f64, mu_fe: f64, l_fe: f64) -> MagneticCircuit {
+    /// Two gaps, poles 10 mm long, iron of length `l_fe` and area ratio `area_ratio`.
+    fn circuit(l_fe: f64, area_ratio: f64, iron: BhCurve, fluid: BhCurve) -> MagneticCircuit {
         MagneticCircuit::new(&MagneticCircuitSpec {
             gaps: 2,
             pole_length: 0.01,
             iron_length: l_fe,
-            iron_area_ratio: 1.0,
-            iron: BhCurve::Linear {
-                relative_permeability: mu_fe,
-            },
-            fluid: BhCurve::Linear {
-                relative_permeability: mu_f,
-            },
+            iron_area_ratio: area_ratio,
+            iron,
+            fluid,
         })
         .unwrap()
     }
 
+    fn linear_circuit(mu_f: f64, mu_fe: f64, l_fe: f64) -> MagneticCircuit {
+        let linear = |mu_r| BhCurve::Linear {
+            relative_permeability: mu_r,
+        };
+        circuit(l_fe, 1.0, linear(mu_fe), linear(mu_f))
+    }
+
     fn fk_circuit(l_fe: f64) -> MagneticCircuit {
-        MagneticCircuit::new(&MagneticCircuitSpec {
-            gaps: 2,
-            pole_length: 0.01,
-            iron_length: l_fe,
-            iron_area_ratio: 0.8,
-            iron: IRON,
-            fluid: MR_FLUID,
-        })
-        .unwrap()
+        circuit(l_fe, 0.8, IRON, MR_FLUID)
     }
 
     /// A tabulated curve sampled from a Froehlich-Kennelly curve up to deep saturation.
@@ -850,18 +846,11 @@ mod tests {
             .map(|i| if i == 0 { 0.0 } else { 1e3 * 1.2f64.powi(i) })
             .collect();
         let bs: Vec<f64> = hs.iter().map(|&h| MU0 * h + js * h / (h + hk)).collect();
-        MagneticCircuit::new(&MagneticCircuitSpec {
-            gaps: 2,
-            pole_length: 0.01,
-            iron_length: l_fe,
-            iron_area_ratio: 0.8,
-            iron: IRON,
-            fluid: BhCurve::Table {
-                field: hs,
-                flux_density: bs,
-            },
-        })
-        .unwrap()
+        let fluid = BhCurve::Table {
+            field: hs,
+            flux_density: bs,
+        };
+        circuit(l_fe, 0.8, IRON, fluid)
     }
 
     fn rel(a: f64, b: f64) -> f64 {
@@ -886,20 +875,14 @@ mod tests {
         assert!(rel(p.field, u / (2.0 * h)) < 1e-15);
         // The same through the general solver (a table fluid that is linear).
         let mu = 3.0 * MU0;
-        let t = MagneticCircuit::new(&MagneticCircuitSpec {
-            gaps: 2,
-            pole_length: 0.01,
-            iron_length: 0.0,
-            iron_area_ratio: 1.0,
-            iron: BhCurve::Linear {
-                relative_permeability: 1000.0,
-            },
-            fluid: BhCurve::Table {
-                field: vec![0.0, 1e7],
-                flux_density: vec![0.0, mu * 1e7],
-            },
-        })
-        .unwrap();
+        let iron = BhCurve::Linear {
+            relative_permeability: 1000.0,
+        };
+        let fluid = BhCurve::Table {
+            field: vec![0.0, 1e7],
+            flux_density: vec![0.0, mu * 1e7],
+        };
+        let t = circuit(0.0, 1.0, iron, fluid);
         let f = t.film(h, u);
         assert!(
             rel(f.field, u / (2.0 * h)) < 1e-13 && rel(f.flux_density, mu * u / (2.0 * h)) < 1e-13
