@@ -109,6 +109,19 @@ fn solve_dispatch(m: &Band, b: &mut [f64]) {
     by_width!(m, solve_fixed, solve_from, b)
 }
 
+/// The pivot a[i] replaced by its square root l; 1 / l, or None where the pivot is not positive
+/// and finite (the matrix is not positive definite).
+#[inline(always)]
+fn pivot(a: &mut [f64], i: usize) -> Option<f64> {
+    let d = a[i];
+    if !(d > 0.0 && d.is_finite()) {
+        return None;
+    }
+    let lkk = d.sqrt();
+    a[i] = lkk;
+    Some(1.0 / lkk)
+}
+
 /// Columns k with k + W < n have exactly W subdiagonal entries: fixed-length loops the
 /// compiler unrolls and vectorizes; the last W columns by the generic code.
 #[inline(always)]
@@ -118,13 +131,9 @@ fn factor_fixed<const W: usize>(m: &mut Band) -> bool {
     let main = n.saturating_sub(W);
     let a = &mut m.a[..];
     for k in 0..main {
-        let d = a[k * s];
-        if !(d > 0.0 && d.is_finite()) {
+        let Some(inv) = pivot(a, k * s) else {
             return false;
-        }
-        let lkk = d.sqrt();
-        let inv = 1.0 / lkk;
-        a[k * s] = lkk;
+        };
         let mut col = [0.0; W];
         for (c, v) in col.iter_mut().zip(&mut a[k * s + 1..k * s + 1 + W]) {
             *v *= inv;
@@ -149,13 +158,9 @@ fn factor_from(m: &mut Band, start: usize) -> bool {
     let s = bw + 1;
     let a = &mut m.a[..];
     for k in start..n {
-        let d = a[k * s];
-        if !(d > 0.0 && d.is_finite()) {
+        let Some(inv) = pivot(a, k * s) else {
             return false;
-        }
-        let lkk = d.sqrt();
-        let inv = 1.0 / lkk;
-        a[k * s] = lkk;
+        };
         let len = bw.min(n - 1 - k);
         let (head, tail) = a.split_at_mut((k + 1) * s);
         let col = &mut head[k * s + 1..k * s + 1 + len];
