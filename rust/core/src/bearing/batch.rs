@@ -43,6 +43,23 @@ pub trait BearingBatch: Send + Sync + std::fmt::Debug {
     ) -> u64;
 }
 
+/// A lane kernel: the force law of 1 to [`LANES`] bearings of one kind in one straight-line
+/// body over SIMD lanes.
+pub trait LaneKernel: Send + Sync + std::fmt::Debug {
+    /// Number of bearings.
+    fn len(&self) -> usize;
+
+    /// Always false (a kernel has one bearing at least).
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Force and Jacobian of bearing i at `s[i]` (i < len) and speed `om` (rad/s) into
+    /// `out[i]`. Returns the bit mask of the bearings to evaluate with the scalar law instead
+    /// (flagged), whose `out` entries are unspecified.
+    fn eval(&self, s: &[JournalState], om: f64, out: &mut [ForceJacobian; LANES]) -> u32;
+}
+
 /// A lane kernel of up to [`LANES`] bearings and the indices of its members.
 #[derive(Debug, Clone)]
 pub struct Lanes<B> {
@@ -63,42 +80,23 @@ impl<B> Lanes<B> {
     }
 }
 
-/// The batch of a lane kernel: `$kernel.eval(states, speed, lanes)` straight into `out` when it
-/// has [`LANES`] entries, else into an array of [`LANES`] whose members' results are copied out
-/// (a macro, not a closure: the kernel stays inlined into the integrator's build for the CPU).
-macro_rules! lane_eval {
-    ($self:ident, $s:ident, $w:ident, $out:ident) => {{
-        match <&mut [ForceJacobian; LANES]>::try_from(&mut $out[..]) {
-            Ok(lanes) => u64::from($self.kernel.eval($s, $w, lanes)),
+impl<B: LaneKernel> BearingBatch for Lanes<B> {
+    fn members(&self) -> &[usize] {
+        &self.idx[..self.n]
+    }
+    /// The kernel straight into `out` when it has [`LANES`] entries, else into an array of
+    /// [`LANES`] whose members' results are copied out.
+    #[inline(always)]
+    fn eval(&self, s: &[JournalState], w: f64, _: &[f64], out: &mut [ForceJacobian]) -> u64 {
+        match <&mut [ForceJacobian; LANES]>::try_from(&mut out[..]) {
+            Ok(lanes) => u64::from(self.kernel.eval(s, w, lanes)),
             Err(_) => {
                 let mut lanes = [ForceJacobian::default(); LANES];
-                let flagged = $self.kernel.eval($s, $w, &mut lanes);
-                $out[..$self.n].copy_from_slice(&lanes[..$self.n]);
+                let flagged = self.kernel.eval(s, w, &mut lanes);
+                out[..self.n].copy_from_slice(&lanes[..self.n]);
                 u64::from(flagged)
             }
         }
-    }};
-}
-
-impl BearingBatch for Lanes<ShortBatch> {
-    fn members(&self) -> &[usize] {
-        &self.idx[..self.n]
-    }
-    /// Flagged lanes: the scalar law decides (its checks, its degenerate branch).
-    #[inline(always)]
-    fn eval(&self, s: &[JournalState], w: f64, _: &[f64], out: &mut [ForceJacobian]) -> u64 {
-        lane_eval!(self, s, w, out)
-    }
-}
-
-impl BearingBatch for Lanes<TableBatch> {
-    fn members(&self) -> &[usize] {
-        &self.idx[..self.n]
-    }
-    /// Flagged lanes: the scalar law decides (its direct solve outside the table).
-    #[inline(always)]
-    fn eval(&self, s: &[JournalState], w: f64, _: &[f64], out: &mut [ForceJacobian]) -> u64 {
-        lane_eval!(self, s, w, out)
     }
 }
 

@@ -11,6 +11,7 @@
 
 use proptest::prelude::*;
 
+use super::batch::LaneKernel;
 use super::finite::batch::TableBatch;
 use super::finite::{Cache, FiniteBearing};
 use super::lanes::LANES;

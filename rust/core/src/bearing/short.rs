@@ -41,6 +41,7 @@
 //! zero. The force is not differentiable there (the arc direction is undefined); the Jacobian
 //! returned is the average over all arc directions: the full-film (2 pi) coefficients halved.
 
+use super::batch::LaneKernel;
 pub use super::lanes::LANES;
 use super::lanes::{finite_lane, journal_lanes, store_lanes, F64x4, Lane};
 use super::{check_finite, check_state, require_positive, Bearing, ForceJacobian, JournalState};
@@ -247,23 +248,17 @@ impl ShortBatch {
             n: bearings.len(),
         })
     }
+}
 
-    /// Number of bearings.
-    pub fn len(&self) -> usize {
+impl LaneKernel for ShortBatch {
+    fn len(&self) -> usize {
         self.n
     }
 
-    /// Always false (a batch has one bearing at least).
-    pub fn is_empty(&self) -> bool {
-        self.n == 0
-    }
-
-    /// Force and Jacobian of bearing i at `s[i]` (i < len) and speed `om` (rad/s) into
-    /// `out[i]`. Returns the bit mask of the bearings to evaluate with the scalar law instead
-    /// (a non-finite input, contact, A = B = 0 or squares out of the normal range, a
-    /// non-finite result), whose `out` entries are unspecified.
+    /// Flagged: a non-finite input, contact, A = B = 0 or squares out of the normal range, a
+    /// non-finite result (the scalar law decides: its checks, its degenerate branch).
     #[inline(always)]
-    pub fn eval(&self, s: &[JournalState], om: f64, out: &mut [ForceJacobian; LANES]) -> u32 {
+    fn eval(&self, s: &[JournalState], om: f64, out: &mut [ForceJacobian; LANES]) -> u32 {
         let n = self.n;
         let [x, y, vx, vy] = journal_lanes(&s[..n]);
         let (omv, c) = (F64x4::splat(om), self.c);

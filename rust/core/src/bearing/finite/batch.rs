@@ -11,6 +11,7 @@ use std::sync::Arc;
 
 use super::table::{unreduce, ForceTable, EPS_MIN};
 use super::FiniteBearing;
+use crate::bearing::batch::LaneKernel;
 use crate::bearing::lanes::{finite_lane, journal_lanes, store_lanes, F64x4, Lane, LANES};
 use crate::bearing::short::atan2_upper;
 use crate::bearing::{ForceJacobian, JournalState};
@@ -24,6 +25,19 @@ pub struct TableBatch {
     kf: F64x4,
     eps_max: F64x4,
     n: usize,
+}
+
+impl LaneKernel for TableBatch {
+    fn len(&self) -> usize {
+        self.n
+    }
+
+    /// Flagged: a non-finite input, contact, a state outside the table or with A = B = 0, a
+    /// non-finite result (the scalar law decides: its direct solve outside the table).
+    #[inline(always)]
+    fn eval(&self, s: &[JournalState], om: f64, out: &mut [ForceJacobian; LANES]) -> u32 {
+        self.eval_with(s, om, out, angle)
+    }
 }
 
 impl TableBatch {
@@ -57,26 +71,7 @@ impl TableBatch {
         })
     }
 
-    /// Number of bearings.
-    pub fn len(&self) -> usize {
-        self.n
-    }
-
-    /// Always false (a batch has one bearing at least).
-    pub fn is_empty(&self) -> bool {
-        self.n == 0
-    }
-
-    /// Force and Jacobian of bearing i at `s[i]` (i < len) and speed `om` (rad/s) into
-    /// `out[i]`. Returns the bit mask of the bearings to evaluate with the scalar law instead
-    /// (a non-finite input, contact, a state outside the table or with A = B = 0, a non-finite
-    /// result), whose `out` entries are unspecified.
-    #[inline(always)]
-    pub fn eval(&self, s: &[JournalState], om: f64, out: &mut [ForceJacobian; LANES]) -> u32 {
-        self.eval_with(s, om, out, angle)
-    }
-
-    /// [`TableBatch::eval`] with the angle psi(eta, xi) in [0, 2 pi] from `psi_of`.
+    /// [`LaneKernel::eval`] with the angle psi(eta, xi) in [0, 2 pi] from `psi_of`.
     #[inline(always)]
     fn eval_with(
         &self,
