@@ -249,21 +249,11 @@ pub fn validate(
 
 /// A model error of a component validated with the placeholder prefix `_`, without it.
 fn unprefix(e: Error) -> Error {
-    match e {
-        Error::InvalidModel {
-            field,
-            value,
-            reason,
-        } => Error::InvalidModel {
-            field: field
-                .strip_prefix("_.")
-                .map(str::to_string)
-                .unwrap_or(field),
-            value,
-            reason,
-        },
-        e => e,
-    }
+    e.map_model(|field, _| {
+        if let Some(rest) = field.strip_prefix("_.") {
+            *field = rest.to_string();
+        }
+    })
 }
 
 /// Every plausibility warning of a model, as (field, message).

@@ -260,16 +260,5 @@ pub(crate) fn require_count(
 
 /// The same error with `who` named at the start of a model error's reason.
 pub(crate) fn naming(e: Error, who: &str) -> Error {
-    match e {
-        Error::InvalidModel {
-            field,
-            value,
-            reason,
-        } => Error::InvalidModel {
-            field,
-            value,
-            reason: format!("{who}: {reason}"),
-        },
-        e => e,
-    }
+    e.map_model(|_, reason| *reason = format!("{who}: {reason}"))
 }

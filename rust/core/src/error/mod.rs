@@ -126,18 +126,16 @@ impl Error {
 
     /// The same error with `prefix` put in front of a model error's field (`bearings[2].`).
     pub fn within(self, prefix: &str) -> Self {
-        match self {
-            Error::InvalidModel {
-                field,
-                value,
-                reason,
-            } => Error::InvalidModel {
-                field: format!("{prefix}{field}"),
-                value,
-                reason,
-            },
-            e => e,
+        self.map_model(|field, _| *field = format!("{prefix}{field}"))
+    }
+
+    /// The same error with a model error's field and reason rewritten by `f` (other errors as
+    /// they are).
+    pub fn map_model(mut self, f: impl FnOnce(&mut String, &mut String)) -> Self {
+        if let Error::InvalidModel { field, reason, .. } = &mut self {
+            f(field, reason);
         }
+        self
     }
 }
 

@@ -390,24 +390,11 @@ impl SqueezeFilmDamper {
 
 /// Prefix the field name of a model error (for errors from nested specs).
 fn prefix_field(e: Error, prefix: &str) -> Error {
-    match e {
-        Error::InvalidModel {
-            field,
-            value,
-            reason,
-        } => {
-            let field = field
-                .strip_prefix("circuit")
-                .map(|r| format!("{prefix}circuit{r}"))
-                .unwrap_or(field);
-            Error::InvalidModel {
-                field,
-                value,
-                reason,
-            }
+    e.map_model(|field, _| {
+        if let Some(rest) = field.strip_prefix("circuit") {
+            *field = format!("{prefix}circuit{rest}");
         }
-        e => e,
-    }
+    })
 }
 
 impl Bearing for SqueezeFilmDamper {
