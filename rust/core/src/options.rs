@@ -19,23 +19,6 @@ pub const MAX_RECORD_BYTES: f64 = 4e9;
 /// Fewest time steps per revolution at the highest speed.
 pub const MIN_STEPS_PER_REV: f64 = 8.0;
 
-/// Shaft speed over the time of a run (rad/s, s), tagged by `kind`.
-#[derive(Debug, Clone, PartialEq)]
-pub enum ProfileSpec {
-    /// Constant speed.
-    Constant { speed: f64 },
-    /// `start_speed` until `start_time` (default 0), then linear to `end_speed` at `end_time`
-    /// (default 1), constant after.
-    Ramp {
-        start_speed: f64,
-        end_speed: f64,
-        start_time: f64,
-        end_time: f64,
-    },
-    /// Piecewise linear through (times, speeds), constant outside.
-    Tabulated { times: Vec<f64>, speeds: Vec<f64> },
-}
-
 #[derive(Deserialize)]
 #[serde(rename_all = "snake_case")]
 enum ProfileKind {
@@ -44,8 +27,8 @@ enum ProfileKind {
     Tabulated,
 }
 
-/// The fields of every kind, read flat so that a bad value keeps its path (serde's tagged
-/// enums buffer their content and lose it).
+/// The fields of every kind of [`SpeedProfile`] (tagged by `kind`), read flat so that a bad
+/// value keeps its path (serde's tagged enums buffer their content and lose it).
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ProfileFields {
@@ -59,7 +42,11 @@ struct ProfileFields {
     speeds: Option<Vec<f64>>,
 }
 
-impl<'de> Deserialize<'de> for ProfileSpec {
+/// A speed profile as a user writes it: `{"kind": "constant", "speed": ..}`, `{"kind": "ramp",
+/// "start_speed": .., "end_speed": .., "start_time": .. (default 0), "end_time": .. (default
+/// 1)}` or `{"kind": "tabulated", "times": [..], "speeds": [..]}` (rad/s, s); checked by
+/// [`SpeedProfile::validate`].
+impl<'de> Deserialize<'de> for SpeedProfile {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
         use serde::de::Error as _;
         let f = ProfileFields::deserialize(d)?;
@@ -89,61 +76,18 @@ impl<'de> Deserialize<'de> for ProfileSpec {
         let need =
             |v: Option<f64>, name: &'static str| v.ok_or_else(|| D::Error::missing_field(name));
         Ok(match f.kind {
-            ProfileKind::Constant => ProfileSpec::Constant {
-                speed: need(f.speed, "speed")?,
-            },
-            ProfileKind::Ramp => ProfileSpec::Ramp {
+            ProfileKind::Constant => SpeedProfile::Constant(need(f.speed, "speed")?),
+            ProfileKind::Ramp => SpeedProfile::Ramp {
                 start_speed: need(f.start_speed, "start_speed")?,
                 end_speed: need(f.end_speed, "end_speed")?,
                 start_time: f.start_time.unwrap_or(0.0),
                 end_time: f.end_time.unwrap_or(1.0),
             },
-            ProfileKind::Tabulated => ProfileSpec::Tabulated {
+            ProfileKind::Tabulated => SpeedProfile::Tabulated {
                 times: f.times.ok_or_else(|| D::Error::missing_field("times"))?,
                 speeds: f.speeds.ok_or_else(|| D::Error::missing_field("speeds"))?,
             },
         })
-    }
-}
-
-impl ProfileSpec {
-    /// The validated profile (field names as written: `end_time`, `times[2]`).
-    pub fn to_profile(&self) -> Result<SpeedProfile> {
-        let p = match self {
-            ProfileSpec::Constant { speed } => SpeedProfile::Constant(*speed),
-            ProfileSpec::Ramp {
-                start_speed,
-                end_speed,
-                start_time,
-                end_time,
-            } => SpeedProfile::Ramp {
-                start_speed: *start_speed,
-                end_speed: *end_speed,
-                start_time: *start_time,
-                end_time: *end_time,
-            },
-            ProfileSpec::Tabulated { times, speeds } => SpeedProfile::Tabulated {
-                times: times.clone(),
-                speeds: speeds.clone(),
-            },
-        };
-        p.validate()?;
-        Ok(p)
-    }
-
-    /// Largest |speed| of the profile, rad/s.
-    pub fn max_speed(&self) -> f64 {
-        match self {
-            ProfileSpec::Constant { speed } => speed.abs(),
-            ProfileSpec::Ramp {
-                start_speed,
-                end_speed,
-                ..
-            } => start_speed.abs().max(end_speed.abs()),
-            ProfileSpec::Tabulated { speeds, .. } => {
-                speeds.iter().fold(0.0, |m: f64, w| m.max(w.abs()))
-            }
-        }
     }
 }
 
@@ -253,7 +197,7 @@ impl SimulateSpec {
         &self,
         topology: &Topology,
         n_bearings: usize,
-        profile: &ProfileSpec,
+        profile: &SpeedProfile,
     ) -> Result<SimulatePlan> {
         for (name, v) in [("duration", self.duration), ("dt", self.dt)] {
             if !(v.is_finite() && v > 0.0) {
@@ -456,7 +400,7 @@ mod tests {
 
     #[test]
     fn simulate_options_bounded() {
-        let w = ProfileSpec::Constant { speed: 100.0 };
+        let w = SpeedProfile::Constant(100.0);
         let plan = spec(r#"{"duration": 0.1, "dt": 1e-4, "nodes": [3, 1]}"#)
             .plan(&topo(), 0, &w)
             .unwrap();
@@ -500,28 +444,29 @@ mod tests {
 
     #[test]
     fn profiles_tagged_and_validated() {
-        let p: ProfileSpec = serde_json::from_str(
+        let p: SpeedProfile = serde_json::from_str(
             r#"{"kind": "ramp", "start_speed": 0, "end_speed": 100, "end_time": 2}"#,
         )
         .unwrap();
         assert_eq!(p.max_speed(), 100.0);
-        assert_eq!(p.to_profile().unwrap().speed(1.0), 50.0);
-        let p: ProfileSpec = serde_json::from_str(
+        p.validate().unwrap();
+        assert_eq!(p.speed(1.0), 50.0);
+        let p: SpeedProfile = serde_json::from_str(
             r#"{"kind": "ramp", "start_speed": 0, "end_speed": 100, "end_time": 0}"#,
         )
         .unwrap();
         assert!(
-            matches!(p.to_profile(), Err(Error::InvalidModel { field, .. }) if field == "end_time")
+            matches!(p.validate(), Err(Error::InvalidModel { field, .. }) if field == "end_time")
         );
-        let p: ProfileSpec =
+        let p: SpeedProfile =
             serde_json::from_str(r#"{"kind": "tabulated", "times": [0, 1], "speeds": [1]}"#)
                 .unwrap();
-        assert!(p.to_profile().is_err());
-        assert!(
-            serde_json::from_str::<ProfileSpec>(r#"{"kind": "constant", "speed": 1, "x": 2}"#)
-                .is_err()
-        );
-        let e = serde_json::from_str::<ProfileSpec>(
+        assert!(p.validate().is_err());
+        assert!(serde_json::from_str::<SpeedProfile>(
+            r#"{"kind": "constant", "speed": 1, "x": 2}"#
+        )
+        .is_err());
+        let e = serde_json::from_str::<SpeedProfile>(
             r#"{"kind": "constant", "speed": 1, "times": [2]}"#,
         )
         .unwrap_err();
@@ -530,7 +475,7 @@ mod tests {
                 .contains("`times` is not a field of a constant profile"),
             "{e}"
         );
-        let e = serde_path_to_error::deserialize::<_, ProfileSpec>(
+        let e = serde_path_to_error::deserialize::<_, SpeedProfile>(
             &mut serde_json::Deserializer::from_str(
                 r#"{"kind": "tabulated", "times": [0, "a"], "speeds": [1, 2]}"#,
             ),

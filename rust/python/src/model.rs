@@ -12,9 +12,10 @@ use serde::de::DeserializeOwned;
 use mrrotor_core::analysis::equilibrium::{static_equilibrium, EquilibriumOptions};
 use mrrotor_core::bearing::field::{BhCurve, MagneticCircuitSpec};
 use mrrotor_core::fe::{assemble, Assembled};
+use mrrotor_core::integrate::profile::SpeedProfile;
 use mrrotor_core::integrate::CurrentSchedule;
 use mrrotor_core::model::{BearingSpec, Disk, Material, RigidCoupling, RotorSpec, Shaft, Warning};
-use mrrotor_core::options::{ProfileSpec, SteadySpec};
+use mrrotor_core::options::SteadySpec;
 use mrrotor_core::Error;
 
 use crate::errors::{cache_warnings, to_py};
@@ -208,8 +209,8 @@ pub fn validate(
         }
         "rotor" => warnings_to_py(rotor_spec(py, value)?.warnings()),
         "profile" => {
-            let p: ProfileSpec = from_py(py, value, kind)?;
-            p.to_profile().map_err(|e| to_py(py, e))?;
+            let p: SpeedProfile = from_py(py, value, kind)?;
+            p.validate().map_err(|e| to_py(py, e))?;
             vec![]
         }
         "steady" => {

@@ -10,8 +10,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use mrrotor_core::analysis::steady::{steady_batch_until, SteadyResult};
 use mrrotor_core::fe::{assemble, Assembled};
 use mrrotor_core::integrate::newmark::InitialState;
+use mrrotor_core::integrate::profile::SpeedProfile;
 use mrrotor_core::integrate::run;
-use mrrotor_core::options::{ProfileSpec, SimulateSpec, SteadySpec};
+use mrrotor_core::options::{SimulateSpec, SteadySpec};
 use mrrotor_core::Error;
 
 use crate::errors::{cache_warnings, error, internal, obj, to_py};
@@ -97,14 +98,12 @@ pub fn simulate<'py>(
     callback: Option<Py<PyAny>>,
     currents: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Run> {
-    let prof_spec: ProfileSpec = from_py(py, profile, "speed")?;
-    let prof = prof_spec
-        .to_profile()
-        .map_err(|e| to_py(py, e.within("speed.")))?;
+    let prof: SpeedProfile = from_py(py, profile, "speed")?;
+    prof.validate().map_err(|e| to_py(py, e.within("speed.")))?;
     let spec: SimulateSpec = from_py(py, options, "options")?;
     let t = a.spec.topology();
     let mut plan = spec
-        .plan(&t, a.bearings.len(), &prof_spec)
+        .plan(&t, a.bearings.len(), &prof)
         .map_err(|e| to_py(py, e))?;
     if let Some(c) = currents {
         plan.options.currents = from_py(py, c, "currents")?;

@@ -97,6 +97,21 @@ impl SpeedProfile {
         }
     }
 
+    /// Largest |speed| of the profile, rad/s.
+    pub fn max_speed(&self) -> f64 {
+        match self {
+            SpeedProfile::Constant(w) => w.abs(),
+            SpeedProfile::Ramp {
+                start_speed,
+                end_speed,
+                ..
+            } => start_speed.abs().max(end_speed.abs()),
+            SpeedProfile::Tabulated { speeds, .. } => {
+                speeds.iter().fold(0.0, |m: f64, w| m.max(w.abs()))
+            }
+        }
+    }
+
     /// A precomputed evaluator (cumulative integrals at the knots, binary search per call),
     /// for evaluation at every time step.
     pub fn evaluator(&self) -> ProfileEvaluator {
