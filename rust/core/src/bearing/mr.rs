@@ -891,7 +891,9 @@ mod tests {
         fd_check, lcg_states, make_state, piecewise_circle, rotation_error,
     };
     use crate::bearing::short::ShortBearing;
-    use crate::bearing::test_support::{assert_finite, jac_err, st, uniform, vec_err};
+    use crate::bearing::test_support::{
+        assert_finite, jac_err, st, uniform, vec_err, yield_laws as laws,
+    };
     use crate::model::ShortBearingSpec;
     use crate::reference::{table2_bearing, IRON, MR_FLUID};
     use proptest::prelude::*;
@@ -905,28 +907,6 @@ mod tests {
             mmf: MmfConvention::HalfTurns,
             ..table2_bearing(0, 1.0)
         }
-    }
-
-    fn laws() -> Vec<YieldLaw> {
-        vec![
-            YieldLaw::Quadratic { coefficient: 1e-10 },
-            YieldLaw::Power {
-                coefficient: 5e-9,
-                exponent: 1.7,
-            },
-            YieldLaw::Power {
-                coefficient: 2e-6,
-                exponent: 1.3,
-            },
-            YieldLaw::Power {
-                coefficient: 40.0,
-                exponent: 0.6,
-            },
-            YieldLaw::Saturating {
-                coefficient: 1e-10,
-                saturation: 5e4,
-            },
-        ]
     }
 
     /// The short bearing of the geometry of `spec` with the Newtonian viscosity `viscosity`.

@@ -113,23 +113,16 @@ impl MrFluid {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::bearing::test_support::yield_laws;
 
+    /// The MR bearing's laws and one that saturates within the fields of the tests.
     fn laws() -> Vec<YieldLaw> {
-        vec![
-            YieldLaw::Quadratic { coefficient: 1e-10 },
-            YieldLaw::Power {
-                coefficient: 2e-6,
-                exponent: 1.3,
-            },
-            YieldLaw::Power {
-                coefficient: 40.0,
-                exponent: 0.6,
-            },
-            YieldLaw::Saturating {
-                coefficient: 3.8e-6,
-                saturation: 5e4,
-            },
-        ]
+        let mut laws = yield_laws();
+        laws.push(YieldLaw::Saturating {
+            coefficient: 3.8e-6,
+            saturation: 5e4,
+        });
+        laws
     }
 
     #[test]

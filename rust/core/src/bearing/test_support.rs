@@ -3,10 +3,35 @@
 use serde::{de::DeserializeOwned, Serialize};
 
 use super::{ForceJacobian, JournalState};
+use crate::model::YieldLaw;
 
 /// The journal state (x, y, vx, vy).
 pub fn st(x: f64, y: f64, vx: f64, vy: f64) -> JournalState {
     JournalState { x, y, vx, vy }
+}
+
+/// Yield laws of every kind that the MR tests run through: A H^2, k H^n with n above and below
+/// 1, the saturating law.
+pub fn yield_laws() -> Vec<YieldLaw> {
+    vec![
+        YieldLaw::Quadratic { coefficient: 1e-10 },
+        YieldLaw::Power {
+            coefficient: 5e-9,
+            exponent: 1.7,
+        },
+        YieldLaw::Power {
+            coefficient: 2e-6,
+            exponent: 1.3,
+        },
+        YieldLaw::Power {
+            coefficient: 40.0,
+            exponent: 0.6,
+        },
+        YieldLaw::Saturating {
+            coefficient: 1e-10,
+            saturation: 5e4,
+        },
+    ]
 }
 
 /// Error of the force `a` against `b`, relative to |b|.

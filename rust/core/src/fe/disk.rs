@@ -74,31 +74,13 @@ mod tests {
         assert!((w[1] - fwd).abs() < 1e-9 * fwd, "{} vs {fwd}", w[1]);
 
         // The mode at the higher frequency is forward: the spin-axis tip (ry, -rx) turns from
-        // +x towards +y, like the shaft.
-        let ev = nalgebra::Matrix4::new(
-            0.0,
-            0.0,
-            1.0,
-            0.0, //
-            0.0,
-            0.0,
-            0.0,
-            1.0, //
-            -k / id,
-            0.0,
-            0.0,
-            -speed * ip / id, //
-            0.0,
-            -k / id,
-            speed * ip / id,
-            0.0,
-        );
-        // Forward trial motion ry = cos wt, rx = -sin wt must satisfy the equations at w = fwd.
+        // +x towards +y, like the shaft. Forward trial motion ry = cos wt, rx = -sin wt must
+        // satisfy the equations of the state matrix at w = fwd.
         let (t, wf) = (0.0123, fwd);
         let (rx, ry) = (-(wf * t).sin(), (wf * t).cos());
         let (vrx, vry) = (-wf * (wf * t).cos(), -wf * (wf * t).sin());
         let (arx, ary) = (wf * wf * (wf * t).sin(), -wf * wf * (wf * t).cos());
-        let rhs = ev * nalgebra::Vector4::new(rx, ry, vrx, vry);
+        let rhs = a * nalgebra::Vector4::new(rx, ry, vrx, vry);
         assert!((rhs[2] - arx).abs() < 1e-9 * wf * wf);
         assert!((rhs[3] - ary).abs() < 1e-9 * wf * wf);
     }

@@ -184,7 +184,7 @@ mod tests {
     use super::*;
     use crate::bearing::finite::tests::table1;
     use crate::bearing::finite::{Cache, Cavitation, TableChoice, TableSpec};
-    use crate::bearing::test_support::uniform;
+    use crate::bearing::test_support::{st, uniform};
     use crate::bearing::Bearing;
     use std::f64::consts::TAU;
 
@@ -337,12 +337,7 @@ mod tests {
         let batch = TableBatch::new(&[&b, &b, &b, &b]).unwrap();
         let c = b.spec.clearance;
         let om = 400.0;
-        let good = JournalState {
-            x: 0.3 * c,
-            y: -0.2 * c,
-            vx: 0.1 * c * om,
-            vy: 0.05 * c * om,
-        };
+        let good = st(0.3 * c, -0.2 * c, 0.1 * c * om, 0.05 * c * om);
         let bad = [
             JournalState {
                 x: f64::NAN,
