@@ -277,6 +277,16 @@ class StepStats:
 class ContactStates:
     """The state of a contact ring along journal states (one entry per state)."""
 
+    penetration: Final[NDArray[np.float64]]
+    """m, negative when apart"""
+    penetration_rate: Final[NDArray[np.float64]]
+    """m/s"""
+    normal_force: Final[NDArray[np.float64]]
+    """N, >= 0"""
+    friction_force: Final[NDArray[np.float64]]
+    """N, along the tangent of positive rotation"""
+    slip_velocity: Final[NDArray[np.float64]]
+    """m/s"""
     def __new__(
         cls,
         penetration: NDArray[np.float64],
@@ -286,21 +296,6 @@ class ContactStates:
         slip_velocity: NDArray[np.float64],
     ) -> Self: ...
     def __reduce__(self) -> tuple[type[Self], tuple[Any, ...]]: ...
-    @property
-    def penetration(self) -> NDArray[np.float64]:
-        """m, negative when apart"""
-    @property
-    def penetration_rate(self) -> NDArray[np.float64]:
-        """m/s"""
-    @property
-    def normal_force(self) -> NDArray[np.float64]:
-        """N, >= 0"""
-    @property
-    def friction_force(self) -> NDArray[np.float64]:
-        """N, along the tangent of positive rotation"""
-    @property
-    def slip_velocity(self) -> NDArray[np.float64]:
-        """m/s"""
 
 @final
 class TableCacheStats:
