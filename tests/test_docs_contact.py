@@ -4,23 +4,17 @@ the docs to the digits the script prints."""
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import pytest
+from scripts import bench
 
 ROOT = Path(__file__).resolve().parent.parent
 DOC = (ROOT / "docs" / "contact.md").read_text()
 
 
 def _script():
-    spec = importlib.util.spec_from_file_location(
-        "contact_figure", ROOT / "benches" / "contact_figure.py"
-    )
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return bench("contact_figure")
 
 
 @pytest.fixture(scope="module")

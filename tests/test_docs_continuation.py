@@ -5,12 +5,12 @@ the unforced rotor's Hopf points (the equilibrium branch only: no limit cycles, 
 
 from __future__ import annotations
 
-import importlib.util
 import re
 import warnings
 from pathlib import Path
 
 import pytest
+from scripts import bench
 
 import mrrotor as mr
 
@@ -20,13 +20,7 @@ REPRODUCTION = (ROOT / "docs" / "reproduction.md").read_text()
 
 
 def _figure_script():
-    spec = importlib.util.spec_from_file_location(
-        "continuation_figure", ROOT / "benches" / "continuation_figure.py"
-    )
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return bench("continuation_figure")
 
 
 def _quoted(text: str, value: float, digits: int) -> bool:

@@ -98,36 +98,21 @@ def contact_regime(ds: xr.Dataset, rotor, ring: int | None = None, last_revs: fl
     in ``rotor.bearings``; None: the rotor's only ring). Returns a :class:`ContactRegime`."""
     rings = [i for i, b in enumerate(rotor.bearings) if b.kind == "contact"]
     if not rings:
-        raise ModelError("the rotor has no contact ring", field="ring", value=repr(ring))
+        raise bounds.bad("ring", ring, "the rotor has no contact ring")
     if ring is None:
         if len(rings) > 1:
-            raise ModelError(
-                f"ring = None: the rotor has {len(rings)} contact rings ({rings}); name one",
-                field="ring",
-                value="None",
-                reason="name one of the contact rings",
-            )
+            raise bounds.bad("ring", ring, f"the rotor has {len(rings)} rings ({rings}): name one")
         ring = rings[0]
     ring = bounds.whole("ring", ring, 0, len(rotor.bearings) - 1)
     if ring not in rings:
-        raise ModelError(
-            f"ring = {ring}: bearings[{ring}] is not a contact ring (rings: {rings})",
-            field="ring",
-            value=str(ring),
-            reason=f"not a contact ring (rings: {rings})",
-        )
+        raise bounds.bad("ring", ring, f"bearings[{ring}] is not a contact ring (rings: {rings})")
     last_revs = bounds.positive("last_revs", last_revs, "revolutions")
     spec = rotor.bearings[ring]
     if "contact_penetration" not in ds or ring not in ds.ring.values:
         ds = add_contact_state(ds, rotor)
     if "contact_penetration" not in ds or ring not in ds.ring.values:
-        raise ModelError(
-            f"ring = {ring}: the response does not record node {spec.node} of the ring"
-            " (or the ring sits on a support mass)",
-            field="ring",
-            value=str(ring),
-            reason="its node is not recorded",
-        )
+        why = f"the response does not record node {spec.node} of the ring (or it is on a support)"
+        raise bounds.bad("ring", ring, why)
     phi = np.asarray(ds.phi.values, dtype=float)
     keep = phi >= phi[-1] - 2 * np.pi * last_revs
     revs = float((phi[-1] - phi[keep][0]) / (2 * np.pi))

@@ -8,16 +8,12 @@ from ._common import UM, _speed_text, _style, plt
 
 
 def _ring(rotor, ring: int):
+    from .. import _bounds as bounds
+
+    ring = bounds.whole("ring", ring, 0, len(rotor.bearings) - 1)
     spec = rotor.bearings[ring]
     if spec.kind != "contact":
-        from ..errors import ModelError
-
-        raise ModelError(
-            f"ring = {ring}: bearings[{ring}] is a {spec.kind} bearing, not a contact ring",
-            field="ring",
-            value=str(ring),
-            reason="not a contact ring",
-        )
+        raise bounds.bad("ring", ring, f"bearings[{ring}] is a {spec.kind} bearing, not a ring")
     return spec
 
 
@@ -70,15 +66,10 @@ def contact_forces(ds, rotor, ring: int, ax=None):
     must record the ring's node with ``velocities=True``)."""
     spec = _ring(rotor, ring)
     if "contact_normal_force" not in ds or ring not in ds.ring.values:
-        from ..errors import ModelError
+        from .. import _bounds as bounds
 
-        raise ModelError(
-            f"ring = {ring}: the response holds no contact forces of the ring at node "
-            f"{spec.node} (record its node with velocities=True)",
-            field="ring",
-            value=str(ring),
-            reason="no contact forces recorded",
-        )
+        why = f"no contact forces of the ring at node {spec.node} (record it with velocities=True)"
+        raise bounds.bad("ring", ring, why)
     if ax is None:
         _, ax = plt.subplots(figsize=(7, 3.5), dpi=120)
     d = ds.sel(ring=ring)

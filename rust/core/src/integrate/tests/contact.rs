@@ -29,6 +29,23 @@ fn full_rub(m: f64, k: f64, c: f64, u: f64, w: f64, delta: f64, kc: f64, mu: f64
     (r, lag)
 }
 
+/// A centred ring at node 0 of clearance `delta`, stiffness `kc` (exponent `m`), damping
+/// `damping`, friction `mu` at journal radius `rs` (stick zone 1e-3 m/s).
+fn ring_law(delta: f64, kc: f64, m: f64, damping: ContactDamping, mu: f64, rs: f64) -> ContactLaw {
+    ContactLaw::new(&ContactParams {
+        node: 0,
+        clearance: delta,
+        offset: [0.0, 0.0],
+        stiffness: kc,
+        exponent: m,
+        damping,
+        friction: mu,
+        stick_velocity: 1e-3,
+        surface_radius: rs,
+    })
+    .unwrap()
+}
+
 /// The Jeffcott rotor (m, k, c) with unbalance u at node 0 inside a centred linear contact ring
 /// (clearance delta, stiffness kc, friction mu at a journal radius rs; no contact damping).
 #[allow(clippy::too_many_arguments)]
@@ -41,19 +58,8 @@ fn jeffcott_in_ring(
 ) -> crate::fe::assemble::Assembled {
     let mut asm = oscillator(m, k, c);
     asm.unbalances.push(unbalance(0, u, 0.0));
-    let ring = ContactLaw::new(&ContactParams {
-        node: 0,
-        clearance: delta,
-        offset: [0.0, 0.0],
-        stiffness: kc,
-        exponent: 1.0,
-        damping: ContactDamping::None,
-        friction: mu,
-        // the slip is W (R + rs), metres per second: friction at mu F_n to 1e-12
-        stick_velocity: 1e-3,
-        surface_radius: rs,
-    })
-    .unwrap();
+    // the slip is W (R + rs), metres per second: friction at mu F_n to 1e-12 (v_stick 1e-3)
+    let ring = ring_law(delta, kc, 1.0, ContactDamping::None, mu, rs);
     asm.bearings.push(nonlinear(0, ring));
     asm
 }
@@ -218,20 +224,7 @@ fn an_impact_keeps_its_energy_or_loses_what_hunt_crossley_damping_takes() {
     let (m, v0, kc, delta) = (1.0f64, 0.1f64, 1e8f64, 1e-4);
     // Hertz contact time 3.21 (m^2 / (kc^2 v0))^(1/5) (with kc in the p^(3/2) law, m the mass)
     let tc = 3.21 * (m * m / (kc * kc * v0)).powf(0.2);
-    let ring = |damping| {
-        ContactLaw::new(&ContactParams {
-            node: 0,
-            clearance: delta,
-            offset: [0.0, 0.0],
-            stiffness: kc,
-            exponent: 1.5,
-            damping,
-            friction: 0.0,
-            stick_velocity: 1e-3,
-            surface_radius: 0.0,
-        })
-        .unwrap()
-    };
+    let ring = |damping| ring_law(delta, kc, 1.5, damping, 0.0, 0.0);
     // (1.5 tc: the journal leaves the ring and has not crossed to its far side yet)
     // elastic: the rebound speed is v0 up to the step's error, second order in the step
     let err = |steps: f64| {
@@ -341,20 +334,9 @@ fn a_film_with_its_ring_runs_on_in_contact_where_the_film_alone_stops() {
 fn the_onset_of_contact_is_resolved_within_its_tolerance() {
     let (m, v0, kc, delta) = (1.0f64, 0.1f64, 1e8f64, 1e-4);
     let ring = |fraction: f64| {
-        ContactLaw::new(&ContactParams {
-            node: 0,
-            clearance: delta,
-            offset: [0.0, 0.0],
-            stiffness: kc,
-            exponent: 1.0,
-            damping: ContactDamping::None,
-            friction: 0.0,
-            stick_velocity: 1e-3,
-            surface_radius: 0.0,
-        })
-        .unwrap()
-        .with_onset_fraction(fraction)
-        .unwrap()
+        ring_law(delta, kc, 1.0, ContactDamping::None, 0.0, 0.0)
+            .with_onset_fraction(fraction)
+            .unwrap()
     };
     // contact time pi sqrt(m / kc) = 314 us: 31 steps of 10 us; the first step flies 0.37 of
     // its length past the onset (3.7e-7 m, against a tolerance of 1e-7 m)
