@@ -367,3 +367,29 @@ def test_continuation_reports_the_grazing_and_continues_in_rub():
     # the interpolation between branch points and the friction (mu = 0.05 in the file, not in
     # the closed form: its tangential force mu kc p shifts R by ~ (mu kc p / (kc R))^2 / 2)
     assert amp == pytest.approx(r_rub, rel=2e-3), (amp, r_rub)
+
+
+def test_hostile_calls_get_errors_naming_what_is_wrong():
+    rotor = mr.examples.rub_rotor()
+    ring = rotor.bearings[2]
+    with pytest.raises(mr.ModelError, match="do not broadcast"):
+        ring.state(np.zeros(3), np.zeros(4))
+    with pytest.raises(mr.StateError):
+        ring.state(np.nan, 0.0)
+    with pytest.raises(mr.StateError, match="not representable"):
+        mr.ContactRing(node=1, clearance=1e-4, stiffness=1e300, radius=1e300, exponent=3).state(
+            1e3, 0.0, 0.0, 0.0, 1e5
+        )
+    for bad in (None, "ds", 3.0):
+        with pytest.raises(mr.ModelError) as e:
+            mr.contact_regime(bad, rotor)
+        assert e.value.field == "ds"
+    ds = rotor.simulate(100.0, 0.2, 2 * np.pi / 100 / 64, nodes=[1], velocities=True)
+    for kw, field in (
+        (dict(last_revs=-1.0), "last_revs"),
+        (dict(ring=1.5), "ring"),
+        (dict(ring=99), "ring"),
+    ):
+        with pytest.raises(mr.ModelError) as e:
+            mr.contact_regime(ds, rotor, **kw)
+        assert e.value.field == field

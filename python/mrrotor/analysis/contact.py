@@ -96,6 +96,8 @@ def contact_regime(ds: xr.Dataset, rotor, ring: int | None = None, last_revs: fl
     """Classify the last ``last_revs`` revolutions of a simulated response ``ds`` (from
     :func:`mrrotor.simulate`, recording the ring's node) at contact ring ``ring`` (its index
     in ``rotor.bearings``; None: the rotor's only ring). Returns a :class:`ContactRegime`."""
+    if not isinstance(ds, xr.Dataset):
+        raise bounds.bad("ds", ds, "expected the Dataset of mrrotor.simulate")
     rings = [i for i, b in enumerate(rotor.bearings) if b.kind == "contact"]
     if not rings:
         raise bounds.bad("ring", ring, "the rotor has no contact ring")

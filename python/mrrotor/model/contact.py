@@ -63,13 +63,10 @@ class ContactRing(_BearingBase):
         negative when apart), ``penetration_rate`` (m/s), ``normal_force`` (N),
         ``friction_force`` (N, along the tangent of positive rotation), ``slip_velocity``
         (m/s); each of the broadcast shape."""
-        from .parts import _state_array
+        from .parts import _broadcast_states
 
         names = ("x", "y", "vx", "vy", "speed")
-        arrs = [_state_array(n, a) for n, a in zip(names, (x, y, vx, vy, speed), strict=True)]
-        arrs = list(np.broadcast_arrays(*arrs))
-        shape = arrs[0].shape
-        flat = [np.ascontiguousarray(a.ravel()) for a in arrs]
+        shape, flat = _broadcast_states(names, (x, y, vx, vy, speed))
         out = _core.contact_state(self._data(), *flat)
         fields = (
             "penetration",

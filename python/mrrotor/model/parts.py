@@ -522,6 +522,20 @@ def _state_array(name: str, value) -> np.ndarray:
     return arr
 
 
+def _broadcast_states(names, values) -> tuple[tuple[int, ...], list[np.ndarray]]:
+    """The broadcast shape of journal-state arrays ``values`` (named ``names``) and each of them
+    broadcast and flattened (contiguous), or an error naming the shapes."""
+    arrs = [_state_array(n, a) for n, a in zip(names, values, strict=False)]
+    try:
+        arrs = list(np.broadcast_arrays(*arrs))
+    except ValueError:
+        from .. import _bounds as bounds
+
+        shapes = ", ".join(f"{n} {a.shape}" for n, a in zip(names, arrs, strict=False))
+        raise bounds.bad("x", bounds.Shown(f"<{shapes}>"), "the shapes do not broadcast") from None
+    return arrs[0].shape, [np.ascontiguousarray(a.ravel()) for a in arrs]
+
+
 class _BearingBase(_Model):
     _kind = "bearing"
     node: NodeIndex
@@ -531,18 +545,7 @@ class _BearingBase(_Model):
     def _eval(self, x, y, vx, vy, speed, jacobian: bool, current=None):
         names = ("x", "y", "vx", "vy", "speed", "current")
         values = (x, y, vx, vy, speed) + (() if current is None else (current,))
-        arrs = [_state_array(n, a) for n, a in zip(names, values, strict=False)]
-        try:
-            arrs = list(np.broadcast_arrays(*arrs))
-        except ValueError:
-            from .. import _bounds as bounds
-
-            shapes = ", ".join(f"{n} {a.shape}" for n, a in zip(names, arrs, strict=False))
-            raise bounds.bad(
-                "x", bounds.Shown(f"<{shapes}>"), "the shapes do not broadcast"
-            ) from None
-        shape = arrs[0].shape
-        flat = [np.ascontiguousarray(a.ravel()) for a in arrs]
+        shape, flat = _broadcast_states(names, values)
         cur = flat[5] if current is not None else None
         fx, fy, fvx, fvy, fspeed = flat[:5]
         f, j = _core.bearing_eval(self._data(), fx, fy, fvx, fvy, fspeed, jacobian, cur)
