@@ -14,7 +14,7 @@ from pydantic import BaseModel
 
 import mrrotor as mr
 from mrrotor import _core
-from mrrotor.model import bearings, mr_devices, parts, rotor
+from mrrotor.model import bearings, control, mr_devices, parts, rotor
 
 
 def _rust_schema() -> dict:
@@ -210,7 +210,7 @@ def _pair_classes():
 def _model_classes() -> list[type[BaseModel]]:
     """Every concrete model class of the model modules."""
     out = []
-    for module in (parts, bearings, mr_devices, rotor):
+    for module in (parts, bearings, control, mr_devices, rotor):
         for value in vars(module).values():
             if (
                 isinstance(value, type)

@@ -32,6 +32,8 @@ __all__ = [
     "bearing_pressure",
     "continuation",
     "linear_stability",
+    "magnetic_force",
+    "magnetic_linearization",
     "model_schema",
     "model_warnings",
     "pencil_eigen",
@@ -665,6 +667,10 @@ def bearing_eval(
     jacobian: bool,
     current: NDArray[np.float64] | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]: ...
+def magnetic_force(
+    bearing: dict[str, Any], x: float, y: float, ix: float, iy: float
+) -> tuple[list[float], list[list[float]], list[list[float]]]: ...
+def magnetic_linearization(bearing: dict[str, Any]) -> tuple[float, float]: ...
 def bearing_pressure(
     bearing: dict[str, Any],
     x: float,

@@ -1,10 +1,11 @@
 """The model layer: the pydantic model classes (:mod:`.parts`, :mod:`.mr_devices`,
-:mod:`.bearings`), the rotor (:mod:`.rotor`), model files (:mod:`.io`), ROSS import (:mod:`.ross`)
-and the built-in rotors (:mod:`.examples`). Depends only on :mod:`mrrotor.errors`,
-:mod:`mrrotor._core` and the small checks beside them."""
+:mod:`.bearings`, :mod:`.control`), the rotor (:mod:`.rotor`), model files (:mod:`.io`), ROSS
+import (:mod:`.ross`) and the built-in rotors (:mod:`.examples`). Depends only on
+:mod:`mrrotor.errors`, :mod:`mrrotor._core` and the small checks beside them."""
 
 from .bearings import *  # noqa: F403
 from .bearings import __all__ as _bearings_all
+from .control import MagneticBearing, PIDController, Sensor, StateSpaceController
 from .mr_devices import (
     BHCurve,
     CentringSpring,
@@ -26,6 +27,10 @@ __all__ = [
     *_parts_all,
     *_bearings_all,
     "BHCurve",
+    "MagneticBearing",
+    "PIDController",
+    "Sensor",
+    "StateSpaceController",
     "CentringSpring",
     "EndSeal",
     "MRDamperFluid",

@@ -11,6 +11,7 @@ from pydantic import (
 )
 
 from .._strict import Real, Whole
+from .control import MagneticBearing
 from .mr_devices import (
     MagneticCircuit,
     SqueezeFilmDamper,
@@ -195,6 +196,12 @@ class FiniteBearing(_BearingBase):
 
 
 Bearing = Annotated[
-    LinearBearing | ShortBearing | MRBearing | FiniteBearing | SqueezeFilmDamper | TabulatedBearing,
+    LinearBearing
+    | ShortBearing
+    | MRBearing
+    | FiniteBearing
+    | SqueezeFilmDamper
+    | TabulatedBearing
+    | MagneticBearing,
     Field(discriminator="kind"),
 ]

@@ -13,6 +13,7 @@ mod bearings;
 mod continuation;
 mod errors;
 mod linear;
+mod magnetic;
 mod model;
 mod periodic;
 mod progress;
@@ -45,6 +46,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bearings::bearing_eval, m)?)?;
     m.add_function(wrap_pyfunction!(bearings::bearing_pressure, m)?)?;
     m.add_function(wrap_pyfunction!(bearings::table_cache_stats, m)?)?;
+    m.add_function(wrap_pyfunction!(magnetic::magnetic_force, m)?)?;
+    m.add_function(wrap_pyfunction!(magnetic::magnetic_linearization, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::steady_points, m)?)?;
     m.add_function(wrap_pyfunction!(periodic::periodic_orbit, m)?)?;
     m.add_function(wrap_pyfunction!(linear::linear_stability, m)?)?;

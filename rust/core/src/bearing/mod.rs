@@ -9,6 +9,7 @@ pub mod field;
 pub mod finite;
 pub mod lanes;
 pub mod linear;
+pub mod magnetic;
 pub mod mr;
 mod mr_lanes;
 pub mod pressure;
@@ -127,6 +128,7 @@ pub fn build(spec: &BearingSpec) -> Result<Option<Box<dyn Bearing>>> {
         BearingSpec::SqueezeFilmDamper(d) => Some(Box::new(sfd::SqueezeFilmDamper::new(d)?)),
         BearingSpec::Finite(f) => Some(Box::new(finite::FiniteBearing::new(f)?)),
         BearingSpec::Tabulated(t) => Some(Box::new(tabulated::TabulatedBearing::new(t)?)),
+        BearingSpec::Magnetic(m) => return Err(magnetic::not_in_the_time_loop(m)),
     })
 }
 

@@ -130,7 +130,7 @@ fn short_pressure(
         BearingSpec::SqueezeFilmDamper(d) => {
             return SqueezeFilmDamper::new(d)?.pressure(s, op.current, theta, z)
         }
-        BearingSpec::Linear(_) | BearingSpec::Tabulated(_) => {
+        BearingSpec::Linear(_) | BearingSpec::Tabulated(_) | BearingSpec::Magnetic(_) => {
             let kind = spec.kind();
             return Err(Error::invalid(
                 "bearing",

@@ -57,6 +57,9 @@ impl BearingSpec {
                 FiniteBearing::direct(b).map_err(|e| e.within(path))?;
                 return Ok(());
             }
+            // the spec's ranges are all its checks: the time loop has no law for it yet
+            // (`build` says so), the linear closed-loop analyses take it
+            BearingSpec::Magnetic(_) => return Ok(()),
             BearingSpec::Linear(_) | BearingSpec::Short(_) | BearingSpec::Tabulated(_) => {}
         }
         // the force law's own checks (derived constants representable)

@@ -415,7 +415,7 @@ pub fn assemble(spec: &RotorSpec) -> Result<Assembled> {
         add_link(&mut c, sx, sy, None, [[sp.cxx, sp.cxy], [sp.cyx, sp.cyy]]);
     }
     let mut bearings = Vec::new();
-    for b in &spec.bearings {
+    for (i, b) in spec.bearings.iter().enumerate() {
         let (dx, dy) = (node_dof[b.node()], node_dof[b.node()] + 1);
         let support = b.support().map(|s| support_dof[s]);
         if let BearingSpec::Linear(l) = b {
@@ -425,7 +425,7 @@ pub fn assemble(spec: &RotorSpec) -> Result<Assembled> {
         }
         let [mxx, mxy, myx, myy] = b.masses();
         add_link(&mut m, dx, dy, support, [[mxx, mxy], [myx, myy]]);
-        if let Some(law) = bearing::build(b)? {
+        if let Some(law) = bearing::build(b).map_err(|e| e.within(&format!("bearings[{i}].")))? {
             bearings.push(NonlinearBearing {
                 node: b.node(),
                 dof_x: dx,

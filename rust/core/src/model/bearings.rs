@@ -3,6 +3,7 @@
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
+use super::MagneticBearingSpec;
 use super::{finite, non_negative, positive, TabulatedBearingSpec};
 use super::{FiniteBearingSpec, MagneticCircuitSpec, SqueezeFilmDamperSpec};
 use crate::error::{show, Error, Result};
@@ -293,6 +294,8 @@ pub enum BearingSpec {
     SqueezeFilmDamper(SqueezeFilmDamperSpec),
     /// Finite-length film: the 2-D Reynolds equation (see [`FiniteBearingSpec`]).
     Finite(FiniteBearingSpec),
+    /// Active magnetic bearing under feedback control (see [`MagneticBearingSpec`]).
+    Magnetic(MagneticBearingSpec),
 }
 
 impl BearingSpec {
@@ -304,6 +307,7 @@ impl BearingSpec {
             BearingSpec::Tabulated(b) => b.node,
             BearingSpec::SqueezeFilmDamper(b) => b.node,
             BearingSpec::Finite(b) => b.node,
+            BearingSpec::Magnetic(b) => b.node,
         }
     }
 
@@ -316,6 +320,7 @@ impl BearingSpec {
             BearingSpec::Tabulated(b) => b.support,
             BearingSpec::SqueezeFilmDamper(b) => b.support,
             BearingSpec::Finite(b) => b.support,
+            BearingSpec::Magnetic(b) => b.support,
         }
     }
 
@@ -328,6 +333,7 @@ impl BearingSpec {
             BearingSpec::Tabulated(_) => "tabulated",
             BearingSpec::SqueezeFilmDamper(_) => "squeeze_film_damper",
             BearingSpec::Finite(_) => "finite",
+            BearingSpec::Magnetic(_) => "magnetic",
         }
     }
 
@@ -346,7 +352,7 @@ impl BearingSpec {
         }
     }
 
-    /// Radial clearance, m (None for a linear or tabulated bearing).
+    /// Radial clearance, m (None for a linear or tabulated bearing; a magnetic bearing's air gap).
     pub fn clearance(&self) -> Option<f64> {
         match self {
             BearingSpec::Linear(_) | BearingSpec::Tabulated(_) => None,
@@ -354,6 +360,7 @@ impl BearingSpec {
             BearingSpec::Mr(b) => Some(b.clearance),
             BearingSpec::SqueezeFilmDamper(b) => Some(b.clearance),
             BearingSpec::Finite(b) => Some(b.clearance),
+            BearingSpec::Magnetic(b) => Some(b.air_gap),
         }
     }
 
@@ -363,7 +370,7 @@ impl BearingSpec {
             BearingSpec::Linear(_) | BearingSpec::Tabulated(_) => None,
             BearingSpec::Short(b) => Some((b.radius, b.length, b.clearance)),
             BearingSpec::Mr(b) => Some((b.radius, b.length, b.clearance)),
-            BearingSpec::SqueezeFilmDamper(_) => None,
+            BearingSpec::SqueezeFilmDamper(_) | BearingSpec::Magnetic(_) => None,
             BearingSpec::Finite(b) => Some((b.radius, b.length, b.clearance)),
         }
     }
@@ -401,6 +408,7 @@ impl BearingSpec {
             }
             BearingSpec::SqueezeFilmDamper(_) | BearingSpec::Finite(_) => {}
             BearingSpec::Tabulated(t) => t.validate(path)?,
+            BearingSpec::Magnetic(m) => m.validate(path)?,
         }
         Ok(())
     }

@@ -22,6 +22,7 @@
 //! properties), `element` (layers and element options), `disk`, `coupling` (rigid couplings,
 //! misalignment model), `bearings` (the bearing specs tagged by `kind`), `finite`, `sfd` and
 //! `circuit` (the specs of the finite film, the squeeze-film damper and the magnetic circuit),
+//! `control` (the magnetic bearing, its sensor and controller),
 //! `tabulated`, `supports`, `rotor` (the whole rotor, its numbering and checks), `schema` (the
 //! JSON Schema of the model).
 
@@ -31,6 +32,7 @@ use crate::error::{Error, Result};
 
 mod bearings;
 pub mod circuit;
+pub mod control;
 mod coupling;
 mod disk;
 mod element;
@@ -50,6 +52,9 @@ pub use bearings::{
     YieldLawKind,
 };
 pub use circuit::{BhCurve, MagneticCircuitSpec};
+pub use control::{
+    ControllerSpec, MagneticBearingSpec, PidSpec, SensorKind, SensorSpec, StateSpaceSpec,
+};
 pub use coupling::{MisalignmentModel, RigidCoupling};
 pub use disk::Disk;
 pub use element::{

@@ -240,6 +240,15 @@ impl RotorSpec {
                     return Err(Error::invalid(format!("bearings[{i}].support"), k, why));
                 }
             }
+            if let BearingSpec::Magnetic(m) = b {
+                if m.sensor_node() >= nn {
+                    return Err(Error::invalid(
+                        format!("bearings[{i}].sensor.node"),
+                        m.sensor_node(),
+                        node_range(nn),
+                    ));
+                }
+            }
             bearing(b, &format!("bearings[{i}]."))?;
             if b.is_nonlinear() {
                 let base = top.node_dof[node];
