@@ -3,13 +3,22 @@ Campbell diagram and stability threshold, unbalance response, API 684 figures an
 
 :mod:`.matrices` (equilibrium, linearized matrices) -> :mod:`.modes` (damped modes at a speed)
 -> :mod:`.tracking` (Campbell diagram, stability threshold); :mod:`.response` (unbalance
-response) -> :mod:`.api684`; :mod:`.shapes` (mode shapes); :mod:`.speeds` (speed arguments)."""
+response) -> :mod:`.api684`; :mod:`.shapes` (mode shapes); :mod:`.speeds` (speed arguments);
+:mod:`.control` (the closed loop of magnetic bearings: its eigenvalues for :mod:`.modes`, its
+dynamic stiffness for :mod:`.response`, the ISO 14839-3 sensitivity functions and margins)."""
 
 from .api684 import (
     HALF_POWER,
     api684,
     half_power,
     required_separation_margin,
+)
+from .control import (
+    ZONE_LIMITS,
+    ClosedLoop,
+    closed_loop,
+    sensitivity,
+    zone,
 )
 from .matrices import (
     COEFFS,
@@ -50,6 +59,8 @@ from .tracking import (
 
 __all__ = [
     "COEFFS",
+    "ClosedLoop",
+    "ZONE_LIMITS",
     "DENSE_MODAL_MAX_DOF",
     "HALF_POWER",
     "MAX_CAMPBELL_SPEEDS",
@@ -64,13 +75,16 @@ __all__ = [
     "SPARSE_MATRICES_DOF",
     "api684",
     "campbell",
+    "closed_loop",
     "half_power",
     "linearized_matrices",
     "mac",
     "modal",
     "mode_shapes",
     "required_separation_margin",
+    "sensitivity",
     "stability_threshold",
     "static_equilibrium",
     "unbalance_response",
+    "zone",
 ]

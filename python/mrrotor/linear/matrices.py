@@ -124,13 +124,73 @@ def _add_link(A: np.ndarray, dofs, a: np.ndarray) -> None:
     np.add.at(A, (rows, cols), vals)
 
 
+def _magnetic(rotor) -> list:
+    """(index, bearing) of every magnetic bearing of the rotor."""
+    return [(i, b) for i, b in enumerate(rotor.bearings) if getattr(b, "kind", "") == "magnetic"]
+
+
+def _plant_rotor(rotor):
+    """The rotor without its magnetic bearings (the same nodes and DOFs): what the core
+    assembles for a rotor whose magnetic bearings the linear analyses add themselves."""
+    mags = _magnetic(rotor)
+    if not mags:
+        return rotor
+    keep = [b for b in rotor.bearings if getattr(b, "kind", "") != "magnetic"]
+    plant = rotor.model_copy(update={"bearings": keep})
+    films = [b.kind for b in keep if b.kind not in ("linear", "tabulated")]
+    if films:
+        raise bounds.bad(
+            "bearings",
+            bounds.Shown(f"<{films[0]} bearing and magnetic bearings>"),
+            "the linear analyses of a rotor on magnetic bearings take linear and tabulated "
+            "bearings beside them, not film bearings (their static equilibrium with the "
+            "magnetic bearings is not solved yet)",
+        )
+    return plant
+
+
+def _magnetic_dofs(rotor, b) -> tuple[int, int, int, int]:
+    """(journal x, journal y, support x, support y) DOFs of a magnetic bearing (-1: ground)."""
+    jx, jy = rotor.dof(b.node, "x"), rotor.dof(b.node, "y")
+    if b.support is None:
+        return jx, jy, -1, -1
+    return jx, jy, rotor.support_dof(b.support, "x"), rotor.support_dof(b.support, "y")
+
+
 def linearized_matrices(rotor, speed: float = 0.0, sparse: bool = False) -> dict:
     """M, G and the speed-dependent K, C with every nonlinear bearing replaced by its
     linearized coefficients about the static equilibrium at ``speed`` (a tabulated bearing by
     its coefficients K(speed), C(speed)); a bearing on a support acts on the relative motion.
+    A magnetic bearing adds its negative stiffness -ks (about its centre) to K on both axes; its
+    control loop is not in these matrices (see :mod:`mrrotor.linear.control`).
     ``sparse``: M, C, G, K as scipy.sparse CSR matrices."""
     speed = bounds.speed("speed", speed)
     sparse = bounds.flag("sparse", sparse)
+    mags = _magnetic(rotor)
+    mats = _linearized(_plant_rotor(rotor), speed, sparse)
+    if not mags:
+        return mats
+    rows, cols, vals = [], [], []
+    for _, b in mags:
+        ks = b.linearization[0]
+        r, c, v = _link_triplets(_magnetic_dofs(rotor, b), -ks * np.eye(2))
+        rows += r
+        cols += c
+        vals += v
+    if sparse:
+        import scipy.sparse as sp
+
+        extra = sp.csr_matrix((vals, (rows, cols)), shape=mats["K"].shape)
+        mats["K"] = (mats["K"] + extra).tocsr()
+    else:
+        K = np.array(mats["K"], dtype=float)
+        np.add.at(K, (rows, cols), vals)
+        mats["K"] = K
+    return mats
+
+
+def _linearized(rotor, speed: float, sparse: bool) -> dict:
+    """:func:`linearized_matrices` of a rotor without magnetic bearings."""
     core = rotor._core()
     mats = _sparse_matrices(core) if sparse else _dense_matrices(core)
     nl = rotor.nonlinear_bearings

@@ -13,7 +13,8 @@ from .. import _bounds as bounds
 from .. import _core
 from ..errors import ConvergenceError
 from ..provenance import provenance
-from .matrices import linearized_matrices
+from .control import MAX_PADE_ORDER, closed_loop
+from .matrices import _magnetic, linearized_matrices
 from .speeds import MAX_MODES, _scalar, _speed_array
 
 DENSE_MODAL_MAX_DOF = 400
@@ -219,6 +220,7 @@ def modal(
     n_modes: int | None = None,
     method: str = "auto",
     rpm: bool = False,
+    pade_order: int = 2,
 ) -> ModalResult:
     """Damped eigenvalues of the state-space system with the gyroscopic term at ``speed`` (rad/s,
     or rpm with ``rpm=True``).
@@ -232,6 +234,11 @@ def modal(
     i.e. the lowest modes, by sparse shift-invert iterations: for large models) or "auto"
     (sparse above :data:`DENSE_MODAL_MAX_DOF` DOFs). ``n_modes`` (default 10 for the sparse
     method, all for the dense one) keeps the lowest modes.
+
+    A rotor on magnetic bearings is solved with every loop closed
+    (:func:`mrrotor.linear.control.closed_loop`, dense, whatever ``linearize``): the
+    eigenvalues include the controller's states (``eigenvalues``, ``max_growth_rate``), and a
+    sampling period or delay enters as its Pade approximant of order ``pade_order``.
     """
     bounds.choice("method", method, ("auto", "dense", "sparse"))
     if n_modes is not None:
@@ -241,7 +248,19 @@ def modal(
         speed = float(_speed_array(_scalar("speed", speed), True, "speed")[0])
     speed = bounds.speed("speed", speed)
     sparse = method == "sparse" or (method == "auto" and rotor.n_dof > DENSE_MODAL_MAX_DOF)
-    if sparse:
+    pade_order = bounds.whole("pade_order", pade_order, 0, MAX_PADE_ORDER)
+    closed = bool(_magnetic(rotor))
+    if closed:
+        if method == "sparse":
+            raise bounds.bad(
+                "method",
+                method,
+                "a rotor on magnetic bearings is solved dense (the closed loop with its "
+                "controller states): use method='dense' or 'auto'",
+            )
+        sparse = False
+        lam, vec = closed_loop(rotor, speed, pade_order).eigen()
+    elif sparse:
         mats = linearized_matrices(rotor, speed, sparse=True) if linearize else rotor.matrices(True)
         lam, vec = _sparse_eigen(mats, speed, n_modes or 10)
     else:
@@ -276,7 +295,8 @@ def modal(
         )
     if n_modes is not None:
         modes = modes[:n_modes]
-    how = provenance(rotor, method="sparse" if sparse else "dense", linearize=linearize)
+    extra = {"pade_order": pade_order, "closed_loop": 1} if closed else {}
+    how = provenance(rotor, method="sparse" if sparse else "dense", linearize=linearize, **extra)
     return ModalResult(modes, float(speed), all_lam, how)
 
 

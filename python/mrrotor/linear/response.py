@@ -9,7 +9,8 @@ import xarray as xr
 
 from .. import _bounds as bounds
 from ..provenance import provenance
-from .matrices import linearized_matrices
+from .control import closed_loop
+from .matrices import _magnetic, linearized_matrices
 from .speeds import RPM, _speed_array
 
 # -- unbalance response in the frequency domain --------------------------------------------
@@ -86,6 +87,7 @@ class _FrequencyResponse:
             f0[rotor.dof(node, "x")] += e
             f0[rotor.dof(node, "y")] += -1j * e
         self.f0 = f0
+        self._closed = bool(_magnetic(rotor))
         speed_dependent = bool(rotor.nonlinear_bearings)
         if solver == "qz" and speed_dependent:
             raise bounds.bad(
@@ -127,8 +129,13 @@ class _FrequencyResponse:
             for i, w in enumerate(speeds):
                 if w == 0.0:
                     continue  # no unbalance force at rest
-                m = self._mats if self._mats is not None else linearized_matrices(self.rotor, w)
-                P = m["K"] - w * w * m["M"] + 1j * w * (w * m["G"] + m["C"])
+                if self._closed:
+                    # the loops of the magnetic bearings: the closed loop's dynamic stiffness
+                    cl = closed_loop(self.rotor, w)
+                    P = cl.K + 1j * w * cl.D - w * w * cl.M + cl.dynamic_stiffness(1j * w)
+                else:
+                    m = self._mats if self._mats is not None else linearized_matrices(self.rotor, w)
+                    P = m["K"] - w * w * m["M"] + 1j * w * (w * m["G"] + m["C"])
                 try:
                     out[i] = np.linalg.solve(P, w * w * self.f0)[self.dofs]
                 except np.linalg.LinAlgError:

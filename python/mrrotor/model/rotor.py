@@ -246,6 +246,13 @@ class Rotor(_Model):
 
         return unbalance_response(self, speeds, nodes=nodes, unbalances=unbalances, **kw)
 
+    def sensitivity(self, speed: float = 0.0, frequencies=None, **kw):
+        """ISO 14839-3 sensitivity functions, peaks, zones and margins of every magnetic-bearing
+        channel (see :func:`mrrotor.linear.sensitivity`)."""
+        from ..linear import sensitivity
+
+        return sensitivity(self, speed, frequencies, **kw)
+
     def mode_shapes(self, speed: float = 0.0, n_modes: int | None = 6, **kw):
         """Damped mode shapes at ``speed`` (rad/s) at the nodes and interpolated along the
         shaft (see :func:`mrrotor.linear.mode_shapes`)."""
