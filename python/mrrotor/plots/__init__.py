@@ -1,8 +1,8 @@
 """matplotlib figures (publication quality, SI units on the axes; rpm and Hz where customary),
 by kind: :mod:`.time` (orbits, traces, spectra), :mod:`.diagrams` (bifurcation, waterfall,
 run-up), :mod:`.branches` (continuation), :mod:`.linear` (Campbell, Bode, polar, mode shapes),
-:mod:`.bearings` (one bearing), :mod:`.mr_devices` (MR run-ups); :mod:`.reproduce` builds the
-reference paper's figures."""
+:mod:`.control` (sensitivity functions), :mod:`.bearings` (one bearing), :mod:`.mr_devices` (MR
+run-ups); :mod:`.reproduce` builds the reference paper's figures."""
 
 from ._common import RPM, UM, matplotlib, plt
 from .bearings import (
@@ -12,6 +12,9 @@ from .bearings import (
 )
 from .branches import (
     continuation,
+)
+from .control import (
+    sensitivity,
 )
 from .diagrams import (
     REGIME_COLOURS,
@@ -58,6 +61,7 @@ __all__ = [
     "polar",
     "pressure",
     "run_up",
+    "sensitivity",
     "spectrum_plot",
     "time_trace",
     "waterfall",
