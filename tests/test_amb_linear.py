@@ -178,7 +178,9 @@ def test_sensitivity_of_a_single_mass_against_its_closed_form():
             1j * ds["sensitivity_phase"][ch].values
         )
         err = np.max(np.abs(got - exact) / np.abs(exact))
-        # measured: 5.2e-7, at 2 kHz (the shaft's flexibility, (w / w_bend)^2 = 1.3e-6)
+        # measured: 5.6e-7, the rounding of the solve with the stiff shaft at low frequency
+        # (as in the unbalance response below) and its flexibility at 2 kHz, (w / w_bend)^2 =
+        # 1.3e-6
         assert err < 4e-6, err
     peak = np.max(np.abs(exact))
     assert ds["peak_sensitivity"].values == pytest.approx([peak, peak], rel=1e-6)
@@ -276,9 +278,10 @@ def test_unbalance_response_of_the_single_mass_against_its_closed_form():
     k = PID["kp"] + PID["ki"] / s + PID["kd"] * s / (tau * s + 1)
     x = me * speeds**2 / (-MASS * speeds**2 - KS + KI * k)
     got = ds["x_amplitude"].values[:, 0]
-    # measured: 1.1e-7 at 3000 rad/s, the shaft's flexibility (w / w_bend)^2 = 7e-8 and its
-    # damping
-    assert np.max(np.abs(got - np.abs(x)) / np.abs(x)) < 1e-6
+    # measured: 1e-7 to 2e-7, the rounding of the solve with the stiff shaft (its stiffness
+    # 1e13 N/m against a dynamic stiffness of 1e5 to 1e8 N/m) and its flexibility,
+    # (w / w_bend)^2 = 7e-8 at 3000 rad/s
+    assert np.max(np.abs(got - np.abs(x)) / np.abs(x)) < 2e-6
     assert ds.attrs["solver"] == "direct"
 
 
@@ -341,3 +344,49 @@ def test_the_sensitivity_result_says_how_it_was_made_and_keeps_in_netcdf(tmp_pat
     with xr.open_dataset(path, engine="h5netcdf") as back:
         assert list(back["zone"].values) == list(ds["zone"].values)
         assert np.allclose(back["sensitivity_db"].values, ds["sensitivity_db"].values)
+
+
+def test_a_velocity_sensor_against_the_closed_form_of_the_single_mass():
+    # a velocity sensor of gain g and the static gain d: K(s) g s = d g s, a damper ki g d
+    g, d = 2.0, 3.0
+    b = amb(1).model_copy(
+        update={
+            "sensor": mr.Sensor(measures="velocity", gain=g),
+            "controller": mr.StateSpaceController(a=[], b=[], c=[[]], d=[[d]]),
+        }
+    )
+    r = rigid_rotor(b)
+    f = np.geomspace(1.0, 1000.0, 200)
+    ds = r.sensitivity(0.0, f)
+    s = 2j * np.pi * f
+    exact = 1.0 / (1.0 + d * g * s * KI / (MASS * s**2 - KS))
+    got = ds["sensitivity_magnitude"][0].values * np.exp(1j * ds["sensitivity_phase"][0].values)
+    assert np.max(np.abs(got - exact) / np.abs(exact)) < 4e-6
+    # without a position loop the negative stiffness wins: the closed loop diverges
+    assert ds.attrs["closed_loop_stable"] == 0 and set(ds["zone"].values) == {"D"}
+
+
+def test_the_sensor_node_and_the_support_in_the_loop():
+    from mrrotor.linear.control import closed_loop
+
+    data = rigid_rotor(amb(0)).model_dump()
+    data["supports"] = [dict(mass=1.0, kxx=1e7, kyy=1e7)]
+    data["bearings"][0]["support"] = 0
+    data["bearings"][0]["sensor"] = {"node": 2, "gain": 2.0}
+    r = mr.Rotor.model_validate(data)
+    cl = closed_loop(r, 0.0)
+    sx = r.support_dof(0, "x")
+    # the force ki on the journal at node 0 and -ki on the support; the sensor reads node 2
+    # relative to the support
+    assert cl.Bf[r.dof(0, "x"), 0] == KI and cl.Bf[sx, 0] == -KI
+    assert cl.Cq[0, r.dof(2, "x")] == 2.0 and cl.Cq[0, sx] == -2.0
+    assert np.count_nonzero(cl.Cq[0]) == 2 and not np.any(cl.Cv)
+    # -ks between the journal and the support
+    K0 = rigid_rotor().model_copy(update={"supports": r.supports})
+    dK = (
+        r.linearized_matrices(0.0)["K"]
+        - mr.Rotor.model_validate(K0.model_dump()).matrices(sparse=False)["K"]
+    )
+    jx = r.dof(0, "x")
+    assert dK[jx, jx] == pytest.approx(-KS) and dK[jx, sx] == pytest.approx(KS)
+    assert dK[sx, sx] == pytest.approx(-KS)
