@@ -34,6 +34,8 @@ __all__ = [
     "bearing_pressure",
     "continuation",
     "linear_stability",
+    "magnetic_force",
+    "magnetic_linearization",
     "model_schema",
     "model_warnings",
     "pencil_eigen",
@@ -574,6 +576,10 @@ def contact_state(
     vy: NDArray[np.float64],
     speed: NDArray[np.float64],
 ) -> ContactStates: ...
+def magnetic_force(
+    bearing: dict[str, Any], x: float, y: float, ix: float, iy: float
+) -> tuple[list[float], list[list[float]], list[list[float]]]: ...
+def magnetic_linearization(bearing: dict[str, Any]) -> tuple[float, float]: ...
 def bearing_pressure(
     bearing: dict[str, Any],
     x: float,

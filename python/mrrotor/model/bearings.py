@@ -12,6 +12,7 @@ from pydantic import (
 
 from .._strict import Real, Whole
 from .contact import ContactRing
+from .control import MagneticBearing
 from .mr_devices import (
     MagneticCircuit,
     SqueezeFilmDamper,
@@ -185,6 +186,7 @@ Bearing = Annotated[
     | FiniteBearing
     | SqueezeFilmDamper
     | TabulatedBearing
-    | ContactRing,
+    | ContactRing
+    | MagneticBearing,
     Field(discriminator="kind"),
 ]

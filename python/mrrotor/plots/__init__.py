@@ -1,7 +1,7 @@
 """matplotlib figures (publication quality, SI units on the axes; rpm and Hz where customary),
 by kind: :mod:`.time` (orbits, traces, spectra), :mod:`.diagrams` (bifurcation, waterfall,
 run-up), :mod:`.branches` (continuation), :mod:`.linear` (Campbell, Bode, polar, mode shapes),
-:mod:`.bearings` (one bearing),
+:mod:`.bearings` (one bearing), :mod:`.control` (sensitivity functions),
 :mod:`.contact` (orbits in a contact ring, contact forces), :mod:`.mr_devices` (MR run-ups);
 :mod:`.reproduce` builds the reference paper's figures."""
 
@@ -17,6 +17,9 @@ from .branches import (
 from .contact import (
     contact_forces,
     contact_orbit,
+)
+from .control import (
+    sensitivity,
 )
 from .diagrams import (
     REGIME_COLOURS,
@@ -65,6 +68,7 @@ __all__ = [
     "polar",
     "pressure",
     "run_up",
+    "sensitivity",
     "spectrum_plot",
     "time_trace",
     "waterfall",

@@ -9,6 +9,7 @@ pub mod field;
 pub mod finite;
 pub mod lanes;
 pub mod linear;
+pub mod magnetic;
 pub mod mr;
 mod mr_lanes;
 pub mod pressure;
@@ -140,6 +141,7 @@ pub fn build(spec: &BearingSpec) -> Result<Option<Box<dyn Bearing>>> {
         BearingSpec::Finite(f) => Some(Box::new(finite::FiniteBearing::new(f)?)),
         BearingSpec::Tabulated(t) => Some(Box::new(tabulated::TabulatedBearing::new(t)?)),
         BearingSpec::Contact(c) => Some(Box::new(contact::ContactLaw::from_spec(c)?)),
+        BearingSpec::Magnetic(m) => return Err(magnetic::not_in_the_time_loop(m)),
     })
 }
 

@@ -3,6 +3,7 @@
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
+use super::MagneticBearingSpec;
 use super::{finite, non_negative, positive, TabulatedBearingSpec};
 use super::{ContactRingSpec, FiniteBearingSpec, MagneticCircuitSpec, SqueezeFilmDamperSpec};
 use crate::error::{show, Error, Result};
@@ -295,6 +296,8 @@ pub enum BearingSpec {
     Finite(FiniteBearingSpec),
     /// A contact ring (rub stator, seal, catcher bearing; see [`ContactRingSpec`]).
     Contact(ContactRingSpec),
+    /// Active magnetic bearing under feedback control (see [`MagneticBearingSpec`]).
+    Magnetic(MagneticBearingSpec),
 }
 
 impl BearingSpec {
@@ -307,6 +310,7 @@ impl BearingSpec {
             BearingSpec::SqueezeFilmDamper(b) => b.node,
             BearingSpec::Finite(b) => b.node,
             BearingSpec::Contact(b) => b.node,
+            BearingSpec::Magnetic(b) => b.node,
         }
     }
 
@@ -320,6 +324,7 @@ impl BearingSpec {
             BearingSpec::SqueezeFilmDamper(b) => b.support,
             BearingSpec::Finite(b) => b.support,
             BearingSpec::Contact(b) => b.support,
+            BearingSpec::Magnetic(b) => b.support,
         }
     }
 
@@ -333,6 +338,7 @@ impl BearingSpec {
             BearingSpec::SqueezeFilmDamper(_) => "squeeze_film_damper",
             BearingSpec::Finite(_) => "finite",
             BearingSpec::Contact(_) => "contact",
+            BearingSpec::Magnetic(_) => "magnetic",
         }
     }
 
@@ -351,7 +357,7 @@ impl BearingSpec {
         }
     }
 
-    /// Radial clearance, m (None for a linear or tabulated bearing).
+    /// Radial clearance, m (None for a linear or tabulated bearing; a magnetic bearing's air gap).
     pub fn clearance(&self) -> Option<f64> {
         match self {
             BearingSpec::Linear(_) | BearingSpec::Tabulated(_) => None,
@@ -360,6 +366,7 @@ impl BearingSpec {
             BearingSpec::SqueezeFilmDamper(b) => Some(b.clearance),
             BearingSpec::Finite(b) => Some(b.clearance),
             BearingSpec::Contact(b) => Some(b.clearance),
+            BearingSpec::Magnetic(b) => Some(b.air_gap),
         }
     }
 
@@ -369,7 +376,9 @@ impl BearingSpec {
             BearingSpec::Linear(_) | BearingSpec::Tabulated(_) => None,
             BearingSpec::Short(b) => Some((b.radius, b.length, b.clearance)),
             BearingSpec::Mr(b) => Some((b.radius, b.length, b.clearance)),
-            BearingSpec::SqueezeFilmDamper(_) | BearingSpec::Contact(_) => None,
+            BearingSpec::SqueezeFilmDamper(_)
+            | BearingSpec::Contact(_)
+            | BearingSpec::Magnetic(_) => None,
             BearingSpec::Finite(b) => Some((b.radius, b.length, b.clearance)),
         }
     }
@@ -408,6 +417,7 @@ impl BearingSpec {
             BearingSpec::SqueezeFilmDamper(_) | BearingSpec::Finite(_) => {}
             BearingSpec::Tabulated(t) => t.validate(path)?,
             BearingSpec::Contact(c) => c.check(path)?,
+            BearingSpec::Magnetic(m) => m.validate(path)?,
         }
         Ok(())
     }
