@@ -66,17 +66,36 @@ pub struct Lanes<B> {
     kernel: B,
     idx: [usize; LANES],
     n: usize,
+    /// The squares of the members' batch radii ([`Bearing::batch_radius`]), m^2, when any is
+    /// finite (a film with its contact ring).
+    within: Option<[f64; LANES]>,
 }
 
 impl<B> Lanes<B> {
-    fn new(kernel: B, members: &[usize]) -> Self {
+    fn new(kernel: B, members: &[usize], laws: &[&dyn Bearing]) -> Self {
         let mut idx = [0; LANES];
         idx[..members.len()].copy_from_slice(members);
+        let mut within = [f64::INFINITY; LANES];
+        for (w, &i) in within.iter_mut().zip(members) {
+            *w = laws[i].batch_radius().powi(2);
+        }
         Lanes {
             kernel,
             idx,
             n: members.len(),
+            within: within.iter().any(|w| w.is_finite()).then_some(within),
         }
+    }
+
+    /// The bits of the members whose journal is at or beyond its batch radius.
+    #[inline(always)]
+    fn beyond(&self, s: &[JournalState]) -> u64 {
+        let Some(within) = &self.within else {
+            return 0;
+        };
+        (0..self.n)
+            .filter(|&k| s[k].x * s[k].x + s[k].y * s[k].y >= within[k])
+            .fold(0, |m, k| m | 1 << k)
     }
 }
 
@@ -88,7 +107,7 @@ impl<B: LaneKernel> BearingBatch for Lanes<B> {
     /// [`LANES`] whose members' results are copied out.
     #[inline(always)]
     fn eval(&self, s: &[JournalState], w: f64, _: &[f64], out: &mut [ForceJacobian]) -> u64 {
-        match <&mut [ForceJacobian; LANES]>::try_from(&mut out[..]) {
+        let flagged = match <&mut [ForceJacobian; LANES]>::try_from(&mut out[..]) {
             Ok(lanes) => u64::from(self.kernel.eval(s, w, lanes)),
             Err(_) => {
                 let mut lanes = [ForceJacobian::default(); LANES];
@@ -96,7 +115,8 @@ impl<B: LaneKernel> BearingBatch for Lanes<B> {
                 out[..self.n].copy_from_slice(&lanes[..self.n]);
                 u64::from(flagged)
             }
-        }
+        };
+        flagged | self.beyond(s)
     }
 }
 
@@ -168,7 +188,7 @@ impl<'a> Batches<'a> {
                 .map(|&i| laws[i].as_short().expect("short"))
                 .collect();
             let kernel = ShortBatch::new(&group).expect("1..=LANES bearings");
-            batches.push(Batch::Short(Lanes::new(kernel, &chunk)));
+            batches.push(Batch::Short(Lanes::new(kernel, &chunk, laws)));
         }
         for chunk in groups(&|i| laws[i].as_table_batchable().is_some()) {
             let group: Vec<&FiniteBearing> = chunk
@@ -176,7 +196,7 @@ impl<'a> Batches<'a> {
                 .map(|&i| laws[i].as_table_batchable().expect("table"))
                 .collect();
             let kernel = TableBatch::new(&group).expect("1..=LANES bearings on tables");
-            batches.push(Batch::Table(Lanes::new(kernel, &chunk)));
+            batches.push(Batch::Table(Lanes::new(kernel, &chunk, laws)));
         }
         let width = batches.iter().map(|b| b.members().len()).max().unwrap_or(0);
         Batches {

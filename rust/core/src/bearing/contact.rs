@@ -388,6 +388,19 @@ impl Bearing for FilmWithRing {
     fn onset_resolved(&self, before: &JournalState, after: &JournalState) -> bool {
         self.ring.onset_resolved(before, after)
     }
+    /// Inside the hold radius and apart from the ring the law is the film's: batches evaluate
+    /// it there as a film.
+    fn as_short(&self) -> Option<&super::short::ShortBearing> {
+        self.film.as_short()
+    }
+    fn as_table_batchable(&self) -> Option<&super::finite::FiniteBearing> {
+        self.film.as_table_batchable()
+    }
+    fn batch_radius(&self) -> f64 {
+        let p = self.ring.params();
+        let apart = p.clearance - p.offset[0].hypot(p.offset[1]);
+        self.hold.min(apart).max(0.0)
+    }
     fn has_contact(&self) -> bool {
         true
     }

@@ -174,3 +174,34 @@ fn ring_spec_errors_name_the_field() {
         "bearings[0].onset_fraction"
     );
 }
+
+#[test]
+fn films_with_rings_are_evaluated_in_the_short_lanes_inside_their_batch_radius() {
+    use super::batch::{Batches, BearingBatch};
+    use super::ForceJacobian;
+    let laws: Vec<Box<dyn Bearing>> = vec![Box::new(joined()), Box::new(joined())];
+    let refs: Vec<&dyn Bearing> = laws.iter().map(|l| l.as_ref()).collect();
+    let batches = Batches::builtin(&refs, true);
+    assert_eq!(
+        batches.batches().len(),
+        1,
+        "the two films in one lane batch"
+    );
+    assert!(batches.single().is_empty());
+    let batch = &batches.batches()[0];
+    let mut out = [ForceJacobian::default(); 2];
+    // inside: the lanes give the scalar law's numbers (to rounding); beyond the hold radius
+    // (0.98 c): handed back
+    let states = [
+        st(0.5 * C, 0.2 * C, 0.01, 0.0),
+        st(0.99 * C, 0.0, 0.0, 0.01),
+    ];
+    let mask = batch.eval(&states, 400.0, &[0.0, 0.0], &mut out);
+    assert_eq!(mask, 0b10);
+    let scalar = laws[0].force_jacobian(&states[0], 400.0).unwrap();
+    let scale = scalar.force[0].hypot(scalar.force[1]);
+    for i in 0..2 {
+        assert!((out[0].force[i] - scalar.force[i]).abs() <= 1e-12 * scale);
+    }
+    assert!(jac_err(&out[0].jac, &scalar.jac) < 1e-12);
+}

@@ -112,6 +112,12 @@ pub trait Bearing: Send + Sync + std::fmt::Debug {
     fn as_table_batchable(&self) -> Option<&finite::FiniteBearing> {
         None
     }
+    /// The journal's radius from the bearing centre (m) below which this law is the law of
+    /// its batch view ([`Bearing::as_short`], [`Bearing::as_table_batchable`]); a batch hands
+    /// a journal at or beyond it back to this law. Infinite (the default): everywhere.
+    fn batch_radius(&self) -> f64 {
+        f64::INFINITY
+    }
     /// True for a law with a contact (whose onset the integrator resolves by
     /// [`Bearing::onset_resolved`]); false (the default) for a film.
     fn has_contact(&self) -> bool {
