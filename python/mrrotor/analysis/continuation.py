@@ -722,9 +722,10 @@ back to (rho_inf=None) when average acceleration loses a branch to modes the ste
 resolve (0.9, the core's suggestion in the branch's end message)."""
 
 
-def _lost_to_unresolved_modes(out: _core.ContinuationRun) -> int:
-    """The branches of a core result lost where unresolved modes sit near the unit circle."""
-    return sum(1 for b in out.branches if b.lost_unresolved > 0)
+def _lost_to_unresolved_modes(out: _core.ContinuationRun, grazed=()) -> int:
+    """The branches of a core result lost where unresolved modes sit near the unit circle,
+    but for those in ``grazed`` (lost where their orbit grazes a contact ring)."""
+    return sum(1 for i, b in enumerate(out.branches) if b.lost_unresolved > 0 and i not in grazed)
 
 
 def _standing(out: _core.ContinuationRun) -> tuple[int, float]:
@@ -920,15 +921,37 @@ def continuation(
         finally:
             bar.close()
 
+    contact = kind != "equilibrium" and any(b.kind == "contact" for b in rotor.bearings)
+
+    def model_at(p: float):
+        return rotor if parameter == "speed" else with_parameter(rotor, parameter, p)
+
+    def speed_of(p: float) -> float:
+        return p if parameter == "speed" else run_speed
+
+    def grazings(run_out: _core.ContinuationRun) -> dict[int, tuple[int, float]]:
+        """The lost branches of a core result whose orbit grazes a contact ring at their end:
+        index -> (ring, penetration in m)."""
+        from .grazing import grazing_end
+
+        hits = {}
+        for i, b in enumerate(run_out.branches if contact else ()):
+            if b.end_reason == "lost":
+                args = (b.kind, b.multiple, b.parameter, b.state, steps_per_rev, speed_of)
+                hit = grazing_end(model_at, *args)
+                if hit is not None:
+                    hits[i] = hit
+        return hits
+
     out = run(options)
+    grazed = grazings(out)
     used, note = options["rho_inf"], ""
-    lost = _lost_to_unresolved_modes(out)
-    if lost and any(b.kind == "contact" for b in rotor.bearings):
-        lost -= _grazing_losses(out, rotor, parameter, run_speed, steps_per_rev)
+    lost = _lost_to_unresolved_modes(out, grazed)
     if rho_inf is None and lost and not out.interrupted:
         retry = run({**options, "rho_inf": FALLBACK_RHO_INF})
         if retry.interrupted or _standing(retry) > _standing(out):
             out, used = retry, FALLBACK_RHO_INF
+            grazed = grazings(out)
             note = (
                 f"average acceleration lost {lost} branch(es) where modes the time step does not "
                 f"resolve sit near the unit circle: the generalized-alpha map, rho_inf = "
@@ -982,10 +1005,7 @@ def continuation(
     result = ContinuationResult(
         parameter, branches, special, bool(out.interrupted), attrs, unresolved
     )
-    if kind != "equilibrium" and any(b.kind == "contact" for b in rotor.bearings):
-
-        def model_at(p: float):
-            return rotor if parameter == "speed" else with_parameter(rotor, parameter, p)
+    if grazed:
 
         def again(new_start: float, new_stop: float, state: np.ndarray, left: int):
             return continuation(
@@ -1015,70 +1035,29 @@ def continuation(
                 progress=progress,
             )
 
-        result = _past_grazings(
-            result,
-            (start, stop),
-            model_at,
-            (lambda p: p) if parameter == "speed" else (lambda p: run_speed),
-            steps_per_rev,
-            again,
-            options["max_branches"],
-        )
+        result = _past_grazings(result, grazed, (start, stop), again, options["max_branches"])
     return result
 
 
-def _grazing_losses(out, rotor, parameter: str, run_speed: float, steps_per_rev: int) -> int:
-    """How many of the core's lost branches end where their orbit grazes a contact ring (a
-    corner of the branch, not modes the time step does not resolve)."""
-    from .grazing import grazing_end
-
-    def model_at(p: float):
-        return rotor if parameter == "speed" else with_parameter(rotor, parameter, p)
-
-    def speed_of(p: float) -> float:
-        return p if parameter == "speed" else run_speed
-
-    return sum(
-        1
-        for b in out.branches
-        if b.end_reason == "lost"
-        and grazing_end(model_at, b.kind, b.multiple, b.parameter, b.state, steps_per_rev, speed_of)
-        is not None
-    )
-
-
-def _past_grazings(result, bounds_, model_at, speed_of, steps_per_rev, again, max_branches):
-    """``result`` with every branch lost where its orbit grazes a contact ring ended there,
-    a ``"grazing"`` special point at its last point, and the branch continued on the far side
-    (``again(start, stop, state, branches_left)``: the continuation from the grazing orbit),
-    its branches appended with the lost one as their parent."""
-    from .grazing import PAST_GRAZING, grazing_end
+def _past_grazings(result, grazed: dict, bounds_, again, max_branches: int):
+    """``result`` with every branch in ``grazed`` (index -> (ring, penetration): lost where its
+    orbit grazes a contact ring) ended there, a ``"grazing"`` special point at its last point,
+    and the branch continued on the far side (``again(start, stop, state, branches_left)``: the
+    continuation from the grazing orbit), its branches appended with the grazed one as their
+    parent."""
+    from .grazing import PAST_GRAZING
 
     lo, hi = bounds_
     span = abs(hi - lo)
-    k = 0
-    while k < len(result.branches) and len(result.branches) < max_branches:
-        b = result.branches[k]
-        k += 1
-        if b.attrs.get("end_reason") != "lost" or result.interrupted:
-            continue
-        hit = grazing_end(
-            model_at,
-            b.attrs.get("kind", ""),
-            int(b.attrs.get("multiple", 1)),
-            b.parameter.values,
-            b.state.values,
-            steps_per_rev,
-            speed_of,
-        )
-        if hit is None:
-            continue
+    for i, hit in sorted(grazed.items()):
+        if result.interrupted or len(result.branches) >= max_branches:
+            break
+        b = result.branches[i]
         ring, pen = hit
         p = b.parameter.values
         direction = float(np.sign(p[-1] - p[-2])) or float(np.sign(hi - lo))
         target = hi if np.sign(hi - p[-1]) == direction else lo
         new_start = float(p[-1] + direction * PAST_GRAZING * span)
-        i = k - 1
         b.attrs["end_reason"] = "grazing"
         b.attrs["end"] = (
             f"grazing at {p[-1]:.9g}: the orbit touches the contact ring bearings[{ring}] "

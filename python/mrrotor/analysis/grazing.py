@@ -48,9 +48,9 @@ def orbit_penetration(rotor, state: np.ndarray, speed: float, steps: int) -> dic
     col = {d: j for j, d in enumerate(out.dofs)}
     result = {}
     for i, b in rings:
-        x = rec[:, col[rotor.dof(b.node, "x")]] - b.offset[0]
-        y = rec[:, col[rotor.dof(b.node, "y")]] - b.offset[1]
-        result[i] = float(np.max(np.hypot(x, y)) - b.clearance)
+        x = rec[:, col[rotor.dof(b.node, "x")]]
+        y = rec[:, col[rotor.dof(b.node, "y")]]
+        result[i] = float(np.max(b.state(x, y)["penetration"]))
     return result
 
 
