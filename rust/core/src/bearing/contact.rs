@@ -169,17 +169,6 @@ impl ContactLaw {
         (s.x - self.p.offset[0]).hypot(s.y - self.p.offset[1]) - self.p.clearance
     }
 
-    /// True unless the step from `before` to `after` begins a contact and ends deeper than
-    /// the tolerance, or ends one that was deeper than it at the step's start (the integrator
-    /// then halves the step: no force jumps from zero to a large value, or back, unresolved;
-    /// resolving both events keeps the time symmetry of the trapezoidal rule, whose errors at
-    /// the onset and at the separation of an elastic impact cancel).
-    pub fn onset_resolved(&self, before: &JournalState, after: &JournalState) -> bool {
-        let (p0, p1) = (self.penetration(before), self.penetration(after));
-        let crossed = (p0 > 0.0) != (p1 > 0.0);
-        !crossed || p0.max(p1) <= self.onset
-    }
-
     /// Force, Jacobian and contact state at journal state `s` and shaft speed `speed` (rad/s).
     pub fn evaluate(&self, s: &JournalState, speed: f64) -> Result<(ForceJacobian, ContactState)> {
         if !state_is_finite(s, speed) {
@@ -272,8 +261,15 @@ impl Bearing for ContactLaw {
     fn name(&self) -> String {
         format!("contact ring at node {}", self.p.node)
     }
+    /// True unless the step from `before` to `after` begins a contact and ends deeper than
+    /// the tolerance, or ends one that was deeper than it at the step's start (the integrator
+    /// then halves the step: no force jumps from zero to a large value, or back, unresolved;
+    /// resolving both events keeps the time symmetry of the trapezoidal rule, whose errors at
+    /// the onset and at the separation of an elastic impact cancel).
     fn onset_resolved(&self, before: &JournalState, after: &JournalState) -> bool {
-        ContactLaw::onset_resolved(self, before, after)
+        let (p0, p1) = (self.penetration(before), self.penetration(after));
+        let crossed = (p0 > 0.0) != (p1 > 0.0);
+        !crossed || p0.max(p1) <= self.onset
     }
     fn has_contact(&self) -> bool {
         true

@@ -211,7 +211,7 @@ fn newton_nb<const NB: usize>(
         keep = opts.newton_chord
             && limited == 0
             && (0..nb / 2).all(|i| {
-                let c = cfg.scale[i];
+                let c = cfg.clearance[i];
                 c.is_finite() && dq[2 * i].abs().max(dq[2 * i + 1].abs()) <= CHORD_INCREMENT * c
             });
     }
@@ -275,7 +275,7 @@ fn guess(
 fn pull_inside(cfg: &Settings, nb: usize, committed: &impl Fn(usize) -> f64, qb: &mut [f64]) {
     let emax = cfg.opts.max_eccentricity_ratio;
     for i in 0..nb / 2 {
-        let c = cfg.clearance[i];
+        let c = cfg.wall[i];
         if !c.is_finite() {
             continue;
         }
@@ -505,7 +505,7 @@ fn limit_step(cfg: &Settings, qb: &mut [f64], dq: &[f64]) -> u64 {
     let mut alpha = 1.0f64;
     let mut limited = 0;
     for i in 0..dq.len() / 2 {
-        let c = cfg.clearance[i];
+        let c = cfg.wall[i];
         if !c.is_finite() {
             continue;
         }

@@ -16,10 +16,11 @@ pub(super) struct Settings {
     pub tol: Vec<(f64, f64)>,
     /// per bearing: the radius of its admissible region, the step limiter's wall (m, may be
     /// infinite: a contact ring)
-    pub clearance: Vec<f64>,
+    pub wall: Vec<f64>,
     /// per bearing: the law's clearance (m; of a film or a ring, and finite also where its
-    /// wall is not): the scale of the chord test (no chord steps where it is not finite)
-    pub scale: Vec<f64>,
+    /// wall is not): the scale of the chord test (no chord steps where it is not finite) and of
+    /// the eccentricity ratio in messages
+    pub clearance: Vec<f64>,
     /// the bearings with a contact, whose onset a step must resolve
     pub contacts: Vec<usize>,
     /// the tolerance of the speed-difference passes, m

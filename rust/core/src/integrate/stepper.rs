@@ -103,7 +103,7 @@ impl<'a> Stepper<'a> {
         let mut bs = Vec::new();
         let mut tol = Vec::new();
         let mut clearance = Vec::new();
-        let mut scales = Vec::new();
+        let mut walls = Vec::new();
         let contacts = (asm.bearings.iter().enumerate())
             .filter_map(|(i, b)| b.law.has_contact().then_some(i))
             .collect();
@@ -146,9 +146,9 @@ impl<'a> Stepper<'a> {
                 opts.reference_length
             };
             tol.push((opts.newton_rel_tol * scale, opts.residual_rel_tol * scale));
-            scales.push(c);
+            clearance.push(c);
             // the wall the iterates stay inside (the clearance of a film)
-            clearance.push(b.law.wall());
+            walls.push(b.law.wall());
         }
         for (i, u) in asm.unbalances.iter().enumerate() {
             if u.dof_x >= n || u.dof_y >= n {
@@ -241,7 +241,7 @@ impl<'a> Stepper<'a> {
                 bs,
                 tol,
                 clearance,
-                scale: scales,
+                wall: walls,
                 contacts,
                 speed_tol,
             },
@@ -553,7 +553,7 @@ impl<'a> Stepper<'a> {
                     let reason = format!(
                         "initial state rejected by {}: {e}; {}",
                         b.law.name(),
-                        fmt_state(&s, b.law.clearance())
+                        fmt_state(&s, self.cfg.clearance[i])
                     );
                     let f = SimulationFailure {
                         kind,
@@ -563,7 +563,7 @@ impl<'a> Stepper<'a> {
                         i,
                         b.law.name(),
                         [s.x, s.y, s.vx, s.vy],
-                        b.law.clearance(),
+                        self.cfg.clearance[i],
                     ))
                 })?;
             self.state.fb[2 * i] = f[0];
@@ -620,7 +620,7 @@ impl<'a> Stepper<'a> {
             index: i,
             name: name(i),
             state,
-            eccentricity_ratio: state.x.hypot(state.y) / self.asm.bearings[i].law.clearance(),
+            eccentricity_ratio: state.x.hypot(state.y) / self.cfg.clearance[i],
         };
         let (kind, bearing, reason) = match fail {
             Fail::NotConverged { bearing, increment, residual, state, limited } => {
@@ -633,7 +633,7 @@ impl<'a> Stepper<'a> {
                     "Newton iteration did not converge in {} iterations after {} step halvings: {what}, |increment| = {increment:e} m, |residual| = {residual:e} m, {}",
                     self.cfg.opts.max_iter,
                     self.cfg.opts.max_halvings,
-                    fmt_state(&state, self.asm.bearings[bearing].law.clearance())
+                    fmt_state(&state, self.cfg.clearance[bearing])
                 );
                 let kind = if limited { StepErrorKind::Contact } else { StepErrorKind::NonConvergence };
                 (kind, Some(at(bearing, state)), reason)
@@ -644,7 +644,7 @@ impl<'a> Stepper<'a> {
                     "{} failed after {} step halvings: {error}; {}",
                     name(bearing),
                     self.cfg.opts.max_halvings,
-                    fmt_state(&state, self.asm.bearings[bearing].law.clearance())
+                    fmt_state(&state, self.cfg.clearance[bearing])
                 );
                 (kind, Some(at(bearing, state)), reason)
             }
@@ -658,7 +658,7 @@ impl<'a> Stepper<'a> {
                     "the onset of contact in {} is not resolved after {} step halvings; {}",
                     name(bearing),
                     self.cfg.opts.max_halvings,
-                    fmt_state(&state, self.asm.bearings[bearing].law.clearance())
+                    fmt_state(&state, self.cfg.clearance[bearing])
                 );
                 (StepErrorKind::Contact, Some(at(bearing, state)), reason)
             }
