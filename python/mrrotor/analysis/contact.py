@@ -45,8 +45,12 @@ def add_contact_state(ds: xr.Dataset, rotor) -> xr.Dataset:
     if not rings:
         return ds
     velocities = "vx" in ds and "vy" in ds
+    # without velocities only the penetration is known (the forces need the rates)
+    units = {"penetration": "m"}
+    if velocities:
+        units.update(normal_force="N", friction_force="N", slip_velocity="m/s")
     speed = np.asarray(ds.speed.values, dtype=float)
-    out: dict[str, list[np.ndarray]] = {}
+    out: dict[str, list[np.ndarray]] = {n: [] for n in units}
     for _, ring in rings:
         at = {"node": ring.node}
         x, y = ds.x.sel(at).values, ds.y.sel(at).values
@@ -55,17 +59,8 @@ def add_contact_state(ds: xr.Dataset, rotor) -> xr.Dataset:
         else:
             vx = vy = np.zeros_like(x)
         state = ring.state(x, y, vx, vy, speed)
-        names = ["penetration"]
-        if velocities:
-            names += ["normal_force", "friction_force", "slip_velocity"]
-        for n in names:
-            out.setdefault(n, []).append(state[n])
-    units = {
-        "penetration": "m",
-        "normal_force": "N",
-        "friction_force": "N",
-        "slip_velocity": "m/s",
-    }
+        for n in units:
+            out[n].append(state[n])
     data = {
         f"contact_{n}": (("time", "ring"), np.stack(v, 1), {"units": units[n]})
         for n, v in out.items()
