@@ -182,7 +182,8 @@ class Rotor(_Model):
         """Index in ``bearings`` of each of the core's nonlinear laws (see
         ``nonlinear_bearings``)."""
         nl = [(i, b) for i, b in enumerate(self.bearings) if not isinstance(b, LinearBearing)]
-        films = {(b.node, getattr(b, "support", None)) for _, b in nl if b.kind != "contact"}
+        # the rule of the core's bearing::build_all (a ring joins the film at its node and support)
+        films = {(b.node, b.support) for _, b in nl if b.kind != "contact"}
         return [i for i, b in nl if b.kind != "contact" or (b.node, b.support) not in films]
 
     @property
